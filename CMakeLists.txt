@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled on purpose: PCL's VTK config needs MPI::MPI_C at generate time.
+project(msm VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MSM_BUILD_TESTS "Build the C++ tests (GoogleTest) and register pytest in ctest" ON)
+option(MSM_BUILD_BENCH "Build the Google Benchmark programs in bench/" OFF)
+option(MSM_BUILD_PYTHON "Build the pybind11 module msmpy._core" OFF)
+option(MSM_BUILD_APPS "Build the executables in apps/" ON)
+option(MSM_WITH_VISP "Find ViSP and build msm::robot" ON)
+option(MSM_WITH_PCL "Find PCL and build msm::perception" ON)
+option(MSM_WITH_TETGEN "Use TetGen (libtet) for volumetric meshing of closed surfaces" ON)
+option(MSM_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+option(MSM_WITH_OPENMP "Use OpenMP threads in the Jacobian (deterministic: threads split columns)" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+if(MSM_WITH_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+if(MSM_WITH_TETGEN)
+  find_path(TETGEN_INCLUDE_DIR tetgen.h)
+  find_library(TETGEN_LIBRARY NAMES tet)
+  if(NOT TETGEN_INCLUDE_DIR OR NOT TETGEN_LIBRARY)
+    message(FATAL_ERROR "MSM_WITH_TETGEN=ON but tetgen.h/libtet were not found (Debian: libtet1.5-dev); "
+                        "install it or configure with -DMSM_WITH_TETGEN=OFF")
+  endif()
+endif()
+if(MSM_WITH_VISP)
+  find_package(VISP REQUIRED)
+  message(STATUS "ViSP ${VISP_VERSION} found: msm::robot enabled")
+endif()
+if(MSM_WITH_PCL)
+  # PCL 1.13's config predates these policies and resets them; default them to NEW so its
+  # developer warnings do not drown the configure output.
+  set(CMAKE_POLICY_DEFAULT_CMP0144 NEW)
+  set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)
+  find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search features segmentation surface registration)
+  message(STATUS "PCL ${PCL_VERSION} found: msm::perception enabled")
+endif()
+
+include(cmake/MsmTargets.cmake)
+
+add_subdirectory(cpp)
+if(MSM_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(MSM_BUILD_PYTHON)
+  add_subdirectory(cpp/bindings)
+endif()
+if(MSM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MSM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Exported CMake package: find_package(msm) gives msm::core (and the optional parts built here).
+if(NOT SKBUILD)
+  include(CMakePackageConfigHelpers)
+  include(GNUInstallDirs)
+  install(DIRECTORY cpp/include/msm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT msmTargets NAMESPACE msm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/msm)
+  configure_package_config_file(cmake/msmConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/msmConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/msm)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/msmConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/msmConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/msmConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/msm)
+endif()

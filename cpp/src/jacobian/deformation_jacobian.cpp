@@ -1,0 +1,379 @@
+#include "msm/jacobian/deformation_jacobian.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "../model/kernels.hpp"
+#include "msm/core/check.hpp"
+
+#ifdef MSM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+namespace msm {
+
+namespace {
+
+void check_nodes(const Model& model, const std::vector<int>& nodes) {
+  MSM_CHECK_ARG(!nodes.empty(), "nodes of interest: empty list");
+  for (size_t q = 0; q < nodes.size(); ++q)
+    MSM_CHECK_ARG(nodes[q] >= 0 && nodes[q] < model.num_nodes(), "nodes of interest[", q, "] = node ", nodes[q],
+                  " is out of range [0, ", model.num_nodes(), ")");
+}
+
+void check_common(const Model& model, const std::vector<int>& nodes, int rho) {
+  check_nodes(model, nodes);
+  MSM_CHECK_ARG(rho >= 1, "rho (sub-steps per control period) must be >= 1, got ", rho);
+  MSM_CHECK_ARG(model.num_manipulated() >= 1, "the model has no manipulated nodes: A has no columns");
+}
+
+/// Velocities (x - xp)/dt of `nodes`, dim rows each, into b.
+void node_velocities(const Model& model, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& xp,
+                     const std::vector<int>& nodes, Eigen::Ref<Eigen::VectorXd> b) {
+  const int dim = model.dim();
+  for (size_t q = 0; q < nodes.size(); ++q)
+    for (int a = 0; a < dim; ++a) b[dim * q + a] = (x(a, nodes[q]) - xp(a, nodes[q])) / model.dt();
+}
+
+}  // namespace
+
+JacobianDiagnostics diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A, double rel_tol) {
+  JacobianDiagnostics d;
+  if (A.size() == 0) return d;
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(A);
+  d.singular_values = svd.singularValues();
+  const double smax = d.singular_values.size() ? d.singular_values[0] : 0.0;
+  d.rank = static_cast<int>((d.singular_values.array() > rel_tol * smax).count());
+  const Eigen::Index full = std::min(A.rows(), A.cols());
+  d.condition_number = (d.rank == full && d.rank > 0) ? smax / d.singular_values[full - 1]
+                                                      : std::numeric_limits<double>::infinity();
+  return d;
+}
+
+// ---- tangent rollout ----------------------------------------------------------------------
+
+TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, JacobianOptions options)
+    : model_(model), nodes_(std::move(nodes)), options_(options) {
+  check_common(model_, nodes_, options_.rho);
+  MSM_CHECK_ARG(options_.num_threads >= 1, "num_threads must be >= 1, got ", options_.num_threads);
+  const int N = model_.num_nodes(), S = model_.num_springs(), rho = options_.rho;
+  dim_ = model_.dim();
+  cols_ = dim_ * model_.num_manipulated();
+  dist_m_ = hop_distances(model_.mesh(), model_.manipulated());
+  dist_f_ = hop_distances(model_.mesh(), nodes_);
+  const auto active = [&](int n, int k) {
+    return !options_.locality || (dist_m_[n] <= k && dist_f_[n] <= rho - 1 - k);
+  };
+  active_nodes_.resize(static_cast<size_t>(rho));
+  active_springs_.resize(static_cast<size_t>(rho));
+  std::vector<unsigned char> ever(static_cast<size_t>(N), 0);
+  long work = 0;
+  for (int k = 0; k < rho; ++k) {
+    for (int n = 0; n < N; ++n)
+      if (active(n, k) && model_.kind()[n] != NodeKind::kFixed) {
+        active_nodes_[k].push_back(n);
+        ever[n] = 1;
+      }
+    for (int s = 0; s < S; ++s) {
+      const int i = model_.spring_i()[s], j = model_.spring_j()[s];
+      const bool ai = active(i, k) && model_.kind()[i] == NodeKind::kFree;
+      const bool aj = active(j, k) && model_.kind()[j] == NodeKind::kFree;
+      if (ai || aj) active_springs_[k].push_back(s);
+    }
+    work += static_cast<long>(active_nodes_[k].size());
+  }
+  for (int n = 0; n < N; ++n)
+    if (ever[n]) touched_.push_back(n);
+  work_fraction_ = static_cast<double>(work) / (static_cast<double>(N) * rho);
+  t0_.assign(3 * static_cast<size_t>(N) * cols_, 0.0);
+  t1_.assign(3 * static_cast<size_t>(N) * cols_, 0.0);
+  x_.resize(3, N);
+  xp_.resize(3, N);
+  f_.resize(3, N);
+  zero_u_ = Eigen::Matrix3Xd::Zero(3, model_.num_manipulated());
+  contact_.assign(static_cast<size_t>(N), 0);
+  geom_.resize(static_cast<size_t>(S));
+  result_.A.resize(dim_ * static_cast<Eigen::Index>(nodes_.size()), cols_);
+  result_.b.resize(dim_ * static_cast<Eigen::Index>(nodes_.size()));
+}
+
+// T rows are (node, axis), columns the tangent directions (tool l, axis a) -> l * dim + a,
+// row-major: T[(3 n + a) * cols + c]. `prev` holds T[k-1] on entry and T[k+1] on exit.
+void TangentJacobian::tangent_step(int k, int c0, int c1, double* __restrict cur, double* __restrict prev) const {
+  const int C = cols_;
+  const double dt = model_.dt();
+  const double* c = model_.velocity_factor().data();
+  const double* h2m = model_.h2m().data();
+  const NodeKind* kind = model_.kind().data();
+  const int rho = options_.rho;
+  for (int n : active_nodes_[k]) {
+    double* p = prev + 3 * static_cast<size_t>(n) * C;
+    const double* q = cur + 3 * static_cast<size_t>(n) * C;
+    if (kind[n] == NodeKind::kFree) {
+      const double cp = 1.0 + c[n], cn = c[n];
+      for (int r = 0; r < 3; ++r)
+#pragma GCC ivdep
+        for (int col = c0; col < c1; ++col) p[r * C + col] = cp * q[r * C + col] - cn * p[r * C + col];
+    } else {  // manipulated: T[k+1] = T[k] + dt E_l
+      for (int r = 0; r < 3; ++r)
+        for (int col = c0; col < c1; ++col) p[r * C + col] = q[r * C + col];
+      const int l = model_.manipulated_index(n);
+      for (int a = 0; a < dim_; ++a) {
+        const int col = l * dim_ + a;
+        if (col >= c0 && col < c1) p[a * C + col] += dt;
+      }
+    }
+  }
+  const int* si = model_.spring_i().data();
+  const int* sj = model_.spring_j().data();
+  const double* kk = model_.spring_stiffness().data();
+  const auto is_active_free = [&](int n) {
+    return kind[n] == NodeKind::kFree && (!options_.locality || (dist_m_[n] <= k && dist_f_[n] <= rho - 1 - k));
+  };
+  for (int s : active_springs_[k]) {
+    const int i = si[s], j = sj[s];
+    const detail::SpringGeometry& g = geom_[s];
+    const double hi = is_active_free(i) ? h2m[i] : 0.0;
+    const double hj = is_active_free(j) ? -h2m[j] : 0.0;
+    const double kx = kk[3 * s], ky = kk[3 * s + 1], kz = kk[3 * s + 2];
+    const double* ti = cur + 3 * static_cast<size_t>(i) * C;
+    const double* tj = cur + 3 * static_cast<size_t>(j) * C;
+    double* pi = prev + 3 * static_cast<size_t>(i) * C;
+    double* pj = prev + 3 * static_cast<size_t>(j) * C;
+#pragma GCC ivdep
+    for (int col = c0; col < c1; ++col) {
+      const double wx = tj[col] - ti[col], wy = tj[C + col] - ti[C + col], wz = tj[2 * C + col] - ti[2 * C + col];
+      const double bs = g.b * (g.dx * wx + g.dy * wy + g.dz * wz);
+      const double gx = kx * (g.a * wx + bs * g.dx), gy = ky * (g.a * wy + bs * g.dy), gz = kz * (g.a * wz + bs * g.dz);
+      pi[col] += hi * gx;
+      pi[C + col] += hi * gy;
+      pi[2 * C + col] += hi * gz;
+      pj[col] += hj * gx;
+      pj[C + col] += hj * gy;
+      pj[2 * C + col] += hj * gz;
+    }
+  }
+  if (model_.params().table) {  // nodes put back on the table: T_z = 0, tangential scaled
+    const double keep = 1.0 - model_.params().table->friction;
+    for (int n : active_nodes_[k]) {
+      if (!contact_[n] || kind[n] != NodeKind::kFree) continue;
+      double* p = prev + 3 * static_cast<size_t>(n) * C;
+      const double* q = cur + 3 * static_cast<size_t>(n) * C;
+      for (int col = c0; col < c1; ++col) {
+        p[col] = q[col] + keep * (p[col] - q[col]);
+        p[C + col] = q[C + col] + keep * (p[C + col] - q[C + col]);
+        p[2 * C + col] = 0.0;
+      }
+    }
+  }
+}
+
+const DeformationJacobian& TangentJacobian::compute(const Data& data) {
+  MSM_CHECK_SIZE("data.x", data.x.rows(), data.x.cols(), 3, model_.num_nodes());
+  const int C = cols_, rho = options_.rho;
+  for (int n : touched_) {
+    std::fill_n(t0_.begin() + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
+    std::fill_n(t1_.begin() + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
+  }
+  x_ = data.x;
+  xp_ = data.x_prev;
+  const double* fext = data.external_force().data();
+  double* cur = t0_.data();   // T[k]
+  double* prev = t1_.data();  // T[k-1]
+  const int threads = std::min(options_.num_threads, C);
+#ifdef MSM_HAVE_OPENMP
+  if (threads > 1) {
+#pragma omp parallel num_threads(threads)
+    {
+      const int id = omp_get_thread_num(), nt = omp_get_num_threads();
+      const int c0 = C * id / nt, c1 = C * (id + 1) / nt;
+      double* my_cur = cur;
+      double* my_prev = prev;
+      for (int k = 0; k < rho; ++k) {
+#pragma omp single
+        {
+          detail::spring_pass(model_, x_.data(), f_.data(), geom_.data());
+          detail::integrate(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data());
+        }  // implicit barrier
+        tangent_step(k, c0, c1, my_cur, my_prev);
+        std::swap(my_cur, my_prev);
+#pragma omp barrier
+      }
+    }
+    if (rho % 2) std::swap(cur, prev);
+  } else
+#endif
+  {
+    for (int k = 0; k < rho; ++k) {
+      detail::spring_pass(model_, x_.data(), f_.data(), geom_.data());
+      detail::integrate(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data());
+      tangent_step(k, 0, C, cur, prev);
+      std::swap(cur, prev);
+    }
+  }
+  // cur = T[rho], prev = T[rho - 1].
+  const double inv_dt = 1.0 / model_.dt();
+  for (size_t q = 0; q < nodes_.size(); ++q) {
+    const size_t n = static_cast<size_t>(nodes_[q]);
+    for (int a = 0; a < dim_; ++a)
+      for (int col = 0; col < C; ++col)
+        result_.A(dim_ * q + a, col) = (cur[(3 * n + a) * C + col] - prev[(3 * n + a) * C + col]) * inv_dt;
+  }
+  node_velocities(model_, x_, xp_, nodes_, result_.b);
+  return result_;
+}
+
+DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const std::vector<int>& nodes,
+                                     const JacobianOptions& options) {
+  TangentJacobian tj(model, nodes, options);
+  return tj.compute(data);
+}
+
+// ---- finite differences -------------------------------------------------------------------
+
+DeformationJacobian jacobian_finite_difference(const Model& model, const Data& data, const std::vector<int>& nodes,
+                                               const JacobianOptions& options) {
+  check_common(model, nodes, options.rho);
+  MSM_CHECK_ARG(options.fd_velocity > 0, "fd_velocity must be > 0 m/s, got ", options.fd_velocity);
+  const int dim = model.dim(), M = model.num_manipulated(), Q = static_cast<int>(nodes.size());
+  DeformationJacobian r;
+  r.A.resize(dim * Q, dim * M);
+  r.b.resize(dim * Q);
+  Data d(model);
+  const auto rollout = [&](const Eigen::Matrix3Xd& u, Eigen::Ref<Eigen::VectorXd> v) {
+    d = data;
+    advance(model, d, u, options.rho);
+    node_velocities(model, d.x, d.x_prev, nodes, v);
+  };
+  rollout(Eigen::Matrix3Xd::Zero(3, M), r.b);
+  Eigen::VectorXd vp(dim * Q), vm(dim * Q);
+  for (int l = 0; l < M; ++l)
+    for (int a = 0; a < dim; ++a) {
+      Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
+      u(a, l) = options.fd_velocity;
+      rollout(u, vp);
+      u(a, l) = -options.fd_velocity;
+      rollout(u, vm);
+      r.A.col(l * dim + a) = (vp - vm) / (2 * options.fd_velocity);
+    }
+  return r;
+}
+
+// ---- literal propagation-coefficient recursion ---------------------------------------------
+
+namespace {
+/// d f_ij / d x_j of (3.32) with K = diag(k): K [(1 - l0/L) I + l0 d d^T / L^3], d = x_j - x_i.
+Eigen::Matrix3d spring_derivative(const Eigen::Vector3d& d, double l0, const Eigen::Vector3d& k) {
+  const double L = d.norm();
+  const Eigen::Matrix3d inner = k.asDiagonal() * Eigen::Matrix3d::Identity() -
+                                l0 * k.asDiagonal() * (L * L * Eigen::Matrix3d::Identity() - d * d.transpose()) /
+                                    (L * L * L);
+  return inner;
+}
+}  // namespace
+
+PropagationRecursion::PropagationRecursion(const Model& model, const Data& data, std::vector<int> nodes, int rho,
+                                           int history_periods)
+    : model_(model), nodes_(std::move(nodes)), rho_(rho), history_periods_(history_periods) {
+  check_common(model_, nodes_, rho_);
+  MSM_CHECK_ARG(history_periods_ == -1 || history_periods_ >= 1,
+                "history_periods must be -1 (all) or >= 1, got ", history_periods_);
+  MSM_CHECK_ARG((data.x - data.x_prev).cwiseAbs().maxCoeff() == 0.0,
+                "PropagationRecursion: the state at construction must be at rest (x == x_prev): the recursion "
+                "accounts only for tool motions it has seen");
+  adj_ = adjacency(model_.num_nodes(), model_.mesh().springs);
+  adj_spring_.resize(adj_.neighbours.size());
+  std::vector<int> fill(adj_.offsets.begin(), adj_.offsets.end() - 1);
+  for (int s = 0; s < model_.num_springs(); ++s) {
+    adj_spring_[fill[model_.spring_i()[s]]++] = s;
+    adj_spring_[fill[model_.spring_j()[s]]++] = s;
+  }
+}
+
+PropagationRecursion::Entry PropagationRecursion::new_entry(long q, int tool, const Eigen::Vector3d& velocity) const {
+  Entry e{q, tool, velocity, {}, {}};
+  e.cur.assign(static_cast<size_t>(model_.num_nodes()), Eigen::Matrix3d::Zero());
+  e.prev = e.cur;
+  e.cur[model_.manipulated()[tool]] = Eigen::Matrix3d::Identity();  // gamma_{m m} = I (case 4)
+  return e;
+}
+
+// (3.47)-(3.49): gamma(t+dt) = gamma(t) + dt^2/m sum_j df_nj/dx_j (gamma_j - gamma_n) + (1 - dt D/m) delta(t),
+// gathered per node over its springs, the derivative (3.32) evaluated at positions x.
+void PropagationRecursion::propagate(std::vector<Entry>& entries, const Eigen::Matrix3Xd& x) const {
+  const int N = model_.num_nodes();
+  std::vector<Eigen::Matrix3d> J(static_cast<size_t>(model_.num_springs()));
+  for (int s = 0; s < model_.num_springs(); ++s)
+    J[s] = spring_derivative(x.col(model_.spring_j()[s]) - x.col(model_.spring_i()[s]), model_.rest_length()[s],
+                             model_.spring_stiffness().col(s));
+  std::vector<Eigen::Matrix3d> next(static_cast<size_t>(N));
+  for (Entry& e : entries) {
+    for (int n = 0; n < N; ++n) {
+      if (model_.kind()[n] != NodeKind::kFree) {
+        next[n] = e.cur[n];  // tools and fixed nodes: kinematic, coefficient unchanged
+        continue;
+      }
+      Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+      for (int a = adj_.offsets[n]; a < adj_.offsets[n + 1]; ++a) {
+        const int j = adj_.neighbours[a], s = adj_spring_[a];
+        // J[s] is df_{ij}/dx_j for the stored orientation; df_{ji}/dx_i is the same matrix
+        // (it depends on d d^T and |d| only).
+        sum += J[s] * (e.cur[j] - e.cur[n]);
+      }
+      next[n] = e.cur[n] + model_.h2m()[n] * sum + model_.velocity_factor()[n] * (e.cur[n] - e.prev[n]);
+    }
+    e.prev.swap(e.cur);
+    e.cur.swap(next);
+  }
+}
+
+void PropagationRecursion::advance(Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  MSM_CHECK_SIZE("u (tool velocities)", u.rows(), u.cols(), 3, model_.num_manipulated());
+  for (int r = 0; r < rho_; ++r) {
+    propagate(entries_, data.x);
+    step(model_, data, u);
+    for (int l = 0; l < model_.num_manipulated(); ++l) entries_.push_back(new_entry(steps_, l, u.col(l)));
+    ++steps_;
+  }
+  if (history_periods_ > 0) {
+    const long oldest = steps_ - static_cast<long>(history_periods_) * rho_;
+    entries_.erase(std::remove_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.q < oldest; }),
+                   entries_.end());
+  }
+}
+
+DeformationJacobian PropagationRecursion::compute(const Data& data) const {
+  const int dim = model_.dim(), M = model_.num_manipulated(), Q = static_cast<int>(nodes_.size());
+  std::vector<Entry> past = entries_, coming;
+  Data d = data;
+  const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, M);
+  for (int r = 0; r < rho_; ++r) {
+    propagate(past, d.x);
+    propagate(coming, d.x);
+    step(model_, d, zero);
+    for (int l = 0; l < M; ++l) coming.push_back(new_entry(steps_ + r, l, Eigen::Vector3d::Zero()));
+  }
+  DeformationJacobian out;
+  out.A = Eigen::MatrixXd::Zero(dim * Q, dim * M);
+  out.b = Eigen::VectorXd::Zero(dim * Q);
+  for (int f = 0; f < Q; ++f) {
+    const int n = nodes_[f];
+    for (const Entry& e : coming)
+      out.A.block(dim * f, dim * e.tool, dim, dim) += (e.cur[n] - e.prev[n]).topLeftCorner(dim, dim);
+    for (const Entry& e : past)
+      out.b.segment(dim * f, dim) += ((e.cur[n] - e.prev[n]) * e.velocity).head(dim);
+  }
+  return out;
+}
+
+Eigen::Matrix3d PropagationRecursion::gamma(int node, int tool, long q) const {
+  MSM_CHECK_ARG(node >= 0 && node < model_.num_nodes(), "gamma: node ", node, " out of range");
+  MSM_CHECK_ARG(tool >= 0 && tool < model_.num_manipulated(), "gamma: tool ", tool, " out of range");
+  for (const Entry& e : entries_)
+    if (e.q == q && e.tool == tool) return e.cur[node];
+  return Eigen::Matrix3d::Zero();
+}
+
+}  // namespace msm

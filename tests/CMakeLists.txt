@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# tests/cpp/<area>/test_*.cpp -> one GoogleTest binary per area.
+file(GLOB _areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*)
+foreach(_dir ${_areas})
+  if(IS_DIRECTORY ${_dir})
+    get_filename_component(_area ${_dir} NAME)
+    file(GLOB _srcs CONFIGURE_DEPENDS ${_dir}/test_*.cpp)
+    if(_srcs)
+      add_executable(test_${_area} ${_srcs})
+      target_include_directories(test_${_area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+      target_link_libraries(test_${_area} PRIVATE msm::core GTest::gmock GTest::gtest_main)
+      gtest_discover_tests(test_${_area} PROPERTIES LABELS cpp DISCOVERY_TIMEOUT 60)
+    endif()
+  endif()
+endforeach()
+
+# pytest, registered so that one `ctest` runs everything; needs the msmpy package installed
+# in the interpreter CMake found (scripts/setup.sh does this).
+if(MSM_BUILD_PYTHON)
+  add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pytest PROPERTIES LABELS python)
+endif()

@@ -1,0 +1,51 @@
+#pragma once
+// Shared test helpers: relative matrix comparison and the thesis's standard scenes.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <string>
+
+#include "msm/model/model.hpp"
+
+namespace msm::test {
+
+inline double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  const double scale = std::max(a.norm(), b.norm());
+  return scale == 0 ? 0.0 : (a - b).norm() / scale;
+}
+
+#define EXPECT_REL_NEAR(a, b, tol)                                                       \
+  EXPECT_LE(::msm::test::rel_diff((a), (b)), (tol)) << "lhs:\n" << (a) << "\nrhs:\n" << (b)
+
+/// Calls f and checks it throws E with a message containing every one of `parts`.
+template <typename E, typename F>
+void expect_throw_with(F&& f, std::initializer_list<std::string> parts) {
+  try {
+    f();
+    ADD_FAILURE() << "expected an exception";
+  } catch (const E& e) {
+    for (const auto& p : parts) EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(p));
+  }
+}
+
+/// The thesis's sparse 3D block (12.5 x 12.5 x 6.25 cm) at a test-friendly resolution.
+inline Mesh small_block(int nodes = 300) { return make_block({0.125, 0.125, 0.0625}, nodes); }
+
+/// Three tools on the top face and three feature points elsewhere, as in Fig. 3.8.
+struct BlockScene {
+  Mesh mesh;
+  std::vector<int> tools, features;
+};
+inline BlockScene block_scene(int nodes = 300) {
+  BlockScene s{small_block(nodes), {}, {}};
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.0, 0.0, 0.0625), Eigen::Vector3d(0.125, 0.0, 0.0625),
+                                   Eigen::Vector3d(0.0625, 0.125, 0.0625)})
+    s.tools.push_back(nearest_node(s.mesh, p));
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.06, 0.06, 0.0625), Eigen::Vector3d(0.03, 0.09, 0.03),
+                                   Eigen::Vector3d(0.1, 0.1, 0.0)})
+    s.features.push_back(nearest_node(s.mesh, p));
+  return s;
+}
+
+}  // namespace msm::test
