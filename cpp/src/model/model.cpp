@@ -194,9 +194,13 @@ void Data::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& xs, const Eigen::
 namespace {
 void check_u(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
   MSM_CHECK_SIZE("u (tool velocities)", u.rows(), u.cols(), 3, model.num_manipulated());
-  for (Eigen::Index l = 0; l < u.cols(); ++l)
+  for (Eigen::Index l = 0; l < u.cols(); ++l) {
     MSM_CHECK_ARG(u.col(l).allFinite(), "u: velocity of tool ", l, " (node ", model.manipulated()[l],
                   ") is not finite");
+    for (int a = model.dim(); a < 3; ++a)
+      MSM_CHECK_ARG(u(a, l) == 0.0, "u: tool ", l, " has a non-zero ", "xyz"[a], " velocity (", u(a, l),
+                    " m/s) in a ", model.dim(), "D model");
+  }
 }
 
 void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {

@@ -1,0 +1,283 @@
+// The three ways of computing A and b of (3.69) agree, and reproduce the thesis's closed
+// forms and properties.
+#include <cmath>
+
+#include "common/helpers.hpp"
+#include "msm/jacobian/deformation_jacobian.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+using test::rel_diff;
+
+/// A scene: model, nodes of interest, and a deterministic sequence of tool commands that
+/// leaves the object deformed and moving.
+struct Scene {
+  Model model;
+  std::vector<int> nodes;
+  int rho;
+};
+
+Eigen::Matrix3Xd command(const Model& model, int period, double amplitude) {
+  Eigen::Matrix3Xd u(3, model.num_manipulated());
+  for (int l = 0; l < u.cols(); ++l)
+    for (int a = 0; a < 3; ++a)
+      u(a, l) = a < model.dim() ? amplitude * std::sin(1.3 * period + 2.1 * l + 0.7 * a + 0.4) : 0.0;
+  return u;
+}
+
+/// Drives `data` (and a recursion started at rest) through `periods` control periods.
+PropagationRecursion drive(const Scene& s, Data& data, int periods, double amplitude) {
+  PropagationRecursion rec(s.model, data, s.nodes, s.rho);
+  for (int p = 0; p < periods; ++p) rec.advance(data, command(s.model, p, amplitude));
+  return rec;
+}
+
+Scene chain_scene() {
+  return {Model(make_chain(15, 0.14), ModelParams{}, {0, 14}), {4, 7, 10}, 10};
+}
+Scene disc_scene() {
+  const Mesh m = make_disc(0.1, 120);
+  std::vector<int> tools = {nearest_node(m, {0.1, 0, 0}), nearest_node(m, {-0.05, 0.0866, 0}),
+                            nearest_node(m, {-0.05, -0.0866, 0})};
+  std::vector<int> feats = {nearest_node(m, {0.03, 0.02, 0}), nearest_node(m, {-0.04, 0.0, 0}),
+                            nearest_node(m, {0.0, -0.06, 0})};
+  return {Model(m, ModelParams{}, tools), feats, 20};
+}
+Scene block_scene() {
+  const test::BlockScene b = test::block_scene();
+  return {Model(b.mesh, ModelParams{}, b.tools), b.features, 20};
+}
+
+struct Case {
+  const char* name;
+  Scene (*make)();
+  int dim;
+};
+class ThreeMethods : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ThreeMethods, AgreeInADeformedMovingState) {
+  const Scene s = GetParam().make();
+  Data data(s.model);
+  const double amplitude = 0.02;  // m/s
+  const PropagationRecursion rec = drive(s, data, 6, amplitude);
+  ASSERT_GT(kinetic_energy(s.model, data), 0);  // moving
+  ASSERT_GT(max_stretch_ratio(s.model, data.x), 1.001);  // deformed
+  JacobianOptions opt;
+  opt.rho = s.rho;
+  const DeformationJacobian tan = jacobian_tangent(s.model, data, s.nodes, opt);
+  const DeformationJacobian fd = jacobian_finite_difference(s.model, data, s.nodes, opt);
+  const DeformationJacobian lit = rec.compute(data);
+  const int d = GetParam().dim, Q = static_cast<int>(s.nodes.size()), M = s.model.num_manipulated();
+  ASSERT_EQ(tan.A.rows(), d * Q);
+  ASSERT_EQ(tan.A.cols(), d * M);
+  ASSERT_EQ(lit.A.rows(), d * Q);
+  ASSERT_GT(tan.A.norm(), 1e-3);
+  // Finite differences: central, eps = 1e-5 m/s; truncation O(eps^2) and round-off
+  // ~1e-17 m / (dt eps) ~ 1e-9 relative, so 1e-6 has a wide margin.
+  EXPECT_REL_NEAR(tan.A, fd.A, 1e-6);
+  // The recursion linearises along the same free-response trajectory: same numbers, other
+  // arithmetic (3x3 blocks gathered per node vs the scalar form scattered per spring).
+  EXPECT_REL_NEAR(tan.A, lit.A, 1e-12);
+  // b: tangent and finite differences both take the nonlinear free response.
+  EXPECT_REL_NEAR(tan.b, fd.b, 1e-14);
+  ASSERT_GT(tan.b.norm(), 1e-5);
+  if (d == 1) {
+    // A 1D chain in tension is linear: superposing the past displacements is exact.
+    EXPECT_REL_NEAR(tan.b, lit.b, 1e-10);
+  } else {
+    // The recursion's b superposes the linearised effect of every past displacement, so it
+    // differs from the nonlinear free response by O(deformation): a few % here, and halving
+    // the commands halves the gap (checked in RecursionBGapIsFirstOrderInTheDeformation).
+    EXPECT_LT(rel_diff(tan.b, lit.b), 0.1);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, ThreeMethods,
+                         ::testing::Values(Case{"chain1D", chain_scene, 1}, Case{"disc2D", disc_scene, 2},
+                                           Case{"block3D", block_scene, 3}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Recursion, BGapIsFirstOrderInTheDeformation) {
+  for (Scene (*make)() : {disc_scene, block_scene}) {
+    double gap[2];
+    for (int k = 0; k < 2; ++k) {
+      const Scene s = make();
+      Data data(s.model);
+      const PropagationRecursion rec = drive(s, data, 6, 0.02 / (1 << k));
+      JacobianOptions opt;
+      opt.rho = s.rho;
+      gap[k] = rel_diff(jacobian_tangent(s.model, data, s.nodes, opt).b, rec.compute(data).b);
+    }
+    EXPECT_NEAR(gap[0] / gap[1], 2.0, 0.3);
+  }
+}
+
+TEST(Recursion, ReproducesThe1DClosedForms) {
+  // One tool at node 0 of a chain (thesis Fig. 3.2, P1 = node 0). Thesis time t_k is step k
+  // here and Delta_1(t_{q+1}) is the tool displacement of step q.
+  const Model model(make_chain(6, 0.05), ModelParams{}, {0});
+  const double h = model.h2m()[1], c = model.velocity_factor()[1], K = 13.0;
+  Data data(model);
+  PropagationRecursion rec(model, data, {1}, 1);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, 1);
+  u(0, 0) = 0.01;
+  rec.advance(data, u);
+  rec.advance(data, u);
+  EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), h * K, 1e-18);  // (3.7): gamma21^(0)(t2)
+  EXPECT_EQ(rec.gamma(2, 0, 0)(0, 0), 0.0);              // P3 has not moved yet
+  rec.advance(data, u);
+  const double g2 = h * K;
+  EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), g2 + c * g2 + h * K * (1 - g2) - h * K * g2, 1e-17);  // (3.12)
+  EXPECT_NEAR(rec.gamma(1, 0, 1)(0, 0), h * K, 1e-18);                                        // (3.13)
+  EXPECT_NEAR(rec.gamma(2, 0, 0)(0, 0), h * K * g2, 1e-18);                                   // (3.15)
+  EXPECT_EQ(rec.gamma(1, 0, 2)(0, 0), 0.0);  // the last displacement reaches P2 one step later
+  EXPECT_EQ(rec.gamma(3, 0, 0)(0, 0), 0.0);  // and P4 at t4
+  // (3.11): the simulated position is the superposition of the displacements.
+  const double delta = u(0, 0) * model.dt();
+  const double predicted = (rec.gamma(1, 0, 0)(0, 0) + rec.gamma(1, 0, 1)(0, 0) + rec.gamma(1, 0, 2)(0, 0)) * delta;
+  EXPECT_NEAR(data.x(0, 1) - model.mesh().nodes(0, 1), predicted, 1e-17);  // a few ulp of x
+}
+
+TEST(Jacobian, PropagationDelayGivesAZeroBlockUntilRhoReachesTheNode) {
+  // Node r springs from the only tool: A is exactly 0 for rho < r + 1 (3.1.3.1).
+  const int r = 5;
+  const Model model(make_chain(12, 0.11), ModelParams{}, {0});
+  Data data(model);
+  for (int rho = 1; rho <= r + 1; ++rho) {
+    JacobianOptions opt;
+    opt.rho = rho;
+    const double a_t = jacobian_tangent(model, data, {r}, opt).A(0, 0);
+    const double a_f = jacobian_finite_difference(model, data, {r}, opt).A(0, 0);
+    if (rho < r + 1) {
+      EXPECT_EQ(a_t, 0.0) << "rho " << rho;
+      EXPECT_EQ(a_f, 0.0) << "rho " << rho;
+    } else {
+      EXPECT_GT(a_t, 0.0);
+      // The first non-zero entry is tiny (~(dt^2 k/m)^r); finite differences resolve it
+      // only to their absolute round-off, ~1e-17 m / (dt eps) ~ 1e-9.
+      EXPECT_NEAR(a_t, a_f, 1e-9);
+    }
+  }
+  // The same in 3D: the rows of a node 4 springs from every tool vanish for rho <= 4.
+  const Scene s = block_scene();
+  const std::vector<int> hops = hop_distances(s.model.mesh(), s.model.manipulated());
+  const int far = static_cast<int>(std::find(hops.begin(), hops.end(), 4) - hops.begin());
+  ASSERT_LT(far, s.model.num_nodes());
+  Data d3(s.model);
+  JacobianOptions opt;
+  opt.rho = 4;
+  EXPECT_EQ(jacobian_tangent(s.model, d3, {far}, opt).A.norm(), 0.0);
+  opt.rho = 5;
+  EXPECT_GT(jacobian_tangent(s.model, d3, {far}, opt).A.norm(), 0.0);
+}
+
+TEST(Jacobian, PredictionErrorShrinksQuadraticallyWithTheCommand) {
+  const Scene s = block_scene();
+  Data data(s.model);
+  drive(s, data, 5, 0.02);
+  JacobianOptions opt;
+  const DeformationJacobian J = jacobian_tangent(s.model, data, s.nodes, opt);
+  const Eigen::Matrix3Xd dir = command(s.model, 11, 1.0);
+  double err[3];
+  for (int k = 0; k < 3; ++k) {
+    const double scale = 0.04 / (1 << k);  // m/s
+    const Eigen::Matrix3Xd u = scale * dir;
+    Data d = data;
+    advance(s.model, d, u, opt.rho);
+    Eigen::VectorXd v(3 * s.nodes.size());
+    for (size_t q = 0; q < s.nodes.size(); ++q)
+      v.segment<3>(3 * q) = (d.x.col(s.nodes[q]) - d.x_prev.col(s.nodes[q])) / s.model.dt();
+    const Eigen::VectorXd pred = J.A * Eigen::Map<const Eigen::VectorXd>(u.data(), u.size()) + J.b;
+    err[k] = (v - pred).norm();
+    EXPECT_LT(err[k], 0.05 * (pred - J.b).norm());
+  }
+  EXPECT_NEAR(err[0] / err[1], 4.0, 0.5);
+  EXPECT_NEAR(err[1] / err[2], 4.0, 0.5);
+}
+
+TEST(Jacobian, LocalityAndThreadsChangeNothing) {
+  const Scene s = block_scene();
+  Data data(s.model);
+  drive(s, data, 4, 0.02);
+  JacobianOptions opt;
+  TangentJacobian local(s.model, s.nodes, opt);
+  const DeformationJacobian a = local.compute(data);
+  EXPECT_LT(local.work_fraction(), 0.9);
+  opt.locality = false;
+  TangentJacobian full(s.model, s.nodes, opt);
+  const DeformationJacobian b = full.compute(data);
+  EXPECT_EQ(full.work_fraction(), 1.0);
+  EXPECT_LE(rel_diff(a.A, b.A), 1e-15);
+  EXPECT_EQ(a.b, b.b);
+  opt.locality = true;
+  opt.num_threads = 2;
+  const DeformationJacobian c = jacobian_tangent(s.model, data, s.nodes, opt);
+  EXPECT_EQ(a.A, c.A);  // threads split columns: same arithmetic, same bits
+  EXPECT_EQ(a.b, c.b);
+  // Repeated calls on the same object give the same result (buffers are reset).
+  EXPECT_EQ(local.compute(data).A, a.A);
+}
+
+TEST(Jacobian, AllSurfaceNodesAsNodesOfInterest) {
+  const Scene s = block_scene();
+  Data data(s.model);
+  drive(s, data, 3, 0.02);
+  const std::vector<int>& surf = s.model.mesh().surface_nodes;
+  JacobianOptions opt;
+  const DeformationJacobian tan = jacobian_tangent(s.model, data, surf, opt);
+  ASSERT_EQ(tan.A.rows(), 3 * static_cast<int>(surf.size()));
+  EXPECT_REL_NEAR(tan.A, jacobian_finite_difference(s.model, data, surf, opt).A, 1e-6);
+}
+
+TEST(Jacobian, AgreesWithFiniteDifferencesOnATable) {
+  const test::BlockScene b = test::block_scene(150);
+  ModelParams p;
+  p.gravity = Eigen::Vector3d(0, 0, -9.81);
+  p.table = TablePlane{0.0, 0.5};
+  const Model model(b.mesh, p, b.tools);
+  Data data(model);
+  advance(model, data, Eigen::Matrix3Xd::Zero(3, 3), 2000);  // settle on the table
+  JacobianOptions opt;
+  opt.fd_velocity = 1e-7;  // small enough that no node changes contact state
+  const DeformationJacobian tan = jacobian_tangent(model, data, b.features, opt);
+  EXPECT_REL_NEAR(tan.A, jacobian_finite_difference(model, data, b.features, opt).A, 1e-5);
+}
+
+TEST(Jacobian, DiagnosticsReportRankAndConditioning) {
+  const Model model(make_chain(12, 0.11), ModelParams{}, {0, 11});
+  Data data(model);
+  JacobianOptions opt;
+  opt.rho = 8;
+  const JacobianDiagnostics full = diagnose(jacobian_tangent(model, data, {3, 8}, opt).A);
+  EXPECT_EQ(full.rank, 2);
+  EXPECT_TRUE(std::isfinite(full.condition_number));
+  opt.rho = 3;  // node 5 is 5 springs from tool 0 and 6 from tool 11: its row is zero
+  const JacobianDiagnostics deficient = diagnose(jacobian_tangent(model, data, {1, 5}, opt).A);
+  EXPECT_EQ(deficient.rank, 1);
+  EXPECT_TRUE(std::isinf(deficient.condition_number));
+  EXPECT_EQ(deficient.singular_values[1], 0.0);
+}
+
+TEST(Jacobian, BadArgumentsNameTheProblem) {
+  const Model model(make_chain(5, 0.1), ModelParams{}, {0});
+  const Model no_tools(make_chain(5, 0.1), ModelParams{});
+  Data data(model);
+  expect_throw_with<std::invalid_argument>([&] { jacobian_tangent(model, data, {2, 9}); },
+                                           {"nodes of interest[1]", "node 9"});
+  expect_throw_with<std::invalid_argument>([&] { jacobian_tangent(no_tools, data, {2}); }, {"no manipulated"});
+  JacobianOptions opt;
+  opt.rho = 0;
+  expect_throw_with<std::invalid_argument>([&] { jacobian_finite_difference(model, data, {2}, opt); }, {"rho"});
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, 1);
+  u(1, 0) = 0.1;
+  expect_throw_with<std::invalid_argument>([&] { step(model, data, u); }, {"tool 0", "y velocity", "1D model"});
+  u.setZero();
+  u(0, 0) = 0.1;
+  step(model, data, u);
+  expect_throw_with<std::invalid_argument>([&] { PropagationRecursion(model, data, {2}, 3); }, {"at rest"});
+}
+
+}  // namespace
+}  // namespace msm
