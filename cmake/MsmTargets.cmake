@@ -25,7 +25,11 @@ add_library(msm_compile_options INTERFACE)
 target_compile_options(msm_compile_options INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>
   # GCC 12 reports false positives inside its own AVX-512 intrinsics used by Eigen.
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
+  # `omp simd` hints in the kernels (no OpenMP runtime needed).
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fopenmp-simd>
+  # sqrt need not set errno: lets the compiler inline and vectorise it.
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 if(MSM_NATIVE_ARCH)
   target_compile_options(msm_compile_options INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
 endif()

@@ -63,90 +63,105 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
   cols_ = dim_ * model_.num_manipulated();
   dist_m_ = hop_distances(model_.mesh(), model_.manipulated());
   dist_f_ = hop_distances(model_.mesh(), nodes_);
-  const auto active = [&](int n, int k) {
-    return !options_.locality || (dist_m_[n] <= k && dist_f_[n] <= rho - 1 - k);
-  };
-  active_nodes_.resize(static_cast<size_t>(rho));
-  active_springs_.resize(static_cast<size_t>(rho));
+  const NodeKind* kind = model_.kind().data();
+  tan_nodes_.resize(static_cast<size_t>(rho));
+  tan_springs_.resize(static_cast<size_t>(rho));
   std::vector<unsigned char> ever(static_cast<size_t>(N), 0);
   long work = 0;
   for (int k = 0; k < rho; ++k) {
-    for (int n = 0; n < N; ++n)
-      if (active(n, k) && model_.kind()[n] != NodeKind::kFixed) {
-        active_nodes_[k].push_back(n);
+    for (int n = 0; n < N; ++n) {
+      if (active(n, k) && kind[n] != NodeKind::kFixed) {
+        tan_nodes_[k].push_back(n);
         ever[n] = 1;
       }
+    }
     for (int s = 0; s < S; ++s) {
       const int i = model_.spring_i()[s], j = model_.spring_j()[s];
-      const bool ai = active(i, k) && model_.kind()[i] == NodeKind::kFree;
-      const bool aj = active(j, k) && model_.kind()[j] == NodeKind::kFree;
-      if (ai || aj) active_springs_[k].push_back(s);
+      const bool ai = active(i, k) && kind[i] == NodeKind::kFree;
+      const bool aj = active(j, k) && kind[j] == NodeKind::kFree;
+      if (ai || aj) tan_springs_[k].push_back(s);
     }
-    work += static_cast<long>(active_nodes_[k].size());
+    work += static_cast<long>(tan_nodes_[k].size());
   }
   for (int n = 0; n < N; ++n)
     if (ever[n]) touched_.push_back(n);
   work_fraction_ = static_cast<double>(work) / (static_cast<double>(N) * rho);
-  t0_.assign(3 * static_cast<size_t>(N) * cols_, 0.0);
-  t1_.assign(3 * static_cast<size_t>(N) * cols_, 0.0);
+  const int threads = std::min(options_.num_threads, cols_);
+  columns_.resize(static_cast<size_t>(threads));
+  for (int t = 0; t < threads; ++t) {
+    Columns& c = columns_[t];
+    c.c0 = cols_ * t / threads;
+    c.c1 = cols_ * (t + 1) / threads;
+    c.t0.assign(3 * static_cast<size_t>(N) * (c.c1 - c.c0), 0.0);
+    c.t1 = c.t0;
+  }
   x_.resize(3, N);
   xp_.resize(3, N);
   f_.resize(3, N);
   zero_u_ = Eigen::Matrix3Xd::Zero(3, model_.num_manipulated());
   contact_.assign(static_cast<size_t>(N), 0);
-  geom_.resize(static_cast<size_t>(S));
+  geom_.resize(S);
   result_.A.resize(dim_ * static_cast<Eigen::Index>(nodes_.size()), cols_);
   result_.b.resize(dim_ * static_cast<Eigen::Index>(nodes_.size()));
 }
 
-// T rows are (node, axis), columns the tangent directions (tool l, axis a) -> l * dim + a,
-// row-major: T[(3 n + a) * cols + c]. `prev` holds T[k-1] on entry and T[k+1] on exit.
-void TangentJacobian::tangent_step(int k, int c0, int c1, double* __restrict cur, double* __restrict prev) const {
-  const int C = cols_;
+bool TangentJacobian::active(int n, int k) const {
+  return !options_.locality || (dist_m_[n] <= k && dist_f_[n] <= options_.rho - 1 - k);
+}
+
+// The free response: one model step with the tools held still. Afterwards xp_ holds x[k],
+// the positions the tangent of step k is linearised at.
+void TangentJacobian::nominal_step(const double* fext) {
+  detail::spring_pass(model_, x_.data(), f_.data(), geom_, true);
+  detail::integrate(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data());
+}
+
+// T rows are (node, axis); the columns of a thread are the tangent directions (tool l,
+// axis a) -> l * dim + a in [c0, c1), stored row-major with C = c1 - c0 columns:
+// T[(3 n + a) * C + (col - c0)]. `prev` holds T[k-1] on entry and T[k+1] on exit.
+void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur, double* __restrict prev) const {
+  const int C = cols.c1 - cols.c0;
   const double dt = model_.dt();
   const double* c = model_.velocity_factor().data();
   const double* h2m = model_.h2m().data();
   const NodeKind* kind = model_.kind().data();
-  const int rho = options_.rho;
-  for (int n : active_nodes_[k]) {
+  for (int n : tan_nodes_[k]) {
     double* p = prev + 3 * static_cast<size_t>(n) * C;
     const double* q = cur + 3 * static_cast<size_t>(n) * C;
     if (kind[n] == NodeKind::kFree) {
       const double cp = 1.0 + c[n], cn = c[n];
-      for (int r = 0; r < 3; ++r)
-#pragma GCC ivdep
-        for (int col = c0; col < c1; ++col) p[r * C + col] = cp * q[r * C + col] - cn * p[r * C + col];
+#pragma omp simd
+      for (int r = 0; r < 3 * C; ++r) p[r] = cp * q[r] - cn * p[r];
     } else {  // manipulated: T[k+1] = T[k] + dt E_l
-      for (int r = 0; r < 3; ++r)
-        for (int col = c0; col < c1; ++col) p[r * C + col] = q[r * C + col];
+      std::copy(q, q + 3 * C, p);
       const int l = model_.manipulated_index(n);
       for (int a = 0; a < dim_; ++a) {
         const int col = l * dim_ + a;
-        if (col >= c0 && col < c1) p[a * C + col] += dt;
+        if (col >= cols.c0 && col < cols.c1) p[a * C + col - cols.c0] += dt;
       }
     }
   }
   const int* si = model_.spring_i().data();
   const int* sj = model_.spring_j().data();
   const double* kk = model_.spring_stiffness().data();
-  const auto is_active_free = [&](int n) {
-    return kind[n] == NodeKind::kFree && (!options_.locality || (dist_m_[n] <= k && dist_f_[n] <= rho - 1 - k));
-  };
-  for (int s : active_springs_[k]) {
+  const double* x = xp_.data();  // x[k]
+  const bool iso = model_.isotropic();  // then a and b include k
+  for (int s : tan_springs_[k]) {
     const int i = si[s], j = sj[s];
-    const detail::SpringGeometry& g = geom_[s];
-    const double hi = is_active_free(i) ? h2m[i] : 0.0;
-    const double hj = is_active_free(j) ? -h2m[j] : 0.0;
-    const double kx = kk[3 * s], ky = kk[3 * s + 1], kz = kk[3 * s + 2];
+    const double hi = kind[i] == NodeKind::kFree && active(i, k) ? h2m[i] : 0.0;
+    const double hj = kind[j] == NodeKind::kFree && active(j, k) ? -h2m[j] : 0.0;
+    const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
+    const double ga = geom_.a[s], gb = geom_.b[s];
+    const double kx = iso ? 1.0 : kk[3 * s], ky = iso ? 1.0 : kk[3 * s + 1], kz = iso ? 1.0 : kk[3 * s + 2];
     const double* ti = cur + 3 * static_cast<size_t>(i) * C;
     const double* tj = cur + 3 * static_cast<size_t>(j) * C;
     double* pi = prev + 3 * static_cast<size_t>(i) * C;
     double* pj = prev + 3 * static_cast<size_t>(j) * C;
-#pragma GCC ivdep
-    for (int col = c0; col < c1; ++col) {
+#pragma omp simd
+    for (int col = 0; col < C; ++col) {
       const double wx = tj[col] - ti[col], wy = tj[C + col] - ti[C + col], wz = tj[2 * C + col] - ti[2 * C + col];
-      const double bs = g.b * (g.dx * wx + g.dy * wy + g.dz * wz);
-      const double gx = kx * (g.a * wx + bs * g.dx), gy = ky * (g.a * wy + bs * g.dy), gz = kz * (g.a * wz + bs * g.dz);
+      const double bs = gb * (dx * wx + dy * wy + dz * wz);
+      const double gx = kx * (ga * wx + bs * dx), gy = ky * (ga * wy + bs * dy), gz = kz * (ga * wz + bs * dz);
       pi[col] += hi * gx;
       pi[C + col] += hi * gy;
       pi[2 * C + col] += hi * gz;
@@ -157,11 +172,11 @@ void TangentJacobian::tangent_step(int k, int c0, int c1, double* __restrict cur
   }
   if (model_.params().table) {  // nodes put back on the table: T_z = 0, tangential scaled
     const double keep = 1.0 - model_.params().table->friction;
-    for (int n : active_nodes_[k]) {
+    for (int n : tan_nodes_[k]) {
       if (!contact_[n] || kind[n] != NodeKind::kFree) continue;
       double* p = prev + 3 * static_cast<size_t>(n) * C;
       const double* q = cur + 3 * static_cast<size_t>(n) * C;
-      for (int col = c0; col < c1; ++col) {
+      for (int col = 0; col < C; ++col) {
         p[col] = q[col] + keep * (p[col] - q[col]);
         p[C + col] = q[C + col] + keep * (p[C + col] - q[C + col]);
         p[2 * C + col] = 0.0;
@@ -172,54 +187,59 @@ void TangentJacobian::tangent_step(int k, int c0, int c1, double* __restrict cur
 
 const DeformationJacobian& TangentJacobian::compute(const Data& data) {
   MSM_CHECK_SIZE("data.x", data.x.rows(), data.x.cols(), 3, model_.num_nodes());
-  const int C = cols_, rho = options_.rho;
-  for (int n : touched_) {
-    std::fill_n(t0_.begin() + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
-    std::fill_n(t1_.begin() + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
+  const int rho = options_.rho;
+  for (Columns& c : columns_) {
+    const size_t w = 3 * static_cast<size_t>(c.c1 - c.c0);
+    for (int n : touched_) {
+      std::fill_n(c.t0.begin() + n * w, w, 0.0);
+      std::fill_n(c.t1.begin() + n * w, w, 0.0);
+    }
   }
   x_ = data.x;
   xp_ = data.x_prev;
   const double* fext = data.external_force().data();
-  double* cur = t0_.data();   // T[k]
-  double* prev = t1_.data();  // T[k-1]
-  const int threads = std::min(options_.num_threads, C);
+  const int threads = static_cast<int>(columns_.size());
 #ifdef MSM_HAVE_OPENMP
   if (threads > 1) {
 #pragma omp parallel num_threads(threads)
     {
-      const int id = omp_get_thread_num(), nt = omp_get_num_threads();
-      const int c0 = C * id / nt, c1 = C * (id + 1) / nt;
-      double* my_cur = cur;
-      double* my_prev = prev;
+      Columns& mine = columns_[omp_get_thread_num()];
+      double* cur = mine.t0.data();   // T[k]
+      double* prev = mine.t1.data();  // T[k-1]
       for (int k = 0; k < rho; ++k) {
 #pragma omp single
-        {
-          detail::spring_pass(model_, x_.data(), f_.data(), geom_.data());
-          detail::integrate(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data());
-        }  // implicit barrier
-        tangent_step(k, c0, c1, my_cur, my_prev);
-        std::swap(my_cur, my_prev);
-#pragma omp barrier
+        nominal_step(fext);  // implicit barrier: geometry of step k ready for all
+        tangent_step(k, mine, cur, prev);
+        std::swap(cur, prev);
       }
     }
-    if (rho % 2) std::swap(cur, prev);
   } else
 #endif
   {
-    for (int k = 0; k < rho; ++k) {
-      detail::spring_pass(model_, x_.data(), f_.data(), geom_.data());
-      detail::integrate(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data());
-      tangent_step(k, 0, C, cur, prev);
-      std::swap(cur, prev);
+    for (Columns& mine : columns_) {  // one share unless OpenMP is off
+      double* cur = mine.t0.data();
+      double* prev = mine.t1.data();
+      x_ = data.x;
+      xp_ = data.x_prev;
+      for (int k = 0; k < rho; ++k) {
+        nominal_step(fext);
+        tangent_step(k, mine, cur, prev);
+        std::swap(cur, prev);
+      }
     }
   }
-  // cur = T[rho], prev = T[rho - 1].
+  // After an even number of swaps T[rho] is back in t0, else in t1.
   const double inv_dt = 1.0 / model_.dt();
-  for (size_t q = 0; q < nodes_.size(); ++q) {
-    const size_t n = static_cast<size_t>(nodes_[q]);
-    for (int a = 0; a < dim_; ++a)
-      for (int col = 0; col < C; ++col)
-        result_.A(dim_ * q + a, col) = (cur[(3 * n + a) * C + col] - prev[(3 * n + a) * C + col]) * inv_dt;
+  for (const Columns& mine : columns_) {
+    const double* cur = rho % 2 ? mine.t1.data() : mine.t0.data();
+    const double* prev = rho % 2 ? mine.t0.data() : mine.t1.data();
+    const int C = mine.c1 - mine.c0;
+    for (size_t q = 0; q < nodes_.size(); ++q) {
+      const size_t n = static_cast<size_t>(nodes_[q]);
+      for (int a = 0; a < dim_; ++a)
+        for (int col = 0; col < C; ++col)
+          result_.A(dim_ * q + a, mine.c0 + col) = (cur[(3 * n + a) * C + col] - prev[(3 * n + a) * C + col]) * inv_dt;
+    }
   }
   node_velocities(model_, x_, xp_, nodes_, result_.b);
   return result_;
@@ -283,7 +303,9 @@ PropagationRecursion::PropagationRecursion(const Model& model, const Data& data,
   MSM_CHECK_ARG((data.x - data.x_prev).cwiseAbs().maxCoeff() == 0.0,
                 "PropagationRecursion: the state at construction must be at rest (x == x_prev): the recursion "
                 "accounts only for tool motions it has seen");
-  adj_ = adjacency(model_.num_nodes(), model_.mesh().springs);
+  Eigen::Matrix2Xi springs(2, model_.num_springs());
+  for (int s = 0; s < model_.num_springs(); ++s) springs.col(s) << model_.spring_i()[s], model_.spring_j()[s];
+  adj_ = adjacency(model_.num_nodes(), springs);
   adj_spring_.resize(adj_.neighbours.size());
   std::vector<int> fill(adj_.offsets.begin(), adj_.offsets.end() - 1);
   for (int s = 0; s < model_.num_springs(); ++s) {

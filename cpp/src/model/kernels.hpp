@@ -15,45 +15,88 @@ inline double spring_length(const double* x, int i, int j) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-/// Spring forces at x (3 x N, column-major) into f (zeroed here). Stores the geometry when
-/// `geom` is not null. Throws DivergenceError naming the spring if one is stretched past
-/// model.params().max_stretch or its length is not finite; f is then unspecified.
-inline void spring_pass(const Model& model, const double* __restrict x, double* __restrict f,
-                        SpringGeometry* __restrict geom) {
-  const int S = model.num_springs();
-  const int* si = model.spring_i().data();
-  const int* sj = model.spring_j().data();
-  const double* l0 = model.rest_length().data();
-  const double* k = model.spring_stiffness().data();
+[[noreturn]] inline void throw_divergence(const Model& model, const double* x) {
   const double limit = model.params().max_stretch;
-  std::fill(f, f + 3 * static_cast<size_t>(model.num_nodes()), 0.0);
-  bool bad = false;
+  for (int s = 0; s < model.num_springs(); ++s) {
+    const int i = model.spring_i()[s], j = model.spring_j()[s];
+    const double L = spring_length(x, i, j), l0 = model.rest_length()[s];
+    if (!(L <= limit * l0))
+      throw DivergenceError(detail::concat("simulation diverged: spring ", model.spring_mesh_index()[s], " (nodes ", i,
+                                           ", ", j, ") has length ", L, " m = ", L / l0,
+                                           " x its rest length (limit params.max_stretch = ", limit, ")"));
+  }
+  throw DivergenceError("simulation diverged: non-finite spring geometry");
+}
+
+/// Pass 1, vectorised (no writes to shared nodes): a (and b if `with_b`) of every spring
+/// at x (3 x N, column-major), times k for an isotropic model. Throws DivergenceError
+/// naming the spring if one is stretched past params.max_stretch or is not finite.
+template <bool kIso>
+inline void geometry_pass(const Model& model, const double* __restrict x, SpringGeometry& g, bool with_b) {
+  const int S = model.num_springs();
+  const int* __restrict si = model.spring_i().data();
+  const int* __restrict sj = model.spring_j().data();
+  const double* __restrict l0 = model.rest_length().data();
+  const double* __restrict k = model.spring_stiffness().data();
+  double* __restrict ga = g.a.data();
+  double* __restrict gb = g.b.data();
+  const double inv_limit = 1.0 / model.params().max_stretch;
+  int bad = 0;
+#pragma omp simd reduction(| : bad)
   for (int s = 0; s < S; ++s) {
     const int i = si[s], j = sj[s];
     const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
     const double L = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = 1.0 / L;
     const double ratio = l0[s] * inv;  // l0 / L
-    const double a = (L - l0[s]) * inv;  // 1 - l0/L, exactly 0 at rest
-    bad |= !(ratio * limit >= 1.0);  // L / l0 > limit, or NaN
-    const double fx = k[3 * s] * a * dx, fy = k[3 * s + 1] * a * dy, fz = k[3 * s + 2] * a * dz;
-    f[3 * i] += fx;
-    f[3 * i + 1] += fy;
-    f[3 * i + 2] += fz;
-    f[3 * j] -= fx;
-    f[3 * j + 1] -= fy;
-    f[3 * j + 2] -= fz;
-    if (geom) geom[s] = {dx, dy, dz, a, ratio * inv * inv};
+    bad |= !(ratio >= inv_limit);      // L / l0 > limit, or NaN
+    const double scale = kIso ? k[3 * s] : 1.0;
+    ga[s] = scale * ((L - l0[s]) * inv);  // 1 - l0/L, exactly 0 at rest
+    if (with_b) gb[s] = scale * (ratio * inv * inv);  // l0 / L^3
   }
-  if (bad) {  // find and name the first offending spring (off the hot path)
-    for (int s = 0; s < S; ++s) {
-      const int i = si[s], j = sj[s];
-      const double L = spring_length(x, i, j);
-      if (!(L <= limit * l0[s]))
-        throw DivergenceError(detail::concat("simulation diverged: spring ", s, " (nodes ", i, ", ", j,
-                                             ") has length ", L, " m = ", L / l0[s],
-                                             " x its rest length (limit params.max_stretch = ", limit, ")"));
+  if (bad) throw_divergence(model, x);
+}
+
+/// Pass 2: f = sum of spring forces K a d (f zeroed here). Springs are sorted by their
+/// lower node i, whose force is accumulated in registers; only f_j is scattered.
+template <bool kIso>
+inline void force_pass(const Model& model, const double* __restrict x, const SpringGeometry& g, double* __restrict f) {
+  const int N = model.num_nodes();
+  const int* __restrict sj = model.spring_j().data();
+  const int* __restrict row = model.row_start().data();
+  const double* __restrict k = model.spring_stiffness().data();
+  const double* __restrict ga = g.a.data();
+  std::fill(f, f + 3 * static_cast<size_t>(N), 0.0);
+  for (int i = 0; i < N; ++i) {
+    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+    double ax = 0, ay = 0, az = 0;
+    for (int s = row[i]; s < row[i + 1]; ++s) {
+      const int j = sj[s];
+      const double kx = kIso ? ga[s] : k[3 * s] * ga[s];
+      const double ky = kIso ? ga[s] : k[3 * s + 1] * ga[s];
+      const double kz = kIso ? ga[s] : k[3 * s + 2] * ga[s];
+      const double fx = kx * (x[3 * j] - xi), fy = ky * (x[3 * j + 1] - yi), fz = kz * (x[3 * j + 2] - zi);
+      ax += fx;
+      ay += fy;
+      az += fz;
+      f[3 * j] -= fx;
+      f[3 * j + 1] -= fy;
+      f[3 * j + 2] -= fz;
     }
+    f[3 * i] += ax;
+    f[3 * i + 1] += ay;
+    f[3 * i + 2] += az;
+  }
+}
+
+/// Spring forces (3.2) at x into f, spring scalars into g (b only if `with_b`).
+inline void spring_pass(const Model& model, const double* x, double* f, SpringGeometry& g, bool with_b) {
+  if (model.isotropic()) {
+    geometry_pass<true>(model, x, g, with_b);
+    force_pass<true>(model, x, g, f);
+  } else {
+    geometry_pass<false>(model, x, g, with_b);
+    force_pass<false>(model, x, g, f);
   }
 }
 

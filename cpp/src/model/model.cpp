@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "kernels.hpp"
 #include "msm/core/check.hpp"
@@ -141,15 +142,29 @@ Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::v
                   kind_[n] == NodeKind::kFixed ? " is listed twice" : " is also manipulated");
     kind_[n] = NodeKind::kFixed;
   }
+  // Kernel order: sorted by (i, j), i < j, so the force pass accumulates node i in registers.
+  mesh_index_.resize(static_cast<size_t>(S));
+  std::iota(mesh_index_.begin(), mesh_index_.end(), 0);
+  const auto lo = [&](int s) { return std::min(mesh_.springs(0, s), mesh_.springs(1, s)); };
+  const auto hi = [&](int s) { return std::max(mesh_.springs(0, s), mesh_.springs(1, s)); };
+  std::sort(mesh_index_.begin(), mesh_index_.end(),
+            [&](int a, int b) { return std::make_pair(lo(a), hi(a)) < std::make_pair(lo(b), hi(b)); });
+  const Eigen::Matrix3Xd k_mesh = spring_k(mesh_, params_);
   si_.resize(static_cast<size_t>(S));
   sj_.resize(static_cast<size_t>(S));
   l0_.resize(static_cast<size_t>(S));
+  k_.resize(3, S);
+  row_start_.assign(static_cast<size_t>(N) + 1, 0);
   for (int s = 0; s < S; ++s) {
-    si_[s] = mesh_.springs(0, s);
-    sj_[s] = mesh_.springs(1, s);
+    const int m = mesh_index_[s];
+    si_[s] = lo(m);
+    sj_[s] = hi(m);
     l0_[s] = detail::spring_length(mesh_.nodes.data(), si_[s], sj_[s]);
+    k_.col(s) = k_mesh.col(m);
+    isotropic_ = isotropic_ && k_(0, s) == k_(1, s) && k_(1, s) == k_(2, s);
+    ++row_start_[si_[s] + 1];
   }
-  k_ = spring_k(mesh_, params_);
+  std::partial_sum(row_start_.begin(), row_start_.end(), row_start_.begin());
   mass_ = node_masses(mesh_, params_);
   h2m_ = (params_.dt * params_.dt) * mass_.cwiseInverse();
   c_ = (1.0 - params_.dt * params_.damping * mass_.cwiseInverse().array()).matrix();
@@ -171,6 +186,7 @@ void Data::reset(const Model& model) {
   force = Eigen::Matrix3Xd::Zero(3, model.num_nodes());
   f_ext_ = Eigen::Matrix3Xd::Zero(3, model.num_nodes());
   contact.assign(static_cast<size_t>(model.num_nodes()), 0);
+  geometry.resize(model.num_springs());
   time = 0;
   steps = 0;
 }
@@ -204,7 +220,7 @@ void check_u(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
 }
 
 void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
-  detail::spring_pass(model, data.x.data(), data.force.data(), nullptr);
+  detail::spring_pass(model, data.x.data(), data.force.data(), data.geometry, false);
   detail::integrate(model, data.x.data(), data.x_prev.data(), data.force.data(), data.external_force().data(),
                     u.data(), u.outerStride(), data.contact.data());
   data.time += model.dt();
@@ -227,7 +243,9 @@ void advance(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matri
 Eigen::Matrix3Xd spring_forces(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
   MSM_CHECK_SIZE("x", x.rows(), x.cols(), 3, model.num_nodes());
   Eigen::Matrix3Xd xs = x, f(3, model.num_nodes());
-  detail::spring_pass(model, xs.data(), f.data(), nullptr);
+  detail::SpringGeometry g;
+  g.resize(model.num_springs());
+  detail::spring_pass(model, xs.data(), f.data(), g, false);
   return f;
 }
 

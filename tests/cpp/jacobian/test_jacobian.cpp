@@ -213,9 +213,14 @@ TEST(Jacobian, LocalityAndThreadsChangeNothing) {
   EXPECT_EQ(a.b, b.b);
   opt.locality = true;
   opt.num_threads = 2;
-  const DeformationJacobian c = jacobian_tangent(s.model, data, s.nodes, opt);
-  EXPECT_EQ(a.A, c.A);  // threads split columns: same arithmetic, same bits
+  TangentJacobian two(s.model, s.nodes, opt);
+  const DeformationJacobian c = two.compute(data);
+  // Threads split the columns: the same formulas, but a column block of another width is
+  // vectorised differently (FMA contraction), so agreement is to round-off, not bits...
+  EXPECT_LE(rel_diff(a.A, c.A), 1e-14);
   EXPECT_EQ(a.b, c.b);
+  // ...and a given thread count is deterministic.
+  EXPECT_EQ(two.compute(data).A, c.A);
   // Repeated calls on the same object give the same result (buffers are reset).
   EXPECT_EQ(local.compute(data).A, a.A);
 }

@@ -61,19 +61,26 @@ class TangentJacobian {
   double work_fraction() const { return work_fraction_; }
 
  private:
-  void tangent_step(int k, int c0, int c1, double* cur, double* prev) const;
+  struct Columns {  ///< a thread's share of the tangent columns, with its own buffers
+    int c0 = 0, c1 = 0;
+    std::vector<double> t0, t1;  ///< T[k] and T[k-1], rows (node, axis), (c1 - c0) columns
+  };
+  void nominal_step(const double* fext);
+  void tangent_step(int k, Columns& cols, double* cur, double* prev) const;
+  bool active(int n, int k) const;
 
   const Model& model_;
   std::vector<int> nodes_;
   JacobianOptions options_;
   int dim_, cols_;
-  std::vector<std::vector<int>> active_nodes_, active_springs_;
-  std::vector<int> touched_;
   std::vector<int> dist_m_, dist_f_;
-  std::vector<double> t0_, t1_;
+  // Per sub-step k: nodes and springs of the tangent update.
+  std::vector<std::vector<int>> tan_nodes_, tan_springs_;
+  std::vector<int> touched_;  ///< nodes whose tangent is ever written
+  std::vector<Columns> columns_;
   Eigen::Matrix3Xd x_, xp_, f_, zero_u_;
   std::vector<unsigned char> contact_;
-  std::vector<detail::SpringGeometry> geom_;
+  detail::SpringGeometry geom_;
   DeformationJacobian result_;
   double work_fraction_ = 1;
 };

@@ -17,11 +17,16 @@
 namespace msm {
 
 namespace detail {
-/// Per-spring quantities at given positions, shared by the force (3.2) and its derivative
-/// (3.32): d = x_j - x_i, a = 1 - l0/L, b = l0 / L^3. Then f_i = K a d and
-/// df_i/dx_j w = K (a w + b d (d . w)).
+/// Per-spring scalars at given positions, shared by the force (3.2) and its derivative
+/// (3.32). With d = x_j - x_i: a = 1 - l0/L and b = l0 / L^3, so that f_i = K a d and
+/// df_i/dx_j w = K (a w + b d (d . w)). For an isotropic model (K = k I) a and b already
+/// include k.
 struct SpringGeometry {
-  double dx, dy, dz, a, b;
+  std::vector<double> a, b;
+  void resize(int num_springs) {
+    a.assign(static_cast<size_t>(num_springs), 0.0);
+    b.assign(static_cast<size_t>(num_springs), 0.0);
+  }
 };
 }  // namespace detail
 
@@ -91,11 +96,17 @@ class Model {
   const std::vector<int>& fixed() const { return fixed_; }
   const StabilityReport& stability() const { return stability_; }
 
-  // Flattened data for the kernels (index s: spring, n: node).
+  // Flattened data for the kernels. Springs are stored sorted by (i, j) with i < j, which
+  // may differ from mesh().springs order: spring_mesh_index() maps back.
   const std::vector<int>& spring_i() const { return si_; }
   const std::vector<int>& spring_j() const { return sj_; }
   const std::vector<double>& rest_length() const { return l0_; }
   const Eigen::Matrix3Xd& spring_stiffness() const { return k_; }  ///< 3 x S, N/m
+  const std::vector<int>& spring_mesh_index() const { return mesh_index_; }
+  /// Springs of node n with n as their lower end: [row_start()[n], row_start()[n + 1]).
+  const std::vector<int>& row_start() const { return row_start_; }
+  /// True when every spring has kx == ky == kz (the kernels' fast path).
+  bool isotropic() const { return isotropic_; }
   const Eigen::VectorXd& mass() const { return mass_; }            ///< N, kg
   const Eigen::VectorXd& h2m() const { return h2m_; }              ///< dt^2 / m, s^2/kg
   const Eigen::VectorXd& velocity_factor() const { return c_; }    ///< 1 - dt D / m
@@ -107,7 +118,8 @@ class Model {
   Mesh mesh_;
   ModelParams params_;
   std::vector<int> manipulated_, fixed_;
-  std::vector<int> si_, sj_, manip_index_;
+  std::vector<int> si_, sj_, manip_index_, mesh_index_, row_start_;
+  bool isotropic_ = true;
   std::vector<double> l0_;
   Eigen::Matrix3Xd k_;
   Eigen::VectorXd mass_, h2m_, c_;
@@ -137,6 +149,7 @@ class Data {
 
   // Workspace (for the kernels).
   Eigen::Matrix3Xd force;   ///< spring forces at the last evaluated state, N
+  detail::SpringGeometry geometry;     ///< spring geometry at the last evaluated state
   std::vector<unsigned char> contact;  ///< 1 where a node touched the table in the last step
 
  private:
