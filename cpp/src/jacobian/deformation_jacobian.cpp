@@ -211,6 +211,7 @@ const DeformationJacobian& TangentJacobian::compute(const Data& data) {
         nominal_step(fext);  // implicit barrier: geometry of step k ready for all
         tangent_step(k, mine, cur, prev);
         std::swap(cur, prev);
+#pragma omp barrier  // the next nominal step overwrites the geometry all threads read
       }
     }
   } else
