@@ -1,0 +1,134 @@
+// Hot paths of one control period (rho = 20, dt = 1.5 ms, 30 ms of real time) on the
+// thesis's blocks: a model step, and a whole positioning period (20 model steps with the
+// applied command + the Jacobian A and b) for the three methods.
+//   build/bench/bench_core --benchmark_min_time=0.5s
+// The sparse parameters are used on both meshes: the cost does not depend on their values,
+// and the dense ones are unstable at dt = 1.5 ms (see docs/benchmarks.md).
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+
+#include "msm/jacobian/deformation_jacobian.hpp"
+#include "msm/model/model.hpp"
+
+namespace {
+
+using namespace msm;
+
+struct Scene {
+  std::unique_ptr<Model> model;
+  std::unique_ptr<Data> data;
+  std::vector<int> features;
+  Eigen::Matrix3Xd u;
+};
+
+/// The block of `nodes` nodes, three tools and three features as in Fig. 3.8, in a
+/// deformed moving state.
+Scene& scene(int nodes) {
+  static std::map<int, Scene> cache;
+  auto it = cache.find(nodes);
+  if (it != cache.end()) return it->second;
+  Scene s;
+  Mesh mesh = make_block({0.125, 0.125, 0.0625}, nodes);
+  std::vector<int> tools;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0.0625), Eigen::Vector3d(0.125, 0, 0.0625),
+                                   Eigen::Vector3d(0.0625, 0.125, 0.0625)})
+    tools.push_back(nearest_node(mesh, p));
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.06, 0.06, 0.0625), Eigen::Vector3d(0.03, 0.09, 0.03),
+                                   Eigen::Vector3d(0.1, 0.1, 0.0)})
+    s.features.push_back(nearest_node(mesh, p));
+  s.model = std::make_unique<Model>(std::move(mesh), ModelParams::thesis_sparse(), tools);
+  s.data = std::make_unique<Data>(*s.model);
+  s.u.resize(3, 3);
+  s.u << 0.01, -0.01, 0.0, 0.0, 0.01, 0.01, 0.01, 0.0, -0.01;
+  advance(*s.model, *s.data, s.u, 200);  // 0.3 s of pulling
+  return cache.emplace(nodes, std::move(s)).first->second;
+}
+
+void set_counters(benchmark::State& st, const Model& m) {
+  st.counters["nodes"] = m.num_nodes();
+  st.counters["springs"] = m.num_springs();
+}
+
+void BM_Step(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  Data d = *s.data;
+  const Eigen::Matrix3Xd u = 1e-4 * s.u;
+  for (auto _ : st) {
+    step(*s.model, d, u);
+    benchmark::DoNotOptimize(d.x.data());
+  }
+  set_counters(st, *s.model);
+  // About 21 flops per spring (3.2) + 12 per node (3.3).
+  st.counters["GFLOP/s"] = benchmark::Counter(21.0 * s.model->num_springs() + 12.0 * s.model->num_nodes(),
+                                              benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+}
+
+/// A positioning control period: advance the model 20 steps with the applied command, then
+/// A and b for the nodes of interest by the tangent rollout.
+void period_tangent(benchmark::State& st, bool all_surface, int threads) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  const std::vector<int>& nodes = all_surface ? s.model->mesh().surface_nodes : s.features;
+  JacobianOptions opt;
+  opt.num_threads = threads;
+  TangentJacobian jac(*s.model, nodes, opt);
+  Data d = *s.data;
+  const Eigen::Matrix3Xd u = 1e-4 * s.u;
+  for (auto _ : st) {
+    advance(*s.model, d, u, opt.rho);
+    benchmark::DoNotOptimize(jac.compute(d).A.data());
+  }
+  set_counters(st, *s.model);
+  st.counters["Q"] = static_cast<double>(nodes.size());
+  st.counters["work_fraction"] = jac.work_fraction();
+}
+void BM_PeriodTangent_Q3(benchmark::State& st) { period_tangent(st, false, 1); }
+void BM_PeriodTangent_AllSurface(benchmark::State& st) { period_tangent(st, true, 1); }
+void BM_PeriodTangent_AllSurface_2threads(benchmark::State& st) { period_tangent(st, true, 2); }
+void BM_PeriodTangent_Q3_NoLocality(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  JacobianOptions opt;
+  opt.locality = false;
+  TangentJacobian jac(*s.model, s.features, opt);
+  Data d = *s.data;
+  for (auto _ : st) {
+    advance(*s.model, d, 1e-4 * s.u, opt.rho);
+    benchmark::DoNotOptimize(jac.compute(d).A.data());
+  }
+  set_counters(st, *s.model);
+}
+
+void BM_PeriodFiniteDifference_Q3(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  Data d = *s.data;
+  for (auto _ : st) {
+    advance(*s.model, d, 1e-4 * s.u, 20);
+    benchmark::DoNotOptimize(jacobian_finite_difference(*s.model, d, s.features).A.data());
+  }
+  set_counters(st, *s.model);
+}
+
+/// The literal recursion with a one-period history window (its cost grows with the window).
+void BM_PeriodRecursion_Q3(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  Data d(*s.model);  // the recursion starts at rest
+  PropagationRecursion rec(*s.model, d, s.features, 20, 1);
+  rec.advance(d, s.u);
+  for (auto _ : st) {
+    rec.advance(d, 1e-4 * s.u);
+    benchmark::DoNotOptimize(rec.compute(d).A.data());
+  }
+  set_counters(st, *s.model);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Step)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeriodTangent_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeriodTangent_Q3_NoLocality)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeriodTangent_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeriodTangent_AllSurface_2threads)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_MAIN();

@@ -1,0 +1,18 @@
+// msmpy._core: one module, one bind_<area> per DESIGN.md box.
+#include <pybind11/pybind11.h>
+
+#include "msm/core/build_info.hpp"
+
+namespace py = pybind11;
+
+namespace msm::py_bind {
+void bind_model(py::module_& m);
+void bind_jacobian(py::module_& m);
+}  // namespace msm::py_bind
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "msm: mass-spring models of soft objects and their deformation Jacobian (C++ core of msmpy)";
+  m.def("build_info", &msm::build_info, "Version and optional components of the C++ library.");
+  msm::py_bind::bind_model(m);
+  msm::py_bind::bind_jacobian(m);
+}

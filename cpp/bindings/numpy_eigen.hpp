@@ -1,0 +1,60 @@
+#pragma once
+// numpy <-> Eigen conversions of msmpy. Point sets are (N, 3) row-major on the Python side,
+// which is the memory layout of a column-major 3 x N Eigen matrix: views share memory.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <Eigen/Core>
+#include <string>
+
+#include "msm/core/check.hpp"
+
+namespace msm::py_bind {
+
+namespace py = pybind11;
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
+
+inline std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// Checks `a` is (rows, cols) (-1: any) and names `what` otherwise.
+inline void check_shape(const py::array& a, py::ssize_t rows, py::ssize_t cols, const char* what) {
+  const bool ok = a.ndim() == 2 && (rows < 0 || a.shape(0) == rows) && (cols < 0 || a.shape(1) == cols);
+  MSM_CHECK_ARG(ok, what, ": expected shape (", rows < 0 ? std::string("N") : std::to_string(rows), ", ",
+                cols < 0 ? std::string("K") : std::to_string(cols), "), got ", shape_of(a));
+}
+
+/// (N, R) array -> Eigen R x N column-major matrix (a copy; R fixed).
+template <typename Matrix, typename Array>
+Matrix to_columns(const Array& a, py::ssize_t count, const char* what) {
+  constexpr int R = Matrix::RowsAtCompileTime;
+  check_shape(a, count, R, what);
+  return Eigen::Map<const Matrix>(a.data(), R, a.shape(0));
+}
+
+/// Eigen R x N matrix -> (N, R) numpy array. With `base`, a view kept alive by `base`
+/// (read-only unless `writeable`); without, a copy.
+template <typename Matrix>
+py::array from_columns(const Matrix& m, py::handle base = py::handle(), bool writeable = false) {
+  using Scalar = typename Matrix::Scalar;
+  const py::ssize_t R = m.rows(), N = m.cols();
+  const std::vector<py::ssize_t> shape{N, R}, strides{static_cast<py::ssize_t>(sizeof(Scalar)) * R, sizeof(Scalar)};
+  if (!base) return py::array_t<Scalar>(shape, strides, m.data());  // copies
+  py::array_t<Scalar> a(shape, strides, m.data(), base);
+  if (!writeable) py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return std::move(a);
+}
+
+/// Tool velocities: (M, 3) array (m/s) -> 3 x M map over the same memory.
+inline Eigen::Map<const Eigen::Matrix3Xd> tool_velocities(const DoubleArray& u, int M) {
+  if (M == 0 && u.size() == 0) return {nullptr, 3, 0};
+  check_shape(u, M, 3, "u (tool velocities, m/s)");
+  return {u.data(), 3, M};
+}
+
+}  // namespace msm::py_bind

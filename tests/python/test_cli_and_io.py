@@ -1,0 +1,43 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import msmpy
+
+
+def test_demo_writes_summary_and_plot(tmp_path):
+    out = tmp_path / "demo"
+    r = subprocess.run([sys.executable, "-m", "msmpy", "demo", "--out", str(out), "--duration", "0.3",
+                        "--nodes", "300"], capture_output=True, text=True, check=True)
+    assert "max_prediction_error_rel" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["periods"] == 10 and s["max_prediction_error_rel"] < 0.05
+    assert (out / "demo.png").stat().st_size > 10_000
+
+
+def test_every_command_has_help():
+    for args in (["--help"], ["demo", "--help"], ["info", "--help"]):
+        r = subprocess.run([sys.executable, "-m", "msmpy", *args], capture_output=True, text=True)
+        assert r.returncode == 0 and "usage: msmpy" in r.stdout
+
+
+def test_cli_reports_bad_input_without_a_traceback(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "msmpy", "demo", "--out", str(tmp_path), "--nodes", "3"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "approx_nodes" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_read_mesh_through_meshio_and_tetgen(tmp_path):
+    import meshio  # a test dependency (requirements-dev.txt): never skipped
+    block = msmpy.make_block((0.05, 0.05, 0.02), 80)
+    path = tmp_path / "block.vtu"
+    meshio.write(str(path), meshio.Mesh(block.nodes, [("tetra", block.tetrahedra)]))
+    back = msmpy.read_mesh(path)
+    assert np.allclose(back.nodes, block.nodes) and back.num_springs == block.num_springs
+    msmpy.write_tetgen(block, str(tmp_path / "b"))
+    assert msmpy.read_mesh(tmp_path / "b.node").num_nodes == block.num_nodes
+    with pytest.raises(ValueError, match="nope.vtu"):
+        msmpy.read_mesh(tmp_path / "nope.vtu")
