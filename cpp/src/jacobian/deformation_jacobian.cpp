@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "../model/kernels.hpp"
 #include "msm/core/check.hpp"
@@ -64,6 +65,17 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
   dist_m_ = hop_distances(model_.mesh(), model_.manipulated());
   dist_f_ = hop_distances(model_.mesh(), nodes_);
   const NodeKind* kind = model_.kind().data();
+  std::vector<int> order(static_cast<size_t>(N)), rank(static_cast<size_t>(N));
+  std::iota(order.begin(), order.end(), 0);
+  if (options_.locality)
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return dist_f_[a] < dist_f_[b]; });
+  for (int r = 0; r < N; ++r) rank[order[r]] = r;
+  set_ = detail::SpringSet::build(model_.mesh(), model_.mesh_spring_stiffness(), rank);
+  rows_.resize(static_cast<size_t>(rho));
+  for (int k = 0; k < rho; ++k)
+    rows_[k] = options_.locality ? static_cast<int>(std::count_if(dist_f_.begin(), dist_f_.end(),
+                                                                  [&](int d) { return d <= rho - 1 - k; }))
+                                 : N;
   tan_nodes_.resize(static_cast<size_t>(rho));
   tan_springs_.resize(static_cast<size_t>(rho));
   std::vector<unsigned char> ever(static_cast<size_t>(N), 0);
@@ -76,7 +88,7 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
       }
     }
     for (int s = 0; s < S; ++s) {
-      const int i = model_.spring_i()[s], j = model_.spring_j()[s];
+      const int i = set_.si[s], j = set_.sj[s];
       const bool ai = active(i, k) && kind[i] == NodeKind::kFree;
       const bool aj = active(j, k) && kind[j] == NodeKind::kFree;
       if (ai || aj) tan_springs_[k].push_back(s);
@@ -109,11 +121,14 @@ bool TangentJacobian::active(int n, int k) const {
   return !options_.locality || (dist_m_[n] <= k && dist_f_[n] <= options_.rho - 1 - k);
 }
 
-// The free response: one model step with the tools held still. Afterwards xp_ holds x[k],
-// the positions the tangent of step k is linearised at.
-void TangentJacobian::nominal_step(const double* fext) {
-  detail::spring_pass(model_, x_.data(), f_.data(), geom_, true);
-  detail::integrate(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data());
+// The free response, sub-step k, tools held still, only where it can still reach a node of
+// interest. Afterwards x_ holds x[k+1] and xp_ holds x[k], where the tangent of step k is
+// linearised.
+void TangentJacobian::nominal_step(int k, const double* fext) {
+  detail::spring_pass(model_, set_, rows_[k], x_.data(), f_.data(), geom_, true);
+  detail::integrate<false>(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data(),
+                           set_.row_node.data(), rows_[k]);
+  x_.swap(xp_);
 }
 
 // T rows are (node, axis); the columns of a thread are the tangent directions (tool l,
@@ -141,11 +156,11 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
       }
     }
   }
-  const int* si = model_.spring_i().data();
-  const int* sj = model_.spring_j().data();
-  const double* kk = model_.spring_stiffness().data();
+  const int* si = set_.si.data();
+  const int* sj = set_.sj.data();
+  const double* kk = set_.k.data();
   const double* x = xp_.data();  // x[k]
-  const bool iso = model_.isotropic();  // then a and b include k
+  const bool iso = set_.isotropic;  // then a and b include k
   for (int s : tan_springs_[k]) {
     const int i = si[s], j = sj[s];
     const double hi = kind[i] == NodeKind::kFree && active(i, k) ? h2m[i] : 0.0;
@@ -208,7 +223,7 @@ const DeformationJacobian& TangentJacobian::compute(const Data& data) {
       double* prev = mine.t1.data();  // T[k-1]
       for (int k = 0; k < rho; ++k) {
 #pragma omp single
-        nominal_step(fext);  // implicit barrier: geometry of step k ready for all
+        nominal_step(k, fext);  // implicit barrier: geometry of step k ready for all
         tangent_step(k, mine, cur, prev);
         std::swap(cur, prev);
 #pragma omp barrier  // the next nominal step overwrites the geometry all threads read
@@ -223,7 +238,7 @@ const DeformationJacobian& TangentJacobian::compute(const Data& data) {
       x_ = data.x;
       xp_ = data.x_prev;
       for (int k = 0; k < rho; ++k) {
-        nominal_step(fext);
+        nominal_step(k, fext);
         tangent_step(k, mine, cur, prev);
         std::swap(cur, prev);
       }

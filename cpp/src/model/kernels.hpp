@@ -1,6 +1,7 @@
 #pragma once
 // Internal hot loops shared by stepping and the tangent Jacobian: one copy of the spring
 // force (3.2) and of the integration (3.3)/(4.6).
+#include <algorithm>
 #include <cmath>
 
 #include "msm/core/check.hpp"
@@ -15,35 +16,36 @@ inline double spring_length(const double* x, int i, int j) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-[[noreturn]] inline void throw_divergence(const Model& model, const double* x) {
+[[noreturn]] inline void throw_divergence(const Model& model, const SpringSet& set, int count, const double* x) {
   const double limit = model.params().max_stretch;
-  for (int s = 0; s < model.num_springs(); ++s) {
-    const int i = model.spring_i()[s], j = model.spring_j()[s];
-    const double L = spring_length(x, i, j), l0 = model.rest_length()[s];
+  for (int s = 0; s < count; ++s) {
+    const int i = set.si[s], j = set.sj[s];
+    const double L = spring_length(x, i, j), l0 = set.l0[s];
     if (!(L <= limit * l0))
-      throw DivergenceError(detail::concat("simulation diverged: spring ", model.spring_mesh_index()[s], " (nodes ", i,
-                                           ", ", j, ") has length ", L, " m = ", L / l0,
+      throw DivergenceError(detail::concat("simulation diverged: spring ", set.mesh_index[s], " (nodes ", std::min(i, j),
+                                           ", ", std::max(i, j), ") has length ", L, " m = ", L / l0,
                                            " x its rest length (limit params.max_stretch = ", limit, ")"));
   }
   throw DivergenceError("simulation diverged: non-finite spring geometry");
 }
 
-/// Pass 1, vectorised (no writes to shared nodes): a (and b if `with_b`) of every spring
-/// at x (3 x N, column-major), times k for an isotropic model. Throws DivergenceError
-/// naming the spring if one is stretched past params.max_stretch or is not finite.
+/// Pass 1, vectorised (no writes to shared nodes): a (and b if `with_b`) of the springs
+/// [0, count) of `set` at x (3 x N, column-major), times k when the set is isotropic.
+/// Throws DivergenceError naming the spring if one is stretched past params.max_stretch or
+/// is not finite.
 template <bool kIso>
-inline void geometry_pass(const Model& model, const double* __restrict x, SpringGeometry& g, bool with_b) {
-  const int S = model.num_springs();
-  const int* __restrict si = model.spring_i().data();
-  const int* __restrict sj = model.spring_j().data();
-  const double* __restrict l0 = model.rest_length().data();
-  const double* __restrict k = model.spring_stiffness().data();
+inline void geometry_pass(const Model& model, const SpringSet& set, int count, const double* __restrict x,
+                          SpringGeometry& g, bool with_b) {
+  const int* __restrict si = set.si.data();
+  const int* __restrict sj = set.sj.data();
+  const double* __restrict l0 = set.l0.data();
+  const double* __restrict k = set.k.data();
   double* __restrict ga = g.a.data();
   double* __restrict gb = g.b.data();
   const double inv_limit = 1.0 / model.params().max_stretch;
   int bad = 0;
 #pragma omp simd reduction(| : bad)
-  for (int s = 0; s < S; ++s) {
+  for (int s = 0; s < count; ++s) {
     const int i = si[s], j = sj[s];
     const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
     const double L = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -54,23 +56,25 @@ inline void geometry_pass(const Model& model, const double* __restrict x, Spring
     ga[s] = scale * ((L - l0[s]) * inv);  // 1 - l0/L, exactly 0 at rest
     if (with_b) gb[s] = scale * (ratio * inv * inv);  // l0 / L^3
   }
-  if (bad) throw_divergence(model, x);
+  if (bad) throw_divergence(model, set, count, x);
 }
 
-/// Pass 2: f = sum of spring forces K a d (f zeroed here). Springs are sorted by their
-/// lower node i, whose force is accumulated in registers; only f_j is scattered.
+/// Pass 2: f = sum of the spring forces K a d of rows [0, rows) (f zeroed here). The row
+/// node's force is accumulated in registers; only the other ends are scattered.
 template <bool kIso>
-inline void force_pass(const Model& model, const double* __restrict x, const SpringGeometry& g, double* __restrict f) {
-  const int N = model.num_nodes();
-  const int* __restrict sj = model.spring_j().data();
-  const int* __restrict row = model.row_start().data();
-  const double* __restrict k = model.spring_stiffness().data();
+inline void force_pass(int num_nodes, const SpringSet& set, int rows, const double* __restrict x,
+                       const SpringGeometry& g, double* __restrict f) {
+  const int* __restrict sj = set.sj.data();
+  const int* __restrict row = set.row_start.data();
+  const int* __restrict row_node = set.row_node.data();
+  const double* __restrict k = set.k.data();
   const double* __restrict ga = g.a.data();
-  std::fill(f, f + 3 * static_cast<size_t>(N), 0.0);
-  for (int i = 0; i < N; ++i) {
+  std::fill(f, f + 3 * static_cast<size_t>(num_nodes), 0.0);
+  for (int r = 0; r < rows; ++r) {
+    const int i = row_node[r];
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
     double ax = 0, ay = 0, az = 0;
-    for (int s = row[i]; s < row[i + 1]; ++s) {
+    for (int s = row[r]; s < row[r + 1]; ++s) {
       const int j = sj[s];
       const double kx = kIso ? ga[s] : k[3 * s] * ga[s];
       const double ky = kIso ? ga[s] : k[3 * s + 1] * ga[s];
@@ -89,24 +93,29 @@ inline void force_pass(const Model& model, const double* __restrict x, const Spr
   }
 }
 
-/// Spring forces (3.2) at x into f, spring scalars into g (b only if `with_b`).
-inline void spring_pass(const Model& model, const double* x, double* f, SpringGeometry& g, bool with_b) {
-  if (model.isotropic()) {
-    geometry_pass<true>(model, x, g, with_b);
-    force_pass<true>(model, x, g, f);
+/// Spring forces (3.2) of the rows [0, rows) of `set` at x into f, their scalars into g.
+/// Exact at every node whose springs all lie in those rows.
+inline void spring_pass(const Model& model, const SpringSet& set, int rows, const double* x, double* f,
+                        SpringGeometry& g, bool with_b) {
+  const int count = set.row_start[rows];
+  if (set.isotropic) {
+    geometry_pass<true>(model, set, count, x, g, with_b);
+    force_pass<true>(model.num_nodes(), set, rows, x, g, f);
   } else {
-    geometry_pass<false>(model, x, g, with_b);
-    force_pass<false>(model, x, g, f);
+    geometry_pass<false>(model, set, count, x, g, with_b);
+    force_pass<false>(model.num_nodes(), set, rows, x, g, f);
   }
 }
 
-/// Integration (3.3)/(4.6) in place: x <- x_next, x_prev <- x. `f`: spring forces at x,
-/// `fext`: external forces, `u`: tool velocities, tool l at u + l * u_stride. Records table
-/// contacts.
+/// Integration (3.3)/(4.6) of the nodes list[0..count) (all nodes 0..count if list is
+/// null). kInPlace: x <- x[k+1], x_prev <- x[k] (buffers keep their roles, as Data needs
+/// for stable views); otherwise only x_prev <- x[k+1] and the caller swaps the buffers,
+/// which keeps x[k] intact for the tangent. `f`: spring forces at x, `fext`: external
+/// forces, `u`: tool velocities, tool l at u + l * u_stride. Records table contacts.
+template <bool kInPlace>
 inline void integrate(const Model& model, double* __restrict x, double* __restrict xp, const double* __restrict f,
                       const double* __restrict fext, const double* __restrict u, long u_stride,
-                      unsigned char* __restrict contact) {
-  const int N = model.num_nodes();
+                      unsigned char* __restrict contact, const int* list, int count) {
   const double* h2m = model.h2m().data();
   const double* c = model.velocity_factor().data();
   const NodeKind* kind = model.kind().data();
@@ -115,11 +124,12 @@ inline void integrate(const Model& model, double* __restrict x, double* __restri
   const bool table = model.params().table.has_value();
   const double zt = table ? model.params().table->height : 0.0;
   const double keep = table ? 1.0 - model.params().table->friction : 1.0;
-  for (int n = 0; n < N; ++n) {
+  for (int t = 0; t < count; ++t) {
+    const int n = list ? list[t] : t;
     double* xn = x + 3 * n;
     double* pn = xp + 3 * n;
+    double next[3];
     if (kind[n] == NodeKind::kFree) {
-      double next[3];
       for (int a = 0; a < 3; ++a)
         next[a] = xn[a] + c[n] * (xn[a] - pn[a]) + h2m[n] * (f[3 * n + a] + fext[3 * n + a]) + dt * dt * g[a];
       contact[n] = 0;
@@ -129,18 +139,19 @@ inline void integrate(const Model& model, double* __restrict x, double* __restri
         next[0] = xn[0] + keep * (next[0] - xn[0]);
         next[1] = xn[1] + keep * (next[1] - xn[1]);
       }
-      for (int a = 0; a < 3; ++a) {
-        pn[a] = xn[a];
-        xn[a] = next[a];
-      }
     } else if (kind[n] == NodeKind::kManipulated) {
       const double* ul = u + u_stride * model.manipulated_index(n);
-      for (int a = 0; a < 3; ++a) {
-        pn[a] = xn[a];
-        xn[a] += dt * ul[a];
-      }
+      for (int a = 0; a < 3; ++a) next[a] = xn[a] + dt * ul[a];
     } else {
-      for (int a = 0; a < 3; ++a) pn[a] = xn[a];
+      for (int a = 0; a < 3; ++a) next[a] = xn[a];
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (kInPlace) {
+        pn[a] = xn[a];
+        xn[a] = next[a];
+      } else {
+        pn[a] = next[a];
+      }
     }
   }
 }

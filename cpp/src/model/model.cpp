@@ -142,41 +142,67 @@ Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::v
                   kind_[n] == NodeKind::kFixed ? " is listed twice" : " is also manipulated");
     kind_[n] = NodeKind::kFixed;
   }
-  // Kernel order: sorted by (i, j), i < j, so the force pass accumulates node i in registers.
-  mesh_index_.resize(static_cast<size_t>(S));
-  std::iota(mesh_index_.begin(), mesh_index_.end(), 0);
-  const auto lo = [&](int s) { return std::min(mesh_.springs(0, s), mesh_.springs(1, s)); };
-  const auto hi = [&](int s) { return std::max(mesh_.springs(0, s), mesh_.springs(1, s)); };
-  std::sort(mesh_index_.begin(), mesh_index_.end(),
-            [&](int a, int b) { return std::make_pair(lo(a), hi(a)) < std::make_pair(lo(b), hi(b)); });
-  const Eigen::Matrix3Xd k_mesh = spring_k(mesh_, params_);
-  si_.resize(static_cast<size_t>(S));
-  sj_.resize(static_cast<size_t>(S));
-  l0_.resize(static_cast<size_t>(S));
-  k_.resize(3, S);
-  row_start_.assign(static_cast<size_t>(N) + 1, 0);
-  for (int s = 0; s < S; ++s) {
-    const int m = mesh_index_[s];
-    si_[s] = lo(m);
-    sj_[s] = hi(m);
-    l0_[s] = detail::spring_length(mesh_.nodes.data(), si_[s], sj_[s]);
-    k_.col(s) = k_mesh.col(m);
-    isotropic_ = isotropic_ && k_(0, s) == k_(1, s) && k_(1, s) == k_(2, s);
-    ++row_start_[si_[s] + 1];
-  }
-  std::partial_sum(row_start_.begin(), row_start_.end(), row_start_.begin());
+  std::vector<int> identity(static_cast<size_t>(N));
+  std::iota(identity.begin(), identity.end(), 0);
+  springs_ = detail::SpringSet::build(mesh_, spring_k(mesh_, params_), identity);
+
   mass_ = node_masses(mesh_, params_);
   h2m_ = (params_.dt * params_.dt) * mass_.cwiseInverse();
   c_ = (1.0 - params_.dt * params_.damping * mass_.cwiseInverse().array()).matrix();
   stability_ = analyse_stability(mesh_, params_);
   if (!stability_.stable) {
-    MSM_CHECK_ARG(false, "unstable time step: params.dt = ", params_.dt, " s with k = ", k_.maxCoeff(),
+    MSM_CHECK_ARG(false, "unstable time step: params.dt = ", params_.dt, " s with k = ", springs_.k.maxCoeff(),
                   " N/m, m = ", mass_.minCoeff(), " kg, D = ", params_.damping, " N s/m gives dt^2 lambda_max = ",
                   stability_.h, " (limit 2 (2 - dt D/m) = ", stability_.h_limit, ") and dt D/m = ",
                   stability_.damping_ratio, " (limit 2); the largest stable dt is ", stability_.max_stable_dt,
                   " s: lower params.dt or sub-step");
   }
 }
+
+Eigen::Matrix3Xd Model::mesh_spring_stiffness() const {
+  Eigen::Matrix3Xd k(3, num_springs());
+  for (int s = 0; s < num_springs(); ++s) k.col(springs_.mesh_index[s]) = springs_.k.col(s);
+  return k;
+}
+
+namespace detail {
+SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, const std::vector<int>& rank) {
+  const int N = mesh.num_nodes(), S = mesh.num_springs();
+  SpringSet set;
+  // Row of a spring: its lower-ranked end; within a row, by the other end's rank.
+  const auto ends = [&](int m) {
+    int i = mesh.springs(0, m), j = mesh.springs(1, m);
+    if (rank[j] < rank[i]) std::swap(i, j);
+    return std::make_pair(i, j);
+  };
+  set.mesh_index.resize(static_cast<size_t>(S));
+  std::iota(set.mesh_index.begin(), set.mesh_index.end(), 0);
+  std::sort(set.mesh_index.begin(), set.mesh_index.end(), [&](int a, int b) {
+    const auto [ai, aj] = ends(a);
+    const auto [bi, bj] = ends(b);
+    return std::make_pair(rank[ai], rank[aj]) < std::make_pair(rank[bi], rank[bj]);
+  });
+  set.si.resize(static_cast<size_t>(S));
+  set.sj.resize(static_cast<size_t>(S));
+  set.l0.resize(static_cast<size_t>(S));
+  set.k.resize(3, S);
+  set.row_node.resize(static_cast<size_t>(N));
+  for (int n = 0; n < N; ++n) set.row_node[rank[n]] = n;
+  set.row_start.assign(static_cast<size_t>(N) + 1, 0);
+  for (int s = 0; s < S; ++s) {
+    const int m = set.mesh_index[s];
+    const auto [i, j] = ends(m);
+    set.si[s] = i;
+    set.sj[s] = j;
+    set.l0[s] = spring_length(mesh.nodes.data(), i, j);
+    set.k.col(s) = k_mesh.col(m);
+    set.isotropic = set.isotropic && set.k(0, s) == set.k(1, s) && set.k(1, s) == set.k(2, s);
+    ++set.row_start[rank[i] + 1];
+  }
+  std::partial_sum(set.row_start.begin(), set.row_start.end(), set.row_start.begin());
+  return set;
+}
+}  // namespace detail
 
 Data::Data(const Model& model) { reset(model); }
 
@@ -220,9 +246,11 @@ void check_u(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
 }
 
 void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
-  detail::spring_pass(model, data.x.data(), data.force.data(), data.geometry, false);
-  detail::integrate(model, data.x.data(), data.x_prev.data(), data.force.data(), data.external_force().data(),
-                    u.data(), u.outerStride(), data.contact.data());
+  detail::spring_pass(model, model.springs(), model.num_nodes(), data.x.data(), data.force.data(), data.geometry,
+                      false);
+  detail::integrate<true>(model, data.x.data(), data.x_prev.data(), data.force.data(),
+                          data.external_force().data(), u.data(), u.outerStride(), data.contact.data(), nullptr,
+                          model.num_nodes());
   data.time += model.dt();
   ++data.steps;
 }
@@ -245,7 +273,7 @@ Eigen::Matrix3Xd spring_forces(const Model& model, const Eigen::Ref<const Eigen:
   Eigen::Matrix3Xd xs = x, f(3, model.num_nodes());
   detail::SpringGeometry g;
   g.resize(model.num_springs());
-  detail::spring_pass(model, xs.data(), f.data(), g, false);
+  detail::spring_pass(model, model.springs(), model.num_nodes(), xs.data(), f.data(), g, false);
   return f;
 }
 

@@ -80,8 +80,10 @@ TEST_P(ThreeMethods, AgreeInADeformedMovingState) {
   // The recursion linearises along the same free-response trajectory: same numbers, other
   // arithmetic (3x3 blocks gathered per node vs the scalar form scattered per spring).
   EXPECT_REL_NEAR(tan.A, lit.A, 1e-12);
-  // b: tangent and finite differences both take the nonlinear free response.
-  EXPECT_REL_NEAR(tan.b, fd.b, 1e-14);
+  // b: tangent and finite differences both take the nonlinear free response, but sum the
+  // spring forces in another order; b is a position difference over dt, so round-off is
+  // ~1e-17 m / 1.5e-3 s ~ 1e-14 m/s against |b| ~ 1e-5 m/s.
+  EXPECT_REL_NEAR(tan.b, fd.b, 1e-8);
   ASSERT_GT(tan.b.norm(), 1e-5);
   if (d == 1) {
     // A 1D chain in tension is linear: superposing the past displacements is exact.
@@ -209,8 +211,9 @@ TEST(Jacobian, LocalityAndThreadsChangeNothing) {
   TangentJacobian full(s.model, s.nodes, opt);
   const DeformationJacobian b = full.compute(data);
   EXPECT_EQ(full.work_fraction(), 1.0);
-  EXPECT_LE(rel_diff(a.A, b.A), 1e-15);
-  EXPECT_EQ(a.b, b.b);
+  // Locality also reorders the springs (by distance to the nodes of interest): round-off.
+  EXPECT_LE(rel_diff(a.A, b.A), 1e-12);
+  EXPECT_LE(rel_diff(a.b, b.b), 1e-8);
   opt.locality = true;
   opt.num_threads = 2;
   TangentJacobian two(s.model, s.nodes, opt);

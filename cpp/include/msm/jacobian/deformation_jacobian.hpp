@@ -65,7 +65,7 @@ class TangentJacobian {
     int c0 = 0, c1 = 0;
     std::vector<double> t0, t1;  ///< T[k] and T[k-1], rows (node, axis), (c1 - c0) columns
   };
-  void nominal_step(const double* fext);
+  void nominal_step(int k, const double* fext);
   void tangent_step(int k, Columns& cols, double* cur, double* prev) const;
   bool active(int n, int k) const;
 
@@ -74,7 +74,11 @@ class TangentJacobian {
   JacobianOptions options_;
   int dim_, cols_;
   std::vector<int> dist_m_, dist_f_;
-  // Per sub-step k: nodes and springs of the tangent update.
+  // Springs with nodes ranked by distance to the nodes of interest: sub-step k of the free
+  // rollout needs only the first rows_[k] rows (nodes within rho-1-k springs of them).
+  detail::SpringSet set_;
+  std::vector<int> rows_;
+  // Per sub-step k: nodes, and springs (indices into set_), of the tangent update.
   std::vector<std::vector<int>> tan_nodes_, tan_springs_;
   std::vector<int> touched_;  ///< nodes whose tangent is ever written
   std::vector<Columns> columns_;

@@ -28,6 +28,23 @@ struct SpringGeometry {
     b.assign(static_cast<size_t>(num_springs), 0.0);
   }
 };
+
+/// The springs in kernel order: grouped in rows, row r holding the springs whose
+/// lower-ranked end is node row_node[r] (that end is spring_i). The force pass accumulates
+/// the row node in registers. A Model ranks nodes by index; a Jacobian by distance to its
+/// nodes of interest, so that what a sub-step needs is a prefix of rows.
+struct SpringSet {
+  std::vector<int> si, sj;         ///< ends of each spring, node indices
+  std::vector<double> l0;          ///< rest lengths, m
+  Eigen::Matrix3Xd k;              ///< (kx, ky, kz) per spring, N/m
+  std::vector<int> mesh_index;     ///< index of each spring in mesh().springs
+  std::vector<int> row_node;       ///< node of each row (all nodes, in rank order)
+  std::vector<int> row_start;      ///< springs of row r: [row_start[r], row_start[r + 1])
+  bool isotropic = true;           ///< kx == ky == kz for every spring
+
+  /// Springs of `mesh` with stiffness `k_mesh` (3 x S, mesh order), nodes ranked by `rank`.
+  static SpringSet build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, const std::vector<int>& rank);
+};
 }  // namespace detail
 
 /// A horizontal table z = height that free nodes cannot penetrate. A node pushed below it
@@ -98,15 +115,16 @@ class Model {
 
   // Flattened data for the kernels. Springs are stored sorted by (i, j) with i < j, which
   // may differ from mesh().springs order: spring_mesh_index() maps back.
-  const std::vector<int>& spring_i() const { return si_; }
-  const std::vector<int>& spring_j() const { return sj_; }
-  const std::vector<double>& rest_length() const { return l0_; }
-  const Eigen::Matrix3Xd& spring_stiffness() const { return k_; }  ///< 3 x S, N/m
-  const std::vector<int>& spring_mesh_index() const { return mesh_index_; }
-  /// Springs of node n with n as their lower end: [row_start()[n], row_start()[n + 1]).
-  const std::vector<int>& row_start() const { return row_start_; }
+  const detail::SpringSet& springs() const { return springs_; }
+  const std::vector<int>& spring_i() const { return springs_.si; }
+  const std::vector<int>& spring_j() const { return springs_.sj; }
+  const std::vector<double>& rest_length() const { return springs_.l0; }
+  const Eigen::Matrix3Xd& spring_stiffness() const { return springs_.k; }  ///< 3 x S, N/m
+  const std::vector<int>& spring_mesh_index() const { return springs_.mesh_index; }
+  /// Per-spring stiffness in mesh().springs order, 3 x S, N/m.
+  Eigen::Matrix3Xd mesh_spring_stiffness() const;
   /// True when every spring has kx == ky == kz (the kernels' fast path).
-  bool isotropic() const { return isotropic_; }
+  bool isotropic() const { return springs_.isotropic; }
   const Eigen::VectorXd& mass() const { return mass_; }            ///< N, kg
   const Eigen::VectorXd& h2m() const { return h2m_; }              ///< dt^2 / m, s^2/kg
   const Eigen::VectorXd& velocity_factor() const { return c_; }    ///< 1 - dt D / m
@@ -118,10 +136,8 @@ class Model {
   Mesh mesh_;
   ModelParams params_;
   std::vector<int> manipulated_, fixed_;
-  std::vector<int> si_, sj_, manip_index_, mesh_index_, row_start_;
-  bool isotropic_ = true;
-  std::vector<double> l0_;
-  Eigen::Matrix3Xd k_;
+  std::vector<int> manip_index_;
+  detail::SpringSet springs_;
   Eigen::VectorXd mass_, h2m_, c_;
   std::vector<NodeKind> kind_;
   StabilityReport stability_;
