@@ -7,9 +7,10 @@ if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
   list(APPEND _core_private OpenMP::OpenMP_CXX)
 endif()
 msm_add_library(core DEPS Eigen3::Eigen PRIVATE_DEPS ${_core_private})
-# core is built from cpp/src/{model,jacobian}: the MSM and its Jacobian are one library.
+# core is built from cpp/src/{model,jacobian,controller}: Eigen only.
 file(GLOB _model_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/model/*.cpp
-                                         ${PROJECT_SOURCE_DIR}/cpp/src/jacobian/*.cpp)
+                                         ${PROJECT_SOURCE_DIR}/cpp/src/jacobian/*.cpp
+                                         ${PROJECT_SOURCE_DIR}/cpp/src/controller/*.cpp)
 target_sources(msm_core PRIVATE ${_model_srcs})
 if(MSM_WITH_TETGEN)
   target_include_directories(msm_core PRIVATE ${TETGEN_INCLUDE_DIR})
@@ -17,6 +18,13 @@ if(MSM_WITH_TETGEN)
 endif()
 if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
   target_compile_definitions(msm_core PRIVATE MSM_HAVE_OPENMP=1)
+endif()
+
+if(MSM_BUILD_CELL)
+  msm_add_library(cell DEPS msm::core PRIVATE_DEPS yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+  file(GLOB _log_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/log/*.cpp)
+  target_sources(msm_cell PRIVATE ${_log_srcs})
+  target_include_directories(msm_cell PRIVATE ${HDF5_C_INCLUDE_DIRS})
 endif()
 
 if(MSM_WITH_VISP)

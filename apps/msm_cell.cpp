@@ -1,0 +1,52 @@
+// msm_cell CONFIG --out DIR [--quiet]: runs a cell experiment from a YAML config (simulated
+// cell by default), writing DIR/log.h5 (crash-safe), DIR/summary.json and DIR/config.yaml.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "msm/cell/config.hpp"
+#include "msm/log/hdf5_log.hpp"
+
+namespace {
+int usage(FILE* f) {
+  std::fprintf(f,
+               "usage: msm_cell CONFIG.yaml --out DIR [--quiet]\n"
+               "  Runs the experiment described by CONFIG (see examples/) and writes\n"
+               "  DIR/log.h5, DIR/summary.json and DIR/config.yaml.\n"
+               "  Exit status: 0 converged, 1 ended otherwise (time limit, diverged, fault), 2 bad usage or config.\n");
+  return f == stdout ? 0 : 2;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config, out;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") return usage(stdout);
+    if (a == "--quiet" || a == "-q") {
+      quiet = true;
+    } else if (a == "--out" && i + 1 < argc) {
+      out = argv[++i];
+    } else if (!a.empty() && a[0] != '-' && config.empty()) {
+      config = a;
+    } else {
+      std::fprintf(stderr, "msm_cell: unexpected argument '%s'\n", a.c_str());
+      return usage(stderr);
+    }
+  }
+  if (config.empty() || out.empty()) return usage(stderr);
+  try {
+    const msm::CellConfig cfg = msm::load_config(config);
+    const msm::RunSummary s = msm::run_experiment(cfg, out, quiet);
+    if (!quiet) std::printf("%s\n", msm::summary_json(s).c_str());
+    return s.converged ? 0 : 1;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "msm_cell: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "msm_cell: error: %s\n", e.what());
+    return 3;
+  }
+}

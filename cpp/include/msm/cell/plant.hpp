@@ -1,0 +1,115 @@
+#pragma once
+/// @file The plant (the real object, or its stand-in) and the sensor of a cell.
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "msm/model/model.hpp"
+
+namespace msm {
+
+/// What a plant can report besides its feature positions (NaN / empty when unknown).
+struct PlantMetrics {
+  Eigen::Matrix3Xd reaction_forces;  ///< 3 x M force of the object on each tool, N
+  double max_stretch = std::numeric_limits<double>::quiet_NaN();  ///< largest L / l0
+};
+
+/// The object under control. step() applies the tool velocities u (3 x M, m/s) for
+/// `duration` seconds and returns the true feature positions (3 x Q, m) at its end.
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  virtual int num_tools() const = 0;
+  virtual int num_features() const = 0;
+  virtual void reset() = 0;
+  virtual Eigen::Matrix3Xd features() const = 0;
+  virtual Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) = 0;
+  virtual PlantMetrics metrics() const { return {}; }
+  /// All node positions (3 x N, m) for the log, if the plant has nodes.
+  virtual Eigen::Matrix3Xd nodes() const { return {}; }
+  /// The plant's own A over a period of `duration` (simulation only; empty if unknown).
+  virtual Eigen::MatrixXd true_jacobian(double /*duration*/) { return {}; }
+};
+
+/// A point of the object moved periodically, x(t) = x0 + amplitude sin(2 pi t / period),
+/// until time `until` (s), then released (Figs. 3.20-3.21).
+struct Perturbation {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      ///< rest position, m
+  Eigen::Vector3d amplitude = Eigen::Vector3d::Zero();  ///< m
+  double period = 2.0;                                   ///< s
+  double until = 30.0;                                   ///< s
+};
+
+/// Nodes of `mesh` a tool at `point` holds: the nearest node and every node within
+/// `radius` (m) of the point (a gripper of finite size).
+std::vector<int> grasped_nodes(const Mesh& mesh, const Eigen::Vector3d& point, double radius);
+
+/// A simulated object: its own MSM (the "truth", typically denser than the controller's and
+/// with other parameters). Each tool holds a set of nodes that move with it rigidly in
+/// translation; features are nodes of its mesh.
+class SimulatedPlant : public Plant {
+ public:
+  SimulatedPlant(const Mesh& mesh, const ModelParams& params, std::vector<std::vector<int>> tools,
+                 std::vector<int> features, const std::vector<Perturbation>& perturbations = {});
+  int num_tools() const override { return static_cast<int>(tools_.size()); }
+  int num_features() const override { return static_cast<int>(features_.size()); }
+  void reset() override;
+  Eigen::Matrix3Xd features() const override;
+  Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) override;
+  PlantMetrics metrics() const override;
+  Eigen::Matrix3Xd nodes() const override { return data_.x; }
+  Eigen::MatrixXd true_jacobian(double duration) override;
+  const Model& model() const { return *free_; }
+  double time() const { return data_.time; }
+
+ private:
+  int steps_for(double duration) const;
+  Eigen::Matrix3Xd node_velocities(const Eigen::Matrix3Xd& u) const;
+  std::vector<std::vector<int>> tools_;
+  std::vector<int> held_, held_by_;  ///< held nodes (the model's manipulated ones) and their tool
+  std::vector<int> features_, perturbers_;
+  std::vector<Perturbation> perturbations_;
+  double perturbed_until_ = 0;     ///< s; after it the perturbation points are free
+  std::shared_ptr<Model> driven_;  ///< tools + perturbation points kinematic
+  std::shared_ptr<Model> free_;    ///< tools only (after the perturbations end)
+  Data data_;
+  Eigen::Matrix3Xd u_all_;
+};
+
+enum class NoiseType { kNone, kUniform, kGaussian };
+
+struct SensorOptions {
+  NoiseType noise = NoiseType::kNone;
+  double amplitude = 0.0;  ///< uniform: max |noise| per axis; gaussian: sigma per axis, m
+  double dropout = 0.0;    ///< probability that a measurement is missing
+  int latency = 0;         ///< periods of delay
+  std::uint64_t seed = 1;
+};
+
+/// Feature positions as a camera would give them.
+class Sensor {
+ public:
+  virtual ~Sensor() = default;
+  virtual void reset() = 0;
+  /// A measurement of `truth` (3 x Q, m) taken at `time`, or nothing (lost).
+  virtual std::optional<Eigen::Matrix3Xd> measure(const Eigen::Matrix3Xd& truth, double time) = 0;
+};
+
+/// truth + noise (uniform or Gaussian), with dropouts and latency; seeded, deterministic.
+class SimulatedSensor : public Sensor {
+ public:
+  explicit SimulatedSensor(SensorOptions options);
+  void reset() override;
+  std::optional<Eigen::Matrix3Xd> measure(const Eigen::Matrix3Xd& truth, double time) override;
+
+ private:
+  SensorOptions options_;
+  std::mt19937_64 rng_;
+  std::vector<std::optional<Eigen::Matrix3Xd>> queue_;
+};
+
+}  // namespace msm

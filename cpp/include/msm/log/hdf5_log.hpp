@@ -1,0 +1,40 @@
+#pragma once
+/// @file Crash-safe HDF5 log of a run: one group per run, one row per control period.
+///
+/// Layout of group /<run>: time (T), command (T, M, 3) m/s, measured (T) 0/1,
+/// measurement (T, Q, 3) m (NaN when lost), truth (T, Q, 3), target (T, Q, 3), error (T) m,
+/// error_measured (T), rank (T), sigma_min (T), stability_margin (T), reaction (T, M, 3) N,
+/// max_stretch (T), saturated (T); nodes (K, N, 3) m with nodes_time (K); config (YAML
+/// text); summary (JSON text, written at the end).
+///
+/// Crash safety: the file is written in SWMR mode (HDF5 >= 1.10), flushed after every
+/// period, so a run killed at any moment leaves a file that h5py opens with
+/// `h5py.File(path, "r", swmr=True)` and that holds every completed period.
+#include <memory>
+#include <string>
+
+#include "msm/log/run_log.hpp"
+
+namespace msm {
+
+class Hdf5RunLog : public RunLogger {
+ public:
+  Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features, int num_nodes,
+             const std::string& config_yaml);
+  ~Hdf5RunLog() override;
+  Hdf5RunLog(const Hdf5RunLog&) = delete;
+  Hdf5RunLog& operator=(const Hdf5RunLog&) = delete;
+
+  void record(const PeriodRecord& r) override;
+  void nodes(double time, const Eigen::Matrix3Xd& positions) override;
+  void finish(const RunSummary& summary) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The summary as a JSON object (the fields of summary.json).
+std::string summary_json(const RunSummary& s);
+
+}  // namespace msm

@@ -1,0 +1,47 @@
+#pragma once
+/// @file What a run records every control period, its summary, and where records go.
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+
+namespace msm {
+
+/// Everything recorded about one control period (h, starting at time t).
+struct PeriodRecord {
+  int period = 0;
+  double time = 0;             ///< s
+  Eigen::Matrix3Xd command;    ///< 3 x M velocities sent for this period, m/s
+  bool measured = false;       ///< false: the measurement was lost (tools held still)
+  Eigen::Matrix3Xd measurement;///< 3 x Q (NaN when lost), m
+  Eigen::Matrix3Xd truth;      ///< 3 x Q true feature positions at t, m
+  Eigen::Matrix3Xd target;     ///< 3 x Q, m
+  double error = 0;            ///< |x_f - x_f*| with the true positions, m
+  double error_measured = std::numeric_limits<double>::quiet_NaN();  ///< with the measured ones, m
+  int rank = -1;
+  double sigma_min = std::numeric_limits<double>::quiet_NaN();
+  double stability_margin = std::numeric_limits<double>::quiet_NaN();  ///< min eig sym(A_true A^+)
+  Eigen::Matrix3Xd reaction;   ///< 3 x M, N (empty if unknown)
+  double max_stretch = std::numeric_limits<double>::quiet_NaN();
+  bool saturated = false;      ///< a command was scaled down to max_tool_speed
+};
+
+struct RunSummary {
+  std::string scenario, controller, end_reason;  ///< end_reason: converged | time_limit | diverged: ... | fault: ...
+  bool converged = false;
+  double time_to_converge_s = std::numeric_limits<double>::quiet_NaN();
+  double initial_error_m = 0, final_error_m = 0;
+  double max_tool_speed_mps = 0, max_reaction_force_N = 0, max_stretch_ratio = 0;
+  int periods = 0, lost_measurements = 0, saturated_periods = 0;
+  double wall_time_s = 0, realtime_factor = 0;
+};
+
+/// Where the periods go (the HDF5 log, memory, Python).
+class RunLogger {
+ public:
+  virtual ~RunLogger() = default;
+  virtual void record(const PeriodRecord& r) = 0;
+  virtual void nodes(double /*time*/, const Eigen::Matrix3Xd& /*positions*/) {}
+  virtual void finish(const RunSummary& /*summary*/) {}
+};
+
+}  // namespace msm

@@ -1,0 +1,200 @@
+#include "msm/log/hdf5_log.hpp"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <vector>
+
+namespace msm {
+
+namespace {
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) throw std::runtime_error("HDF5 log: " + what + " failed");
+  return id;
+}
+void check_status(herr_t s, const std::string& what) {
+  if (s < 0) throw std::runtime_error("HDF5 log: " + what + " failed");
+}
+}  // namespace
+
+/// One extendable dataset: rows of shape `row` (e.g. {M, 3}).
+struct Series {
+  hid_t dset = -1;
+  hid_t type = -1;
+  std::vector<hsize_t> row;
+};
+
+struct Hdf5RunLog::Impl {
+  std::string path;
+  hid_t file = -1, group = -1;
+  std::map<std::string, Series> series;
+  hsize_t rows = 0, node_rows = 0;
+  int M = 0, Q = 0, N = 0;
+  bool finished = false;
+
+  void create(const std::string& name, std::vector<hsize_t> row, hid_t type) {
+    std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{32};
+    for (hsize_t d : row) {
+      dims.push_back(d);
+      maxdims.push_back(d);
+      chunk.push_back(d);
+    }
+    if (name == "nodes") chunk[0] = 1;
+    const hid_t space = check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "dataspace");
+    const hid_t dcpl = check(H5Pcreate(H5P_DATASET_CREATE), "property list");
+    check_status(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "chunking of " + name);
+    Series s;
+    s.dset = check(H5Dcreate2(group, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), "dataset " + name);
+    s.type = type;
+    s.row = row;
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    series[name] = s;
+  }
+
+  void append(const std::string& name, hsize_t at, const void* data) {
+    Series& s = series.at(name);
+    std::vector<hsize_t> dims{at + 1}, start{at}, count{1};
+    for (hsize_t d : s.row) {
+      dims.push_back(d);
+      start.push_back(0);
+      count.push_back(d);
+    }
+    check_status(H5Dset_extent(s.dset, dims.data()), "extending " + name);
+    const hid_t fspace = check(H5Dget_space(s.dset), "dataspace of " + name);
+    check_status(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), "selection");
+    const hid_t mspace = check(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), "memory space");
+    check_status(H5Dwrite(s.dset, s.type, mspace, fspace, H5P_DEFAULT, data), "writing " + name);
+    H5Sclose(mspace);
+    H5Sclose(fspace);
+  }
+
+  void close() {
+    for (auto& kv : series) H5Dclose(kv.second.dset);
+    series.clear();
+    if (group >= 0) H5Gclose(group);
+    if (file >= 0) H5Fclose(file);
+    group = file = -1;
+  }
+};
+
+Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features,
+                       int num_nodes, const std::string& config_yaml)
+    : impl_(std::make_unique<Impl>()) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by the exceptions below
+  Impl& d = *impl_;
+  d.path = path;
+  d.M = num_tools;
+  d.Q = num_features;
+  d.N = num_nodes;
+  const hid_t fapl = check(H5Pcreate(H5P_FILE_ACCESS), "file access list");
+  check_status(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "library version bounds");
+  d.file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
+  if (d.file < 0) throw std::runtime_error("HDF5 log: cannot create '" + path + "'");
+  d.group = check(H5Gcreate2(d.file, run.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "group " + run);
+  const hsize_t M = num_tools, Q = num_features, N = num_nodes;
+  const hid_t f64 = H5T_NATIVE_DOUBLE, i32 = H5T_NATIVE_INT32, u8 = H5T_NATIVE_UINT8;
+  d.create("time", {}, f64);
+  d.create("command", {M, 3}, f64);
+  d.create("measured", {}, u8);
+  d.create("measurement", {Q, 3}, f64);
+  d.create("truth", {Q, 3}, f64);
+  d.create("target", {Q, 3}, f64);
+  d.create("error", {}, f64);
+  d.create("error_measured", {}, f64);
+  d.create("rank", {}, i32);
+  d.create("sigma_min", {}, f64);
+  d.create("stability_margin", {}, f64);
+  d.create("reaction", {M, 3}, f64);
+  d.create("max_stretch", {}, f64);
+  d.create("saturated", {}, u8);
+  if (N > 0) {
+    d.create("nodes", {N, 3}, f64);
+    d.create("nodes_time", {}, f64);
+  }
+  d.create("summary", {}, u8);  // JSON bytes, appended at the end
+  {  // the config, as text (objects cannot be created once SWMR writing has started)
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, std::max<size_t>(1, config_yaml.size()));
+    const hid_t scalar = H5Screate(H5S_SCALAR);
+    const hid_t ds = check(H5Dcreate2(d.group, "config", str, scalar, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "config");
+    check_status(H5Dwrite(ds, str, H5S_ALL, H5S_ALL, H5P_DEFAULT, config_yaml.empty() ? " " : config_yaml.data()),
+                 "writing config");
+    H5Dclose(ds);
+    H5Sclose(scalar);
+    H5Tclose(str);
+  }
+  check_status(H5Fstart_swmr_write(d.file), "starting SWMR write mode");
+}
+
+Hdf5RunLog::~Hdf5RunLog() { impl_->close(); }
+
+void Hdf5RunLog::record(const PeriodRecord& r) {
+  Impl& d = *impl_;
+  const hsize_t at = d.rows;
+  const auto or_nan = [](const Eigen::Matrix3Xd& m, int cols) {
+    return m.cols() == cols ? m : Eigen::Matrix3Xd::Constant(3, cols, std::nan(""));
+  };
+  const unsigned char measured = r.measured, saturated = r.saturated;
+  const int rank = r.rank;
+  d.append("time", at, &r.time);
+  d.append("command", at, or_nan(r.command, d.M).data());
+  d.append("measured", at, &measured);
+  d.append("measurement", at, or_nan(r.measurement, d.Q).data());
+  d.append("truth", at, or_nan(r.truth, d.Q).data());
+  d.append("target", at, or_nan(r.target, d.Q).data());
+  d.append("error", at, &r.error);
+  d.append("error_measured", at, &r.error_measured);
+  d.append("rank", at, &rank);
+  d.append("sigma_min", at, &r.sigma_min);
+  d.append("stability_margin", at, &r.stability_margin);
+  d.append("reaction", at, or_nan(r.reaction, d.M).data());
+  d.append("max_stretch", at, &r.max_stretch);
+  d.append("saturated", at, &saturated);
+  d.rows = at + 1;
+  check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+}
+
+void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
+  Impl& d = *impl_;
+  if (d.N == 0 || positions.cols() != d.N) return;
+  d.append("nodes", d.node_rows, positions.data());
+  d.append("nodes_time", d.node_rows, &time);
+  ++d.node_rows;
+  check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+}
+
+void Hdf5RunLog::finish(const RunSummary& s) {
+  Impl& d = *impl_;
+  const std::string json = summary_json(s);
+  for (size_t i = 0; i < json.size(); ++i) d.append("summary", i, &json[i]);
+  check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+  d.close();
+}
+
+std::string summary_json(const RunSummary& s) {
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j;
+  j["scenario"] = s.scenario;
+  j["controller"] = s.controller;
+  j["converged"] = s.converged;
+  j["end_reason"] = s.end_reason;
+  j["time_to_converge_s"] = num(s.time_to_converge_s);
+  j["initial_error_m"] = num(s.initial_error_m);
+  j["final_error_m"] = num(s.final_error_m);
+  j["max_tool_speed_mps"] = num(s.max_tool_speed_mps);
+  j["max_reaction_force_N"] = num(s.max_reaction_force_N);
+  j["max_stretch_ratio"] = num(s.max_stretch_ratio);
+  j["periods"] = s.periods;
+  j["lost_measurements"] = s.lost_measurements;
+  j["saturated_periods"] = s.saturated_periods;
+  j["wall_time_s"] = num(s.wall_time_s);
+  j["realtime_factor"] = num(s.realtime_factor);
+  return j.dump(2);
+}
+
+}  // namespace msm
