@@ -21,6 +21,10 @@ option(MSM_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
 option(MSM_BUILD_CELL "Build msm::cell (simulated cell, YAML configs, HDF5 logs)" ON)
 option(MSM_WITH_OPENMP "Use OpenMP threads in the Jacobian (deterministic: threads split columns)" ON)
 
+if(MSM_BUILD_PYTHON AND NOT MSM_BUILD_CELL)
+  message(FATAL_ERROR "MSM_BUILD_PYTHON=ON needs MSM_BUILD_CELL=ON (msmpy runs cell experiments)")
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")

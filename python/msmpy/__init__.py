@@ -9,7 +9,19 @@ velocities ``u`` are ``(M, 3)`` in m/s in the order of ``Model.manipulated``; ``
 """
 
 from ._core import (  # noqa: F401
+    CellConfig,
     Data,
+    MsmConfig,
+    ObjectConfig,
+    PAOptions,
+    Plant,
+    RunOptions,
+    Sensor,
+    SensorOptions,
+    TargetConfig,
+    load_config,
+    parse_config,
+    run_experiment,
     DeformationJacobian,
     DivergenceError,
     JacobianDiagnostics,
@@ -49,6 +61,7 @@ from ._core import (  # noqa: F401
     velocities,
     write_tetgen,
 )
+from .experiment import read_log, run  # noqa: F401
 from .mesh_io import read_mesh  # noqa: F401
 
 __version__ = "0.1.0"

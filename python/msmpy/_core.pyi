@@ -175,3 +175,84 @@ class PropagationRecursion:
     def gamma(self, node: int, tool: int, q: int) -> Array: ...
     @property
     def steps(self) -> int: ...
+
+# ---- cell ---------------------------------------------------------------------------------
+
+class ObjectConfig:
+    shape: str
+    size: Array
+    radius: float
+    length: float
+    file: str
+
+class MsmConfig:
+    nodes: int
+    params: ModelParams
+    stiffness_factor: float
+    damping_factor: float
+
+class PAOptions:
+    gain: float
+    feedforward: bool
+    pinv_damping: float
+    jacobian: JacobianOptions
+
+class SensorOptions:
+    noise: str
+    amplitude: float
+    dropout: float
+    latency: int
+    seed: int
+
+class RunOptions:
+    duration: float
+    period: float
+    converge_threshold: float
+    converge_hold: float
+    diverge_error: float
+    max_tool_speed: float
+    log_nodes_every: int
+    stability_check: bool
+    progress_every: float
+
+class TargetConfig:
+    mode: str
+    values: Array  # (Q, 3) m
+    settle: float
+
+class CellConfig:
+    scenario: str
+    seed: int
+    object: ObjectConfig
+    plant: MsmConfig
+    model: MsmConfig
+    tools: Array  # (M, 3) m
+    features: Array  # (Q, 3) m
+    grasp_radius: float
+    target: TargetConfig
+    controller: str
+    pa: PAOptions
+    sensor: SensorOptions
+    run: RunOptions
+    def __init__(self) -> None: ...
+    @staticmethod
+    def thesis_default() -> CellConfig: ...
+    def to_yaml(self) -> str: ...
+
+def parse_config(yaml: str, source: str = "<string>") -> CellConfig: ...
+def load_config(path: str) -> CellConfig: ...
+
+class Plant:
+    def __init__(self) -> None: ...
+    def num_tools(self) -> int: ...
+    def num_features(self) -> int: ...
+    def reset(self) -> None: ...
+    def features(self) -> Array: ...
+    def step(self, u: ArrayLike, duration: float) -> Array: ...
+
+class Sensor:
+    def __init__(self) -> None: ...
+    def reset(self) -> None: ...
+
+def run_experiment(config: CellConfig, out_dir: str, quiet: bool = False, plant: Optional[Plant] = None,
+                   sensor: Optional[Sensor] = None) -> str: ...

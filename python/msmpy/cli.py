@@ -13,6 +13,28 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    from .experiment import run
+    from .plots import plot_run, print_summary
+
+    summary = run(args.config, args.out, quiet=args.quiet)
+    if not args.quiet:
+        print_summary(summary)
+    if not args.no_plot:
+        paths = plot_run(args.out)
+        if not args.quiet:
+            print(f"{'figures':>22}: {', '.join(paths)}")
+    return 0 if summary["converged"] else 1
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .plots import plot_run
+
+    for p in plot_run(args.out_dir):
+        print(p)
+    return 0
+
+
 def _info(args: argparse.Namespace) -> int:
     from . import _core, __version__
 
@@ -31,6 +53,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--nodes", type=int, default=1542, help="approximate node count of the block (default: 1542)")
     p.add_argument("--quiet", action="store_true", help="print nothing")
     p.set_defaults(func=_demo)
+    p = sub.add_parser("run", help="run a cell experiment from a YAML config",
+                       description="Runs CONFIG with the C++ engine (as msm_cell does), writes OUT/log.h5, "
+                                   "summary.json, config.yaml and the figures; exit status 0 if it converged, 1 if not.")
+    p.add_argument("config", help="YAML config (see examples/)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--quiet", action="store_true", help="no progress, no summary")
+    p.add_argument("--no-plot", action="store_true", help="do not write the figures")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("plot", help="write the figures of a run folder",
+                       description="Reads OUT_DIR/log.h5 and writes error.png, axes.png and points.png there.")
+    p.add_argument("out_dir")
+    p.set_defaults(func=_plot)
     p = sub.add_parser("info", help="print the version and the compiled components")
     p.set_defaults(func=_info)
     args = parser.parse_args(argv)

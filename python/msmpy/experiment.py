@@ -1,0 +1,59 @@
+"""Running cell experiments from Python and reading their logs.
+
+``run(config, out_dir)`` runs the same C++ engine as ``msm_cell``; ``config`` is a path, YAML
+text, or a ``CellConfig`` built in code. A Python ``Plant`` or ``Sensor`` subclass can replace
+the simulated one. ``read_log(out_dir)`` returns the per-period arrays of log.h5.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Optional, Union
+
+import numpy as np
+
+from . import _core
+
+ConfigLike = Union[str, os.PathLike, _core.CellConfig]
+
+
+def as_config(config: ConfigLike) -> _core.CellConfig:
+    """A CellConfig from a CellConfig, a YAML file path, or YAML text."""
+    if isinstance(config, _core.CellConfig):
+        return config
+    text = os.fspath(config)
+    if os.path.exists(text):
+        return _core.load_config(text)
+    if "\n" not in text and text.endswith((".yaml", ".yml")):
+        raise ValueError(f"config: cannot open '{text}'")
+    return _core.parse_config(text)
+
+
+def run(config: ConfigLike, out_dir: Union[str, os.PathLike], quiet: bool = False,
+        plant: Optional[_core.Plant] = None, sensor: Optional[_core.Sensor] = None) -> dict:
+    """Run an experiment; returns the summary (also in out_dir/summary.json)."""
+    summary = _core.run_experiment(as_config(config), os.fspath(out_dir), quiet, plant, sensor)
+    return json.loads(summary)
+
+
+def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
+    """The per-period arrays of ``out_dir/log.h5`` as numpy arrays (copies), plus ``config``
+    (YAML text) and ``summary`` (dict, or None if the run did not finish). Works on the log
+    of a run that was killed: it is opened in SWMR mode."""
+    import h5py
+
+    path = os.path.join(os.fspath(out_dir), "log.h5")
+    if not os.path.exists(path):
+        raise ValueError(f"no log at '{path}'")
+    with h5py.File(path, "r", swmr=True) as f:
+        g = f[run]
+        out = {k: g[k][()] for k in g.keys() if k not in ("config", "summary")}
+        out["config"] = g["config"][()].decode() if isinstance(g["config"][()], bytes) else str(g["config"][()])
+        raw = bytes(g["summary"][()])
+        out["summary"] = json.loads(raw.decode()) if raw else None
+    n = len(out["time"])  # every series is cut to the periods completed in all of them
+    for k, v in out.items():
+        if isinstance(v, np.ndarray) and k not in ("nodes", "nodes_time") and len(v) > n:
+            out[k] = v[:n]
+    return out
