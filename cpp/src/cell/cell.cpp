@@ -90,9 +90,11 @@ RunSummary run_loop(Plant& plant, Sensor& sensor, Controller& controller, const 
     } else {
       controller.applied(Eigen::Matrix3Xd::Zero(3, M));  // nothing moves; the model stays consistent
     }
-    const PlantMetrics pm = plant.metrics();
-    r.reaction = pm.reaction_forces;
-    r.max_stretch = pm.max_stretch;
+    if (fault.empty()) {  // a diverged plant has no meaningful metrics
+      const PlantMetrics pm = plant.metrics();
+      r.reaction = pm.reaction_forces;
+      r.max_stretch = pm.max_stretch;
+    }
     s.max_tool_speed_mps = std::max(s.max_tool_speed_mps, r.command.colwise().norm().maxCoeff());
     if (r.reaction.size()) s.max_reaction_force_N = std::max(s.max_reaction_force_N, r.reaction.colwise().norm().maxCoeff());
     if (std::isfinite(r.max_stretch)) s.max_stretch_ratio = std::max(s.max_stretch_ratio, r.max_stretch);
@@ -102,6 +104,7 @@ RunSummary run_loop(Plant& plant, Sensor& sensor, Controller& controller, const 
       if (o.log_nodes_every > 0 && h % o.log_nodes_every == 0) logger->nodes(r.time, plant.nodes());
     }
     s.periods = h + 1;
+    s.final_stretch_ratio = r.max_stretch;
     s.final_error_m = fault.empty() ? error_norm(truth, target) : r.error;
     if (o.progress_every > 0 && r.time >= next_progress) {
       std::printf("  t = %6.2f s  period %5d  error %8.3f mm%s\n", r.time, h, 1e3 * r.error,

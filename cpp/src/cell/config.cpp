@@ -54,9 +54,15 @@ class Reader {
     throw std::invalid_argument("config '" + source_ + "': " + join(key) + ": expected " + expected + ", got '" +
                                 show(got) + "'");
   }
-  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  bool has(const char* key) const { return node_[key].IsDefined() && !node_[key].IsNull(); }
-  YAML::Node get(const char* key) const { return node_[key]; }
+  std::string join(const std::string& key) const { return path_.empty() ? key : key.empty() ? path_ : path_ + "." + key; }
+  /// The value at `key`; a null node if absent (yaml-cpp's missing-key nodes are invalid
+  /// and throw on use, so they never leave here).
+  YAML::Node get(const char* key) const {
+    if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node();
+    const YAML::Node v = static_cast<const YAML::Node&>(node_)[key];
+    return v.IsDefined() ? v : YAML::Node();
+  }
+  bool has(const char* key) const { return !get(key).IsNull(); }
 
   /// Unknown keys are errors: a misspelt key must not silently fall back to a default.
   void only(std::initializer_list<const char*> keys) const {
@@ -73,36 +79,36 @@ class Reader {
       }
     }
   }
-  Reader child(const char* key) const { return Reader(node_[key], join(key), source_); }
+  Reader child(const char* key) const { return Reader(get(key), join(key), source_); }
 
   double number(const char* key, double def, double lo = -INFINITY, double hi = INFINITY, bool open_lo = false) const {
     if (!has(key)) return def;
     double v;
     try {
-      v = node_[key].as<double>();
+      v = get(key).as<double>();
     } catch (const YAML::Exception&) {
-      fail(key, range_text(lo, hi, open_lo), node_[key]);
+      fail(key, range_text(lo, hi, open_lo), get(key));
     }
-    if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo)) fail(key, range_text(lo, hi, open_lo), node_[key]);
+    if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo)) fail(key, range_text(lo, hi, open_lo), get(key));
     return v;
   }
   int integer(const char* key, int def, int lo, int hi = 1 << 30) const {
     if (!has(key)) return def;
     int v;
     try {
-      v = node_[key].as<int>();
+      v = get(key).as<int>();
     } catch (const YAML::Exception&) {
-      fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", node_[key]);
+      fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", get(key));
     }
-    if (v < lo || v > hi) fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", node_[key]);
+    if (v < lo || v > hi) fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", get(key));
     return v;
   }
   bool boolean(const char* key, bool def) const {
     if (!has(key)) return def;
     try {
-      return node_[key].as<bool>();
+      return get(key).as<bool>();
     } catch (const YAML::Exception&) {
-      fail(key, "true or false", node_[key]);
+      fail(key, "true or false", get(key));
     }
   }
   std::string choice(const char* key, const std::string& def, std::initializer_list<const char*> options) const {
@@ -111,41 +117,41 @@ class Reader {
     std::string list;
     for (const char* o : options) list += (list.empty() ? "" : " | ") + std::string(o);
     try {
-      v = node_[key].as<std::string>();
+      v = get(key).as<std::string>();
     } catch (const YAML::Exception&) {
-      fail(key, "one of " + list, node_[key]);
+      fail(key, "one of " + list, get(key));
     }
     if (std::find_if(options.begin(), options.end(), [&](const char* o) { return v == o; }) == options.end())
-      fail(key, "one of " + list, node_[key]);
+      fail(key, "one of " + list, get(key));
     return v;
   }
   std::string text(const char* key, const std::string& def) const {
     if (!has(key)) return def;
     try {
-      return node_[key].as<std::string>();
+      return get(key).as<std::string>();
     } catch (const YAML::Exception&) {
-      fail(key, "a string", node_[key]);
+      fail(key, "a string", get(key));
     }
   }
   Eigen::Vector3d vec3(const char* key, const Eigen::Vector3d& def) const {
     if (!has(key)) return def;
-    return vec3_of(node_[key], join(key));
+    return vec3_of(get(key), join(key));
   }
   /// A number k (isotropic) or a list of three (kx, ky, kz).
   Eigen::Vector3d scalar_or_vec3(const char* key, const Eigen::Vector3d& def) const {
     if (!has(key)) return def;
-    if (node_[key].IsScalar()) {
+    if (get(key).IsScalar()) {
       const double v = number(key, 0, 0, INFINITY, true);
       return Eigen::Vector3d::Constant(v);
     }
-    const Eigen::Vector3d v = vec3_of(node_[key], join(key));
-    if ((v.array() <= 0).any()) fail(key, "numbers > 0", node_[key]);
+    const Eigen::Vector3d v = vec3_of(get(key), join(key));
+    if ((v.array() <= 0).any()) fail(key, "numbers > 0", get(key));
     return v;
   }
   /// A list of points [[x, y, z], ...] as 3 x K.
   Eigen::Matrix3Xd points(const char* key, const Eigen::Matrix3Xd& def, int expected = -1) const {
     if (!has(key)) return def;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = get(key);
     if (!n.IsSequence() || n.size() == 0) fail(key, "a non-empty list of [x, y, z]", n);
     if (expected >= 0 && static_cast<int>(n.size()) != expected)
       fail(key, "a list of " + std::to_string(expected) + " [x, y, z] (one per " + (expected ? "point" : "") + ")", n);

@@ -189,6 +189,7 @@ std::string summary_json(const RunSummary& s) {
   j["max_tool_speed_mps"] = num(s.max_tool_speed_mps);
   j["max_reaction_force_N"] = num(s.max_reaction_force_N);
   j["max_stretch_ratio"] = num(s.max_stretch_ratio);
+  j["final_stretch_ratio"] = num(s.final_stretch_ratio);
   j["periods"] = s.periods;
   j["lost_measurements"] = s.lost_measurements;
   j["saturated_periods"] = s.saturated_periods;

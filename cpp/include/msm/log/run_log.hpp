@@ -31,6 +31,7 @@ struct RunSummary {
   double time_to_converge_s = std::numeric_limits<double>::quiet_NaN();
   double initial_error_m = 0, final_error_m = 0;
   double max_tool_speed_mps = 0, max_reaction_force_N = 0, max_stretch_ratio = 0;
+  double final_stretch_ratio = std::numeric_limits<double>::quiet_NaN();  ///< at the end of the run
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
   double wall_time_s = 0, realtime_factor = 0;
 };

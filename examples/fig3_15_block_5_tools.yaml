@@ -1,0 +1,11 @@
+# Figs. 3.15-3.16: block, Q = 3 with M = 5 tools: converges; 5 tools stretch less than 3.
+scenario: fig3_15_block_5_tools
+object: {shape: block, size: [0.125, 0.125, 0.0625]}
+plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
+model: {nodes: 1542, mass: 3.5e-4, stiffness: 13, damping: 0.13}
+controller: {type: pa, gain: 0.9, rho: 20}
+sensor: {noise: none}
+tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625], [0.03, 0.095, 0.0625], [0.095, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
+features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}
+target: {mode: offset, offsets: [[-0.005, 0, 0.008], [0.005, 0, 0.008], [0, 0.005, 0.008]]}
+run: {duration: 15}
