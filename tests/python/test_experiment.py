@@ -1,0 +1,167 @@
+"""Running experiments from Python: configs in code, Python plants and sensors, the CLI,
+crash-safe logs, plots."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msmpy
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def small_config():
+    c = msmpy.CellConfig.thesis_default()
+    c.plant.nodes = 300
+    c.plant.params = msmpy.ModelParams.thesis_sparse()
+    c.model.nodes = 300
+    c.tools = np.array([[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]])
+    c.features = np.array([[0.045, 0.05, 0.0625], [0.08, 0.05, 0.0625], [0.0625, 0.075, 0.0625]])
+    c.sensor.noise = "none"
+    c.run.duration = 8.0
+    return c
+
+
+def test_config_in_code_runs_and_writes_the_run_folder(tmp_path):
+    c = small_config()
+    assert c.tools.shape == (3, 3) and c.target.values.shape == (3, 3)
+    s = msmpy.run(c, tmp_path, quiet=True)
+    assert s["converged"] and s["controller"] == "pa"
+    for key in ("scenario", "controller", "converged", "time_to_converge_s", "initial_error_m", "final_error_m",
+                "max_tool_speed_mps", "max_reaction_force_N", "max_stretch_ratio", "periods", "wall_time_s",
+                "realtime_factor"):
+        assert key in s
+    assert json.loads((tmp_path / "summary.json").read_text()) == s
+    log = msmpy.read_log(tmp_path)
+    assert log["command"].shape == (s["periods"], 3, 3) and log["truth"].shape == (s["periods"], 3, 3)
+    assert log["summary"] == s and "plant:" in log["config"]
+
+
+def test_bad_config_names_the_key():
+    with pytest.raises(ValueError, match=r"run\.duraton: unknown key"):
+        msmpy.parse_config("run: {duraton: 2}")
+    with pytest.raises(ValueError, match=r"sensor\.dropout: expected a number >= 0 and <= 0\.999"):
+        msmpy.parse_config("sensor: {dropout: 2}")
+
+
+class LinearPlant(msmpy.Plant):
+    """A quasi-static toy object in Python: each feature follows its tool with gain 0.5."""
+
+    def __init__(self, rest):
+        super().__init__()
+        self.rest = np.array(rest, float)
+        self.calls = 0
+        self.reset()
+
+    def num_tools(self):
+        return len(self.rest)
+
+    def num_features(self):
+        return len(self.rest)
+
+    def reset(self):
+        self.x = self.rest.copy()
+
+    def features(self):
+        return self.x.copy()
+
+    def step(self, u, duration):
+        self.calls += 1
+        self.x = self.x + 0.5 * np.asarray(u) * duration
+        return self.x.copy()
+
+
+class NoisySensor(msmpy.Sensor):
+    def __init__(self):
+        super().__init__()
+        self.rng = np.random.default_rng(3)
+
+    def reset(self):
+        pass
+
+    def measure(self, truth, time):
+        if 0.5 < time < 0.6:
+            return None  # lost
+        return truth + self.rng.uniform(-1e-4, 1e-4, truth.shape)
+
+
+def test_python_plant_and_sensor_replace_the_simulated_ones(tmp_path):
+    c = small_config()
+    plant = LinearPlant(c.features)
+    s = msmpy.run(c, tmp_path, quiet=True, plant=plant, sensor=NoisySensor())
+    assert plant.calls == s["periods"] > 0
+    assert s["lost_measurements"] >= 1
+    # The model's A is not the toy plant's, but A^+ keeps the right signs: the error falls.
+    assert s["final_error_m"] < 0.5 * s["initial_error_m"]
+
+
+def test_run_cli_writes_figures_and_exit_status(tmp_path):
+    out = tmp_path / "run"
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(small_config().to_yaml())
+    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out)], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    assert "converged: True" in r.stdout and "t =" in r.stdout  # progress shown
+    for name in ("error.png", "axes.png", "points.png", "log.h5", "summary.json", "config.yaml"):
+        assert (out / name).stat().st_size > 0
+    r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0 and "error.png" in r.stdout
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plant: {nodes: many}\n")
+    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(bad), "--out", str(tmp_path / "b")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "plant.nodes" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", ["run", "plot"])
+def test_cli_help(command):
+    r = subprocess.run([sys.executable, "-m", "msmpy", command, "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and f"usage: msmpy {command}" in r.stdout
+
+
+def test_a_killed_run_leaves_a_readable_log_with_every_completed_period(tmp_path):
+    cfg = tmp_path / "long.yaml"
+    c = small_config()
+    c.run.duration = 600.0
+    c.run.converge_hold = 1e6  # never stops by itself
+    c.run.log_nodes_every = 5
+    cfg.write_text(c.to_yaml())
+    out = tmp_path / "killed"
+    p = subprocess.Popen([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet"])
+    log_file = out / "log.h5"
+    deadline = time.time() + 60
+    while time.time() < deadline and not (log_file.exists() and log_file.stat().st_size > 200_000):
+        time.sleep(0.05)
+    time.sleep(0.37)  # somewhere in the middle of a period
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    log = msmpy.read_log(out)
+    n = len(log["time"])
+    assert n > 10 and log["summary"] is None
+    assert np.allclose(np.diff(log["time"]), 0.03)
+    assert np.all(np.isfinite(log["truth"])) and np.all(np.isfinite(log["command"]))
+    assert np.all(np.isfinite(log["nodes"]))
+
+
+def test_msm_cell_executable_runs_the_same_engine(tmp_path):
+    exe = ROOT / "build" / "apps" / "msm_cell"
+    if not exe.exists():
+        pytest.fail(f"{exe} not built: run scripts/setup.sh")
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(small_config().to_yaml())
+    r = subprocess.run([str(exe), str(cfg), "--out", str(tmp_path / "cpp"), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    py = msmpy.run(str(cfg), tmp_path / "py", quiet=True)
+    cpp = json.loads((tmp_path / "cpp" / "summary.json").read_text())
+    for k in ("periods", "final_error_m", "max_stretch_ratio", "converged"):
+        assert cpp[k] == py[k]  # deterministic: same config, same numbers
+    r = subprocess.run([str(exe), "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "usage: msm_cell" in r.stdout

@@ -1,0 +1,99 @@
+"""The chapter-3 scenarios (examples/*.yaml) run end to end, and their outcome matches the
+thesis's qualitatively (converges below a threshold, stays above one, ordering of stretch,
+settling after perturbations). Never an exact curve."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msmpy
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    """Runs an example once per test session: name -> (summary, log)."""
+    cache = {}
+    root = tmp_path_factory.mktemp("scenarios")
+
+    def get(name):
+        if name not in cache:
+            out = root / name
+            summary = msmpy.run(EXAMPLES / f"{name}.yaml", out, quiet=True)
+            cache[name] = (summary, msmpy.read_log(out))
+        return cache[name]
+
+    return get
+
+
+CONVERGING = ["default", "fig3_8_dense_model", "fig3_9_stiffness_x0.5", "fig3_9_stiffness_x1.5",
+              "fig3_9_damping_x0.5", "fig3_9_damping_x2", "fig3_9_stiffness_x1.5_damping_x0.5",
+              "fig3_11_disc_underactuated_taught", "fig3_12_block_underactuated_taught",
+              "fig3_13_disc_overactuated_11_4", "fig3_14_disc_5_tools_5_features",
+              "fig3_14_disc_9_tools_5_features", "fig3_15_block_3_tools", "fig3_15_block_5_tools",
+              "fig3_24_with_b"]
+
+
+@pytest.mark.parametrize("name", CONVERGING)
+def test_converges(results, name):
+    s, log = results(name)
+    if s["end_reason"] == "time_limit":  # runs that keep going after converging (no early stop)
+        assert log["error"][-1] < 1e-3
+    else:
+        assert s["converged"], s["end_reason"]
+        assert s["time_to_converge_s"] < 15
+    assert s["initial_error_m"] > 5e-3
+
+
+@pytest.mark.parametrize("name", ["fig3_10_disc_underactuated_arbitrary", "fig3_12_block_underactuated_arbitrary"])
+def test_underactuated_arbitrary_targets_end_in_a_local_minimum(results, name):
+    s, log = results(name)
+    assert not s["converged"] and s["end_reason"] == "time_limit"
+    late = log["error"][log["time"] > log["time"][-1] - 3]
+    assert late.min() > 3e-3  # stuck well above the 1 mm threshold...
+    assert np.ptp(late) < 0.2 * late.mean()  # ...and settled there, not still moving
+
+
+def test_more_tools_stretch_less(results):
+    for few, many in (("fig3_14_disc_5_tools_5_features", "fig3_14_disc_9_tools_5_features"),
+                      ("fig3_15_block_3_tools", "fig3_15_block_5_tools")):
+        assert results(many)[0]["final_stretch_ratio"] < results(few)[0]["final_stretch_ratio"]
+
+
+def test_noise_leaves_an_error_about_the_noise_level(results):
+    s, log = results("fig3_19_noise")
+    late = log["time"] > 10
+    # 0.4 mm uniform on each of 9 coordinates: |noise| ~ 0.4 * sqrt(9 / 3) = 0.69 mm.
+    assert 0.3e-3 < np.mean(log["error_measured"][late]) < 1.2e-3
+    assert np.mean(log["error"][late]) < 0.6e-3
+
+
+def test_error_settles_soon_after_the_perturbations_stop(results):
+    s, log = results("fig3_21_perturbations")
+    t, e = log["time"], log["error"]
+    during = e[(t > 5) & (t < 30)].max()
+    after = e[t > 40]
+    assert after.max() < 1e-3
+    assert after.max() < 0.5 * during
+
+
+def test_feedforward_gives_the_designed_exponential_decrease(results):
+    """With b the error follows exp(-lambda t) (3.70); without it, it does not. (The thesis's
+    Fig. 3.24 also shows the no-b error oscillating; our cell does not reproduce that part:
+    docs/scenarios.md.)"""
+    fit = {}
+    for name in ("fig3_24_with_b", "fig3_24_without_b"):
+        _, log = results(name)
+        t, e = log["time"], log["error"]
+        keep = t < 3.0
+        fit[name] = np.sqrt(np.mean((np.log(e[keep] / e[0]) + 0.9 * t[keep]) ** 2))
+    assert fit["fig3_24_with_b"] < 0.15
+    assert fit["fig3_24_with_b"] < 0.5 * fit["fig3_24_without_b"]
+
+
+def test_every_example_config_loads_and_round_trips():
+    for path in sorted(EXAMPLES.glob("*.yaml")):
+        cfg = msmpy.load_config(str(path))
+        assert msmpy.parse_config(cfg.to_yaml()).to_yaml() == cfg.to_yaml(), path.name
