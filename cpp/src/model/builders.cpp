@@ -56,6 +56,13 @@ void zip_rings(const std::vector<int>& inner, const std::vector<double>& ai, con
   }
 }
 
+/// Reorders a tetrahedron's corners so that its signed volume is positive.
+Eigen::Vector4i positively_oriented(const Eigen::Matrix3Xd& x, Eigen::Vector4i tet) {
+  const Eigen::Vector3d a = x.col(tet[0]);
+  if ((x.col(tet[1]) - a).dot((x.col(tet[2]) - a).cross(x.col(tet[3]) - a)) < 0) std::swap(tet[2], tet[3]);
+  return tet;
+}
+
 Eigen::Matrix3Xi to_matrix(const std::vector<std::array<int, 3>>& tris) {
   Eigen::Matrix3Xi m(3, static_cast<Eigen::Index>(tris.size()));
   for (size_t t = 0; t < tris.size(); ++t) m.col(t) << tris[t][0], tris[t][1], tris[t][2];
@@ -154,9 +161,7 @@ Mesh make_block_grid(const Eigen::Vector3d& size, int nx, int ny, int nz) {
             o[p[s]] = 1;
             tet[s + 1] = id(i + o[0], j + o[1], k + o[2]);
           }
-          const Eigen::Vector3d a = x.col(tet[0]);
-          if ((x.col(tet[1]) - a).dot((x.col(tet[2]) - a).cross(x.col(tet[3]) - a)) < 0) std::swap(tet[2], tet[3]);
-          t.col(c++) = tet;
+          t.col(c++) = positively_oriented(x, tet);
         }
   return mesh_from_tetrahedra(x, t);
 }
@@ -260,9 +265,7 @@ Mesh make_hemisphere(double radius, int approx_nodes) {
     for (int k = 0; k < out.numberoftetrahedra; ++k) {
       Eigen::Vector4i tet;
       for (int a = 0; a < 4; ++a) tet[a] = out.tetrahedronlist[4 * k + a];
-      const Eigen::Vector3d a0 = x.col(tet[0]);
-      if ((x.col(tet[1]) - a0).dot((x.col(tet[2]) - a0).cross(x.col(tet[3]) - a0)) < 0) std::swap(tet[2], tet[3]);
-      t.col(k) = tet;
+      t.col(k) = positively_oriented(x, tet);
     }
     return mesh_from_tetrahedra(x, t);
   };
