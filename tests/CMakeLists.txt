@@ -10,6 +10,7 @@ foreach(_dir ${_areas})
     if(_srcs)
       add_executable(test_${_area} ${_srcs})
       target_include_directories(test_${_area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+      target_compile_definitions(test_${_area} PRIVATE MSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
       target_link_libraries(test_${_area} PRIVATE msm::core $<TARGET_NAME_IF_EXISTS:msm::cell> GTest::gmock
                             GTest::gtest_main)
       gtest_discover_tests(test_${_area} PROPERTIES LABELS cpp DISCOVERY_TIMEOUT 60)

@@ -14,6 +14,7 @@
 namespace msm {
 
 CellConfig CellConfig::thesis_default() {
+  // The same scenario as examples/default.yaml (test Config.ThesisDefaultIsTheDefaultExample).
   CellConfig c;
   c.scenario = "fig3_8_dense_plant_sparse_model";
   c.plant.nodes = 7710;
@@ -23,15 +24,17 @@ CellConfig CellConfig::thesis_default() {
   c.model.params = ModelParams::thesis_sparse();
   const double top = 0.0625;
   c.tools.resize(3, 3);
-  c.tools << 0.02, 0.105, 0.0625, 0.02, 0.02, 0.105, top, top, top;
+  c.tools << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, top, top, top;
+  c.grasp_radius = 0.006;
   c.features.resize(3, 3);
-  c.features << 0.045, 0.085, 0.0625, 0.04, 0.045, 0.08, top, top, top;
+  c.features << 0.04, 0.085, 0.0625, 0.045, 0.045, 0.08, top, top, top;
   c.target.mode = "offset";
   c.target.values.resize(3, 3);
-  c.target.values << 0.0, 0.004, 0.0, 0.0, 0.0, 0.004, 0.012, 0.01, 0.012;
+  c.target.values << -0.005, 0.005, 0.0, 0.0, 0.0, 0.005, 0.008, 0.008, 0.008;
   c.sensor.noise = NoiseType::kUniform;
   c.sensor.amplitude = 0.4e-3;
   c.run.duration = 20.0;
+  c.run.log_nodes_every = 33;
   return c;
 }
 
@@ -296,13 +299,24 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   }
   {
     const Reader k = r.child("controller");
-    k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "locality", "threads"});
-    c.controller = k.choice("type", c.controller, {"pa", "pa_no_b"});
+    k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "locality", "threads", "alpha", "window",
+            "forgetting", "confidence", "explore_speed", "explore_settle", "kp", "ki", "kd"});
+    c.controller = k.choice("type", c.controller, {"pa", "pa_no_b", "pa_fd", "broyden", "local_ls", "wls", "pid"});
+    c.estimator.alpha = k.number("alpha", c.estimator.alpha, 0, 1, true);
+    c.estimator.window = k.integer("window", c.estimator.window, 1, 100000);
+    c.estimator.forgetting = k.number("forgetting", c.estimator.forgetting, 0, 1, true);
+    c.estimator.confidence = k.number("confidence", c.estimator.confidence, 0);
+    c.estimator.explore_speed = k.number("explore_speed", c.estimator.explore_speed, 0, INFINITY, true);
+    c.estimator.explore_settle = k.integer("explore_settle", c.estimator.explore_settle, 0, 100000);
+    c.pid.kp = k.number("kp", c.pid.kp, 0);
+    c.pid.ki = k.number("ki", c.pid.ki, 0);
+    c.pid.kd = k.number("kd", c.pid.kd, 0);
     c.pa.gain = k.number("gain", c.pa.gain, 0, INFINITY, true);
     c.pa.jacobian.rho = k.integer("rho", c.pa.jacobian.rho, 1, 1000);
     c.model.params.dt = k.number("dt", c.model.params.dt, 0, INFINITY, true);
     c.pa.feedforward = k.boolean("feedforward", c.controller != "pa_no_b");
     if (c.controller == "pa_no_b") c.pa.feedforward = false;
+    c.pa.finite_difference = c.controller == "pa_fd";
     c.pa.pinv_damping = k.number("pinv_damping", c.pa.pinv_damping, 0);
     c.pa.jacobian.locality = k.boolean("locality", c.pa.jacobian.locality);
     c.pa.jacobian.num_threads = k.integer("threads", c.pa.jacobian.num_threads, 1, 64);
@@ -423,7 +437,14 @@ std::string to_yaml(const CellConfig& c) {
   e << YAML::Key << "feedforward" << YAML::Value << c.pa.feedforward << YAML::Key << "pinv_damping" << YAML::Value
     << c.pa.pinv_damping;
   e << YAML::Key << "locality" << YAML::Value << c.pa.jacobian.locality << YAML::Key << "threads" << YAML::Value
-    << c.pa.jacobian.num_threads << YAML::EndMap;
+    << c.pa.jacobian.num_threads;
+  e << YAML::Key << "alpha" << YAML::Value << c.estimator.alpha << YAML::Key << "window" << YAML::Value
+    << c.estimator.window << YAML::Key << "forgetting" << YAML::Value << c.estimator.forgetting;
+  e << YAML::Key << "confidence" << YAML::Value << c.estimator.confidence << YAML::Key << "explore_speed"
+    << YAML::Value << c.estimator.explore_speed << YAML::Key << "explore_settle" << YAML::Value
+    << c.estimator.explore_settle;
+  e << YAML::Key << "kp" << YAML::Value << c.pid.kp << YAML::Key << "ki" << YAML::Value << c.pid.ki << YAML::Key
+    << "kd" << YAML::Value << c.pid.kd << YAML::EndMap;
   const char* noise = c.sensor.noise == NoiseType::kNone ? "none" : c.sensor.noise == NoiseType::kUniform ? "uniform" : "gaussian";
   e << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "noise" << YAML::Value << noise;
   e << YAML::Key << "amplitude" << YAML::Value << c.sensor.amplitude << YAML::Key << "dropout" << YAML::Value
@@ -520,9 +541,32 @@ Cell build_cell(const CellConfig& c) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("model: ") + e.what());
   }
-  PAOptions pa = c.pa;
-  pa.feedforward = c.pa.feedforward && c.controller != "pa_no_b";
-  cell.controller = std::make_shared<ProposedController>(model, cell.model_features, pa);
+  const int M = static_cast<int>(c.tools.cols()), Q = static_cast<int>(c.features.cols());
+  if (c.controller == "pa" || c.controller == "pa_no_b" || c.controller == "pa_fd") {
+    PAOptions pa = c.pa;
+    pa.feedforward = c.pa.feedforward && c.controller != "pa_no_b";
+    pa.finite_difference = c.controller == "pa_fd";
+    cell.controller = std::make_shared<ProposedController>(model, cell.model_features, pa);
+  } else if (c.controller == "pid") {
+    PidOptions pid = c.pid;
+    pid.period = c.run.period;
+    pid.dim = model->dim();
+    try {
+      cell.controller = std::make_shared<PidController>(M, Q, pid);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("controller: ") + e.what());
+    }
+  } else {
+    EstimatorOptions est = c.estimator;
+    est.kind = c.controller == "broyden" ? EstimatorKind::kBroyden
+               : c.controller == "local_ls" ? EstimatorKind::kLocalLS
+                                            : EstimatorKind::kWLS;
+    est.gain = c.pa.gain;
+    est.period = c.run.period;
+    est.dim = model->dim();
+    est.pinv_damping = c.pa.pinv_damping;
+    cell.controller = std::make_shared<EstimatedJacobianController>(M, Q, est);
+  }
   cell.sensor = std::make_shared<SimulatedSensor>(c.sensor);
 
   const Eigen::Matrix3Xd rest = cell.plant->features();

@@ -48,7 +48,9 @@ Eigen::Matrix3Xd ProposedController::update(const Measurement& m) {
   MSM_CHECK_ARG(has_target_, "ProposedController: no target set");
   MSM_CHECK_SIZE("measurement.features", m.features.rows(), m.features.cols(), 3, num_features());
   const int dim = model_->dim(), Q = num_features(), M = num_tools();
-  const DeformationJacobian& J = jacobian_.compute(data_);
+  DeformationJacobian fd;
+  if (options_.finite_difference) fd = jacobian_finite_difference(*model_, data_, features_, options_.jacobian);
+  const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(data_);
   Eigen::VectorXd e(dim * Q);
   for (int q = 0; q < Q; ++q) e.segment(dim * q, dim) = (m.features.col(q) - target_.col(q)).head(dim);
   diag_.A_pinv = pseudo_inverse(J.A, options_.pinv_damping, options_.pinv_rel_tol);

@@ -56,6 +56,10 @@ TEST(Config, YamlRoundTripKeepsEveryField) {
   EXPECT_EQ(back.sensor.noise, NoiseType::kGaussian);
 }
 
+TEST(Config, ThesisDefaultIsTheDefaultExample) {
+  EXPECT_EQ(to_yaml(CellConfig::thesis_default()), to_yaml(load_config(MSM_SOURCE_DIR "/examples/default.yaml")));
+}
+
 TEST(Config, ImpossibleSetupsFailBeforeAnythingMoves) {
   CellConfig c = small_config();
   c.tools.col(1) = c.tools.col(0);

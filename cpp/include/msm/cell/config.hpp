@@ -10,6 +10,7 @@
 
 #include "msm/cell/cell.hpp"
 #include "msm/cell/plant.hpp"
+#include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/model/model.hpp"
 
@@ -50,8 +51,10 @@ struct CellConfig {
   Eigen::Matrix3Xd features;       ///< feature points on the rest shape, 3 x Q, m
   std::vector<Perturbation> perturbations;
   TargetConfig target;
-  std::string controller = "pa";   ///< pa | pa_no_b
-  PAOptions pa;
+  std::string controller = "pa";   ///< pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid
+  PAOptions pa;                    ///< gain and options of the model-based controllers
+  EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
+  PidOptions pid;
   SensorOptions sensor;
   RunOptions run;
 

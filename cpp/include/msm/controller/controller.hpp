@@ -48,6 +48,7 @@ struct PAOptions {
   double pinv_damping = 0.0;  ///< mu of the damped pseudo-inverse A^T (A A^T + mu^2 I)^-1 (0: Moore-Penrose)
   double pinv_rel_tol = 1e-6; ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
   JacobianOptions jacobian;   ///< rho (sub-steps per period), locality, threads
+  bool finite_difference = false;  ///< A and b by finite differences of the model (ablation "pa_fd")
 };
 
 /// The proposed approach (3.70): u = -lambda A^+ (x_f - x_f*) - A^+ b, with A and b from the
@@ -58,7 +59,9 @@ class ProposedController : public Controller {
   /// `model` has the tools as its manipulated nodes; `features` are its feature nodes.
   ProposedController(std::shared_ptr<const Model> model, std::vector<int> features, PAOptions options = {});
 
-  std::string name() const override { return options_.feedforward ? "pa" : "pa_no_b"; }
+  std::string name() const override {
+    return options_.finite_difference ? "pa_fd" : options_.feedforward ? "pa" : "pa_no_b";
+  }
   int num_tools() const override { return model_->num_manipulated(); }
   int num_features() const override { return static_cast<int>(features_.size()); }
   void set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) override;
