@@ -35,6 +35,17 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import run_sweep
+
+    df = run_sweep(args.sweep, args.out, args.workers, args.scheduler, args.quiet)
+    if not args.quiet:
+        failed = int((df["error"] != "").sum())
+        print(f"{len(df)} runs, {int(df['converged'].sum())} converged, {failed} failed; "
+              f"results.csv/.parquet and sweep.png written")
+    return 0
+
+
 def _info(args: argparse.Namespace) -> int:
     from . import _core, __version__
 
@@ -65,6 +76,16 @@ def main(argv: list[str] | None = None) -> int:
                        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png and points.png there.")
     p.add_argument("out_dir")
     p.set_defaults(func=_plot)
+    p = sub.add_parser("sweep", help="run a parameter sweep (grid or random) over cell configs",
+                       description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
+                                   "process pool or a Dask cluster; resumable; writes results.csv, results.parquet "
+                                   "and sweep.png.")
+    p.add_argument("sweep", help="sweep YAML file")
+    p.add_argument("--out", help="output folder (default: the sweep's out key, else out/sweeps/<name>)")
+    p.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    p.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_sweep)
     p = sub.add_parser("info", help="print the version and the compiled components")
     p.set_defaults(func=_info)
     args = parser.parse_args(argv)

@@ -520,6 +520,10 @@ Cell build_cell(const CellConfig& c) {
   const double dt = c.model.params.dt;
   ModelParams model_params = scaled(c.model);
   model_params.dt = dt;
+  // The controller's model sub-steps when its parameters are unstable at controller.dt
+  // (a stiff or light model): rho grows by the same factor, the control period stays.
+  const int model_sub = static_cast<int>(std::ceil(dt / max_stable_time_step(cell.model_mesh, model_params) - 1e-12));
+  if (model_sub > 1) model_params.dt = dt / model_sub;
   ModelParams plant_params = scaled(c.plant);
   if (plant_params.dt == 0) {  // automatic: the largest stable sub-step dividing the controller's dt
     plant_params.dt = dt;
@@ -544,6 +548,7 @@ Cell build_cell(const CellConfig& c) {
   const int M = static_cast<int>(c.tools.cols()), Q = static_cast<int>(c.features.cols());
   if (c.controller == "pa" || c.controller == "pa_no_b" || c.controller == "pa_fd") {
     PAOptions pa = c.pa;
+    pa.jacobian.rho *= std::max(1, model_sub);
     pa.feedforward = c.pa.feedforward && c.controller != "pa_no_b";
     pa.finite_difference = c.controller == "pa_fd";
     cell.controller = std::make_shared<ProposedController>(model, cell.model_features, pa);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "msm/core/check.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
@@ -14,11 +15,17 @@ std::vector<int> concat_nodes(std::vector<int> a, const std::vector<int>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
 }
+/// The nodes all tools hold, in tool order (and, if `owner`, the tool of each). Two tools
+/// holding one node is an error that names them.
 std::vector<int> flatten(const std::vector<std::vector<int>>& tools, std::vector<int>* owner) {
   std::vector<int> all;
+  std::map<int, int> holder;
   for (size_t l = 0; l < tools.size(); ++l) {
     MSM_CHECK_ARG(!tools[l].empty(), "plant: tool ", l, " holds no node");
     for (int n : tools[l]) {
+      const auto [it, fresh] = holder.emplace(n, static_cast<int>(l));
+      MSM_CHECK_ARG(fresh, "plant: tools ", it->second, " and ", l, " both hold node ", n,
+                    ": reduce tools.grasp_radius or move the tools apart");
       all.push_back(n);
       if (owner) owner->push_back(static_cast<int>(l));
     }

@@ -1,0 +1,100 @@
+"""Sweeps: expansion, validation, a process pool and a Dask LocalCluster giving the same
+table, resuming, failures recorded without stopping the sweep."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+import msmpy
+from msmpy import sweep
+
+
+@pytest.fixture
+def small_sweep(tmp_path):
+    c = msmpy.CellConfig.thesis_default()
+    c.plant.nodes, c.model.nodes = 300, 300
+    c.plant.params = msmpy.ModelParams.thesis_sparse()
+    c.grasp_radius = 0.0
+    c.tools = np.array([[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]])
+    c.features = np.array([[0.045, 0.05, 0.0625], [0.08, 0.05, 0.0625], [0.0625, 0.075, 0.0625]])
+    c.run.duration = 6.0
+    c.run.log_nodes_every = 0
+    (tmp_path / "base.yaml").write_text(c.to_yaml())
+    spec = {"base": "base.yaml", "mode": "grid",
+            "parameters": {"model.stiffness_factor": [0.5, 2.0], "tools.grasp_radius": [0.0, 0.05]}}
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return str(path)
+
+
+def test_grid_and_random_expansion():
+    grid = sweep.expand({"mode": "grid", "parameters": {"a": [1, 2], "b": ["x", "y", "z"]}})
+    assert len(grid) == 6 and grid[0] == {"a": 1, "b": "x"}
+    spec = {"mode": "random", "samples": 50, "seed": 3, "parameters": {"k": {"min": 0.25, "max": 8, "log": True},
+                                                                        "c": ["pa", "broyden"]}}
+    pts = sweep.expand(spec)
+    assert len(pts) == 50 and pts == sweep.expand(spec)  # seeded
+    ks = np.array([p["k"] for p in pts])
+    assert ks.min() >= 0.25 and ks.max() <= 8 and {p["c"] for p in pts} == {"pa", "broyden"}
+
+
+def test_bad_sweeps_name_the_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: x.yaml\nparameters: {a: {min: 1, max: 2}}\n")
+    with pytest.raises(ValueError, match=r"parameters\.a: a range .* needs mode: random"):
+        sweep.load_sweep(str(bad))
+    bad.write_text("base: x.yaml\nparameters: {a: [1]}\nworkers: 3\n")
+    with pytest.raises(ValueError, match="unknown key"):
+        sweep.load_sweep(str(bad))
+    base = msmpy.CellConfig.thesis_default().to_yaml()
+    with pytest.raises(ValueError, match="controller.gain"):
+        sweep.make_config(base, {"controller.gain": -1})
+
+
+def test_jitter_moves_points_reproducibly():
+    base = msmpy.CellConfig.thesis_default().to_yaml()
+    a = yaml.safe_load(sweep.make_config(base, {"seed": 4, "jitter": 0.002}))
+    b = yaml.safe_load(sweep.make_config(base, {"seed": 4, "jitter": 0.002}))
+    c = yaml.safe_load(sweep.make_config(base, {"seed": 5, "jitter": 0.002}))
+    ref = np.array(yaml.safe_load(base)["tools"]["points"])
+    moved = np.array(a["tools"]["points"])
+    assert a == b and a != c
+    assert 0 < np.abs(moved - ref).max() <= 0.002
+
+
+def test_pool_and_dask_give_the_same_table_and_resume(small_sweep, tmp_path):
+    distributed = pytest.importorskip("distributed")  # a test dependency: requirements-dev.txt
+    pool_out = tmp_path / "pool"
+    df = sweep.run_sweep(small_sweep, str(pool_out), workers=2, quiet=True)
+    assert len(df) == 4
+    held = df["tools.grasp_radius"] == 0.05  # the tools would hold the features: the run fails...
+    assert df.loc[held, "error"].str.contains("grasp_radius").all()
+    assert df.loc[~held, "converged"].all()  # ...and the others still ran
+    for f in ("results.csv", "results.parquet", "sweep.png"):
+        assert (pool_out / f).stat().st_size > 0
+    assert pd.read_parquet(pool_out / "results.parquet").shape == df.shape
+    # Resume: nothing is run again.
+    stamps = {p: os.path.getmtime(p) for p in pool_out.glob("runs/*/summary.json")}
+    again = sweep.run_sweep(small_sweep, str(pool_out), workers=2, quiet=True)
+    assert {p: os.path.getmtime(p) for p in pool_out.glob("runs/*/summary.json")} == stamps
+    pd.testing.assert_frame_equal(again.drop(columns=["wall_time_s", "realtime_factor"]),
+                                  df.drop(columns=["wall_time_s", "realtime_factor"]))
+    # The same sweep on a Dask cluster: the same numbers.
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        dask_df = sweep.run_sweep(small_sweep, str(tmp_path / "dask"), scheduler=cluster.scheduler_address, quiet=True)
+    cols = ["run_id", "converged", "final_error_m", "periods", "error"]
+    pd.testing.assert_frame_equal(dask_df[cols], df[cols])
+
+
+def test_sweep_cli(small_sweep, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "--scheduler" in r.stdout
+    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", small_sweep, "--out", str(tmp_path / "cli"),
+                        "--workers", "2"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "4 runs, 2 converged, 2 failed" in r.stdout
