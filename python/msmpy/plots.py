@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import os
 
-import numpy as np
-
 from .experiment import read_log
 
 
@@ -82,5 +80,3 @@ def print_summary(summary: dict) -> None:
         else:
             print(f"{key:>22}: {value}")
 
-
-__all__ = ["plot_run", "print_summary", "np"]

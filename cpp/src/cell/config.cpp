@@ -477,7 +477,7 @@ Mesh make_mesh(const ObjectConfig& o, int nodes, const char* which) {
   }
 }
 
-std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points, const char* what) {
+std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points) {
   std::vector<int> nodes;
   for (Eigen::Index i = 0; i < points.cols(); ++i) nodes.push_back(nearest_node(mesh, points.col(i)));
   return nodes;
@@ -509,10 +509,10 @@ Cell build_cell(const CellConfig& c) {
   Cell cell;
   cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");
   cell.model_mesh = make_mesh(c.object, c.model.nodes, "model");
-  cell.plant_features = map_points(cell.plant_mesh, c.features, "features");
-  cell.model_tools = map_points(cell.model_mesh, c.tools, "tools");
-  cell.model_features = map_points(cell.model_mesh, c.features, "features");
-  check_distinct(map_points(cell.plant_mesh, c.tools, "tools"), cell.plant_features, "plant");
+  cell.plant_features = map_points(cell.plant_mesh, c.features);
+  cell.model_tools = map_points(cell.model_mesh, c.tools);
+  cell.model_features = map_points(cell.model_mesh, c.features);
+  check_distinct(map_points(cell.plant_mesh, c.tools), cell.plant_features, "plant");
   check_distinct(cell.model_tools, cell.model_features, "model");
   for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
     cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));

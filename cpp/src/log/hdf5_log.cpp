@@ -55,9 +55,10 @@ struct Hdf5RunLog::Impl {
     series[name] = s;
   }
 
-  void append(const std::string& name, hsize_t at, const void* data) {
+  /// Writes `rows` rows at row `at`, extending the dataset.
+  void append(const std::string& name, hsize_t at, const void* data, hsize_t rows = 1) {
     Series& s = series.at(name);
-    std::vector<hsize_t> dims{at + 1}, start{at}, count{1};
+    std::vector<hsize_t> dims{at + rows}, start{at}, count{rows};
     for (hsize_t d : s.row) {
       dims.push_back(d);
       start.push_back(0);
@@ -171,7 +172,7 @@ void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
 void Hdf5RunLog::finish(const RunSummary& s) {
   Impl& d = *impl_;
   const std::string json = summary_json(s);
-  for (size_t i = 0; i < json.size(); ++i) d.append("summary", i, &json[i]);
+  d.append("summary", 0, json.data(), json.size());
   check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
   d.close();
 }
