@@ -128,6 +128,12 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
       .def_property("tools", tools.first, tools.second)
       .def_property("features", feats.first, feats.second)
       .def_readwrite("grasp_radius", &CellConfig::grasp_radius)
+      .def_property(
+          "fixed_box", [](const CellConfig& c) { return from_columns(Eigen::Matrix3Xd(c.fixed_box)); },
+          [](CellConfig& c, const DoubleArray& a) {
+            c.fixed_box = a.size() ? to_columns<Eigen::Matrix3Xd>(a, 2, "fixed.box") : Eigen::Matrix3Xd();
+          },
+          "(2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).")
       .def_readwrite("target", &CellConfig::target)
       .def_readwrite("controller", &CellConfig::controller)
       .def_readwrite("pa", &CellConfig::pa)

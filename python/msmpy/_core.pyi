@@ -229,6 +229,7 @@ class CellConfig:
     tools: Array  # (M, 3) m
     features: Array  # (Q, 3) m
     grasp_radius: float
+    fixed_box: Array  # (2, 3) m, or empty
     target: TargetConfig
     controller: str
     pa: PAOptions

@@ -224,7 +224,7 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     throw std::invalid_argument("config '" + source + "': not valid YAML: " + e.what());
   }
   const Reader r(root, "", source);
-  r.only({"scenario", "seed", "object", "plant", "model", "tools", "features", "perturbations", "target",
+  r.only({"scenario", "seed", "object", "plant", "model", "tools", "features", "fixed", "perturbations", "target",
           "controller", "sensor", "run"});
   CellConfig c = CellConfig::thesis_default();
   c.scenario = r.text("scenario", c.scenario);
@@ -253,6 +253,13 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     const Reader f = r.child("features");
     f.only({"points"});
     c.features = f.points("points", c.features);
+  }
+  if (r.has("fixed")) {
+    const Reader f = r.child("fixed");
+    f.only({"box"});
+    c.fixed_box = f.points("box", Eigen::Matrix3Xd(), 2);
+    if ((c.fixed_box.col(1).array() < c.fixed_box.col(0).array()).any())
+      f.fail("box", "[[min x, y, z], [max x, y, z]] with min <= max", f.get("box"));
   }
   if (r.has("perturbations")) {
     const YAML::Node list = r.get("perturbations");
@@ -407,6 +414,11 @@ std::string to_yaml(const CellConfig& c) {
   e << YAML::Key << "features" << YAML::Value << YAML::BeginMap;
   emit_points(e, "points", c.features);
   e << YAML::EndMap;
+  if (c.fixed_box.cols() == 2) {
+    e << YAML::Key << "fixed" << YAML::Value << YAML::BeginMap;
+    emit_points(e, "box", c.fixed_box);
+    e << YAML::EndMap;
+  }
   if (!c.perturbations.empty()) {
     e << YAML::Key << "perturbations" << YAML::Value << YAML::BeginSeq;
     for (const Perturbation& p : c.perturbations) {
@@ -516,6 +528,18 @@ Cell build_cell(const CellConfig& c) {
   check_distinct(cell.model_tools, cell.model_features, "model");
   for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
     cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));
+  const auto in_box = [&](const Mesh& mesh) {
+    std::vector<int> nodes;
+    if (c.fixed_box.cols() != 2) return nodes;
+    for (int n = 0; n < mesh.num_nodes(); ++n)
+      if ((mesh.nodes.col(n).array() >= c.fixed_box.col(0).array()).all() &&
+          (mesh.nodes.col(n).array() <= c.fixed_box.col(1).array()).all())
+        nodes.push_back(n);
+    return nodes;
+  };
+  const std::vector<int> plant_fixed = in_box(cell.plant_mesh), model_fixed = in_box(cell.model_mesh);
+  MSM_CHECK_ARG(c.fixed_box.cols() != 2 || (!plant_fixed.empty() && !model_fixed.empty()),
+                "fixed.box: contains no node of the ", plant_fixed.empty() ? "plant" : "model", " mesh");
 
   const double dt = c.model.params.dt;
   ModelParams model_params = scaled(c.model);
@@ -535,13 +559,13 @@ Cell build_cell(const CellConfig& c) {
                 " s must divide controller.dt = ", dt, " s");
   try {
     cell.plant = std::make_shared<SimulatedPlant>(cell.plant_mesh, plant_params, cell.plant_tools, cell.plant_features,
-                                                  c.perturbations);
+                                                  c.perturbations, plant_fixed);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("plant: ") + e.what());
   }
   std::shared_ptr<const Model> model;
   try {
-    model = std::make_shared<const Model>(cell.model_mesh, model_params, cell.model_tools);
+    model = std::make_shared<const Model>(cell.model_mesh, model_params, cell.model_tools, model_fixed);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("model: ") + e.what());
   }

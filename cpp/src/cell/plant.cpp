@@ -44,9 +44,10 @@ std::vector<int> grasped_nodes(const Mesh& mesh, const Eigen::Vector3d& point, d
 }
 
 SimulatedPlant::SimulatedPlant(const Mesh& mesh, const ModelParams& params, std::vector<std::vector<int>> tools,
-                               std::vector<int> features, const std::vector<Perturbation>& perturbations)
+                               std::vector<int> features, const std::vector<Perturbation>& perturbations,
+                               std::vector<int> fixed)
     : tools_(std::move(tools)), held_(flatten(tools_, nullptr)), features_(std::move(features)),
-      perturbations_(perturbations), free_(std::make_shared<Model>(mesh, params, held_)), data_(*free_) {
+      perturbations_(perturbations), free_(std::make_shared<Model>(mesh, params, held_, fixed)), data_(*free_) {
   flatten(tools_, &held_by_);
   MSM_CHECK_ARG(!features_.empty(), "plant: no feature points");
   for (size_t q = 0; q < features_.size(); ++q)
@@ -62,7 +63,8 @@ SimulatedPlant::SimulatedPlant(const Mesh& mesh, const ModelParams& params, std:
     perturbers_.push_back(n);
     perturbed_until_ = std::max(perturbed_until_, p.until);
   }
-  driven_ = perturbers_.empty() ? free_ : std::make_shared<Model>(mesh, params, concat_nodes(held_, perturbers_));
+  driven_ = perturbers_.empty() ? free_
+                                : std::make_shared<Model>(mesh, params, concat_nodes(held_, perturbers_), fixed);
   u_all_ = Eigen::Matrix3Xd::Zero(3, driven_->num_manipulated());
 }
 

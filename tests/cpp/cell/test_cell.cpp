@@ -210,6 +210,31 @@ TEST(Loop, TeachingByShowingGivesReachableTargets) {
   EXPECT_TRUE(s.converged);
 }
 
+TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {
+  // Table 4.1's setup: the block held on one side, one tool, one feature point.
+  CellConfig c = small_config();
+  c.fixed_box.resize(3, 2);
+  c.fixed_box << 0, 0.001, 0, 0.125, 0, 0.0625;  // the x = 0 face
+  c.tools = c.tools.leftCols(1).eval();
+  c.features = c.features.leftCols(1).eval();
+  c.target.values = Eigen::Vector3d(0.004, 0.003, 0.006);
+  Cell cell = build_cell(c);
+  MemoryLog log;
+  const RunSummary s = run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, c.run, &log);
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  // The held face did not move.
+  const Eigen::Matrix3Xd x = cell.plant->nodes();
+  for (int n = 0; n < cell.plant_mesh.num_nodes(); ++n)
+    if (cell.plant_mesh.nodes(0, n) <= 0.001) ASSERT_EQ(x.col(n), cell.plant_mesh.nodes.col(n)) << "node " << n;
+  expect_throw_with<std::invalid_argument>([] { parse_config("fixed: {box: [[1, 0, 0], [0, 1, 1]]}"); },
+                                           {"fixed.box", "min <= max"});
+  CellConfig empty = small_config();
+  empty.fixed_box.resize(3, 2);
+  empty.fixed_box << 1, 2, 1, 2, 1, 2;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(empty); }, {"fixed.box", "no node"});
+  EXPECT_EQ(to_yaml(parse_config(to_yaml(c))), to_yaml(c));
+}
+
 TEST(Loop, StabilityMarginOfAGoodModelIsPositive) {
   CellConfig c = small_config();
   c.run.stability_check = true;

@@ -48,6 +48,9 @@ struct CellConfig {
   MsmConfig model;                 ///< defaults: the thesis's sparse block (1542 nodes)
   Eigen::Matrix3Xd tools;          ///< tool points on the rest shape, 3 x M, m
   double grasp_radius = 0.0;       ///< plant nodes within this of a tool point move with it, m
+  /// Nodes inside this box (min corner, max corner; m) never move, in plant and model (the
+  /// object held on one side, as in the thesis's experiments). Empty: nothing fixed.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> fixed_box;
   Eigen::Matrix3Xd features;       ///< feature points on the rest shape, 3 x Q, m
   std::vector<Perturbation> perturbations;
   TargetConfig target;

@@ -53,8 +53,10 @@ std::vector<int> grasped_nodes(const Mesh& mesh, const Eigen::Vector3d& point, d
 /// translation; features are nodes of its mesh.
 class SimulatedPlant : public Plant {
  public:
+  /// `fixed`: nodes that never move (the object held or resting against a support).
   SimulatedPlant(const Mesh& mesh, const ModelParams& params, std::vector<std::vector<int>> tools,
-                 std::vector<int> features, const std::vector<Perturbation>& perturbations = {});
+                 std::vector<int> features, const std::vector<Perturbation>& perturbations = {},
+                 std::vector<int> fixed = {});
   int num_tools() const override { return static_cast<int>(tools_.size()); }
   int num_features() const override { return static_cast<int>(features_.size()); }
   void reset() override;
