@@ -17,3 +17,18 @@ def block():
 @pytest.fixture
 def u3():
     return np.array([[0.01, 0.0, 0.01], [-0.01, 0.0, 0.0], [0.0, 0.01, -0.01]])
+
+
+def small_cell_config():
+    """A fast cell: the default scenario on a 300-node block for plant and model (sparse
+    parameters, single-node grasps, no noise), tools near the features."""
+    c = msmpy.CellConfig.thesis_default()
+    c.plant.nodes, c.model.nodes = 300, 300
+    c.plant.params = msmpy.ModelParams.thesis_sparse()
+    c.grasp_radius = 0.0
+    c.tools = np.array([[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]])
+    c.features = np.array([[0.045, 0.05, 0.0625], [0.08, 0.05, 0.0625], [0.0625, 0.075, 0.0625]])
+    c.sensor.noise = "none"
+    c.run.duration = 8.0
+    c.run.log_nodes_every = 0
+    return c

@@ -13,20 +13,13 @@ import numpy as np
 import pytest
 
 import msmpy
+from conftest import small_cell_config
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def small_config():
-    c = msmpy.CellConfig.thesis_default()
-    c.plant.nodes = 300
-    c.plant.params = msmpy.ModelParams.thesis_sparse()
-    c.model.nodes = 300
-    c.tools = np.array([[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]])
-    c.features = np.array([[0.045, 0.05, 0.0625], [0.08, 0.05, 0.0625], [0.0625, 0.075, 0.0625]])
-    c.sensor.noise = "none"
-    c.run.duration = 8.0
-    return c
+    return small_cell_config()
 
 
 def test_config_in_code_runs_and_writes_the_run_folder(tmp_path):

@@ -11,19 +11,14 @@ import pytest
 import yaml
 
 import msmpy
+from conftest import small_cell_config
 from msmpy import sweep
 
 
 @pytest.fixture
 def small_sweep(tmp_path):
-    c = msmpy.CellConfig.thesis_default()
-    c.plant.nodes, c.model.nodes = 300, 300
-    c.plant.params = msmpy.ModelParams.thesis_sparse()
-    c.grasp_radius = 0.0
-    c.tools = np.array([[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]])
-    c.features = np.array([[0.045, 0.05, 0.0625], [0.08, 0.05, 0.0625], [0.0625, 0.075, 0.0625]])
+    c = small_cell_config()
     c.run.duration = 6.0
-    c.run.log_nodes_every = 0
     (tmp_path / "base.yaml").write_text(c.to_yaml())
     spec = {"base": "base.yaml", "mode": "grid",
             "parameters": {"model.stiffness_factor": [0.5, 2.0], "tools.grasp_radius": [0.0, 0.05]}}

@@ -1,4 +1,5 @@
 // The baselines behind the controller interface, in the small cell of test_cell.cpp.
+#define MSM_TEST_CELL
 #include "common/helpers.hpp"
 #include "msm/cell/config.hpp"
 
@@ -8,16 +9,7 @@ namespace {
 using test::expect_throw_with;
 
 CellConfig small(const std::string& controller) {
-  CellConfig c = CellConfig::thesis_default();
-  c.plant.nodes = 300;
-  c.plant.params = ModelParams::thesis_sparse();
-  c.model.nodes = 300;
-  c.grasp_radius = 0;
-  c.tools.resize(3, 3);
-  c.tools << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, 0.0625, 0.0625, 0.0625;
-  c.features.resize(3, 3);
-  c.features << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.075, 0.0625, 0.0625, 0.0625;
-  c.sensor.noise = NoiseType::kNone;
+  CellConfig c = test::small_cell_config();
   c.run.duration = 20;
   c.controller = controller;
   return c;

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <filesystem>
 
+#define MSM_TEST_CELL
 #include "common/helpers.hpp"
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
@@ -12,20 +13,7 @@ namespace {
 
 using test::expect_throw_with;
 
-/// A fast cell: the same sparse-ish block for plant and model.
-CellConfig small_config() {
-  CellConfig c = CellConfig::thesis_default();
-  c.plant.nodes = 300;
-  c.plant.params = ModelParams::thesis_sparse();
-  c.model.nodes = 300;
-  c.tools.resize(3, 3);
-  c.tools << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, 0.0625, 0.0625, 0.0625;
-  c.features.resize(3, 3);
-  c.features << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.075, 0.0625, 0.0625, 0.0625;
-  c.sensor.noise = NoiseType::kNone;
-  c.run.duration = 8;
-  return c;
-}
+CellConfig small_config() { return test::small_cell_config(); }
 
 TEST(Config, ErrorsNameTheKeyPathAndTheExpectedValue) {
   expect_throw_with<std::invalid_argument>([] { parse_config("plant: {stiffness: soft}", "a.yaml"); },

@@ -7,6 +7,9 @@
 #include <string>
 
 #include "msm/model/model.hpp"
+#ifdef MSM_TEST_CELL
+#include "msm/cell/config.hpp"
+#endif
 
 namespace msm::test {
 
@@ -47,5 +50,25 @@ inline BlockScene block_scene(int nodes = 300) {
     s.features.push_back(nearest_node(s.mesh, p));
   return s;
 }
+
+#ifdef MSM_TEST_CELL
+/// A fast cell: the default scenario on a 300-node block for plant and model (sparse
+/// parameters, single-node grasps, no noise), tools near the features.
+inline CellConfig small_cell_config() {
+  CellConfig c = CellConfig::thesis_default();
+  c.plant.nodes = 300;
+  c.plant.params = ModelParams::thesis_sparse();
+  c.model.nodes = 300;
+  c.grasp_radius = 0;
+  c.tools.resize(3, 3);
+  c.tools << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, 0.0625, 0.0625, 0.0625;
+  c.features.resize(3, 3);
+  c.features << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.075, 0.0625, 0.0625, 0.0625;
+  c.sensor.noise = NoiseType::kNone;
+  c.run.duration = 8;
+  c.run.log_nodes_every = 0;
+  return c;
+}
+#endif
 
 }  // namespace msm::test
