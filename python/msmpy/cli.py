@@ -46,6 +46,15 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study(args: argparse.Namespace) -> int:
+    from .study import comparison
+
+    table = comparison(args.out, args.seeds, args.workers, args.scheduler, args.quick, args.quiet, args.examples)
+    if not args.quiet:
+        print(table.to_string(index=False))
+    return 0
+
+
 def _info(args: argparse.Namespace) -> int:
     from . import _core, __version__
 
@@ -86,6 +95,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
+    p = sub.add_parser("study", help="run a recorded study (comparison: PA against the baselines)",
+                       description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
+                                   "PA and the baselines, SEEDS seeds each (noise and 2 mm placement jitter); writes "
+                                   "comparison.md/.csv, results.parquet/.csv and one figure per cell.")
+    p.add_argument("name", choices=["comparison"])
+    p.add_argument("--out", default="out/study", help="output folder (default: out/study)")
+    p.add_argument("--seeds", type=int, default=20, help="seeds per cell and controller (default: 20)")
+    p.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
+    p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")
+    p.add_argument("--examples", default="examples", help="folder of the example configs (default: examples)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_study)
     p = sub.add_parser("info", help="print the version and the compiled components")
     p.set_defaults(func=_info)
     args = parser.parse_args(argv)

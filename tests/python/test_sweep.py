@@ -93,3 +93,27 @@ def test_sweep_cli(small_sweep, tmp_path):
                         "--workers", "2"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "4 runs, 2 converged, 2 failed" in r.stdout
+
+
+def test_comparison_study_quick_writes_its_table_and_figures(tmp_path):
+    from msmpy import study
+
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    table = study.comparison(str(tmp_path), seeds=2, workers=2, quick=True, quiet=True, examples=examples)
+    assert set(table["cell"]) == set(study.CELLS)
+    assert (table["runs"] == 2).all()
+    per_cell = {c: set(v[2]) for c, v in study.CELLS.items()}
+    for cell, g in table.groupby("cell"):
+        assert set(g["controller.type"]) == per_cell[cell]
+    for name in ("comparison.md", "comparison.csv", "results.parquet", "results.csv", "fig3_18_no_noise.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert "| cell | controller.type | runs | success_rate" in (tmp_path / "comparison.md").read_text()
+
+
+def test_settle_time():
+    from msmpy.study import settle_time
+
+    t = np.arange(0, 50, 0.5)
+    e = np.where(t < 35, 5e-3, 2e-4)
+    assert settle_time({"time": t, "error": e}, 30.0) == 35.0
+    assert np.isnan(settle_time({"time": t, "error": np.full_like(t, 5e-3)}, 30.0))
