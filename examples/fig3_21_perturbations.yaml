@@ -1,4 +1,4 @@
-# Figs. 3.20-3.21 (PA): three points of the plant moved periodically (+-6 mm vertically, 4 s period)
+# Figs. 3.20-3.21 (PA): three points of the plant moved periodically (+-15 mm vertically, 4 s period)
 # until t = 30 s, unknown to the controller; the error settles soon after they stop.
 scenario: fig3_21_perturbations
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
@@ -9,8 +9,8 @@ sensor: {noise: none}
 tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}
 perturbations:
-  - {point: [0.0625, 0.06, 0.0625], amplitude: [0.0, 0.0, 0.006], period: 4.0, until: 30.0}
-  - {point: [0.11, 0.11, 0.0625], amplitude: [0.0, 0.0, 0.006], period: 4.0, until: 30.0}
-  - {point: [0.015, 0.11, 0.0625], amplitude: [0.0, 0.0, 0.006], period: 4.0, until: 30.0}
+  - {point: [0.0625, 0.06, 0.0625], amplitude: [0.0, 0.0, 0.015], period: 4.0, until: 30.0}
+  - {point: [0.11, 0.11, 0.0625], amplitude: [0.0, 0.0, 0.015], period: 4.0, until: 30.0}
+  - {point: [0.015, 0.11, 0.0625], amplitude: [0.0, 0.0, 0.015], period: 4.0, until: 30.0}
 target: {mode: offset, offsets: [[-0.005, 0, 0.008], [0.005, 0, 0.008], [0, 0.005, 0.008]]}
 run: {duration: 45, converge_hold: 1000}

@@ -17,7 +17,17 @@ def _run(args: argparse.Namespace) -> int:
     from .experiment import run
     from .plots import plot_run, print_summary
 
-    summary = run(args.config, args.out, quiet=args.quiet)
+    config = args.config
+    if args.set:
+        from .sweep import parse_assignments, make_config
+
+        try:
+            with open(config) as f:
+                base = f.read()
+        except OSError as e:
+            raise ValueError(f"config: cannot open '{config}': {e.strerror}") from None
+        config = make_config(base, {}, parse_assignments(args.set))
+    summary = run(config, args.out, quiet=args.quiet)
     if not args.quiet:
         print_summary(summary)
     if not args.no_plot:
@@ -80,6 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--quiet", action="store_true", help="no progress, no summary")
     p.add_argument("--no-plot", action="store_true", help="do not write the figures")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+                   help="override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)")
     p.set_defaults(func=_run)
     p = sub.add_parser("plot", help="write the figures of a run folder",
                        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png and points.png there.")

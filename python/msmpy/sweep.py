@@ -98,8 +98,19 @@ def _set(tree: dict, dotted: str, value: Any) -> None:
     for p in parts[:-1]:
         node = node.setdefault(p, {})
         if not isinstance(node, dict):
-            raise ValueError(f"sweep parameter '{dotted}': '{p}' is not a mapping in the config")
+            raise ValueError(f"config key '{dotted}': '{p}' is not a mapping in the config")
     node[parts[-1]] = value
+
+
+def parse_assignments(items: Iterable[str]) -> dict:
+    """``["controller.rho=40", "sensor.noise=none"]`` -> ``{"controller.rho": 40, ...}`` (values are YAML)."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set '{item}': expected KEY=VALUE, e.g. controller.rho=40")
+        out[key.strip()] = yaml.safe_load(value)
+    return out
 
 
 def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None) -> str:

@@ -75,7 +75,8 @@ def test_error_settles_soon_after_the_perturbations_stop(results):
     t, e = log["time"], log["error"]
     during = e[(t > 5) & (t < 30)].max()
     after = e[t > 40]
-    assert after.max() < 1e-3
+    assert during > 2e-3  # the perturbations do move the features...
+    assert after.max() < 1e-3  # ...and the error settles once they stop
     assert after.max() < 0.5 * during
 
 

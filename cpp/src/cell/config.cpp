@@ -307,14 +307,19 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   {
     const Reader k = r.child("controller");
     k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "locality", "threads", "alpha", "window",
-            "forgetting", "confidence", "explore_speed", "explore_settle", "kp", "ki", "kd"});
+            "horizon", "min_motion", "excitation", "forgetting", "confidence", "explore_speed", "explore_periods",
+            "explore_settle", "kp", "ki", "kd"});
     c.controller = k.choice("type", c.controller, {"pa", "pa_no_b", "pa_fd", "broyden", "local_ls", "wls", "pid"});
     c.estimator.alpha = k.number("alpha", c.estimator.alpha, 0, 1, true);
     c.estimator.window = k.integer("window", c.estimator.window, 1, 100000);
+    c.estimator.horizon = k.integer("horizon", c.estimator.horizon, 0, 100000);
+    c.estimator.min_motion = k.number("min_motion", c.estimator.min_motion, 0);
+    c.estimator.excitation = k.number("excitation", c.estimator.excitation, 0, 1, true);
     c.estimator.forgetting = k.number("forgetting", c.estimator.forgetting, 0, 1, true);
     c.estimator.confidence = k.number("confidence", c.estimator.confidence, 0);
     c.estimator.explore_speed = k.number("explore_speed", c.estimator.explore_speed, 0, INFINITY, true);
-    c.estimator.explore_settle = k.integer("explore_settle", c.estimator.explore_settle, 0, 100000);
+    c.estimator.explore_periods = k.integer("explore_periods", c.estimator.explore_periods, 1, 100000);
+    c.estimator.explore_settle = k.integer("explore_settle", c.estimator.explore_settle, 1, 100000);
     c.pid.kp = k.number("kp", c.pid.kp, 0);
     c.pid.ki = k.number("ki", c.pid.ki, 0);
     c.pid.kd = k.number("kd", c.pid.kd, 0);
@@ -451,10 +456,13 @@ std::string to_yaml(const CellConfig& c) {
   e << YAML::Key << "locality" << YAML::Value << c.pa.jacobian.locality << YAML::Key << "threads" << YAML::Value
     << c.pa.jacobian.num_threads;
   e << YAML::Key << "alpha" << YAML::Value << c.estimator.alpha << YAML::Key << "window" << YAML::Value
-    << c.estimator.window << YAML::Key << "forgetting" << YAML::Value << c.estimator.forgetting;
+    << c.estimator.window << YAML::Key << "horizon" << YAML::Value << c.estimator.horizon
+    << YAML::Key << "min_motion" << YAML::Value << c.estimator.min_motion
+    << YAML::Key << "excitation" << YAML::Value << c.estimator.excitation << YAML::Key << "forgetting"
+    << YAML::Value << c.estimator.forgetting;
   e << YAML::Key << "confidence" << YAML::Value << c.estimator.confidence << YAML::Key << "explore_speed"
-    << YAML::Value << c.estimator.explore_speed << YAML::Key << "explore_settle" << YAML::Value
-    << c.estimator.explore_settle;
+    << YAML::Value << c.estimator.explore_speed << YAML::Key << "explore_periods" << YAML::Value
+    << c.estimator.explore_periods << YAML::Key << "explore_settle" << YAML::Value << c.estimator.explore_settle;
   e << YAML::Key << "kp" << YAML::Value << c.pid.kp << YAML::Key << "ki" << YAML::Value << c.pid.ki << YAML::Key
     << "kd" << YAML::Value << c.pid.kd << YAML::EndMap;
   const char* noise = c.sensor.noise == NoiseType::kNone ? "none" : c.sensor.noise == NoiseType::kUniform ? "uniform" : "gaussian";

@@ -14,11 +14,21 @@ EstimatedJacobianController::EstimatedJacobianController(int num_tools, int num_
   MSM_CHECK_ARG(o_.gain > 0, "controller.gain must be > 0, got ", o_.gain);
   MSM_CHECK_ARG(o_.period > 0, "estimator: period must be > 0 s");
   MSM_CHECK_ARG(o_.explore_speed > 0, "controller.explore_speed must be > 0 m/s, got ", o_.explore_speed);
-  MSM_CHECK_ARG(o_.explore_settle >= 0, "controller.explore_settle must be >= 0 periods, got ", o_.explore_settle);
+  MSM_CHECK_ARG(o_.explore_periods >= 1, "controller.explore_periods must be >= 1, got ", o_.explore_periods);
+  MSM_CHECK_ARG(o_.explore_settle >= 1, "controller.explore_settle must be >= 1 period, got ", o_.explore_settle);
   MSM_CHECK_ARG(o_.alpha > 0 && o_.alpha <= 1, "controller.alpha must be in (0, 1], got ", o_.alpha);
   MSM_CHECK_ARG(o_.window >= 1, "controller.window must be >= 1, got ", o_.window);
   MSM_CHECK_ARG(o_.forgetting > 0 && o_.forgetting <= 1, "controller.forgetting must be in (0, 1], got ", o_.forgetting);
+  MSM_CHECK_ARG(o_.excitation > 0 && o_.excitation <= 1, "controller.excitation must be in (0, 1], got ", o_.excitation);
+  MSM_CHECK_ARG(o_.horizon >= 0, "controller.horizon must be >= 0 periods (0: the method's default), got ", o_.horizon);
+  MSM_CHECK_ARG(o_.min_motion >= 0, "controller.min_motion must be >= 0 m (0: the method's default), got ",
+                o_.min_motion);
+  const bool broyden = o_.kind == EstimatorKind::kBroyden;
+  if (o_.horizon == 0) o_.horizon = broyden ? 1 : 10;
+  if (o_.min_motion == 0) o_.min_motion = broyden ? 1e-7 : 1e-3;
   J_ = Eigen::MatrixXd::Zero(o_.dim * Q_, o_.dim * M_);
+  q_ = Eigen::VectorXd::Zero(o_.dim * M_);
+  s_explore_sum_ = Eigen::VectorXd::Zero(o_.dim * Q_);
 }
 
 std::string EstimatedJacobianController::name() const {
@@ -64,12 +74,22 @@ void EstimatedJacobianController::learn(const Eigen::VectorXd& ds, const Eigen::
     D.col(k) = window_[k].second;
     w[k] = o_.kind == EstimatorKind::kWLS ? std::pow(o_.forgetting, n - 1 - k) : 1.0;
   }
-  // Least squares J = S W D^T (D W D^T)^-1, regularised by the current estimate along
-  // directions the window does not excite (a tiny ridge towards J).
+  // Least squares J = S W D^T (D W D^T)^-1 in the subspace of tool motions the window
+  // excites, the current estimate kept in the rest: with G = D W D^T = V L V^T and V_e the
+  // eigenvectors whose eigenvalue exceeds `excitation` x the largest,
+  //   J <- J + (S W D^T - J G) V_e L_e^-1 V_e^T,
+  // the smallest change of J that fits the window along V_e (Broyden's rule is the case of
+  // one pair). In closed loop the tool motions are nearly collinear; fitting the other
+  // directions from what little they move would amplify lag and noise without bound.
   const Eigen::MatrixXd DW = D * w.asDiagonal();
-  const double ridge = 1e-6 * std::max(1e-12, (DW * D.transpose()).trace() / cols);
-  const Eigen::MatrixXd G = DW * D.transpose() + ridge * Eigen::MatrixXd::Identity(cols, cols);
-  const Eigen::MatrixXd Jls = (S * w.asDiagonal() * D.transpose() + ridge * J_) * G.inverse();
+  const Eigen::MatrixXd G = DW * D.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(G);
+  const Eigen::VectorXd& L = eig.eigenvalues();  // ascending
+  const double keep_above = std::max(o_.excitation * L[cols - 1], static_cast<double>(n) * o_.min_motion * o_.min_motion);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(cols, cols);  // V_e L_e^-1 V_e^T
+  for (int i = 0; i < cols; ++i)
+    if (L[i] > keep_above) P.noalias() += eig.eigenvectors().col(i) * eig.eigenvectors().col(i).transpose() / L[i];
+  const Eigen::MatrixXd Jls = J_ + (S * DW.transpose() - J_ * G) * P;
   if (o_.kind == EstimatorKind::kLocalLS) {
     J_ = Jls;
     return;
@@ -77,10 +97,8 @@ void EstimatedJacobianController::learn(const Eigen::VectorXd& ds, const Eigen::
   // WLS confidence criterion: the window must excite every tool direction (smallest
   // eigenvalue of D W D^T against the exploration's), and a row is replaced only where the
   // observed deformation stands above the noise (RMS of its ds above `confidence`).
-  const double excite = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(DW * D.transpose(), Eigen::EigenvaluesOnly)
-                            .eigenvalues()
-                            .minCoeff();
-  const double needed = 0.1 * std::pow(o_.explore_speed * o_.period, 2);
+  const double excite = L[0];
+  const double needed = 0.1 * std::pow(o_.explore_speed * o_.period, 2);  // a tenth of one exploring period's motion
   if (excite < needed) return;
   for (int r = 0; r < rows; ++r) {
     const double rms = std::sqrt((S.row(r).array().square() * w.transpose().array()).sum() / w.sum());
@@ -92,22 +110,36 @@ Eigen::Matrix3Xd EstimatedJacobianController::update(const Measurement& m) {
   MSM_CHECK_ARG(has_target_, "estimator: no target set");
   MSM_CHECK_SIZE("measurement.features", m.features.rows(), m.features.cols(), 3, Q_);
   const Eigen::VectorXd s = flat_features(m.features);
-  const int cols = o_.dim * M_, per_axis = 1 + o_.explore_settle, exploring = cols * per_axis;
-  if (has_prev_ && explore_step_ > exploring) learn(s - s_prev_, dq_last_);
-  s_prev_ = s;
-  has_prev_ = true;
+  const int cols = o_.dim * M_, per_axis = o_.explore_periods + o_.explore_settle, exploring = exploration_periods();
+  const double explore_motion = o_.explore_speed * o_.explore_periods * o_.period;
+  if (explore_step_ >= exploring) {
+    // Learning from the end of the exploration on: one pair per period over the last
+    // `horizon` periods.
+    history_.emplace_back(s, q_);
+    if (static_cast<int>(history_.size()) > o_.horizon + 1) history_.pop_front();
+    if (static_cast<int>(history_.size()) == o_.horizon + 1)
+      learn(s - history_.front().first, q_ - history_.front().second);
+  }
   Eigen::VectorXd v = Eigen::VectorXd::Zero(cols);
   if (explore_step_ < exploring) {
-    // Exploration: tool axis c moves for one period, then everything settles; column c of J
-    // is the settled feature displacement over the tool displacement.
+    // Exploration: blocks of explore_settle still periods then explore_periods periods of
+    // tool axis c moving, closed by a last still block. Column c of J is the difference of
+    // the mean features over the second half of the still blocks after and before the
+    // motion, over the tool displacement (the mean lowers the measurement noise).
     const int c = explore_step_ / per_axis, phase = explore_step_ % per_axis;
-    if (phase == 0) {
-      if (c > 0) J_.col(c - 1) = (s - s_explore_) / (o_.explore_speed * o_.period);
-      s_explore_ = s;
+    const int averaged = (o_.explore_settle + 1) / 2;
+    if (phase < o_.explore_settle) {
+      if (phase >= o_.explore_settle - averaged) s_explore_sum_ += s;
+      if (phase == o_.explore_settle - 1) {
+        const Eigen::VectorXd mean = s_explore_sum_ / averaged;
+        if (c > 0) J_.col(c - 1) = (mean - s_explore_) / explore_motion;
+        s_explore_ = mean;
+        s_explore_sum_.setZero();
+      }
+    } else {
       v[c] = o_.explore_speed;
     }
   } else {
-    if (explore_step_ == exploring) J_.col(cols - 1) = (s - s_explore_) / (o_.explore_speed * o_.period);
     const Eigen::MatrixXd Jp = pseudo_inverse(J_, o_.pinv_damping);
     v = -o_.gain * Jp * (s - flat_features(target_));
     diag_.A_pinv = Jp;
@@ -120,8 +152,7 @@ Eigen::Matrix3Xd EstimatedJacobianController::update(const Measurement& m) {
 }
 
 void EstimatedJacobianController::applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
-  dq_last_.resize(o_.dim * M_);
-  for (int l = 0; l < M_; ++l) dq_last_.segment(o_.dim * l, o_.dim) = u.col(l).head(o_.dim) * o_.period;
+  for (int l = 0; l < M_; ++l) q_.segment(o_.dim * l, o_.dim) += u.col(l).head(o_.dim) * o_.period;
 }
 
 PidController::PidController(int num_tools, int num_features, PidOptions options)

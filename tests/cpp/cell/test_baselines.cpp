@@ -1,6 +1,8 @@
 // The baselines behind the controller interface, in the small cell of test_cell.cpp.
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
+#include <random>
+
 #include "msm/cell/config.hpp"
 
 namespace msm {
@@ -34,14 +36,14 @@ TEST(Baselines, BroydenExploresFirstThenLearns) {
   auto* est = dynamic_cast<EstimatedJacobianController*>(cell.controller.get());
   ASSERT_NE(est, nullptr);
   cell.controller->set_target(cell.target);
-  // Exploration: one axis per (1 + explore_settle) periods, 9 axes.
-  const int explore = 9 * (1 + c.estimator.explore_settle);
+  // Exploration: one axis per (explore_settle + explore_periods) periods, 9 axes, and a
+  // last still block.
+  const int explore = 9 * (c.estimator.explore_periods + c.estimator.explore_settle) + c.estimator.explore_settle;
+  EXPECT_EQ(est->exploration_periods(), explore);
   Eigen::Matrix3Xd x = cell.plant->features();
-  for (int k = 0; k <= explore; ++k) {
+  for (int k = 0; k < explore; ++k) {
     const Eigen::Matrix3Xd u = cell.controller->update(Measurement{k * c.run.period, x});
-    if (k < explore) {
-      EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;  // at most one axis moves
-    }
+    EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;  // at most one axis moves
     cell.controller->applied(u);
     x = cell.plant->step(u, c.run.period);
   }
@@ -51,6 +53,48 @@ TEST(Baselines, BroydenExploresFirstThenLearns) {
   EXPECT_GT(J(0, 0), 0.05);
   EXPECT_GT(J(8, 8), 0.05);
   EXPECT_GT(diagnose(J).rank, 8);
+}
+
+// A first-order lagged linear object, s_k = s_{k-1} + a (J q_k - s_{k-1}), excited by a
+// random walk of the tool: the per-period pairs of a horizon of 1 see about a J (the lagged
+// first period), pairs over h periods see most of the settled J. This is why local_ls and
+// wls fit over several periods (docs/baselines.md).
+double lagged_fit_error(int horizon) {
+  EstimatorOptions o;
+  o.kind = EstimatorKind::kLocalLS;
+  o.horizon = horizon;
+  o.window = 200;
+  o.explore_settle = 1;
+  o.min_motion = 1e-9;  // every pair: the test is about the horizon
+  EstimatedJacobianController est(1, 1, o);
+  est.set_target(Eigen::Matrix3Xd::Zero(3, 1));
+  Eigen::Matrix3d J;
+  J << 0.8, 0.1, 0.0, -0.2, 0.6, 0.1, 0.0, 0.3, 0.5;
+  const double a = 0.2;
+  Eigen::Vector3d q = Eigen::Vector3d::Zero(), s = Eigen::Vector3d::Zero();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> speed(-0.01, 0.01);
+  for (int k = 0; k < 400; ++k) {
+    est.update(Measurement{k * o.period, s});
+    const Eigen::Matrix3Xd u = Eigen::Vector3d(speed(rng), speed(rng), speed(rng));
+    est.applied(u);
+    q += u.col(0) * o.period;
+    s += a * (J * q - s);
+  }
+  return (est.jacobian() - J).norm() / J.norm();
+}
+
+TEST(Baselines, FitsOverSeveralPeriodsSeeTheSettledResponse) {
+  const double one = lagged_fit_error(1), ten = lagged_fit_error(10), thirty = lagged_fit_error(30);
+  EXPECT_GT(one, 0.6);     // about 1 - a
+  EXPECT_LT(ten, 0.5 * one);
+  EXPECT_LT(thirty, ten);  // the bias shrinks like lag / horizon
+  EXPECT_LT(thirty, 0.2);
+}
+
+TEST(Baselines, LocalLsConvergesWithoutNoise) {
+  const RunSummary s = run(small("local_ls"));
+  EXPECT_TRUE(s.converged) << s.end_reason;
 }
 
 TEST(Baselines, PidNeedsOneToolPerFeatureAndConvergesNearTheTool) {
@@ -73,6 +117,8 @@ TEST(Baselines, BadParametersNameTheKey) {
                                            {"controller.alpha", "<= 1"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: kalman}"); },
                                            {"controller.type", "broyden"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: local_ls, horizon: -1}"); },
+                                           {"controller.horizon", "[0, 100000]"});
 }
 
 }  // namespace

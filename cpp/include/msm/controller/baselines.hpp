@@ -5,9 +5,11 @@
 ///
 /// Model-free estimators share one structure: a deformation Jacobian estimate J (dim Q x
 /// dim M) relating feature displacements ds to tool displacements dq = u T over a period,
-/// initialised from small exploratory motions (one period per tool axis at
-/// `explore_speed`, then `explore_settle` periods still, so the column is the quasi-static
-/// response these methods assume), then updated from each period's (ds, dq); the command is the
+/// initialised from small exploratory motions (each tool axis in turn moves at
+/// `explore_speed` for `explore_periods` periods between still blocks of `explore_settle`
+/// periods, so the column is the quasi-static response these methods assume, from a
+/// displacement well above the measurement noise, averaged over half of each still block),
+/// then updated from each period's (ds, dq); the command is the
 /// classical u = -lambda J^+ (x_f - x_f*) (no feed-forward term).
 #include <deque>
 
@@ -26,13 +28,31 @@ struct EstimatorOptions {
   int dim = 3;                  ///< coordinates per point (2 for planar objects)
   double gain = 0.9;            ///< lambda, 1/s
   double period = 0.03;         ///< control period T, s
-  double explore_speed = 0.01;  ///< m/s of each exploratory motion (one period per tool axis)
-  int explore_settle = 10;      ///< periods held still after each exploratory motion
+  double explore_speed = 0.02;  ///< m/s of each exploratory motion
+  int explore_periods = 8;      ///< periods each exploratory motion lasts (default: 4.8 mm of motion)
+  int explore_settle = 10;      ///< periods held still before and after each exploratory motion (>= 1)
   double alpha = 0.1;           ///< Broyden update speed
   int window = 20;              ///< LS / WLS: number of recent (ds, dq) pairs
+  /// Periods h each (ds, dq) pair spans: ds = s_k - s_{k-h}, dq = q_k - q_{k-h}, one pair
+  /// per period. 1 is the per-period difference of Broyden's update; a longer span lets a
+  /// quasi-static fit see the settled response of a damped object instead of its lagged
+  /// first period. 0: the method's default (broyden 1, local_ls and wls 10).
+  int horizon = 0;
+  /// LS / WLS: the fit updates J only along tool-motion directions whose excitation (an
+  /// eigenvalue of D W D^T) exceeds this fraction of the largest; elsewhere J is kept.
+  double excitation = 1e-2;
   double forgetting = 0.9;      ///< WLS: weight of a pair k periods old = forgetting^k
-  double confidence = 3e-4;     ///< WLS: a row is updated only if the RMS of its ds over the window exceeds this, m
-  double min_motion = 1e-7;     ///< pairs with |dq| below this (m) carry no information and are skipped
+  /// WLS: a row is updated only if the RMS of its ds over the window exceeds this, m. The
+  /// default is three standard deviations of the difference of two measurements with the
+  /// thesis's 0.4 mm uniform noise (sqrt(2) x 0.4 / sqrt(3) = 0.33 mm), so noise alone does
+  /// not pass.
+  double confidence = 1e-3;
+  /// Pairs whose tool motion |dq| is below this (m) carry no information and are skipped.
+  /// 0: the method's default: broyden 1e-7 (every motion, as Navarro-Alarcon's update),
+  /// local_ls and wls 1 mm over their horizon (about 3x the noise of a difference of two
+  /// 0.4 mm measurements, divided by a typical |J| of 1): near convergence the tools barely
+  /// move and a fit to such pairs learns the noise.
+  double min_motion = 0.0;
   double pinv_damping = 0.0;    ///< damped pseudo-inverse mu
 };
 
@@ -47,6 +67,11 @@ class EstimatedJacobianController : public Controller {
   void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) override;
   ControllerDiagnostics diagnostics() const override { return diag_; }
   const Eigen::MatrixXd& jacobian() const { return J_; }
+  /// Periods of the initial exploration: dim M axes x (explore_settle + explore_periods),
+  /// then a last explore_settle still periods.
+  int exploration_periods() const {
+    return o_.dim * M_ * (o_.explore_periods + o_.explore_settle) + o_.explore_settle;
+  }
 
  private:
   void learn(const Eigen::VectorXd& ds, const Eigen::VectorXd& dq);
@@ -57,10 +82,12 @@ class EstimatedJacobianController : public Controller {
   EstimatorOptions o_;
   Eigen::MatrixXd J_;
   Eigen::Matrix3Xd target_;
-  bool has_target_ = false, has_prev_ = false;
-  Eigen::VectorXd s_prev_, dq_last_;
+  bool has_target_ = false;
+  Eigen::VectorXd q_;             ///< tool displacement accumulated since the start, dim M
+  std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> history_;  ///< last horizon + 1 (s, q) samples
   int explore_step_ = 0;          ///< periods of exploration done
-  Eigen::VectorXd s_explore_;      ///< features at the start of the current exploratory motion
+  Eigen::VectorXd s_explore_;      ///< mean features of the last still block
+  Eigen::VectorXd s_explore_sum_;  ///< running sum over the current still block's second half
   std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> window_;
   ControllerDiagnostics diag_;
 };
