@@ -1,7 +1,7 @@
 // Hot paths of one control period (rho = 20, dt = 1.5 ms, 30 ms of real time) on the
 // thesis's blocks: a model step, and a whole positioning period (20 model steps with the
 // applied command + the Jacobian A and b) for the three methods.
-//   build/bench/bench_core --benchmark_min_time=0.5s
+//   build/bench/bench_core --benchmark_min_time=0.5   (or ./bench/run.sh)
 // The sparse parameters are used on both meshes: the cost does not depend on their values,
 // and the dense ones are unstable at dt = 1.5 ms (see docs/benchmarks.md).
 #include <benchmark/benchmark.h>

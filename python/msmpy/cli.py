@@ -57,9 +57,11 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from .study import comparison
+    from .study import DEFAULT_SEEDS, run_study
 
-    table = comparison(args.out, args.seeds, args.workers, args.scheduler, args.quick, args.quiet, args.examples)
+    seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS[args.name]
+    table = run_study(args.name, args.out or f"out/{args.name}", seeds, workers=args.workers,
+                      scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples)
     if not args.quiet:
         print(table.to_string(index=False))
     return 0
@@ -107,13 +109,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
-    p = sub.add_parser("study", help="run a recorded study (comparison: PA against the baselines)",
+    p = sub.add_parser("study", help="run a recorded study (comparison: PA against the baselines; far_tools)",
                        description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
-                                   "PA and the baselines, SEEDS seeds each (noise and 2 mm placement jitter); writes "
-                                   "comparison.md/.csv, results.parquet/.csv and one figure per cell.")
-    p.add_argument("name", choices=["comparison"])
-    p.add_argument("--out", default="out/study", help="output folder (default: out/study)")
-    p.add_argument("--seeds", type=int, default=20, help="seeds per cell and controller (default: 20)")
+                                   "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
+                                   "near to far, at 30 ms and (PA) 60 ms periods. SEEDS seeds each (noise and 2 mm "
+                                   "placement jitter); resumable; writes NAME.md/.csv, results.parquet/.csv and one "
+                                   "figure per cell.")
+    p.add_argument("name", choices=["comparison", "far_tools"])
+    p.add_argument("--out", help="output folder (default: out/NAME)")
+    p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "
+                                             "far_tools)")
     p.add_argument("--workers", type=int, help="local processes (default: all cores)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")

@@ -1,14 +1,20 @@
-"""The comparison study of issue #4: the proposed approach against the baselines in the
-thesis's comparison scenarios, many seeds per cell (measurement noise and a small
-placement jitter), on the sweep engine (process pool or Dask).
+"""Recorded studies on the sweep engine (process pool or Dask), many seeds per cell
+(measurement noise and a small placement jitter).
 
-    msmpy study comparison --out out/study [--seeds 20] [--workers N | --scheduler ADDR]
+    msmpy study comparison [--out out/comparison] [--seeds 20] [--workers N | --scheduler ADDR]
+    msmpy study far_tools [--out out/far_tools] [--seeds 5]
 
-Writes ``OUT/results.parquet|csv`` (one row per run), ``OUT/comparison.csv`` and
-``OUT/comparison.md`` (per cell and controller: success rate, median time to converge,
-median final error, median max force, and for the perturbation cell the median time the
-error settles under 1 mm after the perturbations stop), and ``OUT/<cell>.png`` (median
-error curve per controller).
+``comparison`` (issue #4): the proposed approach against the baselines in the thesis's
+comparison scenarios. ``far_tools``: the same controllers with the tools moved step by step
+from the default (near) placement to the Fig. 3.23 (far) one, at the thesis's 30 ms period
+and, for the PA, at 60 ms: where each controller stops converging.
+
+Writes ``OUT/results.parquet|csv`` (one row per run), ``OUT/<study>.csv`` and
+``OUT/<study>.md`` (per cell and controller: success rate, median time to converge, median
+final error, median max force, and for the perturbation cell the share of runs whose error
+settles under 1 mm for good after the perturbations stop, and their median settling time),
+``OUT/<cell>.png`` (median error curve per controller) and, for far_tools,
+``OUT/far_tools.png`` (success rate against the tool-feature distance).
 """
 
 from __future__ import annotations
@@ -38,22 +44,73 @@ CELLS = {
     "table4_1_L-F": ("table4_1_L-F.yaml", {}, ["pa", "pid"]),
 }
 
+#: Seeds per cell and controller when not given.
+DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5}
+
+#: far_tools: tool placements between default.yaml's (0) and fig3_23_far_tools.yaml's (1).
+FAR_STEPS = (0.0, 0.25, 0.5, 0.75, 1.0)
+FAR_CONTROLLERS = ["pa", "broyden", "local_ls", "wls"]
+
+
+def _points(example: Path, group: str) -> np.ndarray:
+    import yaml
+
+    with open(example) as f:
+        return np.array(yaml.safe_load(f)[group]["points"], float)
+
+
+def far_cells(examples: Path = EXAMPLES) -> dict:
+    """cell -> (example, overrides, controllers, labels): the Fig. 3.23 cell with its tools at
+    near + s (far - near) for s in FAR_STEPS, at 30 ms and (PA) 60 ms; labelled with the mean
+    distance from each tool to its nearest feature point. Plus Table 4.1's far cells with the
+    PA at 60 ms."""
+    far_example = examples / "fig3_23_far_tools.yaml"
+    near, far = _points(examples / "default.yaml", "tools"), _points(far_example, "tools")
+    features = _points(far_example, "features")
+    cells = {}
+    for step in FAR_STEPS:
+        tools = near + step * (far - near)
+        dist = np.linalg.norm(tools[:, None, :] - features[None, :, :], axis=2).min(axis=1).mean()
+        labels = {"far_step": step, "tool_distance_cm": round(100 * float(dist), 2)}
+        over = {"tools.points": tools.round(5).tolist()}
+        cells[f"far_{step:.2f}"] = ("fig3_23_far_tools.yaml", over, FAR_CONTROLLERS, labels)
+        cells[f"far_{step:.2f}_T60ms"] = ("fig3_23_far_tools.yaml", {**over, "controller.rho": 40}, ["pa"],
+                                          {**labels, "period_ms": 60})
+    # Table 4.1's far cells with the PA at 60 ms (their 30 ms runs are in the comparison study)
+    for case in ("S-F", "L-F"):
+        example = f"table4_1_{case}.yaml"
+        tools, feats = _points(examples / example, "tools"), _points(examples / example, "features")
+        dist = np.linalg.norm(tools[:, None, :] - feats[None, :, :], axis=2).min(axis=1).mean()
+        cells[f"table4_1_{case}_T60ms"] = (example, {"controller.rho": 40}, ["pa"],
+                                           {"tool_distance_cm": round(100 * float(dist), 2), "period_ms": 60})
+    return cells
+
+
+def cells_of(study: str, examples: Path = EXAMPLES) -> dict:
+    if study == "comparison":
+        return {c: (*v, {}) for c, v in CELLS.items()}
+    if study == "far_tools":
+        return far_cells(examples)
+    raise ValueError(f"study: unknown study '{study}' (comparison | far_tools)")
+
+
 #: --quick: the same cells on a 300-node block for plant and model, short runs (tests).
 QUICK = {"plant.nodes": 300, "model.nodes": 300, "plant.mass": 3.5e-4, "plant.stiffness": 13,
          "plant.damping": 0.13, "plant.dt": 0.0015, "tools.grasp_radius": 0.0, "run.duration": 4.0,
          "run.log_nodes_every": 0}
 
 
-def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPLES) -> list[dict]:
+def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPLES,
+          study: str = "comparison") -> list[dict]:
     out = []
-    for cell, (example, overrides, controllers) in CELLS.items():
+    for cell, (example, overrides, controllers, labels) in cells_of(study, examples).items():
         spec = {"base": str(examples / example), "mode": "grid",
                 "parameters": {"controller.type": controllers, "seed": list(range(1, seeds + 1)), "jitter": [0.002]},
                 "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {})}}
         if quick and "perturbations" in cell:
             spec["overrides"]["run.duration"] = 6.0
         for t in sw.tasks_of(spec, os.path.join(out_dir, cell)):
-            t["values"] = {"cell": cell, **t["values"]}
+            t["values"] = {"cell": cell, **labels, **t["values"]}
             out.append(t)
     return out
 
@@ -68,33 +125,78 @@ def settle_time(log: dict, after: float, threshold: float = 1e-3) -> float:
     return float(t[last + 1]) if last + 1 < len(t) else float("nan")
 
 
-def aggregate(df, out_dir: str):
+def error_during(log: dict, start: float, end: float) -> float:
+    """Mean true error over [start, end) (NaN if the run stopped before `end`)."""
+    t, e = log["time"], log["error"]
+    if len(t) == 0 or t[-1] < end:
+        return float("nan")
+    return float(np.mean(e[(t >= start) & (t < end)]))
+
+
+def aggregate(df, out_dir: str, study: str = "comparison"):
     import pandas as pd
 
-    settle = []
+    settle, during = [], []
     for _, r in df.iterrows():
-        s = float("nan")
+        s = d = float("nan")
         if r["cell"] == "fig3_21_perturbations" and not r["error"]:
-            s = settle_time(read_log(os.path.join(out_dir, r["cell"], "runs", r["run_id"])), 30.0)
+            log = read_log(os.path.join(out_dir, r["cell"], "runs", r["run_id"]))
+            s = settle_time(log, 30.0)
+            d = error_during(log, 5.0, 30.0)
         settle.append(s)
-    df = df.assign(settle_after_30s=settle)
+        during.append(d)
+    df = df.assign(settle_after_30s=settle, error_during_perturbations=during)
     g = df.groupby(["cell", "controller.type"], sort=False)
+    perturbed = g["cell"].first() == "fig3_21_perturbations"
     table = pd.DataFrame({
         "runs": g.size(),
         "success_rate": g["converged"].mean(),
         "median_time_to_converge_s": g["time_to_converge_s"].median(),
         "median_final_error_mm": 1e3 * g["final_error_m"].median(),
         "median_max_force_N": g["max_reaction_force_N"].median(),
+        # perturbation cell: share of runs that settle under 1 mm for good after t = 30 s, and
+        # the median settling time of those
+        "settled_after_30s_rate": g["settle_after_30s"].apply(lambda v: float(v.notna().mean())).where(perturbed),
         "median_settle_after_30s_s": g["settle_after_30s"].median(),
+        # ... and how much the error moves while the perturbations act (mean over 5-30 s)
+        "median_error_5_30s_mm": 1e3 * g["error_during_perturbations"].median(),
         "failed_runs": g["error"].apply(lambda s: int((s != "").sum())),
     }).reset_index()
-    table.to_csv(os.path.join(out_dir, "comparison.csv"), index=False)
-    with open(os.path.join(out_dir, "comparison.md"), "w") as f:
+    labels = [c for c in ("tool_distance_cm", "period_ms") if c in df.columns]
+    if labels:
+        table = table.merge(df.groupby(["cell", "controller.type"], sort=False)[labels].first().reset_index(),
+                            on=["cell", "controller.type"])
+    table.to_csv(os.path.join(out_dir, f"{study}.csv"), index=False)
+    with open(os.path.join(out_dir, f"{study}.md"), "w") as f:
         cols = list(table.columns)
         f.write("| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n")
         for _, r in table.iterrows():
             f.write("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values) + " |\n")
     return df, table
+
+
+def plot_far(table, path: str) -> str:
+    """Success rate against the tool-feature distance, one line per controller and period."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    table = table[table["cell"].str.startswith("far_")]
+    period = table["period_ms"].fillna(30) if "period_ms" in table else 30
+    for (ctrl, ms), h in table.assign(period_ms=period).groupby(["controller.type", "period_ms"], sort=False):
+        h = h.sort_values("tool_distance_cm")
+        ax.plot(h["tool_distance_cm"], h["success_rate"], "o-", label=f"{ctrl}, T = {ms:.0f} ms")
+    ax.set_xlabel("mean distance tool - nearest feature (cm)")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def plot_cells(df, out_dir: str) -> list[str]:
@@ -123,7 +225,8 @@ def plot_cells(df, out_dir: str) -> list[str]:
         ax.set_ylabel("error norm (mm)")
         ax.set_title(cell)
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8)
+        if ax.lines:
+            ax.legend(fontsize=8)
         fig.tight_layout()
         paths.append(os.path.join(out_dir, f"{cell}.png"))
         fig.savefig(paths[-1], dpi=110)
@@ -131,22 +234,31 @@ def plot_cells(df, out_dir: str) -> list[str]:
     return paths
 
 
-def comparison(out_dir: str, seeds: int = 20, workers: Optional[int] = None, scheduler: Optional[str] = None,
-               quick: bool = False, quiet: bool = False, examples: Path = EXAMPLES):
+def run_study(study: str, out_dir: str, seeds: int = 20, workers: Optional[int] = None,
+              scheduler: Optional[str] = None, quick: bool = False, quiet: bool = False,
+              examples: Path = EXAMPLES):
+    """Runs (or resumes) a study; returns its table (one row per cell and controller)."""
     examples = Path(examples).resolve()
     if not (examples / "default.yaml").exists():
         raise ValueError(f"--examples: no default.yaml in '{examples}' (run from the repository root)")
     os.makedirs(out_dir, exist_ok=True)
-    ts = tasks(out_dir, seeds, quick, examples)
+    ts = tasks(out_dir, seeds, quick, examples, study)
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
-        print(f"msmpy study comparison: {len(CELLS)} cells, {len(ts)} runs on {where} -> {out_dir}")
+        print(f"msmpy study {study}: {len(cells_of(study, examples))} cells, {len(ts)} runs on {where} -> {out_dir}")
     rows = sw.execute(ts, workers, scheduler, quiet)
     import pandas as pd
 
     df = pd.DataFrame(rows)
     df.to_parquet(os.path.join(out_dir, "results.parquet"), index=False)
-    df, table = aggregate(df, out_dir)
+    df, table = aggregate(df, out_dir, study)
     df.to_csv(os.path.join(out_dir, "results.csv"), index=False)
     plot_cells(df, out_dir)
+    if study == "far_tools":
+        plot_far(table, os.path.join(out_dir, "far_tools.png"))
     return table
+
+
+def comparison(out_dir: str, seeds: int = 20, **kwargs):
+    """The comparison study (issue #4); see run_study."""
+    return run_study("comparison", out_dir, seeds, **kwargs)

@@ -30,6 +30,25 @@ def test_cli_reports_bad_input_without_a_traceback(tmp_path):
     assert r.returncode == 2 and "approx_nodes" in r.stderr and "Traceback" not in r.stderr
 
 
+def test_run_set_overrides_config_keys_and_names_bad_ones(tmp_path):
+    from conftest import small_cell_config
+
+    cfg = tmp_path / "cell.yaml"
+    cfg.write_text(small_cell_config().to_yaml())
+    base = [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(tmp_path / "run"), "--no-plot", "--quiet"]
+    subprocess.run(base + ["--set", "run.duration=0.3", "--set", "controller.type=pid"], capture_output=True,
+                   text=True)
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert s["controller"] == "pid" and s["periods"] == 10
+    for bad, words in ((["--set", "run.duration"], ["expected KEY=VALUE"]),
+                       (["--set", "controller.gain=-1"], ["controller.gain"]),
+                       (["--set", "run.duration.x=1"], ["run.duration.x", "not a mapping"])):
+        r = subprocess.run(base + bad, capture_output=True, text=True)
+        assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+        for w in words:
+            assert w in r.stderr, (bad, r.stderr)
+
+
 def test_read_mesh_through_meshio_and_tetgen(tmp_path):
     import meshio  # a test dependency (requirements-dev.txt): never skipped
     block = msmpy.make_block((0.05, 0.05, 0.02), 80)

@@ -110,10 +110,29 @@ def test_comparison_study_quick_writes_its_table_and_figures(tmp_path):
     assert "| cell | controller.type | runs | success_rate" in (tmp_path / "comparison.md").read_text()
 
 
+def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
+    from msmpy import study
+
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    table = study.run_study("far_tools", str(tmp_path), seeds=1, workers=2, quick=True, quiet=True,
+                            examples=examples)
+    cells = study.far_cells(study.Path(examples))
+    assert set(table["cell"]) == set(cells)
+    dist = table.groupby("cell")["tool_distance_cm"].first()
+    assert dist["table4_1_S-F_T60ms"] > 3
+    assert dist["far_0.00"] < dist["far_0.50"] < dist["far_1.00"]  # the steps move the tools away
+    assert set(table.loc[table["period_ms"] == 60, "controller.type"]) == {"pa"}
+    assert (tmp_path / "far_tools.md").stat().st_size > 0
+    assert (tmp_path / "far_tools.png").stat().st_size > 10_000
+
+
 def test_settle_time():
+    from msmpy import study
     from msmpy.study import settle_time
 
     t = np.arange(0, 50, 0.5)
     e = np.where(t < 35, 5e-3, 2e-4)
     assert settle_time({"time": t, "error": e}, 30.0) == 35.0
     assert np.isnan(settle_time({"time": t, "error": np.full_like(t, 5e-3)}, 30.0))
+    assert study.error_during({"time": t, "error": e}, 5.0, 30.0) == 5e-3
+    assert np.isnan(study.error_during({"time": t[t < 20], "error": e[t < 20]}, 5.0, 30.0))  # stopped early

@@ -94,12 +94,9 @@ void EstimatedJacobianController::learn(const Eigen::VectorXd& ds, const Eigen::
     J_ = Jls;
     return;
   }
-  // WLS confidence criterion: the window must excite every tool direction (smallest
-  // eigenvalue of D W D^T against the exploration's), and a row is replaced only where the
-  // observed deformation stands above the noise (RMS of its ds above `confidence`).
-  const double excite = L[0];
-  const double needed = 0.1 * std::pow(o_.explore_speed * o_.period, 2);  // a tenth of one exploring period's motion
-  if (excite < needed) return;
+  // WLS confidence criterion: a row is replaced only where the observed deformation stands
+  // above the noise (weighted RMS of its ds above `confidence`). Directions of tool motion
+  // the window does not excite keep their estimate through the subspace fit above.
   for (int r = 0; r < rows; ++r) {
     const double rms = std::sqrt((S.row(r).array().square() * w.transpose().array()).sum() / w.sum());
     if (rms > o_.confidence) J_.row(r) = Jls.row(r);

@@ -125,7 +125,7 @@ Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::v
     : mesh_(std::move(mesh)), params_(std::move(params)), manipulated_(std::move(manipulated)), fixed_(std::move(fixed)) {
   validate(mesh_);
   check_params(mesh_, params_);
-  const int N = mesh_.num_nodes(), S = mesh_.num_springs();
+  const int N = mesh_.num_nodes();
   kind_.assign(static_cast<size_t>(N), NodeKind::kFree);
   manip_index_.assign(static_cast<size_t>(N), -1);
   for (size_t l = 0; l < manipulated_.size(); ++l) {

@@ -30,11 +30,11 @@ TEST(Baselines, BroydenAndWlsConvergeWithoutNoise) {
   }
 }
 
-TEST(Baselines, BroydenExploresFirstThenLearns) {
-  CellConfig c = small("broyden");
+/// Runs the exploration of `c`'s estimator in its cell; returns the explored Jacobian.
+Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = false) {
   Cell cell = build_cell(c);
   auto* est = dynamic_cast<EstimatedJacobianController*>(cell.controller.get());
-  ASSERT_NE(est, nullptr);
+  EXPECT_NE(est, nullptr);
   cell.controller->set_target(cell.target);
   // Exploration: one axis per (explore_settle + explore_periods) periods, 9 axes, and a
   // last still block.
@@ -42,17 +42,34 @@ TEST(Baselines, BroydenExploresFirstThenLearns) {
   EXPECT_EQ(est->exploration_periods(), explore);
   Eigen::Matrix3Xd x = cell.plant->features();
   for (int k = 0; k < explore; ++k) {
-    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{k * c.run.period, x});
-    EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;  // at most one axis moves
+    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{k * c.run.period, *cell.sensor->measure(x, k * c.run.period)});
+    if (check_one_axis_at_a_time) EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;
     cell.controller->applied(u);
     x = cell.plant->step(u, c.run.period);
   }
+  return est->jacobian();
+}
+
+TEST(Baselines, BroydenExploresFirstThenLearns) {
   // The explored Jacobian has the quasi-static response's structure: each feature moves
   // most with its own nearby tool.
-  const Eigen::MatrixXd& J = est->jacobian();
+  const Eigen::MatrixXd J = explore(small("broyden"), true);
   EXPECT_GT(J(0, 0), 0.05);
   EXPECT_GT(J(8, 8), 0.05);
   EXPECT_GT(diagnose(J).rank, 8);
+}
+
+TEST(Baselines, ExplorationStandsAboveTheThesisNoise) {
+  // With the thesis's 0.4 mm uniform noise the explored Jacobian stays close to the
+  // noise-free one (a 0.3 mm exploratory motion, our first version, gave mostly noise).
+  CellConfig c = small("wls");
+  const Eigen::MatrixXd clean = explore(c);
+  c.sensor.noise = NoiseType::kUniform;
+  c.sensor.amplitude = 4e-4;
+  const Eigen::MatrixXd noisy = explore(c);
+  EXPECT_LT((noisy - clean).norm(), 0.2 * clean.norm());
+  const double smin = diagnose(clean).singular_values.minCoeff(), smin_noisy = diagnose(noisy).singular_values.minCoeff();
+  EXPECT_NEAR(smin_noisy, smin, 0.5 * smin);
 }
 
 // A first-order lagged linear object, s_k = s_{k-1} + a (J q_k - s_{k-1}), excited by a
