@@ -185,18 +185,13 @@ def plot_far(table, path: str) -> str:
     fig, ax = plt.subplots(figsize=(6, 4))
     table = table[table["cell"].str.startswith("far_")]
     period = table["period_ms"].fillna(30) if "period_ms" in table else 30
-    for (ctrl, ms), h in table.assign(period_ms=period).groupby(["controller.type", "period_ms"], sort=False):
+    groups = table.assign(period_ms=period).groupby(["controller.type", "period_ms"], sort=False)
+    for k, ((ctrl, ms), h) in enumerate(groups):
         h = h.sort_values("tool_distance_cm")
-        ax.plot(h["tool_distance_cm"], h["success_rate"], "o-", label=f"{ctrl}, T = {ms:.0f} ms")
-    ax.set_xlabel("mean distance tool - nearest feature (cm)")
-    ax.set_ylabel("success rate")
-    ax.set_ylim(-0.05, 1.05)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+        # distinct markers and dashes: lines that coincide stay visible
+        ax.plot(h["tool_distance_cm"], h["success_rate"], marker="osD^v"[k % 5], linestyle=("-", "--")[k % 2],
+                markersize=7 - k, label=f"{ctrl}, T = {ms:.0f} ms")
+    return sw.save_rate_figure(fig, ax, "mean distance tool - nearest feature (cm)", path)
 
 
 def plot_cells(df, out_dir: str) -> list[str]:

@@ -232,7 +232,14 @@ def plot_success(df, params: list[str], path: str) -> None:
         ax.plot(rate.index, rate.values, "o-", label=f"{group} = {name}" if group else "success rate")
     if df[x].dtype.kind in "fi" and (df[x] > 0).all() and df[x].max() / df[x].min() > 8:
         ax.set_xscale("log")
-    ax.set_xlabel(x)
+    save_rate_figure(fig, ax, x, path)
+
+
+def save_rate_figure(fig, ax, xlabel: str, path: str) -> str:
+    """The common end of a success-rate figure: labels, range, grid, legend, PNG."""
+    import matplotlib.pyplot as plt
+
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("success rate (converged)")
     ax.set_ylim(-0.05, 1.05)
     ax.grid(alpha=0.3)
@@ -240,6 +247,7 @@ def plot_success(df, params: list[str], path: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+    return path
 
 
 def run_sweep(path: str, out_dir: Optional[str] = None, workers: Optional[int] = None,
