@@ -31,11 +31,15 @@ from .experiment import read_log
 #: The example configs the cells start from (run from the repository root, or pass --examples).
 EXAMPLES = Path("examples")
 
+#: The PA, the model-free baselines and the PA's ablations (without b; with a
+#: finite-difference model Jacobian).
+WITH_ABLATIONS = ["pa", "broyden", "local_ls", "wls", "pa_no_b", "pa_fd"]
+
 #: cell -> (example config, fixed overrides, controllers). The thesis's figure each stands for
 #: is in its name.
 CELLS = {
-    "fig3_18_no_noise": ("default.yaml", {"sensor.noise": "none"}, ["pa", "broyden", "local_ls", "wls"]),
-    "fig3_19_noise": ("default.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
+    "fig3_18_no_noise": ("default.yaml", {"sensor.noise": "none"}, WITH_ABLATIONS),
+    "fig3_19_noise": ("default.yaml", {}, WITH_ABLATIONS),
     "fig3_21_perturbations": ("fig3_21_perturbations.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
     "fig3_23_far_tools": ("fig3_23_far_tools.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
     "table4_1_S-N": ("table4_1_S-N.yaml", {}, ["pa", "pid"]),
@@ -203,7 +207,7 @@ def plot_cells(df, out_dir: str) -> list[str]:
     paths = []
     for cell, g in df.groupby("cell", sort=False):
         fig, ax = plt.subplots(figsize=(7, 4))
-        for ctrl, h in g.groupby("controller.type", sort=False):
+        for k, (ctrl, h) in enumerate(g.groupby("controller.type", sort=False)):
             curves = []
             for _, r in h[h["error"] == ""].iterrows():
                 log = read_log(os.path.join(out_dir, cell, "runs", r["run_id"]))
@@ -214,7 +218,8 @@ def plot_cells(df, out_dir: str) -> list[str]:
             grid = np.linspace(0, t_end, 300)
             # a run that stopped (converged or diverged) holds its last error
             stack = np.array([np.interp(grid, t, e) for t, e in curves])
-            ax.plot(grid, 1e3 * np.median(stack, axis=0), label=f"{ctrl} (median of {len(curves)})")
+            ax.plot(grid, 1e3 * np.median(stack, axis=0), linestyle=("-", "--", "-.", ":", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)))[k % 6],
+                    label=f"{ctrl} (median of {len(curves)})")  # styles keep coinciding curves visible
         ax.set_yscale("log")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("error norm (mm)")
