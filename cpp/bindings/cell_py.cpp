@@ -78,6 +78,8 @@ void bind_cell(py::module_& m) {
       .def_readwrite("gain", &PAOptions::gain)
       .def_readwrite("feedforward", &PAOptions::feedforward)
       .def_readwrite("pinv_damping", &PAOptions::pinv_damping)
+      .def_readwrite("prediction_periods", &PAOptions::prediction_periods,
+                     "A and b predict over this many control periods (1: the thesis's (3.70))")
       .def_readwrite("jacobian", &PAOptions::jacobian);
   py::class_<SensorOptions>(m, "SensorOptions", "Simulated sensor: noise (none | uniform | gaussian), amplitude (m), "
                                                 "dropout probability, latency (periods), seed.")

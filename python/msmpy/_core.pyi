@@ -195,6 +195,7 @@ class PAOptions:
     gain: float
     feedforward: bool
     pinv_damping: float
+    prediction_periods: int  # A and b over this many periods (1: the thesis's (3.70))
     jacobian: JacobianOptions
 
 class SensorOptions:

@@ -63,30 +63,43 @@ def _points(example: Path, group: str) -> np.ndarray:
         return np.array(yaml.safe_load(f)[group]["points"], float)
 
 
+#: far_tools variants: cell suffix -> (overrides, controllers, period ms, prediction ms).
+FAR_VARIANTS = {
+    "": ({}, FAR_CONTROLLERS, 30, 30),
+    "_T60ms": ({"controller.rho": 40}, ["pa"], 60, 60),  # the thesis's law at a 60 ms period
+    # our extension: a 60 ms prediction (A and b over 2 periods), the command every 30 ms
+    "_predict60ms": ({"controller.prediction_periods": 2}, ["pa"], 30, 60),
+}
+
+
 def far_cells(examples: Path = EXAMPLES) -> dict:
     """cell -> (example, overrides, controllers, labels): the Fig. 3.23 cell with its tools at
-    near + s (far - near) for s in FAR_STEPS, at 30 ms and (PA) 60 ms; labelled with the mean
+    near + s (far - near) for s in FAR_STEPS, in the FAR_VARIANTS; labelled with the mean
     distance from each tool to its nearest feature point. Plus Table 4.1's far cells with the
-    PA at 60 ms."""
+    PA's 60 ms variants."""
+
+    def distance(tools, features) -> float:  # cm, mean over tools of the nearest feature
+        d = np.linalg.norm(tools[:, None, :] - features[None, :, :], axis=2).min(axis=1)
+        return round(100 * float(d.mean()), 2)
+
     far_example = examples / "fig3_23_far_tools.yaml"
     near, far = _points(examples / "default.yaml", "tools"), _points(far_example, "tools")
     features = _points(far_example, "features")
     cells = {}
     for step in FAR_STEPS:
         tools = near + step * (far - near)
-        dist = np.linalg.norm(tools[:, None, :] - features[None, :, :], axis=2).min(axis=1).mean()
-        labels = {"far_step": step, "tool_distance_cm": round(100 * float(dist), 2)}
-        over = {"tools.points": tools.round(5).tolist()}
-        cells[f"far_{step:.2f}"] = ("fig3_23_far_tools.yaml", over, FAR_CONTROLLERS, labels)
-        cells[f"far_{step:.2f}_T60ms"] = ("fig3_23_far_tools.yaml", {**over, "controller.rho": 40}, ["pa"],
-                                          {**labels, "period_ms": 60})
-    # Table 4.1's far cells with the PA at 60 ms (their 30 ms runs are in the comparison study)
+        for suffix, (over, controllers, period, prediction) in FAR_VARIANTS.items():
+            labels = {"far_step": step, "tool_distance_cm": distance(tools, features), "period_ms": period,
+                      "prediction_ms": prediction}
+            cells[f"far_{step:.2f}{suffix}"] = ("fig3_23_far_tools.yaml",
+                                                {"tools.points": tools.round(5).tolist(), **over}, controllers, labels)
+    # Table 4.1's far cells with the PA's 60 ms variants (their 30 ms runs are in the comparison study)
     for case in ("S-F", "L-F"):
         example = f"table4_1_{case}.yaml"
-        tools, feats = _points(examples / example, "tools"), _points(examples / example, "features")
-        dist = np.linalg.norm(tools[:, None, :] - feats[None, :, :], axis=2).min(axis=1).mean()
-        cells[f"table4_1_{case}_T60ms"] = (example, {"controller.rho": 40}, ["pa"],
-                                           {"tool_distance_cm": round(100 * float(dist), 2), "period_ms": 60})
+        dist = distance(_points(examples / example, "tools"), _points(examples / example, "features"))
+        for suffix, (over, _, period, prediction) in list(FAR_VARIANTS.items())[1:]:
+            labels = {"tool_distance_cm": dist, "period_ms": period, "prediction_ms": prediction}
+            cells[f"table4_1_{case}{suffix}"] = (example, over, ["pa"], labels)
     return cells
 
 
@@ -166,7 +179,7 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
         "median_error_5_30s_mm": 1e3 * g["error_during_perturbations"].median(),
         "failed_runs": g["error"].apply(lambda s: int((s != "").sum())),
     }).reset_index()
-    labels = [c for c in ("tool_distance_cm", "period_ms") if c in df.columns]
+    labels = [c for c in ("tool_distance_cm", "period_ms", "prediction_ms") if c in df.columns]
     if labels:
         table = table.merge(df.groupby(["cell", "controller.type"], sort=False)[labels].first().reset_index(),
                             on=["cell", "controller.type"])
@@ -180,7 +193,7 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
 
 
 def plot_far(table, path: str) -> str:
-    """Success rate against the tool-feature distance, one line per controller and period."""
+    """Success rate against the tool-feature distance, one line per controller, period and prediction."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -188,14 +201,18 @@ def plot_far(table, path: str) -> str:
 
     fig, ax = plt.subplots(figsize=(6, 4))
     table = table[table["cell"].str.startswith("far_")]
-    period = table["period_ms"].fillna(30) if "period_ms" in table else 30
-    groups = table.assign(period_ms=period).groupby(["controller.type", "period_ms"], sort=False)
-    for k, ((ctrl, ms), h) in enumerate(groups):
+    groups = table.groupby(["controller.type", "period_ms", "prediction_ms"], sort=False)
+    for k, ((ctrl, period, prediction), h) in enumerate(groups):
         h = h.sort_values("tool_distance_cm")
+        label = f"{ctrl}, T = {period:.0f} ms" + (f", predicting {prediction:.0f} ms" if prediction != period else "")
         # distinct markers and dashes: lines that coincide stay visible
-        ax.plot(h["tool_distance_cm"], h["success_rate"], marker="osD^v"[k % 5], linestyle=("-", "--")[k % 2],
-                markersize=7 - k, label=f"{ctrl}, T = {ms:.0f} ms")
+        ax.plot(h["tool_distance_cm"], h["success_rate"], marker="osD^v<"[k % 6], linestyle=("-", "--")[k % 2],
+                markersize=8 - k, label=label)
     return sw.save_rate_figure(fig, ax, "mean distance tool - nearest feature (cm)", path)
+
+
+#: Line styles of the median curves, one per controller: coinciding curves stay visible.
+CURVE_STYLES = ("-", "--", "-.", ":", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)))
 
 
 def plot_cells(df, out_dir: str) -> list[str]:
@@ -218,8 +235,8 @@ def plot_cells(df, out_dir: str) -> list[str]:
             grid = np.linspace(0, t_end, 300)
             # a run that stopped (converged or diverged) holds its last error
             stack = np.array([np.interp(grid, t, e) for t, e in curves])
-            ax.plot(grid, 1e3 * np.median(stack, axis=0), linestyle=("-", "--", "-.", ":", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)))[k % 6],
-                    label=f"{ctrl} (median of {len(curves)})")  # styles keep coinciding curves visible
+            ax.plot(grid, 1e3 * np.median(stack, axis=0), linestyle=CURVE_STYLES[k % len(CURVE_STYLES)],
+                    label=f"{ctrl} (median of {len(curves)})")
         ax.set_yscale("log")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("error norm (mm)")

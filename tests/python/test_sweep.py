@@ -121,7 +121,8 @@ def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
     dist = table.groupby("cell")["tool_distance_cm"].first()
     assert dist["table4_1_S-F_T60ms"] > 3
     assert dist["far_0.00"] < dist["far_0.50"] < dist["far_1.00"]  # the steps move the tools away
-    assert set(table.loc[table["period_ms"] == 60, "controller.type"]) == {"pa"}
+    assert set(table.loc[table["prediction_ms"] == 60, "controller.type"]) == {"pa"}
+    assert set(table.loc[table["cell"] == "far_1.00_predict60ms", "period_ms"]) == {30}
     assert (tmp_path / "far_tools.md").stat().st_size > 0
     assert (tmp_path / "far_tools.png").stat().st_size > 10_000
 

@@ -306,9 +306,9 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   }
   {
     const Reader k = r.child("controller");
-    k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "locality", "threads", "alpha", "window",
-            "horizon", "min_motion", "excitation", "forgetting", "confidence", "explore_speed", "explore_periods",
-            "explore_settle", "kp", "ki", "kd"});
+    k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "prediction_periods", "locality", "threads",
+            "alpha", "window", "horizon", "min_motion", "excitation", "forgetting", "confidence", "explore_speed",
+            "explore_periods", "explore_settle", "kp", "ki", "kd"});
     c.controller = k.choice("type", c.controller, {"pa", "pa_no_b", "pa_fd", "broyden", "local_ls", "wls", "pid"});
     c.estimator.alpha = k.number("alpha", c.estimator.alpha, 0, 1, true);
     c.estimator.window = k.integer("window", c.estimator.window, 1, 100000);
@@ -330,6 +330,7 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     if (c.controller == "pa_no_b") c.pa.feedforward = false;
     c.pa.finite_difference = c.controller == "pa_fd";
     c.pa.pinv_damping = k.number("pinv_damping", c.pa.pinv_damping, 0);
+    c.pa.prediction_periods = k.integer("prediction_periods", c.pa.prediction_periods, 1, 1000);
     c.pa.jacobian.locality = k.boolean("locality", c.pa.jacobian.locality);
     c.pa.jacobian.num_threads = k.integer("threads", c.pa.jacobian.num_threads, 1, 64);
   }
@@ -452,7 +453,7 @@ std::string to_yaml(const CellConfig& c) {
   e << YAML::Key << "type" << YAML::Value << c.controller << YAML::Key << "gain" << YAML::Value << c.pa.gain;
   e << YAML::Key << "rho" << YAML::Value << c.pa.jacobian.rho << YAML::Key << "dt" << YAML::Value << c.model.params.dt;
   e << YAML::Key << "feedforward" << YAML::Value << c.pa.feedforward << YAML::Key << "pinv_damping" << YAML::Value
-    << c.pa.pinv_damping;
+    << c.pa.pinv_damping << YAML::Key << "prediction_periods" << YAML::Value << c.pa.prediction_periods;
   e << YAML::Key << "locality" << YAML::Value << c.pa.jacobian.locality << YAML::Key << "threads" << YAML::Value
     << c.pa.jacobian.num_threads;
   e << YAML::Key << "alpha" << YAML::Value << c.estimator.alpha << YAML::Key << "window" << YAML::Value

@@ -27,12 +27,22 @@ double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true, const E
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
+namespace {
+/// The Jacobian options of the prediction: rho x prediction_periods steps.
+JacobianOptions prediction(const PAOptions& o) {
+  MSM_CHECK_ARG(o.prediction_periods >= 1, "controller.prediction_periods must be >= 1, got ", o.prediction_periods);
+  JacobianOptions j = o.jacobian;
+  j.rho *= o.prediction_periods;
+  return j;
+}
+}  // namespace
+
 ProposedController::ProposedController(std::shared_ptr<const Model> model, std::vector<int> features, PAOptions options)
     : model_(std::move(model)),
       data_(*model_),
       features_(std::move(features)),
       options_(options),
-      jacobian_(*model_, features_, options_.jacobian) {
+      jacobian_(*model_, features_, prediction(options_)) {
   MSM_CHECK_ARG(options_.gain > 0 && std::isfinite(options_.gain), "controller.gain must be > 0, got ", options_.gain);
   MSM_CHECK_ARG(options_.pinv_damping >= 0, "controller.pinv_damping must be >= 0, got ", options_.pinv_damping);
 }
@@ -49,7 +59,7 @@ Eigen::Matrix3Xd ProposedController::update(const Measurement& m) {
   MSM_CHECK_SIZE("measurement.features", m.features.rows(), m.features.cols(), 3, num_features());
   const int dim = model_->dim(), Q = num_features(), M = num_tools();
   DeformationJacobian fd;
-  if (options_.finite_difference) fd = jacobian_finite_difference(*model_, data_, features_, options_.jacobian);
+  if (options_.finite_difference) fd = jacobian_finite_difference(*model_, data_, features_, prediction(options_));
   const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(data_);
   Eigen::VectorXd e(dim * Q);
   for (int q = 0; q < Q; ++q) e.segment(dim * q, dim) = (m.features.col(q) - target_.col(q)).head(dim);

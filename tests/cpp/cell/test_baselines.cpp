@@ -129,6 +129,29 @@ TEST(Baselines, PaWithAFiniteDifferenceModelJacobianMatchesPa) {
   EXPECT_NEAR(fd.time_to_converge_s, pa.time_to_converge_s, 0.1);
 }
 
+TEST(Pa, PredictingOverTwoPeriodsSeesALargerResponseAndCommandsLess) {
+  // prediction_periods = 2: A over 2 rho steps (larger singular values for a damped
+  // object), so the first command is smaller; the model still advances one period per
+  // update, and the loop converges.
+  CellConfig one = small("pa"), two = small("pa");
+  two.pa.prediction_periods = 2;
+  double smin[2], speed[2];
+  int k = 0;
+  for (const CellConfig* c : {&one, &two}) {
+    Cell cell = build_cell(*c);
+    cell.controller->set_target(cell.target);
+    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{0.0, cell.plant->features()});
+    smin[k] = cell.controller->diagnostics().sigma_min;
+    speed[k++] = u.colwise().norm().maxCoeff();
+  }
+  EXPECT_GT(smin[1], 1.5 * smin[0]);
+  EXPECT_LT(speed[1], speed[0]);
+  const RunSummary s = run(two);
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  expect_throw_with<std::invalid_argument>([] { parse_config("controller: {prediction_periods: 0}"); },
+                                           {"controller.prediction_periods"});
+}
+
 TEST(Baselines, BadParametersNameTheKey) {
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: broyden, alpha: 3}"); },
                                            {"controller.alpha", "<= 1"});

@@ -49,6 +49,11 @@ struct PAOptions {
   double pinv_rel_tol = 1e-6; ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
   JacobianOptions jacobian;   ///< rho (sub-steps per period), locality, threads
   bool finite_difference = false;  ///< A and b by finite differences of the model (ablation "pa_fd")
+  /// A and b predict over this many control periods (rho x prediction_periods model steps)
+  /// while the command is still recomputed every period. 1 is the thesis's (3.70); more is
+  /// our extension for tools far from the features, where the one-period response is too
+  /// small to invert (docs/comparison.md).
+  int prediction_periods = 1;
 };
 
 /// The proposed approach (3.70): u = -lambda A^+ (x_f - x_f*) - A^+ b, with A and b from the
