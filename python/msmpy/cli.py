@@ -26,7 +26,7 @@ def _run(args: argparse.Namespace) -> int:
                 base = f.read()
         except OSError as e:
             raise ValueError(f"config: cannot open '{config}': {e.strerror}") from None
-        config = make_config(base, {}, parse_assignments(args.set))
+        config = make_config(base, {}, parse_assignments(args.set), source=f"{config} with --set")
     summary = run(config, args.out, quiet=args.quiet)
     if not args.quiet:
         print_summary(summary)
@@ -112,9 +112,9 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("study", help="run a recorded study (comparison: PA against the baselines; far_tools)",
                        description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
                                    "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
-                                   "near to far, at 30 ms and (PA) 60 ms periods. SEEDS seeds each (noise and 2 mm "
-                                   "placement jitter); resumable; writes NAME.md/.csv, results.parquet/.csv and one "
-                                   "figure per cell.")
+                                   "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction. SEEDS "
+                                   "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
+                                   "results.parquet/.csv and one figure per cell.")
     p.add_argument("name", choices=["comparison", "far_tools"])
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "

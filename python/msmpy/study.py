@@ -7,7 +7,8 @@
 ``comparison`` (issue #4): the proposed approach against the baselines in the thesis's
 comparison scenarios. ``far_tools``: the same controllers with the tools moved step by step
 from the default (near) placement to the Fig. 3.23 (far) one, at the thesis's 30 ms period
-and, for the PA, at 60 ms: where each controller stops converging.
+and, for the PA, at 60 ms and with a 60 ms prediction at 30 ms (FAR_VARIANTS): where each
+controller stops converging.
 
 Writes ``OUT/results.parquet|csv`` (one row per run), ``OUT/<study>.csv`` and
 ``OUT/<study>.md`` (per cell and controller: success rate, median time to converge, median

@@ -113,7 +113,7 @@ def parse_assignments(items: Iterable[str]) -> dict:
     return out
 
 
-def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None) -> str:
+def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None, source: str = "sweep run") -> str:
     """The YAML of one run: the base with the overrides and the swept values applied.
     ``jitter`` (m) moves every tool and feature point by a seeded uniform amount."""
     tree = yaml.safe_load(base_yaml)
@@ -131,7 +131,7 @@ def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None) 
                 delta[:, 2] = 0
             tree[group]["points"] = (pts + delta).tolist()
     text = yaml.safe_dump(tree, sort_keys=False)
-    _core.parse_config(text, "sweep run")  # validate now: a bad value fails with its key
+    _core.parse_config(text, source)  # validate now: a bad value fails with its key
     return text
 
 
