@@ -1,8 +1,8 @@
 // The baselines behind the controller interface, in the small cell of test_cell.cpp.
 #define MSM_TEST_CELL
-#include "common/helpers.hpp"
 #include <random>
 
+#include "common/helpers.hpp"
 #include "msm/cell/config.hpp"
 
 namespace msm {
@@ -35,6 +35,7 @@ Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = fal
   Cell cell = build_cell(c);
   auto* est = dynamic_cast<EstimatedJacobianController*>(cell.controller.get());
   EXPECT_NE(est, nullptr);
+  if (!est) return {};
   cell.controller->set_target(cell.target);
   // Exploration: one axis per (explore_settle + explore_periods) periods, 9 axes, and a
   // last still block.
@@ -42,7 +43,8 @@ Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = fal
   EXPECT_EQ(est->exploration_periods(), explore);
   Eigen::Matrix3Xd x = cell.plant->features();
   for (int k = 0; k < explore; ++k) {
-    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{k * c.run.period, *cell.sensor->measure(x, k * c.run.period)});
+    const double t = k * c.run.period;
+    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{t, *cell.sensor->measure(x, t)});
     if (check_one_axis_at_a_time) EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;
     cell.controller->applied(u);
     x = cell.plant->step(u, c.run.period);
@@ -50,7 +52,7 @@ Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = fal
   return est->jacobian();
 }
 
-TEST(Baselines, BroydenExploresFirstThenLearns) {
+TEST(Baselines, BroydenExploresOneAxisAtATime) {
   // The explored Jacobian has the quasi-static response's structure: each feature moves
   // most with its own nearby tool.
   const Eigen::MatrixXd J = explore(small("broyden"), true);
