@@ -26,6 +26,7 @@ from typing import Optional
 
 import numpy as np
 
+from . import _core
 from . import sweep as sw
 from .experiment import read_log
 
@@ -58,10 +59,8 @@ FAR_CONTROLLERS = ["pa", "broyden", "local_ls", "wls"]
 
 
 def _points(example: Path, group: str) -> np.ndarray:
-    import yaml
-
-    with open(example) as f:
-        return np.array(yaml.safe_load(f)[group]["points"], float)
+    """(K, 3) tool or feature points of an example, read through the one config schema."""
+    return np.asarray(getattr(_core.load_config(str(example)), group), float)
 
 
 #: far_tools variants: cell suffix -> (overrides, controllers, period ms, prediction ms).
@@ -94,11 +93,13 @@ def far_cells(examples: Path = EXAMPLES) -> dict:
                       "prediction_ms": prediction}
             cells[f"far_{step:.2f}{suffix}"] = ("fig3_23_far_tools.yaml",
                                                 {"tools.points": tools.round(5).tolist(), **over}, controllers, labels)
-    # Table 4.1's far cells with the PA's 60 ms variants (their 30 ms runs are in the comparison study)
+    # Table 4.1's far cells with the PA's 60 ms variants
     for case in ("S-F", "L-F"):
         example = f"table4_1_{case}.yaml"
         dist = distance(_points(examples / example, "tools"), _points(examples / example, "features"))
-        for suffix, (over, _, period, prediction) in list(FAR_VARIANTS.items())[1:]:
+        for suffix, (over, _, period, prediction) in FAR_VARIANTS.items():
+            if not suffix:  # the 30 ms runs are the comparison study's
+                continue
             labels = {"tool_distance_cm": dist, "period_ms": period, "prediction_ms": prediction}
             cells[f"table4_1_{case}{suffix}"] = (example, over, ["pa"], labels)
     return cells

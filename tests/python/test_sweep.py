@@ -127,13 +127,12 @@ def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
     assert (tmp_path / "far_tools.png").stat().st_size > 10_000
 
 
-def test_settle_time():
+def test_settle_time_and_error_during():
     from msmpy import study
-    from msmpy.study import settle_time
 
     t = np.arange(0, 50, 0.5)
     e = np.where(t < 35, 5e-3, 2e-4)
-    assert settle_time({"time": t, "error": e}, 30.0) == 35.0
-    assert np.isnan(settle_time({"time": t, "error": np.full_like(t, 5e-3)}, 30.0))
+    assert study.settle_time({"time": t, "error": e}, 30.0) == 35.0
+    assert np.isnan(study.settle_time({"time": t, "error": np.full_like(t, 5e-3)}, 30.0))
     assert study.error_during({"time": t, "error": e}, 5.0, 30.0) == 5e-3
     assert np.isnan(study.error_during({"time": t[t < 20], "error": e[t < 20]}, 5.0, 30.0))  # stopped early

@@ -59,7 +59,7 @@ Eigen::Matrix3Xd ProposedController::update(const Measurement& m) {
   MSM_CHECK_SIZE("measurement.features", m.features.rows(), m.features.cols(), 3, num_features());
   const int dim = model_->dim(), Q = num_features(), M = num_tools();
   DeformationJacobian fd;
-  if (options_.finite_difference) fd = jacobian_finite_difference(*model_, data_, features_, prediction(options_));
+  if (options_.finite_difference) fd = jacobian_finite_difference(*model_, data_, features_, jacobian_.options());
   const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(data_);
   Eigen::VectorXd e(dim * Q);
   for (int q = 0; q < Q; ++q) e.segment(dim * q, dim) = (m.features.col(q) - target_.col(q)).head(dim);
