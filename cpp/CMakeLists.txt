@@ -7,10 +7,14 @@ if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
   list(APPEND _core_private OpenMP::OpenMP_CXX)
 endif()
 msm_add_library(core DEPS Eigen3::Eigen PRIVATE_DEPS ${_core_private})
-# core is built from cpp/src/{model,jacobian,controller}: Eigen only.
-file(GLOB _model_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/model/*.cpp
-                                         ${PROJECT_SOURCE_DIR}/cpp/src/jacobian/*.cpp
-                                         ${PROJECT_SOURCE_DIR}/cpp/src/controller/*.cpp)
+# core is built from the stages that need Eigen only, in their layer order:
+# cpp/src/{model,jacobian,sensor,perception,features,controller,safety,robots}.
+set(_core_areas model jacobian sensor perception features controller safety robots)
+set(_model_srcs "")
+foreach(_a ${_core_areas})
+  file(GLOB _s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/${_a}/*.cpp)
+  list(APPEND _model_srcs ${_s})
+endforeach()
 target_sources(msm_core PRIVATE ${_model_srcs})
 if(MSM_WITH_TETGEN)
   target_include_directories(msm_core PRIVATE ${TETGEN_INCLUDE_DIR})
@@ -22,7 +26,8 @@ endif()
 
 if(MSM_BUILD_CELL)
   msm_add_library(cell DEPS msm::core PRIVATE_DEPS yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
-  file(GLOB _log_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/log/*.cpp)
+  # cell: the wiring, with the log and the simulated world (sim/, the only holder of the truth).
+  file(GLOB _log_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/log/*.cpp ${PROJECT_SOURCE_DIR}/cpp/src/sim/*.cpp)
   target_sources(msm_cell PRIVATE ${_log_srcs})
   target_include_directories(msm_cell PRIVATE ${HDF5_C_INCLUDE_DIRS})
 endif()

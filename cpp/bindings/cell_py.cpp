@@ -38,21 +38,6 @@ class PyPlant : public Plant {
   }
 };
 
-/// A sensor written in Python: subclass msmpy.Sensor and implement reset() and
-/// measure(truth (Q, 3), time) -> (Q, 3) or None (lost).
-class PySensor : public Sensor {
- public:
-  void reset() override { PYBIND11_OVERRIDE_PURE(void, Sensor, reset, ); }
-  std::optional<Eigen::Matrix3Xd> measure(const Eigen::Matrix3Xd& truth, double time) override {
-    py::gil_scoped_acquire gil;
-    const py::function f = py::get_override(static_cast<const Sensor*>(this), "measure");
-    if (!f) throw std::runtime_error("msmpy.Sensor subclass does not implement measure()");
-    const py::object r = f(from_columns(truth), time);
-    if (r.is_none()) return std::nullopt;
-    return to_columns<Eigen::Matrix3Xd>(r.cast<DoubleArray>(), truth.cols(), "Sensor.measure()");
-  }
-};
-
 template <typename T>
 auto points_property(Eigen::Matrix3Xd T::*member, const char* what) {
   return std::make_pair(
@@ -74,36 +59,16 @@ void bind_cell(py::module_& m) {
       .def_readwrite("params", &MsmConfig::params)
       .def_readwrite("stiffness_factor", &MsmConfig::stiffness_factor)
       .def_readwrite("damping_factor", &MsmConfig::damping_factor);
-  py::class_<PAOptions>(m, "PAOptions", "Options of the proposed approach (3.70).")
-      .def_readwrite("gain", &PAOptions::gain)
-      .def_readwrite("feedforward", &PAOptions::feedforward)
-      .def_readwrite("pinv_damping", &PAOptions::pinv_damping)
-      .def_readwrite("prediction_periods", &PAOptions::prediction_periods,
-                     "A and b predict over this many control periods (1: the thesis's (3.70))")
-      .def_readwrite("jacobian", &PAOptions::jacobian);
-  py::class_<SensorOptions>(m, "SensorOptions", "Simulated sensor: noise (none | uniform | gaussian), amplitude (m), "
-                                                "dropout probability, latency (periods), seed.")
-      .def_property(
-          "noise",
-          [](const SensorOptions& s) {
-            return std::string(s.noise == NoiseType::kNone ? "none" : s.noise == NoiseType::kUniform ? "uniform" : "gaussian");
-          },
-          [](SensorOptions& s, const std::string& v) {
-            MSM_CHECK_ARG(v == "none" || v == "uniform" || v == "gaussian",
-                          "sensor.noise: expected none | uniform | gaussian, got '", v, "'");
-            s.noise = v == "none" ? NoiseType::kNone : v == "uniform" ? NoiseType::kUniform : NoiseType::kGaussian;
-          })
-      .def_readwrite("amplitude", &SensorOptions::amplitude)
-      .def_readwrite("dropout", &SensorOptions::dropout)
-      .def_readwrite("latency", &SensorOptions::latency)
-      .def_readwrite("seed", &SensorOptions::seed);
-  py::class_<RunOptions>(m, "RunOptions", "Clock and stop criteria of a run (s, m, m/s).")
+  py::class_<ClockConfig>(m, "ClockConfig", "controller.dt (s) and controller.rho: the source of the cell's ControlClock.")
+      .def(kwargs_init<ClockConfig>())
+      .def_readwrite("dt", &ClockConfig::dt)
+      .def_readwrite("rho", &ClockConfig::rho);
+  py::class_<RunOptions>(m, "RunOptions", "Stop criteria and logging of a run (s, m).")
+      .def(kwargs_init<RunOptions>())
       .def_readwrite("duration", &RunOptions::duration)
-      .def_readwrite("period", &RunOptions::period)
       .def_readwrite("converge_threshold", &RunOptions::converge_threshold)
       .def_readwrite("converge_hold", &RunOptions::converge_hold)
       .def_readwrite("diverge_error", &RunOptions::diverge_error)
-      .def_readwrite("max_tool_speed", &RunOptions::max_tool_speed)
       .def_readwrite("log_nodes_every", &RunOptions::log_nodes_every)
       .def_readwrite("stability_check", &RunOptions::stability_check)
       .def_readwrite("progress_every", &RunOptions::progress_every);
@@ -137,9 +102,17 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
           },
           "(2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).")
       .def_readwrite("target", &CellConfig::target)
-      .def_readwrite("controller", &CellConfig::controller)
+      .def_readwrite("controller", &CellConfig::controller, "controller.type")
+      .def_readwrite("clock", &CellConfig::clock, "controller.dt and controller.rho")
+      .def_readwrite("feature", &CellConfig::feature, "features.type")
+      .def_readwrite("sensor_type", &CellConfig::sensor_type, "sensor.type")
+      .def_readwrite("perception", &CellConfig::perception, "perception.type")
+      .def_readwrite("robot", &CellConfig::robot, "robots.type")
       .def_readwrite("pa", &CellConfig::pa)
+      .def_readwrite("estimator", &CellConfig::estimator)
+      .def_readwrite("pid", &CellConfig::pid)
       .def_readwrite("sensor", &CellConfig::sensor)
+      .def_readwrite("safety", &CellConfig::safety)
       .def_readwrite("run", &CellConfig::run)
       .def("to_yaml", &to_yaml);
   m.def("parse_config", &parse_config, py::arg("yaml"), py::arg("source") = "<string>",
@@ -160,11 +133,78 @@ step(u, duration) -> (Q, 3) m, where u is (M, 3) in m/s held for ``duration`` s.
             return from_columns(p.step(to_columns<Eigen::Matrix3Xd>(u, p.num_tools(), "u"), duration));
           },
           py::arg("u"), py::arg("duration"));
-  py::class_<Sensor, PySensor, std::shared_ptr<Sensor>>(m, "Sensor", R"doc(Base class of a sensor written in Python.
+  py::class_<SimWorld, std::shared_ptr<SimWorld>>(m, "SimWorld", R"doc(The simulated world around a plant: its kinematic
+tools and markers. SimWorld(plant, clock, tool_points (M, 3)); advance() makes one period
+under the commanded tool velocities.)doc")
+      .def(py::init<std::shared_ptr<Plant>, const ControlClock&, Eigen::Matrix3Xd>(), py::arg("plant"), py::arg("clock"),
+           py::arg("tool_points"))
+      .def_property_readonly("markers", [](const SimWorld& w) { return from_columns(w.markers()); }, "true marker positions (Q, 3)")
+      .def_property_readonly("tool_points", [](const SimWorld& w) { return from_columns(w.tool_points()); })
+      .def_property_readonly("time", &SimWorld::time)
+      .def("command", [](SimWorld& w, const DoubleArray& u) { w.command(tool_velocities(u, w.num_tools())); }, py::arg("u"))
+      .def("advance", [](SimWorld& w) {
+             py::gil_scoped_release release;
+             w.advance();
+           })
+      .def("reset", &SimWorld::reset);
+  py::class_<KinematicTools, Robot, std::shared_ptr<KinematicTools>>(m, "KinematicTools", "The simulated world's tools as a Robot.")
+      .def(py::init([](std::shared_ptr<SimWorld> w) { return std::make_shared<KinematicTools>(std::move(w)); }), py::arg("world"));
+  py::class_<MarkerCamera, Sensor, std::shared_ptr<MarkerCamera>>(m, "MarkerCamera", "Simulated marker tracker of a SimWorld.")
+      .def(py::init([](std::shared_ptr<SimWorld> w, SensorOptions o) { return std::make_shared<MarkerCamera>(std::move(w), o); }),
+           py::arg("world"), py::arg_v("options", SensorOptions(), "SensorOptions()"));
 
-Implement reset() and measure(truth, time) -> (Q, 3) m, or None for a lost measurement.)doc")
-      .def(py::init<>())
-      .def("reset", &Sensor::reset);
+  py::class_<Stages>(m, "Stages", "The stages of one loop (sensor, perception, twin, feature, controller, safety, robot).")
+      .def(kwargs_init<Stages>())
+      .def_readwrite("sensor", &Stages::sensor)
+      .def_readwrite("perception", &Stages::perception)
+      .def_readwrite("twin", &Stages::twin)
+      .def_property("feature", [](const Stages& s) { return std::const_pointer_cast<Feature>(s.feature); },
+                    [](Stages& s, std::shared_ptr<Feature> f) { s.feature = std::move(f); })
+      .def_readwrite("controller", &Stages::controller)
+      .def_readwrite("safety", &Stages::safety)
+      .def_readwrite("robot", &Stages::robot);
+  py::class_<Cell>(m, "Cell", "A simulated cell built from a config: clock, world, stages, target (Q, 3).")
+      .def_readonly("clock", &Cell::clock)
+      .def_readonly("world", &Cell::world)
+      .def_readwrite("stages", &Cell::stages)
+      .def_property_readonly("target", [](const Cell& c) { return from_columns(c.target); })
+      .def_readonly("model_features", &Cell::model_features)
+      .def_readonly("model_tools", &Cell::model_tools);
+  m.def("build_cell", [](const CellConfig& c, std::shared_ptr<Plant> plant) { return build_cell(c, std::move(plant)); },
+        py::arg("config"), py::arg("plant") = nullptr, "Builds the simulated cell of a config (stages through the registries).");
+  m.def("make_clock", &make_clock, py::arg("config"), py::arg("model_mesh"), py::arg("plant_mesh"));
+  m.def("registered_types", [](const std::string& stage) {
+          if (stage == "controller") return controller_registry().types();
+          if (stage == "features") return feature_registry().types();
+          if (stage == "sensor") return sensor_registry().types();
+          if (stage == "perception") return perception_registry().types();
+          MSM_CHECK_ARG(stage == "robots", "registered_types: expected controller | features | sensor | perception | robots, got '",
+                        stage, "'");
+          return robot_registry().types();
+        }, py::arg("stage"), "The types a config section can name (controller.type, features.type, ...).");
+  m.def("register_controller", [](const std::string& type, py::function factory) {
+          controller_registry().add(type, [factory](const CellConfig& c, const StageContext& ctx) {
+            py::gil_scoped_acquire gil;
+            py::object r = factory(c, ctx.twin, ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
+            return cast_result<std::shared_ptr<Controller>>(r, "register_controller", "factory", "a Controller");
+          }, "registered from Python");
+        }, py::arg("type"), py::arg("factory"),
+        "Registers controller.type `type`: factory(config, twin, feature) -> Controller (a Python subclass or a built-in).");
+  m.def(
+      "run_loop",
+      [](Stages& stages, const DoubleArray& target, const ControlClock& clock, const RunOptions& options,
+         std::shared_ptr<SimWorld> world, const std::string& scenario) {
+        const Eigen::Matrix3Xd t = to_columns<Eigen::Matrix3Xd>(target, -1, "target (Q, 3)");
+        RunSummary s;
+        {
+          py::gil_scoped_release release;  // Python stages take the GIL back when called
+          s = run_loop(stages, t, clock, options, world.get(), nullptr, scenario);
+        }
+        return summary_json(s);
+      },
+      py::arg("stages"), py::arg("target"), py::arg("clock"), py::arg_v("options", RunOptions(), "RunOptions()"), py::arg("world") = nullptr,
+      py::arg("scenario") = "",
+      "Runs the C++ loop on these stages (any may be a Python subclass); returns the summary as JSON text.");
 
   m.def(
       "run_experiment",

@@ -43,7 +43,7 @@ interest, columns per tool. b: (dim*Q,) m/s, the free-response velocity (3.68).)
 TangentJacobian(model, nodes, options=JacobianOptions()); ``compute(data)`` returns a
 DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.)doc")
       .def(py::init<const Model&, std::vector<int>, JacobianOptions>(), py::arg("model"), py::arg("nodes"),
-           py::arg("options") = JacobianOptions{}, py::keep_alive<1, 2>())
+           py::arg_v("options", JacobianOptions{}, "JacobianOptions()"), py::keep_alive<1, 2>())
       .def(
           "compute",
           [](TangentJacobian& t, const Data& d) {
@@ -60,7 +60,7 @@ DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.)doc")
         py::gil_scoped_release release;
         return jacobian_tangent(model, d, nodes, o);
       },
-      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg("options") = JacobianOptions{},
+      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg_v("options", JacobianOptions{}, "JacobianOptions()"),
       "A and b by the tangent rollout (the fast default); releases the GIL.");
   m.def(
       "jacobian_finite_difference",
@@ -68,7 +68,7 @@ DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.)doc")
         py::gil_scoped_release release;
         return jacobian_finite_difference(model, d, nodes, o);
       },
-      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg("options") = JacobianOptions{},
+      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg_v("options", JacobianOptions{}, "JacobianOptions()"),
       "A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.");
 
   py::class_<PropagationRecursion>(m, "PropagationRecursion", R"doc(The thesis's literal recursion (3.45)-(3.49).

@@ -128,7 +128,7 @@ Model(mesh, params=ModelParams(), manipulated=[], fixed=[]): ``manipulated`` nod
 driven by tool velocities, ``fixed`` nodes never move. Raises ValueError for bad input,
 including an unstable dt (with the largest stable dt in the message).)doc")
       .def(py::init<Mesh, ModelParams, std::vector<int>, std::vector<int>>(), py::arg("mesh"),
-           py::arg("params") = ModelParams{}, py::arg("manipulated") = std::vector<int>{},
+           py::arg_v("params", ModelParams{}, "ModelParams()"), py::arg("manipulated") = std::vector<int>{},
            py::arg("fixed") = std::vector<int>{})
       .def_property_readonly("mesh", &Model::mesh, py::return_value_policy::reference_internal)
       .def_property_readonly("params", &Model::params, py::return_value_policy::copy)

@@ -8,6 +8,7 @@ namespace py = pybind11;
 namespace msm::py_bind {
 void bind_model(py::module_& m);
 void bind_jacobian(py::module_& m);
+void bind_stages(py::module_& m);
 void bind_cell(py::module_& m);
 }  // namespace msm::py_bind
 
@@ -16,5 +17,6 @@ PYBIND11_MODULE(_core, m) {
   m.def("build_info", &msm::build_info, "Version and optional components of the C++ library.");
   msm::py_bind::bind_model(m);
   msm::py_bind::bind_jacobian(m);
+  msm::py_bind::bind_stages(m);
   msm::py_bind::bind_cell(m);
 }

@@ -58,3 +58,71 @@ inline Eigen::Map<const Eigen::Matrix3Xd> tool_velocities(const DoubleArray& u, 
 }
 
 }  // namespace msm::py_bind
+
+namespace msm::py_bind {
+
+/// `T(**kwargs)`: a default T with the named attributes set (an unknown name raises
+/// AttributeError, a wrong type TypeError), as MuJoCo's and Drake's option structs.
+template <typename T>
+auto kwargs_init() {
+  return py::init([](py::kwargs kw) {
+    T value;
+    py::object o = py::cast(&value, py::return_value_policy::reference);
+    for (auto item : kw) {
+      const std::string key = py::str(item.first);
+      if (!py::hasattr(o, key.c_str()))
+        throw py::attribute_error("'" + std::string(py::str(py::type::of(o).attr("__name__"))) +
+                                  "' has no option '" + key + "'");
+      o.attr(item.first) = item.second;
+    }
+    return value;
+  });
+}
+
+/// Calls the Python override `method` of a stage written in Python. A missing method, a
+/// Python exception or a result of the wrong type becomes a std::runtime_error naming the
+/// stage and the method, so the loop stops with end_reason "error: msmpy.<Stage>.<method>()...".
+template <typename Base, typename... Args>
+py::object call_override(const Base* self, const char* stage, const char* method, Args&&... args) {
+  py::gil_scoped_acquire gil;
+  const py::function f = py::get_override(self, method);
+  if (!f) throw std::runtime_error(std::string("msmpy.") + stage + " subclass does not implement " + method + "()");
+  try {
+    return f(std::forward<Args>(args)...);
+  } catch (py::error_already_set& e) {
+    throw std::runtime_error(std::string("msmpy.") + stage + "." + method + "() raised " + e.what());
+  }
+}
+
+/// Casts a Python stage's result, naming the stage, the method and the expected type.
+template <typename T>
+T cast_result(const py::object& r, const char* stage, const char* method, const char* expected) {
+  py::gil_scoped_acquire gil;
+  try {
+    return r.cast<T>();
+  } catch (const py::cast_error&) {
+    throw std::runtime_error(std::string("msmpy.") + stage + "." + method + "() must return " + expected + ", got " +
+                             std::string(py::str(py::type::of(r).attr("__name__"))) + " " +
+                             std::string(py::repr(r)));
+  }
+}
+
+/// An (N, 3) result of a Python stage as 3 x N, checked (N = count unless -1).
+inline Eigen::Matrix3Xd points_result(const py::object& r, py::ssize_t count, const char* stage, const char* method) {
+  py::gil_scoped_acquire gil;
+  const std::string what = std::string("msmpy.") + stage + "." + method + "()";
+  DoubleArray a;
+  try {
+    a = r.cast<DoubleArray>();
+  } catch (const py::cast_error&) {
+    throw std::runtime_error(what + " must return an (N, 3) array of floats, got " +
+                             std::string(py::str(py::type::of(r).attr("__name__"))));
+  }
+  try {
+    return to_columns<Eigen::Matrix3Xd>(a, count, what.c_str());
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+}
+
+}  // namespace msm::py_bind

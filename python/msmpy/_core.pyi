@@ -1,260 +1,1421 @@
-"""Type stubs of the C++ module msmpy._core (shapes in the docstrings of each binding)."""
-
-from typing import Optional, Sequence
-
-import numpy as np
-import numpy.typing as npt
-
-Array = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int32]
-ArrayLike = npt.ArrayLike
-
-class DivergenceError(RuntimeError): ...
-
-def build_info() -> str: ...
-
+"""
+msm: mass-spring models of soft objects and their deformation Jacobian (C++ core of msmpy)
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'critical_damping', 'diagnose', 'elastic_energy', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'step', 'validate', 'velocities', 'write_tetgen']
+class DivergenceError(RuntimeError):
+    pass
 class Mesh:
+    """
+    Geometry and topology of an object (SI units).
+    
+    Arrays are read-only views into the mesh, kept alive by it: ``nodes`` (N, 3) rest
+    positions in m; ``springs`` (S, 2), ``tetrahedra`` (T, 4), ``triangles`` (F, 3),
+    ``contour`` (E, 2) node indices. Planar meshes (dim 2) lie in z = 0, chains (dim 1) on x.
+    Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def dim(self) -> int: ...
+    def contour(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
     @property
-    def num_nodes(self) -> int: ...
+    def dim(self) -> int:
+        ...
     @property
-    def num_springs(self) -> int: ...
+    def nodes(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
     @property
-    def nodes(self) -> Array: ...  # (N, 3) m, read-only view
+    def num_nodes(self) -> int:
+        ...
     @property
-    def springs(self) -> IntArray: ...  # (S, 2)
+    def num_springs(self) -> int:
+        ...
     @property
-    def tetrahedra(self) -> IntArray: ...  # (T, 4)
+    def springs(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
     @property
-    def triangles(self) -> IntArray: ...  # (F, 3)
+    def surface_nodes(self) -> list[int]:
+        """
+        Sorted indices of the surface (3D), contour (2D) or end (1D) nodes (a copy).
+        """
     @property
-    def contour(self) -> IntArray: ...  # (E, 2)
+    def tetrahedra(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
     @property
-    def surface_nodes(self) -> list[int]: ...
-
-def make_chain(num_nodes: int, length: float) -> Mesh: ...
-def make_disc(radius: float, approx_nodes: int) -> Mesh: ...
-def make_block(size: Sequence[float], approx_nodes: int) -> Mesh: ...
-def make_block_grid(size: Sequence[float], nx: int, ny: int, nz: int) -> Mesh: ...
-def make_hemisphere(radius: float, approx_nodes: int) -> Mesh: ...
-def mesh_from_tetrahedra(nodes: ArrayLike, tetrahedra: ArrayLike) -> Mesh: ...
-def mesh_from_triangles(nodes: ArrayLike, triangles: ArrayLike) -> Mesh: ...
-def read_tetgen(stem: str) -> Mesh: ...
-def write_tetgen(mesh: Mesh, stem: str) -> None: ...
-def validate(mesh: Mesh) -> None: ...
-def hop_distances(mesh: Mesh, sources: Sequence[int]) -> list[int]: ...
-def nearest_node(mesh: Mesh, point: Sequence[float]) -> int: ...
-
+    def triangles(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
 class TablePlane:
-    height: float
-    friction: float
-    def __init__(self, height: float = 0.0, friction: float = 0.5) -> None: ...
-
+    """
+    Support plane z = height (m); friction in [0, 1] scales the tangential slip.
+    """
+    def __init__(self, height: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        ...
+    @friction.setter
+    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def height(self) -> float:
+        ...
+    @height.setter
+    def height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class ModelParams:
-    dt: float
-    mass: float
-    masses: Array
-    stiffness: Array
-    spring_stiffness: Array
-    damping: float
-    gravity: Array
-    table: Optional[TablePlane]
-    max_stretch: float
-    def __init__(self, **kwargs: object) -> None: ...
+    """
+    Physical and numerical parameters (defaults: the thesis's
+    sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiffness
+    (kx, ky, kz) in N/m or spring_stiffness (S, 3) per spring, damping D_v (N s/m), gravity
+    (m/s^2), table (TablePlane or None), max_stretch (divergence guard, L / l0).
+    """
+    table: TablePlane | None
     @staticmethod
-    def thesis_sparse() -> ModelParams: ...
+    def thesis_dense() -> ModelParams:
+        """
+        m = 0.07 g, k = 8 N/m, D = 0.05 N s/m (unstable at dt = 1.5 ms on a tetrahedral block)
+        """
     @staticmethod
-    def thesis_dense() -> ModelParams: ...
-
-def critical_damping(mass: float, k_max: float) -> float: ...
-
+    def thesis_sparse() -> ModelParams:
+        """
+        m = 0.35 g, k = 13 N/m, D = 0.13 N s/m
+        """
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def damping(self) -> float:
+        ...
+    @damping.setter
+    def damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @dt.setter
+    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @gravity.setter
+    def gravity(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        ...
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def masses(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @masses.setter
+    def masses(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def max_stretch(self) -> float:
+        ...
+    @max_stretch.setter
+    def max_stretch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def spring_stiffness(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @spring_stiffness.setter
+    def spring_stiffness(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @stiffness.setter
+    def stiffness(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
 class StabilityReport:
-    lambda_max: float
-    h: float
-    h_limit: float
-    damping_ratio: float
-    max_stable_dt: float
-    stable: bool
-
-def analyse_stability(mesh: Mesh, params: ModelParams) -> StabilityReport: ...
-def max_stable_time_step(mesh: Mesh, params: ModelParams) -> float: ...
-
+    """
+    Linear stability of the explicit scheme at rest.
+    """
+    @property
+    def damping_ratio(self) -> float:
+        """
+        dt D / m (< 2)
+        """
+    @property
+    def h(self) -> float:
+        """
+        dt^2 lambda_max
+        """
+    @property
+    def h_limit(self) -> float:
+        """
+        2 (2 - dt D/m)
+        """
+    @property
+    def lambda_max(self) -> float:
+        """
+        largest eigenvalue of M^-1 K, 1/s^2
+        """
+    @property
+    def max_stable_dt(self) -> float:
+        """
+        s, with a 10 % margin
+        """
+    @property
+    def stable(self) -> bool:
+        ...
 class Model:
-    def __init__(self, mesh: Mesh, params: ModelParams = ..., manipulated: Sequence[int] = ...,
-                 fixed: Sequence[int] = ...) -> None: ...
+    """
+    Immutable mass-spring model (thesis ch. 3).
+    
+    Model(mesh, params=ModelParams(), manipulated=[], fixed=[]): ``manipulated`` nodes are
+    driven by tool velocities, ``fixed`` nodes never move. Raises ValueError for bad input,
+    including an unstable dt (with the largest stable dt in the message).
+    """
+    def __init__(self, mesh: Mesh, params: ModelParams = ..., manipulated: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], fixed: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
+        ...
     @property
-    def mesh(self) -> Mesh: ...
+    def dim(self) -> int:
+        ...
     @property
-    def params(self) -> ModelParams: ...
+    def dt(self) -> float:
+        ...
     @property
-    def dim(self) -> int: ...
+    def fixed(self) -> list[int]:
+        ...
     @property
-    def num_nodes(self) -> int: ...
+    def manipulated(self) -> list[int]:
+        ...
     @property
-    def num_springs(self) -> int: ...
+    def mesh(self) -> Mesh:
+        ...
     @property
-    def num_manipulated(self) -> int: ...
+    def num_manipulated(self) -> int:
+        ...
     @property
-    def dt(self) -> float: ...
+    def num_nodes(self) -> int:
+        ...
     @property
-    def manipulated(self) -> list[int]: ...
+    def num_springs(self) -> int:
+        ...
     @property
-    def fixed(self) -> list[int]: ...
+    def params(self) -> ModelParams:
+        ...
     @property
-    def stability(self) -> StabilityReport: ...
-
+    def stability(self) -> StabilityReport:
+        ...
 class Data:
-    def __init__(self, model: Model) -> None: ...
+    """
+    Mutable state of one simulation of a Model.
+    
+    ``x`` and ``x_prev`` are read-only (N, 3) views (m) kept alive by the Data; change them with
+    ``set_state``. ``external_force`` (N, 3) N is held constant until replaced (the constraint
+    forces f_c of (4.6)).
+    """
+    def __init__(self, model: Model) -> None:
+        ...
+    def copy(self) -> Data:
+        """
+        An independent copy of the state.
+        """
+    def reset(self, model: Model) -> None:
+        """
+        Back to the rest shape, at rest.
+        """
+    def set_external_force(self, force: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        External forces (N, 3) in N, held until replaced (copied).
+        """
+    def set_state(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], x_prev: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Positions and previous positions, (N, 3) m each (copied).
+        """
     @property
-    def x(self) -> Array: ...  # (N, 3) m, read-only view
+    def external_force(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
     @property
-    def x_prev(self) -> Array: ...
+    def steps(self) -> int:
+        ...
     @property
-    def external_force(self) -> Array: ...
+    def time(self) -> float:
+        """
+        s
+        """
     @property
-    def time(self) -> float: ...
+    def x(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
     @property
-    def steps(self) -> int: ...
-    def set_state(self, x: ArrayLike, x_prev: ArrayLike) -> None: ...
-    def set_external_force(self, force: ArrayLike) -> None: ...
-    def reset(self, model: Model) -> None: ...
-    def copy(self) -> Data: ...
-
-def step(model: Model, data: Data, u: ArrayLike) -> None: ...
-def advance(model: Model, data: Data, u: ArrayLike, n: int) -> None: ...
-def spring_forces(model: Model, x: ArrayLike) -> Array: ...
-def velocities(model: Model, data: Data) -> Array: ...
-def kinetic_energy(model: Model, data: Data) -> float: ...
-def elastic_energy(model: Model, data: Data) -> float: ...
-def max_stretch_ratio(model: Model, data: Data) -> float: ...
-def reaction_forces(model: Model, data: Data) -> Array: ...
-
+    def x_prev(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
 class JacobianOptions:
-    rho: int
+    """
+    Options of the Jacobian computations.
+    
+    rho: model sub-steps per control period; locality: skip nodes the tools' influence cannot
+    reach (tangent, exact); fd_velocity: finite-difference step in m/s; num_threads: tangent
+    threads (each propagates a share of the columns).
+    """
     locality: bool
-    fd_velocity: float
-    num_threads: int
-    def __init__(self, rho: int = 20, locality: bool = True, fd_velocity: float = 1e-5,
-                 num_threads: int = 1) -> None: ...
-
+    def __init__(self, rho: typing.SupportsInt | typing.SupportsIndex = 20, locality: bool = True, fd_velocity: typing.SupportsFloat | typing.SupportsIndex = 1e-05, num_threads: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+        ...
+    @property
+    def fd_velocity(self) -> float:
+        ...
+    @fd_velocity.setter
+    def fd_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def num_threads(self) -> int:
+        ...
+    @num_threads.setter
+    def num_threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rho(self) -> int:
+        ...
+    @rho.setter
+    def rho(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class DeformationJacobian:
+    """
+    A and b of (3.69) for one control period.
+    
+    A: (dim*Q, dim*M) numpy array (copy), dimensionless: rows (x, y[, z]) per node of
+    interest, columns per tool. b: (dim*Q,) m/s, the free-response velocity (3.68).
+    """
     @property
-    def A(self) -> Array: ...  # (dim*Q, dim*M)
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
     @property
-    def b(self) -> Array: ...  # (dim*Q,) m/s
-
+    def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
 class JacobianDiagnostics:
+    """
+    Singular values (descending), rank, condition number.
+    """
     @property
-    def singular_values(self) -> Array: ...
+    def condition_number(self) -> float:
+        ...
     @property
-    def rank(self) -> int: ...
+    def rank(self) -> int:
+        ...
     @property
-    def condition_number(self) -> float: ...
-
-def diagnose(A: ArrayLike, rel_tol: float = 1e-9) -> JacobianDiagnostics: ...
-
+    def singular_values(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
 class TangentJacobian:
-    def __init__(self, model: Model, nodes: Sequence[int], options: JacobianOptions = ...) -> None: ...
-    def compute(self, data: Data) -> DeformationJacobian: ...
+    """
+    Tangent-rollout A and b with preallocated buffers.
+    
+    TangentJacobian(model, nodes, options=JacobianOptions()); ``compute(data)`` returns a
+    DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.
+    """
+    def __init__(self, model: Model, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], options: JacobianOptions = ...) -> None:
+        ...
+    def compute(self, data: Data) -> DeformationJacobian:
+        ...
     @property
-    def nodes(self) -> list[int]: ...
+    def nodes(self) -> list[int]:
+        ...
     @property
-    def work_fraction(self) -> float: ...
-
-def jacobian_tangent(model: Model, data: Data, nodes: Sequence[int],
-                     options: JacobianOptions = ...) -> DeformationJacobian: ...
-def jacobian_finite_difference(model: Model, data: Data, nodes: Sequence[int],
-                               options: JacobianOptions = ...) -> DeformationJacobian: ...
-
+    def work_fraction(self) -> float:
+        ...
 class PropagationRecursion:
-    def __init__(self, model: Model, data: Data, nodes: Sequence[int], rho: int,
-                 history_periods: int = -1) -> None: ...
-    def advance(self, data: Data, u: ArrayLike) -> None: ...
-    def compute(self, data: Data) -> DeformationJacobian: ...
-    def gamma(self, node: int, tool: int, q: int) -> Array: ...
+    """
+    The thesis's literal recursion (3.45)-(3.49).
+    
+    PropagationRecursion(model, data, nodes, rho, history_periods=-1): ``data`` must be at rest.
+    ``advance(data, u)`` runs one control period with u (M, 3) m/s; ``compute(data)`` gives A
+    and b; b sums the last ``history_periods`` periods (-1: all). Keeps ``model`` alive.
+    """
+    def __init__(self, model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], rho: typing.SupportsInt | typing.SupportsIndex, history_periods: typing.SupportsInt | typing.SupportsIndex = -1) -> None:
+        ...
+    def advance(self, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    def compute(self, data: Data) -> DeformationJacobian:
+        ...
+    def gamma(self, node: typing.SupportsInt | typing.SupportsIndex, tool: typing.SupportsInt | typing.SupportsIndex, q: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        gamma^(q)_{node, tool} now (3, 3): d x_node / d Delta_tool(q).
+        """
     @property
-    def steps(self) -> int: ...
-
-# ---- cell ---------------------------------------------------------------------------------
-
-class ObjectConfig:
-    shape: str
-    size: Array
-    radius: float
-    length: float
-    file: str
-
-class MsmConfig:
-    nodes: int
-    params: ModelParams
-    stiffness_factor: float
-    damping_factor: float
-
-class PAOptions:
-    gain: float
-    feedforward: bool
-    pinv_damping: float
-    prediction_periods: int  # A and b over this many periods (1: the thesis's (3.70))
-    jacobian: JacobianOptions
-
-class SensorOptions:
-    noise: str
-    amplitude: float
-    dropout: float
-    latency: int
-    seed: int
-
-class RunOptions:
-    duration: float
-    period: float
-    converge_threshold: float
-    converge_hold: float
-    diverge_error: float
-    max_tool_speed: float
-    log_nodes_every: int
-    stability_check: bool
-    progress_every: float
-
-class TargetConfig:
-    mode: str
-    values: Array  # (Q, 3) m
-    settle: float
-
-class CellConfig:
-    scenario: str
-    seed: int
-    object: ObjectConfig
-    plant: MsmConfig
-    model: MsmConfig
-    tools: Array  # (M, 3) m
-    features: Array  # (Q, 3) m
-    grasp_radius: float
-    fixed_box: Array  # (2, 3) m, or empty
-    target: TargetConfig
-    controller: str
-    pa: PAOptions
-    sensor: SensorOptions
-    run: RunOptions
-    def __init__(self) -> None: ...
-    @staticmethod
-    def thesis_default() -> CellConfig: ...
-    def to_yaml(self) -> str: ...
-
-def parse_config(yaml: str, source: str = "<string>") -> CellConfig: ...
-def load_config(path: str) -> CellConfig: ...
-
-class Plant:
-    def __init__(self) -> None: ...
-    def num_tools(self) -> int: ...
-    def num_features(self) -> int: ...
-    def reset(self) -> None: ...
-    def features(self) -> Array: ...
-    def step(self, u: ArrayLike, duration: float) -> Array: ...
-
+    def steps(self) -> int:
+        ...
+class ControlClock:
+    """
+    The one clock of a loop: controller dt (s), rho model steps per
+    period (period = rho dt), the model's and the plant's sub-steps per dt. Immutable.
+    """
+    def __init__(self, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0015, rho: typing.SupportsInt | typing.SupportsIndex = 20, model_substeps: typing.SupportsInt | typing.SupportsIndex = 1, plant_substeps: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def time(self, h: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        start time of period h, s
+        """
+    @property
+    def dt(self) -> float:
+        ...
+    @property
+    def model_dt(self) -> float:
+        ...
+    @property
+    def model_steps(self) -> int:
+        """
+        twin steps per period
+        """
+    @property
+    def model_substeps(self) -> int:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        control period, s
+        """
+    @property
+    def plant_dt(self) -> float:
+        ...
+    @property
+    def plant_substeps(self) -> int:
+        ...
+    @property
+    def rho(self) -> int:
+        ...
+class ModelTwin:
+    """
+    The model running beside the object (Model + Data +
+    applied commands + constraint forces f_c). ModelTwin(model, clock): the model's dt must be
+    clock.model_dt. advance(u) makes one control period with tools at u (M, 3) m/s.
+    """
+    def __init__(self, model: Model, clock: ControlClock = ...) -> None:
+        ...
+    def advance(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        one control period with the tools at u (M, 3), m/s; DivergenceError on blow-up
+        """
+    def positions(self, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        (K, 3) positions of `nodes`, m (a copy)
+        """
+    def reset(self) -> None:
+        ...
+    def set_constraint_forces(self, f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        constraint forces f_c (4.6) in N, (N, 3), held until replaced
+        """
+    @property
+    def clock(self) -> ControlClock:
+        ...
+    @property
+    def constraint_forces(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def data(self) -> Data:
+        """
+        the twin's state (a view kept alive by the twin)
+        """
+    @property
+    def last_command(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def model(self) -> Model:
+        ...
+    @property
+    def num_tools(self) -> int:
+        ...
+class Measurement:
+    """
+    One acquisition: stamp (s), valid, markers (K, 3) m.
+    """
+    valid: bool
+    def __init__(self, stamp: typing.SupportsFloat | typing.SupportsIndex, valid: bool = True, markers: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] = ...) -> None:
+        ...
+    @property
+    def markers(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @markers.setter
+    def markers(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def stamp(self) -> float:
+        ...
+    @stamp.setter
+    def stamp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Sensor:
-    def __init__(self) -> None: ...
-    def reset(self) -> None: ...
-
-def run_experiment(config: CellConfig, out_dir: str, quiet: bool = False, plant: Optional[Plant] = None,
-                   sensor: Optional[Sensor] = None) -> str: ...
+    """
+    Base class of a sensor (subclass it in Python).
+    
+    Implement acquire(t) -> None (nothing arrived), an (Q, 3) array of marker positions in m
+    (valid, stamped t), or a Measurement; optionally reset() and name().
+    """
+    def __init__(self) -> None:
+        ...
+    def acquire(self, t: typing.SupportsFloat | typing.SupportsIndex) -> Measurement:
+        ...
+    def name(self) -> str:
+        ...
+    def reset(self) -> None:
+        ...
+class SensorOptions:
+    """
+    Simulated marker tracker: noise (none | uniform | gaussian), amplitude (m), dropout probability, latency (periods), seed.
+    """
+    noise: str
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def amplitude(self) -> float:
+        ...
+    @amplitude.setter
+    def amplitude(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dropout(self) -> float:
+        ...
+    @dropout.setter
+    def dropout(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def latency(self) -> int:
+        ...
+    @latency.setter
+    def latency(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class MarkerNoise:
+    """
+    Noise, dropouts and latency of a marker tracker, seeded: apply(truth (K, 3), t).
+    """
+    def __init__(self, options: SensorOptions) -> None:
+        ...
+    def apply(self, truth: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], t: typing.SupportsFloat | typing.SupportsIndex) -> Measurement:
+        ...
+    def reset(self) -> None:
+        ...
+class Percept:
+    """
+    What the features read: stamp (s), valid, points (Q, 3) m.
+    """
+    valid: bool
+    def __init__(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], stamp: typing.SupportsFloat | typing.SupportsIndex = 0.0, valid: bool = True) -> None:
+        ...
+    @property
+    def points(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @points.setter
+    def points(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def stamp(self) -> float:
+        ...
+    @stamp.setter
+    def stamp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Perception:
+    """
+    Base class of perception.
+    
+    update(measurement, twin) turns a Measurement into the percept (returns a Percept, an
+    (Q, 3) array of feature points, or None for no data) and may correct the twin
+    (twin.set_constraint_forces). percept() is the last result.
+    """
+    def __init__(self) -> None:
+        ...
+    def name(self) -> str:
+        ...
+    def percept(self) -> Percept:
+        ...
+    def update(self, measurement: Measurement, twin: ModelTwin) -> str:
+        """
+        returns the status: ok | no data | non-finite measurement
+        """
+class MarkerPerception(Perception):
+    """
+    Marker q is feature point q (no twin correction).
+    """
+    def __init__(self, num_points: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class Feature:
+    """
+    Base class of a feature s (ViSP's vpBasicFeature).
+    
+    Implement name(), dimension(), coords() (2 or 3), nodes() (the twin's nodes s depends on),
+    value(x) with x (K, 3) the positions of nodes() -> (dim s,), jacobian(x) -> ds/dx
+    (dim s, coords*K), measure(percept) -> (dim s,). The controller's A_s = (ds/dx) A.
+    """
+    def __init__(self) -> None:
+        ...
+    def coords(self) -> int:
+        ...
+    def dimension(self) -> int:
+        ...
+    def jacobian(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        ds/dx as a dense (dim s, coords*K) array (a copy)
+        """
+    def measure(self, percept: Percept) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def name(self) -> str:
+        ...
+    def nodes(self) -> list[int]:
+        ...
+    def value(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class PointFeature(Feature):
+    """
+    Feature points (3.2): s = stacked
+    positions of Q nodes (dim per point), ds/dx = I. PointFeature(dim, nodes).
+    """
+    def __init__(self, dim: typing.SupportsInt | typing.SupportsIndex, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+class ControllerDiagnostics:
+    """
+    rank, sigma_min, condition of A_s; A_pinv used.
+    """
+    @property
+    def A_pinv(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def condition(self) -> float:
+        ...
+    @property
+    def rank(self) -> int:
+        ...
+    @property
+    def sigma_min(self) -> float:
+        ...
+class Controller:
+    """
+    Base class of a controller.
+    
+    Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twin, t) ->
+    (M, 3) tool velocities in m/s; optionally applied(u) (what the robots received).
+    """
+    def __init__(self) -> None:
+        ...
+    def applied(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    def diagnostics(self) -> ControllerDiagnostics:
+        ...
+    def dimension(self) -> int:
+        ...
+    def name(self) -> str:
+        ...
+    def num_tools(self) -> int:
+        ...
+    def update(self, s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], s_star: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], twin: ModelTwin, t: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        (M, 3) tool velocities, m/s, for the coming period
+        """
+class PAOptions:
+    """
+    Options of the proposed approach (3.70): gain lambda (1/s),
+    feedforward (-A^+ b), pinv_damping mu, pinv_rel_tol, locality, threads, finite_difference,
+    fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)). PAOptions(gain=0.7, ...).
+    """
+    feedforward: bool
+    finite_difference: bool
+    locality: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def fd_velocity(self) -> float:
+        ...
+    @fd_velocity.setter
+    def fd_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+    @gain.setter
+    def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pinv_damping(self) -> float:
+        ...
+    @pinv_damping.setter
+    def pinv_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pinv_rel_tol(self) -> float:
+        ...
+    @pinv_rel_tol.setter
+    def pinv_rel_tol(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def prediction_periods(self) -> int:
+        """
+        A and b predict over this many control periods (1: the thesis's (3.70))
+        """
+    @prediction_periods.setter
+    def prediction_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def threads(self) -> int:
+        ...
+    @threads.setter
+    def threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class ProposedController(Controller):
+    """
+    The proposed
+    approach (3.70)/(5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s with A and b of the twin.
+    ProposedController(model, feature, clock, options); update(s, s_star, twin, t).
+    """
+    def __init__(self, model: Model, feature: Feature, clock: ControlClock = ..., options: PAOptions = ...) -> None:
+        ...
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        A_s of the last update
+        """
+    @property
+    def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        b_s of the last update
+        """
+    @property
+    def options(self) -> PAOptions:
+        ...
+class EstimatorOptions:
+    """
+    Options of the model-free estimators (see baselines.hpp).
+    """
+    kind: str
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def alpha(self) -> float:
+        ...
+    @alpha.setter
+    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def confidence(self) -> float:
+        ...
+    @confidence.setter
+    def confidence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dim(self) -> int:
+        ...
+    @dim.setter
+    def dim(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def excitation(self) -> float:
+        ...
+    @excitation.setter
+    def excitation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def explore_periods(self) -> int:
+        ...
+    @explore_periods.setter
+    def explore_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def explore_settle(self) -> int:
+        ...
+    @explore_settle.setter
+    def explore_settle(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def explore_speed(self) -> float:
+        ...
+    @explore_speed.setter
+    def explore_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def forgetting(self) -> float:
+        ...
+    @forgetting.setter
+    def forgetting(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+    @gain.setter
+    def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon(self) -> int:
+        ...
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_motion(self) -> float:
+        ...
+    @min_motion.setter
+    def min_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pinv_damping(self) -> float:
+        ...
+    @pinv_damping.setter
+    def pinv_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def window(self) -> int:
+        ...
+    @window.setter
+    def window(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class EstimatedJacobianController(Controller):
+    """
+    Broyden / local LS / WLS baselines: EstimatedJacobianController(num_tools, num_points, options).
+    """
+    def __init__(self, num_tools: typing.SupportsInt | typing.SupportsIndex, num_points: typing.SupportsInt | typing.SupportsIndex, options: EstimatorOptions) -> None:
+        ...
+    @property
+    def jacobian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+class PidOptions:
+    """
+    PID (4.8): kp (1/s), ki (1/s^2), kd, period (s), dim.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def dim(self) -> int:
+        ...
+    @dim.setter
+    def dim(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd(self) -> float:
+        ...
+    @kd.setter
+    def kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ki(self) -> float:
+        ...
+    @ki.setter
+    def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp(self) -> float:
+        ...
+    @kp.setter
+    def kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PidController(Controller):
+    """
+    PidController(num_tools, num_points, options); needs M = Q.
+    """
+    def __init__(self, num_tools: typing.SupportsInt | typing.SupportsIndex, num_points: typing.SupportsInt | typing.SupportsIndex, options: PidOptions) -> None:
+        ...
+class SafetyOptions:
+    """
+    The safety layer: max_speed (m/s, <= 0.25), keep_direction,
+    max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
+    force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults.
+    """
+    keep_direction: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def force_hard(self) -> float:
+        ...
+    @force_hard.setter
+    def force_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_soft(self) -> float:
+        ...
+    @force_soft.setter
+    def force_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_acceleration(self) -> float:
+        ...
+    @max_acceleration.setter
+    def max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_faults(self) -> int:
+        ...
+    @max_faults.setter
+    def max_faults(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_overruns(self) -> int:
+        ...
+    @max_overruns.setter
+    def max_overruns(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_speed(self) -> float:
+        ...
+    @max_speed.setter
+    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stretch_hard(self) -> float:
+        ...
+    @stretch_hard.setter
+    def stretch_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stretch_soft(self) -> float:
+        ...
+    @stretch_soft.setter
+    def stretch_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def watchdog_periods(self) -> int:
+        ...
+    @watchdog_periods.setter
+    def watchdog_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class SafetyOutcome:
+    """
+    What the filter did this period; command (M, 3) m/s.
+    """
+    @property
+    def accel_limited(self) -> bool:
+        ...
+    @property
+    def command(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def halted(self) -> bool:
+        ...
+    @property
+    def held(self) -> bool:
+        ...
+    @property
+    def non_finite(self) -> bool:
+        ...
+    @property
+    def resumed(self) -> bool:
+        ...
+    @property
+    def saturated(self) -> bool:
+        ...
+    @property
+    def slowdown(self) -> float:
+        ...
+    @property
+    def stop(self) -> str:
+        ...
+class SafetyFilter:
+    """
+    The filter between controller and robots.
+    filter(command (M, 3) or None, t, measured, stamp, twin=None, tool_forces=None, overrun=False).
+    """
+    def __init__(self, options: SafetyOptions, clock: ControlClock, num_tools: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def filter(self, command: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex, measured: bool = True, stamp: typing.SupportsFloat | typing.SupportsIndex = 0.0, twin: ModelTwin = None, tool_forces: typing.Any = None, overrun: bool = False, non_finite: bool = False) -> SafetyOutcome:
+        ...
+    def reset(self) -> None:
+        ...
+    @property
+    def options(self) -> SafetyOptions:
+        ...
+class Robot:
+    """
+    Base class of the robots of a cell (subclass in Python).
+    
+    Implement num_tools(), send(twists (M, 3) m/s, t) and tool_poses() -> (M, 3) m; optionally
+    tool_forces() -> (M, 3) N or None, reset(), name().
+    """
+    def __init__(self) -> None:
+        ...
+    def name(self) -> str:
+        ...
+    def num_tools(self) -> int:
+        ...
+    def reset(self) -> None:
+        ...
+    def send(self, twists: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], t: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def stop(self, t: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def tool_forces(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    def tool_poses(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+class ObjectConfig:
+    """
+    Geometry of the object: shape (block | disc | chain | hemisphere | file).
+    """
+    file: str
+    shape: str
+    @property
+    def length(self) -> float:
+        ...
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        ...
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @size.setter
+    def size(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class MsmConfig:
+    """
+    One MSM of the object: node count, parameters, error factors.
+    """
+    params: ModelParams
+    @property
+    def damping_factor(self) -> float:
+        ...
+    @damping_factor.setter
+    def damping_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def nodes(self) -> int:
+        ...
+    @nodes.setter
+    def nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stiffness_factor(self) -> float:
+        ...
+    @stiffness_factor.setter
+    def stiffness_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ClockConfig:
+    """
+    controller.dt (s) and controller.rho: the source of the cell's ControlClock.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @dt.setter
+    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rho(self) -> int:
+        ...
+    @rho.setter
+    def rho(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class RunOptions:
+    """
+    Stop criteria and logging of a run (s, m).
+    """
+    stability_check: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def converge_hold(self) -> float:
+        ...
+    @converge_hold.setter
+    def converge_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def converge_threshold(self) -> float:
+        ...
+    @converge_threshold.setter
+    def converge_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def diverge_error(self) -> float:
+        ...
+    @diverge_error.setter
+    def diverge_error(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def log_nodes_every(self) -> int:
+        ...
+    @log_nodes_every.setter
+    def log_nodes_every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def progress_every(self) -> float:
+        ...
+    @progress_every.setter
+    def progress_every(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class TargetConfig:
+    """
+    mode: offset | positions | teach; values (Q, 3) m; settle s.
+    """
+    mode: str
+    @property
+    def settle(self) -> float:
+        ...
+    @settle.setter
+    def settle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def values(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @values.setter
+    def values(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+class CellConfig:
+    """
+    A cell experiment: the one schema, shared with the YAML files.
+    
+    Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
+    ``load_config(path)``; change fields in code; ``to_yaml()`` gives the file. Point sets
+    (``tools``, ``features``, ``target.values``) are (K, 3) arrays in m (copies).
+    """
+    estimator: EstimatorOptions
+    model: MsmConfig
+    object: ObjectConfig
+    pa: PAOptions
+    pid: PidOptions
+    plant: MsmConfig
+    run: RunOptions
+    safety: SafetyOptions
+    scenario: str
+    sensor: SensorOptions
+    target: TargetConfig
+    @staticmethod
+    def thesis_default() -> CellConfig:
+        ...
+    def __init__(self) -> None:
+        ...
+    def to_yaml(self) -> str:
+        ...
+    @property
+    def clock(self) -> ClockConfig:
+        """
+        controller.dt and controller.rho
+        """
+    @clock.setter
+    def clock(self, arg0: ClockConfig) -> None:
+        ...
+    @property
+    def controller(self) -> str:
+        """
+        controller.type
+        """
+    @controller.setter
+    def controller(self, arg0: str) -> None:
+        ...
+    @property
+    def feature(self) -> str:
+        """
+        features.type
+        """
+    @feature.setter
+    def feature(self, arg0: str) -> None:
+        ...
+    @property
+    def features(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @features.setter
+    def features(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def fixed_box(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        (2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).
+        """
+    @fixed_box.setter
+    def fixed_box(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def grasp_radius(self) -> float:
+        ...
+    @grasp_radius.setter
+    def grasp_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def perception(self) -> str:
+        """
+        perception.type
+        """
+    @perception.setter
+    def perception(self, arg0: str) -> None:
+        ...
+    @property
+    def robot(self) -> str:
+        """
+        robots.type
+        """
+    @robot.setter
+    def robot(self, arg0: str) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sensor_type(self) -> str:
+        """
+        sensor.type
+        """
+    @sensor_type.setter
+    def sensor_type(self, arg0: str) -> None:
+        ...
+    @property
+    def tools(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @tools.setter
+    def tools(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+class Plant:
+    """
+    Base class of a plant written in Python.
+    
+    Implement num_tools(), num_features(), reset(), features() -> (Q, 3) m and
+    step(u, duration) -> (Q, 3) m, where u is (M, 3) in m/s held for ``duration`` s.
+    """
+    def __init__(self) -> None:
+        ...
+    def features(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    def num_features(self) -> int:
+        ...
+    def num_tools(self) -> int:
+        ...
+    def reset(self) -> None:
+        ...
+    def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+class SimWorld:
+    """
+    The simulated world around a plant: its kinematic
+    tools and markers. SimWorld(plant, clock, tool_points (M, 3)); advance() makes one period
+    under the commanded tool velocities.
+    """
+    def __init__(self, plant: Plant, clock: ControlClock, tool_points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
+        ...
+    def advance(self) -> None:
+        ...
+    def command(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    def reset(self) -> None:
+        ...
+    @property
+    def markers(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        true marker positions (Q, 3)
+        """
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def tool_points(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+class KinematicTools(Robot):
+    """
+    The simulated world's tools as a Robot.
+    """
+    def __init__(self, world: SimWorld) -> None:
+        ...
+class MarkerCamera(Sensor):
+    """
+    Simulated marker tracker of a SimWorld.
+    """
+    def __init__(self, world: SimWorld, options: SensorOptions = ...) -> None:
+        ...
+class Stages:
+    """
+    The stages of one loop (sensor, perception, twin, feature, controller, safety, robot).
+    """
+    controller: Controller
+    feature: Feature
+    perception: Perception
+    robot: Robot
+    safety: SafetyFilter
+    sensor: Sensor
+    twin: ModelTwin
+    def __init__(self, **kwargs) -> None:
+        ...
+class Cell:
+    """
+    A simulated cell built from a config: clock, world, stages, target (Q, 3).
+    """
+    stages: Stages
+    @property
+    def clock(self) -> ControlClock:
+        ...
+    @property
+    def model_features(self) -> list[int]:
+        ...
+    @property
+    def model_tools(self) -> list[int]:
+        ...
+    @property
+    def target(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def world(self) -> SimWorld:
+        ...
+def advance(model: Model, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], n: typing.SupportsInt | typing.SupportsIndex) -> None:
+    """
+    ``n`` steps with u (M, 3) m/s held constant; releases the GIL.
+    """
+def analyse_stability(mesh: Mesh, params: ModelParams) -> StabilityReport:
+    ...
+def build_cell(config: CellConfig, plant: Plant = None) -> Cell:
+    """
+    Builds the simulated cell of a config (stages through the registries).
+    """
+def build_info() -> str:
+    """
+    Version and optional components of the C++ library.
+    """
+def critical_damping(mass: typing.SupportsFloat | typing.SupportsIndex, k_max: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Damping rule (4.4): 2 sqrt(m k_max).
+    """
+def diagnose(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> JacobianDiagnostics:
+    """
+    Rank = number of singular values above rel_tol * the largest.
+    """
+def elastic_energy(model: Model, data: Data) -> float:
+    """
+    J (exact for isotropic springs)
+    """
+def hop_distances(mesh: Mesh, sources: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> list[int]:
+    """
+    Springs between each node and the nearest source node (list of N ints; -1 if unreachable).
+    """
+def jacobian_finite_difference(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], options: JacobianOptions = ...) -> DeformationJacobian:
+    """
+    A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.
+    """
+def jacobian_tangent(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], options: JacobianOptions = ...) -> DeformationJacobian:
+    """
+    A and b by the tangent rollout (the fast default); releases the GIL.
+    """
+def kinetic_energy(model: Model, data: Data) -> float:
+    """
+    J
+    """
+def load_config(path: str) -> CellConfig:
+    ...
+def make_block(size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], approx_nodes: typing.SupportsInt | typing.SupportsIndex) -> Mesh:
+    """
+    Tetrahedral block [0, sx] x [0, sy] x [0, sz] (m), regular grid with 6 tetrahedra per cell, about ``approx_nodes`` nodes (the thesis's: (0.125, 0.125, 0.0625) with 1542 or 7710).
+    """
+def make_block_grid(size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], nx: typing.SupportsInt | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex, nz: typing.SupportsInt | typing.SupportsIndex) -> Mesh:
+    """
+    Block with nx x ny x nz grid nodes.
+    """
+def make_chain(num_nodes: typing.SupportsInt | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex) -> Mesh:
+    """
+    1D chain of ``num_nodes`` nodes on the x axis from 0 to ``length`` (m).
+    """
+def make_clock(config: CellConfig, model_mesh: Mesh, plant_mesh: Mesh) -> ControlClock:
+    ...
+def make_disc(radius: typing.SupportsFloat | typing.SupportsIndex, approx_nodes: typing.SupportsInt | typing.SupportsIndex) -> Mesh:
+    """
+    Planar disc of ``radius`` (m) at the origin, about ``approx_nodes`` nodes on rings (the thesis's: 0.1, 256).
+    """
+def make_hemisphere(radius: typing.SupportsFloat | typing.SupportsIndex, approx_nodes: typing.SupportsInt | typing.SupportsIndex) -> Mesh:
+    """
+    Solid hemisphere of ``radius`` (m), flat face on z = 0, meshed by TetGen.
+    """
+def max_stable_time_step(mesh: Mesh, params: ModelParams) -> float:
+    ...
+def max_stretch_ratio(model: Model, data: Data) -> float:
+    """
+    largest L / l0
+    """
+def mesh_from_tetrahedra(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tetrahedra: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> Mesh:
+    """
+    Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4); validated.
+    """
+def mesh_from_triangles(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], triangles: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> Mesh:
+    """
+    Planar mesh from nodes (N, 2) or (N, 3) with z = 0, and triangles (F, 3).
+    """
+def nearest_node(mesh: Mesh, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> int:
+    """
+    Index of the rest node nearest to ``point`` (m).
+    """
+def parse_config(yaml: str, source: str = '<string>') -> CellConfig:
+    """
+    Parses and validates YAML; ValueError names the key path.
+    """
+def pseudo_inverse(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], mu: typing.SupportsFloat | typing.SupportsIndex = 0.0, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    (damped) pseudo-inverse by SVD
+    """
+def reaction_forces(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Force of the object on each tool, (M, 3) N.
+    """
+def read_tetgen(stem: str) -> Mesh:
+    """
+    Reads TetGen ``<stem>.node`` and ``<stem>.ele``.
+    """
+def register_controller(type: str, factory: collections.abc.Callable) -> None:
+    """
+    Registers controller.type `type`: factory(config, twin, feature) -> Controller (a Python subclass or a built-in).
+    """
+def registered_types(stage: str) -> list[str]:
+    """
+    The types a config section can name (controller.type, features.type, ...).
+    """
+def run_experiment(config: CellConfig, out_dir: str, quiet: bool = False, plant: Plant = None, sensor: Sensor = None) -> str:
+    """
+    Runs a config; writes out_dir/log.h5, summary.json, config.yaml; returns the summary as JSON text.
+    """
+def run_loop(stages: Stages, target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], clock: ControlClock, options: RunOptions = ..., world: SimWorld = None, scenario: str = '') -> str:
+    """
+    Runs the C++ loop on these stages (any may be a Python subclass); returns the summary as JSON text.
+    """
+def spring_forces(model: Model, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Spring forces (3.2) at positions x (N, 3) m: (N, 3) N.
+    """
+def step(model: Model, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+    """
+    One step of (3.3). u: (M, 3) tool velocities in m/s. Raises DivergenceError (state kept) on blow-up.
+    """
+def validate(mesh: Mesh) -> None:
+    """
+    Raises ValueError naming the first bad element, if any.
+    """
+def velocities(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    (x - x_prev) / dt, (N, 3) m/s.
+    """
+def write_tetgen(mesh: Mesh, stem: str) -> None:
+    """
+    Writes TetGen ``<stem>.node/.ele``.
+    """

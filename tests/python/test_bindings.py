@@ -3,6 +3,8 @@ The numerics are tested once, in C++ (tests/cpp)."""
 
 import gc
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -150,9 +152,19 @@ def test_recursion_from_python(block, u3):
     assert rec.compute(data).A.shape == (6, 9)
 
 
-def test_every_public_binding_has_a_stub():
-    stub = (Path(msmpy.__file__).parent / "_core.pyi").read_text()
-    declared = set(re.findall(r"^(?:class|def) (\w+)", stub, flags=re.M))
+def test_the_stubs_are_generated_from_the_current_module(tmp_path):
+    """_core.pyi is pybind11-stubgen's output for the module as built (scripts/gen_stubs.sh):
+    the docstrings are written once, in the C++ bindings."""
+    subprocess.run([sys.executable, "-m", "pybind11_stubgen", "msmpy._core", "-o", str(tmp_path),
+                    "--numpy-array-use-type-var"], check=True, capture_output=True, text=True)
+    fresh = (tmp_path / "msmpy" / "_core.pyi").read_text()
+    committed = (Path(__file__).resolve().parents[2] / "python" / "msmpy" / "_core.pyi").read_text()
+    assert fresh == committed, "python/msmpy/_core.pyi is stale: run scripts/gen_stubs.sh"
+    declared = set(re.findall(r"^(?:class|def) (\w+)", committed, flags=re.M))
     public = {n for n in dir(_core) if not n.startswith("_")}
     assert public - declared == set(), "names without a stub"
-    assert declared - public == set(), "stubs without a binding"
+
+
+def test_help_shows_the_cpp_docstrings():
+    assert "(3.70)" in msmpy.ProposedController.__doc__
+    assert "acquire" in msmpy.Sensor.__doc__

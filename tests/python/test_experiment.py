@@ -72,23 +72,24 @@ class LinearPlant(msmpy.Plant):
 
 
 class NoisySensor(msmpy.Sensor):
-    def __init__(self):
+    """A camera in Python looking at the Python plant: its markers with noise, lost frames."""
+
+    def __init__(self, plant):
         super().__init__()
+        self.plant = plant
         self.rng = np.random.default_rng(3)
 
-    def reset(self):
-        pass
-
-    def measure(self, truth, time):
-        if 0.5 < time < 0.6:
+    def acquire(self, t):
+        if 0.5 < t < 0.6:
             return None  # lost
-        return truth + self.rng.uniform(-1e-4, 1e-4, truth.shape)
+        x = self.plant.features()
+        return x + self.rng.uniform(-1e-4, 1e-4, x.shape)
 
 
 def test_python_plant_and_sensor_replace_the_simulated_ones(tmp_path):
     c = small_config()
     plant = LinearPlant(c.features)
-    s = msmpy.run(c, tmp_path, quiet=True, plant=plant, sensor=NoisySensor())
+    s = msmpy.run(c, tmp_path, quiet=True, plant=plant, sensor=NoisySensor(plant))
     assert plant.calls == s["periods"] > 0
     assert s["lost_measurements"] >= 1
     # The model's A is not the toy plant's, but A^+ keeps the right signs: the error falls.

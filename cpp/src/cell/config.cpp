@@ -225,8 +225,9 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   }
   const Reader r(root, "", source);
   r.only({"scenario", "seed", "object", "plant", "model", "tools", "features", "fixed", "perturbations", "target",
-          "controller", "sensor", "run"});
+          "controller", "sensor", "perception", "robots", "safety", "run"});
   CellConfig c = CellConfig::thesis_default();
+  bool sensor_seed_given = false;
   c.scenario = r.text("scenario", c.scenario);
   c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(c.seed), 0));
   {
@@ -247,11 +248,12 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     t.only({"points", "max_speed", "grasp_radius"});
     c.tools = t.points("points", c.tools);
     c.grasp_radius = t.number("grasp_radius", c.grasp_radius, 0);
-    c.run.max_tool_speed = t.number("max_speed", c.run.max_tool_speed, 0, INFINITY, true);
+    c.safety.max_speed = t.number("max_speed", c.safety.max_speed, 0, SafetyOptions::kHardSpeedCap, true);
   }
   {
     const Reader f = r.child("features");
-    f.only({"points"});
+    f.only({"type", "points"});
+    c.feature = f.text("type", c.feature);
     c.features = f.points("points", c.features);
   }
   if (r.has("fixed")) {
@@ -324,19 +326,22 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     c.pid.ki = k.number("ki", c.pid.ki, 0);
     c.pid.kd = k.number("kd", c.pid.kd, 0);
     c.pa.gain = k.number("gain", c.pa.gain, 0, INFINITY, true);
-    c.pa.jacobian.rho = k.integer("rho", c.pa.jacobian.rho, 1, 1000);
-    c.model.params.dt = k.number("dt", c.model.params.dt, 0, INFINITY, true);
+    c.clock.rho = k.integer("rho", c.clock.rho, 1, 1000);
+    c.clock.dt = k.number("dt", c.clock.dt, 0, INFINITY, true);
     c.pa.feedforward = k.boolean("feedforward", c.controller != "pa_no_b");
     if (c.controller == "pa_no_b") c.pa.feedforward = false;
     c.pa.finite_difference = c.controller == "pa_fd";
     c.pa.pinv_damping = k.number("pinv_damping", c.pa.pinv_damping, 0);
     c.pa.prediction_periods = k.integer("prediction_periods", c.pa.prediction_periods, 1, 1000);
-    c.pa.jacobian.locality = k.boolean("locality", c.pa.jacobian.locality);
-    c.pa.jacobian.num_threads = k.integer("threads", c.pa.jacobian.num_threads, 1, 64);
+    c.pa.locality = k.boolean("locality", c.pa.locality);
+    c.pa.threads = k.integer("threads", c.pa.threads, 1, 64);
   }
   {
     const Reader s = r.child("sensor");
-    s.only({"noise", "amplitude", "dropout", "latency"});
+    s.only({"type", "noise", "amplitude", "dropout", "latency", "seed"});
+    c.sensor_type = s.text("type", c.sensor_type);
+    sensor_seed_given = s.has("seed");
+    if (sensor_seed_given) c.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 0));
     const std::string noise = s.choice("noise", c.sensor.noise == NoiseType::kNone      ? "none"
                                                 : c.sensor.noise == NoiseType::kUniform ? "uniform"
                                                                                         : "gaussian",
@@ -358,8 +363,32 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     c.run.stability_check = u.boolean("stability_check", c.run.stability_check);
     c.run.progress_every = u.number("progress_every", c.run.progress_every, 0);
   }
-  c.sensor.seed = c.seed;
-  c.run.period = c.pa.jacobian.rho * c.model.params.dt;
+  if (!sensor_seed_given) c.sensor.seed = c.seed;
+  {
+    const Reader p = r.child("perception");
+    p.only({"type"});
+    c.perception = p.text("type", c.perception);
+  }
+  {
+    const Reader b = r.child("robots");
+    b.only({"type"});
+    c.robot = b.text("type", c.robot);
+  }
+  {
+    const Reader f = r.child("safety");
+    f.only({"keep_direction", "max_acceleration", "watchdog_periods", "stretch_soft", "stretch_hard", "force_soft",
+            "force_hard", "max_overruns", "max_faults"});
+    SafetyOptions& o = c.safety;
+    o.keep_direction = f.boolean("keep_direction", o.keep_direction);
+    o.max_acceleration = f.number("max_acceleration", o.max_acceleration, 0);
+    o.watchdog_periods = f.integer("watchdog_periods", o.watchdog_periods, 1, 100000);
+    o.stretch_soft = f.number("stretch_soft", o.stretch_soft, 0);
+    o.stretch_hard = f.number("stretch_hard", o.stretch_hard, 0);
+    o.force_soft = f.number("force_soft", o.force_soft, 0);
+    o.force_hard = f.number("force_hard", o.force_hard, 0);
+    o.max_overruns = f.integer("max_overruns", o.max_overruns, 0, 100000);
+    o.max_faults = f.integer("max_faults", o.max_faults, 1, 100000);
+  }
   return c;
 }
 
@@ -415,9 +444,10 @@ std::string to_yaml(const CellConfig& c) {
   emit_msm(e, "model", c.model);
   e << YAML::Key << "tools" << YAML::Value << YAML::BeginMap;
   emit_points(e, "points", c.tools);
-  e << YAML::Key << "max_speed" << YAML::Value << c.run.max_tool_speed;
+  e << YAML::Key << "max_speed" << YAML::Value << c.safety.max_speed;
   e << YAML::Key << "grasp_radius" << YAML::Value << c.grasp_radius << YAML::EndMap;
   e << YAML::Key << "features" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "type" << YAML::Value << c.feature;
   emit_points(e, "points", c.features);
   e << YAML::EndMap;
   if (c.fixed_box.cols() == 2) {
@@ -451,11 +481,11 @@ std::string to_yaml(const CellConfig& c) {
   e << YAML::EndMap;
   e << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "type" << YAML::Value << c.controller << YAML::Key << "gain" << YAML::Value << c.pa.gain;
-  e << YAML::Key << "rho" << YAML::Value << c.pa.jacobian.rho << YAML::Key << "dt" << YAML::Value << c.model.params.dt;
+  e << YAML::Key << "rho" << YAML::Value << c.clock.rho << YAML::Key << "dt" << YAML::Value << c.clock.dt;
   e << YAML::Key << "feedforward" << YAML::Value << c.pa.feedforward << YAML::Key << "pinv_damping" << YAML::Value
     << c.pa.pinv_damping << YAML::Key << "prediction_periods" << YAML::Value << c.pa.prediction_periods;
-  e << YAML::Key << "locality" << YAML::Value << c.pa.jacobian.locality << YAML::Key << "threads" << YAML::Value
-    << c.pa.jacobian.num_threads;
+  e << YAML::Key << "locality" << YAML::Value << c.pa.locality << YAML::Key << "threads" << YAML::Value
+    << c.pa.threads;
   e << YAML::Key << "alpha" << YAML::Value << c.estimator.alpha << YAML::Key << "window" << YAML::Value
     << c.estimator.window << YAML::Key << "horizon" << YAML::Value << c.estimator.horizon
     << YAML::Key << "min_motion" << YAML::Value << c.estimator.min_motion
@@ -466,10 +496,30 @@ std::string to_yaml(const CellConfig& c) {
     << c.estimator.explore_periods << YAML::Key << "explore_settle" << YAML::Value << c.estimator.explore_settle;
   e << YAML::Key << "kp" << YAML::Value << c.pid.kp << YAML::Key << "ki" << YAML::Value << c.pid.ki << YAML::Key
     << "kd" << YAML::Value << c.pid.kd << YAML::EndMap;
-  const char* noise = c.sensor.noise == NoiseType::kNone ? "none" : c.sensor.noise == NoiseType::kUniform ? "uniform" : "gaussian";
-  e << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "noise" << YAML::Value << noise;
+  const char* noise = noise_name(c.sensor.noise);
+  e << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.sensor_type;
+  e << YAML::Key << "noise" << YAML::Value << noise;
   e << YAML::Key << "amplitude" << YAML::Value << c.sensor.amplitude << YAML::Key << "dropout" << YAML::Value
-    << c.sensor.dropout << YAML::Key << "latency" << YAML::Value << c.sensor.latency << YAML::EndMap;
+    << c.sensor.dropout << YAML::Key << "latency" << YAML::Value << c.sensor.latency << YAML::Key << "seed"
+    << YAML::Value << c.sensor.seed << YAML::EndMap;
+  e << YAML::Key << "perception" << YAML::Value << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.perception
+    << YAML::EndMap;
+  e << YAML::Key << "robots" << YAML::Value << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.robot
+    << YAML::EndMap;
+  {
+    const SafetyOptions& o = c.safety;
+    e << YAML::Key << "safety" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "keep_direction" << YAML::Value << o.keep_direction;
+    e << YAML::Key << "max_acceleration" << YAML::Value << o.max_acceleration;
+    e << YAML::Key << "watchdog_periods" << YAML::Value << o.watchdog_periods;
+    e << YAML::Key << "stretch_soft" << YAML::Value << o.stretch_soft << YAML::Key << "stretch_hard" << YAML::Value
+      << o.stretch_hard;
+    e << YAML::Key << "force_soft" << YAML::Value << o.force_soft << YAML::Key << "force_hard" << YAML::Value
+      << o.force_hard;
+    e << YAML::Key << "max_overruns" << YAML::Value << o.max_overruns << YAML::Key << "max_faults" << YAML::Value
+      << o.max_faults;
+    e << YAML::EndMap;
+  }
   e << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "duration" << YAML::Value << c.run.duration;
   e << YAML::Key << "converge_threshold" << YAML::Value << c.run.converge_threshold;
@@ -480,146 +530,6 @@ std::string to_yaml(const CellConfig& c) {
   e << YAML::Key << "progress_every" << YAML::Value << c.run.progress_every;
   e << YAML::EndMap << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
-}
-
-// ---- building ------------------------------------------------------------------------------
-
-namespace {
-
-Mesh make_mesh(const ObjectConfig& o, int nodes, const char* which) {
-  try {
-    if (o.shape == "block") return make_block(o.size, nodes);
-    if (o.shape == "disc") return make_disc(o.radius, nodes);
-    if (o.shape == "chain") return make_chain(nodes, o.length);
-    if (o.shape == "hemisphere") return make_hemisphere(o.radius, nodes);
-    return read_tetgen(o.file);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(which) + ".nodes / object: " + e.what());
-  }
-}
-
-std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points) {
-  std::vector<int> nodes;
-  for (Eigen::Index i = 0; i < points.cols(); ++i) nodes.push_back(nearest_node(mesh, points.col(i)));
-  return nodes;
-}
-
-void check_distinct(const std::vector<int>& tools, const std::vector<int>& features, const char* mesh) {
-  for (size_t a = 0; a < tools.size(); ++a) {
-    for (size_t b = a + 1; b < tools.size(); ++b)
-      MSM_CHECK_ARG(tools[a] != tools[b], "tools.points[", a, "] and [", b, "] map to the same ", mesh, " node ",
-                    tools[a], ": move them apart or refine the mesh");
-    for (size_t q = 0; q < features.size(); ++q)
-      MSM_CHECK_ARG(tools[a] != features[q], "tools.points[", a, "] and features.points[", q, "] map to the same ",
-                    mesh, " node ", tools[a]);
-  }
-}
-
-ModelParams scaled(const MsmConfig& m) {
-  ModelParams p = m.params;
-  p.stiffness *= m.stiffness_factor;
-  p.damping *= m.damping_factor;
-  return p;
-}
-
-}  // namespace
-
-Cell build_cell(const CellConfig& c) {
-  MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
-  MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
-  Cell cell;
-  cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");
-  cell.model_mesh = make_mesh(c.object, c.model.nodes, "model");
-  cell.plant_features = map_points(cell.plant_mesh, c.features);
-  cell.model_tools = map_points(cell.model_mesh, c.tools);
-  cell.model_features = map_points(cell.model_mesh, c.features);
-  check_distinct(map_points(cell.plant_mesh, c.tools), cell.plant_features, "plant");
-  check_distinct(cell.model_tools, cell.model_features, "model");
-  for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
-    cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));
-  const auto in_box = [&](const Mesh& mesh) {
-    std::vector<int> nodes;
-    if (c.fixed_box.cols() != 2) return nodes;
-    for (int n = 0; n < mesh.num_nodes(); ++n)
-      if ((mesh.nodes.col(n).array() >= c.fixed_box.col(0).array()).all() &&
-          (mesh.nodes.col(n).array() <= c.fixed_box.col(1).array()).all())
-        nodes.push_back(n);
-    return nodes;
-  };
-  const std::vector<int> plant_fixed = in_box(cell.plant_mesh), model_fixed = in_box(cell.model_mesh);
-  MSM_CHECK_ARG(c.fixed_box.cols() != 2 || (!plant_fixed.empty() && !model_fixed.empty()),
-                "fixed.box: contains no node of the ", plant_fixed.empty() ? "plant" : "model", " mesh");
-
-  const double dt = c.model.params.dt;
-  ModelParams model_params = scaled(c.model);
-  model_params.dt = dt;
-  // The controller's model sub-steps when its parameters are unstable at controller.dt
-  // (a stiff or light model): rho grows by the same factor, the control period stays.
-  const int model_sub = static_cast<int>(std::ceil(dt / max_stable_time_step(cell.model_mesh, model_params) - 1e-12));
-  if (model_sub > 1) model_params.dt = dt / model_sub;
-  ModelParams plant_params = scaled(c.plant);
-  if (plant_params.dt == 0) {  // automatic: the largest stable sub-step dividing the controller's dt
-    plant_params.dt = dt;
-    const double dt_max = max_stable_time_step(cell.plant_mesh, plant_params);
-    plant_params.dt = dt / std::ceil(dt / dt_max - 1e-12);
-  }
-  const double sub = dt / plant_params.dt;
-  MSM_CHECK_ARG(std::abs(sub - std::round(sub)) < 1e-9, "plant.dt = ", plant_params.dt,
-                " s must divide controller.dt = ", dt, " s");
-  try {
-    cell.plant = std::make_shared<SimulatedPlant>(cell.plant_mesh, plant_params, cell.plant_tools, cell.plant_features,
-                                                  c.perturbations, plant_fixed);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("plant: ") + e.what());
-  }
-  std::shared_ptr<const Model> model;
-  try {
-    model = std::make_shared<const Model>(cell.model_mesh, model_params, cell.model_tools, model_fixed);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("model: ") + e.what());
-  }
-  const int M = static_cast<int>(c.tools.cols()), Q = static_cast<int>(c.features.cols());
-  if (c.controller == "pa" || c.controller == "pa_no_b" || c.controller == "pa_fd") {
-    PAOptions pa = c.pa;
-    pa.jacobian.rho *= std::max(1, model_sub);
-    pa.feedforward = c.pa.feedforward && c.controller != "pa_no_b";
-    pa.finite_difference = c.controller == "pa_fd";
-    cell.controller = std::make_shared<ProposedController>(model, cell.model_features, pa);
-  } else if (c.controller == "pid") {
-    PidOptions pid = c.pid;
-    pid.period = c.run.period;
-    pid.dim = model->dim();
-    try {
-      cell.controller = std::make_shared<PidController>(M, Q, pid);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("controller: ") + e.what());
-    }
-  } else {
-    EstimatorOptions est = c.estimator;
-    est.kind = c.controller == "broyden" ? EstimatorKind::kBroyden
-               : c.controller == "local_ls" ? EstimatorKind::kLocalLS
-                                            : EstimatorKind::kWLS;
-    est.gain = c.pa.gain;
-    est.period = c.run.period;
-    est.dim = model->dim();
-    est.pinv_damping = c.pa.pinv_damping;
-    cell.controller = std::make_shared<EstimatedJacobianController>(M, Q, est);
-  }
-  cell.sensor = std::make_shared<SimulatedSensor>(c.sensor);
-
-  const Eigen::Matrix3Xd rest = cell.plant->features();
-  if (c.target.mode == "offset") {
-    MSM_CHECK_ARG(c.target.values.cols() == rest.cols(), "target.offsets: expected ", rest.cols(), " offsets, got ",
-                  c.target.values.cols());
-    cell.target = rest + c.target.values;
-  } else if (c.target.mode == "positions") {
-    MSM_CHECK_ARG(c.target.values.cols() == rest.cols(), "target.positions: expected ", rest.cols(), ", got ",
-                  c.target.values.cols());
-    cell.target = c.target.values;
-  } else {
-    cell.target = teach_by_showing(*cell.plant, c.target.motions, c.target.settle, c.run.period);
-  }
-  return cell;
 }
 
 }  // namespace msm

@@ -39,18 +39,6 @@ std::string EstimatedJacobianController::name() const {
   }
 }
 
-void EstimatedJacobianController::set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) {
-  MSM_CHECK_SIZE("target", target.rows(), target.cols(), 3, Q_);
-  target_ = target;
-  has_target_ = true;
-}
-
-Eigen::VectorXd EstimatedJacobianController::flat_features(const Eigen::Matrix3Xd& x) const {
-  Eigen::VectorXd s(o_.dim * Q_);
-  for (int q = 0; q < Q_; ++q) s.segment(o_.dim * q, o_.dim) = x.col(q).head(o_.dim);
-  return s;
-}
-
 Eigen::Matrix3Xd EstimatedJacobianController::tools_from(const Eigen::VectorXd& v) const {
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M_);
   for (int l = 0; l < M_; ++l) u.col(l).head(o_.dim) = v.segment(o_.dim * l, o_.dim);
@@ -103,10 +91,12 @@ void EstimatedJacobianController::learn(const Eigen::VectorXd& ds, const Eigen::
   }
 }
 
-Eigen::Matrix3Xd EstimatedJacobianController::update(const Measurement& m) {
-  MSM_CHECK_ARG(has_target_, "estimator: no target set");
-  MSM_CHECK_SIZE("measurement.features", m.features.rows(), m.features.cols(), 3, Q_);
-  const Eigen::VectorXd s = flat_features(m.features);
+Eigen::Matrix3Xd EstimatedJacobianController::update(const Eigen::Ref<const Eigen::VectorXd>& s_in,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                                                     const ModelTwin& /*twin*/, double /*t*/) {
+  MSM_CHECK_SIZE("estimator: s", s_in.size(), 1, dimension(), 1);
+  MSM_CHECK_SIZE("estimator: s_star", s_star.size(), 1, dimension(), 1);
+  const Eigen::VectorXd s = s_in;
   const int cols = o_.dim * M_, per_axis = o_.explore_periods + o_.explore_settle, exploring = exploration_periods();
   const double explore_motion = o_.explore_speed * o_.explore_periods * o_.period;
   if (explore_step_ >= exploring) {
@@ -138,7 +128,7 @@ Eigen::Matrix3Xd EstimatedJacobianController::update(const Measurement& m) {
     }
   } else {
     const Eigen::MatrixXd Jp = pseudo_inverse(J_, o_.pinv_damping);
-    v = -o_.gain * Jp * (s - flat_features(target_));
+    v = -o_.gain * Jp * (s - s_star);
     diag_.A_pinv = Jp;
     const JacobianDiagnostics d = diagnose(J_);
     diag_.rank = d.rank;
@@ -156,19 +146,16 @@ PidController::PidController(int num_tools, int num_features, PidOptions options
     : M_(num_tools), Q_(num_features), o_(options) {
   MSM_CHECK_ARG(M_ == Q_, "controller.type pid drives tool l with feature l: needs M = Q, got M = ", M_, ", Q = ", Q_);
   MSM_CHECK_ARG(o_.period > 0, "pid: period must be > 0 s");
+  MSM_CHECK_ARG(o_.dim == 2 || o_.dim == 3, "pid: dim must be 2 or 3, got ", o_.dim);
   integral_ = Eigen::Matrix3Xd::Zero(3, Q_);
 }
 
-void PidController::set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) {
-  MSM_CHECK_SIZE("target", target.rows(), target.cols(), 3, Q_);
-  target_ = target;
-  has_target_ = true;
-}
-
-Eigen::Matrix3Xd PidController::update(const Measurement& m) {
-  MSM_CHECK_ARG(has_target_, "pid: no target set");
-  Eigen::Matrix3Xd e = m.features - target_;
-  if (o_.dim == 2) e.row(2).setZero();
+Eigen::Matrix3Xd PidController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
+                                       const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& /*twin*/,
+                                       double /*t*/) {
+  MSM_CHECK_SIZE("pid: s", s.size(), 1, dimension(), 1);
+  MSM_CHECK_SIZE("pid: s_star", s_star.size(), 1, dimension(), 1);
+  const Eigen::Matrix3Xd e = unstack_points(s - s_star, o_.dim);
   const Eigen::Matrix3Xd de = has_prev_ ? Eigen::Matrix3Xd((e - e_prev_) / o_.period) : Eigen::Matrix3Xd::Zero(3, Q_);
   integral_ += e * o_.period;
   e_prev_ = e;

@@ -27,56 +27,66 @@ double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true, const E
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
-namespace {
-/// The Jacobian options of the prediction: rho x prediction_periods steps.
-JacobianOptions prediction(const PAOptions& o) {
+JacobianOptions prediction_options(const PAOptions& o, const ControlClock& clock) {
   MSM_CHECK_ARG(o.prediction_periods >= 1, "controller.prediction_periods must be >= 1, got ", o.prediction_periods);
-  JacobianOptions j = o.jacobian;
-  j.rho *= o.prediction_periods;
+  MSM_CHECK_ARG(o.threads >= 1, "controller.threads must be >= 1, got ", o.threads);
+  MSM_CHECK_ARG(o.fd_velocity > 0, "controller.fd_velocity must be > 0 m/s, got ", o.fd_velocity);
+  JacobianOptions j;
+  j.rho = clock.model_steps() * o.prediction_periods;
+  j.locality = o.locality;
+  j.num_threads = o.threads;
+  j.fd_velocity = o.fd_velocity;
   return j;
+}
+
+namespace {
+std::shared_ptr<const Feature> checked(std::shared_ptr<const Feature> f, const Model& model) {
+  MSM_CHECK_ARG(f != nullptr, "ProposedController: no feature");
+  MSM_CHECK_ARG(f->coords() == model.dim(), "ProposedController: the feature '", f->name(), "' reads ", f->coords(),
+                "-D points but the model is ", model.dim(), "-D");
+  for (int n : f->nodes())
+    MSM_CHECK_ARG(n >= 0 && n < model.num_nodes(), "ProposedController: feature node ", n, " is not a node of the model (",
+                  model.num_nodes(), " nodes)");
+  return f;
 }
 }  // namespace
 
-ProposedController::ProposedController(std::shared_ptr<const Model> model, std::vector<int> features, PAOptions options)
-    : model_(std::move(model)),
-      data_(*model_),
-      features_(std::move(features)),
+ProposedController::ProposedController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature,
+                                       const ControlClock& clock, PAOptions options)
+    : model_(detail::not_null(std::move(model), "ProposedController: no model")),
+      feature_(checked(std::move(feature), *model_)),
       options_(options),
-      jacobian_(*model_, features_, prediction(options_)) {
+      jacobian_(*model_, feature_->nodes(), prediction_options(options_, clock)) {
   MSM_CHECK_ARG(options_.gain > 0 && std::isfinite(options_.gain), "controller.gain must be > 0, got ", options_.gain);
   MSM_CHECK_ARG(options_.pinv_damping >= 0, "controller.pinv_damping must be >= 0, got ", options_.pinv_damping);
 }
 
-void ProposedController::set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) {
-  MSM_CHECK_SIZE("target", target.rows(), target.cols(), 3, num_features());
-  MSM_CHECK_ARG(target.allFinite(), "target: non-finite position");
-  target_ = target;
-  has_target_ = true;
-}
-
-Eigen::Matrix3Xd ProposedController::update(const Measurement& m) {
-  MSM_CHECK_ARG(has_target_, "ProposedController: no target set");
-  MSM_CHECK_SIZE("measurement.features", m.features.rows(), m.features.cols(), 3, num_features());
-  const int dim = model_->dim(), Q = num_features(), M = num_tools();
+Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
+                                            const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
+                                            double /*t*/) {
+  MSM_CHECK_ARG(&twin.model() == model_.get(), "ProposedController.update: the twin's model is not the model this "
+                "controller was built for");
+  MSM_CHECK_SIZE("ProposedController.update s", s.size(), 1, dimension(), 1);
+  MSM_CHECK_SIZE("ProposedController.update s_star", s_star.size(), 1, dimension(), 1);
+  const int dim = model_->dim(), M = num_tools();
   DeformationJacobian fd;
-  if (options_.finite_difference) fd = jacobian_finite_difference(*model_, data_, features_, jacobian_.options());
-  const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(data_);
-  Eigen::VectorXd e(dim * Q);
-  for (int q = 0; q < Q; ++q) e.segment(dim * q, dim) = (m.features.col(q) - target_.col(q)).head(dim);
-  diag_.A_pinv = pseudo_inverse(J.A, options_.pinv_damping, options_.pinv_rel_tol);
-  const JacobianDiagnostics d = diagnose(J.A);
+  if (options_.finite_difference)
+    fd = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_.options());
+  const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(twin.data());
+  const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
+  Js_.A = Jx * J.A;  // (5.9): exact for feature points (ds/dx = I)
+  Js_.b = Jx * J.b;
+  const Eigen::VectorXd e = s - s_star;
+  diag_.A_pinv = pseudo_inverse(Js_.A, options_.pinv_damping, options_.pinv_rel_tol);
+  const JacobianDiagnostics d = diagnose(Js_.A);
   diag_.rank = d.rank;
   diag_.sigma_min = d.singular_values.size() ? d.singular_values[d.singular_values.size() - 1] : 0.0;
   diag_.condition = d.condition_number;
   Eigen::VectorXd v = -options_.gain * (diag_.A_pinv * e);  // (3.70)
-  if (options_.feedforward) v -= diag_.A_pinv * J.b;
+  if (options_.feedforward) v -= diag_.A_pinv * Js_.b;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
   for (int l = 0; l < M; ++l) u.col(l).head(dim) = v.segment(dim * l, dim);
   return u;
-}
-
-void ProposedController::applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
-  advance(*model_, data_, u, options_.jacobian.rho);
 }
 
 }  // namespace msm

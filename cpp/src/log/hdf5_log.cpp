@@ -113,6 +113,8 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("reaction", {M, 3}, f64);
   d.create("max_stretch", {}, f64);
   d.create("saturated", {}, u8);
+  d.create("safety", {}, u8);
+  d.create("slowdown", {}, f64);
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
     d.create("nodes_time", {}, f64);
@@ -156,6 +158,8 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
   d.append("reaction", at, or_nan(r.reaction, d.M).data());
   d.append("max_stretch", at, &r.max_stretch);
   d.append("saturated", at, &saturated);
+  d.append("safety", at, &r.safety);
+  d.append("slowdown", at, &r.slowdown);
   d.rows = at + 1;
   check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
 }
@@ -194,6 +198,10 @@ std::string summary_json(const RunSummary& s) {
   j["periods"] = s.periods;
   j["lost_measurements"] = s.lost_measurements;
   j["saturated_periods"] = s.saturated_periods;
+  j["held_periods"] = s.held_periods;
+  j["halted_periods"] = s.halted_periods;
+  j["non_finite_periods"] = s.non_finite_periods;
+  j["overruns"] = s.overruns;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   return j.dump(2);

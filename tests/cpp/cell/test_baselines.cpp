@@ -17,10 +17,7 @@ CellConfig small(const std::string& controller) {
   return c;
 }
 
-RunSummary run(const CellConfig& c) {
-  Cell cell = build_cell(c);
-  return run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, c.run, nullptr, c.scenario);
-}
+RunSummary run(const CellConfig& c) { return test::run_cell(c); }
 
 TEST(Baselines, BroydenAndWlsConvergeWithoutNoise) {
   for (const char* name : {"broyden", "wls"}) {
@@ -33,21 +30,23 @@ TEST(Baselines, BroydenAndWlsConvergeWithoutNoise) {
 /// Runs the exploration of `c`'s estimator in its cell; returns the explored Jacobian.
 Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = false) {
   Cell cell = build_cell(c);
-  auto* est = dynamic_cast<EstimatedJacobianController*>(cell.controller.get());
+  Stages& st = cell.stages;
+  auto* est = dynamic_cast<EstimatedJacobianController*>(st.controller.get());
   EXPECT_NE(est, nullptr);
   if (!est) return {};
-  cell.controller->set_target(cell.target);
+  const Eigen::VectorXd s_star = st.feature->target(cell.target);
   // Exploration: one axis per (explore_settle + explore_periods) periods, 9 axes, and a
   // last still block.
   const int explore = 9 * (c.estimator.explore_periods + c.estimator.explore_settle) + c.estimator.explore_settle;
   EXPECT_EQ(est->exploration_periods(), explore);
-  Eigen::Matrix3Xd x = cell.plant->features();
   for (int k = 0; k < explore; ++k) {
-    const double t = k * c.run.period;
-    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{t, *cell.sensor->measure(x, t)});
+    const double t = cell.clock.time(k);
+    st.perception->update(st.sensor->acquire(t), *st.twin);
+    const Eigen::Matrix3Xd u = st.controller->update(st.feature->measure(st.perception->percept()), s_star, *st.twin, t);
     if (check_one_axis_at_a_time) EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;
-    cell.controller->applied(u);
-    x = cell.plant->step(u, c.run.period);
+    st.controller->applied(u);
+    cell.world->command(u);
+    cell.world->advance();
   }
   return est->jacobian();
 }
@@ -86,7 +85,8 @@ double lagged_fit_error(int horizon) {
   o.explore_settle = 1;
   o.min_motion = 1e-9;  // every pair: the test is about the horizon
   EstimatedJacobianController est(1, 1, o);
-  est.set_target(Eigen::Matrix3Xd::Zero(3, 1));
+  const ModelTwin twin(std::make_shared<const Model>(test::small_block(50), ModelParams(), std::vector<int>{0}),
+                       ControlClock());  // not read by the estimator
   Eigen::Matrix3d J;
   J << 0.8, 0.1, 0.0, -0.2, 0.6, 0.1, 0.0, 0.3, 0.5;
   const double a = 0.2;
@@ -94,7 +94,7 @@ double lagged_fit_error(int horizon) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> speed(-0.01, 0.01);
   for (int k = 0; k < 400; ++k) {
-    est.update(Measurement{k * o.period, s});
+    est.update(s, Eigen::Vector3d::Zero(), twin, k * o.period);
     const Eigen::Matrix3Xd u = Eigen::Vector3d(speed(rng), speed(rng), speed(rng));
     est.applied(u);
     q += u.col(0) * o.period;
@@ -141,9 +141,10 @@ TEST(Pa, PredictingOverTwoPeriodsSeesALargerResponseAndCommandsLess) {
   int k = 0;
   for (const CellConfig* c : {&one, &two}) {
     Cell cell = build_cell(*c);
-    cell.controller->set_target(cell.target);
-    const Eigen::Matrix3Xd u = cell.controller->update(Measurement{0.0, cell.plant->features()});
-    smin[k] = cell.controller->diagnostics().sigma_min;
+    const Stages& st = cell.stages;
+    const Eigen::VectorXd s = st.feature->value(cell.world->markers());
+    const Eigen::Matrix3Xd u = st.controller->update(s, st.feature->target(cell.target), *st.twin, 0.0);
+    smin[k] = st.controller->diagnostics().sigma_min;
     speed[k++] = u.colwise().norm().maxCoeff();
   }
   EXPECT_GT(smin[1], 1.5 * smin[0]);

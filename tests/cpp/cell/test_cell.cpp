@@ -58,124 +58,101 @@ TEST(Config, ImpossibleSetupsFailBeforeAnythingMoves) {
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"plant", "unstable time step"});
 }
 
-TEST(Sensor, NoiseIsBoundedSeededAndDelayed) {
-  SensorOptions o;
-  o.noise = NoiseType::kUniform;
-  o.amplitude = 4e-4;
-  o.seed = 7;
-  SimulatedSensor a(o), b(o);
-  const Eigen::Matrix3Xd truth = Eigen::Matrix3Xd::Random(3, 4);
-  double worst = 0;
-  for (int k = 0; k < 200; ++k) {
-    const auto ma = a.measure(truth, k), mb = b.measure(truth, k);
-    ASSERT_TRUE(ma && mb);
-    EXPECT_EQ(*ma, *mb);  // same seed, same noise
-    worst = std::max(worst, (*ma - truth).cwiseAbs().maxCoeff());
-  }
-  EXPECT_LE(worst, 4e-4);
-  EXPECT_GT(worst, 3e-4);
-  o.noise = NoiseType::kNone;
-  o.latency = 2;
-  o.dropout = 0.0;
-  SimulatedSensor late(o);
-  EXPECT_FALSE(late.measure(truth, 0));
-  EXPECT_FALSE(late.measure(2 * truth, 1));
-  EXPECT_EQ(*late.measure(3 * truth, 2), truth);  // the first one, two periods late
-  o.latency = 0;
-  o.dropout = 0.5;
-  SimulatedSensor lossy(o);
-  int lost = 0;
-  for (int k = 0; k < 1000; ++k) lost += !lossy.measure(truth, k);
-  EXPECT_NEAR(lost, 500, 60);
-}
+using test::MemoryLog;
+using test::run_cell;
 
-/// Captures every record.
-struct MemoryLog : RunLogger {
-  std::vector<PeriodRecord> records;
-  RunSummary summary;
-  void record(const PeriodRecord& r) override { records.push_back(r); }
-  void finish(const RunSummary& s) override { summary = s; }
-};
-
-/// A sensor that loses the measurements of the given periods.
+/// A sensor that loses the measurements of the given periods of another sensor.
 struct LosingSensor : Sensor {
+  std::shared_ptr<Sensor> inner;
   std::vector<int> lose;
   int k = 0;
   void reset() override { k = 0; }
-  std::optional<Eigen::Matrix3Xd> measure(const Eigen::Matrix3Xd& truth, double) override {
-    const bool lost = std::find(lose.begin(), lose.end(), k++) != lose.end();
-    if (lost) return std::nullopt;
-    return truth;
+  Measurement acquire(double t) override {
+    Measurement m = inner->acquire(t);
+    if (std::find(lose.begin(), lose.end(), k++) != lose.end()) m.valid = false;
+    return m;
   }
 };
 
-/// A controller that goes bad at a given period.
+/// A controller that goes bad at a given period (and stays bad from `until` on).
 struct BadController : Controller {
-  int M, Q, at, k = 0;
-  BadController(int m, int q, int a) : M(m), Q(q), at(a) {}
+  int M, dim, at, until, k = 0;
+  BadController(int m, int d, int a, int u = 1 << 30) : M(m), dim(d), at(a), until(u) {}
   std::string name() const override { return "bad"; }
   int num_tools() const override { return M; }
-  int num_features() const override { return Q; }
-  void set_target(const Eigen::Ref<const Eigen::Matrix3Xd>&) override {}
-  Eigen::Matrix3Xd update(const Measurement&) override {
+  int dimension() const override { return dim; }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                          const ModelTwin&, double) override {
     Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, M, 1e-3);
-    if (k++ == at) u(1, 0) = NAN;
+    if (k == at || k >= until) u(1, 0) = NAN;
+    ++k;
     return u;
   }
-  void applied(const Eigen::Ref<const Eigen::Matrix3Xd>&) override {}
 };
 
 TEST(Loop, ConvergesAndRecordsEveryPeriod) {
-  Cell cell = build_cell(small_config());
   MemoryLog log;
-  const RunSummary s = run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, small_config().run, &log);
+  const RunSummary s = run_cell(small_config(), &log);
   EXPECT_TRUE(s.converged) << s.end_reason;
   EXPECT_EQ(s.end_reason, "converged");
   EXPECT_EQ(static_cast<int>(log.records.size()), s.periods);
   EXPECT_LT(s.final_error_m, 2e-3);
   EXPECT_GT(s.initial_error_m, 10e-3);
   EXPECT_EQ(log.records.front().rank, 9);
-  EXPECT_LE(s.max_tool_speed_mps, small_config().run.max_tool_speed + 1e-12);
+  EXPECT_LE(s.max_tool_speed_mps, small_config().safety.max_speed + 1e-12);
 }
 
 TEST(Loop, ALostMeasurementHoldsTheToolsStill) {
   CellConfig c = small_config();
   Cell cell = build_cell(c);
-  LosingSensor sensor;
-  sensor.lose = {3, 4, 10};
+  auto sensor = std::make_shared<LosingSensor>();
+  sensor->inner = cell.stages.sensor;
+  sensor->lose = {3, 4, 10};
+  cell.stages.sensor = sensor;
   MemoryLog log;
-  const RunSummary s = run_loop(*cell.plant, sensor, *cell.controller, cell.target, c.run, &log);
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
   EXPECT_EQ(s.lost_measurements, 3);
-  for (int k : sensor.lose) {
+  EXPECT_EQ(s.held_periods, 3);
+  for (int k : sensor->lose) {
     EXPECT_FALSE(log.records[k].measured);
     EXPECT_EQ(log.records[k].command.norm(), 0.0);
   }
   EXPECT_TRUE(s.converged);
 }
 
-TEST(Loop, ANonFiniteCommandIsNeverSentAndEndsTheRun) {
+TEST(Loop, ANonFiniteCommandIsNeverSentTheToolsHoldAndARunOfThemEndsTheRun) {
   CellConfig c = small_config();
   Cell cell = build_cell(c);
-  BadController bad(3, 3, 5);
+  cell.stages.controller = std::make_shared<BadController>(3, 9, 5);
   MemoryLog log;
-  const Eigen::Matrix3Xd before = cell.plant->nodes();
-  const RunSummary s = run_loop(*cell.plant, *cell.sensor, bad, cell.target, c.run, &log);
-  EXPECT_FALSE(s.converged);
+  RunOptions o = c.run;
+  o.duration = 0.6;  // 20 periods
+  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, o, cell.world.get(), &log);
+  EXPECT_EQ(s.end_reason, "time_limit");  // one bad period: held, counted, the run goes on
+  EXPECT_EQ(s.non_finite_periods, 1);
+  ASSERT_EQ(log.records.size(), 20u);
+  EXPECT_EQ(log.records[5].command.norm(), 0.0);
+  EXPECT_TRUE(log.records[5].safety & kSafetyNonFinite);
+  EXPECT_TRUE(log.records[5].safety & kSafetyHeld);
+  EXPECT_GT(log.records[6].command.norm(), 0.0);
+  // From period 3 on always bad: safety.max_faults (10) in a row end the run.
+  cell = build_cell(c);
+  cell.stages.controller = std::make_shared<BadController>(3, 9, -1, 3);
+  log.records.clear();
+  s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
   EXPECT_THAT(s.end_reason, ::testing::HasSubstr("non-finite command"));
-  ASSERT_EQ(log.records.size(), 6u);  // periods 0..5 recorded, the bad one included
-  EXPECT_TRUE(log.records.back().command.allFinite());
-  EXPECT_EQ(log.records.back().command.norm(), 0.0);
-  EXPECT_TRUE(cell.plant->nodes().allFinite());
-  EXPECT_NE(cell.plant->nodes(), before);  // the first five periods did move it
+  EXPECT_THAT(s.end_reason, ::testing::HasSubstr("safety.max_faults"));
+  ASSERT_EQ(log.records.size(), 13u);  // periods 0..12 recorded, the last bad one included
+  for (size_t k = 3; k < 13; ++k) EXPECT_EQ(log.records[k].command.norm(), 0.0);
+  EXPECT_TRUE(cell.world->plant().nodes().allFinite());
 }
 
 TEST(Loop, ADivergingPlantEndsTheRunWithTheReason) {
   CellConfig c = small_config();
   c.plant.params.max_stretch = 1.05;
-  c.run.max_tool_speed = 1.0;
-  Cell cell = build_cell(c);
+  c.safety.max_speed = 0.25;
   MemoryLog log;
-  const RunSummary s = run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, c.run, &log);
+  const RunSummary s = run_cell(c, &log);
   EXPECT_THAT(s.end_reason, ::testing::HasSubstr("diverged"));
   EXPECT_EQ(static_cast<int>(log.records.size()), s.periods);
   EXPECT_FALSE(s.converged);
@@ -191,10 +168,10 @@ TEST(Loop, TeachingByShowingGivesReachableTargets) {
   c.target.motions = {m};
   c.target.settle = 2.0;
   Cell cell = build_cell(c);
-  const Eigen::Matrix3Xd rest = cell.plant->features();
+  const Eigen::Matrix3Xd rest = cell.world->plant().features();
   EXPECT_GT((cell.target - rest).row(2).minCoeff(), 1e-3);  // lifted
-  EXPECT_EQ(cell.plant->features(), rest);                   // plant reset after teaching
-  const RunSummary s = run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, c.run);
+  EXPECT_EQ(cell.world->markers(), rest);                    // plant reset after teaching
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get());
   EXPECT_TRUE(s.converged);
 }
 
@@ -208,10 +185,10 @@ TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {
   c.target.values = Eigen::Vector3d(0.004, 0.003, 0.006);
   Cell cell = build_cell(c);
   MemoryLog log;
-  const RunSummary s = run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, c.run, &log);
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
   EXPECT_TRUE(s.converged) << s.end_reason;
   // The held face did not move.
-  const Eigen::Matrix3Xd x = cell.plant->nodes();
+  const Eigen::Matrix3Xd x = cell.world->plant().nodes();
   for (int n = 0; n < cell.plant_mesh.num_nodes(); ++n)
     if (cell.plant_mesh.nodes(0, n) <= 0.001) ASSERT_EQ(x.col(n), cell.plant_mesh.nodes.col(n)) << "node " << n;
   expect_throw_with<std::invalid_argument>([] { parse_config("fixed: {box: [[1, 0, 0], [0, 1, 1]]}"); },
@@ -227,9 +204,8 @@ TEST(Loop, StabilityMarginOfAGoodModelIsPositive) {
   CellConfig c = small_config();
   c.run.stability_check = true;
   c.run.duration = 0.3;
-  Cell cell = build_cell(c);
   MemoryLog log;
-  run_loop(*cell.plant, *cell.sensor, *cell.controller, cell.target, c.run, &log);
+  run_cell(c, &log);
   // Plant and model are the same mesh and parameters here: A_true A^+ = I at the start.
   EXPECT_NEAR(log.records.front().stability_margin, 1.0, 1e-6);
   for (const PeriodRecord& r : log.records) EXPECT_GT(r.stability_margin, 0.0);

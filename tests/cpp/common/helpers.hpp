@@ -69,6 +69,20 @@ inline CellConfig small_cell_config() {
   c.run.log_nodes_every = 0;
   return c;
 }
+
+/// Builds the cell of `c` and runs its loop.
+inline RunSummary run_cell(const CellConfig& c, RunLogger* log = nullptr) {
+  Cell cell = build_cell(c);
+  return run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), log, c.scenario);
+}
+
+/// Captures every record.
+struct MemoryLog : RunLogger {
+  std::vector<PeriodRecord> records;
+  RunSummary summary;
+  void record(const PeriodRecord& r) override { records.push_back(r); }
+  void finish(const RunSummary& s) override { summary = s; }
+};
 #endif
 
 }  // namespace msm::test

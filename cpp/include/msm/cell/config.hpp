@@ -8,11 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "msm/cell/cell.hpp"
-#include "msm/cell/plant.hpp"
+#include "msm/cell/loop.hpp"
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
+#include "msm/core/registry.hpp"
 #include "msm/model/model.hpp"
+#include "msm/sensor/marker_noise.hpp"
+#include "msm/sim/plant.hpp"
+#include "msm/sim/world.hpp"
 
 namespace msm {
 
@@ -28,7 +31,10 @@ struct ObjectConfig {
 /// One MSM of the object: the plant's (truth) or the controller's.
 struct MsmConfig {
   int nodes = 1542;
-  ModelParams params;              ///< params.dt: 0 = automatic (plant: the largest stable sub-step)
+  /// params.dt: the plant's step (0 = automatic: the largest stable sub-step of
+  /// controller.dt); the model's step is always the clock's (controller.dt, sub-stepped when
+  /// unstable), params.dt of the model is not read.
+  ModelParams params;
   double stiffness_factor = 1.0;   ///< multiplies the stiffness (robustness studies)
   double damping_factor = 1.0;     ///< multiplies the damping
 };
@@ -38,6 +44,12 @@ struct TargetConfig {
   Eigen::Matrix3Xd values;         ///< offsets from rest or positions, 3 x Q, m
   std::vector<ToolMotion> motions; ///< teach: scripted tool motions
   double settle = 3.0;             ///< teach: settling time, s
+};
+
+/// controller.dt and controller.rho: the one source of the cell's ControlClock.
+struct ClockConfig {
+  double dt = 1.5e-3;  ///< the controller model's time step, s
+  int rho = 20;        ///< model steps per control period
 };
 
 struct CellConfig {
@@ -52,13 +64,19 @@ struct CellConfig {
   /// object held on one side, as in the thesis's experiments). Empty: nothing fixed.
   Eigen::Matrix<double, 3, Eigen::Dynamic> fixed_box;
   Eigen::Matrix3Xd features;       ///< feature points on the rest shape, 3 x Q, m
+  std::string feature = "points";  ///< features.type (registry: feature_registry())
+  std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())
+  std::string perception = "markers";      ///< perception.type (registry: perception_registry())
+  std::string robot = "kinematic";         ///< robots.type (registry: robot_registry())
   std::vector<Perturbation> perturbations;
   TargetConfig target;
-  std::string controller = "pa";   ///< pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid
+  std::string controller = "pa";   ///< controller.type: pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid
+  ClockConfig clock;               ///< controller.dt, controller.rho
   PAOptions pa;                    ///< gain and options of the model-based controllers
   EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
   SensorOptions sensor;
+  SafetyOptions safety;            ///< safety.* and tools.max_speed
   RunOptions run;
 
   /// The thesis's default scenario (Fig. 3.8): 3D block, M = Q = 3, dense plant, sparse model.
@@ -72,20 +90,52 @@ CellConfig load_config(const std::string& path);
 /// The config as YAML (every key, with its value), loadable by parse_config.
 std::string to_yaml(const CellConfig& config);
 
-/// The parts of a simulated cell built from a config.
+/// What a stage's factory gets besides the config: the clock and what was built before it.
+struct StageContext {
+  ControlClock clock;
+  std::shared_ptr<const Model> model;      ///< the twin's model
+  std::shared_ptr<ModelTwin> twin;
+  std::vector<int> model_features;         ///< the twin's nodes of the feature points
+  std::shared_ptr<const Feature> feature;  ///< built before the controller
+  std::shared_ptr<SimWorld> world;         ///< the simulated world (sensors and robots of sim/)
+  int num_tools = 0, num_points = 0;
+};
+
+/// The registries the cell builds its stages from, keyed by each section's `type`. A new
+/// implementation registers a factory (from C++ or Python) and touches nothing else; an
+/// unknown type is an error listing the registered ones.
+using ControllerRegistry = Registry<Controller, const CellConfig&, const StageContext&>;
+using FeatureRegistry = Registry<Feature, const CellConfig&, const StageContext&>;
+using SensorRegistry = Registry<Sensor, const CellConfig&, const StageContext&>;
+using PerceptionRegistry = Registry<Perception, const CellConfig&, const StageContext&>;
+using RobotRegistry = Registry<Robot, const CellConfig&, const StageContext&>;
+ControllerRegistry& controller_registry();
+FeatureRegistry& feature_registry();
+SensorRegistry& sensor_registry();
+PerceptionRegistry& perception_registry();
+RobotRegistry& robot_registry();
+
+/// The clock a config defines: controller.dt and .rho, with the model's sub-steps (when the
+/// model is unstable at dt) and the plant's (automatic or plant.dt).
+ControlClock make_clock(const CellConfig& config, const Mesh& model_mesh, const Mesh& plant_mesh);
+
+/// A simulated cell built from a config: the world (plant, kinematic tools, camera) and
+/// every stage of the loop.
 struct Cell {
-  std::shared_ptr<Plant> plant;
-  std::shared_ptr<Sensor> sensor;
-  std::shared_ptr<Controller> controller;
+  ControlClock clock;
+  std::shared_ptr<SimWorld> world;
+  Stages stages;
   Eigen::Matrix3Xd target;  ///< 3 x Q, m
   Mesh plant_mesh, model_mesh;
   std::vector<std::vector<int>> plant_tools;  ///< nodes each tool holds in the plant
   std::vector<int> plant_features, model_tools, model_features;
+  std::shared_ptr<Plant> plant() const { return world ? std::shared_ptr<Plant>(world, &world->plant()) : nullptr; }
 };
 
-/// Builds plant, sensor, controller and target (teaching runs on the plant). Throws
+/// Builds plant, world, stages and target (teaching runs on the plant). `plant`, if given,
+/// replaces the simulated MSM plant (its tools and features must match the config). Throws
 /// std::invalid_argument naming the config key on an impossible setup.
-Cell build_cell(const CellConfig& config);
+Cell build_cell(const CellConfig& config, std::shared_ptr<Plant> plant = nullptr);
 
 /// Runs a config: builds the cell (with `plant` / `sensor` replacing the simulated ones if
 /// given), writes `out_dir`/log.h5 (crash-safe), summary.json and config.yaml.

@@ -61,9 +61,9 @@ class EstimatedJacobianController : public Controller {
   EstimatedJacobianController(int num_tools, int num_features, EstimatorOptions options);
   std::string name() const override;
   int num_tools() const override { return M_; }
-  int num_features() const override { return Q_; }
-  void set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) override;
-  Eigen::Matrix3Xd update(const Measurement& measurement) override;
+  int dimension() const override { return o_.dim * Q_; }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                          const ModelTwin& twin, double t) override;
   void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) override;
   ControllerDiagnostics diagnostics() const override { return diag_; }
   const Eigen::MatrixXd& jacobian() const { return J_; }
@@ -75,14 +75,11 @@ class EstimatedJacobianController : public Controller {
 
  private:
   void learn(const Eigen::VectorXd& ds, const Eigen::VectorXd& dq);
-  Eigen::VectorXd flat_features(const Eigen::Matrix3Xd& x) const;
   Eigen::Matrix3Xd tools_from(const Eigen::VectorXd& v) const;
 
   int M_, Q_;
   EstimatorOptions o_;
   Eigen::MatrixXd J_;
-  Eigen::Matrix3Xd target_;
-  bool has_target_ = false;
   Eigen::VectorXd q_;             ///< tool displacement accumulated since the start, dim M
   std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> history_;  ///< last horizon + 1 (s, q) samples
   int explore_step_ = 0;          ///< periods of exploration done
@@ -93,7 +90,7 @@ class EstimatedJacobianController : public Controller {
 };
 
 /// The PID of Wada et al. 2001 / Shibata & Hirai 2006, (4.8): u = -Gp e + Gd e' + Gi int e,
-/// with tool l driven by the error of feature l (needs M = Q), e' by finite difference of
+/// with tool l driven by the error of feature point l (needs M = Q), e' by finite difference of
 /// the measured error over the period. The thesis's sign convention is kept: Gd multiplies
 /// +e', so a positive Gd opposes the error's rate only if chosen negative; we follow the
 /// usual damping form u = -(Gp e + Gd e' + Gi int e) and say so in the docs.
@@ -108,16 +105,16 @@ class PidController : public Controller {
   PidController(int num_tools, int num_features, PidOptions options);
   std::string name() const override { return "pid"; }
   int num_tools() const override { return M_; }
-  int num_features() const override { return Q_; }
-  void set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) override;
-  Eigen::Matrix3Xd update(const Measurement& measurement) override;
+  int dimension() const override { return o_.dim * Q_; }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                          const ModelTwin& twin, double t) override;
   void applied(const Eigen::Ref<const Eigen::Matrix3Xd>&) override {}
 
  private:
   int M_, Q_;
   PidOptions o_;
-  Eigen::Matrix3Xd target_, integral_, e_prev_;
-  bool has_target_ = false, has_prev_ = false;
+  Eigen::Matrix3Xd integral_, e_prev_;
+  bool has_prev_ = false;
 };
 
 }  // namespace msm

@@ -7,38 +7,36 @@
 #include <string>
 #include <vector>
 
+#include "msm/features/feature.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
-#include "msm/model/model.hpp"
+#include "msm/model/twin.hpp"
 
 namespace msm {
 
-/// What the camera gives at the start of a control period.
-struct Measurement {
-  double time = 0;            ///< s
-  Eigen::Matrix3Xd features;  ///< 3 x Q measured feature positions, m, control (camera) frame
-};
-
 /// Per-period diagnostics of a controller (NaN / -1 when not applicable).
 struct ControllerDiagnostics {
-  int rank = -1;                                                  ///< rank of A
-  double sigma_min = std::numeric_limits<double>::quiet_NaN();    ///< smallest singular value of A
-  double condition = std::numeric_limits<double>::quiet_NaN();    ///< condition number of A
-  Eigen::MatrixXd A_pinv;  ///< the (damped) pseudo-inverse used, (dim M) x (dim Q); empty if none
+  int rank = -1;                                                  ///< rank of A_s
+  double sigma_min = std::numeric_limits<double>::quiet_NaN();    ///< smallest singular value of A_s
+  double condition = std::numeric_limits<double>::quiet_NaN();    ///< condition number of A_s
+  Eigen::MatrixXd A_pinv;  ///< the (damped) pseudo-inverse used, (dim M) x (dim s); empty if none
 };
 
-/// A controller turns measurements into tool velocities, one control period at a time:
-///   u = update(measurement)  -> 3 x M tool velocities (m/s) for the coming period
-///   applied(u_sent)          -> what was really sent (after saturation; zero on a fault)
-/// It never sees the plant's state. Targets are set with set_target (3 x Q, m).
+/// A controller turns the measured feature s into tool velocities, one period at a time:
+///   u = update(s, s_star, twin, t) -> 3 x M tool velocities (m/s) for the coming period
+///   applied(u_sent)                -> what the robots really received (after the safety
+///                                     filter; zero on a hold), once every period
+/// It reads the model twin (const) and never the object's state. s and s_star have
+/// dimension() values (for feature points: dim per point, stacked).
 class Controller {
  public:
   virtual ~Controller() = default;
   virtual std::string name() const = 0;
   virtual int num_tools() const = 0;
-  virtual int num_features() const = 0;
-  virtual void set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) = 0;
-  virtual Eigen::Matrix3Xd update(const Measurement& measurement) = 0;
-  virtual void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) = 0;
+  /// Size of s.
+  virtual int dimension() const = 0;
+  virtual Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                                  const ModelTwin& twin, double t) = 0;
+  virtual void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& /*u*/) {}
   virtual ControllerDiagnostics diagnostics() const { return {}; }
 };
 
@@ -47,7 +45,9 @@ struct PAOptions {
   bool feedforward = true;    ///< include -A^+ b (off: the ablation of Fig. 3.24)
   double pinv_damping = 0.0;  ///< mu of the damped pseudo-inverse A^T (A A^T + mu^2 I)^-1 (0: Moore-Penrose)
   double pinv_rel_tol = 1e-6; ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
-  JacobianOptions jacobian;   ///< rho (sub-steps per period), locality, threads
+  bool locality = true;       ///< tangent Jacobian: skip nodes the influence cannot reach (exact)
+  int threads = 1;            ///< tangent Jacobian: threads over the columns
+  double fd_velocity = 1e-5;  ///< finite_difference: tool-velocity perturbation, m/s
   bool finite_difference = false;  ///< A and b by finite differences of the model (ablation "pa_fd")
   /// A and b predict over this many control periods (rho x prediction_periods model steps)
   /// while the command is still recomputed every period. 1 is the thesis's (3.70); more is
@@ -56,40 +56,39 @@ struct PAOptions {
   int prediction_periods = 1;
 };
 
-/// The proposed approach (3.70): u = -lambda A^+ (x_f - x_f*) - A^+ b, with A and b from the
-/// controller's own MSM (tangent rollout). The model is advanced with the commands actually
-/// applied (applied()) and never reads the plant.
+/// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,
+/// with A_s = (ds/dx) A and b_s = (ds/dx) b, A and b of the twin's MSM over the coming period
+/// (tangent rollout; the clock gives the steps). For feature points ds/dx = I and this is
+/// (3.70) itself.
 class ProposedController : public Controller {
  public:
-  /// `model` has the tools as its manipulated nodes; `features` are its feature nodes.
-  ProposedController(std::shared_ptr<const Model> model, std::vector<int> features, PAOptions options = {});
+  /// `model`: the twin's model (tools as its manipulated nodes); `feature`: what is servoed.
+  ProposedController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature,
+                     const ControlClock& clock, PAOptions options = {});
 
   std::string name() const override {
     return options_.finite_difference ? "pa_fd" : options_.feedforward ? "pa" : "pa_no_b";
   }
   int num_tools() const override { return model_->num_manipulated(); }
-  int num_features() const override { return static_cast<int>(features_.size()); }
-  void set_target(const Eigen::Ref<const Eigen::Matrix3Xd>& target) override;
-  Eigen::Matrix3Xd update(const Measurement& measurement) override;
-  void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) override;
+  int dimension() const override { return feature_->dimension(); }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                          const ModelTwin& twin, double t) override;
   ControllerDiagnostics diagnostics() const override { return diag_; }
-
-  const Model& model() const { return *model_; }
-  const Data& data() const { return data_; }
-  /// Constraint forces f_c (4.6)-(4.7) on the model (N, 3 x N), held until replaced: the
-  /// hook through which perception corrects the model.
-  void set_constraint_forces(const Eigen::Ref<const Eigen::Matrix3Xd>& f) { data_.set_external_force(f); }
+  const PAOptions& options() const { return options_; }
+  /// A_s and b_s of the last update.
+  const DeformationJacobian& feature_jacobian() const { return Js_; }
 
  private:
   std::shared_ptr<const Model> model_;
-  Data data_;
-  std::vector<int> features_;
+  std::shared_ptr<const Feature> feature_;
   PAOptions options_;
   TangentJacobian jacobian_;
-  Eigen::Matrix3Xd target_;
-  bool has_target_ = false;
+  DeformationJacobian Js_;
   ControllerDiagnostics diag_;
 };
+
+/// Jacobian options of the PA's prediction: clock.model_steps() x prediction_periods steps.
+JacobianOptions prediction_options(const PAOptions& options, const ControlClock& clock);
 
 /// (Damped) pseudo-inverse of A by SVD: sigma / (sigma^2 + mu^2) on each singular value,
 /// singular values below rel_tol * sigma_max treated as zero when mu == 0.

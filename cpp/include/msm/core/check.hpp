@@ -25,6 +25,12 @@ std::string concat(const Args&... args) {
   (os << ... << args);
   return os.str();
 }
+/// `p` if it is not null; else std::invalid_argument(`what`). For member initialisers.
+template <typename P>
+P not_null(P p, const char* what) {
+  if (!p) throw std::invalid_argument(what);
+  return p;
+}
 }  // namespace detail
 
 }  // namespace msm

@@ -23,16 +23,32 @@ struct PeriodRecord {
   Eigen::Matrix3Xd reaction;   ///< 3 x M, N (empty if unknown)
   double max_stretch = std::numeric_limits<double>::quiet_NaN();
   bool saturated = false;      ///< a command was scaled down to max_tool_speed
+  /// What the safety filter did, a bit each (SafetyBits); 0: the command passed unchanged.
+  unsigned char safety = 0;
+  double slowdown = 1;         ///< object-protection factor applied (1: none)
+};
+
+/// Bits of PeriodRecord::safety.
+enum SafetyBits : unsigned char {
+  kSafetyHeld = 1,         ///< no usable command: zero twist
+  kSafetyNonFinite = 2,    ///< non-finite command or measurement
+  kSafetySaturated = 4,    ///< speed limit
+  kSafetyAccel = 8,        ///< acceleration limit
+  kSafetyHalted = 16,      ///< watchdog halt
+  kSafetyResumed = 32,     ///< first period after a halt
+  kSafetySlowed = 64,      ///< object protection
+  kSafetyOverrun = 128,    ///< the period's computation ended late
 };
 
 struct RunSummary {
-  std::string scenario, controller, end_reason;  ///< end_reason: converged | time_limit | diverged: ... | fault: ...
+  std::string scenario, controller, end_reason;  ///< end_reason: converged | time_limit | diverged: ... | fault: ... | safety: ... | error: ...
   bool converged = false;
   double time_to_converge_s = std::numeric_limits<double>::quiet_NaN();
   double initial_error_m = 0, final_error_m = 0;
   double max_tool_speed_mps = 0, max_reaction_force_N = 0, max_stretch_ratio = 0;
   double final_stretch_ratio = std::numeric_limits<double>::quiet_NaN();  ///< at the end of the run
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
+  int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters
   double wall_time_s = 0, realtime_factor = 0;
 };
 

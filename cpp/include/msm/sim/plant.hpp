@@ -1,11 +1,11 @@
 #pragma once
-/// @file The plant (the real object, or its stand-in) and the sensor of a cell.
+/// @file The simulated object (the plant): the truth of the simulated world. Only sim/, the
+/// cell's wiring, the logger's evaluation fields, the apps, the bindings and the tests see
+/// it; the controller, the features and perception see measurements.
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
 #include <memory>
-#include <optional>
-#include <random>
 #include <vector>
 
 #include "msm/model/model.hpp"
@@ -80,38 +80,6 @@ class SimulatedPlant : public Plant {
   std::shared_ptr<Model> free_;    ///< tools only (after the perturbations end)
   Data data_;
   Eigen::Matrix3Xd u_all_;
-};
-
-enum class NoiseType { kNone, kUniform, kGaussian };
-
-struct SensorOptions {
-  NoiseType noise = NoiseType::kNone;
-  double amplitude = 0.0;  ///< uniform: max |noise| per axis; gaussian: sigma per axis, m
-  double dropout = 0.0;    ///< probability that a measurement is missing
-  int latency = 0;         ///< periods of delay
-  std::uint64_t seed = 1;
-};
-
-/// Feature positions as a camera would give them.
-class Sensor {
- public:
-  virtual ~Sensor() = default;
-  virtual void reset() = 0;
-  /// A measurement of `truth` (3 x Q, m) taken at `time`, or nothing (lost).
-  virtual std::optional<Eigen::Matrix3Xd> measure(const Eigen::Matrix3Xd& truth, double time) = 0;
-};
-
-/// truth + noise (uniform or Gaussian), with dropouts and latency; seeded, deterministic.
-class SimulatedSensor : public Sensor {
- public:
-  explicit SimulatedSensor(SensorOptions options);
-  void reset() override;
-  std::optional<Eigen::Matrix3Xd> measure(const Eigen::Matrix3Xd& truth, double time) override;
-
- private:
-  SensorOptions options_;
-  std::mt19937_64 rng_;
-  std::vector<std::optional<Eigen::Matrix3Xd>> queue_;
 };
 
 }  // namespace msm

@@ -1,4 +1,4 @@
-#include "msm/cell/plant.hpp"
+#include "msm/sim/plant.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -134,37 +134,6 @@ Eigen::MatrixXd SimulatedPlant::true_jacobian(double duration) {
   for (size_t k = 0; k < held_.size(); ++k)  // all nodes of a tool share its velocity
     A.middleCols(dim * held_by_[k], dim) += A_nodes.middleCols(dim * k, dim);
   return A;
-}
-
-SimulatedSensor::SimulatedSensor(SensorOptions options) : options_(options) {
-  MSM_CHECK_ARG(options_.amplitude >= 0, "sensor.noise.amplitude must be >= 0 m, got ", options_.amplitude);
-  MSM_CHECK_ARG(options_.dropout >= 0 && options_.dropout < 1, "sensor.dropout must be in [0, 1), got ",
-                options_.dropout);
-  MSM_CHECK_ARG(options_.latency >= 0, "sensor.latency must be >= 0 periods, got ", options_.latency);
-  reset();
-}
-
-void SimulatedSensor::reset() {
-  rng_.seed(options_.seed);
-  queue_.clear();
-}
-
-std::optional<Eigen::Matrix3Xd> SimulatedSensor::measure(const Eigen::Matrix3Xd& truth, double /*time*/) {
-  Eigen::Matrix3Xd m = truth;
-  std::uniform_real_distribution<double> uni(-1.0, 1.0), coin(0.0, 1.0);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  for (Eigen::Index i = 0; i < m.size(); ++i) {
-    if (options_.noise == NoiseType::kUniform) m.data()[i] += options_.amplitude * uni(rng_);
-    if (options_.noise == NoiseType::kGaussian) m.data()[i] += options_.amplitude * gauss(rng_);
-  }
-  std::optional<Eigen::Matrix3Xd> out;
-  if (!(options_.dropout > 0 && coin(rng_) < options_.dropout)) out = m;
-  if (options_.latency == 0) return out;
-  queue_.push_back(out);
-  if (static_cast<int>(queue_.size()) <= options_.latency) return std::nullopt;  // nothing arrived yet
-  std::optional<Eigen::Matrix3Xd> delayed = queue_.front();
-  queue_.erase(queue_.begin());
-  return delayed;
 }
 
 }  // namespace msm

@@ -1,0 +1,455 @@
+// Bindings of the loop's stages (sensor, perception, model twin, features, controller,
+// safety, robots), each subclassable from Python (trampolines), so a user can write the loop
+// around their own camera and robot, or put a Python stage into the C++ loop.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "msm/controller/baselines.hpp"
+#include "msm/controller/controller.hpp"
+#include "msm/core/clock.hpp"
+#include "msm/features/feature.hpp"
+#include "msm/model/twin.hpp"
+#include "msm/perception/perception.hpp"
+#include "msm/robots/robot.hpp"
+#include "msm/safety/safety_filter.hpp"
+#include "msm/sensor/marker_noise.hpp"
+#include "msm/sensor/sensor.hpp"
+#include "numpy_eigen.hpp"
+
+namespace msm::py_bind {
+
+namespace {
+
+/// acquire(t) -> None (lost), an (Q, 3) array (valid, stamped t) or a Measurement.
+class PySensor : public Sensor {
+ public:
+  std::string name() const override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE(std::string, Sensor, name, );
+  }
+  void reset() override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE(void, Sensor, reset, );
+  }
+  Measurement acquire(double t) override {
+    py::gil_scoped_acquire gil;
+    const py::object r = call_override<Sensor>(this, "Sensor", "acquire", t);
+    if (r.is_none()) return Measurement{t, false, {}};
+    if (py::isinstance<Measurement>(r)) return r.cast<Measurement>();
+    return Measurement{t, true, points_result(r, -1, "Sensor", "acquire")};
+  }
+};
+
+/// update(measurement, twin) -> Percept, an (Q, 3) array of points, or None (no data).
+class PyPerception : public Perception {
+ public:
+  std::string name() const override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE(std::string, Perception, name, );
+  }
+  void reset() override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE(void, Perception, reset, );
+  }
+  PerceptionStatus update(const Measurement& m, ModelTwin& twin) override {
+    py::gil_scoped_acquire gil;
+    const py::object r = call_override<Perception>(this, "Perception", "update", m, py::cast(&twin, py::return_value_policy::reference));
+    percept_ = Percept{};
+    percept_.stamp = m.stamp;
+    if (r.is_none()) return PerceptionStatus::kNoData;
+    if (py::isinstance<Percept>(r)) percept_ = r.cast<Percept>();
+    else percept_ = Percept{m.stamp, true, points_result(r, -1, "Perception", "update")};
+    if (!percept_.valid) return PerceptionStatus::kNoData;
+    if (!percept_.points.allFinite()) {
+      percept_.valid = false;
+      return PerceptionStatus::kNonFinite;
+    }
+    return PerceptionStatus::kOk;
+  }
+  const Percept& percept() const override { return percept_; }
+
+ private:
+  Percept percept_;
+};
+
+class PyFeature : public Feature {
+ public:
+  std::string name() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<std::string>(call_override<Feature>(this, "Feature", "name"), "Feature", "name", "str");
+  }
+  int dimension() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Feature>(this, "Feature", "dimension"), "Feature", "dimension", "int");
+  }
+  int coords() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Feature>(this, "Feature", "coords"), "Feature", "coords", "int");
+  }
+  const std::vector<int>& nodes() const override {
+    py::gil_scoped_acquire gil;
+    nodes_ = cast_result<std::vector<int>>(call_override<Feature>(this, "Feature", "nodes"), "Feature", "nodes",
+                                           "a list of node indices");
+    return nodes_;
+  }
+  Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override {
+    py::gil_scoped_acquire gil;
+    return vector_result(call_override<Feature>(this, "Feature", "value", from_columns(Eigen::Matrix3Xd(x))), "value");
+  }
+  FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override {
+    py::gil_scoped_acquire gil;
+    const py::object r = call_override<Feature>(this, "Feature", "jacobian", from_columns(Eigen::Matrix3Xd(x)));
+    const Eigen::MatrixXd J = cast_result<Eigen::MatrixXd>(r, "Feature", "jacobian", "a 2-D array (dim s, coords*K)");
+    const int d = dimension();
+    if (J.rows() != d || J.cols() != coords() * x.cols())
+      throw std::runtime_error("msmpy.Feature.jacobian() must return shape (" + std::to_string(d) + ", " +
+                               std::to_string(coords() * x.cols()) + "), got (" + std::to_string(J.rows()) + ", " +
+                               std::to_string(J.cols()) + ")");
+    return J.sparseView();
+  }
+  Eigen::VectorXd measure(const Percept& p) const override {
+    py::gil_scoped_acquire gil;
+    return vector_result(call_override<Feature>(this, "Feature", "measure", p), "measure");
+  }
+
+ private:
+  Eigen::VectorXd vector_result(const py::object& r, const char* method) const {
+    const Eigen::VectorXd v = cast_result<Eigen::VectorXd>(r, "Feature", method, "a 1-D array of floats");
+    if (v.size() != dimension())
+      throw std::runtime_error(std::string("msmpy.Feature.") + method + "() must return " + std::to_string(dimension()) +
+                               " values (dimension()), got " + std::to_string(v.size()));
+    return v;
+  }
+  mutable std::vector<int> nodes_;
+};
+
+class PyController : public Controller {
+ public:
+  std::string name() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<std::string>(call_override<Controller>(this, "Controller", "name"), "Controller", "name", "str");
+  }
+  int num_tools() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Controller>(this, "Controller", "num_tools"), "Controller", "num_tools", "int");
+  }
+  int dimension() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Controller>(this, "Controller", "dimension"), "Controller", "dimension", "int");
+  }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                          const ModelTwin& twin, double t) override {
+    py::gil_scoped_acquire gil;
+    const py::object r = call_override<Controller>(this, "Controller", "update", Eigen::VectorXd(s),
+                                                   Eigen::VectorXd(s_star), py::cast(&twin, py::return_value_policy::reference), t);
+    return points_result(r, num_tools(), "Controller", "update");
+  }
+  void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) override {
+    py::gil_scoped_acquire gil;
+    if (py::get_override(static_cast<const Controller*>(this), "applied"))
+      call_override<Controller>(this, "Controller", "applied", from_columns(Eigen::Matrix3Xd(u)));
+  }
+};
+
+class PyRobot : public Robot {
+ public:
+  std::string name() const override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE(std::string, Robot, name, );
+  }
+  int num_tools() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Robot>(this, "Robot", "num_tools"), "Robot", "num_tools", "int");
+  }
+  void send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t) override {
+    py::gil_scoped_acquire gil;
+    call_override<Robot>(this, "Robot", "send", from_columns(Eigen::Matrix3Xd(twists)), t);
+  }
+  Eigen::Matrix3Xd tool_poses() const override {
+    py::gil_scoped_acquire gil;
+    return points_result(call_override<Robot>(this, "Robot", "tool_poses"), num_tools(), "Robot", "tool_poses");
+  }
+  Eigen::Matrix3Xd tool_forces() const override {
+    py::gil_scoped_acquire gil;
+    if (!py::get_override(static_cast<const Robot*>(this), "tool_forces")) return {};
+    const py::object r = call_override<Robot>(this, "Robot", "tool_forces");
+    if (r.is_none()) return {};
+    return points_result(r, num_tools(), "Robot", "tool_forces");
+  }
+  void reset() override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE(void, Robot, reset, );
+  }
+};
+
+py::array points_or_empty(const Eigen::Matrix3Xd& m) { return from_columns(m); }
+
+}  // namespace
+
+void bind_stages(py::module_& m) {
+  py::class_<ControlClock>(m, "ControlClock", R"doc(The one clock of a loop: controller dt (s), rho model steps per
+period (period = rho dt), the model's and the plant's sub-steps per dt. Immutable.)doc")
+      .def(py::init<double, int, int, int>(), py::arg("dt") = 1.5e-3, py::arg("rho") = 20, py::arg("model_substeps") = 1,
+           py::arg("plant_substeps") = 1)
+      .def_property_readonly("dt", &ControlClock::dt)
+      .def_property_readonly("rho", &ControlClock::rho)
+      .def_property_readonly("period", &ControlClock::period, "control period, s")
+      .def_property_readonly("model_substeps", &ControlClock::model_substeps)
+      .def_property_readonly("model_dt", &ControlClock::model_dt)
+      .def_property_readonly("model_steps", &ControlClock::model_steps, "twin steps per period")
+      .def_property_readonly("plant_substeps", &ControlClock::plant_substeps)
+      .def_property_readonly("plant_dt", &ControlClock::plant_dt)
+      .def("time", &ControlClock::time, py::arg("h"), "start time of period h, s")
+      .def("__repr__", [](const ControlClock& c) {
+        return "ControlClock(dt=" + std::to_string(c.dt()) + ", rho=" + std::to_string(c.rho()) + ", model_substeps=" +
+               std::to_string(c.model_substeps()) + ", plant_substeps=" + std::to_string(c.plant_substeps()) + ")";
+      });
+
+  py::class_<ModelTwin, std::shared_ptr<ModelTwin>>(m, "ModelTwin", R"doc(The model running beside the object (Model + Data +
+applied commands + constraint forces f_c). ModelTwin(model, clock): the model's dt must be
+clock.model_dt. advance(u) makes one control period with tools at u (M, 3) m/s.)doc")
+      .def(py::init<std::shared_ptr<const Model>, const ControlClock&>(), py::arg("model"), py::arg_v("clock", ControlClock(), "ControlClock()"))
+      .def_property_readonly("model", &ModelTwin::model_ptr)
+      .def_property_readonly("data", [](const ModelTwin& t) -> const Data& { return t.data(); },
+                             py::return_value_policy::reference_internal, "the twin's state (a view kept alive by the twin)")
+      .def_property_readonly("clock", &ModelTwin::clock)
+      .def_property_readonly("num_tools", &ModelTwin::num_tools)
+      .def_property_readonly("last_command", [](const ModelTwin& t) { return from_columns(t.last_command()); })
+      .def("positions", [](const ModelTwin& t, const std::vector<int>& nodes) { return from_columns(t.positions(nodes)); },
+           py::arg("nodes"), "(K, 3) positions of `nodes`, m (a copy)")
+      .def("set_constraint_forces", [](ModelTwin& t, const DoubleArray& f) {
+             t.set_constraint_forces(to_columns<Eigen::Matrix3Xd>(f, t.model().num_nodes(), "constraint forces f_c (N, 3)"));
+           }, py::arg("f"), "constraint forces f_c (4.6) in N, (N, 3), held until replaced")
+      .def_property_readonly("constraint_forces", [](const ModelTwin& t) { return from_columns(t.constraint_forces()); })
+      .def("advance", [](ModelTwin& t, const DoubleArray& u) {
+             const Eigen::Matrix3Xd uu = tool_velocities(u, t.num_tools());
+             py::gil_scoped_release release;
+             t.advance(uu);
+           }, py::arg("u"), "one control period with the tools at u (M, 3), m/s; DivergenceError on blow-up")
+      .def("reset", &ModelTwin::reset);
+
+  py::class_<Measurement>(m, "Measurement", "One acquisition: stamp (s), valid, markers (K, 3) m.")
+      .def(py::init([](double stamp, bool valid, const DoubleArray& markers) {
+             return Measurement{stamp, valid, markers.size() ? to_columns<Eigen::Matrix3Xd>(markers, -1, "markers")
+                                                             : Eigen::Matrix3Xd()};
+           }), py::arg("stamp"), py::arg("valid") = true, py::arg("markers") = DoubleArray())
+      .def_readwrite("stamp", &Measurement::stamp)
+      .def_readwrite("valid", &Measurement::valid)
+      .def_property("markers", [](const Measurement& x) { return from_columns(x.markers); },
+                    [](Measurement& x, const DoubleArray& a) { x.markers = to_columns<Eigen::Matrix3Xd>(a, -1, "markers"); });
+  py::class_<Sensor, PySensor, std::shared_ptr<Sensor>>(m, "Sensor", R"doc(Base class of a sensor (subclass it in Python).
+
+Implement acquire(t) -> None (nothing arrived), an (Q, 3) array of marker positions in m
+(valid, stamped t), or a Measurement; optionally reset() and name().)doc")
+      .def(py::init<>())
+      .def("name", &Sensor::name)
+      .def("reset", &Sensor::reset)
+      .def("acquire", &Sensor::acquire, py::arg("t"));
+  py::class_<SensorOptions>(m, "SensorOptions", "Simulated marker tracker: noise (none | uniform | gaussian), amplitude (m), "
+                                                "dropout probability, latency (periods), seed.")
+      .def(kwargs_init<SensorOptions>())
+      .def_property("noise", [](const SensorOptions& s) { return std::string(noise_name(s.noise)); },
+                    [](SensorOptions& s, const std::string& v) { s.noise = noise_type(v); })
+      .def_readwrite("amplitude", &SensorOptions::amplitude)
+      .def_readwrite("dropout", &SensorOptions::dropout)
+      .def_readwrite("latency", &SensorOptions::latency)
+      .def_readwrite("seed", &SensorOptions::seed);
+  py::class_<MarkerNoise>(m, "MarkerNoise", "Noise, dropouts and latency of a marker tracker, seeded: apply(truth (K, 3), t).")
+      .def(py::init<SensorOptions>(), py::arg("options"))
+      .def("apply", [](MarkerNoise& n, const DoubleArray& truth, double t) {
+             return n.apply(to_columns<Eigen::Matrix3Xd>(truth, -1, "truth"), t);
+           }, py::arg("truth"), py::arg("t"))
+      .def("reset", &MarkerNoise::reset);
+
+  py::class_<Percept>(m, "Percept", "What the features read: stamp (s), valid, points (Q, 3) m.")
+      .def(py::init([](const DoubleArray& points, double stamp, bool valid) {
+             return Percept{stamp, valid, to_columns<Eigen::Matrix3Xd>(points, -1, "points")};
+           }), py::arg("points"), py::arg("stamp") = 0.0, py::arg("valid") = true)
+      .def_readwrite("stamp", &Percept::stamp)
+      .def_readwrite("valid", &Percept::valid)
+      .def_property("points", [](const Percept& p) { return from_columns(p.points); },
+                    [](Percept& p, const DoubleArray& a) { p.points = to_columns<Eigen::Matrix3Xd>(a, -1, "points"); });
+  py::class_<Perception, PyPerception, std::shared_ptr<Perception>>(m, "Perception", R"doc(Base class of perception.
+
+update(measurement, twin) turns a Measurement into the percept (returns a Percept, an
+(Q, 3) array of feature points, or None for no data) and may correct the twin
+(twin.set_constraint_forces). percept() is the last result.)doc")
+      .def(py::init<>())
+      .def("name", &Perception::name)
+      .def("update", [](Perception& p, const Measurement& meas, ModelTwin& twin) {
+             return std::string(status_name(p.update(meas, twin)));
+           }, py::arg("measurement"), py::arg("twin"), "returns the status: ok | no data | non-finite measurement")
+      .def("percept", &Perception::percept);
+  py::class_<MarkerPerception, Perception, std::shared_ptr<MarkerPerception>>(m, "MarkerPerception",
+                                                                               "Marker q is feature point q (no twin correction).")
+      .def(py::init<int>(), py::arg("num_points"));
+
+  py::class_<Feature, PyFeature, std::shared_ptr<Feature>>(m, "Feature", R"doc(Base class of a feature s (ViSP's vpBasicFeature).
+
+Implement name(), dimension(), coords() (2 or 3), nodes() (the twin's nodes s depends on),
+value(x) with x (K, 3) the positions of nodes() -> (dim s,), jacobian(x) -> ds/dx
+(dim s, coords*K), measure(percept) -> (dim s,). The controller's A_s = (ds/dx) A.)doc")
+      .def(py::init<>())
+      .def("name", &Feature::name)
+      .def("dimension", &Feature::dimension)
+      .def("coords", &Feature::coords)
+      .def("nodes", &Feature::nodes)
+      .def("value", [](const Feature& f, const DoubleArray& x) {
+             return Eigen::VectorXd(f.value(to_columns<Eigen::Matrix3Xd>(x, -1, "x (K, 3)")));
+           }, py::arg("x"))
+      .def("jacobian", [](const Feature& f, const DoubleArray& x) {
+             return Eigen::MatrixXd(f.jacobian(to_columns<Eigen::Matrix3Xd>(x, -1, "x (K, 3)")));
+           }, py::arg("x"), "ds/dx as a dense (dim s, coords*K) array (a copy)")
+      .def("measure", &Feature::measure, py::arg("percept"));
+  py::class_<PointFeature, Feature, std::shared_ptr<PointFeature>>(m, "PointFeature", R"doc(Feature points (3.2): s = stacked
+positions of Q nodes (dim per point), ds/dx = I. PointFeature(dim, nodes).)doc")
+      .def(py::init<int, std::vector<int>>(), py::arg("dim"), py::arg("nodes"));
+
+  py::class_<ControllerDiagnostics>(m, "ControllerDiagnostics", "rank, sigma_min, condition of A_s; A_pinv used.")
+      .def_readonly("rank", &ControllerDiagnostics::rank)
+      .def_readonly("sigma_min", &ControllerDiagnostics::sigma_min)
+      .def_readonly("condition", &ControllerDiagnostics::condition)
+      .def_readonly("A_pinv", &ControllerDiagnostics::A_pinv);
+  py::class_<Controller, PyController, std::shared_ptr<Controller>>(m, "Controller", R"doc(Base class of a controller.
+
+Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twin, t) ->
+(M, 3) tool velocities in m/s; optionally applied(u) (what the robots received).)doc")
+      .def(py::init<>())
+      .def("name", &Controller::name)
+      .def("num_tools", &Controller::num_tools)
+      .def("dimension", &Controller::dimension)
+      .def("update", [](Controller& c, const Eigen::VectorXd& s, const Eigen::VectorXd& s_star, const ModelTwin& twin,
+                        double t) {
+             Eigen::Matrix3Xd u;
+             {
+               py::gil_scoped_release release;
+               u = c.update(s, s_star, twin, t);
+             }
+             return from_columns(u);
+           }, py::arg("s"), py::arg("s_star"), py::arg("twin"), py::arg("t") = 0.0,
+           "(M, 3) tool velocities, m/s, for the coming period")
+      .def("applied", [](Controller& c, const DoubleArray& u) { c.applied(tool_velocities(u, c.num_tools())); }, py::arg("u"))
+      .def("diagnostics", &Controller::diagnostics);
+  py::class_<PAOptions>(m, "PAOptions", R"doc(Options of the proposed approach (3.70): gain lambda (1/s),
+feedforward (-A^+ b), pinv_damping mu, pinv_rel_tol, locality, threads, finite_difference,
+fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)). PAOptions(gain=0.7, ...).)doc")
+      .def(kwargs_init<PAOptions>())
+      .def_readwrite("gain", &PAOptions::gain)
+      .def_readwrite("feedforward", &PAOptions::feedforward)
+      .def_readwrite("pinv_damping", &PAOptions::pinv_damping)
+      .def_readwrite("pinv_rel_tol", &PAOptions::pinv_rel_tol)
+      .def_readwrite("locality", &PAOptions::locality)
+      .def_readwrite("threads", &PAOptions::threads)
+      .def_readwrite("finite_difference", &PAOptions::finite_difference)
+      .def_readwrite("fd_velocity", &PAOptions::fd_velocity)
+      .def_readwrite("prediction_periods", &PAOptions::prediction_periods,
+                     "A and b predict over this many control periods (1: the thesis's (3.70))");
+  py::class_<ProposedController, Controller, std::shared_ptr<ProposedController>>(m, "ProposedController", R"doc(The proposed
+approach (3.70)/(5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s with A and b of the twin.
+ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)doc")
+      .def(py::init<std::shared_ptr<const Model>, std::shared_ptr<const Feature>, const ControlClock&, PAOptions>(),
+           py::arg("model"), py::arg("feature"), py::arg_v("clock", ControlClock(), "ControlClock()"), py::arg_v("options", PAOptions(), "PAOptions()"))
+      .def_property_readonly("options", &ProposedController::options)
+      .def_property_readonly("A", [](const ProposedController& c) { return c.feature_jacobian().A; }, "A_s of the last update")
+      .def_property_readonly("b", [](const ProposedController& c) { return c.feature_jacobian().b; }, "b_s of the last update");
+  py::class_<EstimatorOptions>(m, "EstimatorOptions", "Options of the model-free estimators (see baselines.hpp).")
+      .def(kwargs_init<EstimatorOptions>())
+      .def_property("kind",
+                    [](const EstimatorOptions& o) {
+                      return std::string(o.kind == EstimatorKind::kBroyden ? "broyden" : o.kind == EstimatorKind::kLocalLS ? "local_ls" : "wls");
+                    },
+                    [](EstimatorOptions& o, const std::string& k) {
+                      MSM_CHECK_ARG(k == "broyden" || k == "local_ls" || k == "wls", "kind: expected broyden | local_ls | wls, got '", k, "'");
+                      o.kind = k == "broyden" ? EstimatorKind::kBroyden : k == "local_ls" ? EstimatorKind::kLocalLS : EstimatorKind::kWLS;
+                    })
+      .def_readwrite("dim", &EstimatorOptions::dim)
+      .def_readwrite("gain", &EstimatorOptions::gain)
+      .def_readwrite("period", &EstimatorOptions::period)
+      .def_readwrite("explore_speed", &EstimatorOptions::explore_speed)
+      .def_readwrite("explore_periods", &EstimatorOptions::explore_periods)
+      .def_readwrite("explore_settle", &EstimatorOptions::explore_settle)
+      .def_readwrite("alpha", &EstimatorOptions::alpha)
+      .def_readwrite("window", &EstimatorOptions::window)
+      .def_readwrite("horizon", &EstimatorOptions::horizon)
+      .def_readwrite("excitation", &EstimatorOptions::excitation)
+      .def_readwrite("forgetting", &EstimatorOptions::forgetting)
+      .def_readwrite("confidence", &EstimatorOptions::confidence)
+      .def_readwrite("min_motion", &EstimatorOptions::min_motion)
+      .def_readwrite("pinv_damping", &EstimatorOptions::pinv_damping);
+  py::class_<EstimatedJacobianController, Controller, std::shared_ptr<EstimatedJacobianController>>(
+      m, "EstimatedJacobianController", "Broyden / local LS / WLS baselines: EstimatedJacobianController(num_tools, num_points, options).")
+      .def(py::init<int, int, EstimatorOptions>(), py::arg("num_tools"), py::arg("num_points"), py::arg("options"))
+      .def_property_readonly("jacobian", &EstimatedJacobianController::jacobian);
+  py::class_<PidOptions>(m, "PidOptions", "PID (4.8): kp (1/s), ki (1/s^2), kd, period (s), dim.")
+      .def(kwargs_init<PidOptions>())
+      .def_readwrite("kp", &PidOptions::kp)
+      .def_readwrite("ki", &PidOptions::ki)
+      .def_readwrite("kd", &PidOptions::kd)
+      .def_readwrite("period", &PidOptions::period)
+      .def_readwrite("dim", &PidOptions::dim);
+  py::class_<PidController, Controller, std::shared_ptr<PidController>>(m, "PidController", "PidController(num_tools, num_points, options); needs M = Q.")
+      .def(py::init<int, int, PidOptions>(), py::arg("num_tools"), py::arg("num_points"), py::arg("options"));
+  m.def("pseudo_inverse", &pseudo_inverse, py::arg("A"), py::arg("mu") = 0.0, py::arg("rel_tol") = 1e-6,
+        "(damped) pseudo-inverse by SVD");
+
+  py::class_<SafetyOptions>(m, "SafetyOptions", R"doc(The safety layer: max_speed (m/s, <= 0.25), keep_direction,
+max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
+force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults.)doc")
+      .def(kwargs_init<SafetyOptions>())
+      .def_readwrite("max_speed", &SafetyOptions::max_speed)
+      .def_readwrite("keep_direction", &SafetyOptions::keep_direction)
+      .def_readwrite("max_acceleration", &SafetyOptions::max_acceleration)
+      .def_readwrite("watchdog_periods", &SafetyOptions::watchdog_periods)
+      .def_readwrite("stretch_soft", &SafetyOptions::stretch_soft)
+      .def_readwrite("stretch_hard", &SafetyOptions::stretch_hard)
+      .def_readwrite("force_soft", &SafetyOptions::force_soft)
+      .def_readwrite("force_hard", &SafetyOptions::force_hard)
+      .def_readwrite("max_overruns", &SafetyOptions::max_overruns)
+      .def_readwrite("max_faults", &SafetyOptions::max_faults);
+  py::class_<SafetyOutcome>(m, "SafetyOutcome", "What the filter did this period; command (M, 3) m/s.")
+      .def_property_readonly("command", [](const SafetyOutcome& o) { return from_columns(o.command); })
+      .def_readonly("held", &SafetyOutcome::held)
+      .def_readonly("non_finite", &SafetyOutcome::non_finite)
+      .def_readonly("saturated", &SafetyOutcome::saturated)
+      .def_readonly("accel_limited", &SafetyOutcome::accel_limited)
+      .def_readonly("halted", &SafetyOutcome::halted)
+      .def_readonly("resumed", &SafetyOutcome::resumed)
+      .def_readonly("slowdown", &SafetyOutcome::slowdown)
+      .def_readonly("stop", &SafetyOutcome::stop);
+  py::class_<SafetyFilter, std::shared_ptr<SafetyFilter>>(m, "SafetyFilter", R"doc(The filter between controller and robots.
+filter(command (M, 3) or None, t, measured, stamp, twin=None, tool_forces=None, overrun=False).)doc")
+      .def(py::init<SafetyOptions, const ControlClock&, int>(), py::arg("options"), py::arg("clock"), py::arg("num_tools"))
+      .def("filter", [](SafetyFilter& f, const py::object& command, double t, bool measured, double stamp,
+                        const ModelTwin* twin, const py::object& tool_forces, bool overrun, bool non_finite) {
+             SafetyInput in;
+             in.time = t;
+             in.measured = measured;
+             in.stamp = stamp;
+             in.twin = twin;
+             in.overrun = overrun;
+             in.non_finite = non_finite;
+             if (!tool_forces.is_none()) in.tool_forces = to_columns<Eigen::Matrix3Xd>(tool_forces.cast<DoubleArray>(), -1, "tool_forces");
+             if (command.is_none()) return f.filter(nullptr, in);
+             const Eigen::Matrix3Xd u = to_columns<Eigen::Matrix3Xd>(command.cast<DoubleArray>(), -1, "command (M, 3)");
+             return f.filter(&u, in);
+           }, py::arg("command"), py::arg("t"), py::arg("measured") = true, py::arg("stamp") = 0.0, py::arg("twin") = nullptr,
+           py::arg("tool_forces") = py::none(), py::arg("overrun") = false, py::arg("non_finite") = false)
+      .def("reset", &SafetyFilter::reset)
+      .def_property_readonly("options", &SafetyFilter::options);
+
+  py::class_<Robot, PyRobot, std::shared_ptr<Robot>>(m, "Robot", R"doc(Base class of the robots of a cell (subclass in Python).
+
+Implement num_tools(), send(twists (M, 3) m/s, t) and tool_poses() -> (M, 3) m; optionally
+tool_forces() -> (M, 3) N or None, reset(), name().)doc")
+      .def(py::init<>())
+      .def("name", &Robot::name)
+      .def("num_tools", &Robot::num_tools)
+      .def("send", [](Robot& r, const DoubleArray& u, double t) { r.send(tool_velocities(u, r.num_tools()), t); },
+           py::arg("twists"), py::arg("t"))
+      .def("tool_poses", [](const Robot& r) { return from_columns(r.tool_poses()); })
+      .def("tool_forces", [](const Robot& r) { return points_or_empty(r.tool_forces()); })
+      .def("stop", &Robot::stop, py::arg("t"))
+      .def("reset", &Robot::reset);
+}
+
+}  // namespace msm::py_bind

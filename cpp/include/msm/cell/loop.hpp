@@ -1,0 +1,71 @@
+#pragma once
+/// @file The closed loop of a cell as a chain of stages, one control period at a time:
+///
+///   sensor.acquire(t) -> perception.update(measurement, twin) -> s = feature.measure(percept)
+///   -> u = controller.update(s, s*, twin, t) -> safety.filter(u) -> robot.send(u_safe)
+///   -> twin.advance(u_safe), controller.applied(u_safe) -> [simulated world: advance]
+///   -> logger.record(period)
+///
+/// with stop criteria, fault handling and logging. Each stage is an interface of its own
+/// folder; the loop only wires them.
+#include <Eigen/Core>
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "msm/controller/controller.hpp"
+#include "msm/core/clock.hpp"
+#include "msm/features/feature.hpp"
+#include "msm/log/run_log.hpp"
+#include "msm/model/twin.hpp"
+#include "msm/perception/perception.hpp"
+#include "msm/robots/robot.hpp"
+#include "msm/safety/safety_filter.hpp"
+#include "msm/sensor/sensor.hpp"
+#include "msm/sim/world.hpp"
+
+namespace msm {
+
+struct RunOptions {
+  double duration = 20.0;            ///< time limit, s
+  double converge_threshold = 1e-3;  ///< every feature point's measured error under this, m...
+  double converge_hold = 0.5;        ///< ...for this long, s
+  double diverge_error = 0.5;        ///< error norm above this stops the run as diverged, m
+  int log_nodes_every = 0;           ///< plant node positions every N periods (0: never)
+  bool stability_check = false;      ///< compute the plant's A and the margin of (3.72) (simulation)
+  double progress_every = 0.0;       ///< print progress every this many simulated s (0: quiet)
+};
+
+/// The stages of one loop. All are required; the twin is shared with the controller (read)
+/// and perception (corrected).
+struct Stages {
+  std::shared_ptr<Sensor> sensor;
+  std::shared_ptr<Perception> perception;
+  std::shared_ptr<ModelTwin> twin;
+  std::shared_ptr<const Feature> feature;
+  std::shared_ptr<Controller> controller;
+  std::shared_ptr<SafetyFilter> safety;
+  std::shared_ptr<Robot> robot;
+};
+
+/// Checks that the stages fit together (tools, feature dimension, points); the message names
+/// both stages.
+void check_stages(const Stages& stages, const Eigen::Matrix3Xd& target);
+
+/// Monotonic wall clock in s; replaceable in tests (overruns are never judged on the real
+/// clock in a test).
+using WallClock = std::function<double()>;
+
+/// Runs the loop until converged, diverged, stopped by the safety layer, interrupted
+/// (`stop` set), a fault, an error, or the time limit. `target`: 3 x Q target points (m);
+/// s* = feature.target(target). `world`: the simulated world (nullptr on a real cell),
+/// advanced after every send and read only for the log's evaluation fields (truth, true
+/// error, reaction, stretch, the plant's A). Every exception is caught: the tools get a
+/// zero twist, the logger keeps every finished period and the summary says why
+/// (end_reason "error: <message>").
+RunSummary run_loop(Stages& stages, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& options,
+                    SimWorld* world = nullptr, RunLogger* logger = nullptr, const std::string& scenario = "",
+                    const std::atomic<bool>* stop = nullptr, WallClock wall_clock = {});
+
+}  // namespace msm

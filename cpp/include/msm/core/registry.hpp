@@ -1,0 +1,57 @@
+#pragma once
+/// @file A registry of stage implementations keyed by the config's `type`: adding a
+/// controller, a feature, a sensor or a robot registers a factory and touches no switch.
+#include <functional>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace msm {
+
+/// Factories of `Base` taking `Args...`, keyed by type name.
+template <typename Base, typename... Args>
+class Registry {
+ public:
+  using Factory = std::function<std::shared_ptr<Base>(Args...)>;
+  /// `what` names the config key in errors, e.g. "controller.type".
+  explicit Registry(std::string what) : what_(std::move(what)) {}
+
+  /// Adds (or replaces) the factory of `type`.
+  void add(const std::string& type, Factory factory, std::string doc = "") {
+    factories_[type] = Entry{std::move(factory), std::move(doc)};
+  }
+  bool has(const std::string& type) const { return factories_.count(type) > 0; }
+  std::vector<std::string> types() const {
+    std::vector<std::string> t;
+    for (const auto& kv : factories_) t.push_back(kv.first);
+    return t;
+  }
+  const std::string& doc(const std::string& type) const { return entry(type).doc; }
+  /// Builds a `type`; an unknown type is a std::invalid_argument listing the registered ones.
+  std::shared_ptr<Base> make(const std::string& type, Args... args) const {
+    return entry(type).factory(std::forward<Args>(args)...);
+  }
+  std::string list() const {
+    std::string s;
+    for (const auto& kv : factories_) s += (s.empty() ? "" : " | ") + kv.first;
+    return s;
+  }
+
+ private:
+  struct Entry {
+    Factory factory;
+    std::string doc;
+  };
+  const Entry& entry(const std::string& type) const {
+    const auto it = factories_.find(type);
+    if (it == factories_.end())
+      throw std::invalid_argument(what_ + ": unknown type '" + type + "' (registered: " + list() + ")");
+    return it->second;
+  }
+  std::string what_;
+  std::map<std::string, Entry> factories_;
+};
+
+}  // namespace msm

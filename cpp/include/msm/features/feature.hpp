@@ -1,0 +1,63 @@
+#pragma once
+/// @file A feature of the object's configuration: a value s, its dimension, and its
+/// Jacobian ds/dx with respect to the twin's node positions (ViSP's vpBasicFeature: a value
+/// and its interaction matrix). The controller's interaction matrix is then
+///   A_s = (ds/dx) A,   b_s = (ds/dx) b                                     (5.9), (5.31)
+/// with A and b of (3.69) computed for the feature's nodes().
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <string>
+#include <vector>
+
+#include "msm/perception/perception.hpp"
+
+namespace msm {
+
+/// ds/dx: dimension() rows, dim * nodes().size() columns (x, y[, z] per node).
+using FeatureJacobian = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+class Feature {
+ public:
+  virtual ~Feature() = default;
+  virtual std::string name() const = 0;
+  /// Size of s.
+  virtual int dimension() const = 0;
+  /// Coordinates per node the feature reads (the model's dim: 2 for planar objects).
+  virtual int coords() const = 0;
+  /// The twin's nodes s depends on, in the order of x's columns below.
+  virtual const std::vector<int>& nodes() const = 0;
+  /// s at node positions x (3 x K, the positions of nodes(), m).
+  virtual Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const = 0;
+  /// ds/dx at x (3 x K): dimension() x (coords() K), sparse.
+  virtual FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const = 0;
+  /// s as measured: from the percept (the observed points, camera frame).
+  virtual Eigen::VectorXd measure(const Percept& percept) const = 0;
+  /// s of the target points (3 x K, m), i.e. s* for a target given as positions.
+  Eigen::VectorXd target(const Eigen::Ref<const Eigen::Matrix3Xd>& points) const { return value(points); }
+};
+
+/// Feature points (3.2): s = (x_1, y_1[, z_1], ..., x_Q, ...), the stacked positions of Q
+/// nodes; ds/dx = I. Point q of the percept is node q.
+class PointFeature : public Feature {
+ public:
+  /// `dim`: 2 or 3; `nodes`: the twin's feature nodes.
+  PointFeature(int dim, std::vector<int> nodes);
+  std::string name() const override { return "points"; }
+  int dimension() const override { return dim_ * static_cast<int>(nodes_.size()); }
+  int coords() const override { return dim_; }
+  const std::vector<int>& nodes() const override { return nodes_; }
+  Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
+  FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
+  Eigen::VectorXd measure(const Percept& percept) const override;
+
+ private:
+  int dim_;
+  std::vector<int> nodes_;
+};
+
+/// Stacks the first `dim` coordinates of each column of `points` (3 x K) into a vector.
+Eigen::VectorXd stack_points(const Eigen::Ref<const Eigen::Matrix3Xd>& points, int dim);
+/// The inverse: a vector of dim per point into 3 x K (the rest zero).
+Eigen::Matrix3Xd unstack_points(const Eigen::Ref<const Eigen::VectorXd>& v, int dim);
+
+}  // namespace msm

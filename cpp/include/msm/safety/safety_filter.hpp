@@ -1,0 +1,87 @@
+#pragma once
+/// @file The safety layer between the controller and the robots. Every period it takes the
+/// controller's command (or none) and what the cell knows (the measurement's stamp, the
+/// twin, the tool forces, whether the period was computed late) and returns the command the
+/// robots may receive, with what it did.
+#include <Eigen/Core>
+#include <string>
+
+#include "msm/core/clock.hpp"
+#include "msm/model/twin.hpp"
+
+namespace msm {
+
+struct SafetyOptions {
+  /// ISO 10218-1's reduced speed: no config may raise a tool's speed limit above it, m/s.
+  static constexpr double kHardSpeedCap = 0.25;
+  double max_speed = 0.05;       ///< per-tool speed limit (tools.max_speed), m/s, <= kHardSpeedCap
+  /// true: a command over the limit is scaled by one factor for every tool, so its
+  /// direction is kept; false: each tool clipped on its own (changes the direction).
+  bool keep_direction = false;
+  double max_acceleration = 0;   ///< limit on |u_k - u_(k-1)| / period per tool, m/s^2 (0: off)
+  int watchdog_periods = 3;      ///< no fresh measurement (by stamp) for this many periods: halt
+  double stretch_soft = 0;       ///< twin spring stretch L / l0 above which tools slow down (0: off)
+  double stretch_hard = 0;       ///< ... at which they stop and the run ends (0: off)
+  double force_soft = 0;         ///< reaction force at a tool above which tools slow down, N (0: off)
+  double force_hard = 0;         ///< ... at which they stop and the run ends, N (0: off)
+  int max_overruns = 0;          ///< late periods in a row that halt the run (0: count only)
+  int max_faults = 10;           ///< non-finite commands or measurements in a row that end the run
+};
+
+/// What the cell knows this period, besides the command.
+struct SafetyInput {
+  double time = 0;               ///< start of the period, s
+  bool measured = false;         ///< a valid, finite percept this period
+  bool non_finite = false;       ///< the measurement held a non-finite value
+  double stamp = 0;              ///< its stamp, s (when measured)
+  const ModelTwin* twin = nullptr;   ///< for the stretch limit (may be null)
+  Eigen::Matrix3Xd tool_forces;  ///< 3 x M reaction forces at the tools, N (empty: unknown)
+  bool overrun = false;          ///< the previous period's computation ended late
+};
+
+/// What the filter did (each flag true when it acted this period).
+struct SafetyOutcome {
+  Eigen::Matrix3Xd command;      ///< 3 x M, m/s: what the robots may receive
+  bool held = false;             ///< no usable command (lost or non-finite): zero twist
+  bool non_finite = false;       ///< the command or the measurement was non-finite
+  bool saturated = false;        ///< scaled down to the speed limit
+  bool accel_limited = false;    ///< changed by the acceleration limit
+  bool halted = false;           ///< watchdog: no fresh measurement, zero twist
+  bool resumed = false;          ///< first period after a halt: zero twist, then ramps from zero
+  double slowdown = 1;           ///< factor from the object-protection soft limits (1: none)
+  std::string stop;              ///< non-empty: the run must end (hard limit, faults, overruns)
+};
+
+struct SafetyCounters {
+  int held = 0, non_finite = 0, saturated = 0, accel_limited = 0, halted = 0, slowed = 0, overruns = 0;
+};
+
+class SafetyFilter {
+ public:
+  /// Checks the options (messages name the safety.* / tools.* key).
+  SafetyFilter(SafetyOptions options, const ControlClock& clock, int num_tools);
+  /// `command`: the controller's output (3 x M) or nullptr when there is none this period.
+  SafetyOutcome filter(const Eigen::Matrix3Xd* command, const SafetyInput& in);
+  void reset();
+  const SafetyOptions& options() const { return o_; }
+  const SafetyCounters& counters() const { return n_; }
+  /// The last command let through (zero at start and after a halt).
+  const Eigen::Matrix3Xd& last_command() const { return last_; }
+
+ private:
+  SafetyOptions o_;
+  ControlClock clock_;
+  int M_;
+  Eigen::Matrix3Xd last_;
+  double last_fresh_stamp_;
+  double last_fresh_time_;
+  bool halted_ = false;
+  int faults_in_row_ = 0, overruns_in_row_ = 0;
+  SafetyCounters n_;
+};
+
+/// The protection factor of a soft / hard limit pair at `value`: 1 below soft, falling
+/// linearly to 0 at hard (0 = off for either gives 1).
+double protection_factor(double value, double soft, double hard);
+
+}  // namespace msm

@@ -1,0 +1,44 @@
+#pragma once
+/// @file The imperfections of a marker tracker: noise, dropouts, latency. Applied by the
+/// simulated camera (sim/) to the true marker positions; seeded and deterministic.
+#include <Eigen/Core>
+#include <cstdint>
+#include <deque>
+#include <random>
+
+#include "msm/sensor/sensor.hpp"
+
+namespace msm {
+
+enum class NoiseType { kNone, kUniform, kGaussian };
+
+struct SensorOptions {
+  NoiseType noise = NoiseType::kNone;
+  double amplitude = 0.0;  ///< uniform: max |noise| per axis; gaussian: sigma per axis, m
+  double dropout = 0.0;    ///< probability that a measurement is missing
+  int latency = 0;         ///< periods of delay
+  std::uint64_t seed = 1;
+};
+
+/// "none" | "uniform" | "gaussian" and back; an unknown name is an error naming sensor.noise.
+const char* noise_name(NoiseType t);
+NoiseType noise_type(const std::string& name);
+
+class MarkerNoise {
+ public:
+  /// Checks the options (the message names the sensor.* key).
+  explicit MarkerNoise(SensorOptions options);
+  void reset();
+  /// The measurement a tracker gives at time t of markers truly at `truth` (3 x K, m): noise
+  /// on every coordinate, then a dropout draw, then `latency` periods of delay (the stamp is
+  /// the time the data was taken).
+  Measurement apply(const Eigen::Matrix3Xd& truth, double t);
+  const SensorOptions& options() const { return options_; }
+
+ private:
+  SensorOptions options_;
+  std::mt19937_64 rng_;
+  std::deque<Measurement> queue_;
+};
+
+}  // namespace msm

@@ -1,0 +1,265 @@
+// Building a simulated cell from a config: meshes, the clock, the world, and every stage
+// through its registry.
+#include <algorithm>
+#include <cmath>
+
+#include "msm/cell/config.hpp"
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+namespace {
+
+Mesh make_mesh(const ObjectConfig& o, int nodes, const char* which) {
+  try {
+    if (o.shape == "block") return make_block(o.size, nodes);
+    if (o.shape == "disc") return make_disc(o.radius, nodes);
+    if (o.shape == "chain") return make_chain(nodes, o.length);
+    if (o.shape == "hemisphere") return make_hemisphere(o.radius, nodes);
+    return read_tetgen(o.file);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(which) + ".nodes / object: " + e.what());
+  }
+}
+
+std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points) {
+  std::vector<int> nodes;
+  for (Eigen::Index i = 0; i < points.cols(); ++i) nodes.push_back(nearest_node(mesh, points.col(i)));
+  return nodes;
+}
+
+void check_distinct(const std::vector<int>& tools, const std::vector<int>& features, const char* mesh) {
+  for (size_t a = 0; a < tools.size(); ++a) {
+    for (size_t b = a + 1; b < tools.size(); ++b)
+      MSM_CHECK_ARG(tools[a] != tools[b], "tools.points[", a, "] and [", b, "] map to the same ", mesh, " node ",
+                    tools[a], ": move them apart or refine the mesh");
+    for (size_t q = 0; q < features.size(); ++q)
+      MSM_CHECK_ARG(tools[a] != features[q], "tools.points[", a, "] and features.points[", q, "] map to the same ",
+                    mesh, " node ", tools[a]);
+  }
+}
+
+ModelParams scaled(const MsmConfig& m) {
+  ModelParams p = m.params;
+  p.stiffness *= m.stiffness_factor;
+  p.damping *= m.damping_factor;
+  return p;
+}
+
+/// Steps of dt / n needed for `params` to be stable on `mesh` (>= 1).
+int substeps_for(const Mesh& mesh, ModelParams params, double dt) {
+  params.dt = dt;
+  return std::max(1, static_cast<int>(std::ceil(dt / max_stable_time_step(mesh, params) - 1e-12)));
+}
+
+template <typename R>
+R& with_builtins(R& r, void (*add)(R&)) {
+  static bool done = false;  // function-local statics below make this once per registry
+  if (!done) {
+    done = true;
+    add(r);
+  }
+  return r;
+}
+
+void add_controllers(ControllerRegistry& r) {
+  const auto pa = [](bool feedforward_allowed, bool fd) {
+    return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+      PAOptions o = c.pa;
+      o.feedforward = c.pa.feedforward && feedforward_allowed;
+      o.finite_difference = fd;
+      return std::make_shared<ProposedController>(ctx.model, ctx.feature, ctx.clock, o);
+    };
+  };
+  r.add("pa", pa(true, false), "the proposed approach (3.70): A and b of the twin (tangent rollout)");
+  r.add("pa_no_b", pa(false, false), "the PA without the feed-forward term b (Fig. 3.24's ablation)");
+  r.add("pa_fd", pa(true, true), "the PA with A and b by finite differences of the twin");
+  const auto estimator = [](EstimatorKind kind) {
+    return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+      EstimatorOptions est = c.estimator;
+      est.kind = kind;
+      est.gain = c.pa.gain;
+      est.period = ctx.clock.period();
+      est.dim = ctx.model->dim();
+      est.pinv_damping = c.pa.pinv_damping;
+      return std::make_shared<EstimatedJacobianController>(ctx.num_tools, ctx.num_points, est);
+    };
+  };
+  r.add("broyden", estimator(EstimatorKind::kBroyden), "Broyden update of an explored Jacobian (Navarro-Alarcon 2013)");
+  r.add("local_ls", estimator(EstimatorKind::kLocalLS), "local least squares over a window (Zhu 2018)");
+  r.add("wls", estimator(EstimatorKind::kWLS), "weighted least squares with a confidence criterion (Lagneau 2020)");
+  r.add(
+      "pid",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        PidOptions pid = c.pid;
+        pid.period = ctx.clock.period();
+        pid.dim = ctx.model->dim();
+        try {
+          return std::make_shared<PidController>(ctx.num_tools, ctx.num_points, pid);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(std::string("controller: ") + e.what());
+        }
+      },
+      "tool l driven by the error of feature point l, (4.8)");
+}
+
+void add_features(FeatureRegistry& r) {
+  r.add(
+      "points",
+      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Feature> {
+        return std::make_shared<PointFeature>(ctx.model->dim(), ctx.model_features);
+      },
+      "feature points: s = stacked positions (3.2)");
+}
+
+void add_sensors(SensorRegistry& r) {
+  r.add(
+      "markers",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type markers: the simulated camera needs the simulated world");
+        return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
+      },
+      "simulated marker tracker: true positions + noise, dropouts, latency");
+}
+
+void add_perceptions(PerceptionRegistry& r) {
+  r.add(
+      "markers",
+      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        return std::make_shared<MarkerPerception>(ctx.num_points);
+      },
+      "marker q is feature point q; the twin runs open loop");
+}
+
+void add_robots(RobotRegistry& r) {
+  r.add(
+      "kinematic",
+      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
+        MSM_CHECK_ARG(ctx.world != nullptr, "robots.type kinematic: the simulated tools need the simulated world");
+        return std::make_shared<KinematicTools>(ctx.world);
+      },
+      "simulated kinematic tools holding the plant");
+}
+
+}  // namespace
+
+ControllerRegistry& controller_registry() {
+  static ControllerRegistry r("controller.type");
+  return with_builtins(r, &add_controllers);
+}
+FeatureRegistry& feature_registry() {
+  static FeatureRegistry r("features.type");
+  return with_builtins(r, &add_features);
+}
+SensorRegistry& sensor_registry() {
+  static SensorRegistry r("sensor.type");
+  return with_builtins(r, &add_sensors);
+}
+PerceptionRegistry& perception_registry() {
+  static PerceptionRegistry r("perception.type");
+  return with_builtins(r, &add_perceptions);
+}
+RobotRegistry& robot_registry() {
+  static RobotRegistry r("robots.type");
+  return with_builtins(r, &add_robots);
+}
+
+ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh& plant_mesh) {
+  const double dt = c.clock.dt;
+  MSM_CHECK_ARG(std::isfinite(dt) && dt > 0, "controller.dt must be > 0 s, got ", dt);
+  // The controller's model sub-steps when its parameters are unstable at controller.dt (a
+  // stiff or light model): its steps per period grow by the same factor, the period stays.
+  const int model_sub = substeps_for(model_mesh, scaled(c.model), dt);
+  // The plant: automatic (the largest stable sub-step dividing dt) or plant.dt.
+  int plant_sub = 1;
+  if (c.plant.params.dt == 0) {
+    plant_sub = substeps_for(plant_mesh, scaled(c.plant), dt);
+  } else {
+    const double sub = dt / c.plant.params.dt;
+    MSM_CHECK_ARG(std::abs(sub - std::round(sub)) < 1e-9 && std::round(sub) >= 1, "plant.dt = ", c.plant.params.dt,
+                  " s must divide controller.dt = ", dt, " s");
+    plant_sub = static_cast<int>(std::round(sub));
+  }
+  return ControlClock(dt, c.clock.rho, model_sub, plant_sub);
+}
+
+Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
+  MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
+  MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
+  Cell cell;
+  cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");
+  cell.model_mesh = make_mesh(c.object, c.model.nodes, "model");
+  cell.plant_features = map_points(cell.plant_mesh, c.features);
+  cell.model_tools = map_points(cell.model_mesh, c.tools);
+  cell.model_features = map_points(cell.model_mesh, c.features);
+  check_distinct(map_points(cell.plant_mesh, c.tools), cell.plant_features, "plant");
+  check_distinct(cell.model_tools, cell.model_features, "model");
+  for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
+    cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));
+  const auto in_box = [&](const Mesh& mesh) {
+    std::vector<int> nodes;
+    if (c.fixed_box.cols() != 2) return nodes;
+    for (int n = 0; n < mesh.num_nodes(); ++n)
+      if ((mesh.nodes.col(n).array() >= c.fixed_box.col(0).array()).all() &&
+          (mesh.nodes.col(n).array() <= c.fixed_box.col(1).array()).all())
+        nodes.push_back(n);
+    return nodes;
+  };
+  const std::vector<int> plant_fixed = in_box(cell.plant_mesh), model_fixed = in_box(cell.model_mesh);
+  MSM_CHECK_ARG(c.fixed_box.cols() != 2 || (!plant_fixed.empty() && !model_fixed.empty()),
+                "fixed.box: contains no node of the ", plant_fixed.empty() ? "plant" : "model", " mesh");
+
+  cell.clock = make_clock(c, cell.model_mesh, cell.plant_mesh);
+  const ControlClock& clock = cell.clock;
+  ModelParams model_params = scaled(c.model);
+  model_params.dt = clock.model_dt();
+  if (!plant) {
+    ModelParams plant_params = scaled(c.plant);
+    plant_params.dt = clock.plant_dt();
+    try {
+      plant = std::make_shared<SimulatedPlant>(cell.plant_mesh, plant_params, cell.plant_tools, cell.plant_features,
+                                               c.perturbations, plant_fixed);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("plant: ") + e.what());
+    }
+  } else {
+    MSM_CHECK_ARG(plant->num_tools() == c.tools.cols() && plant->num_features() == c.features.cols(),
+                  "the plant given has ", plant->num_tools(), " tools and ", plant->num_features(),
+                  " features; the config has ", c.tools.cols(), " and ", c.features.cols());
+  }
+  std::shared_ptr<const Model> model;
+  try {
+    model = std::make_shared<const Model>(cell.model_mesh, model_params, cell.model_tools, model_fixed);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("model: ") + e.what());
+  }
+  cell.world = std::make_shared<SimWorld>(plant, clock, c.tools);
+  StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
+                   static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
+  Stages& st = cell.stages;
+  st.twin = ctx.twin;
+  st.feature = feature_registry().make(c.feature, c, ctx);
+  ctx.feature = st.feature;
+  st.controller = controller_registry().make(c.controller, c, ctx);
+  st.sensor = sensor_registry().make(c.sensor_type, c, ctx);
+  st.perception = perception_registry().make(c.perception, c, ctx);
+  st.robot = robot_registry().make(c.robot, c, ctx);
+  st.safety = std::make_shared<SafetyFilter>(c.safety, clock, ctx.num_tools);
+
+  const Eigen::Matrix3Xd rest = plant->features();
+  if (c.target.mode == "offset") {
+    MSM_CHECK_ARG(c.target.values.cols() == rest.cols(), "target.offsets: expected ", rest.cols(), " offsets, got ",
+                  c.target.values.cols());
+    cell.target = rest + c.target.values;
+  } else if (c.target.mode == "positions") {
+    MSM_CHECK_ARG(c.target.values.cols() == rest.cols(), "target.positions: expected ", rest.cols(), ", got ",
+                  c.target.values.cols());
+    cell.target = c.target.values;
+  } else {
+    cell.target = teach_by_showing(*plant, c.target.motions, c.target.settle, clock.period());
+    cell.world->reset();
+  }
+  return cell;
+}
+
+}  // namespace msm

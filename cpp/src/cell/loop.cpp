@@ -1,0 +1,212 @@
+#include "msm/cell/loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+namespace {
+double error_norm(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& target) { return (x - target).norm(); }
+double max_point_error(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& target) {
+  return (x - target).colwise().norm().maxCoeff();
+}
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+unsigned char safety_bits(const SafetyOutcome& o, bool overrun) {
+  return static_cast<unsigned char>((o.held ? kSafetyHeld : 0) | (o.non_finite ? kSafetyNonFinite : 0) |
+                                    (o.saturated ? kSafetySaturated : 0) | (o.accel_limited ? kSafetyAccel : 0) |
+                                    (o.halted ? kSafetyHalted : 0) | (o.resumed ? kSafetyResumed : 0) |
+                                    (o.slowdown < 1 ? kSafetySlowed : 0) | (overrun ? kSafetyOverrun : 0));
+}
+}  // namespace
+
+void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
+  MSM_CHECK_ARG(st.sensor && st.perception && st.twin && st.feature && st.controller && st.safety && st.robot,
+                "run_loop: a stage is missing (", !st.sensor ? "sensor" : !st.perception ? "perception" : !st.twin ? "twin"
+                : !st.feature ? "feature" : !st.controller ? "controller" : !st.safety ? "safety" : "robot", ")");
+  const int M = st.robot->num_tools();
+  MSM_CHECK_ARG(st.controller->num_tools() == M, "the robot '", st.robot->name(), "' has ", M, " tools but the controller '",
+                st.controller->name(), "' ", st.controller->num_tools());
+  MSM_CHECK_ARG(st.twin->num_tools() == M, "the robot '", st.robot->name(), "' has ", M, " tools but the twin ",
+                st.twin->num_tools());
+  MSM_CHECK_ARG(st.controller->dimension() == st.feature->dimension(), "the feature '", st.feature->name(), "' has ",
+                st.feature->dimension(), " values but the controller '", st.controller->name(), "' expects ",
+                st.controller->dimension());
+  MSM_CHECK_ARG(target.rows() == 3 && target.cols() == static_cast<Eigen::Index>(st.feature->nodes().size()),
+                "target: wrong size: expected 3 x ", st.feature->nodes().size(), ", got ", target.rows(), " x ",
+                target.cols());
+  MSM_CHECK_ARG(target.allFinite(), "target: non-finite position");
+}
+
+RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
+                    SimWorld* world, RunLogger* logger, const std::string& scenario, const std::atomic<bool>* stop,
+                    WallClock wall_clock) {
+  MSM_CHECK_ARG(o.duration > 0, "run.duration must be > 0 s, got ", o.duration);
+  check_stages(st, target);
+  if (world)
+    MSM_CHECK_ARG(world->num_tools() == st.robot->num_tools() && world->markers().cols() == target.cols(),
+                  "the simulated world has ", world->num_tools(), " tools and ", world->markers().cols(),
+                  " markers; the loop ", st.robot->num_tools(), " and ", target.cols());
+  if (!wall_clock) wall_clock = steady_seconds;
+  const double T = clock.period();
+  const Eigen::VectorXd s_star = st.feature->target(target);
+  const double wall0 = wall_clock();
+  RunSummary s;
+  s.scenario = scenario;
+  s.controller = st.controller->name();
+  s.end_reason = "time_limit";
+  const int M = st.robot->num_tools(), Q = static_cast<int>(target.cols());
+  const long periods = clock.periods_in(o.duration);
+  double converged_since = -1;
+  double next_progress = 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (world) s.initial_error_m = error_norm(world->markers(), target);
+  const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, M);
+  for (long h = 0; h < periods; ++h) {
+    PeriodRecord r;
+    r.period = static_cast<int>(h);
+    r.time = clock.time(h);
+    r.target = target;
+    r.command = zero;
+    if (world) {
+      r.truth = world->markers();
+      r.error = error_norm(r.truth, target);
+    } else {
+      r.error = nan;
+    }
+    if (stop && stop->load()) {
+      try {
+        st.robot->stop(r.time);
+      } catch (...) {
+      }
+      s.end_reason = "interrupted";
+      break;
+    }
+    std::string fault;
+    try {
+      const double t_start = wall_clock();
+      const Measurement meas = st.sensor->acquire(r.time);
+      const PerceptionStatus status = st.perception->update(meas, *st.twin);
+      const Percept& p = st.perception->percept();
+      r.measured = status == PerceptionStatus::kOk;
+      Eigen::Matrix3Xd u;
+      bool have_command = false;
+      if (r.measured) {
+        r.measurement = p.points;
+        r.error_measured = error_norm(p.points, target);
+        const Eigen::VectorXd sv = st.feature->measure(p);
+        try {
+          u = st.controller->update(sv, s_star, *st.twin, r.time);
+          MSM_CHECK_SIZE("controller '" + st.controller->name() + "'.update() result", u.rows(), u.cols(), 3, M);
+          have_command = true;
+        } catch (const DivergenceError& e) {
+          fault = std::string("fault: the controller's model diverged: ") + e.what();
+        }
+        const ControllerDiagnostics d = st.controller->diagnostics();
+        r.rank = d.rank;
+        r.sigma_min = d.sigma_min;
+        if (world && o.stability_check && d.A_pinv.size()) {
+          const Eigen::MatrixXd A_true = world->plant().true_jacobian(T);
+          if (A_true.size() && A_true.rows() == d.A_pinv.cols() && A_true.cols() == d.A_pinv.rows())
+            r.stability_margin = stability_margin(A_true, d.A_pinv);
+        }
+      } else {
+        r.measurement = Eigen::Matrix3Xd::Constant(3, Q, nan);
+        ++s.lost_measurements;  // tools held still this period
+      }
+      SafetyInput in;
+      in.time = r.time;
+      in.measured = r.measured;
+      in.non_finite = status == PerceptionStatus::kNonFinite;
+      in.stamp = p.stamp;
+      in.twin = st.twin.get();
+      const SafetyOptions& so = st.safety->options();
+      if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st.robot->tool_forces();
+      in.overrun = wall_clock() - t_start > T;
+      const SafetyOutcome out = st.safety->filter(have_command ? &u : nullptr, in);
+      r.command = out.command;
+      r.saturated = out.saturated;
+      r.safety = safety_bits(out, in.overrun);
+      r.slowdown = out.slowdown;
+      s.held_periods += out.held;
+      s.halted_periods += out.halted;
+      s.non_finite_periods += out.non_finite;
+      s.overruns += in.overrun;
+      if (fault.empty()) {
+        try {
+          st.robot->send(r.command, r.time);
+          st.twin->advance(r.command);
+          st.controller->applied(r.command);
+          if (world) world->advance();
+        } catch (const DivergenceError& e) {
+          fault = std::string("fault: diverged: ") + e.what();
+        }
+      } else {
+        st.robot->stop(r.time);  // nothing moves
+      }
+      if (fault.empty() && !out.stop.empty()) fault = out.stop;
+      if (world && fault.rfind("fault: diverged", 0) != 0) {  // a diverged plant has no meaningful metrics
+        const PlantMetrics pm = world->plant().metrics();
+        r.reaction = pm.reaction_forces;
+        r.max_stretch = pm.max_stretch;
+      }
+    } catch (const std::exception& e) {
+      try {
+        st.robot->stop(r.time);
+      } catch (...) {
+      }
+      s.end_reason = std::string("error: ") + e.what();
+      break;  // this period is not finished: not recorded
+    }
+    s.max_tool_speed_mps = std::max(s.max_tool_speed_mps, r.command.colwise().norm().maxCoeff());
+    if (r.reaction.size()) s.max_reaction_force_N = std::max(s.max_reaction_force_N, r.reaction.colwise().norm().maxCoeff());
+    if (std::isfinite(r.max_stretch)) s.max_stretch_ratio = std::max(s.max_stretch_ratio, r.max_stretch);
+    s.saturated_periods += r.saturated;
+    if (logger) {
+      logger->record(r);
+      if (world && o.log_nodes_every > 0 && h % o.log_nodes_every == 0) logger->nodes(r.time, world->plant().nodes());
+    }
+    s.periods = static_cast<int>(h + 1);
+    s.final_stretch_ratio = r.max_stretch;
+    s.final_error_m = world && fault.empty() ? error_norm(world->markers(), target) : r.error;
+    if (o.progress_every > 0 && r.time >= next_progress) {
+      std::printf("  t = %6.2f s  period %5ld  error %8.3f mm%s\n", r.time, h,
+                  1e3 * (world ? r.error : r.error_measured), r.measured ? "" : "  (measurement lost)");
+      std::fflush(stdout);
+      next_progress += o.progress_every;
+    }
+    if (!fault.empty()) {
+      s.end_reason = fault;
+      break;
+    }
+    // Stop criteria on what the cell knows: the measured error.
+    if (r.measured) {
+      if (max_point_error(r.measurement, target) < o.converge_threshold) {
+        if (converged_since < 0) converged_since = r.time;
+        if (r.time - converged_since + T >= o.converge_hold) {
+          s.converged = true;
+          s.time_to_converge_s = converged_since;
+          s.end_reason = "converged";
+          break;
+        }
+      } else {
+        converged_since = -1;
+      }
+      if (r.error_measured > o.diverge_error) {
+        s.end_reason = "diverged: error " + std::to_string(r.error_measured) + " m > run.diverge_error";
+        break;
+      }
+    }
+  }
+  s.wall_time_s = wall_clock() - wall0;
+  s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
+  if (logger) logger->finish(s);
+  return s;
+}
+
+}  // namespace msm

@@ -1,0 +1,46 @@
+#include "msm/model/twin.hpp"
+
+#include <cmath>
+
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+ModelTwin::ModelTwin(std::shared_ptr<const Model> model, const ControlClock& clock)
+    : model_(detail::not_null(std::move(model), "ModelTwin: no model")),
+      clock_(clock),
+      data_(*model_),
+      last_command_(Eigen::Matrix3Xd::Zero(3, model_->num_manipulated())) {
+  MSM_CHECK_ARG(std::abs(model_->dt() - clock_.model_dt()) <= 1e-12 * clock_.model_dt(), "ModelTwin: the model's dt (",
+                model_->dt(), " s) is not the clock's model step (", clock_.model_dt(), " s = controller.dt / ",
+                clock_.model_substeps(), ")");
+}
+
+Eigen::Matrix3Xd ModelTwin::positions(const std::vector<int>& nodes) const {
+  Eigen::Matrix3Xd p(3, nodes.size());
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    MSM_CHECK_ARG(nodes[k] >= 0 && nodes[k] < model_->num_nodes(), "ModelTwin.positions: node ", nodes[k],
+                  " out of range [0, ", model_->num_nodes(), ")");
+    p.col(k) = data_.x.col(nodes[k]);
+  }
+  return p;
+}
+
+void ModelTwin::set_constraint_forces(const Eigen::Ref<const Eigen::Matrix3Xd>& f) { data_.set_external_force(f); }
+
+void ModelTwin::advance(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  MSM_CHECK_SIZE("ModelTwin.advance u", u.rows(), u.cols(), 3, num_tools());
+  msm::advance(*model_, data_, u, clock_.model_steps());
+  last_command_ = u;
+}
+
+void ModelTwin::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen::Ref<const Eigen::Matrix3Xd>& x_prev) {
+  data_.set_state(x, x_prev);
+}
+
+void ModelTwin::reset() {
+  data_.reset(*model_);
+  last_command_.setZero();
+}
+
+}  // namespace msm

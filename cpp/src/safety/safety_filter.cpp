@@ -1,0 +1,160 @@
+#include "msm/safety/safety_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+namespace {
+void check_pair(double soft, double hard, const char* what) {
+  MSM_CHECK_ARG(soft >= 0 && std::isfinite(soft), "safety.", what, "_soft must be >= 0 (0: off), got ", soft);
+  MSM_CHECK_ARG(hard >= 0 && std::isfinite(hard), "safety.", what, "_hard must be >= 0 (0: off), got ", hard);
+  MSM_CHECK_ARG(soft == 0 || hard == 0 || soft < hard, "safety.", what, "_soft (", soft, ") must be below safety.", what,
+                "_hard (", hard, ")");
+}
+}  // namespace
+
+double protection_factor(double value, double soft, double hard) {
+  if (!(value == value)) return 1;  // unknown
+  if (hard > 0 && value >= hard) return 0;
+  if (soft > 0 && value > soft) return hard > 0 ? (hard - value) / (hard - soft) : 0.5;
+  return 1;
+}
+
+SafetyFilter::SafetyFilter(SafetyOptions o, const ControlClock& clock, int num_tools)
+    : o_(o), clock_(clock), M_(num_tools) {
+  MSM_CHECK_ARG(M_ >= 1, "safety: needs at least one tool, got ", M_);
+  MSM_CHECK_ARG(o_.max_speed > 0 && o_.max_speed <= SafetyOptions::kHardSpeedCap, "tools.max_speed must be > 0 and <= ",
+                SafetyOptions::kHardSpeedCap, " m/s (ISO 10218's reduced speed; a config may lower it, not raise it), got ",
+                o_.max_speed);
+  MSM_CHECK_ARG(o_.max_acceleration >= 0 && std::isfinite(o_.max_acceleration),
+                "safety.max_acceleration must be >= 0 m/s^2 (0: off), got ", o_.max_acceleration);
+  MSM_CHECK_ARG(o_.watchdog_periods >= 1, "safety.watchdog_periods must be >= 1, got ", o_.watchdog_periods);
+  MSM_CHECK_ARG(o_.max_overruns >= 0, "safety.max_overruns must be >= 0 (0: count only), got ", o_.max_overruns);
+  MSM_CHECK_ARG(o_.max_faults >= 1, "safety.max_faults must be >= 1, got ", o_.max_faults);
+  check_pair(o_.stretch_soft, o_.stretch_hard, "stretch");
+  check_pair(o_.force_soft, o_.force_hard, "force");
+  reset();
+}
+
+void SafetyFilter::reset() {
+  last_ = Eigen::Matrix3Xd::Zero(3, M_);
+  last_fresh_stamp_ = -std::numeric_limits<double>::infinity();
+  last_fresh_time_ = 0;  // the watchdog counts from the start of the run
+  halted_ = false;
+  faults_in_row_ = overruns_in_row_ = 0;
+  n_ = SafetyCounters{};
+}
+
+SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const SafetyInput& in) {
+  SafetyOutcome out;
+  out.command = Eigen::Matrix3Xd::Zero(3, M_);
+  const double period = clock_.period();
+  // 6. Overruns.
+  if (in.overrun) {
+    ++n_.overruns;
+    ++overruns_in_row_;
+    if (o_.max_overruns > 0 && overruns_in_row_ >= o_.max_overruns)
+      out.stop = "safety: " + std::to_string(overruns_in_row_) + " periods in a row computed late (safety.max_overruns)";
+  } else {
+    overruns_in_row_ = 0;
+  }
+  // 4. Watchdog on the measurement's stamp.
+  const bool fresh = in.measured && in.stamp > last_fresh_stamp_;
+  if (fresh) {
+    last_fresh_stamp_ = in.stamp;
+    last_fresh_time_ = in.time;
+  }
+  const bool starved = in.time - last_fresh_time_ >= o_.watchdog_periods * period - 1e-9 * period;
+  // 1. Non-finite command or measurement.
+  const bool bad_command = command && !command->allFinite();
+  if (bad_command || in.non_finite) {
+    out.non_finite = true;
+    ++n_.non_finite;
+    if (++faults_in_row_ >= o_.max_faults && out.stop.empty())
+      out.stop = std::string("safety: ") + std::to_string(faults_in_row_) + " periods in a row with a non-finite " +
+                 (bad_command ? "command" : "measurement") + " (safety.max_faults)";
+  } else if (command) {
+    faults_in_row_ = 0;
+  }
+  if (starved) {
+    out.halted = true;
+    ++n_.halted;
+    halted_ = true;
+    last_.setZero();
+    out.held = true;
+    return out;
+  }
+  if (!command || bad_command) {
+    out.held = true;
+    ++n_.held;
+    last_.setZero();  // the tools are still: what follows starts from zero
+    return out;
+  }
+  if (halted_) {  // resume without a jump: this period still, then from zero
+    halted_ = false;
+    out.resumed = true;
+    out.held = true;
+    last_.setZero();
+    return out;
+  }
+  Eigen::Matrix3Xd u = *command;
+  // 5. Object protection: slow down above the soft limits, stop at the hard ones.
+  double slow = 1;
+  if (in.twin && (o_.stretch_soft > 0 || o_.stretch_hard > 0)) {
+    const double stretch = max_stretch_ratio(in.twin->model(), in.twin->data().x);
+    slow = std::min(slow, protection_factor(stretch, o_.stretch_soft, o_.stretch_hard));
+    if (o_.stretch_hard > 0 && stretch >= o_.stretch_hard && out.stop.empty())
+      out.stop = "safety: a spring of the twin is stretched " + std::to_string(stretch) +
+                 " x its rest length (safety.stretch_hard = " + std::to_string(o_.stretch_hard) + ")";
+  }
+  if (in.tool_forces.size() && (o_.force_soft > 0 || o_.force_hard > 0)) {
+    const double f = in.tool_forces.colwise().norm().maxCoeff();
+    slow = std::min(slow, protection_factor(f, o_.force_soft, o_.force_hard));
+    if (o_.force_hard > 0 && f >= o_.force_hard && out.stop.empty())
+      out.stop = "safety: a tool feels " + std::to_string(f) + " N (safety.force_hard = " + std::to_string(o_.force_hard) +
+                 " N)";
+  }
+  if (slow < 1) {
+    out.slowdown = slow;
+    ++n_.slowed;
+    u *= slow;
+  }
+  // 2. Speed: one factor for the whole command (direction kept), or each tool on its own.
+  if (o_.keep_direction) {
+    const double fastest = u.colwise().norm().maxCoeff();
+    if (fastest > o_.max_speed) {
+      u *= o_.max_speed / fastest;
+      out.saturated = true;
+    }
+  } else {
+    for (int l = 0; l < M_; ++l) {
+      const double speed = u.col(l).norm();
+      if (speed > o_.max_speed) {
+        u.col(l) *= o_.max_speed / speed;
+        out.saturated = true;
+      }
+    }
+  }
+  n_.saturated += out.saturated;
+  // 3. Acceleration: the change from the last command limited per tool (direction of the
+  // change kept, one factor for all tools).
+  if (o_.max_acceleration > 0) {
+    const double dv_max = o_.max_acceleration * period;
+    const double dv = (u - last_).colwise().norm().maxCoeff();
+    if (dv > dv_max) {
+      u = last_ + (u - last_) * (dv_max / dv);
+      out.accel_limited = true;
+      ++n_.accel_limited;
+    }
+  }
+  if (!out.stop.empty()) u.setZero();
+  out.command = u;
+  last_ = u;
+  return out;
+}
+
+}  // namespace msm

@@ -1,0 +1,70 @@
+#include "msm/sim/world.hpp"
+
+#include <cmath>
+
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+SimWorld::SimWorld(std::shared_ptr<Plant> plant, const ControlClock& clock, Eigen::Matrix3Xd tool_points)
+    : plant_(detail::not_null(std::move(plant), "SimWorld: no plant")),
+      clock_(clock),
+      rest_tools_(std::move(tool_points)) {
+  MSM_CHECK_SIZE("SimWorld tool points", rest_tools_.rows(), rest_tools_.cols(), 3, plant_->num_tools());
+  restart();
+}
+
+void SimWorld::reset() {
+  plant_->reset();
+  restart();
+}
+
+void SimWorld::restart() {
+  tools_ = rest_tools_;
+  command_ = Eigen::Matrix3Xd::Zero(3, plant_->num_tools());
+  markers_ = plant_->features();
+  time_ = 0;
+}
+
+void SimWorld::command(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  MSM_CHECK_SIZE("SimWorld command", u.rows(), u.cols(), 3, num_tools());
+  command_ = u;
+}
+
+void SimWorld::advance() {
+  const double T = clock_.period();
+  markers_ = plant_->step(command_, T);
+  tools_ += command_ * T;
+  time_ += T;
+}
+
+KinematicTools::KinematicTools(std::shared_ptr<SimWorld> world, RobotLimits limits)
+    : world_(detail::not_null(std::move(world), "KinematicTools: no world")), limits_(limits) {}
+
+void KinematicTools::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double /*t*/) {
+  MSM_CHECK_ARG(twists.allFinite(), "KinematicTools.send: non-finite twist refused");
+  world_->command(twists);
+}
+
+Eigen::Matrix3Xd KinematicTools::tool_forces() const { return world_->plant().metrics().reaction_forces; }
+
+MarkerCamera::MarkerCamera(std::shared_ptr<const SimWorld> world, SensorOptions options)
+    : world_(detail::not_null(std::move(world), "MarkerCamera: no world")), noise_(options) {}
+
+Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& motions, double settle, double period) {
+  MSM_CHECK_ARG(settle >= 0, "target.teach.settle must be >= 0 s, got ", settle);
+  plant.reset();
+  for (size_t k = 0; k < motions.size(); ++k) {
+    MSM_CHECK_SIZE("target.teach.motions[" + std::to_string(k) + "].velocities", motions[k].velocities.rows(),
+                   motions[k].velocities.cols(), 3, plant.num_tools());
+    const int n = static_cast<int>(std::lround(motions[k].duration / period));
+    for (int i = 0; i < n; ++i) plant.step(motions[k].velocities, period);
+  }
+  const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, plant.num_tools());
+  for (int i = 0; i < static_cast<int>(std::lround(settle / period)); ++i) plant.step(still, period);
+  const Eigen::Matrix3Xd taught = plant.features();
+  plant.reset();
+  return taught;
+}
+
+}  // namespace msm
