@@ -194,6 +194,14 @@ class Reader {
   const std::string& source_;
 };
 
+/// A stage's `type`, checked against its registry (the message lists the registered ones).
+template <typename R>
+std::string registered_type(const Reader& r, const char* key, const std::string& def, const R& registry) {
+  const std::string v = r.text(key, def);
+  if (!registry.has(v)) r.fail(key, "one of " + registry.list() + " (registered types)", r.get(key));
+  return v;
+}
+
 MsmConfig read_msm(const Reader& r, MsmConfig c) {
   r.only({"nodes", "dt", "mass", "stiffness", "damping", "gravity", "table", "max_stretch", "stiffness_factor",
           "damping_factor"});
@@ -253,7 +261,7 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   {
     const Reader f = r.child("features");
     f.only({"type", "points"});
-    c.feature = f.text("type", c.feature);
+    c.feature = registered_type(f, "type", c.feature, feature_registry());
     c.features = f.points("points", c.features);
   }
   if (r.has("fixed")) {
@@ -311,7 +319,7 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "prediction_periods", "locality", "threads",
             "alpha", "window", "horizon", "min_motion", "excitation", "forgetting", "confidence", "explore_speed",
             "explore_periods", "explore_settle", "kp", "ki", "kd"});
-    c.controller = k.choice("type", c.controller, {"pa", "pa_no_b", "pa_fd", "broyden", "local_ls", "wls", "pid"});
+    c.controller = registered_type(k, "type", c.controller, controller_registry());
     c.estimator.alpha = k.number("alpha", c.estimator.alpha, 0, 1, true);
     c.estimator.window = k.integer("window", c.estimator.window, 1, 100000);
     c.estimator.horizon = k.integer("horizon", c.estimator.horizon, 0, 100000);
@@ -339,7 +347,7 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   {
     const Reader s = r.child("sensor");
     s.only({"type", "noise", "amplitude", "dropout", "latency", "seed"});
-    c.sensor_type = s.text("type", c.sensor_type);
+    c.sensor_type = registered_type(s, "type", c.sensor_type, sensor_registry());
     sensor_seed_given = s.has("seed");
     if (sensor_seed_given) c.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 0));
     const std::string noise = s.choice("noise", c.sensor.noise == NoiseType::kNone      ? "none"
@@ -367,12 +375,12 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   {
     const Reader p = r.child("perception");
     p.only({"type"});
-    c.perception = p.text("type", c.perception);
+    c.perception = registered_type(p, "type", c.perception, perception_registry());
   }
   {
     const Reader b = r.child("robots");
     b.only({"type"});
-    c.robot = b.text("type", c.robot);
+    c.robot = registered_type(b, "type", c.robot, robot_registry());
   }
   {
     const Reader f = r.child("safety");
@@ -388,6 +396,11 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     o.force_hard = f.number("force_hard", o.force_hard, 0);
     o.max_overruns = f.integer("max_overruns", o.max_overruns, 0, 100000);
     o.max_faults = f.integer("max_faults", o.max_faults, 1, 100000);
+    try {
+      SafetyFilter(o, ControlClock(c.clock.dt, c.clock.rho), 1);  // the filter's own checks (pairs of limits)
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("config '" + source + "': " + e.what());
+    }
   }
   return c;
 }

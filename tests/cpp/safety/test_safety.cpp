@@ -1,0 +1,196 @@
+// The safety layer on its own: each protection with the fault it guards against injected,
+// and the loop's handling of exceptions, overruns and interruption with fake stages.
+#define MSM_TEST_CELL
+#include <atomic>
+
+#include "common/helpers.hpp"
+#include "msm/cell/config.hpp"
+#include "msm/safety/safety_filter.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+
+const ControlClock kClock;  // 30 ms
+
+SafetyInput fresh(double t) {
+  SafetyInput in;
+  in.time = t;
+  in.measured = true;
+  in.stamp = t;
+  return in;
+}
+
+TEST(Safety, NonFiniteCommandOrMeasurementHoldsAndIsCounted) {
+  SafetyFilter f({}, kClock, 2);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 2, 0.01);
+  u(0, 1) = NAN;
+  const SafetyOutcome o = f.filter(&u, fresh(0));
+  EXPECT_TRUE(o.held && o.non_finite);
+  EXPECT_EQ(o.command.norm(), 0.0);
+  SafetyInput in = fresh(0.03);
+  in.measured = false;
+  in.non_finite = true;
+  EXPECT_TRUE(f.filter(nullptr, in).non_finite);
+  EXPECT_EQ(f.counters().non_finite, 2);
+}
+
+TEST(Safety, SaturationKeepsTheDirectionWithOneFactor) {
+  SafetyOptions o;
+  o.keep_direction = true;
+  o.max_speed = 0.05;
+  SafetyFilter f(o, kClock, 2);
+  Eigen::Matrix3Xd u(3, 2);
+  u << 0.1, 0.01, 0.0, 0.02, 0.0, 0.0;
+  const SafetyOutcome out = f.filter(&u, fresh(0));
+  EXPECT_TRUE(out.saturated);
+  EXPECT_NEAR(out.command.colwise().norm().maxCoeff(), 0.05, 1e-15);
+  EXPECT_REL_NEAR(Eigen::MatrixXd(out.command), Eigen::MatrixXd(u * 0.5), 1e-15);  // same direction, both tools
+  o.keep_direction = false;  // per tool: the slow tool keeps its speed, the direction changes
+  SafetyFilter g(o, kClock, 2);
+  const SafetyOutcome per = g.filter(&u, fresh(0));
+  EXPECT_EQ(per.command.col(1), u.col(1));
+}
+
+TEST(Safety, TheHardSpeedCapCannotBeRaised) {
+  SafetyOptions o;
+  o.max_speed = 0.3;
+  expect_throw_with<std::invalid_argument>([&] { SafetyFilter(o, kClock, 1); }, {"tools.max_speed", "0.25"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("tools: {max_speed: 0.5}"); }, {"tools.max_speed", "<= 0.25"});
+}
+
+TEST(Safety, AccelerationIsLimitedBetweenPeriods) {
+  SafetyOptions o;
+  o.max_acceleration = 0.5;  // 15 mm/s per 30 ms period
+  SafetyFilter f(o, kClock, 1);
+  const Eigen::Matrix3Xd u = Eigen::Vector3d(0.04, 0, 0);
+  double v = 0;
+  for (int k = 0; k < 2; ++k) {
+    const SafetyOutcome out = f.filter(&u, fresh(k * 0.03));
+    EXPECT_TRUE(out.accel_limited) << k;
+    EXPECT_NEAR(out.command(0, 0) - v, 0.015, 1e-12);
+    v = out.command(0, 0);
+  }
+  const SafetyOutcome last = f.filter(&u, fresh(0.06));  // 0.03 -> 0.04: within the limit
+  EXPECT_FALSE(last.accel_limited);
+  EXPECT_EQ(last.command, u);
+}
+
+TEST(Safety, WatchdogHaltsAfterThreePeriodsWithoutAFreshStampAndResumesFromZero) {
+  SafetyFilter f({}, kClock, 1);
+  const Eigen::Matrix3Xd u = Eigen::Vector3d(0.01, 0, 0);
+  EXPECT_FALSE(f.filter(&u, fresh(0)).held);
+  // A frozen camera: the same stamp again and again, the data still "valid".
+  bool halted = false;
+  int k = 1;
+  for (; k < 6 && !halted; ++k) {
+    SafetyInput in = fresh(k * 0.03);
+    in.stamp = 0;
+    const SafetyOutcome o = f.filter(&u, in);
+    halted = o.halted;
+    if (halted) EXPECT_EQ(o.command.norm(), 0.0);
+  }
+  EXPECT_TRUE(halted);
+  EXPECT_EQ(k - 1, 3);  // halted in the third period without a fresh measurement
+  const SafetyOutcome back = f.filter(&u, fresh(k * 0.03));
+  EXPECT_TRUE(back.resumed);
+  EXPECT_EQ(back.command.norm(), 0.0);  // no jump on resume
+  EXPECT_EQ(f.filter(&u, fresh((k + 1) * 0.03)).command, u);
+}
+
+TEST(Safety, ObjectProtectionSlowsDownAboveTheSoftLimitAndStopsAtTheHard) {
+  SafetyOptions o;
+  o.force_soft = 1.0;
+  o.force_hard = 2.0;
+  SafetyFilter f(o, kClock, 1);
+  const Eigen::Matrix3Xd u = Eigen::Vector3d(0.01, 0, 0);
+  SafetyInput in = fresh(0);
+  in.tool_forces = Eigen::Vector3d(0, 1.5, 0);
+  SafetyOutcome out = f.filter(&u, in);
+  EXPECT_DOUBLE_EQ(out.slowdown, 0.5);
+  EXPECT_NEAR(out.command(0, 0), 0.005, 1e-15);
+  EXPECT_TRUE(out.stop.empty());
+  in.tool_forces = Eigen::Vector3d(0, 2.5, 0);
+  out = f.filter(&u, in);
+  EXPECT_EQ(out.command.norm(), 0.0);
+  EXPECT_THAT(out.stop, ::testing::HasSubstr("safety.force_hard"));
+  // The twin's stretch, in the cell: a hard limit below the rest stretch stops at once.
+  CellConfig c = test::small_cell_config();
+  c.safety.stretch_soft = 0.5;
+  c.safety.stretch_hard = 0.9;
+  const RunSummary s = test::run_cell(c);
+  EXPECT_THAT(s.end_reason, ::testing::HasSubstr("safety.stretch_hard"));
+  EXPECT_EQ(s.periods, 1);
+  expect_throw_with<std::invalid_argument>([] { parse_config("safety: {force_soft: 3, force_hard: 2}"); },
+                                           {"safety.force_soft", "below"});
+}
+
+TEST(Safety, OverrunsAreCountedAndHaltAfterNInARow) {
+  CellConfig c = test::small_cell_config();
+  c.safety.max_overruns = 4;
+  Cell cell = build_cell(c);
+  double now = 0;
+  // A fake wall clock: every reading advances 40 ms, so every period is computed late.
+  const WallClock slow = [&] { return now += 0.04; };
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), nullptr, "", nullptr, slow);
+  EXPECT_EQ(s.overruns, 4);
+  EXPECT_THAT(s.end_reason, ::testing::HasSubstr("safety.max_overruns"));
+  EXPECT_EQ(s.periods, 4);
+}
+
+/// A robot that records what it was sent (a fake of the robots' stage).
+struct RecordingRobot : Robot {
+  int M;
+  std::vector<Eigen::Matrix3Xd> sent;
+  explicit RecordingRobot(int m) : M(m) {}
+  int num_tools() const override { return M; }
+  void send(const Eigen::Ref<const Eigen::Matrix3Xd>& u, double) override { sent.emplace_back(u); }
+  Eigen::Matrix3Xd tool_poses() const override { return Eigen::Matrix3Xd::Zero(3, M); }
+};
+
+/// A controller that throws at a given period.
+struct ThrowingController : Controller {
+  std::shared_ptr<Controller> inner;
+  int at, k = 0;
+  ThrowingController(std::shared_ptr<Controller> c, int a) : inner(std::move(c)), at(a) {}
+  std::string name() const override { return "throwing"; }
+  int num_tools() const override { return inner->num_tools(); }
+  int dimension() const override { return inner->dimension(); }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& ss,
+                          const ModelTwin& twin, double t) override {
+    if (k++ == at) throw std::runtime_error("camera driver lost");
+    return inner->update(s, ss, twin, t);
+  }
+};
+
+TEST(Safety, AnExceptionAnywhereStopsTheToolsAndKeepsEveryFinishedPeriod) {
+  CellConfig c = test::small_cell_config();
+  Cell cell = build_cell(c);
+  auto robot = std::make_shared<RecordingRobot>(3);
+  cell.stages.robot = robot;
+  cell.stages.controller = std::make_shared<ThrowingController>(cell.stages.controller, 7);
+  test::MemoryLog log;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
+  EXPECT_EQ(s.end_reason, "error: camera driver lost");
+  EXPECT_EQ(log.records.size(), 7u);           // periods 0..6, finished
+  EXPECT_EQ(log.summary.end_reason, s.end_reason);  // the logger got the summary
+  ASSERT_EQ(robot->sent.size(), 8u);           // 7 commands, then the stop
+  EXPECT_EQ(robot->sent.back().norm(), 0.0);
+}
+
+TEST(Safety, AnInterruptStopsTheToolsWithinOnePeriod) {
+  CellConfig c = test::small_cell_config();
+  Cell cell = build_cell(c);
+  auto robot = std::make_shared<RecordingRobot>(3);
+  cell.stages.robot = robot;
+  std::atomic<bool> stop{true};
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), nullptr, "", &stop);
+  EXPECT_EQ(s.end_reason, "interrupted");
+  EXPECT_EQ(s.periods, 0);
+  ASSERT_EQ(robot->sent.size(), 1u);
+  EXPECT_EQ(robot->sent.back().norm(), 0.0);
+}
+
+}  // namespace
+}  // namespace msm

@@ -1,0 +1,241 @@
+// Each stage on its own, with small fakes of its neighbours: the clock, the marker sensor,
+// perception, features (ds/dx by the shared finite-difference checker), the twin, the PA's
+// A_s = (ds/dx) A, the simulated world's robot and camera, and the registries.
+#define MSM_TEST_CELL
+#include "common/finite_difference.hpp"
+#include "common/helpers.hpp"
+#include "msm/cell/config.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+
+TEST(Clock, DerivedNumbersComeFromOnePlace) {
+  const ControlClock c(1.5e-3, 20, 2, 3);
+  EXPECT_DOUBLE_EQ(c.period(), 0.03);
+  EXPECT_EQ(c.model_steps(), 40);
+  EXPECT_DOUBLE_EQ(c.model_dt(), 0.75e-3);
+  EXPECT_EQ(c.plant_steps(), 60);
+  EXPECT_EQ(c.periods_in(0.3), 10);
+  expect_throw_with<std::invalid_argument>([] { ControlClock(0, 20); }, {"controller.dt"});
+  expect_throw_with<std::invalid_argument>([] { ControlClock(1e-3, 0); }, {"controller.rho"});
+}
+
+TEST(Clock, RhoSetFromCodeMovesPlantAndModelByTheSamePeriodAndSurvivesAYamlRoundTrip) {
+  CellConfig c = test::small_cell_config();
+  c.clock.rho = 40;  // set from code: once made the plant advance 30 ms and the model 60 ms
+  c.run.duration = 1.2;
+  Cell cell = build_cell(c);
+  EXPECT_DOUBLE_EQ(cell.clock.period(), 0.06);
+  EXPECT_EQ(cell.stages.twin->steps_per_period(), 40);
+  const double t0 = cell.world->time();
+  cell.world->advance();
+  EXPECT_DOUBLE_EQ(cell.world->time() - t0, 0.06);
+  const auto* plant = dynamic_cast<const SimulatedPlant*>(&cell.world->plant());
+  ASSERT_NE(plant, nullptr);
+  EXPECT_NEAR(plant->time(), 0.06, 1e-12);  // the plant itself advanced one 60 ms period
+  const RunSummary a = test::run_cell(c), b = test::run_cell(parse_config(to_yaml(c)));
+  EXPECT_EQ(a.periods, b.periods);
+  EXPECT_EQ(a.final_error_m, b.final_error_m);
+  EXPECT_EQ(a.max_tool_speed_mps, b.max_tool_speed_mps);
+}
+
+TEST(MarkerSensor, NoiseIsBoundedSeededStampedAndDelayed) {
+  SensorOptions o;
+  o.noise = NoiseType::kUniform;
+  o.amplitude = 4e-4;
+  o.seed = 7;
+  MarkerNoise a(o), b(o);
+  const Eigen::Matrix3Xd truth = Eigen::Matrix3Xd::Random(3, 4);
+  double worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Measurement ma = a.apply(truth, k), mb = b.apply(truth, k);
+    ASSERT_TRUE(ma.valid && mb.valid);
+    EXPECT_EQ(ma.markers, mb.markers);  // same seed, same noise
+    EXPECT_EQ(ma.stamp, k);
+    worst = std::max(worst, (ma.markers - truth).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 4e-4);
+  EXPECT_GT(worst, 3e-4);
+  o.noise = NoiseType::kNone;
+  o.latency = 2;
+  MarkerNoise late(o);
+  EXPECT_FALSE(late.apply(truth, 0).valid);
+  EXPECT_FALSE(late.apply(2 * truth, 1).valid);
+  const Measurement m = late.apply(3 * truth, 2);
+  EXPECT_EQ(m.markers, truth);  // the first one, two periods late, with its own stamp
+  EXPECT_EQ(m.stamp, 0);
+  o.latency = 0;
+  o.dropout = 0.5;
+  MarkerNoise lossy(o);
+  int lost = 0;
+  for (int k = 0; k < 1000; ++k) lost += !lossy.apply(truth, k).valid;
+  EXPECT_NEAR(lost, 500, 60);
+  o.dropout = 1.0;
+  expect_throw_with<std::invalid_argument>([&] { MarkerNoise bad(o); }, {"sensor.dropout"});
+}
+
+/// The smallest twin: a 50-node block with one tool.
+std::shared_ptr<ModelTwin> small_twin() {
+  return std::make_shared<ModelTwin>(std::make_shared<const Model>(test::small_block(50), ModelParams(), std::vector<int>{0}),
+                                     ControlClock());
+}
+
+TEST(Perception, MarkersBecomeThePerceptOrSayWhyNot) {
+  MarkerPerception p(2);
+  auto twin = small_twin();
+  Measurement m{0.3, true, Eigen::Matrix3Xd::Random(3, 2)};
+  EXPECT_EQ(p.update(m, *twin), PerceptionStatus::kOk);
+  EXPECT_EQ(p.percept().points, m.markers);
+  EXPECT_EQ(p.percept().stamp, 0.3);
+  m.valid = false;
+  EXPECT_EQ(p.update(m, *twin), PerceptionStatus::kNoData);
+  EXPECT_FALSE(p.percept().valid);
+  m.valid = true;
+  m.markers(1, 1) = NAN;
+  EXPECT_EQ(p.update(m, *twin), PerceptionStatus::kNonFinite);
+  m.markers = Eigen::Matrix3Xd::Zero(3, 3);
+  expect_throw_with<std::invalid_argument>([&] { p.update(m, *twin); }, {"measurement.markers", "3 x 2"});
+}
+
+/// A fake feature of another kind: the centroid of K nodes scaled by their spread,
+/// s = c |x_0 - c|, nonlinear, to exercise ds/dx != I through the PA.
+struct CentroidFeature : Feature {
+  std::vector<int> n;
+  explicit CentroidFeature(std::vector<int> nodes) : n(std::move(nodes)) {}
+  std::string name() const override { return "centroid"; }
+  int dimension() const override { return 3; }
+  int coords() const override { return 3; }
+  const std::vector<int>& nodes() const override { return n; }
+  Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override {
+    const Eigen::Vector3d c = x.rowwise().mean();
+    return c * (x.col(0) - c).norm();
+  }
+  FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override {
+    const int K = static_cast<int>(x.cols());
+    const Eigen::Vector3d c = x.rowwise().mean(), d = x.col(0) - c;
+    const double r = d.norm();
+    Eigen::MatrixXd J(3, 3 * K);
+    for (int k = 0; k < K; ++k) {
+      // ds/dx_k = (r / K) I + c dr/dx_k^T, dr/dx_k = (delta_k0 - 1/K) d / r
+      const double w = (k == 0 ? 1.0 : 0.0) - 1.0 / K;
+      J.middleCols(3 * k, 3) = (r / K) * Eigen::Matrix3d::Identity() + c * (w * d / r).transpose();
+    }
+    return J.sparseView();
+  }
+  Eigen::VectorXd measure(const Percept& p) const override { return value(p.points); }
+};
+
+TEST(Features, JacobiansMatchFiniteDifferences) {
+  const Eigen::Matrix3Xd x = Eigen::Matrix3Xd::Random(3, 4);
+  test::expect_feature_jacobian_matches_fd(PointFeature(3, {1, 2, 3, 4}), x);
+  test::expect_feature_jacobian_matches_fd(PointFeature(2, {1, 2, 3, 4}), x);
+  test::expect_feature_jacobian_matches_fd(CentroidFeature({1, 2, 3, 4}), x);
+  const PointFeature f(3, {5, 6});
+  Percept p{0, true, Eigen::Matrix3Xd::Random(3, 2)};
+  EXPECT_EQ(f.measure(p), stack_points(p.points, 3));
+  EXPECT_EQ(unstack_points(stack_points(p.points, 3), 3), p.points);
+  expect_throw_with<std::invalid_argument>([] { PointFeature(4, {1}); }, {"dim must be 2 or 3"});
+}
+
+TEST(Controller, ThePaServoesAnyFeatureThroughItsJacobian) {
+  test::BlockScene scene = test::block_scene(200);
+  auto model = std::make_shared<const Model>(scene.mesh, ModelParams(), scene.tools);
+  const ControlClock clock;
+  ModelTwin twin(model, clock);
+  twin.advance(Eigen::Matrix3Xd::Constant(3, 3, 0.005));  // a moving state: b != 0
+  auto points = std::make_shared<PointFeature>(3, scene.features);
+  auto centroid = std::make_shared<CentroidFeature>(scene.features);
+  ProposedController pa_points(model, points, clock), pa_centroid(model, centroid, clock);
+  const Eigen::Matrix3Xd x = twin.positions(scene.features);
+  pa_points.update(points->value(x), points->value(x), twin, 0);
+  const Eigen::VectorXd s_star = centroid->value(x) + Eigen::Vector3d(1e-4, 0, 0);
+  const Eigen::Matrix3Xd u = pa_centroid.update(centroid->value(x), s_star, twin, 0);
+  // A_s = (ds/dx) A and b_s = (ds/dx) b, A and b of the feature points.
+  const Eigen::MatrixXd J = centroid->jacobian(x);
+  EXPECT_REL_NEAR(pa_centroid.feature_jacobian().A, Eigen::MatrixXd(J * pa_points.feature_jacobian().A), 1e-12);
+  EXPECT_REL_NEAR(Eigen::MatrixXd(pa_centroid.feature_jacobian().b), Eigen::MatrixXd(J * pa_points.feature_jacobian().b), 1e-12);
+  EXPECT_TRUE(u.allFinite());
+  // A twin of another model is refused.
+  ModelTwin other(std::make_shared<const Model>(scene.mesh, ModelParams(), scene.tools), clock);
+  expect_throw_with<std::invalid_argument>([&] { pa_points.update(points->value(x), points->value(x), other, 0); },
+                                           {"not the model"});
+}
+
+TEST(Twin, AdvancesOnePeriodWithTheClockAndChecksItsInputs) {
+  auto twin = small_twin();
+  Data d(twin->model());
+  const Eigen::Matrix3Xd u = Eigen::Vector3d(0.01, 0, 0);
+  twin->advance(u);
+  advance(twin->model(), d, u, 20);
+  EXPECT_EQ(twin->data().x, d.x);
+  EXPECT_EQ(twin->last_command(), u);
+  expect_throw_with<std::invalid_argument>([&] { twin->advance(Eigen::Matrix3Xd::Zero(3, 2)); }, {"3 x 1"});
+  Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, 50);
+  f(0, 7) = NAN;
+  EXPECT_THROW(twin->set_constraint_forces(f), std::invalid_argument);
+  ModelParams p;
+  p.dt = 1e-3;
+  expect_throw_with<std::invalid_argument>(
+      [&] { ModelTwin(std::make_shared<const Model>(test::small_block(50), p, std::vector<int>{0}), ControlClock()); },
+      {"model's dt", "clock"});
+  twin->reset();
+  EXPECT_EQ(twin->data().x, twin->model().mesh().nodes);
+}
+
+TEST(SimWorld, ToolsMoveWhenTheWorldAdvancesAndTheCameraStampsItsFrames) {
+  CellConfig c = test::small_cell_config();
+  Cell cell = build_cell(c);
+  auto tools = std::make_shared<KinematicTools>(cell.world);
+  const Eigen::Matrix3Xd before = tools->tool_poses();
+  const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 3, 0.01);
+  tools->send(u, 0);
+  EXPECT_EQ(tools->tool_poses(), before);  // nothing moves until time passes
+  cell.world->advance();
+  EXPECT_REL_NEAR(Eigen::MatrixXd(tools->tool_poses() - before), Eigen::MatrixXd(u * 0.03), 1e-12);
+  EXPECT_EQ(tools->tool_forces().cols(), 3);
+  EXPECT_THROW(tools->send(Eigen::Matrix3Xd::Constant(3, 3, NAN), 0), std::invalid_argument);
+  MarkerCamera cam(cell.world, SensorOptions{});
+  const Measurement m = cam.acquire(0.03);
+  EXPECT_TRUE(m.valid);
+  EXPECT_EQ(m.stamp, 0.03);
+  EXPECT_EQ(m.markers, cell.world->markers());
+}
+
+TEST(Registry, AnUnknownTypeListsTheRegisteredOnes) {
+  CellConfig c = test::small_cell_config();
+  c.feature = "contour";
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"features.type", "unknown type 'contour'", "points"});
+  c = test::small_cell_config();
+  c.robot = "viper850";
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"robots.type", "kinematic"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("perception: {type: icp}\n"); },
+                                           {"perception.type", "markers", "icp"});
+  // A new controller is one registration away; the cell builds it by name.
+  controller_registry().add("hold", [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Controller> {
+    struct Hold : Controller {
+      int M, d;
+      Hold(int m, int dd) : M(m), d(dd) {}
+      std::string name() const override { return "hold"; }
+      int num_tools() const override { return M; }
+      int dimension() const override { return d; }
+      Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                              const ModelTwin&, double) override {
+        return Eigen::Matrix3Xd::Zero(3, M);
+      }
+    };
+    return std::make_shared<Hold>(ctx.num_tools, ctx.feature->dimension());
+  });
+  c = parse_config("controller: {type: hold}\n");  // a registered type is a config value at once
+  EXPECT_EQ(c.controller, "hold");
+  c = test::small_cell_config();
+  c.controller = "hold";
+  c.run.duration = 0.3;
+  const RunSummary s = test::run_cell(c);
+  EXPECT_EQ(s.controller, "hold");
+  EXPECT_EQ(s.max_tool_speed_mps, 0.0);
+}
+
+}  // namespace
+}  // namespace msm
