@@ -12,7 +12,7 @@ namespace {
 
 /// A plant written in Python: subclass msmpy.Plant and implement num_tools, num_features,
 /// reset, features() -> (Q, 3) and step(u (M, 3), duration) -> (Q, 3).
-class PyPlant : public Plant {
+class PyPlant : public Plant, public py::trampoline_self_life_support {
  public:
   int num_tools() const override { PYBIND11_OVERRIDE_PURE(int, Plant, num_tools, ); }
   int num_features() const override { PYBIND11_OVERRIDE_PURE(int, Plant, num_features, ); }
@@ -119,7 +119,7 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
         "Parses and validates YAML; ValueError names the key path.");
   m.def("load_config", &load_config, py::arg("path"));
 
-  py::class_<Plant, PyPlant, std::shared_ptr<Plant>>(m, "Plant", R"doc(Base class of a plant written in Python.
+  py::class_<Plant, PyPlant, py::smart_holder>(m, "Plant", R"doc(Base class of a plant written in Python.
 
 Implement num_tools(), num_features(), reset(), features() -> (Q, 3) m and
 step(u, duration) -> (Q, 3) m, where u is (M, 3) in m/s held for ``duration`` s.)doc")
@@ -147,9 +147,9 @@ under the commanded tool velocities.)doc")
              w.advance();
            })
       .def("reset", &SimWorld::reset);
-  py::class_<KinematicTools, Robot, std::shared_ptr<KinematicTools>>(m, "KinematicTools", "The simulated world's tools as a Robot.")
+  py::class_<KinematicTools, Robot, py::smart_holder>(m, "KinematicTools", "The simulated world's tools as a Robot.")
       .def(py::init([](std::shared_ptr<SimWorld> w) { return std::make_shared<KinematicTools>(std::move(w)); }), py::arg("world"));
-  py::class_<MarkerCamera, Sensor, std::shared_ptr<MarkerCamera>>(m, "MarkerCamera", "Simulated marker tracker of a SimWorld.")
+  py::class_<MarkerCamera, Sensor, py::smart_holder>(m, "MarkerCamera", "Simulated marker tracker of a SimWorld.")
       .def(py::init([](std::shared_ptr<SimWorld> w, SensorOptions o) { return std::make_shared<MarkerCamera>(std::move(w), o); }),
            py::arg("world"), py::arg_v("options", SensorOptions(), "SensorOptions()"));
 
@@ -183,9 +183,12 @@ under the commanded tool velocities.)doc")
           return robot_registry().types();
         }, py::arg("stage"), "The types a config section can name (controller.type, features.type, ...).");
   m.def("register_controller", [](const std::string& type, py::function factory) {
-          controller_registry().add(type, [factory](const CellConfig& c, const StageContext& ctx) {
+          // The registry outlives the interpreter: the factory is kept for the process and
+          // never released after Python has finalised.
+          const auto* kept = new py::function(std::move(factory));
+          controller_registry().add(type, [kept](const CellConfig& c, const StageContext& ctx) {
             py::gil_scoped_acquire gil;
-            py::object r = factory(c, ctx.twin, ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
+            py::object r = (*kept)(c, ctx.twin, ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
             return cast_result<std::shared_ptr<Controller>>(r, "register_controller", "factory", "a Controller");
           }, "registered from Python");
         }, py::arg("type"), py::arg("factory"),

@@ -21,7 +21,7 @@ namespace msm::py_bind {
 namespace {
 
 /// acquire(t) -> None (lost), an (Q, 3) array (valid, stamped t) or a Measurement.
-class PySensor : public Sensor {
+class PySensor : public Sensor, public py::trampoline_self_life_support {
  public:
   std::string name() const override {
     py::gil_scoped_acquire gil;
@@ -41,7 +41,7 @@ class PySensor : public Sensor {
 };
 
 /// update(measurement, twin) -> Percept, an (Q, 3) array of points, or None (no data).
-class PyPerception : public Perception {
+class PyPerception : public Perception, public py::trampoline_self_life_support {
  public:
   std::string name() const override {
     py::gil_scoped_acquire gil;
@@ -72,7 +72,7 @@ class PyPerception : public Perception {
   Percept percept_;
 };
 
-class PyFeature : public Feature {
+class PyFeature : public Feature, public py::trampoline_self_life_support {
  public:
   std::string name() const override {
     py::gil_scoped_acquire gil;
@@ -123,7 +123,7 @@ class PyFeature : public Feature {
   mutable std::vector<int> nodes_;
 };
 
-class PyController : public Controller {
+class PyController : public Controller, public py::trampoline_self_life_support {
  public:
   std::string name() const override {
     py::gil_scoped_acquire gil;
@@ -151,7 +151,7 @@ class PyController : public Controller {
   }
 };
 
-class PyRobot : public Robot {
+class PyRobot : public Robot, public py::trampoline_self_life_support {
  public:
   std::string name() const override {
     py::gil_scoped_acquire gil;
@@ -237,7 +237,7 @@ clock.model_dt. advance(u) makes one control period with tools at u (M, 3) m/s.)
       .def_readwrite("valid", &Measurement::valid)
       .def_property("markers", [](const Measurement& x) { return from_columns(x.markers); },
                     [](Measurement& x, const DoubleArray& a) { x.markers = to_columns<Eigen::Matrix3Xd>(a, -1, "markers"); });
-  py::class_<Sensor, PySensor, std::shared_ptr<Sensor>>(m, "Sensor", R"doc(Base class of a sensor (subclass it in Python).
+  py::class_<Sensor, PySensor, py::smart_holder>(m, "Sensor", R"doc(Base class of a sensor (subclass it in Python).
 
 Implement acquire(t) -> None (nothing arrived), an (Q, 3) array of marker positions in m
 (valid, stamped t), or a Measurement; optionally reset() and name().)doc")
@@ -269,7 +269,7 @@ Implement acquire(t) -> None (nothing arrived), an (Q, 3) array of marker positi
       .def_readwrite("valid", &Percept::valid)
       .def_property("points", [](const Percept& p) { return from_columns(p.points); },
                     [](Percept& p, const DoubleArray& a) { p.points = to_columns<Eigen::Matrix3Xd>(a, -1, "points"); });
-  py::class_<Perception, PyPerception, std::shared_ptr<Perception>>(m, "Perception", R"doc(Base class of perception.
+  py::class_<Perception, PyPerception, py::smart_holder>(m, "Perception", R"doc(Base class of perception.
 
 update(measurement, twin) turns a Measurement into the percept (returns a Percept, an
 (Q, 3) array of feature points, or None for no data) and may correct the twin
@@ -280,11 +280,11 @@ update(measurement, twin) turns a Measurement into the percept (returns a Percep
              return std::string(status_name(p.update(meas, twin)));
            }, py::arg("measurement"), py::arg("twin"), "returns the status: ok | no data | non-finite measurement")
       .def("percept", &Perception::percept);
-  py::class_<MarkerPerception, Perception, std::shared_ptr<MarkerPerception>>(m, "MarkerPerception",
+  py::class_<MarkerPerception, Perception, py::smart_holder>(m, "MarkerPerception",
                                                                                "Marker q is feature point q (no twin correction).")
       .def(py::init<int>(), py::arg("num_points"));
 
-  py::class_<Feature, PyFeature, std::shared_ptr<Feature>>(m, "Feature", R"doc(Base class of a feature s (ViSP's vpBasicFeature).
+  py::class_<Feature, PyFeature, py::smart_holder>(m, "Feature", R"doc(Base class of a feature s (ViSP's vpBasicFeature).
 
 Implement name(), dimension(), coords() (2 or 3), nodes() (the twin's nodes s depends on),
 value(x) with x (K, 3) the positions of nodes() -> (dim s,), jacobian(x) -> ds/dx
@@ -301,7 +301,7 @@ value(x) with x (K, 3) the positions of nodes() -> (dim s,), jacobian(x) -> ds/d
              return Eigen::MatrixXd(f.jacobian(to_columns<Eigen::Matrix3Xd>(x, -1, "x (K, 3)")));
            }, py::arg("x"), "ds/dx as a dense (dim s, coords*K) array (a copy)")
       .def("measure", &Feature::measure, py::arg("percept"));
-  py::class_<PointFeature, Feature, std::shared_ptr<PointFeature>>(m, "PointFeature", R"doc(Feature points (3.2): s = stacked
+  py::class_<PointFeature, Feature, py::smart_holder>(m, "PointFeature", R"doc(Feature points (3.2): s = stacked
 positions of Q nodes (dim per point), ds/dx = I. PointFeature(dim, nodes).)doc")
       .def(py::init<int, std::vector<int>>(), py::arg("dim"), py::arg("nodes"));
 
@@ -310,7 +310,7 @@ positions of Q nodes (dim per point), ds/dx = I. PointFeature(dim, nodes).)doc")
       .def_readonly("sigma_min", &ControllerDiagnostics::sigma_min)
       .def_readonly("condition", &ControllerDiagnostics::condition)
       .def_readonly("A_pinv", &ControllerDiagnostics::A_pinv);
-  py::class_<Controller, PyController, std::shared_ptr<Controller>>(m, "Controller", R"doc(Base class of a controller.
+  py::class_<Controller, PyController, py::smart_holder>(m, "Controller", R"doc(Base class of a controller.
 
 Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twin, t) ->
 (M, 3) tool velocities in m/s; optionally applied(u) (what the robots received).)doc")
@@ -344,7 +344,7 @@ fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)). PAOptions(gain=0
       .def_readwrite("fd_velocity", &PAOptions::fd_velocity)
       .def_readwrite("prediction_periods", &PAOptions::prediction_periods,
                      "A and b predict over this many control periods (1: the thesis's (3.70))");
-  py::class_<ProposedController, Controller, std::shared_ptr<ProposedController>>(m, "ProposedController", R"doc(The proposed
+  py::class_<ProposedController, Controller, py::smart_holder>(m, "ProposedController", R"doc(The proposed
 approach (3.70)/(5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s with A and b of the twin.
 ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)doc")
       .def(py::init<std::shared_ptr<const Model>, std::shared_ptr<const Feature>, const ControlClock&, PAOptions>(),
@@ -376,7 +376,7 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
       .def_readwrite("confidence", &EstimatorOptions::confidence)
       .def_readwrite("min_motion", &EstimatorOptions::min_motion)
       .def_readwrite("pinv_damping", &EstimatorOptions::pinv_damping);
-  py::class_<EstimatedJacobianController, Controller, std::shared_ptr<EstimatedJacobianController>>(
+  py::class_<EstimatedJacobianController, Controller, py::smart_holder>(
       m, "EstimatedJacobianController", "Broyden / local LS / WLS baselines: EstimatedJacobianController(num_tools, num_points, options).")
       .def(py::init<int, int, EstimatorOptions>(), py::arg("num_tools"), py::arg("num_points"), py::arg("options"))
       .def_property_readonly("jacobian", &EstimatedJacobianController::jacobian);
@@ -387,7 +387,7 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
       .def_readwrite("kd", &PidOptions::kd)
       .def_readwrite("period", &PidOptions::period)
       .def_readwrite("dim", &PidOptions::dim);
-  py::class_<PidController, Controller, std::shared_ptr<PidController>>(m, "PidController", "PidController(num_tools, num_points, options); needs M = Q.")
+  py::class_<PidController, Controller, py::smart_holder>(m, "PidController", "PidController(num_tools, num_points, options); needs M = Q.")
       .def(py::init<int, int, PidOptions>(), py::arg("num_tools"), py::arg("num_points"), py::arg("options"));
   m.def("pseudo_inverse", &pseudo_inverse, py::arg("A"), py::arg("mu") = 0.0, py::arg("rel_tol") = 1e-6,
         "(damped) pseudo-inverse by SVD");
@@ -437,7 +437,7 @@ filter(command (M, 3) or None, t, measured, stamp, twin=None, tool_forces=None, 
       .def("reset", &SafetyFilter::reset)
       .def_property_readonly("options", &SafetyFilter::options);
 
-  py::class_<Robot, PyRobot, std::shared_ptr<Robot>>(m, "Robot", R"doc(Base class of the robots of a cell (subclass in Python).
+  py::class_<Robot, PyRobot, py::smart_holder>(m, "Robot", R"doc(Base class of the robots of a cell (subclass in Python).
 
 Implement num_tools(), send(twists (M, 3) m/s, t) and tool_poses() -> (M, 3) m; optionally
 tool_forces() -> (M, 3) N or None, reset(), name().)doc")

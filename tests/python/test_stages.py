@@ -1,0 +1,170 @@
+"""Every stage usable on its own from Python, Python stages inside the C++ loop, and what
+happens when a Python stage misbehaves."""
+
+import json
+import runpy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msmpy
+from conftest import small_cell_config
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_own_loop_example_converges_on_an_object_that_is_not_the_librarys():
+    example = runpy.run_path(str(ROOT / "examples" / "python" / "own_loop.py"))
+    errors = example["main"](quiet=True)
+    assert errors[0] > 5e-3 and errors[-1] < 1e-3
+
+
+def test_the_five_line_controller():
+    mesh = msmpy.make_block((0.125, 0.125, 0.0625), 200)
+    twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams(), [0, 5, 9]), msmpy.ControlClock())
+    feature = msmpy.PointFeature(3, [20, 40])
+    pa = msmpy.ProposedController(twin.model, feature, twin.clock, msmpy.PAOptions(gain=0.9))
+    x = twin.positions(feature.nodes())
+    u = pa.update(feature.value(x), feature.value(x + 0.001), twin, 0.0)
+    assert u.shape == (3, 3) and np.isfinite(u).all() and np.abs(u).max() > 0
+    assert pa.A.shape == (6, 9) and pa.diagnostics().rank == 6
+    twin.advance(u)
+    assert np.allclose(twin.last_command, u)
+
+
+def test_options_take_keywords_and_name_unknown_ones():
+    assert msmpy.PAOptions(gain=0.5, prediction_periods=2).prediction_periods == 2
+    assert msmpy.SafetyOptions(max_speed=0.1).max_speed == 0.1
+    with pytest.raises(AttributeError, match="no option 'gian'"):
+        msmpy.PAOptions(gian=0.5)
+
+
+class PyController(msmpy.Controller):
+    """A proportional law in Python: u = -k (s - s*) per feature point (M = Q)."""
+
+    def __init__(self, fail_at=None, shape=None):
+        super().__init__()
+        self.calls, self.fail_at, self.shape = 0, fail_at, shape
+
+    def name(self):
+        return "python_p"
+
+    def num_tools(self):
+        return 3
+
+    def dimension(self):
+        return 9
+
+    def update(self, s, s_star, twin, t):
+        self.calls += 1
+        if self.calls == self.fail_at:
+            raise ValueError("my controller broke")
+        if self.shape:
+            return np.zeros(self.shape)
+        return -0.9 * (s - s_star).reshape(3, 3)
+
+
+def run_with(controller, duration=3.0):
+    c = small_cell_config()
+    c.run.duration = duration
+    cell = msmpy.build_cell(c)
+    stages = cell.stages
+    stages.controller = controller
+    return json.loads(msmpy.run_loop(stages, cell.target, cell.clock, c.run, cell.world))
+
+
+def test_a_python_controller_runs_in_the_cpp_loop():
+    ctrl = PyController()
+    s = run_with(ctrl)
+    assert s["controller"] == "python_p" and ctrl.calls == s["periods"] > 10
+    assert s["final_error_m"] < 0.5 * s["initial_error_m"]
+
+
+def test_a_python_stage_that_raises_stops_the_run_naming_the_stage_and_method():
+    s = run_with(PyController(fail_at=5))
+    assert s["end_reason"].startswith("error: msmpy.Controller.update() raised ValueError: my controller broke")
+    assert s["periods"] == 4
+
+
+def test_a_python_stage_returning_the_wrong_shape_stops_the_run():
+    s = run_with(PyController(shape=(2, 3)))
+    assert "msmpy.Controller.update()" in s["end_reason"] and "(3, 3)" in s["end_reason"] and s["periods"] == 0
+
+
+class BadRobot(msmpy.Robot):
+    def num_tools(self):
+        return "3"
+
+    def send(self, twists, t):
+        pass
+
+    def tool_poses(self):
+        return np.zeros((3, 3))
+
+
+def test_a_python_robot_returning_a_string_gets_a_message_naming_method_and_type():
+    c = small_cell_config()
+    cell = msmpy.build_cell(c)
+    stages = cell.stages
+    stages.robot = BadRobot()
+    with pytest.raises(RuntimeError, match=r"msmpy.Robot.num_tools\(\) must return int, got str"):
+        msmpy.run_loop(stages, cell.target, cell.clock, c.run, cell.world)
+
+
+def test_a_python_controller_registered_by_name_is_a_config_type(tmp_path):
+    msmpy.register_controller("python_p", lambda config, twin, feature: PyController())
+    assert "python_p" in msmpy.registered_types("controller")
+    c = small_cell_config()
+    c.controller = "python_p"
+    c.run.duration = 1.0
+    s = msmpy.run(c, tmp_path, quiet=True)
+    assert s["controller"] == "python_p" and s["periods"] > 0
+    with pytest.raises(ValueError, match=r"controller\.type: expected one of .*python_p"):
+        msmpy.parse_config("controller: {type: kalman}")
+
+
+class RecordingRobot(msmpy.Robot):
+    def __init__(self, world):
+        super().__init__()
+        self.world, self.sent = world, []
+
+    def num_tools(self):
+        return 3
+
+    def send(self, twists, t):
+        self.sent.append(np.array(twists))
+        self.world.command(twists)
+
+    def tool_poses(self):
+        return self.world.tool_points
+
+
+class PySensor(msmpy.Sensor):
+    def __init__(self, world):
+        super().__init__()
+        self.world = world
+
+    def acquire(self, t):
+        return msmpy.Measurement(t, True, self.world.markers)
+
+
+def test_python_sensor_and_robot_around_the_simulated_world():
+    c = small_cell_config()
+    cell = msmpy.build_cell(c)
+    stages = cell.stages
+    stages.robot = RecordingRobot(cell.world)
+    stages.sensor = PySensor(cell.world)
+    s = json.loads(msmpy.run_loop(stages, cell.target, cell.clock, c.run, cell.world))
+    assert s["converged"], s["end_reason"]
+    assert len(stages.robot.sent) == s["periods"]
+
+
+def test_safety_filter_from_python():
+    f = msmpy.SafetyFilter(msmpy.SafetyOptions(max_speed=0.05, keep_direction=True), msmpy.ControlClock(), 2)
+    out = f.filter(np.array([[0.1, 0, 0], [0.01, 0, 0]]), 0.0)
+    assert out.saturated and np.allclose(out.command, [[0.05, 0, 0], [0.005, 0, 0]])
+    held = f.filter(None, 0.03, measured=False)
+    assert held.held and not held.command.any()
+    nan = f.filter(np.array([[np.nan, 0, 0], [0, 0, 0]]), 0.06)
+    assert nan.non_finite and not nan.command.any()
