@@ -8,6 +8,8 @@
 
 namespace msm::py_bind {
 
+using namespace pybind11::literals;
+
 namespace {
 
 /// A plant written in Python: subclass msmpy.Plant and implement num_tools, num_features,
@@ -114,7 +116,21 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
       .def_readwrite("sensor", &CellConfig::sensor)
       .def_readwrite("safety", &CellConfig::safety)
       .def_readwrite("run", &CellConfig::run)
-      .def("to_yaml", &to_yaml);
+      .def("to_yaml", &to_yaml)
+      .def("__getitem__", [](const CellConfig& c, const std::string& path) {
+             return py::module_::import("yaml").attr("safe_load")(config_get(c, path));
+           }, py::arg("key"), "The value at a dotted key (e.g. 'controller.gain'), as YAML would give it.")
+      .def("__setitem__", [](CellConfig& c, const std::string& path, const py::object& value) {
+             const std::string text = py::str(py::module_::import("yaml").attr("safe_dump")(value, "default_flow_style"_a = true));
+             config_set(c, path, text);
+           }, py::arg("key"), py::arg("value"),
+           "Sets a dotted key from a Python value, validated as in a file (ValueError names the key).")
+      .def_static("keys", [] {
+             std::vector<std::string> k;
+             for (const ConfigKey& ck : config_keys()) k.push_back(ck.path);
+             return k;
+           }, "Every dotted key of the schema (docs/config.md).");
+  m.def("config_reference", &config_reference, "The reference of every config key as Markdown (docs/config.md).");
   m.def("parse_config", &parse_config, py::arg("yaml"), py::arg("source") = "<string>",
         "Parses and validates YAML; ValueError names the key path.");
   m.def("load_config", &load_config, py::arg("path"));

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'critical_damping', 'diagnose', 'elastic_energy', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'step', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -1108,10 +1108,23 @@ class CellConfig:
     sensor: SensorOptions
     target: TargetConfig
     @staticmethod
+    def keys() -> list[str]:
+        """
+        Every dotted key of the schema (docs/config.md).
+        """
+    @staticmethod
     def thesis_default() -> CellConfig:
         ...
+    def __getitem__(self, key: str) -> typing.Any:
+        """
+        The value at a dotted key (e.g. 'controller.gain'), as YAML would give it.
+        """
     def __init__(self) -> None:
         ...
+    def __setitem__(self, key: str, value: typing.Any) -> None:
+        """
+        Sets a dotted key from a Python value, validated as in a file (ValueError names the key).
+        """
     def to_yaml(self) -> str:
         ...
     @property
@@ -1296,6 +1309,10 @@ def build_cell(config: CellConfig, plant: Plant = None) -> Cell:
 def build_info() -> str:
     """
     Version and optional components of the C++ library.
+    """
+def config_reference() -> str:
+    """
+    The reference of every config key as Markdown (docs/config.md).
     """
 def critical_damping(mass: typing.SupportsFloat | typing.SupportsIndex, k_max: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import _core
+
 
 def _demo(args: argparse.Namespace) -> int:
     from . import demo
@@ -125,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--examples", default="examples", help="folder of the example configs (default: examples)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_study)
+    p = sub.add_parser("config-reference", help="print the reference of every config key (docs/config.md)")
+    p.set_defaults(func=lambda args: print(_core.config_reference(), end="") or 0)
     p = sub.add_parser("info", help="print the version and the compiled components")
     p.set_defaults(func=_info)
     args = parser.parse_args(argv)

@@ -1,6 +1,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -60,3 +61,26 @@ def test_read_mesh_through_meshio_and_tetgen(tmp_path):
     assert msmpy.read_mesh(tmp_path / "b.node").num_nodes == block.num_nodes
     with pytest.raises(ValueError, match="nope.vtu"):
         msmpy.read_mesh(tmp_path / "nope.vtu")
+
+
+def test_the_config_reference_is_current_and_lists_every_key():
+    root = Path(__file__).resolve().parents[2]
+    r = subprocess.run([sys.executable, "-m", "msmpy", "config-reference"], capture_output=True, text=True, check=True)
+    assert (root / "docs" / "config.md").read_text() == r.stdout, "docs/config.md is stale: msmpy config-reference > docs/config.md"
+    for key in msmpy.CellConfig.keys():
+        assert f"`{key}`" in r.stdout
+
+
+def test_config_items_by_dotted_key_are_validated_like_a_file():
+    c = msmpy.CellConfig.thesis_default()
+    assert c["controller.rho"] == 20 and c["tools.points"][2] == [0.0625, 0.095, 0.0625]
+    c["controller.rho"] = 40
+    assert c.clock.rho == 40 and msmpy.parse_config(c.to_yaml()).clock.rho == 40
+    c["plant.stiffness"] = 20.0  # a scalar, as in YAML
+    assert list(c.plant.params.stiffness) == [20.0, 20.0, 20.0]
+    with pytest.raises(ValueError, match=r"run\.duration: expected a number > 0"):
+        c["run.duration"] = -1
+    with pytest.raises(ValueError, match=r"config key 'controller\.gian': unknown"):
+        c["controller.gian"] = 1
+    with pytest.raises(ValueError, match=r"safety\.force_soft \(3\) must be below"):
+        c["safety.force_soft"], c["safety.force_hard"] = 3, 2

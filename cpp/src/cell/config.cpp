@@ -1,14 +1,16 @@
-// The cell's YAML schema (yaml-cpp): parsing with key-path errors, emitting, building.
+// The cell's YAML schema, written once: one table of sections and keys drives parsing and
+// validation (type, unit, range, with errors naming the key path), emitting, the defaults,
+// the Python item access and the generated reference (docs/config.md).
 #include "msm/cell/config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <set>
+#include <functional>
 #include <sstream>
 
+#include "config_reader.hpp"
 #include "msm/core/check.hpp"
 
 namespace msm {
@@ -40,186 +42,497 @@ CellConfig CellConfig::thesis_default() {
 
 namespace {
 
-std::string show(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "null";
-  YAML::Emitter e;
-  e << YAML::Flow << n;
-  return e.c_str();
+using detail::Reader;
+
+/// One key of the schema: how to read it into a config, how to emit it, and what it is.
+struct Key {
+  std::string name;  ///< within its section
+  std::string type;  ///< for the reference: number, integer, bool, string, [x, y, z], ...
+  std::string unit, range, doc;
+  std::function<void(const Reader&, CellConfig&)> read;
+  std::function<void(YAML::Emitter&, const CellConfig&)> emit;  ///< emits the value only
+  std::function<bool(const CellConfig&)> present;                ///< emitted only when true (default: always)
+};
+
+/// A section (a mapping of the file; the root's name is empty) and its keys, in order.
+struct Section {
+  std::string name, doc;
+  std::vector<Key> keys;
+  std::function<void(const Reader&, CellConfig&)> check;  ///< after its keys (cross-key rules)
+};
+
+template <typename T>
+using Ref = std::function<T&(CellConfig&)>;
+
+template <typename T>
+T& get(const Ref<T>& ref, const CellConfig& c) {
+  return ref(const_cast<CellConfig&>(c));
 }
 
-/// A view of one mapping of the config with its key path, for errors that name the key.
-class Reader {
- public:
-  Reader(YAML::Node node, std::string path, const std::string& source)
-      : node_(std::move(node)), path_(std::move(path)), source_(source) {}
+std::string number_range(double lo, double hi, bool open_lo) {
+  std::string s = Reader::range_text(lo, hi, open_lo);
+  return s == "a number" ? "" : s.substr(9);  // "a number > 0" -> "> 0"
+}
 
-  [[noreturn]] void fail(const std::string& key, const std::string& expected, const YAML::Node& got) const {
-    throw std::invalid_argument("config '" + source_ + "': " + join(key) + ": expected " + expected + ", got '" +
-                                show(got) + "'");
-  }
-  std::string join(const std::string& key) const { return path_.empty() ? key : key.empty() ? path_ : path_ + "." + key; }
-  /// The value at `key`; a null node if absent (yaml-cpp's missing-key nodes are invalid
-  /// and throw on use, so they never leave here).
-  YAML::Node get(const char* key) const {
-    if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node();
-    const YAML::Node v = static_cast<const YAML::Node&>(node_)[key];
-    return v.IsDefined() ? v : YAML::Node();
-  }
-  bool has(const char* key) const { return !get(key).IsNull(); }
+Key number(std::string name, Ref<double> ref, double lo, double hi, bool open_lo, std::string unit, std::string doc) {
+  Key k{name, "number", std::move(unit), number_range(lo, hi, open_lo), std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.number(name.c_str(), ref(c), lo, hi, open_lo); };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
+}
 
-  /// Unknown keys are errors: a misspelt key must not silently fall back to a default.
-  void only(std::initializer_list<const char*> keys) const {
-    if (!node_.IsDefined() || node_.IsNull()) return;
-    if (!node_.IsMap()) fail("", "a mapping", node_);
-    const std::set<std::string> allowed(keys.begin(), keys.end());
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);
-        throw std::invalid_argument("config '" + source_ + "': " + join(k) + ": unknown key (expected one of: " +
-                                    list + ")");
-      }
-    }
-  }
-  Reader child(const char* key) const { return Reader(get(key), join(key), source_); }
+Key integer(std::string name, Ref<int> ref, int lo, int hi, std::string doc) {
+  Key k{name, "integer", "", "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.integer(name.c_str(), ref(c), lo, hi); };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
+}
 
-  double number(const char* key, double def, double lo = -INFINITY, double hi = INFINITY, bool open_lo = false) const {
-    if (!has(key)) return def;
-    double v;
-    try {
-      v = get(key).as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, range_text(lo, hi, open_lo), get(key));
-    }
-    if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo)) fail(key, range_text(lo, hi, open_lo), get(key));
-    return v;
-  }
-  int integer(const char* key, int def, int lo, int hi = 1 << 30) const {
-    if (!has(key)) return def;
-    int v;
-    try {
-      v = get(key).as<int>();
-    } catch (const YAML::Exception&) {
-      fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", get(key));
-    }
-    if (v < lo || v > hi) fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", get(key));
-    return v;
-  }
-  bool boolean(const char* key, bool def) const {
-    if (!has(key)) return def;
-    try {
-      return get(key).as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(key, "true or false", get(key));
-    }
-  }
-  std::string choice(const char* key, const std::string& def, std::initializer_list<const char*> options) const {
-    if (!has(key)) return def;
-    std::string v;
-    std::string list;
-    for (const char* o : options) list += (list.empty() ? "" : " | ") + std::string(o);
-    try {
-      v = get(key).as<std::string>();
-    } catch (const YAML::Exception&) {
-      fail(key, "one of " + list, get(key));
-    }
-    if (std::find_if(options.begin(), options.end(), [&](const char* o) { return v == o; }) == options.end())
-      fail(key, "one of " + list, get(key));
-    return v;
-  }
-  std::string text(const char* key, const std::string& def) const {
-    if (!has(key)) return def;
-    try {
-      return get(key).as<std::string>();
-    } catch (const YAML::Exception&) {
-      fail(key, "a string", get(key));
-    }
-  }
-  Eigen::Vector3d vec3(const char* key, const Eigen::Vector3d& def) const {
-    if (!has(key)) return def;
-    return vec3_of(get(key), join(key));
-  }
-  /// A number k (isotropic) or a list of three (kx, ky, kz).
-  Eigen::Vector3d scalar_or_vec3(const char* key, const Eigen::Vector3d& def) const {
-    if (!has(key)) return def;
-    if (get(key).IsScalar()) {
-      const double v = number(key, 0, 0, INFINITY, true);
-      return Eigen::Vector3d::Constant(v);
-    }
-    const Eigen::Vector3d v = vec3_of(get(key), join(key));
-    if ((v.array() <= 0).any()) fail(key, "numbers > 0", get(key));
-    return v;
-  }
-  /// A list of points [[x, y, z], ...] as 3 x K.
-  Eigen::Matrix3Xd points(const char* key, const Eigen::Matrix3Xd& def, int expected = -1) const {
-    if (!has(key)) return def;
-    const YAML::Node n = get(key);
-    if (!n.IsSequence() || n.size() == 0) fail(key, "a non-empty list of [x, y, z]", n);
-    if (expected >= 0 && static_cast<int>(n.size()) != expected)
-      fail(key, "a list of " + std::to_string(expected) + " [x, y, z] (one per " + (expected ? "point" : "") + ")", n);
-    Eigen::Matrix3Xd m(3, n.size());
-    for (size_t i = 0; i < n.size(); ++i) m.col(i) = vec3_of(n[i], join(key) + "[" + std::to_string(i) + "]");
-    return m;
-  }
-  Eigen::Vector3d vec3_of(const YAML::Node& n, const std::string& where) const {
-    Eigen::Vector3d v;
-    bool ok = n.IsSequence() && n.size() == 3;
-    for (int a = 0; ok && a < 3; ++a) {
-      try {
-        v[a] = n[a].as<double>();
-        ok = std::isfinite(v[a]);
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok)
-      throw std::invalid_argument("config '" + source_ + "': " + where + ": expected [x, y, z] (numbers), got '" +
-                                  show(n) + "'");
-    return v;
-  }
-  const YAML::Node& node() const { return node_; }
-  const std::string& path() const { return path_; }
+Key boolean(std::string name, Ref<bool> ref, std::string doc) {
+  Key k{name, "bool", "", "", std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.boolean(name.c_str(), ref(c)); };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
+}
 
- private:
-  static std::string range_text(double lo, double hi, bool open_lo) {
-    std::ostringstream os;
-    os << "a number";
-    if (std::isfinite(lo)) os << (open_lo ? " > " : " >= ") << lo;
-    if (std::isfinite(hi)) os << (std::isfinite(lo) ? " and" : "") << " <= " << hi;
-    return os.str();
-  }
-  YAML::Node node_;
-  std::string path_;
-  const std::string& source_;
-};
+Key text(std::string name, Ref<std::string> ref, std::string doc) {
+  Key k{name, "string", "", "", std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.text(name.c_str(), ref(c)); };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
+}
+
+Key choice(std::string name, Ref<std::string> ref, std::vector<std::string> options, std::string doc) {
+  std::string list;
+  for (const auto& o : options) list += (list.empty() ? "" : " | ") + o;
+  Key k{name, "string", "", list, std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) {
+    if (!r.has(name.c_str())) return;
+    const std::string v = r.text(name.c_str(), ref(c));
+    if (std::find(options.begin(), options.end(), v) == options.end()) r.fail(name, "one of " + list, r.get(name.c_str()));
+    ref(c) = v;
+  };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
+}
 
 /// A stage's `type`, checked against its registry (the message lists the registered ones).
 template <typename R>
-std::string registered_type(const Reader& r, const char* key, const std::string& def, const R& registry) {
-  const std::string v = r.text(key, def);
-  if (!registry.has(v)) r.fail(key, "one of " + registry.list() + " (registered types)", r.get(key));
-  return v;
+Key registered(std::string name, Ref<std::string> ref, R& (*registry)(), std::string doc) {
+  Key k{name, "string", "", "a registered type", std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) {
+    const std::string v = r.text(name.c_str(), ref(c));
+    if (!registry().has(v)) r.fail(name, "one of " + registry().list() + " (registered types)", r.get(name.c_str()));
+    ref(c) = v;
+  };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
 }
 
-MsmConfig read_msm(const Reader& r, MsmConfig c) {
-  r.only({"nodes", "dt", "mass", "stiffness", "damping", "gravity", "table", "max_stretch", "stiffness_factor",
-          "damping_factor"});
-  c.nodes = r.integer("nodes", c.nodes, 4);
-  c.params.dt = r.number("dt", c.params.dt, 0);
-  c.params.mass = r.number("mass", c.params.mass, 0, INFINITY, true);
-  c.params.stiffness = r.scalar_or_vec3("stiffness", c.params.stiffness);
-  c.params.damping = r.number("damping", c.params.damping, 0);
-  c.params.gravity = r.vec3("gravity", c.params.gravity);
-  if (r.has("table")) {
-    const Reader t = r.child("table");
-    t.only({"height", "friction"});
-    c.params.table = TablePlane{t.number("height", 0.0), t.number("friction", 0.5, 0, 1)};
+void emit_vec3(YAML::Emitter& e, const Eigen::Vector3d& v) { e << YAML::Flow << std::vector<double>{v[0], v[1], v[2]}; }
+void emit_points(YAML::Emitter& e, const Eigen::Matrix3Xd& m) {
+  e << YAML::BeginSeq;
+  for (Eigen::Index i = 0; i < m.cols(); ++i) e << YAML::Flow << std::vector<double>{m(0, i), m(1, i), m(2, i)};
+  e << YAML::EndSeq;
+}
+
+Key vec3(std::string name, Ref<Eigen::Vector3d> ref, std::string unit, std::string doc) {
+  Key k{name, "[x, y, z]", std::move(unit), "", std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.vec3(name.c_str(), ref(c)); };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { emit_vec3(e, get(ref, c)); };
+  return k;
+}
+
+/// A list of points [[x, y, z], ...] (count fixed by `expected`, -1: any).
+Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const CellConfig&)> expected, std::string unit,
+           std::string doc) {
+  Key k{name, "[[x, y, z], ...]", std::move(unit), "", std::move(doc), {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) {
+    ref(c) = r.points(name.c_str(), ref(c), expected ? expected(c) : -1);
+  };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { emit_points(e, get(ref, c)); };
+  return k;
+}
+
+/// The keys of one MSM (plant or model).
+std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
+  const auto p = [m](CellConfig& c) -> ModelParams& { return (c.*m).params; };
+  std::vector<Key> keys;
+  keys.push_back(integer("nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
+                         "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));
+  if (plant)
+    keys.push_back(number("dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
+                          "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
+                          "must divide controller.dt"));
+  keys.push_back(number("mass", [p](CellConfig& c) -> double& { return p(c).mass; }, 0, INFINITY, true, "kg",
+                        "mass of each node"));
+  Key k{"stiffness", "number or [kx, ky, kz]", "N/m", "> 0", "spring stiffness (isotropic, or per axis)", {}, {}, {}};
+  k.read = [p](const Reader& r, CellConfig& c) { p(c).stiffness = r.scalar_or_vec3("stiffness", p(c).stiffness); };
+  k.emit = [p](YAML::Emitter& e, const CellConfig& c) { emit_vec3(e, get<ModelParams>(p, c).stiffness); };
+  keys.push_back(k);
+  keys.push_back(number("damping", [p](CellConfig& c) -> double& { return p(c).damping; }, 0, INFINITY, false, "N s/m",
+                        "absolute damping D_v of (3.1)"));
+  keys.push_back(vec3("gravity", [p](CellConfig& c) -> Eigen::Vector3d& { return p(c).gravity; }, "m/s^2",
+                      "gravity, world frame"));
+  Key t{"table", "{height, friction}", "m, -", "friction in [0, 1]",
+        "a table z = height that free nodes cannot penetrate, tangential motion scaled by (1 - friction)", {}, {}, {}};
+  t.read = [p](const Reader& r, CellConfig& c) {
+    if (!r.has("table")) return;
+    const Reader tr = r.child("table");
+    tr.only({"height", "friction"});
+    p(c).table = TablePlane{tr.number("height", 0.0), tr.number("friction", 0.5, 0, 1)};
+  };
+  t.emit = [p](YAML::Emitter& e, const CellConfig& c) {
+    const TablePlane& tp = *get<ModelParams>(p, c).table;
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "height" << YAML::Value << tp.height << YAML::Key << "friction"
+      << YAML::Value << tp.friction << YAML::EndMap;
+  };
+  t.present = [p](const CellConfig& c) { return get<ModelParams>(p, c).table.has_value(); };
+  keys.push_back(t);
+  keys.push_back(number("max_stretch", [p](CellConfig& c) -> double& { return p(c).max_stretch; }, 1, INFINITY, true, "",
+                        "divergence guard: a spring longer than this x its rest length stops the run"));
+  keys.push_back(number("stiffness_factor", [m](CellConfig& c) -> double& { return (c.*m).stiffness_factor; }, 0,
+                        INFINITY, true, "", "multiplies the stiffness (robustness studies)"));
+  keys.push_back(number("damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY,
+                        true, "", "multiplies the damping"));
+  return keys;
+}
+
+int num_tools(const CellConfig& c) { return static_cast<int>(c.tools.cols()); }
+int num_points(const CellConfig& c) { return static_cast<int>(c.features.cols()); }
+
+const std::vector<Section>& schema() {
+  static const std::vector<Section> sections = [] {
+    std::vector<Section> s;
+    s.push_back({"", "keys at the root of the file", {
+        text("scenario", [](CellConfig& c) -> std::string& { return c.scenario; }, "name of the run (in the summary)"),
+        [] {
+          Key k{"seed", "integer", "", ">= 0", "seed of every random draw (sensor.seed defaults to it)", {}, {}, {}};
+          k.read = [](const Reader& r, CellConfig& c) {
+            c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(c.seed), 0));
+            c.sensor.seed = c.seed;
+          };
+          k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.seed; };
+          return k;
+        }()}, {}});
+    s.push_back({"object", "the object's geometry, shared by plant and model (each meshes it at its own resolution)", {
+        choice("shape", [](CellConfig& c) -> std::string& { return c.object.shape; },
+               {"block", "disc", "chain", "hemisphere", "file"}, "shape of the object"),
+        vec3("size", [](CellConfig& c) -> Eigen::Vector3d& { return c.object.size; }, "m", "block: x, y, z extents (> 0)"),
+        number("radius", [](CellConfig& c) -> double& { return c.object.radius; }, 0, INFINITY, true, "m",
+               "disc and hemisphere"),
+        number("length", [](CellConfig& c) -> double& { return c.object.length; }, 0, INFINITY, true, "m", "chain"),
+        [] {
+          Key k = text("file", [](CellConfig& c) -> std::string& { return c.object.file; }, "TetGen stem (shape: file)");
+          k.present = [](const CellConfig& c) { return !c.object.file.empty(); };
+          return k;
+        }()},
+        [](const Reader& r, CellConfig& c) {
+          if ((c.object.size.array() <= 0).any()) r.fail("size", "[x, y, z] > 0", r.get("size"));
+          if (c.object.shape == "file" && c.object.file.empty()) r.fail("file", "a TetGen stem (shape: file)", r.get("file"));
+        }});
+    s.push_back({"plant", "the simulated object's own MSM (the truth; denser and other parameters than the model)",
+                 msm_keys(&CellConfig::plant, true), {}});
+    s.push_back({"model", "the controller's MSM (the twin); its step is the clock's (controller.dt, sub-stepped when "
+                 "unstable)", msm_keys(&CellConfig::model, false), {}});
+    s.push_back({"tools", "the tools (the manipulated points)", {
+        points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.tools; }, nullptr, "m",
+               "tool points on the rest shape, one per tool (M)"),
+        number("max_speed", [](CellConfig& c) -> double& { return c.safety.max_speed; }, 0, SafetyOptions::kHardSpeedCap,
+               true, "m/s", "per-tool speed limit (ISO 10218's 0.25 m/s cannot be raised)"),
+        number("grasp_radius", [](CellConfig& c) -> double& { return c.grasp_radius; }, 0, INFINITY, false, "m",
+               "plant nodes within this of a tool point move with it")}, {}});
+    s.push_back({"features", "what is servoed", {
+        registered("type", [](CellConfig& c) -> std::string& { return c.feature; }, &feature_registry,
+                   "the feature (registry)"),
+        points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features; }, nullptr, "m",
+               "feature points on the rest shape (Q)")}, {}});
+    {
+      Key box{"box", "[[min x, y, z], [max x, y, z]]", "m", "min <= max",
+              "nodes inside this box never move, in plant and model", {}, {}, {}};
+      box.read = [](const Reader& r, CellConfig& c) {
+        if (!r.has("box")) return;
+        const Eigen::Matrix3Xd b = r.points("box", Eigen::Matrix3Xd(), 2);
+        if ((b.col(1).array() < b.col(0).array()).any())
+          r.fail("box", "[[min x, y, z], [max x, y, z]] with min <= max", r.get("box"));
+        c.fixed_box = b;
+      };
+      box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed_box); };
+      box.present = [](const CellConfig& c) { return c.fixed_box.cols() == 2; };
+      s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box}, {}});
+    }
+    {
+      Key list{"", "list of {point, amplitude, period, until}", "m, m, s, s", "",
+               "points moved as x0 + amplitude sin(2 pi t / period) until `until`, then released (Figs. 3.20-3.21)",
+               {}, {}, {}};
+      list.read = [](const Reader& r, CellConfig& c) {
+        if (!r.node().IsDefined() || r.node().IsNull()) return;
+        if (!r.node().IsSequence()) r.fail("", "a list of {point, amplitude, period, until}", r.node());
+        c.perturbations.clear();
+        for (size_t i = 0; i < r.node().size(); ++i) {
+          const Reader p(r.node()[i], r.join("") + "[" + std::to_string(i) + "]", r.source());
+          p.only({"point", "amplitude", "period", "until"});
+          Perturbation q;
+          if (!p.has("point")) p.fail("point", "[x, y, z]", p.get("point"));
+          q.point = p.vec3("point", q.point);
+          q.amplitude = p.vec3("amplitude", q.amplitude);
+          q.period = p.number("period", q.period, 0, INFINITY, true);
+          q.until = p.number("until", q.until, 0);
+          c.perturbations.push_back(q);
+        }
+      };
+      list.emit = [](YAML::Emitter& e, const CellConfig& c) {
+        e << YAML::BeginSeq;
+        for (const Perturbation& p : c.perturbations) {
+          e << YAML::BeginMap << YAML::Key << "point" << YAML::Value;
+          emit_vec3(e, p.point);
+          e << YAML::Key << "amplitude" << YAML::Value;
+          emit_vec3(e, p.amplitude);
+          e << YAML::Key << "period" << YAML::Value << p.period << YAML::Key << "until" << YAML::Value << p.until
+            << YAML::EndMap;
+        }
+        e << YAML::EndSeq;
+      };
+      list.present = [](const CellConfig& c) { return !c.perturbations.empty(); };
+      s.push_back({"perturbations", "perturbation points (a list, not a mapping)", {list}, {}});
+    }
+    {
+      Section t{"target", "the wanted configuration", {}, {}};
+      t.keys.push_back(choice("mode", [](CellConfig& c) -> std::string& { return c.target.mode; },
+                              {"offset", "positions", "teach"}, "how the target is given"));
+      Key off = points("offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
+                       "mode offset: displacement of each feature point from its rest position");
+      const auto read_off = off.read;
+      off.read = [read_off](const Reader& r, CellConfig& c) {
+        if (c.target.mode != "offset") return;
+        if (c.target.values.cols() != num_points(c) && !r.has("offsets"))
+          r.fail("offsets", std::to_string(num_points(c)) + " offsets", r.get("offsets"));
+        read_off(r, c);
+      };
+      off.present = [](const CellConfig& c) { return c.target.mode == "offset"; };
+      t.keys.push_back(off);
+      Key pos = points("positions", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
+                       "mode positions: the target of each feature point");
+      const auto read_pos = pos.read;
+      pos.read = [read_pos](const Reader& r, CellConfig& c) {
+        if (c.target.mode != "positions") return;
+        if (!r.has("positions")) r.fail("positions", std::to_string(num_points(c)) + " positions", r.get("positions"));
+        read_pos(r, c);
+      };
+      pos.present = [](const CellConfig& c) { return c.target.mode == "positions"; };
+      t.keys.push_back(pos);
+      Key mot{"motions", "list of {duration, velocities}", "s, m/s", "",
+              "mode teach: tool motions applied to the plant before it settles and the features are recorded (3.2.3.1)",
+              {}, {}, {}};
+      mot.read = [](const Reader& r, CellConfig& c) {
+        if (c.target.mode != "teach") return;
+        const YAML::Node list = r.get("motions");
+        if (!list.IsSequence() || list.size() == 0) r.fail("motions", "a non-empty list of {duration, velocities}", list);
+        c.target.motions.clear();
+        for (size_t i = 0; i < list.size(); ++i) {
+          const Reader m(list[i], r.join("motions[" + std::to_string(i) + "]"), r.source());
+          m.only({"duration", "velocities"});
+          ToolMotion tm;
+          tm.duration = m.number("duration", 1.0, 0, INFINITY, true);
+          if (!m.has("velocities"))
+            m.fail("velocities", std::to_string(num_tools(c)) + " tool velocities [vx, vy, vz]", m.get("velocities"));
+          tm.velocities = m.points("velocities", Eigen::Matrix3Xd(), num_tools(c));
+          c.target.motions.push_back(tm);
+        }
+      };
+      mot.emit = [](YAML::Emitter& e, const CellConfig& c) {
+        e << YAML::BeginSeq;
+        for (const ToolMotion& m : c.target.motions) {
+          e << YAML::BeginMap << YAML::Key << "duration" << YAML::Value << m.duration << YAML::Key << "velocities"
+            << YAML::Value;
+          emit_points(e, m.velocities);
+          e << YAML::EndMap;
+        }
+        e << YAML::EndSeq;
+      };
+      mot.present = [](const CellConfig& c) { return c.target.mode == "teach"; };
+      t.keys.push_back(mot);
+      Key settle = number("settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
+                          "mode teach: settling time before recording");
+      settle.present = mot.present;
+      const auto read_settle = settle.read;
+      settle.read = [read_settle](const Reader& r, CellConfig& c) {
+        if (c.target.mode == "teach") read_settle(r, c);
+      };
+      t.keys.push_back(settle);
+      s.push_back(t);
+    }
+    {
+      Section k{"controller", "the controller and the clock", {}, {}};
+      k.keys.push_back(registered("type", [](CellConfig& c) -> std::string& { return c.controller; }, &controller_registry,
+                                  "the controller (registry): pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid | ..."));
+      k.keys.push_back(number("gain", [](CellConfig& c) -> double& { return c.pa.gain; }, 0, INFINITY, true, "1/s",
+                              "lambda of (3.70) (and of the estimators)"));
+      k.keys.push_back(integer("rho", [](CellConfig& c) -> int& { return c.clock.rho; }, 1, 1000,
+                               "model steps per control period (the clock: period = rho dt)"));
+      k.keys.push_back(number("dt", [](CellConfig& c) -> double& { return c.clock.dt; }, 0, INFINITY, true, "s",
+                              "the controller model's step (the clock)"));
+      Key ff = boolean("feedforward", [](CellConfig& c) -> bool& { return c.pa.feedforward; },
+                       "include -A^+ b (pa_no_b: always off)");
+      ff.read = [](const Reader& r, CellConfig& c) {
+        c.pa.feedforward = r.boolean("feedforward", c.controller != "pa_no_b");
+        if (c.controller == "pa_no_b") c.pa.feedforward = false;
+        c.pa.finite_difference = c.controller == "pa_fd";
+      };
+      k.keys.push_back(ff);
+      k.keys.push_back(number("pinv_damping", [](CellConfig& c) -> double& { return c.pa.pinv_damping; }, 0, INFINITY,
+                              false, "", "mu of the damped pseudo-inverse (0: Moore-Penrose)"));
+      k.keys.push_back(integer("prediction_periods", [](CellConfig& c) -> int& { return c.pa.prediction_periods; }, 1,
+                               1000, "A and b predict over this many periods (1: the thesis's (3.70))"));
+      k.keys.push_back(boolean("locality", [](CellConfig& c) -> bool& { return c.pa.locality; },
+                               "tangent Jacobian: skip nodes the influence cannot reach (exact)"));
+      k.keys.push_back(integer("threads", [](CellConfig& c) -> int& { return c.pa.threads; }, 1, 64,
+                               "tangent Jacobian threads"));
+      const auto est = [](CellConfig& c) -> EstimatorOptions& { return c.estimator; };
+      k.keys.push_back(number("alpha", [est](CellConfig& c) -> double& { return est(c).alpha; }, 0, 1, true, "",
+                              "broyden: update speed"));
+      k.keys.push_back(integer("window", [est](CellConfig& c) -> int& { return est(c).window; }, 1, 100000,
+                               "local_ls, wls: pairs in the fit"));
+      k.keys.push_back(integer("horizon", [est](CellConfig& c) -> int& { return est(c).horizon; }, 0, 100000,
+                               "periods each (ds, dq) pair spans (0: the method's default)"));
+      k.keys.push_back(number("min_motion", [est](CellConfig& c) -> double& { return est(c).min_motion; }, 0, INFINITY,
+                              false, "m", "pairs with less tool motion are skipped (0: the method's default)"));
+      k.keys.push_back(number("excitation", [est](CellConfig& c) -> double& { return est(c).excitation; }, 0, 1, true, "",
+                              "local_ls, wls: fit only along directions excited above this fraction"));
+      k.keys.push_back(number("forgetting", [est](CellConfig& c) -> double& { return est(c).forgetting; }, 0, 1, true, "",
+                              "wls: weight of a pair k periods old = forgetting^k"));
+      k.keys.push_back(number("confidence", [est](CellConfig& c) -> double& { return est(c).confidence; }, 0, INFINITY,
+                              false, "m", "wls: a row is updated only above this RMS of ds"));
+      k.keys.push_back(number("explore_speed", [est](CellConfig& c) -> double& { return est(c).explore_speed; }, 0,
+                              INFINITY, true, "m/s", "estimators: speed of the exploratory motions"));
+      k.keys.push_back(integer("explore_periods", [est](CellConfig& c) -> int& { return est(c).explore_periods; }, 1,
+                               100000, "estimators: periods of each exploratory motion"));
+      k.keys.push_back(integer("explore_settle", [est](CellConfig& c) -> int& { return est(c).explore_settle; }, 1,
+                               100000, "estimators: still periods around each exploratory motion"));
+      k.keys.push_back(number("kp", [](CellConfig& c) -> double& { return c.pid.kp; }, 0, INFINITY, false, "1/s", "pid"));
+      k.keys.push_back(number("ki", [](CellConfig& c) -> double& { return c.pid.ki; }, 0, INFINITY, false, "1/s^2", "pid"));
+      k.keys.push_back(number("kd", [](CellConfig& c) -> double& { return c.pid.kd; }, 0, INFINITY, false, "", "pid"));
+      s.push_back(k);
+    }
+    {
+      Section t{"sensor", "the camera", {}, {}};
+      t.keys.push_back(registered("type", [](CellConfig& c) -> std::string& { return c.sensor_type; }, &sensor_registry,
+                                  "the sensor (registry)"));
+      Key noise{"noise", "string", "", "none | uniform | gaussian", "noise on every coordinate", {}, {}, {}};
+      noise.read = [](const Reader& r, CellConfig& c) {
+        c.sensor.noise = noise_type(r.choice("noise", noise_name(c.sensor.noise), {"none", "uniform", "gaussian"}));
+      };
+      noise.emit = [](YAML::Emitter& e, const CellConfig& c) { e << noise_name(c.sensor.noise); };
+      t.keys.push_back(noise);
+      t.keys.push_back(number("amplitude", [](CellConfig& c) -> double& { return c.sensor.amplitude; }, 0, INFINITY, false,
+                              "m", "uniform: max |noise| per axis; gaussian: sigma"));
+      t.keys.push_back(number("dropout", [](CellConfig& c) -> double& { return c.sensor.dropout; }, 0, 0.999, false, "",
+                              "probability that a measurement is lost"));
+      t.keys.push_back(integer("latency", [](CellConfig& c) -> int& { return c.sensor.latency; }, 0, 1000,
+                               "periods of delay (a measurement keeps its stamp)"));
+      Key seed{"seed", "integer", "", ">= 0", "the sensor's seed (default: the top-level seed)", {}, {}, {}};
+      seed.read = [](const Reader& r, CellConfig& c) {
+        if (r.has("seed")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));
+      };
+      seed.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.sensor.seed; };
+      t.keys.push_back(seed);
+      s.push_back(t);
+    }
+    s.push_back({"perception", "from measurements to what the features read, and twin corrections", {
+        registered("type", [](CellConfig& c) -> std::string& { return c.perception; }, &perception_registry,
+                   "the perception (registry)")}, {}});
+    s.push_back({"robots", "what moves the tools", {
+        registered("type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
+                   "the robots (registry)")}, {}});
+    {
+      const auto o = [](CellConfig& c) -> SafetyOptions& { return c.safety; };
+      Section t{"safety", "the filter between the controller and the robots", {}, {}};
+      t.keys.push_back(boolean("keep_direction", [o](CellConfig& c) -> bool& { return o(c).keep_direction; },
+                               "saturate with one factor for all tools (the command's direction kept); false: each "
+                               "tool clipped on its own"));
+      t.keys.push_back(number("max_acceleration", [o](CellConfig& c) -> double& { return o(c).max_acceleration; }, 0,
+                              INFINITY, false, "m/s^2", "limit on the change of a tool's velocity (0: off)"));
+      t.keys.push_back(integer("watchdog_periods", [o](CellConfig& c) -> int& { return o(c).watchdog_periods; }, 1,
+                               100000, "no fresh measurement (by stamp) for this many periods: halt"));
+      t.keys.push_back(number("stretch_soft", [o](CellConfig& c) -> double& { return o(c).stretch_soft; }, 0, INFINITY,
+                              false, "", "twin spring stretch L/l0 above which the tools slow down (0: off)"));
+      t.keys.push_back(number("stretch_hard", [o](CellConfig& c) -> double& { return o(c).stretch_hard; }, 0, INFINITY,
+                              false, "", "... at which they stop and the run ends (0: off)"));
+      t.keys.push_back(number("force_soft", [o](CellConfig& c) -> double& { return o(c).force_soft; }, 0, INFINITY, false,
+                              "N", "reaction force at a tool above which the tools slow down (0: off)"));
+      t.keys.push_back(number("force_hard", [o](CellConfig& c) -> double& { return o(c).force_hard; }, 0, INFINITY, false,
+                              "N", "... at which they stop and the run ends (0: off)"));
+      t.keys.push_back(integer("max_overruns", [o](CellConfig& c) -> int& { return o(c).max_overruns; }, 0, 100000,
+                               "late periods in a row that end the run (0: count only)"));
+      t.keys.push_back(integer("max_faults", [o](CellConfig& c) -> int& { return o(c).max_faults; }, 1, 100000,
+                               "non-finite commands or measurements in a row that end the run"));
+      t.check = [](const Reader&, CellConfig& c) {
+        SafetyFilter(c.safety, ControlClock(c.clock.dt, c.clock.rho), 1);  // the pairs of limits
+      };
+      s.push_back(t);
+    }
+    {
+      const auto o = [](CellConfig& c) -> RunOptions& { return c.run; };
+      s.push_back({"run", "stop criteria and logging", {
+          number("duration", [o](CellConfig& c) -> double& { return o(c).duration; }, 0, INFINITY, true, "s", "time limit"),
+          number("converge_threshold", [o](CellConfig& c) -> double& { return o(c).converge_threshold; }, 0, INFINITY,
+                 true, "m", "converged when every feature point's measured error is under this..."),
+          number("converge_hold", [o](CellConfig& c) -> double& { return o(c).converge_hold; }, 0, INFINITY, false, "s",
+                 "... for this long"),
+          number("diverge_error", [o](CellConfig& c) -> double& { return o(c).diverge_error; }, 0, INFINITY, true, "m",
+                 "an error norm above this ends the run as diverged"),
+          integer("log_nodes_every", [o](CellConfig& c) -> int& { return o(c).log_nodes_every; }, 0, 1 << 30,
+                  "plant node positions in the log every N periods (0: never)"),
+          boolean("stability_check", [o](CellConfig& c) -> bool& { return o(c).stability_check; },
+                  "compute the plant's A and the margin of (3.72) every period (simulation)"),
+          number("progress_every", [o](CellConfig& c) -> double& { return o(c).progress_every; }, 0, INFINITY, false, "s",
+                 "print progress every this many simulated s (0: 1 s unless quiet)")}, {}});
+    }
+    return s;
+  }();
+  return sections;
+}
+
+/// The reader of a section (the root for an empty name).
+Reader section_reader(const Reader& root, const Section& s) { return s.name.empty() ? root : root.child(s.name.c_str()); }
+
+bool is_list(const Section& s) { return s.keys.size() == 1 && s.keys[0].name.empty(); }
+
+void read_section(const Reader& r, const Section& s, CellConfig& c) {
+  if (!is_list(s)) {
+    std::vector<const char*> names;
+    for (const Key& k : s.keys) names.push_back(k.name.c_str());
+    if (!s.name.empty()) r.only(names);
   }
-  c.params.max_stretch = r.number("max_stretch", c.params.max_stretch, 1, INFINITY, true);
-  c.stiffness_factor = r.number("stiffness_factor", c.stiffness_factor, 0, INFINITY, true);
-  c.damping_factor = r.number("damping_factor", c.damping_factor, 0, INFINITY, true);
-  return c;
+  for (const Key& k : s.keys) k.read(r, c);
+  if (s.check) {
+    try {
+      s.check(r, c);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("config '" + r.source() + "': " + e.what());
+    }
+  }
+}
+
+void emit_section(YAML::Emitter& e, const Section& s, const CellConfig& c) {
+  if (is_list(s)) {
+    const Key& k = s.keys[0];
+    if (k.present && !k.present(c)) return;
+    e << YAML::Key << s.name << YAML::Value;
+    k.emit(e, c);
+    return;
+  }
+  bool open = false;
+  for (const Key& k : s.keys) {
+    if (k.present && !k.present(c)) continue;
+    if (!open && !s.name.empty()) {
+      e << YAML::Key << s.name << YAML::Value << YAML::BeginMap;
+      open = true;
+    }
+    e << YAML::Key << k.name << YAML::Value;
+    k.emit(e, c);
+  }
+  if (open) e << YAML::EndMap;
 }
 
 }  // namespace
@@ -232,176 +545,16 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
     throw std::invalid_argument("config '" + source + "': not valid YAML: " + e.what());
   }
   const Reader r(root, "", source);
-  r.only({"scenario", "seed", "object", "plant", "model", "tools", "features", "fixed", "perturbations", "target",
-          "controller", "sensor", "perception", "robots", "safety", "run"});
+  std::vector<const char*> top;
+  for (const Section& s : schema()) {
+    if (s.name.empty())
+      for (const Key& k : s.keys) top.push_back(k.name.c_str());
+    else
+      top.push_back(s.name.c_str());
+  }
+  r.only(top);
   CellConfig c = CellConfig::thesis_default();
-  bool sensor_seed_given = false;
-  c.scenario = r.text("scenario", c.scenario);
-  c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(c.seed), 0));
-  {
-    const Reader o = r.child("object");
-    o.only({"shape", "size", "radius", "length", "file"});
-    c.object.shape = o.choice("shape", c.object.shape, {"block", "disc", "chain", "hemisphere", "file"});
-    c.object.size = o.vec3("size", c.object.size);
-    if ((c.object.size.array() <= 0).any()) o.fail("size", "[x, y, z] > 0", o.get("size"));
-    c.object.radius = o.number("radius", c.object.radius, 0, INFINITY, true);
-    c.object.length = o.number("length", c.object.length, 0, INFINITY, true);
-    c.object.file = o.text("file", c.object.file);
-    if (c.object.shape == "file" && c.object.file.empty()) o.fail("file", "a TetGen stem (shape: file)", o.get("file"));
-  }
-  c.plant = read_msm(r.child("plant"), c.plant);
-  c.model = read_msm(r.child("model"), c.model);
-  {
-    const Reader t = r.child("tools");
-    t.only({"points", "max_speed", "grasp_radius"});
-    c.tools = t.points("points", c.tools);
-    c.grasp_radius = t.number("grasp_radius", c.grasp_radius, 0);
-    c.safety.max_speed = t.number("max_speed", c.safety.max_speed, 0, SafetyOptions::kHardSpeedCap, true);
-  }
-  {
-    const Reader f = r.child("features");
-    f.only({"type", "points"});
-    c.feature = registered_type(f, "type", c.feature, feature_registry());
-    c.features = f.points("points", c.features);
-  }
-  if (r.has("fixed")) {
-    const Reader f = r.child("fixed");
-    f.only({"box"});
-    c.fixed_box = f.points("box", Eigen::Matrix3Xd(), 2);
-    if ((c.fixed_box.col(1).array() < c.fixed_box.col(0).array()).any())
-      f.fail("box", "[[min x, y, z], [max x, y, z]] with min <= max", f.get("box"));
-  }
-  if (r.has("perturbations")) {
-    const YAML::Node list = r.get("perturbations");
-    if (!list.IsSequence()) r.fail("perturbations", "a list of {point, amplitude, period, until}", list);
-    c.perturbations.clear();
-    for (size_t i = 0; i < list.size(); ++i) {
-      const Reader p(list[i], "perturbations[" + std::to_string(i) + "]", source);
-      p.only({"point", "amplitude", "period", "until"});
-      Perturbation q;
-      if (!p.has("point")) p.fail("point", "[x, y, z]", p.get("point"));
-      q.point = p.vec3("point", q.point);
-      q.amplitude = p.vec3("amplitude", q.amplitude);
-      q.period = p.number("period", q.period, 0, INFINITY, true);
-      q.until = p.number("until", q.until, 0);
-      c.perturbations.push_back(q);
-    }
-  }
-  const int Q = static_cast<int>(c.features.cols()), M = static_cast<int>(c.tools.cols());
-  {
-    const Reader t = r.child("target");
-    t.only({"mode", "offsets", "positions", "motions", "settle"});
-    c.target.mode = t.choice("mode", c.target.mode, {"offset", "positions", "teach"});
-    if (c.target.mode == "offset") {
-      if (c.target.values.cols() != Q && !t.has("offsets")) t.fail("offsets", std::to_string(Q) + " offsets", t.get("offsets"));
-      c.target.values = t.points("offsets", c.target.values, Q);
-    } else if (c.target.mode == "positions") {
-      if (!t.has("positions")) t.fail("positions", std::to_string(Q) + " positions", t.get("positions"));
-      c.target.values = t.points("positions", c.target.values, Q);
-    } else {
-      const YAML::Node list = t.get("motions");
-      if (!list.IsSequence() || list.size() == 0) t.fail("motions", "a non-empty list of {duration, velocities}", list);
-      c.target.motions.clear();
-      for (size_t i = 0; i < list.size(); ++i) {
-        const Reader m(list[i], t.join("motions[" + std::to_string(i) + "]"), source);
-        m.only({"duration", "velocities"});
-        ToolMotion tm;
-        tm.duration = m.number("duration", 1.0, 0, INFINITY, true);
-        if (!m.has("velocities")) m.fail("velocities", std::to_string(M) + " tool velocities [vx, vy, vz]", m.get("velocities"));
-        tm.velocities = m.points("velocities", Eigen::Matrix3Xd(), M);
-        c.target.motions.push_back(tm);
-      }
-      c.target.settle = t.number("settle", c.target.settle, 0);
-    }
-  }
-  {
-    const Reader k = r.child("controller");
-    k.only({"type", "gain", "rho", "dt", "feedforward", "pinv_damping", "prediction_periods", "locality", "threads",
-            "alpha", "window", "horizon", "min_motion", "excitation", "forgetting", "confidence", "explore_speed",
-            "explore_periods", "explore_settle", "kp", "ki", "kd"});
-    c.controller = registered_type(k, "type", c.controller, controller_registry());
-    c.estimator.alpha = k.number("alpha", c.estimator.alpha, 0, 1, true);
-    c.estimator.window = k.integer("window", c.estimator.window, 1, 100000);
-    c.estimator.horizon = k.integer("horizon", c.estimator.horizon, 0, 100000);
-    c.estimator.min_motion = k.number("min_motion", c.estimator.min_motion, 0);
-    c.estimator.excitation = k.number("excitation", c.estimator.excitation, 0, 1, true);
-    c.estimator.forgetting = k.number("forgetting", c.estimator.forgetting, 0, 1, true);
-    c.estimator.confidence = k.number("confidence", c.estimator.confidence, 0);
-    c.estimator.explore_speed = k.number("explore_speed", c.estimator.explore_speed, 0, INFINITY, true);
-    c.estimator.explore_periods = k.integer("explore_periods", c.estimator.explore_periods, 1, 100000);
-    c.estimator.explore_settle = k.integer("explore_settle", c.estimator.explore_settle, 1, 100000);
-    c.pid.kp = k.number("kp", c.pid.kp, 0);
-    c.pid.ki = k.number("ki", c.pid.ki, 0);
-    c.pid.kd = k.number("kd", c.pid.kd, 0);
-    c.pa.gain = k.number("gain", c.pa.gain, 0, INFINITY, true);
-    c.clock.rho = k.integer("rho", c.clock.rho, 1, 1000);
-    c.clock.dt = k.number("dt", c.clock.dt, 0, INFINITY, true);
-    c.pa.feedforward = k.boolean("feedforward", c.controller != "pa_no_b");
-    if (c.controller == "pa_no_b") c.pa.feedforward = false;
-    c.pa.finite_difference = c.controller == "pa_fd";
-    c.pa.pinv_damping = k.number("pinv_damping", c.pa.pinv_damping, 0);
-    c.pa.prediction_periods = k.integer("prediction_periods", c.pa.prediction_periods, 1, 1000);
-    c.pa.locality = k.boolean("locality", c.pa.locality);
-    c.pa.threads = k.integer("threads", c.pa.threads, 1, 64);
-  }
-  {
-    const Reader s = r.child("sensor");
-    s.only({"type", "noise", "amplitude", "dropout", "latency", "seed"});
-    c.sensor_type = registered_type(s, "type", c.sensor_type, sensor_registry());
-    sensor_seed_given = s.has("seed");
-    if (sensor_seed_given) c.sensor.seed = static_cast<std::uint64_t>(s.integer("seed", 0, 0));
-    const std::string noise = s.choice("noise", c.sensor.noise == NoiseType::kNone      ? "none"
-                                                : c.sensor.noise == NoiseType::kUniform ? "uniform"
-                                                                                        : "gaussian",
-                                       {"none", "uniform", "gaussian"});
-    c.sensor.noise = noise == "none" ? NoiseType::kNone : noise == "uniform" ? NoiseType::kUniform : NoiseType::kGaussian;
-    c.sensor.amplitude = s.number("amplitude", c.sensor.amplitude, 0);
-    c.sensor.dropout = s.number("dropout", c.sensor.dropout, 0, 0.999);
-    c.sensor.latency = s.integer("latency", c.sensor.latency, 0, 1000);
-  }
-  {
-    const Reader u = r.child("run");
-    u.only({"duration", "converge_threshold", "converge_hold", "diverge_error", "log_nodes_every", "stability_check",
-            "progress_every"});
-    c.run.duration = u.number("duration", c.run.duration, 0, INFINITY, true);
-    c.run.converge_threshold = u.number("converge_threshold", c.run.converge_threshold, 0, INFINITY, true);
-    c.run.converge_hold = u.number("converge_hold", c.run.converge_hold, 0);
-    c.run.diverge_error = u.number("diverge_error", c.run.diverge_error, 0, INFINITY, true);
-    c.run.log_nodes_every = u.integer("log_nodes_every", c.run.log_nodes_every, 0);
-    c.run.stability_check = u.boolean("stability_check", c.run.stability_check);
-    c.run.progress_every = u.number("progress_every", c.run.progress_every, 0);
-  }
-  if (!sensor_seed_given) c.sensor.seed = c.seed;
-  {
-    const Reader p = r.child("perception");
-    p.only({"type"});
-    c.perception = registered_type(p, "type", c.perception, perception_registry());
-  }
-  {
-    const Reader b = r.child("robots");
-    b.only({"type"});
-    c.robot = registered_type(b, "type", c.robot, robot_registry());
-  }
-  {
-    const Reader f = r.child("safety");
-    f.only({"keep_direction", "max_acceleration", "watchdog_periods", "stretch_soft", "stretch_hard", "force_soft",
-            "force_hard", "max_overruns", "max_faults"});
-    SafetyOptions& o = c.safety;
-    o.keep_direction = f.boolean("keep_direction", o.keep_direction);
-    o.max_acceleration = f.number("max_acceleration", o.max_acceleration, 0);
-    o.watchdog_periods = f.integer("watchdog_periods", o.watchdog_periods, 1, 100000);
-    o.stretch_soft = f.number("stretch_soft", o.stretch_soft, 0);
-    o.stretch_hard = f.number("stretch_hard", o.stretch_hard, 0);
-    o.force_soft = f.number("force_soft", o.force_soft, 0);
-    o.force_hard = f.number("force_hard", o.force_hard, 0);
-    o.max_overruns = f.integer("max_overruns", o.max_overruns, 0, 100000);
-    o.max_faults = f.integer("max_faults", o.max_faults, 1, 100000);
-    try {
-      SafetyFilter(o, ControlClock(c.clock.dt, c.clock.rho), 1);  // the filter's own checks (pairs of limits)
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("config '" + source + "': " + e.what());
-    }
-  }
+  for (const Section& s : schema()) read_section(section_reader(r, s), s, c);
   return c;
 }
 
@@ -413,136 +566,115 @@ CellConfig load_config(const std::string& path) {
   return parse_config(ss.str(), path);
 }
 
-namespace {
-void emit_points(YAML::Emitter& e, const char* key, const Eigen::Matrix3Xd& m) {
-  e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
-  for (Eigen::Index i = 0; i < m.cols(); ++i)
-    e << YAML::Flow << std::vector<double>{m(0, i), m(1, i), m(2, i)};
-  e << YAML::EndSeq;
-}
-void emit_vec3(YAML::Emitter& e, const char* key, const Eigen::Vector3d& v) {
-  e << YAML::Key << key << YAML::Value << YAML::Flow << std::vector<double>{v[0], v[1], v[2]};
-}
-void emit_msm(YAML::Emitter& e, const char* key, const MsmConfig& m) {
-  e << YAML::Key << key << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "nodes" << YAML::Value << m.nodes;
-  if (std::string(key) == "plant") e << YAML::Key << "dt" << YAML::Value << m.params.dt;
-  e << YAML::Key << "mass" << YAML::Value << m.params.mass;
-  emit_vec3(e, "stiffness", m.params.stiffness);
-  e << YAML::Key << "damping" << YAML::Value << m.params.damping;
-  emit_vec3(e, "gravity", m.params.gravity);
-  if (m.params.table) {
-    e << YAML::Key << "table" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "height" << YAML::Value
-      << m.params.table->height << YAML::Key << "friction" << YAML::Value << m.params.table->friction << YAML::EndMap;
-  }
-  e << YAML::Key << "max_stretch" << YAML::Value << m.params.max_stretch;
-  e << YAML::Key << "stiffness_factor" << YAML::Value << m.stiffness_factor;
-  e << YAML::Key << "damping_factor" << YAML::Value << m.damping_factor;
-  e << YAML::EndMap;
-}
-}  // namespace
-
 std::string to_yaml(const CellConfig& c) {
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::BeginMap;
-  e << YAML::Key << "scenario" << YAML::Value << c.scenario;
-  e << YAML::Key << "seed" << YAML::Value << c.seed;
-  e << YAML::Key << "object" << YAML::Value << YAML::BeginMap << YAML::Key << "shape" << YAML::Value << c.object.shape;
-  emit_vec3(e, "size", c.object.size);
-  e << YAML::Key << "radius" << YAML::Value << c.object.radius << YAML::Key << "length" << YAML::Value << c.object.length;
-  if (!c.object.file.empty()) e << YAML::Key << "file" << YAML::Value << c.object.file;
+  for (const Section& s : schema()) emit_section(e, s, c);
   e << YAML::EndMap;
-  emit_msm(e, "plant", c.plant);
-  emit_msm(e, "model", c.model);
-  e << YAML::Key << "tools" << YAML::Value << YAML::BeginMap;
-  emit_points(e, "points", c.tools);
-  e << YAML::Key << "max_speed" << YAML::Value << c.safety.max_speed;
-  e << YAML::Key << "grasp_radius" << YAML::Value << c.grasp_radius << YAML::EndMap;
-  e << YAML::Key << "features" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "type" << YAML::Value << c.feature;
-  emit_points(e, "points", c.features);
-  e << YAML::EndMap;
-  if (c.fixed_box.cols() == 2) {
-    e << YAML::Key << "fixed" << YAML::Value << YAML::BeginMap;
-    emit_points(e, "box", c.fixed_box);
-    e << YAML::EndMap;
-  }
-  if (!c.perturbations.empty()) {
-    e << YAML::Key << "perturbations" << YAML::Value << YAML::BeginSeq;
-    for (const Perturbation& p : c.perturbations) {
-      e << YAML::BeginMap;
-      emit_vec3(e, "point", p.point);
-      emit_vec3(e, "amplitude", p.amplitude);
-      e << YAML::Key << "period" << YAML::Value << p.period << YAML::Key << "until" << YAML::Value << p.until;
-      e << YAML::EndMap;
-    }
-    e << YAML::EndSeq;
-  }
-  e << YAML::Key << "target" << YAML::Value << YAML::BeginMap << YAML::Key << "mode" << YAML::Value << c.target.mode;
-  if (c.target.mode == "offset") emit_points(e, "offsets", c.target.values);
-  if (c.target.mode == "positions") emit_points(e, "positions", c.target.values);
-  if (c.target.mode == "teach") {
-    e << YAML::Key << "motions" << YAML::Value << YAML::BeginSeq;
-    for (const ToolMotion& m : c.target.motions) {
-      e << YAML::BeginMap << YAML::Key << "duration" << YAML::Value << m.duration;
-      emit_points(e, "velocities", m.velocities);
-      e << YAML::EndMap;
-    }
-    e << YAML::EndSeq << YAML::Key << "settle" << YAML::Value << c.target.settle;
-  }
-  e << YAML::EndMap;
-  e << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "type" << YAML::Value << c.controller << YAML::Key << "gain" << YAML::Value << c.pa.gain;
-  e << YAML::Key << "rho" << YAML::Value << c.clock.rho << YAML::Key << "dt" << YAML::Value << c.clock.dt;
-  e << YAML::Key << "feedforward" << YAML::Value << c.pa.feedforward << YAML::Key << "pinv_damping" << YAML::Value
-    << c.pa.pinv_damping << YAML::Key << "prediction_periods" << YAML::Value << c.pa.prediction_periods;
-  e << YAML::Key << "locality" << YAML::Value << c.pa.locality << YAML::Key << "threads" << YAML::Value
-    << c.pa.threads;
-  e << YAML::Key << "alpha" << YAML::Value << c.estimator.alpha << YAML::Key << "window" << YAML::Value
-    << c.estimator.window << YAML::Key << "horizon" << YAML::Value << c.estimator.horizon
-    << YAML::Key << "min_motion" << YAML::Value << c.estimator.min_motion
-    << YAML::Key << "excitation" << YAML::Value << c.estimator.excitation << YAML::Key << "forgetting"
-    << YAML::Value << c.estimator.forgetting;
-  e << YAML::Key << "confidence" << YAML::Value << c.estimator.confidence << YAML::Key << "explore_speed"
-    << YAML::Value << c.estimator.explore_speed << YAML::Key << "explore_periods" << YAML::Value
-    << c.estimator.explore_periods << YAML::Key << "explore_settle" << YAML::Value << c.estimator.explore_settle;
-  e << YAML::Key << "kp" << YAML::Value << c.pid.kp << YAML::Key << "ki" << YAML::Value << c.pid.ki << YAML::Key
-    << "kd" << YAML::Value << c.pid.kd << YAML::EndMap;
-  const char* noise = noise_name(c.sensor.noise);
-  e << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.sensor_type;
-  e << YAML::Key << "noise" << YAML::Value << noise;
-  e << YAML::Key << "amplitude" << YAML::Value << c.sensor.amplitude << YAML::Key << "dropout" << YAML::Value
-    << c.sensor.dropout << YAML::Key << "latency" << YAML::Value << c.sensor.latency << YAML::Key << "seed"
-    << YAML::Value << c.sensor.seed << YAML::EndMap;
-  e << YAML::Key << "perception" << YAML::Value << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.perception
-    << YAML::EndMap;
-  e << YAML::Key << "robots" << YAML::Value << YAML::BeginMap << YAML::Key << "type" << YAML::Value << c.robot
-    << YAML::EndMap;
-  {
-    const SafetyOptions& o = c.safety;
-    e << YAML::Key << "safety" << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "keep_direction" << YAML::Value << o.keep_direction;
-    e << YAML::Key << "max_acceleration" << YAML::Value << o.max_acceleration;
-    e << YAML::Key << "watchdog_periods" << YAML::Value << o.watchdog_periods;
-    e << YAML::Key << "stretch_soft" << YAML::Value << o.stretch_soft << YAML::Key << "stretch_hard" << YAML::Value
-      << o.stretch_hard;
-    e << YAML::Key << "force_soft" << YAML::Value << o.force_soft << YAML::Key << "force_hard" << YAML::Value
-      << o.force_hard;
-    e << YAML::Key << "max_overruns" << YAML::Value << o.max_overruns << YAML::Key << "max_faults" << YAML::Value
-      << o.max_faults;
-    e << YAML::EndMap;
-  }
-  e << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "duration" << YAML::Value << c.run.duration;
-  e << YAML::Key << "converge_threshold" << YAML::Value << c.run.converge_threshold;
-  e << YAML::Key << "converge_hold" << YAML::Value << c.run.converge_hold;
-  e << YAML::Key << "diverge_error" << YAML::Value << c.run.diverge_error;
-  e << YAML::Key << "log_nodes_every" << YAML::Value << c.run.log_nodes_every;
-  e << YAML::Key << "stability_check" << YAML::Value << c.run.stability_check;
-  e << YAML::Key << "progress_every" << YAML::Value << c.run.progress_every;
-  e << YAML::EndMap << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
+}
+
+namespace {
+/// The section and key of a dotted path; an unknown path is an error listing the sections.
+std::pair<const Section*, const Key*> find_key(const std::string& path) {
+  for (const Section& s : schema())
+    for (const Key& k : s.keys) {
+      const std::string full = s.name.empty() ? k.name : k.name.empty() ? s.name : s.name + "." + k.name;
+      if (full == path) return {&s, &k};
+    }
+  std::string sections;
+  for (const Section& s : schema()) sections += s.name.empty() ? "" : (sections.empty() ? "" : ", ") + s.name;
+  throw std::invalid_argument("config key '" + path + "': unknown (sections: " + sections +
+                              "; docs/config.md lists every key)");
+}
+}  // namespace
+
+std::string config_get(const CellConfig& c, const std::string& path) {
+  const auto [s, k] = find_key(path);
+  if (k->present && !k->present(c)) return "null";
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::Flow;
+  k->emit(e, c);
+  return e.c_str();
+}
+
+void config_set(CellConfig& c, const std::string& path, const std::string& yaml_value, const std::string& source) {
+  const auto [s, k] = find_key(path);
+  YAML::Node value;
+  try {
+    value = YAML::Load(yaml_value);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("config '" + source + "': " + path + ": not valid YAML: " + e.what());
+  }
+  YAML::Node section;
+  if (k->name.empty()) section = value;
+  else section[k->name] = value;
+  const Reader r(section, s->name, source);
+  CellConfig next = c;
+  k->read(r, next);
+  if (s->check) {
+    try {
+      s->check(r, next);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("config '" + source + "': " + e.what());
+    }
+  }
+  c = next;
+}
+
+std::vector<ConfigKey> config_keys() {
+  std::vector<ConfigKey> keys;
+  const CellConfig def = CellConfig::thesis_default();
+  for (const Section& s : schema()) {
+    for (const Key& k : s.keys) {
+      ConfigKey ck;
+      ck.path = s.name.empty() ? k.name : k.name.empty() ? s.name : s.name + "." + k.name;
+      ck.type = k.type;
+      ck.unit = k.unit;
+      ck.range = k.range;
+      ck.doc = k.doc;
+      if (!k.present || k.present(def)) {
+        YAML::Emitter e;
+        e.SetDoublePrecision(6);
+        e << YAML::Flow;
+        k.emit(e, def);
+        ck.default_value = e.c_str();
+      }
+      keys.push_back(ck);
+    }
+  }
+  return keys;
+}
+
+std::string config_reference() {
+  std::ostringstream os;
+  os << "# Configuration reference\n\n"
+        "Every key of a cell config (YAML), generated from the schema in cpp/src/cell/config.cpp by\n"
+        "`msmpy config-reference` (tests/python/test_cli_and_io.py checks this file is current).\n"
+        "Defaults are those of `CellConfig.thesis_default()` (examples/default.yaml, thesis Fig. 3.8);\n"
+        "a key not given keeps its default, an unknown key is an error naming it.\n";
+  const CellConfig def = CellConfig::thesis_default();
+  for (const Section& s : schema()) {
+    os << "\n## " << (s.name.empty() ? "top level" : "`" + s.name + "`") << "\n\n" << s.doc << ".\n\n"
+       << "| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n";
+    for (const ConfigKey& k : config_keys()) {
+      const std::string prefix = s.name.empty() ? "" : s.name;
+      const bool mine = s.name.empty() ? k.path.find('.') == std::string::npos &&
+                                             std::none_of(schema().begin(), schema().end(),
+                                                          [&](const Section& x) { return x.name == k.path; })
+                                       : (k.path == prefix || k.path.rfind(prefix + ".", 0) == 0);
+      if (!mine) continue;
+      const auto cell = [](std::string t) {  // a table cell: '|' escaped
+        for (size_t at = t.find('|'); at != std::string::npos; at = t.find('|', at + 2)) t.replace(at, 1, "\\|");
+        return t;
+      };
+      os << "| `" << k.path << "` | " << cell(k.type) << " | " << k.unit << " | " << cell(k.range) << " | "
+         << (k.default_value.empty() ? "(none)" : "`" + cell(k.default_value) + "`") << " | " << cell(k.doc) << " |\n";
+    }
+  }
+  return os.str();
 }
 
 }  // namespace msm

@@ -1,5 +1,7 @@
 #include "msm/jacobian/deformation_jacobian.hpp"
 
+#include "msm/model/spring.hpp"
+
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -175,8 +177,11 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
 #pragma omp simd
     for (int col = 0; col < C; ++col) {
       const double wx = tj[col] - ti[col], wy = tj[C + col] - ti[C + col], wz = tj[2 * C + col] - ti[2 * C + col];
-      const double bs = gb * (dx * wx + dy * wy + dz * wz);
-      const double gx = kx * (ga * wx + bs * dx), gy = ky * (ga * wy + bs * dy), gz = kz * (ga * wz + bs * dz);
+      double gx, gy, gz;
+      spring_derivative_action(ga, gb, dx, dy, dz, wx, wy, wz, gx, gy, gz);  // (3.32)
+      gx *= kx;
+      gy *= ky;
+      gz *= kz;
       pi[col] += hi * gx;
       pi[C + col] += hi * gy;
       pi[2 * C + col] += hi * gz;
@@ -298,17 +303,6 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 }
 
 // ---- literal propagation-coefficient recursion ---------------------------------------------
-
-namespace {
-/// d f_ij / d x_j of (3.32) with K = diag(k): K [(1 - l0/L) I + l0 d d^T / L^3], d = x_j - x_i.
-Eigen::Matrix3d spring_derivative(const Eigen::Vector3d& d, double l0, const Eigen::Vector3d& k) {
-  const double L = d.norm();
-  const Eigen::Matrix3d inner = k.asDiagonal() * Eigen::Matrix3d::Identity() -
-                                l0 * k.asDiagonal() * (L * L * Eigen::Matrix3d::Identity() - d * d.transpose()) /
-                                    (L * L * L);
-  return inner;
-}
-}  // namespace
 
 PropagationRecursion::PropagationRecursion(const Model& model, const Data& data, std::vector<int> nodes, int rho,
                                            int history_periods)

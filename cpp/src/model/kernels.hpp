@@ -6,6 +6,7 @@
 
 #include "msm/core/check.hpp"
 #include "msm/model/model.hpp"
+#include "msm/model/spring.hpp"
 
 namespace msm::detail {
 
@@ -53,8 +54,9 @@ inline void geometry_pass(const Model& model, const SpringSet& set, int count, c
     const double ratio = l0[s] * inv;  // l0 / L
     bad |= !(ratio >= inv_limit);      // L / l0 > limit, or NaN
     const double scale = kIso ? k[3 * s] : 1.0;
-    ga[s] = scale * ((L - l0[s]) * inv);  // 1 - l0/L, exactly 0 at rest
-    if (with_b) gb[s] = scale * (ratio * inv * inv);  // l0 / L^3
+    const SpringCoefficients c = spring_coefficients(L, l0[s], inv);  // (3.2), (3.32)
+    ga[s] = scale * c.a;
+    if (with_b) gb[s] = scale * c.b;
   }
   if (bad) throw_divergence(model, set, count, x);
 }

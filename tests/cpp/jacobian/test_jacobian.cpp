@@ -127,13 +127,13 @@ TEST(Recursion, ReproducesThe1DClosedForms) {
   u(0, 0) = 0.01;
   rec.advance(data, u);
   rec.advance(data, u);
-  EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), h * K, 1e-18);  // (3.7): gamma21^(0)(t2)
+  EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), h * K, 1e-15);  // (3.7), to rounding: gamma21^(0)(t2)
   EXPECT_EQ(rec.gamma(2, 0, 0)(0, 0), 0.0);              // P3 has not moved yet
   rec.advance(data, u);
   const double g2 = h * K;
-  EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), g2 + c * g2 + h * K * (1 - g2) - h * K * g2, 1e-17);  // (3.12)
-  EXPECT_NEAR(rec.gamma(1, 0, 1)(0, 0), h * K, 1e-18);                                        // (3.13)
-  EXPECT_NEAR(rec.gamma(2, 0, 0)(0, 0), h * K * g2, 1e-18);                                   // (3.15)
+  EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), g2 + c * g2 + h * K * (1 - g2) - h * K * g2, 1e-15);  // (3.12)
+  EXPECT_NEAR(rec.gamma(1, 0, 1)(0, 0), h * K, 1e-15);  // (3.13)
+  EXPECT_NEAR(rec.gamma(2, 0, 0)(0, 0), h * K * g2, 1e-15);  // (3.15)
   EXPECT_EQ(rec.gamma(1, 0, 2)(0, 0), 0.0);  // the last displacement reaches P2 one step later
   EXPECT_EQ(rec.gamma(3, 0, 0)(0, 0), 0.0);  // and P4 at t4
   // (3.11): the simulated position is the superposition of the displacements.

@@ -1,0 +1,38 @@
+"""The include graph of the C++ library follows the stages' layers: no arrow points up, no
+cycle, and the simulated world (sim/, the truth) is seen only by the cell's wiring, the
+apps, the bindings and the tests."""
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+# Lowest first. An area may include its own headers and those of lower layers only.
+LAYERS = ["core", "model", "jacobian", "sensor", "perception", "features", "controller", "safety", "robots", "log",
+          "sim", "cell"]
+INCLUDE = re.compile(r'#include\s+"msm/(\w+)/')
+
+
+def includes():
+    for top in ("cpp/include/msm", "cpp/src"):
+        for f in (ROOT / top).rglob("*.[ch]pp"):
+            area = f.relative_to(ROOT / top).parts[0]
+            for dep in INCLUDE.findall(f.read_text()):
+                yield f.relative_to(ROOT), area, dep
+
+
+def test_every_area_is_a_known_layer():
+    areas = {p.name for p in (ROOT / "cpp/include/msm").iterdir()} | {p.name for p in (ROOT / "cpp/src").iterdir()}
+    assert areas <= set(LAYERS), f"areas without a layer: {areas - set(LAYERS)}"
+
+
+def test_no_include_points_up():
+    up = [f"{f}: {area} includes {dep}" for f, area, dep in includes()
+          if dep != area and LAYERS.index(dep) >= LAYERS.index(area)]
+    assert up == [], "\n".join(up)
+
+
+def test_only_the_cell_the_apps_the_bindings_and_the_tests_see_the_simulated_world():
+    leaks = [str(f) for f, area, dep in includes() if dep == "sim" and area not in ("sim", "cell")]
+    assert leaks == []
+    assert any(dep == "sim" for _, area, dep in includes() if area == "cell")
