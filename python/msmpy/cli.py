@@ -60,10 +60,12 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def _study(args: argparse.Namespace) -> int:
     from .study import DEFAULT_SEEDS, run_study
+    from .sweep import parse_assignments
 
     seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS[args.name]
     table = run_study(args.name, args.out or f"out/{args.name}", seeds, workers=args.workers,
-                      scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples)
+                      scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples,
+                      extra=parse_assignments(args.set))
     if not args.quiet:
         print(table.to_string(index=False))
     return 0
@@ -125,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")
     p.add_argument("--examples", default="examples", help="folder of the example configs (default: examples)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+                   help="set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_study)
     p = sub.add_parser("config-reference", help="print the reference of every config key (docs/config.md)")

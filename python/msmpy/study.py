@@ -120,12 +120,13 @@ QUICK = {"plant.nodes": 300, "model.nodes": 300, "plant.mass": 3.5e-4, "plant.st
 
 
 def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPLES,
-          study: str = "comparison") -> list[dict]:
+          study: str = "comparison", extra: Optional[dict] = None) -> list[dict]:
+    """The runs of a study; `extra` overrides config keys in every run (msmpy study --set)."""
     out = []
     for cell, (example, overrides, controllers, labels) in cells_of(study, examples).items():
         spec = {"base": str(examples / example), "mode": "grid",
                 "parameters": {"controller.type": controllers, "seed": list(range(1, seeds + 1)), "jitter": [0.002]},
-                "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {})}}
+                "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {}), **(extra or {})}}
         if quick and "perturbations" in cell:
             spec["overrides"]["run.duration"] = 6.0
         for t in sw.tasks_of(spec, os.path.join(out_dir, cell)):
@@ -255,13 +256,14 @@ def plot_cells(df, out_dir: str) -> list[str]:
 
 def run_study(study: str, out_dir: str, seeds: int = 20, workers: Optional[int] = None,
               scheduler: Optional[str] = None, quick: bool = False, quiet: bool = False,
-              examples: Path = EXAMPLES):
-    """Runs (or resumes) a study; returns its table (one row per cell and controller)."""
+              examples: Path = EXAMPLES, extra: Optional[dict] = None):
+    """Runs (or resumes) a study; returns its table (one row per cell and controller).
+    `extra`: config keys set in every run (e.g. {"safety.keep_direction": False})."""
     examples = Path(examples).resolve()
     if not (examples / "default.yaml").exists():
         raise ValueError(f"--examples: no default.yaml in '{examples}' (run from the repository root)")
     os.makedirs(out_dir, exist_ok=True)
-    ts = tasks(out_dir, seeds, quick, examples, study)
+    ts = tasks(out_dir, seeds, quick, examples, study, extra)
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
         print(f"msmpy study {study}: {len(cells_of(study, examples))} cells, {len(ts)} runs on {where} -> {out_dir}")

@@ -17,7 +17,7 @@ struct SafetyOptions {
   double max_speed = 0.05;       ///< per-tool speed limit (tools.max_speed), m/s, <= kHardSpeedCap
   /// true: a command over the limit is scaled by one factor for every tool, so its
   /// direction is kept; false: each tool clipped on its own (changes the direction).
-  bool keep_direction = false;
+  bool keep_direction = true;
   double max_acceleration = 0;   ///< limit on |u_k - u_(k-1)| / period per tool, m/s^2 (0: off)
   int watchdog_periods = 3;      ///< no fresh measurement (by stamp) for this many periods: halt
   double stretch_soft = 0;       ///< twin spring stretch L / l0 above which tools slow down (0: off)
