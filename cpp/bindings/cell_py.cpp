@@ -55,7 +55,14 @@ void bind_cell(py::module_& m) {
       .def_readwrite("size", &ObjectConfig::size)
       .def_readwrite("radius", &ObjectConfig::radius)
       .def_readwrite("length", &ObjectConfig::length)
-      .def_readwrite("file", &ObjectConfig::file);
+      .def_readwrite("file", &ObjectConfig::file)
+      .def_property(
+          "mesh", [](const ObjectConfig& o) { return o.mesh ? std::optional<Mesh>(*o.mesh) : std::nullopt; },
+          [](ObjectConfig& o, const std::optional<Mesh>& m) {
+            o.mesh = m ? std::make_shared<const Mesh>(*m) : nullptr;
+            if (m) o.shape = "mesh";
+          },
+          "A Mesh given in code (a copy); setting it sets shape = 'mesh'. Used for plant and model alike.");
   py::class_<MsmConfig>(m, "MsmConfig", "One MSM of the object: node count, parameters, error factors.")
       .def_readwrite("nodes", &MsmConfig::nodes)
       .def_readwrite("params", &MsmConfig::params)
@@ -103,6 +110,24 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
             c.fixed_box = a.size() ? to_columns<Eigen::Matrix3Xd>(a, 2, "fixed.box") : Eigen::Matrix3Xd();
           },
           "(2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).")
+      .def_property(
+          "fixed_boxes",
+          [](const CellConfig& c) {
+            std::vector<py::array> out;
+            for (const Eigen::Matrix3Xd& b : c.fixed_boxes) out.push_back(from_columns(b));
+            return out;
+          },
+          [](CellConfig& c, const std::vector<DoubleArray>& boxes) {
+            c.fixed_boxes.clear();
+            for (const DoubleArray& b : boxes) c.fixed_boxes.push_back(to_columns<Eigen::Matrix3Xd>(b, 2, "fixed.boxes"));
+          },
+          "more boxes, each (2, 3) min and max corners, m (copies)")
+      .def_property(
+          "fixed_points", [](const CellConfig& c) { return from_columns(c.fixed_points); },
+          [](CellConfig& c, const DoubleArray& a) {
+            c.fixed_points = a.size() ? to_columns<Eigen::Matrix3Xd>(a, -1, "fixed.points") : Eigen::Matrix3Xd();
+          },
+          "(K, 3) points whose nearest node never moves, m (a copy)")
       .def_readwrite("target", &CellConfig::target)
       .def_readwrite("controller", &CellConfig::controller, "controller.type")
       .def_readwrite("clock", &CellConfig::clock, "controller.dt and controller.rho")

@@ -53,15 +53,17 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
         "Solid hemisphere of ``radius`` (m), flat face on z = 0, meshed by TetGen.");
   m.def(
       "mesh_from_tetrahedra",
-      [](const DoubleArray& nodes, const IntArray& tetrahedra) {
+      [](const DoubleArray& nodes, const py::array& tetrahedra) {
         return mesh_from_tetrahedra(to_columns<Eigen::Matrix3Xd>(nodes, -1, "nodes"),
-                                    to_columns<Eigen::Matrix4Xi>(tetrahedra, -1, "tetrahedra"));
+                                    to_columns<Eigen::Matrix4Xi>(index_array(tetrahedra, "tetrahedra"), -1, "tetrahedra"));
       },
       py::arg("nodes"), py::arg("tetrahedra"),
-      "Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4); validated.");
+      "Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4) node indices; validated. Either consistent\n"
+      "orientation is accepted (all negatively oriented tetrahedra are flipped); mixed ones are an error.");
   m.def(
       "mesh_from_triangles",
-      [](const DoubleArray& nodes, const IntArray& triangles) {
+      [](const DoubleArray& nodes, const py::array& triangles_in) {
+        const IntArray triangles = index_array(triangles_in, "triangles");
         MSM_CHECK_ARG(nodes.ndim() == 2 && (nodes.shape(1) == 2 || nodes.shape(1) == 3),
                       "nodes: expected shape (N, 2) or (N, 3), got ", shape_of(nodes));
         Eigen::MatrixXd x = Eigen::Map<const Eigen::MatrixXd>(nodes.data(), nodes.shape(1), nodes.shape(0));
@@ -98,7 +100,18 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
       .def_readwrite("dt", &ModelParams::dt)
       .def_readwrite("mass", &ModelParams::mass)
       .def_readwrite("masses", &ModelParams::masses)
-      .def_readwrite("stiffness", &ModelParams::stiffness)
+      .def_property(
+          "stiffness", [](const ModelParams& p) { return p.stiffness; },
+          [](ModelParams& p, const py::object& k) {
+            if (py::isinstance<py::float_>(k) || py::isinstance<py::int_>(k)) {
+              const double v = k.cast<double>();
+              MSM_CHECK_ARG(std::isfinite(v) && v > 0, "stiffness must be > 0 N/m, got ", v);
+              p.stiffness = Eigen::Vector3d::Constant(v);
+            } else {
+              p.stiffness = k.cast<Eigen::Vector3d>();
+            }
+          },
+          "(kx, ky, kz) of every spring in N/m; a number sets all three (as in YAML)")
       .def_property(
           "spring_stiffness", [](const ModelParams& p) { return from_columns(p.spring_stiffness); },
           [](ModelParams& p, const DoubleArray& k) { p.spring_stiffness = to_columns<Eigen::Matrix3Xd>(k, -1, "spring_stiffness"); })
@@ -120,6 +133,8 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
       .def_readonly("stable", &StabilityReport::stable);
   m.def("analyse_stability", &analyse_stability, py::arg("mesh"), py::arg("params"));
   m.def("max_stable_time_step", &max_stable_time_step, py::arg("mesh"), py::arg("params"));
+  m.def("stable_substeps", &stable_substeps, py::arg("mesh"), py::arg("params"), py::arg("dt"),
+        "Sub-steps n >= 1 making dt / n stable (use ControlClock(dt, rho, n) and params.dt = dt / n).");
 
   // ---- Model and Data ----------------------------------------------------------------------
   py::class_<Model, std::shared_ptr<Model>>(m, "Model", R"doc(Immutable mass-spring model (thesis ch. 3).

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 #include "msm/core/check.hpp"
@@ -20,6 +21,23 @@ inline std::string shape_of(const py::array& a) {
   std::string s = "(";
   for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
   return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// An index array: integer dtype, or floats that are all whole numbers; a non-integer
+/// index (3.7) is an error naming the entry, never truncated.
+inline IntArray index_array(const py::array& a, const char* what) {
+  if (py::isinstance<py::array_t<double>>(a) || py::isinstance<py::array_t<float>>(a)) {
+    const py::array_t<double, py::array::c_style | py::array::forcecast> d(a);
+    for (py::ssize_t i = 0; i < d.size(); ++i) {
+      const double v = d.data()[i];
+      MSM_CHECK_ARG(std::isfinite(v) && v == std::floor(v), what, ": entry ", i, " is ", v,
+                    ", not an integer node index");
+    }
+  } else {
+    MSM_CHECK_ARG(a.dtype().kind() == 'i' || a.dtype().kind() == 'u', what, ": expected integer node indices, got dtype ",
+                  std::string(py::str(a.dtype())));
+  }
+  return IntArray(a);
 }
 
 /// Checks `a` is (rows, cols) (-1: any) and names `what` otherwise.

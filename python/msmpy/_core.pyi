@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -135,9 +135,11 @@ class ModelParams:
         ...
     @property
     def stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        (kx, ky, kz) of every spring in N/m; a number sets all three (as in YAML)
+        """
     @stiffness.setter
-    def stiffness(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+    def stiffness(self, arg1: typing.Any) -> None:
         ...
 class StabilityReport:
     """
@@ -976,6 +978,14 @@ class ObjectConfig:
     def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def mesh(self) -> Mesh | None:
+        """
+        A Mesh given in code (a copy); setting it sets shape = 'mesh'. Used for plant and model alike.
+        """
+    @mesh.setter
+    def mesh(self, arg1: Mesh | None) -> None:
+        ...
+    @property
     def radius(self) -> float:
         ...
     @radius.setter
@@ -1164,6 +1174,22 @@ class CellConfig:
         """
     @fixed_box.setter
     def fixed_box(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def fixed_boxes(self) -> list[numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]]:
+        """
+        more boxes, each (2, 3) min and max corners, m (copies)
+        """
+    @fixed_boxes.setter
+    def fixed_boxes(self, arg1: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64]]) -> None:
+        ...
+    @property
+    def fixed_points(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        (K, 3) points whose nearest node never moves, m (a copy)
+        """
+    @fixed_points.setter
+    def fixed_points(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         ...
     @property
     def grasp_radius(self) -> float:
@@ -1372,11 +1398,12 @@ def max_stretch_ratio(model: Model, data: Data) -> float:
     """
     largest L / l0
     """
-def mesh_from_tetrahedra(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tetrahedra: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> Mesh:
+def mesh_from_tetrahedra(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tetrahedra: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]) -> Mesh:
     """
-    Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4); validated.
+    Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4) node indices; validated. Either consistent
+    orientation is accepted (all negatively oriented tetrahedra are flipped); mixed ones are an error.
     """
-def mesh_from_triangles(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], triangles: typing.Annotated[numpy.typing.ArrayLike, numpy.int32]) -> Mesh:
+def mesh_from_triangles(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], triangles: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]) -> Mesh:
     """
     Planar mesh from nodes (N, 2) or (N, 3) with z = 0, and triangles (F, 3).
     """
@@ -1419,6 +1446,10 @@ def run_loop(stages: Stages, target: typing.Annotated[numpy.typing.ArrayLike, nu
 def spring_forces(model: Model, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """
     Spring forces (3.2) at positions x (N, 3) m: (N, 3) N.
+    """
+def stable_substeps(mesh: Mesh, params: ModelParams, dt: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    """
+    Sub-steps n >= 1 making dt / n stable (use ControlClock(dt, rho, n) and params.dt = dt / n).
     """
 def step(model: Model, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
     """

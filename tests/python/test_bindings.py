@@ -40,8 +40,11 @@ def test_builders_take_keywords_and_planar_meshes_lie_in_z0():
 
 def test_bad_meshes_raise_value_error_with_the_cpp_message():
     nodes = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])
-    with pytest.raises(ValueError, match=r"tetrahedron 0 .* is inverted"):
-        msmpy.mesh_from_tetrahedra(nodes, np.array([[0, 2, 1, 3]]))
+    nodes5 = np.vstack([nodes, [1, 1, 1.0]])
+    with pytest.raises(ValueError, match=r"mixed orientations: 1 of 2 tetrahedra"):
+        msmpy.mesh_from_tetrahedra(nodes5, np.array([[0, 1, 2, 3], [1, 3, 2, 4]]))
+    with pytest.raises(ValueError, match=r"tetrahedron 0 .* is flat"):
+        msmpy.mesh_from_tetrahedra(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]), np.array([[0, 1, 2, 3]]))
     with pytest.raises(ValueError, match=r"tetrahedra: expected shape \(N, 4\), got \(1, 3\)"):
         msmpy.mesh_from_tetrahedra(nodes, np.array([[0, 1, 2]]))
 

@@ -168,3 +168,41 @@ def test_safety_filter_from_python():
     assert held.held and not held.command.any()
     nan = f.filter(np.array([[np.nan, 0, 0], [0, 0, 0]]), 0.06)
     assert nan.non_finite and not nan.command.any()
+
+
+def test_a_mesh_from_another_simulator_reaches_a_config_without_files(tmp_path):
+    src = msmpy.make_block((0.125, 0.125, 0.0625), 300)
+    tets = src.tetrahedra[:, [0, 1, 3, 2]]  # the other orientation convention
+    mesh = msmpy.mesh_from_tetrahedra(src.nodes, tets)  # accepted, flipped to ours
+    assert mesh.num_springs == src.num_springs
+    with pytest.raises(ValueError, match=r"tetrahedra: entry 0 is 0\.5, not an integer"):
+        msmpy.mesh_from_tetrahedra(src.nodes, np.full((1, 4), 0.5))
+    c = small_cell_config()
+    c.object.mesh = mesh
+    c.run.duration = 1.0
+    s = msmpy.run(c, tmp_path, quiet=True)
+    assert s["periods"] > 0 and (tmp_path / "object.node").exists()
+    again = msmpy.load_config(str(tmp_path / "config.yaml"))  # the run folder reloads
+    assert again.object.shape == "file"
+    with pytest.raises(ValueError, match=r"object\.shape: .*set from code"):
+        msmpy.parse_config("object: {shape: mesh}")
+
+
+def test_model_api_offers_what_the_cell_does():
+    p = msmpy.ModelParams(stiffness=20.0, mass=7e-5, damping=0.05)
+    assert list(p.stiffness) == [20.0] * 3
+    mesh = msmpy.make_block((0.125, 0.125, 0.0625), 2000)
+    n = msmpy.stable_substeps(mesh, p, 1.5e-3)
+    assert n >= 2  # light and stiff: unstable at 1.5 ms
+    p.dt = 1.5e-3 / n
+    twin = msmpy.ModelTwin(msmpy.Model(mesh, p, [0]), msmpy.ControlClock(1.5e-3, 20, n))
+    assert twin.clock.model_steps == 20 * n
+
+
+def test_fixed_nodes_from_several_boxes_and_points():
+    c = msmpy.parse_config("fixed: {boxes: [[[0, 0, 0], [0.001, 0.125, 0.0625]], [[0.124, 0, 0], [0.125, 0.125, 0.0625]]], "
+                           "points: [[0.06, 0.06, 0]]}")
+    assert len(c.fixed_boxes) == 2 and c.fixed_points.shape == (1, 3)
+    assert msmpy.parse_config(c.to_yaml()).to_yaml() == c.to_yaml()
+    with pytest.raises(ValueError, match=r"fixed\.boxes\[0\]: expected .*min <= max"):
+        msmpy.parse_config("fixed: {boxes: [[[1, 0, 0], [0, 1, 1]]]}")

@@ -11,6 +11,10 @@ namespace msm {
 namespace {
 
 Mesh make_mesh(const ObjectConfig& o, int nodes, const char* which) {
+  if (o.shape == "mesh") {
+    MSM_CHECK_ARG(o.mesh != nullptr, "object.shape is mesh but object.mesh is not set");
+    return *o.mesh;
+  }
   try {
     if (o.shape == "block") return make_block(o.size, nodes);
     if (o.shape == "disc") return make_disc(o.radius, nodes);
@@ -44,12 +48,6 @@ ModelParams scaled(const MsmConfig& m) {
   p.stiffness *= m.stiffness_factor;
   p.damping *= m.damping_factor;
   return p;
-}
-
-/// Steps of dt / n needed for `params` to be stable on `mesh` (>= 1).
-int substeps_for(const Mesh& mesh, ModelParams params, double dt) {
-  params.dt = dt;
-  return std::max(1, static_cast<int>(std::ceil(dt / max_stable_time_step(mesh, params) - 1e-12)));
 }
 
 template <typename R>
@@ -169,11 +167,11 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
   MSM_CHECK_ARG(std::isfinite(dt) && dt > 0, "controller.dt must be > 0 s, got ", dt);
   // The controller's model sub-steps when its parameters are unstable at controller.dt (a
   // stiff or light model): its steps per period grow by the same factor, the period stays.
-  const int model_sub = substeps_for(model_mesh, scaled(c.model), dt);
+  const int model_sub = stable_substeps(model_mesh, scaled(c.model), dt);
   // The plant: automatic (the largest stable sub-step dividing dt) or plant.dt.
   int plant_sub = 1;
   if (c.plant.params.dt == 0) {
-    plant_sub = substeps_for(plant_mesh, scaled(c.plant), dt);
+    plant_sub = stable_substeps(plant_mesh, scaled(c.plant), dt);
   } else {
     const double sub = dt / c.plant.params.dt;
     MSM_CHECK_ARG(std::abs(sub - std::round(sub)) < 1e-9 && std::round(sub) >= 1, "plant.dt = ", c.plant.params.dt,
@@ -196,18 +194,32 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   check_distinct(cell.model_tools, cell.model_features, "model");
   for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
     cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));
-  const auto in_box = [&](const Mesh& mesh) {
+  // Fixed nodes: inside any box, or nearest to a fixed point; each box must hold a node of
+  // both meshes.
+  std::vector<std::pair<std::string, Eigen::Matrix3Xd>> boxes;
+  if (c.fixed_box.cols() == 2) boxes.emplace_back("fixed.box", c.fixed_box);
+  for (size_t i = 0; i < c.fixed_boxes.size(); ++i)
+    boxes.emplace_back("fixed.boxes[" + std::to_string(i) + "]", c.fixed_boxes[i]);
+  const auto fixed_nodes = [&](const Mesh& mesh, const char* which) {
+    std::vector<unsigned char> is_fixed(static_cast<size_t>(mesh.num_nodes()), 0);
+    for (const auto& [key, box] : boxes) {
+      int count = 0;
+      for (int n = 0; n < mesh.num_nodes(); ++n)
+        if ((mesh.nodes.col(n).array() >= box.col(0).array()).all() &&
+            (mesh.nodes.col(n).array() <= box.col(1).array()).all()) {
+          is_fixed[n] = 1;
+          ++count;
+        }
+      MSM_CHECK_ARG(count > 0, key, ": contains no node of the ", which, " mesh");
+    }
+    for (int n : map_points(mesh, c.fixed_points)) is_fixed[n] = 1;
     std::vector<int> nodes;
-    if (c.fixed_box.cols() != 2) return nodes;
     for (int n = 0; n < mesh.num_nodes(); ++n)
-      if ((mesh.nodes.col(n).array() >= c.fixed_box.col(0).array()).all() &&
-          (mesh.nodes.col(n).array() <= c.fixed_box.col(1).array()).all())
-        nodes.push_back(n);
+      if (is_fixed[n]) nodes.push_back(n);
     return nodes;
   };
-  const std::vector<int> plant_fixed = in_box(cell.plant_mesh), model_fixed = in_box(cell.model_mesh);
-  MSM_CHECK_ARG(c.fixed_box.cols() != 2 || (!plant_fixed.empty() && !model_fixed.empty()),
-                "fixed.box: contains no node of the ", plant_fixed.empty() ? "plant" : "model", " mesh");
+  const std::vector<int> plant_fixed = fixed_nodes(cell.plant_mesh, "plant"),
+                         model_fixed = fixed_nodes(cell.model_mesh, "model");
 
   cell.clock = make_clock(c, cell.model_mesh, cell.plant_mesh);
   const ControlClock& clock = cell.clock;

@@ -216,8 +216,19 @@ const std::vector<Section>& schema() {
           return k;
         }()}, {}});
     s.push_back({"object", "the object's geometry, shared by plant and model (each meshes it at its own resolution)", {
-        choice("shape", [](CellConfig& c) -> std::string& { return c.object.shape; },
-               {"block", "disc", "chain", "hemisphere", "file"}, "shape of the object"),
+        [] {
+          Key k = choice("shape", [](CellConfig& c) -> std::string& { return c.object.shape; },
+                         {"block", "disc", "chain", "hemisphere", "file"},
+                         "shape of the object (mesh: a Mesh set in code, CellConfig.object.mesh)");
+          const auto read = k.read;
+          k.read = [read](const Reader& r, CellConfig& c) {
+            if (r.has("shape") && r.text("shape", "") == "mesh")
+              r.fail("shape", "block | disc | chain | hemisphere | file (a mesh is set from code: "
+                     "CellConfig.object.mesh; in a file, give its TetGen stem with shape: file)", r.get("shape"));
+            read(r, c);
+          };
+          return k;
+        }(),
         vec3("size", [](CellConfig& c) -> Eigen::Vector3d& { return c.object.size; }, "m", "block: x, y, z extents (> 0)"),
         number("radius", [](CellConfig& c) -> double& { return c.object.radius; }, 0, INFINITY, true, "m",
                "disc and hemisphere"),
@@ -259,7 +270,33 @@ const std::vector<Section>& schema() {
       };
       box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed_box); };
       box.present = [](const CellConfig& c) { return c.fixed_box.cols() == 2; };
-      s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box}, {}});
+      Key boxes{"boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max",
+                "more boxes whose nodes never move", {}, {}, {}};
+      boxes.read = [](const Reader& r, CellConfig& c) {
+        if (!r.has("boxes")) return;
+        const YAML::Node list = r.get("boxes");
+        if (!list.IsSequence()) r.fail("boxes", "a list of [[min x, y, z], [max x, y, z]]", list);
+        c.fixed_boxes.clear();
+        for (size_t i = 0; i < list.size(); ++i) {
+          YAML::Node one;
+          one["box"] = list[i];
+          const Reader br(one, r.join("boxes[" + std::to_string(i) + "]"), r.source());
+          const Eigen::Matrix3Xd b = br.points("box", Eigen::Matrix3Xd(), 2);
+          if ((b.col(1).array() < b.col(0).array()).any())
+            r.fail("boxes[" + std::to_string(i) + "]", "[[min x, y, z], [max x, y, z]] with min <= max", list[i]);
+          c.fixed_boxes.push_back(b);
+        }
+      };
+      boxes.emit = [](YAML::Emitter& e, const CellConfig& c) {
+        e << YAML::BeginSeq;
+        for (const Eigen::Matrix3Xd& b : c.fixed_boxes) emit_points(e, b);
+        e << YAML::EndSeq;
+      };
+      boxes.present = [](const CellConfig& c) { return !c.fixed_boxes.empty(); };
+      Key pts = points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed_points; }, nullptr, "m",
+                       "points whose nearest node (in plant and model) never moves");
+      pts.present = [](const CellConfig& c) { return c.fixed_points.cols() > 0; };
+      s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box, boxes, pts}, {}});
     }
     {
       Key list{"", "list of {point, amplitude, period, until}", "m, m, s, s", "",

@@ -16,7 +16,16 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   MSM_CHECK_ARG(!ec, "--out: cannot create '", out_dir, "': ", ec.message());
-  const std::string yaml = to_yaml(config);
+  CellConfig recorded = config;
+  if (config.object.shape == "mesh" && config.object.mesh && config.object.mesh->tetrahedra.cols() > 0) {
+    // The mesh given in code goes beside the log, so that config.yaml reloads the run.
+    const std::string stem = std::filesystem::absolute(out_dir + "/object").string();
+    write_tetgen(*config.object.mesh, stem);
+    recorded.object.shape = "file";
+    recorded.object.file = stem;
+    recorded.object.mesh = nullptr;
+  }
+  const std::string yaml = to_yaml(recorded);
   std::ofstream(out_dir + "/config.yaml") << yaml;
   RunOptions run = config.run;
   if (quiet) run.progress_every = 0;

@@ -223,6 +223,27 @@ Mesh mesh_from_tetrahedra(const Eigen::Matrix3Xd& nodes, const Eigen::Matrix4Xi&
   m.tetrahedra = tetrahedra;
   MSM_CHECK_ARG(tetrahedra.cols() > 0, "mesh_from_tetrahedra: no tetrahedra given");
   check_indices(tetrahedra, m.num_nodes(), "tetrahedron");
+  // Either consistent orientation is accepted: a mesh whose tetrahedra are all negatively
+  // oriented (another simulator's convention) is flipped to ours (positive volume).
+  Eigen::Index negative = 0, first_positive = -1, first_negative = -1;
+  for (Eigen::Index t = 0; t < m.tetrahedra.cols(); ++t) {
+    const double v = signed_volume(m.nodes, m.tetrahedra.col(t));
+    if (v < 0) {
+      ++negative;
+      if (first_negative < 0) first_negative = t;
+    } else if (v > 0 && first_positive < 0) {
+      first_positive = t;
+    }
+  }
+  if (negative == m.tetrahedra.cols()) {
+    m.tetrahedra.row(2).swap(m.tetrahedra.row(3));
+  } else if (negative > 0) {
+    const bool few = 2 * negative < m.tetrahedra.cols();
+    MSM_CHECK_ARG(false, "mesh_from_tetrahedra: mixed orientations: ", negative, " of ", m.tetrahedra.cols(),
+                  " tetrahedra are negatively oriented, the others positively (first ", few ? "negative" : "positive",
+                  ": tetrahedron ", few ? first_negative : first_positive,
+                  "); a consistent orientation either way is accepted");
+  }
   m.springs = unique_edges(tetrahedra);
   m.triangles = boundary_faces(tetrahedra);
   m.surface_nodes = nodes_of(m.triangles);

@@ -121,6 +121,13 @@ double max_stable_time_step(const Mesh& mesh, const ModelParams& params) {
   return analyse_stability(mesh, params).max_stable_dt;
 }
 
+int stable_substeps(const Mesh& mesh, const ModelParams& params, double dt) {
+  MSM_CHECK_ARG(std::isfinite(dt) && dt > 0, "stable_substeps: dt must be > 0 s, got ", dt);
+  ModelParams p = params;
+  p.dt = dt;
+  return std::max(1, static_cast<int>(std::ceil(dt / max_stable_time_step(mesh, p) - 1e-12)));
+}
+
 Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::vector<int> fixed)
     : mesh_(std::move(mesh)), params_(std::move(params)), manipulated_(std::move(manipulated)), fixed_(std::move(fixed)) {
   validate(mesh_);

@@ -109,13 +109,30 @@ TEST(Mesh, FromArraysBuildsSpringsAndSurface) {
   EXPECT_NEAR(surface_volume(m), tet_volume(m), 1e-15);
 }
 
+double signed_volume_of(const Eigen::Matrix3Xd& x, const Eigen::Vector4i& t) {
+  return (x.col(t[1]) - x.col(t[0])).cross(x.col(t[2]) - x.col(t[0])).dot(x.col(t[3]) - x.col(t[0])) / 6.0;
+}
+
 TEST(Mesh, BadMeshesNameTheOffendingElement) {
   Eigen::Matrix3Xd x(3, 4);
   x << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
   Eigen::Matrix4Xi inverted(4, 1);
   inverted << 0, 2, 1, 3;
-  expect_throw_with<std::invalid_argument>([&] { mesh_from_tetrahedra(x, inverted); },
-                                           {"tetrahedron 0", "inverted"});
+  // Consistently negative (another simulator's convention): flipped to positive volume.
+  const Mesh flipped = mesh_from_tetrahedra(x, inverted);
+  EXPECT_NEAR(tet_volume(flipped), 1.0 / 6.0, 1e-15);
+  // Mixed orientations: an error naming the odd one out.
+  Eigen::Matrix3Xd x2(3, 5);
+  x2 << 0, 1, 0, 0, 1, 0, 0, 1, 0, 1, 0, 0, 0, 1, 1;
+  Eigen::Matrix4Xi mixed(4, 2);
+  mixed << 0, 1, 1, 2, 2, 3, 3, 4;
+  const bool second_negative = signed_volume_of(x2, mixed.col(1)) < 0;
+  if (!second_negative) mixed.col(1).tail<2>().reverseInPlace();
+  ASSERT_GT(signed_volume_of(x2, mixed.col(0)), 0);
+  expect_throw_with<std::invalid_argument>([&] { mesh_from_tetrahedra(x2, mixed); }, {"mixed orientations", "tetrahedron"});
+  Mesh bad = flipped;
+  bad.tetrahedra = inverted;  // a Mesh built by hand keeps the convention: validate() names it
+  expect_throw_with<std::invalid_argument>([&] { validate(bad); }, {"tetrahedron 0", "inverted"});
   Eigen::Matrix4Xi out_of_range(4, 1);
   out_of_range << 0, 1, 2, 7;
   expect_throw_with<std::invalid_argument>([&] { mesh_from_tetrahedra(x, out_of_range); },

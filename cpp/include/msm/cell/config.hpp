@@ -21,11 +21,15 @@ namespace msm {
 
 /// The object's geometry (shared by plant and model; each meshes it at its own resolution).
 struct ObjectConfig {
-  std::string shape = "block";  ///< block | disc | chain | hemisphere | file
+  std::string shape = "block";  ///< block | disc | chain | hemisphere | file | mesh (in code only)
   Eigen::Vector3d size = Eigen::Vector3d(0.125, 0.125, 0.0625);  ///< block, m
   double radius = 0.1;          ///< disc and hemisphere, m
   double length = 0.2;          ///< chain, m
   std::string file;             ///< TetGen stem for shape = file
+  /// shape = mesh: a mesh given in code (from another simulator, say), used for plant and
+  /// model alike (plant.nodes and model.nodes are then not read). A run writes it beside its
+  /// log as TetGen files (tetrahedral meshes) so that the run's config.yaml reloads.
+  std::shared_ptr<const Mesh> mesh;
 };
 
 /// One MSM of the object: the plant's (truth) or the controller's.
@@ -63,6 +67,8 @@ struct CellConfig {
   /// Nodes inside this box (min corner, max corner; m) never move, in plant and model (the
   /// object held on one side, as in the thesis's experiments). Empty: nothing fixed.
   Eigen::Matrix<double, 3, Eigen::Dynamic> fixed_box;
+  std::vector<Eigen::Matrix3Xd> fixed_boxes;  ///< more boxes (3 x 2 each, min and max corners), m
+  Eigen::Matrix3Xd fixed_points;             ///< points whose nearest node never moves (3 x K), m
   Eigen::Matrix3Xd features;       ///< feature points on the rest shape, 3 x Q, m
   std::string feature = "points";  ///< features.type (registry: feature_registry())
   std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())

@@ -65,7 +65,9 @@ Mesh make_block_grid(const Eigen::Vector3d& size, int nx, int ny, int nz);
 Mesh make_hemisphere(double radius, int approx_nodes);
 
 /// Volumetric mesh from nodes (3 x N) and tetrahedra (4 x T): springs on tetrahedron
-/// edges, surface from faces used once. Validated.
+/// edges, surface from faces used once. Validated. Our convention is positive volume
+/// ((x1 - x0) x (x2 - x0)) . (x3 - x0) > 0; a mesh whose tetrahedra are all negatively
+/// oriented is flipped (nodes 2 and 3 swapped), mixed orientations are an error.
 Mesh mesh_from_tetrahedra(const Eigen::Matrix3Xd& nodes, const Eigen::Matrix4Xi& tetrahedra);
 
 /// Planar mesh from nodes (3 x N, z = 0 or 2 x N) and triangles (3 x F). Validated.

@@ -93,6 +93,11 @@ StabilityReport analyse_stability(const Mesh& mesh, const ModelParams& params);
 /// Largest stable time step for these parameters (10 % margin), s.
 double max_stable_time_step(const Mesh& mesh, const ModelParams& params);
 
+/// Sub-steps n >= 1 such that dt / n is stable for these parameters on this mesh (what a
+/// cell does for an unstable model or plant: n steps of dt / n per controller step; with
+/// ControlClock(dt, rho, n) the twin then takes rho n steps per period).
+int stable_substeps(const Mesh& mesh, const ModelParams& params, double dt);
+
 enum class NodeKind : unsigned char { kFree = 0, kManipulated = 1, kFixed = 2 };
 
 /// Immutable description: mesh, topology, rest lengths, parameters, which nodes are driven.
