@@ -9,3 +9,4 @@ cd "$(dirname "$0")/.."
 ./build/bench/bench_core --benchmark_min_time=0.5 --benchmark_repetitions=3 \
   --benchmark_report_aggregates_only=true --benchmark_filter="${1:-.}" | grep -E "Benchmark|----|_median"
 python -m pytest bench/bench_numpy.py -q --benchmark-columns=min,median --benchmark-sort=name
+python bench/bench_stages.py

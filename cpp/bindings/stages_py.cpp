@@ -4,6 +4,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
+
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/core/clock.hpp"
@@ -389,6 +391,18 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
       .def_readwrite("dim", &PidOptions::dim);
   py::class_<PidController, Controller, py::smart_holder>(m, "PidController", "PidController(num_tools, num_points, options); needs M = Q.")
       .def(py::init<int, int, PidOptions>(), py::arg("num_tools"), py::arg("num_points"), py::arg("options"));
+  m.def(
+      "_time_controller_calls",
+      [](std::shared_ptr<Controller> c, const Eigen::VectorXd& s, const Eigen::VectorXd& s_star, const ModelTwin& twin,
+         int n) {
+        MSM_CHECK_ARG(n >= 1, "n must be >= 1");
+        py::gil_scoped_release release;  // as in run_loop: a Python stage takes the GIL back
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int i = 0; i < n; ++i) c->update(s, s_star, twin, 0.0);
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
+      },
+      py::arg("controller"), py::arg("s"), py::arg("s_star"), py::arg("twin"), py::arg("n"),
+      "Benchmark helper (bench/bench_stages.py): seconds per update() called from C++, as the loop calls it.");
   m.def("pseudo_inverse", &pseudo_inverse, py::arg("A"), py::arg("mu") = 0.0, py::arg("rel_tol") = 1e-6,
         "(damped) pseudo-inverse by SVD");
 

@@ -1322,6 +1322,10 @@ class Cell:
     @property
     def world(self) -> SimWorld:
         ...
+def _time_controller_calls(controller: Controller, s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], s_star: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], twin: ModelTwin, n: typing.SupportsInt | typing.SupportsIndex) -> float:
+    """
+    Benchmark helper (bench/bench_stages.py): seconds per update() called from C++, as the loop calls it.
+    """
 def advance(model: Model, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], n: typing.SupportsInt | typing.SupportsIndex) -> None:
     """
     ``n`` steps with u (M, 3) m/s held constant; releases the GIL.
