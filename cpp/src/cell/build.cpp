@@ -50,13 +50,11 @@ ModelParams scaled(const MsmConfig& m) {
   return p;
 }
 
+/// A registry with its built-in types (initialised once, thread-safe as a function-local static).
 template <typename R>
-R& with_builtins(R& r, void (*add)(R&)) {
-  static bool done = false;  // function-local statics below make this once per registry
-  if (!done) {
-    done = true;
-    add(r);
-  }
+R with(const char* what, void (*add)(R&)) {
+  R r(what);
+  add(r);
   return r;
 }
 
@@ -142,24 +140,24 @@ void add_robots(RobotRegistry& r) {
 }  // namespace
 
 ControllerRegistry& controller_registry() {
-  static ControllerRegistry r("controller.type");
-  return with_builtins(r, &add_controllers);
+  static ControllerRegistry r = with<ControllerRegistry>("controller.type", &add_controllers);
+  return r;
 }
 FeatureRegistry& feature_registry() {
-  static FeatureRegistry r("features.type");
-  return with_builtins(r, &add_features);
+  static FeatureRegistry r = with<FeatureRegistry>("features.type", &add_features);
+  return r;
 }
 SensorRegistry& sensor_registry() {
-  static SensorRegistry r("sensor.type");
-  return with_builtins(r, &add_sensors);
+  static SensorRegistry r = with<SensorRegistry>("sensor.type", &add_sensors);
+  return r;
 }
 PerceptionRegistry& perception_registry() {
-  static PerceptionRegistry r("perception.type");
-  return with_builtins(r, &add_perceptions);
+  static PerceptionRegistry r = with<PerceptionRegistry>("perception.type", &add_perceptions);
+  return r;
 }
 RobotRegistry& robot_registry() {
-  static RobotRegistry r("robots.type");
-  return with_builtins(r, &add_robots);
+  static RobotRegistry r = with<RobotRegistry>("robots.type", &add_robots);
+  return r;
 }
 
 ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh& plant_mesh) {

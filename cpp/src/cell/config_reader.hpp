@@ -42,20 +42,7 @@ class Reader {
   bool has(const char* key) const { return !get(key).IsNull(); }
 
   /// Unknown keys are errors: a misspelt key must not silently fall back to a default.
-  void only(std::initializer_list<const char*> keys) const {
-    if (!node_.IsDefined() || node_.IsNull()) return;
-    if (!node_.IsMap()) fail("", "a mapping", node_);
-    const std::set<std::string> allowed(keys.begin(), keys.end());
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);
-        throw std::invalid_argument("config '" + source_ + "': " + join(k) + ": unknown key (expected one of: " +
-                                    list + ")");
-      }
-    }
-  }
+  void only(std::initializer_list<const char*> keys) const { only(std::vector<const char*>(keys)); }
   Reader child(const char* key) const { return Reader(get(key), join(key), source_); }
 
   double number(const char* key, double def, double lo = -INFINITY, double hi = INFINITY, bool open_lo = false) const {
@@ -155,6 +142,7 @@ class Reader {
   const YAML::Node& node() const { return node_; }
   const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
+  /// Unknown keys are errors: a misspelt key must not silently fall back to a default.
   void only(const std::vector<const char*>& keys) const {
     if (!node_.IsDefined() || node_.IsNull()) return;
     if (!node_.IsMap()) fail("", "a mapping", node_);
