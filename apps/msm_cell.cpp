@@ -1,5 +1,6 @@
-// msm_cell CONFIG --out DIR [--quiet]: runs a cell experiment from a YAML config (simulated
-// cell by default), writing DIR/log.h5 (crash-safe), DIR/summary.json and DIR/config.yaml.
+// msm_cell CONFIG --out DIR [--overwrite] [--quiet]: runs a cell experiment from a YAML config
+// (simulated cell by default), writing DIR/log.h5 (crash-safe), DIR/summary.json and
+// DIR/config.yaml.
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -11,22 +12,28 @@
 namespace {
 int usage(FILE* f) {
   std::fprintf(f,
-               "usage: msm_cell CONFIG.yaml --out DIR [--quiet]\n"
+               "usage: msm_cell CONFIG.yaml --out DIR [--overwrite] [--quiet]\n"
                "  Runs the experiment described by CONFIG (see examples/) and writes\n"
-               "  DIR/log.h5, DIR/summary.json and DIR/config.yaml.\n"
-               "  Exit status: 0 converged, 1 ended otherwise (time limit, diverged, fault), 2 bad usage or config.\n");
+               "  DIR/log.h5, DIR/summary.json and DIR/config.yaml. DIR must be new or empty\n"
+               "  unless --overwrite (the old run's files are then removed first).\n"
+               "  SIGINT / SIGTERM stop the tools, finish the log and the summary (interrupted).\n"
+               "  Exit status: 0 converged, 1 not converged (time limit, diverged), 2 bad usage or\n"
+               "  input, 3 a fault during the run (fault, safety stop, error, a file that cannot be\n"
+               "  written), 130 / 143 interrupted by SIGINT / SIGTERM.\n");
   return f == stdout ? 0 : 2;
 }
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string config, out;
-  bool quiet = false;
+  bool quiet = false, overwrite = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") return usage(stdout);
     if (a == "--quiet" || a == "-q") {
       quiet = true;
+    } else if (a == "--overwrite") {
+      overwrite = true;
     } else if (a == "--out" && i + 1 < argc) {
       out = argv[++i];
     } else if (!a.empty() && a[0] != '-' && config.empty()) {
@@ -39,9 +46,9 @@ int main(int argc, char** argv) {
   if (config.empty() || out.empty()) return usage(stderr);
   try {
     const msm::CellConfig cfg = msm::load_config(config);
-    const msm::RunSummary s = msm::run_experiment(cfg, out, quiet);
+    const msm::RunSummary s = msm::run_experiment(cfg, out, quiet, nullptr, nullptr, overwrite);
     if (!quiet) std::printf("%s\n", msm::summary_json(s).c_str());
-    return s.converged ? 0 : 1;
+    return msm::exit_code(s);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "msm_cell: error: %s\n", e.what());
     return 2;

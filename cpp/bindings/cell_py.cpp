@@ -16,27 +16,26 @@ namespace {
 /// reset, features() -> (Q, 3) and step(u (M, 3), duration) -> (Q, 3).
 class PyPlant : public Plant, public py::trampoline_self_life_support {
  public:
-  int num_tools() const override { PYBIND11_OVERRIDE_PURE(int, Plant, num_tools, ); }
-  int num_features() const override { PYBIND11_OVERRIDE_PURE(int, Plant, num_features, ); }
-  void reset() override { PYBIND11_OVERRIDE_PURE(void, Plant, reset, ); }
+  int num_tools() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Plant>(this, "Plant", "num_tools"), "Plant", "num_tools", "int");
+  }
+  int num_features() const override {
+    py::gil_scoped_acquire gil;
+    return cast_result<int>(call_override<Plant>(this, "Plant", "num_features"), "Plant", "num_features", "int");
+  }
+  void reset() override {
+    py::gil_scoped_acquire gil;
+    call_override<Plant>(this, "Plant", "reset");
+  }
   Eigen::Matrix3Xd features() const override {
     py::gil_scoped_acquire gil;
-    return points(call("features"), "Plant.features()");
+    return points_result(call_override<Plant>(this, "Plant", "features"), num_features(), "Plant", "features");
   }
   Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) override {
     py::gil_scoped_acquire gil;
-    return points(call("step", from_columns(u), duration), "Plant.step()");
-  }
-
- private:
-  template <typename... Args>
-  py::object call(const char* name, Args&&... args) const {
-    const py::function f = py::get_override(static_cast<const Plant*>(this), name);
-    if (!f) throw std::runtime_error(std::string("msmpy.Plant subclass does not implement ") + name + "()");
-    return f(std::forward<Args>(args)...);
-  }
-  Eigen::Matrix3Xd points(const py::object& r, const char* what) const {
-    return to_columns<Eigen::Matrix3Xd>(r.cast<DoubleArray>(), num_features(), what);
+    return points_result(call_override<Plant>(this, "Plant", "step", from_columns(u), duration), num_features(), "Plant",
+                         "step");
   }
 };
 
@@ -155,6 +154,13 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
              for (const ConfigKey& ck : config_keys()) k.push_back(ck.path);
              return k;
            }, "Every dotted key of the schema (docs/config.md).");
+  m.def("exit_code", [](bool converged, const std::string& end_reason) {
+          RunSummary s;
+          s.converged = converged;
+          s.end_reason = end_reason;
+          return exit_code(s);
+        }, py::arg("converged"), py::arg("end_reason"),
+        "The exit status of a run: 0 converged, 1 not converged, 3 a fault, 130 / 143 interrupted (2: bad input).");
   m.def("config_reference", &config_reference, "The reference of every config key as Markdown (docs/config.md).");
   m.def("parse_config", &parse_config, py::arg("yaml"), py::arg("source") = "<string>",
         "Parses and validates YAML; ValueError names the key path.");
@@ -253,16 +259,16 @@ under the commanded tool velocities.)doc")
   m.def(
       "run_experiment",
       [](const CellConfig& c, const std::string& out_dir, bool quiet, std::shared_ptr<Plant> plant,
-         std::shared_ptr<Sensor> sensor) {
+         std::shared_ptr<Sensor> sensor, bool overwrite) {
         RunSummary s;
         {
           py::gil_scoped_release release;  // Python plants/sensors take the GIL back when called
-          s = run_experiment(c, out_dir, quiet, std::move(plant), std::move(sensor));
+          s = run_experiment(c, out_dir, quiet, std::move(plant), std::move(sensor), overwrite);
         }
         return summary_json(s);
       },
       py::arg("config"), py::arg("out_dir"), py::arg("quiet") = false, py::arg("plant") = nullptr,
-      py::arg("sensor") = nullptr,
+      py::arg("sensor") = nullptr, py::arg("overwrite") = false,
       "Runs a config; writes out_dir/log.h5, summary.json, config.yaml; returns the summary as JSON text.");
 }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -1356,6 +1356,10 @@ def elastic_energy(model: Model, data: Data) -> float:
     """
     J (exact for isotropic springs)
     """
+def exit_code(converged: bool, end_reason: str) -> int:
+    """
+    The exit status of a run: 0 converged, 1 not converged, 3 a fault, 130 / 143 interrupted (2: bad input).
+    """
 def hop_distances(mesh: Mesh, sources: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> list[int]:
     """
     Springs between each node and the nearest source node (list of N ints; -1 if unreachable).
@@ -1439,7 +1443,7 @@ def registered_types(stage: str) -> list[str]:
     """
     The types a config section can name (controller.type, features.type, ...).
     """
-def run_experiment(config: CellConfig, out_dir: str, quiet: bool = False, plant: Plant = None, sensor: Sensor = None) -> str:
+def run_experiment(config: CellConfig, out_dir: str, quiet: bool = False, plant: Plant = None, sensor: Sensor = None, overwrite: bool = False) -> str:
     """
     Runs a config; writes out_dir/log.h5, summary.json, config.yaml; returns the summary as JSON text.
     """

@@ -29,14 +29,14 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as e:
             raise ValueError(f"config: cannot open '{config}': {e.strerror}") from None
         config = make_config(base, {}, parse_assignments(args.set), source=f"{config} with --set")
-    summary = run(config, args.out, quiet=args.quiet)
+    summary = run(config, args.out, quiet=args.quiet, overwrite=args.overwrite)
     if not args.quiet:
         print_summary(summary)
     if not args.no_plot:
         paths = plot_run(args.out)
         if not args.quiet:
             print(f"{'figures':>22}: {', '.join(paths)}")
-    return 0 if summary["converged"] else 1
+    return _core.exit_code(summary["converged"], summary["end_reason"])
 
 
 def _plot(args: argparse.Namespace) -> int:
@@ -98,6 +98,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-plot", action="store_true", help="do not write the figures")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                    help="override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the run in a non-empty OUT folder (its files are removed first)")
     p.set_defaults(func=_run)
     p = sub.add_parser("plot", help="write the figures of a run folder",
                        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png and points.png there.")
@@ -136,11 +138,22 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("info", help="print the version and the compiled components")
     p.set_defaults(func=_info)
     args = parser.parse_args(argv)
+    from .sweep import SweepInterrupted
+
     try:
         return args.func(args)
-    except (ValueError, RuntimeError) as e:
+    except ValueError as e:  # bad input, before anything ran
         print(f"msmpy {args.command}: error: {e}", file=sys.stderr)
         return 2
+    except SweepInterrupted as e:
+        print(f"msmpy {args.command}: {e}", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print(f"msmpy {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (RuntimeError, OSError) as e:  # a fault while running
+        print(f"msmpy {args.command}: error: {e}", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -44,10 +44,40 @@ SUMMARY_FIELDS = ["converged", "end_reason", "time_to_converge_s", "initial_erro
                   "periods", "lost_measurements", "wall_time_s", "realtime_factor"]
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """YAML as the C++ schema reads it: a duplicate key is an error, not a silent last value."""
+
+
+def _strict_mapping(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key '{key}' (first at line {seen[key] + 1})", key_node.start_mark)
+        seen[key] = key_node.start_mark.line
+    return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _strict_mapping)
+
+
+def load_yaml(text: str, source: str):
+    """Parses YAML text; a syntax error or a duplicate key is a ValueError of one line naming
+    `source`, the line and the column."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(e, "problem", None) or str(e)
+        raise ValueError(f"{source}: {where}{problem}") from None
+
+
 def load_sweep(path: str) -> dict:
     """Reads and checks a sweep file; errors name the key."""
     with open(path) as f:
-        spec = yaml.safe_load(f) or {}
+        spec = load_yaml(f.read(), f"sweep '{path}'") or {}
     if not isinstance(spec, dict):
         raise ValueError(f"sweep '{path}': expected a mapping at the top")
     unknown = set(spec) - {"base", "mode", "samples", "seed", "parameters", "overrides", "out"}
@@ -109,14 +139,14 @@ def parse_assignments(items: Iterable[str]) -> dict:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--set '{item}': expected KEY=VALUE, e.g. controller.rho=40")
-        out[key.strip()] = yaml.safe_load(value)
+        out[key.strip()] = load_yaml(value, f"--set '{item}'")
     return out
 
 
 def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None, source: str = "sweep run") -> str:
     """The YAML of one run: the base with the overrides and the swept values applied.
     ``jitter`` (m) moves every tool and feature point by a seeded uniform amount."""
-    tree = yaml.safe_load(base_yaml)
+    tree = load_yaml(base_yaml, source)
     for k, v in {**(overrides or {}), **values}.items():
         if k == "jitter":
             continue
@@ -135,22 +165,53 @@ def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None, 
     return text
 
 
-def run_id(values: dict) -> str:
-    return hashlib.sha1(json.dumps(values, sort_keys=True, default=str).encode()).hexdigest()[:12]
+def run_id(values: dict, config: str = "") -> str:
+    """A run's identity: its swept values and its whole resolved config, so that a resumed
+    sweep whose base or overrides changed runs the changed configs again."""
+    text = json.dumps(values, sort_keys=True, default=str) + "\n" + config
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+
+def _done(out: str) -> bool:
+    """A run is done when its summary exists and it was not interrupted."""
+    path = os.path.join(out, "summary.json")
+    if not os.path.exists(path):
+        return False
+    with open(path) as f:
+        return json.load(f).get("end_reason") != "interrupted"
+
+
+_stopping = False  # set in a worker once it was told to stop: it starts no further run
+
+
+def _on_stop(signum, frame):  # a worker's SIGTERM between runs (the C++ run has its own)
+    global _stopping
+    _stopping = True
 
 
 def run_task(task: dict) -> dict:
     """Runs one configuration (in a worker process); never raises."""
+    global _stopping
     out = task["out_dir"]
     row = {**task["values"], "run_id": task["run_id"], "error": ""}
     summary_path = os.path.join(out, "summary.json")
+    if _stopping:  # the sweep is stopping: this run is left for the resume
+        row.update({k: None for k in SUMMARY_FIELDS})
+        row.update(converged=False, end_reason="interrupted", error="not started: the sweep was stopped")
+        return row
     try:
-        if os.path.exists(summary_path):  # resumed: done before
+        if _done(out):  # resumed: done before
             with open(summary_path) as f:
                 summary = json.load(f)
         else:
-            summary = json.loads(_core.run_experiment(_core.parse_config(task["config"], "sweep run"), out, True))
+            stale = os.path.join(out, "error.txt")
+            if os.path.exists(stale):
+                os.remove(stale)
+            # The sweep owns its run folders: an unfinished run's files are replaced.
+            summary = json.loads(_core.run_experiment(_core.parse_config(task["config"], "sweep run"), out, True,
+                                                      overwrite=True))
         row.update({k: summary.get(k) for k in SUMMARY_FIELDS})
+        _stopping = _stopping or summary.get("end_reason") == "interrupted"
     except Exception as e:  # recorded, the sweep goes on
         row.update({k: None for k in SUMMARY_FIELDS})
         row["converged"] = False
@@ -165,10 +226,48 @@ def tasks_of(spec: dict, out_dir: str) -> list[dict]:
     base = _core.load_config(spec["base"]).to_yaml()
     tasks = []
     for values in expand(spec):
-        rid = run_id(values)
-        tasks.append({"values": values, "run_id": rid, "out_dir": os.path.join(out_dir, "runs", rid),
-                      "config": make_config(base, values, spec.get("overrides"))})
+        try:
+            config = make_config(base, values, spec.get("overrides"))
+        except ValueError as e:
+            raise ValueError(f"sweep run {json.dumps(values, default=str)}: {e}") from None
+        rid = run_id(values, config)
+        tasks.append({"values": values, "run_id": rid, "out_dir": os.path.join(out_dir, "runs", rid), "config": config})
     return tasks
+
+
+def _exit_with_parent() -> None:
+    """Worker initialiser: when the sweep's main process goes, however it went, the worker's
+    run stops at its next period (SIGTERM, Linux's parent-death signal: end_reason
+    interrupted, run again on resume) and the worker exits (a watch thread: a worker blocked
+    on the pool's queue would otherwise wait for ever)."""
+    import signal as _signal
+    import threading
+
+    parent = os.getppid()
+    _signal.signal(_signal.SIGTERM, _on_stop)  # between runs; during one the run stops at its next period
+    _signal.signal(_signal.SIGINT, _on_stop)  # Ctrl-C reaches the whole process group
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(_signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except OSError:  # not Linux: the watch thread below still ends the worker
+        pass
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os.kill(os.getpid(), _signal.SIGTERM)  # stops a run in progress at its next period
+        time.sleep(3.0)  # time to finish that period's log row and summary
+        os._exit(143)  # the pool's queue would hold the worker for ever
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def stale_runs(tasks: list[dict], out_dir: str) -> list[str]:
+    """Run folders of an earlier version of the sweep (configs that changed since)."""
+    runs = os.path.join(out_dir, "runs")
+    ids = {t["run_id"] for t in tasks}
+    return sorted(d for d in os.listdir(runs) if d not in ids) if os.path.isdir(runs) else []
 
 
 def _progress(done: int, total: int, quiet: bool, t0: float) -> None:
@@ -180,6 +279,14 @@ def _progress(done: int, total: int, quiet: bool, t0: float) -> None:
     sys.stdout.flush()
     if done == total:
         sys.stdout.write("\n")
+
+
+class SweepInterrupted(Exception):
+    """Ctrl-C during a sweep: the pool is stopped; the same command resumes it."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"interrupted after {done} of {total} runs; run the same command again to resume "
+                         "(finished runs are kept, interrupted ones run again)")
 
 
 def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optional[str] = None,
@@ -200,10 +307,20 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
             rows.append(run_task(task))
             _progress(len(rows), len(tasks), quiet, t0)
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_exit_with_parent)
+        try:
             for fut in as_completed([pool.submit(run_task, t) for t in tasks]):
                 rows.append(fut.result())
                 _progress(len(rows), len(tasks), quiet, t0)
+        except KeyboardInterrupt:
+            # Ctrl-C reaches the workers too; `kill -INT` of this process alone does not: SIGTERM
+            # stops each worker's run at its next period (its log and summary finished).
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                if proc.is_alive():
+                    proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise SweepInterrupted(len(rows), len(tasks)) from None
+        pool.shutdown(wait=True)
     order = {t["run_id"]: i for i, t in enumerate(tasks)}
     return sorted(rows, key=lambda r: order[r["run_id"]])
 
@@ -258,8 +375,12 @@ def run_sweep(path: str, out_dir: Optional[str] = None, workers: Optional[int] =
     os.makedirs(out_dir, exist_ok=True)
     tasks = tasks_of(spec, out_dir)
     if not quiet:
-        done = sum(os.path.exists(os.path.join(t["out_dir"], "summary.json")) for t in tasks)
+        done = sum(_done(t["out_dir"]) for t in tasks)
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
         print(f"msmpy sweep: {len(tasks)} runs ({done} already done) on {where} -> {out_dir}")
+        stale = stale_runs(tasks, out_dir)
+        if stale:
+            print(f"msmpy sweep: {len(stale)} earlier runs in {os.path.join(out_dir, 'runs')} no longer match the "
+                  "sweep (its base or overrides changed): the changed configs run again")
     rows = execute(tasks, workers, scheduler, quiet)
     return write_results(rows, out_dir, spec["parameters"].keys())

@@ -26,9 +26,28 @@ Mesh make_mesh(const ObjectConfig& o, int nodes, const char* which) {
   }
 }
 
-std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points) {
+/// The mesh's mean spring length at rest, m: how far a point may lie from every node.
+double resolution(const Mesh& mesh) {
+  double sum = 0;
+  for (Eigen::Index s = 0; s < mesh.springs.cols(); ++s)
+    sum += (mesh.nodes.col(mesh.springs(1, s)) - mesh.nodes.col(mesh.springs(0, s))).norm();
+  return sum / static_cast<double>(std::max<Eigen::Index>(1, mesh.springs.cols()));
+}
+
+/// The nearest node of each point; a point farther than the mesh's resolution from every
+/// node is off the object: an error naming the key, the point and the distance.
+std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points, const std::string& key = "",
+                            const char* which = "") {
   std::vector<int> nodes;
-  for (Eigen::Index i = 0; i < points.cols(); ++i) nodes.push_back(nearest_node(mesh, points.col(i)));
+  const double tol = key.empty() ? 0.0 : resolution(mesh);
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const int n = nearest_node(mesh, points.col(i));
+    const double d = (mesh.nodes.col(n) - points.col(i)).norm();
+    MSM_CHECK_ARG(key.empty() || d <= tol, key, "[", i, "] = (", points.col(i).transpose(), ") is off the object: ", 1e3 * d,
+                  " mm from the nearest node of the ", which, " mesh (tolerance ", 1e3 * tol,
+                  " mm, its mean spring length)");
+    nodes.push_back(n);
+  }
   return nodes;
 }
 
@@ -185,10 +204,11 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   Cell cell;
   cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");
   cell.model_mesh = make_mesh(c.object, c.model.nodes, "model");
-  cell.plant_features = map_points(cell.plant_mesh, c.features);
-  cell.model_tools = map_points(cell.model_mesh, c.tools);
-  cell.model_features = map_points(cell.model_mesh, c.features);
-  check_distinct(map_points(cell.plant_mesh, c.tools), cell.plant_features, "plant");
+  cell.plant_features = map_points(cell.plant_mesh, c.features, "features.points", "plant");
+  cell.model_tools = map_points(cell.model_mesh, c.tools, "tools.points", "model");
+  cell.model_features = map_points(cell.model_mesh, c.features, "features.points", "model");
+  check_distinct(map_points(cell.plant_mesh, c.tools, "tools.points", "plant"), cell.plant_features, "plant");
+  for (const Perturbation& p : c.perturbations) map_points(cell.plant_mesh, p.point, "perturbations.point", "plant");
   check_distinct(cell.model_tools, cell.model_features, "model");
   for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
     cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));
@@ -210,7 +230,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
         }
       MSM_CHECK_ARG(count > 0, key, ": contains no node of the ", which, " mesh");
     }
-    for (int n : map_points(mesh, c.fixed_points)) is_fixed[n] = 1;
+    for (int n : map_points(mesh, c.fixed_points, "fixed.points", which)) is_fixed[n] = 1;
     std::vector<int> nodes;
     for (int n = 0; n < mesh.num_nodes(); ++n)
       if (is_fixed[n]) nodes.push_back(n);

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -581,6 +582,8 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument("config '" + source + "': not valid YAML: " + e.what());
   }
+  MSM_CHECK_ARG(root.IsDefined() && !root.IsNull(), "config '", source,
+                "': empty (no key is set); start from examples/default.yaml, which is the default experiment");
   const Reader r(root, "", source);
   std::vector<const char*> top;
   for (const Section& s : schema()) {
@@ -596,6 +599,8 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
 }
 
 CellConfig load_config(const std::string& path) {
+  std::error_code ec;
+  MSM_CHECK_ARG(!std::filesystem::is_directory(path, ec), "config: '", path, "' is a folder, not a YAML file");
   std::ifstream in(path);
   MSM_CHECK_ARG(in.good(), "config: cannot open '", path, "'");
   std::stringstream ss;

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -147,8 +148,14 @@ class Reader {
     if (!node_.IsDefined() || node_.IsNull()) return;
     if (!node_.IsMap()) fail("", "a mapping", node_);
     const std::set<std::string> allowed(keys.begin(), keys.end());
+    std::map<std::string, int> seen;  // key -> line (1-based)
     for (const auto& kv : node_) {
       const std::string k = kv.first.as<std::string>();
+      const int line = kv.first.Mark().line + 1;
+      const auto [it, fresh] = seen.emplace(k, line);
+      if (!fresh)
+        throw std::invalid_argument("config '" + source_ + "': " + join(k) + ": duplicate key (lines " +
+                                    std::to_string(it->second) + " and " + std::to_string(line) + ")");
       if (!allowed.count(k)) {
         std::string list;
         for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);

@@ -1,7 +1,17 @@
-// Running a config end to end: output folder, log, progress, summary.
+// Running a config end to end: the run folder (locked, never silently overwritten), log,
+// progress, summary, signals.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
@@ -9,13 +19,139 @@
 
 namespace msm {
 
+namespace {
+
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+
+extern "C" void on_stop_signal(int sig) {
+  g_signal.store(sig);
+  g_stop.store(true);
+}
+
+/// SIGINT and SIGTERM set the loop's stop flag while a run is in progress (the previous
+/// handlers, Python's included, come back after it).
+class StopSignals {
+ public:
+  StopSignals() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (depth()++ > 0) return;
+    g_stop = false;
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int());
+    sigaction(SIGTERM, &sa, &old_term());
+  }
+  ~StopSignals() {
+    const std::lock_guard<std::mutex> lock(mutex());
+    if (--depth() > 0) return;
+    sigaction(SIGINT, &old_int(), nullptr);
+    sigaction(SIGTERM, &old_term(), nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& depth() {
+    static int d = 0;
+    return d;
+  }
+  static struct sigaction& old_int() {
+    static struct sigaction a {};
+    return a;
+  }
+  static struct sigaction& old_term() {
+    static struct sigaction a {};
+    return a;
+  }
+};
+
+/// An exclusive OS lock on DIR/.lock for the run's lifetime: a second run into the same
+/// folder refuses instead of corrupting the log.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir) : path_(dir + "/.lock") {
+    fd_ = ::open(path_.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    MSM_CHECK_ARG(fd_ >= 0, "--out: cannot create '", path_, "': ", std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      MSM_CHECK_ARG(false, "--out: another run is writing into '", dir, "' (it holds ", path_, ")");
+    }
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) {
+      ::unlink(path_.c_str());
+      ::close(fd_);  // releases the lock
+    }
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+/// The files a run writes into its folder (removed first by an overwrite).
+const char* const kRunFiles[] = {"log.h5", "summary.json", "config.yaml", "error.png", "axes.png", "points.png",
+                                 "object.node", "object.ele"};
+
+void prepare_folder(const std::string& dir, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> present;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    if (e.path().filename() != ".lock") present.push_back(e.path().filename().string());
+  if (present.empty()) return;
+  MSM_CHECK_ARG(overwrite, "--out: '", dir, "' is not empty (it holds ", present.front(),
+                present.size() > 1 ? " and " + std::to_string(present.size() - 1) + " more" : std::string(),
+                "): give an empty or new folder, or --overwrite to replace the run in it");
+  for (const char* f : kRunFiles) {
+    std::error_code ec;
+    fs::remove(fs::path(dir) / f, ec);
+    MSM_CHECK_ARG(!ec, "--overwrite: cannot remove '", (fs::path(dir) / f).string(), "': ", ec.message());
+  }
+}
+
+}  // namespace
+
+void write_text_file(const std::string& path, const std::string& text) {
+  errno = 0;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  const size_t n = std::fwrite(text.data(), 1, text.size(), f);
+  const int flushed = std::fflush(f);
+  const int err = errno;
+  const int closed = std::fclose(f);
+  if (n != text.size() || flushed != 0 || closed != 0)
+    throw std::runtime_error("cannot write '" + path + "': " + std::strerror(err ? err : errno));
+}
+
+int exit_code(const RunSummary& s) {
+  if (s.converged) return 0;
+  if (s.end_reason == "interrupted") return g_signal.load() == SIGTERM ? 143 : 130;
+  for (const char* fault : {"fault:", "error:", "safety:"})
+    if (s.end_reason.rfind(fault, 0) == 0) return 3;
+  return 1;
+}
+
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
-                          std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor) {
+                          std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
+  const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
   Cell cell = build_cell(config, plant);  // a bad config fails here, before anything moves
   if (sensor) cell.stages.sensor = std::move(sensor);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   MSM_CHECK_ARG(!ec, "--out: cannot create '", out_dir, "': ", ec.message());
+  MSM_CHECK_ARG(std::filesystem::is_directory(out_dir), "--out: '", out_dir, "' is not a folder");
+  const FolderLock lock(out_dir);  // before looking inside: a concurrent run cannot interleave
+  prepare_folder(out_dir, overwrite);
   CellConfig recorded = config;
   if (config.object.shape == "mesh" && config.object.mesh && config.object.mesh->tetrahedra.cols() > 0) {
     // The mesh given in code goes beside the log, so that config.yaml reloads the run.
@@ -26,7 +162,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
     recorded.object.mesh = nullptr;
   }
   const std::string yaml = to_yaml(recorded);
-  std::ofstream(out_dir + "/config.yaml") << yaml;
+  write_text_file(out_dir + "/config.yaml", yaml);
   RunOptions run = config.run;
   if (quiet) run.progress_every = 0;
   else if (run.progress_every == 0) run.progress_every = 1.0;
@@ -45,8 +181,8 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   const Eigen::Matrix3Xd nodes = cell.world->plant().nodes();
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(config.features.cols()),
                  static_cast<int>(nodes.cols()), yaml);
-  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario);
-  std::ofstream(out_dir + "/summary.json") << summary_json(s) << "\n";
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop);
+  write_text_file(out_dir + "/summary.json", summary_json(s) + "\n");
   return s;
 }
 

@@ -62,6 +62,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   s.end_reason = "time_limit";
   const int M = st.robot->num_tools(), Q = static_cast<int>(target.cols());
   const long periods = clock.periods_in(o.duration);
+  MSM_CHECK_ARG(periods >= 1, "run.duration = ", o.duration, " s is shorter than one control period (", T,
+                " s = controller.rho x controller.dt): nothing would run");
   double converged_since = -1;
   double next_progress = 0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -145,12 +147,15 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
           if (world) world->advance();
         } catch (const DivergenceError& e) {
           fault = std::string("fault: diverged: ") + e.what();
+        } catch (const PlantFault& e) {
+          st.robot->stop(r.time);
+          fault = std::string("fault: plant: ") + e.what();
         }
       } else {
         st.robot->stop(r.time);  // nothing moves
       }
       if (fault.empty() && !out.stop.empty()) fault = out.stop;
-      if (world && fault.rfind("fault: diverged", 0) != 0) {  // a diverged plant has no meaningful metrics
+      if (world && fault.rfind("fault: diverged", 0) != 0 && fault.rfind("fault: plant", 0) != 0) {  // no metrics of a failed plant
         const PlantMetrics pm = world->plant().metrics();
         r.reaction = pm.reaction_forces;
         r.max_stretch = pm.max_stretch;
@@ -168,8 +173,20 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     if (std::isfinite(r.max_stretch)) s.max_stretch_ratio = std::max(s.max_stretch_ratio, r.max_stretch);
     s.saturated_periods += r.saturated;
     if (logger) {
-      logger->record(r);
-      if (world && o.log_nodes_every > 0 && h % o.log_nodes_every == 0) logger->nodes(r.time, world->plant().nodes());
+      bool recorded = false;
+      try {
+        logger->record(r);
+        recorded = true;
+        if (world && o.log_nodes_every > 0 && h % o.log_nodes_every == 0) logger->nodes(r.time, world->plant().nodes());
+      } catch (const std::exception& e) {  // the log cannot keep up (disk full): stop, say why
+        try {
+          st.robot->stop(r.time);
+        } catch (...) {
+        }
+        s.periods = static_cast<int>(h) + (recorded ? 1 : 0);  // the periods the log holds
+        s.end_reason = std::string("error: ") + e.what();
+        break;
+      }
     }
     s.periods = static_cast<int>(h + 1);
     s.final_stretch_ratio = r.max_stretch;
@@ -205,7 +222,13 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   }
   s.wall_time_s = wall_clock() - wall0;
   s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
-  if (logger) logger->finish(s);
+  if (logger) {
+    try {
+      logger->finish(s);
+    } catch (const std::exception& e) {
+      if (s.end_reason.rfind("error: ", 0) != 0) s.end_reason = std::string("error: ") + e.what();
+    }
+  }
   return s;
 }
 

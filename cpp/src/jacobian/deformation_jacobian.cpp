@@ -206,6 +206,7 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
 }
 
 const DeformationJacobian& TangentJacobian::compute(const Data& data) {
+  model_.check(data, "TangentJacobian.compute");
   MSM_CHECK_SIZE("data.x", data.x.rows(), data.x.cols(), 3, model_.num_nodes());
   const int rho = options_.rho;
   for (Columns& c : columns_) {
@@ -276,6 +277,7 @@ DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const
 
 DeformationJacobian jacobian_finite_difference(const Model& model, const Data& data, const std::vector<int>& nodes,
                                                const JacobianOptions& options) {
+  model.check(data, "jacobian_finite_difference");
   check_common(model, nodes, options.rho);
   MSM_CHECK_ARG(options.fd_velocity > 0, "fd_velocity must be > 0 m/s, got ", options.fd_velocity);
   const int dim = model.dim(), M = model.num_manipulated(), Q = static_cast<int>(nodes.size());
@@ -307,6 +309,7 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 PropagationRecursion::PropagationRecursion(const Model& model, const Data& data, std::vector<int> nodes, int rho,
                                            int history_periods)
     : model_(model), nodes_(std::move(nodes)), rho_(rho), history_periods_(history_periods) {
+  model_.check(data, "PropagationRecursion");
   check_common(model_, nodes_, rho_);
   MSM_CHECK_ARG(history_periods_ == -1 || history_periods_ >= 1,
                 "history_periods must be -1 (all) or >= 1, got ", history_periods_);
@@ -362,6 +365,7 @@ void PropagationRecursion::propagate(std::vector<Entry>& entries, const Eigen::M
 }
 
 void PropagationRecursion::advance(Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  model_.check(data, "PropagationRecursion.advance");
   MSM_CHECK_SIZE("u (tool velocities)", u.rows(), u.cols(), 3, model_.num_manipulated());
   for (int r = 0; r < rho_; ++r) {
     propagate(entries_, data.x);
@@ -377,6 +381,7 @@ void PropagationRecursion::advance(Data& data, const Eigen::Ref<const Eigen::Mat
 }
 
 DeformationJacobian PropagationRecursion::compute(const Data& data) const {
+  model_.check(data, "PropagationRecursion.compute");
   const int dim = model_.dim(), M = model_.num_manipulated(), Q = static_cast<int>(nodes_.size());
   std::vector<Entry> past = entries_, coming;
   Data d = data;

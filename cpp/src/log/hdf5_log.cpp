@@ -2,7 +2,9 @@
 
 #include <hdf5.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -16,7 +18,8 @@ hid_t check(hid_t id, const std::string& what) {
   return id;
 }
 void check_status(herr_t s, const std::string& what) {
-  if (s < 0) throw std::runtime_error("HDF5 log: " + what + " failed");
+  // errno holds the OS reason when the failure was a write (ENOSPC, EFBIG, EIO).
+  if (s < 0) throw std::runtime_error("HDF5 log: " + what + " failed" + (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
 }
 }  // namespace
 
@@ -57,6 +60,7 @@ struct Hdf5RunLog::Impl {
 
   /// Writes `rows` rows at row `at`, extending the dataset.
   void append(const std::string& name, hsize_t at, const void* data, hsize_t rows = 1) {
+    errno = 0;
     Series& s = series.at(name);
     std::vector<hsize_t> dims{at + rows}, start{at}, count{rows};
     for (hsize_t d : s.row) {
@@ -73,6 +77,15 @@ struct Hdf5RunLog::Impl {
     H5Sclose(fspace);
   }
 
+  /// Every per-period series back to `rows` rows (a failed period leaves no partial row).
+  void truncate(hsize_t rows_kept) {
+    for (auto& kv : series) {
+      if (kv.first == "nodes" || kv.first == "nodes_time" || kv.first == "summary") continue;
+      std::vector<hsize_t> dims{rows_kept};
+      for (hsize_t r : kv.second.row) dims.push_back(r);
+      H5Dset_extent(kv.second.dset, dims.data());
+    }
+  }
   void close() {
     for (auto& kv : series) H5Dclose(kv.second.dset);
     series.clear();
@@ -85,6 +98,11 @@ struct Hdf5RunLog::Impl {
 Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features,
                        int num_nodes, const std::string& config_yaml)
     : impl_(std::make_unique<Impl>()) {
+  // No clean-up at exit: a file whose close failed (a full disk) would crash HDF5 1.10's
+  // atexit handler; every log is closed explicitly, and what was flushed stays on disk.
+  // Must precede any other HDF5 call in the process (later calls are no-ops).
+  static const bool no_atexit = (H5dont_atexit(), true);
+  (void)no_atexit;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by the exceptions below
   Impl& d = *impl_;
   d.path = path;
@@ -138,43 +156,67 @@ Hdf5RunLog::~Hdf5RunLog() { impl_->close(); }
 
 void Hdf5RunLog::record(const PeriodRecord& r) {
   Impl& d = *impl_;
+  if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
   const hsize_t at = d.rows;
   const auto or_nan = [](const Eigen::Matrix3Xd& m, int cols) {
     return m.cols() == cols ? m : Eigen::Matrix3Xd::Constant(3, cols, std::nan(""));
   };
   const unsigned char measured = r.measured, saturated = r.saturated;
-  const int rank = r.rank;
-  d.append("time", at, &r.time);
-  d.append("command", at, or_nan(r.command, d.M).data());
-  d.append("measured", at, &measured);
-  d.append("measurement", at, or_nan(r.measurement, d.Q).data());
-  d.append("truth", at, or_nan(r.truth, d.Q).data());
-  d.append("target", at, or_nan(r.target, d.Q).data());
-  d.append("error", at, &r.error);
-  d.append("error_measured", at, &r.error_measured);
-  d.append("rank", at, &rank);
-  d.append("sigma_min", at, &r.sigma_min);
-  d.append("stability_margin", at, &r.stability_margin);
-  d.append("reaction", at, or_nan(r.reaction, d.M).data());
-  d.append("max_stretch", at, &r.max_stretch);
-  d.append("saturated", at, &saturated);
-  d.append("safety", at, &r.safety);
-  d.append("slowdown", at, &r.slowdown);
-  d.rows = at + 1;
-  check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+  try {
+    const int rank = r.rank;
+    d.append("command", at, or_nan(r.command, d.M).data());
+    d.append("measured", at, &measured);
+    d.append("measurement", at, or_nan(r.measurement, d.Q).data());
+    d.append("truth", at, or_nan(r.truth, d.Q).data());
+    d.append("target", at, or_nan(r.target, d.Q).data());
+    d.append("error", at, &r.error);
+    d.append("error_measured", at, &r.error_measured);
+    d.append("rank", at, &rank);
+    d.append("sigma_min", at, &r.sigma_min);
+    d.append("stability_margin", at, &r.stability_margin);
+    d.append("reaction", at, or_nan(r.reaction, d.M).data());
+    d.append("max_stretch", at, &r.max_stretch);
+    d.append("saturated", at, &saturated);
+    d.append("safety", at, &r.safety);
+    d.append("slowdown", at, &r.slowdown);
+    d.append("time", at, &r.time);  // last: a period is in the log when its time is
+    errno = 0;
+    check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+    d.rows = at + 1;
+  } catch (const std::runtime_error& e) {
+    d.truncate(at);  // readers see only complete periods
+    H5Fflush(d.file, H5F_SCOPE_GLOBAL);
+    d.close();  // nothing more goes into a log that failed
+    throw std::runtime_error(std::string(e.what()) + " while writing period " + std::to_string(r.period) + " to '" +
+                             d.path + "'");
+  }
 }
 
 void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
   Impl& d = *impl_;
+  if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
   if (d.N == 0 || positions.cols() != d.N) return;
-  d.append("nodes", d.node_rows, positions.data());
-  d.append("nodes_time", d.node_rows, &time);
+  try {
+    d.append("nodes", d.node_rows, positions.data());
+    d.append("nodes_time", d.node_rows, &time);  // last, as for the periods
+    errno = 0;
+    check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+  } catch (const std::runtime_error& e) {
+    for (const char* name : {"nodes", "nodes_time"}) {
+      Series& sr = d.series.at(name);
+      std::vector<hsize_t> dims{d.node_rows};
+      for (hsize_t r : sr.row) dims.push_back(r);
+      H5Dset_extent(sr.dset, dims.data());
+    }
+    d.close();
+    throw std::runtime_error(std::string(e.what()) + " while writing a node snapshot to '" + d.path + "'");
+  }
   ++d.node_rows;
-  check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
 }
 
 void Hdf5RunLog::finish(const RunSummary& s) {
   Impl& d = *impl_;
+  if (d.file < 0) return;  // closed after a failed write: summary.json still has the summary
   const std::string json = summary_json(s);
   d.append("summary", 0, json.data(), json.size());
   check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");

@@ -144,6 +144,7 @@ std::vector<int> hop_distances(const Mesh& mesh, const std::vector<int>& sources
 
 int nearest_node(const Mesh& mesh, const Eigen::Vector3d& point) {
   MSM_CHECK_ARG(mesh.num_nodes() > 0, "nearest_node: the mesh has no nodes");
+  MSM_CHECK_ARG(point.allFinite(), "nearest_node: the point (", point.transpose(), ") is not finite");
   Eigen::Index best;
   (mesh.nodes.colwise() - point).colwise().squaredNorm().minCoeff(&best);
   return static_cast<int>(best);

@@ -152,6 +152,12 @@ Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::v
   std::vector<int> identity(static_cast<size_t>(N));
   std::iota(identity.begin(), identity.end(), 0);
   springs_ = detail::SpringSet::build(mesh_, spring_k(mesh_, params_), identity);
+  tool_spring_start_.assign(manipulated_.size() + 1, 0);
+  for (size_t l = 0; l < manipulated_.size(); ++l) {
+    for (int sp = 0; sp < mesh_.num_springs(); ++sp)
+      if (springs_.si[sp] == manipulated_[l] || springs_.sj[sp] == manipulated_[l]) tool_springs_.push_back(sp);
+    tool_spring_start_[l + 1] = static_cast<int>(tool_springs_.size());
+  }
 
   mass_ = node_masses(mesh_, params_);
   h2m_ = (params_.dt * params_.dt) * mass_.cwiseInverse();
@@ -211,6 +217,14 @@ SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, con
 }
 }  // namespace detail
 
+void Model::check(const Data& data, const char* where) const {
+  const bool ok = data.x.cols() == num_nodes() && data.x_prev.cols() == num_nodes() && data.force.cols() == num_nodes() &&
+                  data.external_force().cols() == num_nodes() && static_cast<int>(data.contact.size()) == num_nodes() &&
+                  static_cast<int>(data.geometry.a.size()) == num_springs();
+  MSM_CHECK_ARG(ok, where, ": this Data was made for another model (", data.x.cols(), " nodes, ", data.geometry.a.size(),
+                " springs), not this one (", num_nodes(), " nodes, ", num_springs(), " springs): make it with Data(model)");
+}
+
 Data::Data(const Model& model) { reset(model); }
 
 void Data::reset(const Model& model) {
@@ -252,7 +266,30 @@ void check_u(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
   }
 }
 
+/// A command that would stretch a spring at a tool past params.max_stretch within this step
+/// raises here, before the step (the state is kept): the check on the springs at the end of
+/// a step would otherwise see it only one step later.
+void check_tool_springs(const Model& model, const Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  const double limit = model.params().max_stretch, dt = model.dt();
+  const detail::SpringSet& set = model.springs();
+  for (int l = 0; l < model.num_manipulated(); ++l) {
+    const int m = model.manipulated()[l];
+    const Eigen::Vector3d next = data.x.col(m) + dt * u.col(l);
+    for (int t = model.tool_spring_start(l); t < model.tool_spring_start(l + 1); ++t) {
+      const int sp = model.tool_springs()[t];
+      const int other = set.si[sp] == m ? set.sj[sp] : set.si[sp];
+      const double L = (data.x.col(other) - next).norm();
+      if (!(L <= limit * set.l0[sp]))
+        throw DivergenceError(detail::concat("simulation diverged: tool ", l, " (node ", m, ") at ", u.col(l).norm(),
+                                             " m/s would stretch spring ", set.mesh_index[sp], " (nodes ", std::min(m, other),
+                                             ", ", std::max(m, other), ") to ", L / set.l0[sp],
+                                             " x its rest length in one step (limit params.max_stretch = ", limit, ")"));
+    }
+  }
+}
+
 void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  check_tool_springs(model, data, u);
   detail::spring_pass(model, model.springs(), model.num_nodes(), data.x.data(), data.force.data(), data.geometry,
                       false);
   detail::integrate<true>(model, data.x.data(), data.x_prev.data(), data.force.data(),
@@ -265,12 +302,14 @@ void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen
 }  // namespace
 
 void step(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  model.check(data, "step");
   check_u(model, u);
   step_unchecked(model, data, u);
 }
 
 void advance(const Model& model, Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u, int n) {
   MSM_CHECK_ARG(n >= 0, "advance: number of steps must be >= 0, got ", n);
+  model.check(data, "advance");
   check_u(model, u);
   for (int k = 0; k < n; ++k) step_unchecked(model, data, u);
 }
@@ -284,7 +323,10 @@ Eigen::Matrix3Xd spring_forces(const Model& model, const Eigen::Ref<const Eigen:
   return f;
 }
 
-Eigen::Matrix3Xd velocities(const Model& model, const Data& data) { return (data.x - data.x_prev) / model.dt(); }
+Eigen::Matrix3Xd velocities(const Model& model, const Data& data) {
+  model.check(data, "velocities");
+  return (data.x - data.x_prev) / model.dt();
+}
 
 double kinetic_energy(const Model& model, const Data& data) {
   return 0.5 * (velocities(model, data).colwise().squaredNorm().transpose().cwiseProduct(model.mass())).sum();

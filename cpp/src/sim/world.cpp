@@ -33,7 +33,11 @@ void SimWorld::command(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
 
 void SimWorld::advance() {
   const double T = clock_.period();
-  markers_ = plant_->step(command_, T);
+  const Eigen::Matrix3Xd next = plant_->step(command_, T);
+  for (Eigen::Index q = 0; q < next.cols(); ++q)
+    if (!next.col(q).allFinite())
+      throw PlantFault("the plant's step returned a non-finite position of feature point " + std::to_string(q));
+  markers_ = next;
   tools_ += command_ * T;
   time_ += T;
 }

@@ -213,6 +213,7 @@ TEST(Loop, StabilityMarginOfAGoodModelIsPositive) {
 
 TEST(Log, Hdf5LogHoldsEveryPeriodAndTheSummary) {
   const std::string dir = ::testing::TempDir() + "msm_run";
+  std::filesystem::remove_all(dir);
   CellConfig c = small_config();
   c.run.log_nodes_every = 10;
   const RunSummary s = run_experiment(c, dir, true);

@@ -136,6 +136,13 @@ class Model {
   const std::vector<NodeKind>& kind() const { return kind_; }
   /// Index l of the manipulated node n (its column block in u and A), -1 if not manipulated.
   int manipulated_index(int node) const { return manip_index_[node]; }
+  /// Springs at manipulated node l: indices into springs() of [tool_spring_start(l),
+  /// tool_spring_start(l + 1)) in tool_springs().
+  const std::vector<int>& tool_springs() const { return tool_springs_; }
+  int tool_spring_start(int l) const { return tool_spring_start_[l]; }
+  /// Throws std::invalid_argument (naming `where`) unless `data` was made for a model of this
+  /// size: a Data of another model would read and write out of bounds.
+  void check(const class Data& data, const char* where) const;
 
  private:
   Mesh mesh_;
@@ -145,6 +152,7 @@ class Model {
   detail::SpringSet springs_;
   Eigen::VectorXd mass_, h2m_, c_;
   std::vector<NodeKind> kind_;
+  std::vector<int> tool_springs_, tool_spring_start_;
   StabilityReport stability_;
 };
 

@@ -6,11 +6,19 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "msm/model/model.hpp"
 
 namespace msm {
+
+/// The simulated object failed (a non-finite state, an inverted element): the run ends
+/// with end_reason "fault: plant: <message>".
+class PlantFault : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What a plant can report besides its feature positions (NaN / empty when unknown).
 struct PlantMetrics {

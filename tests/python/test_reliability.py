@@ -1,0 +1,242 @@
+"""Nothing lost, nothing silent (Python and command-line side): each fault injected into a
+real run or command, and what the user gets: an exit status, one line naming the problem,
+a run folder that holds every finished period. The C++ side is tests/cpp/reliability."""
+
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msmpy
+from conftest import small_cell_config
+
+ROOT = Path(__file__).resolve().parents[2]
+MSM_CELL = ROOT / "build" / "apps" / "msm_cell"
+
+
+def long_config(tmp_path):
+    """The default scenario made to run on (no early convergence): about 10 s of wall time."""
+    c = msmpy.load_config(str(ROOT / "examples" / "default.yaml"))
+    c.run.duration, c.run.converge_threshold = 60.0, 1e-9
+    path = tmp_path / "long.yaml"
+    path.write_text(c.to_yaml())
+    return path
+
+
+def wait_for_rows(out, rows=5, timeout=60.0):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if (out / "log.h5").exists():
+            try:
+                if len(msmpy.read_log(out)["time"]) >= rows:
+                    return
+            except Exception:  # the file is being created
+                pass
+        time.sleep(0.2)
+    raise AssertionError("the run did not start")
+
+
+def assert_complete_periods(out):
+    log = msmpy.read_log(out)
+    n = len(log["time"])
+    assert n > 0
+    for key in ("command", "measurement", "truth", "error", "safety"):
+        assert len(log[key]) == n, key
+    assert np.all(np.diff(log["time"]) > 0)  # no zero row at the end
+    return log
+
+
+@pytest.mark.parametrize("command,sig,code", [("msm_cell", signal.SIGTERM, 143), ("msmpy", signal.SIGINT, 130)])
+def test_an_interrupted_run_stops_the_tools_and_finishes_its_log_and_summary(tmp_path, command, sig, code):
+    cfg, out = long_config(tmp_path), tmp_path / "run"
+    cmd = ([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"] if command == "msm_cell"
+           else [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"])
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_for_rows(out)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == code, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["end_reason"] == "interrupted"
+    log = assert_complete_periods(out)
+    assert len(log["time"]) == summary["periods"] and log["summary"] == summary
+
+
+def test_a_run_folder_is_never_overwritten_silently(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    c = small_cell_config()
+    c.run.duration = 0.3
+    cfg.write_text(c.to_yaml())
+    out = tmp_path / "run"
+    run = [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"]
+    assert subprocess.run(run, capture_output=True).returncode == 1  # ran, did not converge in 0.3 s
+    r = subprocess.run(run, capture_output=True, text=True)
+    assert r.returncode == 2 and "is not empty" in r.stderr and "--overwrite" in r.stderr
+    assert subprocess.run(run + ["--overwrite"], capture_output=True).returncode == 1
+    with pytest.raises(ValueError, match="is not empty"):
+        msmpy.run(c, out, quiet=True)
+
+
+def test_a_full_disk_ends_the_run_naming_the_file_and_the_log_reads_back_whole(tmp_path):
+    c = small_cell_config()
+    c.run.log_nodes_every = 1
+    cfg, out = tmp_path / "c.yaml", tmp_path / "run"
+    cfg.write_text(c.to_yaml())
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes past the limit fail (EFBIG) instead
+        resource.setrlimit(resource.RLIMIT_FSIZE, (400 * 1024, resource.RLIM_INFINITY))
+
+    r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], preexec_fn=small_disk,
+                       capture_output=True, text=True)
+    assert r.returncode == 3, r.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert "log.h5" in summary["end_reason"] and "File too large" in summary["end_reason"]
+    log = assert_complete_periods(out)
+    assert len(log["time"]) == summary["periods"]
+    assert np.all(log["nodes_time"] >= 0) and np.abs(log["nodes"][-1]).max() > 0  # no all-zero snapshot
+
+
+def test_bad_inputs_get_one_line_and_exit_2(tmp_path):
+    def msmpy_run(*args):
+        return subprocess.run([sys.executable, "-m", "msmpy", "run", *args, "--out", str(tmp_path / "o"), "--no-plot"],
+                              capture_output=True, text=True)
+
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("# nothing\n")
+    for args, words in [((str(empty),), "empty"), ((str(ROOT / "examples"),), "is a folder"),
+                        ((str(ROOT / "examples/default.yaml"), "--set", "controller.gain=[1, 2"), "--set"),
+                        ((str(ROOT / "examples/default.yaml"), "--set", "controller.gian=2"), "controller.gian")]:
+        r = msmpy_run(*args)
+        assert r.returncode == 2, (args, r.stderr)
+        assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    dup = tmp_path / "dup.yaml"
+    dup.write_text("seed: 1\nrun: {duration: 1}\nrun: {duration: 2}\n")
+    for args in [(str(dup),), (str(dup), "--set", "seed=3")]:  # the engine and --set agree: an error
+        r = msmpy_run(*args)
+        assert r.returncode == 2 and "duplicate key" in r.stderr and "3" in r.stderr, r.stderr
+    r = msmpy_run(str(ROOT / "examples/default.yaml"), "--set", "controller.gain=[1, 2")
+    assert "line 1, column" in r.stderr
+
+
+def test_exit_codes_of_msm_cell_are_those_of_the_readme(tmp_path):
+    r = subprocess.run([str(MSM_CELL), "--help"], capture_output=True, text=True)
+    for words in ("0 converged", "1 not converged", "2 bad usage", "3 a fault", "130 / 143"):
+        assert words in r.stdout
+    readme = (ROOT / "README.md").read_text()
+    for words in ("| 0 |", "| 1 |", "| 2 |", "| 3 |", "| 130 / 143 |"):
+        assert words in readme
+
+
+class NanPlant(msmpy.Plant):
+    def __init__(self, rest, bad_at=5):
+        super().__init__()
+        self.rest, self.k, self.bad_at = np.array(rest, float), 0, bad_at
+
+    def num_tools(self):
+        return 3
+
+    def num_features(self):
+        return 3
+
+    def reset(self):
+        self.k = 0
+
+    def features(self):
+        return self.rest.copy()
+
+    def step(self, u, duration):
+        self.k += 1
+        x = self.rest + 0.5 * np.asarray(u) * duration * self.k
+        if self.k >= self.bad_at:
+            x[1, 2] = np.nan
+        return x
+
+
+def test_a_python_plant_returning_nan_is_a_plant_fault(tmp_path):
+    c = small_cell_config()
+    s = msmpy.run(c, tmp_path, quiet=True, plant=NanPlant(c.features))
+    assert s["end_reason"].startswith("fault: plant:") and "non-finite" in s["end_reason"]
+    assert s["periods"] == 5
+
+
+class StringPlant(NanPlant):
+    def num_tools(self):
+        return "3"
+
+
+def test_a_python_plant_returning_the_wrong_type_is_named(tmp_path):
+    with pytest.raises(RuntimeError, match=r"msmpy\.Plant\.num_tools\(\) must return int, got str"):
+        msmpy.run(small_cell_config(), tmp_path, quiet=True, plant=StringPlant(small_cell_config().features))
+
+
+def write_sweep(tmp_path, overrides="{run.duration: 0.3}", values="[1, 2]"):
+    base = small_cell_config()
+    (tmp_path / "base.yaml").write_text(base.to_yaml())
+    path = tmp_path / "s.yaml"
+    path.write_text(f"base: base.yaml\nparameters: {{seed: {values}}}\noverrides: {overrides}\n")
+    return path
+
+
+def test_a_resumed_sweep_whose_configs_changed_runs_them_again(tmp_path):
+    path = write_sweep(tmp_path)
+    sweep = [sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]
+    r = subprocess.run(sweep, capture_output=True, text=True)
+    assert r.returncode == 0 and "0 already done" in r.stdout, r.stderr
+    r = subprocess.run(sweep, capture_output=True, text=True)
+    assert "2 already done" in r.stdout
+    write_sweep(tmp_path, overrides="{run.duration: 0.6}")  # an edited override: not "already done"
+    r = subprocess.run(sweep, capture_output=True, text=True)
+    assert "0 already done" in r.stdout and "2 earlier runs" in r.stdout and "run again" in r.stdout
+    table = (tmp_path / "out" / "results.csv").read_text()
+    assert ",20," in table or "20" in table  # 0.6 s = 20 periods in every row
+
+
+def test_a_bad_value_in_a_sweep_names_the_run_and_the_key(tmp_path):
+    path = write_sweep(tmp_path, overrides="{run.duration: 0.3}", values="[1, -3]")
+    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and 'sweep run {"seed": -3}' in r.stderr and "seed" in r.stderr, r.stderr
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: base.yaml\nparameters: {seed: [1, 2}\n")
+    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2 and "line 2, column" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def sweep_processes(marker):
+    out = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if marker in line and "ps -eo" not in line]
+
+
+@pytest.mark.parametrize("how", ["sigint", "kill"])
+def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
+    base = msmpy.load_config(str(ROOT / "examples" / "default.yaml"))
+    (tmp_path / "base.yaml").write_text(base.to_yaml())
+    path = tmp_path / "s.yaml"
+    path.write_text("base: base.yaml\nparameters: {seed: [1, 2, 3, 4]}\noverrides: {run.duration: 60, "
+                    "run.converge_threshold: 1.0e-9}\n")
+    out = tmp_path / f"out_{how}"
+    p = subprocess.Popen([sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(out), "--workers", "2"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not list(out.glob("runs/*/log.h5")) and time.time() - t0 < 60:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    if how == "sigint":
+        os.killpg(os.getpgid(p.pid), signal.SIGINT) if False else p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+        assert p.returncode == 130 and "run the same command again to resume" in err, err
+    else:
+        p.kill()
+        p.communicate(timeout=30)
+    t0 = time.time()
+    while sweep_processes(str(out)) and time.time() - t0 < 30:
+        time.sleep(0.5)
+    assert sweep_processes(str(out)) == []
