@@ -79,7 +79,10 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="msmpy", description="Shape servoing of soft objects with a mass-spring model.")
+    parser = argparse.ArgumentParser(
+        prog="msmpy", description="Shape servoing of soft objects with a mass-spring model.",
+        epilog="exit status: 0 converged, 1 not converged, 2 bad input (one line naming it), 3 a fault during the run, "
+               "130 / 143 interrupted by SIGINT / SIGTERM")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("demo", help="run the simulated demonstration, print a summary, write a plot",
                        description="Deforms the thesis's sparse block with three tools and checks the model's "

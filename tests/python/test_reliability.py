@@ -240,3 +240,19 @@ def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
     while sweep_processes(str(out)) and time.time() - t0 < 30:
         time.sleep(0.5)
     assert sweep_processes(str(out)) == []
+
+
+def test_a_config_that_cannot_be_written_is_an_error_not_an_empty_file(tmp_path):
+    c = small_cell_config()
+    cfg, out = tmp_path / "c.yaml", tmp_path / "run"
+    cfg.write_text(c.to_yaml())
+
+    def tiny_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (200, resource.RLIM_INFINITY))  # config.yaml is ~3 kB
+
+    r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], preexec_fn=tiny_disk,
+                       capture_output=True, text=True)
+    assert r.returncode == 3
+    assert "cannot write" in r.stderr and "config.yaml" in r.stderr and "File too large" in r.stderr
+    assert not (out / "summary.json").exists()  # nothing claims the run happened
