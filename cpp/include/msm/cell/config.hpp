@@ -151,7 +151,6 @@ struct Cell {
   Mesh plant_mesh, model_mesh;
   std::vector<std::vector<int>> plant_tools;  ///< nodes each tool holds in the plant
   std::vector<int> plant_features, model_tools, model_features;
-  std::shared_ptr<Plant> plant() const { return world ? std::shared_ptr<Plant>(world, &world->plant()) : nullptr; }
 };
 
 /// Builds plant, world, stages and target (teaching runs on the plant). `plant`, if given,
