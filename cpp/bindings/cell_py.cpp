@@ -133,6 +133,7 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
       .def_readwrite("feature", &CellConfig::feature, "features.type")
       .def_readwrite("sensor_type", &CellConfig::sensor_type, "sensor.type")
       .def_readwrite("perception", &CellConfig::perception, "perception.type")
+      .def_readwrite("correction", &CellConfig::correction, "perception.gain and perception.max_force")
       .def_readwrite("robot", &CellConfig::robot, "robots.type")
       .def_readwrite("pa", &CellConfig::pa)
       .def_readwrite("estimator", &CellConfig::estimator)

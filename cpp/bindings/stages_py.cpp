@@ -270,7 +270,8 @@ Implement acquire(t) -> None (nothing arrived), an (Q, 3) array of marker positi
       .def_readwrite("stamp", &Percept::stamp)
       .def_readwrite("valid", &Percept::valid)
       .def_property("points", [](const Percept& p) { return from_columns(p.points); },
-                    [](Percept& p, const DoubleArray& a) { p.points = to_columns<Eigen::Matrix3Xd>(a, -1, "points"); });
+                    [](Percept& p, const DoubleArray& a) { p.points = to_columns<Eigen::Matrix3Xd>(a, -1, "points"); })
+      .def_readwrite("twin_error", &Percept::twin_error, "largest observed point to twin node distance, m (NaN: unknown)");
   py::class_<Perception, PyPerception, py::smart_holder>(m, "Perception", R"doc(Base class of perception.
 
 update(measurement, twin) turns a Measurement into the percept (returns a Percept, an
@@ -282,9 +283,16 @@ update(measurement, twin) turns a Measurement into the percept (returns a Percep
              return std::string(status_name(p.update(meas, twin)));
            }, py::arg("measurement"), py::arg("twin"), "returns the status: ok | no data | non-finite measurement")
       .def("percept", &Perception::percept);
-  py::class_<MarkerPerception, Perception, py::smart_holder>(m, "MarkerPerception",
-                                                                               "Marker q is feature point q (no twin correction).")
-      .def(py::init<int>(), py::arg("num_points"));
+  py::class_<MarkerCorrection>(m, "MarkerCorrection", R"doc(The twin correction (4.7) of the marker perception:
+gain K (N/m; 0: none) and max_force (N per node; 0: no limit). Stable below 2 D_v / T.)doc")
+      .def(kwargs_init<MarkerCorrection>())
+      .def_readwrite("gain", &MarkerCorrection::gain)
+      .def_readwrite("max_force", &MarkerCorrection::max_force);
+  py::class_<MarkerPerception, Perception, py::smart_holder>(m, "MarkerPerception", R"doc(Marker q is feature point q,
+seen at twin node nodes[q]; with a correction gain the constraint forces (4.7) pull the
+twin's marker nodes to the measured markers. percept().twin_error: the drift, m.)doc")
+      .def(py::init<int, std::vector<int>, MarkerCorrection>(), py::arg("num_points"), py::arg("nodes") = std::vector<int>{},
+           py::arg_v("correction", MarkerCorrection{}, "MarkerCorrection()"));
 
   py::class_<Feature, PyFeature, py::smart_holder>(m, "Feature", R"doc(Base class of a feature s (ViSP's vpBasicFeature).
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -526,6 +526,14 @@ class Percept:
     @stamp.setter
     def stamp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def twin_error(self) -> float:
+        """
+        largest observed point to twin node distance, m (NaN: unknown)
+        """
+    @twin_error.setter
+    def twin_error(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Perception:
     """
     Base class of perception.
@@ -544,11 +552,32 @@ class Perception:
         """
         returns the status: ok | no data | non-finite measurement
         """
+class MarkerCorrection:
+    """
+    The twin correction (4.7) of the marker perception:
+    gain K (N/m; 0: none) and max_force (N per node; 0: no limit). Stable below 2 D_v / T.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+    @gain.setter
+    def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_force(self) -> float:
+        ...
+    @max_force.setter
+    def max_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class MarkerPerception(Perception):
     """
-    Marker q is feature point q (no twin correction).
+    Marker q is feature point q,
+    seen at twin node nodes[q]; with a correction gain the constraint forces (4.7) pull the
+    twin's marker nodes to the measured markers. percept().twin_error: the drift, m.
     """
-    def __init__(self, num_points: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __init__(self, num_points: typing.SupportsInt | typing.SupportsIndex, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], correction: MarkerCorrection = ...) -> None:
         ...
 class Feature:
     """
@@ -1152,6 +1181,14 @@ class CellConfig:
         """
     @controller.setter
     def controller(self, arg0: str) -> None:
+        ...
+    @property
+    def correction(self) -> MarkerCorrection:
+        """
+        perception.gain and perception.max_force
+        """
+    @correction.setter
+    def correction(self, arg0: MarkerCorrection) -> None:
         ...
     @property
     def feature(self) -> str:

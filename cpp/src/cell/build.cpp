@@ -140,10 +140,16 @@ void add_sensors(SensorRegistry& r) {
 void add_perceptions(PerceptionRegistry& r) {
   r.add(
       "markers",
-      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        return std::make_shared<MarkerPerception>(ctx.num_points);
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        // The correction is held over a period T: a free node (overdamped, velocity f / D_v)
+        // then moves K T / D_v times its gap per period, stable below 2.
+        const double bound = 2 * ctx.model->params().damping / ctx.clock.period();
+        MSM_CHECK_ARG(c.correction.gain < bound, "perception.gain = ", c.correction.gain,
+                      " N/m: a correction held over the ", ctx.clock.period(), " s period is unstable from 2 D_v / T = ",
+                      bound, " N/m (the twin's D_v = ", ctx.model->params().damping, " N s/m)");
+        return std::make_shared<MarkerPerception>(ctx.num_points, ctx.model_features, c.correction);
       },
-      "marker q is feature point q; the twin runs open loop");
+      "marker q is feature point q; perception.gain > 0 pulls the twin onto the markers (4.7)");
 }
 
 void add_robots(RobotRegistry& r) {

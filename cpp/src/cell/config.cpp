@@ -478,7 +478,12 @@ const std::vector<Section>& schema() {
     }
     s.push_back({"perception", "from measurements to what the features read, and twin corrections", {
         registered("type", [](CellConfig& c) -> std::string& { return c.perception; }, &perception_registry,
-                   "the perception (registry)")}, {}});
+                   "the perception (registry)"),
+        number("gain", [](CellConfig& c) -> double& { return c.correction.gain; }, 0, INFINITY, false, "N/m",
+               "markers: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured markers "
+               "(0: the twin runs open loop)"),
+        number("max_force", [](CellConfig& c) -> double& { return c.correction.max_force; }, 0, INFINITY, false, "N",
+               "markers: saturation of each constraint force (0: none)")}, {}});
     s.push_back({"robots", "what moves the tools", {
         registered("type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
                    "the robots (registry)")}, {}});

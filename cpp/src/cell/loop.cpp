@@ -100,6 +100,11 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       bool have_command = false;
       if (r.measured) {
         r.measurement = p.points;
+        r.twin_error = p.twin_error;
+        if (std::isfinite(p.twin_error)) {
+          s.max_twin_error_m = std::isfinite(s.max_twin_error_m) ? std::max(s.max_twin_error_m, p.twin_error) : p.twin_error;
+          s.final_twin_error_m = p.twin_error;
+        }
         r.error_measured = error_norm(p.points, target);
         const Eigen::VectorXd sv = st.feature->measure(p);
         try {

@@ -133,6 +133,7 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("saturated", {}, u8);
   d.create("safety", {}, u8);
   d.create("slowdown", {}, f64);
+  d.create("twin_error", {}, f64);
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
     d.create("nodes_time", {}, f64);
@@ -179,6 +180,7 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("saturated", at, &saturated);
     d.append("safety", at, &r.safety);
     d.append("slowdown", at, &r.slowdown);
+    d.append("twin_error", at, &r.twin_error);
     d.append("time", at, &r.time);  // last: a period is in the log when its time is
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
@@ -244,6 +246,8 @@ std::string summary_json(const RunSummary& s) {
   j["halted_periods"] = s.halted_periods;
   j["non_finite_periods"] = s.non_finite_periods;
   j["overruns"] = s.overruns;
+  j["max_twin_error_m"] = num(s.max_twin_error_m);
+  j["final_twin_error_m"] = num(s.final_twin_error_m);
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   return j.dump(2);

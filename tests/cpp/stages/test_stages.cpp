@@ -239,3 +239,46 @@ TEST(Registry, AnUnknownTypeListsTheRegisteredOnes) {
 
 }  // namespace
 }  // namespace msm
+
+namespace msm {
+namespace {
+
+TEST(Perception, TheMarkerCorrectionPullsTheTwinsMarkerNodesOnly) {
+  auto twin = small_twin();
+  MarkerCorrection k;
+  k.gain = 4.0;
+  k.max_force = 0.01;
+  MarkerPerception p(2, {3, 7}, k);
+  Measurement m{0.0, true, twin->positions({3, 7})};
+  m.markers(0, 0) += 1e-3;  // 1 mm off: 4 mN
+  m.markers(1, 1) += 1e-2;  // 10 mm off: 40 mN, saturated at 10 mN
+  ASSERT_EQ(p.update(m, *twin), PerceptionStatus::kOk);
+  const Eigen::Matrix3Xd& f = twin->constraint_forces();
+  EXPECT_NEAR(f(0, 3), 4e-3, 1e-15);
+  EXPECT_NEAR(f.col(7).norm(), 0.01, 1e-15);
+  EXPECT_NEAR(f(1, 7), 0.01, 1e-15);
+  EXPECT_NEAR(p.percept().twin_error, 1e-2, 1e-12);
+  Eigen::Matrix3Xd elsewhere = f;  // no force on any other node
+  elsewhere.col(3).setZero();
+  elsewhere.col(7).setZero();
+  EXPECT_EQ(elsewhere.norm(), 0.0);
+  expect_throw_with<std::invalid_argument>([] { MarkerPerception(2, {1}, {}); }, {"1 twin nodes for 2 markers"});
+}
+
+TEST(Perception, TheCorrectionKeepsTheTwinCloserToAnObjectOfOtherParametersAndItsGainIsBounded) {
+  CellConfig c = test::small_cell_config();
+  c.plant.stiffness_factor = 0.3;  // the object is softer and more damped than the twin
+  c.plant.damping_factor = 3.0;
+  c.run.duration = 6;
+  const RunSummary open_loop = test::run_cell(c);
+  c.correction.gain = 8.0;  // below 2 D_v / T = 8.67 N/m
+  const RunSummary corrected = test::run_cell(c);
+  EXPECT_TRUE(open_loop.converged && corrected.converged);
+  EXPECT_LT(corrected.final_twin_error_m, 0.8 * open_loop.final_twin_error_m);
+  EXPECT_LT(corrected.max_twin_error_m, 0.8 * open_loop.max_twin_error_m);
+  c.correction.gain = 50.0;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"perception.gain = 50", "unstable from 2 D_v / T"});
+}
+
+}  // namespace
+}  // namespace msm

@@ -73,6 +73,7 @@ struct CellConfig {
   std::string feature = "points";  ///< features.type (registry: feature_registry())
   std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())
   std::string perception = "markers";      ///< perception.type (registry: perception_registry())
+  MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers)
   std::string robot = "kinematic";         ///< robots.type (registry: robot_registry())
   std::vector<Perturbation> perturbations;
   TargetConfig target;

@@ -26,6 +26,7 @@ struct PeriodRecord {
   /// What the safety filter did, a bit each (SafetyBits); 0: the command passed unchanged.
   unsigned char safety = 0;
   double slowdown = 1;         ///< object-protection factor applied (1: none)
+  double twin_error = std::numeric_limits<double>::quiet_NaN();  ///< twin to measured markers, max, m
 };
 
 /// Bits of PeriodRecord::safety.
@@ -49,6 +50,8 @@ struct RunSummary {
   double final_stretch_ratio = std::numeric_limits<double>::quiet_NaN();  ///< at the end of the run
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
   int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters
+  double max_twin_error_m = std::numeric_limits<double>::quiet_NaN();  ///< largest twin-to-markers distance
+  double final_twin_error_m = std::numeric_limits<double>::quiet_NaN();
   double wall_time_s = 0, realtime_factor = 0;
 };
 
