@@ -3,6 +3,7 @@
 #define MSM_TEST_CELL
 #include <sys/resource.h>
 
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -96,10 +97,15 @@ TEST(Reliability, TwoRunsIntoOneFolderAtOnceTheSecondRefuses) {
   const std::string dir = fresh_dir("msm_lock");
   std::filesystem::create_directories(dir);
   std::thread first([&] { run_experiment(c, dir, true); });
-  while (!std::filesystem::exists(dir + "/config.yaml")) std::this_thread::yield();  // the first holds the lock
-  expect_throw_with<std::invalid_argument>([&] { run_experiment(c, dir + "/", true, nullptr, nullptr, true); },
-                                           {"another run is writing"});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!std::filesystem::exists(dir + "/config.yaml") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // the first run holds the lock once this exists
+  const bool started = std::filesystem::exists(dir + "/config.yaml");
+  if (started)
+    expect_throw_with<std::invalid_argument>([&] { run_experiment(c, dir + "/", true, nullptr, nullptr, true); },
+                                             {"another run is writing"});
   first.join();
+  EXPECT_TRUE(started);
 }
 
 TEST(Reliability, AFullDiskEndsTheRunNamingTheFileAndTheReason) {
