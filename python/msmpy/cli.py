@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="replace the run in a non-empty OUT folder (its files are removed first)")
     p.set_defaults(func=_run)
     p = sub.add_parser("plot", help="write the figures of a run folder",
-                       description="Reads OUT_DIR/log.h5 and writes error.png, axes.png and points.png there.")
+                       description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.")
     p.add_argument("out_dir")
     p.set_defaults(func=_plot)
     p = sub.add_parser("sweep", help="run a parameter sweep (grid or random) over cell configs",

@@ -1,5 +1,7 @@
 """Figures of a run in the thesis's style, from its log: error norm against time, per-axis
-errors of each feature, and a 3D view of the initial, final and target feature points."""
+errors of each feature, a 3D view of the initial, final and target feature points, and the
+twin's health (its one-period prediction of the feature motion, its drift from the
+markers)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,7 @@ from .experiment import read_log
 
 
 def plot_run(out_dir: str) -> list[str]:
-    """Writes error.png, axes.png and points.png into out_dir; returns their paths."""
+    """Writes error.png, axes.png, points.png and twin.png into out_dir; returns their paths."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -70,6 +72,21 @@ def plot_run(out_dir: str) -> list[str]:
     paths.append(os.path.join(out_dir, "points.png"))
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
+
+    if "prediction_error" in log:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(t, 1e3 * log["measured_motion"], label="measured feature motion per period")
+        ax.plot(t, 1e3 * log["prediction_error"], label="error of the twin's prediction of it")
+        ax.plot(t, 1e3 * log["twin_error"], label="twin to measured markers (max)")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("mm")
+        ax.set_title("the twin " + title, fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        paths.append(os.path.join(out_dir, "twin.png"))
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
     return paths
 
 

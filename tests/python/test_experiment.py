@@ -104,7 +104,7 @@ def test_run_cli_writes_figures_and_exit_status(tmp_path):
                        text=True)
     assert r.returncode == 0, r.stderr
     assert "converged: True" in r.stdout and "t =" in r.stdout  # progress shown
-    for name in ("error.png", "axes.png", "points.png", "log.h5", "summary.json", "config.yaml"):
+    for name in ("error.png", "axes.png", "points.png", "twin.png", "log.h5", "summary.json", "config.yaml"):
         assert (out / name).stat().st_size > 0
     r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(out)], capture_output=True, text=True)
     assert r.returncode == 0 and "error.png" in r.stdout

@@ -100,8 +100,8 @@ class FolderLock {
 };
 
 /// The files a run writes into its folder (removed first by an overwrite).
-const char* const kRunFiles[] = {"log.h5", "summary.json", "config.yaml", "error.png", "axes.png", "points.png",
-                                 "object.node", "object.ele"};
+const char* const kRunFiles[] = {"log.h5",    "summary.json", "config.yaml", "error.png", "axes.png",
+                                 "points.png", "twin.png",     "object.node", "object.ele"};
 
 void prepare_folder(const std::string& dir, bool overwrite) {
   namespace fs = std::filesystem;

@@ -69,6 +69,11 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (world) s.initial_error_m = error_norm(world->markers(), target);
   const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, M);
+  // One-period prediction diagnostic: the twin's feature motion over a period under the
+  // command sent against the measured one (known at the next measurement).
+  Eigen::VectorXd previous_s, predicted;
+  double prediction_sum = 0;
+  int prediction_count = 0;
   for (long h = 0; h < periods; ++h) {
     PeriodRecord r;
     r.period = static_cast<int>(h);
@@ -99,6 +104,14 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       Eigen::Matrix3Xd u;
       bool have_command = false;
       if (r.measured) {
+        const Eigen::VectorXd s_now = st.feature->measure(p);
+        if (previous_s.size() && predicted.size()) {  // the last period's prediction against what was measured
+          r.measured_motion = (s_now - previous_s).norm();
+          r.prediction_error = (s_now - previous_s - predicted).norm();
+          prediction_sum += r.prediction_error;
+          ++prediction_count;
+        }
+        previous_s = s_now;
         r.measurement = p.points;
         r.twin_error = p.twin_error;
         if (std::isfinite(p.twin_error)) {
@@ -106,7 +119,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
           s.final_twin_error_m = p.twin_error;
         }
         r.error_measured = error_norm(p.points, target);
-        const Eigen::VectorXd sv = st.feature->measure(p);
+        const Eigen::VectorXd& sv = s_now;
         try {
           u = st.controller->update(sv, s_star, *st.twin, r.time);
           MSM_CHECK_SIZE("controller '" + st.controller->name() + "'.update() result", u.rows(), u.cols(), 3, M);
@@ -125,7 +138,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       } else {
         r.measurement = Eigen::Matrix3Xd::Constant(3, Q, nan);
         ++s.lost_measurements;  // tools held still this period
+        previous_s.resize(0);   // no motion is known across a lost measurement
       }
+      predicted.resize(0);
       SafetyInput in;
       in.time = r.time;
       in.measured = r.measured;
@@ -147,7 +162,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       if (fault.empty()) {
         try {
           st.robot->send(r.command, r.time);
+          const Eigen::VectorXd s_before = st.feature->value(st.twin->positions(st.feature->nodes()));
           st.twin->advance(r.command);
+          predicted = st.feature->value(st.twin->positions(st.feature->nodes())) - s_before;
           st.controller->applied(r.command);
           if (world) world->advance();
         } catch (const DivergenceError& e) {
@@ -225,6 +242,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       }
     }
   }
+  if (prediction_count) s.mean_prediction_error_m = prediction_sum / prediction_count;
   s.wall_time_s = wall_clock() - wall0;
   s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
   if (logger) {

@@ -134,6 +134,8 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("safety", {}, u8);
   d.create("slowdown", {}, f64);
   d.create("twin_error", {}, f64);
+  d.create("measured_motion", {}, f64);
+  d.create("prediction_error", {}, f64);
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
     d.create("nodes_time", {}, f64);
@@ -181,6 +183,8 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("safety", at, &r.safety);
     d.append("slowdown", at, &r.slowdown);
     d.append("twin_error", at, &r.twin_error);
+    d.append("measured_motion", at, &r.measured_motion);
+    d.append("prediction_error", at, &r.prediction_error);
     d.append("time", at, &r.time);  // last: a period is in the log when its time is
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
@@ -248,6 +252,7 @@ std::string summary_json(const RunSummary& s) {
   j["overruns"] = s.overruns;
   j["max_twin_error_m"] = num(s.max_twin_error_m);
   j["final_twin_error_m"] = num(s.final_twin_error_m);
+  j["mean_prediction_error_m"] = num(s.mean_prediction_error_m);
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   return j.dump(2);

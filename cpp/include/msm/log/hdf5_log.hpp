@@ -4,7 +4,7 @@
 /// Layout of group /<run>: time (T), command (T, M, 3) m/s, measured (T) 0/1,
 /// measurement (T, Q, 3) m (NaN when lost), truth (T, Q, 3), target (T, Q, 3), error (T) m,
 /// error_measured (T), rank (T), sigma_min (T), stability_margin (T), reaction (T, M, 3) N,
-/// max_stretch (T), saturated (T), safety (T) SafetyBits, slowdown (T), twin_error (T) m; nodes (K, N, 3) m with nodes_time (K); config (YAML
+/// max_stretch (T), saturated (T), safety (T) SafetyBits, slowdown (T), twin_error (T) m, measured_motion (T), prediction_error (T); nodes (K, N, 3) m with nodes_time (K); config (YAML
 /// text); summary (JSON text, written at the end).
 ///
 /// Crash safety: the file is written in SWMR mode (HDF5 >= 1.10), flushed after every

@@ -27,6 +27,11 @@ struct PeriodRecord {
   unsigned char safety = 0;
   double slowdown = 1;         ///< object-protection factor applied (1: none)
   double twin_error = std::numeric_limits<double>::quiet_NaN();  ///< twin to measured markers, max, m
+  /// The last period's feature motion as measured (|s_h - s_(h-1)|) and the error of the
+  /// twin's prediction of it under the command sent (|measured - predicted|), m or feature
+  /// units; NaN when either measurement was lost.
+  double measured_motion = std::numeric_limits<double>::quiet_NaN();
+  double prediction_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Bits of PeriodRecord::safety.
@@ -52,6 +57,7 @@ struct RunSummary {
   int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters
   double max_twin_error_m = std::numeric_limits<double>::quiet_NaN();  ///< largest twin-to-markers distance
   double final_twin_error_m = std::numeric_limits<double>::quiet_NaN();
+  double mean_prediction_error_m = std::numeric_limits<double>::quiet_NaN();  ///< of the one-period prediction
   double wall_time_s = 0, realtime_factor = 0;
 };
 
