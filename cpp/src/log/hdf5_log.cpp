@@ -77,14 +77,16 @@ struct Hdf5RunLog::Impl {
     H5Sclose(fspace);
   }
 
-  /// Every per-period series back to `rows` rows (a failed period leaves no partial row).
+  /// Series `name` cut back to `rows_kept` rows (a failed write leaves no partial row).
+  void cut(const Series& sr, hsize_t rows_kept) {
+    std::vector<hsize_t> dims{rows_kept};
+    for (hsize_t r : sr.row) dims.push_back(r);
+    H5Dset_extent(sr.dset, dims.data());
+  }
+  /// Every per-period series back to `rows_kept` rows.
   void truncate(hsize_t rows_kept) {
-    for (auto& kv : series) {
-      if (kv.first == "nodes" || kv.first == "nodes_time" || kv.first == "summary") continue;
-      std::vector<hsize_t> dims{rows_kept};
-      for (hsize_t r : kv.second.row) dims.push_back(r);
-      H5Dset_extent(kv.second.dset, dims.data());
-    }
+    for (auto& kv : series)
+      if (kv.first != "nodes" && kv.first != "nodes_time" && kv.first != "summary") cut(kv.second, rows_kept);
   }
   void close() {
     for (auto& kv : series) H5Dclose(kv.second.dset);
@@ -208,12 +210,7 @@ void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
   } catch (const std::runtime_error& e) {
-    for (const char* name : {"nodes", "nodes_time"}) {
-      Series& sr = d.series.at(name);
-      std::vector<hsize_t> dims{d.node_rows};
-      for (hsize_t r : sr.row) dims.push_back(r);
-      H5Dset_extent(sr.dset, dims.data());
-    }
+    for (const char* name : {"nodes", "nodes_time"}) d.cut(d.series.at(name), d.node_rows);
     d.close();
     throw std::runtime_error(std::string(e.what()) + " while writing a node snapshot to '" + d.path + "'");
   }

@@ -139,7 +139,7 @@ TEST(Reliability, AFullDiskEndsTheRunNamingTheFileAndTheReason) {
   EXPECT_EQ(exit_code(s), 3);
 }
 
-TEST(Reliability, AnUnwritableSummaryIsAnError) {
+TEST(Reliability, TheSummaryWriterNamesTheFileAndTheReasonAndAFolderInItsPlaceIsRefused) {
   CellConfig c = test::small_cell_config();
   c.run.duration = 0.15;
   const std::string dir = fresh_dir("msm_ro");
