@@ -1,3 +1,7 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE msm::core benchmark::benchmark)
+if(TARGET msm_cell)
+  add_executable(bench_sim bench_sim.cpp)
+  target_link_libraries(bench_sim PRIVATE msm::cell benchmark::benchmark)
+endif()

@@ -25,11 +25,18 @@ if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
 endif()
 
 if(MSM_BUILD_CELL)
-  msm_add_library(cell DEPS msm::core PRIVATE_DEPS yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+  set(_cell_private yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+  if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
+    list(APPEND _cell_private OpenMP::OpenMP_CXX)  # the FEM plant's force pass
+  endif()
+  msm_add_library(cell DEPS msm::core PRIVATE_DEPS ${_cell_private})
   # cell: the wiring, with the log and the simulated world (sim/, the only holder of the truth).
   file(GLOB _log_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/log/*.cpp ${PROJECT_SOURCE_DIR}/cpp/src/sim/*.cpp)
   target_sources(msm_cell PRIVATE ${_log_srcs})
   target_include_directories(msm_cell PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
+    target_compile_definitions(msm_cell PRIVATE MSM_HAVE_OPENMP=1)
+  endif()
 endif()
 
 if(MSM_WITH_VISP)

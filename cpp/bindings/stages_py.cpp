@@ -228,7 +228,9 @@ clock.model_dt. advance(u) makes one control period with tools at u (M, 3) m/s.)
              py::gil_scoped_release release;
              t.advance(uu);
            }, py::arg("u"), "one control period with the tools at u (M, 3), m/s; DivergenceError on blow-up")
-      .def("reset", &ModelTwin::reset);
+      .def("settle", &ModelTwin::settle, py::arg("seconds"),
+           "settles the twin `seconds` with the tools still (its gravity, table) and makes that its rest")
+      .def("reset", &ModelTwin::reset, "back to the rest state (the mesh's, or the settled one)");
 
   py::class_<Measurement>(m, "Measurement", "One acquisition: stamp (s), valid, markers (K, 3) m.")
       .def(py::init([](double stamp, bool valid, const DoubleArray& markers) {

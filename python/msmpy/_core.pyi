@@ -407,10 +407,16 @@ class ModelTwin:
         (K, 3) positions of `nodes`, m (a copy)
         """
     def reset(self) -> None:
-        ...
+        """
+        back to the rest state (the mesh's, or the settled one)
+        """
     def set_constraint_forces(self, f: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         """
         constraint forces f_c (4.6) in N, (N, 3), held until replaced
+        """
+    def settle(self, seconds: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        settles the twin `seconds` with the tools still (its gravity, table) and makes that its rest
         """
     @property
     def clock(self) -> ControlClock:

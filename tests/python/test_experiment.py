@@ -159,3 +159,14 @@ def test_msm_cell_executable_runs_the_same_engine(tmp_path):
         assert cpp[k] == py[k]  # deterministic: same config, same numbers
     r = subprocess.run([str(exe), "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "usage: msm_cell" in r.stdout
+
+
+def test_a_fem_plant_is_chosen_by_config_and_runs(tmp_path):
+    c = msmpy.load_config(str(ROOT / "examples" / "fem_block_on_table.yaml"))
+    assert c["plant.physics"] == "fem" and float(c["plant.young"]) == 5000
+    c["plant.nodes"], c["model.nodes"], c["tools.grasp_radius"], c["run.duration"] = "300", "300", "0.02", "1.0"
+    s = msmpy.run(c, tmp_path, quiet=True)
+    assert s["periods"] == 33 and np.isfinite(s["final_error_m"]) and not s["end_reason"].startswith("fault")
+    assert "physics: fem" in msmpy.read_log(tmp_path)["config"]
+    with pytest.raises(ValueError, match=r"plant\.stiffness.*no MSM parameter"):
+        c["plant.stiffness"] = "13"

@@ -193,8 +193,14 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
   const int model_sub = stable_substeps(model_mesh, scaled(c.model), dt);
   // The plant: automatic (the largest stable sub-step dividing dt) or plant.dt.
   int plant_sub = 1;
+  const bool fem = c.plant.physics == "fem";
   if (c.plant.params.dt == 0) {
-    plant_sub = stable_substeps(plant_mesh, scaled(c.plant), dt);
+    try {
+      plant_sub = fem ? fem_stable_substeps(plant_mesh, c.plant.material, dt)
+                      : stable_substeps(plant_mesh, scaled(c.plant), dt);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("plant: ") + e.what());
+    }
   } else {
     const double sub = dt / c.plant.params.dt;
     MSM_CHECK_ARG(std::abs(sub - std::round(sub)) < 1e-9 && std::round(sub) >= 1, "plant.dt = ", c.plant.params.dt,
@@ -250,11 +256,22 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   ModelParams model_params = scaled(c.model);
   model_params.dt = clock.model_dt();
   if (!plant) {
-    ModelParams plant_params = scaled(c.plant);
-    plant_params.dt = clock.plant_dt();
     try {
-      plant = std::make_shared<SimulatedPlant>(cell.plant_mesh, plant_params, cell.plant_tools, cell.plant_features,
-                                               c.perturbations, plant_fixed);
+      if (c.plant.physics == "fem") {
+        FemParams fp;
+        fp.material = c.plant.material;
+        fp.dt = clock.plant_dt();
+        fp.gravity = c.plant.params.gravity;
+        fp.table = c.plant.params.table;
+        fp.settle = c.plant.params.gravity.squaredNorm() > 0 ? c.plant.settle : 0.0;
+        plant = std::make_shared<FemPlant>(cell.plant_mesh, fp, cell.plant_tools, cell.plant_features,
+                                           c.perturbations, plant_fixed);
+      } else {
+        ModelParams plant_params = scaled(c.plant);
+        plant_params.dt = clock.plant_dt();
+        plant = std::make_shared<SimulatedPlant>(cell.plant_mesh, plant_params, cell.plant_tools, cell.plant_features,
+                                                 c.perturbations, plant_fixed);
+      }
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("plant: ") + e.what());
     }
@@ -272,6 +289,8 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   cell.world = std::make_shared<SimWorld>(plant, clock, c.tools);
   StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
                    static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
+  // Under gravity the twin starts, like the plant, from its settled state.
+  if (model_params.gravity.squaredNorm() > 0) ctx.twin->settle(c.plant.settle);
   Stages& st = cell.stages;
   st.twin = ctx.twin;
   st.feature = feature_registry().make(c.feature, c, ctx);

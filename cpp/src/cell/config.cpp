@@ -155,16 +155,31 @@ Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const 
   return k;
 }
 
-/// The keys of one MSM (plant or model).
+/// The MSM-only keys of the plant, which physics fem does not read.
+const std::vector<std::string>& msm_only_keys() {
+  static const std::vector<std::string> k{"mass", "stiffness", "damping", "max_stretch", "stiffness_factor",
+                                          "damping_factor"};
+  return k;
+}
+const std::vector<std::string>& fem_only_keys() {
+  static const std::vector<std::string> k{"young", "poisson", "density", "rayleigh", "settle"};
+  return k;
+}
+
+/// The keys of one MSM (plant or model); the plant's also choose its physics.
 std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   const auto p = [m](CellConfig& c) -> ModelParams& { return (c.*m).params; };
   std::vector<Key> keys;
+  if (plant)
+    keys.push_back(choice("physics", [m](CellConfig& c) -> std::string& { return (c.*m).physics; }, {"msm", "fem"},
+                          "the simulated object's physics: a mass-spring model (the keys mass .. damping_factor) or "
+                          "a finite-element one (young, poisson, density, rayleigh, settle)"));
   keys.push_back(integer("nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
                          "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));
   if (plant)
     keys.push_back(number("dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
                           "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
-                          "must divide controller.dt"));
+                          "must divide controller.dt (and, for fem, be stable: the error names the largest)"));
   keys.push_back(number("mass", [p](CellConfig& c) -> double& { return p(c).mass; }, 0, INFINITY, true, "kg",
                         "mass of each node"));
   Key k{"stiffness", "number or [kx, ky, kz]", "N/m", "> 0", "spring stiffness (isotropic, or per axis)", {}, {}, {}};
@@ -175,13 +190,14 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
                         "absolute damping D_v of (3.1)"));
   keys.push_back(vec3("gravity", [p](CellConfig& c) -> Eigen::Vector3d& { return p(c).gravity; }, "m/s^2",
                       "gravity, world frame"));
-  Key t{"table", "{height, friction}", "m, -", "friction in [0, 1]",
-        "a table z = height that free nodes cannot penetrate, tangential motion scaled by (1 - friction)", {}, {}, {}};
+  Key t{"table", "{height, friction}", "m, -", "friction >= 0 (msm: <= 1)",
+        "a table z = height that free nodes cannot penetrate; msm: tangential motion scaled by (1 - friction); fem: "
+        "Coulomb friction of coefficient `friction`", {}, {}, {}};
   t.read = [p](const Reader& r, CellConfig& c) {
     if (!r.has("table")) return;
     const Reader tr = r.child("table");
     tr.only({"height", "friction"});
-    p(c).table = TablePlane{tr.number("height", 0.0), tr.number("friction", 0.5, 0, 1)};
+    p(c).table = TablePlane{tr.number("height", 0.0), tr.number("friction", 0.5, 0)};
   };
   t.emit = [p](YAML::Emitter& e, const CellConfig& c) {
     const TablePlane& tp = *get<ModelParams>(p, c).table;
@@ -196,7 +212,57 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
                         INFINITY, true, "", "multiplies the stiffness (robustness studies)"));
   keys.push_back(number("damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY,
                         true, "", "multiplies the damping"));
+  if (!plant) return keys;
+  const auto mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
+  keys.push_back(number("young", [mat](CellConfig& c) -> double& { return mat(c).young; }, 0, INFINITY, true, "Pa",
+                        "fem: Young's modulus E"));
+  keys.push_back(number("poisson", [mat](CellConfig& c) -> double& { return mat(c).poisson; }, 0, 0.4999, false, "",
+                        "fem: Poisson's ratio nu (< 0.5)"));
+  keys.push_back(number("density", [mat](CellConfig& c) -> double& { return mat(c).density; }, 0, INFINITY, true,
+                        "kg/m^3", "fem: density (lumped on the nodes)"));
+  Key ray{"rayleigh", "[alpha, beta]", "1/s, s", ">= 0",
+          "fem: Rayleigh damping C = alpha M + beta K (beta shrinks the explicit step)", {}, {}, {}};
+  ray.read = [mat](const Reader& r, CellConfig& c) {
+    if (!r.has("rayleigh")) return;
+    const YAML::Node n = r.get("rayleigh");
+    if (!n.IsSequence() || n.size() != 2) r.fail("rayleigh", "[alpha, beta], numbers >= 0", n);
+    YAML::Node pair;
+    pair["alpha"] = n[0];
+    pair["beta"] = n[1];
+    const Reader pr(pair, r.join("rayleigh"), r.source());
+    mat(c).rayleigh_alpha = pr.number("alpha", 0, 0);
+    mat(c).rayleigh_beta = pr.number("beta", 0, 0);
+  };
+  ray.emit = [mat](YAML::Emitter& e, const CellConfig& c) {
+    const FemMaterial& f = get<FemMaterial>(mat, c);
+    e << YAML::Flow << std::vector<double>{f.rayleigh_alpha, f.rayleigh_beta};
+  };
+  keys.push_back(ray);
+  keys.push_back(number("settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
+                        "fem: settling time under gravity before the run (the settled state is the rest)"));
+  // Each physics' keys are written only for it (a written config reads back).
+  for (Key& key : keys) {
+    const auto is = [&](const std::vector<std::string>& names) {
+      return std::find(names.begin(), names.end(), key.name) != names.end();
+    };
+    const std::string want = is(msm_only_keys()) ? "msm" : is(fem_only_keys()) ? "fem" : "";
+    if (want.empty()) continue;
+    const auto present = key.present;
+    key.present = [m, want, present](const CellConfig& c) {
+      return (c.*m).physics == want && (!present || present(c));
+    };
+  }
   return keys;
+}
+
+/// plant: the keys of the other physics are refused (they would silently not be read).
+void check_plant_physics(const Reader& r, CellConfig& c) {
+  const bool fem = c.plant.physics == "fem";
+  for (const std::string& key : fem ? msm_only_keys() : fem_only_keys())
+    if (r.has(key.c_str()))
+      r.fail(key, fem ? "no MSM parameter with plant.physics: fem (give young, poisson, density, rayleigh)"
+                      : "no FEM parameter with plant.physics: msm (set plant.physics: fem)",
+             r.get(key.c_str()));
 }
 
 int num_tools(const CellConfig& c) { return static_cast<int>(c.tools.cols()); }
@@ -244,7 +310,7 @@ const std::vector<Section>& schema() {
           if (c.object.shape == "file" && c.object.file.empty()) r.fail("file", "a TetGen stem (shape: file)", r.get("file"));
         }});
     s.push_back({"plant", "the simulated object's own MSM (the truth; denser and other parameters than the model)",
-                 msm_keys(&CellConfig::plant, true), {}});
+                 msm_keys(&CellConfig::plant, true), &check_plant_physics});
     s.push_back({"model", "the controller's MSM (the twin); its step is the clock's (controller.dt, sub-stepped when "
                  "unstable)", msm_keys(&CellConfig::model, false), {}});
     s.push_back({"tools", "the tools (the manipulated points)", {

@@ -38,8 +38,19 @@ void ModelTwin::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eig
   data_.set_state(x, x_prev);
 }
 
+void ModelTwin::settle(double seconds) {
+  MSM_CHECK_ARG(std::isfinite(seconds) && seconds >= 0, "ModelTwin.settle: seconds must be >= 0, got ", seconds);
+  reset();
+  const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, num_tools());
+  msm::advance(*model_, data_, still, static_cast<int>(std::lround(seconds / model_->dt())));
+  rest_x_ = data_.x;
+  rest_x_prev_ = data_.x_prev;
+  reset();
+}
+
 void ModelTwin::reset() {
   data_.reset(*model_);
+  if (rest_x_.size() > 0) data_.set_state(rest_x_, rest_x_prev_);
   last_command_.setZero();
 }
 

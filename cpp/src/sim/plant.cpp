@@ -43,65 +43,87 @@ std::vector<int> grasped_nodes(const Mesh& mesh, const Eigen::Vector3d& point, d
   return nodes;
 }
 
+PlantNodes::PlantNodes(const Mesh& mesh, std::vector<std::vector<int>> tools_in, std::vector<int> features_in,
+                       const std::vector<Perturbation>& perturbations_in)
+    : tools(std::move(tools_in)), features(std::move(features_in)), perturbations(perturbations_in) {
+  held = flatten(tools, &held_by);
+  MSM_CHECK_ARG(!features.empty(), "plant: no feature points");
+  for (int h : held) MSM_CHECK_ARG(h >= 0 && h < mesh.num_nodes(), "plant: tool node ", h, " out of range");
+  for (size_t q = 0; q < features.size(); ++q) {
+    MSM_CHECK_ARG(features[q] >= 0 && features[q] < mesh.num_nodes(), "plant: feature ", q, " node out of range");
+    for (int h : held)
+      MSM_CHECK_ARG(features[q] != h, "plant: feature ", q, " (node ", h, ") is held by a tool: reduce "
+                    "tools.grasp_radius or move the points apart");
+  }
+  for (const Perturbation& p : perturbations) {
+    MSM_CHECK_ARG(p.period > 0, "perturbation period must be > 0 s, got ", p.period);
+    const int n = nearest_node(mesh, p.point);
+    for (int t : held) MSM_CHECK_ARG(n != t, "perturbation point (", p.point.transpose(), ") maps to tool node ", t);
+    perturbers.push_back(n);
+    perturbed_until = std::max(perturbed_until, p.until);
+  }
+}
+
+Eigen::Matrix3Xd PlantNodes::node_velocities(const Eigen::Matrix3Xd& u) const {
+  Eigen::Matrix3Xd un(3, held.size());
+  for (size_t k = 0; k < held.size(); ++k) un.col(k) = u.col(held_by[k]);
+  return un;
+}
+
+Eigen::Matrix3Xd PlantNodes::per_tool(const Eigen::Matrix3Xd& per_node) const {
+  Eigen::Matrix3Xd sum = Eigen::Matrix3Xd::Zero(3, num_tools());
+  for (size_t k = 0; k < held.size(); ++k) sum.col(held_by[k]) += per_node.col(k);
+  return sum;
+}
+
+Eigen::Matrix3Xd PlantNodes::gather_features(const Eigen::Matrix3Xd& x) const {
+  Eigen::Matrix3Xd f(3, features.size());
+  for (size_t q = 0; q < features.size(); ++q) f.col(q) = x.col(features[q]);
+  return f;
+}
+
+Eigen::Vector3d PlantNodes::perturbation_velocity(size_t p, double t, double dt) const {
+  const Perturbation& pp = perturbations[p];
+  if (t >= pp.until) return Eigen::Vector3d::Zero();
+  const double w = kTwoPi / pp.period;
+  return pp.amplitude * (std::sin(w * (t + dt)) - std::sin(w * t)) / dt;
+}
+
+int whole_steps(double duration, double dt) {
+  const double n = duration / dt;
+  const long steps = std::lround(n);
+  MSM_CHECK_ARG(steps >= 1 && std::abs(n - steps) < 1e-6, "plant: the period ", duration,
+                " s is not a whole number of plant steps of ", dt, " s");
+  return static_cast<int>(steps);
+}
+
 SimulatedPlant::SimulatedPlant(const Mesh& mesh, const ModelParams& params, std::vector<std::vector<int>> tools,
                                std::vector<int> features, const std::vector<Perturbation>& perturbations,
                                std::vector<int> fixed)
-    : tools_(std::move(tools)), held_(flatten(tools_, nullptr)), features_(std::move(features)),
-      perturbations_(perturbations), free_(std::make_shared<Model>(mesh, params, held_, fixed)), data_(*free_) {
-  flatten(tools_, &held_by_);
-  MSM_CHECK_ARG(!features_.empty(), "plant: no feature points");
-  for (size_t q = 0; q < features_.size(); ++q)
-    for (int h : held_)
-      MSM_CHECK_ARG(features_[q] != h, "plant: feature ", q, " (node ", h, ") is held by a tool: reduce "
-                    "tools.grasp_radius or move the points apart");
-  for (size_t q = 0; q < features_.size(); ++q)
-    MSM_CHECK_ARG(features_[q] >= 0 && features_[q] < mesh.num_nodes(), "plant: feature ", q, " node out of range");
-  for (const Perturbation& p : perturbations_) {
-    MSM_CHECK_ARG(p.period > 0, "perturbation period must be > 0 s, got ", p.period);
-    const int n = nearest_node(mesh, p.point);
-    for (int t : held_) MSM_CHECK_ARG(n != t, "perturbation point (", p.point.transpose(), ") maps to tool node ", t);
-    perturbers_.push_back(n);
-    perturbed_until_ = std::max(perturbed_until_, p.until);
-  }
-  driven_ = perturbers_.empty() ? free_
-                                : std::make_shared<Model>(mesh, params, concat_nodes(held_, perturbers_), fixed);
+    : layout_(mesh, std::move(tools), std::move(features), perturbations),
+      free_(std::make_shared<Model>(mesh, params, layout_.held, fixed)),
+      data_(*free_) {
+  driven_ = layout_.perturbers.empty()
+                ? free_
+                : std::make_shared<Model>(mesh, params, concat_nodes(layout_.held, layout_.perturbers), fixed);
   u_all_ = Eigen::Matrix3Xd::Zero(3, driven_->num_manipulated());
 }
 
 void SimulatedPlant::reset() { data_.reset(*free_); }
 
-Eigen::Matrix3Xd SimulatedPlant::features() const {
-  Eigen::Matrix3Xd f(3, features_.size());
-  for (size_t q = 0; q < features_.size(); ++q) f.col(q) = data_.x.col(features_[q]);
-  return f;
-}
-
-int SimulatedPlant::steps_for(double duration) const {
-  const double n = duration / free_->dt();
-  const long steps = std::lround(n);
-  MSM_CHECK_ARG(steps >= 1 && std::abs(n - steps) < 1e-6, "plant: the period ", duration,
-                " s is not a whole number of plant steps of ", free_->dt(), " s");
-  return static_cast<int>(steps);
-}
+Eigen::Matrix3Xd SimulatedPlant::features() const { return layout_.gather_features(data_.x); }
 
 Eigen::Matrix3Xd SimulatedPlant::step(const Eigen::Matrix3Xd& u, double duration) {
   MSM_CHECK_SIZE("plant u", u.rows(), u.cols(), 3, num_tools());
-  const int steps = steps_for(duration);
+  const int steps = whole_steps(duration, free_->dt());
   const double dt = free_->dt();
-  const Eigen::Matrix3Xd un = node_velocities(u);
-  const int H = static_cast<int>(held_.size());
+  const Eigen::Matrix3Xd un = layout_.node_velocities(u);
+  const int H = static_cast<int>(layout_.held.size());
   for (int k = 0; k < steps; ++k) {
     const double t = data_.time;
-    const bool active = !perturbers_.empty() && t < perturbed_until_;
-    if (active) {
+    if (!layout_.perturbers.empty() && t < layout_.perturbed_until) {
       u_all_.leftCols(H) = un;
-      for (size_t p = 0; p < perturbers_.size(); ++p) {
-        const Perturbation& pp = perturbations_[p];
-        // velocity making the position follow amplitude * sin(2 pi t / T) exactly at step ends
-        const double w = kTwoPi / pp.period;
-        u_all_.col(H + p) = pp.amplitude * (std::sin(w * (t + dt)) - std::sin(w * t)) / dt;
-        if (t >= pp.until) u_all_.col(H + p).setZero();
-      }
+      for (size_t p = 0; p < layout_.perturbers.size(); ++p) u_all_.col(H + p) = layout_.perturbation_velocity(p, t, dt);
       msm::step(*driven_, data_, u_all_);
     } else {
       msm::step(*free_, data_, un);
@@ -110,29 +132,21 @@ Eigen::Matrix3Xd SimulatedPlant::step(const Eigen::Matrix3Xd& u, double duration
   return features();
 }
 
-Eigen::Matrix3Xd SimulatedPlant::node_velocities(const Eigen::Matrix3Xd& u) const {
-  Eigen::Matrix3Xd un(3, held_.size());
-  for (size_t k = 0; k < held_.size(); ++k) un.col(k) = u.col(held_by_[k]);
-  return un;
-}
-
 PlantMetrics SimulatedPlant::metrics() const {
   PlantMetrics m;
-  const Eigen::Matrix3Xd per_node = reaction_forces(*free_, data_);
-  m.reaction_forces = Eigen::Matrix3Xd::Zero(3, num_tools());
-  for (size_t k = 0; k < held_.size(); ++k) m.reaction_forces.col(held_by_[k]) += per_node.col(k);
+  m.reaction_forces = layout_.per_tool(reaction_forces(*free_, data_));
   m.max_stretch = max_stretch_ratio(*free_, data_.x);
   return m;
 }
 
 Eigen::MatrixXd SimulatedPlant::true_jacobian(double duration) {
   JacobianOptions o;
-  o.rho = steps_for(duration);
-  const Eigen::MatrixXd A_nodes = jacobian_tangent(*free_, data_, features_, o).A;  // per held node
+  o.rho = whole_steps(duration, free_->dt());
+  const Eigen::MatrixXd A_nodes = jacobian_tangent(*free_, data_, layout_.features, o).A;  // per held node
   const int dim = free_->dim();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(A_nodes.rows(), dim * num_tools());
-  for (size_t k = 0; k < held_.size(); ++k)  // all nodes of a tool share its velocity
-    A.middleCols(dim * held_by_[k], dim) += A_nodes.middleCols(dim * k, dim);
+  for (size_t k = 0; k < layout_.held.size(); ++k)  // all nodes of a tool share its velocity
+    A.middleCols(dim * layout_.held_by[k], dim) += A_nodes.middleCols(dim * k, dim);
   return A;
 }
 

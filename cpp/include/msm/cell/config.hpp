@@ -14,6 +14,7 @@
 #include "msm/core/registry.hpp"
 #include "msm/model/model.hpp"
 #include "msm/sensor/marker_noise.hpp"
+#include "msm/sim/fem_plant.hpp"
 #include "msm/sim/plant.hpp"
 #include "msm/sim/world.hpp"
 
@@ -41,6 +42,10 @@ struct MsmConfig {
   ModelParams params;
   double stiffness_factor = 1.0;   ///< multiplies the stiffness (robustness studies)
   double damping_factor = 1.0;     ///< multiplies the damping
+  // The plant only:
+  std::string physics = "msm";     ///< msm (params above) | fem (material below)
+  FemMaterial material;            ///< physics fem: the object's material
+  double settle = 1.5;             ///< physics fem: s settled under gravity before the run (its rest)
 };
 
 struct TargetConfig {

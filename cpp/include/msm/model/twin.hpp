@@ -39,7 +39,10 @@ class ModelTwin {
   void advance(const Eigen::Ref<const Eigen::Matrix3Xd>& u);
   /// Sets the twin's state (positions and previous positions), e.g. from tracking.
   void set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen::Ref<const Eigen::Matrix3Xd>& x_prev);
-  /// Back to the rest shape, at rest, no constraint force, no command.
+  /// Lets the twin settle for `seconds` with the tools still (under the model's gravity and
+  /// table) and makes that state its rest: what reset() returns to. Time stays at 0.
+  void settle(double seconds);
+  /// Back to the rest state (the mesh's, or the settled one), no constraint force, no command.
   void reset();
 
  private:
@@ -47,6 +50,7 @@ class ModelTwin {
   ControlClock clock_;
   Data data_;
   Eigen::Matrix3Xd last_command_;
+  Eigen::Matrix3Xd rest_x_, rest_x_prev_;  ///< empty: the mesh's rest shape
 };
 
 }  // namespace msm

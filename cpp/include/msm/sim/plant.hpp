@@ -56,6 +56,34 @@ struct Perturbation {
 /// `radius` (m) of the point (a gripper of finite size).
 std::vector<int> grasped_nodes(const Mesh& mesh, const Eigen::Vector3d& point, double radius);
 
+/// The nodes a plant's tools hold, its feature nodes and its perturbation points, checked
+/// once (shared by the plants): a node held by two tools, a feature held by a tool, an
+/// index out of range or a perturbation on a tool node is an error naming them.
+struct PlantNodes {
+  PlantNodes(const Mesh& mesh, std::vector<std::vector<int>> tools, std::vector<int> features,
+             const std::vector<Perturbation>& perturbations);
+  std::vector<std::vector<int>> tools;  ///< nodes of each tool
+  std::vector<int> held, held_by;       ///< every held node, in tool order, and its tool
+  std::vector<int> features;            ///< feature nodes
+  std::vector<int> perturbers;          ///< node of each perturbation
+  std::vector<Perturbation> perturbations;
+  double perturbed_until = 0;           ///< s; after it the perturbation points are free
+
+  int num_tools() const { return static_cast<int>(tools.size()); }
+  /// The velocity of each held node (3 x H) from the tools' (3 x M).
+  Eigen::Matrix3Xd node_velocities(const Eigen::Matrix3Xd& u) const;
+  /// Sums per-held-node columns (3 x H) per tool (3 x M).
+  Eigen::Matrix3Xd per_tool(const Eigen::Matrix3Xd& per_node) const;
+  /// The feature columns of `x` (3 x N -> 3 x Q).
+  Eigen::Matrix3Xd gather_features(const Eigen::Matrix3Xd& x) const;
+  /// The velocity of perturbation p over the step [t, t + dt] (zero after its `until`):
+  /// the position then follows amplitude * sin(2 pi t / period) exactly at step ends.
+  Eigen::Vector3d perturbation_velocity(size_t p, double t, double dt) const;
+};
+
+/// The number of steps of `dt` in `duration`; an error unless it is whole and >= 1.
+int whole_steps(double duration, double dt);
+
 /// A simulated object: its own MSM (the "truth", typically denser than the controller's and
 /// with other parameters). Each tool holds a set of nodes that move with it rigidly in
 /// translation; features are nodes of its mesh.
@@ -65,8 +93,8 @@ class SimulatedPlant : public Plant {
   SimulatedPlant(const Mesh& mesh, const ModelParams& params, std::vector<std::vector<int>> tools,
                  std::vector<int> features, const std::vector<Perturbation>& perturbations = {},
                  std::vector<int> fixed = {});
-  int num_tools() const override { return static_cast<int>(tools_.size()); }
-  int num_features() const override { return static_cast<int>(features_.size()); }
+  int num_tools() const override { return layout_.num_tools(); }
+  int num_features() const override { return static_cast<int>(layout_.features.size()); }
   void reset() override;
   Eigen::Matrix3Xd features() const override;
   Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) override;
@@ -77,13 +105,7 @@ class SimulatedPlant : public Plant {
   double time() const { return data_.time; }
 
  private:
-  int steps_for(double duration) const;
-  Eigen::Matrix3Xd node_velocities(const Eigen::Matrix3Xd& u) const;
-  std::vector<std::vector<int>> tools_;
-  std::vector<int> held_, held_by_;  ///< held nodes (the model's manipulated ones) and their tool
-  std::vector<int> features_, perturbers_;
-  std::vector<Perturbation> perturbations_;
-  double perturbed_until_ = 0;     ///< s; after it the perturbation points are free
+  PlantNodes layout_;               ///< held nodes are the model's manipulated ones
   std::shared_ptr<Model> driven_;  ///< tools + perturbation points kinematic
   std::shared_ptr<Model> free_;    ///< tools only (after the perturbations end)
   Data data_;

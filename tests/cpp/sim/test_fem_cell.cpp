@@ -1,0 +1,90 @@
+// The FEM plant in a cell: selected by plant.physics, its keys checked against the physics,
+// settled under gravity with the twin, sub-stepped automatically or refused naming the
+// largest stable step, and closing the loop.
+#include <gtest/gtest.h>
+
+#include "common/helpers.hpp"
+#include "msm/cell/config.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+
+/// The fem example on coarse meshes (fast).
+CellConfig small_fem() {
+  CellConfig c = load_config(MSM_SOURCE_DIR "/examples/fem_block_on_table.yaml");
+  c.plant.nodes = 300;
+  c.model.nodes = 300;
+  c.grasp_radius = 0.02;
+  c.run.duration = 1.5;
+  return c;
+}
+
+TEST(FemCell, PhysicsSelectsThePlantAndItsKeysRoundTrip) {
+  const CellConfig c = small_fem();
+  EXPECT_EQ(c.plant.physics, "fem");
+  EXPECT_EQ(c.plant.material.young, 5000);
+  EXPECT_EQ(c.plant.material.rayleigh_alpha, 5);
+  const std::string yaml = to_yaml(c);
+  EXPECT_EQ(yaml.find("stiffness_factor"), yaml.find("stiffness_factor", yaml.find("model:")));  // only the model's
+  EXPECT_EQ(to_yaml(parse_config(yaml)), yaml);
+  const Cell cell = build_cell(c);
+  EXPECT_NE(dynamic_cast<const FemPlant*>(&cell.world->plant()), nullptr);
+}
+
+TEST(FemCell, KeysOfTheOtherPhysicsAreRefused) {
+  const std::string base = "object: {shape: block, size: [0.1, 0.1, 0.05]}\n";
+  expect_throw_with<std::invalid_argument>(
+      [&] { parse_config(base + "plant: {physics: fem, stiffness: 13}\n"); },
+      {"plant.stiffness", "no MSM parameter with plant.physics: fem"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {young: 5000}\n"); },
+                                           {"plant.young", "set plant.physics: fem"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fem, poisson: 0.5}\n"); },
+                                           {"plant.poisson"});
+  expect_throw_with<std::invalid_argument>(
+      [&] { parse_config(base + "plant: {physics: fem, rayleigh: [1]}\n"); }, {"plant.rayleigh", "[alpha, beta]"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fe}\n"); },
+                                           {"plant.physics", "msm | fem"});
+}
+
+TEST(FemCell, AnUnstablePlantStepIsRefusedNamingTheLargestStableOne) {
+  CellConfig c = small_fem();
+  c.plant.material.young = 5e5;    // a stiffer foam...
+  c.plant.params.dt = c.clock.dt;  // ...and one plant step per controller step: too long
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"plant", "plant.dt", "largest stable dt"});
+  c.plant.params.dt = 0;  // automatic: sub-stepped
+  const Cell cell = build_cell(c);
+  EXPECT_GT(cell.clock.plant_substeps(), 1);
+  EXPECT_LE(cell.clock.plant_dt(), fem_max_stable_time_step(cell.plant_mesh, c.plant.material));
+}
+
+TEST(FemCell, PlantAndTwinStartSettledOnTheTable) {
+  const CellConfig c = small_fem();
+  Cell cell = build_cell(c);
+  // The plant sagged under its weight and rests on the table; reset comes back there.
+  const Eigen::Matrix3Xd settled = cell.world->plant().nodes();
+  EXPECT_GE(settled.row(2).minCoeff(), -1e-9);
+  EXPECT_LT((settled - cell.plant_mesh.nodes).row(2).minCoeff(), -1e-4);
+  cell.world->advance();
+  cell.world->reset();
+  EXPECT_EQ(cell.world->plant().nodes(), settled);
+  // The twin too (its own sag), at rest.
+  const Data& d = cell.stages.twin->data();
+  EXPECT_LT((d.x - cell.model_mesh.nodes).row(2).minCoeff(), -1e-4);
+  EXPECT_LT((d.x - d.x_prev).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(FemCell, TheLoopClosesOnTheFemPlant) {
+  CellConfig c = small_fem();
+  c.run.duration = 2.0;
+  Cell cell = build_cell(c);
+  RunOptions o = c.run;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, o, cell.world.get());
+  EXPECT_EQ(s.end_reason.rfind("fault", 0), std::string::npos) << s.end_reason;
+  EXPECT_TRUE(std::isfinite(s.final_error_m));
+  EXPECT_LT(s.final_error_m, 0.8 * s.initial_error_m);  // it moves the object toward the target
+}
+
+}  // namespace
+}  // namespace msm
