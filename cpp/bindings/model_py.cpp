@@ -116,6 +116,12 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
           "spring_stiffness", [](const ModelParams& p) { return from_columns(p.spring_stiffness); },
           [](ModelParams& p, const DoubleArray& k) { p.spring_stiffness = to_columns<Eigen::Matrix3Xd>(k, -1, "spring_stiffness"); })
       .def_readwrite("damping", &ModelParams::damping)
+      .def_readwrite("spring_damping", &ModelParams::spring_damping,
+                     "c of every spring in N s/m: f_i = c (v_j - v_i) on the relative velocity of its ends")
+      .def_property(
+          "spring_dampings", [](const ModelParams& p) { return Eigen::VectorXd(p.spring_dampings); },
+          [](ModelParams& p, const Eigen::VectorXd& c) { p.spring_dampings = c; },
+          "optional per-spring c (S,) in N s/m, mesh order (empty: spring_damping for all)")
       .def_readwrite("gravity", &ModelParams::gravity)
       .def_readwrite("table", &ModelParams::table)
       .def_readwrite("max_stretch", &ModelParams::max_stretch)

@@ -128,6 +128,22 @@ class ModelParams:
     def max_stretch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def spring_damping(self) -> float:
+        """
+        c of every spring in N s/m: f_i = c (v_j - v_i) on the relative velocity of its ends
+        """
+    @spring_damping.setter
+    def spring_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def spring_dampings(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        optional per-spring c (S,) in N s/m, mesh order (empty: spring_damping for all)
+        """
+    @spring_dampings.setter
+    def spring_dampings(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
     def spring_stiffness(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         ...
     @spring_stiffness.setter

@@ -72,7 +72,7 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
   if (options_.locality)
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return dist_f_[a] < dist_f_[b]; });
   for (int r = 0; r < N; ++r) rank[order[r]] = r;
-  set_ = detail::SpringSet::build(model_.mesh(), model_.mesh_spring_stiffness(), rank);
+  set_ = detail::SpringSet::build(model_.mesh(), model_.mesh_spring_stiffness(), model_.mesh_spring_damping(), rank);
   rows_.resize(static_cast<size_t>(rho));
   for (int k = 0; k < rho; ++k)
     rows_[k] = options_.locality ? static_cast<int>(std::count_if(dist_f_.begin(), dist_f_.end(),
@@ -108,6 +108,7 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
     c.c1 = cols_ * (t + 1) / threads;
     c.t0.assign(3 * static_cast<size_t>(N) * (c.c1 - c.c0), 0.0);
     c.t1 = c.t0;
+    if (set_.damped) c.damp = c.t0;
   }
   x_.resize(3, N);
   xp_.resize(3, N);
@@ -128,6 +129,7 @@ bool TangentJacobian::active(int n, int k) const {
 // linearised.
 void TangentJacobian::nominal_step(int k, const double* fext) {
   detail::spring_pass(model_, set_, rows_[k], x_.data(), f_.data(), geom_, true);
+  detail::damping_pass(set_, rows_[k], x_.data(), xp_.data(), model_.dt(), f_.data());
   detail::integrate<false>(model_, x_.data(), xp_.data(), f_.data(), fext, zero_u_.data(), 3, contact_.data(),
                            set_.row_node.data(), rows_[k]);
   x_.swap(xp_);
@@ -136,12 +138,39 @@ void TangentJacobian::nominal_step(int k, const double* fext) {
 // T rows are (node, axis); the columns of a thread are the tangent directions (tool l,
 // axis a) -> l * dim + a in [c0, c1), stored row-major with C = c1 - c0 columns:
 // T[(3 n + a) * C + (col - c0)]. `prev` holds T[k-1] on entry and T[k+1] on exit.
-void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur, double* __restrict prev) const {
+void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur, double* __restrict prev) {
   const int C = cols.c1 - cols.c0;
   const double dt = model_.dt();
   const double* c = model_.velocity_factor().data();
   const double* h2m = model_.h2m().data();
   const NodeKind* kind = model_.kind().data();
+  const int* si = set_.si.data();
+  const int* sj = set_.sj.data();
+  // Spring damping reads T[k] - T[k-1] of both ends: gathered before T[k-1] is overwritten,
+  // h2m_i c_s / dt ((T_j[k] - T_j[k-1]) - (T_i[k] - T_i[k-1])) on each free end.
+  double* __restrict damp = set_.damped ? cols.damp.data() : nullptr;
+  if (damp) {
+    for (int n : tan_nodes_[k]) std::fill_n(damp + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
+    for (int s : tan_springs_[k]) {
+      const int i = si[s], j = sj[s];
+      const double cs = set_.c[s] / dt;
+      if (cs == 0) continue;
+      const double hi = kind[i] == NodeKind::kFree && active(i, k) ? h2m[i] * cs : 0.0;
+      const double hj = kind[j] == NodeKind::kFree && active(j, k) ? -h2m[j] * cs : 0.0;
+      const double* ti = cur + 3 * static_cast<size_t>(i) * C;
+      const double* tj = cur + 3 * static_cast<size_t>(j) * C;
+      const double* oi = prev + 3 * static_cast<size_t>(i) * C;
+      const double* oj = prev + 3 * static_cast<size_t>(j) * C;
+      double* di = damp + 3 * static_cast<size_t>(i) * C;
+      double* dj = damp + 3 * static_cast<size_t>(j) * C;
+#pragma omp simd
+      for (int r = 0; r < 3 * C; ++r) {
+        const double w = (tj[r] - oj[r]) - (ti[r] - oi[r]);
+        di[r] += hi * w;
+        dj[r] += hj * w;
+      }
+    }
+  }
   for (int n : tan_nodes_[k]) {
     double* p = prev + 3 * static_cast<size_t>(n) * C;
     const double* q = cur + 3 * static_cast<size_t>(n) * C;
@@ -149,6 +178,11 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
       const double cp = 1.0 + c[n], cn = c[n];
 #pragma omp simd
       for (int r = 0; r < 3 * C; ++r) p[r] = cp * q[r] - cn * p[r];
+      if (damp) {
+        const double* d = damp + 3 * static_cast<size_t>(n) * C;
+#pragma omp simd
+        for (int r = 0; r < 3 * C; ++r) p[r] += d[r];
+      }
     } else {  // manipulated: T[k+1] = T[k] + dt E_l
       std::copy(q, q + 3 * C, p);
       const int l = model_.manipulated_index(n);
@@ -158,8 +192,6 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
       }
     }
   }
-  const int* si = set_.si.data();
-  const int* sj = set_.sj.data();
   const double* kk = set_.k.data();
   const double* x = xp_.data();  // x[k]
   const bool iso = set_.isotropic;  // then a and b include k
@@ -336,6 +368,7 @@ PropagationRecursion::Entry PropagationRecursion::new_entry(long q, int tool, co
 }
 
 // (3.47)-(3.49): gamma(t+dt) = gamma(t) + dt^2/m sum_j df_nj/dx_j (gamma_j - gamma_n) + (1 - dt D/m) delta(t),
+// plus, with spring damping, dt^2/m sum_j c_nj / dt (delta_j(t) - delta_n(t)),
 // gathered per node over its springs, the derivative (3.32) evaluated at positions x.
 void PropagationRecursion::propagate(std::vector<Entry>& entries, const Eigen::Matrix3Xd& x) const {
   const int N = model_.num_nodes();
@@ -344,6 +377,9 @@ void PropagationRecursion::propagate(std::vector<Entry>& entries, const Eigen::M
     J[s] = spring_derivative(x.col(model_.spring_j()[s]) - x.col(model_.spring_i()[s]), model_.rest_length()[s],
                              model_.spring_stiffness().col(s));
   std::vector<Eigen::Matrix3d> next(static_cast<size_t>(N));
+  const bool damped = model_.springs().damped;
+  const std::vector<double>& c = model_.springs().c;
+  const double dt = model_.dt();
   for (Entry& e : entries) {
     for (int n = 0; n < N; ++n) {
       if (model_.kind()[n] != NodeKind::kFree) {
@@ -356,6 +392,8 @@ void PropagationRecursion::propagate(std::vector<Entry>& entries, const Eigen::M
         // J[s] is df_{ij}/dx_j for the stored orientation; df_{ji}/dx_i is the same matrix
         // (it depends on d d^T and |d| only).
         sum += J[s] * (e.cur[j] - e.cur[n]);
+        // spring damping c_s (v_j - v_n): its coefficient of the relative velocity
+        if (damped) sum += (c[s] / dt) * ((e.cur[j] - e.prev[j]) - (e.cur[n] - e.prev[n]));
       }
       next[n] = e.cur[n] + model_.h2m()[n] * sum + model_.velocity_factor()[n] * (e.cur[n] - e.prev[n]);
     }

@@ -109,6 +109,30 @@ inline void spring_pass(const Model& model, const SpringSet& set, int rows, cons
   }
 }
 
+/// Pass 3, only for a set with spring damping: adds the dampers c_s (v_j - v_i) of the rows
+/// [0, rows), v = (x - xp) / dt, to f (on i; the opposite on j).
+inline void damping_pass(const SpringSet& set, int rows, const double* __restrict x, const double* __restrict xp,
+                         double dt, double* __restrict f) {
+  if (!set.damped) return;
+  const double inv_dt = 1.0 / dt;
+  const int* __restrict sj = set.sj.data();
+  const int* __restrict row = set.row_start.data();
+  const int* __restrict row_node = set.row_node.data();
+  const double* __restrict c = set.c.data();
+  for (int r = 0; r < rows; ++r) {
+    const int i = row_node[r];
+    for (int s = row[r]; s < row[r + 1]; ++s) {
+      const int j = sj[s];
+      const double cs = c[s] * inv_dt;
+      for (int a = 0; a < 3; ++a) {
+        const double fa = cs * ((x[3 * j + a] - xp[3 * j + a]) - (x[3 * i + a] - xp[3 * i + a]));
+        f[3 * i + a] += fa;
+        f[3 * j + a] -= fa;
+      }
+    }
+  }
+}
+
 /// Integration (3.3)/(4.6) of the nodes list[0..count) (all nodes 0..count if list is
 /// null). kInPlace: x <- x[k+1], x_prev <- x[k] (buffers keep their roles, as Data needs
 /// for stable views); otherwise only x_prev <- x[k+1] and the caller swaps the buffers,

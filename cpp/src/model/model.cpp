@@ -49,6 +49,15 @@ void check_params(const Mesh& mesh, const ModelParams& p) {
                     "params.spring_stiffness of spring ", s, " must be > 0 N/m on every axis");
   }
   MSM_CHECK_ARG(std::isfinite(p.damping) && p.damping >= 0, "params.damping must be >= 0 N s/m, got ", p.damping);
+  MSM_CHECK_ARG(std::isfinite(p.spring_damping) && p.spring_damping >= 0,
+                "params.spring_damping must be >= 0 N s/m, got ", p.spring_damping);
+  if (p.spring_dampings.size()) {
+    MSM_CHECK_ARG(p.spring_dampings.size() == S, "params.spring_dampings: wrong size: expected ", S,
+                  " (one per spring), got ", p.spring_dampings.size());
+    for (int s = 0; s < S; ++s)
+      MSM_CHECK_ARG(std::isfinite(p.spring_dampings[s]) && p.spring_dampings[s] >= 0, "params.spring_dampings[", s,
+                    "] must be >= 0 N s/m, got ", p.spring_dampings[s]);
+  }
   MSM_CHECK_ARG(p.gravity.allFinite(), "params.gravity must be finite");
   if (p.table) {
     MSM_CHECK_ARG(std::isfinite(p.table->height), "params.table.height must be finite");
@@ -65,6 +74,10 @@ Eigen::VectorXd node_masses(const Mesh& mesh, const ModelParams& p) {
 Eigen::Matrix3Xd spring_k(const Mesh& mesh, const ModelParams& p) {
   return p.spring_stiffness.cols() ? p.spring_stiffness
                                    : Eigen::Matrix3Xd(p.stiffness.replicate(1, mesh.num_springs()));
+}
+
+Eigen::VectorXd spring_c(const Mesh& mesh, const ModelParams& p) {
+  return p.spring_dampings.size() ? p.spring_dampings : Eigen::VectorXd::Constant(mesh.num_springs(), p.spring_damping);
 }
 
 }  // namespace
@@ -104,15 +117,22 @@ StabilityReport analyse_stability(const Mesh& mesh, const ModelParams& params) {
   }
   StabilityReport r;
   r.lambda_max = lambda;
-  const double dt = params.dt, D = params.damping, m_min = m.minCoeff();
+  const double dt = params.dt, D = params.damping;
+  // The largest damping rate: Gershgorin on M^-1 (D I + the springs' damping Laplacian).
+  const Eigen::VectorXd c = spring_c(mesh, params);
+  Eigen::VectorXd row = Eigen::VectorXd::Constant(N, D);
+  for (int s = 0; s < mesh.num_springs(); ++s) {
+    row[mesh.springs(0, s)] += 2 * c[s];
+    row[mesh.springs(1, s)] += 2 * c[s];
+  }
+  const double q = (row.array() / m.array()).maxCoeff();
   r.h = dt * dt * lambda;
-  r.damping_ratio = dt * D / m_min;
+  r.damping_ratio = dt * q;
   r.h_limit = 2.0 * (2.0 - r.damping_ratio);
   r.stable = r.damping_ratio < 2.0 && r.h < r.h_limit;
-  // lambda dt^2 + 2 (D/m) dt - 4 < 0 and dt < 2 m / D.
-  const double q = D / m_min;
+  // lambda dt^2 + 2 q dt - 4 < 0 and dt < 2 / q.
   double dt_max = lambda > 0 ? (-2.0 * q + std::sqrt(4.0 * q * q + 16.0 * lambda)) / (2.0 * lambda) : 1e300;
-  if (D > 0) dt_max = std::min(dt_max, 2.0 * m_min / D);
+  if (q > 0) dt_max = std::min(dt_max, 2.0 / q);
   r.max_stable_dt = 0.9 * dt_max;
   return r;
 }
@@ -151,7 +171,7 @@ Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::v
   }
   std::vector<int> identity(static_cast<size_t>(N));
   std::iota(identity.begin(), identity.end(), 0);
-  springs_ = detail::SpringSet::build(mesh_, spring_k(mesh_, params_), identity);
+  springs_ = detail::SpringSet::build(mesh_, spring_k(mesh_, params_), spring_c(mesh_, params_), identity);
   tool_spring_start_.assign(manipulated_.size() + 1, 0);
   for (size_t l = 0; l < manipulated_.size(); ++l) {
     for (int sp = 0; sp < mesh_.num_springs(); ++sp)
@@ -178,8 +198,15 @@ Eigen::Matrix3Xd Model::mesh_spring_stiffness() const {
   return k;
 }
 
+Eigen::VectorXd Model::mesh_spring_damping() const {
+  Eigen::VectorXd c(num_springs());
+  for (int s = 0; s < num_springs(); ++s) c[springs_.mesh_index[s]] = springs_.c[s];
+  return c;
+}
+
 namespace detail {
-SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, const std::vector<int>& rank) {
+SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, const Eigen::VectorXd& c_mesh,
+                           const std::vector<int>& rank) {
   const int N = mesh.num_nodes(), S = mesh.num_springs();
   SpringSet set;
   // Row of a spring: its lower-ranked end; within a row, by the other end's rank.
@@ -199,6 +226,7 @@ SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, con
   set.sj.resize(static_cast<size_t>(S));
   set.l0.resize(static_cast<size_t>(S));
   set.k.resize(3, S);
+  set.c.resize(static_cast<size_t>(S));
   set.row_node.resize(static_cast<size_t>(N));
   for (int n = 0; n < N; ++n) set.row_node[rank[n]] = n;
   set.row_start.assign(static_cast<size_t>(N) + 1, 0);
@@ -209,6 +237,8 @@ SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, con
     set.sj[s] = j;
     set.l0[s] = spring_length(mesh.nodes.data(), i, j);
     set.k.col(s) = k_mesh.col(m);
+    set.c[s] = c_mesh[m];
+    set.damped = set.damped || set.c[s] > 0;
     set.isotropic = set.isotropic && set.k(0, s) == set.k(1, s) && set.k(1, s) == set.k(2, s);
     ++set.row_start[rank[i] + 1];
   }
@@ -292,6 +322,8 @@ void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen
   check_tool_springs(model, data, u);
   detail::spring_pass(model, model.springs(), model.num_nodes(), data.x.data(), data.force.data(), data.geometry,
                       false);
+  detail::damping_pass(model.springs(), model.num_nodes(), data.x.data(), data.x_prev.data(), model.dt(),
+                       data.force.data());
   detail::integrate<true>(model, data.x.data(), data.x_prev.data(), data.force.data(),
                           data.external_force().data(), u.data(), u.outerStride(), data.contact.data(), nullptr,
                           model.num_nodes());
@@ -351,7 +383,8 @@ double max_stretch_ratio(const Model& model, const Eigen::Ref<const Eigen::Matri
 }
 
 Eigen::Matrix3Xd reaction_forces(const Model& model, const Data& data) {
-  const Eigen::Matrix3Xd f = spring_forces(model, data.x);
+  Eigen::Matrix3Xd f = spring_forces(model, data.x);
+  detail::damping_pass(model.springs(), model.num_nodes(), data.x.data(), data.x_prev.data(), model.dt(), f.data());
   Eigen::Matrix3Xd r(3, model.num_manipulated());
   for (int l = 0; l < model.num_manipulated(); ++l) r.col(l) = f.col(model.manipulated()[l]);
   return r;

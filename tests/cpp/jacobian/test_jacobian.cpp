@@ -34,21 +34,39 @@ PropagationRecursion drive(const Scene& s, Data& data, int periods, double ampli
   return rec;
 }
 
-Scene chain_scene() {
-  return {Model(make_chain(15, 0.14), ModelParams{}, {0, 14}), {4, 7, 10}, 10};
+/// The thesis's parameters with part of the absolute damping moved into the springs (on
+/// the relative velocity of their ends), per spring: c varies so that a per-spring mix-up
+/// would show.
+ModelParams spring_damped(const Mesh& mesh) {
+  ModelParams p;
+  p.damping = 0.05;
+  p.spring_dampings.resize(mesh.num_springs());
+  for (int s = 0; s < mesh.num_springs(); ++s) p.spring_dampings[s] = 0.002 + 0.001 * std::sin(0.7 * s);
+  return p;
 }
-Scene disc_scene() {
+
+Scene chain_scene(bool damped) {
+  const Mesh m = make_chain(15, 0.14);
+  return {Model(m, damped ? spring_damped(m) : ModelParams{}, std::vector<int>{0, 14}), {4, 7, 10}, 10};
+}
+Scene disc_scene(bool damped) {
   const Mesh m = make_disc(0.1, 120);
   std::vector<int> tools = {nearest_node(m, {0.1, 0, 0}), nearest_node(m, {-0.05, 0.0866, 0}),
                             nearest_node(m, {-0.05, -0.0866, 0})};
   std::vector<int> feats = {nearest_node(m, {0.03, 0.02, 0}), nearest_node(m, {-0.04, 0.0, 0}),
                             nearest_node(m, {0.0, -0.06, 0})};
-  return {Model(m, ModelParams{}, tools), feats, 20};
+  return {Model(m, damped ? spring_damped(m) : ModelParams{}, tools), feats, 20};
 }
-Scene block_scene() {
+Scene block_scene(bool damped) {
   const test::BlockScene b = test::block_scene();
-  return {Model(b.mesh, ModelParams{}, b.tools), b.features, 20};
+  return {Model(b.mesh, damped ? spring_damped(b.mesh) : ModelParams{}, b.tools), b.features, 20};
 }
+Scene chain_scene() { return chain_scene(false); }
+Scene disc_scene() { return disc_scene(false); }
+Scene block_scene() { return block_scene(false); }
+Scene chain_damped() { return chain_scene(true); }
+Scene disc_damped() { return disc_scene(true); }
+Scene block_damped() { return block_scene(true); }
 
 struct Case {
   const char* name;
@@ -98,11 +116,14 @@ TEST_P(ThreeMethods, AgreeInADeformedMovingState) {
 
 INSTANTIATE_TEST_SUITE_P(Meshes, ThreeMethods,
                          ::testing::Values(Case{"chain1D", chain_scene, 1}, Case{"disc2D", disc_scene, 2},
-                                           Case{"block3D", block_scene, 3}),
+                                           Case{"block3D", block_scene, 3},
+                                           Case{"chain1D_spring_damped", chain_damped, 1},
+                                           Case{"disc2D_spring_damped", disc_damped, 2},
+                                           Case{"block3D_spring_damped", block_damped, 3}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Recursion, BGapIsFirstOrderInTheDeformation) {
-  for (Scene (*make)() : {disc_scene, block_scene}) {
+  for (Scene (*make)() : {static_cast<Scene (*)()>(disc_scene), static_cast<Scene (*)()>(block_scene)}) {
     double gap[2];
     for (int k = 0; k < 2; ++k) {
       const Scene s = make();

@@ -113,6 +113,56 @@ TEST(Model, UndampedFreeMotionConservesMomentumAndEnergy) {
   EXPECT_NEAR(first, last, 0.005 * e0);
 }
 
+TEST(Model, SpringDampingSparesRigidTranslationAndDampsTheRelativeMotionAtRateCOverM) {
+  // Two free nodes, one spring (k, c), no absolute damping: the centre of mass keeps its
+  // velocity; the stretch obeys (m / 2) r'' = -k r - c r', an envelope exp(-c t / m).
+  const Mesh m = make_chain(2, 0.01);
+  ModelParams p;
+  p.damping = 0;
+  p.spring_damping = 0.02;
+  p.dt = 1e-5;
+  const Model model(m, p);
+  Data d(model);
+  Eigen::Matrix3Xd x = d.x;
+  x(0, 1) += 1e-3;  // stretched 1 mm
+  Eigen::Matrix3Xd xp = x;
+  xp.row(0).array() -= 0.01 * p.dt;  // and all moving at 1 cm/s
+  d.set_state(x, xp);
+  // Successive peaks of the stretch r = x1 - x0 - l0 decay by exp(-(c / m) dt_peaks).
+  std::vector<std::pair<double, double>> peaks;  // (time, stretch)
+  double r_prev2 = 0, r_prev = 1e-3;
+  for (int k = 1; k <= 10000 && peaks.size() < 3; ++k) {  // period 23 ms = 2300 steps
+    step(model, d, no_tools());
+    const double r = d.x(0, 1) - d.x(0, 0) - 0.01;
+    if (k > 1 && r_prev > r_prev2 && r_prev > r) peaks.emplace_back((k - 1) * p.dt, r_prev);
+    r_prev2 = r_prev;
+    r_prev = r;
+  }
+  ASSERT_EQ(peaks.size(), 3u);
+  for (int i = 0; i < 2; ++i) {
+    const double ratio = peaks[i + 1].second / peaks[i].second;
+    const double expected = std::exp(-p.spring_damping / p.mass * (peaks[i + 1].first - peaks[i].first));
+    EXPECT_NEAR(ratio, expected, 0.01 * expected);
+  }
+  const Eigen::Matrix3Xd v = velocities(model, d);
+  EXPECT_NEAR(v.row(0).mean(), 0.01, 1e-9);  // the translation is not damped (round-off of x / dt)
+}
+
+TEST(Model, SpringDampingEntersTheStabilityBound) {
+  const Mesh m = test::small_block(120);
+  ModelParams p;  // stable at dt = 1.5 ms with D = 0.13 N s/m alone
+  EXPECT_TRUE(analyse_stability(m, p).stable);
+  p.spring_damping = 0.05;  // 2 x (~12 springs) x c / m: dt q far above 2
+  const StabilityReport r = analyse_stability(m, p);
+  EXPECT_FALSE(r.stable);
+  EXPECT_GT(r.damping_ratio, 2.0);
+  test::expect_throw_with<std::invalid_argument>([&] { Model(m, p); }, {"unstable", "largest stable dt"});
+  p.dt = r.max_stable_dt;
+  EXPECT_NO_THROW(Model(m, p));
+  p.spring_damping = -1;
+  test::expect_throw_with<std::invalid_argument>([&] { analyse_stability(m, p); }, {"params.spring_damping"});
+}
+
 TEST(Model, FreeFallFollowsTheSchemesClosedForm) {
   const Mesh m = make_chain(3, 0.1);
   ModelParams p;

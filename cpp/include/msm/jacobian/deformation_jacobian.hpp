@@ -64,9 +64,10 @@ class TangentJacobian {
   struct Columns {  ///< a thread's share of the tangent columns, with its own buffers
     int c0 = 0, c1 = 0;
     std::vector<double> t0, t1;  ///< T[k] and T[k-1], rows (node, axis), (c1 - c0) columns
+    std::vector<double> damp;    ///< spring damping's part of T[k+1] (only with spring damping)
   };
   void nominal_step(int k, const double* fext);
-  void tangent_step(int k, Columns& cols, double* cur, double* prev) const;
+  void tangent_step(int k, Columns& cols, double* cur, double* prev);
   bool active(int n, int k) const;
 
   const Model& model_;

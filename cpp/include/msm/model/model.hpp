@@ -2,11 +2,15 @@
 /// @file The mass-spring model (MSM) of thesis ch. 3: immutable Model, mutable Data.
 ///
 /// Dynamics (3.1)-(3.4) with the constraint/external forces of (4.5)-(4.6):
-///   free node:         x[k+1] = x[k] + (1 - dt D/m)(x[k] - x[k-1]) + dt^2/m (f_s(x[k]) + f_e + m g)
+///   free node:         x[k+1] = x[k] + (1 - dt D/m)(x[k] - x[k-1]) + dt^2/m (f_s(x[k]) + f_d + f_e + m g)
 ///   manipulated node:  x[k+1] = x[k] + dt u          (kinematic, driven by the tool velocity)
 ///   fixed node:        x[k+1] = x[k]
 /// Spring force (3.2) on node i from spring (i, j): f = K_ij (1 - l0/L) d, d = x_j - x_i,
-/// L = |d|, K_ij = diag(kx, ky, kz).
+/// L = |d|, K_ij = diag(kx, ky, kz). Spring damping (beside the thesis's absolute D, issue
+/// "An honest simulated world"; the thesis's future work 6.2.1.1): on node i from spring
+/// (i, j), f_d = c_ij (v_j - v_i) with v = (x[k] - x[k-1]) / dt, on the whole relative
+/// velocity (linear in the state, so the tangent and the recursion carry it exactly; it also
+/// resists rigid rotations, a little, unlike a dashpot along the spring).
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
@@ -37,13 +41,17 @@ struct SpringSet {
   std::vector<int> si, sj;         ///< ends of each spring, node indices
   std::vector<double> l0;          ///< rest lengths, m
   Eigen::Matrix3Xd k;              ///< (kx, ky, kz) per spring, N/m
+  std::vector<double> c;           ///< spring damping per spring, N s/m
+  bool damped = false;             ///< some spring has c > 0 (else the damping pass is skipped)
   std::vector<int> mesh_index;     ///< index of each spring in mesh().springs
   std::vector<int> row_node;       ///< node of each row (all nodes, in rank order)
   std::vector<int> row_start;      ///< springs of row r: [row_start[r], row_start[r + 1])
   bool isotropic = true;           ///< kx == ky == kz for every spring
 
-  /// Springs of `mesh` with stiffness `k_mesh` (3 x S, mesh order), nodes ranked by `rank`.
-  static SpringSet build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, const std::vector<int>& rank);
+  /// Springs of `mesh` with stiffness `k_mesh` (3 x S) and damping `c_mesh` (S), mesh order,
+  /// nodes ranked by `rank`.
+  static SpringSet build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, const Eigen::VectorXd& c_mesh,
+                         const std::vector<int>& rank);
 };
 }  // namespace detail
 
@@ -62,7 +70,9 @@ struct ModelParams {
   Eigen::VectorXd masses;                                ///< optional per-node masses (N), kg
   Eigen::Vector3d stiffness = Eigen::Vector3d::Constant(13.0);  ///< (kx, ky, kz) of every spring, N/m
   Eigen::Matrix3Xd spring_stiffness;                     ///< optional per-spring (kx, ky, kz), 3 x S, N/m
-  double damping = 0.13;                                 ///< D_v, N s/m
+  double damping = 0.13;                                 ///< D_v, N s/m (absolute)
+  double spring_damping = 0.0;                           ///< c of every spring (relative velocity), N s/m
+  Eigen::VectorXd spring_dampings;                       ///< optional per-spring c (S, mesh order), N s/m
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();     ///< m/s^2, world frame
   std::optional<TablePlane> table;                       ///< optional support plane
   double max_stretch = 10.0;  ///< divergence guard: a spring longer than max_stretch * l0 raises
@@ -78,13 +88,15 @@ struct ModelParams {
 /// Damping rule (4.4): D = 2 sqrt(m k_max), N s/m.
 double critical_damping(double mass, double k_max);
 
-/// The explicit scheme's linear stability at the rest state. With c = 1 - dt D/m and
-/// h = dt^2 lambda_max(M^-1 K), the recurrence is stable iff |c| < 1 and h < 2 (1 + c).
+/// The explicit scheme's linear stability at the rest state. With c = 1 - dt q and
+/// h = dt^2 lambda_max(M^-1 K), the recurrence is stable iff |c| < 1 and h < 2 (1 + c); q is
+/// the largest damping rate, bounded by Gershgorin: max over nodes (D + 2 sum of its springs'
+/// c) / m (D / m_min without spring damping).
 struct StabilityReport {
   double lambda_max = 0;      ///< largest eigenvalue of M^-1 K at rest, 1/s^2
   double h = 0;               ///< dt^2 lambda_max (worst node)
   double h_limit = 0;         ///< 2 (1 + c) for the worst node
-  double damping_ratio = 0;   ///< max dt D / m over nodes (must be < 2)
+  double damping_ratio = 0;   ///< dt q, q the largest damping rate (must be < 2)
   double max_stable_dt = 0;   ///< largest dt meeting both conditions with a 10 % margin, s
   bool stable = false;
 };
@@ -128,6 +140,8 @@ class Model {
   const std::vector<int>& spring_mesh_index() const { return springs_.mesh_index; }
   /// Per-spring stiffness in mesh().springs order, 3 x S, N/m.
   Eigen::Matrix3Xd mesh_spring_stiffness() const;
+  /// Per-spring damping in mesh().springs order, S, N s/m.
+  Eigen::VectorXd mesh_spring_damping() const;
   /// True when every spring has kx == ky == kz (the kernels' fast path).
   bool isotropic() const { return springs_.isotropic; }
   const Eigen::VectorXd& mass() const { return mass_; }            ///< N, kg
@@ -203,8 +217,8 @@ double kinetic_energy(const Model& model, const Data& data);
 double elastic_energy(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x);
 /// Largest L / l0 over springs.
 double max_stretch_ratio(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x);
-/// Force the object exerts on each tool, 3 x M, N: the sum of the spring forces on each
-/// manipulated node (what a force sensor between tool and object reads, in world axes).
+/// Force the object exerts on each tool, 3 x M, N: the sum of the spring forces (and spring
+/// dampers) on each manipulated node (what a force sensor between tool and object reads, in world axes).
 Eigen::Matrix3Xd reaction_forces(const Model& model, const Data& data);
 
 }  // namespace msm
