@@ -41,7 +41,9 @@ from . import _core
 
 SUMMARY_FIELDS = ["converged", "end_reason", "time_to_converge_s", "initial_error_m", "final_error_m",
                   "max_tool_speed_mps", "max_reaction_force_N", "max_stretch_ratio", "final_stretch_ratio",
-                  "periods", "lost_measurements", "wall_time_s", "realtime_factor"]
+                  "periods", "lost_measurements", "saturated_periods", "held_periods", "halted_periods",
+                  "max_twin_error_m", "final_twin_error_m", "mean_prediction_error_m", "wall_time_s",
+                  "realtime_factor"]
 
 
 class _StrictLoader(yaml.SafeLoader):

@@ -14,6 +14,8 @@ import msmpy
 from conftest import small_cell_config
 from msmpy import sweep
 
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
 
 @pytest.fixture
 def small_sweep(tmp_path):
@@ -136,3 +138,17 @@ def test_settle_time_and_error_during():
     assert np.isnan(study.settle_time({"time": t, "error": np.full_like(t, 5e-3)}, 30.0))
     assert study.error_during({"time": t, "error": e}, 5.0, 30.0) == 5e-3
     assert np.isnan(study.error_during({"time": t[t < 20], "error": e[t < 20]}, 5.0, 30.0))  # stopped early
+
+
+def test_a_sweep_over_seeds_changes_the_sensors_draw():
+    # The base is written out in full before the swept values are applied: the sensor's seed
+    # must follow the top-level seed unless set on its own (a bug once made every seed of a
+    # sweep draw the same noise).
+    from msmpy.sweep import make_config
+    base = msmpy.load_config(os.path.join(ROOT, "examples", "default.yaml")).to_yaml()
+    for seed in (2, 7):
+        c = msmpy.parse_config(make_config(base, {"seed": seed}))
+        assert c.sensor.seed == seed and c["sensor.seed"] is None  # not written: it follows seed
+    own = msmpy.parse_config(make_config(base, {"seed": 7, "sensor.seed": 3}))
+    assert own.sensor.seed == 3 and int(own["seed"]) == 7
+    assert msmpy.parse_config(own.to_yaml()).sensor.seed == 3

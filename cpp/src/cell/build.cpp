@@ -66,6 +66,8 @@ ModelParams scaled(const MsmConfig& m) {
   ModelParams p = m.params;
   p.stiffness *= m.stiffness_factor;
   p.damping *= m.damping_factor;
+  p.spring_damping *= m.damping_factor;
+  p.spring_dampings *= m.damping_factor;
   return p;
 }
 
@@ -116,6 +118,20 @@ void add_controllers(ControllerRegistry& r) {
         }
       },
       "tool l driven by the error of feature point l, (4.8)");
+  r.add(
+      "nearest_p",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        PidOptions p;
+        p.kp = c.pid.kp;
+        p.period = ctx.clock.period();
+        p.dim = ctx.model->dim();
+        const Mesh& mesh = ctx.model->mesh();
+        Eigen::Matrix3Xd tools(3, ctx.num_tools), features(3, ctx.num_points);
+        for (int l = 0; l < ctx.num_tools; ++l) tools.col(l) = mesh.nodes.col(ctx.model->manipulated()[l]);
+        for (int q = 0; q < ctx.num_points; ++q) features.col(q) = mesh.nodes.col(ctx.model_features[q]);
+        return std::make_shared<PidController>(ctx.num_tools, ctx.num_points, p, nearest_features(tools, features));
+      },
+      "naive P law: each tool moves along the error of the feature point nearest to it (gain controller.kp)");
 }
 
 void add_features(FeatureRegistry& r) {

@@ -157,8 +157,8 @@ Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const 
 
 /// The MSM-only keys of the plant, which physics fem does not read.
 const std::vector<std::string>& msm_only_keys() {
-  static const std::vector<std::string> k{"mass", "stiffness", "damping", "max_stretch", "stiffness_factor",
-                                          "damping_factor"};
+  static const std::vector<std::string> k{"mass", "stiffness", "damping", "spring_damping", "max_stretch",
+                                          "stiffness_factor", "damping_factor"};
   return k;
 }
 const std::vector<std::string>& fem_only_keys() {
@@ -188,6 +188,8 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   keys.push_back(k);
   keys.push_back(number("damping", [p](CellConfig& c) -> double& { return p(c).damping; }, 0, INFINITY, false, "N s/m",
                         "absolute damping D_v of (3.1)"));
+  keys.push_back(number("spring_damping", [p](CellConfig& c) -> double& { return p(c).spring_damping; }, 0, INFINITY,
+                        false, "N s/m", "damping of every spring on its ends' relative velocity, c (v_j - v_i)"));
   keys.push_back(vec3("gravity", [p](CellConfig& c) -> Eigen::Vector3d& { return p(c).gravity; }, "m/s^2",
                       "gravity, world frame"));
   Key t{"table", "{height, friction}", "m, -", "friction >= 0 (msm: <= 1)",
@@ -211,7 +213,7 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   keys.push_back(number("stiffness_factor", [m](CellConfig& c) -> double& { return (c.*m).stiffness_factor; }, 0,
                         INFINITY, true, "", "multiplies the stiffness (robustness studies)"));
   keys.push_back(number("damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY,
-                        true, "", "multiplies the damping"));
+                        true, "", "multiplies the damping (absolute and spring)"));
   if (!plant) return keys;
   const auto mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
   keys.push_back(number("young", [mat](CellConfig& c) -> double& { return mat(c).young; }, 0, INFINITY, true, "Pa",
@@ -513,7 +515,7 @@ const std::vector<Section>& schema() {
                                100000, "estimators: periods of each exploratory motion"));
       k.keys.push_back(integer("explore_settle", [est](CellConfig& c) -> int& { return est(c).explore_settle; }, 1,
                                100000, "estimators: still periods around each exploratory motion"));
-      k.keys.push_back(number("kp", [](CellConfig& c) -> double& { return c.pid.kp; }, 0, INFINITY, false, "1/s", "pid"));
+      k.keys.push_back(number("kp", [](CellConfig& c) -> double& { return c.pid.kp; }, 0, INFINITY, false, "1/s", "pid, nearest_p"));
       k.keys.push_back(number("ki", [](CellConfig& c) -> double& { return c.pid.ki; }, 0, INFINITY, false, "1/s^2", "pid"));
       k.keys.push_back(number("kd", [](CellConfig& c) -> double& { return c.pid.kd; }, 0, INFINITY, false, "", "pid"));
       s.push_back(k);
@@ -539,6 +541,9 @@ const std::vector<Section>& schema() {
         if (r.has("seed")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));
       };
       seed.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.sensor.seed; };
+      // Written only when it is not the top-level seed's: a written config whose top-level
+      // seed is changed (a sweep over seeds) must change the sensor's draw too.
+      seed.present = [](const CellConfig& c) { return c.sensor.seed != c.seed; };
       t.keys.push_back(seed);
       s.push_back(t);
     }

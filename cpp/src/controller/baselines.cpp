@@ -142,12 +142,30 @@ void EstimatedJacobianController::applied(const Eigen::Ref<const Eigen::Matrix3X
   for (int l = 0; l < M_; ++l) q_.segment(o_.dim * l, o_.dim) += u.col(l).head(o_.dim) * o_.period;
 }
 
-PidController::PidController(int num_tools, int num_features, PidOptions options)
-    : M_(num_tools), Q_(num_features), o_(options) {
-  MSM_CHECK_ARG(M_ == Q_, "controller.type pid drives tool l with feature l: needs M = Q, got M = ", M_, ", Q = ", Q_);
+PidController::PidController(int num_tools, int num_features, PidOptions options, std::vector<int> feature_of_tool)
+    : M_(num_tools), Q_(num_features), o_(options), feature_of_tool_(std::move(feature_of_tool)),
+      name_(feature_of_tool_.empty() ? "pid" : "nearest_p") {
+  if (feature_of_tool_.empty()) {
+    MSM_CHECK_ARG(M_ == Q_, "controller.type pid drives tool l with feature l: needs M = Q, got M = ", M_, ", Q = ", Q_);
+    for (int l = 0; l < M_; ++l) feature_of_tool_.push_back(l);
+  }
+  MSM_CHECK_ARG(static_cast<int>(feature_of_tool_.size()) == M_, "pid: ", feature_of_tool_.size(),
+                " feature assignments for ", M_, " tools");
+  for (int q : feature_of_tool_) MSM_CHECK_ARG(q >= 0 && q < Q_, "pid: feature ", q, " out of range [0, ", Q_, ")");
   MSM_CHECK_ARG(o_.period > 0, "pid: period must be > 0 s");
   MSM_CHECK_ARG(o_.dim == 2 || o_.dim == 3, "pid: dim must be 2 or 3, got ", o_.dim);
   integral_ = Eigen::Matrix3Xd::Zero(3, Q_);
+}
+
+std::vector<int> nearest_features(const Eigen::Matrix3Xd& tools, const Eigen::Matrix3Xd& features) {
+  MSM_CHECK_ARG(features.cols() > 0, "nearest_features: no feature point");
+  std::vector<int> out;
+  for (Eigen::Index l = 0; l < tools.cols(); ++l) {
+    Eigen::Index q;
+    (features.colwise() - tools.col(l)).colwise().squaredNorm().minCoeff(&q);
+    out.push_back(static_cast<int>(q));
+  }
+  return out;
 }
 
 Eigen::Matrix3Xd PidController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
@@ -160,7 +178,10 @@ Eigen::Matrix3Xd PidController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   integral_ += e * o_.period;
   e_prev_ = e;
   has_prev_ = true;
-  return -(o_.kp * e + o_.kd * de + o_.ki * integral_);
+  const Eigen::Matrix3Xd per_feature = -(o_.kp * e + o_.kd * de + o_.ki * integral_);
+  Eigen::Matrix3Xd u(3, M_);
+  for (int l = 0; l < M_; ++l) u.col(l) = per_feature.col(feature_of_tool_[l]);
+  return u;
 }
 
 }  // namespace msm

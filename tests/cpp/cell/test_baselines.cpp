@@ -124,6 +124,30 @@ TEST(Baselines, PidNeedsOneToolPerFeatureAndConvergesNearTheTool) {
   EXPECT_TRUE(s.converged) << s.end_reason;
 }
 
+TEST(Baselines, NearestPDrivesEachToolByTheFeatureNearestToIt) {
+  // Assignment: tools (0,0), (1,0), (0.1,1) and features (1.1,0), (0,0.9): each tool takes
+  // its nearest feature, a feature may drive two tools.
+  Eigen::Matrix3Xd tools(3, 3), features(3, 2);
+  tools << 0, 1, 0.1, 0, 0, 1, 0, 0, 0;
+  features << 1.1, 0, 0, 0.9, 0, 0;
+  EXPECT_EQ(nearest_features(tools, features), (std::vector<int>{1, 0, 1}));
+  PidOptions o;
+  o.kp = 2;
+  PidController p(3, 2, o, nearest_features(tools, features));
+  EXPECT_EQ(p.name(), "nearest_p");
+  Eigen::VectorXd s(6), s_star = Eigen::VectorXd::Zero(6);
+  s << 1, 2, 3, 4, 5, 6;
+  const ModelTwin twin(std::make_shared<const Model>(make_chain(4, 0.03), ModelParams{}, std::vector<int>{0, 1, 2}),
+                       ControlClock(ModelParams{}.dt, 20, 1, 1));
+  const Eigen::Matrix3Xd u = p.update(s, s_star, twin, 0);  // (the P law reads no twin)
+  EXPECT_EQ(u.col(0), Eigen::Vector3d(-8, -10, -12));
+  EXPECT_EQ(u.col(1), Eigen::Vector3d(-2, -4, -6));
+  EXPECT_EQ(u.col(2), Eigen::Vector3d(-8, -10, -12));
+  // In the small cell (tools next to the features) it converges.
+  const RunSummary r = run(small("nearest_p"));
+  EXPECT_TRUE(r.converged) << r.end_reason;
+}
+
 TEST(Baselines, PaWithAFiniteDifferenceModelJacobianMatchesPa) {
   const RunSummary pa = run(small("pa")), fd = run(small("pa_fd"));
   EXPECT_EQ(fd.controller, "pa_fd");

@@ -102,8 +102,10 @@ struct PidOptions {
 
 class PidController : public Controller {
  public:
-  PidController(int num_tools, int num_features, PidOptions options);
-  std::string name() const override { return "pid"; }
+  /// `feature_of_tool`: the feature point whose error drives each tool (M entries); empty:
+  /// tool l by feature l (needs M = Q).
+  PidController(int num_tools, int num_features, PidOptions options, std::vector<int> feature_of_tool = {});
+  std::string name() const override { return name_; }
   int num_tools() const override { return M_; }
   int dimension() const override { return o_.dim * Q_; }
   Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
@@ -113,8 +115,14 @@ class PidController : public Controller {
  private:
   int M_, Q_;
   PidOptions o_;
+  std::vector<int> feature_of_tool_;
+  std::string name_;
   Eigen::Matrix3Xd integral_, e_prev_;
   bool has_prev_ = false;
 };
+
+/// For each tool, the feature point nearest to it (3 x M tool points, 3 x Q feature points):
+/// the naive law's assignment ("nearest_p": each tool moves along its nearest feature's error).
+std::vector<int> nearest_features(const Eigen::Matrix3Xd& tools, const Eigen::Matrix3Xd& features);
 
 }  // namespace msm
