@@ -226,6 +226,44 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
   return ControlClock(dt, c.clock.rho, model_sub, plant_sub);
 }
 
+namespace {
+
+/// identify.enabled: the excitation through the cell's robot and sensor (as on a real cell),
+/// then the fit of the twin's model to the measured markers.
+IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
+  MSM_CHECK_ARG(c.identify.speed <= c.safety.max_speed, "identify.speed = ", c.identify.speed,
+                " m/s exceeds tools.max_speed = ", c.safety.max_speed, " m/s");
+  const ControlClock& clock = cell.clock;
+  const Model& model = cell.stages.twin->model();
+  const std::vector<Eigen::Matrix3Xd> u = excitation_commands(
+      model.num_manipulated(), c.identify.speed, c.identify.periods, c.identify.settle_periods, clock.period(),
+      model.dim());
+  Robot& robot = *cell.stages.robot;
+  Sensor& sensor = *cell.stages.sensor;
+  std::vector<Eigen::Matrix3Xd> measured;
+  double t = 0;
+  const auto measure = [&](size_t k) {
+    const Measurement m = sensor.acquire(t);
+    MSM_CHECK_ARG(m.valid && m.markers.allFinite(), "identify: the measurement of period ", k,
+                  " was lost; the excitation needs every period (sensor.dropout 0 during it)");
+    measured.push_back(m.markers);
+  };
+  measure(0);
+  for (size_t k = 0; k < u.size(); ++k) {
+    robot.send(u[k], t);
+    cell.world->advance();
+    t += clock.period();
+    measure(k + 1);
+  }
+  robot.send(Eigen::Matrix3Xd::Zero(3, model.num_manipulated()), t);
+  IdentifyOptions o = c.identify.options;
+  o.settle = model.params().gravity.squaredNorm() > 0 ? c.plant.settle : 0.0;
+  return identify_dynamics(model.mesh(), model.params(), model.manipulated(), model.fixed(), cell.model_features,
+                           clock.period(), clock.model_steps(), u, measured, o);
+}
+
+}  // namespace
+
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
   MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
@@ -329,6 +367,17 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   } else {
     cell.target = teach_by_showing(*plant, c.target.motions, c.target.settle, clock.period());
     cell.world->reset();
+  }
+  if (c.identify.enabled) {
+    const IdentificationResult fit = identify_on_cell(cell, c);
+    CellConfig identified = c;
+    identified.identify.enabled = false;
+    identified.model.params = fit.params;
+    identified.model.stiffness_factor = identified.model.damping_factor = 1.0;
+    plant->reset();  // the excitation brought every tool back; the object back to its rest
+    Cell out = build_cell(identified, plant);
+    out.identification = fit;
+    return out;
   }
   return cell;
 }

@@ -586,6 +586,28 @@ const std::vector<Section>& schema() {
       s.push_back(t);
     }
     {
+      const auto o = [](CellConfig& c) -> IdentifyOptions& { return c.identify.options; };
+      s.push_back({"identify", "identification of the model's stiffness and dampings from a short excitation of the "
+                   "tools before servoing (the model, twin and controller are then built with the fit)", {
+          boolean("enabled", [](CellConfig& c) -> bool& { return c.identify.enabled; }, "run the identification"),
+          number("speed", [](CellConfig& c) -> double& { return c.identify.speed; }, 0, SafetyOptions::kHardSpeedCap,
+                 true, "m/s", "peak speed of each tool axis's sine (axis i: i + 1 cycles over the excitation)"),
+          integer("periods", [](CellConfig& c) -> int& { return c.identify.periods; }, 1, 100000,
+                  "periods of excitation (every tool back at its start at the end)"),
+          integer("settle_periods", [](CellConfig& c) -> int& { return c.identify.settle_periods; }, 0, 100000,
+                  "still periods after the excitation (the relaxation is fitted too)"),
+          boolean("fit_stiffness", [o](CellConfig& c) -> bool& { return o(c).fit_stiffness; },
+                  "fit a factor on the model's stiffness"),
+          boolean("fit_damping", [o](CellConfig& c) -> bool& { return o(c).fit_damping; },
+                  "fit the absolute damping D"),
+          boolean("fit_spring_damping", [o](CellConfig& c) -> bool& { return o(c).fit_spring_damping; },
+                  "fit the spring damping c"),
+          integer("max_iterations", [o](CellConfig& c) -> int& { return o(c).max_iterations; }, 1, 1000,
+                  "Levenberg-Marquardt iterations"),
+          number("one_period_weight", [o](CellConfig& c) -> double& { return o(c).one_period_weight; }, 0, INFINITY,
+                 false, "", "weight of the one-period motion residuals beside the trajectory's")}, {}});
+    }
+    {
       const auto o = [](CellConfig& c) -> RunOptions& { return c.run; };
       s.push_back({"run", "stop criteria and logging", {
           number("duration", [o](CellConfig& c) -> double& { return o(c).duration; }, 0, INFINITY, true, "s", "time limit"),

@@ -176,12 +176,31 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
                     : "external",
                 cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(config.features.cols()),
                 controller.name().c_str(), run.duration);
+    if (cell.identification) {
+      const IdentificationResult& r = *cell.identification;
+      std::printf("msm_cell: identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
+                  "error %.3f -> %.3f mm, trajectory %.3f -> %.3f mm\n",
+                  r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
+                  1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before,
+                  1e3 * r.trajectory_after);
+    }
     std::fflush(stdout);
   }
   const Eigen::Matrix3Xd nodes = cell.world->plant().nodes();
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(config.features.cols()),
                  static_cast<int>(nodes.cols()), yaml);
-  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop);
+  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop);
+  if (cell.identification) {
+    const IdentificationResult& r = *cell.identification;
+    s.identified = true;
+    s.identify_one_period_before_m = r.one_period_before;
+    s.identify_one_period_after_m = r.one_period_after;
+    s.identify_trajectory_before_m = r.trajectory_before;
+    s.identify_trajectory_after_m = r.trajectory_after;
+    s.identified_stiffness = r.params.stiffness.maxCoeff();
+    s.identified_damping = r.params.damping;
+    s.identified_spring_damping = r.params.spring_damping;
+  }
   write_text_file(out_dir + "/summary.json", summary_json(s) + "\n");
   return s;
 }

@@ -252,6 +252,15 @@ std::string summary_json(const RunSummary& s) {
   j["mean_prediction_error_m"] = num(s.mean_prediction_error_m);
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
+  if (s.identified) {
+    j["identify_one_period_before_m"] = num(s.identify_one_period_before_m);
+    j["identify_one_period_after_m"] = num(s.identify_one_period_after_m);
+    j["identify_trajectory_before_m"] = num(s.identify_trajectory_before_m);
+    j["identify_trajectory_after_m"] = num(s.identify_trajectory_after_m);
+    j["identified_stiffness"] = num(s.identified_stiffness);
+    j["identified_damping"] = num(s.identified_damping);
+    j["identified_spring_damping"] = num(s.identified_spring_damping);
+  }
   return j.dump(2);
 }
 

@@ -88,3 +88,32 @@ TEST(FemCell, TheLoopClosesOnTheFemPlant) {
 
 }  // namespace
 }  // namespace msm
+
+namespace msm {
+namespace {
+
+TEST(FemCell, IdentificationBeforeServoingFitsTheTwinToTheObject) {
+  CellConfig c = small_fem();
+  c.identify.enabled = true;
+  c.identify.periods = 30;
+  c.identify.settle_periods = 10;
+  c.identify.options.max_iterations = 6;
+  c.sensor.noise = NoiseType::kNone;
+  const Cell cell = build_cell(c);
+  ASSERT_TRUE(cell.identification.has_value());
+  const IdentificationResult& r = *cell.identification;
+  // (On this 300-node cell the model's structure limits the fit: 0.61 -> 0.55 mm; on the
+  // example's 1542 nodes 4.8 -> 0.95 mm, docs/comparison.md. The fit's quality is tested
+  // against a known truth in tests/cpp/model/test_identification.cpp.)
+  EXPECT_LT(r.trajectory_after, 0.95 * r.trajectory_before);
+  // The cell's twin is built with the fit, and starts again from the settled rest.
+  EXPECT_EQ(cell.stages.twin->model().params().damping, r.params.damping);
+  EXPECT_EQ(cell.stages.twin->model().params().spring_damping, r.params.spring_damping);
+  EXPECT_LT((cell.world->tool_points() - c.tools).norm(), 1e-12);
+  CellConfig fast = c;
+  fast.identify.speed = 1.0;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(fast); }, {"identify.speed", "tools.max_speed"});
+}
+
+}  // namespace
+}  // namespace msm

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/core/registry.hpp"
+#include "msm/model/identification.hpp"
 #include "msm/model/model.hpp"
 #include "msm/sensor/marker_noise.hpp"
 #include "msm/sim/fem_plant.hpp"
@@ -46,6 +48,15 @@ struct MsmConfig {
   std::string physics = "msm";     ///< msm (params above) | fem (material below)
   FemMaterial material;            ///< physics fem: the object's material
   double settle = 1.5;             ///< physics fem: s settled under gravity before the run (its rest)
+};
+
+/// Identification of the model's dynamics before servoing (model/identification.hpp).
+struct IdentifyConfig {
+  bool enabled = false;
+  double speed = 0.02;       ///< m/s, peak of each tool axis's excitation
+  int periods = 60;          ///< periods of excitation
+  int settle_periods = 30;   ///< still periods after it (the relaxation is measured too)
+  IdentifyOptions options;   ///< what is fitted, iterations, weights
 };
 
 struct TargetConfig {
@@ -89,6 +100,7 @@ struct CellConfig {
   PidOptions pid;
   SensorOptions sensor;
   SafetyOptions safety;            ///< safety.* and tools.max_speed
+  IdentifyConfig identify;
   RunOptions run;
 
   /// The thesis's default scenario (Fig. 3.8): 3D block, M = Q = 3, dense plant, sparse model.
@@ -157,6 +169,8 @@ struct Cell {
   Mesh plant_mesh, model_mesh;
   std::vector<std::vector<int>> plant_tools;  ///< nodes each tool holds in the plant
   std::vector<int> plant_features, model_tools, model_features;
+  /// With identify.enabled: the excitation's fit, the model (twin, controller) built with it.
+  std::optional<IdentificationResult> identification;
 };
 
 /// Builds plant, world, stages and target (teaching runs on the plant). `plant`, if given,

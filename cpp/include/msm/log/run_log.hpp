@@ -59,6 +59,11 @@ struct RunSummary {
   double final_twin_error_m = std::numeric_limits<double>::quiet_NaN();
   double mean_prediction_error_m = std::numeric_limits<double>::quiet_NaN();  ///< of the one-period prediction
   double wall_time_s = 0, realtime_factor = 0;
+  /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
+  bool identified = false;
+  double identify_one_period_before_m = 0, identify_one_period_after_m = 0;
+  double identify_trajectory_before_m = 0, identify_trajectory_after_m = 0;
+  double identified_stiffness = 0, identified_damping = 0, identified_spring_damping = 0;  ///< N/m, N s/m, N s/m
 };
 
 /// Where the periods go (the HDF5 log, memory, Python).
