@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # The default scenario (thesis Fig. 3.8): the 12.5 x 12.5 x 6.25 cm block, three tools and
 # three feature points on the top face (M = Q = 3), a dense plant (7710 nodes, m = 0.07 g,
 # k = 8 N/m, D = 0.05 N s/m, sub-stepped for stability) controlled with the sparse model

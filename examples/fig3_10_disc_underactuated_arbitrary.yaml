@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.10: under-actuated planar disc (256 nodes), M = 5 tools on the rim, Q = 9 feature
 # points, arbitrary targets: the error ends in a non-zero local minimum.
 scenario: fig3_10_disc_underactuated_arbitrary

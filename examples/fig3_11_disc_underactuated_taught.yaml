@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.11: the same under-actuated disc with targets taught by showing (the tools stretch
 # the disc for 1 s, it settles, the feature positions become the targets): converges.
 scenario: fig3_11_disc_underactuated_taught

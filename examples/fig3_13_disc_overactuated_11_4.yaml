@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.13: over-actuated disc, M = 11 tools on the rim, Q = 4 features on one side: converges.
 # A (8 x 22) has singular values down to ~1e-5 (tools far from every feature): the damped
 # pseudo-inverse (mu = 0.005) keeps those directions from dominating; with mu = 0 the tools

@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.14: disc, Q = 5 features expanded by 4 mm with M = 9 tools: converges; more tools
 # give less stretch (compare max_stretch_ratio of the 5- and 9-tool runs).
 scenario: fig3_14_disc_9_tools_5_features

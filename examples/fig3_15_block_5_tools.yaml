@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Figs. 3.15-3.16: block, Q = 3 with M = 5 tools: converges; 5 tools stretch less than 3.
 scenario: fig3_15_block_5_tools
 object: {shape: block, size: [0.125, 0.125, 0.0625]}

@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.19 (PA): 0.4 mm uniform measurement noise on each axis, the run kept going for 20 s
 # (no early stop): the error settles at about the noise level.
 scenario: fig3_19_noise

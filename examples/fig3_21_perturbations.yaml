@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Figs. 3.20-3.21 (PA): three points of the plant moved periodically (+-15 mm vertically, 4 s period)
 # until t = 30 s, unknown to the controller; the error settles soon after they stop.
 scenario: fig3_21_perturbations

@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.23 (second configuration): the default features with the tools placed farther
 # from them (3.5-4.5 cm, 4-5 springs of the model mesh), no noise.
 scenario: fig3_23_far_tools

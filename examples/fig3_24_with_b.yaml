@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.24: the feed-forward term b included; converges.
 scenario: fig3_24_with_b
 object: {shape: block, size: [0.125, 0.125, 0.0625]}

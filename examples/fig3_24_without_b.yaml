@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.24: the feed-forward term b left out (controller type pa_no_b); the error oscillates.
 scenario: fig3_24_without_b
 object: {shape: block, size: [0.125, 0.125, 0.0625]}

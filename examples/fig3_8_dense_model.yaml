@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.8, dense model: the default scenario with the controller's model as dense as the
 # plant (7710 nodes, thesis dense parameters). Those are unstable at dt = 1.5 ms on this
 # mesh, so the model steps at 0.75 ms with rho = 40 (the same 30 ms control period).

@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.9: robustness to wrong model parameters. The plant is the dense block with the
 # thesis's dense parameters; the controller's sparse model has its stiffness x1 and its
 # damping x2 (the true sparse equivalents are k = 13 N/m, D = 0.13 N s/m).

@@ -1,3 +1,5 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant) to reproduce its figure;
+# the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Table 4.1 in simulation, case S-F: one feature point, one tool far (5 cm), a small (9.9 mm, 8 % of 125 mm)
 # deformation; the block held on its x = 0 face (as the Viper 650 held the real one).
 scenario: table4_1_S-F

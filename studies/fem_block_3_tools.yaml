@@ -1,0 +1,11 @@
+# The PA against the FEM block (examples/fem_block_3_tools.yaml), 20 noise seeds: with and
+# without the identification of the model's dynamics, with and without the twin kept on
+# the markers (4.7). Baselines: studies/fem_block_3_tools_baselines.yaml. Results in
+# docs/comparison.md ("Against a plant of other physics").
+#   OMP_NUM_THREADS=1 msmpy sweep studies/fem_block_3_tools.yaml --workers 2
+base: ../examples/fem_block_3_tools.yaml
+mode: grid
+parameters:
+  identify.enabled: [true, false]
+  perception.gain: [1, 0]
+  seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
