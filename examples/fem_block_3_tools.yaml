@@ -4,7 +4,10 @@
 # points on the top face, a taught target, 0.4 mm noise. The controller's model is the
 # thesis's sparse MSM with the same gravity and table, its stiffness and dampings
 # identified from a 2.7 s excitation before servoing, the twin kept on the markers by
-# (4.7). Converged: every point within 2 mm for 0.5 s.
+# (4.7). The PA runs without its feed-forward term -A^+ b: b is the twin's own free motion,
+# and with the twin millimetres off the object it drove the tools into saturation (seed 2:
+# 225 of 333 periods saturated, no convergence with b; 7 and converged at 0.36 s without;
+# studies/fem_block_3_tools_with_b.yaml). Converged: every point within 2 mm for 0.5 s.
 scenario: fem_block_3_tools
 seed: 1
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
@@ -36,6 +39,6 @@ target:
   settle: 2.0
 identify: {enabled: true}
 perception: {gain: 1}
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015}
+controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: false}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

@@ -1,6 +1,6 @@
-# The PA against the FEM block (examples/fem_block_2_tools.yaml), 20 noise seeds: with and
-# without the identification of the model's dynamics, with and without the twin kept on
-# the markers (4.7). Baselines: studies/fem_block_2_tools_baselines.yaml. Results in
+# The PA against the FEM block (examples/fem_block_2_tools.yaml), 10 noise seeds (the
+# 3-tool study has 20): with and without the identification of the model's dynamics, with
+# and without the twin kept on the markers (4.7). Baselines: studies/fem_block_2_tools_baselines.yaml. Results in
 # docs/comparison.md ("Against a plant of other physics").
 #   OMP_NUM_THREADS=1 msmpy sweep studies/fem_block_2_tools.yaml --workers 2
 base: ../examples/fem_block_2_tools.yaml
@@ -8,4 +8,4 @@ mode: grid
 parameters:
   identify.enabled: [true, false]
   perception.gain: [1, 0]
-  seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
+  seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]

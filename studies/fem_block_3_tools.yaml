@@ -1,6 +1,6 @@
 # The PA against the FEM block (examples/fem_block_3_tools.yaml), 20 noise seeds: with and
 # without the identification of the model's dynamics, with and without the twin kept on
-# the markers (4.7). Baselines: studies/fem_block_3_tools_baselines.yaml. Results in
+# the markers (4.7), without the feed-forward b (the example says why). Baselines: studies/fem_block_3_tools_baselines.yaml. Results in
 # docs/comparison.md ("Against a plant of other physics").
 #   OMP_NUM_THREADS=1 msmpy sweep studies/fem_block_3_tools.yaml --workers 2
 base: ../examples/fem_block_3_tools.yaml
