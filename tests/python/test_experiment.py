@@ -170,3 +170,19 @@ def test_a_fem_plant_is_chosen_by_config_and_runs(tmp_path):
     assert "physics: fem" in msmpy.read_log(tmp_path)["config"]
     with pytest.raises(ValueError, match=r"plant\.stiffness.*no MSM parameter"):
         c["plant.stiffness"] = "13"
+
+
+def test_identification_before_servoing_is_reported_in_the_summary(tmp_path):
+    c = msmpy.load_config(str(ROOT / "examples" / "fem_block_3_tools.yaml"))
+    assert c["identify.enabled"] is True or str(c["identify.enabled"]).lower() == "true"
+    for k, v in {"plant.nodes": "300", "model.nodes": "300", "tools.grasp_radius": "0.02", "run.duration": "0.5",
+                 "identify.periods": "20", "identify.settle_periods": "5", "identify.max_iterations": "3"}.items():
+        c[k] = v
+    s = msmpy.run(c, tmp_path, quiet=True)
+    assert s["identified"] is True
+    assert s["identify_trajectory_after_m"] <= s["identify_trajectory_before_m"]
+    assert s["identified_stiffness"] > 0 and s["identified_damping"] > 0
+    mesh = msmpy.make_block((0.125, 0.125, 0.0625), 1542)
+    p = msmpy.params_from_material(mesh, 5e3, 200)
+    n = np.asarray(mesh.nodes).shape[0]
+    assert 1 < p.stiffness[0] < 30 and abs(p.mass * n - 200 * 0.125 * 0.125 * 0.0625) < 1e-9

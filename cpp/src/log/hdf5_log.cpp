@@ -253,6 +253,7 @@ std::string summary_json(const RunSummary& s) {
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (s.identified) {
+    j["identified"] = true;
     j["identify_one_period_before_m"] = num(s.identify_one_period_before_m);
     j["identify_one_period_after_m"] = num(s.identify_one_period_after_m);
     j["identify_trajectory_before_m"] = num(s.identify_trajectory_before_m);
