@@ -1,7 +1,9 @@
 # KNOWN FAILURE (2026-12-15): on this TetGen hemisphere the FEM plant stops with an inverted
 # element within seconds of servoing (2 tools: 0.18 s at 5 cm/s, 2.4 s at 2 cm/s; the
-# elements are not slivers, quality 0.37 and 0.81; the cause is not found yet), and the
-# identification finds no better fit than its start. Kept as the next case to fix.
+# elements are not slivers, quality 0.37 and 0.81; with a 15 mm grasp it happens at 0.92 s
+# with no edge stretched beyond 1.19x, and with the tools still it does not happen: the
+# cause is not found yet), and the identification finds no better fit than its start.
+# Kept as the next case to fix.
 # The issue's honest world (docs/comparison.md, "Against a plant of other physics"): a
 # finite-element foam hemisphere (radius 6 cm, E = 5 kPa, nu = 0.3, 200 kg/m^3, ~1000
 # nodes) under gravity on a table with friction, two tools holding ~1 cm patches of its dome, two feature
