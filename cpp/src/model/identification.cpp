@@ -209,7 +209,9 @@ IdentificationResult identify_dynamics(const Mesh& mesh, const ModelParams& star
   if (n > 0) {
     Functor f{problem, n};
     Eigen::LevenbergMarquardt<Functor> lm(f);
-    lm.parameters.maxfev = options.max_iterations;  // iterations (df calls) for this functor
+    // Eigen counts the trial steps (functor calls) against maxfev; each iteration also takes
+    // one Jacobian (n + 1 rollouts): the budget is about max_iterations (n + 2) rollouts.
+    lm.parameters.maxfev = options.max_iterations;
     Eigen::VectorXd theta = Eigen::VectorXd::Zero(n);
     lm.minimize(theta);
     const ModelParams fitted = problem.params(theta);

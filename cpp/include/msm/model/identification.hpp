@@ -36,7 +36,7 @@ struct IdentifyOptions {
   bool fit_damping = true;
   bool fit_spring_damping = true;
   double one_period_weight = 3.0;  ///< weight of the one-period motion residuals beside the trajectory's
-  int max_iterations = 12;         ///< Levenberg-Marquardt iterations
+  int max_iterations = 12;         ///< Levenberg-Marquardt trial steps (each iteration adds a Jacobian)
   double settle = 0.0;             ///< s the model settles (under its gravity) before the excitation
 };
 
