@@ -94,13 +94,10 @@ struct Problem {
     ++evaluations;
     const double dt = period / steps;
     p.dt = dt;
-    int extra = 1;
     std::vector<Eigen::Matrix3Xd> out;
-    if (!analyse_stability(mesh, p).stable) {
-      extra = stable_substeps(mesh, p, dt);
-      if (extra > 4) return out;  // a model that stiff is not worth its cost: no trajectory
-      p.dt = dt / extra;
-    }
+    const int extra = stable_substeps(mesh, p, dt);
+    if (extra > 4) return out;  // a model that stiff is not worth its cost: no trajectory
+    p.dt = dt / extra;
     try {
       const Model model(mesh, p, tools, fixed);
       Data d(model);

@@ -136,8 +136,10 @@ void validate(const FemMaterial& m) {
                 "plant.rayleigh beta (stiffness-proportional damping) must be >= 0 s, got ", m.rayleigh_beta);
 }
 
-double fem_max_stable_time_step(const Mesh& mesh, const FemMaterial& material) {
-  const RestElements r = rest_elements(mesh, material);
+namespace {
+
+/// The largest stable step for elements already set up (the plant's constructor has them).
+double max_stable_step(const Mesh& mesh, const RestElements& r, const FemMaterial& material) {
   const double mu = material.mu(), lambda = material.lambda();
   const int N = mesh.num_nodes(), T = static_cast<int>(mesh.tetrahedra.cols());
   // K u at rest (the linear elastic force, R = I), element by element.
@@ -188,6 +190,12 @@ double fem_max_stable_time_step(const Mesh& mesh, const FemMaterial& material) {
   return 0.9 * dt;
 }
 
+}  // namespace
+
+double fem_max_stable_time_step(const Mesh& mesh, const FemMaterial& material) {
+  return max_stable_step(mesh, rest_elements(mesh, material), material);
+}
+
 int fem_stable_substeps(const Mesh& mesh, const FemMaterial& material, double dt) {
   MSM_CHECK_ARG(std::isfinite(dt) && dt > 0, "fem_stable_substeps: dt must be > 0 s, got ", dt);
   return std::max(1, static_cast<int>(std::ceil(dt / fem_max_stable_time_step(mesh, material) - 1e-12)));
@@ -202,6 +210,7 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
       layout_(mesh, std::move(tools), std::move(features), perturbations),
       fixed_(std::move(fixed)) {
   RestElements r = rest_elements(mesh_, params_.material);
+  const double dt_max = max_stable_step(mesh_, r, params_.material);
   dm_inv_ = std::move(r.dm_inv);
   volume_ = std::move(r.volume);
   mass_ = std::move(r.mass);
@@ -216,7 +225,6 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
                   "plant.table.friction (Coulomb's coefficient for the FEM plant) must be >= 0, got ",
                   params_.table->friction);
   }
-  const double dt_max = fem_max_stable_time_step(mesh_, params_.material);
   MSM_CHECK_ARG(std::isfinite(params_.dt) && params_.dt > 0, "plant.dt must be > 0 s for the FEM plant, got ",
                 params_.dt);
   MSM_CHECK_ARG(params_.dt <= dt_max, "fem: plant.dt = ", params_.dt, " s is unstable for E = ",
