@@ -285,11 +285,16 @@ update(measurement, twin) turns a Measurement into the percept (returns a Percep
              return std::string(status_name(p.update(meas, twin)));
            }, py::arg("measurement"), py::arg("twin"), "returns the status: ok | no data | non-finite measurement")
       .def("percept", &Perception::percept);
-  py::class_<MarkerCorrection>(m, "MarkerCorrection", R"doc(The twin correction (4.7) of the marker perception:
-gain K (N/m; 0: none) and max_force (N per node; 0: no limit). Stable below 2 D_v / T.)doc")
+  py::class_<MarkerCorrection>(m, "MarkerCorrection", R"doc(The twin corrections of the marker perception:
+gain K (N/m; 0: none) and max_force (N per node; 0: no limit) of the constraint forces (4.7),
+stable below 2 D_v / T; projection (fraction of the gap in [0, 1]; 0: none) and max_shift (m per
+measurement; 0: no limit) of the state moved onto the markers, the free nodes following
+quasi-statically.)doc")
       .def(kwargs_init<MarkerCorrection>())
       .def_readwrite("gain", &MarkerCorrection::gain)
-      .def_readwrite("max_force", &MarkerCorrection::max_force);
+      .def_readwrite("max_force", &MarkerCorrection::max_force)
+      .def_readwrite("projection", &MarkerCorrection::projection)
+      .def_readwrite("max_shift", &MarkerCorrection::max_shift);
   py::class_<MarkerPerception, Perception, py::smart_holder>(m, "MarkerPerception", R"doc(Marker q is feature point q,
 seen at twin node nodes[q]; with a correction gain the constraint forces (4.7) pull the
 twin's marker nodes to the measured markers. percept().twin_error: the drift, m.)doc")

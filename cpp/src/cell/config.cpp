@@ -554,7 +554,12 @@ const std::vector<Section>& schema() {
                "markers: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured markers "
                "(0: the twin runs open loop)"),
         number("max_force", [](CellConfig& c) -> double& { return c.correction.max_force; }, 0, INFINITY, false, "N",
-               "markers: saturation of each constraint force (0: none)")}, {}});
+               "markers: saturation of each constraint force (0: none)"),
+        number("projection", [](CellConfig& c) -> double& { return c.correction.projection; }, 0, 1, false, "",
+               "markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the "
+               "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers)"),
+        number("max_shift", [](CellConfig& c) -> double& { return c.correction.max_shift; }, 0, INFINITY, false, "m",
+               "markers: saturation of each marker's shift per measurement (0: none)")}, {}});
     s.push_back({"robots", "what moves the tools", {
         registered("type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
                    "the robots (registry)")}, {}});

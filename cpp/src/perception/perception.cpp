@@ -1,9 +1,13 @@
 #include "msm/perception/perception.hpp"
 
+#include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "msm/core/check.hpp"
+#include "msm/model/stiffness.hpp"
 
 namespace msm {
 
@@ -25,6 +29,115 @@ MarkerPerception::MarkerPerception(int num_points, std::vector<int> nodes, Marke
   MSM_CHECK_ARG(correction_.max_force >= 0 && std::isfinite(correction_.max_force),
                 "perception.max_force must be >= 0 N (0: no limit), got ", correction_.max_force);
   MSM_CHECK_ARG(correction_.gain == 0 || !nodes_.empty(), "perception.gain: the correction needs the markers' twin nodes");
+  MSM_CHECK_ARG(correction_.projection >= 0 && correction_.projection <= 1,
+                "perception.projection must be in [0, 1] (the fraction of the gap closed), got ", correction_.projection);
+  MSM_CHECK_ARG(correction_.max_shift >= 0 && std::isfinite(correction_.max_shift),
+                "perception.max_shift must be >= 0 m (0: no limit), got ", correction_.max_shift);
+  MSM_CHECK_ARG(correction_.projection == 0 || !nodes_.empty(),
+                "perception.projection: the correction needs the markers' twin nodes");
+}
+
+void MarkerPerception::build_projection(const ModelTwin& twin) {
+  const Model& model = twin.model();
+  const int N = model.num_nodes();
+  for (int n : nodes_)
+    MSM_CHECK_ARG(n >= 0 && n < N, "perception: marker node ", n, " out of range [0, ", N, ")");
+  // Each node: -1 held (a tool's or fixed), -2 free, else its slot among the shifted nodes.
+  std::vector<int> slot(N, -2);
+  for (int n = 0; n < N; ++n)
+    if (model.kind()[n] != NodeKind::kFree) slot[n] = -1;
+  shift_nodes_.clear();
+  shift_markers_.clear();
+  for (int q = 0; q < Q_; ++q) {
+    const int n = nodes_[q];
+    if (slot[n] == -1) continue;  // a marker on a held node: the node is where the tool puts it
+    if (slot[n] == -2) {
+      slot[n] = static_cast<int>(shift_nodes_.size());
+      shift_nodes_.push_back(n);
+      shift_markers_.emplace_back();
+    }
+    shift_markers_[slot[n]].push_back(q);
+  }
+  free_nodes_.clear();
+  std::vector<int> free_index(N, -1);
+  for (int n = 0; n < N; ++n)
+    if (slot[n] == -2) {
+      free_index[n] = static_cast<int>(free_nodes_.size());
+      free_nodes_.push_back(n);
+    }
+  const int F = static_cast<int>(free_nodes_.size()), C = static_cast<int>(shift_nodes_.size());
+  projection_built_ = true;
+  influence_ = Eigen::MatrixXd::Zero(3 * F, 3 * C);
+  schur_ = Eigen::MatrixXd::Zero(3 * C, 3 * C);
+  hold_ = Eigen::Matrix3Xd::Zero(3, C);
+  if (C == 0) return;
+  // Minimum elastic energy with the shifted nodes moved and the held ones still:
+  // K_ff dx_f = -K_fc dx_c, with K positive semi-definite (compression's lateral part off) and
+  // a tiny diagonal so that a part that no held node reaches (or a 2D model's z) stays put.
+  const Eigen::SparseMatrix<double> K = stiffness_matrix(model, twin.data().x, /*psd=*/true);
+  const double eps = 1e-9 * K.diagonal().cwiseAbs().maxCoeff();
+  std::vector<Eigen::Triplet<double>> ff, fc, cf;
+  Eigen::MatrixXd Kcc = Eigen::MatrixXd::Zero(3 * C, 3 * C);
+  for (int col = 0; col < K.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(K, col); it; ++it) {
+      const int rn = static_cast<int>(it.row()) / 3, cn = col / 3, ra = static_cast<int>(it.row()) % 3, ca = col % 3;
+      if (free_index[rn] >= 0) {
+        if (free_index[cn] >= 0)
+          ff.emplace_back(3 * free_index[rn] + ra, 3 * free_index[cn] + ca, it.value());
+        else if (slot[cn] >= 0)
+          fc.emplace_back(3 * free_index[rn] + ra, 3 * slot[cn] + ca, it.value());
+      } else if (slot[rn] >= 0) {
+        if (free_index[cn] >= 0)
+          cf.emplace_back(3 * slot[rn] + ra, 3 * free_index[cn] + ca, it.value());
+        else if (slot[cn] >= 0)
+          Kcc(3 * slot[rn] + ra, 3 * slot[cn] + ca) += it.value();
+      }
+    }
+  for (int r = 0; r < 3 * F; ++r) ff.emplace_back(r, r, eps);
+  Eigen::SparseMatrix<double> Kff(3 * F, 3 * F), Kfc(3 * F, 3 * C), Kcf(3 * C, 3 * F);
+  Kff.setFromTriplets(ff.begin(), ff.end());
+  Kfc.setFromTriplets(fc.begin(), fc.end());
+  Kcf.setFromTriplets(cf.begin(), cf.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Kff);
+  if (solver.info() != Eigen::Success)
+    throw std::runtime_error(detail::concat("perception.projection: the twin's stiffness matrix (", 3 * F,
+                                            " free coordinates) could not be factorised"));
+  influence_ = -solver.solve(Eigen::MatrixXd(Kfc));
+  schur_ = Kcc + Kcf * influence_;  // the stiffness the shifted nodes feel, the free ones at rest
+  if (!influence_.allFinite() || !schur_.allFinite())
+    throw std::runtime_error("perception.projection: non-finite quasi-static displacements");
+}
+
+void MarkerPerception::project(const Eigen::Matrix3Xd& gap, ModelTwin& twin) {
+  if (!projection_built_) build_projection(twin);
+  const Model& model = twin.model();
+  const int C = static_cast<int>(shift_nodes_.size());
+  if (C == 0) return;
+  Eigen::VectorXd dc(3 * C);
+  for (int c = 0; c < C; ++c) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    for (int q : shift_markers_[c]) d += gap.col(q);
+    d *= correction_.projection / static_cast<double>(shift_markers_[c].size());
+    if (model.dim() == 2) d.z() = 0;
+    const double n = d.norm();
+    if (correction_.max_shift > 0 && n > correction_.max_shift) d *= correction_.max_shift / n;
+    dc.segment<3>(3 * c) = d;
+  }
+  const Eigen::VectorXd df = influence_ * dc;
+  hold_ += Eigen::Map<const Eigen::Matrix3Xd>(Eigen::VectorXd(schur_ * dc).data(), 3, C);
+  Eigen::Matrix3Xd x = twin.data().x, x_prev = twin.data().x_prev;
+  const auto shift = [&](int n, const Eigen::Vector3d& d) {
+    x.col(n) += d;
+    x_prev.col(n) += d;  // the velocity kept
+    if (model.params().table && x(2, n) < model.params().table->height) {
+      const double lift = model.params().table->height - x(2, n);
+      x(2, n) += lift;
+      x_prev(2, n) += lift;
+    }
+  };
+  for (int c = 0; c < C; ++c) shift(shift_nodes_[c], dc.segment<3>(3 * c));
+  for (size_t f = 0; f < free_nodes_.size(); ++f) shift(free_nodes_[f], df.segment<3>(3 * f));
+  twin.set_state(x, x_prev);
 }
 
 PerceptionStatus MarkerPerception::update(const Measurement& m, ModelTwin& twin) {
@@ -40,18 +153,22 @@ PerceptionStatus MarkerPerception::update(const Measurement& m, ModelTwin& twin)
   const Eigen::Matrix3Xd x = twin.positions(nodes_);
   const Eigen::Matrix3Xd gap = m.markers - x;  // p_hat - x of (4.7)
   percept_.twin_error = gap.colwise().norm().maxCoeff();
-  if (correction_.gain > 0) {
-    if (f_.cols() != twin.model().num_nodes()) f_ = Eigen::Matrix3Xd::Zero(3, twin.model().num_nodes());
-    f_.setZero();
-    for (int q = 0; q < Q_; ++q) {
-      Eigen::Vector3d f = correction_.gain * gap.col(q);  // (4.7), K = gain I
-      if (twin.model().dim() == 2) f.z() = 0;
-      const double n = f.norm();
-      if (correction_.max_force > 0 && n > correction_.max_force) f *= correction_.max_force / n;
-      f_.col(nodes_[q]) += f;
-    }
-    twin.set_constraint_forces(f_);  // held until the next measurement
+  if (correction_.gain == 0 && correction_.projection == 0) return PerceptionStatus::kOk;
+  if (f_.cols() != twin.model().num_nodes()) f_ = Eigen::Matrix3Xd::Zero(3, twin.model().num_nodes());
+  f_.setZero();
+  if (correction_.gain > 0)
+    for (int q = 0; q < Q_; ++q) f_.col(nodes_[q]) += correction_.gain * gap.col(q);  // (4.7), K = gain I
+  if (correction_.projection > 0) {
+    project(gap, twin);
+    for (size_t c = 0; c < shift_nodes_.size(); ++c) f_.col(shift_nodes_[c]) += hold_.col(c);
   }
+  for (int q = 0; q < Q_; ++q) {
+    auto f = f_.col(nodes_[q]);
+    if (twin.model().dim() == 2) f.z() = 0;
+    const double n = f.norm();
+    if (correction_.max_force > 0 && n > correction_.max_force) f *= correction_.max_force / n;
+  }
+  twin.set_constraint_forces(f_);  // held until the next measurement
   return PerceptionStatus::kOk;
 }
 

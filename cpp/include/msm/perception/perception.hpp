@@ -46,6 +46,16 @@ class Perception {
 struct MarkerCorrection {
   double gain = 0.0;       ///< K of (4.7), N/m (0: no correction, the twin runs open loop)
   double max_force = 0.0;  ///< saturation of |f_c| per node, N (0: none)
+  /// Fraction in [0, 1] of each marker's gap closed at each measurement by moving the twin's
+  /// state (0: off; 1: its marker nodes put on the measured markers). The other free nodes
+  /// follow by the quasi-static displacement of the springs (the stiffness K at the twin's
+  /// state of the first measurement, the tools' and fixed nodes held), the velocities kept;
+  /// and the force that holds the moved nodes there (the Schur complement of K times the
+  /// shift) is added to a constraint force held from then on, so that the twin does not
+  /// spring back where its statics differ from the object's. Not bounded by the twin's
+  /// damping as `gain` is: the state is set, not pulled over a period.
+  double projection = 0.0;
+  double max_shift = 0.0;  ///< saturation of each marker's shift per measurement, m (0: none)
 };
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node
@@ -58,7 +68,10 @@ class MarkerPerception : public Perception {
   /// twin_error is not computed).
   explicit MarkerPerception(int num_points, std::vector<int> nodes = {}, MarkerCorrection correction = {});
   std::string name() const override { return "markers"; }
-  void reset() override { percept_ = Percept{}; }
+  void reset() override {
+    percept_ = Percept{};
+    projection_built_ = false;  // rebuilt from the twin's state at the next measurement, no force held
+  }
   PerceptionStatus update(const Measurement& measurement, ModelTwin& twin) override;
   const Percept& percept() const override { return percept_; }
   const MarkerCorrection& correction() const { return correction_; }
@@ -69,6 +82,17 @@ class MarkerPerception : public Perception {
   MarkerCorrection correction_;
   Percept percept_;
   Eigen::Matrix3Xd f_;  ///< constraint forces written into the twin (3 x N)
+
+  // The projection (built at its first use from the twin then).
+  void build_projection(const ModelTwin& twin);
+  void project(const Eigen::Matrix3Xd& gap, ModelTwin& twin);
+  bool projection_built_ = false;
+  std::vector<int> shift_nodes_;                 ///< twin nodes moved onto markers (not held)
+  std::vector<std::vector<int>> shift_markers_;  ///< the markers seen at each of them
+  std::vector<int> free_nodes_;                  ///< nodes that follow
+  Eigen::MatrixXd influence_;                    ///< 3F x 3C: free nodes' shift per marker-node shift
+  Eigen::MatrixXd schur_;                        ///< 3C x 3C: the stiffness felt at the shifted nodes
+  Eigen::Matrix3Xd hold_;                        ///< the force that holds each shifted node where put, N
 };
 
 }  // namespace msm

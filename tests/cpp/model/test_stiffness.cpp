@@ -1,0 +1,70 @@
+// The stiffness matrix: the Hessian of the elastic energy, checked against finite
+// differences of the spring forces by the shared helper.
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+
+#include "common/finite_difference.hpp"
+#include "common/helpers.hpp"
+#include "msm/model/model.hpp"
+#include "msm/model/stiffness.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+
+/// A small block, deformed: stretched in x, squeezed in z and perturbed, so that springs are
+/// both stretched and compressed.
+Eigen::Matrix3Xd deformed(const Model& model, unsigned seed) {
+  Eigen::Matrix3Xd x = model.mesh().nodes;
+  for (int n = 0; n < x.cols(); ++n) {
+    x(0, n) *= 1.15;
+    x(2, n) *= 0.9;
+  }
+  std::srand(seed);
+  return x + 1e-3 * Eigen::Matrix3Xd::Random(3, x.cols());
+}
+
+Eigen::VectorXd flat(const Eigen::Matrix3Xd& x) { return Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()); }
+
+TEST(Stiffness, IsMinusTheDerivativeOfTheSpringForces) {
+  const Model model(test::small_block(40), ModelParams());
+  const Eigen::Matrix3Xd x = deformed(model, 3);
+  const auto forces = [&](const Eigen::VectorXd& v) {
+    const Eigen::Matrix3Xd f = spring_forces(model, Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, model.num_nodes()));
+    return Eigen::VectorXd(-flat(f));
+  };
+  const Eigen::MatrixXd K = Eigen::MatrixXd(stiffness_matrix(model, x));
+  test::expect_jacobian_matches(K, test::finite_difference_jacobian(forces, flat(x)), 1e-6, "K = -df/dx");
+  EXPECT_LT((K - K.transpose()).norm(), 1e-12 * K.norm());
+}
+
+TEST(Stiffness, HasTheRigidMotionsInItsKernelAndIsSemiDefiniteWithPsd) {
+  const Model model(test::small_block(40), ModelParams());
+  const Eigen::Matrix3Xd x = deformed(model, 5);
+  const Eigen::MatrixXd K = Eigen::MatrixXd(stiffness_matrix(model, x, /*psd=*/true));
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Matrix3Xd t = Eigen::Matrix3Xd::Zero(3, model.num_nodes());
+    t.row(axis).setOnes();
+    EXPECT_LT((K * flat(t)).norm(), 1e-9 * K.norm()) << "translation along axis " << axis;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(K);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-9 * eig.eigenvalues().maxCoeff());
+  // Without psd, compressed springs give negative lateral stiffness here.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> raw(Eigen::MatrixXd(stiffness_matrix(model, x)));
+  EXPECT_LT(raw.eigenvalues().minCoeff(), -1e-6 * raw.eigenvalues().maxCoeff());
+}
+
+TEST(Stiffness, BadInputNamesTheProblem) {
+  const Model model(make_chain(3, 0.1), ModelParams());
+  expect_throw_with<std::invalid_argument>([&] { stiffness_matrix(model, Eigen::Matrix3Xd::Zero(3, 2)); },
+                                           {"stiffness_matrix x", "3 x 3"});
+  Eigen::Matrix3Xd x = model.mesh().nodes;
+  x.col(1) = x.col(0);
+  expect_throw_with<std::invalid_argument>([&] { stiffness_matrix(model, x); }, {"spring", "zero length"});
+  x(0, 2) = NAN;
+  expect_throw_with<std::invalid_argument>([&] { stiffness_matrix(model, x); }, {"non-finite"});
+}
+
+}  // namespace
+}  // namespace msm
