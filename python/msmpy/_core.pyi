@@ -576,8 +576,11 @@ class Perception:
         """
 class MarkerCorrection:
     """
-    The twin correction (4.7) of the marker perception:
-    gain K (N/m; 0: none) and max_force (N per node; 0: no limit). Stable below 2 D_v / T.
+    The twin corrections of the marker perception:
+    gain K (N/m; 0: none) and max_force (N per node; 0: no limit) of the constraint forces (4.7),
+    stable below 2 D_v / T; projection (fraction of the gap in [0, 1]; 0: none) and max_shift (m per
+    measurement; 0: no limit) of the state moved onto the markers, the free nodes following
+    quasi-statically.
     """
     def __init__(self, **kwargs) -> None:
         ...
@@ -592,6 +595,18 @@ class MarkerCorrection:
         ...
     @max_force.setter
     def max_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_shift(self) -> float:
+        ...
+    @max_shift.setter
+    def max_shift(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def projection(self) -> float:
+        ...
+    @projection.setter
+    def projection(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class MarkerPerception(Perception):
     """
