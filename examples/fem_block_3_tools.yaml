@@ -3,8 +3,8 @@
 # table with friction, three tools holding ~1 cm patches of its top face, three feature
 # points on the top face, a taught target, 0.4 mm noise. The controller's model is the
 # thesis's sparse MSM with the same gravity and table, its stiffness and dampings
-# identified from a 2.7 s excitation before servoing, the twin kept on the markers by
-# (4.7). The PA runs without its feed-forward term -A^+ b: b is the twin's own free motion,
+# identified from a 2.7 s excitation before servoing, the twin set on the markers at
+# every measurement (perception.projection; docs/numerics.md). The PA runs without its feed-forward term -A^+ b: b is the twin's own free motion,
 # and with the twin millimetres off the object it drove the tools into saturation (seed 2:
 # 225 of 333 periods saturated, no convergence with b; 7 and converged at 0.36 s without;
 # studies/fem_block_3_tools_with_b.yaml). Converged: every point within 2 mm for 0.5 s.
@@ -38,7 +38,7 @@ target:
   motions: [{duration: 1.0, velocities: [[-0.006, -0.004, 0.008], [0.006, -0.004, 0.008], [0.0, 0.007, 0.008]]}]
   settle: 2.0
 identify: {enabled: true}
-perception: {gain: 1}
+perception: {projection: 1}
 controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: false}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

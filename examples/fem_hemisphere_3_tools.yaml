@@ -1,16 +1,20 @@
-# KNOWN FAILURE (2026-12-15): on this TetGen hemisphere the FEM plant stops with an inverted
-# element within seconds of servoing (2 tools: 0.18 s at 5 cm/s, 2.4 s at 2 cm/s; the
-# elements are not slivers, quality 0.37 and 0.81; with a 15 mm grasp it happens at 0.92 s
-# with no edge stretched beyond 1.19x, and with the tools still it does not happen: the
-# cause is not found yet), and the identification finds no better fit than its start.
-# Kept as the next case to fix.
+# KNOWN FAILURE (2026-12-16): the PA does not converge on this FEM hemisphere and the run
+# ends as a plant fault (an inverted element) because the tools are driven into the object.
+# The identification finds no better fit than its start (whose one-period prediction is
+# already at the noise level, 0.6 mm), and with the twin set on the markers the one-period
+# prediction error is 1.2-1.5 mm, yet A is near singular (smallest singular value 1e-5 to
+# 3e-4): the commands saturate in every period and the tools squeeze the dome. 3 tools:
+# each tool moved inward where the teaching moved it outward, the error stalls at 5 mm
+# (with controller.pinv_damping: 0.05, unsaturated) and an element inverts at 5.3 s (1.45 s
+# undamped); 2 tools: the error grows to 43 mm and an element inverts at 2.4 s. The fault
+# itself is the plant doing its job (docs/comparison.md). Kept as the next case to fix.
 # The issue's honest world (docs/comparison.md, "Against a plant of other physics"): a
 # finite-element foam hemisphere (radius 6 cm, E = 5 kPa, nu = 0.3, 200 kg/m^3, ~1000
 # nodes) under gravity on a table with friction, three tools holding ~1 cm patches of its dome, three feature
 # points on the dome, a taught target, 0.4 mm noise. The controller's model is an
 # MSM of 800 nodes with the thesis's sparse parameters and the same gravity and table, its stiffness and dampings
-# identified from a 2.7 s excitation before servoing, the twin kept on the markers by
-# (4.7). Converged: every point within 2 mm for 0.5 s.
+# identified from a 2.7 s excitation before servoing, the twin set on the
+# markers (perception.projection), without b. Converged: every point within 2 mm for 0.5 s.
 scenario: fem_hemisphere_3_tools
 seed: 1
 object: {shape: hemisphere, radius: 0.06}
@@ -41,7 +45,7 @@ target:
   motions: [{duration: 1.0, velocities: [[0.008, 0.0, 0.006], [-0.004, 0.007, 0.006], [-0.004, -0.007, 0.006]]}]
   settle: 2.0
 identify: {enabled: true}
-perception: {gain: 1}
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015}
+perception: {projection: 1}
+controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: false}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

@@ -9,3 +9,6 @@ parameters:
   identify.enabled: [true, false]
   perception.gain: [1, 0]
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
+overrides:
+  perception.projection: 0  # as recorded on 2026-12-15
+  identify.speed: 0.02

@@ -9,3 +9,4 @@ parameters:
 overrides:
   identify.enabled: false
   perception.gain: 0
+  perception.projection: 0

@@ -10,3 +10,4 @@ parameters:
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
 overrides:
   controller.feedforward: true
+  perception.projection: 0  # as recorded on 2026-12-15

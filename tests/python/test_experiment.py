@@ -186,3 +186,19 @@ def test_identification_before_servoing_is_reported_in_the_summary(tmp_path):
     p = msmpy.params_from_material(mesh, 5e3, 200)
     n = np.asarray(mesh.nodes).shape[0]
     assert 1 < p.stiffness[0] < 30 and abs(p.mass * n - 200 * 0.125 * 0.125 * 0.0625) < 1e-9
+
+
+def test_the_twin_set_on_the_markers_stays_on_a_fem_plant(tmp_path):
+    c = msmpy.load_config(str(ROOT / "examples" / "fem_block_3_tools.yaml"))
+    assert float(c["perception.projection"]) == 1
+    for k, v in {"plant.nodes": "300", "model.nodes": "300", "tools.grasp_radius": "0.02", "run.duration": "1.5",
+                 "identify.enabled": "false"}.items():
+        c[k] = v
+    s = {}
+    for p in ("0", "1"):
+        c["perception.projection"] = p
+        s[p] = msmpy.run(c, tmp_path / p, quiet=True)
+    # Open loop the twin drifts millimetres from the object; set on the markers it stays
+    # within the noise of them (0.4 mm uniform per axis).
+    assert s["0"]["final_twin_error_m"] > 2e-3
+    assert s["1"]["final_twin_error_m"] < 0.3 * s["0"]["final_twin_error_m"]
