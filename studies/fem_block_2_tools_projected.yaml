@@ -1,4 +1,4 @@
-# The PA against the FEM block (examples/fem_block_2_tools.yaml), 10 noise seeds, with the
+# The PA against the FEM block (examples/fem_block_2_tools.yaml), 20 noise seeds, with the
 # twin's state set from the markers at every measurement (perception.projection: 1, the
 # quasi-static projection and the force that holds it; docs/numerics.md) and the model
 # identified from an excitation at the servo's 5 cm/s (the example's identify.speed).
@@ -11,4 +11,4 @@ parameters:
   identify.enabled: [true]
   perception.gain: [0]
   perception.projection: [1]
-  seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
+  seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]

@@ -60,8 +60,9 @@ struct MarkerCorrection {
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node
 /// `nodes[q]`. With a correction gain the twin is pulled toward the measured markers by
-/// the constraint forces (4.7); without, it runs open loop beside the object (the thesis's
-/// simulations, 3.2).
+/// the constraint forces (4.7); with a projection its state is set on them (see
+/// MarkerCorrection::projection); without either, it runs open loop beside the object (the
+/// thesis's simulations, 3.2).
 class MarkerPerception : public Perception {
  public:
   /// `nodes`: the twin's node of each marker (may be empty without correction: then
