@@ -70,6 +70,14 @@ DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.)doc")
       },
       py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg_v("options", JacobianOptions{}, "JacobianOptions()"),
       "A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.");
+  m.def(
+      "jacobian_quasi_static",
+      [](const Model& model, const Data& d, const std::vector<int>& nodes, bool psd) {
+        py::gil_scoped_release release;
+        return jacobian_quasi_static(model, d, nodes, psd);
+      },
+      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg("psd") = true,
+      "A's limit over a long prediction: the quasi-static response of the nodes to the tools (no b); releases the GIL.");
 
   py::class_<PropagationRecursion>(m, "PropagationRecursion", R"doc(The thesis's literal recursion (3.45)-(3.49).
 

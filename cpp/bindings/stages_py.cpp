@@ -349,7 +349,8 @@ Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twi
       .def("diagnostics", &Controller::diagnostics);
   py::class_<PAOptions>(m, "PAOptions", R"doc(Options of the proposed approach (3.70): gain lambda (1/s),
 feedforward (-A^+ b), pinv_damping mu, pinv_rel_tol, locality, threads, finite_difference,
-fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)). PAOptions(gain=0.7, ...).)doc")
+fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)), quasi_static (A = the twin's
+quasi-static response). PAOptions(gain=0.7, ...).)doc")
       .def(kwargs_init<PAOptions>())
       .def_readwrite("gain", &PAOptions::gain)
       .def_readwrite("feedforward", &PAOptions::feedforward)
@@ -360,7 +361,9 @@ fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)). PAOptions(gain=0
       .def_readwrite("finite_difference", &PAOptions::finite_difference)
       .def_readwrite("fd_velocity", &PAOptions::fd_velocity)
       .def_readwrite("prediction_periods", &PAOptions::prediction_periods,
-                     "A and b predict over this many control periods (1: the thesis's (3.70))");
+                     "A and b predict over this many control periods (1: the thesis's (3.70))")
+      .def_readwrite("quasi_static", &PAOptions::quasi_static,
+                     "A = the twin's quasi-static response (jacobian_quasi_static), b over the prediction");
   py::class_<ProposedController, Controller, py::smart_holder>(m, "ProposedController", R"doc(The proposed
 approach (3.70)/(5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s with A and b of the twin.
 ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)doc")

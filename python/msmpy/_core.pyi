@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -692,7 +692,8 @@ class PAOptions:
     """
     Options of the proposed approach (3.70): gain lambda (1/s),
     feedforward (-A^+ b), pinv_damping mu, pinv_rel_tol, locality, threads, finite_difference,
-    fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)). PAOptions(gain=0.7, ...).
+    fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)), quasi_static (A = the twin's
+    quasi-static response). PAOptions(gain=0.7, ...).
     """
     feedforward: bool
     finite_difference: bool
@@ -730,6 +731,14 @@ class PAOptions:
         """
     @prediction_periods.setter
     def prediction_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def quasi_static(self) -> bool:
+        """
+        A = the twin's quasi-static response (jacobian_quasi_static), b over the prediction
+        """
+    @quasi_static.setter
+    def quasi_static(self, arg0: bool) -> None:
         ...
     @property
     def threads(self) -> int:
@@ -1441,6 +1450,10 @@ def hop_distances(mesh: Mesh, sources: collections.abc.Sequence[typing.SupportsI
 def jacobian_finite_difference(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], options: JacobianOptions = ...) -> DeformationJacobian:
     """
     A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.
+    """
+def jacobian_quasi_static(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], psd: bool = True) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    A's limit over a long prediction: the quasi-static response of the nodes to the tools (no b); releases the GIL.
     """
 def jacobian_tangent(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], options: JacobianOptions = ...) -> DeformationJacobian:
     """

@@ -136,6 +136,21 @@ def test_planar_jacobian_is_2q_by_2m():
         msmpy.step(model, msmpy.Data(model), np.array([[0, 0, 1.0], [0, 0, 0]]))
 
 
+def test_quasi_static_jacobian_is_the_long_prediction_limit():
+    chain = msmpy.make_chain(8, 0.07)
+    model = msmpy.Model(chain, msmpy.ModelParams(), [0, 7])
+    data = msmpy.Data(model)
+    qs = msmpy.jacobian_quasi_static(model, data, [2, 5])
+    assert qs.shape == (2, 2)
+    # on a chain at rest, node i follows the tools linearly: (7 - i) / 7 and i / 7
+    assert np.allclose(qs, [[5 / 7, 2 / 7], [2 / 7, 5 / 7]], atol=1e-7)
+    long = msmpy.jacobian_tangent(model, data, [2, 5], msmpy.JacobianOptions(rho=4000, locality=False))
+    assert np.allclose(long.A, qs, atol=1e-5)
+    assert msmpy.PAOptions(quasi_static=True).quasi_static
+    with pytest.raises(ValueError, match="jacobian_quasi_static: node 8"):
+        msmpy.jacobian_quasi_static(model, data, [8])
+
+
 def test_tangent_object_keeps_its_model_alive(block):
     model, feats = block
     data = msmpy.Data(model)

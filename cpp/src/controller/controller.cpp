@@ -74,7 +74,10 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
     fd = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_.options());
   const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(twin.data());
   const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
-  Js_.A = Jx * J.A;  // (5.9): exact for feature points (ds/dx = I)
+  if (options_.quasi_static)
+    Js_.A = Jx * jacobian_quasi_static(*model_, twin.data(), feature_->nodes());
+  else
+    Js_.A = Jx * J.A;  // (5.9): exact for feature points (ds/dx = I)
   Js_.b = Jx * J.b;
   const Eigen::VectorXd e = s - s_star;
   diag_.A_pinv = pseudo_inverse(Js_.A, options_.pinv_damping, options_.pinv_rel_tol);

@@ -10,6 +10,7 @@
 
 #include "../model/kernels.hpp"
 #include "msm/core/check.hpp"
+#include "msm/model/stiffness.hpp"
 
 #ifdef MSM_HAVE_OPENMP
 #include <omp.h>
@@ -306,6 +307,32 @@ DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const
 }
 
 // ---- finite differences -------------------------------------------------------------------
+
+Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes, bool psd) {
+  model.check(data, "jacobian_quasi_static");
+  const int N = model.num_nodes(), dim = model.dim(), M = model.num_manipulated();
+  for (int n : nodes)
+    MSM_CHECK_ARG(n >= 0 && n < N, "jacobian_quasi_static: node ", n, " out of range [0, ", N, ")");
+  std::vector<unsigned char> on_plane;
+  if (model.params().table) {
+    on_plane.assign(static_cast<size_t>(N), 0);
+    const double z = model.params().table->height + 1e-9;
+    for (int n = 0; n < N; ++n) on_plane[n] = model.kind()[n] == NodeKind::kFree && data.x(2, n) <= z;
+  }
+  const QuasiStaticResponse r =
+      quasi_static_response(model, data.x, model.manipulated(), on_plane, "jacobian_quasi_static", psd);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(dim * static_cast<Eigen::Index>(nodes.size()), dim * M);
+  for (size_t q = 0; q < nodes.size(); ++q) {
+    const int n = nodes[q], f = r.free_index[n], l = model.manipulated_index(n);
+    for (int a = 0; a < dim; ++a) {
+      if (f >= 0)
+        for (int m = 0; m < M; ++m) A.block(dim * q + a, dim * m, 1, dim) = r.influence.block(3 * f + a, 3 * m, 1, dim);
+      else if (l >= 0)
+        A(dim * q + a, dim * l + a) = 1.0;
+    }
+  }
+  return A;
+}
 
 DeformationJacobian jacobian_finite_difference(const Model& model, const Data& data, const std::vector<int>& nodes,
                                                const JacobianOptions& options) {

@@ -58,54 +58,14 @@ void MarkerPerception::build_projection(const ModelTwin& twin) {
     }
     shift_markers_[slot[n]].push_back(q);
   }
-  free_nodes_.clear();
-  std::vector<int> free_index(N, -1);
-  for (int n = 0; n < N; ++n)
-    if (slot[n] == -2) {
-      free_index[n] = static_cast<int>(free_nodes_.size());
-      free_nodes_.push_back(n);
-    }
-  const int F = static_cast<int>(free_nodes_.size()), C = static_cast<int>(shift_nodes_.size());
+  const int C = static_cast<int>(shift_nodes_.size());
   projection_built_ = true;
-  influence_ = Eigen::MatrixXd::Zero(3 * F, 3 * C);
-  schur_ = Eigen::MatrixXd::Zero(3 * C, 3 * C);
   hold_ = Eigen::Matrix3Xd::Zero(3, C);
-  if (C == 0) return;
-  // Minimum elastic energy with the shifted nodes moved and the held ones still:
-  // K_ff dx_f = -K_fc dx_c, with K positive semi-definite (compression's lateral part off) and
-  // a tiny diagonal so that a part that no held node reaches (or a 2D model's z) stays put.
-  const Eigen::SparseMatrix<double> K = stiffness_matrix(model, twin.data().x, /*psd=*/true);
-  const double eps = 1e-9 * K.diagonal().cwiseAbs().maxCoeff();
-  std::vector<Eigen::Triplet<double>> ff, fc, cf;
-  Eigen::MatrixXd Kcc = Eigen::MatrixXd::Zero(3 * C, 3 * C);
-  for (int col = 0; col < K.outerSize(); ++col)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(K, col); it; ++it) {
-      const int rn = static_cast<int>(it.row()) / 3, cn = col / 3, ra = static_cast<int>(it.row()) % 3, ca = col % 3;
-      if (free_index[rn] >= 0) {
-        if (free_index[cn] >= 0)
-          ff.emplace_back(3 * free_index[rn] + ra, 3 * free_index[cn] + ca, it.value());
-        else if (slot[cn] >= 0)
-          fc.emplace_back(3 * free_index[rn] + ra, 3 * slot[cn] + ca, it.value());
-      } else if (slot[rn] >= 0) {
-        if (free_index[cn] >= 0)
-          cf.emplace_back(3 * slot[rn] + ra, 3 * free_index[cn] + ca, it.value());
-        else if (slot[cn] >= 0)
-          Kcc(3 * slot[rn] + ra, 3 * slot[cn] + ca) += it.value();
-      }
-    }
-  for (int r = 0; r < 3 * F; ++r) ff.emplace_back(r, r, eps);
-  Eigen::SparseMatrix<double> Kff(3 * F, 3 * F), Kfc(3 * F, 3 * C), Kcf(3 * C, 3 * F);
-  Kff.setFromTriplets(ff.begin(), ff.end());
-  Kfc.setFromTriplets(fc.begin(), fc.end());
-  Kcf.setFromTriplets(cf.begin(), cf.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Kff);
-  if (solver.info() != Eigen::Success)
-    throw std::runtime_error(detail::concat("perception.projection: the twin's stiffness matrix (", 3 * F,
-                                            " free coordinates) could not be factorised"));
-  influence_ = -solver.solve(Eigen::MatrixXd(Kfc));
-  schur_ = Kcc + Kcf * influence_;  // the stiffness the shifted nodes feel, the free ones at rest
-  if (!influence_.allFinite() || !schur_.allFinite())
-    throw std::runtime_error("perception.projection: non-finite quasi-static displacements");
+  // Minimum elastic energy with the shifted nodes moved and the held ones still.
+  QuasiStaticResponse r = quasi_static_response(model, twin.data().x, shift_nodes_, {}, "perception.projection");
+  free_nodes_ = std::move(r.free_nodes);
+  influence_ = std::move(r.influence);
+  schur_ = std::move(r.schur);  // the stiffness the shifted nodes feel, the free ones at rest
 }
 
 void MarkerPerception::project(const Eigen::Matrix3Xd& gap, ModelTwin& twin) {

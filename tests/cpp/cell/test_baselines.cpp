@@ -179,6 +179,39 @@ TEST(Pa, PredictingOverTwoPeriodsSeesALargerResponseAndCommandsLess) {
                                            {"controller.prediction_periods"});
 }
 
+TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
+  // controller.quasi_static: A_s is jacobian_quasi_static of the twin at the feature nodes
+  // (larger than the one-period A: the whole settled response), b stays the one-period free
+  // response, and the loop converges.
+  CellConfig one = small("pa"), qs = small("pa");
+  qs.pa.quasi_static = true;
+  double smin[2];
+  int k = 0;
+  for (const CellConfig* c : {&one, &qs}) {
+    Cell cell = build_cell(*c);
+    const Stages& st = cell.stages;
+    st.twin->advance(Eigen::Matrix3Xd::Constant(3, 3, 0.005));  // a deformed, moving state
+    const Eigen::VectorXd s = st.feature->value(st.twin->positions(st.feature->nodes()));
+    st.controller->update(s, st.feature->target(cell.target), *st.twin, 0.0);
+    smin[k++] = st.controller->diagnostics().sigma_min;
+    const auto& pa = dynamic_cast<const ProposedController&>(*st.controller);
+    const DeformationJacobian period = jacobian_tangent(st.twin->model(), st.twin->data(), st.feature->nodes());
+    EXPECT_REL_NEAR(Eigen::MatrixXd(pa.feature_jacobian().b), Eigen::MatrixXd(period.b), 1e-12);
+    if (c == &qs) {
+      EXPECT_EQ(pa.name(), "pa_qs");
+      EXPECT_REL_NEAR(pa.feature_jacobian().A,
+                      jacobian_quasi_static(st.twin->model(), st.twin->data(), st.feature->nodes()), 1e-12);
+    }
+  }
+  EXPECT_GT(smin[1], 1.5 * smin[0]);
+  const RunSummary s = run(qs);
+  EXPECT_EQ(s.controller, "pa_qs");
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  EXPECT_TRUE(parse_config("controller: {quasi_static: true}").pa.quasi_static);
+  expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static: 2}"); },
+                                           {"controller.quasi_static"});
+}
+
 TEST(Baselines, BadParametersNameTheKey) {
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: broyden, alpha: 3}"); },
                                            {"controller.alpha", "<= 1"});

@@ -274,6 +274,95 @@ TEST(Jacobian, AgreesWithFiniteDifferencesOnATable) {
   EXPECT_REL_NEAR(tan.A, jacobian_finite_difference(model, data, b.features, opt).A, 1e-5);
 }
 
+/// A deformed equilibrium: the tools moved for a few periods, then held until the model has
+/// settled.
+void settle_deformed(const Model& model, Data& data) {
+  for (int p = 0; p < 5; ++p) advance(model, data, command(model, p, 0.02), 20);
+  advance(model, data, Eigen::Matrix3Xd::Zero(3, model.num_manipulated()), 8000);
+}
+
+/// The quasi-static Jacobian is the tangent Jacobian's limit over a long prediction.
+void expect_quasi_static_is_the_long_prediction(const Model& model, const Data& data, const std::vector<int>& nodes) {
+  JacobianOptions opt;
+  opt.rho = 6000;  // 9 s: many times the slowest settling time of these models
+  opt.locality = false;
+  const Eigen::MatrixXd qs = jacobian_quasi_static(model, data, nodes, /*psd=*/false);
+  ASSERT_EQ(qs.rows(), model.dim() * static_cast<int>(nodes.size()));
+  ASSERT_EQ(qs.cols(), model.dim() * model.num_manipulated());
+  EXPECT_GT(qs.norm(), 0.1);
+  EXPECT_REL_NEAR(qs, jacobian_tangent(model, data, nodes, opt).A, 1e-4);
+  // The controller's positive semi-definite variant stays close at these mild deformations.
+  EXPECT_REL_NEAR(jacobian_quasi_static(model, data, nodes), qs, 0.1);
+  // ... and not the one-period response, which is much smaller away from the tools.
+  EXPECT_GT(rel_diff(qs, jacobian_tangent(model, data, nodes).A), 0.3);
+}
+
+/// The block with a third of the thesis's absolute damping: its slowest mode (overdamped,
+/// time constant proportional to D) settles within the long prediction.
+Scene block_light() {
+  const test::BlockScene b = test::block_scene(150);
+  ModelParams p;
+  p.damping = 0.04;
+  return {Model(b.mesh, p, b.tools), b.features, 20};
+}
+Scene block_light_spring_damped() {
+  const test::BlockScene b = test::block_scene(150);
+  return {Model(b.mesh, spring_damped(b.mesh), b.tools), b.features, 20};
+}
+
+class QuasiStatic : public ::testing::TestWithParam<Case> {};
+
+TEST_P(QuasiStatic, IsTheLimitOfTheTangentJacobianOverALongPrediction) {
+  const Scene s = GetParam().make();
+  Data data(s.model);
+  settle_deformed(s.model, data);
+  expect_quasi_static_is_the_long_prediction(s.model, data, s.nodes);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, QuasiStatic,
+                         ::testing::Values(Case{"chain", chain_scene, 1}, Case{"disc", disc_scene, 2},
+                                           Case{"block", block_light, 3}, Case{"block_spring_damped", block_light_spring_damped, 3}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(QuasiStatic, OnATableTheContactsSlide) {
+  // The table's friction is viscous (it scales each step's sliding): in the limit it holds
+  // no force, the contacts keep only their height.
+  const test::BlockScene b = test::block_scene(150);
+  ModelParams p;
+  p.gravity = Eigen::Vector3d(0, 0, -9.81);
+  p.table = TablePlane{0.0, 0.5};
+  const Model model(b.mesh, p, b.tools);
+  Data data(model);
+  advance(model, data, Eigen::Matrix3Xd::Zero(3, 3), 20000);  // settle on the table
+  std::vector<int> nodes = b.features;
+  int on_table = 0;
+  for (int n = 0; n < model.num_nodes(); ++n)
+    if (data.x(2, n) <= 1e-9 && model.kind()[n] == NodeKind::kFree) {
+      if (on_table++ == 0) nodes.push_back(n);  // a contact node among the nodes of interest
+    }
+  ASSERT_GT(on_table, 10);
+  expect_quasi_static_is_the_long_prediction(model, data, nodes);
+  const Eigen::MatrixXd qs = jacobian_quasi_static(model, data, nodes);
+  EXPECT_EQ(qs.row(3 * static_cast<int>(nodes.size()) - 1).norm(), 0.0) << "a contact keeps its height";
+  EXPECT_GT(qs.row(3 * static_cast<int>(nodes.size()) - 3).norm(), 1e-3) << "a contact slides";
+}
+
+TEST(QuasiStatic, AToolsNodeMovesWithItAndAFixedOneNot) {
+  const Model model(make_chain(8, 0.07), ModelParams{}, {0, 7}, {3});
+  Data data(model);
+  const Eigen::MatrixXd A = jacobian_quasi_static(model, data, {7, 3, 5});
+  ASSERT_EQ(A.rows(), 3);
+  EXPECT_DOUBLE_EQ(A(0, 1), 1.0);  // node 7 is tool 1
+  EXPECT_DOUBLE_EQ(A(0, 0), 0.0);
+  EXPECT_EQ(A.row(1).norm(), 0.0);  // node 3 is fixed
+  // Node 5, between the fixed node 3 and tool 1 (node 7), two springs from each: it follows
+  // tool 1 by half of its motion and tool 0 not at all (the fixed node separates them).
+  EXPECT_NEAR(A(2, 1), 0.5, 1e-7);  // up to the 1e-9 regularisation
+  EXPECT_NEAR(A(2, 0), 0.0, 1e-7);
+  expect_throw_with<std::invalid_argument>([&] { jacobian_quasi_static(model, data, {8}); },
+                                           {"jacobian_quasi_static", "node 8"});
+}
+
 TEST(Jacobian, DiagnosticsReportRankAndConditioning) {
   const Model model(make_chain(12, 0.11), ModelParams{}, {0, 11});
   Data data(model);

@@ -66,5 +66,45 @@ TEST(Stiffness, BadInputNamesTheProblem) {
   expect_throw_with<std::invalid_argument>([&] { stiffness_matrix(model, x); }, {"non-finite"});
 }
 
+TEST(QuasiStaticResponse, LeavesNoNetForceOnTheFreeNodesAndTheSchurForceOnTheDriven) {
+  const test::BlockScene b = test::block_scene(120);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x = deformed(model, 7);
+  const std::vector<int> driven = {b.features[0], b.features[1], b.tools[0]};
+  const QuasiStaticResponse r = quasi_static_response(model, x, driven);
+  ASSERT_EQ(r.free_nodes.size(), static_cast<size_t>(model.num_nodes() - 2 - 3));
+  std::srand(11);
+  const Eigen::VectorXd dd = 1e-3 * Eigen::VectorXd::Random(9);
+  const Eigen::VectorXd df = r.influence * dd;
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(3 * model.num_nodes());
+  for (size_t d = 0; d < driven.size(); ++d) dx.segment<3>(3 * driven[d]) = dd.segment<3>(3 * d);
+  for (size_t f = 0; f < r.free_nodes.size(); ++f) {
+    EXPECT_EQ(r.free_index[r.free_nodes[f]], static_cast<int>(f));
+    dx.segment<3>(3 * r.free_nodes[f]) = df.segment<3>(3 * f);
+  }
+  const Eigen::VectorXd force = Eigen::MatrixXd(stiffness_matrix(model, x, /*psd=*/true)) * dx;
+  for (int n : r.free_nodes) EXPECT_LT(force.segment<3>(3 * n).norm(), 1e-8 * force.norm()) << "free node " << n;
+  for (size_t d = 0; d < driven.size(); ++d)
+    EXPECT_LT((force.segment<3>(3 * driven[d]) - (r.schur * dd).segment<3>(3 * d)).norm(), 1e-9 * force.norm());
+  // A node on the plane keeps its z.
+  std::vector<unsigned char> on_plane(model.num_nodes(), 0);
+  const int n = r.free_nodes[5];
+  on_plane[n] = 1;
+  const QuasiStaticResponse p = quasi_static_response(model, x, driven, on_plane);
+  EXPECT_EQ(p.influence.row(3 * 5 + 2).norm(), 0.0);
+  EXPECT_GT(p.influence.row(3 * 5).norm(), 0.0);
+}
+
+TEST(QuasiStaticResponse, BadInputNamesTheProblem) {
+  const Model model(make_chain(4, 0.1), ModelParams(), {0});
+  const Eigen::Matrix3Xd x = model.mesh().nodes;
+  expect_throw_with<std::invalid_argument>([&] { quasi_static_response(model, x, {1, 1}, {}, "who.key"); },
+                                           {"who.key", "node 1", "driven twice"});
+  expect_throw_with<std::invalid_argument>([&] { quasi_static_response(model, x, {4}, {}, "who.key"); },
+                                           {"who.key", "node 4", "out of range"});
+  expect_throw_with<std::invalid_argument>([&] { quasi_static_response(model, x, {1}, {0, 1}, "who.key"); },
+                                           {"who.key", "2 contact flags for 4 nodes"});
+}
+
 }  // namespace
 }  // namespace msm

@@ -54,6 +54,12 @@ struct PAOptions {
   /// our extension for tools far from the features, where the one-period response is too
   /// small to invert (docs/comparison.md).
   int prediction_periods = 1;
+  /// A is the twin's quasi-static response (jacobian_quasi_static: the limit of
+  /// prediction_periods -> infinity, one sparse factorisation) instead of its response over
+  /// the prediction; b stays the free response over the prediction. Our extension for
+  /// objects that carry motion across themselves within a period while the MSM diffuses it
+  /// (docs/comparison.md, the FEM hemisphere).
+  bool quasi_static = false;
 };
 
 /// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,
@@ -67,7 +73,8 @@ class ProposedController : public Controller {
                      const ControlClock& clock, PAOptions options = {});
 
   std::string name() const override {
-    return options_.finite_difference ? "pa_fd" : options_.feedforward ? "pa" : "pa_no_b";
+    const std::string qs = options_.quasi_static ? "_qs" : "";
+    return options_.finite_difference ? "pa_fd" + qs : options_.feedforward ? "pa" + qs : "pa" + qs + "_no_b";
   }
   int num_tools() const override { return model_->num_manipulated(); }
   int dimension() const override { return feature_->dimension(); }

@@ -100,6 +100,18 @@ DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const
 DeformationJacobian jacobian_finite_difference(const Model& model, const Data& data, const std::vector<int>& nodes,
                                                const JacobianOptions& options = {});
 
+/// The quasi-static deformation Jacobian: the limit of A over a long prediction (what
+/// TangentJacobian approaches as rho grows on a damped model): with the tools moving at
+/// constant u, the free nodes settle to velocities G u, G of quasi_static_response() with
+/// the manipulated nodes driven, the fixed ones held and the free nodes on the model's table
+/// (z within 1e-9 m of it) sliding along it. Rows and columns as A's; a node of interest
+/// that is a tool's moves with it, a fixed one not at all. One sparse factorisation of the
+/// stiffness at `data.x`; no b (the free response has no quasi-static part to add).
+/// `psd`: the compressed springs' lateral stiffness left out (bounded anywhere, the
+/// controller's choice); false: the exact limit at a stable equilibrium.
+Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes,
+                                      bool psd = true);
+
 /// The thesis's propagation-coefficient recursion, literally: for every past tool
 /// displacement Delta_l(q) (tool l, sub-step q) it keeps gamma^(q)_{n l}(t) = dx_n(t) /
 /// dDelta_l(q), a 3 x 3 block per node, propagated by (3.47)-(3.49) with the spring
