@@ -260,18 +260,28 @@ TEST(Jacobian, AllSurfaceNodesAsNodesOfInterest) {
   EXPECT_REL_NEAR(tan.A, jacobian_finite_difference(s.model, data, surf, opt).A, 1e-6);
 }
 
-TEST(Jacobian, AgreesWithFiniteDifferencesOnATable) {
+/// The 150-node block under gravity on a table with friction, settled there for `steps`.
+Scene block_on_table_scene() {
   const test::BlockScene b = test::block_scene(150);
   ModelParams p;
   p.gravity = Eigen::Vector3d(0, 0, -9.81);
   p.table = TablePlane{0.0, 0.5};
-  const Model model(b.mesh, p, b.tools);
-  Data data(model);
-  advance(model, data, Eigen::Matrix3Xd::Zero(3, 3), 2000);  // settle on the table
+  return {Model(b.mesh, p, b.tools), b.features, 20};
+}
+struct OnTable {
+  explicit OnTable(int steps) : scene(block_on_table_scene()), data(scene.model) {
+    advance(scene.model, data, Eigen::Matrix3Xd::Zero(3, 3), steps);
+  }
+  Scene scene;
+  Data data;
+};
+
+TEST(Jacobian, AgreesWithFiniteDifferencesOnATable) {
+  const OnTable t(2000);
   JacobianOptions opt;
   opt.fd_velocity = 1e-7;  // small enough that no node changes contact state
-  const DeformationJacobian tan = jacobian_tangent(model, data, b.features, opt);
-  EXPECT_REL_NEAR(tan.A, jacobian_finite_difference(model, data, b.features, opt).A, 1e-5);
+  const DeformationJacobian tan = jacobian_tangent(t.scene.model, t.data, t.scene.nodes, opt);
+  EXPECT_REL_NEAR(tan.A, jacobian_finite_difference(t.scene.model, t.data, t.scene.nodes, opt).A, 1e-5);
 }
 
 /// A deformed equilibrium: the tools moved for a few periods, then held until the model has
@@ -327,14 +337,10 @@ INSTANTIATE_TEST_SUITE_P(Scenes, QuasiStatic,
 TEST(QuasiStatic, OnATableTheContactsSlide) {
   // The table's friction is viscous (it scales each step's sliding): in the limit it holds
   // no force, the contacts keep only their height.
-  const test::BlockScene b = test::block_scene(150);
-  ModelParams p;
-  p.gravity = Eigen::Vector3d(0, 0, -9.81);
-  p.table = TablePlane{0.0, 0.5};
-  const Model model(b.mesh, p, b.tools);
-  Data data(model);
-  advance(model, data, Eigen::Matrix3Xd::Zero(3, 3), 20000);  // settle on the table
-  std::vector<int> nodes = b.features;
+  const OnTable t(20000);
+  const Model& model = t.scene.model;
+  const Data& data = t.data;
+  std::vector<int> nodes = t.scene.nodes;
   int on_table = 0;
   for (int n = 0; n < model.num_nodes(); ++n)
     if (data.x(2, n) <= 1e-9 && model.kind()[n] == NodeKind::kFree) {
