@@ -124,11 +124,20 @@ void BM_PeriodRecursion_Q3(benchmark::State& st) {
 
 }  // namespace
 
+/// The quasi-static A (controller.quasi_static): one sparse factorisation of the free
+/// nodes' stiffness and 3M solves, at the deformed state.
+void BM_QuasiStatic_Q3(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  for (auto _ : st) benchmark::DoNotOptimize(jacobian_quasi_static(*s.model, *s.data, s.features).data());
+  set_counters(st, *s.model);
+}
+
 BENCHMARK(BM_Step)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_Q3_NoLocality)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_AllSurface_2threads)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

@@ -202,3 +202,19 @@ def test_the_twin_set_on_the_markers_stays_on_a_fem_plant(tmp_path):
     # within the noise of them (0.4 mm uniform per axis).
     assert s["0"]["final_twin_error_m"] > 2e-3
     assert s["1"]["final_twin_error_m"] < 0.3 * s["0"]["final_twin_error_m"]
+
+
+def test_the_quasi_static_jacobian_servoes_the_fem_hemisphere(tmp_path):
+    # The FEM hemisphere with 3 tools (examples/fem_hemisphere_3_tools.yaml, without the
+    # identification): with the twin's one-period A (the thesis's (3.70)) A is near singular
+    # and the PA does not converge; with its quasi-static response it does, unsaturated.
+    c = msmpy.load_config(str(ROOT / "examples" / "fem_hemisphere_3_tools.yaml"))
+    c["identify.enabled"], c["run.duration"] = "false", "1.5"
+    s = {}
+    for qs in ("true", "false"):
+        c["controller.quasi_static"] = qs
+        s[qs] = msmpy.run(c, tmp_path / qs, quiet=True)
+    assert s["true"]["converged"], s["true"]["end_reason"]
+    assert s["true"]["saturated_periods"] < 0.2 * s["true"]["periods"]
+    assert not s["false"]["converged"]
+    assert s["false"]["saturated_periods"] > 2 * s["true"]["saturated_periods"]

@@ -306,7 +306,7 @@ DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const
   return tj.compute(data);
 }
 
-// ---- finite differences -------------------------------------------------------------------
+// ---- quasi-static ---------------------------------------------------------------------------
 
 Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes, bool psd) {
   model.check(data, "jacobian_quasi_static");
@@ -333,6 +333,8 @@ Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, cons
   }
   return A;
 }
+
+// ---- finite differences -------------------------------------------------------------------
 
 DeformationJacobian jacobian_finite_difference(const Model& model, const Data& data, const std::vector<int>& nodes,
                                                const JacobianOptions& options) {
