@@ -741,6 +741,14 @@ class PAOptions:
     def quasi_static(self, arg0: bool) -> None:
         ...
     @property
+    def quasi_static_refresh(self) -> int:
+        """
+        quasi_static: recompute A every this many updates (1: every period)
+        """
+    @quasi_static_refresh.setter
+    def quasi_static_refresh(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def threads(self) -> int:
         ...
     @threads.setter

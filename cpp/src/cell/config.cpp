@@ -492,6 +492,8 @@ const std::vector<Section>& schema() {
                                1000, "A and b predict over this many periods (1: the thesis's (3.70))"));
       k.keys.push_back(boolean("quasi_static", [](CellConfig& c) -> bool& { return c.pa.quasi_static; },
                                "A = the twin's quasi-static response (the limit of prediction_periods -> inf)"));
+      k.keys.push_back(integer("quasi_static_refresh", [](CellConfig& c) -> int& { return c.pa.quasi_static_refresh; },
+                               1, 100000, "quasi_static: recompute A every this many periods (1: every period)"));
       k.keys.push_back(boolean("locality", [](CellConfig& c) -> bool& { return c.pa.locality; },
                                "tangent Jacobian: skip nodes the influence cannot reach (exact)"));
       k.keys.push_back(integer("threads", [](CellConfig& c) -> int& { return c.pa.threads; }, 1, 64,

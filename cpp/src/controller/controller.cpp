@@ -59,6 +59,8 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
       jacobian_(*model_, feature_->nodes(), prediction_options(options_, clock)) {
   MSM_CHECK_ARG(options_.gain > 0 && std::isfinite(options_.gain), "controller.gain must be > 0, got ", options_.gain);
   MSM_CHECK_ARG(options_.pinv_damping >= 0, "controller.pinv_damping must be >= 0, got ", options_.pinv_damping);
+  MSM_CHECK_ARG(options_.quasi_static_refresh >= 1, "controller.quasi_static_refresh must be >= 1, got ",
+                options_.quasi_static_refresh);
 }
 
 Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
@@ -74,9 +76,13 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
     fd = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_.options());
   const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(twin.data());
   const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
-  if (options_.quasi_static)
-    Js_.A = Jx * jacobian_quasi_static(*model_, twin.data(), feature_->nodes());
-  else
+  if (options_.quasi_static) {
+    if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {
+      quasi_static_A_ = jacobian_quasi_static(*model_, twin.data(), feature_->nodes());
+      quasi_static_age_ = 0;
+    }
+    Js_.A = Jx * quasi_static_A_;
+  } else
     Js_.A = Jx * J.A;  // (5.9): exact for feature points (ds/dx = I)
   Js_.b = Jx * J.b;
   const Eigen::VectorXd e = s - s_star;

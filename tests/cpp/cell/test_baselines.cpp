@@ -207,7 +207,27 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
   const RunSummary s = run(qs);
   EXPECT_EQ(s.controller, "pa_qs");
   EXPECT_TRUE(s.converged) << s.end_reason;
+  // With a refresh of 3 updates the quasi-static A is reused for two more periods.
+  qs.pa.quasi_static_refresh = 3;
+  {
+    Cell cell = build_cell(qs);
+    const Stages& st = cell.stages;
+    const auto& pa = dynamic_cast<const ProposedController&>(*st.controller);
+    const Eigen::VectorXd s_star = st.feature->target(cell.target);
+    std::vector<Eigen::MatrixXd> A;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::VectorXd s = st.feature->value(st.twin->positions(st.feature->nodes()));
+      const Eigen::Matrix3Xd u = st.controller->update(s, s_star, *st.twin, 0.03 * k);
+      A.push_back(pa.feature_jacobian().A);
+      if (k < 3) EXPECT_EQ(A[k], A[0]) << "update " << k;
+      if (k == 3) EXPECT_EQ(A[3], jacobian_quasi_static(st.twin->model(), st.twin->data(), st.feature->nodes()));
+      st.twin->advance(u);
+    }
+    EXPECT_GT(test::rel_diff(A[3], A[0]), 1e-9);
+  }
   EXPECT_TRUE(parse_config("controller: {quasi_static: true}").pa.quasi_static);
+  expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static_refresh: 0}"); },
+                                           {"controller.quasi_static_refresh"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static: 2}"); },
                                            {"controller.quasi_static"});
 }

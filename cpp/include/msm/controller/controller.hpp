@@ -60,6 +60,10 @@ struct PAOptions {
   /// objects that carry motion across themselves within a period while the MSM diffuses it
   /// (docs/comparison.md, the FEM hemisphere).
   bool quasi_static = false;
+  /// With quasi_static: the quasi-static A is recomputed every this many updates and reused
+  /// in between (1: every period; its factorisation costs about 16 tangent periods on the
+  /// 1542-node block, docs/benchmarks.md).
+  int quasi_static_refresh = 1;
 };
 
 /// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,
@@ -92,6 +96,8 @@ class ProposedController : public Controller {
   TangentJacobian jacobian_;
   DeformationJacobian Js_;
   ControllerDiagnostics diag_;
+  Eigen::MatrixXd quasi_static_A_;  ///< the last quasi-static A (feature points' rows)
+  int quasi_static_age_ = -1;       ///< updates since it was computed (-1: never)
 };
 
 /// Jacobian options of the PA's prediction: clock.model_steps() x prediction_periods steps.
