@@ -1,6 +1,5 @@
 #include "msm/perception/perception.hpp"
 
-#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
