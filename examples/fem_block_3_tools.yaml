@@ -1,4 +1,5 @@
-# The issue's honest world (docs/comparison.md, "Against a plant of other physics"): a
+# The default cell (examples/default.yaml links here; the main job of scripts/demo.sh) and the
+# issue's honest world (docs/comparison.md, "Against a plant of other physics"): a
 # finite-element foam block (E = 5 kPa, nu = 0.3, 200 kg/m^3, 1542 nodes) under gravity on a
 # table with friction, three tools holding ~1 cm patches of its top face, three feature
 # points on the top face, a taught target, 0.4 mm noise. The controller's model is the

@@ -1,4 +1,4 @@
-# The default scenario's block (12.5 x 12.5 x 6.25 cm, three tools and three feature points
+# The thesis's default scenario's block (12.5 x 12.5 x 6.25 cm, three tools and three feature points
 # on the top face) against a plant of other physics: a finite-element foam block (E = 5 kPa,
 # nu = 0.3, 200 kg/m^3, 1542 nodes) resting under gravity on a table with friction, each
 # tool holding a ~1 cm patch; the controller's MSM is the thesis's sparse model with the

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Sets everything up, then runs the main job: the default simulated experiment (thesis
-# Fig. 3.8: 3D block, M = Q = 3, dense plant, sparse model, 0.4 mm sensor noise). Prints
-# progress and the summary, writes out/default/{log.h5,summary.json,error.png,axes.png,points.png,twin.png}.
+# Sets everything up, then runs the main job: the default simulated experiment (the FEM foam
+# block under gravity on a table, three tools holding patches, three feature points, the
+# thesis's MSM identified before servoing, the twin set on the markers, 0.4 mm noise;
+# examples/default.yaml). Prints progress and the summary, writes out/default/{log.h5,summary.json,error.png,axes.png,points.png,twin.png}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh

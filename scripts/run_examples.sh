@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 # shellcheck disable=SC1091
 . .venv/bin/activate
 for f in examples/*.yaml; do
+  [ -L "$f" ] && continue  # default.yaml links to the example it runs
   n=$(basename "$f" .yaml)
   ./build/apps/msm_cell "$f" --out "out/examples/$n" --quiet
   python - "$n" <<'PY'

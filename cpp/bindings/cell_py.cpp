@@ -210,7 +210,8 @@ under the commanded tool velocities.)doc")
                     [](Stages& s, std::shared_ptr<Feature> f) { s.feature = std::move(f); })
       .def_readwrite("controller", &Stages::controller)
       .def_readwrite("safety", &Stages::safety)
-      .def_readwrite("robot", &Stages::robot);
+      .def_readwrite("robot", &Stages::robot)
+      .def_readwrite("identifier", &Stages::identifier);
   py::class_<Cell>(m, "Cell", "A simulated cell built from a config: clock, world, stages, target (Q, 3).")
       .def_readonly("clock", &Cell::clock)
       .def_readonly("world", &Cell::world)

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -430,6 +430,10 @@ class ModelTwin:
         """
         constraint forces f_c (4.6) in N, (N, 3), held until replaced
         """
+    def set_model(self, model: Model) -> None:
+        """
+        replaces the model by one of other parameters on the same mesh, tools, fixed nodes and dt (state kept)
+        """
     def settle(self, seconds: typing.SupportsFloat | typing.SupportsIndex) -> None:
         """
         settles the twin `seconds` with the tools still (its gravity, table) and makes that its rest
@@ -454,6 +458,90 @@ class ModelTwin:
     @property
     def num_tools(self) -> int:
         ...
+class OnlineIdentifyOptions:
+    """
+    Options of the online identification (identify.online_*).
+    """
+    fit_damping: bool
+    fit_spring_damping: bool
+    fit_stiffness: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def every(self) -> int:
+        ...
+    @every.setter
+    def every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fd_step(self) -> float:
+        ...
+    @fd_step.setter
+    def fd_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def forgetting(self) -> float:
+        ...
+    @forgetting.setter
+    def forgetting(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step(self) -> float:
+        ...
+    @max_step.setter
+    def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise(self) -> float:
+        ...
+    @noise.setter
+    def noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def prior(self) -> float:
+        ...
+    @prior.setter
+    def prior(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class OnlineIdentifier:
+    """
+    Refines a twin's model
+    during servoing from each period's measured motion of `nodes` (identify.online). Per period:
+    begin_period(twin.data, u, measured) before the twin advances, end_period(measured_next) at the
+    next measurement, which returns the new model (or None) for twin.set_model.
+    """
+    def __init__(self, model: Model, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], steps_per_period: typing.SupportsInt | typing.SupportsIndex, options: OnlineIdentifyOptions = ...) -> None:
+        ...
+    def begin_period(self, state: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], measured: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    def discard(self) -> None:
+        ...
+    def end_period(self, measured: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> Model:
+        """
+        the new model when this period's update changed it, else None
+        """
+    @property
+    def log_factors(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def model(self) -> Model:
+        ...
+    @property
+    def observations(self) -> int:
+        ...
+    @property
+    def updates(self) -> int:
+        ...
+    @property
+    def window_error(self) -> float:
+        """
+        RMS one-period prediction error per point over the last `every` periods, m
+        """
+    @property
+    def window_error_start(self) -> float:
+        """
+        the same of the start model on the same periods, m
+        """
 class Measurement:
     """
     One acquisition: stamp (s), valid, markers (K, 3) m.
@@ -1386,6 +1474,7 @@ class Stages:
     """
     controller: Controller
     feature: Feature
+    identifier: OnlineIdentifier
     perception: Perception
     robot: Robot
     safety: SafetyFilter

@@ -40,8 +40,8 @@ WITH_ABLATIONS = ["pa", "broyden", "local_ls", "wls", "pa_no_b", "pa_fd"]
 #: cell -> (example config, fixed overrides, controllers). The thesis's figure each stands for
 #: is in its name.
 CELLS = {
-    "fig3_18_no_noise": ("default.yaml", {"sensor.noise": "none"}, WITH_ABLATIONS),
-    "fig3_19_noise": ("default.yaml", {}, WITH_ABLATIONS),
+    "fig3_18_no_noise": ("fig3_8_dense_plant_sparse_model.yaml", {"sensor.noise": "none"}, WITH_ABLATIONS),
+    "fig3_19_noise": ("fig3_8_dense_plant_sparse_model.yaml", {}, WITH_ABLATIONS),
     "fig3_21_perturbations": ("fig3_21_perturbations.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
     "fig3_23_far_tools": ("fig3_23_far_tools.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
     "table4_1_S-N": ("table4_1_S-N.yaml", {}, ["pa", "pid"]),
@@ -53,7 +53,7 @@ CELLS = {
 #: Seeds per cell and controller when not given.
 DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5}
 
-#: far_tools: tool placements between default.yaml's (0) and fig3_23_far_tools.yaml's (1).
+#: far_tools: tool placements between fig3_8_dense_plant_sparse_model.yaml's (0) and fig3_23_far_tools.yaml's (1).
 FAR_STEPS = (0.0, 0.25, 0.5, 0.75, 1.0)
 FAR_CONTROLLERS = ["pa", "broyden", "local_ls", "wls"]
 
@@ -83,7 +83,7 @@ def far_cells(examples: Path = EXAMPLES) -> dict:
         return round(100 * float(d.mean()), 2)
 
     far_example = examples / "fig3_23_far_tools.yaml"
-    near, far = _points(examples / "default.yaml", "tools"), _points(far_example, "tools")
+    near, far = _points(examples / "fig3_8_dense_plant_sparse_model.yaml", "tools"), _points(far_example, "tools")
     features = _points(far_example, "features")
     cells = {}
     for step in FAR_STEPS:
@@ -260,8 +260,8 @@ def run_study(study: str, out_dir: str, seeds: int = 20, workers: Optional[int] 
     """Runs (or resumes) a study; returns its table (one row per cell and controller).
     `extra`: config keys set in every run (e.g. {"safety.keep_direction": False})."""
     examples = Path(examples).resolve()
-    if not (examples / "default.yaml").exists():
-        raise ValueError(f"--examples: no default.yaml in '{examples}' (run from the repository root)")
+    if not (examples / "fig3_8_dense_plant_sparse_model.yaml").exists():
+        raise ValueError(f"--examples: no fig3_8_dense_plant_sparse_model.yaml in '{examples}' (run from the repository root)")
     os.makedirs(out_dir, exist_ok=True)
     ts = tasks(out_dir, seeds, quick, examples, study, extra)
     if not quiet:

@@ -23,7 +23,7 @@ MSM_CELL = ROOT / "build" / "apps" / "msm_cell"
 
 def long_config(tmp_path):
     """The default scenario made to run on (no early convergence): about 10 s of wall time."""
-    c = msmpy.load_config(str(ROOT / "examples" / "default.yaml"))
+    c = msmpy.load_config(str(ROOT / "examples" / "fig3_8_dense_plant_sparse_model.yaml"))
     c.run.duration, c.run.converge_threshold = 60.0, 1e-9
     path = tmp_path / "long.yaml"
     path.write_text(c.to_yaml())
@@ -112,8 +112,8 @@ def test_bad_inputs_get_one_line_and_exit_2(tmp_path):
     empty = tmp_path / "empty.yaml"
     empty.write_text("# nothing\n")
     for args, words in [((str(empty),), "empty"), ((str(ROOT / "examples"),), "is a folder"),
-                        ((str(ROOT / "examples/default.yaml"), "--set", "controller.gain=[1, 2"), "--set"),
-                        ((str(ROOT / "examples/default.yaml"), "--set", "controller.gian=2"), "controller.gian")]:
+                        ((str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gain=[1, 2"), "--set"),
+                        ((str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gian=2"), "controller.gian")]:
         r = msmpy_run(*args)
         assert r.returncode == 2, (args, r.stderr)
         assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
@@ -122,7 +122,7 @@ def test_bad_inputs_get_one_line_and_exit_2(tmp_path):
     for args in [(str(dup),), (str(dup), "--set", "seed=3")]:  # the engine and --set agree: an error
         r = msmpy_run(*args)
         assert r.returncode == 2 and "duplicate key" in r.stderr and "3" in r.stderr, r.stderr
-    r = msmpy_run(str(ROOT / "examples/default.yaml"), "--set", "controller.gain=[1, 2")
+    r = msmpy_run(str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gain=[1, 2")
     assert "line 1, column" in r.stderr
 
 
@@ -217,7 +217,7 @@ def sweep_processes(marker):
 
 @pytest.mark.parametrize("how", ["sigint", "kill"])
 def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
-    base = msmpy.load_config(str(ROOT / "examples" / "default.yaml"))
+    base = msmpy.load_config(str(ROOT / "examples" / "fig3_8_dense_plant_sparse_model.yaml"))
     (tmp_path / "base.yaml").write_text(base.to_yaml())
     path = tmp_path / "s.yaml"
     path.write_text("base: base.yaml\nparameters: {seed: [1, 2, 3, 4]}\noverrides: {run.duration: 60, "

@@ -206,3 +206,39 @@ def test_fixed_nodes_from_several_boxes_and_points():
     assert msmpy.parse_config(c.to_yaml()).to_yaml() == c.to_yaml()
     with pytest.raises(ValueError, match=r"fixed\.boxes\[0\]: expected .*min <= max"):
         msmpy.parse_config("fixed: {boxes: [[[1, 0, 0], [0, 1, 1]]]}")
+
+
+def test_the_online_identifier_from_python_and_in_the_cell():
+    # From Python: a twin kept on a stiffer, less damped object (its state copied every
+    # period, as the twin set on the markers keeps it), its model refined from the motion.
+    mesh = msmpy.make_block((0.125, 0.125, 0.0625), 150)
+    tools, nodes = [0, 5], [20, 40, 60]
+    obj = msmpy.Model(mesh, msmpy.ModelParams(stiffness=[26.0] * 3, damping=0.05), tools)
+    state = msmpy.Data(obj)
+    twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams(), tools), msmpy.ControlClock())
+    ident = msmpy.OnlineIdentifier(twin.model, nodes, twin.clock.model_steps,
+                                   msmpy.OnlineIdentifyOptions(fit_spring_damping=False))
+    rng = np.random.default_rng(1)
+    for k in range(150):
+        u = 0.02 * np.sin(0.3 * k + np.arange(6).reshape(2, 3))
+        ident.begin_period(state, u, state.x[nodes] + rng.uniform(-2e-5, 2e-5, (3, 3)))
+        msmpy.advance(obj, state, u, twin.clock.model_steps)
+        model = ident.end_period(state.x[nodes] + rng.uniform(-2e-5, 2e-5, (3, 3)))
+        if model is not None:
+            twin.set_model(model)
+    assert ident.updates > 3 and ident.observations == 150
+    assert twin.model.params.damping == ident.model.params.damping != 0.13
+    # Moved from the start (13 N/m, 0.13 N s/m) toward the object's (26, 0.05); how close
+    # it gets is tested against a known truth in tests/cpp/model/test_identification.cpp.
+    assert 16.0 < ident.model.params.stiffness[0] < 30.0 and ident.model.params.damping < 0.1
+    assert ident.window_error < 0.5 * ident.window_error_start
+    # In the cell: identify.online builds the identifier the loop feeds.
+    c = small_cell_config()
+    c.plant.params = msmpy.ModelParams(stiffness=[26.0] * 3, damping=0.05)
+    c["identify.online"] = True
+    c.run.duration = 2.0
+    cell = msmpy.build_cell(c)
+    assert cell.stages.identifier is not None
+    s = json.loads(msmpy.run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world))
+    assert s["online_identified"] and s["online_updates"] > 0
+    assert s["online_window_error_m"] < s["online_window_error_start_m"]

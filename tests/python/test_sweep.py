@@ -145,7 +145,7 @@ def test_a_sweep_over_seeds_changes_the_sensors_draw():
     # must follow the top-level seed unless set on its own (a bug once made every seed of a
     # sweep draw the same noise).
     from msmpy.sweep import make_config
-    base = msmpy.load_config(os.path.join(ROOT, "examples", "default.yaml")).to_yaml()
+    base = msmpy.load_config(os.path.join(ROOT, "examples", "fig3_8_dense_plant_sparse_model.yaml")).to_yaml()
     for seed in (2, 7):
         c = msmpy.parse_config(make_config(base, {"seed": seed}))
         assert c.sensor.seed == seed and c["sensor.seed"] is None  # not written: it follows seed

@@ -354,6 +354,11 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   st.perception = perception_registry().make(c.perception, c, ctx);
   st.robot = robot_registry().make(c.robot, c, ctx);
   st.safety = std::make_shared<SafetyFilter>(c.safety, clock, ctx.num_tools);
+  if (c.identify.online) {
+    OnlineIdentifyOptions o = c.identify.online_options;
+    o.fit = c.identify.options;
+    st.identifier = std::make_shared<OnlineIdentifier>(model, cell.model_features, clock.model_steps(), o);
+  }
 
   const Eigen::Matrix3Xd rest = plant->features();
   if (c.target.mode == "offset") {

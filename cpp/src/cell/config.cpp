@@ -17,7 +17,8 @@
 namespace msm {
 
 CellConfig CellConfig::thesis_default() {
-  // The same scenario as examples/default.yaml (test Config.ThesisDefaultIsTheDefaultExample).
+  // The same scenario as examples/fig3_8_dense_plant_sparse_model.yaml (test
+  // Config.ThesisDefaultIsTheFig3_8Example).
   CellConfig c;
   c.scenario = "fig3_8_dense_plant_sparse_model";
   c.plant.nodes = 7710;
@@ -596,6 +597,7 @@ const std::vector<Section>& schema() {
     }
     {
       const auto o = [](CellConfig& c) -> IdentifyOptions& { return c.identify.options; };
+      const auto on = [](CellConfig& c) -> OnlineIdentifyOptions& { return c.identify.online_options; };
       s.push_back({"identify", "identification of the model's stiffness and dampings from a short excitation of the "
                    "tools before servoing (the model, twin and controller are then built with the fit)", {
           boolean("enabled", [](CellConfig& c) -> bool& { return c.identify.enabled; }, "run the identification"),
@@ -614,7 +616,20 @@ const std::vector<Section>& schema() {
           integer("max_iterations", [o](CellConfig& c) -> int& { return o(c).max_iterations; }, 1, 1000,
                   "Levenberg-Marquardt iterations"),
           number("one_period_weight", [o](CellConfig& c) -> double& { return o(c).one_period_weight; }, 0, INFINITY,
-                 false, "", "weight of the one-period motion residuals beside the trajectory's")}, {}});
+                 false, "", "weight of the one-period motion residuals beside the trajectory's"),
+          boolean("online", [](CellConfig& c) -> bool& { return c.identify.online; },
+                  "refine the parameters enabled by fit_* during servoing from every period's measured motion "
+                  "(with or without `enabled`)"),
+          integer("online_every", [on](CellConfig& c) -> int& { return on(c).every; }, 1, 100000,
+                  "periods between the online updates of the model"),
+          number("online_forgetting", [on](CellConfig& c) -> double& { return on(c).forgetting; }, 0, 1, true, "",
+                 "weight per period of the periods observed before (1: none forgotten)"),
+          number("online_noise", [on](CellConfig& c) -> double& { return on(c).noise; }, 0, INFINITY, true, "m",
+                 "std of one coordinate of a measured one-period motion (the prior's weight)"),
+          number("online_prior", [on](CellConfig& c) -> double& { return on(c).prior; }, 0, INFINITY, true, "",
+                 "std of a log-parameter's change per update allowed by the prior"),
+          number("online_max_step", [on](CellConfig& c) -> double& { return on(c).max_step; }, 0, INFINITY, true, "",
+                 "largest change of a log-parameter per update")}, {}});
     }
     {
       const auto o = [](CellConfig& c) -> RunOptions& { return c.run; };
@@ -802,8 +817,10 @@ std::string config_reference() {
   os << "# Configuration reference\n\n"
         "Every key of a cell config (YAML), generated from the schema in cpp/src/cell/config.cpp by\n"
         "`msmpy config-reference` (tests/python/test_cli_and_io.py checks this file is current).\n"
-        "Defaults are those of `CellConfig.thesis_default()` (examples/default.yaml, thesis Fig. 3.8);\n"
-        "a key not given keeps its default, an unknown key is an error naming it.\n";
+        "Defaults are those of `CellConfig.thesis_default()`: the thesis's conditions of Fig. 3.8\n"
+        "(examples/fig3_8_dense_plant_sparse_model.yaml: no gravity, no table, an MSM plant); the\n"
+        "default cell, examples/default.yaml, sets the honest world (a FEM plant under gravity on a\n"
+        "table). A key not given keeps its default, an unknown key is an error naming it.\n";
   const CellConfig def = CellConfig::thesis_default();
   for (const Section& s : schema()) {
     os << "\n## " << (s.name.empty() ? "top level" : "`" + s.name + "`") << "\n\n" << s.doc << ".\n\n"

@@ -41,6 +41,12 @@ void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
                 "target: wrong size: expected 3 x ", st.feature->nodes().size(), ", got ", target.rows(), " x ",
                 target.cols());
   MSM_CHECK_ARG(target.allFinite(), "target: non-finite position");
+  if (st.identifier) {
+    MSM_CHECK_ARG(&st.identifier->model() == &st.twin->model(), "run_loop: the online identifier's model is not the "
+                  "twin's (build it from twin.model_ptr())");
+    MSM_CHECK_ARG(st.identifier->num_points() == target.cols(), "run_loop: the online identifier measures ",
+                  st.identifier->num_points(), " points, the percept has ", target.cols());
+  }
 }
 
 RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
@@ -112,6 +118,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
           ++prediction_count;
         }
         previous_s = s_now;
+        if (st.identifier) {  // the last period's motion refines the model; the twin takes a new one
+          if (std::shared_ptr<const Model> m = st.identifier->end_period(p.points)) st.twin->set_model(std::move(m));
+        }
         r.measurement = p.points;
         r.twin_error = p.twin_error;
         if (std::isfinite(p.twin_error)) {
@@ -139,6 +148,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         r.measurement = Eigen::Matrix3Xd::Constant(3, Q, nan);
         ++s.lost_measurements;  // tools held still this period
         previous_s.resize(0);   // no motion is known across a lost measurement
+        if (st.identifier) st.identifier->discard();
       }
       predicted.resize(0);
       SafetyInput in;
@@ -163,6 +173,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         try {
           st.robot->send(r.command, r.time);
           const Eigen::VectorXd s_before = st.feature->value(st.twin->positions(st.feature->nodes()));
+          if (st.identifier && r.measured) st.identifier->begin_period(st.twin->data(), r.command, p.points);
           st.twin->advance(r.command);
           predicted = st.feature->value(st.twin->positions(st.feature->nodes())) - s_before;
           st.controller->applied(r.command);
@@ -243,6 +254,16 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     }
   }
   if (prediction_count) s.mean_prediction_error_m = prediction_sum / prediction_count;
+  if (st.identifier) {
+    const OnlineIdentifier& id = *st.identifier;
+    s.online_identified = true;
+    s.online_updates = id.updates();
+    s.online_stiffness = id.model().params().stiffness.maxCoeff();
+    s.online_damping = id.model().params().damping;
+    s.online_spring_damping = id.model().params().spring_damping;
+    s.online_window_error_m = id.window_error();
+    s.online_window_error_start_m = id.window_error_start();
+  }
   s.wall_time_s = wall_clock() - wall0;
   s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
   if (logger) {

@@ -55,8 +55,8 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
                                        const ControlClock& clock, PAOptions options)
     : model_(detail::not_null(std::move(model), "ProposedController: no model")),
       feature_(checked(std::move(feature), *model_)),
-      options_(options),
-      jacobian_(*model_, feature_->nodes(), prediction_options(options_, clock)) {
+      options_(options) {
+  jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));
   MSM_CHECK_ARG(options_.gain > 0 && std::isfinite(options_.gain), "controller.gain must be > 0, got ", options_.gain);
   MSM_CHECK_ARG(options_.pinv_damping >= 0, "controller.pinv_damping must be >= 0, got ", options_.pinv_damping);
   MSM_CHECK_ARG(options_.quasi_static_refresh >= 1, "controller.quasi_static_refresh must be >= 1, got ",
@@ -66,15 +66,24 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
 Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
                                             const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
                                             double /*t*/) {
-  MSM_CHECK_ARG(&twin.model() == model_.get(), "ProposedController.update: the twin's model is not the model this "
-                "controller was built for");
+  if (&twin.model() != model_.get()) {  // the twin took a model of other parameters: follow it
+    MSM_CHECK_ARG(twin.model().num_nodes() == model_->num_nodes() &&
+                      twin.model().manipulated() == model_->manipulated(),
+                  "ProposedController.update: the twin's model (", twin.model().num_nodes(), " nodes, ",
+                  twin.model().num_manipulated(), " tools) is not of the mesh and tools this controller was built for (",
+                  model_->num_nodes(), ", ", num_tools(), ")");
+    const JacobianOptions o = jacobian_->options();
+    model_ = twin.model_ptr();
+    jacobian_.emplace(*model_, feature_->nodes(), o);
+    quasi_static_age_ = -1;
+  }
   MSM_CHECK_SIZE("ProposedController.update s", s.size(), 1, dimension(), 1);
   MSM_CHECK_SIZE("ProposedController.update s_star", s_star.size(), 1, dimension(), 1);
   const int dim = model_->dim(), M = num_tools();
   DeformationJacobian fd;
   if (options_.finite_difference)
-    fd = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_.options());
-  const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_.compute(twin.data());
+    fd = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_->options());
+  const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_->compute(twin.data());
   const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
   if (options_.quasi_static) {
     if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {

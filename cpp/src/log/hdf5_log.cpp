@@ -262,6 +262,15 @@ std::string summary_json(const RunSummary& s) {
     j["identified_damping"] = num(s.identified_damping);
     j["identified_spring_damping"] = num(s.identified_spring_damping);
   }
+  if (s.online_identified) {
+    j["online_identified"] = true;
+    j["online_updates"] = s.online_updates;
+    j["online_stiffness"] = num(s.online_stiffness);
+    j["online_damping"] = num(s.online_damping);
+    j["online_spring_damping"] = num(s.online_spring_damping);
+    j["online_window_error_m"] = num(s.online_window_error_m);
+    j["online_window_error_start_m"] = num(s.online_window_error_start_m);
+  }
   return j.dump(2);
 }
 

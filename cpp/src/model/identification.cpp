@@ -1,9 +1,11 @@
 #include "msm/model/identification.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <unsupported/Eigen/NonLinearOptimization>
 
 #include <cmath>
+#include <limits>
 
 #include "msm/core/check.hpp"
 
@@ -57,6 +59,27 @@ std::vector<Eigen::Matrix3Xd> excitation_commands(int num_tools, double speed, i
   return u;
 }
 
+double spring_damping_reference(const ModelParams& start) {
+  return start.spring_damping > 0 ? start.spring_damping : 0.1 * std::max(start.damping, 1e-6);
+}
+
+ModelParams params_at_log_factors(const ModelParams& start, const IdentifyOptions& fit, const Eigen::VectorXd& theta_in) {
+  const int n = fit.fit_stiffness + fit.fit_damping + fit.fit_spring_damping;
+  MSM_CHECK_SIZE("identify: log-factors", theta_in.size(), 1, n, 1);
+  // Beyond a factor e^3 of the start the fit is chasing noise along a flat direction.
+  const Eigen::VectorXd theta = theta_in.cwiseMax(-3.0).cwiseMin(3.0);
+  ModelParams p = start;
+  int i = 0;
+  if (fit.fit_stiffness) {
+    p.stiffness *= std::exp(theta[i]);
+    p.spring_stiffness *= std::exp(theta[i]);
+    ++i;
+  }
+  if (fit.fit_damping) p.damping = start.damping * std::exp(theta[i++]);
+  if (fit.fit_spring_damping) p.spring_damping = spring_damping_reference(start) * std::exp(theta[i++]);
+  return p;
+}
+
 namespace {
 
 struct Problem {
@@ -70,24 +93,9 @@ struct Problem {
   const std::vector<Eigen::Matrix3Xd>& commands;
   const std::vector<Eigen::Matrix3Xd>& measured;
   const IdentifyOptions& options;
-  double c_ref;
   int evaluations = 0;
 
-  /// The parameters of log-factors theta over the enabled ones, each within a factor e^3
-  /// (20) of its start: beyond, the fit is chasing noise along a flat direction.
-  ModelParams params(const Eigen::VectorXd& theta_in) const {
-    const Eigen::VectorXd theta = theta_in.cwiseMax(-3.0).cwiseMin(3.0);
-    ModelParams p = start;
-    int i = 0;
-    if (options.fit_stiffness) {
-      p.stiffness *= std::exp(theta[i]);
-      p.spring_stiffness *= std::exp(theta[i]);
-      ++i;
-    }
-    if (options.fit_damping) p.damping = start.damping * std::exp(theta[i++]);
-    if (options.fit_spring_damping) p.spring_damping = c_ref * std::exp(theta[i++]);
-    return p;
-  }
+  ModelParams params(const Eigen::VectorXd& theta) const { return params_at_log_factors(start, options, theta); }
 
   /// The model's feature positions per period (empty if it diverged).
   std::vector<Eigen::Matrix3Xd> rollout(ModelParams p) {
@@ -195,8 +203,7 @@ IdentificationResult identify_dynamics(const Mesh& mesh, const ModelParams& star
   for (size_t k = 0; k < commands.size(); ++k)
     MSM_CHECK_SIZE("identify: command", commands[k].rows(), commands[k].cols(), 3,
                    static_cast<Eigen::Index>(tools.size()));
-  const double c_ref = start.spring_damping > 0 ? start.spring_damping : 0.1 * std::max(start.damping, 1e-6);
-  Problem problem{mesh, start, tools, fixed, features, period, steps_per_period, commands, measured, options, c_ref};
+  Problem problem{mesh, start, tools, fixed, features, period, steps_per_period, commands, measured, options};
   IdentificationResult result;
   const auto before = problem.errors(problem.rollout(start));
   result.trajectory_before = before.first;
@@ -232,6 +239,151 @@ IdentificationResult identify_dynamics(const Mesh& mesh, const ModelParams& star
   result.params.dt = start.dt;
   result.evaluations = problem.evaluations;
   return result;
+}
+
+OnlineIdentifier::OnlineIdentifier(std::shared_ptr<const Model> model, std::vector<int> nodes, int steps_per_period,
+                                   OnlineIdentifyOptions options)
+    : model_(std::move(model)),
+      nodes_(std::move(nodes)),
+      steps_(steps_per_period),
+      options_(options),
+      window_error_(std::numeric_limits<double>::quiet_NaN()),
+      window_error_start_(std::numeric_limits<double>::quiet_NaN()) {
+  MSM_CHECK_ARG(model_ != nullptr, "OnlineIdentifier: no model");
+  MSM_CHECK_ARG(!nodes_.empty(), "OnlineIdentifier: no measured node");
+  for (int n : nodes_)
+    MSM_CHECK_ARG(n >= 0 && n < model_->num_nodes(), "OnlineIdentifier: node ", n, " is not a node of the model (",
+                  model_->num_nodes(), " nodes)");
+  MSM_CHECK_ARG(steps_ >= 1, "OnlineIdentifier: steps per period must be >= 1, got ", steps_);
+  // Log-factor 0 must be the start model itself: a model without spring damping has no
+  // log-factor of its c (0), so c is refined only when the start has some.
+  if (model_->params().spring_damping <= 0) options_.fit.fit_spring_damping = false;
+  const OnlineIdentifyOptions& o = options_;
+  const int n = o.fit.fit_stiffness + o.fit.fit_damping + o.fit.fit_spring_damping;
+  MSM_CHECK_ARG(n >= 1, "identify.online: no parameter to fit (identify.fit_stiffness and fit_damping are false, "
+                "and fit_spring_damping needs a model with spring damping)");
+  MSM_CHECK_ARG(o.every >= 1, "identify.online_every must be >= 1, got ", o.every);
+  MSM_CHECK_ARG(o.forgetting > 0 && o.forgetting <= 1, "identify.online_forgetting must be in (0, 1], got ",
+                o.forgetting);
+  MSM_CHECK_ARG(o.noise > 0 && std::isfinite(o.noise), "identify.online_noise must be > 0 m, got ", o.noise);
+  MSM_CHECK_ARG(o.prior > 0 && std::isfinite(o.prior), "identify.online_prior must be > 0, got ", o.prior);
+  MSM_CHECK_ARG(o.max_step > 0 && std::isfinite(o.max_step), "identify.online_max_step must be > 0, got ", o.max_step);
+  MSM_CHECK_ARG(o.fd_step > 0 && o.fd_step < 1, "identify: online fd_step must be in (0, 1), got ", o.fd_step);
+  start_ = model_->params();
+  start_model_ = model_;
+  theta_ = Eigen::VectorXd::Zero(n);
+  H_ = Eigen::MatrixXd::Zero(n, n);
+  g_ = Eigen::VectorXd::Zero(n);
+  rebuild_perturbations();
+}
+
+std::shared_ptr<const Model> OnlineIdentifier::build(const Eigen::VectorXd& theta) const {
+  try {  // the Model refuses a time step it cannot step stably
+    return std::make_shared<const Model>(model_->mesh(), params_at_log_factors(start_, options_.fit, theta),
+                                         model_->manipulated(), model_->fixed());
+  } catch (const std::invalid_argument&) {
+    return nullptr;
+  }
+}
+
+void OnlineIdentifier::rebuild_perturbations() {
+  const Eigen::Index n = theta_.size();
+  perturbed_.assign(n, nullptr);
+  delta_ = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (const double d : {options_.fd_step, -options_.fd_step}) {  // down if up is unstable
+      Eigen::VectorXd t = theta_;
+      t[i] += d;
+      if (std::abs(t[i]) > 3.0) continue;  // outside the clamp: no sensitivity that way
+      if ((perturbed_[i] = build(t))) {
+        delta_[i] = d;
+        break;
+      }
+    }
+}
+
+Eigen::Matrix3Xd OnlineIdentifier::rollout(const Model& m, const Data& state, const Eigen::Matrix3Xd& u) const {
+  Data d(m);
+  d.set_state(state.x, state.x_prev);
+  d.set_external_force(state.external_force());
+  d.time = state.time;
+  advance(m, d, u, steps_);
+  Eigen::Matrix3Xd p(3, nodes_.size());
+  for (size_t q = 0; q < nodes_.size(); ++q) p.col(q) = d.x.col(nodes_[q]);
+  return p;
+}
+
+void OnlineIdentifier::begin_period(const Data& state, const Eigen::Ref<const Eigen::Matrix3Xd>& u,
+                                    const Eigen::Ref<const Eigen::Matrix3Xd>& measured) {
+  model_->check(state, "OnlineIdentifier.begin_period");
+  MSM_CHECK_SIZE("OnlineIdentifier.begin_period u", u.rows(), u.cols(), 3, model_->num_manipulated());
+  MSM_CHECK_SIZE("OnlineIdentifier.begin_period measured", measured.rows(), measured.cols(), 3,
+                 static_cast<Eigen::Index>(nodes_.size()));
+  pending_ = false;
+  if (!measured.allFinite() || !u.allFinite()) return;
+  const Eigen::Matrix3Xd command = u;
+  Eigen::Matrix3Xd start(3, nodes_.size());
+  for (size_t q = 0; q < nodes_.size(); ++q) start.col(q) = state.x.col(nodes_[q]);
+  try {
+    predicted_ = rollout(*model_, state, command) - start;
+    predicted_start_ = start_model_ == model_ ? predicted_ : rollout(*start_model_, state, command) - start;
+    const Eigen::Index n = theta_.size(), Q3 = 3 * static_cast<Eigen::Index>(nodes_.size());
+    sensitivity_ = Eigen::MatrixXd::Zero(Q3, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!perturbed_[i]) continue;
+      const Eigen::Matrix3Xd dp = (rollout(*perturbed_[i], state, command) - start - predicted_) / delta_[i];
+      sensitivity_.col(i) = Eigen::Map<const Eigen::VectorXd>(dp.data(), Q3);
+    }
+  } catch (const std::exception&) {  // a rollout diverged: this period tells nothing
+    return;
+  }
+  if (!predicted_.allFinite() || !predicted_start_.allFinite() || !sensitivity_.allFinite()) return;
+  measured_before_ = measured;
+  pending_ = true;
+}
+
+std::shared_ptr<const Model> OnlineIdentifier::end_period(const Eigen::Ref<const Eigen::Matrix3Xd>& measured) {
+  if (!pending_) return nullptr;
+  pending_ = false;
+  MSM_CHECK_SIZE("OnlineIdentifier.end_period measured", measured.rows(), measured.cols(), 3,
+                 static_cast<Eigen::Index>(nodes_.size()));
+  if (!measured.allFinite()) return nullptr;
+  const Eigen::Matrix3Xd residual = (measured - measured_before_) - predicted_;
+  const Eigen::Map<const Eigen::VectorXd> r(residual.data(), residual.size());
+  const double f = options_.forgetting;
+  H_ = f * H_ + sensitivity_.transpose() * sensitivity_;
+  g_ = f * g_ + sensitivity_.transpose() * r;
+  ++observed_;
+  const double Q = static_cast<double>(nodes_.size());
+  window_sum_ += residual.colwise().squaredNorm().sum() / Q;
+  window_sum_start_ += ((measured - measured_before_) - predicted_start_).colwise().squaredNorm().sum() / Q;
+  if (++window_count_ == options_.every) {
+    window_error_ = std::sqrt(window_sum_ / window_count_);
+    window_error_start_ = std::sqrt(window_sum_start_ / window_count_);
+    window_sum_ = window_sum_start_ = 0;
+    window_count_ = 0;
+  }
+  if (observed_ % options_.every != 0) return nullptr;
+  // Regularised Gauss-Newton: the prior keeps a parameter the data do not see where it is.
+  const double w = (options_.noise / options_.prior) * (options_.noise / options_.prior);
+  const Eigen::MatrixXd A = H_ + w * Eigen::MatrixXd::Identity(H_.rows(), H_.cols());
+  Eigen::VectorXd step = A.ldlt().solve(g_);
+  if (!step.allFinite()) return nullptr;
+  const double largest = step.cwiseAbs().maxCoeff();
+  if (largest > options_.max_step) step *= options_.max_step / largest;  // keeps the direction
+  for (int tries = 0; tries < 4; ++tries, step *= 0.5) {
+    const Eigen::VectorXd theta = (theta_ + step).cwiseMax(-3.0).cwiseMin(3.0);
+    if ((theta - theta_).cwiseAbs().maxCoeff() < 1e-3) return nullptr;  // nothing worth a new model
+    std::shared_ptr<const Model> m = build(theta);
+    if (!m) continue;  // unstable at the twin's time step: a shorter step
+    g_ -= H_ * (theta - theta_);  // the residuals relinearised at the new parameters
+    theta_ = theta;
+    model_ = std::move(m);
+    rebuild_perturbations();
+    ++updates_;
+    return model_;
+  }
+  return nullptr;
 }
 
 }  // namespace msm

@@ -34,6 +34,18 @@ void ModelTwin::advance(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
   last_command_ = u;
 }
 
+void ModelTwin::set_model(std::shared_ptr<const Model> model) {
+  MSM_CHECK_ARG(model != nullptr, "ModelTwin.set_model: no model");
+  MSM_CHECK_ARG(model->num_nodes() == model_->num_nodes() && model->num_springs() == model_->num_springs(),
+                "ModelTwin.set_model: the new model has ", model->num_nodes(), " nodes and ", model->num_springs(),
+                " springs, the twin's ", model_->num_nodes(), " and ", model_->num_springs());
+  MSM_CHECK_ARG(model->manipulated() == model_->manipulated() && model->fixed() == model_->fixed(),
+                "ModelTwin.set_model: the new model's tools or fixed nodes are not the twin's");
+  MSM_CHECK_ARG(model->dt() == model_->dt(), "ModelTwin.set_model: the new model steps at dt = ", model->dt(),
+                " s, the twin's clock at ", model_->dt(), " s");
+  model_ = std::move(model);
+}
+
 void ModelTwin::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen::Ref<const Eigen::Matrix3Xd>& x_prev) {
   data_.set_state(x, x_prev);
 }

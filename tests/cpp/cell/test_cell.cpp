@@ -44,8 +44,8 @@ TEST(Config, YamlRoundTripKeepsEveryField) {
   EXPECT_EQ(back.sensor.noise, NoiseType::kGaussian);
 }
 
-TEST(Config, ThesisDefaultIsTheDefaultExample) {
-  EXPECT_EQ(to_yaml(CellConfig::thesis_default()), to_yaml(load_config(MSM_SOURCE_DIR "/examples/default.yaml")));
+TEST(Config, ThesisDefaultIsTheFig3_8Example) {
+  EXPECT_EQ(to_yaml(CellConfig::thesis_default()), to_yaml(load_config(MSM_SOURCE_DIR "/examples/fig3_8_dense_plant_sparse_model.yaml")));
 }
 
 TEST(Config, ImpossibleSetupsFailBeforeAnythingMoves) {

@@ -105,5 +105,91 @@ TEST(Identification, BadSizesNameTheProblem) {
       {"3 measurements for 4 commands"});
 }
 
+/// The online identifier fed as the loop feeds it, the twin's state on the object's (as the
+/// twin set on the markers keeps it): each period the object's state, the command, the
+/// noisy measured points before and after.
+struct OnlineRun {
+  std::shared_ptr<OnlineIdentifier> id;
+  int models = 0;  ///< new models returned
+};
+
+OnlineRun run_online(const Scene& s, const ModelParams& truth, const ModelParams& start, int periods, double noise,
+                     OnlineIdentifyOptions o = {}) {
+  const Model object(s.mesh, truth, s.tools, s.fixed);
+  Data d(object);
+  OnlineRun run;
+  run.id = std::make_shared<OnlineIdentifier>(std::make_shared<const Model>(s.mesh, start, s.tools, s.fixed),
+                                              s.features, 20, o);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> n(-noise, noise);
+  const auto measure = [&] {
+    Eigen::Matrix3Xd f(3, s.features.size());
+    for (size_t q = 0; q < s.features.size(); ++q)
+      for (int a = 0; a < 3; ++a) f(a, q) = d.x(a, s.features[q]) + n(rng);
+    return f;
+  };
+  const auto u = excitation_commands(2, 0.03, 40, 0, 0.03);
+  Eigen::Matrix3Xd m = measure();
+  for (int k = 0; k < periods; ++k) {
+    const Eigen::Matrix3Xd& c = u[k % u.size()];
+    run.id->begin_period(d, c, m);
+    advance(object, d, c, 20);
+    m = measure();
+    if (run.id->end_period(m)) ++run.models;
+  }
+  return run;
+}
+
+TEST(OnlineIdentification, ConvergesToTheObjectsParametersFromThePeriodsMotion) {
+  const Scene s;
+  ModelParams truth;
+  truth.stiffness *= 2.0;
+  truth.damping = 0.05;
+  const ModelParams start;  // k = 13, D = 0.13
+  OnlineIdentifyOptions o;
+  o.fit.fit_spring_damping = false;
+  const OnlineRun run = run_online(s, truth, start, 240, 0.02e-3, o);
+  const OnlineIdentifier& id = *run.id;
+  EXPECT_EQ(id.observations(), 240);
+  EXPECT_EQ(run.models, id.updates());
+  EXPECT_GT(id.updates(), 3);
+  EXPECT_NEAR(id.model().params().stiffness.x(), truth.stiffness.x(), 0.1 * truth.stiffness.x());
+  EXPECT_NEAR(id.model().params().damping, truth.damping, 0.15 * truth.damping);
+  EXPECT_DOUBLE_EQ(id.model().params().dt, start.dt);
+  // The one-period prediction over the last periods: the start model's against the fitted
+  // one's, which is at the noise of a measured motion (sqrt(6) x 0.012 mm per point).
+  EXPECT_LT(id.window_error(), 0.5 * id.window_error_start());
+  EXPECT_LT(id.window_error(), 0.04e-3);
+}
+
+TEST(OnlineIdentification, StaysWhereTheModelIsRightAndRefusesBadOptions) {
+  const Scene s;
+  const ModelParams truth;
+  OnlineIdentifyOptions o;
+  o.fit.fit_spring_damping = false;
+  const OnlineRun run = run_online(s, truth, truth, 120, 0.1e-3, o);
+  EXPECT_LT(run.id->log_factors().cwiseAbs().maxCoeff(), 0.05);  // noise only: within 5 % of the truth
+  auto model = std::make_shared<const Model>(s.mesh, truth, s.tools, s.fixed);
+  OnlineIdentifyOptions bad;
+  bad.forgetting = 0;
+  test::expect_throw_with<std::invalid_argument>([&] { OnlineIdentifier(model, s.features, 20, bad); },
+                                                 {"identify.online_forgetting"});
+  bad = {};
+  bad.fit = {false, false, false};
+  test::expect_throw_with<std::invalid_argument>([&] { OnlineIdentifier(model, s.features, 20, bad); },
+                                                 {"no parameter to fit"});
+  test::expect_throw_with<std::invalid_argument>([&] { OnlineIdentifier(model, {100000}, 20); }, {"node 100000"});
+  // A period whose end was not measured adds nothing.
+  OnlineIdentifier id(model, s.features, 20);
+  Data d(*model);
+  const Eigen::Matrix3Xd x0 = d.x(Eigen::all, s.features);
+  id.begin_period(d, Eigen::Matrix3Xd::Zero(3, 2), x0);
+  id.discard();
+  EXPECT_EQ(id.end_period(x0), nullptr);
+  id.begin_period(d, Eigen::Matrix3Xd::Zero(3, 2), x0);
+  EXPECT_EQ(id.end_period(Eigen::Matrix3Xd::Constant(3, 3, NAN)), nullptr);
+  EXPECT_EQ(id.observations(), 0);
+}
+
 }  // namespace
 }  // namespace msm

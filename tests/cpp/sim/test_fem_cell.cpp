@@ -5,6 +5,7 @@
 
 #include "common/helpers.hpp"
 #include "msm/cell/config.hpp"
+#include "msm/log/hdf5_log.hpp"
 
 namespace msm {
 namespace {
@@ -113,6 +114,29 @@ TEST(FemCell, IdentificationBeforeServoingFitsTheTwinToTheObject) {
   CellConfig fast = c;
   fast.identify.speed = 1.0;
   expect_throw_with<std::invalid_argument>([&] { build_cell(fast); }, {"identify.speed", "tools.max_speed"});
+}
+
+TEST(FemCell, OnlineIdentificationRefinesTheTwinDuringServoing) {
+  CellConfig c = small_fem();
+  c.run.duration = 2.0;
+  c.identify.online = true;
+  Cell cell = build_cell(c);
+  ASSERT_NE(cell.stages.identifier, nullptr);
+  const ModelParams start = cell.stages.twin->model().params();
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get());
+  EXPECT_EQ(s.end_reason.rfind("fault", 0), std::string::npos) << s.end_reason;
+  EXPECT_TRUE(s.online_identified);
+  EXPECT_GT(s.online_updates, 0);
+  // The twin took the identifier's model (the controller followed it, or the run would
+  // have ended with an error), other parameters on the same mesh and time step.
+  EXPECT_EQ(&cell.stages.twin->model(), &cell.stages.identifier->model());
+  EXPECT_NE(cell.stages.twin->model().params().damping, start.damping);
+  EXPECT_EQ(cell.stages.twin->model().dt(), start.dt);
+  EXPECT_EQ(s.online_damping, cell.stages.twin->model().params().damping);
+  // Its one-period prediction over the last periods beats the start model's on them.
+  EXPECT_LT(s.online_window_error_m, s.online_window_error_start_m);
+  const std::string json = summary_json(s);
+  EXPECT_NE(json.find("\"online_updates\""), std::string::npos);
 }
 
 }  // namespace

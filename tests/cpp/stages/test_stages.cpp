@@ -158,10 +158,30 @@ TEST(Controller, ThePaServoesAnyFeatureThroughItsJacobian) {
   EXPECT_REL_NEAR(pa_centroid.feature_jacobian().A, Eigen::MatrixXd(J * pa_points.feature_jacobian().A), 1e-12);
   EXPECT_REL_NEAR(Eigen::MatrixXd(pa_centroid.feature_jacobian().b), Eigen::MatrixXd(J * pa_points.feature_jacobian().b), 1e-12);
   EXPECT_TRUE(u.allFinite());
-  // A twin of another model is refused.
-  ModelTwin other(std::make_shared<const Model>(scene.mesh, ModelParams(), scene.tools), clock);
+  // A twin whose model was replaced by one of other parameters (the online identification)
+  // is followed: A as a controller built for that model computes it.
+  const Eigen::MatrixXd A_before = pa_points.feature_jacobian().A;
+  ModelParams stiffer;
+  stiffer.stiffness *= 1.5;
+  auto model2 = std::make_shared<const Model>(scene.mesh, stiffer, scene.tools);
+  twin.set_model(model2);
+  ProposedController pa_fresh(model2, points, clock);
+  pa_points.update(points->value(x), points->value(x), twin, 0);
+  pa_fresh.update(points->value(x), points->value(x), twin, 0);
+  EXPECT_REL_NEAR(pa_points.feature_jacobian().A, pa_fresh.feature_jacobian().A, 1e-12);
+  EXPECT_GT((pa_points.feature_jacobian().A - A_before).norm(), 1e-3 * A_before.norm());
+  // A twin of another mesh is refused, and so is such a model in the twin.
+  test::BlockScene coarse = test::block_scene(120);
+  ModelTwin other(std::make_shared<const Model>(coarse.mesh, ModelParams(), coarse.tools), clock);
   expect_throw_with<std::invalid_argument>([&] { pa_points.update(points->value(x), points->value(x), other, 0); },
-                                           {"not the model"});
+                                           {"not of the mesh and tools"});
+  expect_throw_with<std::invalid_argument>(
+      [&] { twin.set_model(std::make_shared<const Model>(coarse.mesh, ModelParams(), coarse.tools)); },
+      {"ModelTwin.set_model", "nodes"});
+  ModelParams finer_dt;
+  finer_dt.dt = 0.75e-3;
+  expect_throw_with<std::invalid_argument>(
+      [&] { twin.set_model(std::make_shared<const Model>(scene.mesh, finer_dt, scene.tools)); }, {"dt = 0.00075"});
 }
 
 TEST(Twin, AdvancesOnePeriodWithTheClockAndChecksItsInputs) {

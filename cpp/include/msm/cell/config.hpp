@@ -57,6 +57,8 @@ struct IdentifyConfig {
   int periods = 60;          ///< periods of excitation
   int settle_periods = 30;   ///< still periods after it (the relaxation is measured too)
   IdentifyOptions options;   ///< what is fitted, iterations, weights
+  bool online = false;       ///< refine the model during servoing too (OnlineIdentifier)
+  OnlineIdentifyOptions online_options;  ///< its options (`fit` taken from `options`)
 };
 
 struct TargetConfig {

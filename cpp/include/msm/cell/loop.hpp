@@ -18,6 +18,7 @@
 #include "msm/core/clock.hpp"
 #include "msm/features/feature.hpp"
 #include "msm/log/run_log.hpp"
+#include "msm/model/identification.hpp"
 #include "msm/model/twin.hpp"
 #include "msm/perception/perception.hpp"
 #include "msm/robots/robot.hpp"
@@ -37,8 +38,8 @@ struct RunOptions {
   double progress_every = 0.0;       ///< print progress every this many simulated s (0: quiet)
 };
 
-/// The stages of one loop. All are required; the twin is shared with the controller (read)
-/// and perception (corrected).
+/// The stages of one loop. All are required but the identifier; the twin is shared with the
+/// controller (read) and perception (corrected).
 struct Stages {
   std::shared_ptr<Sensor> sensor;
   std::shared_ptr<Perception> perception;
@@ -47,6 +48,9 @@ struct Stages {
   std::shared_ptr<Controller> controller;
   std::shared_ptr<SafetyFilter> safety;
   std::shared_ptr<Robot> robot;
+  /// Optional (identify.online): refines the twin's model from every period's measured
+  /// motion of the feature's nodes; the twin takes each new model, the controller follows.
+  std::shared_ptr<OnlineIdentifier> identifier;
 };
 
 /// Checks that the stages fit together (tools, feature dimension, points); the message names

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,8 @@ struct PAOptions {
 class ProposedController : public Controller {
  public:
   /// `model`: the twin's model (tools as its manipulated nodes); `feature`: what is servoed.
+  /// When the twin's model is replaced (ModelTwin::set_model: the online identification),
+  /// update() follows it.
   ProposedController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature,
                      const ControlClock& clock, PAOptions options = {});
 
@@ -93,7 +96,7 @@ class ProposedController : public Controller {
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Feature> feature_;
   PAOptions options_;
-  TangentJacobian jacobian_;
+  std::optional<TangentJacobian> jacobian_;  ///< rebuilt when the twin's model changes
   DeformationJacobian Js_;
   ControllerDiagnostics diag_;
   Eigen::MatrixXd quasi_static_A_;  ///< the last quasi-static A (feature points' rows)

@@ -64,6 +64,14 @@ struct RunSummary {
   double identify_one_period_before_m = 0, identify_one_period_after_m = 0;
   double identify_trajectory_before_m = 0, identify_trajectory_after_m = 0;
   double identified_stiffness = 0, identified_damping = 0, identified_spring_damping = 0;  ///< N/m, N s/m, N s/m
+  /// identify.online: updates of the model during the run, its parameters at the end, and
+  /// the RMS per point of the one-period prediction error over the last identify.online_every
+  /// periods observed, of the model in use and of the start model on the same periods.
+  bool online_identified = false;
+  int online_updates = 0;
+  double online_stiffness = 0, online_damping = 0, online_spring_damping = 0;  ///< N/m, N s/m, N s/m
+  double online_window_error_m = std::numeric_limits<double>::quiet_NaN();
+  double online_window_error_start_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Where the periods go (the HDF5 log, memory, Python).

@@ -13,6 +13,7 @@
 /// motions weighted in too. Reported: the one-period and the trajectory RMS errors before
 /// and after.
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "msm/model/model.hpp"
@@ -47,6 +48,15 @@ struct IdentificationResult {
   int evaluations = 0;                 ///< model rollouts
 };
 
+/// The parameters at log-factors `theta` over the enabled ones of `fit` (stiffness, D, c in
+/// that order), each clamped to within a factor e^3 (20) of its start: every spring's k
+/// scaled by e^theta_k, D = start.damping e^theta_D, c = spring_damping_reference(start)
+/// e^theta_c. The one map from a fit's unknowns to a model, offline and online.
+ModelParams params_at_log_factors(const ModelParams& start, const IdentifyOptions& fit, const Eigen::VectorXd& theta);
+/// The spring damping that log-factor 0 stands for: start's, or a tenth of its D when it has
+/// none (so that a model without spring damping can be given some).
+double spring_damping_reference(const ModelParams& start);
+
 /// Fits `start`'s stiffness / damping / spring damping (those enabled) so that the model on
 /// `mesh` (tools and fixed nodes as given, features at `features`) driven by `commands`
 /// (one 3 x M per period of `period` s, each period `substeps_for(params)` model steps of
@@ -57,5 +67,91 @@ IdentificationResult identify_dynamics(const Mesh& mesh, const ModelParams& star
                                        const std::vector<int>& fixed, const std::vector<int>& features, double period,
                                        int steps_per_period, const std::vector<Eigen::Matrix3Xd>& commands,
                                        const std::vector<Eigen::Matrix3Xd>& measured, const IdentifyOptions& options);
+
+/// Options of the online identification (identify.online): the parameters enabled in `fit`
+/// are refined during servoing from each period's measured motion.
+struct OnlineIdentifyOptions {
+  IdentifyOptions fit;        ///< which parameters (fit_stiffness, fit_damping, fit_spring_damping)
+  int every = 10;             ///< periods between parameter updates
+  double forgetting = 0.98;   ///< weight per period of what was observed before (1: no forgetting)
+  double noise = 3e-4;        ///< m: std of one coordinate of a measured one-period motion
+  double prior = 0.5;         ///< std of a log-parameter's change per update the prior allows
+  double max_step = 0.3;      ///< largest change of a log-parameter per update
+  double fd_step = 0.1;       ///< log-parameter step of the sensitivities
+};
+
+/// Online identification (issue "An honest simulated world"): while the loop servoes, the
+/// model's stiffness factor, D and c (those enabled) are refined so that its one-period
+/// prediction of the measured nodes' motion matches the measured motion. Every period, from
+/// the twin's state and the command sent, the model and one perturbation per parameter are
+/// rolled out over the period (the sensitivities by forward differences in the
+/// log-parameters); with the measured motion they add to normal equations that forget at
+/// `forgetting` per period; every `every` periods a regularised Gauss-Newton step (the prior
+/// weight (noise / prior)^2, each log-parameter moved by at most max_step, the model kept
+/// stable at its time step) gives the new model, which the twin and the controller take. The
+/// cost is (n + 2) model periods per period for n parameters (the start model's prediction
+/// is kept for the report). The spring damping is refined only when the start model has some
+/// (log-factor 0 is the start model; a c of 0 has no log-factor); a candidate the twin cannot
+/// step stably at its time step is not taken (the step halved, up to 4 times).
+class OnlineIdentifier {
+ public:
+  /// `model`: the twin's model at the start (its parameters are log-factor 0; its dt, tools
+  /// and fixed nodes kept); `nodes`: the twin's node of each measured point;
+  /// `steps_per_period`: the twin's steps per period. Throws std::invalid_argument naming
+  /// the option on bad options.
+  OnlineIdentifier(std::shared_ptr<const Model> model, std::vector<int> nodes, int steps_per_period,
+                   OnlineIdentifyOptions options = {});
+
+  /// The coming period: the twin's state `state` (of model()), the command `u` (3 x M, m/s)
+  /// and the points measured now (3 x Q, m). Rolls out the model and its perturbations.
+  void begin_period(const Data& state, const Eigen::Ref<const Eigen::Matrix3Xd>& u,
+                    const Eigen::Ref<const Eigen::Matrix3Xd>& measured);
+  /// The points measured at the end of the period begun last (3 x Q): adds it to the fit.
+  /// Returns the new model when this period's update changed it (nullptr otherwise). A
+  /// non-finite measurement, or no period begun, adds nothing.
+  std::shared_ptr<const Model> end_period(const Eigen::Ref<const Eigen::Matrix3Xd>& measured);
+  /// Drops the period begun (its end was not measured).
+  void discard() { pending_ = false; }
+
+  const Model& model() const { return *model_; }
+  std::shared_ptr<const Model> model_ptr() const { return model_; }
+  int num_points() const { return static_cast<int>(nodes_.size()); }
+  const std::vector<int>& nodes() const { return nodes_; }
+  const ModelParams& start() const { return start_; }
+  /// The current log-factors (stiffness, D, c: the enabled ones).
+  const Eigen::VectorXd& log_factors() const { return theta_; }
+  int updates() const { return updates_; }       ///< updates that changed the model
+  int observations() const { return observed_; } ///< periods added to the fit
+  /// RMS per point of the one-period prediction error over the last `every` periods
+  /// observed, of the model then in use and of the start model on the same periods: the
+  /// identification's before and after (NaN until `every` periods were observed).
+  double window_error() const { return window_error_; }
+  double window_error_start() const { return window_error_start_; }
+  const OnlineIdentifyOptions& options() const { return options_; }
+
+ private:
+  std::shared_ptr<const Model> build(const Eigen::VectorXd& theta) const;  ///< nullptr: unstable or refused
+  void rebuild_perturbations();
+  Eigen::Matrix3Xd rollout(const Model& m, const Data& state, const Eigen::Matrix3Xd& u) const;
+
+  std::shared_ptr<const Model> model_;
+  std::vector<int> nodes_;
+  int steps_;
+  OnlineIdentifyOptions options_;
+  ModelParams start_;
+  Eigen::VectorXd theta_;
+  std::vector<std::shared_ptr<const Model>> perturbed_;  ///< one per parameter (nullptr: none stable)
+  Eigen::VectorXd delta_;                                ///< the step each perturbation took
+  Eigen::MatrixXd H_;  ///< J^T J, forgetting
+  Eigen::VectorXd g_;  ///< J^T r, forgetting
+  bool pending_ = false;
+  std::shared_ptr<const Model> start_model_;
+  Eigen::Matrix3Xd measured_before_, predicted_, predicted_start_;  ///< 3 x Q
+  Eigen::MatrixXd sensitivity_;                   ///< 3Q x n
+  int observed_ = 0, updates_ = 0;
+  double window_sum_ = 0, window_sum_start_ = 0;
+  int window_count_ = 0;
+  double window_error_, window_error_start_;
+};
 
 }  // namespace msm

@@ -37,6 +37,10 @@ class ModelTwin {
   /// One control period with the tools at velocity `u` (3 x M, m/s). Throws
   /// DivergenceError (state as before) if the twin diverges.
   void advance(const Eigen::Ref<const Eigen::Matrix3Xd>& u);
+  /// Replaces the model by one of other parameters on the same mesh, tools, fixed nodes and
+  /// time step (the online identification's), keeping the state, the constraint forces and
+  /// the rest. Throws std::invalid_argument naming what differs.
+  void set_model(std::shared_ptr<const Model> model);
   /// Sets the twin's state (positions and previous positions), e.g. from tracking.
   void set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen::Ref<const Eigen::Matrix3Xd>& x_prev);
   /// Lets the twin settle for `seconds` with the tools still (under the model's gravity and
