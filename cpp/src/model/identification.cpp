@@ -66,8 +66,7 @@ double spring_damping_reference(const ModelParams& start) {
 ModelParams params_at_log_factors(const ModelParams& start, const IdentifyOptions& fit, const Eigen::VectorXd& theta_in) {
   const int n = fit.fit_stiffness + fit.fit_damping + fit.fit_spring_damping;
   MSM_CHECK_SIZE("identify: log-factors", theta_in.size(), 1, n, 1);
-  // Beyond a factor e^3 of the start the fit is chasing noise along a flat direction.
-  const Eigen::VectorXd theta = theta_in.cwiseMax(-3.0).cwiseMin(3.0);
+  const Eigen::VectorXd theta = theta_in.cwiseMax(-kMaxLogFactor).cwiseMin(kMaxLogFactor);
   ModelParams p = start;
   int i = 0;
   if (fit.fit_stiffness) {
@@ -294,7 +293,7 @@ void OnlineIdentifier::rebuild_perturbations() {
     for (const double d : {options_.fd_step, -options_.fd_step}) {  // down if up is unstable
       Eigen::VectorXd t = theta_;
       t[i] += d;
-      if (std::abs(t[i]) > 3.0) continue;  // outside the clamp: no sensitivity that way
+      if (std::abs(t[i]) > kMaxLogFactor) continue;  // outside the clamp: no sensitivity that way
       if ((perturbed_[i] = build(t))) {
         delta_[i] = d;
         break;
@@ -372,7 +371,7 @@ std::shared_ptr<const Model> OnlineIdentifier::end_period(const Eigen::Ref<const
   const double largest = step.cwiseAbs().maxCoeff();
   if (largest > options_.max_step) step *= options_.max_step / largest;  // keeps the direction
   for (int tries = 0; tries < 4; ++tries, step *= 0.5) {
-    const Eigen::VectorXd theta = (theta_ + step).cwiseMax(-3.0).cwiseMin(3.0);
+    const Eigen::VectorXd theta = (theta_ + step).cwiseMax(-kMaxLogFactor).cwiseMin(kMaxLogFactor);
     if ((theta - theta_).cwiseAbs().maxCoeff() < 1e-3) return nullptr;  // nothing worth a new model
     std::shared_ptr<const Model> m = build(theta);
     if (!m) continue;  // unstable at the twin's time step: a shorter step

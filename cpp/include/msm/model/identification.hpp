@@ -48,8 +48,12 @@ struct IdentificationResult {
   int evaluations = 0;                 ///< model rollouts
 };
 
+/// Bound of every log-factor: beyond a factor e^3 (20) of its start a fit is chasing noise
+/// along a flat direction.
+inline constexpr double kMaxLogFactor = 3.0;
+
 /// The parameters at log-factors `theta` over the enabled ones of `fit` (stiffness, D, c in
-/// that order), each clamped to within a factor e^3 (20) of its start: every spring's k
+/// that order), each clamped to within a factor e^kMaxLogFactor of its start: every spring's k
 /// scaled by e^theta_k, D = start.damping e^theta_D, c = spring_damping_reference(start)
 /// e^theta_c. The one map from a fit's unknowns to a model, offline and online.
 ModelParams params_at_log_factors(const ModelParams& start, const IdentifyOptions& fit, const Eigen::VectorXd& theta);
