@@ -268,7 +268,6 @@ OnlineIdentifier::OnlineIdentifier(std::shared_ptr<const Model> model, std::vect
   MSM_CHECK_ARG(o.prior > 0 && std::isfinite(o.prior), "identify.online_prior must be > 0, got ", o.prior);
   MSM_CHECK_ARG(o.max_step > 0 && std::isfinite(o.max_step), "identify.online_max_step must be > 0, got ", o.max_step);
   MSM_CHECK_ARG(o.fd_step > 0 && o.fd_step < 1, "identify: online fd_step must be in (0, 1), got ", o.fd_step);
-  start_ = model_->params();
   start_model_ = model_;
   theta_ = Eigen::VectorXd::Zero(n);
   H_ = Eigen::MatrixXd::Zero(n, n);
@@ -278,7 +277,7 @@ OnlineIdentifier::OnlineIdentifier(std::shared_ptr<const Model> model, std::vect
 
 std::shared_ptr<const Model> OnlineIdentifier::build(const Eigen::VectorXd& theta) const {
   try {  // the Model refuses a time step it cannot step stably
-    return std::make_shared<const Model>(model_->mesh(), params_at_log_factors(start_, options_.fit, theta),
+    return std::make_shared<const Model>(model_->mesh(), params_at_log_factors(start(), options_.fit, theta),
                                          model_->manipulated(), model_->fixed());
   } catch (const std::invalid_argument&) {
     return nullptr;

@@ -121,7 +121,7 @@ class OnlineIdentifier {
   std::shared_ptr<const Model> model_ptr() const { return model_; }
   int num_points() const { return static_cast<int>(nodes_.size()); }
   const std::vector<int>& nodes() const { return nodes_; }
-  const ModelParams& start() const { return start_; }
+  const ModelParams& start() const { return start_model_->params(); }
   /// The current log-factors (stiffness, D, c: the enabled ones).
   const Eigen::VectorXd& log_factors() const { return theta_; }
   int updates() const { return updates_; }       ///< updates that changed the model
@@ -142,14 +142,13 @@ class OnlineIdentifier {
   std::vector<int> nodes_;
   int steps_;
   OnlineIdentifyOptions options_;
-  ModelParams start_;
+  std::shared_ptr<const Model> start_model_;  ///< log-factor 0
   Eigen::VectorXd theta_;
   std::vector<std::shared_ptr<const Model>> perturbed_;  ///< one per parameter (nullptr: none stable)
   Eigen::VectorXd delta_;                                ///< the step each perturbation took
   Eigen::MatrixXd H_;  ///< J^T J, forgetting
   Eigen::VectorXd g_;  ///< J^T r, forgetting
   bool pending_ = false;
-  std::shared_ptr<const Model> start_model_;
   Eigen::Matrix3Xd measured_before_, predicted_, predicted_start_;  ///< 3 x Q
   Eigen::MatrixXd sensitivity_;                   ///< 3Q x n
   int observed_ = 0, updates_ = 0;
