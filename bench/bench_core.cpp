@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "msm/features/shape.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
 #include "msm/model/model.hpp"
 
@@ -86,6 +87,36 @@ void period_tangent(benchmark::State& st, bool all_surface, int threads) {
 void BM_PeriodTangent_Q3(benchmark::State& st) { period_tangent(st, false, 1); }
 void BM_PeriodTangent_AllSurface(benchmark::State& st) { period_tangent(st, true, 1); }
 void BM_PeriodTangent_AllSurface_2threads(benchmark::State& st) { period_tangent(st, true, 2); }
+/// A shape-servoing period of chapter 5 on every surface node: the positioning period's
+/// model advance and tangent A, b, then the 3D moments s (5.25), ds/dx and A_s = (ds/dx) A,
+/// b_s = (ds/dx) b (5.31).
+void BM_PeriodMoments_AllSurface(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  const std::vector<int>& nodes = s.model->mesh().surface_nodes;
+  JacobianOptions opt;
+  TangentJacobian jac(*s.model, nodes, opt);
+  MomentsFeature feature(nodes);
+  Data d = *s.data;
+  Eigen::Matrix3Xd x(3, nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = d.x.col(nodes[i]);
+  feature.target(x);
+  const Eigen::Matrix3Xd u = 1e-4 * s.u;
+  for (auto _ : st) {
+    advance(*s.model, d, u, opt.rho);
+    const DeformationJacobian& J = jac.compute(d);
+    for (size_t i = 0; i < nodes.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = d.x.col(nodes[i]);
+    feature.track(x);
+    benchmark::DoNotOptimize(feature.value(x).data());
+    const FeatureJacobian Jx = feature.jacobian(x);
+    const Eigen::MatrixXd As = Jx * J.A;
+    const Eigen::VectorXd bs = Jx * J.b;
+    benchmark::DoNotOptimize(As.data());
+    benchmark::DoNotOptimize(bs.data());
+  }
+  set_counters(st, *s.model);
+  st.counters["Q"] = static_cast<double>(nodes.size());
+}
+
 void BM_PeriodTangent_Q3_NoLocality(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)));
   JacobianOptions opt;
@@ -137,6 +168,7 @@ BENCHMARK(BM_PeriodTangent_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMilliseco
 BENCHMARK(BM_PeriodTangent_Q3_NoLocality)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_AllSurface_2threads)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PeriodMoments_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);

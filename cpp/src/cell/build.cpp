@@ -5,6 +5,7 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
+#include "msm/features/shape.hpp"
 
 namespace msm {
 
@@ -141,6 +142,39 @@ void add_features(FeatureRegistry& r) {
         return std::make_shared<PointFeature>(ctx.model->dim(), ctx.model_features);
       },
       "feature points: s = stacked positions (3.2)");
+  r.add(
+      "contour_fourier",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
+        MSM_CHECK_ARG(ctx.model->dim() == 2, "features.type contour_fourier: the object must be planar (object.shape disc)");
+        try {
+          return std::make_shared<ContourFourierFeature>(ctx.model_features, c.harmonics);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(std::string("features: ") + e.what());
+        }
+      },
+      "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
+  r.add(
+      "spherical_fourier",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
+        MSM_CHECK_ARG(ctx.model->dim() == 3, "features.type spherical_fourier: the object must be volumetric");
+        try {
+          return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.harmonics, c.harmonics_phi);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(std::string("features: ") + e.what());
+        }
+      },
+      "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select surface");
+  r.add(
+      "moments",
+      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Feature> {
+        MSM_CHECK_ARG(ctx.model->dim() == 3, "features.type moments: the object must be volumetric");
+        try {
+          return std::make_shared<MomentsFeature>(ctx.model_features);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(std::string("features: ") + e.what());
+        }
+      },
+      "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
 }
 
 void add_sensors(SensorRegistry& r) {
@@ -266,6 +300,20 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
 
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
+  if (c.feature_select == "surface") {  // the points are the plant mesh's contour or surface nodes
+    MSM_CHECK_ARG(c.target.mode == "teach", "target.mode: teach is needed with features.select: surface (the points "
+                  "are chosen here), got ", c.target.mode);
+    const Mesh mesh = make_mesh(c.object, c.plant.nodes, "plant");
+    std::vector<int> exclude;
+    for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
+      for (int n : grasped_nodes(mesh, c.tools.col(l), c.grasp_radius)) exclude.push_back(n);
+    const std::vector<int> nodes = surface_nodes(mesh, c.feature_count, exclude);
+    CellConfig resolved = c;
+    resolved.feature_select = "points";
+    resolved.features.resize(3, static_cast<Eigen::Index>(nodes.size()));
+    for (size_t q = 0; q < nodes.size(); ++q) resolved.features.col(static_cast<Eigen::Index>(q)) = mesh.nodes.col(nodes[q]);
+    return build_cell(resolved, std::move(plant));
+  }
   MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
   Cell cell;
   cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");

@@ -327,7 +327,16 @@ const std::vector<Section>& schema() {
         registered("type", [](CellConfig& c) -> std::string& { return c.feature; }, &feature_registry,
                    "the feature (registry)"),
         points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features; }, nullptr, "m",
-               "feature points on the rest shape (Q)")}, {}});
+               "feature points on the rest shape (Q; select: points)"),
+        choice("select", [](CellConfig& c) -> std::string& { return c.feature_select; }, {"points", "surface"},
+               "points: features.points; surface: the plant mesh's contour (2D, in order) or surface (3D) nodes "
+               "but the tools' (chapter 5; the target then taught)"),
+        integer("count", [](CellConfig& c) -> int& { return c.feature_count; }, 0, 1 << 20,
+                "select surface: how many, spread evenly (0: all)"),
+        integer("harmonics", [](CellConfig& c) -> int& { return c.harmonics; }, 0, 64,
+                "contour_fourier: the harmonics p_c (dim s = 2 p_c + 3); spherical_fourier: p, in theta"),
+        integer("harmonics_phi", [](CellConfig& c) -> int& { return c.harmonics_phi; }, 0, 64,
+                "spherical_fourier: q, in phi (dim s = 4 (p + 1)(q + 1) - 2 (p + q))")}, {}});
     {
       Key box{"box", "[[min x, y, z], [max x, y, z]]", "m", "min <= max",
               "nodes inside this box never move, in plant and model", {}, {}, {}};
@@ -412,6 +421,8 @@ const std::vector<Section>& schema() {
       const auto read_off = off.read;
       off.read = [read_off](const Reader& r, CellConfig& c) {
         if (c.target.mode != "offset") return;
+        if (c.feature_select == "surface")
+          r.fail("mode", "teach (features.select: surface picks the points when the cell is built)", r.get("mode"));
         if (c.target.values.cols() != num_points(c) && !r.has("offsets"))
           r.fail("offsets", std::to_string(num_points(c)) + " offsets", r.get("offsets"));
         read_off(r, c);
@@ -423,6 +434,8 @@ const std::vector<Section>& schema() {
       const auto read_pos = pos.read;
       pos.read = [read_pos](const Reader& r, CellConfig& c) {
         if (c.target.mode != "positions") return;
+        if (c.feature_select == "surface")
+          r.fail("mode", "teach (features.select: surface picks the points when the cell is built)", r.get("mode"));
         if (!r.has("positions")) r.fail("positions", std::to_string(num_points(c)) + " positions", r.get("positions"));
         read_pos(r, c);
       };
@@ -639,6 +652,9 @@ const std::vector<Section>& schema() {
                  true, "m", "converged when every feature point's measured error is under this..."),
           number("converge_hold", [o](CellConfig& c) -> double& { return o(c).converge_hold; }, 0, INFINITY, false, "s",
                  "... for this long"),
+          number("converge_fraction", [o](CellConfig& c) -> double& { return o(c).converge_fraction; }, 0, 1, false, "",
+                 "> 0: converged instead when |s - s*| is under this fraction of its first measured value, held "
+                 "converge_hold (shape features: 0.05 as the thesis)"),
           number("diverge_error", [o](CellConfig& c) -> double& { return o(c).diverge_error; }, 0, INFINITY, true, "m",
                  "an error norm above this ends the run as diverged"),
           integer("log_nodes_every", [o](CellConfig& c) -> int& { return o(c).log_nodes_every; }, 0, 1 << 30,

@@ -174,7 +174,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
                 sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " + std::to_string(1e3 * sim->model().dt()) +
                        " ms)").c_str()
                     : "external",
-                cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(config.features.cols()),
+                cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(cell.target.cols()),
                 controller.name().c_str(), run.duration);
     if (cell.identification) {
       const IdentificationResult& r = *cell.identification;
@@ -187,7 +187,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
     std::fflush(stdout);
   }
   const Eigen::Matrix3Xd nodes = cell.world->plant().nodes();
-  Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(config.features.cols()),
+  Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
                  static_cast<int>(nodes.cols()), yaml);
   RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop);
   if (cell.identification) {

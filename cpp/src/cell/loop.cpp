@@ -53,6 +53,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
                     SimWorld* world, RunLogger* logger, const std::string& scenario, const std::atomic<bool>* stop,
                     WallClock wall_clock) {
   MSM_CHECK_ARG(o.duration > 0, "run.duration must be > 0 s, got ", o.duration);
+  MSM_CHECK_ARG(o.converge_fraction >= 0 && o.converge_fraction < 1, "run.converge_fraction must be in [0, 1), got ",
+                o.converge_fraction);
   check_stages(st, target);
   if (world)
     MSM_CHECK_ARG(world->num_tools() == st.robot->num_tools() && world->markers().cols() == target.cols(),
@@ -65,6 +67,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   RunSummary s;
   s.scenario = scenario;
   s.controller = st.controller->name();
+  s.feature = st.feature->name();
+  s.feature_dimension = st.feature->dimension();
   s.end_reason = "time_limit";
   const int M = st.robot->num_tools(), Q = static_cast<int>(target.cols());
   const long periods = clock.periods_in(o.duration);
@@ -110,7 +114,16 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       Eigen::Matrix3Xd u;
       bool have_command = false;
       if (r.measured) {
+        st.feature->track(p.points);
         const Eigen::VectorXd s_now = st.feature->measure(p);
+        r.feature_error = (s_now - s_star).norm();
+        r.hausdorff = hausdorff_distance(p.points, target);
+        if (!std::isfinite(s.initial_feature_error)) {
+          s.initial_feature_error = r.feature_error;
+          s.initial_hausdorff_m = r.hausdorff;
+        }
+        s.final_feature_error = r.feature_error;
+        s.final_hausdorff_m = r.hausdorff;
         if (previous_s.size() && predicted.size()) {  // the last period's prediction against what was measured
           r.measured_motion = (s_now - previous_s).norm();
           r.prediction_error = (s_now - previous_s - predicted).norm();
@@ -236,7 +249,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     }
     // Stop criteria on what the cell knows: the measured error.
     if (r.measured) {
-      if (max_point_error(r.measurement, target) < o.converge_threshold) {
+      const bool within = o.converge_fraction > 0 ? r.feature_error <= o.converge_fraction * s.initial_feature_error
+                                                  : max_point_error(r.measurement, target) < o.converge_threshold;
+      if (within) {
         if (converged_since < 0) converged_since = r.time;
         if (r.time - converged_since + T >= o.converge_hold) {
           s.converged = true;

@@ -1,3 +1,7 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "msm/core/check.hpp"
 #include "msm/features/feature.hpp"
 
@@ -15,6 +19,25 @@ Eigen::Matrix3Xd unstack_points(const Eigen::Ref<const Eigen::VectorXd>& v, int 
   Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Zero(3, v.size() / dim);
   for (Eigen::Index q = 0; q < p.cols(); ++q) p.col(q).head(dim) = v.segment(dim * q, dim);
   return p;
+}
+
+double hausdorff_distance(const Eigen::Ref<const Eigen::Matrix3Xd>& a, const Eigen::Ref<const Eigen::Matrix3Xd>& b) {
+  const auto directed = [](const Eigen::Ref<const Eigen::Matrix3Xd>& from, const Eigen::Ref<const Eigen::Matrix3Xd>& to) {
+    double worst = 0;
+    bool any = false;
+    for (Eigen::Index i = 0; i < from.cols(); ++i) {
+      if (!from.col(i).allFinite()) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < to.cols(); ++j)
+        if (to.col(j).allFinite()) nearest = std::min(nearest, (from.col(i) - to.col(j)).squaredNorm());
+      if (std::isfinite(nearest)) {
+        worst = std::max(worst, nearest);
+        any = true;
+      }
+    }
+    return any ? std::sqrt(worst) : std::numeric_limits<double>::quiet_NaN();
+  };
+  return std::max(directed(a, b), directed(b, a));
 }
 
 PointFeature::PointFeature(int dim, std::vector<int> nodes) : dim_(dim), nodes_(std::move(nodes)) {

@@ -138,6 +138,8 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("twin_error", {}, f64);
   d.create("measured_motion", {}, f64);
   d.create("prediction_error", {}, f64);
+  d.create("feature_error", {}, f64);
+  d.create("hausdorff", {}, f64);
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
     d.create("nodes_time", {}, f64);
@@ -163,23 +165,32 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
   Impl& d = *impl_;
   if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
   const hsize_t at = d.rows;
-  const auto or_nan = [](const Eigen::Matrix3Xd& m, int cols) {
+  // An empty matrix is unknown (no world, no forces): NaN. One of another size is a caller's
+  // error, never written as NaN (it once hid a log of 3 points for 32).
+  const auto or_nan = [&](const Eigen::Matrix3Xd& m, int cols, const char* name) {
+    if (m.cols() != 0 && m.cols() != cols)
+      throw std::invalid_argument("log '" + d.path + "': period " + std::to_string(r.period) + ": " + name + " has " +
+                                  std::to_string(m.cols()) + " columns, the log was opened for " + std::to_string(cols));
     return m.cols() == cols ? m : Eigen::Matrix3Xd::Constant(3, cols, std::nan(""));
   };
   const unsigned char measured = r.measured, saturated = r.saturated;
+  // Checked before anything is appended: a period is written whole or not at all.
+  const Eigen::Matrix3Xd command = or_nan(r.command, d.M, "command"), measurement = or_nan(r.measurement, d.Q, "measurement"),
+                         truth = or_nan(r.truth, d.Q, "truth"), target = or_nan(r.target, d.Q, "target"),
+                         reaction = or_nan(r.reaction, d.M, "reaction");
   try {
     const int rank = r.rank;
-    d.append("command", at, or_nan(r.command, d.M).data());
+    d.append("command", at, command.data());
     d.append("measured", at, &measured);
-    d.append("measurement", at, or_nan(r.measurement, d.Q).data());
-    d.append("truth", at, or_nan(r.truth, d.Q).data());
-    d.append("target", at, or_nan(r.target, d.Q).data());
+    d.append("measurement", at, measurement.data());
+    d.append("truth", at, truth.data());
+    d.append("target", at, target.data());
     d.append("error", at, &r.error);
     d.append("error_measured", at, &r.error_measured);
     d.append("rank", at, &rank);
     d.append("sigma_min", at, &r.sigma_min);
     d.append("stability_margin", at, &r.stability_margin);
-    d.append("reaction", at, or_nan(r.reaction, d.M).data());
+    d.append("reaction", at, reaction.data());
     d.append("max_stretch", at, &r.max_stretch);
     d.append("saturated", at, &saturated);
     d.append("safety", at, &r.safety);
@@ -187,6 +198,8 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("twin_error", at, &r.twin_error);
     d.append("measured_motion", at, &r.measured_motion);
     d.append("prediction_error", at, &r.prediction_error);
+    d.append("feature_error", at, &r.feature_error);
+    d.append("hausdorff", at, &r.hausdorff);
     d.append("time", at, &r.time);  // last: a period is in the log when its time is
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
@@ -250,6 +263,12 @@ std::string summary_json(const RunSummary& s) {
   j["max_twin_error_m"] = num(s.max_twin_error_m);
   j["final_twin_error_m"] = num(s.final_twin_error_m);
   j["mean_prediction_error_m"] = num(s.mean_prediction_error_m);
+  j["feature"] = s.feature;
+  j["feature_dimension"] = s.feature_dimension;
+  j["initial_feature_error"] = num(s.initial_feature_error);
+  j["final_feature_error"] = num(s.final_feature_error);
+  j["initial_hausdorff_m"] = num(s.initial_hausdorff_m);
+  j["final_hausdorff_m"] = num(s.final_hausdorff_m);
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (s.identified) {

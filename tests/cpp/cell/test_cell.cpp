@@ -224,5 +224,17 @@ TEST(Log, Hdf5LogHoldsEveryPeriodAndTheSummary) {
   EXPECT_TRUE(s.converged);
 }
 
+TEST(Log, ARecordOfAnotherSizeIsRefusedNotWrittenAsNaN) {
+  const std::string path = ::testing::TempDir() + "msm_size.h5";
+  std::filesystem::remove(path);
+  Hdf5RunLog log(path, "run", 2, 3, 0, "");
+  PeriodRecord r;
+  r.command = Eigen::Matrix3Xd::Zero(3, 2);
+  r.measurement = Eigen::Matrix3Xd::Zero(3, 32);  // a contour of 32 points, the log opened for 3
+  expect_throw_with<std::invalid_argument>([&] { log.record(r); }, {"measurement has 32 columns", "opened for 3"});
+  r.measurement = Eigen::Matrix3Xd::Zero(3, 3);
+  log.record(r);  // the refused period left nothing half-written
+}
+
 }  // namespace
 }  // namespace msm

@@ -89,6 +89,12 @@ struct CellConfig {
   Eigen::Matrix3Xd fixed_points;             ///< points whose nearest node never moves (3 x K), m
   Eigen::Matrix3Xd features;       ///< feature points on the rest shape, 3 x Q, m
   std::string feature = "points";  ///< features.type (registry: feature_registry())
+  /// features.select: "points" (features.points) or "surface" (the plant mesh's contour,
+  /// 2D, or surface, 3D, nodes but the tools', features.count of them, 0: all; chapter 5).
+  std::string feature_select = "points";
+  int feature_count = 0;
+  int harmonics = 8;               ///< features.harmonics: p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
+  int harmonics_phi = 3;           ///< features.harmonics_phi: q of spherical_fourier (5.3)
   std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())
   std::string perception = "markers";      ///< perception.type (registry: perception_registry())
   MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers)

@@ -32,6 +32,9 @@ struct RunOptions {
   double duration = 20.0;            ///< time limit, s
   double converge_threshold = 1e-3;  ///< every feature point's measured error under this, m...
   double converge_hold = 0.5;        ///< ...for this long, s
+  /// > 0: converged instead when |s - s*| (measured) is under this fraction of its first
+  /// measured value, held converge_hold (chapter 5's shape features: 0.05).
+  double converge_fraction = 0.0;
   double diverge_error = 0.5;        ///< error norm above this stops the run as diverged, m
   int log_nodes_every = 0;           ///< plant node positions every N periods (0: never)
   bool stability_check = false;      ///< compute the plant's A and the margin of (3.72) (simulation)
@@ -44,7 +47,7 @@ struct Stages {
   std::shared_ptr<Sensor> sensor;
   std::shared_ptr<Perception> perception;
   std::shared_ptr<ModelTwin> twin;
-  std::shared_ptr<const Feature> feature;
+  std::shared_ptr<Feature> feature;  ///< non-const: target() and track() may set its reference
   std::shared_ptr<Controller> controller;
   std::shared_ptr<SafetyFilter> safety;
   std::shared_ptr<Robot> robot;

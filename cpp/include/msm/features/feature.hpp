@@ -32,9 +32,20 @@ class Feature {
   virtual FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const = 0;
   /// s as measured: from the percept (the observed points, camera frame).
   virtual Eigen::VectorXd measure(const Percept& percept) const = 0;
-  /// s of the target points (3 x K, m), i.e. s* for a target given as positions.
-  Eigen::VectorXd target(const Eigen::Ref<const Eigen::Matrix3Xd>& points) const { return value(points); }
+  /// s* of the target points (3 x K, m). A feature with a reference taken from the target
+  /// (the 3D moments' desired orientation R*) sets it here; then value(points) = s*.
+  virtual Eigen::VectorXd target(const Eigen::Ref<const Eigen::Matrix3Xd>& points) { return value(points); }
+  /// Called by the loop once per measured period with the measured points (3 x K), before
+  /// measure(): a feature whose value rests on a choice that must stay consistent between
+  /// periods (the order and signs of eigenvectors) makes it here, so that value() and
+  /// jacobian() stay functions of x within the period (the finite-difference tests).
+  virtual void track(const Eigen::Ref<const Eigen::Matrix3Xd>& /*points*/) {}
 };
+
+/// Symmetric Hausdorff distance between two point sets (3 x K and 3 x L, m): the largest
+/// distance from a point of either set to the nearest point of the other [Taha & Hanbury
+/// 2015]; NaN columns are skipped. O(K L): the contour and surface point sets of chapter 5.
+double hausdorff_distance(const Eigen::Ref<const Eigen::Matrix3Xd>& a, const Eigen::Ref<const Eigen::Matrix3Xd>& b);
 
 /// Feature points (3.2): s = (x_1, y_1[, z_1], ..., x_Q, ...), the stacked positions of Q
 /// nodes; ds/dx = I. Point q of the percept is node q.

@@ -32,6 +32,10 @@ struct PeriodRecord {
   /// units; NaN when either measurement was lost.
   double measured_motion = std::numeric_limits<double>::quiet_NaN();
   double prediction_error = std::numeric_limits<double>::quiet_NaN();
+  /// |s - s*| of the measured feature (feature units; NaN when lost) and the Hausdorff
+  /// distance between the measured and the target points, m (chapter 5's two errors).
+  double feature_error = std::numeric_limits<double>::quiet_NaN();
+  double hausdorff = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Bits of PeriodRecord::safety.
@@ -58,6 +62,14 @@ struct RunSummary {
   double max_twin_error_m = std::numeric_limits<double>::quiet_NaN();  ///< largest twin-to-markers distance
   double final_twin_error_m = std::numeric_limits<double>::quiet_NaN();
   double mean_prediction_error_m = std::numeric_limits<double>::quiet_NaN();  ///< of the one-period prediction
+  /// |s - s*| and the Hausdorff distance to the target points at the first and the last
+  /// measured period (feature units; m).
+  std::string feature;
+  int feature_dimension = 0;
+  double initial_feature_error = std::numeric_limits<double>::quiet_NaN();
+  double final_feature_error = std::numeric_limits<double>::quiet_NaN();
+  double initial_hausdorff_m = std::numeric_limits<double>::quiet_NaN();
+  double final_hausdorff_m = std::numeric_limits<double>::quiet_NaN();
   double wall_time_s = 0, realtime_factor = 0;
   /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
   bool identified = false;

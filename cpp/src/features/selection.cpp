@@ -1,0 +1,87 @@
+// The feature's points chosen from a mesh: a planar contour in order, a surface spread.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "msm/core/check.hpp"
+#include "msm/features/shape.hpp"
+
+namespace msm {
+
+std::vector<int> contour_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude) {
+  MSM_CHECK_ARG(mesh.dim == 2 && mesh.contour.cols() >= 3, "features.select contour: the object is not planar (its mesh "
+                "has no contour); use surface");
+  MSM_CHECK_ARG(count >= 0, "features.count must be >= 0 (0: all), got ", count);
+  std::map<int, std::vector<int>> next;
+  for (Eigen::Index e = 0; e < mesh.contour.cols(); ++e) {
+    next[mesh.contour(0, e)].push_back(mesh.contour(1, e));
+    next[mesh.contour(1, e)].push_back(mesh.contour(0, e));
+  }
+  for (const auto& [n, nb] : next)
+    MSM_CHECK_ARG(nb.size() == 2, "features.select contour: contour node ", n, " has ", nb.size(),
+                  " contour neighbours (the contour is not one closed loop)");
+  // Walk the loop from its first node, counter-clockwise about the centroid.
+  const Eigen::Vector2d g = mesh.nodes.topRows<2>().rowwise().mean();
+  std::vector<int> loop{next.begin()->first};
+  const auto cross = [&](int a, int b) {
+    const Eigen::Vector2d pa = mesh.nodes.col(a).head<2>() - g, pb = mesh.nodes.col(b).head<2>() - g;
+    return pa.x() * pb.y() - pa.y() * pb.x();
+  };
+  int prev = loop[0];
+  int cur = cross(loop[0], next[loop[0]][0]) > 0 ? next[loop[0]][0] : next[loop[0]][1];
+  while (cur != loop[0]) {
+    loop.push_back(cur);
+    const std::vector<int>& nb = next[cur];
+    const int nxt = nb[0] == prev ? nb[1] : nb[0];
+    prev = cur;
+    cur = nxt;
+    MSM_CHECK_ARG(loop.size() <= next.size(), "features.select contour: the contour has more than one loop");
+  }
+  MSM_CHECK_ARG(loop.size() == next.size(), "features.select contour: the contour has more than one loop (",
+                loop.size(), " of ", next.size(), " nodes on the first)");
+  std::vector<int> kept;
+  for (int n : loop)
+    if (std::find(exclude.begin(), exclude.end(), n) == exclude.end()) kept.push_back(n);
+  if (count == 0 || count >= static_cast<int>(kept.size())) return kept;
+  // count nodes evenly by arc length along the loop.
+  std::vector<double> s(kept.size() + 1, 0.0);
+  for (size_t i = 0; i < kept.size(); ++i)
+    s[i + 1] = s[i] + (mesh.nodes.col(kept[(i + 1) % kept.size()]) - mesh.nodes.col(kept[i])).norm();
+  std::vector<int> out;
+  for (int j = 0; j < count; ++j) {
+    const double at = s.back() * j / count;
+    size_t best = 0;
+    for (size_t i = 0; i < kept.size(); ++i)
+      if (std::abs(s[i] - at) < std::abs(s[best] - at)) best = i;
+    if (out.empty() || out.back() != kept[best]) out.push_back(kept[best]);
+  }
+  return out;
+}
+
+std::vector<int> surface_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude) {
+  if (mesh.dim == 2) return contour_nodes(mesh, count, exclude);
+  MSM_CHECK_ARG(mesh.dim == 3 && !mesh.surface_nodes.empty(), "features.select surface: the mesh has no surface nodes");
+  MSM_CHECK_ARG(count >= 0, "features.count must be >= 0 (0: all), got ", count);
+  std::vector<int> kept;
+  for (int n : mesh.surface_nodes)
+    if (std::find(exclude.begin(), exclude.end(), n) == exclude.end()) kept.push_back(n);
+  if (count == 0 || count >= static_cast<int>(kept.size())) return kept;
+  // Farthest-point sampling from the first kept node: an even spread, deterministic.
+  std::vector<double> d(kept.size(), std::numeric_limits<double>::infinity());
+  std::vector<int> out;
+  size_t pick = 0;
+  for (int j = 0; j < count; ++j) {
+    out.push_back(kept[pick]);
+    size_t far = 0;
+    for (size_t i = 0; i < kept.size(); ++i) {
+      d[i] = std::min(d[i], (mesh.nodes.col(kept[i]) - mesh.nodes.col(kept[pick])).squaredNorm());
+      if (d[i] > d[far]) far = i;
+    }
+    pick = far;
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace msm

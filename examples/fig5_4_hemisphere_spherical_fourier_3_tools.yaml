@@ -1,0 +1,21 @@
+# In the thesis's own conditions (no gravity, no table, an MSM plant).
+# Figs. 5.4-5.9's feature on the simulated hemisphere: the 3D spherical Fourier descriptors
+# (5.4) with p = 1, q = 3 (dim 24) of all its surface points, M = 3 tools (9 DOF: under-
+# actuated); the desired surface taught as in fig5_4_hemisphere_spherical_fourier_3_tools.yaml. The
+# thesis's figures are two-arm experiments on a real object; with two tools and the base
+# held, the base's centre node lies on the polar axis through the centroid, where the
+# azimuth is undefined, and the feature refuses it (docs/shape_servoing.md). Converged when
+# |s - s*| is under 5 % of its first value (held 0.5 s); A_s from the quasi-static A.
+scenario: fig5_4_hemisphere_spherical_fourier_3_tools
+object: {shape: hemisphere, radius: 0.06}
+plant: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
+model: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13}
+controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, pinv_damping: 0.01}
+sensor: {noise: none}
+tools: {points: [[0.046, 0.0, 0.0386], [-0.023, 0.0398, 0.0386], [-0.023, -0.0398, 0.0386]], max_speed: 0.05}
+features: {type: spherical_fourier, select: surface, harmonics: 1, harmonics_phi: 3}
+target:
+  mode: teach
+  motions: [{duration: 1.0, velocities: [[0.012, 0.0, 0.004], [-0.004, 0.006, -0.006], [-0.004, -0.006, 0.008]]}]
+  settle: 3.0
+run: {duration: 10, converge_fraction: 0.05, converge_hold: 0.5}

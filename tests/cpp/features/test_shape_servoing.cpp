@@ -1,0 +1,100 @@
+// Chapter 5's scenarios: the PA on shape features, in the thesis's conditions (MSM plant,
+// no gravity), run from the example configs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#define MSM_TEST_CELL
+#include "common/helpers.hpp"
+#include "msm/cell/config.hpp"
+#include "msm/cell/loop.hpp"
+
+namespace msm {
+namespace {
+
+RunSummary run_example(const std::string& name, CellConfig* edited = nullptr, test::MemoryLog* log = nullptr) {
+  CellConfig c = load_config(std::string(MSM_SOURCE_DIR "/examples/") + name);
+  if (edited) {
+    *edited = c;
+    return RunSummary{};
+  }
+  return test::run_cell(c, log);
+}
+
+TEST(ShapeServoing, TheDiscReachesItsTaughtContourByItsFourierDescriptors) {
+  // Figs. 5.1-5.3, p_c = 6: dim s = 15 > 12 DOF, yet |s - s*| falls to 1 % and the contour
+  // to within 4 % of its first Hausdorff distance (the thesis: under 3 %).
+  test::MemoryLog log;
+  const RunSummary s = run_example("fig5_2_disc_contour_fourier_p6.yaml", nullptr, &log);
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  EXPECT_EQ(s.feature, "contour_fourier");
+  EXPECT_EQ(s.feature_dimension, 15);
+  EXPECT_LE(s.final_feature_error, 0.01 * s.initial_feature_error);
+  EXPECT_LT(s.final_hausdorff_m, 0.04 * s.initial_hausdorff_m);
+  EXPECT_GT(s.initial_hausdorff_m, 5e-3);  // a real deformation: 7.5 mm
+  ASSERT_FALSE(log.records.empty());
+  EXPECT_EQ(log.records.front().rank, 12);  // under-actuated: rank A_s = 12 < 15
+  for (const PeriodRecord& r : log.records) {
+    EXPECT_TRUE(std::isfinite(r.feature_error));
+    EXPECT_TRUE(std::isfinite(r.hausdorff));
+  }
+}
+
+TEST(ShapeServoing, WithTheOnePeriodJacobianTheContourFoldsAndTheRunStopsSaying) {
+  // The thesis's one-period A: the contour points between the tools barely move within a
+  // period, the commands saturate and the contour folds; the descriptor then cannot be
+  // computed and the run stops, every period before it in the log.
+  CellConfig c;
+  run_example("fig5_2_disc_contour_fourier_p6.yaml", &c);
+  c.pa.quasi_static = false;
+  c.pa.pinv_damping = 0;
+  test::MemoryLog log;
+  const RunSummary s = test::run_cell(c, &log);
+  EXPECT_FALSE(s.converged);
+  EXPECT_NE(s.end_reason.find("not star-shaped"), std::string::npos) << s.end_reason;
+  EXPECT_GT(s.final_hausdorff_m, s.initial_hausdorff_m);  // the contour went away from its target
+  EXPECT_EQ(static_cast<int>(log.records.size()), s.periods);
+  EXPECT_GT(s.saturated_periods, s.periods / 3);
+}
+
+TEST(ShapeServoing, TheHemisphereReachesItsTaughtSurfaceByItsMoments) {
+  // Figs. 5.10-5.12 with M = 3 (9 DOF < 11): |s - s*| under 5 %, the surface within 5 % of
+  // its first Hausdorff distance; and Figs. 5.13-5.15, M = 2 with the base held.
+  for (const char* name : {"fig5_11_hemisphere_moments_3_tools.yaml", "fig5_14_hemisphere_moments_2_tools.yaml"}) {
+    const RunSummary s = run_example(name);
+    EXPECT_TRUE(s.converged) << name << ": " << s.end_reason;
+    EXPECT_EQ(s.feature, "moments");
+    EXPECT_LE(s.final_feature_error, 0.05 * s.initial_feature_error) << name;
+    EXPECT_LT(s.final_hausdorff_m, 0.05 * s.initial_hausdorff_m) << name;
+  }
+}
+
+TEST(ShapeServoing, TheHemisphereReachesItsTaughtSurfaceByItsSphericalFourierDescriptors) {
+  // p = 1, q = 3 (dim 24) with M = 3: |s - s*| under 5 %, the surface within 10 % of its
+  // first Hausdorff distance (8 % here).
+  const RunSummary s = run_example("fig5_4_hemisphere_spherical_fourier_3_tools.yaml");
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  EXPECT_EQ(s.feature_dimension, 24);
+  EXPECT_LE(s.final_feature_error, 0.05 * s.initial_feature_error);
+  EXPECT_LT(s.final_hausdorff_m, 0.1 * s.initial_hausdorff_m);
+}
+
+TEST(ShapeServoing, ShapeConfigsThatCannotWorkFailBeforeAnythingMoves) {
+  CellConfig c;
+  run_example("fig5_2_disc_contour_fourier_p6.yaml", &c);
+  CellConfig few = c;
+  few.feature_count = 10;  // 10 points cannot give 13 coefficients
+  test::expect_throw_with<std::invalid_argument>([&] { build_cell(few); }, {"features", "10 contour points"});
+  CellConfig block = CellConfig::thesis_default();
+  block.feature = "contour_fourier";
+  test::expect_throw_with<std::invalid_argument>([&] { build_cell(block); }, {"contour_fourier", "planar"});
+  CellConfig offsets = c;
+  offsets.target.mode = "offset";
+  test::expect_throw_with<std::invalid_argument>([&] { build_cell(offsets); }, {"target.mode", "teach", "surface"});
+  test::expect_throw_with<std::invalid_argument>(
+      [] { parse_config("features: {select: surface}\ntarget: {mode: offset, offsets: [[0, 0, 0]]}\n"); },
+      {"target.mode", "teach"});
+}
+
+}  // namespace
+}  // namespace msm
