@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spring_forces', 'stable_substeps', 'step', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -728,6 +728,14 @@ class Feature:
         ...
     def nodes(self) -> list[int]:
         ...
+    def target(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        s* of target points (K, 3); a feature with a reference (moments: R*) sets it
+        """
+    def track(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        follows the measured points once per period (moments: the order and signs of the axes)
+        """
     def value(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
 class PointFeature(Feature):
@@ -737,6 +745,45 @@ class PointFeature(Feature):
     """
     def __init__(self, dim: typing.SupportsInt | typing.SupportsIndex, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
         ...
+class ContourFourierFeature(Feature):
+    """
+    2D contour Fourier
+    descriptors (5.13): s = (x_g, y_g, a_0, a_1, b_1, ..., a_p, b_p), dim 2 p + 3, of the contour nodes
+    given in order along it. ContourFourierFeature(nodes, harmonics).
+    """
+    def __init__(self, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], harmonics: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def reconstruct(self, s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        the contour rho(theta) of s at the angles theta: (n, 3) points
+        """
+    @property
+    def harmonics(self) -> int:
+        ...
+class SphericalFourierFeature(Feature):
+    """
+    3D spherical
+    Fourier descriptors (5.4): s = (x_g, y_g, z_g, a_00, ..., d_pq), dim 4 (p + 1)(q + 1) - 2 (p + q), of
+    the surface nodes. SphericalFourierFeature(nodes, p, q).
+    """
+    def __init__(self, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], p: typing.SupportsInt | typing.SupportsIndex, q: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class MomentsFeature(Feature):
+    """
+    3D moments (5.25): s = (x_g, y_g,
+    z_g, r1, r2, l1, l2, l3, theta-u of R R*^T), dim 11, of the surface nodes. target(points) sets R*;
+    track(points) keeps the axes' order and signs between periods. MomentsFeature(nodes).
+    """
+    def __init__(self, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+    def axes(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+        """
+        the ellipsoid: (centroid, axes as columns, lengths)
+        """
+    def eigen_gap(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        the smallest relative gap between the inertia matrix's eigenvalues
+        """
 class ControllerDiagnostics:
     """
     rank, sigma_min, condition of A_s; A_pinv used.
@@ -1217,6 +1264,12 @@ class RunOptions:
     def __init__(self, **kwargs) -> None:
         ...
     @property
+    def converge_fraction(self) -> float:
+        ...
+    @converge_fraction.setter
+    def converge_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def converge_hold(self) -> float:
         ...
     @converge_hold.setter
@@ -1341,6 +1394,22 @@ class CellConfig:
     def feature(self, arg0: str) -> None:
         ...
     @property
+    def feature_count(self) -> int:
+        """
+        features.count (select surface; 0: all)
+        """
+    @feature_count.setter
+    def feature_count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def feature_select(self) -> str:
+        """
+        features.select: points | surface
+        """
+    @feature_select.setter
+    def feature_select(self, arg0: str) -> None:
+        ...
+    @property
     def features(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         ...
     @features.setter
@@ -1375,6 +1444,22 @@ class CellConfig:
         ...
     @grasp_radius.setter
     def grasp_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def harmonics(self) -> int:
+        """
+        features.harmonics
+        """
+    @harmonics.setter
+    def harmonics(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def harmonics_phi(self) -> int:
+        """
+        features.harmonics_phi
+        """
+    @harmonics_phi.setter
+    def harmonics_phi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def perception(self) -> str:
@@ -1524,6 +1609,14 @@ def config_reference() -> str:
     """
     The reference of every config key as Markdown (docs/config.md).
     """
+def contour_fourier_thesis_jacobian(feature: ContourFourierFeature, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    the thesis's closed form C_c^+ D of (5.14): (2 p + 3, 2 K)
+    """
+def contour_nodes(mesh: Mesh, count: typing.SupportsInt | typing.SupportsIndex = 0, exclude: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> list[int]:
+    """
+    a planar mesh's contour nodes in order (counter-clockwise), count spread by arc length (0: all)
+    """
 def critical_damping(mass: typing.SupportsFloat | typing.SupportsIndex, k_max: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     Damping rule (4.4): 2 sqrt(m k_max).
@@ -1539,6 +1632,10 @@ def elastic_energy(model: Model, data: Data) -> float:
 def exit_code(converged: bool, end_reason: str) -> int:
     """
     The exit status of a run: 0 converged, 1 not converged, 3 a fault, 130 / 143 interrupted (2: bad input).
+    """
+def hausdorff_distance(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+    """
+    symmetric Hausdorff distance between two point sets (K, 3) and (L, 3), m
     """
 def hop_distances(mesh: Mesh, sources: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> list[int]:
     """
@@ -1639,6 +1736,10 @@ def run_loop(stages: Stages, target: typing.Annotated[numpy.typing.ArrayLike, nu
     """
     Runs the C++ loop on these stages (any may be a Python subclass); returns the summary as JSON text.
     """
+def spherical_fourier_thesis_jacobian(feature: SphericalFourierFeature, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    the thesis's closed form C_o^+ D of (5.9): (dim s, 3 K)
+    """
 def spring_forces(model: Model, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """
     Spring forces (3.2) at positions x (N, 3) m: (N, 3) N.
@@ -1650,6 +1751,10 @@ def stable_substeps(mesh: Mesh, params: ModelParams, dt: typing.SupportsFloat | 
 def step(model: Model, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
     """
     One step of (3.3). u: (M, 3) tool velocities in m/s. Raises DivergenceError (state kept) on blow-up.
+    """
+def surface_nodes(mesh: Mesh, count: typing.SupportsInt | typing.SupportsIndex = 0, exclude: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> list[int]:
+    """
+    a 3D mesh's surface nodes (2D: the contour in order), count by farthest-point sampling (0: all)
     """
 def validate(mesh: Mesh) -> None:
     """

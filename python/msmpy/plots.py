@@ -11,7 +11,8 @@ from .experiment import read_log
 
 
 def plot_run(out_dir: str) -> list[str]:
-    """Writes error.png, axes.png, points.png and twin.png into out_dir; returns their paths."""
+    """Writes error.png, axes.png (up to 12 points), shape.png (shape features), points.png and
+    twin.png into out_dir; returns their paths."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -33,12 +34,45 @@ def plot_run(out_dir: str) -> list[str]:
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    paths.append(os.path.join(out_dir, "error.png"))
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths.append(_save(plt, fig, out_dir, "error.png"))
 
+    if summary.get("feature", "points") != "points" and "feature_error" in log:
+        paths.append(_plot_shape(plt, log, t, title, out_dir))
     err = log["truth"] - log["target"]  # (T, Q, 3)
+    Q = err.shape[1]
+    if Q <= 12:  # a contour's or a surface's per-axis errors are unreadable: the shape plot says it
+        paths.append(_plot_axes(plt, err, t, title, out_dir))
+    paths.append(_plot_points(plt, log, title, out_dir))
+    if "prediction_error" in log:
+        paths.append(_plot_twin(plt, log, t, title, out_dir))
+    return paths
+
+
+def _save(plt, fig, out_dir, name):
+    fig.tight_layout()
+    path = os.path.join(out_dir, name)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _plot_shape(plt, log, t, title, out_dir):
+    """Chapter 5's two errors: |s - s*| (Figs. 5.2, 5.11) and the Hausdorff distance between
+    the measured and the target points (Figs. 5.3, 5.12)."""
+    fig, (a, b) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    a.plot(t, log["feature_error"])
+    a.set_ylabel(r"$\|s - s^*\|$ (feature units)")
+    a.set_yscale("log")
+    a.grid(alpha=0.3)
+    b.plot(t, 1e3 * log["hausdorff"])
+    b.set_ylabel("Hausdorff distance (mm)")
+    b.set_xlabel("time (s)")
+    b.grid(alpha=0.3)
+    a.set_title("shape " + title, fontsize=9)
+    return _save(plt, fig, out_dir, "shape.png")
+
+
+def _plot_axes(plt, err, t, title, out_dir):
     Q = err.shape[1]
     fig, axes = plt.subplots(Q, 1, figsize=(7, 1.9 * Q + 0.6), sharex=True, squeeze=False)
     for q in range(Q):
@@ -50,44 +84,45 @@ def plot_run(out_dir: str) -> list[str]:
     axes[0, 0].legend(ncol=3, fontsize=8)
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle("per-axis errors " + title, fontsize=9)
-    fig.tight_layout()
-    paths.append(os.path.join(out_dir, "axes.png"))
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    return _save(plt, fig, out_dir, "axes.png")
 
+
+def _plot_points(plt, log, title, out_dir):
+    """Initial, final and target points: in the plane for a planar object (Fig. 5.1), in 3D
+    otherwise (Fig. 5.10)."""
+    sets = ((log["truth"][0], "o", "initial"), (log["truth"][-1], "^", "final"), (log["target"][-1], "x", "target"))
+    planar = all(abs(pts[:, 2]).max() < 1e-12 for pts, _, _ in sets)
     fig = plt.figure(figsize=(6, 5))
-    ax = fig.add_subplot(projection="3d")
-    for pts, style, label in ((log["truth"][0], "o", "initial"), (log["truth"][-1], "^", "final"),
-                              (log["target"][-1], "x", "target")):
-        ax.scatter(*(1e3 * pts.T), marker=style, s=40, label=label)
+    ax = fig.add_subplot() if planar else fig.add_subplot(projection="3d")
+    many = log["truth"].shape[1] > 12
+    for pts, style, label in sets:
+        xyz = 1e3 * pts.T
+        ax.scatter(*(xyz[:2] if planar else xyz), marker=style, s=12 if many else 40, label=label)
     if "nodes" in log and len(log["nodes"]):
-        nodes = log["nodes"][-1]
-        ax.scatter(*(1e3 * nodes[:: max(1, len(nodes) // 600)].T), s=1, color="0.7", label="object (last logged)")
+        nodes = 1e3 * log["nodes"][-1][:: max(1, len(log["nodes"][-1]) // 600)].T
+        ax.scatter(*(nodes[:2] if planar else nodes), s=1, color="0.7", label="object (last logged)")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    ax.set_zlabel("z (mm)")
+    if planar:
+        ax.set_aspect("equal")
+    else:
+        ax.set_zlabel("z (mm)")
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    paths.append(os.path.join(out_dir, "points.png"))
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    return _save(plt, fig, out_dir, "points.png")
 
-    if "prediction_error" in log:
-        fig, ax = plt.subplots(figsize=(7, 4))
-        ax.plot(t, 1e3 * log["measured_motion"], label="measured feature motion per period")
-        ax.plot(t, 1e3 * log["prediction_error"], label="error of the twin's prediction of it")
-        ax.plot(t, 1e3 * log["twin_error"], label="twin to measured markers (max)")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("mm")
-        ax.set_title("the twin " + title, fontsize=9)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        paths.append(os.path.join(out_dir, "twin.png"))
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
-    return paths
+
+def _plot_twin(plt, log, t, title, out_dir):
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(t, 1e3 * log["measured_motion"], label="measured feature motion per period")
+    ax.plot(t, 1e3 * log["prediction_error"], label="error of the twin's prediction of it")
+    ax.plot(t, 1e3 * log["twin_error"], label="twin to measured markers (max)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("mm")
+    ax.set_title("the twin " + title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(plt, fig, out_dir, "twin.png")
 
 
 def print_summary(summary: dict) -> None:

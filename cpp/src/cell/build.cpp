@@ -142,39 +142,34 @@ void add_features(FeatureRegistry& r) {
         return std::make_shared<PointFeature>(ctx.model->dim(), ctx.model_features);
       },
       "feature points: s = stacked positions (3.2)");
-  r.add(
-      "contour_fourier",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
-        MSM_CHECK_ARG(ctx.model->dim() == 2, "features.type contour_fourier: the object must be planar (object.shape disc)");
-        try {
+  // A shape feature of a `dim`-D object; its construction errors name the section.
+  const auto shape = [&r](const char* type, int dim, const char* object, auto make, const char* doc) {
+    r.add(
+        type,
+        [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
+          MSM_CHECK_ARG(ctx.model->dim() == dim, "features.type ", type, ": the object must be ", object);
+          try {
+            return make(c, ctx);
+          } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(std::string("features: ") + e.what());
+          }
+        },
+        doc);
+  };
+  shape("contour_fourier", 2, "planar (object.shape disc)",
+        [](const CellConfig& c, const StageContext& ctx) {
           return std::make_shared<ContourFourierFeature>(ctx.model_features, c.harmonics);
-        } catch (const std::invalid_argument& e) {
-          throw std::invalid_argument(std::string("features: ") + e.what());
-        }
-      },
-      "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
-  r.add(
-      "spherical_fourier",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
-        MSM_CHECK_ARG(ctx.model->dim() == 3, "features.type spherical_fourier: the object must be volumetric");
-        try {
+        },
+        "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
+  shape("spherical_fourier", 3, "volumetric",
+        [](const CellConfig& c, const StageContext& ctx) {
           return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.harmonics, c.harmonics_phi);
-        } catch (const std::invalid_argument& e) {
-          throw std::invalid_argument(std::string("features: ") + e.what());
-        }
-      },
-      "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select surface");
-  r.add(
-      "moments",
-      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Feature> {
-        MSM_CHECK_ARG(ctx.model->dim() == 3, "features.type moments: the object must be volumetric");
-        try {
-          return std::make_shared<MomentsFeature>(ctx.model_features);
-        } catch (const std::invalid_argument& e) {
-          throw std::invalid_argument(std::string("features: ") + e.what());
-        }
-      },
-      "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
+        },
+        "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select "
+        "surface");
+  shape("moments", 3, "volumetric",
+        [](const CellConfig&, const StageContext& ctx) { return std::make_shared<MomentsFeature>(ctx.model_features); },
+        "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
 }
 
 void add_sensors(SensorRegistry& r) {

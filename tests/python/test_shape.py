@@ -1,0 +1,73 @@
+"""Chapter 5 from Python: the shape features' bindings, and a contour-servoing run with its log
+and figures."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msmpy
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def circle(w=32, r=0.1, bumps=((2, 0.01), (3, -0.005))):
+    t = np.linspace(-np.pi, np.pi, w, endpoint=False) + 0.1
+    rho = r + sum(a * np.cos(l * t) for l, a in bumps)
+    return np.stack([rho * np.cos(t), rho * np.sin(t), np.zeros(w)], axis=1)
+
+
+def test_shape_features_from_python():
+    x = circle()
+    f = msmpy.ContourFourierFeature(list(range(32)), 4)
+    s = f.value(x)
+    assert s.shape == (11,) and f.dimension() == 11 and f.harmonics == 4
+    assert np.allclose(s[:2], 0, atol=1e-12) and np.isclose(s[2], 0.1) and np.isclose(s[5], 0.01)
+    J = f.jacobian(x)
+    assert J.shape == (11, 64)
+    # The thesis's closed form (5.14) agrees with the exact derivative on the series itself.
+    T = msmpy.contour_fourier_thesis_jacobian(f, x)
+    dx = np.zeros(64)
+    dx[0::2], dx[1::2] = -x[:, 1], x[:, 0]  # a small rotation keeps the contour on its series, s changes
+    assert np.allclose(J @ dx, T @ dx, atol=1e-9)
+    rec = f.reconstruct(s, np.arctan2(x[:, 1], x[:, 0]))
+    assert np.abs(rec - x).max() < 1e-12
+    with pytest.raises(ValueError, match="not star-shaped"):
+        f.value(x[[0, 5, 2, 3, 4, 1] + list(range(6, 32))])
+
+    m = msmpy.MomentsFeature(list(range(32)))
+    pts = np.random.default_rng(1).normal(size=(32, 3)) * [0.05, 0.08, 0.12]
+    s_star = m.target(pts)
+    assert s_star.shape == (11,) and np.allclose(s_star[8:], 0)
+    m.track(pts)
+    centroid, axes, lengths = m.axes(pts)
+    assert np.allclose(axes.T @ axes, np.eye(3)) and np.isclose(np.linalg.det(axes), 1)
+    assert np.allclose(lengths, s_star[5:8]) and 0 < m.eigen_gap(pts) < 1
+    with pytest.raises(ValueError, match="collinear"):
+        m.value(np.outer(np.arange(32), [1.0, 2.0, 0.0]))
+
+    sf = msmpy.SphericalFourierFeature(list(range(32)), 1, 1)
+    assert sf.dimension() == 4 * 4 - 4
+    assert msmpy.hausdorff_distance(pts, pts + [0.003, 0, 0]) == pytest.approx(0.003)
+    disc = msmpy.make_disc(0.1, 256)
+    assert len(msmpy.contour_nodes(disc, 32)) == 32
+
+
+def test_a_contour_servoing_run_logs_and_plots_its_shape(tmp_path):
+    c = msmpy.load_config(str(ROOT / "examples/fig5_2_disc_contour_fourier_p6.yaml"))
+    c.run.duration = 1.5  # the first part of Fig. 5.2: both errors falling
+    out = tmp_path / "run"
+    s = msmpy.run(c, out, quiet=True)
+    assert s["feature"] == "contour_fourier" and s["feature_dimension"] == 15
+    assert s["final_feature_error"] < 0.9 * s["initial_feature_error"]
+    assert s["final_hausdorff_m"] < s["initial_hausdorff_m"]
+    log = msmpy.read_log(out)
+    assert log["truth"].shape == (s["periods"], 32, 3)  # every contour point, not the config's 3 defaults
+    assert np.all(np.isfinite(log["feature_error"])) and np.all(np.isfinite(log["hausdorff"]))
+    assert log["feature_error"][0] == pytest.approx(s["initial_feature_error"])
+    r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (out / "shape.png").stat().st_size > 0 and (out / "points.png").stat().st_size > 0
+    assert not (out / "axes.png").exists()  # 32 per-axis panels would be unreadable
