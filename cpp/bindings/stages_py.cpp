@@ -364,7 +364,10 @@ value(x) with x (K, 3) the positions of nodes() -> (dim s,), jacobian(x) -> ds/d
              return Eigen::VectorXd(f.target(to_columns<Eigen::Matrix3Xd>(x, -1, "points (K, 3)")));
            }, py::arg("points"), "s* of target points (K, 3); a feature with a reference (moments: R*) sets it")
       .def("track", [](Feature& f, const DoubleArray& x) { f.track(to_columns<Eigen::Matrix3Xd>(x, -1, "points (K, 3)")); },
-           py::arg("points"), "follows the measured points once per period (moments: the order and signs of the axes)");
+           py::arg("points"), "follows the measured points once per period (moments: the order and signs of the axes)")
+      .def("condition", [](const Feature& f, const DoubleArray& x) {
+             return f.condition(to_columns<Eigen::Matrix3Xd>(x, -1, "x (K, 3)"));
+           }, py::arg("x"), "how well s is determined at x, in [0, 1] (logged each period as feature_condition)");
   py::class_<PointFeature, Feature, py::smart_holder>(m, "PointFeature", R"doc(Feature points (3.2): s = stacked
 positions of Q nodes (dim per point), ds/dx = I. PointFeature(dim, nodes).)doc")
       .def(py::init<int, std::vector<int>>(), py::arg("dim"), py::arg("nodes"));

@@ -714,6 +714,10 @@ class Feature:
     """
     def __init__(self) -> None:
         ...
+    def condition(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        how well s is determined at x, in [0, 1] (logged each period as feature_condition)
+        """
     def coords(self) -> int:
         ...
     def dimension(self) -> int:

@@ -25,6 +25,7 @@ def test_shape_features_from_python():
     s = f.value(x)
     assert s.shape == (11,) and f.dimension() == 11 and f.harmonics == 4
     assert np.allclose(s[:2], 0, atol=1e-12) and np.isclose(s[2], 0.1) and np.isclose(s[5], 0.01)
+    assert 0 < f.condition(x) <= 1 and msmpy.PointFeature(2, [0, 1]).condition(x[:2]) == 1
     J = f.jacobian(x)
     assert J.shape == (11, 64)
     # The thesis's closed form (5.14) agrees with the exact derivative on the series itself.
@@ -66,6 +67,7 @@ def test_a_contour_servoing_run_logs_and_plots_its_shape(tmp_path):
     log = msmpy.read_log(out)
     assert log["truth"].shape == (s["periods"], 32, 3)  # every contour point, not the config's 3 defaults
     assert np.all(np.isfinite(log["feature_error"])) and np.all(np.isfinite(log["hausdorff"]))
+    assert s["min_feature_condition"] == pytest.approx(log["feature_condition"].min()) and s["min_feature_condition"] > 0.1
     assert log["feature_error"][0] == pytest.approx(s["initial_feature_error"])
     r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -118,6 +118,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         const Eigen::VectorXd s_now = st.feature->measure(p);
         r.feature_error = (s_now - s_star).norm();
         r.hausdorff = hausdorff_distance(p.points, target);
+        r.feature_condition = st.feature->condition(p.points);
+        if (!(s.min_feature_condition <= r.feature_condition)) s.min_feature_condition = r.feature_condition;
         if (!std::isfinite(s.initial_feature_error)) {
           s.initial_feature_error = r.feature_error;
           s.initial_hausdorff_m = r.hausdorff;

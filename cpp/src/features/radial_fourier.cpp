@@ -85,6 +85,7 @@ struct RadialFit {
   std::vector<Eigen::MatrixXd> dPhi;  ///< per angle: w x k
   Eigen::LDLT<Eigen::MatrixXd> normal;
   Eigen::VectorXd q;
+  double condition = 0;  ///< smallest over largest singular value of Phi
   /// d angle_a / d c_i: dim x angles for point i.
   Eigen::MatrixXd angle_gradient(Eigen::Index i) const {
     Eigen::MatrixXd T(dim, angle.rows());
@@ -132,6 +133,7 @@ RadialFit radial_fit(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Basis& b
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(F.Phi);
   const double cond = svd.singularValues()[basis.size - 1] / svd.singularValues()[0];
+  F.condition = cond;
   MSM_CHECK_ARG(cond > 1e-8, who, ": the ", w, " points do not determine the ", basis.size,
                 " coefficients (least squares rank deficient, condition ", cond, "): use fewer harmonics or more points");
   F.normal.compute(F.Phi.transpose() * F.Phi);
@@ -264,6 +266,10 @@ Eigen::VectorXd ContourFourierFeature::measure(const Percept& p) const {
   return value(p.points);
 }
 
+double ContourFourierFeature::condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const {
+  return contour_fit(x, p_, nodes_.size()).condition;
+}
+
 Eigen::Matrix3Xd ContourFourierFeature::reconstruct(const Eigen::Ref<const Eigen::VectorXd>& s,
                                                      const Eigen::Ref<const Eigen::VectorXd>& theta) const {
   MSM_CHECK_ARG(s.size() == dimension(), "contour_fourier.reconstruct: s has ", s.size(), " values, expected ", dimension());
@@ -317,6 +323,10 @@ FeatureJacobian SphericalFourierFeature::jacobian(const Eigen::Ref<const Eigen::
 Eigen::VectorXd SphericalFourierFeature::measure(const Percept& p) const {
   MSM_CHECK_ARG(p.valid, "spherical_fourier.measure: the percept is not valid");
   return value(p.points);
+}
+
+double SphericalFourierFeature::condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const {
+  return sphere_fit(x, p_, q_, nodes_.size()).condition;
 }
 
 Eigen::MatrixXd spherical_fourier_thesis_jacobian(const SphericalFourierFeature& f, const Eigen::Ref<const Eigen::Matrix3Xd>& x) {

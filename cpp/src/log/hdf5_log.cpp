@@ -140,6 +140,7 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("prediction_error", {}, f64);
   d.create("feature_error", {}, f64);
   d.create("hausdorff", {}, f64);
+  d.create("feature_condition", {}, f64);
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
     d.create("nodes_time", {}, f64);
@@ -200,6 +201,7 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("prediction_error", at, &r.prediction_error);
     d.append("feature_error", at, &r.feature_error);
     d.append("hausdorff", at, &r.hausdorff);
+    d.append("feature_condition", at, &r.feature_condition);
     d.append("time", at, &r.time);  // last: a period is in the log when its time is
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
@@ -269,6 +271,7 @@ std::string summary_json(const RunSummary& s) {
   j["final_feature_error"] = num(s.final_feature_error);
   j["initial_hausdorff_m"] = num(s.initial_hausdorff_m);
   j["final_hausdorff_m"] = num(s.final_hausdorff_m);
+  j["min_feature_condition"] = num(s.min_feature_condition);
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (s.identified) {

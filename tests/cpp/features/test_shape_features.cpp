@@ -62,6 +62,9 @@ TEST(ContourFourier, RecoversTheCoefficientsOfItsOwnSeries) {
   Eigen::VectorXd theta(32);
   for (int i = 0; i < 32; ++i) theta[i] = std::atan2(x(1, i) - s[1], x(0, i) - s[0]);
   EXPECT_LT((f.reconstruct(s, theta) - x).norm(), 1e-12);
+  // Even angles: the basis is orthogonal, the fit perfectly conditioned.
+  EXPECT_NEAR(f.condition(x), std::sqrt(0.5), 1e-9);
+  EXPECT_EQ(PointFeature(2, iota(32)).condition(x), 1.0);
 }
 
 TEST(ContourFourier, JacobianMatchesFiniteDifferencesAtDeformedStates) {
@@ -290,6 +293,7 @@ TEST(Moments, TheAxesKeepTheirOrderAndSignsThroughANearDegenerateShape) {
     largest_step = std::max(largest_step, (s - last).norm());
     last = s;
     smallest_gap = std::min(smallest_gap, f.ellipsoid(x).eigen_gap);
+    EXPECT_EQ(f.condition(x), f.ellipsoid(x).eigen_gap);
     if (k == 17 || k == 25) test::expect_feature_jacobian_matches_fd(f, x, 1e-5);
   }
   EXPECT_LT(smallest_gap, 1e-3);          // the walk did come near the degeneracy...

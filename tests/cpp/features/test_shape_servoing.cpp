@@ -37,6 +37,8 @@ TEST(ShapeServoing, TheDiscReachesItsTaughtContourByItsFourierDescriptors) {
   for (const PeriodRecord& r : log.records) {
     EXPECT_TRUE(std::isfinite(r.feature_error));
     EXPECT_TRUE(std::isfinite(r.hausdorff));
+    EXPECT_GT(r.feature_condition, 0.1);  // 32 points, 13 coefficients: a well-posed fit throughout
+    EXPECT_GE(r.feature_condition, s.min_feature_condition);
   }
 }
 

@@ -40,6 +40,10 @@ class Feature {
   /// periods (the order and signs of eigenvectors) makes it here, so that value() and
   /// jacobian() stay functions of x within the period (the finite-difference tests).
   virtual void track(const Eigen::Ref<const Eigen::Matrix3Xd>& /*points*/) {}
+  /// How well s is determined at x, in [0, 1] (1: perfectly; near 0: its Jacobian blows up),
+  /// logged every period: 1 for points, the inverse condition number of the least-squares
+  /// fit for the Fourier descriptors, the smallest relative eigenvalue gap for the moments.
+  virtual double condition(const Eigen::Ref<const Eigen::Matrix3Xd>& /*x*/) const { return 1.0; }
 };
 
 /// Symmetric Hausdorff distance between two point sets (3 x K and 3 x L, m): the largest

@@ -40,6 +40,7 @@ class ContourFourierFeature : public Feature {
   Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
   FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
   Eigen::VectorXd measure(const Percept& percept) const override;
+  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
   /// The contour rho(theta) of the coefficients `s` at angles `theta` (the reconstruction
   /// of Fig. 5.1), as 3 x n points (z = 0).
   Eigen::Matrix3Xd reconstruct(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& theta) const;
@@ -76,6 +77,7 @@ class SphericalFourierFeature : public Feature {
   Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
   FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
   Eigen::VectorXd measure(const Percept& percept) const override;
+  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
 
  private:
   std::vector<int> nodes_;
@@ -117,6 +119,8 @@ class MomentsFeature : public Feature {
   Eigen::VectorXd target(const Eigen::Ref<const Eigen::Matrix3Xd>& points) override;
   /// Follows the principal axes of the measured points (order and signs).
   void track(const Eigen::Ref<const Eigen::Matrix3Xd>& points) override;
+  /// The smallest relative eigenvalue gap (the axes' derivatives grow as its inverse).
+  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override { return ellipsoid(x).eigen_gap; }
 
   /// The ellipsoid of x: centroid, principal axes (columns of R, ordered and signed as
   /// value() does), their lengths l_i, and the smallest relative eigenvalue gap

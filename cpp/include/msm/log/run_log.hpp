@@ -36,6 +36,7 @@ struct PeriodRecord {
   /// distance between the measured and the target points, m (chapter 5's two errors).
   double feature_error = std::numeric_limits<double>::quiet_NaN();
   double hausdorff = std::numeric_limits<double>::quiet_NaN();
+  double feature_condition = std::numeric_limits<double>::quiet_NaN();  ///< Feature::condition, measured
 };
 
 /// Bits of PeriodRecord::safety.
@@ -70,6 +71,7 @@ struct RunSummary {
   double final_feature_error = std::numeric_limits<double>::quiet_NaN();
   double initial_hausdorff_m = std::numeric_limits<double>::quiet_NaN();
   double final_hausdorff_m = std::numeric_limits<double>::quiet_NaN();
+  double min_feature_condition = std::numeric_limits<double>::quiet_NaN();  ///< over the measured periods
   double wall_time_s = 0, realtime_factor = 0;
   /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
   bool identified = false;
