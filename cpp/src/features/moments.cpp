@@ -54,9 +54,10 @@ Decomposition decompose(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
   const Eigen::Vector3d ev = es.eigenvalues();
   const Eigen::Matrix3d V = es.eigenvectors();
-  // A collinear (or single) point set has a zero-spread direction pair: C of rank < 2.
-  const Eigen::Vector3d cev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C, Eigen::EigenvaluesOnly).eigenvalues();
-  MSM_CHECK_ARG(cev[1] > 1e-12 * std::max(1.0, cev[2]) && cev[1] > 0, "moments: the surface points are collinear (their "
+  // A collinear (or single) point set has a zero-spread direction pair: C of rank < 2. C's
+  // eigenvalues are tr C - M's, in the reverse order.
+  const double c_middle = C.trace() - ev[1], c_largest = C.trace() - ev[0];
+  MSM_CHECK_ARG(c_middle > 1e-12 * std::max(1.0, c_largest) && c_middle > 0, "moments: the surface points are collinear (their "
                 "second moments have rank < 2): the principal axes are undefined");
   // The permutation of the eigenvectors closest to the reference's axes.
   static const std::array<std::array<int, 3>, 6> perms{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
@@ -213,7 +214,6 @@ Eigen::VectorXd MomentsFeature::measure(const Percept& p) const {
 Eigen::VectorXd MomentsFeature::target(const Eigen::Ref<const Eigen::Matrix3Xd>& points) {
   MSM_CHECK_SIZE("moments target", points.rows(), points.cols(), 3, static_cast<Eigen::Index>(nodes_.size()));
   // The target's own axes, by ascending eigenvalue, right-handed.
-  set_desired_rotation(Eigen::Matrix3d::Identity());
   const Eigen::Matrix3d C = [&] {
     const Eigen::Matrix3Xd c = points.colwise() - Eigen::Vector3d(points.rowwise().mean());
     return Eigen::Matrix3d(c * c.transpose());
