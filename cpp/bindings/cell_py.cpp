@@ -81,11 +81,12 @@ void bind_cell(py::module_& m) {
       .def_readwrite("log_nodes_every", &RunOptions::log_nodes_every)
       .def_readwrite("stability_check", &RunOptions::stability_check)
       .def_readwrite("progress_every", &RunOptions::progress_every);
-  py::class_<TargetConfig>(m, "TargetConfig", "mode: offset | positions | teach; values (Q, 3) m; settle s.")
+  py::class_<TargetConfig>(m, "TargetConfig", "mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.")
       .def_readwrite("mode", &TargetConfig::mode)
       .def_property("values", points_property(&TargetConfig::values, "target.values").first,
                     points_property(&TargetConfig::values, "target.values").second)
-      .def_readwrite("settle", &TargetConfig::settle);
+      .def_readwrite("settle", &TargetConfig::settle)
+      .def_readwrite("file", &TargetConfig::file);
 
   const auto tools = points_property(&CellConfig::tools, "tools.points");
   const auto feats = points_property(&CellConfig::features, "features.points");

@@ -73,6 +73,16 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
       py::arg("nodes"), py::arg("triangles"), "Planar mesh from nodes (N, 2) or (N, 3) with z = 0, and triangles (F, 3).");
   m.def("read_tetgen", &read_tetgen, py::arg("stem"), "Reads TetGen ``<stem>.node`` and ``<stem>.ele``.");
   m.def("write_tetgen", &write_tetgen, py::arg("mesh"), py::arg("stem"), "Writes TetGen ``<stem>.node/.ele``.");
+  m.def(
+      "read_points", [](const std::string& path) { return from_columns(read_points(path)); }, py::arg("path"),
+      "Points (K, 3) m from a text file (x y z per line; spaces, commas or tabs; '#' comments) or a TetGen .node\n"
+      "file; errors name the file and line. A desired shape for target.mode file.");
+  m.def(
+      "write_points",
+      [](const DoubleArray& points, const std::string& path) {
+        write_points(to_columns<Eigen::Matrix3Xd>(points, -1, "points (K, 3)"), path);
+      },
+      py::arg("points"), py::arg("path"), "Writes points (K, 3) m as a text file that read_points and target.file read.");
   m.def("validate", &validate, py::arg("mesh"), "Raises ValueError naming the first bad element, if any.");
   m.def("hop_distances", &hop_distances, py::arg("mesh"), py::arg("sources"),
         "Springs between each node and the nearest source node (list of N ints; -1 if unreachable).");

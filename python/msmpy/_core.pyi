@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_tetgen']
+__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -1060,7 +1060,7 @@ class SafetyOptions:
     """
     The safety layer: max_speed (m/s, <= 0.25), keep_direction,
     max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
-    force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults.
+    force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off).
     """
     keep_direction: bool
     def __init__(self, **kwargs) -> None:
@@ -1102,6 +1102,12 @@ class SafetyOptions:
     def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def min_feature_condition(self) -> float:
+        ...
+    @min_feature_condition.setter
+    def min_feature_condition(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def stretch_hard(self) -> float:
         ...
     @stretch_hard.setter
@@ -1136,6 +1142,9 @@ class SafetyOutcome:
     def held(self) -> bool:
         ...
     @property
+    def ill_conditioned(self) -> bool:
+        ...
+    @property
     def non_finite(self) -> bool:
         ...
     @property
@@ -1153,11 +1162,12 @@ class SafetyOutcome:
 class SafetyFilter:
     """
     The filter between controller and robots.
-    filter(command (M, 3) or None, t, measured, stamp, twin=None, tool_forces=None, overrun=False).
+    filter(command (M, 3) or None, t, measured, stamp, twin=None, tool_forces=None, overrun=False, non_finite=False,
+    feature_condition=nan).
     """
     def __init__(self, options: SafetyOptions, clock: ControlClock, num_tools: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
-    def filter(self, command: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex, measured: bool = True, stamp: typing.SupportsFloat | typing.SupportsIndex = 0.0, twin: ModelTwin = None, tool_forces: typing.Any = None, overrun: bool = False, non_finite: bool = False) -> SafetyOutcome:
+    def filter(self, command: typing.Any, t: typing.SupportsFloat | typing.SupportsIndex, measured: bool = True, stamp: typing.SupportsFloat | typing.SupportsIndex = 0.0, twin: ModelTwin = None, tool_forces: typing.Any = None, overrun: bool = False, non_finite: bool = False, feature_condition: typing.SupportsFloat | typing.SupportsIndex = ...) -> SafetyOutcome:
         ...
     def reset(self) -> None:
         ...
@@ -1311,8 +1321,9 @@ class RunOptions:
         ...
 class TargetConfig:
     """
-    mode: offset | positions | teach; values (Q, 3) m; settle s.
+    mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.
     """
+    file: str
     mode: str
     @property
     def settle(self) -> float:
@@ -1720,6 +1731,11 @@ def reaction_forces(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy
     """
     Force of the object on each tool, (M, 3) N.
     """
+def read_points(path: str) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+    """
+    Points (K, 3) m from a text file (x y z per line; spaces, commas or tabs; '#' comments) or a TetGen .node
+    file; errors name the file and line. A desired shape for target.mode file.
+    """
 def read_tetgen(stem: str) -> Mesh:
     """
     Reads TetGen ``<stem>.node`` and ``<stem>.ele``.
@@ -1767,6 +1783,10 @@ def validate(mesh: Mesh) -> None:
 def velocities(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """
     (x - x_prev) / dt, (N, 3) m/s.
+    """
+def write_points(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], path: str) -> None:
+    """
+    Writes points (K, 3) m as a text file that read_points and target.file read.
     """
 def write_tetgen(mesh: Mesh, stem: str) -> None:
     """

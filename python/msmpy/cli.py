@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 from . import _core
 
 
@@ -44,6 +46,22 @@ def _plot(args: argparse.Namespace) -> int:
 
     for p in plot_run(args.out_dir):
         print(p)
+    return 0
+
+
+def _shape(args: argparse.Namespace) -> int:
+    from .experiment import read_log
+
+    log = read_log(args.run_dir)
+    if args.which == "target":
+        points = log["target"][-1]
+    else:  # the first or last period whose measurement is complete
+        seen = np.flatnonzero(np.all(np.isfinite(log["measurement"]), axis=(1, 2)))
+        if len(seen) == 0:
+            raise ValueError(f"'{args.run_dir}': no period with every point measured")
+        points = log["measurement"][seen[0] if args.which == "initial" else seen[-1]]
+    _core.write_points(points, args.out)
+    print(f"{len(points)} points ({args.which}) written to {args.out}")
     return 0
 
 
@@ -108,6 +126,13 @@ def main(argv: list[str] | None = None) -> int:
                        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.")
     p.add_argument("out_dir")
     p.set_defaults(func=_plot)
+    p = sub.add_parser("shape", help="write a run's target, first or last measured points as a points file "
+                       "(x y z per line), a desired shape for target.mode file")
+    p.add_argument("run_dir", help="a run folder (its log.h5)")
+    p.add_argument("out", help="the points file to write (.xyz)")
+    p.add_argument("--which", choices=["target", "initial", "final"], default="final",
+                   help="the target, or the first / last period's measured points (default final)")
+    p.set_defaults(func=_shape)
     p = sub.add_parser("sweep", help="run a parameter sweep (grid or random) over cell configs",
                        description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
                                    "process pool or a Dask cluster; resumable; writes results.csv, results.parquet "

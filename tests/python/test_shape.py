@@ -73,3 +73,38 @@ def test_a_contour_servoing_run_logs_and_plots_its_shape(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (out / "shape.png").stat().st_size > 0 and (out / "points.png").stat().st_size > 0
     assert not (out / "axes.png").exists()  # 32 per-axis panels would be unreadable
+
+    # The desired shape written as a points file and loaded back (target.mode file): the same
+    # s*, so the same first error; and the last measured contour as a new desired shape.
+    r = subprocess.run([sys.executable, "-m", "msmpy", "shape", str(out), str(tmp_path / "target.xyz"),
+                        "--which", "target"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(msmpy.read_points(str(tmp_path / "target.xyz")), log["target"][-1])
+    c.target.mode, c.target.file, c.run.duration = "file", str(tmp_path / "target.xyz"), 0.3
+    again = msmpy.run(c, tmp_path / "again", quiet=True)
+    assert again["initial_feature_error"] == pytest.approx(s["initial_feature_error"], rel=1e-12)
+    assert again["initial_hausdorff_m"] == pytest.approx(s["initial_hausdorff_m"], rel=1e-12)
+    r = subprocess.run([sys.executable, "-m", "msmpy", "shape", str(out), str(tmp_path / "final.xyz")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and "32 points (final)" in r.stdout, r.stderr
+    assert np.array_equal(msmpy.read_points(str(tmp_path / "final.xyz")), log["measurement"][-1])
+    c.target.file = str(tmp_path / "missing.xyz")
+    with pytest.raises(ValueError, match="target.file.*cannot open.*missing.xyz"):
+        msmpy.run(c, tmp_path / "missing", quiet=True)
+
+
+def test_a_mixed_vector_and_an_ill_conditioned_hold_from_python(tmp_path):
+    # points+contour_fourier: the centre beside the contour (dim 17 on 12 DOF, rank 12).
+    c = msmpy.load_config(str(ROOT / "examples/disc_points_and_contour_fourier.yaml"))
+    c.run.duration = 0.6
+    s = msmpy.run(c, tmp_path / "mixed", quiet=True)
+    assert s["feature"] == "points+contour_fourier" and s["feature_dimension"] == 17
+    assert s["tool_dof"] == 12 and s["max_rank"] == 12 and s["min_rank"] == 12
+    assert s["final_feature_error"] < s["initial_feature_error"]
+    # A limit above the contour fit's condition (0.71 for an even contour): every period held.
+    c.safety.min_feature_condition = 0.9
+    held = msmpy.run(c, tmp_path / "held", quiet=True)
+    assert held["ill_conditioned_periods"] == held["periods"] == held["held_periods"]
+    log = msmpy.read_log(tmp_path / "held")
+    assert np.all(log["command"] == 0) and np.all(log["feature_condition"] < 0.9)
+    assert held["final_feature_error"] == pytest.approx(held["initial_feature_error"])

@@ -207,7 +207,51 @@ void add_robots(RobotRegistry& r) {
       "simulated kinematic tools holding the plant");
 }
 
+/// target.mode file: the feature points' desired positions from `path`, either the Q points
+/// in order or every node of the plant mesh (then read at the feature nodes).
+Eigen::Matrix3Xd desired_shape(const std::string& path, const std::vector<int>& features, int plant_nodes) {
+  Eigen::Matrix3Xd points;
+  try {
+    points = read_points(path);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("target.file: ") + e.what());
+  }
+  const Eigen::Index Q = static_cast<Eigen::Index>(features.size());
+  MSM_CHECK_ARG(points.allFinite(), "target.file '", path, "': a non-finite coordinate");
+  if (points.cols() == Q) return points;
+  MSM_CHECK_ARG(points.cols() == plant_nodes, "target.file '", path, "': ", points.cols(), " points, but the features "
+                "have ", Q, " (or give every node of the plant mesh, ", plant_nodes, ")");
+  Eigen::Matrix3Xd target(3, Q);
+  for (Eigen::Index q = 0; q < Q; ++q) target.col(q) = points.col(features[static_cast<size_t>(q)]);
+  return target;
+}
+
+/// The cell's feature: one registered type, or a mixed vector of several (StackedFeature),
+/// each part on its share of the feature points (CellConfig::stacked_points).
+std::shared_ptr<Feature> make_feature(const CellConfig& c, const StageContext& ctx) {
+  const std::vector<std::string> parts = feature_parts(c.feature);
+  if (parts.size() == 1) return feature_registry().make(c.feature, c, ctx);
+  std::vector<std::shared_ptr<Feature>> made;
+  const auto first = ctx.model_features.begin();
+  for (const std::string& type : parts) {
+    StageContext part = ctx;
+    if (c.stacked_points >= 0)
+      part.model_features = type == "points" ? std::vector<int>(first, first + c.stacked_points)
+                                             : std::vector<int>(first + c.stacked_points, ctx.model_features.end());
+    made.push_back(feature_registry().make(type, c, part));
+  }
+  return std::make_shared<StackedFeature>(std::move(made));
+}
+
 }  // namespace
+
+std::vector<std::string> feature_parts(const std::string& type) {
+  std::vector<std::string> parts;
+  size_t from = 0;
+  for (size_t plus; (plus = type.find('+', from)) != std::string::npos; from = plus + 1) parts.push_back(type.substr(from, plus - from));
+  parts.push_back(type.substr(from));
+  return parts;
+}
 
 ControllerRegistry& controller_registry() {
   static ControllerRegistry r = with<ControllerRegistry>("controller.type", &add_controllers);
@@ -296,17 +340,30 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
   if (c.feature_select == "surface") {  // the points are the plant mesh's contour or surface nodes
-    MSM_CHECK_ARG(c.target.mode == "teach", "target.mode: teach is needed with features.select: surface (the points "
-                  "are chosen here), got ", c.target.mode);
+    MSM_CHECK_ARG(c.target.mode == "teach" || c.target.mode == "file", "target.mode: teach or file is needed with "
+                  "features.select: surface (the points are chosen here), got ", c.target.mode);
     const Mesh mesh = make_mesh(c.object, c.plant.nodes, "plant");
     std::vector<int> exclude;
     for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
       for (int n : grasped_nodes(mesh, c.tools.col(l), c.grasp_radius)) exclude.push_back(n);
+    // A mixed type with points: features.points first, then the surface but those nodes.
+    const std::vector<std::string> parts = feature_parts(c.feature);
+    const bool stacked = parts.size() > 1 && parts.front() == "points";
+    Eigen::Matrix3Xd points(3, 0);
+    if (stacked) {
+      MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: features.type ", c.feature,
+                    " stacks feature points before the descriptor of the surface; none given");
+      points = c.features;
+      for (int n : map_points(mesh, points, "features.points", "plant")) exclude.push_back(n);
+    }
     const std::vector<int> nodes = surface_nodes(mesh, c.feature_count, exclude);
     CellConfig resolved = c;
     resolved.feature_select = "points";
-    resolved.features.resize(3, static_cast<Eigen::Index>(nodes.size()));
-    for (size_t q = 0; q < nodes.size(); ++q) resolved.features.col(static_cast<Eigen::Index>(q)) = mesh.nodes.col(nodes[q]);
+    resolved.stacked_points = stacked ? static_cast<int>(points.cols()) : -1;
+    resolved.features.resize(3, points.cols() + static_cast<Eigen::Index>(nodes.size()));
+    resolved.features.leftCols(points.cols()) = points;
+    for (size_t q = 0; q < nodes.size(); ++q)
+      resolved.features.col(points.cols() + static_cast<Eigen::Index>(q)) = mesh.nodes.col(nodes[q]);
     return build_cell(resolved, std::move(plant));
   }
   MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
@@ -390,7 +447,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   if (model_params.gravity.squaredNorm() > 0) ctx.twin->settle(c.plant.settle);
   Stages& st = cell.stages;
   st.twin = ctx.twin;
-  st.feature = feature_registry().make(c.feature, c, ctx);
+  st.feature = make_feature(c, ctx);
   ctx.feature = st.feature;
   st.controller = controller_registry().make(c.controller, c, ctx);
   st.sensor = sensor_registry().make(c.sensor_type, c, ctx);
@@ -412,6 +469,8 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     MSM_CHECK_ARG(c.target.values.cols() == rest.cols(), "target.positions: expected ", rest.cols(), ", got ",
                   c.target.values.cols());
     cell.target = c.target.values;
+  } else if (c.target.mode == "file") {
+    cell.target = desired_shape(c.target.file, cell.plant_features, cell.plant_mesh.num_nodes());
   } else {
     cell.target = teach_by_showing(*plant, c.target.motions, c.target.settle, clock.period());
     cell.world->reset();

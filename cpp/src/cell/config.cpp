@@ -131,6 +131,26 @@ Key registered(std::string name, Ref<std::string> ref, R& (*registry)(), std::st
   return k;
 }
 
+/// features.type: a registered feature, or several joined by '+' (a mixed vector).
+Key feature_type(std::string doc) {
+  Key k{"type", "string", "", "a registered type, or several joined by '+'", std::move(doc), {}, {}, {}};
+  k.read = [](const Reader& r, CellConfig& c) {
+    const std::string v = r.text("type", c.feature);
+    const std::vector<std::string> parts = feature_parts(v);
+    for (size_t i = 0; i < parts.size(); ++i) {
+      if (!feature_registry().has(parts[i]))
+        r.fail("type", "one of " + feature_registry().list() + " (registered types), or several joined by '+'",
+               r.get("type"));
+      if (std::find(parts.begin(), parts.begin() + static_cast<long>(i), parts[i]) != parts.begin() + static_cast<long>(i))
+        r.fail("type", "each part once (" + parts[i] + " twice)", r.get("type"));
+      if (i > 0 && parts[i] == "points") r.fail("type", "points first in a mixed type (e.g. points+moments)", r.get("type"));
+    }
+    c.feature = v;
+  };
+  k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.feature; };
+  return k;
+}
+
 void emit_vec3(YAML::Emitter& e, const Eigen::Vector3d& v) { e << YAML::Flow << std::vector<double>{v[0], v[1], v[2]}; }
 void emit_points(YAML::Emitter& e, const Eigen::Matrix3Xd& m) {
   e << YAML::BeginSeq;
@@ -324,13 +344,13 @@ const std::vector<Section>& schema() {
         number("grasp_radius", [](CellConfig& c) -> double& { return c.grasp_radius; }, 0, INFINITY, false, "m",
                "plant nodes within this of a tool point move with it")}, {}});
     s.push_back({"features", "what is servoed", {
-        registered("type", [](CellConfig& c) -> std::string& { return c.feature; }, &feature_registry,
-                   "the feature (registry)"),
+        feature_type("the feature (registry); a mixed vector joins several, points first, e.g. points+moments: "
+                     "features.points stacked before the descriptor of the selected surface"),
         points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features; }, nullptr, "m",
-               "feature points on the rest shape (Q; select: points)"),
+               "feature points on the rest shape (Q; select: points, or the points of a mixed type)"),
         choice("select", [](CellConfig& c) -> std::string& { return c.feature_select; }, {"points", "surface"},
                "points: features.points; surface: the plant mesh's contour (2D, in order) or surface (3D) nodes "
-               "but the tools' (chapter 5; the target then taught)"),
+               "but the tools' (chapter 5; the target then taught or read from target.file)"),
         integer("count", [](CellConfig& c) -> int& { return c.feature_count; }, 0, 1 << 20,
                 "select surface: how many, spread evenly (0: all)"),
         integer("harmonics", [](CellConfig& c) -> int& { return c.harmonics; }, 0, 64,
@@ -415,14 +435,14 @@ const std::vector<Section>& schema() {
     {
       Section t{"target", "the wanted configuration", {}, {}};
       t.keys.push_back(choice("mode", [](CellConfig& c) -> std::string& { return c.target.mode; },
-                              {"offset", "positions", "teach"}, "how the target is given"));
+                              {"offset", "positions", "teach", "file"}, "how the target is given"));
       Key off = points("offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
                        "mode offset: displacement of each feature point from its rest position");
       const auto read_off = off.read;
       off.read = [read_off](const Reader& r, CellConfig& c) {
         if (c.target.mode != "offset") return;
         if (c.feature_select == "surface")
-          r.fail("mode", "teach (features.select: surface picks the points when the cell is built)", r.get("mode"));
+          r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
         if (c.target.values.cols() != num_points(c) && !r.has("offsets"))
           r.fail("offsets", std::to_string(num_points(c)) + " offsets", r.get("offsets"));
         read_off(r, c);
@@ -435,7 +455,7 @@ const std::vector<Section>& schema() {
       pos.read = [read_pos](const Reader& r, CellConfig& c) {
         if (c.target.mode != "positions") return;
         if (c.feature_select == "surface")
-          r.fail("mode", "teach (features.select: surface picks the points when the cell is built)", r.get("mode"));
+          r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
         if (!r.has("positions")) r.fail("positions", std::to_string(num_points(c)) + " positions", r.get("positions"));
         read_pos(r, c);
       };
@@ -480,6 +500,21 @@ const std::vector<Section>& schema() {
         if (c.target.mode == "teach") read_settle(r, c);
       };
       t.keys.push_back(settle);
+      Key file = text("file", [](CellConfig& c) -> std::string& { return c.target.file; },
+                      "mode file: the desired shape, a points file (x y z per line: the feature points in order, as "
+                      "msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature nodes read "
+                      "from it); a relative path is from the config's folder");
+      file.read = [](const Reader& r, CellConfig& c) {
+        if (c.target.mode != "file") return;
+        if (!r.has("file")) r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
+        std::filesystem::path path = r.text("file", "");
+        if (path.empty()) r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
+        if (path.is_relative() && std::filesystem::is_regular_file(r.source()))
+          path = std::filesystem::path(r.source()).parent_path() / path;
+        c.target.file = path.lexically_normal().string();
+      };
+      file.present = [](const CellConfig& c) { return c.target.mode == "file"; };
+      t.keys.push_back(file);
       s.push_back(t);
     }
     {
@@ -603,6 +638,9 @@ const std::vector<Section>& schema() {
                                "late periods in a row that end the run (0: count only)"));
       t.keys.push_back(integer("max_faults", [o](CellConfig& c) -> int& { return o(c).max_faults; }, 1, 100000,
                                "non-finite commands or measurements in a row that end the run"));
+      t.keys.push_back(number("min_feature_condition", [o](CellConfig& c) -> double& { return o(c).min_feature_condition; },
+                              0, 1, false, "", "the measured feature's condition (logged as feature_condition) below "
+                              "which the tools are held still, its interaction matrix not trusted (0: off)"));
       t.check = [](const Reader&, CellConfig& c) {
         SafetyFilter(c.safety, ControlClock(c.clock.dt, c.clock.rho), 1);  // the pairs of limits
       };

@@ -69,6 +69,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   s.controller = st.controller->name();
   s.feature = st.feature->name();
   s.feature_dimension = st.feature->dimension();
+  s.tool_dof = st.twin->model().dim() * st.robot->num_tools();
   s.end_reason = "time_limit";
   const int M = st.robot->num_tools(), Q = static_cast<int>(target.cols());
   const long periods = clock.periods_in(o.duration);
@@ -153,6 +154,10 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         }
         const ControllerDiagnostics d = st.controller->diagnostics();
         r.rank = d.rank;
+        if (d.rank >= 0) {
+          s.min_rank = s.min_rank < 0 ? d.rank : std::min(s.min_rank, d.rank);
+          s.max_rank = std::max(s.max_rank, d.rank);
+        }
         r.sigma_min = d.sigma_min;
         if (world && o.stability_check && d.A_pinv.size()) {
           const Eigen::MatrixXd A_true = world->plant().true_jacobian(T);
@@ -172,6 +177,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       in.non_finite = status == PerceptionStatus::kNonFinite;
       in.stamp = p.stamp;
       in.twin = st.twin.get();
+      in.feature_condition = r.feature_condition;
       const SafetyOptions& so = st.safety->options();
       if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st.robot->tool_forces();
       in.overrun = wall_clock() - t_start > T;
@@ -181,6 +187,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       r.safety = safety_bits(out, in.overrun);
       r.slowdown = out.slowdown;
       s.held_periods += out.held;
+      s.ill_conditioned_periods += out.ill_conditioned;
       s.halted_periods += out.halted;
       s.non_finite_periods += out.non_finite;
       s.overruns += in.overrun;

@@ -262,6 +262,7 @@ std::string summary_json(const RunSummary& s) {
   j["halted_periods"] = s.halted_periods;
   j["non_finite_periods"] = s.non_finite_periods;
   j["overruns"] = s.overruns;
+  j["ill_conditioned_periods"] = s.ill_conditioned_periods;
   j["max_twin_error_m"] = num(s.max_twin_error_m);
   j["final_twin_error_m"] = num(s.final_twin_error_m);
   j["mean_prediction_error_m"] = num(s.mean_prediction_error_m);
@@ -272,6 +273,9 @@ std::string summary_json(const RunSummary& s) {
   j["initial_hausdorff_m"] = num(s.initial_hausdorff_m);
   j["final_hausdorff_m"] = num(s.final_hausdorff_m);
   j["min_feature_condition"] = num(s.min_feature_condition);
+  j["min_rank"] = s.min_rank;
+  j["max_rank"] = s.max_rank;
+  j["tool_dof"] = s.tool_dof;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (s.identified) {

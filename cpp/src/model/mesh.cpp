@@ -308,8 +308,10 @@ struct LineReader {
 };
 }  // namespace
 
-Mesh read_tetgen(const std::string& stem) {
-  LineReader node(stem + ".node");
+namespace {
+/// The points of a TetGen .node file and the number of its first point (0 or 1).
+Eigen::Matrix3Xd read_node_file(const std::string& path, int* first_id) {
+  LineReader node(path);
   std::istringstream ss;
   MSM_CHECK_ARG(node.next(ss), node.path, ": empty file");
   int n = 0, d = 0, nattr = 0, nbm = 0;
@@ -329,6 +331,54 @@ Mesh read_tetgen(const std::string& stem) {
     x.col(k) << a, b, c;
   }
   MSM_CHECK_ARG(first == 0 || first == 1, node.path, ": point numbering must start at 0 or 1, got ", first);
+  if (first_id) *first_id = first;
+  return x;
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+}  // namespace
+
+Eigen::Matrix3Xd read_points(const std::string& path) {
+  if (ends_with(path, ".node")) return read_node_file(path, nullptr);
+  LineReader in(path);
+  std::istringstream ss;
+  std::vector<Eigen::Vector3d> points;
+  while (in.next(ss)) {
+    std::string line = ss.str();
+    for (char& ch : line)
+      if (ch == ',' || ch == ';' || ch == '\t') ch = ' ';
+    std::istringstream row(line);
+    Eigen::Vector3d p;
+    std::string rest;
+    MSM_CHECK_ARG(static_cast<bool>(row >> p[0] >> p[1] >> p[2]) && !(row >> rest), in.where(),
+                  ": expected three numbers 'x y z' (m), got '", ss.str(), "'");
+    MSM_CHECK_ARG(p.allFinite(), in.where(), ": a non-finite coordinate");
+    points.push_back(p);
+  }
+  MSM_CHECK_ARG(!points.empty(), path, ": no point in the file");
+  Eigen::Matrix3Xd x(3, static_cast<Eigen::Index>(points.size()));
+  for (size_t k = 0; k < points.size(); ++k) x.col(static_cast<Eigen::Index>(k)) = points[k];
+  return x;
+}
+
+void write_points(const Eigen::Ref<const Eigen::Matrix3Xd>& points, const std::string& path) {
+  MSM_CHECK_ARG(points.allFinite(), "write_points: a non-finite coordinate (", path, ")");
+  std::ofstream out(path);
+  MSM_CHECK_ARG(out.good(), "write_points: cannot write '", path, "'");
+  out.precision(17);
+  out << "# " << points.cols() << " points, x y z (m)\n";
+  for (Eigen::Index k = 0; k < points.cols(); ++k) out << points(0, k) << ' ' << points(1, k) << ' ' << points(2, k) << '\n';
+  MSM_CHECK_ARG(out.good(), "write_points: writing '", path, "' failed");
+}
+
+Mesh read_tetgen(const std::string& stem) {
+  int first = 0;
+  const Eigen::Matrix3Xd x = read_node_file(stem + ".node", &first);
+  const int n = static_cast<int>(x.cols());
+  const std::string node_path = stem + ".node";
+  std::istringstream ss;
   LineReader ele(stem + ".ele");
   MSM_CHECK_ARG(ele.next(ss), ele.path, ": empty file");
   int nt = 0, nc = 0;
@@ -344,7 +394,7 @@ Mesh read_tetgen(const std::string& stem) {
     c.array() -= first;
     for (int r = 0; r < 4; ++r)
       MSM_CHECK_ARG(c[r] >= 0 && c[r] < n, ele.where(), ": tetrahedron ", k, " refers to point ",
-                    c[r] + first, ", not in ", node.path);
+                    c[r] + first, ", not in ", node_path);
     t.col(k) = c;
   }
   return mesh_from_tetrahedra(x, t);

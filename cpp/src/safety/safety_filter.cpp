@@ -35,6 +35,8 @@ SafetyFilter::SafetyFilter(SafetyOptions o, const ControlClock& clock, int num_t
   MSM_CHECK_ARG(o_.watchdog_periods >= 1, "safety.watchdog_periods must be >= 1, got ", o_.watchdog_periods);
   MSM_CHECK_ARG(o_.max_overruns >= 0, "safety.max_overruns must be >= 0 (0: count only), got ", o_.max_overruns);
   MSM_CHECK_ARG(o_.max_faults >= 1, "safety.max_faults must be >= 1, got ", o_.max_faults);
+  MSM_CHECK_ARG(o_.min_feature_condition >= 0 && o_.min_feature_condition < 1,
+                "safety.min_feature_condition must be in [0, 1) (0: off), got ", o_.min_feature_condition);
   check_pair(o_.stretch_soft, o_.stretch_hard, "stretch");
   check_pair(o_.force_soft, o_.force_hard, "force");
   reset();
@@ -86,6 +88,15 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
     halted_ = true;
     last_.setZero();
     out.held = true;
+    return out;
+  }
+  // 7. An ill-conditioned feature: its interaction matrix, so the command, is not trusted.
+  if (o_.min_feature_condition > 0 && in.measured && !(in.feature_condition >= o_.min_feature_condition)) {
+    out.ill_conditioned = true;
+    ++n_.ill_conditioned;
+    out.held = true;
+    ++n_.held;
+    last_.setZero();
     return out;
   }
   if (!command || bad_command) {

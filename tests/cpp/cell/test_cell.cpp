@@ -1,6 +1,7 @@
 // The closed loop's contract: config validation, sensor, faults, teaching, logs.
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
@@ -173,6 +174,48 @@ TEST(Loop, TeachingByShowingGivesReachableTargets) {
   EXPECT_EQ(cell.world->markers(), rest);                    // plant reset after teaching
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get());
   EXPECT_TRUE(s.converged);
+}
+
+TEST(Loop, ADesiredShapeLoadsFromAPointsFileOrTheWholeMeshsNodes) {
+  CellConfig c = small_config();
+  const Cell offset = build_cell(c);
+  const std::string dir = ::testing::TempDir();
+  // The feature points in order, as msmpy shape writes them: the same target.
+  write_points(offset.target, dir + "msm_target.xyz");
+  CellConfig f = c;
+  f.target.mode = "file";
+  f.target.file = dir + "msm_target.xyz";
+  EXPECT_EQ(build_cell(f).target, offset.target);
+  // Every node of the plant mesh (a TetGen .node file of the deformed object): read at the
+  // feature nodes.
+  Mesh deformed = offset.plant_mesh;
+  deformed.nodes.row(2).array() += 0.01 * deformed.nodes.row(0).array();
+  write_tetgen(deformed, dir + "msm_deformed");
+  f.target.file = dir + "msm_deformed.node";
+  const Cell from_mesh = build_cell(f);
+  for (int q = 0; q < 3; ++q)
+    EXPECT_EQ(from_mesh.target.col(q), deformed.nodes.col(offset.plant_features[static_cast<size_t>(q)]));
+  // Another number of points, a bad line, a missing file: named before anything moves.
+  write_points(offset.target.leftCols(2), dir + "msm_two.xyz");
+  f.target.file = dir + "msm_two.xyz";
+  expect_throw_with<std::invalid_argument>([&] { build_cell(f); },
+                                           {"target.file", "msm_two.xyz", "2 points", "features have 3", "every node of the plant mesh"});
+  {
+    std::ofstream bad(dir + "msm_bad.xyz");
+    bad << "# x y z\n0 0 0\n0.1 0.2\n";
+  }
+  f.target.file = dir + "msm_bad.xyz";
+  expect_throw_with<std::invalid_argument>([&] { build_cell(f); }, {"target.file", "msm_bad.xyz:3", "three numbers"});
+  f.target.file = dir + "msm_none.xyz";
+  expect_throw_with<std::invalid_argument>([&] { build_cell(f); }, {"target.file", "cannot open", "msm_none.xyz"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("target: {mode: file}"); }, {"target.file", "mode file"});
+  // A relative path is from the config's folder.
+  {
+    std::ofstream yaml(dir + "msm_file_target.yaml");
+    yaml << "target: {mode: file, file: msm_target.xyz}\n";
+  }
+  EXPECT_EQ(std::filesystem::path(load_config(dir + "msm_file_target.yaml").target.file),
+            (std::filesystem::path(dir) / "msm_target.xyz").lexically_normal());
 }
 
 TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -313,6 +314,70 @@ TEST(Moments, BadInputNamesTheFeatureAndTheCause) {
   expect_throw_with<std::invalid_argument>([&] { f.value(line); }, {"moments", "collinear"});
   expect_throw_with<std::invalid_argument>([&] { f.set_desired_rotation(2 * Eigen::Matrix3d::Identity()); },
                                            {"not a rotation"});
+}
+
+TEST(Stacked, PointsBesideMomentsSharingNodes) {
+  // A mixed vector: two feature points (nodes 100, 3) and the moments of nodes 0..35; node 3
+  // is read by both parts, so it is one column of x and its derivative is the sum of both.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0, 1);
+  const Eigen::Matrix3d R0 = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 0, 1).normalized()).toRotationMatrix();
+  const Eigen::Matrix3Xd surface = ellipsoid_points({0.05, 0.08, 0.12}, R0, {0, 0, 0.05}, 6);
+  const int w = static_cast<int>(surface.cols());
+  auto points = std::make_shared<PointFeature>(3, std::vector<int>{100, 3});
+  auto moments = std::make_shared<MomentsFeature>(iota(w));
+  StackedFeature f({points, moments});
+  EXPECT_EQ(f.name(), "points+moments");
+  EXPECT_EQ(f.dimension(), 6 + 11);
+  EXPECT_EQ(f.offset(1), 6);
+  ASSERT_EQ(f.nodes().size(), static_cast<size_t>(w + 1));  // the union: 100, 3, then 0..71 but 3
+  EXPECT_EQ(f.nodes()[0], 100);
+  EXPECT_EQ(f.nodes()[1], 3);
+  EXPECT_EQ(f.nodes()[2], 0);
+  Eigen::Matrix3Xd x(3, w + 1);  // the positions of f.nodes()
+  x.col(0) = Eigen::Vector3d(0.01, 0.02, 0.2);
+  for (size_t j = 1; j < f.nodes().size(); ++j) x.col(static_cast<Eigen::Index>(j)) = surface.col(f.nodes()[j]);
+  // The columns of x a part reads, by node.
+  const auto part_points = [&](const Eigen::Matrix3Xd& y, const std::vector<int>& nodes) {
+    Eigen::Matrix3Xd p(3, static_cast<Eigen::Index>(nodes.size()));
+    for (size_t j = 0; j < nodes.size(); ++j)
+      p.col(static_cast<Eigen::Index>(j)) =
+          y.col(std::find(f.nodes().begin(), f.nodes().end(), nodes[j]) - f.nodes().begin());
+    return p;
+  };
+  ASSERT_EQ(part_points(x, moments->nodes()), surface);
+  // target() sets the moments' R* (theta-u 0 at the target); the values are the parts'.
+  const Eigen::VectorXd s_star = f.target(x);
+  EXPECT_LT(s_star.tail<3>().norm(), 1e-12);
+  EXPECT_EQ(Eigen::Vector3d(s_star.head<3>()), Eigen::Vector3d(x.col(0)));
+  EXPECT_EQ(Eigen::Vector3d(s_star.segment<3>(3)), Eigen::Vector3d(surface.col(3)));
+  MomentsFeature lone(iota(w));
+  EXPECT_LT((s_star.tail(11) - lone.target(surface)).norm(), 1e-12);
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::Matrix3Xd y = x;
+    for (Eigen::Index i = 0; i < y.cols(); ++i) y.col(i) += 5e-3 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    f.track(y);  // the moments part follows its axes (so does a lone MomentsFeature)
+    test::expect_feature_jacobian_matches_fd(f, y, 1e-6);
+    Percept p;
+    p.valid = true;
+    p.points = y;
+    EXPECT_LT((f.measure(p) - f.value(y)).norm(), 1e-15);
+    EXPECT_LT((f.value(y).tail(11) - moments->value(part_points(y, moments->nodes()))).norm(), 1e-15);
+    // condition: the worst part's (the moments' eigen-gap; points are 1).
+    EXPECT_DOUBLE_EQ(f.condition(y), moments->condition(part_points(y, moments->nodes())));
+    EXPECT_LT(f.condition(y), 1.0);
+  }
+}
+
+TEST(Stacked, BadInputNamesTheCause) {
+  auto planar = std::make_shared<ContourFourierFeature>(iota(32), 2);
+  auto points = std::make_shared<PointFeature>(3, std::vector<int>{40});
+  expect_throw_with<std::invalid_argument>([&] { StackedFeature({points}); }, {"at least two"});
+  expect_throw_with<std::invalid_argument>([&] { StackedFeature({points, planar}); },
+                                           {"part 1", "contour_fourier", "2 coordinates", "points"});
+  StackedFeature ok({std::make_shared<PointFeature>(2, std::vector<int>{40}), planar});
+  expect_throw_with<std::invalid_argument>([&] { ok.value(Eigen::Matrix3Xd::Zero(3, 5)); },
+                                           {"points+contour_fourier", "33"});
 }
 
 TEST(Hausdorff, OfKnownSets) {

@@ -42,6 +42,28 @@ TEST(ShapeServoing, TheDiscReachesItsTaughtContourByItsFourierDescriptors) {
   }
 }
 
+TEST(ShapeServoing, AMixedVectorOfAPointAndTheContourReachesItsTarget) {
+  // One interior point stacked before the contour's descriptors (dim 17, 12 DOF): both
+  // parts reach the taught target; the summary says the rank of A_s (12 < 17).
+  test::MemoryLog log;
+  const RunSummary s = run_example("disc_points_and_contour_fourier.yaml", nullptr, &log);
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  EXPECT_EQ(s.feature, "points+contour_fourier");
+  EXPECT_EQ(s.feature_dimension, 17);
+  EXPECT_EQ(s.tool_dof, 12);
+  EXPECT_EQ(s.max_rank, 12);
+  EXPECT_EQ(s.min_rank, 12);
+  EXPECT_LT(s.final_hausdorff_m, 0.05 * s.initial_hausdorff_m);
+  ASSERT_FALSE(log.records.empty());
+  const PeriodRecord& first = log.records.front();
+  const PeriodRecord& last = log.records.back();
+  ASSERT_EQ(first.measurement.cols(), 33);  // the point, then the 32 contour points
+  const double point_start = (first.measurement.col(0) - first.target.col(0)).norm();
+  const double point_end = (last.measurement.col(0) - last.target.col(0)).norm();
+  EXPECT_GT(point_start, 1e-3);              // the centre has to move: 2.2 mm
+  EXPECT_LT(point_end, 0.05 * point_start);  // and gets there
+}
+
 TEST(ShapeServoing, WithTheOnePeriodJacobianTheContourFoldsAndTheRunStopsSaying) {
   // The thesis's one-period A: the contour points between the tools barely move within a
   // period, the commands saturate and the contour folds; the descriptor then cannot be

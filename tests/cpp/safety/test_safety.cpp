@@ -139,6 +139,66 @@ TEST(Safety, OverrunsAreCountedAndHaltAfterNInARow) {
   EXPECT_EQ(s.periods, 4);
 }
 
+TEST(Safety, AnIllConditionedFeatureHoldsTheToolsWhileItLasts) {
+  SafetyOptions o;
+  o.min_feature_condition = 0.2;
+  SafetyFilter f(o, kClock, 1);
+  const Eigen::Matrix3Xd u = Eigen::Vector3d(0.01, 0, 0);
+  SafetyInput in = fresh(0);
+  in.feature_condition = 0.5;
+  SafetyOutcome out = f.filter(&u, in);
+  EXPECT_FALSE(out.held || out.ill_conditioned);
+  EXPECT_EQ(out.command, u);
+  in = fresh(0.03);
+  in.feature_condition = 0.1;
+  out = f.filter(&u, in);
+  EXPECT_TRUE(out.held && out.ill_conditioned);
+  EXPECT_EQ(out.command.norm(), 0.0);
+  in = fresh(0.06);  // measured but not known: not trusted either
+  out = f.filter(&u, in);
+  EXPECT_TRUE(out.ill_conditioned);
+  EXPECT_EQ(f.counters().ill_conditioned, 2);
+  expect_throw_with<std::invalid_argument>([] { parse_config("safety: {min_feature_condition: 1.5}"); },
+                                           {"safety.min_feature_condition"});
+}
+
+/// A feature whose condition falls below the limit for periods [from, to) (counted by the
+/// loop's track() calls): a fake of an ill-conditioned descriptor around the cell's feature.
+struct FadingFeature : Feature {
+  std::shared_ptr<Feature> inner;
+  int from, to;
+  mutable int k = -1;
+  FadingFeature(std::shared_ptr<Feature> f, int a, int b) : inner(std::move(f)), from(a), to(b) {}
+  std::string name() const override { return "fading"; }
+  int dimension() const override { return inner->dimension(); }
+  int coords() const override { return inner->coords(); }
+  const std::vector<int>& nodes() const override { return inner->nodes(); }
+  Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override { return inner->value(x); }
+  FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override { return inner->jacobian(x); }
+  Eigen::VectorXd measure(const Percept& p) const override { return inner->measure(p); }
+  void track(const Eigen::Ref<const Eigen::Matrix3Xd>&) override { ++k; }
+  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>&) const override { return k >= from && k < to ? 0.05 : 1.0; }
+};
+
+TEST(Safety, TheLoopHoldsTheToolsOnAnIllConditionedFeatureAndResumes) {
+  CellConfig c = test::small_cell_config();
+  c.safety.min_feature_condition = 0.1;
+  c.run.duration = 0.6;
+  Cell cell = build_cell(c);
+  cell.stages.feature = std::make_shared<FadingFeature>(cell.stages.feature, 5, 9);
+  test::MemoryLog log;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
+  ASSERT_EQ(log.records.size(), 20u);
+  for (const PeriodRecord& r : log.records) {
+    const bool ill = r.period >= 5 && r.period < 9;
+    EXPECT_EQ(r.command.norm() == 0.0, ill) << "period " << r.period;
+    EXPECT_EQ((r.safety & kSafetyHeld) != 0, ill) << "period " << r.period;
+  }
+  EXPECT_EQ(s.ill_conditioned_periods, 4);
+  EXPECT_EQ(s.held_periods, 4);
+  EXPECT_DOUBLE_EQ(s.min_feature_condition, 0.05);
+}
+
 /// A robot that records what it was sent (a fake of the robots' stage).
 struct RecordingRobot : Robot {
   int M;

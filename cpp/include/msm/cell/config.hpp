@@ -62,10 +62,11 @@ struct IdentifyConfig {
 };
 
 struct TargetConfig {
-  std::string mode = "offset";     ///< offset | positions | teach
+  std::string mode = "offset";     ///< offset | positions | teach | file
   Eigen::Matrix3Xd values;         ///< offsets from rest or positions, 3 x Q, m
   std::vector<ToolMotion> motions; ///< teach: scripted tool motions
   double settle = 3.0;             ///< teach: settling time, s
+  std::string file;                ///< file: the desired shape's points (read_points), resolved path
 };
 
 /// controller.dt and controller.rho: the one source of the cell's ControlClock.
@@ -95,6 +96,10 @@ struct CellConfig {
   int feature_count = 0;
   int harmonics = 8;               ///< features.harmonics: p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
   int harmonics_phi = 3;           ///< features.harmonics_phi: q of spherical_fourier (5.3)
+  /// Not a key (resolved by build_cell): a mixed type's `points` part reads the first this
+  /// many feature points and the shape parts the rest (features.points before the selected
+  /// surface); -1: every part reads all of them.
+  int stacked_points = -1;
   std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())
   std::string perception = "markers";      ///< perception.type (registry: perception_registry())
   MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers)
@@ -159,6 +164,8 @@ using PerceptionRegistry = Registry<Perception, const CellConfig&, const StageCo
 using RobotRegistry = Registry<Robot, const CellConfig&, const StageContext&>;
 ControllerRegistry& controller_registry();
 FeatureRegistry& feature_registry();
+/// The parts of a features.type: "points+moments" -> {"points", "moments"}; one type -> itself.
+std::vector<std::string> feature_parts(const std::string& type);
 SensorRegistry& sensor_registry();
 PerceptionRegistry& perception_registry();
 RobotRegistry& robot_registry();

@@ -6,6 +6,7 @@
 /// with A and b of (3.69) computed for the feature's nodes().
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,42 @@ class PointFeature : public Feature {
  private:
   int dim_;
   std::vector<int> nodes_;
+};
+
+/// A mixed vector (chapter 5): features stacked, s = (s_1, ..., s_n), each reading its own
+/// nodes (feature points beside a shape descriptor of the contour or surface, say). nodes()
+/// is the union of the parts' nodes in order of first appearance, so a node two parts read
+/// is one column of x and one percept point; ds/dx stacks the parts' Jacobians with their
+/// columns put at their nodes' places. target(), track() and measure() go to every part
+/// with its own points; condition() is the worst part's.
+class StackedFeature : public Feature {
+ public:
+  /// `parts`: at least two, all reading the same coords() (2 or 3).
+  explicit StackedFeature(std::vector<std::shared_ptr<Feature>> parts);
+  /// The parts' names joined by '+', e.g. "points+moments".
+  std::string name() const override { return name_; }
+  int dimension() const override { return dimension_; }
+  int coords() const override { return parts_.front()->coords(); }
+  const std::vector<int>& nodes() const override { return nodes_; }
+  Eigen::VectorXd value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
+  FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
+  Eigen::VectorXd measure(const Percept& percept) const override;
+  Eigen::VectorXd target(const Eigen::Ref<const Eigen::Matrix3Xd>& points) override;
+  void track(const Eigen::Ref<const Eigen::Matrix3Xd>& points) override;
+  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
+  const std::vector<std::shared_ptr<Feature>>& parts() const { return parts_; }
+  /// Where part i's values start in s.
+  int offset(size_t i) const { return offsets_.at(i); }
+
+ private:
+  /// Part i's columns of x (3 x nodes().size()).
+  Eigen::Matrix3Xd columns(size_t i, const Eigen::Ref<const Eigen::Matrix3Xd>& x) const;
+  std::vector<std::shared_ptr<Feature>> parts_;
+  std::vector<int> nodes_;
+  std::vector<std::vector<int>> index_;  ///< part i's node j is nodes_[index_[i][j]]
+  std::vector<int> offsets_;
+  int dimension_ = 0;
+  std::string name_;
 };
 
 /// Stacks the first `dim` coordinates of each column of `points` (3 x K) into a vector.

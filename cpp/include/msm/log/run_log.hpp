@@ -60,6 +60,7 @@ struct RunSummary {
   double final_stretch_ratio = std::numeric_limits<double>::quiet_NaN();  ///< at the end of the run
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
   int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters
+  int ill_conditioned_periods = 0;  ///< held by safety.min_feature_condition (counted in held_periods too)
   double max_twin_error_m = std::numeric_limits<double>::quiet_NaN();  ///< largest twin-to-markers distance
   double final_twin_error_m = std::numeric_limits<double>::quiet_NaN();
   double mean_prediction_error_m = std::numeric_limits<double>::quiet_NaN();  ///< of the one-period prediction
@@ -72,6 +73,11 @@ struct RunSummary {
   double initial_hausdorff_m = std::numeric_limits<double>::quiet_NaN();
   double final_hausdorff_m = std::numeric_limits<double>::quiet_NaN();
   double min_feature_condition = std::numeric_limits<double>::quiet_NaN();  ///< over the measured periods
+  /// The rank of the controller's A_s (= rank of A_s A_s^+) over the measured periods (-1:
+  /// not reported), and the tools' degrees of freedom (dim x M). feature_dimension > max_rank:
+  /// under-actuated, the part of s - s* outside A_s's range cannot be driven to zero (the
+  /// PA stops at a local minimum of |s - s*|, thesis 5.1).
+  int min_rank = -1, max_rank = -1, tool_dof = 0;
   double wall_time_s = 0, realtime_factor = 0;
   /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
   bool identified = false;

@@ -77,6 +77,13 @@ Mesh mesh_from_triangles(const Eigen::MatrixXd& nodes, const Eigen::Matrix3Xi& t
 /// Errors name the file and line.
 Mesh read_tetgen(const std::string& stem);
 
+/// Points (3 x K, m) from a file: a TetGen `.node` file (every node of a mesh), or a text
+/// file of one point per line, 'x y z' separated by spaces, commas or tabs ('#' starts a
+/// comment; .xyz, .csv, .txt). Errors name the file and line.
+Eigen::Matrix3Xd read_points(const std::string& path);
+/// Writes points (3 x K) as such a text file, full precision.
+void write_points(const Eigen::Ref<const Eigen::Matrix3Xd>& points, const std::string& path);
+
 /// Writes TetGen files `<stem>.node` and `<stem>.ele` (0-based).
 void write_tetgen(const Mesh& mesh, const std::string& stem);
 

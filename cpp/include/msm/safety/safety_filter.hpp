@@ -4,6 +4,7 @@
 /// twin, the tool forces, whether the period was computed late) and returns the command the
 /// robots may receive, with what it did.
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 
 #include "msm/core/clock.hpp"
@@ -26,6 +27,9 @@ struct SafetyOptions {
   double force_hard = 0;         ///< ... at which they stop and the run ends, N (0: off)
   int max_overruns = 0;          ///< late periods in a row that halt the run (0: count only)
   int max_faults = 10;           ///< non-finite commands or measurements in a row that end the run
+  /// The feature's condition (Feature::condition, in [0, 1]) below which the tools are held
+  /// still: its Jacobian, so the command, is not to be trusted (0: off).
+  double min_feature_condition = 0;
 };
 
 /// What the cell knows this period, besides the command.
@@ -37,6 +41,8 @@ struct SafetyInput {
   const ModelTwin* twin = nullptr;   ///< for the stretch limit (may be null)
   Eigen::Matrix3Xd tool_forces;  ///< 3 x M reaction forces at the tools, N (empty: unknown)
   bool overrun = false;          ///< the previous period's computation ended late
+  /// How well the measured feature is determined (Feature::condition; NaN: not known).
+  double feature_condition = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What the filter did (each flag true when it acted this period).
@@ -48,12 +54,14 @@ struct SafetyOutcome {
   bool accel_limited = false;    ///< changed by the acceleration limit
   bool halted = false;           ///< watchdog: no fresh measurement, zero twist
   bool resumed = false;          ///< first period after a halt: zero twist, then ramps from zero
+  bool ill_conditioned = false;  ///< the feature's condition is below the limit: held (zero twist)
   double slowdown = 1;           ///< factor from the object-protection soft limits (1: none)
   std::string stop;              ///< non-empty: the run must end (hard limit, faults, overruns)
 };
 
 struct SafetyCounters {
   int held = 0, non_finite = 0, saturated = 0, accel_limited = 0, halted = 0, slowed = 0, overruns = 0;
+  int ill_conditioned = 0;
 };
 
 class SafetyFilter {
