@@ -8,6 +8,9 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/log/hdf5_log.hpp"
+#ifdef MSM_HAVE_VISP
+#include "msm/visp/servo.hpp"
+#endif
 
 namespace {
 int usage(FILE* f) {
@@ -45,6 +48,9 @@ int main(int argc, char** argv) {
   }
   if (config.empty() || out.empty()) return usage(stderr);
   try {
+#ifdef MSM_HAVE_VISP
+    msm::register_visp_stages();  // controller.type visp_servo
+#endif
     const msm::CellConfig cfg = msm::load_config(config);
     const msm::RunSummary s = msm::run_experiment(cfg, out, quiet, nullptr, nullptr, overwrite);
     if (!quiet) std::printf("%s\n", msm::summary_json(s).c_str());

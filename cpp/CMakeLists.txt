@@ -39,10 +39,13 @@ if(MSM_BUILD_CELL)
   endif()
 endif()
 
-if(MSM_WITH_VISP)
-  msm_add_library(robot DEPS msm::core PRIVATE_DEPS ${VISP_LIBRARIES})
-  if(TARGET msm_robot)
-    target_include_directories(msm_robot PRIVATE ${VISP_INCLUDE_DIRS})
+# visp: the ViSP part, a plugin of the cell: its stages register in the cell's registries
+# (register_visp_stages). ViSP's headers are in msm/visp/feature.hpp only.
+if(MSM_WITH_VISP AND MSM_BUILD_CELL)
+  msm_add_library(visp DEPS msm::core msm::cell ${VISP_LIBRARIES})
+  if(TARGET msm_visp)
+    target_include_directories(msm_visp SYSTEM PUBLIC ${VISP_INCLUDE_DIRS})
+    target_compile_definitions(msm_visp PUBLIC MSM_HAVE_VISP=1)
   endif()
 endif()
 if(MSM_WITH_PCL)

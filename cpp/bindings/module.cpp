@@ -2,6 +2,9 @@
 #include <pybind11/pybind11.h>
 
 #include "msm/core/build_info.hpp"
+#ifdef MSM_HAVE_VISP
+#include "msm/visp/servo.hpp"
+#endif
 
 namespace py = pybind11;
 
@@ -19,4 +22,7 @@ PYBIND11_MODULE(_core, m) {
   msm::py_bind::bind_jacobian(m);
   msm::py_bind::bind_stages(m);
   msm::py_bind::bind_cell(m);
+#ifdef MSM_HAVE_VISP
+  msm::register_visp_stages();  // controller.type visp_servo in configs run from Python
+#endif
 }

@@ -1,0 +1,75 @@
+#include "msm/visp/servo.hpp"
+
+#include <visp3/vs/vpServo.h>
+
+#include "msm/cell/config.hpp"
+#include "msm/core/check.hpp"
+#include "msm/visp/feature.hpp"
+
+namespace msm {
+
+void VispFeature::update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::MatrixXd>& L) {
+  MSM_CHECK_SIZE("VispFeature s", s.size(), 1, static_cast<Eigen::Index>(getDimension()), 1);
+  vpColVector v(static_cast<unsigned int>(s.size()));
+  for (Eigen::Index i = 0; i < s.size(); ++i) v[static_cast<unsigned int>(i)] = s[i];
+  set_s(v);
+  if (L.size() == 0) return;
+  MSM_CHECK_SIZE("VispFeature interaction matrix", L.rows(), L.cols(), s.size(), 6);
+  vpMatrix m(static_cast<unsigned int>(L.rows()), 6);
+  for (Eigen::Index i = 0; i < L.rows(); ++i)
+    for (Eigen::Index j = 0; j < 6; ++j) m[static_cast<unsigned int>(i)][static_cast<unsigned int>(j)] = L(i, j);
+  setInteractionMatrix(m);
+}
+
+struct VispServoController::Task {
+  VispFeature s, s_star;
+  vpServo servo;
+  explicit Task(unsigned int n) : s(n), s_star(n) {}
+};
+
+VispServoController::VispServoController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature,
+                                         const ControlClock& clock, PAOptions options)
+    : pa_(model, feature, clock, options) {
+  const int dof = model->dim() * model->num_manipulated();
+  MSM_CHECK_ARG(dof == 6, "controller.type visp_servo: vpServo's velocity has 6 components; the tools have ", dof,
+                " DOF (", model->num_manipulated(), " tools in ", model->dim(), "D): use two tools in 3D or three on "
+                "a planar object, or controller.type pa");
+  MSM_CHECK_ARG(!options.feedforward, "controller.type visp_servo: vpServo has no feed-forward term A_s^+ b_s; set "
+                "controller.feedforward: false");
+  MSM_CHECK_ARG(options.pinv_damping == 0, "controller.type visp_servo: vpServo inverts L by the Moore-Penrose "
+                "pseudo-inverse; set controller.pinv_damping: 0 (got ", options.pinv_damping, ")");
+  task_ = std::make_unique<Task>(static_cast<unsigned int>(feature->dimension()));
+  task_->servo.setServo(vpServo::EYEINHAND_CAMERA);
+  task_->servo.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
+  task_->servo.setPseudoInverseThreshold(options.pinv_rel_tol);
+  task_->servo.setLambda(options.gain);
+  task_->servo.addFeature(task_->s, task_->s_star);
+}
+
+VispServoController::~VispServoController() = default;
+
+Eigen::Matrix3Xd VispServoController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
+                                             const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
+                                             double t) {
+  pa_.update(s, s_star, twin, t);  // A_s at the twin's state
+  task_->s.update(s, interaction());
+  task_->s_star.update(s_star);
+  const vpColVector v = task_->servo.computeControlLaw();
+  const int dim = twin.model().dim(), M = num_tools();
+  MSM_CHECK_ARG(v.size() == 6, "visp_servo: vpServo returned ", v.size(), " velocities, expected 6");
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
+  for (int l = 0; l < M; ++l)
+    for (int k = 0; k < dim; ++k) u(k, l) = v[static_cast<unsigned int>(dim * l + k)];
+  return u;
+}
+
+void register_visp_stages() {
+  controller_registry().add(
+      "visp_servo",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        return std::make_shared<VispServoController>(ctx.model, ctx.feature, ctx.clock, c.pa);
+      },
+      "the PA's A_s handed to ViSP's vpServo as a vpGenericFeature (6 tool DOF, feedforward false, pinv_damping 0)");
+}
+
+}  // namespace msm
