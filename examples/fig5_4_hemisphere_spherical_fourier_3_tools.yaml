@@ -1,10 +1,9 @@
 # In the thesis's own conditions (no gravity, no table, an MSM plant).
 # Figs. 5.4-5.9's feature on the simulated hemisphere: the 3D spherical Fourier descriptors
 # (5.4) with p = 1, q = 3 (dim 24) of all its surface points, M = 3 tools (9 DOF: under-
-# actuated); the desired surface taught as in fig5_4_hemisphere_spherical_fourier_3_tools.yaml. The
-# thesis's figures are two-arm experiments on a real object; with two tools and the base
-# held, the base's centre node lies on the polar axis through the centroid, where the
-# azimuth is undefined, and the feature refuses it (docs/shape_servoing.md). Converged when
+# actuated); the desired surface taught by moving the tools and letting the object settle.
+# The thesis's figures are two-arm experiments: fig5_4_hemisphere_spherical_fourier_2_tools.yaml
+# and fig5_7_hemisphere_spherical_fourier_2_tools_large.yaml. Converged when
 # |s - s*| is under 5 % of its first value (held 0.5 s); A_s from the quasi-static A.
 scenario: fig5_4_hemisphere_spherical_fourier_3_tools
 object: {shape: hemisphere, radius: 0.06}

@@ -137,6 +137,7 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
       .def_readwrite("feature_count", &CellConfig::feature_count, "features.count (select surface; 0: all)")
       .def_readwrite("harmonics", &CellConfig::harmonics, "features.harmonics")
       .def_readwrite("harmonics_phi", &CellConfig::harmonics_phi, "features.harmonics_phi")
+      .def_readwrite("polar_margin", &CellConfig::polar_margin, "features.polar_margin, deg")
       .def_readwrite("sensor_type", &CellConfig::sensor_type, "sensor.type")
       .def_readwrite("perception", &CellConfig::perception, "perception.type")
       .def_readwrite("correction", &CellConfig::correction, "perception.gain and perception.max_force")

@@ -404,7 +404,9 @@ track(points) keeps the axes' order and signs between periods. MomentsFeature(no
   m.def("contour_nodes", &contour_nodes, py::arg("mesh"), py::arg("count") = 0, py::arg("exclude") = std::vector<int>{},
         "a planar mesh's contour nodes in order (counter-clockwise), count spread by arc length (0: all)");
   m.def("surface_nodes", &surface_nodes, py::arg("mesh"), py::arg("count") = 0, py::arg("exclude") = std::vector<int>{},
-        "a 3D mesh's surface nodes (2D: the contour in order), count by farthest-point sampling (0: all)");
+        py::arg("polar_margin") = 0.0,
+        "a 3D mesh's surface nodes (2D: the contour in order), count by farthest-point sampling (0: all), none\n"
+        "within polar_margin (rad) of the polar axis through their centroid");
   m.def("hausdorff_distance", [](const DoubleArray& a, const DoubleArray& b) {
           return hausdorff_distance(to_columns<Eigen::Matrix3Xd>(a, -1, "a (K, 3)"), to_columns<Eigen::Matrix3Xd>(b, -1, "b (L, 3)"));
         }, py::arg("a"), py::arg("b"), "symmetric Hausdorff distance between two point sets (K, 3) and (L, 3), m");

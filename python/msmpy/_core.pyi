@@ -1485,6 +1485,14 @@ class CellConfig:
     def perception(self, arg0: str) -> None:
         ...
     @property
+    def polar_margin(self) -> float:
+        """
+        features.polar_margin, deg
+        """
+    @polar_margin.setter
+    def polar_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def robot(self) -> str:
         """
         robots.type
@@ -1772,9 +1780,10 @@ def step(model: Model, data: Data, u: typing.Annotated[numpy.typing.ArrayLike, n
     """
     One step of (3.3). u: (M, 3) tool velocities in m/s. Raises DivergenceError (state kept) on blow-up.
     """
-def surface_nodes(mesh: Mesh, count: typing.SupportsInt | typing.SupportsIndex = 0, exclude: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> list[int]:
+def surface_nodes(mesh: Mesh, count: typing.SupportsInt | typing.SupportsIndex = 0, exclude: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], polar_margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list[int]:
     """
-    a 3D mesh's surface nodes (2D: the contour in order), count by farthest-point sampling (0: all)
+    a 3D mesh's surface nodes (2D: the contour in order), count by farthest-point sampling (0: all), none
+    within polar_margin (rad) of the polar axis through their centroid
     """
 def validate(mesh: Mesh) -> None:
     """

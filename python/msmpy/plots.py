@@ -98,6 +98,18 @@ def _plot_points(plt, log, title, out_dir):
     for pts, style, label in sets:
         xyz = 1e3 * pts.T
         ax.scatter(*(xyz[:2] if planar else xyz), marker=style, s=12 if many else 40, label=label)
+    feature = (log["summary"] or {}).get("feature", "points")
+    if feature in ("contour_fourier", "moments"):  # the fitted contours (Fig. 5.1) or ellipsoids (Fig. 5.10)
+        from . import _core
+
+        harmonics = _core.parse_config(log["config"]).harmonics
+        for pts, style, label in sets[1:]:
+            shape = fitted_shape(feature, pts, harmonics)
+            if planar:
+                ax.plot(*(1e3 * shape[:, :2].T), "-" if label == "final" else "--", lw=1, label=f"fitted ({label})")
+            else:
+                ax.plot_wireframe(*(1e3 * shape), lw=0.4, alpha=0.5, color="C1" if label == "final" else "C2",
+                                  label=f"ellipsoid of equal moments ({label})")
     if "nodes" in log and len(log["nodes"]):
         nodes = 1e3 * log["nodes"][-1][:: max(1, len(log["nodes"][-1]) // 600)].T
         ax.scatter(*(nodes[:2] if planar else nodes), s=1, color="0.7", label="object (last logged)")
@@ -110,6 +122,30 @@ def _plot_points(plt, log, title, out_dir):
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=9)
     return _save(plt, fig, out_dir, "points.png")
+
+
+def fitted_shape(feature: str, points, harmonics: int = 8, n: int = 200):
+    """What the feature fits to the points (K, 3), m, to draw beside them: for ``contour_fourier``
+    the contour rho(theta) of its coefficients, (n, 3); for ``moments`` the ellipsoid of the same
+    centroid, axes and second moments, (3, m, m) grids of x, y, z. The ellipsoid's semi-axes
+    a_i follow from the lengths l_i of (5.25) as for points spread over an ellipsoid's surface
+    (C / w = diag(a_i^2) / 3): a_i^2 = 3/2 sum_j l_j^2 - 3 l_i^2."""
+    import numpy as np
+
+    from . import _core
+
+    points = np.asarray(points, dtype=float)
+    idx = list(range(len(points)))
+    if feature == "contour_fourier":
+        f = _core.ContourFourierFeature(idx, harmonics)
+        return f.reconstruct(f.value(points), np.linspace(-np.pi, np.pi, n))
+    if feature == "moments":
+        centroid, axes, lengths = _core.MomentsFeature(idx).axes(points)
+        a = np.sqrt(np.clip(1.5 * np.sum(lengths**2) - 3 * lengths**2, 0, None))
+        u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+        unit = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)])  # (3, m, m)
+        return np.asarray(centroid)[:, None, None] + np.einsum("ij,j,jkl->ikl", axes, a, unit)
+    raise ValueError(f"fitted_shape: no drawing for feature '{feature}' (contour_fourier | moments)")
 
 
 def _plot_twin(plt, log, t, title, out_dir):

@@ -108,3 +108,34 @@ def test_a_mixed_vector_and_an_ill_conditioned_hold_from_python(tmp_path):
     log = msmpy.read_log(tmp_path / "held")
     assert np.all(log["command"] == 0) and np.all(log["feature_condition"] < 0.9)
     assert held["final_feature_error"] == pytest.approx(held["initial_feature_error"])
+
+
+def test_the_fitted_shapes_drawn_beside_the_points(tmp_path):
+    from msmpy.plots import fitted_shape
+
+    # The contour of a 4-harmonic fit passes through points on such a contour.
+    x = circle()
+    curve = fitted_shape("contour_fourier", x, 4)
+    assert curve.shape == (200, 3)
+    gap = np.linalg.norm(x[:, None, :] - curve[None, :, :], axis=2).min(axis=1)
+    assert gap.max() < 2e-3  # within the curve's sampling (1.6 mm between its points)
+    # The ellipsoid of equal moments of points spread evenly over an ellipsoid is that ellipsoid.
+    n = 2000
+    k = np.arange(n) + 0.5
+    z = 1 - 2 * k / n
+    phi = np.pi * (1 + 5**0.5) * k
+    u = np.stack([np.sqrt(1 - z**2) * np.cos(phi), np.sqrt(1 - z**2) * np.sin(phi), z], axis=1)
+    semi = np.array([0.05, 0.03, 0.02])
+    grid = fitted_shape("moments", u * semi + [0.1, 0.0, 0.2])
+    assert grid.shape[0] == 3
+    pts = grid.reshape(3, -1).T - [0.1, 0.0, 0.2]
+    assert np.allclose(np.sort(np.abs(pts).max(axis=0)), np.sort(semi), rtol=0.02)
+    with pytest.raises(ValueError, match="no drawing"):
+        fitted_shape("points", x)
+    # ... drawn in points.png of a moments run.
+    c = msmpy.load_config(str(ROOT / "examples/fig5_11_hemisphere_moments_3_tools.yaml"))
+    c.run.duration = 0.3
+    msmpy.run(c, tmp_path / "moments", quiet=True)
+    r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(tmp_path / "moments")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "moments" / "points.png").stat().st_size > 0

@@ -356,7 +356,8 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
       points = c.features;
       for (int n : map_points(mesh, points, "features.points", "plant")) exclude.push_back(n);
     }
-    const std::vector<int> nodes = surface_nodes(mesh, c.feature_count, exclude);
+    const double polar_margin = c.polar_margin * 3.14159265358979323846 / 180;
+    const std::vector<int> nodes = surface_nodes(mesh, c.feature_count, exclude, polar_margin);
     CellConfig resolved = c;
     resolved.feature_select = "points";
     resolved.stacked_points = stacked ? static_cast<int>(points.cols()) : -1;

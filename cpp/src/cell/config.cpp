@@ -356,7 +356,10 @@ const std::vector<Section>& schema() {
         integer("harmonics", [](CellConfig& c) -> int& { return c.harmonics; }, 0, 64,
                 "contour_fourier: the harmonics p_c (dim s = 2 p_c + 3); spherical_fourier: p, in theta"),
         integer("harmonics_phi", [](CellConfig& c) -> int& { return c.harmonics_phi; }, 0, 64,
-                "spherical_fourier: q, in phi (dim s = 4 (p + 1)(q + 1) - 2 (p + q))")}, {}});
+                "spherical_fourier: q, in phi (dim s = 4 (p + 1)(q + 1) - 2 (p + q))"),
+        number("polar_margin", [](CellConfig& c) -> double& { return c.polar_margin; }, 0, 45, false, "deg",
+               "spherical_fourier, select surface: leave out the nodes within this angle of the polar axis through "
+               "the selection's rest centroid, where the azimuth is undefined (a symmetric object has nodes on it)")}, {}});
     {
       Key box{"box", "[[min x, y, z], [max x, y, z]]", "m", "min <= max",
               "nodes inside this box never move, in plant and model", {}, {}, {}};

@@ -117,7 +117,7 @@ RadialFit radial_fit(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Basis& b
     } else {
       const double rxy = F.c.col(i).head<2>().norm();
       MSM_CHECK_ARG(rxy > 1e-9 * F.rho[i], who, ": point ", i, " is on the polar axis through the centroid: its "
-                    "azimuth is undefined");
+                    "azimuth is undefined (features.polar_margin leaves such nodes out)");
       F.angle(0, i) = std::atan2(rxy, F.c(2, i));
       F.angle(1, i) = std::atan2(F.c(1, i), F.c(0, i));
     }

@@ -7,6 +7,10 @@
 #include "msm/core/check.hpp"
 #include "msm/features/shape.hpp"
 
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
 namespace msm {
 
 std::vector<int> contour_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude) {
@@ -59,13 +63,30 @@ std::vector<int> contour_nodes(const Mesh& mesh, int count, const std::vector<in
   return out;
 }
 
-std::vector<int> surface_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude) {
+std::vector<int> surface_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude, double polar_margin) {
   if (mesh.dim == 2) return contour_nodes(mesh, count, exclude);
   MSM_CHECK_ARG(mesh.dim == 3 && !mesh.surface_nodes.empty(), "features.select surface: the mesh has no surface nodes");
   MSM_CHECK_ARG(count >= 0, "features.count must be >= 0 (0: all), got ", count);
+  MSM_CHECK_ARG(polar_margin >= 0 && polar_margin < 0.25 * kPi, "features.polar_margin must be in [0, 45) deg, got ",
+                polar_margin * 180 / kPi, " deg");
   std::vector<int> kept;
   for (int n : mesh.surface_nodes)
     if (std::find(exclude.begin(), exclude.end(), n) == exclude.end()) kept.push_back(n);
+  // Away from the polar axis (z) through the centroid of what is kept, until no node leaves.
+  for (size_t before = 0; polar_margin > 0 && before != kept.size();) {
+    before = kept.size();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (int n : kept) g += mesh.nodes.col(n);
+    g /= static_cast<double>(kept.size());
+    const double sin_margin = std::sin(polar_margin);
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](int n) {
+                                const Eigen::Vector3d c = mesh.nodes.col(n) - g;
+                                return c.head<2>().norm() < sin_margin * c.norm();
+                              }),
+               kept.end());
+    MSM_CHECK_ARG(!kept.empty(), "features.polar_margin: no surface node is outside the margin");
+  }
   if (count == 0 || count >= static_cast<int>(kept.size())) return kept;
   // Farthest-point sampling from the first kept node: an even spread, deterministic.
   std::vector<double> d(kept.size(), std::numeric_limits<double>::infinity());

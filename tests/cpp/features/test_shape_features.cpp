@@ -410,6 +410,25 @@ TEST(Selection, TheDiscContourInOrderAndTheSurfaceSpread) {
   EXPECT_EQ(s.size(), 50u);
   for (int n : s) EXPECT_TRUE(std::binary_search(dome.surface_nodes.begin(), dome.surface_nodes.end(), n));
   expect_throw_with<std::invalid_argument>([&] { contour_nodes(dome, 8); }, {"not planar"});
+  // The polar margin: the symmetric dome has nodes on its axis (the top, the base's centre);
+  // none is left within 8 degrees of the axis through the kept nodes' centroid.
+  const std::vector<int> all_surface = surface_nodes(dome, 0);
+  const std::vector<int> away = surface_nodes(dome, 0, {}, 8 * kPi / 180);
+  ASSERT_LT(away.size(), all_surface.size());
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (int n : away) g += dome.nodes.col(n);
+  g /= static_cast<double>(away.size());
+  const auto off_axis = [&](int n) {
+    const Eigen::Vector3d c = dome.nodes.col(n) - g;
+    return std::asin(std::min(1.0, c.head<2>().norm() / c.norm()));
+  };
+  double nearest = kPi;
+  for (int n : away) nearest = std::min(nearest, off_axis(n));
+  EXPECT_GE(nearest, 8 * kPi / 180);
+  int near_axis = 0;
+  for (int n : all_surface) near_axis += off_axis(n) < 1e-6;
+  EXPECT_GE(near_axis, 1);  // without the margin a node sits on it
+  expect_throw_with<std::invalid_argument>([&] { surface_nodes(dome, 0, {}, 1.0); }, {"features.polar_margin", "45"});
 }
 
 }  // namespace

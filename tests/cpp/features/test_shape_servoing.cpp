@@ -93,6 +93,31 @@ TEST(ShapeServoing, TheHemisphereReachesItsTaughtSurfaceByItsMoments) {
   }
 }
 
+TEST(ShapeServoing, TwoToolsShapeTheHemisphereBySphericalFourierDescriptorsThroughAPerturbation) {
+  // Figs. 5.4-5.6: p = 1, q = 3 (dim 24) with M = 2 (6 DOF), the base held, a dome point
+  // pushed and released in the first 2 s: |s - s*| and the Hausdorff distance both end
+  // under 5 % of their first values (2.4 % and 3.3 % here, at 5.85 s).
+  test::MemoryLog log;
+  const RunSummary s = run_example("fig5_4_hemisphere_spherical_fourier_2_tools.yaml", nullptr, &log);
+  EXPECT_TRUE(s.converged) << s.end_reason;
+  EXPECT_EQ(s.feature_dimension, 24);
+  EXPECT_EQ(s.max_rank, 6);
+  EXPECT_LE(s.final_feature_error, 0.05 * s.initial_feature_error);
+  EXPECT_LT(s.final_hausdorff_m, 0.05 * s.initial_hausdorff_m);
+  // The perturbation sets the error back: higher at 1.5 s than at 1.0 s.
+  const auto at = [&](double t) { return log.records.at(static_cast<size_t>(std::lround(t / 0.03))).feature_error; };
+  EXPECT_GT(at(1.5), at(1.0));
+  // Without the polar margin the rest shape's node on the polar axis is refused at the
+  // first measurement, before anything moves.
+  CellConfig c;
+  run_example("fig5_4_hemisphere_spherical_fourier_2_tools.yaml", &c);
+  c.polar_margin = 0;
+  const RunSummary refused = test::run_cell(c);
+  EXPECT_EQ(refused.periods, 0);
+  EXPECT_THAT(refused.end_reason, ::testing::AllOf(::testing::HasSubstr("polar axis"),
+                                                   ::testing::HasSubstr("features.polar_margin")));
+}
+
 TEST(ShapeServoing, TheHemisphereReachesItsTaughtSurfaceByItsSphericalFourierDescriptors) {
   // p = 1, q = 3 (dim 24) with M = 3: |s - s*| under 5 %, the surface within 10 % of its
   // first Hausdorff distance (8 % here).

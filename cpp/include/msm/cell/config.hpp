@@ -96,6 +96,7 @@ struct CellConfig {
   int feature_count = 0;
   int harmonics = 8;               ///< features.harmonics: p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
   int harmonics_phi = 3;           ///< features.harmonics_phi: q of spherical_fourier (5.3)
+  double polar_margin = 0;         ///< features.polar_margin: nodes this near the polar axis left out, deg
   /// Not a key (resolved by build_cell): a mixed type's `points` part reads the first this
   /// many feature points and the shape parts the rest (features.points before the selected
   /// surface); -1: every part reads all of them.

@@ -151,7 +151,10 @@ double central_moment(const Eigen::Ref<const Eigen::Matrix3Xd>& x, int i, int j,
 /// (the tools' nodes).
 std::vector<int> contour_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude = {});
 /// The surface nodes of a 3D mesh (or contour nodes of a 2D one, in order), `count` of them
-/// chosen by farthest-point sampling from the first (0: all), skipping `exclude`.
-std::vector<int> surface_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude = {});
+/// chosen by farthest-point sampling from the first (0: all), skipping `exclude` and, with
+/// `polar_margin` > 0 (rad), the nodes within that angle of the polar axis (z) through the
+/// centroid of the rest (the spherical descriptors' azimuth is undefined on it).
+std::vector<int> surface_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude = {},
+                               double polar_margin = 0);
 
 }  // namespace msm
