@@ -81,6 +81,16 @@ void bind_cell(py::module_& m) {
       .def_readwrite("log_nodes_every", &RunOptions::log_nodes_every)
       .def_readwrite("stability_check", &RunOptions::stability_check)
       .def_readwrite("progress_every", &RunOptions::progress_every);
+  py::class_<ArmConfig>(m, "ArmConfig", R"doc(One arm of robots.type viper: model (viper850 | viper650), position (m)
+and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); joints (6 rad,
+empty: solved).)doc")
+      .def(py::init<>())
+      .def_readwrite("model", &ArmConfig::model)
+      .def_readwrite("position", &ArmConfig::position)
+      .def_readwrite("rotation", &ArmConfig::rotation)
+      .def_readwrite("base_file", &ArmConfig::base_file)
+      .def_readwrite("stick", &ArmConfig::stick)
+      .def_readwrite("joints", &ArmConfig::joints);
   py::class_<TargetConfig>(m, "TargetConfig", "mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.")
       .def_readwrite("mode", &TargetConfig::mode)
       .def_property("values", points_property(&TargetConfig::values, "target.values").first,
@@ -142,6 +152,8 @@ Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
       .def_readwrite("perception", &CellConfig::perception, "perception.type")
       .def_readwrite("correction", &CellConfig::correction, "perception.gain and perception.max_force")
       .def_readwrite("robot", &CellConfig::robot, "robots.type")
+      .def_readwrite("arms", &CellConfig::arms, "robots.arms (a list of ArmConfig; assign the whole list)")
+      .def_readwrite("max_joint_speed", &CellConfig::max_joint_speed, "robots.max_joint_speed, rad/s")
       .def_readwrite("pa", &CellConfig::pa)
       .def_readwrite("estimator", &CellConfig::estimator)
       .def_readwrite("pid", &CellConfig::pid)

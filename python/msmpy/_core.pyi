@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
+__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -1319,6 +1319,40 @@ class RunOptions:
     @progress_every.setter
     def progress_every(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class ArmConfig:
+    """
+    One arm of robots.type viper: model (viper850 | viper650), position (m)
+    and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); joints (6 rad,
+    empty: solved).
+    """
+    base_file: str
+    model: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def joints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @joints.setter
+    def joints(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @position.setter
+    def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @rotation.setter
+    def rotation(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def stick(self) -> float:
+        ...
+    @stick.setter
+    def stick(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TargetConfig:
     """
     mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.
@@ -1375,6 +1409,14 @@ class CellConfig:
         Sets a dotted key from a Python value, validated as in a file (ValueError names the key).
         """
     def to_yaml(self) -> str:
+        ...
+    @property
+    def arms(self) -> list[ArmConfig]:
+        """
+        robots.arms (a list of ArmConfig; assign the whole list)
+        """
+    @arms.setter
+    def arms(self, arg0: collections.abc.Sequence[ArmConfig]) -> None:
         ...
     @property
     def clock(self) -> ClockConfig:
@@ -1475,6 +1517,14 @@ class CellConfig:
         """
     @harmonics_phi.setter
     def harmonics_phi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_joint_speed(self) -> float:
+        """
+        robots.max_joint_speed, rad/s
+        """
+    @max_joint_speed.setter
+    def max_joint_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def perception(self) -> str:

@@ -242,3 +242,18 @@ def test_the_online_identifier_from_python_and_in_the_cell():
     s = json.loads(msmpy.run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world))
     assert s["online_identified"] and s["online_updates"] > 0
     assert s["online_window_error_m"] < s["online_window_error_start_m"]
+
+
+def test_the_viper_arms_from_python(tmp_path):
+    # robots.type viper (msm::visp, registered when msmpy is built with ViSP): the arms of
+    # examples/fig4_16_block_2_arms.yaml, set from Python; an arm out of reach is refused.
+    c = msmpy.load_config(str(ROOT / "examples/fig4_16_block_2_arms.yaml"))
+    assert c.robot == "viper" and [a.model for a in c.arms] == ["viper850", "viper650"]
+    c.run.duration = 0.3
+    s = msmpy.run(c, tmp_path / "arms", quiet=True)
+    assert s["periods"] == 10 and s["end_reason"] == "time_limit"
+    arms = c.arms
+    arms[1].position = [3.0, 0.0625, 0.0]
+    c.arms = arms
+    with pytest.raises(ValueError, match=r"robots.arms\[1\].*cannot reach.*mm short"):
+        msmpy.run(c, tmp_path / "far", quiet=True)

@@ -616,9 +616,74 @@ const std::vector<Section>& schema() {
                "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers)"),
         number("max_shift", [](CellConfig& c) -> double& { return c.correction.max_shift; }, 0, INFINITY, false, "m",
                "markers: saturation of each marker's shift per measurement (0: none)")}, {}});
-    s.push_back({"robots", "what moves the tools", {
-        registered("type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
-                   "the robots (registry)")}, {}});
+    {
+      Key arms{"arms", "list of {model, position, rotation, base_file, stick, joints}", "-, m, rad, -, m, rad", "",
+               "type viper: one arm per tool, its base cMf in the control frame (position and theta-u, or base_file: "
+               "a 4 x 4 matrix), the stick from flange to tip, the first joints (6; default: solved to put the tip "
+               "on the tool's point, stick down)", {}, {}, {}};
+      arms.read = [](const Reader& r, CellConfig& c) {
+        if (!r.has("arms")) return;
+        const YAML::Node list = r.get("arms");
+        if (!list.IsSequence() || list.size() == 0) r.fail("arms", "a non-empty list of {model, position, ...}", list);
+        c.arms.clear();
+        for (size_t i = 0; i < list.size(); ++i) {
+          const Reader a(list[i], r.join("arms[" + std::to_string(i) + "]"), r.source());
+          a.only({"model", "position", "rotation", "base_file", "stick", "joints"});
+          ArmConfig arm;
+          arm.model = a.choice("model", arm.model, {"viper850", "viper650"});
+          arm.position = a.vec3("position", arm.position);
+          arm.rotation = a.vec3("rotation", arm.rotation);
+          std::filesystem::path file = a.text("base_file", "");
+          if (!file.empty() && file.is_relative() && std::filesystem::is_regular_file(r.source()))
+            file = std::filesystem::path(r.source()).parent_path() / file;
+          arm.base_file = file.empty() ? "" : file.lexically_normal().string();
+          arm.stick = a.number("stick", arm.stick, 0, INFINITY, true);
+          if (a.has("joints")) {
+            const YAML::Node q = a.get("joints");
+            if (!q.IsSequence() || q.size() != 6) a.fail("joints", "a list of 6 joint values (rad)", q);
+            arm.joints.resize(6);
+            for (int j = 0; j < 6; ++j) {
+              try {
+                arm.joints[j] = q[j].as<double>();
+              } catch (const YAML::Exception&) {
+                a.fail("joints", "a list of 6 joint values (rad)", q);
+              }
+              if (!std::isfinite(arm.joints[j])) a.fail("joints", "finite joint values (rad)", q);
+            }
+          }
+          c.arms.push_back(arm);
+        }
+      };
+      arms.emit = [](YAML::Emitter& e, const CellConfig& c) {
+        e << YAML::BeginSeq;
+        for (const ArmConfig& a : c.arms) {
+          e << YAML::BeginMap << YAML::Key << "model" << YAML::Value << a.model << YAML::Key << "position"
+            << YAML::Value;
+          emit_vec3(e, a.position);
+          e << YAML::Key << "rotation" << YAML::Value;
+          emit_vec3(e, a.rotation);
+          if (!a.base_file.empty()) e << YAML::Key << "base_file" << YAML::Value << a.base_file;
+          e << YAML::Key << "stick" << YAML::Value << a.stick;
+          if (a.joints.size()) {
+            e << YAML::Key << "joints" << YAML::Value << YAML::Flow
+              << std::vector<double>(a.joints.data(), a.joints.data() + a.joints.size());
+          }
+          e << YAML::EndMap;
+        }
+        e << YAML::EndSeq;
+      };
+      arms.present = [](const CellConfig& c) { return !c.arms.empty(); };
+      s.push_back({"robots", "what moves the tools", {
+          registered("type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
+                     "the robots (registry): kinematic | viper (ViSP's Viper 850 / 650 arms, msm::visp)"),
+          arms,
+          number("max_joint_speed", [](CellConfig& c) -> double& { return c.max_joint_speed; }, 0, INFINITY, true,
+                 "rad/s", "type viper: every joint's speed limit (a faster command is scaled, its direction kept)")},
+                   [](const Reader& r, CellConfig& c) {
+                     if (!c.arms.empty() && c.arms.size() != static_cast<size_t>(c.tools.cols()))
+                       r.fail("arms", "one arm per tool (" + std::to_string(c.tools.cols()) + ")", r.get("arms"));
+                   }});
+    }
     {
       const auto o = [](CellConfig& c) -> SafetyOptions& { return c.safety; };
       Section t{"safety", "the filter between the controller and the robots", {}, {}};

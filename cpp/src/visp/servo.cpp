@@ -4,6 +4,7 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
+#include "msm/visp/arms.hpp"
 #include "msm/visp/feature.hpp"
 
 namespace msm {
@@ -70,6 +71,14 @@ void register_visp_stages() {
         return std::make_shared<VispServoController>(ctx.model, ctx.feature, ctx.clock, c.pa);
       },
       "the PA's A_s handed to ViSP's vpServo as a vpGenericFeature (6 tool DOF, feedforward false, pinv_damping 0)");
+  robot_registry().add(
+      "viper",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
+        MSM_CHECK_ARG(!c.arms.empty(), "robots.type viper: robots.arms is needed (one arm per tool)");
+        return std::make_shared<ViperArms>(ctx.world, c.arms, c.tools, ctx.clock.period(), c.max_joint_speed);
+      },
+      "simulated ViSP arms (Viper 850 / 650, robots.arms) holding the tools: camera-frame tip velocities through "
+      "cMf and the arm Jacobian, joint speed and position limits");
 }
 
 }  // namespace msm

@@ -69,6 +69,21 @@ struct TargetConfig {
   std::string file;                ///< file: the desired shape's points (read_points), resolved path
 };
 
+/// One arm holding a tool (robots.type viper, thesis 4.2.1): its model, where its base is in
+/// the control frame (cMf), the stick from its flange to the tool tip, its first joints.
+struct ArmConfig {
+  std::string model = "viper850";  ///< viper850 | viper650
+  /// cMf: the base frame f in the control (camera) frame c, from position and theta-u (or
+  /// base_file: a 4 x 4 matrix, read and validated when the cell is built).
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();  ///< theta-u of cRf, rad
+  std::string base_file;
+  double stick = 0.2;              ///< flange to tool tip along the flange's z, m
+  /// The first joint configuration (6 values, rad); empty: solved so that the tip is at the
+  /// tool's grasp point with the stick pointing down (-z of the control frame).
+  Eigen::VectorXd joints;
+};
+
 /// controller.dt and controller.rho: the one source of the cell's ControlClock.
 struct ClockConfig {
   double dt = 1.5e-3;  ///< the controller model's time step, s
@@ -105,6 +120,8 @@ struct CellConfig {
   std::string perception = "markers";      ///< perception.type (registry: perception_registry())
   MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers)
   std::string robot = "kinematic";         ///< robots.type (registry: robot_registry())
+  std::vector<ArmConfig> arms;             ///< robots.arms: one per tool (robots.type viper)
+  double max_joint_speed = 1.0;            ///< robots.max_joint_speed: every joint's, rad/s
   std::vector<Perturbation> perturbations;
   TargetConfig target;
   std::string controller = "pa";   ///< controller.type: pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid

@@ -1,0 +1,61 @@
+#pragma once
+/// @file Two (or more) ViSP arms holding the tools, thesis 4.2.1: Viper 850 and Viper 650 with
+/// stick tools whose tips grasp the object. The controller's tool velocities are in the
+/// control (camera) frame c; each goes to its arm's base frame f through cMf, to joint
+/// velocities through the tip's Jacobian (ViSP's fJe and the stick), is limited in joint
+/// speed and by the joint limits, and is integrated over the period: what reaches the
+/// object is the tip's real motion, so the object sees exactly what the arms do.
+///
+/// Simulated, stepped by the control clock (each send() is one period), deterministic.
+/// Free of ViSP's headers (pimpl).
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "msm/cell/config.hpp"
+#include "msm/robots/robot.hpp"
+
+namespace msm {
+
+class SimWorld;
+
+/// What the arms' limits did, counted over the run.
+struct ArmEvents {
+  int speed_limited = 0;  ///< periods whose joint velocities were scaled to robots.max_joint_speed
+  int joint_limited = 0;  ///< periods in which a joint stopped at its limit
+};
+
+class ViperArms : public Robot {
+ public:
+  /// `arms`: one per tool; `grasp`: the tools' points at rest (3 x M, control frame), where
+  /// each tip must start; `period`: the control period, s. Refuses (naming robots.arms[i])
+  /// an arm that cannot reach its point, first joints off it or outside the joint limits, a
+  /// base_file that is not a rigid transform.
+  ViperArms(std::shared_ptr<SimWorld> world, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp, double period,
+            double max_joint_speed);
+  ~ViperArms() override;
+  std::string name() const override { return "viper"; }
+  int num_tools() const override;
+  void send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t) override;
+  /// The tips by forward kinematics (3 x M, control frame).
+  Eigen::Matrix3Xd tool_poses() const override;
+  Eigen::Matrix3Xd tool_forces() const override;
+  void reset() override;
+
+  /// Arm i's joints (6, rad) and its tip's Jacobian in the control frame (linear rows,
+  /// 3 x 6, m/rad) at joints q.
+  Eigen::VectorXd joints(int i) const;
+  Eigen::Matrix<double, 3, 6> tip_jacobian(int i, const Eigen::VectorXd& q) const;
+  Eigen::Vector3d tip(int i, const Eigen::VectorXd& q) const;
+  const ArmEvents& events() const { return events_; }
+
+ private:
+  struct Arm;
+  std::shared_ptr<SimWorld> world_;
+  std::vector<std::unique_ptr<Arm>> arms_;
+  double period_, max_joint_speed_;
+  ArmEvents events_;
+};
+
+}  // namespace msm

@@ -1,0 +1,145 @@
+// The simulated ViSP arms behind the Robot interface: the tip's Jacobian against finite
+// differences, the first placement (solved or given, refused when out of reach), one period's
+// command against the tip's real motion, the joint speed and position limits, a base_file
+// that is not a rigid transform, and a closed loop through the arms.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#define MSM_TEST_CELL
+#include "common/finite_difference.hpp"
+#include "common/helpers.hpp"
+#include "msm/cell/config.hpp"
+#include "msm/cell/loop.hpp"
+#include "msm/sim/world.hpp"
+#include "msm/visp/arms.hpp"
+#include "msm/visp/servo.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+
+/// The small block held by a Viper 850 on its left and a Viper 650 on its right (the
+/// thesis's cell, 4.2.1), two feature points.
+CellConfig arms_config() {
+  CellConfig c = test::small_cell_config();
+  c.tools.resize(3, 2);
+  c.tools << 0.03, 0.095, 0.03, 0.095, 0.0625, 0.0625;
+  c.features.resize(3, 2);
+  c.features << 0.045, 0.08, 0.05, 0.075, 0.0625, 0.0625;
+  c.target.values = Eigen::Matrix3Xd::Zero(3, 2);
+  c.target.values.row(2).setConstant(0.004);
+  c.run.duration = 3;
+  ArmConfig left, right;
+  left.model = "viper850";
+  left.position = Eigen::Vector3d(-0.5, 0.03, 0);
+  right.model = "viper650";
+  right.position = Eigen::Vector3d(0.6, 0.095, 0);
+  right.rotation = Eigen::Vector3d(0, 0, 3.14159265358979323846);  // facing the block
+  c.arms = {left, right};
+  return c;
+}
+
+std::shared_ptr<ViperArms> make_arms(const CellConfig& c, const Cell& cell) {
+  return std::make_shared<ViperArms>(cell.world, c.arms, c.tools, cell.clock.period(), c.max_joint_speed);
+}
+
+TEST(ViperArms, TheTipJacobianMatchesFiniteDifferencesOfTheKinematics) {
+  const CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const auto arms = make_arms(c, cell);
+  for (int i = 0; i < 2; ++i) {
+    Eigen::VectorXd q = arms->joints(i);
+    q += Eigen::VectorXd::LinSpaced(6, -0.1, 0.15);  // away from the first pose
+    const auto f = [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(arms->tip(i, x)); };
+    test::expect_jacobian_matches(Eigen::MatrixXd(arms->tip_jacobian(i, q)), test::finite_difference_jacobian(f, q),
+                                  1e-6, "arm " + std::to_string(i));
+  }
+}
+
+TEST(ViperArms, TheTipsStartOnTheToolsPointsOrTheArmIsRefused) {
+  CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const auto arms = make_arms(c, cell);
+  EXPECT_LT((arms->tool_poses() - c.tools).norm(), 1e-6);
+  // The solved joints given back: the same place.
+  CellConfig given = c;
+  given.arms[0].joints = arms->joints(0);
+  EXPECT_LT((make_arms(given, cell)->tool_poses() - c.tools).norm(), 1e-6);
+  given.arms[0].joints[1] += 0.1;
+  expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); }, {"robots.arms[0].joints", "mm from tool 0"});
+  given.arms[0].joints[1] = 5;
+  expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); }, {"robots.arms[0].joints[1]", "limits"});
+  CellConfig far = c;
+  far.arms[1].position = Eigen::Vector3d(3, 0.095, 0);
+  expect_throw_with<std::invalid_argument>([&] { make_arms(far, cell); },
+                                           {"robots.arms[1]", "Viper 650", "cannot reach", "mm short"});
+}
+
+TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
+  CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const auto arms = make_arms(c, cell);
+  Eigen::Matrix3Xd u(3, 2);
+  u << 0.01, -0.005, 0.004, 0.008, -0.006, 0.01;
+  arms->send(u, 0);
+  EXPECT_LT((cell.world->commanded() - u).norm(), 1e-3 * u.norm());  // the tips move as asked
+  EXPECT_EQ(arms->events().speed_limited, 0);
+  // Faster than the joints allow: scaled, its direction kept.
+  arms->send(100 * u, 0.03);
+  EXPECT_EQ(arms->events().speed_limited, 1);
+  const Eigen::Matrix3Xd real = cell.world->commanded();
+  EXPECT_LT(real.norm(), 100 * u.norm());
+  for (int i = 0; i < 2; ++i) EXPECT_GT(real.col(i).normalized().dot(u.col(i).normalized()), 0.99) << "tool " << i;
+  // Driven far up: a joint stops at its limit, the tip goes only where the arm takes it.
+  Eigen::Matrix3Xd up = Eigen::Matrix3Xd::Zero(3, 2);
+  up(2, 0) = 0.2;
+  int periods = 0;
+  for (; periods < 400 && arms->events().joint_limited == 0; ++periods) arms->send(up, 0.06 + 0.03 * periods);
+  EXPECT_GT(arms->events().joint_limited, 0) << "no joint limit reached in 400 periods";
+  for (int j = 0; j < 6; ++j) EXPECT_TRUE(std::isfinite(arms->joints(0)[j]));
+  EXPECT_LT(cell.world->commanded().col(0).norm(), 0.2);  // the limit costs speed
+}
+
+TEST(ViperArms, ABaseFileMustBeARigidTransform) {
+  CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const std::string path = ::testing::TempDir() + "msm_cMf.txt";
+  {
+    std::ofstream f(path);
+    f << "# cMf\n2 0 0 -0.5\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
+  }
+  c.arms[0].base_file = path;
+  expect_throw_with<std::invalid_argument>([&] { make_arms(c, cell); },
+                                           {"robots.arms[0].base_file", "msm_cMf.txt", "orthonormal"});
+  {
+    std::ofstream f(path);
+    f << "# cMf\n1 0 0 -0.5\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
+  }
+  EXPECT_LT((make_arms(c, cell)->tool_poses() - c.tools).norm(), 1e-6);  // the same base as position: [-0.5, 0.03, 0]
+}
+
+TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
+  register_visp_stages();
+  CellConfig c = arms_config();
+  const RunSummary kinematic = test::run_cell(c);
+  c.robot = "viper";
+  test::MemoryLog log;
+  const RunSummary arms = test::run_cell(c, &log);
+  EXPECT_TRUE(kinematic.converged) << kinematic.end_reason;
+  EXPECT_TRUE(arms.converged) << arms.end_reason;
+  EXPECT_NEAR(arms.time_to_converge_s, kinematic.time_to_converge_s, 0.1);
+  // From YAML: the arms section, its round trip and its count check.
+  const CellConfig parsed = parse_config(to_yaml(c));
+  ASSERT_EQ(parsed.arms.size(), 2u);
+  EXPECT_EQ(parsed.arms[1].model, "viper650");
+  EXPECT_EQ(to_yaml(parsed), to_yaml(c));
+  expect_throw_with<std::invalid_argument>(
+      [] { parse_config("robots: {type: viper, arms: [{model: viper850}]}"); }, {"robots.arms", "one arm per tool (3)"});
+  expect_throw_with<std::invalid_argument>(
+      [] { parse_config("robots: {arms: [{model: ur5}, {}, {}]}"); }, {"robots.arms[0].model", "viper850"});
+}
+
+}  // namespace
+}  // namespace msm
