@@ -288,6 +288,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     s.online_window_error_m = id.window_error();
     s.online_window_error_start_m = id.window_error_start();
   }
+  s.robot_events = st.robot->events();
   s.wall_time_s = wall_clock() - wall0;
   s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
   if (logger) {

@@ -276,6 +276,7 @@ std::string summary_json(const RunSummary& s) {
   j["min_rank"] = s.min_rank;
   j["max_rank"] = s.max_rank;
   j["tool_dof"] = s.tool_dof;
+  if (!s.robot_events.empty()) j["robot_events"] = s.robot_events;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (s.identified) {

@@ -85,10 +85,10 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
   u << 0.01, -0.005, 0.004, 0.008, -0.006, 0.01;
   arms->send(u, 0);
   EXPECT_LT((cell.world->commanded() - u).norm(), 1e-3 * u.norm());  // the tips move as asked
-  EXPECT_EQ(arms->events().speed_limited, 0);
+  EXPECT_EQ(arms->arm_events().speed_limited, 0);
   // Faster than the joints allow: scaled, its direction kept.
   arms->send(100 * u, 0.03);
-  EXPECT_EQ(arms->events().speed_limited, 1);
+  EXPECT_EQ(arms->arm_events().speed_limited, 1);
   const Eigen::Matrix3Xd real = cell.world->commanded();
   EXPECT_LT(real.norm(), 100 * u.norm());
   for (int i = 0; i < 2; ++i) EXPECT_GT(real.col(i).normalized().dot(u.col(i).normalized()), 0.99) << "tool " << i;
@@ -96,8 +96,8 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
   Eigen::Matrix3Xd up = Eigen::Matrix3Xd::Zero(3, 2);
   up(2, 0) = 0.2;
   int periods = 0;
-  for (; periods < 400 && arms->events().joint_limited == 0; ++periods) arms->send(up, 0.06 + 0.03 * periods);
-  EXPECT_GT(arms->events().joint_limited, 0) << "no joint limit reached in 400 periods";
+  for (; periods < 400 && arms->arm_events().joint_limited == 0; ++periods) arms->send(up, 0.06 + 0.03 * periods);
+  EXPECT_GT(arms->arm_events().joint_limited, 0) << "no joint limit reached in 400 periods";
   for (int j = 0; j < 6; ++j) EXPECT_TRUE(std::isfinite(arms->joints(0)[j]));
   EXPECT_LT(cell.world->commanded().col(0).norm(), 0.2);  // the limit costs speed
 }
@@ -130,6 +130,9 @@ TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
   EXPECT_TRUE(kinematic.converged) << kinematic.end_reason;
   EXPECT_TRUE(arms.converged) << arms.end_reason;
   EXPECT_NEAR(arms.time_to_converge_s, kinematic.time_to_converge_s, 0.1);
+  EXPECT_TRUE(kinematic.robot_events.empty());
+  EXPECT_EQ(arms.robot_events.at("joint_limited"), 0);  // 4 mm up: far from the limits
+  EXPECT_EQ(arms.robot_events.count("joint_speed_limited"), 1u);
   // From YAML: the arms section, its round trip and its count check.
   const CellConfig parsed = parse_config(to_yaml(c));
   ASSERT_EQ(parsed.arms.size(), 2u);

@@ -2,6 +2,7 @@
 /// @file What a run records every control period, its summary, and where records go.
 #include <Eigen/Core>
 #include <limits>
+#include <map>
 #include <string>
 
 namespace msm {
@@ -78,6 +79,7 @@ struct RunSummary {
   /// under-actuated, the part of s - s* outside A_s's range cannot be driven to zero (the
   /// PA stops at a local minimum of |s - s*|, thesis 5.1).
   int min_rank = -1, max_rank = -1, tool_dof = 0;
+  std::map<std::string, int> robot_events;  ///< Robot::events() at the end of the run
   double wall_time_s = 0, realtime_factor = 0;
   /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
   bool identified = false;

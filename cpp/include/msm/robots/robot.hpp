@@ -5,6 +5,7 @@
 /// control (camera) frame.
 #include <Eigen/Core>
 #include <limits>
+#include <map>
 #include <string>
 
 namespace msm {
@@ -27,6 +28,9 @@ class Robot {
   /// Force of the object on each tool (3 x M, N) where a sensor gives it; empty otherwise.
   virtual Eigen::Matrix3Xd tool_forces() const { return {}; }
   virtual RobotLimits limits() const { return {}; }
+  /// What the robots' own limits did over the run, by name (counts of periods; e.g. an arm's
+  /// joint limits), copied into the run's summary (robot_events). Empty: nothing to report.
+  virtual std::map<std::string, int> events() const { return {}; }
   /// Zero twist to every tool.
   virtual void stop(double t) { send(Eigen::Matrix3Xd::Zero(3, num_tools()), t); }
   virtual void reset() {}

@@ -48,7 +48,11 @@ class ViperArms : public Robot {
   Eigen::VectorXd joints(int i) const;
   Eigen::Matrix<double, 3, 6> tip_jacobian(int i, const Eigen::VectorXd& q) const;
   Eigen::Vector3d tip(int i, const Eigen::VectorXd& q) const;
-  const ArmEvents& events() const { return events_; }
+  const ArmEvents& arm_events() const { return events_; }
+  /// joint_speed_limited and joint_limited periods (the run's summary: robot_events).
+  std::map<std::string, int> events() const override {
+    return {{"joint_speed_limited", events_.speed_limited}, {"joint_limited", events_.joint_limited}};
+  }
 
  private:
   struct Arm;
