@@ -257,3 +257,30 @@ def test_the_viper_arms_from_python(tmp_path):
     c.arms = arms
     with pytest.raises(ValueError, match=r"robots.arms\[1\].*cannot reach.*mm short"):
         msmpy.run(c, tmp_path / "far", quiet=True)
+
+
+def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
+    # The whole path without hardware: a simulated session (arm 1 of the example moved through
+    # 20 poses, the camera seeing a marker on its effector with 0.5 mm / 0.1 degree of noise),
+    # the calibration, and its cMf used as the arm's base_file.
+    import subprocess
+
+    exe = ROOT / "build" / "apps" / "msm_calibrate"
+    example = ROOT / "examples/fig4_16_block_2_arms.yaml"
+    pairs, base = tmp_path / "pairs.txt", tmp_path / "cMf.txt"
+    r = subprocess.run([str(exe), "--simulate", str(example), "--arm", "1", "--poses", "20", "--out", str(pairs)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([str(exe), str(pairs), "--out", str(base)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "residuals: rms" in r.stdout
+    cMf = np.loadtxt(base)
+    assert np.linalg.norm(cMf[:3, 3] - [0.625, 0.0625, 0.0]) < 3e-3  # the config's base of the Viper 650
+    assert np.allclose(cMf[:3, :3], np.diag([-1.0, -1.0, 1.0]), atol=0.01)  # turned by pi about z
+    c = msmpy.load_config(str(example))
+    arms = c.arms
+    arms[1].base_file = str(base)
+    c.arms, c.run.duration = arms, 0.3
+    assert msmpy.run(c, tmp_path / "calibrated", quiet=True)["periods"] == 10
+    r = subprocess.run([str(exe), str(tmp_path / "missing.txt"), "--out", str(base)], capture_output=True, text=True)
+    assert r.returncode == 2 and "cannot open" in r.stderr

@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "msm/core/check.hpp"
 #include "msm/sim/world.hpp"
@@ -215,6 +216,39 @@ Eigen::Matrix3Xd ViperArms::tool_forces() const { return world_->plant().metrics
 void ViperArms::reset() {
   for (auto& a : arms_) a->q = a->q0;
   events_ = ArmEvents{};
+}
+
+Eigen::Matrix4d ViperArms::flange_pose(int i, const Eigen::VectorXd& q) const {
+  vpHomogeneousMatrix fMe;
+  arms_.at(static_cast<size_t>(i))->model->get_fMe(to_visp(q), fMe);
+  return to_eigen(fMe);
+}
+
+const Eigen::Matrix4d& ViperArms::base(int i) const { return arms_.at(static_cast<size_t>(i))->cMf; }
+
+void ViperArms::calibration_session(int i, const Eigen::Matrix4d& eMo, int poses, double noise_m, double noise_rad,
+                                    unsigned seed, std::vector<Eigen::Matrix4d>& fMe,
+                                    std::vector<Eigen::Matrix4d>& cMo) const {
+  MSM_CHECK_ARG(poses >= 1, "calibration session: poses must be >= 1, got ", poses);
+  const Arm& a = *arms_.at(static_cast<size_t>(i));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::normal_distribution<double> gauss(0, 1);
+  fMe.clear();
+  cMo.clear();
+  for (int k = 0; k < poses; ++k) {
+    Eigen::VectorXd q = a.q0;
+    for (int j = 0; j < 6; ++j) q[j] += (j < 3 ? 0.15 : 0.5) * unit(rng);
+    q = q.cwiseMax(a.qmin).cwiseMin(a.qmax);
+    const Eigen::Matrix4d f = flange_pose(i, q);
+    Eigen::Matrix4d c = a.cMf * f * eMo;
+    const Eigen::Vector3d w(noise_rad * gauss(rng), noise_rad * gauss(rng), noise_rad * gauss(rng));
+    if (w.norm() > 0) c.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() *
+                                                 c.topLeftCorner<3, 3>();
+    c.topRightCorner<3, 1>() += noise_m * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
+    fMe.push_back(f);
+    cMo.push_back(c);
+  }
 }
 
 Eigen::VectorXd ViperArms::joints(int i) const { return arms_.at(static_cast<size_t>(i))->q; }

@@ -4,6 +4,7 @@
 // that is not a rigid transform, and a closed loop through the arms.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <fstream>
 
 #define MSM_TEST_CELL
@@ -13,6 +14,7 @@
 #include "msm/cell/loop.hpp"
 #include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"
+#include "msm/visp/calibration.hpp"
 #include "msm/visp/servo.hpp"
 
 namespace msm {
@@ -142,6 +144,65 @@ TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
       [] { parse_config("robots: {type: viper, arms: [{model: viper850}]}"); }, {"robots.arms", "one arm per tool (3)"});
   expect_throw_with<std::invalid_argument>(
       [] { parse_config("robots: {arms: [{model: ur5}, {}, {}]}"); }, {"robots.arms[0].model", "viper850"});
+}
+
+/// Angle of the rotation between two transforms, rad, and the distance between their origins, m.
+std::pair<double, double> transform_error(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  return {Eigen::AngleAxisd(Eigen::Matrix3d(a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>())).angle(),
+          (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).norm()};
+}
+
+TEST(EyeToHand, RecoversTheArmsBaseFromASimulatedSession) {
+  const CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const auto arms = make_arms(c, cell);
+  Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();
+  eMo.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  eMo.topRightCorner<3, 1>() << 0.05, -0.02, 0.1;
+  for (int i = 0; i < 2; ++i) {
+    std::vector<Eigen::Matrix4d> fMe, cMo;
+    arms->calibration_session(i, eMo, 12, 0, 0, 3, fMe, cMo);  // exact data: exact answer
+    const EyeToHandResult exact = calibrate_eye_to_hand(fMe, cMo);
+    EXPECT_LT(transform_error(exact.cMf, arms->base(i)).first, 1e-6) << "arm " << i;
+    EXPECT_LT(transform_error(exact.cMf, arms->base(i)).second, 1e-6) << "arm " << i;
+    EXPECT_LT(transform_error(exact.eMo, eMo).second, 1e-6);
+    EXPECT_LT(exact.rms_position, 1e-6);
+    // 0.5 mm and 0.1 degree of noise on the camera's marker poses, 20 poses: the base within
+    // 3 mm and 0.5 degree, the residuals at the noise's level.
+    arms->calibration_session(i, eMo, 20, 5e-4, 2e-3, 4, fMe, cMo);
+    const EyeToHandResult noisy = calibrate_eye_to_hand(fMe, cMo);
+    const auto [angle, offset] = transform_error(noisy.cMf, arms->base(i));
+    EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180) << "arm " << i;
+    EXPECT_LT(offset, 3e-3) << "arm " << i;
+    EXPECT_GT(noisy.rms_position, 2e-4);
+    EXPECT_LT(noisy.rms_position, 3e-3);
+    ASSERT_EQ(noisy.position_residuals.size(), 20u);
+  }
+}
+
+TEST(EyeToHand, DegenerateDataIsRefusedSayingWhy) {
+  const CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const auto arms = make_arms(c, cell);
+  std::vector<Eigen::Matrix4d> fMe, cMo;
+  arms->calibration_session(0, Eigen::Matrix4d::Identity(), 3, 0, 0, 5, fMe, cMo);
+  expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(fMe, cMo); }, {"3 pairs", "at least 4"});
+  // Poses that only translate: the offsets are not determined.
+  std::vector<Eigen::Matrix4d> still(6, Eigen::Matrix4d::Identity()), seen(6, Eigen::Matrix4d::Identity());
+  for (int k = 0; k < 6; ++k) still[static_cast<size_t>(k)](0, 3) = seen[static_cast<size_t>(k)](1, 3) = 0.01 * k;
+  expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(still, seen); }, {"turn by at most 0", "degrees"});
+  cMo.pop_back();
+  expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(fMe, cMo); }, {"3 arm poses", "2 marker poses"});
+  fMe = still;
+  fMe[2](0, 0) = 2;
+  expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(fMe, seen); }, {"pair 2's fMe", "orthonormal"});
+  const std::string path = ::testing::TempDir() + "msm_pairs.txt";
+  {
+    std::ofstream f(path);
+    f << "# pairs\n1 0 0 0\n0 1 0 x\n";
+  }
+  expect_throw_with<std::invalid_argument>([&] { read_calibration_pairs(path, fMe, cMo); },
+                                           {"msm_pairs.txt", ":3", "'x' is not a number"});
 }
 
 }  // namespace

@@ -49,6 +49,16 @@ class ViperArms : public Robot {
   Eigen::Matrix<double, 3, 6> tip_jacobian(int i, const Eigen::VectorXd& q) const;
   Eigen::Vector3d tip(int i, const Eigen::VectorXd& q) const;
   const ArmEvents& arm_events() const { return events_; }
+  /// Arm i's flange pose fMe (4 x 4) at joints q, and its base cMf.
+  Eigen::Matrix4d flange_pose(int i, const Eigen::VectorXd& q) const;
+  const Eigen::Matrix4d& base(int i) const;
+  /// A simulated eye-to-hand calibration session (calibration.hpp): arm i moved through
+  /// `poses` joint configurations about its first one (joint offsets up to 0.15 rad on the
+  /// first three joints, 0.5 rad on the wrist's, within the limits), the camera seeing a
+  /// marker at eMo on the effector: the pairs (fMe_i, cMo_i), cMo with Gaussian noise of
+  /// `noise_m` (m, per axis) and `noise_rad` (rad, per axis of a small rotation).
+  void calibration_session(int i, const Eigen::Matrix4d& eMo, int poses, double noise_m, double noise_rad,
+                           unsigned seed, std::vector<Eigen::Matrix4d>& fMe, std::vector<Eigen::Matrix4d>& cMo) const;
   /// joint_speed_limited and joint_limited periods (the run's summary: robot_events).
   std::map<std::string, int> events() const override {
     return {{"joint_speed_limited", events_.speed_limited}, {"joint_limited", events_.joint_limited}};
