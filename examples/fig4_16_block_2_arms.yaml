@@ -3,9 +3,11 @@
 # its right (thesis 4.2.1), each holding a 0.2 m stick whose tip grasps the top face. The
 # controller's tool velocities (camera frame) go to each arm's base through cMf, to joint
 # velocities through the tip's Jacobian, limited to robots.max_joint_speed and the joint
-# limits; the object moves with the tips' real motion. The target is taught (reachable). The first joints are solved so that
-# each tip is on its tool point, the stick pointing down. The same cell with kinematic
-# tools: `--set robots.type=kinematic` (docs/scenarios.md compares them).
+# limits; the object moves with the tips' real motion. The first joints are solved so that
+# each tip is on its tool point with its stick leaning 45 degrees back toward its base (the
+# flanges apart; the arm-side safety watches the clearance between the arms, the joint
+# limits and the singularities with its defaults). The target is taught (reachable). The
+# same cell with kinematic tools: `--set robots.type=kinematic` (docs/robot_cell.md).
 scenario: fig4_16_block_2_arms
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
@@ -20,8 +22,8 @@ robots:
   type: viper
   max_joint_speed: 1.0
   arms:
-    - {model: viper850, position: [-0.5, 0.0625, 0.0], rotation: [0, 0, 0], stick: 0.2}
-    - {model: viper650, position: [0.625, 0.0625, 0.0], rotation: [0, 0, 3.141592653589793], stick: 0.2}
+    - {model: viper850, position: [-0.65, 0.0625, 0.0], rotation: [0, 0, 0], stick: 0.2, tilt: 45}
+    - {model: viper650, position: [0.775, 0.0625, 0.0], rotation: [0, 0, 3.141592653589793], stick: 0.2, tilt: 45}
 controller: {type: pa, gain: 0.9, rho: 20}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10}

@@ -82,14 +82,15 @@ void bind_cell(py::module_& m) {
       .def_readwrite("stability_check", &RunOptions::stability_check)
       .def_readwrite("progress_every", &RunOptions::progress_every);
   py::class_<ArmConfig>(m, "ArmConfig", R"doc(One arm of robots.type viper: model (viper850 | viper650), position (m)
-and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); joints (6 rad,
-empty: solved).)doc")
+and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); tilt (deg, the
+stick's lean toward the base); joints (6 rad, empty: solved).)doc")
       .def(py::init<>())
       .def_readwrite("model", &ArmConfig::model)
       .def_readwrite("position", &ArmConfig::position)
       .def_readwrite("rotation", &ArmConfig::rotation)
       .def_readwrite("base_file", &ArmConfig::base_file)
       .def_readwrite("stick", &ArmConfig::stick)
+      .def_readwrite("tilt", &ArmConfig::tilt)
       .def_readwrite("joints", &ArmConfig::joints);
   py::class_<TargetConfig>(m, "TargetConfig", "mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.")
       .def_readwrite("mode", &TargetConfig::mode)

@@ -517,7 +517,8 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
 
   py::class_<SafetyOptions>(m, "SafetyOptions", R"doc(The safety layer: max_speed (m/s, <= 0.25), keep_direction,
 max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
-force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off).)doc")
+force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off); the arm-side
+joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m).)doc")
       .def(kwargs_init<SafetyOptions>())
       .def_readwrite("max_speed", &SafetyOptions::max_speed)
       .def_readwrite("keep_direction", &SafetyOptions::keep_direction)
@@ -529,7 +530,15 @@ force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_featur
       .def_readwrite("force_hard", &SafetyOptions::force_hard)
       .def_readwrite("max_overruns", &SafetyOptions::max_overruns)
       .def_readwrite("max_faults", &SafetyOptions::max_faults)
-      .def_readwrite("min_feature_condition", &SafetyOptions::min_feature_condition);
+      .def_readwrite("min_feature_condition", &SafetyOptions::min_feature_condition)
+      .def_readwrite("joint_margin_soft", &SafetyOptions::joint_margin_soft)
+      .def_readwrite("joint_margin_hard", &SafetyOptions::joint_margin_hard)
+      .def_readwrite("condition_soft", &SafetyOptions::condition_soft)
+      .def_readwrite("condition_hard", &SafetyOptions::condition_hard)
+      .def_readwrite("clearance_soft", &SafetyOptions::clearance_soft)
+      .def_readwrite("clearance_hard", &SafetyOptions::clearance_hard)
+      .def_readwrite("link_radius", &SafetyOptions::link_radius)
+      .def_readwrite("workspace_margin", &SafetyOptions::workspace_margin);
   py::class_<SafetyOutcome>(m, "SafetyOutcome", "What the filter did this period; command (M, 3) m/s.")
       .def_property_readonly("command", [](const SafetyOutcome& o) { return from_columns(o.command); })
       .def_readonly("held", &SafetyOutcome::held)

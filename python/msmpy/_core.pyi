@@ -1060,10 +1060,35 @@ class SafetyOptions:
     """
     The safety layer: max_speed (m/s, <= 0.25), keep_direction,
     max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
-    force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off).
+    force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off); the arm-side
+    joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m).
     """
     keep_direction: bool
     def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def clearance_hard(self) -> float:
+        ...
+    @clearance_hard.setter
+    def clearance_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def clearance_soft(self) -> float:
+        ...
+    @clearance_soft.setter
+    def clearance_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def condition_hard(self) -> float:
+        ...
+    @condition_hard.setter
+    def condition_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def condition_soft(self) -> float:
+        ...
+    @condition_soft.setter
+    def condition_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def force_hard(self) -> float:
@@ -1076,6 +1101,24 @@ class SafetyOptions:
         ...
     @force_soft.setter
     def force_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joint_margin_hard(self) -> float:
+        ...
+    @joint_margin_hard.setter
+    def joint_margin_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joint_margin_soft(self) -> float:
+        ...
+    @joint_margin_soft.setter
+    def joint_margin_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def link_radius(self) -> float:
+        ...
+    @link_radius.setter
+    def link_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_acceleration(self) -> float:
@@ -1124,6 +1167,12 @@ class SafetyOptions:
         ...
     @watchdog_periods.setter
     def watchdog_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def workspace_margin(self) -> float:
+        ...
+    @workspace_margin.setter
+    def workspace_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class SafetyOutcome:
     """
@@ -1322,8 +1371,8 @@ class RunOptions:
 class ArmConfig:
     """
     One arm of robots.type viper: model (viper850 | viper650), position (m)
-    and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); joints (6 rad,
-    empty: solved).
+    and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); tilt (deg, the
+    stick's lean toward the base); joints (6 rad, empty: solved).
     """
     base_file: str
     model: str
@@ -1352,6 +1401,12 @@ class ArmConfig:
         ...
     @stick.setter
     def stick(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tilt(self) -> float:
+        ...
+    @tilt.setter
+    def tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class TargetConfig:
     """

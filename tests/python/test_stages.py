@@ -275,7 +275,7 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "residuals: rms" in r.stdout
     cMf = np.loadtxt(base)
-    assert np.linalg.norm(cMf[:3, 3] - [0.625, 0.0625, 0.0]) < 3e-3  # the config's base of the Viper 650
+    assert np.linalg.norm(cMf[:3, 3] - [0.775, 0.0625, 0.0]) < 3e-3  # the config's base of the Viper 650
     assert np.allclose(cMf[:3, :3], np.diag([-1.0, -1.0, 1.0]), atol=0.01)  # turned by pi about z
     c = msmpy.load_config(str(example))
     arms = c.arms

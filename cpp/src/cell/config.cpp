@@ -617,10 +617,10 @@ const std::vector<Section>& schema() {
         number("max_shift", [](CellConfig& c) -> double& { return c.correction.max_shift; }, 0, INFINITY, false, "m",
                "markers: saturation of each marker's shift per measurement (0: none)")}, {}});
     {
-      Key arms{"arms", "list of {model, position, rotation, base_file, stick, joints}", "-, m, rad, -, m, rad", "",
-               "type viper: one arm per tool, its base cMf in the control frame (position and theta-u, or base_file: "
-               "a 4 x 4 matrix), the stick from flange to tip, the first joints (6; default: solved to put the tip "
-               "on the tool's point, stick down)", {}, {}, {}};
+      Key arms{"arms", "list of {model, position, rotation, base_file, stick, tilt, joints}", "-, m, rad, -, m, deg, rad",
+               "", "type viper: one arm per tool, its base cMf in the control frame (position and theta-u, or "
+               "base_file: a 4 x 4 matrix), the stick from flange to tip, its lean from the vertical toward the base "
+               "(default 45), the first joints (6; default: solved to put the tip on the tool's point)", {}, {}, {}};
       arms.read = [](const Reader& r, CellConfig& c) {
         if (!r.has("arms")) return;
         const YAML::Node list = r.get("arms");
@@ -628,7 +628,7 @@ const std::vector<Section>& schema() {
         c.arms.clear();
         for (size_t i = 0; i < list.size(); ++i) {
           const Reader a(list[i], r.join("arms[" + std::to_string(i) + "]"), r.source());
-          a.only({"model", "position", "rotation", "base_file", "stick", "joints"});
+          a.only({"model", "position", "rotation", "base_file", "stick", "tilt", "joints"});
           ArmConfig arm;
           arm.model = a.choice("model", arm.model, {"viper850", "viper650"});
           arm.position = a.vec3("position", arm.position);
@@ -638,6 +638,7 @@ const std::vector<Section>& schema() {
             file = std::filesystem::path(r.source()).parent_path() / file;
           arm.base_file = file.empty() ? "" : file.lexically_normal().string();
           arm.stick = a.number("stick", arm.stick, 0, INFINITY, true);
+          arm.tilt = a.number("tilt", arm.tilt, 0, 80);
           if (a.has("joints")) {
             const YAML::Node q = a.get("joints");
             if (!q.IsSequence() || q.size() != 6) a.fail("joints", "a list of 6 joint values (rad)", q);
@@ -663,7 +664,7 @@ const std::vector<Section>& schema() {
           e << YAML::Key << "rotation" << YAML::Value;
           emit_vec3(e, a.rotation);
           if (!a.base_file.empty()) e << YAML::Key << "base_file" << YAML::Value << a.base_file;
-          e << YAML::Key << "stick" << YAML::Value << a.stick;
+          e << YAML::Key << "stick" << YAML::Value << a.stick << YAML::Key << "tilt" << YAML::Value << a.tilt;
           if (a.joints.size()) {
             e << YAML::Key << "joints" << YAML::Value << YAML::Flow
               << std::vector<double>(a.joints.data(), a.joints.data() + a.joints.size());
@@ -709,6 +710,36 @@ const std::vector<Section>& schema() {
       t.keys.push_back(number("min_feature_condition", [o](CellConfig& c) -> double& { return o(c).min_feature_condition; },
                               0, 1, false, "", "the measured feature's condition (logged as feature_condition) below "
                               "which the tools are held still, its interaction matrix not trusted (0: off)"));
+      const auto arm_key = [&](const char* name, double SafetyOptions::*field, const char* unit, const char* doc) {
+        t.keys.push_back(number(name, [o, field](CellConfig& c) -> double& { return o(c).*field; }, 0, INFINITY, false,
+                                unit, doc));
+      };
+      arm_key("joint_margin_soft", &SafetyOptions::joint_margin_soft, "rad",
+              "arms: a joint this near its limit slows the tools (0: off)");
+      arm_key("joint_margin_hard", &SafetyOptions::joint_margin_hard, "rad", "... this near stops them and ends the run");
+      arm_key("condition_soft", &SafetyOptions::condition_soft, "",
+              "arms: the condition number of an arm's Jacobian above which the tools slow (MoveIt Servo's 17; 0: off)");
+      arm_key("condition_hard", &SafetyOptions::condition_hard, "", "... at which they stop (MoveIt Servo's 30)");
+      arm_key("clearance_soft", &SafetyOptions::clearance_soft, "m",
+              "arms: the distance between two arms' link capsules below which the tools slow (0: off)");
+      arm_key("clearance_hard", &SafetyOptions::clearance_hard, "m", "... at which they stop");
+      arm_key("link_radius", &SafetyOptions::link_radius, "m", "arms: the radius of their link capsules");
+      {
+        Key box{"workspace", "[[min x, y, z], [max x, y, z]]", "m", "min < max",
+                "a box every tool point must stay in (control frame): the tools slow within workspace_margin of its "
+                "faces and stop outside it (any robots)", {}, {}, {}};
+        box.read = [o](const Reader& r, CellConfig& c) {
+          if (!r.has("workspace")) return;
+          const Eigen::Matrix3Xd b = r.points("workspace", Eigen::Matrix3Xd(), 2);
+          if ((b.col(1).array() <= b.col(0).array()).any())
+            r.fail("workspace", "[[min x, y, z], [max x, y, z]] with min < max", r.get("workspace"));
+          o(c).workspace = b;
+        };
+        box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.safety.workspace); };
+        box.present = [](const CellConfig& c) { return c.safety.workspace.cols() == 2; };
+        t.keys.push_back(box);
+      }
+      arm_key("workspace_margin", &SafetyOptions::workspace_margin, "m", "the slow-down band inside safety.workspace");
       t.check = [](const Reader&, CellConfig& c) {
         SafetyFilter(c.safety, ControlClock(c.clock.dt, c.clock.rho), 1);  // the pairs of limits
       };

@@ -179,6 +179,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       in.twin = st.twin.get();
       in.feature_condition = r.feature_condition;
       const SafetyOptions& so = st.safety->options();
+      in.arms = st.robot->arm_status();
+      if (so.workspace.cols() == 2) in.tool_points = st.robot->tool_poses();
       if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st.robot->tool_forces();
       in.overrun = wall_clock() - t_start > T;
       const SafetyOutcome out = st.safety->filter(have_command ? &u : nullptr, in);

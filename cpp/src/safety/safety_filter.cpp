@@ -9,6 +9,44 @@
 namespace msm {
 
 namespace {
+/// A pair of limits on a distance that must stay large: soft above hard.
+void check_clearance_pair(double soft, double hard, const char* what) {
+  MSM_CHECK_ARG(soft >= 0 && std::isfinite(soft), "safety.", what, "_soft must be >= 0 (0: off), got ", soft);
+  MSM_CHECK_ARG(hard >= 0 && std::isfinite(hard), "safety.", what, "_hard must be >= 0 (0: off), got ", hard);
+  MSM_CHECK_ARG(soft == 0 || hard == 0 || soft > hard, "safety.", what, "_soft (", soft, ") must be above safety.", what,
+                "_hard (", hard, ")");
+}
+
+/// Closest distance between segments [p0, p1] and [q0, q1] (Ericson, Real-Time Collision
+/// Detection, 5.1.9).
+double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                        const Eigen::Vector3d& q1) {
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p0 + s * d1 - (q0 + t * d2)).norm();
+}
+
 void check_pair(double soft, double hard, const char* what) {
   MSM_CHECK_ARG(soft >= 0 && std::isfinite(soft), "safety.", what, "_soft must be >= 0 (0: off), got ", soft);
   MSM_CHECK_ARG(hard >= 0 && std::isfinite(hard), "safety.", what, "_hard must be >= 0 (0: off), got ", hard);
@@ -16,6 +54,23 @@ void check_pair(double soft, double hard, const char* what) {
                 "_hard (", hard, ")");
 }
 }  // namespace
+
+double clearance_factor(double distance, double soft, double hard) {
+  if (!(distance == distance)) return 1;  // unknown
+  if (hard > 0 && distance <= hard) return 0;
+  if (soft > 0 && distance < soft) return std::max(0.0, (distance - hard) / (soft - hard));
+  return 1;
+}
+
+double polyline_distance(const Eigen::Ref<const Eigen::Matrix3Xd>& a, const Eigen::Ref<const Eigen::Matrix3Xd>& b) {
+  MSM_CHECK_ARG(a.cols() >= 2 && b.cols() >= 2, "polyline_distance: each chain needs at least 2 points, got ", a.cols(),
+                " and ", b.cols());
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i + 1 < a.cols(); ++i)
+    for (Eigen::Index j = 0; j + 1 < b.cols(); ++j)
+      best = std::min(best, segment_distance(a.col(i), a.col(i + 1), b.col(j), b.col(j + 1)));
+  return best;
+}
 
 double protection_factor(double value, double soft, double hard) {
   if (!(value == value)) return 1;  // unknown
@@ -39,6 +94,16 @@ SafetyFilter::SafetyFilter(SafetyOptions o, const ControlClock& clock, int num_t
                 "safety.min_feature_condition must be in [0, 1) (0: off), got ", o_.min_feature_condition);
   check_pair(o_.stretch_soft, o_.stretch_hard, "stretch");
   check_pair(o_.force_soft, o_.force_hard, "force");
+  check_pair(o_.condition_soft, o_.condition_hard, "condition");
+  check_clearance_pair(o_.joint_margin_soft, o_.joint_margin_hard, "joint_margin");
+  check_clearance_pair(o_.clearance_soft, o_.clearance_hard, "clearance");
+  MSM_CHECK_ARG(o_.link_radius >= 0 && std::isfinite(o_.link_radius), "safety.link_radius must be >= 0 m, got ",
+                o_.link_radius);
+  MSM_CHECK_ARG(o_.workspace_margin >= 0 && std::isfinite(o_.workspace_margin),
+                "safety.workspace_margin must be >= 0 m, got ", o_.workspace_margin);
+  MSM_CHECK_ARG(o_.workspace.cols() == 0 || (o_.workspace.cols() == 2 && o_.workspace.allFinite() &&
+                                             (o_.workspace.col(0).array() < o_.workspace.col(1).array()).all()),
+                "safety.workspace must be [[min x, y, z], [max x, y, z]] with min < max");
   reset();
 }
 
@@ -128,6 +193,42 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
     if (o_.force_hard > 0 && f >= o_.force_hard && out.stop.empty())
       out.stop = "safety: a tool feels " + std::to_string(f) + " N (safety.force_hard = " + std::to_string(o_.force_hard) +
                  " N)";
+  }
+  // 8. Arm-side: joint limits, singularities, the clearance between arms; the workspace box.
+  const auto stop = [&](const std::string& why) {
+    if (out.stop.empty()) out.stop = "safety: " + why;
+  };
+  for (size_t a = 0; a < in.arms.size(); ++a) {
+    const ArmStatus& arm = in.arms[a];
+    const std::string name = "arm " + std::to_string(a);
+    slow = std::min(slow, clearance_factor(arm.joint_margin, o_.joint_margin_soft, o_.joint_margin_hard));
+    if (o_.joint_margin_hard > 0 && arm.joint_margin <= o_.joint_margin_hard)
+      stop(name + "'s joint is " + std::to_string(arm.joint_margin) + " rad from its limit (safety.joint_margin_hard = " +
+           std::to_string(o_.joint_margin_hard) + ")");
+    slow = std::min(slow, protection_factor(arm.condition, o_.condition_soft, o_.condition_hard));
+    if (o_.condition_hard > 0 && arm.condition >= o_.condition_hard)
+      stop(name + " is near a singularity: its Jacobian's condition number is " + std::to_string(arm.condition) +
+           " (safety.condition_hard = " + std::to_string(o_.condition_hard) + ")");
+    for (size_t b = a + 1; b < in.arms.size(); ++b) {
+      if (arm.chain.cols() < 2 || in.arms[b].chain.cols() < 2) continue;
+      const double gap = polyline_distance(arm.chain, in.arms[b].chain) - 2 * o_.link_radius;
+      slow = std::min(slow, clearance_factor(gap, o_.clearance_soft, o_.clearance_hard));
+      if (o_.clearance_hard > 0 && gap <= o_.clearance_hard)
+        stop("arms " + std::to_string(a) + " and " + std::to_string(b) + " are " + std::to_string(gap) +
+             " m apart (safety.clearance_hard = " + std::to_string(o_.clearance_hard) + " m)");
+    }
+  }
+  if (o_.workspace.cols() == 2 && in.tool_points.size()) {
+    for (Eigen::Index l = 0; l < in.tool_points.cols(); ++l) {
+      const Eigen::Vector3d p = in.tool_points.col(l);
+      const double inside = std::min((p - o_.workspace.col(0)).minCoeff(), (o_.workspace.col(1) - p).minCoeff());
+      if (inside < 0) {
+        stop("tool " + std::to_string(l) + " left the workspace box by " + std::to_string(-inside) +
+             " m (safety.workspace)");
+      } else if (inside < o_.workspace_margin) {
+        slow = std::min(slow, inside / o_.workspace_margin);
+      }
+    }
   }
   if (slow < 1) {
     out.slowdown = slow;

@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "msm/core/check.hpp"
@@ -60,12 +61,19 @@ Eigen::Matrix4d read_base(const std::string& path, const std::string& key) {
   return m;
 }
 
+/// A Viper model whose shoulder offsets (protected in ViSP) are read for the link chain.
+template <typename V>
+struct WithShoulder : V {
+  Eigen::Vector2d shoulder() const { return {this->a1, this->d1}; }  ///< radial offset, height, m
+};
+
 }  // namespace
 
 struct ViperArms::Arm {
   std::unique_ptr<vpViper> model;
   Eigen::Matrix4d cMf, fMc;
   Eigen::VectorXd q, q0, qmin, qmax;
+  Eigen::Vector2d shoulder = Eigen::Vector2d::Zero();  ///< a1, d1 of the model
   std::string name;
 
   Eigen::Matrix4d tip_pose_f(const Eigen::VectorXd& joints) const { return to_eigen(model->get_fMc(to_visp(joints))); }
@@ -100,11 +108,15 @@ ViperArms::ViperArms(std::shared_ptr<SimWorld> world, std::vector<ArmConfig> arm
     const std::string key = "robots.arms[" + std::to_string(i) + "]";
     auto arm = std::make_unique<Arm>();
     if (a.model == "viper850") {
-      arm->model = std::make_unique<vpViper850>();
+      auto m = std::make_unique<WithShoulder<vpViper850>>();
+      arm->shoulder = m->shoulder();
+      arm->model = std::move(m);
       arm->name = "Viper 850";
     } else {
       MSM_CHECK_ARG(a.model == "viper650", key, ".model: viper850 | viper650, got '", a.model, "'");
-      arm->model = std::make_unique<vpViper650>();
+      auto m = std::make_unique<WithShoulder<vpViper650>>();
+      arm->shoulder = m->shoulder();
+      arm->model = std::move(m);
       arm->name = "Viper 650";
     }
     MSM_CHECK_ARG(a.stick > 0, key, ".stick must be > 0 m, got ", a.stick);
@@ -138,29 +150,57 @@ ViperArms::ViperArms(std::shared_ptr<SimWorld> world, std::vector<ArmConfig> arm
       MSM_CHECK_ARG(off < 1e-3, key, ".joints put the ", arm->name, "'s tip ", 1e3 * off, " mm from tool ", i,
                     "'s point (", point.transpose(), ")");
     } else {
-      // Damped least squares on the tip's pose: at the point, the stick pointing down (-z of c).
-      Eigen::Matrix3d cRd;
-      cRd << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-      const Eigen::Matrix3d fRd = arm->fMc.topLeftCorner<3, 3>() * cRd;
+      // Damped least squares on the tip's pose: at the point, the stick pointing down (-z of
+      // c), its flange leaning back toward the arm's base by `tilt`.
+      Eigen::Vector3d toward = arm->cMf.topRightCorner<3, 1>() - point;
+      toward.z() = 0;
+      toward = toward.norm() > 1e-9 ? Eigen::Vector3d(toward.normalized()) : Eigen::Vector3d::UnitX();
+      const double tilt = a.tilt * 3.14159265358979323846 / 180;
+      const Eigen::Vector3d z = -std::cos(tilt) * Eigen::Vector3d::UnitZ() - std::sin(tilt) * toward;  // flange to tip
+      const Eigen::Vector3d fz = arm->fMc.topLeftCorner<3, 3>() * z;  // the stick's direction in f
       const Eigen::Vector3d fp = (arm->fMc * point.homogeneous()).head<3>();
-      Eigen::VectorXd q(6);
-      q << std::atan2(fp.y(), fp.x()), -0.5, 3.0, 0, 1.0, 0;  // elbow up, the wrist over the point
-      for (int it = 0; it < 300; ++it) {
+      // From several elbow-up seeds; of the solutions, the one farthest from the joint limits.
+      const auto solve = [&](Eigen::VectorXd q) {
+        for (int it = 0; it < 300; ++it) {
+          const Eigen::Matrix4d fMt = arm->tip_pose_f(q);
+          Eigen::Matrix<double, 6, 1> e;
+          e.head<3>() = fp - fMt.topRightCorner<3, 1>();
+          e.tail<3>() = fMt.block<3, 1>(0, 2).cross(fz);  // the stick's direction; its roll is free
+          if (e.norm() < 1e-12) break;
+          const Eigen::Matrix<double, 6, 6> J = arm->jacobian_f(q);
+          const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose() + 1e-6 * Eigen::Matrix<double, 6, 6>::Identity();
+          q += 0.5 * J.transpose() * JJt.ldlt().solve(e);
+          q = q.cwiseMax(arm->qmin).cwiseMin(arm->qmax);
+        }
+        return q;
+      };
+      const auto pose_error = [&](const Eigen::VectorXd& q) {
         const Eigen::Matrix4d fMt = arm->tip_pose_f(q);
-        Eigen::Matrix<double, 6, 1> e;
-        e.head<3>() = fp - fMt.topRightCorner<3, 1>();
-        const Eigen::AngleAxisd err(fRd * fMt.topLeftCorner<3, 3>().transpose());
-        e.tail<3>() = err.angle() * err.axis();
-        if (e.norm() < 1e-12) break;
-        const Eigen::Matrix<double, 6, 6> J = arm->jacobian_f(q);
-        const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose() + 1e-6 * Eigen::Matrix<double, 6, 6>::Identity();
-        q += 0.5 * J.transpose() * JJt.ldlt().solve(e);
-        q = q.cwiseMax(arm->qmin).cwiseMin(arm->qmax);
-      }
+        return (fp - fMt.topRightCorner<3, 1>()).norm() + 0.1 * (fMt.block<3, 1>(0, 2) - fz).norm();
+      };
+      const auto margin = [&](const Eigen::VectorXd& q) { return std::min((q - arm->qmin).minCoeff(), (arm->qmax - q).minCoeff()); };
+      Eigen::VectorXd q;
+      double best_error = std::numeric_limits<double>::infinity(), best_margin = -1;
+      for (double q2 : {-0.5, -1.0})
+        for (double q3 : {3.0, 2.5})
+          for (double q4 : {0.0, 3.0, -3.0})
+            for (double q5 : {1.0, -1.0}) {
+              Eigen::VectorXd seed(6);
+              seed << std::atan2(fp.y(), fp.x()), q2, q3, q4, q5, 0;
+              const Eigen::VectorXd found = solve(seed);
+              const double err = pose_error(found), m = margin(found);
+              const bool exact = err < 1e-9, best_exact = best_error < 1e-9;
+              if ((exact && (!best_exact || m > best_margin)) || (!exact && !best_exact && err < best_error)) {
+                q = found;
+                best_error = err;
+                best_margin = m;
+              }
+            }
       arm->q0 = q;
       const double short_by = (arm->tip_c(q) - point).norm();
       MSM_CHECK_ARG(short_by < 1e-3, key, ": the ", arm->name, " (base at ", arm->cMf.topRightCorner<3, 1>().transpose(),
-                    ", stick ", a.stick, " m) cannot reach tool ", i, "'s point (", point.transpose(), ") stick down: ",
+                    ", stick ", a.stick, " m) cannot reach tool ", i, "'s point (", point.transpose(), ") with its stick ",
+                    a.tilt, " degrees from the vertical: ",
                     1e3 * short_by, " mm short; move its base or give robots.arms[", i, "].joints");
     }
     arm->q = arm->q0;
@@ -194,9 +234,17 @@ void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double /*
       qdot *= max_joint_speed_ / fastest;
       speed_limited = true;
     }
-    const Eigen::VectorXd wanted = a.q + period_ * qdot;
-    const Eigen::VectorXd q = wanted.cwiseMax(a.qmin).cwiseMin(a.qmax);
-    joint_limited |= (q - wanted).cwiseAbs().maxCoeff() > 0;
+    // The joint limits: the whole joint motion scaled so that no joint passes its limit (the
+    // first to reach it stops there), so the tip's direction is kept and never sped up.
+    double reach = 1;
+    for (int j = 0; j < 6; ++j) {
+      const double step = period_ * qdot[j];
+      if (step > 0) reach = std::min(reach, (a.qmax[j] - a.q[j]) / step);
+      if (step < 0) reach = std::min(reach, (a.qmin[j] - a.q[j]) / step);
+    }
+    reach = std::max(0.0, reach);
+    joint_limited |= reach < 1;
+    const Eigen::VectorXd q = (a.q + reach * period_ * qdot).cwiseMax(a.qmin).cwiseMin(a.qmax);
     real.col(i) = (a.tip_c(q) - a.tip_c(a.q)) / period_;
     a.q = q;
   }
@@ -249,6 +297,31 @@ void ViperArms::calibration_session(int i, const Eigen::Matrix4d& eMo, int poses
     fMe.push_back(f);
     cMo.push_back(c);
   }
+}
+
+std::vector<ArmStatus> ViperArms::arm_status() const {
+  std::vector<ArmStatus> out;
+  for (const auto& a : arms_) {
+    ArmStatus s;
+    s.joint_margin = std::min((a->q - a->qmin).minCoeff(), (a->qmax - a->q).minCoeff());
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(a->jacobian_f(a->q));
+    const Eigen::Matrix<double, 6, 1> sv = svd.singularValues();
+    s.condition = sv[5] > 0 ? sv[0] / sv[5] : std::numeric_limits<double>::infinity();
+    // Base, shoulder (joint 2's axis), wrist, flange: the forearm as one segment from the
+    // shoulder to the wrist (the elbow is not in ViSP's public kinematics); the stick, thin
+    // and meeting the other at the object, is not a link.
+    vpHomogeneousMatrix fMw, fMe;
+    a->model->get_fMw(to_visp(a->q), fMw);
+    a->model->get_fMe(to_visp(a->q), fMe);
+    const double q1 = a->q[0];
+    const Eigen::Vector3d shoulder(a->shoulder[0] * std::cos(q1), a->shoulder[0] * std::sin(q1), a->shoulder[1]);
+    const Eigen::Vector3d f_points[] = {Eigen::Vector3d::Zero(), shoulder, to_eigen(fMw).col(3).head<3>(),
+                                        to_eigen(fMe).col(3).head<3>()};
+    s.chain.resize(3, 4);
+    for (int k = 0; k < 4; ++k) s.chain.col(k) = (a->cMf * f_points[k].homogeneous()).head<3>();
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 Eigen::VectorXd ViperArms::joints(int i) const { return arms_.at(static_cast<size_t>(i))->q; }

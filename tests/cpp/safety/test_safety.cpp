@@ -162,6 +162,71 @@ TEST(Safety, AnIllConditionedFeatureHoldsTheToolsWhileItLasts) {
                                            {"safety.min_feature_condition"});
 }
 
+TEST(Safety, TheArmSideChecksSlowThenStop) {
+  SafetyFilter f({}, kClock, 2);  // the defaults: joint margin 0.1 / 0.02 rad, condition 17 / 30, clearance 0.1 / 0.03 m
+  const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 2, 0.01);
+  const auto chain = [](double y) {  // a straight arm along x at height 0.5, offset y
+    Eigen::Matrix3Xd c(3, 2);
+    c << 0, 1, y, y, 0.5, 0.5;
+    return c;
+  };
+  SafetyInput in = fresh(0);
+  in.arms.resize(2);
+  in.arms[0].chain = chain(0);
+  in.arms[1].chain = chain(0.5);
+  SafetyOutcome out = f.filter(&u, in);  // far from everything: unchanged
+  EXPECT_EQ(out.slowdown, 1);
+  EXPECT_EQ(out.command, u);
+  in.arms[1].joint_margin = 0.06;  // halfway into the joint margin band
+  EXPECT_NEAR(f.filter(&u, in).slowdown, 0.5, 1e-12);
+  in.arms[1].joint_margin = 0.01;
+  out = f.filter(&u, in);
+  EXPECT_THAT(out.stop, ::testing::HasSubstr("arm 1's joint is 0.01"));
+  EXPECT_THAT(out.stop, ::testing::HasSubstr("safety.joint_margin_hard"));
+  EXPECT_EQ(out.command.norm(), 0.0);
+  in.arms[1].joint_margin = 1;
+  in.arms[0].condition = 23.5;  // halfway from 17 to 30
+  EXPECT_NEAR(f.filter(&u, in).slowdown, 0.5, 1e-12);
+  in.arms[0].condition = 31;
+  EXPECT_THAT(f.filter(&u, in).stop, ::testing::HasSubstr("arm 0 is near a singularity"));
+  in.arms[0].condition = 1;
+  in.arms[1].chain = chain(0.17);  // capsules of 0.06 m: 0.05 m apart
+  EXPECT_NEAR(f.filter(&u, in).slowdown, (0.05 - 0.03) / (0.10 - 0.03), 1e-12);
+  in.arms[1].chain = chain(0.14);
+  EXPECT_THAT(f.filter(&u, in).stop, ::testing::HasSubstr("arms 0 and 1 are 0.02"));
+  in.arms.clear();
+  // The workspace box, for any robots: slow within the margin of a face, stop outside.
+  SafetyOptions w;
+  w.workspace.resize(3, 2);
+  w.workspace << -0.1, 0.2, -0.1, 0.2, 0.0, 0.3;
+  SafetyFilter g(w, kClock, 2);
+  in.tool_points = Eigen::Matrix3Xd::Constant(3, 2, 0.05);
+  EXPECT_EQ(g.filter(&u, in).slowdown, 1);
+  in.tool_points(0, 1) = 0.19;  // 1 cm from the face, margin 2 cm
+  EXPECT_NEAR(g.filter(&u, in).slowdown, 0.5, 1e-9);
+  in.tool_points(0, 1) = 0.23;
+  EXPECT_THAT(g.filter(&u, in).stop, ::testing::HasSubstr("tool 1 left the workspace box by 0.03"));
+  expect_throw_with<std::invalid_argument>([] { parse_config("safety: {condition_soft: 40, condition_hard: 30}"); },
+                                           {"safety.condition_soft", "below"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("safety: {joint_margin_soft: 0.01}"); },
+                                           {"safety.joint_margin_soft", "above"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("safety: {workspace: [[0, 0, 0], [0, 1, 1]]}"); },
+                                           {"safety.workspace", "min < max"});
+  EXPECT_EQ(parse_config("safety: {workspace: [[0, 0, 0], [1, 1, 1]]}").safety.workspace.cols(), 2);
+}
+
+TEST(Safety, PolylineDistanceOfKnownSegments) {
+  Eigen::Matrix3Xd a(3, 2), b(3, 2);
+  a << 0, 1, 0, 0, 0, 0;  // along x
+  b << 0.5, 0.5, -1, 1, 0.3, 0.3;  // along y, crossing above at 0.3
+  EXPECT_NEAR(polyline_distance(a, b), 0.3, 1e-15);
+  b.row(0).setConstant(2);  // beyond a's end: to the end point (1, 0, 0)
+  EXPECT_NEAR(polyline_distance(a, b), std::hypot(1.0, 0.3), 1e-15);
+  Eigen::Matrix3Xd c(3, 3);
+  c << 3, 0.5, 0.5, 0, 1, 0.2, 0, 0, 0;  // its last segment comes down toward a, to 0.2 of it
+  EXPECT_NEAR(polyline_distance(a, c), 0.2, 1e-15);
+}
+
 /// A feature whose condition falls below the limit for periods [from, to) (counted by the
 /// loop's track() calls): a fake of an ill-conditioned descriptor around the cell's feature.
 struct FadingFeature : Feature {

@@ -12,6 +12,8 @@
 #include "common/helpers.hpp"
 #include "msm/cell/config.hpp"
 #include "msm/cell/loop.hpp"
+#include "msm/controller/controller.hpp"
+#include "msm/safety/safety_filter.hpp"
 #include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"
 #include "msm/visp/calibration.hpp"
@@ -35,9 +37,9 @@ CellConfig arms_config() {
   c.run.duration = 3;
   ArmConfig left, right;
   left.model = "viper850";
-  left.position = Eigen::Vector3d(-0.5, 0.03, 0);
+  left.position = Eigen::Vector3d(-0.65, 0.03, 0);
   right.model = "viper650";
-  right.position = Eigen::Vector3d(0.6, 0.095, 0);
+  right.position = Eigen::Vector3d(0.75, 0.095, 0);
   right.rotation = Eigen::Vector3d(0, 0, 3.14159265358979323846);  // facing the block
   c.arms = {left, right};
   return c;
@@ -76,7 +78,7 @@ TEST(ViperArms, TheTipsStartOnTheToolsPointsOrTheArmIsRefused) {
   CellConfig far = c;
   far.arms[1].position = Eigen::Vector3d(3, 0.095, 0);
   expect_throw_with<std::invalid_argument>([&] { make_arms(far, cell); },
-                                           {"robots.arms[1]", "Viper 650", "cannot reach", "mm short"});
+                                           {"robots.arms[1]", "Viper 650", "cannot reach", "degrees from the vertical", "mm short"});
 }
 
 TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
@@ -86,7 +88,7 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
   Eigen::Matrix3Xd u(3, 2);
   u << 0.01, -0.005, 0.004, 0.008, -0.006, 0.01;
   arms->send(u, 0);
-  EXPECT_LT((cell.world->commanded() - u).norm(), 1e-3 * u.norm());  // the tips move as asked
+  EXPECT_LT((cell.world->commanded() - u).norm(), 5e-3 * u.norm());  // the tips move as asked (to the path's curvature over a period)
   EXPECT_EQ(arms->arm_events().speed_limited, 0);
   // Faster than the joints allow: scaled, its direction kept.
   arms->send(100 * u, 0.03);
@@ -94,14 +96,18 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
   const Eigen::Matrix3Xd real = cell.world->commanded();
   EXPECT_LT(real.norm(), 100 * u.norm());
   for (int i = 0; i < 2; ++i) EXPECT_GT(real.col(i).normalized().dot(u.col(i).normalized()), 0.99) << "tool " << i;
-  // Driven far up: a joint stops at its limit, the tip goes only where the arm takes it.
+  // Driven down and back toward its base: a joint stops at its limit, the tip goes only
+  // where the arm takes it.
   Eigen::Matrix3Xd up = Eigen::Matrix3Xd::Zero(3, 2);
-  up(2, 0) = 0.2;
+  up(0, 0) = -0.15;
+  up(2, 0) = -0.1;
   int periods = 0;
-  for (; periods < 400 && arms->arm_events().joint_limited == 0; ++periods) arms->send(up, 0.06 + 0.03 * periods);
-  EXPECT_GT(arms->arm_events().joint_limited, 0) << "no joint limit reached in 400 periods";
+  for (; periods < 1000 && arms->arm_events().joint_limited == 0; ++periods) arms->send(up, 0.06 + 0.03 * periods);
+  EXPECT_GT(arms->arm_events().joint_limited, 0) << "no joint limit reached in 1000 periods";
   for (int j = 0; j < 6; ++j) EXPECT_TRUE(std::isfinite(arms->joints(0)[j]));
-  EXPECT_LT(cell.world->commanded().col(0).norm(), 0.2);  // the limit costs speed
+  EXPECT_LT(cell.world->commanded().col(0).norm(), up.col(0).norm());  // the limit costs speed, never adds it
+  arms->send(up, 40.0);  // further into the limit: the arm cannot go on
+  EXPECT_LT(cell.world->commanded().col(0).norm(), 1e-9);
 }
 
 TEST(ViperArms, ABaseFileMustBeARigidTransform) {
@@ -110,16 +116,16 @@ TEST(ViperArms, ABaseFileMustBeARigidTransform) {
   const std::string path = ::testing::TempDir() + "msm_cMf.txt";
   {
     std::ofstream f(path);
-    f << "# cMf\n2 0 0 -0.5\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
+    f << "# cMf\n2 0 0 -0.65\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
   }
   c.arms[0].base_file = path;
   expect_throw_with<std::invalid_argument>([&] { make_arms(c, cell); },
                                            {"robots.arms[0].base_file", "msm_cMf.txt", "orthonormal"});
   {
     std::ofstream f(path);
-    f << "# cMf\n1 0 0 -0.5\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
+    f << "# cMf\n1 0 0 -0.65\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
   }
-  EXPECT_LT((make_arms(c, cell)->tool_poses() - c.tools).norm(), 1e-6);  // the same base as position: [-0.5, 0.03, 0]
+  EXPECT_LT((make_arms(c, cell)->tool_poses() - c.tools).norm(), 1e-6);  // the same base as position: [-0.65, 0.03, 0]
 }
 
 TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
@@ -144,6 +150,58 @@ TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
       [] { parse_config("robots: {type: viper, arms: [{model: viper850}]}"); }, {"robots.arms", "one arm per tool (3)"});
   expect_throw_with<std::invalid_argument>(
       [] { parse_config("robots: {arms: [{model: ur5}, {}, {}]}"); }, {"robots.arms[0].model", "viper850"});
+}
+
+/// A controller that asks tool 0 to rise at 5 cm/s, whatever the feature (a fault injection:
+/// a command that drives its arm toward the end of its reach).
+struct RisingController : Controller {
+  int M;
+  explicit RisingController(int m) : M(m) {}
+  std::string name() const override { return "rising"; }
+  int num_tools() const override { return M; }
+  int dimension() const override { return 6; }
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                          const ModelTwin&, double) override {
+    Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
+    u(2, 0) = 0.05;
+    return u;
+  }
+};
+
+TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
+  register_visp_stages();
+  CellConfig c = arms_config();
+  c.robot = "viper";
+  c.run.duration = 20;
+  Cell cell = build_cell(c);
+  cell.stages.controller = std::make_shared<RisingController>(2);
+  const std::vector<ArmStatus> start = cell.stages.robot->arm_status();
+  ASSERT_EQ(start.size(), 2u);
+  EXPECT_GT(start[0].joint_margin, 0.1);
+  EXPECT_LT(start[0].condition, 17);
+  ASSERT_EQ(start[0].chain.cols(), 4);
+  EXPECT_NEAR((start[0].chain.col(3) - c.tools.col(0)).norm(), c.arms[0].stick, 1e-6);  // the chain ends at the flange
+  EXPECT_GT(polyline_distance(start[0].chain, start[1].chain), 0.25);  // the sticks lean apart
+  test::MemoryLog log;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
+  // The protection slows the tool to a standstill inside the band (linearly to zero at the
+  // hard limit, which is then not crossed): no joint reached its limit, the last commands
+  // are a fraction of the 5 cm/s asked.
+  EXPECT_EQ(s.robot_events.at("joint_limited"), 0) << s.end_reason;
+  ASSERT_GT(log.records.size(), 3u);
+  EXPECT_LT(log.records.back().slowdown, 0.2) << s.end_reason;
+  EXPECT_LT(log.records.back().command.col(0).norm(), 0.01);
+  const std::vector<ArmStatus> end = cell.stages.robot->arm_status();
+  EXPECT_TRUE(end[0].joint_margin < 0.1 || end[0].condition > 17);  // inside a band
+  EXPECT_TRUE(end[0].joint_margin > 0.02 && end[0].condition < 30);  // not past its hard limit
+  // A hard limit crossed (here: set below the arm's present margin) stops the run.
+  SafetyOptions strict = c.safety;
+  strict.joint_margin_soft = 10;
+  strict.joint_margin_hard = 5;
+  cell.stages.safety = std::make_shared<SafetyFilter>(strict, cell.clock, 2);
+  const RunSummary stopped = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get());
+  EXPECT_THAT(stopped.end_reason, ::testing::HasSubstr("safety: arm 0's joint"));
+  EXPECT_EQ(stopped.periods, 1);
 }
 
 /// Angle of the rotation between two transforms, rad, and the distance between their origins, m.

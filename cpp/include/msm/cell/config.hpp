@@ -79,8 +79,11 @@ struct ArmConfig {
   Eigen::Vector3d rotation = Eigen::Vector3d::Zero();  ///< theta-u of cRf, rad
   std::string base_file;
   double stick = 0.2;              ///< flange to tool tip along the flange's z, m
+  /// The stick's lean from the vertical, its flange back toward the arm's base, deg (the
+  /// first pose when joints are solved).
+  double tilt = 45;
   /// The first joint configuration (6 values, rad); empty: solved so that the tip is at the
-  /// tool's grasp point with the stick pointing down (-z of the control frame).
+  /// tool's grasp point with the stick pointing down (-z of the control frame) leaning by tilt.
   Eigen::VectorXd joints;
 };
 

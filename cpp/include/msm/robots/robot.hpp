@@ -7,12 +7,23 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace msm {
 
 struct RobotLimits {
   double max_speed = std::numeric_limits<double>::infinity();         ///< per tool, m/s
   double max_acceleration = std::numeric_limits<double>::infinity();  ///< per tool, m/s^2
+};
+
+/// What the safety layer checks of an arm, for robots that have arms (one per tool).
+struct ArmStatus {
+  /// The smallest distance of a joint to its nearest limit, rad.
+  double joint_margin = std::numeric_limits<double>::infinity();
+  double condition = 1;  ///< condition number of the arm's Jacobian at its joints
+  /// The arm's link chain, base to tool tip, control frame (3 x L, m): its links are the
+  /// capsules between consecutive points, for the clearance between arms.
+  Eigen::Matrix3Xd chain;
 };
 
 class Robot {
@@ -31,6 +42,8 @@ class Robot {
   /// What the robots' own limits did over the run, by name (counts of periods; e.g. an arm's
   /// joint limits), copied into the run's summary (robot_events). Empty: nothing to report.
   virtual std::map<std::string, int> events() const { return {}; }
+  /// The arms' state for the arm-side safety checks (empty: no arms, e.g. kinematic tools).
+  virtual std::vector<ArmStatus> arm_status() const { return {}; }
   /// Zero twist to every tool.
   virtual void stop(double t) { send(Eigen::Matrix3Xd::Zero(3, num_tools()), t); }
   virtual void reset() {}

@@ -9,6 +9,7 @@
 
 #include "msm/core/clock.hpp"
 #include "msm/model/twin.hpp"
+#include "msm/robots/robot.hpp"
 
 namespace msm {
 
@@ -30,6 +31,19 @@ struct SafetyOptions {
   /// The feature's condition (Feature::condition, in [0, 1]) below which the tools are held
   /// still: its Jacobian, so the command, is not to be trusted (0: off).
   double min_feature_condition = 0;
+  /// Arm-side checks (robots with arms, Robot::arm_status; each pair: slow down past the
+  /// soft limit, stop and end the run at the hard one; 0 turns a limit off):
+  double joint_margin_soft = 0.1;    ///< a joint this near its limit slows the tools, rad
+  double joint_margin_hard = 0.02;   ///< ... this near stops them, rad
+  double condition_soft = 17;        ///< arm Jacobian condition number that slows (MoveIt Servo's)
+  double condition_hard = 30;        ///< ... that stops
+  double clearance_soft = 0.10;      ///< distance between two arms' link capsules that slows, m
+  double clearance_hard = 0.03;      ///< ... that stops, m
+  double link_radius = 0.06;         ///< the arms' link capsules' radius, m
+  /// A box every tool point must stay in, control frame (min and max corners, 3 x 2; empty:
+  /// none): the tools slow within workspace_margin of its faces and stop outside it.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> workspace;
+  double workspace_margin = 0.02;    ///< m
 };
 
 /// What the cell knows this period, besides the command.
@@ -43,6 +57,8 @@ struct SafetyInput {
   bool overrun = false;          ///< the previous period's computation ended late
   /// How well the measured feature is determined (Feature::condition; NaN: not known).
   double feature_condition = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ArmStatus> arms;   ///< the arms' state (empty: no arms)
+  Eigen::Matrix3Xd tool_points;  ///< 3 x M, for the workspace box (empty: not checked)
 };
 
 /// What the filter did (each flag true when it acted this period).
@@ -91,5 +107,10 @@ class SafetyFilter {
 /// The protection factor of a soft / hard limit pair at `value`: 1 below soft, falling
 /// linearly to 0 at hard (0 = off for either gives 1).
 double protection_factor(double value, double soft, double hard);
+/// The same for a distance that must stay large (a margin, a clearance): 1 above soft,
+/// falling linearly to 0 at hard.
+double clearance_factor(double distance, double soft, double hard);
+/// The smallest distance between two polylines' segments (3 x L each), m.
+double polyline_distance(const Eigen::Ref<const Eigen::Matrix3Xd>& a, const Eigen::Ref<const Eigen::Matrix3Xd>& b);
 
 }  // namespace msm

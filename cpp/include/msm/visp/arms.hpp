@@ -60,6 +60,9 @@ class ViperArms : public Robot {
   void calibration_session(int i, const Eigen::Matrix4d& eMo, int poses, double noise_m, double noise_rad,
                            unsigned seed, std::vector<Eigen::Matrix4d>& fMe, std::vector<Eigen::Matrix4d>& cMo) const;
   /// joint_speed_limited and joint_limited periods (the run's summary: robot_events).
+  /// Per arm: its joints' margin to their limits, its tip Jacobian's condition number, its
+  /// link chain (base, shoulder, wrist, flange; not the stick) in the control frame.
+  std::vector<ArmStatus> arm_status() const override;
   std::map<std::string, int> events() const override {
     return {{"joint_speed_limited", events_.speed_limited}, {"joint_limited", events_.joint_limited}};
   }
