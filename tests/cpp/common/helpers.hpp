@@ -70,6 +70,20 @@ inline CellConfig small_cell_config() {
   return c;
 }
 
+/// small_cell_config with two tools and two feature points (6 tool DOF, dim s = 6), the
+/// features lifted 4 mm: the cell of the ViSP stages' tests (vpServo's 6 DOF, two arms).
+inline CellConfig two_tool_cell_config() {
+  CellConfig c = small_cell_config();
+  c.tools.resize(3, 2);
+  c.tools << 0.03, 0.095, 0.03, 0.095, 0.0625, 0.0625;
+  c.features.resize(3, 2);
+  c.features << 0.045, 0.08, 0.05, 0.075, 0.0625, 0.0625;
+  c.target.values = Eigen::Matrix3Xd::Zero(3, 2);
+  c.target.values.row(2).setConstant(0.004);
+  c.run.duration = 3;
+  return c;
+}
+
 /// Builds the cell of `c` and runs its loop.
 inline RunSummary run_cell(const CellConfig& c, RunLogger* log = nullptr) {
   Cell cell = build_cell(c);

@@ -27,14 +27,7 @@ using test::expect_throw_with;
 /// The small block held by a Viper 850 on its left and a Viper 650 on its right (the
 /// thesis's cell, 4.2.1), two feature points.
 CellConfig arms_config() {
-  CellConfig c = test::small_cell_config();
-  c.tools.resize(3, 2);
-  c.tools << 0.03, 0.095, 0.03, 0.095, 0.0625, 0.0625;
-  c.features.resize(3, 2);
-  c.features << 0.045, 0.08, 0.05, 0.075, 0.0625, 0.0625;
-  c.target.values = Eigen::Matrix3Xd::Zero(3, 2);
-  c.target.values.row(2).setConstant(0.004);
-  c.run.duration = 3;
+  CellConfig c = test::two_tool_cell_config();
   ArmConfig left, right;
   left.model = "viper850";
   left.position = Eigen::Vector3d(-0.65, 0.03, 0);

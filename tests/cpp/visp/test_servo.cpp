@@ -14,18 +14,11 @@ namespace {
 
 using test::expect_throw_with;
 
-/// The small block with two tools and two feature points: 6 DOF, dim s = 6.
+/// The two-tool cell (6 DOF) with what vpServo needs: no feed-forward, no damping.
 CellConfig two_tool_config() {
-  CellConfig c = test::small_cell_config();
-  c.tools.resize(3, 2);
-  c.tools << 0.03, 0.095, 0.03, 0.095, 0.0625, 0.0625;
-  c.features.resize(3, 2);
-  c.features << 0.045, 0.08, 0.05, 0.075, 0.0625, 0.0625;
-  c.target.values = Eigen::Matrix3Xd::Zero(3, 2);
-  c.target.values.row(2).setConstant(0.004);
+  CellConfig c = test::two_tool_cell_config();
   c.pa.feedforward = false;
   c.pa.pinv_damping = 0;
-  c.run.duration = 3;
   return c;
 }
 

@@ -9,21 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "msm/safety/arm_status.hpp"
+
 namespace msm {
 
 struct RobotLimits {
   double max_speed = std::numeric_limits<double>::infinity();         ///< per tool, m/s
   double max_acceleration = std::numeric_limits<double>::infinity();  ///< per tool, m/s^2
-};
-
-/// What the safety layer checks of an arm, for robots that have arms (one per tool).
-struct ArmStatus {
-  /// The smallest distance of a joint to its nearest limit, rad.
-  double joint_margin = std::numeric_limits<double>::infinity();
-  double condition = 1;  ///< condition number of the arm's Jacobian at its joints
-  /// The arm's link chain, base to tool tip, control frame (3 x L, m): its links are the
-  /// capsules between consecutive points, for the clearance between arms.
-  Eigen::Matrix3Xd chain;
 };
 
 class Robot {

@@ -6,10 +6,11 @@
 #include <Eigen/Core>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "msm/core/clock.hpp"
 #include "msm/model/twin.hpp"
-#include "msm/robots/robot.hpp"
+#include "msm/safety/arm_status.hpp"
 
 namespace msm {
 

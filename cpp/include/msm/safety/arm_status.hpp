@@ -1,0 +1,19 @@
+#pragma once
+/// @file The state of an arm that the safety layer checks (joint limits, singularities, the
+/// clearance between arms); robots with arms report it (Robot::arm_status).
+#include <Eigen/Core>
+#include <limits>
+
+namespace msm {
+
+/// What the safety layer checks of an arm, for robots that have arms (one per tool).
+struct ArmStatus {
+  /// The smallest distance of a joint to its nearest limit, rad.
+  double joint_margin = std::numeric_limits<double>::infinity();
+  double condition = 1;  ///< condition number of the arm's Jacobian at its joints
+  /// The arm's link chain from its base, control frame (3 x L, m): its links are the
+  /// capsules between consecutive points, for the clearance between arms.
+  Eigen::Matrix3Xd chain;
+};
+
+}  // namespace msm
