@@ -15,6 +15,7 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
+#include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"
 #include "msm/visp/calibration.hpp"
 #include "msm/visp/servo.hpp"
@@ -70,7 +71,8 @@ int main(int argc, char** argv) {
       MSM_CHECK_ARG(c.robot == "viper" && arm >= 0 && arm < static_cast<int>(c.arms.size()), "--simulate: '", simulate,
                     "' has ", c.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
       const msm::Cell cell = msm::build_cell(c);
-      const msm::ViperArms arms(cell.world, c.arms, c.tools, cell.clock.period(), c.max_joint_speed);
+      const msm::ViperArms arms(std::make_shared<msm::KinematicTools>(cell.world), c.arms, c.tools, cell.clock.period(),
+                                c.max_joint_speed);
       Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();
       eMo.topRightCorner<3, 1>() << 0.05, 0.0, 0.1;  // a marker 5 cm out, 10 cm along the flange
       std::vector<Eigen::Matrix4d> fMe, cMo;

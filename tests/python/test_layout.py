@@ -1,6 +1,6 @@
 """The include graph of the C++ library follows the stages' layers: no arrow points up, no
 cycle, and the simulated world (sim/, the truth) is seen only by the cell's wiring, the
-simulated arms (visp/), the apps, the bindings and the tests."""
+apps, the bindings and the tests."""
 
 import re
 from pathlib import Path
@@ -33,7 +33,6 @@ def test_no_include_points_up():
 
 
 def test_only_the_cell_the_apps_the_bindings_and_the_tests_see_the_simulated_world():
-    # visp: its simulated arms move the simulated world's tools, as sim's KinematicTools do.
-    leaks = [str(f) for f, area, dep in includes() if dep == "sim" and area not in ("sim", "cell", "visp")]
+    leaks = [str(f) for f, area, dep in includes() if dep == "sim" and area not in ("sim", "cell")]
     assert leaks == []
     assert any(dep == "sim" for _, area, dep in includes() if area == "cell")

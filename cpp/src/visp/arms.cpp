@@ -13,7 +13,6 @@
 #include <random>
 
 #include "msm/core/check.hpp"
-#include "msm/sim/world.hpp"
 
 namespace msm {
 
@@ -96,10 +95,10 @@ struct ViperArms::Arm {
   }
 };
 
-ViperArms::ViperArms(std::shared_ptr<SimWorld> world, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp,
+ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp,
                      double period, double max_joint_speed)
-    : world_(std::move(world)), period_(period), max_joint_speed_(max_joint_speed) {
-  MSM_CHECK_ARG(world_ != nullptr, "robots.type viper: the simulated arms need the simulated world");
+    : tools_(std::move(tools)), period_(period), max_joint_speed_(max_joint_speed) {
+  MSM_CHECK_ARG(tools_ != nullptr, "robots.type viper: the simulated arms need the tools they move");
   MSM_CHECK_ARG(!arms.empty() && static_cast<Eigen::Index>(arms.size()) == grasp.cols(), "robots.arms: one arm per "
                 "tool is needed (", grasp.cols(), " tools, ", arms.size(), " arms)");
   MSM_CHECK_ARG(period_ > 0 && max_joint_speed_ > 0, "robots.max_joint_speed must be > 0 rad/s, got ", max_joint_speed_);
@@ -206,7 +205,7 @@ ViperArms::ViperArms(std::shared_ptr<SimWorld> world, std::vector<ArmConfig> arm
     arm->q = arm->q0;
     arms_.push_back(std::move(arm));
   }
-  MSM_CHECK_ARG(world_->num_tools() == num_tools(), "robots.arms: ", num_tools(), " arms for ", world_->num_tools(),
+  MSM_CHECK_ARG(tools_->num_tools() == num_tools(), "robots.arms: ", num_tools(), " arms for ", tools_->num_tools(),
                 " tools of the simulated world");
 }
 
@@ -214,7 +213,7 @@ ViperArms::~ViperArms() = default;
 
 int ViperArms::num_tools() const { return static_cast<int>(arms_.size()); }
 
-void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double /*t*/) {
+void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t) {
   MSM_CHECK_SIZE("ViperArms.send twists", twists.rows(), twists.cols(), 3, num_tools());
   MSM_CHECK_ARG(twists.allFinite(), "ViperArms.send: non-finite twist refused");
   Eigen::Matrix3Xd real(3, num_tools());
@@ -250,7 +249,7 @@ void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double /*
   }
   events_.speed_limited += speed_limited;
   events_.joint_limited += joint_limited;
-  world_->command(real);
+  tools_->send(real, t);
 }
 
 Eigen::Matrix3Xd ViperArms::tool_poses() const {
@@ -259,7 +258,7 @@ Eigen::Matrix3Xd ViperArms::tool_poses() const {
   return p;
 }
 
-Eigen::Matrix3Xd ViperArms::tool_forces() const { return world_->plant().metrics().reaction_forces; }
+Eigen::Matrix3Xd ViperArms::tool_forces() const { return tools_->tool_forces(); }
 
 void ViperArms::reset() {
   for (auto& a : arms_) a->q = a->q0;

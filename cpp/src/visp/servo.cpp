@@ -75,7 +75,9 @@ void register_visp_stages() {
       "viper",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
         MSM_CHECK_ARG(!c.arms.empty(), "robots.type viper: robots.arms is needed (one arm per tool)");
-        return std::make_shared<ViperArms>(ctx.world, c.arms, c.tools, ctx.clock.period(), c.max_joint_speed);
+        // In the simulated cell the arms move its kinematic tools with the tips' real motion.
+        return std::make_shared<ViperArms>(robot_registry().make("kinematic", c, ctx), c.arms, c.tools,
+                                           ctx.clock.period(), c.max_joint_speed);
       },
       "simulated ViSP arms (Viper 850 / 650, robots.arms) holding the tools: camera-frame tip velocities through "
       "cMf and the arm Jacobian, joint speed and position limits");

@@ -39,7 +39,8 @@ CellConfig arms_config() {
 }
 
 std::shared_ptr<ViperArms> make_arms(const CellConfig& c, const Cell& cell) {
-  return std::make_shared<ViperArms>(cell.world, c.arms, c.tools, cell.clock.period(), c.max_joint_speed);
+  return std::make_shared<ViperArms>(std::make_shared<KinematicTools>(cell.world), c.arms, c.tools, cell.clock.period(),
+                                     c.max_joint_speed);
 }
 
 TEST(ViperArms, TheTipJacobianMatchesFiniteDifferencesOfTheKinematics) {

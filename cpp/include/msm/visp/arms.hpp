@@ -18,8 +18,6 @@
 
 namespace msm {
 
-class SimWorld;
-
 /// What the arms' limits did, counted over the run.
 struct ArmEvents {
   int speed_limited = 0;  ///< periods whose joint velocities were scaled to robots.max_joint_speed
@@ -28,11 +26,13 @@ struct ArmEvents {
 
 class ViperArms : public Robot {
  public:
-  /// `arms`: one per tool; `grasp`: the tools' points at rest (3 x M, control frame), where
+  /// `tools`: what the tips move (in the simulated cell its kinematic tools, robots.type
+  /// kinematic: each period they receive the tips' real velocities); `arms`: one per tool;
+  /// `grasp`: the tools' points at rest (3 x M, control frame), where
   /// each tip must start; `period`: the control period, s. Refuses (naming robots.arms[i])
   /// an arm that cannot reach its point, first joints off it or outside the joint limits, a
   /// base_file that is not a rigid transform.
-  ViperArms(std::shared_ptr<SimWorld> world, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp, double period,
+  ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp, double period,
             double max_joint_speed);
   ~ViperArms() override;
   std::string name() const override { return "viper"; }
@@ -69,7 +69,7 @@ class ViperArms : public Robot {
 
  private:
   struct Arm;
-  std::shared_ptr<SimWorld> world_;
+  std::shared_ptr<Robot> tools_;
   std::vector<std::unique_ptr<Arm>> arms_;
   double period_, max_joint_speed_;
   ArmEvents events_;
