@@ -401,22 +401,25 @@ const std::vector<Section>& schema() {
       s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box, boxes, pts}, {}});
     }
     {
-      Key list{"", "list of {point, amplitude, period, until}", "m, m, s, s", "",
-               "points moved as x0 + amplitude sin(2 pi t / period) until `until`, then released (Figs. 3.20-3.21)",
+      Key list{"", "list of {point, amplitude, period, until, start}", "m, m, s, s, s", "",
+               "points moved as x0 + amplitude sin(2 pi (t - start) / period) from `start` (default 0) until "
+               "`until`, then released (Figs. 3.20-3.21; a push by hand, Figs. 4.13-4.14: until = start + period / 2)",
                {}, {}, {}};
       list.read = [](const Reader& r, CellConfig& c) {
         if (!r.node().IsDefined() || r.node().IsNull()) return;
-        if (!r.node().IsSequence()) r.fail("", "a list of {point, amplitude, period, until}", r.node());
+        if (!r.node().IsSequence()) r.fail("", "a list of {point, amplitude, period, until, start}", r.node());
         c.perturbations.clear();
         for (size_t i = 0; i < r.node().size(); ++i) {
           const Reader p(r.node()[i], r.join("") + "[" + std::to_string(i) + "]", r.source());
-          p.only({"point", "amplitude", "period", "until"});
+          p.only({"point", "amplitude", "period", "until", "start"});
           Perturbation q;
           if (!p.has("point")) p.fail("point", "[x, y, z]", p.get("point"));
           q.point = p.vec3("point", q.point);
           q.amplitude = p.vec3("amplitude", q.amplitude);
           q.period = p.number("period", q.period, 0, INFINITY, true);
           q.until = p.number("until", q.until, 0);
+          q.start = p.number("start", q.start, 0);
+          if (q.start >= q.until) p.fail("start", "a time before until (" + std::to_string(q.until) + " s)", p.get("start"));
           c.perturbations.push_back(q);
         }
       };
@@ -427,8 +430,9 @@ const std::vector<Section>& schema() {
           emit_vec3(e, p.point);
           e << YAML::Key << "amplitude" << YAML::Value;
           emit_vec3(e, p.amplitude);
-          e << YAML::Key << "period" << YAML::Value << p.period << YAML::Key << "until" << YAML::Value << p.until
-            << YAML::EndMap;
+          e << YAML::Key << "period" << YAML::Value << p.period << YAML::Key << "until" << YAML::Value << p.until;
+          if (p.start > 0) e << YAML::Key << "start" << YAML::Value << p.start;
+          e << YAML::EndMap;
         }
         e << YAML::EndSeq;
       };

@@ -57,9 +57,12 @@ PlantNodes::PlantNodes(const Mesh& mesh, std::vector<std::vector<int>> tools_in,
   }
   for (const Perturbation& p : perturbations) {
     MSM_CHECK_ARG(p.period > 0, "perturbation period must be > 0 s, got ", p.period);
+    MSM_CHECK_ARG(p.start >= 0 && p.start < p.until, "perturbation start must be in [0, until = ", p.until,
+                  ") s, got ", p.start);
     const int n = nearest_node(mesh, p.point);
     for (int t : held) MSM_CHECK_ARG(n != t, "perturbation point (", p.point.transpose(), ") maps to tool node ", t);
     perturbers.push_back(n);
+    perturbed_from = std::min(perturbed_from, p.start);
     perturbed_until = std::max(perturbed_until, p.until);
   }
 }
@@ -84,9 +87,10 @@ Eigen::Matrix3Xd PlantNodes::gather_features(const Eigen::Matrix3Xd& x) const {
 
 Eigen::Vector3d PlantNodes::perturbation_velocity(size_t p, double t, double dt) const {
   const Perturbation& pp = perturbations[p];
-  if (t >= pp.until) return Eigen::Vector3d::Zero();
+  if (t >= pp.until || t + dt <= pp.start) return Eigen::Vector3d::Zero();
   const double w = kTwoPi / pp.period;
-  return pp.amplitude * (std::sin(w * (t + dt)) - std::sin(w * t)) / dt;
+  const double t0 = std::max(t, pp.start) - pp.start, t1 = std::min(t + dt, pp.until) - pp.start;
+  return pp.amplitude * (std::sin(w * t1) - std::sin(w * t0)) / dt;
 }
 
 int whole_steps(double duration, double dt) {
@@ -121,7 +125,7 @@ Eigen::Matrix3Xd SimulatedPlant::step(const Eigen::Matrix3Xd& u, double duration
   const int H = static_cast<int>(layout_.held.size());
   for (int k = 0; k < steps; ++k) {
     const double t = data_.time;
-    if (!layout_.perturbers.empty() && t < layout_.perturbed_until) {
+    if (!layout_.perturbers.empty() && t + dt > layout_.perturbed_from && t < layout_.perturbed_until) {
       u_all_.leftCols(H) = un;
       for (size_t p = 0; p < layout_.perturbers.size(); ++p) u_all_.col(H + p) = layout_.perturbation_velocity(p, t, dt);
       msm::step(*driven_, data_, u_all_);

@@ -411,5 +411,32 @@ TEST(Loop, TheOnePeriodPredictionErrorIsZeroWhenTheTwinIsThePlantAndGrowsWithAMi
   EXPECT_GT(off.mean_prediction_error_m, 1e-5);
 }
 
+TEST(SimWorld, APushByHandMovesItsPointOnlyInItsWindowAndReleasesItWhereItStarted) {
+  // Figs. 4.13-4.14: half a sine period from `start`; before it the point is free (it moves
+  // with the object), inside it follows x0 + a sin(2 pi (t - start) / period), then it is released.
+  const test::BlockScene s = test::block_scene();
+  ModelParams p = ModelParams::thesis_sparse();
+  p.dt = 0.0015;
+  const Eigen::Vector3d at(0.0625, 0.0625, 0.0), a(0, 0, 0.01);
+  const int node = nearest_node(s.mesh, at);
+  SimulatedPlant plant(s.mesh, p, {{s.tools[0]}, {s.tools[1]}, {s.tools[2]}}, s.features,
+                       {Perturbation{at, a, 0.6, 0.6, 0.3}});
+  const Eigen::Vector3d x0 = plant.nodes().col(node);
+  const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, 3);
+  plant.step(still, 0.15);  // before the window (from t = 0 it would be at x0 + a now): still
+  EXPECT_LT((plant.nodes().col(node) - x0).norm(), 1e-12);
+  plant.step(still, 0.15);
+  plant.step(still, 0.15);  // a quarter period in: the full amplitude
+  EXPECT_LT((plant.nodes().col(node) - (x0 + a)).norm(), 1e-9);
+  plant.step(still, 0.15);  // half a period: back at the start, released
+  EXPECT_LT((plant.nodes().col(node) - x0).norm(), 1e-9);
+  expect_throw_with<std::invalid_argument>(
+      [&] { SimulatedPlant(s.mesh, p, {{s.tools[0]}}, s.features, {Perturbation{at, a, 0.6, 0.3, 0.3}}); },
+      {"perturbation start", "until"});
+  expect_throw_with<std::invalid_argument>(
+      [] { parse_config("perturbations: [{point: [0, 0, 0], period: 1, until: 2, start: 3}]"); },
+      {"perturbations[0].start", "before until"});
+}
+
 }  // namespace
 }  // namespace msm

@@ -43,13 +43,15 @@ class Plant {
   virtual Eigen::MatrixXd true_jacobian(double /*duration*/) { return {}; }
 };
 
-/// A point of the object moved periodically, x(t) = x0 + amplitude sin(2 pi t / period),
-/// until time `until` (s), then released (Figs. 3.20-3.21).
+/// A point of the object moved periodically, x(t) = x0 + amplitude sin(2 pi (t - start) / period),
+/// from time `start` until time `until` (s), then released (Figs. 3.20-3.21); a push by hand
+/// (Figs. 4.13-4.14) is half a period: until = start + period / 2.
 struct Perturbation {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();      ///< rest position, m
   Eigen::Vector3d amplitude = Eigen::Vector3d::Zero();  ///< m
   double period = 2.0;                                   ///< s
   double until = 30.0;                                   ///< s
+  double start = 0.0;                                    ///< s
 };
 
 /// Nodes of `mesh` a tool at `point` holds: the nearest node and every node within
@@ -67,7 +69,10 @@ struct PlantNodes {
   std::vector<int> features;            ///< feature nodes
   std::vector<int> perturbers;          ///< node of each perturbation
   std::vector<Perturbation> perturbations;
-  double perturbed_until = 0;           ///< s; after it the perturbation points are free
+  /// s: the perturbation points are held from the first start to the last until (each moving
+  /// in its own window, still outside it), free before and after.
+  double perturbed_from = std::numeric_limits<double>::infinity();
+  double perturbed_until = 0;
 
   int num_tools() const { return static_cast<int>(tools.size()); }
   /// The velocity of each held node (3 x H) from the tools' (3 x M).
