@@ -21,4 +21,4 @@ target:
   offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]
 controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015}
 sensor: {noise: uniform, amplitude: 0.0004}
-run: {duration: 20, converge_threshold: 0.001, converge_hold: 0.5, log_nodes_every: 33}
+run: {duration: 20, converge_threshold: 0.001, converge_hold: 0.5, log_nodes_every: 5}

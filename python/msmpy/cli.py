@@ -65,6 +65,14 @@ def _shape(args: argparse.Namespace) -> int:
     return 0
 
 
+def _replay(args: argparse.Namespace) -> int:
+    from .replay import replay
+
+    paths = replay(args.run_dir, args.out, args.fps, args.format)
+    print(f"{paths['frames']} frames written to {paths['animation']}; stills {paths['first']}, {paths['last']}")
+    return 0
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from .sweep import run_sweep
 
@@ -133,6 +141,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--which", choices=["target", "initial", "final"], default="final",
                    help="the target, or the first / last period's measured points (default final)")
     p.set_defaults(func=_shape)
+    p = sub.add_parser("replay", help="write an animation of a run (MP4 with ffmpeg, else GIF) and stills of its "
+                       "first and last frames",
+                       description="The object's surface, the arms as link chains with their sticks, the tools, the "
+                                   "features and their targets at every node snapshot of RUN_DIR/log.h5 "
+                                   "(run.log_nodes_every), with the error curve beside it. Writes RUN_DIR/replay.mp4 "
+                                   "or .gif, replay_first.png and replay_last.png.")
+    p.add_argument("run_dir", help="a run folder (its log.h5)")
+    p.add_argument("--out", help="the animation file (default RUN_DIR/replay.mp4, or .gif without ffmpeg)")
+    p.add_argument("--format", choices=["mp4", "gif"], help="default: mp4 where ffmpeg is installed, else gif")
+    p.add_argument("--fps", type=float, help="frames per second (default: the run's own pace, at most 30)")
+    p.set_defaults(func=_replay)
     p = sub.add_parser("sweep", help="run a parameter sweep (grid or random) over cell configs",
                        description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
                                    "process pool or a Dask cluster; resumable; writes results.csv, results.parquet "
@@ -146,13 +165,14 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("study", help="run a recorded study (comparison: PA against the baselines; far_tools)",
                        description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
                                    "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
-                                   "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction. SEEDS "
+                                   "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction; arms: the "
+                                   "chapter-4 experiments with the Viper arms and with kinematic tools. SEEDS "
                                    "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
                                    "results.parquet/.csv and one figure per cell.")
-    p.add_argument("name", choices=["comparison", "far_tools"])
+    p.add_argument("name", choices=["comparison", "far_tools", "arms"])
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "
-                                             "far_tools)")
+                                             "far_tools, 3 for arms)")
     p.add_argument("--workers", type=int, help="local processes (default: all cores)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")

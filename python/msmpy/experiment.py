@@ -53,10 +53,13 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
         g = f[run]
         out = {k: g[k][()] for k in g.keys() if k not in ("config", "summary")}
         out["config"] = g["config"][()].decode() if isinstance(g["config"][()], bytes) else str(g["config"][()])
+        if "robot_events" in g:  # the bits' names, in order
+            bits = g["robot_events"].attrs.get("bits", b"")
+            out["robot_event_names"] = (bits.decode() if isinstance(bits, bytes) else str(bits)).split(",")
         raw = bytes(g["summary"][()])
         out["summary"] = json.loads(raw.decode()) if raw else None
     n = len(out["time"])  # every series is cut to the periods completed in all of them
     for k, v in out.items():
-        if isinstance(v, np.ndarray) and k not in ("nodes", "nodes_time") and len(v) > n:
+        if isinstance(v, np.ndarray) and k not in ("nodes", "nodes_time", "surface") and len(v) > n:
             out[k] = v[:n]
     return out

@@ -84,3 +84,21 @@ def test_config_items_by_dotted_key_are_validated_like_a_file():
         c["controller.gian"] = 1
     with pytest.raises(ValueError, match=r"safety\.force_soft \(3\) must be below"):
         c["safety.force_soft"], c["safety.force_hard"] = 3, 2
+
+
+def test_replay_of_a_run_without_arms_and_of_one_without_snapshots(tmp_path):
+    from conftest import small_cell_config
+
+    c = small_cell_config()
+    c.run.duration, c.run.log_nodes_every = 0.6, 10  # 20 periods: snapshots at 0, 0.3, 0.6 s
+    msmpy.run(c, tmp_path / "run", quiet=True)
+    r = subprocess.run([sys.executable, "-m", "msmpy", "replay", str(tmp_path / "run"), "--format", "gif"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "3 frames" in r.stdout
+    for name in ("replay.gif", "replay_first.png", "replay_last.png"):
+        assert (tmp_path / "run" / name).stat().st_size > 10_000
+    c.run.log_nodes_every = 0
+    msmpy.run(c, tmp_path / "bare", quiet=True)
+    r = subprocess.run([sys.executable, "-m", "msmpy", "replay", str(tmp_path / "bare")], capture_output=True, text=True)
+    assert r.returncode == 2 and "run.log_nodes_every" in r.stderr and "Traceback" not in r.stderr

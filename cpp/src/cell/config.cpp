@@ -38,7 +38,7 @@ CellConfig CellConfig::thesis_default() {
   c.sensor.noise = NoiseType::kUniform;
   c.sensor.amplitude = 0.4e-3;
   c.run.duration = 20.0;
-  c.run.log_nodes_every = 33;
+  c.run.log_nodes_every = 5;
   return c;
 }
 
@@ -799,7 +799,8 @@ const std::vector<Section>& schema() {
           number("diverge_error", [o](CellConfig& c) -> double& { return o(c).diverge_error; }, 0, INFINITY, true, "m",
                  "an error norm above this ends the run as diverged"),
           integer("log_nodes_every", [o](CellConfig& c) -> int& { return o(c).log_nodes_every; }, 0, 1 << 30,
-                  "plant node positions in the log every N periods (0: never)"),
+                  "plant node positions in the log every N periods, with the rest shape and the last (the frames of "
+                  "msmpy replay; 0: never)"),
           boolean("stability_check", [o](CellConfig& c) -> bool& { return o(c).stability_check; },
                   "compute the plant's A and the margin of (3.72) every period (simulation)"),
           number("progress_every", [o](CellConfig& c) -> double& { return o(c).progress_every; }, 0, INFINITY, false, "s",

@@ -188,7 +188,8 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   }
   const Eigen::Matrix3Xd nodes = cell.world->plant().nodes();
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
-                 static_cast<int>(nodes.cols()), yaml);
+                 static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
+  if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);
   RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop);
   if (cell.identification) {
     const IdentificationResult& r = *cell.identification;

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "msm/core/check.hpp"
 
@@ -23,7 +26,63 @@ unsigned char safety_bits(const SafetyOutcome& o, bool overrun) {
                                     (o.halted ? kSafetyHalted : 0) | (o.resumed ? kSafetyResumed : 0) |
                                     (o.slowdown < 1 ? kSafetySlowed : 0) | (overrun ? kSafetyOverrun : 0));
 }
+/// The arms' link chains side by side (3 x A L); empty without arms.
+Eigen::Matrix3Xd arm_links(const std::vector<ArmStatus>& arms) {
+  Eigen::Index n = 0;
+  for (const ArmStatus& a : arms) n += a.chain.cols();
+  Eigen::Matrix3Xd out(3, n);
+  n = 0;
+  for (const ArmStatus& a : arms) {
+    out.middleCols(n, a.chain.cols()) = a.chain;
+    n += a.chain.cols();
+  }
+  return out;
+}
+
+/// A bit for each event (in the keys' order) whose count grew between `before` and `after`.
+unsigned char new_events(const std::map<std::string, int>& before, const std::map<std::string, int>& after) {
+  unsigned char bits = 0;
+  int k = 0;
+  for (const auto& [name, count] : after) {
+    const auto b = before.find(name);
+    if (k < 8 && count > (b == before.end() ? 0 : b->second)) bits |= static_cast<unsigned char>(1u << k);
+    ++k;
+  }
+  return bits;
+}
+
+/// The one place that stops the robot (every arm at once): now() where the loop ends a run
+/// early, and on every other way out (the end of the run, an exception) when it goes out of
+/// scope; never twice in a row. A stop that fails must not hide the loop's own error.
+struct RobotStop {
+  Robot& robot;
+  double time = 0;   ///< of the period being run
+  bool stopped = false;
+  void moved() { stopped = false; }
+  void now(double t) {
+    time = t;
+    if (stopped) return;
+    stopped = true;
+    try {
+      robot.stop(t);
+    } catch (...) {
+    }
+  }
+  ~RobotStop() { now(time); }
+};
 }  // namespace
+
+RobotLogLayout robot_log_layout(const Robot& robot) {
+  RobotLogLayout l;
+  const std::vector<ArmStatus> arms = robot.arm_status();
+  l.arms = static_cast<int>(arms.size());
+  l.chain_points = arms.empty() ? 0 : static_cast<int>(arms.front().chain.cols());
+  for (const ArmStatus& a : arms)
+    MSM_CHECK_ARG(a.chain.cols() == l.chain_points, "robot '", robot.name(), "': its arms' link chains differ in length (",
+                  a.chain.cols(), " and ", l.chain_points, " points)");
+  for (const auto& kv : robot.events()) l.events.push_back(kv.first);
+  return l;
+}
 
 void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
   MSM_CHECK_ARG(st.sensor && st.perception && st.twin && st.feature && st.controller && st.safety && st.robot,
@@ -85,6 +144,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   Eigen::VectorXd previous_s, predicted;
   double prediction_sum = 0;
   int prediction_count = 0;
+  RobotStop halt{*st.robot};
+  long nodes_logged_at = -1;  // the last period after which the plant's nodes were logged
+  if (logger && world && o.log_nodes_every > 0) logger->nodes(0.0, world->plant().nodes());  // the rest shape
   for (long h = 0; h < periods; ++h) {
     PeriodRecord r;
     r.period = static_cast<int>(h);
@@ -97,11 +159,10 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     } else {
       r.error = nan;
     }
+    halt.time = r.time;
+    r.tools = st.robot->tool_poses();
     if (stop && stop->load()) {
-      try {
-        st.robot->stop(r.time);
-      } catch (...) {
-      }
+      halt.now(r.time);
       s.end_reason = "interrupted";
       break;
     }
@@ -180,7 +241,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       in.feature_condition = r.feature_condition;
       const SafetyOptions& so = st.safety->options();
       in.arms = st.robot->arm_status();
-      if (so.workspace.cols() == 2) in.tool_points = st.robot->tool_poses();
+      in.tool_points = r.tools;
+      r.arm_links = arm_links(in.arms);
       if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st.robot->tool_forces();
       in.overrun = wall_clock() - t_start > T;
       const SafetyOutcome out = st.safety->filter(have_command ? &u : nullptr, in);
@@ -195,7 +257,10 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       s.overruns += in.overrun;
       if (fault.empty()) {
         try {
+          const std::map<std::string, int> events_before = st.robot->events();
+          halt.moved();
           st.robot->send(r.command, r.time);
+          r.robot_events = new_events(events_before, st.robot->events());
           const Eigen::VectorXd s_before = st.feature->value(st.twin->positions(st.feature->nodes()));
           if (st.identifier && r.measured) st.identifier->begin_period(st.twin->data(), r.command, p.points);
           st.twin->advance(r.command);
@@ -205,11 +270,11 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         } catch (const DivergenceError& e) {
           fault = std::string("fault: diverged: ") + e.what();
         } catch (const PlantFault& e) {
-          st.robot->stop(r.time);
+          halt.now(r.time);
           fault = std::string("fault: plant: ") + e.what();
         }
       } else {
-        st.robot->stop(r.time);  // nothing moves
+        halt.now(r.time);  // nothing moves
       }
       if (fault.empty() && !out.stop.empty()) fault = out.stop;
       if (world && fault.rfind("fault: diverged", 0) != 0 && fault.rfind("fault: plant", 0) != 0) {  // no metrics of a failed plant
@@ -218,10 +283,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         r.max_stretch = pm.max_stretch;
       }
     } catch (const std::exception& e) {
-      try {
-        st.robot->stop(r.time);
-      } catch (...) {
-      }
+      halt.now(r.time);
       s.end_reason = std::string("error: ") + e.what();
       break;  // this period is not finished: not recorded
     }
@@ -234,12 +296,13 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       try {
         logger->record(r);
         recorded = true;
-        if (world && o.log_nodes_every > 0 && h % o.log_nodes_every == 0) logger->nodes(r.time, world->plant().nodes());
-      } catch (const std::exception& e) {  // the log cannot keep up (disk full): stop, say why
-        try {
-          st.robot->stop(r.time);
-        } catch (...) {
+        // The plant after this period (the world has advanced): at the next period's time.
+        if (world && o.log_nodes_every > 0 && (h + 1) % o.log_nodes_every == 0) {
+          logger->nodes(world->time(), world->plant().nodes());
+          nodes_logged_at = h;
         }
+      } catch (const std::exception& e) {  // the log cannot keep up (disk full): stop, say why
+        halt.now(r.time);
         s.periods = static_cast<int>(h) + (recorded ? 1 : 0);  // the periods the log holds
         s.end_reason = std::string("error: ") + e.what();
         break;
@@ -277,6 +340,17 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         s.end_reason = "diverged: error " + std::to_string(r.error_measured) + " m > run.diverge_error";
         break;
       }
+    }
+  }
+  halt.now(halt.time);  // the run is over: nothing moves from here (converged, time limit, a stop)
+  // The last shape, unless just logged or the plant failed (its nodes are not a shape).
+  if (logger && world && o.log_nodes_every > 0 && nodes_logged_at != s.periods - 1 &&
+      s.end_reason.rfind("fault: diverged", 0) != 0 && s.end_reason.rfind("fault: plant", 0) != 0 &&
+      s.end_reason.rfind("error: ", 0) != 0) {
+    try {
+      logger->nodes(world->time(), world->plant().nodes());
+    } catch (const std::exception& e) {
+      s.end_reason = std::string("error: ") + e.what();
     }
   }
   if (prediction_count) s.mean_prediction_error_m = prediction_sum / prediction_count;

@@ -36,6 +36,7 @@ struct Hdf5RunLog::Impl {
   std::map<std::string, Series> series;
   hsize_t rows = 0, node_rows = 0;
   int M = 0, Q = 0, N = 0;
+  RobotLogLayout robot;
   bool finished = false;
 
   void create(const std::string& name, std::vector<hsize_t> row, hid_t type) {
@@ -86,7 +87,8 @@ struct Hdf5RunLog::Impl {
   /// Every per-period series back to `rows_kept` rows.
   void truncate(hsize_t rows_kept) {
     for (auto& kv : series)
-      if (kv.first != "nodes" && kv.first != "nodes_time" && kv.first != "summary") cut(kv.second, rows_kept);
+      if (kv.first != "nodes" && kv.first != "nodes_time" && kv.first != "summary" && kv.first != "surface")
+        cut(kv.second, rows_kept);
   }
   void close() {
     for (auto& kv : series) H5Dclose(kv.second.dset);
@@ -98,8 +100,11 @@ struct Hdf5RunLog::Impl {
 };
 
 Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features,
-                       int num_nodes, const std::string& config_yaml)
+                       int num_nodes, const std::string& config_yaml, const RobotLogLayout& robot)
     : impl_(std::make_unique<Impl>()) {
+  if (robot.events.size() > 8)  // checked before the file exists
+    throw std::invalid_argument("HDF5 log: a robot with " + std::to_string(robot.events.size()) +
+                                " kinds of events (at most 8, a bit each)");
   // No clean-up at exit: a file whose close failed (a full disk) would crash HDF5 1.10's
   // atexit handler; every log is closed explicitly, and what was flushed stays on disk.
   // Must precede any other HDF5 call in the process (later calls are no-ops).
@@ -141,9 +146,28 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("feature_error", {}, f64);
   d.create("hausdorff", {}, f64);
   d.create("feature_condition", {}, f64);
+  d.create("tools", {M, 3}, f64);
+  d.robot = robot;
+  if (robot.arms > 0 && robot.chain_points > 0)
+    d.create("arm_links", {static_cast<hsize_t>(robot.arms), static_cast<hsize_t>(robot.chain_points), 3}, f64);
+  if (!robot.events.empty()) {
+    d.create("robot_events", {}, u8);
+    std::string names;
+    for (const std::string& e : robot.events) names += (names.empty() ? "" : ",") + e;
+    const hid_t aspace = check(H5Screate(H5S_SCALAR), "attribute space");
+    const hid_t atype = check(H5Tcopy(H5T_C_S1), "attribute type");
+    H5Tset_size(atype, names.size());
+    const hid_t attr = check(H5Acreate2(d.series.at("robot_events").dset, "bits", atype, aspace, H5P_DEFAULT, H5P_DEFAULT),
+                             "attribute bits");
+    check_status(H5Awrite(attr, atype, names.data()), "writing attribute bits");
+    H5Aclose(attr);
+    H5Tclose(atype);
+    H5Sclose(aspace);
+  }
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
     d.create("nodes_time", {}, f64);
+    d.create("surface", {}, i32);
   }
   d.create("summary", {}, u8);  // JSON bytes, appended at the end
   {  // the config, as text (objects cannot be created once SWMR writing has started)
@@ -178,7 +202,9 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
   // Checked before anything is appended: a period is written whole or not at all.
   const Eigen::Matrix3Xd command = or_nan(r.command, d.M, "command"), measurement = or_nan(r.measurement, d.Q, "measurement"),
                          truth = or_nan(r.truth, d.Q, "truth"), target = or_nan(r.target, d.Q, "target"),
-                         reaction = or_nan(r.reaction, d.M, "reaction");
+                         reaction = or_nan(r.reaction, d.M, "reaction"), tools = or_nan(r.tools, d.M, "tools");
+  const int chain = d.robot.arms * d.robot.chain_points;
+  const Eigen::Matrix3Xd arm_links = chain > 0 ? or_nan(r.arm_links, chain, "arm_links") : Eigen::Matrix3Xd();
   try {
     const int rank = r.rank;
     d.append("command", at, command.data());
@@ -202,6 +228,9 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("feature_error", at, &r.feature_error);
     d.append("hausdorff", at, &r.hausdorff);
     d.append("feature_condition", at, &r.feature_condition);
+    d.append("tools", at, tools.data());
+    if (chain > 0) d.append("arm_links", at, arm_links.data());
+    if (!d.robot.events.empty()) d.append("robot_events", at, &r.robot_events);
     d.append("time", at, &r.time);  // last: a period is in the log when its time is
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
@@ -230,6 +259,17 @@ void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
     throw std::runtime_error(std::string(e.what()) + " while writing a node snapshot to '" + d.path + "'");
   }
   ++d.node_rows;
+}
+
+void Hdf5RunLog::surface(const std::vector<int>& nodes) {
+  Impl& d = *impl_;
+  if (d.file < 0 || d.N == 0 || nodes.empty()) return;
+  for (int n : nodes)
+    if (n < 0 || n >= d.N)
+      throw std::invalid_argument("log '" + d.path + "': surface node " + std::to_string(n) + " out of range (" +
+                                  std::to_string(d.N) + " nodes)");
+  d.append("surface", 0, nodes.data(), nodes.size());
+  check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
 }
 
 void Hdf5RunLog::finish(const RunSummary& s) {

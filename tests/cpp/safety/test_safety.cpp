@@ -304,6 +304,21 @@ TEST(Safety, AnExceptionAnywhereStopsTheToolsAndKeepsEveryFinishedPeriod) {
   EXPECT_EQ(robot->sent.back().norm(), 0.0);
 }
 
+TEST(Safety, TheRobotIsStoppedOnceWhenARunEndsByItself) {
+  // Velocity-controlled arms keep their last twist: a run that converges or reaches its time
+  // limit must leave them at rest.
+  CellConfig c = test::small_cell_config();
+  c.run.duration = 0.3;  // 10 periods, the time limit
+  Cell cell = build_cell(c);
+  auto robot = std::make_shared<RecordingRobot>(3);
+  cell.stages.robot = robot;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get());
+  EXPECT_EQ(s.end_reason, "time_limit");
+  ASSERT_EQ(robot->sent.size(), 11u);  // 10 periods, then one stop
+  EXPECT_GT(robot->sent[9].norm(), 0.0);
+  EXPECT_EQ(robot->sent.back().norm(), 0.0);
+}
+
 TEST(Safety, AnInterruptStopsTheToolsWithinOnePeriod) {
   CellConfig c = test::small_cell_config();
   Cell cell = build_cell(c);

@@ -64,13 +64,17 @@ void check_stages(const Stages& stages, const Eigen::Matrix3Xd& target);
 /// clock in a test).
 using WallClock = std::function<double()>;
 
+/// What the robot adds to the log (its arms' link chains, its events' names).
+RobotLogLayout robot_log_layout(const Robot& robot);
+
 /// Runs the loop until converged, diverged, stopped by the safety layer, interrupted
 /// (`stop` set), a fault, an error, or the time limit. `target`: 3 x Q target points (m);
 /// s* = feature.target(target). `world`: the simulated world (nullptr on a real cell),
 /// advanced after every send and read only for the log's evaluation fields (truth, true
 /// error, reaction, stretch, the plant's A). Every exception is caught: the tools get a
 /// zero twist, the logger keeps every finished period and the summary says why
-/// (end_reason "error: <message>").
+/// (end_reason "error: <message>"). On every way out (the end, a break, an exception) the
+/// robot is stopped (Robot::stop), every arm at once.
 RunSummary run_loop(Stages& stages, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& options,
                     SimWorld* world = nullptr, RunLogger* logger = nullptr, const std::string& scenario = "",
                     const std::atomic<bool>* stop = nullptr, WallClock wall_clock = {});

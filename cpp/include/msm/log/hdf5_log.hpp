@@ -4,14 +4,19 @@
 /// Layout of group /<run>: time (T), command (T, M, 3) m/s, measured (T) 0/1,
 /// measurement (T, Q, 3) m (NaN when lost), truth (T, Q, 3), target (T, Q, 3), error (T) m,
 /// error_measured (T), rank (T), sigma_min (T), stability_margin (T), reaction (T, M, 3) N,
-/// max_stretch (T), saturated (T), safety (T) SafetyBits, slowdown (T), twin_error (T) m, measured_motion (T), prediction_error (T); nodes (K, N, 3) m with nodes_time (K); config (YAML
-/// text); summary (JSON text, written at the end).
+/// max_stretch (T), saturated (T), safety (T) SafetyBits, slowdown (T), twin_error (T) m,
+/// measured_motion (T), prediction_error (T), feature_error (T), hausdorff (T),
+/// feature_condition (T), tools (T, M, 3) m; with arms arm_links (T, A, L, 3) m; with robot
+/// events robot_events (T) a bit each, its attribute `bits` naming them in order; nodes
+/// (K, N, 3) m with nodes_time (K) and surface (S), the indices of the nodes on the object's
+/// surface (for drawing it); config (YAML text); summary (JSON text, at the end).
 ///
 /// Crash safety: the file is written in SWMR mode (HDF5 >= 1.10), flushed after every
 /// period, so a run killed at any moment leaves a file that h5py opens with
 /// `h5py.File(path, "r", swmr=True)` and that holds every completed period.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "msm/log/run_log.hpp"
 
@@ -20,13 +25,15 @@ namespace msm {
 class Hdf5RunLog : public RunLogger {
  public:
   Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features, int num_nodes,
-             const std::string& config_yaml);
+             const std::string& config_yaml, const RobotLogLayout& robot = {});
   ~Hdf5RunLog() override;
   Hdf5RunLog(const Hdf5RunLog&) = delete;
   Hdf5RunLog& operator=(const Hdf5RunLog&) = delete;
 
   void record(const PeriodRecord& r) override;
   void nodes(double time, const Eigen::Matrix3Xd& positions) override;
+  /// The indices of the plant's surface nodes (once, before or between periods).
+  void surface(const std::vector<int>& nodes);
   void finish(const RunSummary& summary) override;
 
  private:

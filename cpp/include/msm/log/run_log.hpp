@@ -4,6 +4,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace msm {
 
@@ -38,6 +39,14 @@ struct PeriodRecord {
   double feature_error = std::numeric_limits<double>::quiet_NaN();
   double hausdorff = std::numeric_limits<double>::quiet_NaN();
   double feature_condition = std::numeric_limits<double>::quiet_NaN();  ///< Feature::condition, measured
+  /// Where the tools were at the period's start (Robot::tool_poses, 3 x M, m).
+  Eigen::Matrix3Xd tools;
+  /// Robots with arms: every arm's link chain at the period's start (ArmStatus::chain), the
+  /// arms side by side (3 x A L, m); empty without arms.
+  Eigen::Matrix3Xd arm_links;
+  /// The robot's events of this period, a bit each in the order of Robot::events()'s keys
+  /// (the arms: joint_limited 1, joint_speed_limited 2).
+  unsigned char robot_events = 0;
 };
 
 /// Bits of PeriodRecord::safety.
@@ -94,6 +103,13 @@ struct RunSummary {
   double online_stiffness = 0, online_damping = 0, online_spring_damping = 0;  ///< N/m, N s/m, N s/m
   double online_window_error_m = std::numeric_limits<double>::quiet_NaN();
   double online_window_error_start_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What a robot adds to the log: its arms (A arms of L chain points each) and the names of
+/// its events (Robot::events()'s keys, in order: PeriodRecord::robot_events's bits).
+struct RobotLogLayout {
+  int arms = 0, chain_points = 0;
+  std::vector<std::string> events;
 };
 
 /// Where the periods go (the HDF5 log, memory, Python).
