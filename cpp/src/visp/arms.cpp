@@ -1,4 +1,5 @@
 #include "msm/visp/arms.hpp"
+#include "msm/visp/driver.hpp"
 
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpThetaUVector.h>
@@ -60,19 +61,21 @@ Eigen::Matrix4d read_base(const std::string& path, const std::string& key) {
   return m;
 }
 
-/// A Viper model whose shoulder offsets (protected in ViSP) are read for the link chain.
+/// A Viper model whose link offsets (protected in ViSP) are read for the link chain.
 template <typename V>
-struct WithShoulder : V {
-  Eigen::Vector2d shoulder() const { return {this->a1, this->d1}; }  ///< radial offset, height, m
+struct WithLinks : V {
+  /// The shoulder's radial offset a1 and height d1, the upper arm's length a2, m.
+  Eigen::Vector3d links() const { return {this->a1, this->d1, this->a2}; }
 };
 
 }  // namespace
 
 struct ViperArms::Arm {
   std::unique_ptr<vpViper> model;
+  std::unique_ptr<ArmDriver> driver;  ///< the real arm (robots.type viper_hw); null: simulated
   Eigen::Matrix4d cMf, fMc;
   Eigen::VectorXd q, q0, qmin, qmax;
-  Eigen::Vector2d shoulder = Eigen::Vector2d::Zero();  ///< a1, d1 of the model
+  Eigen::Vector3d links = Eigen::Vector3d::Zero();  ///< a1, d1, a2 of the model
   std::string name;
 
   Eigen::Matrix4d tip_pose_f(const Eigen::VectorXd& joints) const { return to_eigen(model->get_fMc(to_visp(joints))); }
@@ -96,9 +99,9 @@ struct ViperArms::Arm {
 };
 
 ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp,
-                     double period, double max_joint_speed)
+                     double period, double max_joint_speed, const ArmDriverFactory& drivers)
     : tools_(std::move(tools)), period_(period), max_joint_speed_(max_joint_speed) {
-  MSM_CHECK_ARG(tools_ != nullptr, "robots.type viper: the simulated arms need the tools they move");
+  MSM_CHECK_ARG(drivers || tools_ != nullptr, "robots.type viper: the simulated arms need the tools they move");
   MSM_CHECK_ARG(!arms.empty() && static_cast<Eigen::Index>(arms.size()) == grasp.cols(), "robots.arms: one arm per "
                 "tool is needed (", grasp.cols(), " tools, ", arms.size(), " arms)");
   MSM_CHECK_ARG(period_ > 0 && max_joint_speed_ > 0, "robots.max_joint_speed must be > 0 rad/s, got ", max_joint_speed_);
@@ -107,14 +110,14 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
     const std::string key = "robots.arms[" + std::to_string(i) + "]";
     auto arm = std::make_unique<Arm>();
     if (a.model == "viper850") {
-      auto m = std::make_unique<WithShoulder<vpViper850>>();
-      arm->shoulder = m->shoulder();
+      auto m = std::make_unique<WithLinks<vpViper850>>();
+      arm->links = m->links();
       arm->model = std::move(m);
       arm->name = "Viper 850";
     } else {
       MSM_CHECK_ARG(a.model == "viper650", key, ".model: viper850 | viper650, got '", a.model, "'");
-      auto m = std::make_unique<WithShoulder<vpViper650>>();
-      arm->shoulder = m->shoulder();
+      auto m = std::make_unique<WithLinks<vpViper650>>();
+      arm->links = m->links();
       arm->model = std::move(m);
       arm->name = "Viper 650";
     }
@@ -139,7 +142,15 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
       arm->qmax[j] = hi[j];
     }
     const Eigen::Vector3d point = grasp.col(static_cast<Eigen::Index>(i));
-    if (a.joints.size()) {
+    if (drivers) {  // the arm is where it is: its tip must already be on the tool's point
+      arm->driver = drivers(a, key);
+      MSM_CHECK_ARG(arm->driver != nullptr, key, ": no driver opened for the ", arm->name);
+      arm->q0 = arm->driver->joints();
+      const double off = (arm->tip_c(arm->q0) - point).norm();
+      MSM_CHECK_ARG(off < 5e-3, key, ": the ", arm->name, "'s tip (its measured joints, base ",
+                    arm->cMf.topRightCorner<3, 1>().transpose(), ") is ", 1e3 * off, " mm from tool ", i, "'s point (",
+                    point.transpose(), "): grasp the object there first, or correct tools.points or the base");
+    } else if (a.joints.size()) {
       MSM_CHECK_ARG(a.joints.size() == 6, key, ".joints: 6 values are needed, got ", a.joints.size());
       for (int j = 0; j < 6; ++j)
         MSM_CHECK_ARG(a.joints[j] >= arm->qmin[j] && a.joints[j] <= arm->qmax[j], key, ".joints[", j, "] = ",
@@ -205,11 +216,27 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
     arm->q = arm->q0;
     arms_.push_back(std::move(arm));
   }
-  MSM_CHECK_ARG(tools_->num_tools() == num_tools(), "robots.arms: ", num_tools(), " arms for ", tools_->num_tools(),
-                " tools of the simulated world");
+  MSM_CHECK_ARG(!tools_ || tools_->num_tools() == num_tools(), "robots.arms: ", num_tools(), " arms for ",
+                tools_->num_tools(), " tools of the simulated world");
 }
 
-ViperArms::~ViperArms() = default;
+ViperArms::~ViperArms() { stop_drivers(); }
+
+void ViperArms::stop_drivers() {
+  for (auto& a : arms_)
+    if (a->driver) a->driver->stop();
+}
+
+void ViperArms::stop(double t) {
+  if (hardware()) {
+    stop_drivers();  // every arm, at once
+    if (tools_) tools_->stop(t);
+  } else {
+    Robot::stop(t);  // the simulated arms: a zero twist, integrated like any other
+  }
+}
+
+bool ViperArms::hardware() const { return !arms_.empty() && arms_.front()->driver != nullptr; }
 
 int ViperArms::num_tools() const { return static_cast<int>(arms_.size()); }
 
@@ -220,6 +247,7 @@ void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t)
   bool speed_limited = false, joint_limited = false;
   for (int i = 0; i < num_tools(); ++i) {
     Arm& a = *arms_[static_cast<size_t>(i)];
+    if (a.driver) a.q = a.driver->joints();  // the real arm: where it is now
     Eigen::Matrix<double, 6, 1> v = Eigen::Matrix<double, 6, 1>::Zero();  // the tip's twist in f, no rotation
     v.head<3>() = a.fMc.topLeftCorner<3, 3>() * twists.col(i);
     Eigen::VectorXd qdot = Eigen::VectorXd::Zero(6);
@@ -243,25 +271,33 @@ void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t)
     }
     reach = std::max(0.0, reach);
     joint_limited |= reach < 1;
+    if (a.driver) {  // the arm moves by itself until the next period
+      a.driver->joint_velocity(reach * qdot);
+      real.col(i) = a.cMf.topLeftCorner<3, 3>() * (a.jacobian_f(a.q).topRows<3>() * (reach * qdot));
+      continue;
+    }
     const Eigen::VectorXd q = (a.q + reach * period_ * qdot).cwiseMax(a.qmin).cwiseMin(a.qmax);
     real.col(i) = (a.tip_c(q) - a.tip_c(a.q)) / period_;
     a.q = q;
   }
   events_.speed_limited += speed_limited;
   events_.joint_limited += joint_limited;
-  tools_->send(real, t);
+  if (tools_) tools_->send(real, t);
 }
 
 Eigen::Matrix3Xd ViperArms::tool_poses() const {
   Eigen::Matrix3Xd p(3, num_tools());
-  for (int i = 0; i < num_tools(); ++i) p.col(i) = arms_[static_cast<size_t>(i)]->tip_c(arms_[static_cast<size_t>(i)]->q);
+  for (int i = 0; i < num_tools(); ++i) {
+    const Arm& a = *arms_[static_cast<size_t>(i)];
+    p.col(i) = a.tip_c(a.driver ? a.driver->joints() : a.q);
+  }
   return p;
 }
 
-Eigen::Matrix3Xd ViperArms::tool_forces() const { return tools_->tool_forces(); }
+Eigen::Matrix3Xd ViperArms::tool_forces() const { return tools_ ? tools_->tool_forces() : Eigen::Matrix3Xd(); }
 
 void ViperArms::reset() {
-  for (auto& a : arms_) a->q = a->q0;
+  for (auto& a : arms_) a->q = a->driver ? a->driver->joints() : a->q0;  // a real arm stays where it is
   events_ = ArmEvents{};
 }
 
@@ -306,18 +342,19 @@ std::vector<ArmStatus> ViperArms::arm_status() const {
     const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(a->jacobian_f(a->q));
     const Eigen::Matrix<double, 6, 1> sv = svd.singularValues();
     s.condition = sv[5] > 0 ? sv[0] / sv[5] : std::numeric_limits<double>::infinity();
-    // Base, shoulder (joint 2's axis), wrist, flange: the forearm as one segment from the
-    // shoulder to the wrist (the elbow is not in ViSP's public kinematics); the stick, thin
-    // and meeting the other at the object, is not a link.
+    // Base, shoulder (joint 2's axis), elbow (joint 3's), wrist, flange, by ViSP's Viper
+    // kinematics (fMw: the shoulder a1, d1 turned by q1, the upper arm a2 by q2 in its vertical
+    // plane); the stick, thin and meeting the other at the object, is not a link.
     vpHomogeneousMatrix fMw, fMe;
     a->model->get_fMw(to_visp(a->q), fMw);
     a->model->get_fMe(to_visp(a->q), fMe);
-    const double q1 = a->q[0];
-    const Eigen::Vector3d shoulder(a->shoulder[0] * std::cos(q1), a->shoulder[0] * std::sin(q1), a->shoulder[1]);
-    const Eigen::Vector3d f_points[] = {Eigen::Vector3d::Zero(), shoulder, to_eigen(fMw).col(3).head<3>(),
+    const double c1 = std::cos(a->q[0]), s1 = std::sin(a->q[0]), reach = a->links[0] + a->links[2] * std::cos(a->q[1]);
+    const Eigen::Vector3d shoulder(a->links[0] * c1, a->links[0] * s1, a->links[1]);
+    const Eigen::Vector3d elbow(reach * c1, reach * s1, a->links[1] - a->links[2] * std::sin(a->q[1]));
+    const Eigen::Vector3d f_points[] = {Eigen::Vector3d::Zero(), shoulder, elbow, to_eigen(fMw).col(3).head<3>(),
                                         to_eigen(fMe).col(3).head<3>()};
-    s.chain.resize(3, 4);
-    for (int k = 0; k < 4; ++k) s.chain.col(k) = (a->cMf * f_points[k].homogeneous()).head<3>();
+    s.chain.resize(3, 5);
+    for (int k = 0; k < 5; ++k) s.chain.col(k) = (a->cMf * f_points[k].homogeneous()).head<3>();
     out.push_back(std::move(s));
   }
   return out;

@@ -1,4 +1,5 @@
 #include "msm/visp/servo.hpp"
+#include "msm/visp/driver.hpp"
 
 #include <visp3/vs/vpServo.h>
 
@@ -81,6 +82,16 @@ void register_visp_stages() {
       },
       "simulated ViSP arms (Viper 850 / 650, robots.arms) holding the tools: camera-frame tip velocities through "
       "cMf and the arm Jacobian, joint speed and position limits");
+  robot_registry().add(
+      "viper_hw",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
+        MSM_CHECK_ARG(!c.arms.empty(), "robots.type viper_hw: robots.arms is needed (one arm per tool)");
+        // The real arms move the object themselves: no simulated tools behind them.
+        return std::make_shared<ViperArms>(nullptr, c.arms, c.tools, ctx.clock.period(), c.max_joint_speed,
+                                           [](const ArmConfig& a, const std::string& key) { return open_viper_driver(a, key); });
+      },
+      "the real Viper 850 / 650 through ViSP's vpRobotViper850 / 650, as viper (drivers in this build: " +
+          viper_drivers() + ")");
 }
 
 }  // namespace msm

@@ -17,6 +17,7 @@
 #include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"
 #include "msm/visp/calibration.hpp"
+#include "msm/visp/driver.hpp"
 #include "msm/visp/servo.hpp"
 
 namespace msm {
@@ -146,6 +147,83 @@ TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
       [] { parse_config("robots: {arms: [{model: ur5}, {}, {}]}"); }, {"robots.arms[0].model", "viper850"});
 }
 
+/// A driver standing for a real arm: joint velocities integrated over one control period when
+/// they are sent (the motion the arm makes until the next period), its stops counted.
+struct FakeDriver : ArmDriver {
+  Eigen::VectorXd q;
+  double period;
+  int commands = 0, stops = 0;
+  std::vector<int>* stop_order;  // every driver's index, in the order they were stopped
+  int index;
+  FakeDriver(Eigen::VectorXd q0, double T, std::vector<int>* order, int i) : q(std::move(q0)), period(T), stop_order(order), index(i) {}
+  Eigen::VectorXd joints() const override { return q; }
+  void joint_velocity(const Eigen::VectorXd& qdot) override {
+    q += period * qdot;
+    ++commands;
+  }
+  void stop() override {
+    ++stops;
+    stop_order->push_back(index);
+  }
+};
+
+TEST(ViperArms, BehindDriversTheArmsAreCommandedInJointVelocityAndStopTogether) {
+  register_visp_stages();
+  CellConfig c = arms_config();
+  Cell cell = build_cell(c);
+  const auto simulated = make_arms(c, cell);  // where the arms' tips are on the tool points
+  std::vector<FakeDriver*> fakes;
+  std::vector<int> stopped;
+  const ArmDriverFactory open = [&](const ArmConfig& a, const std::string& key) -> std::unique_ptr<ArmDriver> {
+    const int i = key == "robots.arms[0]" ? 0 : 1;
+    EXPECT_EQ(a.model, c.arms[static_cast<size_t>(i)].model);
+    auto d = std::make_unique<FakeDriver>(simulated->joints(i), cell.clock.period(), &stopped, i);
+    fakes.push_back(d.get());
+    return d;
+  };
+  {
+    auto arms = std::make_shared<ViperArms>(std::make_shared<KinematicTools>(cell.world), c.arms, c.tools,
+                                            cell.clock.period(), c.max_joint_speed, open);
+    ASSERT_TRUE(arms->hardware());
+    ASSERT_EQ(fakes.size(), 2u);
+    EXPECT_LT((arms->tool_poses() - c.tools).norm(), 1e-6);  // the tips, from the measured joints
+    cell.stages.robot = arms;
+    test::MemoryLog log;
+    const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
+    EXPECT_TRUE(s.converged) << s.end_reason;  // the object followed the arms' joint motion
+    EXPECT_EQ(fakes[0]->commands, s.periods);
+    EXPECT_EQ(fakes[1]->commands, s.periods);
+    EXPECT_GT((fakes[0]->q - simulated->joints(0)).norm(), 1e-3);  // the joints moved
+    // The tips the loop logged are the measured arms' (forward kinematics of the driver's joints).
+    EXPECT_LT((log.records.back().tools.col(0) - simulated->tip(0, fakes[0]->q)).norm(), 0.002);
+    // The end of the run stopped both arms, once, together (not a zero velocity sent).
+    EXPECT_EQ(stopped, (std::vector<int>{0, 1}));
+    // A tip away from its tool's point is refused before anything moves.
+    CellConfig off = c;
+    off.tools(2, 1) += 0.01;
+    expect_throw_with<std::invalid_argument>(
+        [&] { ViperArms(nullptr, off.arms, off.tools, cell.clock.period(), c.max_joint_speed, open); },
+        {"robots.arms[1]", "10", "mm from tool 1's point", "grasp the object there first"});
+    stopped.clear();
+    cell.stages.robot.reset();
+  }  // destruction: both arms stopped again, at once
+  EXPECT_EQ(stopped, (std::vector<int>{0, 1}));
+}
+
+TEST(ViperArms, TheRealArmsCompileAwayAndARunAskingForThemIsRefusedNamingTheDriver) {
+  register_visp_stages();
+  CellConfig c = arms_config();
+  c.robot = "viper_hw";
+  EXPECT_EQ(robot_registry().has("viper_hw"), true);
+  if (viper_drivers() == "none") {  // Debian's ViSP: no driver in the build
+    expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                             {"robots.arms[0]", "no driver for the viper850", "VISP_HAVE_VIPER850",
+                                              "drivers in this build: none", "robots.type viper simulates"});
+  } else {  // a ViSP with the Irisa drivers: they are named (nothing here talks to an arm)
+    EXPECT_THAT(viper_drivers(), ::testing::AnyOf(::testing::HasSubstr("viper850"), ::testing::HasSubstr("viper650")));
+  }
+}
+
 /// A controller that asks tool 0 to rise at 5 cm/s, whatever the feature (a fault injection:
 /// a command that drives its arm toward the end of its reach).
 struct RisingController : Controller {
@@ -173,8 +251,9 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   ASSERT_EQ(start.size(), 2u);
   EXPECT_GT(start[0].joint_margin, 0.1);
   EXPECT_LT(start[0].condition, 17);
-  ASSERT_EQ(start[0].chain.cols(), 4);
-  EXPECT_NEAR((start[0].chain.col(3) - c.tools.col(0)).norm(), c.arms[0].stick, 1e-6);  // the chain ends at the flange
+  ASSERT_EQ(start[0].chain.cols(), 5);  // base, shoulder, elbow, wrist, flange
+  EXPECT_NEAR((start[0].chain.col(4) - c.tools.col(0)).norm(), c.arms[0].stick, 1e-6);  // the chain ends at the flange
+  EXPECT_NEAR((start[0].chain.col(0) - c.arms[0].position).norm(), 0, 1e-12);           // ... and starts at the base
   EXPECT_GT(polyline_distance(start[0].chain, start[1].chain), 0.25);  // the sticks lean apart
   test::MemoryLog log;
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
@@ -186,6 +265,12 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   EXPECT_LT(log.records.back().slowdown, 0.2) << s.end_reason;
   EXPECT_LT(log.records.back().command.col(0).norm(), 0.01);
   const std::vector<ArmStatus> end = cell.stages.robot->arm_status();
+  // The links are rigid: the arm has moved (its wrist by centimetres), its segments' lengths
+  // have not (the elbow, computed beside ViSP's wrist, follows the same kinematics).
+  EXPECT_GT((end[0].chain.col(3) - start[0].chain.col(3)).norm(), 0.02);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NEAR((end[0].chain.col(k + 1) - end[0].chain.col(k)).norm(),
+                (start[0].chain.col(k + 1) - start[0].chain.col(k)).norm(), 1e-9) << "segment " << k;
   EXPECT_TRUE(end[0].joint_margin < 0.1 || end[0].condition > 17);  // inside a band
   EXPECT_TRUE(end[0].joint_margin > 0.02 && end[0].condition < 30);  // not past its hard limit
   // A hard limit crossed (here: set below the arm's present margin) stops the run.

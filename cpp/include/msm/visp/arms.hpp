@@ -15,6 +15,7 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/robots/robot.hpp"
+#include "msm/visp/driver.hpp"
 
 namespace msm {
 
@@ -31,9 +32,13 @@ class ViperArms : public Robot {
   /// `grasp`: the tools' points at rest (3 x M, control frame), where
   /// each tip must start; `period`: the control period, s. Refuses (naming robots.arms[i])
   /// an arm that cannot reach its point, first joints off it or outside the joint limits, a
-  /// base_file that is not a rigid transform.
+  /// base_file that is not a rigid transform. `drivers`: the real arms (robots.type viper_hw:
+  /// open_viper_driver, msm/visp/driver.hpp; a fake in the tests): the joint velocities go to
+  /// each arm's driver, its joints are read back every period, its tip must already be within
+  /// 5 mm of its point; `tools`, if given, receive the tips' velocities (J qdot).
   ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp, double period,
-            double max_joint_speed);
+            double max_joint_speed, const ArmDriverFactory& drivers = nullptr);
+  /// Stops every real arm (the one handler for all of them).
   ~ViperArms() override;
   std::string name() const override { return "viper"; }
   int num_tools() const override;
@@ -42,6 +47,10 @@ class ViperArms : public Robot {
   Eigen::Matrix3Xd tool_poses() const override;
   Eigen::Matrix3Xd tool_forces() const override;
   void reset() override;
+  /// The real arms: every driver stopped at once (velocity control off, brakes on); the
+  /// simulated ones receive a zero twist. The loop calls it on every way out of a run.
+  void stop(double t) override;
+  bool hardware() const;
 
   /// Arm i's joints (6, rad) and its tip's Jacobian in the control frame (linear rows,
   /// 3 x 6, m/rad) at joints q.
@@ -61,7 +70,7 @@ class ViperArms : public Robot {
                            unsigned seed, std::vector<Eigen::Matrix4d>& fMe, std::vector<Eigen::Matrix4d>& cMo) const;
   /// joint_speed_limited and joint_limited periods (the run's summary: robot_events).
   /// Per arm: its joints' margin to their limits, its tip Jacobian's condition number, its
-  /// link chain (base, shoulder, wrist, flange; not the stick) in the control frame.
+  /// link chain (base, shoulder, elbow, wrist, flange; not the stick) in the control frame.
   std::vector<ArmStatus> arm_status() const override;
   std::map<std::string, int> events() const override {
     return {{"joint_speed_limited", events_.speed_limited}, {"joint_limited", events_.joint_limited}};
@@ -70,6 +79,7 @@ class ViperArms : public Robot {
  private:
   struct Arm;
   std::shared_ptr<Robot> tools_;
+  void stop_drivers();
   std::vector<std::unique_ptr<Arm>> arms_;
   double period_, max_joint_speed_;
   ArmEvents events_;
