@@ -3,12 +3,16 @@
 
     msmpy study comparison [--out out/comparison] [--seeds 20] [--workers N | --scheduler ADDR]
     msmpy study far_tools [--out out/far_tools] [--seeds 5]
+    msmpy study arms [--out out/arms] [--seeds 3]
 
 ``comparison`` (issue #4): the proposed approach against the baselines in the thesis's
 comparison scenarios. ``far_tools``: the same controllers with the tools moved step by step
 from the default (near) placement to the Fig. 3.23 (far) one, at the thesis's 30 ms period
 and, for the PA, at 60 ms and with a 60 ms prediction at 30 ms (FAR_VARIANTS): where each
-controller stops converging.
+controller stops converging. ``arms`` (the robot-cell issue): the chapter-4 experiments in the
+simulated cell with the Viper arms against the kinematic tools (Table 4.1 with one arm and the
+block held, Figs. 4.13-4.14's pushes, Figs. 4.16-4.18 on the block and the hemisphere, Figs.
+4.23-4.24's feed-forward ablation), with the arms' joint-limit and joint-speed events.
 
 Writes ``OUT/results.parquet|csv`` (one row per run), ``OUT/<study>.csv`` and
 ``OUT/<study>.md`` (per cell and controller: success rate, median time to converge, median
@@ -51,7 +55,23 @@ CELLS = {
 }
 
 #: Seeds per cell and controller when not given.
-DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5}
+DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5, "arms": 3}
+
+#: arms: every cell with the Viper arms and with the kinematic tools.
+ROBOT_TYPES = ["viper", "kinematic"]
+#: Table 4.1 with an arm: the Viper 850 on the block's right (its x = 0 face is held, where the
+#: thesis's Viper 650 held it), its stick leaning 45 degrees.
+TABLE4_1_ARM = {"robots.arms": [{"model": "viper850", "position": [0.775, 0.0625, 0.0],
+                                 "rotation": [0.0, 0.0, 3.141592653589793], "stick": 0.2, "tilt": 45}],
+                "robots.max_joint_speed": 1.0}
+#: cell -> (example config, fixed overrides, controllers): the chapter-4 experiments with arms
+#: (their examples carry the arms; robots.type is swept over ROBOT_TYPES).
+ARMS_CELLS = {
+    **{f"table4_1_{c}_arm": (f"table4_1_{c}.yaml", TABLE4_1_ARM, ["pa"]) for c in ("S-N", "S-F", "L-N", "L-F")},
+    "fig4_14_hemisphere_pushed": ("fig4_14_hemisphere_1_feature_2_arms_pushed.yaml", {}, ["pa"]),
+    "fig4_16_block": ("fig4_16_block_2_arms.yaml", {}, ["pa", "pa_no_b"]),
+    "fig4_16_hemisphere": ("fig4_16_hemisphere_2_arms.yaml", {}, ["pa", "pa_no_b"]),
+}
 
 #: far_tools: tool placements between fig3_8_dense_plant_sparse_model.yaml's (0) and fig3_23_far_tools.yaml's (1).
 FAR_STEPS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -106,11 +126,15 @@ def far_cells(examples: Path = EXAMPLES) -> dict:
 
 
 def cells_of(study: str, examples: Path = EXAMPLES) -> dict:
+    """cell -> (example, overrides, controllers, labels, swept): `swept`, keys swept in every
+    cell beside the controller and the seed."""
     if study == "comparison":
-        return {c: (*v, {}) for c, v in CELLS.items()}
+        return {c: (*v, {}, {}) for c, v in CELLS.items()}
     if study == "far_tools":
-        return far_cells(examples)
-    raise ValueError(f"study: unknown study '{study}' (comparison | far_tools)")
+        return {c: (*v, {}) for c, v in far_cells(examples).items()}
+    if study == "arms":
+        return {c: (*v, {}, {"robots.type": ROBOT_TYPES}) for c, v in ARMS_CELLS.items()}
+    raise ValueError(f"study: unknown study '{study}' (comparison | far_tools | arms)")
 
 
 #: --quick: the same cells on a 300-node block for plant and model, short runs (tests).
@@ -123,9 +147,10 @@ def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPL
           study: str = "comparison", extra: Optional[dict] = None) -> list[dict]:
     """The runs of a study; `extra` overrides config keys in every run (msmpy study --set)."""
     out = []
-    for cell, (example, overrides, controllers, labels) in cells_of(study, examples).items():
+    for cell, (example, overrides, controllers, labels, swept) in cells_of(study, examples).items():
         spec = {"base": str(examples / example), "mode": "grid",
-                "parameters": {"controller.type": controllers, "seed": list(range(1, seeds + 1)), "jitter": [0.002]},
+                "parameters": {"controller.type": controllers, **swept, "seed": list(range(1, seeds + 1)),
+                               "jitter": [0.002]},
                 "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {}), **(extra or {})}}
         if quick and "perturbations" in cell:
             spec["overrides"]["run.duration"] = 6.0
@@ -166,7 +191,8 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
         settle.append(s)
         during.append(d)
     df = df.assign(settle_after_30s=settle, error_during_perturbations=during)
-    g = df.groupby(["cell", "controller.type"], sort=False)
+    keys = ["cell", "controller.type"] + [k for k in ("robots.type",) if k in df.columns]
+    g = df.groupby(keys, sort=False)
     perturbed = g["cell"].first() == "fig3_21_perturbations"
     table = pd.DataFrame({
         "runs": g.size(),
@@ -182,10 +208,19 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
         "median_error_5_30s_mm": 1e3 * g["error_during_perturbations"].median(),
         "failed_runs": g["error"].apply(lambda s: int((s != "").sum())),
     }).reset_index()
+    if "robots.type" in df.columns:  # the arms: how fast the tools went, how often a joint was limited
+        arms = pd.DataFrame({
+            "median_max_tool_speed_mps": g["max_tool_speed_mps"].median(),
+            "median_saturated_periods": g["saturated_periods"].median(),
+            "max_joint_limited_periods": g["joint_limited"].max(),
+            "max_joint_speed_limited_periods": g["joint_speed_limited"].max(),
+            "median_max_stretch": g["max_stretch_ratio"].median(),
+        }).reset_index()
+        table = table.merge(arms, on=keys)
     labels = [c for c in ("tool_distance_cm", "period_ms", "prediction_ms") if c in df.columns]
     if labels:
-        table = table.merge(df.groupby(["cell", "controller.type"], sort=False)[labels].first().reset_index(),
-                            on=["cell", "controller.type"])
+        table = table.merge(df.groupby(keys, sort=False)[labels].first().reset_index(), on=keys)
+    table = table.dropna(axis=1, how="all")  # columns of checks no cell of the study has
     table.to_csv(os.path.join(out_dir, f"{study}.csv"), index=False)
     with open(os.path.join(out_dir, f"{study}.md"), "w") as f:
         cols = list(table.columns)
@@ -227,7 +262,9 @@ def plot_cells(df, out_dir: str) -> list[str]:
     paths = []
     for cell, g in df.groupby("cell", sort=False):
         fig, ax = plt.subplots(figsize=(7, 4))
-        for k, (ctrl, h) in enumerate(g.groupby("controller.type", sort=False)):
+        by = ["controller.type"] + [c for c in ("robots.type",) if c in g.columns]
+        for k, (group, h) in enumerate(g.groupby(by, sort=False)):
+            ctrl = ", ".join(group) if isinstance(group, tuple) else group
             curves = []
             for _, r in h[h["error"] == ""].iterrows():
                 log = read_log(os.path.join(out_dir, cell, "runs", r["run_id"]))

@@ -44,6 +44,8 @@ SUMMARY_FIELDS = ["converged", "end_reason", "time_to_converge_s", "initial_erro
                   "periods", "lost_measurements", "saturated_periods", "held_periods", "halted_periods",
                   "max_twin_error_m", "final_twin_error_m", "mean_prediction_error_m", "wall_time_s",
                   "realtime_factor"]
+#: The robots' event counts (summary's robot_events, the arms' periods limited), one column each.
+ROBOT_EVENT_FIELDS = ["joint_limited", "joint_speed_limited"]
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -198,7 +200,7 @@ def run_task(task: dict) -> dict:
     row = {**task["values"], "run_id": task["run_id"], "error": ""}
     summary_path = os.path.join(out, "summary.json")
     if _stopping:  # the sweep is stopping: this run is left for the resume
-        row.update({k: None for k in SUMMARY_FIELDS})
+        row.update({k: None for k in SUMMARY_FIELDS + ROBOT_EVENT_FIELDS})
         row.update(converged=False, end_reason="interrupted", error="not started: the sweep was stopped")
         return row
     try:
@@ -213,9 +215,11 @@ def run_task(task: dict) -> dict:
             summary = json.loads(_core.run_experiment(_core.parse_config(task["config"], "sweep run"), out, True,
                                                       overwrite=True))
         row.update({k: summary.get(k) for k in SUMMARY_FIELDS})
+        events = summary.get("robot_events") or {}
+        row.update({k: events.get(k) for k in ROBOT_EVENT_FIELDS})
         _stopping = _stopping or summary.get("end_reason") == "interrupted"
     except Exception as e:  # recorded, the sweep goes on
-        row.update({k: None for k in SUMMARY_FIELDS})
+        row.update({k: None for k in SUMMARY_FIELDS + ROBOT_EVENT_FIELDS})
         row["converged"] = False
         row["error"] = f"{type(e).__name__}: {e}"
         os.makedirs(out, exist_ok=True)

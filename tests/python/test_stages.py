@@ -157,7 +157,8 @@ def test_python_sensor_and_robot_around_the_simulated_world():
     stages.sensor = PySensor(cell.world)
     s = json.loads(msmpy.run_loop(stages, cell.target, cell.clock, c.run, cell.world))
     assert s["converged"], s["end_reason"]
-    assert len(stages.robot.sent) == s["periods"]
+    assert len(stages.robot.sent) == s["periods"] + 1  # every period's command, then the stop at the end
+    assert not stages.robot.sent[-1].any() and stages.robot.sent[-2].any()
 
 
 def test_safety_filter_from_python():
@@ -252,6 +253,25 @@ def test_the_viper_arms_from_python(tmp_path):
     c.run.duration = 0.3
     s = msmpy.run(c, tmp_path / "arms", quiet=True)
     assert s["periods"] == 10 and s["end_reason"] == "time_limit"
+    # The log holds what a replay draws: the tools, each arm's link chain from its base, the
+    # arms' events per period, the rest shape, a snapshot every 5 periods and the last shape.
+    log = msmpy.read_log(tmp_path / "arms")
+    assert log["tools"].shape == (10, 2, 3) and log["arm_links"].shape == (10, 2, 5, 3)
+    assert np.allclose(log["tools"][0], c.tools, atol=1e-3)  # the tips start on the tool points
+    assert np.allclose(log["arm_links"][:, 0, 0], [-0.65, 0.0625, 0.0])  # arm 0's base, where the config puts it
+    assert np.allclose(log["arm_links"][:, 1, 0], [0.775, 0.0625, 0.0])
+    assert np.linalg.norm(log["arm_links"][0, :, 4] - log["tools"][0], axis=1).max() == pytest.approx(0.2, abs=1e-6)
+    assert log["robot_event_names"] == ["joint_limited", "joint_speed_limited"] and not log["robot_events"].any()
+    assert np.allclose(log["nodes_time"], [0.0, 0.15, 0.3])
+    assert np.isfinite(log["nodes"]).all()
+    n = log["nodes"].shape[1]
+    assert 0 < len(log["surface"]) < n and log["surface"].min() >= 0 and log["surface"].max() < n
+    from msmpy.replay import replay
+
+    paths = replay(str(tmp_path / "arms"), fmt="gif")
+    assert paths["frames"] == 3
+    for k in ("animation", "first", "last"):
+        assert Path(paths[k]).stat().st_size > 10_000
     arms = c.arms
     arms[1].position = [3.0, 0.0625, 0.0]
     c.arms = arms

@@ -129,6 +129,25 @@ def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
     assert (tmp_path / "far_tools.png").stat().st_size > 10_000
 
 
+def test_arms_study_quick_runs_every_cell_with_the_arms_and_the_kinematic_tools(tmp_path):
+    from msmpy import study
+
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    table = study.run_study("arms", str(tmp_path), seeds=1, workers=2, quick=True, quiet=True, examples=examples)
+    assert set(table["cell"]) == set(study.ARMS_CELLS)
+    assert (table["failed_runs"] == 0).all()
+    assert set(table["robots.type"]) == {"viper", "kinematic"}
+    viper = table[table["robots.type"] == "viper"].set_index(["cell", "controller.type"])
+    kinematic = table[table["robots.type"] == "kinematic"].set_index(["cell", "controller.type"])
+    assert (viper["max_joint_limited_periods"] >= 0).all()  # the arms report their events
+    assert kinematic["max_joint_limited_periods"].isna().all()  # the kinematic tools have none
+    # Near the features the arms change little: the same outcome, the same time to converge.
+    near = ("table4_1_S-N_arm", "pa")
+    assert viper.loc[near, "success_rate"] == kinematic.loc[near, "success_rate"] == 1
+    assert abs(viper.loc[near, "median_time_to_converge_s"] - kinematic.loc[near, "median_time_to_converge_s"]) < 0.1
+    assert "| cell | controller.type | robots.type |" in (tmp_path / "arms.md").read_text()
+
+
 def test_settle_time_and_error_during():
     from msmpy import study
 

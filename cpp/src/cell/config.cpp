@@ -680,7 +680,8 @@ const std::vector<Section>& schema() {
       arms.present = [](const CellConfig& c) { return !c.arms.empty(); };
       s.push_back({"robots", "what moves the tools", {
           registered("type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
-                     "the robots (registry): kinematic | viper (ViSP's Viper 850 / 650 arms, msm::visp)"),
+                     "the robots (registry): kinematic | viper (ViSP's Viper 850 / 650 arms, simulated, msm::visp) | "
+                     "viper_hw (the real arms, where ViSP has their drivers)"),
           arms,
           number("max_joint_speed", [](CellConfig& c) -> double& { return c.max_joint_speed; }, 0, INFINITY, true,
                  "rad/s", "type viper: every joint's speed limit (a faster command is scaled, its direction kept)")},
