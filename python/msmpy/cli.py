@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import runpy
 import sys
 
 import numpy as np
@@ -21,6 +23,10 @@ def _run(args: argparse.Namespace) -> int:
     from .experiment import run
     from .plots import plot_run, print_summary
 
+    for plugin in args.plugin:  # files that register stages (register_robot, register_controller)
+        if not os.path.isfile(plugin):
+            raise ValueError(f"--plugin: no file '{plugin}'")
+        runpy.run_path(plugin, run_name="msmpy_plugin")
     config = args.config
     if args.set:
         from .sweep import parse_assignments, make_config
@@ -129,6 +135,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)")
     p.add_argument("--overwrite", action="store_true",
                    help="replace the run in a non-empty OUT folder (its files are removed first)")
+    p.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
+                   help="a Python file run first, to register stages the config names (msmpy.register_robot, "
+                        "msmpy.register_controller); repeatable")
     p.set_defaults(func=_run)
     p = sub.add_parser("plot", help="write the figures of a run folder",
                        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.")

@@ -304,3 +304,28 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
     assert msmpy.run(c, tmp_path / "calibrated", quiet=True)["periods"] == 10
     r = subprocess.run([str(exe), str(tmp_path / "missing.txt"), "--out", str(base)], capture_output=True, text=True)
     assert r.returncode == 2 and "cannot open" in r.stderr
+
+
+def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
+    # examples/python/own_robot.py: a lagged velocity loop in front of the kinematic tools,
+    # registered as robots.type python_lagged and loaded by msmpy run --plugin.
+    import subprocess
+    import sys
+
+    cfg = tmp_path / "cell.yaml"
+    c = small_cell_config()
+    c.run.duration = 4.0
+    cfg.write_text(c.to_yaml())
+    plugin = ROOT / "examples/python/own_robot.py"
+    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(tmp_path / "run"), "--quiet",
+                        "--no-plot", "--plugin", str(plugin), "--set", "robots.type=python_lagged"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert s["converged"] and "type: python_lagged" in (tmp_path / "run" / "config.yaml").read_text()
+    # The lag is felt: the commands differ from what the same cell sends through kinematic tools.
+    direct = msmpy.run(c, tmp_path / "direct", quiet=True)
+    assert direct["converged"] and s["time_to_converge_s"] != direct["time_to_converge_s"]
+    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(tmp_path / "bad"), "--quiet",
+                        "--plugin", str(tmp_path / "missing.py")], capture_output=True, text=True)
+    assert r.returncode == 2 and "--plugin" in r.stderr and "missing.py" in r.stderr
