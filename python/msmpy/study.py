@@ -191,6 +191,16 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
         settle.append(s)
         during.append(d)
     df = df.assign(settle_after_30s=settle, error_during_perturbations=during)
+    if "robots.type" in df.columns:  # the arms: how often and how much the safety slowed the tools
+        slowed, least = [], []
+        for _, r in df.iterrows():
+            n = m = float("nan")
+            if not r["error"]:
+                v = read_log(os.path.join(out_dir, r["cell"], "runs", r["run_id"]))["slowdown"]
+                n, m = float((v < 1).sum()), float(v.min()) if len(v) else float("nan")
+            slowed.append(n)
+            least.append(m)
+        df = df.assign(slowed_periods=slowed, min_slowdown=least)
     keys = ["cell", "controller.type"] + [k for k in ("robots.type",) if k in df.columns]
     g = df.groupby(keys, sort=False)
     perturbed = g["cell"].first() == "fig3_21_perturbations"
@@ -215,6 +225,9 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
             "max_joint_limited_periods": g["joint_limited"].max(),
             "max_joint_speed_limited_periods": g["joint_speed_limited"].max(),
             "median_max_stretch": g["max_stretch_ratio"].median(),
+            # the safety's slow-down (arm-side: joint margins, condition numbers, clearance)
+            "max_slowed_periods": g["slowed_periods"].max(),
+            "min_slowdown": g["min_slowdown"].min(),
         }).reset_index()
         table = table.merge(arms, on=keys)
     labels = [c for c in ("tool_distance_cm", "period_ms", "prediction_ms") if c in df.columns]

@@ -141,6 +141,7 @@ def test_arms_study_quick_runs_every_cell_with_the_arms_and_the_kinematic_tools(
     kinematic = table[table["robots.type"] == "kinematic"].set_index(["cell", "controller.type"])
     assert (viper["max_joint_limited_periods"] >= 0).all()  # the arms report their events
     assert kinematic["max_joint_limited_periods"].isna().all()  # the kinematic tools have none
+    assert ((table["min_slowdown"] > 0) & (table["min_slowdown"] <= 1)).all()  # read from every run's log
     # Near the features the arms change little: the same outcome, the same time to converge.
     near = ("table4_1_S-N_arm", "pa")
     assert viper.loc[near, "success_rate"] == kinematic.loc[near, "success_rate"] == 1
