@@ -146,8 +146,16 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   int prediction_count = 0;
   RobotStop halt{*st.robot};
   long nodes_logged_at = -1;  // the last period after which the plant's nodes were logged
-  if (logger && world && o.log_nodes_every > 0) logger->nodes(0.0, world->plant().nodes());  // the rest shape
-  for (long h = 0; h < periods; ++h) {
+  long to_run = periods;
+  if (logger && world && o.log_nodes_every > 0) {
+    try {
+      logger->nodes(0.0, world->plant().nodes());  // the rest shape
+    } catch (const std::exception& e) {  // a log that cannot be written: nothing moves
+      s.end_reason = std::string("error: ") + e.what();
+      to_run = 0;
+    }
+  }
+  for (long h = 0; h < to_run; ++h) {
     PeriodRecord r;
     r.period = static_cast<int>(h);
     r.time = clock.time(h);
@@ -160,7 +168,6 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       r.error = nan;
     }
     halt.time = r.time;
-    r.tools = st.robot->tool_poses();
     if (stop && stop->load()) {
       halt.now(r.time);
       s.end_reason = "interrupted";
@@ -169,6 +176,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     std::string fault;
     try {
       const double t_start = wall_clock();
+      r.tools = st.robot->tool_poses();
       const Measurement meas = st.sensor->acquire(r.time);
       const PerceptionStatus status = st.perception->update(meas, *st.twin);
       const Percept& p = st.perception->percept();
