@@ -1,4 +1,4 @@
-"""The chapter-3 scenarios (examples/*.yaml) run end to end, and their outcome matches the
+"""The thesis's scenarios (examples/*.yaml: chapter 3, and chapter 4's with arms) run end to end, and their outcome matches the
 thesis's qualitatively (converges below a threshold, stays above one, ordering of stretch,
 settling after perturbations). Never an exact curve."""
 
@@ -96,6 +96,24 @@ def test_feedforward_gives_the_designed_exponential_decrease(results):
         fit[name] = np.sqrt(np.mean((np.log(e[keep] / e[0]) + 0.9 * t[keep]) ** 2))
     assert fit["fig3_24_with_b"] < 0.15
     assert fit["fig3_24_with_b"] < 0.5 * fit["fig3_24_without_b"]
+
+
+def test_two_arms_position_two_points_of_the_ball_within_2mm_figs_4_16_4_18(results):
+    # The thesis's "within 2 mm in less than 4 s", through the Viper 850 and 650 (robots.type viper).
+    s, log = results("fig4_16_hemisphere_2_arms")
+    assert s["converged"] and s["time_to_converge_s"] < 4, s["end_reason"]
+    assert s["robot_events"] == {"joint_limited": 0, "joint_speed_limited": 0}
+    assert log["arm_links"].shape[1:] == (2, 5, 3)  # both arms logged, base to flange
+
+
+def test_the_pushed_feature_is_driven_back_after_each_push_figs_4_13_4_14(results):
+    s, log = results("fig4_14_hemisphere_1_feature_2_arms_pushed")
+    t, e = log["time"], log["error"]
+    before = e[np.searchsorted(t, 2.0)]  # reached, then pushed at 2 s (small) and 3 s (large)
+    small, large = e[(t >= 2.0) & (t < 3.0)].max(), e[(t >= 3.0) & (t < 4.0)].max()
+    assert small > before and large > small  # the pushes move the feature, the larger one more...
+    assert e[np.searchsorted(t, 4.0)] < 0.2 * large  # ...and it is driven back after each
+    assert e[-1] < 1e-4 and s["robot_events"]["joint_limited"] == 0
 
 
 def test_every_example_config_loads_and_round_trips():
