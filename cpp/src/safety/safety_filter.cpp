@@ -198,14 +198,21 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
   const auto stop = [&](const std::string& why) {
     if (out.stop.empty()) out.stop = "safety: " + why;
   };
+  // A check with a known direction slows only a command that moves its tool along it (toward
+  // the limit); one without (zero) slows any command.
+  const auto toward = [&](size_t a, const Eigen::Vector3d& d) {
+    return d.isZero() || static_cast<Eigen::Index>(a) >= u.cols() || u.col(static_cast<Eigen::Index>(a)).dot(d) > 0;
+  };
   for (size_t a = 0; a < in.arms.size(); ++a) {
     const ArmStatus& arm = in.arms[a];
     const std::string name = "arm " + std::to_string(a);
-    slow = std::min(slow, clearance_factor(arm.joint_margin, o_.joint_margin_soft, o_.joint_margin_hard));
+    if (toward(a, arm.toward_joint_limit))
+      slow = std::min(slow, clearance_factor(arm.joint_margin, o_.joint_margin_soft, o_.joint_margin_hard));
     if (o_.joint_margin_hard > 0 && arm.joint_margin <= o_.joint_margin_hard)
       stop(name + "'s joint is " + std::to_string(arm.joint_margin) + " rad from its limit (safety.joint_margin_hard = " +
            std::to_string(o_.joint_margin_hard) + ")");
-    slow = std::min(slow, protection_factor(arm.condition, o_.condition_soft, o_.condition_hard));
+    if (toward(a, arm.toward_singularity))
+      slow = std::min(slow, protection_factor(arm.condition, o_.condition_soft, o_.condition_hard));
     if (o_.condition_hard > 0 && arm.condition >= o_.condition_hard)
       stop(name + " is near a singularity: its Jacobian's condition number is " + std::to_string(arm.condition) +
            " (safety.condition_hard = " + std::to_string(o_.condition_hard) + ")");

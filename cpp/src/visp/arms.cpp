@@ -61,6 +61,12 @@ Eigen::Matrix4d read_base(const std::string& path, const std::string& key) {
   return m;
 }
 
+/// sigma_max / sigma_min of a Jacobian (infinite when singular).
+double condition_number(const Eigen::Matrix<double, 6, 6>& J) {
+  const Eigen::Matrix<double, 6, 1> sv = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J).singularValues();
+  return sv[5] > 0 ? sv[0] / sv[5] : std::numeric_limits<double>::infinity();
+}
+
 /// A Viper model whose link offsets (protected in ViSP) are read for the link chain.
 template <typename V>
 struct WithLinks : V {
@@ -338,10 +344,29 @@ std::vector<ArmStatus> ViperArms::arm_status() const {
   std::vector<ArmStatus> out;
   for (const auto& a : arms_) {
     ArmStatus s;
-    s.joint_margin = std::min((a->q - a->qmin).minCoeff(), (a->qmax - a->q).minCoeff());
-    const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(a->jacobian_f(a->q));
-    const Eigen::Matrix<double, 6, 1> sv = svd.singularValues();
-    s.condition = sv[5] > 0 ? sv[0] / sv[5] : std::numeric_limits<double>::infinity();
+    const Eigen::Matrix<double, 6, 6> J = a->jacobian_f(a->q);
+    s.condition = condition_number(J);
+    // The directions toward the limits, for a tip velocity u (control frame): the joints move
+    // at qdot = J^+ [R_fc u; 0] (as send() commands them), so along the columns of
+    // G = J^+[:, :3] R_fc; the worst joint's margin shrinks along -/+ its row, the condition
+    // number grows along its gradient (finite differences over 0.1 mm of tip motion).
+    const Eigen::Matrix<double, 6, 3> G =
+        Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J, Eigen::ComputeFullU | Eigen::ComputeFullV)
+            .solve(Eigen::Matrix<double, 6, 3>((Eigen::Matrix<double, 6, 3>() << a->fMc.topLeftCorner<3, 3>(),
+                                                Eigen::Matrix3d::Zero()).finished()));
+    int worst = 0;
+    double margin = std::numeric_limits<double>::infinity(), side = 0;
+    for (int j = 0; j < 6; ++j) {
+      if (a->q[j] - a->qmin[j] < margin) margin = a->q[j] - a->qmin[j], worst = j, side = 1;   // grows with q_j
+      if (a->qmax[j] - a->q[j] < margin) margin = a->qmax[j] - a->q[j], worst = j, side = -1;  // shrinks with q_j
+    }
+    s.joint_margin = margin;
+    const Eigen::Vector3d shrink = -side * G.row(worst).transpose();
+    if (shrink.norm() > 0) s.toward_joint_limit = shrink.normalized();
+    const double h = 1e-4;
+    Eigen::Vector3d grow;
+    for (int k = 0; k < 3; ++k) grow[k] = (condition_number(a->jacobian_f(a->q + h * G.col(k))) - s.condition) / h;
+    if (grow.allFinite() && grow.norm() > 0) s.toward_singularity = grow.normalized();
     // Base, shoulder (joint 2's axis), elbow (joint 3's), wrist, flange, by ViSP's Viper
     // kinematics (fMw: the shoulder a1, d1 turned by q1, the upper arm a2 by q2 in its vertical
     // plane); the stick, thin and meeting the other at the object, is not a link.

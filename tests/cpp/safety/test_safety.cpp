@@ -215,6 +215,35 @@ TEST(Safety, TheArmSideChecksSlowThenStop) {
   EXPECT_EQ(parse_config("safety: {workspace: [[0, 0, 0], [1, 1, 1]]}").safety.workspace.cols(), 2);
 }
 
+TEST(Safety, AnArmIsSlowedOnlyWhenItsToolMovesTowardTheLimit) {
+  // With a known direction, a command along it is slowed; one away from it passes whole, so an
+  // arm brought to a standstill in the band can always back out (MoveIt Servo's rule).
+  SafetyFilter f({}, kClock, 2);
+  SafetyInput in = fresh(0);
+  in.arms.resize(2);
+  in.arms[1].joint_margin = 0.06;  // halfway into the band
+  in.arms[1].toward_joint_limit = Eigen::Vector3d::UnitX();
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, 2);
+  u(0, 1) = 0.01;  // tool 1 toward its arm's limit
+  EXPECT_NEAR(f.filter(&u, in).slowdown, 0.5, 1e-12);
+  u(0, 1) = -0.01;  // away from it
+  SafetyOutcome out = f.filter(&u, in);
+  EXPECT_EQ(out.slowdown, 1);
+  EXPECT_EQ(out.command, u);
+  u.col(1) = Eigen::Vector3d(0, 0.01, 0);  // across it: no component toward the limit
+  EXPECT_EQ(f.filter(&u, in).slowdown, 1);
+  u(0, 0) = 0.01;  // the other tool's motion is not its arm's
+  EXPECT_EQ(f.filter(&u, in).slowdown, 1);
+  in.arms[1].joint_margin = 1;
+  in.arms[0].condition = 23.5;
+  in.arms[0].toward_singularity = Eigen::Vector3d::UnitZ();
+  u.setZero();
+  u(2, 0) = 0.01;
+  EXPECT_NEAR(f.filter(&u, in).slowdown, 0.5, 1e-12);
+  u(2, 0) = -0.01;
+  EXPECT_EQ(f.filter(&u, in).slowdown, 1);
+}
+
 TEST(Safety, PolylineDistanceOfKnownSegments) {
   Eigen::Matrix3Xd a(3, 2), b(3, 2);
   a << 0, 1, 0, 0, 0, 0;  // along x

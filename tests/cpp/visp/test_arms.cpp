@@ -228,14 +228,15 @@ TEST(ViperArms, TheRealArmsCompileAwayAndARunAskingForThemIsRefusedNamingTheDriv
 /// a command that drives its arm toward the end of its reach).
 struct RisingController : Controller {
   int M;
-  explicit RisingController(int m) : M(m) {}
+  double speed = 0.05;  ///< m/s, up (negative: down)
+  explicit RisingController(int m, double v = 0.05) : M(m), speed(v) {}
   std::string name() const override { return "rising"; }
   int num_tools() const override { return M; }
   int dimension() const override { return 6; }
   Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
                           const ModelTwin&, double) override {
     Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
-    u(2, 0) = 0.05;
+    u(2, 0) = speed;
     return u;
   }
 };
@@ -273,6 +274,35 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
                 (start[0].chain.col(k + 1) - start[0].chain.col(k)).norm(), 1e-9) << "segment " << k;
   EXPECT_TRUE(end[0].joint_margin < 0.1 || end[0].condition > 17);  // inside a band
   EXPECT_TRUE(end[0].joint_margin > 0.02 && end[0].condition < 30);  // not past its hard limit
+  // The arm backs out of the band at once: a command away from the limit is not slowed.
+  cell.stages.controller = std::make_shared<RisingController>(2, -0.05);
+  RunOptions back = c.run;
+  back.duration = 0.3;
+  test::MemoryLog down;
+  run_loop(cell.stages, cell.target, cell.clock, back, cell.world.get(), &down);
+  ASSERT_FALSE(down.records.empty());
+  EXPECT_EQ(down.records.front().slowdown, 1);
+  EXPECT_NEAR(down.records.front().command.col(0).norm(), 0.05, 1e-12);
+  // The directions the arm reports are the right ones: a tip step along them shrinks the
+  // margin and grows the condition number, a step back undoes it.
+  const auto arms = std::dynamic_pointer_cast<ViperArms>(cell.stages.robot);
+  ASSERT_TRUE(arms);
+  const auto step = [&](const Eigen::Vector3d& v) {
+    Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, 2);
+    u.col(0) = v;
+    arms->send(u, 0);
+    return arms->arm_status()[0];
+  };
+  const ArmStatus here = arms->arm_status()[0];
+  ASSERT_FALSE(here.toward_joint_limit.isZero());
+  ASSERT_FALSE(here.toward_singularity.isZero());
+  const ArmStatus nearer = step(0.01 * here.toward_joint_limit);
+  EXPECT_LT(nearer.joint_margin, here.joint_margin);
+  const ArmStatus back_out = step(-0.02 * here.toward_joint_limit);
+  EXPECT_GT(back_out.joint_margin, here.joint_margin);
+  const ArmStatus at = step(0.01 * here.toward_joint_limit);  // where it was
+  const ArmStatus worse = step(0.01 * at.toward_singularity);
+  EXPECT_GT(worse.condition, at.condition);
   // A hard limit crossed (here: set below the arm's present margin) stops the run.
   SafetyOptions strict = c.safety;
   strict.joint_margin_soft = 10;
