@@ -223,8 +223,11 @@ def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
     path.write_text("base: base.yaml\nparameters: {seed: [1, 2, 3, 4]}\noverrides: {run.duration: 60, "
                     "run.converge_threshold: 1.0e-9}\n")
     out = tmp_path / f"out_{how}"
+    # SIGINT at its default in the sweep: a test runner started in the background by a
+    # non-interactive shell inherits it ignored, and Ctrl-C would then never reach Python.
     p = subprocess.Popen([sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(out), "--workers", "2"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     t0 = time.time()
     while not list(out.glob("runs/*/log.h5")) and time.time() - t0 < 60:
         time.sleep(0.2)
