@@ -345,14 +345,15 @@ std::vector<ArmStatus> ViperArms::arm_status() const {
   for (const auto& a : arms_) {
     ArmStatus s;
     const Eigen::Matrix<double, 6, 6> J = a->jacobian_f(a->q);
-    s.condition = condition_number(J);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix<double, 6, 1> sv = svd.singularValues();
+    s.condition = sv[5] > 0 ? sv[0] / sv[5] : std::numeric_limits<double>::infinity();
     // The directions toward the limits, for a tip velocity u (control frame): the joints move
     // at qdot = J^+ [R_fc u; 0] (as send() commands them), so along the columns of
     // G = J^+[:, :3] R_fc; the worst joint's margin shrinks along -/+ its row, the condition
     // number grows along its gradient (finite differences over 0.1 mm of tip motion).
     const Eigen::Matrix<double, 6, 3> G =
-        Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>>(J, Eigen::ComputeFullU | Eigen::ComputeFullV)
-            .solve(Eigen::Matrix<double, 6, 3>((Eigen::Matrix<double, 6, 3>() << a->fMc.topLeftCorner<3, 3>(),
+        svd.solve(Eigen::Matrix<double, 6, 3>((Eigen::Matrix<double, 6, 3>() << a->fMc.topLeftCorner<3, 3>(),
                                                 Eigen::Matrix3d::Zero()).finished()));
     int worst = 0;
     double margin = std::numeric_limits<double>::infinity(), side = 0;
