@@ -39,9 +39,9 @@ class PySensor : public Sensor, public py::trampoline_self_life_support {
   Measurement acquire(double t) override {
     py::gil_scoped_acquire gil;
     const py::object r = call_override<Sensor>(this, "Sensor", "acquire", t);
-    if (r.is_none()) return Measurement{t, false, {}};
+    if (r.is_none()) return Measurement{t, false, {}, {}};
     if (py::isinstance<Measurement>(r)) return r.cast<Measurement>();
-    return Measurement{t, true, points_result(r, -1, "Sensor", "acquire")};
+    return Measurement{t, true, points_result(r, -1, "Sensor", "acquire"), {}};
   }
 };
 
@@ -278,7 +278,7 @@ next measurement, which returns the new model (or None) for twin.set_model.)doc"
   py::class_<Measurement>(m, "Measurement", "One acquisition: stamp (s), valid, markers (K, 3) m.")
       .def(py::init([](double stamp, bool valid, const DoubleArray& markers) {
              return Measurement{stamp, valid, markers.size() ? to_columns<Eigen::Matrix3Xd>(markers, -1, "markers")
-                                                             : Eigen::Matrix3Xd()};
+                                                             : Eigen::Matrix3Xd(), {}};
            }), py::arg("stamp"), py::arg("valid") = true, py::arg("markers") = DoubleArray())
       .def_readwrite("stamp", &Measurement::stamp)
       .def_readwrite("valid", &Measurement::valid)

@@ -86,7 +86,7 @@ std::shared_ptr<ModelTwin> small_twin() {
 TEST(Perception, MarkersBecomeThePerceptOrSayWhyNot) {
   MarkerPerception p(2);
   auto twin = small_twin();
-  Measurement m{0.3, true, Eigen::Matrix3Xd::Random(3, 2)};
+  Measurement m{0.3, true, Eigen::Matrix3Xd::Random(3, 2), {}};
   EXPECT_EQ(p.update(m, *twin), PerceptionStatus::kOk);
   EXPECT_EQ(p.percept().points, m.markers);
   EXPECT_EQ(p.percept().stamp, 0.3);
@@ -270,7 +270,7 @@ TEST(Perception, TheMarkerCorrectionPullsTheTwinsMarkerNodesOnly) {
   k.gain = 4.0;
   k.max_force = 0.01;
   MarkerPerception p(2, {3, 7}, k);
-  Measurement m{0.0, true, twin->positions({3, 7})};
+  Measurement m{0.0, true, twin->positions({3, 7}), {}};
   m.markers(0, 0) += 1e-3;  // 1 mm off: 4 mN
   m.markers(1, 1) += 1e-2;  // 10 mm off: 40 mN, saturated at 10 mN
   ASSERT_EQ(p.update(m, *twin), PerceptionStatus::kOk);
@@ -308,7 +308,7 @@ TEST(Perception, TheProjectionPutsTheMarkerNodesOnTheMarkersAndTheirNeighboursFo
   MarkerCorrection k;
   k.projection = 1.0;
   MarkerPerception p(2, {a, b}, k);
-  Measurement m{0.0, true, twin->positions({a, b})};
+  Measurement m{0.0, true, twin->positions({a, b}), {}};
   const Eigen::Vector3d shift(2e-3, -1e-3, 1.5e-3);
   m.markers.col(0) += shift;
   m.markers.col(1) += shift;  // on a fixed node: not moved
@@ -342,7 +342,7 @@ TEST(Perception, TheProjectionPutsTheMarkerNodesOnTheMarkersAndTheirNeighboursFo
   k.projection = 0.5;
   k.max_shift = 1e-3;
   MarkerPerception half(2, {a, b}, k);
-  Measurement m2{0.0, true, twin2->positions({a, b})};
+  Measurement m2{0.0, true, twin2->positions({a, b}), {}};
   m2.markers.col(0) += Eigen::Vector3d(1.6e-3, 0, 0);  // half is 0.8 mm: not saturated
   ASSERT_EQ(half.update(m2, *twin2), PerceptionStatus::kOk);
   EXPECT_NEAR(twin2->data().x(0, a) - x0(0, a), 0.8e-3, 1e-15);

@@ -4,6 +4,7 @@
 /// control period after the robots received their command, as time passes on a real cell.
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "msm/core/clock.hpp"
@@ -34,6 +35,14 @@ class SimWorld {
   double time() const { return time_; }
   /// The plant back to rest, the tools to their rest points, time 0.
   void reset();
+  /// What a camera sees besides the tools: the plant's surface triangles (3 x F, indices of
+  /// Plant::nodes(), outward) and the table it lies on, if any.
+  void set_scene(Eigen::Matrix3Xi surface, std::optional<TablePlane> table) {
+    surface_ = std::move(surface);
+    table_ = table;
+  }
+  const Eigen::Matrix3Xi& surface() const { return surface_; }
+  const std::optional<TablePlane>& table() const { return table_; }
 
  private:
   void restart();  ///< the world's own state from the plant as it is
@@ -41,6 +50,8 @@ class SimWorld {
   ControlClock clock_;
   Eigen::Matrix3Xd rest_tools_, tools_, command_, markers_;
   double time_ = 0;
+  Eigen::Matrix3Xi surface_;
+  std::optional<TablePlane> table_;
 };
 
 /// The tools of the simulated world as a Robot: send() commands the world's tools, which

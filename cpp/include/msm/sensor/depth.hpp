@@ -1,0 +1,46 @@
+#pragma once
+/// @file Depth frames: what an RGB-D camera gives (its depth image, intrinsics and pose), and
+/// the organised point cloud of a frame. Eigen only: PCL reads these in msm/pcl.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace msm {
+
+/// A pinhole camera without distortion: ViSP's vpCameraParameters (px, py, u0, v0) and the
+/// image size, and where it is: cMw's inverse, the camera frame in the control frame.
+/// Pixel (u, v) (column, row) sees the ray ((u - u0) / px, (v - v0) / py, 1) of the camera
+/// frame (z forward, x right, y down).
+struct PinholeCamera {
+  int width = 640, height = 480;
+  double px = 600, py = 600;     ///< focal lengths, pixels
+  double u0 = 319.5, v0 = 239.5; ///< principal point, pixels
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< wMc: camera frame in the control frame
+  /// The camera's optical centre in the control frame, m.
+  Eigen::Vector3d centre() const { return pose.translation(); }
+};
+
+/// Checks a camera's intrinsics and pose (the message names `key`, e.g. "sensor.cameras[1]").
+void check_camera(const PinholeCamera& camera, const char* key);
+
+/// A camera looking straight down (-z of the control frame) from `height` m above `point`,
+/// its image x along +x.
+PinholeCamera camera_looking_down(const Eigen::Vector3d& point, double height);
+/// A camera at `eye` looking at `at`, its image y as close to -`up` as the view allows.
+PinholeCamera camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& at,
+                                const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
+
+/// Row-major depth image (height x width), m along the optical axis; 0 where invalid (as
+/// ViSP's RealSense grabber writes it).
+using DepthImage = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// One camera's frame.
+struct DepthFrame {
+  PinholeCamera camera;
+  DepthImage depth;
+};
+
+/// The organised point cloud of a frame in the control frame: 3 x (width height), pixel
+/// (u, v) at column v width + u; NaN where the depth is invalid (0, negative or not finite).
+Eigen::Matrix3Xf organised_points(const DepthFrame& frame);
+
+}  // namespace msm

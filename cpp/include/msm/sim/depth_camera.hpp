@@ -1,0 +1,60 @@
+#pragma once
+/// @file The simulated RGB-D camera (thesis 4.1): the plant's surface, the table and the
+/// tools rendered into depth images with a z-buffer, with the noise of a structured-light /
+/// stereo sensor. The only perception input of a cell closed on point clouds.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "msm/sensor/depth.hpp"
+#include "msm/sensor/sensor.hpp"
+#include "msm/sim/world.hpp"
+
+namespace msm {
+
+struct DepthCameraOptions {
+  /// The cameras (several allowed); empty: one looking down from 0.6 m above the object.
+  std::vector<PinholeCamera> cameras;
+  double noise = 0.003;        ///< c of the depth noise sigma = c z^2, 1/m (about 1 mm at 0.6 m)
+  double min_range = 0.1, max_range = 3.0;  ///< nearer or farther: invalid (0), m
+  double block_dropout = 0.0;  ///< probability per frame and block that a pixel block is lost
+  int block_size = 16;         ///< pixels, the side of a dropout block
+  /// Probability that a pixel at a silhouette edge (a neighbour more than 2 cm away in depth)
+  /// takes a depth between the two (a flying pixel); 0: none.
+  double flying_pixels = 0.0;
+  double tool_radius = 0.005;  ///< the tools (stick tips) drawn as spheres of this radius, m (0: not drawn)
+  std::uint64_t seed = 1;
+};
+
+/// Checks the options (messages name the sensor.* key).
+void check_depth_options(const DepthCameraOptions& o);
+
+/// The z-buffer: the depth (m) seen at each pixel of `camera` of the triangles (3 x F
+/// indices into `nodes`, 3 x N, control frame), the table plane z = table->height (if any)
+/// and spheres of `sphere_radius` at `spheres` (3 x K); 0 where nothing is within
+/// [min_range, max_range]. Noise-free.
+DepthImage render_depth(const PinholeCamera& camera, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
+                        const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double sphere_radius,
+                        double min_range, double max_range);
+
+/// The simulated depth cameras of a SimWorld: every acquisition renders the plant's nodes
+/// now (SimWorld::set_scene gives its surface and table) and the tools, then adds the depth
+/// noise, the block dropouts and the flying pixels. No marker reaches the measurement.
+class DepthCamera : public Sensor {
+ public:
+  DepthCamera(std::shared_ptr<const SimWorld> world, DepthCameraOptions options);
+  std::string name() const override { return "depth"; }
+  void reset() override { rng_.seed(options_.seed); }
+  Measurement acquire(double t) override;
+  const DepthCameraOptions& options() const { return options_; }
+
+ private:
+  std::shared_ptr<const SimWorld> world_;
+  DepthCameraOptions options_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace msm
