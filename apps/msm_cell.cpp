@@ -11,6 +11,9 @@
 #ifdef MSM_HAVE_VISP
 #include "msm/visp/servo.hpp"
 #endif
+#ifdef MSM_HAVE_PCL
+#include "msm/pcl/cloud_tracking.hpp"
+#endif
 
 namespace {
 int usage(FILE* f) {
@@ -50,6 +53,9 @@ int main(int argc, char** argv) {
   try {
 #ifdef MSM_HAVE_VISP
     msm::register_visp_stages();  // controller.type visp_servo
+#endif
+#ifdef MSM_HAVE_PCL
+    msm::register_pcl_stages();  // perception.type cloud
 #endif
     const msm::CellConfig cfg = msm::load_config(config);
     const msm::RunSummary s = msm::run_experiment(cfg, out, quiet, nullptr, nullptr, overwrite);

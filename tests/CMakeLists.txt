@@ -10,12 +10,15 @@ foreach(_dir ${_areas})
     if(_area STREQUAL "visp" AND NOT TARGET msm_visp)
       set(_srcs "")  # the ViSP stages' tests: only with ViSP
     endif()
+    if(_area STREQUAL "pcl" AND NOT TARGET msm_pcl)
+      set(_srcs "")  # the PCL stages' tests: only with PCL
+    endif()
     if(_srcs)
       add_executable(test_${_area} ${_srcs})
       target_include_directories(test_${_area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
       target_compile_definitions(test_${_area} PRIVATE MSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
       target_link_libraries(test_${_area} PRIVATE msm::core $<TARGET_NAME_IF_EXISTS:msm::cell>
-                            $<TARGET_NAME_IF_EXISTS:msm::visp> GTest::gmock
+                            $<TARGET_NAME_IF_EXISTS:msm::visp> $<TARGET_NAME_IF_EXISTS:msm::pcl> GTest::gmock
                             GTest::gtest_main)
       gtest_discover_tests(test_${_area} PROPERTIES LABELS cpp DISCOVERY_TIMEOUT 60)
     endif()

@@ -5,6 +5,9 @@
 #ifdef MSM_HAVE_VISP
 #include "msm/visp/servo.hpp"
 #endif
+#ifdef MSM_HAVE_PCL
+#include "msm/pcl/cloud_tracking.hpp"
+#endif
 
 namespace py = pybind11;
 
@@ -24,5 +27,8 @@ PYBIND11_MODULE(_core, m) {
   msm::py_bind::bind_cell(m);
 #ifdef MSM_HAVE_VISP
   msm::register_visp_stages();  // controller.type visp_servo in configs run from Python
+#endif
+#ifdef MSM_HAVE_PCL
+  msm::register_pcl_stages();  // perception.type cloud
 #endif
 }

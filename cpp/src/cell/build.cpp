@@ -180,18 +180,23 @@ void add_sensors(SensorRegistry& r) {
         return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
       },
       "simulated marker tracker: true positions + noise, dropouts, latency");
+  r.add(
+      "depth",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type depth: the simulated camera needs the simulated world");
+        DepthCameraOptions o = c.depth;
+        o.seed = c.sensor.seed;
+        return std::make_shared<DepthCamera>(ctx.world, o);
+      },
+      "simulated RGB-D cameras: the plant's surface, table and tools in depth images (noise c z^2, dropouts); no "
+      "markers (perception.type cloud)");
 }
 
 void add_perceptions(PerceptionRegistry& r) {
   r.add(
       "markers",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        // The correction is held over a period T: a free node (overdamped, velocity f / D_v)
-        // then moves K T / D_v times its gap per period, stable below 2.
-        const double bound = 2 * ctx.model->params().damping / ctx.clock.period();
-        MSM_CHECK_ARG(c.correction.gain < bound, "perception.gain = ", c.correction.gain,
-                      " N/m: a correction held over the ", ctx.clock.period(), " s period is unstable from 2 D_v / T = ",
-                      bound, " N/m (the twin's D_v = ", ctx.model->params().damping, " N s/m)");
+        check_held_correction_gain(c.correction.gain, ctx);
         return std::make_shared<MarkerPerception>(ctx.num_points, ctx.model_features, c.correction);
       },
       "marker q is feature point q; perception.gain > 0 pulls the twin onto the markers (4.7)");
@@ -244,6 +249,13 @@ std::shared_ptr<Feature> make_feature(const CellConfig& c, const StageContext& c
 }
 
 }  // namespace
+
+void check_held_correction_gain(double gain, const StageContext& ctx) {
+  const double bound = 2 * ctx.model->params().damping / ctx.clock.period();
+  MSM_CHECK_ARG(gain < bound, "perception.gain = ", gain, " N/m: a correction held over the ", ctx.clock.period(),
+                " s period is unstable from 2 D_v / T = ", bound, " N/m (the twin's D_v = ", ctx.model->params().damping,
+                " N s/m)");
+}
 
 std::vector<std::string> feature_parts(const std::string& type) {
   std::vector<std::string> parts;
@@ -442,6 +454,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     throw std::invalid_argument(std::string("model: ") + e.what());
   }
   cell.world = std::make_shared<SimWorld>(plant, clock, c.tools);
+  if (cell.plant_mesh.dim == 3) cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table);
   StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
                    static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
   // Under gravity the twin starts, like the plant, from its settled state.

@@ -605,21 +605,113 @@ const std::vector<Section>& schema() {
       // seed is changed (a sweep over seeds) must change the sensor's draw too.
       seed.present = [](const CellConfig& c) { return c.sensor.seed != c.seed; };
       t.keys.push_back(seed);
+      Key cams{"cameras", "list of {position, look_at | rotation, width, height, px, py, u0, v0}", "m, m | rad, px",
+               "", "type depth: the RGB-D cameras, each at `position` looking at `look_at` (or oriented by theta-u "
+               "`rotation` of wRc), its intrinsics as vpCameraParameters (default 640 x 480, px = py = 600, the "
+               "image centre); empty: one looking down from 0.6 m above the object", {}, {}, {}};
+      cams.read = [](const Reader& r, CellConfig& c) {
+        if (!r.has("cameras")) return;
+        const YAML::Node list = r.get("cameras");
+        if (!list.IsSequence() || list.size() == 0) r.fail("cameras", "a non-empty list of {position, look_at, ...}", list);
+        c.depth.cameras.clear();
+        for (size_t i = 0; i < list.size(); ++i) {
+          const std::string key = "cameras[" + std::to_string(i) + "]";
+          const Reader a(list[i], r.join(key), r.source());
+          a.only({"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"});
+          if (!a.has("position")) a.fail("position", "the camera's position [x, y, z] (m)", list[i]);
+          if (a.has("look_at") == a.has("rotation")) a.fail("look_at", "one of look_at and rotation", list[i]);
+          const Eigen::Vector3d eye = a.vec3("position", Eigen::Vector3d::Zero());
+          PinholeCamera cam;
+          if (a.has("look_at")) {
+            const Eigen::Vector3d at = a.vec3("look_at", Eigen::Vector3d::Zero());
+            if ((at - eye).norm() < 1e-6) a.fail("look_at", "a point away from the position", a.get("look_at"));
+            cam = camera_looking_at(eye, at);
+          } else {
+            const Eigen::Vector3d tu = a.vec3("rotation", Eigen::Vector3d::Zero());
+            cam.pose.linear() = tu.norm() > 0 ? Eigen::AngleAxisd(tu.norm(), tu.normalized()).toRotationMatrix()
+                                              : Eigen::Matrix3d::Identity();
+            cam.pose.translation() = eye;
+          }
+          cam.width = a.integer("width", cam.width, 1, 10000);
+          cam.height = a.integer("height", cam.height, 1, 10000);
+          cam.px = a.number("px", cam.px, 0, INFINITY, true);
+          cam.py = a.number("py", cam.py, 0, INFINITY, true);
+          cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
+          cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
+          c.depth.cameras.push_back(cam);
+        }
+      };
+      cams.emit = [](YAML::Emitter& e, const CellConfig& c) {
+        e << YAML::BeginSeq;
+        for (const PinholeCamera& cam : c.depth.cameras) {
+          const Eigen::AngleAxisd aa(cam.pose.linear());
+          e << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
+          emit_vec3(e, cam.pose.translation());
+          e << YAML::Key << "rotation" << YAML::Value;
+          emit_vec3(e, aa.angle() * aa.axis());
+          e << YAML::Key << "width" << YAML::Value << cam.width << YAML::Key << "height" << YAML::Value << cam.height
+            << YAML::Key << "px" << YAML::Value << cam.px << YAML::Key << "py" << YAML::Value << cam.py << YAML::Key
+            << "u0" << YAML::Value << cam.u0 << YAML::Key << "v0" << YAML::Value << cam.v0 << YAML::EndMap;
+        }
+        e << YAML::EndSeq;
+      };
+      cams.present = [](const CellConfig& c) { return !c.depth.cameras.empty(); };
+      t.keys.push_back(cams);
+      const auto d = [](CellConfig& c) -> DepthCameraOptions& { return c.depth; };
+      t.keys.push_back(number("depth_noise", [d](CellConfig& c) -> double& { return d(c).noise; }, 0, INFINITY, false,
+                              "1/m", "type depth: c of the depth noise sigma = c z^2 (0.003: 1 mm at 0.6 m)"));
+      t.keys.push_back(number("min_range", [d](CellConfig& c) -> double& { return d(c).min_range; }, 0, INFINITY, true,
+                              "m", "type depth: nearer is invalid (depth 0)"));
+      t.keys.push_back(number("max_range", [d](CellConfig& c) -> double& { return d(c).max_range; }, 0, INFINITY, true,
+                              "m", "type depth: farther is invalid (depth 0)"));
+      t.keys.push_back(number("block_dropout", [d](CellConfig& c) -> double& { return d(c).block_dropout; }, 0, 0.999,
+                              false, "", "type depth: probability per frame that a pixel block is lost (depth 0)"));
+      t.keys.push_back(integer("block_size", [d](CellConfig& c) -> int& { return d(c).block_size; }, 1, 10000,
+                               "type depth: side of a dropout block, pixels"));
+      t.keys.push_back(number("flying_pixels", [d](CellConfig& c) -> double& { return d(c).flying_pixels; }, 0, 1, false,
+                              "", "type depth: probability that a silhouette-edge pixel takes a depth between the two "
+                              "surfaces"));
+      t.keys.push_back(number("tool_radius", [d](CellConfig& c) -> double& { return d(c).tool_radius; }, 0, INFINITY,
+                              false, "m", "type depth: the tools drawn as spheres of this radius (0: not drawn)"));
       s.push_back(t);
     }
     s.push_back({"perception", "from measurements to what the features read, and twin corrections", {
         registered("type", [](CellConfig& c) -> std::string& { return c.perception; }, &perception_registry,
                    "the perception (registry)"),
         number("gain", [](CellConfig& c) -> double& { return c.correction.gain; }, 0, INFINITY, false, "N/m",
-               "markers: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured markers "
-               "(0: the twin runs open loop)"),
+               "markers, cloud: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured "
+               "markers, or its surface nodes to the cloud (0: the twin runs open loop)"),
         number("max_force", [](CellConfig& c) -> double& { return c.correction.max_force; }, 0, INFINITY, false, "N",
-               "markers: saturation of each constraint force (0: none)"),
+               "markers, cloud: saturation of each constraint force (0: none)"),
         number("projection", [](CellConfig& c) -> double& { return c.correction.projection; }, 0, 1, false, "",
                "markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the "
                "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers)"),
         number("max_shift", [](CellConfig& c) -> double& { return c.correction.max_shift; }, 0, INFINITY, false, "m",
-               "markers: saturation of each marker's shift per measurement (0: none)")}, {}});
+               "markers: saturation of each marker's shift per measurement (0: none)"),
+        number("integral", [](CellConfig& c) -> double& { return c.cloud.integral; }, 0, INFINITY, false, "N/m",
+               "cloud: K_I, each frame adds K_I times a seen node's gap to a force held from then on (0: none)"),
+        number("voxel", [](CellConfig& c) -> double& { return c.cloud.voxel; }, 0, INFINITY, false, "m",
+               "cloud: voxel grid leaf (0: no downsampling)"),
+        number("crop_margin", [](CellConfig& c) -> double& { return c.cloud.crop_margin; }, 0, INFINITY, false, "m",
+               "cloud: the object is what lies within this of the twin's bounding box"),
+        number("table_margin", [](CellConfig& c) -> double& { return c.cloud.table_margin; }, 0, INFINITY, false, "m",
+               "cloud: points this near the twin's table plane are the table's"),
+        number("tool_clearance", [](CellConfig& c) -> double& { return c.cloud.tool_clearance; }, 0, INFINITY, false,
+               "m", "cloud: points this near a tool are the tool's (removed; the tool point added as known)"),
+        number("max_correspondence", [](CellConfig& c) -> double& { return c.cloud.max_correspondence; }, 0, INFINITY,
+               true, "m", "cloud: farther cloud-twin pairs are not corresponded"),
+        boolean("icp", [](CellConfig& c) -> bool& { return c.cloud.icp; },
+                "cloud: align the twin's visible surface rigidly on the cloud (ICP) before the correspondences"),
+        integer("icp_iterations", [](CellConfig& c) -> int& { return c.cloud.icp_iterations; }, 1, 1000,
+                "cloud: ICP's iterations (not converged within them: the frame is refused)"),
+        integer("icp_points", [](CellConfig& c) -> int& { return c.cloud.icp_points; }, 3, 1 << 30,
+                "cloud: ICP aligns at most this many of the twin's visible nodes (evenly spread)"),
+        number("max_distance", [](CellConfig& c) -> double& { return c.cloud.max_distance; }, 0, INFINITY, true, "m",
+               "cloud: a mean cloud-to-twin distance (each point's counted at most twice this) above this refuses the frame"),
+        integer("min_points", [](CellConfig& c) -> int& { return c.cloud.min_points; }, 3, 1 << 30,
+                "cloud: fewer object points refuse the frame"),
+        number("line_tolerance", [](CellConfig& c) -> double& { return c.cloud.line_tolerance; }, 0, INFINITY, false,
+               "m", "cloud: object points spread less than this off a line are degenerate")}, {}});
     {
       Key arms{"arms", "list of {model, position, rotation, base_file, stick, tilt, joints}", "-, m, rad, -, m, deg, rad",
                "", "type viper: one arm per tool, its base cMf in the control frame (position and theta-u, or "

@@ -181,6 +181,13 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       const PerceptionStatus status = st.perception->update(meas, *st.twin);
       const Percept& p = st.perception->percept();
       r.measured = status == PerceptionStatus::kOk;
+      r.perception_status = static_cast<unsigned char>(status);
+      if (!r.measured) ++s.perception_statuses[status_name(status)];
+      r.cloud_points = p.cloud_points;
+      r.correspondences = p.correspondences;
+      r.icp_rms = p.icp_rms;
+      r.cloud_distance_mean = p.cloud_distance_mean;
+      r.cloud_distance_max = p.cloud_distance_max;
       Eigen::Matrix3Xd u;
       bool have_command = false;
       if (r.measured) {

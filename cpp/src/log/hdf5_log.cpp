@@ -1,5 +1,7 @@
 #include "msm/log/hdf5_log.hpp"
 
+#include "msm/perception/perception.hpp"
+
 #include <hdf5.h>
 
 #include <cerrno>
@@ -60,6 +62,18 @@ struct Hdf5RunLog::Impl {
   }
 
   /// Writes `rows` rows at row `at`, extending the dataset.
+  /// A string attribute on a series (its bits' or values' names).
+  void attribute(const std::string& series_name, const char* name, const std::string& text) {
+    const hid_t aspace = check(H5Screate(H5S_SCALAR), "attribute space");
+    const hid_t atype = check(H5Tcopy(H5T_C_S1), "attribute type");
+    H5Tset_size(atype, std::max<size_t>(1, text.size()));
+    const hid_t attr = check(H5Acreate2(series.at(series_name).dset, name, atype, aspace, H5P_DEFAULT, H5P_DEFAULT),
+                             std::string("attribute ") + name);
+    check_status(H5Awrite(attr, atype, text.empty() ? " " : text.data()), std::string("writing attribute ") + name);
+    H5Aclose(attr);
+    H5Tclose(atype);
+    H5Sclose(aspace);
+  }
   void append(const std::string& name, hsize_t at, const void* data, hsize_t rows = 1) {
     errno = 0;
     Series& s = series.at(name);
@@ -147,6 +161,18 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.create("hausdorff", {}, f64);
   d.create("feature_condition", {}, f64);
   d.create("tools", {M, 3}, f64);
+  d.create("perception_status", {}, u8);
+  {
+    std::string names;
+    for (int k = 0; k < kNumPerceptionStatus; ++k)
+      names += (k ? "," : "") + std::string(status_name(static_cast<PerceptionStatus>(k)));
+    d.attribute("perception_status", "names", names);
+  }
+  d.create("cloud_points", {}, i32);
+  d.create("correspondences", {}, i32);
+  d.create("icp_rms", {}, f64);
+  d.create("cloud_distance_mean", {}, f64);
+  d.create("cloud_distance_max", {}, f64);
   d.robot = robot;
   if (robot.arms > 0 && robot.chain_points > 0)
     d.create("arm_links", {static_cast<hsize_t>(robot.arms), static_cast<hsize_t>(robot.chain_points), 3}, f64);
@@ -154,15 +180,7 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
     d.create("robot_events", {}, u8);
     std::string names;
     for (const std::string& e : robot.events) names += (names.empty() ? "" : ",") + e;
-    const hid_t aspace = check(H5Screate(H5S_SCALAR), "attribute space");
-    const hid_t atype = check(H5Tcopy(H5T_C_S1), "attribute type");
-    H5Tset_size(atype, names.size());
-    const hid_t attr = check(H5Acreate2(d.series.at("robot_events").dset, "bits", atype, aspace, H5P_DEFAULT, H5P_DEFAULT),
-                             "attribute bits");
-    check_status(H5Awrite(attr, atype, names.data()), "writing attribute bits");
-    H5Aclose(attr);
-    H5Tclose(atype);
-    H5Sclose(aspace);
+    d.attribute("robot_events", "bits", names);
   }
   if (N > 0) {
     d.create("nodes", {N, 3}, f64);
@@ -231,6 +249,12 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("tools", at, tools.data());
     if (chain > 0) d.append("arm_links", at, arm_links.data());
     if (!d.robot.events.empty()) d.append("robot_events", at, &r.robot_events);
+    d.append("perception_status", at, &r.perception_status);
+    d.append("cloud_points", at, &r.cloud_points);
+    d.append("correspondences", at, &r.correspondences);
+    d.append("icp_rms", at, &r.icp_rms);
+    d.append("cloud_distance_mean", at, &r.cloud_distance_mean);
+    d.append("cloud_distance_max", at, &r.cloud_distance_max);
     d.append("time", at, &r.time);  // last: a period is in the log when its time is
     errno = 0;
     check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
@@ -317,6 +341,7 @@ std::string summary_json(const RunSummary& s) {
   j["max_rank"] = s.max_rank;
   j["tool_dof"] = s.tool_dof;
   if (!s.robot_events.empty()) j["robot_events"] = s.robot_events;
+  if (!s.perception_statuses.empty()) j["perception_statuses"] = s.perception_statuses;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (s.identified) {

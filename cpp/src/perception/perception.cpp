@@ -14,7 +14,12 @@ const char* status_name(PerceptionStatus s) {
   switch (s) {
     case PerceptionStatus::kOk: return "ok";
     case PerceptionStatus::kNoData: return "no data";
-    default: return "non-finite measurement";
+    case PerceptionStatus::kNonFinite: return "non-finite measurement";
+    case PerceptionStatus::kEmptyCloud: return "empty cloud";
+    case PerceptionStatus::kDegenerateCloud: return "degenerate cloud";
+    case PerceptionStatus::kObjectLost: return "object not in view";
+    case PerceptionStatus::kIcpFailed: return "ICP did not converge";
+    default: return "cloud far from the twin";
   }
 }
 
@@ -104,6 +109,8 @@ PerceptionStatus MarkerPerception::update(const Measurement& m, ModelTwin& twin)
   percept_.valid = false;
   percept_.twin_error = std::numeric_limits<double>::quiet_NaN();
   if (!m.valid) return PerceptionStatus::kNoData;
+  MSM_CHECK_ARG(m.markers.cols() > 0 || m.frames.empty(), "perception.type markers: the sensor gives depth frames, "
+                "no markers (use perception.type cloud)");
   MSM_CHECK_SIZE("perception: measurement.markers", m.markers.rows(), m.markers.cols(), 3, Q_);
   if (!m.markers.allFinite()) return PerceptionStatus::kNonFinite;
   percept_.points = m.markers;

@@ -16,6 +16,7 @@
 #include "msm/model/identification.hpp"
 #include "msm/model/model.hpp"
 #include "msm/sensor/marker_noise.hpp"
+#include "msm/sim/depth_camera.hpp"
 #include "msm/sim/fem_plant.hpp"
 #include "msm/sim/plant.hpp"
 #include "msm/sim/world.hpp"
@@ -121,7 +122,8 @@ struct CellConfig {
   int stacked_points = -1;
   std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())
   std::string perception = "markers";      ///< perception.type (registry: perception_registry())
-  MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers)
+  MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers and cloud)
+  CloudTrackingOptions cloud;              ///< perception.* of type cloud (gain, max_force: `correction`'s)
   std::string robot = "kinematic";         ///< robots.type (registry: robot_registry())
   std::vector<ArmConfig> arms;             ///< robots.arms: one per tool (robots.type viper)
   double max_joint_speed = 1.0;            ///< robots.max_joint_speed: every joint's, rad/s
@@ -133,6 +135,7 @@ struct CellConfig {
   EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
   SensorOptions sensor;
+  DepthCameraOptions depth;        ///< sensor.* of type depth (seed: sensor.seed)
   SafetyOptions safety;            ///< safety.* and tools.max_speed
   IdentifyConfig identify;
   RunOptions run;
@@ -174,6 +177,10 @@ struct StageContext {
   std::shared_ptr<SimWorld> world;         ///< the simulated world (sensors and robots of sim/)
   int num_tools = 0, num_points = 0;
 };
+
+/// A correction held over a control period T pulls a free node (overdamped, velocity f / D_v)
+/// K T / D_v times its gap per period: unstable from 2 D_v / T. Throws naming perception.gain.
+void check_held_correction_gain(double gain, const StageContext& ctx);
 
 /// The registries the cell builds its stages from, keyed by each section's `type`. A new
 /// implementation registers a factory (from C++ or Python) and touches nothing else; an

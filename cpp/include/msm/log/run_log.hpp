@@ -47,6 +47,13 @@ struct PeriodRecord {
   /// The robot's events of this period, a bit each in the order of Robot::events()'s keys
   /// (the arms: joint_limited 1, joint_speed_limited 2).
   unsigned char robot_events = 0;
+  /// The perception's outcome (PerceptionStatus, 0 ok) and, tracking point clouds, the
+  /// object's points, the correspondences, ICP's RMS and the cloud-to-twin distances (m).
+  unsigned char perception_status = 0;
+  int cloud_points = -1, correspondences = -1;
+  double icp_rms = std::numeric_limits<double>::quiet_NaN();
+  double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();
+  double cloud_distance_max = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Bits of PeriodRecord::safety.
@@ -89,6 +96,8 @@ struct RunSummary {
   /// PA stops at a local minimum of |s - s*|, thesis 5.1).
   int min_rank = -1, max_rank = -1, tool_dof = 0;
   std::map<std::string, int> robot_events;  ///< Robot::events() at the end of the run
+  /// Periods whose perception gave something else than ok, by status name (status_name).
+  std::map<std::string, int> perception_statuses;
   double wall_time_s = 0, realtime_factor = 0;
   /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
   bool identified = false;

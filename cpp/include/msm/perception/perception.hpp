@@ -19,6 +19,14 @@ struct Percept {
   /// Largest distance between an observed point and the twin's node for it, before this
   /// update's correction, m (NaN: not known): how far the twin has drifted from the object.
   double twin_error = std::numeric_limits<double>::quiet_NaN();
+  /// Point-cloud tracking (NaN / -1 otherwise): the object's points after segmentation, the
+  /// correspondences (cloud to model and model to cloud), the RMS distance of ICP's
+  /// correspondences after it (m), and the mean and max cloud-to-model distance before this
+  /// update's correction (m).
+  int cloud_points = -1, correspondences = -1;
+  double icp_rms = std::numeric_limits<double>::quiet_NaN();
+  double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();
+  double cloud_distance_max = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Outcome of one update.
@@ -26,7 +34,15 @@ enum class PerceptionStatus {
   kOk,         ///< a fresh, finite percept
   kNoData,     ///< the measurement was missing (not valid)
   kNonFinite,  ///< the measurement held a non-finite value (not used)
+  // Point clouds: each keeps the twin's last correction and holds the tools this period.
+  kEmptyCloud,       ///< no valid depth in any frame
+  kDegenerateCloud,  ///< too few points, or all on a line
+  kObjectLost,       ///< valid depth, but nothing of the object where the twin is (out of view)
+  kIcpFailed,        ///< the rigid alignment did not converge
+  kDriftTooLarge,    ///< the cloud is farther from the twin than perception.max_distance
 };
+/// Number of PerceptionStatus values (the log's status names, in order).
+constexpr int kNumPerceptionStatus = 8;
 const char* status_name(PerceptionStatus s);
 
 class Perception {
@@ -56,6 +72,29 @@ struct MarkerCorrection {
   /// damping as `gain` is: the state is set, not pulled over a period.
   double projection = 0.0;
   double max_shift = 0.0;  ///< saturation of each marker's shift per measurement, m (0: none)
+};
+
+/// Options of the point-cloud tracking (perception.type cloud, thesis 4.1.3; the stage is
+/// msm/pcl/cloud_tracking.hpp, built with PCL).
+struct CloudTrackingOptions {
+  double gain = 0.0;            ///< K of (4.7) on every corresponded surface node, N/m
+  double max_force = 0.0;       ///< saturation of |f_c| per node, N (0: none)
+  /// K_I: each frame adds K_I times a corresponded node's gap to a force held from then on
+  /// (an integral; reset when the node is not corresponded), N/m per frame (0: none).
+  double integral = 0.0;
+  double voxel = 0.003;         ///< voxel grid leaf, m (0: no downsampling)
+  double crop_margin = 0.02;    ///< the object is what lies within this of the twin's bounding box, m
+  double table_margin = 0.003;  ///< points this near the twin's table plane are the table's, m
+  double tool_clearance = 0.012;///< points this near a tool are the tool's (removed; the tool point added), m
+  double max_correspondence = 0.01;  ///< farther pairs are not corresponded, m
+  bool icp = true;              ///< align the twin's visible surface rigidly on the cloud first (ICP)
+  int icp_iterations = 20;
+  int icp_points = 200;         ///< ICP aligns at most this many of the visible nodes (evenly spread)
+  /// A mean cloud-to-twin distance (each point's counted at most 2 max_distance) above this
+  /// refuses the frame, m.
+  double max_distance = 0.02;
+  int min_points = 30;          ///< fewer object points: the frame is refused
+  double line_tolerance = 0.002;///< object points within this of a line (second principal spread) are degenerate, m
 };
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node

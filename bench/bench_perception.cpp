@@ -1,0 +1,79 @@
+// Perception (thesis 4.1): the simulated RGB-D camera rendering the thesis's dense block (7710
+// nodes) at 640 x 480, and one frame of point-cloud tracking of the sparse twin (1542 nodes)
+// on it, with the time of each part (segmentation, voxel grid, ICP, correspondences, forces)
+// as counters, ms. The camera's period is 33 ms.
+//   build/bench/bench_perception --benchmark_min_time=0.5   (or ./bench/run.sh)
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "msm/model/twin.hpp"
+#include "msm/pcl/cloud_tracking.hpp"
+#include "msm/sim/depth_camera.hpp"
+
+namespace {
+
+using namespace msm;
+
+const Eigen::Vector3d kSize(0.125, 0.125, 0.0625);
+
+/// The dense block, its top pushed down by up to 4 mm toward +x (a deformed object).
+struct Scene {
+  Mesh plant = make_block(kSize, 7710);
+  Eigen::Matrix3Xd nodes = plant.nodes;
+  PinholeCamera camera = camera_looking_at({0.0625, -0.35, 0.5}, {0.0625, 0.0625, 0.03});
+  Scene() {
+    for (Eigen::Index n = 0; n < nodes.cols(); ++n) nodes(2, n) -= 0.004 * (nodes(0, n) / kSize.x()) * (nodes(2, n) / kSize.z());
+  }
+  DepthImage render() const { return render_depth(camera, nodes, plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0); }
+};
+
+const Scene& scene() {
+  static const Scene s;
+  return s;
+}
+
+void BM_RenderDepth(benchmark::State& state) {
+  const Scene& s = scene();
+  for (auto _ : state) benchmark::DoNotOptimize(s.render());
+  state.counters["triangles"] = static_cast<double>(s.plant.triangles.cols());
+}
+BENCHMARK(BM_RenderDepth)->Unit(benchmark::kMillisecond);
+
+void BM_CloudTrackingFrame(benchmark::State& state) {
+  const Scene& s = scene();
+  Measurement m;
+  m.stamp = 0;
+  m.valid = true;
+  m.frames.push_back({s.camera, s.render()});
+  const Mesh mesh = make_block(kSize, 1542);
+  ModelParams p;
+  const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
+  p.dt = clock.model_dt();
+  auto model = std::make_shared<const Model>(mesh, p, std::vector<int>{nearest_node(mesh, {0.0625, 0.11, 0.0625})},
+                                             std::vector<int>{});
+  ModelTwin twin(model, clock);
+  CloudTrackingOptions o;
+  o.gain = 4;
+  o.icp = state.range(0) != 0;
+  CloudTracking tracking({nearest_node(mesh, {0.08, 0.0625, 0.0625})}, {}, o);
+  CloudTimings sum;
+  for (auto _ : state) {
+    if (tracking.update(m, twin) != PerceptionStatus::kOk) state.SkipWithError("the frame was refused");
+    const CloudTimings& t = tracking.timings();
+    sum.segment += t.segment, sum.downsample += t.downsample, sum.icp += t.icp;
+    sum.correspondences += t.correspondences, sum.forces += t.forces;
+  }
+  const double k = 1e3 / static_cast<double>(state.iterations());
+  state.counters["segment_ms"] = sum.segment * k;
+  state.counters["voxel_ms"] = sum.downsample * k;
+  state.counters["icp_ms"] = sum.icp * k;
+  state.counters["corresp_ms"] = sum.correspondences * k;
+  state.counters["forces_ms"] = sum.forces * k;
+  state.counters["points"] = tracking.percept().cloud_points;
+}
+BENCHMARK(BM_CloudTrackingFrame)->ArgName("icp")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,61 @@
+#pragma once
+/// @file Tracking and model correction on point clouds (thesis 4.1.3), with PCL. PCL's
+/// headers stay in cpp/src/pcl.
+#include <memory>
+#include <vector>
+
+#include "msm/perception/perception.hpp"
+
+namespace msm {
+
+/// Where the last update's time went (wall clock, s): the organised clouds and the
+/// segmentation, the voxel grid, ICP, the correspondences both ways, the forces.
+struct CloudTimings {
+  double segment = 0, downsample = 0, icp = 0, correspondences = 0, forces = 0;
+  double total() const { return segment + downsample + icp + correspondences + forces; }
+};
+
+/// Every depth frame: the organised clouds in the control frame, the object segmented (the
+/// twin's bounding box plus a margin, the twin's table plane and the tools removed; the
+/// tool points added as known points, 4.1.3.1), voxel downsampling, a rigid ICP of the
+/// twin's visible surface onto it, correspondences both ways by nearest neighbours (each
+/// cloud point to the nearest point of the visible surface triangles, spread on their nodes
+/// by barycentric weights; each visible node to its nearest cloud point), and the
+/// constraint forces (4.7) f_c = K (p_hat - x) on the corresponded free surface nodes, held
+/// until the next frame; with perception.integral K_I, plus K_I times the sum of the node's
+/// gaps over the frames it has been seen in (what K alone cannot pull against the twin's
+/// springs: K is bounded by 2 D_v / T). The features read the twin's nodes: percept().points are the
+/// twin's `feature_nodes` now plus `offsets` (3 x Q, m: from each node to its feature point
+/// on the rest shape, as a marker sits beside its node). A frame that cannot be used (PerceptionStatus) leaves the
+/// twin's last correction in place.
+class CloudTracking : public Perception {
+ public:
+  CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options);
+  ~CloudTracking() override;
+  std::string name() const override { return "cloud"; }
+  void reset() override;
+  PerceptionStatus update(const Measurement& measurement, ModelTwin& twin) override;
+  const Percept& percept() const override { return percept_; }
+  const CloudTrackingOptions& options() const { return options_; }
+  /// The object's points of the last frame after segmentation and downsampling (3 x P, m).
+  const Eigen::Matrix3Xd& object_points() const { return object_; }
+  /// The last update's timings (benchmarks; never judged in a test).
+  const CloudTimings& timings() const { return timings_; }
+
+ private:
+  std::vector<int> nodes_;
+  Eigen::Matrix3Xd offsets_;
+  CloudTrackingOptions options_;
+  Percept percept_;
+  Eigen::Matrix3Xd object_;
+  CloudTimings timings_;
+  Eigen::Matrix3Xd held_;  ///< the integral part of each node's force, N
+};
+
+/// Checks the options (messages name the perception.* key).
+void check_cloud_options(const CloudTrackingOptions& o);
+
+/// Registers perception.type cloud in the cell's registry (once; idempotent).
+void register_pcl_stages();
+
+}  // namespace msm

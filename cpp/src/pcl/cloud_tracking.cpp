@@ -1,0 +1,374 @@
+#include "msm/pcl/cloud_tracking.hpp"
+
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "msm/cell/config.hpp"
+#include "grid.hpp"
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+/// The point of triangle (a, b, c) nearest to p, with its barycentric weights (Ericson,
+/// Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c, Eigen::Vector3d& w) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return w = {1, 0, 0}, a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return w = {0, 1, 0}, b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return w = {1 - v, v, 0}, a + v * ab;
+  }
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return w = {0, 0, 1}, c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double v = d2 / (d2 - d6);
+    return w = {1 - v, 0, v}, a + v * ac;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return w = {0, 1 - v, v}, b + v * (c - b);
+  }
+  const double denom = 1 / (va + vb + vc), v = vb * denom, ww = vc * denom;
+  return w = {1 - v - ww, v, ww}, a + ab * v + ac * ww;
+}
+
+/// Seconds since the last call (the parts of an update).
+class Lap {
+ public:
+  double operator()() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+void check_cloud_options(const CloudTrackingOptions& o) {
+  const auto nonneg = [](double v, const char* key, const char* unit) {
+    MSM_CHECK_ARG(std::isfinite(v) && v >= 0, "perception.", key, " must be >= 0 ", unit, ", got ", v);
+  };
+  nonneg(o.gain, "gain", "N/m");
+  nonneg(o.max_force, "max_force", "N (0: no limit)");
+  nonneg(o.integral, "integral", "N/m");
+  nonneg(o.voxel, "voxel", "m (0: no downsampling)");
+  nonneg(o.crop_margin, "crop_margin", "m");
+  nonneg(o.table_margin, "table_margin", "m");
+  nonneg(o.tool_clearance, "tool_clearance", "m");
+  nonneg(o.line_tolerance, "line_tolerance", "m");
+  MSM_CHECK_ARG(std::isfinite(o.max_correspondence) && o.max_correspondence > 0,
+                "perception.max_correspondence must be > 0 m, got ", o.max_correspondence);
+  MSM_CHECK_ARG(std::isfinite(o.max_distance) && o.max_distance > 0, "perception.max_distance must be > 0 m, got ",
+                o.max_distance);
+  MSM_CHECK_ARG(o.icp_iterations >= 1, "perception.icp_iterations must be >= 1, got ", o.icp_iterations);
+  MSM_CHECK_ARG(o.icp_points >= 3, "perception.icp_points must be >= 3, got ", o.icp_points);
+  MSM_CHECK_ARG(o.min_points >= 3, "perception.min_points must be >= 3, got ", o.min_points);
+}
+
+CloudTracking::CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options)
+    : nodes_(std::move(feature_nodes)), offsets_(std::move(offsets)), options_(options) {
+  check_cloud_options(options_);
+  MSM_CHECK_ARG(!nodes_.empty(), "perception.type cloud: no feature node of the twin to read");
+  if (offsets_.size() == 0) offsets_ = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(nodes_.size()));
+  MSM_CHECK_SIZE("perception.type cloud: feature offsets", offsets_.rows(), offsets_.cols(), 3,
+                 static_cast<Eigen::Index>(nodes_.size()));
+  MSM_CHECK_ARG(offsets_.allFinite(), "perception.type cloud: a non-finite feature offset");
+}
+
+CloudTracking::~CloudTracking() = default;
+
+void CloudTracking::reset() {
+  percept_ = Percept{};
+  held_.resize(3, 0);
+  object_.resize(3, 0);
+}
+
+PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
+  const CloudTrackingOptions& o = options_;
+  percept_ = Percept{};
+  percept_.stamp = m.stamp;
+  timings_ = CloudTimings{};
+  Lap lap;
+  if (!m.valid) return PerceptionStatus::kNoData;
+  MSM_CHECK_ARG(!m.frames.empty() || m.markers.cols() == 0, "perception.type cloud: the sensor gives markers, no "
+                "depth frames (use sensor.type depth)");
+  const Model& model = twin.model();
+  const Mesh& mesh = model.mesh();
+  MSM_CHECK_ARG(mesh.dim == 3 && mesh.triangles.cols() > 0, "perception.type cloud: the twin has no surface triangles "
+                "(a volumetric model is needed)");
+  const Eigen::Matrix3Xd& x = twin.data().x;
+  const int N = model.num_nodes();
+
+  // Segmentation: inside the twin's box, off its table, off the tools.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (int n : mesh.surface_nodes) {
+    lo = lo.cwiseMin(x.col(n));
+    hi = hi.cwiseMax(x.col(n));
+  }
+  lo.array() -= o.crop_margin;
+  hi.array() += o.crop_margin;
+  if (model.params().table) lo.z() = std::max(lo.z(), model.params().table->height + o.table_margin);
+  const Eigen::Matrix3Xd tools = twin.positions(model.manipulated());
+  const double clear2 = o.tool_clearance * o.tool_clearance;
+  long valid = 0, non_finite = 0, pixels = 0;
+  Cloud::Ptr raw(new Cloud);
+  for (const DepthFrame& f : m.frames) {
+    const PinholeCamera& c = f.camera;
+    MSM_CHECK_ARG(f.depth.rows() == c.height && f.depth.cols() == c.width, "perception.type cloud: a depth image of ",
+                  f.depth.cols(), " x ", f.depth.rows(), " for a camera of ", c.width, " x ", c.height);
+    const Eigen::Matrix3d R = c.pose.linear();
+    const Eigen::Vector3d t = c.pose.translation();
+    pixels += f.depth.size();
+    const auto d = f.depth.array();
+    non_finite += (!d.isFinite()).count();
+    valid += (d.isFinite() && d > 0.0f).count();
+    // Only the pixels that can see the crop box: its corners' projections' bounds.
+    int u_lo = 0, u_hi = c.width - 1, v_lo = 0, v_hi = c.height - 1;
+    {
+      const Eigen::Isometry3d cMw = c.pose.inverse();
+      double ul = INFINITY, uh = -INFINITY, vl = INFINITY, vh = -INFINITY;
+      bool behind = false;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d q = cMw * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+        if (q.z() <= 1e-6) behind = true;
+        const double u = c.u0 + c.px * q.x() / q.z(), v = c.v0 + c.py * q.y() / q.z();
+        ul = std::min(ul, u), uh = std::max(uh, u), vl = std::min(vl, v), vh = std::max(vh, v);
+      }
+      if (!behind) {
+        u_lo = std::max(u_lo, static_cast<int>(std::floor(ul))), u_hi = std::min(u_hi, static_cast<int>(std::ceil(uh)));
+        v_lo = std::max(v_lo, static_cast<int>(std::floor(vl))), v_hi = std::min(v_hi, static_cast<int>(std::ceil(vh)));
+      }
+    }
+    for (int v = v_lo; v <= v_hi; ++v)
+      for (int u = u_lo; u <= u_hi; ++u) {
+        const float z = f.depth(v, u);
+        if (!(z > 0) || !std::isfinite(z)) continue;
+        const Eigen::Vector3d p = R * Eigen::Vector3d(z * (u - c.u0) / c.px, z * (v - c.v0) / c.py, z) + t;
+        if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+        bool on_tool = false;
+        for (Eigen::Index l = 0; l < tools.cols() && !on_tool; ++l) on_tool = (p - tools.col(l)).squaredNorm() < clear2;
+        if (!on_tool) raw->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+      }
+  }
+  if (valid == 0) return pixels > 0 && non_finite == pixels ? PerceptionStatus::kNonFinite : PerceptionStatus::kEmptyCloud;
+  if (valid < o.min_points) return PerceptionStatus::kDegenerateCloud;
+  timings_.segment = lap();
+  Cloud::Ptr cloud(new Cloud);
+  if (o.voxel > 0 && !raw->empty()) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(raw);
+    const float leaf = static_cast<float>(o.voxel);
+    grid.setLeafSize(leaf, leaf, leaf);
+    grid.filter(*cloud);
+  } else {
+    cloud = raw;
+  }
+  const int P = static_cast<int>(cloud->size());
+  timings_.downsample = lap();
+  percept_.cloud_points = P;
+  if (P < o.min_points) return PerceptionStatus::kObjectLost;
+  object_.resize(3, P);
+  for (int i = 0; i < P; ++i) object_.col(i) = cloud->points[i].getVector3fMap().cast<double>();
+  {  // all on a line: no surface to correct with
+    const Eigen::Vector3d mean = object_.rowwise().mean();
+    const Eigen::Matrix3Xd d = object_.colwise() - mean;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose() / P);
+    if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) < o.line_tolerance) return PerceptionStatus::kDegenerateCloud;
+  }
+  // The tool points are known points of the object's surface (4.1.3.1).
+  for (Eigen::Index l = 0; l < tools.cols(); ++l)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(tools(0, l)), static_cast<float>(tools(1, l)), static_cast<float>(tools(2, l))));
+
+  // The twin's visible surface: triangles facing a camera.
+  std::vector<int> tris;
+  std::vector<unsigned char> node_visible(static_cast<size_t>(N), 0);
+  for (Eigen::Index f = 0; f < mesh.triangles.cols(); ++f) {
+    const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
+    const Eigen::Vector3d nrm = (b - a).cross(c - a), ctr = (a + b + c) / 3;
+    bool seen = false;
+    for (const DepthFrame& fr : m.frames) seen = seen || nrm.dot(fr.camera.centre() - ctr) > 0;
+    if (!seen) continue;
+    tris.push_back(static_cast<int>(f));
+    for (int k = 0; k < 3; ++k) node_visible[mesh.triangles(k, f)] = 1;
+  }
+  std::vector<int> vis;
+  for (int n = 0; n < N; ++n)
+    if (node_visible[n]) vis.push_back(n);
+  MSM_CHECK_ARG(!vis.empty(), "perception.type cloud: no surface triangle of the twin faces a camera");
+  Eigen::Matrix3Xd xv(3, static_cast<Eigen::Index>(vis.size()));
+  for (size_t i = 0; i < vis.size(); ++i) xv.col(static_cast<Eigen::Index>(i)) = x.col(vis[i]);
+
+  // Rigid alignment of the visible surface on the cloud: the correspondences are sought with
+  // the aligned twin (y = T x), the gaps measured to the twin as it is.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3Xd c(3, static_cast<Eigen::Index>(cloud->size()));  // the cloud, with the tool points
+  for (Eigen::Index i = 0; i < c.cols(); ++i) c.col(i) = cloud->points[static_cast<size_t>(i)].getVector3fMap().cast<double>();
+  const double R = o.max_correspondence, reach = std::max(R, 2 * o.max_distance);
+  detail::Grid cloud_grid(c, c, R);
+  if (o.icp) {
+    // Point-to-point ICP of at most icp_points visible nodes (evenly spread), each paired
+    // with its nearest cloud point within 2 max_correspondence, the transform of each
+    // iteration by Eigen's umeyama; converged when an iteration moves by under 10 um / 10 urad.
+    // (PCL's IterativeClosestPoint took 12 ms of the 15 ms frame budget in its kd-tree
+    // searches: bench/bench_perception.cpp.)
+    const Eigen::Index stride = std::max<Eigen::Index>(1, (xv.cols() + o.icp_points - 1) / o.icp_points);
+    Eigen::Matrix3Xd src(3, (xv.cols() + stride - 1) / stride);
+    for (Eigen::Index i = 0; i < src.cols(); ++i) src.col(i) = xv.col(i * stride);
+    bool converged = false;
+    double sq = 0;
+    for (int it = 0; it < o.icp_iterations && !converged; ++it) {
+      Eigen::Matrix3Xd from(3, src.cols()), to(3, src.cols());
+      Eigen::Index k = 0;
+      sq = 0;
+      for (Eigen::Index i = 0; i < src.cols(); ++i) {
+        const Eigen::Vector3d q = T * src.col(i);
+        double best;
+        const int j = cloud_grid.nearest(q, 2 * R, [&](int j) { return (c.col(j) - q).norm(); }, best);
+        if (j < 0) continue;
+        from.col(k) = q;
+        to.col(k++) = c.col(j);
+        sq += best * best;
+      }
+      if (k < 3) break;  // nothing to align on
+      sq /= static_cast<double>(k);
+      const Eigen::Matrix4d D = Eigen::umeyama(from.leftCols(k), to.leftCols(k), false);
+      T = Eigen::Isometry3d(D) * T;
+      converged = D.topRightCorner<3, 1>().norm() < 1e-5 &&
+                  Eigen::AngleAxisd(Eigen::Matrix3d(D.topLeftCorner<3, 3>())).angle() < 1e-5;
+    }
+    if (!converged) return PerceptionStatus::kIcpFailed;
+    percept_.icp_rms = std::sqrt(sq);
+  }
+  Eigen::Matrix3Xd y = x;
+  for (int n : vis) y.col(n) = T * x.col(n);
+  timings_.icp = lap();
+
+  Eigen::Matrix3Xd gap_sum = Eigen::Matrix3Xd::Zero(3, N);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(N);
+  int pairs = 0;
+  double dist_sum = 0, dist_max = 0;
+  {  // cloud -> model: each object point to the nearest point of the visible surface
+    const int F = static_cast<int>(tris.size());
+    Eigen::Matrix3Xd lo(3, F), hi(3, F);
+    for (int j = 0; j < F; ++j) {
+      const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+      lo.col(j) = y.col(t(0)).cwiseMin(y.col(t(1))).cwiseMin(y.col(t(2)));
+      hi.col(j) = y.col(t(0)).cwiseMax(y.col(t(1))).cwiseMax(y.col(t(2)));
+    }
+    detail::Grid grid(lo, hi, R);
+    Eigen::Vector3d w, best_w;
+    for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
+      const Eigen::Vector3d p = c.col(i);
+      double best;
+      const int j = grid.nearest(p, reach, [&](int j) {
+        const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+        const double d = (p - closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
+        return d;
+      }, best);
+      if (i < P) {  // the object's own points (not the added tool points) in the distance metrics
+        const double d = j < 0 ? reach : best;
+        dist_sum += d;
+        dist_max = std::max(dist_max, d);
+      }
+      if (j < 0 || best > R) continue;
+      const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+      closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), best_w);
+      Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
+      for (int k = 0; k < 3; ++k) at += best_w(k) * x.col(t(k));
+      for (int k = 0; k < 3; ++k) {
+        gap_sum.col(t(k)) += best_w(k) * (p - at);
+        weight(t(k)) += best_w(k);
+      }
+      ++pairs;
+    }
+  }
+  percept_.cloud_distance_mean = dist_sum / P;
+  percept_.cloud_distance_max = dist_max;
+  {  // model -> cloud: each visible node to its nearest cloud point
+    for (int n : vis) {
+      double best;
+      const int i = cloud_grid.nearest(y.col(n), R, [&](int i) { return (c.col(i) - y.col(n)).norm(); }, best);
+      if (i < 0) continue;
+      gap_sum.col(n) += c.col(i) - x.col(n);
+      weight(n) += 1;
+      ++pairs;
+    }
+  }
+  percept_.correspondences = pairs;
+  percept_.twin_error = dist_max;
+  timings_.correspondences = lap();
+  if (percept_.cloud_distance_mean > o.max_distance) return PerceptionStatus::kDriftTooLarge;
+  if (pairs == 0) return PerceptionStatus::kObjectLost;
+
+  // (4.7) on the corresponded free surface nodes, held until the next frame.
+  Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, N);
+  if (held_.cols() != N) held_ = Eigen::Matrix3Xd::Zero(3, N);
+  for (int n = 0; n < N; ++n) {
+    if (weight(n) <= 0 || model.kind()[n] != NodeKind::kFree) {
+      held_.col(n).setZero();  // an integral only while the node is seen
+      continue;
+    }
+    const Eigen::Vector3d gap = gap_sum.col(n) / weight(n);
+    held_.col(n) += o.integral * gap;
+    Eigen::Vector3d fn = o.gain * gap + held_.col(n);
+    const double norm = fn.norm();
+    if (o.max_force > 0 && norm > o.max_force) {
+      fn *= o.max_force / norm;
+      held_.col(n) = fn - o.gain * gap;  // no wind-up beyond the saturation
+    }
+    f.col(n) = fn;
+  }
+  twin.set_constraint_forces(f);
+  percept_.points = twin.positions(nodes_) + offsets_;
+  timings_.forces = lap();
+  percept_.valid = true;
+  return PerceptionStatus::kOk;
+}
+
+void register_pcl_stages() {
+  if (perception_registry().has("cloud")) return;
+  perception_registry().add(
+      "cloud",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        CloudTrackingOptions o = c.cloud;
+        o.gain = c.correction.gain;  // perception.gain and max_force: one key for either perception
+        o.max_force = c.correction.max_force;
+        MSM_CHECK_ARG(c.correction.projection == 0, "perception.projection: markers only (type cloud corrects by forces)");
+        check_held_correction_gain(o.gain, ctx);
+        // Each feature point beside its twin node as on the rest shape (features.points).
+        Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, ctx.num_points);
+        if (c.features.cols() == ctx.num_points)
+          for (int q = 0; q < ctx.num_points; ++q)
+            offsets.col(q) = c.features.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
+        return std::make_shared<CloudTracking>(ctx.model_features, offsets, o);
+      },
+      "the twin tracked on the depth cameras' point clouds (4.1.3): constraint forces on its surface; the features "
+      "read its nodes (sensor.type depth)");
+}
+
+}  // namespace msm
