@@ -11,5 +11,9 @@ cd "$(dirname "$0")/.."
   --benchmark_report_aggregates_only=true --benchmark_filter="${1:-.}" | grep -E "Benchmark|----|_median"
 ./build/bench/bench_sim --benchmark_min_time=0.5 --benchmark_repetitions=3 \
   --benchmark_report_aggregates_only=true --benchmark_filter="${1:-.}" | grep -E "Benchmark|----|_median"
+if [ -x build/bench/bench_perception ]; then  # built with PCL
+  ./build/bench/bench_perception --benchmark_min_time=0.5 --benchmark_repetitions=3 \
+    --benchmark_report_aggregates_only=true --benchmark_filter="${1:-.}" | grep -E "Benchmark|----|_median"
+fi
 python -m pytest bench/bench_numpy.py -q --benchmark-columns=min,median --benchmark-sort=name
 python bench/bench_stages.py

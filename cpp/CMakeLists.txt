@@ -51,7 +51,7 @@ endif()
 # pcl: the PCL part, a plugin of the cell like visp: perception.type cloud registers in the
 # cell's registry (register_pcl_stages). PCL's headers are in cpp/src/pcl only.
 if(MSM_WITH_PCL AND MSM_BUILD_CELL)
-  msm_add_library(pcl DEPS msm::core msm::cell PRIVATE_DEPS ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES})
+  msm_add_library(pcl DEPS msm::core msm::cell PRIVATE_DEPS ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_IO_LIBRARIES})
   if(TARGET msm_pcl)
     target_include_directories(msm_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     target_compile_definitions(msm_pcl PUBLIC MSM_HAVE_PCL=1 PRIVATE ${PCL_DEFINITIONS})

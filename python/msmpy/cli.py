@@ -175,13 +175,14 @@ def main(argv: list[str] | None = None) -> int:
                        description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
                                    "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
                                    "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction; arms: the "
-                                   "chapter-4 experiments with the Viper arms and with kinematic tools. SEEDS "
+                                   "chapter-4 experiments with the Viper arms and with kinematic tools; perception: Table 4.1 "
+                                   "and Fig. 4.15 on markers and closed on simulated RGB-D cameras alone. SEEDS "
                                    "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
                                    "results.parquet/.csv and one figure per cell.")
-    p.add_argument("name", choices=["comparison", "far_tools", "arms"])
+    p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception"])
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "
-                                             "far_tools, 3 for arms)")
+                                             "far_tools, 3 for arms, 2 for perception)")
     p.add_argument("--workers", type=int, help="local processes (default: all cores)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")

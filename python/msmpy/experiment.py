@@ -56,6 +56,9 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
         if "robot_events" in g:  # the bits' names, in order
             bits = g["robot_events"].attrs.get("bits", b"")
             out["robot_event_names"] = (bits.decode() if isinstance(bits, bytes) else str(bits)).split(",")
+        if "perception_status" in g:  # the statuses' names, by value
+            names = g["perception_status"].attrs.get("names", b"")
+            out["perception_status_names"] = (names.decode() if isinstance(names, bytes) else str(names)).split(",")
         raw = bytes(g["summary"][()])
         out["summary"] = json.loads(raw.decode()) if raw else None
     n = len(out["time"])  # every series is cut to the periods completed in all of them

@@ -55,7 +55,7 @@ CELLS = {
 }
 
 #: Seeds per cell and controller when not given.
-DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5, "arms": 3}
+DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5, "arms": 3, "perception": 2}
 
 #: arms: every cell with the Viper arms and with the kinematic tools.
 ROBOT_TYPES = ["viper", "kinematic"]
@@ -72,6 +72,18 @@ ARMS_CELLS = {
     "fig4_16_block": ("fig4_16_block_2_arms.yaml", {}, ["pa", "pa_no_b"]),
     "fig4_16_hemisphere": ("fig4_16_hemisphere_2_arms.yaml", {}, ["pa", "pa_no_b"]),
 }
+
+#: perception: the loop closed on two simulated RGB-D cameras alone (the twin tracked on their
+#: clouds, the features read from it), beside the same cell on markers.
+CLOUD = {"sensor.type": "depth",
+         "sensor.cameras": [{"position": [0.0625, -0.35, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
+                            {"position": [0.5, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]}],
+         "perception.type": "cloud", "perception.gain": 4, "perception.integral": 0.5}
+#: Table 4.1's cells and Fig. 4.15 (S-N with a model 6x too stiff), each on markers and on clouds.
+_PERCEPTION_CASES = {**{f"table4_1_{c}": (f"table4_1_{c}.yaml", {}) for c in ("S-N", "S-F", "L-N", "L-F")},
+                     "fig4_15_stiff_x6": ("table4_1_S-N.yaml", {"model.stiffness_factor": 6})}
+PERCEPTION_CELLS = {f"{case}_{how}": (example, {**over, **(CLOUD if how == "cloud" else {})}, ["pa"])
+                    for case, (example, over) in _PERCEPTION_CASES.items() for how in ("markers", "cloud")}
 
 #: far_tools: tool placements between fig3_8_dense_plant_sparse_model.yaml's (0) and fig3_23_far_tools.yaml's (1).
 FAR_STEPS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -134,7 +146,9 @@ def cells_of(study: str, examples: Path = EXAMPLES) -> dict:
         return {c: (*v, {}) for c, v in far_cells(examples).items()}
     if study == "arms":
         return {c: (*v, {}, {"robots.type": ROBOT_TYPES}) for c, v in ARMS_CELLS.items()}
-    raise ValueError(f"study: unknown study '{study}' (comparison | far_tools | arms)")
+    if study == "perception":
+        return {c: (*v, {}, {}) for c, v in PERCEPTION_CELLS.items()}
+    raise ValueError(f"study: unknown study '{study}' (comparison | far_tools | arms | perception)")
 
 
 #: --quick: the same cells on a 300-node block for plant and model, short runs (tests).
@@ -230,6 +244,27 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
             "min_slowdown": g["min_slowdown"].min(),
         }).reset_index()
         table = table.merge(arms, on=keys)
+    if study == "perception":
+        # What the controller read against the truth at the end (on clouds: the twin's feature
+        # points; on markers: the noisy markers), the twin's own drift measure (on markers: from
+        # the markers, open loop; on clouds: the largest cloud-to-twin distance), frames refused.
+        read = []
+        for _, r in df.iterrows():
+            e = float("nan")
+            if not r["error"]:
+                log = read_log(os.path.join(out_dir, r["cell"], "runs", r["run_id"]))
+                ok = log["measured"].astype(bool)
+                if ok.any():
+                    e = float(np.linalg.norm(log["measurement"][ok][-1] - log["truth"][ok][-1], axis=1).max())
+            read.append(e)
+        df = df.assign(read_to_truth_m=read)
+        g = df.groupby(keys, sort=False)
+        seen = pd.DataFrame({
+            "median_read_to_truth_mm": 1e3 * g["read_to_truth_m"].median(),
+            "median_final_twin_error_mm": 1e3 * g["final_twin_error_m"].median(),
+            "median_lost_measurements": g["lost_measurements"].median(),
+        }).reset_index()
+        table = table.merge(seen, on=keys)
     labels = [c for c in ("tool_distance_cm", "period_ms", "prediction_ms") if c in df.columns]
     if labels:
         table = table.merge(df.groupby(keys, sort=False)[labels].first().reset_index(), on=keys)

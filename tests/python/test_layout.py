@@ -9,7 +9,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 # Lowest first. An area may include its own headers and those of lower layers only.
 LAYERS = ["core", "model", "jacobian", "sensor", "perception", "features", "controller", "safety", "robots", "log",
-          "sim", "cell", "visp"]  # visp: the ViSP plugin, registers its stages in the cell's registries
+          "sim", "cell", "visp", "pcl"]  # visp, pcl: the ViSP and PCL plugins, register their stages in the cell's registries
 INCLUDE = re.compile(r'#include\s+"msm/(\w+)/')
 
 

@@ -120,3 +120,17 @@ def test_every_example_config_loads_and_round_trips():
     for path in sorted(EXAMPLES.glob("*.yaml")):
         cfg = msmpy.load_config(str(path))
         assert msmpy.parse_config(cfg.to_yaml()).to_yaml() == cfg.to_yaml(), path.name
+
+
+def test_the_loop_closes_on_the_depth_cameras_alone_table_4_1_s_n(results):
+    # Every frame of the two simulated RGB-D cameras is used and the twin's surface stays on
+    # their clouds (to the depth noise); the PA converges on what it reads, the twin. The top
+    # face's in-plane motion is invisible to depth, so the twin's feature point ends several
+    # mm off the marker (docs/perception.md): the controller never read a marker.
+    s, log = results("table4_1_S-N_cloud")
+    assert s["converged"] and s["lost_measurements"] == 0, s["end_reason"]
+    assert (log["perception_status"] == 0).all() and log["perception_status_names"][0] == "ok"
+    assert (log["cloud_points"] > 1000).all() and (log["cloud_distance_mean"] < 1.5e-3).all()
+    read_vs_truth = np.linalg.norm(log["measurement"][-1] - log["truth"][-1], axis=1).max()
+    assert read_vs_truth > 2e-3  # the twin, not the markers
+    assert log["error_measured"][-1] < 1e-3 and s["final_error_m"] < s["initial_error_m"]

@@ -149,6 +149,26 @@ def test_arms_study_quick_runs_every_cell_with_the_arms_and_the_kinematic_tools(
     assert "| cell | controller.type | robots.type |" in (tmp_path / "arms.md").read_text()
 
 
+def test_perception_study_quick_runs_every_cell_on_markers_and_on_clouds(tmp_path):
+    from msmpy import study
+
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    table = study.run_study("perception", str(tmp_path), seeds=1, workers=2, quick=True, quiet=True, examples=examples)
+    assert set(table["cell"]) == set(study.PERCEPTION_CELLS)
+    assert (table["failed_runs"] == 0).all()
+    t = table.set_index("cell")
+    # On markers the controller reads the markers (noise-level off the truth); on clouds it reads
+    # the twin, which differs from the truth once the object moves.
+    assert (t.loc[[c for c in t.index if c.endswith("_markers")], "median_read_to_truth_mm"] < 1.5).all()
+    assert (t.loc[[c for c in t.index if c.endswith("_cloud")], "median_read_to_truth_mm"] > 0.01).all()
+    runs = pd.read_csv(tmp_path / "results.csv")
+    cloud = runs[runs["cell"].str.endswith("_cloud")]
+    for _, r in cloud.iterrows():  # every cloud run was tracked on the cameras' clouds
+        log = msmpy.read_log(tmp_path / r["cell"] / "runs" / r["run_id"])
+        assert (log["cloud_points"][log["measured"].astype(bool)] > 100).all()
+        assert log["perception_status_names"][0] == "ok"
+
+
 def test_settle_time_and_error_during():
     from msmpy import study
 

@@ -186,6 +186,8 @@ void add_sensors(SensorRegistry& r) {
         MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type depth: the simulated camera needs the simulated world");
         DepthCameraOptions o = c.depth;
         o.seed = c.sensor.seed;
+        o.cameras.clear();
+        for (const CameraConfig& cam : c.cameras) o.cameras.push_back(cam.camera());
         return std::make_shared<DepthCamera>(ctx.world, o);
       },
       "simulated RGB-D cameras: the plant's surface, table and tools in depth images (noise c z^2, dropouts); no "
@@ -249,6 +251,17 @@ std::shared_ptr<Feature> make_feature(const CellConfig& c, const StageContext& c
 }
 
 }  // namespace
+
+PinholeCamera CameraConfig::camera() const {
+  PinholeCamera c = look_at ? camera_looking_at(position, *look_at) : PinholeCamera{};
+  if (!look_at) {
+    c.pose.linear() = rotation.norm() > 0 ? Eigen::AngleAxisd(rotation.norm(), rotation.normalized()).toRotationMatrix()
+                                          : Eigen::Matrix3d::Identity();
+    c.pose.translation() = position;
+  }
+  c.width = width, c.height = height, c.px = px, c.py = py, c.u0 = u0, c.v0 = v0;
+  return c;
+}
 
 void check_held_correction_gain(double gain, const StageContext& ctx) {
   const double bound = 2 * ctx.model->params().damping / ctx.clock.period();
@@ -465,6 +478,11 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   ctx.feature = st.feature;
   st.controller = controller_registry().make(c.controller, c, ctx);
   st.sensor = sensor_registry().make(c.sensor_type, c, ctx);
+  if (!c.record.empty()) {  // the frames written as they are taken (msm::pcl registers "record")
+    MSM_CHECK_ARG(sensor_registry().has("record"), "sensor.record: writing depth frames needs msm::pcl (PCL), not built");
+    ctx.sensor = st.sensor;
+    st.sensor = sensor_registry().make("record", c, ctx);
+  }
   st.perception = perception_registry().make(c.perception, c, ctx);
   st.robot = robot_registry().make(c.robot, c, ctx);
   st.safety = std::make_shared<SafetyFilter>(c.safety, clock, ctx.num_tools);

@@ -613,24 +613,20 @@ const std::vector<Section>& schema() {
         if (!r.has("cameras")) return;
         const YAML::Node list = r.get("cameras");
         if (!list.IsSequence() || list.size() == 0) r.fail("cameras", "a non-empty list of {position, look_at, ...}", list);
-        c.depth.cameras.clear();
+        c.cameras.clear();
         for (size_t i = 0; i < list.size(); ++i) {
           const std::string key = "cameras[" + std::to_string(i) + "]";
           const Reader a(list[i], r.join(key), r.source());
           a.only({"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"});
           if (!a.has("position")) a.fail("position", "the camera's position [x, y, z] (m)", list[i]);
           if (a.has("look_at") == a.has("rotation")) a.fail("look_at", "one of look_at and rotation", list[i]);
-          const Eigen::Vector3d eye = a.vec3("position", Eigen::Vector3d::Zero());
-          PinholeCamera cam;
+          CameraConfig cam;
+          cam.position = a.vec3("position", cam.position);
           if (a.has("look_at")) {
-            const Eigen::Vector3d at = a.vec3("look_at", Eigen::Vector3d::Zero());
-            if ((at - eye).norm() < 1e-6) a.fail("look_at", "a point away from the position", a.get("look_at"));
-            cam = camera_looking_at(eye, at);
+            cam.look_at = a.vec3("look_at", Eigen::Vector3d::Zero());
+            if ((*cam.look_at - cam.position).norm() < 1e-6) a.fail("look_at", "a point away from the position", a.get("look_at"));
           } else {
-            const Eigen::Vector3d tu = a.vec3("rotation", Eigen::Vector3d::Zero());
-            cam.pose.linear() = tu.norm() > 0 ? Eigen::AngleAxisd(tu.norm(), tu.normalized()).toRotationMatrix()
-                                              : Eigen::Matrix3d::Identity();
-            cam.pose.translation() = eye;
+            cam.rotation = a.vec3("rotation", cam.rotation);
           }
           cam.width = a.integer("width", cam.width, 1, 10000);
           cam.height = a.integer("height", cam.height, 1, 10000);
@@ -638,24 +634,23 @@ const std::vector<Section>& schema() {
           cam.py = a.number("py", cam.py, 0, INFINITY, true);
           cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
           cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
-          c.depth.cameras.push_back(cam);
+          c.cameras.push_back(cam);
         }
       };
       cams.emit = [](YAML::Emitter& e, const CellConfig& c) {
         e << YAML::BeginSeq;
-        for (const PinholeCamera& cam : c.depth.cameras) {
-          const Eigen::AngleAxisd aa(cam.pose.linear());
+        for (const CameraConfig& cam : c.cameras) {
           e << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
-          emit_vec3(e, cam.pose.translation());
-          e << YAML::Key << "rotation" << YAML::Value;
-          emit_vec3(e, aa.angle() * aa.axis());
+          emit_vec3(e, cam.position);
+          e << YAML::Key << (cam.look_at ? "look_at" : "rotation") << YAML::Value;
+          emit_vec3(e, cam.look_at ? *cam.look_at : cam.rotation);
           e << YAML::Key << "width" << YAML::Value << cam.width << YAML::Key << "height" << YAML::Value << cam.height
             << YAML::Key << "px" << YAML::Value << cam.px << YAML::Key << "py" << YAML::Value << cam.py << YAML::Key
             << "u0" << YAML::Value << cam.u0 << YAML::Key << "v0" << YAML::Value << cam.v0 << YAML::EndMap;
         }
         e << YAML::EndSeq;
       };
-      cams.present = [](const CellConfig& c) { return !c.depth.cameras.empty(); };
+      cams.present = [](const CellConfig& c) { return !c.cameras.empty(); };
       t.keys.push_back(cams);
       const auto d = [](CellConfig& c) -> DepthCameraOptions& { return c.depth; };
       t.keys.push_back(number("depth_noise", [d](CellConfig& c) -> double& { return d(c).noise; }, 0, INFINITY, false,
@@ -671,6 +666,11 @@ const std::vector<Section>& schema() {
       t.keys.push_back(number("flying_pixels", [d](CellConfig& c) -> double& { return d(c).flying_pixels; }, 0, 1, false,
                               "", "type depth: probability that a silhouette-edge pixel takes a depth between the two "
                               "surfaces"));
+      t.keys.push_back(text("record", [](CellConfig& c) -> std::string& { return c.record; },
+                            "folder the depth frames are written to as they are taken (PCD files, index.txt; "
+                            "empty: none; msm::pcl)"));
+      t.keys.push_back(text("replay", [](CellConfig& c) -> std::string& { return c.replay; },
+                            "type depth_replay: folder of recorded depth frames (sensor.record's)"));
       t.keys.push_back(number("tool_radius", [d](CellConfig& c) -> double& { return d(c).tool_radius; }, 0, INFINITY,
                               false, "m", "type depth: the tools drawn as spheres of this radius (0: not drawn)"));
       s.push_back(t);

@@ -14,6 +14,7 @@
 #include "msm/cell/config.hpp"
 #include "grid.hpp"
 #include "msm/core/check.hpp"
+#include "msm/pcl/frames.hpp"
 
 namespace msm {
 
@@ -352,6 +353,19 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
 
 void register_pcl_stages() {
   if (perception_registry().has("cloud")) return;
+  sensor_registry().add(
+      "depth_replay",
+      [](const CellConfig& c, const StageContext&) -> std::shared_ptr<Sensor> {
+        MSM_CHECK_ARG(!c.replay.empty(), "sensor.type depth_replay: sensor.replay names no folder");
+        return std::make_shared<FrameReplay>(c.replay);
+      },
+      "depth frames recorded by sensor.record (or from a real camera in that format), replayed in order");
+  sensor_registry().add(
+      "record",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+        return std::make_shared<FrameRecorder>(ctx.sensor, c.record);
+      },
+      "internal: sensor.record's recorder around the sensor (not a sensor.type of its own)");
   perception_registry().add(
       "cloud",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {

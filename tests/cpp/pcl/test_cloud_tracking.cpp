@@ -6,11 +6,16 @@
 #define MSM_TEST_CELL
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "common/helpers.hpp"
 #include "msm/cell/config.hpp"
 #include "msm/pcl/cloud_tracking.hpp"
+#include "msm/pcl/frames.hpp"
 #include "msm/sim/depth_camera.hpp"
 
 namespace msm {
@@ -216,7 +221,11 @@ CellConfig cloud_cell() {
   c.sensor_type = "depth";
   c.perception = "cloud";
   c.correction.gain = 4;
-  c.depth.cameras = {camera_looking_at({0.0625, -0.3, 0.5}, kCentre), camera_looking_at({0.45, 0.0625, 0.45}, kCentre)};
+  CameraConfig a, b;
+  a.position = {0.0625, -0.3, 0.5};
+  b.position = {0.45, 0.0625, 0.45};
+  a.look_at = b.look_at = kCentre;
+  c.cameras = {a, b};
   c.run.duration = 0.3;
   return c;
 }
@@ -238,6 +247,60 @@ TEST(CloudTracking, TheCellRunsOnTheCamerasAloneAndLogsTheTracking) {
   // the object moves).
   const PeriodRecord& last = log.records.back();
   EXPECT_GT((last.measurement - last.truth).norm(), 1e-6);
+}
+
+TEST(CloudTracking, FramesLostInTheLoopHoldThenHaltTheToolsAndAreCounted) {
+  register_pcl_stages();
+  CellConfig c = cloud_cell();
+  c.depth.block_dropout = 0.999;  // one block the size of the image: (almost) every frame empty
+  c.depth.block_size = 10000;
+  c.run.duration = 0.6;
+  test::MemoryLog log;
+  const RunSummary s = test::run_cell(c, &log);
+  ASSERT_EQ(log.records.size(), 20u) << s.end_reason;
+  for (const PeriodRecord& r : log.records) {
+    EXPECT_FALSE(r.measured);
+    EXPECT_EQ(r.perception_status, static_cast<unsigned char>(PerceptionStatus::kEmptyCloud));
+    EXPECT_EQ(r.command.norm(), 0.0) << "period " << r.period;  // held, then halted
+  }
+  EXPECT_EQ(s.perception_statuses.at("empty cloud"), 20);
+  EXPECT_EQ(s.lost_measurements, 20);
+  EXPECT_GE(s.halted_periods, 20 - c.safety.watchdog_periods);
+}
+
+TEST(CloudTracking, RecordedFramesReplayedGiveTheSameRun) {
+  register_pcl_stages();
+  const std::string dir = ::testing::TempDir() + "msm_frames_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  CellConfig c = cloud_cell();
+  c.sensor.noise = NoiseType::kNone;
+  c.depth.noise = 0.003;
+  c.record = dir;
+  test::MemoryLog recorded, replayed;
+  test::run_cell(c, &recorded);
+  ASSERT_EQ(recorded.records.size(), 10u);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/frame_000009_cam1.pcd"));
+  c.record.clear();
+  expect_throw_with<std::invalid_argument>([&] { CellConfig d = c; d.record = dir; build_cell(d); }, {"not empty"});
+  c.sensor_type = "depth_replay";
+  c.replay = dir;
+  test::run_cell(c, &replayed);
+  ASSERT_EQ(replayed.records.size(), 10u);
+  for (size_t k = 0; k < 10; ++k) {  // the same frames: the same tracking, the same commands
+    EXPECT_EQ(replayed.records[k].cloud_points, recorded.records[k].cloud_points) << k;
+    EXPECT_TRUE(replayed.records[k].measurement.isApprox(recorded.records[k].measurement, 1e-9)) << k;
+    EXPECT_TRUE(replayed.records[k].command.isApprox(recorded.records[k].command, 1e-6)) << k;
+  }
+  FrameReplay replay(dir);
+  EXPECT_EQ(replay.size(), 10u);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(replay.acquire(0.03 * k).valid);
+  EXPECT_FALSE(replay.acquire(0.3).valid);  // the recording is over
+  {  // a damaged index names its file and line
+    std::ofstream(dir + "/index.txt", std::ios::app) << "frame 640 480\n";
+    expect_throw_with<std::invalid_argument>([&] { FrameReplay r(dir); }, {"index.txt:", "without its acquisition"});
+  }
+  expect_throw_with<std::invalid_argument>([&] { FrameReplay r(dir + "/none"); }, {"sensor.replay", "no recording"});
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CloudTracking, TheCellRefusesMismatchedSensorAndPerception) {

@@ -88,6 +88,18 @@ struct ArmConfig {
   Eigen::VectorXd joints;
 };
 
+/// One RGB-D camera of sensor.cameras, as written: at `position` looking at `look_at`, or
+/// oriented by the theta-u `rotation` of wRc; vpCameraParameters' intrinsics.
+struct CameraConfig {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m
+  std::optional<Eigen::Vector3d> look_at;               ///< m
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();   ///< rad (without look_at)
+  int width = 640, height = 480;
+  double px = 600, py = 600;
+  double u0 = 319.5, v0 = 239.5;
+  PinholeCamera camera() const;
+};
+
 /// controller.dt and controller.rho: the one source of the cell's ControlClock.
 struct ClockConfig {
   double dt = 1.5e-3;  ///< the controller model's time step, s
@@ -135,7 +147,10 @@ struct CellConfig {
   EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
   SensorOptions sensor;
-  DepthCameraOptions depth;        ///< sensor.* of type depth (seed: sensor.seed)
+  DepthCameraOptions depth;        ///< sensor.* of type depth (seed: sensor.seed; cameras: `cameras`)
+  std::vector<CameraConfig> cameras;  ///< sensor.cameras
+  std::string record;              ///< sensor.record: folder the depth frames are written to (empty: none)
+  std::string replay;              ///< sensor.replay: folder of recorded frames (sensor.type depth_replay)
   SafetyOptions safety;            ///< safety.* and tools.max_speed
   IdentifyConfig identify;
   RunOptions run;
@@ -176,6 +191,7 @@ struct StageContext {
   std::shared_ptr<const Feature> feature;  ///< built before the controller
   std::shared_ptr<SimWorld> world;         ///< the simulated world (sensors and robots of sim/)
   int num_tools = 0, num_points = 0;
+  std::shared_ptr<Sensor> sensor;          ///< sensor.record's recorder: the sensor it records
 };
 
 /// A correction held over a control period T pulls a free node (overdamped, velocity f / D_v)
