@@ -14,10 +14,12 @@ namespace msm::detail {
 
 class Grid {
  public:
-  /// `lo`, `hi`: item boxes (3 x I, m); `cell`: the cell side, m.
+  /// `lo`, `hi`: item boxes (3 x I, m, I >= 1); `cell`: the cell side, m (larger when the
+  /// items span more than 128 cells along an axis: the searches stay exact, the memory bounded).
   Grid(const Eigen::Matrix3Xd& lo, const Eigen::Matrix3Xd& hi, double cell) : h_(cell), stamp_(lo.cols(), -1) {
     origin_ = lo.rowwise().minCoeff();
     const Eigen::Vector3d top = hi.rowwise().maxCoeff();
+    h_ = std::max(h_, (top - origin_).maxCoeff() / 128);
     for (int a = 0; a < 3; ++a) n_[a] = std::max(1, static_cast<int>(std::floor((top(a) - origin_(a)) / h_)) + 1);
     start_.assign(static_cast<size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
     for (int pass = 0; pass < 2; ++pass) {  // count, then fill (counting sort)
