@@ -169,7 +169,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
       for (int u = u_lo; u <= u_hi; ++u) {
         const float z = f.depth(v, u);
         if (!(z > 0) || !std::isfinite(z)) continue;
-        const Eigen::Vector3d p = R * Eigen::Vector3d(z * (u - c.u0) / c.px, z * (v - c.v0) / c.py, z) + t;
+        const Eigen::Vector3d p = R * c.point(u, v, z) + t;
         if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
         bool on_tool = false;
         for (Eigen::Index l = 0; l < tools.cols() && !on_tool; ++l) on_tool = (p - tools.col(l)).squaredNorm() < clear2;
@@ -285,10 +285,11 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
     Eigen::Vector3d w, best_w;
     for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
       const Eigen::Vector3d p = c.col(i);
-      double best;
+      double best, nearest = INFINITY;
       const int j = grid.nearest(p, reach, [&](int j) {
         const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
         const double d = (p - closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
+        if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
         return d;
       }, best);
       if (i < P) {  // the object's own points (not the added tool points) in the distance metrics
@@ -298,7 +299,6 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
       }
       if (j < 0 || best > R) continue;
       const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-      closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), best_w);
       Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
       for (int k = 0; k < 3; ++k) at += best_w(k) * x.col(t(k));
       for (int k = 0; k < 3; ++k) {

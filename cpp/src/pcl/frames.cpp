@@ -56,9 +56,8 @@ Measurement FrameRecorder::acquire(double t) {
         if (!(z > 0) || !std::isfinite(z)) {
           p.x = p.y = p.z = nan;
         } else {
-          p.x = static_cast<float>(z * (u - c.u0) / c.px);
-          p.y = static_cast<float>(z * (v - c.v0) / c.py);
-          p.z = z;
+          p.getVector3fMap() = c.point(u, v, z).cast<float>();
+          p.z = z;  // exactly the recorded depth
         }
       }
     cloud.sensor_origin_ << c.pose.translation().cast<float>(), 0;

@@ -41,11 +41,8 @@ Eigen::Matrix3Xf organised_points(const DepthFrame& f) {
   const PinholeCamera& c = f.camera;
   MSM_CHECK_ARG(f.depth.rows() == c.height && f.depth.cols() == c.width, "depth frame: the image is ", f.depth.cols(),
                 " x ", f.depth.rows(), ", its camera ", c.width, " x ", c.height);
-  const Eigen::Matrix3f R = c.pose.linear().cast<float>();
-  const Eigen::Vector3f t = c.pose.translation().cast<float>();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   Eigen::Matrix3Xf p(3, static_cast<Eigen::Index>(c.width) * c.height);
-  const float ipx = static_cast<float>(1 / c.px), ipy = static_cast<float>(1 / c.py);
   for (int v = 0; v < c.height; ++v)
     for (int u = 0; u < c.width; ++u) {
       const float z = f.depth(v, u);
@@ -54,8 +51,7 @@ Eigen::Matrix3Xf organised_points(const DepthFrame& f) {
         p.col(i).setConstant(nan);
         continue;
       }
-      const Eigen::Vector3f xc(z * (u - static_cast<float>(c.u0)) * ipx, z * (v - static_cast<float>(c.v0)) * ipy, z);
-      p.col(i) = R * xc + t;
+      p.col(i) = (c.pose * c.point(u, v, z)).cast<float>();
     }
   return p;
 }

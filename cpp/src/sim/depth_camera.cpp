@@ -39,7 +39,7 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
     const double d = table->height - cam.pose.translation().z();
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        const double nd = n_c.x() * (u - cam.u0) / cam.px + n_c.y() * (v - cam.v0) / cam.py + n_c.z();
+        const double nd = n_c.dot(cam.point(u, v, 1));
         if (nd == 0) continue;
         const double z = d / nd;
         if (z > 0) write(v, u, 1 / z);
@@ -84,7 +84,7 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
       const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1, dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
       for (int v = std::max(0, static_cast<int>(vc) - dv); v <= std::min(H - 1, static_cast<int>(vc) + dv); ++v)
         for (int u = std::max(0, static_cast<int>(uc) - du); u <= std::min(W - 1, static_cast<int>(uc) + du); ++u) {
-          const Eigen::Vector3d d((u - cam.u0) / cam.px, (v - cam.v0) / cam.py, 1);
+          const Eigen::Vector3d d = cam.point(u, v, 1);
           const double a = d.squaredNorm(), b = d.dot(c), disc = b * b - a * (c.squaredNorm() - radius * radius);
           if (disc < 0) continue;
           const double z = (b - std::sqrt(disc)) / a;

@@ -17,6 +17,9 @@ struct PinholeCamera {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< wMc: camera frame in the control frame
   /// The camera's optical centre in the control frame, m.
   Eigen::Vector3d centre() const { return pose.translation(); }
+  /// The point at depth z (m, along the optical axis) seen at pixel (u, v), in the camera
+  /// frame: the one back-projection of the library (z = 1: the pixel's ray).
+  Eigen::Vector3d point(double u, double v, double z) const { return {z * (u - u0) / px, z * (v - v0) / py, z}; }
 };
 
 /// Checks a camera's intrinsics and pose (the message names `key`, e.g. "sensor.cameras[1]").
