@@ -202,8 +202,8 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
     if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) < o.line_tolerance) return PerceptionStatus::kDegenerateCloud;
   }
   // The tool points are known points of the object's surface (4.1.3.1).
-  for (Eigen::Index l = 0; l < tools.cols(); ++l)
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(tools(0, l)), static_cast<float>(tools(1, l)), static_cast<float>(tools(2, l))));
+  Eigen::Matrix3Xd c(3, P + tools.cols());
+  c << object_, tools;
 
   // The twin's visible surface: triangles facing a camera.
   std::vector<int> tris;
@@ -227,8 +227,6 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   // Rigid alignment of the visible surface on the cloud: the correspondences are sought with
   // the aligned twin (y = T x), the gaps measured to the twin as it is.
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  Eigen::Matrix3Xd c(3, static_cast<Eigen::Index>(cloud->size()));  // the cloud, with the tool points
-  for (Eigen::Index i = 0; i < c.cols(); ++i) c.col(i) = cloud->points[static_cast<size_t>(i)].getVector3fMap().cast<double>();
   const double R = o.max_correspondence, reach = std::max(R, 2 * o.max_distance);
   detail::Grid cloud_grid(c, c, R);
   if (o.icp) {

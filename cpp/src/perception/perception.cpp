@@ -10,6 +10,9 @@
 
 namespace msm {
 
+static_assert(static_cast<int>(PerceptionStatus::kDriftTooLarge) + 1 == kNumPerceptionStatus,
+              "kNumPerceptionStatus must count every PerceptionStatus (the log names them in order)");
+
 const char* status_name(PerceptionStatus s) {
   switch (s) {
     case PerceptionStatus::kOk: return "ok";
