@@ -69,8 +69,8 @@ if(MSM_WITH_PCL)
   # developer warnings do not drown the configure output.
   set(CMAKE_POLICY_DEFAULT_CMP0144 NEW)
   set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)
-  find_package(PCL 1.10 REQUIRED COMPONENTS common filters io)
-  message(STATUS "PCL ${PCL_VERSION} found: msm::pcl enabled (perception.type cloud)")
+  find_package(PCL 1.10 REQUIRED COMPONENTS common filters io search kdtree features sample_consensus segmentation surface)
+  message(STATUS "PCL ${PCL_VERSION} found: msm::pcl enabled (perception.type cloud, msm_build_model)")
 endif()
 
 include(cmake/MsmTargets.cmake)

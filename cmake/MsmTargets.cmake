@@ -29,7 +29,12 @@ target_compile_options(msm_compile_options INTERFACE
   # `omp simd` hints in the kernels (no OpenMP runtime needed).
   $<$<CXX_COMPILER_ID:GNU,Clang>:-fopenmp-simd>
   # sqrt need not set errno: lets the compiler inline and vectorise it.
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>
+  # Hidden symbols: an executable that exports its Eigen instantiations (compiled with
+  # -march=native, up to 64-byte alignment and Eigen's own aligned malloc) lets them preempt
+  # the generic ones of a shared library such as PCL's, whose memory they then free wrongly
+  # (a heap corruption in PCL's RANSAC, seen with msm_build_model).
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fvisibility=hidden -fvisibility-inlines-hidden>)
 if(MSM_NATIVE_ARCH)
   target_compile_options(msm_compile_options INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
 endif()

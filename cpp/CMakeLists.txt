@@ -51,9 +51,16 @@ endif()
 # pcl: the PCL part, a plugin of the cell like visp: perception.type cloud registers in the
 # cell's registry (register_pcl_stages). PCL's headers are in cpp/src/pcl only.
 if(MSM_WITH_PCL AND MSM_BUILD_CELL)
-  msm_add_library(pcl DEPS msm::core msm::cell PRIVATE_DEPS ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_IO_LIBRARIES})
+  msm_add_library(pcl DEPS msm::core msm::cell PRIVATE_DEPS ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_IO_LIBRARIES}
+                  ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+                  ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SURFACE_LIBRARIES})
   if(TARGET msm_pcl)
     target_include_directories(msm_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     target_compile_definitions(msm_pcl PUBLIC MSM_HAVE_PCL=1 PRIVATE ${PCL_DEFINITIONS})
+    # The one file that calls PCL, compiled as PCL is (generic x86-64, Eigen's 16-byte
+    # alignment): cpp/src/pcl/pcl_bridge.hpp says why.
+    set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/pcl/pcl_bridge.cpp PROPERTIES
+                                COMPILE_DEFINITIONS "EIGEN_MAX_ALIGN_BYTES=16;EIGEN_MAX_STATIC_ALIGN_BYTES=16"
+                                COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-march=x86-64;-mtune=generic>")
   endif()
 endif()

@@ -1,9 +1,5 @@
 #include "msm/pcl/cloud_tracking.hpp"
 
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -12,47 +8,15 @@
 #include <limits>
 
 #include "msm/cell/config.hpp"
+#include "geometry.hpp"
 #include "grid.hpp"
+#include "pcl_bridge.hpp"
 #include "msm/core/check.hpp"
 #include "msm/pcl/frames.hpp"
 
 namespace msm {
 
 namespace {
-
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-/// The point of triangle (a, b, c) nearest to p, with its barycentric weights (Ericson,
-/// Real-Time Collision Detection, 5.1.5).
-Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c, Eigen::Vector3d& w) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return w = {1, 0, 0}, a;
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return w = {0, 1, 0}, b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return w = {1 - v, v, 0}, a + v * ab;
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return w = {0, 0, 1}, c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double v = d2 / (d2 - d6);
-    return w = {1 - v, 0, v}, a + v * ac;
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return w = {0, 1 - v, v}, b + v * (c - b);
-  }
-  const double denom = 1 / (va + vb + vc), v = vb * denom, ww = vc * denom;
-  return w = {1 - v - ww, v, ww}, a + ab * v + ac * ww;
-}
 
 /// Seconds since the last call (the parts of an update).
 class Lap {
@@ -137,7 +101,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   const Eigen::Matrix3Xd tools = twin.positions(model.manipulated());
   const double clear2 = o.tool_clearance * o.tool_clearance;
   long valid = 0, non_finite = 0, pixels = 0;
-  Cloud::Ptr raw(new Cloud);
+  pclb::Points raw;
   for (const DepthFrame& f : m.frames) {
     const PinholeCamera& c = f.camera;
     MSM_CHECK_ARG(f.depth.rows() == c.height && f.depth.cols() == c.width, "perception.type cloud: a depth image of ",
@@ -173,28 +137,19 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
         if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
         bool on_tool = false;
         for (Eigen::Index l = 0; l < tools.cols() && !on_tool; ++l) on_tool = (p - tools.col(l)).squaredNorm() < clear2;
-        if (!on_tool) raw->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+        if (!on_tool) raw.insert(raw.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
       }
   }
   if (valid == 0) return pixels > 0 && non_finite == pixels ? PerceptionStatus::kNonFinite : PerceptionStatus::kEmptyCloud;
   if (valid < o.min_points) return PerceptionStatus::kDegenerateCloud;
   timings_.segment = lap();
-  Cloud::Ptr cloud(new Cloud);
-  if (o.voxel > 0 && !raw->empty()) {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(raw);
-    const float leaf = static_cast<float>(o.voxel);
-    grid.setLeafSize(leaf, leaf, leaf);
-    grid.filter(*cloud);
-  } else {
-    cloud = raw;
-  }
-  const int P = static_cast<int>(cloud->size());
+  const pclb::Points cloud = o.voxel > 0 ? pclb::voxel_grid(raw, static_cast<float>(o.voxel)) : raw;
+  const int P = static_cast<int>(cloud.size() / 3);
   timings_.downsample = lap();
   percept_.cloud_points = P;
   if (P < o.min_points) return PerceptionStatus::kObjectLost;
   object_.resize(3, P);
-  for (int i = 0; i < P; ++i) object_.col(i) = cloud->points[i].getVector3fMap().cast<double>();
+  for (int i = 0; i < P; ++i) object_.col(i) << cloud[3 * size_t(i)], cloud[3 * size_t(i) + 1], cloud[3 * size_t(i) + 2];
   {  // all on a line: no surface to correct with
     const Eigen::Vector3d mean = object_.rowwise().mean();
     const Eigen::Matrix3Xd d = object_.colwise() - mean;
@@ -286,7 +241,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
       double best, nearest = INFINITY;
       const int j = grid.nearest(p, reach, [&](int j) {
         const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-        const double d = (p - closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
+        const double d = (p - detail::closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
         if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
         return d;
       }, best);

@@ -1,9 +1,6 @@
 #include "msm/pcl/frames.hpp"
 
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +10,7 @@
 #include <stdexcept>
 
 #include "msm/core/check.hpp"
+#include "pcl_bridge.hpp"
 
 namespace msm {
 
@@ -46,26 +44,27 @@ Measurement FrameRecorder::acquire(double t) {
   for (size_t i = 0; i < m.frames.size(); ++i) {
     const DepthFrame& f = m.frames[i];
     const PinholeCamera& c = f.camera;
-    pcl::PointCloud<pcl::PointXYZ> cloud(static_cast<uint32_t>(c.width), static_cast<uint32_t>(c.height));
-    cloud.is_dense = false;
+    pclb::Points xyz(3 * size_t(c.width) * size_t(c.height));
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (int v = 0; v < c.height; ++v)
       for (int u = 0; u < c.width; ++u) {
         const float z = f.depth(v, u);
-        pcl::PointXYZ& p = cloud.at(u, v);
+        float* p = &xyz[3 * (size_t(v) * size_t(c.width) + size_t(u))];
         if (!(z > 0) || !std::isfinite(z)) {
-          p.x = p.y = p.z = nan;
+          p[0] = p[1] = p[2] = nan;
         } else {
-          p.getVector3fMap() = c.point(u, v, z).cast<float>();
-          p.z = z;  // exactly the recorded depth
+          const Eigen::Vector3f q = c.point(u, v, z).cast<float>();
+          p[0] = q.x(), p[1] = q.y();
+          p[2] = z;  // exactly the recorded depth
         }
       }
-    cloud.sensor_origin_ << c.pose.translation().cast<float>(), 0;
-    cloud.sensor_orientation_ = Eigen::Quaternionf(c.pose.linear().cast<float>());
+    const Eigen::Vector3f origin = c.pose.translation().cast<float>();
+    const Eigen::Quaternionf rot(c.pose.linear().cast<float>());
+    const float o3[3] = {origin.x(), origin.y(), origin.z()}, q4[4] = {rot.w(), rot.x(), rot.y(), rot.z()};
     char name[64];
     std::snprintf(name, sizeof name, "frame_%06ld_cam%zu.pcd", k, i);
     const std::string path = (fs::path(dir_) / name).string();
-    if (pcl::io::savePCDFileBinaryCompressed(path, cloud) != 0)
+    if (!pclb::write_pcd(path, c.width, c.height, xyz, o3, q4))
       throw std::runtime_error("sensor.record: cannot write '" + path + "'");
     out << "frame " << c.width << ' ' << c.height << ' ' << c.px << ' ' << c.py << ' ' << c.u0 << ' ' << c.v0;
     const Eigen::Matrix4d M = c.pose.matrix();
@@ -141,16 +140,17 @@ Measurement FrameReplay::acquire(double t) {
   for (size_t i = 0; i < e.files.size(); ++i) {
     const PinholeCamera& c = e.cameras[i];
     const std::string path = (fs::path(dir_) / e.files[i]).string();
-    pcl::PointCloud<pcl::PointXYZ> cloud;
-    if (pcl::io::loadPCDFile(path, cloud) != 0) throw std::runtime_error("sensor.replay: cannot read '" + path + "'");
-    if (static_cast<int>(cloud.width) != c.width || static_cast<int>(cloud.height) != c.height)
-      throw std::runtime_error("sensor.replay: '" + path + "' is " + std::to_string(cloud.width) + " x " +
-                               std::to_string(cloud.height) + ", its index says " + std::to_string(c.width) + " x " +
+    int width = 0, height = 0;
+    pclb::Points xyz;
+    if (!pclb::read_pcd(path, width, height, xyz)) throw std::runtime_error("sensor.replay: cannot read '" + path + "'");
+    if (width != c.width || height != c.height)
+      throw std::runtime_error("sensor.replay: '" + path + "' is " + std::to_string(width) + " x " +
+                               std::to_string(height) + ", its index says " + std::to_string(c.width) + " x " +
                                std::to_string(c.height));
     DepthFrame f{c, DepthImage::Zero(c.height, c.width)};
     for (int v = 0; v < c.height; ++v)
       for (int u = 0; u < c.width; ++u) {
-        const float z = cloud.at(u, v).z;
+        const float z = xyz[3 * (size_t(v) * size_t(width) + size_t(u)) + 2];
         if (std::isfinite(z) && z > 0) f.depth(v, u) = z;
       }
     m.frames.push_back(std::move(f));
