@@ -66,7 +66,8 @@ void bind_cell(py::module_& m) {
       .def_readwrite("nodes", &MsmConfig::nodes)
       .def_readwrite("params", &MsmConfig::params)
       .def_readwrite("stiffness_factor", &MsmConfig::stiffness_factor)
-      .def_readwrite("damping_factor", &MsmConfig::damping_factor);
+      .def_readwrite("damping_factor", &MsmConfig::damping_factor)
+      .def_readwrite("file", &MsmConfig::file, "model.file: the model's own mesh (TetGen stem), empty: the object's");
   py::class_<ClockConfig>(m, "ClockConfig", "controller.dt (s) and controller.rho: the source of the cell's ControlClock.")
       .def(kwargs_init<ClockConfig>())
       .def_readwrite("dt", &ClockConfig::dt)

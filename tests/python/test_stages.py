@@ -306,6 +306,39 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
     assert r.returncode == 2 and "cannot open" in r.stderr
 
 
+def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
+    # Thesis 4.1.1 without hardware: the S-N cell's frames recorded from its two simulated
+    # cameras (sensor.record), the block's MSM built from them (msm_build_model --frames),
+    # and the same cell servoed with that model (model.file) instead of the generated one.
+    import subprocess
+    import sys
+
+    exe = ROOT / "build" / "apps" / "msm_build_model"
+    frames, stem = tmp_path / "frames", tmp_path / "block"
+    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(ROOT / "examples/table4_1_S-N_cloud.yaml"), "--out",
+                        str(tmp_path / "record"), "--quiet", "--set", f"sensor.record={frames}", "--set",
+                        "run.duration=0.03"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([str(exe), "--frames", str(frames), "--out", str(stem), "--nodes", "1542"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "2 frame(s)" in r.stdout and "written:" in r.stdout
+    mesh = msmpy.read_tetgen(str(stem))
+    assert abs(mesh.num_nodes / 1542 - 1) < 0.05
+    lo, hi = mesh.nodes.min(axis=1), mesh.nodes.max(axis=1)  # the block [0, 0.125]^2 x [0, 0.0625]
+    assert np.allclose(lo, [0, 0, 0], atol=4e-3) and np.allclose(hi, [0.125, 0.125, 0.0625], atol=4e-3)
+    c = msmpy.load_config(str(ROOT / "examples/table4_1_S-N.yaml"))
+    c.model.file = str(stem)
+    s = msmpy.run(c, tmp_path / "servo", quiet=True)
+    assert s["converged"] and s["final_error_m"] < 1e-3, s["end_reason"]
+    # What cannot be built is refused with its reason.
+    r = subprocess.run([str(exe), "--frames", str(tmp_path / "none"), "--out", str(stem)], capture_output=True, text=True)
+    assert r.returncode == 2 and "no recording" in r.stderr
+    c.model.file = str(tmp_path / "missing")
+    with pytest.raises(ValueError, match="model.file"):
+        msmpy.run(c, tmp_path / "missing_model", quiet=True)
+
+
 def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
     # examples/python/own_robot.py: a lagged velocity loop in front of the kinematic tools,
     # registered as robots.type python_lagged and loaded by msmpy run --plugin.

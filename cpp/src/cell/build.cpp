@@ -395,7 +395,15 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
   Cell cell;
   cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");
-  cell.model_mesh = make_mesh(c.object, c.model.nodes, "model");
+  if (c.model.file.empty()) {
+    cell.model_mesh = make_mesh(c.object, c.model.nodes, "model");
+  } else {
+    try {
+      cell.model_mesh = read_tetgen(c.model.file);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("model.file: ") + e.what());
+    }
+  }
   cell.plant_features = map_points(cell.plant_mesh, c.features, "features.points", "plant");
   cell.model_tools = map_points(cell.model_mesh, c.tools, "tools.points", "model");
   cell.model_features = map_points(cell.model_mesh, c.features, "features.points", "model");

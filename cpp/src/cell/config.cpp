@@ -197,6 +197,13 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
                           "a finite-element one (young, poisson, density, rayleigh, settle)"));
   keys.push_back(integer("nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
                          "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));
+  if (!plant) {
+    Key f = text("file", [m](CellConfig& c) -> std::string& { return (c.*m).file; },
+                 "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), in the "
+                 "object's frame; empty: the object's shape meshed at model.nodes");
+    f.present = [m](const CellConfig& c) { return !(c.*m).file.empty(); };
+    keys.push_back(f);
+  }
   if (plant)
     keys.push_back(number("dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
                           "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "

@@ -281,4 +281,29 @@ Mesh make_hemisphere(double radius, int approx_nodes) {
 #endif
 }
 
+Eigen::Matrix4Xi delaunay_tetrahedra(const Eigen::Matrix3Xd& points) {
+  MSM_CHECK_ARG(points.cols() >= 4, "delaunay_tetrahedra: needs at least 4 points, got ", points.cols());
+  MSM_CHECK_ARG(points.allFinite(), "delaunay_tetrahedra: a point is not finite");
+#ifndef MSM_HAVE_TETGEN
+  throw std::runtime_error("delaunay_tetrahedra: this build has no TetGen (configure with MSM_WITH_TETGEN=ON)");
+#else
+  tetgenio in, out;
+  in.firstnumber = 0;
+  in.numberofpoints = static_cast<int>(points.cols());
+  in.pointlist = new REAL[points.size()];
+  std::copy(points.data(), points.data() + points.size(), in.pointlist);
+  char switches[] = "Q";  // Delaunay of the points alone, quiet
+  tetrahedralize(switches, &in, &out);
+  MSM_CHECK_ARG(out.numberoftetrahedra > 0, "delaunay_tetrahedra: the ", points.cols(),
+                " points are coplanar (no tetrahedron)");
+  Eigen::Matrix4Xi t(4, out.numberoftetrahedra);
+  for (int k = 0; k < out.numberoftetrahedra; ++k) {
+    Eigen::Vector4i tet;
+    for (int a = 0; a < 4; ++a) tet[a] = out.tetrahedronlist[4 * k + a];
+    t.col(k) = positively_oriented(points, tet);
+  }
+  return t;
+#endif
+}
+
 }  // namespace msm

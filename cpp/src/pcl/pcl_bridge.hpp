@@ -29,8 +29,10 @@ Points convex_hull_2d(const Points& xyz);
 /// where undefined), not oriented.
 Points normals(const Points& xyz, int k);
 /// PCL's Poisson reconstruction of oriented points (x, y, z, nx, ny, nz per point) at octree
-/// `depth`: the surface's vertices and its triangles (3 indices each; polygons fanned).
-void poisson(const std::vector<float>& xyz_normals, int depth, Points& vertices, std::vector<int>& triangles);
+/// `depth` on `threads` threads: the surface's vertices and its triangles (3 indices each;
+/// polygons fanned).
+void poisson(const std::vector<float>& xyz_normals, int depth, int threads, Points& vertices,
+             std::vector<int>& triangles);
 /// An organised cloud (width x height, NaN where invalid) as a binary compressed PCD with the
 /// sensor's origin and orientation (quaternion w, x, y, z). False when it cannot be written.
 bool write_pcd(const std::string& path, int width, int height, const Points& xyz, const float origin[3],

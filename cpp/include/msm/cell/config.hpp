@@ -45,6 +45,8 @@ struct MsmConfig {
   ModelParams params;
   double stiffness_factor = 1.0;   ///< multiplies the stiffness (robustness studies)
   double damping_factor = 1.0;     ///< multiplies the damping
+  // The model only:
+  std::string file;                ///< model.file: its own mesh (TetGen stem, e.g. msm_build_model's); empty: the object's
   // The plant only:
   std::string physics = "msm";     ///< msm (params above) | fem (material below)
   FemMaterial material;            ///< physics fem: the object's material

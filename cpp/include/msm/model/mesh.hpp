@@ -64,6 +64,12 @@ Mesh make_block_grid(const Eigen::Vector3d& size, int nx, int ny, int nz);
 /// nodes. Requires TetGen (MSM_HAVE_TETGEN); throws std::runtime_error otherwise.
 Mesh make_hemisphere(double radius, int approx_nodes);
 
+/// The Delaunay tetrahedra (4 x T, positively oriented) of points (3 x N, N >= 4, not all
+/// coplanar): TetGen without a boundary, so they fill the points' convex hull (the model
+/// builder carves them to the object). Requires TetGen; throws std::runtime_error otherwise
+/// and std::invalid_argument on too few or degenerate points.
+Eigen::Matrix4Xi delaunay_tetrahedra(const Eigen::Matrix3Xd& points);
+
 /// Volumetric mesh from nodes (3 x N) and tetrahedra (4 x T): springs on tetrahedron
 /// edges, surface from faces used once. Validated. Our convention is positive volume
 /// ((x1 - x0) x (x2 - x0)) . (x3 - x0) > 0; a mesh whose tetrahedra are all negatively

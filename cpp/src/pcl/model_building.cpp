@@ -1,0 +1,483 @@
+#include "msm/pcl/model_building.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <thread>
+#include <memory>
+#include <cstdio>
+#include <cstdlib>
+
+#include "geometry.hpp"
+#include "grid.hpp"
+#include "msm/core/check.hpp"
+#include "pcl_bridge.hpp"
+
+namespace msm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point& t) {
+  const Clock::time_point now = Clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+
+pclb::Points floats(const std::vector<Eigen::Vector3d>& p) {
+  pclb::Points f;
+  f.reserve(3 * p.size());
+  for (const Eigen::Vector3d& q : p) f.insert(f.end(), {float(q.x()), float(q.y()), float(q.z())});
+  return f;
+}
+
+/// A convex polygon of the plane frame (counter-clockwise, z = 0): inside test and the
+/// nearest boundary point.
+struct Hull {
+  std::vector<Eigen::Vector2d> v;
+  double area() const {
+    double a = 0;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const Eigen::Vector2d &p = v[i], &q = v[(i + 1) % v.size()];
+      a += p.x() * q.y() - q.x() * p.y();
+    }
+    return 0.5 * a;
+  }
+  /// Signed distance to the boundary, m: negative inside.
+  double distance(const Eigen::Vector2d& p, Eigen::Vector2d* nearest = nullptr) const {
+    double best = std::numeric_limits<double>::infinity();
+    bool inside = true;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const Eigen::Vector2d &a = v[i], &b = v[(i + 1) % v.size()], e = b - a;
+      const double cross = e.x() * (p - a).y() - e.y() * (p - a).x();
+      if (cross < 0) inside = false;
+      const double s = std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+      const Eigen::Vector2d c = a + s * e;
+      const double d = (p - c).norm();
+      if (d < best) {
+        best = d;
+        if (nearest) *nearest = c;
+      }
+    }
+    return inside ? -best : best;
+  }
+};
+
+/// Inside a closed triangle surface (in the plane frame) by the side of its nearest triangle:
+/// robust to the small open or spurious pieces a reconstruction may hold (a ray parity is not).
+class InsideTest {
+ public:
+  InsideTest(const Eigen::Matrix3Xd& x, const std::vector<Eigen::Vector3i>& tris, double cell) : x_(x), tris_(tris) {
+    const Eigen::Index F = Eigen::Index(tris.size());
+    Eigen::Matrix3Xd lo(3, F), hi(3, F);
+    n_.resize(3, F);
+    double volume = 0;
+    for (Eigen::Index t = 0; t < F; ++t) {
+      const Eigen::Vector3d a = x.col(tris[size_t(t)][0]), b = x.col(tris[size_t(t)][1]), c = x.col(tris[size_t(t)][2]);
+      lo.col(t) = a.cwiseMin(b).cwiseMin(c);
+      hi.col(t) = a.cwiseMax(b).cwiseMax(c);
+      n_.col(t) = (b - a).cross(c - a);
+      volume += a.dot(b.cross(c)) / 6;
+    }
+    if (volume < 0) n_ = -n_;  // the normals outward, whichever way the reconstruction turns them
+    grid_ = std::make_unique<detail::Grid>(lo, hi, cell);
+    reach_ = 2 * (hi.rowwise().maxCoeff() - lo.rowwise().minCoeff()).norm();
+  }
+  bool operator()(const Eigen::Vector3d& p) const {
+    double best;
+    Eigen::Vector3d w, q;
+    const int t = grid_->nearest(p, reach_, [&](int t) {
+      return (p - detail::closest_on_triangle(p, x_.col(tris_[size_t(t)][0]), x_.col(tris_[size_t(t)][1]),
+                                              x_.col(tris_[size_t(t)][2]), w)).norm();
+    }, best);
+    if (t < 0) return false;
+    q = detail::closest_on_triangle(p, x_.col(tris_[size_t(t)][0]), x_.col(tris_[size_t(t)][1]), x_.col(tris_[size_t(t)][2]), w);
+    return (p - q).dot(n_.col(t)) < 0;
+  }
+
+ private:
+  const Eigen::Matrix3Xd& x_;
+  const std::vector<Eigen::Vector3i>& tris_;
+  Eigen::Matrix3Xd n_;
+  std::unique_ptr<detail::Grid> grid_;
+  double reach_ = 0;
+};
+
+double tet_volume(const Eigen::Matrix3Xd& x, const Eigen::Vector4i& t) {
+  return (x.col(t[1]) - x.col(t[0])).dot((x.col(t[2]) - x.col(t[0])).cross(x.col(t[3]) - x.col(t[0]))) / 6;
+}
+
+}  // namespace
+
+void check_build_options(const BuildModelOptions& o) {
+  MSM_CHECK_ARG(o.nodes >= 20 && o.nodes <= 200000, "build_model: nodes must be in [20, 200000], got ", o.nodes);
+  MSM_CHECK_ARG(o.voxel > 0 && o.voxel <= 0.05, "build_model: voxel must be in (0, 0.05] m, got ", o.voxel);
+  MSM_CHECK_ARG(o.plane_threshold > 0, "build_model: plane_threshold must be > 0 m, got ", o.plane_threshold);
+  MSM_CHECK_ARG(o.min_height > 0 && o.max_height > o.min_height, "build_model: need 0 < min_height < max_height, got ",
+                o.min_height, " and ", o.max_height);
+  MSM_CHECK_ARG(o.cluster_tolerance > 0, "build_model: cluster_tolerance must be > 0 m, got ", o.cluster_tolerance);
+  MSM_CHECK_ARG(o.normal_neighbours >= 3, "build_model: normal_neighbours must be >= 3, got ", o.normal_neighbours);
+  MSM_CHECK_ARG(o.poisson_depth >= 4 && o.poisson_depth <= 10, "build_model: poisson_depth must be in [4, 10], got ",
+                o.poisson_depth);
+  MSM_CHECK_ARG(o.min_object_points >= 10, "build_model: min_object_points must be >= 10, got ", o.min_object_points);
+  MSM_CHECK_ARG(o.border >= 0, "build_model: border must be >= 0 pixels, got ", o.border);
+  MSM_CHECK_ARG(o.threads >= 0, "build_model: threads must be >= 0 (0: every core), got ", o.threads);
+}
+
+double mesh_volume(const Mesh& mesh) {
+  double v = 0;
+  for (Eigen::Index t = 0; t < mesh.tetrahedra.cols(); ++t) v += tet_volume(mesh.nodes, mesh.tetrahedra.col(t));
+  return v;
+}
+
+double surface_hausdorff(const Mesh& a, const Mesh& b, double spacing) {
+  MSM_CHECK_ARG(spacing > 0, "surface_hausdorff: spacing must be > 0 m, got ", spacing);
+  MSM_CHECK_ARG(a.triangles.cols() > 0 && b.triangles.cols() > 0, "surface_hausdorff: a mesh has no surface triangle");
+  auto one_way = [spacing](const Mesh& from, const Mesh& to) {
+    const Eigen::Index F = to.triangles.cols();
+    Eigen::Matrix3Xd lo(3, F), hi(3, F);
+    for (Eigen::Index t = 0; t < F; ++t) {
+      const Eigen::Vector3d p = to.nodes.col(to.triangles(0, t)), q = to.nodes.col(to.triangles(1, t)),
+                            r = to.nodes.col(to.triangles(2, t));
+      lo.col(t) = p.cwiseMin(q).cwiseMin(r);
+      hi.col(t) = p.cwiseMax(q).cwiseMax(r);
+    }
+    const Eigen::Vector3d box = hi.rowwise().maxCoeff() - lo.rowwise().minCoeff();
+    detail::Grid grid(lo, hi, std::max(2 * spacing, box.maxCoeff() / 64));
+    const double reach = 2 * (box.norm() + (from.nodes.rowwise().maxCoeff() - from.nodes.rowwise().minCoeff()).norm());
+    double worst = 0;
+    auto visit = [&](const Eigen::Vector3d& p) {
+      double best;
+      Eigen::Vector3d w;
+      grid.nearest(p, reach, [&](int t) {
+        return (p - detail::closest_on_triangle(p, to.nodes.col(to.triangles(0, t)), to.nodes.col(to.triangles(1, t)),
+                                                to.nodes.col(to.triangles(2, t)), w)).norm();
+      }, best);
+      worst = std::max(worst, best);
+    };
+    for (Eigen::Index t = 0; t < from.triangles.cols(); ++t) {
+      const Eigen::Vector3d p = from.nodes.col(from.triangles(0, t)), q = from.nodes.col(from.triangles(1, t)),
+                            r = from.nodes.col(from.triangles(2, t));
+      const int n = std::max(1, int(std::ceil(std::max({(q - p).norm(), (r - q).norm(), (p - r).norm()}) / spacing)));
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) visit(p + (q - p) * (double(i) / n) + (r - p) * (double(j) / n));
+    }
+    return worst;
+  };
+  return std::max(one_way(a, b), one_way(b, a));
+}
+
+Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions& o, BuildModelReport* report) {
+  check_build_options(o);
+  BuildModelReport rep;
+  Clock::time_point t0 = Clock::now(), lap = t0;
+  MSM_CHECK_ARG(!frames.empty(), "build_model: no depth frame");
+
+  // 1. The frames' valid points, with their frame and pixel.
+  std::vector<Eigen::Matrix3Xf> pts(frames.size());
+  pclb::Points all;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    check_camera(frames[f].camera, "build_model: frame camera");
+    MSM_CHECK_ARG(frames[f].depth.rows() == frames[f].camera.height && frames[f].depth.cols() == frames[f].camera.width,
+                  "build_model: frame ", f, "'s depth image is ", frames[f].depth.cols(), " x ", frames[f].depth.rows(),
+                  ", its camera ", frames[f].camera.width, " x ", frames[f].camera.height);
+    pts[f] = organised_points(frames[f]);
+    for (Eigen::Index i = 0; i < pts[f].cols(); ++i)
+      if (pts[f].col(i).allFinite()) all.insert(all.end(), {pts[f](0, i), pts[f](1, i), pts[f](2, i)});
+  }
+  rep.cloud_points = int(all.size() / 3);
+  MSM_CHECK_ARG(rep.cloud_points > 0, "build_model: no valid depth in the ", frames.size(), " frame(s)");
+
+  // 2. The support plane (RANSAC, PCL's fixed seed), its normal toward the cameras.
+  const pclb::Points down = pclb::voxel_grid(all, float(o.voxel));
+  const size_t num_down = down.size() / 3;
+  double coef[4] = {0, 0, 0, 0};
+  const bool found = pclb::ransac_plane(down, o.plane_threshold, 500, coef, rep.plane_inliers);
+  MSM_CHECK_ARG(found && rep.plane_inliers >= std::max<int>(50, int(num_down / 20)),
+                "build_model: no support plane in the clouds (", rep.plane_inliers, " of ", num_down,
+                " voxelised points within plane_threshold ", o.plane_threshold,
+                " m of the best plane): the object must rest on a table that the cameras see");
+  Eigen::Vector3d n(coef[0], coef[1], coef[2]);
+  double d = coef[3] / n.norm();
+  n.normalize();
+  Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+  for (const DepthFrame& f : frames) eye += f.camera.centre() / double(frames.size());
+  if (n.dot(eye) + d < 0) n = -n, d = -d;
+  rep.plane = {n.x(), n.y(), n.z(), d};
+
+  // 3. The object: the largest cluster above the plane, its hull, the prism's points.
+  std::vector<Eigen::Vector3d> above;
+  for (size_t i = 0; i < num_down; ++i) {
+    const Eigen::Vector3d p(down[3 * i], down[3 * i + 1], down[3 * i + 2]);
+    const double h = n.dot(p) + d;
+    if (h > o.min_height && h < o.max_height) above.push_back(p);
+  }
+  MSM_CHECK_ARG(above.size() >= 3, "build_model: nothing on the support plane (", above.size(),
+                " points between min_height ", o.min_height, " and max_height ", o.max_height, " m above it)");
+  const std::vector<int> largest = pclb::largest_cluster(floats(above), o.cluster_tolerance);
+  MSM_CHECK_ARG(!largest.empty(), "build_model: no cluster of points on the support plane");
+  // The plane frame: z up along n, origin under the cluster's centroid.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i : largest) centroid += above[size_t(i)] / double(largest.size());
+  Eigen::Isometry3d wMp = Eigen::Isometry3d::Identity();
+  {
+    const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d ex = (a - a.dot(n) * n).normalized();
+    wMp.linear() << ex, n.cross(ex), n;
+    wMp.translation() = centroid - (n.dot(centroid) + d) * n;
+  }
+  const Eigen::Isometry3d pMw = wMp.inverse();
+  auto hull_of = [&](const std::vector<Eigen::Vector3d>& p) {
+    std::vector<Eigen::Vector3d> flat;
+    for (const Eigen::Vector3d& q : p) flat.push_back(q), flat.back().z() = 0;
+    const pclb::Points poly = pclb::convex_hull_2d(floats(flat));
+    Hull h;
+    for (size_t i = 0; i + 2 < poly.size(); i += 3) h.v.emplace_back(poly[i], poly[i + 1]);
+    if (h.v.size() >= 3 && h.area() < 0) std::reverse(h.v.begin(), h.v.end());
+    return h;
+  };
+  std::vector<Eigen::Vector3d> cluster;
+  for (int i : largest) cluster.push_back(pMw * above[size_t(i)]);
+  Hull hull = hull_of(cluster);
+  rep.hull_area = hull.v.size() >= 3 ? hull.area() : 0.0;
+  MSM_CHECK_ARG(rep.hull_area > 25 * o.voxel * o.voxel, "build_model: the object's footprint on the plane is degenerate (",
+                largest.size(), " points, hull area ", rep.hull_area, " m^2)");
+  // The prism over the hull: every frame's points at full resolution (near the cluster's hull,
+  // whose voxel centroids lie inside the object's edges), each kept with a camera that sees
+  // it; an object point at an image border is cut by it. The hull is then theirs.
+  std::vector<Eigen::Vector3d> object;
+  std::vector<int> seen_by;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const PinholeCamera& cam = frames[f].camera;
+    for (Eigen::Index i = 0; i < pts[f].cols(); ++i) {
+      if (!pts[f].col(i).allFinite()) continue;
+      const Eigen::Vector3d q = pMw * pts[f].col(i).cast<double>();
+      if (q.z() <= o.min_height || q.z() >= o.max_height || hull.distance(q.head<2>()) > o.cluster_tolerance) continue;
+      const int u = int(i % cam.width), v = int(i / cam.width);
+      MSM_CHECK_ARG(u >= o.border && v >= o.border && u < cam.width - o.border && v < cam.height - o.border,
+                    "build_model: the object leaves the view of frame ", f, " (an object point at pixel (", u, ", ", v,
+                    ")): it cannot be closed; every camera must see it whole");
+      object.push_back(q);
+      seen_by.push_back(int(f));
+    }
+  }
+  hull = hull_of(object);
+  rep.hull_area = hull.v.size() >= 3 ? hull.area() : 0.0;
+  // Voxelised, each voxel keeping its first point's camera.
+  {
+    const pclb::Points kept = pclb::uniform_sampling(floats(object), float(o.voxel));
+    std::vector<Eigen::Vector3d> o2;
+    std::vector<int> s2;
+    // UniformSampling keeps, per voxel, the input point nearest to its centre: map back by a grid.
+    Eigen::Matrix3Xd src(3, object.size());
+    for (size_t i = 0; i < object.size(); ++i) src.col(Eigen::Index(i)) = object[i];
+    detail::Grid g(src, src, o.voxel);
+    for (size_t k = 0; k + 2 < kept.size(); k += 3) {
+      const Eigen::Vector3d q(kept[k], kept[k + 1], kept[k + 2]);
+      double best;
+      const int j = g.nearest(q, o.voxel, [&](int j) { return (src.col(j) - q).norm(); }, best);
+      o2.push_back(q);
+      s2.push_back(j >= 0 ? seen_by[size_t(j)] : 0);
+    }
+    object.swap(o2);
+    seen_by.swap(s2);
+  }
+  rep.object_points = int(object.size());
+  MSM_CHECK_ARG(rep.object_points >= o.min_object_points, "build_model: only ", rep.object_points,
+                " points on the object after the voxel grid (min_object_points ", o.min_object_points,
+                "): too small or too far for the cameras to give a closed object");
+  for (const Eigen::Vector3d& q : object) rep.height = std::max(rep.height, q.z());
+  rep.seconds_segmentation = since(lap);
+
+  // 4. Normals (k neighbours), turned toward the camera that saw each point.
+  std::vector<float> oriented;  // x, y, z, nx, ny, nz per point
+  auto add = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& nn) {
+    oriented.insert(oriented.end(), {float(p.x()), float(p.y()), float(p.z()), float(nn.x()), float(nn.y()), float(nn.z())});
+  };
+  {
+    const pclb::Points normals =
+        pclb::normals(floats(object), std::min<int>(o.normal_neighbours, int(object.size()) - 1));
+    for (size_t i = 0; i < object.size(); ++i) {
+      Eigen::Vector3d nn(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
+      if (!nn.allFinite() || nn.norm() < 0.5) continue;
+      const Eigen::Vector3d cam = pMw * frames[size_t(seen_by[i])].camera.centre();
+      if (nn.dot(cam - object[i]) < 0) nn = -nn;
+      add(object[i], nn);
+    }
+  }
+  rep.seconds_normals = since(lap);
+
+  // 5. The closure by the prism: the plane inside the hull, the walls up to the seen surface.
+  const size_t seen_points = oriented.size() / 6;
+  // The height of the seen surface where it meets the prism's wall at boundary point c: the
+  // lowest object point within two voxels (a flat top's height; near 0 at a dome's rim).
+  auto wall_top = [&](const Eigen::Vector2d& c) {
+    double top = INFINITY;
+    for (const Eigen::Vector3d& q : object)
+      if ((q.head<2>() - c).squaredNorm() < 4 * o.voxel * o.voxel) top = std::min(top, q.z());
+    return std::isfinite(top) && top > 2 * o.voxel ? top : 0.0;
+  };
+  {
+    Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];
+    for (const Eigen::Vector2d& v : hull.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    for (double y = lo.y() + 0.5 * o.voxel; y < hi.y(); y += o.voxel)
+      for (double x = lo.x() + 0.5 * o.voxel; x < hi.x(); x += o.voxel)
+        if (hull.distance({x, y}) < -0.5 * o.voxel) add({x, y, 0.0}, -Eigen::Vector3d::UnitZ());
+    for (size_t e = 0; e < hull.v.size(); ++e) {
+      const Eigen::Vector2d a = hull.v[e], b = hull.v[(e + 1) % hull.v.size()];
+      const double len = (b - a).norm();
+      const Eigen::Vector2d out = Eigen::Vector2d((b - a).y(), -(b - a).x()) / len;
+      for (double s = 0.5 * o.voxel; s < len; s += o.voxel) {
+        const Eigen::Vector2d c = a + (b - a) * (s / len);
+        const double top = wall_top(c);
+        for (double z = 0.5 * o.voxel; z < top - 0.5 * o.voxel; z += o.voxel) add({c.x(), c.y(), z}, {out.x(), out.y(), 0});
+      }
+    }
+  }
+
+  rep.closure_points = int(oriented.size() / 6 - seen_points);
+
+  // 6. Poisson.
+  pclb::Points vertices;
+  std::vector<int> triangles;
+  const int threads = o.threads > 0 ? o.threads : std::max(1, int(std::thread::hardware_concurrency()));
+  pclb::poisson(oriented, o.poisson_depth, threads, vertices, triangles);
+  rep.poisson_vertices = int(vertices.size() / 3);
+  rep.poisson_triangles = int(triangles.size() / 3);
+  Eigen::Matrix3Xd sx(3, rep.poisson_vertices);
+  for (int i = 0; i < rep.poisson_vertices; ++i) sx.col(i) << vertices[3 * size_t(i)], vertices[3 * size_t(i) + 1], vertices[3 * size_t(i) + 2];
+  std::vector<Eigen::Vector3i> tris;
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) tris.emplace_back(triangles[t], triangles[t + 1], triangles[t + 2]);
+  MSM_CHECK_ARG(tris.size() >= 4 && sx.allFinite(), "build_model: the Poisson reconstruction gave no closed surface (",
+                tris.size(), " triangles from ", oriented.size() / 6, " oriented points)");
+  rep.seconds_poisson = since(lap);
+
+  // 7. The volume mesh at a spacing h that gives the target node count.
+  const InsideTest inside_surface(sx, tris, 2 * o.voxel);
+  auto inside = [&](const Eigen::Vector3d& p) {
+    return p.z() > 0 && p.z() < rep.height + o.voxel && hull.distance(p.head<2>()) < 0 && inside_surface(p);
+  };
+  // The Poisson vertices trimmed to the prism (those within 2 voxels of it moved onto it).
+  pclb::Points trimmed;
+  for (Eigen::Index i = 0; i < sx.cols(); ++i) {
+    Eigen::Vector3d p = sx.col(i);
+    Eigen::Vector2d c;
+    const double out = hull.distance(p.head<2>(), &c);
+    if (out > 2 * o.voxel || p.z() < -2 * o.voxel || p.z() > rep.height + 2 * o.voxel) continue;
+    if (out > 0) p.head<2>() = c;
+    p.z() = std::clamp(p.z(), 0.0, rep.height);
+    trimmed.insert(trimmed.end(), {float(p.x()), float(p.y()), float(p.z())});
+  }
+  Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];
+  for (const Eigen::Vector2d& v : hull.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  auto sample = [&](double h, Eigen::Matrix3Xd& surf, Eigen::Matrix3Xd& interior) {
+    // The prism's edges first (its corners, the footprint's boundary on the plane and the
+    // walls' top), which the smooth Poisson surface rounds; then the trimmed surface's samples
+    // farther than h / 2 from them.
+    std::vector<Eigen::Vector3d> edge;
+    for (size_t e = 0; e < hull.v.size(); ++e) {
+      const Eigen::Vector2d a = hull.v[e], b = hull.v[(e + 1) % hull.v.size()];
+      const int k = std::max(1, int(std::round((b - a).norm() / h)));
+      for (int i = 0; i < k; ++i) {
+        const Eigen::Vector2d c = a + (b - a) * (double(i) / k);
+        edge.emplace_back(c.x(), c.y(), 0.0);
+        const double top = wall_top(c);
+        if (top > 0.5 * h) edge.emplace_back(c.x(), c.y(), top);
+      }
+    }
+    Eigen::Matrix3Xd ex(3, Eigen::Index(edge.size()));
+    for (size_t i = 0; i < edge.size(); ++i) ex.col(Eigen::Index(i)) = edge[i];
+    detail::Grid eg(ex, ex, h);
+    const pclb::Points us = pclb::uniform_sampling(trimmed, float(h));
+    std::vector<Eigen::Vector3d> sp = edge;
+    for (size_t i = 0; i + 2 < us.size(); i += 3) {
+      const Eigen::Vector3d p(us[i], us[i + 1], us[i + 2]);
+      double best;
+      eg.nearest(p, 0.5 * h, [&](int j) { return (ex.col(j) - p).norm(); }, best);
+      if (best >= 0.5 * h) sp.push_back(p);
+    }
+    surf.resize(3, Eigen::Index(sp.size()));
+    for (size_t i = 0; i < sp.size(); ++i) surf.col(Eigen::Index(i)) = sp[i];
+    detail::Grid g(surf, surf, h);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.15 * h, 0.15 * h);
+    std::vector<Eigen::Vector3d> in;
+    for (double z = 0.5 * h; z < rep.height; z += h)
+      for (double y = lo.y() + 0.5 * h; y < hi.y(); y += h)
+        for (double x = lo.x() + 0.5 * h; x < hi.x(); x += h) {
+          const Eigen::Vector3d p(x + jitter(rng), y + jitter(rng), z + jitter(rng));
+          if (!inside(p)) continue;
+          double best;
+          g.nearest(p, 0.6 * h, [&](int j) { return (surf.col(j) - p).norm(); }, best);
+          if (best >= 0.6 * h) in.push_back(p);
+        }
+    interior.resize(3, Eigen::Index(in.size()));
+    for (size_t i = 0; i < in.size(); ++i) interior.col(Eigen::Index(i)) = in[i];
+  };
+  double h = std::cbrt(rep.hull_area * rep.height / o.nodes);
+  Eigen::Matrix3Xd surf, interior;
+  for (int it = 0; it < 8; ++it) {
+    sample(h, surf, interior);
+    const double ratio = double(surf.cols() + interior.cols()) / o.nodes;
+    if (std::abs(ratio - 1) < 0.04) break;
+    h *= std::pow(ratio, 1 / 2.6);
+  }
+  rep.spacing = h;
+  rep.surface_samples = int(surf.cols());
+  rep.interior_points = int(interior.cols());
+  Eigen::Matrix3Xd x(3, surf.cols() + interior.cols());
+  x << surf, interior;
+  const Eigen::Matrix4Xi all_tets = delaunay_tetrahedra(x);
+  std::vector<Eigen::Vector4i> kept;
+  for (Eigen::Index t = 0; t < all_tets.cols(); ++t) {
+    const Eigen::Vector4i tet = all_tets.col(t);
+    const Eigen::Vector3d c = (x.col(tet[0]) + x.col(tet[1]) + x.col(tet[2]) + x.col(tet[3])) / 4;
+    if (tet_volume(x, tet) > 1e-6 * h * h * h && inside(c)) kept.push_back(tet);
+  }
+  MSM_CHECK_ARG(!kept.empty(), "build_model: no tetrahedron inside the reconstructed surface");
+  // The largest connected part (tetrahedra sharing a node), by union-find on the nodes.
+  std::vector<int> parent(size_t(x.cols()));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int i) {
+    while (parent[size_t(i)] != i) i = parent[size_t(i)] = parent[size_t(parent[size_t(i)])];
+    return i;
+  };
+  for (const Eigen::Vector4i& t : kept)
+    for (int k = 1; k < 4; ++k) parent[size_t(root(t[k]))] = root(t[0]);
+  std::vector<int> count(size_t(x.cols()), 0);
+  for (const Eigen::Vector4i& t : kept) ++count[size_t(root(t[0]))];
+  const int main_part = int(std::max_element(count.begin(), count.end()) - count.begin());
+  std::vector<int> index(size_t(x.cols()), -1);
+  std::vector<Eigen::Vector4i> tets;
+  int nodes = 0;
+  for (const Eigen::Vector4i& t : kept) {
+    if (root(t[0]) != main_part) continue;
+    Eigen::Vector4i r;
+    for (int k = 0; k < 4; ++k) {
+      if (index[size_t(t[k])] < 0) index[size_t(t[k])] = nodes++;
+      r[k] = index[size_t(t[k])];
+    }
+    tets.push_back(r);
+  }
+  Eigen::Matrix3Xd nx(3, nodes);
+  for (Eigen::Index i = 0; i < x.cols(); ++i)
+    if (index[size_t(i)] >= 0) nx.col(index[size_t(i)]) = wMp * Eigen::Vector3d(x.col(i));
+  Eigen::Matrix4Xi nt(4, Eigen::Index(tets.size()));
+  for (size_t t = 0; t < tets.size(); ++t) nt.col(Eigen::Index(t)) = tets[t];
+  Mesh mesh = mesh_from_tetrahedra(nx, nt);
+  rep.nodes = mesh.num_nodes();
+  rep.tetrahedra = int(mesh.tetrahedra.cols());
+  rep.volume = mesh_volume(mesh);
+  rep.seconds_meshing = since(lap);
+  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (report) *report = rep;
+  return mesh;
+}
+
+}  // namespace msm
