@@ -438,6 +438,8 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   };
   const std::vector<int> plant_fixed = fixed_nodes(cell.plant_mesh, "plant"),
                          model_fixed = fixed_nodes(cell.model_mesh, "model");
+  cell.plant_fixed = plant_fixed;
+  cell.model_fixed = model_fixed;
 
   cell.clock = make_clock(c, cell.model_mesh, cell.plant_mesh);
   const ControlClock& clock = cell.clock;

@@ -230,6 +230,7 @@ struct Cell {
   Mesh plant_mesh, model_mesh;
   std::vector<std::vector<int>> plant_tools;  ///< nodes each tool holds in the plant
   std::vector<int> plant_features, model_tools, model_features;
+  std::vector<int> plant_fixed, model_fixed;  ///< the nodes fixed.* holds in each mesh
   /// With identify.enabled: the excitation's fit, the model (twin, controller) built with it.
   std::optional<IdentificationResult> identification;
 };

@@ -1,0 +1,116 @@
+// msm_estimate: the model's stiffness and damping from a recorded deformation (thesis 4.1.2).
+//   msm_estimate --config CONFIG.yaml [--method vision|force] [--distribution N] [--from K]
+//                [--steps S] [--displacement DX DY DZ] [--dt DT] [--damping D] [--model-mesh] [--out FILE.csv]
+// The config's plant (physics msm, its stiffness the truth) is deformed by its tools, each
+// moving by DISPLACEMENT over S steps (the thesis's growing deformation), and recorded; the
+// model (on the plant's mesh, or with --model-mesh on the config's model mesh, the record seen
+// at its nodes) estimates K from K = FROM, twice (the second pass from the first's result),
+// D following K by (4.4), or held at --damping D.
+// FILE.csv gets one line per step: pass, step, kx, ky, kz, E (4.1).
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <string>
+
+#include "msm/cell/config.hpp"
+#include "msm/core/check.hpp"
+#include "msm/model/stiffness_estimation.hpp"
+#ifdef MSM_HAVE_PCL
+#include "msm/pcl/cloud_tracking.hpp"
+#endif
+
+namespace {
+int usage(FILE* f) {
+  std::fprintf(f,
+               "usage: msm_estimate --config CONFIG.yaml [--method vision|force] [--distribution N] [--from K]\n"
+               "                    [--steps S] [--displacement DX DY DZ] [--dt DT] [--damping D] [--model-mesh]\n"
+               "                    [--out FILE.csv]\n"
+               "  defaults: vision, y2, from 30 N/m, 320 steps, (0.012, 0.008, -0.015) m, dt 1 ms, D by (4.4)\n"
+               "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
+  return f == stdout ? 0 : 2;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config, out;
+  msm::StiffnessEstimationOptions o;
+  double k0 = 30, dt = 1e-3;
+  int steps = 320;
+  bool model_mesh = false;
+  double damping = -1;  // < 0: D by (4.4) from every new K
+  Eigen::Vector3d displacement(0.012, 0.008, -0.015);
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      const bool has = i + 1 < argc;
+      if (a == "-h" || a == "--help") return usage(stdout);
+      if (a == "--config" && has) config = argv[++i];
+      else if (a == "--out" && has) out = argv[++i];
+      else if (a == "--method" && has) o.method = argv[++i];
+      else if (a == "--distribution" && has) o.distribution = std::stoi(argv[++i]);
+      else if (a == "--from" && has) k0 = std::stod(argv[++i]);
+      else if (a == "--steps" && has) steps = std::stoi(argv[++i]);
+      else if (a == "--dt" && has) dt = std::stod(argv[++i]);
+      else if (a == "--model-mesh") model_mesh = true;
+      else if (a == "--damping" && has) damping = std::stod(argv[++i]), o.damping_rule = false;
+      else if (a == "--displacement" && i + 3 < argc) {
+        for (int k = 0; k < 3; ++k) displacement[k] = std::stod(argv[++i]);
+      } else {
+        std::fprintf(stderr, "msm_estimate: unexpected argument '%s'\n", a.c_str());
+        return usage(stderr);
+      }
+    }
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "msm_estimate: a number was expected after an option\n");
+    return usage(stderr);
+  }
+  if (config.empty()) return usage(stderr);
+  try {
+#ifdef MSM_HAVE_PCL
+    msm::register_pcl_stages();
+#endif
+    const msm::CellConfig c = msm::load_config(config);
+    MSM_CHECK_ARG(c.plant.physics == "msm", "--config: plant.physics is ", c.plant.physics,
+                  "; the estimate is checked against an MSM plant's stiffness (physics msm)");
+    MSM_CHECK_ARG(k0 > 0 && dt > 0 && steps >= 1, "--from, --dt and --steps must be > 0");
+    const msm::Cell cell = msm::build_cell(c);
+    std::vector<int> tools;
+    for (const std::vector<int>& held : cell.plant_tools) tools.insert(tools.end(), held.begin(), held.end());
+    msm::ModelParams truth = c.plant.params;
+    truth.dt = dt;
+    const msm::Model plant(cell.plant_mesh, truth, tools, cell.plant_fixed);
+    const Eigen::Matrix3Xd d = displacement.replicate(1, static_cast<Eigen::Index>(tools.size()));
+    msm::DeformationRecord record = msm::record_deformation(plant, msm::ramp_commands(d, steps, dt));
+    const msm::Mesh& mesh = model_mesh ? cell.model_mesh : cell.plant_mesh;
+    if (model_mesh) record = msm::observe_on(record, cell.plant_mesh, mesh);
+    msm::ModelParams start = model_mesh ? c.model.params : c.plant.params;
+    start.stiffness.setConstant(k0);
+    start.damping = damping >= 0 ? damping : msm::critical_damping(start.mass, k0);
+    const msm::StiffnessEstimate first = msm::estimate_stiffness(mesh, start, record, o);
+    start.stiffness = first.final_stiffness;
+    const msm::StiffnessEstimate second = msm::estimate_stiffness(mesh, start, record, o);
+    if (!out.empty()) {
+      std::ofstream f(out);
+      MSM_CHECK_ARG(f.good(), "--out: cannot write '", out, "'");
+      f << "pass,step,kx,ky,kz,error\n";
+      int pass = 1;
+      for (const msm::StiffnessEstimate* e : {&first, &second}) {
+        for (size_t t = 0; t < e->stiffness.size(); ++t)
+          f << pass << ',' << t << ',' << e->stiffness[t].x() << ',' << e->stiffness[t].y() << ',' << e->stiffness[t].z()
+            << ',' << e->error[t] << '\n';
+        ++pass;
+      }
+      MSM_CHECK_ARG(f.good(), "--out: writing '", out, "' failed");
+    }
+    const Eigen::Vector3d k = second.final_stiffness, kp = truth.stiffness;
+    std::printf("%s y%d from %.3g N/m on %d nodes (%d free, %d held): pass 1 K = (%.3f, %.3f, %.3f), pass 2 K = "
+                "(%.3f, %.3f, %.3f) N/m, D (4.4) = %.4f N s/m; the plant's K = (%.3f, %.3f, %.3f)\n",
+                o.method.c_str(), o.distribution, k0, mesh.num_nodes(), first.free_points, first.held_points,
+                first.final_stiffness.x(), first.final_stiffness.y(), first.final_stiffness.z(), k.x(), k.y(), k.z(),
+                second.damping, kp.x(), kp.y(), kp.z());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "msm_estimate: error: %s\n", e.what());
+    return 2;
+  }
+}
