@@ -54,11 +54,19 @@ DeformationRecord observe_on(const DeformationRecord& plant_record, const Mesh& 
   for (int n = 0; n < N; ++n) seen[size_t(n)] = nearest_node(plant_mesh, model_mesh.nodes.col(n));
   DeformationRecord r;
   r.dt = plant_record.dt;
-  r.tool_forces = plant_record.tool_forces;
+  // Plant tool nodes (a tool may hold several) go to their nearest model nodes; the forces
+  // of those that share one are summed.
+  std::vector<int> column;
   for (int plant_tool : plant_record.tools) {
     const int n = nearest_node(model_mesh, plant_mesh.nodes.col(plant_tool));
-    MSM_CHECK_ARG(std::find(r.tools.begin(), r.tools.end(), n) == r.tools.end(), "observe_on: two tools on model node ", n);
-    r.tools.push_back(n);
+    const auto it = std::find(r.tools.begin(), r.tools.end(), n);
+    column.push_back(static_cast<int>(it - r.tools.begin()));
+    if (it == r.tools.end()) r.tools.push_back(n);
+  }
+  for (const Eigen::Matrix3Xd& f : plant_record.tool_forces) {
+    Eigen::Matrix3Xd g = Eigen::Matrix3Xd::Zero(3, Eigen::Index(r.tools.size()));
+    for (size_t l = 0; l < column.size(); ++l) g.col(column[l]) += f.col(Eigen::Index(l));
+    r.tool_forces.push_back(g);
   }
   for (int n = 0; n < N; ++n)
     if (std::find(plant_record.fixed.begin(), plant_record.fixed.end(), seen[size_t(n)]) != plant_record.fixed.end() &&

@@ -48,7 +48,7 @@ DeformationRecord record_deformation(const Model& plant, const std::vector<Eigen
 /// The record of `plant_mesh`'s nodes seen at the nodes of another mesh of the object (the
 /// model's): each model node moves as the plant node nearest to it at rest does (the
 /// correspondences of (4.1)); a model node is fixed when its plant node is, a tool's is the
-/// model node nearest the plant's tool node. Throws when two tools share a model node.
+/// model node nearest each plant tool node (those sharing one have their forces summed).
 DeformationRecord observe_on(const DeformationRecord& plant_record, const Mesh& plant_mesh, const Mesh& model_mesh);
 
 /// The commands of the thesis's sequence of growing deformations: each tool moves at
