@@ -9,6 +9,7 @@
 
 #include "msm/model/twin.hpp"
 #include "msm/pcl/cloud_tracking.hpp"
+#include "msm/pcl/model_building.hpp"
 #include "msm/sim/depth_camera.hpp"
 
 namespace {
@@ -75,5 +76,24 @@ void BM_CloudTrackingFrame(benchmark::State& state) {
 BENCHMARK(BM_CloudTrackingFrame)->ArgName("icp")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+/// msm_build_model's single view (thesis 4.1.1): the block at rest on the table seen from
+/// 0.6 m above, 1500 nodes; `threads` of the Poisson reconstruction.
+void BM_BuildModelSingleView(benchmark::State& state) {
+  const Scene& s = scene();
+  const PinholeCamera above = camera_looking_down({0.0625, 0.0625, 0.0}, 0.6);
+  const std::vector<DepthFrame> frames{{above, render_depth(above, s.plant.nodes, s.plant.triangles, TablePlane{0.0, 0.5},
+                                                            Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0)}};
+  BuildModelOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  BuildModelReport r;
+  for (auto _ : state) benchmark::DoNotOptimize(build_model(frames, o, &r));
+  state.counters["segment_ms"] = 1e3 * r.seconds_segmentation;
+  state.counters["normals_ms"] = 1e3 * r.seconds_normals;
+  state.counters["poisson_ms"] = 1e3 * r.seconds_poisson;
+  state.counters["mesh_ms"] = 1e3 * r.seconds_meshing;
+  state.counters["nodes"] = r.nodes;
+}
+BENCHMARK(BM_BuildModelSingleView)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK_MAIN();

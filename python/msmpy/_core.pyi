@@ -1290,6 +1290,14 @@ class MsmConfig:
     def damping_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def file(self) -> str:
+        """
+        model.file: the model's own mesh (TetGen stem), empty: the object's
+        """
+    @file.setter
+    def file(self, arg0: str) -> None:
+        ...
+    @property
     def nodes(self) -> int:
         ...
     @nodes.setter

@@ -103,6 +103,13 @@ def _study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot_estimate(args: argparse.Namespace) -> int:
+    from .plots import plot_estimates
+
+    print(plot_estimates(args.csv, args.out, args.axis))
+    return 0
+
+
 def _info(args: argparse.Namespace) -> int:
     from . import _core, __version__
 
@@ -143,6 +150,12 @@ def main(argv: list[str] | None = None) -> int:
                        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.")
     p.add_argument("out_dir")
     p.set_defaults(func=_plot)
+    p = sub.add_parser("plot-estimate", help="plot msm_estimate's CSV files as Figs. 4.2-4.3 (K along the steps)",
+                       description="Plots K (kx by default) of each CSV along the steps of both passes.")
+    p.add_argument("csv", nargs="+")
+    p.add_argument("--out", required=True, help="the PNG to write")
+    p.add_argument("--axis", choices=["kx", "ky", "kz"], default="kx")
+    p.set_defaults(func=_plot_estimate)
     p = sub.add_parser("shape", help="write a run's target, first or last measured points as a points file "
                        "(x y z per line), a desired shape for target.mode file")
     p.add_argument("run_dir", help="a run folder (its log.h5)")

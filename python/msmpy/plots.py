@@ -168,3 +168,29 @@ def print_summary(summary: dict) -> None:
         else:
             print(f"{key:>22}: {value}")
 
+
+
+def plot_estimates(csv_paths: list[str], out: str, axis: str = "kx") -> str:
+    """Figs. 4.2-4.3 from msm_estimate's CSV files (one curve per file, labelled by its name):
+    K along the steps of both passes, the second pass after a dashed line. Returns `out`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    steps = 0
+    for path in csv_paths:
+        data = np.genfromtxt(path, delimiter=",", names=True)
+        if data.size == 0 or axis not in data.dtype.names:
+            raise ValueError(f"'{path}' is not a CSV of msm_estimate (columns pass, step, kx, ky, kz, error)")
+        steps = max(steps, int(data["step"][data["pass"] == 1].max()) + 1)
+        ax.plot(np.arange(len(data)), data[axis], label=os.path.splitext(os.path.basename(path))[0])
+    ax.axvline(steps, ls="--", color="k", lw=0.8)
+    ax.set_xlabel("step (deformation)")
+    ax.set_ylabel(f"${axis[0].upper()}_{axis[1]}$ (N/m)")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(plt, fig, os.path.dirname(out) or ".", os.path.basename(out))

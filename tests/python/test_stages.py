@@ -308,7 +308,8 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
 
 def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
     # Thesis 4.1.1 without hardware: the S-N cell's frames recorded from its two simulated
-    # cameras (sensor.record), the block's MSM built from them (msm_build_model --frames),
+    # cameras (sensor.record; the block on a table, which they must see), the block's MSM
+    # built from them (msm_build_model --frames),
     # and the same cell servoed with that model (model.file) instead of the generated one.
     import subprocess
     import sys
@@ -317,18 +318,22 @@ def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
     frames, stem = tmp_path / "frames", tmp_path / "block"
     r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(ROOT / "examples/table4_1_S-N_cloud.yaml"), "--out",
                         str(tmp_path / "record"), "--quiet", "--set", f"sensor.record={frames}", "--set",
-                        "run.duration=0.03"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+                        "run.duration=0.03", "--set", "plant.table={height: 0.0, friction: 0.5}"],
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and (frames / "index.txt").exists(), r.stderr  # 1: not converged (0.03 s)
     r = subprocess.run([str(exe), "--frames", str(frames), "--out", str(stem), "--nodes", "1542"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "2 frame(s)" in r.stdout and "written:" in r.stdout
     mesh = msmpy.read_tetgen(str(stem))
     assert abs(mesh.num_nodes / 1542 - 1) < 0.05
-    lo, hi = mesh.nodes.min(axis=1), mesh.nodes.max(axis=1)  # the block [0, 0.125]^2 x [0, 0.0625]
+    lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)  # the block [0, 0.125]^2 x [0, 0.0625]
     assert np.allclose(lo, [0, 0, 0], atol=4e-3) and np.allclose(hi, [0.125, 0.125, 0.0625], atol=4e-3)
     c = msmpy.load_config(str(ROOT / "examples/table4_1_S-N.yaml"))
     c.model.file = str(stem)
+    # The built block's face x = 0 lies within the measurement's few mm, not within the
+    # example's 1 mm box: the clamp's box grows to hold it.
+    c.fixed_box = [[-0.005, -0.005, -0.005], [0.005, 0.13, 0.07]]
     s = msmpy.run(c, tmp_path / "servo", quiet=True)
     assert s["converged"] and s["final_error_m"] < 1e-3, s["end_reason"]
     # What cannot be built is refused with its reason.
