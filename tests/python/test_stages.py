@@ -344,6 +344,26 @@ def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
         msmpy.run(c, tmp_path / "missing_model", quiet=True)
 
 
+def test_msmpy_plot_estimate_draws_msm_estimates_csv_and_refuses_another(tmp_path):
+    import subprocess
+    import sys
+
+    csv = tmp_path / "y2.csv"
+    rows = ["pass,step,kx,ky,kz,error"] + [f"{p},{t},{30 / (1 + t)},{30 / (1 + t)},{30 / (1 + t)},0" for p in (1, 2)
+                                           for t in range(10)]
+    csv.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "fig.png"
+    r = subprocess.run([sys.executable, "-m", "msmpy", "plot-estimate", str(csv), "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 1000
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    r = subprocess.run([sys.executable, "-m", "msmpy", "plot-estimate", str(bad), "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "not a CSV of msm_estimate" in r.stderr
+
+
 def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
     # examples/python/own_robot.py: a lagged velocity loop in front of the kinematic tools,
     # registered as robots.type python_lagged and loaded by msmpy run --plugin.
