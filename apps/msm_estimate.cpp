@@ -87,6 +87,9 @@ int main(int argc, char** argv) {
     start.stiffness.setConstant(k0);
     start.damping = damping >= 0 ? damping : msm::critical_damping(start.mass, k0);
     const msm::StiffnessEstimate first = msm::estimate_stiffness(mesh, start, record, o);
+    if (k0 > first.max_stable_stiffness)
+      std::printf("note: K from %.3g N/m is unstable at dt = %.3g s: it starts at %.3g N/m (a smaller --dt allows more)\n",
+                  k0, dt, first.max_stable_stiffness);
     start.stiffness = first.final_stiffness;
     const msm::StiffnessEstimate second = msm::estimate_stiffness(mesh, start, record, o);
     if (!out.empty()) {
