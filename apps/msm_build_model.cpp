@@ -32,7 +32,7 @@ int usage(FILE* f) {
                "  --acquisition K which recorded acquisition (default 0)\n"
                "  --config FILE   render the config's simulated cameras seeing its plant at rest on a table\n"
                "  --out STEM      writes STEM.node and STEM.ele (a config's model.file)\n"
-               "  --nodes N       target node count (default 1500, within 5 %%)\n"
+               "  --nodes N       target node count (default 1500; about, within 5 %% in the tests)\n"
                "  --voxel M       voxel grid, m (default 0.003)\n"
                "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
   return f == stdout ? 0 : 2;

@@ -32,13 +32,13 @@ DeformationRecord record_deformation(const Model& plant, const std::vector<Eigen
   for (const Eigen::Matrix3Xd& u : commands) {
     // What a force sensor reads: the force that moves each tool's node, a mass of the object,
     // as the tool does over the step ((3.3) solved for the external force).
-    const Eigen::Matrix3Xd f = spring_forces(plant, d.x), x = d.x, x_prev = d.x_prev;
+    const Eigen::Matrix3Xd reaction = reaction_forces(plant, d), x = d.x, x_prev = d.x_prev;  // springs and dampers
     step(plant, d, u);
     Eigen::Matrix3Xd tf(3, r.tools.size());
     for (size_t l = 0; l < r.tools.size(); ++l) {
       const int n = r.tools[l];
       tf.col(l) = (d.x.col(n) - x.col(n) - plant.velocity_factor()[n] * (x.col(n) - x_prev.col(n))) / plant.h2m()[n] -
-                  f.col(n);
+                  reaction.col(Eigen::Index(l)) - plant.mass()[n] * plant.params().gravity;
     }
     r.tool_forces.push_back(tf);
     r.positions.push_back(d.x);
@@ -47,8 +47,13 @@ DeformationRecord record_deformation(const Model& plant, const std::vector<Eigen
 }
 
 DeformationRecord observe_on(const DeformationRecord& plant_record, const Mesh& plant_mesh, const Mesh& model_mesh) {
-  MSM_CHECK_ARG(!plant_record.positions.empty() && plant_record.positions[0].cols() == plant_mesh.num_nodes(),
-                "observe_on: the record is not of the plant mesh's ", plant_mesh.num_nodes(), " nodes");
+  MSM_CHECK_ARG(!plant_record.positions.empty(), "observe_on: an empty record");
+  for (size_t t = 0; t < plant_record.positions.size(); ++t)
+    MSM_CHECK_ARG(plant_record.positions[t].cols() == plant_mesh.num_nodes(), "observe_on: record ", t, " has ",
+                  plant_record.positions[t].cols(), " points, the plant mesh ", plant_mesh.num_nodes(), " nodes");
+  for (size_t t = 0; t < plant_record.tool_forces.size(); ++t)
+    MSM_CHECK_ARG(plant_record.tool_forces[t].cols() == static_cast<Eigen::Index>(plant_record.tools.size()),
+                  "observe_on: the tool forces of step ", t, " are not 3 x ", plant_record.tools.size());
   const int N = model_mesh.num_nodes();
   std::vector<int> seen(static_cast<size_t>(N));
   for (int n = 0; n < N; ++n) seen[size_t(n)] = nearest_node(plant_mesh, model_mesh.nodes.col(n));
@@ -208,9 +213,11 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
   // One model with K = 1 and the start's D; a step with K and D is that model's step under
   // the external force (K - 1) f_s(K = 1) - (D - D_0) v (+ the tools' forces), which is exact
   // for (3.3) and spares a model (and its stability analysis) per update.
-  const ModelParams unit = with_stiffness(params, Eigen::Vector3d::Ones(), false);
+  const double mass = mean_mass(params);
+  ModelParams unit = with_stiffness(params, Eigen::Vector3d::Ones(), false);
+  if (o.damping_rule) unit.damping = critical_damping(mass, k.maxCoeff());  // stable: k is within k_cap
   const Model model(mesh, unit, manipulated, record.fixed);
-  const double D0 = unit.damping, mass = mean_mass(params);
+  const double D0 = unit.damping;
   Data d(model);
   Eigen::Matrix3Xd x = record.positions[0], x_prev = record.positions[0];
   Eigen::Matrix3Xd tools_f = Eigen::Matrix3Xd::Zero(3, N);
@@ -237,8 +244,8 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
     Eigen::Vector3d grad, H;
     est.error.push_back(one_step_error(model, d, u, free, target, &grad, &H));
     // (4.3) on the step's quadratic E(k') = E + grad . (k' - k) + 1/2 sum H_a (k'_a - k_a)^2,
-    // each update scaled by the curvature gathered over the record so far (a recursive least
-    // squares over the steps: one step's motion alone is too small to fix K).
+    // each update scaled by the curvature gathered over the record so far rather than the
+    // step's own (one step's motion alone is too small to fix K; the steps are averaged).
     H_sum += H;
     Eigen::Vector3d kn = k;
     for (int it = 0; it < o.updates_per_step; ++it)

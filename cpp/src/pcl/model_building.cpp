@@ -69,8 +69,10 @@ struct Hull {
   }
 };
 
-/// Inside a closed triangle surface (in the plane frame) by the side of its nearest triangle:
-/// robust to the small open or spurious pieces a reconstruction may hold (a ray parity is not).
+/// Inside a closed triangle surface (in the plane frame) by the side of its nearest triangle's
+/// plane: unlike a ray parity it is not flipped by a small open or spurious piece of the
+/// reconstruction; near an edge or a vertex (the nearest point shared by triangles) it can
+/// err, which the carving of tetrahedra by their centroids mostly avoids.
 class InsideTest {
  public:
   InsideTest(const Eigen::Matrix3Xd& x, const std::vector<Eigen::Vector3i>& tris, double cell) : x_(x), tris_(tris) {
@@ -267,8 +269,13 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
       seen_by.push_back(int(f));
     }
   }
+  MSM_CHECK_ARG(object.size() >= size_t(o.min_object_points), "build_model: only ", object.size(),
+                " points on the object (min_object_points ", o.min_object_points,
+                "): too small or too far for the cameras to give a closed object");
   hull = hull_of(object);
   rep.hull_area = hull.v.size() >= 3 ? hull.area() : 0.0;
+  MSM_CHECK_ARG(rep.hull_area > 25 * o.voxel * o.voxel, "build_model: the object's footprint on the plane is degenerate (",
+                object.size(), " points, hull area ", rep.hull_area, " m^2)");
   // Voxelised, each voxel keeping its first point's camera.
   {
     const pclb::Points kept = pclb::uniform_sampling(floats(object), float(o.voxel));

@@ -131,6 +131,23 @@ TEST(StiffnessEstimation, ForceBasedFrom30And1EndsNearThePlantsStiffness) {
   }
 }
 
+TEST(StiffnessEstimation, ForceBasedUnderGravityCountsTheWeightOnce) {
+  // The force a sensor reads holds the tool node's weight; the model adds its own gravity.
+  Scene s;
+  s.model.gravity << 0, 0, -9.81;
+  std::vector<int> tools{nearest_node(s.mesh, {0.125, 0.0625, 0.0625})}, fixed;
+  for (int n = 0; n < s.mesh.num_nodes(); ++n)
+    if (s.mesh.nodes(0, n) < 1e-9) fixed.push_back(n);
+  const Model truth(s.mesh, s.model, tools, fixed);
+  Eigen::Matrix3Xd d(3, 1);
+  d << 0.012, 0.008, -0.015;
+  s.record = record_deformation(truth, ramp_commands(d, 320, kDt));
+  StiffnessEstimationOptions o;
+  o.method = "force";
+  const Eigen::Vector3d k = two_passes(s, 30.0, o).second.final_stiffness;
+  EXPECT_LT((k.array() / s.k_material - 1).abs().maxCoeff(), 0.02) << k.transpose();
+}
+
 TEST(StiffnessEstimation, BadInputIsRefusedByName) {
   const Scene s;
   const DeformationRecord& r = s.record;

@@ -17,8 +17,9 @@
 /// Two notes (docs/perception.md). (4.2) as printed multiplies by (p - x_bar); the gradient of
 /// (4.1) has (x_bar - p): with the printed sign a model that lags the object would get
 /// softer. We use the gradient. And the thesis's rate 0.5 has units it does not give; x_bar
-/// is linear in each k_a over one step, so E is a quadratic whose curvature H_a is known: the
-/// update is k_a -= learning_rate grad_a / H_a (learning_rate 1: the step's exact minimum).
+/// is linear in each k_a over one step, so E is a quadratic whose curvature H_a is known: each
+/// update is k_a -= learning_rate dE/dk_a / sum H_a, the curvature summed over the steps so
+/// far (the steps averaged: one step's motion alone is too small to fix K).
 /// With position constraints only and no load, a homogeneous MSM's rest shape does not depend
 /// on a common factor of K: the vision-based estimate learns from the object's motion (the
 /// transients between steps), not from its shapes at rest.
@@ -58,7 +59,7 @@ std::vector<Eigen::Matrix3Xd> ramp_commands(const Eigen::Matrix3Xd& displacement
 struct StiffnessEstimationOptions {
   std::string method = "vision";  ///< vision | force
   int distribution = 2;           ///< y_n (vision): n surface nodes held per free one, n >= 1
-  double learning_rate = 0.5;     ///< (4.3)'s rate, as a fraction of the step's Gauss-Newton step, in (0, 1]
+  double learning_rate = 0.5;     ///< (4.3)'s rate, on the curvature summed over the steps so far, in (0, 1]
   int updates_per_step = 5;       ///< updates (4.3) per recorded step (the thesis: 5 to 10)
   bool damping_rule = true;       ///< D = 2 sqrt(m k_max) (4.4) with every new K; else D held
   double min_stiffness = 1e-3;    ///< N/m: K is kept in [min_stiffness, the largest K stable at dt]

@@ -17,7 +17,8 @@
 ///  7. the volume mesh: the Poisson surface's vertices trimmed to the prism and sampled at a
 ///     spacing h, interior points on a jittered grid of spacing h inside both the surface
 ///     and the prism, their Delaunay tetrahedra (TetGen) carved to the inside, the largest
-///     connected part kept; h chosen so that the node count comes within 5 % of the target;
+///     connected part kept; h chosen so that the node count before the carving comes within
+///     4 % of the target (the built meshes: within 5 %);
 ///  8. the mesh (springs on the tetrahedra's edges) in the control frame, written as TetGen
 ///     files that a config reads with object.shape file.
 /// Each refusal is a std::invalid_argument naming what is missing (no valid depth, no
@@ -32,7 +33,7 @@
 namespace msm {
 
 struct BuildModelOptions {
-  int nodes = 1500;                ///< target node count of the volume mesh (within 5 %)
+  int nodes = 1500;                ///< target node count of the volume mesh (about: within 5 % in the tests)
   double voxel = 0.003;            ///< m: voxel grid of the clouds (and the closure's spacing)
   double plane_threshold = 0.004;  ///< m: RANSAC's inlier distance for the support plane
   double min_height = 0.005;       ///< m: an object point is at least this far above the plane
