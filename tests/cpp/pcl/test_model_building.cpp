@@ -97,7 +97,7 @@ TEST(ModelBuilding, CloudsThatCannotGiveAClosedObjectAreRefusedWithTheirReason) 
   // with nothing above it).
   DepthFrame floating{above, render_depth(above, truth.nodes, truth.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0,
                                           0.1, 3)};
-  expect_throw_with<std::invalid_argument>([&] { build_model({floating}); }, {"build_model:"});
+  expect_throw_with<std::invalid_argument>([&] { build_model({floating}); }, {"nothing on the support plane"});
   // A camera that sees only the block's edge at its image border (and the table): cut.
   const DepthFrame cut = view(truth, camera_looking_down({-0.25, 0.0625, 0.0}, 0.6));
   expect_throw_with<std::invalid_argument>([&] { build_model({cut}); }, {"leaves the view of frame 0"});
