@@ -50,8 +50,9 @@ struct Hull {
     return 0.5 * a;
   }
   /// Signed distance to the boundary, m: negative inside.
-  double distance(const Eigen::Vector2d& p, Eigen::Vector2d* nearest = nullptr) const {
-    double best = std::numeric_limits<double>::infinity();
+  /// `arc`: the nearest point's distance along the boundary from v[0].
+  double distance(const Eigen::Vector2d& p, Eigen::Vector2d* nearest = nullptr, double* arc = nullptr) const {
+    double best = std::numeric_limits<double>::infinity(), length = 0;
     bool inside = true;
     for (size_t i = 0; i < v.size(); ++i) {
       const Eigen::Vector2d &a = v[i], &b = v[(i + 1) % v.size()], e = b - a;
@@ -63,9 +64,26 @@ struct Hull {
       if (d < best) {
         best = d;
         if (nearest) *nearest = c;
+        if (arc) *arc = length + s * e.norm();
       }
+      length += e.norm();
     }
     return inside ? -best : best;
+  }
+  double perimeter() const {
+    double l = 0;
+    for (size_t i = 0; i < v.size(); ++i) l += (v[(i + 1) % v.size()] - v[i]).norm();
+    return l;
+  }
+  /// The boundary point at distance `arc` along it from v[0].
+  Eigen::Vector2d at(double arc) const {
+    for (size_t i = 0; i < v.size(); ++i) {
+      const Eigen::Vector2d &a = v[i], &b = v[(i + 1) % v.size()];
+      const double l = (b - a).norm();
+      if (arc <= l || i + 1 == v.size()) return a + (b - a) * std::clamp(arc / l, 0.0, 1.0);
+      arc -= l;
+    }
+    return v.front();
   }
 };
 
@@ -127,6 +145,8 @@ void check_build_options(const BuildModelOptions& o) {
   MSM_CHECK_ARG(o.normal_neighbours >= 3, "build_model: normal_neighbours must be >= 3, got ", o.normal_neighbours);
   MSM_CHECK_ARG(o.poisson_depth >= 4 && o.poisson_depth <= 10, "build_model: poisson_depth must be in [4, 10], got ",
                 o.poisson_depth);
+  MSM_CHECK_ARG(o.poisson_samples_per_node >= 1 && o.poisson_samples_per_node <= 50,
+                "build_model: poisson_samples_per_node must be in [1, 50], got ", o.poisson_samples_per_node);
   MSM_CHECK_ARG(o.min_object_points >= 10, "build_model: min_object_points must be >= 10, got ", o.min_object_points);
   MSM_CHECK_ARG(o.border >= 0, "build_model: border must be >= 0 pixels, got ", o.border);
   MSM_CHECK_ARG(o.threads >= 0, "build_model: threads must be >= 0 (0: every core), got ", o.threads);
@@ -324,11 +344,21 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
   const size_t seen_points = oriented.size() / 6;
   // The height of the seen surface where it meets the prism's wall at boundary point c: the
   // lowest object point within two voxels (a flat top's height; near 0 at a dome's rim).
-  auto wall_top = [&](const Eigen::Vector2d& c) {
+  // Tabulated along the boundary, one entry a voxel.
+  const double perimeter = hull.perimeter();
+  std::vector<double> tops(size_t(std::max(1.0, std::ceil(perimeter / o.voxel))));
+  for (size_t k = 0; k < tops.size(); ++k) {
+    const Eigen::Vector2d c = hull.at((double(k) + 0.5) * perimeter / double(tops.size()));
     double top = INFINITY;
     for (const Eigen::Vector3d& q : object)
       if ((q.head<2>() - c).squaredNorm() < 4 * o.voxel * o.voxel) top = std::min(top, q.z());
-    return std::isfinite(top) && top > 2 * o.voxel ? top : 0.0;
+    tops[k] = std::isfinite(top) && top > 2 * o.voxel ? top : 0.0;
+  }
+  auto top_at = [&](double arc) { return tops[std::min(tops.size() - 1, size_t(arc / perimeter * double(tops.size())))]; };
+  auto wall_top = [&](const Eigen::Vector2d& c) {
+    double arc = 0;
+    hull.distance(c, nullptr, &arc);
+    return top_at(arc);
   };
   {
     Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];
@@ -354,7 +384,7 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
   pclb::Points vertices;
   std::vector<int> triangles;
   const int threads = o.threads > 0 ? o.threads : std::max(1, int(std::thread::hardware_concurrency()));
-  pclb::poisson(oriented, o.poisson_depth, threads, vertices, triangles);
+  pclb::poisson(oriented, o.poisson_depth, o.poisson_samples_per_node, threads, vertices, triangles);
   rep.poisson_vertices = int(vertices.size() / 3);
   rep.poisson_triangles = int(triangles.size() / 3);
   Eigen::Matrix3Xd sx(3, rep.poisson_vertices);
@@ -367,18 +397,28 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
 
   // 7. The volume mesh at a spacing h that gives the target node count.
   const InsideTest inside_surface(sx, tris, 2 * o.voxel);
+  // Within `snap` of the prism's plane or of a wall below its top, the prism is the surface:
+  // Poisson rounds the closure's edges (by about its leaves' size, a voxel or two), so there
+  // the vertices are moved onto the prism and a point counts as inside.
+  const double snap = 1.5 * o.voxel;
   auto inside = [&](const Eigen::Vector3d& p) {
-    return p.z() > 0 && p.z() < rep.height + o.voxel && hull.distance(p.head<2>()) < 0 && inside_surface(p);
+    if (p.z() <= 0 || p.z() >= rep.height + o.voxel) return false;
+    double arc = 0;
+    const double out = hull.distance(p.head<2>(), nullptr, &arc);
+    if (out >= 0) return false;
+    if (p.z() < snap || (out > -snap && p.z() < top_at(arc) - snap)) return true;
+    return inside_surface(p);
   };
   // The Poisson vertices trimmed to the prism (those within 2 voxels of it moved onto it).
   pclb::Points trimmed;
   for (Eigen::Index i = 0; i < sx.cols(); ++i) {
     Eigen::Vector3d p = sx.col(i);
     Eigen::Vector2d c;
-    const double out = hull.distance(p.head<2>(), &c);
+    double arc = 0;
+    const double out = hull.distance(p.head<2>(), &c, &arc);
     if (out > 2 * o.voxel || p.z() < -2 * o.voxel || p.z() > rep.height + 2 * o.voxel) continue;
-    if (out > 0) p.head<2>() = c;
-    p.z() = std::clamp(p.z(), 0.0, rep.height);
+    if (out > 0 || (out > -snap && p.z() < top_at(arc) - snap)) p.head<2>() = c;
+    p.z() = p.z() < snap ? 0.0 : std::min(p.z(), rep.height);
     trimmed.insert(trimmed.end(), {float(p.x()), float(p.y()), float(p.z())});
   }
   Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];

@@ -119,7 +119,8 @@ Points normals(const Points& xyz, int k) {
   return out;
 }
 
-void poisson(const std::vector<float>& xyzn, int depth, int threads, Points& vertices, std::vector<int>& triangles) {
+void poisson(const std::vector<float>& xyzn, int depth, double samples_per_node, int threads, Points& vertices,
+             std::vector<int>& triangles) {
   pcl::PointCloud<pcl::PointNormal>::Ptr in(new pcl::PointCloud<pcl::PointNormal>);
   in->resize(xyzn.size() / 6);
   for (size_t i = 0; i < in->size(); ++i) {
@@ -129,6 +130,7 @@ void poisson(const std::vector<float>& xyzn, int depth, int threads, Points& ver
   }
   pcl::Poisson<pcl::PointNormal> ps;
   ps.setDepth(depth);
+  ps.setSamplesPerNode(float(samples_per_node));
   ps.setThreads(std::max(1, threads));
   ps.setInputCloud(in);
   pcl::PointCloud<pcl::PointNormal> v;

@@ -29,9 +29,9 @@ Points convex_hull_2d(const Points& xyz);
 /// where undefined), not oriented.
 Points normals(const Points& xyz, int k);
 /// PCL's Poisson reconstruction of oriented points (x, y, z, nx, ny, nz per point) at octree
-/// `depth` on `threads` threads: the surface's vertices and its triangles (3 indices each;
-/// polygons fanned).
-void poisson(const std::vector<float>& xyz_normals, int depth, int threads, Points& vertices,
+/// `depth` with at least `samples_per_node` points in a leaf, on `threads` threads: the
+/// surface's vertices and its triangles (3 indices each; polygons fanned).
+void poisson(const std::vector<float>& xyz_normals, int depth, double samples_per_node, int threads, Points& vertices,
              std::vector<int>& triangles);
 /// An organised cloud (width x height, NaN where invalid) as a binary compressed PCD with the
 /// sensor's origin and orientation (quaternion w, x, y, z). False when it cannot be written.

@@ -36,22 +36,26 @@ Mesh block() { return make_block({0.125, 0.125, 0.0625}, 7710); }
 
 TEST(ModelBuilding, ABlockFromOneViewFromAboveHasItsVolumeAndSurface) {
   const Mesh truth = block();
-  const std::vector<DepthFrame> frames{view(truth, camera_looking_down({0.0625, 0.0625, 0.0}, 0.6))};
-  BuildModelReport rep;
-  BuildModelOptions o;
-  o.nodes = 1500;
-  const Mesh m = build_model(frames, o, &rep);
-  const double hd = surface_hausdorff(m, truth, 0.002);
-  std::printf("block: %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, h %.1f mm, %.3f s (seg %.3f normals %.3f poisson %.3f mesh %.3f), poisson %d vertices\n",
-              rep.nodes, rep.volume, kBlockVolume, hd * 1e3, rep.spacing * 1e3, rep.seconds, rep.seconds_segmentation,
-              rep.seconds_normals, rep.seconds_poisson, rep.seconds_meshing, rep.poisson_vertices);
-  EXPECT_NEAR(rep.volume / kBlockVolume, 1.0, 0.05);
-  EXPECT_NEAR(double(m.num_nodes()) / o.nodes, 1.0, 0.05);
-  EXPECT_LE(hd, 0.003);
-  EXPECT_NEAR(rep.plane.head<3>().dot(Eigen::Vector3d::UnitZ()), 1.0, 1e-3);  // the table, normal up
-  EXPECT_NEAR(rep.plane(3), 0.0, 1e-3);
-  EXPECT_NEAR(rep.height, 0.0625, 0.003);
-  EXPECT_NO_THROW(Model(m, ModelParams::thesis_sparse()));
+  for (unsigned seed : {1u, 2u, 3u}) {  // three draws of the depth noise
+    SCOPED_TRACE(seed);
+    const std::vector<DepthFrame> frames{view(truth, camera_looking_down({0.0625, 0.0625, 0.0}, 0.6), 0.003, seed)};
+    BuildModelReport rep;
+    BuildModelOptions o;
+    o.nodes = 1500;
+    const Mesh m = build_model(frames, o, &rep);
+    const double hd = surface_hausdorff(m, truth, 0.002);
+    std::printf("block (noise seed %u): %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, h %.1f mm, %.3f s (seg %.3f normals %.3f poisson %.3f mesh %.3f), poisson %d vertices\n",
+                seed, rep.nodes, rep.volume, kBlockVolume, hd * 1e3, rep.spacing * 1e3, rep.seconds,
+                rep.seconds_segmentation, rep.seconds_normals, rep.seconds_poisson, rep.seconds_meshing,
+                rep.poisson_vertices);
+    EXPECT_NEAR(rep.volume / kBlockVolume, 1.0, 0.05);
+    EXPECT_NEAR(double(m.num_nodes()) / o.nodes, 1.0, 0.05);
+    EXPECT_LE(hd, 0.003);
+    EXPECT_NEAR(rep.plane.head<3>().dot(Eigen::Vector3d::UnitZ()), 1.0, 1e-3);  // the table, normal up
+    EXPECT_NEAR(rep.plane(3), 0.0, 1e-3);
+    EXPECT_NEAR(rep.height, 0.0625, 0.0045);  // the highest point: within 4 sigma of the depth noise
+    EXPECT_NO_THROW(Model(m, ModelParams::thesis_sparse()));
+  }
 }
 
 TEST(ModelBuilding, AHemisphereFromOneViewFromAboveHasItsVolumeAndSurface) {
@@ -75,8 +79,11 @@ TEST(ModelBuilding, TwoViewsGiveTheBlockToo) {
                                        view(truth, camera_looking_at({0.5, 0.0625, 0.45}, c), 0.003, 2)};
   BuildModelReport rep;
   const Mesh m = build_model(frames, {}, &rep);
+  const double hd = surface_hausdorff(m, truth, 0.002);
+  std::printf("two views: %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, %.3f s\n", rep.nodes, rep.volume,
+              kBlockVolume, hd * 1e3, rep.seconds);
   EXPECT_NEAR(rep.volume / kBlockVolume, 1.0, 0.05);
-  EXPECT_LE(surface_hausdorff(m, truth, 0.002), 0.006);  // measured 4.9 mm (3 mm asked of a single top view)
+  EXPECT_LE(hd, 0.006);  // measured 5.4 mm (3 mm asked of a single top view)
 }
 
 TEST(ModelBuilding, CloudsThatCannotGiveAClosedObjectAreRefusedWithTheirReason) {
@@ -112,6 +119,10 @@ TEST(ModelBuilding, CloudsThatCannotGiveAClosedObjectAreRefusedWithTheirReason) 
   BuildModelOptions bad;
   bad.nodes = 5;
   expect_throw_with<std::invalid_argument>([&] { build_model({view(truth, above)}, bad); }, {"nodes must be"});
+  BuildModelOptions sparse;
+  sparse.poisson_samples_per_node = 0.5;
+  expect_throw_with<std::invalid_argument>([&] { build_model({view(truth, above)}, sparse); },
+                                           {"poisson_samples_per_node must be"});
 }
 
 TEST(ModelBuilding, HausdorffAndVolumeOfKnownMeshes) {

@@ -14,8 +14,9 @@
 ///     prism's wall up to it (the object is taken to fill its prism below what the cameras
 ///     see: exact for a view from above of an object without overhangs);
 ///  6. Poisson reconstruction (PCL's Poisson) of the oriented points: a closed surface;
-///  7. the volume mesh: the Poisson surface's vertices trimmed to the prism and sampled at a
-///     spacing h, interior points on a jittered grid of spacing h inside both the surface
+///  7. the volume mesh: the Poisson surface's vertices trimmed to the prism (those within 1.5
+///     voxels of its plane, or of a wall below the wall's top, moved onto it: Poisson rounds
+///     the closure's edges) and sampled at a spacing h, interior points on a jittered grid of spacing h inside both the surface
 ///     and the prism, their Delaunay tetrahedra (TetGen) carved to the inside, the largest
 ///     connected part kept; h chosen so that the node count before the carving comes within
 ///     4 % of the target (the built meshes: within 5 %);
@@ -41,6 +42,7 @@ struct BuildModelOptions {
   double cluster_tolerance = 0.01; ///< m: the object is the largest cluster of points this close
   int normal_neighbours = 75;      ///< k of the normal estimation (thesis 4.1.1)
   int poisson_depth = 7;           ///< octree depth of the Poisson reconstruction
+  double poisson_samples_per_node = 3;  ///< fewest points in a Poisson leaf (more: smoother and faster)
   int min_object_points = 200;     ///< fewer points on the object (after the voxel grid): refused
   int border = 2;                  ///< pixels: an object point this close to an image border is cut by it
   int threads = 0;                 ///< threads of the Poisson reconstruction (0: every core)
