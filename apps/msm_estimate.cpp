@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
       else if (a == "--steps" && has) steps = std::stoi(argv[++i]);
       else if (a == "--dt" && has) dt = std::stod(argv[++i]);
       else if (a == "--model-mesh") model_mesh = true;
+      else if (a == "--no-reseat") o.reseat = false;
       else if (a == "--damping" && has) damping = std::stod(argv[++i]), o.damping_rule = false;
       else if (a == "--displacement" && i + 3 < argc) {
         for (int k = 0; k < 3; ++k) displacement[k] = std::stod(argv[++i]);

@@ -718,7 +718,10 @@ const std::vector<Section>& schema() {
         integer("min_points", [](CellConfig& c) -> int& { return c.cloud.min_points; }, 3, 1 << 30,
                 "cloud: fewer object points refuse the frame"),
         number("line_tolerance", [](CellConfig& c) -> double& { return c.cloud.line_tolerance; }, 0, INFINITY, false,
-               "m", "cloud: object points spread less than this off a line are degenerate")}, {}});
+               "m", "cloud: object points spread less than this off a line are degenerate"),
+        number("occlusion_tolerance", [](CellConfig& c) -> double& { return c.cloud.occlusion_tolerance; }, 0, INFINITY,
+               false, "m", "cloud: a twin triangle facing a camera is hidden when its centre lies farther than this "
+               "behind the twin's nearest surface at its pixel")}, {}});
     {
       Key arms{"arms", "list of {model, position, rotation, base_file, stick, tilt, joints}", "-, m, rad, -, m, deg, rad",
                "", "type viper: one arm per tool, its base cMf in the control frame (position and theta-u, or "

@@ -46,6 +46,7 @@ void check_cloud_options(const CloudTrackingOptions& o) {
   nonneg(o.table_margin, "table_margin", "m");
   nonneg(o.tool_clearance, "tool_clearance", "m");
   nonneg(o.line_tolerance, "line_tolerance", "m");
+  nonneg(o.occlusion_tolerance, "occlusion_tolerance", "m");
   MSM_CHECK_ARG(std::isfinite(o.max_correspondence) && o.max_correspondence > 0,
                 "perception.max_correspondence must be > 0 m, got ", o.max_correspondence);
   MSM_CHECK_ARG(std::isfinite(o.max_distance) && o.max_distance > 0, "perception.max_distance must be > 0 m, got ",
@@ -160,17 +161,42 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   Eigen::Matrix3Xd c(3, P + tools.cols());
   c << object_, tools;
 
-  // The twin's visible surface: triangles facing a camera.
+  // The twin's visible surface: the triangles facing a camera whose centre no nearer
+  // triangle hides from it (the twin's own z-buffer in each camera: a concave twin hides
+  // parts of itself).
   std::vector<int> tris;
   std::vector<unsigned char> node_visible(static_cast<size_t>(N), 0);
-  for (Eigen::Index f = 0; f < mesh.triangles.cols(); ++f) {
-    const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
-    const Eigen::Vector3d nrm = (b - a).cross(c - a), ctr = (a + b + c) / 3;
-    bool seen = false;
-    for (const DepthFrame& fr : m.frames) seen = seen || nrm.dot(fr.camera.centre() - ctr) > 0;
-    if (!seen) continue;
-    tris.push_back(static_cast<int>(f));
-    for (int k = 0; k < 3; ++k) node_visible[mesh.triangles(k, f)] = 1;
+  {
+    std::vector<std::vector<int>> facing(m.frames.size());
+    for (Eigen::Index f = 0; f < mesh.triangles.cols(); ++f) {
+      const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
+      const Eigen::Vector3d nrm = (b - a).cross(c - a), ctr = (a + b + c) / 3;
+      for (size_t k = 0; k < m.frames.size(); ++k)
+        if (nrm.dot(m.frames[k].camera.centre() - ctr) > 0) facing[k].push_back(static_cast<int>(f));
+    }
+    std::vector<unsigned char> seen(static_cast<size_t>(mesh.triangles.cols()), 0);
+    for (size_t k = 0; k < m.frames.size(); ++k) {
+      const PinholeCamera& cam = m.frames[k].camera;
+      Eigen::Matrix3Xi ft(3, static_cast<Eigen::Index>(facing[k].size()));
+      for (size_t i = 0; i < facing[k].size(); ++i) ft.col(static_cast<Eigen::Index>(i)) = mesh.triangles.col(facing[k][i]);
+      const DepthImage z = render_depth(cam, x, ft, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 1e-3, 1e3);
+      const Eigen::Isometry3d cMw = cam.pose.inverse();
+      for (size_t i = 0; i < facing[k].size(); ++i) {
+        const Eigen::Vector3d q = cMw * ((x.col(ft(0, Eigen::Index(i))) + x.col(ft(1, Eigen::Index(i))) +
+                                          x.col(ft(2, Eigen::Index(i)))) / 3);
+        const int u = static_cast<int>(std::lround(cam.u0 + cam.px * q.x() / q.z()));
+        const int v = static_cast<int>(std::lround(cam.v0 + cam.py * q.y() / q.z()));
+        // In the image and within occlusion_tolerance of the nearest surface there.
+        if (q.z() > 0 && u >= 0 && v >= 0 && u < cam.width && v < cam.height &&
+            (!(z(v, u) > 0) || q.z() <= z(v, u) + o.occlusion_tolerance))
+          seen[size_t(facing[k][i])] = 1;
+      }
+    }
+    for (Eigen::Index f = 0; f < mesh.triangles.cols(); ++f) {
+      if (!seen[size_t(f)]) continue;
+      tris.push_back(static_cast<int>(f));
+      for (int k = 0; k < 3; ++k) node_visible[mesh.triangles(k, f)] = 1;
+    }
   }
   std::vector<int> vis;
   for (int n = 0; n < N; ++n)

@@ -1,9 +1,11 @@
 #include "msm/sensor/depth.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "msm/core/check.hpp"
+#include "msm/model/model.hpp"
 
 namespace msm {
 
@@ -54,6 +56,81 @@ Eigen::Matrix3Xf organised_points(const DepthFrame& f) {
       p.col(i) = (c.pose * c.point(u, v, z)).cast<float>();
     }
   return p;
+}
+
+DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
+                        const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double radius,
+                        double min_range, double max_range) {
+  const int W = cam.width, H = cam.height;
+  // The z-buffer holds 1/z (0: nothing), linear in the image for a planar triangle.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> inv = decltype(inv)::Zero(H, W);
+  const Eigen::Isometry3d cMw = cam.pose.inverse();
+  const double zmin_inv = 1 / max_range, zmax_inv = 1 / min_range;
+  const auto write = [&](int v, int u, double iz) {
+    if (iz >= zmin_inv && iz <= zmax_inv && iz > inv(v, u)) inv(v, u) = iz;
+  };
+  if (table) {  // the plane z = h: n_c . x_c = h - t_z along each pixel's ray
+    const Eigen::Vector3d n_c = cam.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const double d = table->height - cam.pose.translation().z();
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const double nd = n_c.dot(cam.point(u, v, 1));
+        if (nd == 0) continue;
+        const double z = d / nd;
+        if (z > 0) write(v, u, 1 / z);
+      }
+  }
+  // Triangles: projected vertices, barycentric coordinates at pixel centres.
+  const Eigen::Matrix3Xd xc = cMw * nodes;
+  for (Eigen::Index f = 0; f < triangles.cols(); ++f) {
+    double uu[3], vv[3], iz[3];
+    bool behind = false;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d p = xc.col(triangles(k, f));
+      if (p.z() < min_range) behind = true;
+      iz[k] = 1 / p.z();
+      uu[k] = cam.u0 + cam.px * p.x() * iz[k];
+      vv[k] = cam.v0 + cam.py * p.y() * iz[k];
+    }
+    if (behind) continue;  // a triangle through the near plane: not drawn (objects are far)
+    const double area = (uu[1] - uu[0]) * (vv[2] - vv[0]) - (uu[2] - uu[0]) * (vv[1] - vv[0]);
+    if (std::abs(area) < 1e-12) continue;
+    const int u_lo = std::max(0, static_cast<int>(std::ceil(std::min({uu[0], uu[1], uu[2]}))));
+    const int u_hi = std::min(W - 1, static_cast<int>(std::floor(std::max({uu[0], uu[1], uu[2]}))));
+    const int v_lo = std::max(0, static_cast<int>(std::ceil(std::min({vv[0], vv[1], vv[2]}))));
+    const int v_hi = std::min(H - 1, static_cast<int>(std::floor(std::max({vv[0], vv[1], vv[2]}))));
+    for (int v = v_lo; v <= v_hi; ++v)
+      for (int u = u_lo; u <= u_hi; ++u) {
+        const double w0 = ((uu[1] - u) * (vv[2] - v) - (uu[2] - u) * (vv[1] - v)) / area;
+        const double w1 = ((uu[2] - u) * (vv[0] - v) - (uu[0] - u) * (vv[2] - v)) / area;
+        const double w2 = 1 - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        write(v, u, w0 * iz[0] + w1 * iz[1] + w2 * iz[2]);
+      }
+  }
+  // Spheres: the nearer root of |z d - c|^2 = r^2 along the ray d = (x, y, 1).
+  if (radius > 0) {
+    const Eigen::Matrix3Xd sc = cMw * spheres;
+    for (Eigen::Index k = 0; k < sc.cols(); ++k) {
+      const Eigen::Vector3d c = sc.col(k);
+      if (c.z() <= radius) continue;
+      const double reach = radius / (c.z() - radius) * 1.5;
+      const double uc = cam.u0 + cam.px * c.x() / c.z(), vc = cam.v0 + cam.py * c.y() / c.z();
+      const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1, dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
+      for (int v = std::max(0, static_cast<int>(vc) - dv); v <= std::min(H - 1, static_cast<int>(vc) + dv); ++v)
+        for (int u = std::max(0, static_cast<int>(uc) - du); u <= std::min(W - 1, static_cast<int>(uc) + du); ++u) {
+          const Eigen::Vector3d d = cam.point(u, v, 1);
+          const double a = d.squaredNorm(), b = d.dot(c), disc = b * b - a * (c.squaredNorm() - radius * radius);
+          if (disc < 0) continue;
+          const double z = (b - std::sqrt(disc)) / a;
+          if (z > 0) write(v, u, 1 / z);
+        }
+    }
+  }
+  DepthImage depth(H, W);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) depth(v, u) = inv(v, u) > 0 ? static_cast<float>(1 / inv(v, u)) : 0.0f;
+  return depth;
 }
 
 }  // namespace msm

@@ -97,6 +97,64 @@ TEST(CloudTracking, ForcesPullTheVisibleSurfaceTowardTheCloud) {
   EXPECT_TRUE(p.points.isApprox(f.twin->positions({f.feature})));
 }
 
+TEST(CloudTracking, TheTwinsOwnHiddenPartsAreNotCorrected) {
+  // A U-shaped twin (two walls on a base, a slot between them, y in [0.05, 0.075] above
+  // z = 0.025) seen by a camera in front: the front wall hides the rear wall's front face,
+  // which faces the camera. The object is the twin itself, so every correction of that face
+  // is a wrong pairing (a hidden node paired with a seen point of another part).
+  const Mesh grid = make_block_grid({0.125, 0.2, 0.125}, 6, 9, 6);
+  std::vector<int> index(size_t(grid.num_nodes()), -1);
+  std::vector<Eigen::Vector4i> kept;
+  int used = 0;
+  for (Eigen::Index e = 0; e < grid.tetrahedra.cols(); ++e) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) c += grid.nodes.col(grid.tetrahedra(k, e)) / 4;
+    if (c.y() > 0.05 && c.y() < 0.075 && c.z() > 0.025) continue;  // the slot
+    Eigen::Vector4i t;
+    for (int k = 0; k < 4; ++k) {
+      int& i = index[size_t(grid.tetrahedra(k, e))];
+      if (i < 0) i = used++;
+      t[k] = i;
+    }
+    kept.push_back(t);
+  }
+  Eigen::Matrix3Xd x(3, used);
+  for (int n = 0; n < grid.num_nodes(); ++n)
+    if (index[size_t(n)] >= 0) x.col(index[size_t(n)]) = grid.nodes.col(n);
+  Eigen::Matrix4Xi t(4, Eigen::Index(kept.size()));
+  for (size_t e = 0; e < kept.size(); ++e) t.col(Eigen::Index(e)) = kept[e];
+  const Mesh mesh = mesh_from_tetrahedra(x, t);
+  ModelParams p = ModelParams::thesis_sparse();
+  const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
+  p.dt = clock.model_dt();
+  const int tool = nearest_node(mesh, {0.0625, 0.0, 0.125});
+  const PinholeCamera camera = camera_looking_at({0.0625, -0.35, 0.2}, {0.0625, 0.1, 0.06});
+  const Measurement m{0, true, {}, {{camera, render_depth(camera, mesh.nodes, mesh.triangles, std::nullopt,
+                                                           Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)}}};
+  // The rear wall's front face (y = 0.075) below the front wall's shadow line (z ~ 0.12).
+  std::vector<int> hidden;
+  for (int n = 0; n < mesh.num_nodes(); ++n)
+    if (std::abs(mesh.nodes(1, n) - 0.075) < 1e-9 && mesh.nodes(2, n) > 0.03 && mesh.nodes(2, n) < 0.11)
+      hidden.push_back(n);
+  ASSERT_GT(hidden.size(), 10u);
+  double culled_max = 0, hidden_max = 0;
+  for (const double tolerance : {0.005, 1e3}) {  // 1e3 m: nothing hidden, every facing triangle seen
+    const auto twin = std::make_shared<ModelTwin>(
+        std::make_shared<const Model>(mesh, p, std::vector<int>{tool}, std::vector<int>{}), clock);
+    CloudTrackingOptions o = options(4);
+    o.max_correspondence = 0.05;  // far enough to pair the hidden face with the seen rear top
+    o.occlusion_tolerance = tolerance;
+    CloudTracking tracking({tool}, {}, o);
+    ASSERT_EQ(tracking.update(m, *twin), PerceptionStatus::kOk);
+    double worst = 0;
+    for (int n : hidden) worst = std::max(worst, twin->constraint_forces().col(n).norm());
+    (tolerance < 1 ? culled_max : hidden_max) = worst;
+  }
+  std::printf("largest force on the hidden face: %.4f N culled, %.4f N not\n", culled_max, hidden_max);
+  EXPECT_EQ(culled_max, 0.0);
+  EXPECT_GT(hidden_max, 4 * 0.01);  // a pairing 1 cm or more off
+}
+
 TEST(CloudTracking, RepeatedCorrectionsBringTheTwinOntoTheObject) {
   for (const bool icp : {false, true}) {
     Fixture f;

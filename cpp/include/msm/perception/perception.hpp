@@ -95,6 +95,9 @@ struct CloudTrackingOptions {
   double max_distance = 0.02;
   int min_points = 30;          ///< fewer object points: the frame is refused
   double line_tolerance = 0.002;///< object points within this of a line (second principal spread) are degenerate, m
+  /// A twin triangle facing a camera is hidden when its centre lies farther than this behind
+  /// the twin's nearest surface at its pixel (the twin's own z-buffer), m.
+  double occlusion_tolerance = 0.005;
 };
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node

@@ -3,8 +3,11 @@
 /// the organised point cloud of a frame. Eigen only: PCL reads these in msm/pcl.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 
 namespace msm {
+
+struct TablePlane;  // msm/model/model.hpp
 
 /// A pinhole camera without distortion: ViSP's vpCameraParameters (px, py, u0, v0) and the
 /// image size, and where it is: cMw's inverse, the camera frame in the control frame.
@@ -45,5 +48,13 @@ struct DepthFrame {
 /// The organised point cloud of a frame in the control frame: 3 x (width height), pixel
 /// (u, v) at column v width + u; NaN where the depth is invalid (0, negative or not finite).
 Eigen::Matrix3Xf organised_points(const DepthFrame& frame);
+
+/// The z-buffer: the depth (m) seen at each pixel of `camera` of the triangles (3 x F
+/// indices into `nodes`, 3 x N, control frame), the table plane z = table->height (if any)
+/// and spheres of `sphere_radius` at `spheres` (3 x K); 0 where nothing is within
+/// [min_range, max_range]. Noise-free.
+DepthImage render_depth(const PinholeCamera& camera, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
+                        const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double sphere_radius,
+                        double min_range, double max_range);
 
 }  // namespace msm

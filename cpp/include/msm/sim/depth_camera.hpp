@@ -32,14 +32,6 @@ struct DepthCameraOptions {
 /// Checks the options (messages name the sensor.* key).
 void check_depth_options(const DepthCameraOptions& o);
 
-/// The z-buffer: the depth (m) seen at each pixel of `camera` of the triangles (3 x F
-/// indices into `nodes`, 3 x N, control frame), the table plane z = table->height (if any)
-/// and spheres of `sphere_radius` at `spheres` (3 x K); 0 where nothing is within
-/// [min_range, max_range]. Noise-free.
-DepthImage render_depth(const PinholeCamera& camera, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
-                        const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double sphere_radius,
-                        double min_range, double max_range);
-
 /// The simulated depth cameras of a SimWorld: every acquisition renders the plant's nodes
 /// now (SimWorld::set_scene gives its surface and table) and the tools, then adds the depth
 /// noise, the block dropouts and the flying pixels. No marker reaches the measurement.
