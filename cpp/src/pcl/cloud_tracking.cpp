@@ -122,8 +122,8 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
       for (int k = 0; k < 8; ++k) {
         const Eigen::Vector3d q = cMw * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
         if (q.z() <= 1e-6) behind = true;
-        const double u = c.u0 + c.px * q.x() / q.z(), v = c.v0 + c.py * q.y() / q.z();
-        ul = std::min(ul, u), uh = std::max(uh, u), vl = std::min(vl, v), vh = std::max(vh, v);
+        const Eigen::Vector2d uv = c.project(q);
+        ul = std::min(ul, uv.x()), uh = std::max(uh, uv.x()), vl = std::min(vl, uv.y()), vh = std::max(vh, uv.y());
       }
       if (!behind) {
         u_lo = std::max(u_lo, static_cast<int>(std::floor(ul))), u_hi = std::min(u_hi, static_cast<int>(std::ceil(uh)));
@@ -161,38 +161,41 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   Eigen::Matrix3Xd c(3, P + tools.cols());
   c << object_, tools;
 
-  // The twin's visible surface: the triangles facing a camera whose centre no nearer
-  // triangle hides from it (the twin's own z-buffer in each camera: a concave twin hides
-  // parts of itself).
+  // The twin's visible surface: the triangles facing a camera whose centre lies in its image
+  // and that no nearer triangle hides there (the twin's own z-buffer in each camera: a
+  // concave twin hides parts of itself).
   std::vector<int> tris;
   std::vector<unsigned char> node_visible(static_cast<size_t>(N), 0);
   {
+    const Eigen::Index F = mesh.triangles.cols();
+    Eigen::Matrix3Xd centre(3, F);
     std::vector<std::vector<int>> facing(m.frames.size());
-    for (Eigen::Index f = 0; f < mesh.triangles.cols(); ++f) {
+    for (Eigen::Index f = 0; f < F; ++f) {
       const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
-      const Eigen::Vector3d nrm = (b - a).cross(c - a), ctr = (a + b + c) / 3;
+      const Eigen::Vector3d nrm = (b - a).cross(c - a);
+      centre.col(f) = (a + b + c) / 3;
       for (size_t k = 0; k < m.frames.size(); ++k)
-        if (nrm.dot(m.frames[k].camera.centre() - ctr) > 0) facing[k].push_back(static_cast<int>(f));
+        if (nrm.dot(m.frames[k].camera.centre() - centre.col(f)) > 0) facing[k].push_back(static_cast<int>(f));
     }
-    std::vector<unsigned char> seen(static_cast<size_t>(mesh.triangles.cols()), 0);
+    std::vector<unsigned char> seen(static_cast<size_t>(F), 0);
     for (size_t k = 0; k < m.frames.size(); ++k) {
       const PinholeCamera& cam = m.frames[k].camera;
       Eigen::Matrix3Xi ft(3, static_cast<Eigen::Index>(facing[k].size()));
       for (size_t i = 0; i < facing[k].size(); ++i) ft.col(static_cast<Eigen::Index>(i)) = mesh.triangles.col(facing[k][i]);
       const DepthImage z = render_depth(cam, x, ft, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 1e-3, 1e3);
       const Eigen::Isometry3d cMw = cam.pose.inverse();
-      for (size_t i = 0; i < facing[k].size(); ++i) {
-        const Eigen::Vector3d q = cMw * ((x.col(ft(0, Eigen::Index(i))) + x.col(ft(1, Eigen::Index(i))) +
-                                          x.col(ft(2, Eigen::Index(i)))) / 3);
-        const int u = static_cast<int>(std::lround(cam.u0 + cam.px * q.x() / q.z()));
-        const int v = static_cast<int>(std::lround(cam.v0 + cam.py * q.y() / q.z()));
-        // In the image and within occlusion_tolerance of the nearest surface there.
-        if (q.z() > 0 && u >= 0 && v >= 0 && u < cam.width && v < cam.height &&
-            (!(z(v, u) > 0) || q.z() <= z(v, u) + o.occlusion_tolerance))
-          seen[size_t(facing[k][i])] = 1;
+      for (int f : facing[k]) {
+        const Eigen::Vector3d q = cMw * Eigen::Vector3d(centre.col(f));
+        if (!(q.z() > 0)) continue;
+        const Eigen::Vector2d uv = cam.project(q);
+        if (!(uv.x() > -0.5 && uv.x() < cam.width - 0.5 && uv.y() > -0.5 && uv.y() < cam.height - 0.5)) continue;
+        const float zb = z(static_cast<int>(std::lround(uv.y())), static_cast<int>(std::lround(uv.x())));
+        // Within occlusion_tolerance of the nearest surface at its pixel (or none drawn there:
+        // a triangle smaller than a pixel).
+        if (!(zb > 0) || q.z() <= zb + o.occlusion_tolerance) seen[size_t(f)] = 1;
       }
     }
-    for (Eigen::Index f = 0; f < mesh.triangles.cols(); ++f) {
+    for (Eigen::Index f = 0; f < F; ++f) {
       if (!seen[size_t(f)]) continue;
       tris.push_back(static_cast<int>(f));
       for (int k = 0; k < 3; ++k) node_visible[mesh.triangles(k, f)] = 1;
@@ -201,7 +204,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   std::vector<int> vis;
   for (int n = 0; n < N; ++n)
     if (node_visible[n]) vis.push_back(n);
-  MSM_CHECK_ARG(!vis.empty(), "perception.type cloud: no surface triangle of the twin faces a camera");
+  if (vis.empty()) return PerceptionStatus::kObjectLost;  // no part of the twin in any image
   Eigen::Matrix3Xd xv(3, static_cast<Eigen::Index>(vis.size()));
   for (size_t i = 0; i < vis.size(); ++i) xv.col(static_cast<Eigen::Index>(i)) = x.col(vis[i]);
 

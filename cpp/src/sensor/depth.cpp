@@ -89,8 +89,8 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
       const Eigen::Vector3d p = xc.col(triangles(k, f));
       if (p.z() < min_range) behind = true;
       iz[k] = 1 / p.z();
-      uu[k] = cam.u0 + cam.px * p.x() * iz[k];
-      vv[k] = cam.v0 + cam.py * p.y() * iz[k];
+      const Eigen::Vector2d uv = cam.project(p);
+      uu[k] = uv.x(), vv[k] = uv.y();
     }
     if (behind) continue;  // a triangle through the near plane: not drawn (objects are far)
     const double area = (uu[1] - uu[0]) * (vv[2] - vv[0]) - (uu[2] - uu[0]) * (vv[1] - vv[0]);
@@ -115,7 +115,8 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
       const Eigen::Vector3d c = sc.col(k);
       if (c.z() <= radius) continue;
       const double reach = radius / (c.z() - radius) * 1.5;
-      const double uc = cam.u0 + cam.px * c.x() / c.z(), vc = cam.v0 + cam.py * c.y() / c.z();
+      const Eigen::Vector2d uvc = cam.project(c);
+      const double uc = uvc.x(), vc = uvc.y();
       const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1, dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
       for (int v = std::max(0, static_cast<int>(vc) - dv); v <= std::min(H - 1, static_cast<int>(vc) + dv); ++v)
         for (int u = std::max(0, static_cast<int>(uc) - du); u <= std::min(W - 1, static_cast<int>(uc) + du); ++u) {

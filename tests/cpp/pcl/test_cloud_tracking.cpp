@@ -229,6 +229,18 @@ TEST(CloudTracking, EveryBadFrameHasItsStatusAndKeepsTheLastCorrection) {
       fr.depth = render_depth(fr.camera, Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xi(3, 0), TablePlane{-1.0, 0.5},
                               Eigen::Matrix3Xd(3, 0), 0, 0.1, 3);
     expect_refused(f, tracking, away, PerceptionStatus::kObjectLost);
+    // A narrow camera that sees only a surface within the crop margin beside the twin: points
+    // in the box, but no part of the twin in the image.
+    CloudTrackingOptions o = options();
+    o.min_points = 10;
+    CloudTracking beside({f.feature}, {}, o);
+    PinholeCamera narrow = camera_looking_down({-0.012, 0.0625, 0.0}, 0.3);
+    narrow.width = narrow.height = 40;
+    narrow.u0 = narrow.v0 = 19.5;
+    Measurement edge{0, true, {}, {{narrow, render_depth(narrow, Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xi(3, 0),
+                                                         TablePlane{0.03, 0.5}, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)}}};
+    expect_refused(f, beside, edge, PerceptionStatus::kObjectLost);
+    EXPECT_GE(beside.percept().cloud_points, 10);  // refused for the twin out of view, not for too few points
   }
   {  // the cloud far from the twin (1.5 cm everywhere, within the crop margin)
     CloudTrackingOptions o = options();

@@ -7,7 +7,7 @@
 
 namespace msm {
 
-struct TablePlane;  // msm/model/model.hpp
+struct TablePlane;  // msm/model/model.hpp (which a caller of render_depth includes)
 
 /// A pinhole camera without distortion: ViSP's vpCameraParameters (px, py, u0, v0) and the
 /// image size, and where it is: cMw's inverse, the camera frame in the control frame.
@@ -23,6 +23,8 @@ struct PinholeCamera {
   /// The point at depth z (m, along the optical axis) seen at pixel (u, v), in the camera
   /// frame: the one back-projection of the library (z = 1: the pixel's ray).
   Eigen::Vector3d point(double u, double v, double z) const { return {z * (u - u0) / px, z * (v - v0) / py, z}; }
+  /// The pixel (u, v) where point q of the camera frame (q.z() > 0) is seen: point()'s inverse.
+  Eigen::Vector2d project(const Eigen::Vector3d& q) const { return {u0 + px * q.x() / q.z(), v0 + py * q.y() / q.z()}; }
 };
 
 /// Checks a camera's intrinsics and pose (the message names `key`, e.g. "sensor.cameras[1]").
