@@ -29,15 +29,15 @@ int usage(FILE* f) {
                "usage: msm_build_model (--frames DIR [--acquisition K] | --config CONFIG.yaml) --out STEM\n"
                "                       [--nodes N] [--voxel M] [--poisson-depth D] [--poisson-samples S]\n"
                "                       [--neighbours K]\n"
-               "  --frames DIR    depth frames recorded with sensor.record (index.txt and PCD files)\n"
-               "  --acquisition K which recorded acquisition (default 0)\n"
-               "  --config FILE   render the config's simulated cameras seeing its plant at rest on a table\n"
-               "  --out STEM      writes STEM.node and STEM.ele (a config's model.file)\n"
-               "  --nodes N       target node count (default 1500; about, within 5 %% in the tests)\n"
-               "  --voxel M       voxel grid, m (default 0.003)\n"
+               "  --frames DIR         depth frames recorded with sensor.record (index.txt and PCD files)\n"
+               "  --acquisition K      which recorded acquisition (default 0)\n"
+               "  --config FILE        render the config's simulated cameras seeing its plant at rest on a table\n"
+               "  --out STEM           writes STEM.node and STEM.ele (a config's model.file)\n"
+               "  --nodes N            target node count (default 1500; about, within 5 %% in the tests)\n"
+               "  --voxel M            voxel grid, m (default 0.003)\n"
                "  --poisson-depth D    Poisson octree depth (default 7)\n"
                "  --poisson-samples S  fewest points in a Poisson leaf (default 3; more: smoother, faster)\n"
-               "  --neighbours K  neighbours of the normal estimation (default 75)\n"
+               "  --neighbours K       neighbours of the normal estimation (default 75)\n"
                "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
   return f == stdout ? 0 : 2;
 }

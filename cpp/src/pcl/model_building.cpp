@@ -360,9 +360,9 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
     hull.distance(c, nullptr, &arc);
     return top_at(arc);
   };
+  Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];  // the hull's bounding box
+  for (const Eigen::Vector2d& v : hull.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   {
-    Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];
-    for (const Eigen::Vector2d& v : hull.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
     for (double y = lo.y() + 0.5 * o.voxel; y < hi.y(); y += o.voxel)
       for (double x = lo.x() + 0.5 * o.voxel; x < hi.x(); x += o.voxel)
         if (hull.distance({x, y}) < -0.5 * o.voxel) add({x, y, 0.0}, -Eigen::Vector3d::UnitZ());
@@ -397,19 +397,22 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
 
   // 7. The volume mesh at a spacing h that gives the target node count.
   const InsideTest inside_surface(sx, tris, 2 * o.voxel);
-  // Within `snap` of the prism's plane or of a wall below its top, the prism is the surface:
-  // Poisson rounds the closure's edges (by about its leaves' size, a voxel or two), so there
-  // the vertices are moved onto the prism and a point counts as inside.
-  const double snap = 1.5 * o.voxel;
+  // Within `snap` of the prism's plane, or of a wall more than `snap` below its top, the prism
+  // is the surface: Poisson rounds the closure's edges (by about its leaves' size, a voxel or
+  // two), so there the vertices are moved onto the prism and a point counts as inside. At
+  // most a quarter of the object's height (a low object keeps its Poisson top).
+  const double snap = std::min(1.5 * o.voxel, 0.25 * rep.height);
+  auto on_wall = [&](double out, double arc, double z) { return out > -snap && z < top_at(arc) - snap; };
   auto inside = [&](const Eigen::Vector3d& p) {
     if (p.z() <= 0 || p.z() >= rep.height + o.voxel) return false;
     double arc = 0;
     const double out = hull.distance(p.head<2>(), nullptr, &arc);
     if (out >= 0) return false;
-    if (p.z() < snap || (out > -snap && p.z() < top_at(arc) - snap)) return true;
+    if (p.z() < snap || on_wall(out, arc, p.z())) return true;
     return inside_surface(p);
   };
-  // The Poisson vertices trimmed to the prism (those within 2 voxels of it moved onto it).
+  // The Poisson vertices trimmed to the prism: those outside it by up to 2 voxels, and those
+  // in the band along its plane and walls, moved onto it.
   pclb::Points trimmed;
   for (Eigen::Index i = 0; i < sx.cols(); ++i) {
     Eigen::Vector3d p = sx.col(i);
@@ -417,12 +420,10 @@ Mesh build_model(const std::vector<DepthFrame>& frames, const BuildModelOptions&
     double arc = 0;
     const double out = hull.distance(p.head<2>(), &c, &arc);
     if (out > 2 * o.voxel || p.z() < -2 * o.voxel || p.z() > rep.height + 2 * o.voxel) continue;
-    if (out > 0 || (out > -snap && p.z() < top_at(arc) - snap)) p.head<2>() = c;
+    if (out > 0 || on_wall(out, arc, p.z())) p.head<2>() = c;
     p.z() = p.z() < snap ? 0.0 : std::min(p.z(), rep.height);
     trimmed.insert(trimmed.end(), {float(p.x()), float(p.y()), float(p.z())});
   }
-  Eigen::Vector2d lo = hull.v[0], hi = hull.v[0];
-  for (const Eigen::Vector2d& v : hull.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   auto sample = [&](double h, Eigen::Matrix3Xd& surf, Eigen::Matrix3Xd& interior) {
     // The prism's edges first (its corners, the footprint's boundary on the plane and the
     // walls' top), which the smooth Poisson surface rounds; then the trimmed surface's samples

@@ -42,6 +42,7 @@ TEST(ModelBuilding, ABlockFromOneViewFromAboveHasItsVolumeAndSurface) {
     BuildModelReport rep;
     BuildModelOptions o;
     o.nodes = 1500;
+    o.threads = 1;  // the same reconstruction on any machine
     const Mesh m = build_model(frames, o, &rep);
     const double hd = surface_hausdorff(m, truth, 0.002);
     std::printf("block (noise seed %u): %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, h %.1f mm, %.3f s (seg %.3f normals %.3f poisson %.3f mesh %.3f), poisson %d vertices\n",

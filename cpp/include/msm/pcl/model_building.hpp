@@ -14,9 +14,10 @@
 ///     prism's wall up to it (the object is taken to fill its prism below what the cameras
 ///     see: exact for a view from above of an object without overhangs);
 ///  6. Poisson reconstruction (PCL's Poisson) of the oriented points: a closed surface;
-///  7. the volume mesh: the Poisson surface's vertices trimmed to the prism (those within 1.5
-///     voxels of its plane, or of a wall below the wall's top, moved onto it: Poisson rounds
-///     the closure's edges) and sampled at a spacing h, interior points on a jittered grid of spacing h inside both the surface
+///  7. the volume mesh: the Poisson surface's vertices trimmed to the prism (and those within
+///     1.5 voxels of its plane, or of a wall and 1.5 voxels below its top, moved onto it:
+///     Poisson rounds the closure's edges; that band counts as inside too) and sampled at a
+///     spacing h, interior points on a jittered grid of spacing h inside both the surface
 ///     and the prism, their Delaunay tetrahedra (TetGen) carved to the inside, the largest
 ///     connected part kept; h chosen so that the node count before the carving comes within
 ///     4 % of the target (the built meshes: within 5 %);
