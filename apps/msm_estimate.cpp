@@ -1,11 +1,13 @@
 // msm_estimate: the model's stiffness and damping from a recorded deformation (thesis 4.1.2).
 //   msm_estimate --config CONFIG.yaml [--method vision|force] [--distribution N] [--from K]
-//                [--steps S] [--displacement DX DY DZ] [--dt DT] [--damping D] [--model-mesh] [--out FILE.csv]
+//                [--steps S] [--displacement DX DY DZ] [--dt DT] [--damping D] [--model-mesh] [--no-reseat]
+//                [--out FILE.csv]
 // The config's plant (physics msm, its stiffness the truth) is deformed by its tools, each
 // moving by DISPLACEMENT over S steps (the thesis's growing deformation), and recorded; the
 // model (on the plant's mesh, or with --model-mesh on the config's model mesh, the record seen
 // at its nodes) estimates K from K = FROM, twice (the second pass from the first's result),
-// D following K by (4.4), or held at --damping D.
+// D following K by (4.4), or held at --damping D. --no-reseat: the compared nodes move by the
+// model alone (StiffnessEstimationOptions::reseat false).
 // FILE.csv gets one line per step: pass, step, kx, ky, kz, E (4.1).
 #include <cstdio>
 #include <exception>
@@ -24,7 +26,7 @@ int usage(FILE* f) {
   std::fprintf(f,
                "usage: msm_estimate --config CONFIG.yaml [--method vision|force] [--distribution N] [--from K]\n"
                "                    [--steps S] [--displacement DX DY DZ] [--dt DT] [--damping D] [--model-mesh]\n"
-               "                    [--out FILE.csv]\n"
+               "                    [--no-reseat] [--out FILE.csv]\n"
                "  defaults: vision, y2, from 30 N/m, 320 steps, (0.012, 0.008, -0.015) m, dt 1 ms, D by (4.4)\n"
                "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
   return f == stdout ? 0 : 2;
