@@ -6,12 +6,14 @@
 // and the dense ones are unstable at dt = 1.5 ms (see docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <map>
 #include <memory>
 
 #include "msm/features/shape.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
 #include "msm/model/model.hpp"
+#include "msm/model/stiffness.hpp"
 
 namespace {
 
@@ -155,12 +157,44 @@ void BM_PeriodRecursion_Q3(benchmark::State& st) {
 
 }  // namespace
 
-/// The quasi-static A (controller.quasi_static): one sparse factorisation of the free
-/// nodes' stiffness and 3M solves, at the deformed state.
+/// The quasi-static A (controller.quasi_static) as it was computed until 2026-12-18, the
+/// reference of the ratios in docs/benchmarks.md: the stiffness assembled, the free nodes'
+/// block analysed and factorised by Eigen's SimplicialLDLT and solved, at every call.
 void BM_QuasiStatic_Q3(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)));
-  for (auto _ : st) benchmark::DoNotOptimize(jacobian_quasi_static(*s.model, *s.data, s.features).data());
+  QuasiStaticOptions o;
+  o.backend = QuasiStaticBackend::kEigenLDLT;
+  for (auto _ : st) {
+    QuasiStaticSolver reference(o);
+    benchmark::DoNotOptimize(jacobian_quasi_static(*s.model, *s.data, s.features, true, &reference).data());
+  }
   set_counters(st, *s.model);
+}
+
+/// The quasi-static A as the controller now gets it every period, amortised over a run: the
+/// twin's solver (CHOLMOD, the analysis kept, the last factor preconditioning CG on the new
+/// state) while the tools move at 1 cm/s per axis, reversing every 50 periods (the period's 20
+/// model steps are not timed). Counters: factorisations and CG iterations per period.
+/// Arguments: nodes, max_cg_iterations (0: a factorisation every period), the CG tolerance's
+/// exponent (0: the default, 1e-6; 3: 1e-3).
+void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  Data d = *s.data;
+  QuasiStaticOptions o;
+  o.max_cg_iterations = static_cast<int>(st.range(1));
+  if (st.range(2) > 0) o.cg_tolerance = std::pow(10.0, -static_cast<double>(st.range(2)));
+  QuasiStaticSolver solver(o);
+  long period = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    advance(*s.model, d, ((period++ / 50) % 2 ? -1.0 : 1.0) * s.u, 20);
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(jacobian_quasi_static(*s.model, d, s.features, true, &solver).data());
+  }
+  set_counters(st, *s.model);
+  const double periods = static_cast<double>(st.iterations());
+  st.counters["factorisations_per_period"] = static_cast<double>(solver.stats().factorisations) / periods;
+  st.counters["cg_iterations_per_period"] = static_cast<double>(solver.stats().cg_iterations) / periods;
 }
 
 BENCHMARK(BM_Step)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
@@ -170,6 +204,7 @@ BENCHMARK(BM_PeriodTangent_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kM
 BENCHMARK(BM_PeriodTangent_AllSurface_2threads)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PeriodMoments_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_QuasiStaticPeriod_Q3)->Args({1542, 0, 0})->Args({1542, 8, 0})->Args({1542, 8, 3})->Args({7710, 0, 0})->Args({7710, 8, 0})->Args({7710, 8, 3})->Unit(benchmark::kMillisecond)->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

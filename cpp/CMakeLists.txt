@@ -6,6 +6,9 @@ endif()
 if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
   list(APPEND _core_private OpenMP::OpenMP_CXX)
 endif()
+if(MSM_WITH_CHOLMOD)
+  list(APPEND _core_private ${CHOLMOD_LIBRARY})
+endif()
 msm_add_library(core DEPS Eigen3::Eigen PRIVATE_DEPS ${_core_private})
 # core is built from the stages that need Eigen only, in their layer order:
 # cpp/src/{model,jacobian,sensor,perception,features,controller,safety,robots}.
@@ -22,6 +25,11 @@ if(MSM_WITH_TETGEN)
 endif()
 if(MSM_WITH_OPENMP AND OpenMP_CXX_FOUND)
   target_compile_definitions(msm_core PRIVATE MSM_HAVE_OPENMP=1)
+endif()
+if(MSM_WITH_CHOLMOD)
+  # CHOLMOD's header in the one file that factorises (cpp/src/model/stiffness.cpp).
+  target_include_directories(msm_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
+  target_compile_definitions(msm_core PRIVATE MSM_HAVE_CHOLMOD=1)
 endif()
 
 if(MSM_BUILD_CELL)

@@ -518,7 +518,9 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
   py::class_<SafetyOptions>(m, "SafetyOptions", R"doc(The safety layer: max_speed (m/s, <= 0.25), keep_direction,
 max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
 force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off); the arm-side
-joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m).)doc")
+joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m); the
+model watchdog error_growth (x the first error, 0 off), error_growth_min (m), opposite_periods (0 off),
+opposite_min_motion (m).)doc")
       .def(kwargs_init<SafetyOptions>())
       .def_readwrite("max_speed", &SafetyOptions::max_speed)
       .def_readwrite("keep_direction", &SafetyOptions::keep_direction)
@@ -538,7 +540,11 @@ joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link
       .def_readwrite("clearance_soft", &SafetyOptions::clearance_soft)
       .def_readwrite("clearance_hard", &SafetyOptions::clearance_hard)
       .def_readwrite("link_radius", &SafetyOptions::link_radius)
-      .def_readwrite("workspace_margin", &SafetyOptions::workspace_margin);
+      .def_readwrite("workspace_margin", &SafetyOptions::workspace_margin)
+      .def_readwrite("error_growth", &SafetyOptions::error_growth)
+      .def_readwrite("error_growth_min", &SafetyOptions::error_growth_min)
+      .def_readwrite("opposite_periods", &SafetyOptions::opposite_periods)
+      .def_readwrite("opposite_min_motion", &SafetyOptions::opposite_min_motion);
   py::class_<SafetyOutcome>(m, "SafetyOutcome", "What the filter did this period; command (M, 3) m/s.")
       .def_property_readonly("command", [](const SafetyOutcome& o) { return from_columns(o.command); })
       .def_readonly("held", &SafetyOutcome::held)
@@ -548,6 +554,7 @@ joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link
       .def_readonly("halted", &SafetyOutcome::halted)
       .def_readonly("resumed", &SafetyOutcome::resumed)
       .def_readonly("ill_conditioned", &SafetyOutcome::ill_conditioned)
+      .def_readonly("model_watchdog", &SafetyOutcome::model_watchdog)
       .def_readonly("slowdown", &SafetyOutcome::slowdown)
       .def_readonly("stop", &SafetyOutcome::stop);
   py::class_<SafetyFilter, std::shared_ptr<SafetyFilter>>(m, "SafetyFilter", R"doc(The filter between controller and robots.

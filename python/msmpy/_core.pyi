@@ -1061,7 +1061,9 @@ class SafetyOptions:
     The safety layer: max_speed (m/s, <= 0.25), keep_direction,
     max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
     force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off); the arm-side
-    joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m).
+    joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m); the
+    model watchdog error_growth (x the first error, 0 off), error_growth_min (m), opposite_periods (0 off),
+    opposite_min_motion (m).
     """
     keep_direction: bool
     def __init__(self, **kwargs) -> None:
@@ -1089,6 +1091,18 @@ class SafetyOptions:
         ...
     @condition_soft.setter
     def condition_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def error_growth(self) -> float:
+        ...
+    @error_growth.setter
+    def error_growth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def error_growth_min(self) -> float:
+        ...
+    @error_growth_min.setter
+    def error_growth_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def force_hard(self) -> float:
@@ -1151,6 +1165,18 @@ class SafetyOptions:
     def min_feature_condition(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def opposite_min_motion(self) -> float:
+        ...
+    @opposite_min_motion.setter
+    def opposite_min_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def opposite_periods(self) -> int:
+        ...
+    @opposite_periods.setter
+    def opposite_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def stretch_hard(self) -> float:
         ...
     @stretch_hard.setter
@@ -1192,6 +1218,9 @@ class SafetyOutcome:
         ...
     @property
     def ill_conditioned(self) -> bool:
+        ...
+    @property
+    def model_watchdog(self) -> bool:
         ...
     @property
     def non_finite(self) -> bool:

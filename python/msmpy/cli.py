@@ -94,6 +94,15 @@ def _study(args: argparse.Namespace) -> int:
     from .study import DEFAULT_SEEDS, run_study
     from .sweep import parse_assignments
 
+    if args.name == "robustness":
+        from . import zoo
+
+        controllers = tuple(args.controllers.split(",")) if args.controllers else zoo.CONTROLLERS
+        table = zoo.run(args.out or "out/robustness", args.worlds, args.workers, args.scheduler, controllers,
+                        parse_assignments(args.set), args.quiet, args.first_world)
+        if not args.quiet:
+            print(table.to_string(index=False))
+        return 0
     seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS[args.name]
     table = run_study(args.name, args.out or f"out/{args.name}", seeds, workers=args.workers,
                       scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples,
@@ -189,10 +198,16 @@ def main(argv: list[str] | None = None) -> int:
                                    "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
                                    "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction; arms: the "
                                    "chapter-4 experiments with the Viper arms and with kinematic tools; perception: Table 4.1 "
-                                   "and Fig. 4.15 on markers and closed on simulated RGB-D cameras alone. SEEDS "
+                                   "and Fig. 4.15 on markers and closed on simulated RGB-D cameras alone; robustness: "
+                                   "the zoo of FEM worlds no setting was tuned on (materials, shapes, meshes, grasps, "
+                                   "tools, features, targets), the PA as configs leave it against Broyden and the "
+                                   "nearest-tool P law (--set applies to the PA only). SEEDS "
                                    "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
                                    "results.parquet/.csv and one figure per cell.")
-    p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception"])
+    p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception", "robustness"])
+    p.add_argument("--worlds", type=int, default=72, help="robustness: worlds drawn (default 72)")
+    p.add_argument("--first-world", type=int, default=0, help="robustness: index of the first world (default 0)")
+    p.add_argument("--controllers", help="robustness: controllers, comma-separated (default pa,broyden,nearest_p)")
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "
                                              "far_tools, 3 for arms, 2 for perception)")

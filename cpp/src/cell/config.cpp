@@ -183,7 +183,7 @@ const std::vector<std::string>& msm_only_keys() {
   return k;
 }
 const std::vector<std::string>& fem_only_keys() {
-  static const std::vector<std::string> k{"young", "poisson", "density", "rayleigh", "settle"};
+  static const std::vector<std::string> k{"young", "poisson", "density", "rayleigh", "settle", "threads"};
   return k;
 }
 
@@ -270,6 +270,10 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   keys.push_back(ray);
   keys.push_back(number("settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
                         "fem: settling time under gravity before the run (the settled state is the rest)"));
+  if (plant)
+    keys.push_back(integer("threads", [m](CellConfig& c) -> int& { return (c.*m).threads; }, 1, 64,
+                           "fem: threads of the force pass, from 2000 elements (1: never slower on a loaded machine; "
+                           "raise it on an idle one)"));
   // Each physics' keys are written only for it (a written config reads back).
   for (Key& key : keys) {
     const auto is = [&](const std::vector<std::string>& names) {
@@ -817,6 +821,16 @@ const std::vector<Section>& schema() {
       t.keys.push_back(number("min_feature_condition", [o](CellConfig& c) -> double& { return o(c).min_feature_condition; },
                               0, 1, false, "", "the measured feature's condition (logged as feature_condition) below "
                               "which the tools are held still, its interaction matrix not trusted (0: off)"));
+      t.keys.push_back(number("error_growth", [o](CellConfig& c) -> double& { return o(c).error_growth; }, 0, INFINITY,
+                              false, "", "model watchdog: the measured error above this x its first value (and above "
+                              "error_growth_min) holds the tools and ends the run (0: off)"));
+      t.keys.push_back(number("error_growth_min", [o](CellConfig& c) -> double& { return o(c).error_growth_min; }, 0,
+                              INFINITY, false, "m", "... and above this"));
+      t.keys.push_back(integer("opposite_periods", [o](CellConfig& c) -> int& { return o(c).opposite_periods; }, 0,
+                               100000, "model watchdog: the features' measured displacement over this many periods "
+                               "against the twin's predicted one (both above opposite_min_motion) ends the run (0: off)"));
+      t.keys.push_back(number("opposite_min_motion", [o](CellConfig& c) -> double& { return o(c).opposite_min_motion; },
+                              0, INFINITY, false, "m", "... both displacements longer than this"));
       const auto arm_key = [&](const char* name, double SafetyOptions::*field, const char* unit, const char* doc) {
         t.keys.push_back(number(name, [o, field](CellConfig& c) -> double& { return o(c).*field; }, 0, INFINITY, false,
                                 unit, doc));

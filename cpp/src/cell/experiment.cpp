@@ -190,10 +190,12 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
                  static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
   if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);
-  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop);
+  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop,
+                          {}, cell.phase_wall_s);
   if (cell.identification) {
     const IdentificationResult& r = *cell.identification;
     s.identified = true;
+    s.identify_excitation_s = cell.identify_excitation_s;
     s.identify_one_period_before_m = r.one_period_before;
     s.identify_one_period_after_m = r.one_period_after;
     s.identify_trajectory_before_m = r.trajectory_before;

@@ -110,7 +110,7 @@ void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
 
 RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
                     SimWorld* world, RunLogger* logger, const std::string& scenario, const std::atomic<bool>* stop,
-                    WallClock wall_clock) {
+                    WallClock wall_clock, const std::map<std::string, double>& phases) {
   MSM_CHECK_ARG(o.duration > 0, "run.duration must be > 0 s, got ", o.duration);
   MSM_CHECK_ARG(o.converge_fraction >= 0 && o.converge_fraction < 1, "run.converge_fraction must be in [0, 1), got ",
                 o.converge_fraction);
@@ -142,6 +142,10 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   // One-period prediction diagnostic: the twin's feature motion over a period under the
   // command sent against the measured one (known at the next measurement).
   Eigen::VectorXd previous_s, predicted;
+  // The same in points (m) for the model watchdog: the last measured points, the twin's
+  // predicted motion of the feature nodes over the last period, and this period's pair.
+  Eigen::Matrix3Xd previous_points, predicted_points;
+  Eigen::VectorXd measured_motion, predicted_motion;
   double prediction_sum = 0;
   int prediction_count = 0;
   RobotStop halt{*st.robot};
@@ -210,6 +214,14 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
           ++prediction_count;
         }
         previous_s = s_now;
+        measured_motion.resize(0);
+        predicted_motion.resize(0);
+        if (previous_points.size() && predicted_points.size() && previous_points.cols() == p.points.cols()) {
+          const Eigen::Matrix3Xd d = p.points - previous_points;
+          measured_motion = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
+          predicted_motion = Eigen::Map<const Eigen::VectorXd>(predicted_points.data(), predicted_points.size());
+        }
+        previous_points = p.points;
         if (st.identifier) {  // the last period's motion refines the model; the twin takes a new one
           if (std::shared_ptr<const Model> m = st.identifier->end_period(p.points)) st.twin->set_model(std::move(m));
         }
@@ -244,9 +256,13 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         r.measurement = Eigen::Matrix3Xd::Constant(3, Q, nan);
         ++s.lost_measurements;  // tools held still this period
         previous_s.resize(0);   // no motion is known across a lost measurement
+        previous_points.resize(3, 0);
+        measured_motion.resize(0);
+        predicted_motion.resize(0);
         if (st.identifier) st.identifier->discard();
       }
       predicted.resize(0);
+      predicted_points.resize(3, 0);
       SafetyInput in;
       in.time = r.time;
       in.measured = r.measured;
@@ -254,6 +270,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       in.stamp = p.stamp;
       in.twin = st.twin.get();
       in.feature_condition = r.feature_condition;
+      if (r.measured) in.error_m = r.error_measured;
+      in.measured_motion = measured_motion;
+      in.predicted_motion = predicted_motion;
       const SafetyOptions& so = st.safety->options();
       in.arms = st.robot->arm_status();
       in.tool_points = r.tools;
@@ -276,10 +295,13 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
           halt.moved();
           st.robot->send(r.command, r.time);
           r.robot_events = new_events(events_before, st.robot->events());
-          const Eigen::VectorXd s_before = st.feature->value(st.twin->positions(st.feature->nodes()));
+          const Eigen::Matrix3Xd x_before = st.twin->positions(st.feature->nodes());
+          const Eigen::VectorXd s_before = st.feature->value(x_before);
           if (st.identifier && r.measured) st.identifier->begin_period(st.twin->data(), r.command, p.points);
           st.twin->advance(r.command);
-          predicted = st.feature->value(st.twin->positions(st.feature->nodes())) - s_before;
+          const Eigen::Matrix3Xd x_after = st.twin->positions(st.feature->nodes());
+          predicted = st.feature->value(x_after) - s_before;
+          predicted_points = x_after - x_before;
           st.controller->applied(r.command);
           if (world) world->advance();
         } catch (const DivergenceError& e) {
@@ -382,6 +404,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   s.robot_events = st.robot->events();
   s.wall_time_s = wall_clock() - wall0;
   s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
+  s.phase_wall_s = phases;
+  s.phase_wall_s["servo"] = s.wall_time_s;
   if (logger) {
     try {
       logger->finish(s);

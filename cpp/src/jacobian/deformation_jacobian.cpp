@@ -308,7 +308,8 @@ DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const
 
 // ---- quasi-static ---------------------------------------------------------------------------
 
-Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes, bool psd) {
+Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes, bool psd,
+                                      QuasiStaticSolver* solver) {
   model.check(data, "jacobian_quasi_static");
   const int N = model.num_nodes(), dim = model.dim(), M = model.num_manipulated();
   for (int n : nodes)
@@ -319,18 +320,14 @@ Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, cons
     const double z = model.params().table->height + 1e-9;
     for (int n = 0; n < N; ++n) on_plane[n] = model.kind()[n] == NodeKind::kFree && data.x(2, n) <= z;
   }
-  const QuasiStaticResponse r =
-      quasi_static_response(model, data.x, model.manipulated(), on_plane, "jacobian_quasi_static", psd);
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(dim * static_cast<Eigen::Index>(nodes.size()), dim * M);
-  for (size_t q = 0; q < nodes.size(); ++q) {
-    const int n = nodes[q], f = r.free_index[n], l = model.manipulated_index(n);
-    for (int a = 0; a < dim; ++a) {
-      if (f >= 0)
-        for (int m = 0; m < M; ++m) A.block(dim * q + a, dim * m, 1, dim) = r.influence.block(3 * f + a, 3 * m, 1, dim);
-      else if (l >= 0)
-        A(dim * q + a, dim * l + a) = 1.0;
-    }
-  }
+  QuasiStaticSolver own;
+  QuasiStaticSolver& qs = solver ? *solver : own;
+  const Eigen::MatrixXd G = qs.tool_influence(model, data.x, nodes, on_plane, "jacobian_quasi_static", psd);
+  if (dim == 3) return G;
+  Eigen::MatrixXd A(dim * static_cast<Eigen::Index>(nodes.size()), dim * M);  // a 2-D model's x, y
+  for (Eigen::Index q = 0; q < static_cast<Eigen::Index>(nodes.size()); ++q)
+    for (int a = 0; a < dim; ++a)
+      for (int m = 0; m < M; ++m) A.block(dim * q + a, dim * m, 1, dim) = G.block(3 * q + a, 3 * m, 1, dim);
   return A;
 }
 

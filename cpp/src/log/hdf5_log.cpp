@@ -344,6 +344,11 @@ std::string summary_json(const RunSummary& s) {
   if (!s.perception_statuses.empty()) j["perception_statuses"] = s.perception_statuses;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
+  if (!s.phase_wall_s.empty()) {
+    nlohmann::json p = nlohmann::json::object();
+    for (const auto& [name, seconds] : s.phase_wall_s) p[name] = num(seconds);
+    j["phase_wall_s"] = p;
+  }
   if (s.identified) {
     j["identified"] = true;
     j["identify_one_period_before_m"] = num(s.identify_one_period_before_m);
@@ -353,6 +358,7 @@ std::string summary_json(const RunSummary& s) {
     j["identified_stiffness"] = num(s.identified_stiffness);
     j["identified_damping"] = num(s.identified_damping);
     j["identified_spring_damping"] = num(s.identified_spring_damping);
+    j["identify_excitation_s"] = num(s.identify_excitation_s);
   }
   if (s.online_identified) {
     j["online_identified"] = true;

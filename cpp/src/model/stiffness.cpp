@@ -1,14 +1,32 @@
 #include "msm/model/stiffness.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <stdexcept>
 #include <vector>
+#ifdef MSM_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
 
 #include "msm/core/check.hpp"
 #include "msm/model/spring.hpp"
 
 namespace msm {
+
+Eigen::Matrix3d spring_stiffness_block(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, int s,
+                                       bool psd) {
+  const int i = model.spring_i()[s], j = model.spring_j()[s];
+  const Eigen::Vector3d d = x.col(j) - x.col(i);
+  const double L = d.norm();
+  MSM_CHECK_ARG(L > 0, "stiffness_matrix: spring ", model.spring_mesh_index()[s], " (nodes ", i, ", ", j,
+                ") has zero length");
+  SpringCoefficients c = spring_coefficients(L, model.rest_length()[s]);
+  if (psd) c.a = std::max(c.a, 0.0);
+  return model.spring_stiffness().col(s).mean() * (c.a * Eigen::Matrix3d::Identity() + c.b * d * d.transpose());
+}
 
 Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, bool psd) {
   MSM_CHECK_SIZE("stiffness_matrix x", x.rows(), x.cols(), 3, model.num_nodes());
@@ -18,14 +36,7 @@ Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Re
   t.reserve(static_cast<size_t>(S) * 36);
   for (int s = 0; s < S; ++s) {
     const int i = model.spring_i()[s], j = model.spring_j()[s];
-    const Eigen::Vector3d d = x.col(j) - x.col(i);
-    const double L = d.norm();
-    MSM_CHECK_ARG(L > 0, "stiffness_matrix: spring ", model.spring_mesh_index()[s], " (nodes ", i, ", ", j,
-                  ") has zero length");
-    SpringCoefficients c = spring_coefficients(L, model.rest_length()[s]);
-    if (psd) c.a = std::max(c.a, 0.0);
-    const Eigen::Matrix3d H =
-        model.spring_stiffness().col(s).mean() * (c.a * Eigen::Matrix3d::Identity() + c.b * d * d.transpose());
+    const Eigen::Matrix3d H = spring_stiffness_block(model, x, s, psd);
     for (int r = 0; r < 3; ++r)
       for (int q = 0; q < 3; ++q) {
         const double h = H(r, q);
@@ -40,24 +51,393 @@ Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Re
   return K;
 }
 
+// ---- QuasiStaticSolver ------------------------------------------------------------------------
 
-QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
-                                          const std::vector<int>& driven, const std::vector<unsigned char>& on_plane,
-                                          const char* who, bool psd) {
+QuasiStaticBackend QuasiStaticOptions::default_backend() {
+#ifdef MSM_HAVE_CHOLMOD
+  return QuasiStaticBackend::kCholmod;
+#else
+  return QuasiStaticBackend::kEigenLDLT;
+#endif
+}
+
+namespace {
+using SpMat = Eigen::SparseMatrix<double>;  // column-major, int indices
+}  // namespace
+
+struct QuasiStaticSolver::Impl {
+  // The pattern: what it was analysed for.
+  int N = -1;
+  std::vector<int> si, sj;
+  std::vector<NodeKind> kind;
+  // Free nodes: node -> index f (coordinates 3 f + axis), -1 held.
+  std::vector<int> free_index, free_nodes;
+  int U = 0;  ///< 3 x free nodes
+  SpMat K;    ///< K_ff, lower triangle, fixed pattern (values refreshed per state)
+  std::vector<int> pos;       ///< per spring, 36 value slots (4 blocks ii, jj, ij, ji x 9), -1 outside or upper
+  std::vector<int> diag_pos;  ///< per coordinate, the slot of its diagonal
+  // The state K holds.
+  Eigen::Matrix3Xd x;
+  std::vector<unsigned char> pinned;  ///< per coordinate
+  bool psd = true;
+  Eigen::Matrix3Xd k_springs;  ///< the springs' stiffness K's values were assembled with
+  double eps = 0;              ///< the regularisation on K's diagonal, N/m
+  bool have_values = false;
+  // The factor: of K at some earlier state (a preconditioner) or of the current one.
+#ifdef MSM_HAVE_CHOLMOD
+  std::unique_ptr<Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>> llt;
+#endif
+  std::unique_ptr<Eigen::SimplicialLDLT<SpMat, Eigen::Lower>> ldlt;
+  bool factor_current = false;  ///< the factor is of the current values
+  bool have_factor = false;
+  std::map<std::pair<std::vector<int>, int>, Eigen::MatrixXd> warm;  ///< last solutions, by right-hand side
+
+  bool matches(const Model& m) const {
+    return N == m.num_nodes() && si == m.spring_i() && sj == m.spring_j() && kind == m.kind();
+  }
+
+  void analyse(const Model& m) {
+    N = m.num_nodes();
+    si = m.spring_i();
+    sj = m.spring_j();
+    kind = m.kind();
+    free_index.assign(N, -1);
+    free_nodes.clear();
+    for (int n = 0; n < N; ++n)
+      if (kind[n] == NodeKind::kFree) {
+        free_index[n] = static_cast<int>(free_nodes.size());
+        free_nodes.push_back(n);
+      }
+    U = 3 * static_cast<int>(free_nodes.size());
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<size_t>(si.size()) * 24 + U);
+    const auto block = [&](int a, int b) {  // coordinates of free nodes a, b: lower entries
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q)
+          if (3 * a + r >= 3 * b + q) t.emplace_back(3 * a + r, 3 * b + q, 1.0);
+    };
+    for (int f = 0; f < U / 3; ++f) block(f, f);
+    for (size_t s = 0; s < si.size(); ++s) {
+      const int fi = free_index[si[s]], fj = free_index[sj[s]];
+      if (fi >= 0 && fj >= 0) {
+        block(fi, fj);
+        block(fj, fi);
+      }
+    }
+    K = SpMat(U, U);
+    K.setFromTriplets(t.begin(), t.end());
+    K.makeCompressed();
+    const auto slot = [&](int r, int c) -> int {  // the value index of (r, c), r >= c
+      const int* begin = K.innerIndexPtr() + K.outerIndexPtr()[c];
+      const int* end = K.innerIndexPtr() + K.outerIndexPtr()[c + 1];
+      const int* it = std::lower_bound(begin, end, r);
+      return static_cast<int>(it - K.innerIndexPtr());
+    };
+    diag_pos.resize(U);
+    for (int c = 0; c < U; ++c) diag_pos[c] = slot(c, c);
+    pos.assign(si.size() * 36, -1);
+    for (size_t s = 0; s < si.size(); ++s) {
+      const int f[2] = {free_index[si[s]], free_index[sj[s]]};
+      for (int b = 0; b < 4; ++b) {  // ii, jj, ij, ji
+        const int fr = f[b == 0 || b == 2 ? 0 : 1], fc = f[b == 0 || b == 3 ? 0 : 1];
+        if (fr < 0 || fc < 0) continue;
+        for (int r = 0; r < 3; ++r)
+          for (int q = 0; q < 3; ++q)
+            if (3 * fr + r >= 3 * fc + q) pos[36 * s + 9 * b + 3 * r + q] = slot(3 * fr + r, 3 * fc + q);
+      }
+    }
+    pinned.assign(U, 0);
+    have_values = factor_current = have_factor = false;
+    warm.clear();
+#ifdef MSM_HAVE_CHOLMOD
+    llt.reset();
+#endif
+    ldlt.reset();
+  }
+};
+
+QuasiStaticSolver::QuasiStaticSolver(QuasiStaticOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
+  MSM_CHECK_ARG(options_.max_cg_iterations >= 0, "quasi_static: max_cg_iterations must be >= 0, got ",
+                options_.max_cg_iterations);
+  MSM_CHECK_ARG(options_.cg_tolerance > 0 && options_.cg_tolerance < 1, "quasi_static: cg_tolerance must be in (0, 1), got ",
+                options_.cg_tolerance);
+  MSM_CHECK_ARG(options_.regularisation > 0 && options_.regularisation < 1,
+                "quasi_static: regularisation must be in (0, 1), got ", options_.regularisation);
+#ifndef MSM_HAVE_CHOLMOD
+  MSM_CHECK_ARG(options_.backend != QuasiStaticBackend::kCholmod,
+                "quasi_static: the CHOLMOD backend was asked for but msm was built without SuiteSparse");
+#endif
+}
+QuasiStaticSolver::~QuasiStaticSolver() = default;
+QuasiStaticSolver::QuasiStaticSolver(QuasiStaticSolver&&) noexcept = default;
+QuasiStaticSolver& QuasiStaticSolver::operator=(QuasiStaticSolver&&) noexcept = default;
+
+namespace {
+
+/// Per node: -2 free (an unknown), -1 held (a tool's or fixed, not driven), else its slot
+/// among the driven. Checks the driven nodes and the flags.
+std::vector<int> driven_slots(const Model& model, const std::vector<int>& driven, const std::vector<unsigned char>& on_plane,
+                              const char* who) {
   const int N = model.num_nodes();
   MSM_CHECK_ARG(on_plane.empty() || static_cast<int>(on_plane.size()) == N, who, ": ", on_plane.size(),
                 " contact flags for ", N, " nodes");
-  // Per node: -1 held (a tool's or fixed, not driven), -2 free, else its slot among the driven.
   std::vector<int> slot(N, -2);
   for (int n = 0; n < N; ++n)
     if (model.kind()[n] != NodeKind::kFree) slot[n] = -1;
-  const int D = static_cast<int>(driven.size());
-  for (int d = 0; d < D; ++d) {
+  for (size_t d = 0; d < driven.size(); ++d) {
     const int n = driven[d];
     MSM_CHECK_ARG(n >= 0 && n < N, who, ": node ", n, " out of range [0, ", N, ")");
     MSM_CHECK_ARG(slot[n] < 0, who, ": node ", n, " is driven twice");
-    slot[n] = d;
+    slot[n] = static_cast<int>(d);
   }
+  return slot;
+}
+
+}  // namespace
+
+namespace detail {
+/// The solver's work on one state (a friend in all but name: it reaches Impl through the
+/// solver's own methods below).
+struct QuasiStaticWork {
+  QuasiStaticSolver::Impl& m;
+  const QuasiStaticOptions& o;
+  QuasiStaticStats& stats;
+  const char* who;
+
+  /// K_ff at x with the coordinates `pinned` replaced by their diagonal; refreshes the values
+  /// only when the state, the parameters or the pins changed.
+  void set_state(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, const std::vector<unsigned char>& pinned,
+                 bool psd) {
+    MSM_CHECK_SIZE(std::string(who) + " x", x.rows(), x.cols(), 3, model.num_nodes());
+    MSM_CHECK_ARG(x.allFinite(), who, ": non-finite positions");
+    if (!m.matches(model)) {
+      m.analyse(model);
+      ++stats.analyses;
+    }
+    if (m.have_values && m.psd == psd && m.pinned == pinned && m.x.cols() == x.cols() && m.x == x &&
+        m.k_springs.cols() == model.spring_stiffness().cols() && m.k_springs == model.spring_stiffness())
+      return;
+    double* v = m.K.valuePtr();
+    std::fill(v, v + m.K.nonZeros(), 0.0);
+    const int S = model.num_springs();
+    for (int s = 0; s < S; ++s) {
+      const int* p = &m.pos[36 * static_cast<size_t>(s)];
+      if (m.free_index[model.spring_i()[s]] < 0 && m.free_index[model.spring_j()[s]] < 0) continue;
+      const Eigen::Matrix3d H = spring_stiffness_block(model, x, s, psd);
+      for (int b = 0; b < 4; ++b) {
+        const double sign = b < 2 ? 1.0 : -1.0;
+        for (int e = 0; e < 9; ++e)
+          if (p[9 * b + e] >= 0) v[p[9 * b + e]] += sign * H(e / 3, e % 3);
+      }
+    }
+    double dmax = 0;
+    for (int c = 0; c < m.U; ++c) dmax = std::max(dmax, std::abs(v[m.diag_pos[c]]));
+    const double eps = o.regularisation * (dmax > 0 ? dmax : 1.0);
+    bool any_pin = false;
+    for (int c = 0; c < m.U; ++c) any_pin |= pinned[c] != 0;
+    if (any_pin) {
+      for (int c = 0; c < m.U; ++c)
+        for (int k = m.K.outerIndexPtr()[c]; k < m.K.outerIndexPtr()[c + 1]; ++k) {
+          const int r = m.K.innerIndexPtr()[k];
+          if (r != c && (pinned[r] || pinned[c])) v[k] = 0;
+        }
+    }
+    for (int c = 0; c < m.U; ++c) {
+      double& d = v[m.diag_pos[c]];
+      if (pinned[c]) d = std::max(std::abs(d), dmax > 0 ? dmax : 1.0);
+      d += eps;
+    }
+    m.x = x;
+    m.pinned = pinned;
+    m.psd = psd;
+    m.k_springs = model.spring_stiffness();
+    m.eps = eps;
+    m.have_values = true;
+    m.factor_current = false;
+  }
+
+  void factorise() {
+    ++stats.factorisations;
+#ifdef MSM_HAVE_CHOLMOD
+    if (o.backend == QuasiStaticBackend::kCholmod) {
+      if (!m.llt) {
+        m.llt = std::make_unique<Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>>();
+        m.llt->analyzePattern(m.K);
+      }
+      m.llt->factorize(m.K);
+      if (m.llt->info() == Eigen::Success) {
+        m.factor_current = m.have_factor = true;
+        return;
+      }
+      // Not positive definite (psd = false away from a stable equilibrium): the LDL^T below.
+    }
+#endif
+    if (!m.ldlt || o.backend == QuasiStaticBackend::kEigenLDLT) {  // the reference path: analysed at every call
+      m.ldlt = std::make_unique<Eigen::SimplicialLDLT<SpMat, Eigen::Lower>>();
+      m.ldlt->analyzePattern(m.K);
+    }
+    m.ldlt->factorize(m.K);
+    if (m.ldlt->info() != Eigen::Success)
+      throw std::runtime_error(
+          detail::concat(who, ": the stiffness matrix (", m.U, " free coordinates) could not be factorised"));
+    m.factor_current = m.have_factor = true;
+#ifdef MSM_HAVE_CHOLMOD
+    m.llt.reset();  // the LDL^T is the factor now
+#endif
+  }
+
+  Eigen::MatrixXd apply_factor(const Eigen::MatrixXd& B) const {
+#ifdef MSM_HAVE_CHOLMOD
+    if (m.llt) return m.llt->solve(B);
+#endif
+    return m.ldlt->solve(B);
+  }
+
+  /// X = K^-1 B: by factor-preconditioned CG from the warm start under `key` where the factor
+  /// is of an earlier state, else (or when CG does not converge in time) by a new factor.
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& B, const std::pair<std::vector<int>, int>& key) {
+    ++stats.solves;
+    Eigen::MatrixXd X;
+    if (B.cols() == 0) return Eigen::MatrixXd::Zero(m.U, 0);
+    const bool reference = o.backend == QuasiStaticBackend::kEigenLDLT;
+    if (m.have_factor && !m.factor_current && !reference && o.max_cg_iterations > 0) {
+      auto w = m.warm.find(key);
+      X = w != m.warm.end() && w->second.rows() == B.rows() && w->second.cols() == B.cols() ? w->second : apply_factor(B);
+      if (cg(B, X)) {
+        ++stats.cg_solves;
+        m.warm[key] = X;
+        return X;
+      }
+    }
+    if (!m.factor_current) factorise();
+    X = apply_factor(B);
+    m.warm[key] = X;
+    return X;
+  }
+
+  /// Conjugate gradients on K X = B, column by column in lockstep (one factor application a
+  /// step for all columns). True when every column converged within the iterations.
+  bool cg(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) {
+    const auto Kx = [&](const Eigen::MatrixXd& P) -> Eigen::MatrixXd { return m.K.selfadjointView<Eigen::Lower>() * P; };
+    const Eigen::Index C = B.cols();
+    Eigen::VectorXd bound(C);
+    for (Eigen::Index c = 0; c < C; ++c) bound[c] = o.cg_tolerance * std::max(B.col(c).norm(), 1e-300);
+    Eigen::MatrixXd R = B - Kx(X);
+    const auto done = [&] {
+      for (Eigen::Index c = 0; c < C; ++c)
+        if (!(R.col(c).norm() <= bound[c])) return false;
+      return true;
+    };
+    if (done()) return true;
+    Eigen::MatrixXd Z = apply_factor(R), P = Z;
+    Eigen::VectorXd rz = (R.array() * Z.array()).colwise().sum().transpose();
+    for (int it = 0; it < o.max_cg_iterations; ++it) {
+      ++stats.cg_iterations;
+      const Eigen::MatrixXd Q = Kx(P);
+      for (Eigen::Index c = 0; c < C; ++c) {
+        const double pq = P.col(c).dot(Q.col(c));
+        if (!(pq > 0)) continue;  // converged (or a direction K does not see): nothing to add
+        const double alpha = rz[c] / pq;
+        X.col(c) += alpha * P.col(c);
+        R.col(c) -= alpha * Q.col(c);
+      }
+      if (done()) return X.allFinite();
+      Z = apply_factor(R);
+      for (Eigen::Index c = 0; c < C; ++c) {
+        const double rz_new = R.col(c).dot(Z.col(c));
+        const double beta = rz[c] > 0 ? rz_new / rz[c] : 0.0;
+        P.col(c) = Z.col(c) + beta * P.col(c);
+        rz[c] = rz_new;
+      }
+    }
+    return false;
+  }
+};
+}  // namespace detail
+
+namespace {
+/// The pins: the z of every free, undriven node on the plane.
+std::vector<unsigned char> pins(const QuasiStaticSolver::Impl& m, const std::vector<int>& slot,
+                                const std::vector<unsigned char>& on_plane) {
+  std::vector<unsigned char> p(static_cast<size_t>(m.U), 0);
+  if (on_plane.empty()) return p;
+  for (size_t f = 0; f < m.free_nodes.size(); ++f) {
+    const int n = m.free_nodes[f];
+    p[3 * f + 2] = on_plane[n] && slot[n] == -2;
+  }
+  return p;
+}
+}  // namespace
+
+Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                                  const std::vector<int>& nodes,
+                                                  const std::vector<unsigned char>& on_plane, const char* who, bool psd) {
+  const int N = model.num_nodes(), M = model.num_manipulated();
+  for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, who, ": node ", n, " out of range [0, ", N, ")");
+  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
+  detail::QuasiStaticWork w{*impl_, options_, stats_, who};
+  if (!impl_->matches(model)) {
+    impl_->analyse(model);
+    ++stats_.analyses;
+  }
+  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
+  Impl& m = *impl_;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(nodes.size()), 3 * M);
+  // K_ft: the free coordinates' coupling to the tools' (-H of each spring between them), pins' rows 0.
+  Eigen::MatrixXd Kft = Eigen::MatrixXd::Zero(m.U, 3 * M);
+  for (int s = 0; s < model.num_springs(); ++s) {
+    const int i = model.spring_i()[s], j = model.spring_j()[s];
+    const int fi = m.free_index[i], fj = m.free_index[j];
+    const int ti = model.manipulated_index(i), tj = model.manipulated_index(j);
+    int f = -1, t = -1;
+    if (fi >= 0 && tj >= 0) f = fi, t = tj;
+    else if (fj >= 0 && ti >= 0) f = fj, t = ti;
+    else continue;
+    Kft.block(3 * f, 3 * t, 3, 3) -= spring_stiffness_block(model, x, s, psd);
+  }
+  for (int c = 0; c < m.U; ++c)
+    if (m.pinned[c]) Kft.row(c).setZero();
+  // The rows asked that are free coordinates.
+  std::vector<int> rows;  // coordinate per free row asked, with its row in G
+  std::vector<int> at;
+  for (size_t q = 0; q < nodes.size(); ++q) {
+    const int n = nodes[q], f = m.free_index[n], l = model.manipulated_index(n);
+    for (int a = 0; a < 3; ++a) {
+      if (f >= 0) {
+        rows.push_back(3 * f + a);
+        at.push_back(3 * static_cast<int>(q) + a);
+      } else if (l >= 0) {
+        G(3 * q + a, 3 * l + a) = 1.0;
+      }
+    }
+  }
+  if (rows.empty() || M == 0) return G;
+  Eigen::MatrixXd Gf;  // rows x 3M: G = -K^-1 K_ft restricted to the rows
+  if (rows.size() < static_cast<size_t>(3 * M)) {  // adjoint: Y = K^-1 E_rows, G_rows = -Y^T K_ft
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(m.U, static_cast<Eigen::Index>(rows.size()));
+    for (size_t r = 0; r < rows.size(); ++r) E(rows[r], static_cast<Eigen::Index>(r)) = 1.0;
+    const Eigen::MatrixXd Y = w.solve(E, {rows, 0});
+    Gf = -Y.transpose() * Kft;
+  } else {
+    const Eigen::MatrixXd X = w.solve(Kft, {{}, 1});
+    Gf.resize(static_cast<Eigen::Index>(rows.size()), 3 * M);
+    for (size_t r = 0; r < rows.size(); ++r) Gf.row(static_cast<Eigen::Index>(r)) = -X.row(rows[r]);
+  }
+  for (size_t r = 0; r < rows.size(); ++r) {
+    if (m.pinned[rows[r]])
+      G.row(at[r]).setZero();  // its z stays
+    else
+      G.row(at[r]) = Gf.row(static_cast<Eigen::Index>(r));
+  }
+  if (!G.allFinite()) throw std::runtime_error(detail::concat(who, ": non-finite quasi-static displacements"));
+  return G;
+}
+
+QuasiStaticResponse QuasiStaticSolver::response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                                const std::vector<int>& driven, const std::vector<unsigned char>& on_plane,
+                                                const char* who, bool psd) {
+  const int N = model.num_nodes(), D = static_cast<int>(driven.size());
+  const std::vector<int> slot = driven_slots(model, driven, on_plane, who);
   QuasiStaticResponse r;
   r.free_index.assign(N, -1);
   for (int n = 0; n < N; ++n)
@@ -69,48 +449,109 @@ QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<c
   r.influence = Eigen::MatrixXd::Zero(3 * F, 3 * D);
   r.schur = Eigen::MatrixXd::Zero(3 * D, 3 * D);
   if (D == 0) return r;
-  // The unknowns: the free coordinates, less the z of the nodes on the plane.
-  std::vector<int> unknown(3 * static_cast<size_t>(F), -1);
-  int U = 0;
-  for (int f = 0; f < F; ++f)
-    for (int a = 0; a < 3; ++a)
-      if (!(a == 2 && !on_plane.empty() && on_plane[r.free_nodes[f]])) unknown[3 * f + a] = U++;
-  const Eigen::SparseMatrix<double> K = stiffness_matrix(model, x, psd);
-  const double eps = 1e-9 * K.diagonal().cwiseAbs().maxCoeff();
-  std::vector<Eigen::Triplet<double>> ff, fd, df;
-  for (int col = 0; col < K.outerSize(); ++col)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(K, col); it; ++it) {
-      const int rn = static_cast<int>(it.row()) / 3, cn = col / 3, ra = static_cast<int>(it.row()) % 3, ca = col % 3;
-      const int ru = slot[rn] == -2 ? unknown[3 * r.free_index[rn] + ra] : -1;
-      const int cu = slot[cn] == -2 ? unknown[3 * r.free_index[cn] + ca] : -1;
-      if (ru >= 0) {
-        if (cu >= 0)
-          ff.emplace_back(ru, cu, it.value());
-        else if (slot[cn] >= 0)
-          fd.emplace_back(ru, 3 * slot[cn] + ca, it.value());
-      } else if (slot[rn] >= 0) {
-        if (cu >= 0)
-          df.emplace_back(3 * slot[rn] + ra, cu, it.value());
-        else if (slot[cn] >= 0)
-          r.schur(3 * slot[rn] + ra, 3 * slot[cn] + ca) += it.value();
+  MSM_CHECK_SIZE(std::string(who) + " x", x.rows(), x.cols(), 3, N);
+  MSM_CHECK_ARG(x.allFinite(), who, ": non-finite positions");
+  detail::QuasiStaticWork w{*impl_, options_, stats_, who};
+  if (!impl_->matches(model)) {
+    impl_->analyse(model);
+    ++stats_.analyses;
+  }
+  Impl& m = *impl_;
+  // Driven coordinates: held ones (h: a tool's or a fixed node's) couple through K_fh; free
+  // ones (c) are constrained by their reaction forces lambda.
+  std::vector<int> held, freed;  // driven indices of each kind
+  for (int d = 0; d < D; ++d) (m.free_index[driven[d]] >= 0 ? freed : held).push_back(d);
+  std::vector<int> held_slot(N, -1);
+  for (size_t h = 0; h < held.size(); ++h) held_slot[driven[held[h]]] = static_cast<int>(h);
+  const int H = static_cast<int>(held.size()), C = static_cast<int>(freed.size());
+  if (F == 0 && C == 0) {  // nothing free: S = K_dd
+    for (int s = 0; s < model.num_springs(); ++s) {
+      const int hi = held_slot[model.spring_i()[s]], hj = held_slot[model.spring_j()[s]];
+      if (hi < 0 && hj < 0) continue;
+      const Eigen::Matrix3d B = spring_stiffness_block(model, x, s, psd);
+      const int di = hi >= 0 ? held[hi] : -1, dj = hj >= 0 ? held[hj] : -1;
+      if (di >= 0) r.schur.block<3, 3>(3 * di, 3 * di) += B;
+      if (dj >= 0) r.schur.block<3, 3>(3 * dj, 3 * dj) += B;
+      if (di >= 0 && dj >= 0) {
+        r.schur.block<3, 3>(3 * di, 3 * dj) -= B;
+        r.schur.block<3, 3>(3 * dj, 3 * di) -= B;
       }
     }
-  if (U == 0) return r;
-  for (int u = 0; u < U; ++u) ff.emplace_back(u, u, eps);
-  Eigen::SparseMatrix<double> Kff(U, U), Kfd(U, 3 * D), Kdf(3 * D, U);
-  Kff.setFromTriplets(ff.begin(), ff.end());
-  Kfd.setFromTriplets(fd.begin(), fd.end());
-  Kdf.setFromTriplets(df.begin(), df.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Kff);
-  if (solver.info() != Eigen::Success)
-    throw std::runtime_error(detail::concat(who, ": the stiffness matrix (", U, " free coordinates) could not be factorised"));
-  const Eigen::MatrixXd Gu = -solver.solve(Eigen::MatrixXd(Kfd));
-  r.schur += Kdf * Gu;
-  for (int f = 0; f < 3 * F; ++f)
-    if (unknown[f] >= 0) r.influence.row(f) = Gu.row(unknown[f]);
+    return r;
+  }
+  w.set_state(model, x, pins(m, slot, on_plane), psd);
+  const int U = m.U;
+  Eigen::MatrixXd Kfh = Eigen::MatrixXd::Zero(U, 3 * H), Khh = Eigen::MatrixXd::Zero(3 * H, 3 * H);
+  for (int s = 0; s < model.num_springs(); ++s) {
+    const int i = model.spring_i()[s], j = model.spring_j()[s];
+    const int hi = held_slot[i], hj = held_slot[j];
+    if (hi < 0 && hj < 0) continue;
+    const Eigen::Matrix3d B = spring_stiffness_block(model, x, s, psd);
+    const int fi = m.free_index[i], fj = m.free_index[j];
+    if (hi >= 0) Khh.block<3, 3>(3 * hi, 3 * hi) += B;
+    if (hj >= 0) Khh.block<3, 3>(3 * hj, 3 * hj) += B;
+    if (hi >= 0 && hj >= 0) {
+      Khh.block<3, 3>(3 * hi, 3 * hj) -= B;
+      Khh.block<3, 3>(3 * hj, 3 * hi) -= B;
+    }
+    if (hi >= 0 && fj >= 0) Kfh.block<3, 3>(3 * fj, 3 * hi) -= B;
+    if (hj >= 0 && fi >= 0) Kfh.block<3, 3>(3 * fi, 3 * hj) -= B;
+  }
+  for (int c = 0; c < U; ++c)
+    if (m.pinned[c]) Kfh.row(c).setZero();
+  // x_f = -Z dh + W lambda, Z = K^-1 K_fh, W = K^-1 E_c; the constraint x_c = dc gives lambda.
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(U, 3 * C);
+  for (int c = 0; c < C; ++c)
+    for (int a = 0; a < 3; ++a) E(3 * m.free_index[driven[freed[c]]] + a, 3 * c + a) = 1.0;
+  Eigen::MatrixXd B(U, 3 * H + 3 * C);
+  B << Kfh, E;
+  const Eigen::MatrixXd X = w.solve(B, {driven, 2});
+  const Eigen::MatrixXd Z = X.leftCols(3 * H), W = X.rightCols(3 * C);
+  Eigen::MatrixXd Gh = -Z, Gc = Eigen::MatrixXd::Zero(U, 3 * C);  // every free coordinate's response
+  Eigen::MatrixXd lam_h = Eigen::MatrixXd::Zero(3 * C, 3 * H), lam_c = Eigen::MatrixXd::Zero(3 * C, 3 * C);
+  if (C > 0) {
+    Eigen::MatrixXd Wcc(3 * C, 3 * C), Zc(3 * C, 3 * H);
+    for (int c = 0; c < C; ++c) {
+      const int f = m.free_index[driven[freed[c]]];
+      Wcc.middleRows(3 * c, 3) = W.middleRows(3 * f, 3);
+      Zc.middleRows(3 * c, 3) = Z.middleRows(3 * f, 3);
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> Winv(Wcc);
+    lam_c = Winv.solve(Eigen::MatrixXd::Identity(3 * C, 3 * C));
+    lam_h = lam_c * Zc;
+    Gh += W * lam_h;
+    Gc = W * lam_c;
+    lam_c.diagonal().array() -= m.eps;  // the force on the node itself, less the regularisation's share
+  }
+  // G in driven order, for the free nodes that are not driven.
+  for (int f = 0; f < F; ++f) {
+    const int k = m.free_index[r.free_nodes[f]];
+    for (int a = 0; a < 3; ++a) {
+      if (m.pinned[3 * k + a]) continue;  // its z stays
+      for (int h = 0; h < H; ++h) r.influence.block(3 * f + a, 3 * held[h], 1, 3) = Gh.block(3 * k + a, 3 * h, 1, 3);
+      for (int c = 0; c < C; ++c) r.influence.block(3 * f + a, 3 * freed[c], 1, 3) = Gc.block(3 * k + a, 3 * c, 1, 3);
+    }
+  }
+  // S: the forces holding the driven nodes. Held: K_hh dh + K_hf x_f; free: lambda.
+  const Eigen::MatrixXd Shh = Khh + Kfh.transpose() * Gh, Shc = Kfh.transpose() * Gc;
+  for (int a = 0; a < H; ++a) {
+    for (int b = 0; b < H; ++b) r.schur.block<3, 3>(3 * held[a], 3 * held[b]) = Shh.block<3, 3>(3 * a, 3 * b);
+    for (int c = 0; c < C; ++c) r.schur.block<3, 3>(3 * held[a], 3 * freed[c]) = Shc.block<3, 3>(3 * a, 3 * c);
+  }
+  for (int c = 0; c < C; ++c) {
+    for (int b = 0; b < H; ++b) r.schur.block<3, 3>(3 * freed[c], 3 * held[b]) = lam_h.block<3, 3>(3 * c, 3 * b);
+    for (int e = 0; e < C; ++e) r.schur.block<3, 3>(3 * freed[c], 3 * freed[e]) = lam_c.block<3, 3>(3 * c, 3 * e);
+  }
   if (!r.influence.allFinite() || !r.schur.allFinite())
     throw std::runtime_error(detail::concat(who, ": non-finite quasi-static displacements"));
   return r;
+}
+
+QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                          const std::vector<int>& driven, const std::vector<unsigned char>& on_plane,
+                                          const char* who, bool psd) {
+  QuasiStaticSolver solver;
+  return solver.response(model, x, driven, on_plane, who, psd);
 }
 
 }  // namespace msm

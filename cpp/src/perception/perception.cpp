@@ -69,7 +69,7 @@ void MarkerPerception::build_projection(const ModelTwin& twin) {
   projection_built_ = true;
   hold_ = Eigen::Matrix3Xd::Zero(3, C);
   // Minimum elastic energy with the shifted nodes moved and the held ones still.
-  QuasiStaticResponse r = quasi_static_response(model, twin.data().x, shift_nodes_, {}, "perception.projection");
+  QuasiStaticResponse r = twin.quasi_static().response(model, twin.data().x, shift_nodes_, {}, "perception.projection");
   free_nodes_ = std::move(r.free_nodes);
   influence_ = std::move(r.influence);
   schur_ = std::move(r.schur);  // the stiffness the shifted nodes feel, the free ones at rest

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "msm/core/check.hpp"
@@ -90,6 +91,13 @@ SafetyFilter::SafetyFilter(SafetyOptions o, const ControlClock& clock, int num_t
   MSM_CHECK_ARG(o_.watchdog_periods >= 1, "safety.watchdog_periods must be >= 1, got ", o_.watchdog_periods);
   MSM_CHECK_ARG(o_.max_overruns >= 0, "safety.max_overruns must be >= 0 (0: count only), got ", o_.max_overruns);
   MSM_CHECK_ARG(o_.max_faults >= 1, "safety.max_faults must be >= 1, got ", o_.max_faults);
+  MSM_CHECK_ARG(o_.error_growth == 0 || (o_.error_growth > 1 && std::isfinite(o_.error_growth)),
+                "safety.error_growth must be > 1 (or 0: off), got ", o_.error_growth);
+  MSM_CHECK_ARG(o_.error_growth_min >= 0 && std::isfinite(o_.error_growth_min),
+                "safety.error_growth_min must be >= 0 m, got ", o_.error_growth_min);
+  MSM_CHECK_ARG(o_.opposite_periods >= 0, "safety.opposite_periods must be >= 0 (0: off), got ", o_.opposite_periods);
+  MSM_CHECK_ARG(o_.opposite_min_motion >= 0 && std::isfinite(o_.opposite_min_motion),
+                "safety.opposite_min_motion must be >= 0 m, got ", o_.opposite_min_motion);
   MSM_CHECK_ARG(o_.min_feature_condition >= 0 && o_.min_feature_condition < 1,
                 "safety.min_feature_condition must be in [0, 1) (0: off), got ", o_.min_feature_condition);
   check_pair(o_.stretch_soft, o_.stretch_hard, "stretch");
@@ -114,6 +122,40 @@ void SafetyFilter::reset() {
   halted_ = false;
   faults_in_row_ = overruns_in_row_ = 0;
   n_ = SafetyCounters{};
+  first_error_ = std::numeric_limits<double>::quiet_NaN();
+  motions_.clear();
+}
+
+std::string SafetyFilter::model_watchdog(const SafetyInput& in) {
+  const auto mm = [](double m) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f mm", 1e3 * m);
+    return std::string(b);
+  };
+  if (std::isfinite(in.error_m)) {
+    if (!std::isfinite(first_error_)) first_error_ = in.error_m;
+    if (o_.error_growth > 0 && in.error_m > o_.error_growth * first_error_ && in.error_m > o_.error_growth_min)
+      return "model watchdog: the error grew from " + mm(first_error_) + " to " + mm(in.error_m) +
+             " (beyond safety.error_growth x its start and safety.error_growth_min)";
+  }
+  if (o_.opposite_periods <= 0) return {};
+  if (in.measured_motion.size() == 0 || in.measured_motion.size() != in.predicted_motion.size()) {
+    motions_.clear();  // no motion known across this period: the window starts again
+    return {};
+  }
+  motions_.emplace_back(in.measured_motion, in.predicted_motion);
+  if (static_cast<int>(motions_.size()) > o_.opposite_periods) motions_.erase(motions_.begin());
+  if (static_cast<int>(motions_.size()) < o_.opposite_periods) return {};
+  Eigen::VectorXd measured = Eigen::VectorXd::Zero(in.measured_motion.size()), predicted = measured;
+  for (const auto& [m, p] : motions_) {
+    measured += m;
+    predicted += p;
+  }
+  if (measured.norm() > o_.opposite_min_motion && predicted.norm() > o_.opposite_min_motion && measured.dot(predicted) < 0)
+    return "model watchdog: over the last " + std::to_string(o_.opposite_periods) + " periods the features moved " +
+           mm(measured.norm()) + " against the twin's predicted " + mm(predicted.norm()) +
+           " (safety.opposite_periods, safety.opposite_min_motion)";
+  return {};
 }
 
 SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const SafetyInput& in) {
@@ -146,6 +188,16 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
                  (bad_command ? "command" : "measurement") + " (safety.max_faults)";
   } else if (command) {
     faults_in_row_ = 0;
+  }
+  // 9. The model watchdog: a model driving the object the wrong way holds the tools and ends the run.
+  const std::string watchdog = model_watchdog(in);
+  if (!watchdog.empty()) {
+    out.model_watchdog = true;
+    if (out.stop.empty()) out.stop = "safety: " + watchdog;
+    out.held = true;
+    ++n_.held;
+    last_.setZero();
+    return out;
   }
   if (starved) {
     out.halted = true;

@@ -300,8 +300,8 @@ void FemPlant::internal_forces() {
   const int groups = static_cast<int>(group_start_.size()) - 1;
 #ifdef MSM_HAVE_OPENMP
   // Worth the threads' wake-ups from a few hundred elements a group.
-  const bool parallel = mesh_.tetrahedra.cols() >= 2000;
-#pragma omp parallel if (parallel)
+  const bool parallel = params_.threads > 1 && mesh_.tetrahedra.cols() >= 2000;
+#pragma omp parallel if (parallel) num_threads(params_.threads)
 #endif
   for (int g = 0; g < groups; ++g) {
     const int begin = group_start_[g], end = group_start_[g + 1];

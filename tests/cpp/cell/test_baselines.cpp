@@ -220,7 +220,9 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
       const Eigen::Matrix3Xd u = st.controller->update(s, s_star, *st.twin, 0.03 * k);
       A.push_back(pa.feature_jacobian().A);
       if (k < 3) EXPECT_EQ(A[k], A[0]) << "update " << k;
-      if (k == 3) EXPECT_EQ(A[3], jacobian_quasi_static(st.twin->model(), st.twin->data(), st.feature->nodes()));
+      // The twin's solver refreshes by factor-preconditioned CG (relative residual 1e-6).
+      if (k == 3)
+        EXPECT_REL_NEAR(A[3], jacobian_quasi_static(st.twin->model(), st.twin->data(), st.feature->nodes()), 1e-5);
       st.twin->advance(u);
     }
     EXPECT_GT(test::rel_diff(A[3], A[0]), 1e-9);

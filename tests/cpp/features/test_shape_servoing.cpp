@@ -72,9 +72,16 @@ TEST(ShapeServoing, WithTheOnePeriodJacobianTheContourFoldsAndTheRunStopsSaying)
   run_example("fig5_2_disc_contour_fourier_p6.yaml", &c);
   c.pa.quasi_static = false;
   c.pa.pinv_damping = 0;
+  // By default the model watchdog sees the contour's error double first and stops the run.
+  const RunSummary w = test::run_cell(c);
+  EXPECT_FALSE(w.converged);
+  EXPECT_EQ(w.end_reason.rfind("safety: model watchdog: the error grew", 0), 0u) << w.end_reason;
+  c.safety.error_growth = 0;  // without it, the fold itself
+  c.safety.opposite_periods = 0;
   test::MemoryLog log;
   const RunSummary s = test::run_cell(c, &log);
   EXPECT_FALSE(s.converged);
+  EXPECT_GT(s.periods, w.periods);
   EXPECT_NE(s.end_reason.find("not star-shaped"), std::string::npos) << s.end_reason;
   EXPECT_GT(s.final_hausdorff_m, s.initial_hausdorff_m);  // the contour went away from its target
   EXPECT_EQ(static_cast<int>(log.records.size()), s.periods);

@@ -106,5 +106,96 @@ TEST(QuasiStaticResponse, BadInputNamesTheProblem) {
                                            {"who.key", "2 contact flags for 4 nodes"});
 }
 
+/// The response under both backends and by the same solver reused (the warm path).
+TEST(QuasiStaticSolver, CholmodAndTheReferenceLdltAgreeOnTheResponseAndItsRows) {
+  const test::BlockScene b = test::block_scene(300);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x = deformed(model, 13);
+  const std::vector<int> driven = {b.features[0], b.tools[1], b.features[2]};  // free and held driven nodes
+  QuasiStaticOptions ref;
+  ref.backend = QuasiStaticBackend::kEigenLDLT;
+  QuasiStaticSolver fast, slow(ref);
+  const QuasiStaticResponse r = fast.response(model, x, driven), q = slow.response(model, x, driven);
+  EXPECT_REL_NEAR(r.influence, q.influence, 1e-9);
+  EXPECT_REL_NEAR(r.schur, q.schur, 1e-9);
+  // tool_influence's rows are the response's to the tools, by the adjoint (3 rows < 9 columns)
+  // and directly (12 rows > 9 columns), a tool's row its identity.
+  const QuasiStaticResponse t = fast.response(model, x, model.manipulated());
+  const std::vector<int> few = {b.features[1]}, many = {b.features[0], b.features[1], b.features[2], b.tools[2]};
+  for (const std::vector<int>* rows : {&few, &many}) {
+    const Eigen::MatrixXd G = fast.tool_influence(model, x, *rows);
+    ASSERT_EQ(G.rows(), 3 * static_cast<Eigen::Index>(rows->size()));
+    for (size_t k = 0; k < rows->size(); ++k) {
+      const int n = (*rows)[k];
+      if (n == b.tools[2])
+        EXPECT_EQ(G.block(3 * k, 0, 3, 9), (Eigen::MatrixXd(3, 9) << Eigen::MatrixXd::Zero(3, 6),
+                                            Eigen::Matrix3d::Identity()).finished());
+      else
+        EXPECT_REL_NEAR(G.middleRows(3 * k, 3), t.influence.middleRows(3 * t.free_index[n], 3), 1e-8);
+    }
+  }
+  if (QuasiStaticOptions::default_backend() == QuasiStaticBackend::kCholmod) {
+    EXPECT_EQ(fast.stats().analyses, 1);  // one pattern for every driven set
+  }
+}
+
+TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMotion) {
+  const test::BlockScene b = test::block_scene(300);
+  const auto model = std::make_shared<Model>(b.mesh, ModelParams::thesis_sparse(), b.tools);
+  Data data(*model);
+  Eigen::Matrix3Xd u(3, 3);
+  u << 0.02, -0.02, 0.0, 0.0, 0.02, 0.02, 0.02, 0.0, -0.02;
+  QuasiStaticSolver warm;
+  for (int period = 0; period < 12; ++period) {
+    advance(*model, data, u, 20);
+    const Eigen::MatrixXd G = warm.tool_influence(*model, data.x, b.features);
+    QuasiStaticOptions ref;
+    ref.backend = QuasiStaticBackend::kEigenLDLT;
+    QuasiStaticSolver fresh(ref);
+    EXPECT_REL_NEAR(G, fresh.tool_influence(*model, data.x, b.features), 1e-6) << "period " << period;
+  }
+  std::printf("12 periods: %ld factorisations, %ld CG solves, %ld CG iterations\n", warm.stats().factorisations,
+              warm.stats().cg_solves, warm.stats().cg_iterations);
+  EXPECT_EQ(warm.stats().analyses, 1);
+  EXPECT_EQ(warm.stats().solves, 12);
+  EXPECT_GT(warm.stats().cg_solves, 6) << "the last factor should precondition most periods";
+  EXPECT_LT(warm.stats().factorisations, 6);
+  // Other parameters on the same mesh (the online identification's): the analysis is kept,
+  // the result is the new model's.
+  ModelParams stiffer = ModelParams::thesis_sparse();
+  stiffer.stiffness *= 1.5;
+  stiffer.damping *= 1.2;
+  const Model other(b.mesh, stiffer, b.tools);
+  QuasiStaticSolver fresh;
+  EXPECT_REL_NEAR(warm.tool_influence(other, data.x, b.features), fresh.tool_influence(other, data.x, b.features), 1e-6);
+  EXPECT_EQ(warm.stats().analyses, 1);
+  // Another mesh: analysed anew.
+  const test::BlockScene c = test::block_scene(120);
+  const Model small(c.mesh, ModelParams(), c.tools);
+  warm.tool_influence(small, small.mesh().nodes, c.features);
+  EXPECT_EQ(warm.stats().analyses, 2);
+}
+
+TEST(QuasiStaticSolver, NodesOnThePlaneKeepTheirZWithTheSamePattern) {
+  const test::BlockScene b = test::block_scene(300);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x = deformed(model, 17);
+  std::vector<unsigned char> on_plane(model.num_nodes(), 0);
+  for (int n = 0; n < model.num_nodes(); ++n) on_plane[n] = model.kind()[n] == NodeKind::kFree && x(2, n) < 0.01;
+  QuasiStaticSolver solver;
+  const std::vector<int> bottom = {b.features[2]};  // on the bottom face (z = 0)
+  ASSERT_TRUE(on_plane[b.features[2]]);
+  const Eigen::MatrixXd free = solver.tool_influence(model, x, bottom);
+  const Eigen::MatrixXd held = solver.tool_influence(model, x, bottom, on_plane);
+  EXPECT_GT(free.row(2).norm(), 0.0);
+  EXPECT_EQ(held.row(2).norm(), 0.0);
+  EXPECT_GT(held.row(0).norm(), 0.0);
+  EXPECT_EQ(solver.stats().analyses, 1);
+  QuasiStaticOptions ref;
+  ref.backend = QuasiStaticBackend::kEigenLDLT;
+  QuasiStaticSolver slow(ref);
+  EXPECT_REL_NEAR(held, slow.tool_influence(model, x, bottom, on_plane), 1e-9);
+}
+
 }  // namespace
 }  // namespace msm

@@ -36,6 +36,73 @@ TEST(Safety, NonFiniteCommandOrMeasurementHoldsAndIsCounted) {
   EXPECT_EQ(f.counters().non_finite, 2);
 }
 
+TEST(Safety, ModelWatchdogStopsAnErrorThatGrowsBeyondTwiceItsStartAndTheFloor) {
+  SafetyFilter f({}, kClock, 1);  // defaults: 2 x the first error and 10 mm
+  const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 1, 0.01);
+  const auto period = [&](int k, double error) {
+    SafetyInput in = fresh(0.03 * k);
+    in.error_m = error;
+    return f.filter(&u, in);
+  };
+  EXPECT_TRUE(period(0, 0.004).stop.empty());   // the start: 4 mm
+  EXPECT_TRUE(period(1, 0.009).stop.empty());   // beyond 2 x 4 mm but under the 10 mm floor
+  const SafetyOutcome o = period(2, 0.0105);
+  EXPECT_TRUE(o.model_watchdog && o.held);
+  EXPECT_EQ(o.command.norm(), 0.0);
+  EXPECT_NE(o.stop.find("model watchdog: the error grew from 4.0 mm to 10.5 mm"), std::string::npos) << o.stop;
+  EXPECT_NE(o.stop.find("safety.error_growth"), std::string::npos);
+  // Off: nothing stops it.
+  SafetyOptions off;
+  off.error_growth = 0;
+  SafetyFilter g(off, kClock, 1);
+  SafetyInput a = fresh(0), b = fresh(0.03);
+  a.error_m = 0.004;
+  b.error_m = 0.4;
+  g.filter(&u, a);
+  EXPECT_TRUE(g.filter(&u, b).stop.empty());
+}
+
+TEST(Safety, ModelWatchdogStopsMotionAgainstThePredictionButNotNoise) {
+  SafetyOptions o;
+  o.opposite_periods = 5;
+  const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 1, 0.01);
+  const Eigen::VectorXd predicted = (Eigen::VectorXd(3) << 0.001, 0, 0).finished();  // 1 mm a period along x
+  std::srand(3);
+  // Noise of 0.4 mm per coordinate around no motion: the window's sum is no evidence.
+  SafetyFilter noisy(o, kClock, 1);
+  for (int k = 0; k < 40; ++k) {
+    SafetyInput in = fresh(0.03 * k);
+    in.measured_motion = 4e-4 * Eigen::VectorXd::Random(3);
+    in.predicted_motion = predicted;
+    EXPECT_TRUE(noisy.filter(&u, in).stop.empty()) << "period " << k;
+  }
+  // The features going the other way at the same speed: stopped when the window is full.
+  SafetyFilter f(o, kClock, 1);
+  for (int k = 0; k < 5; ++k) {
+    SafetyInput in = fresh(0.03 * k);
+    in.measured_motion = -predicted;
+    in.predicted_motion = predicted;
+    const SafetyOutcome out = f.filter(&u, in);
+    EXPECT_EQ(out.model_watchdog, k == 4) << "period " << k;
+    if (k == 4) EXPECT_NE(out.stop.find("against the twin's predicted 5.0 mm"), std::string::npos) << out.stop;
+  }
+  // A lost measurement starts the window again.
+  SafetyFilter h(o, kClock, 1);
+  for (int k = 0; k < 8; ++k) {
+    SafetyInput in = fresh(0.03 * k);
+    if (k != 3) {
+      in.measured_motion = -predicted;
+      in.predicted_motion = predicted;
+    }
+    EXPECT_EQ(h.filter(&u, in).model_watchdog, k == 8) << "period " << k;
+  }
+  expect_throw_with<std::invalid_argument>([] {
+    SafetyOptions bad;
+    bad.error_growth = 0.5;
+    SafetyFilter(bad, kClock, 1);
+  }, {"safety.error_growth", "> 1"});
+}
+
 TEST(Safety, SaturationKeepsTheDirectionWithOneFactor) {
   SafetyOptions o;
   o.keep_direction = true;

@@ -246,6 +246,8 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   CellConfig c = arms_config();
   c.robot = "viper";
   c.run.duration = 20;
+  c.safety.error_growth = 0;  // the rising tools leave the target on purpose: the arm-side checks are tested
+  c.safety.opposite_periods = 0;
   Cell cell = build_cell(c);
   cell.stages.controller = std::make_shared<RisingController>(2);
   const std::vector<ArmStatus> start = cell.stages.robot->arm_status();

@@ -4,6 +4,7 @@
 /// e.g. "config 'a.yaml': plant.params.stiffness: expected a number > 0, got 'soft'".
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -51,6 +52,7 @@ struct MsmConfig {
   std::string physics = "msm";     ///< msm (params above) | fem (material below)
   FemMaterial material;            ///< physics fem: the object's material
   double settle = 1.5;             ///< physics fem: s settled under gravity before the run (its rest)
+  int threads = 1;                 ///< physics fem: threads of the force pass
 };
 
 /// Identification of the model's dynamics before servoing (model/identification.hpp).
@@ -233,6 +235,10 @@ struct Cell {
   std::vector<int> plant_fixed, model_fixed;  ///< the nodes fixed.* holds in each mesh
   /// With identify.enabled: the excitation's fit, the model (twin, controller) built with it.
   std::optional<IdentificationResult> identification;
+  /// Wall time of the phases before servoing, s (RunSummary::phase_wall_s's build, teach,
+  /// identify_excitation, identify_fit), and the excitation's own duration (identify.enabled).
+  std::map<std::string, double> phase_wall_s;
+  double identify_excitation_s = 0;
 };
 
 /// Builds plant, world, stages and target (teaching runs on the plant). `plant`, if given,

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -74,9 +75,11 @@ RobotLogLayout robot_log_layout(const Robot& robot);
 /// error, reaction, stretch, the plant's A). Every exception is caught: the tools get a
 /// zero twist, the logger keeps every finished period and the summary says why
 /// (end_reason "error: <message>"). On every way out (the end, a break, an exception) the
-/// robot is stopped (Robot::stop), every arm at once.
+/// robot is stopped (Robot::stop), every arm at once. `phases`: the wall times of what ran
+/// before the loop (Cell::phase_wall_s), reported beside the loop's own ("servo").
 RunSummary run_loop(Stages& stages, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& options,
                     SimWorld* world = nullptr, RunLogger* logger = nullptr, const std::string& scenario = "",
-                    const std::atomic<bool>* stop = nullptr, WallClock wall_clock = {});
+                    const std::atomic<bool>* stop = nullptr, WallClock wall_clock = {},
+                    const std::map<std::string, double>& phases = {});
 
 }  // namespace msm

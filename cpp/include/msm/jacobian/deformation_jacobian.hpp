@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "msm/model/model.hpp"
+#include "msm/model/stiffness.hpp"
 
 namespace msm {
 
@@ -108,9 +109,11 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 /// that is a tool's moves with it, a fixed one not at all. One sparse factorisation of the
 /// stiffness at `data.x`; no b (the free response has no quasi-static part to add).
 /// `psd`: the compressed springs' lateral stiffness left out (bounded anywhere, the
-/// controller's choice); false: the exact limit at a stable equilibrium.
+/// controller's choice); false: the exact limit at a stable equilibrium. `solver`: the owner
+/// of the factorisation kept between calls (the twin's, ModelTwin::quasi_static()); null: a
+/// one-shot solver.
 Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes,
-                                      bool psd = true);
+                                      bool psd = true, QuasiStaticSolver* solver = nullptr);
 
 /// The thesis's propagation-coefficient recursion, literally: for every past tool
 /// displacement Delta_l(q) (tool l, sub-step q) it keeps gamma^(q)_{n l}(t) = dx_n(t) /

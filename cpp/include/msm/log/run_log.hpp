@@ -98,7 +98,14 @@ struct RunSummary {
   std::map<std::string, int> robot_events;  ///< Robot::events() at the end of the run
   /// Periods whose perception gave something else than ok, by status name (status_name).
   std::map<std::string, int> perception_statuses;
-  double wall_time_s = 0, realtime_factor = 0;
+  double wall_time_s = 0, realtime_factor = 0;  ///< the servo loop's (periods x period / its wall time)
+  /// Wall time of each phase of the run, s: build (meshes, the plant's and the twin's
+  /// settling, the stages), teach (the target shown to the plant), identify_excitation and
+  /// identify_fit (identify.enabled), servo (the loop, = wall_time_s); only those that ran.
+  std::map<std::string, double> phase_wall_s;
+  /// identify.enabled: the simulated (or, on a real cell, real) time the tools spent on the
+  /// excitation and its settling before servoing, s: the user's wait beside phase_wall_s.
+  double identify_excitation_s = 0;
   /// identify.enabled: the fit before the run (RMS per feature point; the parameters found).
   bool identified = false;
   double identify_one_period_before_m = 0, identify_one_period_after_m = 0;

@@ -2,6 +2,7 @@
 /// @file The stiffness matrix of the mass-spring model: the Hessian of its elastic energy.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <memory>
 #include <vector>
 
 #include "msm/model/model.hpp"
@@ -15,6 +16,12 @@ namespace msm {
 /// axial part only), which makes K positive semi-definite at any state. Damping is not in K.
 Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
                                              bool psd = false);
+
+/// The 3 x 3 block H of spring s at positions x (N/m): its contribution to K's blocks ii and
+/// jj (and -H to ij, ji). `psd`: a compressed spring's lateral term left out. The one copy
+/// of the formula, used by stiffness_matrix() and QuasiStaticSolver's assembly.
+Eigen::Matrix3d spring_stiffness_block(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, int s,
+                                       bool psd);
 
 
 /// The model's quasi-static response to displacing some nodes: with the `driven` nodes moved
@@ -42,9 +49,82 @@ struct QuasiStaticResponse {
 /// `driven`: distinct nodes of any kind; `on_plane`: empty or one flag per node. `who` names
 /// the caller in errors (a config key). Throws std::invalid_argument for bad nodes and
 /// std::runtime_error when K_ff cannot be factorised or G is not finite.
+/// One-shot: a QuasiStaticSolver of its own (see there).
 QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
                                           const std::vector<int>& driven,
                                           const std::vector<unsigned char>& on_plane = {},
                                           const char* who = "quasi_static_response", bool psd = true);
+
+/// How QuasiStaticSolver factorises K_ff.
+enum class QuasiStaticBackend {
+  kCholmod,      ///< CHOLMOD's supernodal Cholesky (SuiteSparse), fill-reducing ordering, symbolic analysis kept
+  kEigenLDLT,    ///< Eigen's SimplicialLDLT, analysed and factorised at every call (the reference path)
+};
+
+struct QuasiStaticOptions {
+  /// kCholmod where msm was built with SuiteSparse (msm::core's MSM_HAVE_CHOLMOD), else kEigenLDLT.
+  QuasiStaticBackend backend = default_backend();
+  /// Between factorisations, a new state's system is solved by conjugate gradients on its
+  /// own K_ff preconditioned by the last factor, warm-started from the last solution; when
+  /// they have not converged within this many iterations, K_ff is factorised anew (0: factorise
+  /// at every new state).
+  int max_cg_iterations = 8;
+  /// CG stops when every column's residual is below this fraction of its right-hand side.
+  double cg_tolerance = 1e-6;
+  /// A tiny diagonal, this fraction of K's largest, keeps a part that no held node reaches.
+  double regularisation = 1e-9;
+  static QuasiStaticBackend default_backend();
+};
+
+/// Counts since construction (what the benchmark and the tests read).
+struct QuasiStaticStats {
+  long analyses = 0;        ///< symbolic analyses (pattern and ordering): once per mesh and held set
+  long factorisations = 0;  ///< numeric factorisations
+  long solves = 0;          ///< calls that solved a system (direct or CG)
+  long cg_solves = 0;       ///< of which by factor-preconditioned CG, without a new factorisation
+  long cg_iterations = 0;   ///< CG iterations in all
+};
+
+/// The one owner of the model's quasi-static response (issue "Robust by default, in real
+/// time"): K_ff of every free coordinate of the model (the free nodes; tools and fixed nodes
+/// held), assembled into a pattern analysed once per mesh, factorised by CHOLMOD, refreshed
+/// between factorisations by factor-preconditioned CG. Nodes flagged on the plane keep their
+/// z: their z rows and columns are replaced by the diagonal in place (the pattern does not
+/// change). Free nodes that are driven are constrained through their reaction forces (one
+/// solve per driven coordinate), so that the same factor serves the controller's A (the tools
+/// driven) and the twin's projection on the markers (marker nodes driven). The results are
+/// those of quasi_static_response's definition to the CG tolerance; a stale factor only
+/// slows CG, it never changes a result. Not thread-safe; a model of another mesh or other
+/// held nodes is analysed anew.
+class QuasiStaticSolver {
+ public:
+  explicit QuasiStaticSolver(QuasiStaticOptions options = {});
+  ~QuasiStaticSolver();
+  QuasiStaticSolver(QuasiStaticSolver&&) noexcept;
+  QuasiStaticSolver& operator=(QuasiStaticSolver&&) noexcept;
+
+  /// dx_nodes = G dx_tools for the rows of `nodes` (3 per node, x y z) and the model's tools
+  /// (3 columns per tool, model.manipulated() order): (3 |nodes|) x (3 M). A node that is a
+  /// tool moves with it, a fixed one not at all. Solves with min(3 |free nodes asked|, 3 M)
+  /// right-hand sides (the adjoint when fewer rows are asked than tools drive).
+  Eigen::MatrixXd tool_influence(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                 const std::vector<int>& nodes, const std::vector<unsigned char>& on_plane = {},
+                                 const char* who = "quasi_static", bool psd = true);
+
+  /// The whole response of quasi_static_response() (G for every free node, S).
+  QuasiStaticResponse response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                               const std::vector<int>& driven, const std::vector<unsigned char>& on_plane = {},
+                               const char* who = "quasi_static_response", bool psd = true);
+
+  const QuasiStaticOptions& options() const { return options_; }
+  const QuasiStaticStats& stats() const { return stats_; }
+
+  struct Impl;  ///< the pattern, the values and the factor (stiffness.cpp)
+
+ private:
+  QuasiStaticOptions options_;
+  QuasiStaticStats stats_;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace msm

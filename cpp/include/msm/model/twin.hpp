@@ -9,6 +9,7 @@
 
 #include "msm/core/clock.hpp"
 #include "msm/model/model.hpp"
+#include "msm/model/stiffness.hpp"
 
 namespace msm {
 
@@ -46,6 +47,10 @@ class ModelTwin {
   /// Lets the twin settle for `seconds` with the tools still (under the model's gravity and
   /// table) and makes that state its rest: what reset() returns to. Time stays at 0.
   void settle(double seconds);
+  /// The owner of the twin's quasi-static response (its stiffness's pattern, analysed once
+  /// for the mesh, and the last factorisation), shared by the controller's quasi-static A and
+  /// the projection on the markers. A cache: using it from a const twin changes no result.
+  QuasiStaticSolver& quasi_static() const { return *quasi_static_; }
   /// Back to the rest state (the mesh's, or the settled one), no constraint force, no command.
   void reset();
 
@@ -55,6 +60,7 @@ class ModelTwin {
   Data data_;
   Eigen::Matrix3Xd last_command_;
   Eigen::Matrix3Xd rest_x_, rest_x_prev_;  ///< empty: the mesh's rest shape
+  std::shared_ptr<QuasiStaticSolver> quasi_static_ = std::make_shared<QuasiStaticSolver>();
 };
 
 }  // namespace msm

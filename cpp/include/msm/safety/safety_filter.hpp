@@ -45,6 +45,17 @@ struct SafetyOptions {
   /// none): the tools slow within workspace_margin of its faces and stop outside it.
   Eigen::Matrix<double, 3, Eigen::Dynamic> workspace;
   double workspace_margin = 0.02;    ///< m
+  /// Model watchdog (issue "Robust by default"): the cell notices a model that drives the
+  /// object the wrong way, holds the tools and ends the run with the reason. 0 turns a check off.
+  /// Error growth: the measured error norm above error_growth x its first measured value
+  /// and above error_growth_min.
+  double error_growth = 2.0;
+  double error_growth_min = 0.01;    ///< m
+  /// Opposite motion: over the last opposite_periods measured periods the feature points'
+  /// measured displacement points against the twin's predicted one (negative dot product),
+  /// both longer than opposite_min_motion (well above the noise of two measurements).
+  int opposite_periods = 10;
+  double opposite_min_motion = 0.002;  ///< m
 };
 
 /// What the cell knows this period, besides the command.
@@ -60,6 +71,11 @@ struct SafetyInput {
   double feature_condition = std::numeric_limits<double>::quiet_NaN();
   std::vector<ArmStatus> arms;   ///< the arms' state (empty: no arms)
   Eigen::Matrix3Xd tool_points;  ///< 3 x M, for the workspace box (empty: not checked)
+  /// Model watchdog: the measured error norm (m; NaN: not measured this period), and over
+  /// the last period the feature points' measured motion and the twin's prediction of it
+  /// under the command sent (3Q each, m; empty: not known, e.g. after a lost measurement).
+  double error_m = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd measured_motion, predicted_motion;
 };
 
 /// What the filter did (each flag true when it acted this period).
@@ -72,6 +88,7 @@ struct SafetyOutcome {
   bool halted = false;           ///< watchdog: no fresh measurement, zero twist
   bool resumed = false;          ///< first period after a halt: zero twist, then ramps from zero
   bool ill_conditioned = false;  ///< the feature's condition is below the limit: held (zero twist)
+  bool model_watchdog = false;   ///< the model watchdog stopped the run (out.stop says why)
   double slowdown = 1;           ///< factor from the object-protection soft limits (1: none)
   std::string stop;              ///< non-empty: the run must end (hard limit, faults, overruns)
 };
@@ -103,6 +120,10 @@ class SafetyFilter {
   bool halted_ = false;
   int faults_in_row_ = 0, overruns_in_row_ = 0;
   SafetyCounters n_;
+  // Model watchdog: the first measured error, and the last opposite_periods motion pairs.
+  std::string model_watchdog(const SafetyInput& in);
+  double first_error_ = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> motions_;  ///< (measured, predicted), oldest first
 };
 
 /// The protection factor of a soft / hard limit pair at `value`: 1 below soft, falling

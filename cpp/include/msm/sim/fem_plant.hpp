@@ -48,6 +48,10 @@ struct FemParams {
   /// A table z = height the free nodes rest on; here `friction` is Coulomb's coefficient mu.
   std::optional<TablePlane> table;
   double settle = 0;  ///< s: at construction (and reset) the plant settles this long, tools still
+  /// Threads of the force pass (used only from 2000 elements). 1 by default: the pass runs
+  /// every plant step, and a team that waits at a barrier per colour group collapses when
+  /// another process holds a core (issue "Robust by default": 504 s against 11 s).
+  int threads = 1;
 };
 
 /// Largest stable step of the scheme on this mesh and material (10 % margin), s. A mode of

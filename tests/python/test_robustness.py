@@ -1,0 +1,48 @@
+"""The robustness benchmark's zoo (msmpy study robustness): worlds drawn from their index
+alone, each a valid config that says nothing of the controller; a small slice run end to
+end, the summary's phase times and the model watchdog's reason in it."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from msmpy import sweep, zoo
+
+
+def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():
+    assert zoo.world(17) == zoo.world(17)
+    shapes = set()
+    for w in range(0, 200, 7):
+        labels, tree = zoo.world(w)
+        shapes.add(labels["shape"])
+        assert "controller" not in tree and "identify" not in tree and "perception" not in tree
+        assert 1 <= labels["features"] <= min(4, labels["tools"] + 1) and 1 <= labels["tools"] <= 4
+        assert 2.0 <= labels["young_kPa"] <= 50.0 and 0.2 <= labels["poisson"] <= 0.45
+        assert labels["model_nodes"] != labels["plant_nodes"]  # never the plant's own mesh
+        assert labels["density"] * 9.81 * zoo._object(labels["shape"])[1] / (1e3 * labels["young_kPa"]) <= zoo.MAX_SAG
+        sweep.make_config(yaml.safe_dump(tree), {}, {}, f"world {w}")  # validated by the C++ schema
+    assert shapes == set(zoo.SHAPES)
+
+
+def test_pa_settings_reach_the_pa_runs_only(tmp_path):
+    ts = zoo.tasks(str(tmp_path), worlds=1, pa_settings={"controller.pinv_damping": 0.01})
+    assert [t["values"]["controller.type"] for t in ts] == list(zoo.CONTROLLERS)
+    trees = {t["values"]["controller.type"]: yaml.safe_load(t["config"]) for t in ts}
+    assert trees["pa"]["controller"]["pinv_damping"] == 0.01
+    assert "pinv_damping" not in trees["broyden"]["controller"]
+    assert len({t["run_id"] for t in ts}) == 3
+
+
+@pytest.mark.parametrize("world", [1])
+def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
+    ts = zoo.tasks(str(tmp_path), worlds=1, controllers=("pa",), first=world)
+    row = sweep.run_task(ts[0])
+    assert row["error"] == "", row["error"]
+    with open(tmp_path / "runs" / ts[0]["run_id"] / "summary.json") as f:
+        s = json.load(f)
+    phases = s["phase_wall_s"]
+    assert {"build", "teach", "servo"} <= set(phases) and all(v >= 0 for v in phases.values())
+    assert phases["servo"] == pytest.approx(s["wall_time_s"])
+    assert np.isfinite(s["final_error_m"])
