@@ -175,14 +175,14 @@ void BM_QuasiStatic_Q3(benchmark::State& st) {
 /// twin's solver (CHOLMOD, the analysis kept, the last factor preconditioning CG on the new
 /// state) while the tools move at 1 cm/s per axis, reversing every 50 periods (the period's 20
 /// model steps are not timed). Counters: factorisations and CG iterations per period.
-/// Arguments: nodes, max_cg_iterations (0: a factorisation every period), the CG tolerance's
-/// exponent (0: the default, 1e-6; 3: 1e-3).
+/// Arguments: nodes and the mode: 0 a factorisation every period, 1 CG refreshes (relative
+/// residual 1e-6), 2 the default: first order between factorisations (residual <= 2 %).
 void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)));
   Data d = *s.data;
-  QuasiStaticOptions o;
-  o.max_cg_iterations = static_cast<int>(st.range(1));
-  if (st.range(2) > 0) o.cg_tolerance = std::pow(10.0, -static_cast<double>(st.range(2)));
+  QuasiStaticOptions o;  // mode 2: the default
+  if (st.range(1) < 2) o.linearisation_tolerance = 0;
+  if (st.range(1) == 0) o.max_cg_iterations = 0;
   QuasiStaticSolver solver(o);
   long period = 0;
   for (auto _ : st) {
@@ -195,6 +195,7 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
   const double periods = static_cast<double>(st.iterations());
   st.counters["factorisations_per_period"] = static_cast<double>(solver.stats().factorisations) / periods;
   st.counters["cg_iterations_per_period"] = static_cast<double>(solver.stats().cg_iterations) / periods;
+  st.counters["linearised_share"] = static_cast<double>(solver.stats().linearised) / periods;
 }
 
 BENCHMARK(BM_Step)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
@@ -205,6 +206,6 @@ BENCHMARK(BM_PeriodTangent_AllSurface_2threads)->Arg(1542)->Arg(7710)->Unit(benc
 BENCHMARK(BM_PeriodMoments_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_QuasiStaticPeriod_Q3)->Args({1542, 0, 0})->Args({1542, 8, 0})->Args({1542, 8, 3})->Args({7710, 0, 0})->Args({7710, 8, 0})->Args({7710, 8, 3})->Unit(benchmark::kMillisecond)->Iterations(100);
+BENCHMARK(BM_QuasiStaticPeriod_Q3)->Args({1542, 0})->Args({1542, 1})->Args({1542, 2})->Args({7710, 0})->Args({7710, 1})->Args({7710, 2})->Unit(benchmark::kMillisecond)->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_MAIN();

@@ -30,11 +30,11 @@ from . import sweep as sw
 
 #: The shapes: object section, the top surface's candidate points, the height.
 SHAPES = ("block", "hemisphere", "plate", "bar")
-#: Materials: E (Pa), nu, density (kg/m^3), Rayleigh (alpha 1/s, beta s).
+#: Materials: E (Pa), nu, density (kg/m^3), Rayleigh (alpha 1/s, beta s): no damping to strong (alpha 50 1/s).
 YOUNG = (2e3, 5e3, 15e3, 50e3)
 POISSON = (0.2, 0.3, 0.45)
 DENSITY = (100.0, 300.0, 1000.0)
-RAYLEIGH = ((0.0, 0.0), (2.0, 0.0), (5.0, 0.0), (20.0, 0.0), (5.0, 0.002))
+RAYLEIGH = ((0.0, 0.0), (2.0, 0.0), (5.0, 0.0), (20.0, 0.0), (50.0, 0.0))  # beta would shrink the explicit step 100x
 #: Plant node counts and the model's mesh relative to the plant's (never the plant's own).
 PLANT_NODES = (600, 1000, 1500)
 MODEL_RATIO = (0.4, 0.7, 1.3)

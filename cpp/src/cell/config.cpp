@@ -828,7 +828,8 @@ const std::vector<Section>& schema() {
                               INFINITY, false, "m", "... and above this"));
       t.keys.push_back(integer("opposite_periods", [o](CellConfig& c) -> int& { return o(c).opposite_periods; }, 0,
                                100000, "model watchdog: the features' measured displacement over this many periods "
-                               "against the twin's predicted one (both above opposite_min_motion) ends the run (0: off)"));
+                               "against the twin's predicted one (both above opposite_min_motion) ends the run (0: off; off by default: "
+                               "the twin's motion after a projection on the markers is no prediction)"));
       t.keys.push_back(number("opposite_min_motion", [o](CellConfig& c) -> double& { return o(c).opposite_min_motion; },
                               0, INFINITY, false, "m", "... both displacements longer than this"));
       const auto arm_key = [&](const char* name, double SafetyOptions::*field, const char* unit, const char* doc) {

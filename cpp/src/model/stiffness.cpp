@@ -91,6 +91,13 @@ struct QuasiStaticSolver::Impl {
   bool factor_current = false;  ///< the factor is of the current values
   bool have_factor = false;
   std::map<std::pair<std::vector<int>, int>, Eigen::MatrixXd> warm;  ///< last solutions, by right-hand side
+  /// tool_influence's linearisation point: a factorised state's X0 = K0^-1 F0 (the tools'
+  /// columns), Y0 = K0^-1 E (the rows asked) and F0 = K_ft there.
+  struct Linearisation {
+    bool valid = false;
+    std::vector<int> rows;
+    Eigen::MatrixXd X0, Y0, F0;
+  } lin;
 
   bool matches(const Model& m) const {
     return N == m.num_nodes() && si == m.spring_i() && sj == m.spring_j() && kind == m.kind();
@@ -147,6 +154,7 @@ struct QuasiStaticSolver::Impl {
       }
     }
     pinned.assign(U, 0);
+    lin = Linearisation{};
     have_values = factor_current = have_factor = false;
     warm.clear();
 #ifdef MSM_HAVE_CHOLMOD
@@ -413,10 +421,36 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   }
   if (rows.empty() || M == 0) return G;
   Eigen::MatrixXd Gf;  // rows x 3M: G = -K^-1 K_ft restricted to the rows
-  if (rows.size() < static_cast<size_t>(3 * M)) {  // adjoint: Y = K^-1 E_rows, G_rows = -Y^T K_ft
+  const auto E_rows = [&] {
     Eigen::MatrixXd E = Eigen::MatrixXd::Zero(m.U, static_cast<Eigen::Index>(rows.size()));
     for (size_t r = 0; r < rows.size(); ++r) E(rows[r], static_cast<Eigen::Index>(r)) = 1.0;
-    const Eigen::MatrixXd Y = w.solve(E, {rows, 0});
+    return E;
+  };
+  Impl::Linearisation& lin = m.lin;
+  const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
+  bool done = false;
+  if (linearise && lin.valid && lin.rows == rows && lin.X0.rows() == m.U && lin.X0.cols() == 3 * M) {
+    const Eigen::MatrixXd KX = m.K.selfadjointView<Eigen::Lower>() * lin.X0;
+    const double scale = Kft.norm();
+    if (scale > 0 && (Kft - KX).norm() <= options_.linearisation_tolerance * scale) {
+      Gf = lin.Y0.transpose() * (KX - Kft - lin.F0);  // G0 + first-order change
+      ++stats_.linearised;
+      done = true;
+    }
+  }
+  if (done) {
+  } else if (linearise) {  // a new linearisation point: this state factorised, both solutions exact
+    ++stats_.solves;
+    if (!m.factor_current) w.factorise();
+    lin.X0 = w.apply_factor(Kft);
+    lin.Y0 = w.apply_factor(E_rows());
+    lin.F0 = Kft;
+    lin.rows = rows;
+    lin.valid = true;
+    Gf.resize(static_cast<Eigen::Index>(rows.size()), 3 * M);
+    for (size_t r = 0; r < rows.size(); ++r) Gf.row(static_cast<Eigen::Index>(r)) = -lin.X0.row(rows[r]);
+  } else if (rows.size() < static_cast<size_t>(3 * M)) {  // adjoint: Y = K^-1 E_rows, G_rows = -Y^T K_ft
+    const Eigen::MatrixXd Y = w.solve(E_rows(), {rows, 0});
     Gf = -Y.transpose() * Kft;
   } else {
     const Eigen::MatrixXd X = w.solve(Kft, {{}, 1});

@@ -145,21 +145,31 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
   Data data(*model);
   Eigen::Matrix3Xd u(3, 3);
   u << 0.02, -0.02, 0.0, 0.0, 0.02, 0.02, 0.02, 0.0, -0.02;
-  QuasiStaticSolver warm;
+  QuasiStaticOptions exact;
+  exact.linearisation_tolerance = 0;  // CG on every new state
+  QuasiStaticSolver warm(exact), linear;  // the default: first order between factorisations
+  double worst = 0;
   for (int period = 0; period < 12; ++period) {
     advance(*model, data, u, 20);
     const Eigen::MatrixXd G = warm.tool_influence(*model, data.x, b.features);
     QuasiStaticOptions ref;
     ref.backend = QuasiStaticBackend::kEigenLDLT;
     QuasiStaticSolver fresh(ref);
-    EXPECT_REL_NEAR(G, fresh.tool_influence(*model, data.x, b.features), 1e-6) << "period " << period;
+    const Eigen::MatrixXd G_ref = fresh.tool_influence(*model, data.x, b.features);
+    EXPECT_REL_NEAR(G, G_ref, 1e-6) << "period " << period;
+    const double e = test::rel_diff(linear.tool_influence(*model, data.x, b.features), G_ref);
+    worst = std::max(worst, e);
+    EXPECT_LE(e, 5e-3) << "period " << period;  // second order in the residual's 5 % bound
   }
-  std::printf("12 periods: %ld factorisations, %ld CG solves, %ld CG iterations\n", warm.stats().factorisations,
-              warm.stats().cg_solves, warm.stats().cg_iterations);
+  std::printf("12 periods at 2 cm/s: CG: %ld factorisations, %ld CG solves, %ld iterations; first order: %ld "
+              "factorisations, %ld linearised, worst %.2e\n", warm.stats().factorisations, warm.stats().cg_solves,
+              warm.stats().cg_iterations, linear.stats().factorisations, linear.stats().linearised, worst);
   EXPECT_EQ(warm.stats().analyses, 1);
   EXPECT_EQ(warm.stats().solves, 12);
   EXPECT_GT(warm.stats().cg_solves, 6) << "the last factor should precondition most periods";
   EXPECT_LT(warm.stats().factorisations, 6);
+  EXPECT_GE(linear.stats().linearised, 6);
+  EXPECT_EQ(linear.stats().linearised + linear.stats().solves, 12);
   // Other parameters on the same mesh (the online identification's): the analysis is kept,
   // the result is the new model's.
   ModelParams stiffer = ModelParams::thesis_sparse();

@@ -71,6 +71,13 @@ struct QuasiStaticOptions {
   int max_cg_iterations = 8;
   /// CG stops when every column's residual is below this fraction of its right-hand side.
   double cg_tolerance = 1e-6;
+  /// tool_influence between factorisations: the rows of G to first order in the change of
+  /// K_ff and K_ft since the last factorised state, G ~ Y0^T (K X0 - F - F0) with X0 =
+  /// K0^-1 F0 and Y0 = K0^-1 E (no solve: two sparse products), while the last solution's
+  /// relative residual on the new state, |F - K X0| / |F|, is at most this (the error is of
+  /// its square: at 5 %, G within 0.4 % of the exact one along a 2 cm/s pull, tested); above
+  /// it, a new factorisation (0: exact every call, by CG or a factor).
+  double linearisation_tolerance = 0.05;
   /// A tiny diagonal, this fraction of K's largest, keeps a part that no held node reaches.
   double regularisation = 1e-9;
   static QuasiStaticBackend default_backend();
@@ -83,6 +90,7 @@ struct QuasiStaticStats {
   long solves = 0;          ///< calls that solved a system (direct or CG)
   long cg_solves = 0;       ///< of which by factor-preconditioned CG, without a new factorisation
   long cg_iterations = 0;   ///< CG iterations in all
+  long linearised = 0;      ///< tool_influence calls answered to first order, without a solve
 };
 
 /// The one owner of the model's quasi-static response (issue "Robust by default, in real

@@ -53,8 +53,11 @@ struct SafetyOptions {
   double error_growth_min = 0.01;    ///< m
   /// Opposite motion: over the last opposite_periods measured periods the feature points'
   /// measured displacement points against the twin's predicted one (negative dot product),
-  /// both longer than opposite_min_motion (well above the noise of two measurements).
-  int opposite_periods = 10;
+  /// both longer than opposite_min_motion (well above the noise of two measurements). Off by
+  /// default: with the twin set on the markers (perception.projection) its one-period motion
+  /// includes its relaxation after each shift and is no prediction of the object's (a run
+  /// whose error fell from 15 to 12 mm was stopped, robustness zoo world 0).
+  int opposite_periods = 0;
   double opposite_min_motion = 0.002;  ///< m
 };
 
