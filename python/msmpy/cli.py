@@ -98,6 +98,12 @@ def _study(args: argparse.Namespace) -> int:
         from . import zoo
 
         controllers = tuple(args.controllers.split(",")) if args.controllers else zoo.CONTROLLERS
+        if args.collect:
+            out = args.out or "out/robustness"
+            table = zoo.write_table(zoo.collect(out, args.worlds, controllers, parse_assignments(args.set),
+                                                args.first_world), out)
+            print(table.to_string(index=False))
+            return 0
         table = zoo.run(args.out or "out/robustness", args.worlds, args.workers, args.scheduler, controllers,
                         parse_assignments(args.set), args.quiet, args.first_world)
         if not args.quiet:
@@ -208,6 +214,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--worlds", type=int, default=72, help="robustness: worlds drawn (default 72)")
     p.add_argument("--first-world", type=int, default=0, help="robustness: index of the first world (default 0)")
     p.add_argument("--controllers", help="robustness: controllers, comma-separated (default pa,broyden,nearest_p)")
+    p.add_argument("--collect", action="store_true", help="robustness: tabulate the runs finished so far, run nothing")
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "
                                              "far_tools, 3 for arms, 2 for perception)")

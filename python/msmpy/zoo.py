@@ -5,7 +5,10 @@ PA as a config leaves it (the cell's defaults), Broyden's model-free estimator a
 nearest-tool P law.
 
     msmpy study robustness [--worlds 72] [--out out/robustness] [--workers N | --scheduler ADDR]
-                           [--controllers pa,broyden,nearest_p] [--set KEY=VALUE ...]
+                           [--controllers pa,broyden,nearest_p] [--set KEY=VALUE ...] [--collect]
+
+``--collect`` tabulates the runs finished so far (a study still running or stopped) without
+running anything.
 
 A world is drawn from its index alone (numpy's default_rng(world)), so world 17 is the same
 world on every machine and in every subset; ``--set`` applies a controller setting to the PA
@@ -19,6 +22,7 @@ Success: every feature point within 2 mm of its target for 0.5 s, within 10 s of
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from typing import Optional
@@ -40,6 +44,11 @@ PLANT_NODES = (600, 1000, 1500)
 MODEL_RATIO = (0.4, 0.7, 1.3)
 #: Grasps: a single node (0) or a patch of about 1 cm.
 GRASP = (0.0, 0.009)
+#: The PA settings that lead the zoo so far (docs/comparison.md, "The robustness zoo"): the
+#: model identified before servoing, the twin set on the markers, the quasi-static A with a
+#: damped inverse, no feed-forward term. The candidate for the cell's defaults.
+ROBUST_PA = {"identify.enabled": True, "perception.projection": 1, "controller.feedforward": False,
+             "controller.quasi_static": True, "controller.pinv_damping": 0.02}
 #: The controllers compared.
 CONTROLLERS = ("pa", "broyden", "nearest_p")
 #: A slumping world is not a foam: rho g h / E above this is drawn again.
@@ -154,9 +163,13 @@ def table(df):
             "converged": g["converged"].mean(),
             "median_time_s": g.apply(lambda h: h.loc[h["converged"] == True, "time_to_converge_s"].median()),  # noqa: E712
             "median_final_error_mm": 1e3 * g["final_error_m"].median(),
+            # targets of 5 mm and more (a taught stroke can move the features less)
+            "converged_5mm_plus": g.apply(lambda h: h.loc[h["initial_error_m"] >= 0.005, "converged"].mean()),
+            "median_initial_error_mm": 1e3 * g["initial_error_m"].median(),
             "median_saturated_periods": g["saturated_periods"].median(),
             "median_prediction_error_mm": 1e3 * g["mean_prediction_error_m"].median(),
             "watchdog_stops": g["end_reason"].apply(lambda s: int(s.fillna("").str.contains("model watchdog").sum())),
+            "plant_faults": g["end_reason"].apply(lambda s: int(s.fillna("").str.startswith("fault: plant").sum())),
             "errors": g["error"].apply(lambda s: int((s != "").sum())),
         }).reset_index()
 
@@ -164,6 +177,35 @@ def table(df):
     by_shape = rows(df.groupby(["controller.type", "shape"], sort=False), ["controller.type", "shape"])
     return pd.concat([overall, by_shape], ignore_index=True)[["controller.type", "shape"] + [
         c for c in overall.columns if c not in ("controller.type", "shape")]]
+
+
+def collect(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None,
+            first: int = 0):
+    """The runs of this study (the same arguments as run()) finished so far under OUT/runs,
+    one row per run as run() gives them; runs of other configs in the folder are left out."""
+    import pandas as pd
+
+    rows = []
+    for t in tasks(out_dir, worlds, controllers, pa_settings, first):
+        path = os.path.join(t["out_dir"], "summary.json")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            summary = json.load(f)
+        rows.append({**t["values"], "run_id": t["run_id"], "error": "", **{k: summary.get(k) for k in sw.SUMMARY_FIELDS}})
+    return pd.DataFrame(rows)
+
+
+def write_table(df, out_dir: str):
+    """OUT/robustness.{csv,md} from the rows; returns the table."""
+    t = table(df)
+    t.to_csv(os.path.join(out_dir, "robustness.csv"), index=False)
+    with open(os.path.join(out_dir, "robustness.md"), "w") as f:
+        cols = list(t.columns)
+        f.write("| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n")
+        for _, r in t.iterrows():
+            f.write("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values) + " |\n")
+    return t
 
 
 def run(out_dir: str, worlds: int = 72, workers: Optional[int] = None, scheduler: Optional[str] = None,
@@ -181,11 +223,4 @@ def run(out_dir: str, worlds: int = 72, workers: Optional[int] = None, scheduler
     df = pd.DataFrame(sw.execute(ts, workers, scheduler, quiet))
     df.to_parquet(os.path.join(out_dir, "results.parquet"), index=False)
     df.to_csv(os.path.join(out_dir, "results.csv"), index=False)
-    t = table(df)
-    t.to_csv(os.path.join(out_dir, "robustness.csv"), index=False)
-    with open(os.path.join(out_dir, "robustness.md"), "w") as f:
-        cols = list(t.columns)
-        f.write("| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n")
-        for _, r in t.iterrows():
-            f.write("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values) + " |\n")
-    return t
+    return write_table(df, out_dir)

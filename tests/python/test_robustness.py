@@ -46,3 +46,14 @@ def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
     assert {"build", "teach", "servo"} <= set(phases) and all(v >= 0 for v in phases.values())
     assert phases["servo"] == pytest.approx(s["wall_time_s"])
     assert np.isfinite(s["final_error_m"])
+
+
+def test_a_slice_of_the_zoo_converges_with_the_robust_settings_where_the_thesis_defaults_break(tmp_path):
+    """Worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm; with the thesis's defaults the PA
+    inverts an element of the foam there): the robust settings converge on both."""
+    ts = zoo.tasks(str(tmp_path), worlds=3, controllers=("pa",), pa_settings=zoo.ROBUST_PA, first=1)
+    rows = [sweep.run_task(t) for t in ts if t["values"]["world"] in (1, 3)]
+    assert [r["error"] for r in rows] == ["", ""]
+    assert all(r["converged"] for r in rows), [r["end_reason"] for r in rows]
+    default = sweep.run_task([t for t in zoo.tasks(str(tmp_path / "default"), worlds=1, controllers=("pa",), first=3)][0])
+    assert not default["converged"] and default["end_reason"].startswith("fault: plant"), default["end_reason"]

@@ -69,6 +69,7 @@ struct QuasiStaticSolver::Impl {
   // The pattern: what it was analysed for.
   int N = -1;
   std::vector<int> si, sj;
+  std::vector<double> l0;  ///< rest lengths: a model of another mesh with the same topology is another pattern
   std::vector<NodeKind> kind;
   // Free nodes: node -> index f (coordinates 3 f + axis), -1 held.
   std::vector<int> free_index, free_nodes;
@@ -96,17 +97,20 @@ struct QuasiStaticSolver::Impl {
   struct Linearisation {
     bool valid = false;
     std::vector<int> rows;
+    std::vector<unsigned char> pinned;  ///< the pins and psd it was taken with: a change of either is no small change of K
+    bool psd = true;
     Eigen::MatrixXd X0, Y0, F0;
   } lin;
 
   bool matches(const Model& m) const {
-    return N == m.num_nodes() && si == m.spring_i() && sj == m.spring_j() && kind == m.kind();
+    return N == m.num_nodes() && si == m.spring_i() && sj == m.spring_j() && kind == m.kind() && l0 == m.rest_length();
   }
 
   void analyse(const Model& m) {
     N = m.num_nodes();
     si = m.spring_i();
     sj = m.spring_j();
+    l0 = m.rest_length();
     kind = m.kind();
     free_index.assign(N, -1);
     free_nodes.clear();
@@ -225,6 +229,7 @@ struct QuasiStaticWork {
     if (m.have_values && m.psd == psd && m.pinned == pinned && m.x.cols() == x.cols() && m.x == x &&
         m.k_springs.cols() == model.spring_stiffness().cols() && m.k_springs == model.spring_stiffness())
       return;
+    m.have_values = m.factor_current = false;  // a throw below leaves no half-built K taken for a state
     double* v = m.K.valuePtr();
     std::fill(v, v + m.K.nonZeros(), 0.0);
     const int S = model.num_springs();
@@ -285,9 +290,12 @@ struct QuasiStaticWork {
       m.ldlt->analyzePattern(m.K);
     }
     m.ldlt->factorize(m.K);
-    if (m.ldlt->info() != Eigen::Success)
+    if (m.ldlt->info() != Eigen::Success) {
+      m.have_factor = m.factor_current = false;
+      m.lin.valid = false;
       throw std::runtime_error(
           detail::concat(who, ": the stiffness matrix (", m.U, " free coordinates) could not be factorised"));
+    }
     m.factor_current = m.have_factor = true;
 #ifdef MSM_HAVE_CHOLMOD
     m.llt.reset();  // the LDL^T is the factor now
@@ -330,6 +338,8 @@ struct QuasiStaticWork {
     const Eigen::Index C = B.cols();
     Eigen::VectorXd bound(C);
     for (Eigen::Index c = 0; c < C; ++c) bound[c] = o.cg_tolerance * std::max(B.col(c).norm(), 1e-300);
+    for (Eigen::Index c = 0; c < C; ++c)
+      if (B.col(c).isZero(0)) X.col(c).setZero();  // its solution, exactly
     Eigen::MatrixXd R = B - Kx(X);
     const auto done = [&] {
       for (Eigen::Index c = 0; c < C; ++c)
@@ -429,7 +439,8 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   Impl::Linearisation& lin = m.lin;
   const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
   bool done = false;
-  if (linearise && lin.valid && lin.rows == rows && lin.X0.rows() == m.U && lin.X0.cols() == 3 * M) {
+  if (linearise && lin.valid && lin.rows == rows && lin.pinned == m.pinned && lin.psd == m.psd && lin.X0.rows() == m.U &&
+      lin.X0.cols() == 3 * M) {
     const Eigen::MatrixXd KX = m.K.selfadjointView<Eigen::Lower>() * lin.X0;
     const double scale = Kft.norm();
     if (scale > 0 && (Kft - KX).norm() <= options_.linearisation_tolerance * scale) {
@@ -441,11 +452,14 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   if (done) {
   } else if (linearise) {  // a new linearisation point: this state factorised, both solutions exact
     ++stats_.solves;
+    lin.valid = false;  // until both solutions are in
     if (!m.factor_current) w.factorise();
     lin.X0 = w.apply_factor(Kft);
     lin.Y0 = w.apply_factor(E_rows());
     lin.F0 = Kft;
     lin.rows = rows;
+    lin.pinned = m.pinned;
+    lin.psd = m.psd;
     lin.valid = true;
     Gf.resize(static_cast<Eigen::Index>(rows.size()), 3 * M);
     for (size_t r = 0; r < rows.size(); ++r) Gf.row(static_cast<Eigen::Index>(r)) = -lin.X0.row(rows[r]);
@@ -539,7 +553,10 @@ QuasiStaticResponse QuasiStaticSolver::response(const Model& model, const Eigen:
     for (int a = 0; a < 3; ++a) E(3 * m.free_index[driven[freed[c]]] + a, 3 * c + a) = 1.0;
   Eigen::MatrixXd B(U, 3 * H + 3 * C);
   B << Kfh, E;
-  const Eigen::MatrixXd X = w.solve(B, {driven, 2});
+  // Directly, not by CG: W's errors are amplified by cond(Wcc) in lambda (called once a run).
+  ++stats_.solves;
+  if (!m.factor_current) w.factorise();
+  const Eigen::MatrixXd X = w.apply_factor(B);
   const Eigen::MatrixXd Z = X.leftCols(3 * H), W = X.rightCols(3 * C);
   Eigen::MatrixXd Gh = -Z, Gc = Eigen::MatrixXd::Zero(U, 3 * C);  // every free coordinate's response
   Eigen::MatrixXd lam_h = Eigen::MatrixXd::Zero(3 * C, 3 * H), lam_c = Eigen::MatrixXd::Zero(3 * C, 3 * C);
@@ -550,7 +567,9 @@ QuasiStaticResponse QuasiStaticSolver::response(const Model& model, const Eigen:
       Wcc.middleRows(3 * c, 3) = W.middleRows(3 * f, 3);
       Zc.middleRows(3 * c, 3) = Z.middleRows(3 * f, 3);
     }
-    const Eigen::LDLT<Eigen::MatrixXd> Winv(Wcc);
+    const Eigen::LDLT<Eigen::MatrixXd> Winv(0.5 * (Wcc + Wcc.transpose()));  // symmetric to round-off
+    if (Winv.info() != Eigen::Success)
+      throw std::runtime_error(detail::concat(who, ": the driven free nodes' compliance could not be inverted"));
     lam_c = Winv.solve(Eigen::MatrixXd::Identity(3 * C, 3 * C));
     lam_h = lam_c * Zc;
     Gh += W * lam_h;
