@@ -154,7 +154,8 @@ def tasks(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: 
 def table(df):
     """Per controller (and shape): converged share, median time to converge (converged runs),
     median final error, median saturated periods, median one-period prediction error, the
-    runs the model watchdog stopped; the overall rows first."""
+    runs the model watchdog stopped, the plant faults (an element inverted); the overall rows
+    first. Runs that could not start are left out of the rates and counted in `errors`."""
     import pandas as pd
 
     def rows(g, by):
@@ -173,7 +174,13 @@ def table(df):
             "errors": g["error"].apply(lambda s: int((s != "").sum())),
         }).reset_index()
 
+    # A run that could not start (the taught motion itself broke the plant, a world's config
+    # refused) is no controller's failure: counted in `errors`, out of the rates.
+    bad = df["error"].fillna("") != ""
+    errors = df[bad].groupby("controller.type").size()
+    df = df[~bad]
     overall = rows(df.groupby("controller.type", sort=False), "controller.type").assign(shape="all")
+    overall["errors"] = overall["controller.type"].map(errors).fillna(0).astype(int)
     by_shape = rows(df.groupby(["controller.type", "shape"], sort=False), ["controller.type", "shape"])
     return pd.concat([overall, by_shape], ignore_index=True)[["controller.type", "shape"] + [
         c for c in overall.columns if c not in ("controller.type", "shape")]]
