@@ -199,6 +199,8 @@ def collect(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings
             continue
         with open(path) as f:
             summary = json.load(f)
+        if summary.get("end_reason") == "interrupted":  # to be run again
+            continue
         rows.append({**t["values"], "run_id": t["run_id"], "error": "", **{k: summary.get(k) for k in sw.SUMMARY_FIELDS}})
     return pd.DataFrame(rows)
 
