@@ -45,10 +45,12 @@ MODEL_RATIO = (0.4, 0.7, 1.3)
 #: Grasps: a single node (0) or a patch of about 1 cm.
 GRASP = (0.0, 0.009)
 #: The PA settings that lead the zoo so far (docs/comparison.md, "The robustness zoo"): the
-#: model identified before servoing, the twin set on the markers, the quasi-static A with a
-#: damped inverse, no feed-forward term. The candidate for the cell's defaults.
-ROBUST_PA = {"identify.enabled": True, "perception.projection": 1, "controller.feedforward": False,
-             "controller.quasi_static": True, "controller.pinv_damping": 0.02}
+#: twin set on the markers, the quasi-static A with a damped inverse, no feed-forward term,
+#: the model's parameters as the config leaves them. The candidate for the cell's defaults.
+ROBUST_PA = {"perception.projection": 1, "controller.feedforward": False, "controller.quasi_static": True,
+             "controller.pinv_damping": 0.02}
+#: The same with the model identified before servoing (2.7 s of excitation).
+IDENTIFIED_PA = {**ROBUST_PA, "identify.enabled": True}
 #: The controllers compared.
 CONTROLLERS = ("pa", "broyden", "nearest_p")
 #: A slumping world is not a foam: rho g h / E above this is drawn again.

@@ -50,7 +50,8 @@ def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
 
 def test_a_slice_of_the_zoo_converges_with_the_robust_settings_where_the_thesis_defaults_break(tmp_path):
     """Worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm; with the thesis's defaults the PA
-    inverts an element of the foam there): the robust settings converge on both."""
+    inverts an element of the foam there): the robust settings converge on both (recorded:
+    at 0.30 s and 1.47 s)."""
     ts = zoo.tasks(str(tmp_path), worlds=3, controllers=("pa",), pa_settings=zoo.ROBUST_PA, first=1)
     rows = [sweep.run_task(t) for t in ts if t["values"]["world"] in (1, 3)]
     assert [r["error"] for r in rows] == ["", ""]
