@@ -1,6 +1,5 @@
 // Building a simulated cell from a config: meshes, the clock, the world, and every stage
 // through its registry.
-#include <chrono>
 #include <algorithm>
 #include <cmath>
 
@@ -327,8 +326,11 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
 
 namespace {
 
-double wall_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+/// "build": the wall time since `start` less the phases already recorded in `phases`.
+double build_time(double start, const std::map<std::string, double>& phases) {
+  double others = 0;
+  for (const auto& [name, seconds] : phases) others += seconds;
+  return steady_seconds() - start - others;
 }
 
 /// identify.enabled: the excitation through the cell's robot and sensor (as on a real cell),
@@ -343,7 +345,7 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
       model.dim());
   Robot& robot = *cell.stages.robot;
   Sensor& sensor = *cell.stages.sensor;
-  const double excitation_start = wall_seconds();
+  const double excitation_start = steady_seconds();
   std::vector<Eigen::Matrix3Xd> measured;
   double t = 0;
   const auto measure = [&](size_t k) {
@@ -361,20 +363,20 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
   }
   robot.send(Eigen::Matrix3Xd::Zero(3, model.num_manipulated()), t);
   cell.identify_excitation_s = t;
-  const double fit_start = wall_seconds();
+  const double fit_start = steady_seconds();
   cell.phase_wall_s["identify_excitation"] = fit_start - excitation_start;
   IdentifyOptions o = c.identify.options;
   o.settle = model.params().gravity.squaredNorm() > 0 ? c.plant.settle : 0.0;
   IdentificationResult fit = identify_dynamics(model.mesh(), model.params(), model.manipulated(), model.fixed(),
                                                cell.model_features, clock.period(), clock.model_steps(), u, measured, o);
-  cell.phase_wall_s["identify_fit"] = wall_seconds() - fit_start;
+  cell.phase_wall_s["identify_fit"] = steady_seconds() - fit_start;
   return fit;
 }
 
 }  // namespace
 
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
-  const double build_start = wall_seconds();
+  const double build_start = steady_seconds();
   MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
   if (c.feature_select == "surface") {  // the points are the plant mesh's contour or surface nodes
     MSM_CHECK_ARG(c.target.mode == "teach" || c.target.mode == "file", "target.mode: teach or file is needed with "
@@ -527,10 +529,10 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   } else if (c.target.mode == "file") {
     cell.target = desired_shape(c.target.file, cell.plant_features, cell.plant_mesh.num_nodes());
   } else {
-    const double teach_start = wall_seconds();
+    const double teach_start = steady_seconds();
     cell.target = teach_by_showing(*plant, c.target.motions, c.target.settle, clock.period());
     cell.world->reset();
-    cell.phase_wall_s["teach"] = wall_seconds() - teach_start;
+    cell.phase_wall_s["teach"] = steady_seconds() - teach_start;
   }
   if (c.identify.enabled) {
     const IdentificationResult fit = identify_on_cell(cell, c);
@@ -539,22 +541,16 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     identified.model.params = fit.params;
     identified.model.stiffness_factor = identified.model.damping_factor = 1.0;
     plant->reset();  // the excitation brought every tool back; the object back to its rest
-    const double rebuild_start = wall_seconds();
+    std::map<std::string, double> phases = cell.phase_wall_s;
+    phases["build"] = build_time(build_start, cell.phase_wall_s);
     Cell out = build_cell(identified, plant);
     out.identification = fit;
     out.identify_excitation_s = cell.identify_excitation_s;
-    // This call's phases and the rebuild's, added.
-    double others = 0;
-    for (const auto& [name, seconds] : cell.phase_wall_s) others += seconds;
-    std::map<std::string, double> phases = cell.phase_wall_s;
-    phases["build"] = rebuild_start - build_start - others;
-    for (const auto& [name, seconds] : out.phase_wall_s) phases[name] += seconds;
+    for (const auto& [name, seconds] : out.phase_wall_s) phases[name] += seconds;  // the rebuild's, added
     out.phase_wall_s = std::move(phases);
     return out;
   }
-  double others = 0;
-  for (const auto& [name, seconds] : cell.phase_wall_s) others += seconds;
-  cell.phase_wall_s["build"] = wall_seconds() - build_start - others;
+  cell.phase_wall_s["build"] = build_time(build_start, cell.phase_wall_s);
   return cell;
 }
 

@@ -17,9 +17,6 @@ double error_norm(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& target) { r
 double max_point_error(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& target) {
   return (x - target).colwise().norm().maxCoeff();
 }
-double steady_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 unsigned char safety_bits(const SafetyOutcome& o, bool overrun) {
   return static_cast<unsigned char>((o.held ? kSafetyHeld : 0) | (o.non_finite ? kSafetyNonFinite : 0) |
                                     (o.saturated ? kSafetySaturated : 0) | (o.accel_limited ? kSafetyAccel : 0) |
@@ -71,6 +68,10 @@ struct RobotStop {
   ~RobotStop() { now(time); }
 };
 }  // namespace
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 RobotLogLayout robot_log_layout(const Robot& robot) {
   RobotLogLayout l;

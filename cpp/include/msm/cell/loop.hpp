@@ -64,6 +64,8 @@ void check_stages(const Stages& stages, const Eigen::Matrix3Xd& target);
 /// Monotonic wall clock in s; replaceable in tests (overruns are never judged on the real
 /// clock in a test).
 using WallClock = std::function<double()>;
+/// The default WallClock: std::chrono::steady_clock in s (also the phases' wall times).
+double steady_seconds();
 
 /// What the robot adds to the log (its arms' link chains, its events' names).
 RobotLogLayout robot_log_layout(const Robot& robot);
