@@ -2,14 +2,12 @@
 # finite-element foam block (E = 5 kPa, nu = 0.3, 200 kg/m^3, 1542 nodes) under gravity on a
 # table with friction, two tools holding ~1 cm patches of its top face, two feature
 # points on the top face, a taught target, 0.4 mm noise. The controller's model is the
-# thesis's sparse MSM with the same gravity and table, its stiffness and dampings
-# identified from a 2.7 s excitation before servoing at the
-# servo's 5 cm/s (at 2 cm/s the fit left D at its start, 0.13 N s/m, and the PA converged in
-# 1 of 8 seeds), the twin set on the markers at
-# every measurement (perception.projection; docs/numerics.md). The PA runs without its feed-forward term -A^+ b: b is the twin's own free motion,
-# and with the twin millimetres off the object it drove the tools into saturation (seed 2:
-# 225 of 333 periods saturated, no convergence with b; 7 and converged at 0.36 s without;
-# studies/fem_block_3_tools_with_b.yaml). Converged: every point within 2 mm for 0.5 s.
+# thesis's sparse MSM with the same gravity and table.
+# The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
+# zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
+# with a damped pseudo-inverse (mu = 0.05), no feed-forward term, the model's parameters as
+# written (identify.enabled would fit them from a 2.7 s excitation first).
+# Converged: every point within 2 mm for 0.5 s; seed 1 at 2.07 s.
 scenario: fem_block_2_tools
 seed: 1
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
@@ -39,8 +37,6 @@ target:
   mode: teach
   motions: [{duration: 1.5, velocities: [[-0.008, 0.006, 0.01], [0.008, -0.006, 0.01]]}]
   settle: 2.0
-identify: {enabled: true, speed: 0.05}
-perception: {projection: 1}
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: false}
+controller: {type: pa}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

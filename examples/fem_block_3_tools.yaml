@@ -3,12 +3,15 @@
 # finite-element foam block (E = 5 kPa, nu = 0.3, 200 kg/m^3, 1542 nodes) under gravity on a
 # table with friction, three tools holding ~1 cm patches of its top face, three feature
 # points on the top face, a taught target, 0.4 mm noise. The controller's model is the
-# thesis's sparse MSM with the same gravity and table, its stiffness and dampings
-# identified from a 2.7 s excitation before servoing, the twin set on the markers at
-# every measurement (perception.projection; docs/numerics.md). The PA runs without its feed-forward term -A^+ b: b is the twin's own free motion,
-# and with the twin millimetres off the object it drove the tools into saturation (seed 2:
-# 225 of 333 periods saturated, no convergence with b; 7 and converged at 0.36 s without;
-# studies/fem_block_3_tools_with_b.yaml). Converged: every point within 2 mm for 0.5 s.
+# thesis's sparse MSM with the same gravity and table.
+# The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
+# zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
+# with a damped pseudo-inverse (mu = 0.05), no feed-forward term, the model's parameters as
+# written (identify.enabled would fit them from a 2.7 s excitation first).
+# Converged: every point within 2 mm for 0.5 s; seed 1 at 1.29 s. With the thesis's law
+# (--set controller.feedforward=true --set controller.quasi_static=false --set
+# controller.pinv_damping=0 --set perception.projection=0) every one of the 333 periods
+# saturates and the error never holds under 2 mm for 0.5 s.
 scenario: fem_block_3_tools
 seed: 1
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
@@ -38,8 +41,6 @@ target:
   mode: teach
   motions: [{duration: 1.0, velocities: [[-0.006, -0.004, 0.008], [0.006, -0.004, 0.008], [0.0, 0.007, 0.008]]}]
   settle: 2.0
-identify: {enabled: true}
-perception: {projection: 1}
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: false}
+controller: {type: pa}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

@@ -2,7 +2,14 @@
 # on the top face) against a plant of other physics: a finite-element foam block (E = 5 kPa,
 # nu = 0.3, 200 kg/m^3, 1542 nodes) resting under gravity on a table with friction, each
 # tool holding a ~1 cm patch; the controller's MSM is the thesis's sparse model with the
-# same gravity and table. 0.4 mm sensor noise.
+# same gravity and table. 0.4 mm sensor noise; the thesis's arbitrary (offset) target.
+# The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
+# zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
+# with a damped pseudo-inverse (mu = 0.05), no feed-forward term, the model's parameters as
+# written (identify.enabled would fit them from a 2.7 s excitation first).
+# Seed 1 converges at 2.04 s; with the thesis's law (--set controller.feedforward=true --set
+# controller.quasi_static=false --set controller.pinv_damping=0 --set perception.projection=0)
+# it saturates 190 of 333 periods and ends 2.8 mm off.
 scenario: fem_block_on_table
 seed: 1
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
@@ -31,6 +38,6 @@ features:
 target:
   mode: offset
   offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015}
+controller: {type: pa}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

@@ -1,16 +1,16 @@
 # The issue's honest world (docs/comparison.md, "Against a plant of other physics"): a
 # finite-element foam hemisphere (radius 6 cm, E = 5 kPa, nu = 0.3, 200 kg/m^3, ~1000
-# nodes) under gravity on a table with friction, three tools holding ~1 cm patches of its dome, three feature
-# points on the dome, a taught target, 0.4 mm noise. The controller's model is an
-# MSM of 800 nodes with the thesis's sparse parameters and the same gravity and table, its stiffness and dampings
-# identified from a 2.7 s excitation before servoing (with seed 1 it keeps its start, whose
-# one-period prediction is already at the noise), the twin set on the markers (perception.projection),
-# without b. Converged: every point within 2 mm for 0.5 s; converges at 0.96 s (seed 1; 20/20 seeds, median 0.72 s).
-# A is the twin's quasi-static response (controller.quasi_static) with a damped
-# pseudo-inverse (mu = 0.02): with the thesis's one-period A (quasi_static: false) A is near
-# singular here (smallest singular value 1e-5 to 3e-4, the MSM diffuses a tool's motion
-# over the dome while the foam carries it across within a period), the commands saturate,
-# the tools squeeze the dome and an element inverts (1.45 s).
+# nodes) under gravity on a table with friction, three tools holding ~1 cm patches of its dome,
+# three feature points on the dome, a taught target, 0.4 mm noise. The controller's model is an
+# MSM of 800 nodes with the thesis's sparse parameters and the same gravity and table.
+# The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
+# zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
+# with a damped pseudo-inverse (mu = 0.05), no feed-forward term, the model's parameters as
+# written (identify.enabled would fit them from a 2.7 s excitation first).
+# Converged: every point within 2 mm for 0.5 s, at 0.69 s (seed 1). With the thesis's one-period A
+# (controller.quasi_static: false) A is near singular here (smallest singular value 1e-5 to
+# 3e-4, the MSM diffuses a tool's motion over the dome while the foam carries it across
+# within a period), the commands saturate, the tools squeeze the dome and an element inverts.
 scenario: fem_hemisphere_3_tools
 seed: 1
 object: {shape: hemisphere, radius: 0.06}
@@ -40,8 +40,6 @@ target:
   mode: teach
   motions: [{duration: 1.0, velocities: [[0.008, 0.0, 0.006], [-0.004, 0.007, 0.006], [-0.004, -0.007, 0.006]]}]
   settle: 2.0
-identify: {enabled: true}
-perception: {projection: 1}
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: false, quasi_static: true, pinv_damping: 0.02}
+controller: {type: pa}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

@@ -2,11 +2,14 @@
 # the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.19 (PA): 0.4 mm uniform measurement noise on each axis, the run kept going for 20 s
 # (no early stop): the error settles at about the noise level.
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig3_19_noise
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
 model: {nodes: 1542, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20}
+controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}

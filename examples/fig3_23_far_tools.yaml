@@ -2,6 +2,8 @@
 # the honest world of a FEM plant under gravity on a table is examples/fem_block_*.yaml.
 # Fig. 3.23 (second configuration): the default features with the tools placed farther
 # from them (3.5-4.5 cm, 4-5 springs of the model mesh), no noise.
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig3_23_far_tools
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
@@ -9,6 +11,7 @@ model: {nodes: 1542, mass: 3.5e-4, stiffness: 13, damping: 0.13}
 tools: {points: [[0.01, 0.01, 0.0625], [0.115, 0.01, 0.0625], [0.0625, 0.12, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}
 target: {mode: offset, offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]}
-controller: {type: pa, gain: 0.9, rho: 20}
+controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: none}
 run: {duration: 20}

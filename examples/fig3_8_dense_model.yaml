@@ -3,6 +3,8 @@
 # Fig. 3.8, dense model: the default scenario with the controller's model as dense as the
 # plant (7710 nodes, thesis dense parameters). Those are unstable at dt = 1.5 ms on this
 # mesh, so the model steps at 0.75 ms with rho = 40 (the same 30 ms control period).
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig3_8_dense_model
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
@@ -10,6 +12,7 @@ model: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05}
 tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}
 target: {mode: offset, offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]}
-controller: {type: pa, gain: 0.9, rho: 40, dt: 0.00075}
+controller: {type: pa, gain: 0.9, rho: 40, dt: 0.00075, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 20}

@@ -3,6 +3,8 @@
 # Fig. 3.9: robustness to wrong model parameters. The plant is the dense block with the
 # thesis's dense parameters; the controller's sparse model has its stiffness x1.5 and its
 # damping x1 (the true sparse equivalents are k = 13 N/m, D = 0.13 N s/m).
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig3_9_stiffness_x1.5
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
@@ -10,6 +12,7 @@ model: {nodes: 1542, mass: 3.5e-4, stiffness: 13, damping: 0.13, stiffness_facto
 tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}
 target: {mode: offset, offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]}
-controller: {type: pa, gain: 0.9, rho: 20}
+controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: none}
 run: {duration: 20}

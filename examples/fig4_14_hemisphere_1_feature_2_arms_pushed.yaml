@@ -5,6 +5,8 @@
 # and a larger one at t = 3.0 s (16 mm for 0.3 s), unknown to the controller (perturbations with
 # a start: half a sine period each, the pushed nodes held still between the two pushes). The
 # feature is driven back after each. converge_hold 1000: the run goes on to the end.
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig4_14_hemisphere_1_feature_2_arms_pushed
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 1200, mass: 1.17e-4, stiffness: 9.0, damping: 0.072, dt: 0}
@@ -22,7 +24,8 @@ robots:
   arms:
     - {model: viper850, position: [-0.7, 0.0, 0.0], rotation: [0, 0, 0], stick: 0.2, tilt: 45}
     - {model: viper650, position: [0.7, 0.0, 0.0], rotation: [0, 0, 3.141592653589793], stick: 0.2, tilt: 45}
-controller: {type: pa, gain: 0.9, rho: 20}
+controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 6, converge_threshold: 0.002, converge_hold: 1000}
 perturbations:

@@ -8,6 +8,8 @@
 # flanges apart; the arm-side safety watches the clearance between the arms, the joint
 # limits and the singularities with its defaults). The target is taught (reachable). The
 # same cell with kinematic tools: `--set robots.type=kinematic` (docs/robot_cell.md).
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig4_16_block_2_arms
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
@@ -24,6 +26,7 @@ robots:
   arms:
     - {model: viper850, position: [-0.65, 0.0625, 0.0], rotation: [0, 0, 0], stick: 0.2, tilt: 45}
     - {model: viper650, position: [0.775, 0.0625, 0.0], rotation: [0, 0, 3.141592653589793], stick: 0.2, tilt: 45}
-controller: {type: pa, gain: 0.9, rho: 20}
+controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10}

@@ -6,6 +6,8 @@
 # 0.4 mm noise. Converged: every point within 2 mm for 0.5 s (the thesis's "within 2 mm in less
 # than 4 s"). The same cell with kinematic tools: `--set robots.type=kinematic`; without the
 # feed-forward term (Figs. 4.23-4.24): `--set controller.type=pa_no_b` (docs/robot_cell.md).
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig4_16_hemisphere_2_arms
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 1200, mass: 1.17e-4, stiffness: 9.0, damping: 0.072, dt: 0}
@@ -23,6 +25,7 @@ robots:
   arms:
     - {model: viper850, position: [-0.7, 0.0, 0.0], rotation: [0, 0, 0], stick: 0.2, tilt: 45}
     - {model: viper650, position: [0.7, 0.0, 0.0], rotation: [0, 0, 3.141592653589793], stick: 0.2, tilt: 45}
-controller: {type: pa, gain: 0.9, rho: 20}
+controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10, converge_threshold: 0.002, converge_hold: 0.5}

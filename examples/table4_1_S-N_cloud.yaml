@@ -4,6 +4,8 @@
 # feature node. No marker reaches perception or the controller (the same cell on markers:
 # examples/table4_1_S-N.yaml; both, and the other cells: msmpy study perception,
 # docs/perception.md).
+# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
+# inverse), set here as in its marker twin: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: table4_1_S-N_cloud
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
@@ -12,7 +14,7 @@ tools: {points: [[0.095, 0.0625, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.08, 0.0625, 0.0625]]}
 fixed: {box: [[0.0, 0.0, 0.0], [0.001, 0.125, 0.0625]]}
 target: {mode: offset, offsets: [[0.008, 0.005, -0.003]]}
-controller: {type: pa, gain: 0.9, rho: 20, kp: 1.0}
+controller: {type: pa, gain: 0.9, rho: 20, kp: 1.0, feedforward: true, quasi_static: false, pinv_damping: 0}
 sensor:
   type: depth
   cameras:

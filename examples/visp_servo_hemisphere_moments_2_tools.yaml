@@ -6,11 +6,14 @@
 # screw). vpServo has no feed-forward term and inverts by the Moore-Penrose pseudo-inverse:
 # controller.feedforward false and pinv_damping 0 (the PA example uses 0.01).
 # Needs msm_cell or msmpy built with ViSP (scripts/setup.sh does).
+# The twin open loop as the thesis ran it (perception.projection 0), set here: the cell's
+# defaults are the robustness zoo's (docs/comparison.md).
 scenario: visp_servo_hemisphere_moments_2_tools
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13}
 controller: {type: visp_servo, gain: 0.9, rho: 20, quasi_static: true, pinv_damping: 0, feedforward: false}
+perception: {projection: 0}
 sensor: {noise: none}
 fixed: {box: [[-1, -1, -1], [1, 1, 0.001]]}
 tools: {points: [[0.046, 0.0, 0.0386], [-0.046, 0.0, 0.0386]], max_speed: 0.05}

@@ -10,5 +10,7 @@ parameters:
   perception.gain: [1, 0]
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
 overrides:
+  controller.quasi_static: false  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
+  controller.pinv_damping: 0  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
   perception.projection: 0  # as recorded on 2026-12-15
   identify.speed: 0.02

@@ -10,4 +10,6 @@ parameters:
   perception.gain: [1, 0]
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
 overrides:
+  controller.quasi_static: false  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
+  controller.pinv_damping: 0  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
   perception.projection: 0  # as recorded on 2026-12-15, before the example set the twin on the markers

@@ -11,3 +11,6 @@ parameters:
   perception.gain: [0]
   perception.projection: [1]
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
+overrides:
+  controller.quasi_static: false  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
+  controller.pinv_damping: 0  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)

@@ -9,5 +9,7 @@ parameters:
   perception.gain: [1]
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
 overrides:
+  controller.quasi_static: false  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
+  controller.pinv_damping: 0  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
   controller.feedforward: true
   perception.projection: 0  # as recorded on 2026-12-15

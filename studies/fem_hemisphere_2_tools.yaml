@@ -8,3 +8,6 @@ base: ../examples/fem_hemisphere_2_tools.yaml
 mode: grid
 parameters:
   seed: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
+overrides:
+  controller.pinv_damping: 0.02  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
+  identify.enabled: true  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)

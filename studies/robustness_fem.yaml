@@ -10,6 +10,8 @@ parameters:
   model.stiffness_factor: [0.25, 0.5, 1, 2, 4, 6, 8]
   model.damping_factor: [0.1, 0.25, 0.5, 1, 2]
 overrides:
+  controller.quasi_static: false  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
+  controller.pinv_damping: 0  # the example's, as recorded (before the cell's defaults changed, 2026-12-18)
   identify.enabled: false
   perception.gain: 0
   perception.projection: 1

@@ -104,10 +104,11 @@ stick's lean toward the base); joints (6 rad, empty: solved).)doc")
   const auto feats = points_property(&CellConfig::features, "features.points");
   py::class_<CellConfig>(m, "CellConfig", R"doc(A cell experiment: the one schema, shared with the YAML files.
 
-Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
+Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
 ``load_config(path)``; change fields in code; ``to_yaml()`` gives the file. Point sets
 (``tools``, ``features``, ``target.values``) are (K, 3) arrays in m (copies).)doc")
       .def(py::init<>())
+      .def_static("defaults", &CellConfig::defaults)
       .def_static("thesis_default", &CellConfig::thesis_default)
       .def_readwrite("scenario", &CellConfig::scenario)
       .def_readwrite("seed", &CellConfig::seed)

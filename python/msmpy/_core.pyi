@@ -1467,7 +1467,7 @@ class CellConfig:
     """
     A cell experiment: the one schema, shared with the YAML files.
     
-    Build one with ``CellConfig.thesis_default()``, ``parse_config(text)`` or
+    Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
     ``load_config(path)``; change fields in code; ``to_yaml()`` gives the file. Point sets
     (``tools``, ``features``, ``target.values``) are (K, 3) arrays in m (copies).
     """
@@ -1482,6 +1482,9 @@ class CellConfig:
     scenario: str
     sensor: SensorOptions
     target: TargetConfig
+    @staticmethod
+    def defaults() -> CellConfig:
+        ...
     @staticmethod
     def keys() -> list[str]:
         """

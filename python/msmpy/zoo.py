@@ -44,13 +44,18 @@ PLANT_NODES = (600, 1000, 1500)
 MODEL_RATIO = (0.4, 0.7, 1.3)
 #: Grasps: a single node (0) or a patch of about 1 cm.
 GRASP = (0.0, 0.009)
-#: The PA settings that lead the zoo so far (docs/comparison.md, "The robustness zoo"): the
-#: twin set on the markers, the quasi-static A with a damped inverse, no feed-forward term,
-#: the model's parameters as the config leaves them. The candidate for the cell's defaults.
-ROBUST_PA = {"perception.projection": 1, "controller.feedforward": False, "controller.quasi_static": True,
-             "controller.pinv_damping": 0.02}
-#: The same with the model identified before servoing (2.7 s of excitation).
-IDENTIFIED_PA = {**ROBUST_PA, "identify.enabled": True}
+#: The PA as a config leaves it: the cell's defaults (CellConfig.defaults()), chosen on this
+#: zoo (docs/comparison.md, "The robustness zoo"): the twin set on the markers, the
+#: quasi-static A with a damped inverse, no feed-forward term, the model's parameters as the
+#: config leaves them.
+DEFAULT_PA: dict = {}
+#: The thesis's own law (3.70), the cell's defaults before the zoo chose them
+#: (CellConfig.thesis_default()'s controller keys): one-period A and b, Moore-Penrose, the
+#: twin open loop.
+THESIS_PA = {"perception.projection": 0, "controller.feedforward": True, "controller.quasi_static": False,
+             "controller.pinv_damping": 0}
+#: The defaults with the model identified before servoing (2.7 s of excitation).
+IDENTIFIED_PA = {"identify.enabled": True}
 #: The controllers compared.
 CONTROLLERS = ("pa", "broyden", "nearest_p")
 #: A slumping world is not a foam: rho g h / E above this is drawn again.

@@ -174,8 +174,7 @@ def test_a_fem_plant_is_chosen_by_config_and_runs(tmp_path):
 
 def test_identification_before_servoing_is_reported_in_the_summary(tmp_path):
     c = msmpy.load_config(str(ROOT / "examples" / "fem_block_3_tools.yaml"))
-    assert c["identify.enabled"] is True or str(c["identify.enabled"]).lower() == "true"
-    for k, v in {"plant.nodes": "300", "model.nodes": "300", "tools.grasp_radius": "0.02", "run.duration": "0.5",
+    for k, v in {"identify.enabled": "true", "plant.nodes": "300", "model.nodes": "300", "tools.grasp_radius": "0.02", "run.duration": "0.5",
                  "identify.periods": "20", "identify.settle_periods": "5", "identify.max_iterations": "3"}.items():
         c[k] = v
     s = msmpy.run(c, tmp_path, quiet=True)
@@ -205,11 +204,12 @@ def test_the_twin_set_on_the_markers_stays_on_a_fem_plant(tmp_path):
 
 
 def test_the_quasi_static_jacobian_servoes_the_fem_hemisphere(tmp_path):
-    # The FEM hemisphere with 3 tools (examples/fem_hemisphere_3_tools.yaml, without the
-    # identification): with the twin's one-period A (the thesis's (3.70)) A is near singular
-    # and the PA does not converge; with its quasi-static response it does, unsaturated.
+    # The FEM hemisphere with 3 tools (examples/fem_hemisphere_3_tools.yaml, the cell's
+    # defaults): with the twin's one-period A (the thesis's (3.70)) A is near singular and
+    # the PA stalls (the damped inverse, mu = 0.05, keeps it from saturating: 6.6 mm after
+    # 1.5 s); with its quasi-static response it converges, unsaturated (1.3 mm).
     c = msmpy.load_config(str(ROOT / "examples" / "fem_hemisphere_3_tools.yaml"))
-    c["identify.enabled"], c["run.duration"] = "false", "1.5"
+    c["run.duration"] = "1.5"
     s = {}
     for qs in ("true", "false"):
         c["controller.quasi_static"] = qs
@@ -217,4 +217,4 @@ def test_the_quasi_static_jacobian_servoes_the_fem_hemisphere(tmp_path):
     assert s["true"]["converged"], s["true"]["end_reason"]
     assert s["true"]["saturated_periods"] < 0.2 * s["true"]["periods"]
     assert not s["false"]["converged"]
-    assert s["false"]["saturated_periods"] > 2 * s["true"]["saturated_periods"]
+    assert s["false"]["final_error_m"] > 3 * s["true"]["final_error_m"]

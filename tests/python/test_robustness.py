@@ -48,13 +48,15 @@ def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
     assert np.isfinite(s["final_error_m"])
 
 
-def test_a_slice_of_the_zoo_converges_with_the_robust_settings_where_the_thesis_defaults_break(tmp_path):
-    """Worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm; with the thesis's defaults the PA
-    inverts an element of the foam there): the robust settings converge on both (recorded:
-    at 0.30 s and 1.47 s)."""
-    ts = zoo.tasks(str(tmp_path), worlds=3, controllers=("pa",), pa_settings=zoo.ROBUST_PA, first=1)
+def test_a_slice_of_the_zoo_converges_with_the_defaults_where_the_thesis_law_breaks(tmp_path):
+    """The headline's slice (docs/comparison.md, "The robustness zoo": the defaults converge
+    in 45 of 49 worlds): worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm) with the PA as a
+    config leaves it converge (recorded: at 0.30 s and 1.47 s); with the thesis's law (3.70)
+    the PA inverts an element of the foam in world 3."""
+    ts = zoo.tasks(str(tmp_path), worlds=3, controllers=("pa",), pa_settings=zoo.DEFAULT_PA, first=1)
     rows = [sweep.run_task(t) for t in ts if t["values"]["world"] in (1, 3)]
     assert [r["error"] for r in rows] == ["", ""]
     assert all(r["converged"] for r in rows), [r["end_reason"] for r in rows]
-    default = sweep.run_task([t for t in zoo.tasks(str(tmp_path / "default"), worlds=1, controllers=("pa",), first=3)][0])
-    assert not default["converged"] and default["end_reason"].startswith("fault: plant"), default["end_reason"]
+    thesis = zoo.tasks(str(tmp_path / "thesis"), worlds=1, controllers=("pa",), pa_settings=zoo.THESIS_PA, first=3)
+    row = sweep.run_task(thesis[0])
+    assert not row["converged"] and row["end_reason"].startswith("fault: plant"), row["end_reason"]

@@ -16,9 +16,7 @@
 
 namespace msm {
 
-CellConfig CellConfig::thesis_default() {
-  // The same scenario as examples/fig3_8_dense_plant_sparse_model.yaml (test
-  // Config.ThesisDefaultIsTheFig3_8Example).
+CellConfig CellConfig::defaults() {
   CellConfig c;
   c.scenario = "fig3_8_dense_plant_sparse_model";
   c.plant.nodes = 7710;
@@ -39,6 +37,24 @@ CellConfig CellConfig::thesis_default() {
   c.sensor.amplitude = 0.4e-3;
   c.run.duration = 20.0;
   c.run.log_nodes_every = 5;
+  // The controller that won the robustness zoo (docs/comparison.md, "The robustness zoo";
+  // msmpy.zoo): the twin set on the markers at every measurement, the quasi-static A with a
+  // damped inverse, no feed-forward term.
+  c.correction.projection = 1.0;
+  c.pa.feedforward = false;
+  c.pa.quasi_static = true;
+  c.pa.pinv_damping = 0.05;
+  return c;
+}
+
+CellConfig CellConfig::thesis_default() {
+  // The same scenario as examples/fig3_8_dense_plant_sparse_model.yaml (test
+  // Config.ThesisDefaultIsTheFig3_8Example).
+  CellConfig c = defaults();
+  c.correction.projection = 0.0;
+  c.pa.feedforward = true;
+  c.pa.quasi_static = false;
+  c.pa.pinv_damping = 0.0;
   return c;
 }
 
@@ -299,6 +315,21 @@ void check_plant_physics(const Reader& r, CellConfig& c) {
              r.get(key.c_str()));
 }
 
+/// perception.projection: the default (1) is the markers' only; another perception type
+/// starts from 0 (cloud's builder refuses it given, saying why).
+Key projection_key() {
+  Key k = number("projection", [](CellConfig& c) -> double& { return c.correction.projection; }, 0, 1, false, "",
+                 "markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the "
+                 "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers; other "
+                 "perception types: 0)");
+  const auto read = k.read;
+  k.read = [read](const Reader& r, CellConfig& c) {
+    if (c.perception != "markers" && !r.has("projection")) c.correction.projection = 0;
+    read(r, c);
+  };
+  return k;
+}
+
 int num_tools(const CellConfig& c) { return static_cast<int>(c.tools.cols()); }
 int num_points(const CellConfig& c) { return static_cast<int>(c.features.cols()); }
 
@@ -548,7 +579,7 @@ const std::vector<Section>& schema() {
       Key ff = boolean("feedforward", [](CellConfig& c) -> bool& { return c.pa.feedforward; },
                        "include -A^+ b (pa_no_b: always off)");
       ff.read = [](const Reader& r, CellConfig& c) {
-        c.pa.feedforward = r.boolean("feedforward", c.controller != "pa_no_b");
+        c.pa.feedforward = r.boolean("feedforward", c.pa.feedforward);
         if (c.controller == "pa_no_b") c.pa.feedforward = false;
         c.pa.finite_difference = c.controller == "pa_fd";
       };
@@ -694,9 +725,7 @@ const std::vector<Section>& schema() {
                "markers, or its surface nodes to the cloud (0: the twin runs open loop)"),
         number("max_force", [](CellConfig& c) -> double& { return c.correction.max_force; }, 0, INFINITY, false, "N",
                "markers, cloud: saturation of each constraint force (0: none)"),
-        number("projection", [](CellConfig& c) -> double& { return c.correction.projection; }, 0, 1, false, "",
-               "markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the "
-               "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers)"),
+        projection_key(),
         number("max_shift", [](CellConfig& c) -> double& { return c.correction.max_shift; }, 0, INFINITY, false, "m",
                "markers: saturation of each marker's shift per measurement (0: none)"),
         number("integral", [](CellConfig& c) -> double& { return c.cloud.integral; }, 0, INFINITY, false, "N/m",
@@ -991,7 +1020,7 @@ CellConfig parse_config(const std::string& yaml, const std::string& source) {
       top.push_back(s.name.c_str());
   }
   r.only(top);
-  CellConfig c = CellConfig::thesis_default();
+  CellConfig c = CellConfig::defaults();
   for (const Section& s : schema()) read_section(section_reader(r, s), s, c);
   return c;
 }
@@ -1066,7 +1095,7 @@ void config_set(CellConfig& c, const std::string& path, const std::string& yaml_
 
 std::vector<ConfigKey> config_keys() {
   std::vector<ConfigKey> keys;
-  const CellConfig def = CellConfig::thesis_default();
+  const CellConfig def = CellConfig::defaults();
   for (const Section& s : schema()) {
     for (const Key& k : s.keys) {
       ConfigKey ck;
@@ -1093,11 +1122,14 @@ std::string config_reference() {
   os << "# Configuration reference\n\n"
         "Every key of a cell config (YAML), generated from the schema in cpp/src/cell/config.cpp by\n"
         "`msmpy config-reference` (tests/python/test_cli_and_io.py checks this file is current).\n"
-        "Defaults are those of `CellConfig.thesis_default()`: the thesis's conditions of Fig. 3.8\n"
-        "(examples/fig3_8_dense_plant_sparse_model.yaml: no gravity, no table, an MSM plant); the\n"
-        "default cell, examples/default.yaml, sets the honest world (a FEM plant under gravity on a\n"
-        "table). A key not given keeps its default, an unknown key is an error naming it.\n";
-  const CellConfig def = CellConfig::thesis_default();
+        "Defaults are those of `CellConfig.defaults()`: the scene of the thesis's Fig. 3.8 (no gravity,\n"
+        "no table, an MSM plant) with the controller that won the robustness zoo (docs/comparison.md:\n"
+        "perception.projection 1, controller.quasi_static true, controller.pinv_damping 0.05,\n"
+        "controller.feedforward false); the thesis's own law (3.70) is `CellConfig.thesis_default()`,\n"
+        "examples/fig3_8_dense_plant_sparse_model.yaml. The default cell, examples/default.yaml, sets\n"
+        "the honest world (a FEM plant under gravity on a table). A key not given keeps its default,\n"
+        "an unknown key is an error naming it.\n";
+  const CellConfig def = CellConfig::defaults();
   for (const Section& s : schema()) {
     os << "\n## " << (s.name.empty() ? "top level" : "`" + s.name + "`") << "\n\n" << s.doc << ".\n\n"
        << "| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n";

@@ -49,6 +49,26 @@ TEST(Config, ThesisDefaultIsTheFig3_8Example) {
   EXPECT_EQ(to_yaml(CellConfig::thesis_default()), to_yaml(load_config(MSM_SOURCE_DIR "/examples/fig3_8_dense_plant_sparse_model.yaml")));
 }
 
+TEST(Config, AKeyNotGivenKeepsTheRobustDefaultAndTheThesisLawIsExplicit) {
+  // What a config does not set is the zoo's controller (docs/comparison.md), whatever the
+  // controller's type says; the thesis's law (3.70) differs from it in exactly four keys.
+  for (const char* text : {"scenario: x\n", "controller: {type: pa}\n", "controller: {type: broyden}\n"}) {
+    const CellConfig c = parse_config(text);
+    EXPECT_FALSE(c.pa.feedforward) << text;
+    EXPECT_TRUE(c.pa.quasi_static) << text;
+    EXPECT_DOUBLE_EQ(c.pa.pinv_damping, 0.05) << text;
+    EXPECT_DOUBLE_EQ(c.correction.projection, 1.0) << text;
+  }
+  EXPECT_FALSE(parse_config("controller: {type: pa_no_b, feedforward: true}\n").pa.feedforward);
+  CellConfig thesis = CellConfig::thesis_default();
+  EXPECT_TRUE(thesis.pa.feedforward && !thesis.pa.quasi_static);
+  EXPECT_EQ(thesis.pa.pinv_damping, 0.0);
+  EXPECT_EQ(thesis.correction.projection, 0.0);
+  thesis.pa = CellConfig::defaults().pa;
+  thesis.correction = CellConfig::defaults().correction;
+  EXPECT_EQ(to_yaml(thesis), to_yaml(CellConfig::defaults()));
+}
+
 TEST(Config, ImpossibleSetupsFailBeforeAnythingMoves) {
   CellConfig c = small_config();
   c.tools.col(1) = c.tools.col(0);

@@ -271,6 +271,8 @@ TEST(CloudTracking, EveryBadFrameHasItsStatusAndKeepsTheLastCorrection) {
   }
 }
 
+CellConfig cloud_cell();
+
 TEST(CloudTracking, RefusesMarkersAndBadOptionsNamingTheKey) {
   Fixture f;
   CloudTracking tracking({f.feature}, {}, options());
@@ -283,6 +285,12 @@ TEST(CloudTracking, RefusesMarkersAndBadOptionsNamingTheKey) {
   o.gain = -1;
   expect_throw_with<std::invalid_argument>([&] { CloudTracking t({f.feature}, {}, o); }, {"perception.gain"});
   expect_throw_with<std::invalid_argument>([&] { CloudTracking t({}, {}, options()); }, {"feature node"});
+  // perception.projection's default (1) is the markers' only; given with a cloud it is refused.
+  register_pcl_stages();
+  CellConfig c = cloud_cell();
+  c.correction.projection = 1;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"perception.projection", "markers only"});
+  EXPECT_EQ(parse_config("perception: {type: cloud}\n").correction.projection, 0.0);
 }
 
 /// The small cell closed on the simulated depth cameras alone.

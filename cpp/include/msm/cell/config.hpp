@@ -159,7 +159,13 @@ struct CellConfig {
   IdentifyConfig identify;
   RunOptions run;
 
-  /// The thesis's default scenario (Fig. 3.8): 3D block, M = Q = 3, dense plant, sparse model.
+  /// What a config does not set (parse_config starts here): the scene of the thesis's
+  /// Fig. 3.8 (3D block, M = Q = 3, dense plant, sparse model) with the controller that won
+  /// the robustness zoo (twin projected on the markers, quasi-static A, damped inverse
+  /// mu = 0.05, no feed-forward; docs/comparison.md).
+  static CellConfig defaults();
+  /// The thesis's default scenario (Fig. 3.8) with its own law (3.70): defaults() with the
+  /// one-period A and b, the Moore-Penrose inverse and the twin open loop.
   static CellConfig thesis_default();
 };
 
