@@ -1,0 +1,57 @@
+"""The whole default closed loop against real time (issue "Robust by default, in real time").
+Runs the default cell (examples/default.yaml: the FEM plant, the twin set on the markers,
+the quasi-static A, the log) for a fixed servo time without stopping at convergence, then
+the same with one part of the controller's work switched off at a time, and prints the wall
+time per 30 ms period and the real-time factor (the summary's `realtime_factor`: simulated
+servo time / wall time of the servo loop; 1 is real time).
+
+    python bench/bench_loop.py [CONFIG] [--duration 2]
+
+The rows say where a period's time goes: the difference between the default and a row
+without the projection (or the quasi-static A) is that part's cost; the row without both
+is the plant, the twin's step, the tangent A and the log; the last, the P law without the
+projection, is the simulated plant, the twin's step and the log alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+VARIANTS = (
+    ("the defaults", []),
+    ("quasi-static A every 3rd period", ["controller.quasi_static_refresh=3"]),
+    ("without the projection on the markers", ["perception.projection=0"]),
+    ("one-period (tangent) A instead of the quasi-static", ["controller.quasi_static=false"]),
+    ("without both", ["perception.projection=0", "controller.quasi_static=false"]),
+    ("no model-based law (nearest-tool P), no projection", ["controller.type=nearest_p", "perception.projection=0"]),
+)
+
+
+def run_once(config: str, duration: float, sets: list[str], out: str) -> dict:
+    cmd = [sys.executable, "-m", "msmpy", "run", config, "--out", out, "--overwrite", "--quiet", "--no-plot",
+           "--set", f"run.duration={duration}", "--set", "run.converge_hold=1000"]
+    for s in sets:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL)
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("config", nargs="?", default="examples/default.yaml")
+    ap.add_argument("--duration", type=float, default=2.0)
+    args = ap.parse_args()
+    print(f"{'variant':<52} {'ms per period':>14} {'real-time factor':>17}")
+    for name, sets in VARIANTS:
+        s = run_once(args.config, args.duration, sets, "out/bench_loop")
+        print(f"{name:<52} {1e3 * s['wall_time_s'] / s['periods']:>14.1f} {s['realtime_factor']:>17.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
