@@ -5,14 +5,14 @@
 # the summary's max_rank is 12); the target taught as there, so it is reachable. The point
 # (the disc's centre, features.points) is stacked first and is not one of the 32 contour
 # points. Converged when |s - s*| is under 1 % of its first value, held 0.5 s.
-# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
-# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
+# The controller is the cell's default (docs/comparison.md, "The robustness zoo"): the twin set
+# on the markers, the quasi-static A, mu = 0.05, no b (converges at 5.82 s; 8.4 s with
+# fig5_2's knobs: mu = 0.01, with b, the twin open loop).
 scenario: disc_points_and_contour_fourier
 object: {shape: disc, radius: 0.1}
 plant: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, pinv_damping: 0.01, feedforward: true}
-perception: {projection: 0}
+controller: {type: pa, gain: 0.9, rho: 20}
 sensor: {noise: none}
 tools: {points: [[0.0, 0.1, 0], [-0.0866, 0.05, 0], [-0.0866, -0.05, 0], [-0.0, -0.1, 0], [0.0866, -0.05, 0], [0.0866, 0.05, 0]], max_speed: 0.05}
 features: {type: points+contour_fourier, points: [[0.0, 0.0, 0]], select: surface, count: 32, harmonics: 6}

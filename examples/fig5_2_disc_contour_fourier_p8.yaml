@@ -8,8 +8,8 @@
 # with the thesis's one-period A the contour points between the tools barely move within a
 # period (smallest singular value of A_s 1.6e-3), the commands saturate, the contour folds
 # and the run stops at 1 s (docs/shape_servoing.md).
-# The controller as the thesis ran it (its law (3.70): one-period A and b, the Moore-Penrose
-# inverse, the twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
+# The controller as recorded for this figure (the twin's quasi-static A, mu = 0.01, with b, the
+# twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig5_2_disc_contour_fourier_p8
 object: {shape: disc, radius: 0.1}
 plant: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
