@@ -6,6 +6,7 @@
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
 #include "msm/features/shape.hpp"
+#include "msm/sensor/frame_loss.hpp"
 
 namespace msm {
 
@@ -375,6 +376,11 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
 
 }  // namespace
 
+std::shared_ptr<Sensor> with_frame_loss(std::shared_ptr<Sensor> sensor, const CellConfig& c) {
+  if (c.sensor.dropout == 0 && c.sensor.latency == 0) return sensor;
+  return std::make_shared<FrameLoss>(std::move(sensor), c.sensor.dropout, c.sensor.latency, c.sensor.seed);
+}
+
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   const double build_start = steady_seconds();
   MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
@@ -508,6 +514,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     ctx.sensor = st.sensor;
     st.sensor = sensor_registry().make("record", c, ctx);
   }
+  if (c.sensor_type != "markers") st.sensor = with_frame_loss(st.sensor, c);  // markers: in MarkerNoise
   st.perception = perception_registry().make(c.perception, c, ctx);
   st.robot = robot_registry().make(c.robot, c, ctx);
   st.safety = std::make_shared<SafetyFilter>(c.safety, clock, ctx.num_tools);

@@ -635,9 +635,9 @@ const std::vector<Section>& schema() {
       t.keys.push_back(number("amplitude", [](CellConfig& c) -> double& { return c.sensor.amplitude; }, 0, INFINITY, false,
                               "m", "uniform: max |noise| per axis; gaussian: sigma"));
       t.keys.push_back(number("dropout", [](CellConfig& c) -> double& { return c.sensor.dropout; }, 0, 0.999, false, "",
-                              "probability that a measurement is lost"));
+                              "probability that a measurement is lost (any sensor.type)"));
       t.keys.push_back(integer("latency", [](CellConfig& c) -> int& { return c.sensor.latency; }, 0, 1000,
-                               "periods of delay (a measurement keeps its stamp)"));
+                               "periods of delay, any sensor.type (a measurement keeps its stamp)"));
       Key seed{"seed", "integer", "", ">= 0", "the sensor's seed (default: the top-level seed)", {}, {}, {}};
       seed.read = [](const Reader& r, CellConfig& c) {
         if (r.has("seed")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));

@@ -145,7 +145,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
   const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
   Cell cell = build_cell(config, plant);  // a bad config fails here, before anything moves
-  if (sensor) cell.stages.sensor = std::move(sensor);
+  if (sensor) cell.stages.sensor = with_frame_loss(std::move(sensor), config);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   MSM_CHECK_ARG(!ec, "--out: cannot create '", out_dir, "': ", ec.message());

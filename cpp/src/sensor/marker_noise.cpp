@@ -1,6 +1,7 @@
 #include "msm/sensor/marker_noise.hpp"
 
 #include <string>
+#include <utility>
 
 #include "msm/core/check.hpp"
 
@@ -16,36 +17,35 @@ NoiseType noise_type(const std::string& v) {
   return v == "none" ? NoiseType::kNone : v == "uniform" ? NoiseType::kUniform : NoiseType::kGaussian;
 }
 
-MarkerNoise::MarkerNoise(SensorOptions options) : options_(options) {
-  MSM_CHECK_ARG(options_.amplitude >= 0, "sensor.amplitude must be >= 0 m, got ", options_.amplitude);
-  MSM_CHECK_ARG(options_.dropout >= 0 && options_.dropout < 1, "sensor.dropout must be in [0, 1), got ",
-                options_.dropout);
-  MSM_CHECK_ARG(options_.latency >= 0, "sensor.latency must be >= 0 periods, got ", options_.latency);
+namespace {
+SensorOptions checked(SensorOptions o) {
+  MSM_CHECK_ARG(o.amplitude >= 0, "sensor.amplitude must be >= 0 m, got ", o.amplitude);
+  return o;
+}
+}  // namespace
+
+MarkerNoise::MarkerNoise(SensorOptions options)
+    : options_(checked(options)), delivery_(options_.dropout, options_.latency) {
   reset();
 }
 
 void MarkerNoise::reset() {
   rng_.seed(options_.seed);
-  queue_.clear();
+  delivery_.reset();
 }
 
 Measurement MarkerNoise::apply(const Eigen::Matrix3Xd& truth, double t) {
   Measurement m;
   m.stamp = t;
   m.markers = truth;
-  std::uniform_real_distribution<double> uni(-1.0, 1.0), coin(0.0, 1.0);
+  m.valid = true;
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (Eigen::Index i = 0; i < m.markers.size(); ++i) {
     if (options_.noise == NoiseType::kUniform) m.markers.data()[i] += options_.amplitude * uni(rng_);
     if (options_.noise == NoiseType::kGaussian) m.markers.data()[i] += options_.amplitude * gauss(rng_);
   }
-  m.valid = !(options_.dropout > 0 && coin(rng_) < options_.dropout);
-  if (options_.latency == 0) return m;
-  queue_.push_back(m);
-  if (static_cast<int>(queue_.size()) <= options_.latency) return Measurement{};  // nothing arrived yet
-  Measurement delayed = queue_.front();
-  queue_.pop_front();
-  return delayed;
+  return delivery_.deliver(std::move(m), rng_);
 }
 
 }  // namespace msm

@@ -327,6 +327,22 @@ TEST(CloudTracking, TheCellRunsOnTheCamerasAloneAndLogsTheTracking) {
   EXPECT_GT((last.measurement - last.truth).norm(), 1e-6);
 }
 
+TEST(CloudTracking, SensorDropoutActsOnTheDepthCameras) {
+  // sensor.dropout is not the marker tracker's alone: with the depth cameras frames are lost
+  // too (it was silently ignored there), counted as lost measurements.
+  register_pcl_stages();
+  CellConfig c = cloud_cell();
+  c.sensor.dropout = 0.5;
+  test::MemoryLog log;
+  const RunSummary s = test::run_cell(c, &log);
+  ASSERT_EQ(log.records.size(), 10u) << s.end_reason;
+  int unmeasured = 0;
+  for (const PeriodRecord& r : log.records) unmeasured += !r.measured;
+  EXPECT_GT(s.lost_measurements, 0);
+  EXPECT_EQ(unmeasured, s.lost_measurements);
+  EXPECT_LT(s.lost_measurements, 10);
+}
+
 TEST(CloudTracking, FramesLostInTheLoopHoldThenHaltTheToolsAndAreCounted) {
   register_pcl_stages();
   CellConfig c = cloud_cell();

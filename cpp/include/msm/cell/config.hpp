@@ -252,6 +252,11 @@ struct Cell {
 /// std::invalid_argument naming the config key on an impossible setup.
 Cell build_cell(const CellConfig& config, std::shared_ptr<Plant> plant = nullptr);
 
+/// `sensor` with sensor.dropout and sensor.latency applied (FrameLoss), or itself when both
+/// are 0. The simulated marker tracker applies them itself (after its noise); every other
+/// sensor, a user's own included, gets them here.
+std::shared_ptr<Sensor> with_frame_loss(std::shared_ptr<Sensor> sensor, const CellConfig& config);
+
 /// Runs a config: builds the cell (with `plant` / `sensor` replacing the simulated ones if
 /// given), writes `out_dir`/log.h5 (crash-safe), summary.json and config.yaml.
 /// The run folder must be new or empty unless `overwrite` (then the old run's files are

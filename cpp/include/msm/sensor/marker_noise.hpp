@@ -3,9 +3,9 @@
 /// simulated camera (sim/) to the true marker positions; seeded and deterministic.
 #include <Eigen/Core>
 #include <cstdint>
-#include <deque>
 #include <random>
 
+#include "msm/sensor/frame_loss.hpp"
 #include "msm/sensor/sensor.hpp"
 
 namespace msm {
@@ -30,15 +30,15 @@ class MarkerNoise {
   explicit MarkerNoise(SensorOptions options);
   void reset();
   /// The measurement a tracker gives at time t of markers truly at `truth` (3 x K, m): noise
-  /// on every coordinate, then a dropout draw, then `latency` periods of delay (the stamp is
-  /// the time the data was taken).
+  /// on every coordinate, then the dropout draw and the latency of FrameDelivery (the stamp
+  /// is the time the data was taken).
   Measurement apply(const Eigen::Matrix3Xd& truth, double t);
   const SensorOptions& options() const { return options_; }
 
  private:
   SensorOptions options_;
   std::mt19937_64 rng_;
-  std::deque<Measurement> queue_;
+  FrameDelivery delivery_;
 };
 
 }  // namespace msm
