@@ -82,6 +82,22 @@ def test_a_run_folder_is_never_overwritten_silently(tmp_path):
     assert subprocess.run(run + ["--overwrite"], capture_output=True).returncode == 1
     with pytest.raises(ValueError, match="is not empty"):
         msmpy.run(c, out, quiet=True)
+    # The folder is judged before the cell is built (settling, teaching, identification take
+    # minutes on a big cell): a config that cannot be built is not reached...
+    bad = msmpy.parse_config(c.to_yaml())
+    tools = np.array(bad.tools)
+    tools[1] = tools[0]
+    bad.tools = tools
+    with pytest.raises(ValueError, match="is not empty"):
+        msmpy.run(bad, out, quiet=True)
+    # With --overwrite the old run is removed only once the new one is built.
+    with pytest.raises(ValueError, match="map to the same plant node"):
+        msmpy.run(bad, out, quiet=True, overwrite=True)
+    assert (out / "summary.json").exists() and (out / "log.h5").exists()
+    # ...and into a new folder it fails on its own error, leaving no empty folder behind.
+    with pytest.raises(ValueError, match="map to the same plant node"):
+        msmpy.run(bad, tmp_path / "new", quiet=True)
+    assert not (tmp_path / "new").exists()
 
 
 def test_a_full_disk_ends_the_run_naming_the_file_and_the_log_reads_back_whole(tmp_path):

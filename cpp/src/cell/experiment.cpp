@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
@@ -103,15 +104,21 @@ class FolderLock {
 const char* const kRunFiles[] = {"log.h5",    "summary.json", "config.yaml", "error.png", "axes.png",
                                  "points.png", "twin.png",     "object.node", "object.ele"};
 
-void prepare_folder(const std::string& dir, bool overwrite) {
+/// A run folder that is not empty is refused unless `overwrite` (judged before any work).
+void check_folder(const std::string& dir, bool overwrite) {
   namespace fs = std::filesystem;
   std::vector<std::string> present;
   for (const fs::directory_entry& e : fs::directory_iterator(dir))
     if (e.path().filename() != ".lock") present.push_back(e.path().filename().string());
-  if (present.empty()) return;
-  MSM_CHECK_ARG(overwrite, "--out: '", dir, "' is not empty (it holds ", present.front(),
+  MSM_CHECK_ARG(present.empty() || overwrite, "--out: '", dir, "' is not empty (it holds ", present.front(),
                 present.size() > 1 ? " and " + std::to_string(present.size() - 1) + " more" : std::string(),
                 "): give an empty or new folder, or --overwrite to replace the run in it");
+}
+
+/// --overwrite: the old run's files removed (once the new run is built: a config that fails
+/// to build leaves the old run as it was).
+void clear_run_files(const std::string& dir) {
+  namespace fs = std::filesystem;
   for (const char* f : kRunFiles) {
     std::error_code ec;
     fs::remove(fs::path(dir) / f, ec);
@@ -144,14 +151,25 @@ int exit_code(const RunSummary& s) {
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
   const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
-  Cell cell = build_cell(config, plant);  // a bad config fails here, before anything moves
-  if (sensor) cell.stages.sensor = with_frame_loss(std::move(sensor), config);
+  // The run folder first (in the first second, not after the settling, teaching and
+  // identification the build runs): a folder that cannot be used refuses before any work.
   std::error_code ec;
+  const bool existed = std::filesystem::exists(out_dir, ec);
   std::filesystem::create_directories(out_dir, ec);
   MSM_CHECK_ARG(!ec, "--out: cannot create '", out_dir, "': ", ec.message());
   MSM_CHECK_ARG(std::filesystem::is_directory(out_dir), "--out: '", out_dir, "' is not a folder");
-  const FolderLock lock(out_dir);  // before looking inside: a concurrent run cannot interleave
-  prepare_folder(out_dir, overwrite);
+  std::optional<FolderLock> lock(std::in_place, out_dir);  // before looking inside: no concurrent run interleaves
+  check_folder(out_dir, overwrite);
+  Cell cell;
+  try {
+    cell = build_cell(config, plant);  // a bad config fails here, before anything moves
+  } catch (...) {
+    lock.reset();
+    if (!existed) std::filesystem::remove(out_dir, ec);  // the folder made for the run, left empty: not kept
+    throw;
+  }
+  if (sensor) cell.stages.sensor = with_frame_loss(std::move(sensor), config);
+  if (overwrite) clear_run_files(out_dir);
   CellConfig recorded = config;
   if (config.object.shape == "mesh" && config.object.mesh && config.object.mesh->tetrahedra.cols() > 0) {
     // The mesh given in code goes beside the log, so that config.yaml reloads the run.
