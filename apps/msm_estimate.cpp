@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     MSM_CHECK_ARG(c.plant.physics == "msm", "--config: plant.physics is ", c.plant.physics,
                   "; the estimate is checked against an MSM plant's stiffness (physics msm)");
     MSM_CHECK_ARG(k0 > 0 && dt > 0 && steps >= 1, "--from, --dt and --steps must be > 0");
+    MSM_CHECK_ARG(damping >= 0 || o.damping_rule, "--damping must be >= 0 N s/m, got ", damping);
     const msm::Cell cell = msm::build_cell(c);
     std::vector<int> tools;
     for (const std::vector<int>& held : cell.plant_tools) tools.insert(tools.end(), held.begin(), held.end());
@@ -93,6 +94,15 @@ int main(int argc, char** argv) {
     if (k0 > first.max_stable_stiffness)
       std::printf("note: K from %.3g N/m is unstable at dt = %.3g s: it starts at %.3g N/m (a smaller --dt allows more)\n",
                   k0, dt, first.max_stable_stiffness);
+    if (!first.identified()) {
+      std::string axes;
+      for (int a = 0; a < 3; ++a)
+        if (first.curvature[a] <= 0) axes += std::string(axes.empty() ? "" : ", ") + "xyz"[a];
+      MSM_CHECK_ARG(false, "nothing to estimate K along ", axes, " from: the recorded deformation (--displacement ",
+                    displacement.x(), " ", displacement.y(), " ", displacement.z(), ", ", first.free_points,
+                    " free node(s) at --distribution ", o.distribution,
+                    ") does not stretch the springs along it, and K would be its start (--from ", k0, ")");
+    }
     start.stiffness = first.final_stiffness;
     const msm::StiffnessEstimate second = msm::estimate_stiffness(mesh, start, record, o);
     if (!out.empty()) {

@@ -344,6 +344,23 @@ def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
         msmpy.run(c, tmp_path / "missing_model", quiet=True)
 
 
+def test_msm_estimate_refuses_what_it_cannot_estimate(tmp_path):
+    # A record that deforms nothing (the tools held) gives no estimate, only the start: it is
+    # refused naming the axes instead of reported with exit 0; a negative damping is refused.
+    import subprocess
+
+    exe = ROOT / "build" / "apps" / "msm_estimate"
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(small_cell_config().to_yaml())
+    ok = subprocess.run([str(exe), "--config", str(cfg), "--steps", "40"], capture_output=True, text=True)
+    assert ok.returncode == 0 and "pass 2 K" in ok.stdout, ok.stderr
+    r = subprocess.run([str(exe), "--config", str(cfg), "--steps", "40", "--displacement", "0", "0", "0"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "nothing to estimate K along x, y, z" in r.stderr, r.stderr
+    r = subprocess.run([str(exe), "--config", str(cfg), "--damping", "-1"], capture_output=True, text=True)
+    assert r.returncode == 2 and "--damping must be >= 0" in r.stderr, r.stderr
+
+
 def test_msmpy_plot_estimate_draws_msm_estimates_csv_and_refuses_another(tmp_path):
     import subprocess
     import sys

@@ -259,6 +259,7 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
     x = d.x;
   }
   est.final_stiffness = k;
+  est.curvature = H_sum;
   est.damping = critical_damping(mass, k.maxCoeff());
   return est;
 }

@@ -117,6 +117,23 @@ TEST(StiffnessEstimation, VisionBasedFrom30And1EndsNearThePlantsStiffness) {
   }
 }
 
+TEST(StiffnessEstimation, ARecordThatDeformsNothingSaysSoInsteadOfReturningTheStart) {
+  // The tools held still: E is flat in K, K keeps its start, and the estimate says it was
+  // not identified (msm_estimate then refuses, naming the axes) where a real record is.
+  const Scene s;
+  EXPECT_TRUE(estimate_stiffness(s.mesh, s.start(30), s.record).identified());
+  EXPECT_GT(estimate_stiffness(s.mesh, s.start(30), s.record).curvature.minCoeff(), 0);
+  std::vector<int> tools{nearest_node(s.plant, {0.125, 0.0625, 0.0625})}, fixed;
+  for (int n = 0; n < s.plant.num_nodes(); ++n)
+    if (s.plant.nodes(0, n) < 1e-9) fixed.push_back(n);
+  const Model truth(s.plant, material(s.plant), tools, fixed);
+  const DeformationRecord still = record_deformation(truth, ramp_commands(Eigen::Matrix3Xd::Zero(3, 1), 50, kDt));
+  const StiffnessEstimate e = estimate_stiffness(s.mesh, s.start(30), still);
+  EXPECT_FALSE(e.identified());
+  EXPECT_EQ(e.curvature, Eigen::Vector3d::Zero());
+  EXPECT_EQ(e.final_stiffness, Eigen::Vector3d::Constant(30));
+}
+
 TEST(StiffnessEstimation, ForceBasedFrom30And1EndsNearThePlantsStiffness) {
   const Scene s;
   StiffnessEstimationOptions o;

@@ -91,6 +91,10 @@ struct StiffnessEstimate {
   double damping = 0;                      ///< D by (4.4) from the final K, N s/m
   double max_stable_stiffness = 0;         ///< the bound K was kept under, N/m
   int free_points = 0, held_points = 0;
+  /// The curvature of E summed over the record along each k_a; 0 where the record says
+  /// nothing of k_a (no step deformed the springs along it), which then keeps its start.
+  Eigen::Vector3d curvature = Eigen::Vector3d::Zero();
+  bool identified() const { return (curvature.array() > 0).all(); }
 };
 
 /// Estimates K (and D by (4.4)) on `mesh` from `start` (its K the initial guess; its mass,
