@@ -1,7 +1,8 @@
-// Perception (thesis 4.1): the simulated RGB-D camera rendering the thesis's dense block (7710
-// nodes) at 640 x 480, and one frame of point-cloud tracking of the sparse twin (1542 nodes)
-// on it, with the time of each part (segmentation, voxel grid, ICP, correspondences, forces)
-// as counters, ms. The camera's period is 33 ms.
+// Perception (thesis 4.1, 4.2): the simulated RGB-D camera rendering the thesis's dense block
+// (7710 nodes) at 640 x 480, in depth and in colour, one frame of point-cloud tracking of the
+// sparse twin (1542 nodes) on it, with the time of each part (segmentation, voxel grid, ICP,
+// correspondences, forces) as counters, ms, and one frame of markers found in its colour
+// image and lifted by its depth (with ViSP). The camera's period is 33 ms.
 //   build/bench/bench_perception --benchmark_min_time=0.5   (or ./bench/run.sh)
 #include <benchmark/benchmark.h>
 
@@ -11,6 +12,9 @@
 #include "msm/pcl/cloud_tracking.hpp"
 #include "msm/pcl/model_building.hpp"
 #include "msm/sim/depth_camera.hpp"
+#ifdef MSM_HAVE_VISP
+#include "msm/visp/image_markers.hpp"
+#endif
 
 namespace {
 
@@ -27,6 +31,20 @@ struct Scene {
     for (Eigen::Index n = 0; n < nodes.cols(); ++n) nodes(2, n) -= 0.004 * (nodes(0, n) / kSize.x()) * (nodes(2, n) / kSize.z());
   }
   DepthImage render() const { return render_depth(camera, nodes, plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0); }
+  /// Three markers on the top face (the dense block's nodes nearest these points).
+  std::vector<Eigen::Vector3d> marker_points = {{0.03, 0.03, 0.0625}, {0.08, 0.0625, 0.0625}, {0.05, 0.1, 0.0625}};
+  SurfaceLook look() const {
+    SurfaceLook l;
+    l.rest = plant.nodes;
+    l.markers.resize(3, 3);
+    for (int q = 0; q < 3; ++q) l.markers.col(q) = plant.nodes.col(nearest_node(plant, marker_points[q]));
+    return l;
+  }
+  DepthFrame rgbd() const {
+    RenderedView v = render_view(camera, nodes, plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0);
+    ColourImage c = shade(camera, v, nodes, plant.triangles, Eigen::Matrix3Xd(3, 0), look());
+    return {camera, std::move(v.depth), std::move(c)};
+  }
 };
 
 const Scene& scene() {
@@ -40,6 +58,16 @@ void BM_RenderDepth(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(s.plant.triangles.cols());
 }
 BENCHMARK(BM_RenderDepth)->Unit(benchmark::kMillisecond);
+
+void BM_RenderColour(benchmark::State& state) {  // the z-buffer with what each pixel sees, and its shading
+  const Scene& s = scene();
+  const SurfaceLook look = s.look();
+  for (auto _ : state) {
+    const RenderedView v = render_view(s.camera, s.nodes, s.plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0);
+    benchmark::DoNotOptimize(shade(s.camera, v, s.nodes, s.plant.triangles, Eigen::Matrix3Xd(3, 0), look));
+  }
+}
+BENCHMARK(BM_RenderColour)->Unit(benchmark::kMillisecond);
 
 void BM_CloudTrackingFrame(benchmark::State& state) {
   const Scene& s = scene();
@@ -74,6 +102,31 @@ void BM_CloudTrackingFrame(benchmark::State& state) {
   state.counters["points"] = tracking.percept().cloud_points;
 }
 BENCHMARK(BM_CloudTrackingFrame)->ArgName("icp")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+#ifdef MSM_HAVE_VISP
+/// One RGB-D frame: the three markers found in the colour image (vpDot2), lifted by the
+/// depth; the twin at rest predicts them (the object's top pushed down by up to 4 mm).
+void BM_ImageMarkersFrame(benchmark::State& state) {
+  const Scene& s = scene();
+  Measurement m;
+  m.stamp = 0;
+  m.valid = true;
+  m.frames.push_back(s.rgbd());
+  const Mesh mesh = make_block(kSize, 1542);
+  ModelParams p;
+  const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
+  p.dt = clock.model_dt();
+  auto model = std::make_shared<const Model>(mesh, p, std::vector<int>{nearest_node(mesh, {0.0625, 0.11, 0.0625})},
+                                             std::vector<int>{});
+  ModelTwin twin(model, clock);
+  std::vector<int> nodes;
+  for (const Eigen::Vector3d& q : s.marker_points) nodes.push_back(nearest_node(mesh, q));
+  ImageMarkers markers(nodes, ImageMarkerOptions{});
+  for (auto _ : state)
+    if (markers.update(m, twin) != PerceptionStatus::kOk) state.SkipWithError("a marker was not found");
+}
+BENCHMARK(BM_ImageMarkersFrame)->Unit(benchmark::kMillisecond);
+#endif
 
 }  // namespace
 

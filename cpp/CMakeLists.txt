@@ -48,7 +48,7 @@ if(MSM_BUILD_CELL)
 endif()
 
 # visp: the ViSP part, a plugin of the cell: its stages register in the cell's registries
-# (register_visp_stages). ViSP's headers are in msm/visp/feature.hpp only.
+# (register_visp_stages). ViSP's headers are in msm/visp/feature.hpp and cpp/src/visp only.
 if(MSM_WITH_VISP AND MSM_BUILD_CELL)
   msm_add_library(visp DEPS msm::core msm::cell ${VISP_LIBRARIES})
   if(TARGET msm_visp)

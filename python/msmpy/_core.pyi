@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_robot', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
+__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'camera_looking_at', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_robot', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -542,12 +542,85 @@ class OnlineIdentifier:
         """
         the same of the start model on the same periods, m
         """
+class PinholeCamera:
+    """
+    A pinhole camera without distortion: width, height (pixels),
+    px, py, u0, v0 (vpCameraParameters), pose (4 x 4 wMc, the camera frame in the control frame).
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def project(self, point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the pixel (u, v) where a control-frame point is seen
+        """
+    @property
+    def height(self) -> int:
+        ...
+    @height.setter
+    def height(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @pose.setter
+    def pose(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]) -> None:
+        ...
+    @property
+    def px(self) -> float:
+        ...
+    @px.setter
+    def px(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def py(self) -> float:
+        ...
+    @py.setter
+    def py(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def u0(self) -> float:
+        ...
+    @u0.setter
+    def u0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def v0(self) -> float:
+        ...
+    @v0.setter
+    def v0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def width(self) -> int:
+        ...
+    @width.setter
+    def width(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class DepthFrame:
+    """
+    One camera's frame: camera (PinholeCamera), depth ((H, W) float32, m
+    along the optical axis, 0 invalid) and colour ((H, W, 3) uint8 RGB registered with the depth, or None).
+    """
+    camera: PinholeCamera
+    def __init__(self, camera: PinholeCamera, depth: typing.Annotated[numpy.typing.ArrayLike, numpy.float32], colour: typing.Any = None) -> None:
+        ...
+    @property
+    def colour(self) -> typing.Any:
+        ...
+    @property
+    def depth(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float32], "[m, n]"]:
+        ...
 class Measurement:
     """
-    One acquisition: stamp (s), valid, markers (K, 3) m.
+    One acquisition: stamp (s), valid, markers (K, 3) m, frames (DepthFrame list).
     """
     valid: bool
-    def __init__(self, stamp: typing.SupportsFloat | typing.SupportsIndex, valid: bool = True, markers: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] = ...) -> None:
+    def __init__(self, stamp: typing.SupportsFloat | typing.SupportsIndex, valid: bool = True, markers: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] = ..., frames: collections.abc.Sequence[DepthFrame] = []) -> None:
+        ...
+    @property
+    def frames(self) -> list[DepthFrame]:
+        ...
+    @frames.setter
+    def frames(self, arg0: collections.abc.Sequence[DepthFrame]) -> None:
         ...
     @property
     def markers(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
@@ -1773,6 +1846,8 @@ def build_info() -> str:
     """
     Version and optional components of the C++ library.
     """
+def camera_looking_at(eye: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], at: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], up: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> PinholeCamera:
+    ...
 def config_reference() -> str:
     """
     The reference of every config key as Markdown (docs/config.md).

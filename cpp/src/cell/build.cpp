@@ -181,18 +181,26 @@ void add_sensors(SensorRegistry& r) {
         return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
       },
       "simulated marker tracker: true positions + noise, dropouts, latency");
-  r.add(
-      "depth",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type depth: the simulated camera needs the simulated world");
-        DepthCameraOptions o = c.depth;
-        o.seed = c.sensor.seed;
-        o.cameras.clear();
-        for (const CameraConfig& cam : c.cameras) o.cameras.push_back(cam.camera());
-        return std::make_shared<DepthCamera>(ctx.world, o);
-      },
-      "simulated RGB-D cameras: the plant's surface, table and tools in depth images (noise c z^2, dropouts); no "
-      "markers (perception.type cloud)");
+  // The simulated cameras of sensor.type depth and rgbd (colour: rgbd's).
+  const auto cameras = [](const char* type, bool colour) {
+    return [type, colour](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type, ": the simulated camera needs the simulated world");
+      DepthCameraOptions o = c.depth;
+      o.seed = c.sensor.seed;
+      o.colour = colour;
+      o.marker_colour = c.image_markers.colour;
+      o.marker_radius = c.image_markers.marker_radius;
+      o.cameras.clear();
+      for (const CameraConfig& cam : c.cameras) o.cameras.push_back(cam.camera());
+      return std::make_shared<DepthCamera>(ctx.world, o);
+    };
+  };
+  r.add("depth", cameras("depth", false),
+        "simulated depth cameras: the plant's surface, table and tools in depth images (noise c z^2, dropouts); no "
+        "markers (perception.type cloud)");
+  r.add("rgbd", cameras("rgbd", true),
+        "simulated RGB-D cameras: depth as type depth, and a colour image registered with it (the object textured, "
+        "its markers painted at the feature points, lit; perception.type image_markers or cloud)");
 }
 
 void add_perceptions(PerceptionRegistry& r) {
@@ -498,7 +506,8 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     throw std::invalid_argument(std::string("model: ") + e.what());
   }
   cell.world = std::make_shared<SimWorld>(plant, clock, c.tools);
-  if (cell.plant_mesh.dim == 3) cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table);
+  if (cell.plant_mesh.dim == 3)
+    cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table, cell.plant_features);
   StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
                    static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
   // Under gravity the twin starts, like the plant, from its settled state.

@@ -320,11 +320,11 @@ void check_plant_physics(const Reader& r, CellConfig& c) {
 Key projection_key() {
   Key k = number("projection", [](CellConfig& c) -> double& { return c.correction.projection; }, 0, 1, false, "",
                  "markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the "
-                 "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers; other "
-                 "perception types: 0)");
+                 "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers; "
+                 "image_markers: as markers; other perception types: 0)");
   const auto read = k.read;
   k.read = [read](const Reader& r, CellConfig& c) {
-    if (c.perception != "markers" && !r.has("projection")) c.correction.projection = 0;
+    if (c.perception != "markers" && c.perception != "image_markers" && !r.has("projection")) c.correction.projection = 0;
     read(r, c);
   };
   return k;
@@ -715,6 +715,12 @@ const std::vector<Section>& schema() {
                             "type depth_replay: folder of recorded depth frames (sensor.record's)"));
       t.keys.push_back(number("tool_radius", [d](CellConfig& c) -> double& { return d(c).tool_radius; }, 0, INFINITY,
                               false, "m", "type depth: the tools drawn as spheres of this radius (0: not drawn)"));
+      t.keys.push_back(number("texture", [d](CellConfig& c) -> double& { return d(c).texture; }, 0, INFINITY, false, "m",
+                              "type rgbd: wavelength of the object's texture, painted on its material (0: plain)"));
+      t.keys.push_back(number("colour_noise", [d](CellConfig& c) -> double& { return d(c).colour_noise; }, 0, 255, false,
+                              "grey levels", "type rgbd: sigma of each pixel's brightness noise"));
+      t.keys.push_back(number("blur", [d](CellConfig& c) -> double& { return d(c).blur; }, 0, 20, false, "pixels",
+                              "type rgbd: sigma of the colour image's Gaussian blur (0: none)"));
       s.push_back(t);
     }
     s.push_back({"perception", "from measurements to what the features read, and twin corrections", {
@@ -754,7 +760,26 @@ const std::vector<Section>& schema() {
                "m", "cloud: object points spread less than this off a line are degenerate"),
         number("occlusion_tolerance", [](CellConfig& c) -> double& { return c.cloud.occlusion_tolerance; }, 0, INFINITY,
                false, "m", "cloud: a twin triangle facing a camera is hidden when its centre lies farther than this "
-               "behind the twin's nearest surface at its pixel")}, {}});
+               "behind the twin's nearest surface at its pixel"),
+        vec3("marker_colour", [](CellConfig& c) -> Eigen::Vector3d& { return c.image_markers.colour; }, "RGB 0-255",
+             "the markers' colour: what image_markers looks for, what sensor.type rgbd paints"),
+        number("marker_radius", [](CellConfig& c) -> double& { return c.image_markers.marker_radius; }, 0, INFINITY, true,
+               "m", "the markers' radius: what image_markers expects, what sensor.type rgbd paints"),
+        number("colour_tolerance", [](CellConfig& c) -> double& { return c.image_markers.colour_tolerance; }, 0, 1, true,
+               "", "image_markers: largest chromaticity distance of a marker's pixel to marker_colour"),
+        number("min_brightness", [](CellConfig& c) -> double& { return c.image_markers.min_brightness; }, 0, 255, false,
+               "grey levels", "image_markers: darker pixels are no marker's"),
+        number("min_area", [](CellConfig& c) -> double& { return c.image_markers.min_area; }, 0, 1, false, "",
+               "image_markers: a blob of less than this fraction of a facing marker's image area is occluded"),
+        integer("search", [](CellConfig& c) -> int& { return c.image_markers.search; }, 1, 1000,
+                "image_markers: pixels around its predicted pixel where a marker not tracked is searched"),
+        number("max_gap", [](CellConfig& c) -> double& { return c.image_markers.max_gap; }, 0, INFINITY, true, "m",
+               "image_markers: a marker lifted farther than this from the twin's prediction, or hidden by a surface "
+               "this much in front of it, is not used"),
+        number("fuse_tolerance", [](CellConfig& c) -> double& { return c.image_markers.fuse_tolerance; }, 0, INFINITY,
+               true, "m", "image_markers: cameras whose liftings of a marker are farther apart make it ambiguous"),
+        integer("min_depth_pixels", [](CellConfig& c) -> int& { return c.image_markers.min_depth_pixels; }, 1, 1 << 20,
+                "image_markers: fewer valid depth pixels on a blob: the marker is not lifted")}, {}});
     {
       Key arms{"arms", "list of {model, position, rotation, base_file, stick, tilt, joints}", "-, m, rad, -, m, deg, rad",
                "", "type viper: one arm per tool, its base cMf in the control frame (position and theta-u, or "

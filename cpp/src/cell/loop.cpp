@@ -254,7 +254,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
             r.stability_margin = stability_margin(A_true, d.A_pinv);
         }
       } else {
-        r.measurement = Eigen::Matrix3Xd::Constant(3, Q, nan);
+        // A marker lost: the others as found (the log says which one was not).
+        r.measurement = status == PerceptionStatus::kMarkerLost && p.points.cols() == Q ? p.points
+                                                                                       : Eigen::Matrix3Xd::Constant(3, Q, nan);
         ++s.lost_measurements;  // tools held still this period
         previous_s.resize(0);   // no motion is known across a lost measurement
         previous_points.resize(3, 0);

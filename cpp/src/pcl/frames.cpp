@@ -64,13 +64,16 @@ Measurement FrameRecorder::acquire(double t) {
     char name[64];
     std::snprintf(name, sizeof name, "frame_%06ld_cam%zu.pcd", k, i);
     const std::string path = (fs::path(dir_) / name).string();
-    if (!pclb::write_pcd(path, c.width, c.height, xyz, o3, q4))
+    const bool colour = !f.colour.empty();
+    if (colour && (f.colour.width != c.width || f.colour.height != c.height))
+      throw std::runtime_error("sensor.record: frame " + std::to_string(i) + "'s colour image is not its camera's size");
+    if (!pclb::write_pcd(path, c.width, c.height, xyz, o3, q4, colour ? &f.colour.rgb : nullptr))
       throw std::runtime_error("sensor.record: cannot write '" + path + "'");
     out << "frame " << c.width << ' ' << c.height << ' ' << c.px << ' ' << c.py << ' ' << c.u0 << ' ' << c.v0;
     const Eigen::Matrix4d M = c.pose.matrix();
     for (int r = 0; r < 4; ++r)
       for (int col = 0; col < 4; ++col) out << ' ' << M(r, col);
-    out << ' ' << name << '\n';
+    out << ' ' << name << (colour ? " rgb" : "") << '\n';
   }
   out.flush();
   if (!out.good()) throw std::runtime_error("sensor.record: cannot write '" + (fs::path(dir_) / "index.txt").string() + "'");
@@ -109,8 +112,9 @@ FrameReplay::FrameReplay(std::string dir) : dir_(std::move(dir)) {
       for (int r = 0; r < 4; ++r)
         for (int col = 0; col < 4; ++col)
           if (!(s >> M(r, col))) bad("expected the frame's 16 pose values");
-      std::string file;
+      std::string file, colour;
       if (!(s >> file)) bad("expected the frame's file");
+      if (s >> colour && colour != "rgb") bad("expected 'rgb' or nothing after the frame's file, got '" + colour + "'");
       c.pose.matrix() = M;
       try {
         check_camera(c, "frame");
@@ -119,6 +123,7 @@ FrameReplay::FrameReplay(std::string dir) : dir_(std::move(dir)) {
       }
       entries_.back().cameras.push_back(c);
       entries_.back().files.push_back(file);
+      entries_.back().colour.push_back(colour == "rgb");
       --frames_left;
     } else {
       bad("unknown line '" + kind + "'");
@@ -142,12 +147,15 @@ Measurement FrameReplay::acquire(double t) {
     const std::string path = (fs::path(dir_) / e.files[i]).string();
     int width = 0, height = 0;
     pclb::Points xyz;
-    if (!pclb::read_pcd(path, width, height, xyz)) throw std::runtime_error("sensor.replay: cannot read '" + path + "'");
+    ColourImage colour;
+    if (!pclb::read_pcd(path, width, height, xyz, e.colour[i] ? &colour.rgb : nullptr))
+      throw std::runtime_error("sensor.replay: cannot read '" + path + "'");
+    if (e.colour[i]) colour.width = width, colour.height = height;
     if (width != c.width || height != c.height)
       throw std::runtime_error("sensor.replay: '" + path + "' is " + std::to_string(width) + " x " +
                                std::to_string(height) + ", its index says " + std::to_string(c.width) + " x " +
                                std::to_string(c.height));
-    DepthFrame f{c, DepthImage::Zero(c.height, c.width)};
+    DepthFrame f{c, DepthImage::Zero(c.height, c.width), std::move(colour)};
     for (int v = 0; v < c.height; ++v)
       for (int u = 0; u < c.width; ++u) {
         const float z = xyz[3 * (size_t(v) * size_t(width) + size_t(u)) + 2];

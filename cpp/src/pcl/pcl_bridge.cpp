@@ -148,16 +148,42 @@ void poisson(const std::vector<float>& xyzn, int depth, double samples_per_node,
 }
 
 bool write_pcd(const std::string& path, int width, int height, const Points& xyz, const float origin[3],
-               const float q[4]) {
+               const float q[4], const std::vector<std::uint8_t>* rgb) {
+  const auto save = [&](auto& cloud) {
+    cloud.is_dense = false;
+    cloud.sensor_origin_ << origin[0], origin[1], origin[2], 0;
+    cloud.sensor_orientation_ = Eigen::Quaternionf(q[0], q[1], q[2], q[3]);
+    return pcl::io::savePCDFileBinaryCompressed(path, cloud) == 0;
+  };
+  if (rgb) {
+    pcl::PointCloud<pcl::PointXYZRGB> cloud(static_cast<uint32_t>(width), static_cast<uint32_t>(height));
+    if (rgb->size() != 3 * cloud.size()) return false;
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      pcl::PointXYZRGB& p = cloud[i];
+      p.x = xyz[3 * i], p.y = xyz[3 * i + 1], p.z = xyz[3 * i + 2];
+      p.r = (*rgb)[3 * i], p.g = (*rgb)[3 * i + 1], p.b = (*rgb)[3 * i + 2];
+    }
+    return save(cloud);
+  }
   Cloud cloud(static_cast<uint32_t>(width), static_cast<uint32_t>(height));
-  cloud.is_dense = false;
   for (size_t i = 0; i < cloud.size(); ++i) cloud[i] = pcl::PointXYZ(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-  cloud.sensor_origin_ << origin[0], origin[1], origin[2], 0;
-  cloud.sensor_orientation_ = Eigen::Quaternionf(q[0], q[1], q[2], q[3]);
-  return pcl::io::savePCDFileBinaryCompressed(path, cloud) == 0;
+  return save(cloud);
 }
 
-bool read_pcd(const std::string& path, int& width, int& height, Points& xyz) {
+bool read_pcd(const std::string& path, int& width, int& height, Points& xyz, std::vector<std::uint8_t>* rgb) {
+  if (rgb) {
+    pcl::PointCloud<pcl::PointXYZRGB> cloud;
+    if (pcl::io::loadPCDFile(path, cloud) != 0) return false;
+    width = static_cast<int>(cloud.width), height = static_cast<int>(cloud.height);
+    xyz.resize(3 * cloud.size());
+    rgb->resize(3 * cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      const pcl::PointXYZRGB& p = cloud[i];
+      xyz[3 * i] = p.x, xyz[3 * i + 1] = p.y, xyz[3 * i + 2] = p.z;
+      (*rgb)[3 * i] = p.r, (*rgb)[3 * i + 1] = p.g, (*rgb)[3 * i + 2] = p.b;
+    }
+    return true;
+  }
   Cloud cloud;
   if (pcl::io::loadPCDFile(path, cloud) != 0) return false;
   width = static_cast<int>(cloud.width), height = static_cast<int>(cloud.height);

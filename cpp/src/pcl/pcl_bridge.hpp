@@ -6,6 +6,7 @@
 // for RANSAC). So every PCL call is made in pcl_bridge.cpp, compiled as PCL is (generic
 // x86-64, EIGEN_MAX_ALIGN_BYTES=16: with -march=native kept, its VoxelGrid crashed), and
 // only std types cross this header.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,9 +36,11 @@ void poisson(const std::vector<float>& xyz_normals, int depth, double samples_pe
              std::vector<int>& triangles);
 /// An organised cloud (width x height, NaN where invalid) as a binary compressed PCD with the
 /// sensor's origin and orientation (quaternion w, x, y, z). False when it cannot be written.
+/// With `rgb` (3 bytes a point), an XYZRGB cloud.
 bool write_pcd(const std::string& path, int width, int height, const Points& xyz, const float origin[3],
-               const float quaternion_wxyz[4]);
-/// A PCD's cloud: false when it cannot be read.
-bool read_pcd(const std::string& path, int& width, int& height, Points& xyz);
+               const float quaternion_wxyz[4], const std::vector<std::uint8_t>* rgb = nullptr);
+/// A PCD's cloud: false when it cannot be read. With `rgb`, its colours too (the file must be
+/// XYZRGB).
+bool read_pcd(const std::string& path, int& width, int& height, Points& xyz, std::vector<std::uint8_t>* rgb = nullptr);
 
 }  // namespace msm::pclb

@@ -10,7 +10,7 @@
 
 namespace msm {
 
-static_assert(static_cast<int>(PerceptionStatus::kDriftTooLarge) + 1 == kNumPerceptionStatus,
+static_assert(static_cast<int>(PerceptionStatus::kMarkerLost) + 1 == kNumPerceptionStatus,
               "kNumPerceptionStatus must count every PerceptionStatus (the log names them in order)");
 
 const char* status_name(PerceptionStatus s) {
@@ -22,7 +22,8 @@ const char* status_name(PerceptionStatus s) {
     case PerceptionStatus::kDegenerateCloud: return "degenerate cloud";
     case PerceptionStatus::kObjectLost: return "object not in view";
     case PerceptionStatus::kIcpFailed: return "ICP did not converge";
-    default: return "cloud far from the twin";
+    case PerceptionStatus::kDriftTooLarge: return "cloud far from the twin";
+    default: return "marker lost";
   }
 }
 

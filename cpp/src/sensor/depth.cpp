@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "msm/core/check.hpp"
 #include "msm/model/model.hpp"
@@ -61,13 +62,28 @@ Eigen::Matrix3Xf organised_points(const DepthFrame& f) {
 DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
                         const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double radius,
                         double min_range, double max_range) {
+  return render_view(cam, nodes, triangles, table, spheres, radius, min_range, max_range).depth;
+}
+
+RenderedView render_view(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
+                         const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double radius,
+                         double min_range, double max_range) {
   const int W = cam.width, H = cam.height;
+  RenderedView view;
+  view.id.setConstant(H, W, RenderedView::kNothing);
+  view.w0.setZero(H, W);
+  view.w1.setZero(H, W);
   // The z-buffer holds 1/z (0: nothing), linear in the image for a planar triangle.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> inv = decltype(inv)::Zero(H, W);
   const Eigen::Isometry3d cMw = cam.pose.inverse();
   const double zmin_inv = 1 / max_range, zmax_inv = 1 / min_range;
-  const auto write = [&](int v, int u, double iz) {
-    if (iz >= zmin_inv && iz <= zmax_inv && iz > inv(v, u)) inv(v, u) = iz;
+  const auto write = [&](int v, int u, double iz, int id, double w0 = 0, double w1 = 0) {
+    if (iz >= zmin_inv && iz <= zmax_inv && iz > inv(v, u)) {
+      inv(v, u) = iz;
+      view.id(v, u) = id;
+      view.w0(v, u) = static_cast<float>(w0);
+      view.w1(v, u) = static_cast<float>(w1);
+    }
   };
   if (table) {  // the plane z = h: n_c . x_c = h - t_z along each pixel's ray
     const Eigen::Vector3d n_c = cam.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
@@ -77,7 +93,7 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
         const double nd = n_c.dot(cam.point(u, v, 1));
         if (nd == 0) continue;
         const double z = d / nd;
-        if (z > 0) write(v, u, 1 / z);
+        if (z > 0) write(v, u, 1 / z, RenderedView::kTable);
       }
   }
   // Triangles: projected vertices, barycentric coordinates at pixel centres.
@@ -105,7 +121,9 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
         const double w1 = ((uu[2] - u) * (vv[0] - v) - (uu[0] - u) * (vv[2] - v)) / area;
         const double w2 = 1 - w0 - w1;
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-        write(v, u, w0 * iz[0] + w1 * iz[1] + w2 * iz[2]);
+        const double iz_p = w0 * iz[0] + w1 * iz[1] + w2 * iz[2];
+        // Image-space weights to the surface's (perspective-correct): w_k iz_k / iz.
+        write(v, u, iz_p, static_cast<int>(f), w0 * iz[0] / iz_p, w1 * iz[1] / iz_p);
       }
   }
   // Spheres: the nearer root of |z d - c|^2 = r^2 along the ray d = (x, y, 1).
@@ -124,14 +142,90 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
           const double a = d.squaredNorm(), b = d.dot(c), disc = b * b - a * (c.squaredNorm() - radius * radius);
           if (disc < 0) continue;
           const double z = (b - std::sqrt(disc)) / a;
-          if (z > 0) write(v, u, 1 / z);
+          if (z > 0) write(v, u, 1 / z, RenderedView::kTool - static_cast<int>(k));
         }
     }
   }
-  DepthImage depth(H, W);
+  view.depth.resize(H, W);
   for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) depth(v, u) = inv(v, u) > 0 ? static_cast<float>(1 / inv(v, u)) : 0.0f;
-  return depth;
+    for (int u = 0; u < W; ++u) view.depth(v, u) = inv(v, u) > 0 ? static_cast<float>(1 / inv(v, u)) : 0.0f;
+  return view;
+}
+
+namespace {
+
+/// A texture of material coordinates X (m) with wavelength `l` in [0, 1]: a sum of plane
+/// waves of incommensurate directions and lengths, so that no shift of the surface along
+/// itself looks the same.
+double texture_value(const Eigen::Vector3d& X, double l) {
+  if (!(l > 0)) return 0.5;
+  static const double dirs[5][4] = {{1.0, 0.0, 0.0, 1.0},  {0.0, 1.0, 0.0, 1.37}, {0.0, 0.0, 1.0, 0.81},
+                                    {0.7, 0.7, 0.1, 0.53}, {-0.6, 0.5, 0.6, 2.11}};
+  double t = 0;
+  for (const auto& d : dirs) t += std::sin(2 * M_PI * d[3] * (d[0] * X.x() + d[1] * X.y() + d[2] * X.z()) / l + d[3]);
+  return 0.5 + t / 10;
+}
+
+}  // namespace
+
+ColourImage shade(const PinholeCamera& cam, const RenderedView& view, const Eigen::Matrix3Xd& nodes,
+                  const Eigen::Matrix3Xi& triangles, const Eigen::Matrix3Xd& spheres, const SurfaceLook& look) {
+  const int W = cam.width, H = cam.height;
+  MSM_CHECK_ARG(view.depth.rows() == H && view.depth.cols() == W, "shade: the rendering is ", view.depth.cols(), " x ",
+                view.depth.rows(), ", the camera ", W, " x ", H);
+  MSM_CHECK_ARG(triangles.size() == 0 || (look.rest.cols() == nodes.cols()), "shade: ", look.rest.cols(),
+                " material coordinates for ", nodes.cols(), " nodes");
+  ColourImage img;
+  img.width = W, img.height = H;
+  img.rgb.assign(3 * static_cast<size_t>(W) * H, 0);
+  const Eigen::Vector3d light = look.light.normalized();
+  const double r2 = look.marker_radius * look.marker_radius;
+  const auto lit = [&](const Eigen::Vector3d& normal, const Eigen::Vector3d& ray) {
+    Eigen::Vector3d n = normal;
+    if (n.dot(ray) > 0) n = -n;  // the side facing the camera
+    return look.ambient + (1 - look.ambient) * std::max(0.0, n.dot(light));
+  };
+  // Each triangle's unit normal now (control frame), and the markers that may touch it
+  // (their centre within a radius of its material bounding box).
+  Eigen::Matrix3Xd normals(3, triangles.cols());
+  std::vector<std::vector<int>> near(static_cast<size_t>(triangles.cols()));
+  for (Eigen::Index f = 0; f < triangles.cols(); ++f) {
+    const Eigen::Vector3d a = nodes.col(triangles(0, f)), b = nodes.col(triangles(1, f)), c = nodes.col(triangles(2, f));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    normals.col(f) = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d ra = look.rest.col(triangles(0, f)), rb = look.rest.col(triangles(1, f)),
+                          rc = look.rest.col(triangles(2, f));
+    const Eigen::Vector3d lo = ra.cwiseMin(rb).cwiseMin(rc).array() - look.marker_radius;
+    const Eigen::Vector3d hi = ra.cwiseMax(rb).cwiseMax(rc).array() + look.marker_radius;
+    for (Eigen::Index k = 0; k < look.markers.cols(); ++k)
+      if ((look.markers.col(k).array() >= lo.array()).all() && (look.markers.col(k).array() <= hi.array()).all())
+        near[static_cast<size_t>(f)].push_back(static_cast<int>(k));
+  }
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int id = view.id(v, u);
+      if (id == RenderedView::kNothing) continue;
+      const Eigen::Vector3d ray = cam.pose.linear() * cam.point(u, v, 1);
+      Eigen::Vector3d colour;
+      if (id == RenderedView::kTable) {
+        colour = look.table_colour * lit(Eigen::Vector3d::UnitZ(), ray);
+      } else if (id <= RenderedView::kTool) {
+        const Eigen::Vector3d p = cam.pose * cam.point(u, v, view.depth(v, u));
+        const Eigen::Vector3d n = p - spheres.col(RenderedView::kTool - id);
+        colour = look.tool_colour * lit(n.normalized(), ray);
+      } else {
+        const double w0 = view.w0(v, u), w1 = view.w1(v, u);
+        const Eigen::Vector3d X = w0 * look.rest.col(triangles(0, id)) + w1 * look.rest.col(triangles(1, id)) +
+                                  (1 - w0 - w1) * look.rest.col(triangles(2, id));
+        bool marker = false;
+        for (int k : near[static_cast<size_t>(id)]) marker = marker || (X - look.markers.col(k)).squaredNorm() <= r2;
+        colour = marker ? look.marker_colour : look.object_colour * (0.55 + 0.9 * texture_value(X, look.texture) * 0.5);
+        colour *= lit(normals.col(id), ray);
+      }
+      std::uint8_t* px = img.pixel(u, v);
+      for (int c = 0; c < 3; ++c) px[c] = static_cast<std::uint8_t>(std::min(255.0, std::max(0.0, colour[c]) + 0.5));
+    }
+  return img;
 }
 
 }  // namespace msm

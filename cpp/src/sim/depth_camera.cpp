@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "msm/core/check.hpp"
 
@@ -19,6 +20,16 @@ void check_depth_options(const DepthCameraOptions& o) {
                 o.flying_pixels);
   MSM_CHECK_ARG(std::isfinite(o.tool_radius) && o.tool_radius >= 0, "sensor.tool_radius must be >= 0 m, got ",
                 o.tool_radius);
+  MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0, "perception.marker_radius must be > 0 m, got ",
+                o.marker_radius);
+  MSM_CHECK_ARG(o.marker_colour.allFinite() && (o.marker_colour.array() >= 0).all() &&
+                    (o.marker_colour.array() <= 255).all(),
+                "perception.marker_colour must be RGB in [0, 255], got [", o.marker_colour.transpose(), "]");
+  MSM_CHECK_ARG(std::isfinite(o.texture) && o.texture >= 0, "sensor.texture must be >= 0 m (0: plain), got ", o.texture);
+  MSM_CHECK_ARG(std::isfinite(o.colour_noise) && o.colour_noise >= 0, "sensor.colour_noise must be >= 0 grey levels, got ",
+                o.colour_noise);
+  MSM_CHECK_ARG(std::isfinite(o.blur) && o.blur >= 0 && o.blur <= 20, "sensor.blur must be in [0, 20] pixels, got ",
+                o.blur);
   for (size_t i = 0; i < o.cameras.size(); ++i)
     check_camera(o.cameras[i], ("sensor.cameras[" + std::to_string(i) + "]").c_str());
 }
@@ -37,7 +48,55 @@ DepthCamera::DepthCamera(std::shared_ptr<const SimWorld> world, DepthCameraOptio
     const Eigen::Vector3d top(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), hi.z());
     options_.cameras.push_back(camera_looking_down(top, 0.6));
   }
+  if (options_.colour) {  // the material coordinates: the plant as it is now (at rest)
+    look_.rest = world_->plant().nodes();
+    const std::vector<int>& markers = world_->marker_nodes();
+    MSM_CHECK_ARG(!markers.empty(), "sensor.type rgbd: the world names no marker nodes to paint (SimWorld::set_scene)");
+    std::vector<char> on_surface(static_cast<size_t>(look_.rest.cols()), 0);
+    for (Eigen::Index i = 0; i < world_->surface().size(); ++i) on_surface[world_->surface().data()[i]] = 1;
+    look_.markers.resize(3, static_cast<Eigen::Index>(markers.size()));
+    for (size_t q = 0; q < markers.size(); ++q) {
+      const int n = markers[q];
+      MSM_CHECK_ARG(n >= 0 && n < look_.rest.cols(), "sensor.type rgbd: marker ", q, " on node ", n, ", out of the ",
+                    look_.rest.cols(), " nodes");
+      MSM_CHECK_ARG(on_surface[n], "sensor.type rgbd: feature point ", q, " (plant node ", n, " at [",
+                    look_.rest.col(n).transpose(), "]) is inside the object: a marker is stuck on its surface");
+      look_.markers.col(static_cast<Eigen::Index>(q)) = look_.rest.col(n);
+    }
+    look_.marker_radius = options_.marker_radius;
+    look_.marker_colour = options_.marker_colour;
+    look_.texture = options_.texture;
+  }
 }
+
+namespace {
+
+/// A separable Gaussian blur of sigma `s` pixels of each channel, the border clamped.
+void blur_colour(ColourImage& img, double s) {
+  const int R = static_cast<int>(std::ceil(3 * s));
+  std::vector<float> w(2 * R + 1);
+  float sum = 0;
+  for (int i = -R; i <= R; ++i) sum += w[i + R] = static_cast<float>(std::exp(-0.5 * i * i / (s * s)));
+  for (float& x : w) x /= sum;
+  const int W = img.width, H = img.height;
+  std::vector<float> tmp(img.rgb.size());
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      for (int c = 0; c < 3; ++c) {
+        float a = 0;
+        for (int i = -R; i <= R; ++i) a += w[i + R] * img.pixel(std::clamp(u + i, 0, W - 1), v)[c];
+        tmp[3 * (static_cast<size_t>(v) * W + u) + c] = a;
+      }
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      for (int c = 0; c < 3; ++c) {
+        float a = 0;
+        for (int i = -R; i <= R; ++i) a += w[i + R] * tmp[3 * (static_cast<size_t>(std::clamp(v + i, 0, H - 1)) * W + u) + c];
+        img.pixel(u, v)[c] = static_cast<std::uint8_t>(std::min(255.0f, a + 0.5f));
+      }
+}
+
+}  // namespace
 
 Measurement DepthCamera::acquire(double t) {
   Measurement m;
@@ -50,8 +109,20 @@ Measurement DepthCamera::acquire(double t) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (const PinholeCamera& cam : options_.cameras) {
-    DepthFrame f{cam, render_depth(cam, nodes, world_->surface(), world_->table(), world_->tool_points(),
-                                   options_.tool_radius, options_.min_range, options_.max_range)};
+    RenderedView view = render_view(cam, nodes, world_->surface(), world_->table(), world_->tool_points(),
+                                    options_.tool_radius, options_.min_range, options_.max_range);
+    DepthFrame f{cam, std::move(view.depth), {}};
+    if (options_.colour) {
+      view.depth = f.depth;  // noise-free, for the shading's tool normals
+      f.colour = shade(cam, view, nodes, world_->surface(), world_->tool_points(), look_);
+      if (options_.blur > 0) blur_colour(f.colour, options_.blur);
+      if (options_.colour_noise > 0)
+        for (size_t i = 0; i < f.colour.rgb.size(); i += 3) {
+          const double n = options_.colour_noise * gauss(rng_);
+          for (size_t c = i; c < i + 3; ++c)
+            f.colour.rgb[c] = static_cast<std::uint8_t>(std::clamp(f.colour.rgb[c] + n + 0.5, 0.0, 255.0));
+        }
+    }
     DepthImage& d = f.depth;
     if (options_.flying_pixels > 0) {  // at a depth edge, a pixel between the two surfaces
       const DepthImage clean = d;

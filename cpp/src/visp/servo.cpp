@@ -7,6 +7,7 @@
 #include "msm/core/check.hpp"
 #include "msm/visp/arms.hpp"
 #include "msm/visp/feature.hpp"
+#include "msm/visp/image_markers.hpp"
 
 namespace msm {
 
@@ -66,6 +67,14 @@ Eigen::Matrix3Xd VispServoController::update(const Eigen::Ref<const Eigen::Vecto
 }
 
 void register_visp_stages() {
+  perception_registry().add(
+      "image_markers",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        check_held_correction_gain(c.correction.gain, ctx);
+        return std::make_shared<ImageMarkers>(ctx.model_features, c.image_markers, c.correction);
+      },
+      "markers found in the RGB-D cameras' colour images (vpDot2, seeded at the twin's prediction), lifted by their "
+      "depth, fused over the cameras; a marker lost holds the tools; the twin corrected as markers' (sensor.type rgbd)");
   controller_registry().add(
       "visp_servo",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {

@@ -1,7 +1,9 @@
 // The simulated RGB-D camera against closed forms: the depth of a plane, a sphere and the
 // table seen by a pinhole, the z-buffer's nearest surface, the back-projection onto the
-// rendered surface, the noise sigma = c z^2, dropout blocks and flying pixels; and the
-// refusals naming the sensor.* key.
+// rendered surface, the noise sigma = c z^2, dropout blocks and flying pixels; its colour
+// image registered with the depth, a marker's disc where the camera model projects it and
+// as large as it says, the texture moving with the surface as it slides along itself; and
+// the refusals naming the sensor.* key.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -106,6 +108,117 @@ TEST(DepthCamera, TableAndSphereAtTheirClosedFormDepths) {
   EXPECT_EQ((far.array() > 0).count(), 0);
 }
 
+/// A marker's pixels in `img`: those nearest in chromaticity to the marker colour.
+std::vector<Eigen::Vector2d> marker_pixels(const ColourImage& img) {
+  const Eigen::Vector3d m = default_marker_colour() / default_marker_colour().sum();
+  std::vector<Eigen::Vector2d> px;
+  for (int v = 0; v < img.height; ++v)
+    for (int u = 0; u < img.width; ++u) {
+      const std::uint8_t* c = img.pixel(u, v);
+      const double s = double(c[0]) + c[1] + c[2];
+      if (s > 30 && (Eigen::Vector3d(c[0], c[1], c[2]) / s - m).norm() < 0.05) px.emplace_back(u, v);
+    }
+  return px;
+}
+
+Eigen::Vector2d mean(const std::vector<Eigen::Vector2d>& px) {
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (const auto& p : px) m += p;
+  return m / static_cast<double>(px.size());
+}
+
+/// A square plate of side 0.1 m at z = 0 (material coordinates: the plate itself) with one
+/// marker at `marker`, on a table at z = -0.05.
+struct Plate {
+  Eigen::Matrix3Xd nodes = Eigen::Matrix3Xd(3, 0);
+  Eigen::Matrix3Xi tris = Eigen::Matrix3Xi(3, 0);
+  SurfaceLook look;
+  explicit Plate(const Eigen::Vector3d& marker) {
+    square(0.05, 0.0, nodes, tris);
+    look.rest = nodes;
+    look.markers = marker;
+  }
+  ColourImage colour(const PinholeCamera& cam, const Eigen::Matrix3Xd& x, RenderedView* out = nullptr) const {
+    const RenderedView view = render_view(cam, x, tris, TablePlane{-0.05, 0.5}, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3);
+    if (out) *out = view;
+    return shade(cam, view, x, tris, Eigen::Matrix3Xd(3, 0), look);
+  }
+};
+
+TEST(RgbdCamera, ColourIsRegisteredWithDepth) {
+  const Plate plate({0.01, 0.02, 0});
+  const PinholeCamera cam = camera_looking_at({0.1, -0.2, 0.5}, Eigen::Vector3d::Zero());
+  RenderedView view;
+  const ColourImage img = plate.colour(cam, plate.nodes, &view);
+  ASSERT_EQ(img.width, 640);
+  ASSERT_EQ(img.height, 480);
+  long plate_px = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const std::uint8_t* c = img.pixel(u, v);
+      const bool black = c[0] == 0 && c[1] == 0 && c[2] == 0;
+      ASSERT_EQ(black, view.depth(v, u) == 0) << "pixel " << u << ", " << v;  // colour exactly where depth is
+      if (view.id(v, u) == RenderedView::kTable) {  // the table's grey
+        EXPECT_NEAR(c[0], c[1], 3);
+        continue;
+      }
+      if (view.id(v, u) < 0) continue;
+      ++plate_px;
+      // The pixel's surface point, from depth, lies on the plate (z = 0) inside it.
+      const Eigen::Vector3d p = cam.pose * cam.point(u, v, view.depth(v, u));
+      EXPECT_NEAR(p.z(), 0, 1e-6);
+      EXPECT_LE(p.head<2>().cwiseAbs().maxCoeff(), 0.05 + 1e-3);
+      // Its material point, from the barycentric weights, is that point (the plate at rest).
+      const int f = view.id(v, u);
+      const Eigen::Vector3d X = view.w0(v, u) * plate.nodes.col(plate.tris(0, f)) +
+                                view.w1(v, u) * plate.nodes.col(plate.tris(1, f)) +
+                                (1 - view.w0(v, u) - view.w1(v, u)) * plate.nodes.col(plate.tris(2, f));
+      EXPECT_LT((X - p).norm(), 1e-5);
+    }
+  EXPECT_GT(plate_px, 5000);
+}
+
+TEST(RgbdCamera, AMarkersDiscIsSeenWhereTheCameraModelProjectsItAndAsLarge) {
+  const Eigen::Vector3d marker(0.01, 0.02, 0);
+  const Plate plate(marker);
+  // Facing the camera 0.6 m away: a disc of radius r is a disc of r px / z pixels around
+  // the projection of its centre.
+  const PinholeCamera down = down_from(0.6);
+  std::vector<Eigen::Vector2d> px = marker_pixels(plate.colour(down, plate.nodes));
+  const double r_px = plate.look.marker_radius * 600 / 0.6;
+  EXPECT_NEAR(static_cast<double>(px.size()), M_PI * r_px * r_px, 0.12 * M_PI * r_px * r_px);
+  EXPECT_LT((mean(px) - down.project(down.pose.inverse() * marker)).norm(), 0.1);
+  // Oblique: the ellipse's centroid within a fraction of a pixel of the centre's projection.
+  const PinholeCamera side = camera_looking_at({0.1, -0.2, 0.5}, Eigen::Vector3d::Zero());
+  px = marker_pixels(plate.colour(side, plate.nodes));
+  ASSERT_GT(px.size(), 20u);
+  EXPECT_LT((mean(px) - side.project(side.pose.inverse() * marker)).norm(), 0.3);
+}
+
+TEST(RgbdCamera, TheTextureAndTheMarkersMoveWithTheSurfaceSlidingAlongItself) {
+  // The plate slid 5 mm along x (in its own plane): its depth at the centre is the same,
+  // but the colour image is the old one shifted by 5 mm x 600 / 0.6 m = 5 pixels (toward -u:
+  // the camera's image x is the control frame's -x).
+  const Plate plate({0.0, 0.0, 0});
+  const PinholeCamera down = down_from(0.6);
+  Eigen::Matrix3Xd slid = plate.nodes;
+  slid.row(0).array() += 0.005;
+  RenderedView a, b;
+  const ColourImage before = plate.colour(down, plate.nodes, &a), after = plate.colour(down, slid, &b);
+  int changed = 0, checked = 0;
+  for (int v = 200; v < 280; ++v)
+    for (int u = 280; u < 360; ++u) {
+      EXPECT_FLOAT_EQ(a.depth(v, u), b.depth(v, u));
+      for (int c = 0; c < 3; ++c) {
+        changed += before.pixel(u, v)[c] != after.pixel(u, v)[c];
+        EXPECT_NEAR(after.pixel(u - 5, v)[c], before.pixel(u, v)[c], 1) << "pixel " << u << ", " << v;
+        ++checked;
+      }
+    }
+  EXPECT_GT(changed, checked / 4);  // the slide is visible in colour
+  EXPECT_LT((mean(marker_pixels(after)) - mean(marker_pixels(before)) + Eigen::Vector2d(5, 0)).norm(), 0.05);
+}
+
 /// A simulated world of a 300-node block, still, with one tool.
 std::shared_ptr<SimWorld> block_world() {
   const Mesh mesh = test::small_block(300);
@@ -116,8 +229,46 @@ std::shared_ptr<SimWorld> block_world() {
   auto plant = std::make_shared<SimulatedPlant>(mesh, p, std::vector<std::vector<int>>{{nearest_node(mesh, tool)}},
                                                 std::vector<int>{nearest_node(mesh, {0.03, 0.03, 0.0625})});
   auto world = std::make_shared<SimWorld>(plant, clock, Eigen::Matrix3Xd(tool));
-  world->set_scene(mesh.triangles, TablePlane{0.0, 0.5});
+  world->set_scene(mesh.triangles, TablePlane{0.0, 0.5}, {nearest_node(mesh, {0.03, 0.03, 0.0625})});
   return world;
+}
+
+TEST(RgbdCamera, PaintsTheMarkerOnItsNodeAndItsNoiseIsTheOptions) {
+  auto world = block_world();
+  DepthCameraOptions o;
+  o.colour = true;
+  o.noise = 0;
+  o.colour_noise = 0;
+  DepthCamera clean(world, o);
+  EXPECT_EQ(clean.name(), "rgbd");
+  const Measurement m = clean.acquire(0);
+  ASSERT_EQ(m.frames.size(), 1u);
+  const DepthFrame& f = m.frames[0];
+  ASSERT_EQ(f.colour.width, f.camera.width);
+  const Eigen::Vector3d node = world->markers().col(0);
+  const std::vector<Eigen::Vector2d> px = marker_pixels(f.colour);
+  ASSERT_GT(px.size(), 30u);
+  EXPECT_LT((mean(px) - f.camera.project(f.camera.pose.inverse() * node)).norm(), 0.5);
+  // Brightness noise of sigma s: the difference to the clean image has that spread.
+  o.colour_noise = 4;
+  DepthCamera noisy(world, o);
+  const ColourImage n = noisy.acquire(0).frames[0].colour;
+  double sum = 0;
+  long k = 0;
+  for (size_t i = 0; i < n.rgb.size(); ++i) {
+    const double c = f.colour.rgb[i];
+    if (c < 20 || c > 235) continue;  // away from the clamps
+    sum += (n.rgb[i] - c) * (n.rgb[i] - c);
+    ++k;
+  }
+  EXPECT_NEAR(std::sqrt(sum / k), 4, 0.3);
+  // A marker inside the object cannot be painted.
+  auto inside = block_world();
+  const Mesh mesh = test::small_block(300);
+  inside->set_scene(mesh.triangles, TablePlane{0.0, 0.5}, {nearest_node(mesh, {0.0625, 0.0625, 0.03})});
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(inside, o); }, {"sensor.type rgbd", "inside the object"});
+  o.marker_radius = 0;
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"perception.marker_radius"});
 }
 
 TEST(DepthCamera, NoiseGrowsWithTheSquareOfDepth) {

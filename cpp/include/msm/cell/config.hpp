@@ -140,6 +140,9 @@ struct CellConfig {
   std::string perception = "markers";      ///< perception.type (registry: perception_registry())
   MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers and cloud)
   CloudTrackingOptions cloud;              ///< perception.* of type cloud (gain, max_force: `correction`'s)
+  /// perception.* of type image_markers; its marker_colour and marker_radius are also the
+  /// markers the simulated RGB-D camera (sensor.type rgbd) paints on the object.
+  ImageMarkerOptions image_markers;
   std::string robot = "kinematic";         ///< robots.type (registry: robot_registry())
   std::vector<ArmConfig> arms;             ///< robots.arms: one per tool (robots.type viper)
   double max_joint_speed = 1.0;            ///< robots.max_joint_speed: every joint's, rad/s
@@ -151,7 +154,7 @@ struct CellConfig {
   EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
   SensorOptions sensor;
-  DepthCameraOptions depth;        ///< sensor.* of type depth (seed: sensor.seed; cameras: `cameras`)
+  DepthCameraOptions depth;        ///< sensor.* of types depth and rgbd (seed: sensor.seed; cameras: `cameras`; markers: `image_markers`)
   std::vector<CameraConfig> cameras;  ///< sensor.cameras
   std::string record;              ///< sensor.record: folder the depth frames are written to (empty: none)
   std::string replay;              ///< sensor.replay: folder of recorded frames (sensor.type depth_replay)

@@ -14,7 +14,7 @@ struct PeriodRecord {
   double time = 0;             ///< s
   Eigen::Matrix3Xd command;    ///< 3 x M velocities sent for this period, m/s
   bool measured = false;       ///< false: the measurement was lost (tools held still)
-  Eigen::Matrix3Xd measurement;///< 3 x Q (NaN when lost), m
+  Eigen::Matrix3Xd measurement;///< 3 x Q (NaN when lost; with a marker lost, NaN at that marker only), m
   Eigen::Matrix3Xd truth;      ///< 3 x Q true feature positions at t, m
   Eigen::Matrix3Xd target;     ///< 3 x Q, m
   double error = 0;            ///< |x_f - x_f*| with the true positions, m

@@ -5,9 +5,10 @@
 ///
 /// A folder holds frame_<k>_cam<i>.pcd per acquisition k and camera i (the organised cloud
 /// in the camera's frame, NaN where the depth is invalid, the camera's pose as the PCD's
-/// viewpoint) and index.txt: per acquisition a line "acquisition <k> <stamp> <valid>
-/// <frames>", then per frame "frame <width> <height> <px> <py> <u0> <v0> <16 values of wMc,
-/// row-major> <file>".
+/// viewpoint; an RGB-D frame's as XYZRGB, its colour at every pixel, depth or not) and
+/// index.txt: per acquisition a line "acquisition <k> <stamp> <valid> <frames>", then per
+/// frame "frame <width> <height> <px> <py> <u0> <v0> <16 values of wMc, row-major> <file>
+/// [rgb]".
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +51,7 @@ class FrameReplay : public Sensor {
     bool valid = false;
     std::vector<PinholeCamera> cameras;
     std::vector<std::string> files;
+    std::vector<char> colour;  ///< per frame: an XYZRGB file
   };
   std::string dir_;
   std::vector<Entry> entries_;

@@ -40,9 +40,13 @@ enum class PerceptionStatus {
   kObjectLost,       ///< valid depth, but nothing of the object where the twin is (out of view)
   kIcpFailed,        ///< the rigid alignment did not converge
   kDriftTooLarge,    ///< the cloud is farther from the twin than perception.max_distance
+  /// Markers found in images: at least one marker was not found (out of view, occluded,
+  /// without depth, ambiguous); the percept's points are NaN at those (the log's
+  /// measurement says which) and the tools hold this period.
+  kMarkerLost,
 };
 /// Number of PerceptionStatus values (the log's status names, in order).
-constexpr int kNumPerceptionStatus = 8;
+constexpr int kNumPerceptionStatus = 9;
 const char* status_name(PerceptionStatus s);
 
 class Perception {
@@ -98,6 +102,28 @@ struct CloudTrackingOptions {
   /// A twin triangle facing a camera is hidden when its centre lies farther than this behind
   /// the twin's nearest surface at its pixel (the twin's own z-buffer), m.
   double occlusion_tolerance = 0.005;
+};
+
+/// Options of the marker detection in colour images (perception.type image_markers, thesis
+/// 4.2: coloured markers on the object, found in the RGB image and lifted to 3D by the
+/// depth; the stage is msm/visp/image_markers.hpp, built with ViSP).
+struct ImageMarkerOptions {
+  Eigen::Vector3d colour = default_marker_colour();  ///< the markers' colour, RGB 0-255
+  /// Largest distance in chromaticity (r, g) = (R, G) / (R + G + B) of a marker's pixel to
+  /// `colour`'s: brightness (shading) does not change a colour's chromaticity.
+  double colour_tolerance = 0.1;
+  double min_brightness = 30;   ///< darker pixels ((R + G + B) / 3) are no marker's
+  double marker_radius = 0.005; ///< the markers' radius, m (their expected image area)
+  /// A blob of less than this fraction of a facing marker's image area (pi r^2 px py / z^2)
+  /// is occluded (a tool in front, the marker's edge of view).
+  double min_area = 0.25;
+  int search = 30;              ///< a marker not tracked is searched this many pixels around its predicted pixel
+  /// A marker lifted farther than this from the twin's prediction of it is refused (another
+  /// marker's blob), m; so is one whose predicted pixel shows a surface nearer than this in
+  /// front of it (hidden).
+  double max_gap = 0.02;
+  double fuse_tolerance = 0.006;///< two cameras' liftings of a marker farther apart: ambiguous, m
+  int min_depth_pixels = 4;     ///< fewer valid depth pixels on a blob: the marker is not lifted
 };
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node

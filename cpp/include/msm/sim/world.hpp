@@ -36,13 +36,17 @@ class SimWorld {
   /// The plant back to rest, the tools to their rest points, time 0.
   void reset();
   /// What a camera sees besides the tools: the plant's surface triangles (3 x F, indices of
-  /// Plant::nodes(), outward) and the table it lies on, if any.
-  void set_scene(Eigen::Matrix3Xi surface, std::optional<TablePlane> table) {
+  /// Plant::nodes(), outward), the table it lies on, if any, and the nodes of Plant::nodes()
+  /// its markers are stuck on (feature point q's marker on node marker_nodes[q]; empty: none
+  /// to draw).
+  void set_scene(Eigen::Matrix3Xi surface, std::optional<TablePlane> table, std::vector<int> marker_nodes = {}) {
     surface_ = std::move(surface);
     table_ = table;
+    marker_nodes_ = std::move(marker_nodes);
   }
   const Eigen::Matrix3Xi& surface() const { return surface_; }
   const std::optional<TablePlane>& table() const { return table_; }
+  const std::vector<int>& marker_nodes() const { return marker_nodes_; }
 
  private:
   void restart();  ///< the world's own state from the plant as it is
@@ -52,6 +56,7 @@ class SimWorld {
   double time_ = 0;
   Eigen::Matrix3Xi surface_;
   std::optional<TablePlane> table_;
+  std::vector<int> marker_nodes_;
 };
 
 /// The tools of the simulated world as a Robot: send() commands the world's tools, which

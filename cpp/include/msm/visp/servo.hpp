@@ -38,8 +38,8 @@ class VispServoController : public Controller {
 };
 
 /// Registers the ViSP stages in the cell's registries: controller.type visp_servo (the
-/// cell's PA options; needs feedforward: false and pinv_damping: 0) and robots.type viper
-/// (ViperArms, arms.hpp). Called by msm_cell and
+/// cell's PA options; needs feedforward: false and pinv_damping: 0), robots.type viper
+/// (ViperArms, arms.hpp) and perception.type image_markers (ImageMarkers, image_markers.hpp). Called by msm_cell and
 /// msmpy when built with ViSP; calling it again does nothing new.
 void register_visp_stages();
 

@@ -1,0 +1,285 @@
+#include "msm/visp/image_markers.hpp"
+
+#include <visp3/blob/vpDot2.h>
+#include <visp3/core/vpException.h>
+#include <visp3/core/vpImage.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "msm/core/check.hpp"
+
+namespace msm {
+
+const char* marker_state_name(MarkerState s) {
+  switch (s) {
+    case MarkerState::kSeen: return "seen";
+    case MarkerState::kOutOfView: return "out of view";
+    case MarkerState::kHidden: return "hidden";
+    case MarkerState::kNotFound: return "not found";
+    case MarkerState::kNoDepth: return "no depth";
+    default: return "ambiguous";
+  }
+}
+
+void check_image_marker_options(const ImageMarkerOptions& o) {
+  MSM_CHECK_ARG(o.colour.allFinite() && (o.colour.array() >= 0).all() && (o.colour.array() <= 255).all() &&
+                    o.colour.sum() > 0,
+                "perception.marker_colour must be RGB in [0, 255] (not black), got [", o.colour.transpose(), "]");
+  MSM_CHECK_ARG(o.colour_tolerance > 0 && o.colour_tolerance <= 1, "perception.colour_tolerance must be in (0, 1], got ",
+                o.colour_tolerance);
+  MSM_CHECK_ARG(o.min_brightness >= 0 && o.min_brightness < 255, "perception.min_brightness must be in [0, 255), got ",
+                o.min_brightness);
+  MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0, "perception.marker_radius must be > 0 m, got ",
+                o.marker_radius);
+  MSM_CHECK_ARG(o.min_area >= 0 && o.min_area <= 1, "perception.min_area must be in [0, 1], got ", o.min_area);
+  MSM_CHECK_ARG(o.search >= 1 && o.search <= 1000, "perception.search must be in [1, 1000] pixels, got ", o.search);
+  MSM_CHECK_ARG(std::isfinite(o.max_gap) && o.max_gap > 0, "perception.max_gap must be > 0 m, got ", o.max_gap);
+  MSM_CHECK_ARG(std::isfinite(o.fuse_tolerance) && o.fuse_tolerance > 0, "perception.fuse_tolerance must be > 0 m, got ",
+                o.fuse_tolerance);
+  MSM_CHECK_ARG(o.min_depth_pixels >= 1, "perception.min_depth_pixels must be >= 1, got ", o.min_depth_pixels);
+}
+
+namespace {
+
+constexpr unsigned kMarkerLevel = 128;  ///< marker-ness from which a pixel is a marker's (distance <= tolerance)
+
+/// The marker-ness image: 255 at the markers' chromaticity, 128 at `colour_tolerance` from
+/// it, 0 from twice that on (and on pixels darker than min_brightness).
+void marker_image(const ColourImage& c, const ImageMarkerOptions& o, vpImage<unsigned char>& I) {
+  I.resize(static_cast<unsigned>(c.height), static_cast<unsigned>(c.width));
+  const double s_m = o.colour.sum();
+  const double rm = o.colour.x() / s_m, gm = o.colour.y() / s_m;
+  const double scale = 255.0 / (2 * o.colour_tolerance), floor3 = 3 * o.min_brightness;
+  const std::uint8_t* p = c.rgb.data();
+  unsigned char* out = I.bitmap;
+  for (size_t i = 0, n = static_cast<size_t>(c.width) * c.height; i < n; ++i, p += 3) {
+    const double s = double(p[0]) + p[1] + p[2];
+    if (s <= floor3 || s <= 0) {
+      out[i] = 0;
+      continue;
+    }
+    const double dr = p[0] / s - rm, dg = p[1] / s - gm;
+    const double score = 255.0 - scale * std::sqrt(dr * dr + dg * dg);
+    out[i] = static_cast<unsigned char>(std::clamp(score, 0.0, 255.0));
+  }
+}
+
+/// Median of `z` (reordered), NaN when empty.
+double median(std::vector<float>& z) {
+  if (z.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2);
+  std::nth_element(z.begin(), mid, z.end());
+  return *mid;
+}
+
+/// "Worse" states win when the cameras' reasons for a lost marker are combined.
+int rank(MarkerState s) {
+  switch (s) {
+    case MarkerState::kOutOfView: return 0;
+    case MarkerState::kHidden: return 1;
+    case MarkerState::kNotFound: return 2;
+    case MarkerState::kNoDepth: return 3;
+    case MarkerState::kAmbiguous: return 4;
+    default: return 5;
+  }
+}
+
+}  // namespace
+
+struct ImageMarkers::Trackers {
+  std::vector<std::vector<vpDot2>> dots;     ///< [camera][marker]
+  std::vector<std::vector<char>> active;     ///< [camera][marker]: tracked from the last frame
+  std::vector<vpImage<unsigned char>> images;
+  void resize(size_t cameras, size_t markers) {
+    if (dots.size() == cameras && (cameras == 0 || dots[0].size() == markers)) return;
+    dots.assign(cameras, std::vector<vpDot2>(markers));
+    active.assign(cameras, std::vector<char>(markers, 0));
+    images.resize(cameras);
+  }
+};
+
+ImageMarkers::ImageMarkers(std::vector<int> nodes, ImageMarkerOptions options, MarkerCorrection correction)
+    : nodes_(std::move(nodes)),
+      options_(options),
+      markers_(static_cast<int>(nodes_.size()), nodes_, correction),
+      trackers_(std::make_unique<Trackers>()) {
+  check_image_marker_options(options_);
+  states_.assign(nodes_.size(), MarkerState::kOutOfView);
+}
+
+ImageMarkers::~ImageMarkers() = default;
+
+void ImageMarkers::reset() {
+  markers_.reset();
+  percept_ = Percept{};
+  trackers_ = std::make_unique<Trackers>();
+  states_.assign(nodes_.size(), MarkerState::kOutOfView);
+  pixels_.clear();
+}
+
+PerceptionStatus ImageMarkers::update(const Measurement& m, ModelTwin& twin) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const int Q = static_cast<int>(nodes_.size());
+  percept_.stamp = m.stamp;
+  percept_.valid = false;
+  percept_.twin_error = nan;
+  if (!m.valid) return PerceptionStatus::kNoData;
+  MSM_CHECK_ARG(!m.frames.empty(), "perception.type image_markers: the sensor gives no camera frames (sensor.type rgbd)");
+  for (const DepthFrame& f : m.frames)
+    MSM_CHECK_ARG(!f.colour.empty(), "perception.type image_markers: the sensor's frames have no colour image (sensor.type "
+                  "rgbd gives them, depth does not)");
+  const ImageMarkerOptions& o = options_;
+  const size_t K = m.frames.size();
+  Trackers& tr = *trackers_;
+  tr.resize(K, static_cast<size_t>(Q));
+  const Eigen::Matrix3Xd predicted = twin.positions(nodes_);
+  pixels_.assign(K, Eigen::Matrix2Xd::Constant(2, Q, nan));
+  // Per camera: each marker's lifted point (NaN: none), its blob area (the fusion's weight)
+  // and why it was not found.
+  std::vector<Eigen::Matrix3Xd> lifted(K, Eigen::Matrix3Xd::Constant(3, Q, nan));
+  std::vector<Eigen::VectorXd> weight(K, Eigen::VectorXd::Zero(Q));
+  std::vector<std::vector<MarkerState>> why(K, std::vector<MarkerState>(static_cast<size_t>(Q), MarkerState::kOutOfView));
+  for (size_t k = 0; k < K; ++k) {
+    const DepthFrame& f = m.frames[k];
+    const PinholeCamera& cam = f.camera;
+    MSM_CHECK_ARG(f.colour.width == cam.width && f.colour.height == cam.height && f.depth.rows() == cam.height &&
+                      f.depth.cols() == cam.width,
+                  "perception.type image_markers: camera ", k, "'s colour (", f.colour.width, " x ", f.colour.height,
+                  ") and depth (", f.depth.cols(), " x ", f.depth.rows(), ") are not registered on its ", cam.width,
+                  " x ", cam.height, " image");
+    vpImage<unsigned char>& I = tr.images[k];
+    marker_image(f.colour, o, I);
+    const Eigen::Isometry3d cMw = cam.pose.inverse();
+    for (int q = 0; q < Q; ++q) {
+      vpDot2& dot = tr.dots[k][static_cast<size_t>(q)];
+      char& active = tr.active[k][static_cast<size_t>(q)];
+      MarkerState& state = why[k][static_cast<size_t>(q)];
+      const Eigen::Vector3d pc = cMw * predicted.col(q);
+      const Eigen::Vector2d uv = pc.z() > 0 ? cam.project(pc) : Eigen::Vector2d::Constant(-1e9);
+      const int ui = static_cast<int>(std::lround(uv.x())), vi = static_cast<int>(std::lround(uv.y()));
+      if (ui < 0 || vi < 0 || ui >= cam.width || vi >= cam.height) {
+        active = 0;
+        continue;  // out of view
+      }
+      // Hidden: the camera sees a surface well in front of where the marker should be.
+      const float z_seen = f.depth(vi, ui);
+      if (z_seen > 0 && z_seen < pc.z() - o.max_gap) {
+        active = 0;
+        state = MarkerState::kHidden;
+        continue;
+      }
+      state = MarkerState::kNotFound;
+      if (active) {
+        try {
+          dot.track(I);
+          const vpImagePoint cog = dot.getCog();
+          if (std::hypot(cog.get_u() - uv.x(), cog.get_v() - uv.y()) > o.search) active = 0;  // wandered off
+        } catch (const vpException&) {
+          active = 0;
+        }
+      }
+      if (!active) {  // seed: the marker pixel nearest the predicted one within the search window
+        int best_u = -1, best_v = -1;
+        long best = std::numeric_limits<long>::max();
+        for (int v = std::max(0, vi - o.search); v <= std::min(cam.height - 1, vi + o.search); ++v)
+          for (int u = std::max(0, ui - o.search); u <= std::min(cam.width - 1, ui + o.search); ++u) {
+            if (I[static_cast<unsigned>(v)][static_cast<unsigned>(u)] < kMarkerLevel) continue;
+            const long d = long(u - ui) * (u - ui) + long(v - vi) * (v - vi);
+            if (d < best) best = d, best_u = u, best_v = v;
+          }
+        if (best_u < 0) continue;  // not found
+        dot = vpDot2();
+        dot.setGraphics(false);
+        dot.setComputeMoments(false);
+        dot.setEllipsoidShapePrecision(0);  // a partly hidden disc is no ellipse: judged by its area below
+        dot.setSizePrecision(0);
+        try {
+          dot.initTracking(I, vpImagePoint(best_v, best_u), kMarkerLevel, 255);
+          active = 1;
+        } catch (const vpException&) {
+          continue;
+        }
+      }
+      // Lift: the median depth of the blob's valid pixels, along the centre of gravity's ray.
+      const vpRect box = dot.getBBox();
+      std::vector<float> z;
+      int pixels = 0;
+      for (int v = std::max(0, int(box.getTop())); v <= std::min(cam.height - 1, int(box.getBottom())); ++v)
+        for (int u = std::max(0, int(box.getLeft())); u <= std::min(cam.width - 1, int(box.getRight())); ++u) {
+          if (I[static_cast<unsigned>(v)][static_cast<unsigned>(u)] < kMarkerLevel) continue;
+          ++pixels;
+          if (f.depth(v, u) > 0) z.push_back(f.depth(v, u));
+        }
+      const vpImagePoint cog = dot.getCog();
+      pixels_[k].col(q) << cog.get_u(), cog.get_v();
+      if (static_cast<int>(z.size()) < o.min_depth_pixels) {
+        state = MarkerState::kNoDepth;
+        continue;
+      }
+      const double zm = median(z);
+      const double facing = M_PI * o.marker_radius * o.marker_radius * cam.px * cam.py / (zm * zm);
+      if (pixels < o.min_area * facing) {  // occluded (or seen edge-on)
+        active = 0;
+        continue;
+      }
+      const Eigen::Vector3d p = cam.pose * cam.point(cog.get_u(), cog.get_v(), zm);
+      if ((p - predicted.col(q)).norm() > o.max_gap) {
+        active = 0;
+        state = MarkerState::kAmbiguous;
+        continue;
+      }
+      lifted[k].col(q) = p;
+      weight[k](q) = pixels;
+      state = MarkerState::kSeen;
+    }
+    // Two markers on one blob: the one predicted nearer keeps it.
+    for (int a = 0; a < Q; ++a)
+      for (int b = a + 1; b < Q; ++b) {
+        if (why[k][a] != MarkerState::kSeen || why[k][b] != MarkerState::kSeen) continue;
+        if ((pixels_[k].col(a) - pixels_[k].col(b)).norm() > 1.0) continue;
+        const int lose = (lifted[k].col(a) - predicted.col(a)).norm() <= (lifted[k].col(b) - predicted.col(b)).norm() ? b : a;
+        why[k][lose] = MarkerState::kAmbiguous;
+        lifted[k].col(lose).setConstant(nan);
+        weight[k](lose) = 0;
+        tr.active[k][lose] = 0;
+      }
+  }
+  // Fuse the cameras.
+  Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Constant(3, Q, nan);
+  bool all = true;
+  for (int q = 0; q < Q; ++q) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double w = 0;
+    MarkerState worst = MarkerState::kOutOfView;
+    for (size_t k = 0; k < K; ++k) {
+      if (why[k][q] == MarkerState::kSeen) {
+        sum += weight[k](q) * lifted[k].col(q);
+        w += weight[k](q);
+      } else if (rank(why[k][q]) > rank(worst)) {
+        worst = why[k][q];
+      }
+    }
+    MarkerState state = w > 0 ? MarkerState::kSeen : worst;
+    if (w > 0) {
+      const Eigen::Vector3d mean = sum / w;
+      for (size_t k = 0; k < K; ++k)
+        if (why[k][q] == MarkerState::kSeen && (lifted[k].col(q) - mean).norm() > o.fuse_tolerance / 2)
+          state = MarkerState::kAmbiguous;
+      if (state == MarkerState::kSeen) points.col(q) = mean;
+    }
+    states_[static_cast<size_t>(q)] = state;
+    all = all && state == MarkerState::kSeen;
+  }
+  if (!all) {
+    percept_.points = points;
+    return PerceptionStatus::kMarkerLost;
+  }
+  const PerceptionStatus s = markers_.update(Measurement{m.stamp, true, points, {}}, twin);
+  percept_ = markers_.percept();
+  return s;
+}
+
+}  // namespace msm
