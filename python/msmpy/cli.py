@@ -112,7 +112,7 @@ def _study(args: argparse.Namespace) -> int:
     seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS[args.name]
     table = run_study(args.name, args.out or f"out/{args.name}", seeds, workers=args.workers,
                       scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples,
-                      extra=parse_assignments(args.set))
+                      extra=parse_assignments(args.set), cells=args.cells)
     if not args.quiet:
         print(table.to_string(index=False))
     return 0
@@ -204,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
                                    "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
                                    "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction; arms: the "
                                    "chapter-4 experiments with the Viper arms and with kinematic tools; perception: Table 4.1 "
-                                   "and Fig. 4.15 on markers and closed on simulated RGB-D cameras alone; robustness: "
+                                   "and Fig. 4.15 on markers, on clouds and on the RGB-D cameras' images; robustness: "
                                    "the zoo of FEM worlds no setting was tuned on (materials, shapes, meshes, grasps, "
                                    "tools, features, targets), the PA as configs leave it against Broyden and the "
                                    "nearest-tool P law (--set applies to the PA only). SEEDS "
@@ -224,6 +224,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--examples", default="examples", help="folder of the example configs (default: examples)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                    help="set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)")
+    p.add_argument("--cells", help="only the cells matching these comma-separated shell patterns, e.g. "
+                                   "'*_rgbd,*_markers_default' (not robustness)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_study)
     p = sub.add_parser("config-reference", help="print the reference of every config key (docs/config.md)")

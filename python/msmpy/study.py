@@ -79,11 +79,21 @@ CLOUD = {"sensor.type": "depth",
          "sensor.cameras": [{"position": [0.0625, -0.35, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
                             {"position": [0.5, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]}],
          "perception.type": "cloud", "perception.gain": 4, "perception.integral": 0.5}
-#: Table 4.1's cells and Fig. 4.15 (S-N with a model 6x too stiff), each on markers and on clouds.
+#: ... and on the cameras' images, as the thesis's real cell (4.2): markers found in the colour
+#: images of the same two RGB-D cameras (vpDot2) and lifted by their depth; the twin set on them.
+RGBD = {"sensor.type": "rgbd", "sensor.cameras": CLOUD["sensor.cameras"], "perception.type": "image_markers"}
+#: The controller keys the Table 4.1 examples set to the thesis's law, at the cell's defaults
+#: (CellConfig.defaults(): the law the robustness zoo chose, docs/comparison.md).
+DEFAULT_LAW = {k: _core.CellConfig.defaults()[k] for k in
+               ("perception.projection", "controller.feedforward", "controller.quasi_static", "controller.pinv_damping")}
+#: How each case is seen and servoed: markers and clouds with the examples' thesis law; markers
+#: and the cameras' images with the default law.
+PERCEPTION_HOWS = {"markers": {}, "cloud": CLOUD, "markers_default": DEFAULT_LAW, "rgbd": {**DEFAULT_LAW, **RGBD}}
+#: Table 4.1's cells and Fig. 4.15 (S-N with a model 6x too stiff), each seen every way.
 _PERCEPTION_CASES = {**{f"table4_1_{c}": (f"table4_1_{c}.yaml", {}) for c in ("S-N", "S-F", "L-N", "L-F")},
                      "fig4_15_stiff_x6": ("table4_1_S-N.yaml", {"model.stiffness_factor": 6})}
-PERCEPTION_CELLS = {f"{case}_{how}": (example, {**over, **(CLOUD if how == "cloud" else {})}, ["pa"])
-                    for case, (example, over) in _PERCEPTION_CASES.items() for how in ("markers", "cloud")}
+PERCEPTION_CELLS = {f"{case}_{how}": (example, {**over, **seen}, ["pa"])
+                    for case, (example, over) in _PERCEPTION_CASES.items() for how, seen in PERCEPTION_HOWS.items()}
 
 #: far_tools: tool placements between fig3_8_dense_plant_sparse_model.yaml's (0) and fig3_23_far_tools.yaml's (1).
 FAR_STEPS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -157,11 +167,28 @@ QUICK = {"plant.nodes": 300, "model.nodes": 300, "plant.mass": 3.5e-4, "plant.st
          "run.log_nodes_every": 0}
 
 
+def select_cells(cells: dict, patterns: Optional[str]) -> dict:
+    """The cells whose name matches one of the comma-separated shell patterns (None: all);
+    a pattern that matches nothing is an error listing the cells."""
+    if not patterns:
+        return cells
+    import fnmatch
+
+    chosen = {}
+    for p in patterns.split(","):
+        hit = {c: v for c, v in cells.items() if fnmatch.fnmatchcase(c, p.strip())}
+        if not hit:
+            raise ValueError(f"--cells: '{p.strip()}' matches no cell of the study ({', '.join(cells)})")
+        chosen.update(hit)
+    return {c: v for c, v in cells.items() if c in chosen}
+
+
 def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPLES,
-          study: str = "comparison", extra: Optional[dict] = None) -> list[dict]:
-    """The runs of a study; `extra` overrides config keys in every run (msmpy study --set)."""
+          study: str = "comparison", extra: Optional[dict] = None, cells: Optional[str] = None) -> list[dict]:
+    """The runs of a study; `extra` overrides config keys in every run (msmpy study --set);
+    `cells`: comma-separated patterns of the cells to run (msmpy study --cells; None: all)."""
     out = []
-    for cell, (example, overrides, controllers, labels, swept) in cells_of(study, examples).items():
+    for cell, (example, overrides, controllers, labels, swept) in select_cells(cells_of(study, examples), cells).items():
         spec = {"base": str(examples / example), "mode": "grid",
                 "parameters": {"controller.type": controllers, **swept, "seed": list(range(1, seeds + 1)),
                                "jitter": [0.002]},
@@ -260,6 +287,8 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
         df = df.assign(read_to_truth_m=read)
         g = df.groupby(keys, sort=False)
         seen = pd.DataFrame({
+            # issue 26's measure: the runs that end within 2 mm of the target in truth
+            "within_2mm_rate": g["final_error_m"].apply(lambda e: float((e < 2e-3).mean())),
             "median_read_to_truth_mm": 1e3 * g["read_to_truth_m"].median(),
             "median_final_twin_error_mm": 1e3 * g["final_twin_error_m"].median(),
             "median_lost_measurements": g["lost_measurements"].median(),
@@ -341,17 +370,19 @@ def plot_cells(df, out_dir: str) -> list[str]:
 
 def run_study(study: str, out_dir: str, seeds: int = 20, workers: Optional[int] = None,
               scheduler: Optional[str] = None, quick: bool = False, quiet: bool = False,
-              examples: Path = EXAMPLES, extra: Optional[dict] = None):
+              examples: Path = EXAMPLES, extra: Optional[dict] = None, cells: Optional[str] = None):
     """Runs (or resumes) a study; returns its table (one row per cell and controller).
-    `extra`: config keys set in every run (e.g. {"safety.keep_direction": False})."""
+    `extra`: config keys set in every run (e.g. {"safety.keep_direction": False}); `cells`:
+    patterns of the cells to run (select_cells)."""
     examples = Path(examples).resolve()
     if not (examples / "fig3_8_dense_plant_sparse_model.yaml").exists():
         raise ValueError(f"--examples: no fig3_8_dense_plant_sparse_model.yaml in '{examples}' (run from the repository root)")
     os.makedirs(out_dir, exist_ok=True)
-    ts = tasks(out_dir, seeds, quick, examples, study, extra)
+    ts = tasks(out_dir, seeds, quick, examples, study, extra, cells)
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
-        print(f"msmpy study {study}: {len(cells_of(study, examples))} cells, {len(ts)} runs on {where} -> {out_dir}")
+        n = len(select_cells(cells_of(study, examples), cells))
+        print(f"msmpy study {study}: {n} cells, {len(ts)} runs on {where} -> {out_dir}")
     rows = sw.execute(ts, workers, scheduler, quiet)
     import pandas as pd
 
