@@ -177,14 +177,14 @@ void add_sensors(SensorRegistry& r) {
   r.add(
       "markers",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type markers: the simulated camera needs the simulated world");
+        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type markers: the simulated camera needs the simulated world (run.real_cell builds none)");
         return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
       },
       "simulated marker tracker: true positions + noise, dropouts, latency");
   // The simulated cameras of sensor.type depth and rgbd (colour: rgbd's).
   const auto cameras = [](const char* type, bool colour) {
     return [type, colour](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type, ": the simulated camera needs the simulated world");
+      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type, ": the simulated camera needs the simulated world (run.real_cell builds none)");
       DepthCameraOptions o = c.depth;
       o.seed = c.sensor.seed;
       o.colour = colour;
@@ -217,7 +217,7 @@ void add_robots(RobotRegistry& r) {
   r.add(
       "kinematic",
       [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "robots.type kinematic: the simulated tools need the simulated world");
+        MSM_CHECK_ARG(ctx.world != nullptr, "robots.type kinematic: the simulated tools need the simulated world (run.real_cell builds none)");
         return std::make_shared<KinematicTools>(ctx.world);
       },
       "simulated kinematic tools holding the plant");
@@ -421,6 +421,16 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     return build_cell(resolved, std::move(plant));
   }
   MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
+  const bool real = c.run.real_cell;  // no simulated world: the sensor and the robots are real
+  if (real) {
+    MSM_CHECK_ARG(!plant, "run.real_cell: a simulated plant was given (the real object is the plant)");
+    MSM_CHECK_ARG(c.target.mode != "teach", "target.mode teach: teaching by showing moves the simulated plant; on a "
+                  "real cell (run.real_cell) give target.offsets, target.positions or target.file");
+    MSM_CHECK_ARG(!c.identify.enabled, "identify.enabled: the excitation runs on the simulated plant; on a real cell "
+                  "(run.real_cell) identify online (identify.online) or estimate offline (msm_estimate)");
+    MSM_CHECK_ARG(c.perturbations.empty(), "perturbations: they push the simulated plant; a real cell (run.real_cell) "
+                  "has none to push");
+  }
   Cell cell;
   cell.plant_mesh = make_mesh(c.object, c.plant.nodes, "plant");
   if (c.model.file.empty()) {
@@ -473,7 +483,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   const ControlClock& clock = cell.clock;
   ModelParams model_params = scaled(c.model);
   model_params.dt = clock.model_dt();
-  if (!plant) {
+  if (!plant && !real) {
     try {
       if (c.plant.physics == "fem") {
         FemParams fp;
@@ -494,7 +504,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("plant: ") + e.what());
     }
-  } else {
+  } else if (plant) {
     MSM_CHECK_ARG(plant->num_tools() == c.tools.cols() && plant->num_features() == c.features.cols(),
                   "the plant given has ", plant->num_tools(), " tools and ", plant->num_features(),
                   " features; the config has ", c.tools.cols(), " and ", c.features.cols());
@@ -505,9 +515,11 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("model: ") + e.what());
   }
-  cell.world = std::make_shared<SimWorld>(plant, clock, c.tools);
-  if (cell.plant_mesh.dim == 3)
-    cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table, cell.plant_features);
+  if (!real) {
+    cell.world = std::make_shared<SimWorld>(plant, clock, c.tools);
+    if (cell.plant_mesh.dim == 3)
+      cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table, cell.plant_features);
+  }
   StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
                    static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
   // Under gravity the twin starts, like the plant, from its settled state.
@@ -533,7 +545,9 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     st.identifier = std::make_shared<OnlineIdentifier>(model, cell.model_features, clock.model_steps(), o);
   }
 
-  const Eigen::Matrix3Xd rest = plant->features();
+  // The feature points at rest: the plant's, or on a real cell the model's (its rest shape is
+  // the object's as the cell was set up).
+  const Eigen::Matrix3Xd rest = real ? ctx.twin->positions(cell.model_features) : plant->features();
   if (c.target.mode == "offset") {
     MSM_CHECK_ARG(c.target.values.cols() == rest.cols(), "target.offsets: expected ", rest.cols(), " offsets, got ",
                   c.target.values.cols());

@@ -976,7 +976,14 @@ const std::vector<Section>& schema() {
           boolean("stability_check", [o](CellConfig& c) -> bool& { return o(c).stability_check; },
                   "compute the plant's A and the margin of (3.72) every period (simulation)"),
           number("progress_every", [o](CellConfig& c) -> double& { return o(c).progress_every; }, 0, INFINITY, false, "s",
-                 "print progress every this many simulated s (0: 1 s unless quiet)")}, {}});
+                 "print progress every this many simulated s (0: 1 s unless quiet)"),
+          boolean("realtime", [o](CellConfig& c) -> bool& { return o(c).realtime; },
+                  "pace the loop on the wall clock: each period starts at its time (a period ending after its slot "
+                  "is an overrun: counted, logged, safety.max_overruns in a row stop the run); on with real_cell"),
+          boolean("real_cell", [o](CellConfig& c) -> bool& { return o(c).real_cell; },
+                  "the sensor and the robots are real (hardware, a replayed session, another process): no simulated "
+                  "world or plant is built, the loop is paced on the wall clock, the target is relative to the "
+                  "model's rest shape; sensor and robot types that simulate are refused")}, {}});
     }
     return s;
   }();

@@ -186,12 +186,12 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   else if (run.progress_every == 0) run.progress_every = 1.0;
   const Controller& controller = *cell.stages.controller;
   if (!quiet) {
-    const auto* sim = dynamic_cast<const SimulatedPlant*>(&cell.world->plant());
+    const auto* sim = cell.world ? dynamic_cast<const SimulatedPlant*>(&cell.world->plant()) : nullptr;
     std::printf("msm_cell: %s: plant %s, model %d nodes, M = %d, Q = %d, controller %s, %.3g s\n",
                 config.scenario.c_str(),
                 sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " + std::to_string(1e3 * sim->model().dt()) +
                        " ms)").c_str()
-                    : "external",
+                    : cell.world ? "external" : "real (run.real_cell)",
                 cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(cell.target.cols()),
                 controller.name().c_str(), run.duration);
     if (cell.identification) {
@@ -204,7 +204,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
     }
     std::fflush(stdout);
   }
-  const Eigen::Matrix3Xd nodes = cell.world->plant().nodes();
+  const Eigen::Matrix3Xd nodes = cell.world ? cell.world->plant().nodes() : Eigen::Matrix3Xd(3, 0);
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
                  static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
   if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "msm/core/check.hpp"
@@ -111,7 +112,7 @@ void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
 
 RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
                     SimWorld* world, RunLogger* logger, const std::string& scenario, const std::atomic<bool>* stop,
-                    WallClock wall_clock, const std::map<std::string, double>& phases) {
+                    WallClock wall_clock, const std::map<std::string, double>& phases, WallSleep sleep) {
   MSM_CHECK_ARG(o.duration > 0, "run.duration must be > 0 s, got ", o.duration);
   MSM_CHECK_ARG(o.converge_fraction >= 0 && o.converge_fraction < 1, "run.converge_fraction must be in [0, 1), got ",
                 o.converge_fraction);
@@ -121,6 +122,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
                   "the simulated world has ", world->num_tools(), " tools and ", world->markers().cols(),
                   " markers; the loop ", st.robot->num_tools(), " and ", target.cols());
   if (!wall_clock) wall_clock = steady_seconds;
+  if (!sleep) sleep = [](double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); };
+  const bool paced = o.realtime || o.real_cell;
   const double T = clock.period();
   const Eigen::VectorXd s_star = st.feature->target(target);
   const double wall0 = wall_clock();
@@ -281,7 +284,9 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       in.tool_points = r.tools;
       r.arm_links = arm_links(in.arms);
       if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st.robot->tool_forces();
-      in.overrun = wall_clock() - t_start > T;
+      // Late: the computation took more than a period; paced, the period also ended after its
+      // slot (a slot that started late because the last one ran over is late too).
+      in.overrun = wall_clock() - (paced ? wall0 + static_cast<double>(h) * T : t_start) > T;
       const SafetyOutcome out = st.safety->filter(have_command ? &u : nullptr, in);
       r.command = out.command;
       r.saturated = out.saturated;
@@ -380,6 +385,10 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
         s.end_reason = "diverged: error " + std::to_string(r.error_measured) + " m > run.diverge_error";
         break;
       }
+    }
+    if (paced) {  // the next period starts at its time
+      const double left = wall0 + static_cast<double>(h + 1) * T - wall_clock();
+      if (left > 0) sleep(left);
     }
   }
   halt.now(halt.time);  // the run is over: nothing moves from here (converged, time limit, a stop)

@@ -40,6 +40,12 @@ struct RunOptions {
   int log_nodes_every = 0;           ///< plant node positions every N periods (0: never)
   bool stability_check = false;      ///< compute the plant's A and the margin of (3.72) (simulation)
   double progress_every = 0.0;       ///< print progress every this many simulated s (0: quiet)
+  /// Pace the loop on the wall clock: period h starts at h T after the loop's start (the
+  /// loop sleeps out what is left of each period); a period that ends after its slot is an
+  /// overrun. Off: as fast as the computation goes (simulation).
+  bool realtime = false;
+  /// The sensor and the robots are real: build_cell builds no simulated world (realtime on).
+  bool real_cell = false;
 };
 
 /// The stages of one loop. All are required but the identifier; the twin is shared with the
@@ -66,6 +72,9 @@ void check_stages(const Stages& stages, const Eigen::Matrix3Xd& target);
 using WallClock = std::function<double()>;
 /// The default WallClock: std::chrono::steady_clock in s (also the phases' wall times).
 double steady_seconds();
+/// Sleeps for a wall-clock duration in s (RunOptions::realtime); replaceable in tests with a
+/// fake that advances a fake WallClock.
+using WallSleep = std::function<void(double)>;
 
 /// What the robot adds to the log (its arms' link chains, its events' names).
 RobotLogLayout robot_log_layout(const Robot& robot);
@@ -78,10 +87,12 @@ RobotLogLayout robot_log_layout(const Robot& robot);
 /// zero twist, the logger keeps every finished period and the summary says why
 /// (end_reason "error: <message>"). On every way out (the end, a break, an exception) the
 /// robot is stopped (Robot::stop), every arm at once. `phases`: the wall times of what ran
-/// before the loop (Cell::phase_wall_s), reported beside the loop's own ("servo").
+/// before the loop (Cell::phase_wall_s), reported beside the loop's own ("servo"). With
+/// options.realtime each period waits for its slot on `wall_clock` (`sleep`: the default
+/// sleeps the thread).
 RunSummary run_loop(Stages& stages, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& options,
                     SimWorld* world = nullptr, RunLogger* logger = nullptr, const std::string& scenario = "",
                     const std::atomic<bool>* stop = nullptr, WallClock wall_clock = {},
-                    const std::map<std::string, double>& phases = {});
+                    const std::map<std::string, double>& phases = {}, WallSleep sleep = {});
 
 }  // namespace msm
