@@ -267,14 +267,15 @@ under the commanded tool velocities.)doc")
           const auto* kept = new py::function(std::move(factory));  // kept for the process, as above
           robot_registry().add(type, [kept](const CellConfig& c, const StageContext& ctx) {
             py::gil_scoped_acquire gil;
-            // What a robot of the simulated cell moves: its kinematic tools (as the arms do).
-            const std::shared_ptr<Robot> tools = robot_registry().make("kinematic", c, ctx);
+            // What a robot of the simulated cell moves: its kinematic tools (as the arms do);
+            // none on a real cell (run.real_cell).
+            const std::shared_ptr<Robot> tools = ctx.world ? robot_registry().make("kinematic", c, ctx) : nullptr;
             py::object r = (*kept)(c, tools);
             return cast_result<std::shared_ptr<Robot>>(r, "register_robot", "factory", "a Robot");
           }, "registered from Python");
         }, py::arg("type"), py::arg("factory"),
         "Registers robots.type `type`: factory(config, tools) -> Robot (a Python subclass), `tools` the simulated "
-        "cell's kinematic tools it may drive (what moves the object in simulation).");
+        "cell's kinematic tools it may drive (what moves the object in simulation; None on a real cell).");
   m.def(
       "run_loop",
       [](Stages& stages, const DoubleArray& target, const ControlClock& clock, const RunOptions& options,

@@ -1974,7 +1974,7 @@ def register_controller(type: str, factory: collections.abc.Callable) -> None:
     """
 def register_robot(type: str, factory: collections.abc.Callable) -> None:
     """
-    Registers robots.type `type`: factory(config, tools) -> Robot (a Python subclass), `tools` the simulated cell's kinematic tools it may drive (what moves the object in simulation).
+    Registers robots.type `type`: factory(config, tools) -> Robot (a Python subclass), `tools` the simulated cell's kinematic tools it may drive (what moves the object in simulation; None on a real cell).
     """
 def registered_types(stage: str) -> list[str]:
     """

@@ -79,6 +79,15 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _view(args: argparse.Namespace) -> int:
+    from .view import view
+
+    save = view(args.run_dir, args.save, args.spawn)
+    if save:
+        print(f"rerun recording written to {save} (open it: rerun {save})")
+    return 0
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from .sweep import run_sweep
 
@@ -189,6 +198,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--format", choices=["mp4", "gif"], help="default: mp4 where ffmpeg is installed, else gif")
     p.add_argument("--fps", type=float, help="frames per second (default: the run's own pace, at most 30)")
     p.set_defaults(func=_replay)
+    p = sub.add_parser("view", help="show a run in the rerun viewer, or write it as a rerun recording (.rrd)",
+                       description="The measured and true feature points, the targets, the tools, the arms, the "
+                                   "object's surface nodes (run.log_nodes_every) and the error curves of "
+                                   "RUN_DIR/log.h5 on rerun's timeline 'time'.")
+    p.add_argument("run_dir", help="a run folder (its log.h5)")
+    p.add_argument("--save", help="write the recording to this .rrd file")
+    p.add_argument("--spawn", action="store_true", help="open a rerun viewer and stream the run to it")
+    p.set_defaults(func=_view)
     p = sub.add_parser("sweep", help="run a parameter sweep (grid or random) over cell configs",
                        description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
                                    "process pool or a Dask cluster; resumable; writes results.csv, results.parquet "

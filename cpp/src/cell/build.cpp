@@ -173,6 +173,15 @@ void add_features(FeatureRegistry& r) {
         "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
 }
 
+/// sensor.type external's placeholder until the caller's sensor replaces it.
+class ExternalSensor : public Sensor {
+ public:
+  std::string name() const override { return "external"; }
+  Measurement acquire(double) override {
+    throw std::invalid_argument("sensor.type external: no sensor was given to the run (msmpy.run(..., sensor=...))");
+  }
+};
+
 void add_sensors(SensorRegistry& r) {
   r.add(
       "markers",
@@ -195,6 +204,11 @@ void add_sensors(SensorRegistry& r) {
       return std::make_shared<DepthCamera>(ctx.world, o);
     };
   };
+  r.add(
+      "external",
+      [](const CellConfig&, const StageContext&) -> std::shared_ptr<Sensor> { return std::make_shared<ExternalSensor>(); },
+      "the caller's sensor (msmpy.run(config, out, sensor=...), run_experiment's sensor): a real camera's driver, "
+      "e.g. msmpy.realsense.RealSenseSensor; a run without one refuses to start");
   r.add("depth", cameras("depth", false),
         "simulated depth cameras: the plant's surface, table and tools in depth images (noise c z^2, dropouts); no "
         "markers (perception.type cloud)");

@@ -151,6 +151,8 @@ int exit_code(const RunSummary& s) {
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
   const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
+  MSM_CHECK_ARG(sensor || config.sensor_type != "external", "sensor.type external: no sensor was given to the run "
+                "(msmpy.run(config, out, sensor=...))");
   // The run folder first (in the first second, not after the settling, teaching and
   // identification the build runs): a folder that cannot be used refuses before any work.
   std::error_code ec;
