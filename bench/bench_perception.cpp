@@ -52,6 +52,27 @@ const Scene& scene() {
   return s;
 }
 
+/// The sparse twin (1542 nodes, one tool on the top face) at rest, and a frame of the scene.
+struct Twin {
+  Mesh mesh = make_block(kSize, 1542);
+  std::unique_ptr<ModelTwin> twin;
+  Twin() {
+    ModelParams p;
+    const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
+    p.dt = clock.model_dt();
+    auto model = std::make_shared<const Model>(mesh, p, std::vector<int>{nearest_node(mesh, {0.0625, 0.11, 0.0625})},
+                                               std::vector<int>{});
+    twin = std::make_unique<ModelTwin>(model, clock);
+  }
+};
+Measurement frame_of(DepthFrame f) {
+  Measurement m;
+  m.stamp = 0;
+  m.valid = true;
+  m.frames.push_back(std::move(f));
+  return m;
+}
+
 void BM_RenderDepth(benchmark::State& state) {
   const Scene& s = scene();
   for (auto _ : state) benchmark::DoNotOptimize(s.render());
@@ -71,17 +92,10 @@ BENCHMARK(BM_RenderColour)->Unit(benchmark::kMillisecond);
 
 void BM_CloudTrackingFrame(benchmark::State& state) {
   const Scene& s = scene();
-  Measurement m;
-  m.stamp = 0;
-  m.valid = true;
-  m.frames.push_back({s.camera, s.render()});
-  const Mesh mesh = make_block(kSize, 1542);
-  ModelParams p;
-  const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
-  p.dt = clock.model_dt();
-  auto model = std::make_shared<const Model>(mesh, p, std::vector<int>{nearest_node(mesh, {0.0625, 0.11, 0.0625})},
-                                             std::vector<int>{});
-  ModelTwin twin(model, clock);
+  const Measurement m = frame_of({s.camera, s.render()});
+  Twin t;
+  ModelTwin& twin = *t.twin;
+  const Mesh& mesh = t.mesh;
   CloudTrackingOptions o;
   o.gain = 4;
   o.icp = state.range(0) != 0;
@@ -108,22 +122,13 @@ BENCHMARK(BM_CloudTrackingFrame)->ArgName("icp")->Arg(0)->Arg(1)->Unit(benchmark
 /// depth; the twin at rest predicts them (the object's top pushed down by up to 4 mm).
 void BM_ImageMarkersFrame(benchmark::State& state) {
   const Scene& s = scene();
-  Measurement m;
-  m.stamp = 0;
-  m.valid = true;
-  m.frames.push_back(s.rgbd());
-  const Mesh mesh = make_block(kSize, 1542);
-  ModelParams p;
-  const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
-  p.dt = clock.model_dt();
-  auto model = std::make_shared<const Model>(mesh, p, std::vector<int>{nearest_node(mesh, {0.0625, 0.11, 0.0625})},
-                                             std::vector<int>{});
-  ModelTwin twin(model, clock);
+  const Measurement m = frame_of(s.rgbd());
+  Twin t;
   std::vector<int> nodes;
-  for (const Eigen::Vector3d& q : s.marker_points) nodes.push_back(nearest_node(mesh, q));
+  for (const Eigen::Vector3d& q : s.marker_points) nodes.push_back(nearest_node(t.mesh, q));
   ImageMarkers markers(nodes, ImageMarkerOptions{});
   for (auto _ : state)
-    if (markers.update(m, twin) != PerceptionStatus::kOk) state.SkipWithError("a marker was not found");
+    if (markers.update(m, *t.twin) != PerceptionStatus::kOk) state.SkipWithError("a marker was not found");
 }
 BENCHMARK(BM_ImageMarkersFrame)->Unit(benchmark::kMillisecond);
 #endif

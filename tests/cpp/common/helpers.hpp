@@ -84,6 +84,16 @@ inline CellConfig two_tool_cell_config() {
   return c;
 }
 
+/// Two RGB-D cameras looking obliquely at the small block (front and side, 0.6 m away): the
+/// perception tests' rig.
+inline std::vector<CameraConfig> two_oblique_cameras() {
+  CameraConfig a, b;
+  a.position = {0.0625, -0.3, 0.5};
+  b.position = {0.45, 0.0625, 0.45};
+  a.look_at = b.look_at = Eigen::Vector3d(0.0625, 0.0625, 0.03);
+  return {a, b};
+}
+
 /// Builds the cell of `c` and runs its loop.
 inline RunSummary run_cell(const CellConfig& c, RunLogger* log = nullptr) {
   Cell cell = build_cell(c);

@@ -299,11 +299,7 @@ CellConfig cloud_cell() {
   c.sensor_type = "depth";
   c.perception = "cloud";
   c.correction.gain = 4;
-  CameraConfig a, b;
-  a.position = {0.0625, -0.3, 0.5};
-  b.position = {0.45, 0.0625, 0.45};
-  a.look_at = b.look_at = kCentre;
-  c.cameras = {a, b};
+  c.cameras = test::two_oblique_cameras();
   c.run.duration = 0.3;
   return c;
 }

@@ -205,11 +205,7 @@ CellConfig rgbd_cell() {
   CellConfig c = test::small_cell_config();
   c.sensor_type = "rgbd";
   c.perception = "image_markers";
-  CameraConfig a, b;
-  a.position = {0.0625, -0.3, 0.5};
-  b.position = {0.45, 0.0625, 0.45};
-  a.look_at = b.look_at = kCentre;
-  c.cameras = {a, b};
+  c.cameras = test::two_oblique_cameras();
   c.run.duration = 0.6;
   return c;
 }
