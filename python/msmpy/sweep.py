@@ -28,6 +28,7 @@ import hashlib
 import itertools
 import json
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -313,7 +314,11 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
             rows.append(run_task(task))
             _progress(len(rows), len(tasks), quiet, t0)
     else:
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_exit_with_parent)
+        # Spawned workers, not forks of this process: a fork of a process that has run OpenMP
+        # code (libgomp's pool: ViSP's, the FEM's) or librealsense's threads can hang in the
+        # child. Spawned, they are still this process's children (the parent-death signal).
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_exit_with_parent,
+                                   mp_context=multiprocessing.get_context("spawn"))
         try:
             for fut in as_completed([pool.submit(run_task, t) for t in tasks]):
                 rows.append(fut.result())

@@ -231,6 +231,25 @@ def sweep_processes(marker):
     return [line for line in out.splitlines() if marker in line and "ps -eo" not in line]
 
 
+def children(pid: int) -> list[int]:
+    """The processes whose parent is `pid`."""
+    out = subprocess.run(["ps", "-eo", "pid,ppid"], capture_output=True, text=True).stdout.split("\n")[1:]
+    return [int(a) for a, b in (line.split() for line in out if line.strip()) if int(b) == pid]
+
+
+def alive(pids: list[int]) -> list[int]:
+    """Those of `pids` still running (zombies count as gone)."""
+    out = []
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                if f.read().split(") ")[-1].split()[0] != "Z":
+                    out.append(pid)
+        except FileNotFoundError:
+            pass
+    return out
+
+
 @pytest.mark.parametrize("how", ["sigint", "kill"])
 def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
     base = msmpy.load_config(str(ROOT / "examples" / "fig3_8_dense_plant_sparse_model.yaml"))
@@ -248,6 +267,8 @@ def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
     while not list(out.glob("runs/*/log.h5")) and time.time() - t0 < 60:
         time.sleep(0.2)
     time.sleep(1.0)
+    workers = children(p.pid)
+    assert len(workers) >= 2, workers  # the pool's workers (and the resource tracker)
     if how == "sigint":
         os.killpg(os.getpgid(p.pid), signal.SIGINT) if False else p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=60)
@@ -256,9 +277,10 @@ def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
         p.kill()
         p.communicate(timeout=30)
     t0 = time.time()
-    while sweep_processes(str(out)) and time.time() - t0 < 30:
+    while (sweep_processes(str(out)) or alive(workers)) and time.time() - t0 < 30:
         time.sleep(0.5)
     assert sweep_processes(str(out)) == []
+    assert alive(workers) == []
 
 
 def test_a_config_that_cannot_be_written_is_an_error_not_an_empty_file(tmp_path):

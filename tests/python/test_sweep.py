@@ -149,7 +149,7 @@ def test_arms_study_quick_runs_every_cell_with_the_arms_and_the_kinematic_tools(
     assert "| cell | controller.type | robots.type |" in (tmp_path / "arms.md").read_text()
 
 
-def test_perception_study_quick_runs_every_cell_on_markers_and_on_clouds(tmp_path):
+def test_perception_study_quick_runs_every_cell_on_markers_clouds_and_images(tmp_path):
     from msmpy import study
 
     examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
@@ -160,6 +160,10 @@ def test_perception_study_quick_runs_every_cell_on_markers_and_on_clouds(tmp_pat
     # On markers the controller reads the markers (noise-level off the truth); on clouds it reads
     # the twin, which differs from the truth once the object moves.
     assert (t.loc[[c for c in t.index if c.endswith("_markers")], "median_read_to_truth_mm"] < 1.5).all()
+    # On the RGB-D images the controller reads the markers found there: as close to the truth.
+    rgbd = [c for c in t.index if c.endswith("_rgbd")]
+    assert len(rgbd) == 5 and (t.loc[rgbd, "median_read_to_truth_mm"] < 1.5).all()
+    assert (t.loc[rgbd, "median_lost_measurements"] == 0).all()
     assert (t.loc[[c for c in t.index if c.endswith("_cloud")], "median_read_to_truth_mm"] > 0.01).all()
     runs = pd.read_csv(tmp_path / "results.csv")
     cloud = runs[runs["cell"].str.endswith("_cloud")]

@@ -186,14 +186,16 @@ void add_sensors(SensorRegistry& r) {
   r.add(
       "markers",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type markers: the simulated camera needs the simulated world (run.real_cell builds none)");
+        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type markers: the simulated camera needs the simulated world "
+                      "(run.real_cell builds none)");
         return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
       },
       "simulated marker tracker: true positions + noise, dropouts, latency");
   // The simulated cameras of sensor.type depth and rgbd (colour: rgbd's).
   const auto cameras = [](const char* type, bool colour) {
     return [type, colour](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type, ": the simulated camera needs the simulated world (run.real_cell builds none)");
+      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type, ": the simulated camera needs the simulated world "
+                    "(run.real_cell builds none)");
       DepthCameraOptions o = c.depth;
       o.seed = c.sensor.seed;
       o.colour = colour;
@@ -231,7 +233,8 @@ void add_robots(RobotRegistry& r) {
   r.add(
       "kinematic",
       [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "robots.type kinematic: the simulated tools need the simulated world (run.real_cell builds none)");
+        MSM_CHECK_ARG(ctx.world != nullptr, "robots.type kinematic: the simulated tools need the simulated world "
+                      "(run.real_cell builds none)");
         return std::make_shared<KinematicTools>(ctx.world);
       },
       "simulated kinematic tools holding the plant");
