@@ -86,9 +86,14 @@ RGBD = {"sensor.type": "rgbd", "sensor.cameras": CLOUD["sensor.cameras"], "perce
 #: (CellConfig.defaults(): the law the robustness zoo chose, docs/comparison.md).
 DEFAULT_LAW = {k: _core.CellConfig.defaults()[k] for k in
                ("perception.projection", "controller.feedforward", "controller.quasi_static", "controller.pinv_damping")}
-#: How each case is seen and servoed: markers and clouds with the examples' thesis law; markers
-#: and the cameras' images with the default law.
-PERCEPTION_HOWS = {"markers": {}, "cloud": CLOUD, "markers_default": DEFAULT_LAW, "rgbd": {**DEFAULT_LAW, **RGBD}}
+#: ... and as the thesis's real cell had both (4.2): the markers from the images, the twin
+#: tracked on the clouds of the same frames (perception.type image_markers+cloud).
+RGBD_CLOUDS = {**RGBD, "perception.type": "image_markers+cloud", "perception.projection": 0,
+               "perception.gain": CLOUD["perception.gain"], "perception.integral": CLOUD["perception.integral"]}
+#: How each case is seen and servoed: markers and clouds with the examples' thesis law; markers,
+#: the cameras' images, and the images with the twin on the clouds, with the default law.
+PERCEPTION_HOWS = {"markers": {}, "cloud": CLOUD, "markers_default": DEFAULT_LAW, "rgbd": {**DEFAULT_LAW, **RGBD},
+                   "rgbd_clouds": {**DEFAULT_LAW, **RGBD_CLOUDS}}
 #: Table 4.1's cells and Fig. 4.15 (S-N with a model 6x too stiff), each seen every way.
 _PERCEPTION_CASES = {**{f"table4_1_{c}": (f"table4_1_{c}.yaml", {}) for c in ("S-N", "S-F", "L-N", "L-F")},
                      "fig4_15_stiff_x6": ("table4_1_S-N.yaml", {"model.stiffness_factor": 6})}

@@ -161,8 +161,8 @@ def test_perception_study_quick_runs_every_cell_on_markers_clouds_and_images(tmp
     # the twin, which differs from the truth once the object moves.
     assert (t.loc[[c for c in t.index if c.endswith("_markers")], "median_read_to_truth_mm"] < 1.5).all()
     # On the RGB-D images the controller reads the markers found there: as close to the truth.
-    rgbd = [c for c in t.index if c.endswith("_rgbd")]
-    assert len(rgbd) == 5 and (t.loc[rgbd, "median_read_to_truth_mm"] < 1.5).all()
+    rgbd = [c for c in t.index if c.endswith("_rgbd") or c.endswith("_rgbd_clouds")]
+    assert len(rgbd) == 10 and (t.loc[rgbd, "median_read_to_truth_mm"] < 1.5).all()
     assert (t.loc[rgbd, "median_lost_measurements"] == 0).all()
     assert (t.loc[[c for c in t.index if c.endswith("_cloud")], "median_read_to_truth_mm"] > 0.01).all()
     runs = pd.read_csv(tmp_path / "results.csv")

@@ -276,6 +276,18 @@ std::shared_ptr<Feature> make_feature(const CellConfig& c, const StageContext& c
   return std::make_shared<StackedFeature>(std::move(made));
 }
 
+/// The cell's perception: one registered type, or A+B (SplitPerception): A, built with its
+/// own twin correction off, gives the features; B corrects the twin.
+std::shared_ptr<Perception> make_perception(const CellConfig& c, const StageContext& ctx) {
+  const std::vector<std::string> parts = feature_parts(c.perception);
+  if (parts.size() == 1) return perception_registry().make(c.perception, c, ctx);
+  MSM_CHECK_ARG(parts.size() == 2, "perception.type '", c.perception, "': one type, or two joined by '+'");
+  CellConfig seen = c;
+  seen.correction.gain = seen.correction.projection = 0;  // the twin is the second part's
+  return std::make_shared<SplitPerception>(perception_registry().make(parts[0], seen, ctx),
+                                           perception_registry().make(parts[1], c, ctx));
+}
+
 }  // namespace
 
 PinholeCamera CameraConfig::camera() const {
@@ -553,7 +565,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     st.sensor = sensor_registry().make("record", c, ctx);
   }
   if (c.sensor_type != "markers") st.sensor = with_frame_loss(st.sensor, c);  // markers: in MarkerNoise
-  st.perception = perception_registry().make(c.perception, c, ctx);
+  st.perception = make_perception(c, ctx);
   st.robot = robot_registry().make(c.robot, c, ctx);
   st.safety = std::make_shared<SafetyFilter>(c.safety, clock, ctx.num_tools);
   if (c.identify.online) {

@@ -147,6 +147,27 @@ Key registered(std::string name, Ref<std::string> ref, R& (*registry)(), std::st
   return k;
 }
 
+/// perception.type: a registered perception, or two joined by '+' (SplitPerception: the
+/// features read the first, the twin is corrected by the second).
+Key perception_type() {
+  Key k{"type", "string", "", "a registered type, or two joined by '+'",
+        "the perception (registry); A+B: the features read A's percept, the twin is corrected by B alone (e.g. "
+        "image_markers+cloud: markers from the images, the twin tracked on the clouds)", {}, {}, {}};
+  k.read = [](const Reader& r, CellConfig& c) {
+    const std::string v = r.text("type", c.perception);
+    const std::vector<std::string> parts = feature_parts(v);
+    for (const std::string& p : parts)
+      if (!perception_registry().has(p))
+        r.fail("type", "one of " + perception_registry().list() + " (registered types), or two joined by '+'",
+               r.get("type"));
+    if (parts.size() > 2 || (parts.size() == 2 && parts[0] == parts[1]))
+      r.fail("type", "one type, or two different ones joined by '+'", r.get("type"));
+    c.perception = v;
+  };
+  k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.perception; };
+  return k;
+}
+
 /// features.type: a registered feature, or several joined by '+' (a mixed vector).
 Key feature_type(std::string doc) {
   Key k{"type", "string", "", "a registered type, or several joined by '+'", std::move(doc), {}, {}, {}};
@@ -724,8 +745,7 @@ const std::vector<Section>& schema() {
       s.push_back(t);
     }
     s.push_back({"perception", "from measurements to what the features read, and twin corrections", {
-        registered("type", [](CellConfig& c) -> std::string& { return c.perception; }, &perception_registry,
-                   "the perception (registry)"),
+        perception_type(),
         number("gain", [](CellConfig& c) -> double& { return c.correction.gain; }, 0, INFINITY, false, "N/m",
                "markers, cloud: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured "
                "markers, or its surface nodes to the cloud (0: the twin runs open loop)"),

@@ -27,6 +27,23 @@ const char* status_name(PerceptionStatus s) {
   }
 }
 
+SplitPerception::SplitPerception(std::shared_ptr<Perception> seen, std::shared_ptr<Perception> corrector)
+    : seen_(detail::not_null(std::move(seen), "SplitPerception: no perception for the features")),
+      corrector_(detail::not_null(std::move(corrector), "SplitPerception: no perception for the twin")) {}
+
+PerceptionStatus SplitPerception::update(const Measurement& m, ModelTwin& twin) {
+  corrector_status_ = corrector_->update(m, twin);  // the twin first: the features' twin_error after it
+  const PerceptionStatus s = seen_->update(m, twin);
+  percept_ = seen_->percept();
+  const Percept& c = corrector_->percept();
+  percept_.cloud_points = c.cloud_points;
+  percept_.correspondences = c.correspondences;
+  percept_.icp_rms = c.icp_rms;
+  percept_.cloud_distance_mean = c.cloud_distance_mean;
+  percept_.cloud_distance_max = c.cloud_distance_max;
+  return s;
+}
+
 MarkerPerception::MarkerPerception(int num_points, std::vector<int> nodes, MarkerCorrection correction)
     : Q_(num_points), nodes_(std::move(nodes)), correction_(correction) {
   MSM_CHECK_ARG(Q_ >= 1, "perception: needs at least one marker, got ", Q_);

@@ -256,6 +256,33 @@ TEST(ImageMarkers, ARecordedRgbdSessionReplaysIntoTheSameRun) {
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST(ImageMarkers, MarkersFromTheImagesAndTheTwinFromTheClouds) {
+  // perception.type image_markers+cloud (SplitPerception): the controller reads the markers
+  // found in the colour images, the twin is tracked on the clouds of the same frames.
+  register_visp_stages();
+  register_pcl_stages();
+  CellConfig c = rgbd_cell();
+  c.perception = "image_markers+cloud";
+  c.correction.gain = 4;
+  c.correction.projection = 0;
+  test::MemoryLog log;
+  const RunSummary s = test::run_cell(c, &log);
+  ASSERT_EQ(log.records.size(), 20u) << s.end_reason;
+  for (const PeriodRecord& r : log.records) {
+    ASSERT_TRUE(r.measured) << "period " << r.period;
+    EXPECT_LT((r.measurement - r.truth).colwise().norm().maxCoeff(), 1e-3) << "period " << r.period;
+    EXPECT_GT(r.cloud_points, 100) << "period " << r.period;  // tracked on the clouds
+    EXPECT_LT(r.cloud_distance_mean, 0.003) << "period " << r.period;
+  }
+  EXPECT_LT(log.records.back().error, log.records.front().error);
+  const Cell cell = build_cell(c);
+  EXPECT_EQ(cell.stages.perception->name(), "image_markers+cloud");
+  expect_throw_with<std::invalid_argument>([] { parse_config("perception: {type: cloud+cloud}\n"); },
+                                           {"perception.type", "two different"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("perception: {type: image_markers+kalman}\n"); },
+                                           {"perception.type", "registered types"});
+}
 #endif
 
 }  // namespace

@@ -3,6 +3,7 @@
 /// corrections of the model twin (constraint forces f_c of (4.6)-(4.7)).
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,32 @@ class Perception {
   /// update is percept().
   virtual PerceptionStatus update(const Measurement& measurement, ModelTwin& twin) = 0;
   virtual const Percept& percept() const = 0;
+};
+
+/// Two perceptions of one measurement, as the thesis's real cell had them (4.2): the features
+/// read `seen`'s percept (e.g. markers found in the images) and the twin is corrected by
+/// `corrector` alone (e.g. tracked on the clouds); `seen` must not correct the twin itself
+/// (the cell builds it with its correction off). The status is `seen`'s: a frame the
+/// corrector refuses keeps its last correction and is counted by the log's cloud fields;
+/// the percept carries the corrector's tracking figures (cloud points, ICP, distances).
+class SplitPerception : public Perception {
+ public:
+  SplitPerception(std::shared_ptr<Perception> seen, std::shared_ptr<Perception> corrector);
+  std::string name() const override { return seen_->name() + "+" + corrector_->name(); }
+  void reset() override {
+    seen_->reset();
+    corrector_->reset();
+    percept_ = Percept{};
+  }
+  PerceptionStatus update(const Measurement& measurement, ModelTwin& twin) override;
+  const Percept& percept() const override { return percept_; }
+  /// The corrector's status in the last update.
+  PerceptionStatus corrector_status() const { return corrector_status_; }
+
+ private:
+  std::shared_ptr<Perception> seen_, corrector_;
+  Percept percept_;
+  PerceptionStatus corrector_status_ = PerceptionStatus::kNoData;
 };
 
 /// Options of the marker perception's twin correction, (4.7): f_c = K (p_hat - x) at each
