@@ -230,6 +230,58 @@ TEST(ImageMarkers, TheCellRunsOnTheRgbdCamerasAlone) {
   EXPECT_EQ(parse_config("perception: {type: image_markers}\n").correction.projection, 1.0);
 }
 
+/// The simulated RGB-D cameras with a hand over marker 0 (its pixels painted black in every
+/// image) from acquisition `from` to `to` - 1.
+class HandOverMarker : public Sensor {
+ public:
+  HandOverMarker(std::shared_ptr<Sensor> cameras, std::shared_ptr<const SimWorld> world, int from, int to)
+      : cameras_(std::move(cameras)), world_(std::move(world)), from_(from), to_(to) {}
+  Measurement acquire(double t) override {
+    Measurement m = cameras_->acquire(t);
+    if (k_ >= from_ && k_ < to_)
+      for (DepthFrame& f : m.frames) {
+        const Eigen::Vector2d uv = f.camera.project(f.camera.pose.inverse() * world_->markers().col(0));
+        for (int v = std::max(0, int(uv.y()) - 15); v <= std::min(f.camera.height - 1, int(uv.y()) + 15); ++v)
+          for (int u = std::max(0, int(uv.x()) - 15); u <= std::min(f.camera.width - 1, int(uv.x()) + 15); ++u)
+            std::fill_n(f.colour.pixel(u, v), 3, std::uint8_t{20});
+      }
+    ++k_;
+    return m;
+  }
+
+ private:
+  std::shared_ptr<Sensor> cameras_;
+  std::shared_ptr<const SimWorld> world_;
+  int from_, to_, k_ = 0;
+};
+
+TEST(ImageMarkers, AMarkerCoveredMidRunHoldsTheToolsThenTheRunGoesOn) {
+  // A hand covers marker 0 for periods 5-8: those periods are 'marker lost', the tools held
+  // (zero command), the log NaN at marker 0 only; from period 9 the marker is found again and
+  // the servoing goes on.
+  register_visp_stages();
+  CellConfig c = rgbd_cell();
+  c.run.duration = 1.2;
+  c.safety.watchdog_periods = 10;  // the hold, not the watchdog's halt, is what is tested
+  Cell cell = build_cell(c);
+  cell.stages.sensor = std::make_shared<HandOverMarker>(cell.stages.sensor, cell.world, 5, 9);
+  test::MemoryLog log;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log, c.scenario);
+  ASSERT_EQ(log.records.size(), 40u) << s.end_reason;
+  for (const PeriodRecord& r : log.records) {
+    const bool covered = r.period >= 5 && r.period < 9;
+    EXPECT_EQ(r.measured, !covered) << "period " << r.period;
+    if (!covered) continue;
+    EXPECT_EQ(r.perception_status, static_cast<unsigned char>(PerceptionStatus::kMarkerLost));
+    EXPECT_EQ(r.command.norm(), 0.0) << "period " << r.period;  // held
+    EXPECT_TRUE(r.measurement.col(0).array().isNaN().all());   // the log says which marker
+    EXPECT_TRUE(r.measurement.rightCols(2).allFinite());
+  }
+  EXPECT_EQ(s.perception_statuses.at("marker lost"), 4);
+  EXPECT_GT(log.records[9].command.norm(), 0.0);  // found again: the tools move again
+  EXPECT_LT(log.records.back().error, log.records[9].error);
+}
+
 #ifdef MSM_HAVE_PCL
 TEST(ImageMarkers, ARecordedRgbdSessionReplaysIntoTheSameRun) {
   // sensor.record writes colour with depth (XYZRGB PCD files); sensor.type depth_replay gives
