@@ -164,6 +164,10 @@ def test_perception_study_quick_runs_every_cell_on_markers_clouds_and_images(tmp
     rgbd = [c for c in t.index if c.endswith("_rgbd") or c.endswith("_rgbd_clouds")]
     assert len(rgbd) == 10 and (t.loc[rgbd, "median_read_to_truth_mm"] < 1.5).all()
     assert (t.loc[rgbd, "median_lost_measurements"] == 0).all()
+    # A slice of docs/perception.md's headline: the near cell and Fig. 4.15 land within 2 mm in
+    # truth on the images (with the twin set on the markers, and tracked on the clouds).
+    near = [f"{case}_{how}" for case in ("table4_1_S-N", "fig4_15_stiff_x6") for how in ("rgbd", "rgbd_clouds")]
+    assert (t.loc[near, "within_2mm_rate"] == 1).all() and (t.loc[near, "success_rate"] == 1).all()
     assert (t.loc[[c for c in t.index if c.endswith("_cloud")], "median_read_to_truth_mm"] > 0.01).all()
     runs = pd.read_csv(tmp_path / "results.csv")
     cloud = runs[runs["cell"].str.endswith("_cloud")]
