@@ -59,6 +59,10 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
         if "perception_status" in g:  # the statuses' names, by value
             names = g["perception_status"].attrs.get("names", b"")
             out["perception_status_names"] = (names.decode() if isinstance(names, bytes) else str(names)).split(",")
+        if "point_state" in g:  # each marker's state's names, by value (255: not reported)
+            names = g["point_state"].attrs.get("names", b"")
+            names = (names.decode() if isinstance(names, bytes) else str(names)).split(" (")[0]
+            out["point_state_names"] = names.split(",")
         raw = bytes(g["summary"][()])
         out["summary"] = json.loads(raw.decode()) if raw else None
     n = len(out["time"])  # every series is cut to the periods completed in all of them

@@ -96,6 +96,7 @@ def test_a_replayed_session_and_a_robot_process_run_at_real_time(tmp_path):
     log = msmpy.read_log(tmp_path / "real")
     assert np.isnan(log["truth"]).all()  # no simulated world: no truth
     assert np.isfinite(log["measurement"]).all()  # the markers found in the replayed images
+    assert log["point_state_names"][0] == "seen" and (log["point_state"] == 0).all()  # each marker seen
     # the same markers as the simulated run found in the same frames
     np.testing.assert_allclose(log["measurement"][0], msmpy.read_log(tmp_path / "sim")["measurement"][0], atol=1e-9)
 

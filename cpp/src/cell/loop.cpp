@@ -190,6 +190,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       const Percept& p = st.perception->percept();
       r.measured = status == PerceptionStatus::kOk;
       r.perception_status = static_cast<unsigned char>(status);
+      r.point_states = p.point_states;
       if (!r.measured) ++s.perception_statuses[status_name(status)];
       r.cloud_points = p.cloud_points;
       r.correspondences = p.correspondences;

@@ -168,6 +168,13 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
       names += (k ? "," : "") + std::string(status_name(static_cast<PerceptionStatus>(k)));
     d.attribute("perception_status", "names", names);
   }
+  d.create("point_state", {Q}, u8);
+  {
+    std::string names;
+    for (int k = 0; k < kNumMarkerStates; ++k)
+      names += (k ? "," : "") + std::string(marker_state_name(static_cast<MarkerState>(k)));
+    d.attribute("point_state", "names", names + " (255: not reported)");
+  }
   d.create("cloud_points", {}, i32);
   d.create("correspondences", {}, i32);
   d.create("icp_rms", {}, f64);
@@ -221,6 +228,13 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
   const Eigen::Matrix3Xd command = or_nan(r.command, d.M, "command"), measurement = or_nan(r.measurement, d.Q, "measurement"),
                          truth = or_nan(r.truth, d.Q, "truth"), target = or_nan(r.target, d.Q, "target"),
                          reaction = or_nan(r.reaction, d.M, "reaction"), tools = or_nan(r.tools, d.M, "tools");
+  std::vector<unsigned char> point_states(static_cast<size_t>(d.Q), 255);
+  if (!r.point_states.empty()) {
+    if (r.point_states.size() != static_cast<size_t>(d.Q))
+      throw std::invalid_argument("log: point_states has " + std::to_string(r.point_states.size()) + " values for " +
+                                  std::to_string(d.Q) + " feature points");
+    point_states = r.point_states;
+  }
   const int chain = d.robot.arms * d.robot.chain_points;
   const Eigen::Matrix3Xd arm_links = chain > 0 ? or_nan(r.arm_links, chain, "arm_links") : Eigen::Matrix3Xd();
   try {
@@ -250,6 +264,7 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     if (chain > 0) d.append("arm_links", at, arm_links.data());
     if (!d.robot.events.empty()) d.append("robot_events", at, &r.robot_events);
     d.append("perception_status", at, &r.perception_status);
+    d.append("point_state", at, point_states.data());
     d.append("cloud_points", at, &r.cloud_points);
     d.append("correspondences", at, &r.correspondences);
     d.append("icp_rms", at, &r.icp_rms);

@@ -27,6 +27,20 @@ const char* status_name(PerceptionStatus s) {
   }
 }
 
+static_assert(static_cast<int>(MarkerState::kAmbiguous) + 1 == kNumMarkerStates,
+              "kNumMarkerStates must count every MarkerState (the log names them in order)");
+
+const char* marker_state_name(MarkerState s) {
+  switch (s) {
+    case MarkerState::kSeen: return "seen";
+    case MarkerState::kOutOfView: return "out of view";
+    case MarkerState::kHidden: return "hidden";
+    case MarkerState::kNotFound: return "not found";
+    case MarkerState::kNoDepth: return "no depth";
+    default: return "ambiguous";
+  }
+}
+
 SplitPerception::SplitPerception(std::shared_ptr<Perception> seen, std::shared_ptr<Perception> corrector)
     : seen_(detail::not_null(std::move(seen), "SplitPerception: no perception for the features")),
       corrector_(detail::not_null(std::move(corrector), "SplitPerception: no perception for the twin")) {}

@@ -13,17 +13,6 @@
 
 namespace msm {
 
-const char* marker_state_name(MarkerState s) {
-  switch (s) {
-    case MarkerState::kSeen: return "seen";
-    case MarkerState::kOutOfView: return "out of view";
-    case MarkerState::kHidden: return "hidden";
-    case MarkerState::kNotFound: return "not found";
-    case MarkerState::kNoDepth: return "no depth";
-    default: return "ambiguous";
-  }
-}
-
 void check_image_marker_options(const ImageMarkerOptions& o) {
   MSM_CHECK_ARG(o.colour.allFinite() && (o.colour.array() >= 0).all() && (o.colour.array() <= 255).all() &&
                     o.colour.sum() > 0,
@@ -126,6 +115,7 @@ PerceptionStatus ImageMarkers::update(const Measurement& m, ModelTwin& twin) {
   percept_.stamp = m.stamp;
   percept_.valid = false;
   percept_.twin_error = nan;
+  percept_.point_states.clear();
   if (!m.valid) return PerceptionStatus::kNoData;
   MSM_CHECK_ARG(!m.frames.empty(), "perception.type image_markers: the sensor gives no camera frames (sensor.type rgbd)");
   for (const DepthFrame& f : m.frames)
@@ -273,12 +263,16 @@ PerceptionStatus ImageMarkers::update(const Measurement& m, ModelTwin& twin) {
     states_[static_cast<size_t>(q)] = state;
     all = all && state == MarkerState::kSeen;
   }
+  std::vector<unsigned char> reported;
+  for (MarkerState st : states_) reported.push_back(static_cast<unsigned char>(st));
   if (!all) {
     percept_.points = points;
+    percept_.point_states = reported;
     return PerceptionStatus::kMarkerLost;
   }
   const PerceptionStatus s = markers_.update(Measurement{m.stamp, true, points, {}}, twin);
   percept_ = markers_.percept();
+  percept_.point_states = reported;
   return s;
 }
 

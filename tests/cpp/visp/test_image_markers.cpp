@@ -274,9 +274,16 @@ TEST(ImageMarkers, AMarkerCoveredMidRunHoldsTheToolsThenTheRunGoesOn) {
     if (!covered) continue;
     EXPECT_EQ(r.perception_status, static_cast<unsigned char>(PerceptionStatus::kMarkerLost));
     EXPECT_EQ(r.command.norm(), 0.0) << "period " << r.period;  // held
-    EXPECT_TRUE(r.measurement.col(0).array().isNaN().all());   // the log says which marker
+    EXPECT_TRUE(r.measurement.col(0).array().isNaN().all());   // the log says which marker...
     EXPECT_TRUE(r.measurement.rightCols(2).allFinite());
+    ASSERT_EQ(r.point_states.size(), 3u);                      // ...and why: not found, or
+    // ambiguous where the search around it reached a neighbour's blob
+    const auto why = static_cast<MarkerState>(r.point_states[0]);
+    EXPECT_TRUE(why == MarkerState::kNotFound || why == MarkerState::kAmbiguous) << marker_state_name(why);
+    EXPECT_EQ(r.point_states[1], static_cast<unsigned char>(MarkerState::kSeen));
   }
+  for (const PeriodRecord& r : log.records)
+    if (r.measured) EXPECT_EQ(r.point_states, std::vector<unsigned char>(3, 0)) << "period " << r.period;
   EXPECT_EQ(s.perception_statuses.at("marker lost"), 4);
   EXPECT_GT(log.records[9].command.norm(), 0.0);  // found again: the tools move again
   EXPECT_LT(log.records.back().error, log.records[9].error);

@@ -50,6 +50,9 @@ struct PeriodRecord {
   /// The perception's outcome (PerceptionStatus, 0 ok) and, tracking point clouds, the
   /// object's points, the correspondences, ICP's RMS and the cloud-to-twin distances (m).
   unsigned char perception_status = 0;
+  /// Per feature point, its MarkerState when the perception reports one (image_markers;
+  /// empty otherwise: the log writes 255).
+  std::vector<unsigned char> point_states;
   int cloud_points = -1, correspondences = -1;
   double icp_rms = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();

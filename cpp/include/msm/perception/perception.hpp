@@ -12,6 +12,21 @@
 
 namespace msm {
 
+/// What became of one marker in the last update of a perception that finds markers in images
+/// (perception.type image_markers; the log's `point_state`, names in its attribute).
+enum class MarkerState : unsigned char {
+  kSeen,       ///< found and lifted (in at least one camera)
+  kOutOfView,  ///< its predicted pixel is outside every image
+  kHidden,     ///< a surface in front of it (the object itself, a tool) in every camera that could see it
+  kNotFound,   ///< no blob of its colour near its predicted pixel, or too small a one (occluded)
+  kNoDepth,    ///< found, but too few valid depth pixels on it to lift it
+  kAmbiguous,  ///< its blob is another marker's, the cameras disagree, or it lifted far from the twin's prediction
+};
+const char* marker_state_name(MarkerState s);
+
+/// Number of MarkerState values (the log's state names, in order).
+constexpr int kNumMarkerStates = 6;
+
 /// What the features read: observed points of the object in the control frame.
 struct Percept {
   double stamp = std::numeric_limits<double>::quiet_NaN();  ///< time of the measurement, s
@@ -28,6 +43,9 @@ struct Percept {
   double icp_rms = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_max = std::numeric_limits<double>::quiet_NaN();
+  /// Per feature point, a MarkerState of a perception that reports them (image_markers);
+  /// empty otherwise.
+  std::vector<unsigned char> point_states;
 };
 
 /// Outcome of one update.

@@ -9,17 +9,6 @@
 
 namespace msm {
 
-/// What became of one marker in the last update.
-enum class MarkerState : unsigned char {
-  kSeen,       ///< found and lifted (in at least one camera)
-  kOutOfView,  ///< its predicted pixel is outside every image
-  kHidden,     ///< a surface in front of it (the object itself, a tool) in every camera that could see it
-  kNotFound,   ///< no blob of its colour near its predicted pixel, or too small a one (occluded)
-  kNoDepth,    ///< found, but too few valid depth pixels on it to lift it
-  kAmbiguous,  ///< its blob is another marker's, the cameras disagree, or it lifted far from the twin's prediction
-};
-const char* marker_state_name(MarkerState s);
-
 /// Per camera and marker: a vpDot2 tracking the marker's blob in a "marker-ness" image (the
 /// pixels' chromaticity distance to the markers' colour), seeded at the marker's pixel
 /// predicted by the twin (its node now, projected) when it is not tracked; the blob's
