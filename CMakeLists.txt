@@ -32,6 +32,27 @@ if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# proxsuite (ProxQP, the receding-horizon controller's QP solver): header-only, from PyPI's
+# libproxsuite (installed by requirements-dev.txt into the environment's
+# site-packages/cmeel.prefix) or a system install; Simde from Debian's libsimde-dev.
+set(_msm_python "${Python_EXECUTABLE}")
+if(NOT _msm_python)
+  find_program(_msm_python NAMES python3 python)
+endif()
+if(_msm_python)
+  execute_process(COMMAND "${_msm_python}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
+                  OUTPUT_VARIABLE _msm_purelib OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(_msm_purelib AND EXISTS "${_msm_purelib}/cmeel.prefix")
+    list(APPEND CMAKE_PREFIX_PATH "${_msm_purelib}/cmeel.prefix")
+  endif()
+endif()
+find_package(proxsuite 0.6 CONFIG QUIET)
+if(NOT proxsuite_FOUND)
+  message(FATAL_ERROR "proxsuite (the MPC's QP solver) was not found: `pip install libproxsuite` into the Python "
+                      "environment that builds (scripts/setup.sh does) and `apt-get install libsimde-dev`, or set "
+                      "CMAKE_PREFIX_PATH to its install prefix")
+endif()
+message(STATUS "proxsuite ${proxsuite_VERSION} found: the MPC's QP solver (${proxsuite_DIR})")
 if(MSM_WITH_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
 endif()

@@ -10,10 +10,14 @@
 #include <map>
 #include <memory>
 
+#include "msm/controller/controller.hpp"
+#include "msm/controller/mpc.hpp"
+#include "msm/features/feature.hpp"
 #include "msm/features/shape.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
 #include "msm/model/model.hpp"
 #include "msm/model/stiffness.hpp"
+#include "msm/model/twin.hpp"
 
 namespace {
 
@@ -198,6 +202,55 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
   st.counters["linearised_share"] = static_cast<double>(solver.stats().linearised) / periods;
 }
 
+/// A controller's period on the 1542/7710-node block (3 tools, 3 features), its twin pulled
+/// and moving: the twin's 20 steps (untimed), then update(): the PA of (3.70) (tangent A and
+/// b) or the MPC (H = 10, the step response every `refresh` periods + the QP), in one binary
+/// so that docs/benchmarks.md gives their ratio. Counters: the MPC's prediction and QP
+/// times per period, its QP iterations.
+void controller_period(benchmark::State& st, bool mpc) {
+  Scene& s = scene(static_cast<int>(st.range(0)));
+  auto model = std::make_shared<const Model>(*s.model);
+  const ControlClock clock(model->dt(), 20);
+  ModelTwin twin(model, clock);
+  twin.set_state(s.data->x, s.data->x_prev);
+  auto feature = std::make_shared<PointFeature>(3, s.features);
+  std::unique_ptr<Controller> c;
+  MpcOptions mo;
+  mo.refresh = mpc ? static_cast<int>(st.range(1)) : 1;
+  if (mpc)
+    c = std::make_unique<MpcController>(model, feature, clock, mo);
+  else
+    c = std::make_unique<ProposedController>(model, feature, clock);
+  const Eigen::VectorXd s0 = feature->value(twin.positions(s.features));
+  Eigen::VectorXd target = s0;
+  target.array() += 0.005;
+  double predict = 0, solve = 0, iterations = 0;
+  long period = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    const Eigen::Matrix3Xd u = ((period++ / 50) % 2 ? -1e-1 : 1e-1) * s.u;
+    twin.advance(u);
+    c->applied(u);
+    const Eigen::VectorXd now = feature->value(twin.positions(s.features));
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(c->update(now, target, twin, 0).data());
+    if (const auto q = c->diagnostics().qp) {
+      predict += q->predict_time_s;
+      solve += q->solve_time_s;
+      iterations += q->iterations;
+    }
+  }
+  set_counters(st, *model);
+  const double n = static_cast<double>(st.iterations());
+  if (mpc) {
+    st.counters["predict_ms"] = 1e3 * predict / n;
+    st.counters["qp_ms"] = 1e3 * solve / n;
+    st.counters["qp_iterations"] = iterations / n;
+  }
+}
+void BM_ControllerPeriod_PA(benchmark::State& st) { controller_period(st, false); }
+void BM_ControllerPeriod_MPC(benchmark::State& st) { controller_period(st, true); }
+
 BENCHMARK(BM_Step)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_Q3_NoLocality)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
@@ -208,4 +261,6 @@ BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::k
 BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_QuasiStaticPeriod_Q3)->Args({1542, 0})->Args({1542, 1})->Args({1542, 2})->Args({7710, 0})->Args({7710, 1})->Args({7710, 2})->Unit(benchmark::kMillisecond)->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ControllerPeriod_PA)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ControllerPeriod_MPC)->Args({1542, 1})->Args({1542, 5})->Args({7710, 1})->Args({7710, 5})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

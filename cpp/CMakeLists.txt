@@ -19,6 +19,9 @@ foreach(_a ${_core_areas})
   list(APPEND _model_srcs ${_s})
 endforeach()
 target_sources(msm_core PRIVATE ${_model_srcs})
+# ProxQP's headers (header-only) for cpp/src/controller/mpc.cpp; nothing of it is exported.
+target_include_directories(msm_core SYSTEM PRIVATE
+                           $<BUILD_INTERFACE:$<TARGET_PROPERTY:proxsuite::proxsuite,INTERFACE_INCLUDE_DIRECTORIES>>)
 if(MSM_WITH_TETGEN)
   target_include_directories(msm_core PRIVATE ${TETGEN_INCLUDE_DIR})
   target_compile_definitions(msm_core PUBLIC MSM_HAVE_TETGEN=1 PRIVATE TETLIBRARY)

@@ -9,6 +9,7 @@
 
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
+#include "msm/controller/mpc.hpp"
 #include "msm/core/check.hpp"
 #include "msm/core/clock.hpp"
 #include "msm/features/feature.hpp"
@@ -454,11 +455,25 @@ track(points) keeps the axes' order and signs between periods. MomentsFeature(no
           return hausdorff_distance(to_columns<Eigen::Matrix3Xd>(a, -1, "a (K, 3)"), to_columns<Eigen::Matrix3Xd>(b, -1, "b (L, 3)"));
         }, py::arg("a"), py::arg("b"), "symmetric Hausdorff distance between two point sets (K, 3) and (L, 3), m");
 
-  py::class_<ControllerDiagnostics>(m, "ControllerDiagnostics", "rank, sigma_min, condition of A_s; A_pinv used.")
+  py::class_<QpReport>(m, "QpReport", R"doc(One period's QP (controller mpc): status (qp_status_name),
+iterations, active inequality rows, solve_time_s, predict_time_s, slack (stretch m, force N,
+workspace m), predicted_error.)doc")
+      .def_readonly("status", &QpReport::status)
+      .def_property_readonly("status_name", [](const QpReport& r) { return std::string(qp_status_name(r.status)); })
+      .def_readonly("iterations", &QpReport::iterations)
+      .def_readonly("active", &QpReport::active)
+      .def_readonly("solve_time_s", &QpReport::solve_time_s)
+      .def_readonly("predict_time_s", &QpReport::predict_time_s)
+      .def_property_readonly("slack", [](const QpReport& r) {
+        return py::dict(py::arg("stretch") = r.slack[0], py::arg("force") = r.slack[1], py::arg("workspace") = r.slack[2]);
+      }, "the soft constraints' slack by name: stretch (m), force (N), workspace (m)")
+      .def_readonly("predicted_error", &QpReport::predicted_error);
+  py::class_<ControllerDiagnostics>(m, "ControllerDiagnostics", "rank, sigma_min, condition of A_s; A_pinv used; qp (mpc).")
       .def_readonly("rank", &ControllerDiagnostics::rank)
       .def_readonly("sigma_min", &ControllerDiagnostics::sigma_min)
       .def_readonly("condition", &ControllerDiagnostics::condition)
-      .def_readonly("A_pinv", &ControllerDiagnostics::A_pinv);
+      .def_readonly("A_pinv", &ControllerDiagnostics::A_pinv)
+      .def_readonly("qp", &ControllerDiagnostics::qp, "a QP-solving controller's report (None otherwise)");
   py::class_<Controller, PyController, py::smart_holder>(m, "Controller", R"doc(Base class of a controller.
 
 Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twin, t) ->
@@ -506,6 +521,57 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
       .def_property_readonly("options", &ProposedController::options)
       .def_property_readonly("A", [](const ProposedController& c) { return c.feature_jacobian().A; }, "A_s of the last update")
       .def_property_readonly("b", [](const ProposedController& c) { return c.feature_jacobian().b; }, "b_s of the last update");
+  py::class_<MpcOptions>(m, "MpcOptions", R"doc(Options of the receding-horizon controller
+(msm/controller/mpc.hpp): horizon H (periods), refresh (periods between step responses),
+gain (the reference's rate, 1/s), reference, feedforward (the twin's free response),
+terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
+max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
+workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance.
+MpcOptions(horizon=10, ...). Checked when the controller is built.)doc")
+      .def(kwargs_init<MpcOptions>())
+      .def_readwrite("horizon", &MpcOptions::horizon)
+      .def_readwrite("refresh", &MpcOptions::refresh)
+      .def_readwrite("gain", &MpcOptions::gain)
+      .def_readwrite("reference", &MpcOptions::reference)
+      .def_readwrite("feedforward", &MpcOptions::feedforward)
+      .def_readwrite("terminal_weight", &MpcOptions::terminal_weight)
+      .def_readwrite("motion_weight", &MpcOptions::motion_weight)
+      .def_readwrite("rate_weight", &MpcOptions::rate_weight)
+      .def_readwrite("slack_weight", &MpcOptions::slack_weight)
+      .def_readwrite("max_speed", &MpcOptions::max_speed)
+      .def_readwrite("max_acceleration", &MpcOptions::max_acceleration)
+      .def_readwrite("max_stretch", &MpcOptions::max_stretch)
+      .def_readwrite("max_force", &MpcOptions::max_force)
+      .def_property("workspace",
+                    [](const MpcOptions& o) -> py::object {
+                      if (o.workspace.cols() == 0) return py::none();
+                      return from_columns(Eigen::Matrix3Xd(o.workspace));
+                    },
+                    [](MpcOptions& o, const py::object& w) {
+                      if (w.is_none()) {
+                        o.workspace.resize(3, 0);
+                        return;
+                      }
+                      o.workspace = to_columns<Eigen::Matrix3Xd>(w.cast<DoubleArray>(), 2, "workspace (2, 3)");
+                    })
+      .def_readwrite("locality", &MpcOptions::locality)
+      .def_readwrite("max_iterations", &MpcOptions::max_iterations)
+      .def_readwrite("tolerance", &MpcOptions::tolerance);
+  py::class_<MpcController, Controller, py::smart_holder>(m, "MpcController", R"doc(Receding horizon over the
+twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (proxsuite),
+speed / acceleration bounds hard, workspace / stretch / force soft with named slack; the first
+period applied. MpcController(model, feature, clock, options); update(s, s_star, twin, t) as the
+PA's, then applied(u) with what the robots received; diagnostics().qp, plan, predicted.)doc")
+      .def(py::init<std::shared_ptr<const Model>, std::shared_ptr<const Feature>, const ControlClock&, MpcOptions>(),
+           py::arg("model"), py::arg("feature"), py::arg_v("clock", ControlClock(), "ControlClock()"),
+           py::arg_v("options", MpcOptions(), "MpcOptions()"))
+      .def_property_readonly("options", &MpcController::options)
+      .def_property_readonly("report", &MpcController::report, "the last QP's report")
+      .def_property_readonly("plan", [](const MpcController& c) { return Eigen::MatrixXd(c.plan().transpose()); },
+                             "the last plan: (H, dim M) tool velocities, m/s, period by period")
+      .def_property_readonly("predicted", [](const MpcController& c) { return Eigen::MatrixXd(c.predicted().transpose()); },
+                             "the feature the plan predicts: (H, dim s), s(1) .. s(H)");
+  m.def("qp_status_name", &qp_status_name, py::arg("status"), "the name of a QpReport.status value");
   py::class_<EstimatorOptions>(m, "EstimatorOptions", "Options of the model-free estimators (see baselines.hpp).")
       .def(kwargs_init<EstimatorOptions>())
       .def_property("kind",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'camera_looking_at', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_robot', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
+__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'camera_looking_at', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_robot', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -861,9 +861,41 @@ class MomentsFeature(Feature):
         """
         the smallest relative gap between the inertia matrix's eigenvalues
         """
+class QpReport:
+    """
+    One period's QP (controller mpc): status (qp_status_name),
+    iterations, active inequality rows, solve_time_s, predict_time_s, slack (stretch m, force N,
+    workspace m), predicted_error.
+    """
+    @property
+    def active(self) -> int:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def predict_time_s(self) -> float:
+        ...
+    @property
+    def predicted_error(self) -> float:
+        ...
+    @property
+    def slack(self) -> dict:
+        """
+        the soft constraints' slack by name: stretch (m), force (N), workspace (m)
+        """
+    @property
+    def solve_time_s(self) -> float:
+        ...
+    @property
+    def status(self) -> int:
+        ...
+    @property
+    def status_name(self) -> str:
+        ...
 class ControllerDiagnostics:
     """
-    rank, sigma_min, condition of A_s; A_pinv used.
+    rank, sigma_min, condition of A_s; A_pinv used; qp (mpc).
     """
     @property
     def A_pinv(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -871,6 +903,11 @@ class ControllerDiagnostics:
     @property
     def condition(self) -> float:
         ...
+    @property
+    def qp(self) -> QpReport | None:
+        """
+        a QP-solving controller's report (None otherwise)
+        """
     @property
     def rank(self) -> int:
         ...
@@ -987,6 +1024,128 @@ class ProposedController(Controller):
     @property
     def options(self) -> PAOptions:
         ...
+class MpcOptions:
+    """
+    Options of the receding-horizon controller
+    (msm/controller/mpc.hpp): horizon H (periods), refresh (periods between step responses),
+    gain (the reference's rate, 1/s), reference, feedforward (the twin's free response),
+    terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
+    max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
+    workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance.
+    MpcOptions(horizon=10, ...). Checked when the controller is built.
+    """
+    feedforward: bool
+    locality: bool
+    reference: bool
+    workspace: typing.Any
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+    @gain.setter
+    def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon(self) -> int:
+        ...
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_acceleration(self) -> float:
+        ...
+    @max_acceleration.setter
+    def max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_force(self) -> float:
+        ...
+    @max_force.setter
+    def max_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        ...
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_speed(self) -> float:
+        ...
+    @max_speed.setter
+    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_stretch(self) -> float:
+        ...
+    @max_stretch.setter
+    def max_stretch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def motion_weight(self) -> float:
+        ...
+    @motion_weight.setter
+    def motion_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate_weight(self) -> float:
+        ...
+    @rate_weight.setter
+    def rate_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def refresh(self) -> int:
+        ...
+    @refresh.setter
+    def refresh(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def slack_weight(self) -> float:
+        ...
+    @slack_weight.setter
+    def slack_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def terminal_weight(self) -> float:
+        ...
+    @terminal_weight.setter
+    def terminal_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance(self) -> float:
+        ...
+    @tolerance.setter
+    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MpcController(Controller):
+    """
+    Receding horizon over the
+    twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (proxsuite),
+    speed / acceleration bounds hard, workspace / stretch / force soft with named slack; the first
+    period applied. MpcController(model, feature, clock, options); update(s, s_star, twin, t) as the
+    PA's, then applied(u) with what the robots received; diagnostics().qp, plan, predicted.
+    """
+    def __init__(self, model: Model, feature: Feature, clock: ControlClock = ..., options: MpcOptions = ...) -> None:
+        ...
+    @property
+    def options(self) -> MpcOptions:
+        ...
+    @property
+    def plan(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        the last plan: (H, dim M) tool velocities, m/s, period by period
+        """
+    @property
+    def predicted(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        the feature the plan predicts: (H, dim s), s(1) .. s(H)
+        """
+    @property
+    def report(self) -> QpReport:
+        """
+        the last QP's report
+        """
 class EstimatorOptions:
     """
     Options of the model-free estimators (see baselines.hpp).
@@ -1954,6 +2113,10 @@ def parse_config(yaml: str, source: str = '<string>') -> CellConfig:
 def pseudo_inverse(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], mu: typing.SupportsFloat | typing.SupportsIndex = 0.0, rel_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     (damped) pseudo-inverse by SVD
+    """
+def qp_status_name(status: typing.SupportsInt | typing.SupportsIndex) -> str:
+    """
+    the name of a QpReport.status value
     """
 def reaction_forces(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """

@@ -93,6 +93,27 @@ void add_controllers(ControllerRegistry& r) {
   r.add("pa", pa(true, false), "the proposed approach (3.70): A and b of the twin (tangent rollout)");
   r.add("pa_no_b", pa(false, false), "the PA without the feed-forward term b (Fig. 3.24's ablation)");
   r.add("pa_fd", pa(true, true), "the PA with A and b by finite differences of the twin");
+  r.add(
+      "mpc",
+      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        MpcOptions o = c.mpc;
+        o.gain = c.pa.gain;
+        o.feedforward = c.pa.feedforward;
+        o.locality = c.pa.locality;
+        o.max_speed = c.safety.max_speed;
+        o.max_acceleration = c.safety.max_acceleration;
+        o.workspace = c.safety.workspace;  // less the margin where the safety layer slows the tools
+        if (o.workspace.cols() == 2 &&
+            (o.workspace.col(1) - o.workspace.col(0)).minCoeff() > 2 * c.safety.workspace_margin) {
+          o.workspace.col(0).array() += c.safety.workspace_margin;
+          o.workspace.col(1).array() -= c.safety.workspace_margin;
+        }
+        if (o.max_stretch == 0) o.max_stretch = c.safety.stretch_soft;
+        if (o.max_force == 0) o.max_force = c.safety.force_soft;
+        return std::make_shared<MpcController>(ctx.model, ctx.feature, ctx.clock, o);
+      },
+      "receding horizon over the twin (thesis 6.2.1.3): a QP over H periods of its step response, with speed, "
+      "acceleration, workspace, stretch and force bounds (proxsuite)");
   const auto estimator = [](EstimatorKind kind) {
     return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
       EstimatorOptions est = c.estimator;

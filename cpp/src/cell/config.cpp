@@ -590,7 +590,7 @@ const std::vector<Section>& schema() {
     {
       Section k{"controller", "the controller and the clock", {}, {}};
       k.keys.push_back(registered("type", [](CellConfig& c) -> std::string& { return c.controller; }, &controller_registry,
-                                  "the controller (registry): pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid | ..."));
+                                  "the controller (registry): pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid | ..."));
       k.keys.push_back(number("gain", [](CellConfig& c) -> double& { return c.pa.gain; }, 0, INFINITY, true, "1/s",
                               "lambda of (3.70) (and of the estimators)"));
       k.keys.push_back(integer("rho", [](CellConfig& c) -> int& { return c.clock.rho; }, 1, 1000,
@@ -617,6 +617,33 @@ const std::vector<Section>& schema() {
                                "tangent Jacobian: skip nodes the influence cannot reach (exact)"));
       k.keys.push_back(integer("threads", [](CellConfig& c) -> int& { return c.pa.threads; }, 1, 64,
                                "tangent Jacobian threads"));
+      const auto mpc = [](CellConfig& c) -> MpcOptions& { return c.mpc; };
+      k.keys.push_back(integer("mpc_horizon", [mpc](CellConfig& c) -> int& { return mpc(c).horizon; }, 1, 200,
+                               "mpc: control periods predicted (H)"));
+      k.keys.push_back(integer("mpc_refresh", [mpc](CellConfig& c) -> int& { return mpc(c).refresh; }, 1, 100000,
+                               "mpc: the twin's step response is recomputed every this many periods"));
+      k.keys.push_back(boolean("mpc_reference", [mpc](CellConfig& c) -> bool& { return mpc(c).reference; },
+                               "mpc: track the exponential of (3.70) at rate controller.gain (false: the target at every period)"));
+      k.keys.push_back(number("mpc_terminal_weight", [mpc](CellConfig& c) -> double& { return mpc(c).terminal_weight; },
+                              0, INFINITY, true, "", "mpc: weight of the last period's feature error (the others: 1)"));
+      k.keys.push_back(number("mpc_motion_weight", [mpc](CellConfig& c) -> double& { return mpc(c).motion_weight; }, 0,
+                              INFINITY, false, "", "mpc: weight of the tools' displacement per period (against the feature error)"));
+      k.keys.push_back(number("mpc_rate_weight", [mpc](CellConfig& c) -> double& { return mpc(c).rate_weight; }, 0,
+                              INFINITY, false, "", "mpc: weight of its change from period to period"));
+      k.keys.push_back(number("mpc_slack_weight", [mpc](CellConfig& c) -> double& { return mpc(c).slack_weight; }, 0,
+                              INFINITY, true, "", "mpc: weight of a soft constraint's violation (per mm, N, mm)"));
+      k.keys.push_back(number("mpc_max_stretch", [mpc](CellConfig& c) -> double& { return mpc(c).max_stretch; }, 0,
+                              INFINITY, false, "",
+                              "mpc: bound on the tools' springs' length / rest length (soft; 0: safety.stretch_soft, "
+                              "when that is set)"));
+      k.keys.push_back(number("mpc_max_force", [mpc](CellConfig& c) -> double& { return mpc(c).max_force; }, 0,
+                              INFINITY, false, "N",
+                              "mpc: bound on each axis of the twin's reaction at each tool (soft; 0: safety.force_soft, "
+                              "when that is set)"));
+      k.keys.push_back(integer("mpc_max_iterations", [mpc](CellConfig& c) -> int& { return mpc(c).max_iterations; }, 1,
+                               100000, "mpc: the QP solver's iteration limit"));
+      k.keys.push_back(number("mpc_tolerance", [mpc](CellConfig& c) -> double& { return mpc(c).tolerance; }, 0, INFINITY,
+                              true, "", "mpc: the QP solver's absolute tolerance (mm-scaled units)"));
       const auto est = [](CellConfig& c) -> EstimatorOptions& { return c.estimator; };
       k.keys.push_back(number("alpha", [est](CellConfig& c) -> double& { return est(c).alpha; }, 0, 1, true, "",
                               "broyden: update speed"));

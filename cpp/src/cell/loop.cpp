@@ -252,6 +252,18 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
           s.max_rank = std::max(s.max_rank, d.rank);
         }
         r.sigma_min = d.sigma_min;
+        if (d.qp) {
+          r.qp_status = d.qp->status;
+          r.qp_iterations = d.qp->iterations;
+          r.qp_active = d.qp->active;
+          r.qp_time = d.qp->predict_time_s + d.qp->solve_time_s;
+          r.qp_slack = d.qp->slack;
+          if (d.qp->status != 0) ++s.qp_statuses[qp_status_name(d.qp->status)];
+          static const char* const slack_names[] = {"stretch", "force", "workspace"};
+          for (int f = 0; f < 3; ++f)
+            if (d.qp->slack[f] > 1e-9) ++s.qp_slack_periods[slack_names[f]];
+          if (!(s.max_qp_time_s >= r.qp_time)) s.max_qp_time_s = r.qp_time;
+        }
         if (world && o.stability_check && d.A_pinv.size()) {
           const Eigen::MatrixXd A_true = world->plant().true_jacobian(T);
           if (A_true.size() && A_true.rows() == d.A_pinv.cols() && A_true.cols() == d.A_pinv.rows())

@@ -62,6 +62,8 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
     : model_(model), nodes_(std::move(nodes)), options_(options) {
   check_common(model_, nodes_, options_.rho);
   MSM_CHECK_ARG(options_.num_threads >= 1, "num_threads must be >= 1, got ", options_.num_threads);
+  MSM_CHECK_ARG(options_.snapshot_every >= 0 && (options_.snapshot_every == 0 || options_.rho % options_.snapshot_every == 0),
+                "snapshot_every must be 0 or divide rho (", options_.rho, "), got ", options_.snapshot_every);
   const int N = model_.num_nodes(), S = model_.num_springs(), rho = options_.rho;
   dim_ = model_.dim();
   cols_ = dim_ * model_.num_manipulated();
@@ -119,6 +121,34 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
   geom_.resize(S);
   result_.A.resize(dim_ * static_cast<Eigen::Index>(nodes_.size()), cols_);
   result_.b.resize(dim_ * static_cast<Eigen::Index>(nodes_.size()));
+  if (options_.snapshot_every > 0) {
+    const int count = rho / options_.snapshot_every;
+    snapshots_.S.assign(static_cast<size_t>(count), Eigen::MatrixXd::Zero(result_.A.rows(), cols_));
+    snapshots_.free.resize(result_.A.rows(), count);
+  }
+}
+
+// Snapshots: at the end of sub-step k (k + 1 a multiple of snapshot_every). Locality stays
+// exact for them: a node that reaches a node of interest by sub-step k + 1 < rho reaches it
+// by rho as well, so it is never pruned before it matters.
+void TangentJacobian::record_free(int k) {
+  const int every = options_.snapshot_every;
+  if (every == 0 || (k + 1) % every) return;
+  const int s = (k + 1) / every - 1;
+  for (size_t q = 0; q < nodes_.size(); ++q)
+    for (int a = 0; a < dim_; ++a) snapshots_.free(dim_ * q + a, s) = x_(a, nodes_[q]);
+}
+
+void TangentJacobian::record_tangent(int k, const Columns& cols, const double* t) {
+  const int every = options_.snapshot_every;
+  if (every == 0 || (k + 1) % every) return;
+  Eigen::MatrixXd& S = snapshots_.S[static_cast<size_t>((k + 1) / every - 1)];
+  const int C = cols.c1 - cols.c0;
+  for (size_t q = 0; q < nodes_.size(); ++q) {
+    const size_t n = static_cast<size_t>(nodes_[q]);
+    for (int a = 0; a < dim_; ++a)
+      for (int col = 0; col < C; ++col) S(dim_ * q + a, cols.c0 + col) = t[(3 * n + a) * C + col];
+  }
 }
 
 bool TangentJacobian::active(int n, int k) const {
@@ -262,9 +292,13 @@ const DeformationJacobian& TangentJacobian::compute(const Data& data) {
       double* prev = mine.t1.data();  // T[k-1]
       for (int k = 0; k < rho; ++k) {
 #pragma omp single
-        nominal_step(k, fext);  // implicit barrier: geometry of step k ready for all
+        {
+          nominal_step(k, fext);  // implicit barrier: geometry of step k ready for all
+          record_free(k);
+        }
         tangent_step(k, mine, cur, prev);
         std::swap(cur, prev);
+        record_tangent(k, mine, cur);
 #pragma omp barrier  // the next nominal step overwrites the geometry all threads read
       }
     }
@@ -278,8 +312,10 @@ const DeformationJacobian& TangentJacobian::compute(const Data& data) {
       xp_ = data.x_prev;
       for (int k = 0; k < rho; ++k) {
         nominal_step(k, fext);
+        record_free(k);
         tangent_step(k, mine, cur, prev);
         std::swap(cur, prev);
+        record_tangent(k, mine, cur);
       }
     }
   }

@@ -1,5 +1,6 @@
 #include "msm/log/hdf5_log.hpp"
 
+#include "msm/controller/controller.hpp"
 #include "msm/perception/perception.hpp"
 
 #include <hdf5.h>
@@ -175,6 +176,17 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
       names += (k ? "," : "") + std::string(marker_state_name(static_cast<MarkerState>(k)));
     d.attribute("point_state", "names", names + " (255: not reported)");
   }
+  d.create("qp_status", {}, i32);
+  {
+    std::string names;
+    for (int k = 0; k < 6; ++k) names += (k ? "," : "") + std::string(qp_status_name(k));
+    d.attribute("qp_status", "names", names + " (-1: no QP)");
+  }
+  d.create("qp_iterations", {}, i32);
+  d.create("qp_active", {}, i32);
+  d.create("qp_time", {}, f64);
+  d.create("qp_slack", {3}, f64);
+  d.attribute("qp_slack", "names", kQpSlackNames);
   d.create("cloud_points", {}, i32);
   d.create("correspondences", {}, i32);
   d.create("icp_rms", {}, f64);
@@ -260,6 +272,11 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("feature_error", at, &r.feature_error);
     d.append("hausdorff", at, &r.hausdorff);
     d.append("feature_condition", at, &r.feature_condition);
+    d.append("qp_status", at, &r.qp_status);
+    d.append("qp_iterations", at, &r.qp_iterations);
+    d.append("qp_active", at, &r.qp_active);
+    d.append("qp_time", at, &r.qp_time);
+    d.append("qp_slack", at, r.qp_slack.data());
     d.append("tools", at, tools.data());
     if (chain > 0) d.append("arm_links", at, arm_links.data());
     if (!d.robot.events.empty()) d.append("robot_events", at, &r.robot_events);
@@ -357,6 +374,9 @@ std::string summary_json(const RunSummary& s) {
   j["tool_dof"] = s.tool_dof;
   if (!s.robot_events.empty()) j["robot_events"] = s.robot_events;
   if (!s.perception_statuses.empty()) j["perception_statuses"] = s.perception_statuses;
+  if (!s.qp_statuses.empty()) j["qp_statuses"] = s.qp_statuses;
+  if (!s.qp_slack_periods.empty()) j["qp_slack_periods"] = s.qp_slack_periods;
+  if (std::isfinite(s.max_qp_time_s)) j["max_qp_time_s"] = s.max_qp_time_s;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
   if (!s.phase_wall_s.empty()) {

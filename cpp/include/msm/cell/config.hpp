@@ -13,6 +13,7 @@
 #include "msm/cell/loop.hpp"
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
+#include "msm/controller/mpc.hpp"
 #include "msm/core/registry.hpp"
 #include "msm/model/identification.hpp"
 #include "msm/model/model.hpp"
@@ -148,9 +149,14 @@ struct CellConfig {
   double max_joint_speed = 1.0;            ///< robots.max_joint_speed: every joint's, rad/s
   std::vector<Perturbation> perturbations;
   TargetConfig target;
-  std::string controller = "pa";   ///< controller.type: pa | pa_no_b | pa_fd | broyden | local_ls | wls | pid
+  std::string controller = "pa";   ///< controller.type: pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid
   ClockConfig clock;               ///< controller.dt, controller.rho
   PAOptions pa;                    ///< gain and options of the model-based controllers
+  /// controller.mpc_* of type mpc; its gain, feed-forward and locality are controller.gain,
+  /// .feedforward and .locality, its bounds the safety layer's (tools.max_speed,
+  /// safety.max_acceleration, safety.workspace; stretch and force: mpc_max_* or else
+  /// safety.stretch_soft and safety.force_soft).
+  MpcOptions mpc;
   EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
   SensorOptions sensor;

@@ -2,6 +2,7 @@
 /// @file The controller interface shared by the proposed approach, the baselines and the
 /// shape controllers, and the proposed approach (PA) itself, (3.70).
 #include <Eigen/Core>
+#include <array>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -14,12 +15,29 @@
 
 namespace msm {
 
+/// One period's QP, reported (ControllerDiagnostics::qp; the receding-horizon controller, msm/controller/mpc.hpp).
+struct QpReport {
+  /// solved | max_iter | primal_infeasible | closest_feasible | dual_infeasible | not_run
+  int status = -1;
+  int iterations = 0;
+  int active = 0;            ///< inequality constraints with a non-zero multiplier
+  double solve_time_s = 0;   ///< the solver's, s (the prediction not included)
+  double predict_time_s = 0; ///< building the prediction and the QP, s
+  /// The soft constraints' slack: stretch (m), force (N), workspace (m); 0 when they hold.
+  std::array<double, 3> slack{0, 0, 0};
+  double predicted_error = 0;  ///< |s(H) - s*| the QP's solution predicts (feature units)
+};
+/// The names of QpReport::status values, in order.
+const char* qp_status_name(int status);
+constexpr const char* kQpSlackNames = "stretch,force,workspace";
+
 /// Per-period diagnostics of a controller (NaN / -1 when not applicable).
 struct ControllerDiagnostics {
   int rank = -1;                                                  ///< rank of A_s
   double sigma_min = std::numeric_limits<double>::quiet_NaN();    ///< smallest singular value of A_s
   double condition = std::numeric_limits<double>::quiet_NaN();    ///< condition number of A_s
   Eigen::MatrixXd A_pinv;  ///< the (damped) pseudo-inverse used, (dim M) x (dim s); empty if none
+  std::optional<QpReport> qp;  ///< a controller that solves a QP every period: its report
 };
 
 /// A controller turns the measured feature s into tool velocities, one period at a time:

@@ -30,6 +30,19 @@ struct JacobianOptions {
   bool locality = true;       ///< tangent: skip nodes the influence cannot reach (exact)
   double fd_velocity = 1e-5;  ///< finite differences: tool-velocity perturbation, m/s
   int num_threads = 1;        ///< tangent: threads, each propagating a share of the columns
+  /// tangent: also record, every this many sub-steps, the position sensitivity dx/du and the
+  /// free-response positions of the nodes of interest (TangentJacobian::snapshots(); 0: none).
+  /// rho must be a multiple of it. The receding-horizon controller's step response.
+  int snapshot_every = 0;
+};
+
+/// The tangent rollout's record at sub-steps snapshot_every, 2 snapshot_every, ..., rho:
+/// with the tools moving at constant u from the state of compute(), the nodes of interest
+/// are at x(k) ~ free[k] + S[k] u to first order (the step response). Rows: dim per node of
+/// interest; S[k] in s (dx/du), free[k] in m.
+struct TangentSnapshots {
+  std::vector<Eigen::MatrixXd> S;  ///< (dim Q) x (dim M) each
+  Eigen::MatrixXd free;            ///< (dim Q) x snapshots
 };
 
 /// A and b for one control period (see the file comment for shapes and units).
@@ -60,6 +73,8 @@ class TangentJacobian {
   const JacobianOptions& options() const { return options_; }
   /// Fraction of node updates the locality pruning keeps (1 without locality).
   double work_fraction() const { return work_fraction_; }
+  /// With options.snapshot_every > 0: the step response recorded by the last compute().
+  const TangentSnapshots& snapshots() const { return snapshots_; }
 
  private:
   struct Columns {  ///< a thread's share of the tangent columns, with its own buffers
@@ -70,6 +85,8 @@ class TangentJacobian {
   void nominal_step(int k, const double* fext);
   void tangent_step(int k, Columns& cols, double* cur, double* prev);
   bool active(int n, int k) const;
+  void record_free(int k);                               ///< after nominal_step(k)
+  void record_tangent(int k, const Columns& cols, const double* t);  ///< t = T[k+1]
 
   const Model& model_;
   std::vector<int> nodes_;
@@ -88,6 +105,7 @@ class TangentJacobian {
   std::vector<unsigned char> contact_;
   detail::SpringGeometry geom_;
   DeformationJacobian result_;
+  TangentSnapshots snapshots_;
   double work_fraction_ = 1;
 };
 

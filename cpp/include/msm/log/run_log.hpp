@@ -1,6 +1,7 @@
 #pragma once
 /// @file What a run records every control period, its summary, and where records go.
 #include <Eigen/Core>
+#include <array>
 #include <limits>
 #include <map>
 #include <string>
@@ -57,6 +58,14 @@ struct PeriodRecord {
   double icp_rms = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_max = std::numeric_limits<double>::quiet_NaN();
+  /// A controller that solves a QP every period (controller.type mpc; -1 / NaN otherwise):
+  /// its status (QpReport::status, names qp_status_name), iterations, active inequality
+  /// rows, time (prediction + solve, s) and the soft constraints' slack (stretch m, force N,
+  /// workspace m: kQpSlackNames).
+  int qp_status = -1, qp_iterations = -1, qp_active = -1;
+  double qp_time = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 3> qp_slack{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+                                 std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// Bits of PeriodRecord::safety.
@@ -101,6 +110,11 @@ struct RunSummary {
   std::map<std::string, int> robot_events;  ///< Robot::events() at the end of the run
   /// Periods whose perception gave something else than ok, by status name (status_name).
   std::map<std::string, int> perception_statuses;
+  /// A QP-solving controller (mpc): periods per QP status other than solved, periods where
+  /// a soft constraint gave way (any slack > 0) by constraint name, the longest QP period, s.
+  std::map<std::string, int> qp_statuses;
+  std::map<std::string, int> qp_slack_periods;
+  double max_qp_time_s = std::numeric_limits<double>::quiet_NaN();
   double wall_time_s = 0, realtime_factor = 0;  ///< the servo loop's (periods x period / its wall time)
   /// Wall time of each phase of the run, s: build (meshes, the plant's and the twin's
   /// settling, the stages), teach (the target shown to the plant), identify_excitation and

@@ -1,0 +1,92 @@
+#pragma once
+/// @file A receding-horizon controller over the model twin (the thesis's next step, 6.2.1.3).
+///
+/// Every period, from the twin's state, the features over the next H periods are predicted
+/// as a linear function of the tools' future velocities u_0 .. u_(H-1) (each held for one
+/// period): the twin's step response, recorded by one tangent rollout of H periods
+/// (TangentJacobian with snapshots; refreshed every `refresh` periods), gives
+///   s(k) ~ s + Jx (x_free(k) - x) + sum_(j<k) Jx P_(k-j) u_j,   P_i = S_i - S_(i-1),
+/// with Jx the feature's Jacobian at the twin, S_i the nodes' position sensitivity after i
+/// periods of constant u and x_free the free response (with `feedforward`; else x). Then a
+/// quadratic program, solved by proxsuite's dense ProxQP (warm-started from the shifted
+/// last solution):
+///   min sum_k w_k |s(k) - r(k)|^2 + motion_weight sum_k |T u_k|^2
+///           + rate_weight sum_k |T (u_k - u_(k-1))|^2 + slack_weight sum_f (sigma_f / scale_f)^2
+///   r(k) = s* + exp(-gain k T) (s - s*)  (the exponential of (3.70); s* with reference off),
+///   w_k = 1 for k < H, terminal_weight at k = H,
+/// subject to, on every tool and period,
+///   |u_k,a| <= max_speed / sqrt(dim)                    (hard: the per-tool speed limit)
+///   |u_k,a - u_(k-1),a| <= max_acceleration T / sqrt(dim) (hard, when set)
+///   the tool in the workspace box                        (soft, slack sigma_workspace)
+///   the tools' springs' length <= max_stretch x rest     (soft, linearised, slack sigma_stretch)
+///   |reaction at each tool, per axis| <= max_force       (soft, linearised, slack sigma_force)
+/// The hard constraints can always hold together (u = the last command decayed to zero is
+/// feasible); the soft ones give way through their slack, which is reported (never a
+/// silent clip). The first period's velocities are applied.
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "msm/controller/controller.hpp"
+
+namespace msm {
+
+struct MpcOptions {
+  int horizon = 10;               ///< H, control periods predicted
+  int refresh = 1;                ///< the step response is recomputed every this many periods
+  double gain = 0.9;              ///< the reference's exponential rate, 1/s (0: a step to s*)
+  bool reference = true;          ///< track the exponential reference (false: s* at every k)
+  bool feedforward = false;       ///< predict the twin's free response (the b of (3.69) over H)
+  double terminal_weight = 10;    ///< w_H
+  double motion_weight = 1e-4;    ///< on |T u_k|^2 (tool displacement per period, m^2)
+  double rate_weight = 1e-3;      ///< on |T (u_k - u_(k-1))|^2
+  double slack_weight = 1e3;      ///< on (sigma / scale)^2, scales 1 mm, 1 N, 1 mm
+  double max_speed = 0.05;        ///< per tool, m/s (the cell: tools.max_speed)
+  double max_acceleration = 0;    ///< per tool, m/s^2 (0: none; the cell: safety.max_acceleration)
+  double max_stretch = 0;         ///< spring length / rest length at the tools (0: none)
+  double max_force = 0;           ///< |reaction| per axis at each tool, N (0: none)
+  /// The tools' box, control frame, 3 x 2 (min, max corners; empty: none).
+  Eigen::Matrix<double, 3, Eigen::Dynamic> workspace;
+  bool locality = true;           ///< tangent rollout: skip nodes the influence cannot reach (exact)
+  int max_iterations = 200;       ///< the QP solver's
+  double tolerance = 1e-9;        ///< the QP solver's absolute tolerance (in the QP's scaled units)
+};
+
+
+class MpcController : public Controller {
+ public:
+  /// `model`: the twin's model (tools as its manipulated nodes); `feature`: what is servoed;
+  /// `clock`: the period and its model steps. Options are validated here (errors name the
+  /// controller.mpc_* key).
+  MpcController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature, const ControlClock& clock,
+                MpcOptions options = {});
+  ~MpcController() override;
+
+  std::string name() const override { return "mpc"; }
+  int num_tools() const override;
+  int dimension() const override;
+  Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
+                          const ModelTwin& twin, double t) override;
+  void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) override;
+  ControllerDiagnostics diagnostics() const override;
+  const MpcOptions& options() const { return options_; }
+  /// The last QP's report.
+  const QpReport& report() const { return report_; }
+  /// The last solution: H periods of tool velocities, (dim M) x H, m/s.
+  const Eigen::MatrixXd& plan() const { return plan_; }
+  /// The last prediction of the feature under the plan, dimension() x H (s(1) .. s(H)).
+  const Eigen::MatrixXd& predicted() const { return predicted_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  MpcOptions options_;
+  QpReport report_;
+  Eigen::MatrixXd plan_, predicted_;
+};
+
+/// Checks MpcOptions; errors name the config key (controller.mpc_*).
+void validate(const MpcOptions& options);
+
+}  // namespace msm

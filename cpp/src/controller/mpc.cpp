@@ -1,0 +1,428 @@
+#include "msm/controller/mpc.hpp"
+
+// proxsuite's dense ProxQP (header-only), in this one file.
+#include <proxsuite/proxqp/dense/dense.hpp>
+
+#include <chrono>
+#include <stdexcept>
+#include <cmath>
+#include <unordered_map>
+
+#include "msm/core/check.hpp"
+#include "msm/model/spring.hpp"
+
+namespace msm {
+
+namespace {
+namespace pq = proxsuite::proxqp;
+constexpr double kInf = 1e20;   // ProxQP's "no bound"
+constexpr double kMm = 1e3;     // the QP works in mm: tool displacement per period, feature error
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+}  // namespace
+
+const char* qp_status_name(int status) {
+  static const char* const names[] = {"solved", "max_iter", "primal_infeasible", "closest_feasible", "dual_infeasible",
+                                      "not_run"};
+  return status >= 0 && status < 6 ? names[status] : "none";
+}
+
+void validate(const MpcOptions& o) {
+  const auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
+  MSM_CHECK_ARG(o.horizon >= 1 && o.horizon <= 200, "controller.mpc_horizon must be in [1, 200] periods, got ", o.horizon);
+  MSM_CHECK_ARG(o.refresh >= 1, "controller.mpc_refresh must be >= 1 period, got ", o.refresh);
+  MSM_CHECK_ARG(finite_nonneg(o.gain), "controller.gain (the MPC's reference rate) must be >= 0, got ", o.gain);
+  MSM_CHECK_ARG(std::isfinite(o.terminal_weight) && o.terminal_weight > 0,
+                "controller.mpc_terminal_weight must be > 0, got ", o.terminal_weight);
+  MSM_CHECK_ARG(finite_nonneg(o.motion_weight), "controller.mpc_motion_weight must be >= 0, got ", o.motion_weight);
+  MSM_CHECK_ARG(finite_nonneg(o.rate_weight), "controller.mpc_rate_weight must be >= 0, got ", o.rate_weight);
+  MSM_CHECK_ARG(o.motion_weight + o.rate_weight > 0,
+                "controller.mpc_motion_weight and mpc_rate_weight cannot both be 0 (the QP would be singular along "
+                "motions the features do not see)");
+  MSM_CHECK_ARG(std::isfinite(o.slack_weight) && o.slack_weight > 0, "controller.mpc_slack_weight must be > 0, got ",
+                o.slack_weight);
+  MSM_CHECK_ARG(std::isfinite(o.max_speed) && o.max_speed > 0, "tools.max_speed (the MPC's speed bound) must be > 0, got ",
+                o.max_speed);
+  MSM_CHECK_ARG(finite_nonneg(o.max_acceleration), "safety.max_acceleration must be >= 0 m/s^2, got ", o.max_acceleration);
+  MSM_CHECK_ARG(o.max_stretch == 0 || (std::isfinite(o.max_stretch) && o.max_stretch > 1),
+                "controller.mpc_max_stretch must be 0 (none) or a length ratio > 1, got ", o.max_stretch);
+  MSM_CHECK_ARG(finite_nonneg(o.max_force), "controller.mpc_max_force must be >= 0 N, got ", o.max_force);
+  if (o.workspace.cols() != 0) {
+    MSM_CHECK_ARG(o.workspace.cols() == 2, "safety.workspace must be [min corner, max corner], got ", o.workspace.cols(),
+                  " columns");
+    for (int a = 0; a < 3; ++a)
+      MSM_CHECK_ARG(o.workspace(a, 0) < o.workspace(a, 1), "safety.workspace: min corner >= max corner on axis ", a);
+  }
+  MSM_CHECK_ARG(o.max_iterations >= 1, "controller.mpc_max_iterations must be >= 1, got ", o.max_iterations);
+  MSM_CHECK_ARG(std::isfinite(o.tolerance) && o.tolerance > 0, "controller.mpc_tolerance must be > 0, got ",
+                o.tolerance);
+}
+
+struct MpcController::Impl {
+  struct ToolSpring {
+    int tool, spring, row_tool, row_other;  // rows: node index into `nodes`
+  };
+  std::shared_ptr<const Model> model;
+  std::shared_ptr<const Feature> feature;
+  ControlClock clock;
+  MpcOptions o;
+  int dim = 3, M = 0, nu = 0, H = 0, S = 0;  // S = feature dimension
+  double T = 0;
+  std::vector<int> nodes;  // features' nodes, then the tools' spring neighbours
+  std::vector<ToolSpring> springs;
+  std::optional<TangentJacobian> tangent;
+  std::vector<Eigen::MatrixXd> P;  // pulse responses (S_i - S_(i-1)) / T, rows of `nodes`, i = 1..H
+  std::vector<Eigen::MatrixXd> Cs; // step responses S_i / T, i = 0..H (mm per mm of a held command)
+  Eigen::MatrixXd drift;           // (dim nodes) x (H + 1): free(k) - x at the refresh, k = 0..H (m)
+  int age = -1;
+  Eigen::VectorXd last_d;          // the last applied command, mm per period
+  std::vector<Eigen::VectorXd> history;  // applied commands, most recent first (at most H)
+  Eigen::VectorXd warm_x;
+  int n = 0, n_in = 0, slack_stretch = -1, slack_force = -1, slack_workspace = -1;
+  std::unique_ptr<pq::dense::QP<double>> qp;
+
+  bool stretch_on() const { return o.max_stretch > 0 && !springs.empty(); }
+  bool force_on() const { return o.max_force > 0 && !springs.empty(); }
+  bool workspace_on() const { return o.workspace.cols() == 2; }
+
+  void build_tangent() {
+    JacobianOptions j;
+    j.rho = clock.model_steps() * H;
+    j.snapshot_every = clock.model_steps();
+    j.locality = o.locality;
+    tangent.emplace(*model, nodes, j);
+    age = -1;
+  }
+
+  void setup() {
+    dim = model->dim();
+    M = model->num_manipulated();
+    nu = dim * M;
+    H = o.horizon;
+    S = feature->dimension();
+    T = clock.period();
+    nodes = feature->nodes();
+    std::unordered_map<int, int> row;
+    for (size_t q = 0; q < nodes.size(); ++q) row.emplace(nodes[q], static_cast<int>(q));
+    const auto row_of = [&](int node) {
+      auto it = row.find(node);
+      if (it != row.end()) return it->second;
+      nodes.push_back(node);
+      row.emplace(node, static_cast<int>(nodes.size()) - 1);
+      return static_cast<int>(nodes.size()) - 1;
+    };
+    springs.clear();
+    if (o.max_stretch > 0 || o.max_force > 0)
+      for (int l = 0; l < M; ++l) {
+        const int tool = model->manipulated()[l];
+        for (int a = model->tool_spring_start(l); a < model->tool_spring_start(l + 1); ++a) {
+          const int s = model->tool_springs()[a];
+          const int other = model->spring_i()[s] == tool ? model->spring_j()[s] : model->spring_i()[s];
+          springs.push_back({l, s, row_of(tool), row_of(other)});
+        }
+      }
+    n = nu * H;
+    slack_stretch = stretch_on() ? n++ : -1;
+    slack_force = force_on() ? n++ : -1;
+    slack_workspace = workspace_on() ? n++ : -1;
+    n_in = 0;
+    if (o.max_acceleration > 0) n_in += nu * H;
+    if (workspace_on()) n_in += 2 * nu * H;
+    if (stretch_on()) n_in += static_cast<int>(springs.size()) * H;
+    if (force_on()) n_in += 2 * nu * H;
+    qp = std::make_unique<pq::dense::QP<double>>(n, 0, n_in, true);
+    qp->settings.eps_abs = o.tolerance;
+    qp->settings.eps_rel = 0;
+    qp->settings.max_iter = o.max_iterations;
+    qp->settings.verbose = false;
+    qp->settings.initial_guess = pq::InitialGuessStatus::WARM_START;
+    last_d = Eigen::VectorXd::Zero(nu);
+    warm_x = Eigen::VectorXd::Zero(n);
+    build_tangent();
+  }
+
+  /// The step response at the twin's state (every `refresh` periods).
+  void refresh_prediction(const ModelTwin& twin) {
+    const TangentJacobian& tj = *tangent;
+    tangent->compute(twin.data());
+    const TangentSnapshots& snap = tj.snapshots();
+    P.resize(static_cast<size_t>(H));
+    Cs.assign(static_cast<size_t>(H + 1), Eigen::MatrixXd::Zero(snap.S[0].rows(), nu));
+    for (int i = 0; i < H; ++i) {
+      P[i] = (i == 0 ? snap.S[0] : Eigen::MatrixXd(snap.S[i] - snap.S[i - 1])) / T;
+      Cs[i + 1] = snap.S[i] / T;
+    }
+    const Eigen::Index R = dim * static_cast<Eigen::Index>(nodes.size());
+    drift.resize(R, H + 1);
+    drift.col(0).setZero();
+    for (size_t q = 0; q < nodes.size(); ++q)
+      for (int a = 0; a < dim; ++a)
+        for (int k = 1; k <= H; ++k)
+          drift(dim * q + a, k) = snap.free(dim * q + a, k - 1) - twin.data().x(a, nodes[q]);
+    age = 0;
+  }
+
+  /// Where a command held for one period leaves the nodes m periods after its start (mm per
+  /// mm): S_m - S_(m-1); past the horizon, the last one (the settled displacement).
+  Eigen::MatrixXd pulse(int m) const {
+    if (m <= 0) return Eigen::MatrixXd::Zero(Cs[0].rows(), nu);
+    m = std::min(m, H);
+    return Cs[m] - Cs[m - 1];
+  }
+  /// The refresh's free response (m) at k periods after it, linearly extrapolated past H.
+  Eigen::VectorXd free_at(int k) const {
+    if (k <= H) return drift.col(k);
+    return drift.col(H) + (k - H) * (drift.col(H) - drift.col(H - 1));
+  }
+  /// The motion of the nodes of interest from now over k = 1..H periods with the tools held
+  /// still, mm, one column per k: what the commands already sent have still to do (each
+  /// one's pulse response, from where it is to where it will be) and, with feedforward, the
+  /// twin's own free response at the refresh, shifted by its age (it contains the commands
+  /// sent before the refresh).
+  Eigen::MatrixXd in_flight() const {
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(drift.rows(), H);
+    const int sent = static_cast<int>(history.size());
+    const int from = o.feedforward ? std::min(age, sent) : sent;
+    for (int k = 1; k <= H; ++k) {
+      if (o.feedforward) out.col(k - 1) = kMm * (free_at(age + k) - free_at(age));
+      for (int i = 1; i <= from; ++i) out.col(k - 1) += (pulse(i + k) - pulse(i)) * history[i - 1];
+    }
+    return out;
+  }
+};
+
+MpcController::MpcController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature,
+                             const ControlClock& clock, MpcOptions options)
+    : impl_(std::make_unique<Impl>()), options_(std::move(options)) {
+  validate(options_);
+  MSM_CHECK_ARG(model != nullptr, "MpcController: no model");
+  MSM_CHECK_ARG(feature != nullptr, "MpcController: no feature");
+  MSM_CHECK_ARG(model->num_manipulated() >= 1, "MpcController: the model has no tools (manipulated nodes)");
+  MSM_CHECK_ARG(feature->coords() == model->dim(), "MpcController: the feature '", feature->name(), "' reads ",
+                feature->coords(), "-D points but the model is ", model->dim(), "-D");
+  for (int q : feature->nodes())
+    MSM_CHECK_ARG(q >= 0 && q < model->num_nodes(), "MpcController: feature node ", q, " is not a node of the model (",
+                  model->num_nodes(), " nodes)");
+  impl_->model = std::move(model);
+  impl_->feature = std::move(feature);
+  impl_->clock = clock;
+  impl_->o = options_;
+  impl_->setup();
+  plan_ = Eigen::MatrixXd::Zero(impl_->nu, impl_->H);
+  predicted_ = Eigen::MatrixXd::Zero(impl_->S, impl_->H);
+}
+
+MpcController::~MpcController() = default;
+
+int MpcController::num_tools() const { return impl_->M; }
+int MpcController::dimension() const { return impl_->S; }
+
+void MpcController::applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  Impl& m = *impl_;
+  if (u.cols() != m.M) return;
+  for (int l = 0; l < m.M; ++l)
+    for (int a = 0; a < m.dim; ++a) m.last_d[m.dim * l + a] = kMm * m.T * u(a, l);
+  m.history.insert(m.history.begin(), m.last_d);
+  if (static_cast<int>(m.history.size()) > m.H) m.history.pop_back();
+}
+
+ControllerDiagnostics MpcController::diagnostics() const {
+  ControllerDiagnostics d;
+  d.qp = report_;
+  return d;
+}
+
+Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
+                                       const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
+                                       double /*t*/) {
+  Impl& m = *impl_;
+  const auto t0 = Clock::now();
+  if (&twin.model() != m.model.get()) {  // the twin took a model of other parameters: follow it
+    MSM_CHECK_ARG(twin.model().num_nodes() == m.model->num_nodes() &&
+                      twin.model().manipulated() == m.model->manipulated(),
+                  "MpcController.update: the twin's model (", twin.model().num_nodes(), " nodes, ",
+                  twin.model().num_manipulated(), " tools) is not of the mesh and tools this controller was built for (",
+                  m.model->num_nodes(), ", ", m.M, ")");
+    m.model = twin.model_ptr();
+    m.build_tangent();
+  }
+  MSM_CHECK_SIZE("MpcController.update s", s.size(), 1, m.S, 1);
+  MSM_CHECK_SIZE("MpcController.update s_star", s_star.size(), 1, m.S, 1);
+  if (m.age < 0 || ++m.age >= options_.refresh) m.refresh_prediction(twin);
+  const int H = m.H, nu = m.nu, S = m.S, dim = m.dim, nU = nu * H;
+  const double T = m.T;
+  const int Qf = static_cast<int>(m.feature->nodes().size());
+  const FeatureJacobian Jx = m.feature->jacobian(twin.positions(m.feature->nodes()));
+
+  // Feature rows of the pulse responses, mm of feature per mm of tool motion.
+  std::vector<Eigen::MatrixXd> F(static_cast<size_t>(H));
+  for (int i = 0; i < H; ++i) F[i] = Jx * m.P[i].topRows(dim * Qf);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(S * H, nU);
+  for (int k = 1; k <= H; ++k)
+    for (int j = 0; j < k; ++j) G.block(S * (k - 1), nu * j, S, nu) = F[k - 1 - j];
+  const Eigen::VectorXd e0 = s - s_star;
+  const Eigen::MatrixXd flight = m.in_flight();  // mm, rows of the nodes of interest
+  const Eigen::MatrixXd flight_s = Jx * flight.topRows(dim * Qf);  // the feature's, mm
+  Eigen::VectorXd c(S * H);  // prediction offset minus reference, mm
+  for (int k = 1; k <= H; ++k) {
+    Eigen::VectorXd ck = kMm * e0 + flight_s.col(k - 1);
+    if (options_.reference) ck -= kMm * std::exp(-options_.gain * k * T) * e0;
+    c.segment(S * (k - 1), S) = ck;
+  }
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(S * H);
+  w.tail(S).setConstant(options_.terminal_weight);
+
+  // Cost 1/2 z^T Hq z + g^T z: twice the tracking, motion, rate and slack costs.
+  Eigen::MatrixXd Hq = Eigen::MatrixXd::Zero(m.n, m.n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(m.n);
+  Hq.topLeftCorner(nU, nU) = 2 * G.transpose() * w.asDiagonal() * G;
+  g.head(nU) = 2 * G.transpose() * (w.asDiagonal() * c);
+  Hq.topLeftCorner(nU, nU).diagonal().array() += 2 * options_.motion_weight;
+  const double rw = 2 * options_.rate_weight;
+  for (int k = 0; k < H; ++k) {
+    Hq.block(nu * k, nu * k, nu, nu).diagonal().array() += rw * (k < H - 1 ? 2.0 : 1.0);
+    if (k + 1 < H) {
+      Hq.block(nu * k, nu * (k + 1), nu, nu).diagonal().array() -= rw;
+      Hq.block(nu * (k + 1), nu * k, nu, nu).diagonal().array() -= rw;
+    }
+  }
+  // The speed box, and the last command kept in it (what is feasible from it).
+  const double dmax = kMm * T * options_.max_speed / std::sqrt(static_cast<double>(dim));
+  const Eigen::VectorXd d_prev = m.last_d.cwiseMax(-dmax).cwiseMin(dmax);
+  g.head(nu) -= rw * d_prev;
+  for (int f : {m.slack_stretch, m.slack_force, m.slack_workspace})
+    if (f >= 0) {
+      Hq(f, f) = 2 * options_.slack_weight;
+      g[f] = options_.slack_weight;
+    }
+  Eigen::VectorXd lbox(m.n), ubox(m.n);
+  lbox.head(nU).setConstant(-dmax);
+  ubox.head(nU).setConstant(dmax);
+  lbox.tail(m.n - nU).setZero();
+  ubox.tail(m.n - nU).setConstant(kInf);
+
+  // Inequalities l <= C z <= u.
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m.n_in, m.n);
+  Eigen::VectorXd l = Eigen::VectorXd::Constant(m.n_in, -kInf), u = Eigen::VectorXd::Constant(m.n_in, kInf);
+  int r = 0;
+  if (options_.max_acceleration > 0) {
+    const double da = kMm * T * T * options_.max_acceleration / std::sqrt(static_cast<double>(dim));
+    for (int k = 0; k < H; ++k)
+      for (int i = 0; i < nu; ++i, ++r) {
+        C(r, nu * k + i) = 1;
+        if (k > 0) C(r, nu * (k - 1) + i) = -1;
+        l[r] = (k == 0 ? d_prev[i] : 0.0) - da;
+        u[r] = (k == 0 ? d_prev[i] : 0.0) + da;
+      }
+  }
+  if (m.workspace_on()) {
+    const Eigen::Matrix3Xd p0 = twin.positions(m.model->manipulated());
+    for (int k = 1; k <= H; ++k)
+      for (int i = 0; i < nu; ++i) {
+        const int tool = i / dim, a = i % dim;
+        for (int j = 0; j < k; ++j) C(r, nu * j + i) = C(r + 1, nu * j + i) = 1;
+        C(r, m.slack_workspace) = -1;  // sum d - sigma <= max
+        u[r] = kMm * (options_.workspace(a, 1) - p0(a, tool));
+        C(r + 1, m.slack_workspace) = 1;  // sum d + sigma >= min
+        l[r + 1] = kMm * (options_.workspace(a, 0) - p0(a, tool));
+        r += 2;
+      }
+  }
+  const Eigen::Matrix3Xd& x = twin.data().x;
+  if (m.stretch_on()) {
+    for (const Impl::ToolSpring& ts : m.springs) {
+      const int ni = m.model->spring_i()[ts.spring], nj = m.model->spring_j()[ts.spring];
+      const int tool = m.model->manipulated()[ts.tool], other = ni == tool ? nj : ni;
+      const Eigen::VectorXd dvec = (x.col(other) - x.col(tool)).head(dim);
+      const double L = dvec.norm(), lmax = options_.max_stretch * m.model->rest_length()[ts.spring];
+      const Eigen::RowVectorXd nvec = dvec.transpose() / std::max(L, 1e-12);
+      std::vector<Eigen::RowVectorXd> rho(static_cast<size_t>(H));
+      for (int i = 0; i < H; ++i)
+        rho[i] = nvec * (m.P[i].middleRows(dim * ts.row_other, dim) - m.P[i].middleRows(dim * ts.row_tool, dim));
+      for (int k = 1; k <= H; ++k, ++r) {
+        for (int j = 0; j < k; ++j) C.block(r, nu * j, 1, nu) = rho[k - 1 - j];
+        C(r, m.slack_stretch) = -1;
+        const double free = nvec.dot(flight.col(k - 1).segment(dim * ts.row_other, dim) -
+                                     flight.col(k - 1).segment(dim * ts.row_tool, dim));
+        u[r] = kMm * (lmax - L) - free;
+      }
+    }
+  }
+  if (m.force_on()) {
+    // Reaction at each tool, linearised: f = f0 + sum_s J_s (dx_other - dx_tool), N per mm.
+    Eigen::MatrixXd f0 = Eigen::MatrixXd::Zero(dim, m.M);
+    std::vector<std::vector<Eigen::MatrixXd>> phi(static_cast<size_t>(m.M),
+                                                  std::vector<Eigen::MatrixXd>(H, Eigen::MatrixXd::Zero(dim, nu)));
+    for (const Impl::ToolSpring& ts : m.springs) {
+      const int ni = m.model->spring_i()[ts.spring], nj = m.model->spring_j()[ts.spring];
+      const int tool = m.model->manipulated()[ts.tool], other = ni == tool ? nj : ni;
+      const Eigen::Vector3d d = x.col(other) - x.col(tool);
+      const Eigen::Vector3d kk = m.model->spring_stiffness().col(ts.spring);
+      const double l0 = m.model->rest_length()[ts.spring];
+      const SpringCoefficients sc = spring_coefficients(d.norm(), l0);
+      f0.col(ts.tool) += (kk.asDiagonal() * (sc.a * d)).head(dim);
+      const Eigen::MatrixXd J = spring_derivative(d, l0, kk).topLeftCorner(dim, dim) / kMm;
+      for (int i = 0; i < H; ++i)
+        phi[ts.tool][i] += J * (m.P[i].middleRows(dim * ts.row_other, dim) - m.P[i].middleRows(dim * ts.row_tool, dim));
+    }
+    Eigen::MatrixXd f_free = Eigen::MatrixXd::Zero(dim * m.M, H);  // the in-flight motion's force, N
+    for (const Impl::ToolSpring& ts : m.springs) {
+      const int ni = m.model->spring_i()[ts.spring], nj = m.model->spring_j()[ts.spring];
+      const int tool = m.model->manipulated()[ts.tool], other = ni == tool ? nj : ni;
+      const Eigen::MatrixXd J = spring_derivative(x.col(other) - x.col(tool), m.model->rest_length()[ts.spring],
+                                                  m.model->spring_stiffness().col(ts.spring))
+                                    .topLeftCorner(dim, dim) / kMm;
+      for (int k = 1; k <= H; ++k)
+        f_free.col(k - 1).segment(dim * ts.tool, dim) +=
+            J * (flight.col(k - 1).segment(dim * ts.row_other, dim) - flight.col(k - 1).segment(dim * ts.row_tool, dim));
+    }
+    for (int k = 1; k <= H; ++k)
+      for (int tl = 0; tl < m.M; ++tl)
+        for (int a = 0; a < dim; ++a) {
+          for (int j = 0; j < k; ++j) C.block(r, nu * j, 1, nu) = C.block(r + 1, nu * j, 1, nu) = phi[tl][k - 1 - j].row(a);
+          C(r, m.slack_force) = -1;
+          const double fk = f0(a, tl) + f_free(dim * tl + a, k - 1);
+          u[r] = options_.max_force - fk;
+          C(r + 1, m.slack_force) = 1;
+          l[r + 1] = -options_.max_force - fk;
+          r += 2;
+        }
+  }
+  if (r != m.n_in) throw std::logic_error("MpcController: constraint rows miscounted");
+
+  // Warm start: the last plan shifted by a period (its last period repeated), no slack.
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(m.n);
+  if (H > 1) x0.head(nu * (H - 1)) = m.warm_x.segment(nu, nu * (H - 1));
+  x0.segment(nu * (H - 1), nu) = m.warm_x.segment(nu * (H - 1), nu);
+  x0.head(nU) = x0.head(nU).cwiseMax(-dmax).cwiseMin(dmax);
+  report_.predict_time_s = seconds_since(t0);
+  const auto t1 = Clock::now();
+  m.qp->init(Hq, g, std::nullopt, std::nullopt, C, l, u, lbox, ubox);
+  // x only: ProxQP 0.7's warm start replaces z by a vector without the box rows.
+  m.qp->solve(x0, std::nullopt, std::nullopt);
+  report_.solve_time_s = seconds_since(t1);
+  const auto& res = m.qp->results;
+  report_.status = static_cast<int>(res.info.status);
+  report_.iterations = static_cast<int>(res.info.iter);
+  report_.active = static_cast<int>((res.z.array().abs() > 1e-9).count());
+  const bool usable = (res.info.status == pq::QPSolverOutput::PROXQP_SOLVED ||
+                       res.info.status == pq::QPSolverOutput::PROXQP_MAX_ITER_REACHED ||
+                       res.info.status == pq::QPSolverOutput::PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE) &&
+                      res.x.allFinite();
+  Eigen::VectorXd z = usable ? Eigen::VectorXd(res.x) : Eigen::VectorXd::Zero(m.n);
+  if (usable) z.head(nU) = z.head(nU).cwiseMax(-dmax).cwiseMin(dmax);  // the solver's tolerance, not a clip
+  m.warm_x = z;
+  const auto slack = [&](int f, double scale) { return f >= 0 ? std::max(0.0, z[f]) * scale : 0.0; };
+  report_.slack = {slack(m.slack_stretch, 1 / kMm), slack(m.slack_force, 1.0), slack(m.slack_workspace, 1 / kMm)};
+  for (int k = 0; k < H; ++k) plan_.col(k) = z.segment(nu * k, nu) / (kMm * T);
+  const Eigen::VectorXd pred = G * z.head(nU) / kMm;  // feature motion from the plan
+  for (int k = 1; k <= H; ++k) {
+    predicted_.col(k - 1) = s + pred.segment(S * (k - 1), S) + flight_s.col(k - 1) / kMm;
+  }
+  report_.predicted_error = (predicted_.col(H - 1) - s_star).norm();
+  Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, m.M);
+  for (int tl = 0; tl < m.M; ++tl) out.col(tl).head(dim) = plan_.col(0).segment(dim * tl, dim);
+  return out;
+}
+
+}  // namespace msm
