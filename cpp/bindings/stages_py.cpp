@@ -570,7 +570,12 @@ PA's, then applied(u) with what the robots received; diagnostics().qp, plan, pre
       .def_property_readonly("plan", [](const MpcController& c) { return Eigen::MatrixXd(c.plan().transpose()); },
                              "the last plan: (H, dim M) tool velocities, m/s, period by period")
       .def_property_readonly("predicted", [](const MpcController& c) { return Eigen::MatrixXd(c.predicted().transpose()); },
-                             "the feature the plan predicts: (H, dim s), s(1) .. s(H)");
+                             "the feature the plan predicts: (H, dim s), s(1) .. s(H)")
+      .def("last_qp", [](const MpcController& c) {
+             const MpcController::Problem& p = c.last_problem();
+             return py::dict(py::arg("H") = p.H, py::arg("g") = p.g, py::arg("C") = p.C, py::arg("l") = p.l,
+                             py::arg("u") = p.u, py::arg("lbox") = p.lbox, py::arg("ubox") = p.ubox);
+           }, "the last period's QP: 1/2 z'Hz + g'z, l <= Cz <= u, lbox <= z <= ubox (z in mm per period; +-1e20: no bound)");
   m.def("qp_status_name", &qp_status_name, py::arg("status"), "the name of a QpReport.status value");
   py::class_<EstimatorOptions>(m, "EstimatorOptions", "Options of the model-free estimators (see baselines.hpp).")
       .def(kwargs_init<EstimatorOptions>())

@@ -1128,6 +1128,10 @@ class MpcController(Controller):
     """
     def __init__(self, model: Model, feature: Feature, clock: ControlClock = ..., options: MpcOptions = ...) -> None:
         ...
+    def last_qp(self) -> dict:
+        """
+        the last period's QP: 1/2 z'Hz + g'z, l <= Cz <= u, lbox <= z <= ubox (z in mm per period; +-1e20: no bound)
+        """
     @property
     def options(self) -> MpcOptions:
         ...

@@ -121,7 +121,8 @@ def _study(args: argparse.Namespace) -> int:
     seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS[args.name]
     table = run_study(args.name, args.out or f"out/{args.name}", seeds, workers=args.workers,
                       scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples,
-                      extra=parse_assignments(args.set), cells=args.cells)
+                      extra=parse_assignments(args.set), cells=args.cells,
+                      controllers=tuple(args.controllers.split(",")) if args.controllers else None)
     if not args.quiet:
         print(table.to_string(index=False))
     return 0
@@ -230,7 +231,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception", "robustness"])
     p.add_argument("--worlds", type=int, default=72, help="robustness: worlds drawn (default 72)")
     p.add_argument("--first-world", type=int, default=0, help="robustness: index of the first world (default 0)")
-    p.add_argument("--controllers", help="robustness: controllers, comma-separated (default pa,broyden,nearest_p)")
+    p.add_argument("--controllers", help="only these controllers, comma-separated (robustness: default "
+                                         "pa,broyden,nearest_p; the others: each cell's own)")
     p.add_argument("--collect", action="store_true", help="robustness: tabulate the runs finished so far, run nothing")
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "

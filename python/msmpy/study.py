@@ -43,15 +43,17 @@ WITH_ABLATIONS = ["pa", "broyden", "local_ls", "wls", "pa_no_b", "pa_fd"]
 
 #: cell -> (example config, fixed overrides, controllers). The thesis's figure each stands for
 #: is in its name.
+#: The receding-horizon controller (controller.type mpc, issue "A receding-horizon
+#: controller") runs beside the PA in every cell.
 CELLS = {
-    "fig3_18_no_noise": ("fig3_8_dense_plant_sparse_model.yaml", {"sensor.noise": "none"}, WITH_ABLATIONS),
-    "fig3_19_noise": ("fig3_8_dense_plant_sparse_model.yaml", {}, WITH_ABLATIONS),
-    "fig3_21_perturbations": ("fig3_21_perturbations.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
-    "fig3_23_far_tools": ("fig3_23_far_tools.yaml", {}, ["pa", "broyden", "local_ls", "wls"]),
-    "table4_1_S-N": ("table4_1_S-N.yaml", {}, ["pa", "pid"]),
-    "table4_1_S-F": ("table4_1_S-F.yaml", {}, ["pa", "pid"]),
-    "table4_1_L-N": ("table4_1_L-N.yaml", {}, ["pa", "pid"]),
-    "table4_1_L-F": ("table4_1_L-F.yaml", {}, ["pa", "pid"]),
+    "fig3_18_no_noise": ("fig3_8_dense_plant_sparse_model.yaml", {"sensor.noise": "none"}, WITH_ABLATIONS + ["mpc"]),
+    "fig3_19_noise": ("fig3_8_dense_plant_sparse_model.yaml", {}, WITH_ABLATIONS + ["mpc"]),
+    "fig3_21_perturbations": ("fig3_21_perturbations.yaml", {}, ["pa", "broyden", "local_ls", "wls", "mpc"]),
+    "fig3_23_far_tools": ("fig3_23_far_tools.yaml", {}, ["pa", "broyden", "local_ls", "wls", "mpc"]),
+    "table4_1_S-N": ("table4_1_S-N.yaml", {}, ["pa", "pid", "mpc"]),
+    "table4_1_S-F": ("table4_1_S-F.yaml", {}, ["pa", "pid", "mpc"]),
+    "table4_1_L-N": ("table4_1_L-N.yaml", {}, ["pa", "pid", "mpc"]),
+    "table4_1_L-F": ("table4_1_L-F.yaml", {}, ["pa", "pid", "mpc"]),
 }
 
 #: Seeds per cell and controller when not given.
@@ -189,11 +191,17 @@ def select_cells(cells: dict, patterns: Optional[str]) -> dict:
 
 
 def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPLES,
-          study: str = "comparison", extra: Optional[dict] = None, cells: Optional[str] = None) -> list[dict]:
+          study: str = "comparison", extra: Optional[dict] = None, cells: Optional[str] = None,
+          controllers_only: Optional[tuple] = None) -> list[dict]:
     """The runs of a study; `extra` overrides config keys in every run (msmpy study --set);
-    `cells`: comma-separated patterns of the cells to run (msmpy study --cells; None: all)."""
+    `cells`: comma-separated patterns of the cells to run (msmpy study --cells; None: all);
+    `controllers_only`: run only these of each cell's controllers (msmpy study --controllers)."""
     out = []
     for cell, (example, overrides, controllers, labels, swept) in select_cells(cells_of(study, examples), cells).items():
+        if controllers_only:
+            controllers = [c for c in controllers if c in controllers_only]
+            if not controllers:
+                continue
         spec = {"base": str(examples / example), "mode": "grid",
                 "parameters": {"controller.type": controllers, **swept, "seed": list(range(1, seeds + 1)),
                                "jitter": [0.002]},
@@ -375,15 +383,16 @@ def plot_cells(df, out_dir: str) -> list[str]:
 
 def run_study(study: str, out_dir: str, seeds: int = 20, workers: Optional[int] = None,
               scheduler: Optional[str] = None, quick: bool = False, quiet: bool = False,
-              examples: Path = EXAMPLES, extra: Optional[dict] = None, cells: Optional[str] = None):
+              examples: Path = EXAMPLES, extra: Optional[dict] = None, cells: Optional[str] = None,
+              controllers: Optional[tuple] = None):
     """Runs (or resumes) a study; returns its table (one row per cell and controller).
     `extra`: config keys set in every run (e.g. {"safety.keep_direction": False}); `cells`:
-    patterns of the cells to run (select_cells)."""
+    patterns of the cells to run (select_cells); `controllers`: only these controllers."""
     examples = Path(examples).resolve()
     if not (examples / "fig3_8_dense_plant_sparse_model.yaml").exists():
         raise ValueError(f"--examples: no fig3_8_dense_plant_sparse_model.yaml in '{examples}' (run from the repository root)")
     os.makedirs(out_dir, exist_ok=True)
-    ts = tasks(out_dir, seeds, quick, examples, study, extra, cells)
+    ts = tasks(out_dir, seeds, quick, examples, study, extra, cells, controllers)
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
         n = len(select_cells(cells_of(study, examples), cells))

@@ -33,6 +33,31 @@ def test_the_five_line_controller():
     assert np.allclose(twin.last_command, u)
 
 
+def test_the_mpc_in_a_users_own_loop():
+    # msmpy.MpcController as the PA is used: update, then applied() with what was sent; its
+    # QP's report, plan and prediction; the speed bound holds without a safety filter.
+    mesh = msmpy.make_block((0.125, 0.125, 0.0625), 200)
+    twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams(), [0, 5, 9]), msmpy.ControlClock())
+    feature = msmpy.PointFeature(3, [20, 40])
+    opts = msmpy.MpcOptions(horizon=6, max_speed=0.02, max_stretch=2.0)
+    mpc = msmpy.MpcController(twin.model, feature, twin.clock, opts)
+    x = twin.positions(feature.nodes())
+    target = feature.value(x + 0.003)
+    for _ in range(5):
+        u = mpc.update(feature.value(twin.positions(feature.nodes())), target, twin, 0.0)
+        twin.advance(u)
+        mpc.applied(u)
+    assert u.shape == (3, 3) and np.isfinite(u).all()
+    assert np.linalg.norm(u, axis=1).max() <= 0.02 * (1 + 1e-6)
+    q = mpc.diagnostics().qp
+    assert q.status_name == "solved" and q.iterations >= 0 and set(q.slack) == {"stretch", "force", "workspace"}
+    assert mpc.plan.shape == (6, 9) and mpc.predicted.shape == (6, 6)
+    err0 = np.linalg.norm(feature.value(x) - target)
+    assert np.linalg.norm(feature.value(twin.positions(feature.nodes())) - target) < err0
+    with pytest.raises(ValueError, match="controller.mpc_horizon"):
+        msmpy.MpcController(twin.model, feature, twin.clock, msmpy.MpcOptions(horizon=0))
+
+
 def test_options_take_keywords_and_name_unknown_ones():
     assert msmpy.PAOptions(gain=0.5, prediction_periods=2).prediction_periods == 2
     assert msmpy.SafetyOptions(max_speed=0.1).max_speed == 0.1

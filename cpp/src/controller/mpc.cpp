@@ -396,6 +396,7 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   x0.segment(nu * (H - 1), nu) = m.warm_x.segment(nu * (H - 1), nu);
   x0.head(nU) = x0.head(nU).cwiseMax(-dmax).cwiseMin(dmax);
   report_.predict_time_s = seconds_since(t0);
+  problem_ = {Hq, C, g, l, u, lbox, ubox};
   const auto t1 = Clock::now();
   m.qp->init(Hq, g, std::nullopt, std::nullopt, C, l, u, lbox, ubox);
   // x only: ProxQP 0.7's warm start replaces z by a vector without the box rows.

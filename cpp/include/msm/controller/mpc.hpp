@@ -5,9 +5,12 @@
 /// as a linear function of the tools' future velocities u_0 .. u_(H-1) (each held for one
 /// period): the twin's step response, recorded by one tangent rollout of H periods
 /// (TangentJacobian with snapshots; refreshed every `refresh` periods), gives
-///   s(k) ~ s + Jx (x_free(k) - x) + sum_(j<k) Jx P_(k-j) u_j,   P_i = S_i - S_(i-1),
+///   s(k) ~ s + Jx f(k) + sum_(j<k) Jx P_(k-j) u_j,   P_i = S_i - S_(i-1),
 /// with Jx the feature's Jacobian at the twin, S_i the nodes' position sensitivity after i
-/// periods of constant u and x_free the free response (with `feedforward`; else x). Then a
+/// periods of constant u, and f(k) the motion the nodes make with the tools still: with
+/// `feedforward` the twin's free response at the refresh (shifted by its age), plus, for the
+/// commands sent since the refresh (without feedforward: the last H commands), what their
+/// pulse responses have still to do (past H periods, the last pulse response held). Then a
 /// quadratic program, solved by proxsuite's dense ProxQP (warm-started from the shifted
 /// last solution):
 ///   min sum_k w_k |s(k) - r(k)|^2 + motion_weight sum_k |T u_k|^2
@@ -77,6 +80,14 @@ class MpcController : public Controller {
   const Eigen::MatrixXd& plan() const { return plan_; }
   /// The last prediction of the feature under the plan, dimension() x H (s(1) .. s(H)).
   const Eigen::MatrixXd& predicted() const { return predicted_; }
+  /// The last period's QP as solved: min 1/2 z^T H z + g^T z, l <= C z <= u, lbox <= z <=
+  /// ubox, z = (tool displacements per period in mm, H periods; the slacks). For comparing
+  /// solvers on the controller's own problems (bench/bench_qp_solvers.py).
+  struct Problem {
+    Eigen::MatrixXd H, C;
+    Eigen::VectorXd g, l, u, lbox, ubox;
+  };
+  const Problem& last_problem() const { return problem_; }
 
  private:
   struct Impl;
@@ -84,6 +95,7 @@ class MpcController : public Controller {
   MpcOptions options_;
   QpReport report_;
   Eigen::MatrixXd plan_, predicted_;
+  Problem problem_;
 };
 
 /// Checks MpcOptions; errors name the config key (controller.mpc_*).

@@ -6,7 +6,9 @@
 /// error_measured (T), rank (T), sigma_min (T), stability_margin (T), reaction (T, M, 3) N,
 /// max_stretch (T), saturated (T), safety (T) SafetyBits, slowdown (T), twin_error (T) m,
 /// measured_motion (T), prediction_error (T), feature_error (T), hausdorff (T),
-/// feature_condition (T), tools (T, M, 3) m; with arms arm_links (T, A, L, 3) m; with robot
+/// feature_condition (T), tools (T, M, 3) m, qp_status (T) (-1: no QP; attribute `names`),
+/// qp_iterations (T), qp_active (T), qp_time (T) s, qp_slack (T, 3) (stretch m, force N,
+/// workspace m; attribute `names`); with arms arm_links (T, A, L, 3) m; with robot
 /// events robot_events (T) a bit each, its attribute `bits` naming them in order; nodes
 /// (K, N, 3) m with nodes_time (K) and surface (S), the indices of the nodes on the object's
 /// surface (for drawing it); config (YAML text); summary (JSON text, at the end).
