@@ -204,7 +204,7 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
 
 /// A controller's period on the 1542/7710-node block (3 tools, 3 features), its twin pulled
 /// and moving: the twin's 20 steps (untimed), then update(): the PA of (3.70) (tangent A and
-/// b) or the MPC (H = 10, the step response every `refresh` periods + the QP), in one binary
+/// b) or the MPC (H periods, the step response every `refresh` periods + the QP), in one binary
 /// so that docs/benchmarks.md gives their ratio. Counters: the MPC's prediction and QP
 /// times per period, its QP iterations.
 void controller_period(benchmark::State& st, bool mpc) {
@@ -217,6 +217,7 @@ void controller_period(benchmark::State& st, bool mpc) {
   std::unique_ptr<Controller> c;
   MpcOptions mo;
   mo.refresh = mpc ? static_cast<int>(st.range(1)) : 1;
+  if (mpc && st.range(2) > 0) mo.horizon = static_cast<int>(st.range(2));
   if (mpc)
     c = std::make_unique<MpcController>(model, feature, clock, mo);
   else
@@ -262,5 +263,8 @@ BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_QuasiStaticPeriod_Q3)->Args({1542, 0})->Args({1542, 1})->Args({1542, 2})->Args({7710, 0})->Args({7710, 1})->Args({7710, 2})->Unit(benchmark::kMillisecond)->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ControllerPeriod_PA)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ControllerPeriod_MPC)->Args({1542, 1})->Args({1542, 5})->Args({7710, 1})->Args({7710, 5})->Unit(benchmark::kMillisecond);
+// Arguments: nodes, refresh, H (0: the default).
+BENCHMARK(BM_ControllerPeriod_MPC)
+    ->Args({1542, 1, 10})->Args({1542, 5, 10})->Args({1542, 1, 3})->Args({1542, 1, 0})->Args({7710, 1, 10})->Args({7710, 1, 0})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -42,8 +42,9 @@ def run(config: ConfigLike, out_dir: Union[str, os.PathLike], quiet: bool = Fals
 
 def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
     """The per-period arrays of ``out_dir/log.h5`` as numpy arrays (copies), plus ``config``
-    (YAML text) and ``summary`` (dict, or None if the run did not finish). Works on the log
-    of a run that was killed: it is opened in SWMR mode."""
+    (YAML text) and ``summary`` (dict, or None if the run did not finish), and for a series
+    whose values or columns are named (perception_status, point_state, qp_status, qp_slack)
+    ``<series>_names``. Works on the log of a run that was killed: it is opened in SWMR mode."""
     import h5py
 
     path = os.path.join(os.fspath(out_dir), "log.h5")
@@ -56,13 +57,12 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
         if "robot_events" in g:  # the bits' names, in order
             bits = g["robot_events"].attrs.get("bits", b"")
             out["robot_event_names"] = (bits.decode() if isinstance(bits, bytes) else str(bits)).split(",")
-        if "perception_status" in g:  # the statuses' names, by value
-            names = g["perception_status"].attrs.get("names", b"")
-            out["perception_status_names"] = (names.decode() if isinstance(names, bytes) else str(names)).split(",")
-        if "point_state" in g:  # each marker's state's names, by value (255: not reported)
-            names = g["point_state"].attrs.get("names", b"")
-            names = (names.decode() if isinstance(names, bytes) else str(names)).split(" (")[0]
-            out["point_state_names"] = names.split(",")
+        for k in g.keys():  # the names of a series' values or columns (perception_status,
+            # point_state, qp_status, qp_slack): "<series>_names", a note in brackets dropped
+            if "names" in g[k].attrs:
+                names = g[k].attrs["names"]
+                names = (names.decode() if isinstance(names, bytes) else str(names)).split(" (")[0]
+                out[f"{k}_names"] = names.split(",")
         raw = bytes(g["summary"][()])
         out["summary"] = json.loads(raw.decode()) if raw else None
     n = len(out["time"])  # every series is cut to the periods completed in all of them

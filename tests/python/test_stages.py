@@ -58,6 +58,20 @@ def test_the_mpc_in_a_users_own_loop():
         msmpy.MpcController(twin.model, feature, twin.clock, msmpy.MpcOptions(horizon=0))
 
 
+def test_an_mpc_run_logs_every_qp(tmp_path):
+    cfg = small_cell_config()
+    cfg["controller.type"] = "mpc"
+    cfg["controller.mpc_horizon"] = 3
+    cfg["run.duration"] = 0.6
+    summary = msmpy.run(cfg, tmp_path / "mpc", quiet=True)
+    log = msmpy.read_log(tmp_path / "mpc")
+    n = len(log["time"])
+    assert summary["controller"] == "mpc" and summary["max_qp_time_s"] > 0
+    assert log["qp_slack_names"] == ["stretch", "force", "workspace"] and log["qp_slack"].shape == (n, 3)
+    assert log["qp_status_names"][0] == "solved" and (log["qp_status"] == 0).all()
+    assert (log["qp_iterations"] >= 0).all() and (log["qp_time"] > 0).all() and (log["qp_slack"] == 0).all()
+
+
 def test_options_take_keywords_and_name_unknown_ones():
     assert msmpy.PAOptions(gain=0.5, prediction_periods=2).prediction_periods == 2
     assert msmpy.SafetyOptions(max_speed=0.1).max_speed == 0.1
