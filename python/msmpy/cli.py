@@ -225,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
                                    "and Fig. 4.15 on markers, on clouds and on the RGB-D cameras' images; robustness: "
                                    "the zoo of FEM worlds no setting was tuned on (materials, shapes, meshes, grasps, "
                                    "tools, features, targets), the PA as configs leave it against Broyden and the "
-                                   "nearest-tool P law (--set applies to the PA only). SEEDS "
+                                   "nearest-tool P law (--set applies to the model-based controllers only: the PA, mpc). SEEDS "
                                    "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
                                    "results.parquet/.csv and one figure per cell.")
     p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception", "robustness"])

@@ -144,13 +144,15 @@ def world(index: int) -> tuple[dict, dict]:
 def tasks(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None,
           first: int = 0) -> list[dict]:
     """The runs: every world (first .. first + worlds - 1) with every controller; `pa_settings`
-    (config keys) apply to the PA's runs only."""
+    (config keys) apply to the model-based controllers' runs only (the PA's, pa*, and the
+    MPC's), not to the baselines'."""
     out = []
     for w in range(first, first + worlds):
         labels, tree = world(w)
         base = yaml.safe_dump(tree, sort_keys=False)
         for ctrl in controllers:
-            overrides = {"controller.type": ctrl, **(pa_settings or {} if ctrl.startswith("pa") else {})}
+            model_based = ctrl.startswith("pa") or ctrl == "mpc"
+            overrides = {"controller.type": ctrl, **(pa_settings or {} if model_based else {})}
             config = sw.make_config(base, {}, overrides, f"zoo world {w}")
             values = {**labels, "controller.type": ctrl}
             rid = sw.run_id(values, config)

@@ -60,7 +60,9 @@ void validate(const MpcOptions& o) {
 
 struct MpcController::Impl {
   struct ToolSpring {
-    int tool, spring, row_tool, row_other;  // rows: node index into `nodes`
+    int tool, spring;           // tool index l, spring index
+    int tool_node, other_node;  // the spring's ends: the tool's node and the other
+    int row_tool, row_other;    // their indices into `nodes`
   };
   std::shared_ptr<const Model> model;
   std::shared_ptr<const Feature> feature;
@@ -118,7 +120,7 @@ struct MpcController::Impl {
         for (int a = model->tool_spring_start(l); a < model->tool_spring_start(l + 1); ++a) {
           const int s = model->tool_springs()[a];
           const int other = model->spring_i()[s] == tool ? model->spring_j()[s] : model->spring_i()[s];
-          springs.push_back({l, s, row_of(tool), row_of(other)});
+          springs.push_back({l, s, tool, other, row_of(tool), row_of(other)});
         }
       }
     n = nu * H;
@@ -331,8 +333,7 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   const Eigen::Matrix3Xd& x = twin.data().x;
   if (m.stretch_on()) {
     for (const Impl::ToolSpring& ts : m.springs) {
-      const int ni = m.model->spring_i()[ts.spring], nj = m.model->spring_j()[ts.spring];
-      const int tool = m.model->manipulated()[ts.tool], other = ni == tool ? nj : ni;
+      const int tool = ts.tool_node, other = ts.other_node;
       const Eigen::VectorXd dvec = (x.col(other) - x.col(tool)).head(dim);
       const double L = dvec.norm(), lmax = options_.max_stretch * m.model->rest_length()[ts.spring];
       const Eigen::RowVectorXd nvec = dvec.transpose() / std::max(L, 1e-12);
@@ -353,10 +354,9 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
     Eigen::MatrixXd f0 = Eigen::MatrixXd::Zero(dim, m.M);
     std::vector<std::vector<Eigen::MatrixXd>> phi(static_cast<size_t>(m.M),
                                                   std::vector<Eigen::MatrixXd>(H, Eigen::MatrixXd::Zero(dim, nu)));
+    Eigen::MatrixXd f_free = Eigen::MatrixXd::Zero(dim * m.M, H);  // N, per tool and axis
     for (const Impl::ToolSpring& ts : m.springs) {
-      const int ni = m.model->spring_i()[ts.spring], nj = m.model->spring_j()[ts.spring];
-      const int tool = m.model->manipulated()[ts.tool], other = ni == tool ? nj : ni;
-      const Eigen::Vector3d d = x.col(other) - x.col(tool);
+      const Eigen::Vector3d d = x.col(ts.other_node) - x.col(ts.tool_node);
       const Eigen::Vector3d kk = m.model->spring_stiffness().col(ts.spring);
       const double l0 = m.model->rest_length()[ts.spring];
       const SpringCoefficients sc = spring_coefficients(d.norm(), l0);
@@ -364,15 +364,7 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
       const Eigen::MatrixXd J = spring_derivative(d, l0, kk).topLeftCorner(dim, dim) / kMm;
       for (int i = 0; i < H; ++i)
         phi[ts.tool][i] += J * (m.P[i].middleRows(dim * ts.row_other, dim) - m.P[i].middleRows(dim * ts.row_tool, dim));
-    }
-    Eigen::MatrixXd f_free = Eigen::MatrixXd::Zero(dim * m.M, H);  // the in-flight motion's force, N
-    for (const Impl::ToolSpring& ts : m.springs) {
-      const int ni = m.model->spring_i()[ts.spring], nj = m.model->spring_j()[ts.spring];
-      const int tool = m.model->manipulated()[ts.tool], other = ni == tool ? nj : ni;
-      const Eigen::MatrixXd J = spring_derivative(x.col(other) - x.col(tool), m.model->rest_length()[ts.spring],
-                                                  m.model->spring_stiffness().col(ts.spring))
-                                    .topLeftCorner(dim, dim) / kMm;
-      for (int k = 1; k <= H; ++k)
+      for (int k = 1; k <= H; ++k)  // the in-flight motion's force
         f_free.col(k - 1).segment(dim * ts.tool, dim) +=
             J * (flight.col(k - 1).segment(dim * ts.row_other, dim) - flight.col(k - 1).segment(dim * ts.row_tool, dim));
     }

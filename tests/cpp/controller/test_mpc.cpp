@@ -230,6 +230,36 @@ TEST(Mpc, AStretchBoundKeepsTheToolsSpringsShorterThanWithout) {
   EXPECT_LT(peak[1], 1.15 + 0.03) << "bounded";
 }
 
+TEST(Mpc, AForceBoundKeepsTheToolsReactionsLowerThanWithout) {
+  // The same far target: with mpc_max_force (set above the pulled twin's reactions at the
+  // start) the springs' pull on each tool, per axis, stays near the bound (linearised each
+  // period), without it it goes well past.
+  const auto reaction = [](const Twin& t) {
+    const Eigen::Matrix3Xd f = spring_forces(*t.model, t.twin->data().x);
+    double worst = 0;
+    for (int n : t.model->manipulated()) worst = std::max(worst, f.col(n).cwiseAbs().maxCoeff());
+    return worst;
+  };
+  const double bound = reaction(pulled_twin()) + 0.05;
+  double peak[2] = {0, 0};
+  for (int bounded = 0; bounded < 2; ++bounded) {
+    Twin t = pulled_twin();
+    MpcOptions o;
+    o.max_force = bounded ? bound : 0;
+    MpcController mpc(t.model, t.feature, t.clock, o);
+    Eigen::VectorXd target = features_of(t);
+    for (int q = 0; q < 3; ++q) target[3 * q + 2] += 0.03;
+    for (int k = 0; k < 40; ++k) {
+      const Eigen::Matrix3Xd u = mpc.update(features_of(t), target, *t.twin, 0);
+      t.twin->advance(u);
+      mpc.applied(u);
+      peak[bounded] = std::max(peak[bounded], reaction(t));
+    }
+  }
+  EXPECT_GT(peak[0], 2 * bound) << "unbounded, N";
+  EXPECT_LT(peak[1], 1.1 * bound) << "bounded, N";
+}
+
 TEST(Mpc, BadOptionsNameTheKey) {
   const Twin t = pulled_twin();
   const auto build = [&](MpcOptions o) { MpcController(t.model, t.feature, t.clock, o); };

@@ -44,7 +44,7 @@ struct MpcOptions {
   double terminal_weight = 10;    ///< w_H
   double motion_weight = 1e-4;    ///< on |T u_k|^2 (tool displacement per period, m^2)
   double rate_weight = 1e-3;      ///< on |T (u_k - u_(k-1))|^2
-  double slack_weight = 1e3;      ///< on (sigma / scale)^2, scales 1 mm, 1 N, 1 mm
+  double slack_weight = 1e6;      ///< on (sigma / scale)^2 + sigma / scale, scales 1 mm, 1 N, 1 mm
   double max_speed = 0.05;        ///< per tool, m/s (the cell: tools.max_speed)
   double max_acceleration = 0;    ///< per tool, m/s^2 (0: none; the cell: safety.max_acceleration)
   double max_stretch = 0;         ///< spring length / rest length at the tools (0: none)
