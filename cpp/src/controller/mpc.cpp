@@ -221,7 +221,7 @@ int MpcController::dimension() const { return impl_->S; }
 
 void MpcController::applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
   Impl& m = *impl_;
-  if (u.cols() != m.M) return;
+  MSM_CHECK_SIZE("MpcController.applied u (tool velocities)", u.rows(), u.cols(), 3, m.M);
   for (int l = 0; l < m.M; ++l)
     for (int a = 0; a < m.dim; ++a) m.last_d[m.dim * l + a] = kMm * m.T * u(a, l);
   m.history.insert(m.history.begin(), m.last_d);

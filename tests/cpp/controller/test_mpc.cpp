@@ -276,6 +276,8 @@ TEST(Mpc, BadOptionsNameTheKey) {
   o.workspace.resize(3, 2);
   o.workspace << 0, -1, 0, 1, 1, -2;
   expect_throw_with<std::invalid_argument>([&] { build(o); }, {"safety.workspace", "axis 0"});
+  MpcController ok(t.model, t.feature, t.clock);
+  expect_throw_with<std::invalid_argument>([&] { ok.applied(Eigen::Matrix3Xd::Zero(3, 2)); }, {"MpcController.applied"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: mpc, mpc_horizon: 0}"); },
                                            {"controller.mpc_horizon"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: mpc, mpc_refresh: -1}"); },
