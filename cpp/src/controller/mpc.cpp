@@ -15,7 +15,9 @@ namespace msm {
 
 namespace {
 namespace pq = proxsuite::proxqp;
-constexpr double kInf = 1e20;   // ProxQP's "no bound"
+// "No bound" for ProxQP: far beyond any length (mm) or force (N) here; 1e20 made its
+// infeasibility test misfire on the soft rows.
+constexpr double kInf = 1e9;
 constexpr double kMm = 1e3;     // the QP works in mm: tool displacement per period, feature error
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -137,6 +139,10 @@ struct MpcController::Impl {
     qp->settings.eps_rel = 0;
     qp->settings.max_iter = o.max_iterations;
     qp->settings.verbose = false;
+    // The QP is feasible by construction (soft rows have an unbounded slack, the hard bounds
+    // hold together): keep ProxQP's infeasibility test from firing on slow progress.
+    qp->settings.eps_primal_inf = 1e-14;
+    qp->settings.eps_dual_inf = 1e-14;
     qp->settings.initial_guess = pq::InitialGuessStatus::WARM_START;
     last_d = Eigen::VectorXd::Zero(nu);
     warm_x = Eigen::VectorXd::Zero(n);
@@ -292,6 +298,9 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   const double dmax = kMm * T * options_.max_speed / std::sqrt(static_cast<double>(dim));
   const Eigen::VectorXd d_prev = m.last_d.cwiseMax(-dmax).cwiseMin(dmax);
   g.head(nu) -= rw * d_prev;
+  // Slack: slack_weight (sigma^2 + sigma) in the scaled units (the linear part an exact
+  // penalty while the bound's multiplier is below it). 1e6 made ProxQP stall at its iteration
+  // limit, a linear term alone took it 10x the iterations (docs/benchmarks.md).
   for (int f : {m.slack_stretch, m.slack_force, m.slack_workspace})
     if (f >= 0) {
       Hq(f, f) = 2 * options_.slack_weight;

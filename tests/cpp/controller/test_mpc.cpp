@@ -130,6 +130,7 @@ TEST(Mpc, ItsPredictionIsWhatTheTwinDoesUnderThePlan) {
     const Eigen::VectorXd target = features_of(t) + Eigen::VectorXd::Constant(9, 0.002);
     for (int k = 0; k < 2; ++k) {  // two periods in closed loop: the second is between refreshes
       const Eigen::Matrix3Xd u = mpc.update(features_of(t), target, *t.twin, 0);
+      EXPECT_EQ(mpc.report().status, 0) << qp_status_name(mpc.report().status) << ", period " << k;
       t.twin->advance(u);
       mpc.applied(u);
     }
@@ -213,6 +214,7 @@ TEST(Mpc, AStretchBoundKeepsTheToolsSpringsShorterThanWithout) {
     for (int q = 0; q < 3; ++q) target[3 * q + 2] += 0.03;  // lift every feature 3 cm
     for (int k = 0; k < 40; ++k) {
       const Eigen::Matrix3Xd u = mpc.update(features_of(t), target, *t.twin, 0);
+      EXPECT_EQ(mpc.report().status, 0) << qp_status_name(mpc.report().status) << ", period " << k;
       t.twin->advance(u);
       mpc.applied(u);
       for (int l = 0; l < 3; ++l) {
@@ -251,6 +253,7 @@ TEST(Mpc, AForceBoundKeepsTheToolsReactionsLowerThanWithout) {
     for (int q = 0; q < 3; ++q) target[3 * q + 2] += 0.03;
     for (int k = 0; k < 40; ++k) {
       const Eigen::Matrix3Xd u = mpc.update(features_of(t), target, *t.twin, 0);
+      EXPECT_EQ(mpc.report().status, 0) << qp_status_name(mpc.report().status) << ", period " << k;
       t.twin->advance(u);
       mpc.applied(u);
       peak[bounded] = std::max(peak[bounded], reaction(t));

@@ -14,7 +14,7 @@
 /// quadratic program, solved by proxsuite's dense ProxQP (warm-started from the shifted
 /// last solution):
 ///   min sum_k w_k |s(k) - r(k)|^2 + motion_weight sum_k |T u_k|^2
-///           + rate_weight sum_k |T (u_k - u_(k-1))|^2 + slack_weight sum_f (sigma_f / scale_f)^2
+///           + rate_weight sum_k |T (u_k - u_(k-1))|^2 + slack_weight sum_f ((sigma_f / scale_f)^2 + sigma_f / scale_f)
 ///   r(k) = s* + exp(-gain k T) (s - s*)  (the exponential of (3.70); s* with reference off),
 ///   w_k = 1 for k < H, terminal_weight at k = H,
 /// subject to, on every tool and period,
@@ -44,7 +44,7 @@ struct MpcOptions {
   double terminal_weight = 10;    ///< w_H
   double motion_weight = 1e-4;    ///< on |T u_k|^2 (tool displacement per period, m^2)
   double rate_weight = 1e-3;      ///< on |T (u_k - u_(k-1))|^2
-  double slack_weight = 1e6;      ///< on (sigma / scale)^2 + sigma / scale, scales 1 mm, 1 N, 1 mm
+  double slack_weight = 1e4;      ///< on (sigma / scale)^2 + sigma / scale, scales 1 mm, 1 N, 1 mm
   double max_speed = 0.05;        ///< per tool, m/s (the cell: tools.max_speed)
   double max_acceleration = 0;    ///< per tool, m/s^2 (0: none; the cell: safety.max_acceleration)
   double max_stretch = 0;         ///< spring length / rest length at the tools (0: none)
