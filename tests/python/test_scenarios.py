@@ -116,6 +116,16 @@ def test_the_pushed_feature_is_driven_back_after_each_push_figs_4_13_4_14(result
     assert e[-1] < 1e-4 and s["robot_events"]["joint_limited"] == 0
 
 
+def test_the_mpc_reaches_the_far_tools_of_fig_3_23(results):
+    # A slice of docs/comparison.md's headline (20/20 seeds, median 3.24 s, where the PA's
+    # one-period law and every baseline converge in none): the example, seed 1, converges
+    # within 5 s with no saturated period and every QP solved.
+    s, log = results("fig3_23_far_tools_mpc")
+    assert s["converged"] and s["time_to_converge_s"] < 5.0, s["end_reason"]
+    assert s["saturated_periods"] == 0 and "qp_statuses" not in s
+    assert (log["qp_status"] == 0).all() and log["error"][0] > 0.015
+
+
 def test_every_example_config_loads_and_round_trips():
     for path in sorted(EXAMPLES.glob("*.yaml")):
         cfg = msmpy.load_config(str(path))
