@@ -397,12 +397,14 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   x0.segment(nu * (H - 1), nu) = m.warm_x.segment(nu * (H - 1), nu);
   x0.head(nU) = x0.head(nU).cwiseMax(-dmax).cwiseMin(dmax);
   report_.predict_time_s = seconds_since(t0);
-  problem_ = {Hq, C, g, l, u, lbox, ubox};
   const auto t1 = Clock::now();
   m.qp->init(Hq, g, std::nullopt, std::nullopt, C, l, u, lbox, ubox);
+  const double init_s = seconds_since(t1);
+  problem_ = {std::move(Hq), std::move(C), std::move(g), std::move(l), std::move(u), std::move(lbox), std::move(ubox)};
+  const auto t2 = Clock::now();  // ProxQP keeps its own copy: the problem is kept by moving, untimed
   // x only: ProxQP 0.7's warm start replaces z by a vector without the box rows.
   m.qp->solve(x0, std::nullopt, std::nullopt);
-  report_.solve_time_s = seconds_since(t1);
+  report_.solve_time_s = init_s + seconds_since(t2);
   const auto& res = m.qp->results;
   report_.status = static_cast<int>(res.info.status);
   report_.iterations = static_cast<int>(res.info.iter);
