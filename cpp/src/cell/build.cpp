@@ -5,6 +5,7 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
+#include "msm/core/stop.hpp"
 #include "msm/features/shape.hpp"
 #include "msm/sensor/frame_loss.hpp"
 
@@ -385,6 +386,89 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
 
 namespace {
 
+/// What can be refused before any mesh is built: meshes too large to build (run.max_nodes)
+/// and an identification that cannot identify.
+void check_before_building(const CellConfig& c) {
+  const bool meshed = c.object.shape != "file" && c.object.shape != "mesh";
+  for (const auto& [key, nodes, used] : {std::tuple{"plant.nodes", c.plant.nodes, meshed},
+                                         std::tuple{"model.nodes", c.model.nodes, meshed && c.model.file.empty()}})
+    MSM_CHECK_ARG(!used || nodes <= c.run.max_nodes, key, " = ", nodes, " is above run.max_nodes = ", c.run.max_nodes,
+                  ": a mesh that large takes many minutes and gigabytes to build (raise run.max_nodes to build it "
+                  "anyway)");
+  if (!c.identify.enabled) return;
+  const IdentifyOptions& f = c.identify.options;
+  MSM_CHECK_ARG(f.fit_stiffness || f.fit_damping || f.fit_spring_damping, "identify.enabled: nothing to fit "
+                "(identify.fit_stiffness, identify.fit_damping and identify.fit_spring_damping are all false)");
+  MSM_CHECK_ARG(c.sensor.dropout == 0, "identify.enabled: sensor.dropout = ", c.sensor.dropout,
+                " loses measurements; the excitation needs every period's (sensor.dropout 0, or identify online: "
+                "identify.online)");
+  MSM_CHECK_ARG(c.identify.speed <= c.safety.max_speed, "identify.speed = ", c.identify.speed,
+                " m/s exceeds tools.max_speed = ", c.safety.max_speed, " m/s");
+  // Tool l's axis a moves as a sine of (dim l + a + 1) cycles over the excitation: the
+  // highest, 3 M, needs more than two periods a cycle to be seen at all.
+  const int needed = 2 * 3 * static_cast<int>(c.tools.cols()) + 1;
+  MSM_CHECK_ARG(c.identify.periods >= needed, "identify.periods = ", c.identify.periods, " is too short for ",
+                c.tools.cols(), " tools: each tool axis moves as its own sine, up to ", 3 * c.tools.cols(),
+                " cycles over the excitation, which needs at least ", needed, " periods to be measured");
+}
+
+}  // namespace
+
+double plant_cost_estimate(const CellConfig& c, const Mesh& plant_mesh, const ControlClock& clock) {
+  double simulated = c.run.duration;
+  if (c.plant.params.gravity.squaredNorm() > 0) simulated += c.plant.settle;
+  if (c.target.mode == "teach") {
+    simulated += c.target.settle;
+    for (const ToolMotion& m : c.target.motions) simulated += m.duration;
+  }
+  if (c.identify.enabled) simulated += (c.identify.periods + c.identify.settle_periods) * clock.period();
+  const double rate = c.plant.physics == "fem" ? 1.5e6 : 1e7;
+  return simulated / clock.plant_dt() * plant_mesh.num_nodes() / rate;
+}
+
+namespace {
+
+void check_plant_cost(const CellConfig& c, double cost, const Mesh& plant_mesh, const ControlClock& clock) {
+  MSM_CHECK_ARG(cost <= c.run.max_plant_cost, "the simulated plant would take about ", cost / 60,
+                " min (", plant_mesh.num_nodes(), " nodes, a step of ", clock.plant_dt(), " s = controller.dt / ",
+                clock.plant_substeps(), " over the run's settling, teaching, identification and run.duration), above "
+                "run.max_plant_cost = ", c.run.max_plant_cost, " s: a stiffer or less compressible material "
+                "(plant.young, plant.poisson) needs smaller steps; raise run.max_plant_cost to run it anyway");
+}
+
+/// Arms that start closer than safety.clearance_hard would stop the run at its first period:
+/// bad input, named by the arms' keys.
+void check_arms_apart(const Robot& robot, const SafetyOptions& o) {
+  if (o.clearance_hard <= 0) return;
+  const std::vector<ArmStatus> arms = robot.arm_status();
+  for (size_t a = 0; a < arms.size(); ++a)
+    for (size_t b = a + 1; b < arms.size(); ++b) {
+      if (arms[a].chain.cols() < 2 || arms[b].chain.cols() < 2) continue;
+      const double gap = polyline_distance(arms[a].chain, arms[b].chain) - 2 * o.link_radius;
+      MSM_CHECK_ARG(gap > o.clearance_hard, "robots.arms[", a, "] and robots.arms[", b, "] start ", gap,
+                    " m apart (their links, less safety.link_radius), within safety.clearance_hard = ",
+                    o.clearance_hard, " m: the run would stop at its first period (move their bases: "
+                    "robots.arms[].position, or their first joints: robots.arms[].joints)");
+    }
+}
+
+/// `f()` run as the phase `phase` before the loop: a fault in it (not bad input, not a stop)
+/// becomes a PhaseFault naming the phase.
+template <typename F>
+auto in_phase(const char* phase, F&& f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const PhaseFault&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw PhaseFault(phase, e.what());
+  }
+}
+
 /// "build": the wall time since `start` less the phases already recorded in `phases`.
 double build_time(double start, const std::map<std::string, double>& phases) {
   double others = 0;
@@ -395,8 +479,6 @@ double build_time(double start, const std::map<std::string, double>& phases) {
 /// identify.enabled: the excitation through the cell's robot and sensor (as on a real cell),
 /// then the fit of the twin's model to the measured markers.
 IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
-  MSM_CHECK_ARG(c.identify.speed <= c.safety.max_speed, "identify.speed = ", c.identify.speed,
-                " m/s exceeds tools.max_speed = ", c.safety.max_speed, " m/s");
   const ControlClock& clock = cell.clock;
   const Model& model = cell.stages.twin->model();
   const std::vector<Eigen::Matrix3Xd> u = excitation_commands(
@@ -415,6 +497,7 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
   };
   measure(0);
   for (size_t k = 0; k < u.size(); ++k) {
+    throw_if_stopped("identification");
     robot.send(u[k], t);
     cell.world->advance();
     t += clock.period();
@@ -422,6 +505,20 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
   }
   robot.send(Eigen::Matrix3Xd::Zero(3, model.num_manipulated()), t);
   cell.identify_excitation_s = t;
+  // The features' RMS displacement from the start over the excitation, against what the
+  // sensor's noise alone gives (the difference of two noisy measurements: sigma sqrt(6) in 3D).
+  double sum = 0;
+  for (const Eigen::Matrix3Xd& m : measured) sum += (m - measured.front()).colwise().squaredNorm().sum();
+  const double moved = std::sqrt(sum / static_cast<double>(measured.size() * measured.front().cols()));
+  const double sigma = c.sensor.noise == NoiseType::kNone      ? 0.0
+                       : c.sensor.noise == NoiseType::kUniform ? c.sensor.amplitude / std::sqrt(3.0)
+                                                               : c.sensor.amplitude;
+  const double noise = sigma * std::sqrt(6.0);
+  if (moved < std::max(1e-4, 1.5 * noise))
+    throw PhaseFault("identification", "the feature points moved " + std::to_string(1e3 * moved) +
+                                           " mm (RMS) during the excitation, against " + std::to_string(1e3 * noise) +
+                                           " mm of sensor noise alone: nothing to fit (are they held by fixed.*, or "
+                                           "is identify.speed too small?)");
   const double fit_start = steady_seconds();
   cell.phase_wall_s["identify_excitation"] = fit_start - excitation_start;
   IdentifyOptions o = c.identify.options;
@@ -441,6 +538,7 @@ std::shared_ptr<Sensor> with_frame_loss(std::shared_ptr<Sensor> sensor, const Ce
 
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   const double build_start = steady_seconds();
+  check_before_building(c);
   MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
   if (c.feature_select == "surface") {  // the points are the plant mesh's contour or surface nodes
     MSM_CHECK_ARG(c.target.mode == "teach" || c.target.mode == "file", "target.mode: teach or file is needed with "
@@ -531,10 +629,15 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
 
   cell.clock = make_clock(c, cell.model_mesh, cell.plant_mesh);
   const ControlClock& clock = cell.clock;
+  if (!plant && !real) {
+    cell.plant_cost_s = plant_cost_estimate(c, cell.plant_mesh, clock);
+    check_plant_cost(c, cell.plant_cost_s, cell.plant_mesh, clock);
+  }
   ModelParams model_params = scaled(c.model);
   model_params.dt = clock.model_dt();
   if (!plant && !real) {
     try {
+      in_phase("settle", [&] {
       if (c.plant.physics == "fem") {
         FemParams fp;
         fp.material = c.plant.material;
@@ -551,6 +654,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
         plant = std::make_shared<SimulatedPlant>(cell.plant_mesh, plant_params, cell.plant_tools, cell.plant_features,
                                                  c.perturbations, plant_fixed);
       }
+      });
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("plant: ") + e.what());
     }
@@ -573,7 +677,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
                    static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
   // Under gravity the twin starts, like the plant, from its settled state.
-  if (model_params.gravity.squaredNorm() > 0) ctx.twin->settle(c.plant.settle);
+  if (model_params.gravity.squaredNorm() > 0) in_phase("model settle", [&] { ctx.twin->settle(c.plant.settle); });
   Stages& st = cell.stages;
   st.twin = ctx.twin;
   st.feature = make_feature(c, ctx);
@@ -588,6 +692,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   if (c.sensor_type != "markers") st.sensor = with_frame_loss(st.sensor, c);  // markers: in MarkerNoise
   st.perception = make_perception(c, ctx);
   st.robot = robot_registry().make(c.robot, c, ctx);
+  check_arms_apart(*st.robot, c.safety);
   st.safety = std::make_shared<SafetyFilter>(c.safety, clock, ctx.num_tools);
   if (c.identify.online) {
     OnlineIdentifyOptions o = c.identify.online_options;
@@ -610,12 +715,16 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     cell.target = desired_shape(c.target.file, cell.plant_features, cell.plant_mesh.num_nodes());
   } else {
     const double teach_start = steady_seconds();
-    cell.target = teach_by_showing(*plant, c.target.motions, c.target.settle, clock.period());
+    cell.target = in_phase("teach", [&] { return teach_by_showing(*plant, c.target.motions, c.target.settle, clock.period()); });
     cell.world->reset();
     cell.phase_wall_s["teach"] = steady_seconds() - teach_start;
   }
+  const double start_error = (cell.target - rest).norm();  // the loop's error norm at its first period
+  MSM_CHECK_ARG(start_error <= c.run.diverge_error, "target: ", start_error, " m from the object's rest shape (the "
+                "error norm over the feature points), beyond run.diverge_error = ", c.run.diverge_error,
+                " m: the run would end as diverged at its first period");
   if (c.identify.enabled) {
-    const IdentificationResult fit = identify_on_cell(cell, c);
+    const IdentificationResult fit = in_phase("identification", [&] { return identify_on_cell(cell, c); });
     CellConfig identified = c;
     identified.identify.enabled = false;
     identified.model.params = fit.params;

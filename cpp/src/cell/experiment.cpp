@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -16,29 +17,24 @@
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
+#include "msm/core/stop.hpp"
 #include "msm/log/hdf5_log.hpp"
 
 namespace msm {
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};
+extern "C" void on_stop_signal(int sig) { request_stop(sig); }
 
-extern "C" void on_stop_signal(int sig) {
-  g_signal.store(sig);
-  g_stop.store(true);
-}
-
-/// SIGINT and SIGTERM set the loop's stop flag while a run is in progress (the previous
-/// handlers, Python's included, come back after it).
+/// SIGINT and SIGTERM ask every phase of a run in progress to stop (msm/core/stop.hpp: the
+/// loop at its next period, the phases before it at their next step); the previous handlers,
+/// Python's included, come back after it.
 class StopSignals {
  public:
   StopSignals() {
     const std::lock_guard<std::mutex> lock(mutex());
     if (depth()++ > 0) return;
-    g_stop = false;
-    g_signal = 0;
+    clear_stop();
     struct sigaction sa {};
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
@@ -141,12 +137,49 @@ void write_text_file(const std::string& path, const std::string& text) {
 }
 
 int exit_code(const RunSummary& s) {
-  if (s.converged) return 0;
-  if (s.end_reason == "interrupted") return g_signal.load() == SIGTERM ? 143 : 130;
-  for (const char* fault : {"fault:", "error:", "safety:"})
-    if (s.end_reason.rfind(fault, 0) == 0) return 3;
-  return 1;
+  switch (s.end) {
+    case EndReason::kConverged: return 0;
+    case EndReason::kTimeLimit:
+    case EndReason::kDiverged: return 1;
+    case EndReason::kInterrupted: return stop_signal() == SIGTERM ? 143 : 130;
+    case EndReason::kFault:
+    case EndReason::kSafety:
+    case EndReason::kError: return 3;
+  }
+  return 3;
 }
+
+namespace {
+/// The config as the run folder keeps it: a mesh given in code written beside the log (as
+/// TetGen files) so that config.yaml reloads the run.
+std::string recorded_yaml(const CellConfig& config, const std::string& out_dir) {
+  CellConfig recorded = config;
+  if (config.object.shape == "mesh" && config.object.mesh && config.object.mesh->tetrahedra.cols() > 0) {
+    const std::string stem = std::filesystem::absolute(out_dir + "/object").string();
+    write_tetgen(*config.object.mesh, stem);
+    recorded.object.shape = "file";
+    recorded.object.file = stem;
+    recorded.object.mesh = nullptr;
+  }
+  return to_yaml(recorded);
+}
+
+/// A run that ended before its loop (a stop, a fault in a phase, an error while building):
+/// the run folder gets config.yaml and a summary of no period saying where and why.
+RunSummary ended_before_loop(const CellConfig& config, const std::string& out_dir, bool overwrite, EndReason reason,
+                             const std::string& detail, const std::string& phase) {
+  if (overwrite) clear_run_files(out_dir);
+  RunSummary s;
+  s.scenario = config.scenario;
+  s.controller = config.controller;
+  s.feature = config.feature;
+  set_end(s, reason, detail);
+  s.end_phase = phase;
+  write_text_file(out_dir + "/config.yaml", recorded_yaml(config, out_dir));
+  write_text_file(out_dir + "/summary.json", summary_json(s) + "\n");
+  return s;
+}
+}  // namespace
 
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
@@ -165,23 +198,18 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   Cell cell;
   try {
     cell = build_cell(config, plant);  // a bad config fails here, before anything moves
-  } catch (...) {
+  } catch (const std::invalid_argument&) {
     lock.reset();
     if (!existed) std::filesystem::remove(out_dir, ec);  // the folder made for the run, left empty: not kept
     throw;
-  }
+  } catch (const Interrupted& e) {  // SIGINT / SIGTERM while settling, teaching, identifying
+    return ended_before_loop(config, out_dir, overwrite, EndReason::kInterrupted, "", e.phase());
+  } catch (const PhaseFault& e) {  // e.g. an element inverted by the identification's excitation
+    return ended_before_loop(config, out_dir, overwrite, EndReason::kFault, e.what(), e.phase());
+  }  // anything else (a Python plant's type error, a bug) is raised to the caller as it was
   if (sensor) cell.stages.sensor = with_frame_loss(std::move(sensor), config);
   if (overwrite) clear_run_files(out_dir);
-  CellConfig recorded = config;
-  if (config.object.shape == "mesh" && config.object.mesh && config.object.mesh->tetrahedra.cols() > 0) {
-    // The mesh given in code goes beside the log, so that config.yaml reloads the run.
-    const std::string stem = std::filesystem::absolute(out_dir + "/object").string();
-    write_tetgen(*config.object.mesh, stem);
-    recorded.object.shape = "file";
-    recorded.object.file = stem;
-    recorded.object.mesh = nullptr;
-  }
-  const std::string yaml = to_yaml(recorded);
+  const std::string yaml = recorded_yaml(config, out_dir);
   write_text_file(out_dir + "/config.yaml", yaml);
   RunOptions run = config.run;
   if (quiet) run.progress_every = 0;
@@ -193,6 +221,9 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
                 config.scenario.c_str(),
                 sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " + std::to_string(1e3 * sim->model().dt()) +
                        " ms)").c_str()
+                    : cell.plant_cost_s > 0 ? (std::to_string(cell.plant_mesh.num_nodes()) + " nodes (at most ~" +
+                                               std::to_string(static_cast<int>(std::ceil(cell.plant_cost_s))) +
+                                               " s of plant over the run)").c_str()
                     : cell.world ? "external" : "real (run.real_cell)",
                 cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(cell.target.cols()),
                 controller.name().c_str(), run.duration);
@@ -203,6 +234,10 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
                   r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
                   1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before,
                   1e3 * r.trajectory_after);
+      if (r.condition > 1e3)
+        std::fprintf(stderr, "msm_cell: warning: the identification is poorly conditioned (%.3g): some combination of "
+                     "the fitted parameters is barely seen by the excitation (raise identify.speed or "
+                     "identify.periods, or fit fewer: identify.fit_*)\n", r.condition);
     }
     std::fflush(stdout);
   }
@@ -210,7 +245,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
                  static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
   if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);
-  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &g_stop,
+  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &stop_flag(),
                           {}, cell.phase_wall_s);
   if (cell.identification) {
     const IdentificationResult& r = *cell.identification;
@@ -223,6 +258,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
     s.identified_stiffness = r.params.stiffness.maxCoeff();
     s.identified_damping = r.params.damping;
     s.identified_spring_damping = r.params.spring_damping;
+    s.identify_condition = r.condition;
   }
   write_text_file(out_dir + "/summary.json", summary_json(s) + "\n");
   return s;

@@ -15,9 +15,6 @@ namespace msm {
 
 namespace {
 double error_norm(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& target) { return (x - target).norm(); }
-double max_point_error(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& target) {
-  return (x - target).colwise().norm().maxCoeff();
-}
 unsigned char safety_bits(const SafetyOutcome& o, bool overrun) {
   return static_cast<unsigned char>((o.held ? kSafetyHeld : 0) | (o.non_finite ? kSafetyNonFinite : 0) |
                                     (o.saturated ? kSafetySaturated : 0) | (o.accel_limited ? kSafetyAccel : 0) |
@@ -110,6 +107,378 @@ void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
   }
 }
 
+namespace {
+
+/// A period that ends the run: how (the summary's EndReason) and why. `plant_failed`: the
+/// plant's state is no shape any more (no metrics, no last nodes in the log).
+struct Fault {
+  EndReason reason = EndReason::kFault;
+  std::string detail;
+  bool plant_failed = false;
+  bool any() const { return !detail.empty(); }
+};
+
+/// What the loop carries from one period to the next: the one-period prediction diagnostic
+/// (the twin's feature motion over a period under the command sent against the measured
+/// one, known at the next measurement) and the same in points (m) for the model watchdog.
+struct Carry {
+  Eigen::VectorXd previous_s, predicted;
+  Eigen::Matrix3Xd previous_points, predicted_points;
+  Eigen::VectorXd measured_motion, predicted_motion;
+  /// Nothing known across a lost measurement.
+  void lost() {
+    previous_s.resize(0);
+    previous_points.resize(3, 0);
+    measured_motion.resize(0);
+    predicted_motion.resize(0);
+  }
+};
+
+/// The summary's running figures, fed one period at a time.
+class SummaryAccumulator {
+ public:
+  explicit SummaryAccumulator(RunSummary& s) : s_(s) {}
+
+  void perception(PerceptionStatus status) {
+    if (status != PerceptionStatus::kOk) ++s_.perception_statuses[status_name(status)];
+  }
+  void measured(const PeriodRecord& r) {
+    if (!(s_.min_feature_condition <= r.feature_condition)) s_.min_feature_condition = r.feature_condition;
+    if (!std::isfinite(s_.initial_feature_error)) {
+      s_.initial_feature_error = r.feature_error;
+      s_.initial_hausdorff_m = r.hausdorff;
+    }
+    s_.final_feature_error = r.feature_error;
+    s_.final_hausdorff_m = r.hausdorff;
+    if (std::isfinite(r.twin_error)) {
+      s_.max_twin_error_m = std::isfinite(s_.max_twin_error_m) ? std::max(s_.max_twin_error_m, r.twin_error) : r.twin_error;
+      s_.final_twin_error_m = r.twin_error;
+    }
+    if (!std::isfinite(initial_measured_)) initial_measured_ = r.error_measured;
+    final_measured_ = r.error_measured;
+    ++measured_periods_;
+  }
+  void prediction(double error) {
+    prediction_sum_ += error;
+    ++prediction_count_;
+  }
+  void controller(const ControllerDiagnostics& d, PeriodRecord& r) {
+    r.rank = d.rank;
+    if (d.rank >= 0) {
+      s_.min_rank = s_.min_rank < 0 ? d.rank : std::min(s_.min_rank, d.rank);
+      s_.max_rank = std::max(s_.max_rank, d.rank);
+    }
+    r.sigma_min = d.sigma_min;
+    if (!d.qp) return;
+    r.qp_status = d.qp->status;
+    r.qp_iterations = d.qp->iterations;
+    r.qp_active = d.qp->active;
+    r.qp_time = d.qp->predict_time_s + d.qp->solve_time_s;
+    r.qp_slack = d.qp->slack;
+    if (d.qp->status != 0) ++s_.qp_statuses[qp_status_name(d.qp->status)];
+    static const char* const slack_names[] = {"stretch", "force", "workspace"};
+    for (int f = 0; f < 3; ++f)
+      if (d.qp->slack[f] > 1e-9) ++s_.qp_slack_periods[slack_names[f]];
+    if (!(s_.max_qp_time_s >= r.qp_time)) s_.max_qp_time_s = r.qp_time;
+  }
+  void safety(const SafetyOutcome& out, bool overrun) {
+    s_.held_periods += out.held;
+    s_.ill_conditioned_periods += out.ill_conditioned;
+    s_.halted_periods += out.halted;
+    s_.non_finite_periods += out.non_finite;
+    s_.overruns += overrun;
+  }
+  /// A finished period (recorded or not by the logger).
+  void period(const PeriodRecord& r) {
+    s_.max_tool_speed_mps = std::max(s_.max_tool_speed_mps, r.command.colwise().norm().maxCoeff());
+    if (r.reaction.size()) raise(s_.max_reaction_force_N, r.reaction.colwise().norm().maxCoeff());
+    if (std::isfinite(r.max_stretch)) raise(s_.max_stretch_ratio, r.max_stretch);
+    s_.saturated_periods += r.saturated;
+  }
+  /// The run is over: the means and, ending at the time limit, what happened in words.
+  void finish(double period) {
+    if (prediction_count_) s_.mean_prediction_error_m = prediction_sum_ / prediction_count_;
+    if (s_.end != EndReason::kTimeLimit || s_.periods == 0) return;
+    if (measured_periods_ == 0) {
+      set_end(s_, EndReason::kTimeLimit, "nothing was measured in " + std::to_string(s_.periods) + " periods (" +
+                                             format(s_.periods * period) + " s)");
+    } else if (final_measured_ > kGrew * initial_measured_ && initial_measured_ > 0) {
+      set_end(s_, EndReason::kTimeLimit, "the measured error grew " + format(final_measured_ / initial_measured_) + "x, " +
+                                             format(1e3 * initial_measured_) + " -> " + format(1e3 * final_measured_) + " mm");
+    }
+  }
+  double initial_measured() const { return initial_measured_; }
+
+ private:
+  static constexpr double kGrew = 1.1;  ///< a final error this many times the first is reported as grown
+  static void raise(double& max, double v) {
+    if (!(max >= v)) max = v;
+  }
+  static std::string format(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+  }
+  RunSummary& s_;
+  double prediction_sum_ = 0;
+  int prediction_count_ = 0, measured_periods_ = 0;
+  double initial_measured_ = std::numeric_limits<double>::quiet_NaN(), final_measured_ = initial_measured_;
+};
+
+/// One run of the loop: its stages and what it carries between periods; step() is one period.
+class Loop {
+ public:
+  Loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o, SimWorld* world,
+       WallClock wall_clock, RunSummary& s)
+      : st_(st), target_(target), clock_(clock), o_(o), world_(world), wall_clock_(std::move(wall_clock)),
+        s_(s), acc_(s), halt_{*st.robot}, s_star_(st.feature->target(target)), M_(st.robot->num_tools()),
+        Q_(static_cast<int>(target.cols())), paced_(o.realtime || o.real_cell) {}
+
+  /// Sense, perceive, measure the feature, control, filter, act: period h into `r`. A fault
+  /// ends the run after this period is recorded; an exception ends it before (not recorded).
+  Fault step(long h, double wall0, PeriodRecord& r) {
+    const double t_start = wall_clock_();
+    r.tools = st_.robot->tool_poses();
+    const Measurement meas = st_.sensor->acquire(r.time);
+    const PerceptionStatus status = st_.perception->update(meas, *st_.twin);
+    const Percept& p = st_.perception->percept();
+    perceived(status, p, r);
+    Eigen::Matrix3Xd u;
+    Fault fault;
+    bool have_command = false;
+    if (r.measured) {
+      measure(p, r);
+      have_command = control(r, u, fault);
+    } else {
+      lost(status, p, r);
+    }
+    carry_.predicted.resize(0);
+    carry_.predicted_points.resize(3, 0);
+    bool overrun = false;
+    const SafetyOutcome out = filter(have_command ? &u : nullptr, status, p, h, wall0, t_start, r, overrun);
+    acc_.safety(out, overrun);
+    if (!fault.any()) {
+      act(r, p, fault);
+    } else {
+      halt_.now(r.time);  // nothing moves
+    }
+    if (!fault.any() && !out.stop.empty()) {
+      fault.reason = EndReason::kSafety;
+      fault.detail = out.stop.rfind("safety: ", 0) == 0 ? out.stop.substr(8) : out.stop;
+    }
+    if (world_ && !fault.plant_failed) {  // no metrics of a failed plant
+      const PlantMetrics pm = world_->plant().metrics();
+      r.reaction = pm.reaction_forces;
+      r.max_stretch = pm.max_stretch;
+    }
+    return fault;
+  }
+
+  /// The stop criteria on what the cell knows (the measured error): true when the run ends.
+  bool judge(const PeriodRecord& r) {
+    if (!r.measured) return false;
+    const bool within = o_.converge_fraction > 0
+                            ? r.feature_error <= o_.converge_fraction * s_.initial_feature_error
+                            : (r.measurement - target_).colwise().norm().maxCoeff() < o_.converge_threshold;
+    if (within) {
+      if (converged_since_ < 0) converged_since_ = r.time;
+      if (r.time - converged_since_ + clock_.period() >= o_.converge_hold) {
+        s_.time_to_converge_s = converged_since_;
+        set_end(s_, EndReason::kConverged);
+        return true;
+      }
+    } else {
+      converged_since_ = -1;
+    }
+    if (r.error_measured > o_.diverge_error) {
+      set_end(s_, EndReason::kDiverged, "error " + std::to_string(r.error_measured) + " m > run.diverge_error");
+      return true;
+    }
+    return false;
+  }
+
+  SummaryAccumulator& summary() { return acc_; }
+  RobotStop& halt() { return halt_; }
+
+ private:
+  void perceived(PerceptionStatus status, const Percept& p, PeriodRecord& r) {
+    r.measured = status == PerceptionStatus::kOk;
+    r.perception_status = static_cast<unsigned char>(status);
+    r.point_states = p.point_states;
+    acc_.perception(status);
+    r.cloud_points = p.cloud_points;
+    r.correspondences = p.correspondences;
+    r.icp_rms = p.icp_rms;
+    r.cloud_distance_mean = p.cloud_distance_mean;
+    r.cloud_distance_max = p.cloud_distance_max;
+  }
+
+  /// The feature of a measured period, the last period's prediction judged, the online
+  /// identifier fed.
+  void measure(const Percept& p, PeriodRecord& r) {
+    st_.feature->track(p.points);
+    s_now_ = st_.feature->measure(p);
+    r.feature_error = (s_now_ - s_star_).norm();
+    r.hausdorff = hausdorff_distance(p.points, target_);
+    r.feature_condition = st_.feature->condition(p.points);
+    Carry& c = carry_;
+    if (c.previous_s.size() && c.predicted.size()) {  // the last period's prediction against what was measured
+      r.measured_motion = (s_now_ - c.previous_s).norm();
+      r.prediction_error = (s_now_ - c.previous_s - c.predicted).norm();
+      acc_.prediction(r.prediction_error);
+    }
+    c.previous_s = s_now_;
+    c.measured_motion.resize(0);
+    c.predicted_motion.resize(0);
+    if (c.previous_points.size() && c.predicted_points.size() && c.previous_points.cols() == p.points.cols()) {
+      const Eigen::Matrix3Xd d = p.points - c.previous_points;
+      c.measured_motion = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
+      c.predicted_motion = Eigen::Map<const Eigen::VectorXd>(c.predicted_points.data(), c.predicted_points.size());
+    }
+    c.previous_points = p.points;
+    if (st_.identifier) {  // the last period's motion refines the model; the twin takes a new one
+      if (std::shared_ptr<const Model> m = st_.identifier->end_period(p.points)) st_.twin->set_model(std::move(m));
+    }
+    r.measurement = p.points;
+    r.twin_error = p.twin_error;
+    r.error_measured = (p.points - target_).norm();
+    acc_.measured(r);
+  }
+
+  /// The controller's command into `u` (false, with `fault`, when its model diverged).
+  bool control(PeriodRecord& r, Eigen::Matrix3Xd& u, Fault& fault) {
+    bool have = false;
+    try {
+      u = st_.controller->update(s_now_, s_star_, *st_.twin, r.time);
+      MSM_CHECK_SIZE("controller '" + st_.controller->name() + "'.update() result", u.rows(), u.cols(), 3, M_);
+      have = true;
+    } catch (const DivergenceError& e) {
+      fault.detail = std::string("the controller's model diverged: ") + e.what();
+    }
+    const ControllerDiagnostics d = st_.controller->diagnostics();
+    acc_.controller(d, r);
+    if (world_ && o_.stability_check && d.A_pinv.size()) {
+      const Eigen::MatrixXd A_true = world_->plant().true_jacobian(clock_.period());
+      if (A_true.size() && A_true.rows() == d.A_pinv.cols() && A_true.cols() == d.A_pinv.rows())
+        r.stability_margin = stability_margin(A_true, d.A_pinv);
+    }
+    return have;
+  }
+
+  /// A lost measurement: the others as found when one marker was lost (the log says which).
+  void lost(PerceptionStatus status, const Percept& p, PeriodRecord& r) {
+    r.measurement = status == PerceptionStatus::kMarkerLost && p.points.cols() == Q_
+                        ? p.points
+                        : Eigen::Matrix3Xd::Constant(3, Q_, std::numeric_limits<double>::quiet_NaN());
+    ++s_.lost_measurements;  // tools held still this period
+    carry_.lost();
+    if (st_.identifier) st_.identifier->discard();
+  }
+
+  SafetyOutcome filter(const Eigen::Matrix3Xd* u, PerceptionStatus status, const Percept& p, long h, double wall0,
+                       double t_start, PeriodRecord& r, bool& overrun) {
+    SafetyInput in;
+    in.time = r.time;
+    in.measured = r.measured;
+    in.non_finite = status == PerceptionStatus::kNonFinite;
+    in.stamp = p.stamp;
+    in.twin = st_.twin.get();
+    in.feature_condition = r.feature_condition;
+    if (r.measured) in.error_m = r.error_measured;
+    in.measured_motion = carry_.measured_motion;
+    in.predicted_motion = carry_.predicted_motion;
+    const SafetyOptions& so = st_.safety->options();
+    in.arms = st_.robot->arm_status();
+    in.tool_points = r.tools;
+    r.arm_links = arm_links(in.arms);
+    if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st_.robot->tool_forces();
+    // Late: the computation took more than a period; paced, the period also ended after its
+    // slot (a slot that started late because the last one ran over is late too).
+    const double T = clock_.period();
+    in.overrun = wall_clock_() - (paced_ ? wall0 + static_cast<double>(h) * T : t_start) > T;
+    overrun = in.overrun;
+    const SafetyOutcome out = st_.safety->filter(u, in);
+    r.command = out.command;
+    r.saturated = out.saturated;
+    r.safety = safety_bits(out, in.overrun);
+    r.slowdown = out.slowdown;
+    return out;
+  }
+
+  /// The command sent; the twin, the controller's history and the world advanced with it.
+  void act(PeriodRecord& r, const Percept& p, Fault& fault) {
+    try {
+      const std::map<std::string, int> events_before = st_.robot->events();
+      halt_.moved();
+      st_.robot->send(r.command, r.time);
+      r.robot_events = new_events(events_before, st_.robot->events());
+      const Eigen::Matrix3Xd x_before = st_.twin->positions(st_.feature->nodes());
+      const Eigen::VectorXd s_before = st_.feature->value(x_before);
+      if (st_.identifier && r.measured) st_.identifier->begin_period(st_.twin->data(), r.command, p.points);
+      st_.twin->advance(r.command);
+      const Eigen::Matrix3Xd x_after = st_.twin->positions(st_.feature->nodes());
+      carry_.predicted = st_.feature->value(x_after) - s_before;
+      carry_.predicted_points = x_after - x_before;
+      st_.controller->applied(r.command);
+      if (world_) world_->advance();
+    } catch (const DivergenceError& e) {
+      fault = {EndReason::kFault, std::string("diverged: ") + e.what(), true};
+    } catch (const PlantFault& e) {
+      halt_.now(r.time);
+      fault = {EndReason::kFault, std::string("plant: ") + e.what(), true};
+    }
+  }
+
+  Stages& st_;
+  const Eigen::Matrix3Xd& target_;
+  const ControlClock& clock_;
+  const RunOptions& o_;
+  SimWorld* world_;
+  WallClock wall_clock_;
+  RunSummary& s_;
+  SummaryAccumulator acc_;
+  RobotStop halt_;
+  const Eigen::VectorXd s_star_;
+  const int M_, Q_;
+  const bool paced_;
+  Carry carry_;
+  Eigen::VectorXd s_now_;
+  double converged_since_ = -1;
+};
+
+/// The summary's fixed part: what ran, before the first period.
+RunSummary start_summary(const Stages& st, const std::string& scenario) {
+  RunSummary s;
+  s.scenario = scenario;
+  s.controller = st.controller->name();
+  s.feature = st.feature->name();
+  s.feature_dimension = st.feature->dimension();
+  s.tool_dof = st.twin->model().dim() * st.robot->num_tools();
+  return s;
+}
+
+/// The summary's closing part: the online identifier's figures, the robot's events, times.
+void close_summary(RunSummary& s, const Stages& st, double wall_time, double period,
+                   const std::map<std::string, double>& phases) {
+  if (st.identifier) {
+    const OnlineIdentifier& id = *st.identifier;
+    s.online_identified = true;
+    s.online_updates = id.updates();
+    s.online_stiffness = id.model().params().stiffness.maxCoeff();
+    s.online_damping = id.model().params().damping;
+    s.online_spring_damping = id.model().params().spring_damping;
+    s.online_window_error_m = id.window_error();
+    s.online_window_error_start_m = id.window_error_start();
+  }
+  s.robot_events = st.robot->events();
+  s.wall_time_s = wall_time;
+  s.realtime_factor = wall_time > 0 ? s.periods * period / wall_time : 0;
+  s.phase_wall_s = phases;
+  s.phase_wall_s["servo"] = wall_time;
+}
+
+}  // namespace
+
 RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
                     SimWorld* world, RunLogger* logger, const std::string& scenario, const std::atomic<bool>* stop,
                     WallClock wall_clock, const std::map<std::string, double>& phases, WallSleep sleep) {
@@ -123,43 +492,24 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
                   " markers; the loop ", st.robot->num_tools(), " and ", target.cols());
   if (!wall_clock) wall_clock = steady_seconds;
   if (!sleep) sleep = [](double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); };
-  const bool paced = o.realtime || o.real_cell;
   const double T = clock.period();
-  const Eigen::VectorXd s_star = st.feature->target(target);
-  const double wall0 = wall_clock();
-  RunSummary s;
-  s.scenario = scenario;
-  s.controller = st.controller->name();
-  s.feature = st.feature->name();
-  s.feature_dimension = st.feature->dimension();
-  s.tool_dof = st.twin->model().dim() * st.robot->num_tools();
-  s.end_reason = "time_limit";
-  const int M = st.robot->num_tools(), Q = static_cast<int>(target.cols());
   const long periods = clock.periods_in(o.duration);
   MSM_CHECK_ARG(periods >= 1, "run.duration = ", o.duration, " s is shorter than one control period (", T,
                 " s = controller.rho x controller.dt): nothing would run");
-  double converged_since = -1;
-  double next_progress = 0;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
+  RunSummary s = start_summary(st, scenario);
+  Loop loop(st, target, clock, o, world, wall_clock, s);
+  RobotStop& halt = loop.halt();
+  const double wall0 = wall_clock();
   if (world) s.initial_error_m = error_norm(world->markers(), target);
-  const Eigen::Matrix3Xd zero = Eigen::Matrix3Xd::Zero(3, M);
-  // One-period prediction diagnostic: the twin's feature motion over a period under the
-  // command sent against the measured one (known at the next measurement).
-  Eigen::VectorXd previous_s, predicted;
-  // The same in points (m) for the model watchdog: the last measured points, the twin's
-  // predicted motion of the feature nodes over the last period, and this period's pair.
-  Eigen::Matrix3Xd previous_points, predicted_points;
-  Eigen::VectorXd measured_motion, predicted_motion;
-  double prediction_sum = 0;
-  int prediction_count = 0;
-  RobotStop halt{*st.robot};
+  double next_progress = 0;
   long nodes_logged_at = -1;  // the last period after which the plant's nodes were logged
   long to_run = periods;
+  bool plant_failed = false;
   if (logger && world && o.log_nodes_every > 0) {
     try {
       logger->nodes(0.0, world->plant().nodes());  // the rest shape
     } catch (const std::exception& e) {  // a log that cannot be written: nothing moves
-      s.end_reason = std::string("error: ") + e.what();
+      set_end(s, EndReason::kError, e.what());
       to_run = 0;
     }
   }
@@ -168,187 +518,29 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     r.period = static_cast<int>(h);
     r.time = clock.time(h);
     r.target = target;
-    r.command = zero;
+    r.command = Eigen::Matrix3Xd::Zero(3, st.robot->num_tools());
     if (world) {
       r.truth = world->markers();
       r.error = error_norm(r.truth, target);
     } else {
-      r.error = nan;
+      r.error = std::numeric_limits<double>::quiet_NaN();
     }
     halt.time = r.time;
     if (stop && stop->load()) {
       halt.now(r.time);
-      s.end_reason = "interrupted";
+      set_end(s, EndReason::kInterrupted);
       break;
     }
-    std::string fault;
+    Fault fault;
     try {
-      const double t_start = wall_clock();
-      r.tools = st.robot->tool_poses();
-      const Measurement meas = st.sensor->acquire(r.time);
-      const PerceptionStatus status = st.perception->update(meas, *st.twin);
-      const Percept& p = st.perception->percept();
-      r.measured = status == PerceptionStatus::kOk;
-      r.perception_status = static_cast<unsigned char>(status);
-      r.point_states = p.point_states;
-      if (!r.measured) ++s.perception_statuses[status_name(status)];
-      r.cloud_points = p.cloud_points;
-      r.correspondences = p.correspondences;
-      r.icp_rms = p.icp_rms;
-      r.cloud_distance_mean = p.cloud_distance_mean;
-      r.cloud_distance_max = p.cloud_distance_max;
-      Eigen::Matrix3Xd u;
-      bool have_command = false;
-      if (r.measured) {
-        st.feature->track(p.points);
-        const Eigen::VectorXd s_now = st.feature->measure(p);
-        r.feature_error = (s_now - s_star).norm();
-        r.hausdorff = hausdorff_distance(p.points, target);
-        r.feature_condition = st.feature->condition(p.points);
-        if (!(s.min_feature_condition <= r.feature_condition)) s.min_feature_condition = r.feature_condition;
-        if (!std::isfinite(s.initial_feature_error)) {
-          s.initial_feature_error = r.feature_error;
-          s.initial_hausdorff_m = r.hausdorff;
-        }
-        s.final_feature_error = r.feature_error;
-        s.final_hausdorff_m = r.hausdorff;
-        if (previous_s.size() && predicted.size()) {  // the last period's prediction against what was measured
-          r.measured_motion = (s_now - previous_s).norm();
-          r.prediction_error = (s_now - previous_s - predicted).norm();
-          prediction_sum += r.prediction_error;
-          ++prediction_count;
-        }
-        previous_s = s_now;
-        measured_motion.resize(0);
-        predicted_motion.resize(0);
-        if (previous_points.size() && predicted_points.size() && previous_points.cols() == p.points.cols()) {
-          const Eigen::Matrix3Xd d = p.points - previous_points;
-          measured_motion = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
-          predicted_motion = Eigen::Map<const Eigen::VectorXd>(predicted_points.data(), predicted_points.size());
-        }
-        previous_points = p.points;
-        if (st.identifier) {  // the last period's motion refines the model; the twin takes a new one
-          if (std::shared_ptr<const Model> m = st.identifier->end_period(p.points)) st.twin->set_model(std::move(m));
-        }
-        r.measurement = p.points;
-        r.twin_error = p.twin_error;
-        if (std::isfinite(p.twin_error)) {
-          s.max_twin_error_m = std::isfinite(s.max_twin_error_m) ? std::max(s.max_twin_error_m, p.twin_error) : p.twin_error;
-          s.final_twin_error_m = p.twin_error;
-        }
-        r.error_measured = error_norm(p.points, target);
-        const Eigen::VectorXd& sv = s_now;
-        try {
-          u = st.controller->update(sv, s_star, *st.twin, r.time);
-          MSM_CHECK_SIZE("controller '" + st.controller->name() + "'.update() result", u.rows(), u.cols(), 3, M);
-          have_command = true;
-        } catch (const DivergenceError& e) {
-          fault = std::string("fault: the controller's model diverged: ") + e.what();
-        }
-        const ControllerDiagnostics d = st.controller->diagnostics();
-        r.rank = d.rank;
-        if (d.rank >= 0) {
-          s.min_rank = s.min_rank < 0 ? d.rank : std::min(s.min_rank, d.rank);
-          s.max_rank = std::max(s.max_rank, d.rank);
-        }
-        r.sigma_min = d.sigma_min;
-        if (d.qp) {
-          r.qp_status = d.qp->status;
-          r.qp_iterations = d.qp->iterations;
-          r.qp_active = d.qp->active;
-          r.qp_time = d.qp->predict_time_s + d.qp->solve_time_s;
-          r.qp_slack = d.qp->slack;
-          if (d.qp->status != 0) ++s.qp_statuses[qp_status_name(d.qp->status)];
-          static const char* const slack_names[] = {"stretch", "force", "workspace"};
-          for (int f = 0; f < 3; ++f)
-            if (d.qp->slack[f] > 1e-9) ++s.qp_slack_periods[slack_names[f]];
-          if (!(s.max_qp_time_s >= r.qp_time)) s.max_qp_time_s = r.qp_time;
-        }
-        if (world && o.stability_check && d.A_pinv.size()) {
-          const Eigen::MatrixXd A_true = world->plant().true_jacobian(T);
-          if (A_true.size() && A_true.rows() == d.A_pinv.cols() && A_true.cols() == d.A_pinv.rows())
-            r.stability_margin = stability_margin(A_true, d.A_pinv);
-        }
-      } else {
-        // A marker lost: the others as found (the log says which one was not).
-        r.measurement = status == PerceptionStatus::kMarkerLost && p.points.cols() == Q ? p.points
-                                                                                       : Eigen::Matrix3Xd::Constant(3, Q, nan);
-        ++s.lost_measurements;  // tools held still this period
-        previous_s.resize(0);   // no motion is known across a lost measurement
-        previous_points.resize(3, 0);
-        measured_motion.resize(0);
-        predicted_motion.resize(0);
-        if (st.identifier) st.identifier->discard();
-      }
-      predicted.resize(0);
-      predicted_points.resize(3, 0);
-      SafetyInput in;
-      in.time = r.time;
-      in.measured = r.measured;
-      in.non_finite = status == PerceptionStatus::kNonFinite;
-      in.stamp = p.stamp;
-      in.twin = st.twin.get();
-      in.feature_condition = r.feature_condition;
-      if (r.measured) in.error_m = r.error_measured;
-      in.measured_motion = measured_motion;
-      in.predicted_motion = predicted_motion;
-      const SafetyOptions& so = st.safety->options();
-      in.arms = st.robot->arm_status();
-      in.tool_points = r.tools;
-      r.arm_links = arm_links(in.arms);
-      if (so.force_soft > 0 || so.force_hard > 0) in.tool_forces = st.robot->tool_forces();
-      // Late: the computation took more than a period; paced, the period also ended after its
-      // slot (a slot that started late because the last one ran over is late too).
-      in.overrun = wall_clock() - (paced ? wall0 + static_cast<double>(h) * T : t_start) > T;
-      const SafetyOutcome out = st.safety->filter(have_command ? &u : nullptr, in);
-      r.command = out.command;
-      r.saturated = out.saturated;
-      r.safety = safety_bits(out, in.overrun);
-      r.slowdown = out.slowdown;
-      s.held_periods += out.held;
-      s.ill_conditioned_periods += out.ill_conditioned;
-      s.halted_periods += out.halted;
-      s.non_finite_periods += out.non_finite;
-      s.overruns += in.overrun;
-      if (fault.empty()) {
-        try {
-          const std::map<std::string, int> events_before = st.robot->events();
-          halt.moved();
-          st.robot->send(r.command, r.time);
-          r.robot_events = new_events(events_before, st.robot->events());
-          const Eigen::Matrix3Xd x_before = st.twin->positions(st.feature->nodes());
-          const Eigen::VectorXd s_before = st.feature->value(x_before);
-          if (st.identifier && r.measured) st.identifier->begin_period(st.twin->data(), r.command, p.points);
-          st.twin->advance(r.command);
-          const Eigen::Matrix3Xd x_after = st.twin->positions(st.feature->nodes());
-          predicted = st.feature->value(x_after) - s_before;
-          predicted_points = x_after - x_before;
-          st.controller->applied(r.command);
-          if (world) world->advance();
-        } catch (const DivergenceError& e) {
-          fault = std::string("fault: diverged: ") + e.what();
-        } catch (const PlantFault& e) {
-          halt.now(r.time);
-          fault = std::string("fault: plant: ") + e.what();
-        }
-      } else {
-        halt.now(r.time);  // nothing moves
-      }
-      if (fault.empty() && !out.stop.empty()) fault = out.stop;
-      if (world && fault.rfind("fault: diverged", 0) != 0 && fault.rfind("fault: plant", 0) != 0) {  // no metrics of a failed plant
-        const PlantMetrics pm = world->plant().metrics();
-        r.reaction = pm.reaction_forces;
-        r.max_stretch = pm.max_stretch;
-      }
+      fault = loop.step(h, wall0, r);
     } catch (const std::exception& e) {
       halt.now(r.time);
-      s.end_reason = std::string("error: ") + e.what();
+      set_end(s, EndReason::kError, e.what());
       break;  // this period is not finished: not recorded
     }
-    s.max_tool_speed_mps = std::max(s.max_tool_speed_mps, r.command.colwise().norm().maxCoeff());
-    if (r.reaction.size()) s.max_reaction_force_N = std::max(s.max_reaction_force_N, r.reaction.colwise().norm().maxCoeff());
-    if (std::isfinite(r.max_stretch)) s.max_stretch_ratio = std::max(s.max_stretch_ratio, r.max_stretch);
-    s.saturated_periods += r.saturated;
+    plant_failed = fault.plant_failed;
+    loop.summary().period(r);
     if (logger) {
       bool recorded = false;
       try {
@@ -362,80 +554,46 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       } catch (const std::exception& e) {  // the log cannot keep up (disk full): stop, say why
         halt.now(r.time);
         s.periods = static_cast<int>(h) + (recorded ? 1 : 0);  // the periods the log holds
-        s.end_reason = std::string("error: ") + e.what();
+        set_end(s, EndReason::kError, e.what());
         break;
       }
     }
     s.periods = static_cast<int>(h + 1);
     s.final_stretch_ratio = r.max_stretch;
-    s.final_error_m = world && fault.empty() ? error_norm(world->markers(), target) : r.error;
+    s.final_error_m = world && !fault.any() ? error_norm(world->markers(), target) : r.error;
     if (o.progress_every > 0 && r.time >= next_progress) {
       std::printf("  t = %6.2f s  period %5ld  error %8.3f mm%s\n", r.time, h,
                   1e3 * (world ? r.error : r.error_measured), r.measured ? "" : "  (measurement lost)");
       std::fflush(stdout);
       next_progress += o.progress_every;
     }
-    if (!fault.empty()) {
-      s.end_reason = fault;
+    if (fault.any()) {
+      set_end(s, fault.reason, fault.detail);
       break;
     }
-    // Stop criteria on what the cell knows: the measured error.
-    if (r.measured) {
-      const bool within = o.converge_fraction > 0 ? r.feature_error <= o.converge_fraction * s.initial_feature_error
-                                                  : max_point_error(r.measurement, target) < o.converge_threshold;
-      if (within) {
-        if (converged_since < 0) converged_since = r.time;
-        if (r.time - converged_since + T >= o.converge_hold) {
-          s.converged = true;
-          s.time_to_converge_s = converged_since;
-          s.end_reason = "converged";
-          break;
-        }
-      } else {
-        converged_since = -1;
-      }
-      if (r.error_measured > o.diverge_error) {
-        s.end_reason = "diverged: error " + std::to_string(r.error_measured) + " m > run.diverge_error";
-        break;
-      }
-    }
-    if (paced) {  // the next period starts at its time
+    if (loop.judge(r)) break;
+    if (o.realtime || o.real_cell) {  // the next period starts at its time
       const double left = wall0 + static_cast<double>(h + 1) * T - wall_clock();
       if (left > 0) sleep(left);
     }
   }
   halt.now(halt.time);  // the run is over: nothing moves from here (converged, time limit, a stop)
   // The last shape, unless just logged or the plant failed (its nodes are not a shape).
-  if (logger && world && o.log_nodes_every > 0 && nodes_logged_at != s.periods - 1 &&
-      s.end_reason.rfind("fault: diverged", 0) != 0 && s.end_reason.rfind("fault: plant", 0) != 0 &&
-      s.end_reason.rfind("error: ", 0) != 0) {
+  if (logger && world && o.log_nodes_every > 0 && nodes_logged_at != s.periods - 1 && !plant_failed &&
+      s.end != EndReason::kError) {
     try {
       logger->nodes(world->time(), world->plant().nodes());
     } catch (const std::exception& e) {
-      s.end_reason = std::string("error: ") + e.what();
+      set_end(s, EndReason::kError, e.what());
     }
   }
-  if (prediction_count) s.mean_prediction_error_m = prediction_sum / prediction_count;
-  if (st.identifier) {
-    const OnlineIdentifier& id = *st.identifier;
-    s.online_identified = true;
-    s.online_updates = id.updates();
-    s.online_stiffness = id.model().params().stiffness.maxCoeff();
-    s.online_damping = id.model().params().damping;
-    s.online_spring_damping = id.model().params().spring_damping;
-    s.online_window_error_m = id.window_error();
-    s.online_window_error_start_m = id.window_error_start();
-  }
-  s.robot_events = st.robot->events();
-  s.wall_time_s = wall_clock() - wall0;
-  s.realtime_factor = s.wall_time_s > 0 ? s.periods * T / s.wall_time_s : 0;
-  s.phase_wall_s = phases;
-  s.phase_wall_s["servo"] = s.wall_time_s;
+  loop.summary().finish(T);
+  close_summary(s, st, wall_clock() - wall0, T, phases);
   if (logger) {
     try {
       logger->finish(s);
     } catch (const std::exception& e) {
-      if (s.end_reason.rfind("error: ", 0) != 0) s.end_reason = std::string("error: ") + e.what();
+      if (s.end != EndReason::kError) set_end(s, EndReason::kError, e.what());
     }
   }
   return s;

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -337,6 +338,27 @@ void Hdf5RunLog::finish(const RunSummary& s) {
   d.close();
 }
 
+namespace {
+constexpr const char* kEndReasonNames[] = {"time_limit", "converged", "diverged", "interrupted", "fault", "safety", "error"};
+}
+
+const char* end_reason_name(EndReason r) { return kEndReasonNames[static_cast<int>(r)]; }
+
+EndReason parse_end_reason(const std::string& text) {
+  for (int i = 0; i < static_cast<int>(std::size(kEndReasonNames)); ++i) {
+    const std::string name = kEndReasonNames[i];
+    if (text == name || text.rfind(name + ":", 0) == 0) return static_cast<EndReason>(i);
+  }
+  throw std::invalid_argument("end_reason: '" + text + "' is not one of time_limit, converged, diverged, interrupted, "
+                              "fault: ..., safety: ..., error: ...");
+}
+
+void set_end(RunSummary& s, EndReason reason, const std::string& detail) {
+  s.end = reason;
+  s.end_reason = detail.empty() ? std::string(end_reason_name(reason)) : std::string(end_reason_name(reason)) + ": " + detail;
+  s.converged = reason == EndReason::kConverged;
+}
+
 std::string summary_json(const RunSummary& s) {
   const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j;
@@ -344,6 +366,7 @@ std::string summary_json(const RunSummary& s) {
   j["controller"] = s.controller;
   j["converged"] = s.converged;
   j["end_reason"] = s.end_reason;
+  j["end_phase"] = s.end_phase;
   j["time_to_converge_s"] = num(s.time_to_converge_s);
   j["initial_error_m"] = num(s.initial_error_m);
   j["final_error_m"] = num(s.final_error_m);
@@ -394,6 +417,7 @@ std::string summary_json(const RunSummary& s) {
     j["identified_damping"] = num(s.identified_damping);
     j["identified_spring_damping"] = num(s.identified_spring_damping);
     j["identify_excitation_s"] = num(s.identify_excitation_s);
+    j["identify_condition"] = num(s.identify_condition);
   }
   if (s.online_identified) {
     j["online_identified"] = true;

@@ -2,12 +2,14 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <unsupported/Eigen/NonLinearOptimization>
 
 #include <cmath>
 #include <limits>
 
 #include "msm/core/check.hpp"
+#include "msm/core/stop.hpp"
 
 namespace msm {
 
@@ -109,7 +111,10 @@ struct Problem {
       const Model model(mesh, p, tools, fixed);
       Data d(model);
       const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(tools.size()));
-      advance(model, d, still, static_cast<int>(std::lround(options.settle / p.dt)));
+      for (int left = static_cast<int>(std::lround(options.settle / p.dt)); left > 0; left -= steps * extra) {
+        throw_if_stopped("identification");
+        advance(model, d, still, std::min(left, steps * extra));
+      }
       const auto record = [&] {
         Eigen::Matrix3Xd f(3, features.size());
         for (size_t q = 0; q < features.size(); ++q) f.col(q) = d.x.col(features[q]);
@@ -117,9 +122,12 @@ struct Problem {
       };
       record();
       for (const Eigen::Matrix3Xd& u : commands) {
+        throw_if_stopped("identification");
         advance(model, d, u, steps * extra);
         record();
       }
+    } catch (const Interrupted&) {
+      throw;
     } catch (const std::exception&) {  // diverged or refused: no trajectory
       out.clear();
     }
@@ -223,6 +231,10 @@ IdentificationResult identify_dynamics(const Mesh& mesh, const ModelParams& star
     const auto objective = [&](const std::pair<double, double>& e) {
       return e.first * e.first + options.one_period_weight * e.second * e.second;
     };
+    Eigen::MatrixXd J;
+    f.df(theta, J);
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues();
+    result.condition = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
     if (objective(after) < objective(before)) {
       result.params = fitted;
       result.trajectory_after = after.first;

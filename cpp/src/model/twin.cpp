@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "msm/core/check.hpp"
+#include "msm/core/stop.hpp"
 
 namespace msm {
 
@@ -54,7 +55,10 @@ void ModelTwin::settle(double seconds) {
   MSM_CHECK_ARG(std::isfinite(seconds) && seconds >= 0, "ModelTwin.settle: seconds must be >= 0, got ", seconds);
   reset();
   const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, num_tools());
-  msm::advance(*model_, data_, still, static_cast<int>(std::lround(seconds / model_->dt())));
+  for (int left = static_cast<int>(std::lround(seconds / model_->dt())); left > 0; left -= 100) {
+    throw_if_stopped("model settle");
+    msm::advance(*model_, data_, still, std::min(left, 100));
+  }
   rest_x_ = data_.x;
   rest_x_prev_ = data_.x_prev;
   reset();

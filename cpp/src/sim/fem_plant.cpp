@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "msm/core/check.hpp"
+#include "msm/core/stop.hpp"
 
 namespace msm {
 
@@ -243,9 +244,12 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
   const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, layout_.held.size());
   const int settle_steps = static_cast<int>(std::lround(params_.settle / params_.dt));
   try {
-    for (int k = 0; k < settle_steps; ++k) one_step(still, false);  // the perturbations start after it
+    for (int k = 0; k < settle_steps; ++k) {
+      throw_if_stopped("settle");
+      one_step(still, false);  // the perturbations start after it
+    }
   } catch (const PlantFault& e) {
-    throw std::invalid_argument(std::string("plant: the object does not settle: ") + e.what());
+    throw std::invalid_argument(std::string("the object does not settle: ") + e.what());
   }
   time_ = 0;
   settled_ = state();

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "msm/core/check.hpp"
+#include "msm/core/stop.hpp"
 
 namespace msm {
 
@@ -62,10 +63,16 @@ Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& m
     MSM_CHECK_SIZE("target.teach.motions[" + std::to_string(k) + "].velocities", motions[k].velocities.rows(),
                    motions[k].velocities.cols(), 3, plant.num_tools());
     const int n = static_cast<int>(std::lround(motions[k].duration / period));
-    for (int i = 0; i < n; ++i) plant.step(motions[k].velocities, period);
+    for (int i = 0; i < n; ++i) {
+      throw_if_stopped("teach");
+      plant.step(motions[k].velocities, period);
+    }
   }
   const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, plant.num_tools());
-  for (int i = 0; i < static_cast<int>(std::lround(settle / period)); ++i) plant.step(still, period);
+  for (int i = 0; i < static_cast<int>(std::lround(settle / period)); ++i) {
+    throw_if_stopped("teach");
+    plant.step(still, period);
+  }
   const Eigen::Matrix3Xd taught = plant.features();
   plant.reset();
   return taught;

@@ -153,15 +153,24 @@ TEST(Reliability, TheSummaryWriterNamesTheFileAndTheReasonAndAFolderInItsPlaceIs
 
 TEST(Reliability, ExitCodesSayHowTheRunEnded) {
   RunSummary s;
-  s.converged = true;
+  set_end(s, EndReason::kConverged);
+  EXPECT_TRUE(s.converged);
   EXPECT_EQ(exit_code(s), 0);
-  s.converged = false;
   for (const auto& [reason, code] : std::vector<std::pair<std::string, int>>{
-           {"time_limit", 1}, {"diverged: error 0.6 m > run.diverge_error", 1}, {"fault: plant: x", 3},
-           {"error: camera lost", 3}, {"safety: a tool feels 3 N", 3}, {"interrupted", 130}}) {
-    s.end_reason = reason;
+           {"time_limit", 1}, {"time_limit: nothing was measured in 3 periods (0.09 s)", 1},
+           {"diverged: error 0.6 m > run.diverge_error", 1}, {"fault: plant: x", 3},
+           {"fault: identification: plant: element 3 inverted", 3}, {"error: camera lost", 3},
+           {"safety: a tool feels 3 N", 3}, {"interrupted", 130}}) {
+    set_end(s, parse_end_reason(reason));
+    EXPECT_FALSE(s.converged) << reason;
     EXPECT_EQ(exit_code(s), code) << reason;
   }
+  // The text is the class's name, then the detail.
+  set_end(s, EndReason::kFault, "plant: x");
+  EXPECT_EQ(s.end_reason, "fault: plant: x");
+  EXPECT_EQ(parse_end_reason(s.end_reason), EndReason::kFault);
+  expect_throw_with<std::invalid_argument>([] { parse_end_reason("time_limited"); }, {"end_reason", "time_limited"});
+  expect_throw_with<std::invalid_argument>([] { parse_end_reason("plant: x"); }, {"end_reason"});
 }
 
 }  // namespace

@@ -315,6 +315,20 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   EXPECT_EQ(stopped.periods, 1);
 }
 
+TEST(ViperArms, ArmsThatStartWithinTheHardClearanceAreBadInputNotARunFault) {
+  register_visp_stages();
+  CellConfig c = arms_config();
+  c.robot = "viper";
+  c.safety.clearance_soft = 3.0;  // the two arms, 1.4 m apart at their bases, start within it
+  c.safety.clearance_hard = 2.0;
+  test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                                 {"robots.arms[0] and robots.arms[1] start", "safety.clearance_hard = 2",
+                                                  "first period"});
+  c.safety.clearance_soft = 0.1;
+  c.safety.clearance_hard = 0.05;
+  EXPECT_NO_THROW(build_cell(c));
+}
+
 /// Angle of the rotation between two transforms, rad, and the distance between their origins, m.
 std::pair<double, double> transform_error(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
   return {Eigen::AngleAxisd(Eigen::Matrix3d(a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>())).angle(),

@@ -254,7 +254,15 @@ struct Cell {
   /// identify_excitation, identify_fit), and the excitation's own duration (identify.enabled).
   std::map<std::string, double> phase_wall_s;
   double identify_excitation_s = 0;
+  /// The simulated plant's estimated wall time over the run, s (plant_cost_estimate; 0: none).
+  double plant_cost_s = 0;
 };
+
+/// The simulated plant's estimated wall time over the whole run (its settling, teaching, the
+/// identification's excitation, run.duration), s: its node steps at the reference machine's
+/// rate on one thread (docs/benchmarks.md: the FEM plant ~1.5e6 node-steps/s, the MSM plant
+/// ~1e7). build_cell refuses a run above run.max_plant_cost before building the plant.
+double plant_cost_estimate(const CellConfig& config, const Mesh& plant_mesh, const ControlClock& clock);
 
 /// Builds plant, world, stages and target (teaching runs on the plant). `plant`, if given,
 /// replaces the simulated MSM plant (its tools and features must match the config). Throws

@@ -46,6 +46,13 @@ struct RunOptions {
   bool realtime = false;
   /// The sensor and the robots are real: build_cell builds no simulated world (realtime on).
   bool real_cell = false;
+  /// Refused before any mesh is built: plant.nodes or model.nodes above this (a mesh of
+  /// millions of nodes takes many minutes and gigabytes to build).
+  int max_nodes = 100000;
+  /// Refused before the plant is built: its estimated wall time over the whole run (settling,
+  /// teaching, the identification's excitation, run.duration) above this, s (an explicit
+  /// plant's sub-steps grow with sqrt(E) and towards poisson 0.5).
+  double max_plant_cost = 600;
 };
 
 /// The stages of one loop. All are required but the identifier; the twin is shared with the

@@ -17,6 +17,18 @@ class DivergenceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A fault in a phase before the loop (the plant's settling, teaching, the identification):
+/// what failed, and where (what() is "<phase>: <fault>").
+class PhaseFault : public std::runtime_error {
+ public:
+  PhaseFault(std::string phase, const std::string& fault)
+      : std::runtime_error(phase + ": " + fault), phase_(std::move(phase)) {}
+  const std::string& phase() const { return phase_; }
+
+ private:
+  std::string phase_;
+};
+
 namespace detail {
 template <typename... Args>
 std::string concat(const Args&... args) {

@@ -9,6 +9,22 @@
 
 namespace msm {
 
+/// How a run ended: the class of RunSummary::end_reason (its text starts with the name,
+/// end_reason_name), shared by the summary, the log and the exit status.
+enum class EndReason : unsigned char {
+  kTimeLimit,    ///< "time_limit": run.duration passed, not converged
+  kConverged,    ///< "converged"
+  kDiverged,     ///< "diverged: ...": the measured error passed run.diverge_error or grew run.diverge_growth x
+  kInterrupted,  ///< "interrupted": SIGINT / SIGTERM (RunSummary::end_phase says in which phase)
+  kFault,        ///< "fault: ...": the twin, the controller's model or the plant failed (in any phase)
+  kSafety,       ///< "safety: ...": the safety layer stopped the run
+  kError,        ///< "error: ...": an exception in a stage, a log that cannot be written
+};
+/// "time_limit", "converged", "diverged", "interrupted", "fault", "safety", "error".
+const char* end_reason_name(EndReason r);
+/// The class of an end_reason text (its leading name); std::invalid_argument for other text.
+EndReason parse_end_reason(const std::string& text);
+
 /// Everything recorded about one control period (h, starting at time t).
 struct PeriodRecord {
   int period = 0;
@@ -81,11 +97,20 @@ enum SafetyBits : unsigned char {
 };
 
 struct RunSummary {
-  std::string scenario, controller, end_reason;  ///< end_reason: converged | time_limit | diverged: ... | fault: ... | safety: ... | error: ...
+  std::string scenario, controller;
+  /// How the run ended (end) and the same in words: end_reason_name(end), then ": " and the
+  /// detail when there is one ("fault: plant: element 12 inverted"). Set both by set_end.
+  EndReason end = EndReason::kTimeLimit;
+  std::string end_reason = "time_limit";
+  /// The phase the run ended in: "servo" (the loop) or a phase before it ("settle",
+  /// "teach", "identification", "model settle"): where a fault or a stop came from.
+  std::string end_phase = "servo";
   bool converged = false;
   double time_to_converge_s = std::numeric_limits<double>::quiet_NaN();
-  double initial_error_m = 0, final_error_m = 0;
-  double max_tool_speed_mps = 0, max_reaction_force_N = 0, max_stretch_ratio = 0;
+  /// NaN (null in summary.json) until known: a run of no period measured nothing.
+  double initial_error_m = std::numeric_limits<double>::quiet_NaN(), final_error_m = std::numeric_limits<double>::quiet_NaN();
+  double max_tool_speed_mps = 0;
+  double max_reaction_force_N = std::numeric_limits<double>::quiet_NaN(), max_stretch_ratio = std::numeric_limits<double>::quiet_NaN();
   double final_stretch_ratio = std::numeric_limits<double>::quiet_NaN();  ///< at the end of the run
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
   int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters
@@ -128,6 +153,9 @@ struct RunSummary {
   double identify_one_period_before_m = 0, identify_one_period_after_m = 0;
   double identify_trajectory_before_m = 0, identify_trajectory_after_m = 0;
   double identified_stiffness = 0, identified_damping = 0, identified_spring_damping = 0;  ///< N/m, N s/m, N s/m
+  /// IdentificationResult::condition: above ~1e3 some combination of the fitted parameters
+  /// is barely determined by the excitation (the run warns).
+  double identify_condition = std::numeric_limits<double>::quiet_NaN();
   /// identify.online: updates of the model during the run, its parameters at the end, and
   /// the RMS per point of the one-period prediction error over the last identify.online_every
   /// periods observed, of the model in use and of the start model on the same periods.
@@ -137,6 +165,9 @@ struct RunSummary {
   double online_window_error_m = std::numeric_limits<double>::quiet_NaN();
   double online_window_error_start_m = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// Sets how `s` ended: s.end, s.end_reason (the name, then ": " `detail` if any), s.converged.
+void set_end(RunSummary& s, EndReason reason, const std::string& detail = "");
 
 /// What a robot adds to the log: its arms (A arms of L chain points each) and the names of
 /// its events (Robot::events()'s keys, in order: PeriodRecord::robot_events's bits).

@@ -13,6 +13,7 @@
 /// motions weighted in too. Reported: the one-period and the trajectory RMS errors before
 /// and after.
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct IdentificationResult {
   double one_period_before = 0, one_period_after = 0;  ///< RMS one-period motion error per point, m
   double trajectory_before = 0, trajectory_after = 0;  ///< RMS displacement error per point, m
   int evaluations = 0;                 ///< model rollouts
+  /// The fit's sensitivity at the result: the condition number of the residuals' Jacobian in
+  /// the fitted log-factors (sigma_max / sigma_min; 1 for one parameter, NaN when nothing was
+  /// fitted). Large (> 1e3): a combination of the parameters is barely seen by the data.
+  double condition = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Bound of every log-factor: beyond a factor e^3 (20) of its start a fit is chasing noise
