@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -117,6 +118,60 @@ Key text(std::string name, Ref<std::string> ref, std::string doc) {
   Key k{name, "string", "", "", std::move(doc), {}, {}, {}};
   k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.text(name.c_str(), ref(c)); };
   k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  return k;
+}
+
+/// What a path key names: an input file, a TetGen stem (STEM.node, STEM.ele), an input
+/// folder, or an output folder (made by the run).
+enum class PathKind { kFile, kTetgenStem, kFolder, kOutput };
+
+/// The config's one path rule: a relative path is from the config's folder (from the working
+/// folder for a config given as text), stored absolute (config.yaml reloads from anywhere); an
+/// input that does not exist is refused naming the key, the path as written and where it was
+/// looked for.
+std::string resolve_path(const Reader& r, const char* key, const std::string& written, PathKind kind) {
+  if (written.empty()) return written;
+  namespace fs = std::filesystem;
+  fs::path path = written;
+  std::error_code ec;
+  if (path.is_relative() && fs::is_regular_file(r.source(), ec)) path = fs::path(r.source()).parent_path() / path;
+  path = fs::absolute(path, ec).lexically_normal();
+  const std::string where = path.string();
+  const std::string as_written = where == written ? "'" + written + "'" : "'" + written + "' (" + where + ")";
+  const auto refuse = [&](const std::string& why) {
+    throw std::invalid_argument("config '" + r.source() + "': " + r.join(key) + ": " + as_written + " " + why +
+                                " (a relative path is from the config's folder)");
+  };
+  switch (kind) {
+    case PathKind::kFile:
+      if (!fs::is_regular_file(path, ec)) refuse(fs::exists(path, ec) ? "is not a file" : "does not exist");
+      break;
+    case PathKind::kTetgenStem:
+      if (!fs::is_regular_file(where + ".node", ec) || !fs::is_regular_file(where + ".ele", ec))
+        refuse("is not a TetGen mesh: " + where + (fs::is_regular_file(where + ".node", ec) ? ".ele" : ".node") +
+               " does not exist");
+      break;
+    case PathKind::kFolder:
+      if (!fs::is_directory(path, ec)) refuse(fs::exists(path, ec) ? "is not a folder" : "does not exist");
+      break;
+    case PathKind::kOutput:
+      if (fs::exists(path, ec) && !fs::is_directory(path, ec)) refuse("is not a folder");
+      break;
+  }
+  return where;
+}
+
+/// A path key (resolve_path's rule); `applies`: whether the key is read in this config
+/// (e.g. target.file only in mode file).
+Key path_key(std::string name, Ref<std::string> ref, PathKind kind, std::string doc,
+             std::function<bool(const CellConfig&)> applies = {}) {
+  Key k{name, "path", "", "", std::move(doc) + " (a relative path is from the config's folder)", {}, {}, {}};
+  k.read = [=](const Reader& r, CellConfig& c) {
+    if (applies && !applies(c)) return;
+    if (r.has(name.c_str())) ref(c) = resolve_path(r, name.c_str(), r.text(name.c_str(), ""), kind);
+  };
+  k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
+  k.present = [=](const CellConfig& c) { return !get(ref, c).empty(); };
   return k;
 }
 
@@ -235,11 +290,9 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   keys.push_back(integer("nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
                          "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));
   if (!plant) {
-    Key f = text("file", [m](CellConfig& c) -> std::string& { return (c.*m).file; },
-                 "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), in the "
-                 "object's frame; empty: the object's shape meshed at model.nodes");
-    f.present = [m](const CellConfig& c) { return !(c.*m).file.empty(); };
-    keys.push_back(f);
+    keys.push_back(path_key("file", [m](CellConfig& c) -> std::string& { return (c.*m).file; }, PathKind::kTetgenStem,
+                            "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), "
+                            "in the object's frame; empty: the object's shape meshed at model.nodes"));
   }
   if (plant)
     keys.push_back(number("dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
@@ -386,11 +439,8 @@ const std::vector<Section>& schema() {
         number("radius", [](CellConfig& c) -> double& { return c.object.radius; }, 0, INFINITY, true, "m",
                "disc and hemisphere"),
         number("length", [](CellConfig& c) -> double& { return c.object.length; }, 0, INFINITY, true, "m", "chain"),
-        [] {
-          Key k = text("file", [](CellConfig& c) -> std::string& { return c.object.file; }, "TetGen stem (shape: file)");
-          k.present = [](const CellConfig& c) { return !c.object.file.empty(); };
-          return k;
-        }()},
+        path_key("file", [](CellConfig& c) -> std::string& { return c.object.file; }, PathKind::kTetgenStem,
+                 "TetGen stem (shape: file)")},
         [](const Reader& r, CellConfig& c) {
           if ((c.object.size.array() <= 0).any()) r.fail("size", "[x, y, z] > 0", r.get("size"));
           if (c.object.shape == "file" && c.object.file.empty()) r.fail("file", "a TetGen stem (shape: file)", r.get("file"));
@@ -570,18 +620,16 @@ const std::vector<Section>& schema() {
         if (c.target.mode == "teach") read_settle(r, c);
       };
       t.keys.push_back(settle);
-      Key file = text("file", [](CellConfig& c) -> std::string& { return c.target.file; },
-                      "mode file: the desired shape, a points file (x y z per line: the feature points in order, as "
-                      "msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature nodes read "
-                      "from it); a relative path is from the config's folder");
-      file.read = [](const Reader& r, CellConfig& c) {
-        if (c.target.mode != "file") return;
-        if (!r.has("file")) r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
-        std::filesystem::path path = r.text("file", "");
-        if (path.empty()) r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
-        if (path.is_relative() && std::filesystem::is_regular_file(r.source()))
-          path = std::filesystem::path(r.source()).parent_path() / path;
-        c.target.file = path.lexically_normal().string();
+      Key file = path_key("file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
+                          "mode file: the desired shape, a points file (x y z per line: the feature points in order, "
+                          "as msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature "
+                          "nodes read from it)",
+                          [](const CellConfig& c) { return c.target.mode == "file"; });
+      const auto read_path = file.read;
+      file.read = [read_path](const Reader& r, CellConfig& c) {
+        if (c.target.mode == "file" && r.text("file", "").empty())
+          r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
+        read_path(r, c);
       };
       file.present = [](const CellConfig& c) { return c.target.mode == "file"; };
       t.keys.push_back(file);
@@ -756,11 +804,11 @@ const std::vector<Section>& schema() {
       t.keys.push_back(number("flying_pixels", [d](CellConfig& c) -> double& { return d(c).flying_pixels; }, 0, 1, false,
                               "", "type depth: probability that a silhouette-edge pixel takes a depth between the two "
                               "surfaces"));
-      t.keys.push_back(text("record", [](CellConfig& c) -> std::string& { return c.record; },
-                            "folder the depth frames are written to as they are taken (PCD files, index.txt; "
-                            "empty: none; msm::pcl)"));
-      t.keys.push_back(text("replay", [](CellConfig& c) -> std::string& { return c.replay; },
-                            "type depth_replay: folder of recorded depth frames (sensor.record's)"));
+      t.keys.push_back(path_key("record", [](CellConfig& c) -> std::string& { return c.record; }, PathKind::kOutput,
+                                "folder the depth frames are written to as they are taken (PCD files, index.txt; "
+                                "empty: none; msm::pcl)"));
+      t.keys.push_back(path_key("replay", [](CellConfig& c) -> std::string& { return c.replay; }, PathKind::kFolder,
+                                "type depth_replay: folder of recorded depth frames (sensor.record's)"));
       t.keys.push_back(number("tool_radius", [d](CellConfig& c) -> double& { return d(c).tool_radius; }, 0, INFINITY,
                               false, "m", "type depth: the tools drawn as spheres of this radius (0: not drawn)"));
       t.keys.push_back(number("texture", [d](CellConfig& c) -> double& { return d(c).texture; }, 0, INFINITY, false, "m",
@@ -844,10 +892,7 @@ const std::vector<Section>& schema() {
           arm.model = a.choice("model", arm.model, {"viper850", "viper650"});
           arm.position = a.vec3("position", arm.position);
           arm.rotation = a.vec3("rotation", arm.rotation);
-          std::filesystem::path file = a.text("base_file", "");
-          if (!file.empty() && file.is_relative() && std::filesystem::is_regular_file(r.source()))
-            file = std::filesystem::path(r.source()).parent_path() / file;
-          arm.base_file = file.empty() ? "" : file.lexically_normal().string();
+          arm.base_file = resolve_path(a, "base_file", a.text("base_file", ""), PathKind::kFile);
           arm.stick = a.number("stick", arm.stick, 0, INFINITY, true);
           arm.tilt = a.number("tilt", arm.tilt, 0, 80);
           if (a.has("joints")) {
@@ -1016,7 +1061,14 @@ const std::vector<Section>& schema() {
                  "> 0: converged instead when |s - s*| is under this fraction of its first measured value, held "
                  "converge_hold (shape features: 0.05 as the thesis)"),
           number("diverge_error", [o](CellConfig& c) -> double& { return o(c).diverge_error; }, 0, INFINITY, true, "m",
-                 "an error norm above this ends the run as diverged"),
+                 "an error norm above this ends the run as diverged (a target this far from the rest shape is refused)"),
+          integer("max_nodes", [o](CellConfig& c) -> int& { return o(c).max_nodes; }, 4, 5000000,
+                  "plant.nodes or model.nodes above this are refused before any mesh is built (meshes of millions "
+                  "of nodes take many minutes and gigabytes)"),
+          number("max_plant_cost", [o](CellConfig& c) -> double& { return o(c).max_plant_cost; }, 0, INFINITY, true, "s",
+                 "a run whose simulated plant is estimated to take longer than this on one core (settling, teaching, "
+                 "identification and run.duration; the estimate is in the refusal) is refused before the plant is "
+                 "built"),
           integer("log_nodes_every", [o](CellConfig& c) -> int& { return o(c).log_nodes_every; }, 0, 1 << 30,
                   "plant node positions in the log every N periods, with the rest shape and the last (the frames of "
                   "msmpy replay; 0: never)"),
@@ -1174,7 +1226,11 @@ void config_set(CellConfig& c, const std::string& path, const std::string& yaml_
 
 std::vector<ConfigKey> config_keys() {
   std::vector<ConfigKey> keys;
-  const CellConfig def = CellConfig::defaults();
+  // A key's default is the one a config that uses it gets: a fem-only key's under
+  // plant.physics fem, a teach key's under target.mode teach (plain defaults use neither).
+  std::vector<CellConfig> users(3, CellConfig::defaults());
+  users[1].plant.physics = "fem";
+  users[2].target.mode = "teach";
   for (const Section& s : schema()) {
     for (const Key& k : s.keys) {
       ConfigKey ck;
@@ -1183,11 +1239,12 @@ std::vector<ConfigKey> config_keys() {
       ck.unit = k.unit;
       ck.range = k.range;
       ck.doc = k.doc;
-      if (!k.present || k.present(def)) {
+      const auto user = std::find_if(users.begin(), users.end(), [&](const CellConfig& c) { return !k.present || k.present(c); });
+      if (user != users.end()) {
         YAML::Emitter e;
         e.SetDoublePrecision(6);
         e << YAML::Flow;
-        k.emit(e, def);
+        k.emit(e, *user);
         ck.default_value = e.c_str();
       }
       keys.push_back(ck);

@@ -238,6 +238,36 @@ TEST(Loop, ADesiredShapeLoadsFromAPointsFileOrTheWholeMeshsNodes) {
             (std::filesystem::path(dir) / "msm_target.xyz").lexically_normal());
 }
 
+TEST(Config, EveryFileKeyIsFromTheConfigsFolderAndAMissingFileNamesBothPaths) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "msm_path_rule";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "meshes");
+  write_tetgen(test::small_block(100), (dir / "meshes" / "block").string());
+  {
+    std::ofstream(dir / "shape.xyz") << "0 0 0\n";
+    std::ofstream(dir / "run.yaml") << "object: {shape: file, file: meshes/block}\nmodel: {file: meshes/block}\n"
+                                       "target: {mode: file, file: shape.xyz}\n";
+  }
+  const fs::path cwd = fs::current_path();
+  fs::current_path(fs::temp_directory_path());  // another working folder: the rule does not depend on it
+  const CellConfig c = load_config((dir / "run.yaml").string());
+  fs::current_path(cwd);
+  EXPECT_EQ(c.object.file, (dir / "meshes" / "block").string());
+  EXPECT_EQ(c.model.file, (dir / "meshes" / "block").string());
+  EXPECT_EQ(c.target.file, (dir / "shape.xyz").string());
+  // Stored absolute: the run folder's config.yaml reloads from anywhere.
+  EXPECT_EQ(parse_config(to_yaml(c)).model.file, c.model.file);
+  // A missing file: the key, the path as written and where it was looked for.
+  std::ofstream(dir / "bad.yaml") << "model: {file: meshes/ball}\n";
+  expect_throw_with<std::invalid_argument>([&] { load_config((dir / "bad.yaml").string()); },
+                                           {"model.file", "'meshes/ball'", (dir / "meshes" / "ball").string(),
+                                            "ball.node does not exist", "from the config's folder"});
+  std::ofstream(dir / "bad2.yaml") << "target: {mode: file, file: none.xyz}\n";
+  expect_throw_with<std::invalid_argument>([&] { load_config((dir / "bad2.yaml").string()); },
+                                           {"target.file", "'none.xyz'", (dir / "none.xyz").string(), "does not exist"});
+}
+
 TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {
   // Table 4.1's setup: the block held on one side, one tool, one feature point.
   CellConfig c = small_config();
