@@ -14,6 +14,7 @@
 #ifdef MSM_HAVE_PCL
 #include <cstdlib>
 
+#include "command_line.hpp"
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
 #include "msm/pcl/cloud_tracking.hpp"
@@ -24,7 +25,7 @@
 #endif
 
 namespace {
-int usage(FILE* f) {
+void usage(FILE* f) {
   std::fprintf(f,
                "usage: msm_build_model (--frames DIR [--acquisition K] | --config CONFIG.yaml) --out STEM\n"
                "                       [--nodes N] [--voxel M] [--poisson-depth D] [--poisson-samples S]\n"
@@ -38,8 +39,7 @@ int usage(FILE* f) {
                "  --poisson-depth D    Poisson octree depth (default 7)\n"
                "  --poisson-samples S  fewest points in a Poisson leaf (default 3; more: smoother, faster)\n"
                "  --neighbours K       neighbours of the normal estimation (default 75)\n"
-               "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
-  return f == stdout ? 0 : 2;
+               "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
 }
 }  // namespace
 
@@ -50,34 +50,17 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "msm_build_model: built without PCL (configure with -DMSM_WITH_PCL=ON)\n");
   return 2;
 #else
-  std::string frames_dir, config, out;
-  int acquisition = 0;
-  msm::BuildModelOptions o;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      const bool has = i + 1 < argc;
-      if (a == "-h" || a == "--help") return usage(stdout);
-      if (a == "--frames" && has) frames_dir = argv[++i];
-      else if (a == "--config" && has) config = argv[++i];
-      else if (a == "--out" && has) out = argv[++i];
-      else if (a == "--acquisition" && has) acquisition = std::stoi(argv[++i]);
-      else if (a == "--nodes" && has) o.nodes = std::stoi(argv[++i]);
-      else if (a == "--voxel" && has) o.voxel = std::stod(argv[++i]);
-      else if (a == "--poisson-depth" && has) o.poisson_depth = std::stoi(argv[++i]);
-      else if (a == "--poisson-samples" && has) o.poisson_samples_per_node = std::stod(argv[++i]);
-      else if (a == "--neighbours" && has) o.normal_neighbours = std::stoi(argv[++i]);
-      else {
-        std::fprintf(stderr, "msm_build_model: unexpected argument '%s'\n", a.c_str());
-        return usage(stderr);
-      }
-    }
-  } catch (const std::exception&) {
-    std::fprintf(stderr, "msm_build_model: a number was expected after an option\n");
-    return usage(stderr);
-  }
-  if (out.empty() || frames_dir.empty() == config.empty()) return usage(stderr);
-  try {
+  return msm::app::run("msm_build_model", argc, argv, usage, [](msm::app::CommandLine& a) {
+    msm::BuildModelOptions o;
+    const std::string frames_dir = a.text("--frames", ""), config = a.text("--config", ""), out = a.text("--out");
+    const int acquisition = a.integer("--acquisition", 0, 0, 1 << 30);
+    o.nodes = a.integer("--nodes", o.nodes, 4, 5000000);
+    o.voxel = a.number("--voxel", o.voxel, 0, 1);
+    o.poisson_depth = a.integer("--poisson-depth", o.poisson_depth, 1, 16);
+    o.poisson_samples_per_node = a.number("--poisson-samples", o.poisson_samples_per_node, 0, 1e6);
+    o.normal_neighbours = a.integer("--neighbours", o.normal_neighbours, 3, 100000);
+    a.done();
+    if (frames_dir.empty() == config.empty()) throw msm::app::UsageError("give either --frames DIR or --config CONFIG.yaml");
     std::vector<msm::DepthFrame> frames;
     if (!frames_dir.empty()) {
       msm::FrameReplay replay(frames_dir);
@@ -117,9 +100,6 @@ int main(int argc, char** argv) {
                 r.seconds_segmentation, r.seconds_normals, r.seconds_poisson, r.seconds_meshing);
     std::printf("written: %s.node, %s.ele (in a config: model: {file: %s})\n", out.c_str(), out.c_str(), out.c_str());
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "msm_build_model: error: %s\n", e.what());
-    return 2;
-  }
+  });
 #endif
 }

@@ -13,6 +13,7 @@
 #ifdef MSM_HAVE_VISP
 #include <fstream>
 
+#include "command_line.hpp"
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
 #include "msm/sim/world.hpp"
@@ -22,13 +23,13 @@
 #endif
 
 namespace {
-int usage(FILE* f) {
+void usage(FILE* f) {
   std::fprintf(f,
                "usage: msm_calibrate PAIRS.txt --out cMf.txt\n"
                "       msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD] --out PAIRS.txt\n"
                "  PAIRS.txt: per pair the 16 numbers of fMe then the 16 of cMo (rows, '#' comments).\n"
-               "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
-  return f == stdout ? 0 : 2;
+               "  --noise M RAD: the simulated marker's pose noise, m and rad (>= 0; default 0.0005 0.002).\n"
+               "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
 }
 }  // namespace
 
@@ -39,36 +40,19 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "msm_calibrate: built without ViSP (configure with -DMSM_WITH_VISP=ON)\n");
   return 2;
 #else
-  std::string input, out, simulate;
-  int arm = 0, poses = 12;
-  double noise_m = 0.0005, noise_rad = 0.002;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") return usage(stdout);
-    if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "--simulate" && i + 1 < argc) {
-      simulate = argv[++i];
-    } else if (a == "--arm" && i + 1 < argc) {
-      arm = std::stoi(argv[++i]);
-    } else if (a == "--poses" && i + 1 < argc) {
-      poses = std::stoi(argv[++i]);
-    } else if (a == "--noise" && i + 2 < argc) {
-      noise_m = std::stod(argv[++i]);
-      noise_rad = std::stod(argv[++i]);
-    } else if (!a.empty() && a[0] != '-' && input.empty()) {
-      input = a;
-    } else {
-      std::fprintf(stderr, "msm_calibrate: unexpected argument '%s'\n", a.c_str());
-      return usage(stderr);
-    }
-  }
-  if (out.empty() || (input.empty() == simulate.empty())) return usage(stderr);
-  try {
+  return msm::app::run("msm_calibrate", argc, argv, usage, [](msm::app::CommandLine& a) {
+    const std::string out = a.text("--out"), simulate = a.text("--simulate", "");
+    const int arm = a.integer("--arm", 0, 0, 1000), poses = a.integer("--poses", 12, 1, 100000);
+    const std::vector<double> noise = a.numbers("--noise", 2, {0.0005, 0.002}, 0, 1);
+    const double noise_m = noise[0], noise_rad = noise[1];
+    const std::string input = a.positional();
+    a.done();
+    if (input.empty() == simulate.empty())
+      throw msm::app::UsageError("give either PAIRS.txt or --simulate CONFIG.yaml");
     if (!simulate.empty()) {
       msm::register_visp_stages();
       const msm::CellConfig c = msm::load_config(simulate);
-      MSM_CHECK_ARG(c.robot == "viper" && arm >= 0 && arm < static_cast<int>(c.arms.size()), "--simulate: '", simulate,
+      MSM_CHECK_ARG(c.robot == "viper" && arm < static_cast<int>(c.arms.size()), "--simulate: '", simulate,
                     "' has ", c.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
       const msm::Cell cell = msm::build_cell(c);
       const msm::ViperArms arms(std::make_shared<msm::KinematicTools>(cell.world), c.arms, c.tools, cell.clock.period(),
@@ -78,7 +62,7 @@ int main(int argc, char** argv) {
       std::vector<Eigen::Matrix4d> fMe, cMo;
       arms.calibration_session(arm, eMo, poses, noise_m, noise_rad, 1, fMe, cMo);
       std::ofstream f(out);
-      MSM_CHECK_ARG(f.good(), "cannot write '", out, "'");
+      MSM_CHECK_ARG(f.good(), "--out: cannot write '", out, "'");
       f.precision(17);
       f << "# " << poses << " pairs (fMe, then cMo) of arm " << arm << " of " << simulate << ", noise " << noise_m
         << " m, " << noise_rad << " rad\n";
@@ -87,6 +71,7 @@ int main(int argc, char** argv) {
           for (int i = 0; i < 4; ++i) f << (*M)(i, 0) << ' ' << (*M)(i, 1) << ' ' << (*M)(i, 2) << ' ' << (*M)(i, 3) << '\n';
         f << '\n';
       }
+      MSM_CHECK_ARG(f.good(), "--out: writing '", out, "' failed");
       std::printf("%d pairs written to %s (true cMf: the config's base of arm %d)\n", poses, out.c_str(), arm);
       return 0;
     }
@@ -100,9 +85,6 @@ int main(int argc, char** argv) {
                 out.c_str(), r.eMo(0, 3), r.eMo(1, 3), r.eMo(2, 3), 1e3 * r.rms_position,
                 r.rms_rotation * 180 / 3.14159265358979, fMe.size());
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "msm_calibrate: error: %s\n", e.what());
-    return 2;
-  }
+  });
 #endif
 }

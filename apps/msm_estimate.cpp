@@ -9,10 +9,13 @@
 // D following K by (4.4), or held at --damping D. --no-reseat: the compared nodes move by the
 // model alone (StiffnessEstimationOptions::reseat false).
 // FILE.csv gets one line per step: pass, step, kx, ky, kz, E (4.1).
+#include <cmath>
 #include <cstdio>
-#include <exception>
 #include <fstream>
 #include <string>
+#include <vector>
+
+#include "command_line.hpp"
 
 #include "msm/cell/config.hpp"
 #include "msm/core/check.hpp"
@@ -22,53 +25,31 @@
 #endif
 
 namespace {
-int usage(FILE* f) {
+void usage(FILE* f) {
   std::fprintf(f,
                "usage: msm_estimate --config CONFIG.yaml [--method vision|force] [--distribution N] [--from K]\n"
                "                    [--steps S] [--displacement DX DY DZ] [--dt DT] [--damping D] [--model-mesh]\n"
                "                    [--no-reseat] [--out FILE.csv]\n"
                "  defaults: vision, y2, from 30 N/m, 320 steps, (0.012, 0.008, -0.015) m, dt 1 ms, D by (4.4)\n"
-               "  Exit status: 0 done, 2 bad usage or input (one line naming it).\n");
-  return f == stdout ? 0 : 2;
+               "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
 }
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config, out;
-  msm::StiffnessEstimationOptions o;
-  double k0 = 30, dt = 1e-3;
-  int steps = 320;
-  bool model_mesh = false;
-  double damping = -1;  // < 0: D by (4.4) from every new K
-  Eigen::Vector3d displacement(0.012, 0.008, -0.015);
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      const bool has = i + 1 < argc;
-      if (a == "-h" || a == "--help") return usage(stdout);
-      if (a == "--config" && has) config = argv[++i];
-      else if (a == "--out" && has) out = argv[++i];
-      else if (a == "--method" && has) o.method = argv[++i];
-      else if (a == "--distribution" && has) o.distribution = std::stoi(argv[++i]);
-      else if (a == "--from" && has) k0 = std::stod(argv[++i]);
-      else if (a == "--steps" && has) steps = std::stoi(argv[++i]);
-      else if (a == "--dt" && has) dt = std::stod(argv[++i]);
-      else if (a == "--model-mesh") model_mesh = true;
-      else if (a == "--no-reseat") o.reseat = false;
-      else if (a == "--damping" && has) damping = std::stod(argv[++i]), o.damping_rule = false;
-      else if (a == "--displacement" && i + 3 < argc) {
-        for (int k = 0; k < 3; ++k) displacement[k] = std::stod(argv[++i]);
-      } else {
-        std::fprintf(stderr, "msm_estimate: unexpected argument '%s'\n", a.c_str());
-        return usage(stderr);
-      }
-    }
-  } catch (const std::exception&) {
-    std::fprintf(stderr, "msm_estimate: a number was expected after an option\n");
-    return usage(stderr);
-  }
-  if (config.empty()) return usage(stderr);
-  try {
+  return msm::app::run("msm_estimate", argc, argv, usage, [](msm::app::CommandLine& a) {
+    msm::StiffnessEstimationOptions o;
+    const std::string config = a.text("--config"), out = a.text("--out", "");
+    o.method = a.text("--method", o.method.c_str());
+    o.distribution = a.integer("--distribution", o.distribution, 1, 1000000);
+    const double k0 = a.number("--from", 30, 0, INFINITY), dt = a.number("--dt", 1e-3, 0, INFINITY);
+    const int steps = a.integer("--steps", 320, 1, 100000000);
+    const bool model_mesh = a.flag("--model-mesh");
+    o.reseat = !a.flag("--no-reseat");
+    const double damping = a.number("--damping", -1, 0, INFINITY);  // not given: D by (4.4) from every new K
+    if (damping >= 0) o.damping_rule = false;
+    const std::vector<double> dv = a.numbers("--displacement", 3, {0.012, 0.008, -0.015});
+    const Eigen::Vector3d displacement(dv[0], dv[1], dv[2]);
+    a.done();
 #ifdef MSM_HAVE_PCL
     msm::register_pcl_stages();
 #endif
@@ -76,7 +57,6 @@ int main(int argc, char** argv) {
     MSM_CHECK_ARG(c.plant.physics == "msm", "--config: plant.physics is ", c.plant.physics,
                   "; the estimate is checked against an MSM plant's stiffness (physics msm)");
     MSM_CHECK_ARG(k0 > 0 && dt > 0 && steps >= 1, "--from, --dt and --steps must be > 0");
-    MSM_CHECK_ARG(damping >= 0 || o.damping_rule, "--damping must be >= 0 N s/m, got ", damping);
     const msm::Cell cell = msm::build_cell(c);
     std::vector<int> tools;
     for (const std::vector<int>& held : cell.plant_tools) tools.insert(tools.end(), held.begin(), held.end());
@@ -125,8 +105,5 @@ int main(int argc, char** argv) {
                 first.final_stiffness.x(), first.final_stiffness.y(), first.final_stiffness.z(), k.x(), k.y(), k.z(),
                 second.damping, kp.x(), kp.y(), kp.z());
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "msm_estimate: error: %s\n", e.what());
-    return 2;
-  }
+  });
 }
