@@ -19,6 +19,9 @@ foreach(_a ${_core_areas})
   list(APPEND _model_srcs ${_s})
 endforeach()
 target_sources(msm_core PRIVATE ${_model_srcs})
+# The component list in build_info.cpp alone (a change rebuilds one file).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/core/build_info.cpp PROPERTIES
+                            COMPILE_DEFINITIONS "MSM_COMPONENTS=\"${MSM_COMPONENTS_TEXT}\"")
 # ProxQP's headers (header-only) for cpp/src/controller/mpc.cpp; nothing of it is exported.
 target_include_directories(msm_core SYSTEM PRIVATE
                            $<BUILD_INTERFACE:$<TARGET_PROPERTY:proxsuite::proxsuite,INTERFACE_INCLUDE_DIRECTORIES>>)

@@ -32,4 +32,18 @@ python -m pip install -q --no-build-isolation --no-deps \
   -Ccmake.define.MSM_BUILD_TESTS=ON -Ccmake.define.MSM_BUILD_BENCH=ON -Ccmake.define.MSM_BUILD_APPS=ON \
   -Ccmake.define.MSM_WITH_VISP=ON -Ccmake.define.MSM_WITH_PCL=ON \
   .
+# What this setup asks for must be in the build: a component that went missing (a package not
+# installed, a flag turned off) fails the setup, and so CI, instead of shrinking the tests.
+REQUIRED="core proxsuite cell visp pcl tetgen cholmod openmp"
+python - "$REQUIRED" <<'EOF'
+import sys
+
+import msmpy
+
+info = msmpy.build_info()
+have = info[info.index("(") + 1:info.rindex(")")].split(", ")
+missing = [c for c in sys.argv[1].split() if c not in have]
+if missing:
+    sys.exit(f"setup: the build lacks {', '.join(missing)} ({info}): install their packages and run it again")
+EOF
 echo "setup: done ($(python -c 'import msmpy; print(msmpy.build_info())'))"

@@ -1,16 +1,9 @@
 #include "msm/core/build_info.hpp"
 
+#ifndef MSM_COMPONENTS
+#error "MSM_COMPONENTS is set by CMake (the components this build compiles)"
+#endif
+
 namespace msm {
-std::string build_info() {
-  std::string s = "msm 0.1.0 (";
-  const char* sep = "";
-#ifdef MSM_HAVE_TETGEN
-  s += sep; s += "tetgen"; sep = ", ";
-#endif
-#ifdef MSM_HAVE_OPENMP
-  s += sep; s += "openmp"; sep = ", ";
-#endif
-  s += ")";
-  return s;
-}
+std::string build_info() { return std::string("msm 0.1.0 (") + MSM_COMPONENTS + ")"; }
 }  // namespace msm
