@@ -48,6 +48,22 @@ auto points_property(Eigen::Matrix3Xd T::*member, const char* what) {
 
 }  // namespace
 
+/// Registers a factory written in Python for `type` in `registry`: `call(factory, config,
+/// context)` gives its result, cast to the registry's stage (`fn` and `what` name the call in
+/// the error). The registry outlives the interpreter: the factory is kept for the process and
+/// never released after Python has finalised.
+template <typename Registry, typename Call>
+void add_python_factory(Registry& registry, const std::string& type, py::function factory, const char* fn,
+                        const char* what, Call call) {
+  using Stage = typename std::remove_reference_t<decltype(registry.make(type, std::declval<const CellConfig&>(),
+                                                                        std::declval<const StageContext&>()))>;
+  const auto* kept = new py::function(std::move(factory));
+  registry.add(type, [kept, fn, what, call](const CellConfig& c, const StageContext& ctx) {
+    py::gil_scoped_acquire gil;
+    return cast_result<Stage>(call(*kept, c, ctx), fn, "factory", what);
+  }, "registered from Python");
+}
+
 void bind_cell(py::module_& m) {
   py::class_<ObjectConfig>(m, "ObjectConfig", "Geometry of the object: shape (block | disc | chain | hemisphere | file).")
       .def_readwrite("shape", &ObjectConfig::shape)
@@ -179,8 +195,8 @@ Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
            }, "Every dotted key of the schema (docs/config.md).");
   m.def("exit_code", [](bool converged, const std::string& end_reason) {
           RunSummary s;
+          set_end(s, parse_end_reason(end_reason));
           s.converged = converged;
-          s.end_reason = end_reason;
           return exit_code(s);
         }, py::arg("converged"), py::arg("end_reason"),
         "The exit status of a run: 0 converged, 1 not converged, 3 a fault, 130 / 143 interrupted (2: bad input).");
@@ -253,26 +269,37 @@ under the commanded tool velocities.)doc")
           return robot_registry().types();
         }, py::arg("stage"), "The types a config section can name (controller.type, features.type, ...).");
   m.def("register_controller", [](const std::string& type, py::function factory) {
-          // The registry outlives the interpreter: the factory is kept for the process and
-          // never released after Python has finalised.
-          const auto* kept = new py::function(std::move(factory));
-          controller_registry().add(type, [kept](const CellConfig& c, const StageContext& ctx) {
-            py::gil_scoped_acquire gil;
-            py::object r = (*kept)(c, ctx.twin, ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
-            return cast_result<std::shared_ptr<Controller>>(r, "register_controller", "factory", "a Controller");
-          }, "registered from Python");
+          add_python_factory(controller_registry(), type, std::move(factory), "register_controller", "a Controller",
+                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                               return f(c, ctx.twin, ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
+                             });
         }, py::arg("type"), py::arg("factory"),
         "Registers controller.type `type`: factory(config, twin, feature) -> Controller (a Python subclass or a built-in).");
+  m.def("register_feature", [](const std::string& type, py::function factory) {
+          add_python_factory(feature_registry(), type, std::move(factory), "register_feature", "a Feature",
+                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                               return f(c, ctx.model_features);
+                             });
+        }, py::arg("type"), py::arg("factory"),
+        "Registers features.type `type`: factory(config, nodes) -> Feature (a Python subclass), `nodes` the twin's "
+        "nodes of the feature points (Feature.nodes() must return them).");
+  m.def("register_perception", [](const std::string& type, py::function factory) {
+          add_python_factory(perception_registry(), type, std::move(factory), "register_perception", "a Perception",
+                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                               return f(c, ctx.twin, ctx.model_features);
+                             });
+        }, py::arg("type"), py::arg("factory"),
+        "Registers perception.type `type`: factory(config, twin, nodes) -> Perception (a Python subclass), `nodes` "
+        "the twin's nodes of the feature points.");
   m.def("register_robot", [](const std::string& type, py::function factory) {
-          const auto* kept = new py::function(std::move(factory));  // kept for the process, as above
-          robot_registry().add(type, [kept](const CellConfig& c, const StageContext& ctx) {
-            py::gil_scoped_acquire gil;
-            // What a robot of the simulated cell moves: its kinematic tools (as the arms do);
-            // none on a real cell (run.real_cell).
-            const std::shared_ptr<Robot> tools = ctx.world ? robot_registry().make("kinematic", c, ctx) : nullptr;
-            py::object r = (*kept)(c, tools);
-            return cast_result<std::shared_ptr<Robot>>(r, "register_robot", "factory", "a Robot");
-          }, "registered from Python");
+          add_python_factory(robot_registry(), type, std::move(factory), "register_robot", "a Robot",
+                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                               // What a robot of the simulated cell moves: its kinematic tools (as the
+                               // arms do); none on a real cell (run.real_cell).
+                               const std::shared_ptr<Robot> tools =
+                                   ctx.world ? robot_registry().make("kinematic", c, ctx) : nullptr;
+                               return f(c, tools);
+                             });
         }, py::arg("type"), py::arg("factory"),
         "Registers robots.type `type`: factory(config, tools) -> Robot (a Python subclass), `tools` the simulated "
         "cell's kinematic tools it may drive (what moves the object in simulation; None on a real cell).");

@@ -186,3 +186,15 @@ def test_the_stubs_are_generated_from_the_current_module(tmp_path):
 def test_help_shows_the_cpp_docstrings():
     assert "(3.70)" in msmpy.ProposedController.__doc__
     assert "acquire" in msmpy.Sensor.__doc__
+
+
+def test_build_info_lists_every_component_compiled_in():
+    """The build's components as build_info lists them (scripts/setup.sh fails when one it asks
+    for is missing): each registered stage's library is listed, so the list cannot leave out
+    what is compiled and registered (issue 29: it printed "(tetgen, openmp)" with ViSP and PCL in)."""
+    info = msmpy.build_info()
+    have = info[info.index("(") + 1:info.rindex(")")].split(", ")
+    assert {"core", "cell", "proxsuite"} <= set(have), info
+    assert ("mpc" in msmpy.registered_types("controller")) == ("proxsuite" in have)
+    assert ("image_markers" in msmpy.registered_types("perception")) == ("visp" in have), info
+    assert ("cloud" in msmpy.registered_types("perception")) == ("pcl" in have), info
