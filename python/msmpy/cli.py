@@ -40,7 +40,9 @@ def _run(args: argparse.Namespace) -> int:
     summary = run(config, args.out, quiet=args.quiet, overwrite=args.overwrite)
     if not args.quiet:
         print_summary(summary)
-    if not args.no_plot:
+    if summary.get("end_phase", "servo") != "servo":  # ended before the loop: no log to plot
+        print(f"msmpy run: {summary['end_reason']} (during {summary['end_phase']}, before servoing)", file=sys.stderr)
+    elif not args.no_plot:
         paths = plot_run(args.out)
         if not args.quiet:
             print(f"{'figures':>22}: {', '.join(paths)}")
@@ -92,10 +94,16 @@ def _sweep(args: argparse.Namespace) -> int:
     from .sweep import run_sweep
 
     df = run_sweep(args.sweep, args.out, args.workers, args.scheduler, args.quiet)
+    failed, converged = int((df["error"] != "").sum()), int(df["converged"].fillna(False).astype(bool).sum())
     if not args.quiet:
-        failed = int((df["error"] != "").sum())
-        print(f"{len(df)} runs, {int(df['converged'].sum())} converged, {failed} failed; "
-              f"results.csv/.parquet and sweep.png written")
+        print(f"{len(df)} runs, {converged} converged, {failed} failed; results.csv/.parquet and sweep.png written")
+    # As a run's: 0 something converged, 1 nothing did, 3 a run failed (its error in results.csv).
+    if failed:
+        print(f"msmpy sweep: {failed} of {len(df)} runs failed (results.csv's error column says why)", file=sys.stderr)
+        return 3
+    if converged == 0:
+        print(f"msmpy sweep: none of the {len(df)} runs converged", file=sys.stderr)
+        return 1
     return 0
 
 

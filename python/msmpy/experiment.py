@@ -50,7 +50,13 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
     path = os.path.join(os.fspath(out_dir), "log.h5")
     if not os.path.exists(path):
         raise ValueError(f"no log at '{path}'")
-    with h5py.File(path, "r", swmr=True) as f:
+    try:
+        f = h5py.File(path, "r", swmr=True)
+    except OSError as e:
+        raise ValueError(f"'{path}' is not a run log (HDF5): {e}") from None
+    with f:
+        if run not in f or "time" not in f[run]:
+            raise ValueError(f"'{path}' is not a run log: it has no '{run}' group with a 'time' series")
         g = f[run]
         out = {k: g[k][()] for k in g.keys() if k not in ("config", "summary")}
         out["config"] = g["config"][()].decode() if isinstance(g["config"][()], bytes) else str(g["config"][()])

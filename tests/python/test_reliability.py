@@ -205,7 +205,7 @@ def test_a_resumed_sweep_whose_configs_changed_runs_them_again(tmp_path):
     path = write_sweep(tmp_path)
     sweep = [sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]
     r = subprocess.run(sweep, capture_output=True, text=True)
-    assert r.returncode == 0 and "0 already done" in r.stdout, r.stderr
+    assert r.returncode == 1 and "0 already done" in r.stdout, r.stderr  # its short runs converge in none
     r = subprocess.run(sweep, capture_output=True, text=True)
     assert "2 already done" in r.stdout
     write_sweep(tmp_path, overrides="{run.duration: 0.6}")  # an edited override: not "already done"
@@ -297,3 +297,90 @@ def test_a_config_that_cannot_be_written_is_an_error_not_an_empty_file(tmp_path)
     assert r.returncode == 3
     assert "cannot write" in r.stderr and "config.yaml" in r.stderr and "File too large" in r.stderr
     assert not (out / "summary.json").exists()  # nothing claims the run happened
+
+
+def fem_config(tmp_path, name="fem.yaml", **keys):
+    """The FEM block on its table, small (300 nodes), with `keys` set ("plant.settle": 1000, ...)."""
+    c = msmpy.load_config(str(ROOT / "examples" / "fem_block_on_table.yaml"))
+    c.plant.nodes = c.model.nodes = 300
+    c.grasp_radius = 0.02
+    for k, v in keys.items():
+        c[k] = v
+    path = tmp_path / name
+    path.write_text(c.to_yaml())
+    return path
+
+
+@pytest.mark.parametrize("command,sig,code", [("msm_cell", signal.SIGTERM, 143), ("msmpy", signal.SIGINT, 130)])
+def test_a_signal_while_the_plant_settles_stops_it_there_and_says_so(tmp_path, command, sig, code):
+    """Issue 29: SIGTERM during the set-up was not honoured for a minute. Here the plant settles
+    for 60 s of simulated time (several seconds of wall time): the signal ends it at its next step."""
+    cfg = fem_config(tmp_path, **{"plant.settle": 60.0})
+    out = tmp_path / "run"
+    cmd = ([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"] if command == "msm_cell"
+           else [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"])
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not out.exists() and time.time() - t0 < 60:  # the run has started (its handler is set)
+        time.sleep(0.1)
+    time.sleep(1.0)  # meshing a 300-node block takes well under this: the plant is settling
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)  # a hang fails here
+    assert p.returncode == code, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["end_reason"] == "interrupted" and summary["end_phase"] == "settle", summary
+    assert summary["periods"] == 0 and summary["final_error_m"] is None
+    assert (out / "config.yaml").exists()
+
+
+def test_expensive_settings_are_refused_in_the_first_second_naming_the_key_and_the_estimate(tmp_path):
+    # Under a bound of 60 s the default material (about 20 s of plant) runs and a nearly
+    # incompressible one (its stable step 1.8x smaller: 8 min) is refused.
+    for keys, words in [({"plant.young": 1e12}, ("run.max_plant_cost = 600", "plant.young", "min")),
+                        ({"plant.poisson": 0.4999, "run.max_plant_cost": 60}, ("run.max_plant_cost = 60", "plant.poisson")),
+                        ({"plant.nodes": 5000000}, ("plant.nodes = 5000000", "run.max_nodes"))]:
+        cfg = tmp_path / "big.yaml"
+        c = msmpy.load_config(str(ROOT / "examples" / "fem_block_on_table.yaml"))
+        for k, v in keys.items():
+            c[k] = v
+        cfg.write_text(c.to_yaml())
+        r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(tmp_path / "o"), "--quiet"], capture_output=True,
+                           text=True, timeout=120)
+        assert r.returncode == 2, (keys, r.stderr)
+        assert all(w in r.stderr for w in words), (keys, r.stderr)
+        assert not (tmp_path / "o").exists()  # nothing was started
+    c = msmpy.load_config(str(ROOT / "examples" / "fem_block_on_table.yaml"))
+    c["run.max_plant_cost"], c.run.duration = 60, 0.03
+    assert msmpy.run(c, tmp_path / "ok", quiet=True)["periods"] == 1
+
+
+def test_a_fault_during_the_identification_keeps_a_run_folder_that_says_where(tmp_path):
+    """Issue 29: identify.speed 0.25 with tools.max_speed 0.25 inverts an element; the run
+    exited 3 with no folder and a message that did not say it came from the identification."""
+    cfg = fem_config(tmp_path, **{"identify.enabled": True, "identify.speed": 0.25, "tools.max_speed": 0.25})
+    out = tmp_path / "run"
+    r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 3, r.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["end_reason"].startswith("fault: identification: "), summary["end_reason"]
+    assert summary["end_phase"] == "identification" and "identification" in r.stderr
+    assert (out / "config.yaml").exists()
+
+
+def test_a_sweep_in_which_nothing_converged_exits_1(tmp_path):
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"base: {ROOT / 'examples' / 'fig3_8_dense_plant_sparse_model.yaml'}\n"
+                     "overrides: {run.duration: 0.1, plant.nodes: 300, model.nodes: 300}\n"
+                     "parameters: {controller.gain: [0.5, 0.9]}\n")
+    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", str(sweep), "--out", str(tmp_path / "s"), "--workers",
+                        "1", "--quiet"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1 and "none of the 2 runs converged" in r.stderr, r.stderr
+
+
+def test_a_log_that_is_not_a_run_log_is_bad_input_naming_the_file(tmp_path):
+    (tmp_path / "log.h5").write_bytes(b"not an HDF5 file at all")
+    for command in (["replay", str(tmp_path)], ["shape", str(tmp_path), str(tmp_path / "shape.xyz")]):
+        r = subprocess.run([sys.executable, "-m", "msmpy", *command], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2, (command, r.stderr)
+        assert str(tmp_path / "log.h5") in r.stderr and "not a run log" in r.stderr, r.stderr

@@ -397,7 +397,35 @@ def test_msm_estimate_refuses_what_it_cannot_estimate(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 2 and "nothing to estimate K along x, y, z" in r.stderr, r.stderr
     r = subprocess.run([str(exe), "--config", str(cfg), "--damping", "-1"], capture_output=True, text=True)
-    assert r.returncode == 2 and "--damping must be >= 0" in r.stderr, r.stderr
+    assert r.returncode == 2 and "--damping: -1 is not a finite number in [0, inf]" in r.stderr, r.stderr
+
+
+def test_every_app_reads_its_command_line_the_same_way(tmp_path):
+    """One reader for the four apps (apps/command_line.hpp): the same messages and exit codes
+    for an unknown option, a missing value, a number that is not one, and --help."""
+    import subprocess
+
+    apps = ROOT / "build" / "apps"
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(small_cell_config().to_yaml())
+    cases = {"msm_cell": [str(cfg), "--out", str(tmp_path / "o")], "msm_estimate": ["--config", str(cfg)],
+             "msm_calibrate": ["--simulate", str(ROOT / "examples/fig4_16_block_2_arms.yaml"), "--out",
+                               str(tmp_path / "p.txt")],
+             "msm_build_model": ["--config", str(cfg), "--out", str(tmp_path / "m")]}
+    for app, base in cases.items():
+        r = subprocess.run([str(apps / app), "--help"], capture_output=True, text=True)
+        assert r.returncode == 0 and r.stdout.startswith(f"usage: {app}"), (app, r.stderr)
+        r = subprocess.run([str(apps / app), *base, "--bogus"], capture_output=True, text=True)
+        assert r.returncode == 2 and f"{app}: unexpected argument '--bogus'" in r.stderr and "usage:" in r.stderr, r.stderr
+        r = subprocess.run([str(apps / app), *base[:-1]], capture_output=True, text=True)  # the last option's value gone
+        assert r.returncode == 2 and "expects 1 value" in r.stderr, (app, r.stderr)
+    numbers = {"msm_estimate": ["--config", str(cfg), "--dt", "fast"],
+               "msm_calibrate": cases["msm_calibrate"] + ["--noise", "nan", "0"],
+               "msm_build_model": cases["msm_build_model"] + ["--voxel", "-1"]}
+    for app, args in numbers.items():
+        r = subprocess.run([str(apps / app), *args], capture_output=True, text=True)
+        assert r.returncode == 2 and f"{app}: {args[-2] if app != 'msm_calibrate' else '--noise'}: " in r.stderr, r.stderr
+    assert not (tmp_path / "p.txt").exists()  # the NaN noise wrote no pairs file (it did: issue 29)
 
 
 def test_msmpy_plot_estimate_draws_msm_estimates_csv_and_refuses_another(tmp_path):

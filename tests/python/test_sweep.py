@@ -17,16 +17,29 @@ from msmpy import sweep
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-@pytest.fixture
-def small_sweep(tmp_path):
+def write_small_sweep(folder):
     c = small_cell_config()
     c.run.duration = 6.0
-    (tmp_path / "base.yaml").write_text(c.to_yaml())
+    (folder / "base.yaml").write_text(c.to_yaml())
     spec = {"base": "base.yaml", "mode": "grid",
             "parameters": {"model.stiffness_factor": [0.5, 2.0], "tools.grasp_radius": [0.0, 0.05]}}
-    path = tmp_path / "sweep.yaml"
+    path = folder / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec))
     return str(path)
+
+
+@pytest.fixture
+def small_sweep(tmp_path):
+    return write_small_sweep(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def pool_sweep(tmp_path_factory):
+    """The small sweep run once on a local process pool: (sweep file, output folder, table)."""
+    folder = tmp_path_factory.mktemp("pool_sweep")
+    path = write_small_sweep(folder)
+    out = folder / "pool"
+    return path, out, sweep.run_sweep(path, str(out), workers=2, quiet=True)
 
 
 def test_grid_and_random_expansion():
@@ -64,10 +77,8 @@ def test_jitter_moves_points_reproducibly():
     assert 0 < np.abs(moved - ref).max() <= 0.002
 
 
-def test_pool_and_dask_give_the_same_table_and_resume(small_sweep, tmp_path):
-    distributed = pytest.importorskip("distributed")  # a test dependency: requirements-dev.txt
-    pool_out = tmp_path / "pool"
-    df = sweep.run_sweep(small_sweep, str(pool_out), workers=2, quiet=True)
+def test_a_pool_sweep_records_failures_writes_its_tables_and_resumes(pool_sweep):
+    path, pool_out, df = pool_sweep
     assert len(df) == 4
     held = df["tools.grasp_radius"] == 0.05  # the tools would hold the features: the run fails...
     assert df.loc[held, "error"].str.contains("grasp_radius").all()
@@ -77,13 +88,18 @@ def test_pool_and_dask_give_the_same_table_and_resume(small_sweep, tmp_path):
     assert pd.read_parquet(pool_out / "results.parquet").shape == df.shape
     # Resume: nothing is run again.
     stamps = {p: os.path.getmtime(p) for p in pool_out.glob("runs/*/summary.json")}
-    again = sweep.run_sweep(small_sweep, str(pool_out), workers=2, quiet=True)
+    again = sweep.run_sweep(path, str(pool_out), workers=2, quiet=True)
     assert {p: os.path.getmtime(p) for p in pool_out.glob("runs/*/summary.json")} == stamps
     pd.testing.assert_frame_equal(again.drop(columns=["wall_time_s", "realtime_factor"]),
                                   df.drop(columns=["wall_time_s", "realtime_factor"]))
-    # The same sweep on a Dask cluster: the same numbers.
+
+
+def test_a_dask_cluster_gives_the_pools_table(pool_sweep, tmp_path):
+    # Only this part needs Dask: without it the pool's test above still runs.
+    distributed = pytest.importorskip("distributed")  # a test dependency: requirements-dev.txt
+    path, _, df = pool_sweep
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        dask_df = sweep.run_sweep(small_sweep, str(tmp_path / "dask"), scheduler=cluster.scheduler_address, quiet=True)
+        dask_df = sweep.run_sweep(path, str(tmp_path / "dask"), scheduler=cluster.scheduler_address, quiet=True)
     cols = ["run_id", "converged", "final_error_m", "periods", "error"]
     pd.testing.assert_frame_equal(dask_df[cols], df[cols])
 
@@ -93,8 +109,8 @@ def test_sweep_cli(small_sweep, tmp_path):
     assert r.returncode == 0 and "--scheduler" in r.stdout
     r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", small_sweep, "--out", str(tmp_path / "cli"),
                         "--workers", "2"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    assert "4 runs, 2 converged, 2 failed" in r.stdout
+    assert r.returncode == 3, r.stderr  # runs failed: exit 3, as a run's fault (README's table)
+    assert "4 runs, 2 converged, 2 failed" in r.stdout and "2 of 4 runs failed" in r.stderr
 
 
 def test_comparison_study_quick_writes_its_table_and_figures(tmp_path):
