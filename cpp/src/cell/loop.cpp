@@ -298,6 +298,7 @@ class Loop {
   }
 
   SummaryAccumulator& summary() { return acc_; }
+  bool paced() const { return paced_; }
   RobotStop& halt() { return halt_; }
 
  private:
@@ -572,7 +573,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
       break;
     }
     if (loop.judge(r)) break;
-    if (o.realtime || o.real_cell) {  // the next period starts at its time
+    if (loop.paced()) {  // the next period starts at its time
       const double left = wall0 + static_cast<double>(h + 1) * T - wall_clock();
       if (left > 0) sleep(left);
     }
