@@ -386,9 +386,11 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
 
 namespace {
 
-/// What can be refused before any mesh is built: meshes too large to build (run.max_nodes)
-/// and an identification that cannot identify.
+/// What can be refused before any mesh is built: the robot's inputs (its registered
+/// precheck: the arms' reach), meshes too large to build (run.max_nodes) and an
+/// identification that cannot identify.
 void check_before_building(const CellConfig& c) {
+  robot_registry().precheck(c.robot, c);  // e.g. an arm that cannot reach its tool
   const bool meshed = c.object.shape != "file" && c.object.shape != "mesh";
   for (const auto& [key, nodes, used] : {std::tuple{"plant.nodes", c.plant.nodes, meshed},
                                          std::tuple{"model.nodes", c.model.nodes, meshed && c.model.file.empty()}})

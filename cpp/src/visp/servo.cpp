@@ -66,6 +66,20 @@ Eigen::Matrix3Xd VispServoController::update(const Eigen::Ref<const Eigen::Vecto
   return u;
 }
 
+namespace {
+/// The tools' points, still: what the arms' precheck holds (the world is not built yet).
+class ToolPoints : public Robot {
+ public:
+  explicit ToolPoints(Eigen::Matrix3Xd points) : points_(std::move(points)) {}
+  int num_tools() const override { return static_cast<int>(points_.cols()); }
+  void send(const Eigen::Ref<const Eigen::Matrix3Xd>&, double) override {}
+  Eigen::Matrix3Xd tool_poses() const override { return points_; }
+
+ private:
+  Eigen::Matrix3Xd points_;
+};
+}  // namespace
+
 void register_visp_stages() {
   perception_registry().add(
       "image_markers",
@@ -81,6 +95,12 @@ void register_visp_stages() {
         return std::make_shared<VispServoController>(ctx.model, ctx.feature, ctx.clock, c.pa);
       },
       "the PA's A_s handed to ViSP's vpServo as a vpGenericFeature (6 tool DOF, feedforward false, pinv_damping 0)");
+  // Before anything is built: each arm's base, stick and reach to its tool's point (the
+  // arms solved on the tools' points as given; the simulated world comes later).
+  const auto arms_reach = [](const CellConfig& c) {
+    MSM_CHECK_ARG(!c.arms.empty(), "robots.type ", c.robot, ": robots.arms is needed (one arm per tool)");
+    if (c.robot == "viper") ViperArms(std::make_shared<ToolPoints>(c.tools), c.arms, c.tools, 1.0, c.max_joint_speed);
+  };
   robot_registry().add(
       "viper",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
@@ -90,7 +110,8 @@ void register_visp_stages() {
                                            ctx.clock.period(), c.max_joint_speed);
       },
       "simulated ViSP arms (Viper 850 / 650, robots.arms) holding the tools: camera-frame tip velocities through "
-      "cMf and the arm Jacobian, joint speed and position limits");
+      "cMf and the arm Jacobian, joint speed and position limits",
+      arms_reach);
   robot_registry().add(
       "viper_hw",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
@@ -100,7 +121,8 @@ void register_visp_stages() {
                                            [](const ArmConfig& a, const std::string& key) { return open_viper_driver(a, key); });
       },
       "the real Viper 850 / 650 through ViSP's vpRobotViper850 / 650, as viper (drivers in this build: " +
-          viper_drivers() + ")");
+          viper_drivers() + ")",
+      arms_reach);
 }
 
 }  // namespace msm

@@ -315,6 +315,16 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   EXPECT_EQ(stopped.periods, 1);
 }
 
+TEST(ViperArms, AnArmThatCannotReachItsToolIsRefusedBeforeAnythingIsBuilt) {
+  register_visp_stages();
+  CellConfig c = arms_config();
+  c.robot = "viper";
+  c.arms[1].position = Eigen::Vector3d(3.0, 0.095, 0);  // 3 m away: out of the Viper 650's reach
+  c.plant.nodes = 5000000;  // meshing this would take minutes: the arm is refused first
+  test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                                 {"robots.arms[1]", "cannot reach tool 1", "mm short"});
+}
+
 TEST(ViperArms, ArmsThatStartWithinTheHardClearanceAreBadInputNotARunFault) {
   register_visp_stages();
   CellConfig c = arms_config();

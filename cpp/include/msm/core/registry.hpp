@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace msm {
@@ -15,12 +16,20 @@ template <typename Base, typename... Args>
 class Registry {
  public:
   using Factory = std::function<std::shared_ptr<Base>(Args...)>;
+  /// A check of a type's inputs that needs nothing built (the first of Args: the config),
+  /// run before any work: a type whose input is wrong refuses in the first second.
+  using Precheck = std::function<void(std::tuple_element_t<0, std::tuple<Args...>>)>;
   /// `what` names the config key in errors, e.g. "controller.type".
   explicit Registry(std::string what) : what_(std::move(what)) {}
 
   /// Adds (or replaces) the factory of `type`.
-  void add(const std::string& type, Factory factory, std::string doc = "") {
-    factories_[type] = Entry{std::move(factory), std::move(doc)};
+  void add(const std::string& type, Factory factory, std::string doc = "", Precheck precheck = {}) {
+    factories_[type] = Entry{std::move(factory), std::move(doc), std::move(precheck)};
+  }
+  /// Runs `type`'s precheck, if it has one (an unknown type is an error as in make).
+  void precheck(const std::string& type, std::tuple_element_t<0, std::tuple<Args...>> input) const {
+    const Entry& e = entry(type);
+    if (e.precheck) e.precheck(input);
   }
   bool has(const std::string& type) const { return factories_.count(type) > 0; }
   std::vector<std::string> types() const {
@@ -43,6 +52,7 @@ class Registry {
   struct Entry {
     Factory factory;
     std::string doc;
+    Precheck precheck;
   };
   const Entry& entry(const std::string& type) const {
     const auto it = factories_.find(type);
