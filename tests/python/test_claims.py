@@ -137,7 +137,7 @@ def test_far_tools_a_bit_far_zhu_fails_and_a_60ms_period_reaches_4_4_cm(studies)
     far = rows(t, "far_1.00_T60ms")
     assert far["tool_distance_cm"].iloc[0] == pytest.approx(4.4, abs=0.1)
     assert far.loc["pa", "success_rate"] == 1, (
-        f"{doc}: at 4.4 cm the PA converges with a 60 ms period (recorded 4/5, with per-tool clipping), where at 30 ms "
+        f"{doc}: at 4.4 cm the PA converges with a 60 ms period (recorded 3/5), where at 30 ms "
         "it fails (0/5; test_fig3_23_the_mpc_converges_where_the_pa_stalls_saturated)")
 
 
@@ -200,13 +200,13 @@ def test_the_msm_robustness_map_fails_only_too_soft_and_too_damped(tmp_path):
     doc = "docs/scenarios.md, 'Robustness to the model's parameters'"
     soft_damped = runs.loc[(0.25, 4.0)]
     assert not soft_damped["converged"] and soft_damped["final_error_m"] > 5e-3, \
-        f"{doc}: a model 4x too soft with 4x the damping stalls (recorded at 30.0 mm, with per-tool clipping)"
-    assert runs.loc[(0.25, 0.5), "converged"], f"{doc}: 4x too soft with half the damping converges (recorded 4.3 s)"
+        f"{doc}: a model 4x too soft with 4x the damping stalls (recorded at 16.7 mm)"
+    assert runs.loc[(0.25, 0.5), "converged"], f"{doc}: 4x too soft with half the damping converges (recorded 5.5 s)"
     for d in (0.5, 4.0):
         assert runs.loc[(6.0, d), "converged"], \
             f"{doc}: x6 stiffness does not fail (Fig. 4.15's real cell did), damping x{d}"
     assert all(runs.loc[k, "time_to_converge_s"] < 10 for k in [(0.25, 0.5), (6.0, 0.5), (6.0, 4.0)]), \
-        f"{doc}: recorded 4.3 s, 4.9 s and 3.5 s"
+        f"{doc}: recorded 5.5 s, 4.9 s and 3.5 s"
 
 
 def test_the_arms_examples_converge_as_with_kinematic_tools_and_without_b_the_ball_is_faster(tmp_path):
