@@ -407,10 +407,11 @@ void check_before_building(const CellConfig& c) {
   MSM_CHECK_ARG(c.identify.speed <= c.safety.max_speed, "identify.speed = ", c.identify.speed,
                 " m/s exceeds tools.max_speed = ", c.safety.max_speed, " m/s");
   // Tool l's axis a moves as a sine of (dim l + a + 1) cycles over the excitation: the
-  // highest, 3 M, needs more than two periods a cycle to be seen at all.
-  const int needed = 2 * 3 * static_cast<int>(c.tools.cols()) + 1;
+  // highest, dim M, needs more than two periods a cycle to be seen at all.
+  const int dim = c.object.shape == "chain" ? 1 : c.object.shape == "disc" ? 2 : 3;  // the meshes' dimension
+  const int sines = dim * static_cast<int>(c.tools.cols()), needed = 2 * sines + 1;
   MSM_CHECK_ARG(c.identify.periods >= needed, "identify.periods = ", c.identify.periods, " is too short for ",
-                c.tools.cols(), " tools: each tool axis moves as its own sine, up to ", 3 * c.tools.cols(),
+                c.tools.cols(), " tools: each tool axis moves as its own sine, up to ", sines,
                 " cycles over the excitation, which needs at least ", needed, " periods to be measured");
 }
 

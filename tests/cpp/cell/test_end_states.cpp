@@ -193,6 +193,15 @@ TEST(EndStates, AnIdentificationThatCannotIdentifyIsRefusedBeforeAnythingMoves) 
   CellConfig c = identified_config();
   c.identify.periods = 1;
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"identify.periods = 1", "3 tools", "19 periods"});
+  // The bound follows the object's dimension: a disc's 5 tools move in 2 axes (21 periods).
+  CellConfig disc = load_config(MSM_SOURCE_DIR "/examples/fig3_14_disc_5_tools_5_features.yaml");
+  disc.identify.enabled = true;
+  disc.identify.periods = 20;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(disc); }, {"identify.periods = 20", "21 periods"});
+  disc.identify.periods = 21;  // accepted: the build goes on to the next check (a target too far, to stop it there)
+  disc.target.mode = "offset";
+  disc.target.values = Eigen::Matrix3Xd::Constant(3, disc.features.cols(), 17.0);
+  expect_throw_with<std::invalid_argument>([&] { build_cell(disc); }, {"target:", "run.diverge_error"});
   c = identified_config();
   c.identify.options.fit_stiffness = c.identify.options.fit_damping = c.identify.options.fit_spring_damping = false;
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"nothing to fit", "identify.fit_stiffness"});
