@@ -164,7 +164,7 @@ std::string recorded_yaml(const CellConfig& config, const std::string& out_dir) 
   return to_yaml(recorded);
 }
 
-/// A run that ended before its loop (a stop, a fault in a phase, an error while building):
+/// A run that ended before its loop (a stop, or a fault in a phase before it):
 /// the run folder gets config.yaml and a summary of no period saying where and why.
 RunSummary ended_before_loop(const CellConfig& config, const std::string& out_dir, bool overwrite, EndReason reason,
                              const std::string& detail, const std::string& phase) {
@@ -198,15 +198,15 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   Cell cell;
   try {
     cell = build_cell(config, plant);  // a bad config fails here, before anything moves
-  } catch (const std::invalid_argument&) {
-    lock.reset();
-    if (!existed) std::filesystem::remove(out_dir, ec);  // the folder made for the run, left empty: not kept
-    throw;
   } catch (const Interrupted& e) {  // SIGINT / SIGTERM while settling, teaching, identifying
     return ended_before_loop(config, out_dir, overwrite, EndReason::kInterrupted, "", e.phase());
   } catch (const PhaseFault& e) {  // e.g. an element inverted by the identification's excitation
     return ended_before_loop(config, out_dir, overwrite, EndReason::kFault, e.what(), e.phase());
-  }  // anything else (a Python plant's type error, a bug) is raised to the caller as it was
+  } catch (...) {  // bad input, or a Python plant's type error: raised to the caller as it was
+    lock.reset();
+    if (!existed) std::filesystem::remove(out_dir, ec);  // the folder made for the run, left empty: not kept
+    throw;
+  }
   if (sensor) cell.stages.sensor = with_frame_loss(std::move(sensor), config);
   if (overwrite) clear_run_files(out_dir);
   const std::string yaml = recorded_yaml(config, out_dir);
