@@ -10,6 +10,9 @@
 #ifdef MSM_HAVE_CHOLMOD
 #include <Eigen/CholmodSupport>
 #endif
+#ifdef MSM_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 #include "msm/core/check.hpp"
 #include "msm/model/spring.hpp"
@@ -63,6 +66,24 @@ QuasiStaticBackend QuasiStaticOptions::default_backend() {
 
 namespace {
 using SpMat = Eigen::SparseMatrix<double>;  // column-major, int indices
+
+/// CHOLMOD runs serially inside this scope. Debian's SuiteSparse 5 opens an OpenMP region of
+/// CHOLMOD_OMP_NUM_THREADS = 4 threads (compiled in; OMP_NUM_THREADS does not reach it) in
+/// its supernodal factorisation: on a 2-core machine the team of four spent more time in
+/// futex waits than in the factor (1542 nodes: 147 ms of wall time for 70 ms of CPU a
+/// factorisation, serially 40-44 ms; docs/benchmarks.md). max-active-levels 0 makes every
+/// region met inside inactive (one thread) and is restored on leaving; the solver is not
+/// thread-safe, so no other region of ours runs meanwhile.
+class SerialOpenMP {
+ public:
+#ifdef MSM_HAVE_OPENMP
+  SerialOpenMP() : saved_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
+  ~SerialOpenMP() { omp_set_max_active_levels(saved_); }
+
+ private:
+  int saved_;
+#endif
+};
 }  // namespace
 
 struct QuasiStaticSolver::Impl {
@@ -273,6 +294,7 @@ struct QuasiStaticWork {
     ++stats.factorisations;
 #ifdef MSM_HAVE_CHOLMOD
     if (o.backend == QuasiStaticBackend::kCholmod) {
+      const SerialOpenMP serial;
       if (!m.llt) {
         m.llt = std::make_unique<Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower>>();
         m.llt->analyzePattern(m.K);
@@ -304,7 +326,10 @@ struct QuasiStaticWork {
 
   Eigen::MatrixXd apply_factor(const Eigen::MatrixXd& B) const {
 #ifdef MSM_HAVE_CHOLMOD
-    if (m.llt) return m.llt->solve(B);
+    if (m.llt) {
+      const SerialOpenMP serial;
+      return m.llt->solve(B);
+    }
 #endif
     return m.ldlt->solve(B);
   }
