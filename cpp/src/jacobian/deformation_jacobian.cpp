@@ -350,12 +350,7 @@ Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, cons
   const int N = model.num_nodes(), dim = model.dim(), M = model.num_manipulated();
   for (int n : nodes)
     MSM_CHECK_ARG(n >= 0 && n < N, "jacobian_quasi_static: node ", n, " out of range [0, ", N, ")");
-  std::vector<unsigned char> on_plane;
-  if (model.params().table) {
-    on_plane.assign(static_cast<size_t>(N), 0);
-    const double z = model.params().table->height + 1e-9;
-    for (int n = 0; n < N; ++n) on_plane[n] = model.kind()[n] == NodeKind::kFree && data.x(2, n) <= z;
-  }
+  const std::vector<unsigned char> on_plane = resting_on_table(model, data.x);
   QuasiStaticSolver own;
   QuasiStaticSolver& qs = solver ? *solver : own;
   const Eigen::MatrixXd G = qs.tool_influence(model, data.x, nodes, on_plane, "jacobian_quasi_static", psd);

@@ -54,6 +54,15 @@ Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Re
   return K;
 }
 
+std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
+  if (!model.params().table) return {};
+  MSM_CHECK_SIZE("resting_on_table x", x.rows(), x.cols(), 3, model.num_nodes());
+  const double z = model.params().table->height + 1e-9;
+  std::vector<unsigned char> on(static_cast<size_t>(model.num_nodes()), 0);
+  for (int n = 0; n < model.num_nodes(); ++n) on[n] = model.kind()[n] == NodeKind::kFree && x(2, n) <= z;
+  return on;
+}
+
 // ---- QuasiStaticSolver ------------------------------------------------------------------------
 
 QuasiStaticBackend QuasiStaticOptions::default_backend() {
@@ -114,13 +123,12 @@ struct QuasiStaticSolver::Impl {
   bool have_factor = false;
   std::map<std::pair<std::vector<int>, int>, Eigen::MatrixXd> warm;  ///< last solutions, by right-hand side
   /// tool_influence's linearisation point: a factorised state's X0 = K0^-1 F0 (the tools'
-  /// columns), Y0 = K0^-1 E (the rows asked) and F0 = K_ft there.
+  /// columns, F0 = K_ft there) and Y0 = K0^-1 E (the rows asked).
   struct Linearisation {
     bool valid = false;
     std::vector<int> rows;
-    std::vector<unsigned char> pinned;  ///< the pins and psd it was taken with: a change of either is no small change of K
-    bool psd = true;
-    Eigen::MatrixXd X0, Y0, F0;
+    bool psd = true;  ///< the psd it was taken with: a change is no small change of K
+    Eigen::MatrixXd X0, Y0;
   } lin;
 
   bool matches(const Model& m) const {
@@ -464,12 +472,23 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   Impl::Linearisation& lin = m.lin;
   const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
   bool done = false;
-  if (linearise && lin.valid && lin.rows == rows && lin.pinned == m.pinned && lin.psd == m.psd && lin.X0.rows() == m.U &&
-      lin.X0.cols() == 3 * M) {
-    const Eigen::MatrixXd KX = m.K.selfadjointView<Eigen::Lower>() * lin.X0;
+  if (linearise && lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == 3 * M) {
+    // The linearisation point moved onto this state's pins (the table contacts change by a
+    // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
+    // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
+    // lost since then are in the residual like any other change of K.
+    const Eigen::MatrixXd E = E_rows();
+    Eigen::MatrixXd X0 = lin.X0, Y0 = lin.Y0;
+    const double* v = m.K.valuePtr();
+    for (int c = 0; c < m.U; ++c)
+      if (m.pinned[c]) {
+        X0.row(c).setZero();
+        Y0.row(c) = E.row(c) / v[m.diag_pos[c]];
+      }
+    const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
     const double scale = Kft.norm();
-    if (scale > 0 && (Kft - KX).norm() <= options_.linearisation_tolerance * scale) {
-      Gf = lin.Y0.transpose() * (KX - Kft - lin.F0);  // G0 + first-order change
+    if (scale > 0 && R.norm() <= options_.linearisation_tolerance * scale) {
+      Gf = -(E.transpose() * X0 + Y0.transpose() * R);  // exact at the point, first order about it
       ++stats_.linearised;
       done = true;
     }
@@ -481,9 +500,7 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
     if (!m.factor_current) w.factorise();
     lin.X0 = w.apply_factor(Kft);
     lin.Y0 = w.apply_factor(E_rows());
-    lin.F0 = Kft;
     lin.rows = rows;
-    lin.pinned = m.pinned;
     lin.psd = m.psd;
     lin.valid = true;
     Gf.resize(static_cast<Eigen::Index>(rows.size()), 3 * M);

@@ -207,5 +207,43 @@ TEST(QuasiStaticSolver, NodesOnThePlaneKeepTheirZWithTheSamePattern) {
   EXPECT_REL_NEAR(held, slow.tool_influence(model, x, bottom, on_plane), 1e-9);
 }
 
+TEST(QuasiStaticSolver, TheFirstOrderCarriesAcrossContactsMadeAndLost) {
+  // Between factorisations the table contacts change by a few nodes (the twin's bottom
+  // bounces): the first order must stay first order about the last factor, on the new pins.
+  const test::BlockScene b = test::block_scene(300);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x0 = deformed(model, 17);
+  std::vector<unsigned char> resting(model.num_nodes(), 0);
+  std::vector<int> bottom;
+  for (int n = 0; n < model.num_nodes(); ++n)
+    if (model.kind()[n] == NodeKind::kFree && x0(2, n) < 0.01) {
+      resting[n] = 1;
+      bottom.push_back(n);
+    }
+  ASSERT_GT(bottom.size(), 6u);
+  std::vector<unsigned char> lifted = resting;  // two contacts lost
+  lifted[bottom[1]] = lifted[bottom[bottom.size() / 2]] = 0;
+  QuasiStaticSolver solver;
+  QuasiStaticOptions ref;
+  ref.backend = QuasiStaticBackend::kEigenLDLT;
+  const auto exact = [&](const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& pins) {
+    QuasiStaticSolver fresh(ref);
+    return fresh.tool_influence(model, x, b.features, pins);
+  };
+  solver.tool_influence(model, x0, b.features, resting);
+  ASSERT_EQ(solver.stats().factorisations, 1);
+  std::srand(5);
+  const Eigen::Matrix3Xd x1 = x0 + 2e-5 * Eigen::Matrix3Xd::Random(3, x0.cols());
+  const Eigen::Matrix3Xd x2 = x1 + 2e-5 * Eigen::Matrix3Xd::Random(3, x0.cols());
+  const Eigen::MatrixXd G1 = solver.tool_influence(model, x1, b.features, lifted);
+  const Eigen::MatrixXd G2 = solver.tool_influence(model, x2, b.features, resting);  // and made again
+  EXPECT_EQ(solver.stats().factorisations, 1) << "a few contacts changed: no new factorisation";
+  EXPECT_EQ(solver.stats().linearised, 2);
+  const Eigen::MatrixXd E1 = exact(x1, lifted), E2 = exact(x2, resting);
+  EXPECT_GT(test::rel_diff(E1, exact(x1, resting)), 1e-4) << "the lost contacts should matter";
+  EXPECT_LE(test::rel_diff(G1, E1), 5e-3);
+  EXPECT_LE(test::rel_diff(G2, E2), 5e-3);
+}
+
 }  // namespace
 }  // namespace msm

@@ -123,7 +123,7 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 /// TangentJacobian approaches as rho grows on a damped model): with the tools moving at
 /// constant u, the free nodes settle to velocities G u, G of quasi_static_response() with
 /// the manipulated nodes driven, the fixed ones held and the free nodes on the model's table
-/// (z within 1e-9 m of it) sliding along it. Rows and columns as A's; a node of interest
+/// (resting_on_table()) sliding along it. Rows and columns as A's; a node of interest
 /// that is a tool's moves with it, a fixed one not at all. One sparse factorisation of the
 /// stiffness at `data.x`; no b (the free response has no quasi-static part to add).
 /// `psd`: the compressed springs' lateral stiffness left out (bounded anywhere, the

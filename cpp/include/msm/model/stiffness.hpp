@@ -55,6 +55,11 @@ QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<c
                                           const std::vector<unsigned char>& on_plane = {},
                                           const char* who = "quasi_static_response", bool psd = true);
 
+/// The free nodes on the model's table (z within 1e-9 m of it; one flag per node at
+/// positions x), empty without a table: the nodes whose z jacobian_quasi_static() holds
+/// (the `on_plane` of the solver below).
+std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x);
+
 /// How QuasiStaticSolver factorises K_ff.
 enum class QuasiStaticBackend {
   kCholmod,      ///< CHOLMOD's supernodal Cholesky (SuiteSparse), fill-reducing ordering, symbolic analysis kept
@@ -72,11 +77,13 @@ struct QuasiStaticOptions {
   /// CG stops when every column's residual is below this fraction of its right-hand side.
   double cg_tolerance = 1e-6;
   /// tool_influence between factorisations: the rows of G to first order in the change of
-  /// K_ff and K_ft since the last factorised state, G ~ Y0^T (K X0 - F - F0) with X0 =
+  /// K_ff and K_ft since the last factorised state, G ~ -(E^T X0 + Y0^T (F - K X0)) with X0 =
   /// K0^-1 F0 and Y0 = K0^-1 E (no solve: two sparse products), while the last solution's
   /// relative residual on the new state, |F - K X0| / |F|, is at most this (the error is of
   /// its square: at 5 %, G within 0.4 % of the exact one along a 2 cm/s pull, tested); above
-  /// it, a new factorisation (0: exact every call, by CG or a factor).
+  /// it, a new factorisation (0: exact every call, by CG or a factor). Nodes that came onto
+  /// or left the plane since then are part of that change: X0 and Y0 are first set on the
+  /// new pins (a pinned coordinate's equation solved exactly), the rest is in the residual.
   double linearisation_tolerance = 0.05;
   /// A tiny diagonal, this fraction of K's largest, keeps a part that no held node reaches.
   double regularisation = 1e-9;
