@@ -472,6 +472,9 @@ void close_summary(RunSummary& s, const Stages& st, double wall_time, double per
     s.online_window_error_start_m = id.window_error_start();
   }
   s.robot_events = st.robot->events();
+  const QuasiStaticStats& qs = st.twin->quasi_static().stats();
+  s.quasi_static_factorisations = qs.factorisations - s.quasi_static_factorisations;  // less the count at the start
+  s.quasi_static_linearised = qs.linearised - s.quasi_static_linearised;
   s.wall_time_s = wall_time;
   s.realtime_factor = wall_time > 0 ? s.periods * period / wall_time : 0;
   s.phase_wall_s = phases;
@@ -498,6 +501,8 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   MSM_CHECK_ARG(periods >= 1, "run.duration = ", o.duration, " s is shorter than one control period (", T,
                 " s = controller.rho x controller.dt): nothing would run");
   RunSummary s = start_summary(st, scenario);
+  s.quasi_static_factorisations = st.twin->quasi_static().stats().factorisations;  // close_summary takes the difference
+  s.quasi_static_linearised = st.twin->quasi_static().stats().linearised;
   Loop loop(st, target, clock, o, world, wall_clock, s);
   RobotStop& halt = loop.halt();
   const double wall0 = wall_clock();

@@ -207,6 +207,10 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
   const RunSummary s = run(qs);
   EXPECT_EQ(s.controller, "pa_qs");
   EXPECT_TRUE(s.converged) << s.end_reason;
+  // The summary counts the servo loop's factorisations and first-order A's: one A a period.
+  EXPECT_GE(s.quasi_static_factorisations, 1);
+  EXPECT_EQ(s.quasi_static_factorisations + s.quasi_static_linearised, s.periods);
+  EXPECT_EQ(run(one).quasi_static_factorisations, 0);
   // With a refresh of 3 updates the quasi-static A is reused for two more periods.
   qs.pa.quasi_static_refresh = 3;
   {

@@ -141,6 +141,10 @@ struct RunSummary {
   std::map<std::string, int> qp_slack_periods;
   double max_qp_time_s = std::numeric_limits<double>::quiet_NaN();
   double wall_time_s = 0, realtime_factor = 0;  ///< the servo loop's (periods x period / its wall time)
+  /// In the servo loop: factorisations of the twin's stiffness (QuasiStaticSolver, for the
+  /// quasi-static A and the projection) and quasi-static A's taken to first order about the
+  /// last one instead (docs/benchmarks.md); 0 without the quasi-static A.
+  long quasi_static_factorisations = 0, quasi_static_linearised = 0;
   /// Wall time of each phase of the run, s: build (meshes, the plant's and the twin's
   /// settling, the stages), teach (the target shown to the plant), identify_excitation and
   /// identify_fit (identify.enabled), servo (the loop, = wall_time_s); only those that ran.
