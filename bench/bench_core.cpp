@@ -180,7 +180,8 @@ void BM_QuasiStatic_Q3(benchmark::State& st) {
 /// state) while the tools move at 1 cm/s per axis, reversing every 50 periods (the period's 20
 /// model steps are not timed). Counters: factorisations and CG iterations per period.
 /// Arguments: nodes and the mode: 0 a factorisation every period, 1 CG refreshes (relative
-/// residual 1e-6), 2 the default: first order between factorisations (residual <= 2 %).
+/// residual 1e-6), 2 the default: first order between factorisations (residual <= 5 %; its
+/// relative error against the exact A of each period, computed untimed, in the counters).
 void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)));
   Data d = *s.data;
@@ -188,13 +189,29 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
   if (st.range(1) < 2) o.linearisation_tolerance = 0;
   if (st.range(1) == 0) o.max_cg_iterations = 0;
   QuasiStaticSolver solver(o);
+  QuasiStaticOptions exact_options;
+  exact_options.linearisation_tolerance = 0;
+  exact_options.max_cg_iterations = 0;
+  QuasiStaticSolver exact(exact_options);
   long period = 0;
+  double max_error = 0, sum_error = 0;
   for (auto _ : st) {
     st.PauseTiming();
     advance(*s.model, d, ((period++ / 50) % 2 ? -1.0 : 1.0) * s.u, 20);
+    const bool check = st.range(1) == 2;  // the first order's error against the exact A
+    const Eigen::MatrixXd truth = check ? jacobian_quasi_static(*s.model, d, s.features, true, &exact) : Eigen::MatrixXd();
     st.ResumeTiming();
-    benchmark::DoNotOptimize(jacobian_quasi_static(*s.model, d, s.features, true, &solver).data());
+    const Eigen::MatrixXd A = jacobian_quasi_static(*s.model, d, s.features, true, &solver);
+    if (check) {
+      st.PauseTiming();
+      const double e = (A - truth).norm() / truth.norm();
+      max_error = std::max(max_error, e);
+      sum_error += e;
+      st.ResumeTiming();
+    }
   }
+  st.counters["max_rel_error"] = max_error;
+  st.counters["mean_rel_error"] = sum_error / static_cast<double>(st.iterations());
   set_counters(st, *s.model);
   const double periods = static_cast<double>(st.iterations());
   st.counters["factorisations_per_period"] = static_cast<double>(solver.stats().factorisations) / periods;
