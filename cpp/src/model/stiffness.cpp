@@ -477,18 +477,22 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
     // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
     // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
     // lost since then are in the residual like any other change of K.
-    const Eigen::MatrixXd E = E_rows();
     Eigen::MatrixXd X0 = lin.X0, Y0 = lin.Y0;
     const double* v = m.K.valuePtr();
     for (int c = 0; c < m.U; ++c)
       if (m.pinned[c]) {
         X0.row(c).setZero();
-        Y0.row(c) = E.row(c) / v[m.diag_pos[c]];
+        Y0.row(c).setZero();
       }
+    Eigen::MatrixXd EX(static_cast<Eigen::Index>(rows.size()), 3 * M);  // E^T X0: the rows asked
+    for (size_t r = 0; r < rows.size(); ++r) {
+      EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
+      if (m.pinned[rows[r]]) Y0(rows[r], static_cast<Eigen::Index>(r)) = 1.0 / v[m.diag_pos[rows[r]]];
+    }
     const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
     const double scale = Kft.norm();
     if (scale > 0 && R.norm() <= options_.linearisation_tolerance * scale) {
-      Gf = -(E.transpose() * X0 + Y0.transpose() * R);  // exact at the point, first order about it
+      Gf = -(EX + Y0.transpose() * R);  // exact at the point, first order about it
       ++stats_.linearised;
       done = true;
     }
