@@ -192,7 +192,9 @@ TEST(QuasiStaticSolver, NodesOnThePlaneKeepTheirZWithTheSamePattern) {
   const Eigen::Matrix3Xd x = deformed(model, 17);
   std::vector<unsigned char> on_plane(model.num_nodes(), 0);
   for (int n = 0; n < model.num_nodes(); ++n) on_plane[n] = model.kind()[n] == NodeKind::kFree && x(2, n) < 0.01;
-  QuasiStaticSolver solver;
+  QuasiStaticOptions o;
+  o.hold_contacts = false;  // the same state asked with and without its contacts
+  QuasiStaticSolver solver(o);
   const std::vector<int> bottom = {b.features[2]};  // on the bottom face (z = 0)
   ASSERT_TRUE(on_plane[b.features[2]]);
   const Eigen::MatrixXd free = solver.tool_influence(model, x, bottom);
@@ -223,7 +225,9 @@ TEST(QuasiStaticSolver, TheFirstOrderCarriesAcrossContactsMadeAndLost) {
   ASSERT_GT(bottom.size(), 6u);
   std::vector<unsigned char> lifted = resting;  // two contacts lost
   lifted[bottom[1]] = lifted[bottom[bottom.size() / 2]] = 0;
-  QuasiStaticSolver solver;
+  QuasiStaticOptions o;
+  o.hold_contacts = false;  // the contacts followed (the default holds them: the test below)
+  QuasiStaticSolver solver(o);
   QuasiStaticOptions ref;
   ref.backend = QuasiStaticBackend::kEigenLDLT;
   const auto exact = [&](const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& pins) {
@@ -243,6 +247,46 @@ TEST(QuasiStaticSolver, TheFirstOrderCarriesAcrossContactsMadeAndLost) {
   EXPECT_GT(test::rel_diff(E1, exact(x1, resting)), 1e-4) << "the lost contacts should matter";
   EXPECT_LE(test::rel_diff(G1, E1), 5e-3);
   EXPECT_LE(test::rel_diff(G2, E2), 5e-3);
+}
+
+TEST(QuasiStaticSolver, HoldsTheContactsOfItsLastFactorisationUntilTheNext) {
+  // The default: between factorisations the A keeps the pins it was factorised on (the
+  // twin's bottom chatters on the table from one period to the next); the next
+  // factorisation, which the springs' change decides, takes the contacts of its state.
+  const test::BlockScene b = test::block_scene(300);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x0 = deformed(model, 17);
+  std::vector<unsigned char> resting(model.num_nodes(), 0), lifted;
+  std::vector<int> bottom;
+  for (int n = 0; n < model.num_nodes(); ++n)
+    if (model.kind()[n] == NodeKind::kFree && x0(2, n) < 0.01) {
+      resting[n] = 1;
+      bottom.push_back(n);
+    }
+  ASSERT_GT(bottom.size(), 6u);
+  lifted = resting;
+  for (size_t k = 0; k < bottom.size(); k += 2) lifted[bottom[k]] = 0;  // half the contacts lost
+  QuasiStaticOptions ref;
+  ref.backend = QuasiStaticBackend::kEigenLDLT;
+  const auto exact = [&](const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& pins) {
+    QuasiStaticSolver fresh(ref);
+    return fresh.tool_influence(model, x, b.features, pins);
+  };
+  QuasiStaticSolver solver;
+  ASSERT_TRUE(solver.options().hold_contacts);
+  solver.tool_influence(model, x0, b.features, resting);
+  std::srand(5);
+  const Eigen::Matrix3Xd x1 = x0 + 2e-5 * Eigen::Matrix3Xd::Random(3, x0.cols());
+  const Eigen::MatrixXd G1 = solver.tool_influence(model, x1, b.features, lifted);
+  EXPECT_EQ(solver.stats().factorisations, 1);
+  ASSERT_GT(test::rel_diff(exact(x1, lifted), exact(x1, resting)), 2e-2) << "the lost contacts should matter";
+  EXPECT_LE(test::rel_diff(G1, exact(x1, resting)), 5e-3) << "the contacts of the factorised state";
+  // A change of the springs beyond the linearisation's bound: a new factorisation, on the
+  // contacts of its own state.
+  const Eigen::Matrix3Xd x2 = x0 + 2e-3 * Eigen::Matrix3Xd::Random(3, x0.cols());
+  const Eigen::MatrixXd G2 = solver.tool_influence(model, x2, b.features, lifted);
+  EXPECT_EQ(solver.stats().factorisations, 2);
+  EXPECT_LE(test::rel_diff(G2, exact(x2, lifted)), 1e-9);
 }
 
 }  // namespace
