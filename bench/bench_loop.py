@@ -10,7 +10,9 @@ servo time / wall time of the servo loop; 1 is real time).
 The rows say where a period's time goes: the difference between the default and a row
 without the projection (or the quasi-static A) is that part's cost; the row without both
 is the plant, the twin's step, the tangent A and the log; the last, the P law without the
-projection, is the simulated plant, the twin's step and the log alone.
+projection, is the simulated plant, the twin's step and the log alone. "The cell alone" is a
+period less the simulated world's advance (the summary's stage_wall_s: what a real cell would
+compute); the stages of the defaults' period follow the table.
 """
 
 from __future__ import annotations
@@ -46,10 +48,22 @@ def main() -> int:
     ap.add_argument("config", nargs="?", default="examples/default.yaml")
     ap.add_argument("--duration", type=float, default=2.0)
     args = ap.parse_args()
-    print(f"{'variant':<52} {'ms per period':>14} {'real-time factor':>17}")
+    print(f"{'variant':<52} {'ms per period':>14} {'real-time factor':>17} {'the cell alone, ms':>19}"
+          f" {'its factor':>11}")
+    stages = None
     for name, sets in VARIANTS:
         s = run_once(args.config, args.duration, sets, "out/bench_loop")
-        print(f"{name:<52} {1e3 * s['wall_time_s'] / s['periods']:>14.1f} {s['realtime_factor']:>17.2f}")
+        n = s["periods"]
+        period_s = s["wall_time_s"] / n
+        control_period = period_s * s["realtime_factor"]  # the control period, s
+        cell_s = period_s - s.get("stage_wall_s", {}).get("world", 0.0) / n  # less the simulated world
+        print(f"{name:<52} {1e3 * period_s:>14.1f} {s['realtime_factor']:>17.2f} {1e3 * cell_s:>19.1f}"
+              f" {control_period / cell_s:>11.2f}")
+        if stages is None:
+            stages = (s.get("stage_wall_s", {}), n)
+    print("\nthe defaults, per stage (the summary's stage_wall_s), ms per period:")
+    for stage, seconds in sorted(stages[0].items(), key=lambda kv: -kv[1]):
+        print(f"  {stage:<10} {1e3 * seconds / stages[1]:8.1f}")
     return 0
 
 

@@ -5,7 +5,7 @@
     python scripts/example_summaries.py --out after.json --compare before.json
 
 Runs each examples/*.yaml (msmpy run, quiet) and keeps its summary.json less the wall-clock
-fields (wall_time_s, realtime_factor, phase_wall_s, max_qp_time_s, overruns); --compare lists every
+fields (wall_time_s, realtime_factor, phase_wall_s, stage_wall_s, max_qp_time_s, overruns); --compare lists every
 example whose summary differs from the recorded one, field by field (exit 1 if any).
 """
 import argparse
@@ -16,7 +16,7 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-WALL_CLOCK = {"wall_time_s", "realtime_factor", "phase_wall_s", "max_qp_time_s", "overruns"}
+WALL_CLOCK = {"wall_time_s", "realtime_factor", "phase_wall_s", "stage_wall_s", "max_qp_time_s", "overruns"}
 
 
 def summaries(pattern):

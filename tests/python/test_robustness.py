@@ -45,6 +45,9 @@ def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
     phases = s["phase_wall_s"]
     assert {"build", "teach", "servo"} <= set(phases) and all(v >= 0 for v in phases.values())
     assert phases["servo"] == pytest.approx(s["wall_time_s"])
+    stages = s["stage_wall_s"]  # the servo loop's periods by stage: the simulated world apart
+    assert {"sense", "perceive", "control", "safety", "act", "twin", "world"} <= set(stages)
+    assert all(v >= 0 for v in stages.values()) and sum(stages.values()) <= s["wall_time_s"]
     assert np.isfinite(s["final_error_m"])
 
 

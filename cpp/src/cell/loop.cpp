@@ -225,6 +225,21 @@ class SummaryAccumulator {
   double initial_measured_ = std::numeric_limits<double>::quiet_NaN(), final_measured_ = initial_measured_;
 };
 
+/// Adds the wall time of its scope to one stage's total in the summary (also when the stage
+/// throws: the time was spent).
+class StageTimer {
+ public:
+  StageTimer(const WallClock& clock, double& total) : clock_(clock), total_(total), start_(clock()) {}
+  ~StageTimer() { total_ += clock_() - start_; }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  const WallClock& clock_;
+  double& total_;
+  double start_;
+};
+
 /// One run of the loop: its stages and what it carries between periods; step() is one period.
 class Loop {
  public:
@@ -239,8 +254,14 @@ class Loop {
   Fault step(long h, double wall0, PeriodRecord& r) {
     const double t_start = wall_clock_();
     r.tools = st_.robot->tool_poses();
-    const Measurement meas = st_.sensor->acquire(r.time);
-    const PerceptionStatus status = st_.perception->update(meas, *st_.twin);
+    const Measurement meas = [&] {
+      const StageTimer t(wall_clock_, stage("sense"));
+      return st_.sensor->acquire(r.time);
+    }();
+    const PerceptionStatus status = [&] {
+      const StageTimer t(wall_clock_, stage("perceive"));
+      return st_.perception->update(meas, *st_.twin);
+    }();
     const Percept& p = st_.perception->percept();
     perceived(status, p, r);
     Eigen::Matrix3Xd u;
@@ -248,6 +269,7 @@ class Loop {
     bool have_command = false;
     if (r.measured) {
       measure(p, r);
+      const StageTimer t(wall_clock_, stage("control"));
       have_command = control(r, u, fault);
     } else {
       lost(status, p, r);
@@ -255,7 +277,10 @@ class Loop {
     carry_.predicted.resize(0);
     carry_.predicted_points.resize(3, 0);
     bool overrun = false;
-    const SafetyOutcome out = filter(have_command ? &u : nullptr, status, p, h, wall0, t_start, r, overrun);
+    const SafetyOutcome out = [&] {
+      const StageTimer t(wall_clock_, stage("safety"));
+      return filter(have_command ? &u : nullptr, status, p, h, wall0, t_start, r, overrun);
+    }();
     acc_.safety(out, overrun);
     if (!fault.any()) {
       act(r, p, fault);
@@ -299,6 +324,9 @@ class Loop {
 
   SummaryAccumulator& summary() { return acc_; }
   bool paced() const { return paced_; }
+  /// The summary's wall-time total of one stage of the period (stage_wall_s), s.
+  double& stage(const char* name) { return s_.stage_wall_s[name]; }
+  const WallClock& wall_clock() const { return wall_clock_; }
   RobotStop& halt() { return halt_; }
 
  private:
@@ -409,19 +437,28 @@ class Loop {
   /// The command sent; the twin, the controller's history and the world advanced with it.
   void act(PeriodRecord& r, const Percept& p, Fault& fault) {
     try {
-      const std::map<std::string, int> events_before = st_.robot->events();
-      halt_.moved();
-      st_.robot->send(r.command, r.time);
-      r.robot_events = new_events(events_before, st_.robot->events());
-      const Eigen::Matrix3Xd x_before = st_.twin->positions(st_.feature->nodes());
-      const Eigen::VectorXd s_before = st_.feature->value(x_before);
-      if (st_.identifier && r.measured) st_.identifier->begin_period(st_.twin->data(), r.command, p.points);
-      st_.twin->advance(r.command);
-      const Eigen::Matrix3Xd x_after = st_.twin->positions(st_.feature->nodes());
-      carry_.predicted = st_.feature->value(x_after) - s_before;
-      carry_.predicted_points = x_after - x_before;
-      st_.controller->applied(r.command);
-      if (world_) world_->advance();
+      {
+        const StageTimer t(wall_clock_, stage("act"));
+        const std::map<std::string, int> events_before = st_.robot->events();
+        halt_.moved();
+        st_.robot->send(r.command, r.time);
+        r.robot_events = new_events(events_before, st_.robot->events());
+      }
+      {
+        const StageTimer t(wall_clock_, stage("twin"));
+        const Eigen::Matrix3Xd x_before = st_.twin->positions(st_.feature->nodes());
+        const Eigen::VectorXd s_before = st_.feature->value(x_before);
+        if (st_.identifier && r.measured) st_.identifier->begin_period(st_.twin->data(), r.command, p.points);
+        st_.twin->advance(r.command);
+        const Eigen::Matrix3Xd x_after = st_.twin->positions(st_.feature->nodes());
+        carry_.predicted = st_.feature->value(x_after) - s_before;
+        carry_.predicted_points = x_after - x_before;
+        st_.controller->applied(r.command);
+      }
+      if (world_) {
+        const StageTimer t(wall_clock_, stage("world"));
+        world_->advance();
+      }
     } catch (const DivergenceError& e) {
       fault = {EndReason::kFault, std::string("diverged: ") + e.what(), true};
     } catch (const PlantFault& e) {
@@ -459,7 +496,7 @@ RunSummary start_summary(const Stages& st, const std::string& scenario) {
 }
 
 /// The summary's closing part: the online identifier's figures, the robot's events, times.
-void close_summary(RunSummary& s, const Stages& st, double wall_time, double period,
+void close_summary(RunSummary& s, const Stages& st, const QuasiStaticStats& qs_start, double wall_time, double period,
                    const std::map<std::string, double>& phases) {
   if (st.identifier) {
     const OnlineIdentifier& id = *st.identifier;
@@ -473,8 +510,8 @@ void close_summary(RunSummary& s, const Stages& st, double wall_time, double per
   }
   s.robot_events = st.robot->events();
   const QuasiStaticStats& qs = st.twin->quasi_static().stats();
-  s.quasi_static_factorisations = qs.factorisations - s.quasi_static_factorisations;  // less the count at the start
-  s.quasi_static_linearised = qs.linearised - s.quasi_static_linearised;
+  s.quasi_static_factorisations = qs.factorisations - qs_start.factorisations;
+  s.quasi_static_linearised = qs.linearised - qs_start.linearised;
   s.wall_time_s = wall_time;
   s.realtime_factor = wall_time > 0 ? s.periods * period / wall_time : 0;
   s.phase_wall_s = phases;
@@ -501,8 +538,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   MSM_CHECK_ARG(periods >= 1, "run.duration = ", o.duration, " s is shorter than one control period (", T,
                 " s = controller.rho x controller.dt): nothing would run");
   RunSummary s = start_summary(st, scenario);
-  s.quasi_static_factorisations = st.twin->quasi_static().stats().factorisations;  // close_summary takes the difference
-  s.quasi_static_linearised = st.twin->quasi_static().stats().linearised;
+  const QuasiStaticStats qs_start = st.twin->quasi_static().stats();  // close_summary reports the loop's own
   Loop loop(st, target, clock, o, world, wall_clock, s);
   RobotStop& halt = loop.halt();
   const double wall0 = wall_clock();
@@ -550,6 +586,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     if (logger) {
       bool recorded = false;
       try {
+        const StageTimer t(loop.wall_clock(), loop.stage("log"));
         logger->record(r);
         recorded = true;
         // The plant after this period (the world has advanced): at the next period's time.
@@ -594,7 +631,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     }
   }
   loop.summary().finish(T);
-  close_summary(s, st, wall_clock() - wall0, T, phases);
+  close_summary(s, st, qs_start, wall_clock() - wall0, T, phases);
   if (logger) {
     try {
       logger->finish(s);

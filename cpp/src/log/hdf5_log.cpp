@@ -409,6 +409,11 @@ std::string summary_json(const RunSummary& s) {
     for (const auto& [name, seconds] : s.phase_wall_s) p[name] = num(seconds);
     j["phase_wall_s"] = p;
   }
+  if (!s.stage_wall_s.empty()) {
+    nlohmann::json p = nlohmann::json::object();
+    for (const auto& [name, seconds] : s.stage_wall_s) p[name] = num(seconds);
+    j["stage_wall_s"] = p;
+  }
   if (s.identified) {
     j["identified"] = true;
     j["identify_one_period_before_m"] = num(s.identify_one_period_before_m);

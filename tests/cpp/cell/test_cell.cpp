@@ -2,6 +2,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
 
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
@@ -121,6 +123,32 @@ TEST(Loop, ConvergesAndRecordsEveryPeriod) {
   EXPECT_GT(s.initial_error_m, 10e-3);
   EXPECT_EQ(log.records.front().rank, 9);
   EXPECT_LE(s.max_tool_speed_mps, small_config().safety.max_speed + 1e-12);
+}
+
+TEST(Loop, TheSummaryTimesEachStageOfThePeriod) {
+  // A fake wall clock that advances 1 ms at every reading: each stage's timer reads it twice
+  // (the safety filter once more, for the overrun), so its total is exact.
+  CellConfig c = small_config();
+  c.run.duration = 0.3;  // 10 periods
+  c.run.converge_hold = 1000;
+  Cell cell = build_cell(c);
+  double now = 0;
+  const WallClock tick = [&] { return now += 1e-3; };
+  MemoryLog log;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log, "", nullptr, tick);
+  ASSERT_EQ(s.periods, 10) << s.end_reason;
+  const std::map<std::string, double> per_period = {{"sense", 1e-3}, {"perceive", 1e-3}, {"control", 1e-3},
+                                                    {"safety", 2e-3}, {"act", 1e-3},      {"twin", 1e-3},
+                                                    {"world", 1e-3}, {"log", 1e-3}};
+  ASSERT_EQ(s.stage_wall_s.size(), per_period.size());
+  double sum = 0;
+  for (const auto& [stage, seconds] : per_period) {
+    ASSERT_EQ(s.stage_wall_s.count(stage), 1u) << stage;
+    EXPECT_NEAR(s.stage_wall_s.at(stage), 10 * seconds, 1e-12) << stage;
+    sum += s.stage_wall_s.at(stage);
+  }
+  EXPECT_LE(sum, s.wall_time_s);
+  EXPECT_NEAR(log.summary.stage_wall_s.at("world"), 10e-3, 1e-12);  // what the log's summary holds
 }
 
 TEST(Loop, ALostMeasurementHoldsTheToolsStill) {

@@ -149,6 +149,13 @@ struct RunSummary {
   /// settling, the stages), teach (the target shown to the plant), identify_excitation and
   /// identify_fit (identify.enabled), servo (the loop, = wall_time_s); only those that ran.
   std::map<std::string, double> phase_wall_s;
+  /// Wall time of each stage of the servo loop's periods, summed over the run, s: sense (the
+  /// sensor's acquisition), perceive (perception: the twin set on the markers), control (the
+  /// controller's update: A and the law), safety (the filter), act (the command sent to the
+  /// robot), twin (the twin advanced with it), world (the simulated world advanced: the
+  /// plant; not a real cell's work), log (the period recorded). The rest of wall_time_s is
+  /// the loop's bookkeeping and, paced, its sleep.
+  std::map<std::string, double> stage_wall_s;
   /// identify.enabled: the simulated (or, on a real cell, real) time the tools spent on the
   /// excitation and its settling before servoing, s: the user's wait beside phase_wall_s.
   double identify_excitation_s = 0;
