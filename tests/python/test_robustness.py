@@ -54,7 +54,7 @@ def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
 def test_a_slice_of_the_zoo_converges_with_the_defaults_where_the_thesis_law_breaks(tmp_path):
     """The headline's slice (docs/comparison.md, "The robustness zoo": the defaults converge
     in 47 of 49 worlds): worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm) with the PA as a
-    config leaves it converge (recorded: at 0.69 s and 1.38 s); with the thesis's law (3.70)
+    config leaves it converge (recorded: at 0.51 s and 1.47 s); with the thesis's law (3.70)
     the PA inverts an element of the foam in world 3."""
     ts = zoo.tasks(str(tmp_path), worlds=3, controllers=("pa",), pa_settings=zoo.DEFAULT_PA, first=1)
     rows = [sweep.run_task(t) for t in ts if t["values"]["world"] in (1, 3)]

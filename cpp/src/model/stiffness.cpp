@@ -128,7 +128,6 @@ struct QuasiStaticSolver::Impl {
     bool valid = false;
     std::vector<int> rows;
     bool psd = true;  ///< the psd it was taken with: a change is no small change of K
-    std::vector<unsigned char> pinned;  ///< the pins it was taken on
     Eigen::MatrixXd X0, Y0;
   } lin;
 
@@ -432,8 +431,23 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
     impl_->analyse(model);
     ++stats_.analyses;
   }
+  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
   Impl& m = *impl_;
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(nodes.size()), 3 * M);
+  // K_ft: the free coordinates' coupling to the tools' (-H of each spring between them), pins' rows 0.
+  Eigen::MatrixXd Kft = Eigen::MatrixXd::Zero(m.U, 3 * M);
+  for (int s = 0; s < model.num_springs(); ++s) {
+    const int i = model.spring_i()[s], j = model.spring_j()[s];
+    const int fi = m.free_index[i], fj = m.free_index[j];
+    const int ti = model.manipulated_index(i), tj = model.manipulated_index(j);
+    int f = -1, t = -1;
+    if (fi >= 0 && tj >= 0) f = fi, t = tj;
+    else if (fj >= 0 && ti >= 0) f = fj, t = ti;
+    else continue;
+    Kft.block(3 * f, 3 * t, 3, 3) -= spring_stiffness_block(model, x, s, psd);
+  }
+  for (int c = 0; c < m.U; ++c)
+    if (m.pinned[c]) Kft.row(c).setZero();
   // The rows asked that are free coordinates.
   std::vector<int> rows;  // coordinate per free row asked, with its row in G
   std::vector<int> at;
@@ -449,44 +463,20 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
     }
   }
   if (rows.empty() || M == 0) return G;
-  Impl::Linearisation& lin = m.lin;
-  const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
-  const bool can_linearise =
-      linearise && lin.valid && lin.rows == rows && lin.psd == psd && lin.X0.rows() == m.U && lin.X0.cols() == 3 * M;
-  const std::vector<unsigned char> current_pins = pins(m, slot, on_plane);
-  // With hold_contacts, the linearisation point's own contacts until the next factorisation.
-  const bool held = can_linearise && options_.hold_contacts && lin.pinned != current_pins;
-  w.set_state(model, x, held ? lin.pinned : current_pins, psd);
-  // K_ft: the free coordinates' coupling to the tools' (-H of each spring between them), pins' rows 0.
-  Eigen::MatrixXd Kft = Eigen::MatrixXd::Zero(m.U, 3 * M);
-  for (int s = 0; s < model.num_springs(); ++s) {
-    const int i = model.spring_i()[s], j = model.spring_j()[s];
-    const int fi = m.free_index[i], fj = m.free_index[j];
-    const int ti = model.manipulated_index(i), tj = model.manipulated_index(j);
-    int f = -1, t = -1;
-    if (fi >= 0 && tj >= 0) f = fi, t = tj;
-    else if (fj >= 0 && ti >= 0) f = fj, t = ti;
-    else continue;
-    Kft.block(3 * f, 3 * t, 3, 3) -= spring_stiffness_block(model, x, s, psd);
-  }
-  const Eigen::MatrixXd Kft_all = Kft;  // before the pins' rows are cleared
-  const auto clear_pinned_rows = [&] {
-    for (int c = 0; c < m.U; ++c)
-      if (m.pinned[c]) Kft.row(c).setZero();
-  };
-  clear_pinned_rows();
   Eigen::MatrixXd Gf;  // rows x 3M: G = -K^-1 K_ft restricted to the rows
   const auto E_rows = [&] {
     Eigen::MatrixXd E = Eigen::MatrixXd::Zero(m.U, static_cast<Eigen::Index>(rows.size()));
     for (size_t r = 0; r < rows.size(); ++r) E(rows[r], static_cast<Eigen::Index>(r)) = 1.0;
     return E;
   };
+  Impl::Linearisation& lin = m.lin;
+  const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
   bool done = false;
-  if (can_linearise) {
-    // The linearisation point moved onto this state's pins (with hold_contacts, its own: then
-    // nothing moves here): a pinned coordinate's equation, d x_c = b_c, holds exactly (X0: 0,
-    // its right-hand side is 0; Y0: E_c / d); the contacts made or lost since then are in the
-    // residual like any other change of K.
+  if (linearise && lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == 3 * M) {
+    // The linearisation point moved onto this state's pins (the table contacts change by a
+    // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
+    // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
+    // lost since then are in the residual like any other change of K.
     Eigen::MatrixXd X0 = lin.X0, Y0 = lin.Y0;
     const double* v = m.K.valuePtr();
     for (int c = 0; c < m.U; ++c)
@@ -511,18 +501,9 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   } else if (linearise) {  // a new linearisation point: this state factorised, both solutions exact
     ++stats_.solves;
     lin.valid = false;  // until both solutions are in
-    if (held) {  // on this state's own contacts
-      w.set_state(model, x, current_pins, psd);
-      Kft = Kft_all;
-      clear_pinned_rows();
-    }
     if (!m.factor_current) w.factorise();
-    Eigen::MatrixXd B(m.U, Kft.cols() + static_cast<Eigen::Index>(rows.size()));  // one solve for both
-    B << Kft, E_rows();
-    const Eigen::MatrixXd X = w.apply_factor(B);
-    lin.X0 = X.leftCols(Kft.cols());
-    lin.Y0 = X.rightCols(static_cast<Eigen::Index>(rows.size()));
-    lin.pinned = m.pinned;
+    lin.X0 = w.apply_factor(Kft);
+    lin.Y0 = w.apply_factor(E_rows());
     lin.rows = rows;
     lin.psd = m.psd;
     lin.valid = true;

@@ -2,7 +2,6 @@
 // differences of the spring forces by the shared helper.
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
-#include <tuple>
 
 #include "common/finite_difference.hpp"
 #include "common/helpers.hpp"
@@ -193,9 +192,7 @@ TEST(QuasiStaticSolver, NodesOnThePlaneKeepTheirZWithTheSamePattern) {
   const Eigen::Matrix3Xd x = deformed(model, 17);
   std::vector<unsigned char> on_plane(model.num_nodes(), 0);
   for (int n = 0; n < model.num_nodes(); ++n) on_plane[n] = model.kind()[n] == NodeKind::kFree && x(2, n) < 0.01;
-  QuasiStaticOptions o;
-  o.hold_contacts = false;  // the same state asked with and without its contacts
-  QuasiStaticSolver solver(o);
+  QuasiStaticSolver solver;
   const std::vector<int> bottom = {b.features[2]};  // on the bottom face (z = 0)
   ASSERT_TRUE(on_plane[b.features[2]]);
   const Eigen::MatrixXd free = solver.tool_influence(model, x, bottom);
@@ -210,41 +207,29 @@ TEST(QuasiStaticSolver, NodesOnThePlaneKeepTheirZWithTheSamePattern) {
   EXPECT_REL_NEAR(held, slow.tool_influence(model, x, bottom, on_plane), 1e-9);
 }
 
-/// A deformed block on its table: the free nodes of its bottom face resting (one flag per
-/// node), their list, and the exact tool_influence of the features for given contacts.
-struct RestingBlock {
-  test::BlockScene b = test::block_scene(300);
-  Model model{b.mesh, ModelParams(), b.tools};
-  Eigen::Matrix3Xd x0 = deformed(model, 17);
-  std::vector<unsigned char> resting;
-  std::vector<int> bottom;
-  RestingBlock() : resting(model.num_nodes(), 0) {
-    for (int n = 0; n < model.num_nodes(); ++n)
-      if (model.kind()[n] == NodeKind::kFree && x0(2, n) < 0.01) {
-        resting[n] = 1;
-        bottom.push_back(n);
-      }
-  }
-  Eigen::MatrixXd exact(const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& pins) const {
-    QuasiStaticOptions ref;
-    ref.backend = QuasiStaticBackend::kEigenLDLT;
-    QuasiStaticSolver fresh(ref);
-    return fresh.tool_influence(model, x, b.features, pins);
-  }
-};
-
 TEST(QuasiStaticSolver, TheFirstOrderCarriesAcrossContactsMadeAndLost) {
   // Between factorisations the table contacts change by a few nodes (the twin's bottom
   // bounces): the first order must stay first order about the last factor, on the new pins.
-  const RestingBlock rb;
-  const auto& [b, model, x0, resting, bottom] = std::tie(rb.b, rb.model, rb.x0, rb.resting, rb.bottom);
-  const auto exact = [&](const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& p) { return rb.exact(x, p); };
+  const test::BlockScene b = test::block_scene(300);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x0 = deformed(model, 17);
+  std::vector<unsigned char> resting(model.num_nodes(), 0);
+  std::vector<int> bottom;
+  for (int n = 0; n < model.num_nodes(); ++n)
+    if (model.kind()[n] == NodeKind::kFree && x0(2, n) < 0.01) {
+      resting[n] = 1;
+      bottom.push_back(n);
+    }
   ASSERT_GT(bottom.size(), 6u);
   std::vector<unsigned char> lifted = resting;  // two contacts lost
   lifted[bottom[1]] = lifted[bottom[bottom.size() / 2]] = 0;
-  QuasiStaticOptions o;
-  o.hold_contacts = false;  // the contacts followed (the default holds them: the test below)
-  QuasiStaticSolver solver(o);
+  QuasiStaticSolver solver;
+  QuasiStaticOptions ref;
+  ref.backend = QuasiStaticBackend::kEigenLDLT;
+  const auto exact = [&](const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& pins) {
+    QuasiStaticSolver fresh(ref);
+    return fresh.tool_influence(model, x, b.features, pins);
+  };
   solver.tool_influence(model, x0, b.features, resting);
   ASSERT_EQ(solver.stats().factorisations, 1);
   std::srand(5);
@@ -258,33 +243,6 @@ TEST(QuasiStaticSolver, TheFirstOrderCarriesAcrossContactsMadeAndLost) {
   EXPECT_GT(test::rel_diff(E1, exact(x1, resting)), 1e-4) << "the lost contacts should matter";
   EXPECT_LE(test::rel_diff(G1, E1), 5e-3);
   EXPECT_LE(test::rel_diff(G2, E2), 5e-3);
-}
-
-TEST(QuasiStaticSolver, HoldsTheContactsOfItsLastFactorisationUntilTheNext) {
-  // The default: between factorisations the A keeps the pins it was factorised on (the
-  // twin's bottom chatters on the table from one period to the next); the next
-  // factorisation, which the springs' change decides, takes the contacts of its state.
-  const RestingBlock rb;
-  const auto& [b, model, x0, resting, bottom] = std::tie(rb.b, rb.model, rb.x0, rb.resting, rb.bottom);
-  const auto exact = [&](const Eigen::Matrix3Xd& x, const std::vector<unsigned char>& p) { return rb.exact(x, p); };
-  ASSERT_GT(bottom.size(), 6u);
-  std::vector<unsigned char> lifted = resting;
-  for (size_t k = 0; k < bottom.size(); k += 2) lifted[bottom[k]] = 0;  // half the contacts lost
-  QuasiStaticSolver solver;
-  ASSERT_TRUE(solver.options().hold_contacts);
-  solver.tool_influence(model, x0, b.features, resting);
-  std::srand(5);
-  const Eigen::Matrix3Xd x1 = x0 + 2e-5 * Eigen::Matrix3Xd::Random(3, x0.cols());
-  const Eigen::MatrixXd G1 = solver.tool_influence(model, x1, b.features, lifted);
-  EXPECT_EQ(solver.stats().factorisations, 1);
-  ASSERT_GT(test::rel_diff(exact(x1, lifted), exact(x1, resting)), 2e-2) << "the lost contacts should matter";
-  EXPECT_LE(test::rel_diff(G1, exact(x1, resting)), 5e-3) << "the contacts of the factorised state";
-  // A change of the springs beyond the linearisation's bound: a new factorisation, on the
-  // contacts of its own state.
-  const Eigen::Matrix3Xd x2 = x0 + 2e-3 * Eigen::Matrix3Xd::Random(3, x0.cols());
-  const Eigen::MatrixXd G2 = solver.tool_influence(model, x2, b.features, lifted);
-  EXPECT_EQ(solver.stats().factorisations, 2);
-  EXPECT_LE(test::rel_diff(G2, exact(x2, lifted)), 1e-9);
 }
 
 }  // namespace

@@ -85,10 +85,6 @@ struct QuasiStaticOptions {
   /// or left the plane since then are part of that change: X0 and Y0 are first set on the
   /// new pins (a pinned coordinate's equation solved exactly), the rest is in the residual.
   double linearisation_tolerance = 0.05;
-  /// Between factorisations, tool_influence keeps the table contacts (the pins) of the last
-  /// factorised state instead of the current ones: contacts made or lost since then wait for
-  /// the next factorisation, which the springs' change alone decides.
-  bool hold_contacts = true;
   /// A tiny diagonal, this fraction of K's largest, keeps a part that no held node reaches.
   double regularisation = 1e-9;
   static QuasiStaticBackend default_backend();
