@@ -404,16 +404,14 @@ std::string summary_json(const RunSummary& s) {
   j["quasi_static_linearised"] = s.quasi_static_linearised;
   j["wall_time_s"] = num(s.wall_time_s);
   j["realtime_factor"] = num(s.realtime_factor);
-  if (!s.phase_wall_s.empty()) {
+  const auto seconds_by_name = [&](const char* key, const std::map<std::string, double>& times) {
+    if (times.empty()) return;
     nlohmann::json p = nlohmann::json::object();
-    for (const auto& [name, seconds] : s.phase_wall_s) p[name] = num(seconds);
-    j["phase_wall_s"] = p;
-  }
-  if (!s.stage_wall_s.empty()) {
-    nlohmann::json p = nlohmann::json::object();
-    for (const auto& [name, seconds] : s.stage_wall_s) p[name] = num(seconds);
-    j["stage_wall_s"] = p;
-  }
+    for (const auto& [name, seconds] : times) p[name] = num(seconds);
+    j[key] = p;
+  };
+  seconds_by_name("phase_wall_s", s.phase_wall_s);
+  seconds_by_name("stage_wall_s", s.stage_wall_s);
   if (s.identified) {
     j["identified"] = true;
     j["identify_one_period_before_m"] = num(s.identify_one_period_before_m);
