@@ -36,3 +36,12 @@ def test_only_the_cell_the_apps_the_bindings_and_the_tests_see_the_simulated_wor
     leaks = [str(f) for f, area, dep in includes() if dep == "sim" and area not in ("sim", "cell")]
     assert leaks == []
     assert any(dep == "sim" for _, area, dep in includes() if area == "cell")
+
+
+def test_no_file_reaches_into_another_folder_by_a_relative_include():
+    """A header shared between stages is included by its msm/ path (a private one of a
+    stage lives in that stage's detail/ folder), never by "../"."""
+    relative = re.compile(r'#include\s+"\.\./')
+    hits = [str(f.relative_to(ROOT)) for top in ("cpp", "apps", "bench", "tests/cpp")
+            for f in (ROOT / top).rglob("*.[ch]pp") if relative.search(f.read_text())]
+    assert hits == []

@@ -8,7 +8,7 @@
 #include <limits>
 #include <numeric>
 
-#include "../model/kernels.hpp"
+#include "msm/model/detail/kernels.hpp"
 #include "msm/core/check.hpp"
 #include "msm/model/stiffness.hpp"
 

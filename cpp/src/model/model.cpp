@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "kernels.hpp"
+#include "msm/model/detail/kernels.hpp"
 #include "msm/core/check.hpp"
 
 namespace msm {

@@ -1,6 +1,7 @@
 #pragma once
 // Internal hot loops shared by stepping and the tangent Jacobian: one copy of the spring
-// force (3.2) and of the integration (3.3)/(4.6).
+// force (3.2) and of the integration (3.3)/(4.6). Not part of the API (namespace detail):
+// here, not in cpp/src/model, so that the jacobian stage includes it by its msm/ path.
 #include <algorithm>
 #include <cmath>
 
