@@ -26,6 +26,7 @@ import sys
 VARIANTS = (
     ("the defaults", []),
     ("quasi-static A every 3rd period", ["controller.quasi_static_refresh=3"]),
+    ("the A's table contacts bearing, not touching", ["controller.table_contacts=bearing"]),
     ("without the projection on the markers", ["perception.projection=0"]),
     ("one-period (tangent) A instead of the quasi-static", ["controller.quasi_static=false"]),
     ("without both", ["perception.projection=0", "controller.quasi_static=false"]),

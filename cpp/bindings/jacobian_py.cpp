@@ -70,13 +70,36 @@ DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.)doc")
       },
       py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg_v("options", JacobianOptions{}, "JacobianOptions()"),
       "A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.");
+  py::class_<TableContact>(m, "TableContact", R"doc(Which free nodes the quasi-static response holds on the
+table: within ``band`` m above it (0: touching it) and pressed into it by at least ``load``
+times their weight (-inf: no load asked). ``TableContact.touching()`` is the default,
+``TableContact.bearing()`` the hovering nodes that carry load (docs/comparison.md).)doc")
+      .def(py::init<>())
+      .def_readwrite("band", &TableContact::band, "m above the table (0: touching it, within 1e-9 m)")
+      .def_readwrite("load", &TableContact::load, "times the node's weight (-inf: no load asked)")
+      .def_static("touching", &TableContact::touching)
+      .def_static("bearing", &TableContact::bearing)
+      .def("__repr__", [](const TableContact& c) {
+        return "TableContact(band=" + std::to_string(c.band) + ", load=" + std::to_string(c.load) + ")";
+      });
+  m.def(
+      "resting_on_table",
+      [](const Model& model, const DoubleArray& x, const TableContact& rule) {
+        const std::vector<unsigned char> on =
+            resting_on_table(model, to_columns<Eigen::Matrix3Xd>(x, model.num_nodes(), "resting_on_table x"), rule);
+        return std::vector<bool>(on.begin(), on.end());
+      },
+      py::arg("model"), py::arg("x"), py::arg_v("rule", TableContact{}, "TableContact.touching()"),
+      "One flag per node of positions x (N, 3): the free nodes the quasi-static response holds on the table "
+      "(empty without a table).");
   m.def(
       "jacobian_quasi_static",
-      [](const Model& model, const Data& d, const std::vector<int>& nodes, bool psd) {
+      [](const Model& model, const Data& d, const std::vector<int>& nodes, bool psd, const TableContact& contact) {
         py::gil_scoped_release release;
-        return jacobian_quasi_static(model, d, nodes, psd);
+        return jacobian_quasi_static(model, d, nodes, psd, nullptr, contact);
       },
       py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg("psd") = true,
+      py::arg_v("contact", TableContact{}, "TableContact.touching()"),
       "A's limit over a long prediction: the quasi-static response of the nodes to the tools (no b); releases the GIL.");
 
   py::class_<PropagationRecursion>(m, "PropagationRecursion", R"doc(The thesis's literal recursion (3.45)-(3.49).

@@ -512,7 +512,9 @@ quasi-static response). PAOptions(gain=0.7, ...).)doc")
       .def_readwrite("quasi_static", &PAOptions::quasi_static,
                      "A = the twin's quasi-static response (jacobian_quasi_static), b over the prediction")
       .def_readwrite("quasi_static_refresh", &PAOptions::quasi_static_refresh,
-                     "quasi_static: recompute A every this many updates (1: every period)");
+                     "quasi_static: recompute A every this many updates (1: every period)")
+      .def_readwrite("table_contact", &PAOptions::table_contact,
+                     "quasi_static: the twin's nodes its A holds on the table (TableContact)");
   py::class_<ProposedController, Controller, py::smart_holder>(m, "ProposedController", R"doc(The proposed
 approach (3.70)/(5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s with A and b of the twin.
 ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)doc")

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'camera_looking_at', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
+__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'camera_looking_at', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'write_points', 'write_tetgen']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -343,6 +343,39 @@ class TangentJacobian:
         ...
     @property
     def work_fraction(self) -> float:
+        ...
+class TableContact:
+    """
+    Which free nodes the quasi-static response holds on the
+    table: within ``band`` m above it (0: touching it) and pressed into it by at least ``load``
+    times their weight (-inf: no load asked). ``TableContact.touching()`` is the default,
+    ``TableContact.bearing()`` the hovering nodes that carry load (docs/comparison.md).
+    """
+    @staticmethod
+    def bearing() -> TableContact:
+        ...
+    @staticmethod
+    def touching() -> TableContact:
+        ...
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def band(self) -> float:
+        """
+        m above the table (0: touching it, within 1e-9 m)
+        """
+    @band.setter
+    def band(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def load(self) -> float:
+        """
+        times the node's weight (-inf: no load asked)
+        """
+    @load.setter
+    def load(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class PropagationRecursion:
     """
@@ -996,6 +1029,14 @@ class PAOptions:
         """
     @quasi_static_refresh.setter
     def quasi_static_refresh(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def table_contact(self) -> TableContact:
+        """
+        quasi_static: the twin's nodes its A holds on the table (TableContact)
+        """
+    @table_contact.setter
+    def table_contact(self, arg0: TableContact) -> None:
         ...
     @property
     def threads(self) -> int:
@@ -2051,7 +2092,7 @@ def jacobian_finite_difference(model: Model, data: Data, nodes: collections.abc.
     """
     A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.
     """
-def jacobian_quasi_static(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], psd: bool = True) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def jacobian_quasi_static(model: Model, data: Data, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], psd: bool = True, contact: TableContact = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     A's limit over a long prediction: the quasi-static response of the nodes to the tools (no b); releases the GIL.
     """
@@ -2154,6 +2195,10 @@ def register_robot(type: str, factory: collections.abc.Callable) -> None:
 def registered_types(stage: str) -> list[str]:
     """
     The types a config section can name (controller.type, features.type, ...).
+    """
+def resting_on_table(model: Model, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rule: TableContact = ...) -> list[bool]:
+    """
+    One flag per node of positions x (N, 3): the free nodes the quasi-static response holds on the table (empty without a table).
     """
 def run_experiment(config: CellConfig, out_dir: str, quiet: bool = False, plant: Plant = None, sensor: Sensor = None, overwrite: bool = False) -> str:
     """

@@ -151,6 +151,31 @@ def test_quasi_static_jacobian_is_the_long_prediction_limit():
         msmpy.jacobian_quasi_static(model, data, [8])
 
 
+def test_table_contacts_from_python():
+    mesh = msmpy.make_block((0.125, 0.125, 0.0625), 200)
+    tools = [msmpy.nearest_node(mesh, p) for p in [(0, 0, 0.0625), (0.125, 0.125, 0.0625)]]
+    params = msmpy.ModelParams()
+    params.gravity = np.array([0, 0, -9.81])
+    params.table = msmpy.TablePlane(height=0.0, friction=0.5)
+    model = msmpy.Model(mesh, params, tools)
+    data = msmpy.Data(model)
+    msmpy.advance(model, data, np.zeros((2, 3)), 3000)
+    touching = np.array(msmpy.resting_on_table(model, data.x))
+    bearing = msmpy.TableContact.bearing()
+    assert touching.sum() > 10 and bearing.band == 5e-4 and bearing.load == 3.0
+    hover = data.x + np.array([0, 0, 2e-4])
+    assert not any(msmpy.resting_on_table(model, hover))
+    held = np.array(msmpy.resting_on_table(model, hover, bearing))
+    assert held.sum() > 10 and not (held & ~touching).any()
+    nodes = [msmpy.nearest_node(mesh, (0.06, 0.06, 0.0625))]
+    assert msmpy.jacobian_quasi_static(model, data, nodes, contact=bearing).shape == (3, 6)
+    assert msmpy.PAOptions().table_contact.load == msmpy.TableContact.touching().load
+    with pytest.raises(ValueError, match="resting_on_table: band"):
+        bad = msmpy.TableContact()
+        bad.band = -1.0
+        msmpy.resting_on_table(model, data.x, bad)
+
+
 def test_tangent_object_keeps_its_model_alive(block):
     model, feats = block
     data = msmpy.Data(model)

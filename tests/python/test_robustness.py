@@ -3,11 +3,13 @@ alone, each a valid config that says nothing of the controller; a small slice ru
 end, the summary's phase times and the model watchdog's reason in it."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+import msmpy
 from msmpy import sweep, zoo
 
 
@@ -63,3 +65,23 @@ def test_a_slice_of_the_zoo_converges_with_the_defaults_where_the_thesis_law_bre
     thesis = zoo.tasks(str(tmp_path / "thesis"), worlds=1, controllers=("pa",), pa_settings=zoo.THESIS_PA, first=3)
     row = sweep.run_task(thesis[0])
     assert not row["converged"] and row["end_reason"].startswith("fault: plant"), row["end_reason"]
+
+
+def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):
+    """docs/benchmarks.md, 2026-12-24: in examples/default.yaml the twin's bottom hovers on the
+    table, the nodes touching it change every period and the quasi-static A is factorised
+    almost every period (recorded to convergence: 60 factorisations in 60 periods, the
+    projection's one among them); with `controller.table_contacts: bearing` a third as often
+    (13 in 40), which is what brings the cell alone to real time."""
+    root = Path(__file__).resolve().parents[2]
+    with open(root / "examples" / "default.yaml") as f:
+        base = yaml.safe_load(f)
+    base["run"].update(duration=1.2, converge_hold=1000)  # the whole 40 periods, converged or not
+    counts = {}
+    for contacts in ("touching", "bearing"):
+        cfg = dict(base, controller=dict(base["controller"], table_contacts=contacts))
+        s = msmpy.run(yaml.safe_dump(cfg), tmp_path / contacts, quiet=True)
+        counts[contacts] = (s["quasi_static_factorisations"], s["periods"])
+    touching, bearing = counts["touching"], counts["bearing"]
+    assert touching[0] >= 0.8 * touching[1], counts
+    assert bearing[0] <= 0.5 * bearing[1], counts

@@ -678,7 +678,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
       cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table, cell.plant_features);
   }
   StageContext ctx{clock, model, std::make_shared<ModelTwin>(model, clock), cell.model_features, nullptr, cell.world,
-                   static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols())};
+                   static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols()), nullptr};
   // Under gravity the twin starts, like the plant, from its settled state.
   if (model_params.gravity.squaredNorm() > 0) in_phase("model settle", [&] { ctx.twin->settle(c.plant.settle); });
   Stages& st = cell.stages;

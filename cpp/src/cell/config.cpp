@@ -661,6 +661,23 @@ const std::vector<Section>& schema() {
                                "A = the twin's quasi-static response (the limit of prediction_periods -> inf)"));
       k.keys.push_back(integer("quasi_static_refresh", [](CellConfig& c) -> int& { return c.pa.quasi_static_refresh; },
                                1, 100000, "quasi_static: recompute A every this many periods (1: every period)"));
+      {
+        Key contacts{"table_contacts", "string", "", "touching | bearing",
+                     "quasi_static: the twin's nodes its A holds on the table: touching it (the default), or "
+                     "within 0.5 mm and pressed by 3 times their weight (faster, docs/comparison.md)",
+                     {}, {}, {}};
+        contacts.read = [](const Reader& r, CellConfig& c) {
+          if (!r.has("table_contacts")) return;
+          const std::string v = r.text("table_contacts", "");
+          if (v == "touching") c.pa.table_contact = TableContact::touching();
+          else if (v == "bearing") c.pa.table_contact = TableContact::bearing();
+          else r.fail("table_contacts", "one of touching | bearing", r.get("table_contacts"));
+        };
+        contacts.emit = [](YAML::Emitter& e, const CellConfig& c) {
+          e << (c.pa.table_contact.band > 0 ? "bearing" : "touching");
+        };
+        k.keys.push_back(contacts);
+      }
       k.keys.push_back(boolean("locality", [](CellConfig& c) -> bool& { return c.pa.locality; },
                                "tangent Jacobian: skip nodes the influence cannot reach (exact)"));
       k.keys.push_back(integer("threads", [](CellConfig& c) -> int& { return c.pa.threads; }, 1, 64,

@@ -87,7 +87,8 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
   if (options_.quasi_static) {
     if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {
-      quasi_static_A_ = jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), true, &twin.quasi_static());
+      quasi_static_A_ = jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), true, &twin.quasi_static(),
+                                               options_.table_contact);
       quasi_static_age_ = 0;
     }
     Js_.A = Jx * quasi_static_A_;

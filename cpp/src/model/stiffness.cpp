@@ -4,6 +4,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <vector>
@@ -54,12 +55,23 @@ Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Re
   return K;
 }
 
-std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
+std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                            const TableContact& rule) {
   if (!model.params().table) return {};
   MSM_CHECK_SIZE("resting_on_table x", x.rows(), x.cols(), 3, model.num_nodes());
-  const double z = model.params().table->height + 1e-9;
+  MSM_CHECK_ARG(rule.band >= 0 && std::isfinite(rule.band), "resting_on_table: band must be >= 0 m, got ", rule.band);
+  MSM_CHECK_ARG(!std::isnan(rule.load) && rule.load < std::numeric_limits<double>::infinity(),
+                "resting_on_table: load must be a number or -inf, got ", rule.load);
+  const double z = model.params().table->height + std::max(rule.band, 1e-9);
+  const double g = model.params().gravity.z();
+  const bool by_load = rule.load > -std::numeric_limits<double>::infinity();
+  const Eigen::Matrix3Xd f = by_load ? spring_forces(model, x) : Eigen::Matrix3Xd();
   std::vector<unsigned char> on(static_cast<size_t>(model.num_nodes()), 0);
-  for (int n = 0; n < model.num_nodes(); ++n) on[n] = model.kind()[n] == NodeKind::kFree && x(2, n) <= z;
+  for (int n = 0; n < model.num_nodes(); ++n) {
+    if (model.kind()[n] != NodeKind::kFree || x(2, n) > z) continue;
+    const double m = model.mass()[n];
+    on[n] = !by_load || f(2, n) + m * g <= -rule.load * m * std::abs(g);
+  }
   return on;
 }
 

@@ -236,6 +236,14 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
                                            {"controller.quasi_static_refresh"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static: 2}"); },
                                            {"controller.quasi_static"});
+  // The A's table contacts: touching by default, bearing on request, round-tripped.
+  EXPECT_EQ(parse_config("{}").pa.table_contact.band, TableContact::touching().band);
+  const CellConfig bearing = parse_config("controller: {table_contacts: bearing}");
+  EXPECT_EQ(bearing.pa.table_contact.band, TableContact::bearing().band);
+  EXPECT_EQ(bearing.pa.table_contact.load, TableContact::bearing().load);
+  EXPECT_EQ(parse_config(to_yaml(bearing)).pa.table_contact.load, TableContact::bearing().load);
+  expect_throw_with<std::invalid_argument>([] { parse_config("controller: {table_contacts: sticky}"); },
+                                           {"controller.table_contacts", "touching | bearing"});
 }
 
 TEST(Baselines, BadParametersNameTheKey) {

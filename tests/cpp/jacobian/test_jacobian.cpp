@@ -353,6 +353,44 @@ TEST(QuasiStatic, OnATableTheContactsSlide) {
   EXPECT_GT(qs.row(3 * static_cast<int>(nodes.size()) - 3).norm(), 1e-3) << "a contact slides";
 }
 
+TEST(QuasiStatic, BearingContactsAreTheNodesThatPressOnTheTable) {
+  // The twin's bottom hovers a fraction of a millimetre above the table (the projection on
+  // noisy markers lifts it): the bearing contacts stay those that press on it, the touching
+  // ones (the default) are lost.
+  const OnTable t(20000);
+  const Model& model = t.scene.model;
+  const TableContact bearing = TableContact::bearing();
+  const auto count = [](const std::vector<unsigned char>& on) { return std::count(on.begin(), on.end(), 1); };
+  const std::vector<unsigned char> touching = resting_on_table(model, t.data.x);
+  const std::vector<unsigned char> settled = resting_on_table(model, t.data.x, bearing);
+  ASSERT_GT(count(settled), 10);
+  for (int n = 0; n < model.num_nodes(); ++n)
+    if (settled[n]) EXPECT_TRUE(touching[n]) << "node " << n << " bears on the table without touching it";
+  Eigen::Matrix3Xd hover = t.data.x;
+  hover.row(2).array() += 2e-4;  // the whole body 0.2 mm up
+  EXPECT_EQ(resting_on_table(model, hover, bearing), settled);
+  EXPECT_EQ(count(resting_on_table(model, hover)), 0) << "touching: none";
+  hover.row(2).array() += 1e-3;  // 1.2 mm up: off the table
+  EXPECT_EQ(count(resting_on_table(model, hover, bearing)), 0);
+  // Everything above the bottom lifted by 5 mm: the bottom's springs pull it up, off the
+  // table although it touches it.
+  Eigen::Matrix3Xd pulled = t.data.x;
+  for (int n = 0; n < model.num_nodes(); ++n)
+    if (!touching[n]) pulled(2, n) += 5e-3;
+  EXPECT_EQ(count(resting_on_table(model, pulled, bearing)), 0);
+  EXPECT_EQ(resting_on_table(model, pulled), touching);
+  // The A follows its contacts: hovering, the bearing A keeps the settled one's.
+  Data hovering = t.data;
+  hovering.x.row(2).array() += 2e-4;
+  hovering.x_prev.row(2).array() += 2e-4;
+  const std::vector<int>& nodes = t.scene.nodes;
+  const Eigen::MatrixXd A_settled = jacobian_quasi_static(model, t.data, nodes, true, nullptr, bearing);
+  EXPECT_REL_NEAR(jacobian_quasi_static(model, hovering, nodes, true, nullptr, bearing), A_settled, 1e-9);
+  EXPECT_GT(rel_diff(jacobian_quasi_static(model, hovering, nodes), A_settled), 1e-3);
+  expect_throw_with<std::invalid_argument>([&] { resting_on_table(model, t.data.x, TableContact{-1, 0}); },
+                                           {"resting_on_table", "band"});
+}
+
 TEST(QuasiStatic, AToolsNodeMovesWithItAndAFixedOneNot) {
   const Model model(make_chain(8, 0.07), ModelParams{}, {0, 7}, {3});
   Data data(model);

@@ -83,6 +83,10 @@ struct PAOptions {
   /// in between (1: every period; its factorisation costs about 16 tangent periods on the
   /// 1542-node block, docs/benchmarks.md).
   int quasi_static_refresh = 1;
+  /// With quasi_static: which twin nodes the A holds on the table (TableContact::touching(),
+  /// the default, or bearing(): a third of the factorisations in examples/default.yaml, one
+  /// world of the zoo lost, docs/comparison.md).
+  TableContact table_contact;
 };
 
 /// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,

@@ -123,7 +123,7 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 /// TangentJacobian approaches as rho grows on a damped model): with the tools moving at
 /// constant u, the free nodes settle to velocities G u, G of quasi_static_response() with
 /// the manipulated nodes driven, the fixed ones held and the free nodes on the model's table
-/// (resting_on_table()) sliding along it. Rows and columns as A's; a node of interest
+/// (resting_on_table() by `contact`) sliding along it. Rows and columns as A's; a node of interest
 /// that is a tool's moves with it, a fixed one not at all. One sparse factorisation of the
 /// stiffness at `data.x`; no b (the free response has no quasi-static part to add).
 /// `psd`: the compressed springs' lateral stiffness left out (bounded anywhere, the
@@ -131,7 +131,8 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 /// of the factorisation kept between calls (the twin's, ModelTwin::quasi_static()); null: a
 /// one-shot solver.
 Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes,
-                                      bool psd = true, QuasiStaticSolver* solver = nullptr);
+                                      bool psd = true, QuasiStaticSolver* solver = nullptr,
+                                      const TableContact& contact = {});
 
 /// The thesis's propagation-coefficient recursion, literally: for every past tool
 /// displacement Delta_l(q) (tool l, sub-step q) it keeps gamma^(q)_{n l}(t) = dx_n(t) /

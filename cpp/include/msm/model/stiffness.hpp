@@ -2,6 +2,7 @@
 /// @file The stiffness matrix of the mass-spring model: the Hessian of its elastic energy.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -55,10 +56,27 @@ QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<c
                                           const std::vector<unsigned char>& on_plane = {},
                                           const char* who = "quasi_static_response", bool psd = true);
 
-/// The free nodes on the model's table (z within 1e-9 m of it; one flag per node at
-/// positions x), empty without a table: the nodes whose z jacobian_quasi_static() holds
-/// (the `on_plane` of the solver below).
-std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x);
+/// Which free nodes the quasi-static response holds on the model's table (its `on_plane`):
+/// the free nodes within `band` above the table (0: touching it, within 1e-9 m) whose spring
+/// forces and weight at x press them into the table by at least `load` times their weight
+/// (-inf: no load asked). touching() is the default. The twin's bottom hovers: the projection
+/// on noisy markers lifts it by tenths of a millimetre and gravity puts it back within the
+/// period, so the nodes touching the table changed by up to 200 from one period to the next
+/// in examples/default.yaml, and the A with them (a factorisation every period).
+/// bearing() counts the hovering nodes that carry load and frees those the tools peel off
+/// the table (their springs pull them up by more than their weight): a third of the
+/// factorisations there, and the zoo's trade-off in docs/comparison.md (2026-12-24).
+struct TableContact {
+  double band = 0;                                       ///< m above the table
+  double load = -std::numeric_limits<double>::infinity();  ///< times the node's weight
+  static TableContact touching() { return {}; }
+  static TableContact bearing() { return {5e-4, 3.0}; }
+};
+
+/// One flag per node at positions x (empty without a table): the free nodes that bear on the
+/// table by `rule`, the nodes whose z jacobian_quasi_static() holds.
+std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                            const TableContact& rule = {});
 
 /// How QuasiStaticSolver factorises K_ff.
 enum class QuasiStaticBackend {
