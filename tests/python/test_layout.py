@@ -8,7 +8,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 # Lowest first. An area may include its own headers and those of lower layers only.
-LAYERS = ["core", "model", "jacobian", "sensor", "perception", "features", "controller", "safety", "robots", "log",
+LAYERS = ["core", "model", "jacobian", "sensor", "perception", "features", "controller", "robots", "safety", "log",
           "sim", "cell", "visp", "pcl"]  # visp, pcl: the ViSP and PCL plugins, register their stages in the cell's registries
 INCLUDE = re.compile(r'#include\s+"msm/(\w+)/')
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "msm/safety/arm_status.hpp"
+#include "msm/robots/arm_status.hpp"
 
 namespace msm {
 

@@ -10,7 +10,7 @@
 
 #include "msm/core/clock.hpp"
 #include "msm/model/twin.hpp"
-#include "msm/safety/arm_status.hpp"
+#include "msm/robots/arm_status.hpp"
 
 namespace msm {
 

@@ -1,6 +1,6 @@
 #pragma once
-/// @file The state of an arm that the safety layer checks (joint limits, singularities, the
-/// clearance between arms); robots with arms report it (Robot::arm_status).
+/// @file The state of an arm as its robot reports it (Robot::arm_status): joint margins,
+/// singularity, link chain; the safety layer (msm/safety) checks it.
 #include <Eigen/Core>
 #include <limits>
 
