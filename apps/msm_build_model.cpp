@@ -15,7 +15,8 @@
 #include <cstdlib>
 
 #include "command_line.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/core/check.hpp"
 #include "msm/pcl/cloud_tracking.hpp"
 #include "msm/pcl/frames.hpp"

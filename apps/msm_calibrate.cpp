@@ -14,7 +14,8 @@
 #include <fstream>
 
 #include "command_line.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/core/check.hpp"
 #include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"

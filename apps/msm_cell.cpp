@@ -6,7 +6,8 @@
 
 #include "command_line.hpp"
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/experiment.hpp"
 #include "msm/log/hdf5_log.hpp"
 #ifdef MSM_HAVE_VISP
 #include "msm/visp/servo.hpp"

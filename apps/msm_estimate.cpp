@@ -17,7 +17,8 @@
 
 #include "command_line.hpp"
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/core/check.hpp"
 #include "msm/model/stiffness_estimation.hpp"
 #ifdef MSM_HAVE_PCL

@@ -2,7 +2,10 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/experiment.hpp"
+#include "msm/cell/registries.hpp"
 #include "msm/log/hdf5_log.hpp"
 #include "numpy_eigen.hpp"
 

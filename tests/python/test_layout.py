@@ -45,3 +45,24 @@ def test_no_file_reaches_into_another_folder_by_a_relative_include():
     hits = [str(f.relative_to(ROOT)) for top in ("cpp", "apps", "bench", "tests/cpp")
             for f in (ROOT / top).rglob("*.[ch]pp") if relative.search(f.read_text())]
     assert hits == []
+
+
+def test_no_stage_header_sees_the_simulated_world_transitively():
+    """A stage's public header (the layers below sim/) reaches sim/ through no chain of
+    includes: what a real cell links sees no truth."""
+    header = re.compile(r'#include\s+"(msm/[\w/]+\.hpp)"')
+    base = ROOT / "cpp/include"
+
+    def closure(path, seen):
+        for inc in header.findall((base / path).read_text()):
+            if inc not in seen and (base / inc).exists():
+                seen.add(inc)
+                closure(inc, seen)
+        return seen
+
+    stages = LAYERS[:LAYERS.index("sim")]
+    leaks = [f"{h.relative_to(base)} sees {inc}" for h in (base / "msm").rglob("*.hpp")
+             if h.relative_to(base).parts[1] in stages
+             for inc in sorted(closure(str(h.relative_to(base)), set())) if inc.startswith("msm/sim/")]
+    assert leaks == [], "\n".join(leaks)
+    assert closure("msm/cell/config.hpp", set()) & {"msm/sim/world.hpp"}  # the check sees through chains

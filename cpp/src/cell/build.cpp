@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/experiment.hpp"
+#include "msm/cell/registries.hpp"
 #include "msm/core/check.hpp"
 #include "msm/core/stop.hpp"
 #include "msm/features/shape.hpp"

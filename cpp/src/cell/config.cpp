@@ -1,7 +1,8 @@
 // The cell's YAML schema, written once: one table of sections and keys drives parsing and
 // validation (type, unit, range, with errors naming the key path), emitting, the defaults,
 // the Python item access and the generated reference (docs/config.md).
-#include "msm/cell/config.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/registries.hpp"
 
 #include <yaml-cpp/yaml.h>
 

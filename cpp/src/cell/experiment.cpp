@@ -15,7 +15,9 @@
 #include <mutex>
 #include <optional>
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/experiment.hpp"
 #include "msm/core/check.hpp"
 #include "msm/core/stop.hpp"
 #include "msm/log/hdf5_log.hpp"

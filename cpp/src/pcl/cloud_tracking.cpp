@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/registries.hpp"
 #include "geometry.hpp"
 #include "grid.hpp"
 #include "pcl_bridge.hpp"

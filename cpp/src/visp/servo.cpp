@@ -3,7 +3,7 @@
 
 #include <visp3/vs/vpServo.h>
 
-#include "msm/cell/config.hpp"
+#include "msm/cell/registries.hpp"
 #include "msm/core/check.hpp"
 #include "msm/visp/arms.hpp"
 #include "msm/visp/feature.hpp"

@@ -3,7 +3,8 @@
 #include <random>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 
 namespace msm {
 namespace {

@@ -8,7 +8,9 @@
 
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/experiment.hpp"
 #include "msm/core/check.hpp"
 #include "msm/core/stop.hpp"
 #include "msm/log/hdf5_log.hpp"

@@ -9,7 +9,9 @@
 #include <memory>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/registries.hpp"
 
 namespace msm {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "msm/model/model.hpp"
 #ifdef MSM_TEST_CELL
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
 #endif
 
 namespace msm::test {

@@ -7,6 +7,7 @@
 
 #include "common/finite_difference.hpp"
 #include "common/helpers.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/controller/mpc.hpp"
 #include "msm/features/feature.hpp"
 #include "msm/model/twin.hpp"

@@ -6,7 +6,8 @@
 
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/cell/loop.hpp"
 
 namespace msm {

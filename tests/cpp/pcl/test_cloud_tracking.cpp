@@ -13,7 +13,8 @@
 #include <fstream>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/pcl/cloud_tracking.hpp"
 #include "msm/pcl/frames.hpp"
 #include "msm/sim/depth_camera.hpp"

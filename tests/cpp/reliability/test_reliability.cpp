@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/experiment.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
 
 namespace msm {

@@ -4,7 +4,8 @@
 #include <atomic>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/safety/safety_filter.hpp"
 
 namespace msm {

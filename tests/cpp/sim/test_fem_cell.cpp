@@ -4,7 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/log/hdf5_log.hpp"
 
 namespace msm {

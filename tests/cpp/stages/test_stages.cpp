@@ -4,7 +4,9 @@
 #define MSM_TEST_CELL
 #include "common/finite_difference.hpp"
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/registries.hpp"
 #include "msm/model/stiffness.hpp"
 #include "msm/sensor/frame_loss.hpp"
 

@@ -14,7 +14,8 @@
 #include <filesystem>
 
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/sim/depth_camera.hpp"
 #include "msm/visp/image_markers.hpp"
 #include "msm/visp/servo.hpp"

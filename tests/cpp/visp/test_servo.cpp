@@ -4,7 +4,8 @@
 
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
-#include "msm/cell/config.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
 #include "msm/cell/loop.hpp"
 #include "msm/visp/feature.hpp"
 #include "msm/visp/servo.hpp"

@@ -1,7 +1,6 @@
 #pragma once
-/// @file The one configuration schema of a cell experiment (YAML), its validation, and
-/// building and running a cell from it. Errors name the key path and what was expected,
-/// e.g. "config 'a.yaml': plant.params.stiffness: expected a number > 0, got 'soft'".
+/// @file The one configuration schema of a cell experiment: its sections as C++ structs,
+/// with their defaults. Reading, writing and validating it: msm/cell/config_io.hpp.
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
@@ -14,7 +13,6 @@
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/controller/mpc.hpp"
-#include "msm/core/registry.hpp"
 #include "msm/model/identification.hpp"
 #include "msm/model/model.hpp"
 #include "msm/sensor/marker_noise.hpp"
@@ -177,120 +175,5 @@ struct CellConfig {
   /// one-period A and b, the Moore-Penrose inverse and the twin open loop.
   static CellConfig thesis_default();
 };
-
-/// Parses and validates YAML text; `source` names it in errors. Keys not in the schema are
-/// errors (a typo must not pass silently).
-CellConfig parse_config(const std::string& yaml, const std::string& source = "<string>");
-CellConfig load_config(const std::string& path);
-
-/// One key of the schema, for the reference and for tools (Python item access, sweeps).
-struct ConfigKey {
-  std::string path;           ///< e.g. "controller.gain"
-  std::string type, unit, range, doc;
-  std::string default_value;  ///< YAML of the default (empty: none)
-};
-/// Every key of the schema, in file order.
-std::vector<ConfigKey> config_keys();
-/// The value at a dotted path as YAML ("null" when absent); an unknown path is an error.
-std::string config_get(const CellConfig& config, const std::string& path);
-/// Sets the key at a dotted path from YAML text, validated as in a file (errors name the key).
-void config_set(CellConfig& config, const std::string& path, const std::string& yaml_value,
-                const std::string& source = "<set>");
-/// The reference of every key as Markdown (docs/config.md).
-std::string config_reference();
-/// The config as YAML (every key, with its value), loadable by parse_config.
-std::string to_yaml(const CellConfig& config);
-
-/// What a stage's factory gets besides the config: the clock and what was built before it.
-struct StageContext {
-  ControlClock clock;
-  std::shared_ptr<const Model> model;      ///< the twin's model
-  std::shared_ptr<ModelTwin> twin;
-  std::vector<int> model_features;         ///< the twin's nodes of the feature points
-  std::shared_ptr<const Feature> feature;  ///< built before the controller
-  std::shared_ptr<SimWorld> world;         ///< the simulated world (sensors and robots of sim/)
-  int num_tools = 0, num_points = 0;
-  std::shared_ptr<Sensor> sensor;          ///< sensor.record's recorder: the sensor it records
-};
-
-/// A correction held over a control period T pulls a free node (overdamped, velocity f / D_v)
-/// K T / D_v times its gap per period: unstable from 2 D_v / T. Throws naming perception.gain.
-void check_held_correction_gain(double gain, const StageContext& ctx);
-
-/// The registries the cell builds its stages from, keyed by each section's `type`. A new
-/// implementation registers a factory (from C++ or Python) and touches nothing else; an
-/// unknown type is an error listing the registered ones.
-using ControllerRegistry = Registry<Controller, const CellConfig&, const StageContext&>;
-using FeatureRegistry = Registry<Feature, const CellConfig&, const StageContext&>;
-using SensorRegistry = Registry<Sensor, const CellConfig&, const StageContext&>;
-using PerceptionRegistry = Registry<Perception, const CellConfig&, const StageContext&>;
-using RobotRegistry = Registry<Robot, const CellConfig&, const StageContext&>;
-ControllerRegistry& controller_registry();
-FeatureRegistry& feature_registry();
-/// The parts of a features.type: "points+moments" -> {"points", "moments"}; one type -> itself.
-std::vector<std::string> feature_parts(const std::string& type);
-SensorRegistry& sensor_registry();
-PerceptionRegistry& perception_registry();
-RobotRegistry& robot_registry();
-
-/// The clock a config defines: controller.dt and .rho, with the model's sub-steps (when the
-/// model is unstable at dt) and the plant's (automatic or plant.dt).
-ControlClock make_clock(const CellConfig& config, const Mesh& model_mesh, const Mesh& plant_mesh);
-
-/// A simulated cell built from a config: the world (plant, kinematic tools, camera) and
-/// every stage of the loop.
-struct Cell {
-  ControlClock clock;
-  std::shared_ptr<SimWorld> world;
-  Stages stages;
-  Eigen::Matrix3Xd target;  ///< 3 x Q, m
-  Mesh plant_mesh, model_mesh;
-  std::vector<std::vector<int>> plant_tools;  ///< nodes each tool holds in the plant
-  std::vector<int> plant_features, model_tools, model_features;
-  std::vector<int> plant_fixed, model_fixed;  ///< the nodes fixed.* holds in each mesh
-  /// With identify.enabled: the excitation's fit, the model (twin, controller) built with it.
-  std::optional<IdentificationResult> identification;
-  /// Wall time of the phases before servoing, s (RunSummary::phase_wall_s's build, teach,
-  /// identify_excitation, identify_fit), and the excitation's own duration (identify.enabled).
-  std::map<std::string, double> phase_wall_s;
-  double identify_excitation_s = 0;
-  /// The simulated plant's estimated wall time over the run, s (plant_cost_estimate; 0: none).
-  double plant_cost_s = 0;
-};
-
-/// The simulated plant's estimated wall time over the whole run (its settling, teaching, the
-/// identification's excitation, run.duration), s: its node steps at the reference machine's
-/// rate on one thread (docs/benchmarks.md: the FEM plant ~1.5e6 node-steps/s, the MSM plant
-/// ~1e7). build_cell refuses a run above run.max_plant_cost before building the plant.
-double plant_cost_estimate(const CellConfig& config, const Mesh& plant_mesh, const ControlClock& clock);
-
-/// Builds plant, world, stages and target (teaching runs on the plant). `plant`, if given,
-/// replaces the simulated MSM plant (its tools and features must match the config). Throws
-/// std::invalid_argument naming the config key on an impossible setup.
-Cell build_cell(const CellConfig& config, std::shared_ptr<Plant> plant = nullptr);
-
-/// `sensor` with sensor.dropout and sensor.latency applied (FrameLoss), or itself when both
-/// are 0. The simulated marker tracker applies them itself (after its noise); every other
-/// sensor, a user's own included, gets them here.
-std::shared_ptr<Sensor> with_frame_loss(std::shared_ptr<Sensor> sensor, const CellConfig& config);
-
-/// Runs a config: builds the cell (with `plant` / `sensor` replacing the simulated ones if
-/// given), writes `out_dir`/log.h5 (crash-safe), summary.json and config.yaml.
-/// The run folder must be new or empty unless `overwrite` (then the old run's files are
-/// removed first); it is locked (an OS lock on `out_dir`/.lock) for the run's lifetime, so a
-/// second run into it refuses. Every file write is checked (the error names the file and the
-/// OS reason). SIGINT / SIGTERM during the run stop the tools at the next period and end it
-/// with end_reason "interrupted".
-RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
-                          std::shared_ptr<Plant> plant = nullptr, std::shared_ptr<Sensor> sensor = nullptr,
-                          bool overwrite = false);
-
-/// The exit status of a run: 0 converged, 1 not converged (time limit, diverged), 3 a fault
-/// (fault:, error:, safety: end reasons), 130 / 143 interrupted by SIGINT / SIGTERM. (2 is a
-/// bad input, before the run.)
-int exit_code(const RunSummary& summary);
-
-/// Writes `text` to `path`, checked: std::runtime_error("cannot write '<path>': <OS reason>").
-void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace msm
