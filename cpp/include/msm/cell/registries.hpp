@@ -41,4 +41,11 @@ SensorRegistry& sensor_registry();
 PerceptionRegistry& perception_registry();
 RobotRegistry& robot_registry();
 
+/// The cell's feature: one registered type, or a mixed vector of several (StackedFeature),
+/// each part on its share of the feature points (CellConfig::stacked_points).
+std::shared_ptr<Feature> make_feature(const CellConfig& config, const StageContext& ctx);
+/// The cell's perception: one registered type, or A+B (SplitPerception): A, built with its
+/// own twin correction off, gives the features; B corrects the twin.
+std::shared_ptr<Perception> make_perception(const CellConfig& config, const StageContext& ctx);
+
 }  // namespace msm
