@@ -27,6 +27,10 @@ CellConfig with_surface_features(const CellConfig& c);
 /// The meshes and the nodes of the config's points on each: cell.plant_mesh, model_mesh,
 /// plant_tools, plant_features, model_tools, model_features, plant_fixed, model_fixed.
 void lay_out(Cell& cell, const CellConfig& c);
+/// The MSM's parameters with its stiffness and damping factors applied.
+ModelParams scaled(const MsmConfig& m);
+/// Refuses a run whose simulated plant would take more than run.max_plant_cost (`cost`, s).
+void check_plant_cost(const CellConfig& c, double cost, const Mesh& plant_mesh, const ControlClock& clock);
 /// identify.enabled: the excitation through the cell's robot and sensor (as on a real cell),
 /// then the fit of the twin's model to the measured markers (cell.phase_wall_s gets both).
 IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c);
