@@ -158,27 +158,27 @@ std::string SafetyFilter::model_watchdog(const SafetyInput& in) {
   return {};
 }
 
-SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const SafetyInput& in) {
-  SafetyOutcome out;
-  out.command = Eigen::Matrix3Xd::Zero(3, M_);
-  const double period = clock_.period();
-  // 6. Overruns.
-  if (in.overrun) {
-    ++n_.overruns;
-    ++overruns_in_row_;
-    if (o_.max_overruns > 0 && overruns_in_row_ >= o_.max_overruns)
-      out.stop = "safety: " + std::to_string(overruns_in_row_) + " periods in a row computed late (safety.max_overruns)";
-  } else {
+void SafetyFilter::count_overrun(bool overrun, SafetyOutcome& out) {
+  if (!overrun) {
     overruns_in_row_ = 0;
+    return;
   }
-  // 4. Watchdog on the measurement's stamp.
-  const bool fresh = in.measured && in.stamp > last_fresh_stamp_;
-  if (fresh) {
+  ++n_.overruns;
+  ++overruns_in_row_;
+  if (o_.max_overruns > 0 && overruns_in_row_ >= o_.max_overruns)
+    out.stop = "safety: " + std::to_string(overruns_in_row_) + " periods in a row computed late (safety.max_overruns)";
+}
+
+bool SafetyFilter::watch_measurement(const SafetyInput& in) {
+  const double period = clock_.period();
+  if (in.measured && in.stamp > last_fresh_stamp_) {  // fresh, by its stamp
     last_fresh_stamp_ = in.stamp;
     last_fresh_time_ = in.time;
   }
-  const bool starved = in.time - last_fresh_time_ >= o_.watchdog_periods * period - 1e-9 * period;
-  // 1. Non-finite command or measurement.
+  return in.time - last_fresh_time_ >= o_.watchdog_periods * period - 1e-9 * period;
+}
+
+bool SafetyFilter::check_finite(const Eigen::Matrix3Xd* command, const SafetyInput& in, SafetyOutcome& out) {
   const bool bad_command = command && !command->allFinite();
   if (bad_command || in.non_finite) {
     out.non_finite = true;
@@ -189,48 +189,41 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
   } else if (command) {
     faults_in_row_ = 0;
   }
-  // 9. The model watchdog: a model driving the object the wrong way holds the tools and ends the run.
+  return !bad_command;
+}
+
+/// Whether the tools are held still this period (out says why), in this order: the model
+/// watchdog (9), a starved watchdog (4), an ill-conditioned feature (7), no finite command, the
+/// period after a halt (resumed from zero, without a jump).
+bool SafetyFilter::hold(const Eigen::Matrix3Xd* command, bool finite, bool starved, const SafetyInput& in,
+                        SafetyOutcome& out) {
   const std::string watchdog = model_watchdog(in);
   if (!watchdog.empty()) {
     out.model_watchdog = true;
     if (out.stop.empty()) out.stop = "safety: " + watchdog;
-    out.held = true;
     ++n_.held;
-    last_.setZero();
-    return out;
-  }
-  if (starved) {
+  } else if (starved) {
     out.halted = true;
     ++n_.halted;
     halted_ = true;
-    last_.setZero();
-    out.held = true;
-    return out;
-  }
-  // 7. An ill-conditioned feature: its interaction matrix, so the command, is not trusted.
-  if (o_.min_feature_condition > 0 && in.measured && !(in.feature_condition >= o_.min_feature_condition)) {
-    out.ill_conditioned = true;
+  } else if (o_.min_feature_condition > 0 && in.measured && !(in.feature_condition >= o_.min_feature_condition)) {
+    out.ill_conditioned = true;  // its interaction matrix, so the command, is not trusted
     ++n_.ill_conditioned;
-    out.held = true;
     ++n_.held;
-    last_.setZero();
-    return out;
-  }
-  if (!command || bad_command) {
-    out.held = true;
+  } else if (!command || !finite) {
     ++n_.held;
-    last_.setZero();  // the tools are still: what follows starts from zero
-    return out;
-  }
-  if (halted_) {  // resume without a jump: this period still, then from zero
+  } else if (halted_) {
     halted_ = false;
     out.resumed = true;
-    out.held = true;
-    last_.setZero();
-    return out;
+  } else {
+    return false;
   }
-  Eigen::Matrix3Xd u = *command;
-  // 5. Object protection: slow down above the soft limits, stop at the hard ones.
+  out.held = true;
+  last_.setZero();  // the tools are still: what follows starts from zero
+  return true;
+}
+
+double SafetyFilter::object_slowdown(const SafetyInput& in, SafetyOutcome& out) const {
   double slow = 1;
   if (in.twin && (o_.stretch_soft > 0 || o_.stretch_hard > 0)) {
     const double stretch = max_stretch_ratio(in.twin->model(), in.twin->data().x);
@@ -246,7 +239,11 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
       out.stop = "safety: a tool feels " + std::to_string(f) + " N (safety.force_hard = " + std::to_string(o_.force_hard) +
                  " N)";
   }
-  // 8. Arm-side: joint limits, singularities, the clearance between arms; the workspace box.
+  return slow;
+}
+
+double SafetyFilter::arm_slowdown(const Eigen::Matrix3Xd& u, const SafetyInput& in, SafetyOutcome& out) const {
+  double slow = 1;
   const auto stop = [&](const std::string& why) {
     if (out.stop.empty()) out.stop = "safety: " + why;
   };
@@ -289,19 +286,17 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
       }
     }
   }
-  if (slow < 1) {
-    out.slowdown = slow;
-    ++n_.slowed;
-    u *= slow;
-  }
-  // 2. Speed: one factor for the whole command (direction kept), or each tool on its own.
-  if (o_.keep_direction) {
+  return slow;
+}
+
+void SafetyFilter::limit_speed(Eigen::Matrix3Xd& u, SafetyOutcome& out) {
+  if (o_.keep_direction) {  // one factor for the whole command (direction kept)
     const double fastest = u.colwise().norm().maxCoeff();
     if (fastest > o_.max_speed) {
       u *= o_.max_speed / fastest;
       out.saturated = true;
     }
-  } else {
+  } else {  // each tool on its own
     for (int l = 0; l < M_; ++l) {
       const double speed = u.col(l).norm();
       if (speed > o_.max_speed) {
@@ -311,17 +306,40 @@ SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const Safety
     }
   }
   n_.saturated += out.saturated;
-  // 3. Acceleration: the change from the last command limited per tool (direction of the
-  // change kept, one factor for all tools).
-  if (o_.max_acceleration > 0) {
-    const double dv_max = o_.max_acceleration * period;
-    const double dv = (u - last_).colwise().norm().maxCoeff();
-    if (dv > dv_max) {
-      u = last_ + (u - last_) * (dv_max / dv);
-      out.accel_limited = true;
-      ++n_.accel_limited;
-    }
+}
+
+void SafetyFilter::limit_acceleration(Eigen::Matrix3Xd& u, SafetyOutcome& out) {
+  // The change from the last command limited per tool (direction of the change kept, one
+  // factor for all tools).
+  if (o_.max_acceleration <= 0) return;
+  const double dv_max = o_.max_acceleration * clock_.period();
+  const double dv = (u - last_).colwise().norm().maxCoeff();
+  if (dv > dv_max) {
+    u = last_ + (u - last_) * (dv_max / dv);
+    out.accel_limited = true;
+    ++n_.accel_limited;
   }
+}
+
+SafetyOutcome SafetyFilter::filter(const Eigen::Matrix3Xd* command, const SafetyInput& in) {
+  SafetyOutcome out;
+  out.command = Eigen::Matrix3Xd::Zero(3, M_);
+  count_overrun(in.overrun, out);
+  const bool starved = watch_measurement(in);
+  const bool finite = check_finite(command, in, out);
+  if (hold(command, finite, starved, in, out)) return out;
+  Eigen::Matrix3Xd u = *command;
+  // The object's protection (5) and the arms' and the workspace's (8): slow down above the
+  // soft limits, stop at the hard ones.
+  const double object = object_slowdown(in, out);  // first: its hard limit names the stop before the arms'
+  const double slow = std::min(object, arm_slowdown(u, in, out));
+  if (slow < 1) {
+    out.slowdown = slow;
+    ++n_.slowed;
+    u *= slow;
+  }
+  limit_speed(u, out);
+  limit_acceleration(u, out);
   if (!out.stop.empty()) u.setZero();
   out.command = u;
   last_ = u;

@@ -123,6 +123,15 @@ class SafetyFilter {
   bool halted_ = false;
   int faults_in_row_ = 0, overruns_in_row_ = 0;
   SafetyCounters n_;
+  // filter()'s steps, in its order (the numbers of the file comment's checks).
+  void count_overrun(bool overrun, SafetyOutcome& out);                                  // 6
+  bool watch_measurement(const SafetyInput& in);                                          // 4: true when starved
+  bool check_finite(const Eigen::Matrix3Xd* command, const SafetyInput& in, SafetyOutcome& out);  // 1: command finite
+  bool hold(const Eigen::Matrix3Xd* command, bool finite, bool starved, const SafetyInput& in, SafetyOutcome& out);
+  double object_slowdown(const SafetyInput& in, SafetyOutcome& out) const;                     // 5
+  double arm_slowdown(const Eigen::Matrix3Xd& u, const SafetyInput& in, SafetyOutcome& out) const;  // 8
+  void limit_speed(Eigen::Matrix3Xd& u, SafetyOutcome& out);                               // 2
+  void limit_acceleration(Eigen::Matrix3Xd& u, SafetyOutcome& out);                        // 3
   // Model watchdog: the first measured error, and the last opposite_periods motion pairs.
   std::string model_watchdog(const SafetyInput& in);
   double first_error_ = std::numeric_limits<double>::quiet_NaN();
