@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -74,6 +75,236 @@ void CloudTracking::reset() {
   object_.resize(3, 0);
 }
 
+namespace {
+
+/// The crop box: the twin's surface nodes' bounds grown by crop_margin, above the table by
+/// table_margin (segmentation: inside it, off the table).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> crop_box(const Model& model, const Eigen::Matrix3Xd& x,
+                                                     const CloudTrackingOptions& o) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (int n : model.mesh().surface_nodes) {
+    lo = lo.cwiseMin(x.col(n));
+    hi = hi.cwiseMax(x.col(n));
+  }
+  lo.array() -= o.crop_margin;
+  hi.array() += o.crop_margin;
+  if (model.params().table) lo.z() = std::max(lo.z(), model.params().table->height + o.table_margin);
+  return {lo, hi};
+}
+
+/// The pixels of camera `c` that can see the box [lo, hi]: its corners' projections' bounds
+/// (the whole image when a corner is behind the camera). {u_lo, u_hi, v_lo, v_hi}.
+std::array<int, 4> pixels_seeing(const PinholeCamera& c, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  std::array<int, 4> r{0, c.width - 1, 0, c.height - 1};
+  const Eigen::Isometry3d cMw = c.pose.inverse();
+  double ul = INFINITY, uh = -INFINITY, vl = INFINITY, vh = -INFINITY;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d q = cMw * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    if (q.z() <= 1e-6) return r;
+    const Eigen::Vector2d uv = c.project(q);
+    ul = std::min(ul, uv.x()), uh = std::max(uh, uv.x()), vl = std::min(vl, uv.y()), vh = std::max(vh, uv.y());
+  }
+  r[0] = std::max(r[0], static_cast<int>(std::floor(ul))), r[1] = std::min(r[1], static_cast<int>(std::ceil(uh)));
+  r[2] = std::max(r[2], static_cast<int>(std::floor(vl))), r[3] = std::min(r[3], static_cast<int>(std::ceil(vh)));
+  return r;
+}
+
+/// The frames' points inside the crop box and off the tools (world frame, x y z floats), with
+/// the frames' pixel counts for the status of an empty cloud.
+struct Segmented {
+  pclb::Points points;
+  long valid = 0, non_finite = 0, pixels = 0;
+};
+
+Segmented segment(const std::vector<DepthFrame>& frames, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                  const Eigen::Matrix3Xd& tools, double tool_clearance) {
+  const double clear2 = tool_clearance * tool_clearance;
+  Segmented out;
+  for (const DepthFrame& f : frames) {
+    const PinholeCamera& c = f.camera;
+    MSM_CHECK_ARG(f.depth.rows() == c.height && f.depth.cols() == c.width, "perception.type cloud: a depth image of ",
+                  f.depth.cols(), " x ", f.depth.rows(), " for a camera of ", c.width, " x ", c.height);
+    const Eigen::Matrix3d R = c.pose.linear();
+    const Eigen::Vector3d t = c.pose.translation();
+    out.pixels += f.depth.size();
+    const auto d = f.depth.array();
+    out.non_finite += (!d.isFinite()).count();
+    out.valid += (d.isFinite() && d > 0.0f).count();
+    const auto [u_lo, u_hi, v_lo, v_hi] = pixels_seeing(c, lo, hi);
+    for (int v = v_lo; v <= v_hi; ++v)
+      for (int u = u_lo; u <= u_hi; ++u) {
+        const float z = f.depth(v, u);
+        if (!(z > 0) || !std::isfinite(z)) continue;
+        const Eigen::Vector3d p = R * c.point(u, v, z) + t;
+        if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+        bool on_tool = false;
+        for (Eigen::Index l = 0; l < tools.cols() && !on_tool; ++l) on_tool = (p - tools.col(l)).squaredNorm() < clear2;
+        if (!on_tool)
+          out.points.insert(out.points.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+      }
+  }
+  return out;
+}
+
+/// Whether the points (3 x P) lie on a line within `tolerance` (no surface to correct with).
+bool on_a_line(const Eigen::Matrix3Xd& points, double tolerance) {
+  const Eigen::Vector3d mean = points.rowwise().mean();
+  const Eigen::Matrix3Xd d = points.colwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose() / static_cast<double>(points.cols()));
+  return std::sqrt(std::max(0.0, es.eigenvalues()(1))) < tolerance;
+}
+
+/// The twin's visible surface: the triangles facing a camera whose centre lies in its image
+/// and that no nearer triangle hides there (the twin's own z-buffer in each camera: a concave
+/// twin hides parts of itself), and their nodes.
+struct Visible {
+  std::vector<int> triangles, nodes;
+};
+
+Visible visible_surface(const Mesh& mesh, const Eigen::Matrix3Xd& x, const std::vector<DepthFrame>& frames,
+                        double occlusion_tolerance) {
+  const Eigen::Index F = mesh.triangles.cols();
+  Eigen::Matrix3Xd centre(3, F);
+  std::vector<std::vector<int>> facing(frames.size());
+  for (Eigen::Index f = 0; f < F; ++f) {
+    const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
+    const Eigen::Vector3d nrm = (b - a).cross(c - a);
+    centre.col(f) = (a + b + c) / 3;
+    for (size_t k = 0; k < frames.size(); ++k)
+      if (nrm.dot(frames[k].camera.centre() - centre.col(f)) > 0) facing[k].push_back(static_cast<int>(f));
+  }
+  std::vector<unsigned char> seen(static_cast<size_t>(F), 0);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const PinholeCamera& cam = frames[k].camera;
+    Eigen::Matrix3Xi ft(3, static_cast<Eigen::Index>(facing[k].size()));
+    for (size_t i = 0; i < facing[k].size(); ++i) ft.col(static_cast<Eigen::Index>(i)) = mesh.triangles.col(facing[k][i]);
+    const DepthImage z = render_depth(cam, x, ft, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 1e-3, 1e3);
+    const Eigen::Isometry3d cMw = cam.pose.inverse();
+    for (int f : facing[k]) {
+      const Eigen::Vector3d q = cMw * Eigen::Vector3d(centre.col(f));
+      if (!(q.z() > 0)) continue;
+      const Eigen::Vector2d uv = cam.project(q);
+      if (!(uv.x() > -0.5 && uv.x() < cam.width - 0.5 && uv.y() > -0.5 && uv.y() < cam.height - 0.5)) continue;
+      const float zb = z(static_cast<int>(std::lround(uv.y())), static_cast<int>(std::lround(uv.x())));
+      // Within occlusion_tolerance of the nearest surface at its pixel (or none drawn there:
+      // a triangle smaller than a pixel).
+      if (!(zb > 0) || q.z() <= zb + occlusion_tolerance) seen[size_t(f)] = 1;
+    }
+  }
+  Visible out;
+  std::vector<unsigned char> node_visible(static_cast<size_t>(x.cols()), 0);
+  for (Eigen::Index f = 0; f < F; ++f) {
+    if (!seen[size_t(f)]) continue;
+    out.triangles.push_back(static_cast<int>(f));
+    for (int k = 0; k < 3; ++k) node_visible[mesh.triangles(k, f)] = 1;
+  }
+  for (int n = 0; n < static_cast<int>(x.cols()); ++n)
+    if (node_visible[n]) out.nodes.push_back(n);
+  return out;
+}
+
+/// Point-to-point ICP of at most icp_points of the visible nodes `xv` (evenly spread) on the
+/// cloud `c`, each paired with its nearest cloud point within 2 max_correspondence, the
+/// transform of each iteration by Eigen's umeyama; converged when an iteration moves by under
+/// 10 um / 10 urad. False when it did not converge; `rms`: the last iteration's pair distance.
+/// (PCL's IterativeClosestPoint took 12 ms of the 15 ms frame budget in its kd-tree searches:
+/// bench/bench_perception.cpp.)
+bool icp(const Eigen::Matrix3Xd& xv, const Eigen::Matrix3Xd& c, detail::Grid& cloud_grid,
+         const CloudTrackingOptions& o, Eigen::Isometry3d& T, double& rms) {
+  const double R = o.max_correspondence;
+  const Eigen::Index stride = std::max<Eigen::Index>(1, (xv.cols() + o.icp_points - 1) / o.icp_points);
+  Eigen::Matrix3Xd src(3, (xv.cols() + stride - 1) / stride);
+  for (Eigen::Index i = 0; i < src.cols(); ++i) src.col(i) = xv.col(i * stride);
+  bool converged = false;
+  double sq = 0;
+  for (int it = 0; it < o.icp_iterations && !converged; ++it) {
+    Eigen::Matrix3Xd from(3, src.cols()), to(3, src.cols());
+    Eigen::Index k = 0;
+    sq = 0;
+    for (Eigen::Index i = 0; i < src.cols(); ++i) {
+      const Eigen::Vector3d q = T * src.col(i);
+      double best;
+      const int j = cloud_grid.nearest(q, 2 * R, [&](int j) { return (c.col(j) - q).norm(); }, best);
+      if (j < 0) continue;
+      from.col(k) = q;
+      to.col(k++) = c.col(j);
+      sq += best * best;
+    }
+    if (k < 3) break;  // nothing to align on
+    sq /= static_cast<double>(k);
+    const Eigen::Matrix4d D = Eigen::umeyama(from.leftCols(k), to.leftCols(k), false);
+    T = Eigen::Isometry3d(D) * T;
+    converged = D.topRightCorner<3, 1>().norm() < 1e-5 &&
+                Eigen::AngleAxisd(Eigen::Matrix3d(D.topLeftCorner<3, 3>())).angle() < 1e-5;
+  }
+  rms = std::sqrt(sq);
+  return converged;
+}
+
+/// The gaps of (4.7), summed per node with their weights: from each cloud point to the nearest
+/// point of the visible surface (its barycentric weights on the triangle's nodes) and from
+/// each visible node to its nearest cloud point, sought on the aligned twin `y`, measured to
+/// the twin as it is `x`.
+struct Gaps {
+  Eigen::Matrix3Xd sum;
+  Eigen::VectorXd weight;
+  int pairs = 0;
+  double distance_sum = 0, distance_max = 0;  ///< of the object's own points (not the tools') to the surface
+};
+
+/// Cloud -> model: each point of `c` (its first P the object's own) to the visible surface.
+void cloud_to_model(const Mesh& mesh, const std::vector<int>& tris, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y,
+                    const Eigen::Matrix3Xd& c, int P, double R, double reach, Gaps& g) {
+  const int F = static_cast<int>(tris.size());
+  Eigen::Matrix3Xd lo(3, F), hi(3, F);
+  for (int j = 0; j < F; ++j) {
+    const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+    lo.col(j) = y.col(t(0)).cwiseMin(y.col(t(1))).cwiseMin(y.col(t(2)));
+    hi.col(j) = y.col(t(0)).cwiseMax(y.col(t(1))).cwiseMax(y.col(t(2)));
+  }
+  detail::Grid grid(lo, hi, R);
+  Eigen::Vector3d w, best_w;
+  for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
+    const Eigen::Vector3d p = c.col(i);
+    double best, nearest = INFINITY;
+    const int j = grid.nearest(p, reach, [&](int j) {
+      const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+      const double d = (p - detail::closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
+      if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
+      return d;
+    }, best);
+    if (i < P) {  // the object's own points (not the added tool points) in the distance metrics
+      const double d = j < 0 ? reach : best;
+      g.distance_sum += d;
+      g.distance_max = std::max(g.distance_max, d);
+    }
+    if (j < 0 || best > R) continue;
+    const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
+    for (int k = 0; k < 3; ++k) at += best_w(k) * x.col(t(k));
+    for (int k = 0; k < 3; ++k) {
+      g.sum.col(t(k)) += best_w(k) * (p - at);
+      g.weight(t(k)) += best_w(k);
+    }
+    ++g.pairs;
+  }
+}
+
+/// Model -> cloud: each visible node to its nearest cloud point.
+void model_to_cloud(const std::vector<int>& vis, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y,
+                    const Eigen::Matrix3Xd& c, detail::Grid& cloud_grid, double R, Gaps& g) {
+  for (int n : vis) {
+    double best;
+    const int i = cloud_grid.nearest(y.col(n), R, [&](int i) { return (c.col(i) - y.col(n)).norm(); }, best);
+    if (i < 0) continue;
+    g.sum.col(n) += c.col(i) - x.col(n);
+    g.weight(n) += 1;
+    ++g.pairs;
+  }
+}
+
+}  // namespace
+
 PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   const CloudTrackingOptions& o = options_;
   percept_ = Percept{};
@@ -90,120 +321,28 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   const Eigen::Matrix3Xd& x = twin.data().x;
   const int N = model.num_nodes();
 
-  // Segmentation: inside the twin's box, off its table, off the tools.
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  for (int n : mesh.surface_nodes) {
-    lo = lo.cwiseMin(x.col(n));
-    hi = hi.cwiseMax(x.col(n));
-  }
-  lo.array() -= o.crop_margin;
-  hi.array() += o.crop_margin;
-  if (model.params().table) lo.z() = std::max(lo.z(), model.params().table->height + o.table_margin);
+  // Segmentation: inside the twin's box, off its table, off the tools; downsampled.
+  const auto [lo, hi] = crop_box(model, x, o);
   const Eigen::Matrix3Xd tools = twin.positions(model.manipulated());
-  const double clear2 = o.tool_clearance * o.tool_clearance;
-  long valid = 0, non_finite = 0, pixels = 0;
-  pclb::Points raw;
-  for (const DepthFrame& f : m.frames) {
-    const PinholeCamera& c = f.camera;
-    MSM_CHECK_ARG(f.depth.rows() == c.height && f.depth.cols() == c.width, "perception.type cloud: a depth image of ",
-                  f.depth.cols(), " x ", f.depth.rows(), " for a camera of ", c.width, " x ", c.height);
-    const Eigen::Matrix3d R = c.pose.linear();
-    const Eigen::Vector3d t = c.pose.translation();
-    pixels += f.depth.size();
-    const auto d = f.depth.array();
-    non_finite += (!d.isFinite()).count();
-    valid += (d.isFinite() && d > 0.0f).count();
-    // Only the pixels that can see the crop box: its corners' projections' bounds.
-    int u_lo = 0, u_hi = c.width - 1, v_lo = 0, v_hi = c.height - 1;
-    {
-      const Eigen::Isometry3d cMw = c.pose.inverse();
-      double ul = INFINITY, uh = -INFINITY, vl = INFINITY, vh = -INFINITY;
-      bool behind = false;
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d q = cMw * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
-        if (q.z() <= 1e-6) behind = true;
-        const Eigen::Vector2d uv = c.project(q);
-        ul = std::min(ul, uv.x()), uh = std::max(uh, uv.x()), vl = std::min(vl, uv.y()), vh = std::max(vh, uv.y());
-      }
-      if (!behind) {
-        u_lo = std::max(u_lo, static_cast<int>(std::floor(ul))), u_hi = std::min(u_hi, static_cast<int>(std::ceil(uh)));
-        v_lo = std::max(v_lo, static_cast<int>(std::floor(vl))), v_hi = std::min(v_hi, static_cast<int>(std::ceil(vh)));
-      }
-    }
-    for (int v = v_lo; v <= v_hi; ++v)
-      for (int u = u_lo; u <= u_hi; ++u) {
-        const float z = f.depth(v, u);
-        if (!(z > 0) || !std::isfinite(z)) continue;
-        const Eigen::Vector3d p = R * c.point(u, v, z) + t;
-        if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-        bool on_tool = false;
-        for (Eigen::Index l = 0; l < tools.cols() && !on_tool; ++l) on_tool = (p - tools.col(l)).squaredNorm() < clear2;
-        if (!on_tool) raw.insert(raw.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
-      }
-  }
-  if (valid == 0) return pixels > 0 && non_finite == pixels ? PerceptionStatus::kNonFinite : PerceptionStatus::kEmptyCloud;
-  if (valid < o.min_points) return PerceptionStatus::kDegenerateCloud;
+  const Segmented raw = segment(m.frames, lo, hi, tools, o.tool_clearance);
+  if (raw.valid == 0)
+    return raw.pixels > 0 && raw.non_finite == raw.pixels ? PerceptionStatus::kNonFinite : PerceptionStatus::kEmptyCloud;
+  if (raw.valid < o.min_points) return PerceptionStatus::kDegenerateCloud;
   timings_.segment = lap();
-  const pclb::Points cloud = o.voxel > 0 ? pclb::voxel_grid(raw, static_cast<float>(o.voxel)) : raw;
+  const pclb::Points cloud = o.voxel > 0 ? pclb::voxel_grid(raw.points, static_cast<float>(o.voxel)) : raw.points;
   const int P = static_cast<int>(cloud.size() / 3);
   timings_.downsample = lap();
   percept_.cloud_points = P;
   if (P < o.min_points) return PerceptionStatus::kObjectLost;
   object_.resize(3, P);
   for (int i = 0; i < P; ++i) object_.col(i) << cloud[3 * size_t(i)], cloud[3 * size_t(i) + 1], cloud[3 * size_t(i) + 2];
-  {  // all on a line: no surface to correct with
-    const Eigen::Vector3d mean = object_.rowwise().mean();
-    const Eigen::Matrix3Xd d = object_.colwise() - mean;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d * d.transpose() / P);
-    if (std::sqrt(std::max(0.0, es.eigenvalues()(1))) < o.line_tolerance) return PerceptionStatus::kDegenerateCloud;
-  }
+  if (on_a_line(object_, o.line_tolerance)) return PerceptionStatus::kDegenerateCloud;
   // The tool points are known points of the object's surface (4.1.3.1).
   Eigen::Matrix3Xd c(3, P + tools.cols());
   c << object_, tools;
 
-  // The twin's visible surface: the triangles facing a camera whose centre lies in its image
-  // and that no nearer triangle hides there (the twin's own z-buffer in each camera: a
-  // concave twin hides parts of itself).
-  std::vector<int> tris;
-  std::vector<unsigned char> node_visible(static_cast<size_t>(N), 0);
-  {
-    const Eigen::Index F = mesh.triangles.cols();
-    Eigen::Matrix3Xd centre(3, F);
-    std::vector<std::vector<int>> facing(m.frames.size());
-    for (Eigen::Index f = 0; f < F; ++f) {
-      const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
-      const Eigen::Vector3d nrm = (b - a).cross(c - a);
-      centre.col(f) = (a + b + c) / 3;
-      for (size_t k = 0; k < m.frames.size(); ++k)
-        if (nrm.dot(m.frames[k].camera.centre() - centre.col(f)) > 0) facing[k].push_back(static_cast<int>(f));
-    }
-    std::vector<unsigned char> seen(static_cast<size_t>(F), 0);
-    for (size_t k = 0; k < m.frames.size(); ++k) {
-      const PinholeCamera& cam = m.frames[k].camera;
-      Eigen::Matrix3Xi ft(3, static_cast<Eigen::Index>(facing[k].size()));
-      for (size_t i = 0; i < facing[k].size(); ++i) ft.col(static_cast<Eigen::Index>(i)) = mesh.triangles.col(facing[k][i]);
-      const DepthImage z = render_depth(cam, x, ft, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 1e-3, 1e3);
-      const Eigen::Isometry3d cMw = cam.pose.inverse();
-      for (int f : facing[k]) {
-        const Eigen::Vector3d q = cMw * Eigen::Vector3d(centre.col(f));
-        if (!(q.z() > 0)) continue;
-        const Eigen::Vector2d uv = cam.project(q);
-        if (!(uv.x() > -0.5 && uv.x() < cam.width - 0.5 && uv.y() > -0.5 && uv.y() < cam.height - 0.5)) continue;
-        const float zb = z(static_cast<int>(std::lround(uv.y())), static_cast<int>(std::lround(uv.x())));
-        // Within occlusion_tolerance of the nearest surface at its pixel (or none drawn there:
-        // a triangle smaller than a pixel).
-        if (!(zb > 0) || q.z() <= zb + o.occlusion_tolerance) seen[size_t(f)] = 1;
-      }
-    }
-    for (Eigen::Index f = 0; f < F; ++f) {
-      if (!seen[size_t(f)]) continue;
-      tris.push_back(static_cast<int>(f));
-      for (int k = 0; k < 3; ++k) node_visible[mesh.triangles(k, f)] = 1;
-    }
-  }
-  std::vector<int> vis;
-  for (int n = 0; n < N; ++n)
-    if (node_visible[n]) vis.push_back(n);
+  const Visible visible = visible_surface(mesh, x, m.frames, o.occlusion_tolerance);
+  const std::vector<int>& vis = visible.nodes;
   if (vis.empty()) return PerceptionStatus::kObjectLost;  // no part of the twin in any image
   Eigen::Matrix3Xd xv(3, static_cast<Eigen::Index>(vis.size()));
   for (size_t i = 0; i < vis.size(); ++i) xv.col(static_cast<Eigen::Index>(i)) = x.col(vis[i]);
@@ -214,101 +353,36 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   const double R = o.max_correspondence, reach = std::max(R, 2 * o.max_distance);
   detail::Grid cloud_grid(c, c, R);
   if (o.icp) {
-    // Point-to-point ICP of at most icp_points visible nodes (evenly spread), each paired
-    // with its nearest cloud point within 2 max_correspondence, the transform of each
-    // iteration by Eigen's umeyama; converged when an iteration moves by under 10 um / 10 urad.
-    // (PCL's IterativeClosestPoint took 12 ms of the 15 ms frame budget in its kd-tree
-    // searches: bench/bench_perception.cpp.)
-    const Eigen::Index stride = std::max<Eigen::Index>(1, (xv.cols() + o.icp_points - 1) / o.icp_points);
-    Eigen::Matrix3Xd src(3, (xv.cols() + stride - 1) / stride);
-    for (Eigen::Index i = 0; i < src.cols(); ++i) src.col(i) = xv.col(i * stride);
-    bool converged = false;
-    double sq = 0;
-    for (int it = 0; it < o.icp_iterations && !converged; ++it) {
-      Eigen::Matrix3Xd from(3, src.cols()), to(3, src.cols());
-      Eigen::Index k = 0;
-      sq = 0;
-      for (Eigen::Index i = 0; i < src.cols(); ++i) {
-        const Eigen::Vector3d q = T * src.col(i);
-        double best;
-        const int j = cloud_grid.nearest(q, 2 * R, [&](int j) { return (c.col(j) - q).norm(); }, best);
-        if (j < 0) continue;
-        from.col(k) = q;
-        to.col(k++) = c.col(j);
-        sq += best * best;
-      }
-      if (k < 3) break;  // nothing to align on
-      sq /= static_cast<double>(k);
-      const Eigen::Matrix4d D = Eigen::umeyama(from.leftCols(k), to.leftCols(k), false);
-      T = Eigen::Isometry3d(D) * T;
-      converged = D.topRightCorner<3, 1>().norm() < 1e-5 &&
-                  Eigen::AngleAxisd(Eigen::Matrix3d(D.topLeftCorner<3, 3>())).angle() < 1e-5;
-    }
-    if (!converged) return PerceptionStatus::kIcpFailed;
-    percept_.icp_rms = std::sqrt(sq);
+    double rms = 0;
+    if (!icp(xv, c, cloud_grid, o, T, rms)) return PerceptionStatus::kIcpFailed;
+    percept_.icp_rms = rms;
   }
   Eigen::Matrix3Xd y = x;
   for (int n : vis) y.col(n) = T * x.col(n);
   timings_.icp = lap();
 
-  Eigen::Matrix3Xd gap_sum = Eigen::Matrix3Xd::Zero(3, N);
-  Eigen::VectorXd weight = Eigen::VectorXd::Zero(N);
-  int pairs = 0;
-  double dist_sum = 0, dist_max = 0;
-  {  // cloud -> model: each object point to the nearest point of the visible surface
-    const int F = static_cast<int>(tris.size());
-    Eigen::Matrix3Xd lo(3, F), hi(3, F);
-    for (int j = 0; j < F; ++j) {
-      const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-      lo.col(j) = y.col(t(0)).cwiseMin(y.col(t(1))).cwiseMin(y.col(t(2)));
-      hi.col(j) = y.col(t(0)).cwiseMax(y.col(t(1))).cwiseMax(y.col(t(2)));
-    }
-    detail::Grid grid(lo, hi, R);
-    Eigen::Vector3d w, best_w;
-    for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
-      const Eigen::Vector3d p = c.col(i);
-      double best, nearest = INFINITY;
-      const int j = grid.nearest(p, reach, [&](int j) {
-        const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-        const double d = (p - detail::closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
-        if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
-        return d;
-      }, best);
-      if (i < P) {  // the object's own points (not the added tool points) in the distance metrics
-        const double d = j < 0 ? reach : best;
-        dist_sum += d;
-        dist_max = std::max(dist_max, d);
-      }
-      if (j < 0 || best > R) continue;
-      const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-      Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
-      for (int k = 0; k < 3; ++k) at += best_w(k) * x.col(t(k));
-      for (int k = 0; k < 3; ++k) {
-        gap_sum.col(t(k)) += best_w(k) * (p - at);
-        weight(t(k)) += best_w(k);
-      }
-      ++pairs;
-    }
-  }
-  percept_.cloud_distance_mean = dist_sum / P;
-  percept_.cloud_distance_max = dist_max;
-  {  // model -> cloud: each visible node to its nearest cloud point
-    for (int n : vis) {
-      double best;
-      const int i = cloud_grid.nearest(y.col(n), R, [&](int i) { return (c.col(i) - y.col(n)).norm(); }, best);
-      if (i < 0) continue;
-      gap_sum.col(n) += c.col(i) - x.col(n);
-      weight(n) += 1;
-      ++pairs;
-    }
-  }
-  percept_.correspondences = pairs;
-  percept_.twin_error = dist_max;
+  Gaps g{Eigen::Matrix3Xd::Zero(3, N), Eigen::VectorXd::Zero(N)};
+  cloud_to_model(mesh, visible.triangles, x, y, c, P, R, reach, g);
+  percept_.cloud_distance_mean = g.distance_sum / P;
+  percept_.cloud_distance_max = g.distance_max;
+  model_to_cloud(vis, x, y, c, cloud_grid, R, g);
+  percept_.correspondences = g.pairs;
+  percept_.twin_error = g.distance_max;
   timings_.correspondences = lap();
   if (percept_.cloud_distance_mean > o.max_distance) return PerceptionStatus::kDriftTooLarge;
-  if (pairs == 0) return PerceptionStatus::kObjectLost;
+  if (g.pairs == 0) return PerceptionStatus::kObjectLost;
+  twin.set_constraint_forces(held_forces(g.sum, g.weight, model));
+  percept_.points = twin.positions(nodes_) + offsets_;
+  timings_.forces = lap();
+  percept_.valid = true;
+  return PerceptionStatus::kOk;
+}
 
+Eigen::Matrix3Xd CloudTracking::held_forces(const Eigen::Matrix3Xd& gap_sum, const Eigen::VectorXd& weight,
+                                            const Model& model) {
   // (4.7) on the corresponded free surface nodes, held until the next frame.
+  const CloudTrackingOptions& o = options_;
+  const int N = model.num_nodes();
   Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, N);
   if (held_.cols() != N) held_ = Eigen::Matrix3Xd::Zero(3, N);
   for (int n = 0; n < N; ++n) {
@@ -326,11 +400,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
     }
     f.col(n) = fn;
   }
-  twin.set_constraint_forces(f);
-  percept_.points = twin.positions(nodes_) + offsets_;
-  timings_.forces = lap();
-  percept_.valid = true;
-  return PerceptionStatus::kOk;
+  return f;
 }
 
 void register_pcl_stages() {

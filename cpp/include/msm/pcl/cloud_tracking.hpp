@@ -43,6 +43,9 @@ class CloudTracking : public Perception {
   const CloudTimings& timings() const { return timings_; }
 
  private:
+  /// (4.7) on the corresponded free surface nodes from their summed gaps and weights: the
+  /// forces to hold until the next frame (held_ keeps each node's integral while it is seen).
+  Eigen::Matrix3Xd held_forces(const Eigen::Matrix3Xd& gap_sum, const Eigen::VectorXd& weight, const Model& model);
   std::vector<int> nodes_;
   Eigen::Matrix3Xd offsets_;
   CloudTrackingOptions options_;
