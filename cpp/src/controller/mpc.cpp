@@ -197,6 +197,34 @@ struct MpcController::Impl {
     }
     return out;
   }
+
+  // The steps of update(), in its order.
+
+  /// The QP of a period, in mm (tool displacement per period, feature error): the cost
+  /// 1/2 z^T Hq z + g^T z, the box lbox <= z <= ubox, the inequalities l <= C z <= u.
+  struct Qp {
+    Eigen::MatrixXd G;         ///< the features' motion over the horizon per planned displacement
+    Eigen::MatrixXd flight_s;  ///< the features' motion still to come from the commands sent
+    Eigen::MatrixXd flight;    ///< the same of the nodes of interest
+    Eigen::VectorXd c, w;      ///< prediction offset minus reference, and its weights
+    Eigen::MatrixXd Hq, C;
+    Eigen::VectorXd g, lbox, ubox, l, u;
+    Eigen::VectorXd d_prev;    ///< the last command kept in the speed box
+    double dmax = 0;           ///< the speed box, mm per period
+  };
+  /// A twin that took a model of other parameters (same mesh and tools): follow it.
+  void follow(const ModelTwin& twin);
+  /// The features' prediction over the horizon as a linear function of the plan.
+  void predict(const Eigen::VectorXd& e0, const FeatureJacobian& Jx, Qp& q) const;
+  /// Twice the tracking, motion, rate and slack costs; the speed box.
+  void cost(Qp& q) const;
+  /// The rows of each limit that is on, from row r; each returns the next free row.
+  int acceleration_rows(Qp& q, int r) const;
+  int workspace_rows(const ModelTwin& twin, Qp& q, int r) const;
+  int stretch_rows(const Eigen::Matrix3Xd& x, Qp& q, int r) const;
+  int force_rows(const Eigen::Matrix3Xd& x, Qp& q, int r) const;
+  /// The last plan shifted by a period (its last period repeated), no slack, in the box.
+  Eigen::VectorXd warm_start(double dmax) const;
 };
 
 MpcController::MpcController(std::shared_ptr<const Model> model, std::shared_ptr<const Feature> feature,
@@ -240,167 +268,193 @@ ControllerDiagnostics MpcController::diagnostics() const {
   return d;
 }
 
+void MpcController::Impl::follow(const ModelTwin& twin) {
+  if (&twin.model() == model.get()) return;
+  MSM_CHECK_ARG(twin.model().num_nodes() == model->num_nodes() && twin.model().manipulated() == model->manipulated(),
+                "MpcController.update: the twin's model (", twin.model().num_nodes(), " nodes, ",
+                twin.model().num_manipulated(), " tools) is not of the mesh and tools this controller was built for (",
+                model->num_nodes(), ", ", M, ")");
+  model = twin.model_ptr();
+  build_tangent();
+}
+
+void MpcController::Impl::predict(const Eigen::VectorXd& e0, const FeatureJacobian& Jx, Qp& q) const {
+  const int nU = nu * H;
+  const int Qf = static_cast<int>(feature->nodes().size());
+  // Feature rows of the pulse responses, mm of feature per mm of tool motion.
+  std::vector<Eigen::MatrixXd> F(static_cast<size_t>(H));
+  for (int i = 0; i < H; ++i) F[i] = Jx * P[i].topRows(dim * Qf);
+  q.G = Eigen::MatrixXd::Zero(S * H, nU);
+  for (int k = 1; k <= H; ++k)
+    for (int j = 0; j < k; ++j) q.G.block(S * (k - 1), nu * j, S, nu) = F[k - 1 - j];
+  q.flight = in_flight();                        // mm, rows of the nodes of interest
+  q.flight_s = Jx * q.flight.topRows(dim * Qf);  // the feature's, mm
+  q.c.resize(S * H);
+  for (int k = 1; k <= H; ++k) {
+    Eigen::VectorXd ck = kMm * e0 + q.flight_s.col(k - 1);
+    if (o.reference) ck -= kMm * std::exp(-o.gain * k * T) * e0;
+    q.c.segment(S * (k - 1), S) = ck;
+  }
+  q.w = Eigen::VectorXd::Ones(S * H);
+  q.w.tail(S).setConstant(o.terminal_weight);
+}
+
+void MpcController::Impl::cost(Qp& q) const {
+  const int nU = nu * H;
+  q.Hq = Eigen::MatrixXd::Zero(n, n);
+  q.g = Eigen::VectorXd::Zero(n);
+  q.Hq.topLeftCorner(nU, nU) = 2 * q.G.transpose() * q.w.asDiagonal() * q.G;
+  q.g.head(nU) = 2 * q.G.transpose() * (q.w.asDiagonal() * q.c);
+  q.Hq.topLeftCorner(nU, nU).diagonal().array() += 2 * o.motion_weight;
+  const double rw = 2 * o.rate_weight;
+  for (int k = 0; k < H; ++k) {
+    q.Hq.block(nu * k, nu * k, nu, nu).diagonal().array() += rw * (k < H - 1 ? 2.0 : 1.0);
+    if (k + 1 < H) {
+      q.Hq.block(nu * k, nu * (k + 1), nu, nu).diagonal().array() -= rw;
+      q.Hq.block(nu * (k + 1), nu * k, nu, nu).diagonal().array() -= rw;
+    }
+  }
+  // The speed box, and the last command kept in it (what is feasible from it).
+  q.dmax = kMm * T * o.max_speed / std::sqrt(static_cast<double>(dim));
+  q.d_prev = last_d.cwiseMax(-q.dmax).cwiseMin(q.dmax);
+  q.g.head(nu) -= rw * q.d_prev;
+  // Slack: slack_weight (sigma^2 + sigma) in the scaled units (the linear part an exact
+  // penalty while the bound's multiplier is below it). 1e6 made ProxQP stall at its iteration
+  // limit, a linear term alone took it 10x the iterations (docs/benchmarks.md).
+  for (int f : {slack_stretch, slack_force, slack_workspace})
+    if (f >= 0) {
+      q.Hq(f, f) = 2 * o.slack_weight;
+      q.g[f] = o.slack_weight;
+    }
+  q.lbox.resize(n);
+  q.ubox.resize(n);
+  q.lbox.head(nU).setConstant(-q.dmax);
+  q.ubox.head(nU).setConstant(q.dmax);
+  q.lbox.tail(n - nU).setZero();
+  q.ubox.tail(n - nU).setConstant(kInf);
+}
+
+int MpcController::Impl::acceleration_rows(Qp& q, int r) const {
+  if (!(o.max_acceleration > 0)) return r;
+  const double da = kMm * T * T * o.max_acceleration / std::sqrt(static_cast<double>(dim));
+  for (int k = 0; k < H; ++k)
+    for (int i = 0; i < nu; ++i, ++r) {
+      q.C(r, nu * k + i) = 1;
+      if (k > 0) q.C(r, nu * (k - 1) + i) = -1;
+      q.l[r] = (k == 0 ? q.d_prev[i] : 0.0) - da;
+      q.u[r] = (k == 0 ? q.d_prev[i] : 0.0) + da;
+    }
+  return r;
+}
+
+int MpcController::Impl::workspace_rows(const ModelTwin& twin, Qp& q, int r) const {
+  if (!workspace_on()) return r;
+  const Eigen::Matrix3Xd p0 = twin.positions(model->manipulated());
+  for (int k = 1; k <= H; ++k)
+    for (int i = 0; i < nu; ++i) {
+      const int tool = i / dim, a = i % dim;
+      for (int j = 0; j < k; ++j) q.C(r, nu * j + i) = q.C(r + 1, nu * j + i) = 1;
+      q.C(r, slack_workspace) = -1;  // sum d - sigma <= max
+      q.u[r] = kMm * (o.workspace(a, 1) - p0(a, tool));
+      q.C(r + 1, slack_workspace) = 1;  // sum d + sigma >= min
+      q.l[r + 1] = kMm * (o.workspace(a, 0) - p0(a, tool));
+      r += 2;
+    }
+  return r;
+}
+
+int MpcController::Impl::stretch_rows(const Eigen::Matrix3Xd& x, Qp& q, int r) const {
+  if (!stretch_on()) return r;
+  for (const ToolSpring& ts : springs) {
+    const int tool = ts.tool_node, other = ts.other_node;
+    const Eigen::VectorXd dvec = (x.col(other) - x.col(tool)).head(dim);
+    const double L = dvec.norm(), lmax = o.max_stretch * model->rest_length()[ts.spring];
+    const Eigen::RowVectorXd nvec = dvec.transpose() / std::max(L, 1e-12);
+    std::vector<Eigen::RowVectorXd> rho(static_cast<size_t>(H));
+    for (int i = 0; i < H; ++i)
+      rho[i] = nvec * (P[i].middleRows(dim * ts.row_other, dim) - P[i].middleRows(dim * ts.row_tool, dim));
+    for (int k = 1; k <= H; ++k, ++r) {
+      for (int j = 0; j < k; ++j) q.C.block(r, nu * j, 1, nu) = rho[k - 1 - j];
+      q.C(r, slack_stretch) = -1;
+      const double free = nvec.dot(q.flight.col(k - 1).segment(dim * ts.row_other, dim) -
+                                   q.flight.col(k - 1).segment(dim * ts.row_tool, dim));
+      q.u[r] = kMm * (lmax - L) - free;
+    }
+  }
+  return r;
+}
+
+int MpcController::Impl::force_rows(const Eigen::Matrix3Xd& x, Qp& q, int r) const {
+  if (!force_on()) return r;
+  // Reaction at each tool, linearised: f = f0 + sum_s J_s (dx_other - dx_tool), N per mm.
+  Eigen::MatrixXd f0 = Eigen::MatrixXd::Zero(dim, M);
+  std::vector<std::vector<Eigen::MatrixXd>> phi(static_cast<size_t>(M),
+                                                std::vector<Eigen::MatrixXd>(H, Eigen::MatrixXd::Zero(dim, nu)));
+  Eigen::MatrixXd f_free = Eigen::MatrixXd::Zero(dim * M, H);  // N, per tool and axis
+  for (const ToolSpring& ts : springs) {
+    const Eigen::Vector3d d = x.col(ts.other_node) - x.col(ts.tool_node);
+    const Eigen::Vector3d kk = model->spring_stiffness().col(ts.spring);
+    const double l0 = model->rest_length()[ts.spring];
+    const SpringCoefficients sc = spring_coefficients(d.norm(), l0);
+    f0.col(ts.tool) += (kk.asDiagonal() * (sc.a * d)).head(dim);
+    const Eigen::MatrixXd J = spring_derivative(d, l0, kk).topLeftCorner(dim, dim) / kMm;
+    for (int i = 0; i < H; ++i)
+      phi[ts.tool][i] += J * (P[i].middleRows(dim * ts.row_other, dim) - P[i].middleRows(dim * ts.row_tool, dim));
+    for (int k = 1; k <= H; ++k)  // the in-flight motion's force
+      f_free.col(k - 1).segment(dim * ts.tool, dim) +=
+          J * (q.flight.col(k - 1).segment(dim * ts.row_other, dim) - q.flight.col(k - 1).segment(dim * ts.row_tool, dim));
+  }
+  for (int k = 1; k <= H; ++k)
+    for (int tl = 0; tl < M; ++tl)
+      for (int a = 0; a < dim; ++a) {
+        for (int j = 0; j < k; ++j) q.C.block(r, nu * j, 1, nu) = q.C.block(r + 1, nu * j, 1, nu) = phi[tl][k - 1 - j].row(a);
+        q.C(r, slack_force) = -1;
+        const double fk = f0(a, tl) + f_free(dim * tl + a, k - 1);
+        q.u[r] = o.max_force - fk;
+        q.C(r + 1, slack_force) = 1;
+        q.l[r + 1] = -o.max_force - fk;
+        r += 2;
+      }
+  return r;
+}
+
+Eigen::VectorXd MpcController::Impl::warm_start(double dmax) const {
+  const int nU = nu * H;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
+  if (H > 1) x0.head(nu * (H - 1)) = warm_x.segment(nu, nu * (H - 1));
+  x0.segment(nu * (H - 1), nu) = warm_x.segment(nu * (H - 1), nu);
+  x0.head(nU) = x0.head(nU).cwiseMax(-dmax).cwiseMin(dmax);
+  return x0;
+}
+
 Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
                                        const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
                                        double /*t*/) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
-  if (&twin.model() != m.model.get()) {  // the twin took a model of other parameters: follow it
-    MSM_CHECK_ARG(twin.model().num_nodes() == m.model->num_nodes() &&
-                      twin.model().manipulated() == m.model->manipulated(),
-                  "MpcController.update: the twin's model (", twin.model().num_nodes(), " nodes, ",
-                  twin.model().num_manipulated(), " tools) is not of the mesh and tools this controller was built for (",
-                  m.model->num_nodes(), ", ", m.M, ")");
-    m.model = twin.model_ptr();
-    m.build_tangent();
-  }
+  m.follow(twin);
   MSM_CHECK_SIZE("MpcController.update s", s.size(), 1, m.S, 1);
   MSM_CHECK_SIZE("MpcController.update s_star", s_star.size(), 1, m.S, 1);
   if (m.age < 0 || ++m.age >= options_.refresh) m.refresh_prediction(twin);
-  const int H = m.H, nu = m.nu, S = m.S, dim = m.dim, nU = nu * H;
-  const double T = m.T;
-  const int Qf = static_cast<int>(m.feature->nodes().size());
-  const FeatureJacobian Jx = m.feature->jacobian(twin.positions(m.feature->nodes()));
-
-  // Feature rows of the pulse responses, mm of feature per mm of tool motion.
-  std::vector<Eigen::MatrixXd> F(static_cast<size_t>(H));
-  for (int i = 0; i < H; ++i) F[i] = Jx * m.P[i].topRows(dim * Qf);
-  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(S * H, nU);
-  for (int k = 1; k <= H; ++k)
-    for (int j = 0; j < k; ++j) G.block(S * (k - 1), nu * j, S, nu) = F[k - 1 - j];
-  const Eigen::VectorXd e0 = s - s_star;
-  const Eigen::MatrixXd flight = m.in_flight();  // mm, rows of the nodes of interest
-  const Eigen::MatrixXd flight_s = Jx * flight.topRows(dim * Qf);  // the feature's, mm
-  Eigen::VectorXd c(S * H);  // prediction offset minus reference, mm
-  for (int k = 1; k <= H; ++k) {
-    Eigen::VectorXd ck = kMm * e0 + flight_s.col(k - 1);
-    if (options_.reference) ck -= kMm * std::exp(-options_.gain * k * T) * e0;
-    c.segment(S * (k - 1), S) = ck;
-  }
-  Eigen::VectorXd w = Eigen::VectorXd::Ones(S * H);
-  w.tail(S).setConstant(options_.terminal_weight);
-
-  // Cost 1/2 z^T Hq z + g^T z: twice the tracking, motion, rate and slack costs.
-  Eigen::MatrixXd Hq = Eigen::MatrixXd::Zero(m.n, m.n);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(m.n);
-  Hq.topLeftCorner(nU, nU) = 2 * G.transpose() * w.asDiagonal() * G;
-  g.head(nU) = 2 * G.transpose() * (w.asDiagonal() * c);
-  Hq.topLeftCorner(nU, nU).diagonal().array() += 2 * options_.motion_weight;
-  const double rw = 2 * options_.rate_weight;
-  for (int k = 0; k < H; ++k) {
-    Hq.block(nu * k, nu * k, nu, nu).diagonal().array() += rw * (k < H - 1 ? 2.0 : 1.0);
-    if (k + 1 < H) {
-      Hq.block(nu * k, nu * (k + 1), nu, nu).diagonal().array() -= rw;
-      Hq.block(nu * (k + 1), nu * k, nu, nu).diagonal().array() -= rw;
-    }
-  }
-  // The speed box, and the last command kept in it (what is feasible from it).
-  const double dmax = kMm * T * options_.max_speed / std::sqrt(static_cast<double>(dim));
-  const Eigen::VectorXd d_prev = m.last_d.cwiseMax(-dmax).cwiseMin(dmax);
-  g.head(nu) -= rw * d_prev;
-  // Slack: slack_weight (sigma^2 + sigma) in the scaled units (the linear part an exact
-  // penalty while the bound's multiplier is below it). 1e6 made ProxQP stall at its iteration
-  // limit, a linear term alone took it 10x the iterations (docs/benchmarks.md).
-  for (int f : {m.slack_stretch, m.slack_force, m.slack_workspace})
-    if (f >= 0) {
-      Hq(f, f) = 2 * options_.slack_weight;
-      g[f] = options_.slack_weight;
-    }
-  Eigen::VectorXd lbox(m.n), ubox(m.n);
-  lbox.head(nU).setConstant(-dmax);
-  ubox.head(nU).setConstant(dmax);
-  lbox.tail(m.n - nU).setZero();
-  ubox.tail(m.n - nU).setConstant(kInf);
-
-  // Inequalities l <= C z <= u.
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m.n_in, m.n);
-  Eigen::VectorXd l = Eigen::VectorXd::Constant(m.n_in, -kInf), u = Eigen::VectorXd::Constant(m.n_in, kInf);
-  int r = 0;
-  if (options_.max_acceleration > 0) {
-    const double da = kMm * T * T * options_.max_acceleration / std::sqrt(static_cast<double>(dim));
-    for (int k = 0; k < H; ++k)
-      for (int i = 0; i < nu; ++i, ++r) {
-        C(r, nu * k + i) = 1;
-        if (k > 0) C(r, nu * (k - 1) + i) = -1;
-        l[r] = (k == 0 ? d_prev[i] : 0.0) - da;
-        u[r] = (k == 0 ? d_prev[i] : 0.0) + da;
-      }
-  }
-  if (m.workspace_on()) {
-    const Eigen::Matrix3Xd p0 = twin.positions(m.model->manipulated());
-    for (int k = 1; k <= H; ++k)
-      for (int i = 0; i < nu; ++i) {
-        const int tool = i / dim, a = i % dim;
-        for (int j = 0; j < k; ++j) C(r, nu * j + i) = C(r + 1, nu * j + i) = 1;
-        C(r, m.slack_workspace) = -1;  // sum d - sigma <= max
-        u[r] = kMm * (options_.workspace(a, 1) - p0(a, tool));
-        C(r + 1, m.slack_workspace) = 1;  // sum d + sigma >= min
-        l[r + 1] = kMm * (options_.workspace(a, 0) - p0(a, tool));
-        r += 2;
-      }
-  }
-  const Eigen::Matrix3Xd& x = twin.data().x;
-  if (m.stretch_on()) {
-    for (const Impl::ToolSpring& ts : m.springs) {
-      const int tool = ts.tool_node, other = ts.other_node;
-      const Eigen::VectorXd dvec = (x.col(other) - x.col(tool)).head(dim);
-      const double L = dvec.norm(), lmax = options_.max_stretch * m.model->rest_length()[ts.spring];
-      const Eigen::RowVectorXd nvec = dvec.transpose() / std::max(L, 1e-12);
-      std::vector<Eigen::RowVectorXd> rho(static_cast<size_t>(H));
-      for (int i = 0; i < H; ++i)
-        rho[i] = nvec * (m.P[i].middleRows(dim * ts.row_other, dim) - m.P[i].middleRows(dim * ts.row_tool, dim));
-      for (int k = 1; k <= H; ++k, ++r) {
-        for (int j = 0; j < k; ++j) C.block(r, nu * j, 1, nu) = rho[k - 1 - j];
-        C(r, m.slack_stretch) = -1;
-        const double free = nvec.dot(flight.col(k - 1).segment(dim * ts.row_other, dim) -
-                                     flight.col(k - 1).segment(dim * ts.row_tool, dim));
-        u[r] = kMm * (lmax - L) - free;
-      }
-    }
-  }
-  if (m.force_on()) {
-    // Reaction at each tool, linearised: f = f0 + sum_s J_s (dx_other - dx_tool), N per mm.
-    Eigen::MatrixXd f0 = Eigen::MatrixXd::Zero(dim, m.M);
-    std::vector<std::vector<Eigen::MatrixXd>> phi(static_cast<size_t>(m.M),
-                                                  std::vector<Eigen::MatrixXd>(H, Eigen::MatrixXd::Zero(dim, nu)));
-    Eigen::MatrixXd f_free = Eigen::MatrixXd::Zero(dim * m.M, H);  // N, per tool and axis
-    for (const Impl::ToolSpring& ts : m.springs) {
-      const Eigen::Vector3d d = x.col(ts.other_node) - x.col(ts.tool_node);
-      const Eigen::Vector3d kk = m.model->spring_stiffness().col(ts.spring);
-      const double l0 = m.model->rest_length()[ts.spring];
-      const SpringCoefficients sc = spring_coefficients(d.norm(), l0);
-      f0.col(ts.tool) += (kk.asDiagonal() * (sc.a * d)).head(dim);
-      const Eigen::MatrixXd J = spring_derivative(d, l0, kk).topLeftCorner(dim, dim) / kMm;
-      for (int i = 0; i < H; ++i)
-        phi[ts.tool][i] += J * (m.P[i].middleRows(dim * ts.row_other, dim) - m.P[i].middleRows(dim * ts.row_tool, dim));
-      for (int k = 1; k <= H; ++k)  // the in-flight motion's force
-        f_free.col(k - 1).segment(dim * ts.tool, dim) +=
-            J * (flight.col(k - 1).segment(dim * ts.row_other, dim) - flight.col(k - 1).segment(dim * ts.row_tool, dim));
-    }
-    for (int k = 1; k <= H; ++k)
-      for (int tl = 0; tl < m.M; ++tl)
-        for (int a = 0; a < dim; ++a) {
-          for (int j = 0; j < k; ++j) C.block(r, nu * j, 1, nu) = C.block(r + 1, nu * j, 1, nu) = phi[tl][k - 1 - j].row(a);
-          C(r, m.slack_force) = -1;
-          const double fk = f0(a, tl) + f_free(dim * tl + a, k - 1);
-          u[r] = options_.max_force - fk;
-          C(r + 1, m.slack_force) = 1;
-          l[r + 1] = -options_.max_force - fk;
-          r += 2;
-        }
-  }
+  const int H = m.H, nu = m.nu, S = m.S, nU = nu * H;
+  Impl::Qp q;
+  m.predict(s - s_star, m.feature->jacobian(twin.positions(m.feature->nodes())), q);
+  m.cost(q);
+  q.C = Eigen::MatrixXd::Zero(m.n_in, m.n);
+  q.l = Eigen::VectorXd::Constant(m.n_in, -kInf);
+  q.u = Eigen::VectorXd::Constant(m.n_in, kInf);
+  int r = m.acceleration_rows(q, 0);
+  r = m.workspace_rows(twin, q, r);
+  r = m.stretch_rows(twin.data().x, q, r);
+  r = m.force_rows(twin.data().x, q, r);
   if (r != m.n_in) throw std::logic_error("MpcController: constraint rows miscounted");
-
-  // Warm start: the last plan shifted by a period (its last period repeated), no slack.
-  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(m.n);
-  if (H > 1) x0.head(nu * (H - 1)) = m.warm_x.segment(nu, nu * (H - 1));
-  x0.segment(nu * (H - 1), nu) = m.warm_x.segment(nu * (H - 1), nu);
-  x0.head(nU) = x0.head(nU).cwiseMax(-dmax).cwiseMin(dmax);
+  const Eigen::VectorXd x0 = m.warm_start(q.dmax);
   report_.predict_time_s = seconds_since(t0);
   const auto t1 = Clock::now();
-  m.qp->init(Hq, g, std::nullopt, std::nullopt, C, l, u, lbox, ubox);
+  m.qp->init(q.Hq, q.g, std::nullopt, std::nullopt, q.C, q.l, q.u, q.lbox, q.ubox);
   const double init_s = seconds_since(t1);
-  problem_ = {std::move(Hq), std::move(C), std::move(g), std::move(l), std::move(u), std::move(lbox), std::move(ubox)};
+  problem_ = {std::move(q.Hq), std::move(q.C), std::move(q.g), std::move(q.l), std::move(q.u), std::move(q.lbox),
+              std::move(q.ubox)};
   const auto t2 = Clock::now();  // ProxQP keeps its own copy: the problem is kept by moving, untimed
   // x only: ProxQP 0.7's warm start replaces z by a vector without the box rows.
   m.qp->solve(x0, std::nullopt, std::nullopt);
@@ -414,18 +468,16 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
                        res.info.status == pq::QPSolverOutput::PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE) &&
                       res.x.allFinite();
   Eigen::VectorXd z = usable ? Eigen::VectorXd(res.x) : Eigen::VectorXd::Zero(m.n);
-  if (usable) z.head(nU) = z.head(nU).cwiseMax(-dmax).cwiseMin(dmax);  // the solver's tolerance, not a clip
+  if (usable) z.head(nU) = z.head(nU).cwiseMax(-q.dmax).cwiseMin(q.dmax);  // the solver's tolerance, not a clip
   m.warm_x = z;
   const auto slack = [&](int f, double scale) { return f >= 0 ? std::max(0.0, z[f]) * scale : 0.0; };
   report_.slack = {slack(m.slack_stretch, 1 / kMm), slack(m.slack_force, 1.0), slack(m.slack_workspace, 1 / kMm)};
-  for (int k = 0; k < H; ++k) plan_.col(k) = z.segment(nu * k, nu) / (kMm * T);
-  const Eigen::VectorXd pred = G * z.head(nU) / kMm;  // feature motion from the plan
-  for (int k = 1; k <= H; ++k) {
-    predicted_.col(k - 1) = s + pred.segment(S * (k - 1), S) + flight_s.col(k - 1) / kMm;
-  }
+  for (int k = 0; k < H; ++k) plan_.col(k) = z.segment(nu * k, nu) / (kMm * m.T);
+  const Eigen::VectorXd pred = q.G * z.head(nU) / kMm;  // feature motion from the plan
+  for (int k = 1; k <= H; ++k) predicted_.col(k - 1) = s + pred.segment(S * (k - 1), S) + q.flight_s.col(k - 1) / kMm;
   report_.predicted_error = (predicted_.col(H - 1) - s_star).norm();
   Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, m.M);
-  for (int tl = 0; tl < m.M; ++tl) out.col(tl).head(dim) = plan_.col(0).segment(dim * tl, dim);
+  for (int tl = 0; tl < m.M; ++tl) out.col(tl).head(m.dim) = plan_.col(0).segment(m.dim * tl, m.dim);
   return out;
 }
 

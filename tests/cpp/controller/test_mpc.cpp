@@ -249,6 +249,11 @@ TEST(Mpc, AForceBoundKeepsTheToolsReactionsLowerThanWithout) {
     Twin t = pulled_twin();
     MpcOptions o;
     o.max_force = bounded ? bound : 0;
+    // Some of these force-bounded QPs take ProxQP 150-220 iterations, near the default cap of
+    // 200: at the cap, whether a period reports solved turns on the last bits of the data (a
+    // refactoring that moved no formula flipped two periods). The cap is raised here so that
+    // the check below is about the QP, not about those bits.
+    o.max_iterations = 1000;
     MpcController mpc(t.model, t.feature, t.clock, o);
     Eigen::VectorXd target = features_of(t);
     for (int q = 0; q < 3; ++q) target[3 * q + 2] += 0.03;
