@@ -183,6 +183,53 @@ RunSummary ended_before_loop(const CellConfig& config, const std::string& out_di
 }
 }  // namespace
 
+namespace {
+
+/// The run's first lines on stdout: what runs, and the identification's fit if any.
+void print_header(const CellConfig& config, const Cell& cell, const Controller& controller, double duration) {
+  const auto* sim = cell.world ? dynamic_cast<const SimulatedPlant*>(&cell.world->plant()) : nullptr;
+  std::printf("msm_cell: %s: plant %s, model %d nodes, M = %d, Q = %d, controller %s, %.3g s\n",
+              config.scenario.c_str(),
+              sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " + std::to_string(1e3 * sim->model().dt()) +
+                     " ms)").c_str()
+                  : cell.plant_cost_s > 0 ? (std::to_string(cell.plant_mesh.num_nodes()) + " nodes (at most ~" +
+                                             std::to_string(static_cast<int>(std::ceil(cell.plant_cost_s))) +
+                                             " s of plant over the run)").c_str()
+                  : cell.world ? "external" : "real (run.real_cell)",
+              cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(cell.target.cols()),
+              controller.name().c_str(), duration);
+  if (cell.identification) {
+    const IdentificationResult& r = *cell.identification;
+    std::printf("msm_cell: identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
+                "error %.3f -> %.3f mm, trajectory %.3f -> %.3f mm\n",
+                r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
+                1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before,
+                1e3 * r.trajectory_after);
+    if (r.condition > 1e3)
+      std::fprintf(stderr, "msm_cell: warning: the identification is poorly conditioned (%.3g): some combination of "
+                   "the fitted parameters is barely seen by the excitation (raise identify.speed or "
+                   "identify.periods, or fit fewer: identify.fit_*)\n", r.condition);
+  }
+  std::fflush(stdout);
+}
+
+/// The identification's figures in the summary.
+void add_identification(RunSummary& s, const Cell& cell) {
+  const IdentificationResult& r = *cell.identification;
+  s.identified = true;
+  s.identify_excitation_s = cell.identify_excitation_s;
+  s.identify_one_period_before_m = r.one_period_before;
+  s.identify_one_period_after_m = r.one_period_after;
+  s.identify_trajectory_before_m = r.trajectory_before;
+  s.identify_trajectory_after_m = r.trajectory_after;
+  s.identified_stiffness = r.params.stiffness.maxCoeff();
+  s.identified_damping = r.params.damping;
+  s.identified_spring_damping = r.params.spring_damping;
+  s.identify_condition = r.condition;
+}
+
+}  // namespace
+
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
   const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
@@ -217,51 +264,14 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   if (quiet) run.progress_every = 0;
   else if (run.progress_every == 0) run.progress_every = 1.0;
   const Controller& controller = *cell.stages.controller;
-  if (!quiet) {
-    const auto* sim = cell.world ? dynamic_cast<const SimulatedPlant*>(&cell.world->plant()) : nullptr;
-    std::printf("msm_cell: %s: plant %s, model %d nodes, M = %d, Q = %d, controller %s, %.3g s\n",
-                config.scenario.c_str(),
-                sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " + std::to_string(1e3 * sim->model().dt()) +
-                       " ms)").c_str()
-                    : cell.plant_cost_s > 0 ? (std::to_string(cell.plant_mesh.num_nodes()) + " nodes (at most ~" +
-                                               std::to_string(static_cast<int>(std::ceil(cell.plant_cost_s))) +
-                                               " s of plant over the run)").c_str()
-                    : cell.world ? "external" : "real (run.real_cell)",
-                cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(cell.target.cols()),
-                controller.name().c_str(), run.duration);
-    if (cell.identification) {
-      const IdentificationResult& r = *cell.identification;
-      std::printf("msm_cell: identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
-                  "error %.3f -> %.3f mm, trajectory %.3f -> %.3f mm\n",
-                  r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
-                  1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before,
-                  1e3 * r.trajectory_after);
-      if (r.condition > 1e3)
-        std::fprintf(stderr, "msm_cell: warning: the identification is poorly conditioned (%.3g): some combination of "
-                     "the fitted parameters is barely seen by the excitation (raise identify.speed or "
-                     "identify.periods, or fit fewer: identify.fit_*)\n", r.condition);
-    }
-    std::fflush(stdout);
-  }
+  if (!quiet) print_header(config, cell, controller, run.duration);
   const Eigen::Matrix3Xd nodes = cell.world ? cell.world->plant().nodes() : Eigen::Matrix3Xd(3, 0);
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
                  static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
   if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);
   RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &stop_flag(),
                           {}, cell.phase_wall_s);
-  if (cell.identification) {
-    const IdentificationResult& r = *cell.identification;
-    s.identified = true;
-    s.identify_excitation_s = cell.identify_excitation_s;
-    s.identify_one_period_before_m = r.one_period_before;
-    s.identify_one_period_after_m = r.one_period_after;
-    s.identify_trajectory_before_m = r.trajectory_before;
-    s.identify_trajectory_after_m = r.trajectory_after;
-    s.identified_stiffness = r.params.stiffness.maxCoeff();
-    s.identified_damping = r.params.damping;
-    s.identified_spring_damping = r.params.spring_damping;
-    s.identify_condition = r.condition;
-  }
+  if (cell.identification) add_identification(s, cell);
   write_text_file(out_dir + "/summary.json", summary_json(s) + "\n");
   return s;
 }

@@ -59,6 +59,23 @@ using namespace detail;
 
 namespace {
 
+/// What run_loop refuses before anything moves; the number of periods to run.
+long check_run(const Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
+               const SimWorld* world) {
+  MSM_CHECK_ARG(o.duration > 0, "run.duration must be > 0 s, got ", o.duration);
+  MSM_CHECK_ARG(o.converge_fraction >= 0 && o.converge_fraction < 1, "run.converge_fraction must be in [0, 1), got ",
+                o.converge_fraction);
+  check_stages(st, target);
+  if (world)
+    MSM_CHECK_ARG(world->num_tools() == st.robot->num_tools() && world->markers().cols() == target.cols(),
+                  "the simulated world has ", world->num_tools(), " tools and ", world->markers().cols(),
+                  " markers; the loop ", st.robot->num_tools(), " and ", target.cols());
+  const long periods = clock.periods_in(o.duration);
+  MSM_CHECK_ARG(periods >= 1, "run.duration = ", o.duration, " s is shorter than one control period (", clock.period(),
+                " s = controller.rho x controller.dt): nothing would run");
+  return periods;
+}
+
 /// The period's record before its stages run: its time, the target, no command yet, and the
 /// truth where a simulated world has it.
 PeriodRecord new_record(long h, const ControlClock& clock, const Eigen::Matrix3Xd& target, const SimWorld* world,
@@ -124,20 +141,10 @@ void print_progress(const PeriodRecord& r, long h, bool truth) {
 RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
                     SimWorld* world, RunLogger* logger, const std::string& scenario, const std::atomic<bool>* stop,
                     WallClock wall_clock, const std::map<std::string, double>& phases, WallSleep sleep) {
-  MSM_CHECK_ARG(o.duration > 0, "run.duration must be > 0 s, got ", o.duration);
-  MSM_CHECK_ARG(o.converge_fraction >= 0 && o.converge_fraction < 1, "run.converge_fraction must be in [0, 1), got ",
-                o.converge_fraction);
-  check_stages(st, target);
-  if (world)
-    MSM_CHECK_ARG(world->num_tools() == st.robot->num_tools() && world->markers().cols() == target.cols(),
-                  "the simulated world has ", world->num_tools(), " tools and ", world->markers().cols(),
-                  " markers; the loop ", st.robot->num_tools(), " and ", target.cols());
+  const long periods = check_run(st, target, clock, o, world);
   if (!wall_clock) wall_clock = steady_seconds;
   if (!sleep) sleep = [](double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); };
   const double T = clock.period();
-  const long periods = clock.periods_in(o.duration);
-  MSM_CHECK_ARG(periods >= 1, "run.duration = ", o.duration, " s is shorter than one control period (", T,
-                " s = controller.rho x controller.dt): nothing would run");
   RunSummary s = start_summary(st, scenario);
   const QuasiStaticStats qs_start = st.twin->quasi_static().stats();  // close_summary reports the loop's own
   Loop loop(st, target, clock, o, world, wall_clock, s);
