@@ -9,8 +9,10 @@
 namespace msm {
 namespace detail {
 
-void add_controller_section(std::vector<Section>& s) {
-  Section k{"controller", "the controller and the clock", {}, {}};
+namespace {
+
+/// The law, the clock, and the PA's keys (3.70).
+void add_clock_and_pa_keys(Section& k) {
   k.keys.push_back(registered("type", [](CellConfig& c) -> std::string& { return c.controller; }, &controller_registry,
                               "the controller (registry): pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid | ..."));
   k.keys.push_back(number("gain", [](CellConfig& c) -> double& { return c.pa.gain; }, 0, INFINITY, true, "1/s",
@@ -56,6 +58,10 @@ void add_controller_section(std::vector<Section>& s) {
                            "tangent Jacobian: skip nodes the influence cannot reach (exact)"));
   k.keys.push_back(integer("threads", [](CellConfig& c) -> int& { return c.pa.threads; }, 1, 64,
                            "tangent Jacobian threads"));
+}
+
+/// The receding-horizon controller's keys (mpc_*).
+void add_mpc_keys(Section& k) {
   const auto mpc = [](CellConfig& c) -> MpcOptions& { return c.mpc; };
   k.keys.push_back(integer("mpc_horizon", [mpc](CellConfig& c) -> int& { return mpc(c).horizon; }, 1, 200,
                            "mpc: control periods predicted (H)"));
@@ -83,6 +89,10 @@ void add_controller_section(std::vector<Section>& s) {
                            100000, "mpc: the QP solver's iteration limit"));
   k.keys.push_back(number("mpc_tolerance", [mpc](CellConfig& c) -> double& { return mpc(c).tolerance; }, 0, INFINITY,
                           true, "", "mpc: the QP solver's absolute tolerance (mm-scaled units)"));
+}
+
+/// The model-free estimators' keys (broyden, local_ls, wls).
+void add_estimator_keys(Section& k) {
   const auto est = [](CellConfig& c) -> EstimatorOptions& { return c.estimator; };
   k.keys.push_back(number("alpha", [est](CellConfig& c) -> double& { return est(c).alpha; }, 0, 1, true, "",
                           "broyden: update speed"));
@@ -104,9 +114,23 @@ void add_controller_section(std::vector<Section>& s) {
                            100000, "estimators: periods of each exploratory motion"));
   k.keys.push_back(integer("explore_settle", [est](CellConfig& c) -> int& { return est(c).explore_settle; }, 1,
                            100000, "estimators: still periods around each exploratory motion"));
+}
+
+/// The PID and nearest-tool P laws' keys.
+void add_pid_keys(Section& k) {
   k.keys.push_back(number("kp", [](CellConfig& c) -> double& { return c.pid.kp; }, 0, INFINITY, false, "1/s", "pid, nearest_p"));
   k.keys.push_back(number("ki", [](CellConfig& c) -> double& { return c.pid.ki; }, 0, INFINITY, false, "1/s^2", "pid"));
   k.keys.push_back(number("kd", [](CellConfig& c) -> double& { return c.pid.kd; }, 0, INFINITY, false, "", "pid"));
+}
+
+}  // namespace
+
+void add_controller_section(std::vector<Section>& s) {
+  Section k{"controller", "the controller and the clock", {}, {}};
+  add_clock_and_pa_keys(k);
+  add_mpc_keys(k);
+  add_estimator_keys(k);
+  add_pid_keys(k);
   s.push_back(k);
 }
 

@@ -45,108 +45,111 @@ Key projection_key() {
   return k;
 }
 
-void add_sensing_sections(std::vector<Section>& s) {
-  {
-    Section t{"sensor", "the camera", {}, {}};
-    t.keys.push_back(registered("type", [](CellConfig& c) -> std::string& { return c.sensor_type; }, &sensor_registry,
-                                "the sensor (registry)"));
-    Key noise{"noise", "string", "", "none | uniform | gaussian", "noise on every coordinate", {}, {}, {}};
-    noise.read = [](const Reader& r, CellConfig& c) {
-      c.sensor.noise = noise_type(r.choice("noise", noise_name(c.sensor.noise), {"none", "uniform", "gaussian"}));
-    };
-    noise.emit = [](YAML::Emitter& e, const CellConfig& c) { e << noise_name(c.sensor.noise); };
-    t.keys.push_back(noise);
-    t.keys.push_back(number("amplitude", [](CellConfig& c) -> double& { return c.sensor.amplitude; }, 0, INFINITY, false,
-                            "m", "uniform: max |noise| per axis; gaussian: sigma"));
-    t.keys.push_back(number("dropout", [](CellConfig& c) -> double& { return c.sensor.dropout; }, 0, 0.999, false, "",
-                            "probability that a measurement is lost (any sensor.type)"));
-    t.keys.push_back(integer("latency", [](CellConfig& c) -> int& { return c.sensor.latency; }, 0, 1000,
-                             "periods of delay, any sensor.type (a measurement keeps its stamp)"));
-    Key seed{"seed", "integer", "", ">= 0", "the sensor's seed (default: the top-level seed)", {}, {}, {}};
-    seed.read = [](const Reader& r, CellConfig& c) {
-      if (r.has("seed")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));
-    };
-    seed.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.sensor.seed; };
-    // Written only when it is not the top-level seed's: a written config whose top-level
-    // seed is changed (a sweep over seeds) must change the sensor's draw too.
-    seed.present = [](const CellConfig& c) { return c.sensor.seed != c.seed; };
-    t.keys.push_back(seed);
-    Key cams{"cameras", "list of {position, look_at | rotation, width, height, px, py, u0, v0}", "m, m | rad, px",
-             "", "type depth: the RGB-D cameras, each at `position` looking at `look_at` (or oriented by theta-u "
-             "`rotation` of wRc), its intrinsics as vpCameraParameters (default 640 x 480, px = py = 600, the "
-             "image centre); empty: one looking down from 0.6 m above the object", {}, {}, {}};
-    cams.read = [](const Reader& r, CellConfig& c) {
-      if (!r.has("cameras")) return;
-      const YAML::Node list = r.get("cameras");
-      if (!list.IsSequence() || list.size() == 0) r.fail("cameras", "a non-empty list of {position, look_at, ...}", list);
-      c.cameras.clear();
-      for (size_t i = 0; i < list.size(); ++i) {
-        const std::string key = "cameras[" + std::to_string(i) + "]";
-        const Reader a(list[i], r.join(key), r.source());
-        a.only({"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"});
-        if (!a.has("position")) a.fail("position", "the camera's position [x, y, z] (m)", list[i]);
-        if (a.has("look_at") == a.has("rotation")) a.fail("look_at", "one of look_at and rotation", list[i]);
-        CameraConfig cam;
-        cam.position = a.vec3("position", cam.position);
-        if (a.has("look_at")) {
-          cam.look_at = a.vec3("look_at", Eigen::Vector3d::Zero());
-          if ((*cam.look_at - cam.position).norm() < 1e-6) a.fail("look_at", "a point away from the position", a.get("look_at"));
-        } else {
-          cam.rotation = a.vec3("rotation", cam.rotation);
-        }
-        cam.width = a.integer("width", cam.width, 1, 10000);
-        cam.height = a.integer("height", cam.height, 1, 10000);
-        cam.px = a.number("px", cam.px, 0, INFINITY, true);
-        cam.py = a.number("py", cam.py, 0, INFINITY, true);
-        cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
-        cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
-        c.cameras.push_back(cam);
+namespace {
+
+void add_sensor(std::vector<Section>& s) {
+  Section t{"sensor", "the camera", {}, {}};
+  t.keys.push_back(registered("type", [](CellConfig& c) -> std::string& { return c.sensor_type; }, &sensor_registry,
+                              "the sensor (registry)"));
+  Key noise{"noise", "string", "", "none | uniform | gaussian", "noise on every coordinate", {}, {}, {}};
+  noise.read = [](const Reader& r, CellConfig& c) {
+    c.sensor.noise = noise_type(r.choice("noise", noise_name(c.sensor.noise), {"none", "uniform", "gaussian"}));
+  };
+  noise.emit = [](YAML::Emitter& e, const CellConfig& c) { e << noise_name(c.sensor.noise); };
+  t.keys.push_back(noise);
+  t.keys.push_back(number("amplitude", [](CellConfig& c) -> double& { return c.sensor.amplitude; }, 0, INFINITY, false,
+                          "m", "uniform: max |noise| per axis; gaussian: sigma"));
+  t.keys.push_back(number("dropout", [](CellConfig& c) -> double& { return c.sensor.dropout; }, 0, 0.999, false, "",
+                          "probability that a measurement is lost (any sensor.type)"));
+  t.keys.push_back(integer("latency", [](CellConfig& c) -> int& { return c.sensor.latency; }, 0, 1000,
+                           "periods of delay, any sensor.type (a measurement keeps its stamp)"));
+  Key seed{"seed", "integer", "", ">= 0", "the sensor's seed (default: the top-level seed)", {}, {}, {}};
+  seed.read = [](const Reader& r, CellConfig& c) {
+    if (r.has("seed")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));
+  };
+  seed.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.sensor.seed; };
+  // Written only when it is not the top-level seed's: a written config whose top-level
+  // seed is changed (a sweep over seeds) must change the sensor's draw too.
+  seed.present = [](const CellConfig& c) { return c.sensor.seed != c.seed; };
+  t.keys.push_back(seed);
+  Key cams{"cameras", "list of {position, look_at | rotation, width, height, px, py, u0, v0}", "m, m | rad, px",
+           "", "type depth: the RGB-D cameras, each at `position` looking at `look_at` (or oriented by theta-u "
+           "`rotation` of wRc), its intrinsics as vpCameraParameters (default 640 x 480, px = py = 600, the "
+           "image centre); empty: one looking down from 0.6 m above the object", {}, {}, {}};
+  cams.read = [](const Reader& r, CellConfig& c) {
+    if (!r.has("cameras")) return;
+    const YAML::Node list = r.get("cameras");
+    if (!list.IsSequence() || list.size() == 0) r.fail("cameras", "a non-empty list of {position, look_at, ...}", list);
+    c.cameras.clear();
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string key = "cameras[" + std::to_string(i) + "]";
+      const Reader a(list[i], r.join(key), r.source());
+      a.only({"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"});
+      if (!a.has("position")) a.fail("position", "the camera's position [x, y, z] (m)", list[i]);
+      if (a.has("look_at") == a.has("rotation")) a.fail("look_at", "one of look_at and rotation", list[i]);
+      CameraConfig cam;
+      cam.position = a.vec3("position", cam.position);
+      if (a.has("look_at")) {
+        cam.look_at = a.vec3("look_at", Eigen::Vector3d::Zero());
+        if ((*cam.look_at - cam.position).norm() < 1e-6) a.fail("look_at", "a point away from the position", a.get("look_at"));
+      } else {
+        cam.rotation = a.vec3("rotation", cam.rotation);
       }
-    };
-    cams.emit = [](YAML::Emitter& e, const CellConfig& c) {
-      e << YAML::BeginSeq;
-      for (const CameraConfig& cam : c.cameras) {
-        e << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
-        emit_vec3(e, cam.position);
-        e << YAML::Key << (cam.look_at ? "look_at" : "rotation") << YAML::Value;
-        emit_vec3(e, cam.look_at ? *cam.look_at : cam.rotation);
-        e << YAML::Key << "width" << YAML::Value << cam.width << YAML::Key << "height" << YAML::Value << cam.height
-          << YAML::Key << "px" << YAML::Value << cam.px << YAML::Key << "py" << YAML::Value << cam.py << YAML::Key
-          << "u0" << YAML::Value << cam.u0 << YAML::Key << "v0" << YAML::Value << cam.v0 << YAML::EndMap;
-      }
-      e << YAML::EndSeq;
-    };
-    cams.present = [](const CellConfig& c) { return !c.cameras.empty(); };
-    t.keys.push_back(cams);
-    const auto d = [](CellConfig& c) -> DepthCameraOptions& { return c.depth; };
-    t.keys.push_back(number("depth_noise", [d](CellConfig& c) -> double& { return d(c).noise; }, 0, INFINITY, false,
-                            "1/m", "type depth: c of the depth noise sigma = c z^2 (0.003: 1 mm at 0.6 m)"));
-    t.keys.push_back(number("min_range", [d](CellConfig& c) -> double& { return d(c).min_range; }, 0, INFINITY, true,
-                            "m", "type depth: nearer is invalid (depth 0)"));
-    t.keys.push_back(number("max_range", [d](CellConfig& c) -> double& { return d(c).max_range; }, 0, INFINITY, true,
-                            "m", "type depth: farther is invalid (depth 0)"));
-    t.keys.push_back(number("block_dropout", [d](CellConfig& c) -> double& { return d(c).block_dropout; }, 0, 0.999,
-                            false, "", "type depth: probability per frame that a pixel block is lost (depth 0)"));
-    t.keys.push_back(integer("block_size", [d](CellConfig& c) -> int& { return d(c).block_size; }, 1, 10000,
-                             "type depth: side of a dropout block, pixels"));
-    t.keys.push_back(number("flying_pixels", [d](CellConfig& c) -> double& { return d(c).flying_pixels; }, 0, 1, false,
-                            "", "type depth: probability that a silhouette-edge pixel takes a depth between the two "
-                            "surfaces"));
-    t.keys.push_back(path_key("record", [](CellConfig& c) -> std::string& { return c.record; }, PathKind::kOutput,
-                              "folder the depth frames are written to as they are taken (PCD files, index.txt; "
-                              "empty: none; msm::pcl)"));
-    t.keys.push_back(path_key("replay", [](CellConfig& c) -> std::string& { return c.replay; }, PathKind::kFolder,
-                              "type depth_replay: folder of recorded depth frames (sensor.record's)"));
-    t.keys.push_back(number("tool_radius", [d](CellConfig& c) -> double& { return d(c).tool_radius; }, 0, INFINITY,
-                            false, "m", "type depth: the tools drawn as spheres of this radius (0: not drawn)"));
-    t.keys.push_back(number("texture", [d](CellConfig& c) -> double& { return d(c).texture; }, 0, INFINITY, false, "m",
-                            "type rgbd: wavelength of the object's texture, painted on its material (0: plain)"));
-    t.keys.push_back(number("colour_noise", [d](CellConfig& c) -> double& { return d(c).colour_noise; }, 0, 255, false,
-                            "grey levels", "type rgbd: sigma of each pixel's brightness noise"));
-    t.keys.push_back(number("blur", [d](CellConfig& c) -> double& { return d(c).blur; }, 0, 20, false, "pixels",
-                            "type rgbd: sigma of the colour image's Gaussian blur (0: none)"));
-    s.push_back(t);
-  }
+      cam.width = a.integer("width", cam.width, 1, 10000);
+      cam.height = a.integer("height", cam.height, 1, 10000);
+      cam.px = a.number("px", cam.px, 0, INFINITY, true);
+      cam.py = a.number("py", cam.py, 0, INFINITY, true);
+      cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
+      cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
+      c.cameras.push_back(cam);
+    }
+  };
+  cams.emit = [](YAML::Emitter& e, const CellConfig& c) {
+    e << YAML::BeginSeq;
+    for (const CameraConfig& cam : c.cameras) {
+      e << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
+      emit_vec3(e, cam.position);
+      e << YAML::Key << (cam.look_at ? "look_at" : "rotation") << YAML::Value;
+      emit_vec3(e, cam.look_at ? *cam.look_at : cam.rotation);
+      e << YAML::Key << "width" << YAML::Value << cam.width << YAML::Key << "height" << YAML::Value << cam.height
+        << YAML::Key << "px" << YAML::Value << cam.px << YAML::Key << "py" << YAML::Value << cam.py << YAML::Key
+        << "u0" << YAML::Value << cam.u0 << YAML::Key << "v0" << YAML::Value << cam.v0 << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  };
+  cams.present = [](const CellConfig& c) { return !c.cameras.empty(); };
+  t.keys.push_back(cams);
+  const auto d = [](CellConfig& c) -> DepthCameraOptions& { return c.depth; };
+  t.keys.push_back(number("depth_noise", [d](CellConfig& c) -> double& { return d(c).noise; }, 0, INFINITY, false,
+                          "1/m", "type depth: c of the depth noise sigma = c z^2 (0.003: 1 mm at 0.6 m)"));
+  t.keys.push_back(number("min_range", [d](CellConfig& c) -> double& { return d(c).min_range; }, 0, INFINITY, true,
+                          "m", "type depth: nearer is invalid (depth 0)"));
+  t.keys.push_back(number("max_range", [d](CellConfig& c) -> double& { return d(c).max_range; }, 0, INFINITY, true,
+                          "m", "type depth: farther is invalid (depth 0)"));
+  t.keys.push_back(number("block_dropout", [d](CellConfig& c) -> double& { return d(c).block_dropout; }, 0, 0.999,
+                          false, "", "type depth: probability per frame that a pixel block is lost (depth 0)"));
+  t.keys.push_back(integer("block_size", [d](CellConfig& c) -> int& { return d(c).block_size; }, 1, 10000,
+                           "type depth: side of a dropout block, pixels"));
+  t.keys.push_back(number("flying_pixels", [d](CellConfig& c) -> double& { return d(c).flying_pixels; }, 0, 1, false,
+                          "", "type depth: probability that a silhouette-edge pixel takes a depth between the two "
+                          "surfaces"));
+  t.keys.push_back(path_key("record", [](CellConfig& c) -> std::string& { return c.record; }, PathKind::kOutput,
+                            "folder the depth frames are written to as they are taken (PCD files, index.txt; "
+                            "empty: none; msm::pcl)"));
+  t.keys.push_back(path_key("replay", [](CellConfig& c) -> std::string& { return c.replay; }, PathKind::kFolder,
+                            "type depth_replay: folder of recorded depth frames (sensor.record's)"));
+  t.keys.push_back(number("tool_radius", [d](CellConfig& c) -> double& { return d(c).tool_radius; }, 0, INFINITY,
+                          false, "m", "type depth: the tools drawn as spheres of this radius (0: not drawn)"));
+  t.keys.push_back(number("texture", [d](CellConfig& c) -> double& { return d(c).texture; }, 0, INFINITY, false, "m",
+                          "type rgbd: wavelength of the object's texture, painted on its material (0: plain)"));
+  t.keys.push_back(number("colour_noise", [d](CellConfig& c) -> double& { return d(c).colour_noise; }, 0, 255, false,
+                          "grey levels", "type rgbd: sigma of each pixel's brightness noise"));
+  t.keys.push_back(number("blur", [d](CellConfig& c) -> double& { return d(c).blur; }, 0, 20, false, "pixels",
+                          "type rgbd: sigma of the colour image's Gaussian blur (0: none)"));
+  s.push_back(t);
+}
+
+void add_perception(std::vector<Section>& s) {
   s.push_back({"perception", "from measurements to what the features read, and twin corrections", {
       perception_type(),
       number("gain", [](CellConfig& c) -> double& { return c.correction.gain; }, 0, INFINITY, false, "N/m",
@@ -203,6 +206,13 @@ void add_sensing_sections(std::vector<Section>& s) {
              true, "m", "image_markers: cameras whose liftings of a marker are farther apart make it ambiguous"),
       integer("min_depth_pixels", [](CellConfig& c) -> int& { return c.image_markers.min_depth_pixels; }, 1, 1 << 20,
               "image_markers: fewer valid depth pixels on a blob: the marker is not lifted")}, {}});
+}
+
+}  // namespace
+
+void add_sensing_sections(std::vector<Section>& s) {
+  add_sensor(s);
+  add_perception(s);
 }
 
 }  // namespace detail

@@ -31,7 +31,9 @@ Key feature_type(std::string doc) {
   return k;
 }
 
-void add_task_sections(std::vector<Section>& s) {
+namespace {
+
+void add_tools(std::vector<Section>& s) {
   s.push_back({"tools", "the tools (the manipulated points)", {
       points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.tools; }, nullptr, "m",
              "tool points on the rest shape, one per tool (M)"),
@@ -39,6 +41,9 @@ void add_task_sections(std::vector<Section>& s) {
              true, "m/s", "per-tool speed limit (ISO 10218's 0.25 m/s cannot be raised)"),
       number("grasp_radius", [](CellConfig& c) -> double& { return c.grasp_radius; }, 0, INFINITY, false, "m",
              "plant nodes within this of a tool point move with it")}, {}});
+}
+
+void add_features(std::vector<Section>& s) {
   s.push_back({"features", "what is servoed", {
       feature_type("the feature (registry); a mixed vector joins several, points first, e.g. points+moments: "
                    "features.points stacked before the descriptor of the selected surface"),
@@ -56,168 +61,181 @@ void add_task_sections(std::vector<Section>& s) {
       number("polar_margin", [](CellConfig& c) -> double& { return c.polar_margin; }, 0, 45, false, "deg",
              "spherical_fourier, select surface: leave out the nodes within this angle of the polar axis through "
              "the selection's rest centroid, where the azimuth is undefined (a symmetric object has nodes on it)")}, {}});
-  {
-    Key box{"box", "[[min x, y, z], [max x, y, z]]", "m", "min <= max",
-            "nodes inside this box never move, in plant and model", {}, {}, {}};
-    box.read = [](const Reader& r, CellConfig& c) {
-      if (!r.has("box")) return;
-      const Eigen::Matrix3Xd b = r.points("box", Eigen::Matrix3Xd(), 2);
+}
+
+void add_fixed(std::vector<Section>& s) {
+  Key box{"box", "[[min x, y, z], [max x, y, z]]", "m", "min <= max",
+          "nodes inside this box never move, in plant and model", {}, {}, {}};
+  box.read = [](const Reader& r, CellConfig& c) {
+    if (!r.has("box")) return;
+    const Eigen::Matrix3Xd b = r.points("box", Eigen::Matrix3Xd(), 2);
+    if ((b.col(1).array() < b.col(0).array()).any())
+      r.fail("box", "[[min x, y, z], [max x, y, z]] with min <= max", r.get("box"));
+    c.fixed_box = b;
+  };
+  box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed_box); };
+  box.present = [](const CellConfig& c) { return c.fixed_box.cols() == 2; };
+  Key boxes{"boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max",
+            "more boxes whose nodes never move", {}, {}, {}};
+  boxes.read = [](const Reader& r, CellConfig& c) {
+    if (!r.has("boxes")) return;
+    const YAML::Node list = r.get("boxes");
+    if (!list.IsSequence()) r.fail("boxes", "a list of [[min x, y, z], [max x, y, z]]", list);
+    c.fixed_boxes.clear();
+    for (size_t i = 0; i < list.size(); ++i) {
+      YAML::Node one;
+      one["box"] = list[i];
+      const Reader br(one, r.join("boxes[" + std::to_string(i) + "]"), r.source());
+      const Eigen::Matrix3Xd b = br.points("box", Eigen::Matrix3Xd(), 2);
       if ((b.col(1).array() < b.col(0).array()).any())
-        r.fail("box", "[[min x, y, z], [max x, y, z]] with min <= max", r.get("box"));
-      c.fixed_box = b;
-    };
-    box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed_box); };
-    box.present = [](const CellConfig& c) { return c.fixed_box.cols() == 2; };
-    Key boxes{"boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max",
-              "more boxes whose nodes never move", {}, {}, {}};
-    boxes.read = [](const Reader& r, CellConfig& c) {
-      if (!r.has("boxes")) return;
-      const YAML::Node list = r.get("boxes");
-      if (!list.IsSequence()) r.fail("boxes", "a list of [[min x, y, z], [max x, y, z]]", list);
-      c.fixed_boxes.clear();
-      for (size_t i = 0; i < list.size(); ++i) {
-        YAML::Node one;
-        one["box"] = list[i];
-        const Reader br(one, r.join("boxes[" + std::to_string(i) + "]"), r.source());
-        const Eigen::Matrix3Xd b = br.points("box", Eigen::Matrix3Xd(), 2);
-        if ((b.col(1).array() < b.col(0).array()).any())
-          r.fail("boxes[" + std::to_string(i) + "]", "[[min x, y, z], [max x, y, z]] with min <= max", list[i]);
-        c.fixed_boxes.push_back(b);
-      }
-    };
-    boxes.emit = [](YAML::Emitter& e, const CellConfig& c) {
-      e << YAML::BeginSeq;
-      for (const Eigen::Matrix3Xd& b : c.fixed_boxes) emit_points(e, b);
-      e << YAML::EndSeq;
-    };
-    boxes.present = [](const CellConfig& c) { return !c.fixed_boxes.empty(); };
-    Key pts = points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed_points; }, nullptr, "m",
-                     "points whose nearest node (in plant and model) never moves");
-    pts.present = [](const CellConfig& c) { return c.fixed_points.cols() > 0; };
-    s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box, boxes, pts}, {}});
-  }
-  {
-    Key list{"", "list of {point, amplitude, period, until, start}", "m, m, s, s, s", "",
-             "points moved as x0 + amplitude sin(2 pi (t - start) / period) from `start` (default 0) until "
-             "`until`, then released (Figs. 3.20-3.21; a push by hand, Figs. 4.13-4.14: until = start + period / 2)",
-             {}, {}, {}};
-    list.read = [](const Reader& r, CellConfig& c) {
-      if (!r.node().IsDefined() || r.node().IsNull()) return;
-      if (!r.node().IsSequence()) r.fail("", "a list of {point, amplitude, period, until, start}", r.node());
-      c.perturbations.clear();
-      for (size_t i = 0; i < r.node().size(); ++i) {
-        const Reader p(r.node()[i], r.join("") + "[" + std::to_string(i) + "]", r.source());
-        p.only({"point", "amplitude", "period", "until", "start"});
-        Perturbation q;
-        if (!p.has("point")) p.fail("point", "[x, y, z]", p.get("point"));
-        q.point = p.vec3("point", q.point);
-        q.amplitude = p.vec3("amplitude", q.amplitude);
-        q.period = p.number("period", q.period, 0, INFINITY, true);
-        q.until = p.number("until", q.until, 0);
-        q.start = p.number("start", q.start, 0);
-        if (q.start >= q.until) p.fail("start", "a time before until (" + std::to_string(q.until) + " s)", p.get("start"));
-        c.perturbations.push_back(q);
-      }
-    };
-    list.emit = [](YAML::Emitter& e, const CellConfig& c) {
-      e << YAML::BeginSeq;
-      for (const Perturbation& p : c.perturbations) {
-        e << YAML::BeginMap << YAML::Key << "point" << YAML::Value;
-        emit_vec3(e, p.point);
-        e << YAML::Key << "amplitude" << YAML::Value;
-        emit_vec3(e, p.amplitude);
-        e << YAML::Key << "period" << YAML::Value << p.period << YAML::Key << "until" << YAML::Value << p.until;
-        if (p.start > 0) e << YAML::Key << "start" << YAML::Value << p.start;
-        e << YAML::EndMap;
-      }
-      e << YAML::EndSeq;
-    };
-    list.present = [](const CellConfig& c) { return !c.perturbations.empty(); };
-    s.push_back({"perturbations", "perturbation points (a list, not a mapping)", {list}, {}});
-  }
-  {
-    Section t{"target", "the wanted configuration", {}, {}};
-    t.keys.push_back(choice("mode", [](CellConfig& c) -> std::string& { return c.target.mode; },
-                            {"offset", "positions", "teach", "file"}, "how the target is given"));
-    Key off = points("offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
-                     "mode offset: displacement of each feature point from its rest position");
-    const auto read_off = off.read;
-    off.read = [read_off](const Reader& r, CellConfig& c) {
-      if (c.target.mode != "offset") return;
-      if (c.feature_select == "surface")
-        r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
-      if (c.target.values.cols() != num_points(c) && !r.has("offsets"))
-        r.fail("offsets", std::to_string(num_points(c)) + " offsets", r.get("offsets"));
-      read_off(r, c);
-    };
-    off.present = [](const CellConfig& c) { return c.target.mode == "offset"; };
-    t.keys.push_back(off);
-    Key pos = points("positions", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
-                     "mode positions: the target of each feature point");
-    const auto read_pos = pos.read;
-    pos.read = [read_pos](const Reader& r, CellConfig& c) {
-      if (c.target.mode != "positions") return;
-      if (c.feature_select == "surface")
-        r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
-      if (!r.has("positions")) r.fail("positions", std::to_string(num_points(c)) + " positions", r.get("positions"));
-      read_pos(r, c);
-    };
-    pos.present = [](const CellConfig& c) { return c.target.mode == "positions"; };
-    t.keys.push_back(pos);
-    Key mot{"motions", "list of {duration, velocities}", "s, m/s", "",
-            "mode teach: tool motions applied to the plant before it settles and the features are recorded (3.2.3.1)",
-            {}, {}, {}};
-    mot.read = [](const Reader& r, CellConfig& c) {
-      if (c.target.mode != "teach") return;
-      const YAML::Node list = r.get("motions");
-      if (!list.IsSequence() || list.size() == 0) r.fail("motions", "a non-empty list of {duration, velocities}", list);
-      c.target.motions.clear();
-      for (size_t i = 0; i < list.size(); ++i) {
-        const Reader m(list[i], r.join("motions[" + std::to_string(i) + "]"), r.source());
-        m.only({"duration", "velocities"});
-        ToolMotion tm;
-        tm.duration = m.number("duration", 1.0, 0, INFINITY, true);
-        if (!m.has("velocities"))
-          m.fail("velocities", std::to_string(num_tools(c)) + " tool velocities [vx, vy, vz]", m.get("velocities"));
-        tm.velocities = m.points("velocities", Eigen::Matrix3Xd(), num_tools(c));
-        c.target.motions.push_back(tm);
-      }
-    };
-    mot.emit = [](YAML::Emitter& e, const CellConfig& c) {
-      e << YAML::BeginSeq;
-      for (const ToolMotion& m : c.target.motions) {
-        e << YAML::BeginMap << YAML::Key << "duration" << YAML::Value << m.duration << YAML::Key << "velocities"
-          << YAML::Value;
-        emit_points(e, m.velocities);
-        e << YAML::EndMap;
-      }
-      e << YAML::EndSeq;
-    };
-    mot.present = [](const CellConfig& c) { return c.target.mode == "teach"; };
-    t.keys.push_back(mot);
-    Key settle = number("settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
-                        "mode teach: settling time before recording");
-    settle.present = mot.present;
-    const auto read_settle = settle.read;
-    settle.read = [read_settle](const Reader& r, CellConfig& c) {
-      if (c.target.mode == "teach") read_settle(r, c);
-    };
-    t.keys.push_back(settle);
-    Key file = path_key("file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
-                        "mode file: the desired shape, a points file (x y z per line: the feature points in order, "
-                        "as msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature "
-                        "nodes read from it)",
-                        [](const CellConfig& c) { return c.target.mode == "file"; });
-    const auto read_path = file.read;
-    file.read = [read_path](const Reader& r, CellConfig& c) {
-      if (c.target.mode == "file" && r.text("file", "").empty())
-        r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
-      read_path(r, c);
-    };
-    file.present = [](const CellConfig& c) { return c.target.mode == "file"; };
-    t.keys.push_back(file);
-    s.push_back(t);
-  }
+        r.fail("boxes[" + std::to_string(i) + "]", "[[min x, y, z], [max x, y, z]] with min <= max", list[i]);
+      c.fixed_boxes.push_back(b);
+    }
+  };
+  boxes.emit = [](YAML::Emitter& e, const CellConfig& c) {
+    e << YAML::BeginSeq;
+    for (const Eigen::Matrix3Xd& b : c.fixed_boxes) emit_points(e, b);
+    e << YAML::EndSeq;
+  };
+  boxes.present = [](const CellConfig& c) { return !c.fixed_boxes.empty(); };
+  Key pts = points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed_points; }, nullptr, "m",
+                   "points whose nearest node (in plant and model) never moves");
+  pts.present = [](const CellConfig& c) { return c.fixed_points.cols() > 0; };
+  s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box, boxes, pts}, {}});
+}
+
+void add_perturbations(std::vector<Section>& s) {
+  Key list{"", "list of {point, amplitude, period, until, start}", "m, m, s, s, s", "",
+           "points moved as x0 + amplitude sin(2 pi (t - start) / period) from `start` (default 0) until "
+           "`until`, then released (Figs. 3.20-3.21; a push by hand, Figs. 4.13-4.14: until = start + period / 2)",
+           {}, {}, {}};
+  list.read = [](const Reader& r, CellConfig& c) {
+    if (!r.node().IsDefined() || r.node().IsNull()) return;
+    if (!r.node().IsSequence()) r.fail("", "a list of {point, amplitude, period, until, start}", r.node());
+    c.perturbations.clear();
+    for (size_t i = 0; i < r.node().size(); ++i) {
+      const Reader p(r.node()[i], r.join("") + "[" + std::to_string(i) + "]", r.source());
+      p.only({"point", "amplitude", "period", "until", "start"});
+      Perturbation q;
+      if (!p.has("point")) p.fail("point", "[x, y, z]", p.get("point"));
+      q.point = p.vec3("point", q.point);
+      q.amplitude = p.vec3("amplitude", q.amplitude);
+      q.period = p.number("period", q.period, 0, INFINITY, true);
+      q.until = p.number("until", q.until, 0);
+      q.start = p.number("start", q.start, 0);
+      if (q.start >= q.until) p.fail("start", "a time before until (" + std::to_string(q.until) + " s)", p.get("start"));
+      c.perturbations.push_back(q);
+    }
+  };
+  list.emit = [](YAML::Emitter& e, const CellConfig& c) {
+    e << YAML::BeginSeq;
+    for (const Perturbation& p : c.perturbations) {
+      e << YAML::BeginMap << YAML::Key << "point" << YAML::Value;
+      emit_vec3(e, p.point);
+      e << YAML::Key << "amplitude" << YAML::Value;
+      emit_vec3(e, p.amplitude);
+      e << YAML::Key << "period" << YAML::Value << p.period << YAML::Key << "until" << YAML::Value << p.until;
+      if (p.start > 0) e << YAML::Key << "start" << YAML::Value << p.start;
+      e << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  };
+  list.present = [](const CellConfig& c) { return !c.perturbations.empty(); };
+  s.push_back({"perturbations", "perturbation points (a list, not a mapping)", {list}, {}});
+}
+
+void add_target(std::vector<Section>& s) {
+  Section t{"target", "the wanted configuration", {}, {}};
+  t.keys.push_back(choice("mode", [](CellConfig& c) -> std::string& { return c.target.mode; },
+                          {"offset", "positions", "teach", "file"}, "how the target is given"));
+  Key off = points("offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
+                   "mode offset: displacement of each feature point from its rest position");
+  const auto read_off = off.read;
+  off.read = [read_off](const Reader& r, CellConfig& c) {
+    if (c.target.mode != "offset") return;
+    if (c.feature_select == "surface")
+      r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
+    if (c.target.values.cols() != num_points(c) && !r.has("offsets"))
+      r.fail("offsets", std::to_string(num_points(c)) + " offsets", r.get("offsets"));
+    read_off(r, c);
+  };
+  off.present = [](const CellConfig& c) { return c.target.mode == "offset"; };
+  t.keys.push_back(off);
+  Key pos = points("positions", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
+                   "mode positions: the target of each feature point");
+  const auto read_pos = pos.read;
+  pos.read = [read_pos](const Reader& r, CellConfig& c) {
+    if (c.target.mode != "positions") return;
+    if (c.feature_select == "surface")
+      r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
+    if (!r.has("positions")) r.fail("positions", std::to_string(num_points(c)) + " positions", r.get("positions"));
+    read_pos(r, c);
+  };
+  pos.present = [](const CellConfig& c) { return c.target.mode == "positions"; };
+  t.keys.push_back(pos);
+  Key mot{"motions", "list of {duration, velocities}", "s, m/s", "",
+          "mode teach: tool motions applied to the plant before it settles and the features are recorded (3.2.3.1)",
+          {}, {}, {}};
+  mot.read = [](const Reader& r, CellConfig& c) {
+    if (c.target.mode != "teach") return;
+    const YAML::Node list = r.get("motions");
+    if (!list.IsSequence() || list.size() == 0) r.fail("motions", "a non-empty list of {duration, velocities}", list);
+    c.target.motions.clear();
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Reader m(list[i], r.join("motions[" + std::to_string(i) + "]"), r.source());
+      m.only({"duration", "velocities"});
+      ToolMotion tm;
+      tm.duration = m.number("duration", 1.0, 0, INFINITY, true);
+      if (!m.has("velocities"))
+        m.fail("velocities", std::to_string(num_tools(c)) + " tool velocities [vx, vy, vz]", m.get("velocities"));
+      tm.velocities = m.points("velocities", Eigen::Matrix3Xd(), num_tools(c));
+      c.target.motions.push_back(tm);
+    }
+  };
+  mot.emit = [](YAML::Emitter& e, const CellConfig& c) {
+    e << YAML::BeginSeq;
+    for (const ToolMotion& m : c.target.motions) {
+      e << YAML::BeginMap << YAML::Key << "duration" << YAML::Value << m.duration << YAML::Key << "velocities"
+        << YAML::Value;
+      emit_points(e, m.velocities);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+  };
+  mot.present = [](const CellConfig& c) { return c.target.mode == "teach"; };
+  t.keys.push_back(mot);
+  Key settle = number("settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
+                      "mode teach: settling time before recording");
+  settle.present = mot.present;
+  const auto read_settle = settle.read;
+  settle.read = [read_settle](const Reader& r, CellConfig& c) {
+    if (c.target.mode == "teach") read_settle(r, c);
+  };
+  t.keys.push_back(settle);
+  Key file = path_key("file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
+                      "mode file: the desired shape, a points file (x y z per line: the feature points in order, "
+                      "as msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature "
+                      "nodes read from it)",
+                      [](const CellConfig& c) { return c.target.mode == "file"; });
+  const auto read_path = file.read;
+  file.read = [read_path](const Reader& r, CellConfig& c) {
+    if (c.target.mode == "file" && r.text("file", "").empty())
+      r.fail("file", "the path of the desired shape's points (mode file)", r.get("file"));
+    read_path(r, c);
+  };
+  file.present = [](const CellConfig& c) { return c.target.mode == "file"; };
+  t.keys.push_back(file);
+  s.push_back(t);
+}
+
+}  // namespace
+
+void add_task_sections(std::vector<Section>& s) {
+  add_tools(s);
+  add_features(s);
+  add_fixed(s);
+  add_perturbations(s);
+  add_target(s);
 }
 
 }  // namespace detail
