@@ -15,8 +15,8 @@
 /// Exit statuses: 0 done (the body's own status otherwise), 2 bad usage or input (one line
 /// naming it: the option, the key, the file), 3 a failure while running, 130 / 143 stopped by
 /// SIGINT / SIGTERM.
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <functional>
 #include <optional>
@@ -59,7 +59,8 @@ class CommandLine {
       if (used_[i] || args_[i] != name) continue;
       const std::string expects = name + ": expects " + std::to_string(count) + " value" + (count > 1 ? "s" : "");
       if (i + static_cast<size_t>(count) >= args_.size()) throw UsageError(expects);
-      std::vector<std::string> v(args_.begin() + static_cast<long>(i) + 1, args_.begin() + static_cast<long>(i) + 1 + count);
+      std::vector<std::string> v(args_.begin() + static_cast<long>(i) + 1,
+                                 args_.begin() + static_cast<long>(i) + 1 + count);
       for (const std::string& s : v)
         if (s.rfind("--", 0) == 0) throw UsageError(expects + ", got the option '" + s + "'");
       for (int k = 0; k <= count; ++k) used_[i + k] = true;

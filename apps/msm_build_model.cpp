@@ -61,12 +61,13 @@ int main(int argc, char** argv) {
     o.poisson_samples_per_node = a.number("--poisson-samples", o.poisson_samples_per_node, 0, 1e6);
     o.normal_neighbours = a.integer("--neighbours", o.normal_neighbours, 3, 100000);
     a.done();
-    if (frames_dir.empty() == config.empty()) throw msm::app::UsageError("give either --frames DIR or --config CONFIG.yaml");
+    if (frames_dir.empty() == config.empty())
+      throw msm::app::UsageError("give either --frames DIR or --config CONFIG.yaml");
     std::vector<msm::DepthFrame> frames;
     if (!frames_dir.empty()) {
       msm::FrameReplay replay(frames_dir);
-      MSM_CHECK_ARG(acquisition >= 0 && static_cast<size_t>(acquisition) < replay.size(), "--acquisition: ",
-                    frames_dir, " holds ", replay.size(), " acquisitions, ", acquisition, " asked");
+      MSM_CHECK_ARG(acquisition >= 0 && static_cast<size_t>(acquisition) < replay.size(), "--acquisition: ", frames_dir,
+                    " holds ", replay.size(), " acquisitions, ", acquisition, " asked");
       msm::Measurement m;
       for (int k = 0; k <= acquisition; ++k) m = replay.acquire(0.0);
       frames = m.frames;
@@ -93,10 +94,11 @@ int main(int argc, char** argv) {
                 r.cloud_points, r.plane(0), r.plane(1), r.plane(2), r.plane(3), r.plane_inliers);
     std::printf("object: %d points (+%d closing the prism), footprint %.1f cm^2, height %.1f mm\n", r.object_points,
                 r.closure_points, r.hull_area * 1e4, r.height * 1e3);
-    std::printf("Poisson: %d vertices, %d triangles; mesh: %d nodes (%d on the surface), %d tetrahedra, spacing %.1f mm, "
-                "volume %.1f cm^3\n",
-                r.poisson_vertices, r.poisson_triangles, r.nodes, r.surface_samples, r.tetrahedra, r.spacing * 1e3,
-                r.volume * 1e6);
+    std::printf(
+        "Poisson: %d vertices, %d triangles; mesh: %d nodes (%d on the surface), %d tetrahedra, spacing %.1f mm, "
+        "volume %.1f cm^3\n",
+        r.poisson_vertices, r.poisson_triangles, r.nodes, r.surface_samples, r.tetrahedra, r.spacing * 1e3,
+        r.volume * 1e6);
     std::printf("time: %.2f s (segmentation %.2f, normals %.2f, Poisson %.2f, meshing %.2f)\n", r.seconds,
                 r.seconds_segmentation, r.seconds_normals, r.seconds_poisson, r.seconds_meshing);
     std::printf("written: %s.node, %s.ele (in a config: model: {file: %s})\n", out.c_str(), out.c_str(), out.c_str());

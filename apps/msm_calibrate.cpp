@@ -53,8 +53,8 @@ int main(int argc, char** argv) {
     if (!simulate.empty()) {
       msm::register_visp_stages();
       const msm::CellConfig c = msm::load_config(simulate);
-      MSM_CHECK_ARG(c.robot == "viper" && arm < static_cast<int>(c.arms.size()), "--simulate: '", simulate,
-                    "' has ", c.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
+      MSM_CHECK_ARG(c.robot == "viper" && arm < static_cast<int>(c.arms.size()), "--simulate: '", simulate, "' has ",
+                    c.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
       const msm::Cell cell = msm::build_cell(c);
       const msm::ViperArms arms(std::make_shared<msm::KinematicTools>(cell.world), c.arms, c.tools, cell.clock.period(),
                                 c.max_joint_speed);
@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
         << " m, " << noise_rad << " rad\n";
       for (size_t k = 0; k < fMe.size(); ++k) {
         for (const Eigen::Matrix4d* M : {&fMe[k], &cMo[k]})
-          for (int i = 0; i < 4; ++i) f << (*M)(i, 0) << ' ' << (*M)(i, 1) << ' ' << (*M)(i, 2) << ' ' << (*M)(i, 3) << '\n';
+          for (int i = 0; i < 4; ++i)
+            f << (*M)(i, 0) << ' ' << (*M)(i, 1) << ' ' << (*M)(i, 2) << ' ' << (*M)(i, 3) << '\n';
         f << '\n';
       }
       MSM_CHECK_ARG(f.good(), "--out: writing '", out, "' failed");
@@ -79,12 +80,14 @@ int main(int argc, char** argv) {
     std::vector<Eigen::Matrix4d> fMe, cMo;
     msm::read_calibration_pairs(input, fMe, cMo);
     const msm::EyeToHandResult r = msm::calibrate_eye_to_hand(fMe, cMo);
-    msm::write_transform(r.cMf, out, "cMf from " + std::to_string(fMe.size()) + " pairs of " + input +
-                                         " (msm_calibrate); rms residual " + std::to_string(1e3 * r.rms_position) +
-                                         " mm, " + std::to_string(r.rms_rotation * 180 / 3.14159265358979) + " deg");
-    std::printf("cMf written to %s\neMo translation: %.6f %.6f %.6f m\nresiduals: rms %.3f mm, %.4f deg over %zu pairs\n",
-                out.c_str(), r.eMo(0, 3), r.eMo(1, 3), r.eMo(2, 3), 1e3 * r.rms_position,
-                r.rms_rotation * 180 / 3.14159265358979, fMe.size());
+    msm::write_transform(r.cMf, out,
+                         "cMf from " + std::to_string(fMe.size()) + " pairs of " + input +
+                             " (msm_calibrate); rms residual " + std::to_string(1e3 * r.rms_position) + " mm, " +
+                             std::to_string(r.rms_rotation * 180 / 3.14159265358979) + " deg");
+    std::printf(
+        "cMf written to %s\neMo translation: %.6f %.6f %.6f m\nresiduals: rms %.3f mm, %.4f deg over %zu pairs\n",
+        out.c_str(), r.eMo(0, 3), r.eMo(1, 3), r.eMo(2, 3), 1e3 * r.rms_position,
+        r.rms_rotation * 180 / 3.14159265358979, fMe.size());
     return 0;
   });
 #endif

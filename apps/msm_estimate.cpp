@@ -73,8 +73,9 @@ int main(int argc, char** argv) {
     start.damping = damping >= 0 ? damping : msm::critical_damping(start.mass, k0);
     const msm::StiffnessEstimate first = msm::estimate_stiffness(mesh, start, record, o);
     if (k0 > first.max_stable_stiffness)
-      std::printf("note: K from %.3g N/m is unstable at dt = %.3g s: it starts at %.3g N/m (a smaller --dt allows more)\n",
-                  k0, dt, first.max_stable_stiffness);
+      std::printf(
+          "note: K from %.3g N/m is unstable at dt = %.3g s: it starts at %.3g N/m (a smaller --dt allows more)\n", k0,
+          dt, first.max_stable_stiffness);
     if (!first.identified()) {
       std::string axes;
       for (int a = 0; a < 3; ++a)
@@ -93,18 +94,19 @@ int main(int argc, char** argv) {
       int pass = 1;
       for (const msm::StiffnessEstimate* e : {&first, &second}) {
         for (size_t t = 0; t < e->stiffness.size(); ++t)
-          f << pass << ',' << t << ',' << e->stiffness[t].x() << ',' << e->stiffness[t].y() << ',' << e->stiffness[t].z()
-            << ',' << e->error[t] << '\n';
+          f << pass << ',' << t << ',' << e->stiffness[t].x() << ',' << e->stiffness[t].y() << ','
+            << e->stiffness[t].z() << ',' << e->error[t] << '\n';
         ++pass;
       }
       MSM_CHECK_ARG(f.good(), "--out: writing '", out, "' failed");
     }
     const Eigen::Vector3d k = second.final_stiffness, kp = truth.stiffness;
-    std::printf("%s y%d from %.3g N/m on %d nodes (%d free, %d held): pass 1 K = (%.3f, %.3f, %.3f), pass 2 K = "
-                "(%.3f, %.3f, %.3f) N/m, D (4.4) = %.4f N s/m; the plant's K = (%.3f, %.3f, %.3f)\n",
-                o.method.c_str(), o.distribution, k0, mesh.num_nodes(), first.free_points, first.held_points,
-                first.final_stiffness.x(), first.final_stiffness.y(), first.final_stiffness.z(), k.x(), k.y(), k.z(),
-                second.damping, kp.x(), kp.y(), kp.z());
+    std::printf(
+        "%s y%d from %.3g N/m on %d nodes (%d free, %d held): pass 1 K = (%.3f, %.3f, %.3f), pass 2 K = "
+        "(%.3f, %.3f, %.3f) N/m, D (4.4) = %.4f N s/m; the plant's K = (%.3f, %.3f, %.3f)\n",
+        o.method.c_str(), o.distribution, k0, mesh.num_nodes(), first.free_points, first.held_points,
+        first.final_stiffness.x(), first.final_stiffness.y(), first.final_stiffness.z(), k.x(), k.y(), k.z(),
+        second.damping, kp.x(), kp.y(), kp.z());
     return 0;
   });
 }

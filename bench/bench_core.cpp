@@ -39,11 +39,11 @@ Scene& scene(int nodes) {
   Scene s;
   Mesh mesh = make_block({0.125, 0.125, 0.0625}, nodes);
   std::vector<int> tools;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0.0625), Eigen::Vector3d(0.125, 0, 0.0625),
-                                   Eigen::Vector3d(0.0625, 0.125, 0.0625)})
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0, 0, 0.0625), Eigen::Vector3d(0.125, 0, 0.0625), Eigen::Vector3d(0.0625, 0.125, 0.0625)})
     tools.push_back(nearest_node(mesh, p));
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.06, 0.06, 0.0625), Eigen::Vector3d(0.03, 0.09, 0.03),
-                                   Eigen::Vector3d(0.1, 0.1, 0.0)})
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.06, 0.06, 0.0625), Eigen::Vector3d(0.03, 0.09, 0.03), Eigen::Vector3d(0.1, 0.1, 0.0)})
     s.features.push_back(nearest_node(mesh, p));
   s.model = std::make_unique<Model>(std::move(mesh), ModelParams::thesis_sparse(), tools);
   s.data = std::make_unique<Data>(*s.model);
@@ -68,8 +68,9 @@ void BM_Step(benchmark::State& st) {
   }
   set_counters(st, *s.model);
   // About 21 flops per spring (3.2) + 12 per node (3.3).
-  st.counters["GFLOP/s"] = benchmark::Counter(21.0 * s.model->num_springs() + 12.0 * s.model->num_nodes(),
-                                              benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+  st.counters["GFLOP/s"] =
+      benchmark::Counter(21.0 * s.model->num_springs() + 12.0 * s.model->num_nodes(),
+                         benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
 
 /// A positioning control period: advance the model 20 steps with the applied command, then
@@ -199,7 +200,8 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
     st.PauseTiming();
     advance(*s.model, d, ((period++ / 50) % 2 ? -1.0 : 1.0) * s.u, 20);
     const bool check = st.range(1) == 2;  // the first order's error against the exact A
-    const Eigen::MatrixXd truth = check ? jacobian_quasi_static(*s.model, d, s.features, true, &exact) : Eigen::MatrixXd();
+    const Eigen::MatrixXd truth =
+        check ? jacobian_quasi_static(*s.model, d, s.features, true, &exact) : Eigen::MatrixXd();
     st.ResumeTiming();
     const Eigen::MatrixXd A = jacobian_quasi_static(*s.model, d, s.features, true, &solver);
     if (check) {
@@ -277,11 +279,24 @@ BENCHMARK(BM_PeriodTangent_AllSurface_2threads)->Arg(1542)->Arg(7710)->Unit(benc
 BENCHMARK(BM_PeriodMoments_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_QuasiStaticPeriod_Q3)->Args({1542, 0})->Args({1542, 1})->Args({1542, 2})->Args({7710, 0})->Args({7710, 1})->Args({7710, 2})->Unit(benchmark::kMillisecond)->Iterations(100);
+BENCHMARK(BM_QuasiStaticPeriod_Q3)
+    ->Args({1542, 0})
+    ->Args({1542, 1})
+    ->Args({1542, 2})
+    ->Args({7710, 0})
+    ->Args({7710, 1})
+    ->Args({7710, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ControllerPeriod_PA)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 // Arguments: nodes, refresh, H (0: the default).
 BENCHMARK(BM_ControllerPeriod_MPC)
-    ->Args({1542, 1, 10})->Args({1542, 5, 10})->Args({1542, 1, 3})->Args({1542, 1, 0})->Args({7710, 1, 10})->Args({7710, 1, 0})
+    ->Args({1542, 1, 10})
+    ->Args({1542, 5, 10})
+    ->Args({1542, 1, 3})
+    ->Args({1542, 1, 0})
+    ->Args({7710, 1, 10})
+    ->Args({7710, 1, 0})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -29,8 +29,21 @@ def run_once(config: str, duration: float, threads: str | None) -> float:
     env.pop("OMP_NUM_THREADS", None)
     if threads is not None:
         env["OMP_NUM_THREADS"] = threads
-    cmd = [sys.executable, "-m", "msmpy", "run", config, "--out", "out/bench_loaded", "--overwrite", "--quiet",
-           "--set", "identify.enabled=false", "--set", f"run.duration={duration}"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "msmpy",
+        "run",
+        config,
+        "--out",
+        "out/bench_loaded",
+        "--overwrite",
+        "--quiet",
+        "--set",
+        "identify.enabled=false",
+        "--set",
+        f"run.duration={duration}",
+    ]
     t0 = time.perf_counter()
     subprocess.run(cmd, env=env, check=False, stdout=subprocess.DEVNULL)
     return time.perf_counter() - t0
@@ -44,8 +57,9 @@ def main() -> int:
     rows = []
     for loaded in (False, True):
         stop = mp.Event()
-        spinners = [mp.Process(target=_spin, args=(stop,)) for _ in range(max(1, (os.cpu_count() or 2) - 1))] \
-            if loaded else []
+        spinners = (
+            [mp.Process(target=_spin, args=(stop,)) for _ in range(max(1, (os.cpu_count() or 2) - 1))] if loaded else []
+        )
         for p in spinners:
             p.start()
         try:

@@ -35,8 +35,22 @@ VARIANTS = (
 
 
 def run_once(config: str, duration: float, sets: list[str], out: str) -> dict:
-    cmd = [sys.executable, "-m", "msmpy", "run", config, "--out", out, "--overwrite", "--quiet", "--no-plot",
-           "--set", f"run.duration={duration}", "--set", "run.converge_hold=1000"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "msmpy",
+        "run",
+        config,
+        "--out",
+        out,
+        "--overwrite",
+        "--quiet",
+        "--no-plot",
+        "--set",
+        f"run.duration={duration}",
+        "--set",
+        "run.converge_hold=1000",
+    ]
     for s in sets:
         cmd += ["--set", s]
     subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL)
@@ -49,8 +63,9 @@ def main() -> int:
     ap.add_argument("config", nargs="?", default="examples/default.yaml")
     ap.add_argument("--duration", type=float, default=2.0)
     args = ap.parse_args()
-    print(f"{'variant':<52} {'ms per period':>14} {'real-time factor':>17} {'the cell alone, ms':>19}"
-          f" {'its factor':>11}")
+    print(
+        f"{'variant':<52} {'ms per period':>14} {'real-time factor':>17} {'the cell alone, ms':>19} {'its factor':>11}"
+    )
     stages = None
     for name, sets in VARIANTS:
         s = run_once(args.config, args.duration, sets, "out/bench_loop")
@@ -58,8 +73,10 @@ def main() -> int:
         period_s = s["wall_time_s"] / n
         control_period = period_s * s["realtime_factor"]  # the control period, s
         cell_s = period_s - s.get("stage_wall_s", {}).get("world", 0.0) / n  # less the simulated world
-        print(f"{name:<52} {1e3 * period_s:>14.1f} {s['realtime_factor']:>17.2f} {1e3 * cell_s:>19.1f}"
-              f" {control_period / cell_s:>11.2f}")
+        print(
+            f"{name:<52} {1e3 * period_s:>14.1f} {s['realtime_factor']:>17.2f} {1e3 * cell_s:>19.1f}"
+            f" {control_period / cell_s:>11.2f}"
+        )
         if stages is None:
             stages = (s.get("stage_wall_s", {}), n)
     print("\nthe defaults, per stage (the summary's stage_wall_s), ms per period:")

@@ -28,9 +28,12 @@ struct Scene {
   Eigen::Matrix3Xd nodes = plant.nodes;
   PinholeCamera camera = camera_looking_at({0.0625, -0.35, 0.5}, {0.0625, 0.0625, 0.03});
   Scene() {
-    for (Eigen::Index n = 0; n < nodes.cols(); ++n) nodes(2, n) -= 0.004 * (nodes(0, n) / kSize.x()) * (nodes(2, n) / kSize.z());
+    for (Eigen::Index n = 0; n < nodes.cols(); ++n)
+      nodes(2, n) -= 0.004 * (nodes(0, n) / kSize.x()) * (nodes(2, n) / kSize.z());
   }
-  DepthImage render() const { return render_depth(camera, nodes, plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0); }
+  DepthImage render() const {
+    return render_depth(camera, nodes, plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0);
+  }
   /// Three markers on the top face (the dense block's nodes nearest these points).
   std::vector<Eigen::Vector3d> marker_points = {{0.03, 0.03, 0.0625}, {0.08, 0.0625, 0.0625}, {0.05, 0.1, 0.0625}};
   SurfaceLook look() const {
@@ -84,7 +87,8 @@ void BM_RenderColour(benchmark::State& state) {  // the z-buffer with what each 
   const Scene& s = scene();
   const SurfaceLook look = s.look();
   for (auto _ : state) {
-    const RenderedView v = render_view(s.camera, s.nodes, s.plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0);
+    const RenderedView v =
+        render_view(s.camera, s.nodes, s.plant.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0);
     benchmark::DoNotOptimize(shade(s.camera, v, s.nodes, s.plant.triangles, Eigen::Matrix3Xd(3, 0), look));
   }
 }
@@ -140,8 +144,9 @@ BENCHMARK(BM_ImageMarkersFrame)->Unit(benchmark::kMillisecond);
 void BM_BuildModelSingleView(benchmark::State& state) {
   const Scene& s = scene();
   const PinholeCamera above = camera_looking_down({0.0625, 0.0625, 0.0}, 0.6);
-  const std::vector<DepthFrame> frames{{above, render_depth(above, s.plant.nodes, s.plant.triangles, TablePlane{0.0, 0.5},
-                                                            Eigen::Matrix3Xd(3, 0), 0, 0.1, 3.0)}};
+  const std::vector<DepthFrame> frames{
+      {above, render_depth(above, s.plant.nodes, s.plant.triangles, TablePlane{0.0, 0.5}, Eigen::Matrix3Xd(3, 0), 0,
+                           0.1, 3.0)}};
   BuildModelOptions o;
   o.threads = static_cast<int>(state.range(0));
   BuildModelReport r;

@@ -29,7 +29,9 @@ INF = 1e19  # the controller's "no bound" is 1e20
 def closed_loop(nodes: int, periods: int, tolerance: float):
     mesh = msmpy.make_block((0.125, 0.125, 0.0625), nodes)
     tools = [msmpy.nearest_node(mesh, p) for p in ((0, 0, 0.0625), (0.125, 0, 0.0625), (0.0625, 0.125, 0.0625))]
-    feats = [msmpy.nearest_node(mesh, p) for p in ((0.04, 0.045, 0.0625), (0.085, 0.045, 0.0625), (0.0625, 0.08, 0.0625))]
+    feats = [
+        msmpy.nearest_node(mesh, p) for p in ((0.04, 0.045, 0.0625), (0.085, 0.045, 0.0625), (0.0625, 0.08, 0.0625))
+    ]
     twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams.thesis_sparse(), tools), msmpy.ControlClock())
     feature = msmpy.PointFeature(3, feats)
     x = twin.positions(feature.nodes())
@@ -62,8 +64,18 @@ def solve_osqp(qp):
     hi = np.concatenate([qp["u"], qp["ubox"]]).clip(-INF, INF)
     lo[lo <= -INF], hi[hi >= INF] = -np.inf, np.inf
     s = osqp.OSQP()
-    s.setup(sp.csc_matrix(np.triu(qp["H"])), qp["g"], A, lo, hi, verbose=False, eps_abs=1e-6, eps_rel=1e-6,
-            polishing=True, max_iter=20000)
+    s.setup(
+        sp.csc_matrix(np.triu(qp["H"])),
+        qp["g"],
+        A,
+        lo,
+        hi,
+        verbose=False,
+        eps_abs=1e-6,
+        eps_rel=1e-6,
+        polishing=True,
+        max_iter=20000,
+    )
     t = time.perf_counter()
     r = s.solve()
     return time.perf_counter() - t, str(r.info.status), r.x
@@ -78,9 +90,19 @@ def solve_daqp(qp):
     lo = np.concatenate([qp["lbox"], qp["l"]]).clip(-INF, INF).astype(c_double)
     sense = np.zeros(len(hi), dtype=np.int32)
     t = time.perf_counter()
-    x, fval, flag, info = daqp.solve(np.ascontiguousarray(qp["H"], dtype=c_double), qp["g"].astype(c_double),
-                                     np.ascontiguousarray(qp["C"], dtype=c_double), hi, lo, sense)
-    return time.perf_counter() - t, {1: "solved", 2: "solved", -1: "infeasible"}.get(flag, f"flag {flag}"), np.asarray(x)
+    x, fval, flag, info = daqp.solve(
+        np.ascontiguousarray(qp["H"], dtype=c_double),
+        qp["g"].astype(c_double),
+        np.ascontiguousarray(qp["C"], dtype=c_double),
+        hi,
+        lo,
+        sense,
+    )
+    return (
+        time.perf_counter() - t,
+        {1: "solved", 2: "solved", -1: "infeasible"}.get(flag, f"flag {flag}"),
+        np.asarray(x),
+    )
 
 
 def without_slack(qp, shrink):
@@ -114,15 +136,22 @@ def main():
             t, st, z = solver(qp)
             zp = np.concatenate([p[2].reshape(-1), np.zeros(n - p[2].size)])  # ProxQP's (its slack taken as 0)
             times.append(t)
-            gaps.append(abs(objective(qp, z) - objective(qp, zp)) / max(1.0, abs(objective(qp, zp))) if z is not None else np.nan)
+            gaps.append(
+                abs(objective(qp, z) - objective(qp, zp)) / max(1.0, abs(objective(qp, zp)))
+                if z is not None
+                else np.nan
+            )
             statuses.append(st)
         rows.append((name, times, gaps, statuses))
     print("| solver | median ms | max ms | max relative objective gap to ProxQP | statuses |")
     print("|---|---|---|---|---|")
     for name, t, g, st in rows:
         vals, counts = np.unique(st, return_counts=True)
-        print(f"| {name} | {1e3 * np.median(t):.3f} | {1e3 * np.max(t):.3f} | {np.nanmax(g):.1e} | "
-              + ", ".join(f"{v} {c}" for v, c in zip(vals, counts)) + " |")
+        print(
+            f"| {name} | {1e3 * np.median(t):.3f} | {1e3 * np.max(t):.3f} | {np.nanmax(g):.1e} | "
+            + ", ".join(f"{v} {c}" for v, c in zip(vals, counts))
+            + " |"
+        )
     # Limits that cannot all hold: the soft rows hard, tightened by 50 mm / 50 N.
     print("\nwithout the slacks, the soft bounds hard and tightened by 50 (infeasible):")
     for name, solver in (("OSQP", solve_osqp), ("DAQP", solve_daqp)):

@@ -42,22 +42,30 @@ def per_call(ctrl, s, twin, n):
 
 def main():
     mesh = msmpy.make_block((0.125, 0.125, 0.0625), 1542)
-    tools = [msmpy.nearest_node(mesh, p) for p in [(0.03, 0.03, 0.0625), (0.095, 0.03, 0.0625), (0.0625, 0.095, 0.0625)]]
-    feats = [msmpy.nearest_node(mesh, p) for p in [(0.04, 0.045, 0.0625), (0.085, 0.045, 0.0625), (0.0625, 0.08, 0.0625)]]
+    tools = [
+        msmpy.nearest_node(mesh, p) for p in [(0.03, 0.03, 0.0625), (0.095, 0.03, 0.0625), (0.0625, 0.095, 0.0625)]
+    ]
+    feats = [
+        msmpy.nearest_node(mesh, p) for p in [(0.04, 0.045, 0.0625), (0.085, 0.045, 0.0625), (0.0625, 0.08, 0.0625)]
+    ]
     twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams(), tools), msmpy.ControlClock())
     feature = msmpy.PointFeature(3, feats)
     s = feature.value(twin.positions(feats))
     pa = msmpy.ProposedController(twin.model, feature, twin.clock)
     pid = msmpy.PidController(3, 3, msmpy.PidOptions())
-    rows = [("C++ PID (trivial C++ stage)", per_call(pid, s, twin, 20000)),
-            ("Python controller returning zeros", per_call(Zero(), s, twin, 20000)),
-            ("C++ PA, 1542-node twin", per_call(pa, s, twin, 50)),
-            ("Python controller wrapping the C++ PA", per_call(Delegate(pa), s, twin, 50))]
+    rows = [
+        ("C++ PID (trivial C++ stage)", per_call(pid, s, twin, 20000)),
+        ("Python controller returning zeros", per_call(Zero(), s, twin, 20000)),
+        ("C++ PA, 1542-node twin", per_call(pa, s, twin, 50)),
+        ("Python controller wrapping the C++ PA", per_call(Delegate(pa), s, twin, 50)),
+    ]
     print(f"{'controller.update() called from C++':45s} {'per call':>12s}")
     for name, t in rows:
         print(f"{name:45s} {1e6 * t:9.1f} us")
-    print(f"Python stage overhead: {1e6 * (rows[1][1] - rows[0][1]):.1f} us per call (zeros - C++ PID); "
-          f"{1e6 * (rows[3][1] - rows[2][1]):.1f} us (wrapper - PA)")
+    print(
+        f"Python stage overhead: {1e6 * (rows[1][1] - rows[0][1]):.1f} us per call (zeros - C++ PID); "
+        f"{1e6 * (rows[3][1] - rows[2][1]):.1f} us (wrapper - PA)"
+    )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ Runs each examples/*.yaml (msmpy run, quiet) and keeps its summary.json less the
 fields (wall_time_s, realtime_factor, phase_wall_s, stage_wall_s, max_qp_time_s, overruns); --compare lists every
 example whose summary differs from the recorded one, field by field (exit 1 if any).
 """
+
 import argparse
 import json
 import pathlib
@@ -24,8 +25,11 @@ def summaries(pattern):
     with tempfile.TemporaryDirectory() as tmp:
         for cfg in sorted((ROOT / "examples").glob(pattern)):
             run = pathlib.Path(tmp) / cfg.stem
-            p = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(run), "--quiet"],
-                               capture_output=True, text=True)
+            p = subprocess.run(
+                [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(run), "--quiet"],
+                capture_output=True,
+                text=True,
+            )
             summary_file = run / "summary.json"
             if summary_file.exists():
                 s = json.loads(summary_file.read_text())
@@ -40,7 +44,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True, help="where the summaries go (JSON)")
     ap.add_argument("--compare", help="a recorded file to compare with")
-    ap.add_argument("--ignore", nargs="*", default=[], help="fields left out of the comparison (a field added on purpose)")
+    ap.add_argument(
+        "--ignore", nargs="*", default=[], help="fields left out of the comparison (a field added on purpose)"
+    )
     ap.add_argument("--examples", default="*.yaml", help="glob in examples/ (default *.yaml)")
     a = ap.parse_args()
     now = summaries(a.examples)
@@ -51,7 +57,11 @@ def main():
     changed = 0
     for name in sorted(set(before) | set(now)):
         b, n = before.get(name, {}), now.get(name, {})
-        diff = {k: (b.get(k), n.get(k)) for k in sorted(set(b) | set(n)) if k not in WALL_CLOCK | set(a.ignore) and b.get(k) != n.get(k)}
+        diff = {
+            k: (b.get(k), n.get(k))
+            for k in sorted(set(b) | set(n))
+            if k not in WALL_CLOCK | set(a.ignore) and b.get(k) != n.get(k)
+        }
         if diff:
             changed += 1
             print(f"{name}: " + "; ".join(f"{k}: {x!r} -> {y!r}" for k, (x, y) in diff.items()))

@@ -37,8 +37,8 @@ class PyPlant : public Plant, public py::trampoline_self_life_support {
   }
   Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) override {
     py::gil_scoped_acquire gil;
-    return points_result(call_override<Plant>(this, "Plant", "step", from_columns(u), duration), num_features(), "Plant",
-                         "step");
+    return points_result(call_override<Plant>(this, "Plant", "step", from_columns(u), duration), num_features(),
+                         "Plant", "step");
   }
 };
 
@@ -61,14 +61,18 @@ void add_python_factory(Registry& registry, const std::string& type, py::functio
   using Stage = typename std::remove_reference_t<decltype(registry.make(type, std::declval<const CellConfig&>(),
                                                                         std::declval<const StageContext&>()))>;
   const auto* kept = new py::function(std::move(factory));
-  registry.add(type, [kept, fn, what, call](const CellConfig& c, const StageContext& ctx) {
-    py::gil_scoped_acquire gil;
-    return cast_result<Stage>(call(*kept, c, ctx), fn, "factory", what);
-  }, "registered from Python");
+  registry.add(
+      type,
+      [kept, fn, what, call](const CellConfig& c, const StageContext& ctx) {
+        py::gil_scoped_acquire gil;
+        return cast_result<Stage>(call(*kept, c, ctx), fn, "factory", what);
+      },
+      "registered from Python");
 }
 
 void bind_cell(py::module_& m) {
-  py::class_<ObjectConfig>(m, "ObjectConfig", "Geometry of the object: shape (block | disc | chain | hemisphere | file).")
+  py::class_<ObjectConfig>(m, "ObjectConfig",
+                           "Geometry of the object: shape (block | disc | chain | hemisphere | file).")
       .def_readwrite("shape", &ObjectConfig::shape)
       .def_readwrite("size", &ObjectConfig::size)
       .def_readwrite("radius", &ObjectConfig::radius)
@@ -87,7 +91,8 @@ void bind_cell(py::module_& m) {
       .def_readwrite("stiffness_factor", &MsmConfig::stiffness_factor)
       .def_readwrite("damping_factor", &MsmConfig::damping_factor)
       .def_readwrite("file", &MsmConfig::file, "model.file: the model's own mesh (TetGen stem), empty: the object's");
-  py::class_<ClockConfig>(m, "ClockConfig", "controller.dt (s) and controller.rho: the source of the cell's ControlClock.")
+  py::class_<ClockConfig>(m, "ClockConfig",
+                          "controller.dt (s) and controller.rho: the source of the cell's ControlClock.")
       .def(kwargs_init<ClockConfig>())
       .def_readwrite("dt", &ClockConfig::dt)
       .def_readwrite("rho", &ClockConfig::rho);
@@ -112,7 +117,8 @@ stick's lean toward the base); joints (6 rad, empty: solved).)doc")
       .def_readwrite("stick", &ArmConfig::stick)
       .def_readwrite("tilt", &ArmConfig::tilt)
       .def_readwrite("joints", &ArmConfig::joints);
-  py::class_<TargetConfig>(m, "TargetConfig", "mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.")
+  py::class_<TargetConfig>(m, "TargetConfig",
+                           "mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.")
       .def_readwrite("mode", &TargetConfig::mode)
       .def_property("values", points_property(&TargetConfig::values, "target.values").first,
                     points_property(&TargetConfig::values, "target.values").second)
@@ -152,7 +158,8 @@ Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
           },
           [](CellConfig& c, const std::vector<DoubleArray>& boxes) {
             c.fixed_boxes.clear();
-            for (const DoubleArray& b : boxes) c.fixed_boxes.push_back(to_columns<Eigen::Matrix3Xd>(b, 2, "fixed.boxes"));
+            for (const DoubleArray& b : boxes)
+              c.fixed_boxes.push_back(to_columns<Eigen::Matrix3Xd>(b, 2, "fixed.boxes"));
           },
           "more boxes, each (2, 3) min and max corners, m (copies)")
       .def_property(
@@ -183,26 +190,39 @@ Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
       .def_readwrite("safety", &CellConfig::safety)
       .def_readwrite("run", &CellConfig::run)
       .def("to_yaml", &to_yaml)
-      .def("__getitem__", [](const CellConfig& c, const std::string& path) {
-             return py::module_::import("yaml").attr("safe_load")(config_get(c, path));
-           }, py::arg("key"), "The value at a dotted key (e.g. 'controller.gain'), as YAML would give it.")
-      .def("__setitem__", [](CellConfig& c, const std::string& path, const py::object& value) {
-             const std::string text = py::str(py::module_::import("yaml").attr("safe_dump")(value, "default_flow_style"_a = true));
-             config_set(c, path, text);
-           }, py::arg("key"), py::arg("value"),
-           "Sets a dotted key from a Python value, validated as in a file (ValueError names the key).")
-      .def_static("keys", [] {
-             std::vector<std::string> k;
-             for (const ConfigKey& ck : config_keys()) k.push_back(ck.path);
-             return k;
-           }, "Every dotted key of the schema (docs/config.md).");
-  m.def("exit_code", [](bool converged, const std::string& end_reason) {
-          RunSummary s;
-          set_end(s, parse_end_reason(end_reason));
-          s.converged = converged;
-          return exit_code(s);
-        }, py::arg("converged"), py::arg("end_reason"),
-        "The exit status of a run: 0 converged, 1 not converged, 3 a fault, 130 / 143 interrupted (2: bad input).");
+      .def(
+          "__getitem__",
+          [](const CellConfig& c, const std::string& path) {
+            return py::module_::import("yaml").attr("safe_load")(config_get(c, path));
+          },
+          py::arg("key"), "The value at a dotted key (e.g. 'controller.gain'), as YAML would give it.")
+      .def(
+          "__setitem__",
+          [](CellConfig& c, const std::string& path, const py::object& value) {
+            const std::string text =
+                py::str(py::module_::import("yaml").attr("safe_dump")(value, "default_flow_style"_a = true));
+            config_set(c, path, text);
+          },
+          py::arg("key"), py::arg("value"),
+          "Sets a dotted key from a Python value, validated as in a file (ValueError names the key).")
+      .def_static(
+          "keys",
+          [] {
+            std::vector<std::string> k;
+            for (const ConfigKey& ck : config_keys()) k.push_back(ck.path);
+            return k;
+          },
+          "Every dotted key of the schema (docs/config.md).");
+  m.def(
+      "exit_code",
+      [](bool converged, const std::string& end_reason) {
+        RunSummary s;
+        set_end(s, parse_end_reason(end_reason));
+        s.converged = converged;
+        return exit_code(s);
+      },
+      py::arg("converged"), py::arg("end_reason"),
+      "The exit status of a run: 0 converged, 1 not converged, 3 a fault, 130 / 143 interrupted (2: bad input).");
   m.def("config_reference", &config_reference, "The reference of every config key as Markdown (docs/config.md).");
   m.def("parse_config", &parse_config, py::arg("yaml"), py::arg("source") = "<string>",
         "Parses and validates YAML; ValueError names the key path.");
@@ -218,31 +238,40 @@ step(u, duration) -> (Q, 3) m, where u is (M, 3) in m/s held for ``duration`` s.
       .def("reset", &Plant::reset)
       .def("features", [](const Plant& p) { return from_columns(p.features()); })
       .def(
-          "step", [](Plant& p, const DoubleArray& u, double duration) {
+          "step",
+          [](Plant& p, const DoubleArray& u, double duration) {
             return from_columns(p.step(to_columns<Eigen::Matrix3Xd>(u, p.num_tools(), "u"), duration));
           },
           py::arg("u"), py::arg("duration"));
   py::class_<SimWorld, std::shared_ptr<SimWorld>>(m, "SimWorld", R"doc(The simulated world around a plant: its kinematic
 tools and markers. SimWorld(plant, clock, tool_points (M, 3)); advance() makes one period
 under the commanded tool velocities.)doc")
-      .def(py::init<std::shared_ptr<Plant>, const ControlClock&, Eigen::Matrix3Xd>(), py::arg("plant"), py::arg("clock"),
-           py::arg("tool_points"))
-      .def_property_readonly("markers", [](const SimWorld& w) { return from_columns(w.markers()); }, "true marker positions (Q, 3)")
+      .def(py::init<std::shared_ptr<Plant>, const ControlClock&, Eigen::Matrix3Xd>(), py::arg("plant"),
+           py::arg("clock"), py::arg("tool_points"))
+      .def_property_readonly(
+          "markers", [](const SimWorld& w) { return from_columns(w.markers()); }, "true marker positions (Q, 3)")
       .def_property_readonly("tool_points", [](const SimWorld& w) { return from_columns(w.tool_points()); })
       .def_property_readonly("time", &SimWorld::time)
-      .def("command", [](SimWorld& w, const DoubleArray& u) { w.command(tool_velocities(u, w.num_tools())); }, py::arg("u"))
-      .def("advance", [](SimWorld& w) {
+      .def(
+          "command", [](SimWorld& w, const DoubleArray& u) { w.command(tool_velocities(u, w.num_tools())); },
+          py::arg("u"))
+      .def("advance",
+           [](SimWorld& w) {
              py::gil_scoped_release release;
              w.advance();
            })
       .def("reset", &SimWorld::reset);
   py::class_<KinematicTools, Robot, py::smart_holder>(m, "KinematicTools", "The simulated world's tools as a Robot.")
-      .def(py::init([](std::shared_ptr<SimWorld> w) { return std::make_shared<KinematicTools>(std::move(w)); }), py::arg("world"));
+      .def(py::init([](std::shared_ptr<SimWorld> w) { return std::make_shared<KinematicTools>(std::move(w)); }),
+           py::arg("world"));
   py::class_<MarkerCamera, Sensor, py::smart_holder>(m, "MarkerCamera", "Simulated marker tracker of a SimWorld.")
-      .def(py::init([](std::shared_ptr<SimWorld> w, SensorOptions o) { return std::make_shared<MarkerCamera>(std::move(w), o); }),
+      .def(py::init([](std::shared_ptr<SimWorld> w, SensorOptions o) {
+             return std::make_shared<MarkerCamera>(std::move(w), o);
+           }),
            py::arg("world"), py::arg_v("options", SensorOptions(), "SensorOptions()"));
 
-  py::class_<Stages>(m, "Stages", "The stages of one loop (sensor, perception, twin, feature, controller, safety, robot).")
+  py::class_<Stages>(m, "Stages",
+                     "The stages of one loop (sensor, perception, twin, feature, controller, safety, robot).")
       .def(kwargs_init<Stages>())
       .def_readwrite("sensor", &Stages::sensor)
       .def_readwrite("perception", &Stages::perception)
@@ -259,53 +288,73 @@ under the commanded tool velocities.)doc")
       .def_property_readonly("target", [](const Cell& c) { return from_columns(c.target); })
       .def_readonly("model_features", &Cell::model_features)
       .def_readonly("model_tools", &Cell::model_tools);
-  m.def("build_cell", [](const CellConfig& c, std::shared_ptr<Plant> plant) { return build_cell(c, std::move(plant)); },
-        py::arg("config"), py::arg("plant") = nullptr, "Builds the simulated cell of a config (stages through the registries).");
+  m.def(
+      "build_cell", [](const CellConfig& c, std::shared_ptr<Plant> plant) { return build_cell(c, std::move(plant)); },
+      py::arg("config"), py::arg("plant") = nullptr,
+      "Builds the simulated cell of a config (stages through the registries).");
   m.def("make_clock", &make_clock, py::arg("config"), py::arg("model_mesh"), py::arg("plant_mesh"));
-  m.def("registered_types", [](const std::string& stage) {
-          if (stage == "controller") return controller_registry().types();
-          if (stage == "features") return feature_registry().types();
-          if (stage == "sensor") return sensor_registry().types();
-          if (stage == "perception") return perception_registry().types();
-          MSM_CHECK_ARG(stage == "robots", "registered_types: expected controller | features | sensor | perception | robots, got '",
-                        stage, "'");
-          return robot_registry().types();
-        }, py::arg("stage"), "The types a config section can name (controller.type, features.type, ...).");
-  m.def("register_controller", [](const std::string& type, py::function factory) {
-          add_python_factory(controller_registry(), type, std::move(factory), "register_controller", "a Controller",
-                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
-                               return f(c, ctx.twin, ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
-                             });
-        }, py::arg("type"), py::arg("factory"),
-        "Registers controller.type `type`: factory(config, twin, feature) -> Controller (a Python subclass or a built-in).");
-  m.def("register_feature", [](const std::string& type, py::function factory) {
-          add_python_factory(feature_registry(), type, std::move(factory), "register_feature", "a Feature",
-                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
-                               return f(c, ctx.model_features);
-                             });
-        }, py::arg("type"), py::arg("factory"),
-        "Registers features.type `type`: factory(config, nodes) -> Feature (a Python subclass), `nodes` the twin's "
-        "nodes of the feature points (Feature.nodes() must return them).");
-  m.def("register_perception", [](const std::string& type, py::function factory) {
-          add_python_factory(perception_registry(), type, std::move(factory), "register_perception", "a Perception",
-                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
-                               return f(c, ctx.twin, ctx.model_features);
-                             });
-        }, py::arg("type"), py::arg("factory"),
-        "Registers perception.type `type`: factory(config, twin, nodes) -> Perception (a Python subclass), `nodes` "
-        "the twin's nodes of the feature points.");
-  m.def("register_robot", [](const std::string& type, py::function factory) {
-          add_python_factory(robot_registry(), type, std::move(factory), "register_robot", "a Robot",
-                             [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
-                               // What a robot of the simulated cell moves: its kinematic tools (as the
-                               // arms do); none on a real cell (run.real_cell).
-                               const std::shared_ptr<Robot> tools =
-                                   ctx.world ? robot_registry().make("kinematic", c, ctx) : nullptr;
-                               return f(c, tools);
-                             });
-        }, py::arg("type"), py::arg("factory"),
-        "Registers robots.type `type`: factory(config, tools) -> Robot (a Python subclass), `tools` the simulated "
-        "cell's kinematic tools it may drive (what moves the object in simulation; None on a real cell).");
+  m.def(
+      "registered_types",
+      [](const std::string& stage) {
+        if (stage == "controller") return controller_registry().types();
+        if (stage == "features") return feature_registry().types();
+        if (stage == "sensor") return sensor_registry().types();
+        if (stage == "perception") return perception_registry().types();
+        MSM_CHECK_ARG(stage == "robots",
+                      "registered_types: expected controller | features | sensor | perception | robots, got '", stage,
+                      "'");
+        return robot_registry().types();
+      },
+      py::arg("stage"), "The types a config section can name (controller.type, features.type, ...).");
+  m.def(
+      "register_controller",
+      [](const std::string& type, py::function factory) {
+        add_python_factory(controller_registry(), type, std::move(factory), "register_controller", "a Controller",
+                           [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                             return f(c, ctx.twin,
+                                      ctx.feature ? std::const_pointer_cast<Feature>(ctx.feature) : nullptr);
+                           });
+      },
+      py::arg("type"), py::arg("factory"),
+      "Registers controller.type `type`: factory(config, twin, feature) -> Controller (a Python subclass or a "
+      "built-in).");
+  m.def(
+      "register_feature",
+      [](const std::string& type, py::function factory) {
+        add_python_factory(feature_registry(), type, std::move(factory), "register_feature", "a Feature",
+                           [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                             return f(c, ctx.model_features);
+                           });
+      },
+      py::arg("type"), py::arg("factory"),
+      "Registers features.type `type`: factory(config, nodes) -> Feature (a Python subclass), `nodes` the twin's "
+      "nodes of the feature points (Feature.nodes() must return them).");
+  m.def(
+      "register_perception",
+      [](const std::string& type, py::function factory) {
+        add_python_factory(perception_registry(), type, std::move(factory), "register_perception", "a Perception",
+                           [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                             return f(c, ctx.twin, ctx.model_features);
+                           });
+      },
+      py::arg("type"), py::arg("factory"),
+      "Registers perception.type `type`: factory(config, twin, nodes) -> Perception (a Python subclass), `nodes` "
+      "the twin's nodes of the feature points.");
+  m.def(
+      "register_robot",
+      [](const std::string& type, py::function factory) {
+        add_python_factory(robot_registry(), type, std::move(factory), "register_robot", "a Robot",
+                           [](const py::function& f, const CellConfig& c, const StageContext& ctx) {
+                             // What a robot of the simulated cell moves: its kinematic tools (as the
+                             // arms do); none on a real cell (run.real_cell).
+                             const std::shared_ptr<Robot> tools =
+                                 ctx.world ? robot_registry().make("kinematic", c, ctx) : nullptr;
+                             return f(c, tools);
+                           });
+      },
+      py::arg("type"), py::arg("factory"),
+      "Registers robots.type `type`: factory(config, tools) -> Robot (a Python subclass), `tools` the simulated "
+      "cell's kinematic tools it may drive (what moves the object in simulation; None on a real cell).");
   m.def(
       "run_loop",
       [](Stages& stages, const DoubleArray& target, const ControlClock& clock, const RunOptions& options,
@@ -318,8 +367,8 @@ under the commanded tool velocities.)doc")
         }
         return summary_json(s);
       },
-      py::arg("stages"), py::arg("target"), py::arg("clock"), py::arg_v("options", RunOptions(), "RunOptions()"), py::arg("world") = nullptr,
-      py::arg("scenario") = "",
+      py::arg("stages"), py::arg("target"), py::arg("clock"), py::arg_v("options", RunOptions(), "RunOptions()"),
+      py::arg("world") = nullptr, py::arg("scenario") = "",
       "Runs the C++ loop on these stages (any may be a Python subclass); returns the summary as JSON text.");
 
   m.def(

@@ -100,7 +100,8 @@ times their weight (-inf: no load asked). ``TableContact.touching()`` is the def
       },
       py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg("psd") = true,
       py::arg_v("contact", TableContact{}, "TableContact.touching()"),
-      "A's limit over a long prediction: the quasi-static response of the nodes to the tools (no b); releases the GIL.");
+      "A's limit over a long prediction: the quasi-static response of the nodes to the tools (no b); releases the "
+      "GIL.");
 
   py::class_<PropagationRecursion>(m, "PropagationRecursion", R"doc(The thesis's literal recursion (3.45)-(3.49).
 

@@ -2,8 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include "msm/model/mesh.hpp"
 #include "msm/model/identification.hpp"
+#include "msm/model/mesh.hpp"
 #include "msm/model/model.hpp"
 #include "numpy_eigen.hpp"
 
@@ -22,15 +22,19 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
       .def_property_readonly("dim", [](const Mesh& s) { return s.dim; })
       .def_property_readonly("num_nodes", &Mesh::num_nodes)
       .def_property_readonly("num_springs", &Mesh::num_springs)
-      .def_property_readonly("nodes", [](py::object self) { return from_columns(self.cast<const Mesh&>().nodes, self); })
-      .def_property_readonly("springs", [](py::object self) { return from_columns(self.cast<const Mesh&>().springs, self); })
+      .def_property_readonly("nodes",
+                             [](py::object self) { return from_columns(self.cast<const Mesh&>().nodes, self); })
+      .def_property_readonly("springs",
+                             [](py::object self) { return from_columns(self.cast<const Mesh&>().springs, self); })
       .def_property_readonly("tetrahedra",
                              [](py::object self) { return from_columns(self.cast<const Mesh&>().tetrahedra, self); })
       .def_property_readonly("triangles",
                              [](py::object self) { return from_columns(self.cast<const Mesh&>().triangles, self); })
-      .def_property_readonly("contour", [](py::object self) { return from_columns(self.cast<const Mesh&>().contour, self); })
-      .def_property_readonly("surface_nodes", [](const Mesh& s) { return s.surface_nodes; },
-                             "Sorted indices of the surface (3D), contour (2D) or end (1D) nodes (a copy).")
+      .def_property_readonly("contour",
+                             [](py::object self) { return from_columns(self.cast<const Mesh&>().contour, self); })
+      .def_property_readonly(
+          "surface_nodes", [](const Mesh& s) { return s.surface_nodes; },
+          "Sorted indices of the surface (3D), contour (2D) or end (1D) nodes (a copy).")
       .def("__repr__", [](const Mesh& s) {
         return "<msmpy.Mesh dim=" + std::to_string(s.dim) + " nodes=" + std::to_string(s.num_nodes()) +
                " springs=" + std::to_string(s.num_springs()) + ">";
@@ -41,9 +45,8 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
   m.def("make_disc", &make_disc, py::arg("radius"), py::arg("approx_nodes"),
         "Planar disc of ``radius`` (m) at the origin, about ``approx_nodes`` nodes on rings (the thesis's: 0.1, 256).");
   m.def(
-      "make_block",
-      [](const Eigen::Vector3d& size, int approx_nodes) { return make_block(size, approx_nodes); }, py::arg("size"),
-      py::arg("approx_nodes"),
+      "make_block", [](const Eigen::Vector3d& size, int approx_nodes) { return make_block(size, approx_nodes); },
+      py::arg("size"), py::arg("approx_nodes"),
       "Tetrahedral block [0, sx] x [0, sy] x [0, sz] (m), regular grid with 6 tetrahedra per cell, about "
       "``approx_nodes`` nodes (the thesis's: (0.125, 0.125, 0.0625) with 1542 or 7710).");
   m.def(
@@ -55,8 +58,9 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
   m.def(
       "mesh_from_tetrahedra",
       [](const DoubleArray& nodes, const py::array& tetrahedra) {
-        return mesh_from_tetrahedra(to_columns<Eigen::Matrix3Xd>(nodes, -1, "nodes"),
-                                    to_columns<Eigen::Matrix4Xi>(index_array(tetrahedra, "tetrahedra"), -1, "tetrahedra"));
+        return mesh_from_tetrahedra(
+            to_columns<Eigen::Matrix3Xd>(nodes, -1, "nodes"),
+            to_columns<Eigen::Matrix4Xi>(index_array(tetrahedra, "tetrahedra"), -1, "tetrahedra"));
       },
       py::arg("nodes"), py::arg("tetrahedra"),
       "Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4) node indices; validated. Either consistent\n"
@@ -70,7 +74,8 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
         Eigen::MatrixXd x = Eigen::Map<const Eigen::MatrixXd>(nodes.data(), nodes.shape(1), nodes.shape(0));
         return mesh_from_triangles(x, to_columns<Eigen::Matrix3Xi>(triangles, -1, "triangles"));
       },
-      py::arg("nodes"), py::arg("triangles"), "Planar mesh from nodes (N, 2) or (N, 3) with z = 0, and triangles (F, 3).");
+      py::arg("nodes"), py::arg("triangles"),
+      "Planar mesh from nodes (N, 2) or (N, 3) with z = 0, and triangles (F, 3).");
   m.def("read_tetgen", &read_tetgen, py::arg("stem"), "Reads TetGen ``<stem>.node`` and ``<stem>.ele``.");
   m.def("write_tetgen", &write_tetgen, py::arg("mesh"), py::arg("stem"), "Writes TetGen ``<stem>.node/.ele``.");
   m.def(
@@ -82,17 +87,21 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
       [](const DoubleArray& points, const std::string& path) {
         write_points(to_columns<Eigen::Matrix3Xd>(points, -1, "points (K, 3)"), path);
       },
-      py::arg("points"), py::arg("path"), "Writes points (K, 3) m as a text file that read_points and target.file read.");
+      py::arg("points"), py::arg("path"),
+      "Writes points (K, 3) m as a text file that read_points and target.file read.");
   m.def("validate", &validate, py::arg("mesh"), "Raises ValueError naming the first bad element, if any.");
   m.def("hop_distances", &hop_distances, py::arg("mesh"), py::arg("sources"),
         "Springs between each node and the nearest source node (list of N ints; -1 if unreachable).");
   m.def(
-      "nearest_node", [](const Mesh& mesh, const Eigen::Vector3d& p) { return nearest_node(mesh, p); },
-      py::arg("mesh"), py::arg("point"), "Index of the rest node nearest to ``point`` (m).");
+      "nearest_node", [](const Mesh& mesh, const Eigen::Vector3d& p) { return nearest_node(mesh, p); }, py::arg("mesh"),
+      py::arg("point"), "Index of the rest node nearest to ``point`` (m).");
 
   // ---- parameters --------------------------------------------------------------------------
-  py::class_<TablePlane>(m, "TablePlane", "Support plane z = height (m); friction in [0, 1] scales the tangential slip.")
-      .def(py::init([](double height, double friction) { return TablePlane{height, friction}; }),
+  py::class_<TablePlane>(m, "TablePlane",
+                         "Support plane z = height (m); friction in [0, 1] scales the tangential slip.")
+      .def(py::init([](double height, double friction) {
+             return TablePlane{height, friction};
+           }),
            py::arg("height") = 0.0, py::arg("friction") = 0.5)
       .def_readwrite("height", &TablePlane::height)
       .def_readwrite("friction", &TablePlane::friction);
@@ -125,7 +134,9 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
           "(kx, ky, kz) of every spring in N/m; a number sets all three (as in YAML)")
       .def_property(
           "spring_stiffness", [](const ModelParams& p) { return from_columns(p.spring_stiffness); },
-          [](ModelParams& p, const DoubleArray& k) { p.spring_stiffness = to_columns<Eigen::Matrix3Xd>(k, -1, "spring_stiffness"); })
+          [](ModelParams& p, const DoubleArray& k) {
+            p.spring_stiffness = to_columns<Eigen::Matrix3Xd>(k, -1, "spring_stiffness");
+          })
       .def_readwrite("damping", &ModelParams::damping)
       .def_readwrite("spring_damping", &ModelParams::spring_damping,
                      "c of every spring in N s/m: f_i = c (v_j - v_i) on the relative velocity of its ends")
@@ -141,7 +152,8 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
                   "m = 0.07 g, k = 8 N/m, D = 0.05 N s/m (unstable at dt = 1.5 ms on a tetrahedral block)");
   m.def("params_from_material", &params_from_material, py::arg("mesh"), py::arg("young"), py::arg("density"),
         "Coarse MSM parameters from a material (Pa, kg/m^3): k = E V / sum l^2, m = rho V / N, D = 2 sqrt(m k).");
-  m.def("critical_damping", &critical_damping, py::arg("mass"), py::arg("k_max"), "Damping rule (4.4): 2 sqrt(m k_max).");
+  m.def("critical_damping", &critical_damping, py::arg("mass"), py::arg("k_max"),
+        "Damping rule (4.4): 2 sqrt(m k_max).");
 
   py::class_<StabilityReport>(m, "StabilityReport", "Linear stability of the explicit scheme at rest.")
       .def_readonly("lambda_max", &StabilityReport::lambda_max, "largest eigenvalue of M^-1 K, 1/s^2")
@@ -182,9 +194,11 @@ including an unstable dt (with the largest stable dt in the message).)doc")
 forces f_c of (4.6)).)doc")
       .def(py::init<const Model&>(), py::arg("model"))
       .def_property_readonly("x", [](py::object self) { return from_columns(self.cast<const Data&>().x, self); })
-      .def_property_readonly("x_prev", [](py::object self) { return from_columns(self.cast<const Data&>().x_prev, self); })
-      .def_property_readonly("external_force",
-                             [](py::object self) { return from_columns(self.cast<const Data&>().external_force(), self); })
+      .def_property_readonly("x_prev",
+                             [](py::object self) { return from_columns(self.cast<const Data&>().x_prev, self); })
+      .def_property_readonly(
+          "external_force",
+          [](py::object self) { return from_columns(self.cast<const Data&>().external_force(), self); })
       .def_readonly("time", &Data::time, "s")
       .def_readonly("steps", &Data::steps)
       .def(
@@ -201,7 +215,8 @@ forces f_c of (4.6)).)doc")
           },
           py::arg("force"), "External forces (N, 3) in N, held until replaced (copied).")
       .def("reset", &Data::reset, py::arg("model"), "Back to the rest shape, at rest.")
-      .def("copy", [](const Data& d) { return Data(d); }, "An independent copy of the state.");
+      .def(
+          "copy", [](const Data& d) { return Data(d); }, "An independent copy of the state.");
 
   m.def(
       "step",
@@ -230,9 +245,8 @@ forces f_c of (4.6)).)doc")
       py::arg("model"), py::arg("data"), "(x - x_prev) / dt, (N, 3) m/s.");
   m.def("kinetic_energy", &kinetic_energy, py::arg("model"), py::arg("data"), "J");
   m.def(
-      "elastic_energy",
-      [](const Model& model, const Data& d) { return elastic_energy(model, d.x); }, py::arg("model"), py::arg("data"),
-      "J (exact for isotropic springs)");
+      "elastic_energy", [](const Model& model, const Data& d) { return elastic_energy(model, d.x); }, py::arg("model"),
+      py::arg("data"), "J (exact for isotropic springs)");
   m.def(
       "max_stretch_ratio", [](const Model& model, const Data& d) { return max_stretch_ratio(model, d.x); },
       py::arg("model"), py::arg("data"), "largest L / l0");

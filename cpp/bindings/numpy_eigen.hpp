@@ -34,8 +34,8 @@ inline IntArray index_array(const py::array& a, const char* what) {
                     ", not an integer node index");
     }
   } else {
-    MSM_CHECK_ARG(a.dtype().kind() == 'i' || a.dtype().kind() == 'u', what, ": expected integer node indices, got dtype ",
-                  std::string(py::str(a.dtype())));
+    MSM_CHECK_ARG(a.dtype().kind() == 'i' || a.dtype().kind() == 'u', what,
+                  ": expected integer node indices, got dtype ", std::string(py::str(a.dtype())));
   }
   return IntArray(a);
 }
@@ -89,8 +89,8 @@ auto kwargs_init() {
     for (auto item : kw) {
       const std::string key = py::str(item.first);
       if (!py::hasattr(o, key.c_str()))
-        throw py::attribute_error("'" + std::string(py::str(py::type::of(o).attr("__name__"))) +
-                                  "' has no option '" + key + "'");
+        throw py::attribute_error("'" + std::string(py::str(py::type::of(o).attr("__name__"))) + "' has no option '" +
+                                  key + "'");
       o.attr(item.first) = item.second;
     }
     return value;
@@ -120,8 +120,7 @@ T cast_result(const py::object& r, const char* stage, const char* method, const 
     return r.cast<T>();
   } catch (const py::cast_error&) {
     throw std::runtime_error(std::string("msmpy.") + stage + "." + method + "() must return " + expected + ", got " +
-                             std::string(py::str(py::type::of(r).attr("__name__"))) + " " +
-                             std::string(py::repr(r)));
+                             std::string(py::str(py::type::of(r).attr("__name__"))) + " " + std::string(py::repr(r)));
   }
 }
 

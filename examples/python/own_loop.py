@@ -42,7 +42,9 @@ def main(duration=12.0, seed=0, quiet=False):
     # The library's stages: the five lines of a PA controller for your own object.
     mesh = msmpy.make_block((0.125, 0.125, 0.0625), 300)
     clock = msmpy.ControlClock(dt=1.5e-3, rho=20)
-    twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams(), [msmpy.nearest_node(mesh, p) for p in tool_points]), clock)
+    twin = msmpy.ModelTwin(
+        msmpy.Model(mesh, msmpy.ModelParams(), [msmpy.nearest_node(mesh, p) for p in tool_points]), clock
+    )
     feature = msmpy.PointFeature(3, [msmpy.nearest_node(mesh, p) for p in feature_points])
     pa = msmpy.ProposedController(twin.model, feature, clock, msmpy.PAOptions(gain=0.9))
     safety = msmpy.SafetyFilter(msmpy.SafetyOptions(max_speed=0.05, keep_direction=True), clock, num_tools=3)

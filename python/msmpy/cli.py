@@ -117,20 +117,38 @@ def _study(args: argparse.Namespace) -> int:
         controllers = tuple(args.controllers.split(",")) if args.controllers else zoo.CONTROLLERS
         if args.collect:
             out = args.out or "out/robustness"
-            table = zoo.write_table(zoo.collect(out, args.worlds, controllers, parse_assignments(args.set),
-                                                args.first_world), out)
+            table = zoo.write_table(
+                zoo.collect(out, args.worlds, controllers, parse_assignments(args.set), args.first_world), out
+            )
             print(table.to_string(index=False))
             return 0
-        table = zoo.run(args.out or "out/robustness", args.worlds, args.workers, args.scheduler, controllers,
-                        parse_assignments(args.set), args.quiet, args.first_world)
+        table = zoo.run(
+            args.out or "out/robustness",
+            args.worlds,
+            args.workers,
+            args.scheduler,
+            controllers,
+            parse_assignments(args.set),
+            args.quiet,
+            args.first_world,
+        )
         if not args.quiet:
             print(table.to_string(index=False))
         return 0
     seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS[args.name]
-    table = run_study(args.name, args.out or f"out/{args.name}", seeds, workers=args.workers,
-                      scheduler=args.scheduler, quick=args.quick, quiet=args.quiet, examples=args.examples,
-                      extra=parse_assignments(args.set), cells=args.cells,
-                      controllers=tuple(args.controllers.split(",")) if args.controllers else None)
+    table = run_study(
+        args.name,
+        args.out or f"out/{args.name}",
+        seeds,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        quick=args.quick,
+        quiet=args.quiet,
+        examples=args.examples,
+        extra=parse_assignments(args.set),
+        cells=args.cells,
+        controllers=tuple(args.controllers.split(",")) if args.controllers else None,
+    )
     if not args.quiet:
         print(table.to_string(index=False))
     return 0
@@ -152,107 +170,167 @@ def _info(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="msmpy", description="Shape servoing of soft objects with a mass-spring model.",
+        prog="msmpy",
+        description="Shape servoing of soft objects with a mass-spring model.",
         epilog="exit status: 0 converged, 1 not converged, 2 bad input (one line naming it), 3 a fault during the run, "
-               "130 / 143 interrupted by SIGINT / SIGTERM")
+        "130 / 143 interrupted by SIGINT / SIGTERM",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("demo", help="run the simulated demonstration, print a summary, write a plot",
-                       description="Deforms the thesis's sparse block with three tools and checks the model's "
-                                   "one-period prediction A u + b every period (writes summary.json, log.csv, demo.png).")
+    p = sub.add_parser(
+        "demo",
+        help="run the simulated demonstration, print a summary, write a plot",
+        description="Deforms the thesis's sparse block with three tools and checks the model's "
+        "one-period prediction A u + b every period (writes summary.json, log.csv, demo.png).",
+    )
     p.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     p.add_argument("--duration", type=float, default=2.0, help="simulated time in s (default: 2)")
     p.add_argument("--nodes", type=int, default=1542, help="approximate node count of the block (default: 1542)")
     p.add_argument("--quiet", action="store_true", help="print nothing")
     p.set_defaults(func=_demo)
-    p = sub.add_parser("run", help="run a cell experiment from a YAML config",
-                       description="Runs CONFIG with the C++ engine (as msm_cell does), writes OUT/log.h5, "
-                                   "summary.json, config.yaml and the figures; exit status 0 if it converged, 1 if not.")
+    p = sub.add_parser(
+        "run",
+        help="run a cell experiment from a YAML config",
+        description="Runs CONFIG with the C++ engine (as msm_cell does), writes OUT/log.h5, "
+        "summary.json, config.yaml and the figures; exit status 0 if it converged, 1 if not.",
+    )
     p.add_argument("config", help="YAML config (see examples/)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--quiet", action="store_true", help="no progress, no summary")
     p.add_argument("--no-plot", action="store_true", help="do not write the figures")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
-                   help="override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)")
-    p.add_argument("--overwrite", action="store_true",
-                   help="replace the run in a non-empty OUT folder (its files are removed first)")
-    p.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
-                   help="a Python file run first, to register stages the config names (msmpy.register_robot, "
-                        "msmpy.register_controller); repeatable")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        default=[],
+        help="override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the run in a non-empty OUT folder (its files are removed first)",
+    )
+    p.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="FILE.py",
+        help="a Python file run first, to register stages the config names (msmpy.register_robot, "
+        "msmpy.register_controller); repeatable",
+    )
     p.set_defaults(func=_run)
-    p = sub.add_parser("plot", help="write the figures of a run folder",
-                       description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.")
+    p = sub.add_parser(
+        "plot",
+        help="write the figures of a run folder",
+        description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.",
+    )
     p.add_argument("out_dir")
     p.set_defaults(func=_plot)
-    p = sub.add_parser("plot-estimate", help="plot msm_estimate's CSV files as Figs. 4.2-4.3 (K along the steps)",
-                       description="Plots K (kx by default) of each CSV along the steps of both passes.")
+    p = sub.add_parser(
+        "plot-estimate",
+        help="plot msm_estimate's CSV files as Figs. 4.2-4.3 (K along the steps)",
+        description="Plots K (kx by default) of each CSV along the steps of both passes.",
+    )
     p.add_argument("csv", nargs="+")
     p.add_argument("--out", required=True, help="the PNG to write")
     p.add_argument("--axis", choices=["kx", "ky", "kz"], default="kx")
     p.set_defaults(func=_plot_estimate)
-    p = sub.add_parser("shape", help="write a run's target, first or last measured points as a points file "
-                       "(x y z per line), a desired shape for target.mode file")
+    p = sub.add_parser(
+        "shape",
+        help="write a run's target, first or last measured points as a points file "
+        "(x y z per line), a desired shape for target.mode file",
+    )
     p.add_argument("run_dir", help="a run folder (its log.h5)")
     p.add_argument("out", help="the points file to write (.xyz)")
-    p.add_argument("--which", choices=["target", "initial", "final"], default="final",
-                   help="the target, or the first / last period's measured points (default final)")
+    p.add_argument(
+        "--which",
+        choices=["target", "initial", "final"],
+        default="final",
+        help="the target, or the first / last period's measured points (default final)",
+    )
     p.set_defaults(func=_shape)
-    p = sub.add_parser("replay", help="write an animation of a run (MP4 with ffmpeg, else GIF) and stills of its "
-                       "first and last frames",
-                       description="The object's surface, the arms as link chains with their sticks, the tools, the "
-                                   "features and their targets at every node snapshot of RUN_DIR/log.h5 "
-                                   "(run.log_nodes_every), with the error curve beside it. Writes RUN_DIR/replay.mp4 "
-                                   "or .gif, replay_first.png and replay_last.png.")
+    p = sub.add_parser(
+        "replay",
+        help="write an animation of a run (MP4 with ffmpeg, else GIF) and stills of its first and last frames",
+        description="The object's surface, the arms as link chains with their sticks, the tools, the "
+        "features and their targets at every node snapshot of RUN_DIR/log.h5 "
+        "(run.log_nodes_every), with the error curve beside it. Writes RUN_DIR/replay.mp4 "
+        "or .gif, replay_first.png and replay_last.png.",
+    )
     p.add_argument("run_dir", help="a run folder (its log.h5)")
     p.add_argument("--out", help="the animation file (default RUN_DIR/replay.mp4, or .gif without ffmpeg)")
     p.add_argument("--format", choices=["mp4", "gif"], help="default: mp4 where ffmpeg is installed, else gif")
     p.add_argument("--fps", type=float, help="frames per second (default: the run's own pace, at most 30)")
     p.set_defaults(func=_replay)
-    p = sub.add_parser("view", help="show a run in the rerun viewer, or write it as a rerun recording (.rrd)",
-                       description="The measured and true feature points, the targets, the tools, the arms, the "
-                                   "object's surface nodes (run.log_nodes_every) and the error curves of "
-                                   "RUN_DIR/log.h5 on rerun's timeline 'time'.")
+    p = sub.add_parser(
+        "view",
+        help="show a run in the rerun viewer, or write it as a rerun recording (.rrd)",
+        description="The measured and true feature points, the targets, the tools, the arms, the "
+        "object's surface nodes (run.log_nodes_every) and the error curves of "
+        "RUN_DIR/log.h5 on rerun's timeline 'time'.",
+    )
     p.add_argument("run_dir", help="a run folder (its log.h5)")
     p.add_argument("--save", help="write the recording to this .rrd file")
     p.add_argument("--spawn", action="store_true", help="open a rerun viewer and stream the run to it")
     p.set_defaults(func=_view)
-    p = sub.add_parser("sweep", help="run a parameter sweep (grid or random) over cell configs",
-                       description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
-                                   "process pool or a Dask cluster; resumable; writes results.csv, results.parquet "
-                                   "and sweep.png.")
+    p = sub.add_parser(
+        "sweep",
+        help="run a parameter sweep (grid or random) over cell configs",
+        description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
+        "process pool or a Dask cluster; resumable; writes results.csv, results.parquet "
+        "and sweep.png.",
+    )
     p.add_argument("sweep", help="sweep YAML file")
     p.add_argument("--out", help="output folder (default: the sweep's out key, else out/sweeps/<name>)")
     p.add_argument("--workers", type=int, help="local processes (default: all cores)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_sweep)
-    p = sub.add_parser("study", help="run a recorded study (comparison: PA against the baselines; far_tools)",
-                       description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
-                                   "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
-                                   "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction; arms: the "
-                                   "chapter-4 experiments with the Viper arms and with kinematic tools; perception: Table 4.1 "
-                                   "and Fig. 4.15 on markers, on clouds and on the RGB-D cameras' images; robustness: "
-                                   "the zoo of FEM worlds no setting was tuned on (materials, shapes, meshes, grasps, "
-                                   "tools, features, targets), the PA as configs leave it against Broyden and the "
-                                   "nearest-tool P law (--set applies to the model-based controllers only: the PA, mpc). SEEDS "
-                                   "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
-                                   "results.parquet/.csv and one figure per cell.")
+    p = sub.add_parser(
+        "study",
+        help="run a recorded study (comparison: PA against the baselines; far_tools)",
+        description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
+        "PA and the baselines; far_tools: the Fig. 3.23 cell with the tools moved from "
+        "near to far, at 30 ms and, for the PA, with a 60 ms period or prediction; arms: the "
+        "chapter-4 experiments with the Viper arms and with kinematic tools; perception: Table 4.1 "
+        "and Fig. 4.15 on markers, on clouds and on the RGB-D cameras' images; robustness: "
+        "the zoo of FEM worlds no setting was tuned on (materials, shapes, meshes, grasps, "
+        "tools, features, targets), the PA as configs leave it against Broyden and the "
+        "nearest-tool P law (--set applies to the model-based controllers only: the PA, mpc). SEEDS "
+        "seeds each (noise and 2 mm placement jitter); resumable; writes NAME.md/.csv, "
+        "results.parquet/.csv and one figure per cell.",
+    )
     p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception", "robustness"])
     p.add_argument("--worlds", type=int, default=72, help="robustness: worlds drawn (default 72)")
     p.add_argument("--first-world", type=int, default=0, help="robustness: index of the first world (default 0)")
-    p.add_argument("--controllers", help="only these controllers, comma-separated (robustness: default "
-                                         "pa,broyden,nearest_p; the others: each cell's own)")
+    p.add_argument(
+        "--controllers",
+        help="only these controllers, comma-separated (robustness: default "
+        "pa,broyden,nearest_p; the others: each cell's own)",
+    )
     p.add_argument("--collect", action="store_true", help="robustness: tabulate the runs finished so far, run nothing")
     p.add_argument("--out", help="output folder (default: out/NAME)")
-    p.add_argument("--seeds", type=int, help="seeds per cell and controller (default: 20 for comparison, 5 for "
-                                             "far_tools, 3 for arms, 2 for perception)")
+    p.add_argument(
+        "--seeds",
+        type=int,
+        help="seeds per cell and controller (default: 20 for comparison, 5 for "
+        "far_tools, 3 for arms, 2 for perception)",
+    )
     p.add_argument("--workers", type=int, help="local processes (default: all cores)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")
     p.add_argument("--examples", default="examples", help="folder of the example configs (default: examples)")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
-                   help="set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)")
-    p.add_argument("--cells", help="only the cells matching these comma-separated shell patterns, e.g. "
-                                   "'*_rgbd,*_markers_default' (not robustness)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        default=[],
+        help="set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)",
+    )
+    p.add_argument(
+        "--cells",
+        help="only the cells matching these comma-separated shell patterns, e.g. "
+        "'*_rgbd,*_markers_default' (not robustness)",
+    )
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_study)
     p = sub.add_parser("config-reference", help="print the reference of every config key (docs/config.md)")

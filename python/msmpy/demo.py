@@ -52,8 +52,15 @@ def run(out_dir: str, duration: float = 2.0, nodes: int = 1542, quiet: bool = Fa
         t_step += t2 - t1
         v_pred = J.A @ u.reshape(-1) + J.b
         v = _core.velocities(model, data)[feats].reshape(-1)
-        rows.append((k * period, np.linalg.norm(v), np.linalg.norm(v_pred), np.linalg.norm(v - v_pred),
-                     *data.x[feats].reshape(-1)))
+        rows.append(
+            (
+                k * period,
+                np.linalg.norm(v),
+                np.linalg.norm(v_pred),
+                np.linalg.norm(v - v_pred),
+                *data.x[feats].reshape(-1),
+            )
+        )
     log = np.array(rows)
     speeds = log[:, 1]
     rel_err = log[:, 3] / np.maximum(speeds, 1e-12)
@@ -66,8 +73,9 @@ def run(out_dir: str, duration: float = 2.0, nodes: int = 1542, quiet: bool = Fa
         "periods": periods,
         "max_prediction_error_rel": float(rel_err[moving].max()),
         "median_prediction_error_rel": float(np.median(rel_err[moving])),
-        "max_feature_displacement_m": float(np.linalg.norm(
-            (log[:, 4:].reshape(len(log), -1, 3) - mesh.nodes[feats][None]), axis=2).max()),
+        "max_feature_displacement_m": float(
+            np.linalg.norm((log[:, 4:].reshape(len(log), -1, 3) - mesh.nodes[feats][None]), axis=2).max()
+        ),
         "max_stretch_ratio": _core.max_stretch_ratio(model, data),
         "final_reaction_force_N": float(np.linalg.norm(_core.reaction_forces(model, data), axis=1).max()),
         "model_ms_per_period": 1e3 * t_step / periods,
@@ -76,9 +84,13 @@ def run(out_dir: str, duration: float = 2.0, nodes: int = 1542, quiet: bool = Fa
     }
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=2)
-    np.savetxt(os.path.join(out_dir, "log.csv"), log, delimiter=",",
-               header="t_s,|v|_mps,|v_pred|_mps,|v-v_pred|_mps," + ",".join(
-                   f"f{q}_{a}" for q in range(len(feats)) for a in "xyz"))
+    np.savetxt(
+        os.path.join(out_dir, "log.csv"),
+        log,
+        delimiter=",",
+        header="t_s,|v|_mps,|v_pred|_mps,|v-v_pred|_mps,"
+        + ",".join(f"f{q}_{a}" for q in range(len(feats)) for a in "xyz"),
+    )
     plot(log, mesh.nodes[feats], os.path.join(out_dir, "demo.png"))
     if not quiet:
         for key, value in summary.items():

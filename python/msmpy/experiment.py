@@ -30,8 +30,14 @@ def as_config(config: ConfigLike) -> _core.CellConfig:
     return _core.parse_config(text)
 
 
-def run(config: ConfigLike, out_dir: Union[str, os.PathLike], quiet: bool = False,
-        plant: Optional[_core.Plant] = None, sensor: Optional[_core.Sensor] = None, overwrite: bool = False) -> dict:
+def run(
+    config: ConfigLike,
+    out_dir: Union[str, os.PathLike],
+    quiet: bool = False,
+    plant: Optional[_core.Plant] = None,
+    sensor: Optional[_core.Sensor] = None,
+    overwrite: bool = False,
+) -> dict:
     """Run an experiment; returns the summary (also in out_dir/summary.json). ``out_dir`` must
     be new or empty unless ``overwrite``. Ctrl-C (SIGINT) or SIGTERM stops the run at the next
     period: the tools get a zero twist, the log and the summary are finished and

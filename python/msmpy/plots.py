@@ -23,7 +23,9 @@ def plot_run(out_dir: str) -> list[str]:
         raise ValueError(f"'{out_dir}/log.h5' holds no period")
     t = log["time"]
     summary = log["summary"] or {}
-    title = f"{summary.get('scenario', '')} ({summary.get('controller', '')}, {summary.get('end_reason', 'unfinished')})"
+    title = (
+        f"{summary.get('scenario', '')} ({summary.get('controller', '')}, {summary.get('end_reason', 'unfinished')})"
+    )
     paths = []
 
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -108,8 +110,13 @@ def _plot_points(plt, log, title, out_dir):
             if planar:
                 ax.plot(*(1e3 * shape[:, :2].T), "-" if label == "final" else "--", lw=1, label=f"fitted ({label})")
             else:
-                ax.plot_wireframe(*(1e3 * shape), lw=0.4, alpha=0.5, color="C1" if label == "final" else "C2",
-                                  label=f"ellipsoid of equal moments ({label})")
+                ax.plot_wireframe(
+                    *(1e3 * shape),
+                    lw=0.4,
+                    alpha=0.5,
+                    color="C1" if label == "final" else "C2",
+                    label=f"ellipsoid of equal moments ({label})",
+                )
     if "nodes" in log and len(log["nodes"]):
         nodes = 1e3 * log["nodes"][-1][:: max(1, len(log["nodes"][-1]) // 600)].T
         ax.scatter(*(nodes[:2] if planar else nodes), s=1, color="0.7", label="object (last logged)")
@@ -167,7 +174,6 @@ def print_summary(summary: dict) -> None:
             print(f"{key:>22}: {value:.4g}")
         else:
             print(f"{key:>22}: {value}")
-
 
 
 def plot_estimates(csv_paths: list[str], out: str, axis: str = "kx") -> str:

@@ -15,6 +15,7 @@ own software device (:class:`SoftwareCamera`, what the tests use).
     sensor = RealSenseSensor(pose=np.loadtxt("cMw.txt"))     # the first camera found
     msmpy.run(config, "out/real", sensor=sensor)            # config: sensor.type external
 """
+
 from __future__ import annotations
 
 from typing import Callable, Optional, Sequence
@@ -47,10 +48,20 @@ class RealSenseSensor(_core.Sensor):
     apply, ``decimation``: its factor (the colour image is subsampled with it, the intrinsics
     scaled, so colour and depth stay registered)."""
 
-    def __init__(self, pose=None, *, width: int = 640, height: int = 480, fps: int = 30,
-                 serial: Optional[str] = None, bag: Optional[str] = None,
-                 filters: Sequence[str] = ("spatial", "temporal", "hole_filling"), decimation: int = 2,
-                 source: Optional[Callable[[], object]] = None, timeout_ms: int = 1000):
+    def __init__(
+        self,
+        pose=None,
+        *,
+        width: int = 640,
+        height: int = 480,
+        fps: int = 30,
+        serial: Optional[str] = None,
+        bag: Optional[str] = None,
+        filters: Sequence[str] = ("spatial", "temporal", "hole_filling"),
+        decimation: int = 2,
+        source: Optional[Callable[[], object]] = None,
+        timeout_ms: int = 1000,
+    ):
         super().__init__()
         rs = _rs()
         unknown = [f for f in filters if f not in FILTERS]
@@ -87,6 +98,7 @@ class RealSenseSensor(_core.Sensor):
             def source():
                 ok, frames = self._pipeline.try_wait_for_frames(self.timeout_ms)
                 return frames if ok else None
+
         self._source = source
 
     def name(self) -> str:
@@ -112,8 +124,14 @@ class RealSenseSensor(_core.Sensor):
         k = self.decimation
         if k > 1:  # subsample both: colour and depth stay registered, the intrinsics scaled
             z, rgb = z[::k, ::k], rgb[::k, ::k]
-        camera = _core.PinholeCamera(width=z.shape[1], height=z.shape[0], px=intr.fx / k, py=intr.fy / k,
-                                     u0=(intr.ppx + 0.5) / k - 0.5, v0=(intr.ppy + 0.5) / k - 0.5)
+        camera = _core.PinholeCamera(
+            width=z.shape[1],
+            height=z.shape[0],
+            px=intr.fx / k,
+            py=intr.fy / k,
+            u0=(intr.ppx + 0.5) / k - 0.5,
+            v0=(intr.ppy + 0.5) / k - 0.5,
+        )
         camera.pose = self.pose
         return _core.DepthFrame(camera, np.ascontiguousarray(z), np.ascontiguousarray(rgb))
 
@@ -132,8 +150,17 @@ class SoftwareCamera:
     (depth in metres, RGB) go through librealsense's own streams, matcher and syncer, as a
     device's would; call it for the next frameset (a ``source`` of RealSenseSensor)."""
 
-    def __init__(self, width: int, height: int, fx: float, fy: float, ppx: float, ppy: float,
-                 depth_units: float = 0.001, fps: int = 30):
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        fx: float,
+        fy: float,
+        ppx: float,
+        ppy: float,
+        depth_units: float = 0.001,
+        fps: int = 30,
+    ):
         rs = _rs()
         self.rs, self.width, self.height, self.units = rs, width, height, depth_units
         self.device = rs.software_device()
@@ -170,11 +197,15 @@ class SoftwareCamera:
         z = np.ascontiguousarray(np.round(np.asarray(depth_m, float) / self.units).clip(0, 65535).astype(np.uint16))
         c = np.ascontiguousarray(np.asarray(rgb, np.uint8))
         if z.shape != (self.height, self.width) or c.shape != (self.height, self.width, 3):
-            raise ValueError(f"SoftwareCamera.push: depth ({self.height}, {self.width}) and rgb "
-                             f"({self.height}, {self.width}, 3) expected, got {z.shape} and {c.shape}")
+            raise ValueError(
+                f"SoftwareCamera.push: depth ({self.height}, {self.width}) and rgb "
+                f"({self.height}, {self.width}, 3) expected, got {z.shape} and {c.shape}"
+            )
         self._kept = [z, c]
-        for sensor, profile, pixels, bpp in ((self._depth_sensor, self._depth_profile, z, 2),
-                                             (self._colour_sensor, self._colour_profile, c, 3)):
+        for sensor, profile, pixels, bpp in (
+            (self._depth_sensor, self._depth_profile, z, 2),
+            (self._colour_sensor, self._colour_profile, c, 3),
+        ):
             f = rs.software_video_frame()
             f.pixels, f.bpp, f.stride = pixels, bpp, bpp * self.width
             f.timestamp, f.domain, f.frame_number = self._count * 33.0, rs.timestamp_domain.hardware_clock, self._count

@@ -53,8 +53,9 @@ def _draw(ax, log: dict, k: int, period: int, surface: np.ndarray, lims, with_ar
     nodes = 1e3 * log["nodes"][k][surface]
     ax.scatter(nodes[:, 0], nodes[:, 1], nodes[:, 2], s=2, c="0.6", alpha=0.5, depthshade=False, label="object")
     truth, target = 1e3 * log["truth"][period], 1e3 * log["target"][period]
-    ax.scatter(target[:, 0], target[:, 1], target[:, 2], s=40, facecolors="none", edgecolors="tab:blue",
-               label="targets")
+    ax.scatter(
+        target[:, 0], target[:, 1], target[:, 2], s=40, facecolors="none", edgecolors="tab:blue", label="targets"
+    )
     ax.scatter(truth[:, 0], truth[:, 1], truth[:, 2], s=14, c="tab:red", label="features")
     if "tools" in log and np.isfinite(log["tools"][period]).all():
         tools = 1e3 * log["tools"][period]
@@ -62,8 +63,16 @@ def _draw(ax, log: dict, k: int, period: int, surface: np.ndarray, lims, with_ar
         if with_arms:
             for a, chain in enumerate(1e3 * log["arm_links"][period]):
                 path = np.vstack([chain, tools[a]])  # base, shoulder, elbow, wrist, flange, the stick to the tip
-                ax.plot(path[:, 0], path[:, 1], path[:, 2], "-o", color=f"C{2 + a}", markersize=3, linewidth=2,
-                        label=f"arm {a}")
+                ax.plot(
+                    path[:, 0],
+                    path[:, 1],
+                    path[:, 2],
+                    "-o",
+                    color=f"C{2 + a}",
+                    markersize=3,
+                    linewidth=2,
+                    label=f"arm {a}",
+                )
     ax.set_xlim(lims[0][0], lims[1][0])
     ax.set_ylim(lims[0][1], lims[1][1])
     ax.set_zlim(lims[0][2], lims[1][2])
@@ -73,8 +82,13 @@ def _draw(ax, log: dict, k: int, period: int, surface: np.ndarray, lims, with_ar
     ax.legend(loc="upper left", fontsize=6)
 
 
-def replay(run_dir: str, out: Optional[str] = None, fps: Optional[float] = None, fmt: Optional[str] = None,
-           max_frames: int = 400) -> dict:
+def replay(
+    run_dir: str,
+    out: Optional[str] = None,
+    fps: Optional[float] = None,
+    fmt: Optional[str] = None,
+    max_frames: int = 400,
+) -> dict:
     """Writes the animation (OUT, default RUN_DIR/replay.mp4 or .gif) and the stills
     RUN_DIR/replay_first.png and replay_last.png; returns their paths and the frame count.
     `fmt`: "mp4" (needs ffmpeg), "gif", or None (mp4 where ffmpeg is installed, else gif);
@@ -106,8 +120,10 @@ def replay(run_dir: str, out: Optional[str] = None, fps: Optional[float] = None,
         frames.append(len(times) - 1)
     lims = _scene_bounds(log, surface)
     summary = log["summary"] or {}
-    title = f"{summary.get('scenario', os.path.basename(os.path.normpath(run_dir)))} " \
-            f"({summary.get('controller', '')}, {summary.get('end_reason', 'unfinished')})"
+    title = (
+        f"{summary.get('scenario', os.path.basename(os.path.normpath(run_dir)))} "
+        f"({summary.get('controller', '')}, {summary.get('end_reason', 'unfinished')})"
+    )
 
     views = [(lims, "the object")]
     if with_arms:  # the whole cell first, then the close-up

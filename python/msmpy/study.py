@@ -63,9 +63,18 @@ DEFAULT_SEEDS = {"comparison": 20, "far_tools": 5, "arms": 3, "perception": 2}
 ROBOT_TYPES = ["viper", "kinematic"]
 #: Table 4.1 with an arm: the Viper 850 on the block's right (its x = 0 face is held, where the
 #: thesis's Viper 650 held it), its stick leaning 45 degrees.
-TABLE4_1_ARM = {"robots.arms": [{"model": "viper850", "position": [0.775, 0.0625, 0.0],
-                                 "rotation": [0.0, 0.0, 3.141592653589793], "stick": 0.2, "tilt": 45}],
-                "robots.max_joint_speed": 1.0}
+TABLE4_1_ARM = {
+    "robots.arms": [
+        {
+            "model": "viper850",
+            "position": [0.775, 0.0625, 0.0],
+            "rotation": [0.0, 0.0, 3.141592653589793],
+            "stick": 0.2,
+            "tilt": 45,
+        }
+    ],
+    "robots.max_joint_speed": 1.0,
+}
 #: cell -> (example config, fixed overrides, controllers): the chapter-4 experiments with arms
 #: (their examples carry the arms; robots.type is swept over ROBOT_TYPES).
 ARMS_CELLS = {
@@ -77,30 +86,53 @@ ARMS_CELLS = {
 
 #: perception: the loop closed on two simulated RGB-D cameras alone (the twin tracked on their
 #: clouds, the features read from it), beside the same cell on markers.
-CLOUD = {"sensor.type": "depth",
-         "sensor.cameras": [{"position": [0.0625, -0.35, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
-                            {"position": [0.5, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]}],
-         "perception.type": "cloud", "perception.gain": 4, "perception.integral": 0.5}
+CLOUD = {
+    "sensor.type": "depth",
+    "sensor.cameras": [
+        {"position": [0.0625, -0.35, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
+        {"position": [0.5, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]},
+    ],
+    "perception.type": "cloud",
+    "perception.gain": 4,
+    "perception.integral": 0.5,
+}
 #: ... and on the cameras' images, as the thesis's real cell (4.2): markers found in the colour
 #: images of the same two RGB-D cameras (vpDot2) and lifted by their depth; the twin set on them.
 RGBD = {"sensor.type": "rgbd", "sensor.cameras": CLOUD["sensor.cameras"], "perception.type": "image_markers"}
 #: The controller keys the Table 4.1 examples set to the thesis's law, at the cell's defaults
 #: (CellConfig.defaults(): the law the robustness zoo chose, docs/comparison.md).
-DEFAULT_LAW = {k: _core.CellConfig.defaults()[k] for k in
-               ("perception.projection", "controller.feedforward", "controller.quasi_static", "controller.pinv_damping")}
+DEFAULT_LAW = {
+    k: _core.CellConfig.defaults()[k]
+    for k in ("perception.projection", "controller.feedforward", "controller.quasi_static", "controller.pinv_damping")
+}
 #: ... and as the thesis's real cell had both (4.2): the markers from the images, the twin
 #: tracked on the clouds of the same frames (perception.type image_markers+cloud).
-RGBD_CLOUDS = {**RGBD, "perception.type": "image_markers+cloud", "perception.projection": 0,
-               "perception.gain": CLOUD["perception.gain"], "perception.integral": CLOUD["perception.integral"]}
+RGBD_CLOUDS = {
+    **RGBD,
+    "perception.type": "image_markers+cloud",
+    "perception.projection": 0,
+    "perception.gain": CLOUD["perception.gain"],
+    "perception.integral": CLOUD["perception.integral"],
+}
 #: How each case is seen and servoed: markers and clouds with the examples' thesis law; markers,
 #: the cameras' images, and the images with the twin on the clouds, with the default law.
-PERCEPTION_HOWS = {"markers": {}, "cloud": CLOUD, "markers_default": DEFAULT_LAW, "rgbd": {**DEFAULT_LAW, **RGBD},
-                   "rgbd_clouds": {**DEFAULT_LAW, **RGBD_CLOUDS}}
+PERCEPTION_HOWS = {
+    "markers": {},
+    "cloud": CLOUD,
+    "markers_default": DEFAULT_LAW,
+    "rgbd": {**DEFAULT_LAW, **RGBD},
+    "rgbd_clouds": {**DEFAULT_LAW, **RGBD_CLOUDS},
+}
 #: Table 4.1's cells and Fig. 4.15 (S-N with a model 6x too stiff), each seen every way.
-_PERCEPTION_CASES = {**{f"table4_1_{c}": (f"table4_1_{c}.yaml", {}) for c in ("S-N", "S-F", "L-N", "L-F")},
-                     "fig4_15_stiff_x6": ("table4_1_S-N.yaml", {"model.stiffness_factor": 6})}
-PERCEPTION_CELLS = {f"{case}_{how}": (example, {**over, **seen}, ["pa"])
-                    for case, (example, over) in _PERCEPTION_CASES.items() for how, seen in PERCEPTION_HOWS.items()}
+_PERCEPTION_CASES = {
+    **{f"table4_1_{c}": (f"table4_1_{c}.yaml", {}) for c in ("S-N", "S-F", "L-N", "L-F")},
+    "fig4_15_stiff_x6": ("table4_1_S-N.yaml", {"model.stiffness_factor": 6}),
+}
+PERCEPTION_CELLS = {
+    f"{case}_{how}": (example, {**over, **seen}, ["pa"])
+    for case, (example, over) in _PERCEPTION_CASES.items()
+    for how, seen in PERCEPTION_HOWS.items()
+}
 
 #: far_tools: tool placements between fig3_8_dense_plant_sparse_model.yaml's (0) and fig3_23_far_tools.yaml's (1).
 FAR_STEPS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -138,10 +170,18 @@ def far_cells(examples: Path = EXAMPLES) -> dict:
     for step in FAR_STEPS:
         tools = near + step * (far - near)
         for suffix, (over, controllers, period, prediction) in FAR_VARIANTS.items():
-            labels = {"far_step": step, "tool_distance_cm": distance(tools, features), "period_ms": period,
-                      "prediction_ms": prediction}
-            cells[f"far_{step:.2f}{suffix}"] = ("fig3_23_far_tools.yaml",
-                                                {"tools.points": tools.round(5).tolist(), **over}, controllers, labels)
+            labels = {
+                "far_step": step,
+                "tool_distance_cm": distance(tools, features),
+                "period_ms": period,
+                "prediction_ms": prediction,
+            }
+            cells[f"far_{step:.2f}{suffix}"] = (
+                "fig3_23_far_tools.yaml",
+                {"tools.points": tools.round(5).tolist(), **over},
+                controllers,
+                labels,
+            )
     # Table 4.1's far cells with the PA's 60 ms variants
     for case in ("S-F", "L-F"):
         example = f"table4_1_{case}.yaml"
@@ -169,9 +209,17 @@ def cells_of(study: str, examples: Path = EXAMPLES) -> dict:
 
 
 #: --quick: the same cells on a 300-node block for plant and model, short runs (tests).
-QUICK = {"plant.nodes": 300, "model.nodes": 300, "plant.mass": 3.5e-4, "plant.stiffness": 13,
-         "plant.damping": 0.13, "plant.dt": 0.0015, "tools.grasp_radius": 0.0, "run.duration": 4.0,
-         "run.log_nodes_every": 0}
+QUICK = {
+    "plant.nodes": 300,
+    "model.nodes": 300,
+    "plant.mass": 3.5e-4,
+    "plant.stiffness": 13,
+    "plant.damping": 0.13,
+    "plant.dt": 0.0015,
+    "tools.grasp_radius": 0.0,
+    "run.duration": 4.0,
+    "run.log_nodes_every": 0,
+}
 
 
 def select_cells(cells: dict, patterns: Optional[str]) -> dict:
@@ -190,22 +238,38 @@ def select_cells(cells: dict, patterns: Optional[str]) -> dict:
     return {c: v for c, v in cells.items() if c in chosen}
 
 
-def tasks(out_dir: str, seeds: int, quick: bool = False, examples: Path = EXAMPLES,
-          study: str = "comparison", extra: Optional[dict] = None, cells: Optional[str] = None,
-          controllers_only: Optional[tuple] = None) -> list[dict]:
+def tasks(
+    out_dir: str,
+    seeds: int,
+    quick: bool = False,
+    examples: Path = EXAMPLES,
+    study: str = "comparison",
+    extra: Optional[dict] = None,
+    cells: Optional[str] = None,
+    controllers_only: Optional[tuple] = None,
+) -> list[dict]:
     """The runs of a study; `extra` overrides config keys in every run (msmpy study --set);
     `cells`: comma-separated patterns of the cells to run (msmpy study --cells; None: all);
     `controllers_only`: run only these of each cell's controllers (msmpy study --controllers)."""
     out = []
-    for cell, (example, overrides, controllers, labels, swept) in select_cells(cells_of(study, examples), cells).items():
+    for cell, (example, overrides, controllers, labels, swept) in select_cells(
+        cells_of(study, examples), cells
+    ).items():
         if controllers_only:
             controllers = [c for c in controllers if c in controllers_only]
             if not controllers:
                 continue
-        spec = {"base": str(examples / example), "mode": "grid",
-                "parameters": {"controller.type": controllers, **swept, "seed": list(range(1, seeds + 1)),
-                               "jitter": [0.002]},
-                "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {}), **(extra or {})}}
+        spec = {
+            "base": str(examples / example),
+            "mode": "grid",
+            "parameters": {
+                "controller.type": controllers,
+                **swept,
+                "seed": list(range(1, seeds + 1)),
+                "jitter": [0.002],
+            },
+            "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {}), **(extra or {})},
+        }
         if quick and "perturbations" in cell:
             spec["overrides"]["run.duration"] = 6.0
         for t in sw.tasks_of(spec, os.path.join(out_dir, cell)):
@@ -258,31 +322,35 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
     keys = ["cell", "controller.type"] + [k for k in ("robots.type",) if k in df.columns]
     g = df.groupby(keys, sort=False)
     perturbed = g["cell"].first() == "fig3_21_perturbations"
-    table = pd.DataFrame({
-        "runs": g.size(),
-        "success_rate": g["converged"].mean(),
-        "median_time_to_converge_s": g["time_to_converge_s"].median(),
-        "median_final_error_mm": 1e3 * g["final_error_m"].median(),
-        "median_max_force_N": g["max_reaction_force_N"].median(),
-        # perturbation cell: share of runs that settle under 1 mm for good after t = 30 s, and
-        # the median settling time of those
-        "settled_after_30s_rate": g["settle_after_30s"].apply(lambda v: float(v.notna().mean())).where(perturbed),
-        "median_settle_after_30s_s": g["settle_after_30s"].median(),
-        # ... and how much the error moves while the perturbations act (mean over 5-30 s)
-        "median_error_5_30s_mm": 1e3 * g["error_during_perturbations"].median(),
-        "failed_runs": g["error"].apply(lambda s: int((s != "").sum())),
-    }).reset_index()
+    table = pd.DataFrame(
+        {
+            "runs": g.size(),
+            "success_rate": g["converged"].mean(),
+            "median_time_to_converge_s": g["time_to_converge_s"].median(),
+            "median_final_error_mm": 1e3 * g["final_error_m"].median(),
+            "median_max_force_N": g["max_reaction_force_N"].median(),
+            # perturbation cell: share of runs that settle under 1 mm for good after t = 30 s, and
+            # the median settling time of those
+            "settled_after_30s_rate": g["settle_after_30s"].apply(lambda v: float(v.notna().mean())).where(perturbed),
+            "median_settle_after_30s_s": g["settle_after_30s"].median(),
+            # ... and how much the error moves while the perturbations act (mean over 5-30 s)
+            "median_error_5_30s_mm": 1e3 * g["error_during_perturbations"].median(),
+            "failed_runs": g["error"].apply(lambda s: int((s != "").sum())),
+        }
+    ).reset_index()
     if "robots.type" in df.columns:  # the arms: how fast the tools went, how often a joint was limited
-        arms = pd.DataFrame({
-            "median_max_tool_speed_mps": g["max_tool_speed_mps"].median(),
-            "median_saturated_periods": g["saturated_periods"].median(),
-            "max_joint_limited_periods": g["joint_limited"].max(),
-            "max_joint_speed_limited_periods": g["joint_speed_limited"].max(),
-            "median_max_stretch": g["max_stretch_ratio"].median(),
-            # the safety's slow-down (arm-side: joint margins, condition numbers, clearance)
-            "max_slowed_periods": g["slowed_periods"].max(),
-            "min_slowdown": g["min_slowdown"].min(),
-        }).reset_index()
+        arms = pd.DataFrame(
+            {
+                "median_max_tool_speed_mps": g["max_tool_speed_mps"].median(),
+                "median_saturated_periods": g["saturated_periods"].median(),
+                "max_joint_limited_periods": g["joint_limited"].max(),
+                "max_joint_speed_limited_periods": g["joint_speed_limited"].max(),
+                "median_max_stretch": g["max_stretch_ratio"].median(),
+                # the safety's slow-down (arm-side: joint margins, condition numbers, clearance)
+                "max_slowed_periods": g["slowed_periods"].max(),
+                "min_slowdown": g["min_slowdown"].min(),
+            }
+        ).reset_index()
         table = table.merge(arms, on=keys)
     if study == "perception":
         # What the controller read against the truth at the end (on clouds: the twin's feature
@@ -299,13 +367,15 @@ def aggregate(df, out_dir: str, study: str = "comparison"):
             read.append(e)
         df = df.assign(read_to_truth_m=read)
         g = df.groupby(keys, sort=False)
-        seen = pd.DataFrame({
-            # issue 26's measure: the runs that end within 2 mm of the target in truth
-            "within_2mm_rate": g["final_error_m"].apply(lambda e: float((e < 2e-3).mean())),
-            "median_read_to_truth_mm": 1e3 * g["read_to_truth_m"].median(),
-            "median_final_twin_error_mm": 1e3 * g["final_twin_error_m"].median(),
-            "median_lost_measurements": g["lost_measurements"].median(),
-        }).reset_index()
+        seen = pd.DataFrame(
+            {
+                # issue 26's measure: the runs that end within 2 mm of the target in truth
+                "within_2mm_rate": g["final_error_m"].apply(lambda e: float((e < 2e-3).mean())),
+                "median_read_to_truth_mm": 1e3 * g["read_to_truth_m"].median(),
+                "median_final_twin_error_mm": 1e3 * g["final_twin_error_m"].median(),
+                "median_lost_measurements": g["lost_measurements"].median(),
+            }
+        ).reset_index()
         table = table.merge(seen, on=keys)
     labels = [c for c in ("tool_distance_cm", "period_ms", "prediction_ms") if c in df.columns]
     if labels:
@@ -334,8 +404,14 @@ def plot_far(table, path: str) -> str:
         h = h.sort_values("tool_distance_cm")
         label = f"{ctrl}, T = {period:.0f} ms" + (f", predicting {prediction:.0f} ms" if prediction != period else "")
         # distinct markers and dashes: lines that coincide stay visible
-        ax.plot(h["tool_distance_cm"], h["success_rate"], marker="osD^v<"[k % 6], linestyle=("-", "--")[k % 2],
-                markersize=8 - k, label=label)
+        ax.plot(
+            h["tool_distance_cm"],
+            h["success_rate"],
+            marker="osD^v<"[k % 6],
+            linestyle=("-", "--")[k % 2],
+            markersize=8 - k,
+            label=label,
+        )
     return sw.save_rate_figure(fig, ax, "mean distance tool - nearest feature (cm)", path)
 
 
@@ -365,8 +441,12 @@ def plot_cells(df, out_dir: str) -> list[str]:
             grid = np.linspace(0, t_end, 300)
             # a run that stopped (converged or diverged) holds its last error
             stack = np.array([np.interp(grid, t, e) for t, e in curves])
-            ax.plot(grid, 1e3 * np.median(stack, axis=0), linestyle=CURVE_STYLES[k % len(CURVE_STYLES)],
-                    label=f"{ctrl} (median of {len(curves)})")
+            ax.plot(
+                grid,
+                1e3 * np.median(stack, axis=0),
+                linestyle=CURVE_STYLES[k % len(CURVE_STYLES)],
+                label=f"{ctrl} (median of {len(curves)})",
+            )
         ax.set_yscale("log")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("error norm (mm)")
@@ -381,16 +461,27 @@ def plot_cells(df, out_dir: str) -> list[str]:
     return paths
 
 
-def run_study(study: str, out_dir: str, seeds: int = 20, workers: Optional[int] = None,
-              scheduler: Optional[str] = None, quick: bool = False, quiet: bool = False,
-              examples: Path = EXAMPLES, extra: Optional[dict] = None, cells: Optional[str] = None,
-              controllers: Optional[tuple] = None):
+def run_study(
+    study: str,
+    out_dir: str,
+    seeds: int = 20,
+    workers: Optional[int] = None,
+    scheduler: Optional[str] = None,
+    quick: bool = False,
+    quiet: bool = False,
+    examples: Path = EXAMPLES,
+    extra: Optional[dict] = None,
+    cells: Optional[str] = None,
+    controllers: Optional[tuple] = None,
+):
     """Runs (or resumes) a study; returns its table (one row per cell and controller).
     `extra`: config keys set in every run (e.g. {"safety.keep_direction": False}); `cells`:
     patterns of the cells to run (select_cells); `controllers`: only these controllers."""
     examples = Path(examples).resolve()
     if not (examples / "fig3_8_dense_plant_sparse_model.yaml").exists():
-        raise ValueError(f"--examples: no fig3_8_dense_plant_sparse_model.yaml in '{examples}' (run from the repository root)")
+        raise ValueError(
+            f"--examples: no fig3_8_dense_plant_sparse_model.yaml in '{examples}' (run from the repository root)"
+        )
     os.makedirs(out_dir, exist_ok=True)
     ts = tasks(out_dir, seeds, quick, examples, study, extra, cells, controllers)
     if not quiet:

@@ -40,11 +40,27 @@ import yaml
 
 from . import _core
 
-SUMMARY_FIELDS = ["converged", "end_reason", "time_to_converge_s", "initial_error_m", "final_error_m",
-                  "max_tool_speed_mps", "max_reaction_force_N", "max_stretch_ratio", "final_stretch_ratio",
-                  "periods", "lost_measurements", "saturated_periods", "held_periods", "halted_periods",
-                  "max_twin_error_m", "final_twin_error_m", "mean_prediction_error_m", "wall_time_s",
-                  "realtime_factor"]
+SUMMARY_FIELDS = [
+    "converged",
+    "end_reason",
+    "time_to_converge_s",
+    "initial_error_m",
+    "final_error_m",
+    "max_tool_speed_mps",
+    "max_reaction_force_N",
+    "max_stretch_ratio",
+    "final_stretch_ratio",
+    "periods",
+    "lost_measurements",
+    "saturated_periods",
+    "held_periods",
+    "halted_periods",
+    "max_twin_error_m",
+    "final_twin_error_m",
+    "mean_prediction_error_m",
+    "wall_time_s",
+    "realtime_factor",
+]
 #: The robots' event counts (summary's robot_events, the arms' periods limited), one column each.
 ROBOT_EVENT_FIELDS = ["joint_limited", "joint_speed_limited"]
 
@@ -59,7 +75,8 @@ def _strict_mapping(loader, node, deep=False):
         key = loader.construct_object(key_node, deep=deep)
         if key in seen:
             raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key '{key}' (first at line {seen[key] + 1})", key_node.start_mark)
+                None, None, f"duplicate key '{key}' (first at line {seen[key] + 1})", key_node.start_mark
+            )
         seen[key] = key_node.start_mark.line
     return yaml.SafeLoader.construct_mapping(loader, node, deep)
 
@@ -120,7 +137,9 @@ def expand(spec: dict) -> list[dict]:
             v = params[k]
             if isinstance(v, dict):
                 lo, hi = float(v["min"]), float(v["max"])
-                point[k] = float(math.exp(rng.uniform(math.log(lo), math.log(hi))) if v.get("log") else rng.uniform(lo, hi))
+                point[k] = float(
+                    math.exp(rng.uniform(math.log(lo), math.log(hi))) if v.get("log") else rng.uniform(lo, hi)
+                )
             else:
                 point[k] = v[int(rng.integers(len(v)))]
         out.append(point)
@@ -213,8 +232,9 @@ def run_task(task: dict) -> dict:
             if os.path.exists(stale):
                 os.remove(stale)
             # The sweep owns its run folders: an unfinished run's files are replaced.
-            summary = json.loads(_core.run_experiment(_core.parse_config(task["config"], "sweep run"), out, True,
-                                                      overwrite=True))
+            summary = json.loads(
+                _core.run_experiment(_core.parse_config(task["config"], "sweep run"), out, True, overwrite=True)
+            )
         row.update({k: summary.get(k) for k in SUMMARY_FIELDS})
         events = summary.get("robot_events") or {}
         row.update({k: events.get(k) for k in ROBOT_EVENT_FIELDS})
@@ -292,12 +312,15 @@ class SweepInterrupted(Exception):
     """Ctrl-C during a sweep: the pool is stopped; the same command resumes it."""
 
     def __init__(self, done: int, total: int):
-        super().__init__(f"interrupted after {done} of {total} runs; run the same command again to resume "
-                         "(finished runs are kept, interrupted ones run again)")
+        super().__init__(
+            f"interrupted after {done} of {total} runs; run the same command again to resume "
+            "(finished runs are kept, interrupted ones run again)"
+        )
 
 
-def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optional[str] = None,
-            quiet: bool = False) -> list[dict]:
+def execute(
+    tasks: list[dict], workers: Optional[int] = None, scheduler: Optional[str] = None, quiet: bool = False
+) -> list[dict]:
     """Runs the tasks on a process pool (default) or the Dask scheduler at ``scheduler``."""
     rows: list[dict] = []
     t0 = time.time()
@@ -317,8 +340,9 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
         # Spawned workers, not forks of this process: a fork of a process that has run OpenMP
         # code (libgomp's pool: ViSP's, the FEM's) or librealsense's threads can hang in the
         # child. Spawned, they are still this process's children (the parent-death signal).
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_exit_with_parent,
-                                   mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(
+            max_workers=workers, initializer=_exit_with_parent, mp_context=multiprocessing.get_context("spawn")
+        )
         try:
             for fut in as_completed([pool.submit(run_task, t) for t in tasks]):
                 rows.append(fut.result())
@@ -355,7 +379,7 @@ def plot_success(df, params: list[str], path: str) -> None:
     x = params[0]
     group = next((p for p in params[1:] if p not in ("seed", "jitter")), None)
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    for name, g in (df.groupby(group) if group else [("all", df)]):
+    for name, g in df.groupby(group) if group else [("all", df)]:
         rate = g.groupby(x)["converged"].mean()
         ax.plot(rate.index, rate.values, "o-", label=f"{group} = {name}" if group else "success rate")
     if df[x].dtype.kind in "fi" and (df[x] > 0).all() and df[x].max() / df[x].min() > 8:
@@ -378,8 +402,13 @@ def save_rate_figure(fig, ax, xlabel: str, path: str) -> str:
     return path
 
 
-def run_sweep(path: str, out_dir: Optional[str] = None, workers: Optional[int] = None,
-              scheduler: Optional[str] = None, quiet: bool = False):
+def run_sweep(
+    path: str,
+    out_dir: Optional[str] = None,
+    workers: Optional[int] = None,
+    scheduler: Optional[str] = None,
+    quiet: bool = False,
+):
     """Loads, runs (resuming) and tabulates a sweep; returns the results as a DataFrame."""
     spec = load_sweep(path)
     out_dir = out_dir or spec.get("out") or os.path.join("out", "sweeps", os.path.splitext(os.path.basename(path))[0])
@@ -391,7 +420,9 @@ def run_sweep(path: str, out_dir: Optional[str] = None, workers: Optional[int] =
         print(f"msmpy sweep: {len(tasks)} runs ({done} already done) on {where} -> {out_dir}")
         stale = stale_runs(tasks, out_dir)
         if stale:
-            print(f"msmpy sweep: {len(stale)} earlier runs in {os.path.join(out_dir, 'runs')} no longer match the "
-                  "sweep (its base or overrides changed): the changed configs run again")
+            print(
+                f"msmpy sweep: {len(stale)} earlier runs in {os.path.join(out_dir, 'runs')} no longer match the "
+                "sweep (its base or overrides changed): the changed configs run again"
+            )
     rows = execute(tasks, workers, scheduler, quiet)
     return write_results(rows, out_dir, spec["parameters"].keys())

@@ -9,6 +9,7 @@ snapshot (``run.log_nodes_every``) the object's surface nodes; the errors (true 
 mm) and the perception's status as time series. What is drawn is :func:`scene` (plain
 arrays, tested); :func:`view` hands it to rerun.
 """
+
 from __future__ import annotations
 
 import os
@@ -19,13 +20,20 @@ import numpy as np
 from .experiment import read_log
 
 #: Colours (RGB) of the scene's parts.
-COLOURS = {"measured": (220, 35, 30), "truth": (40, 160, 60), "target": (40, 90, 220), "tools": (60, 60, 60),
-           "object": (150, 150, 150), "arms": (230, 150, 30)}
+COLOURS = {
+    "measured": (220, 35, 30),
+    "truth": (40, 160, 60),
+    "target": (40, 90, 220),
+    "tools": (60, 60, 60),
+    "object": (150, 150, 150),
+    "arms": (230, 150, 30),
+}
 
 
 class Item(NamedTuple):
     """One thing to draw: at `time` (s), under `path`, points (K, 3) m, a line strip set
     (list of (L, 3)) or a scalar."""
+
     time: float
     path: str
     kind: str  # "points" | "strips" | "scalar"

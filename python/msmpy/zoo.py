@@ -52,8 +52,12 @@ DEFAULT_PA: dict = {}
 #: The thesis's own law (3.70), the cell's defaults before the zoo chose them
 #: (CellConfig.thesis_default()'s controller keys): one-period A and b, Moore-Penrose, the
 #: twin open loop.
-THESIS_PA = {"perception.projection": 0, "controller.feedforward": True, "controller.quasi_static": False,
-             "controller.pinv_damping": 0}
+THESIS_PA = {
+    "perception.projection": 0,
+    "controller.feedforward": True,
+    "controller.quasi_static": False,
+    "controller.pinv_damping": 0,
+}
 #: The defaults with the model identified before servoing (2.7 s of excitation).
 IDENTIFIED_PA = {"identify.enabled": True}
 #: The controllers compared.
@@ -120,17 +124,35 @@ def world(index: int) -> tuple[dict, dict]:
         d = rng.normal(size=3)
         d[2] = abs(d[2]) * 0.5  # up or along the surface: a push into the table is not a target
         velocities.append((stroke * d / np.linalg.norm(d)).round(5).tolist())
-    labels = {"world": index, "shape": shape, "young_kPa": young / 1e3, "poisson": float(poisson),
-              "density": float(density), "rayleigh_alpha": alpha, "rayleigh_beta": beta, "plant_nodes": plant_nodes,
-              "model_nodes": model_nodes, "grasp_radius_mm": 1e3 * grasp, "tools": tools, "features": features,
-              "stroke_mm": round(1e3 * stroke, 2)}
+    labels = {
+        "world": index,
+        "shape": shape,
+        "young_kPa": young / 1e3,
+        "poisson": float(poisson),
+        "density": float(density),
+        "rayleigh_alpha": alpha,
+        "rayleigh_beta": beta,
+        "plant_nodes": plant_nodes,
+        "model_nodes": model_nodes,
+        "grasp_radius_mm": 1e3 * grasp,
+        "tools": tools,
+        "features": features,
+        "stroke_mm": round(1e3 * stroke, 2),
+    }
     config = {
         "scenario": f"zoo_{index}",
         "seed": int(index) + 1,
         "object": obj,
-        "plant": {"physics": "fem", "nodes": plant_nodes, "young": float(young), "poisson": float(poisson),
-                  "density": float(density), "rayleigh": [alpha, beta], "gravity": [0, 0, -9.81],
-                  "table": {"height": 0, "friction": 0.5}},
+        "plant": {
+            "physics": "fem",
+            "nodes": plant_nodes,
+            "young": float(young),
+            "poisson": float(poisson),
+            "density": float(density),
+            "rayleigh": [alpha, beta],
+            "gravity": [0, 0, -9.81],
+            "table": {"height": 0, "friction": 0.5},
+        },
         "model": {"nodes": model_nodes, "gravity": [0, 0, -9.81], "table": {"height": 0, "friction": 0.5}},
         "tools": {"points": [p.round(5).tolist() for p in tool_points], "max_speed": 0.05, "grasp_radius": grasp},
         "features": {"points": [p.round(5).tolist() for p in feature_points]},
@@ -141,8 +163,9 @@ def world(index: int) -> tuple[dict, dict]:
     return labels, config
 
 
-def tasks(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None,
-          first: int = 0) -> list[dict]:
+def tasks(
+    out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None, first: int = 0
+) -> list[dict]:
     """The runs: every world (first .. first + worlds - 1) with every controller; `pa_settings`
     (config keys) apply to the model-based controllers' runs only (the PA's, pa*, and the
     MPC's), not to the baselines'."""
@@ -156,7 +179,9 @@ def tasks(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: 
             config = sw.make_config(base, {}, overrides, f"zoo world {w}")
             values = {**labels, "controller.type": ctrl}
             rid = sw.run_id(values, config)
-            out.append({"values": values, "run_id": rid, "out_dir": os.path.join(out_dir, "runs", rid), "config": config})
+            out.append(
+                {"values": values, "run_id": rid, "out_dir": os.path.join(out_dir, "runs", rid), "config": config}
+            )
     return out
 
 
@@ -168,20 +193,24 @@ def table(df):
     import pandas as pd
 
     def rows(g, by):
-        return pd.DataFrame({
-            "runs": g.size(),
-            "converged": g["converged"].mean(),
-            "median_time_s": g.apply(lambda h: h.loc[h["converged"] == True, "time_to_converge_s"].median()),  # noqa: E712
-            "median_final_error_mm": 1e3 * g["final_error_m"].median(),
-            # targets of 5 mm and more (a taught stroke can move the features less)
-            "converged_5mm_plus": g.apply(lambda h: h.loc[h["initial_error_m"] >= 0.005, "converged"].mean()),
-            "median_initial_error_mm": 1e3 * g["initial_error_m"].median(),
-            "median_saturated_periods": g["saturated_periods"].median(),
-            "median_prediction_error_mm": 1e3 * g["mean_prediction_error_m"].median(),
-            "watchdog_stops": g["end_reason"].apply(lambda s: int(s.fillna("").str.contains("model watchdog").sum())),
-            "plant_faults": g["end_reason"].apply(lambda s: int(s.fillna("").str.startswith("fault: plant").sum())),
-            "errors": g["error"].apply(lambda s: int((s != "").sum())),
-        }).reset_index()
+        return pd.DataFrame(
+            {
+                "runs": g.size(),
+                "converged": g["converged"].mean(),
+                "median_time_s": g.apply(lambda h: h.loc[h["converged"] == True, "time_to_converge_s"].median()),  # noqa: E712
+                "median_final_error_mm": 1e3 * g["final_error_m"].median(),
+                # targets of 5 mm and more (a taught stroke can move the features less)
+                "converged_5mm_plus": g.apply(lambda h: h.loc[h["initial_error_m"] >= 0.005, "converged"].mean()),
+                "median_initial_error_mm": 1e3 * g["initial_error_m"].median(),
+                "median_saturated_periods": g["saturated_periods"].median(),
+                "median_prediction_error_mm": 1e3 * g["mean_prediction_error_m"].median(),
+                "watchdog_stops": g["end_reason"].apply(
+                    lambda s: int(s.fillna("").str.contains("model watchdog").sum())
+                ),
+                "plant_faults": g["end_reason"].apply(lambda s: int(s.fillna("").str.startswith("fault: plant").sum())),
+                "errors": g["error"].apply(lambda s: int((s != "").sum())),
+            }
+        ).reset_index()
 
     # A run that could not start (the taught motion itself broke the plant, a world's config
     # refused) is no controller's failure: counted in `errors`, out of the rates.
@@ -191,12 +220,14 @@ def table(df):
     overall = rows(df.groupby("controller.type", sort=False), "controller.type").assign(shape="all")
     overall["errors"] = overall["controller.type"].map(errors).fillna(0).astype(int)
     by_shape = rows(df.groupby(["controller.type", "shape"], sort=False), ["controller.type", "shape"])
-    return pd.concat([overall, by_shape], ignore_index=True)[["controller.type", "shape"] + [
-        c for c in overall.columns if c not in ("controller.type", "shape")]]
+    return pd.concat([overall, by_shape], ignore_index=True)[
+        ["controller.type", "shape"] + [c for c in overall.columns if c not in ("controller.type", "shape")]
+    ]
 
 
-def collect(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None,
-            first: int = 0):
+def collect(
+    out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None, first: int = 0
+):
     """The runs of this study (the same arguments as run()) finished so far under OUT/runs,
     one row per run as run() gives them; runs of other configs in the folder are left out."""
     import pandas as pd
@@ -210,7 +241,9 @@ def collect(out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings
             summary = json.load(f)
         if summary.get("end_reason") == "interrupted":  # to be run again
             continue
-        rows.append({**t["values"], "run_id": t["run_id"], "error": "", **{k: summary.get(k) for k in sw.SUMMARY_FIELDS}})
+        rows.append(
+            {**t["values"], "run_id": t["run_id"], "error": "", **{k: summary.get(k) for k in sw.SUMMARY_FIELDS}}
+        )
     return pd.DataFrame(rows)
 
 
@@ -226,8 +259,16 @@ def write_table(df, out_dir: str):
     return t
 
 
-def run(out_dir: str, worlds: int = 72, workers: Optional[int] = None, scheduler: Optional[str] = None,
-        controllers=CONTROLLERS, pa_settings: Optional[dict] = None, quiet: bool = False, first: int = 0):
+def run(
+    out_dir: str,
+    worlds: int = 72,
+    workers: Optional[int] = None,
+    scheduler: Optional[str] = None,
+    controllers=CONTROLLERS,
+    pa_settings: Optional[dict] = None,
+    quiet: bool = False,
+    first: int = 0,
+):
     """Runs (or resumes) the zoo; writes OUT/results.{parquet,csv} and OUT/robustness.{csv,md};
     returns the table."""
     import pandas as pd
@@ -236,8 +277,10 @@ def run(out_dir: str, worlds: int = 72, workers: Optional[int] = None, scheduler
     ts = tasks(out_dir, worlds, controllers, pa_settings, first)
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
-        print(f"msmpy study robustness: {worlds} worlds x {len(controllers)} controllers = {len(ts)} runs on {where}"
-              f" -> {out_dir}")
+        print(
+            f"msmpy study robustness: {worlds} worlds x {len(controllers)} controllers = {len(ts)} runs on {where}"
+            f" -> {out_dir}"
+        )
     df = pd.DataFrame(sw.execute(ts, workers, scheduler, quiet))
     df.to_parquet(os.path.join(out_dir, "results.parquet"), index=False)
     df.to_csv(os.path.join(out_dir, "results.csv"), index=False)

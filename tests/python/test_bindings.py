@@ -198,8 +198,12 @@ def test_recursion_from_python(block, u3):
 def test_the_stubs_are_generated_from_the_current_module(tmp_path):
     """_core.pyi is pybind11-stubgen's output for the module as built (scripts/gen_stubs.sh):
     the docstrings are written once, in the C++ bindings."""
-    subprocess.run([sys.executable, "-m", "pybind11_stubgen", "msmpy._core", "-o", str(tmp_path),
-                    "--numpy-array-use-type-var"], check=True, capture_output=True, text=True)
+    subprocess.run(
+        [sys.executable, "-m", "pybind11_stubgen", "msmpy._core", "-o", str(tmp_path), "--numpy-array-use-type-var"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     fresh = (tmp_path / "msmpy" / "_core.pyi").read_text()
     committed = (Path(__file__).resolve().parents[2] / "python" / "msmpy" / "_core.pyi").read_text()
     assert fresh == committed, "python/msmpy/_core.pyi is stale: run scripts/gen_stubs.sh"
@@ -218,7 +222,7 @@ def test_build_info_lists_every_component_compiled_in():
     for is missing): each registered stage's library is listed, so the list cannot leave out
     what is compiled and registered (issue 29: it printed "(tetgen, openmp)" with ViSP and PCL in)."""
     info = msmpy.build_info()
-    have = info[info.index("(") + 1:info.rindex(")")].split(", ")
+    have = info[info.index("(") + 1 : info.rindex(")")].split(", ")
     assert {"core", "cell", "proxsuite"} <= set(have), info
     assert ("mpc" in msmpy.registered_types("controller")) == ("proxsuite" in have)
     assert ("image_markers" in msmpy.registered_types("perception")) == ("visp" in have), info

@@ -27,9 +27,20 @@ def test_config_in_code_runs_and_writes_the_run_folder(tmp_path):
     assert c.tools.shape == (3, 3) and c.target.values.shape == (3, 3)
     s = msmpy.run(c, tmp_path, quiet=True)
     assert s["converged"] and s["controller"] == "pa"
-    for key in ("scenario", "controller", "converged", "time_to_converge_s", "initial_error_m", "final_error_m",
-                "max_tool_speed_mps", "max_reaction_force_N", "max_stretch_ratio", "periods", "wall_time_s",
-                "realtime_factor"):
+    for key in (
+        "scenario",
+        "controller",
+        "converged",
+        "time_to_converge_s",
+        "initial_error_m",
+        "final_error_m",
+        "max_tool_speed_mps",
+        "max_reaction_force_N",
+        "max_stretch_ratio",
+        "periods",
+        "wall_time_s",
+        "realtime_factor",
+    ):
         assert key in s
     assert json.loads((tmp_path / "summary.json").read_text()) == s
     log = msmpy.read_log(tmp_path)
@@ -100,8 +111,9 @@ def test_run_cli_writes_figures_and_exit_status(tmp_path):
     out = tmp_path / "run"
     cfg = tmp_path / "c.yaml"
     cfg.write_text(small_config().to_yaml())
-    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out)], capture_output=True,
-                       text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     assert "converged: True" in r.stdout and "t =" in r.stdout  # progress shown
     for name in ("error.png", "axes.png", "points.png", "twin.png", "log.h5", "summary.json", "config.yaml"):
@@ -110,8 +122,9 @@ def test_run_cli_writes_figures_and_exit_status(tmp_path):
     assert r.returncode == 0 and "error.png" in r.stdout
     bad = tmp_path / "bad.yaml"
     bad.write_text("plant: {nodes: many}\n")
-    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(bad), "--out", str(tmp_path / "b")],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "run", str(bad), "--out", str(tmp_path / "b")], capture_output=True, text=True
+    )
     assert r.returncode == 2 and "plant.nodes" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -174,8 +187,16 @@ def test_a_fem_plant_is_chosen_by_config_and_runs(tmp_path):
 
 def test_identification_before_servoing_is_reported_in_the_summary(tmp_path):
     c = msmpy.load_config(str(ROOT / "examples" / "fem_block_3_tools.yaml"))
-    for k, v in {"identify.enabled": "true", "plant.nodes": "300", "model.nodes": "300", "tools.grasp_radius": "0.02", "run.duration": "0.5",
-                 "identify.periods": "20", "identify.settle_periods": "5", "identify.max_iterations": "3"}.items():
+    for k, v in {
+        "identify.enabled": "true",
+        "plant.nodes": "300",
+        "model.nodes": "300",
+        "tools.grasp_radius": "0.02",
+        "run.duration": "0.5",
+        "identify.periods": "20",
+        "identify.settle_periods": "5",
+        "identify.max_iterations": "3",
+    }.items():
         c[k] = v
     s = msmpy.run(c, tmp_path, quiet=True)
     assert s["identified"] is True
@@ -190,8 +211,13 @@ def test_identification_before_servoing_is_reported_in_the_summary(tmp_path):
 def test_the_twin_set_on_the_markers_stays_on_a_fem_plant(tmp_path):
     c = msmpy.load_config(str(ROOT / "examples" / "fem_block_3_tools.yaml"))
     assert float(c["perception.projection"]) == 1
-    for k, v in {"plant.nodes": "300", "model.nodes": "300", "tools.grasp_radius": "0.02", "run.duration": "1.5",
-                 "identify.enabled": "false"}.items():
+    for k, v in {
+        "plant.nodes": "300",
+        "model.nodes": "300",
+        "tools.grasp_radius": "0.02",
+        "run.duration": "1.5",
+        "identify.enabled": "false",
+    }.items():
         c[k] = v
     s = {}
     for p in ("0", "1"):

@@ -8,8 +8,22 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 # Lowest first. An area may include its own headers and those of lower layers only.
-LAYERS = ["core", "model", "jacobian", "sensor", "perception", "features", "controller", "robots", "safety", "log",
-          "sim", "cell", "visp", "pcl"]  # visp, pcl: the ViSP and PCL plugins, register their stages in the cell's registries
+LAYERS = [
+    "core",
+    "model",
+    "jacobian",
+    "sensor",
+    "perception",
+    "features",
+    "controller",
+    "robots",
+    "safety",
+    "log",
+    "sim",
+    "cell",
+    "visp",
+    "pcl",
+]  # visp, pcl: the ViSP and PCL plugins, register their stages in the cell's registries
 INCLUDE = re.compile(r'#include\s+"msm/(\w+)/')
 
 
@@ -27,8 +41,11 @@ def test_every_area_is_a_known_layer():
 
 
 def test_no_include_points_up():
-    up = [f"{f}: {area} includes {dep}" for f, area, dep in includes()
-          if dep != area and LAYERS.index(dep) >= LAYERS.index(area)]
+    up = [
+        f"{f}: {area} includes {dep}"
+        for f, area, dep in includes()
+        if dep != area and LAYERS.index(dep) >= LAYERS.index(area)
+    ]
     assert up == [], "\n".join(up)
 
 
@@ -42,8 +59,12 @@ def test_no_file_reaches_into_another_folder_by_a_relative_include():
     """A header shared between stages is included by its msm/ path (a private one of a
     stage lives in that stage's detail/ folder), never by "../"."""
     relative = re.compile(r'#include\s+"\.\./')
-    hits = [str(f.relative_to(ROOT)) for top in ("cpp", "apps", "bench", "tests/cpp")
-            for f in (ROOT / top).rglob("*.[ch]pp") if relative.search(f.read_text())]
+    hits = [
+        str(f.relative_to(ROOT))
+        for top in ("cpp", "apps", "bench", "tests/cpp")
+        for f in (ROOT / top).rglob("*.[ch]pp")
+        if relative.search(f.read_text())
+    ]
     assert hits == []
 
 
@@ -60,9 +81,13 @@ def test_no_stage_header_sees_the_simulated_world_transitively():
                 closure(inc, seen)
         return seen
 
-    stages = LAYERS[:LAYERS.index("sim")]
-    leaks = [f"{h.relative_to(base)} sees {inc}" for h in (base / "msm").rglob("*.hpp")
-             if h.relative_to(base).parts[1] in stages
-             for inc in sorted(closure(str(h.relative_to(base)), set())) if inc.startswith("msm/sim/")]
+    stages = LAYERS[: LAYERS.index("sim")]
+    leaks = [
+        f"{h.relative_to(base)} sees {inc}"
+        for h in (base / "msm").rglob("*.hpp")
+        if h.relative_to(base).parts[1] in stages
+        for inc in sorted(closure(str(h.relative_to(base)), set()))
+        if inc.startswith("msm/sim/")
+    ]
     assert leaks == [], "\n".join(leaks)
     assert closure("msm/cell/config.hpp", set()) & {"msm/sim/world.hpp"}  # the check sees through chains

@@ -196,9 +196,15 @@ def test_python_perception_and_feature_together():
 
 
 #: A plugin file: this file's own Python stages, registered for a config to name.
-PLUGIN = "\n\n".join(["import numpy as np\nimport msmpy", inspect.getsource(PyMarkers), inspect.getsource(NumpyPoints),
-                       'msmpy.register_feature("numpy_points", lambda config, nodes: NumpyPoints(nodes))\n'
-                       'msmpy.register_perception("python_markers", lambda config, twin, nodes: PyMarkers())\n'])
+PLUGIN = "\n\n".join(
+    [
+        "import numpy as np\nimport msmpy",
+        inspect.getsource(PyMarkers),
+        inspect.getsource(NumpyPoints),
+        'msmpy.register_feature("numpy_points", lambda config, nodes: NumpyPoints(nodes))\n'
+        'msmpy.register_perception("python_markers", lambda config, twin, nodes: PyMarkers())\n',
+    ]
+)
 
 
 def test_python_perception_and_feature_registered_from_a_plugin_file_run_from_a_config(tmp_path):
@@ -219,14 +225,33 @@ def test_python_perception_and_feature_registered_from_a_plugin_file_run_from_a_
     assert "numpy_points" in own.read_text() and "python_markers" in own.read_text()
     runs = {}
     for name, cfg, extra in (("builtin", builtin, []), ("own", own, ["--plugin", str(tmp_path / "plugin.py")])):
-        r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(tmp_path / name), "--quiet",
-                            "--no-plot", *extra], capture_output=True, text=True, timeout=300)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "msmpy",
+                "run",
+                str(cfg),
+                "--out",
+                str(tmp_path / name),
+                "--quiet",
+                "--no-plot",
+                *extra,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         assert r.returncode == 0, r.stderr
         runs[name] = json.loads((tmp_path / name / "summary.json").read_text())
     assert runs["own"]["feature"] == "numpy_points"
     assert runs["own"]["periods"] == runs["builtin"]["periods"]
     assert abs(runs["own"]["final_error_m"] - runs["builtin"]["final_error_m"]) <= 1e-12
     # Without the plugin the config names types nobody registered: refused naming the key.
-    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(own), "--out", str(tmp_path / "none"), "--quiet"],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "run", str(own), "--out", str(tmp_path / "none"), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 2 and "numpy_points" in r.stderr, r.stderr

@@ -2,6 +2,7 @@
 recorded RGB-D session replayed (sensor.type depth_replay: colour and depth, as a real
 camera's frames would be written), the arm a fake robot controller in another process that
 takes the tool velocities over a pipe, at real time (the loop paced on the wall clock)."""
+
 import json
 import subprocess
 import sys
@@ -12,7 +13,9 @@ import pytest
 import msmpy
 from conftest import small_cell_config
 
-if "image_markers" not in msmpy.registered_types("perception") or "depth_replay" not in msmpy.registered_types("sensor"):
+if "image_markers" not in msmpy.registered_types("perception") or "depth_replay" not in msmpy.registered_types(
+    "sensor"
+):
     pytest.skip("needs msm::visp and msm::pcl", allow_module_level=True)
 
 #: The fake robot controller: JSON lines on stdin, one answer line each; integrates the
@@ -39,8 +42,9 @@ class ProcessArm(msmpy.Robot):
 
     def __init__(self, tools, period):
         super().__init__()
-        self.proc = subprocess.Popen([sys.executable, "-c", SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     text=True)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+        )
         self.tools = np.asarray(tools, float)
         self.poses = self.ask(op="hello", tools=self.tools.tolist(), period=period)["poses"]
 
@@ -68,8 +72,10 @@ def rgbd_config():
     c = small_cell_config()
     c["sensor.type"] = "rgbd"
     c["perception.type"] = "image_markers"
-    c["sensor.cameras"] = [{"position": [0.0625, -0.3, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
-                           {"position": [0.45, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]}]
+    c["sensor.cameras"] = [
+        {"position": [0.0625, -0.3, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
+        {"position": [0.45, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]},
+    ]
     c.run.duration = 0.3  # 10 periods of 30 ms
     return c
 

@@ -1,6 +1,7 @@
 """A RealSense camera without hardware: librealsense's own software device (not a mock of
 ours) streams depth (z16) and colour (rgb8) frames through its matcher, syncer, align and
 filters into msmpy.realsense.RealSenseSensor, which gives the cell's DepthFrame."""
+
 import numpy as np
 import pytest
 

@@ -56,8 +56,11 @@ def assert_complete_periods(out):
 @pytest.mark.parametrize("command,sig,code", [("msm_cell", signal.SIGTERM, 143), ("msmpy", signal.SIGINT, 130)])
 def test_an_interrupted_run_stops_the_tools_and_finishes_its_log_and_summary(tmp_path, command, sig, code):
     cfg, out = long_config(tmp_path), tmp_path / "run"
-    cmd = ([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"] if command == "msm_cell"
-           else [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"])
+    cmd = (
+        [str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"]
+        if command == "msm_cell"
+        else [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"]
+    )
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_for_rows(out)
     p.send_signal(sig)
@@ -110,8 +113,9 @@ def test_a_full_disk_ends_the_run_naming_the_file_and_the_log_reads_back_whole(t
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes past the limit fail (EFBIG) instead
         resource.setrlimit(resource.RLIMIT_FSIZE, (400 * 1024, resource.RLIM_INFINITY))
 
-    r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], preexec_fn=small_disk,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], preexec_fn=small_disk, capture_output=True, text=True
+    )
     assert r.returncode == 3, r.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert "log.h5" in summary["end_reason"] and "File too large" in summary["end_reason"]
@@ -122,14 +126,23 @@ def test_a_full_disk_ends_the_run_naming_the_file_and_the_log_reads_back_whole(t
 
 def test_bad_inputs_get_one_line_and_exit_2(tmp_path):
     def msmpy_run(*args):
-        return subprocess.run([sys.executable, "-m", "msmpy", "run", *args, "--out", str(tmp_path / "o"), "--no-plot"],
-                              capture_output=True, text=True)
+        return subprocess.run(
+            [sys.executable, "-m", "msmpy", "run", *args, "--out", str(tmp_path / "o"), "--no-plot"],
+            capture_output=True,
+            text=True,
+        )
 
     empty = tmp_path / "empty.yaml"
     empty.write_text("# nothing\n")
-    for args, words in [((str(empty),), "empty"), ((str(ROOT / "examples"),), "is a folder"),
-                        ((str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gain=[1, 2"), "--set"),
-                        ((str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gian=2"), "controller.gian")]:
+    for args, words in [
+        ((str(empty),), "empty"),
+        ((str(ROOT / "examples"),), "is a folder"),
+        ((str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gain=[1, 2"), "--set"),
+        (
+            (str(ROOT / "examples/fig3_8_dense_plant_sparse_model.yaml"), "--set", "controller.gian=2"),
+            "controller.gian",
+        ),
+    ]:
         r = msmpy_run(*args)
         assert r.returncode == 2, (args, r.stderr)
         assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
@@ -217,8 +230,11 @@ def test_a_resumed_sweep_whose_configs_changed_runs_them_again(tmp_path):
 
 def test_a_bad_value_in_a_sweep_names_the_run_and_the_key(tmp_path):
     path = write_sweep(tmp_path, overrides="{run.duration: 0.3}", values="[1, -3]")
-    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(tmp_path / "out")],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and 'sweep run {"seed": -3}' in r.stderr and "seed" in r.stderr, r.stderr
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: base.yaml\nparameters: {seed: [1, 2}\n")
@@ -255,14 +271,20 @@ def test_a_sweep_stopped_leaves_no_worker_running(tmp_path, how):
     base = msmpy.load_config(str(ROOT / "examples" / "fig3_8_dense_plant_sparse_model.yaml"))
     (tmp_path / "base.yaml").write_text(base.to_yaml())
     path = tmp_path / "s.yaml"
-    path.write_text("base: base.yaml\nparameters: {seed: [1, 2, 3, 4]}\noverrides: {run.duration: 60, "
-                    "run.converge_threshold: 1.0e-9}\n")
+    path.write_text(
+        "base: base.yaml\nparameters: {seed: [1, 2, 3, 4]}\noverrides: {run.duration: 60, "
+        "run.converge_threshold: 1.0e-9}\n"
+    )
     out = tmp_path / f"out_{how}"
     # SIGINT at its default in the sweep: a test runner started in the background by a
     # non-interactive shell inherits it ignored, and Ctrl-C would then never reach Python.
-    p = subprocess.Popen([sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(out), "--workers", "2"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    p = subprocess.Popen(
+        [sys.executable, "-m", "msmpy", "sweep", str(path), "--out", str(out), "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     t0 = time.time()
     while not list(out.glob("runs/*/log.h5")) and time.time() - t0 < 60:
         time.sleep(0.2)
@@ -292,8 +314,9 @@ def test_a_config_that_cannot_be_written_is_an_error_not_an_empty_file(tmp_path)
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (200, resource.RLIM_INFINITY))  # config.yaml is ~3 kB
 
-    r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], preexec_fn=tiny_disk,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], preexec_fn=tiny_disk, capture_output=True, text=True
+    )
     assert r.returncode == 3
     assert "cannot write" in r.stderr and "config.yaml" in r.stderr and "File too large" in r.stderr
     assert not (out / "summary.json").exists()  # nothing claims the run happened
@@ -317,8 +340,11 @@ def test_a_signal_while_the_plant_settles_stops_it_there_and_says_so(tmp_path, c
     for 60 s of simulated time (several seconds of wall time): the signal ends it at its next step."""
     cfg = fem_config(tmp_path, **{"plant.settle": 60.0})
     out = tmp_path / "run"
-    cmd = ([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"] if command == "msm_cell"
-           else [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"])
+    cmd = (
+        [str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"]
+        if command == "msm_cell"
+        else [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"]
+    )
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t0 = time.time()
     while not out.exists() and time.time() - t0 < 60:  # the run has started (its handler is set)
@@ -336,16 +362,22 @@ def test_a_signal_while_the_plant_settles_stops_it_there_and_says_so(tmp_path, c
 def test_expensive_settings_are_refused_in_the_first_second_naming_the_key_and_the_estimate(tmp_path):
     # Under a bound of 60 s the default material (about 20 s of plant) runs and a nearly
     # incompressible one (its stable step 1.8x smaller: 8 min) is refused.
-    for keys, words in [({"plant.young": 1e12}, ("run.max_plant_cost = 600", "plant.young", "min")),
-                        ({"plant.poisson": 0.4999, "run.max_plant_cost": 60}, ("run.max_plant_cost = 60", "plant.poisson")),
-                        ({"plant.nodes": 5000000}, ("plant.nodes = 5000000", "run.max_nodes"))]:
+    for keys, words in [
+        ({"plant.young": 1e12}, ("run.max_plant_cost = 600", "plant.young", "min")),
+        ({"plant.poisson": 0.4999, "run.max_plant_cost": 60}, ("run.max_plant_cost = 60", "plant.poisson")),
+        ({"plant.nodes": 5000000}, ("plant.nodes = 5000000", "run.max_nodes")),
+    ]:
         cfg = tmp_path / "big.yaml"
         c = msmpy.load_config(str(ROOT / "examples" / "fem_block_on_table.yaml"))
         for k, v in keys.items():
             c[k] = v
         cfg.write_text(c.to_yaml())
-        r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(tmp_path / "o"), "--quiet"], capture_output=True,
-                           text=True, timeout=120)
+        r = subprocess.run(
+            [str(MSM_CELL), str(cfg), "--out", str(tmp_path / "o"), "--quiet"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert r.returncode == 2, (keys, r.stderr)
         assert all(w in r.stderr for w in words), (keys, r.stderr)
         assert not (tmp_path / "o").exists()  # nothing was started
@@ -359,8 +391,9 @@ def test_a_fault_during_the_identification_keeps_a_run_folder_that_says_where(tm
     exited 3 with no folder and a message that did not say it came from the identification."""
     cfg = fem_config(tmp_path, **{"identify.enabled": True, "identify.speed": 0.25, "tools.max_speed": 0.25})
     out = tmp_path / "run"
-    r = subprocess.run([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], capture_output=True, text=True,
-                       timeout=300)
+    r = subprocess.run(
+        [str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=300
+    )
     assert r.returncode == 3, r.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["end_reason"].startswith("fault: identification: "), summary["end_reason"]
@@ -370,11 +403,17 @@ def test_a_fault_during_the_identification_keeps_a_run_folder_that_says_where(tm
 
 def test_a_sweep_in_which_nothing_converged_exits_1(tmp_path):
     sweep = tmp_path / "sweep.yaml"
-    sweep.write_text(f"base: {ROOT / 'examples' / 'fig3_8_dense_plant_sparse_model.yaml'}\n"
-                     "overrides: {run.duration: 0.1, plant.nodes: 300, model.nodes: 300}\n"
-                     "parameters: {controller.gain: [0.5, 0.9]}\n")
-    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", str(sweep), "--out", str(tmp_path / "s"), "--workers",
-                        "1", "--quiet"], capture_output=True, text=True, timeout=300)
+    sweep.write_text(
+        f"base: {ROOT / 'examples' / 'fig3_8_dense_plant_sparse_model.yaml'}\n"
+        "overrides: {run.duration: 0.1, plant.nodes: 300, model.nodes: 300}\n"
+        "parameters: {controller.gain: [0.5, 0.9]}\n"
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "sweep", str(sweep), "--out", str(tmp_path / "s"), "--workers", "1", "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 1 and "none of the 2 runs converged" in r.stderr, r.stderr
 
 

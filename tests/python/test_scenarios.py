@@ -28,12 +28,23 @@ def results(tmp_path_factory):
     return get
 
 
-CONVERGING = ["fig3_8_dense_plant_sparse_model", "fig3_8_dense_model", "fig3_9_stiffness_x0.5", "fig3_9_stiffness_x1.5",
-              "fig3_9_damping_x0.5", "fig3_9_damping_x2", "fig3_9_stiffness_x1.5_damping_x0.5",
-              "fig3_11_disc_underactuated_taught", "fig3_12_block_underactuated_taught",
-              "fig3_13_disc_overactuated_11_4", "fig3_14_disc_5_tools_5_features",
-              "fig3_14_disc_9_tools_5_features", "fig3_15_block_3_tools", "fig3_15_block_5_tools",
-              "fig3_24_with_b"]
+CONVERGING = [
+    "fig3_8_dense_plant_sparse_model",
+    "fig3_8_dense_model",
+    "fig3_9_stiffness_x0.5",
+    "fig3_9_stiffness_x1.5",
+    "fig3_9_damping_x0.5",
+    "fig3_9_damping_x2",
+    "fig3_9_stiffness_x1.5_damping_x0.5",
+    "fig3_11_disc_underactuated_taught",
+    "fig3_12_block_underactuated_taught",
+    "fig3_13_disc_overactuated_11_4",
+    "fig3_14_disc_5_tools_5_features",
+    "fig3_14_disc_9_tools_5_features",
+    "fig3_15_block_3_tools",
+    "fig3_15_block_5_tools",
+    "fig3_24_with_b",
+]
 
 
 @pytest.mark.parametrize("name", CONVERGING)

@@ -67,7 +67,9 @@ def test_a_contour_servoing_run_logs_and_plots_its_shape(tmp_path):
     log = msmpy.read_log(out)
     assert log["truth"].shape == (s["periods"], 32, 3)  # every contour point, not the config's 3 defaults
     assert np.all(np.isfinite(log["feature_error"])) and np.all(np.isfinite(log["hausdorff"]))
-    assert s["min_feature_condition"] == pytest.approx(log["feature_condition"].min()) and s["min_feature_condition"] > 0.1
+    assert (
+        s["min_feature_condition"] == pytest.approx(log["feature_condition"].min()) and s["min_feature_condition"] > 0.1
+    )
     assert log["feature_error"][0] == pytest.approx(s["initial_feature_error"])
     r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
@@ -76,16 +78,20 @@ def test_a_contour_servoing_run_logs_and_plots_its_shape(tmp_path):
 
     # The desired shape written as a points file and loaded back (target.mode file): the same
     # s*, so the same first error; and the last measured contour as a new desired shape.
-    r = subprocess.run([sys.executable, "-m", "msmpy", "shape", str(out), str(tmp_path / "target.xyz"),
-                        "--which", "target"], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "shape", str(out), str(tmp_path / "target.xyz"), "--which", "target"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     assert np.array_equal(msmpy.read_points(str(tmp_path / "target.xyz")), log["target"][-1])
     c.target.mode, c.target.file, c.run.duration = "file", str(tmp_path / "target.xyz"), 0.3
     again = msmpy.run(c, tmp_path / "again", quiet=True)
     assert again["initial_feature_error"] == pytest.approx(s["initial_feature_error"], rel=1e-12)
     assert again["initial_hausdorff_m"] == pytest.approx(s["initial_hausdorff_m"], rel=1e-12)
-    r = subprocess.run([sys.executable, "-m", "msmpy", "shape", str(out), str(tmp_path / "final.xyz")],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "shape", str(out), str(tmp_path / "final.xyz")], capture_output=True, text=True
+    )
     assert r.returncode == 0 and "32 points (final)" in r.stdout, r.stderr
     assert np.array_equal(msmpy.read_points(str(tmp_path / "final.xyz")), log["measurement"][-1])
     c.target.file = str(tmp_path / "missing.xyz")
@@ -136,6 +142,8 @@ def test_the_fitted_shapes_drawn_beside_the_points(tmp_path):
     c = msmpy.load_config(str(ROOT / "examples/fig5_11_hemisphere_moments_3_tools.yaml"))
     c.run.duration = 0.3
     msmpy.run(c, tmp_path / "moments", quiet=True)
-    r = subprocess.run([sys.executable, "-m", "msmpy", "plot", str(tmp_path / "moments")], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "plot", str(tmp_path / "moments")], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "moments" / "points.png").stat().st_size > 0

@@ -240,8 +240,10 @@ def test_model_api_offers_what_the_cell_does():
 
 
 def test_fixed_nodes_from_several_boxes_and_points():
-    c = msmpy.parse_config("fixed: {boxes: [[[0, 0, 0], [0.001, 0.125, 0.0625]], [[0.124, 0, 0], [0.125, 0.125, 0.0625]]], "
-                           "points: [[0.06, 0.06, 0]]}")
+    c = msmpy.parse_config(
+        "fixed: {boxes: [[[0, 0, 0], [0.001, 0.125, 0.0625]], [[0.124, 0, 0], [0.125, 0.125, 0.0625]]], "
+        "points: [[0.06, 0.06, 0]]}"
+    )
     assert len(c.fixed_boxes) == 2 and c.fixed_points.shape == (1, 3)
     assert msmpy.parse_config(c.to_yaml()).to_yaml() == c.to_yaml()
     with pytest.raises(ValueError, match=r"fixed\.boxes\[0\]: expected .*min <= max"):
@@ -256,8 +258,9 @@ def test_the_online_identifier_from_python_and_in_the_cell():
     obj = msmpy.Model(mesh, msmpy.ModelParams(stiffness=[26.0] * 3, damping=0.05), tools)
     state = msmpy.Data(obj)
     twin = msmpy.ModelTwin(msmpy.Model(mesh, msmpy.ModelParams(), tools), msmpy.ControlClock())
-    ident = msmpy.OnlineIdentifier(twin.model, nodes, twin.clock.model_steps,
-                                   msmpy.OnlineIdentifyOptions(fit_spring_damping=False))
+    ident = msmpy.OnlineIdentifier(
+        twin.model, nodes, twin.clock.model_steps, msmpy.OnlineIdentifyOptions(fit_spring_damping=False)
+    )
     rng = np.random.default_rng(1)
     for k in range(150):
         u = 0.02 * np.sin(0.3 * k + np.arange(6).reshape(2, 3))
@@ -327,8 +330,11 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
     exe = ROOT / "build" / "apps" / "msm_calibrate"
     example = ROOT / "examples/fig4_16_block_2_arms.yaml"
     pairs, base = tmp_path / "pairs.txt", tmp_path / "cMf.txt"
-    r = subprocess.run([str(exe), "--simulate", str(example), "--arm", "1", "--poses", "20", "--out", str(pairs)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [str(exe), "--simulate", str(example), "--arm", "1", "--poses", "20", "--out", str(pairs)],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     r = subprocess.run([str(exe), str(pairs), "--out", str(base)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
@@ -355,13 +361,30 @@ def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
 
     exe = ROOT / "build" / "apps" / "msm_build_model"
     frames, stem = tmp_path / "frames", tmp_path / "block"
-    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(ROOT / "examples/table4_1_S-N_cloud.yaml"), "--out",
-                        str(tmp_path / "record"), "--quiet", "--set", f"sensor.record={frames}", "--set",
-                        "run.duration=0.03", "--set", "plant.table={height: 0.0, friction: 0.5}"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "msmpy",
+            "run",
+            str(ROOT / "examples/table4_1_S-N_cloud.yaml"),
+            "--out",
+            str(tmp_path / "record"),
+            "--quiet",
+            "--set",
+            f"sensor.record={frames}",
+            "--set",
+            "run.duration=0.03",
+            "--set",
+            "plant.table={height: 0.0, friction: 0.5}",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 1 and (frames / "index.txt").exists(), r.stderr  # 1: not converged (0.03 s)
-    r = subprocess.run([str(exe), "--frames", str(frames), "--out", str(stem), "--nodes", "1542"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [str(exe), "--frames", str(frames), "--out", str(stem), "--nodes", "1542"], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     assert "2 frame(s)" in r.stdout and "written:" in r.stdout
     mesh = msmpy.read_tetgen(str(stem))
@@ -376,7 +399,9 @@ def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
     s = msmpy.run(c, tmp_path / "servo", quiet=True)
     assert s["converged"] and s["final_error_m"] < 1e-3, s["end_reason"]
     # What cannot be built is refused with its reason.
-    r = subprocess.run([str(exe), "--frames", str(tmp_path / "none"), "--out", str(stem)], capture_output=True, text=True)
+    r = subprocess.run(
+        [str(exe), "--frames", str(tmp_path / "none"), "--out", str(stem)], capture_output=True, text=True
+    )
     assert r.returncode == 2 and "no recording" in r.stderr
     c.model.file = str(tmp_path / "missing")
     with pytest.raises(ValueError, match="model.file"):
@@ -393,8 +418,11 @@ def test_msm_estimate_refuses_what_it_cannot_estimate(tmp_path):
     cfg.write_text(small_cell_config().to_yaml())
     ok = subprocess.run([str(exe), "--config", str(cfg), "--steps", "40"], capture_output=True, text=True)
     assert ok.returncode == 0 and "pass 2 K" in ok.stdout, ok.stderr
-    r = subprocess.run([str(exe), "--config", str(cfg), "--steps", "40", "--displacement", "0", "0", "0"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [str(exe), "--config", str(cfg), "--steps", "40", "--displacement", "0", "0", "0"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "nothing to estimate K along x, y, z" in r.stderr, r.stderr
     r = subprocess.run([str(exe), "--config", str(cfg), "--damping", "-1"], capture_output=True, text=True)
     assert r.returncode == 2 and "--damping: -1 is not a finite number in [0, inf]" in r.stderr, r.stderr
@@ -408,23 +436,38 @@ def test_every_app_reads_its_command_line_the_same_way(tmp_path):
     apps = ROOT / "build" / "apps"
     cfg = tmp_path / "c.yaml"
     cfg.write_text(small_cell_config().to_yaml())
-    cases = {"msm_cell": [str(cfg), "--out", str(tmp_path / "o")], "msm_estimate": ["--config", str(cfg)],
-             "msm_calibrate": ["--simulate", str(ROOT / "examples/fig4_16_block_2_arms.yaml"), "--out",
-                               str(tmp_path / "p.txt")],
-             "msm_build_model": ["--config", str(cfg), "--out", str(tmp_path / "m")]}
+    cases = {
+        "msm_cell": [str(cfg), "--out", str(tmp_path / "o")],
+        "msm_estimate": ["--config", str(cfg)],
+        "msm_calibrate": [
+            "--simulate",
+            str(ROOT / "examples/fig4_16_block_2_arms.yaml"),
+            "--out",
+            str(tmp_path / "p.txt"),
+        ],
+        "msm_build_model": ["--config", str(cfg), "--out", str(tmp_path / "m")],
+    }
     for app, base in cases.items():
         r = subprocess.run([str(apps / app), "--help"], capture_output=True, text=True)
         assert r.returncode == 0 and r.stdout.startswith(f"usage: {app}"), (app, r.stderr)
         r = subprocess.run([str(apps / app), *base, "--bogus"], capture_output=True, text=True)
-        assert r.returncode == 2 and f"{app}: unexpected argument '--bogus'" in r.stderr and "usage:" in r.stderr, r.stderr
-        r = subprocess.run([str(apps / app), *base[:-1]], capture_output=True, text=True)  # the last option's value gone
+        assert r.returncode == 2 and f"{app}: unexpected argument '--bogus'" in r.stderr and "usage:" in r.stderr, (
+            r.stderr
+        )
+        r = subprocess.run(
+            [str(apps / app), *base[:-1]], capture_output=True, text=True
+        )  # the last option's value gone
         assert r.returncode == 2 and "expects 1 value" in r.stderr, (app, r.stderr)
-    numbers = {"msm_estimate": ["--config", str(cfg), "--dt", "fast"],
-               "msm_calibrate": cases["msm_calibrate"] + ["--noise", "nan", "0"],
-               "msm_build_model": cases["msm_build_model"] + ["--voxel", "-1"]}
+    numbers = {
+        "msm_estimate": ["--config", str(cfg), "--dt", "fast"],
+        "msm_calibrate": cases["msm_calibrate"] + ["--noise", "nan", "0"],
+        "msm_build_model": cases["msm_build_model"] + ["--voxel", "-1"],
+    }
     for app, args in numbers.items():
         r = subprocess.run([str(apps / app), *args], capture_output=True, text=True)
-        assert r.returncode == 2 and f"{app}: {args[-2] if app != 'msm_calibrate' else '--noise'}: " in r.stderr, r.stderr
+        assert r.returncode == 2 and f"{app}: {args[-2] if app != 'msm_calibrate' else '--noise'}: " in r.stderr, (
+            r.stderr
+        )
     assert not (tmp_path / "p.txt").exists()  # the NaN noise wrote no pairs file (it did: issue 29)
 
 
@@ -433,18 +476,21 @@ def test_msmpy_plot_estimate_draws_msm_estimates_csv_and_refuses_another(tmp_pat
     import sys
 
     csv = tmp_path / "y2.csv"
-    rows = ["pass,step,kx,ky,kz,error"] + [f"{p},{t},{30 / (1 + t)},{30 / (1 + t)},{30 / (1 + t)},0" for p in (1, 2)
-                                           for t in range(10)]
+    rows = ["pass,step,kx,ky,kz,error"] + [
+        f"{p},{t},{30 / (1 + t)},{30 / (1 + t)},{30 / (1 + t)},0" for p in (1, 2) for t in range(10)
+    ]
     csv.write_text("\n".join(rows) + "\n")
     out = tmp_path / "fig.png"
-    r = subprocess.run([sys.executable, "-m", "msmpy", "plot-estimate", str(csv), "--out", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "plot-estimate", str(csv), "--out", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     assert out.stat().st_size > 1000
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n")
-    r = subprocess.run([sys.executable, "-m", "msmpy", "plot-estimate", str(bad), "--out", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "plot-estimate", str(bad), "--out", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 2 and "not a CSV of msm_estimate" in r.stderr
 
 
@@ -459,15 +505,45 @@ def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
     c.run.duration = 4.0
     cfg.write_text(c.to_yaml())
     plugin = ROOT / "examples/python/own_robot.py"
-    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(tmp_path / "run"), "--quiet",
-                        "--no-plot", "--plugin", str(plugin), "--set", "robots.type=python_lagged"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "msmpy",
+            "run",
+            str(cfg),
+            "--out",
+            str(tmp_path / "run"),
+            "--quiet",
+            "--no-plot",
+            "--plugin",
+            str(plugin),
+            "--set",
+            "robots.type=python_lagged",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert s["converged"] and "type: python_lagged" in (tmp_path / "run" / "config.yaml").read_text()
     # The lag is felt: the commands differ from what the same cell sends through kinematic tools.
     direct = msmpy.run(c, tmp_path / "direct", quiet=True)
     assert direct["converged"] and s["time_to_converge_s"] != direct["time_to_converge_s"]
-    r = subprocess.run([sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(tmp_path / "bad"), "--quiet",
-                        "--plugin", str(tmp_path / "missing.py")], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "msmpy",
+            "run",
+            str(cfg),
+            "--out",
+            str(tmp_path / "bad"),
+            "--quiet",
+            "--plugin",
+            str(tmp_path / "missing.py"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "--plugin" in r.stderr and "missing.py" in r.stderr

@@ -21,8 +21,11 @@ def write_small_sweep(folder):
     c = small_cell_config()
     c.run.duration = 6.0
     (folder / "base.yaml").write_text(c.to_yaml())
-    spec = {"base": "base.yaml", "mode": "grid",
-            "parameters": {"model.stiffness_factor": [0.5, 2.0], "tools.grasp_radius": [0.0, 0.05]}}
+    spec = {
+        "base": "base.yaml",
+        "mode": "grid",
+        "parameters": {"model.stiffness_factor": [0.5, 2.0], "tools.grasp_radius": [0.0, 0.05]},
+    }
     path = folder / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec))
     return str(path)
@@ -45,8 +48,12 @@ def pool_sweep(tmp_path_factory):
 def test_grid_and_random_expansion():
     grid = sweep.expand({"mode": "grid", "parameters": {"a": [1, 2], "b": ["x", "y", "z"]}})
     assert len(grid) == 6 and grid[0] == {"a": 1, "b": "x"}
-    spec = {"mode": "random", "samples": 50, "seed": 3, "parameters": {"k": {"min": 0.25, "max": 8, "log": True},
-                                                                        "c": ["pa", "broyden"]}}
+    spec = {
+        "mode": "random",
+        "samples": 50,
+        "seed": 3,
+        "parameters": {"k": {"min": 0.25, "max": 8, "log": True}, "c": ["pa", "broyden"]},
+    }
     pts = sweep.expand(spec)
     assert len(pts) == 50 and pts == sweep.expand(spec)  # seeded
     ks = np.array([p["k"] for p in pts])
@@ -90,8 +97,9 @@ def test_a_pool_sweep_records_failures_writes_its_tables_and_resumes(pool_sweep)
     stamps = {p: os.path.getmtime(p) for p in pool_out.glob("runs/*/summary.json")}
     again = sweep.run_sweep(path, str(pool_out), workers=2, quiet=True)
     assert {p: os.path.getmtime(p) for p in pool_out.glob("runs/*/summary.json")} == stamps
-    pd.testing.assert_frame_equal(again.drop(columns=["wall_time_s", "realtime_factor"]),
-                                  df.drop(columns=["wall_time_s", "realtime_factor"]))
+    pd.testing.assert_frame_equal(
+        again.drop(columns=["wall_time_s", "realtime_factor"]), df.drop(columns=["wall_time_s", "realtime_factor"])
+    )
 
 
 def test_a_dask_cluster_gives_the_pools_table(pool_sweep, tmp_path):
@@ -107,8 +115,11 @@ def test_a_dask_cluster_gives_the_pools_table(pool_sweep, tmp_path):
 def test_sweep_cli(small_sweep, tmp_path):
     r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "--scheduler" in r.stdout
-    r = subprocess.run([sys.executable, "-m", "msmpy", "sweep", small_sweep, "--out", str(tmp_path / "cli"),
-                        "--workers", "2"], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "msmpy", "sweep", small_sweep, "--out", str(tmp_path / "cli"), "--workers", "2"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 3, r.stderr  # runs failed: exit 3, as a run's fault (README's table)
     assert "4 runs, 2 converged, 2 failed" in r.stdout and "2 of 4 runs failed" in r.stderr
 
@@ -132,8 +143,7 @@ def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
     from msmpy import study
 
     examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
-    table = study.run_study("far_tools", str(tmp_path), seeds=1, workers=2, quick=True, quiet=True,
-                            examples=examples)
+    table = study.run_study("far_tools", str(tmp_path), seeds=1, workers=2, quick=True, quiet=True, examples=examples)
     cells = study.far_cells(study.Path(examples))
     assert set(table["cell"]) == set(cells)
     dist = table.groupby("cell")["tool_distance_cm"].first()
@@ -209,6 +219,7 @@ def test_a_sweep_over_seeds_changes_the_sensors_draw():
     # must follow the top-level seed unless set on its own (a bug once made every seed of a
     # sweep draw the same noise).
     from msmpy.sweep import make_config
+
     base = msmpy.load_config(os.path.join(ROOT, "examples", "fig3_8_dense_plant_sparse_model.yaml")).to_yaml()
     for seed in (2, 7):
         c = msmpy.parse_config(make_config(base, {"seed": seed}))

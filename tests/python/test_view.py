@@ -1,5 +1,6 @@
 """msmpy view: what a run's log shows in rerun (msmpy.view.scene: plain arrays), and the
 recording written."""
+
 import numpy as np
 import pytest
 

@@ -31,7 +31,8 @@ void check_before_building(const CellConfig& c) {
                   "anyway)");
   if (!c.identify.enabled) return;
   const IdentifyOptions& f = c.identify.options;
-  MSM_CHECK_ARG(f.fit_stiffness || f.fit_damping || f.fit_spring_damping, "identify.enabled: nothing to fit "
+  MSM_CHECK_ARG(f.fit_stiffness || f.fit_damping || f.fit_spring_damping,
+                "identify.enabled: nothing to fit "
                 "(identify.fit_stiffness, identify.fit_damping and identify.fit_spring_damping are all false)");
   MSM_CHECK_ARG(c.sensor.dropout == 0, "identify.enabled: sensor.dropout = ", c.sensor.dropout,
                 " loses measurements; the excitation needs every period's (sensor.dropout 0, or identify online: "
@@ -47,7 +48,6 @@ void check_before_building(const CellConfig& c) {
                 " cycles over the excitation, which needs at least ", needed, " periods to be measured");
 }
 
-
 /// Arms that start closer than safety.clearance_hard would stop the run at its first period:
 /// bad input, named by the arms' keys.
 void check_arms_apart(const Robot& robot, const SafetyOptions& o) {
@@ -57,10 +57,11 @@ void check_arms_apart(const Robot& robot, const SafetyOptions& o) {
     for (size_t b = a + 1; b < arms.size(); ++b) {
       if (arms[a].chain.cols() < 2 || arms[b].chain.cols() < 2) continue;
       const double gap = polyline_distance(arms[a].chain, arms[b].chain) - 2 * o.link_radius;
-      MSM_CHECK_ARG(gap > o.clearance_hard, "robots.arms[", a, "] and robots.arms[", b, "] start ", gap,
-                    " m apart (their links, less safety.link_radius), within safety.clearance_hard = ",
-                    o.clearance_hard, " m: the run would stop at its first period (move their bases: "
-                    "robots.arms[].position, or their first joints: robots.arms[].joints)");
+      MSM_CHECK_ARG(
+          gap > o.clearance_hard, "robots.arms[", a, "] and robots.arms[", b, "] start ", gap,
+          " m apart (their links, less safety.link_radius), within safety.clearance_hard = ", o.clearance_hard,
+          " m: the run would stop at its first period (move their bases: "
+          "robots.arms[].position, or their first joints: robots.arms[].joints)");
     }
 }
 
@@ -100,11 +101,14 @@ namespace {
 /// run.real_cell: what only the simulated world has is refused.
 void check_real_cell(const CellConfig& c, const std::shared_ptr<Plant>& plant) {
   MSM_CHECK_ARG(!plant, "run.real_cell: a simulated plant was given (the real object is the plant)");
-  MSM_CHECK_ARG(c.target.mode != "teach", "target.mode teach: teaching by showing moves the simulated plant; on a "
+  MSM_CHECK_ARG(c.target.mode != "teach",
+                "target.mode teach: teaching by showing moves the simulated plant; on a "
                 "real cell (run.real_cell) give target.offsets, target.positions or target.file");
-  MSM_CHECK_ARG(!c.identify.enabled, "identify.enabled: the excitation runs on the simulated plant; on a real cell "
+  MSM_CHECK_ARG(!c.identify.enabled,
+                "identify.enabled: the excitation runs on the simulated plant; on a real cell "
                 "(run.real_cell) identify online (identify.online) or estimate offline (msm_estimate)");
-  MSM_CHECK_ARG(c.perturbations.empty(), "perturbations: they push the simulated plant; a real cell (run.real_cell) "
+  MSM_CHECK_ARG(c.perturbations.empty(),
+                "perturbations: they push the simulated plant; a real cell (run.real_cell) "
                 "has none to push");
 }
 
@@ -155,7 +159,8 @@ void build_stages(Cell& cell, const CellConfig& c, StageContext& ctx) {
   st.controller = controller_registry().make(c.controller, c, ctx);
   st.sensor = sensor_registry().make(c.sensor_type, c, ctx);
   if (!c.record.empty()) {  // the frames written as they are taken (msm::pcl registers "record")
-    MSM_CHECK_ARG(sensor_registry().has("record"), "sensor.record: writing depth frames needs msm::pcl (PCL), not built");
+    MSM_CHECK_ARG(sensor_registry().has("record"),
+                  "sensor.record: writing depth frames needs msm::pcl (PCL), not built");
     ctx.sensor = st.sensor;
     st.sensor = sensor_registry().make("record", c, ctx);
   }
@@ -187,16 +192,16 @@ void set_target(Cell& cell, const CellConfig& c, Plant* plant, const Eigen::Matr
     cell.target = desired_shape(c.target.file, cell.plant_features, cell.plant_mesh.num_nodes());
   } else {
     const double teach_start = steady_seconds();
-    cell.target = in_phase("teach", [&] {
-      return teach_by_showing(*plant, c.target.motions, c.target.settle, cell.clock.period());
-    });
+    cell.target = in_phase(
+        "teach", [&] { return teach_by_showing(*plant, c.target.motions, c.target.settle, cell.clock.period()); });
     cell.world->reset();
     cell.phase_wall_s["teach"] = steady_seconds() - teach_start;
   }
   const double start_error = (cell.target - rest).norm();  // the loop's error norm at its first period
-  MSM_CHECK_ARG(start_error <= c.run.diverge_error, "target: ", start_error, " m from the object's rest shape (the "
-                "error norm over the feature points), beyond run.diverge_error = ", c.run.diverge_error,
-                " m: the run would end as diverged at its first period");
+  MSM_CHECK_ARG(start_error <= c.run.diverge_error, "target: ", start_error,
+                " m from the object's rest shape (the "
+                "error norm over the feature points), beyond run.diverge_error = ",
+                c.run.diverge_error, " m: the run would end as diverged at its first period");
 }
 
 /// identify.enabled: the fit on `cell`, then the cell built again with the fitted model on the
@@ -246,8 +251,15 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     if (cell.plant_mesh.dim == 3)
       cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table, cell.plant_features);
   }
-  StageContext ctx{cell.clock, model, std::make_shared<ModelTwin>(model, cell.clock), cell.model_features, nullptr,
-                   cell.world, static_cast<int>(c.tools.cols()), static_cast<int>(c.features.cols()), nullptr};
+  StageContext ctx{cell.clock,
+                   model,
+                   std::make_shared<ModelTwin>(model, cell.clock),
+                   cell.model_features,
+                   nullptr,
+                   cell.world,
+                   static_cast<int>(c.tools.cols()),
+                   static_cast<int>(c.features.cols()),
+                   nullptr};
   // Under gravity the twin starts, like the plant, from its settled state.
   if (model->params().gravity.squaredNorm() > 0) in_phase("model settle", [&] { ctx.twin->settle(c.plant.settle); });
   build_stages(cell, c, ctx);

@@ -19,10 +19,13 @@ ModelParams scaled(const MsmConfig& m) {
 }
 
 void check_plant_cost(const CellConfig& c, double cost, const Mesh& plant_mesh, const ControlClock& clock) {
-  MSM_CHECK_ARG(cost <= c.run.max_plant_cost, "the simulated plant would take about ", cost / 60,
-                " min (", plant_mesh.num_nodes(), " nodes, a step of ", clock.plant_dt(), " s = controller.dt / ",
-                clock.plant_substeps(), " over the run's settling, teaching, identification and run.duration), above "
-                "run.max_plant_cost = ", c.run.max_plant_cost, " s: a stiffer or less compressible material "
+  MSM_CHECK_ARG(cost <= c.run.max_plant_cost, "the simulated plant would take about ", cost / 60, " min (",
+                plant_mesh.num_nodes(), " nodes, a step of ", clock.plant_dt(), " s = controller.dt / ",
+                clock.plant_substeps(),
+                " over the run's settling, teaching, identification and run.duration), above "
+                "run.max_plant_cost = ",
+                c.run.max_plant_cost,
+                " s: a stiffer or less compressible material "
                 "(plant.young, plant.poisson) needs smaller steps; raise run.max_plant_cost to run it anyway");
 }
 

@@ -79,7 +79,9 @@ const std::vector<Section>& schema() {
 }
 
 /// The reader of a section (the root for an empty name).
-Reader section_reader(const Reader& root, const Section& s) { return s.name.empty() ? root : root.child(s.name.c_str()); }
+Reader section_reader(const Reader& root, const Section& s) {
+  return s.name.empty() ? root : root.child(s.name.c_str());
+}
 
 bool is_list(const Section& s) { return s.keys.size() == 1 && s.keys[0].name.empty(); }
 
@@ -198,8 +200,10 @@ void config_set(CellConfig& c, const std::string& path, const std::string& yaml_
     throw std::invalid_argument("config '" + source + "': " + path + ": not valid YAML: " + e.what());
   }
   YAML::Node section;
-  if (k->name.empty()) section = value;
-  else section[k->name] = value;
+  if (k->name.empty())
+    section = value;
+  else
+    section[k->name] = value;
   const Reader r(section, s->name, source);
   CellConfig next = c;
   k->read(r, next);
@@ -228,7 +232,8 @@ std::vector<ConfigKey> config_keys() {
       ck.unit = k.unit;
       ck.range = k.range;
       ck.doc = k.doc;
-      const auto user = std::find_if(users.begin(), users.end(), [&](const CellConfig& c) { return !k.present || k.present(c); });
+      const auto user =
+          std::find_if(users.begin(), users.end(), [&](const CellConfig& c) { return !k.present || k.present(c); });
       if (user != users.end()) {
         YAML::Emitter e;
         e.SetDoublePrecision(6);
@@ -256,7 +261,8 @@ std::string config_reference() {
         "an unknown key is an error naming it.\n";
   const CellConfig def = CellConfig::defaults();
   for (const Section& s : schema()) {
-    os << "\n## " << (s.name.empty() ? "top level" : "`" + s.name + "`") << "\n\n" << s.doc << ".\n\n"
+    os << "\n## " << (s.name.empty() ? "top level" : "`" + s.name + "`") << "\n\n"
+       << s.doc << ".\n\n"
        << "| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n";
     for (const ConfigKey& k : config_keys()) {
       const std::string prefix = s.name.empty() ? "" : s.name;

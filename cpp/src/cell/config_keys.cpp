@@ -43,7 +43,6 @@ Key text(std::string name, Ref<std::string> ref, std::string doc) {
   return k;
 }
 
-
 /// The config's one path rule: a relative path is from the config's folder (from the working
 /// folder for a config given as text), stored absolute (config.yaml reloads from anywhere); an
 /// input that does not exist is refused naming the key, the path as written and where it was
@@ -101,13 +100,13 @@ Key choice(std::string name, Ref<std::string> ref, std::vector<std::string> opti
   k.read = [=](const Reader& r, CellConfig& c) {
     if (!r.has(name.c_str())) return;
     const std::string v = r.text(name.c_str(), ref(c));
-    if (std::find(options.begin(), options.end(), v) == options.end()) r.fail(name, "one of " + list, r.get(name.c_str()));
+    if (std::find(options.begin(), options.end(), v) == options.end())
+      r.fail(name, "one of " + list, r.get(name.c_str()));
     ref(c) = v;
   };
   k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
   return k;
 }
-
 
 void emit_vec3(YAML::Emitter& e, const Eigen::Vector3d& v) { e << YAML::Flow << std::vector<double>{v[0], v[1], v[2]}; }
 void emit_points(YAML::Emitter& e, const Eigen::Matrix3Xd& m) {
@@ -124,8 +123,8 @@ Key vec3(std::string name, Ref<Eigen::Vector3d> ref, std::string unit, std::stri
 }
 
 /// A list of points [[x, y, z], ...] (count fixed by `expected`, -1: any).
-Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const CellConfig&)> expected, std::string unit,
-           std::string doc) {
+Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const CellConfig&)> expected,
+           std::string unit, std::string doc) {
   Key k{name, "[[x, y, z], ...]", std::move(unit), "", std::move(doc), {}, {}, {}};
   k.read = [=](const Reader& r, CellConfig& c) {
     ref(c) = r.points(name.c_str(), ref(c), expected ? expected(c) : -1);

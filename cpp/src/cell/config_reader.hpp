@@ -32,7 +32,9 @@ class Reader {
     throw std::invalid_argument("config '" + source_ + "': " + join(key) + ": expected " + expected + ", got '" +
                                 show(got) + "'");
   }
-  std::string join(const std::string& key) const { return path_.empty() ? key : key.empty() ? path_ : path_ + "." + key; }
+  std::string join(const std::string& key) const {
+    return path_.empty() ? key : key.empty() ? path_ : path_ + "." + key;
+  }
   /// The value at `key`; a null node if absent (yaml-cpp's missing-key nodes are invalid
   /// and throw on use, so they never leave here).
   YAML::Node get(const char* key) const {
@@ -159,8 +161,8 @@ class Reader {
       if (!allowed.count(k)) {
         std::string list;
         for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);
-        throw std::invalid_argument("config '" + source_ + "': " + join(k) + ": unknown key (expected one of: " +
-                                    list + ")");
+        throw std::invalid_argument("config '" + source_ + "': " + join(k) + ": unknown key (expected one of: " + list +
+                                    ")");
       }
     }
   }
@@ -172,6 +174,7 @@ class Reader {
     if (std::isfinite(hi)) os << (std::isfinite(lo) ? " and" : "") << " <= " << hi;
     return os.str();
   }
+
  private:
   YAML::Node node_;
   std::string path_;

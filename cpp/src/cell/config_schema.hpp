@@ -16,7 +16,6 @@
 namespace msm {
 namespace detail {
 
-
 using detail::Reader;
 
 /// One key of the schema: how to read it into a config, how to emit it, and what it is.
@@ -26,7 +25,7 @@ struct Key {
   std::string unit, range, doc;
   std::function<void(const Reader&, CellConfig&)> read;
   std::function<void(YAML::Emitter&, const CellConfig&)> emit;  ///< emits the value only
-  std::function<bool(const CellConfig&)> present;                ///< emitted only when true (default: always)
+  std::function<bool(const CellConfig&)> present;               ///< emitted only when true (default: always)
 };
 
 /// A section (a mapping of the file; the root's name is empty) and its keys, in order.
@@ -44,7 +43,6 @@ T& get(const Ref<T>& ref, const CellConfig& c) {
   return ref(const_cast<CellConfig&>(c));
 }
 
-
 // ---- key builders (config_keys.cpp) ---------------------------------------------------------
 
 Key number(std::string name, Ref<double> ref, double lo, double hi, bool open_lo, std::string unit, std::string doc);
@@ -55,15 +53,14 @@ Key text(std::string name, Ref<std::string> ref, std::string doc);
 Key choice(std::string name, Ref<std::string> ref, std::vector<std::string> options, std::string doc);
 Key vec3(std::string name, Ref<Eigen::Vector3d> ref, std::string unit, std::string doc);
 /// A list of points [[x, y, z], ...] (count fixed by `expected`, -1: any).
-Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const CellConfig&)> expected, std::string unit,
-           std::string doc);
+Key points(std::string name, Ref<Eigen::Matrix3Xd> ref, std::function<int(const CellConfig&)> expected,
+           std::string unit, std::string doc);
 void emit_vec3(YAML::Emitter& e, const Eigen::Vector3d& v);
 void emit_points(YAML::Emitter& e, const Eigen::Matrix3Xd& m);
 
 /// What a path key names: an input file, a TetGen stem (STEM.node, STEM.ele), an input
 /// folder, or an output folder (made by the run).
 enum class PathKind { kFile, kTetgenStem, kFolder, kOutput };
-
 
 /// The config's one path rule: a relative path is from the config's folder (from the working
 /// folder for a config given as text), stored absolute (config.yaml reloads from anywhere); an
@@ -87,7 +84,6 @@ Key registered(std::string name, Ref<std::string> ref, R& (*registry)(), std::st
   k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
   return k;
 }
-
 
 inline int num_tools(const CellConfig& c) { return static_cast<int>(c.tools.cols()); }
 inline int num_points(const CellConfig& c) { return static_cast<int>(c.features.cols()); }

@@ -12,8 +12,8 @@ namespace detail {
 
 /// The MSM-only keys of the plant, which physics fem does not read.
 const std::vector<std::string>& msm_only_keys() {
-  static const std::vector<std::string> k{"mass", "stiffness", "damping", "spring_damping", "max_stretch",
-                                          "stiffness_factor", "damping_factor"};
+  static const std::vector<std::string> k{"mass",        "stiffness",        "damping",       "spring_damping",
+                                          "max_stretch", "stiffness_factor", "damping_factor"};
   return k;
 }
 const std::vector<std::string>& fem_only_keys() {
@@ -26,35 +26,47 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   const auto p = [m](CellConfig& c) -> ModelParams& { return (c.*m).params; };
   std::vector<Key> keys;
   if (plant)
-    keys.push_back(choice("physics", [m](CellConfig& c) -> std::string& { return (c.*m).physics; }, {"msm", "fem"},
-                          "the simulated object's physics: a mass-spring model (the keys mass .. damping_factor) or "
-                          "a finite-element one (young, poisson, density, rayleigh, settle)"));
-  keys.push_back(integer("nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
-                         "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));
+    keys.push_back(choice(
+        "physics", [m](CellConfig& c) -> std::string& { return (c.*m).physics; }, {"msm", "fem"},
+        "the simulated object's physics: a mass-spring model (the keys mass .. damping_factor) or "
+        "a finite-element one (young, poisson, density, rayleigh, settle)"));
+  keys.push_back(integer(
+      "nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
+      "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));
   if (!plant) {
-    keys.push_back(path_key("file", [m](CellConfig& c) -> std::string& { return (c.*m).file; }, PathKind::kTetgenStem,
-                            "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), "
-                            "in the object's frame; empty: the object's shape meshed at model.nodes"));
+    keys.push_back(path_key(
+        "file", [m](CellConfig& c) -> std::string& { return (c.*m).file; }, PathKind::kTetgenStem,
+        "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), "
+        "in the object's frame; empty: the object's shape meshed at model.nodes"));
   }
   if (plant)
-    keys.push_back(number("dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
-                          "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
-                          "must divide controller.dt (and, for fem, be stable: the error names the largest)"));
-  keys.push_back(number("mass", [p](CellConfig& c) -> double& { return p(c).mass; }, 0, INFINITY, true, "kg",
-                        "mass of each node"));
+    keys.push_back(number(
+        "dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
+        "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
+        "must divide controller.dt (and, for fem, be stable: the error names the largest)"));
+  keys.push_back(number(
+      "mass", [p](CellConfig& c) -> double& { return p(c).mass; }, 0, INFINITY, true, "kg", "mass of each node"));
   Key k{"stiffness", "number or [kx, ky, kz]", "N/m", "> 0", "spring stiffness (isotropic, or per axis)", {}, {}, {}};
   k.read = [p](const Reader& r, CellConfig& c) { p(c).stiffness = r.scalar_or_vec3("stiffness", p(c).stiffness); };
   k.emit = [p](YAML::Emitter& e, const CellConfig& c) { emit_vec3(e, get<ModelParams>(p, c).stiffness); };
   keys.push_back(k);
-  keys.push_back(number("damping", [p](CellConfig& c) -> double& { return p(c).damping; }, 0, INFINITY, false, "N s/m",
-                        "absolute damping D_v of (3.1)"));
-  keys.push_back(number("spring_damping", [p](CellConfig& c) -> double& { return p(c).spring_damping; }, 0, INFINITY,
-                        false, "N s/m", "damping of every spring on its ends' relative velocity, c (v_j - v_i)"));
-  keys.push_back(vec3("gravity", [p](CellConfig& c) -> Eigen::Vector3d& { return p(c).gravity; }, "m/s^2",
-                      "gravity, world frame"));
-  Key t{"table", "{height, friction}", "m, -", "friction >= 0 (msm: <= 1)",
+  keys.push_back(number(
+      "damping", [p](CellConfig& c) -> double& { return p(c).damping; }, 0, INFINITY, false, "N s/m",
+      "absolute damping D_v of (3.1)"));
+  keys.push_back(number(
+      "spring_damping", [p](CellConfig& c) -> double& { return p(c).spring_damping; }, 0, INFINITY, false, "N s/m",
+      "damping of every spring on its ends' relative velocity, c (v_j - v_i)"));
+  keys.push_back(vec3(
+      "gravity", [p](CellConfig& c) -> Eigen::Vector3d& { return p(c).gravity; }, "m/s^2", "gravity, world frame"));
+  Key t{"table",
+        "{height, friction}",
+        "m, -",
+        "friction >= 0 (msm: <= 1)",
         "a table z = height that free nodes cannot penetrate; msm: tangential motion scaled by (1 - friction); fem: "
-        "Coulomb friction of coefficient `friction`", {}, {}, {}};
+        "Coulomb friction of coefficient `friction`",
+        {},
+        {},
+        {}};
   t.read = [p](const Reader& r, CellConfig& c) {
     if (!r.has("table")) return;
     const Reader tr = r.child("table");
@@ -68,22 +80,34 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   };
   t.present = [p](const CellConfig& c) { return get<ModelParams>(p, c).table.has_value(); };
   keys.push_back(t);
-  keys.push_back(number("max_stretch", [p](CellConfig& c) -> double& { return p(c).max_stretch; }, 1, INFINITY, true, "",
-                        "divergence guard: a spring longer than this x its rest length stops the run"));
-  keys.push_back(number("stiffness_factor", [m](CellConfig& c) -> double& { return (c.*m).stiffness_factor; }, 0,
-                        INFINITY, true, "", "multiplies the stiffness (robustness studies)"));
-  keys.push_back(number("damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY,
-                        true, "", "multiplies the damping (absolute and spring)"));
+  keys.push_back(number(
+      "max_stretch", [p](CellConfig& c) -> double& { return p(c).max_stretch; }, 1, INFINITY, true, "",
+      "divergence guard: a spring longer than this x its rest length stops the run"));
+  keys.push_back(number(
+      "stiffness_factor", [m](CellConfig& c) -> double& { return (c.*m).stiffness_factor; }, 0, INFINITY, true, "",
+      "multiplies the stiffness (robustness studies)"));
+  keys.push_back(number(
+      "damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY, true, "",
+      "multiplies the damping (absolute and spring)"));
   if (!plant) return keys;
   const auto mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
-  keys.push_back(number("young", [mat](CellConfig& c) -> double& { return mat(c).young; }, 0, INFINITY, true, "Pa",
-                        "fem: Young's modulus E"));
-  keys.push_back(number("poisson", [mat](CellConfig& c) -> double& { return mat(c).poisson; }, 0, 0.4999, false, "",
-                        "fem: Poisson's ratio nu (< 0.5)"));
-  keys.push_back(number("density", [mat](CellConfig& c) -> double& { return mat(c).density; }, 0, INFINITY, true,
-                        "kg/m^3", "fem: density (lumped on the nodes)"));
-  Key ray{"rayleigh", "[alpha, beta]", "1/s, s", ">= 0",
-          "fem: Rayleigh damping C = alpha M + beta K (beta shrinks the explicit step)", {}, {}, {}};
+  keys.push_back(number(
+      "young", [mat](CellConfig& c) -> double& { return mat(c).young; }, 0, INFINITY, true, "Pa",
+      "fem: Young's modulus E"));
+  keys.push_back(number(
+      "poisson", [mat](CellConfig& c) -> double& { return mat(c).poisson; }, 0, 0.4999, false, "",
+      "fem: Poisson's ratio nu (< 0.5)"));
+  keys.push_back(number(
+      "density", [mat](CellConfig& c) -> double& { return mat(c).density; }, 0, INFINITY, true, "kg/m^3",
+      "fem: density (lumped on the nodes)"));
+  Key ray{"rayleigh",
+          "[alpha, beta]",
+          "1/s, s",
+          ">= 0",
+          "fem: Rayleigh damping C = alpha M + beta K (beta shrinks the explicit step)",
+          {},
+          {},
+          {}};
   ray.read = [mat](const Reader& r, CellConfig& c) {
     if (!r.has("rayleigh")) return;
     const YAML::Node n = r.get("rayleigh");
@@ -100,12 +124,14 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
     e << YAML::Flow << std::vector<double>{f.rayleigh_alpha, f.rayleigh_beta};
   };
   keys.push_back(ray);
-  keys.push_back(number("settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
-                        "fem: settling time under gravity before the run (the settled state is the rest)"));
+  keys.push_back(number(
+      "settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
+      "fem: settling time under gravity before the run (the settled state is the rest)"));
   if (plant)
-    keys.push_back(integer("threads", [m](CellConfig& c) -> int& { return (c.*m).threads; }, 1, 64,
-                           "fem: threads of the force pass, from 2000 elements (1: never slower on a loaded machine; "
-                           "raise it on an idle one)"));
+    keys.push_back(integer(
+        "threads", [m](CellConfig& c) -> int& { return (c.*m).threads; }, 1, 64,
+        "fem: threads of the force pass, from 2000 elements (1: never slower on a loaded machine; "
+        "raise it on an idle one)"));
   // Each physics' keys are written only for it (a written config reads back).
   for (Key& key : keys) {
     const auto is = [&](const std::vector<std::string>& names) {
@@ -126,51 +152,70 @@ void check_plant_physics(const Reader& r, CellConfig& c) {
   const bool fem = c.plant.physics == "fem";
   for (const std::string& key : fem ? msm_only_keys() : fem_only_keys())
     if (r.has(key.c_str()))
-      r.fail(key, fem ? "no MSM parameter with plant.physics: fem (give young, poisson, density, rayleigh)"
-                      : "no FEM parameter with plant.physics: msm (set plant.physics: fem)",
+      r.fail(key,
+             fem ? "no MSM parameter with plant.physics: fem (give young, poisson, density, rayleigh)"
+                 : "no FEM parameter with plant.physics: msm (set plant.physics: fem)",
              r.get(key.c_str()));
 }
 
 void add_object_sections(std::vector<Section>& s) {
-  s.push_back({"", "keys at the root of the file", {
-      text("scenario", [](CellConfig& c) -> std::string& { return c.scenario; }, "name of the run (in the summary)"),
-      [] {
-        Key k{"seed", "integer", "", ">= 0", "seed of every random draw (sensor.seed defaults to it)", {}, {}, {}};
-        k.read = [](const Reader& r, CellConfig& c) {
-          c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(c.seed), 0));
-          c.sensor.seed = c.seed;
-        };
-        k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.seed; };
-        return k;
-      }()}, {}});
-  s.push_back({"object", "the object's geometry, shared by plant and model (each meshes it at its own resolution)", {
-      [] {
-        Key k = choice("shape", [](CellConfig& c) -> std::string& { return c.object.shape; },
-                       {"block", "disc", "chain", "hemisphere", "file"},
-                       "shape of the object (mesh: a Mesh set in code, CellConfig.object.mesh)");
-        const auto read = k.read;
-        k.read = [read](const Reader& r, CellConfig& c) {
-          if (r.has("shape") && r.text("shape", "") == "mesh")
-            r.fail("shape", "block | disc | chain | hemisphere | file (a mesh is set from code: "
-                   "CellConfig.object.mesh; in a file, give its TetGen stem with shape: file)", r.get("shape"));
-          read(r, c);
-        };
-        return k;
-      }(),
-      vec3("size", [](CellConfig& c) -> Eigen::Vector3d& { return c.object.size; }, "m", "block: x, y, z extents (> 0)"),
-      number("radius", [](CellConfig& c) -> double& { return c.object.radius; }, 0, INFINITY, true, "m",
-             "disc and hemisphere"),
-      number("length", [](CellConfig& c) -> double& { return c.object.length; }, 0, INFINITY, true, "m", "chain"),
-      path_key("file", [](CellConfig& c) -> std::string& { return c.object.file; }, PathKind::kTetgenStem,
-               "TetGen stem (shape: file)")},
-      [](const Reader& r, CellConfig& c) {
-        if ((c.object.size.array() <= 0).any()) r.fail("size", "[x, y, z] > 0", r.get("size"));
-        if (c.object.shape == "file" && c.object.file.empty()) r.fail("file", "a TetGen stem (shape: file)", r.get("file"));
-      }});
+  s.push_back(
+      {"",
+       "keys at the root of the file",
+       {text(
+            "scenario", [](CellConfig& c) -> std::string& { return c.scenario; }, "name of the run (in the summary)"),
+        [] {
+          Key k{"seed", "integer", "", ">= 0", "seed of every random draw (sensor.seed defaults to it)", {}, {}, {}};
+          k.read = [](const Reader& r, CellConfig& c) {
+            c.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(c.seed), 0));
+            c.sensor.seed = c.seed;
+          };
+          k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.seed; };
+          return k;
+        }()},
+       {}});
+  s.push_back(
+      {"object",
+       "the object's geometry, shared by plant and model (each meshes it at its own resolution)",
+       {[] {
+          Key k = choice(
+              "shape", [](CellConfig& c) -> std::string& { return c.object.shape; },
+              {"block", "disc", "chain", "hemisphere", "file"},
+              "shape of the object (mesh: a Mesh set in code, CellConfig.object.mesh)");
+          const auto read = k.read;
+          k.read = [read](const Reader& r, CellConfig& c) {
+            if (r.has("shape") && r.text("shape", "") == "mesh")
+              r.fail("shape",
+                     "block | disc | chain | hemisphere | file (a mesh is set from code: "
+                     "CellConfig.object.mesh; in a file, give its TetGen stem with shape: file)",
+                     r.get("shape"));
+            read(r, c);
+          };
+          return k;
+        }(),
+        vec3(
+            "size", [](CellConfig& c) -> Eigen::Vector3d& { return c.object.size; }, "m",
+            "block: x, y, z extents (> 0)"),
+        number(
+            "radius", [](CellConfig& c) -> double& { return c.object.radius; }, 0, INFINITY, true, "m",
+            "disc and hemisphere"),
+        number(
+            "length", [](CellConfig& c) -> double& { return c.object.length; }, 0, INFINITY, true, "m", "chain"),
+        path_key(
+            "file", [](CellConfig& c) -> std::string& { return c.object.file; }, PathKind::kTetgenStem,
+            "TetGen stem (shape: file)")},
+       [](const Reader& r, CellConfig& c) {
+         if ((c.object.size.array() <= 0).any()) r.fail("size", "[x, y, z] > 0", r.get("size"));
+         if (c.object.shape == "file" && c.object.file.empty())
+           r.fail("file", "a TetGen stem (shape: file)", r.get("file"));
+       }});
   s.push_back({"plant", "the simulated object's own MSM (the truth; denser and other parameters than the model)",
                msm_keys(&CellConfig::plant, true), &check_plant_physics});
-  s.push_back({"model", "the controller's MSM (the twin); its step is the clock's (controller.dt, sub-stepped when "
-               "unstable)", msm_keys(&CellConfig::model, false), {}});
+  s.push_back({"model",
+               "the controller's MSM (the twin); its step is the clock's (controller.dt, sub-stepped when "
+               "unstable)",
+               msm_keys(&CellConfig::model, false),
+               {}});
 }
 
 }  // namespace detail

@@ -21,9 +21,11 @@ Key feature_type(std::string doc) {
       if (!feature_registry().has(parts[i]))
         r.fail("type", "one of " + feature_registry().list() + " (registered types), or several joined by '+'",
                r.get("type"));
-      if (std::find(parts.begin(), parts.begin() + static_cast<long>(i), parts[i]) != parts.begin() + static_cast<long>(i))
+      if (std::find(parts.begin(), parts.begin() + static_cast<long>(i), parts[i]) !=
+          parts.begin() + static_cast<long>(i))
         r.fail("type", "each part once (" + parts[i] + " twice)", r.get("type"));
-      if (i > 0 && parts[i] == "points") r.fail("type", "points first in a mixed type (e.g. points+moments)", r.get("type"));
+      if (i > 0 && parts[i] == "points")
+        r.fail("type", "points first in a mixed type (e.g. points+moments)", r.get("type"));
     }
     c.feature = v;
   };
@@ -34,38 +36,59 @@ Key feature_type(std::string doc) {
 namespace {
 
 void add_tools(std::vector<Section>& s) {
-  s.push_back({"tools", "the tools (the manipulated points)", {
-      points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.tools; }, nullptr, "m",
-             "tool points on the rest shape, one per tool (M)"),
-      number("max_speed", [](CellConfig& c) -> double& { return c.safety.max_speed; }, 0, SafetyOptions::kHardSpeedCap,
-             true, "m/s", "per-tool speed limit (ISO 10218's 0.25 m/s cannot be raised)"),
-      number("grasp_radius", [](CellConfig& c) -> double& { return c.grasp_radius; }, 0, INFINITY, false, "m",
-             "plant nodes within this of a tool point move with it")}, {}});
+  s.push_back(
+      {"tools",
+       "the tools (the manipulated points)",
+       {points(
+            "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.tools; }, nullptr, "m",
+            "tool points on the rest shape, one per tool (M)"),
+        number(
+            "max_speed", [](CellConfig& c) -> double& { return c.safety.max_speed; }, 0, SafetyOptions::kHardSpeedCap,
+            true, "m/s", "per-tool speed limit (ISO 10218's 0.25 m/s cannot be raised)"),
+        number(
+            "grasp_radius", [](CellConfig& c) -> double& { return c.grasp_radius; }, 0, INFINITY, false, "m",
+            "plant nodes within this of a tool point move with it")},
+       {}});
 }
 
 void add_features(std::vector<Section>& s) {
-  s.push_back({"features", "what is servoed", {
-      feature_type("the feature (registry); a mixed vector joins several, points first, e.g. points+moments: "
-                   "features.points stacked before the descriptor of the selected surface"),
-      points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features; }, nullptr, "m",
-             "feature points on the rest shape (Q; select: points, or the points of a mixed type)"),
-      choice("select", [](CellConfig& c) -> std::string& { return c.feature_select; }, {"points", "surface"},
-             "points: features.points; surface: the plant mesh's contour (2D, in order) or surface (3D) nodes "
-             "but the tools' (chapter 5; the target then taught or read from target.file)"),
-      integer("count", [](CellConfig& c) -> int& { return c.feature_count; }, 0, 1 << 20,
-              "select surface: how many, spread evenly (0: all)"),
-      integer("harmonics", [](CellConfig& c) -> int& { return c.harmonics; }, 0, 64,
-              "contour_fourier: the harmonics p_c (dim s = 2 p_c + 3); spherical_fourier: p, in theta"),
-      integer("harmonics_phi", [](CellConfig& c) -> int& { return c.harmonics_phi; }, 0, 64,
-              "spherical_fourier: q, in phi (dim s = 4 (p + 1)(q + 1) - 2 (p + q))"),
-      number("polar_margin", [](CellConfig& c) -> double& { return c.polar_margin; }, 0, 45, false, "deg",
-             "spherical_fourier, select surface: leave out the nodes within this angle of the polar axis through "
-             "the selection's rest centroid, where the azimuth is undefined (a symmetric object has nodes on it)")}, {}});
+  s.push_back(
+      {"features",
+       "what is servoed",
+       {feature_type("the feature (registry); a mixed vector joins several, points first, e.g. points+moments: "
+                     "features.points stacked before the descriptor of the selected surface"),
+        points(
+            "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features; }, nullptr, "m",
+            "feature points on the rest shape (Q; select: points, or the points of a mixed type)"),
+        choice(
+            "select", [](CellConfig& c) -> std::string& { return c.feature_select; }, {"points", "surface"},
+            "points: features.points; surface: the plant mesh's contour (2D, in order) or surface (3D) nodes "
+            "but the tools' (chapter 5; the target then taught or read from target.file)"),
+        integer(
+            "count", [](CellConfig& c) -> int& { return c.feature_count; }, 0, 1 << 20,
+            "select surface: how many, spread evenly (0: all)"),
+        integer(
+            "harmonics", [](CellConfig& c) -> int& { return c.harmonics; }, 0, 64,
+            "contour_fourier: the harmonics p_c (dim s = 2 p_c + 3); spherical_fourier: p, in theta"),
+        integer(
+            "harmonics_phi", [](CellConfig& c) -> int& { return c.harmonics_phi; }, 0, 64,
+            "spherical_fourier: q, in phi (dim s = 4 (p + 1)(q + 1) - 2 (p + q))"),
+        number(
+            "polar_margin", [](CellConfig& c) -> double& { return c.polar_margin; }, 0, 45, false, "deg",
+            "spherical_fourier, select surface: leave out the nodes within this angle of the polar axis through "
+            "the selection's rest centroid, where the azimuth is undefined (a symmetric object has nodes on it)")},
+       {}});
 }
 
 void add_fixed(std::vector<Section>& s) {
-  Key box{"box", "[[min x, y, z], [max x, y, z]]", "m", "min <= max",
-          "nodes inside this box never move, in plant and model", {}, {}, {}};
+  Key box{"box",
+          "[[min x, y, z], [max x, y, z]]",
+          "m",
+          "min <= max",
+          "nodes inside this box never move, in plant and model",
+          {},
+          {},
+          {}};
   box.read = [](const Reader& r, CellConfig& c) {
     if (!r.has("box")) return;
     const Eigen::Matrix3Xd b = r.points("box", Eigen::Matrix3Xd(), 2);
@@ -75,8 +98,9 @@ void add_fixed(std::vector<Section>& s) {
   };
   box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed_box); };
   box.present = [](const CellConfig& c) { return c.fixed_box.cols() == 2; };
-  Key boxes{"boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max",
-            "more boxes whose nodes never move", {}, {}, {}};
+  Key boxes{
+      "boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max", "more boxes whose nodes never move", {}, {},
+      {}};
   boxes.read = [](const Reader& r, CellConfig& c) {
     if (!r.has("boxes")) return;
     const YAML::Node list = r.get("boxes");
@@ -98,17 +122,23 @@ void add_fixed(std::vector<Section>& s) {
     e << YAML::EndSeq;
   };
   boxes.present = [](const CellConfig& c) { return !c.fixed_boxes.empty(); };
-  Key pts = points("points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed_points; }, nullptr, "m",
-                   "points whose nearest node (in plant and model) never moves");
+  Key pts = points(
+      "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed_points; }, nullptr, "m",
+      "points whose nearest node (in plant and model) never moves");
   pts.present = [](const CellConfig& c) { return c.fixed_points.cols() > 0; };
   s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box, boxes, pts}, {}});
 }
 
 void add_perturbations(std::vector<Section>& s) {
-  Key list{"", "list of {point, amplitude, period, until, start}", "m, m, s, s, s", "",
+  Key list{"",
+           "list of {point, amplitude, period, until, start}",
+           "m, m, s, s, s",
+           "",
            "points moved as x0 + amplitude sin(2 pi (t - start) / period) from `start` (default 0) until "
            "`until`, then released (Figs. 3.20-3.21; a push by hand, Figs. 4.13-4.14: until = start + period / 2)",
-           {}, {}, {}};
+           {},
+           {},
+           {}};
   list.read = [](const Reader& r, CellConfig& c) {
     if (!r.node().IsDefined() || r.node().IsNull()) return;
     if (!r.node().IsSequence()) r.fail("", "a list of {point, amplitude, period, until, start}", r.node());
@@ -123,7 +153,8 @@ void add_perturbations(std::vector<Section>& s) {
       q.period = p.number("period", q.period, 0, INFINITY, true);
       q.until = p.number("until", q.until, 0);
       q.start = p.number("start", q.start, 0);
-      if (q.start >= q.until) p.fail("start", "a time before until (" + std::to_string(q.until) + " s)", p.get("start"));
+      if (q.start >= q.until)
+        p.fail("start", "a time before until (" + std::to_string(q.until) + " s)", p.get("start"));
       c.perturbations.push_back(q);
     }
   };
@@ -146,10 +177,12 @@ void add_perturbations(std::vector<Section>& s) {
 
 void add_target(std::vector<Section>& s) {
   Section t{"target", "the wanted configuration", {}, {}};
-  t.keys.push_back(choice("mode", [](CellConfig& c) -> std::string& { return c.target.mode; },
-                          {"offset", "positions", "teach", "file"}, "how the target is given"));
-  Key off = points("offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
-                   "mode offset: displacement of each feature point from its rest position");
+  t.keys.push_back(choice(
+      "mode", [](CellConfig& c) -> std::string& { return c.target.mode; }, {"offset", "positions", "teach", "file"},
+      "how the target is given"));
+  Key off = points(
+      "offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
+      "mode offset: displacement of each feature point from its rest position");
   const auto read_off = off.read;
   off.read = [read_off](const Reader& r, CellConfig& c) {
     if (c.target.mode != "offset") return;
@@ -161,8 +194,9 @@ void add_target(std::vector<Section>& s) {
   };
   off.present = [](const CellConfig& c) { return c.target.mode == "offset"; };
   t.keys.push_back(off);
-  Key pos = points("positions", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
-                   "mode positions: the target of each feature point");
+  Key pos = points(
+      "positions", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
+      "mode positions: the target of each feature point");
   const auto read_pos = pos.read;
   pos.read = [read_pos](const Reader& r, CellConfig& c) {
     if (c.target.mode != "positions") return;
@@ -173,9 +207,14 @@ void add_target(std::vector<Section>& s) {
   };
   pos.present = [](const CellConfig& c) { return c.target.mode == "positions"; };
   t.keys.push_back(pos);
-  Key mot{"motions", "list of {duration, velocities}", "s, m/s", "",
+  Key mot{"motions",
+          "list of {duration, velocities}",
+          "s, m/s",
+          "",
           "mode teach: tool motions applied to the plant before it settles and the features are recorded (3.2.3.1)",
-          {}, {}, {}};
+          {},
+          {},
+          {}};
   mot.read = [](const Reader& r, CellConfig& c) {
     if (c.target.mode != "teach") return;
     const YAML::Node list = r.get("motions");
@@ -204,19 +243,21 @@ void add_target(std::vector<Section>& s) {
   };
   mot.present = [](const CellConfig& c) { return c.target.mode == "teach"; };
   t.keys.push_back(mot);
-  Key settle = number("settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
-                      "mode teach: settling time before recording");
+  Key settle = number(
+      "settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
+      "mode teach: settling time before recording");
   settle.present = mot.present;
   const auto read_settle = settle.read;
   settle.read = [read_settle](const Reader& r, CellConfig& c) {
     if (c.target.mode == "teach") read_settle(r, c);
   };
   t.keys.push_back(settle);
-  Key file = path_key("file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
-                      "mode file: the desired shape, a points file (x y z per line: the feature points in order, "
-                      "as msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature "
-                      "nodes read from it)",
-                      [](const CellConfig& c) { return c.target.mode == "file"; });
+  Key file = path_key(
+      "file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
+      "mode file: the desired shape, a points file (x y z per line: the feature points in order, "
+      "as msmpy shape writes them) or a TetGen .node file of the whole plant mesh (the feature "
+      "nodes read from it)",
+      [](const CellConfig& c) { return c.target.mode == "file"; });
   const auto read_path = file.read;
   file.read = [read_path](const Reader& r, CellConfig& c) {
     if (c.target.mode == "file" && r.text("file", "").empty())

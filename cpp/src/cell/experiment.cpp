@@ -99,7 +99,7 @@ class FolderLock {
 };
 
 /// The files a run writes into its folder (removed first by an overwrite).
-const char* const kRunFiles[] = {"log.h5",    "summary.json", "config.yaml", "error.png", "axes.png",
+const char* const kRunFiles[] = {"log.h5",     "summary.json", "config.yaml", "error.png", "axes.png",
                                  "points.png", "twin.png",     "object.node", "object.ele"};
 
 /// A run folder that is not empty is refused unless `overwrite` (judged before any work).
@@ -140,13 +140,17 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 int exit_code(const RunSummary& s) {
   switch (s.end) {
-    case EndReason::kConverged: return 0;
+    case EndReason::kConverged:
+      return 0;
     case EndReason::kTimeLimit:
-    case EndReason::kDiverged: return 1;
-    case EndReason::kInterrupted: return stop_signal() == SIGTERM ? 143 : 130;
+    case EndReason::kDiverged:
+      return 1;
+    case EndReason::kInterrupted:
+      return stop_signal() == SIGTERM ? 143 : 130;
     case EndReason::kFault:
     case EndReason::kSafety:
-    case EndReason::kError: return 3;
+    case EndReason::kError:
+      return 3;
   }
   return 3;
 }
@@ -190,25 +194,30 @@ void print_header(const CellConfig& config, const Cell& cell, const Controller& 
   const auto* sim = cell.world ? dynamic_cast<const SimulatedPlant*>(&cell.world->plant()) : nullptr;
   std::printf("msm_cell: %s: plant %s, model %d nodes, M = %d, Q = %d, controller %s, %.3g s\n",
               config.scenario.c_str(),
-              sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " + std::to_string(1e3 * sim->model().dt()) +
-                     " ms)").c_str()
-                  : cell.plant_cost_s > 0 ? (std::to_string(cell.plant_mesh.num_nodes()) + " nodes (at most ~" +
-                                             std::to_string(static_cast<int>(std::ceil(cell.plant_cost_s))) +
-                                             " s of plant over the run)").c_str()
-                  : cell.world ? "external" : "real (run.real_cell)",
+              sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " +
+                     std::to_string(1e3 * sim->model().dt()) + " ms)")
+                        .c_str()
+              : cell.plant_cost_s > 0
+                  ? (std::to_string(cell.plant_mesh.num_nodes()) + " nodes (at most ~" +
+                     std::to_string(static_cast<int>(std::ceil(cell.plant_cost_s))) + " s of plant over the run)")
+                        .c_str()
+              : cell.world ? "external"
+                           : "real (run.real_cell)",
               cell.model_mesh.num_nodes(), controller.num_tools(), static_cast<int>(cell.target.cols()),
               controller.name().c_str(), duration);
   if (cell.identification) {
     const IdentificationResult& r = *cell.identification;
-    std::printf("msm_cell: identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
-                "error %.3f -> %.3f mm, trajectory %.3f -> %.3f mm\n",
-                r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
-                1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before,
-                1e3 * r.trajectory_after);
+    std::printf(
+        "msm_cell: identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
+        "error %.3f -> %.3f mm, trajectory %.3f -> %.3f mm\n",
+        r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
+        1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before, 1e3 * r.trajectory_after);
     if (r.condition > 1e3)
-      std::fprintf(stderr, "msm_cell: warning: the identification is poorly conditioned (%.3g): some combination of "
+      std::fprintf(stderr,
+                   "msm_cell: warning: the identification is poorly conditioned (%.3g): some combination of "
                    "the fitted parameters is barely seen by the excitation (raise identify.speed or "
-                   "identify.periods, or fit fewer: identify.fit_*)\n", r.condition);
+                   "identify.periods, or fit fewer: identify.fit_*)\n",
+                   r.condition);
   }
   std::fflush(stdout);
 }
@@ -233,7 +242,8 @@ void add_identification(RunSummary& s, const Cell& cell) {
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
   const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
-  MSM_CHECK_ARG(sensor || config.sensor_type != "external", "sensor.type external: no sensor was given to the run "
+  MSM_CHECK_ARG(sensor || config.sensor_type != "external",
+                "sensor.type external: no sensor was given to the run "
                 "(msmpy.run(config, out, sensor=...))");
   // The run folder first (in the first second, not after the settling, teaching and
   // identification the build runs): a folder that cannot be used refuses before any work.
@@ -247,7 +257,7 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   Cell cell;
   try {
     cell = build_cell(config, plant);  // a bad config fails here, before anything moves
-  } catch (const Interrupted& e) {  // SIGINT / SIGTERM while settling, teaching, identifying
+  } catch (const Interrupted& e) {     // SIGINT / SIGTERM while settling, teaching, identifying
     return ended_before_loop(config, out_dir, overwrite, EndReason::kInterrupted, "", e.phase());
   } catch (const PhaseFault& e) {  // e.g. an element inverted by the identification's excitation
     return ended_before_loop(config, out_dir, overwrite, EndReason::kFault, e.what(), e.phase());
@@ -261,16 +271,18 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   const std::string yaml = recorded_yaml(config, out_dir);
   write_text_file(out_dir + "/config.yaml", yaml);
   RunOptions run = config.run;
-  if (quiet) run.progress_every = 0;
-  else if (run.progress_every == 0) run.progress_every = 1.0;
+  if (quiet)
+    run.progress_every = 0;
+  else if (run.progress_every == 0)
+    run.progress_every = 1.0;
   const Controller& controller = *cell.stages.controller;
   if (!quiet) print_header(config, cell, controller, run.duration);
   const Eigen::Matrix3Xd nodes = cell.world ? cell.world->plant().nodes() : Eigen::Matrix3Xd(3, 0);
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
                  static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
   if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);
-  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario, &stop_flag(),
-                          {}, cell.phase_wall_s);
+  RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario,
+                          &stop_flag(), {}, cell.phase_wall_s);
   if (cell.identification) add_identification(s, cell);
   write_text_file(out_dir + "/summary.json", summary_json(s) + "\n");
   return s;

@@ -16,9 +16,9 @@ namespace detail {
 IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
   const ControlClock& clock = cell.clock;
   const Model& model = cell.stages.twin->model();
-  const std::vector<Eigen::Matrix3Xd> u = excitation_commands(
-      model.num_manipulated(), c.identify.speed, c.identify.periods, c.identify.settle_periods, clock.period(),
-      model.dim());
+  const std::vector<Eigen::Matrix3Xd> u =
+      excitation_commands(model.num_manipulated(), c.identify.speed, c.identify.periods, c.identify.settle_periods,
+                          clock.period(), model.dim());
   Robot& robot = *cell.stages.robot;
   Sensor& sensor = *cell.stages.sensor;
   const double excitation_start = steady_seconds();
@@ -58,8 +58,9 @@ IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c) {
   cell.phase_wall_s["identify_excitation"] = fit_start - excitation_start;
   IdentifyOptions o = c.identify.options;
   o.settle = model.params().gravity.squaredNorm() > 0 ? c.plant.settle : 0.0;
-  IdentificationResult fit = identify_dynamics(model.mesh(), model.params(), model.manipulated(), model.fixed(),
-                                               cell.model_features, clock.period(), clock.model_steps(), u, measured, o);
+  IdentificationResult fit =
+      identify_dynamics(model.mesh(), model.params(), model.manipulated(), model.fixed(), cell.model_features,
+                        clock.period(), clock.model_steps(), u, measured, o);
   cell.phase_wall_s["identify_fit"] = steady_seconds() - fit_start;
   return fit;
 }

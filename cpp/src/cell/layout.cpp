@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "build_steps.hpp"
-#include "msm/core/check.hpp"
 #include "msm/cell/registries.hpp"
+#include "msm/core/check.hpp"
 #include "msm/features/shape.hpp"
 
 namespace msm {
@@ -49,9 +49,9 @@ std::vector<int> map_points(const Mesh& mesh, const Eigen::Matrix3Xd& points, co
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     const int n = nearest_node(mesh, points.col(i));
     const double d = (mesh.nodes.col(n) - points.col(i)).norm();
-    MSM_CHECK_ARG(key.empty() || d <= tol, key, "[", i, "] = (", points.col(i).transpose(), ") is off the object: ", 1e3 * d,
-                  " mm from the nearest node of the ", which, " mesh (tolerance ", 1e3 * tol,
-                  " mm, its mean spring length)");
+    MSM_CHECK_ARG(key.empty() || d <= tol, key, "[", i, "] = (", points.col(i).transpose(),
+                  ") is off the object: ", 1e3 * d, " mm from the nearest node of the ", which, " mesh (tolerance ",
+                  1e3 * tol, " mm, its mean spring length)");
     nodes.push_back(n);
   }
   return nodes;
@@ -80,16 +80,20 @@ Eigen::Matrix3Xd desired_shape(const std::string& path, const std::vector<int>& 
   const Eigen::Index Q = static_cast<Eigen::Index>(features.size());
   MSM_CHECK_ARG(points.allFinite(), "target.file '", path, "': a non-finite coordinate");
   if (points.cols() == Q) return points;
-  MSM_CHECK_ARG(points.cols() == plant_nodes, "target.file '", path, "': ", points.cols(), " points, but the features "
-                "have ", Q, " (or give every node of the plant mesh, ", plant_nodes, ")");
+  MSM_CHECK_ARG(points.cols() == plant_nodes, "target.file '", path, "': ", points.cols(),
+                " points, but the features "
+                "have ",
+                Q, " (or give every node of the plant mesh, ", plant_nodes, ")");
   Eigen::Matrix3Xd target(3, Q);
   for (Eigen::Index q = 0; q < Q; ++q) target.col(q) = points.col(features[static_cast<size_t>(q)]);
   return target;
 }
 
 CellConfig with_surface_features(const CellConfig& c) {
-  MSM_CHECK_ARG(c.target.mode == "teach" || c.target.mode == "file", "target.mode: teach or file is needed with "
-                "features.select: surface (the points are chosen here), got ", c.target.mode);
+  MSM_CHECK_ARG(c.target.mode == "teach" || c.target.mode == "file",
+                "target.mode: teach or file is needed with "
+                "features.select: surface (the points are chosen here), got ",
+                c.target.mode);
   const Mesh mesh = make_mesh(c.object, c.plant.nodes, "plant");
   std::vector<int> exclude;
   for (Eigen::Index l = 0; l < c.tools.cols(); ++l)

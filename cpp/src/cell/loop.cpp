@@ -14,7 +14,6 @@
 
 namespace msm {
 
-
 double steady_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -25,19 +24,26 @@ RobotLogLayout robot_log_layout(const Robot& robot) {
   l.arms = static_cast<int>(arms.size());
   l.chain_points = arms.empty() ? 0 : static_cast<int>(arms.front().chain.cols());
   for (const ArmStatus& a : arms)
-    MSM_CHECK_ARG(a.chain.cols() == l.chain_points, "robot '", robot.name(), "': its arms' link chains differ in length (",
-                  a.chain.cols(), " and ", l.chain_points, " points)");
+    MSM_CHECK_ARG(a.chain.cols() == l.chain_points, "robot '", robot.name(),
+                  "': its arms' link chains differ in length (", a.chain.cols(), " and ", l.chain_points, " points)");
   for (const auto& kv : robot.events()) l.events.push_back(kv.first);
   return l;
 }
 
 void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
   MSM_CHECK_ARG(st.sensor && st.perception && st.twin && st.feature && st.controller && st.safety && st.robot,
-                "run_loop: a stage is missing (", !st.sensor ? "sensor" : !st.perception ? "perception" : !st.twin ? "twin"
-                : !st.feature ? "feature" : !st.controller ? "controller" : !st.safety ? "safety" : "robot", ")");
+                "run_loop: a stage is missing (",
+                !st.sensor       ? "sensor"
+                : !st.perception ? "perception"
+                : !st.twin       ? "twin"
+                : !st.feature    ? "feature"
+                : !st.controller ? "controller"
+                : !st.safety     ? "safety"
+                                 : "robot",
+                ")");
   const int M = st.robot->num_tools();
-  MSM_CHECK_ARG(st.controller->num_tools() == M, "the robot '", st.robot->name(), "' has ", M, " tools but the controller '",
-                st.controller->name(), "' ", st.controller->num_tools());
+  MSM_CHECK_ARG(st.controller->num_tools() == M, "the robot '", st.robot->name(), "' has ", M,
+                " tools but the controller '", st.controller->name(), "' ", st.controller->num_tools());
   MSM_CHECK_ARG(st.twin->num_tools() == M, "the robot '", st.robot->name(), "' has ", M, " tools but the twin ",
                 st.twin->num_tools());
   MSM_CHECK_ARG(st.controller->dimension() == st.feature->dimension(), "the feature '", st.feature->name(), "' has ",
@@ -48,7 +54,8 @@ void check_stages(const Stages& st, const Eigen::Matrix3Xd& target) {
                 target.cols());
   MSM_CHECK_ARG(target.allFinite(), "target: non-finite position");
   if (st.identifier) {
-    MSM_CHECK_ARG(&st.identifier->model() == &st.twin->model(), "run_loop: the online identifier's model is not the "
+    MSM_CHECK_ARG(&st.identifier->model() == &st.twin->model(),
+                  "run_loop: the online identifier's model is not the "
                   "twin's (build it from twin.model_ptr())");
     MSM_CHECK_ARG(st.identifier->num_points() == target.cols(), "run_loop: the online identifier measures ",
                   st.identifier->num_points(), " points, the percept has ", target.cols());
@@ -158,7 +165,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   if (nodes.on()) {
     try {
       logger->nodes(0.0, world->plant().nodes());  // the rest shape
-    } catch (const std::exception& e) {  // a log that cannot be written: nothing moves
+    } catch (const std::exception& e) {            // a log that cannot be written: nothing moves
       set_end(s, EndReason::kError, e.what());
       to_run = 0;
     }

@@ -47,7 +47,7 @@ inline unsigned char new_events(const std::map<std::string, int>& before, const 
 /// scope; never twice in a row. A stop that fails must not hide the loop's own error.
 struct RobotStop {
   Robot& robot;
-  double time = 0;   ///< of the period being run
+  double time = 0;  ///< of the period being run
   bool stopped = false;
   void moved() { stopped = false; }
   void now(double t) {
@@ -108,9 +108,19 @@ class Loop {
  public:
   Loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o, SimWorld* world,
        WallClock wall_clock, RunSummary& s)
-      : st_(st), target_(target), clock_(clock), o_(o), world_(world), wall_clock_(std::move(wall_clock)),
-        s_(s), acc_(s), halt_{*st.robot}, s_star_(st.feature->target(target)), M_(st.robot->num_tools()),
-        Q_(static_cast<int>(target.cols())), paced_(o.realtime || o.real_cell) {}
+      : st_(st),
+        target_(target),
+        clock_(clock),
+        o_(o),
+        world_(world),
+        wall_clock_(std::move(wall_clock)),
+        s_(s),
+        acc_(s),
+        halt_{*st.robot},
+        s_star_(st.feature->target(target)),
+        M_(st.robot->num_tools()),
+        Q_(static_cast<int>(target.cols())),
+        paced_(o.realtime || o.real_cell) {}
 
   /// Sense, perceive, measure the feature, control, filter, act: period h into `r`. A fault
   /// ends the run after this period is recorded; an exception ends it before (not recorded).

@@ -117,20 +117,23 @@ void add_features(FeatureRegistry& r) {
         },
         doc);
   };
-  shape("contour_fourier", 2, "planar (object.shape disc)",
-        [](const CellConfig& c, const StageContext& ctx) {
-          return std::make_shared<ContourFourierFeature>(ctx.model_features, c.harmonics);
-        },
-        "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
-  shape("spherical_fourier", 3, "volumetric",
-        [](const CellConfig& c, const StageContext& ctx) {
-          return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.harmonics, c.harmonics_phi);
-        },
-        "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select "
-        "surface");
-  shape("moments", 3, "volumetric",
-        [](const CellConfig&, const StageContext& ctx) { return std::make_shared<MomentsFeature>(ctx.model_features); },
-        "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
+  shape(
+      "contour_fourier", 2, "planar (object.shape disc)",
+      [](const CellConfig& c, const StageContext& ctx) {
+        return std::make_shared<ContourFourierFeature>(ctx.model_features, c.harmonics);
+      },
+      "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
+  shape(
+      "spherical_fourier", 3, "volumetric",
+      [](const CellConfig& c, const StageContext& ctx) {
+        return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.harmonics, c.harmonics_phi);
+      },
+      "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select "
+      "surface");
+  shape(
+      "moments", 3, "volumetric",
+      [](const CellConfig&, const StageContext& ctx) { return std::make_shared<MomentsFeature>(ctx.model_features); },
+      "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
 }
 
 /// sensor.type external's placeholder until the caller's sensor replaces it.
@@ -146,7 +149,8 @@ void add_sensors(SensorRegistry& r) {
   r.add(
       "markers",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type markers: the simulated camera needs the simulated world "
+        MSM_CHECK_ARG(ctx.world != nullptr,
+                      "sensor.type markers: the simulated camera needs the simulated world "
                       "(run.real_cell builds none)");
         return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
       },
@@ -154,7 +158,8 @@ void add_sensors(SensorRegistry& r) {
   // The simulated cameras of sensor.type depth and rgbd (colour: rgbd's).
   const auto cameras = [](const char* type, bool colour) {
     return [type, colour](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type, ": the simulated camera needs the simulated world "
+      MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type,
+                    ": the simulated camera needs the simulated world "
                     "(run.real_cell builds none)");
       DepthCameraOptions o = c.depth;
       o.seed = c.sensor.seed;
@@ -168,7 +173,9 @@ void add_sensors(SensorRegistry& r) {
   };
   r.add(
       "external",
-      [](const CellConfig&, const StageContext&) -> std::shared_ptr<Sensor> { return std::make_shared<ExternalSensor>(); },
+      [](const CellConfig&, const StageContext&) -> std::shared_ptr<Sensor> {
+        return std::make_shared<ExternalSensor>();
+      },
       "the caller's sensor (msmpy.run(config, out, sensor=...), run_experiment's sensor): a real camera's driver, "
       "e.g. msmpy.realsense.RealSenseSensor; a run without one refuses to start");
   r.add("depth", cameras("depth", false),
@@ -193,7 +200,8 @@ void add_robots(RobotRegistry& r) {
   r.add(
       "kinematic",
       [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
-        MSM_CHECK_ARG(ctx.world != nullptr, "robots.type kinematic: the simulated tools need the simulated world "
+        MSM_CHECK_ARG(ctx.world != nullptr,
+                      "robots.type kinematic: the simulated tools need the simulated world "
                       "(run.real_cell builds none)");
         return std::make_shared<KinematicTools>(ctx.world);
       },
@@ -230,14 +238,15 @@ std::shared_ptr<Perception> make_perception(const CellConfig& c, const StageCont
 void check_held_correction_gain(double gain, const StageContext& ctx) {
   const double bound = 2 * ctx.model->params().damping / ctx.clock.period();
   MSM_CHECK_ARG(gain < bound, "perception.gain = ", gain, " N/m: a correction held over the ", ctx.clock.period(),
-                " s period is unstable from 2 D_v / T = ", bound, " N/m (the twin's D_v = ", ctx.model->params().damping,
-                " N s/m)");
+                " s period is unstable from 2 D_v / T = ", bound,
+                " N/m (the twin's D_v = ", ctx.model->params().damping, " N s/m)");
 }
 
 std::vector<std::string> feature_parts(const std::string& type) {
   std::vector<std::string> parts;
   size_t from = 0;
-  for (size_t plus; (plus = type.find('+', from)) != std::string::npos; from = plus + 1) parts.push_back(type.substr(from, plus - from));
+  for (size_t plus; (plus = type.find('+', from)) != std::string::npos; from = plus + 1)
+    parts.push_back(type.substr(from, plus - from));
   parts.push_back(type.substr(from));
   return parts;
 }

@@ -37,7 +37,8 @@ class SummaryAccumulator {
     s_.final_feature_error = r.feature_error;
     s_.final_hausdorff_m = r.hausdorff;
     if (std::isfinite(r.twin_error)) {
-      s_.max_twin_error_m = std::isfinite(s_.max_twin_error_m) ? std::max(s_.max_twin_error_m, r.twin_error) : r.twin_error;
+      s_.max_twin_error_m =
+          std::isfinite(s_.max_twin_error_m) ? std::max(s_.max_twin_error_m, r.twin_error) : r.twin_error;
       s_.final_twin_error_m = r.twin_error;
     }
     if (!std::isfinite(initial_measured_)) initial_measured_ = r.error_measured;
@@ -86,11 +87,13 @@ class SummaryAccumulator {
     if (prediction_count_) s_.mean_prediction_error_m = prediction_sum_ / prediction_count_;
     if (s_.end != EndReason::kTimeLimit || s_.periods == 0) return;
     if (measured_periods_ == 0) {
-      set_end(s_, EndReason::kTimeLimit, "nothing was measured in " + std::to_string(s_.periods) + " periods (" +
-                                             format(s_.periods * period) + " s)");
+      set_end(
+          s_, EndReason::kTimeLimit,
+          "nothing was measured in " + std::to_string(s_.periods) + " periods (" + format(s_.periods * period) + " s)");
     } else if (final_measured_ > kGrew * initial_measured_ && initial_measured_ > 0) {
-      set_end(s_, EndReason::kTimeLimit, "the measured error grew " + format(final_measured_ / initial_measured_) + "x, " +
-                                             format(1e3 * initial_measured_) + " -> " + format(1e3 * final_measured_) + " mm");
+      set_end(s_, EndReason::kTimeLimit,
+              "the measured error grew " + format(final_measured_ / initial_measured_) + "x, " +
+                  format(1e3 * initial_measured_) + " -> " + format(1e3 * final_measured_) + " mm");
     }
   }
   double initial_measured() const { return initial_measured_; }

@@ -18,8 +18,10 @@ EstimatedJacobianController::EstimatedJacobianController(int num_tools, int num_
   MSM_CHECK_ARG(o_.explore_settle >= 1, "controller.explore_settle must be >= 1 period, got ", o_.explore_settle);
   MSM_CHECK_ARG(o_.alpha > 0 && o_.alpha <= 1, "controller.alpha must be in (0, 1], got ", o_.alpha);
   MSM_CHECK_ARG(o_.window >= 1, "controller.window must be >= 1, got ", o_.window);
-  MSM_CHECK_ARG(o_.forgetting > 0 && o_.forgetting <= 1, "controller.forgetting must be in (0, 1], got ", o_.forgetting);
-  MSM_CHECK_ARG(o_.excitation > 0 && o_.excitation <= 1, "controller.excitation must be in (0, 1], got ", o_.excitation);
+  MSM_CHECK_ARG(o_.forgetting > 0 && o_.forgetting <= 1, "controller.forgetting must be in (0, 1], got ",
+                o_.forgetting);
+  MSM_CHECK_ARG(o_.excitation > 0 && o_.excitation <= 1, "controller.excitation must be in (0, 1], got ",
+                o_.excitation);
   MSM_CHECK_ARG(o_.horizon >= 0, "controller.horizon must be >= 0 periods (0: the method's default), got ", o_.horizon);
   MSM_CHECK_ARG(o_.min_motion >= 0, "controller.min_motion must be >= 0 m (0: the method's default), got ",
                 o_.min_motion);
@@ -33,9 +35,12 @@ EstimatedJacobianController::EstimatedJacobianController(int num_tools, int num_
 
 std::string EstimatedJacobianController::name() const {
   switch (o_.kind) {
-    case EstimatorKind::kBroyden: return "broyden";
-    case EstimatorKind::kLocalLS: return "local_ls";
-    default: return "wls";
+    case EstimatorKind::kBroyden:
+      return "broyden";
+    case EstimatorKind::kLocalLS:
+      return "local_ls";
+    default:
+      return "wls";
   }
 }
 
@@ -73,7 +78,8 @@ void EstimatedJacobianController::learn(const Eigen::VectorXd& ds, const Eigen::
   const Eigen::MatrixXd G = DW * D.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(G);
   const Eigen::VectorXd& L = eig.eigenvalues();  // ascending
-  const double keep_above = std::max(o_.excitation * L[cols - 1], static_cast<double>(n) * o_.min_motion * o_.min_motion);
+  const double keep_above =
+      std::max(o_.excitation * L[cols - 1], static_cast<double>(n) * o_.min_motion * o_.min_motion);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(cols, cols);  // V_e L_e^-1 V_e^T
   for (int i = 0; i < cols; ++i)
     if (L[i] > keep_above) P.noalias() += eig.eigenvectors().col(i) * eig.eigenvectors().col(i).transpose() / L[i];
@@ -143,10 +149,14 @@ void EstimatedJacobianController::applied(const Eigen::Ref<const Eigen::Matrix3X
 }
 
 PidController::PidController(int num_tools, int num_features, PidOptions options, std::vector<int> feature_of_tool)
-    : M_(num_tools), Q_(num_features), o_(options), feature_of_tool_(std::move(feature_of_tool)),
+    : M_(num_tools),
+      Q_(num_features),
+      o_(options),
+      feature_of_tool_(std::move(feature_of_tool)),
       name_(feature_of_tool_.empty() ? "pid" : "nearest_p") {
   if (feature_of_tool_.empty()) {
-    MSM_CHECK_ARG(M_ == Q_, "controller.type pid drives tool l with feature l: needs M = Q, got M = ", M_, ", Q = ", Q_);
+    MSM_CHECK_ARG(M_ == Q_, "controller.type pid drives tool l with feature l: needs M = Q, got M = ", M_,
+                  ", Q = ", Q_);
     for (int l = 0; l < M_; ++l) feature_of_tool_.push_back(l);
   }
   MSM_CHECK_ARG(static_cast<int>(feature_of_tool_.size()) == M_, "pid: ", feature_of_tool_.size(),

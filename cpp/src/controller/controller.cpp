@@ -19,10 +19,11 @@ Eigen::MatrixXd pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& A, doubl
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
-double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true, const Eigen::Ref<const Eigen::MatrixXd>& A_pinv) {
+double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true,
+                        const Eigen::Ref<const Eigen::MatrixXd>& A_pinv) {
   // Fully/over-actuated: A A^+ (dim Q square); under-actuated: A^+ A (dim M square).
-  const Eigen::MatrixXd P = A_true.rows() <= A_true.cols() ? Eigen::MatrixXd(A_true * A_pinv)
-                                                           : Eigen::MatrixXd(A_pinv * A_true);
+  const Eigen::MatrixXd P =
+      A_true.rows() <= A_true.cols() ? Eigen::MatrixXd(A_true * A_pinv) : Eigen::MatrixXd(A_pinv * A_true);
   const Eigen::MatrixXd sym = 0.5 * (P + P.transpose());
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
@@ -45,8 +46,8 @@ std::shared_ptr<const Feature> checked(std::shared_ptr<const Feature> f, const M
   MSM_CHECK_ARG(f->coords() == model.dim(), "ProposedController: the feature '", f->name(), "' reads ", f->coords(),
                 "-D points but the model is ", model.dim(), "-D");
   for (int n : f->nodes())
-    MSM_CHECK_ARG(n >= 0 && n < model.num_nodes(), "ProposedController: feature node ", n, " is not a node of the model (",
-                  model.num_nodes(), " nodes)");
+    MSM_CHECK_ARG(n >= 0 && n < model.num_nodes(), "ProposedController: feature node ", n,
+                  " is not a node of the model (", model.num_nodes(), " nodes)");
   return f;
 }
 }  // namespace
@@ -67,11 +68,11 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
                                             const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
                                             double /*t*/) {
   if (&twin.model() != model_.get()) {  // the twin took a model of other parameters: follow it
-    MSM_CHECK_ARG(twin.model().num_nodes() == model_->num_nodes() &&
-                      twin.model().manipulated() == model_->manipulated(),
-                  "ProposedController.update: the twin's model (", twin.model().num_nodes(), " nodes, ",
-                  twin.model().num_manipulated(), " tools) is not of the mesh and tools this controller was built for (",
-                  model_->num_nodes(), ", ", num_tools(), ")");
+    MSM_CHECK_ARG(
+        twin.model().num_nodes() == model_->num_nodes() && twin.model().manipulated() == model_->manipulated(),
+        "ProposedController.update: the twin's model (", twin.model().num_nodes(), " nodes, ",
+        twin.model().num_manipulated(), " tools) is not of the mesh and tools this controller was built for (",
+        model_->num_nodes(), ", ", num_tools(), ")");
     const JacobianOptions o = jacobian_->options();
     model_ = twin.model_ptr();
     jacobian_.emplace(*model_, feature_->nodes(), o);
@@ -88,7 +89,7 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   if (options_.quasi_static) {
     if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {
       quasi_static_A_ = jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), true, &twin.quasi_static(),
-                                               options_.table_contact);
+                                              options_.table_contact);
       quasi_static_age_ = 0;
     }
     Js_.A = Jx * quasi_static_A_;

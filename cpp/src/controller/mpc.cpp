@@ -4,8 +4,8 @@
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 #include <chrono>
-#include <stdexcept>
 #include <cmath>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "msm/core/check.hpp"
@@ -18,20 +18,21 @@ namespace pq = proxsuite::proxqp;
 // "No bound" for ProxQP: far beyond any length (mm) or force (N) here; 1e20 made its
 // infeasibility test misfire on the soft rows.
 constexpr double kInf = 1e9;
-constexpr double kMm = 1e3;     // the QP works in mm: tool displacement per period, feature error
+constexpr double kMm = 1e3;  // the QP works in mm: tool displacement per period, feature error
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
 
 const char* qp_status_name(int status) {
-  static const char* const names[] = {"solved", "max_iter", "primal_infeasible", "closest_feasible", "dual_infeasible",
-                                      "not_run"};
+  static const char* const names[] = {"solved",           "max_iter",        "primal_infeasible",
+                                      "closest_feasible", "dual_infeasible", "not_run"};
   return status >= 0 && status < 6 ? names[status] : "none";
 }
 
 void validate(const MpcOptions& o) {
   const auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
-  MSM_CHECK_ARG(o.horizon >= 1 && o.horizon <= 200, "controller.mpc_horizon must be in [1, 200] periods, got ", o.horizon);
+  MSM_CHECK_ARG(o.horizon >= 1 && o.horizon <= 200, "controller.mpc_horizon must be in [1, 200] periods, got ",
+                o.horizon);
   MSM_CHECK_ARG(o.refresh >= 1, "controller.mpc_refresh must be >= 1 period, got ", o.refresh);
   MSM_CHECK_ARG(finite_nonneg(o.gain), "controller.gain (the MPC's reference rate) must be >= 0, got ", o.gain);
   MSM_CHECK_ARG(std::isfinite(o.terminal_weight) && o.terminal_weight > 0,
@@ -43,15 +44,16 @@ void validate(const MpcOptions& o) {
                 "motions the features do not see)");
   MSM_CHECK_ARG(std::isfinite(o.slack_weight) && o.slack_weight > 0, "controller.mpc_slack_weight must be > 0, got ",
                 o.slack_weight);
-  MSM_CHECK_ARG(std::isfinite(o.max_speed) && o.max_speed > 0, "tools.max_speed (the MPC's speed bound) must be > 0, got ",
-                o.max_speed);
-  MSM_CHECK_ARG(finite_nonneg(o.max_acceleration), "safety.max_acceleration must be >= 0 m/s^2, got ", o.max_acceleration);
+  MSM_CHECK_ARG(std::isfinite(o.max_speed) && o.max_speed > 0,
+                "tools.max_speed (the MPC's speed bound) must be > 0, got ", o.max_speed);
+  MSM_CHECK_ARG(finite_nonneg(o.max_acceleration), "safety.max_acceleration must be >= 0 m/s^2, got ",
+                o.max_acceleration);
   MSM_CHECK_ARG(o.max_stretch == 0 || (std::isfinite(o.max_stretch) && o.max_stretch > 1),
                 "controller.mpc_max_stretch must be 0 (none) or a length ratio > 1, got ", o.max_stretch);
   MSM_CHECK_ARG(finite_nonneg(o.max_force), "controller.mpc_max_force must be >= 0 N, got ", o.max_force);
   if (o.workspace.cols() != 0) {
-    MSM_CHECK_ARG(o.workspace.cols() == 2, "safety.workspace must be [min corner, max corner], got ", o.workspace.cols(),
-                  " columns");
+    MSM_CHECK_ARG(o.workspace.cols() == 2, "safety.workspace must be [min corner, max corner], got ",
+                  o.workspace.cols(), " columns");
     for (int a = 0; a < 3; ++a)
       MSM_CHECK_ARG(o.workspace(a, 0) < o.workspace(a, 1), "safety.workspace: min corner >= max corner on axis ", a);
   }
@@ -75,11 +77,11 @@ struct MpcController::Impl {
   std::vector<int> nodes;  // features' nodes, then the tools' spring neighbours
   std::vector<ToolSpring> springs;
   std::optional<TangentJacobian> tangent;
-  std::vector<Eigen::MatrixXd> P;  // pulse responses (S_i - S_(i-1)) / T, rows of `nodes`, i = 1..H
-  std::vector<Eigen::MatrixXd> Cs; // step responses S_i / T, i = 0..H (mm per mm of a held command)
-  Eigen::MatrixXd drift;           // (dim nodes) x (H + 1): free(k) - x at the refresh, k = 0..H (m)
+  std::vector<Eigen::MatrixXd> P;   // pulse responses (S_i - S_(i-1)) / T, rows of `nodes`, i = 1..H
+  std::vector<Eigen::MatrixXd> Cs;  // step responses S_i / T, i = 0..H (mm per mm of a held command)
+  Eigen::MatrixXd drift;            // (dim nodes) x (H + 1): free(k) - x at the refresh, k = 0..H (m)
   int age = -1;
-  Eigen::VectorXd last_d;          // the last applied command, mm per period
+  Eigen::VectorXd last_d;                // the last applied command, mm per period
   std::vector<Eigen::VectorXd> history;  // applied commands, most recent first (at most H)
   Eigen::VectorXd warm_x;
   int n = 0, n_in = 0, slack_stretch = -1, slack_force = -1, slack_workspace = -1;
@@ -165,8 +167,7 @@ struct MpcController::Impl {
     drift.col(0).setZero();
     for (size_t q = 0; q < nodes.size(); ++q)
       for (int a = 0; a < dim; ++a)
-        for (int k = 1; k <= H; ++k)
-          drift(dim * q + a, k) = snap.free(dim * q + a, k - 1) - twin.data().x(a, nodes[q]);
+        for (int k = 1; k <= H; ++k) drift(dim * q + a, k) = snap.free(dim * q + a, k - 1) - twin.data().x(a, nodes[q]);
     age = 0;
   }
 
@@ -209,8 +210,8 @@ struct MpcController::Impl {
     Eigen::VectorXd c, w;      ///< prediction offset minus reference, and its weights
     Eigen::MatrixXd Hq, C;
     Eigen::VectorXd g, lbox, ubox, l, u;
-    Eigen::VectorXd d_prev;    ///< the last command kept in the speed box
-    double dmax = 0;           ///< the speed box, mm per period
+    Eigen::VectorXd d_prev;  ///< the last command kept in the speed box
+    double dmax = 0;         ///< the speed box, mm per period
   };
   /// A twin that took a model of other parameters (same mesh and tools): follow it.
   void follow(const ModelTwin& twin);
@@ -401,13 +402,14 @@ int MpcController::Impl::force_rows(const Eigen::Matrix3Xd& x, Qp& q, int r) con
     for (int i = 0; i < H; ++i)
       phi[ts.tool][i] += J * (P[i].middleRows(dim * ts.row_other, dim) - P[i].middleRows(dim * ts.row_tool, dim));
     for (int k = 1; k <= H; ++k)  // the in-flight motion's force
-      f_free.col(k - 1).segment(dim * ts.tool, dim) +=
-          J * (q.flight.col(k - 1).segment(dim * ts.row_other, dim) - q.flight.col(k - 1).segment(dim * ts.row_tool, dim));
+      f_free.col(k - 1).segment(dim * ts.tool, dim) += J * (q.flight.col(k - 1).segment(dim * ts.row_other, dim) -
+                                                            q.flight.col(k - 1).segment(dim * ts.row_tool, dim));
   }
   for (int k = 1; k <= H; ++k)
     for (int tl = 0; tl < M; ++tl)
       for (int a = 0; a < dim; ++a) {
-        for (int j = 0; j < k; ++j) q.C.block(r, nu * j, 1, nu) = q.C.block(r + 1, nu * j, 1, nu) = phi[tl][k - 1 - j].row(a);
+        for (int j = 0; j < k; ++j)
+          q.C.block(r, nu * j, 1, nu) = q.C.block(r + 1, nu * j, 1, nu) = phi[tl][k - 1 - j].row(a);
         q.C(r, slack_force) = -1;
         const double fk = f0(a, tl) + f_free(dim * tl + a, k - 1);
         q.u[r] = o.max_force - fk;
@@ -453,8 +455,8 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   const auto t1 = Clock::now();
   m.qp->init(q.Hq, q.g, std::nullopt, std::nullopt, q.C, q.l, q.u, q.lbox, q.ubox);
   const double init_s = seconds_since(t1);
-  problem_ = {std::move(q.Hq), std::move(q.C), std::move(q.g), std::move(q.l), std::move(q.u), std::move(q.lbox),
-              std::move(q.ubox)};
+  problem_ = {std::move(q.Hq), std::move(q.C),    std::move(q.g),   std::move(q.l),
+              std::move(q.u),  std::move(q.lbox), std::move(q.ubox)};
   const auto t2 = Clock::now();  // ProxQP keeps its own copy: the problem is kept by moving, untimed
   // x only: ProxQP 0.7's warm start replaces z by a vector without the box rows.
   m.qp->solve(x0, std::nullopt, std::nullopt);

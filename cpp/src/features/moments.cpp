@@ -57,10 +57,12 @@ Decomposition decompose(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen
   // A collinear (or single) point set has a zero-spread direction pair: C of rank < 2. C's
   // eigenvalues are tr C - M's, in the reverse order.
   const double c_middle = C.trace() - ev[1], c_largest = C.trace() - ev[0];
-  MSM_CHECK_ARG(c_middle > 1e-12 * std::max(1.0, c_largest) && c_middle > 0, "moments: the surface points are collinear (their "
+  MSM_CHECK_ARG(c_middle > 1e-12 * std::max(1.0, c_largest) && c_middle > 0,
+                "moments: the surface points are collinear (their "
                 "second moments have rank < 2): the principal axes are undefined");
   // The permutation of the eigenvectors closest to the reference's axes.
-  static const std::array<std::array<int, 3>, 6> perms{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  static const std::array<std::array<int, 3>, 6> perms{
+      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
   const Eigen::Matrix3d overlap = (ref.transpose() * V).cwiseAbs();  // (axis of ref, eigenvector)
   int best = 0;
   double best_score = -1;
@@ -85,8 +87,8 @@ Decomposition decompose(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen
 }
 
 /// d mu_ijk / d x_l (3-vector) for the centred point c_l (x, y, z) and the set's moments.
-Eigen::Vector3d moment_gradient(const Eigen::Ref<const Eigen::Matrix3Xd>& centred, const Eigen::Vector3d& cl, const int e[3],
-                                const Eigen::Vector3d& lower) {
+Eigen::Vector3d moment_gradient(const Eigen::Ref<const Eigen::Matrix3Xd>& centred, const Eigen::Vector3d& cl,
+                                const int e[3], const Eigen::Vector3d& lower) {
   const double w = static_cast<double>(centred.cols());
   Eigen::Vector3d grad;
   for (int a = 0; a < 3; ++a) {
@@ -131,7 +133,8 @@ double central_moment(const Eigen::Ref<const Eigen::Matrix3Xd>& x, int i, int j,
 }
 
 MomentsFeature::MomentsFeature(std::vector<int> nodes) : nodes_(std::move(nodes)) {
-  MSM_CHECK_ARG(nodes_.size() >= 4, "moments: ", nodes_.size(), " surface points cannot define an ellipsoid (at least 4, "
+  MSM_CHECK_ARG(nodes_.size() >= 4, "moments: ", nodes_.size(),
+                " surface points cannot define an ellipsoid (at least 4, "
                 "not coplanar in a line)");
   for (size_t i = 0; i < nodes_.size(); ++i)
     MSM_CHECK_ARG(nodes_[i] >= 0, "moments: node ", nodes_[i], " of surface point ", i, " is negative");
@@ -171,7 +174,8 @@ FeatureJacobian MomentsFeature::jacobian(const Eigen::Ref<const Eigen::Matrix3Xd
   const double wd = static_cast<double>(w), w2 = wd * wd;
   const Eigen::Vector3d l = (d.lambda.array().max(0.0) / wd).sqrt();
   for (int a = 0; a < 3; ++a)
-    MSM_CHECK_ARG(l[a] > 0, "moments: principal axis ", a, " has zero length (flat point set): its derivative is undefined");
+    MSM_CHECK_ARG(l[a] > 0, "moments: principal axis ", a,
+                  " has zero length (flat point set): its derivative is undefined");
   std::array<Eigen::Vector3d, 3> low1, low2;
   for (int m = 0; m < 3; ++m) {
     low1[m] = lowered_moments(d.c, kR1[m]);

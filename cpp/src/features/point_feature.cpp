@@ -22,7 +22,8 @@ Eigen::Matrix3Xd unstack_points(const Eigen::Ref<const Eigen::VectorXd>& v, int 
 }
 
 double hausdorff_distance(const Eigen::Ref<const Eigen::Matrix3Xd>& a, const Eigen::Ref<const Eigen::Matrix3Xd>& b) {
-  const auto directed = [](const Eigen::Ref<const Eigen::Matrix3Xd>& from, const Eigen::Ref<const Eigen::Matrix3Xd>& to) {
+  const auto directed = [](const Eigen::Ref<const Eigen::Matrix3Xd>& from,
+                           const Eigen::Ref<const Eigen::Matrix3Xd>& to) {
     double worst = 0;
     bool any = false;
     for (Eigen::Index i = 0; i < from.cols(); ++i) {

@@ -60,16 +60,20 @@ Basis sphere_basis(int p, int q) {
     };
     for (int l = 0; l <= p; ++l)
       for (int j = 0; j <= q; ++j)
-        put(std::cos(l * th) * std::cos(j * ph), -l * std::sin(l * th) * std::cos(j * ph), -j * std::cos(l * th) * std::sin(j * ph));
+        put(std::cos(l * th) * std::cos(j * ph), -l * std::sin(l * th) * std::cos(j * ph),
+            -j * std::cos(l * th) * std::sin(j * ph));
     for (int l = 0; l <= p; ++l)
       for (int j = 1; j <= q; ++j)
-        put(std::cos(l * th) * std::sin(j * ph), -l * std::sin(l * th) * std::sin(j * ph), j * std::cos(l * th) * std::cos(j * ph));
+        put(std::cos(l * th) * std::sin(j * ph), -l * std::sin(l * th) * std::sin(j * ph),
+            j * std::cos(l * th) * std::cos(j * ph));
     for (int l = 1; l <= p; ++l)
       for (int j = 0; j <= q; ++j)
-        put(std::sin(l * th) * std::cos(j * ph), l * std::cos(l * th) * std::cos(j * ph), -j * std::sin(l * th) * std::sin(j * ph));
+        put(std::sin(l * th) * std::cos(j * ph), l * std::cos(l * th) * std::cos(j * ph),
+            -j * std::sin(l * th) * std::sin(j * ph));
     for (int l = 1; l <= p; ++l)
       for (int j = 1; j <= q; ++j)
-        put(std::sin(l * th) * std::sin(j * ph), l * std::cos(l * th) * std::sin(j * ph), j * std::sin(l * th) * std::cos(j * ph));
+        put(std::sin(l * th) * std::sin(j * ph), l * std::cos(l * th) * std::sin(j * ph),
+            j * std::sin(l * th) * std::cos(j * ph));
   };
   return b;
 }
@@ -77,11 +81,11 @@ Basis sphere_basis(int p, int q) {
 /// The fit of a point set (3 x w; the first `dim` coordinates) about its centroid.
 struct RadialFit {
   int dim = 2;
-  Eigen::VectorXd g;          ///< centroid (dim)
-  Eigen::MatrixXd c;          ///< dim x w centred points
-  Eigen::VectorXd rho;        ///< distances
-  Eigen::MatrixXd angle;      ///< angles x w: theta (and phi)
-  Eigen::MatrixXd Phi;        ///< w x k
+  Eigen::VectorXd g;                  ///< centroid (dim)
+  Eigen::MatrixXd c;                  ///< dim x w centred points
+  Eigen::VectorXd rho;                ///< distances
+  Eigen::MatrixXd angle;              ///< angles x w: theta (and phi)
+  Eigen::MatrixXd Phi;                ///< w x k
   std::vector<Eigen::MatrixXd> dPhi;  ///< per angle: w x k
   Eigen::LDLT<Eigen::MatrixXd> normal;
   Eigen::VectorXd q;
@@ -92,9 +96,10 @@ struct RadialFit {
     if (dim == 2) {
       T.col(0) = Eigen::Vector2d(-c(1, i), c(0, i)) / (rho[i] * rho[i]);
     } else {
-      const double x = c(0, i), y = c(1, i), z = c(2, i), rxy2 = x * x + y * y, rxy = std::sqrt(rxy2), r2 = rho[i] * rho[i];
+      const double x = c(0, i), y = c(1, i), z = c(2, i), rxy2 = x * x + y * y, rxy = std::sqrt(rxy2),
+                   r2 = rho[i] * rho[i];
       T.col(0) = Eigen::Vector3d(z * x / (rxy * r2), z * y / (rxy * r2), -rxy / r2);  // theta = atan2(rxy, z)
-      T.col(1) = Eigen::Vector3d(-y / rxy2, x / rxy2, 0);                           // phi = atan2(y, x)
+      T.col(1) = Eigen::Vector3d(-y / rxy2, x / rxy2, 0);                             // phi = atan2(y, x)
     }
     return T;
   }
@@ -116,7 +121,8 @@ RadialFit radial_fit(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Basis& b
       F.angle(0, i) = std::atan2(F.c(1, i), F.c(0, i));
     } else {
       const double rxy = F.c.col(i).head<2>().norm();
-      MSM_CHECK_ARG(rxy > 1e-9 * F.rho[i], who, ": point ", i, " is on the polar axis through the centroid: its "
+      MSM_CHECK_ARG(rxy > 1e-9 * F.rho[i], who, ": point ", i,
+                    " is on the polar axis through the centroid: its "
                     "azimuth is undefined (features.polar_margin leaves such nodes out)");
       F.angle(0, i) = std::atan2(rxy, F.c(2, i));
       F.angle(1, i) = std::atan2(F.c(1, i), F.c(0, i));
@@ -135,7 +141,8 @@ RadialFit radial_fit(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Basis& b
   const double cond = svd.singularValues()[basis.size - 1] / svd.singularValues()[0];
   F.condition = cond;
   MSM_CHECK_ARG(cond > 1e-8, who, ": the ", w, " points do not determine the ", basis.size,
-                " coefficients (least squares rank deficient, condition ", cond, "): use fewer harmonics or more points");
+                " coefficients (least squares rank deficient, condition ", cond,
+                "): use fewer harmonics or more points");
   F.normal.compute(F.Phi.transpose() * F.Phi);
   F.q = F.normal.solve(F.Phi.transpose() * F.rho);
   return F;
@@ -157,7 +164,8 @@ Eigen::MatrixXd radial_jacobian(const RadialFit& F) {
     const Eigen::MatrixXd T = F.angle_gradient(i);
     for (int a = 0; a < A; ++a) {
       const Eigen::MatrixXd& dP = F.dPhi[static_cast<size_t>(a)];
-      const Eigen::VectorXd G = F.normal.solve(dP.row(i).transpose() * r[i] - F.Phi.row(i).transpose() * dP.row(i).dot(F.q));
+      const Eigen::VectorXd G =
+          F.normal.solve(dP.row(i).transpose() * r[i] - F.Phi.row(i).transpose() * dP.row(i).dot(F.q));
       block += G * T.col(a).transpose();
     }
     dq.middleCols(d * i, d) = block;
@@ -180,7 +188,7 @@ Eigen::MatrixXd radial_thesis_jacobian(const RadialFit& F) {
   Eigen::MatrixXd C(w, d + k), D = Eigen::MatrixXd::Zero(w, d * w);
   for (Eigen::Index i = 0; i < w; ++i) {
     const double rho = F.Phi.row(i).dot(F.q);  // of the series
-    Eigen::VectorXd e(d);                        // the row that eliminates the angles, and nu
+    Eigen::VectorXd e(d);                      // the row that eliminates the angles, and nu
     double nu;
     if (d == 2) {
       const double t = F.angle(0, i), drho = F.dPhi[0].row(i).dot(F.q);
@@ -191,7 +199,8 @@ Eigen::MatrixXd radial_thesis_jacobian(const RadialFit& F) {
       const double dth = F.dPhi[0].row(i).dot(F.q), dph = F.dPhi[1].row(i).dot(F.q);
       // d x / d theta (a1, b1, c1) and d x / d phi (a2, b2, c2) of (5.2), as (5.7).
       const Eigen::Vector3d t1((dth * std::sin(th) + rho * std::cos(th)) * std::cos(ph),
-                               (dth * std::sin(th) + rho * std::cos(th)) * std::sin(ph), dth * std::cos(th) - rho * std::sin(th));
+                               (dth * std::sin(th) + rho * std::cos(th)) * std::sin(ph),
+                               dth * std::cos(th) - rho * std::sin(th));
       const Eigen::Vector3d t2((dph * std::cos(ph) - rho * std::sin(ph)) * std::sin(th),
                                (dph * std::sin(ph) + rho * std::cos(ph)) * std::sin(th), dph * std::cos(th));
       e = t1.cross(t2);  // (alpha, beta, sigma) = (b1 c2 - b2 c1, a2 c1 - a1 c2, a1 b2 - a2 b1)
@@ -214,8 +223,9 @@ void check_star_shaped(const RadialFit& F, const char* who) {
     double dt = F.angle(0, (i + 1) % w) - F.angle(0, i);
     dt -= 2 * kPi * std::round(dt / (2 * kPi));
     const int s = dt > 0 ? 1 : dt < 0 ? -1 : 0;
-    MSM_CHECK_ARG(s != 0 && (sign == 0 || s == sign), who, ": the contour is not star-shaped about its centroid at point ",
-                  (i + 1) % w, " (its polar angle turns back: a self-intersecting or folded contour), so rho(theta) "
+    MSM_CHECK_ARG(s != 0 && (sign == 0 || s == sign), who,
+                  ": the contour is not star-shaped about its centroid at point ", (i + 1) % w,
+                  " (its polar angle turns back: a self-intersecting or folded contour), so rho(theta) "
                   "is not a function");
     sign = s;
     turn += dt;
@@ -233,7 +243,8 @@ void check_nodes(const std::vector<int>& nodes, const char* who) {
 
 // ---------------------------------------------------------------------------------------
 
-ContourFourierFeature::ContourFourierFeature(std::vector<int> nodes, int harmonics) : nodes_(std::move(nodes)), p_(harmonics) {
+ContourFourierFeature::ContourFourierFeature(std::vector<int> nodes, int harmonics)
+    : nodes_(std::move(nodes)), p_(harmonics) {
   MSM_CHECK_ARG(p_ >= 1, "contour_fourier: features.harmonics must be >= 1, got ", p_);
   MSM_CHECK_ARG(static_cast<int>(nodes_.size()) >= 2 * p_ + 2, "contour_fourier: ", nodes_.size(),
                 " contour points cannot determine the ", 2 * p_ + 1, " coefficients of ", p_,
@@ -271,8 +282,9 @@ double ContourFourierFeature::condition(const Eigen::Ref<const Eigen::Matrix3Xd>
 }
 
 Eigen::Matrix3Xd ContourFourierFeature::reconstruct(const Eigen::Ref<const Eigen::VectorXd>& s,
-                                                     const Eigen::Ref<const Eigen::VectorXd>& theta) const {
-  MSM_CHECK_ARG(s.size() == dimension(), "contour_fourier.reconstruct: s has ", s.size(), " values, expected ", dimension());
+                                                    const Eigen::Ref<const Eigen::VectorXd>& theta) const {
+  MSM_CHECK_ARG(s.size() == dimension(), "contour_fourier.reconstruct: s has ", s.size(), " values, expected ",
+                dimension());
   const Basis b = contour_basis(p_);
   Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, theta.size());
   Eigen::RowVectorXd row(b.size);
@@ -280,12 +292,14 @@ Eigen::Matrix3Xd ContourFourierFeature::reconstruct(const Eigen::Ref<const Eigen
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
     const double t = theta[i];
     b.eval(&t, row, drow);
-    out.col(i).head<2>() = s.head<2>() + row.dot(s.tail(b.size)) * Eigen::Vector2d(std::cos(theta[i]), std::sin(theta[i]));
+    out.col(i).head<2>() =
+        s.head<2>() + row.dot(s.tail(b.size)) * Eigen::Vector2d(std::cos(theta[i]), std::sin(theta[i]));
   }
   return out;
 }
 
-Eigen::MatrixXd contour_fourier_thesis_jacobian(const ContourFourierFeature& f, const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
+Eigen::MatrixXd contour_fourier_thesis_jacobian(const ContourFourierFeature& f,
+                                                const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
   return radial_thesis_jacobian(contour_fit(x, f.harmonics(), f.nodes().size()));
 }
 
@@ -293,8 +307,10 @@ Eigen::MatrixXd contour_fourier_thesis_jacobian(const ContourFourierFeature& f, 
 
 SphericalFourierFeature::SphericalFourierFeature(std::vector<int> nodes, int p, int q)
     : nodes_(std::move(nodes)), p_(p), q_(q) {
-  MSM_CHECK_ARG(p_ >= 0 && q_ >= 0 && p_ + q_ >= 1, "spherical_fourier: features.harmonics_theta and harmonics_phi must "
-                "be >= 0, not both 0, got ", p_, " and ", q_);
+  MSM_CHECK_ARG(p_ >= 0 && q_ >= 0 && p_ + q_ >= 1,
+                "spherical_fourier: features.harmonics_theta and harmonics_phi must "
+                "be >= 0, not both 0, got ",
+                p_, " and ", q_);
   const int k = dimension() - 3;
   MSM_CHECK_ARG(static_cast<int>(nodes_.size()) >= k + 1, "spherical_fourier: ", nodes_.size(),
                 " surface points cannot determine the ", k, " coefficients of p = ", p_, ", q = ", q_,
@@ -329,7 +345,8 @@ double SphericalFourierFeature::condition(const Eigen::Ref<const Eigen::Matrix3X
   return sphere_fit(x, p_, q_, nodes_.size()).condition;
 }
 
-Eigen::MatrixXd spherical_fourier_thesis_jacobian(const SphericalFourierFeature& f, const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
+Eigen::MatrixXd spherical_fourier_thesis_jacobian(const SphericalFourierFeature& f,
+                                                  const Eigen::Ref<const Eigen::Matrix3Xd>& x) {
   return radial_thesis_jacobian(sphere_fit(x, f.harmonics_theta(), f.harmonics_phi(), f.nodes().size()));
 }
 

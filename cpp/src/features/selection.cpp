@@ -14,7 +14,8 @@ constexpr double kPi = 3.14159265358979323846;
 namespace msm {
 
 std::vector<int> contour_nodes(const Mesh& mesh, int count, const std::vector<int>& exclude) {
-  MSM_CHECK_ARG(mesh.dim == 2 && mesh.contour.cols() >= 3, "features.select contour: the object is not planar (its mesh "
+  MSM_CHECK_ARG(mesh.dim == 2 && mesh.contour.cols() >= 3,
+                "features.select contour: the object is not planar (its mesh "
                 "has no contour); use surface");
   MSM_CHECK_ARG(count >= 0, "features.count must be >= 0 (0: all), got ", count);
   std::map<int, std::vector<int>> next;

@@ -13,7 +13,8 @@ StackedFeature::StackedFeature(std::vector<std::shared_ptr<Feature>> parts) : pa
     MSM_CHECK_ARG(parts_[i] != nullptr, "StackedFeature: part ", i, " is missing");
     const Feature& f = *parts_[i];
     MSM_CHECK_ARG(f.coords() == parts_.front()->coords(), "StackedFeature: part ", i, " (", f.name(), ") reads ",
-                  f.coords(), " coordinates per node, part 0 (", parts_.front()->name(), ") ", parts_.front()->coords());
+                  f.coords(), " coordinates per node, part 0 (", parts_.front()->name(), ") ",
+                  parts_.front()->coords());
     name_ += (i ? "+" : "") + f.name();
     offsets_.push_back(dimension_);
     dimension_ += f.dimension();
@@ -37,7 +38,8 @@ Eigen::Matrix3Xd StackedFeature::columns(size_t i, const Eigen::Ref<const Eigen:
 
 Eigen::VectorXd StackedFeature::value(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const {
   Eigen::VectorXd s(dimension_);
-  for (size_t i = 0; i < parts_.size(); ++i) s.segment(offsets_[i], parts_[i]->dimension()) = parts_[i]->value(columns(i, x));
+  for (size_t i = 0; i < parts_.size(); ++i)
+    s.segment(offsets_[i], parts_[i]->dimension()) = parts_[i]->value(columns(i, x));
   return s;
 }
 

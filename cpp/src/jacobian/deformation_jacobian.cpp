@@ -8,8 +8,8 @@
 #include <limits>
 #include <numeric>
 
-#include "msm/model/detail/kernels.hpp"
 #include "msm/core/check.hpp"
+#include "msm/model/detail/kernels.hpp"
 #include "msm/model/stiffness.hpp"
 
 #ifdef MSM_HAVE_OPENMP
@@ -51,8 +51,8 @@ JacobianDiagnostics diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A, double 
   const double smax = d.singular_values.size() ? d.singular_values[0] : 0.0;
   d.rank = static_cast<int>((d.singular_values.array() > rel_tol * smax).count());
   const Eigen::Index full = std::min(A.rows(), A.cols());
-  d.condition_number = (d.rank == full && d.rank > 0) ? smax / d.singular_values[full - 1]
-                                                      : std::numeric_limits<double>::infinity();
+  d.condition_number =
+      (d.rank == full && d.rank > 0) ? smax / d.singular_values[full - 1] : std::numeric_limits<double>::infinity();
   return d;
 }
 
@@ -62,8 +62,9 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
     : model_(model), nodes_(std::move(nodes)), options_(options) {
   check_common(model_, nodes_, options_.rho);
   MSM_CHECK_ARG(options_.num_threads >= 1, "num_threads must be >= 1, got ", options_.num_threads);
-  MSM_CHECK_ARG(options_.snapshot_every >= 0 && (options_.snapshot_every == 0 || options_.rho % options_.snapshot_every == 0),
-                "snapshot_every must be 0 or divide rho (", options_.rho, "), got ", options_.snapshot_every);
+  MSM_CHECK_ARG(
+      options_.snapshot_every >= 0 && (options_.snapshot_every == 0 || options_.rho % options_.snapshot_every == 0),
+      "snapshot_every must be 0 or divide rho (", options_.rho, "), got ", options_.snapshot_every);
   const int N = model_.num_nodes(), S = model_.num_springs(), rho = options_.rho;
   dim_ = model_.dim();
   cols_ = dim_ * model_.num_manipulated();
@@ -78,9 +79,10 @@ TangentJacobian::TangentJacobian(const Model& model, std::vector<int> nodes, Jac
   set_ = detail::SpringSet::build(model_.mesh(), model_.mesh_spring_stiffness(), model_.mesh_spring_damping(), rank);
   rows_.resize(static_cast<size_t>(rho));
   for (int k = 0; k < rho; ++k)
-    rows_[k] = options_.locality ? static_cast<int>(std::count_if(dist_f_.begin(), dist_f_.end(),
-                                                                  [&](int d) { return d <= rho - 1 - k; }))
-                                 : N;
+    rows_[k] =
+        options_.locality
+            ? static_cast<int>(std::count_if(dist_f_.begin(), dist_f_.end(), [&](int d) { return d <= rho - 1 - k; }))
+            : N;
   tan_nodes_.resize(static_cast<size_t>(rho));
   tan_springs_.resize(static_cast<size_t>(rho));
   std::vector<unsigned char> ever(static_cast<size_t>(N), 0);
@@ -224,7 +226,7 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
     }
   }
   const double* kk = set_.k.data();
-  const double* x = xp_.data();  // x[k]
+  const double* x = xp_.data();     // x[k]
   const bool iso = set_.isotropic;  // then a and b include k
   for (int s : tan_springs_[k]) {
     const int i = si[s], j = sj[s];
@@ -348,8 +350,7 @@ Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, cons
                                       QuasiStaticSolver* solver, const TableContact& contact) {
   model.check(data, "jacobian_quasi_static");
   const int N = model.num_nodes(), dim = model.dim(), M = model.num_manipulated();
-  for (int n : nodes)
-    MSM_CHECK_ARG(n >= 0 && n < N, "jacobian_quasi_static: node ", n, " out of range [0, ", N, ")");
+  for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, "jacobian_quasi_static: node ", n, " out of range [0, ", N, ")");
   QuasiStaticSolver own;
   QuasiStaticSolver& qs = solver ? *solver : own;
   const std::vector<unsigned char> on_plane = resting_on_table(model, data.x, contact);
@@ -400,8 +401,8 @@ PropagationRecursion::PropagationRecursion(const Model& model, const Data& data,
     : model_(model), nodes_(std::move(nodes)), rho_(rho), history_periods_(history_periods) {
   model_.check(data, "PropagationRecursion");
   check_common(model_, nodes_, rho_);
-  MSM_CHECK_ARG(history_periods_ == -1 || history_periods_ >= 1,
-                "history_periods must be -1 (all) or >= 1, got ", history_periods_);
+  MSM_CHECK_ARG(history_periods_ == -1 || history_periods_ >= 1, "history_periods must be -1 (all) or >= 1, got ",
+                history_periods_);
   MSM_CHECK_ARG((data.x - data.x_prev).cwiseAbs().maxCoeff() == 0.0,
                 "PropagationRecursion: the state at construction must be at rest (x == x_prev): the recursion "
                 "accounts only for tool motions it has seen");
@@ -494,8 +495,7 @@ DeformationJacobian PropagationRecursion::compute(const Data& data) const {
     const int n = nodes_[f];
     for (const Entry& e : coming)
       out.A.block(dim * f, dim * e.tool, dim, dim) += (e.cur[n] - e.prev[n]).topLeftCorner(dim, dim);
-    for (const Entry& e : past)
-      out.b.segment(dim * f, dim) += ((e.cur[n] - e.prev[n]) * e.velocity).head(dim);
+    for (const Entry& e : past) out.b.segment(dim * f, dim) += ((e.cur[n] - e.prev[n]) * e.velocity).head(dim);
   }
   return out;
 }

@@ -23,7 +23,9 @@ hid_t check(hid_t id, const std::string& what) {
 }
 void check_status(herr_t s, const std::string& what) {
   // errno holds the OS reason when the failure was a write (ENOSPC, EFBIG, EIO).
-  if (s < 0) throw std::runtime_error("HDF5 log: " + what + " failed" + (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
+  if (s < 0)
+    throw std::runtime_error("HDF5 log: " + what + " failed" +
+                             (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
 }
 }  // namespace
 
@@ -51,7 +53,8 @@ struct Hdf5RunLog::Impl {
       chunk.push_back(d);
     }
     if (name == "nodes") chunk[0] = 1;
-    const hid_t space = check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "dataspace");
+    const hid_t space =
+        check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "dataspace");
     const hid_t dcpl = check(H5Pcreate(H5P_DATASET_CREATE), "property list");
     check_status(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "chunking of " + name);
     Series s;
@@ -87,7 +90,8 @@ struct Hdf5RunLog::Impl {
     }
     check_status(H5Dset_extent(s.dset, dims.data()), "extending " + name);
     const hid_t fspace = check(H5Dget_space(s.dset), "dataspace of " + name);
-    check_status(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), "selection");
+    check_status(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+                 "selection");
     const hid_t mspace = check(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), "memory space");
     check_status(H5Dwrite(s.dset, s.type, mspace, fspace, H5P_DEFAULT, data), "writing " + name);
     H5Sclose(mspace);
@@ -115,8 +119,8 @@ struct Hdf5RunLog::Impl {
   }
 };
 
-Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features,
-                       int num_nodes, const std::string& config_yaml, const RobotLogLayout& robot)
+Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features, int num_nodes,
+                       const std::string& config_yaml, const RobotLogLayout& robot)
     : impl_(std::make_unique<Impl>()) {
   if (robot.events.size() > 8)  // checked before the file exists
     throw std::invalid_argument("HDF5 log: a robot with " + std::to_string(robot.events.size()) +
@@ -208,7 +212,7 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
     d.create("surface", {}, i32);
   }
   d.create("summary", {}, u8);  // JSON bytes, appended at the end
-  {  // the config, as text (objects cannot be created once SWMR writing has started)
+  {                             // the config, as text (objects cannot be created once SWMR writing has started)
     const hid_t str = H5Tcopy(H5T_C_S1);
     H5Tset_size(str, std::max<size_t>(1, config_yaml.size()));
     const hid_t scalar = H5Screate(H5S_SCALAR);
@@ -233,14 +237,16 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
   const auto or_nan = [&](const Eigen::Matrix3Xd& m, int cols, const char* name) {
     if (m.cols() != 0 && m.cols() != cols)
       throw std::invalid_argument("log '" + d.path + "': period " + std::to_string(r.period) + ": " + name + " has " +
-                                  std::to_string(m.cols()) + " columns, the log was opened for " + std::to_string(cols));
+                                  std::to_string(m.cols()) + " columns, the log was opened for " +
+                                  std::to_string(cols));
     return m.cols() == cols ? m : Eigen::Matrix3Xd::Constant(3, cols, std::nan(""));
   };
   const unsigned char measured = r.measured, saturated = r.saturated;
   // Checked before anything is appended: a period is written whole or not at all.
-  const Eigen::Matrix3Xd command = or_nan(r.command, d.M, "command"), measurement = or_nan(r.measurement, d.Q, "measurement"),
-                         truth = or_nan(r.truth, d.Q, "truth"), target = or_nan(r.target, d.Q, "target"),
-                         reaction = or_nan(r.reaction, d.M, "reaction"), tools = or_nan(r.tools, d.M, "tools");
+  const Eigen::Matrix3Xd command = or_nan(r.command, d.M, "command"),
+                         measurement = or_nan(r.measurement, d.Q, "measurement"), truth = or_nan(r.truth, d.Q, "truth"),
+                         target = or_nan(r.target, d.Q, "target"), reaction = or_nan(r.reaction, d.M, "reaction"),
+                         tools = or_nan(r.tools, d.M, "tools");
   std::vector<unsigned char> point_states(static_cast<size_t>(d.Q), 255);
   if (!r.point_states.empty()) {
     if (r.point_states.size() != static_cast<size_t>(d.Q))
@@ -339,7 +345,8 @@ void Hdf5RunLog::finish(const RunSummary& s) {
 }
 
 namespace {
-constexpr const char* kEndReasonNames[] = {"time_limit", "converged", "diverged", "interrupted", "fault", "safety", "error"};
+constexpr const char* kEndReasonNames[] = {"time_limit", "converged", "diverged", "interrupted",
+                                           "fault",      "safety",    "error"};
 }
 
 const char* end_reason_name(EndReason r) { return kEndReasonNames[static_cast<int>(r)]; }
@@ -349,13 +356,15 @@ EndReason parse_end_reason(const std::string& text) {
     const std::string name = kEndReasonNames[i];
     if (text == name || text.rfind(name + ":", 0) == 0) return static_cast<EndReason>(i);
   }
-  throw std::invalid_argument("end_reason: '" + text + "' is not one of time_limit, converged, diverged, interrupted, "
+  throw std::invalid_argument("end_reason: '" + text +
+                              "' is not one of time_limit, converged, diverged, interrupted, "
                               "fault: ..., safety: ..., error: ...");
 }
 
 void set_end(RunSummary& s, EndReason reason, const std::string& detail) {
   s.end = reason;
-  s.end_reason = detail.empty() ? std::string(end_reason_name(reason)) : std::string(end_reason_name(reason)) + ": " + detail;
+  s.end_reason =
+      detail.empty() ? std::string(end_reason_name(reason)) : std::string(end_reason_name(reason)) + ": " + detail;
   s.converged = reason == EndReason::kConverged;
 }
 

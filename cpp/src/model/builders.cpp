@@ -6,9 +6,9 @@
 #include <limits>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include "msm/core/check.hpp"
 #include "msm/model/mesh.hpp"
-#include <Eigen/Geometry>
 
 #ifdef MSM_HAVE_TETGEN
 #include <tetgen.h>
@@ -74,7 +74,7 @@ Eigen::Matrix3Xi to_matrix(const std::vector<std::array<int, 3>>& tris) {
 struct RingDisc {
   Eigen::Matrix2Xd xy;
   std::vector<std::array<int, 3>> tris;
-  std::vector<int> outer;       ///< outer ring nodes, CCW
+  std::vector<int> outer;  ///< outer ring nodes, CCW
   std::vector<double> outer_angle;
 };
 
@@ -208,7 +208,8 @@ Mesh make_hemisphere(double radius, int approx_nodes) {
     const int base_nodes = std::max(8, static_cast<int>(std::lround(kPi * radius * radius / (0.8 * h * h))));
     RingDisc base = ring_disc(base_nodes);
     std::vector<Eigen::Vector3d> pts;
-    for (Eigen::Index i = 0; i < base.xy.cols(); ++i) pts.emplace_back(radius * base.xy(0, i), radius * base.xy(1, i), 0.0);
+    for (Eigen::Index i = 0; i < base.xy.cols(); ++i)
+      pts.emplace_back(radius * base.xy(0, i), radius * base.xy(1, i), 0.0);
     std::vector<std::array<int, 3>> tris;
     for (const auto& t : base.tris) tris.push_back({t[0], t[2], t[1]});  // base faces point down (-z)
     const int levels = std::max(2, static_cast<int>(std::lround(kPi / 2 * radius / h)));
@@ -260,7 +261,8 @@ Mesh make_hemisphere(double radius, int approx_nodes) {
     std::snprintf(switches, sizeof switches, "pq1.6a%.6eS%dQY", max_vol, 20 * approx_nodes);
     tetrahedralize(switches, &in, &out);
     Eigen::Matrix3Xd x(3, out.numberofpoints);
-    for (int i = 0; i < out.numberofpoints; ++i) x.col(i) << out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2];
+    for (int i = 0; i < out.numberofpoints; ++i)
+      x.col(i) << out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2];
     Eigen::Matrix4Xi t(4, out.numberoftetrahedra);
     for (int k = 0; k < out.numberoftetrahedra; ++k) {
       Eigen::Vector4i tet;

@@ -22,7 +22,8 @@ ModelParams params_from_material(const Mesh& mesh, double young, double density)
   double volume = 0;
   for (Eigen::Index e = 0; e < mesh.tetrahedra.cols(); ++e) {
     Eigen::Matrix3d d;
-    for (int c = 0; c < 3; ++c) d.col(c) = mesh.nodes.col(mesh.tetrahedra(c + 1, e)) - mesh.nodes.col(mesh.tetrahedra(0, e));
+    for (int c = 0; c < 3; ++c)
+      d.col(c) = mesh.nodes.col(mesh.tetrahedra(c + 1, e)) - mesh.nodes.col(mesh.tetrahedra(0, e));
     volume += std::abs(d.determinant()) / 6;
   }
   double sum_l2 = 0;
@@ -65,7 +66,8 @@ double spring_damping_reference(const ModelParams& start) {
   return start.spring_damping > 0 ? start.spring_damping : 0.1 * std::max(start.damping, 1e-6);
 }
 
-ModelParams params_at_log_factors(const ModelParams& start, const IdentifyOptions& fit, const Eigen::VectorXd& theta_in) {
+ModelParams params_at_log_factors(const ModelParams& start, const IdentifyOptions& fit,
+                                  const Eigen::VectorXd& theta_in) {
   const int n = fit.fit_stiffness + fit.fit_damping + fit.fit_spring_damping;
   MSM_CHECK_SIZE("identify: log-factors", theta_in.size(), 1, n, 1);
   const Eigen::VectorXd theta = theta_in.cwiseMax(-kMaxLogFactor).cwiseMin(kMaxLogFactor);
@@ -271,7 +273,8 @@ OnlineIdentifier::OnlineIdentifier(std::shared_ptr<const Model> model, std::vect
   if (model_->params().spring_damping <= 0) options_.fit.fit_spring_damping = false;
   const OnlineIdentifyOptions& o = options_;
   const int n = o.fit.fit_stiffness + o.fit.fit_damping + o.fit.fit_spring_damping;
-  MSM_CHECK_ARG(n >= 1, "identify.online: no parameter to fit (identify.fit_stiffness and fit_damping are false, "
+  MSM_CHECK_ARG(n >= 1,
+                "identify.online: no parameter to fit (identify.fit_stiffness and fit_damping are false, "
                 "and fit_spring_damping needs a model with spring damping)");
   MSM_CHECK_ARG(o.every >= 1, "identify.online_every must be >= 1, got ", o.every);
   MSM_CHECK_ARG(o.forgetting > 0 && o.forgetting <= 1, "identify.online_forgetting must be in (0, 1], got ",
@@ -385,7 +388,7 @@ std::shared_ptr<const Model> OnlineIdentifier::end_period(const Eigen::Ref<const
     const Eigen::VectorXd theta = (theta_ + step).cwiseMax(-kMaxLogFactor).cwiseMin(kMaxLogFactor);
     if ((theta - theta_).cwiseAbs().maxCoeff() < 1e-3) return nullptr;  // nothing worth a new model
     std::shared_ptr<const Model> m = build(theta);
-    if (!m) continue;  // unstable at the twin's time step: a shorter step
+    if (!m) continue;             // unstable at the twin's time step: a shorter step
     g_ -= H_ * (theta - theta_);  // the residuals relinearised at the new parameters
     theta_ = theta;
     model_ = std::move(m);

@@ -30,8 +30,8 @@ double signed_volume(const Eigen::Matrix3Xd& x, const Eigen::Vector4i& t) {
 void check_indices(const Eigen::MatrixXi& cells, int n, const char* what) {
   for (Eigen::Index c = 0; c < cells.cols(); ++c)
     for (Eigen::Index r = 0; r < cells.rows(); ++r)
-      MSM_CHECK_ARG(cells(r, c) >= 0 && cells(r, c) < n, what, " ", c, " refers to node ",
-                    cells(r, c), ", out of range [0, ", n, ")");
+      MSM_CHECK_ARG(cells(r, c) >= 0 && cells(r, c) < n, what, " ", c, " refers to node ", cells(r, c),
+                    ", out of range [0, ", n, ")");
 }
 
 /// Faces used by exactly one tetrahedron, oriented outward.
@@ -194,9 +194,9 @@ void validate(const Mesh& mesh) {
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return pairs[a] < pairs[b]; });
     for (size_t k = 1; k < order.size(); ++k)
-      MSM_CHECK_ARG(pairs[order[k]] != pairs[order[k - 1]], "springs ", std::min(order[k], order[k - 1]),
-                    " and ", std::max(order[k], order[k - 1]), " both connect nodes ",
-                    pairs[order[k]].first, " and ", pairs[order[k]].second);
+      MSM_CHECK_ARG(pairs[order[k]] != pairs[order[k - 1]], "springs ", std::min(order[k], order[k - 1]), " and ",
+                    std::max(order[k], order[k - 1]), " both connect nodes ", pairs[order[k]].first, " and ",
+                    pairs[order[k]].second);
   }
   // Tetrahedra: positive volume.
   const double diag = bbox_diagonal(mesh.nodes);
@@ -204,16 +204,16 @@ void validate(const Mesh& mesh) {
   for (Eigen::Index t = 0; t < mesh.tetrahedra.cols(); ++t) {
     const Eigen::Vector4i tet = mesh.tetrahedra.col(t);
     const double v = signed_volume(mesh.nodes, tet);
-    MSM_CHECK_ARG(v > vol_tol, "tetrahedron ", t, " (nodes ", tet[0], ", ", tet[1], ", ", tet[2], ", ",
-                  tet[3], ") is ", (v < -vol_tol ? "inverted" : "flat"), " (signed volume ", v, " m^3)");
+    MSM_CHECK_ARG(v > vol_tol, "tetrahedron ", t, " (nodes ", tet[0], ", ", tet[1], ", ", tet[2], ", ", tet[3], ") is ",
+                  (v < -vol_tol ? "inverted" : "flat"), " (signed volume ", v, " m^3)");
   }
   // Connectivity.
   const std::vector<int> dist = hop_distances(mesh, {0});
   const auto unreached = std::find(dist.begin(), dist.end(), -1);
   if (unreached != dist.end()) {
     const auto count = std::count(dist.begin(), dist.end(), -1);
-    MSM_CHECK_ARG(false, "mesh: disconnected: ", count, " of ", n, " nodes (first: node ",
-                  unreached - dist.begin(), ") are not connected to node 0 by springs");
+    MSM_CHECK_ARG(false, "mesh: disconnected: ", count, " of ", n, " nodes (first: node ", unreached - dist.begin(),
+                  ") are not connected to node 0 by springs");
   }
 }
 
@@ -253,24 +253,24 @@ Mesh mesh_from_tetrahedra(const Eigen::Matrix3Xd& nodes, const Eigen::Matrix4Xi&
 }
 
 Mesh mesh_from_triangles(const Eigen::MatrixXd& nodes, const Eigen::Matrix3Xi& triangles) {
-  MSM_CHECK_ARG(nodes.rows() == 2 || nodes.rows() == 3,
-                "mesh_from_triangles: nodes must be 2 x N or 3 x N, got ", nodes.rows(), " x ", nodes.cols());
+  MSM_CHECK_ARG(nodes.rows() == 2 || nodes.rows() == 3, "mesh_from_triangles: nodes must be 2 x N or 3 x N, got ",
+                nodes.rows(), " x ", nodes.cols());
   MSM_CHECK_ARG(triangles.cols() > 0, "mesh_from_triangles: no triangles given");
   Mesh m;
   m.dim = 2;
   m.nodes = Eigen::Matrix3Xd::Zero(3, nodes.cols());
   m.nodes.topRows(nodes.rows()) = nodes;
   for (Eigen::Index i = 0; i < nodes.cols(); ++i)
-    MSM_CHECK_ARG(std::abs(m.nodes(2, i)) <= 1e-12, "mesh_from_triangles: node ", i,
-                  " has z = ", m.nodes(2, i), "; a planar mesh lies in z = 0");
+    MSM_CHECK_ARG(std::abs(m.nodes(2, i)) <= 1e-12, "mesh_from_triangles: node ", i, " has z = ", m.nodes(2, i),
+                  "; a planar mesh lies in z = 0");
   check_indices(triangles, m.num_nodes(), "triangle");
   m.triangles = triangles;
   // Orient every triangle counter-clockwise (normal +z).
   for (Eigen::Index t = 0; t < m.triangles.cols(); ++t) {
     const Eigen::Vector3d a = m.nodes.col(m.triangles(0, t));
     const double z = (m.nodes.col(m.triangles(1, t)) - a).cross(m.nodes.col(m.triangles(2, t)) - a).z();
-    MSM_CHECK_ARG(std::abs(z) > 0, "triangle ", t, " (nodes ", m.triangles(0, t), ", ", m.triangles(1, t),
-                  ", ", m.triangles(2, t), ") is degenerate (zero area)");
+    MSM_CHECK_ARG(std::abs(z) > 0, "triangle ", t, " (nodes ", m.triangles(0, t), ", ", m.triangles(1, t), ", ",
+                  m.triangles(2, t), ") is degenerate (zero area)");
     if (z < 0) std::swap(m.triangles(1, t), m.triangles(2, t));
   }
   m.springs = unique_edges(m.triangles);
@@ -287,9 +287,7 @@ struct LineReader {
   std::ifstream in;
   std::string path;
   int line_no = 0;
-  explicit LineReader(const std::string& p) : in(p), path(p) {
-    MSM_CHECK_ARG(in.good(), "cannot open '", p, "'");
-  }
+  explicit LineReader(const std::string& p) : in(p), path(p) { MSM_CHECK_ARG(in.good(), "cannot open '", p, "'"); }
   /// Next non-empty, non-comment line as a stream; false at end of file.
   bool next(std::istringstream& ss) {
     std::string line;
@@ -326,8 +324,7 @@ Eigen::Matrix3Xd read_node_file(const std::string& path, int* first_id) {
     double a, b, c;
     MSM_CHECK_ARG(static_cast<bool>(ss >> id >> a >> b >> c), node.where(), ": expected '<id> <x> <y> <z>'");
     if (k == 0) first = id;
-    MSM_CHECK_ARG(id == first + k, node.where(), ": point ids must be consecutive, expected ", first + k,
-                  ", got ", id);
+    MSM_CHECK_ARG(id == first + k, node.where(), ": point ids must be consecutive, expected ", first + k, ", got ", id);
     x.col(k) << a, b, c;
   }
   MSM_CHECK_ARG(first == 0 || first == 1, node.path, ": point numbering must start at 0 or 1, got ", first);
@@ -369,7 +366,8 @@ void write_points(const Eigen::Ref<const Eigen::Matrix3Xd>& points, const std::s
   MSM_CHECK_ARG(out.good(), "write_points: cannot write '", path, "'");
   out.precision(17);
   out << "# " << points.cols() << " points, x y z (m)\n";
-  for (Eigen::Index k = 0; k < points.cols(); ++k) out << points(0, k) << ' ' << points(1, k) << ' ' << points(2, k) << '\n';
+  for (Eigen::Index k = 0; k < points.cols(); ++k)
+    out << points(0, k) << ' ' << points(1, k) << ' ' << points(2, k) << '\n';
   MSM_CHECK_ARG(out.good(), "write_points: writing '", path, "' failed");
 }
 
@@ -393,8 +391,8 @@ Mesh read_tetgen(const std::string& stem) {
                   ": expected '<id> <n1> <n2> <n3> <n4>'");
     c.array() -= first;
     for (int r = 0; r < 4; ++r)
-      MSM_CHECK_ARG(c[r] >= 0 && c[r] < n, ele.where(), ": tetrahedron ", k, " refers to point ",
-                    c[r] + first, ", not in ", node_path);
+      MSM_CHECK_ARG(c[r] >= 0 && c[r] < n, ele.where(), ": tetrahedron ", k, " refers to point ", c[r] + first,
+                    ", not in ", node_path);
     t.col(k) = c;
   }
   return mesh_from_tetrahedra(x, t);
@@ -410,8 +408,8 @@ void write_tetgen(const Mesh& mesh, const std::string& stem) {
     node << i << ' ' << mesh.nodes(0, i) << ' ' << mesh.nodes(1, i) << ' ' << mesh.nodes(2, i) << '\n';
   ele << mesh.tetrahedra.cols() << " 4 0\n";
   for (Eigen::Index t = 0; t < mesh.tetrahedra.cols(); ++t)
-    ele << t << ' ' << mesh.tetrahedra(0, t) << ' ' << mesh.tetrahedra(1, t) << ' ' << mesh.tetrahedra(2, t)
-        << ' ' << mesh.tetrahedra(3, t) << '\n';
+    ele << t << ' ' << mesh.tetrahedra(0, t) << ' ' << mesh.tetrahedra(1, t) << ' ' << mesh.tetrahedra(2, t) << ' '
+        << mesh.tetrahedra(3, t) << '\n';
 }
 
 }  // namespace msm

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "msm/model/detail/kernels.hpp"
 #include "msm/core/check.hpp"
+#include "msm/model/detail/kernels.hpp"
 
 namespace msm {
 
@@ -40,8 +40,8 @@ void check_params(const Mesh& mesh, const ModelParams& p) {
   }
   if (p.spring_stiffness.cols() == 0) {
     MSM_CHECK_ARG(p.stiffness.allFinite() && (p.stiffness.array() > 0).all(),
-                  "params.stiffness must be > 0 N/m on every axis, got (", p.stiffness.x(), ", ", p.stiffness.y(),
-                  ", ", p.stiffness.z(), ")");
+                  "params.stiffness must be > 0 N/m on every axis, got (", p.stiffness.x(), ", ", p.stiffness.y(), ", ",
+                  p.stiffness.z(), ")");
   } else {
     MSM_CHECK_SIZE("params.spring_stiffness", p.spring_stiffness.rows(), p.spring_stiffness.cols(), 3, S);
     for (int s = 0; s < S; ++s)
@@ -92,7 +92,9 @@ StabilityReport analyse_stability(const Mesh& mesh, const ModelParams& params) {
   Eigen::Matrix3Xd v(3, N), w(3, N);
   unsigned long long seed = 88172645463325252ull;
   for (Eigen::Index i = 0; i < v.size(); ++i) {
-    seed ^= seed << 13; seed ^= seed >> 7; seed ^= seed << 17;
+    seed ^= seed << 13;
+    seed ^= seed >> 7;
+    seed ^= seed << 17;
     v.data()[i] = static_cast<double>(seed % 100000) / 100000.0 - 0.5;
   }
   double lambda = 0;
@@ -149,7 +151,10 @@ int stable_substeps(const Mesh& mesh, const ModelParams& params, double dt) {
 }
 
 Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::vector<int> fixed)
-    : mesh_(std::move(mesh)), params_(std::move(params)), manipulated_(std::move(manipulated)), fixed_(std::move(fixed)) {
+    : mesh_(std::move(mesh)),
+      params_(std::move(params)),
+      manipulated_(std::move(manipulated)),
+      fixed_(std::move(fixed)) {
   validate(mesh_);
   check_params(mesh_, params_);
   const int N = mesh_.num_nodes();
@@ -185,10 +190,10 @@ Model::Model(Mesh mesh, ModelParams params, std::vector<int> manipulated, std::v
   stability_ = analyse_stability(mesh_, params_);
   if (!stability_.stable) {
     MSM_CHECK_ARG(false, "unstable time step: params.dt = ", params_.dt, " s with k = ", springs_.k.maxCoeff(),
-                  " N/m, m = ", mass_.minCoeff(), " kg, D = ", params_.damping, " N s/m gives dt^2 lambda_max = ",
-                  stability_.h, " (limit 2 (2 - dt D/m) = ", stability_.h_limit, ") and dt D/m = ",
-                  stability_.damping_ratio, " (limit 2); the largest stable dt is ", stability_.max_stable_dt,
-                  " s: lower params.dt or sub-step");
+                  " N/m, m = ", mass_.minCoeff(), " kg, D = ", params_.damping,
+                  " N s/m gives dt^2 lambda_max = ", stability_.h, " (limit 2 (2 - dt D/m) = ", stability_.h_limit,
+                  ") and dt D/m = ", stability_.damping_ratio, " (limit 2); the largest stable dt is ",
+                  stability_.max_stable_dt, " s: lower params.dt or sub-step");
   }
 }
 
@@ -248,11 +253,13 @@ SpringSet SpringSet::build(const Mesh& mesh, const Eigen::Matrix3Xd& k_mesh, con
 }  // namespace detail
 
 void Model::check(const Data& data, const char* where) const {
-  const bool ok = data.x.cols() == num_nodes() && data.x_prev.cols() == num_nodes() && data.force.cols() == num_nodes() &&
-                  data.external_force().cols() == num_nodes() && static_cast<int>(data.contact.size()) == num_nodes() &&
+  const bool ok = data.x.cols() == num_nodes() && data.x_prev.cols() == num_nodes() &&
+                  data.force.cols() == num_nodes() && data.external_force().cols() == num_nodes() &&
+                  static_cast<int>(data.contact.size()) == num_nodes() &&
                   static_cast<int>(data.geometry.a.size()) == num_springs();
-  MSM_CHECK_ARG(ok, where, ": this Data was made for another model (", data.x.cols(), " nodes, ", data.geometry.a.size(),
-                " springs), not this one (", num_nodes(), " nodes, ", num_springs(), " springs): make it with Data(model)");
+  MSM_CHECK_ARG(ok, where, ": this Data was made for another model (", data.x.cols(), " nodes, ",
+                data.geometry.a.size(), " springs), not this one (", num_nodes(), " nodes, ", num_springs(),
+                " springs): make it with Data(model)");
 }
 
 Data::Data(const Model& model) { reset(model); }
@@ -291,8 +298,8 @@ void check_u(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
     MSM_CHECK_ARG(u.col(l).allFinite(), "u: velocity of tool ", l, " (node ", model.manipulated()[l],
                   ") is not finite");
     for (int a = model.dim(); a < 3; ++a)
-      MSM_CHECK_ARG(u(a, l) == 0.0, "u: tool ", l, " has a non-zero ", "xyz"[a], " velocity (", u(a, l),
-                    " m/s) in a ", model.dim(), "D model");
+      MSM_CHECK_ARG(u(a, l) == 0.0, "u: tool ", l, " has a non-zero ", "xyz"[a], " velocity (", u(a, l), " m/s) in a ",
+                    model.dim(), "D model");
   }
 }
 
@@ -310,10 +317,10 @@ void check_tool_springs(const Model& model, const Data& data, const Eigen::Ref<c
       const int other = set.si[sp] == m ? set.sj[sp] : set.si[sp];
       const double L = (data.x.col(other) - next).norm();
       if (!(L <= limit * set.l0[sp]))
-        throw DivergenceError(detail::concat("simulation diverged: tool ", l, " (node ", m, ") at ", u.col(l).norm(),
-                                             " m/s would stretch spring ", set.mesh_index[sp], " (nodes ", std::min(m, other),
-                                             ", ", std::max(m, other), ") to ", L / set.l0[sp],
-                                             " x its rest length in one step (limit params.max_stretch = ", limit, ")"));
+        throw DivergenceError(detail::concat(
+            "simulation diverged: tool ", l, " (node ", m, ") at ", u.col(l).norm(), " m/s would stretch spring ",
+            set.mesh_index[sp], " (nodes ", std::min(m, other), ", ", std::max(m, other), ") to ", L / set.l0[sp],
+            " x its rest length in one step (limit params.max_stretch = ", limit, ")"));
     }
   }
 }
@@ -324,9 +331,8 @@ void step_unchecked(const Model& model, Data& data, const Eigen::Ref<const Eigen
                       false);
   detail::damping_pass(model.springs(), model.num_nodes(), data.x.data(), data.x_prev.data(), model.dt(),
                        data.force.data());
-  detail::integrate<true>(model, data.x.data(), data.x_prev.data(), data.force.data(),
-                          data.external_force().data(), u.data(), u.outerStride(), data.contact.data(), nullptr,
-                          model.num_nodes());
+  detail::integrate<true>(model, data.x.data(), data.x_prev.data(), data.force.data(), data.external_force().data(),
+                          u.data(), u.outerStride(), data.contact.data(), nullptr, model.num_nodes());
   data.time += model.dt();
   ++data.steps;
 }

@@ -32,7 +32,8 @@ Eigen::Matrix3d spring_stiffness_block(const Model& model, const Eigen::Ref<cons
   return model.spring_stiffness().col(s).mean() * (c.a * Eigen::Matrix3d::Identity() + c.b * d * d.transpose());
 }
 
-Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, bool psd) {
+Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                             bool psd) {
   MSM_CHECK_SIZE("stiffness_matrix x", x.rows(), x.cols(), 3, model.num_nodes());
   MSM_CHECK_ARG(x.allFinite(), "stiffness_matrix: non-finite positions");
   const int N = model.num_nodes(), S = model.num_springs();
@@ -115,8 +116,8 @@ struct QuasiStaticSolver::Impl {
   std::vector<NodeKind> kind;
   // Free nodes: node -> index f (coordinates 3 f + axis), -1 held.
   std::vector<int> free_index, free_nodes;
-  int U = 0;  ///< 3 x free nodes
-  SpMat K;    ///< K_ff, lower triangle, fixed pattern (values refreshed per state)
+  int U = 0;                  ///< 3 x free nodes
+  SpMat K;                    ///< K_ff, lower triangle, fixed pattern (values refreshed per state)
   std::vector<int> pos;       ///< per spring, 36 value slots (4 blocks ii, jj, ij, ji x 9), -1 outside or upper
   std::vector<int> diag_pos;  ///< per coordinate, the slot of its diagonal
   // The state K holds.
@@ -212,8 +213,8 @@ struct QuasiStaticSolver::Impl {
 QuasiStaticSolver::QuasiStaticSolver(QuasiStaticOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
   MSM_CHECK_ARG(options_.max_cg_iterations >= 0, "quasi_static: max_cg_iterations must be >= 0, got ",
                 options_.max_cg_iterations);
-  MSM_CHECK_ARG(options_.cg_tolerance > 0 && options_.cg_tolerance < 1, "quasi_static: cg_tolerance must be in (0, 1), got ",
-                options_.cg_tolerance);
+  MSM_CHECK_ARG(options_.cg_tolerance > 0 && options_.cg_tolerance < 1,
+                "quasi_static: cg_tolerance must be in (0, 1), got ", options_.cg_tolerance);
   MSM_CHECK_ARG(options_.regularisation > 0 && options_.regularisation < 1,
                 "quasi_static: regularisation must be in (0, 1), got ", options_.regularisation);
 #ifndef MSM_HAVE_CHOLMOD
@@ -229,8 +230,8 @@ namespace {
 
 /// Per node: -2 free (an unknown), -1 held (a tool's or fixed, not driven), else its slot
 /// among the driven. Checks the driven nodes and the flags.
-std::vector<int> driven_slots(const Model& model, const std::vector<int>& driven, const std::vector<unsigned char>& on_plane,
-                              const char* who) {
+std::vector<int> driven_slots(const Model& model, const std::vector<int>& driven,
+                              const std::vector<unsigned char>& on_plane, const char* who) {
   const int N = model.num_nodes();
   MSM_CHECK_ARG(on_plane.empty() || static_cast<int>(on_plane.size()) == N, who, ": ", on_plane.size(),
                 " contact flags for ", N, " nodes");
@@ -259,8 +260,8 @@ struct QuasiStaticWork {
 
   /// K_ff at x with the coordinates `pinned` replaced by their diagonal; refreshes the values
   /// only when the state, the parameters or the pins changed.
-  void set_state(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, const std::vector<unsigned char>& pinned,
-                 bool psd) {
+  void set_state(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                 const std::vector<unsigned char>& pinned, bool psd) {
     MSM_CHECK_SIZE(std::string(who) + " x", x.rows(), x.cols(), 3, model.num_nodes());
     MSM_CHECK_ARG(x.allFinite(), who, ": non-finite positions");
     if (!m.matches(model)) {
@@ -363,7 +364,8 @@ struct QuasiStaticWork {
     const bool reference = o.backend == QuasiStaticBackend::kEigenLDLT;
     if (m.have_factor && !m.factor_current && !reference && o.max_cg_iterations > 0) {
       auto w = m.warm.find(key);
-      X = w != m.warm.end() && w->second.rows() == B.rows() && w->second.cols() == B.cols() ? w->second : apply_factor(B);
+      X = w != m.warm.end() && w->second.rows() == B.rows() && w->second.cols() == B.cols() ? w->second
+                                                                                            : apply_factor(B);
       if (cg(B, X)) {
         ++stats.cg_solves;
         m.warm[key] = X;
@@ -379,7 +381,9 @@ struct QuasiStaticWork {
   /// Conjugate gradients on K X = B, column by column in lockstep (one factor application a
   /// step for all columns). True when every column converged within the iterations.
   bool cg(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) {
-    const auto Kx = [&](const Eigen::MatrixXd& P) -> Eigen::MatrixXd { return m.K.selfadjointView<Eigen::Lower>() * P; };
+    const auto Kx = [&](const Eigen::MatrixXd& P) -> Eigen::MatrixXd {
+      return m.K.selfadjointView<Eigen::Lower>() * P;
+    };
     const Eigen::Index C = B.cols();
     Eigen::VectorXd bound(C);
     for (Eigen::Index c = 0; c < C; ++c) bound[c] = o.cg_tolerance * std::max(B.col(c).norm(), 1e-300);
@@ -434,7 +438,8 @@ std::vector<unsigned char> pins(const QuasiStaticSolver::Impl& m, const std::vec
 
 Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
                                                   const std::vector<int>& nodes,
-                                                  const std::vector<unsigned char>& on_plane, const char* who, bool psd) {
+                                                  const std::vector<unsigned char>& on_plane, const char* who,
+                                                  bool psd) {
   const int N = model.num_nodes(), M = model.num_manipulated();
   for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, who, ": node ", n, " out of range [0, ", N, ")");
   const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
@@ -453,9 +458,12 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
     const int fi = m.free_index[i], fj = m.free_index[j];
     const int ti = model.manipulated_index(i), tj = model.manipulated_index(j);
     int f = -1, t = -1;
-    if (fi >= 0 && tj >= 0) f = fi, t = tj;
-    else if (fj >= 0 && ti >= 0) f = fj, t = ti;
-    else continue;
+    if (fi >= 0 && tj >= 0)
+      f = fi, t = tj;
+    else if (fj >= 0 && ti >= 0)
+      f = fj, t = ti;
+    else
+      continue;
     Kft.block(3 * f, 3 * t, 3, 3) -= spring_stiffness_block(model, x, s, psd);
   }
   for (int c = 0; c < m.U; ++c)
@@ -484,7 +492,8 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   Impl::Linearisation& lin = m.lin;
   const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
   bool done = false;
-  if (linearise && lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == 3 * M) {
+  if (linearise && lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U &&
+      lin.X0.cols() == 3 * M) {
     // The linearisation point moved onto this state's pins (the table contacts change by a
     // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
     // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
@@ -540,8 +549,8 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
 }
 
 QuasiStaticResponse QuasiStaticSolver::response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
-                                                const std::vector<int>& driven, const std::vector<unsigned char>& on_plane,
-                                                const char* who, bool psd) {
+                                                const std::vector<int>& driven,
+                                                const std::vector<unsigned char>& on_plane, const char* who, bool psd) {
   const int N = model.num_nodes(), D = static_cast<int>(driven.size());
   const std::vector<int> slot = driven_slots(model, driven, on_plane, who);
   QuasiStaticResponse r;

@@ -232,7 +232,8 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
   Eigen::Vector3d H_sum = Eigen::Vector3d::Zero();
   for (size_t t = 0; t < T; ++t) {
     if (o.reseat && t > 0)  // the compared nodes start the step where they were seen
-      for (const std::vector<int>* set : {static_cast<const std::vector<int>*>(&free), &record.tools})  // the robot knows its tools
+      for (const std::vector<int>* set :
+           {static_cast<const std::vector<int>*>(&free), &record.tools})  // the robot knows its tools
         for (int n : *set) x.col(n) = record.positions[t].col(n), x_prev.col(n) = record.positions[t - 1].col(n);
     if (force)
       for (size_t l = 0; l < record.tools.size(); ++l) tools_f.col(record.tools[l]) = record.tool_forces[t].col(l);

@@ -47,7 +47,8 @@ void ModelTwin::set_model(std::shared_ptr<const Model> model) {
   model_ = std::move(model);
 }
 
-void ModelTwin::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eigen::Ref<const Eigen::Matrix3Xd>& x_prev) {
+void ModelTwin::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                          const Eigen::Ref<const Eigen::Matrix3Xd>& x_prev) {
   data_.set_state(x, x_prev);
 }
 

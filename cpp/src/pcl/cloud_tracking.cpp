@@ -8,12 +8,12 @@
 #include <cmath>
 #include <limits>
 
-#include "msm/cell/registries.hpp"
 #include "geometry.hpp"
 #include "grid.hpp"
-#include "pcl_bridge.hpp"
+#include "msm/cell/registries.hpp"
 #include "msm/core/check.hpp"
 #include "msm/pcl/frames.hpp"
+#include "pcl_bridge.hpp"
 
 namespace msm {
 
@@ -99,7 +99,8 @@ std::array<int, 4> pixels_seeing(const PinholeCamera& c, const Eigen::Vector3d& 
   const Eigen::Isometry3d cMw = c.pose.inverse();
   double ul = INFINITY, uh = -INFINITY, vl = INFINITY, vh = -INFINITY;
   for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d q = cMw * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    const Eigen::Vector3d q =
+        cMw * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
     if (q.z() <= 1e-6) return r;
     const Eigen::Vector2d uv = c.project(q);
     ul = std::min(ul, uv.x()), uh = std::max(uh, uv.x()), vl = std::min(vl, uv.y()), vh = std::max(vh, uv.y());
@@ -140,7 +141,8 @@ Segmented segment(const std::vector<DepthFrame>& frames, const Eigen::Vector3d& 
         bool on_tool = false;
         for (Eigen::Index l = 0; l < tools.cols() && !on_tool; ++l) on_tool = (p - tools.col(l)).squaredNorm() < clear2;
         if (!on_tool)
-          out.points.insert(out.points.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+          out.points.insert(out.points.end(),
+                            {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
       }
   }
   return out;
@@ -167,7 +169,8 @@ Visible visible_surface(const Mesh& mesh, const Eigen::Matrix3Xd& x, const std::
   Eigen::Matrix3Xd centre(3, F);
   std::vector<std::vector<int>> facing(frames.size());
   for (Eigen::Index f = 0; f < F; ++f) {
-    const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)), c = x.col(mesh.triangles(2, f));
+    const Eigen::Vector3d a = x.col(mesh.triangles(0, f)), b = x.col(mesh.triangles(1, f)),
+                          c = x.col(mesh.triangles(2, f));
     const Eigen::Vector3d nrm = (b - a).cross(c - a);
     centre.col(f) = (a + b + c) / 3;
     for (size_t k = 0; k < frames.size(); ++k)
@@ -177,7 +180,8 @@ Visible visible_surface(const Mesh& mesh, const Eigen::Matrix3Xd& x, const std::
   for (size_t k = 0; k < frames.size(); ++k) {
     const PinholeCamera& cam = frames[k].camera;
     Eigen::Matrix3Xi ft(3, static_cast<Eigen::Index>(facing[k].size()));
-    for (size_t i = 0; i < facing[k].size(); ++i) ft.col(static_cast<Eigen::Index>(i)) = mesh.triangles.col(facing[k][i]);
+    for (size_t i = 0; i < facing[k].size(); ++i)
+      ft.col(static_cast<Eigen::Index>(i)) = mesh.triangles.col(facing[k][i]);
     const DepthImage z = render_depth(cam, x, ft, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 1e-3, 1e3);
     const Eigen::Isometry3d cMw = cam.pose.inverse();
     for (int f : facing[k]) {
@@ -209,8 +213,8 @@ Visible visible_surface(const Mesh& mesh, const Eigen::Matrix3Xd& x, const std::
 /// 10 um / 10 urad. False when it did not converge; `rms`: the last iteration's pair distance.
 /// (PCL's IterativeClosestPoint took 12 ms of the 15 ms frame budget in its kd-tree searches:
 /// bench/bench_perception.cpp.)
-bool icp(const Eigen::Matrix3Xd& xv, const Eigen::Matrix3Xd& c, detail::Grid& cloud_grid,
-         const CloudTrackingOptions& o, Eigen::Isometry3d& T, double& rms) {
+bool icp(const Eigen::Matrix3Xd& xv, const Eigen::Matrix3Xd& c, detail::Grid& cloud_grid, const CloudTrackingOptions& o,
+         Eigen::Isometry3d& T, double& rms) {
   const double R = o.max_correspondence;
   const Eigen::Index stride = std::max<Eigen::Index>(1, (xv.cols() + o.icp_points - 1) / o.icp_points);
   Eigen::Matrix3Xd src(3, (xv.cols() + stride - 1) / stride);
@@ -224,7 +228,8 @@ bool icp(const Eigen::Matrix3Xd& xv, const Eigen::Matrix3Xd& c, detail::Grid& cl
     for (Eigen::Index i = 0; i < src.cols(); ++i) {
       const Eigen::Vector3d q = T * src.col(i);
       double best;
-      const int j = cloud_grid.nearest(q, 2 * R, [&](int j) { return (c.col(j) - q).norm(); }, best);
+      const int j = cloud_grid.nearest(
+          q, 2 * R, [&](int j) { return (c.col(j) - q).norm(); }, best);
       if (j < 0) continue;
       from.col(k) = q;
       to.col(k++) = c.col(j);
@@ -253,8 +258,8 @@ struct Gaps {
 };
 
 /// Cloud -> model: each point of `c` (its first P the object's own) to the visible surface.
-void cloud_to_model(const Mesh& mesh, const std::vector<int>& tris, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y,
-                    const Eigen::Matrix3Xd& c, int P, double R, double reach, Gaps& g) {
+void cloud_to_model(const Mesh& mesh, const std::vector<int>& tris, const Eigen::Matrix3Xd& x,
+                    const Eigen::Matrix3Xd& y, const Eigen::Matrix3Xd& c, int P, double R, double reach, Gaps& g) {
   const int F = static_cast<int>(tris.size());
   Eigen::Matrix3Xd lo(3, F), hi(3, F);
   for (int j = 0; j < F; ++j) {
@@ -267,12 +272,15 @@ void cloud_to_model(const Mesh& mesh, const std::vector<int>& tris, const Eigen:
   for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
     const Eigen::Vector3d p = c.col(i);
     double best, nearest = INFINITY;
-    const int j = grid.nearest(p, reach, [&](int j) {
-      const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-      const double d = (p - detail::closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
-      if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
-      return d;
-    }, best);
+    const int j = grid.nearest(
+        p, reach,
+        [&](int j) {
+          const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
+          const double d = (p - detail::closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
+          if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
+          return d;
+        },
+        best);
     if (i < P) {  // the object's own points (not the added tool points) in the distance metrics
       const double d = j < 0 ? reach : best;
       g.distance_sum += d;
@@ -295,7 +303,8 @@ void model_to_cloud(const std::vector<int>& vis, const Eigen::Matrix3Xd& x, cons
                     const Eigen::Matrix3Xd& c, detail::Grid& cloud_grid, double R, Gaps& g) {
   for (int n : vis) {
     double best;
-    const int i = cloud_grid.nearest(y.col(n), R, [&](int i) { return (c.col(i) - y.col(n)).norm(); }, best);
+    const int i = cloud_grid.nearest(
+        y.col(n), R, [&](int i) { return (c.col(i) - y.col(n)).norm(); }, best);
     if (i < 0) continue;
     g.sum.col(n) += c.col(i) - x.col(n);
     g.weight(n) += 1;
@@ -312,11 +321,13 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   timings_ = CloudTimings{};
   Lap lap;
   if (!m.valid) return PerceptionStatus::kNoData;
-  MSM_CHECK_ARG(!m.frames.empty() || m.markers.cols() == 0, "perception.type cloud: the sensor gives markers, no "
+  MSM_CHECK_ARG(!m.frames.empty() || m.markers.cols() == 0,
+                "perception.type cloud: the sensor gives markers, no "
                 "depth frames (use sensor.type depth)");
   const Model& model = twin.model();
   const Mesh& mesh = model.mesh();
-  MSM_CHECK_ARG(mesh.dim == 3 && mesh.triangles.cols() > 0, "perception.type cloud: the twin has no surface triangles "
+  MSM_CHECK_ARG(mesh.dim == 3 && mesh.triangles.cols() > 0,
+                "perception.type cloud: the twin has no surface triangles "
                 "(a volumetric model is needed)");
   const Eigen::Matrix3Xd& x = twin.data().x;
   const int N = model.num_nodes();
@@ -326,7 +337,8 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   const Eigen::Matrix3Xd tools = twin.positions(model.manipulated());
   const Segmented raw = segment(m.frames, lo, hi, tools, o.tool_clearance);
   if (raw.valid == 0)
-    return raw.pixels > 0 && raw.non_finite == raw.pixels ? PerceptionStatus::kNonFinite : PerceptionStatus::kEmptyCloud;
+    return raw.pixels > 0 && raw.non_finite == raw.pixels ? PerceptionStatus::kNonFinite
+                                                          : PerceptionStatus::kEmptyCloud;
   if (raw.valid < o.min_points) return PerceptionStatus::kDegenerateCloud;
   timings_.segment = lap();
   const pclb::Points cloud = o.voxel > 0 ? pclb::voxel_grid(raw.points, static_cast<float>(o.voxel)) : raw.points;
@@ -335,7 +347,8 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   percept_.cloud_points = P;
   if (P < o.min_points) return PerceptionStatus::kObjectLost;
   object_.resize(3, P);
-  for (int i = 0; i < P; ++i) object_.col(i) << cloud[3 * size_t(i)], cloud[3 * size_t(i) + 1], cloud[3 * size_t(i) + 2];
+  for (int i = 0; i < P; ++i)
+    object_.col(i) << cloud[3 * size_t(i)], cloud[3 * size_t(i) + 1], cloud[3 * size_t(i) + 2];
   if (on_a_line(object_, o.line_tolerance)) return PerceptionStatus::kDegenerateCloud;
   // The tool points are known points of the object's surface (4.1.3.1).
   Eigen::Matrix3Xd c(3, P + tools.cols());
@@ -424,13 +437,15 @@ void register_pcl_stages() {
         CloudTrackingOptions o = c.cloud;
         o.gain = c.correction.gain;  // perception.gain and max_force: one key for either perception
         o.max_force = c.correction.max_force;
-        MSM_CHECK_ARG(c.correction.projection == 0, "perception.projection: markers only (type cloud corrects by forces)");
+        MSM_CHECK_ARG(c.correction.projection == 0,
+                      "perception.projection: markers only (type cloud corrects by forces)");
         check_held_correction_gain(o.gain, ctx);
         // Each feature point beside its twin node as on the rest shape (features.points).
         Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, ctx.num_points);
         if (c.features.cols() == ctx.num_points)
           for (int q = 0; q < ctx.num_points; ++q)
-            offsets.col(q) = c.features.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
+            offsets.col(q) =
+                c.features.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
         return std::make_shared<CloudTracking>(ctx.model_features, offsets, o);
       },
       "the twin tracked on the depth cameras' point clouds (4.1.3): constraint forces on its surface; the features "

@@ -28,7 +28,8 @@ FrameRecorder::FrameRecorder(std::shared_ptr<Sensor> inner, std::string dir)
   fs::create_directories(dir_, ec);
   MSM_CHECK_ARG(!ec && fs::is_directory(dir_), "sensor.record: cannot create the folder '", dir_, "'",
                 ec ? ": " + ec.message() : std::string());
-  MSM_CHECK_ARG(fs::is_empty(dir_), "sensor.record: the folder '", dir_, "' is not empty (a recording is never overwritten)");
+  MSM_CHECK_ARG(fs::is_empty(dir_), "sensor.record: the folder '", dir_,
+                "' is not empty (a recording is never overwritten)");
   index_->out.open(fs::path(dir_) / "index.txt");
   MSM_CHECK_ARG(index_->out.good(), "sensor.record: cannot write '", (fs::path(dir_) / "index.txt").string(), "'");
   index_->out.precision(17);
@@ -66,7 +67,8 @@ Measurement FrameRecorder::acquire(double t) {
     const std::string path = (fs::path(dir_) / name).string();
     const bool colour = !f.colour.empty();
     if (colour && (f.colour.width != c.width || f.colour.height != c.height))
-      throw std::runtime_error("sensor.record: frame " + std::to_string(i) + "'s colour image is not its camera's size");
+      throw std::runtime_error("sensor.record: frame " + std::to_string(i) +
+                               "'s colour image is not its camera's size");
     if (!pclb::write_pcd(path, c.width, c.height, xyz, o3, q4, colour ? &f.colour.rgb : nullptr))
       throw std::runtime_error("sensor.record: cannot write '" + path + "'");
     out << "frame " << c.width << ' ' << c.height << ' ' << c.px << ' ' << c.py << ' ' << c.u0 << ' ' << c.v0;
@@ -76,7 +78,8 @@ Measurement FrameRecorder::acquire(double t) {
     out << ' ' << name << (colour ? " rgb" : "") << '\n';
   }
   out.flush();
-  if (!out.good()) throw std::runtime_error("sensor.record: cannot write '" + (fs::path(dir_) / "index.txt").string() + "'");
+  if (!out.good())
+    throw std::runtime_error("sensor.record: cannot write '" + (fs::path(dir_) / "index.txt").string() + "'");
   return m;
 }
 

@@ -76,9 +76,7 @@ class Grid {
   }
 
  private:
-  Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
-    return ((p - origin_) / h_).array().floor().cast<int>();
-  }
+  Eigen::Array3i cell_of(const Eigen::Vector3d& p) const { return ((p - origin_) / h_).array().floor().cast<int>(); }
   Eigen::Array3i clamp(const Eigen::Vector3d& p) const {
     return cell_of(p).max(0).min(Eigen::Array3i(n_[0] - 1, n_[1] - 1, n_[2] - 1));
   }

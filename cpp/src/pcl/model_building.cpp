@@ -4,13 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <thread>
-#include <memory>
-#include <cstdio>
-#include <cstdlib>
 
 #include "geometry.hpp"
 #include "grid.hpp"
@@ -112,12 +112,17 @@ class InsideTest {
   bool operator()(const Eigen::Vector3d& p) const {
     double best;
     Eigen::Vector3d w, q;
-    const int t = grid_->nearest(p, reach_, [&](int t) {
-      return (p - detail::closest_on_triangle(p, x_.col(tris_[size_t(t)][0]), x_.col(tris_[size_t(t)][1]),
-                                              x_.col(tris_[size_t(t)][2]), w)).norm();
-    }, best);
+    const int t = grid_->nearest(
+        p, reach_,
+        [&](int t) {
+          return (p - detail::closest_on_triangle(p, x_.col(tris_[size_t(t)][0]), x_.col(tris_[size_t(t)][1]),
+                                                  x_.col(tris_[size_t(t)][2]), w))
+              .norm();
+        },
+        best);
     if (t < 0) return false;
-    q = detail::closest_on_triangle(p, x_.col(tris_[size_t(t)][0]), x_.col(tris_[size_t(t)][1]), x_.col(tris_[size_t(t)][2]), w);
+    q = detail::closest_on_triangle(p, x_.col(tris_[size_t(t)][0]), x_.col(tris_[size_t(t)][1]),
+                                    x_.col(tris_[size_t(t)][2]), w);
     return (p - q).dot(n_.col(t)) < 0;
   }
 
@@ -177,10 +182,15 @@ double surface_hausdorff(const Mesh& a, const Mesh& b, double spacing) {
     auto visit = [&](const Eigen::Vector3d& p) {
       double best;
       Eigen::Vector3d w;
-      grid.nearest(p, reach, [&](int t) {
-        return (p - detail::closest_on_triangle(p, to.nodes.col(to.triangles(0, t)), to.nodes.col(to.triangles(1, t)),
-                                                to.nodes.col(to.triangles(2, t)), w)).norm();
-      }, best);
+      grid.nearest(
+          p, reach,
+          [&](int t) {
+            return (p - detail::closest_on_triangle(p, to.nodes.col(to.triangles(0, t)),
+                                                    to.nodes.col(to.triangles(1, t)), to.nodes.col(to.triangles(2, t)),
+                                                    w))
+                .norm();
+          },
+          best);
       worst = std::max(worst, best);
     };
     for (Eigen::Index t = 0; t < from.triangles.cols(); ++t) {
@@ -280,8 +290,9 @@ Hull hull_of(const std::vector<Eigen::Vector3d>& p) {
 Hull footprint(const std::vector<Eigen::Vector3d>& points, const BuildModelOptions& o, BuildModelReport& rep) {
   Hull hull = hull_of(points);
   rep.hull_area = hull.v.size() >= 3 ? hull.area() : 0.0;
-  MSM_CHECK_ARG(rep.hull_area > 25 * o.voxel * o.voxel, "build_model: the object's footprint on the plane is degenerate (",
-                points.size(), " points, hull area ", rep.hull_area, " m^2)");
+  MSM_CHECK_ARG(rep.hull_area > 25 * o.voxel * o.voxel,
+                "build_model: the object's footprint on the plane is degenerate (", points.size(),
+                " points, hull area ", rep.hull_area, " m^2)");
   return hull;
 }
 
@@ -329,7 +340,8 @@ void voxelise(ObjectPoints& object, double voxel) {
   for (size_t k = 0; k + 2 < kept.size(); k += 3) {
     const Eigen::Vector3d q(kept[k], kept[k + 1], kept[k + 2]);
     double best;
-    const int j = g.nearest(q, voxel, [&](int j) { return (src.col(j) - q).norm(); }, best);
+    const int j = g.nearest(
+        q, voxel, [&](int j) { return (src.col(j) - q).norm(); }, best);
     o2.push_back(q);
     s2.push_back(j >= 0 ? object.seen_by[size_t(j)] : 0);
   }
@@ -339,7 +351,8 @@ void voxelise(ObjectPoints& object, double voxel) {
 
 /// Oriented points for Poisson: x, y, z, nx, ny, nz per point.
 void add_oriented(std::vector<float>& oriented, const Eigen::Vector3d& p, const Eigen::Vector3d& nn) {
-  oriented.insert(oriented.end(), {float(p.x()), float(p.y()), float(p.z()), float(nn.x()), float(nn.y()), float(nn.z())});
+  oriented.insert(oriented.end(),
+                  {float(p.x()), float(p.y()), float(p.z()), float(nn.x()), float(nn.y()), float(nn.z())});
 }
 
 /// 4. Normals (k neighbours), turned toward the camera that saw each point.
@@ -381,7 +394,9 @@ struct Prism {
     lo = hull.v[0], hi = hull.v[0];
     for (const Eigen::Vector2d& v : hull.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   }
-  double top_at(double arc) const { return tops[std::min(tops.size() - 1, size_t(arc / perimeter * double(tops.size())))]; }
+  double top_at(double arc) const {
+    return tops[std::min(tops.size() - 1, size_t(arc / perimeter * double(tops.size())))];
+  }
   double wall_top(const Eigen::Vector2d& c) const {
     double arc = 0;
     hull.distance(c, nullptr, &arc);
@@ -418,8 +433,10 @@ void poisson_surface(const std::vector<float>& oriented, const BuildModelOptions
   rep.poisson_vertices = int(vertices.size() / 3);
   rep.poisson_triangles = int(triangles.size() / 3);
   sx.resize(3, rep.poisson_vertices);
-  for (int i = 0; i < rep.poisson_vertices; ++i) sx.col(i) << vertices[3 * size_t(i)], vertices[3 * size_t(i) + 1], vertices[3 * size_t(i) + 2];
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) tris.emplace_back(triangles[t], triangles[t + 1], triangles[t + 2]);
+  for (int i = 0; i < rep.poisson_vertices; ++i)
+    sx.col(i) << vertices[3 * size_t(i)], vertices[3 * size_t(i) + 1], vertices[3 * size_t(i) + 2];
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3)
+    tris.emplace_back(triangles[t], triangles[t + 1], triangles[t + 2]);
   MSM_CHECK_ARG(tris.size() >= 4 && sx.allFinite(), "build_model: the Poisson reconstruction gave no closed surface (",
                 tris.size(), " triangles from ", oriented.size() / 6, " oriented points)");
 }
@@ -487,7 +504,8 @@ void sample(const Solid& solid, const pclb::Points& trimmed, double h, Eigen::Ma
   for (size_t i = 0; i + 2 < us.size(); i += 3) {
     const Eigen::Vector3d p(us[i], us[i + 1], us[i + 2]);
     double best;
-    eg.nearest(p, 0.5 * h, [&](int j) { return (ex.col(j) - p).norm(); }, best);
+    eg.nearest(
+        p, 0.5 * h, [&](int j) { return (ex.col(j) - p).norm(); }, best);
     if (best >= 0.5 * h) sp.push_back(p);
   }
   surf.resize(3, Eigen::Index(sp.size()));
@@ -502,7 +520,8 @@ void sample(const Solid& solid, const pclb::Points& trimmed, double h, Eigen::Ma
         const Eigen::Vector3d p(x + jitter(rng), y + jitter(rng), z + jitter(rng));
         if (!solid.inside(p)) continue;
         double best;
-        g.nearest(p, 0.6 * h, [&](int j) { return (surf.col(j) - p).norm(); }, best);
+        g.nearest(
+            p, 0.6 * h, [&](int j) { return (surf.col(j) - p).norm(); }, best);
         if (best >= 0.6 * h) in.push_back(p);
       }
   interior.resize(3, Eigen::Index(in.size()));

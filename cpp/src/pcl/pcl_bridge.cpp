@@ -115,7 +115,8 @@ Points normals(const Points& xyz, int k) {
   pcl::PointCloud<pcl::Normal> n;
   ne.compute(n);
   Points out(3 * n.size());
-  for (size_t i = 0; i < n.size(); ++i) out[3 * i] = n[i].normal_x, out[3 * i + 1] = n[i].normal_y, out[3 * i + 2] = n[i].normal_z;
+  for (size_t i = 0; i < n.size(); ++i)
+    out[3 * i] = n[i].normal_x, out[3 * i + 1] = n[i].normal_y, out[3 * i + 2] = n[i].normal_z;
   return out;
 }
 
@@ -137,7 +138,8 @@ void poisson(const std::vector<float>& xyzn, int depth, double samples_per_node,
   std::vector<pcl::Vertices> polygons;
   ps.reconstruct(v, polygons);
   vertices.resize(3 * v.size());
-  for (size_t i = 0; i < v.size(); ++i) vertices[3 * i] = v[i].x, vertices[3 * i + 1] = v[i].y, vertices[3 * i + 2] = v[i].z;
+  for (size_t i = 0; i < v.size(); ++i)
+    vertices[3 * i] = v[i].x, vertices[3 * i + 1] = v[i].y, vertices[3 * i + 2] = v[i].z;
   triangles.clear();
   for (const pcl::Vertices& poly : polygons)
     for (size_t k = 2; k < poly.vertices.size(); ++k) {

@@ -15,15 +15,24 @@ static_assert(static_cast<int>(PerceptionStatus::kMarkerLost) + 1 == kNumPercept
 
 const char* status_name(PerceptionStatus s) {
   switch (s) {
-    case PerceptionStatus::kOk: return "ok";
-    case PerceptionStatus::kNoData: return "no data";
-    case PerceptionStatus::kNonFinite: return "non-finite measurement";
-    case PerceptionStatus::kEmptyCloud: return "empty cloud";
-    case PerceptionStatus::kDegenerateCloud: return "degenerate cloud";
-    case PerceptionStatus::kObjectLost: return "object not in view";
-    case PerceptionStatus::kIcpFailed: return "ICP did not converge";
-    case PerceptionStatus::kDriftTooLarge: return "cloud far from the twin";
-    default: return "marker lost";
+    case PerceptionStatus::kOk:
+      return "ok";
+    case PerceptionStatus::kNoData:
+      return "no data";
+    case PerceptionStatus::kNonFinite:
+      return "non-finite measurement";
+    case PerceptionStatus::kEmptyCloud:
+      return "empty cloud";
+    case PerceptionStatus::kDegenerateCloud:
+      return "degenerate cloud";
+    case PerceptionStatus::kObjectLost:
+      return "object not in view";
+    case PerceptionStatus::kIcpFailed:
+      return "ICP did not converge";
+    case PerceptionStatus::kDriftTooLarge:
+      return "cloud far from the twin";
+    default:
+      return "marker lost";
   }
 }
 
@@ -32,12 +41,18 @@ static_assert(static_cast<int>(MarkerState::kAmbiguous) + 1 == kNumMarkerStates,
 
 const char* marker_state_name(MarkerState s) {
   switch (s) {
-    case MarkerState::kSeen: return "seen";
-    case MarkerState::kOutOfView: return "out of view";
-    case MarkerState::kHidden: return "hidden";
-    case MarkerState::kNotFound: return "not found";
-    case MarkerState::kNoDepth: return "no depth";
-    default: return "ambiguous";
+    case MarkerState::kSeen:
+      return "seen";
+    case MarkerState::kOutOfView:
+      return "out of view";
+    case MarkerState::kHidden:
+      return "hidden";
+    case MarkerState::kNotFound:
+      return "not found";
+    case MarkerState::kNoDepth:
+      return "no depth";
+    default:
+      return "ambiguous";
   }
 }
 
@@ -67,9 +82,11 @@ MarkerPerception::MarkerPerception(int num_points, std::vector<int> nodes, Marke
                 correction_.gain);
   MSM_CHECK_ARG(correction_.max_force >= 0 && std::isfinite(correction_.max_force),
                 "perception.max_force must be >= 0 N (0: no limit), got ", correction_.max_force);
-  MSM_CHECK_ARG(correction_.gain == 0 || !nodes_.empty(), "perception.gain: the correction needs the markers' twin nodes");
+  MSM_CHECK_ARG(correction_.gain == 0 || !nodes_.empty(),
+                "perception.gain: the correction needs the markers' twin nodes");
   MSM_CHECK_ARG(correction_.projection >= 0 && correction_.projection <= 1,
-                "perception.projection must be in [0, 1] (the fraction of the gap closed), got ", correction_.projection);
+                "perception.projection must be in [0, 1] (the fraction of the gap closed), got ",
+                correction_.projection);
   MSM_CHECK_ARG(correction_.max_shift >= 0 && std::isfinite(correction_.max_shift),
                 "perception.max_shift must be >= 0 m (0: no limit), got ", correction_.max_shift);
   MSM_CHECK_ARG(correction_.projection == 0 || !nodes_.empty(),
@@ -79,8 +96,7 @@ MarkerPerception::MarkerPerception(int num_points, std::vector<int> nodes, Marke
 void MarkerPerception::build_projection(const ModelTwin& twin) {
   const Model& model = twin.model();
   const int N = model.num_nodes();
-  for (int n : nodes_)
-    MSM_CHECK_ARG(n >= 0 && n < N, "perception: marker node ", n, " out of range [0, ", N, ")");
+  for (int n : nodes_) MSM_CHECK_ARG(n >= 0 && n < N, "perception: marker node ", n, " out of range [0, ", N, ")");
   // Each node: -1 held (a tool's or fixed), -2 free, else its slot among the shifted nodes.
   std::vector<int> slot(N, -2);
   for (int n = 0; n < N; ++n)
@@ -144,7 +160,8 @@ PerceptionStatus MarkerPerception::update(const Measurement& m, ModelTwin& twin)
   percept_.valid = false;
   percept_.twin_error = std::numeric_limits<double>::quiet_NaN();
   if (!m.valid) return PerceptionStatus::kNoData;
-  MSM_CHECK_ARG(m.markers.cols() > 0 || m.frames.empty(), "perception.type markers: the sensor gives depth frames, "
+  MSM_CHECK_ARG(m.markers.cols() > 0 || m.frames.empty(),
+                "perception.type markers: the sensor gives depth frames, "
                 "no markers (use perception.type cloud)");
   MSM_CHECK_SIZE("perception: measurement.markers", m.markers.rows(), m.markers.cols(), 3, Q_);
   if (!m.markers.allFinite()) return PerceptionStatus::kNonFinite;

@@ -14,8 +14,8 @@ namespace {
 void check_clearance_pair(double soft, double hard, const char* what) {
   MSM_CHECK_ARG(soft >= 0 && std::isfinite(soft), "safety.", what, "_soft must be >= 0 (0: off), got ", soft);
   MSM_CHECK_ARG(hard >= 0 && std::isfinite(hard), "safety.", what, "_hard must be >= 0 (0: off), got ", hard);
-  MSM_CHECK_ARG(soft == 0 || hard == 0 || soft > hard, "safety.", what, "_soft (", soft, ") must be above safety.", what,
-                "_hard (", hard, ")");
+  MSM_CHECK_ARG(soft == 0 || hard == 0 || soft > hard, "safety.", what, "_soft (", soft, ") must be above safety.",
+                what, "_hard (", hard, ")");
 }
 
 /// Closest distance between segments [p0, p1] and [q0, q1] (Ericson, Real-Time Collision
@@ -51,8 +51,8 @@ double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, co
 void check_pair(double soft, double hard, const char* what) {
   MSM_CHECK_ARG(soft >= 0 && std::isfinite(soft), "safety.", what, "_soft must be >= 0 (0: off), got ", soft);
   MSM_CHECK_ARG(hard >= 0 && std::isfinite(hard), "safety.", what, "_hard must be >= 0 (0: off), got ", hard);
-  MSM_CHECK_ARG(soft == 0 || hard == 0 || soft < hard, "safety.", what, "_soft (", soft, ") must be below safety.", what,
-                "_hard (", hard, ")");
+  MSM_CHECK_ARG(soft == 0 || hard == 0 || soft < hard, "safety.", what, "_soft (", soft, ") must be below safety.",
+                what, "_hard (", hard, ")");
 }
 }  // namespace
 
@@ -83,9 +83,9 @@ double protection_factor(double value, double soft, double hard) {
 SafetyFilter::SafetyFilter(SafetyOptions o, const ControlClock& clock, int num_tools)
     : o_(o), clock_(clock), M_(num_tools) {
   MSM_CHECK_ARG(M_ >= 1, "safety: needs at least one tool, got ", M_);
-  MSM_CHECK_ARG(o_.max_speed > 0 && o_.max_speed <= SafetyOptions::kHardSpeedCap, "tools.max_speed must be > 0 and <= ",
-                SafetyOptions::kHardSpeedCap, " m/s (ISO 10218's reduced speed; a config may lower it, not raise it), got ",
-                o_.max_speed);
+  MSM_CHECK_ARG(o_.max_speed > 0 && o_.max_speed <= SafetyOptions::kHardSpeedCap,
+                "tools.max_speed must be > 0 and <= ", SafetyOptions::kHardSpeedCap,
+                " m/s (ISO 10218's reduced speed; a config may lower it, not raise it), got ", o_.max_speed);
   MSM_CHECK_ARG(o_.max_acceleration >= 0 && std::isfinite(o_.max_acceleration),
                 "safety.max_acceleration must be >= 0 m/s^2 (0: off), got ", o_.max_acceleration);
   MSM_CHECK_ARG(o_.watchdog_periods >= 1, "safety.watchdog_periods must be >= 1, got ", o_.watchdog_periods);
@@ -151,7 +151,8 @@ std::string SafetyFilter::model_watchdog(const SafetyInput& in) {
     measured += m;
     predicted += p;
   }
-  if (measured.norm() > o_.opposite_min_motion && predicted.norm() > o_.opposite_min_motion && measured.dot(predicted) < 0)
+  if (measured.norm() > o_.opposite_min_motion && predicted.norm() > o_.opposite_min_motion &&
+      measured.dot(predicted) < 0)
     return "model watchdog: over the last " + std::to_string(o_.opposite_periods) + " periods the features moved " +
            mm(measured.norm()) + " against the twin's predicted " + mm(predicted.norm()) +
            " (safety.opposite_periods, safety.opposite_min_motion)";
@@ -236,8 +237,8 @@ double SafetyFilter::object_slowdown(const SafetyInput& in, SafetyOutcome& out) 
     const double f = in.tool_forces.colwise().norm().maxCoeff();
     slow = std::min(slow, protection_factor(f, o_.force_soft, o_.force_hard));
     if (o_.force_hard > 0 && f >= o_.force_hard && out.stop.empty())
-      out.stop = "safety: a tool feels " + std::to_string(f) + " N (safety.force_hard = " + std::to_string(o_.force_hard) +
-                 " N)";
+      out.stop = "safety: a tool feels " + std::to_string(f) +
+                 " N (safety.force_hard = " + std::to_string(o_.force_hard) + " N)";
   }
   return slow;
 }
@@ -258,8 +259,8 @@ double SafetyFilter::arm_slowdown(const Eigen::Matrix3Xd& u, const SafetyInput& 
     if (toward(a, arm.toward_joint_limit))
       slow = std::min(slow, clearance_factor(arm.joint_margin, o_.joint_margin_soft, o_.joint_margin_hard));
     if (o_.joint_margin_hard > 0 && arm.joint_margin <= o_.joint_margin_hard)
-      stop(name + "'s joint is " + std::to_string(arm.joint_margin) + " rad from its limit (safety.joint_margin_hard = " +
-           std::to_string(o_.joint_margin_hard) + ")");
+      stop(name + "'s joint is " + std::to_string(arm.joint_margin) +
+           " rad from its limit (safety.joint_margin_hard = " + std::to_string(o_.joint_margin_hard) + ")");
     if (toward(a, arm.toward_singularity))
       slow = std::min(slow, protection_factor(arm.condition, o_.condition_soft, o_.condition_hard));
     if (o_.condition_hard > 0 && arm.condition >= o_.condition_hard)

@@ -135,7 +135,8 @@ RenderedView render_view(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes
       const double reach = radius / (c.z() - radius) * 1.5;
       const Eigen::Vector2d uvc = cam.project(c);
       const double uc = uvc.x(), vc = uvc.y();
-      const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1, dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
+      const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1,
+                dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
       for (int v = std::max(0, static_cast<int>(vc) - dv); v <= std::min(H - 1, static_cast<int>(vc) + dv); ++v)
         for (int u = std::max(0, static_cast<int>(uc) - du); u <= std::min(W - 1, static_cast<int>(uc) + du); ++u) {
           const Eigen::Vector3d d = cam.point(u, v, 1);
@@ -159,8 +160,11 @@ namespace {
 /// itself looks the same.
 double texture_value(const Eigen::Vector3d& X, double l) {
   if (!(l > 0)) return 0.5;
-  static const double dirs[5][4] = {{1.0, 0.0, 0.0, 1.0},  {0.0, 1.0, 0.0, 1.37}, {0.0, 0.0, 1.0, 0.81},
-                                    {0.7, 0.7, 0.1, 0.53}, {-0.6, 0.5, 0.6, 2.11}};
+  static const double dirs[5][4] = {{1.0, 0.0, 0.0, 1.0},
+                                    {0.0, 1.0, 0.0, 1.37},
+                                    {0.0, 0.0, 1.0, 0.81},
+                                    {0.7, 0.7, 0.1, 0.53},
+                                    {-0.6, 0.5, 0.6, 2.11}};
   double t = 0;
   for (const auto& d : dirs) t += std::sin(2 * M_PI * d[3] * (d[0] * X.x() + d[1] * X.y() + d[2] * X.z()) / l + d[3]);
   return 0.5 + t / 10;
@@ -190,7 +194,8 @@ ColourImage shade(const PinholeCamera& cam, const RenderedView& view, const Eige
   Eigen::Matrix3Xd normals(3, triangles.cols());
   std::vector<std::vector<int>> near(static_cast<size_t>(triangles.cols()));
   for (Eigen::Index f = 0; f < triangles.cols(); ++f) {
-    const Eigen::Vector3d a = nodes.col(triangles(0, f)), b = nodes.col(triangles(1, f)), c = nodes.col(triangles(2, f));
+    const Eigen::Vector3d a = nodes.col(triangles(0, f)), b = nodes.col(triangles(1, f)),
+                          c = nodes.col(triangles(2, f));
     const Eigen::Vector3d n = (b - a).cross(c - a);
     normals.col(f) = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d ra = look.rest.col(triangles(0, f)), rb = look.rest.col(triangles(1, f)),

@@ -12,8 +12,8 @@ const char* noise_name(NoiseType t) {
 }
 
 NoiseType noise_type(const std::string& v) {
-  MSM_CHECK_ARG(v == "none" || v == "uniform" || v == "gaussian", "sensor.noise: expected none | uniform | gaussian, got '",
-                v, "'");
+  MSM_CHECK_ARG(v == "none" || v == "uniform" || v == "gaussian",
+                "sensor.noise: expected none | uniform | gaussian, got '", v, "'");
   return v == "none" ? NoiseType::kNone : v == "uniform" ? NoiseType::kUniform : NoiseType::kGaussian;
 }
 

@@ -10,9 +10,9 @@ namespace msm {
 
 void check_depth_options(const DepthCameraOptions& o) {
   MSM_CHECK_ARG(std::isfinite(o.noise) && o.noise >= 0, "sensor.depth_noise must be >= 0 1/m, got ", o.noise);
-  MSM_CHECK_ARG(std::isfinite(o.min_range) && o.min_range > 0 && o.max_range > o.min_range && std::isfinite(o.max_range),
-                "sensor.min_range and sensor.max_range must satisfy 0 < min < max, got ", o.min_range, " and ",
-                o.max_range);
+  MSM_CHECK_ARG(
+      std::isfinite(o.min_range) && o.min_range > 0 && o.max_range > o.min_range && std::isfinite(o.max_range),
+      "sensor.min_range and sensor.max_range must satisfy 0 < min < max, got ", o.min_range, " and ", o.max_range);
   MSM_CHECK_ARG(o.block_dropout >= 0 && o.block_dropout < 1, "sensor.block_dropout must be in [0, 1), got ",
                 o.block_dropout);
   MSM_CHECK_ARG(o.block_size >= 1, "sensor.block_size must be >= 1 pixel, got ", o.block_size);
@@ -22,12 +22,13 @@ void check_depth_options(const DepthCameraOptions& o) {
                 o.tool_radius);
   MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0, "perception.marker_radius must be > 0 m, got ",
                 o.marker_radius);
-  MSM_CHECK_ARG(o.marker_colour.allFinite() && (o.marker_colour.array() >= 0).all() &&
-                    (o.marker_colour.array() <= 255).all(),
-                "perception.marker_colour must be RGB in [0, 255], got [", o.marker_colour.transpose(), "]");
-  MSM_CHECK_ARG(std::isfinite(o.texture) && o.texture >= 0, "sensor.texture must be >= 0 m (0: plain), got ", o.texture);
-  MSM_CHECK_ARG(std::isfinite(o.colour_noise) && o.colour_noise >= 0, "sensor.colour_noise must be >= 0 grey levels, got ",
-                o.colour_noise);
+  MSM_CHECK_ARG(
+      o.marker_colour.allFinite() && (o.marker_colour.array() >= 0).all() && (o.marker_colour.array() <= 255).all(),
+      "perception.marker_colour must be RGB in [0, 255], got [", o.marker_colour.transpose(), "]");
+  MSM_CHECK_ARG(std::isfinite(o.texture) && o.texture >= 0, "sensor.texture must be >= 0 m (0: plain), got ",
+                o.texture);
+  MSM_CHECK_ARG(std::isfinite(o.colour_noise) && o.colour_noise >= 0,
+                "sensor.colour_noise must be >= 0 grey levels, got ", o.colour_noise);
   MSM_CHECK_ARG(std::isfinite(o.blur) && o.blur >= 0 && o.blur <= 20, "sensor.blur must be in [0, 20] pixels, got ",
                 o.blur);
   for (size_t i = 0; i < o.cameras.size(); ++i)
@@ -39,7 +40,8 @@ DepthCamera::DepthCamera(std::shared_ptr<const SimWorld> world, DepthCameraOptio
       options_(std::move(options)),
       rng_(options_.seed) {
   check_depth_options(options_);
-  MSM_CHECK_ARG(world_->surface().cols() > 0, "sensor.type depth: the plant has no surface triangles to render "
+  MSM_CHECK_ARG(world_->surface().cols() > 0,
+                "sensor.type depth: the plant has no surface triangles to render "
                 "(a volumetric object is needed)");
   if (options_.cameras.empty()) {  // 0.6 m above the top of the object at rest, looking down
     const Eigen::Matrix3Xd x = world_->plant().nodes();
@@ -91,7 +93,8 @@ void blur_colour(ColourImage& img, double s) {
     for (int u = 0; u < W; ++u)
       for (int c = 0; c < 3; ++c) {
         float a = 0;
-        for (int i = -R; i <= R; ++i) a += w[i + R] * tmp[3 * (static_cast<size_t>(std::clamp(v + i, 0, H - 1)) * W + u) + c];
+        for (int i = -R; i <= R; ++i)
+          a += w[i + R] * tmp[3 * (static_cast<size_t>(std::clamp(v + i, 0, H - 1)) * W + u) + c];
         img.pixel(u, v)[c] = static_cast<std::uint8_t>(std::min(255.0f, a + 0.5f));
       }
 }
@@ -130,7 +133,8 @@ Measurement DepthCamera::acquire(double t) {
         for (int u = 1; u + 1 < cam.width; ++u) {
           const float z = clean(v, u);
           float far = z;
-          for (const auto& [dv, du] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}}) far = std::max(far, clean(v + dv, u + du));
+          for (const auto& [dv, du] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}})
+            far = std::max(far, clean(v + dv, u + du));
           if (z > 0 && far - z > 0.02f && uniform(rng_) < options_.flying_pixels)
             d(v, u) = static_cast<float>(z + uniform(rng_) * (far - z));
         }

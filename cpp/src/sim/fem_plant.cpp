@@ -163,8 +163,8 @@ double max_stable_step(const Mesh& mesh, const RestElements& r, const FemMateria
   w /= w.norm();
   double w2 = 0;
   for (int it = 0; it < 80; ++it) {
-    const Eigen::Matrix3Xd z = stiffness_times(w.array().rowwise() * inv_sqrt_m.array()).array().rowwise() *
-                               inv_sqrt_m.array();
+    const Eigen::Matrix3Xd z =
+        stiffness_times(w.array().rowwise() * inv_sqrt_m.array()).array().rowwise() * inv_sqrt_m.array();
     w2 = (w.array() * z.array()).sum();
     w = z / z.norm();
   }
@@ -228,9 +228,9 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
   }
   MSM_CHECK_ARG(std::isfinite(params_.dt) && params_.dt > 0, "plant.dt must be > 0 s for the FEM plant, got ",
                 params_.dt);
-  MSM_CHECK_ARG(params_.dt <= dt_max, "fem: plant.dt = ", params_.dt, " s is unstable for E = ",
-                params_.material.young, " Pa, density ", params_.material.density,
-                " kg/m^3 on this mesh; the largest stable dt is ", dt_max, " s (plant.dt: 0 sub-steps automatically)");
+  MSM_CHECK_ARG(params_.dt <= dt_max, "fem: plant.dt = ", params_.dt, " s is unstable for E = ", params_.material.young,
+                " Pa, density ", params_.material.density, " kg/m^3 on this mesh; the largest stable dt is ", dt_max,
+                " s (plant.dt: 0 sub-steps automatically)");
   kinematic_.assign(static_cast<size_t>(mesh_.num_nodes()), 0);
   for (int n : layout_.held) kinematic_[n] = 1;
   for (int n : layout_.perturbers) kinematic_[n] = 1;

@@ -52,13 +52,14 @@ PlantNodes::PlantNodes(const Mesh& mesh, std::vector<std::vector<int>> tools_in,
   for (size_t q = 0; q < features.size(); ++q) {
     MSM_CHECK_ARG(features[q] >= 0 && features[q] < mesh.num_nodes(), "plant: feature ", q, " node out of range");
     for (int h : held)
-      MSM_CHECK_ARG(features[q] != h, "plant: feature ", q, " (node ", h, ") is held by a tool: reduce "
+      MSM_CHECK_ARG(features[q] != h, "plant: feature ", q, " (node ", h,
+                    ") is held by a tool: reduce "
                     "tools.grasp_radius or move the points apart");
   }
   for (const Perturbation& p : perturbations) {
     MSM_CHECK_ARG(p.period > 0, "perturbation period must be > 0 s, got ", p.period);
-    MSM_CHECK_ARG(p.start >= 0 && p.start < p.until, "perturbation start must be in [0, until = ", p.until,
-                  ") s, got ", p.start);
+    MSM_CHECK_ARG(p.start >= 0 && p.start < p.until, "perturbation start must be in [0, until = ", p.until, ") s, got ",
+                  p.start);
     const int n = nearest_node(mesh, p.point);
     for (int t : held) MSM_CHECK_ARG(n != t, "perturbation point (", p.point.transpose(), ") maps to tool node ", t);
     perturbers.push_back(n);
@@ -127,7 +128,8 @@ Eigen::Matrix3Xd SimulatedPlant::step(const Eigen::Matrix3Xd& u, double duration
     const double t = data_.time;
     if (!layout_.perturbers.empty() && t + dt > layout_.perturbed_from && t < layout_.perturbed_until) {
       u_all_.leftCols(H) = un;
-      for (size_t p = 0; p < layout_.perturbers.size(); ++p) u_all_.col(H + p) = layout_.perturbation_velocity(p, t, dt);
+      for (size_t p = 0; p < layout_.perturbers.size(); ++p)
+        u_all_.col(H + p) = layout_.perturbation_velocity(p, t, dt);
       msm::step(*driven_, data_, u_all_);
     } else {
       msm::step(*free_, data_, un);

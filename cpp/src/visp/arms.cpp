@@ -39,7 +39,8 @@ Eigen::Matrix4d read_base(const std::string& path, const std::string& key) {
   Eigen::Matrix4d m;
   for (int i = 0; i < 16; ++i) {
     std::string word;
-    MSM_CHECK_ARG(static_cast<bool>(in >> word), key, ".base_file '", path, "': expected 16 numbers (a 4 x 4 cMf), got ", i);
+    MSM_CHECK_ARG(static_cast<bool>(in >> word), key, ".base_file '", path,
+                  "': expected 16 numbers (a 4 x 4 cMf), got ", i);
     if (word == "#") {  // a comment line
       std::getline(in, word);
       --i;
@@ -85,9 +86,7 @@ struct ViperArms::Arm {
   std::string name;
 
   Eigen::Matrix4d tip_pose_f(const Eigen::VectorXd& joints) const { return to_eigen(model->get_fMc(to_visp(joints))); }
-  Eigen::Vector3d tip_c(const Eigen::VectorXd& joints) const {
-    return (cMf * tip_pose_f(joints).col(3)).head<3>();
-  }
+  Eigen::Vector3d tip_c(const Eigen::VectorXd& joints) const { return (cMf * tip_pose_f(joints).col(3)).head<3>(); }
   /// The tip's 6 x 6 Jacobian in f (linear rows first): fJe moved from the flange to the tip.
   Eigen::Matrix<double, 6, 6> jacobian_f(const Eigen::VectorXd& joints) const {
     vpMatrix J;
@@ -108,9 +107,12 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
                      double period, double max_joint_speed, const ArmDriverFactory& drivers)
     : tools_(std::move(tools)), period_(period), max_joint_speed_(max_joint_speed) {
   MSM_CHECK_ARG(drivers || tools_ != nullptr, "robots.type viper: the simulated arms need the tools they move");
-  MSM_CHECK_ARG(!arms.empty() && static_cast<Eigen::Index>(arms.size()) == grasp.cols(), "robots.arms: one arm per "
-                "tool is needed (", grasp.cols(), " tools, ", arms.size(), " arms)");
-  MSM_CHECK_ARG(period_ > 0 && max_joint_speed_ > 0, "robots.max_joint_speed must be > 0 rad/s, got ", max_joint_speed_);
+  MSM_CHECK_ARG(!arms.empty() && static_cast<Eigen::Index>(arms.size()) == grasp.cols(),
+                "robots.arms: one arm per "
+                "tool is needed (",
+                grasp.cols(), " tools, ", arms.size(), " arms)");
+  MSM_CHECK_ARG(period_ > 0 && max_joint_speed_ > 0, "robots.max_joint_speed must be > 0 rad/s, got ",
+                max_joint_speed_);
   for (size_t i = 0; i < arms.size(); ++i) {
     const ArmConfig& a = arms[i];
     const std::string key = "robots.arms[" + std::to_string(i) + "]";
@@ -159,8 +161,9 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
     } else if (a.joints.size()) {
       MSM_CHECK_ARG(a.joints.size() == 6, key, ".joints: 6 values are needed, got ", a.joints.size());
       for (int j = 0; j < 6; ++j)
-        MSM_CHECK_ARG(a.joints[j] >= arm->qmin[j] && a.joints[j] <= arm->qmax[j], key, ".joints[", j, "] = ",
-                      a.joints[j], " rad is outside the ", arm->name, "'s limits [", arm->qmin[j], ", ", arm->qmax[j], "]");
+        MSM_CHECK_ARG(a.joints[j] >= arm->qmin[j] && a.joints[j] <= arm->qmax[j], key, ".joints[", j,
+                      "] = ", a.joints[j], " rad is outside the ", arm->name, "'s limits [", arm->qmin[j], ", ",
+                      arm->qmax[j], "]");
       arm->q0 = a.joints;
       const double off = (arm->tip_c(arm->q0) - point).norm();
       MSM_CHECK_ARG(off < 1e-3, key, ".joints put the ", arm->name, "'s tip ", 1e3 * off, " mm from tool ", i,
@@ -194,7 +197,9 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
         const Eigen::Matrix4d fMt = arm->tip_pose_f(q);
         return (fp - fMt.topRightCorner<3, 1>()).norm() + 0.1 * (fMt.block<3, 1>(0, 2) - fz).norm();
       };
-      const auto margin = [&](const Eigen::VectorXd& q) { return std::min((q - arm->qmin).minCoeff(), (arm->qmax - q).minCoeff()); };
+      const auto margin = [&](const Eigen::VectorXd& q) {
+        return std::min((q - arm->qmin).minCoeff(), (arm->qmax - q).minCoeff());
+      };
       Eigen::VectorXd q;
       double best_error = std::numeric_limits<double>::infinity(), best_margin = -1;
       for (double q2 : {-0.5, -1.0})
@@ -214,10 +219,11 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
             }
       arm->q0 = q;
       const double short_by = (arm->tip_c(q) - point).norm();
-      MSM_CHECK_ARG(short_by < 1e-3, key, ": the ", arm->name, " (base at ", arm->cMf.topRightCorner<3, 1>().transpose(),
-                    ", stick ", a.stick, " m) cannot reach tool ", i, "'s point (", point.transpose(), ") with its stick ",
-                    a.tilt, " degrees from the vertical: ",
-                    1e3 * short_by, " mm short; move its base or give robots.arms[", i, "].joints");
+      MSM_CHECK_ARG(short_by < 1e-3, key, ": the ", arm->name, " (base at ",
+                    arm->cMf.topRightCorner<3, 1>().transpose(), ", stick ", a.stick, " m) cannot reach tool ", i,
+                    "'s point (", point.transpose(), ") with its stick ", a.tilt,
+                    " degrees from the vertical: ", 1e3 * short_by, " mm short; move its base or give robots.arms[", i,
+                    "].joints");
     }
     arm->q = arm->q0;
     arms_.push_back(std::move(arm));
@@ -253,7 +259,7 @@ void ViperArms::send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t)
   bool speed_limited = false, joint_limited = false;
   for (int i = 0; i < num_tools(); ++i) {
     Arm& a = *arms_[static_cast<size_t>(i)];
-    if (a.driver) a.q = a.driver->joints();  // the real arm: where it is now
+    if (a.driver) a.q = a.driver->joints();                               // the real arm: where it is now
     Eigen::Matrix<double, 6, 1> v = Eigen::Matrix<double, 6, 1>::Zero();  // the tip's twist in f, no rotation
     v.head<3>() = a.fMc.topLeftCorner<3, 3>() * twists.col(i);
     Eigen::VectorXd qdot = Eigen::VectorXd::Zero(6);
@@ -332,8 +338,9 @@ void ViperArms::calibration_session(int i, const Eigen::Matrix4d& eMo, int poses
     const Eigen::Matrix4d f = flange_pose(i, q);
     Eigen::Matrix4d c = a.cMf * f * eMo;
     const Eigen::Vector3d w(noise_rad * gauss(rng), noise_rad * gauss(rng), noise_rad * gauss(rng));
-    if (w.norm() > 0) c.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() *
-                                                 c.topLeftCorner<3, 3>();
+    if (w.norm() > 0)
+      c.topLeftCorner<3, 3>() =
+          Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * c.topLeftCorner<3, 3>();
     c.topRightCorner<3, 1>() += noise_m * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
     fMe.push_back(f);
     cMo.push_back(c);
@@ -352,9 +359,8 @@ std::vector<ArmStatus> ViperArms::arm_status() const {
     // at qdot = J^+ [R_fc u; 0] (as send() commands them), so along the columns of
     // G = J^+[:, :3] R_fc; the worst joint's margin shrinks along -/+ its row, the condition
     // number grows along its gradient (finite differences over 0.1 mm of tip motion).
-    const Eigen::Matrix<double, 6, 3> G =
-        svd.solve(Eigen::Matrix<double, 6, 3>((Eigen::Matrix<double, 6, 3>() << a->fMc.topLeftCorner<3, 3>(),
-                                                Eigen::Matrix3d::Zero()).finished()));
+    const Eigen::Matrix<double, 6, 3> G = svd.solve(Eigen::Matrix<double, 6, 3>(
+        (Eigen::Matrix<double, 6, 3>() << a->fMc.topLeftCorner<3, 3>(), Eigen::Matrix3d::Zero()).finished()));
     int worst = 0;
     double margin = std::numeric_limits<double>::infinity(), side = 0;
     for (int j = 0; j < 6; ++j) {
@@ -388,7 +394,9 @@ std::vector<ArmStatus> ViperArms::arm_status() const {
 
 Eigen::VectorXd ViperArms::joints(int i) const { return arms_.at(static_cast<size_t>(i))->q; }
 
-Eigen::Vector3d ViperArms::tip(int i, const Eigen::VectorXd& q) const { return arms_.at(static_cast<size_t>(i))->tip_c(q); }
+Eigen::Vector3d ViperArms::tip(int i, const Eigen::VectorXd& q) const {
+  return arms_.at(static_cast<size_t>(i))->tip_c(q);
+}
 
 Eigen::Matrix<double, 3, 6> ViperArms::tip_jacobian(int i, const Eigen::VectorXd& q) const {
   const Arm& a = *arms_.at(static_cast<size_t>(i));

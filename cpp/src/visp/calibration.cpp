@@ -62,9 +62,11 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
   double widest = 0;  // the largest rotation between two of the arm's poses
   for (size_t i = 0; i < fMe.size(); ++i)
     for (size_t j = i + 1; j < fMe.size(); ++j)
-      widest = std::max(widest, rotation_angle(fMe[i].topLeftCorner<3, 3>().transpose() * fMe[j].topLeftCorner<3, 3>()));
+      widest =
+          std::max(widest, rotation_angle(fMe[i].topLeftCorner<3, 3>().transpose() * fMe[j].topLeftCorner<3, 3>()));
   MSM_CHECK_ARG(widest >= min_rotation, "calibration: the arm's poses turn by at most ", widest * 180 / M_PI,
-                " degrees between them, at least ", min_rotation * 180 / M_PI, " are needed (the offsets are not "
+                " degrees between them, at least ", min_rotation * 180 / M_PI,
+                " are needed (the offsets are not "
                 "determined by poses that do not turn)");
   // ViSP's eye-in-hand form: "cMo" := oMc_i, "rMe" := fMe_i, "eMc" := eMo.
   std::vector<vpHomogeneousMatrix> oMc, rMe;
@@ -83,7 +85,8 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
     throw;
   }
   std::cout.rdbuf(cout);
-  MSM_CHECK_ARG(status == 0, "calibration: vpHandEyeCalibration failed (status ", status, "): the poses are degenerate");
+  MSM_CHECK_ARG(status == 0, "calibration: vpHandEyeCalibration failed (status ", status,
+                "): the poses are degenerate");
   EyeToHandResult r;
   r.eMo = to_eigen(eMo);
   // fMc from every pair, averaged (rotation by the chordal mean, then re-orthonormalised).
@@ -116,7 +119,8 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
   return r;
 }
 
-void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d>& fMe, std::vector<Eigen::Matrix4d>& cMo) {
+void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d>& fMe,
+                            std::vector<Eigen::Matrix4d>& cMo) {
   std::ifstream in(path);
   MSM_CHECK_ARG(in.good(), "calibration: cannot open '", path, "'");
   std::vector<double> numbers;

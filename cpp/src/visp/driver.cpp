@@ -43,7 +43,8 @@ class ViperDriver : public ArmDriver {
     MSM_CHECK_ARG(qdot.size() == 6 && qdot.allFinite(), "Viper driver: 6 finite joint velocities are needed");
     vpColVector v(6);
     for (unsigned j = 0; j < 6; ++j) v[j] = qdot[j];
-    if (robot_.getRobotState() != vpRobot::STATE_VELOCITY_CONTROL) robot_.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
+    if (robot_.getRobotState() != vpRobot::STATE_VELOCITY_CONTROL)
+      robot_.setRobotState(vpRobot::STATE_VELOCITY_CONTROL);
     robot_.setVelocity(vpRobot::ARTICULAR_FRAME, v);
   }
   void stop() override {
@@ -82,8 +83,7 @@ std::unique_ptr<ArmDriver> open_viper_driver(const std::string& model, double st
   throw std::invalid_argument(key + ": robots.type viper_hw: this build has no driver for the " + model +
                               " (ViSP was built without VISP_HAVE_" +
                               (model == "viper850" ? std::string("VIPER850") : std::string("VIPER650")) +
-                              "; drivers in this build: " + viper_drivers() +
-                              "); robots.type viper simulates the arm");
+                              "; drivers in this build: " + viper_drivers() + "); robots.type viper simulates the arm");
 }
 
 std::unique_ptr<ArmDriver> open_viper_driver(const ArmConfig& arm, const std::string& key) {

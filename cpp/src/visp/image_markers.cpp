@@ -14,11 +14,11 @@
 namespace msm {
 
 void check_image_marker_options(const ImageMarkerOptions& o) {
-  MSM_CHECK_ARG(o.colour.allFinite() && (o.colour.array() >= 0).all() && (o.colour.array() <= 255).all() &&
-                    o.colour.sum() > 0,
-                "perception.marker_colour must be RGB in [0, 255] (not black), got [", o.colour.transpose(), "]");
-  MSM_CHECK_ARG(o.colour_tolerance > 0 && o.colour_tolerance <= 1, "perception.colour_tolerance must be in (0, 1], got ",
-                o.colour_tolerance);
+  MSM_CHECK_ARG(
+      o.colour.allFinite() && (o.colour.array() >= 0).all() && (o.colour.array() <= 255).all() && o.colour.sum() > 0,
+      "perception.marker_colour must be RGB in [0, 255] (not black), got [", o.colour.transpose(), "]");
+  MSM_CHECK_ARG(o.colour_tolerance > 0 && o.colour_tolerance <= 1,
+                "perception.colour_tolerance must be in (0, 1], got ", o.colour_tolerance);
   MSM_CHECK_ARG(o.min_brightness >= 0 && o.min_brightness < 255, "perception.min_brightness must be in [0, 255), got ",
                 o.min_brightness);
   MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0, "perception.marker_radius must be > 0 m, got ",
@@ -26,8 +26,8 @@ void check_image_marker_options(const ImageMarkerOptions& o) {
   MSM_CHECK_ARG(o.min_area >= 0 && o.min_area <= 1, "perception.min_area must be in [0, 1], got ", o.min_area);
   MSM_CHECK_ARG(o.search >= 1 && o.search <= 1000, "perception.search must be in [1, 1000] pixels, got ", o.search);
   MSM_CHECK_ARG(std::isfinite(o.max_gap) && o.max_gap > 0, "perception.max_gap must be > 0 m, got ", o.max_gap);
-  MSM_CHECK_ARG(std::isfinite(o.fuse_tolerance) && o.fuse_tolerance > 0, "perception.fuse_tolerance must be > 0 m, got ",
-                o.fuse_tolerance);
+  MSM_CHECK_ARG(std::isfinite(o.fuse_tolerance) && o.fuse_tolerance > 0,
+                "perception.fuse_tolerance must be > 0 m, got ", o.fuse_tolerance);
   MSM_CHECK_ARG(o.min_depth_pixels >= 1, "perception.min_depth_pixels must be >= 1, got ", o.min_depth_pixels);
 }
 
@@ -67,20 +67,26 @@ double median(std::vector<float>& z) {
 /// "Worse" states win when the cameras' reasons for a lost marker are combined.
 int rank(MarkerState s) {
   switch (s) {
-    case MarkerState::kOutOfView: return 0;
-    case MarkerState::kHidden: return 1;
-    case MarkerState::kNotFound: return 2;
-    case MarkerState::kNoDepth: return 3;
-    case MarkerState::kAmbiguous: return 4;
-    default: return 5;
+    case MarkerState::kOutOfView:
+      return 0;
+    case MarkerState::kHidden:
+      return 1;
+    case MarkerState::kNotFound:
+      return 2;
+    case MarkerState::kNoDepth:
+      return 3;
+    case MarkerState::kAmbiguous:
+      return 4;
+    default:
+      return 5;
   }
 }
 
 }  // namespace
 
 struct ImageMarkers::Trackers {
-  std::vector<std::vector<vpDot2>> dots;     ///< [camera][marker]
-  std::vector<std::vector<char>> active;     ///< [camera][marker]: tracked from the last frame
+  std::vector<std::vector<vpDot2>> dots;  ///< [camera][marker]
+  std::vector<std::vector<char>> active;  ///< [camera][marker]: tracked from the last frame
   std::vector<vpImage<unsigned char>> images;
   void resize(size_t cameras, size_t markers) {
     if (dots.size() == cameras && (cameras == 0 || dots[0].size() == markers)) return;
@@ -247,9 +253,11 @@ PerceptionStatus ImageMarkers::update(const Measurement& m, ModelTwin& twin) {
   percept_.twin_error = nan;
   percept_.point_states.clear();
   if (!m.valid) return PerceptionStatus::kNoData;
-  MSM_CHECK_ARG(!m.frames.empty(), "perception.type image_markers: the sensor gives no camera frames (sensor.type rgbd)");
+  MSM_CHECK_ARG(!m.frames.empty(),
+                "perception.type image_markers: the sensor gives no camera frames (sensor.type rgbd)");
   for (const DepthFrame& f : m.frames)
-    MSM_CHECK_ARG(!f.colour.empty(), "perception.type image_markers: the sensor's frames have no colour image (sensor.type "
+    MSM_CHECK_ARG(!f.colour.empty(),
+                  "perception.type image_markers: the sensor's frames have no colour image (sensor.type "
                   "rgbd gives them, depth does not)");
   const size_t K = m.frames.size();
   Trackers& tr = *trackers_;

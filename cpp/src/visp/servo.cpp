@@ -35,12 +35,16 @@ VispServoController::VispServoController(std::shared_ptr<const Model> model, std
     : pa_(model, feature, clock, options) {
   const int dof = model->dim() * model->num_manipulated();
   MSM_CHECK_ARG(dof == 6, "controller.type visp_servo: vpServo's velocity has 6 components; the tools have ", dof,
-                " DOF (", model->num_manipulated(), " tools in ", model->dim(), "D): use two tools in 3D or three on "
+                " DOF (", model->num_manipulated(), " tools in ", model->dim(),
+                "D): use two tools in 3D or three on "
                 "a planar object, or controller.type pa");
-  MSM_CHECK_ARG(!options.feedforward, "controller.type visp_servo: vpServo has no feed-forward term A_s^+ b_s; set "
+  MSM_CHECK_ARG(!options.feedforward,
+                "controller.type visp_servo: vpServo has no feed-forward term A_s^+ b_s; set "
                 "controller.feedforward: false");
-  MSM_CHECK_ARG(options.pinv_damping == 0, "controller.type visp_servo: vpServo inverts L by the Moore-Penrose "
-                "pseudo-inverse; set controller.pinv_damping: 0 (got ", options.pinv_damping, ")");
+  MSM_CHECK_ARG(options.pinv_damping == 0,
+                "controller.type visp_servo: vpServo inverts L by the Moore-Penrose "
+                "pseudo-inverse; set controller.pinv_damping: 0 (got ",
+                options.pinv_damping, ")");
   task_ = std::make_unique<Task>(static_cast<unsigned int>(feature->dimension()));
   task_->servo.setServo(vpServo::EYEINHAND_CAMERA);
   task_->servo.setInteractionMatrixType(vpServo::CURRENT, vpServo::PSEUDO_INVERSE);
@@ -88,7 +92,8 @@ void register_visp_stages() {
         return std::make_shared<ImageMarkers>(ctx.model_features, c.image_markers, c.correction);
       },
       "markers found in the RGB-D cameras' colour images (vpDot2, seeded at the twin's prediction), lifted by their "
-      "depth, fused over the cameras; a marker lost holds the tools; the twin corrected as markers' (sensor.type rgbd)");
+      "depth, fused over the cameras; a marker lost holds the tools; the twin corrected as markers' (sensor.type "
+      "rgbd)");
   controller_registry().add(
       "visp_servo",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
@@ -117,8 +122,9 @@ void register_visp_stages() {
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
         MSM_CHECK_ARG(!c.arms.empty(), "robots.type viper_hw: robots.arms is needed (one arm per tool)");
         // The real arms move the object themselves: no simulated tools behind them.
-        return std::make_shared<ViperArms>(nullptr, c.arms, c.tools, ctx.clock.period(), c.max_joint_speed,
-                                           [](const ArmConfig& a, const std::string& key) { return open_viper_driver(a, key); });
+        return std::make_shared<ViperArms>(
+            nullptr, c.arms, c.tools, ctx.clock.period(), c.max_joint_speed,
+            [](const ArmConfig& a, const std::string& key) { return open_viper_driver(a, key); });
       },
       "the real Viper 850 / 650 through ViSP's vpRobotViper850 / 650, as viper (drivers in this build: " +
           viper_drivers() + ")",

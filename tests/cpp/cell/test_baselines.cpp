@@ -43,7 +43,8 @@ Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = fal
   for (int k = 0; k < explore; ++k) {
     const double t = cell.clock.time(k);
     st.perception->update(st.sensor->acquire(t), *st.twin);
-    const Eigen::Matrix3Xd u = st.controller->update(st.feature->measure(st.perception->percept()), s_star, *st.twin, t);
+    const Eigen::Matrix3Xd u =
+        st.controller->update(st.feature->measure(st.perception->percept()), s_star, *st.twin, t);
     if (check_one_axis_at_a_time) EXPECT_LE((u.array() != 0).count(), 1) << "period " << k;
     st.controller->applied(u);
     cell.world->command(u);
@@ -70,7 +71,8 @@ TEST(Baselines, ExplorationStandsAboveTheThesisNoise) {
   c.sensor.amplitude = 4e-4;
   const Eigen::MatrixXd noisy = explore(c);
   EXPECT_LT((noisy - clean).norm(), 0.2 * clean.norm());
-  const double smin = diagnose(clean).singular_values.minCoeff(), smin_noisy = diagnose(noisy).singular_values.minCoeff();
+  const double smin = diagnose(clean).singular_values.minCoeff(),
+               smin_noisy = diagnose(noisy).singular_values.minCoeff();
   EXPECT_NEAR(smin_noisy, smin, 0.5 * smin);
 }
 
@@ -106,7 +108,7 @@ double lagged_fit_error(int horizon) {
 
 TEST(Baselines, FitsOverSeveralPeriodsSeeTheSettledResponse) {
   const double one = lagged_fit_error(1), ten = lagged_fit_error(10), thirty = lagged_fit_error(30);
-  EXPECT_GT(one, 0.6);     // about 1 - a
+  EXPECT_GT(one, 0.6);  // about 1 - a
   EXPECT_LT(ten, 0.5 * one);
   EXPECT_LT(thirty, ten);  // the bias shrinks like lag / horizon
   EXPECT_LT(thirty, 0.2);

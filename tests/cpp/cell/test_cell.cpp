@@ -50,7 +50,8 @@ TEST(Config, YamlRoundTripKeepsEveryField) {
 }
 
 TEST(Config, ThesisDefaultIsTheFig3_8Example) {
-  EXPECT_EQ(to_yaml(CellConfig::thesis_default()), to_yaml(load_config(MSM_SOURCE_DIR "/examples/fig3_8_dense_plant_sparse_model.yaml")));
+  EXPECT_EQ(to_yaml(CellConfig::thesis_default()),
+            to_yaml(load_config(MSM_SOURCE_DIR "/examples/fig3_8_dense_plant_sparse_model.yaml")));
 }
 
 TEST(Config, AKeyNotGivenKeepsTheRobustDefaultAndTheThesisLawIsExplicit) {
@@ -139,9 +140,9 @@ TEST(Loop, TheSummaryTimesEachStageOfThePeriod) {
   MemoryLog log;
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log, "", nullptr, tick);
   ASSERT_EQ(s.periods, 10) << s.end_reason;
-  const std::map<std::string, double> per_period = {{"sense", 1e-3}, {"perceive", 1e-3}, {"control", 1e-3},
+  const std::map<std::string, double> per_period = {{"sense", 1e-3},  {"perceive", 1e-3}, {"control", 1e-3},
                                                     {"safety", 2e-3}, {"act", 1e-3},      {"twin", 1e-3},
-                                                    {"world", 1e-3}, {"log", 1e-3}};
+                                                    {"world", 1e-3},  {"log", 1e-3}};
   ASSERT_EQ(s.stage_wall_s.size(), per_period.size());
   double sum = 0;
   for (const auto& [stage, seconds] : per_period) {
@@ -221,7 +222,7 @@ TEST(Loop, TeachingByShowingGivesReachableTargets) {
   Cell cell = build_cell(c);
   const Eigen::Matrix3Xd rest = cell.world->plant().features();
   EXPECT_GT((cell.target - rest).row(2).minCoeff(), 1e-3);  // lifted
-  EXPECT_EQ(cell.world->markers(), rest);                    // plant reset after teaching
+  EXPECT_EQ(cell.world->markers(), rest);                   // plant reset after teaching
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get());
   EXPECT_TRUE(s.converged);
 }
@@ -248,8 +249,8 @@ TEST(Loop, ADesiredShapeLoadsFromAPointsFileOrTheWholeMeshsNodes) {
   // Another number of points, a bad line, a missing file: named before anything moves.
   write_points(offset.target.leftCols(2), dir + "msm_two.xyz");
   f.target.file = dir + "msm_two.xyz";
-  expect_throw_with<std::invalid_argument>([&] { build_cell(f); },
-                                           {"target.file", "msm_two.xyz", "2 points", "features have 3", "every node of the plant mesh"});
+  expect_throw_with<std::invalid_argument>([&] { build_cell(f); }, {"target.file", "msm_two.xyz", "2 points",
+                                                                    "features have 3", "every node of the plant mesh"});
   {
     std::ofstream bad(dir + "msm_bad.xyz");
     bad << "# x y z\n0 0 0\n0.1 0.2\n";
@@ -294,8 +295,9 @@ TEST(Config, EveryFileKeyIsFromTheConfigsFolderAndAMissingFileNamesBothPaths) {
                                            {"model.file", "'meshes/ball'", (dir / "meshes" / "ball").string(),
                                             "ball.node does not exist", "from the config's folder"});
   std::ofstream(dir / "bad2.yaml") << "target: {mode: file, file: none.xyz}\n";
-  expect_throw_with<std::invalid_argument>([&] { load_config((dir / "bad2.yaml").string()); },
-                                           {"target.file", "'none.xyz'", (dir / "none.xyz").string(), "does not exist"});
+  expect_throw_with<std::invalid_argument>(
+      [&] { load_config((dir / "bad2.yaml").string()); },
+      {"target.file", "'none.xyz'", (dir / "none.xyz").string(), "does not exist"});
 }
 
 TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {

@@ -29,7 +29,8 @@ using test::expect_throw_with;
 class ScriptedPlant : public Plant {
  public:
   enum class Event { kStop, kFault };
-  ScriptedPlant(const CellConfig& c, int at, Event event, int signal = SIGINT) : at_(at), event_(event), signal_(signal) {
+  ScriptedPlant(const CellConfig& c, int at, Event event, int signal = SIGINT)
+      : at_(at), event_(event), signal_(signal) {
     CellConfig plain = c;  // the same meshes and points, built without teaching or identifying
     plain.identify.enabled = false;
     plain.target = test::small_cell_config().target;
@@ -104,7 +105,7 @@ TEST(EndStates, AStopWhileTeachingEndsTheRunThereWithItsFolder) {
   const nlohmann::json j = summary_in(dir);
   EXPECT_EQ(j["end_reason"], "interrupted");
   EXPECT_EQ(j["end_phase"], "teach");
-  EXPECT_TRUE(j["final_error_m"].is_null());       // nothing was measured: not a perfect 0
+  EXPECT_TRUE(j["final_error_m"].is_null());  // nothing was measured: not a perfect 0
   EXPECT_TRUE(j["max_stretch_ratio"].is_null());
   clear_stop();
 }
@@ -143,25 +144,29 @@ TEST(EndStates, EveryPhaseBeforeTheLoopStopsWhenAsked) {
   ModelTwin twin(cell.stages.twin->model_ptr(), cell.clock);
   expect_throw_with<Interrupted>([&] { twin.settle(1.0); }, {"interrupted during model settle"});
   // Teaching on the plant.
-  expect_throw_with<Interrupted>([&] {
-    teach_by_showing(cell.world->plant(), {{0.3, Eigen::Matrix3Xd::Zero(3, 3)}}, 0.1, cell.clock.period());
-  }, {"interrupted during teach"});
+  expect_throw_with<Interrupted>(
+      [&] {
+        teach_by_showing(cell.world->plant(), {{0.3, Eigen::Matrix3Xd::Zero(3, 3)}}, 0.1, cell.clock.period());
+      },
+      {"interrupted during teach"});
   // The identification's fit (its rollouts).
   const Model& m = cell.stages.twin->model();
   const auto u = excitation_commands(3, 0.01, 20, 0, cell.clock.period(), 3);
   const std::vector<Eigen::Matrix3Xd> measured(u.size() + 1, cell.target);
-  expect_throw_with<Interrupted>([&] {
-    identify_dynamics(m.mesh(), m.params(), m.manipulated(), m.fixed(), cell.model_features, cell.clock.period(),
-                      cell.clock.model_steps(), u, measured, IdentifyOptions{});
-  }, {"interrupted during identification"});
+  expect_throw_with<Interrupted>(
+      [&] {
+        identify_dynamics(m.mesh(), m.params(), m.manipulated(), m.fixed(), cell.model_features, cell.clock.period(),
+                          cell.clock.model_steps(), u, measured, IdentifyOptions{});
+      },
+      {"interrupted during identification"});
   // The FEM plant settling at construction.
   FemParams fp;
   fp.dt = 1e-5;
   fp.gravity = Eigen::Vector3d(0, 0, -9.81);
   fp.settle = 1.0;
-  expect_throw_with<Interrupted>([&] {
-    FemPlant(cell.plant_mesh, fp, cell.plant_tools, cell.plant_features, {}, cell.plant_fixed);
-  }, {"interrupted during settle"});
+  expect_throw_with<Interrupted>(
+      [&] { FemPlant(cell.plant_mesh, fp, cell.plant_tools, cell.plant_features, {}, cell.plant_fixed); },
+      {"interrupted during settle"});
   clear_stop();
   EXPECT_FALSE(stop_requested());
 }
@@ -172,9 +177,8 @@ TEST(EndStates, ExpensiveSettingsAreRefusedBeforeTheWorkWithTheEstimate) {
   c.model.nodes = 300;
   CellConfig stiff = c;
   stiff.plant.material.young = 1e12;
-  expect_throw_with<std::invalid_argument>([&] { build_cell(stiff); },
-                                           {"the simulated plant would take about", "min", "run.max_plant_cost",
-                                            "plant.young"});
+  expect_throw_with<std::invalid_argument>(
+      [&] { build_cell(stiff); }, {"the simulated plant would take about", "min", "run.max_plant_cost", "plant.young"});
   stiff.run.max_plant_cost = 1e12;  // raised: it builds (the plant is not settled here: no gravity)
   stiff.plant.params.gravity.setZero();
   stiff.model.params.gravity.setZero();
@@ -188,7 +192,8 @@ TEST(EndStates, ExpensiveSettingsAreRefusedBeforeTheWorkWithTheEstimate) {
   const Cell cell = build_cell(c);
   CellConfig longer = c;
   longer.run.duration = 10 * c.run.duration;
-  EXPECT_GT(plant_cost_estimate(longer, cell.plant_mesh, cell.clock), 5 * plant_cost_estimate(c, cell.plant_mesh, cell.clock));
+  EXPECT_GT(plant_cost_estimate(longer, cell.plant_mesh, cell.clock),
+            5 * plant_cost_estimate(c, cell.plant_mesh, cell.clock));
 }
 
 TEST(EndStates, AnIdentificationThatCannotIdentifyIsRefusedBeforeAnythingMoves) {
@@ -215,7 +220,8 @@ TEST(EndStates, AnIdentificationThatCannotIdentifyIsRefusedBeforeAnythingMoves) 
   c.fixed_box.resize(3, 2);
   c.fixed_box.col(0) = c.features.rowwise().minCoeff() - Eigen::Vector3d::Constant(0.004);
   c.fixed_box.col(1) = c.features.rowwise().maxCoeff() + Eigen::Vector3d::Constant(0.004);
-  expect_throw_with<PhaseFault>([&] { build_cell(c); }, {"identification", "mm (RMS) during the excitation", "nothing to fit"});
+  expect_throw_with<PhaseFault>([&] { build_cell(c); },
+                                {"identification", "mm (RMS) during the excitation", "nothing to fit"});
 }
 
 TEST(EndStates, TheFitReportsItsConditioning) {
@@ -229,7 +235,8 @@ TEST(EndStates, TheFitReportsItsConditioning) {
 TEST(EndStates, ATargetBeyondTheDivergenceBoundIsBadInput) {
   CellConfig c = test::small_cell_config();
   c.target.values.row(0).setConstant(17.0);
-  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"target:", "run.diverge_error = 0.5", "first period"});
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                           {"target:", "run.diverge_error = 0.5", "first period"});
 }
 
 TEST(EndStates, ATimeLimitSaysWhatHappened) {

@@ -85,8 +85,9 @@ struct PacedRun {
     cell = build_cell(c);
     time.cost = cost;
     g_time = &time;
-    summary = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log, c.scenario, nullptr,
-                       [this] { return time.now; }, {}, [this](double s) { time.sleeps.push_back(s), time.now += s; });
+    summary = run_loop(
+        cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log, c.scenario, nullptr,
+        [this] { return time.now; }, {}, [this](double s) { time.sleeps.push_back(s), time.now += s; });
     g_time = nullptr;
   }
 };

@@ -18,7 +18,7 @@ inline double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return scale == 0 ? 0.0 : (a - b).norm() / scale;
 }
 
-#define EXPECT_REL_NEAR(a, b, tol)                                                       \
+#define EXPECT_REL_NEAR(a, b, tol) \
   EXPECT_LE(::msm::test::rel_diff((a), (b)), (tol)) << "lhs:\n" << (a) << "\nrhs:\n" << (b)
 
 /// Calls f and checks it throws E with a message containing every one of `parts`.
@@ -42,11 +42,11 @@ struct BlockScene {
 };
 inline BlockScene block_scene(int nodes = 300) {
   BlockScene s{small_block(nodes), {}, {}};
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.0, 0.0, 0.0625), Eigen::Vector3d(0.125, 0.0, 0.0625),
-                                   Eigen::Vector3d(0.0625, 0.125, 0.0625)})
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.0, 0.0, 0.0625), Eigen::Vector3d(0.125, 0.0, 0.0625), Eigen::Vector3d(0.0625, 0.125, 0.0625)})
     s.tools.push_back(nearest_node(s.mesh, p));
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.06, 0.06, 0.0625), Eigen::Vector3d(0.03, 0.09, 0.03),
-                                   Eigen::Vector3d(0.1, 0.1, 0.0)})
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.06, 0.06, 0.0625), Eigen::Vector3d(0.03, 0.09, 0.03), Eigen::Vector3d(0.1, 0.1, 0.0)})
     s.features.push_back(nearest_node(s.mesh, p));
   return s;
 }

@@ -286,7 +286,8 @@ TEST(Mpc, BadOptionsNameTheKey) {
   o.workspace << 0, -1, 0, 1, 1, -2;
   expect_throw_with<std::invalid_argument>([&] { build(o); }, {"safety.workspace", "axis 0"});
   MpcController ok(t.model, t.feature, t.clock);
-  expect_throw_with<std::invalid_argument>([&] { ok.applied(Eigen::Matrix3Xd::Zero(3, 2)); }, {"MpcController.applied"});
+  expect_throw_with<std::invalid_argument>([&] { ok.applied(Eigen::Matrix3Xd::Zero(3, 2)); },
+                                           {"MpcController.applied"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: mpc, mpc_horizon: 0}"); },
                                            {"controller.mpc_horizon"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {type: mpc, mpc_refresh: -1}"); },
@@ -308,7 +309,8 @@ TEST(Mpc, ConvergesWhereThePasOnePeriodInverseStalls) {
   test::MemoryLog log;
   const RunSummary mpc = test::run_cell(c, &log);
   EXPECT_FALSE(pa.converged) << pa.end_reason;
-  EXPECT_TRUE(mpc.converged) << mpc.end_reason << " " << mpc.final_error_m << " from " << mpc.initial_error_m << " pa " << pa.final_error_m;
+  EXPECT_TRUE(mpc.converged) << mpc.end_reason << " " << mpc.final_error_m << " from " << mpc.initial_error_m << " pa "
+                             << pa.final_error_m;
   ASSERT_FALSE(log.records.empty());
   for (const PeriodRecord& r : log.records) {
     EXPECT_EQ(r.qp_status, 0) << "period " << r.period;

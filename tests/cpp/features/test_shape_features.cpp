@@ -142,30 +142,33 @@ Eigen::Matrix3Xd fourier_surface(const Eigen::Vector3d& g, double R, const std::
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < 2 * n; ++j) {
       const double th = kPi * (i + 0.5) / n, ph = kPi * j / n + 0.05 - kPi;
-      x.col(k++) = g + surface_rho(th, ph, R, terms) * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      x.col(k++) = g + surface_rho(th, ph, R, terms) *
+                           Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
     }
   return x;
 }
 Eigen::Matrix3Xd bumpy_surface(unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0, 1);
-  Eigen::Matrix3Xd x = fourier_surface({0.01, 0.02, 0.05}, 0.06, {{0.004, 1, 2, 0}, {-0.003, 0, 3, 1}, {0.002, 1, 1, 3}}, 6);
+  Eigen::Matrix3Xd x =
+      fourier_surface({0.01, 0.02, 0.05}, 0.06, {{0.004, 1, 2, 0}, {-0.003, 0, 3, 1}, {0.002, 1, 1, 3}}, 6);
   for (Eigen::Index i = 0; i < x.cols(); ++i) x.col(i) += 5e-4 * Eigen::Vector3d(n(rng), n(rng), n(rng));
   return x;
 }
 
 TEST(SphericalFourier, DimensionRecoveryAndTheJacobianAgainstFiniteDifferences) {
-  const Eigen::Matrix3Xd x = fourier_surface({0.1, -0.05, 0.2}, 0.06, {{0.004, 0, 2, 0}, {-0.003, 1, 3, 1}, {0.002, 1, 2, 2}});
+  const Eigen::Matrix3Xd x =
+      fourier_surface({0.1, -0.05, 0.2}, 0.06, {{0.004, 0, 2, 0}, {-0.003, 1, 3, 1}, {0.002, 1, 2, 2}});
   const SphericalFourierFeature f(iota(static_cast<int>(x.cols())), 1, 3);
   ASSERT_EQ(f.dimension(), 4 * 2 * 4 - 2 * 4);  // (5.4): 24
   const Eigen::VectorXd s = f.value(x);
   EXPECT_LT((s.head<3>() - Eigen::Vector3d(0.1, -0.05, 0.2)).norm(), 1e-12);
   // The coefficients in the order of (5.4): a_lj (8), b_lj j >= 1 (6), c_lj l >= 1 (4), d_lj (3).
   Eigen::VectorXd q = Eigen::VectorXd::Zero(21);
-  q[0] = 0.06;                // a_00
-  q[2] = 0.004;               // a_02
-  q[8 + 3 + 2] = -0.003;      // b_13: row l = 1 of b starts at 3 + ... (j = 1..3): index 8 + 3 + (3 - 1)
-  q[8 + 6 + 2] = 0.002;       // c_12
+  q[0] = 0.06;            // a_00
+  q[2] = 0.004;           // a_02
+  q[8 + 3 + 2] = -0.003;  // b_13: row l = 1 of b starts at 3 + ... (j = 1..3): index 8 + 3 + (3 - 1)
+  q[8 + 6 + 2] = 0.002;   // c_12
   EXPECT_LT((s.tail(21) - q).norm(), 1e-12);
   for (unsigned seed : {1u, 2u}) {
     test::expect_feature_jacobian_matches_fd(SphericalFourierFeature(iota(72), 1, 3), bumpy_surface(seed), 1e-6);
@@ -177,7 +180,8 @@ TEST(SphericalFourier, TheThesisClosedFormAgreesWithTheChainRuleOnItsSeries) {
   // (5.9) against the exact ds/dx for a motion that keeps the points on their own series
   // (harmonics j >= 2 only, so that the centroid stays the pole): both give ds back.
   const std::vector<Term> terms{{0.004, 0, 2, 0}, {-0.003, 1, 3, 1}, {0.002, 1, 2, 2}};
-  const std::vector<Term> moved{{0.004 + 1e-7, 0, 2, 0}, {-0.003 - 2e-7, 1, 3, 1}, {0.002 + 1e-7, 1, 2, 2}, {1e-7, 1, 3, 3}};
+  const std::vector<Term> moved{
+      {0.004 + 1e-7, 0, 2, 0}, {-0.003 - 2e-7, 1, 3, 1}, {0.002 + 1e-7, 1, 2, 2}, {1e-7, 1, 3, 3}};
   const Eigen::Vector3d g(0.1, -0.05, 0.2), dg(1e-7, -2e-7, 3e-7);
   const Eigen::Matrix3Xd x = fourier_surface(g, 0.06, terms), xp = fourier_surface(g + dg, 0.06 + 1e-7, moved);
   const SphericalFourierFeature f(iota(static_cast<int>(x.cols())), 1, 3);
@@ -207,7 +211,8 @@ TEST(SphericalFourier, BadInputNamesTheFeatureAndTheCause) {
 
 /// Points on an ellipsoid of semi-axes `axes` about `c`, rotated by R: a sphere's
 /// latitude-longitude grid.
-Eigen::Matrix3Xd ellipsoid_points(const Eigen::Vector3d& axes, const Eigen::Matrix3d& R, const Eigen::Vector3d& c, int n = 12) {
+Eigen::Matrix3Xd ellipsoid_points(const Eigen::Vector3d& axes, const Eigen::Matrix3d& R, const Eigen::Vector3d& c,
+                                  int n = 12) {
   Eigen::Matrix3Xd x(3, n * n);
   int k = 0;
   for (int i = 0; i < n; ++i)
@@ -230,15 +235,20 @@ TEST(Moments, CentroidLengthsAndOrientationAgainstClosedForms) {
   // l_i = sqrt(lambda_i / w) of M = tr(C) I - C, C the scatter: by hand.
   const Eigen::Matrix3Xd c = target.colwise() - Eigen::Vector3d(target.rowwise().mean());
   const Eigen::Matrix3d C = c * c.transpose();
-  Eigen::Vector3d l = (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C.trace() * Eigen::Matrix3d::Identity() - C)
-                           .eigenvalues() / static_cast<double>(target.cols())).cwiseSqrt();
+  Eigen::Vector3d l =
+      (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C.trace() * Eigen::Matrix3d::Identity() - C).eigenvalues() /
+       static_cast<double>(target.cols()))
+          .cwiseSqrt();
   EXPECT_LT((s_star.segment<3>(5) - l).norm(), 1e-12);  // the target's axes by ascending eigenvalue
-  EXPECT_NEAR(s_star[3], (central_moment(target, 3, 0, 0) + central_moment(target, 0, 3, 0) +
-                          central_moment(target, 0, 0, 3)) / std::pow(target.cols(), 2), 1e-15);
+  EXPECT_NEAR(s_star[3],
+              (central_moment(target, 3, 0, 0) + central_moment(target, 0, 3, 0) + central_moment(target, 0, 0, 3)) /
+                  std::pow(target.cols(), 2),
+              1e-15);
   // The same shape rotated by Rd about its centroid: theta-u of Rd, lengths unchanged.
   const Eigen::AngleAxisd rd(0.3, Eigen::Vector3d(0.2, -1, 0.5).normalized());
-  const Eigen::Matrix3Xd moved = (rd.toRotationMatrix() * (target.colwise() - Eigen::Vector3d(0.1, 0.2, 0.3))).colwise() +
-                                 Eigen::Vector3d(0.1, 0.2, 0.3);
+  const Eigen::Matrix3Xd moved =
+      (rd.toRotationMatrix() * (target.colwise() - Eigen::Vector3d(0.1, 0.2, 0.3))).colwise() +
+      Eigen::Vector3d(0.1, 0.2, 0.3);
   f.track(moved);
   const Eigen::VectorXd s = f.value(moved);
   EXPECT_LT((s.tail<3>() - rd.angle() * rd.axis()).norm(), 1e-9);
@@ -265,10 +275,9 @@ TEST(Moments, JacobianMatchesFiniteDifferencesAtDeformedStates) {
 TEST(Moments, TheAxesKeepTheirOrderAndSignsThroughANearDegenerateShape) {
   // An ellipsoid whose second and third principal moments pass each other (b from 0.1 to
   // 0.125 against c = 0.08: with these samples they cross at b = 0.08 sqrt 2), its points
-  // mirrored in its three planes so that its axes stay exactly its principal axes: sorted by eigenvalue, the axes would swap at the crossing
-  // and the orientation would jump by 90 degrees. Followed by track(), s stays continuous
-  // (the lengths pass each other), and the Jacobian matches finite differences on both
-  // sides of the crossing.
+  // mirrored in its three planes so that its axes stay exactly its principal axes: sorted by eigenvalue, the axes would
+  // swap at the crossing and the orientation would jump by 90 degrees. Followed by track(), s stays continuous (the
+  // lengths pass each other), and the Jacobian matches finite differences on both sides of the crossing.
   const Eigen::Matrix3d R0 = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   const auto shape = [&](double b) {
     Eigen::Matrix3Xd x(3, 8 * 9);
@@ -276,9 +285,11 @@ TEST(Moments, TheAxesKeepTheirOrderAndSignsThroughANearDegenerateShape) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
         const double th = kPi / 2 * (i + 0.5) / 3, ph = kPi / 2 * (j + 0.5) / 3;
-        const Eigen::Vector3d u(0.05 * std::sin(th) * std::cos(ph), b * std::sin(th) * std::sin(ph), 0.08 * std::cos(th));
+        const Eigen::Vector3d u(0.05 * std::sin(th) * std::cos(ph), b * std::sin(th) * std::sin(ph),
+                                0.08 * std::cos(th));
         for (int m = 0; m < 8; ++m)
-          x.col(k++) = R0 * Eigen::Vector3d((m & 1) ? -u.x() : u.x(), (m & 2) ? -u.y() : u.y(), (m & 4) ? -u.z() : u.z());
+          x.col(k++) =
+              R0 * Eigen::Vector3d((m & 1) ? -u.x() : u.x(), (m & 2) ? -u.y() : u.y(), (m & 4) ? -u.z() : u.z());
       }
     return x;
   };
@@ -297,8 +308,8 @@ TEST(Moments, TheAxesKeepTheirOrderAndSignsThroughANearDegenerateShape) {
     EXPECT_EQ(f.condition(x), f.ellipsoid(x).eigen_gap);
     if (k == 17 || k == 25) test::expect_feature_jacobian_matches_fd(f, x, 1e-5);
   }
-  EXPECT_LT(smallest_gap, 1e-3);          // the walk did come near the degeneracy...
-  EXPECT_LT(largest_step, 0.01);          // ...and no step jumped (a swap is a 90 degree jump: 2.2 in theta-u)
+  EXPECT_LT(smallest_gap, 1e-3);           // the walk did come near the degeneracy...
+  EXPECT_LT(largest_step, 0.01);           // ...and no step jumped (a swap is a 90 degree jump: 2.2 in theta-u)
   EXPECT_LT(last.tail<3>().norm(), 1e-9);  // the axes followed: the orientation did not turn
   // The first axis (along c, inertia a^2 + b^2) grew past the second (along b, a^2 + c^2)
   // and kept its place in s: sorted, the two would have swapped.
@@ -373,8 +384,11 @@ TEST(Stacked, BadInputNamesTheCause) {
   auto planar = std::make_shared<ContourFourierFeature>(iota(32), 2);
   auto points = std::make_shared<PointFeature>(3, std::vector<int>{40});
   expect_throw_with<std::invalid_argument>([&] { StackedFeature({points}); }, {"at least two"});
-  expect_throw_with<std::invalid_argument>([&] { StackedFeature({points, planar}); },
-                                           {"part 1", "contour_fourier", "2 coordinates", "points"});
+  expect_throw_with<std::invalid_argument>(
+      [&] {
+        StackedFeature({points, planar});
+      },
+      {"part 1", "contour_fourier", "2 coordinates", "points"});
   StackedFeature ok({std::make_shared<PointFeature>(2, std::vector<int>{40}), planar});
   expect_throw_with<std::invalid_argument>([&] { ok.value(Eigen::Matrix3Xd::Zero(3, 5)); },
                                            {"points+contour_fourier", "33"});

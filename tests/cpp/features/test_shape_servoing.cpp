@@ -122,8 +122,8 @@ TEST(ShapeServoing, TwoToolsShapeTheHemisphereBySphericalFourierDescriptorsThrou
   c.polar_margin = 0;
   const RunSummary refused = test::run_cell(c);
   EXPECT_EQ(refused.periods, 0);
-  EXPECT_THAT(refused.end_reason, ::testing::AllOf(::testing::HasSubstr("polar axis"),
-                                                   ::testing::HasSubstr("features.polar_margin")));
+  EXPECT_THAT(refused.end_reason,
+              ::testing::AllOf(::testing::HasSubstr("polar axis"), ::testing::HasSubstr("features.polar_margin")));
 }
 
 TEST(ShapeServoing, TheHemisphereReachesItsTaughtSurfaceByItsSphericalFourierDescriptors) {

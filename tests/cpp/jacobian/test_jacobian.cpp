@@ -80,7 +80,7 @@ TEST_P(ThreeMethods, AgreeInADeformedMovingState) {
   Data data(s.model);
   const double amplitude = 0.02;  // m/s
   const PropagationRecursion rec = drive(s, data, 6, amplitude);
-  ASSERT_GT(kinetic_energy(s.model, data), 0);  // moving
+  ASSERT_GT(kinetic_energy(s.model, data), 0);           // moving
   ASSERT_GT(max_stretch_ratio(s.model, data.x), 1.001);  // deformed
   JacobianOptions opt;
   opt.rho = s.rho;
@@ -149,12 +149,12 @@ TEST(Recursion, ReproducesThe1DClosedForms) {
   rec.advance(data, u);
   rec.advance(data, u);
   EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), h * K, 1e-15);  // (3.7), to rounding: gamma21^(0)(t2)
-  EXPECT_EQ(rec.gamma(2, 0, 0)(0, 0), 0.0);              // P3 has not moved yet
+  EXPECT_EQ(rec.gamma(2, 0, 0)(0, 0), 0.0);             // P3 has not moved yet
   rec.advance(data, u);
   const double g2 = h * K;
   EXPECT_NEAR(rec.gamma(1, 0, 0)(0, 0), g2 + c * g2 + h * K * (1 - g2) - h * K * g2, 1e-15);  // (3.12)
-  EXPECT_NEAR(rec.gamma(1, 0, 1)(0, 0), h * K, 1e-15);  // (3.13)
-  EXPECT_NEAR(rec.gamma(2, 0, 0)(0, 0), h * K * g2, 1e-15);  // (3.15)
+  EXPECT_NEAR(rec.gamma(1, 0, 1)(0, 0), h * K, 1e-15);                                        // (3.13)
+  EXPECT_NEAR(rec.gamma(2, 0, 0)(0, 0), h * K * g2, 1e-15);                                   // (3.15)
   EXPECT_EQ(rec.gamma(1, 0, 2)(0, 0), 0.0);  // the last displacement reaches P2 one step later
   EXPECT_EQ(rec.gamma(3, 0, 0)(0, 0), 0.0);  // and P4 at t4
   // (3.11): the simulated position is the superposition of the displacements.
@@ -331,7 +331,8 @@ TEST_P(QuasiStatic, IsTheLimitOfTheTangentJacobianOverALongPrediction) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, QuasiStatic,
                          ::testing::Values(Case{"chain", chain_scene, 1}, Case{"disc", disc_scene, 2},
-                                           Case{"block", block_light, 3}, Case{"block_spring_damped", block_light_spring_damped, 3}),
+                                           Case{"block", block_light, 3},
+                                           Case{"block_spring_damped", block_light_spring_damped, 3}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(QuasiStatic, OnATableTheContactsSlide) {
@@ -387,8 +388,11 @@ TEST(QuasiStatic, BearingContactsAreTheNodesThatPressOnTheTable) {
   const Eigen::MatrixXd A_settled = jacobian_quasi_static(model, t.data, nodes, true, nullptr, bearing);
   EXPECT_REL_NEAR(jacobian_quasi_static(model, hovering, nodes, true, nullptr, bearing), A_settled, 1e-9);
   EXPECT_GT(rel_diff(jacobian_quasi_static(model, hovering, nodes), A_settled), 1e-3);
-  expect_throw_with<std::invalid_argument>([&] { resting_on_table(model, t.data.x, TableContact{-1, 0}); },
-                                           {"resting_on_table", "band"});
+  expect_throw_with<std::invalid_argument>(
+      [&] {
+        resting_on_table(model, t.data.x, TableContact{-1, 0});
+      },
+      {"resting_on_table", "band"});
 }
 
 TEST(QuasiStatic, AToolsNodeMovesWithItAndAFixedOneNot) {
@@ -426,8 +430,11 @@ TEST(Jacobian, BadArgumentsNameTheProblem) {
   const Model model(make_chain(5, 0.1), ModelParams{}, {0});
   const Model no_tools(make_chain(5, 0.1), ModelParams{});
   Data data(model);
-  expect_throw_with<std::invalid_argument>([&] { jacobian_tangent(model, data, {2, 9}); },
-                                           {"nodes of interest[1]", "node 9"});
+  expect_throw_with<std::invalid_argument>(
+      [&] {
+        jacobian_tangent(model, data, {2, 9});
+      },
+      {"nodes of interest[1]", "node 9"});
   expect_throw_with<std::invalid_argument>([&] { jacobian_tangent(no_tools, data, {2}); }, {"no manipulated"});
   JacobianOptions opt;
   opt.rho = 0;

@@ -16,7 +16,9 @@ double tet_volume(const Mesh& m) {
   double v = 0;
   for (Eigen::Index t = 0; t < m.tetrahedra.cols(); ++t) {
     const Eigen::Vector3d a = m.nodes.col(m.tetrahedra(0, t));
-    v += (m.nodes.col(m.tetrahedra(1, t)) - a).dot((m.nodes.col(m.tetrahedra(2, t)) - a).cross(m.nodes.col(m.tetrahedra(3, t)) - a)) / 6;
+    v += (m.nodes.col(m.tetrahedra(1, t)) - a)
+             .dot((m.nodes.col(m.tetrahedra(2, t)) - a).cross(m.nodes.col(m.tetrahedra(3, t)) - a)) /
+         6;
   }
   return v;
 }
@@ -129,7 +131,8 @@ TEST(Mesh, BadMeshesNameTheOffendingElement) {
   const bool second_negative = signed_volume_of(x2, mixed.col(1)) < 0;
   if (!second_negative) mixed.col(1).tail<2>().reverseInPlace();
   ASSERT_GT(signed_volume_of(x2, mixed.col(0)), 0);
-  expect_throw_with<std::invalid_argument>([&] { mesh_from_tetrahedra(x2, mixed); }, {"mixed orientations", "tetrahedron"});
+  expect_throw_with<std::invalid_argument>([&] { mesh_from_tetrahedra(x2, mixed); },
+                                           {"mixed orientations", "tetrahedron"});
   Mesh bad = flipped;
   bad.tetrahedra = inverted;  // a Mesh built by hand keeps the convention: validate() names it
   expect_throw_with<std::invalid_argument>([&] { validate(bad); }, {"tetrahedron 0", "inverted"});

@@ -98,12 +98,18 @@ TEST(QuasiStaticResponse, LeavesNoNetForceOnTheFreeNodesAndTheSchurForceOnTheDri
 TEST(QuasiStaticResponse, BadInputNamesTheProblem) {
   const Model model(make_chain(4, 0.1), ModelParams(), {0});
   const Eigen::Matrix3Xd x = model.mesh().nodes;
-  expect_throw_with<std::invalid_argument>([&] { quasi_static_response(model, x, {1, 1}, {}, "who.key"); },
-                                           {"who.key", "node 1", "driven twice"});
+  expect_throw_with<std::invalid_argument>(
+      [&] {
+        quasi_static_response(model, x, {1, 1}, {}, "who.key");
+      },
+      {"who.key", "node 1", "driven twice"});
   expect_throw_with<std::invalid_argument>([&] { quasi_static_response(model, x, {4}, {}, "who.key"); },
                                            {"who.key", "node 4", "out of range"});
-  expect_throw_with<std::invalid_argument>([&] { quasi_static_response(model, x, {1}, {0, 1}, "who.key"); },
-                                           {"who.key", "2 contact flags for 4 nodes"});
+  expect_throw_with<std::invalid_argument>(
+      [&] {
+        quasi_static_response(model, x, {1}, {0, 1}, "who.key");
+      },
+      {"who.key", "2 contact flags for 4 nodes"});
 }
 
 /// The response under both backends and by the same solver reused (the warm path).
@@ -128,8 +134,8 @@ TEST(QuasiStaticSolver, CholmodAndTheReferenceLdltAgreeOnTheResponseAndItsRows) 
     for (size_t k = 0; k < rows->size(); ++k) {
       const int n = (*rows)[k];
       if (n == b.tools[2])
-        EXPECT_EQ(G.block(3 * k, 0, 3, 9), (Eigen::MatrixXd(3, 9) << Eigen::MatrixXd::Zero(3, 6),
-                                            Eigen::Matrix3d::Identity()).finished());
+        EXPECT_EQ(G.block(3 * k, 0, 3, 9),
+                  (Eigen::MatrixXd(3, 9) << Eigen::MatrixXd::Zero(3, 6), Eigen::Matrix3d::Identity()).finished());
       else
         EXPECT_REL_NEAR(G.middleRows(3 * k, 3), t.influence.middleRows(3 * t.free_index[n], 3), 1e-8);
     }
@@ -146,7 +152,7 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
   Eigen::Matrix3Xd u(3, 3);
   u << 0.02, -0.02, 0.0, 0.0, 0.02, 0.02, 0.02, 0.0, -0.02;
   QuasiStaticOptions exact;
-  exact.linearisation_tolerance = 0;  // CG on every new state
+  exact.linearisation_tolerance = 0;      // CG on every new state
   QuasiStaticSolver warm(exact), linear;  // the default: first order between factorisations
   double worst = 0;
   for (int period = 0; period < 12; ++period) {
@@ -161,9 +167,11 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
     worst = std::max(worst, e);
     EXPECT_LE(e, 5e-3) << "period " << period;  // second order in the residual's 5 % bound
   }
-  std::printf("12 periods at 2 cm/s: CG: %ld factorisations, %ld CG solves, %ld iterations; first order: %ld "
-              "factorisations, %ld linearised, worst %.2e\n", warm.stats().factorisations, warm.stats().cg_solves,
-              warm.stats().cg_iterations, linear.stats().factorisations, linear.stats().linearised, worst);
+  std::printf(
+      "12 periods at 2 cm/s: CG: %ld factorisations, %ld CG solves, %ld iterations; first order: %ld "
+      "factorisations, %ld linearised, worst %.2e\n",
+      warm.stats().factorisations, warm.stats().cg_solves, warm.stats().cg_iterations, linear.stats().factorisations,
+      linear.stats().linearised, worst);
   EXPECT_EQ(warm.stats().analyses, 1);
   EXPECT_EQ(warm.stats().solves, 12);
   EXPECT_GT(warm.stats().cg_solves, 6) << "the last factor should precondition most periods";
@@ -177,7 +185,8 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
   stiffer.damping *= 1.2;
   const Model other(b.mesh, stiffer, b.tools);
   QuasiStaticSolver fresh;
-  EXPECT_REL_NEAR(warm.tool_influence(other, data.x, b.features), fresh.tool_influence(other, data.x, b.features), 1e-6);
+  EXPECT_REL_NEAR(warm.tool_influence(other, data.x, b.features), fresh.tool_influence(other, data.x, b.features),
+                  1e-6);
   EXPECT_EQ(warm.stats().analyses, 1);
   // Another mesh: analysed anew.
   const test::BlockScene c = test::block_scene(120);

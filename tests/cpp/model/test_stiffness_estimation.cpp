@@ -59,7 +59,8 @@ TEST(StiffnessEstimation, TheGradientAndCurvatureOfTheOneStepErrorMatchFiniteDif
   const std::vector<int> free = free_surface_nodes(s.mesh, 2, exclude);
   std::vector<int> held = r.tools;
   for (int n : s.mesh.surface_nodes)
-    if (!std::binary_search(free.begin(), free.end(), n) && std::find(exclude.begin(), exclude.end(), n) == exclude.end())
+    if (!std::binary_search(free.begin(), free.end(), n) &&
+        std::find(exclude.begin(), exclude.end(), n) == exclude.end())
       held.push_back(n);
   const int t = 150;  // in the middle of the motion
   auto error = [&](const Eigen::Vector3d& k, Eigen::Vector3d* g, Eigen::Vector3d* H) {
@@ -69,7 +70,8 @@ TEST(StiffnessEstimation, TheGradientAndCurvatureOfTheOneStepErrorMatchFiniteDif
     Data d(m);
     d.set_state(r.positions[t], r.positions[t - 1]);
     Eigen::Matrix3Xd u(3, held.size());
-    for (size_t j = 0; j < held.size(); ++j) u.col(j) = (r.positions[t + 1].col(held[j]) - r.positions[t].col(held[j])) / kDt;
+    for (size_t j = 0; j < held.size(); ++j)
+      u.col(j) = (r.positions[t + 1].col(held[j]) - r.positions[t].col(held[j])) / kDt;
     return one_step_error(m, d, u, free, r.positions[t + 1], g, H);
   };
   const Eigen::Vector3d k(2.0, 4.0, 6.0);
@@ -91,7 +93,8 @@ TEST(StiffnessEstimation, TheGradientAndCurvatureOfTheOneStepErrorMatchFiniteDif
 }
 
 /// The thesis's two passes from `k0`: the second starts from the first's result.
-std::pair<StiffnessEstimate, StiffnessEstimate> two_passes(const Scene& s, double k0, const StiffnessEstimationOptions& o) {
+std::pair<StiffnessEstimate, StiffnessEstimate> two_passes(const Scene& s, double k0,
+                                                           const StiffnessEstimationOptions& o) {
   StiffnessEstimate first = estimate_stiffness(s.mesh, s.start(k0), s.record, o);
   ModelParams p = s.start(k0);
   p.stiffness = first.final_stiffness;
@@ -107,11 +110,14 @@ TEST(StiffnessEstimation, VisionBasedFrom30And1EndsNearThePlantsStiffness) {
       const auto [first, second] = two_passes(s, k0, o);
       ASSERT_GT(first.max_stable_stiffness, 30.0);  // 30 N/m is a real start, not clipped
       const Eigen::Vector3d k = second.final_stiffness;
-      std::printf("y%-2d from %4.1f: after pass 1 %.2f %.2f %.2f, pass 2 %.2f %.2f %.2f N/m (material %.2f; %d free, "
-                  "%d held)\n", n, k0, first.final_stiffness.x(), first.final_stiffness.y(), first.final_stiffness.z(),
-                  k.x(), k.y(), k.z(), s.k_material, first.free_points, first.held_points);
+      std::printf(
+          "y%-2d from %4.1f: after pass 1 %.2f %.2f %.2f, pass 2 %.2f %.2f %.2f N/m (material %.2f; %d free, "
+          "%d held)\n",
+          n, k0, first.final_stiffness.x(), first.final_stiffness.y(), first.final_stiffness.z(), k.x(), k.y(), k.z(),
+          s.k_material, first.free_points, first.held_points);
       EXPECT_LT((k.array() / s.k_material - 1).abs().maxCoeff(), 0.02) << "y" << n << " from " << k0;
-      EXPECT_LT((first.final_stiffness.array() / s.k_material - 1).abs().maxCoeff(), 0.05) << "y" << n << " from " << k0;
+      EXPECT_LT((first.final_stiffness.array() / s.k_material - 1).abs().maxCoeff(), 0.05)
+          << "y" << n << " from " << k0;
       EXPECT_NEAR(second.damping, critical_damping(s.model.mass, k.maxCoeff()), 1e-12);  // (4.4)
     }
   }

@@ -38,8 +38,8 @@ struct Fixture {
     p.dt = clock.model_dt();
     tool = nearest_node(mesh, {0.0625, 0.0625, 0.0625});
     feature = nearest_node(mesh, {0.1, 0.03, 0.0625});
-    twin = std::make_shared<ModelTwin>(std::make_shared<const Model>(mesh, p, std::vector<int>{tool}, std::vector<int>{}),
-                                       clock);
+    twin = std::make_shared<ModelTwin>(
+        std::make_shared<const Model>(mesh, p, std::vector<int>{tool}, std::vector<int>{}), clock);
   }
   /// Frames of the object: the mesh with its nodes at `x`.
   Measurement frames_of(const Eigen::Matrix3Xd& x, double t = 0) const {
@@ -130,8 +130,11 @@ TEST(CloudTracking, TheTwinsOwnHiddenPartsAreNotCorrected) {
   p.dt = clock.model_dt();
   const int tool = nearest_node(mesh, {0.0625, 0.0, 0.125});
   const PinholeCamera camera = camera_looking_at({0.0625, -0.35, 0.2}, {0.0625, 0.1, 0.06});
-  const Measurement m{0, true, {}, {{camera, render_depth(camera, mesh.nodes, mesh.triangles, std::nullopt,
-                                                           Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)}}};
+  const Measurement m{
+      0,
+      true,
+      {},
+      {{camera, render_depth(camera, mesh.nodes, mesh.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)}}};
   // The rear wall's front face (y = 0.075) below the front wall's shadow line (z ~ 0.12).
   std::vector<int> hidden;
   for (int n = 0; n < mesh.num_nodes(); ++n)
@@ -238,8 +241,11 @@ TEST(CloudTracking, EveryBadFrameHasItsStatusAndKeepsTheLastCorrection) {
     PinholeCamera narrow = camera_looking_down({-0.012, 0.0625, 0.0}, 0.3);
     narrow.width = narrow.height = 40;
     narrow.u0 = narrow.v0 = 19.5;
-    Measurement edge{0, true, {}, {{narrow, render_depth(narrow, Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xi(3, 0),
-                                                         TablePlane{0.03, 0.5}, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)}}};
+    Measurement edge{0,
+                     true,
+                     {},
+                     {{narrow, render_depth(narrow, Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xi(3, 0),
+                                            TablePlane{0.03, 0.5}, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)}}};
     expect_refused(f, beside, edge, PerceptionStatus::kObjectLost);
     EXPECT_GE(beside.percept().cloud_points, 10);  // refused for the twin out of view, not for too few points
   }
@@ -281,7 +287,8 @@ TEST(CloudTracking, RefusesMarkersAndBadOptionsNamingTheKey) {
   expect_throw_with<std::invalid_argument>([&] { tracking.update(markers, *f.twin); }, {"sensor.type depth"});
   CloudTrackingOptions o = options();
   o.max_correspondence = 0;
-  expect_throw_with<std::invalid_argument>([&] { CloudTracking t({f.feature}, {}, o); }, {"perception.max_correspondence"});
+  expect_throw_with<std::invalid_argument>([&] { CloudTracking t({f.feature}, {}, o); },
+                                           {"perception.max_correspondence"});
   o = options();
   o.gain = -1;
   expect_throw_with<std::invalid_argument>([&] { CloudTracking t({f.feature}, {}, o); }, {"perception.gain"});
@@ -372,7 +379,13 @@ TEST(CloudTracking, RecordedFramesReplayedGiveTheSameRun) {
   ASSERT_EQ(recorded.records.size(), 10u);
   ASSERT_TRUE(std::filesystem::exists(dir + "/frame_000009_cam1.pcd"));
   c.record.clear();
-  expect_throw_with<std::invalid_argument>([&] { CellConfig d = c; d.record = dir; build_cell(d); }, {"not empty"});
+  expect_throw_with<std::invalid_argument>(
+      [&] {
+        CellConfig d = c;
+        d.record = dir;
+        build_cell(d);
+      },
+      {"not empty"});
   c.sensor_type = "depth_replay";
   c.replay = dir;
   test::run_cell(c, &replayed);
@@ -386,7 +399,7 @@ TEST(CloudTracking, RecordedFramesReplayedGiveTheSameRun) {
   EXPECT_EQ(replay.size(), 10u);
   for (int k = 0; k < 10; ++k) ASSERT_TRUE(replay.acquire(0.03 * k).valid);
   EXPECT_FALSE(replay.acquire(0.3).valid);  // the recording is over
-  {  // a damaged index names its file and line
+  {                                         // a damaged index names its file and line
     std::ofstream(dir + "/index.txt", std::ios::app) << "frame 640 480\n";
     expect_throw_with<std::invalid_argument>([&] { FrameReplay r(dir); }, {"index.txt:", "without its acquisition"});
   }

@@ -45,10 +45,11 @@ TEST(ModelBuilding, ABlockFromOneViewFromAboveHasItsVolumeAndSurface) {
     o.threads = 1;  // the same reconstruction on any machine
     const Mesh m = build_model(frames, o, &rep);
     const double hd = surface_hausdorff(m, truth, 0.002);
-    std::printf("block (noise seed %u): %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, h %.1f mm, %.3f s (seg %.3f normals %.3f poisson %.3f mesh %.3f), poisson %d vertices\n",
-                seed, rep.nodes, rep.volume, kBlockVolume, hd * 1e3, rep.spacing * 1e3, rep.seconds,
-                rep.seconds_segmentation, rep.seconds_normals, rep.seconds_poisson, rep.seconds_meshing,
-                rep.poisson_vertices);
+    std::printf(
+        "block (noise seed %u): %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, h %.1f mm, %.3f s (seg %.3f "
+        "normals %.3f poisson %.3f mesh %.3f), poisson %d vertices\n",
+        seed, rep.nodes, rep.volume, kBlockVolume, hd * 1e3, rep.spacing * 1e3, rep.seconds, rep.seconds_segmentation,
+        rep.seconds_normals, rep.seconds_poisson, rep.seconds_meshing, rep.poisson_vertices);
     EXPECT_NEAR(rep.volume / kBlockVolume, 1.0, 0.05);
     EXPECT_NEAR(double(m.num_nodes()) / o.nodes, 1.0, 0.05);
     EXPECT_LE(hd, 0.003);
@@ -103,8 +104,8 @@ TEST(ModelBuilding, CloudsThatCannotGiveAClosedObjectAreRefusedWithTheirReason) 
   expect_throw_with<std::invalid_argument>([&] { build_model({table}); }, {"nothing on the support plane"});
   // The object without a table: no support plane under it (its top face is the only plane,
   // with nothing above it).
-  DepthFrame floating{above, render_depth(above, truth.nodes, truth.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0,
-                                          0.1, 3)};
+  DepthFrame floating{
+      above, render_depth(above, truth.nodes, truth.triangles, std::nullopt, Eigen::Matrix3Xd(3, 0), 0, 0.1, 3)};
   expect_throw_with<std::invalid_argument>([&] { build_model({floating}); }, {"nothing on the support plane"});
   // A camera that sees only the block's edge at its image border (and the table): cut.
   const DepthFrame cut = view(truth, camera_looking_down({-0.25, 0.0625, 0.0}, 0.6));

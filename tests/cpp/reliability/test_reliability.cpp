@@ -41,8 +41,8 @@ TEST(Reliability, ADataOfAnotherModelIsRefusedEverywhere) {
 }
 
 TEST(Reliability, ANanPointHasNoNearestNode) {
-  expect_throw_with<std::invalid_argument>(
-      [] { nearest_node(test::small_block(50), Eigen::Vector3d(NAN, 0, 0)); }, {"nearest_node", "not finite"});
+  expect_throw_with<std::invalid_argument>([] { nearest_node(test::small_block(50), Eigen::Vector3d(NAN, 0, 0)); },
+                                           {"nearest_node", "not finite"});
 }
 
 TEST(Reliability, AnAbsurdCommandRaisesInTheStepThatWouldProduceItAndKeepsTheState) {
@@ -61,15 +61,18 @@ TEST(Reliability, ARunShorterThanOnePeriodAndAbsurdNodeCountsAreErrors) {
   CellConfig c = test::small_cell_config();
   c.clock.rho = 1000;
   c.run.duration = 0.3;
-  expect_throw_with<std::invalid_argument>([&] { test::run_cell(c); }, {"run.duration", "shorter than one control period"});
-  expect_throw_with<std::invalid_argument>([] { parse_config("plant: {nodes: 100000000}"); }, {"plant.nodes", "5000000"});
+  expect_throw_with<std::invalid_argument>([&] { test::run_cell(c); },
+                                           {"run.duration", "shorter than one control period"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("plant: {nodes: 100000000}"); },
+                                           {"plant.nodes", "5000000"});
 }
 
 TEST(Reliability, EmptyConfigsFoldersAndDuplicateKeysAreErrors) {
   expect_throw_with<std::invalid_argument>([] { parse_config("# only a comment\n", "c.yaml"); }, {"c.yaml", "empty"});
   expect_throw_with<std::invalid_argument>([] { load_config(MSM_SOURCE_DIR "/examples"); }, {"is a folder"});
-  expect_throw_with<std::invalid_argument>([] { parse_config("run: {duration: 3}\nseed: 2\nrun: {duration: 4}\n", "d.yaml"); },
-                                           {"d.yaml", "run", "duplicate key (lines 1 and 3)"});
+  expect_throw_with<std::invalid_argument>(
+      [] { parse_config("run: {duration: 3}\nseed: 2\nrun: {duration: 4}\n", "d.yaml"); },
+      {"d.yaml", "run", "duplicate key (lines 1 and 3)"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller:\n  gain: 0.5\n  rho: 20\n  gain: 0.7\n"); },
                                            {"controller.gain", "duplicate key (lines 2 and 4)"});
 }
@@ -158,11 +161,15 @@ TEST(Reliability, ExitCodesSayHowTheRunEnded) {
   set_end(s, EndReason::kConverged);
   EXPECT_TRUE(s.converged);
   EXPECT_EQ(exit_code(s), 0);
-  for (const auto& [reason, code] : std::vector<std::pair<std::string, int>>{
-           {"time_limit", 1}, {"time_limit: nothing was measured in 3 periods (0.09 s)", 1},
-           {"diverged: error 0.6 m > run.diverge_error", 1}, {"fault: plant: x", 3},
-           {"fault: identification: plant: element 3 inverted", 3}, {"error: camera lost", 3},
-           {"safety: a tool feels 3 N", 3}, {"interrupted", 130}}) {
+  for (const auto& [reason, code] :
+       std::vector<std::pair<std::string, int>>{{"time_limit", 1},
+                                                {"time_limit: nothing was measured in 3 periods (0.09 s)", 1},
+                                                {"diverged: error 0.6 m > run.diverge_error", 1},
+                                                {"fault: plant: x", 3},
+                                                {"fault: identification: plant: element 3 inverted", 3},
+                                                {"error: camera lost", 3},
+                                                {"safety: a tool feels 3 N", 3},
+                                                {"interrupted", 130}}) {
     set_end(s, parse_end_reason(reason));
     EXPECT_FALSE(s.converged) << reason;
     EXPECT_EQ(exit_code(s), code) << reason;
@@ -184,7 +191,8 @@ namespace {
 TEST(Reliability, APointOffTheObjectIsRefusedNotMovedToTheNearestNode) {
   CellConfig c = test::small_cell_config();
   c.tools.col(1) = Eigen::Vector3d(0.2, 0.03, 0.0625);  // 7.5 cm beyond the block's x = 0.125 face
-  test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"tools.points[1]", "off the object", "mm from"});
+  test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                                 {"tools.points[1]", "off the object", "mm from"});
   c = test::small_cell_config();
   c.features.col(0) = Eigen::Vector3d(0.06, 0.06, 0.09);
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"features.points[0]", "off the object"});

@@ -45,8 +45,8 @@ TEST(Safety, ModelWatchdogStopsAnErrorThatGrowsBeyondTwiceItsStartAndTheFloor) {
     in.error_m = error;
     return f.filter(&u, in);
   };
-  EXPECT_TRUE(period(0, 0.004).stop.empty());   // the start: 4 mm
-  EXPECT_TRUE(period(1, 0.009).stop.empty());   // beyond 2 x 4 mm but under the 10 mm floor
+  EXPECT_TRUE(period(0, 0.004).stop.empty());  // the start: 4 mm
+  EXPECT_TRUE(period(1, 0.009).stop.empty());  // beyond 2 x 4 mm but under the 10 mm floor
   const SafetyOutcome o = period(2, 0.0105);
   EXPECT_TRUE(o.model_watchdog && o.held);
   EXPECT_EQ(o.command.norm(), 0.0);
@@ -97,11 +97,13 @@ TEST(Safety, ModelWatchdogStopsMotionAgainstThePredictionButNotNoise) {
     }
     EXPECT_EQ(h.filter(&u, in).model_watchdog, k == 8) << "period " << k;
   }
-  expect_throw_with<std::invalid_argument>([] {
-    SafetyOptions bad;
-    bad.error_growth = 0.5;
-    SafetyFilter(bad, kClock, 1);
-  }, {"safety.error_growth", "> 1"});
+  expect_throw_with<std::invalid_argument>(
+      [] {
+        SafetyOptions bad;
+        bad.error_growth = 0.5;
+        SafetyFilter(bad, kClock, 1);
+      },
+      {"safety.error_growth", "> 1"});
 }
 
 TEST(Safety, SaturationKeepsTheDirectionWithOneFactor) {
@@ -125,7 +127,8 @@ TEST(Safety, TheHardSpeedCapCannotBeRaised) {
   SafetyOptions o;
   o.max_speed = 0.3;
   expect_throw_with<std::invalid_argument>([&] { SafetyFilter(o, kClock, 1); }, {"tools.max_speed", "0.25"});
-  expect_throw_with<std::invalid_argument>([] { parse_config("tools: {max_speed: 0.5}"); }, {"tools.max_speed", "<= 0.25"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("tools: {max_speed: 0.5}"); },
+                                           {"tools.max_speed", "<= 0.25"});
 }
 
 TEST(Safety, AccelerationIsLimitedBetweenPeriods) {
@@ -201,7 +204,8 @@ TEST(Safety, OverrunsAreCountedAndHaltAfterNInARow) {
   double now = 0;
   // A fake wall clock: every reading advances 40 ms, so every period is computed late.
   const WallClock slow = [&] { return now += 0.04; };
-  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), nullptr, "", nullptr, slow);
+  const RunSummary s =
+      run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), nullptr, "", nullptr, slow);
   EXPECT_EQ(s.overruns, 4);
   EXPECT_THAT(s.end_reason, ::testing::HasSubstr("safety.max_overruns"));
   EXPECT_EQ(s.periods, 4);
@@ -231,7 +235,8 @@ TEST(Safety, AnIllConditionedFeatureHoldsTheToolsWhileItLasts) {
 }
 
 TEST(Safety, TheArmSideChecksSlowThenStop) {
-  SafetyFilter f({}, kClock, 2);  // the defaults: joint margin 0.1 / 0.02 rad, condition 17 / 30, clearance 0.1 / 0.03 m
+  SafetyFilter f({}, kClock,
+                 2);  // the defaults: joint margin 0.1 / 0.02 rad, condition 17 / 30, clearance 0.1 / 0.03 m
   const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 2, 0.01);
   const auto chain = [](double y) {  // a straight arm along x at height 0.5, offset y
     Eigen::Matrix3Xd c(3, 2);
@@ -314,7 +319,7 @@ TEST(Safety, AnArmIsSlowedOnlyWhenItsToolMovesTowardTheLimit) {
 
 TEST(Safety, PolylineDistanceOfKnownSegments) {
   Eigen::Matrix3Xd a(3, 2), b(3, 2);
-  a << 0, 1, 0, 0, 0, 0;  // along x
+  a << 0, 1, 0, 0, 0, 0;           // along x
   b << 0.5, 0.5, -1, 1, 0.3, 0.3;  // along y, crossing above at 0.3
   EXPECT_NEAR(polyline_distance(a, b), 0.3, 1e-15);
   b.row(0).setConstant(2);  // beyond a's end: to the end point (1, 0, 0)
@@ -339,7 +344,9 @@ struct FadingFeature : Feature {
   FeatureJacobian jacobian(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override { return inner->jacobian(x); }
   Eigen::VectorXd measure(const Percept& p) const override { return inner->measure(p); }
   void track(const Eigen::Ref<const Eigen::Matrix3Xd>&) override { ++k; }
-  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>&) const override { return k >= from && k < to ? 0.05 : 1.0; }
+  double condition(const Eigen::Ref<const Eigen::Matrix3Xd>&) const override {
+    return k >= from && k < to ? 0.05 : 1.0;
+  }
 };
 
 TEST(Safety, TheLoopHoldsTheToolsOnAnIllConditionedFeatureAndResumes) {
@@ -395,9 +402,9 @@ TEST(Safety, AnExceptionAnywhereStopsTheToolsAndKeepsEveryFinishedPeriod) {
   test::MemoryLog log;
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
   EXPECT_EQ(s.end_reason, "error: camera driver lost");
-  EXPECT_EQ(log.records.size(), 7u);           // periods 0..6, finished
+  EXPECT_EQ(log.records.size(), 7u);                // periods 0..6, finished
   EXPECT_EQ(log.summary.end_reason, s.end_reason);  // the logger got the summary
-  ASSERT_EQ(robot->sent.size(), 8u);           // 7 commands, then the stop
+  ASSERT_EQ(robot->sent.size(), 8u);                // 7 commands, then the stop
   EXPECT_EQ(robot->sent.back().norm(), 0.0);
 }
 

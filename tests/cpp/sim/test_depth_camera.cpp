@@ -88,15 +88,15 @@ TEST(DepthCamera, TableAndSphereAtTheirClosedFormDepths) {
   const PinholeCamera cam = down_from(0.6);
   Eigen::Matrix3Xd sphere(3, 1);
   sphere << 0, 0, 0.1;
-  const DepthImage d = render_depth(cam, Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xi(3, 0), TablePlane{-0.05, 0.5},
-                                    sphere, 0.02, 0.1, 3);
+  const DepthImage d =
+      render_depth(cam, Eigen::Matrix3Xd(3, 0), Eigen::Matrix3Xi(3, 0), TablePlane{-0.05, 0.5}, sphere, 0.02, 0.1, 3);
   {  // pixel (320, 240)'s ray, half a pixel off the axis, meets the sphere at the near root
     const Eigen::Vector3d ray(0.5 / 600, 0.5 / 600, 1), c(0, 0, 0.5);
     const double a = ray.squaredNorm(), b = ray.dot(c), z = (b - std::sqrt(b * b - a * (c.squaredNorm() - 0.0004))) / a;
     EXPECT_NEAR(d(240, 320), z, 1e-6);
     EXPECT_NEAR(z, 0.6 - 0.1 - 0.02, 1e-5);  // about the sphere's top
   }
-  EXPECT_NEAR(d(0, 0), 0.65, 1e-6);                   // the table, straight below at every pixel
+  EXPECT_NEAR(d(0, 0), 0.65, 1e-6);  // the table, straight below at every pixel
   EXPECT_NEAR(d(479, 639), 0.65, 1e-6);
   // The sphere's silhouette: radius r f / sqrt(z^2 - r^2) pixels at centre depth z = 0.5.
   const double rim = 0.02 * 600 / std::sqrt(0.5 * 0.5 - 0.02 * 0.02);
@@ -158,7 +158,7 @@ TEST(RgbdCamera, ColourIsRegisteredWithDepth) {
       const std::uint8_t* c = img.pixel(u, v);
       const bool black = c[0] == 0 && c[1] == 0 && c[2] == 0;
       ASSERT_EQ(black, view.depth(v, u) == 0) << "pixel " << u << ", " << v;  // colour exactly where depth is
-      if (view.id(v, u) == RenderedView::kTable) {  // the table's grey
+      if (view.id(v, u) == RenderedView::kTable) {                            // the table's grey
         EXPECT_NEAR(c[0], c[1], 3);
         continue;
       }
@@ -266,7 +266,8 @@ TEST(RgbdCamera, PaintsTheMarkerOnItsNodeAndItsNoiseIsTheOptions) {
   auto inside = block_world();
   const Mesh mesh = test::small_block(300);
   inside->set_scene(mesh.triangles, TablePlane{0.0, 0.5}, {nearest_node(mesh, {0.0625, 0.0625, 0.03})});
-  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(inside, o); }, {"sensor.type rgbd", "inside the object"});
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(inside, o); },
+                                           {"sensor.type rgbd", "inside the object"});
   o.marker_radius = 0;
   expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"perception.marker_radius"});
 }
@@ -360,7 +361,8 @@ TEST(DepthCamera, RefusesBadOptionsNamingTheKey) {
   expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"sensor.cameras[0]", "rotation"});
   auto flat = block_world();
   flat->set_scene(Eigen::Matrix3Xi(3, 0), std::nullopt);
-  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(flat, DepthCameraOptions{}); }, {"sensor.type depth", "surface"});
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(flat, DepthCameraOptions{}); },
+                                           {"sensor.type depth", "surface"});
 }
 
 }  // namespace

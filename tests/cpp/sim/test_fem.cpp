@@ -235,8 +235,7 @@ TEST(Fem, AnInvertedElementIsAPlantFaultAndTheStateStays) {
   x.col(n) = 2 * x.col(mesh.tetrahedra(0, 0)) - x.col(n);  // through the opposite face: inverted
   plant.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
   const Eigen::Matrix3Xd before = plant.nodes();
-  expect_throw_with<PlantFault>([&] { plant.step(Eigen::Matrix3Xd(3, 0), plant.params().dt); },
-                                {"inverted", "det F"});
+  expect_throw_with<PlantFault>([&] { plant.step(Eigen::Matrix3Xd(3, 0), plant.params().dt); }, {"inverted", "det F"});
   EXPECT_EQ(plant.nodes(), before);
 }
 

@@ -37,15 +37,14 @@ TEST(FemCell, PhysicsSelectsThePlantAndItsKeysRoundTrip) {
 
 TEST(FemCell, KeysOfTheOtherPhysicsAreRefused) {
   const std::string base = "object: {shape: block, size: [0.1, 0.1, 0.05]}\n";
-  expect_throw_with<std::invalid_argument>(
-      [&] { parse_config(base + "plant: {physics: fem, stiffness: 13}\n"); },
-      {"plant.stiffness", "no MSM parameter with plant.physics: fem"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fem, stiffness: 13}\n"); },
+                                           {"plant.stiffness", "no MSM parameter with plant.physics: fem"});
   expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {young: 5000}\n"); },
                                            {"plant.young", "set plant.physics: fem"});
   expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fem, poisson: 0.5}\n"); },
                                            {"plant.poisson"});
-  expect_throw_with<std::invalid_argument>(
-      [&] { parse_config(base + "plant: {physics: fem, rayleigh: [1]}\n"); }, {"plant.rayleigh", "[alpha, beta]"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fem, rayleigh: [1]}\n"); },
+                                           {"plant.rayleigh", "[alpha, beta]"});
   expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fe}\n"); },
                                            {"plant.physics", "msm | fem"});
 }

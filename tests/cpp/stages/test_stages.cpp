@@ -132,8 +132,8 @@ TEST(FrameLoss, AnySensorLosesAndDelaysFramesAsTheMarkerTrackerDoes) {
 
 /// The smallest twin: a 50-node block with one tool.
 std::shared_ptr<ModelTwin> small_twin() {
-  return std::make_shared<ModelTwin>(std::make_shared<const Model>(test::small_block(50), ModelParams(), std::vector<int>{0}),
-                                     ControlClock());
+  return std::make_shared<ModelTwin>(
+      std::make_shared<const Model>(test::small_block(50), ModelParams(), std::vector<int>{0}), ControlClock());
 }
 
 TEST(Perception, MarkersBecomeThePerceptOrSayWhyNot) {
@@ -209,7 +209,8 @@ TEST(Controller, ThePaServoesAnyFeatureThroughItsJacobian) {
   // A_s = (ds/dx) A and b_s = (ds/dx) b, A and b of the feature points.
   const Eigen::MatrixXd J = centroid->jacobian(x);
   EXPECT_REL_NEAR(pa_centroid.feature_jacobian().A, Eigen::MatrixXd(J * pa_points.feature_jacobian().A), 1e-12);
-  EXPECT_REL_NEAR(Eigen::MatrixXd(pa_centroid.feature_jacobian().b), Eigen::MatrixXd(J * pa_points.feature_jacobian().b), 1e-12);
+  EXPECT_REL_NEAR(Eigen::MatrixXd(pa_centroid.feature_jacobian().b),
+                  Eigen::MatrixXd(J * pa_points.feature_jacobian().b), 1e-12);
   EXPECT_TRUE(u.allFinite());
   // A twin whose model was replaced by one of other parameters (the online identification)
   // is followed: A as a controller built for that model computes it.
@@ -280,7 +281,8 @@ TEST(SimWorld, ToolsMoveWhenTheWorldAdvancesAndTheCameraStampsItsFrames) {
 TEST(Registry, AnUnknownTypeListsTheRegisteredOnes) {
   CellConfig c = test::small_cell_config();
   c.feature = "contour";
-  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"features.type", "unknown type 'contour'", "points"});
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                           {"features.type", "unknown type 'contour'", "points"});
   c = test::small_cell_config();
   c.robot = "viper850";
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"robots.type", "kinematic"});
@@ -402,10 +404,16 @@ TEST(Perception, TheProjectionPutsTheMarkerNodesOnTheMarkersAndTheirNeighboursFo
   m2.markers.col(0) = twin2->positions({a}).col(0) + Eigen::Vector3d(0, 0, 4e-3);  // half is 2 mm: 1 mm
   ASSERT_EQ(half.update(m2, *twin2), PerceptionStatus::kOk);
   EXPECT_NEAR(twin2->data().x(2, a) - x0(2, a), 1e-3, 1e-15);
-  expect_throw_with<std::invalid_argument>([] { MarkerPerception(1, {0}, MarkerCorrection{0, 0, 1.5, 0}); },
-                                           {"perception.projection", "[0, 1]"});
-  expect_throw_with<std::invalid_argument>([] { MarkerPerception(1, {}, MarkerCorrection{0, 0, 1, 0}); },
-                                           {"perception.projection", "twin nodes"});
+  expect_throw_with<std::invalid_argument>(
+      [] {
+        MarkerPerception(1, {0}, MarkerCorrection{0, 0, 1.5, 0});
+      },
+      {"perception.projection", "[0, 1]"});
+  expect_throw_with<std::invalid_argument>(
+      [] {
+        MarkerPerception(1, {}, MarkerCorrection{0, 0, 1, 0});
+      },
+      {"perception.projection", "twin nodes"});
   expect_throw_with<std::invalid_argument>([] { parse_config("perception: {projection: 2}\n"); },
                                            {"perception.projection"});
 }
@@ -455,8 +463,8 @@ TEST(Loop, TheOnePeriodPredictionErrorIsZeroWhenTheTwinIsThePlantAndGrowsWithAMi
   double motion = 0;
   for (const PeriodRecord& r : same.records)
     if (std::isfinite(r.measured_motion)) motion = std::max(motion, r.measured_motion);
-  EXPECT_GT(motion, 1e-4);  // the features moved...
-  EXPECT_LT(exact.mean_prediction_error_m, 1e-12);  // ...exactly as the twin predicted
+  EXPECT_GT(motion, 1e-4);                                         // the features moved...
+  EXPECT_LT(exact.mean_prediction_error_m, 1e-12);                 // ...exactly as the twin predicted
   EXPECT_TRUE(std::isnan(same.records.front().prediction_error));  // nothing to compare in period 0
   c.plant.stiffness_factor = 0.3;
   c.plant.damping_factor = 3.0;
@@ -484,7 +492,9 @@ TEST(SimWorld, APushByHandMovesItsPointOnlyInItsWindowAndReleasesItWhereItStarte
   plant.step(still, 0.15);  // half a period: back at the start, released
   EXPECT_LT((plant.nodes().col(node) - x0).norm(), 1e-9);
   expect_throw_with<std::invalid_argument>(
-      [&] { SimulatedPlant(s.mesh, p, {{s.tools[0]}}, s.features, {Perturbation{at, a, 0.6, 0.3, 0.3}}); },
+      [&] {
+        SimulatedPlant(s.mesh, p, {{s.tools[0]}}, s.features, {Perturbation{at, a, 0.6, 0.3, 0.3}});
+      },
       {"perturbation start", "until"});
   expect_throw_with<std::invalid_argument>(
       [] { parse_config("perturbations: [{point: [0, 0, 0], period: 1, until: 2, start: 3}]"); },

@@ -12,8 +12,8 @@
 #include "common/helpers.hpp"
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
-#include "msm/cell/registries.hpp"
 #include "msm/cell/loop.hpp"
+#include "msm/cell/registries.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/safety/safety_filter.hpp"
 #include "msm/sim/world.hpp"
@@ -69,13 +69,15 @@ TEST(ViperArms, TheTipsStartOnTheToolsPointsOrTheArmIsRefused) {
   given.arms[0].joints = arms->joints(0);
   EXPECT_LT((make_arms(given, cell)->tool_poses() - c.tools).norm(), 1e-6);
   given.arms[0].joints[1] += 0.1;
-  expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); }, {"robots.arms[0].joints", "mm from tool 0"});
+  expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); },
+                                           {"robots.arms[0].joints", "mm from tool 0"});
   given.arms[0].joints[1] = 5;
   expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); }, {"robots.arms[0].joints[1]", "limits"});
   CellConfig far = c;
   far.arms[1].position = Eigen::Vector3d(3, 0.095, 0);
-  expect_throw_with<std::invalid_argument>([&] { make_arms(far, cell); },
-                                           {"robots.arms[1]", "Viper 650", "cannot reach", "degrees from the vertical", "mm short"});
+  expect_throw_with<std::invalid_argument>(
+      [&] { make_arms(far, cell); },
+      {"robots.arms[1]", "Viper 650", "cannot reach", "degrees from the vertical", "mm short"});
 }
 
 TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
@@ -85,7 +87,8 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
   Eigen::Matrix3Xd u(3, 2);
   u << 0.01, -0.005, 0.004, 0.008, -0.006, 0.01;
   arms->send(u, 0);
-  EXPECT_LT((cell.world->commanded() - u).norm(), 5e-3 * u.norm());  // the tips move as asked (to the path's curvature over a period)
+  EXPECT_LT((cell.world->commanded() - u).norm(),
+            5e-3 * u.norm());  // the tips move as asked (to the path's curvature over a period)
   EXPECT_EQ(arms->arm_events().speed_limited, 0);
   // Faster than the joints allow: scaled, its direction kept.
   arms->send(100 * u, 0.03);
@@ -103,7 +106,7 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
   EXPECT_GT(arms->arm_events().joint_limited, 0) << "no joint limit reached in 1000 periods";
   for (int j = 0; j < 6; ++j) EXPECT_TRUE(std::isfinite(arms->joints(0)[j]));
   EXPECT_LT(cell.world->commanded().col(0).norm(), up.col(0).norm());  // the limit costs speed, never adds it
-  arms->send(up, 40.0);  // further into the limit: the arm cannot go on
+  arms->send(up, 40.0);                                                // further into the limit: the arm cannot go on
   EXPECT_LT(cell.world->commanded().col(0).norm(), 1e-9);
 }
 
@@ -143,10 +146,10 @@ TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
   ASSERT_EQ(parsed.arms.size(), 2u);
   EXPECT_EQ(parsed.arms[1].model, "viper650");
   EXPECT_EQ(to_yaml(parsed), to_yaml(c));
-  expect_throw_with<std::invalid_argument>(
-      [] { parse_config("robots: {type: viper, arms: [{model: viper850}]}"); }, {"robots.arms", "one arm per tool (3)"});
-  expect_throw_with<std::invalid_argument>(
-      [] { parse_config("robots: {arms: [{model: ur5}, {}, {}]}"); }, {"robots.arms[0].model", "viper850"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("robots: {type: viper, arms: [{model: viper850}]}"); },
+                                           {"robots.arms", "one arm per tool (3)"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("robots: {arms: [{model: ur5}, {}, {}]}"); },
+                                           {"robots.arms[0].model", "viper850"});
 }
 
 /// A driver standing for a real arm: joint velocities integrated over one control period when
@@ -157,7 +160,8 @@ struct FakeDriver : ArmDriver {
   int commands = 0, stops = 0;
   std::vector<int>* stop_order;  // every driver's index, in the order they were stopped
   int index;
-  FakeDriver(Eigen::VectorXd q0, double T, std::vector<int>* order, int i) : q(std::move(q0)), period(T), stop_order(order), index(i) {}
+  FakeDriver(Eigen::VectorXd q0, double T, std::vector<int>* order, int i)
+      : q(std::move(q0)), period(T), stop_order(order), index(i) {}
   Eigen::VectorXd joints() const override { return q; }
   void joint_velocity(const Eigen::VectorXd& qdot) override {
     q += period * qdot;
@@ -259,7 +263,7 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   ASSERT_EQ(start[0].chain.cols(), 5);  // base, shoulder, elbow, wrist, flange
   EXPECT_NEAR((start[0].chain.col(4) - c.tools.col(0)).norm(), c.arms[0].stick, 1e-6);  // the chain ends at the flange
   EXPECT_NEAR((start[0].chain.col(0) - c.arms[0].position).norm(), 0, 1e-12);           // ... and starts at the base
-  EXPECT_GT(polyline_distance(start[0].chain, start[1].chain), 0.25);  // the sticks lean apart
+  EXPECT_GT(polyline_distance(start[0].chain, start[1].chain), 0.25);                   // the sticks lean apart
   test::MemoryLog log;
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
   // The protection slows the tool to a standstill inside the band (linearly to zero at the
@@ -275,8 +279,9 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   EXPECT_GT((end[0].chain.col(3) - start[0].chain.col(3)).norm(), 0.02);
   for (int k = 0; k < 4; ++k)
     EXPECT_NEAR((end[0].chain.col(k + 1) - end[0].chain.col(k)).norm(),
-                (start[0].chain.col(k + 1) - start[0].chain.col(k)).norm(), 1e-9) << "segment " << k;
-  EXPECT_TRUE(end[0].joint_margin < 0.1 || end[0].condition > 17);  // inside a band
+                (start[0].chain.col(k + 1) - start[0].chain.col(k)).norm(), 1e-9)
+        << "segment " << k;
+  EXPECT_TRUE(end[0].joint_margin < 0.1 || end[0].condition > 17);   // inside a band
   EXPECT_TRUE(end[0].joint_margin > 0.02 && end[0].condition < 30);  // not past its hard limit
   // The arm backs out of the band at once: a command away from the limit is not slowed.
   cell.stages.controller = std::make_shared<RisingController>(2, -0.05);
@@ -322,7 +327,7 @@ TEST(ViperArms, AnArmThatCannotReachItsToolIsRefusedBeforeAnythingIsBuilt) {
   CellConfig c = arms_config();
   c.robot = "viper";
   c.arms[1].position = Eigen::Vector3d(3.0, 0.095, 0);  // 3 m away: out of the Viper 650's reach
-  c.plant.nodes = 5000000;  // meshing this would take minutes: the arm is refused first
+  c.plant.nodes = 5000000;                              // meshing this would take minutes: the arm is refused first
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
                                                  {"robots.arms[1]", "cannot reach tool 1", "mm short"});
 }
@@ -333,9 +338,8 @@ TEST(ViperArms, ArmsThatStartWithinTheHardClearanceAreBadInputNotARunFault) {
   c.robot = "viper";
   c.safety.clearance_soft = 3.0;  // the two arms, 1.4 m apart at their bases, start within it
   c.safety.clearance_hard = 2.0;
-  test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
-                                                 {"robots.arms[0] and robots.arms[1] start", "safety.clearance_hard = 2",
-                                                  "first period"});
+  test::expect_throw_with<std::invalid_argument>(
+      [&] { build_cell(c); }, {"robots.arms[0] and robots.arms[1] start", "safety.clearance_hard = 2", "first period"});
   c.safety.clearance_soft = 0.1;
   c.safety.clearance_hard = 0.05;
   EXPECT_NO_THROW(build_cell(c));
@@ -385,7 +389,8 @@ TEST(EyeToHand, DegenerateDataIsRefusedSayingWhy) {
   // Poses that only translate: the offsets are not determined.
   std::vector<Eigen::Matrix4d> still(6, Eigen::Matrix4d::Identity()), seen(6, Eigen::Matrix4d::Identity());
   for (int k = 0; k < 6; ++k) still[static_cast<size_t>(k)](0, 3) = seen[static_cast<size_t>(k)](1, 3) = 0.01 * k;
-  expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(still, seen); }, {"turn by at most 0", "degrees"});
+  expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(still, seen); },
+                                           {"turn by at most 0", "degrees"});
   cMo.pop_back();
   expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(fMe, cMo); }, {"3 arm poses", "2 marker poses"});
   fMe = still;

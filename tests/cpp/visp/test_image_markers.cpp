@@ -43,11 +43,11 @@ struct Fixture {
     const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
     p.dt = clock.model_dt();
     tool = nearest_node(mesh, {0.0625, 0.0625, 0.0625});
-    for (const Eigen::Vector3d& q : {Eigen::Vector3d(0.03, 0.03, 0.0625), Eigen::Vector3d(0.1, 0.04, 0.0625),
-                                     Eigen::Vector3d(0.05, 0.1, 0.0625)})
+    for (const Eigen::Vector3d& q :
+         {Eigen::Vector3d(0.03, 0.03, 0.0625), Eigen::Vector3d(0.1, 0.04, 0.0625), Eigen::Vector3d(0.05, 0.1, 0.0625)})
       markers.push_back(nearest_node(mesh, q));
-    twin = std::make_shared<ModelTwin>(std::make_shared<const Model>(mesh, p, std::vector<int>{tool}, std::vector<int>{}),
-                                       clock);
+    twin = std::make_shared<ModelTwin>(
+        std::make_shared<const Model>(mesh, p, std::vector<int>{tool}, std::vector<int>{}), clock);
     look.rest = mesh.nodes;
     look.markers.resize(3, 3);
     for (int q = 0; q < 3; ++q) look.markers.col(q) = mesh.nodes.col(markers[q]);
@@ -189,7 +189,8 @@ TEST(ImageMarkers, RefusesADepthOnlySensorAndBadOptionsNamingTheKey) {
   ImageMarkers perception(f.markers, ImageMarkerOptions{});
   Measurement m = f.frames_of(f.mesh.nodes);
   for (DepthFrame& fr : m.frames) fr.colour = ColourImage{};
-  expect_throw_with<std::invalid_argument>([&] { perception.update(m, *f.twin); }, {"image_markers", "sensor.type rgbd"});
+  expect_throw_with<std::invalid_argument>([&] { perception.update(m, *f.twin); },
+                                           {"image_markers", "sensor.type rgbd"});
   ImageMarkerOptions o;
   o.colour_tolerance = 0;
   expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); }, {"perception.colour_tolerance"});
@@ -275,9 +276,9 @@ TEST(ImageMarkers, AMarkerCoveredMidRunHoldsTheToolsThenTheRunGoesOn) {
     if (!covered) continue;
     EXPECT_EQ(r.perception_status, static_cast<unsigned char>(PerceptionStatus::kMarkerLost));
     EXPECT_EQ(r.command.norm(), 0.0) << "period " << r.period;  // held
-    EXPECT_TRUE(r.measurement.col(0).array().isNaN().all());   // the log says which marker...
+    EXPECT_TRUE(r.measurement.col(0).array().isNaN().all());    // the log says which marker...
     EXPECT_TRUE(r.measurement.rightCols(2).allFinite());
-    ASSERT_EQ(r.point_states.size(), 3u);                      // ...and why: not found, or
+    ASSERT_EQ(r.point_states.size(), 3u);  // ...and why: not found, or
     // ambiguous where the search around it reached a neighbour's blob
     const auto why = static_cast<MarkerState>(r.point_states[0]);
     EXPECT_TRUE(why == MarkerState::kNotFound || why == MarkerState::kAmbiguous) << marker_state_name(why);

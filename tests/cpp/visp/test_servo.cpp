@@ -50,12 +50,12 @@ TEST(VispServo, RefusesWhatVpServoCannotDo) {
   const auto model = cell.stages.twin->model_ptr();
   PAOptions o = c.pa;
   o.feedforward = true;
-  expect_throw_with<std::invalid_argument>(
-      [&] { VispServoController(model, cell.stages.feature, cell.clock, o); }, {"visp_servo", "feedforward: false"});
+  expect_throw_with<std::invalid_argument>([&] { VispServoController(model, cell.stages.feature, cell.clock, o); },
+                                           {"visp_servo", "feedforward: false"});
   o = c.pa;
   o.pinv_damping = 0.01;
-  expect_throw_with<std::invalid_argument>(
-      [&] { VispServoController(model, cell.stages.feature, cell.clock, o); }, {"visp_servo", "pinv_damping: 0"});
+  expect_throw_with<std::invalid_argument>([&] { VispServoController(model, cell.stages.feature, cell.clock, o); },
+                                           {"visp_servo", "pinv_damping: 0"});
   const CellConfig three = test::small_cell_config();  // 3 tools: 9 DOF
   const Cell c3 = build_cell(three);
   o = c.pa;

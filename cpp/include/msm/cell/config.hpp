@@ -27,9 +27,9 @@ namespace msm {
 struct ObjectConfig {
   std::string shape = "block";  ///< block | disc | chain | hemisphere | file | mesh (in code only)
   Eigen::Vector3d size = Eigen::Vector3d(0.125, 0.125, 0.0625);  ///< block, m
-  double radius = 0.1;          ///< disc and hemisphere, m
-  double length = 0.2;          ///< chain, m
-  std::string file;             ///< TetGen stem for shape = file
+  double radius = 0.1;                                           ///< disc and hemisphere, m
+  double length = 0.2;                                           ///< chain, m
+  std::string file;                                              ///< TetGen stem for shape = file
   /// shape = mesh: a mesh given in code (from another simulator, say), used for plant and
   /// model alike (plant.nodes and model.nodes are then not read). A run writes it beside its
   /// log as TetGen files (tetrahedral meshes) so that the run's config.yaml reloads.
@@ -43,34 +43,34 @@ struct MsmConfig {
   /// controller.dt); the model's step is always the clock's (controller.dt, sub-stepped when
   /// unstable), params.dt of the model is not read.
   ModelParams params;
-  double stiffness_factor = 1.0;   ///< multiplies the stiffness (robustness studies)
-  double damping_factor = 1.0;     ///< multiplies the damping
+  double stiffness_factor = 1.0;  ///< multiplies the stiffness (robustness studies)
+  double damping_factor = 1.0;    ///< multiplies the damping
   // The model only:
-  std::string file;                ///< model.file: its own mesh (TetGen stem, e.g. msm_build_model's); empty: the object's
+  std::string file;  ///< model.file: its own mesh (TetGen stem, e.g. msm_build_model's); empty: the object's
   // The plant only:
-  std::string physics = "msm";     ///< msm (params above) | fem (material below)
-  FemMaterial material;            ///< physics fem: the object's material
-  double settle = 1.5;             ///< physics fem: s settled under gravity before the run (its rest)
-  int threads = 1;                 ///< physics fem: threads of the force pass
+  std::string physics = "msm";  ///< msm (params above) | fem (material below)
+  FemMaterial material;         ///< physics fem: the object's material
+  double settle = 1.5;          ///< physics fem: s settled under gravity before the run (its rest)
+  int threads = 1;              ///< physics fem: threads of the force pass
 };
 
 /// Identification of the model's dynamics before servoing (model/identification.hpp).
 struct IdentifyConfig {
   bool enabled = false;
-  double speed = 0.02;       ///< m/s, peak of each tool axis's excitation
-  int periods = 60;          ///< periods of excitation
-  int settle_periods = 30;   ///< still periods after it (the relaxation is measured too)
-  IdentifyOptions options;   ///< what is fitted, iterations, weights
-  bool online = false;       ///< refine the model during servoing too (OnlineIdentifier)
+  double speed = 0.02;                   ///< m/s, peak of each tool axis's excitation
+  int periods = 60;                      ///< periods of excitation
+  int settle_periods = 30;               ///< still periods after it (the relaxation is measured too)
+  IdentifyOptions options;               ///< what is fitted, iterations, weights
+  bool online = false;                   ///< refine the model during servoing too (OnlineIdentifier)
   OnlineIdentifyOptions online_options;  ///< its options (`fit` taken from `options`)
 };
 
 struct TargetConfig {
-  std::string mode = "offset";     ///< offset | positions | teach | file
-  Eigen::Matrix3Xd values;         ///< offsets from rest or positions, 3 x Q, m
-  std::vector<ToolMotion> motions; ///< teach: scripted tool motions
-  double settle = 3.0;             ///< teach: settling time, s
-  std::string file;                ///< file: the desired shape's points (read_points), resolved path
+  std::string mode = "offset";      ///< offset | positions | teach | file
+  Eigen::Matrix3Xd values;          ///< offsets from rest or positions, 3 x Q, m
+  std::vector<ToolMotion> motions;  ///< teach: scripted tool motions
+  double settle = 3.0;              ///< teach: settling time, s
+  std::string file;                 ///< file: the desired shape's points (read_points), resolved path
 };
 
 /// One arm holding a tool (robots.type viper, thesis 4.2.1): its model, where its base is in
@@ -82,7 +82,7 @@ struct ArmConfig {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m
   Eigen::Vector3d rotation = Eigen::Vector3d::Zero();  ///< theta-u of cRf, rad
   std::string base_file;
-  double stick = 0.2;              ///< flange to tool tip along the flange's z, m
+  double stick = 0.2;  ///< flange to tool tip along the flange's z, m
   /// The stick's lean from the vertical, its flange back toward the arm's base, deg (the
   /// first pose when joints are solved).
   double tilt = 45;
@@ -95,8 +95,8 @@ struct ArmConfig {
 /// oriented by the theta-u `rotation` of wRc; vpCameraParameters' intrinsics.
 struct CameraConfig {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m
-  std::optional<Eigen::Vector3d> look_at;               ///< m
-  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();   ///< rad (without look_at)
+  std::optional<Eigen::Vector3d> look_at;              ///< m
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();  ///< rad (without look_at)
   int width = 640, height = 480;
   double px = 600, py = 600;
   double u0 = 319.5, v0 = 239.5;
@@ -113,56 +113,57 @@ struct CellConfig {
   std::string scenario = "default";
   std::uint64_t seed = 1;
   ObjectConfig object;
-  MsmConfig plant;                 ///< defaults: the thesis's dense block (7710 nodes)
-  MsmConfig model;                 ///< defaults: the thesis's sparse block (1542 nodes)
-  Eigen::Matrix3Xd tools;          ///< tool points on the rest shape, 3 x M, m
-  double grasp_radius = 0.0;       ///< plant nodes within this of a tool point move with it, m
+  MsmConfig plant;            ///< defaults: the thesis's dense block (7710 nodes)
+  MsmConfig model;            ///< defaults: the thesis's sparse block (1542 nodes)
+  Eigen::Matrix3Xd tools;     ///< tool points on the rest shape, 3 x M, m
+  double grasp_radius = 0.0;  ///< plant nodes within this of a tool point move with it, m
   /// Nodes inside this box (min corner, max corner; m) never move, in plant and model (the
   /// object held on one side, as in the thesis's experiments). Empty: nothing fixed.
   Eigen::Matrix<double, 3, Eigen::Dynamic> fixed_box;
   std::vector<Eigen::Matrix3Xd> fixed_boxes;  ///< more boxes (3 x 2 each, min and max corners), m
-  Eigen::Matrix3Xd fixed_points;             ///< points whose nearest node never moves (3 x K), m
-  Eigen::Matrix3Xd features;       ///< feature points on the rest shape, 3 x Q, m
-  std::string feature = "points";  ///< features.type (registry: feature_registry())
+  Eigen::Matrix3Xd fixed_points;              ///< points whose nearest node never moves (3 x K), m
+  Eigen::Matrix3Xd features;                  ///< feature points on the rest shape, 3 x Q, m
+  std::string feature = "points";             ///< features.type (registry: feature_registry())
   /// features.select: "points" (features.points) or "surface" (the plant mesh's contour,
   /// 2D, or surface, 3D, nodes but the tools', features.count of them, 0: all; chapter 5).
   std::string feature_select = "points";
   int feature_count = 0;
-  int harmonics = 8;               ///< features.harmonics: p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
-  int harmonics_phi = 3;           ///< features.harmonics_phi: q of spherical_fourier (5.3)
-  double polar_margin = 0;         ///< features.polar_margin: nodes this near the polar axis left out, deg
+  int harmonics = 8;        ///< features.harmonics: p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
+  int harmonics_phi = 3;    ///< features.harmonics_phi: q of spherical_fourier (5.3)
+  double polar_margin = 0;  ///< features.polar_margin: nodes this near the polar axis left out, deg
   /// Not a key (resolved by build_cell): a mixed type's `points` part reads the first this
   /// many feature points and the shape parts the rest (features.points before the selected
   /// surface); -1: every part reads all of them.
   int stacked_points = -1;
-  std::string sensor_type = "markers";     ///< sensor.type (registry: sensor_registry())
-  std::string perception = "markers";      ///< perception.type (registry: perception_registry())
-  MarkerCorrection correction;             ///< perception.gain, perception.max_force (markers and cloud)
-  CloudTrackingOptions cloud;              ///< perception.* of type cloud (gain, max_force: `correction`'s)
+  std::string sensor_type = "markers";  ///< sensor.type (registry: sensor_registry())
+  std::string perception = "markers";   ///< perception.type (registry: perception_registry())
+  MarkerCorrection correction;          ///< perception.gain, perception.max_force (markers and cloud)
+  CloudTrackingOptions cloud;           ///< perception.* of type cloud (gain, max_force: `correction`'s)
   /// perception.* of type image_markers; its marker_colour and marker_radius are also the
   /// markers the simulated RGB-D camera (sensor.type rgbd) paints on the object.
   ImageMarkerOptions image_markers;
-  std::string robot = "kinematic";         ///< robots.type (registry: robot_registry())
-  std::vector<ArmConfig> arms;             ///< robots.arms: one per tool (robots.type viper)
-  double max_joint_speed = 1.0;            ///< robots.max_joint_speed: every joint's, rad/s
+  std::string robot = "kinematic";  ///< robots.type (registry: robot_registry())
+  std::vector<ArmConfig> arms;      ///< robots.arms: one per tool (robots.type viper)
+  double max_joint_speed = 1.0;     ///< robots.max_joint_speed: every joint's, rad/s
   std::vector<Perturbation> perturbations;
   TargetConfig target;
-  std::string controller = "pa";   ///< controller.type: pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid
-  ClockConfig clock;               ///< controller.dt, controller.rho
-  PAOptions pa;                    ///< gain and options of the model-based controllers
+  std::string controller = "pa";  ///< controller.type: pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid
+  ClockConfig clock;              ///< controller.dt, controller.rho
+  PAOptions pa;                   ///< gain and options of the model-based controllers
   /// controller.mpc_* of type mpc; its gain, feed-forward and locality are controller.gain,
   /// .feedforward and .locality, its bounds the safety layer's (tools.max_speed,
   /// safety.max_acceleration, safety.workspace; stretch and force: mpc_max_* or else
   /// safety.stretch_soft and safety.force_soft).
   MpcOptions mpc;
-  EstimatorOptions estimator;      ///< broyden, local_ls, wls (gain: pa.gain)
+  EstimatorOptions estimator;  ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
   SensorOptions sensor;
-  DepthCameraOptions depth;        ///< sensor.* of types depth and rgbd (seed: sensor.seed; cameras: `cameras`; markers: `image_markers`)
+  DepthCameraOptions
+      depth;  ///< sensor.* of types depth and rgbd (seed: sensor.seed; cameras: `cameras`; markers: `image_markers`)
   std::vector<CameraConfig> cameras;  ///< sensor.cameras
-  std::string record;              ///< sensor.record: folder the depth frames are written to (empty: none)
-  std::string replay;              ///< sensor.replay: folder of recorded frames (sensor.type depth_replay)
-  SafetyOptions safety;            ///< safety.* and tools.max_speed
+  std::string record;                 ///< sensor.record: folder the depth frames are written to (empty: none)
+  std::string replay;                 ///< sensor.replay: folder of recorded frames (sensor.type depth_replay)
+  SafetyOptions safety;               ///< safety.* and tools.max_speed
   IdentifyConfig identify;
   RunOptions run;
 

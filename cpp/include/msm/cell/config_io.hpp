@@ -15,7 +15,7 @@ CellConfig load_config(const std::string& path);
 
 /// One key of the schema, for the reference and for tools (Python item access, sweeps).
 struct ConfigKey {
-  std::string path;           ///< e.g. "controller.gain"
+  std::string path;  ///< e.g. "controller.gain"
   std::string type, unit, range, doc;
   std::string default_value;  ///< YAML of the default (empty: none)
 };

@@ -36,10 +36,10 @@ struct RunOptions {
   /// > 0: converged instead when |s - s*| (measured) is under this fraction of its first
   /// measured value, held converge_hold (chapter 5's shape features: 0.05).
   double converge_fraction = 0.0;
-  double diverge_error = 0.5;        ///< error norm above this stops the run as diverged, m
-  int log_nodes_every = 0;           ///< plant node positions every N periods (0: never)
-  bool stability_check = false;      ///< compute the plant's A and the margin of (3.72) (simulation)
-  double progress_every = 0.0;       ///< print progress every this many simulated s (0: quiet)
+  double diverge_error = 0.5;    ///< error norm above this stops the run as diverged, m
+  int log_nodes_every = 0;       ///< plant node positions every N periods (0: never)
+  bool stability_check = false;  ///< compute the plant's A and the margin of (3.72) (simulation)
+  double progress_every = 0.0;   ///< print progress every this many simulated s (0: quiet)
   /// Pace the loop on the wall clock: period h starts at h T after the loop's start (the
   /// loop sleeps out what is left of each period); a period that ends after its slot is an
   /// overrun. Off: as fast as the computation goes (simulation).
@@ -97,9 +97,9 @@ RobotLogLayout robot_log_layout(const Robot& robot);
 /// before the loop (Cell::phase_wall_s), reported beside the loop's own ("servo"). With
 /// options.realtime each period waits for its slot on `wall_clock` (`sleep`: the default
 /// sleeps the thread).
-RunSummary run_loop(Stages& stages, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& options,
-                    SimWorld* world = nullptr, RunLogger* logger = nullptr, const std::string& scenario = "",
-                    const std::atomic<bool>* stop = nullptr, WallClock wall_clock = {},
-                    const std::map<std::string, double>& phases = {}, WallSleep sleep = {});
+RunSummary run_loop(Stages& stages, const Eigen::Matrix3Xd& target, const ControlClock& clock,
+                    const RunOptions& options, SimWorld* world = nullptr, RunLogger* logger = nullptr,
+                    const std::string& scenario = "", const std::atomic<bool>* stop = nullptr,
+                    WallClock wall_clock = {}, const std::map<std::string, double>& phases = {}, WallSleep sleep = {});
 
 }  // namespace msm

@@ -12,13 +12,13 @@ namespace msm {
 /// What a stage's factory gets besides the config: the clock and what was built before it.
 struct StageContext {
   ControlClock clock;
-  std::shared_ptr<const Model> model;      ///< the twin's model
+  std::shared_ptr<const Model> model;  ///< the twin's model
   std::shared_ptr<ModelTwin> twin;
   std::vector<int> model_features;         ///< the twin's nodes of the feature points
   std::shared_ptr<const Feature> feature;  ///< built before the controller
   std::shared_ptr<SimWorld> world;         ///< the simulated world (sensors and robots of sim/)
   int num_tools = 0, num_points = 0;
-  std::shared_ptr<Sensor> sensor;          ///< sensor.record's recorder: the sensor it records
+  std::shared_ptr<Sensor> sensor;  ///< sensor.record's recorder: the sensor it records
 };
 
 /// A correction held over a control period T pulls a free node (overdamped, velocity f / D_v)

@@ -41,7 +41,7 @@ struct EstimatorOptions {
   /// LS / WLS: the fit updates J only along tool-motion directions whose excitation (an
   /// eigenvalue of D W D^T) exceeds this fraction of the largest; elsewhere J is kept.
   double excitation = 1e-2;
-  double forgetting = 0.9;      ///< WLS: weight of a pair k periods old = forgetting^k
+  double forgetting = 0.9;  ///< WLS: weight of a pair k periods old = forgetting^k
   /// WLS: a row is updated only if the RMS of its ds over the window exceeds this, m. The
   /// default is three standard deviations of the difference of two measurements with the
   /// thesis's 0.4 mm uniform noise (sqrt(2) x 0.4 / sqrt(3) = 0.33 mm), so noise alone does
@@ -53,7 +53,7 @@ struct EstimatorOptions {
   /// 0.4 mm measurements, divided by a typical |J| of 1): near convergence the tools barely
   /// move and a fit to such pairs learns the noise.
   double min_motion = 0.0;
-  double pinv_damping = 0.0;    ///< damped pseudo-inverse mu
+  double pinv_damping = 0.0;  ///< damped pseudo-inverse mu
 };
 
 class EstimatedJacobianController : public Controller {
@@ -69,9 +69,7 @@ class EstimatedJacobianController : public Controller {
   const Eigen::MatrixXd& jacobian() const { return J_; }
   /// Periods of the initial exploration: dim M axes x (explore_settle + explore_periods),
   /// then a last explore_settle still periods.
-  int exploration_periods() const {
-    return o_.dim * M_ * (o_.explore_periods + o_.explore_settle) + o_.explore_settle;
-  }
+  int exploration_periods() const { return o_.dim * M_ * (o_.explore_periods + o_.explore_settle) + o_.explore_settle; }
 
  private:
   void learn(const Eigen::VectorXd& ds, const Eigen::VectorXd& dq);
@@ -80,10 +78,10 @@ class EstimatedJacobianController : public Controller {
   int M_, Q_;
   EstimatorOptions o_;
   Eigen::MatrixXd J_;
-  Eigen::VectorXd q_;             ///< tool displacement accumulated since the start, dim M
+  Eigen::VectorXd q_;  ///< tool displacement accumulated since the start, dim M
   std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> history_;  ///< last horizon + 1 (s, q) samples
-  int explore_step_ = 0;          ///< periods of exploration done
-  Eigen::VectorXd s_explore_;      ///< mean features of the last still block
+  int explore_step_ = 0;                                             ///< periods of exploration done
+  Eigen::VectorXd s_explore_;                                        ///< mean features of the last still block
   Eigen::VectorXd s_explore_sum_;  ///< running sum over the current still block's second half
   std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> window_;
   ControllerDiagnostics diag_;

@@ -20,9 +20,9 @@ struct QpReport {
   /// solved | max_iter | primal_infeasible | closest_feasible | dual_infeasible | not_run
   int status = -1;
   int iterations = 0;
-  int active = 0;            ///< inequality constraints with a non-zero multiplier
-  double solve_time_s = 0;   ///< the solver's, s (the prediction not included)
-  double predict_time_s = 0; ///< building the prediction and the QP, s
+  int active = 0;             ///< inequality constraints with a non-zero multiplier
+  double solve_time_s = 0;    ///< the solver's, s (the prediction not included)
+  double predict_time_s = 0;  ///< building the prediction and the QP, s
   /// The soft constraints' slack: stretch (m), force (N), workspace (m); 0 when they hold.
   std::array<double, 3> slack{0, 0, 0};
   double predicted_error = 0;  ///< |s(H) - s*| the QP's solution predicts (feature units)
@@ -33,10 +33,10 @@ constexpr const char* kQpSlackNames = "stretch,force,workspace";
 
 /// Per-period diagnostics of a controller (NaN / -1 when not applicable).
 struct ControllerDiagnostics {
-  int rank = -1;                                                  ///< rank of A_s
-  double sigma_min = std::numeric_limits<double>::quiet_NaN();    ///< smallest singular value of A_s
-  double condition = std::numeric_limits<double>::quiet_NaN();    ///< condition number of A_s
-  Eigen::MatrixXd A_pinv;  ///< the (damped) pseudo-inverse used, (dim M) x (dim s); empty if none
+  int rank = -1;                                                ///< rank of A_s
+  double sigma_min = std::numeric_limits<double>::quiet_NaN();  ///< smallest singular value of A_s
+  double condition = std::numeric_limits<double>::quiet_NaN();  ///< condition number of A_s
+  Eigen::MatrixXd A_pinv;      ///< the (damped) pseudo-inverse used, (dim M) x (dim s); empty if none
   std::optional<QpReport> qp;  ///< a controller that solves a QP every period: its report
 };
 
@@ -53,20 +53,20 @@ class Controller {
   virtual int num_tools() const = 0;
   /// Size of s.
   virtual int dimension() const = 0;
-  virtual Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
-                                  const ModelTwin& twin, double t) = 0;
+  virtual Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s,
+                                  const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin, double t) = 0;
   virtual void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& /*u*/) {}
   virtual ControllerDiagnostics diagnostics() const { return {}; }
 };
 
 struct PAOptions {
-  double gain = 0.9;          ///< lambda of (3.70), 1/s
-  bool feedforward = true;    ///< include -A^+ b (off: the ablation of Fig. 3.24)
-  double pinv_damping = 0.0;  ///< mu of the damped pseudo-inverse A^T (A A^T + mu^2 I)^-1 (0: Moore-Penrose)
-  double pinv_rel_tol = 1e-6; ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
-  bool locality = true;       ///< tangent Jacobian: skip nodes the influence cannot reach (exact)
-  int threads = 1;            ///< tangent Jacobian: threads over the columns
-  double fd_velocity = 1e-5;  ///< finite_difference: tool-velocity perturbation, m/s
+  double gain = 0.9;               ///< lambda of (3.70), 1/s
+  bool feedforward = true;         ///< include -A^+ b (off: the ablation of Fig. 3.24)
+  double pinv_damping = 0.0;       ///< mu of the damped pseudo-inverse A^T (A A^T + mu^2 I)^-1 (0: Moore-Penrose)
+  double pinv_rel_tol = 1e-6;      ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
+  bool locality = true;            ///< tangent Jacobian: skip nodes the influence cannot reach (exact)
+  int threads = 1;                 ///< tangent Jacobian: threads over the columns
+  double fd_velocity = 1e-5;       ///< finite_difference: tool-velocity perturbation, m/s
   bool finite_difference = false;  ///< A and b by finite differences of the model (ablation "pa_fd")
   /// A and b predict over this many control periods (rho x prediction_periods model steps)
   /// while the command is still recomputed every period. 1 is the thesis's (3.70); more is
@@ -134,6 +134,7 @@ Eigen::MatrixXd pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& A, doubl
 
 /// Smallest eigenvalue of the symmetric part of A_true A^+: the sufficient stability
 /// condition (3.72) holds when it is > 0 (A^+ A_true for an under-actuated system).
-double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true, const Eigen::Ref<const Eigen::MatrixXd>& A_pinv);
+double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true,
+                        const Eigen::Ref<const Eigen::MatrixXd>& A_pinv);
 
 }  // namespace msm

@@ -36,26 +36,25 @@
 namespace msm {
 
 struct MpcOptions {
-  int horizon = 10;               ///< H, control periods predicted
-  int refresh = 1;                ///< the step response is recomputed every this many periods
-  double gain = 0.9;              ///< the reference's exponential rate, 1/s (0: a step to s*)
-  bool reference = true;          ///< track the exponential reference (false: s* at every k)
-  bool feedforward = false;       ///< predict the twin's free response (the b of (3.69) over H)
-  double terminal_weight = 10;    ///< w_H
-  double motion_weight = 1e-4;    ///< on |T u_k|^2 (tool displacement per period, m^2)
-  double rate_weight = 1e-3;      ///< on |T (u_k - u_(k-1))|^2
-  double slack_weight = 1e4;      ///< on (sigma / scale)^2 + sigma / scale, scales 1 mm, 1 N, 1 mm
-  double max_speed = 0.05;        ///< per tool, m/s (the cell: tools.max_speed)
-  double max_acceleration = 0;    ///< per tool, m/s^2 (0: none; the cell: safety.max_acceleration)
-  double max_stretch = 0;         ///< spring length / rest length at the tools (0: none)
-  double max_force = 0;           ///< |reaction| per axis at each tool, N (0: none)
+  int horizon = 10;             ///< H, control periods predicted
+  int refresh = 1;              ///< the step response is recomputed every this many periods
+  double gain = 0.9;            ///< the reference's exponential rate, 1/s (0: a step to s*)
+  bool reference = true;        ///< track the exponential reference (false: s* at every k)
+  bool feedforward = false;     ///< predict the twin's free response (the b of (3.69) over H)
+  double terminal_weight = 10;  ///< w_H
+  double motion_weight = 1e-4;  ///< on |T u_k|^2 (tool displacement per period, m^2)
+  double rate_weight = 1e-3;    ///< on |T (u_k - u_(k-1))|^2
+  double slack_weight = 1e4;    ///< on (sigma / scale)^2 + sigma / scale, scales 1 mm, 1 N, 1 mm
+  double max_speed = 0.05;      ///< per tool, m/s (the cell: tools.max_speed)
+  double max_acceleration = 0;  ///< per tool, m/s^2 (0: none; the cell: safety.max_acceleration)
+  double max_stretch = 0;       ///< spring length / rest length at the tools (0: none)
+  double max_force = 0;         ///< |reaction| per axis at each tool, N (0: none)
   /// The tools' box, control frame, 3 x 2 (min, max corners; empty: none).
   Eigen::Matrix<double, 3, Eigen::Dynamic> workspace;
-  bool locality = true;           ///< tangent rollout: skip nodes the influence cannot reach (exact)
-  int max_iterations = 200;       ///< the QP solver's
-  double tolerance = 1e-9;        ///< the QP solver's absolute tolerance (in the QP's scaled units)
+  bool locality = true;      ///< tangent rollout: skip nodes the influence cannot reach (exact)
+  int max_iterations = 200;  ///< the QP solver's
+  double tolerance = 1e-9;   ///< the QP solver's absolute tolerance (in the QP's scaled units)
 };
-
 
 class MpcController : public Controller {
  public:

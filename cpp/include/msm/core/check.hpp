@@ -49,13 +49,12 @@ P not_null(P p, const char* what) {
 
 /// Throws std::invalid_argument("<message>") unless `cond` holds. The message parts are
 /// streamed, e.g. MSM_CHECK_ARG(dt > 0, "dt must be > 0, got ", dt).
-#define MSM_CHECK_ARG(cond, ...)                                  \
-  do {                                                            \
+#define MSM_CHECK_ARG(cond, ...)                                                  \
+  do {                                                                            \
     if (!(cond)) throw std::invalid_argument(::msm::detail::concat(__VA_ARGS__)); \
   } while (false)
 
 /// Wrong-size check in the style "name: wrong size: expected 3 x 4, got 3 x 2".
-#define MSM_CHECK_SIZE(name, got_rows, got_cols, exp_rows, exp_cols)                      \
-  MSM_CHECK_ARG((got_rows) == (exp_rows) && (got_cols) == (exp_cols), name,               \
-                ": wrong size: expected ", (exp_rows), " x ", (exp_cols), ", got ",       \
-                (got_rows), " x ", (got_cols))
+#define MSM_CHECK_SIZE(name, got_rows, got_cols, exp_rows, exp_cols)                                               \
+  MSM_CHECK_ARG((got_rows) == (exp_rows) && (got_cols) == (exp_cols), name, ": wrong size: expected ", (exp_rows), \
+                " x ", (exp_cols), ", got ", (got_rows), " x ", (got_cols))

@@ -23,15 +23,15 @@ class ControlClock {
     MSM_CHECK_ARG(model_substeps >= 1, "model sub-steps must be >= 1, got ", model_substeps);
     MSM_CHECK_ARG(plant_substeps >= 1, "plant sub-steps must be >= 1, got ", plant_substeps);
   }
-  double dt() const { return dt_; }                       ///< controller model step, s
-  int rho() const { return rho_; }                        ///< model steps of dt per period
-  double period() const { return rho_ * dt_; }            ///< control period, s
-  int model_substeps() const { return model_sub_; }       ///< model steps per dt
-  double model_dt() const { return dt_ / model_sub_; }    ///< the twin's time step, s
-  int model_steps() const { return rho_ * model_sub_; }   ///< twin steps per period
-  int plant_substeps() const { return plant_sub_; }       ///< simulated plant steps per dt
-  double plant_dt() const { return dt_ / plant_sub_; }    ///< the simulated plant's time step, s
-  int plant_steps() const { return rho_ * plant_sub_; }   ///< plant steps per period
+  double dt() const { return dt_; }                      ///< controller model step, s
+  int rho() const { return rho_; }                       ///< model steps of dt per period
+  double period() const { return rho_ * dt_; }           ///< control period, s
+  int model_substeps() const { return model_sub_; }      ///< model steps per dt
+  double model_dt() const { return dt_ / model_sub_; }   ///< the twin's time step, s
+  int model_steps() const { return rho_ * model_sub_; }  ///< twin steps per period
+  int plant_substeps() const { return plant_sub_; }      ///< simulated plant steps per dt
+  double plant_dt() const { return dt_ / plant_sub_; }   ///< the simulated plant's time step, s
+  int plant_steps() const { return rho_ * plant_sub_; }  ///< plant steps per period
   /// Start time of period h, s.
   double time(long h) const { return static_cast<double>(h) * period(); }
   /// Number of whole periods in `duration` (s): rounded, >= 0.

@@ -43,7 +43,8 @@ class ContourFourierFeature : public Feature {
   double condition(const Eigen::Ref<const Eigen::Matrix3Xd>& x) const override;
   /// The contour rho(theta) of the coefficients `s` at angles `theta` (the reconstruction
   /// of Fig. 5.1), as 3 x n points (z = 0).
-  Eigen::Matrix3Xd reconstruct(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& theta) const;
+  Eigen::Matrix3Xd reconstruct(const Eigen::Ref<const Eigen::VectorXd>& s,
+                               const Eigen::Ref<const Eigen::VectorXd>& theta) const;
 
  private:
   std::vector<int> nodes_;

@@ -85,7 +85,7 @@ class TangentJacobian {
   void nominal_step(int k, const double* fext);
   void tangent_step(int k, Columns& cols, double* cur, double* prev);
   bool active(int n, int k) const;
-  void record_free(int k);                               ///< after nominal_step(k)
+  void record_free(int k);                                           ///< after nominal_step(k)
   void record_tangent(int k, const Columns& cols, const double* t);  ///< t = T[k+1]
 
   const Model& model_;
@@ -151,8 +151,7 @@ Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, cons
 /// with the history (rho M entries per period of N 3x3 blocks).
 class PropagationRecursion {
  public:
-  PropagationRecursion(const Model& model, const Data& data, std::vector<int> nodes, int rho,
-                       int history_periods = -1);
+  PropagationRecursion(const Model& model, const Data& data, std::vector<int> nodes, int rho, int history_periods = -1);
 
   /// One control period: rho sub-steps of `data` with tool velocities u (3 x M, m/s),
   /// propagating every coefficient.
@@ -169,9 +168,9 @@ class PropagationRecursion {
   struct Entry {
     long q;
     int tool;
-    Eigen::Vector3d velocity;         ///< x_m'(q), m/s
-    std::vector<Eigen::Matrix3d> cur;  ///< gamma at the current step, per node
-    std::vector<Eigen::Matrix3d> prev; ///< gamma one step earlier
+    Eigen::Vector3d velocity;           ///< x_m'(q), m/s
+    std::vector<Eigen::Matrix3d> cur;   ///< gamma at the current step, per node
+    std::vector<Eigen::Matrix3d> prev;  ///< gamma one step earlier
   };
   void propagate(std::vector<Entry>& entries, const Eigen::Matrix3Xd& x) const;
   Entry new_entry(long q, int tool, const Eigen::Vector3d& velocity) const;

@@ -28,23 +28,23 @@ EndReason parse_end_reason(const std::string& text);
 /// Everything recorded about one control period (h, starting at time t).
 struct PeriodRecord {
   int period = 0;
-  double time = 0;             ///< s
-  Eigen::Matrix3Xd command;    ///< 3 x M velocities sent for this period, m/s
-  bool measured = false;       ///< false: the measurement was lost (tools held still)
-  Eigen::Matrix3Xd measurement;///< 3 x Q (NaN when lost; with a marker lost, NaN at that marker only), m
-  Eigen::Matrix3Xd truth;      ///< 3 x Q true feature positions at t, m
-  Eigen::Matrix3Xd target;     ///< 3 x Q, m
-  double error = 0;            ///< |x_f - x_f*| with the true positions, m
+  double time = 0;               ///< s
+  Eigen::Matrix3Xd command;      ///< 3 x M velocities sent for this period, m/s
+  bool measured = false;         ///< false: the measurement was lost (tools held still)
+  Eigen::Matrix3Xd measurement;  ///< 3 x Q (NaN when lost; with a marker lost, NaN at that marker only), m
+  Eigen::Matrix3Xd truth;        ///< 3 x Q true feature positions at t, m
+  Eigen::Matrix3Xd target;       ///< 3 x Q, m
+  double error = 0;              ///< |x_f - x_f*| with the true positions, m
   double error_measured = std::numeric_limits<double>::quiet_NaN();  ///< with the measured ones, m
   int rank = -1;
   double sigma_min = std::numeric_limits<double>::quiet_NaN();
   double stability_margin = std::numeric_limits<double>::quiet_NaN();  ///< min eig sym(A_true A^+)
-  Eigen::Matrix3Xd reaction;   ///< 3 x M, N (empty if unknown)
+  Eigen::Matrix3Xd reaction;                                           ///< 3 x M, N (empty if unknown)
   double max_stretch = std::numeric_limits<double>::quiet_NaN();
-  bool saturated = false;      ///< a command was scaled down to max_tool_speed
+  bool saturated = false;  ///< a command was scaled down to max_tool_speed
   /// What the safety filter did, a bit each (SafetyBits); 0: the command passed unchanged.
   unsigned char safety = 0;
-  double slowdown = 1;         ///< object-protection factor applied (1: none)
+  double slowdown = 1;                                           ///< object-protection factor applied (1: none)
   double twin_error = std::numeric_limits<double>::quiet_NaN();  ///< twin to measured markers, max, m
   /// The last period's feature motion as measured (|s_h - s_(h-1)|) and the error of the
   /// twin's prediction of it under the command sent (|measured - predicted|), m or feature
@@ -86,14 +86,14 @@ struct PeriodRecord {
 
 /// Bits of PeriodRecord::safety.
 enum SafetyBits : unsigned char {
-  kSafetyHeld = 1,         ///< no usable command: zero twist
-  kSafetyNonFinite = 2,    ///< non-finite command or measurement
-  kSafetySaturated = 4,    ///< speed limit
-  kSafetyAccel = 8,        ///< acceleration limit
-  kSafetyHalted = 16,      ///< watchdog halt
-  kSafetyResumed = 32,     ///< first period after a halt
-  kSafetySlowed = 64,      ///< object protection
-  kSafetyOverrun = 128,    ///< the period's computation ended late
+  kSafetyHeld = 1,       ///< no usable command: zero twist
+  kSafetyNonFinite = 2,  ///< non-finite command or measurement
+  kSafetySaturated = 4,  ///< speed limit
+  kSafetyAccel = 8,      ///< acceleration limit
+  kSafetyHalted = 16,    ///< watchdog halt
+  kSafetyResumed = 32,   ///< first period after a halt
+  kSafetySlowed = 64,    ///< object protection
+  kSafetyOverrun = 128,  ///< the period's computation ended late
 };
 
 struct RunSummary {
@@ -108,9 +108,11 @@ struct RunSummary {
   bool converged = false;
   double time_to_converge_s = std::numeric_limits<double>::quiet_NaN();
   /// NaN (null in summary.json) until known: a run of no period measured nothing.
-  double initial_error_m = std::numeric_limits<double>::quiet_NaN(), final_error_m = std::numeric_limits<double>::quiet_NaN();
+  double initial_error_m = std::numeric_limits<double>::quiet_NaN(),
+         final_error_m = std::numeric_limits<double>::quiet_NaN();
   double max_tool_speed_mps = 0;
-  double max_reaction_force_N = std::numeric_limits<double>::quiet_NaN(), max_stretch_ratio = std::numeric_limits<double>::quiet_NaN();
+  double max_reaction_force_N = std::numeric_limits<double>::quiet_NaN(),
+         max_stretch_ratio = std::numeric_limits<double>::quiet_NaN();
   double final_stretch_ratio = std::numeric_limits<double>::quiet_NaN();  ///< at the end of the run
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
   int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters

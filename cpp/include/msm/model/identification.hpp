@@ -43,10 +43,10 @@ struct IdentifyOptions {
 };
 
 struct IdentificationResult {
-  ModelParams params;                  ///< the fitted parameters (dt as given)
+  ModelParams params;                                  ///< the fitted parameters (dt as given)
   double one_period_before = 0, one_period_after = 0;  ///< RMS one-period motion error per point, m
   double trajectory_before = 0, trajectory_after = 0;  ///< RMS displacement error per point, m
-  int evaluations = 0;                 ///< model rollouts
+  int evaluations = 0;                                 ///< model rollouts
   /// The fit's sensitivity at the result: the condition number of the residuals' Jacobian in
   /// the fitted log-factors (sigma_max / sigma_min; 1 for one parameter, NaN when nothing was
   /// fitted). Large (> 1e3): a combination of the parameters is barely seen by the data.
@@ -80,13 +80,13 @@ IdentificationResult identify_dynamics(const Mesh& mesh, const ModelParams& star
 /// Options of the online identification (identify.online): the parameters enabled in `fit`
 /// are refined during servoing from each period's measured motion.
 struct OnlineIdentifyOptions {
-  IdentifyOptions fit;        ///< which parameters (fit_stiffness, fit_damping, fit_spring_damping)
-  int every = 10;             ///< periods between parameter updates
-  double forgetting = 0.98;   ///< weight per period of what was observed before (1: no forgetting)
-  double noise = 3e-4;        ///< m: std of one coordinate of a measured one-period motion
-  double prior = 0.5;         ///< std of a log-parameter's change per update the prior allows
-  double max_step = 0.3;      ///< largest change of a log-parameter per update
-  double fd_step = 0.1;       ///< log-parameter step of the sensitivities
+  IdentifyOptions fit;       ///< which parameters (fit_stiffness, fit_damping, fit_spring_damping)
+  int every = 10;            ///< periods between parameter updates
+  double forgetting = 0.98;  ///< weight per period of what was observed before (1: no forgetting)
+  double noise = 3e-4;       ///< m: std of one coordinate of a measured one-period motion
+  double prior = 0.5;        ///< std of a log-parameter's change per update the prior allows
+  double max_step = 0.3;     ///< largest change of a log-parameter per update
+  double fd_step = 0.1;      ///< log-parameter step of the sensitivities
 };
 
 /// Online identification (issue "An honest simulated world"): while the loop servoes, the
@@ -129,8 +129,8 @@ class OnlineIdentifier {
   const ModelParams& start() const { return start_model_->params(); }
   /// The current log-factors (stiffness, D, c: the enabled ones).
   const Eigen::VectorXd& log_factors() const { return theta_; }
-  int updates() const { return updates_; }       ///< updates that changed the model
-  int observations() const { return observed_; } ///< periods added to the fit
+  int updates() const { return updates_; }        ///< updates that changed the model
+  int observations() const { return observed_; }  ///< periods added to the fit
   /// RMS per point of the one-period prediction error over the last `every` periods
   /// observed, of the model then in use and of the start model on the same periods: the
   /// identification's before and after (NaN until `every` periods were observed).
@@ -151,11 +151,11 @@ class OnlineIdentifier {
   Eigen::VectorXd theta_;
   std::vector<std::shared_ptr<const Model>> perturbed_;  ///< one per parameter (nullptr: none stable)
   Eigen::VectorXd delta_;                                ///< the step each perturbation took
-  Eigen::MatrixXd H_;  ///< J^T J, forgetting
-  Eigen::VectorXd g_;  ///< J^T r, forgetting
+  Eigen::MatrixXd H_;                                    ///< J^T J, forgetting
+  Eigen::VectorXd g_;                                    ///< J^T r, forgetting
   bool pending_ = false;
   Eigen::Matrix3Xd measured_before_, predicted_, predicted_start_;  ///< 3 x Q
-  Eigen::MatrixXd sensitivity_;                   ///< 3Q x n
+  Eigen::MatrixXd sensitivity_;                                     ///< 3Q x n
   int observed_ = 0, updates_ = 0;
   double window_sum_ = 0, window_sum_start_ = 0;
   int window_count_ = 0;

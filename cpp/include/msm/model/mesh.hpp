@@ -10,13 +10,13 @@ namespace msm {
 /// column per node); a planar mesh (dim = 2) lies in z = 0, a chain (dim = 1) on the x axis.
 /// Indices are 0-based node indices.
 struct Mesh {
-  int dim = 3;                    ///< 1 (chain), 2 (planar) or 3 (volumetric)
-  Eigen::Matrix3Xd nodes;         ///< rest positions, 3 x N, m
-  Eigen::Matrix2Xi springs;       ///< 2 x S node pairs, i < j
-  Eigen::Matrix4Xi tetrahedra;    ///< 4 x T volume cells (3D), positive orientation
-  Eigen::Matrix3Xi triangles;     ///< 3 x F: surface triangles (3D, outward) or cells (2D)
-  Eigen::Matrix2Xi contour;       ///< 2 x E boundary edges of a planar mesh (2D)
-  std::vector<int> surface_nodes; ///< sorted: nodes on the surface (3D) or contour (2D); both ends (1D)
+  int dim = 3;                     ///< 1 (chain), 2 (planar) or 3 (volumetric)
+  Eigen::Matrix3Xd nodes;          ///< rest positions, 3 x N, m
+  Eigen::Matrix2Xi springs;        ///< 2 x S node pairs, i < j
+  Eigen::Matrix4Xi tetrahedra;     ///< 4 x T volume cells (3D), positive orientation
+  Eigen::Matrix3Xi triangles;      ///< 3 x F: surface triangles (3D, outward) or cells (2D)
+  Eigen::Matrix2Xi contour;        ///< 2 x E boundary edges of a planar mesh (2D)
+  std::vector<int> surface_nodes;  ///< sorted: nodes on the surface (3D) or contour (2D); both ends (1D)
 
   int num_nodes() const { return static_cast<int>(nodes.cols()); }
   int num_springs() const { return static_cast<int>(springs.cols()); }

@@ -38,15 +38,15 @@ struct SpringGeometry {
 /// the row node in registers. A Model ranks nodes by index; a Jacobian by distance to its
 /// nodes of interest, so that what a sub-step needs is a prefix of rows.
 struct SpringSet {
-  std::vector<int> si, sj;         ///< ends of each spring, node indices
-  std::vector<double> l0;          ///< rest lengths, m
-  Eigen::Matrix3Xd k;              ///< (kx, ky, kz) per spring, N/m
-  std::vector<double> c;           ///< spring damping per spring, N s/m
-  bool damped = false;             ///< some spring has c > 0 (else the damping pass is skipped)
-  std::vector<int> mesh_index;     ///< index of each spring in mesh().springs
-  std::vector<int> row_node;       ///< node of each row (all nodes, in rank order)
-  std::vector<int> row_start;      ///< springs of row r: [row_start[r], row_start[r + 1])
-  bool isotropic = true;           ///< kx == ky == kz for every spring
+  std::vector<int> si, sj;      ///< ends of each spring, node indices
+  std::vector<double> l0;       ///< rest lengths, m
+  Eigen::Matrix3Xd k;           ///< (kx, ky, kz) per spring, N/m
+  std::vector<double> c;        ///< spring damping per spring, N s/m
+  bool damped = false;          ///< some spring has c > 0 (else the damping pass is skipped)
+  std::vector<int> mesh_index;  ///< index of each spring in mesh().springs
+  std::vector<int> row_node;    ///< node of each row (all nodes, in rank order)
+  std::vector<int> row_start;   ///< springs of row r: [row_start[r], row_start[r + 1])
+  bool isotropic = true;        ///< kx == ky == kz for every spring
 
   /// Springs of `mesh` with stiffness `k_mesh` (3 x S) and damping `c_mesh` (S), mesh order,
   /// nodes ranked by `rank`.
@@ -59,22 +59,22 @@ struct SpringSet {
 /// is put back on it, and its tangential displacement in that step is scaled by
 /// (1 - friction): 0 is frictionless, 1 sticks.
 struct TablePlane {
-  double height = 0.0;   ///< m
-  double friction = 0.5; ///< in [0, 1]
+  double height = 0.0;    ///< m
+  double friction = 0.5;  ///< in [0, 1]
 };
 
 /// Physical and numerical parameters. Defaults: the thesis's sparse 3D block (sec. 3.2.1.1).
 struct ModelParams {
-  double dt = 1.5e-3;                                    ///< time step, s
-  double mass = 0.35e-3;                                 ///< per-node mass, kg (when `masses` is empty)
-  Eigen::VectorXd masses;                                ///< optional per-node masses (N), kg
+  double dt = 1.5e-3;                                           ///< time step, s
+  double mass = 0.35e-3;                                        ///< per-node mass, kg (when `masses` is empty)
+  Eigen::VectorXd masses;                                       ///< optional per-node masses (N), kg
   Eigen::Vector3d stiffness = Eigen::Vector3d::Constant(13.0);  ///< (kx, ky, kz) of every spring, N/m
-  Eigen::Matrix3Xd spring_stiffness;                     ///< optional per-spring (kx, ky, kz), 3 x S, N/m
-  double damping = 0.13;                                 ///< D_v, N s/m (absolute)
-  double spring_damping = 0.0;                           ///< c of every spring (relative velocity), N s/m
-  Eigen::VectorXd spring_dampings;                       ///< optional per-spring c (S, mesh order), N s/m
-  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();     ///< m/s^2, world frame
-  std::optional<TablePlane> table;                       ///< optional support plane
+  Eigen::Matrix3Xd spring_stiffness;                            ///< optional per-spring (kx, ky, kz), 3 x S, N/m
+  double damping = 0.13;                                        ///< D_v, N s/m (absolute)
+  double spring_damping = 0.0;                                  ///< c of every spring (relative velocity), N s/m
+  Eigen::VectorXd spring_dampings;                              ///< optional per-spring c (S, mesh order), N s/m
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();            ///< m/s^2, world frame
+  std::optional<TablePlane> table;                              ///< optional support plane
   double max_stretch = 10.0;  ///< divergence guard: a spring longer than max_stretch * l0 raises
 
   /// Sparse 3D block of the thesis (1542 nodes): m = 0.35 g, k = 13 N/m, D = 0.13 N s/m.
@@ -93,11 +93,11 @@ double critical_damping(double mass, double k_max);
 /// the largest damping rate, bounded by Gershgorin: max over nodes (D + 2 sum of its springs'
 /// c) / m (D / m_min without spring damping).
 struct StabilityReport {
-  double lambda_max = 0;      ///< largest eigenvalue of M^-1 K at rest, 1/s^2
-  double h = 0;               ///< dt^2 lambda_max (worst node)
-  double h_limit = 0;         ///< 2 (1 + c) for the worst node
-  double damping_ratio = 0;   ///< dt q, q the largest damping rate (must be < 2)
-  double max_stable_dt = 0;   ///< largest dt meeting both conditions with a 10 % margin, s
+  double lambda_max = 0;     ///< largest eigenvalue of M^-1 K at rest, 1/s^2
+  double h = 0;              ///< dt^2 lambda_max (worst node)
+  double h_limit = 0;        ///< 2 (1 + c) for the worst node
+  double damping_ratio = 0;  ///< dt q, q the largest damping rate (must be < 2)
+  double max_stable_dt = 0;  ///< largest dt meeting both conditions with a 10 % margin, s
   bool stable = false;
 };
 StabilityReport analyse_stability(const Mesh& mesh, const ModelParams& params);
@@ -144,9 +144,9 @@ class Model {
   Eigen::VectorXd mesh_spring_damping() const;
   /// True when every spring has kx == ky == kz (the kernels' fast path).
   bool isotropic() const { return springs_.isotropic; }
-  const Eigen::VectorXd& mass() const { return mass_; }            ///< N, kg
-  const Eigen::VectorXd& h2m() const { return h2m_; }              ///< dt^2 / m, s^2/kg
-  const Eigen::VectorXd& velocity_factor() const { return c_; }    ///< 1 - dt D / m
+  const Eigen::VectorXd& mass() const { return mass_; }          ///< N, kg
+  const Eigen::VectorXd& h2m() const { return h2m_; }            ///< dt^2 / m, s^2/kg
+  const Eigen::VectorXd& velocity_factor() const { return c_; }  ///< 1 - dt D / m
   const std::vector<NodeKind>& kind() const { return kind_; }
   /// Index l of the manipulated node n (its column block in u and A), -1 if not manipulated.
   int manipulated_index(int node) const { return manip_index_[node]; }
@@ -191,7 +191,7 @@ class Data {
   void reset(const Model& model);
 
   // Workspace (for the kernels).
-  Eigen::Matrix3Xd force;   ///< spring forces at the last evaluated state, N
+  Eigen::Matrix3Xd force;              ///< spring forces at the last evaluated state, N
   detail::SpringGeometry geometry;     ///< spring geometry at the last evaluated state
   std::vector<unsigned char> contact;  ///< 1 where a node touched the table in the last step
 

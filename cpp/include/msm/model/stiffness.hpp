@@ -24,7 +24,6 @@ Eigen::SparseMatrix<double> stiffness_matrix(const Model& model, const Eigen::Re
 Eigen::Matrix3d spring_stiffness_block(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, int s,
                                        bool psd);
 
-
 /// The model's quasi-static response to displacing some nodes: with the `driven` nodes moved
 /// by dx_d and every other non-free node (tools, fixed) still, the free nodes at the minimum
 /// of the elastic energy move by dx_f = G dx_d with
@@ -67,7 +66,7 @@ QuasiStaticResponse quasi_static_response(const Model& model, const Eigen::Ref<c
 /// the table (their springs pull them up by more than their weight): a third of the
 /// factorisations there, and the zoo's trade-off in docs/comparison.md (2026-12-24).
 struct TableContact {
-  double band = 0;                                       ///< m above the table
+  double band = 0;                                         ///< m above the table
   double load = -std::numeric_limits<double>::infinity();  ///< times the node's weight
   static TableContact touching() { return {}; }
   static TableContact bearing() { return {5e-4, 3.0}; }
@@ -80,8 +79,8 @@ std::vector<unsigned char> resting_on_table(const Model& model, const Eigen::Ref
 
 /// How QuasiStaticSolver factorises K_ff.
 enum class QuasiStaticBackend {
-  kCholmod,      ///< CHOLMOD's supernodal Cholesky (SuiteSparse), fill-reducing ordering, symbolic analysis kept
-  kEigenLDLT,    ///< Eigen's SimplicialLDLT, analysed and factorised at every call (the reference path)
+  kCholmod,    ///< CHOLMOD's supernodal Cholesky (SuiteSparse), fill-reducing ordering, symbolic analysis kept
+  kEigenLDLT,  ///< Eigen's SimplicialLDLT, analysed and factorised at every call (the reference path)
 };
 
 struct QuasiStaticOptions {

@@ -33,11 +33,11 @@ namespace msm {
 
 /// A recorded deformation, one entry per step of dt.
 struct DeformationRecord {
-  double dt = 0;                             ///< s between two records (the model's step)
-  std::vector<int> tools;                    ///< nodes the tools hold (their forces are measured)
-  std::vector<int> fixed;                    ///< nodes held still (clamped to the support)
-  std::vector<Eigen::Matrix3Xd> positions;   ///< per record: every node seen (3 x N, m), the first at rest
-  std::vector<Eigen::Matrix3Xd> tool_forces; ///< per step (positions.size() - 1): force of each tool on the object, N
+  double dt = 0;                              ///< s between two records (the model's step)
+  std::vector<int> tools;                     ///< nodes the tools hold (their forces are measured)
+  std::vector<int> fixed;                     ///< nodes held still (clamped to the support)
+  std::vector<Eigen::Matrix3Xd> positions;    ///< per record: every node seen (3 x N, m), the first at rest
+  std::vector<Eigen::Matrix3Xd> tool_forces;  ///< per step (positions.size() - 1): force of each tool on the object, N
 };
 
 /// The deformation of `plant` (an MSM whose manipulated nodes are the tools) driven by one
@@ -81,15 +81,15 @@ std::vector<int> free_surface_nodes(const Mesh& mesh, int distribution, const st
 /// and the curvature of E along each (E is quadratic in each k_a over one step, D held).
 /// The model must be homogeneous (one K for every spring).
 double one_step_error(const Model& model, const Data& data, const Eigen::Ref<const Eigen::Matrix3Xd>& u,
-                      const std::vector<int>& points, const Eigen::Matrix3Xd& target, Eigen::Vector3d* gradient = nullptr,
-                      Eigen::Vector3d* curvature = nullptr);
+                      const std::vector<int>& points, const Eigen::Matrix3Xd& target,
+                      Eigen::Vector3d* gradient = nullptr, Eigen::Vector3d* curvature = nullptr);
 
 struct StiffnessEstimate {
   std::vector<Eigen::Vector3d> stiffness;  ///< K after each recorded step, N/m
   std::vector<double> error;               ///< E (4.1) of each step before its updates, m^2
   Eigen::Vector3d final_stiffness = Eigen::Vector3d::Zero();
-  double damping = 0;                      ///< D by (4.4) from the final K, N s/m
-  double max_stable_stiffness = 0;         ///< the bound K was kept under, N/m
+  double damping = 0;               ///< D by (4.4) from the final K, N s/m
+  double max_stable_stiffness = 0;  ///< the bound K was kept under, N/m
   int free_points = 0, held_points = 0;
   /// The curvature of E summed over the record along each k_a; 0 where the record says
   /// nothing of k_a (no step deformed the springs along it), which then keeps its start.

@@ -35,34 +35,34 @@
 namespace msm {
 
 struct BuildModelOptions {
-  int nodes = 1500;                ///< target node count of the volume mesh (about: within 5 % in the tests)
-  double voxel = 0.003;            ///< m: voxel grid of the clouds (and the closure's spacing)
-  double plane_threshold = 0.004;  ///< m: RANSAC's inlier distance for the support plane
-  double min_height = 0.005;       ///< m: an object point is at least this far above the plane
-  double max_height = 0.5;         ///< m: and at most this far (beyond: not the object)
-  double cluster_tolerance = 0.01; ///< m: the object is the largest cluster of points this close
-  int normal_neighbours = 75;      ///< k of the normal estimation (thesis 4.1.1)
-  int poisson_depth = 7;           ///< octree depth of the Poisson reconstruction
+  int nodes = 1500;                     ///< target node count of the volume mesh (about: within 5 % in the tests)
+  double voxel = 0.003;                 ///< m: voxel grid of the clouds (and the closure's spacing)
+  double plane_threshold = 0.004;       ///< m: RANSAC's inlier distance for the support plane
+  double min_height = 0.005;            ///< m: an object point is at least this far above the plane
+  double max_height = 0.5;              ///< m: and at most this far (beyond: not the object)
+  double cluster_tolerance = 0.01;      ///< m: the object is the largest cluster of points this close
+  int normal_neighbours = 75;           ///< k of the normal estimation (thesis 4.1.1)
+  int poisson_depth = 7;                ///< octree depth of the Poisson reconstruction
   double poisson_samples_per_node = 3;  ///< fewest points in a Poisson leaf (more: smoother and faster)
-  int min_object_points = 200;     ///< fewer points on the object (after the voxel grid): refused
-  int border = 2;                  ///< pixels: an object point this close to an image border is cut by it
-  int threads = 0;                 ///< threads of the Poisson reconstruction (0: every core)
+  int min_object_points = 200;          ///< fewer points on the object (after the voxel grid): refused
+  int border = 2;                       ///< pixels: an object point this close to an image border is cut by it
+  int threads = 0;                      ///< threads of the Poisson reconstruction (0: every core)
 };
 
 /// What each part found, and its time (s).
 struct BuildModelReport {
-  int cloud_points = 0;      ///< valid points of all frames
-  int plane_inliers = 0;     ///< of the voxelised cloud
+  int cloud_points = 0;                             ///< valid points of all frames
+  int plane_inliers = 0;                            ///< of the voxelised cloud
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  ///< n . x + d = 0, |n| = 1, n toward the cameras
-  int object_points = 0;     ///< voxelised object points (with normals)
-  int closure_points = 0;    ///< points added on the plane and the prism's walls
-  double hull_area = 0;      ///< m^2
-  double height = 0;         ///< m: the object's highest point above the plane
+  int object_points = 0;                            ///< voxelised object points (with normals)
+  int closure_points = 0;                           ///< points added on the plane and the prism's walls
+  double hull_area = 0;                             ///< m^2
+  double height = 0;                                ///< m: the object's highest point above the plane
   int poisson_vertices = 0, poisson_triangles = 0;
-  double spacing = 0;        ///< m: the node spacing h
+  double spacing = 0;  ///< m: the node spacing h
   int surface_samples = 0, interior_points = 0;
   int nodes = 0, tetrahedra = 0;
-  double volume = 0;         ///< m^3
+  double volume = 0;  ///< m^3
   double seconds_segmentation = 0, seconds_normals = 0, seconds_poisson = 0, seconds_meshing = 0, seconds = 0;
 };
 

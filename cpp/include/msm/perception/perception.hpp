@@ -30,8 +30,8 @@ constexpr int kNumMarkerStates = 6;
 /// What the features read: observed points of the object in the control frame.
 struct Percept {
   double stamp = std::numeric_limits<double>::quiet_NaN();  ///< time of the measurement, s
-  bool valid = false;       ///< false: nothing usable this period
-  Eigen::Matrix3Xd points;  ///< 3 x Q observed feature points, m (NaN where unseen)
+  bool valid = false;                                       ///< false: nothing usable this period
+  Eigen::Matrix3Xd points;                                  ///< 3 x Q observed feature points, m (NaN where unseen)
   /// Largest distance between an observed point and the twin's node for it, before this
   /// update's correction, m (NaN: not known): how far the twin has drifted from the object.
   double twin_error = std::numeric_limits<double>::quiet_NaN();
@@ -126,24 +126,24 @@ struct MarkerCorrection {
 /// Options of the point-cloud tracking (perception.type cloud, thesis 4.1.3; the stage is
 /// msm/pcl/cloud_tracking.hpp, built with PCL).
 struct CloudTrackingOptions {
-  double gain = 0.0;            ///< K of (4.7) on every corresponded surface node, N/m
-  double max_force = 0.0;       ///< saturation of |f_c| per node, N (0: none)
+  double gain = 0.0;       ///< K of (4.7) on every corresponded surface node, N/m
+  double max_force = 0.0;  ///< saturation of |f_c| per node, N (0: none)
   /// K_I: each frame adds K_I times a corresponded node's gap to a force held from then on
   /// (an integral; reset when the node is not corresponded), N/m per frame (0: none).
   double integral = 0.0;
-  double voxel = 0.003;         ///< voxel grid leaf, m (0: no downsampling)
-  double crop_margin = 0.02;    ///< the object is what lies within this of the twin's bounding box, m
-  double table_margin = 0.003;  ///< points this near the twin's table plane are the table's, m
-  double tool_clearance = 0.012;///< points this near a tool are the tool's (removed; the tool point added), m
+  double voxel = 0.003;              ///< voxel grid leaf, m (0: no downsampling)
+  double crop_margin = 0.02;         ///< the object is what lies within this of the twin's bounding box, m
+  double table_margin = 0.003;       ///< points this near the twin's table plane are the table's, m
+  double tool_clearance = 0.012;     ///< points this near a tool are the tool's (removed; the tool point added), m
   double max_correspondence = 0.01;  ///< farther pairs are not corresponded, m
-  bool icp = true;              ///< align the twin's visible surface rigidly on the cloud first (ICP)
+  bool icp = true;                   ///< align the twin's visible surface rigidly on the cloud first (ICP)
   int icp_iterations = 20;
-  int icp_points = 200;         ///< ICP aligns at most this many of the visible nodes (evenly spread)
+  int icp_points = 200;  ///< ICP aligns at most this many of the visible nodes (evenly spread)
   /// A mean cloud-to-twin distance (each point's counted at most 2 max_distance) above this
   /// refuses the frame, m.
   double max_distance = 0.02;
-  int min_points = 30;          ///< fewer object points: the frame is refused
-  double line_tolerance = 0.002;///< object points within this of a line (second principal spread) are degenerate, m
+  int min_points = 30;            ///< fewer object points: the frame is refused
+  double line_tolerance = 0.002;  ///< object points within this of a line (second principal spread) are degenerate, m
   /// A twin triangle facing a camera is hidden when its centre lies farther than this behind
   /// the twin's nearest surface at its pixel (the twin's own z-buffer), m.
   double occlusion_tolerance = 0.005;
@@ -157,18 +157,18 @@ struct ImageMarkerOptions {
   /// Largest distance in chromaticity (r, g) = (R, G) / (R + G + B) of a marker's pixel to
   /// `colour`'s: brightness (shading) does not change a colour's chromaticity.
   double colour_tolerance = 0.1;
-  double min_brightness = 30;   ///< darker pixels ((R + G + B) / 3) are no marker's
-  double marker_radius = 0.005; ///< the markers' radius, m (their expected image area)
+  double min_brightness = 30;    ///< darker pixels ((R + G + B) / 3) are no marker's
+  double marker_radius = 0.005;  ///< the markers' radius, m (their expected image area)
   /// A blob of less than this fraction of a facing marker's image area (pi r^2 px py / z^2)
   /// is occluded (a tool in front, the marker's edge of view).
   double min_area = 0.25;
-  int search = 30;              ///< a marker not tracked is searched this many pixels around its predicted pixel
+  int search = 30;  ///< a marker not tracked is searched this many pixels around its predicted pixel
   /// A marker lifted farther than this from the twin's prediction of it is refused (another
   /// marker's blob), m; so is one whose predicted pixel shows a surface nearer than this in
   /// front of it (hidden).
   double max_gap = 0.02;
-  double fuse_tolerance = 0.006;///< two cameras' liftings of a marker farther apart: ambiguous, m
-  int min_depth_pixels = 4;     ///< fewer valid depth pixels on a blob: the marker is not lifted
+  double fuse_tolerance = 0.006;  ///< two cameras' liftings of a marker farther apart: ambiguous, m
+  int min_depth_pixels = 4;       ///< fewer valid depth pixels on a blob: the marker is not lifted
 };
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node

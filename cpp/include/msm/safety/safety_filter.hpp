@@ -17,40 +17,40 @@ namespace msm {
 struct SafetyOptions {
   /// ISO 10218-1's reduced speed: no config may raise a tool's speed limit above it, m/s.
   static constexpr double kHardSpeedCap = 0.25;
-  double max_speed = 0.05;       ///< per-tool speed limit (tools.max_speed), m/s, <= kHardSpeedCap
+  double max_speed = 0.05;  ///< per-tool speed limit (tools.max_speed), m/s, <= kHardSpeedCap
   /// true: a command over the limit is scaled by one factor for every tool, so its
   /// direction is kept; false: each tool clipped on its own (changes the direction).
   bool keep_direction = true;
-  double max_acceleration = 0;   ///< limit on |u_k - u_(k-1)| / period per tool, m/s^2 (0: off)
-  int watchdog_periods = 3;      ///< no fresh measurement (by stamp) for this many periods: halt
-  double stretch_soft = 0;       ///< twin spring stretch L / l0 above which tools slow down (0: off)
-  double stretch_hard = 0;       ///< ... at which they stop and the run ends (0: off)
-  double force_soft = 0;         ///< reaction force at a tool above which tools slow down, N (0: off)
-  double force_hard = 0;         ///< ... at which they stop and the run ends, N (0: off)
-  int max_overruns = 0;          ///< late periods in a row that halt the run (0: count only)
-  int max_faults = 10;           ///< non-finite commands or measurements in a row that end the run
+  double max_acceleration = 0;  ///< limit on |u_k - u_(k-1)| / period per tool, m/s^2 (0: off)
+  int watchdog_periods = 3;     ///< no fresh measurement (by stamp) for this many periods: halt
+  double stretch_soft = 0;      ///< twin spring stretch L / l0 above which tools slow down (0: off)
+  double stretch_hard = 0;      ///< ... at which they stop and the run ends (0: off)
+  double force_soft = 0;        ///< reaction force at a tool above which tools slow down, N (0: off)
+  double force_hard = 0;        ///< ... at which they stop and the run ends, N (0: off)
+  int max_overruns = 0;         ///< late periods in a row that halt the run (0: count only)
+  int max_faults = 10;          ///< non-finite commands or measurements in a row that end the run
   /// The feature's condition (Feature::condition, in [0, 1]) below which the tools are held
   /// still: its Jacobian, so the command, is not to be trusted (0: off).
   double min_feature_condition = 0;
   /// Arm-side checks (robots with arms, Robot::arm_status; each pair: slow down past the
   /// soft limit, stop and end the run at the hard one; 0 turns a limit off):
-  double joint_margin_soft = 0.1;    ///< a joint this near its limit slows the tools, rad
-  double joint_margin_hard = 0.02;   ///< ... this near stops them, rad
-  double condition_soft = 17;        ///< arm Jacobian condition number that slows (MoveIt Servo's)
-  double condition_hard = 30;        ///< ... that stops
-  double clearance_soft = 0.10;      ///< distance between two arms' link capsules that slows, m
-  double clearance_hard = 0.03;      ///< ... that stops, m
-  double link_radius = 0.06;         ///< the arms' link capsules' radius, m
+  double joint_margin_soft = 0.1;   ///< a joint this near its limit slows the tools, rad
+  double joint_margin_hard = 0.02;  ///< ... this near stops them, rad
+  double condition_soft = 17;       ///< arm Jacobian condition number that slows (MoveIt Servo's)
+  double condition_hard = 30;       ///< ... that stops
+  double clearance_soft = 0.10;     ///< distance between two arms' link capsules that slows, m
+  double clearance_hard = 0.03;     ///< ... that stops, m
+  double link_radius = 0.06;        ///< the arms' link capsules' radius, m
   /// A box every tool point must stay in, control frame (min and max corners, 3 x 2; empty:
   /// none): the tools slow within workspace_margin of its faces and stop outside it.
   Eigen::Matrix<double, 3, Eigen::Dynamic> workspace;
-  double workspace_margin = 0.02;    ///< m
+  double workspace_margin = 0.02;  ///< m
   /// Model watchdog (issue "Robust by default"): the cell notices a model that drives the
   /// object the wrong way, holds the tools and ends the run with the reason. 0 turns a check off.
   /// Error growth: the measured error norm above error_growth x its first measured value
   /// and above error_growth_min.
   double error_growth = 2.0;
-  double error_growth_min = 0.01;    ///< m
+  double error_growth_min = 0.01;  ///< m
   /// Opposite motion: over the last opposite_periods measured periods the feature points'
   /// measured displacement points against the twin's predicted one (negative dot product),
   /// both longer than opposite_min_motion (well above the noise of two measurements). Off by
@@ -63,13 +63,13 @@ struct SafetyOptions {
 
 /// What the cell knows this period, besides the command.
 struct SafetyInput {
-  double time = 0;               ///< start of the period, s
-  bool measured = false;         ///< a valid, finite percept this period
-  bool non_finite = false;       ///< the measurement held a non-finite value
-  double stamp = 0;              ///< its stamp, s (when measured)
-  const ModelTwin* twin = nullptr;   ///< for the stretch limit (may be null)
-  Eigen::Matrix3Xd tool_forces;  ///< 3 x M reaction forces at the tools, N (empty: unknown)
-  bool overrun = false;          ///< the previous period's computation ended late
+  double time = 0;                  ///< start of the period, s
+  bool measured = false;            ///< a valid, finite percept this period
+  bool non_finite = false;          ///< the measurement held a non-finite value
+  double stamp = 0;                 ///< its stamp, s (when measured)
+  const ModelTwin* twin = nullptr;  ///< for the stretch limit (may be null)
+  Eigen::Matrix3Xd tool_forces;     ///< 3 x M reaction forces at the tools, N (empty: unknown)
+  bool overrun = false;             ///< the previous period's computation ended late
   /// How well the measured feature is determined (Feature::condition; NaN: not known).
   double feature_condition = std::numeric_limits<double>::quiet_NaN();
   std::vector<ArmStatus> arms;   ///< the arms' state (empty: no arms)
@@ -124,14 +124,14 @@ class SafetyFilter {
   int faults_in_row_ = 0, overruns_in_row_ = 0;
   SafetyCounters n_;
   // filter()'s steps, in its order (the numbers of the file comment's checks).
-  void count_overrun(bool overrun, SafetyOutcome& out);                                  // 6
-  bool watch_measurement(const SafetyInput& in);                                          // 4: true when starved
+  void count_overrun(bool overrun, SafetyOutcome& out);  // 6
+  bool watch_measurement(const SafetyInput& in);         // 4: true when starved
   bool check_finite(const Eigen::Matrix3Xd* command, const SafetyInput& in, SafetyOutcome& out);  // 1: command finite
   bool hold(const Eigen::Matrix3Xd* command, bool finite, bool starved, const SafetyInput& in, SafetyOutcome& out);
-  double object_slowdown(const SafetyInput& in, SafetyOutcome& out) const;                     // 5
+  double object_slowdown(const SafetyInput& in, SafetyOutcome& out) const;                          // 5
   double arm_slowdown(const Eigen::Matrix3Xd& u, const SafetyInput& in, SafetyOutcome& out) const;  // 8
-  void limit_speed(Eigen::Matrix3Xd& u, SafetyOutcome& out);                               // 2
-  void limit_acceleration(Eigen::Matrix3Xd& u, SafetyOutcome& out);                        // 3
+  void limit_speed(Eigen::Matrix3Xd& u, SafetyOutcome& out);                                        // 2
+  void limit_acceleration(Eigen::Matrix3Xd& u, SafetyOutcome& out);                                 // 3
   // Model watchdog: the first measured error, and the last opposite_periods motion pairs.
   std::string model_watchdog(const SafetyInput& in);
   double first_error_ = std::numeric_limits<double>::quiet_NaN();

@@ -18,8 +18,8 @@ struct TablePlane;  // msm/model/model.hpp (which a caller of render_depth inclu
 /// frame (z forward, x right, y down).
 struct PinholeCamera {
   int width = 640, height = 480;
-  double px = 600, py = 600;     ///< focal lengths, pixels
-  double u0 = 319.5, v0 = 239.5; ///< principal point, pixels
+  double px = 600, py = 600;                               ///< focal lengths, pixels
+  double u0 = 319.5, v0 = 239.5;                           ///< principal point, pixels
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< wMc: camera frame in the control frame
   /// The camera's optical centre in the control frame, m.
   Eigen::Vector3d centre() const { return pose.translation(); }
@@ -101,13 +101,13 @@ struct SurfaceLook {
   /// markers are painted on the material, so they move with the surface as it deforms and
   /// slides.
   Eigen::Matrix3Xd rest;
-  Eigen::Matrix3Xd markers;  ///< the marker discs' centres in material coordinates (3 x K, m)
+  Eigen::Matrix3Xd markers;      ///< the marker discs' centres in material coordinates (3 x K, m)
   double marker_radius = 0.005;  ///< m
   Eigen::Vector3d marker_colour = default_marker_colour();
   Eigen::Vector3d object_colour{70, 150, 200}, table_colour{150, 150, 145}, tool_colour{55, 55, 60};
-  double texture = 0.012;    ///< wavelength of the object's texture, m (0: plain)
+  double texture = 0.012;                 ///< wavelength of the object's texture, m (0: plain)
   Eigen::Vector3d light{0.3, -0.4, 1.0};  ///< toward the (directional) light, control frame
-  double ambient = 0.35;     ///< the light every surface gets, whatever its normal, in [0, 1]
+  double ambient = 0.35;                  ///< the light every surface gets, whatever its normal, in [0, 1]
 };
 
 /// The colour image of a rendering (registered with view.depth): each surface's colour

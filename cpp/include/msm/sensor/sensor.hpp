@@ -13,9 +13,9 @@ namespace msm {
 /// tracker) or depth frames (RGB-D cameras), or both.
 struct Measurement {
   double stamp = std::numeric_limits<double>::quiet_NaN();  ///< when the data was taken, s
-  bool valid = false;         ///< false: nothing arrived (lost frame, occlusion, dropout)
-  Eigen::Matrix3Xd markers;   ///< 3 x K marker positions, m, control (camera) frame
-  std::vector<DepthFrame> frames;  ///< one per depth camera (empty for a marker tracker)
+  bool valid = false;                                       ///< false: nothing arrived (lost frame, occlusion, dropout)
+  Eigen::Matrix3Xd markers;                                 ///< 3 x K marker positions, m, control (camera) frame
+  std::vector<DepthFrame> frames;                           ///< one per depth camera (empty for a marker tracker)
 };
 
 /// A sensor of the cell (a camera and its marker detector, a depth camera). acquire(t) is

@@ -18,10 +18,10 @@ namespace msm {
 struct DepthCameraOptions {
   /// The cameras (several allowed); empty: one looking down from 0.6 m above the object.
   std::vector<PinholeCamera> cameras;
-  double noise = 0.003;        ///< c of the depth noise sigma = c z^2, 1/m (about 1 mm at 0.6 m)
+  double noise = 0.003;                     ///< c of the depth noise sigma = c z^2, 1/m (about 1 mm at 0.6 m)
   double min_range = 0.1, max_range = 3.0;  ///< nearer or farther: invalid (0), m
-  double block_dropout = 0.0;  ///< probability per frame and block that a pixel block is lost
-  int block_size = 16;         ///< pixels, the side of a dropout block
+  double block_dropout = 0.0;               ///< probability per frame and block that a pixel block is lost
+  int block_size = 16;                      ///< pixels, the side of a dropout block
   /// Probability that a pixel at a silhouette edge (a neighbour more than 2 cm away in depth)
   /// takes a depth between the two (a flying pixel); 0: none.
   double flying_pixels = 0.0;
@@ -31,9 +31,9 @@ struct DepthCameraOptions {
   bool colour = false;
   double marker_radius = 0.005;  ///< the markers: discs of this radius on the surface at the feature nodes, m
   Eigen::Vector3d marker_colour = default_marker_colour();  ///< RGB, 0-255
-  double texture = 0.012;        ///< wavelength of the object's texture, m (0: plain)
-  double colour_noise = 2.0;     ///< sigma of each pixel's brightness noise, grey levels
-  double blur = 0.0;             ///< sigma of the colour image's Gaussian blur, pixels (0: none)
+  double texture = 0.012;                                   ///< wavelength of the object's texture, m (0: plain)
+  double colour_noise = 2.0;                                ///< sigma of each pixel's brightness noise, grey levels
+  double blur = 0.0;  ///< sigma of the colour image's Gaussian blur, pixels (0: none)
 };
 
 /// Checks the options (messages name the sensor.* key).

@@ -27,11 +27,11 @@ namespace msm {
 /// Stiffness-proportional damping shrinks the explicit step (fem_max_stable_time_step):
 /// keep beta well under the step.
 struct FemMaterial {
-  double young = 5.0e3;        ///< Young's modulus E, Pa
-  double poisson = 0.3;        ///< Poisson's ratio nu, in [0, 0.5)
-  double density = 200.0;      ///< kg/m^3
-  double rayleigh_alpha = 5.0; ///< mass-proportional damping, 1/s
-  double rayleigh_beta = 0.0;  ///< stiffness-proportional damping, s
+  double young = 5.0e3;         ///< Young's modulus E, Pa
+  double poisson = 0.3;         ///< Poisson's ratio nu, in [0, 0.5)
+  double density = 200.0;       ///< kg/m^3
+  double rayleigh_alpha = 5.0;  ///< mass-proportional damping, 1/s
+  double rayleigh_beta = 0.0;   ///< stiffness-proportional damping, s
 
   double mu() const;      ///< Lame's second parameter E / (2 (1 + nu)), Pa
   double lambda() const;  ///< Lame's first parameter E nu / ((1 + nu)(1 - 2 nu)), Pa

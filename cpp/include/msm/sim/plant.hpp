@@ -22,7 +22,7 @@ class PlantFault : public std::runtime_error {
 
 /// What a plant can report besides its feature positions (NaN / empty when unknown).
 struct PlantMetrics {
-  Eigen::Matrix3Xd reaction_forces;  ///< 3 x M force of the object on each tool, N
+  Eigen::Matrix3Xd reaction_forces;                               ///< 3 x M force of the object on each tool, N
   double max_stretch = std::numeric_limits<double>::quiet_NaN();  ///< largest L / l0
 };
 
@@ -49,9 +49,9 @@ class Plant {
 struct Perturbation {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();      ///< rest position, m
   Eigen::Vector3d amplitude = Eigen::Vector3d::Zero();  ///< m
-  double period = 2.0;                                   ///< s
-  double until = 30.0;                                   ///< s
-  double start = 0.0;                                    ///< s
+  double period = 2.0;                                  ///< s
+  double until = 30.0;                                  ///< s
+  double start = 0.0;                                   ///< s
 };
 
 /// Nodes of `mesh` a tool at `point` holds: the nearest node and every node within
@@ -110,7 +110,7 @@ class SimulatedPlant : public Plant {
   double time() const { return data_.time; }
 
  private:
-  PlantNodes layout_;               ///< held nodes are the model's manipulated ones
+  PlantNodes layout_;              ///< held nodes are the model's manipulated ones
   std::shared_ptr<Model> driven_;  ///< tools + perturbation points kinematic
   std::shared_ptr<Model> free_;    ///< tools only (after the perturbations end)
   Data data_;

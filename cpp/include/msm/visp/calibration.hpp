@@ -30,7 +30,8 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
 
 /// Reads pairs from a text file: per pair, the 16 numbers of fMe then the 16 of cMo (rows,
 /// '#' comments); errors name the file and the pair.
-void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d>& fMe, std::vector<Eigen::Matrix4d>& cMo);
+void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d>& fMe,
+                            std::vector<Eigen::Matrix4d>& cMo);
 /// Writes a 4 x 4 matrix as robots.arms[].base_file reads it, with a comment line.
 void write_transform(const Eigen::Matrix4d& M, const std::string& path, const std::string& comment);
 

@@ -13,7 +13,8 @@ class VispFeature : public vpGenericFeature {
   explicit VispFeature(unsigned int dimension) : vpGenericFeature(dimension) {}
   /// s (dimension values) and, for the current feature, its interaction matrix
   /// (dimension x 6: vpServo's velocity has 6 components).
-  void update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::MatrixXd>& L = Eigen::MatrixXd());
+  void update(const Eigen::Ref<const Eigen::VectorXd>& s,
+              const Eigen::Ref<const Eigen::MatrixXd>& L = Eigen::MatrixXd());
 };
 
 }  // namespace msm

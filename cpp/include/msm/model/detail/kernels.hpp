@@ -24,8 +24,8 @@ inline double spring_length(const double* x, int i, int j) {
     const int i = set.si[s], j = set.sj[s];
     const double L = spring_length(x, i, j), l0 = set.l0[s];
     if (!(L <= limit * l0))
-      throw DivergenceError(detail::concat("simulation diverged: spring ", set.mesh_index[s], " (nodes ", std::min(i, j),
-                                           ", ", std::max(i, j), ") has length ", L, " m = ", L / l0,
+      throw DivergenceError(detail::concat("simulation diverged: spring ", set.mesh_index[s], " (nodes ",
+                                           std::min(i, j), ", ", std::max(i, j), ") has length ", L, " m = ", L / l0,
                                            " x its rest length (limit params.max_stretch = ", limit, ")"));
   }
   throw DivergenceError("simulation diverged: non-finite spring geometry");
