@@ -8,7 +8,8 @@ cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(build-essential cmake ninja-build ccache pkg-config git
   libeigen3-dev pybind11-dev libyaml-cpp-dev libhdf5-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libtet1.5-dev libsuitesparse-dev libsimde-dev libopenblas0-serial libvisp-dev libpcl-dev python3-dev python3-venv procps)
+  libtet1.5-dev libsuitesparse-dev libsimde-dev libopenblas0-serial libvisp-dev libpcl-dev python3-dev python3-venv procps
+  clang-format)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if ((${#missing[@]})); then
