@@ -117,7 +117,108 @@ struct Hdf5RunLog::Impl {
     if (file >= 0) H5Fclose(file);
     group = file = -1;
   }
+
+  // The constructor's steps: every per-period series (with the names of its codes), the
+  // robot's, the plant's nodes, and the config as text.
+  void create_period_series();
+  void create_robot_series(const RobotLogLayout& layout);
+  void create_node_series();
+  void write_config(const std::string& config_yaml);
 };
+
+void Hdf5RunLog::Impl::create_period_series() {
+  const hid_t f64 = H5T_NATIVE_DOUBLE, i32 = H5T_NATIVE_INT32, u8 = H5T_NATIVE_UINT8;
+  const hsize_t M = this->M, Q = this->Q;
+  create("time", {}, f64);
+  create("command", {M, 3}, f64);
+  create("measured", {}, u8);
+  create("measurement", {Q, 3}, f64);
+  create("truth", {Q, 3}, f64);
+  create("target", {Q, 3}, f64);
+  create("error", {}, f64);
+  create("error_measured", {}, f64);
+  create("rank", {}, i32);
+  create("sigma_min", {}, f64);
+  create("stability_margin", {}, f64);
+  create("reaction", {M, 3}, f64);
+  create("max_stretch", {}, f64);
+  create("saturated", {}, u8);
+  create("safety", {}, u8);
+  create("slowdown", {}, f64);
+  create("twin_error", {}, f64);
+  create("measured_motion", {}, f64);
+  create("prediction_error", {}, f64);
+  create("feature_error", {}, f64);
+  create("hausdorff", {}, f64);
+  create("feature_condition", {}, f64);
+  create("tools", {M, 3}, f64);
+  create("perception_status", {}, u8);
+  {
+    std::string names;
+    for (int k = 0; k < kNumPerceptionStatus; ++k)
+      names += (k ? "," : "") + std::string(status_name(static_cast<PerceptionStatus>(k)));
+    attribute("perception_status", "names", names);
+  }
+  create("point_state", {Q}, u8);
+  {
+    std::string names;
+    for (int k = 0; k < kNumMarkerStates; ++k)
+      names += (k ? "," : "") + std::string(marker_state_name(static_cast<MarkerState>(k)));
+    attribute("point_state", "names", names + " (255: not reported)");
+  }
+  create("qp_status", {}, i32);
+  {
+    std::string names;
+    for (int k = 0; k < 6; ++k) names += (k ? "," : "") + std::string(qp_status_name(k));
+    attribute("qp_status", "names", names + " (-1: no QP)");
+  }
+  create("qp_iterations", {}, i32);
+  create("qp_active", {}, i32);
+  create("qp_time", {}, f64);
+  create("qp_slack", {3}, f64);
+  attribute("qp_slack", "names", kQpSlackNames);
+  create("cloud_points", {}, i32);
+  create("correspondences", {}, i32);
+  create("icp_rms", {}, f64);
+  create("cloud_distance_mean", {}, f64);
+  create("cloud_distance_max", {}, f64);
+}
+
+void Hdf5RunLog::Impl::create_robot_series(const RobotLogLayout& layout) {
+  const hid_t f64 = H5T_NATIVE_DOUBLE, u8 = H5T_NATIVE_UINT8;
+  robot = layout;
+  if (layout.arms > 0 && layout.chain_points > 0)
+    create("arm_links", {static_cast<hsize_t>(layout.arms), static_cast<hsize_t>(layout.chain_points), 3}, f64);
+  if (!layout.events.empty()) {
+    create("robot_events", {}, u8);
+    std::string names;
+    for (const std::string& e : layout.events) names += (names.empty() ? "" : ",") + e;
+    attribute("robot_events", "bits", names);
+  }
+}
+
+void Hdf5RunLog::Impl::create_node_series() {
+  const hid_t f64 = H5T_NATIVE_DOUBLE, i32 = H5T_NATIVE_INT32;
+  if (this->N > 0) {
+    const hsize_t N = this->N;
+    create("nodes", {N, 3}, f64);
+    create("nodes_time", {}, f64);
+    create("surface", {}, i32);
+  }
+}
+
+/// The config, as text (objects cannot be created once SWMR writing has started).
+void Hdf5RunLog::Impl::write_config(const std::string& config_yaml) {
+  const hid_t str = H5Tcopy(H5T_C_S1);
+  H5Tset_size(str, std::max<size_t>(1, config_yaml.size()));
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t ds = check(H5Dcreate2(group, "config", str, scalar, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "config");
+  check_status(H5Dwrite(ds, str, H5S_ALL, H5S_ALL, H5P_DEFAULT, config_yaml.empty() ? " " : config_yaml.data()),
+               "writing config");
+  H5Dclose(ds);
+  H5Sclose(scalar);
+  H5Tclose(str);
+}
 
 Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features, int num_nodes,
                        const std::string& config_yaml, const RobotLogLayout& robot)
@@ -142,87 +243,11 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   H5Pclose(fapl);
   if (d.file < 0) throw std::runtime_error("HDF5 log: cannot create '" + path + "'");
   d.group = check(H5Gcreate2(d.file, run.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "group " + run);
-  const hsize_t M = num_tools, Q = num_features, N = num_nodes;
-  const hid_t f64 = H5T_NATIVE_DOUBLE, i32 = H5T_NATIVE_INT32, u8 = H5T_NATIVE_UINT8;
-  d.create("time", {}, f64);
-  d.create("command", {M, 3}, f64);
-  d.create("measured", {}, u8);
-  d.create("measurement", {Q, 3}, f64);
-  d.create("truth", {Q, 3}, f64);
-  d.create("target", {Q, 3}, f64);
-  d.create("error", {}, f64);
-  d.create("error_measured", {}, f64);
-  d.create("rank", {}, i32);
-  d.create("sigma_min", {}, f64);
-  d.create("stability_margin", {}, f64);
-  d.create("reaction", {M, 3}, f64);
-  d.create("max_stretch", {}, f64);
-  d.create("saturated", {}, u8);
-  d.create("safety", {}, u8);
-  d.create("slowdown", {}, f64);
-  d.create("twin_error", {}, f64);
-  d.create("measured_motion", {}, f64);
-  d.create("prediction_error", {}, f64);
-  d.create("feature_error", {}, f64);
-  d.create("hausdorff", {}, f64);
-  d.create("feature_condition", {}, f64);
-  d.create("tools", {M, 3}, f64);
-  d.create("perception_status", {}, u8);
-  {
-    std::string names;
-    for (int k = 0; k < kNumPerceptionStatus; ++k)
-      names += (k ? "," : "") + std::string(status_name(static_cast<PerceptionStatus>(k)));
-    d.attribute("perception_status", "names", names);
-  }
-  d.create("point_state", {Q}, u8);
-  {
-    std::string names;
-    for (int k = 0; k < kNumMarkerStates; ++k)
-      names += (k ? "," : "") + std::string(marker_state_name(static_cast<MarkerState>(k)));
-    d.attribute("point_state", "names", names + " (255: not reported)");
-  }
-  d.create("qp_status", {}, i32);
-  {
-    std::string names;
-    for (int k = 0; k < 6; ++k) names += (k ? "," : "") + std::string(qp_status_name(k));
-    d.attribute("qp_status", "names", names + " (-1: no QP)");
-  }
-  d.create("qp_iterations", {}, i32);
-  d.create("qp_active", {}, i32);
-  d.create("qp_time", {}, f64);
-  d.create("qp_slack", {3}, f64);
-  d.attribute("qp_slack", "names", kQpSlackNames);
-  d.create("cloud_points", {}, i32);
-  d.create("correspondences", {}, i32);
-  d.create("icp_rms", {}, f64);
-  d.create("cloud_distance_mean", {}, f64);
-  d.create("cloud_distance_max", {}, f64);
-  d.robot = robot;
-  if (robot.arms > 0 && robot.chain_points > 0)
-    d.create("arm_links", {static_cast<hsize_t>(robot.arms), static_cast<hsize_t>(robot.chain_points), 3}, f64);
-  if (!robot.events.empty()) {
-    d.create("robot_events", {}, u8);
-    std::string names;
-    for (const std::string& e : robot.events) names += (names.empty() ? "" : ",") + e;
-    d.attribute("robot_events", "bits", names);
-  }
-  if (N > 0) {
-    d.create("nodes", {N, 3}, f64);
-    d.create("nodes_time", {}, f64);
-    d.create("surface", {}, i32);
-  }
-  d.create("summary", {}, u8);  // JSON bytes, appended at the end
-  {                             // the config, as text (objects cannot be created once SWMR writing has started)
-    const hid_t str = H5Tcopy(H5T_C_S1);
-    H5Tset_size(str, std::max<size_t>(1, config_yaml.size()));
-    const hid_t scalar = H5Screate(H5S_SCALAR);
-    const hid_t ds = check(H5Dcreate2(d.group, "config", str, scalar, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "config");
-    check_status(H5Dwrite(ds, str, H5S_ALL, H5S_ALL, H5P_DEFAULT, config_yaml.empty() ? " " : config_yaml.data()),
-                 "writing config");
-    H5Dclose(ds);
-    H5Sclose(scalar);
-    H5Tclose(str);
-  }
+  d.create_period_series();
+  d.create_robot_series(robot);
+  d.create_node_series();
+  d.create("summary", {}, H5T_NATIVE_UINT8);  // JSON bytes, appended at the end
+  d.write_config(config_yaml);
   check_status(H5Fstart_swmr_write(d.file), "starting SWMR write mode");
 }
 

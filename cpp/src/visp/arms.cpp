@@ -101,7 +101,136 @@ struct ViperArms::Arm {
     S.topRightCorner<3, 3>() << 0, d.z(), -d.y(), -d.z(), 0, d.x(), d.y(), -d.x(), 0;  // v_tip = v_e - d x w
     return S * fJe;
   }
+
+  /// The arm of `a` (its model, stick, base and joint limits), errors named by `key`.
+  static std::unique_ptr<Arm> make(const ArmConfig& a, const std::string& key);
+  /// Its first joints q0 for its tip on the tool's `point`: the real arm's measured ones
+  /// (which must put it there), the config's, or solved (reach).
+  void place(const ArmConfig& a, const std::string& key, size_t tool, const Eigen::Vector3d& point,
+             const ArmDriverFactory& drivers);
+  /// Damped least squares on the tip's pose: at the point, the stick pointing down (-z of c),
+  /// its flange leaning back toward the arm's base by a.tilt; from several elbow-up seeds, the
+  /// solution farthest from the joint limits.
+  Eigen::VectorXd reach(const ArmConfig& a, const std::string& key, size_t tool, const Eigen::Vector3d& point) const;
 };
+
+std::unique_ptr<ViperArms::Arm> ViperArms::Arm::make(const ArmConfig& a, const std::string& key) {
+  auto arm = std::make_unique<Arm>();
+  if (a.model == "viper850") {
+    auto m = std::make_unique<WithLinks<vpViper850>>();
+    arm->links = m->links();
+    arm->model = std::move(m);
+    arm->name = "Viper 850";
+  } else {
+    MSM_CHECK_ARG(a.model == "viper650", key, ".model: viper850 | viper650, got '", a.model, "'");
+    auto m = std::make_unique<WithLinks<vpViper650>>();
+    arm->links = m->links();
+    arm->model = std::move(m);
+    arm->name = "Viper 650";
+  }
+  MSM_CHECK_ARG(a.stick > 0, key, ".stick must be > 0 m, got ", a.stick);
+  vpHomogeneousMatrix eMt;  // the stick along the flange's z
+  eMt[2][3] = a.stick;
+  arm->model->set_eMc(eMt);
+  if (!a.base_file.empty()) {
+    arm->cMf = read_base(a.base_file, key);
+  } else {
+    arm->cMf.setIdentity();
+    const double angle = a.rotation.norm();
+    if (angle > 0) arm->cMf.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, a.rotation / angle).toRotationMatrix();
+    arm->cMf.topRightCorner<3, 1>() = a.position;
+  }
+  arm->fMc = arm->cMf.inverse();
+  const vpColVector lo = arm->model->getJointMin(), hi = arm->model->getJointMax();
+  arm->qmin.resize(6);
+  arm->qmax.resize(6);
+  for (unsigned j = 0; j < 6; ++j) {
+    arm->qmin[j] = lo[j];
+    arm->qmax[j] = hi[j];
+  }
+  return arm;
+}
+
+void ViperArms::Arm::place(const ArmConfig& a, const std::string& key, size_t tool, const Eigen::Vector3d& point,
+                           const ArmDriverFactory& drivers) {
+  if (drivers) {  // the arm is where it is: its tip must already be on the tool's point
+    driver = drivers(a, key);
+    MSM_CHECK_ARG(driver != nullptr, key, ": no driver opened for the ", name);
+    q0 = driver->joints();
+    const double off = (tip_c(q0) - point).norm();
+    MSM_CHECK_ARG(off < 5e-3, key, ": the ", name, "'s tip (its measured joints, base ",
+                  cMf.topRightCorner<3, 1>().transpose(), ") is ", 1e3 * off, " mm from tool ", tool, "'s point (",
+                  point.transpose(), "): grasp the object there first, or correct tools.points or the base");
+  } else if (a.joints.size()) {
+    MSM_CHECK_ARG(a.joints.size() == 6, key, ".joints: 6 values are needed, got ", a.joints.size());
+    for (int j = 0; j < 6; ++j)
+      MSM_CHECK_ARG(a.joints[j] >= qmin[j] && a.joints[j] <= qmax[j], key, ".joints[", j, "] = ", a.joints[j],
+                    " rad is outside the ", name, "'s limits [", qmin[j], ", ", qmax[j], "]");
+    q0 = a.joints;
+    const double off = (tip_c(q0) - point).norm();
+    MSM_CHECK_ARG(off < 1e-3, key, ".joints put the ", name, "'s tip ", 1e3 * off, " mm from tool ", tool, "'s point (",
+                  point.transpose(), ")");
+  } else {
+    q0 = reach(a, key, tool, point);
+  }
+  q = q0;
+}
+
+Eigen::VectorXd ViperArms::Arm::reach(const ArmConfig& a, const std::string& key, size_t tool,
+                                      const Eigen::Vector3d& point) const {
+  // Damped least squares on the tip's pose: at the point, the stick pointing down (-z of
+  // c), its flange leaning back toward the arm's base by `tilt`.
+  Eigen::Vector3d toward = cMf.topRightCorner<3, 1>() - point;
+  toward.z() = 0;
+  toward = toward.norm() > 1e-9 ? Eigen::Vector3d(toward.normalized()) : Eigen::Vector3d::UnitX();
+  const double tilt = a.tilt * 3.14159265358979323846 / 180;
+  const Eigen::Vector3d z = -std::cos(tilt) * Eigen::Vector3d::UnitZ() - std::sin(tilt) * toward;  // flange to tip
+  const Eigen::Vector3d fz = fMc.topLeftCorner<3, 3>() * z;  // the stick's direction in f
+  const Eigen::Vector3d fp = (fMc * point.homogeneous()).head<3>();
+  // From several elbow-up seeds; of the solutions, the one farthest from the joint limits.
+  const auto solve = [&](Eigen::VectorXd q) {
+    for (int it = 0; it < 300; ++it) {
+      const Eigen::Matrix4d fMt = tip_pose_f(q);
+      Eigen::Matrix<double, 6, 1> e;
+      e.head<3>() = fp - fMt.topRightCorner<3, 1>();
+      e.tail<3>() = fMt.block<3, 1>(0, 2).cross(fz);  // the stick's direction; its roll is free
+      if (e.norm() < 1e-12) break;
+      const Eigen::Matrix<double, 6, 6> J = jacobian_f(q);
+      const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose() + 1e-6 * Eigen::Matrix<double, 6, 6>::Identity();
+      q += 0.5 * J.transpose() * JJt.ldlt().solve(e);
+      q = q.cwiseMax(qmin).cwiseMin(qmax);
+    }
+    return q;
+  };
+  const auto pose_error = [&](const Eigen::VectorXd& q) {
+    const Eigen::Matrix4d fMt = tip_pose_f(q);
+    return (fp - fMt.topRightCorner<3, 1>()).norm() + 0.1 * (fMt.block<3, 1>(0, 2) - fz).norm();
+  };
+  const auto margin = [&](const Eigen::VectorXd& q) { return std::min((q - qmin).minCoeff(), (qmax - q).minCoeff()); };
+  Eigen::VectorXd q;
+  double best_error = std::numeric_limits<double>::infinity(), best_margin = -1;
+  for (double q2 : {-0.5, -1.0})
+    for (double q3 : {3.0, 2.5})
+      for (double q4 : {0.0, 3.0, -3.0})
+        for (double q5 : {1.0, -1.0}) {
+          Eigen::VectorXd seed(6);
+          seed << std::atan2(fp.y(), fp.x()), q2, q3, q4, q5, 0;
+          const Eigen::VectorXd found = solve(seed);
+          const double err = pose_error(found), m = margin(found);
+          const bool exact = err < 1e-9, best_exact = best_error < 1e-9;
+          if ((exact && (!best_exact || m > best_margin)) || (!exact && !best_exact && err < best_error)) {
+            q = found;
+            best_error = err;
+            best_margin = m;
+          }
+        }
+  const double short_by = (tip_c(q) - point).norm();
+  MSM_CHECK_ARG(short_by < 1e-3, key, ": the ", name, " (base at ", cMf.topRightCorner<3, 1>().transpose(), ", stick ",
+                a.stick, " m) cannot reach tool ", tool, "'s point (", point.transpose(), ") with its stick ", a.tilt,
+                " degrees from the vertical: ", 1e3 * short_by, " mm short; move its base or give robots.arms[", tool,
+                "].joints");
+  return q;
+}
 
 ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, const Eigen::Matrix3Xd& grasp,
                      double period, double max_joint_speed, const ArmDriverFactory& drivers)
@@ -116,116 +245,8 @@ ViperArms::ViperArms(std::shared_ptr<Robot> tools, std::vector<ArmConfig> arms, 
   for (size_t i = 0; i < arms.size(); ++i) {
     const ArmConfig& a = arms[i];
     const std::string key = "robots.arms[" + std::to_string(i) + "]";
-    auto arm = std::make_unique<Arm>();
-    if (a.model == "viper850") {
-      auto m = std::make_unique<WithLinks<vpViper850>>();
-      arm->links = m->links();
-      arm->model = std::move(m);
-      arm->name = "Viper 850";
-    } else {
-      MSM_CHECK_ARG(a.model == "viper650", key, ".model: viper850 | viper650, got '", a.model, "'");
-      auto m = std::make_unique<WithLinks<vpViper650>>();
-      arm->links = m->links();
-      arm->model = std::move(m);
-      arm->name = "Viper 650";
-    }
-    MSM_CHECK_ARG(a.stick > 0, key, ".stick must be > 0 m, got ", a.stick);
-    vpHomogeneousMatrix eMt;  // the stick along the flange's z
-    eMt[2][3] = a.stick;
-    arm->model->set_eMc(eMt);
-    if (!a.base_file.empty()) {
-      arm->cMf = read_base(a.base_file, key);
-    } else {
-      arm->cMf.setIdentity();
-      const double angle = a.rotation.norm();
-      if (angle > 0) arm->cMf.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, a.rotation / angle).toRotationMatrix();
-      arm->cMf.topRightCorner<3, 1>() = a.position;
-    }
-    arm->fMc = arm->cMf.inverse();
-    const vpColVector lo = arm->model->getJointMin(), hi = arm->model->getJointMax();
-    arm->qmin.resize(6);
-    arm->qmax.resize(6);
-    for (unsigned j = 0; j < 6; ++j) {
-      arm->qmin[j] = lo[j];
-      arm->qmax[j] = hi[j];
-    }
-    const Eigen::Vector3d point = grasp.col(static_cast<Eigen::Index>(i));
-    if (drivers) {  // the arm is where it is: its tip must already be on the tool's point
-      arm->driver = drivers(a, key);
-      MSM_CHECK_ARG(arm->driver != nullptr, key, ": no driver opened for the ", arm->name);
-      arm->q0 = arm->driver->joints();
-      const double off = (arm->tip_c(arm->q0) - point).norm();
-      MSM_CHECK_ARG(off < 5e-3, key, ": the ", arm->name, "'s tip (its measured joints, base ",
-                    arm->cMf.topRightCorner<3, 1>().transpose(), ") is ", 1e3 * off, " mm from tool ", i, "'s point (",
-                    point.transpose(), "): grasp the object there first, or correct tools.points or the base");
-    } else if (a.joints.size()) {
-      MSM_CHECK_ARG(a.joints.size() == 6, key, ".joints: 6 values are needed, got ", a.joints.size());
-      for (int j = 0; j < 6; ++j)
-        MSM_CHECK_ARG(a.joints[j] >= arm->qmin[j] && a.joints[j] <= arm->qmax[j], key, ".joints[", j,
-                      "] = ", a.joints[j], " rad is outside the ", arm->name, "'s limits [", arm->qmin[j], ", ",
-                      arm->qmax[j], "]");
-      arm->q0 = a.joints;
-      const double off = (arm->tip_c(arm->q0) - point).norm();
-      MSM_CHECK_ARG(off < 1e-3, key, ".joints put the ", arm->name, "'s tip ", 1e3 * off, " mm from tool ", i,
-                    "'s point (", point.transpose(), ")");
-    } else {
-      // Damped least squares on the tip's pose: at the point, the stick pointing down (-z of
-      // c), its flange leaning back toward the arm's base by `tilt`.
-      Eigen::Vector3d toward = arm->cMf.topRightCorner<3, 1>() - point;
-      toward.z() = 0;
-      toward = toward.norm() > 1e-9 ? Eigen::Vector3d(toward.normalized()) : Eigen::Vector3d::UnitX();
-      const double tilt = a.tilt * 3.14159265358979323846 / 180;
-      const Eigen::Vector3d z = -std::cos(tilt) * Eigen::Vector3d::UnitZ() - std::sin(tilt) * toward;  // flange to tip
-      const Eigen::Vector3d fz = arm->fMc.topLeftCorner<3, 3>() * z;  // the stick's direction in f
-      const Eigen::Vector3d fp = (arm->fMc * point.homogeneous()).head<3>();
-      // From several elbow-up seeds; of the solutions, the one farthest from the joint limits.
-      const auto solve = [&](Eigen::VectorXd q) {
-        for (int it = 0; it < 300; ++it) {
-          const Eigen::Matrix4d fMt = arm->tip_pose_f(q);
-          Eigen::Matrix<double, 6, 1> e;
-          e.head<3>() = fp - fMt.topRightCorner<3, 1>();
-          e.tail<3>() = fMt.block<3, 1>(0, 2).cross(fz);  // the stick's direction; its roll is free
-          if (e.norm() < 1e-12) break;
-          const Eigen::Matrix<double, 6, 6> J = arm->jacobian_f(q);
-          const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose() + 1e-6 * Eigen::Matrix<double, 6, 6>::Identity();
-          q += 0.5 * J.transpose() * JJt.ldlt().solve(e);
-          q = q.cwiseMax(arm->qmin).cwiseMin(arm->qmax);
-        }
-        return q;
-      };
-      const auto pose_error = [&](const Eigen::VectorXd& q) {
-        const Eigen::Matrix4d fMt = arm->tip_pose_f(q);
-        return (fp - fMt.topRightCorner<3, 1>()).norm() + 0.1 * (fMt.block<3, 1>(0, 2) - fz).norm();
-      };
-      const auto margin = [&](const Eigen::VectorXd& q) {
-        return std::min((q - arm->qmin).minCoeff(), (arm->qmax - q).minCoeff());
-      };
-      Eigen::VectorXd q;
-      double best_error = std::numeric_limits<double>::infinity(), best_margin = -1;
-      for (double q2 : {-0.5, -1.0})
-        for (double q3 : {3.0, 2.5})
-          for (double q4 : {0.0, 3.0, -3.0})
-            for (double q5 : {1.0, -1.0}) {
-              Eigen::VectorXd seed(6);
-              seed << std::atan2(fp.y(), fp.x()), q2, q3, q4, q5, 0;
-              const Eigen::VectorXd found = solve(seed);
-              const double err = pose_error(found), m = margin(found);
-              const bool exact = err < 1e-9, best_exact = best_error < 1e-9;
-              if ((exact && (!best_exact || m > best_margin)) || (!exact && !best_exact && err < best_error)) {
-                q = found;
-                best_error = err;
-                best_margin = m;
-              }
-            }
-      arm->q0 = q;
-      const double short_by = (arm->tip_c(q) - point).norm();
-      MSM_CHECK_ARG(short_by < 1e-3, key, ": the ", arm->name, " (base at ",
-                    arm->cMf.topRightCorner<3, 1>().transpose(), ", stick ", a.stick, " m) cannot reach tool ", i,
-                    "'s point (", point.transpose(), ") with its stick ", a.tilt,
-                    " degrees from the vertical: ", 1e3 * short_by, " mm short; move its base or give robots.arms[", i,
-                    "].joints");
-    }
-    arm->q = arm->q0;
+    std::unique_ptr<Arm> arm = Arm::make(a, key);
+    arm->place(a, key, i, grasp.col(static_cast<Eigen::Index>(i)), drivers);
     arms_.push_back(std::move(arm));
   }
   MSM_CHECK_ARG(!tools_ || tools_->num_tools() == num_tools(), "robots.arms: ", num_tools(), " arms for ",
