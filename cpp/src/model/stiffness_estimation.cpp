@@ -144,11 +144,11 @@ double one_step_error(const Model& model, const Data& data, const Eigen::Ref<con
   return E / (2 * w);
 }
 
-StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start, const DeformationRecord& record,
-                                     const StiffnessEstimationOptions& o) {
-  check_estimation_options(o);
-  const bool force = o.method == "force";
-  const int N = mesh.num_nodes();
+namespace {
+
+/// The record must hold T + 1 finite shapes of the mesh's N nodes (and, for method force, T
+/// finite tool forces); the start must be homogeneous and positive.
+void check_record(const DeformationRecord& record, int N, bool force, const ModelParams& start) {
   MSM_CHECK_ARG(record.dt > 0, "estimate: the record's dt must be > 0 s, got ", record.dt);
   MSM_CHECK_ARG(record.positions.size() >= 2, "estimate: the record has ", record.positions.size(),
                 " entries, at least 2 are needed");
@@ -168,10 +168,14 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
   }
   MSM_CHECK_ARG(start.spring_stiffness.size() == 0, "estimate: the model must be homogeneous (one K for every spring)");
   MSM_CHECK_ARG((start.stiffness.array() > 0).all(), "estimate: the initial stiffness must be > 0 N/m");
+}
 
+/// The compared (free) surface nodes and those the model holds to the record (manipulated:
+/// the tools and, for method shape, the surface nodes outside the compared distribution).
+void compared_nodes(const Mesh& mesh, const DeformationRecord& record, const StiffnessEstimationOptions& o, bool force,
+                    std::vector<int>& free, std::vector<int>& manipulated) {
   std::vector<int> exclude = record.tools;
   exclude.insert(exclude.end(), record.fixed.begin(), record.fixed.end());
-  std::vector<int> free, manipulated;
   if (force) {
     for (int n : mesh.surface_nodes)
       if (std::find(exclude.begin(), exclude.end(), n) == exclude.end()) free.push_back(n);
@@ -184,18 +188,18 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
     manipulated.insert(manipulated.end(), record.tools.begin(), record.tools.end());
   }
   MSM_CHECK_ARG(!free.empty(), "estimate: no free surface node to compare (distribution ", o.distribution, ")");
+}
 
-  ModelParams params = start;
-  params.dt = record.dt;
-  // The largest isotropic K the scheme steps stably at dt: dt^2 lambda_max grows as K, so one
-  // analysis brackets it; a short bisection (D follows K by (4.4)) settles it.
+/// The largest isotropic K the scheme steps stably at params.dt: dt^2 lambda_max grows as K,
+/// so one analysis brackets it; a short bisection (D follows K by (4.4)) settles it. 0.95 of it.
+double stable_stiffness_cap(const Mesh& mesh, const ModelParams& params, const StiffnessEstimationOptions& o) {
   auto stable = [&](double k) {
     return analyse_stability(mesh, with_stiffness(params, Eigen::Vector3d::Constant(k), o.damping_rule)).stable;
   };
   const StabilityReport at1 = analyse_stability(mesh, with_stiffness(params, Eigen::Vector3d::Ones(), o.damping_rule));
   const double guess = at1.h > 0 ? at1.h_limit / at1.h : 1e9;
   double lo = std::max(o.min_stiffness, 0.25 * guess), hi = 1.5 * guess;
-  MSM_CHECK_ARG(stable(o.min_stiffness), "estimate: even K = ", o.min_stiffness, " N/m is unstable at dt = ", record.dt,
+  MSM_CHECK_ARG(stable(o.min_stiffness), "estimate: even K = ", o.min_stiffness, " N/m is unstable at dt = ", params.dt,
                 " s");
   if (!stable(lo)) lo = o.min_stiffness;
   while (stable(hi) && hi < 1e9) hi *= 2;
@@ -203,7 +207,23 @@ StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start,
     const double mid = std::sqrt(lo * hi);
     (stable(mid) ? lo : hi) = mid;
   }
-  const double k_cap = 0.95 * lo;
+  return 0.95 * lo;
+}
+
+}  // namespace
+
+StiffnessEstimate estimate_stiffness(const Mesh& mesh, const ModelParams& start, const DeformationRecord& record,
+                                     const StiffnessEstimationOptions& o) {
+  check_estimation_options(o);
+  const bool force = o.method == "force";
+  const int N = mesh.num_nodes();
+  check_record(record, N, force, start);
+  const size_t T = record.positions.size() - 1;
+  std::vector<int> free, manipulated;
+  compared_nodes(mesh, record, o, force, free, manipulated);
+  ModelParams params = start;
+  params.dt = record.dt;
+  const double k_cap = stable_stiffness_cap(mesh, params, o);
   Eigen::Vector3d k = start.stiffness.cwiseMax(o.min_stiffness).cwiseMin(k_cap);
 
   StiffnessEstimate est;
