@@ -17,6 +17,8 @@ import subprocess
 import sys
 import time
 
+from bench_loop import run_command
+
 
 def _spin(stop) -> None:
     x = 0
@@ -29,21 +31,7 @@ def run_once(config: str, duration: float, threads: str | None) -> float:
     env.pop("OMP_NUM_THREADS", None)
     if threads is not None:
         env["OMP_NUM_THREADS"] = threads
-    cmd = [
-        sys.executable,
-        "-m",
-        "msmpy",
-        "run",
-        config,
-        "--out",
-        "out/bench_loaded",
-        "--overwrite",
-        "--quiet",
-        "--set",
-        "identify.enabled=false",
-        "--set",
-        f"run.duration={duration}",
-    ]
+    cmd = run_command(config, "out/bench_loaded", ["identify.enabled=false", f"run.duration={duration}"])
     t0 = time.perf_counter()
     subprocess.run(cmd, env=env, check=False, stdout=subprocess.DEVNULL)
     return time.perf_counter() - t0

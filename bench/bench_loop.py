@@ -34,25 +34,16 @@ VARIANTS = (
 )
 
 
-def run_once(config: str, duration: float, sets: list[str], out: str) -> dict:
-    cmd = [
-        sys.executable,
-        "-m",
-        "msmpy",
-        "run",
-        config,
-        "--out",
-        out,
-        "--overwrite",
-        "--quiet",
-        "--no-plot",
-        "--set",
-        f"run.duration={duration}",
-        "--set",
-        "run.converge_hold=1000",
-    ]
+def run_command(config: str, out: str, sets: list[str]) -> list[str]:
+    """`python -m msmpy run CONFIG` into `out` (overwritten, quiet), with --set for each of `sets`."""
+    cmd = [sys.executable, "-m", "msmpy", "run", config, "--out", out, "--overwrite", "--quiet", "--no-plot"]
     for s in sets:
         cmd += ["--set", s]
+    return cmd
+
+
+def run_once(config: str, duration: float, sets: list[str], out: str) -> dict:
+    cmd = run_command(config, out, [f"run.duration={duration}", "run.converge_hold=1000", *sets])
     subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "summary.json")) as f:
         return json.load(f)

@@ -32,3 +32,14 @@ def small_cell_config():
     c.run.duration = 8.0
     c.run.log_nodes_every = 0
     return c
+
+
+def run_msmpy(*args, timeout=None):
+    """`python -m msmpy ARGS...` in a subprocess (the command line as a user runs it), its
+    output captured as text."""
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "msmpy", *map(str, args)], capture_output=True, text=True, timeout=timeout
+    )

@@ -8,6 +8,7 @@ import json
 import numpy as np
 
 import msmpy
+from conftest import run_msmpy
 from conftest import small_cell_config
 
 
@@ -225,23 +226,7 @@ def test_python_perception_and_feature_registered_from_a_plugin_file_run_from_a_
     assert "numpy_points" in own.read_text() and "python_markers" in own.read_text()
     runs = {}
     for name, cfg, extra in (("builtin", builtin, []), ("own", own, ["--plugin", str(tmp_path / "plugin.py")])):
-        r = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "msmpy",
-                "run",
-                str(cfg),
-                "--out",
-                str(tmp_path / name),
-                "--quiet",
-                "--no-plot",
-                *extra,
-            ],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
+        r = run_msmpy("run", str(cfg), "--out", str(tmp_path / name), "--quiet", "--no-plot", *extra, timeout=300)
         assert r.returncode == 0, r.stderr
         runs[name] = json.loads((tmp_path / name / "summary.json").read_text())
     assert runs["own"]["feature"] == "numpy_points"

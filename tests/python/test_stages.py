@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import msmpy
-from conftest import small_cell_config
+from conftest import run_msmpy, small_cell_config
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -357,29 +357,21 @@ def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
     # built from them (msm_build_model --frames),
     # and the same cell servoed with that model (model.file) instead of the generated one.
     import subprocess
-    import sys
 
     exe = ROOT / "build" / "apps" / "msm_build_model"
     frames, stem = tmp_path / "frames", tmp_path / "block"
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "msmpy",
-            "run",
-            str(ROOT / "examples/table4_1_S-N_cloud.yaml"),
-            "--out",
-            str(tmp_path / "record"),
-            "--quiet",
-            "--set",
-            f"sensor.record={frames}",
-            "--set",
-            "run.duration=0.03",
-            "--set",
-            "plant.table={height: 0.0, friction: 0.5}",
-        ],
-        capture_output=True,
-        text=True,
+    r = run_msmpy(
+        "run",
+        str(ROOT / "examples/table4_1_S-N_cloud.yaml"),
+        "--out",
+        str(tmp_path / "record"),
+        "--quiet",
+        "--set",
+        f"sensor.record={frames}",
+        "--set",
+        "run.duration=0.03",
+        "--set",
+        "plant.table={height: 0.0, friction: 0.5}",
     )
     assert r.returncode == 1 and (frames / "index.txt").exists(), r.stderr  # 1: not converged (0.03 s)
     r = subprocess.run(
@@ -497,32 +489,23 @@ def test_msmpy_plot_estimate_draws_msm_estimates_csv_and_refuses_another(tmp_pat
 def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
     # examples/python/own_robot.py: a lagged velocity loop in front of the kinematic tools,
     # registered as robots.type python_lagged and loaded by msmpy run --plugin.
-    import subprocess
-    import sys
 
     cfg = tmp_path / "cell.yaml"
     c = small_cell_config()
     c.run.duration = 4.0
     cfg.write_text(c.to_yaml())
     plugin = ROOT / "examples/python/own_robot.py"
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "msmpy",
-            "run",
-            str(cfg),
-            "--out",
-            str(tmp_path / "run"),
-            "--quiet",
-            "--no-plot",
-            "--plugin",
-            str(plugin),
-            "--set",
-            "robots.type=python_lagged",
-        ],
-        capture_output=True,
-        text=True,
+    r = run_msmpy(
+        "run",
+        str(cfg),
+        "--out",
+        str(tmp_path / "run"),
+        "--quiet",
+        "--no-plot",
+        "--plugin",
+        str(plugin),
+        "--set",
+        "robots.type=python_lagged",
     )
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
@@ -530,20 +513,5 @@ def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
     # The lag is felt: the commands differ from what the same cell sends through kinematic tools.
     direct = msmpy.run(c, tmp_path / "direct", quiet=True)
     assert direct["converged"] and s["time_to_converge_s"] != direct["time_to_converge_s"]
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "msmpy",
-            "run",
-            str(cfg),
-            "--out",
-            str(tmp_path / "bad"),
-            "--quiet",
-            "--plugin",
-            str(tmp_path / "missing.py"),
-        ],
-        capture_output=True,
-        text=True,
-    )
+    r = run_msmpy("run", str(cfg), "--out", str(tmp_path / "bad"), "--quiet", "--plugin", str(tmp_path / "missing.py"))
     assert r.returncode == 2 and "--plugin" in r.stderr and "missing.py" in r.stderr
