@@ -25,20 +25,42 @@ void bind_robots(py::module_& m);
 void bind_cell(py::module_& m);
 }  // namespace msm::py_bind
 
+namespace {
+
+/// Runs `bind` on the module and records the names it added under `stage` in
+/// `_core._stages()` (stage -> names): msmpy builds its submodules (msmpy.model, ...) from it,
+/// so a binding is listed in one place, its own file.
+void stage(py::module_& m, py::dict& stages, const char* name, void (*bind)(py::module_&)) {
+  const py::set before(m.attr("__dict__").attr("keys")());
+  bind(m);
+  py::list added = stages.contains(name) ? py::list(stages[name]) : py::list();
+  for (const py::handle key : m.attr("__dict__").attr("keys")())
+    if (!before.contains(key) && key.cast<std::string>().rfind('_', 0) != 0) added.append(key);  // not _private
+  stages[name] = added;
+}
+
+}  // namespace
+
 PYBIND11_MODULE(_core, m) {
+  using namespace msm::py_bind;
   m.doc() = "msm: mass-spring models of soft objects and their deformation Jacobian (C++ core of msmpy)";
-  m.def("build_info", &msm::build_info, "Version and optional components of the C++ library.");
-  msm::py_bind::bind_model(m);
-  msm::py_bind::bind_jacobian(m);
-  msm::py_bind::bind_clock(m);
-  msm::py_bind::bind_twin(m);
-  msm::py_bind::bind_sensor(m);
-  msm::py_bind::bind_perception(m);
-  msm::py_bind::bind_features(m);
-  msm::py_bind::bind_controller(m);
-  msm::py_bind::bind_safety(m);
-  msm::py_bind::bind_robots(m);
-  msm::py_bind::bind_cell(m);
+  py::dict stages;
+  stage(m, stages, "core", [](py::module_& m) {
+    m.def("build_info", &msm::build_info, "Version and optional components of the C++ library.");
+  });
+  stage(m, stages, "model", &bind_model);
+  stage(m, stages, "jacobian", &bind_jacobian);
+  stage(m, stages, "core", &bind_clock);
+  stage(m, stages, "model", &bind_twin);
+  stage(m, stages, "sensor", &bind_sensor);
+  stage(m, stages, "perception", &bind_perception);
+  stage(m, stages, "features", &bind_features);
+  stage(m, stages, "controller", &bind_controller);
+  stage(m, stages, "safety", &bind_safety);
+  stage(m, stages, "robots", &bind_robots);
+  stage(m, stages, "cell", &bind_cell);
+  m.def(
+      "_stages", [stages]() { return stages; }, "stage -> the names its bind_<stage> added (msmpy's submodules)");
 #ifdef MSM_HAVE_VISP
   msm::register_visp_stages();  // controller.type visp_servo in configs run from Python
 #endif

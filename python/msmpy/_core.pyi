@@ -2032,6 +2032,10 @@ class Cell:
     @property
     def world(self) -> SimWorld:
         ...
+def _stages() -> dict:
+    """
+    stage -> the names its bind_<stage> added (msmpy's submodules)
+    """
 def _time_controller_calls(controller: Controller, s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], s_star: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], twin: ModelTwin, n: typing.SupportsInt | typing.SupportsIndex) -> float:
     """
     Benchmark helper (bench/bench_stages.py): seconds per update() called from C++, as the loop calls it.

@@ -227,3 +227,24 @@ def test_build_info_lists_every_component_compiled_in():
     assert ("mpc" in msmpy.registered_types("controller")) == ("proxsuite" in have)
     assert ("image_markers" in msmpy.registered_types("perception")) == ("visp" in have), info
     assert ("cloud" in msmpy.registered_types("perception")) == ("pcl" in have), info
+
+
+def test_every_binding_sits_in_the_submodule_of_its_stage():
+    """msmpy.<stage> holds the bindings of cpp/bindings/<stage>_py.cpp (as _core recorded them
+    while binding): each public binding in exactly one stage, the same object as its flat name."""
+    import importlib
+
+    import msmpy._core as core
+
+    stages = msmpy.stages()
+    listed = [name for names in stages.values() for name in names]
+    assert len(listed) == len(set(listed)), "a binding in two stages"
+    assert set(listed) == {n for n in dir(core) if not n.startswith("_")}, "a binding in no stage"
+    for stage, names in stages.items():
+        module = importlib.import_module(f"msmpy.{stage}")
+        assert all(getattr(module, n) is getattr(msmpy, n) for n in names), stage
+    assert {"Model", "ModelTwin"} <= set(stages["model"]) and "ProposedController" in stages["controller"]
+    assert "SafetyFilter" in stages["safety"] and "Robot" in stages["robots"] and "Sensor" in stages["sensor"]
+    from msmpy.controller import ProposedController
+
+    assert ProposedController is msmpy.ProposedController
