@@ -1,0 +1,63 @@
+// The PA (3.70) through any feature's Jacobian (a fake nonlinear feature).
+#define MSM_TEST_CELL
+#include "common/fakes.hpp"
+#include "common/finite_difference.hpp"
+#include "common/helpers.hpp"
+#include "msm/cell/cell.hpp"
+#include "msm/cell/config_io.hpp"
+#include "msm/cell/registries.hpp"
+#include "msm/model/stiffness.hpp"
+#include "msm/sensor/frame_loss.hpp"
+
+namespace msm {
+namespace {
+
+using test::expect_throw_with;
+
+TEST(Controller, ThePaServoesAnyFeatureThroughItsJacobian) {
+  test::BlockScene scene = test::block_scene(200);
+  auto model = std::make_shared<const Model>(scene.mesh, ModelParams(), scene.tools);
+  const ControlClock clock;
+  ModelTwin twin(model, clock);
+  twin.advance(Eigen::Matrix3Xd::Constant(3, 3, 0.005));  // a moving state: b != 0
+  auto points = std::make_shared<PointFeature>(3, scene.features);
+  auto centroid = std::make_shared<test::CentroidFeature>(scene.features);
+  ProposedController pa_points(model, points, clock), pa_centroid(model, centroid, clock);
+  const Eigen::Matrix3Xd x = twin.positions(scene.features);
+  pa_points.update(points->value(x), points->value(x), twin, 0);
+  const Eigen::VectorXd s_star = centroid->value(x) + Eigen::Vector3d(1e-4, 0, 0);
+  const Eigen::Matrix3Xd u = pa_centroid.update(centroid->value(x), s_star, twin, 0);
+  // A_s = (ds/dx) A and b_s = (ds/dx) b, A and b of the feature points.
+  const Eigen::MatrixXd J = centroid->jacobian(x);
+  EXPECT_REL_NEAR(pa_centroid.feature_jacobian().A, Eigen::MatrixXd(J * pa_points.feature_jacobian().A), 1e-12);
+  EXPECT_REL_NEAR(Eigen::MatrixXd(pa_centroid.feature_jacobian().b),
+                  Eigen::MatrixXd(J * pa_points.feature_jacobian().b), 1e-12);
+  EXPECT_TRUE(u.allFinite());
+  // A twin whose model was replaced by one of other parameters (the online identification)
+  // is followed: A as a controller built for that model computes it.
+  const Eigen::MatrixXd A_before = pa_points.feature_jacobian().A;
+  ModelParams stiffer;
+  stiffer.stiffness *= 1.5;
+  auto model2 = std::make_shared<const Model>(scene.mesh, stiffer, scene.tools);
+  twin.set_model(model2);
+  ProposedController pa_fresh(model2, points, clock);
+  pa_points.update(points->value(x), points->value(x), twin, 0);
+  pa_fresh.update(points->value(x), points->value(x), twin, 0);
+  EXPECT_REL_NEAR(pa_points.feature_jacobian().A, pa_fresh.feature_jacobian().A, 1e-12);
+  EXPECT_GT((pa_points.feature_jacobian().A - A_before).norm(), 1e-3 * A_before.norm());
+  // A twin of another mesh is refused, and so is such a model in the twin.
+  test::BlockScene coarse = test::block_scene(120);
+  ModelTwin other(std::make_shared<const Model>(coarse.mesh, ModelParams(), coarse.tools), clock);
+  expect_throw_with<std::invalid_argument>([&] { pa_points.update(points->value(x), points->value(x), other, 0); },
+                                           {"not of the mesh and tools"});
+  expect_throw_with<std::invalid_argument>(
+      [&] { twin.set_model(std::make_shared<const Model>(coarse.mesh, ModelParams(), coarse.tools)); },
+      {"ModelTwin.set_model", "nodes"});
+  ModelParams finer_dt;
+  finer_dt.dt = 0.75e-3;
+  expect_throw_with<std::invalid_argument>(
+      [&] { twin.set_model(std::make_shared<const Model>(scene.mesh, finer_dt, scene.tools)); }, {"dt = 0.00075"});
+}
+
+}  // namespace
+}  // namespace msm
