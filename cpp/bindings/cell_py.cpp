@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "keys_py.hpp"
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
 #include "msm/cell/experiment.hpp"
@@ -96,16 +97,8 @@ void bind_cell(py::module_& m) {
       .def(kwargs_init<ClockConfig>())
       .def_readwrite("dt", &ClockConfig::dt)
       .def_readwrite("rho", &ClockConfig::rho);
-  py::class_<RunOptions>(m, "RunOptions", "Stop criteria and logging of a run (s, m).")
-      .def(kwargs_init<RunOptions>())
-      .def_readwrite("duration", &RunOptions::duration)
-      .def_readwrite("converge_threshold", &RunOptions::converge_threshold)
-      .def_readwrite("converge_hold", &RunOptions::converge_hold)
-      .def_readwrite("converge_fraction", &RunOptions::converge_fraction)
-      .def_readwrite("diverge_error", &RunOptions::diverge_error)
-      .def_readwrite("log_nodes_every", &RunOptions::log_nodes_every)
-      .def_readwrite("stability_check", &RunOptions::stability_check)
-      .def_readwrite("progress_every", &RunOptions::progress_every);
+  def_keys(py::class_<RunOptions>(m, "RunOptions", "Stop criteria and logging of a run (s, m)."))
+      .def(kwargs_init<RunOptions>());
   py::class_<ArmConfig>(m, "ArmConfig", R"doc(One arm of robots.type viper: model (viper850 | viper650), position (m)
 and rotation (theta-u, rad) of its base in the control frame, or base_file (a 4 x 4 cMf); stick (m); tilt (deg, the
 stick's lean toward the base); joints (6 rad, empty: solved).)doc")

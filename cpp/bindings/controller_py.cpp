@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "keys_py.hpp"
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/controller/mpc.hpp"
@@ -96,25 +97,14 @@ Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twi
           "applied", [](Controller& c, const DoubleArray& u) { c.applied(tool_velocities(u, c.num_tools())); },
           py::arg("u"))
       .def("diagnostics", &Controller::diagnostics);
-  py::class_<PAOptions>(m, "PAOptions", R"doc(Options of the proposed approach (3.70): gain lambda (1/s),
+  def_keys(py::class_<PAOptions>(m, "PAOptions", R"doc(Options of the proposed approach (3.70): gain lambda (1/s),
 feedforward (-A^+ b), pinv_damping mu, pinv_rel_tol, locality, threads, finite_difference,
 fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)), quasi_static (A = the twin's
-quasi-static response). PAOptions(gain=0.7, ...).)doc")
+quasi-static response). PAOptions(gain=0.7, ...).)doc"))
       .def(kwargs_init<PAOptions>())
-      .def_readwrite("gain", &PAOptions::gain)
-      .def_readwrite("feedforward", &PAOptions::feedforward)
-      .def_readwrite("pinv_damping", &PAOptions::pinv_damping)
       .def_readwrite("pinv_rel_tol", &PAOptions::pinv_rel_tol)
-      .def_readwrite("locality", &PAOptions::locality)
-      .def_readwrite("threads", &PAOptions::threads)
       .def_readwrite("finite_difference", &PAOptions::finite_difference)
       .def_readwrite("fd_velocity", &PAOptions::fd_velocity)
-      .def_readwrite("prediction_periods", &PAOptions::prediction_periods,
-                     "A and b predict over this many control periods (1: the thesis's (3.70))")
-      .def_readwrite("quasi_static", &PAOptions::quasi_static,
-                     "A = the twin's quasi-static response (jacobian_quasi_static), b over the prediction")
-      .def_readwrite("quasi_static_refresh", &PAOptions::quasi_static_refresh,
-                     "quasi_static: recompute A every this many updates (1: every period)")
       .def_readwrite("table_contact", &PAOptions::table_contact,
                      "quasi_static: the twin's nodes its A holds on the table (TableContact)");
   py::class_<ProposedController, Controller, py::smart_holder>(m, "ProposedController", R"doc(The proposed
@@ -128,27 +118,18 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
           "A", [](const ProposedController& c) { return c.feature_jacobian().A; }, "A_s of the last update")
       .def_property_readonly(
           "b", [](const ProposedController& c) { return c.feature_jacobian().b; }, "b_s of the last update");
-  py::class_<MpcOptions>(m, "MpcOptions", R"doc(Options of the receding-horizon controller
+  def_keys(py::class_<MpcOptions>(m, "MpcOptions", R"doc(Options of the receding-horizon controller
 (msm/controller/mpc.hpp): horizon H (periods), refresh (periods between step responses),
 gain (the reference's rate, 1/s), reference, feedforward (the twin's free response),
 terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
 max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
 workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance.
-MpcOptions(horizon=10, ...). Checked when the controller is built.)doc")
+MpcOptions(horizon=10, ...). Checked when the controller is built.)doc"))
       .def(kwargs_init<MpcOptions>())
-      .def_readwrite("horizon", &MpcOptions::horizon)
-      .def_readwrite("refresh", &MpcOptions::refresh)
       .def_readwrite("gain", &MpcOptions::gain)
-      .def_readwrite("reference", &MpcOptions::reference)
       .def_readwrite("feedforward", &MpcOptions::feedforward)
-      .def_readwrite("terminal_weight", &MpcOptions::terminal_weight)
-      .def_readwrite("motion_weight", &MpcOptions::motion_weight)
-      .def_readwrite("rate_weight", &MpcOptions::rate_weight)
-      .def_readwrite("slack_weight", &MpcOptions::slack_weight)
       .def_readwrite("max_speed", &MpcOptions::max_speed)
       .def_readwrite("max_acceleration", &MpcOptions::max_acceleration)
-      .def_readwrite("max_stretch", &MpcOptions::max_stretch)
-      .def_readwrite("max_force", &MpcOptions::max_force)
       .def_property(
           "workspace",
           [](const MpcOptions& o) -> py::object {
@@ -162,9 +143,7 @@ MpcOptions(horizon=10, ...). Checked when the controller is built.)doc")
             }
             o.workspace = to_columns<Eigen::Matrix3Xd>(w.cast<DoubleArray>(), 2, "workspace (2, 3)");
           })
-      .def_readwrite("locality", &MpcOptions::locality)
-      .def_readwrite("max_iterations", &MpcOptions::max_iterations)
-      .def_readwrite("tolerance", &MpcOptions::tolerance);
+      .def_readwrite("locality", &MpcOptions::locality);
   py::class_<MpcController, Controller, py::smart_holder>(m, "MpcController", R"doc(Receding horizon over the
 twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (proxsuite),
 speed / acceleration bounds hard, workspace / stretch / force soft with named slack; the first
@@ -191,7 +170,8 @@ PA's, then applied(u) with what the robots received; diagnostics().qp, plan, pre
           "the last period's QP: 1/2 z'Hz + g'z, l <= Cz <= u, lbox <= z <= ubox (z in mm per period; +-1e20: no "
           "bound)");
   m.def("qp_status_name", &qp_status_name, py::arg("status"), "the name of a QpReport.status value");
-  py::class_<EstimatorOptions>(m, "EstimatorOptions", "Options of the model-free estimators (see baselines.hpp).")
+  def_keys(
+      py::class_<EstimatorOptions>(m, "EstimatorOptions", "Options of the model-free estimators (see baselines.hpp)."))
       .def(kwargs_init<EstimatorOptions>())
       .def_property(
           "kind",
@@ -210,27 +190,14 @@ PA's, then applied(u) with what the robots received; diagnostics().qp, plan, pre
       .def_readwrite("dim", &EstimatorOptions::dim)
       .def_readwrite("gain", &EstimatorOptions::gain)
       .def_readwrite("period", &EstimatorOptions::period)
-      .def_readwrite("explore_speed", &EstimatorOptions::explore_speed)
-      .def_readwrite("explore_periods", &EstimatorOptions::explore_periods)
-      .def_readwrite("explore_settle", &EstimatorOptions::explore_settle)
-      .def_readwrite("alpha", &EstimatorOptions::alpha)
-      .def_readwrite("window", &EstimatorOptions::window)
-      .def_readwrite("horizon", &EstimatorOptions::horizon)
-      .def_readwrite("excitation", &EstimatorOptions::excitation)
-      .def_readwrite("forgetting", &EstimatorOptions::forgetting)
-      .def_readwrite("confidence", &EstimatorOptions::confidence)
-      .def_readwrite("min_motion", &EstimatorOptions::min_motion)
       .def_readwrite("pinv_damping", &EstimatorOptions::pinv_damping);
   py::class_<EstimatedJacobianController, Controller, py::smart_holder>(
       m, "EstimatedJacobianController",
       "Broyden / local LS / WLS baselines: EstimatedJacobianController(num_tools, num_points, options).")
       .def(py::init<int, int, EstimatorOptions>(), py::arg("num_tools"), py::arg("num_points"), py::arg("options"))
       .def_property_readonly("jacobian", &EstimatedJacobianController::jacobian);
-  py::class_<PidOptions>(m, "PidOptions", "PID (4.8): kp (1/s), ki (1/s^2), kd, period (s), dim.")
+  def_keys(py::class_<PidOptions>(m, "PidOptions", "PID (4.8): kp (1/s), ki (1/s^2), kd, period (s), dim."))
       .def(kwargs_init<PidOptions>())
-      .def_readwrite("kp", &PidOptions::kp)
-      .def_readwrite("ki", &PidOptions::ki)
-      .def_readwrite("kd", &PidOptions::kd)
       .def_readwrite("period", &PidOptions::period)
       .def_readwrite("dim", &PidOptions::dim);
   py::class_<PidController, Controller, py::smart_holder>(m, "PidController",

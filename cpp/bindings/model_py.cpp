@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "keys_py.hpp"
 #include "msm/model/identification.hpp"
 #include "msm/model/mesh.hpp"
 #include "msm/model/model.hpp"
@@ -106,10 +107,10 @@ Build one with the ``make_*`` functions, ``mesh_from_*`` or ``read_tetgen``.)doc
       .def_readwrite("height", &TablePlane::height)
       .def_readwrite("friction", &TablePlane::friction);
 
-  py::class_<ModelParams>(m, "ModelParams", R"doc(Physical and numerical parameters (defaults: the thesis's
+  def_keys(py::class_<ModelParams>(m, "ModelParams", R"doc(Physical and numerical parameters (defaults: the thesis's
 sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiffness
 (kx, ky, kz) in N/m or spring_stiffness (S, 3) per spring, damping D_v (N s/m), gravity
-(m/s^2), table (TablePlane or None), max_stretch (divergence guard, L / l0).)doc")
+(m/s^2), table (TablePlane or None), max_stretch (divergence guard, L / l0).)doc"))
       .def(py::init<>())
       .def(py::init([](py::kwargs kw) {
         ModelParams p;
@@ -117,8 +118,6 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
         for (auto item : kw) o.attr(item.first) = item.second;  // unknown names raise AttributeError
         return p;
       }))
-      .def_readwrite("dt", &ModelParams::dt)
-      .def_readwrite("mass", &ModelParams::mass)
       .def_readwrite("masses", &ModelParams::masses)
       .def_property(
           "stiffness", [](const ModelParams& p) { return p.stiffness; },
@@ -137,16 +136,11 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
           [](ModelParams& p, const DoubleArray& k) {
             p.spring_stiffness = to_columns<Eigen::Matrix3Xd>(k, -1, "spring_stiffness");
           })
-      .def_readwrite("damping", &ModelParams::damping)
-      .def_readwrite("spring_damping", &ModelParams::spring_damping,
-                     "c of every spring in N s/m: f_i = c (v_j - v_i) on the relative velocity of its ends")
       .def_property(
           "spring_dampings", [](const ModelParams& p) { return Eigen::VectorXd(p.spring_dampings); },
           [](ModelParams& p, const Eigen::VectorXd& c) { p.spring_dampings = c; },
           "optional per-spring c (S,) in N s/m, mesh order (empty: spring_damping for all)")
-      .def_readwrite("gravity", &ModelParams::gravity)
       .def_readwrite("table", &ModelParams::table)
-      .def_readwrite("max_stretch", &ModelParams::max_stretch)
       .def_static("thesis_sparse", &ModelParams::thesis_sparse, "m = 0.35 g, k = 13 N/m, D = 0.13 N s/m")
       .def_static("thesis_dense", &ModelParams::thesis_dense,
                   "m = 0.07 g, k = 8 N/m, D = 0.05 N s/m (unstable at dt = 1.5 ms on a tetrahedral block)");

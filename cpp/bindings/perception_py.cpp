@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "keys_py.hpp"
 #include "msm/core/check.hpp"
 #include "msm/perception/perception.hpp"
 #include "numpy_eigen.hpp"
@@ -74,16 +75,12 @@ update(measurement, twin) turns a Measurement into the percept (returns a Percep
           },
           py::arg("measurement"), py::arg("twin"), "returns the status: ok | no data | non-finite measurement")
       .def("percept", &Perception::percept);
-  py::class_<MarkerCorrection>(m, "MarkerCorrection", R"doc(The twin corrections of the marker perception:
+  def_keys(py::class_<MarkerCorrection>(m, "MarkerCorrection", R"doc(The twin corrections of the marker perception:
 gain K (N/m; 0: none) and max_force (N per node; 0: no limit) of the constraint forces (4.7),
 stable below 2 D_v / T; projection (fraction of the gap in [0, 1]; 0: none) and max_shift (m per
 measurement; 0: no limit) of the state moved onto the markers, the free nodes following
-quasi-statically.)doc")
-      .def(kwargs_init<MarkerCorrection>())
-      .def_readwrite("gain", &MarkerCorrection::gain)
-      .def_readwrite("max_force", &MarkerCorrection::max_force)
-      .def_readwrite("projection", &MarkerCorrection::projection)
-      .def_readwrite("max_shift", &MarkerCorrection::max_shift);
+quasi-statically.)doc"))
+      .def(kwargs_init<MarkerCorrection>());
   py::class_<MarkerPerception, Perception, py::smart_holder>(m, "MarkerPerception", R"doc(Marker q is feature point q,
 seen at twin node nodes[q]; with a correction gain the constraint forces (4.7) pull the
 twin's marker nodes to the measured markers. percept().twin_error: the drift, m.)doc")

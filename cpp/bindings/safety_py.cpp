@@ -4,6 +4,7 @@
 
 #include <limits>
 
+#include "keys_py.hpp"
 #include "msm/core/check.hpp"
 #include "msm/safety/safety_filter.hpp"
 #include "numpy_eigen.hpp"
@@ -11,36 +12,15 @@
 namespace msm::py_bind {
 
 void bind_safety(py::module_& m) {
-  py::class_<SafetyOptions>(m, "SafetyOptions", R"doc(The safety layer: max_speed (m/s, <= 0.25), keep_direction,
+  def_keys(
+      py::class_<SafetyOptions>(m, "SafetyOptions", R"doc(The safety layer: max_speed (m/s, <= 0.25), keep_direction,
 max_acceleration (m/s^2, 0 off), watchdog_periods, stretch_soft/hard (twin L/l0, 0 off),
 force_soft/hard (N, 0 off), max_overruns (0: count only), max_faults, min_feature_condition (0 off); the arm-side
 joint_margin_soft/hard (rad), condition_soft/hard, clearance_soft/hard (m), link_radius (m), workspace_margin (m); the
 model watchdog error_growth (x the first error, 0 off), error_growth_min (m), opposite_periods (0 off),
-opposite_min_motion (m).)doc")
+opposite_min_motion (m).)doc"))
       .def(kwargs_init<SafetyOptions>())
-      .def_readwrite("max_speed", &SafetyOptions::max_speed)
-      .def_readwrite("keep_direction", &SafetyOptions::keep_direction)
-      .def_readwrite("max_acceleration", &SafetyOptions::max_acceleration)
-      .def_readwrite("watchdog_periods", &SafetyOptions::watchdog_periods)
-      .def_readwrite("stretch_soft", &SafetyOptions::stretch_soft)
-      .def_readwrite("stretch_hard", &SafetyOptions::stretch_hard)
-      .def_readwrite("force_soft", &SafetyOptions::force_soft)
-      .def_readwrite("force_hard", &SafetyOptions::force_hard)
-      .def_readwrite("max_overruns", &SafetyOptions::max_overruns)
-      .def_readwrite("max_faults", &SafetyOptions::max_faults)
-      .def_readwrite("min_feature_condition", &SafetyOptions::min_feature_condition)
-      .def_readwrite("joint_margin_soft", &SafetyOptions::joint_margin_soft)
-      .def_readwrite("joint_margin_hard", &SafetyOptions::joint_margin_hard)
-      .def_readwrite("condition_soft", &SafetyOptions::condition_soft)
-      .def_readwrite("condition_hard", &SafetyOptions::condition_hard)
-      .def_readwrite("clearance_soft", &SafetyOptions::clearance_soft)
-      .def_readwrite("clearance_hard", &SafetyOptions::clearance_hard)
-      .def_readwrite("link_radius", &SafetyOptions::link_radius)
-      .def_readwrite("workspace_margin", &SafetyOptions::workspace_margin)
-      .def_readwrite("error_growth", &SafetyOptions::error_growth)
-      .def_readwrite("error_growth_min", &SafetyOptions::error_growth_min)
-      .def_readwrite("opposite_periods", &SafetyOptions::opposite_periods)
-      .def_readwrite("opposite_min_motion", &SafetyOptions::opposite_min_motion);
+      .def_readwrite("max_speed", &SafetyOptions::max_speed);
   py::class_<SafetyOutcome>(m, "SafetyOutcome", "What the filter did this period; command (M, 3) m/s.")
       .def_property_readonly("command", [](const SafetyOutcome& o) { return from_columns(o.command); })
       .def_readonly("held", &SafetyOutcome::held)

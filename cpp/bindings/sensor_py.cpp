@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "keys_py.hpp"
 #include "msm/core/check.hpp"
 #include "msm/sensor/marker_noise.hpp"
 #include "msm/sensor/sensor.hpp"
@@ -106,16 +107,13 @@ Implement acquire(t) -> None (nothing arrived), an (Q, 3) array of marker positi
       .def("name", &Sensor::name)
       .def("reset", &Sensor::reset)
       .def("acquire", &Sensor::acquire, py::arg("t"));
-  py::class_<SensorOptions>(m, "SensorOptions",
-                            "Simulated marker tracker: noise (none | uniform | gaussian), amplitude (m), "
-                            "dropout probability, latency (periods), seed.")
+  def_keys(py::class_<SensorOptions>(m, "SensorOptions",
+                                     "Simulated marker tracker: noise (none | uniform | gaussian), amplitude (m), "
+                                     "dropout probability, latency (periods), seed."))
       .def(kwargs_init<SensorOptions>())
       .def_property(
           "noise", [](const SensorOptions& s) { return std::string(noise_name(s.noise)); },
           [](SensorOptions& s, const std::string& v) { s.noise = noise_type(v); })
-      .def_readwrite("amplitude", &SensorOptions::amplitude)
-      .def_readwrite("dropout", &SensorOptions::dropout)
-      .def_readwrite("latency", &SensorOptions::latency)
       .def_readwrite("seed", &SensorOptions::seed);
   py::class_<MarkerNoise>(m, "MarkerNoise",
                           "Noise, dropouts and latency of a marker tracker, seeded: apply(truth (K, 3), t).")

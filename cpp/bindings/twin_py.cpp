@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "keys_py.hpp"
 #include "msm/core/check.hpp"
 #include "msm/model/identification.hpp"
 #include "msm/model/twin.hpp"
@@ -50,8 +51,8 @@ clock.model_dt. advance(u) makes one control period with tools at u (M, 3) m/s.)
       .def("set_model", &ModelTwin::set_model, py::arg("model"),
            "replaces the model by one of other parameters on the same mesh, tools, fixed nodes and dt (state kept)");
 
-  py::class_<OnlineIdentifyOptions>(m, "OnlineIdentifyOptions",
-                                    "Options of the online identification (identify.online_*).")
+  def_keys(py::class_<OnlineIdentifyOptions>(m, "OnlineIdentifyOptions",
+                                             "Options of the online identification (identify.online_*)."))
       .def(kwargs_init<OnlineIdentifyOptions>())
       .def_property(
           "fit_stiffness", [](const OnlineIdentifyOptions& o) { return o.fit.fit_stiffness; },
@@ -62,11 +63,6 @@ clock.model_dt. advance(u) makes one control period with tools at u (M, 3) m/s.)
       .def_property(
           "fit_spring_damping", [](const OnlineIdentifyOptions& o) { return o.fit.fit_spring_damping; },
           [](OnlineIdentifyOptions& o, bool v) { o.fit.fit_spring_damping = v; })
-      .def_readwrite("every", &OnlineIdentifyOptions::every)
-      .def_readwrite("forgetting", &OnlineIdentifyOptions::forgetting)
-      .def_readwrite("noise", &OnlineIdentifyOptions::noise)
-      .def_readwrite("prior", &OnlineIdentifyOptions::prior)
-      .def_readwrite("max_step", &OnlineIdentifyOptions::max_step)
       .def_readwrite("fd_step", &OnlineIdentifyOptions::fd_step);
 
   py::class_<OnlineIdentifier, std::shared_ptr<OnlineIdentifier>>(m, "OnlineIdentifier", R"doc(Refines a twin's model

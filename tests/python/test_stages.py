@@ -54,7 +54,7 @@ def test_the_mpc_in_a_users_own_loop():
     assert mpc.plan.shape == (6, 9) and mpc.predicted.shape == (6, 6)
     err0 = np.linalg.norm(feature.value(x) - target)
     assert np.linalg.norm(feature.value(twin.positions(feature.nodes())) - target) < err0
-    with pytest.raises(ValueError, match="controller.mpc_horizon"):
+    with pytest.raises(ValueError, match="MpcOptions: horizon"):
         msmpy.MpcController(twin.model, feature, twin.clock, msmpy.MpcOptions(horizon=0))
 
 

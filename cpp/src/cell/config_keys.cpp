@@ -10,16 +10,19 @@
 namespace msm {
 namespace detail {
 
-std::string number_range(double lo, double hi, bool open_lo) {
-  std::string s = Reader::range_text(lo, hi, open_lo);
-  return s == "a number" ? "" : s.substr(9);  // "a number > 0" -> "> 0"
-}
+std::string number_range(double lo, double hi, bool open_lo) { return Range{lo, hi, open_lo}.text(); }
 
 Key number(std::string name, Ref<double> ref, double lo, double hi, bool open_lo, std::string unit, std::string doc) {
   Key k{name, "number", std::move(unit), number_range(lo, hi, open_lo), std::move(doc), {}, {}, {}};
   k.read = [=](const Reader& r, CellConfig& c) { ref(c) = r.number(name.c_str(), ref(c), lo, hi, open_lo); };
   k.emit = [=](YAML::Emitter& e, const CellConfig& c) { e << get(ref, c); };
   return k;
+}
+
+Key& key_named(std::vector<Key>& keys, const std::string& name) {
+  for (Key& k : keys)
+    if (k.name == name) return k;
+  throw std::logic_error("schema: no key '" + name + "'");
 }
 
 Key integer(std::string name, Ref<int> ref, int lo, int hi, std::string doc) {

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "msm/core/keys.hpp"
+
 namespace msm::detail {
 
 inline std::string show(const YAML::Node& n) {
@@ -168,11 +170,8 @@ class Reader {
   }
 
   static std::string range_text(double lo, double hi, bool open_lo) {
-    std::ostringstream os;
-    os << "a number";
-    if (std::isfinite(lo)) os << (open_lo ? " > " : " >= ") << lo;
-    if (std::isfinite(hi)) os << (std::isfinite(lo) ? " and" : "") << " <= " << hi;
-    return os.str();
+    const std::string r = Range{lo, hi, open_lo}.text();
+    return r.empty() ? "a number" : "a number " + r;
   }
 
  private:

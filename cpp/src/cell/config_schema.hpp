@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -71,6 +73,77 @@ std::string resolve_path(const Reader& r, const char* key, const std::string& wr
 /// (e.g. target.file only in mode file).
 Key path_key(std::string name, Ref<std::string> ref, PathKind kind, std::string doc,
              std::function<bool(const CellConfig&)> applies = {});
+
+/// How an options struct's keys (T::keys, msm/core/keys.hpp) are filed in a section: under a
+/// prefix (controller.mpc_horizon is MpcOptions::horizon), a few under other names, and, for
+/// a section that interleaves them with other keys, from its key `first` to its key `last`.
+struct Filing {
+  std::string prefix, first, last;
+  std::map<std::string, std::string> renames;  ///< key -> name in the section (before the prefix)
+
+  static Filing prefixed(std::string p) { return {std::move(p), "", "", {}}; }
+  static Filing from(std::string key) { return {"", std::move(key), "", {}}; }
+  static Filing up_to(std::string key) { return {"", "", std::move(key), {}}; }
+  Filing& rename(const std::string& key, std::string name) {
+    renames[key] = std::move(name);
+    return *this;
+  }
+};
+
+/// T::keys' visitor for the schema: a Key per key of T, read and emitted through `sub`; a
+/// custom key gets its metadata only (its section writes its read and emit).
+template <typename T>
+struct SchemaVisitor {
+  Ref<T> sub;
+  const Filing& filing;
+  std::vector<Key>& out;
+  bool on = filing.first.empty(), done = false;
+
+  bool take(const char* name) {
+    if (!on && name == filing.first) on = true;
+    const bool take = on && !done;
+    if (take && name == filing.last) done = true;
+    return take;
+  }
+  std::string yaml(const char* name) const {
+    const auto it = filing.renames.find(name);
+    return filing.prefix + (it == filing.renames.end() ? std::string(name) : it->second);
+  }
+  template <typename F>
+  Ref<F> field(F T::*m) const {
+    return [s = sub, m](CellConfig& c) -> F& { return s(c).*m; };
+  }
+  void number(const char* n, double T::*m, Range r, const char* unit, const char* doc) {
+    if (take(n)) out.push_back(detail::number(yaml(n), field(m), r.lo, r.hi, r.open_lo, unit, doc));
+  }
+  void integer(const char* n, int T::*m, int lo, int hi, const char* doc) {
+    if (take(n)) out.push_back(detail::integer(yaml(n), field(m), lo, hi, doc));
+  }
+  void boolean(const char* n, bool T::*m, const char* doc) {
+    if (take(n)) out.push_back(detail::boolean(yaml(n), field(m), doc));
+  }
+  void text(const char* n, std::string T::*m, const char* doc) {
+    if (take(n)) out.push_back(detail::text(yaml(n), field(m), doc));
+  }
+  void vec3(const char* n, Eigen::Vector3d T::*m, const char* unit, const char* doc) {
+    if (take(n)) out.push_back(detail::vec3(yaml(n), field(m), unit, doc));
+  }
+  void custom(const char* n, const char* type, const char* unit, const char* range, const char* doc) {
+    if (take(n)) out.push_back(Key{yaml(n), type, unit, range, doc, {}, {}, {}});
+  }
+};
+
+/// Appends T's keys (T::keys) to `keys`, filed by `filing`, read and emitted through `sub`.
+template <typename T>
+void add_keys(std::vector<Key>& keys, Ref<T> sub, const Filing& filing = {}) {
+  SchemaVisitor<T> v{std::move(sub), filing, keys};
+  T::keys(v);
+  if (!filing.first.empty() && !v.on) throw std::logic_error("schema: no key '" + filing.first + "' to start from");
+}
+
+/// The key of that name in `keys` (a custom key's read and emit are set through it; a
+/// schema written wrong is a logic_error, found by every parse).
+Key& key_named(std::vector<Key>& keys, const std::string& name);
 
 /// A stage's `type`, checked against its registry (the message lists the registered ones).
 template <typename R>

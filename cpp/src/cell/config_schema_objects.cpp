@@ -23,7 +23,7 @@ const std::vector<std::string>& fem_only_keys() {
 
 /// The keys of one MSM (plant or model); the plant's also choose its physics.
 std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
-  const auto p = [m](CellConfig& c) -> ModelParams& { return (c.*m).params; };
+  const Ref<ModelParams> p = [m](CellConfig& c) -> ModelParams& { return (c.*m).params; };
   std::vector<Key> keys;
   if (plant)
     keys.push_back(choice(
@@ -39,34 +39,11 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
         "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), "
         "in the object's frame; empty: the object's shape meshed at model.nodes"));
   }
-  if (plant)
-    keys.push_back(number(
-        "dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
-        "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
-        "must divide controller.dt (and, for fem, be stable: the error names the largest)"));
-  keys.push_back(number(
-      "mass", [p](CellConfig& c) -> double& { return p(c).mass; }, 0, INFINITY, true, "kg", "mass of each node"));
-  Key k{"stiffness", "number or [kx, ky, kz]", "N/m", "> 0", "spring stiffness (isotropic, or per axis)", {}, {}, {}};
+  add_keys(keys, p, plant ? Filing() : Filing::from("mass"));  // the model's step is the clock's
+  Key& k = key_named(keys, "stiffness");
   k.read = [p](const Reader& r, CellConfig& c) { p(c).stiffness = r.scalar_or_vec3("stiffness", p(c).stiffness); };
   k.emit = [p](YAML::Emitter& e, const CellConfig& c) { emit_vec3(e, get<ModelParams>(p, c).stiffness); };
-  keys.push_back(k);
-  keys.push_back(number(
-      "damping", [p](CellConfig& c) -> double& { return p(c).damping; }, 0, INFINITY, false, "N s/m",
-      "absolute damping D_v of (3.1)"));
-  keys.push_back(number(
-      "spring_damping", [p](CellConfig& c) -> double& { return p(c).spring_damping; }, 0, INFINITY, false, "N s/m",
-      "damping of every spring on its ends' relative velocity, c (v_j - v_i)"));
-  keys.push_back(vec3(
-      "gravity", [p](CellConfig& c) -> Eigen::Vector3d& { return p(c).gravity; }, "m/s^2", "gravity, world frame"));
-  Key t{"table",
-        "{height, friction}",
-        "m, -",
-        "friction >= 0 (msm: <= 1)",
-        "a table z = height that free nodes cannot penetrate; msm: tangential motion scaled by (1 - friction); fem: "
-        "Coulomb friction of coefficient `friction`",
-        {},
-        {},
-        {}};
+  Key& t = key_named(keys, "table");
   t.read = [p](const Reader& r, CellConfig& c) {
     if (!r.has("table")) return;
     const Reader tr = r.child("table");
@@ -79,10 +56,6 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
       << YAML::Value << tp.friction << YAML::EndMap;
   };
   t.present = [p](const CellConfig& c) { return get<ModelParams>(p, c).table.has_value(); };
-  keys.push_back(t);
-  keys.push_back(number(
-      "max_stretch", [p](CellConfig& c) -> double& { return p(c).max_stretch; }, 1, INFINITY, true, "",
-      "divergence guard: a spring longer than this x its rest length stops the run"));
   keys.push_back(number(
       "stiffness_factor", [m](CellConfig& c) -> double& { return (c.*m).stiffness_factor; }, 0, INFINITY, true, "",
       "multiplies the stiffness (robustness studies)"));
@@ -90,24 +63,9 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
       "damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY, true, "",
       "multiplies the damping (absolute and spring)"));
   if (!plant) return keys;
-  const auto mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
-  keys.push_back(number(
-      "young", [mat](CellConfig& c) -> double& { return mat(c).young; }, 0, INFINITY, true, "Pa",
-      "fem: Young's modulus E"));
-  keys.push_back(number(
-      "poisson", [mat](CellConfig& c) -> double& { return mat(c).poisson; }, 0, 0.4999, false, "",
-      "fem: Poisson's ratio nu (< 0.5)"));
-  keys.push_back(number(
-      "density", [mat](CellConfig& c) -> double& { return mat(c).density; }, 0, INFINITY, true, "kg/m^3",
-      "fem: density (lumped on the nodes)"));
-  Key ray{"rayleigh",
-          "[alpha, beta]",
-          "1/s, s",
-          ">= 0",
-          "fem: Rayleigh damping C = alpha M + beta K (beta shrinks the explicit step)",
-          {},
-          {},
-          {}};
+  const Ref<FemMaterial> mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
+  add_keys(keys, mat);
+  Key& ray = key_named(keys, "rayleigh");
   ray.read = [mat](const Reader& r, CellConfig& c) {
     if (!r.has("rayleigh")) return;
     const YAML::Node n = r.get("rayleigh");
@@ -123,7 +81,6 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
     const FemMaterial& f = get<FemMaterial>(mat, c);
     e << YAML::Flow << std::vector<double>{f.rayleigh_alpha, f.rayleigh_beta};
   };
-  keys.push_back(ray);
   keys.push_back(number(
       "settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
       "fem: settling time under gravity before the run (the settled state is the rest)"));

@@ -88,91 +88,19 @@ void add_robots(std::vector<Section>& s) {
 }
 
 void add_safety(std::vector<Section>& s) {
-  const auto o = [](CellConfig& c) -> SafetyOptions& { return c.safety; };
+  const Ref<SafetyOptions> o = [](CellConfig& c) -> SafetyOptions& { return c.safety; };
   Section t{"safety", "the filter between the controller and the robots", {}, {}};
-  t.keys.push_back(boolean(
-      "keep_direction", [o](CellConfig& c) -> bool& { return o(c).keep_direction; },
-      "saturate with one factor for all tools (the command's direction kept); false: each "
-      "tool clipped on its own"));
-  t.keys.push_back(number(
-      "max_acceleration", [o](CellConfig& c) -> double& { return o(c).max_acceleration; }, 0, INFINITY, false, "m/s^2",
-      "limit on the change of a tool's velocity (0: off)"));
-  t.keys.push_back(integer(
-      "watchdog_periods", [o](CellConfig& c) -> int& { return o(c).watchdog_periods; }, 1, 100000,
-      "no fresh measurement (by stamp) for this many periods: halt"));
-  t.keys.push_back(number(
-      "stretch_soft", [o](CellConfig& c) -> double& { return o(c).stretch_soft; }, 0, INFINITY, false, "",
-      "twin spring stretch L/l0 above which the tools slow down (0: off)"));
-  t.keys.push_back(number(
-      "stretch_hard", [o](CellConfig& c) -> double& { return o(c).stretch_hard; }, 0, INFINITY, false, "",
-      "... at which they stop and the run ends (0: off)"));
-  t.keys.push_back(number(
-      "force_soft", [o](CellConfig& c) -> double& { return o(c).force_soft; }, 0, INFINITY, false, "N",
-      "reaction force at a tool above which the tools slow down (0: off)"));
-  t.keys.push_back(number(
-      "force_hard", [o](CellConfig& c) -> double& { return o(c).force_hard; }, 0, INFINITY, false, "N",
-      "... at which they stop and the run ends (0: off)"));
-  t.keys.push_back(integer(
-      "max_overruns", [o](CellConfig& c) -> int& { return o(c).max_overruns; }, 0, 100000,
-      "late periods in a row that end the run (0: count only)"));
-  t.keys.push_back(integer(
-      "max_faults", [o](CellConfig& c) -> int& { return o(c).max_faults; }, 1, 100000,
-      "non-finite commands or measurements in a row that end the run"));
-  t.keys.push_back(number(
-      "min_feature_condition", [o](CellConfig& c) -> double& { return o(c).min_feature_condition; }, 0, 1, false, "",
-      "the measured feature's condition (logged as feature_condition) below "
-      "which the tools are held still, its interaction matrix not trusted (0: off)"));
-  t.keys.push_back(number(
-      "error_growth", [o](CellConfig& c) -> double& { return o(c).error_growth; }, 0, INFINITY, false, "",
-      "model watchdog: the measured error above this x its first value (and above "
-      "error_growth_min) holds the tools and ends the run (0: off)"));
-  t.keys.push_back(number(
-      "error_growth_min", [o](CellConfig& c) -> double& { return o(c).error_growth_min; }, 0, INFINITY, false, "m",
-      "... and above this"));
-  t.keys.push_back(integer(
-      "opposite_periods", [o](CellConfig& c) -> int& { return o(c).opposite_periods; }, 0, 100000,
-      "model watchdog: the features' measured displacement over this many periods "
-      "against the twin's predicted one (both above opposite_min_motion) ends the run (0: off; off by default: "
-      "the twin's motion after a projection on the markers is no prediction)"));
-  t.keys.push_back(number(
-      "opposite_min_motion", [o](CellConfig& c) -> double& { return o(c).opposite_min_motion; }, 0, INFINITY, false,
-      "m", "... both displacements longer than this"));
-  const auto arm_key = [&](const char* name, double SafetyOptions::*field, const char* unit, const char* doc) {
-    t.keys.push_back(number(
-        name, [o, field](CellConfig& c) -> double& { return o(c).*field; }, 0, INFINITY, false, unit, doc));
+  add_keys(t.keys, o);
+  Key& box = key_named(t.keys, "workspace");
+  box.read = [o](const Reader& r, CellConfig& c) {
+    if (!r.has("workspace")) return;
+    const Eigen::Matrix3Xd b = r.points("workspace", Eigen::Matrix3Xd(), 2);
+    if ((b.col(1).array() <= b.col(0).array()).any())
+      r.fail("workspace", "[[min x, y, z], [max x, y, z]] with min < max", r.get("workspace"));
+    o(c).workspace = b;
   };
-  arm_key("joint_margin_soft", &SafetyOptions::joint_margin_soft, "rad",
-          "arms: a joint this near its limit slows the tools (0: off)");
-  arm_key("joint_margin_hard", &SafetyOptions::joint_margin_hard, "rad", "... this near stops them and ends the run");
-  arm_key("condition_soft", &SafetyOptions::condition_soft, "",
-          "arms: the condition number of an arm's Jacobian above which the tools slow (MoveIt Servo's 17; 0: off)");
-  arm_key("condition_hard", &SafetyOptions::condition_hard, "", "... at which they stop (MoveIt Servo's 30)");
-  arm_key("clearance_soft", &SafetyOptions::clearance_soft, "m",
-          "arms: the distance between two arms' link capsules below which the tools slow (0: off)");
-  arm_key("clearance_hard", &SafetyOptions::clearance_hard, "m", "... at which they stop");
-  arm_key("link_radius", &SafetyOptions::link_radius, "m", "arms: the radius of their link capsules");
-  {
-    Key box{"workspace",
-            "[[min x, y, z], [max x, y, z]]",
-            "m",
-            "min < max",
-            "a box every tool point must stay in (control frame): the tools slow within workspace_margin of its "
-            "faces and stop outside it (any robots)",
-            {},
-            {},
-            {}};
-    box.read = [o](const Reader& r, CellConfig& c) {
-      if (!r.has("workspace")) return;
-      const Eigen::Matrix3Xd b = r.points("workspace", Eigen::Matrix3Xd(), 2);
-      if ((b.col(1).array() <= b.col(0).array()).any())
-        r.fail("workspace", "[[min x, y, z], [max x, y, z]] with min < max", r.get("workspace"));
-      o(c).workspace = b;
-    };
-    box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.safety.workspace); };
-    box.present = [](const CellConfig& c) { return c.safety.workspace.cols() == 2; };
-    t.keys.push_back(box);
-  }
-  arm_key("workspace_margin", &SafetyOptions::workspace_margin, "m", "the slow-down band inside safety.workspace");
+  box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.safety.workspace); };
+  box.present = [](const CellConfig& c) { return c.safety.workspace.cols() == 2; };
   t.check = [](const Reader&, CellConfig& c) {
     SafetyFilter(c.safety, ControlClock(c.clock.dt, c.clock.rho), 1);  // the pairs of limits
   };

@@ -11,20 +11,9 @@ EstimatedJacobianController::EstimatedJacobianController(int num_tools, int num_
     : M_(num_tools), Q_(num_features), o_(options) {
   MSM_CHECK_ARG(M_ >= 1 && Q_ >= 1, "estimator: needs tools and features, got M = ", M_, ", Q = ", Q_);
   MSM_CHECK_ARG(o_.dim == 2 || o_.dim == 3, "estimator: dim must be 2 or 3, got ", o_.dim);
-  MSM_CHECK_ARG(o_.gain > 0, "controller.gain must be > 0, got ", o_.gain);
+  MSM_CHECK_ARG(o_.gain > 0 && std::isfinite(o_.gain), "EstimatorOptions: gain must be > 0, got ", o_.gain);
   MSM_CHECK_ARG(o_.period > 0, "estimator: period must be > 0 s");
-  MSM_CHECK_ARG(o_.explore_speed > 0, "controller.explore_speed must be > 0 m/s, got ", o_.explore_speed);
-  MSM_CHECK_ARG(o_.explore_periods >= 1, "controller.explore_periods must be >= 1, got ", o_.explore_periods);
-  MSM_CHECK_ARG(o_.explore_settle >= 1, "controller.explore_settle must be >= 1 period, got ", o_.explore_settle);
-  MSM_CHECK_ARG(o_.alpha > 0 && o_.alpha <= 1, "controller.alpha must be in (0, 1], got ", o_.alpha);
-  MSM_CHECK_ARG(o_.window >= 1, "controller.window must be >= 1, got ", o_.window);
-  MSM_CHECK_ARG(o_.forgetting > 0 && o_.forgetting <= 1, "controller.forgetting must be in (0, 1], got ",
-                o_.forgetting);
-  MSM_CHECK_ARG(o_.excitation > 0 && o_.excitation <= 1, "controller.excitation must be in (0, 1], got ",
-                o_.excitation);
-  MSM_CHECK_ARG(o_.horizon >= 0, "controller.horizon must be >= 0 periods (0: the method's default), got ", o_.horizon);
-  MSM_CHECK_ARG(o_.min_motion >= 0, "controller.min_motion must be >= 0 m (0: the method's default), got ",
-                o_.min_motion);
+  check_keys(o_, "EstimatorOptions");
   const bool broyden = o_.kind == EstimatorKind::kBroyden;
   if (o_.horizon == 0) o_.horizon = broyden ? 1 : 10;
   if (o_.min_motion == 0) o_.min_motion = broyden ? 1e-7 : 1e-3;

@@ -29,9 +29,8 @@ double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true,
 }
 
 JacobianOptions prediction_options(const PAOptions& o, const ControlClock& clock) {
-  MSM_CHECK_ARG(o.prediction_periods >= 1, "controller.prediction_periods must be >= 1, got ", o.prediction_periods);
-  MSM_CHECK_ARG(o.threads >= 1, "controller.threads must be >= 1, got ", o.threads);
-  MSM_CHECK_ARG(o.fd_velocity > 0, "controller.fd_velocity must be > 0 m/s, got ", o.fd_velocity);
+  check_keys(o, "PAOptions");
+  MSM_CHECK_ARG(o.fd_velocity > 0, "PAOptions: fd_velocity must be > 0 m/s, got ", o.fd_velocity);
   JacobianOptions j;
   j.rho = clock.model_steps() * o.prediction_periods;
   j.locality = o.locality;
@@ -57,11 +56,7 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
     : model_(detail::not_null(std::move(model), "ProposedController: no model")),
       feature_(checked(std::move(feature), *model_)),
       options_(options) {
-  jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));
-  MSM_CHECK_ARG(options_.gain > 0 && std::isfinite(options_.gain), "controller.gain must be > 0, got ", options_.gain);
-  MSM_CHECK_ARG(options_.pinv_damping >= 0, "controller.pinv_damping must be >= 0, got ", options_.pinv_damping);
-  MSM_CHECK_ARG(options_.quasi_static_refresh >= 1, "controller.quasi_static_refresh must be >= 1, got ",
-                options_.quasi_static_refresh);
+  jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));  // checks the options
 }
 
 Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::VectorXd>& s,

@@ -17,7 +17,7 @@ namespace {
 namespace pq = proxsuite::proxqp;
 // "No bound" for ProxQP: far beyond any length (mm) or force (N) here; 1e20 made its
 // infeasibility test misfire on the soft rows.
-constexpr double kInf = 1e9;
+constexpr double kQpInf = 1e9;
 constexpr double kMm = 1e3;  // the QP works in mm: tool displacement per period, feature error
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -30,36 +30,25 @@ const char* qp_status_name(int status) {
 }
 
 void validate(const MpcOptions& o) {
+  check_keys(o, "MpcOptions");
   const auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
-  MSM_CHECK_ARG(o.horizon >= 1 && o.horizon <= 200, "controller.mpc_horizon must be in [1, 200] periods, got ",
-                o.horizon);
-  MSM_CHECK_ARG(o.refresh >= 1, "controller.mpc_refresh must be >= 1 period, got ", o.refresh);
-  MSM_CHECK_ARG(finite_nonneg(o.gain), "controller.gain (the MPC's reference rate) must be >= 0, got ", o.gain);
-  MSM_CHECK_ARG(std::isfinite(o.terminal_weight) && o.terminal_weight > 0,
-                "controller.mpc_terminal_weight must be > 0, got ", o.terminal_weight);
-  MSM_CHECK_ARG(finite_nonneg(o.motion_weight), "controller.mpc_motion_weight must be >= 0, got ", o.motion_weight);
-  MSM_CHECK_ARG(finite_nonneg(o.rate_weight), "controller.mpc_rate_weight must be >= 0, got ", o.rate_weight);
+  MSM_CHECK_ARG(finite_nonneg(o.gain), "MpcOptions: gain (the reference's rate) must be >= 0, got ", o.gain);
   MSM_CHECK_ARG(o.motion_weight + o.rate_weight > 0,
-                "controller.mpc_motion_weight and mpc_rate_weight cannot both be 0 (the QP would be singular along "
+                "MpcOptions: motion_weight and rate_weight cannot both be 0 (the QP would be singular along "
                 "motions the features do not see)");
-  MSM_CHECK_ARG(std::isfinite(o.slack_weight) && o.slack_weight > 0, "controller.mpc_slack_weight must be > 0, got ",
-                o.slack_weight);
   MSM_CHECK_ARG(std::isfinite(o.max_speed) && o.max_speed > 0,
-                "tools.max_speed (the MPC's speed bound) must be > 0, got ", o.max_speed);
-  MSM_CHECK_ARG(finite_nonneg(o.max_acceleration), "safety.max_acceleration must be >= 0 m/s^2, got ",
+                "MpcOptions: max_speed (the tools' speed bound) must be > 0, got ", o.max_speed);
+  MSM_CHECK_ARG(finite_nonneg(o.max_acceleration), "MpcOptions: max_acceleration must be >= 0 m/s^2, got ",
                 o.max_acceleration);
-  MSM_CHECK_ARG(o.max_stretch == 0 || (std::isfinite(o.max_stretch) && o.max_stretch > 1),
-                "controller.mpc_max_stretch must be 0 (none) or a length ratio > 1, got ", o.max_stretch);
-  MSM_CHECK_ARG(finite_nonneg(o.max_force), "controller.mpc_max_force must be >= 0 N, got ", o.max_force);
+  MSM_CHECK_ARG(o.max_stretch == 0 || o.max_stretch > 1,
+                "MpcOptions: max_stretch must be 0 (none) or a length ratio > 1, got ", o.max_stretch);
   if (o.workspace.cols() != 0) {
-    MSM_CHECK_ARG(o.workspace.cols() == 2, "safety.workspace must be [min corner, max corner], got ",
+    MSM_CHECK_ARG(o.workspace.cols() == 2, "MpcOptions: workspace must be [min corner, max corner], got ",
                   o.workspace.cols(), " columns");
     for (int a = 0; a < 3; ++a)
-      MSM_CHECK_ARG(o.workspace(a, 0) < o.workspace(a, 1), "safety.workspace: min corner >= max corner on axis ", a);
+      MSM_CHECK_ARG(o.workspace(a, 0) < o.workspace(a, 1), "MpcOptions: workspace: min corner >= max corner on axis ",
+                    a);
   }
-  MSM_CHECK_ARG(o.max_iterations >= 1, "controller.mpc_max_iterations must be >= 1, got ", o.max_iterations);
-  MSM_CHECK_ARG(std::isfinite(o.tolerance) && o.tolerance > 0, "controller.mpc_tolerance must be > 0, got ",
-                o.tolerance);
 }
 
 struct MpcController::Impl {
@@ -332,7 +321,7 @@ void MpcController::Impl::cost(Qp& q) const {
   q.lbox.head(nU).setConstant(-q.dmax);
   q.ubox.head(nU).setConstant(q.dmax);
   q.lbox.tail(n - nU).setZero();
-  q.ubox.tail(n - nU).setConstant(kInf);
+  q.ubox.tail(n - nU).setConstant(kQpInf);
 }
 
 int MpcController::Impl::acceleration_rows(Qp& q, int r) const {
@@ -443,8 +432,8 @@ Eigen::Matrix3Xd MpcController::update(const Eigen::Ref<const Eigen::VectorXd>& 
   m.predict(s - s_star, m.feature->jacobian(twin.positions(m.feature->nodes())), q);
   m.cost(q);
   q.C = Eigen::MatrixXd::Zero(m.n_in, m.n);
-  q.l = Eigen::VectorXd::Constant(m.n_in, -kInf);
-  q.u = Eigen::VectorXd::Constant(m.n_in, kInf);
+  q.l = Eigen::VectorXd::Constant(m.n_in, -kQpInf);
+  q.u = Eigen::VectorXd::Constant(m.n_in, kQpInf);
   int r = m.acceleration_rows(q, 0);
   r = m.workspace_rows(twin, q, r);
   r = m.stretch_rows(twin.data().x, q, r);

@@ -78,19 +78,11 @@ MarkerPerception::MarkerPerception(int num_points, std::vector<int> nodes, Marke
   MSM_CHECK_ARG(Q_ >= 1, "perception: needs at least one marker, got ", Q_);
   MSM_CHECK_ARG(nodes_.empty() || static_cast<int>(nodes_.size()) == Q_, "perception: ", nodes_.size(),
                 " twin nodes for ", Q_, " markers");
-  MSM_CHECK_ARG(correction_.gain >= 0 && std::isfinite(correction_.gain), "perception.gain must be >= 0 N/m, got ",
-                correction_.gain);
-  MSM_CHECK_ARG(correction_.max_force >= 0 && std::isfinite(correction_.max_force),
-                "perception.max_force must be >= 0 N (0: no limit), got ", correction_.max_force);
+  check_keys(correction_, "MarkerCorrection");
   MSM_CHECK_ARG(correction_.gain == 0 || !nodes_.empty(),
-                "perception.gain: the correction needs the markers' twin nodes");
-  MSM_CHECK_ARG(correction_.projection >= 0 && correction_.projection <= 1,
-                "perception.projection must be in [0, 1] (the fraction of the gap closed), got ",
-                correction_.projection);
-  MSM_CHECK_ARG(correction_.max_shift >= 0 && std::isfinite(correction_.max_shift),
-                "perception.max_shift must be >= 0 m (0: no limit), got ", correction_.max_shift);
+                "MarkerCorrection: gain: the correction needs the markers' twin nodes");
   MSM_CHECK_ARG(correction_.projection == 0 || !nodes_.empty(),
-                "perception.projection: the correction needs the markers' twin nodes");
+                "MarkerCorrection: projection: the correction needs the markers' twin nodes");
 }
 
 void MarkerPerception::build_projection(const ModelTwin& twin) {

@@ -86,29 +86,16 @@ SafetyFilter::SafetyFilter(SafetyOptions o, const ControlClock& clock, int num_t
   MSM_CHECK_ARG(o_.max_speed > 0 && o_.max_speed <= SafetyOptions::kHardSpeedCap,
                 "tools.max_speed must be > 0 and <= ", SafetyOptions::kHardSpeedCap,
                 " m/s (ISO 10218's reduced speed; a config may lower it, not raise it), got ", o_.max_speed);
-  MSM_CHECK_ARG(o_.max_acceleration >= 0 && std::isfinite(o_.max_acceleration),
-                "safety.max_acceleration must be >= 0 m/s^2 (0: off), got ", o_.max_acceleration);
-  MSM_CHECK_ARG(o_.watchdog_periods >= 1, "safety.watchdog_periods must be >= 1, got ", o_.watchdog_periods);
-  MSM_CHECK_ARG(o_.max_overruns >= 0, "safety.max_overruns must be >= 0 (0: count only), got ", o_.max_overruns);
-  MSM_CHECK_ARG(o_.max_faults >= 1, "safety.max_faults must be >= 1, got ", o_.max_faults);
-  MSM_CHECK_ARG(o_.error_growth == 0 || (o_.error_growth > 1 && std::isfinite(o_.error_growth)),
-                "safety.error_growth must be > 1 (or 0: off), got ", o_.error_growth);
-  MSM_CHECK_ARG(o_.error_growth_min >= 0 && std::isfinite(o_.error_growth_min),
-                "safety.error_growth_min must be >= 0 m, got ", o_.error_growth_min);
-  MSM_CHECK_ARG(o_.opposite_periods >= 0, "safety.opposite_periods must be >= 0 (0: off), got ", o_.opposite_periods);
-  MSM_CHECK_ARG(o_.opposite_min_motion >= 0 && std::isfinite(o_.opposite_min_motion),
-                "safety.opposite_min_motion must be >= 0 m, got ", o_.opposite_min_motion);
-  MSM_CHECK_ARG(o_.min_feature_condition >= 0 && o_.min_feature_condition < 1,
-                "safety.min_feature_condition must be in [0, 1) (0: off), got ", o_.min_feature_condition);
+  check_keys(o_, "SafetyOptions");
+  MSM_CHECK_ARG(o_.error_growth == 0 || o_.error_growth > 1,
+                "SafetyOptions: error_growth must be > 1 (or 0: off), got ", o_.error_growth);
+  MSM_CHECK_ARG(o_.min_feature_condition < 1, "SafetyOptions: min_feature_condition must be in [0, 1) (0: off), got ",
+                o_.min_feature_condition);
   check_pair(o_.stretch_soft, o_.stretch_hard, "stretch");
   check_pair(o_.force_soft, o_.force_hard, "force");
   check_pair(o_.condition_soft, o_.condition_hard, "condition");
   check_clearance_pair(o_.joint_margin_soft, o_.joint_margin_hard, "joint_margin");
   check_clearance_pair(o_.clearance_soft, o_.clearance_hard, "clearance");
-  MSM_CHECK_ARG(o_.link_radius >= 0 && std::isfinite(o_.link_radius), "safety.link_radius must be >= 0 m, got ",
-                o_.link_radius);
-  MSM_CHECK_ARG(o_.workspace_margin >= 0 && std::isfinite(o_.workspace_margin),
-                "safety.workspace_margin must be >= 0 m, got ", o_.workspace_margin);
   MSM_CHECK_ARG(o_.workspace.cols() == 0 || (o_.workspace.cols() == 2 && o_.workspace.allFinite() &&
                                              (o_.workspace.col(0).array() < o_.workspace.col(1).array()).all()),
                 "safety.workspace must be [[min x, y, z], [max x, y, z]] with min < max");

@@ -274,17 +274,17 @@ TEST(Mpc, BadOptionsNameTheKey) {
   const auto build = [&](MpcOptions o) { MpcController(t.model, t.feature, t.clock, o); };
   MpcOptions o;
   o.horizon = 0;
-  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"controller.mpc_horizon"});
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: horizon", "[1, 200]"});
   o = {};
   o.max_stretch = 0.9;
-  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"controller.mpc_max_stretch"});
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: max_stretch"});
   o = {};
   o.motion_weight = o.rate_weight = 0;
-  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"mpc_motion_weight"});
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: motion_weight"});
   o = {};
   o.workspace.resize(3, 2);
   o.workspace << 0, -1, 0, 1, 1, -2;
-  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"safety.workspace", "axis 0"});
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: workspace", "axis 0"});
   MpcController ok(t.model, t.feature, t.clock);
   expect_throw_with<std::invalid_argument>([&] { ok.applied(Eigen::Matrix3Xd::Zero(3, 2)); },
                                            {"MpcController.applied"});

@@ -117,12 +117,12 @@ TEST(Perception, TheProjectionPutsTheMarkerNodesOnTheMarkersAndTheirNeighboursFo
       [] {
         MarkerPerception(1, {0}, MarkerCorrection{0, 0, 1.5, 0});
       },
-      {"perception.projection", "[0, 1]"});
+      {"MarkerCorrection: projection", "<= 1"});
   expect_throw_with<std::invalid_argument>(
       [] {
         MarkerPerception(1, {}, MarkerCorrection{0, 0, 1, 0});
       },
-      {"perception.projection", "twin nodes"});
+      {"MarkerCorrection: projection", "twin nodes"});
   expect_throw_with<std::invalid_argument>([] { parse_config("perception: {projection: 2}\n"); },
                                            {"perception.projection"});
 }

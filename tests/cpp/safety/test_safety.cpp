@@ -103,7 +103,7 @@ TEST(Safety, ModelWatchdogStopsMotionAgainstThePredictionButNotNoise) {
         bad.error_growth = 0.5;
         SafetyFilter(bad, kClock, 1);
       },
-      {"safety.error_growth", "> 1"});
+      {"SafetyOptions: error_growth", "> 1"});
 }
 
 TEST(Safety, SaturationKeepsTheDirectionWithOneFactor) {

@@ -17,6 +17,7 @@
 
 #include "msm/controller/controller.hpp"
 #include "msm/core/clock.hpp"
+#include "msm/core/keys.hpp"
 #include "msm/features/feature.hpp"
 #include "msm/log/run_log.hpp"
 #include "msm/model/identification.hpp"
@@ -53,6 +54,41 @@ struct RunOptions {
   /// teaching, the identification's excitation, run.duration) above this, s (an explicit
   /// plant's sub-steps grow with sqrt(E) and towards poisson 0.5).
   double max_plant_cost = 600;
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("duration", &RunOptions::duration, kPositive, "s", "time limit");
+    v.number("converge_threshold", &RunOptions::converge_threshold, kPositive, "m",
+             "converged when every feature point's measured error is under this...");
+    v.number("converge_hold", &RunOptions::converge_hold, kNonNegative, "s", "... for this long");
+    v.number("converge_fraction", &RunOptions::converge_fraction, {0, 1, false}, "",
+             "> 0: converged instead when |s - s*| is under this fraction of its first measured value, held "
+             "converge_hold (shape features: 0.05 as the thesis)");
+    v.number("diverge_error", &RunOptions::diverge_error, kPositive, "m",
+             "an error norm above this ends the run as diverged (a target this far from the rest shape is refused)");
+    v.integer("max_nodes", &RunOptions::max_nodes, 4, 5000000,
+              "plant.nodes or model.nodes above this are refused before any mesh is built (meshes of millions "
+              "of nodes take many minutes and gigabytes)");
+    v.number("max_plant_cost", &RunOptions::max_plant_cost, kPositive, "s",
+             "a run whose simulated plant is estimated to take longer than this on one core (settling, teaching, "
+             "identification and run.duration; the estimate is in the refusal) is refused before the plant is "
+             "built");
+    v.integer("log_nodes_every", &RunOptions::log_nodes_every, 0, 1 << 30,
+              "plant node positions in the log every N periods, with the rest shape and the last (the frames of "
+              "msmpy replay; 0: never)");
+    v.boolean("stability_check", &RunOptions::stability_check,
+              "compute the plant's A and the margin of (3.72) every period (simulation)");
+    v.number("progress_every", &RunOptions::progress_every, kNonNegative, "s",
+             "print progress every this many simulated s (0: 1 s unless quiet)");
+    v.boolean("realtime", &RunOptions::realtime,
+              "pace the loop on the wall clock: each period starts at its time (a period ending after its slot "
+              "is an overrun: counted, logged, safety.max_overruns in a row stop the run); on with real_cell");
+    v.boolean("real_cell", &RunOptions::real_cell,
+              "the sensor and the robots are real (hardware, a replayed session, another process): no simulated "
+              "world or plant is built, the loop is paced on the wall clock, the target is relative to the "
+              "model's rest shape; sensor and robot types that simulate are refused");
+  }
 };
 
 /// The stages of one loop. All are required but the identifier; the twin is shared with the

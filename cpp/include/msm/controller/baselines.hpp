@@ -14,6 +14,7 @@
 #include <deque>
 
 #include "msm/controller/controller.hpp"
+#include "msm/core/keys.hpp"
 
 namespace msm {
 
@@ -54,6 +55,29 @@ struct EstimatorOptions {
   /// move and a fit to such pairs learns the noise.
   double min_motion = 0.0;
   double pinv_damping = 0.0;  ///< damped pseudo-inverse mu
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("alpha", &EstimatorOptions::alpha, {0, 1, true}, "", "broyden: update speed");
+    v.integer("window", &EstimatorOptions::window, 1, 100000, "local_ls, wls: pairs in the fit");
+    v.integer("horizon", &EstimatorOptions::horizon, 0, 100000,
+              "periods each (ds, dq) pair spans (0: the method's default)");
+    v.number("min_motion", &EstimatorOptions::min_motion, kNonNegative, "m",
+             "pairs with less tool motion are skipped (0: the method's default)");
+    v.number("excitation", &EstimatorOptions::excitation, {0, 1, true}, "",
+             "local_ls, wls: fit only along directions excited above this fraction");
+    v.number("forgetting", &EstimatorOptions::forgetting, {0, 1, true}, "",
+             "wls: weight of a pair k periods old = forgetting^k");
+    v.number("confidence", &EstimatorOptions::confidence, kNonNegative, "m",
+             "wls: a row is updated only above this RMS of ds");
+    v.number("explore_speed", &EstimatorOptions::explore_speed, kPositive, "m/s",
+             "estimators: speed of the exploratory motions");
+    v.integer("explore_periods", &EstimatorOptions::explore_periods, 1, 100000,
+              "estimators: periods of each exploratory motion");
+    v.integer("explore_settle", &EstimatorOptions::explore_settle, 1, 100000,
+              "estimators: still periods around each exploratory motion");
+  }
 };
 
 class EstimatedJacobianController : public Controller {
@@ -96,6 +120,14 @@ struct PidOptions {
   double kp = 0.9, ki = 0.0, kd = 0.0;  ///< 1/s, 1/s^2, dimensionless
   double period = 0.03;
   int dim = 3;
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("kp", &PidOptions::kp, kNonNegative, "1/s", "pid, nearest_p");
+    v.number("ki", &PidOptions::ki, kNonNegative, "1/s^2", "pid");
+    v.number("kd", &PidOptions::kd, kNonNegative, "", "pid");
+  }
 };
 
 class PidController : public Controller {

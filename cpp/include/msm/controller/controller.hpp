@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/features/feature.hpp"
 #include "msm/jacobian/deformation_jacobian.hpp"
 #include "msm/model/twin.hpp"
@@ -87,6 +88,26 @@ struct PAOptions {
   /// the default, or bearing(): a third of the factorisations in examples/default.yaml, one
   /// world of the zoo lost, docs/comparison.md).
   TableContact table_contact;
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("gain", &PAOptions::gain, kPositive, "1/s", "lambda of (3.70) (and of the estimators)");
+    v.boolean("feedforward", &PAOptions::feedforward, "include -A^+ b (pa_no_b: always off)");
+    v.number("pinv_damping", &PAOptions::pinv_damping, kNonNegative, "",
+             "mu of the damped pseudo-inverse (0: Moore-Penrose)");
+    v.integer("prediction_periods", &PAOptions::prediction_periods, 1, 1000,
+              "A and b predict over this many periods (1: the thesis's (3.70))");
+    v.boolean("quasi_static", &PAOptions::quasi_static,
+              "A = the twin's quasi-static response (the limit of prediction_periods -> inf)");
+    v.integer("quasi_static_refresh", &PAOptions::quasi_static_refresh, 1, 100000,
+              "quasi_static: recompute A every this many periods (1: every period)");
+    v.custom("table_contacts", "string", "", "touching | bearing",
+             "quasi_static: the twin's nodes its A holds on the table: touching it (the default), or "
+             "within 0.5 mm and pressed by 3 times their weight (faster, docs/comparison.md)");
+    v.boolean("locality", &PAOptions::locality, "tangent Jacobian: skip nodes the influence cannot reach (exact)");
+    v.integer("threads", &PAOptions::threads, 1, 64, "tangent Jacobian threads");
+  }
 };
 
 /// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,

@@ -32,6 +32,7 @@
 #include <string>
 
 #include "msm/controller/controller.hpp"
+#include "msm/core/keys.hpp"
 
 namespace msm {
 
@@ -54,6 +55,33 @@ struct MpcOptions {
   bool locality = true;      ///< tangent rollout: skip nodes the influence cannot reach (exact)
   int max_iterations = 200;  ///< the QP solver's
   double tolerance = 1e-9;   ///< the QP solver's absolute tolerance (in the QP's scaled units)
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.integer("horizon", &MpcOptions::horizon, 1, 200, "mpc: control periods predicted (H)");
+    v.integer("refresh", &MpcOptions::refresh, 1, 100000,
+              "mpc: the twin's step response is recomputed every this many periods");
+    v.boolean("reference", &MpcOptions::reference,
+              "mpc: track the exponential of (3.70) at rate controller.gain (false: the target at every period)");
+    v.number("terminal_weight", &MpcOptions::terminal_weight, kPositive, "",
+             "mpc: weight of the last period's feature error (the others: 1)");
+    v.number("motion_weight", &MpcOptions::motion_weight, kNonNegative, "",
+             "mpc: weight of the tools' displacement per period (against the feature error)");
+    v.number("rate_weight", &MpcOptions::rate_weight, kNonNegative, "",
+             "mpc: weight of its change from period to period");
+    v.number("slack_weight", &MpcOptions::slack_weight, kPositive, "",
+             "mpc: weight of a soft constraint's violation (per mm, N, mm)");
+    v.number("max_stretch", &MpcOptions::max_stretch, kNonNegative, "",
+             "mpc: bound on the tools' springs' length / rest length (soft; 0: safety.stretch_soft, "
+             "when that is set)");
+    v.number("max_force", &MpcOptions::max_force, kNonNegative, "N",
+             "mpc: bound on each axis of the twin's reaction at each tool (soft; 0: safety.force_soft, "
+             "when that is set)");
+    v.integer("max_iterations", &MpcOptions::max_iterations, 1, 100000, "mpc: the QP solver's iteration limit");
+    v.number("tolerance", &MpcOptions::tolerance, kPositive, "",
+             "mpc: the QP solver's absolute tolerance (mm-scaled units)");
+  }
 };
 
 class MpcController : public Controller {

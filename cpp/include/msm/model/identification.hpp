@@ -17,6 +17,7 @@
 #include <memory>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/model/model.hpp"
 
 namespace msm {
@@ -40,6 +41,17 @@ struct IdentifyOptions {
   double one_period_weight = 3.0;  ///< weight of the one-period motion residuals beside the trajectory's
   int max_iterations = 12;         ///< Levenberg-Marquardt trial steps (each iteration adds a Jacobian)
   double settle = 0.0;             ///< s the model settles (under its gravity) before the excitation
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.boolean("fit_stiffness", &IdentifyOptions::fit_stiffness, "fit a factor on the model's stiffness");
+    v.boolean("fit_damping", &IdentifyOptions::fit_damping, "fit the absolute damping D");
+    v.boolean("fit_spring_damping", &IdentifyOptions::fit_spring_damping, "fit the spring damping c");
+    v.integer("max_iterations", &IdentifyOptions::max_iterations, 1, 1000, "Levenberg-Marquardt iterations");
+    v.number("one_period_weight", &IdentifyOptions::one_period_weight, kNonNegative, "",
+             "weight of the one-period motion residuals beside the trajectory's");
+  }
 };
 
 struct IdentificationResult {
@@ -87,6 +99,20 @@ struct OnlineIdentifyOptions {
   double prior = 0.5;        ///< std of a log-parameter's change per update the prior allows
   double max_step = 0.3;     ///< largest change of a log-parameter per update
   double fd_step = 0.1;      ///< log-parameter step of the sensitivities
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.integer("every", &OnlineIdentifyOptions::every, 1, 100000, "periods between the online updates of the model");
+    v.number("forgetting", &OnlineIdentifyOptions::forgetting, {0, 1, true}, "",
+             "weight per period of the periods observed before (1: none forgotten)");
+    v.number("noise", &OnlineIdentifyOptions::noise, kPositive, "m",
+             "std of one coordinate of a measured one-period motion (the prior's weight)");
+    v.number("prior", &OnlineIdentifyOptions::prior, kPositive, "",
+             "std of a log-parameter's change per update allowed by the prior");
+    v.number("max_step", &OnlineIdentifyOptions::max_step, kPositive, "",
+             "largest change of a log-parameter per update");
+  }
 };
 
 /// Online identification (issue "An honest simulated world"): while the loop servoes, the

@@ -16,6 +16,7 @@
 #include <optional>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/model/mesh.hpp"
 
 namespace msm {
@@ -83,6 +84,26 @@ struct ModelParams {
   /// Unstable at dt = 1.5 ms on a tetrahedral block (see analyse_stability); pick dt with
   /// max_stable_time_step and sub-step.
   static ModelParams thesis_dense();
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("dt", &ModelParams::dt, kNonNegative, "s",
+             "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
+             "must divide controller.dt (and, for fem, be stable: the error names the largest)");
+    v.number("mass", &ModelParams::mass, kPositive, "kg", "mass of each node");
+    v.custom("stiffness", "number or [kx, ky, kz]", "N/m", "> 0", "spring stiffness (isotropic, or per axis)");
+    v.number("damping", &ModelParams::damping, kNonNegative, "N s/m", "absolute damping D_v of (3.1)");
+    v.number("spring_damping", &ModelParams::spring_damping, kNonNegative, "N s/m",
+             "damping of every spring on its ends' relative velocity, c (v_j - v_i)");
+    v.vec3("gravity", &ModelParams::gravity, "m/s^2", "gravity, world frame");
+    v.custom(
+        "table", "{height, friction}", "m, -", "friction >= 0 (msm: <= 1)",
+        "a table z = height that free nodes cannot penetrate; msm: tangential motion scaled by (1 - friction); fem: "
+        "Coulomb friction of coefficient `friction`");
+    v.number("max_stretch", &ModelParams::max_stretch, {1, kInf, true}, "",
+             "divergence guard: a spring longer than this x its rest length stops the run");
+  }
 };
 
 /// Damping rule (4.4): D = 2 sqrt(m k_max), N s/m.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/model/twin.hpp"
 #include "msm/sensor/sensor.hpp"
 
@@ -121,6 +122,22 @@ struct MarkerCorrection {
   /// damping as `gain` is: the state is set, not pulled over a period.
   double projection = 0.0;
   double max_shift = 0.0;  ///< saturation of each marker's shift per measurement, m (0: none)
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("gain", &MarkerCorrection::gain, kNonNegative, "N/m",
+             "markers, cloud: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured "
+             "markers, or its surface nodes to the cloud (0: the twin runs open loop)");
+    v.number("max_force", &MarkerCorrection::max_force, kNonNegative, "N",
+             "markers, cloud: saturation of each constraint force (0: none)");
+    v.number("projection", &MarkerCorrection::projection, {0, 1, false}, "",
+             "markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the "
+             "other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers; "
+             "image_markers: as markers; other perception types: 0)");
+    v.number("max_shift", &MarkerCorrection::max_shift, kNonNegative, "m",
+             "markers: saturation of each marker's shift per measurement (0: none)");
+  }
 };
 
 /// Options of the point-cloud tracking (perception.type cloud, thesis 4.1.3; the stage is
@@ -147,6 +164,38 @@ struct CloudTrackingOptions {
   /// A twin triangle facing a camera is hidden when its centre lies farther than this behind
   /// the twin's nearest surface at its pixel (the twin's own z-buffer), m.
   double occlusion_tolerance = 0.005;
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("integral", &CloudTrackingOptions::integral, kNonNegative, "N/m",
+             "cloud: K_I, each frame adds K_I times a seen node's gap to a force held from then on (0: none)");
+    v.number("voxel", &CloudTrackingOptions::voxel, kNonNegative, "m", "cloud: voxel grid leaf (0: no downsampling)");
+    v.number("crop_margin", &CloudTrackingOptions::crop_margin, kNonNegative, "m",
+             "cloud: the object is what lies within this of the twin's bounding box");
+    v.number("table_margin", &CloudTrackingOptions::table_margin, kNonNegative, "m",
+             "cloud: points this near the twin's table plane are the table's");
+    v.number("tool_clearance", &CloudTrackingOptions::tool_clearance, kNonNegative, "m",
+             "cloud: points this near a tool are the tool's (removed; the tool point added as known)");
+    v.number("max_correspondence", &CloudTrackingOptions::max_correspondence, kPositive, "m",
+             "cloud: farther cloud-twin pairs are not corresponded");
+    v.boolean("icp", &CloudTrackingOptions::icp,
+              "cloud: align the twin's visible surface rigidly on the cloud (ICP) before the correspondences");
+    v.integer("icp_iterations", &CloudTrackingOptions::icp_iterations, 1, 1000,
+              "cloud: ICP's iterations (not converged within them: the frame is refused)");
+    v.integer("icp_points", &CloudTrackingOptions::icp_points, 3, 1 << 30,
+              "cloud: ICP aligns at most this many of the twin's visible nodes (evenly spread)");
+    v.number("max_distance", &CloudTrackingOptions::max_distance, kPositive, "m",
+             "cloud: a mean cloud-to-twin distance (each point's counted at most twice this) above this refuses the "
+             "frame");
+    v.integer("min_points", &CloudTrackingOptions::min_points, 3, 1 << 30,
+              "cloud: fewer object points refuse the frame");
+    v.number("line_tolerance", &CloudTrackingOptions::line_tolerance, kNonNegative, "m",
+             "cloud: object points spread less than this off a line are degenerate");
+    v.number("occlusion_tolerance", &CloudTrackingOptions::occlusion_tolerance, kNonNegative, "m",
+             "cloud: a twin triangle facing a camera is hidden when its centre lies farther than this "
+             "behind the twin's nearest surface at its pixel");
+  }
 };
 
 /// Options of the marker detection in colour images (perception.type image_markers, thesis
@@ -169,6 +218,30 @@ struct ImageMarkerOptions {
   double max_gap = 0.02;
   double fuse_tolerance = 0.006;  ///< two cameras' liftings of a marker farther apart: ambiguous, m
   int min_depth_pixels = 4;       ///< fewer valid depth pixels on a blob: the marker is not lifted
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.vec3("colour", &ImageMarkerOptions::colour, "RGB 0-255",
+           "the markers' colour: what image_markers looks for, what sensor.type rgbd paints");
+    v.number("marker_radius", &ImageMarkerOptions::marker_radius, kPositive, "m",
+             "the markers' radius: what image_markers expects, what sensor.type rgbd paints");
+    v.number("colour_tolerance", &ImageMarkerOptions::colour_tolerance, {0, 1, true}, "",
+             "image_markers: largest chromaticity distance of a marker's pixel to marker_colour");
+    v.number("min_brightness", &ImageMarkerOptions::min_brightness, {0, 255, false}, "grey levels",
+             "image_markers: darker pixels are no marker's");
+    v.number("min_area", &ImageMarkerOptions::min_area, {0, 1, false}, "",
+             "image_markers: a blob of less than this fraction of a facing marker's image area is occluded");
+    v.integer("search", &ImageMarkerOptions::search, 1, 1000,
+              "image_markers: pixels around its predicted pixel where a marker not tracked is searched");
+    v.number("max_gap", &ImageMarkerOptions::max_gap, kPositive, "m",
+             "image_markers: a marker lifted farther than this from the twin's prediction, or hidden by a surface "
+             "this much in front of it, is not used");
+    v.number("fuse_tolerance", &ImageMarkerOptions::fuse_tolerance, kPositive, "m",
+             "image_markers: cameras whose liftings of a marker are farther apart make it ambiguous");
+    v.integer("min_depth_pixels", &ImageMarkerOptions::min_depth_pixels, 1, 1 << 20,
+              "image_markers: fewer valid depth pixels on a blob: the marker is not lifted");
+  }
 };
 
 /// Markers are the feature points: marker q is feature point q, seen at twin node

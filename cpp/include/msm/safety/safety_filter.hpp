@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "msm/core/clock.hpp"
+#include "msm/core/keys.hpp"
 #include "msm/model/twin.hpp"
 #include "msm/robots/arm_status.hpp"
 
@@ -59,6 +60,60 @@ struct SafetyOptions {
   /// whose error fell from 15 to 12 mm was stopped, robustness zoo world 0).
   int opposite_periods = 0;
   double opposite_min_motion = 0.002;  ///< m
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.boolean("keep_direction", &SafetyOptions::keep_direction,
+              "saturate with one factor for all tools (the command's direction kept); false: each "
+              "tool clipped on its own");
+    v.number("max_acceleration", &SafetyOptions::max_acceleration, kNonNegative, "m/s^2",
+             "limit on the change of a tool's velocity (0: off)");
+    v.integer("watchdog_periods", &SafetyOptions::watchdog_periods, 1, 100000,
+              "no fresh measurement (by stamp) for this many periods: halt");
+    v.number("stretch_soft", &SafetyOptions::stretch_soft, kNonNegative, "",
+             "twin spring stretch L/l0 above which the tools slow down (0: off)");
+    v.number("stretch_hard", &SafetyOptions::stretch_hard, kNonNegative, "",
+             "... at which they stop and the run ends (0: off)");
+    v.number("force_soft", &SafetyOptions::force_soft, kNonNegative, "N",
+             "reaction force at a tool above which the tools slow down (0: off)");
+    v.number("force_hard", &SafetyOptions::force_hard, kNonNegative, "N",
+             "... at which they stop and the run ends (0: off)");
+    v.integer("max_overruns", &SafetyOptions::max_overruns, 0, 100000,
+              "late periods in a row that end the run (0: count only)");
+    v.integer("max_faults", &SafetyOptions::max_faults, 1, 100000,
+              "non-finite commands or measurements in a row that end the run");
+    v.number("min_feature_condition", &SafetyOptions::min_feature_condition, {0, 1, false}, "",
+             "the measured feature's condition (logged as feature_condition) below "
+             "which the tools are held still, its interaction matrix not trusted (0: off)");
+    v.number("error_growth", &SafetyOptions::error_growth, kNonNegative, "",
+             "model watchdog: the measured error above this x its first value (and above "
+             "error_growth_min) holds the tools and ends the run (0: off)");
+    v.number("error_growth_min", &SafetyOptions::error_growth_min, kNonNegative, "m", "... and above this");
+    v.integer("opposite_periods", &SafetyOptions::opposite_periods, 0, 100000,
+              "model watchdog: the features' measured displacement over this many periods "
+              "against the twin's predicted one (both above opposite_min_motion) ends the run (0: off; off by default: "
+              "the twin's motion after a projection on the markers is no prediction)");
+    v.number("opposite_min_motion", &SafetyOptions::opposite_min_motion, kNonNegative, "m",
+             "... both displacements longer than this");
+    v.number("joint_margin_soft", &SafetyOptions::joint_margin_soft, kNonNegative, "rad",
+             "arms: a joint this near its limit slows the tools (0: off)");
+    v.number("joint_margin_hard", &SafetyOptions::joint_margin_hard, kNonNegative, "rad",
+             "... this near stops them and ends the run");
+    v.number("condition_soft", &SafetyOptions::condition_soft, kNonNegative, "",
+             "arms: the condition number of an arm's Jacobian above which the tools slow (MoveIt Servo's 17; 0: off)");
+    v.number("condition_hard", &SafetyOptions::condition_hard, kNonNegative, "",
+             "... at which they stop (MoveIt Servo's 30)");
+    v.number("clearance_soft", &SafetyOptions::clearance_soft, kNonNegative, "m",
+             "arms: the distance between two arms' link capsules below which the tools slow (0: off)");
+    v.number("clearance_hard", &SafetyOptions::clearance_hard, kNonNegative, "m", "... at which they stop");
+    v.number("link_radius", &SafetyOptions::link_radius, kNonNegative, "m", "arms: the radius of their link capsules");
+    v.custom("workspace", "[[min x, y, z], [max x, y, z]]", "m", "min < max",
+             "a box every tool point must stay in (control frame): the tools slow within workspace_margin of its "
+             "faces and stop outside it (any robots)");
+    v.number("workspace_margin", &SafetyOptions::workspace_margin, kNonNegative, "m",
+             "the slow-down band inside safety.workspace");
+  }
 };
 
 /// What the cell knows this period, besides the command.

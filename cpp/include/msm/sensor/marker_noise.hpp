@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <random>
 
+#include "msm/core/keys.hpp"
 #include "msm/sensor/frame_loss.hpp"
 #include "msm/sensor/sensor.hpp"
 
@@ -18,6 +19,19 @@ struct SensorOptions {
   double dropout = 0.0;    ///< probability that a measurement is missing
   int latency = 0;         ///< periods of delay
   std::uint64_t seed = 1;
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.custom("noise", "string", "", "none | uniform | gaussian", "noise on every coordinate");
+    v.number("amplitude", &SensorOptions::amplitude, kNonNegative, "m",
+             "uniform: max |noise| per axis; gaussian: sigma");
+    v.number("dropout", &SensorOptions::dropout, {0, 0.999, false}, "",
+             "probability that a measurement is lost (any sensor.type)");
+    v.integer("latency", &SensorOptions::latency, 0, 1000,
+              "periods of delay, any sensor.type (a measurement keeps its stamp)");
+    v.custom("seed", "integer", "", ">= 0", "the sensor's seed (default: the top-level seed)");
+  }
 };
 
 /// "none" | "uniform" | "gaussian" and back; an unknown name is an error naming sensor.noise.

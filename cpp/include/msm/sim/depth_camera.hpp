@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/sensor/depth.hpp"
 #include "msm/sensor/sensor.hpp"
 #include "msm/sim/world.hpp"
@@ -34,6 +35,29 @@ struct DepthCameraOptions {
   double texture = 0.012;                                   ///< wavelength of the object's texture, m (0: plain)
   double colour_noise = 2.0;                                ///< sigma of each pixel's brightness noise, grey levels
   double blur = 0.0;  ///< sigma of the colour image's Gaussian blur, pixels (0: none)
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("noise", &DepthCameraOptions::noise, kNonNegative, "1/m",
+             "type depth: c of the depth noise sigma = c z^2 (0.003: 1 mm at 0.6 m)");
+    v.number("min_range", &DepthCameraOptions::min_range, kPositive, "m", "type depth: nearer is invalid (depth 0)");
+    v.number("max_range", &DepthCameraOptions::max_range, kPositive, "m", "type depth: farther is invalid (depth 0)");
+    v.number("block_dropout", &DepthCameraOptions::block_dropout, {0, 0.999, false}, "",
+             "type depth: probability per frame that a pixel block is lost (depth 0)");
+    v.integer("block_size", &DepthCameraOptions::block_size, 1, 10000, "type depth: side of a dropout block, pixels");
+    v.number("flying_pixels", &DepthCameraOptions::flying_pixels, {0, 1, false}, "",
+             "type depth: probability that a silhouette-edge pixel takes a depth between the two "
+             "surfaces");
+    v.number("tool_radius", &DepthCameraOptions::tool_radius, kNonNegative, "m",
+             "type depth: the tools drawn as spheres of this radius (0: not drawn)");
+    v.number("texture", &DepthCameraOptions::texture, kNonNegative, "m",
+             "type rgbd: wavelength of the object's texture, painted on its material (0: plain)");
+    v.number("colour_noise", &DepthCameraOptions::colour_noise, {0, 255, false}, "grey levels",
+             "type rgbd: sigma of each pixel's brightness noise");
+    v.number("blur", &DepthCameraOptions::blur, {0, 20, false}, "pixels",
+             "type rgbd: sigma of the colour image's Gaussian blur (0: none)");
+  }
 };
 
 /// Checks the options (messages name the sensor.* key).

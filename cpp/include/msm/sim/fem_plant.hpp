@@ -16,6 +16,7 @@
 #include <optional>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/model/mesh.hpp"
 #include "msm/model/model.hpp"
 #include "msm/sim/plant.hpp"
@@ -35,6 +36,16 @@ struct FemMaterial {
 
   double mu() const;      ///< Lame's second parameter E / (2 (1 + nu)), Pa
   double lambda() const;  ///< Lame's first parameter E nu / ((1 + nu)(1 - 2 nu)), Pa
+
+  /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
+  template <typename V>
+  static void keys(V& v) {
+    v.number("young", &FemMaterial::young, kPositive, "Pa", "fem: Young's modulus E");
+    v.number("poisson", &FemMaterial::poisson, {0, 0.4999, false}, "", "fem: Poisson's ratio nu (< 0.5)");
+    v.number("density", &FemMaterial::density, kPositive, "kg/m^3", "fem: density (lumped on the nodes)");
+    v.custom("rayleigh", "[alpha, beta]", "1/s, s", ">= 0",
+             "fem: Rayleigh damping C = alpha M + beta K (beta shrinks the explicit step)");
+  }
 };
 
 /// Throws std::invalid_argument naming the bad parameter (E > 0, 0 <= nu < 0.5,
