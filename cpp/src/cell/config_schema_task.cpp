@@ -175,38 +175,26 @@ void add_perturbations(std::vector<Section>& s) {
   s.push_back({"perturbations", "perturbation points (a list, not a mapping)", {list}, {}});
 }
 
-void add_target(std::vector<Section>& s) {
-  Section t{"target", "the wanted configuration", {}, {}};
-  t.keys.push_back(choice(
-      "mode", [](CellConfig& c) -> std::string& { return c.target.mode; }, {"offset", "positions", "teach", "file"},
-      "how the target is given"));
-  Key off = points(
-      "offsets", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
-      "mode offset: displacement of each feature point from its rest position");
-  const auto read_off = off.read;
-  off.read = [read_off](const Reader& r, CellConfig& c) {
-    if (c.target.mode != "offset") return;
+/// target.offsets or target.positions: the feature points' values, read in their mode.
+Key target_values(const std::string& name, const std::string& mode, const char* doc) {
+  Key k = points(
+      name, [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m", doc);
+  const auto read = k.read;
+  k.read = [read, name, mode](const Reader& r, CellConfig& c) {
+    if (c.target.mode != mode) return;
     if (c.feature_select == "surface")
       r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
-    if (c.target.values.cols() != num_points(c) && !r.has("offsets"))
-      r.fail("offsets", std::to_string(num_points(c)) + " offsets", r.get("offsets"));
-    read_off(r, c);
+    const bool defaulted = mode == "offset" && c.target.values.cols() == num_points(c);  // the defaults' offsets
+    if (!r.has(name.c_str()) && !defaulted)
+      r.fail(name, std::to_string(num_points(c)) + " " + name, r.get(name.c_str()));
+    read(r, c);
   };
-  off.present = [](const CellConfig& c) { return c.target.mode == "offset"; };
-  t.keys.push_back(off);
-  Key pos = points(
-      "positions", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.target.values; }, &num_points, "m",
-      "mode positions: the target of each feature point");
-  const auto read_pos = pos.read;
-  pos.read = [read_pos](const Reader& r, CellConfig& c) {
-    if (c.target.mode != "positions") return;
-    if (c.feature_select == "surface")
-      r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
-    if (!r.has("positions")) r.fail("positions", std::to_string(num_points(c)) + " positions", r.get("positions"));
-    read_pos(r, c);
-  };
-  pos.present = [](const CellConfig& c) { return c.target.mode == "positions"; };
-  t.keys.push_back(pos);
+  k.present = [mode](const CellConfig& c) { return c.target.mode == mode; };
+  return k;
+}
+
+/// target.motions: the scripted tool motions of mode teach.
+Key target_motions() {
   Key mot{"motions",
           "list of {duration, velocities}",
           "s, m/s",
@@ -242,6 +230,18 @@ void add_target(std::vector<Section>& s) {
     e << YAML::EndSeq;
   };
   mot.present = [](const CellConfig& c) { return c.target.mode == "teach"; };
+  return mot;
+}
+
+void add_target(std::vector<Section>& s) {
+  Section t{"target", "the wanted configuration", {}, {}};
+  t.keys.push_back(choice(
+      "mode", [](CellConfig& c) -> std::string& { return c.target.mode; }, {"offset", "positions", "teach", "file"},
+      "how the target is given"));
+  t.keys.push_back(
+      target_values("offsets", "offset", "mode offset: displacement of each feature point from its rest position"));
+  t.keys.push_back(target_values("positions", "positions", "mode positions: the target of each feature point"));
+  const Key mot = target_motions();
   t.keys.push_back(mot);
   Key settle = number(
       "settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",

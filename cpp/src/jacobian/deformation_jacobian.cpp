@@ -172,38 +172,52 @@ void TangentJacobian::nominal_step(int k, const double* fext) {
 // axis a) -> l * dim + a in [c0, c1), stored row-major with C = c1 - c0 columns:
 // T[(3 n + a) * C + (col - c0)]. `prev` holds T[k-1] on entry and T[k+1] on exit.
 void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur, double* __restrict prev) {
-  const int C = cols.c1 - cols.c0;
+  double* damp = set_.damped ? cols.damp.data() : nullptr;
+  if (damp) gather_spring_damping(k, cols.c1 - cols.c0, cur, prev, damp);
+  step_nodes(k, cols, cur, prev, damp);
+  add_spring_forces(k, cols.c1 - cols.c0, cur, prev);
+  if (model_.params().table) put_on_table(k, cols.c1 - cols.c0, cur, prev);
+}
+
+// Spring damping reads T[k] - T[k-1] of both ends: gathered before T[k-1] is overwritten,
+// h2m_i c_s / dt ((T_j[k] - T_j[k-1]) - (T_i[k] - T_i[k-1])) on each free end.
+void TangentJacobian::gather_spring_damping(int k, int C, const double* __restrict cur, const double* __restrict prev,
+                                            double* __restrict damp) const {
   const double dt = model_.dt();
-  const double* c = model_.velocity_factor().data();
   const double* h2m = model_.h2m().data();
   const NodeKind* kind = model_.kind().data();
   const int* si = set_.si.data();
   const int* sj = set_.sj.data();
-  // Spring damping reads T[k] - T[k-1] of both ends: gathered before T[k-1] is overwritten,
-  // h2m_i c_s / dt ((T_j[k] - T_j[k-1]) - (T_i[k] - T_i[k-1])) on each free end.
-  double* __restrict damp = set_.damped ? cols.damp.data() : nullptr;
-  if (damp) {
-    for (int n : tan_nodes_[k]) std::fill_n(damp + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
-    for (int s : tan_springs_[k]) {
-      const int i = si[s], j = sj[s];
-      const double cs = set_.c[s] / dt;
-      if (cs == 0) continue;
-      const double hi = kind[i] == NodeKind::kFree && active(i, k) ? h2m[i] * cs : 0.0;
-      const double hj = kind[j] == NodeKind::kFree && active(j, k) ? -h2m[j] * cs : 0.0;
-      const double* ti = cur + 3 * static_cast<size_t>(i) * C;
-      const double* tj = cur + 3 * static_cast<size_t>(j) * C;
-      const double* oi = prev + 3 * static_cast<size_t>(i) * C;
-      const double* oj = prev + 3 * static_cast<size_t>(j) * C;
-      double* di = damp + 3 * static_cast<size_t>(i) * C;
-      double* dj = damp + 3 * static_cast<size_t>(j) * C;
+  for (int n : tan_nodes_[k]) std::fill_n(damp + 3 * static_cast<size_t>(n) * C, 3 * C, 0.0);
+  for (int s : tan_springs_[k]) {
+    const int i = si[s], j = sj[s];
+    const double cs = set_.c[s] / dt;
+    if (cs == 0) continue;
+    const double hi = kind[i] == NodeKind::kFree && active(i, k) ? h2m[i] * cs : 0.0;
+    const double hj = kind[j] == NodeKind::kFree && active(j, k) ? -h2m[j] * cs : 0.0;
+    const double* ti = cur + 3 * static_cast<size_t>(i) * C;
+    const double* tj = cur + 3 * static_cast<size_t>(j) * C;
+    const double* oi = prev + 3 * static_cast<size_t>(i) * C;
+    const double* oj = prev + 3 * static_cast<size_t>(j) * C;
+    double* di = damp + 3 * static_cast<size_t>(i) * C;
+    double* dj = damp + 3 * static_cast<size_t>(j) * C;
 #pragma omp simd
-      for (int r = 0; r < 3 * C; ++r) {
-        const double w = (tj[r] - oj[r]) - (ti[r] - oi[r]);
-        di[r] += hi * w;
-        dj[r] += hj * w;
-      }
+    for (int r = 0; r < 3 * C; ++r) {
+      const double w = (tj[r] - oj[r]) - (ti[r] - oi[r]);
+      di[r] += hi * w;
+      dj[r] += hj * w;
     }
   }
+}
+
+// Each node's own terms: a free node's inertia and absolute damping (and the spring
+// damping gathered), a tool's T[k+1] = T[k] + dt E_l.
+void TangentJacobian::step_nodes(int k, const Columns& cols, const double* __restrict cur, double* __restrict prev,
+                                 const double* __restrict damp) const {
+  const int C = cols.c1 - cols.c0;
+  const double dt = model_.dt();
+  const double* c = model_.velocity_factor().data();
+  const NodeKind* kind = model_.kind().data();
   for (int n : tan_nodes_[k]) {
     double* p = prev + 3 * static_cast<size_t>(n) * C;
     const double* q = cur + 3 * static_cast<size_t>(n) * C;
@@ -225,6 +239,14 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
       }
     }
   }
+}
+
+// The springs' stiffness: (3.32) of each spring on its free ends.
+void TangentJacobian::add_spring_forces(int k, int C, const double* __restrict cur, double* __restrict prev) const {
+  const double* h2m = model_.h2m().data();
+  const NodeKind* kind = model_.kind().data();
+  const int* si = set_.si.data();
+  const int* sj = set_.sj.data();
   const double* kk = set_.k.data();
   const double* x = xp_.data();     // x[k]
   const bool iso = set_.isotropic;  // then a and b include k
@@ -255,17 +277,20 @@ void TangentJacobian::tangent_step(int k, Columns& cols, double* __restrict cur,
       pj[2 * C + col] += hj * gz;
     }
   }
-  if (model_.params().table) {  // nodes put back on the table: T_z = 0, tangential scaled
-    const double keep = 1.0 - model_.params().table->friction;
-    for (int n : tan_nodes_[k]) {
-      if (!contact_[n] || kind[n] != NodeKind::kFree) continue;
-      double* p = prev + 3 * static_cast<size_t>(n) * C;
-      const double* q = cur + 3 * static_cast<size_t>(n) * C;
-      for (int col = 0; col < C; ++col) {
-        p[col] = q[col] + keep * (p[col] - q[col]);
-        p[C + col] = q[C + col] + keep * (p[C + col] - q[C + col]);
-        p[2 * C + col] = 0.0;
-      }
+}
+
+// Nodes put back on the table: T_z = 0, the tangential part scaled by (1 - friction).
+void TangentJacobian::put_on_table(int k, int C, const double* __restrict cur, double* __restrict prev) const {
+  const NodeKind* kind = model_.kind().data();
+  const double keep = 1.0 - model_.params().table->friction;
+  for (int n : tan_nodes_[k]) {
+    if (!contact_[n] || kind[n] != NodeKind::kFree) continue;
+    double* p = prev + 3 * static_cast<size_t>(n) * C;
+    const double* q = cur + 3 * static_cast<size_t>(n) * C;
+    for (int col = 0; col < C; ++col) {
+      p[col] = q[col] + keep * (p[col] - q[col]);
+      p[C + col] = q[C + col] + keep * (p[C + col] - q[C + col]);
+      p[2 * C + col] = 0.0;
     }
   }
 }

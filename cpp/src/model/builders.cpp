@@ -195,6 +195,95 @@ Mesh make_block(const Eigen::Vector3d& size, int approx_nodes) {
   return make_block_grid(size, best_n[0], best_n[1], best_n[2]);
 }
 
+#ifdef MSM_HAVE_TETGEN
+namespace {
+
+/// A closed triangulated surface (outward triangles), TetGen's input.
+struct Surface {
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<std::array<int, 3>> tris;
+};
+
+/// The hemisphere's surface at spacing h: a flat base (ring disc) and dome rings sharing the
+/// base's outer ring, closed by the pole.
+Surface hemisphere_surface(double radius, double h) {
+  Surface out;
+  std::vector<Eigen::Vector3d>& pts = out.pts;
+  std::vector<std::array<int, 3>>& tris = out.tris;
+  const int base_nodes = std::max(8, static_cast<int>(std::lround(kPi * radius * radius / (0.8 * h * h))));
+  RingDisc base = ring_disc(base_nodes);
+  for (Eigen::Index i = 0; i < base.xy.cols(); ++i)
+    pts.emplace_back(radius * base.xy(0, i), radius * base.xy(1, i), 0.0);
+  for (const auto& t : base.tris) tris.push_back({t[0], t[2], t[1]});  // base faces point down (-z)
+  const int levels = std::max(2, static_cast<int>(std::lround(kPi / 2 * radius / h)));
+  std::vector<int> prev = base.outer;
+  std::vector<double> prev_angle = base.outer_angle;
+  for (int l = 1; l < levels; ++l) {
+    const double polar = kPi / 2 * l / levels;  // elevation angle
+    const double r = radius * std::cos(polar), z = radius * std::sin(polar);
+    const int c = std::max(3, static_cast<int>(std::lround(2 * kPi * r / h)));
+    std::vector<int> ring;
+    std::vector<double> angle;
+    for (int p = 0; p < c; ++p) {
+      angle.push_back((l % 2) * kPi / c + 2 * kPi * p / c);
+      ring.push_back(static_cast<int>(pts.size()));
+      pts.emplace_back(r * std::cos(angle.back()), r * std::sin(angle.back()), z);
+    }
+    // The upper ring projects inside the lower one (`prev`): the zipper's CCW-from-above
+    // triangles have an upward, hence outward, normal on the dome.
+    zip_rings(ring, angle, prev, prev_angle, tris);
+    prev = ring;
+    prev_angle = angle;
+  }
+  const int top = static_cast<int>(pts.size());
+  pts.emplace_back(0.0, 0.0, radius);
+  for (size_t p = 0; p < prev.size(); ++p) tris.push_back({top, prev[p], prev[(p + 1) % prev.size()]});
+  return out;
+}
+
+/// The tetrahedra inside `surface`, of volume about that of a regular one of edge h.
+Mesh tetrahedralise(const Surface& surface, double h, int approx_nodes) {
+  const std::vector<Eigen::Vector3d>& pts = surface.pts;
+  const std::vector<std::array<int, 3>>& tris = surface.tris;
+  tetgenio in, out;
+  in.firstnumber = 0;
+  in.numberofpoints = static_cast<int>(pts.size());
+  in.pointlist = new REAL[pts.size() * 3];
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (int a = 0; a < 3; ++a) in.pointlist[3 * i + a] = pts[i][a];
+  in.numberoffacets = static_cast<int>(tris.size());
+  in.facetlist = new tetgenio::facet[tris.size()];
+  in.facetmarkerlist = nullptr;
+  for (size_t f = 0; f < tris.size(); ++f) {
+    tetgenio::facet& fa = in.facetlist[f];
+    tetgenio::init(&fa);
+    fa.numberofpolygons = 1;
+    fa.polygonlist = new tetgenio::polygon[1];
+    tetgenio::init(&fa.polygonlist[0]);
+    fa.polygonlist[0].numberofvertices = 3;
+    fa.polygonlist[0].vertexlist = new int[3]{tris[f][0], tris[f][1], tris[f][2]};
+  }
+  const double max_vol = std::sqrt(2.0) / 12.0 * h * h * h * 1.2;
+  // p: PLC, q: quality (radius-edge <= 1.6), a: max volume (m^3), S: Steiner-point cap so a
+  // bad input cannot loop, Q: quiet, Y: keep the surface triangulation.
+  char switches[128];
+  std::snprintf(switches, sizeof switches, "pq1.6a%.6eS%dQY", max_vol, 20 * approx_nodes);
+  tetrahedralize(switches, &in, &out);
+  Eigen::Matrix3Xd x(3, out.numberofpoints);
+  for (int i = 0; i < out.numberofpoints; ++i)
+    x.col(i) << out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2];
+  Eigen::Matrix4Xi t(4, out.numberoftetrahedra);
+  for (int k = 0; k < out.numberoftetrahedra; ++k) {
+    Eigen::Vector4i tet;
+    for (int a = 0; a < 4; ++a) tet[a] = out.tetrahedronlist[4 * k + a];
+    t.col(k) = positively_oriented(x, tet);
+  }
+  return mesh_from_tetrahedra(x, t);
+}
+
+}  // namespace
+#endif
+
 Mesh make_hemisphere(double radius, int approx_nodes) {
   MSM_CHECK_ARG(radius > 0 && std::isfinite(radius), "make_hemisphere: radius must be > 0 m, got ", radius);
   MSM_CHECK_ARG(approx_nodes >= 20, "make_hemisphere: approx_nodes must be >= 20, got ", approx_nodes);
@@ -203,74 +292,7 @@ Mesh make_hemisphere(double radius, int approx_nodes) {
 #else
   // Target spacing h from the node density of a regular tetrahedral packing.
   const double volume = 2.0 / 3.0 * kPi * radius * radius * radius;
-  auto build = [&](double h) {
-    // Surface: flat base (ring disc) + dome rings sharing the base's outer ring.
-    const int base_nodes = std::max(8, static_cast<int>(std::lround(kPi * radius * radius / (0.8 * h * h))));
-    RingDisc base = ring_disc(base_nodes);
-    std::vector<Eigen::Vector3d> pts;
-    for (Eigen::Index i = 0; i < base.xy.cols(); ++i)
-      pts.emplace_back(radius * base.xy(0, i), radius * base.xy(1, i), 0.0);
-    std::vector<std::array<int, 3>> tris;
-    for (const auto& t : base.tris) tris.push_back({t[0], t[2], t[1]});  // base faces point down (-z)
-    const int levels = std::max(2, static_cast<int>(std::lround(kPi / 2 * radius / h)));
-    std::vector<int> prev = base.outer;
-    std::vector<double> prev_angle = base.outer_angle;
-    for (int l = 1; l < levels; ++l) {
-      const double polar = kPi / 2 * l / levels;  // elevation angle
-      const double r = radius * std::cos(polar), z = radius * std::sin(polar);
-      const int c = std::max(3, static_cast<int>(std::lround(2 * kPi * r / h)));
-      std::vector<int> ring;
-      std::vector<double> angle;
-      for (int p = 0; p < c; ++p) {
-        angle.push_back((l % 2) * kPi / c + 2 * kPi * p / c);
-        ring.push_back(static_cast<int>(pts.size()));
-        pts.emplace_back(r * std::cos(angle.back()), r * std::sin(angle.back()), z);
-      }
-      // The upper ring projects inside the lower one (`prev`): the zipper's CCW-from-above
-      // triangles have an upward, hence outward, normal on the dome.
-      zip_rings(ring, angle, prev, prev_angle, tris);
-      prev = ring;
-      prev_angle = angle;
-    }
-    const int top = static_cast<int>(pts.size());
-    pts.emplace_back(0.0, 0.0, radius);
-    for (size_t p = 0; p < prev.size(); ++p) tris.push_back({top, prev[p], prev[(p + 1) % prev.size()]});
-
-    tetgenio in, out;
-    in.firstnumber = 0;
-    in.numberofpoints = static_cast<int>(pts.size());
-    in.pointlist = new REAL[pts.size() * 3];
-    for (size_t i = 0; i < pts.size(); ++i)
-      for (int a = 0; a < 3; ++a) in.pointlist[3 * i + a] = pts[i][a];
-    in.numberoffacets = static_cast<int>(tris.size());
-    in.facetlist = new tetgenio::facet[tris.size()];
-    in.facetmarkerlist = nullptr;
-    for (size_t f = 0; f < tris.size(); ++f) {
-      tetgenio::facet& fa = in.facetlist[f];
-      tetgenio::init(&fa);
-      fa.numberofpolygons = 1;
-      fa.polygonlist = new tetgenio::polygon[1];
-      tetgenio::init(&fa.polygonlist[0]);
-      fa.polygonlist[0].numberofvertices = 3;
-      fa.polygonlist[0].vertexlist = new int[3]{tris[f][0], tris[f][1], tris[f][2]};
-    }
-    const double max_vol = std::sqrt(2.0) / 12.0 * h * h * h * 1.2;
-    // p: PLC, q: quality (radius-edge <= 1.6), a: max volume (m^3), S: Steiner-point cap so a
-    // bad input cannot loop, Q: quiet, Y: keep the surface triangulation.
-    char switches[128];
-    std::snprintf(switches, sizeof switches, "pq1.6a%.6eS%dQY", max_vol, 20 * approx_nodes);
-    tetrahedralize(switches, &in, &out);
-    Eigen::Matrix3Xd x(3, out.numberofpoints);
-    for (int i = 0; i < out.numberofpoints; ++i)
-      x.col(i) << out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2];
-    Eigen::Matrix4Xi t(4, out.numberoftetrahedra);
-    for (int k = 0; k < out.numberoftetrahedra; ++k) {
-      Eigen::Vector4i tet;
-      for (int a = 0; a < 4; ++a) tet[a] = out.tetrahedronlist[4 * k + a];
-      t.col(k) = positively_oriented(x, tet);
-    }
-    return mesh_from_tetrahedra(x, t);
-  };
+  const auto build = [&](double h) { return tetrahedralise(hemisphere_surface(radius, h), h, approx_nodes); };
   double h = std::cbrt(volume / approx_nodes) * 1.1;
   Mesh m = build(h);
   for (int it = 0; it < 4; ++it) {  // a few secant corrections of the spacing on the node count

@@ -436,23 +436,13 @@ std::vector<unsigned char> pins(const QuasiStaticSolver::Impl& m, const std::vec
 }
 }  // namespace
 
-Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
-                                                  const std::vector<int>& nodes,
-                                                  const std::vector<unsigned char>& on_plane, const char* who,
-                                                  bool psd) {
-  const int N = model.num_nodes(), M = model.num_manipulated();
-  for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, who, ": node ", n, " out of range [0, ", N, ")");
-  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
-  detail::QuasiStaticWork w{*impl_, options_, stats_, who};
-  if (!impl_->matches(model)) {
-    impl_->analyse(model);
-    ++stats_.analyses;
-  }
-  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
-  Impl& m = *impl_;
-  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(nodes.size()), 3 * M);
-  // K_ft: the free coordinates' coupling to the tools' (-H of each spring between them), pins' rows 0.
-  Eigen::MatrixXd Kft = Eigen::MatrixXd::Zero(m.U, 3 * M);
+namespace {
+
+/// K_ft: the free coordinates' coupling to the tools' (-H of each spring between them), the
+/// pins' rows 0.
+Eigen::MatrixXd free_tool_coupling(const QuasiStaticSolver::Impl& m, const Model& model,
+                                   const Eigen::Ref<const Eigen::Matrix3Xd>& x, bool psd) {
+  Eigen::MatrixXd Kft = Eigen::MatrixXd::Zero(m.U, 3 * model.num_manipulated());
   for (int s = 0; s < model.num_springs(); ++s) {
     const int i = model.spring_i()[s], j = model.spring_j()[s];
     const int fi = m.free_index[i], fj = m.free_index[j];
@@ -468,9 +458,13 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   }
   for (int c = 0; c < m.U; ++c)
     if (m.pinned[c]) Kft.row(c).setZero();
-  // The rows asked that are free coordinates.
-  std::vector<int> rows;  // coordinate per free row asked, with its row in G
-  std::vector<int> at;
+  return Kft;
+}
+
+/// The rows of G asked (3 per node of `nodes`) that are free coordinates: `rows` their
+/// coordinates, `at` their rows in G; a tool's rows are set in G (identity) here.
+void asked_rows(const QuasiStaticSolver::Impl& m, const Model& model, const std::vector<int>& nodes, Eigen::MatrixXd& G,
+                std::vector<int>& rows, std::vector<int>& at) {
   for (size_t q = 0; q < nodes.size(); ++q) {
     const int n = nodes[q], f = m.free_index[n], l = model.manipulated_index(n);
     for (int a = 0; a < 3; ++a) {
@@ -482,56 +476,82 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
       }
     }
   }
+}
+
+/// E_rows: the unit columns of the rows asked (U x rows).
+Eigen::MatrixXd unit_columns(int U, const std::vector<int>& rows) {
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(U, static_cast<Eigen::Index>(rows.size()));
+  for (size_t r = 0; r < rows.size(); ++r) E(rows[r], static_cast<Eigen::Index>(r)) = 1.0;
+  return E;
+}
+
+}  // namespace
+
+bool QuasiStaticSolver::first_order(const Eigen::MatrixXd& Kft, const std::vector<int>& rows, Eigen::MatrixXd& Gf) {
+  Impl& m = *impl_;
+  const Impl::Linearisation& lin = m.lin;
+  if (!(lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols()))
+    return false;
+  // The linearisation point moved onto this state's pins (the table contacts change by a
+  // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
+  // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
+  // lost since then are in the residual like any other change of K.
+  Eigen::MatrixXd X0 = lin.X0, Y0 = lin.Y0;
+  const double* v = m.K.valuePtr();
+  for (int c = 0; c < m.U; ++c)
+    if (m.pinned[c]) {
+      X0.row(c).setZero();
+      Y0.row(c).setZero();
+    }
+  Eigen::MatrixXd EX(static_cast<Eigen::Index>(rows.size()), Kft.cols());  // E^T X0: the rows asked
+  for (size_t r = 0; r < rows.size(); ++r) {
+    EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
+    if (m.pinned[rows[r]]) Y0(rows[r], static_cast<Eigen::Index>(r)) = 1.0 / v[m.diag_pos[rows[r]]];
+  }
+  const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
+  const double scale = Kft.norm();
+  if (!(scale > 0 && R.norm() <= options_.linearisation_tolerance * scale)) return false;
+  Gf = -(EX + Y0.transpose() * R);  // exact at the point, first order about it
+  ++stats_.linearised;
+  return true;
+}
+
+Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                                  const std::vector<int>& nodes,
+                                                  const std::vector<unsigned char>& on_plane, const char* who,
+                                                  bool psd) {
+  const int N = model.num_nodes(), M = model.num_manipulated();
+  for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, who, ": node ", n, " out of range [0, ", N, ")");
+  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
+  detail::QuasiStaticWork w{*impl_, options_, stats_, who};
+  if (!impl_->matches(model)) {
+    impl_->analyse(model);
+    ++stats_.analyses;
+  }
+  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
+  Impl& m = *impl_;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(nodes.size()), 3 * M);
+  const Eigen::MatrixXd Kft = free_tool_coupling(m, model, x, psd);
+  std::vector<int> rows, at;  // the free coordinates asked, and their rows in G
+  asked_rows(m, model, nodes, G, rows, at);
   if (rows.empty() || M == 0) return G;
   Eigen::MatrixXd Gf;  // rows x 3M: G = -K^-1 K_ft restricted to the rows
-  const auto E_rows = [&] {
-    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(m.U, static_cast<Eigen::Index>(rows.size()));
-    for (size_t r = 0; r < rows.size(); ++r) E(rows[r], static_cast<Eigen::Index>(r)) = 1.0;
-    return E;
-  };
   Impl::Linearisation& lin = m.lin;
   const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
-  bool done = false;
-  if (linearise && lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U &&
-      lin.X0.cols() == 3 * M) {
-    // The linearisation point moved onto this state's pins (the table contacts change by a
-    // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
-    // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
-    // lost since then are in the residual like any other change of K.
-    Eigen::MatrixXd X0 = lin.X0, Y0 = lin.Y0;
-    const double* v = m.K.valuePtr();
-    for (int c = 0; c < m.U; ++c)
-      if (m.pinned[c]) {
-        X0.row(c).setZero();
-        Y0.row(c).setZero();
-      }
-    Eigen::MatrixXd EX(static_cast<Eigen::Index>(rows.size()), 3 * M);  // E^T X0: the rows asked
-    for (size_t r = 0; r < rows.size(); ++r) {
-      EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
-      if (m.pinned[rows[r]]) Y0(rows[r], static_cast<Eigen::Index>(r)) = 1.0 / v[m.diag_pos[rows[r]]];
-    }
-    const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
-    const double scale = Kft.norm();
-    if (scale > 0 && R.norm() <= options_.linearisation_tolerance * scale) {
-      Gf = -(EX + Y0.transpose() * R);  // exact at the point, first order about it
-      ++stats_.linearised;
-      done = true;
-    }
-  }
-  if (done) {
+  if (linearise && first_order(Kft, rows, Gf)) {
   } else if (linearise) {  // a new linearisation point: this state factorised, both solutions exact
     ++stats_.solves;
     lin.valid = false;  // until both solutions are in
     if (!m.factor_current) w.factorise();
     lin.X0 = w.apply_factor(Kft);
-    lin.Y0 = w.apply_factor(E_rows());
+    lin.Y0 = w.apply_factor(unit_columns(m.U, rows));
     lin.rows = rows;
     lin.psd = m.psd;
     lin.valid = true;
     Gf.resize(static_cast<Eigen::Index>(rows.size()), 3 * M);
     for (size_t r = 0; r < rows.size(); ++r) Gf.row(static_cast<Eigen::Index>(r)) = -lin.X0.row(rows[r]);
   } else if (rows.size() < static_cast<size_t>(3 * M)) {  // adjoint: Y = K^-1 E_rows, G_rows = -Y^T K_ft
-    const Eigen::MatrixXd Y = w.solve(E_rows(), {rows, 0});
+    const Eigen::MatrixXd Y = w.solve(unit_columns(m.U, rows), {rows, 0});
     Gf = -Y.transpose() * Kft;
   } else {
     const Eigen::MatrixXd X = w.solve(Kft, {{}, 1});
@@ -547,6 +567,119 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   if (!G.allFinite()) throw std::runtime_error(detail::concat(who, ": non-finite quasi-static displacements"));
   return G;
 }
+
+namespace {
+
+/// The driven nodes of a response split by kind: held ones (a tool's or a fixed node's, in
+/// `held`, their slot among the held in `held_slot`) and free ones constrained by their
+/// reaction forces (`freed`), as indices into `driven`.
+struct DrivenSplit {
+  std::vector<int> held, freed, held_slot;
+  DrivenSplit(const QuasiStaticSolver::Impl& m, const std::vector<int>& driven, int N) : held_slot(N, -1) {
+    for (int d = 0; d < static_cast<int>(driven.size()); ++d)
+      (m.free_index[driven[d]] >= 0 ? freed : held).push_back(d);
+    for (size_t h = 0; h < held.size(); ++h) held_slot[driven[held[h]]] = static_cast<int>(h);
+  }
+};
+
+/// Nothing free: S = K_dd, the springs between held nodes.
+void held_only_schur(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x, const DrivenSplit& d, bool psd,
+                     Eigen::MatrixXd& schur) {
+  for (int s = 0; s < model.num_springs(); ++s) {
+    const int hi = d.held_slot[model.spring_i()[s]], hj = d.held_slot[model.spring_j()[s]];
+    if (hi < 0 && hj < 0) continue;
+    const Eigen::Matrix3d B = spring_stiffness_block(model, x, s, psd);
+    const int di = hi >= 0 ? d.held[hi] : -1, dj = hj >= 0 ? d.held[hj] : -1;
+    if (di >= 0) schur.block<3, 3>(3 * di, 3 * di) += B;
+    if (dj >= 0) schur.block<3, 3>(3 * dj, 3 * dj) += B;
+    if (di >= 0 && dj >= 0) {
+      schur.block<3, 3>(3 * di, 3 * dj) -= B;
+      schur.block<3, 3>(3 * dj, 3 * di) -= B;
+    }
+  }
+}
+
+/// K_fh (the free coordinates' coupling to the held nodes, the pins' rows 0) and K_hh.
+void held_coupling(const QuasiStaticSolver::Impl& m, const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                   const DrivenSplit& d, bool psd, Eigen::MatrixXd& Kfh, Eigen::MatrixXd& Khh) {
+  const int H = static_cast<int>(d.held.size());
+  Kfh = Eigen::MatrixXd::Zero(m.U, 3 * H);
+  Khh = Eigen::MatrixXd::Zero(3 * H, 3 * H);
+  for (int s = 0; s < model.num_springs(); ++s) {
+    const int i = model.spring_i()[s], j = model.spring_j()[s];
+    const int hi = d.held_slot[i], hj = d.held_slot[j];
+    if (hi < 0 && hj < 0) continue;
+    const Eigen::Matrix3d B = spring_stiffness_block(model, x, s, psd);
+    const int fi = m.free_index[i], fj = m.free_index[j];
+    if (hi >= 0) Khh.block<3, 3>(3 * hi, 3 * hi) += B;
+    if (hj >= 0) Khh.block<3, 3>(3 * hj, 3 * hj) += B;
+    if (hi >= 0 && hj >= 0) {
+      Khh.block<3, 3>(3 * hi, 3 * hj) -= B;
+      Khh.block<3, 3>(3 * hj, 3 * hi) -= B;
+    }
+    if (hi >= 0 && fj >= 0) Kfh.block<3, 3>(3 * fj, 3 * hi) -= B;
+    if (hj >= 0 && fi >= 0) Kfh.block<3, 3>(3 * fi, 3 * hj) -= B;
+  }
+  for (int c = 0; c < m.U; ++c)
+    if (m.pinned[c]) Kfh.row(c).setZero();
+}
+
+/// Every free coordinate's response to the held (Gh) and the driven free (Gc) coordinates,
+/// and the reactions at the driven free ones (lam_h, lam_c), from Z = K^-1 K_fh and
+/// W = K^-1 E_c: x_f = -Z dh + W lambda, the constraint x_c = dc gives lambda.
+struct FreeResponse {
+  Eigen::MatrixXd Gh, Gc, lam_h, lam_c;
+};
+FreeResponse free_response(const QuasiStaticSolver::Impl& m, const std::vector<int>& driven, const DrivenSplit& d,
+                           const Eigen::MatrixXd& Z, const Eigen::MatrixXd& W, const char* who) {
+  const int H = static_cast<int>(d.held.size()), C = static_cast<int>(d.freed.size());
+  FreeResponse g{-Z, Eigen::MatrixXd::Zero(m.U, 3 * C), Eigen::MatrixXd::Zero(3 * C, 3 * H),
+                 Eigen::MatrixXd::Zero(3 * C, 3 * C)};
+  if (C == 0) return g;
+  Eigen::MatrixXd Wcc(3 * C, 3 * C), Zc(3 * C, 3 * H);
+  for (int c = 0; c < C; ++c) {
+    const int f = m.free_index[driven[d.freed[c]]];
+    Wcc.middleRows(3 * c, 3) = W.middleRows(3 * f, 3);
+    Zc.middleRows(3 * c, 3) = Z.middleRows(3 * f, 3);
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> Winv(0.5 * (Wcc + Wcc.transpose()));  // symmetric to round-off
+  if (Winv.info() != Eigen::Success)
+    throw std::runtime_error(detail::concat(who, ": the driven free nodes' compliance could not be inverted"));
+  g.lam_c = Winv.solve(Eigen::MatrixXd::Identity(3 * C, 3 * C));
+  g.lam_h = g.lam_c * Zc;
+  g.Gh += W * g.lam_h;
+  g.Gc = W * g.lam_c;
+  g.lam_c.diagonal().array() -= m.eps;  // the force on the node itself, less the regularisation's share
+  return g;
+}
+
+/// G in driven order for the free nodes that are not driven, and S: the forces holding the
+/// driven nodes (held: K_hh dh + K_hf x_f; free: lambda).
+void scatter_response(const QuasiStaticSolver::Impl& m, const DrivenSplit& d, const FreeResponse& g,
+                      const Eigen::MatrixXd& Kfh, const Eigen::MatrixXd& Khh, QuasiStaticResponse& r) {
+  const int H = static_cast<int>(d.held.size()), C = static_cast<int>(d.freed.size());
+  for (size_t f = 0; f < r.free_nodes.size(); ++f) {
+    const int k = m.free_index[r.free_nodes[f]];
+    for (int a = 0; a < 3; ++a) {
+      if (m.pinned[3 * k + a]) continue;  // its z stays
+      for (int h = 0; h < H; ++h)
+        r.influence.block(3 * f + a, 3 * d.held[h], 1, 3) = g.Gh.block(3 * k + a, 3 * h, 1, 3);
+      for (int c = 0; c < C; ++c)
+        r.influence.block(3 * f + a, 3 * d.freed[c], 1, 3) = g.Gc.block(3 * k + a, 3 * c, 1, 3);
+    }
+  }
+  const Eigen::MatrixXd Shh = Khh + Kfh.transpose() * g.Gh, Shc = Kfh.transpose() * g.Gc;
+  for (int a = 0; a < H; ++a) {
+    for (int b = 0; b < H; ++b) r.schur.block<3, 3>(3 * d.held[a], 3 * d.held[b]) = Shh.block<3, 3>(3 * a, 3 * b);
+    for (int c = 0; c < C; ++c) r.schur.block<3, 3>(3 * d.held[a], 3 * d.freed[c]) = Shc.block<3, 3>(3 * a, 3 * c);
+  }
+  for (int c = 0; c < C; ++c) {
+    for (int b = 0; b < H; ++b) r.schur.block<3, 3>(3 * d.freed[c], 3 * d.held[b]) = g.lam_h.block<3, 3>(3 * c, 3 * b);
+    for (int e = 0; e < C; ++e) r.schur.block<3, 3>(3 * d.freed[c], 3 * d.freed[e]) = g.lam_c.block<3, 3>(3 * c, 3 * e);
+  }
+}
+
+}  // namespace
 
 QuasiStaticResponse QuasiStaticSolver::response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
                                                 const std::vector<int>& driven,
@@ -572,96 +705,26 @@ QuasiStaticResponse QuasiStaticSolver::response(const Model& model, const Eigen:
     ++stats_.analyses;
   }
   Impl& m = *impl_;
-  // Driven coordinates: held ones (h: a tool's or a fixed node's) couple through K_fh; free
-  // ones (c) are constrained by their reaction forces lambda.
-  std::vector<int> held, freed;  // driven indices of each kind
-  for (int d = 0; d < D; ++d) (m.free_index[driven[d]] >= 0 ? freed : held).push_back(d);
-  std::vector<int> held_slot(N, -1);
-  for (size_t h = 0; h < held.size(); ++h) held_slot[driven[held[h]]] = static_cast<int>(h);
-  const int H = static_cast<int>(held.size()), C = static_cast<int>(freed.size());
-  if (F == 0 && C == 0) {  // nothing free: S = K_dd
-    for (int s = 0; s < model.num_springs(); ++s) {
-      const int hi = held_slot[model.spring_i()[s]], hj = held_slot[model.spring_j()[s]];
-      if (hi < 0 && hj < 0) continue;
-      const Eigen::Matrix3d B = spring_stiffness_block(model, x, s, psd);
-      const int di = hi >= 0 ? held[hi] : -1, dj = hj >= 0 ? held[hj] : -1;
-      if (di >= 0) r.schur.block<3, 3>(3 * di, 3 * di) += B;
-      if (dj >= 0) r.schur.block<3, 3>(3 * dj, 3 * dj) += B;
-      if (di >= 0 && dj >= 0) {
-        r.schur.block<3, 3>(3 * di, 3 * dj) -= B;
-        r.schur.block<3, 3>(3 * dj, 3 * di) -= B;
-      }
-    }
+  const DrivenSplit d(m, driven, N);
+  const int H = static_cast<int>(d.held.size()), C = static_cast<int>(d.freed.size());
+  if (F == 0 && C == 0) {
+    held_only_schur(model, x, d, psd, r.schur);
     return r;
   }
   w.set_state(model, x, pins(m, slot, on_plane), psd);
-  const int U = m.U;
-  Eigen::MatrixXd Kfh = Eigen::MatrixXd::Zero(U, 3 * H), Khh = Eigen::MatrixXd::Zero(3 * H, 3 * H);
-  for (int s = 0; s < model.num_springs(); ++s) {
-    const int i = model.spring_i()[s], j = model.spring_j()[s];
-    const int hi = held_slot[i], hj = held_slot[j];
-    if (hi < 0 && hj < 0) continue;
-    const Eigen::Matrix3d B = spring_stiffness_block(model, x, s, psd);
-    const int fi = m.free_index[i], fj = m.free_index[j];
-    if (hi >= 0) Khh.block<3, 3>(3 * hi, 3 * hi) += B;
-    if (hj >= 0) Khh.block<3, 3>(3 * hj, 3 * hj) += B;
-    if (hi >= 0 && hj >= 0) {
-      Khh.block<3, 3>(3 * hi, 3 * hj) -= B;
-      Khh.block<3, 3>(3 * hj, 3 * hi) -= B;
-    }
-    if (hi >= 0 && fj >= 0) Kfh.block<3, 3>(3 * fj, 3 * hi) -= B;
-    if (hj >= 0 && fi >= 0) Kfh.block<3, 3>(3 * fi, 3 * hj) -= B;
-  }
-  for (int c = 0; c < U; ++c)
-    if (m.pinned[c]) Kfh.row(c).setZero();
-  // x_f = -Z dh + W lambda, Z = K^-1 K_fh, W = K^-1 E_c; the constraint x_c = dc gives lambda.
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(U, 3 * C);
+  Eigen::MatrixXd Kfh, Khh;
+  held_coupling(m, model, x, d, psd, Kfh, Khh);
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(m.U, 3 * C);
   for (int c = 0; c < C; ++c)
-    for (int a = 0; a < 3; ++a) E(3 * m.free_index[driven[freed[c]]] + a, 3 * c + a) = 1.0;
-  Eigen::MatrixXd B(U, 3 * H + 3 * C);
+    for (int a = 0; a < 3; ++a) E(3 * m.free_index[driven[d.freed[c]]] + a, 3 * c + a) = 1.0;
+  Eigen::MatrixXd B(m.U, 3 * H + 3 * C);
   B << Kfh, E;
   // Directly, not by CG: W's errors are amplified by cond(Wcc) in lambda (called once a run).
   ++stats_.solves;
   if (!m.factor_current) w.factorise();
   const Eigen::MatrixXd X = w.apply_factor(B);
-  const Eigen::MatrixXd Z = X.leftCols(3 * H), W = X.rightCols(3 * C);
-  Eigen::MatrixXd Gh = -Z, Gc = Eigen::MatrixXd::Zero(U, 3 * C);  // every free coordinate's response
-  Eigen::MatrixXd lam_h = Eigen::MatrixXd::Zero(3 * C, 3 * H), lam_c = Eigen::MatrixXd::Zero(3 * C, 3 * C);
-  if (C > 0) {
-    Eigen::MatrixXd Wcc(3 * C, 3 * C), Zc(3 * C, 3 * H);
-    for (int c = 0; c < C; ++c) {
-      const int f = m.free_index[driven[freed[c]]];
-      Wcc.middleRows(3 * c, 3) = W.middleRows(3 * f, 3);
-      Zc.middleRows(3 * c, 3) = Z.middleRows(3 * f, 3);
-    }
-    const Eigen::LDLT<Eigen::MatrixXd> Winv(0.5 * (Wcc + Wcc.transpose()));  // symmetric to round-off
-    if (Winv.info() != Eigen::Success)
-      throw std::runtime_error(detail::concat(who, ": the driven free nodes' compliance could not be inverted"));
-    lam_c = Winv.solve(Eigen::MatrixXd::Identity(3 * C, 3 * C));
-    lam_h = lam_c * Zc;
-    Gh += W * lam_h;
-    Gc = W * lam_c;
-    lam_c.diagonal().array() -= m.eps;  // the force on the node itself, less the regularisation's share
-  }
-  // G in driven order, for the free nodes that are not driven.
-  for (int f = 0; f < F; ++f) {
-    const int k = m.free_index[r.free_nodes[f]];
-    for (int a = 0; a < 3; ++a) {
-      if (m.pinned[3 * k + a]) continue;  // its z stays
-      for (int h = 0; h < H; ++h) r.influence.block(3 * f + a, 3 * held[h], 1, 3) = Gh.block(3 * k + a, 3 * h, 1, 3);
-      for (int c = 0; c < C; ++c) r.influence.block(3 * f + a, 3 * freed[c], 1, 3) = Gc.block(3 * k + a, 3 * c, 1, 3);
-    }
-  }
-  // S: the forces holding the driven nodes. Held: K_hh dh + K_hf x_f; free: lambda.
-  const Eigen::MatrixXd Shh = Khh + Kfh.transpose() * Gh, Shc = Kfh.transpose() * Gc;
-  for (int a = 0; a < H; ++a) {
-    for (int b = 0; b < H; ++b) r.schur.block<3, 3>(3 * held[a], 3 * held[b]) = Shh.block<3, 3>(3 * a, 3 * b);
-    for (int c = 0; c < C; ++c) r.schur.block<3, 3>(3 * held[a], 3 * freed[c]) = Shc.block<3, 3>(3 * a, 3 * c);
-  }
-  for (int c = 0; c < C; ++c) {
-    for (int b = 0; b < H; ++b) r.schur.block<3, 3>(3 * freed[c], 3 * held[b]) = lam_h.block<3, 3>(3 * c, 3 * b);
-    for (int e = 0; e < C; ++e) r.schur.block<3, 3>(3 * freed[c], 3 * freed[e]) = lam_c.block<3, 3>(3 * c, 3 * e);
-  }
+  const FreeResponse g = free_response(m, driven, d, X.leftCols(3 * H), X.rightCols(3 * C), who);
+  scatter_response(m, d, g, Kfh, Khh, r);
   if (!r.influence.allFinite() || !r.schur.allFinite())
     throw std::runtime_error(detail::concat(who, ": non-finite quasi-static displacements"));
   return r;

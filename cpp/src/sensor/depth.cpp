@@ -65,39 +65,43 @@ DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes,
   return render_view(cam, nodes, triangles, table, spheres, radius, min_range, max_range).depth;
 }
 
-RenderedView render_view(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
-                         const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double radius,
-                         double min_range, double max_range) {
-  const int W = cam.width, H = cam.height;
-  RenderedView view;
-  view.id.setConstant(H, W, RenderedView::kNothing);
-  view.w0.setZero(H, W);
-  view.w1.setZero(H, W);
-  // The z-buffer holds 1/z (0: nothing), linear in the image for a planar triangle.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> inv = decltype(inv)::Zero(H, W);
-  const Eigen::Isometry3d cMw = cam.pose.inverse();
-  const double zmin_inv = 1 / max_range, zmax_inv = 1 / min_range;
-  const auto write = [&](int v, int u, double iz, int id, double w0 = 0, double w1 = 0) {
+namespace {
+
+/// render_view's z-buffer: 1/z per pixel (0: nothing), linear in the image for a planar
+/// triangle, with what is seen there and its weights.
+struct ZBuffer {
+  RenderedView& view;
+  double zmin_inv, zmax_inv;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> inv;
+  ZBuffer(RenderedView& v, int H, int W, double min_range, double max_range)
+      : view(v), zmin_inv(1 / max_range), zmax_inv(1 / min_range), inv(decltype(inv)::Zero(H, W)) {}
+  void write(int v, int u, double iz, int id, double w0 = 0, double w1 = 0) {
     if (iz >= zmin_inv && iz <= zmax_inv && iz > inv(v, u)) {
       inv(v, u) = iz;
       view.id(v, u) = id;
       view.w0(v, u) = static_cast<float>(w0);
       view.w1(v, u) = static_cast<float>(w1);
     }
-  };
-  if (table) {  // the plane z = h: n_c . x_c = h - t_z along each pixel's ray
-    const Eigen::Vector3d n_c = cam.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-    const double d = table->height - cam.pose.translation().z();
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        const double nd = n_c.dot(cam.point(u, v, 1));
-        if (nd == 0) continue;
-        const double z = d / nd;
-        if (z > 0) write(v, u, 1 / z, RenderedView::kTable);
-      }
   }
-  // Triangles: projected vertices, barycentric coordinates at pixel centres.
-  const Eigen::Matrix3Xd xc = cMw * nodes;
+};
+
+/// The plane z = h: n_c . x_c = h - t_z along each pixel's ray.
+void draw_table(const PinholeCamera& cam, const TablePlane& table, ZBuffer& zb) {
+  const Eigen::Vector3d n_c = cam.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const double d = table.height - cam.pose.translation().z();
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const double nd = n_c.dot(cam.point(u, v, 1));
+      if (nd == 0) continue;
+      const double z = d / nd;
+      if (z > 0) zb.write(v, u, 1 / z, RenderedView::kTable);
+    }
+}
+
+/// Triangles: projected vertices, barycentric coordinates at pixel centres.
+void draw_triangles(const PinholeCamera& cam, const Eigen::Matrix3Xd& xc, const Eigen::Matrix3Xi& triangles,
+                    double min_range, ZBuffer& zb) {
+  const int W = cam.width, H = cam.height;
   for (Eigen::Index f = 0; f < triangles.cols(); ++f) {
     double uu[3], vv[3], iz[3];
     bool behind = false;
@@ -123,33 +127,51 @@ RenderedView render_view(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
         const double iz_p = w0 * iz[0] + w1 * iz[1] + w2 * iz[2];
         // Image-space weights to the surface's (perspective-correct): w_k iz_k / iz.
-        write(v, u, iz_p, static_cast<int>(f), w0 * iz[0] / iz_p, w1 * iz[1] / iz_p);
+        zb.write(v, u, iz_p, static_cast<int>(f), w0 * iz[0] / iz_p, w1 * iz[1] / iz_p);
       }
   }
-  // Spheres: the nearer root of |z d - c|^2 = r^2 along the ray d = (x, y, 1).
-  if (radius > 0) {
-    const Eigen::Matrix3Xd sc = cMw * spheres;
-    for (Eigen::Index k = 0; k < sc.cols(); ++k) {
-      const Eigen::Vector3d c = sc.col(k);
-      if (c.z() <= radius) continue;
-      const double reach = radius / (c.z() - radius) * 1.5;
-      const Eigen::Vector2d uvc = cam.project(c);
-      const double uc = uvc.x(), vc = uvc.y();
-      const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1,
-                dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
-      for (int v = std::max(0, static_cast<int>(vc) - dv); v <= std::min(H - 1, static_cast<int>(vc) + dv); ++v)
-        for (int u = std::max(0, static_cast<int>(uc) - du); u <= std::min(W - 1, static_cast<int>(uc) + du); ++u) {
-          const Eigen::Vector3d d = cam.point(u, v, 1);
-          const double a = d.squaredNorm(), b = d.dot(c), disc = b * b - a * (c.squaredNorm() - radius * radius);
-          if (disc < 0) continue;
-          const double z = (b - std::sqrt(disc)) / a;
-          if (z > 0) write(v, u, 1 / z, RenderedView::kTool - static_cast<int>(k));
-        }
-    }
+}
+
+/// Spheres: the nearer root of |z d - c|^2 = r^2 along the ray d = (x, y, 1).
+void draw_spheres(const PinholeCamera& cam, const Eigen::Matrix3Xd& sc, double radius, ZBuffer& zb) {
+  const int W = cam.width, H = cam.height;
+  for (Eigen::Index k = 0; k < sc.cols(); ++k) {
+    const Eigen::Vector3d c = sc.col(k);
+    if (c.z() <= radius) continue;
+    const double reach = radius / (c.z() - radius) * 1.5;
+    const Eigen::Vector2d uvc = cam.project(c);
+    const double uc = uvc.x(), vc = uvc.y();
+    const int du = static_cast<int>(std::ceil(reach * cam.px)) + 1,
+              dv = static_cast<int>(std::ceil(reach * cam.py)) + 1;
+    for (int v = std::max(0, static_cast<int>(vc) - dv); v <= std::min(H - 1, static_cast<int>(vc) + dv); ++v)
+      for (int u = std::max(0, static_cast<int>(uc) - du); u <= std::min(W - 1, static_cast<int>(uc) + du); ++u) {
+        const Eigen::Vector3d d = cam.point(u, v, 1);
+        const double a = d.squaredNorm(), b = d.dot(c), disc = b * b - a * (c.squaredNorm() - radius * radius);
+        if (disc < 0) continue;
+        const double z = (b - std::sqrt(disc)) / a;
+        if (z > 0) zb.write(v, u, 1 / z, RenderedView::kTool - static_cast<int>(k));
+      }
   }
+}
+
+}  // namespace
+
+RenderedView render_view(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
+                         const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double radius,
+                         double min_range, double max_range) {
+  const int W = cam.width, H = cam.height;
+  RenderedView view;
+  view.id.setConstant(H, W, RenderedView::kNothing);
+  view.w0.setZero(H, W);
+  view.w1.setZero(H, W);
+  ZBuffer zb(view, H, W, min_range, max_range);
+  const Eigen::Isometry3d cMw = cam.pose.inverse();
+  if (table) draw_table(cam, *table, zb);
+  draw_triangles(cam, cMw * nodes, triangles, min_range, zb);
+  if (radius > 0) draw_spheres(cam, cMw * spheres, radius, zb);
   view.depth.resize(H, W);
   for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) view.depth(v, u) = inv(v, u) > 0 ? static_cast<float>(1 / inv(v, u)) : 0.0f;
+    for (int u = 0; u < W; ++u) view.depth(v, u) = zb.inv(v, u) > 0 ? static_cast<float>(1 / zb.inv(v, u)) : 0.0f;
   return view;
 }
 

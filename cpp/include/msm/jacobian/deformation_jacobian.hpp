@@ -84,6 +84,11 @@ class TangentJacobian {
   };
   void nominal_step(int k, const double* fext);
   void tangent_step(int k, Columns& cols, double* cur, double* prev);
+  // tangent_step's four parts, in order (deformation_jacobian.cpp).
+  void gather_spring_damping(int k, int C, const double* cur, const double* prev, double* damp) const;
+  void step_nodes(int k, const Columns& cols, const double* cur, double* prev, const double* damp) const;
+  void add_spring_forces(int k, int C, const double* cur, double* prev) const;
+  void put_on_table(int k, int C, const double* cur, double* prev) const;
   bool active(int n, int k) const;
   void record_free(int k);                                           ///< after nominal_step(k)
   void record_tangent(int k, const Columns& cols, const double* t);  ///< t = T[k+1]

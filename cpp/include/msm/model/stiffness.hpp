@@ -154,6 +154,10 @@ class QuasiStaticSolver {
   struct Impl;  ///< the pattern, the values and the factor (stiffness.cpp)
 
  private:
+  /// tool_influence's rows `rows` to first order about the last linearisation point, into
+  /// Gf; false when it has none for them or the residual is beyond its tolerance.
+  bool first_order(const Eigen::MatrixXd& Kft, const std::vector<int>& rows, Eigen::MatrixXd& Gf);
+
   QuasiStaticOptions options_;
   QuasiStaticStats stats_;
   std::unique_ptr<Impl> impl_;
