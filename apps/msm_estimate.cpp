@@ -20,7 +20,7 @@
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
 #include "msm/core/check.hpp"
-#include "msm/model/stiffness_estimation.hpp"
+#include "msm/estimation/stiffness_estimation.hpp"
 #ifdef MSM_HAVE_PCL
 #include "msm/pcl/cloud_tracking.hpp"
 #endif

@@ -11,8 +11,8 @@ if(MSM_WITH_CHOLMOD)
 endif()
 msm_add_library(core DEPS Eigen3::Eigen PRIVATE_DEPS ${_core_private})
 # core is built from the stages that need Eigen only, in their layer order:
-# cpp/src/{model,jacobian,sensor,perception,features,controller,safety,robots}.
-set(_core_areas model jacobian sensor perception features controller safety robots)
+# cpp/src/{model,jacobian,estimation,sensor,perception,features,controller,safety,robots}.
+set(_core_areas model jacobian estimation sensor perception features controller safety robots)
 set(_model_srcs "")
 foreach(_a ${_core_areas})
   file(GLOB _s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/${_a}/*.cpp)

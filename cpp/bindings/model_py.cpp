@@ -3,7 +3,6 @@
 #include <pybind11/stl.h>
 
 #include "keys_py.hpp"
-#include "msm/model/identification.hpp"
 #include "msm/model/mesh.hpp"
 #include "msm/model/model.hpp"
 #include "numpy_eigen.hpp"
@@ -144,8 +143,6 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
       .def_static("thesis_sparse", &ModelParams::thesis_sparse, "m = 0.35 g, k = 13 N/m, D = 0.13 N s/m")
       .def_static("thesis_dense", &ModelParams::thesis_dense,
                   "m = 0.07 g, k = 8 N/m, D = 0.05 N s/m (unstable at dt = 1.5 ms on a tetrahedral block)");
-  m.def("params_from_material", &params_from_material, py::arg("mesh"), py::arg("young"), py::arg("density"),
-        "Coarse MSM parameters from a material (Pa, kg/m^3): k = E V / sum l^2, m = rho V / N, D = 2 sqrt(m k).");
   m.def("critical_damping", &critical_damping, py::arg("mass"), py::arg("k_max"),
         "Damping rule (4.4): 2 sqrt(m k_max).");
 

@@ -16,6 +16,7 @@ void bind_model(py::module_& m);
 void bind_jacobian(py::module_& m);
 void bind_clock(py::module_& m);
 void bind_twin(py::module_& m);
+void bind_estimation(py::module_& m);
 void bind_sensor(py::module_& m);
 void bind_perception(py::module_& m);
 void bind_features(py::module_& m);
@@ -52,6 +53,7 @@ PYBIND11_MODULE(_core, m) {
   stage(m, stages, "jacobian", &bind_jacobian);
   stage(m, stages, "core", &bind_clock);
   stage(m, stages, "model", &bind_twin);
+  stage(m, stages, "estimation", &bind_estimation);
   stage(m, stages, "sensor", &bind_sensor);
   stage(m, stages, "perception", &bind_perception);
   stage(m, stages, "features", &bind_features);

@@ -5,7 +5,7 @@ adds what is genuinely Python: mesh file I/O through meshio, the command line an
 
 Every binding is a flat name (``msmpy.ProposedController``) and also sits in the submodule of
 the C++ stage folder that defines it (``msmpy.controller.ProposedController``: the same
-object): ``msmpy.core``, ``model``, ``jacobian``, ``sensor``, ``perception``, ``features``,
+object): ``msmpy.core``, ``model``, ``jacobian``, ``estimation``, ``sensor``, ``perception``, ``features``,
 ``controller``, ``safety``, ``robots``, ``cell`` (``msmpy.stages()`` lists them).
 
 Conventions: SI units; point sets are ``(N, 3)`` float64 arrays (one row per node); tool

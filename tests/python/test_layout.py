@@ -12,6 +12,7 @@ LAYERS = [
     "core",
     "model",
     "jacobian",
+    "estimation",
     "sensor",
     "perception",
     "features",

@@ -1,4 +1,4 @@
-#include "msm/model/identification.hpp"
+#include "msm/estimation/identification.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>

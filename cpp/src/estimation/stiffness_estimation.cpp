@@ -1,4 +1,4 @@
-#include "msm/model/stiffness_estimation.hpp"
+#include "msm/estimation/stiffness_estimation.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 #include <random>
 
 #include "common/helpers.hpp"
-#include "msm/model/identification.hpp"
+#include "msm/estimation/identification.hpp"
 
 namespace msm {
 namespace {

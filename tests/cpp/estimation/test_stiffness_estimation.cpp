@@ -8,8 +8,8 @@
 
 #include "common/finite_difference.hpp"
 #include "common/helpers.hpp"
-#include "msm/model/identification.hpp"
-#include "msm/model/stiffness_estimation.hpp"
+#include "msm/estimation/identification.hpp"
+#include "msm/estimation/stiffness_estimation.hpp"
 
 namespace msm {
 namespace {

@@ -13,7 +13,7 @@
 #include "msm/controller/baselines.hpp"
 #include "msm/controller/controller.hpp"
 #include "msm/controller/mpc.hpp"
-#include "msm/model/identification.hpp"
+#include "msm/estimation/identification.hpp"
 #include "msm/model/model.hpp"
 #include "msm/sensor/marker_noise.hpp"
 #include "msm/sim/depth_camera.hpp"
@@ -54,7 +54,7 @@ struct MsmConfig {
   int threads = 1;              ///< physics fem: threads of the force pass
 };
 
-/// Identification of the model's dynamics before servoing (model/identification.hpp).
+/// Identification of the model's dynamics before servoing (estimation/identification.hpp).
 struct IdentifyConfig {
   bool enabled = false;
   double speed = 0.02;                   ///< m/s, peak of each tool axis's excitation
