@@ -80,11 +80,11 @@ int main(int argc, char** argv) {
       // The object rests on its support: the plant's table, or one under its lowest node.
       const double floor = cell.plant_mesh.nodes.row(2).minCoeff();
       cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table.value_or(msm::TablePlane{floor, 0.5}));
-      msm::DepthCameraOptions d = c.depth;
+      msm::DepthCameraOptions d = c.sensor.depth;
       d.seed = c.sensor.seed;
       d.tool_radius = 0;  // the model is built before the tools grasp the object
       d.cameras.clear();
-      for (const msm::CameraConfig& cam : c.cameras) d.cameras.push_back(cam.camera());
+      for (const msm::CameraConfig& cam : c.sensor.cameras) d.cameras.push_back(cam.camera());
       frames = msm::DepthCamera(cell.world, d).acquire(0.0).frames;
     }
     msm::BuildModelReport r;

@@ -53,11 +53,11 @@ int main(int argc, char** argv) {
     if (!simulate.empty()) {
       msm::register_visp_stages();
       const msm::CellConfig c = msm::load_config(simulate);
-      MSM_CHECK_ARG(c.robot == "viper" && arm < static_cast<int>(c.arms.size()), "--simulate: '", simulate, "' has ",
-                    c.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
+      MSM_CHECK_ARG(c.robots.type == "viper" && arm < static_cast<int>(c.robots.arms.size()), "--simulate: '", simulate,
+                    "' has ", c.robots.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
       const msm::Cell cell = msm::build_cell(c);
-      const msm::ViperArms arms(std::make_shared<msm::KinematicTools>(cell.world), c.arms, c.tools, cell.clock.period(),
-                                c.max_joint_speed);
+      const msm::ViperArms arms(std::make_shared<msm::KinematicTools>(cell.world), c.robots.arms, c.tools.points,
+                                cell.clock.period(), c.robots.max_joint_speed);
       Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();
       eMo.topRightCorner<3, 1>() << 0.05, 0.0, 0.1;  // a marker 5 cm out, 10 cm along the flange
       std::vector<Eigen::Matrix4d> fMe, cMo;

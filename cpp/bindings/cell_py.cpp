@@ -50,6 +50,16 @@ auto points_property(Eigen::Matrix3Xd T::*member, const char* what) {
       [member, what](T& c, const DoubleArray& a) { c.*member = to_columns<Eigen::Matrix3Xd>(a, -1, what); });
 }
 
+/// CellConfig's flat Python name for a field of one of its sections (`harmonics` is
+/// features.harmonics): a read-write attribute, a struct by reference to the config.
+template <typename Class, typename S, typename T>
+void def_alias(Class& cls, const char* name, S CellConfig::*section, T S::*field, const char* doc) {
+  cls.def_property(name,
+                   py::cpp_function([section, field](CellConfig& c) -> T& { return c.*section.*field; },
+                                    py::return_value_policy::reference_internal),
+                   py::cpp_function([section, field](CellConfig& c, const T& v) { c.*section.*field = v; }), doc);
+}
+
 }  // namespace
 
 /// Registers a factory written in Python for `type` in `registry`: `call(factory, config,
@@ -118,14 +128,18 @@ stick's lean toward the base); joints (6 rad, empty: solved).)doc")
       .def_readwrite("settle", &TargetConfig::settle)
       .def_readwrite("file", &TargetConfig::file);
 
-  const auto tools = points_property(&CellConfig::tools, "tools.points");
-  const auto feats = points_property(&CellConfig::features, "features.points");
-  py::class_<CellConfig>(m, "CellConfig", R"doc(A cell experiment: the one schema, shared with the YAML files.
+  const auto tools = points_property(&ToolsConfig::points, "tools.points");
+  const auto feats = points_property(&FeaturesConfig::points, "features.points");
+  py::class_<CellConfig> cell_config(m, "CellConfig",
+                                     R"doc(A cell experiment: the one schema, shared with the YAML files.
 
 Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
-``load_config(path)``; change fields in code; ``to_yaml()`` gives the file. Point sets
-(``tools``, ``features``, ``target.values``) are (K, 3) arrays in m (copies).)doc")
-      .def(py::init<>())
+``load_config(path)``; change fields in code, or any key by its YAML path
+(``c["features.harmonics"] = 4``); ``to_yaml()`` gives the file. The C++ struct has one
+section per YAML mapping (``c.features.harmonics``); Python keeps its flat names
+(``c.harmonics``, ``c.tools``), each the alias of one key. Point sets (``tools``,
+``features``, ``target.values``) are (K, 3) arrays in m (copies).)doc");
+  cell_config.def(py::init<>())
       .def_static("defaults", &CellConfig::defaults)
       .def_static("thesis_default", &CellConfig::thesis_default)
       .def_readwrite("scenario", &CellConfig::scenario)
@@ -133,56 +147,74 @@ Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
       .def_readwrite("object", &CellConfig::object)
       .def_readwrite("plant", &CellConfig::plant)
       .def_readwrite("model", &CellConfig::model)
-      .def_property("tools", tools.first, tools.second)
-      .def_property("features", feats.first, feats.second)
-      .def_readwrite("grasp_radius", &CellConfig::grasp_radius)
       .def_property(
-          "fixed_box", [](const CellConfig& c) { return from_columns(Eigen::Matrix3Xd(c.fixed_box)); },
+          "tools", [tools](const CellConfig& c) { return tools.first(c.tools); },
+          [tools](CellConfig& c, const DoubleArray& a) { tools.second(c.tools, a); }, "tools.points (a copy)")
+      .def_property(
+          "features", [feats](const CellConfig& c) { return feats.first(c.features); },
+          [feats](CellConfig& c, const DoubleArray& a) { feats.second(c.features, a); }, "features.points (a copy)")
+      .def_property(
+          "fixed_box", [](const CellConfig& c) { return from_columns(Eigen::Matrix3Xd(c.fixed.box)); },
           [](CellConfig& c, const DoubleArray& a) {
-            c.fixed_box = a.size() ? to_columns<Eigen::Matrix3Xd>(a, 2, "fixed.box") : Eigen::Matrix3Xd();
+            c.fixed.box = a.size() ? to_columns<Eigen::Matrix3Xd>(a, 2, "fixed.box") : Eigen::Matrix3Xd();
           },
-          "(2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).")
+          "fixed.box: (2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).")
       .def_property(
           "fixed_boxes",
           [](const CellConfig& c) {
             std::vector<py::array> out;
-            for (const Eigen::Matrix3Xd& b : c.fixed_boxes) out.push_back(from_columns(b));
+            for (const Eigen::Matrix3Xd& b : c.fixed.boxes) out.push_back(from_columns(b));
             return out;
           },
           [](CellConfig& c, const std::vector<DoubleArray>& boxes) {
-            c.fixed_boxes.clear();
+            c.fixed.boxes.clear();
             for (const DoubleArray& b : boxes)
-              c.fixed_boxes.push_back(to_columns<Eigen::Matrix3Xd>(b, 2, "fixed.boxes"));
+              c.fixed.boxes.push_back(to_columns<Eigen::Matrix3Xd>(b, 2, "fixed.boxes"));
           },
-          "more boxes, each (2, 3) min and max corners, m (copies)")
+          "fixed.boxes: more boxes, each (2, 3) min and max corners, m (copies)")
       .def_property(
-          "fixed_points", [](const CellConfig& c) { return from_columns(c.fixed_points); },
+          "fixed_points", [](const CellConfig& c) { return from_columns(c.fixed.points); },
           [](CellConfig& c, const DoubleArray& a) {
-            c.fixed_points = a.size() ? to_columns<Eigen::Matrix3Xd>(a, -1, "fixed.points") : Eigen::Matrix3Xd();
+            c.fixed.points = a.size() ? to_columns<Eigen::Matrix3Xd>(a, -1, "fixed.points") : Eigen::Matrix3Xd();
           },
-          "(K, 3) points whose nearest node never moves, m (a copy)")
+          "fixed.points: (K, 3) points whose nearest node never moves, m (a copy)")
       .def_readwrite("target", &CellConfig::target)
-      .def_readwrite("controller", &CellConfig::controller, "controller.type")
-      .def_readwrite("clock", &CellConfig::clock, "controller.dt and controller.rho")
-      .def_readwrite("feature", &CellConfig::feature, "features.type")
-      .def_readwrite("feature_select", &CellConfig::feature_select, "features.select: points | surface")
-      .def_readwrite("feature_count", &CellConfig::feature_count, "features.count (select surface; 0: all)")
-      .def_readwrite("harmonics", &CellConfig::harmonics, "features.harmonics")
-      .def_readwrite("harmonics_phi", &CellConfig::harmonics_phi, "features.harmonics_phi")
-      .def_readwrite("polar_margin", &CellConfig::polar_margin, "features.polar_margin, deg")
-      .def_readwrite("sensor_type", &CellConfig::sensor_type, "sensor.type")
-      .def_readwrite("perception", &CellConfig::perception, "perception.type")
-      .def_readwrite("correction", &CellConfig::correction, "perception.gain and perception.max_force")
-      .def_readwrite("robot", &CellConfig::robot, "robots.type")
-      .def_readwrite("arms", &CellConfig::arms, "robots.arms (a list of ArmConfig; assign the whole list)")
-      .def_readwrite("max_joint_speed", &CellConfig::max_joint_speed, "robots.max_joint_speed, rad/s")
-      .def_readwrite("pa", &CellConfig::pa)
-      .def_readwrite("estimator", &CellConfig::estimator)
-      .def_readwrite("pid", &CellConfig::pid)
-      .def_readwrite("sensor", &CellConfig::sensor)
+      .def_property(
+          "sensor",
+          py::cpp_function([](CellConfig& c) -> SensorOptions& { return c.sensor; },
+                           py::return_value_policy::reference_internal),
+          py::cpp_function([](CellConfig& c, const SensorOptions& o) { static_cast<SensorOptions&>(c.sensor) = o; }),
+          "sensor.noise, amplitude, dropout, latency and seed (SensorOptions)")
       .def_readwrite("safety", &CellConfig::safety)
-      .def_readwrite("run", &CellConfig::run)
-      .def("to_yaml", &to_yaml)
+      .def_readwrite("run", &CellConfig::run);
+  def_alias(cell_config, "grasp_radius", &CellConfig::tools, &ToolsConfig::grasp_radius, "tools.grasp_radius, m");
+  def_alias(cell_config, "controller", &CellConfig::controller, &ControllerConfig::type, "controller.type");
+  def_alias(cell_config, "clock", &CellConfig::controller, &ControllerConfig::clock,
+            "controller.dt and controller.rho");
+  def_alias(cell_config, "pa", &CellConfig::controller, &ControllerConfig::pa, "controller.* of the PA");
+  def_alias(cell_config, "estimator", &CellConfig::controller, &ControllerConfig::estimator,
+            "controller.* of the estimators");
+  def_alias(cell_config, "pid", &CellConfig::controller, &ControllerConfig::pid, "controller.kp, ki, kd");
+  def_alias(cell_config, "feature", &CellConfig::features, &FeaturesConfig::type, "features.type");
+  def_alias(cell_config, "feature_select", &CellConfig::features, &FeaturesConfig::select,
+            "features.select: points | surface");
+  def_alias(cell_config, "feature_count", &CellConfig::features, &FeaturesConfig::count,
+            "features.count (select surface; 0: all)");
+  def_alias(cell_config, "harmonics", &CellConfig::features, &FeaturesConfig::harmonics, "features.harmonics");
+  def_alias(cell_config, "harmonics_phi", &CellConfig::features, &FeaturesConfig::harmonics_phi,
+            "features.harmonics_phi");
+  def_alias(cell_config, "polar_margin", &CellConfig::features, &FeaturesConfig::polar_margin,
+            "features.polar_margin, deg");
+  def_alias(cell_config, "sensor_type", &CellConfig::sensor, &SensorConfig::type, "sensor.type");
+  def_alias(cell_config, "perception", &CellConfig::perception, &PerceptionConfig::type, "perception.type");
+  def_alias(cell_config, "correction", &CellConfig::perception, &PerceptionConfig::correction,
+            "perception.gain, max_force, projection and max_shift");
+  def_alias(cell_config, "robot", &CellConfig::robots, &RobotsConfig::type, "robots.type");
+  def_alias(cell_config, "arms", &CellConfig::robots, &RobotsConfig::arms,
+            "robots.arms (a list of ArmConfig; assign the whole list)");
+  def_alias(cell_config, "max_joint_speed", &CellConfig::robots, &RobotsConfig::max_joint_speed,
+            "robots.max_joint_speed, rad/s");
+  cell_config.def("to_yaml", &to_yaml)
       .def(
           "__getitem__",
           [](const CellConfig& c, const std::string& path) {

@@ -1954,19 +1954,18 @@ class CellConfig:
     A cell experiment: the one schema, shared with the YAML files.
     
     Build one with ``CellConfig.defaults()``, ``parse_config(text)`` or
-    ``load_config(path)``; change fields in code; ``to_yaml()`` gives the file. Point sets
-    (``tools``, ``features``, ``target.values``) are (K, 3) arrays in m (copies).
+    ``load_config(path)``; change fields in code, or any key by its YAML path
+    (``c["features.harmonics"] = 4``); ``to_yaml()`` gives the file. The C++ struct has one
+    section per YAML mapping (``c.features.harmonics``); Python keeps its flat names
+    (``c.harmonics``, ``c.tools``), each the alias of one key. Point sets (``tools``,
+    ``features``, ``target.values``) are (K, 3) arrays in m (copies).
     """
-    estimator: EstimatorOptions
     model: MsmConfig
     object: ObjectConfig
-    pa: PAOptions
-    pid: PidOptions
     plant: MsmConfig
     run: RunOptions
     safety: SafetyOptions
     scenario: str
-    sensor: SensorOptions
     target: TargetConfig
     @staticmethod
     def defaults() -> CellConfig:
@@ -1997,7 +1996,7 @@ class CellConfig:
         robots.arms (a list of ArmConfig; assign the whole list)
         """
     @arms.setter
-    def arms(self, arg0: collections.abc.Sequence[ArmConfig]) -> None:
+    def arms(self, arg1: collections.abc.Sequence[ArmConfig]) -> None:
         ...
     @property
     def clock(self) -> ClockConfig:
@@ -2005,7 +2004,7 @@ class CellConfig:
         controller.dt and controller.rho
         """
     @clock.setter
-    def clock(self, arg0: ClockConfig) -> None:
+    def clock(self, arg1: ClockConfig) -> None:
         ...
     @property
     def controller(self) -> str:
@@ -2013,15 +2012,23 @@ class CellConfig:
         controller.type
         """
     @controller.setter
-    def controller(self, arg0: str) -> None:
+    def controller(self, arg1: str) -> None:
         ...
     @property
     def correction(self) -> MarkerCorrection:
         """
-        perception.gain and perception.max_force
+        perception.gain, max_force, projection and max_shift
         """
     @correction.setter
-    def correction(self, arg0: MarkerCorrection) -> None:
+    def correction(self, arg1: MarkerCorrection) -> None:
+        ...
+    @property
+    def estimator(self) -> EstimatorOptions:
+        """
+        controller.* of the estimators
+        """
+    @estimator.setter
+    def estimator(self, arg1: EstimatorOptions) -> None:
         ...
     @property
     def feature(self) -> str:
@@ -2029,7 +2036,7 @@ class CellConfig:
         features.type
         """
     @feature.setter
-    def feature(self, arg0: str) -> None:
+    def feature(self, arg1: str) -> None:
         ...
     @property
     def feature_count(self) -> int:
@@ -2037,7 +2044,7 @@ class CellConfig:
         features.count (select surface; 0: all)
         """
     @feature_count.setter
-    def feature_count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def feature_count(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def feature_select(self) -> str:
@@ -2045,18 +2052,20 @@ class CellConfig:
         features.select: points | surface
         """
     @feature_select.setter
-    def feature_select(self, arg0: str) -> None:
+    def feature_select(self, arg1: str) -> None:
         ...
     @property
     def features(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
-        ...
+        """
+        features.points (a copy)
+        """
     @features.setter
     def features(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         ...
     @property
     def fixed_box(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
-        (2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).
+        fixed.box: (2, 3) min and max corners (m) of the box of nodes that never move; empty: none (a copy).
         """
     @fixed_box.setter
     def fixed_box(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
@@ -2064,7 +2073,7 @@ class CellConfig:
     @property
     def fixed_boxes(self) -> list[numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]]:
         """
-        more boxes, each (2, 3) min and max corners, m (copies)
+        fixed.boxes: more boxes, each (2, 3) min and max corners, m (copies)
         """
     @fixed_boxes.setter
     def fixed_boxes(self, arg1: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64]]) -> None:
@@ -2072,16 +2081,18 @@ class CellConfig:
     @property
     def fixed_points(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
-        (K, 3) points whose nearest node never moves, m (a copy)
+        fixed.points: (K, 3) points whose nearest node never moves, m (a copy)
         """
     @fixed_points.setter
     def fixed_points(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         ...
     @property
     def grasp_radius(self) -> float:
-        ...
+        """
+        tools.grasp_radius, m
+        """
     @grasp_radius.setter
-    def grasp_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def grasp_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def harmonics(self) -> int:
@@ -2089,7 +2100,7 @@ class CellConfig:
         features.harmonics
         """
     @harmonics.setter
-    def harmonics(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def harmonics(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def harmonics_phi(self) -> int:
@@ -2097,7 +2108,7 @@ class CellConfig:
         features.harmonics_phi
         """
     @harmonics_phi.setter
-    def harmonics_phi(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def harmonics_phi(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_joint_speed(self) -> float:
@@ -2105,7 +2116,15 @@ class CellConfig:
         robots.max_joint_speed, rad/s
         """
     @max_joint_speed.setter
-    def max_joint_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_joint_speed(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pa(self) -> PAOptions:
+        """
+        controller.* of the PA
+        """
+    @pa.setter
+    def pa(self, arg1: PAOptions) -> None:
         ...
     @property
     def perception(self) -> str:
@@ -2113,7 +2132,15 @@ class CellConfig:
         perception.type
         """
     @perception.setter
-    def perception(self, arg0: str) -> None:
+    def perception(self, arg1: str) -> None:
+        ...
+    @property
+    def pid(self) -> PidOptions:
+        """
+        controller.kp, ki, kd
+        """
+    @pid.setter
+    def pid(self, arg1: PidOptions) -> None:
         ...
     @property
     def polar_margin(self) -> float:
@@ -2121,7 +2148,7 @@ class CellConfig:
         features.polar_margin, deg
         """
     @polar_margin.setter
-    def polar_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def polar_margin(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def robot(self) -> str:
@@ -2129,7 +2156,7 @@ class CellConfig:
         robots.type
         """
     @robot.setter
-    def robot(self, arg0: str) -> None:
+    def robot(self, arg1: str) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -2138,16 +2165,26 @@ class CellConfig:
     def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def sensor(self) -> SensorOptions:
+        """
+        sensor.noise, amplitude, dropout, latency and seed (SensorOptions)
+        """
+    @sensor.setter
+    def sensor(self, arg1: SensorOptions) -> None:
+        ...
+    @property
     def sensor_type(self) -> str:
         """
         sensor.type
         """
     @sensor_type.setter
-    def sensor_type(self, arg0: str) -> None:
+    def sensor_type(self, arg1: str) -> None:
         ...
     @property
     def tools(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
-        ...
+        """
+        tools.points (a copy)
+        """
     @tools.setter
     def tools(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         ...

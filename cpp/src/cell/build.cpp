@@ -22,7 +22,7 @@ namespace {
 /// precheck: the arms' reach), meshes too large to build (run.max_nodes) and an
 /// identification that cannot identify.
 void check_before_building(const CellConfig& c) {
-  robot_registry().precheck(c.robot, c);  // e.g. an arm that cannot reach its tool
+  robot_registry().precheck(c.robots.type, c);  // e.g. an arm that cannot reach its tool
   const bool meshed = c.object.shape != "file" && c.object.shape != "mesh";
   for (const auto& [key, nodes, used] : {std::tuple{"plant.nodes", c.plant.nodes, meshed},
                                          std::tuple{"model.nodes", c.model.nodes, meshed && c.model.file.empty()}})
@@ -42,9 +42,9 @@ void check_before_building(const CellConfig& c) {
   // Tool l's axis a moves as a sine of (dim l + a + 1) cycles over the excitation: the
   // highest, dim M, needs more than two periods a cycle to be seen at all.
   const int dim = c.object.shape == "chain" ? 1 : c.object.shape == "disc" ? 2 : 3;  // the meshes' dimension
-  const int sines = dim * static_cast<int>(c.tools.cols()), needed = 2 * sines + 1;
+  const int sines = dim * static_cast<int>(c.tools.points.cols()), needed = 2 * sines + 1;
   MSM_CHECK_ARG(c.identify.periods >= needed, "identify.periods = ", c.identify.periods, " is too short for ",
-                c.tools.cols(), " tools: each tool axis moves as its own sine, up to ", sines,
+                c.tools.points.cols(), " tools: each tool axis moves as its own sine, up to ", sines,
                 " cycles over the excitation, which needs at least ", needed, " periods to be measured");
 }
 
@@ -156,17 +156,17 @@ void build_stages(Cell& cell, const CellConfig& c, StageContext& ctx) {
   st.twin = ctx.twin;
   st.feature = make_feature(c, ctx);
   ctx.feature = st.feature;
-  st.controller = controller_registry().make(c.controller, c, ctx);
-  st.sensor = sensor_registry().make(c.sensor_type, c, ctx);
-  if (!c.record.empty()) {  // the frames written as they are taken (msm::pcl registers "record")
+  st.controller = controller_registry().make(c.controller.type, c, ctx);
+  st.sensor = sensor_registry().make(c.sensor.type, c, ctx);
+  if (!c.sensor.record.empty()) {  // the frames written as they are taken (msm::pcl registers "record")
     MSM_CHECK_ARG(sensor_registry().has("record"),
                   "sensor.record: writing depth frames needs msm::pcl (PCL), not built");
     ctx.sensor = st.sensor;
     st.sensor = sensor_registry().make("record", c, ctx);
   }
-  if (c.sensor_type != "markers") st.sensor = with_frame_loss(st.sensor, c);  // markers: in MarkerNoise
+  if (c.sensor.type != "markers") st.sensor = with_frame_loss(st.sensor, c);  // markers: in MarkerNoise
   st.perception = make_perception(c, ctx);
-  st.robot = robot_registry().make(c.robot, c, ctx);
+  st.robot = robot_registry().make(c.robots.type, c, ctx);
   check_arms_apart(*st.robot, c.safety);
   st.safety = std::make_shared<SafetyFilter>(c.safety, cell.clock, ctx.num_tools);
   if (c.identify.online) {
@@ -228,9 +228,9 @@ Cell rebuilt_with_identification(Cell& cell, const CellConfig& c, std::shared_pt
 Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
   const double build_start = steady_seconds();
   check_before_building(c);
-  MSM_CHECK_ARG(c.tools.cols() >= 1, "tools.points: at least one tool is needed");
-  if (c.feature_select == "surface") return build_cell(with_surface_features(c), std::move(plant));
-  MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: at least one feature point is needed");
+  MSM_CHECK_ARG(c.tools.points.cols() >= 1, "tools.points: at least one tool is needed");
+  if (c.features.select == "surface") return build_cell(with_surface_features(c), std::move(plant));
+  MSM_CHECK_ARG(c.features.points.cols() >= 1, "features.points: at least one feature point is needed");
   const bool real = c.run.real_cell;  // no simulated world: the sensor and the robots are real
   if (real) check_real_cell(c, plant);
   Cell cell;
@@ -241,13 +241,13 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
     check_plant_cost(c, cell.plant_cost_s, cell.plant_mesh, cell.clock);
     plant = make_plant(cell, c);
   } else if (plant) {
-    MSM_CHECK_ARG(plant->num_tools() == c.tools.cols() && plant->num_features() == c.features.cols(),
+    MSM_CHECK_ARG(plant->num_tools() == c.tools.points.cols() && plant->num_features() == c.features.points.cols(),
                   "the plant given has ", plant->num_tools(), " tools and ", plant->num_features(),
-                  " features; the config has ", c.tools.cols(), " and ", c.features.cols());
+                  " features; the config has ", c.tools.points.cols(), " and ", c.features.points.cols());
   }
   const std::shared_ptr<const Model> model = make_model(cell, c);
   if (!real) {
-    cell.world = std::make_shared<SimWorld>(plant, cell.clock, c.tools);
+    cell.world = std::make_shared<SimWorld>(plant, cell.clock, c.tools.points);
     if (cell.plant_mesh.dim == 3)
       cell.world->set_scene(cell.plant_mesh.triangles, c.plant.params.table, cell.plant_features);
   }
@@ -257,8 +257,8 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
                    cell.model_features,
                    nullptr,
                    cell.world,
-                   static_cast<int>(c.tools.cols()),
-                   static_cast<int>(c.features.cols()),
+                   static_cast<int>(c.tools.points.cols()),
+                   static_cast<int>(c.features.points.cols()),
                    nullptr};
   // Under gravity the twin starts, like the plant, from its settled state.
   if (model->params().gravity.squaredNorm() > 0) in_phase("model settle", [&] { ctx.twin->settle(c.plant.settle); });

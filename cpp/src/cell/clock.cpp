@@ -45,7 +45,7 @@ PinholeCamera CameraConfig::camera() const {
 }
 
 ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh& plant_mesh) {
-  const double dt = c.clock.dt;
+  const double dt = c.controller.clock.dt;
   MSM_CHECK_ARG(std::isfinite(dt) && dt > 0, "controller.dt must be > 0 s, got ", dt);
   // The controller's model sub-steps when its parameters are unstable at controller.dt (a
   // stiff or light model): its steps per period grow by the same factor, the period stays.
@@ -66,7 +66,7 @@ ControlClock make_clock(const CellConfig& c, const Mesh& model_mesh, const Mesh&
                   " s must divide controller.dt = ", dt, " s");
     plant_sub = static_cast<int>(std::round(sub));
   }
-  return ControlClock(dt, c.clock.rho, model_sub, plant_sub);
+  return ControlClock(dt, c.controller.clock.rho, model_sub, plant_sub);
 }
 
 double plant_cost_estimate(const CellConfig& c, const Mesh& plant_mesh, const ControlClock& clock) {

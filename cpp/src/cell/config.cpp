@@ -27,11 +27,11 @@ CellConfig CellConfig::defaults() {
   c.model.nodes = 1542;
   c.model.params = ModelParams::thesis_sparse();
   const double top = 0.0625;
-  c.tools.resize(3, 3);
-  c.tools << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, top, top, top;
-  c.grasp_radius = 0.006;
-  c.features.resize(3, 3);
-  c.features << 0.04, 0.085, 0.0625, 0.045, 0.045, 0.08, top, top, top;
+  c.tools.points.resize(3, 3);
+  c.tools.points << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, top, top, top;
+  c.tools.grasp_radius = 0.006;
+  c.features.points.resize(3, 3);
+  c.features.points << 0.04, 0.085, 0.0625, 0.045, 0.045, 0.08, top, top, top;
   c.target.mode = "offset";
   c.target.values.resize(3, 3);
   c.target.values << -0.005, 0.005, 0.0, 0.0, 0.0, 0.005, 0.008, 0.008, 0.008;
@@ -42,10 +42,10 @@ CellConfig CellConfig::defaults() {
   // The controller that won the robustness zoo (docs/comparison.md, "The robustness zoo";
   // msmpy.zoo): the twin set on the markers at every measurement, the quasi-static A with a
   // damped inverse, no feed-forward term.
-  c.correction.projection = 1.0;
-  c.pa.feedforward = false;
-  c.pa.quasi_static = true;
-  c.pa.pinv_damping = 0.05;
+  c.perception.correction.projection = 1.0;
+  c.controller.pa.feedforward = false;
+  c.controller.pa.quasi_static = true;
+  c.controller.pa.pinv_damping = 0.05;
   return c;
 }
 
@@ -53,10 +53,10 @@ CellConfig CellConfig::thesis_default() {
   // The same scenario as examples/fig3_8_dense_plant_sparse_model.yaml (test
   // Config.ThesisDefaultIsTheFig3_8Example).
   CellConfig c = defaults();
-  c.correction.projection = 0.0;
-  c.pa.feedforward = true;
-  c.pa.quasi_static = false;
-  c.pa.pinv_damping = 0.0;
+  c.perception.correction.projection = 0.0;
+  c.controller.pa.feedforward = true;
+  c.controller.pa.quasi_static = false;
+  c.controller.pa.pinv_damping = 0.0;
   return c;
 }
 

@@ -158,8 +158,8 @@ Key registered(std::string name, Ref<std::string> ref, R& (*registry)(), std::st
   return k;
 }
 
-inline int num_tools(const CellConfig& c) { return static_cast<int>(c.tools.cols()); }
-inline int num_points(const CellConfig& c) { return static_cast<int>(c.features.cols()); }
+inline int num_tools(const CellConfig& c) { return static_cast<int>(c.tools.points.cols()); }
+inline int num_points(const CellConfig& c) { return static_cast<int>(c.features.points.cols()); }
 
 // ---- the sections, by part of the cell (config_schema_*.cpp), in file order -------------------
 

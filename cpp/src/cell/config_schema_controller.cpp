@@ -14,41 +14,41 @@ namespace {
 /// The law, the clock, the PA's keys (3.70) and every other controller's.
 void add_controller_keys(std::vector<Key>& k) {
   k.push_back(registered(
-      "type", [](CellConfig& c) -> std::string& { return c.controller; }, &controller_registry,
+      "type", [](CellConfig& c) -> std::string& { return c.controller.type; }, &controller_registry,
       "the controller (registry): pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid | ..."));
-  const Ref<PAOptions> pa = [](CellConfig& c) -> PAOptions& { return c.pa; };
+  const Ref<PAOptions> pa = [](CellConfig& c) -> PAOptions& { return c.controller.pa; };
   add_keys(k, pa, Filing::up_to("gain"));
   k.push_back(integer(
-      "rho", [](CellConfig& c) -> int& { return c.clock.rho; }, 1, 1000,
+      "rho", [](CellConfig& c) -> int& { return c.controller.clock.rho; }, 1, 1000,
       "model steps per control period (the clock: period = rho dt)"));
   k.push_back(number(
-      "dt", [](CellConfig& c) -> double& { return c.clock.dt; }, 0, INFINITY, true, "s",
+      "dt", [](CellConfig& c) -> double& { return c.controller.clock.dt; }, 0, INFINITY, true, "s",
       "the controller model's step (the clock)"));
   add_keys(k, pa, Filing::from("feedforward"));
   // What pa_no_b and pa_fd mean (the registry builds the PA from these options).
   key_named(k, "feedforward").read = [](const Reader& r, CellConfig& c) {
-    c.pa.feedforward = r.boolean("feedforward", c.pa.feedforward);
-    if (c.controller == "pa_no_b") c.pa.feedforward = false;
-    c.pa.finite_difference = c.controller == "pa_fd";
+    c.controller.pa.feedforward = r.boolean("feedforward", c.controller.pa.feedforward);
+    if (c.controller.type == "pa_no_b") c.controller.pa.feedforward = false;
+    c.controller.pa.finite_difference = c.controller.type == "pa_fd";
   };
   Key& contacts = key_named(k, "table_contacts");
   contacts.read = [](const Reader& r, CellConfig& c) {
     if (!r.has("table_contacts")) return;
     const std::string v = r.text("table_contacts", "");
     if (v == "touching")
-      c.pa.table_contact = TableContact::touching();
+      c.controller.pa.table_contact = TableContact::touching();
     else if (v == "bearing")
-      c.pa.table_contact = TableContact::bearing();
+      c.controller.pa.table_contact = TableContact::bearing();
     else
       r.fail("table_contacts", "one of touching | bearing", r.get("table_contacts"));
   };
   contacts.emit = [](YAML::Emitter& e, const CellConfig& c) {
-    e << (c.pa.table_contact.band > 0 ? "bearing" : "touching");
+    e << (c.controller.pa.table_contact.band > 0 ? "bearing" : "touching");
   };
   add_keys<MpcOptions>(
-      k, [](CellConfig& c) -> MpcOptions& { return c.mpc; }, Filing::prefixed("mpc_"));
-  add_keys<EstimatorOptions>(k, [](CellConfig& c) -> EstimatorOptions& { return c.estimator; });
-  add_keys<PidOptions>(k, [](CellConfig& c) -> PidOptions& { return c.pid; });
+      k, [](CellConfig& c) -> MpcOptions& { return c.controller.mpc; }, Filing::prefixed("mpc_"));
+  add_keys<EstimatorOptions>(k, [](CellConfig& c) -> EstimatorOptions& { return c.controller.estimator; });
+  add_keys<PidOptions>(k, [](CellConfig& c) -> PidOptions& { return c.controller.pid; });
 }
 
 }  // namespace

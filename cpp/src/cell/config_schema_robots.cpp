@@ -26,7 +26,7 @@ void add_robots(std::vector<Section>& s) {
     if (!r.has("arms")) return;
     const YAML::Node list = r.get("arms");
     if (!list.IsSequence() || list.size() == 0) r.fail("arms", "a non-empty list of {model, position, ...}", list);
-    c.arms.clear();
+    c.robots.arms.clear();
     for (size_t i = 0; i < list.size(); ++i) {
       const Reader a(list[i], r.join("arms[" + std::to_string(i) + "]"), r.source());
       a.only({"model", "position", "rotation", "base_file", "stick", "tilt", "joints"});
@@ -50,12 +50,12 @@ void add_robots(std::vector<Section>& s) {
           if (!std::isfinite(arm.joints[j])) a.fail("joints", "finite joint values (rad)", q);
         }
       }
-      c.arms.push_back(arm);
+      c.robots.arms.push_back(arm);
     }
   };
   arms.emit = [](YAML::Emitter& e, const CellConfig& c) {
     e << YAML::BeginSeq;
-    for (const ArmConfig& a : c.arms) {
+    for (const ArmConfig& a : c.robots.arms) {
       e << YAML::BeginMap << YAML::Key << "model" << YAML::Value << a.model << YAML::Key << "position" << YAML::Value;
       emit_vec3(e, a.position);
       e << YAML::Key << "rotation" << YAML::Value;
@@ -70,21 +70,22 @@ void add_robots(std::vector<Section>& s) {
     }
     e << YAML::EndSeq;
   };
-  arms.present = [](const CellConfig& c) { return !c.arms.empty(); };
-  s.push_back({"robots",
-               "what moves the tools",
-               {registered(
-                    "type", [](CellConfig& c) -> std::string& { return c.robot; }, &robot_registry,
-                    "the robots (registry): kinematic | viper (ViSP's Viper 850 / 650 arms, simulated, msm::visp) | "
-                    "viper_hw (the real arms, where ViSP has their drivers)"),
-                arms,
-                number(
-                    "max_joint_speed", [](CellConfig& c) -> double& { return c.max_joint_speed; }, 0, INFINITY, true,
-                    "rad/s", "type viper: every joint's speed limit (a faster command is scaled, its direction kept)")},
-               [](const Reader& r, CellConfig& c) {
-                 if (!c.arms.empty() && c.arms.size() != static_cast<size_t>(c.tools.cols()))
-                   r.fail("arms", "one arm per tool (" + std::to_string(c.tools.cols()) + ")", r.get("arms"));
-               }});
+  arms.present = [](const CellConfig& c) { return !c.robots.arms.empty(); };
+  s.push_back(
+      {"robots",
+       "what moves the tools",
+       {registered(
+            "type", [](CellConfig& c) -> std::string& { return c.robots.type; }, &robot_registry,
+            "the robots (registry): kinematic | viper (ViSP's Viper 850 / 650 arms, simulated, msm::visp) | "
+            "viper_hw (the real arms, where ViSP has their drivers)"),
+        arms,
+        number(
+            "max_joint_speed", [](CellConfig& c) -> double& { return c.robots.max_joint_speed; }, 0, INFINITY, true,
+            "rad/s", "type viper: every joint's speed limit (a faster command is scaled, its direction kept)")},
+       [](const Reader& r, CellConfig& c) {
+         if (!c.robots.arms.empty() && c.robots.arms.size() != static_cast<size_t>(c.tools.points.cols()))
+           r.fail("arms", "one arm per tool (" + std::to_string(c.tools.points.cols()) + ")", r.get("arms"));
+       }});
 }
 
 void add_safety(std::vector<Section>& s) {
@@ -102,7 +103,7 @@ void add_safety(std::vector<Section>& s) {
   box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.safety.workspace); };
   box.present = [](const CellConfig& c) { return c.safety.workspace.cols() == 2; };
   t.check = [](const Reader&, CellConfig& c) {
-    SafetyFilter(c.safety, ControlClock(c.clock.dt, c.clock.rho), 1);  // the pairs of limits
+    SafetyFilter(c.safety, ControlClock(c.controller.clock.dt, c.controller.clock.rho), 1);  // the pairs of limits
   };
   s.push_back(t);
 }

@@ -22,7 +22,7 @@ Key perception_type() {
         {},
         {}};
   k.read = [](const Reader& r, CellConfig& c) {
-    const std::string v = r.text("type", c.perception);
+    const std::string v = r.text("type", c.perception.type);
     const std::vector<std::string> parts = feature_parts(v);
     for (const std::string& p : parts)
       if (!perception_registry().has(p))
@@ -30,9 +30,9 @@ Key perception_type() {
                r.get("type"));
     if (parts.size() > 2 || (parts.size() == 2 && parts[0] == parts[1]))
       r.fail("type", "one type, or two different ones joined by '+'", r.get("type"));
-    c.perception = v;
+    c.perception.type = v;
   };
-  k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.perception; };
+  k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.perception.type; };
   return k;
 }
 
@@ -41,8 +41,8 @@ Key perception_type() {
 void wrap_projection(Key& k) {
   const auto read = k.read;
   k.read = [read](const Reader& r, CellConfig& c) {
-    if (c.perception != "markers" && c.perception != "image_markers" && !r.has("projection"))
-      c.correction.projection = 0;
+    if (c.perception.type != "markers" && c.perception.type != "image_markers" && !r.has("projection"))
+      c.perception.correction.projection = 0;
     read(r, c);
   };
 }
@@ -65,7 +65,7 @@ Key cameras_key() {
     if (!r.has("cameras")) return;
     const YAML::Node list = r.get("cameras");
     if (!list.IsSequence() || list.size() == 0) r.fail("cameras", "a non-empty list of {position, look_at, ...}", list);
-    c.cameras.clear();
+    c.sensor.cameras.clear();
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string key = "cameras[" + std::to_string(i) + "]";
       const Reader a(list[i], r.join(key), r.source());
@@ -87,12 +87,12 @@ Key cameras_key() {
       cam.py = a.number("py", cam.py, 0, INFINITY, true);
       cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
       cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
-      c.cameras.push_back(cam);
+      c.sensor.cameras.push_back(cam);
     }
   };
   cams.emit = [](YAML::Emitter& e, const CellConfig& c) {
     e << YAML::BeginSeq;
-    for (const CameraConfig& cam : c.cameras) {
+    for (const CameraConfig& cam : c.sensor.cameras) {
       e << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
       emit_vec3(e, cam.position);
       e << YAML::Key << (cam.look_at ? "look_at" : "rotation") << YAML::Value;
@@ -103,14 +103,14 @@ Key cameras_key() {
     }
     e << YAML::EndSeq;
   };
-  cams.present = [](const CellConfig& c) { return !c.cameras.empty(); };
+  cams.present = [](const CellConfig& c) { return !c.sensor.cameras.empty(); };
   return cams;
 }
 
 void add_sensor(std::vector<Section>& s) {
   Section t{"sensor", "the camera", {}, {}};
   t.keys.push_back(registered(
-      "type", [](CellConfig& c) -> std::string& { return c.sensor_type; }, &sensor_registry, "the sensor (registry)"));
+      "type", [](CellConfig& c) -> std::string& { return c.sensor.type; }, &sensor_registry, "the sensor (registry)"));
   const Ref<SensorOptions> so = [](CellConfig& c) -> SensorOptions& { return c.sensor; };
   add_keys(t.keys, so);
   Key& noise = key_named(t.keys, "noise");
@@ -127,14 +127,14 @@ void add_sensor(std::vector<Section>& s) {
   // seed is changed (a sweep over seeds) must change the sensor's draw too.
   seed.present = [](const CellConfig& c) { return c.sensor.seed != c.seed; };
   t.keys.push_back(cameras_key());
-  const Ref<DepthCameraOptions> d = [](CellConfig& c) -> DepthCameraOptions& { return c.depth; };
+  const Ref<DepthCameraOptions> d = [](CellConfig& c) -> DepthCameraOptions& { return c.sensor.depth; };
   add_keys(t.keys, d, Filing::up_to("flying_pixels").rename("noise", "depth_noise"));
   t.keys.push_back(path_key(
-      "record", [](CellConfig& c) -> std::string& { return c.record; }, PathKind::kOutput,
+      "record", [](CellConfig& c) -> std::string& { return c.sensor.record; }, PathKind::kOutput,
       "folder the depth frames are written to as they are taken (PCD files, index.txt; "
       "empty: none; msm::pcl)"));
   t.keys.push_back(path_key(
-      "replay", [](CellConfig& c) -> std::string& { return c.replay; }, PathKind::kFolder,
+      "replay", [](CellConfig& c) -> std::string& { return c.sensor.replay; }, PathKind::kFolder,
       "type depth_replay: folder of recorded depth frames (sensor.record's)"));
   add_keys(t.keys, d, Filing::from("tool_radius"));
   s.push_back(t);
@@ -142,11 +142,11 @@ void add_sensor(std::vector<Section>& s) {
 
 void add_perception(std::vector<Section>& s) {
   Section t{"perception", "from measurements to what the features read, and twin corrections", {perception_type()}, {}};
-  add_keys<MarkerCorrection>(t.keys, [](CellConfig& c) -> MarkerCorrection& { return c.correction; });
+  add_keys<MarkerCorrection>(t.keys, [](CellConfig& c) -> MarkerCorrection& { return c.perception.correction; });
   wrap_projection(key_named(t.keys, "projection"));
-  add_keys<CloudTrackingOptions>(t.keys, [](CellConfig& c) -> CloudTrackingOptions& { return c.cloud; });
+  add_keys<CloudTrackingOptions>(t.keys, [](CellConfig& c) -> CloudTrackingOptions& { return c.perception.cloud; });
   add_keys<ImageMarkerOptions>(
-      t.keys, [](CellConfig& c) -> ImageMarkerOptions& { return c.image_markers; },
+      t.keys, [](CellConfig& c) -> ImageMarkerOptions& { return c.perception.image_markers; },
       Filing().rename("colour", "marker_colour"));
   s.push_back(t);
 }

@@ -15,7 +15,7 @@ namespace detail {
 Key feature_type(std::string doc) {
   Key k{"type", "string", "", "a registered type, or several joined by '+'", std::move(doc), {}, {}, {}};
   k.read = [](const Reader& r, CellConfig& c) {
-    const std::string v = r.text("type", c.feature);
+    const std::string v = r.text("type", c.features.type);
     const std::vector<std::string> parts = feature_parts(v);
     for (size_t i = 0; i < parts.size(); ++i) {
       if (!feature_registry().has(parts[i]))
@@ -27,9 +27,9 @@ Key feature_type(std::string doc) {
       if (i > 0 && parts[i] == "points")
         r.fail("type", "points first in a mixed type (e.g. points+moments)", r.get("type"));
     }
-    c.feature = v;
+    c.features.type = v;
   };
-  k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.feature; };
+  k.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.features.type; };
   return k;
 }
 
@@ -40,13 +40,13 @@ void add_tools(std::vector<Section>& s) {
       {"tools",
        "the tools (the manipulated points)",
        {points(
-            "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.tools; }, nullptr, "m",
+            "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.tools.points; }, nullptr, "m",
             "tool points on the rest shape, one per tool (M)"),
         number(
             "max_speed", [](CellConfig& c) -> double& { return c.safety.max_speed; }, 0, SafetyOptions::kHardSpeedCap,
             true, "m/s", "per-tool speed limit (ISO 10218's 0.25 m/s cannot be raised)"),
         number(
-            "grasp_radius", [](CellConfig& c) -> double& { return c.grasp_radius; }, 0, INFINITY, false, "m",
+            "grasp_radius", [](CellConfig& c) -> double& { return c.tools.grasp_radius; }, 0, INFINITY, false, "m",
             "plant nodes within this of a tool point move with it")},
        {}});
 }
@@ -58,23 +58,23 @@ void add_features(std::vector<Section>& s) {
        {feature_type("the feature (registry); a mixed vector joins several, points first, e.g. points+moments: "
                      "features.points stacked before the descriptor of the selected surface"),
         points(
-            "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features; }, nullptr, "m",
+            "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.features.points; }, nullptr, "m",
             "feature points on the rest shape (Q; select: points, or the points of a mixed type)"),
         choice(
-            "select", [](CellConfig& c) -> std::string& { return c.feature_select; }, {"points", "surface"},
+            "select", [](CellConfig& c) -> std::string& { return c.features.select; }, {"points", "surface"},
             "points: features.points; surface: the plant mesh's contour (2D, in order) or surface (3D) nodes "
             "but the tools' (chapter 5; the target then taught or read from target.file)"),
         integer(
-            "count", [](CellConfig& c) -> int& { return c.feature_count; }, 0, 1 << 20,
+            "count", [](CellConfig& c) -> int& { return c.features.count; }, 0, 1 << 20,
             "select surface: how many, spread evenly (0: all)"),
         integer(
-            "harmonics", [](CellConfig& c) -> int& { return c.harmonics; }, 0, 64,
+            "harmonics", [](CellConfig& c) -> int& { return c.features.harmonics; }, 0, 64,
             "contour_fourier: the harmonics p_c (dim s = 2 p_c + 3); spherical_fourier: p, in theta"),
         integer(
-            "harmonics_phi", [](CellConfig& c) -> int& { return c.harmonics_phi; }, 0, 64,
+            "harmonics_phi", [](CellConfig& c) -> int& { return c.features.harmonics_phi; }, 0, 64,
             "spherical_fourier: q, in phi (dim s = 4 (p + 1)(q + 1) - 2 (p + q))"),
         number(
-            "polar_margin", [](CellConfig& c) -> double& { return c.polar_margin; }, 0, 45, false, "deg",
+            "polar_margin", [](CellConfig& c) -> double& { return c.features.polar_margin; }, 0, 45, false, "deg",
             "spherical_fourier, select surface: leave out the nodes within this angle of the polar axis through "
             "the selection's rest centroid, where the azimuth is undefined (a symmetric object has nodes on it)")},
        {}});
@@ -94,10 +94,10 @@ void add_fixed(std::vector<Section>& s) {
     const Eigen::Matrix3Xd b = r.points("box", Eigen::Matrix3Xd(), 2);
     if ((b.col(1).array() < b.col(0).array()).any())
       r.fail("box", "[[min x, y, z], [max x, y, z]] with min <= max", r.get("box"));
-    c.fixed_box = b;
+    c.fixed.box = b;
   };
-  box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed_box); };
-  box.present = [](const CellConfig& c) { return c.fixed_box.cols() == 2; };
+  box.emit = [](YAML::Emitter& e, const CellConfig& c) { emit_points(e, c.fixed.box); };
+  box.present = [](const CellConfig& c) { return c.fixed.box.cols() == 2; };
   Key boxes{
       "boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max", "more boxes whose nodes never move", {}, {},
       {}};
@@ -105,7 +105,7 @@ void add_fixed(std::vector<Section>& s) {
     if (!r.has("boxes")) return;
     const YAML::Node list = r.get("boxes");
     if (!list.IsSequence()) r.fail("boxes", "a list of [[min x, y, z], [max x, y, z]]", list);
-    c.fixed_boxes.clear();
+    c.fixed.boxes.clear();
     for (size_t i = 0; i < list.size(); ++i) {
       YAML::Node one;
       one["box"] = list[i];
@@ -113,19 +113,19 @@ void add_fixed(std::vector<Section>& s) {
       const Eigen::Matrix3Xd b = br.points("box", Eigen::Matrix3Xd(), 2);
       if ((b.col(1).array() < b.col(0).array()).any())
         r.fail("boxes[" + std::to_string(i) + "]", "[[min x, y, z], [max x, y, z]] with min <= max", list[i]);
-      c.fixed_boxes.push_back(b);
+      c.fixed.boxes.push_back(b);
     }
   };
   boxes.emit = [](YAML::Emitter& e, const CellConfig& c) {
     e << YAML::BeginSeq;
-    for (const Eigen::Matrix3Xd& b : c.fixed_boxes) emit_points(e, b);
+    for (const Eigen::Matrix3Xd& b : c.fixed.boxes) emit_points(e, b);
     e << YAML::EndSeq;
   };
-  boxes.present = [](const CellConfig& c) { return !c.fixed_boxes.empty(); };
+  boxes.present = [](const CellConfig& c) { return !c.fixed.boxes.empty(); };
   Key pts = points(
-      "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed_points; }, nullptr, "m",
+      "points", [](CellConfig& c) -> Eigen::Matrix3Xd& { return c.fixed.points; }, nullptr, "m",
       "points whose nearest node (in plant and model) never moves");
-  pts.present = [](const CellConfig& c) { return c.fixed_points.cols() > 0; };
+  pts.present = [](const CellConfig& c) { return c.fixed.points.cols() > 0; };
   s.push_back({"fixed", "the object held (the thesis's one-side support, Table 4.1)", {box, boxes, pts}, {}});
 }
 
@@ -182,7 +182,7 @@ Key target_values(const std::string& name, const std::string& mode, const char* 
   const auto read = k.read;
   k.read = [read, name, mode](const Reader& r, CellConfig& c) {
     if (c.target.mode != mode) return;
-    if (c.feature_select == "surface")
+    if (c.features.select == "surface")
       r.fail("mode", "teach or file (features.select: surface picks the points when the cell is built)", r.get("mode"));
     const bool defaulted = mode == "offset" && c.target.values.cols() == num_points(c);  // the defaults' offsets
     if (!r.has(name.c_str()) && !defaulted)

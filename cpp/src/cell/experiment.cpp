@@ -177,8 +177,8 @@ RunSummary ended_before_loop(const CellConfig& config, const std::string& out_di
   if (overwrite) clear_run_files(out_dir);
   RunSummary s;
   s.scenario = config.scenario;
-  s.controller = config.controller;
-  s.feature = config.feature;
+  s.controller = config.controller.type;
+  s.feature = config.features.type;
   set_end(s, reason, detail);
   s.end_phase = phase;
   write_text_file(out_dir + "/config.yaml", recorded_yaml(config, out_dir));
@@ -242,7 +242,7 @@ void add_identification(RunSummary& s, const Cell& cell) {
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
   const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
-  MSM_CHECK_ARG(sensor || config.sensor_type != "external",
+  MSM_CHECK_ARG(sensor || config.sensor.type != "external",
                 "sensor.type external: no sensor was given to the run "
                 "(msmpy.run(config, out, sensor=...))");
   // The run folder first (in the first second, not after the settling, teaching and

@@ -96,27 +96,27 @@ CellConfig with_surface_features(const CellConfig& c) {
                 c.target.mode);
   const Mesh mesh = make_mesh(c.object, c.plant.nodes, "plant");
   std::vector<int> exclude;
-  for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
-    for (int n : grasped_nodes(mesh, c.tools.col(l), c.grasp_radius)) exclude.push_back(n);
+  for (Eigen::Index l = 0; l < c.tools.points.cols(); ++l)
+    for (int n : grasped_nodes(mesh, c.tools.points.col(l), c.tools.grasp_radius)) exclude.push_back(n);
   // A mixed type with points: features.points first, then the surface but those nodes.
-  const std::vector<std::string> parts = feature_parts(c.feature);
+  const std::vector<std::string> parts = feature_parts(c.features.type);
   const bool stacked = parts.size() > 1 && parts.front() == "points";
   Eigen::Matrix3Xd points(3, 0);
   if (stacked) {
-    MSM_CHECK_ARG(c.features.cols() >= 1, "features.points: features.type ", c.feature,
+    MSM_CHECK_ARG(c.features.points.cols() >= 1, "features.points: features.type ", c.features.type,
                   " stacks feature points before the descriptor of the surface; none given");
-    points = c.features;
+    points = c.features.points;
     for (int n : map_points(mesh, points, "features.points", "plant")) exclude.push_back(n);
   }
-  const double polar_margin = c.polar_margin * 3.14159265358979323846 / 180;
-  const std::vector<int> nodes = surface_nodes(mesh, c.feature_count, exclude, polar_margin);
+  const double polar_margin = c.features.polar_margin * 3.14159265358979323846 / 180;
+  const std::vector<int> nodes = surface_nodes(mesh, c.features.count, exclude, polar_margin);
   CellConfig resolved = c;
-  resolved.feature_select = "points";
-  resolved.stacked_points = stacked ? static_cast<int>(points.cols()) : -1;
-  resolved.features.resize(3, points.cols() + static_cast<Eigen::Index>(nodes.size()));
-  resolved.features.leftCols(points.cols()) = points;
+  resolved.features.select = "points";
+  resolved.features.stacked_points = stacked ? static_cast<int>(points.cols()) : -1;
+  resolved.features.points.resize(3, points.cols() + static_cast<Eigen::Index>(nodes.size()));
+  resolved.features.points.leftCols(points.cols()) = points;
   for (size_t q = 0; q < nodes.size(); ++q)
-    resolved.features.col(points.cols() + static_cast<Eigen::Index>(q)) = mesh.nodes.col(nodes[q]);
+    resolved.features.points.col(points.cols() + static_cast<Eigen::Index>(q)) = mesh.nodes.col(nodes[q]);
   return resolved;
 }
 
@@ -157,20 +157,20 @@ void lay_out(Cell& cell, const CellConfig& c) {
       throw std::invalid_argument(std::string("model.file: ") + e.what());
     }
   }
-  cell.plant_features = map_points(cell.plant_mesh, c.features, "features.points", "plant");
-  cell.model_tools = map_points(cell.model_mesh, c.tools, "tools.points", "model");
-  cell.model_features = map_points(cell.model_mesh, c.features, "features.points", "model");
-  check_distinct(map_points(cell.plant_mesh, c.tools, "tools.points", "plant"), cell.plant_features, "plant");
+  cell.plant_features = map_points(cell.plant_mesh, c.features.points, "features.points", "plant");
+  cell.model_tools = map_points(cell.model_mesh, c.tools.points, "tools.points", "model");
+  cell.model_features = map_points(cell.model_mesh, c.features.points, "features.points", "model");
+  check_distinct(map_points(cell.plant_mesh, c.tools.points, "tools.points", "plant"), cell.plant_features, "plant");
   for (const Perturbation& p : c.perturbations) map_points(cell.plant_mesh, p.point, "perturbations.point", "plant");
   check_distinct(cell.model_tools, cell.model_features, "model");
-  for (Eigen::Index l = 0; l < c.tools.cols(); ++l)
-    cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.col(l), c.grasp_radius));
+  for (Eigen::Index l = 0; l < c.tools.points.cols(); ++l)
+    cell.plant_tools.push_back(grasped_nodes(cell.plant_mesh, c.tools.points.col(l), c.tools.grasp_radius));
   std::vector<std::pair<std::string, Eigen::Matrix3Xd>> boxes;
-  if (c.fixed_box.cols() == 2) boxes.emplace_back("fixed.box", c.fixed_box);
-  for (size_t i = 0; i < c.fixed_boxes.size(); ++i)
-    boxes.emplace_back("fixed.boxes[" + std::to_string(i) + "]", c.fixed_boxes[i]);
-  cell.plant_fixed = fixed_nodes(cell.plant_mesh, boxes, c.fixed_points, "plant");
-  cell.model_fixed = fixed_nodes(cell.model_mesh, boxes, c.fixed_points, "model");
+  if (c.fixed.box.cols() == 2) boxes.emplace_back("fixed.box", c.fixed.box);
+  for (size_t i = 0; i < c.fixed.boxes.size(); ++i)
+    boxes.emplace_back("fixed.boxes[" + std::to_string(i) + "]", c.fixed.boxes[i]);
+  cell.plant_fixed = fixed_nodes(cell.plant_mesh, boxes, c.fixed.points, "plant");
+  cell.model_fixed = fixed_nodes(cell.model_mesh, boxes, c.fixed.points, "model");
 }
 
 }  // namespace detail

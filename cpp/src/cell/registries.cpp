@@ -23,8 +23,8 @@ R with(const char* what, void (*add)(R&)) {
 void add_controllers(ControllerRegistry& r) {
   const auto pa = [](bool feedforward_allowed, bool fd) {
     return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-      PAOptions o = c.pa;
-      o.feedforward = c.pa.feedforward && feedforward_allowed;
+      PAOptions o = c.controller.pa;
+      o.feedforward = c.controller.pa.feedforward && feedforward_allowed;
       o.finite_difference = fd;
       return std::make_shared<ProposedController>(ctx.model, ctx.feature, ctx.clock, o);
     };
@@ -35,10 +35,10 @@ void add_controllers(ControllerRegistry& r) {
   r.add(
       "mpc",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-        MpcOptions o = c.mpc;
-        o.gain = c.pa.gain;
-        o.feedforward = c.pa.feedforward;
-        o.locality = c.pa.locality;
+        MpcOptions o = c.controller.mpc;
+        o.gain = c.controller.pa.gain;
+        o.feedforward = c.controller.pa.feedforward;
+        o.locality = c.controller.pa.locality;
         o.max_speed = c.safety.max_speed;
         o.max_acceleration = c.safety.max_acceleration;
         o.workspace = c.safety.workspace;  // less the margin where the safety layer slows the tools
@@ -55,12 +55,12 @@ void add_controllers(ControllerRegistry& r) {
       "acceleration, workspace, stretch and force bounds (proxsuite)");
   const auto estimator = [](EstimatorKind kind) {
     return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-      EstimatorOptions est = c.estimator;
+      EstimatorOptions est = c.controller.estimator;
       est.kind = kind;
-      est.gain = c.pa.gain;
+      est.gain = c.controller.pa.gain;
       est.period = ctx.clock.period();
       est.dim = ctx.model->dim();
-      est.pinv_damping = c.pa.pinv_damping;
+      est.pinv_damping = c.controller.pa.pinv_damping;
       return std::make_shared<EstimatedJacobianController>(ctx.num_tools, ctx.num_points, est);
     };
   };
@@ -70,7 +70,7 @@ void add_controllers(ControllerRegistry& r) {
   r.add(
       "pid",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-        PidOptions pid = c.pid;
+        PidOptions pid = c.controller.pid;
         pid.period = ctx.clock.period();
         pid.dim = ctx.model->dim();
         try {
@@ -84,7 +84,7 @@ void add_controllers(ControllerRegistry& r) {
       "nearest_p",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
         PidOptions p;
-        p.kp = c.pid.kp;
+        p.kp = c.controller.pid.kp;
         p.period = ctx.clock.period();
         p.dim = ctx.model->dim();
         const Mesh& mesh = ctx.model->mesh();
@@ -120,13 +120,14 @@ void add_features(FeatureRegistry& r) {
   shape(
       "contour_fourier", 2, "planar (object.shape disc)",
       [](const CellConfig& c, const StageContext& ctx) {
-        return std::make_shared<ContourFourierFeature>(ctx.model_features, c.harmonics);
+        return std::make_shared<ContourFourierFeature>(ctx.model_features, c.features.harmonics);
       },
       "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
   shape(
       "spherical_fourier", 3, "volumetric",
       [](const CellConfig& c, const StageContext& ctx) {
-        return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.harmonics, c.harmonics_phi);
+        return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.features.harmonics,
+                                                         c.features.harmonics_phi);
       },
       "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select "
       "surface");
@@ -161,13 +162,13 @@ void add_sensors(SensorRegistry& r) {
       MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type,
                     ": the simulated camera needs the simulated world "
                     "(run.real_cell builds none)");
-      DepthCameraOptions o = c.depth;
+      DepthCameraOptions o = c.sensor.depth;
       o.seed = c.sensor.seed;
       o.colour = colour;
-      o.marker_colour = c.image_markers.colour;
-      o.marker_radius = c.image_markers.marker_radius;
+      o.marker_colour = c.perception.image_markers.colour;
+      o.marker_radius = c.perception.image_markers.marker_radius;
       o.cameras.clear();
-      for (const CameraConfig& cam : c.cameras) o.cameras.push_back(cam.camera());
+      for (const CameraConfig& cam : c.sensor.cameras) o.cameras.push_back(cam.camera());
       return std::make_shared<DepthCamera>(ctx.world, o);
     };
   };
@@ -190,8 +191,8 @@ void add_perceptions(PerceptionRegistry& r) {
   r.add(
       "markers",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        check_held_correction_gain(c.correction.gain, ctx);
-        return std::make_shared<MarkerPerception>(ctx.num_points, ctx.model_features, c.correction);
+        check_held_correction_gain(c.perception.correction.gain, ctx);
+        return std::make_shared<MarkerPerception>(ctx.num_points, ctx.model_features, c.perception.correction);
       },
       "marker q is feature point q; perception.gain > 0 pulls the twin onto the markers (4.7)");
 }
@@ -211,26 +212,27 @@ void add_robots(RobotRegistry& r) {
 }  // namespace
 
 std::shared_ptr<Feature> make_feature(const CellConfig& c, const StageContext& ctx) {
-  const std::vector<std::string> parts = feature_parts(c.feature);
-  if (parts.size() == 1) return feature_registry().make(c.feature, c, ctx);
+  const std::vector<std::string> parts = feature_parts(c.features.type);
+  if (parts.size() == 1) return feature_registry().make(c.features.type, c, ctx);
   std::vector<std::shared_ptr<Feature>> made;
   const auto first = ctx.model_features.begin();
   for (const std::string& type : parts) {
     StageContext part = ctx;
-    if (c.stacked_points >= 0)
-      part.model_features = type == "points" ? std::vector<int>(first, first + c.stacked_points)
-                                             : std::vector<int>(first + c.stacked_points, ctx.model_features.end());
+    if (c.features.stacked_points >= 0)
+      part.model_features = type == "points"
+                                ? std::vector<int>(first, first + c.features.stacked_points)
+                                : std::vector<int>(first + c.features.stacked_points, ctx.model_features.end());
     made.push_back(feature_registry().make(type, c, part));
   }
   return std::make_shared<StackedFeature>(std::move(made));
 }
 
 std::shared_ptr<Perception> make_perception(const CellConfig& c, const StageContext& ctx) {
-  const std::vector<std::string> parts = feature_parts(c.perception);
-  if (parts.size() == 1) return perception_registry().make(c.perception, c, ctx);
-  MSM_CHECK_ARG(parts.size() == 2, "perception.type '", c.perception, "': one type, or two joined by '+'");
+  const std::vector<std::string> parts = feature_parts(c.perception.type);
+  if (parts.size() == 1) return perception_registry().make(c.perception.type, c, ctx);
+  MSM_CHECK_ARG(parts.size() == 2, "perception.type '", c.perception.type, "': one type, or two joined by '+'");
   CellConfig seen = c;
-  seen.correction.gain = seen.correction.projection = 0;  // the twin is the second part's
+  seen.perception.correction.gain = seen.perception.correction.projection = 0;  // the twin is the second part's
   return std::make_shared<SplitPerception>(perception_registry().make(parts[0], seen, ctx),
                                            perception_registry().make(parts[1], c, ctx));
 }

@@ -421,31 +421,31 @@ void register_pcl_stages() {
   sensor_registry().add(
       "depth_replay",
       [](const CellConfig& c, const StageContext&) -> std::shared_ptr<Sensor> {
-        MSM_CHECK_ARG(!c.replay.empty(), "sensor.type depth_replay: sensor.replay names no folder");
-        return std::make_shared<FrameReplay>(c.replay);
+        MSM_CHECK_ARG(!c.sensor.replay.empty(), "sensor.type depth_replay: sensor.replay names no folder");
+        return std::make_shared<FrameReplay>(c.sensor.replay);
       },
       "depth frames recorded by sensor.record (or from a real camera in that format), replayed in order");
   sensor_registry().add(
       "record",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-        return std::make_shared<FrameRecorder>(ctx.sensor, c.record);
+        return std::make_shared<FrameRecorder>(ctx.sensor, c.sensor.record);
       },
       "internal: sensor.record's recorder around the sensor (not a sensor.type of its own)");
   perception_registry().add(
       "cloud",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        CloudTrackingOptions o = c.cloud;
-        o.gain = c.correction.gain;  // perception.gain and max_force: one key for either perception
-        o.max_force = c.correction.max_force;
-        MSM_CHECK_ARG(c.correction.projection == 0,
+        CloudTrackingOptions o = c.perception.cloud;
+        o.gain = c.perception.correction.gain;  // perception.gain and max_force: one key for either perception
+        o.max_force = c.perception.correction.max_force;
+        MSM_CHECK_ARG(c.perception.correction.projection == 0,
                       "perception.projection: markers only (type cloud corrects by forces)");
         check_held_correction_gain(o.gain, ctx);
         // Each feature point beside its twin node as on the rest shape (features.points).
         Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, ctx.num_points);
-        if (c.features.cols() == ctx.num_points)
+        if (c.features.points.cols() == ctx.num_points)
           for (int q = 0; q < ctx.num_points; ++q)
             offsets.col(q) =
-                c.features.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
+                c.features.points.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
         return std::make_shared<CloudTracking>(ctx.model_features, offsets, o);
       },
       "the twin tracked on the depth cameras' point clouds (4.1.3): constraint forces on its surface; the features "

@@ -14,7 +14,7 @@ using test::expect_throw_with;
 CellConfig small(const std::string& controller) {
   CellConfig c = test::small_cell_config();
   c.run.duration = 20;
-  c.controller = controller;
+  c.controller.type = controller;
   return c;
 }
 
@@ -38,7 +38,8 @@ Eigen::MatrixXd explore(const CellConfig& c, bool check_one_axis_at_a_time = fal
   const Eigen::VectorXd s_star = st.feature->target(cell.target);
   // Exploration: one axis per (explore_settle + explore_periods) periods, 9 axes, and a
   // last still block.
-  const int explore = 9 * (c.estimator.explore_periods + c.estimator.explore_settle) + c.estimator.explore_settle;
+  const int explore = 9 * (c.controller.estimator.explore_periods + c.controller.estimator.explore_settle) +
+                      c.controller.estimator.explore_settle;
   EXPECT_EQ(est->exploration_periods(), explore);
   for (int k = 0; k < explore; ++k) {
     const double t = cell.clock.time(k);
@@ -121,7 +122,7 @@ TEST(Baselines, LocalLsConvergesWithoutNoise) {
 
 TEST(Baselines, PidNeedsOneToolPerFeatureAndConvergesNearTheTool) {
   CellConfig c = small("pid");
-  c.tools.conservativeResize(3, 2);
+  c.tools.points.conservativeResize(3, 2);
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"controller", "needs M = Q"});
   const RunSummary s = run(small("pid"));
   EXPECT_TRUE(s.converged) << s.end_reason;
@@ -163,7 +164,7 @@ TEST(Pa, PredictingOverTwoPeriodsSeesALargerResponseAndCommandsLess) {
   // object), so the first command is smaller; the model still advances one period per
   // update, and the loop converges.
   CellConfig one = small("pa"), two = small("pa");
-  two.pa.prediction_periods = 2;
+  two.controller.pa.prediction_periods = 2;
   double smin[2], speed[2];
   int k = 0;
   for (const CellConfig* c : {&one, &two}) {
@@ -187,7 +188,7 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
   // (larger than the one-period A: the whole settled response), b stays the one-period free
   // response, and the loop converges.
   CellConfig one = small("pa"), qs = small("pa");
-  qs.pa.quasi_static = true;
+  qs.controller.pa.quasi_static = true;
   double smin[2];
   int k = 0;
   for (const CellConfig* c : {&one, &qs}) {
@@ -215,7 +216,7 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
   EXPECT_EQ(s.quasi_static_factorisations + s.quasi_static_linearised, s.periods);
   EXPECT_EQ(run(one).quasi_static_factorisations, 0);
   // With a refresh of 3 updates the quasi-static A is reused for two more periods.
-  qs.pa.quasi_static_refresh = 3;
+  qs.controller.pa.quasi_static_refresh = 3;
   {
     Cell cell = build_cell(qs);
     const Stages& st = cell.stages;
@@ -234,17 +235,17 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
     }
     EXPECT_GT(test::rel_diff(A[3], A[0]), 1e-9);
   }
-  EXPECT_TRUE(parse_config("controller: {quasi_static: true}").pa.quasi_static);
+  EXPECT_TRUE(parse_config("controller: {quasi_static: true}").controller.pa.quasi_static);
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static_refresh: 0}"); },
                                            {"controller.quasi_static_refresh"});
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static: 2}"); },
                                            {"controller.quasi_static"});
   // The A's table contacts: touching by default, bearing on request, round-tripped.
-  EXPECT_EQ(parse_config("{}").pa.table_contact.band, TableContact::touching().band);
+  EXPECT_EQ(parse_config("{}").controller.pa.table_contact.band, TableContact::touching().band);
   const CellConfig bearing = parse_config("controller: {table_contacts: bearing}");
-  EXPECT_EQ(bearing.pa.table_contact.band, TableContact::bearing().band);
-  EXPECT_EQ(bearing.pa.table_contact.load, TableContact::bearing().load);
-  EXPECT_EQ(parse_config(to_yaml(bearing)).pa.table_contact.load, TableContact::bearing().load);
+  EXPECT_EQ(bearing.controller.pa.table_contact.band, TableContact::bearing().band);
+  EXPECT_EQ(bearing.controller.pa.table_contact.load, TableContact::bearing().load);
+  EXPECT_EQ(parse_config(to_yaml(bearing)).controller.pa.table_contact.load, TableContact::bearing().load);
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {table_contacts: sticky}"); },
                                            {"controller.table_contacts", "touching | bearing"});
 }

@@ -37,15 +37,15 @@ TEST(Config, ErrorsNameTheKeyPathAndTheExpectedValue) {
 TEST(Config, YamlRoundTripKeepsEveryField) {
   CellConfig c = small_config();
   c.perturbations.push_back({Eigen::Vector3d(0.1, 0.1, 0.0625), Eigen::Vector3d(0, 0, 0.004), 4.0, 30.0});
-  c.pa.pinv_damping = 0.005;
-  c.grasp_radius = 0.004;
+  c.controller.pa.pinv_damping = 0.005;
+  c.tools.grasp_radius = 0.004;
   c.sensor.noise = NoiseType::kGaussian;
   c.sensor.amplitude = 2e-4;
   const CellConfig back = parse_config(to_yaml(c));
   EXPECT_EQ(to_yaml(back), to_yaml(c));
   EXPECT_EQ(back.plant.nodes, 300);
   EXPECT_EQ(back.perturbations.size(), 1u);
-  EXPECT_DOUBLE_EQ(back.pa.pinv_damping, 0.005);
+  EXPECT_DOUBLE_EQ(back.controller.pa.pinv_damping, 0.005);
   EXPECT_EQ(back.sensor.noise, NoiseType::kGaussian);
 }
 
@@ -59,24 +59,24 @@ TEST(Config, AKeyNotGivenKeepsTheRobustDefaultAndTheThesisLawIsExplicit) {
   // controller's type says; the thesis's law (3.70) differs from it in exactly four keys.
   for (const char* text : {"scenario: x\n", "controller: {type: pa}\n", "controller: {type: broyden}\n"}) {
     const CellConfig c = parse_config(text);
-    EXPECT_FALSE(c.pa.feedforward) << text;
-    EXPECT_TRUE(c.pa.quasi_static) << text;
-    EXPECT_DOUBLE_EQ(c.pa.pinv_damping, 0.05) << text;
-    EXPECT_DOUBLE_EQ(c.correction.projection, 1.0) << text;
+    EXPECT_FALSE(c.controller.pa.feedforward) << text;
+    EXPECT_TRUE(c.controller.pa.quasi_static) << text;
+    EXPECT_DOUBLE_EQ(c.controller.pa.pinv_damping, 0.05) << text;
+    EXPECT_DOUBLE_EQ(c.perception.correction.projection, 1.0) << text;
   }
-  EXPECT_FALSE(parse_config("controller: {type: pa_no_b, feedforward: true}\n").pa.feedforward);
+  EXPECT_FALSE(parse_config("controller: {type: pa_no_b, feedforward: true}\n").controller.pa.feedforward);
   CellConfig thesis = CellConfig::thesis_default();
-  EXPECT_TRUE(thesis.pa.feedforward && !thesis.pa.quasi_static);
-  EXPECT_EQ(thesis.pa.pinv_damping, 0.0);
-  EXPECT_EQ(thesis.correction.projection, 0.0);
-  thesis.pa = CellConfig::defaults().pa;
-  thesis.correction = CellConfig::defaults().correction;
+  EXPECT_TRUE(thesis.controller.pa.feedforward && !thesis.controller.pa.quasi_static);
+  EXPECT_EQ(thesis.controller.pa.pinv_damping, 0.0);
+  EXPECT_EQ(thesis.perception.correction.projection, 0.0);
+  thesis.controller.pa = CellConfig::defaults().controller.pa;
+  thesis.perception.correction = CellConfig::defaults().perception.correction;
   EXPECT_EQ(to_yaml(thesis), to_yaml(CellConfig::defaults()));
 }
 
 TEST(Config, ImpossibleSetupsFailBeforeAnythingMoves) {
   CellConfig c = small_config();
-  c.tools.col(1) = c.tools.col(0);
+  c.tools.points.col(1) = c.tools.points.col(0);
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"tools.points[0] and [1]", "same"});
   c = small_config();
   c.plant.params = ModelParams::thesis_dense();
@@ -303,10 +303,10 @@ TEST(Config, EveryFileKeyIsFromTheConfigsFolderAndAMissingFileNamesBothPaths) {
 TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {
   // Table 4.1's setup: the block held on one side, one tool, one feature point.
   CellConfig c = small_config();
-  c.fixed_box.resize(3, 2);
-  c.fixed_box << 0, 0.001, 0, 0.125, 0, 0.0625;  // the x = 0 face
-  c.tools = c.tools.leftCols(1).eval();
-  c.features = c.features.leftCols(1).eval();
+  c.fixed.box.resize(3, 2);
+  c.fixed.box << 0, 0.001, 0, 0.125, 0, 0.0625;  // the x = 0 face
+  c.tools.points = c.tools.points.leftCols(1).eval();
+  c.features.points = c.features.points.leftCols(1).eval();
   c.target.values = Eigen::Vector3d(0.004, 0.003, 0.006);
   Cell cell = build_cell(c);
   MemoryLog log;
@@ -319,8 +319,8 @@ TEST(Loop, FixedBoxHoldsTheObjectAndOneToolPositionsOneFeature) {
   expect_throw_with<std::invalid_argument>([] { parse_config("fixed: {box: [[1, 0, 0], [0, 1, 1]]}"); },
                                            {"fixed.box", "min <= max"});
   CellConfig empty = small_config();
-  empty.fixed_box.resize(3, 2);
-  empty.fixed_box << 1, 2, 1, 2, 1, 2;
+  empty.fixed.box.resize(3, 2);
+  empty.fixed.box << 1, 2, 1, 2, 1, 2;
   expect_throw_with<std::invalid_argument>([&] { build_cell(empty); }, {"fixed.box", "no node"});
   EXPECT_EQ(to_yaml(parse_config(to_yaml(c))), to_yaml(c));
 }

@@ -207,7 +207,7 @@ TEST(EndStates, AnIdentificationThatCannotIdentifyIsRefusedBeforeAnythingMoves) 
   expect_throw_with<std::invalid_argument>([&] { build_cell(disc); }, {"identify.periods = 20", "21 periods"});
   disc.identify.periods = 21;  // accepted: the build goes on to the next check (a target too far, to stop it there)
   disc.target.mode = "offset";
-  disc.target.values = Eigen::Matrix3Xd::Constant(3, disc.features.cols(), 17.0);
+  disc.target.values = Eigen::Matrix3Xd::Constant(3, disc.features.points.cols(), 17.0);
   expect_throw_with<std::invalid_argument>([&] { build_cell(disc); }, {"target:", "run.diverge_error"});
   c = identified_config();
   c.identify.options.fit_stiffness = c.identify.options.fit_damping = c.identify.options.fit_spring_damping = false;
@@ -217,9 +217,9 @@ TEST(EndStates, AnIdentificationThatCannotIdentifyIsRefusedBeforeAnythingMoves) 
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"sensor.dropout", "every period"});
   // Feature points that cannot move (held by a fixed box): the excitation shows nothing.
   c = identified_config();
-  c.fixed_box.resize(3, 2);
-  c.fixed_box.col(0) = c.features.rowwise().minCoeff() - Eigen::Vector3d::Constant(0.004);
-  c.fixed_box.col(1) = c.features.rowwise().maxCoeff() + Eigen::Vector3d::Constant(0.004);
+  c.fixed.box.resize(3, 2);
+  c.fixed.box.col(0) = c.features.points.rowwise().minCoeff() - Eigen::Vector3d::Constant(0.004);
+  c.fixed.box.col(1) = c.features.points.rowwise().maxCoeff() + Eigen::Vector3d::Constant(0.004);
   expect_throw_with<PhaseFault>([&] { build_cell(c); },
                                 {"identification", "mm (RMS) during the excitation", "nothing to fit"});
 }
@@ -252,7 +252,7 @@ TEST(EndStates, ATimeLimitSaysWhatHappened) {
   // An error that grew: a feature point pushed 10 mm by hand, faster than the tools follow.
   CellConfig pushed = c;
   pushed.target.values.setConstant(0.001);
-  pushed.perturbations.push_back({c.features.col(0), Eigen::Vector3d(0.01, 0, 0), 1.2, 30.0, 0.0});
+  pushed.perturbations.push_back({c.features.points.col(0), Eigen::Vector3d(0.01, 0, 0), 1.2, 30.0, 0.0});
   pushed.safety.error_growth = 0;
   const RunSummary w = test::run_cell(pushed);
   EXPECT_EQ(w.end, EndReason::kTimeLimit);

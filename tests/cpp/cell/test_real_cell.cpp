@@ -62,15 +62,15 @@ void register_fakes() {
     return std::make_shared<StillCamera>(ctx.twin->positions(ctx.model_features));
   });
   robot_registry().add("recording_arm", [](const CellConfig& c, const StageContext&) -> std::shared_ptr<Robot> {
-    return std::make_shared<RecordingArm>(c.tools);
+    return std::make_shared<RecordingArm>(c.tools.points);
   });
 }
 
 CellConfig real_cell() {
   CellConfig c = test::small_cell_config();
   c.run.real_cell = true;
-  c.sensor_type = "still_camera";
-  c.robot = "recording_arm";
+  c.sensor.type = "still_camera";
+  c.robots.type = "recording_arm";
   c.run.duration = 0.3;  // 10 periods of 30 ms
   return c;
 }
@@ -100,10 +100,10 @@ TEST(RealCell, BuildsNoSimulatedWorldAndTargetsTheModelsRestShape) {
   EXPECT_TRUE(cell.target.isApprox(cell.stages.twin->positions(cell.model_features) + c.target.values));
   // What simulates is refused, naming the key and why.
   CellConfig d = real_cell();
-  d.sensor_type = "markers";
+  d.sensor.type = "markers";
   expect_throw_with<std::invalid_argument>([&] { build_cell(d); }, {"sensor.type markers", "run.real_cell"});
   d = real_cell();
-  d.robot = "kinematic";
+  d.robots.type = "kinematic";
   expect_throw_with<std::invalid_argument>([&] { build_cell(d); }, {"robots.type kinematic", "run.real_cell"});
   d = real_cell();
   d.target.mode = "teach";

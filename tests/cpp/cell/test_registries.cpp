@@ -16,11 +16,11 @@ using test::expect_throw_with;
 
 TEST(Registry, AnUnknownTypeListsTheRegisteredOnes) {
   CellConfig c = test::small_cell_config();
-  c.feature = "contour";
+  c.features.type = "contour";
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
                                            {"features.type", "unknown type 'contour'", "points"});
   c = test::small_cell_config();
-  c.robot = "viper850";
+  c.robots.type = "viper850";
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"robots.type", "kinematic"});
   expect_throw_with<std::invalid_argument>([] { parse_config("perception: {type: icp}\n"); },
                                            {"perception.type", "markers", "icp"});
@@ -40,9 +40,9 @@ TEST(Registry, AnUnknownTypeListsTheRegisteredOnes) {
     return std::make_shared<Hold>(ctx.num_tools, ctx.feature->dimension());
   });
   c = parse_config("controller: {type: hold}\n");  // a registered type is a config value at once
-  EXPECT_EQ(c.controller, "hold");
+  EXPECT_EQ(c.controller.type, "hold");
   c = test::small_cell_config();
-  c.controller = "hold";
+  c.controller.type = "hold";
   c.run.duration = 0.3;
   const RunSummary s = test::run_cell(c);
   EXPECT_EQ(s.controller, "hold");

@@ -59,11 +59,11 @@ inline CellConfig small_cell_config() {
   c.plant.nodes = 300;
   c.plant.params = ModelParams::thesis_sparse();
   c.model.nodes = 300;
-  c.grasp_radius = 0;
-  c.tools.resize(3, 3);
-  c.tools << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, 0.0625, 0.0625, 0.0625;
-  c.features.resize(3, 3);
-  c.features << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.075, 0.0625, 0.0625, 0.0625;
+  c.tools.grasp_radius = 0;
+  c.tools.points.resize(3, 3);
+  c.tools.points << 0.03, 0.095, 0.0625, 0.03, 0.03, 0.095, 0.0625, 0.0625, 0.0625;
+  c.features.points.resize(3, 3);
+  c.features.points << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.075, 0.0625, 0.0625, 0.0625;
   c.sensor.noise = NoiseType::kNone;
   c.run.duration = 8;
   c.run.log_nodes_every = 0;
@@ -74,10 +74,10 @@ inline CellConfig small_cell_config() {
 /// features lifted 4 mm: the cell of the ViSP stages' tests (vpServo's 6 DOF, two arms).
 inline CellConfig two_tool_cell_config() {
   CellConfig c = small_cell_config();
-  c.tools.resize(3, 2);
-  c.tools << 0.03, 0.095, 0.03, 0.095, 0.0625, 0.0625;
-  c.features.resize(3, 2);
-  c.features << 0.045, 0.08, 0.05, 0.075, 0.0625, 0.0625;
+  c.tools.points.resize(3, 2);
+  c.tools.points << 0.03, 0.095, 0.03, 0.095, 0.0625, 0.0625;
+  c.features.points.resize(3, 2);
+  c.features.points << 0.045, 0.08, 0.05, 0.075, 0.0625, 0.0625;
   c.target.values = Eigen::Matrix3Xd::Zero(3, 2);
   c.target.values.row(2).setConstant(0.004);
   c.run.duration = 3;

@@ -299,13 +299,13 @@ TEST(Mpc, ConvergesWhereThePasOnePeriodInverseStalls) {
   // PA's one-period response is nearly singular there (docs/comparison.md), the MPC's
   // horizon sees the response arrive. The cell logs every QP.
   CellConfig c = test::small_cell_config();
-  c.tools << 0.0, 0.125, 0.0625, 0.0, 0.0, 0.125, 0.0625, 0.0625, 0.0625;
-  c.features << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.08, 0.0625, 0.0625, 0.0625;
+  c.tools.points << 0.0, 0.125, 0.0625, 0.0, 0.0, 0.125, 0.0625, 0.0625, 0.0625;
+  c.features.points << 0.045, 0.08, 0.0625, 0.05, 0.05, 0.08, 0.0625, 0.0625, 0.0625;
   c.run.duration = 12;
-  c.grasp_radius = 0.015;  // patch grasps: a single node of this coarse mesh would tear its springs
-  c.controller = "pa";
+  c.tools.grasp_radius = 0.015;  // patch grasps: a single node of this coarse mesh would tear its springs
+  c.controller.type = "pa";
   const RunSummary pa = test::run_cell(c);
-  c.controller = "mpc";
+  c.controller.type = "mpc";
   test::MemoryLog log;
   const RunSummary mpc = test::run_cell(c, &log);
   EXPECT_FALSE(pa.converged) << pa.end_reason;

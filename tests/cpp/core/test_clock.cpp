@@ -26,7 +26,7 @@ TEST(Clock, DerivedNumbersComeFromOnePlace) {
 }
 TEST(Clock, RhoSetFromCodeMovesPlantAndModelByTheSamePeriodAndSurvivesAYamlRoundTrip) {
   CellConfig c = test::small_cell_config();
-  c.clock.rho = 40;  // set from code: once made the plant advance 30 ms and the model 60 ms
+  c.controller.clock.rho = 40;  // set from code: once made the plant advance 30 ms and the model 60 ms
   c.run.duration = 1.2;
   Cell cell = build_cell(c);
   EXPECT_DOUBLE_EQ(cell.clock.period(), 0.06);

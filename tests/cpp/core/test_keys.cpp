@@ -103,20 +103,20 @@ TEST(Keys, TheSchemaFilesAStructsKeysUnderItsPrefixAndNames) {
       "sensor: {depth_noise: 0.002, tool_radius: 0.01}\n"
       "perception: {marker_colour: [0, 255, 0]}\n"
       "identify: {online_every: 3, fit_damping: false}\n");
-  EXPECT_EQ(c.mpc.horizon, 7);
-  EXPECT_EQ(c.pa.gain, 1.5);
-  EXPECT_EQ(c.clock.rho, 10);
-  EXPECT_EQ(c.depth.noise, 0.002);
-  EXPECT_EQ(c.depth.tool_radius, 0.01);
-  EXPECT_EQ(c.image_markers.colour, Eigen::Vector3d(0, 255, 0));
+  EXPECT_EQ(c.controller.mpc.horizon, 7);
+  EXPECT_EQ(c.controller.pa.gain, 1.5);
+  EXPECT_EQ(c.controller.clock.rho, 10);
+  EXPECT_EQ(c.sensor.depth.noise, 0.002);
+  EXPECT_EQ(c.sensor.depth.tool_radius, 0.01);
+  EXPECT_EQ(c.perception.image_markers.colour, Eigen::Vector3d(0, 255, 0));
   EXPECT_EQ(c.identify.online_options.every, 3);
   EXPECT_FALSE(c.identify.options.fit_damping);
   const std::string yaml = to_yaml(c);
   for (const char* key : {"mpc_horizon: 7", "depth_noise: 0.002", "online_every: 3"})
     EXPECT_NE(yaml.find(key), std::string::npos) << key;
   const CellConfig back = parse_config(yaml);
-  EXPECT_EQ(back.mpc.horizon, 7);
-  EXPECT_EQ(back.depth.noise, 0.002);
+  EXPECT_EQ(back.controller.mpc.horizon, 7);
+  EXPECT_EQ(back.sensor.depth.noise, 0.002);
   // A struct's key outside its section's filing is refused as unknown there.
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {horizon_mpc: 3}"); },
                                            {"controller", "horizon_mpc"});

@@ -71,8 +71,8 @@ TEST(ShapeServoing, WithTheOnePeriodJacobianTheContourFoldsAndTheRunStopsSaying)
   // computed and the run stops, every period before it in the log.
   CellConfig c;
   run_example("fig5_2_disc_contour_fourier_p6.yaml", &c);
-  c.pa.quasi_static = false;
-  c.pa.pinv_damping = 0;
+  c.controller.pa.quasi_static = false;
+  c.controller.pa.pinv_damping = 0;
   // By default the model watchdog sees the contour's error double first and stops the run.
   const RunSummary w = test::run_cell(c);
   EXPECT_FALSE(w.converged);
@@ -119,7 +119,7 @@ TEST(ShapeServoing, TwoToolsShapeTheHemisphereBySphericalFourierDescriptorsThrou
   // first measurement, before anything moves.
   CellConfig c;
   run_example("fig5_4_hemisphere_spherical_fourier_2_tools.yaml", &c);
-  c.polar_margin = 0;
+  c.features.polar_margin = 0;
   const RunSummary refused = test::run_cell(c);
   EXPECT_EQ(refused.periods, 0);
   EXPECT_THAT(refused.end_reason,
@@ -140,10 +140,10 @@ TEST(ShapeServoing, ShapeConfigsThatCannotWorkFailBeforeAnythingMoves) {
   CellConfig c;
   run_example("fig5_2_disc_contour_fourier_p6.yaml", &c);
   CellConfig few = c;
-  few.feature_count = 10;  // 10 points cannot give 13 coefficients
+  few.features.count = 10;  // 10 points cannot give 13 coefficients
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(few); }, {"features", "10 contour points"});
   CellConfig block = CellConfig::thesis_default();
-  block.feature = "contour_fourier";
+  block.features.type = "contour_fourier";
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(block); }, {"contour_fourier", "planar"});
   CellConfig offsets = c;
   offsets.target.mode = "offset";

@@ -296,18 +296,18 @@ TEST(CloudTracking, RefusesMarkersAndBadOptionsNamingTheKey) {
   // perception.projection's default (1) is the markers' only; given with a cloud it is refused.
   register_pcl_stages();
   CellConfig c = cloud_cell();
-  c.correction.projection = 1;
+  c.perception.correction.projection = 1;
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"perception.projection", "markers only"});
-  EXPECT_EQ(parse_config("perception: {type: cloud}\n").correction.projection, 0.0);
+  EXPECT_EQ(parse_config("perception: {type: cloud}\n").perception.correction.projection, 0.0);
 }
 
 /// The small cell closed on the simulated depth cameras alone.
 CellConfig cloud_cell() {
   CellConfig c = test::small_cell_config();
-  c.sensor_type = "depth";
-  c.perception = "cloud";
-  c.correction.gain = 4;
-  c.cameras = test::two_oblique_cameras();
+  c.sensor.type = "depth";
+  c.perception.type = "cloud";
+  c.perception.correction.gain = 4;
+  c.sensor.cameras = test::two_oblique_cameras();
   c.run.duration = 0.3;
   return c;
 }
@@ -350,8 +350,8 @@ TEST(CloudTracking, SensorDropoutActsOnTheDepthCameras) {
 TEST(CloudTracking, FramesLostInTheLoopHoldThenHaltTheToolsAndAreCounted) {
   register_pcl_stages();
   CellConfig c = cloud_cell();
-  c.depth.block_dropout = 0.999;  // one block the size of the image: (almost) every frame empty
-  c.depth.block_size = 10000;
+  c.sensor.depth.block_dropout = 0.999;  // one block the size of the image: (almost) every frame empty
+  c.sensor.depth.block_size = 10000;
   c.run.duration = 0.6;
   test::MemoryLog log;
   const RunSummary s = test::run_cell(c, &log);
@@ -372,22 +372,22 @@ TEST(CloudTracking, RecordedFramesReplayedGiveTheSameRun) {
   std::filesystem::remove_all(dir);
   CellConfig c = cloud_cell();
   c.sensor.noise = NoiseType::kNone;
-  c.depth.noise = 0.003;
-  c.record = dir;
+  c.sensor.depth.noise = 0.003;
+  c.sensor.record = dir;
   test::MemoryLog recorded, replayed;
   test::run_cell(c, &recorded);
   ASSERT_EQ(recorded.records.size(), 10u);
   ASSERT_TRUE(std::filesystem::exists(dir + "/frame_000009_cam1.pcd"));
-  c.record.clear();
+  c.sensor.record.clear();
   expect_throw_with<std::invalid_argument>(
       [&] {
         CellConfig d = c;
-        d.record = dir;
+        d.sensor.record = dir;
         build_cell(d);
       },
       {"not empty"});
-  c.sensor_type = "depth_replay";
-  c.replay = dir;
+  c.sensor.type = "depth_replay";
+  c.sensor.replay = dir;
   test::run_cell(c, &replayed);
   ASSERT_EQ(replayed.records.size(), 10u);
   for (size_t k = 0; k < 10; ++k) {  // the same frames: the same tracking, the same commands
@@ -410,15 +410,15 @@ TEST(CloudTracking, RecordedFramesReplayedGiveTheSameRun) {
 TEST(CloudTracking, TheCellRefusesMismatchedSensorAndPerception) {
   register_pcl_stages();
   CellConfig c = cloud_cell();
-  c.perception = "markers";
+  c.perception.type = "markers";
   const RunSummary s = test::run_cell(c);
   EXPECT_NE(s.end_reason.find("perception.type cloud"), std::string::npos) << s.end_reason;
   c = cloud_cell();
-  c.sensor_type = "markers";
+  c.sensor.type = "markers";
   const RunSummary t = test::run_cell(c);
   EXPECT_NE(t.end_reason.find("sensor.type depth"), std::string::npos) << t.end_reason;
   c = cloud_cell();
-  c.correction.gain = 100;
+  c.perception.correction.gain = 100;
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"perception.gain", "unstable"});
 }
 

@@ -132,7 +132,7 @@ TEST(Perception, TheProjectionKeepsTheTwinOnAnObjectOfOtherParameters) {
   c.plant.damping_factor = 3.0;
   c.run.duration = 6;
   const RunSummary open_loop = test::run_cell(c);
-  c.correction.projection = 1.0;
+  c.perception.correction.projection = 1.0;
   const RunSummary projected = test::run_cell(c);
   EXPECT_TRUE(open_loop.converged && projected.converged);
   EXPECT_LT(projected.final_twin_error_m, 0.2 * open_loop.final_twin_error_m);
@@ -147,12 +147,12 @@ TEST(Perception, TheCorrectionKeepsTheTwinCloserToAnObjectOfOtherParametersAndIt
   c.plant.damping_factor = 3.0;
   c.run.duration = 6;
   const RunSummary open_loop = test::run_cell(c);
-  c.correction.gain = 8.0;  // below 2 D_v / T = 8.67 N/m
+  c.perception.correction.gain = 8.0;  // below 2 D_v / T = 8.67 N/m
   const RunSummary corrected = test::run_cell(c);
   EXPECT_TRUE(open_loop.converged && corrected.converged);
   EXPECT_LT(corrected.final_twin_error_m, 0.8 * open_loop.final_twin_error_m);
   EXPECT_LT(corrected.max_twin_error_m, 0.8 * open_loop.max_twin_error_m);
-  c.correction.gain = 50.0;
+  c.perception.correction.gain = 50.0;
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"perception.gain = 50", "unstable from 2 D_v / T"});
 }
 

@@ -59,7 +59,7 @@ TEST(Reliability, AnAbsurdCommandRaisesInTheStepThatWouldProduceItAndKeepsTheSta
 
 TEST(Reliability, ARunShorterThanOnePeriodAndAbsurdNodeCountsAreErrors) {
   CellConfig c = test::small_cell_config();
-  c.clock.rho = 1000;
+  c.controller.clock.rho = 1000;
   c.run.duration = 0.3;
   expect_throw_with<std::invalid_argument>([&] { test::run_cell(c); },
                                            {"run.duration", "shorter than one control period"});
@@ -190,11 +190,11 @@ namespace {
 
 TEST(Reliability, APointOffTheObjectIsRefusedNotMovedToTheNearestNode) {
   CellConfig c = test::small_cell_config();
-  c.tools.col(1) = Eigen::Vector3d(0.2, 0.03, 0.0625);  // 7.5 cm beyond the block's x = 0.125 face
+  c.tools.points.col(1) = Eigen::Vector3d(0.2, 0.03, 0.0625);  // 7.5 cm beyond the block's x = 0.125 face
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
                                                  {"tools.points[1]", "off the object", "mm from"});
   c = test::small_cell_config();
-  c.features.col(0) = Eigen::Vector3d(0.06, 0.06, 0.09);
+  c.features.points.col(0) = Eigen::Vector3d(0.06, 0.06, 0.09);
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"features.points[0]", "off the object"});
 }
 

@@ -18,7 +18,7 @@ CellConfig small_fem() {
   CellConfig c = load_config(MSM_SOURCE_DIR "/examples/fem_block_on_table.yaml");
   c.plant.nodes = 300;
   c.model.nodes = 300;
-  c.grasp_radius = 0.02;
+  c.tools.grasp_radius = 0.02;
   c.run.duration = 1.5;
   return c;
 }
@@ -51,8 +51,8 @@ TEST(FemCell, KeysOfTheOtherPhysicsAreRefused) {
 
 TEST(FemCell, AnUnstablePlantStepIsRefusedNamingTheLargestStableOne) {
   CellConfig c = small_fem();
-  c.plant.material.young = 5e5;    // a stiffer foam...
-  c.plant.params.dt = c.clock.dt;  // ...and one plant step per controller step: too long
+  c.plant.material.young = 5e5;               // a stiffer foam...
+  c.plant.params.dt = c.controller.clock.dt;  // ...and one plant step per controller step: too long
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"plant", "plant.dt", "largest stable dt"});
   c.plant.params.dt = 0;  // automatic: sub-stepped
   const Cell cell = build_cell(c);
@@ -110,7 +110,7 @@ TEST(FemCell, IdentificationBeforeServoingFitsTheTwinToTheObject) {
   // The cell's twin is built with the fit, and starts again from the settled rest.
   EXPECT_EQ(cell.stages.twin->model().params().damping, r.params.damping);
   EXPECT_EQ(cell.stages.twin->model().params().spring_damping, r.params.spring_damping);
-  EXPECT_LT((cell.world->tool_points() - c.tools).norm(), 1e-12);
+  EXPECT_LT((cell.world->tool_points() - c.tools.points).norm(), 1e-12);
   CellConfig fast = c;
   fast.identify.speed = 1.0;
   expect_throw_with<std::invalid_argument>([&] { build_cell(fast); }, {"identify.speed", "tools.max_speed"});

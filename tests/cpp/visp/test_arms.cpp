@@ -37,13 +37,13 @@ CellConfig arms_config() {
   right.model = "viper650";
   right.position = Eigen::Vector3d(0.75, 0.095, 0);
   right.rotation = Eigen::Vector3d(0, 0, 3.14159265358979323846);  // facing the block
-  c.arms = {left, right};
+  c.robots.arms = {left, right};
   return c;
 }
 
 std::shared_ptr<ViperArms> make_arms(const CellConfig& c, const Cell& cell) {
-  return std::make_shared<ViperArms>(std::make_shared<KinematicTools>(cell.world), c.arms, c.tools, cell.clock.period(),
-                                     c.max_joint_speed);
+  return std::make_shared<ViperArms>(std::make_shared<KinematicTools>(cell.world), c.robots.arms, c.tools.points,
+                                     cell.clock.period(), c.robots.max_joint_speed);
 }
 
 TEST(ViperArms, TheTipJacobianMatchesFiniteDifferencesOfTheKinematics) {
@@ -63,18 +63,18 @@ TEST(ViperArms, TheTipsStartOnTheToolsPointsOrTheArmIsRefused) {
   CellConfig c = arms_config();
   const Cell cell = build_cell(c);
   const auto arms = make_arms(c, cell);
-  EXPECT_LT((arms->tool_poses() - c.tools).norm(), 1e-6);
+  EXPECT_LT((arms->tool_poses() - c.tools.points).norm(), 1e-6);
   // The solved joints given back: the same place.
   CellConfig given = c;
-  given.arms[0].joints = arms->joints(0);
-  EXPECT_LT((make_arms(given, cell)->tool_poses() - c.tools).norm(), 1e-6);
-  given.arms[0].joints[1] += 0.1;
+  given.robots.arms[0].joints = arms->joints(0);
+  EXPECT_LT((make_arms(given, cell)->tool_poses() - c.tools.points).norm(), 1e-6);
+  given.robots.arms[0].joints[1] += 0.1;
   expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); },
                                            {"robots.arms[0].joints", "mm from tool 0"});
-  given.arms[0].joints[1] = 5;
+  given.robots.arms[0].joints[1] = 5;
   expect_throw_with<std::invalid_argument>([&] { make_arms(given, cell); }, {"robots.arms[0].joints[1]", "limits"});
   CellConfig far = c;
-  far.arms[1].position = Eigen::Vector3d(3, 0.095, 0);
+  far.robots.arms[1].position = Eigen::Vector3d(3, 0.095, 0);
   expect_throw_with<std::invalid_argument>(
       [&] { make_arms(far, cell); },
       {"robots.arms[1]", "Viper 650", "cannot reach", "degrees from the vertical", "mm short"});
@@ -118,21 +118,22 @@ TEST(ViperArms, ABaseFileMustBeARigidTransform) {
     std::ofstream f(path);
     f << "# cMf\n2 0 0 -0.65\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
   }
-  c.arms[0].base_file = path;
+  c.robots.arms[0].base_file = path;
   expect_throw_with<std::invalid_argument>([&] { make_arms(c, cell); },
                                            {"robots.arms[0].base_file", "msm_cMf.txt", "orthonormal"});
   {
     std::ofstream f(path);
     f << "# cMf\n1 0 0 -0.65\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
   }
-  EXPECT_LT((make_arms(c, cell)->tool_poses() - c.tools).norm(), 1e-6);  // the same base as position: [-0.65, 0.03, 0]
+  EXPECT_LT((make_arms(c, cell)->tool_poses() - c.tools.points).norm(),
+            1e-6);  // the same base as position: [-0.65, 0.03, 0]
 }
 
 TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
   register_visp_stages();
   CellConfig c = arms_config();
   const RunSummary kinematic = test::run_cell(c);
-  c.robot = "viper";
+  c.robots.type = "viper";
   test::MemoryLog log;
   const RunSummary arms = test::run_cell(c, &log);
   EXPECT_TRUE(kinematic.converged) << kinematic.end_reason;
@@ -143,8 +144,8 @@ TEST(ViperArms, TheLoopThroughTheArmsConvergesAsWithKinematicTools) {
   EXPECT_EQ(arms.robot_events.count("joint_speed_limited"), 1u);
   // From YAML: the arms section, its round trip and its count check.
   const CellConfig parsed = parse_config(to_yaml(c));
-  ASSERT_EQ(parsed.arms.size(), 2u);
-  EXPECT_EQ(parsed.arms[1].model, "viper650");
+  ASSERT_EQ(parsed.robots.arms.size(), 2u);
+  EXPECT_EQ(parsed.robots.arms[1].model, "viper650");
   EXPECT_EQ(to_yaml(parsed), to_yaml(c));
   expect_throw_with<std::invalid_argument>([] { parse_config("robots: {type: viper, arms: [{model: viper850}]}"); },
                                            {"robots.arms", "one arm per tool (3)"});
@@ -182,17 +183,17 @@ TEST(ViperArms, BehindDriversTheArmsAreCommandedInJointVelocityAndStopTogether) 
   std::vector<int> stopped;
   const ArmDriverFactory open = [&](const ArmConfig& a, const std::string& key) -> std::unique_ptr<ArmDriver> {
     const int i = key == "robots.arms[0]" ? 0 : 1;
-    EXPECT_EQ(a.model, c.arms[static_cast<size_t>(i)].model);
+    EXPECT_EQ(a.model, c.robots.arms[static_cast<size_t>(i)].model);
     auto d = std::make_unique<FakeDriver>(simulated->joints(i), cell.clock.period(), &stopped, i);
     fakes.push_back(d.get());
     return d;
   };
   {
-    auto arms = std::make_shared<ViperArms>(std::make_shared<KinematicTools>(cell.world), c.arms, c.tools,
-                                            cell.clock.period(), c.max_joint_speed, open);
+    auto arms = std::make_shared<ViperArms>(std::make_shared<KinematicTools>(cell.world), c.robots.arms, c.tools.points,
+                                            cell.clock.period(), c.robots.max_joint_speed, open);
     ASSERT_TRUE(arms->hardware());
     ASSERT_EQ(fakes.size(), 2u);
-    EXPECT_LT((arms->tool_poses() - c.tools).norm(), 1e-6);  // the tips, from the measured joints
+    EXPECT_LT((arms->tool_poses() - c.tools.points).norm(), 1e-6);  // the tips, from the measured joints
     cell.stages.robot = arms;
     test::MemoryLog log;
     const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
@@ -206,9 +207,11 @@ TEST(ViperArms, BehindDriversTheArmsAreCommandedInJointVelocityAndStopTogether) 
     EXPECT_EQ(stopped, (std::vector<int>{0, 1}));
     // A tip away from its tool's point is refused before anything moves.
     CellConfig off = c;
-    off.tools(2, 1) += 0.01;
+    off.tools.points(2, 1) += 0.01;
     expect_throw_with<std::invalid_argument>(
-        [&] { ViperArms(nullptr, off.arms, off.tools, cell.clock.period(), c.max_joint_speed, open); },
+        [&] {
+          ViperArms(nullptr, off.robots.arms, off.tools.points, cell.clock.period(), c.robots.max_joint_speed, open);
+        },
         {"robots.arms[1]", "10", "mm from tool 1's point", "grasp the object there first"});
     stopped.clear();
     cell.stages.robot.reset();
@@ -219,7 +222,7 @@ TEST(ViperArms, BehindDriversTheArmsAreCommandedInJointVelocityAndStopTogether) 
 TEST(ViperArms, TheRealArmsCompileAwayAndARunAskingForThemIsRefusedNamingTheDriver) {
   register_visp_stages();
   CellConfig c = arms_config();
-  c.robot = "viper_hw";
+  c.robots.type = "viper_hw";
   EXPECT_EQ(robot_registry().has("viper_hw"), true);
   if (viper_drivers() == "none") {  // Debian's ViSP: no driver in the build
     expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
@@ -250,7 +253,7 @@ struct RisingController : Controller {
 TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   register_visp_stages();
   CellConfig c = arms_config();
-  c.robot = "viper";
+  c.robots.type = "viper";
   c.run.duration = 20;
   c.safety.error_growth = 0;  // the rising tools leave the target on purpose: the arm-side checks are tested
   c.safety.opposite_periods = 0;
@@ -261,9 +264,10 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
   EXPECT_GT(start[0].joint_margin, 0.1);
   EXPECT_LT(start[0].condition, 17);
   ASSERT_EQ(start[0].chain.cols(), 5);  // base, shoulder, elbow, wrist, flange
-  EXPECT_NEAR((start[0].chain.col(4) - c.tools.col(0)).norm(), c.arms[0].stick, 1e-6);  // the chain ends at the flange
-  EXPECT_NEAR((start[0].chain.col(0) - c.arms[0].position).norm(), 0, 1e-12);           // ... and starts at the base
-  EXPECT_GT(polyline_distance(start[0].chain, start[1].chain), 0.25);                   // the sticks lean apart
+  EXPECT_NEAR((start[0].chain.col(4) - c.tools.points.col(0)).norm(), c.robots.arms[0].stick,
+              1e-6);                                                                  // the chain ends at the flange
+  EXPECT_NEAR((start[0].chain.col(0) - c.robots.arms[0].position).norm(), 0, 1e-12);  // ... and starts at the base
+  EXPECT_GT(polyline_distance(start[0].chain, start[1].chain), 0.25);                 // the sticks lean apart
   test::MemoryLog log;
   const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), &log);
   // The protection slows the tool to a standstill inside the band (linearly to zero at the
@@ -325,9 +329,9 @@ TEST(ViperArms, TheArmSideSafetyStopsAnArmBeforeItsLimitOrASingularity) {
 TEST(ViperArms, AnArmThatCannotReachItsToolIsRefusedBeforeAnythingIsBuilt) {
   register_visp_stages();
   CellConfig c = arms_config();
-  c.robot = "viper";
-  c.arms[1].position = Eigen::Vector3d(3.0, 0.095, 0);  // 3 m away: out of the Viper 650's reach
-  c.plant.nodes = 5000000;                              // meshing this would take minutes: the arm is refused first
+  c.robots.type = "viper";
+  c.robots.arms[1].position = Eigen::Vector3d(3.0, 0.095, 0);  // 3 m away: out of the Viper 650's reach
+  c.plant.nodes = 5000000;  // meshing this would take minutes: the arm is refused first
   test::expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
                                                  {"robots.arms[1]", "cannot reach tool 1", "mm short"});
 }
@@ -335,7 +339,7 @@ TEST(ViperArms, AnArmThatCannotReachItsToolIsRefusedBeforeAnythingIsBuilt) {
 TEST(ViperArms, ArmsThatStartWithinTheHardClearanceAreBadInputNotARunFault) {
   register_visp_stages();
   CellConfig c = arms_config();
-  c.robot = "viper";
+  c.robots.type = "viper";
   c.safety.clearance_soft = 3.0;  // the two arms, 1.4 m apart at their bases, start within it
   c.safety.clearance_hard = 2.0;
   test::expect_throw_with<std::invalid_argument>(

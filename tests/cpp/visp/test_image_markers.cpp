@@ -205,9 +205,9 @@ TEST(ImageMarkers, RefusesADepthOnlySensorAndBadOptionsNamingTheKey) {
 /// The small cell closed on the simulated RGB-D cameras alone: markers from their images.
 CellConfig rgbd_cell() {
   CellConfig c = test::small_cell_config();
-  c.sensor_type = "rgbd";
-  c.perception = "image_markers";
-  c.cameras = test::two_oblique_cameras();
+  c.sensor.type = "rgbd";
+  c.perception.type = "image_markers";
+  c.sensor.cameras = test::two_oblique_cameras();
   c.run.duration = 0.6;
   return c;
 }
@@ -226,10 +226,10 @@ TEST(ImageMarkers, TheCellRunsOnTheRgbdCamerasAlone) {
   EXPECT_LT(log.records.back().error, log.records.front().error);  // it servoes
   // A config without the colour camera is refused by the perception, naming the sensor.
   CellConfig c = rgbd_cell();
-  c.sensor_type = "depth";
+  c.sensor.type = "depth";
   const RunSummary t = test::run_cell(c);
   EXPECT_NE(t.end_reason.find("sensor.type rgbd"), std::string::npos) << t.end_reason;
-  EXPECT_EQ(parse_config("perception: {type: image_markers}\n").correction.projection, 1.0);
+  EXPECT_EQ(parse_config("perception: {type: image_markers}\n").perception.correction.projection, 1.0);
 }
 
 /// The simulated RGB-D cameras with a hand over marker 0 (its pixels painted black in every
@@ -301,13 +301,13 @@ TEST(ImageMarkers, ARecordedRgbdSessionReplaysIntoTheSameRun) {
   std::filesystem::remove_all(dir);
   CellConfig c = rgbd_cell();
   c.run.duration = 0.3;
-  c.record = dir;
+  c.sensor.record = dir;
   test::MemoryLog recorded, replayed;
   test::run_cell(c, &recorded);
   ASSERT_EQ(recorded.records.size(), 10u);
-  c.record.clear();
-  c.sensor_type = "depth_replay";
-  c.replay = dir;
+  c.sensor.record.clear();
+  c.sensor.type = "depth_replay";
+  c.sensor.replay = dir;
   test::run_cell(c, &replayed);
   ASSERT_EQ(replayed.records.size(), 10u);
   for (size_t k = 0; k < 10; ++k) {
@@ -324,9 +324,9 @@ TEST(ImageMarkers, MarkersFromTheImagesAndTheTwinFromTheClouds) {
   register_visp_stages();
   register_pcl_stages();
   CellConfig c = rgbd_cell();
-  c.perception = "image_markers+cloud";
-  c.correction.gain = 4;
-  c.correction.projection = 0;
+  c.perception.type = "image_markers+cloud";
+  c.perception.correction.gain = 4;
+  c.perception.correction.projection = 0;
   test::MemoryLog log;
   const RunSummary s = test::run_cell(c, &log);
   ASSERT_EQ(log.records.size(), 20u) << s.end_reason;

@@ -18,8 +18,8 @@ using test::expect_throw_with;
 /// The two-tool cell (6 DOF) with what vpServo needs: no feed-forward, no damping.
 CellConfig two_tool_config() {
   CellConfig c = test::two_tool_cell_config();
-  c.pa.feedforward = false;
-  c.pa.pinv_damping = 0;
+  c.controller.pa.feedforward = false;
+  c.controller.pa.pinv_damping = 0;
   return c;
 }
 
@@ -34,8 +34,8 @@ TEST(VispServo, GivesThePAsCommandAtADeformedState) {
   const Feature& f = *cell.stages.feature;
   const Eigen::VectorXd s = f.value(twin.positions(f.nodes()));
   const Eigen::VectorXd s_star = f.value(cell.target);
-  ProposedController pa(twin.model_ptr(), cell.stages.feature, cell.clock, c.pa);
-  VispServoController visp(twin.model_ptr(), cell.stages.feature, cell.clock, c.pa);
+  ProposedController pa(twin.model_ptr(), cell.stages.feature, cell.clock, c.controller.pa);
+  VispServoController visp(twin.model_ptr(), cell.stages.feature, cell.clock, c.controller.pa);
   const Eigen::Matrix3Xd u_pa = pa.update(s, s_star, twin, 0.15);
   const Eigen::Matrix3Xd u_visp = visp.update(s, s_star, twin, 0.15);
   ASSERT_GT(u_pa.norm(), 1e-4);
@@ -48,17 +48,17 @@ TEST(VispServo, RefusesWhatVpServoCannotDo) {
   CellConfig c = two_tool_config();
   const Cell cell = build_cell(c);
   const auto model = cell.stages.twin->model_ptr();
-  PAOptions o = c.pa;
+  PAOptions o = c.controller.pa;
   o.feedforward = true;
   expect_throw_with<std::invalid_argument>([&] { VispServoController(model, cell.stages.feature, cell.clock, o); },
                                            {"visp_servo", "feedforward: false"});
-  o = c.pa;
+  o = c.controller.pa;
   o.pinv_damping = 0.01;
   expect_throw_with<std::invalid_argument>([&] { VispServoController(model, cell.stages.feature, cell.clock, o); },
                                            {"visp_servo", "pinv_damping: 0"});
   const CellConfig three = test::small_cell_config();  // 3 tools: 9 DOF
   const Cell c3 = build_cell(three);
-  o = c.pa;
+  o = c.controller.pa;
   expect_throw_with<std::invalid_argument>(
       [&] { VispServoController(c3.stages.twin->model_ptr(), c3.stages.feature, c3.clock, o); },
       {"visp_servo", "6 components", "9 DOF"});
@@ -74,8 +74,8 @@ TEST(VispServo, TheClosedLoopThroughVpServoIsThePAs) {
   CellConfig c = two_tool_config();
   test::MemoryLog pa_log, visp_log;
   const RunSummary pa = test::run_cell(c, &pa_log);
-  c.controller = "visp_servo";
-  ASSERT_EQ(parse_config("controller: {type: visp_servo}").controller, "visp_servo");
+  c.controller.type = "visp_servo";
+  ASSERT_EQ(parse_config("controller: {type: visp_servo}").controller.type, "visp_servo");
   const RunSummary visp = test::run_cell(c, &visp_log);
   EXPECT_TRUE(pa.converged) << pa.end_reason;
   EXPECT_TRUE(visp.converged) << visp.end_reason;

@@ -109,61 +109,98 @@ struct ClockConfig {
   int rho = 20;        ///< model steps per control period
 };
 
-struct CellConfig {
-  std::string scenario = "default";
-  std::uint64_t seed = 1;
-  ObjectConfig object;
-  MsmConfig plant;            ///< defaults: the thesis's dense block (7710 nodes)
-  MsmConfig model;            ///< defaults: the thesis's sparse block (1542 nodes)
-  Eigen::Matrix3Xd tools;     ///< tool points on the rest shape, 3 x M, m
+/// tools: the tool points on the rest shape and the grasp (tools.max_speed is the safety
+/// filter's limit: `CellConfig::safety.max_speed`).
+struct ToolsConfig {
+  Eigen::Matrix3Xd points;    ///< 3 x M, m
   double grasp_radius = 0.0;  ///< plant nodes within this of a tool point move with it, m
-  /// Nodes inside this box (min corner, max corner; m) never move, in plant and model (the
-  /// object held on one side, as in the thesis's experiments). Empty: nothing fixed.
-  Eigen::Matrix<double, 3, Eigen::Dynamic> fixed_box;
-  std::vector<Eigen::Matrix3Xd> fixed_boxes;  ///< more boxes (3 x 2 each, min and max corners), m
-  Eigen::Matrix3Xd fixed_points;              ///< points whose nearest node never moves (3 x K), m
-  Eigen::Matrix3Xd features;                  ///< feature points on the rest shape, 3 x Q, m
-  std::string feature = "points";             ///< features.type (registry: feature_registry())
-  /// features.select: "points" (features.points) or "surface" (the plant mesh's contour,
-  /// 2D, or surface, 3D, nodes but the tools', features.count of them, 0: all; chapter 5).
-  std::string feature_select = "points";
-  int feature_count = 0;
-  int harmonics = 8;        ///< features.harmonics: p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
-  int harmonics_phi = 3;    ///< features.harmonics_phi: q of spherical_fourier (5.3)
-  double polar_margin = 0;  ///< features.polar_margin: nodes this near the polar axis left out, deg
+};
+
+/// features: what is servoed.
+struct FeaturesConfig {
+  std::string type = "points";  ///< registry: feature_registry()
+  Eigen::Matrix3Xd points;      ///< feature points on the rest shape, 3 x Q, m
+  /// "points" (the points above) or "surface" (the plant mesh's contour, 2D, or surface, 3D,
+  /// nodes but the tools', `count` of them, 0: all; chapter 5).
+  std::string select = "points";
+  int count = 0;
+  int harmonics = 8;        ///< p_c of contour_fourier (5.12), p of spherical_fourier (5.3)
+  int harmonics_phi = 3;    ///< q of spherical_fourier (5.3)
+  double polar_margin = 0;  ///< nodes this near the polar axis left out, deg
   /// Not a key (resolved by build_cell): a mixed type's `points` part reads the first this
   /// many feature points and the shape parts the rest (features.points before the selected
   /// surface); -1: every part reads all of them.
   int stacked_points = -1;
-  std::string sensor_type = "markers";  ///< sensor.type (registry: sensor_registry())
-  std::string perception = "markers";   ///< perception.type (registry: perception_registry())
-  MarkerCorrection correction;          ///< perception.gain, perception.max_force (markers and cloud)
-  CloudTrackingOptions cloud;           ///< perception.* of type cloud (gain, max_force: `correction`'s)
-  /// perception.* of type image_markers; its marker_colour and marker_radius are also the
-  /// markers the simulated RGB-D camera (sensor.type rgbd) paints on the object.
-  ImageMarkerOptions image_markers;
-  std::string robot = "kinematic";  ///< robots.type (registry: robot_registry())
-  std::vector<ArmConfig> arms;      ///< robots.arms: one per tool (robots.type viper)
-  double max_joint_speed = 1.0;     ///< robots.max_joint_speed: every joint's, rad/s
-  std::vector<Perturbation> perturbations;
-  TargetConfig target;
-  std::string controller = "pa";  ///< controller.type: pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid
-  ClockConfig clock;              ///< controller.dt, controller.rho
-  PAOptions pa;                   ///< gain and options of the model-based controllers
-  /// controller.mpc_* of type mpc; its gain, feed-forward and locality are controller.gain,
-  /// .feedforward and .locality, its bounds the safety layer's (tools.max_speed,
-  /// safety.max_acceleration, safety.workspace; stretch and force: mpc_max_* or else
-  /// safety.stretch_soft and safety.force_soft).
+};
+
+/// fixed: nodes that never move, in plant and model (the object held on one side, as in the
+/// thesis's experiments).
+struct FixedConfig {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> box;  ///< min corner, max corner, m; empty: none
+  std::vector<Eigen::Matrix3Xd> boxes;           ///< more boxes (3 x 2 each), m
+  Eigen::Matrix3Xd points;                       ///< points whose nearest node never moves (3 x K), m
+};
+
+/// controller: the law, the clock and every law's options.
+struct ControllerConfig {
+  std::string type = "pa";  ///< pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid | ...
+  ClockConfig clock;        ///< controller.dt, controller.rho
+  PAOptions pa;             ///< gain and options of the model-based controllers
+  /// controller.mpc_*; its gain, feed-forward and locality are controller.gain, .feedforward
+  /// and .locality, its bounds the safety layer's (tools.max_speed, safety.max_acceleration,
+  /// safety.workspace; stretch and force: mpc_max_* or else safety.stretch_soft and
+  /// safety.force_soft).
   MpcOptions mpc;
   EstimatorOptions estimator;  ///< broyden, local_ls, wls (gain: pa.gain)
   PidOptions pid;
-  SensorOptions sensor;
-  DepthCameraOptions
-      depth;  ///< sensor.* of types depth and rgbd (seed: sensor.seed; cameras: `cameras`; markers: `image_markers`)
-  std::vector<CameraConfig> cameras;  ///< sensor.cameras
-  std::string record;                 ///< sensor.record: folder the depth frames are written to (empty: none)
-  std::string replay;                 ///< sensor.replay: folder of recorded frames (sensor.type depth_replay)
-  SafetyOptions safety;               ///< safety.* and tools.max_speed
+};
+
+/// sensor: the SensorOptions every sensor reads (noise, dropout, latency, seed), its type,
+/// and the cameras' options.
+struct SensorConfig : SensorOptions {
+  std::string type = "markers";  ///< registry: sensor_registry()
+  /// Types depth and rgbd (seed: `seed`; cameras: `cameras`; markers: perception.image_markers).
+  DepthCameraOptions depth;
+  std::vector<CameraConfig> cameras;
+  std::string record;  ///< folder the depth frames are written to (empty: none)
+  std::string replay;  ///< folder of recorded frames (type depth_replay)
+};
+
+/// perception: from measurements to what the features read, and the twin's corrections.
+struct PerceptionConfig {
+  std::string type = "markers";  ///< registry: perception_registry(), or two joined by '+'
+  MarkerCorrection correction;   ///< gain, max_force, projection, max_shift (markers and cloud)
+  CloudTrackingOptions cloud;    ///< type cloud (gain, max_force: `correction`'s)
+  /// Type image_markers; its colour and marker_radius are also the markers the simulated
+  /// RGB-D camera (sensor.type rgbd) paints on the object.
+  ImageMarkerOptions image_markers;
+};
+
+/// robots: what moves the tools.
+struct RobotsConfig {
+  std::string type = "kinematic";  ///< registry: robot_registry()
+  std::vector<ArmConfig> arms;     ///< one per tool (type viper)
+  double max_joint_speed = 1.0;    ///< every joint's, rad/s (type viper)
+};
+
+/// A cell experiment: one struct per section of the YAML file, named as it (c.features.harmonics
+/// is features.harmonics).
+struct CellConfig {
+  std::string scenario = "default";
+  std::uint64_t seed = 1;
+  ObjectConfig object;
+  MsmConfig plant;  ///< defaults: the thesis's dense block (7710 nodes)
+  MsmConfig model;  ///< defaults: the thesis's sparse block (1542 nodes)
+  ToolsConfig tools;
+  FeaturesConfig features;
+  FixedConfig fixed;
+  std::vector<Perturbation> perturbations;
+  TargetConfig target;
+  ControllerConfig controller;
+  SensorConfig sensor;
+  PerceptionConfig perception;
+  RobotsConfig robots;
+  SafetyOptions safety;  ///< safety.* and tools.max_speed
   IdentifyConfig identify;
   RunOptions run;
 
