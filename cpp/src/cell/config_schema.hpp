@@ -139,6 +139,7 @@ void add_keys(std::vector<Key>& keys, Ref<T> sub, const Filing& filing = {}) {
   SchemaVisitor<T> v{std::move(sub), filing, keys};
   T::keys(v);
   if (!filing.first.empty() && !v.on) throw std::logic_error("schema: no key '" + filing.first + "' to start from");
+  if (!filing.last.empty() && !v.done) throw std::logic_error("schema: no key '" + filing.last + "' to end at");
 }
 
 /// The key of that name in `keys` (a custom key's read and emit are set through it; a
