@@ -248,3 +248,19 @@ def test_every_binding_sits_in_the_submodule_of_its_stage():
     from msmpy.controller import ProposedController
 
     assert ProposedController is msmpy.ProposedController
+
+
+def test_options_attributes_carry_their_keys_doc_unit_and_range(block):
+    """The options' attributes come from their C++ keys() (msm/core/keys.hpp): one doc for
+    the YAML reference, the docstring and the stage's own check."""
+    assert msmpy.PAOptions.gain.__doc__.startswith("lambda of (3.70)") and "[1/s; > 0]" in msmpy.PAOptions.gain.__doc__
+    assert "[1, 200]" in msmpy.MpcOptions.horizon.__doc__
+    assert "m/s^2" in msmpy.SafetyOptions.max_acceleration.__doc__
+    run = msmpy.RunOptions(realtime=True, max_plant_cost=60.0)  # RunOptions' keys, all bound by keys()
+    assert run.realtime and run.max_plant_cost == 60.0
+    reference = _core.config_reference()
+    assert "| `controller.gain` | number | 1/s | > 0 |" in reference
+    assert "lambda of (3.70) (and of the estimators)" in reference
+    model, feats = block
+    with pytest.raises(ValueError, match=r"PAOptions: gain must be finite and > 0, got -1"):
+        msmpy.ProposedController(model, msmpy.PointFeature(3, feats), options=msmpy.PAOptions(gain=-1))
