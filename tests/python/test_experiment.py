@@ -14,6 +14,7 @@ import pytest
 
 import msmpy
 from conftest import small_cell_config
+from msmpy import sweep
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -27,21 +28,8 @@ def test_config_in_code_runs_and_writes_the_run_folder(tmp_path):
     assert c.tools.shape == (3, 3) and c.target.values.shape == (3, 3)
     s = msmpy.run(c, tmp_path, quiet=True)
     assert s["converged"] and s["controller"] == "pa"
-    for key in (
-        "scenario",
-        "controller",
-        "converged",
-        "time_to_converge_s",
-        "initial_error_m",
-        "final_error_m",
-        "max_tool_speed_mps",
-        "max_reaction_force_N",
-        "max_stretch_ratio",
-        "periods",
-        "wall_time_s",
-        "realtime_factor",
-    ):
-        assert key in s
+    missing = {"scenario", "controller", *sweep.SUMMARY_FIELDS} - set(s)  # what a sweep's table reads
+    assert not missing, missing
     assert json.loads((tmp_path / "summary.json").read_text()) == s
     log = msmpy.read_log(tmp_path)
     assert log["command"].shape == (s["periods"], 3, 3) and log["truth"].shape == (s["periods"], 3, 3)
