@@ -1,6 +1,7 @@
 #pragma once
 // An options struct's keys (T::keys, msm/core/keys.hpp) as Python attributes: each field a
-// read-write attribute whose docstring is its key's doc, unit and range, written once in C++.
+// read-write attribute whose docstring is its key's doc, then its unit and range in parentheses
+// ("lambda of (3.70) (1/s, > 0)"), written once in C++.
 #include <pybind11/pybind11.h>
 
 #include <string>
@@ -19,7 +20,7 @@ struct PyKeys {
   static std::string doc(const char* doc, const char* unit, const std::string& range) {
     std::string d = doc;
     const std::string u = unit ? unit : "";
-    if (!u.empty() || !range.empty()) d += " [" + u + (u.empty() || range.empty() ? "" : "; ") + range + "]";
+    if (!u.empty() || !range.empty()) d += " (" + u + (u.empty() || range.empty() ? "" : ", ") + range + ")";
     return d;
   }
   template <typename F>
@@ -30,7 +31,7 @@ struct PyKeys {
     def(n, m, doc(d, unit, r.text()));
   }
   void integer(const char* n, int T::*m, int lo, int hi, const char* d) {
-    def(n, m, doc(d, "", "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]"));
+    def(n, m, doc(d, "", "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"));
   }
   void boolean(const char* n, bool T::*m, const char* d) { def(n, m, d); }
   void text(const char* n, std::string T::*m, const char* d) { def(n, m, d); }

@@ -117,6 +117,7 @@ sparse 3D block, sec. 3.2.1.1). dt (s), mass (kg per node) or masses (N,), stiff
         for (auto item : kw) o.attr(item.first) = item.second;  // unknown names raise AttributeError
         return p;
       }))
+      .def_readwrite("dt", &ModelParams::dt, "the integration step, s")
       .def_readwrite("masses", &ModelParams::masses)
       .def_property(
           "stiffness", [](const ModelParams& p) { return p.stiffness; },

@@ -94,7 +94,7 @@ class ModelParams:
     @property
     def damping(self) -> float:
         """
-        absolute damping D_v of (3.1) [N s/m; >= 0]
+        absolute damping D_v of (3.1) (N s/m, >= 0)
         """
     @damping.setter
     def damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -102,7 +102,7 @@ class ModelParams:
     @property
     def dt(self) -> float:
         """
-        the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it must divide controller.dt (and, for fem, be stable: the error names the largest) [s; >= 0]
+        the integration step, s
         """
     @dt.setter
     def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -110,7 +110,7 @@ class ModelParams:
     @property
     def gravity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
-        gravity, world frame [m/s^2]
+        gravity, world frame (m/s^2)
         """
     @gravity.setter
     def gravity(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
@@ -118,7 +118,7 @@ class ModelParams:
     @property
     def mass(self) -> float:
         """
-        mass of each node [kg; > 0]
+        mass of each node (kg, > 0)
         """
     @mass.setter
     def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -132,7 +132,7 @@ class ModelParams:
     @property
     def max_stretch(self) -> float:
         """
-        divergence guard: a spring longer than this x its rest length stops the run [> 1]
+        divergence guard: a spring longer than this x its rest length stops the run (> 1)
         """
     @max_stretch.setter
     def max_stretch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -140,7 +140,7 @@ class ModelParams:
     @property
     def spring_damping(self) -> float:
         """
-        damping of every spring on its ends' relative velocity, c (v_j - v_i) [N s/m; >= 0]
+        damping of every spring on its ends' relative velocity, c (v_j - v_i) (N s/m, >= 0)
         """
     @spring_damping.setter
     def spring_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -513,7 +513,7 @@ class OnlineIdentifyOptions:
     @property
     def every(self) -> int:
         """
-        periods between the online updates of the model [[1, 100000]]
+        periods between the online updates of the model (in [1, 100000])
         """
     @every.setter
     def every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -527,7 +527,7 @@ class OnlineIdentifyOptions:
     @property
     def forgetting(self) -> float:
         """
-        weight per period of the periods observed before (1: none forgotten) [> 0 and <= 1]
+        weight per period of the periods observed before (1: none forgotten) (> 0 and <= 1)
         """
     @forgetting.setter
     def forgetting(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -535,7 +535,7 @@ class OnlineIdentifyOptions:
     @property
     def max_step(self) -> float:
         """
-        largest change of a log-parameter per update [> 0]
+        largest change of a log-parameter per update (> 0)
         """
     @max_step.setter
     def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -543,7 +543,7 @@ class OnlineIdentifyOptions:
     @property
     def noise(self) -> float:
         """
-        std of one coordinate of a measured one-period motion (the prior's weight) [m; > 0]
+        std of one coordinate of a measured one-period motion (the prior's weight) (m, > 0)
         """
     @noise.setter
     def noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -551,7 +551,7 @@ class OnlineIdentifyOptions:
     @property
     def prior(self) -> float:
         """
-        std of a log-parameter's change per update allowed by the prior [> 0]
+        std of a log-parameter's change per update allowed by the prior (> 0)
         """
     @prior.setter
     def prior(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -712,7 +712,7 @@ class SensorOptions:
     @property
     def amplitude(self) -> float:
         """
-        uniform: max |noise| per axis; gaussian: sigma [m; >= 0]
+        uniform: max |noise| per axis; gaussian: sigma (m, >= 0)
         """
     @amplitude.setter
     def amplitude(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -720,7 +720,7 @@ class SensorOptions:
     @property
     def dropout(self) -> float:
         """
-        probability that a measurement is lost (any sensor.type) [>= 0 and <= 0.999]
+        probability that a measurement is lost (any sensor.type) (>= 0 and <= 0.999)
         """
     @dropout.setter
     def dropout(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -728,7 +728,7 @@ class SensorOptions:
     @property
     def latency(self) -> int:
         """
-        periods of delay, any sensor.type (a measurement keeps its stamp) [[0, 1000]]
+        periods of delay, any sensor.type (a measurement keeps its stamp) (in [0, 1000])
         """
     @latency.setter
     def latency(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -807,7 +807,7 @@ class MarkerCorrection:
     @property
     def gain(self) -> float:
         """
-        markers, cloud: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured markers, or its surface nodes to the cloud (0: the twin runs open loop) [N/m; >= 0]
+        markers, cloud: K of the constraint forces (4.7) pulling the twin's marker nodes to the measured markers, or its surface nodes to the cloud (0: the twin runs open loop) (N/m, >= 0)
         """
     @gain.setter
     def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -815,7 +815,7 @@ class MarkerCorrection:
     @property
     def max_force(self) -> float:
         """
-        markers, cloud: saturation of each constraint force (0: none) [N; >= 0]
+        markers, cloud: saturation of each constraint force (0: none) (N, >= 0)
         """
     @max_force.setter
     def max_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -823,7 +823,7 @@ class MarkerCorrection:
     @property
     def max_shift(self) -> float:
         """
-        markers: saturation of each marker's shift per measurement (0: none) [m; >= 0]
+        markers: saturation of each marker's shift per measurement (0: none) (m, >= 0)
         """
     @max_shift.setter
     def max_shift(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -831,7 +831,7 @@ class MarkerCorrection:
     @property
     def projection(self) -> float:
         """
-        markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers; image_markers: as markers; other perception types: 0) [>= 0 and <= 1]
+        markers: fraction of each marker's gap closed at each measurement by moving the twin's state, the other free nodes following quasi-statically (0: off; 1: marker nodes put on the markers; image_markers: as markers; other perception types: 0) (>= 0 and <= 1)
         """
     @projection.setter
     def projection(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1031,7 +1031,7 @@ class PAOptions:
     @property
     def gain(self) -> float:
         """
-        lambda of (3.70) (and of the estimators) [1/s; > 0]
+        lambda of (3.70) (and of the estimators) (1/s, > 0)
         """
     @gain.setter
     def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1047,7 +1047,7 @@ class PAOptions:
     @property
     def pinv_damping(self) -> float:
         """
-        mu of the damped pseudo-inverse (0: Moore-Penrose) [>= 0]
+        mu of the damped pseudo-inverse (0: Moore-Penrose) (>= 0)
         """
     @pinv_damping.setter
     def pinv_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1061,7 +1061,7 @@ class PAOptions:
     @property
     def prediction_periods(self) -> int:
         """
-        A and b predict over this many periods (1: the thesis's (3.70)) [[1, 1000]]
+        A and b predict over this many periods (1: the thesis's (3.70)) (in [1, 1000])
         """
     @prediction_periods.setter
     def prediction_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1077,7 +1077,7 @@ class PAOptions:
     @property
     def quasi_static_refresh(self) -> int:
         """
-        quasi_static: recompute A every this many periods (1: every period) [[1, 100000]]
+        quasi_static: recompute A every this many periods (1: every period) (in [1, 100000])
         """
     @quasi_static_refresh.setter
     def quasi_static_refresh(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1093,7 +1093,7 @@ class PAOptions:
     @property
     def threads(self) -> int:
         """
-        tangent Jacobian threads [[1, 64]]
+        tangent Jacobian threads (in [1, 64])
         """
     @threads.setter
     def threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1143,7 +1143,7 @@ class MpcOptions:
     @property
     def horizon(self) -> int:
         """
-        mpc: control periods predicted (H) [[1, 200]]
+        mpc: control periods predicted (H) (in [1, 200])
         """
     @horizon.setter
     def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1157,7 +1157,7 @@ class MpcOptions:
     @property
     def max_force(self) -> float:
         """
-        mpc: bound on each axis of the twin's reaction at each tool (soft; 0: safety.force_soft, when that is set) [N; >= 0]
+        mpc: bound on each axis of the twin's reaction at each tool (soft; 0: safety.force_soft, when that is set) (N, >= 0)
         """
     @max_force.setter
     def max_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1165,7 +1165,7 @@ class MpcOptions:
     @property
     def max_iterations(self) -> int:
         """
-        mpc: the QP solver's iteration limit [[1, 100000]]
+        mpc: the QP solver's iteration limit (in [1, 100000])
         """
     @max_iterations.setter
     def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1179,7 +1179,7 @@ class MpcOptions:
     @property
     def max_stretch(self) -> float:
         """
-        mpc: bound on the tools' springs' length / rest length (soft; 0: safety.stretch_soft, when that is set) [>= 0]
+        mpc: bound on the tools' springs' length / rest length (soft; 0: safety.stretch_soft, when that is set) (>= 0)
         """
     @max_stretch.setter
     def max_stretch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1187,7 +1187,7 @@ class MpcOptions:
     @property
     def motion_weight(self) -> float:
         """
-        mpc: weight of the tools' displacement per period (against the feature error) [>= 0]
+        mpc: weight of the tools' displacement per period (against the feature error) (>= 0)
         """
     @motion_weight.setter
     def motion_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1195,7 +1195,7 @@ class MpcOptions:
     @property
     def rate_weight(self) -> float:
         """
-        mpc: weight of its change from period to period [>= 0]
+        mpc: weight of its change from period to period (>= 0)
         """
     @rate_weight.setter
     def rate_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1211,7 +1211,7 @@ class MpcOptions:
     @property
     def refresh(self) -> int:
         """
-        mpc: the twin's step response is recomputed every this many periods [[1, 100000]]
+        mpc: the twin's step response is recomputed every this many periods (in [1, 100000])
         """
     @refresh.setter
     def refresh(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1219,7 +1219,7 @@ class MpcOptions:
     @property
     def slack_weight(self) -> float:
         """
-        mpc: weight of a soft constraint's violation (per mm, N, mm) [> 0]
+        mpc: weight of a soft constraint's violation (per mm, N, mm) (> 0)
         """
     @slack_weight.setter
     def slack_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1227,7 +1227,7 @@ class MpcOptions:
     @property
     def terminal_weight(self) -> float:
         """
-        mpc: weight of the last period's feature error (the others: 1) [> 0]
+        mpc: weight of the last period's feature error (the others: 1) (> 0)
         """
     @terminal_weight.setter
     def terminal_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1235,7 +1235,7 @@ class MpcOptions:
     @property
     def tolerance(self) -> float:
         """
-        mpc: the QP solver's absolute tolerance (mm-scaled units) [> 0]
+        mpc: the QP solver's absolute tolerance (mm-scaled units) (> 0)
         """
     @tolerance.setter
     def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1282,7 +1282,7 @@ class EstimatorOptions:
     @property
     def alpha(self) -> float:
         """
-        broyden: update speed [> 0 and <= 1]
+        broyden: update speed (> 0 and <= 1)
         """
     @alpha.setter
     def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1290,7 +1290,7 @@ class EstimatorOptions:
     @property
     def confidence(self) -> float:
         """
-        wls: a row is updated only above this RMS of ds [m; >= 0]
+        wls: a row is updated only above this RMS of ds (m, >= 0)
         """
     @confidence.setter
     def confidence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1304,7 +1304,7 @@ class EstimatorOptions:
     @property
     def excitation(self) -> float:
         """
-        local_ls, wls: fit only along directions excited above this fraction [> 0 and <= 1]
+        local_ls, wls: fit only along directions excited above this fraction (> 0 and <= 1)
         """
     @excitation.setter
     def excitation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1312,7 +1312,7 @@ class EstimatorOptions:
     @property
     def explore_periods(self) -> int:
         """
-        estimators: periods of each exploratory motion [[1, 100000]]
+        estimators: periods of each exploratory motion (in [1, 100000])
         """
     @explore_periods.setter
     def explore_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1320,7 +1320,7 @@ class EstimatorOptions:
     @property
     def explore_settle(self) -> int:
         """
-        estimators: still periods around each exploratory motion [[1, 100000]]
+        estimators: still periods around each exploratory motion (in [1, 100000])
         """
     @explore_settle.setter
     def explore_settle(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1328,7 +1328,7 @@ class EstimatorOptions:
     @property
     def explore_speed(self) -> float:
         """
-        estimators: speed of the exploratory motions [m/s; > 0]
+        estimators: speed of the exploratory motions (m/s, > 0)
         """
     @explore_speed.setter
     def explore_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1336,7 +1336,7 @@ class EstimatorOptions:
     @property
     def forgetting(self) -> float:
         """
-        wls: weight of a pair k periods old = forgetting^k [> 0 and <= 1]
+        wls: weight of a pair k periods old = forgetting^k (> 0 and <= 1)
         """
     @forgetting.setter
     def forgetting(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1350,7 +1350,7 @@ class EstimatorOptions:
     @property
     def horizon(self) -> int:
         """
-        periods each (ds, dq) pair spans (0: the method's default) [[0, 100000]]
+        periods each (ds, dq) pair spans (0: the method's default) (in [0, 100000])
         """
     @horizon.setter
     def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1358,7 +1358,7 @@ class EstimatorOptions:
     @property
     def min_motion(self) -> float:
         """
-        pairs with less tool motion are skipped (0: the method's default) [m; >= 0]
+        pairs with less tool motion are skipped (0: the method's default) (m, >= 0)
         """
     @min_motion.setter
     def min_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1378,7 +1378,7 @@ class EstimatorOptions:
     @property
     def window(self) -> int:
         """
-        local_ls, wls: pairs in the fit [[1, 100000]]
+        local_ls, wls: pairs in the fit (in [1, 100000])
         """
     @window.setter
     def window(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1407,7 +1407,7 @@ class PidOptions:
     @property
     def kd(self) -> float:
         """
-        pid [>= 0]
+        pid (>= 0)
         """
     @kd.setter
     def kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1415,7 +1415,7 @@ class PidOptions:
     @property
     def ki(self) -> float:
         """
-        pid [1/s^2; >= 0]
+        pid (1/s^2, >= 0)
         """
     @ki.setter
     def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1423,7 +1423,7 @@ class PidOptions:
     @property
     def kp(self) -> float:
         """
-        pid, nearest_p [1/s; >= 0]
+        pid, nearest_p (1/s, >= 0)
         """
     @kp.setter
     def kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1454,7 +1454,7 @@ class SafetyOptions:
     @property
     def clearance_hard(self) -> float:
         """
-        ... at which they stop [m; >= 0]
+        ... at which they stop (m, >= 0)
         """
     @clearance_hard.setter
     def clearance_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1462,7 +1462,7 @@ class SafetyOptions:
     @property
     def clearance_soft(self) -> float:
         """
-        arms: the distance between two arms' link capsules below which the tools slow (0: off) [m; >= 0]
+        arms: the distance between two arms' link capsules below which the tools slow (0: off) (m, >= 0)
         """
     @clearance_soft.setter
     def clearance_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1470,7 +1470,7 @@ class SafetyOptions:
     @property
     def condition_hard(self) -> float:
         """
-        ... at which they stop (MoveIt Servo's 30) [>= 0]
+        ... at which they stop (MoveIt Servo's 30) (>= 0)
         """
     @condition_hard.setter
     def condition_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1478,7 +1478,7 @@ class SafetyOptions:
     @property
     def condition_soft(self) -> float:
         """
-        arms: the condition number of an arm's Jacobian above which the tools slow (MoveIt Servo's 17; 0: off) [>= 0]
+        arms: the condition number of an arm's Jacobian above which the tools slow (MoveIt Servo's 17; 0: off) (>= 0)
         """
     @condition_soft.setter
     def condition_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1486,7 +1486,7 @@ class SafetyOptions:
     @property
     def error_growth(self) -> float:
         """
-        model watchdog: the measured error above this x its first value (and above error_growth_min) holds the tools and ends the run (0: off) [>= 0]
+        model watchdog: the measured error above this x its first value (and above error_growth_min) holds the tools and ends the run (0: off) (>= 0)
         """
     @error_growth.setter
     def error_growth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1494,7 +1494,7 @@ class SafetyOptions:
     @property
     def error_growth_min(self) -> float:
         """
-        ... and above this [m; >= 0]
+        ... and above this (m, >= 0)
         """
     @error_growth_min.setter
     def error_growth_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1502,7 +1502,7 @@ class SafetyOptions:
     @property
     def force_hard(self) -> float:
         """
-        ... at which they stop and the run ends (0: off) [N; >= 0]
+        ... at which they stop and the run ends (0: off) (N, >= 0)
         """
     @force_hard.setter
     def force_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1510,7 +1510,7 @@ class SafetyOptions:
     @property
     def force_soft(self) -> float:
         """
-        reaction force at a tool above which the tools slow down (0: off) [N; >= 0]
+        reaction force at a tool above which the tools slow down (0: off) (N, >= 0)
         """
     @force_soft.setter
     def force_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1518,7 +1518,7 @@ class SafetyOptions:
     @property
     def joint_margin_hard(self) -> float:
         """
-        ... this near stops them and ends the run [rad; >= 0]
+        ... this near stops them and ends the run (rad, >= 0)
         """
     @joint_margin_hard.setter
     def joint_margin_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1526,7 +1526,7 @@ class SafetyOptions:
     @property
     def joint_margin_soft(self) -> float:
         """
-        arms: a joint this near its limit slows the tools (0: off) [rad; >= 0]
+        arms: a joint this near its limit slows the tools (0: off) (rad, >= 0)
         """
     @joint_margin_soft.setter
     def joint_margin_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1542,7 +1542,7 @@ class SafetyOptions:
     @property
     def link_radius(self) -> float:
         """
-        arms: the radius of their link capsules [m; >= 0]
+        arms: the radius of their link capsules (m, >= 0)
         """
     @link_radius.setter
     def link_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1550,7 +1550,7 @@ class SafetyOptions:
     @property
     def max_acceleration(self) -> float:
         """
-        limit on the change of a tool's velocity (0: off) [m/s^2; >= 0]
+        limit on the change of a tool's velocity (0: off) (m/s^2, >= 0)
         """
     @max_acceleration.setter
     def max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1558,7 +1558,7 @@ class SafetyOptions:
     @property
     def max_faults(self) -> int:
         """
-        non-finite commands or measurements in a row that end the run [[1, 100000]]
+        non-finite commands or measurements in a row that end the run (in [1, 100000])
         """
     @max_faults.setter
     def max_faults(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1566,7 +1566,7 @@ class SafetyOptions:
     @property
     def max_overruns(self) -> int:
         """
-        late periods in a row that end the run (0: count only) [[0, 100000]]
+        late periods in a row that end the run (0: count only) (in [0, 100000])
         """
     @max_overruns.setter
     def max_overruns(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1580,7 +1580,7 @@ class SafetyOptions:
     @property
     def min_feature_condition(self) -> float:
         """
-        the measured feature's condition (logged as feature_condition) below which the tools are held still, its interaction matrix not trusted (0: off) [>= 0 and <= 1]
+        the measured feature's condition (logged as feature_condition) below which the tools are held still, its interaction matrix not trusted (0: off) (>= 0 and <= 1)
         """
     @min_feature_condition.setter
     def min_feature_condition(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1588,7 +1588,7 @@ class SafetyOptions:
     @property
     def opposite_min_motion(self) -> float:
         """
-        ... both displacements longer than this [m; >= 0]
+        ... both displacements longer than this (m, >= 0)
         """
     @opposite_min_motion.setter
     def opposite_min_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1596,7 +1596,7 @@ class SafetyOptions:
     @property
     def opposite_periods(self) -> int:
         """
-        model watchdog: the features' measured displacement over this many periods against the twin's predicted one (both above opposite_min_motion) ends the run (0: off; off by default: the twin's motion after a projection on the markers is no prediction) [[0, 100000]]
+        model watchdog: the features' measured displacement over this many periods against the twin's predicted one (both above opposite_min_motion) ends the run (0: off; off by default: the twin's motion after a projection on the markers is no prediction) (in [0, 100000])
         """
     @opposite_periods.setter
     def opposite_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1604,7 +1604,7 @@ class SafetyOptions:
     @property
     def stretch_hard(self) -> float:
         """
-        ... at which they stop and the run ends (0: off) [>= 0]
+        ... at which they stop and the run ends (0: off) (>= 0)
         """
     @stretch_hard.setter
     def stretch_hard(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1612,7 +1612,7 @@ class SafetyOptions:
     @property
     def stretch_soft(self) -> float:
         """
-        twin spring stretch L/l0 above which the tools slow down (0: off) [>= 0]
+        twin spring stretch L/l0 above which the tools slow down (0: off) (>= 0)
         """
     @stretch_soft.setter
     def stretch_soft(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1620,7 +1620,7 @@ class SafetyOptions:
     @property
     def watchdog_periods(self) -> int:
         """
-        no fresh measurement (by stamp) for this many periods: halt [[1, 100000]]
+        no fresh measurement (by stamp) for this many periods: halt (in [1, 100000])
         """
     @watchdog_periods.setter
     def watchdog_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1628,7 +1628,7 @@ class SafetyOptions:
     @property
     def workspace_margin(self) -> float:
         """
-        the slow-down band inside safety.workspace [m; >= 0]
+        the slow-down band inside safety.workspace (m, >= 0)
         """
     @workspace_margin.setter
     def workspace_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1798,7 +1798,7 @@ class RunOptions:
     @property
     def converge_fraction(self) -> float:
         """
-        > 0: converged instead when |s - s*| is under this fraction of its first measured value, held converge_hold (shape features: 0.05 as the thesis) [>= 0 and <= 1]
+        > 0: converged instead when |s - s*| is under this fraction of its first measured value, held converge_hold (shape features: 0.05 as the thesis) (>= 0 and <= 1)
         """
     @converge_fraction.setter
     def converge_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1806,7 +1806,7 @@ class RunOptions:
     @property
     def converge_hold(self) -> float:
         """
-        ... for this long [s; >= 0]
+        ... for this long (s, >= 0)
         """
     @converge_hold.setter
     def converge_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1814,7 +1814,7 @@ class RunOptions:
     @property
     def converge_threshold(self) -> float:
         """
-        converged when every feature point's measured error is under this... [m; > 0]
+        converged when every feature point's measured error is under this... (m, > 0)
         """
     @converge_threshold.setter
     def converge_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1822,7 +1822,7 @@ class RunOptions:
     @property
     def diverge_error(self) -> float:
         """
-        an error norm above this ends the run as diverged (a target this far from the rest shape is refused) [m; > 0]
+        an error norm above this ends the run as diverged (a target this far from the rest shape is refused) (m, > 0)
         """
     @diverge_error.setter
     def diverge_error(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1830,7 +1830,7 @@ class RunOptions:
     @property
     def duration(self) -> float:
         """
-        time limit [s; > 0]
+        time limit (s, > 0)
         """
     @duration.setter
     def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1838,7 +1838,7 @@ class RunOptions:
     @property
     def log_nodes_every(self) -> int:
         """
-        plant node positions in the log every N periods, with the rest shape and the last (the frames of msmpy replay; 0: never) [[0, 1073741824]]
+        plant node positions in the log every N periods, with the rest shape and the last (the frames of msmpy replay; 0: never) (in [0, 1073741824])
         """
     @log_nodes_every.setter
     def log_nodes_every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1846,7 +1846,7 @@ class RunOptions:
     @property
     def max_nodes(self) -> int:
         """
-        plant.nodes or model.nodes above this are refused before any mesh is built (meshes of millions of nodes take many minutes and gigabytes) [[4, 5000000]]
+        plant.nodes or model.nodes above this are refused before any mesh is built (meshes of millions of nodes take many minutes and gigabytes) (in [4, 5000000])
         """
     @max_nodes.setter
     def max_nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1854,7 +1854,7 @@ class RunOptions:
     @property
     def max_plant_cost(self) -> float:
         """
-        a run whose simulated plant is estimated to take longer than this on one core (settling, teaching, identification and run.duration; the estimate is in the refusal) is refused before the plant is built [s; > 0]
+        a run whose simulated plant is estimated to take longer than this on one core (settling, teaching, identification and run.duration; the estimate is in the refusal) is refused before the plant is built (s, > 0)
         """
     @max_plant_cost.setter
     def max_plant_cost(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1862,7 +1862,7 @@ class RunOptions:
     @property
     def progress_every(self) -> float:
         """
-        print progress every this many simulated s (0: 1 s unless quiet) [s; >= 0]
+        print progress every this many simulated s (0: 1 s unless quiet) (s, >= 0)
         """
     @progress_every.setter
     def progress_every(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:

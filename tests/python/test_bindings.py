@@ -253,8 +253,8 @@ def test_every_binding_sits_in_the_submodule_of_its_stage():
 def test_options_attributes_carry_their_keys_doc_unit_and_range(block):
     """The options' attributes come from their C++ keys() (msm/core/keys.hpp): one doc for
     the YAML reference, the docstring and the stage's own check."""
-    assert msmpy.PAOptions.gain.__doc__.startswith("lambda of (3.70)") and "[1/s; > 0]" in msmpy.PAOptions.gain.__doc__
-    assert "[1, 200]" in msmpy.MpcOptions.horizon.__doc__
+    assert msmpy.PAOptions.gain.__doc__.startswith("lambda of (3.70)") and "(1/s, > 0)" in msmpy.PAOptions.gain.__doc__
+    assert "in [1, 200]" in msmpy.MpcOptions.horizon.__doc__
     assert "m/s^2" in msmpy.SafetyOptions.max_acceleration.__doc__
     run = msmpy.RunOptions(realtime=True, max_plant_cost=60.0)  # RunOptions' keys, all bound by keys()
     assert run.realtime and run.max_plant_cost == 60.0

@@ -39,7 +39,12 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
         "the model's own mesh, a TetGen stem (e.g. built from the cameras by msm_build_model), "
         "in the object's frame; empty: the object's shape meshed at model.nodes"));
   }
-  add_keys(keys, p, plant ? Filing() : Filing::from("mass"));  // the model's step is the clock's
+  if (plant)  // the model's step is the clock's
+    keys.push_back(number(
+        "dt", [p](CellConfig& c) -> double& { return p(c).dt; }, 0, INFINITY, false, "s",
+        "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
+        "must divide controller.dt (and, for fem, be stable: the error names the largest)"));
+  add_keys(keys, p);
   Key& k = key_named(keys, "stiffness");
   k.read = [p](const Reader& r, CellConfig& c) { p(c).stiffness = r.scalar_or_vec3("stiffness", p(c).stiffness); };
   k.emit = [p](YAML::Emitter& e, const CellConfig& c) { emit_vec3(e, get<ModelParams>(p, c).stiffness); };

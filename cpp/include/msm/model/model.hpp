@@ -88,9 +88,6 @@ struct ModelParams {
   /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
   template <typename V>
   static void keys(V& v) {
-    v.number("dt", &ModelParams::dt, kNonNegative, "s",
-             "the plant's step; 0: the largest stable sub-step of controller.dt (automatic); else it "
-             "must divide controller.dt (and, for fem, be stable: the error names the largest)");
     v.number("mass", &ModelParams::mass, kPositive, "kg", "mass of each node");
     v.custom("stiffness", "number or [kx, ky, kz]", "N/m", "> 0", "spring stiffness (isotropic, or per axis)");
     v.number("damping", &ModelParams::damping, kNonNegative, "N s/m", "absolute damping D_v of (3.1)");
