@@ -9,6 +9,8 @@
 namespace msm {
 namespace detail {
 
+namespace {
+
 /// perception.type: a registered perception, or two joined by '+' (SplitPerception: the
 /// features read the first, the twin is corrected by the second).
 Key perception_type() {
@@ -46,8 +48,6 @@ void wrap_projection(Key& k) {
     read(r, c);
   };
 }
-
-namespace {
 
 /// sensor.cameras: the RGB-D cameras, each a mapping.
 Key cameras_key() {
