@@ -92,6 +92,134 @@ std::pair<std::vector<int>, std::vector<int>> colour_elements(const Mesh& mesh) 
   return {order, start};
 }
 
+/// The force pass runs kLanes elements at once (one SIMD register of doubles with AVX-512;
+/// Eigen's fixed arrays compile to what the target has): the same arithmetic as the
+/// element-wise helpers above, lane by lane.
+constexpr int kLanes = 8;
+using Lane = Eigen::Array<double, kLanes, 1>;
+
+/// A 3 x 3 matrix per lane: a[r][c].
+struct Mat3L {
+  Lane a[3][3];
+};
+
+/// A B, A^T B and A B^T, lane by lane.
+Mat3L mul(const Mat3L& A, const Mat3L& B) {
+  Mat3L C;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) C.a[r][c] = A.a[r][0] * B.a[0][c] + A.a[r][1] * B.a[1][c] + A.a[r][2] * B.a[2][c];
+  return C;
+}
+Mat3L mul_tn(const Mat3L& A, const Mat3L& B) {
+  Mat3L C;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) C.a[r][c] = A.a[0][r] * B.a[0][c] + A.a[1][r] * B.a[1][c] + A.a[2][r] * B.a[2][c];
+  return C;
+}
+Mat3L mul_nt(const Mat3L& A, const Mat3L& B) {
+  Mat3L C;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) C.a[r][c] = A.a[r][0] * B.a[c][0] + A.a[r][1] * B.a[c][1] + A.a[r][2] * B.a[c][2];
+  return C;
+}
+
+/// polar_rotation() lane by lane: each lane iterates until its own step is below the bound.
+Mat3L polar_rotation(const Mat3L& F) {
+  Mat3L R = F, inv_t;
+  Lane active = Lane::Ones();
+  for (int it = 0; it < 30; ++it) {
+    for (int c = 0; c < 3; ++c) {  // column c of R^-T det R: the cross of the other two columns
+      const int p = (c + 1) % 3, q = (c + 2) % 3;
+      for (int r = 0; r < 3; ++r) {
+        const int r1 = (r + 1) % 3, r2 = (r + 2) % 3;
+        inv_t.a[r][c] = R.a[r1][p] * R.a[r2][q] - R.a[r2][p] * R.a[r1][q];
+      }
+    }
+    const Lane det = R.a[0][0] * inv_t.a[0][0] + R.a[1][0] * inv_t.a[1][0] + R.a[2][0] * inv_t.a[2][0];
+    const Lane half_inv_det = 0.5 / det;
+    Lane moved = Lane::Zero();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        const Lane step = (inv_t.a[r][c] * half_inv_det - 0.5 * R.a[r][c]) * active;
+        R.a[r][c] += step;
+        moved += step * step;
+      }
+    active = (moved >= 1e-16).select(active, Lane::Zero());
+    if (!(active > 0).any()) break;
+  }
+  return R;
+}
+
+/// linear_stress(sym(m) - I or sym(m)) lane by lane, `identity`: subtract I.
+Mat3L linear_stress(const Mat3L& m, double mu, double lambda, bool identity) {
+  const Lane trace = m.a[0][0] + m.a[1][1] + m.a[2][2] - (identity ? 3.0 : 0.0);
+  Mat3L s;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) s.a[r][c] = mu * (m.a[r][c] + m.a[c][r]);
+  for (int d = 0; d < 3; ++d) s.a[d][d] += lambda * trace - (identity ? 2 * mu : 0.0);
+  return s;
+}
+
+}  // namespace
+
+/// kLanes elements of one colour group and their rest data, lane by lane; the lanes past
+/// `count` are padding (identity, no volume).
+struct FemPlant::ElementChunk {
+  int count = 0;
+  std::array<int, kLanes> element{};
+  std::array<std::array<int, kLanes>, 4> node{};
+  Mat3L dm_inv;
+  Lane volume = Lane::Zero();
+};
+
+namespace {
+
+/// The elements of `order` in chunks of kLanes, each colour group starting a chunk: the chunks
+/// and each group's first chunk.
+std::pair<std::vector<FemPlant::ElementChunk>, std::vector<int>> chunk_elements(
+    const Mesh& mesh, const std::vector<int>& order, const std::vector<int>& group_start,
+    const std::vector<Eigen::Matrix3d>& dm_inv, const std::vector<double>& volume) {
+  std::vector<FemPlant::ElementChunk> chunks;
+  std::vector<int> chunk_start{0};
+  for (size_t g = 0; g + 1 < group_start.size(); ++g) {
+    for (int k = group_start[g]; k < group_start[g + 1]; k += kLanes) {
+      FemPlant::ElementChunk ch;
+      ch.count = std::min(kLanes, group_start[g + 1] - k);
+      for (int l = 0; l < kLanes; ++l) {
+        const int e = order[static_cast<size_t>(k + std::min(l, ch.count - 1))];
+        ch.element[l] = e;
+        for (int a = 0; a < 4; ++a) ch.node[a][l] = mesh.tetrahedra(a, e);
+        const Eigen::Matrix3d m = l < ch.count ? dm_inv[e] : Eigen::Matrix3d::Identity();
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) ch.dm_inv.a[r][c][l] = m(r, c);
+        ch.volume[l] = l < ch.count ? volume[e] : 0.0;
+      }
+      chunks.push_back(ch);
+    }
+    chunk_start.push_back(static_cast<int>(chunks.size()));
+  }
+  return {std::move(chunks), std::move(chunk_start)};
+}
+
+/// The chunk's edge matrices [x1 - x0, x2 - x0, x3 - x0] at positions (or velocities) x; the
+/// padding lanes the identity (`pad`) or zero.
+Mat3L edge_matrix(const Eigen::Matrix3Xd& x, const FemPlant::ElementChunk& ch, double pad) {
+  Mat3L d;
+  for (int l = 0; l < kLanes; ++l) {
+    const bool real = l < ch.count;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r)
+        d.a[r][c][l] = real ? x(r, ch.node[c + 1][l]) - x(r, ch.node[0][l]) : (r == c ? pad : 0.0);
+  }
+  return d;
+}
+
+Lane determinant(const Mat3L& F) {
+  const auto& a = F.a;
+  return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+         a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+}
+
 struct RestElements {
   std::vector<Eigen::Matrix3d> dm_inv;
   std::vector<double> volume;
@@ -217,6 +345,9 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
   mass_ = std::move(r.mass);
   std::tie(order_, group_start_) = colour_elements(mesh_);
   overflow_group_ = group_start_.size() > 257;  // colour 256: the elements that found no free colour
+  auto [chunks, chunk_start] = chunk_elements(mesh_, order_, group_start_, dm_inv_, volume_);
+  chunks_ = std::make_shared<const std::vector<ElementChunk>>(std::move(chunks));
+  chunk_start_ = std::move(chunk_start);
   MSM_CHECK_ARG(params_.gravity.allFinite(), "plant.gravity must be finite");
   MSM_CHECK_ARG(std::isfinite(params_.settle) && params_.settle >= 0, "plant.settle must be >= 0 s, got ",
                 params_.settle);
@@ -279,48 +410,62 @@ void FemPlant::internal_forces() {
   const double beta = params_.material.rayleigh_beta;
   int inverted = -1;  // the first inverted element, in element order
   double inverted_det = 0;
-  const auto element = [&](int e) {
-    const Eigen::Vector4i t = mesh_.tetrahedra.col(e);
-    const Eigen::Matrix3d F = edge_matrix(x_, t) * dm_inv_[e];
-    const double J = F.determinant();
-    if (!(J > 0)) {
+  const std::vector<ElementChunk>& chunks = *chunks_;
+  const auto chunk = [&](const ElementChunk& ch) {
+    Mat3L F = mul(edge_matrix(x_, ch, 1.0), ch.dm_inv);
+    const Lane J = determinant(F);
+    if (!(J > 0).all()) {
+      for (int l = 0; l < ch.count; ++l) {
+        if (J[l] > 0) continue;
 #ifdef MSM_HAVE_OPENMP
 #pragma omp critical(msm_fem_inverted)
 #endif
-      if (inverted < 0 || e < inverted) {
-        inverted = e;
-        inverted_det = J;
+        if (inverted < 0 || ch.element[l] < inverted) {
+          inverted = ch.element[l];
+          inverted_det = J[l];
+        }
       }
-      return;
+      return;  // the step fails: no forces needed
     }
-    const Eigen::Matrix3d R = polar_rotation(F);
-    Eigen::Matrix3d stress = linear_stress(symmetric(R.transpose() * F) - Eigen::Matrix3d::Identity(), mu_, lambda_);
+    const Mat3L R = polar_rotation(F);
+    Mat3L stress = linear_stress(mul_tn(R, F), mu_, lambda_, true);
     if (beta > 0) {
-      const Eigen::Matrix3d Fdot = edge_matrix(v_, t) * dm_inv_[e];
-      stress += beta * linear_stress(symmetric(R.transpose() * Fdot), mu_, lambda_);
+      const Mat3L damping = linear_stress(mul_tn(R, mul(edge_matrix(v_, ch, 0.0), ch.dm_inv)), mu_, lambda_, false);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) stress.a[r][c] += beta * damping.a[r][c];
     }
-    scatter(f_, t, nodal_forces(R * stress, volume_[e], dm_inv_[e]));
+    // Nodal forces (nodal_forces()): -V P D_m^-T on nodes 1..3, minus their sum on node 0.
+    const Mat3L H = mul_nt(mul(R, stress), ch.dm_inv);
+    for (int l = 0; l < ch.count; ++l)
+      for (int r = 0; r < 3; ++r) {
+        const double v = ch.volume[l];
+        const double f1 = -v * H.a[r][0][l], f2 = -v * H.a[r][1][l], f3 = -v * H.a[r][2][l];
+        f_(r, ch.node[1][l]) += f1;
+        f_(r, ch.node[2][l]) += f2;
+        f_(r, ch.node[3][l]) += f3;
+        f_(r, ch.node[0][l]) -= f1 + f2 + f3;
+      }
   };
-  const int groups = static_cast<int>(group_start_.size()) - 1;
+  const int groups = static_cast<int>(chunk_start_.size()) - 1;
 #ifdef MSM_HAVE_OPENMP
   // Worth the threads' wake-ups from a few hundred elements a group.
   const bool parallel = params_.threads > 1 && mesh_.tetrahedra.cols() >= 2000;
 #pragma omp parallel if (parallel) num_threads(params_.threads)
 #endif
   for (int g = 0; g < groups; ++g) {
-    const int begin = group_start_[g], end = group_start_[g + 1];
+    const int begin = chunk_start_[g], end = chunk_start_[g + 1];
     const bool last_serial = g == groups - 1 && overflow_group_;
 #ifdef MSM_HAVE_OPENMP
     if (last_serial) {
 #pragma omp single
-      for (int k = begin; k < end; ++k) element(order_[k]);
+      for (int k = begin; k < end; ++k) chunk(chunks[k]);
     } else {
 #pragma omp for schedule(static)
-      for (int k = begin; k < end; ++k) element(order_[k]);
+      for (int k = begin; k < end; ++k) chunk(chunks[k]);
     }
 #else
     (void)last_serial;
-    for (int k = begin; k < end; ++k) element(order_[k]);
+    for (int k = begin; k < end; ++k) chunk(chunks[k]);
 #endif
   }
   if (inverted >= 0) {

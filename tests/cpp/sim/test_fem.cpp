@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 
+#include "common/finite_difference.hpp"
 #include "common/helpers.hpp"
 #include "msm/sim/fem_plant.hpp"
 
@@ -131,6 +132,37 @@ TEST(Fem, DampingDissipates) {
   const double e0 = plant.elastic_energy();
   run_for(plant, 0.2);
   EXPECT_LT(plant.kinetic_energy() + plant.elastic_energy(), 0.05 * e0);
+}
+
+// The force pass (elements eight at a time) is minus the gradient of elastic_energy() (one
+// element at a time): the corotated stress R (2 mu eps + lambda tr(eps) I) is that energy's
+// derivative. A rotated, stretched and shaken block, so that the elements of a chunk take
+// different numbers of polar iterations; the forces read from one step from rest, m v / dt.
+TEST(Fem, ElasticForcesAreMinusTheGradientOfTheElasticEnergy) {
+  const Mesh mesh = make_block_grid({0.05, 0.04, 0.03}, 4, 3, 3);
+  FemMaterial mat;
+  mat.rayleigh_alpha = 0;
+  FemPlant plant(mesh, params_for(mesh, mat), {}, {0});
+  const int N = mesh.num_nodes();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, -2, 1).normalized()).toRotationMatrix();
+  Eigen::Matrix3Xd x = mesh.nodes;
+  x.row(0) *= 1.06;
+  x.row(2) *= 0.97;
+  x = R * x + 1e-3 * Eigen::Matrix3Xd::Random(3, N);
+  const Eigen::Map<const Eigen::VectorXd> flat(x.data(), 3 * N);
+  const auto energy = [&](const Eigen::VectorXd& v) {
+    plant.set_state(Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, N), Eigen::Matrix3Xd::Zero(3, N));
+    return Eigen::VectorXd::Constant(1, plant.elastic_energy());
+  };
+  const Eigen::MatrixXd gradient = test::finite_difference_jacobian(energy, flat, 1e-7);
+  plant.set_state(x, Eigen::Matrix3Xd::Zero(3, N));
+  const double dt = plant.params().dt;
+  plant.step(Eigen::Matrix3Xd::Zero(3, 0), dt);
+  Eigen::Matrix3Xd force = plant.velocities();
+  for (int n = 0; n < N; ++n) force.col(n) *= plant.masses()[n] / dt;
+  const Eigen::Map<const Eigen::RowVectorXd> f(force.data(), 3 * N);
+  ASSERT_GT(f.norm(), 1e-3);  // N: it is loaded
+  EXPECT_LT((f + gradient).norm(), 1e-6 * f.norm());
 }
 
 TEST(Fem, RigidMotionsCarryNoStress) {

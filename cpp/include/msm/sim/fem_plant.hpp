@@ -13,6 +13,7 @@
 /// table contact set v, then x += dt v. Written here (not an engine) so that the plant is an
 /// Eigen-only, tested, deterministic part of the simulated cell; docs/numerics.md says why.
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -118,6 +119,10 @@ class FemPlant : public Plant {
   /// an inverted element.
   void internal_forces();
 
+ public:
+  struct ElementChunk;  ///< a few elements of one colour group side by side, for the force pass (fem_plant.cpp)
+
+ private:
   Mesh mesh_;
   FemParams params_;
   double mu_, lambda_;
@@ -125,8 +130,10 @@ class FemPlant : public Plant {
   std::vector<int> fixed_;
   std::vector<Eigen::Matrix3d> dm_inv_;
   std::vector<double> volume_;
-  std::vector<int> order_, group_start_;  ///< elements by colour group (no shared node within one)
-  bool overflow_group_ = false;           ///< the last group shares nodes: run serially
+  std::vector<int> order_, group_start_;                     ///< elements by colour group (no shared node within one)
+  bool overflow_group_ = false;                              ///< the last group shares nodes: run serially
+  std::shared_ptr<const std::vector<ElementChunk>> chunks_;  ///< order_ in chunks (immutable rest data)
+  std::vector<int> chunk_start_;                             ///< each colour group's first chunk
   Eigen::VectorXd mass_;
   std::vector<unsigned char> kinematic_;  ///< 1: held, fixed or perturbed (velocity prescribed)
   Eigen::Matrix3Xd x_, v_, f_;
