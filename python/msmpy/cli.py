@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import runpy
 import sys
+import threading
+import time
 
 import numpy as np
 
@@ -37,7 +40,8 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as e:
             raise ValueError(f"config: cannot open '{config}': {e.strerror}") from None
         config = make_config(base, {}, parse_assignments(args.set), source=f"{config} with --set")
-    summary = run(config, args.out, quiet=args.quiet, overwrite=args.overwrite)
+    with _live_view(args):
+        summary = run(config, args.out, quiet=args.quiet, overwrite=args.overwrite)
     if not args.quiet:
         print_summary(summary)
     if summary.get("end_phase", "servo") != "servo":  # ended before the loop: no log to plot
@@ -47,6 +51,37 @@ def _run(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(f"{'figures':>22}: {', '.join(paths)}")
     return _core.exit_code(summary["converged"], summary["end_reason"])
+
+
+@contextlib.contextmanager
+def _live_view(args: argparse.Namespace):
+    """`msmpy run --view / --view-save FILE`: the run streamed to rerun while it runs, by a
+    thread that follows the log the run writes (msmpy.view.follow_log)."""
+    if not (args.view or args.view_save):
+        yield
+        return
+    from .view import view
+
+    done, errors = threading.Event(), []
+
+    def follow() -> None:
+        try:
+            view(args.out, args.view_save, args.view, follow=True, finished=done.is_set, since=started)
+        except Exception as e:  # the run goes on without its view
+            errors.append(e)
+
+    started = time.time()
+    thread = threading.Thread(target=follow, name="msmpy-view", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join(timeout=30)
+        for e in errors:
+            print(f"msmpy run: the live view stopped: {e}", file=sys.stderr)
+        if args.view_save and not errors and not args.quiet:
+            print(f"{'rerun recording':>22}: {args.view_save}")
 
 
 def _plot(args: argparse.Namespace) -> int:
@@ -84,7 +119,7 @@ def _replay(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     from .view import view
 
-    save = view(args.run_dir, args.save, args.spawn)
+    save = view(args.run_dir, args.save, args.spawn, follow=args.follow, timeout=args.timeout)
     if save:
         print(f"rerun recording written to {save} (open it: rerun {save})")
     return 0
@@ -217,6 +252,8 @@ def main(argv: list[str] | None = None) -> int:
         help="a Python file run first, to register stages the config names (msmpy.register_robot, "
         "msmpy.register_controller); repeatable",
     )
+    p.add_argument("--view", action="store_true", help="open a rerun viewer and stream the run to it live")
+    p.add_argument("--view-save", metavar="FILE.rrd", help="write the live stream to a rerun recording as well")
     p.set_defaults(func=_run)
     p = sub.add_parser(
         "plot",
@@ -271,6 +308,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("run_dir", help="a run folder (its log.h5)")
     p.add_argument("--save", help="write the recording to this .rrd file")
     p.add_argument("--spawn", action="store_true", help="open a rerun viewer and stream the run to it")
+    p.add_argument(
+        "--follow",
+        action="store_true",
+        help="the run is going (or about to start, e.g. msm_cell in another shell): stream its periods "
+        "as they are logged, until it ends",
+    )
+    p.add_argument("--timeout", type=float, default=30.0, help="--follow: seconds to wait for the log (default 30)")
     p.set_defaults(func=_view)
     p = sub.add_parser(
         "sweep",

@@ -1,6 +1,9 @@
 """A run in the rerun viewer (rerun-sdk, the robotics community's log viewer):
 ``msmpy view RUN_DIR`` opens it, ``--save run.rrd`` writes a recording to open later
-(``rerun run.rrd``) or share.
+(``rerun run.rrd``) or share; ``--follow`` streams a run while it runs (``msmpy run CONFIG
+--view`` does both), from the log the run writes: the HDF5 log is flushed every period in
+SWMR mode, so the viewer reads what the loop has written and never slows it (a real cell's
+loop is the same).
 
 Per period, on the timeline ``time`` (the run's, s): the feature points as measured (the
 perception's percept: markers found in the images, the twin's nodes on clouds), their true
@@ -13,7 +16,8 @@ arrays, tested); :func:`view` hands it to rerun.
 from __future__ import annotations
 
 import os
-from typing import Iterator, NamedTuple, Optional
+import time
+from typing import Callable, Iterator, NamedTuple, Optional
 
 import numpy as np
 
@@ -64,24 +68,96 @@ def scene(log: dict) -> Iterator[Item]:
             yield Item(t, "perception/status", "scalar", float(log["perception_status"][h]))
 
 
-def view(run_dir: str, save: Optional[str] = None, spawn: bool = False) -> Optional[str]:
-    """Sends the run of `run_dir` to rerun: to the file `save` (.rrd), to a viewer it spawns
-    (`spawn`), or both; returns `save`."""
+#: The log's series the scene reads: per period, and per node snapshot.
+PERIOD_SERIES = ("time", "measurement", "truth", "target", "tools", "arm_links", "error", "error_measured")
+PERIOD_SERIES += ("perception_status",)
+SNAPSHOT_SERIES = ("nodes", "nodes_time")
+
+
+def follow_log(
+    run_dir: str,
+    poll: float = 0.1,
+    timeout: float = 30.0,
+    finished: Optional[Callable[[], bool]] = None,
+    since: Optional[float] = None,
+) -> Iterator[dict]:
+    """The log of a run being written, in slices: each a dict of the scene's series (the
+    periods and node snapshots that have come since the last slice; ``surface`` in each), as
+    :func:`scene` reads them. Waits up to `timeout` s for the log to appear (one written
+    before `since`, a time.time(), is an earlier run's: it waits for the new one); ends once
+    the run has written its summary (or `finished()` says so) and the last periods are read."""
+    import h5py
+
+    path = os.path.join(os.fspath(run_dir), "log.h5")
+    deadline = time.monotonic() + timeout
+    f = None
+    while f is None:
+        try:
+            if since is not None and os.stat(path).st_mtime < since:
+                raise OSError("an earlier run's log")
+            f = h5py.File(path, "r", swmr=True)
+            if "run" not in f or "time" not in f["run"]:  # created, not yet started
+                f.close()
+                f = None
+        except OSError:
+            f = None
+        if f is None:
+            if time.monotonic() > deadline or (finished is not None and finished()):
+                raise ValueError(f"no run log appeared at '{path}' within {timeout:g} s")
+            time.sleep(poll)
+    with f:
+        g = f["run"]
+        surface = g["surface"][()] if "surface" in g else np.zeros(0, int)
+        done = {"period": 0, "snapshot": 0}
+
+        def ended() -> bool:
+            summary = g["summary"]
+            summary.refresh()
+            return bool(len(bytes(summary[()]))) or (finished is not None and finished())
+
+        while True:
+            last = ended()  # read before the series: what was written before the end is all there
+            for k in (*PERIOD_SERIES, *SNAPSHOT_SERIES):
+                if k in g:
+                    g[k].refresh()
+            n = len(g["time"])  # a period is in the log when its time is (written last)
+            m = len(g["nodes_time"]) if "nodes_time" in g else 0
+            out: dict = {"surface": surface}
+            if n > done["period"]:
+                for k in PERIOD_SERIES:
+                    if k in g:
+                        out[k] = g[k][done["period"] : n]
+            if m > done["snapshot"]:
+                out["nodes"] = g["nodes"][done["snapshot"] : m]
+                out["nodes_time"] = g["nodes_time"][done["snapshot"] : m]
+            if "time" not in out:
+                out["time"] = np.zeros(0)
+            if n > done["period"] or m > done["snapshot"]:
+                done["period"], done["snapshot"] = n, m
+                yield out
+            if last:
+                return
+            time.sleep(poll)
+
+
+def _recording(name: str, save: Optional[str], spawn: bool):
     try:
         import rerun as rr
     except ImportError as e:  # pragma: no cover - rerun-sdk is in requirements-dev.txt
         raise ImportError("msmpy view needs rerun-sdk (pip install rerun-sdk)") from e
     if not save and not spawn:
         raise ValueError("msmpy view: nothing to do (give --save FILE.rrd, or open a viewer: --spawn)")
-    log = read_log(run_dir)
-    scenario = (log.get("summary") or {}).get("scenario", os.path.basename(os.path.abspath(run_dir)))
-    rec = rr.RecordingStream(f"msmservo/{scenario}")
+    rec = rr.RecordingStream(f"msmservo/{name}")
     if save:
         rec.save(save)
     if spawn:
         rec.spawn(connect=True)
     rec.log("cell", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for item in scene(log):
+    return rr, rec
+
+
+def _send(rr, rec, items: Iterator[Item]) -> None:
+    for item in items:
         rec.set_time("time", duration=item.time)
         colour = COLOURS.get(item.path.split("/")[-1])
         if item.kind == "points":
@@ -92,6 +168,30 @@ def view(run_dir: str, save: Optional[str] = None, spawn: bool = False) -> Optio
         else:
             rec.log(item.path, rr.Scalars(item.data))
     rec.flush()
+
+
+def view(
+    run_dir: str,
+    save: Optional[str] = None,
+    spawn: bool = False,
+    follow: bool = False,
+    timeout: float = 30.0,
+    finished: Optional[Callable[[], bool]] = None,
+    since: Optional[float] = None,
+) -> Optional[str]:
+    """Sends the run of `run_dir` to rerun: to the file `save` (.rrd), to a viewer it spawns
+    (`spawn`), or both; returns `save`. `follow`: the run is still going (or about to start):
+    its periods are sent as the loop writes them, until it ends (:func:`follow_log`)."""
+    name = os.path.basename(os.path.abspath(run_dir))
+    if not follow:
+        log = read_log(run_dir)
+        name = (log.get("summary") or {}).get("scenario", name)
+    rr, rec = _recording(name, save, spawn)
+    if follow:
+        for part in follow_log(run_dir, timeout=timeout, finished=finished, since=since):
+            _send(rr, rec, scene(part))
+    else:
+        _send(rr, rec, scene(log))
     if save:
         rec.disconnect()
     return save

@@ -44,3 +44,57 @@ def test_a_recording_is_written(run_dir, tmp_path):
     assert (tmp_path / "run.rrd").stat().st_size > 10_000
     with pytest.raises(ValueError, match="nothing to do"):
         view(str(run_dir))
+
+
+def _items(items):
+    return [(it.time, it.path, it.kind, np.asarray(it.data, float) if it.kind != "strips" else None) for it in items]
+
+
+def test_a_run_is_followed_while_it_runs(tmp_path):
+    """follow_log reads the periods as the loop logs them (the run paced on the wall clock, so
+    that it lasts), and what it streamed is the whole log's scene, period for period."""
+    import os
+    import threading
+
+    from msmpy.view import follow_log
+
+    out = tmp_path / "live"
+    c = small_cell_config()
+    c.run.duration = 1.0
+    c.run.realtime = True  # a second of wall time at least
+    c.run.converge_hold = 1000.0  # no early end
+    c.run.log_nodes_every = 5
+    runner = threading.Thread(target=msmpy.run, args=(c, out), kwargs={"quiet": True})
+    runner.start()
+    parts, before_end = [], []
+    try:
+        for part in follow_log(str(out), poll=0.05, timeout=60):
+            parts.append(part)
+            before_end.append(not (out / "summary.json").exists())
+    finally:
+        runner.join()
+    assert len(parts) >= 3 and before_end[0], "the periods came in as the run went"
+    streamed = [it for part in parts for it in scene(part)]
+    whole = list(scene(msmpy.read_log(out)))
+    assert len(streamed) == len(whole)
+    key = lambda it: (it[1], it[0])  # noqa: E731 - the order differs: snapshots come with their slice
+    for a, b in zip(sorted(_items(streamed), key=key), sorted(_items(whole), key=key)):
+        assert a[:3] == b[:3]
+        if a[3] is not None:
+            np.testing.assert_array_equal(a[3], b[3])
+    assert os.path.exists(out / "summary.json")
+
+
+def test_msmpy_run_view_save_streams_the_run_into_a_recording(tmp_path):
+    pytest.importorskip("rerun")
+    from conftest import run_msmpy
+
+    cfg = tmp_path / "cell.yaml"
+    c = small_cell_config()
+    c.run.duration = 0.5
+    cfg.write_text(c.to_yaml())
+    rrd = tmp_path / "live.rrd"
+    r = run_msmpy("run", cfg, "--out", tmp_path / "run", "--no-plot", "--view-save", rrd, timeout=300)
+    assert r.returncode in (0, 1), r.stderr
+    assert "live view stopped" not in r.stderr
+    assert rrd.stat().st_size > 10_000

@@ -136,12 +136,17 @@ struct QuasiStaticSolver::Impl {
   bool have_factor = false;
   std::map<std::pair<std::vector<int>, int>, Eigen::MatrixXd> warm;  ///< last solutions, by right-hand side
   /// tool_influence's linearisation point: a factorised state's X0 = K0^-1 F0 (the tools'
-  /// columns, F0 = K_ft there) and Y0 = K0^-1 E (the rows asked).
+  /// columns, F0 = K_ft there) and Y0 = K0^-1 E (the rows asked). Y0 is solved when first
+  /// needed, by the same factor (the residual test needs X0 alone): where the contacts
+  /// change every period the first order is rarely taken, and Y0's solve was a third of a
+  /// period's solver time.
   struct Linearisation {
     bool valid = false;
     std::vector<int> rows;
     bool psd = true;  ///< the psd it was taken with: a change is no small change of K
     Eigen::MatrixXd X0, Y0;
+    bool have_y = false;
+    long factorisation = -1;  ///< the solver's factorisation count when X0 was solved: Y0 needs that factor
   } lin;
 
   bool matches(const Model& m) const {
@@ -489,28 +494,32 @@ Eigen::MatrixXd unit_columns(int U, const std::vector<int>& rows) {
 
 bool QuasiStaticSolver::first_order(const Eigen::MatrixXd& Kft, const std::vector<int>& rows, Eigen::MatrixXd& Gf) {
   Impl& m = *impl_;
-  const Impl::Linearisation& lin = m.lin;
+  Impl::Linearisation& lin = m.lin;
   if (!(lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols()))
     return false;
   // The linearisation point moved onto this state's pins (the table contacts change by a
   // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
   // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
   // lost since then are in the residual like any other change of K.
-  Eigen::MatrixXd X0 = lin.X0, Y0 = lin.Y0;
-  const double* v = m.K.valuePtr();
+  Eigen::MatrixXd X0 = lin.X0;
   for (int c = 0; c < m.U; ++c)
-    if (m.pinned[c]) {
-      X0.row(c).setZero();
-      Y0.row(c).setZero();
-    }
+    if (m.pinned[c]) X0.row(c).setZero();
   Eigen::MatrixXd EX(static_cast<Eigen::Index>(rows.size()), Kft.cols());  // E^T X0: the rows asked
-  for (size_t r = 0; r < rows.size(); ++r) {
-    EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
-    if (m.pinned[rows[r]]) Y0(rows[r], static_cast<Eigen::Index>(r)) = 1.0 / v[m.diag_pos[rows[r]]];
-  }
+  for (size_t r = 0; r < rows.size(); ++r) EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
   const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
   const double scale = Kft.norm();
   if (!(scale > 0 && R.norm() <= options_.linearisation_tolerance * scale)) return false;
+  if (!lin.have_y) {
+    if (!(m.have_factor && stats_.factorisations == lin.factorisation)) return false;  // its factor is gone
+    lin.Y0 = detail::QuasiStaticWork{m, options_, stats_, "quasi_static"}.apply_factor(unit_columns(m.U, rows));
+    lin.have_y = true;
+  }
+  Eigen::MatrixXd Y0 = lin.Y0;
+  const double* v = m.K.valuePtr();
+  for (int c = 0; c < m.U; ++c)
+    if (m.pinned[c]) Y0.row(c).setZero();
+  for (size_t r = 0; r < rows.size(); ++r)
+    if (m.pinned[rows[r]]) Y0(rows[r], static_cast<Eigen::Index>(r)) = 1.0 / v[m.diag_pos[rows[r]]];
   Gf = -(EX + Y0.transpose() * R);  // exact at the point, first order about it
   ++stats_.linearised;
   return true;
@@ -539,12 +548,14 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   Impl::Linearisation& lin = m.lin;
   const bool linearise = options_.linearisation_tolerance > 0 && options_.backend != QuasiStaticBackend::kEigenLDLT;
   if (linearise && first_order(Kft, rows, Gf)) {
-  } else if (linearise) {  // a new linearisation point: this state factorised, both solutions exact
+  } else if (linearise) {  // a new linearisation point: this state factorised, X0 exact (Y0 when needed)
     ++stats_.solves;
     lin.valid = false;  // until both solutions are in
     if (!m.factor_current) w.factorise();
     lin.X0 = w.apply_factor(Kft);
-    lin.Y0 = w.apply_factor(unit_columns(m.U, rows));
+    lin.Y0.resize(0, 0);
+    lin.have_y = false;
+    lin.factorisation = stats_.factorisations;
     lin.rows = rows;
     lin.psd = m.psd;
     lin.valid = true;

@@ -96,6 +96,11 @@ std::pair<std::vector<int>, std::vector<int>> colour_elements(const Mesh& mesh) 
 /// Eigen's fixed arrays compile to what the target has): the same arithmetic as the
 /// element-wise helpers above, lane by lane.
 constexpr int kLanes = 8;
+#if defined(__GNUC__)
+#define MSM_LANE_INLINE [[gnu::always_inline]] inline  // whole-chunk code: a call would spill the lanes
+#else
+#define MSM_LANE_INLINE inline
+#endif
 using Lane = Eigen::Array<double, kLanes, 1>;
 
 /// A 3 x 3 matrix per lane: a[r][c].
@@ -104,19 +109,19 @@ struct Mat3L {
 };
 
 /// A B, A^T B and A B^T, lane by lane.
-Mat3L mul(const Mat3L& A, const Mat3L& B) {
+MSM_LANE_INLINE Mat3L mul(const Mat3L& A, const Mat3L& B) {
   Mat3L C;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) C.a[r][c] = A.a[r][0] * B.a[0][c] + A.a[r][1] * B.a[1][c] + A.a[r][2] * B.a[2][c];
   return C;
 }
-Mat3L mul_tn(const Mat3L& A, const Mat3L& B) {
+MSM_LANE_INLINE Mat3L mul_tn(const Mat3L& A, const Mat3L& B) {
   Mat3L C;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) C.a[r][c] = A.a[0][r] * B.a[0][c] + A.a[1][r] * B.a[1][c] + A.a[2][r] * B.a[2][c];
   return C;
 }
-Mat3L mul_nt(const Mat3L& A, const Mat3L& B) {
+MSM_LANE_INLINE Mat3L mul_nt(const Mat3L& A, const Mat3L& B) {
   Mat3L C;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) C.a[r][c] = A.a[r][0] * B.a[c][0] + A.a[r][1] * B.a[c][1] + A.a[r][2] * B.a[c][2];
@@ -151,7 +156,7 @@ Mat3L polar_rotation(const Mat3L& F) {
 }
 
 /// linear_stress(sym(m) - I or sym(m)) lane by lane, `identity`: subtract I.
-Mat3L linear_stress(const Mat3L& m, double mu, double lambda, bool identity) {
+MSM_LANE_INLINE Mat3L linear_stress(const Mat3L& m, double mu, double lambda, bool identity) {
   const Lane trace = m.a[0][0] + m.a[1][1] + m.a[2][2] - (identity ? 3.0 : 0.0);
   Mat3L s;
   for (int r = 0; r < 3; ++r)
@@ -203,7 +208,7 @@ std::pair<std::vector<FemPlant::ElementChunk>, std::vector<int>> chunk_elements(
 
 /// The chunk's edge matrices [x1 - x0, x2 - x0, x3 - x0] at positions (or velocities) x; the
 /// padding lanes the identity (`pad`) or zero.
-Mat3L edge_matrix(const Eigen::Matrix3Xd& x, const FemPlant::ElementChunk& ch, double pad) {
+MSM_LANE_INLINE Mat3L edge_matrix(const Eigen::Matrix3Xd& x, const FemPlant::ElementChunk& ch, double pad) {
   Mat3L d;
   for (int l = 0; l < kLanes; ++l) {
     const bool real = l < ch.count;
@@ -214,7 +219,7 @@ Mat3L edge_matrix(const Eigen::Matrix3Xd& x, const FemPlant::ElementChunk& ch, d
   return d;
 }
 
-Lane determinant(const Mat3L& F) {
+MSM_LANE_INLINE Lane determinant(const Mat3L& F) {
   const auto& a = F.a;
   return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
          a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
