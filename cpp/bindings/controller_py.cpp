@@ -117,7 +117,8 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
       .def_property_readonly(
           "A", [](const ProposedController& c) { return c.feature_jacobian().A; }, "A_s of the last update")
       .def_property_readonly(
-          "b", [](const ProposedController& c) { return c.feature_jacobian().b; }, "b_s of the last update");
+          "b", [](const ProposedController& c) { return c.feature_jacobian().b; },
+          "b_s of the last update (0 where the law does not use it: the quasi-static A without the feed-forward term)");
   def_keys(py::class_<MpcOptions>(m, "MpcOptions", R"doc(Options of the receding-horizon controller
 (msm/controller/mpc.hpp): horizon H (periods), refresh (periods between step responses),
 gain (the reference's rate, 1/s), reference, feedforward (the twin's free response),

@@ -76,10 +76,14 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   MSM_CHECK_SIZE("ProposedController.update s", s.size(), 1, dimension(), 1);
   MSM_CHECK_SIZE("ProposedController.update s_star", s_star.size(), 1, dimension(), 1);
   const int dim = model_->dim(), M = num_tools();
-  DeformationJacobian fd;
+  // The one-period A and b (the tangent rollout): the law needs b only with the feed-forward
+  // term, and A only without the quasi-static one; neither: not computed (b_s is then 0).
+  const bool one_period = options_.feedforward || !options_.quasi_static;
+  DeformationJacobian J;
   if (options_.finite_difference)
-    fd = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_->options());
-  const DeformationJacobian& J = options_.finite_difference ? fd : jacobian_->compute(twin.data());
+    J = jacobian_finite_difference(*model_, twin.data(), feature_->nodes(), jacobian_->options());
+  else if (one_period)
+    J = jacobian_->compute(twin.data());
   const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
   if (options_.quasi_static) {
     if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {
@@ -90,7 +94,7 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
     Js_.A = Jx * quasi_static_A_;
   } else
     Js_.A = Jx * J.A;  // (5.9): exact for feature points (ds/dx = I)
-  Js_.b = Jx * J.b;
+  Js_.b = J.b.size() ? Eigen::VectorXd(Jx * J.b) : Eigen::VectorXd::Zero(Jx.rows());
   const Eigen::VectorXd e = s - s_star;
   diag_.A_pinv = pseudo_inverse(Js_.A, options_.pinv_damping, options_.pinv_rel_tol);
   const JacobianDiagnostics d = diagnose(Js_.A);
