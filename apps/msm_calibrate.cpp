@@ -2,9 +2,10 @@
 // fixed, a marker on the arm's effector) from recorded pairs (fMe, cMo), with ViSP's
 // vpHandEyeCalibration; writes cMf as robots.arms[].base_file reads it and prints eMo and
 // the residuals.
-// msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD] --out PAIRS.txt:
+// msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD | --images] --out PAIRS.txt:
 // a simulated session: arm I of CONFIG (robots.type viper) moved through N poses, the
-// simulated camera seeing a marker 5 cm out on its effector.
+// simulated camera seeing a marker 5 cm out on its effector: its pose with noise, or with
+// --images measured in the camera's images of a four-dot target there (DotTarget).
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -17,6 +18,7 @@
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
 #include "msm/core/check.hpp"
+#include "msm/sim/depth_camera.hpp"
 #include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"
 #include "msm/visp/calibration.hpp"
@@ -25,12 +27,16 @@
 
 namespace {
 void usage(FILE* f) {
-  std::fprintf(f,
-               "usage: msm_calibrate PAIRS.txt --out cMf.txt\n"
-               "       msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD] --out PAIRS.txt\n"
-               "  PAIRS.txt: per pair the 16 numbers of fMe then the 16 of cMo (rows, '#' comments).\n"
-               "  --noise M RAD: the simulated marker's pose noise, m and rad (>= 0; default 0.0005 0.002).\n"
-               "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
+  std::fprintf(
+      f,
+      "usage: msm_calibrate PAIRS.txt --out cMf.txt\n"
+      "       msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD | --images] --out PAIRS.txt\n"
+      "  PAIRS.txt: per pair the 16 numbers of fMe then the 16 of cMo (rows, '#' comments).\n"
+      "  --noise M RAD: the simulated marker's pose noise, m and rad (>= 0; default 0.0005 0.002).\n"
+      "  --images: the marker's pose measured in the simulated camera's images of a four-dot\n"
+      "    target on the effector (the config's first sensor.cameras, else the cell's default\n"
+      "    camera); poses where it is not seen are left out, and said.\n"
+      "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
 }
 }  // namespace
 
@@ -45,6 +51,7 @@ int main(int argc, char** argv) {
     const std::string out = a.text("--out"), simulate = a.text("--simulate", "");
     const int arm = a.integer("--arm", 0, 0, 1000), poses = a.integer("--poses", 12, 1, 100000);
     const std::vector<double> noise = a.numbers("--noise", 2, {0.0005, 0.002}, 0, 1);
+    const bool images = a.flag("--images");
     const double noise_m = noise[0], noise_rad = noise[1];
     const std::string input = a.positional();
     a.done();
@@ -61,12 +68,28 @@ int main(int argc, char** argv) {
       Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();
       eMo.topRightCorner<3, 1>() << 0.05, 0.0, 0.1;  // a marker 5 cm out, 10 cm along the flange
       std::vector<Eigen::Matrix4d> fMe, cMo;
-      arms.calibration_session(arm, eMo, poses, noise_m, noise_rad, 1, fMe, cMo);
+      std::string source = "noise " + std::to_string(noise_m) + " m, " + std::to_string(noise_rad) + " rad";
+      if (images) {  // the target facing back up the flange, toward a camera above the cell
+        eMo.topLeftCorner<3, 3>() =
+            Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitX()).toRotationMatrix();
+        const msm::PinholeCamera camera = c.sensor.cameras.empty() ? msm::default_camera(cell.world->plant().nodes())
+                                                                   : c.sensor.cameras.front().camera();
+        std::vector<Eigen::Matrix4d> truth, all_fMe;
+        arms.calibration_session(arm, eMo, poses, 0, 0, 1, all_fMe, truth);
+        std::vector<int> kept;
+        std::vector<std::string> skipped;
+        cMo = msm::capture_target_poses(truth, camera, msm::DotTarget{}, &kept, &skipped);
+        for (int k : kept) fMe.push_back(all_fMe[static_cast<size_t>(k)]);
+        for (const std::string& why : skipped) std::fprintf(stderr, "msm_calibrate: left out %s\n", why.c_str());
+        source = "measured in the images of a four-dot target, " + std::to_string(skipped.size()) + " poses left out";
+      } else {
+        arms.calibration_session(arm, eMo, poses, noise_m, noise_rad, 1, fMe, cMo);
+      }
       std::ofstream f(out);
       MSM_CHECK_ARG(f.good(), "--out: cannot write '", out, "'");
       f.precision(17);
-      f << "# " << poses << " pairs (fMe, then cMo) of arm " << arm << " of " << simulate << ", noise " << noise_m
-        << " m, " << noise_rad << " rad\n";
+      f << "# " << fMe.size() << " pairs (fMe, then cMo) of arm " << arm << " of " << simulate << ", " << source
+        << "\n";
       for (size_t k = 0; k < fMe.size(); ++k) {
         for (const Eigen::Matrix4d* M : {&fMe[k], &cMo[k]})
           for (int i = 0; i < 4; ++i)
@@ -74,7 +97,7 @@ int main(int argc, char** argv) {
         f << '\n';
       }
       MSM_CHECK_ARG(f.good(), "--out: writing '", out, "' failed");
-      std::printf("%d pairs written to %s (true cMf: the config's base of arm %d)\n", poses, out.c_str(), arm);
+      std::printf("%zu pairs written to %s (true cMf: the config's base of arm %d)\n", fMe.size(), out.c_str(), arm);
       return 0;
     }
     std::vector<Eigen::Matrix4d> fMe, cMo;

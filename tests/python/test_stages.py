@@ -321,9 +321,11 @@ def test_the_viper_arms_from_python(tmp_path):
         msmpy.run(c, tmp_path / "far", quiet=True)
 
 
-def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
+@pytest.mark.parametrize("capture", [[], ["--images"]], ids=["noisy poses", "poses measured in images"])
+def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path, capture):
     # The whole path without hardware: a simulated session (arm 1 of the example moved through
-    # 20 poses, the camera seeing a marker on its effector with 0.5 mm / 0.1 degree of noise),
+    # 20 poses, the camera seeing a marker on its effector with 0.5 mm / 0.1 degree of noise, or
+    # with --images a four-dot target there whose pose is measured in the camera's images),
     # the calibration, and its cMf used as the arm's base_file.
     import subprocess
 
@@ -331,10 +333,12 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path):
     example = ROOT / "examples/fig4_16_block_2_arms.yaml"
     pairs, base = tmp_path / "pairs.txt", tmp_path / "cMf.txt"
     r = subprocess.run(
-        [str(exe), "--simulate", str(example), "--arm", "1", "--poses", "20", "--out", str(pairs)],
+        [str(exe), "--simulate", str(example), "--arm", "1", "--poses", "20", *capture, "--out", str(pairs)],
         capture_output=True,
         text=True,
     )
+    if capture:
+        assert "measured in the images of a four-dot target" in pairs.read_text().splitlines()[0]
     assert r.returncode == 0, r.stderr
     r = subprocess.run([str(exe), str(pairs), "--out", str(base)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -205,7 +205,13 @@ ColourImage shade(const PinholeCamera& cam, const RenderedView& view, const Eige
   img.width = W, img.height = H;
   img.rgb.assign(3 * static_cast<size_t>(W) * H, 0);
   const Eigen::Vector3d light = look.light.normalized();
-  const double r2 = look.marker_radius * look.marker_radius;
+  MSM_CHECK_ARG(look.marker_radii.empty() || look.marker_radii.size() == static_cast<size_t>(look.markers.cols()),
+                "shade: ", look.marker_radii.size(), " marker radii for ", look.markers.cols(), " markers");
+  const auto radius = [&](Eigen::Index k) {
+    return look.marker_radii.empty() ? look.marker_radius : look.marker_radii[k];
+  };
+  double largest = look.marker_radius;
+  for (double r : look.marker_radii) largest = std::max(largest, r);
   const auto lit = [&](const Eigen::Vector3d& normal, const Eigen::Vector3d& ray) {
     Eigen::Vector3d n = normal;
     if (n.dot(ray) > 0) n = -n;  // the side facing the camera
@@ -222,8 +228,8 @@ ColourImage shade(const PinholeCamera& cam, const RenderedView& view, const Eige
     normals.col(f) = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d ra = look.rest.col(triangles(0, f)), rb = look.rest.col(triangles(1, f)),
                           rc = look.rest.col(triangles(2, f));
-    const Eigen::Vector3d lo = ra.cwiseMin(rb).cwiseMin(rc).array() - look.marker_radius;
-    const Eigen::Vector3d hi = ra.cwiseMax(rb).cwiseMax(rc).array() + look.marker_radius;
+    const Eigen::Vector3d lo = ra.cwiseMin(rb).cwiseMin(rc).array() - largest;
+    const Eigen::Vector3d hi = ra.cwiseMax(rb).cwiseMax(rc).array() + largest;
     for (Eigen::Index k = 0; k < look.markers.cols(); ++k)
       if ((look.markers.col(k).array() >= lo.array()).all() && (look.markers.col(k).array() <= hi.array()).all())
         near[static_cast<size_t>(f)].push_back(static_cast<int>(k));
@@ -245,7 +251,8 @@ ColourImage shade(const PinholeCamera& cam, const RenderedView& view, const Eige
         const Eigen::Vector3d X = w0 * look.rest.col(triangles(0, id)) + w1 * look.rest.col(triangles(1, id)) +
                                   (1 - w0 - w1) * look.rest.col(triangles(2, id));
         bool marker = false;
-        for (int k : near[static_cast<size_t>(id)]) marker = marker || (X - look.markers.col(k)).squaredNorm() <= r2;
+        for (int k : near[static_cast<size_t>(id)])
+          marker = marker || (X - look.markers.col(k)).squaredNorm() <= radius(k) * radius(k);
         colour = marker ? look.marker_colour : look.object_colour * (0.55 + 0.9 * texture_value(X, look.texture) * 0.5);
         colour *= lit(normals.col(id), ray);
       }

@@ -8,6 +8,13 @@
 
 namespace msm {
 
+PinholeCamera default_camera(const Eigen::Matrix3Xd& nodes) {
+  MSM_CHECK_ARG(nodes.cols() > 0, "default_camera: no nodes");
+  const Eigen::Vector3d lo = nodes.rowwise().minCoeff(), hi = nodes.rowwise().maxCoeff();
+  const Eigen::Vector3d top(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), hi.z());
+  return camera_looking_down(top, 0.6);
+}
+
 void check_depth_options(const DepthCameraOptions& o) {
   MSM_CHECK_ARG(std::isfinite(o.noise) && o.noise >= 0, "sensor.depth_noise must be >= 0 1/m, got ", o.noise);
   MSM_CHECK_ARG(
@@ -43,12 +50,10 @@ DepthCamera::DepthCamera(std::shared_ptr<const SimWorld> world, DepthCameraOptio
   MSM_CHECK_ARG(world_->surface().cols() > 0,
                 "sensor.type depth: the plant has no surface triangles to render "
                 "(a volumetric object is needed)");
-  if (options_.cameras.empty()) {  // 0.6 m above the top of the object at rest, looking down
+  if (options_.cameras.empty()) {
     const Eigen::Matrix3Xd x = world_->plant().nodes();
     MSM_CHECK_ARG(x.cols() > 0, "sensor.type depth: the plant gives no node positions to render");
-    const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
-    const Eigen::Vector3d top(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), hi.z());
-    options_.cameras.push_back(camera_looking_down(top, 0.6));
+    options_.cameras.push_back(default_camera(x));
   }
   if (options_.colour) {  // the material coordinates: the plant as it is now (at rest)
     look_.rest = world_->plant().nodes();

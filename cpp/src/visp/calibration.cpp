@@ -1,15 +1,26 @@
 #include "msm/visp/calibration.hpp"
 
+#include <visp3/blob/vpDot2.h>
+#include <visp3/core/vpException.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpPoint.h>
+#include <visp3/imgproc/vpImgproc.h>
 #include <visp3/vision/vpHandEyeCalibration.h>
+#include <visp3/vision/vpPose.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <sstream>
 
+#include "marker_image.hpp"
 #include "msm/core/check.hpp"
+#include "msm/model/model.hpp"
 
 namespace msm {
 
@@ -28,6 +39,18 @@ Eigen::Matrix4d to_eigen(const vpHomogeneousMatrix& M) {
     for (unsigned j = 0; j < 4; ++j) m(i, j) = M[i][j];
   return m;
 }
+
+/// std::cout silenced in its scope: ViSP's hand-eye calibration and planar pose print debug
+/// lines ("Rotation and translation after VVS") there.
+class QuietCout {
+ public:
+  QuietCout() : saved_(std::cout.rdbuf(sink_.rdbuf())) {}
+  ~QuietCout() { std::cout.rdbuf(saved_); }
+
+ private:
+  std::ostringstream sink_;
+  std::streambuf* saved_;
+};
 
 Eigen::Matrix4d inverse_rigid(const Eigen::Matrix4d& m) {
   Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
@@ -75,16 +98,11 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
     rMe.push_back(to_visp(fMe[i]));
   }
   vpHomogeneousMatrix eMo;
-  std::ostringstream chatter;  // vpHandEyeCalibration prints its iterations; our residuals say it
-  std::streambuf* const cout = std::cout.rdbuf(chatter.rdbuf());
   int status = -1;
-  try {
+  {
+    const QuietCout quiet;  // vpHandEyeCalibration prints its iterations; our residuals say it
     status = vpHandEyeCalibration::calibrate(oMc, rMe, eMo);
-  } catch (...) {
-    std::cout.rdbuf(cout);
-    throw;
   }
-  std::cout.rdbuf(cout);
   MSM_CHECK_ARG(status == 0, "calibration: vpHandEyeCalibration failed (status ", status,
                 "): the poses are degenerate");
   EyeToHandResult r;
@@ -164,6 +182,194 @@ void write_transform(const Eigen::Matrix4d& M, const std::string& path, const st
   out << "# " << comment << "\n";
   for (int i = 0; i < 4; ++i) out << M(i, 0) << ' ' << M(i, 1) << ' ' << M(i, 2) << ' ' << M(i, 3) << '\n';
   MSM_CHECK_ARG(out.good(), "writing '", path, "' failed");
+}
+
+Eigen::Matrix<double, 3, 4> DotTarget::dots() const {
+  const double a = spacing / 2;
+  Eigen::Matrix<double, 3, 4> d;
+  d << -a, a, a, -a, -a, -a, a, a, 0, 0, 0, 0;
+  return d;
+}
+
+namespace {
+
+void check_target(const DotTarget& t) {
+  MSM_CHECK_ARG(std::isfinite(t.side) && t.side > 0, "DotTarget: side must be > 0 m, got ", t.side);
+  MSM_CHECK_ARG(
+      std::isfinite(t.dot_radius) && t.dot_radius > 0 && std::isfinite(t.first_radius) && t.first_radius > t.dot_radius,
+      "DotTarget: the radii must be > 0 m and the first dot's the larger, got ", t.dot_radius, " and ", t.first_radius);
+  MSM_CHECK_ARG(t.spacing > t.first_radius + t.dot_radius && t.spacing / 2 + t.first_radius < t.side / 2,
+                "DotTarget: dots ", t.spacing, " m apart of radii ", t.first_radius, " and ", t.dot_radius,
+                " m overlap or leave the ", t.side, " m plate");
+}
+
+/// A blob of the target's colour: its centre of gravity (pixels) and area (pixels).
+struct Blob {
+  Eigen::Vector2d uv;
+  double area = 0;
+};
+
+/// The blobs of marker-ness at least kMarkerLevel: ViSP's connected components, each refined
+/// by a vpDot2 seeded on it (its centre of gravity and area; the component's own where vpDot2
+/// refuses it). Components of fewer than `min_pixels` pixels are noise.
+std::vector<Blob> colour_blobs(const vpImage<unsigned char>& I, int min_pixels) {
+  vpImage<unsigned char> mask(I.getHeight(), I.getWidth(), 0);
+  for (unsigned i = 0; i < I.getSize(); ++i) mask.bitmap[i] = I.bitmap[i] >= detail::kMarkerLevel ? 255 : 0;
+  vpImage<int> labels;
+  int count = 0;
+  vp::connectedComponents(mask, labels, count, vpImageMorphology::CONNEXITY_8);
+  struct Sum {
+    double n = 0, u = 0, v = 0;
+    unsigned seed_u = 0, seed_v = 0;
+  };
+  std::vector<Sum> sums(static_cast<size_t>(count) + 1);
+  for (unsigned v = 0; v < I.getHeight(); ++v)
+    for (unsigned u = 0; u < I.getWidth(); ++u) {
+      const int l = labels[v][u];
+      if (l <= 0 || l > count || !mask[v][u]) continue;
+      Sum& s = sums[static_cast<size_t>(l)];
+      if (s.n == 0) s.seed_u = u, s.seed_v = v;
+      s.n += 1, s.u += u, s.v += v;
+    }
+  std::vector<Blob> out;
+  for (const Sum& s : sums) {
+    if (s.n < min_pixels) continue;
+    Blob b{{s.u / s.n, s.v / s.n}, s.n};
+    try {
+      vpDot2 dot;
+      dot.setGraphics(false);
+      dot.initTracking(I, vpImagePoint(s.seed_v, s.seed_u), detail::kMarkerLevel, 255);
+      b.uv = {dot.getCog().get_u(), dot.getCog().get_v()};
+      b.area = dot.getArea();
+    } catch (const vpException&) {  // the component's own moments
+    }
+    out.push_back(b);
+  }
+  return out;
+}
+
+/// The pose of the dots seen at `uv` (in the target's order), by vpPose; false if ViSP fails.
+bool dots_pose(const Eigen::Matrix<double, 3, 4>& dots, const std::array<Eigen::Vector2d, 4>& uv,
+               const PinholeCamera& cam, Eigen::Matrix4d& cMo, double& rms) {
+  vpPose pose;
+  for (int k = 0; k < 4; ++k) {
+    vpPoint P(dots(0, k), dots(1, k), dots(2, k));
+    P.set_x((uv[static_cast<size_t>(k)].x() - cam.u0) / cam.px);
+    P.set_y((uv[static_cast<size_t>(k)].y() - cam.v0) / cam.py);
+    pose.addPoint(P);
+  }
+  // Four coplanar points have two poses of nearly the same reprojection error near a frontal
+  // view: Dementhon's and Lagrange's starts, each refined, and the better kept.
+  rms = std::numeric_limits<double>::infinity();
+  for (const vpPose::vpPoseMethodType method : {vpPose::DEMENTHON_VIRTUAL_VS, vpPose::LAGRANGE_VIRTUAL_VS}) {
+    vpHomogeneousMatrix M;
+    bool solved = false;
+    try {
+      const QuietCout quiet;
+      solved = pose.computePose(method, M);
+    } catch (const vpException&) {
+    }
+    if (!solved) continue;
+    const Eigen::Matrix4d candidate = to_eigen(M);
+    double sum = 0;
+    bool in_front = candidate.allFinite();
+    for (int k = 0; k < 4 && in_front; ++k) {
+      const Eigen::Vector3d q = candidate.topLeftCorner<3, 3>() * dots.col(k) + candidate.topRightCorner<3, 1>();
+      in_front = q.z() > 0;
+      sum += (cam.project(q) - uv[static_cast<size_t>(k)]).squaredNorm();
+    }
+    if (in_front && std::sqrt(sum / 4) < rms) rms = std::sqrt(sum / 4), cMo = candidate;
+  }
+  return std::isfinite(rms);
+}
+
+}  // namespace
+
+ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const DotTarget& target) {
+  check_camera(camera, "render_target's camera");
+  check_target(target);
+  check_rigid(wMo, "render_target's wMo");
+  const double h = target.side / 2;
+  Eigen::Matrix3Xd rest(3, 4);
+  rest << -h, h, h, -h, -h, -h, h, h, 0, 0, 0, 0;
+  const Eigen::Matrix3Xd nodes = (wMo.topLeftCorner<3, 3>() * rest).colwise() + wMo.topRightCorner<3, 1>();
+  Eigen::Matrix3Xi triangles(3, 2);
+  triangles << 0, 0, 1, 2, 2, 3;
+  const Eigen::Matrix3Xd none(3, 0);
+  const RenderedView view = render_view(camera, nodes, triangles, std::nullopt, none, 0.0, 0.01, 100.0);
+  SurfaceLook look;
+  look.rest = rest;
+  const Eigen::Vector3d normal = wMo.block<3, 1>(0, 2), centre = wMo.topRightCorner<3, 1>();
+  if (normal.dot(camera.centre() - centre) > 0) {  // the dots are on the plate's face; its back is plain
+    look.markers = target.dots();
+    look.marker_radii = {target.first_radius, target.dot_radius, target.dot_radius, target.dot_radius};
+  }
+  look.marker_colour = target.colour;
+  look.object_colour = {235, 235, 230};  // a white plate
+  look.texture = 0;
+  return shade(camera, view, nodes, triangles, none, look);
+}
+
+Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera, const DotTarget& target,
+                                    double* reprojection) {
+  check_target(target);
+  MSM_CHECK_ARG(image.width == camera.width && image.height == camera.height, "measure_target_pose: a ", image.width,
+                " x ", image.height, " image for a ", camera.width, " x ", camera.height, " camera");
+  ImageMarkerOptions o;
+  o.colour = target.colour;
+  vpImage<unsigned char> I;
+  detail::marker_image(image, o, I);
+  std::vector<Blob> blobs = colour_blobs(I, 5);
+  if (blobs.size() != 4) {
+    std::ostringstream areas;
+    for (const Blob& b : blobs) areas << ' ' << b.area;
+    throw std::runtime_error(detail::concat("measure_target_pose: ", blobs.size(),
+                                            " blobs of the target's colour in the image (areas in pixels:", areas.str(),
+                                            "), 4 expected"));
+  }
+  std::sort(blobs.begin(), blobs.end(), [](const Blob& a, const Blob& b) { return a.area > b.area; });
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Blob& b : blobs) centre += b.uv / 4;
+  const auto angle = [&](const Blob& b) {  // around the centre, from the first dot
+    const Eigen::Vector2d d0 = blobs[0].uv - centre, d = b.uv - centre;
+    const double a = std::atan2(d0.x() * d.y() - d0.y() * d.x(), d0.dot(d));
+    return a < 0 ? a + 2 * 3.14159265358979323846 : a;
+  };
+  std::sort(blobs.begin() + 1, blobs.end(), [&](const Blob& a, const Blob& b) { return angle(a) < angle(b); });
+  Eigen::Matrix4d best = Eigen::Matrix4d::Zero();
+  double best_rms = std::numeric_limits<double>::infinity();
+  for (int direction = 0; direction < 2; ++direction) {  // the two cyclic orders: one faces the camera
+    std::array<Eigen::Vector2d, 4> uv;
+    for (int k = 0; k < 4; ++k)
+      uv[static_cast<size_t>(k)] = blobs[static_cast<size_t>(k == 0 || !direction ? k : 4 - k)].uv;
+    Eigen::Matrix4d cMo;
+    double rms = 0;
+    if (!dots_pose(target.dots(), uv, camera, cMo, rms)) continue;
+    const Eigen::Vector3d normal = cMo.block<3, 1>(0, 2), at = cMo.topRightCorner<3, 1>();
+    if (normal.dot(at) < 0 && rms < best_rms) best = cMo, best_rms = rms;  // its face toward the camera
+  }
+  if (!std::isfinite(best_rms))
+    throw std::runtime_error("measure_target_pose: no pose of the four dots shows the target's face to the camera");
+  if (reprojection) *reprojection = best_rms;
+  return best;
+}
+
+std::vector<Eigen::Matrix4d> capture_target_poses(const std::vector<Eigen::Matrix4d>& wMo, const PinholeCamera& camera,
+                                                  const DotTarget& target, std::vector<int>* kept,
+                                                  std::vector<std::string>* skipped) {
+  std::vector<Eigen::Matrix4d> out;
+  if (kept) kept->clear();
+  if (skipped) skipped->clear();
+  for (size_t k = 0; k < wMo.size(); ++k) {
+    try {
+      out.push_back(camera.pose.matrix() * measure_target_pose(render_target(camera, wMo[k], target), camera, target));
+      if (kept) kept->push_back(static_cast<int>(k));
+    } catch (const std::runtime_error& e) {
+      if (!skipped) throw std::runtime_error(detail::concat("calibration pose ", k, ": ", e.what()));
+      skipped->push_back(detail::concat("pose ", k, ": ", e.what()));
+    }
+  }
+  return out;
 }
 
 }  // namespace msm

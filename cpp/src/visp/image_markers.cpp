@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "marker_image.hpp"
 #include "msm/core/check.hpp"
 
 namespace msm {
@@ -31,12 +32,8 @@ void check_image_marker_options(const ImageMarkerOptions& o) {
   MSM_CHECK_ARG(o.min_depth_pixels >= 1, "perception.min_depth_pixels must be >= 1, got ", o.min_depth_pixels);
 }
 
-namespace {
+namespace detail {
 
-constexpr unsigned kMarkerLevel = 128;  ///< marker-ness from which a pixel is a marker's (distance <= tolerance)
-
-/// The marker-ness image: 255 at the markers' chromaticity, 128 at `colour_tolerance` from
-/// it, 0 from twice that on (and on pixels darker than min_brightness).
 void marker_image(const ColourImage& c, const ImageMarkerOptions& o, vpImage<unsigned char>& I) {
   I.resize(static_cast<unsigned>(c.height), static_cast<unsigned>(c.width));
   const double s_m = o.colour.sum();
@@ -55,6 +52,13 @@ void marker_image(const ColourImage& c, const ImageMarkerOptions& o, vpImage<uns
     out[i] = static_cast<unsigned char>(std::clamp(score, 0.0, 255.0));
   }
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::kMarkerLevel;
+using detail::marker_image;
 
 /// Median of `z` (reordered), NaN when empty.
 double median(std::vector<float>& z) {

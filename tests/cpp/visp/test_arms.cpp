@@ -383,6 +383,71 @@ TEST(EyeToHand, RecoversTheArmsBaseFromASimulatedSession) {
   }
 }
 
+// The four-dot target measured in its own image: the pose within 1 mm and 0.5 degree of
+// the one it was rendered at, from an oblique view; seen from behind (a plain plate) or with
+// a dot out of view it is refused, saying what the image showed.
+TEST(EyeToHand, TheTargetsPoseIsMeasuredInItsImage) {
+  const DotTarget target;
+  const PinholeCamera cam = camera_looking_at({0.25, -0.35, 0.55}, {0.0, 0.0, 0.05});
+  Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
+  wMo.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix() *
+                              Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  wMo.topRightCorner<3, 1>() << 0.02, -0.01, 0.06;
+  double rms = -1;
+  const Eigen::Matrix4d camMo = measure_target_pose(render_target(cam, wMo, target), cam, target, &rms);
+  const auto [angle, offset] = transform_error(cam.pose.matrix() * camMo, wMo);
+  EXPECT_LT(offset, 1e-3);
+  EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180);
+  std::printf("target: %.3f mm, %.3f deg, reprojection %.3f px\n", 1e3 * offset, angle * 180 / 3.14159265358979, rms);
+  EXPECT_GE(rms, 0);
+  EXPECT_LT(rms, 0.5);  // pixels
+  Eigen::Matrix4d back = wMo;
+  back.topLeftCorner<3, 3>() =
+      wMo.topLeftCorner<3, 3>() * Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitX());
+  expect_throw_with<std::runtime_error>([&] { measure_target_pose(render_target(cam, back, target), cam, target); },
+                                        {"0 blobs", "4 expected"});
+  Eigen::Matrix4d edge = wMo;  // the plate half out of the image
+  edge.topRightCorner<3, 1>() = cam.pose * cam.point(-10, 240, 0.6);
+  expect_throw_with<std::runtime_error>(
+      [&] {
+        capture_target_poses({wMo, edge}, cam, target);
+      },
+      {"calibration pose 1", "blobs", "4 expected"});
+}
+
+// Calibration data captured, not typed: each arm moved through 25 poses with the target on its
+// effector, each pose measured in the simulated camera's image, and the pairs calibrated: the
+// base within 3 mm and 0.5 degree of the config's (as from poses with 0.5 mm and 0.1 degree of
+// noise, above).
+TEST(EyeToHand, RecoversTheArmsBaseFromPosesMeasuredInImages) {
+  const CellConfig c = arms_config();
+  const Cell cell = build_cell(c);
+  const auto arms = make_arms(c, cell);
+  Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();  // 10 cm along the flange, facing back up it
+  eMo.topLeftCorner<3, 3>() = Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  eMo.topRightCorner<3, 1>() << 0.05, 0.0, 0.1;
+  const PinholeCamera cam = camera_looking_at({0.06, -0.45, 0.75}, {0.06, 0.06, 0.1});
+  for (int i = 0; i < 2; ++i) {
+    std::vector<Eigen::Matrix4d> fMe, truth;
+    arms->calibration_session(i, eMo, 25, 0, 0, 7, fMe, truth);
+    std::vector<int> kept;
+    std::vector<std::string> skipped;
+    const std::vector<Eigen::Matrix4d> seen = capture_target_poses(truth, cam, DotTarget{}, &kept, &skipped);
+    ASSERT_EQ(kept.size() + skipped.size(), 25u);
+    ASSERT_GE(kept.size(), 15u) << "most poses show the target";
+    std::vector<Eigen::Matrix4d> fMe_seen;
+    for (int k : kept) fMe_seen.push_back(fMe[static_cast<size_t>(k)]);
+    for (const std::string& why : skipped) EXPECT_NE(why.find("blobs"), std::string::npos) << why;
+    const EyeToHandResult r = calibrate_eye_to_hand(fMe_seen, seen);
+    const auto [angle, offset] = transform_error(r.cMf, arms->base(i));
+    EXPECT_LT(offset, 3e-3) << "arm " << i;
+    EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180) << "arm " << i;
+    EXPECT_GT(r.rms_position, 0) << "measured, not the truth";
+    std::printf("arm %d: %zu of 25 poses seen; base within %.3f mm, %.4f deg; residuals %.3f mm rms\n", i, kept.size(),
+                1e3 * offset, angle * 180 / 3.14159265358979, 1e3 * r.rms_position);
+  }
+}
+
 TEST(EyeToHand, DegenerateDataIsRefusedSayingWhy) {
   const CellConfig c = arms_config();
   const Cell cell = build_cell(c);

@@ -101,8 +101,9 @@ struct SurfaceLook {
   /// markers are painted on the material, so they move with the surface as it deforms and
   /// slides.
   Eigen::Matrix3Xd rest;
-  Eigen::Matrix3Xd markers;      ///< the marker discs' centres in material coordinates (3 x K, m)
-  double marker_radius = 0.005;  ///< m
+  Eigen::Matrix3Xd markers;          ///< the marker discs' centres in material coordinates (3 x K, m)
+  double marker_radius = 0.005;      ///< m
+  std::vector<double> marker_radii;  ///< one per marker where they differ (empty: marker_radius for all), m
   Eigen::Vector3d marker_colour = default_marker_colour();
   Eigen::Vector3d object_colour{70, 150, 200}, table_colour{150, 150, 145}, tool_colour{55, 55, 60};
   double texture = 0.012;                 ///< wavelength of the object's texture, m (0: plain)

@@ -60,6 +60,10 @@ struct DepthCameraOptions {
   }
 };
 
+/// The camera of a config that names none: 0.6 m above the top of the object at rest
+/// (`nodes`, control frame), looking down.
+PinholeCamera default_camera(const Eigen::Matrix3Xd& nodes);
+
 /// Checks the options (messages name the sensor.* key).
 void check_depth_options(const DepthCameraOptions& o);
 

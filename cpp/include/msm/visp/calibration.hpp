@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "msm/sensor/depth.hpp"
+
 namespace msm {
 
 struct EyeToHandResult {
@@ -32,6 +34,47 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
 /// '#' comments); errors name the file and the pair.
 void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d>& fMe,
                             std::vector<Eigen::Matrix4d>& cMo);
+/// The calibration target on an arm's effector (the thesis's marker on the tool; ViSP's
+/// four-dot target): a white square plate of side `side` in the xy plane of its frame o,
+/// facing +z, with four dots of `colour` at (-a, -a), (a, -a), (a, a), (-a, a), a = spacing / 2,
+/// the first larger (`first_radius`): it fixes the dots' order. Four coplanar points fix the
+/// plate's tilt weakly (at 0.6 m a 1 degree tilt moves a dot of the 9 cm square by ~0.05
+/// pixel), so the target is as large as a tool flange carries.
+struct DotTarget {
+  double side = 0.12;           ///< m
+  double spacing = 0.09;        ///< between neighbouring dots' centres, m
+  double dot_radius = 0.008;    ///< m
+  double first_radius = 0.012;  ///< the first dot's, m
+  Eigen::Vector3d colour = default_marker_colour();
+  /// The dots' centres in the target frame (3 x 4), in their order.
+  Eigen::Matrix<double, 3, 4> dots() const;
+};
+
+/// What `camera` sees of the target alone at pose wMo (its frame in the control frame): the
+/// plate lit as the cell's objects are (msm/sensor/depth.hpp's shade), black around it; the
+/// dots are on its face (+z): from behind it is a plain plate.
+ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const DotTarget& target);
+
+/// The target's pose in the camera's frame (cMo) measured in a colour image: the blobs of
+/// the target's colour (ViSP's connected components of the marker-ness image, each refined by
+/// vpDot2 to its centre of gravity), the largest as the first dot, the others in the cyclic
+/// order for which the plate faces the camera, and the pose of the four points by ViSP's
+/// vpPose (Dementhon's, refined by virtual visual servoing). `reprojection` (if given): the
+/// rms distance of the dots' centres to their projections at that pose, pixels. Throws
+/// std::runtime_error naming what it found when there are not exactly four blobs.
+Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera, const DotTarget& target,
+                                    double* reprojection = nullptr);
+
+/// Calibration pairs captured in images: for each true pose of the target (wMo, control
+/// frame, e.g. ViperArms::calibration_session's cMo without noise), `camera` renders it and
+/// the pose is measured, then expressed in the control frame (camera.pose times it), the
+/// frame fMe's base is calibrated in. With `skipped`, a pose whose image does not show the
+/// four dots (the target turned away, out of view) is left out, said there, and `kept` lists
+/// the poses measured; without, it is refused (std::runtime_error naming the pose).
+std::vector<Eigen::Matrix4d> capture_target_poses(const std::vector<Eigen::Matrix4d>& wMo, const PinholeCamera& camera,
+                                                  const DotTarget& target, std::vector<int>* kept = nullptr,
+                                                  std::vector<std::string>* skipped = nullptr);
+
 /// Writes a 4 x 4 matrix as robots.arms[].base_file reads it, with a comment line.
 void write_transform(const Eigen::Matrix4d& M, const std::string& path, const std::string& comment);
 
