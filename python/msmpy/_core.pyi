@@ -1114,7 +1114,7 @@ class ProposedController(Controller):
     @property
     def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        b_s of the last update
+        b_s of the last update (0 where the law does not use it: the quasi-static A without the feed-forward term)
         """
     @property
     def options(self) -> PAOptions:
