@@ -6,6 +6,9 @@
 // a simulated session: arm I of CONFIG (robots.type viper) moved through N poses, the
 // simulated camera seeing a marker 5 cm out on its effector: its pose with noise, or with
 // --images measured in the camera's images of a four-dot target there (DotTarget).
+// msm_calibrate --cameras CONFIG.yaml [--camera K] [--poses N] --out c0Mck.txt: a simulated
+// session of a camera rig: the four-dot target placed N times above the object, seen by
+// camera 0 and camera K of CONFIG's sensor.cameras; camera K's pose in camera 0's frame.
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -13,6 +16,7 @@
 
 #ifdef MSM_HAVE_VISP
 #include <fstream>
+#include <random>
 
 #include "command_line.hpp"
 #include "msm/cell/cell.hpp"
@@ -26,6 +30,56 @@
 #endif
 
 namespace {
+#ifdef MSM_HAVE_VISP
+/// --cameras: camera k of the config's rig in camera 0's frame, from the target placed `poses`
+/// times above the object (tilted up to 0.3 rad, turned about z), where both cameras see it.
+int camera_rig(const std::string& config, int k, int poses, const std::string& out) {
+  msm::register_visp_stages();
+  const msm::CellConfig c = msm::load_config(config);
+  MSM_CHECK_ARG(static_cast<int>(c.sensor.cameras.size()) > k, "--cameras: '", config, "' has ",
+                c.sensor.cameras.size(), " sensor.cameras, camera ", k, " asked");
+  const msm::PinholeCamera a = c.sensor.cameras[0].camera(), b = c.sensor.cameras[static_cast<size_t>(k)].camera();
+  const msm::Cell cell = msm::build_cell(c);
+  const Eigen::Matrix3Xd x = cell.world->plant().nodes();
+  const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
+  const Eigen::Vector3d top(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), hi.z());
+  const msm::DotTarget target;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::vector<Eigen::Matrix4d> aMo, bMo;
+  for (int i = 0; i < poses; ++i) {
+    Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
+    const Eigen::Vector3d axis(unit(rng), unit(rng), 0);
+    wMo.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(0.3 * unit(rng), axis.normalized()).toRotationMatrix() *
+        Eigen::AngleAxisd(3.14159265358979 * unit(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    wMo.topRightCorner<3, 1>() = top + Eigen::Vector3d(0.04 * unit(rng), 0.04 * unit(rng), 0.075 + 0.045 * unit(rng));
+    try {
+      const Eigen::Matrix4d seen_a = msm::measure_target_pose(msm::render_target(a, wMo, target), a, target);
+      const Eigen::Matrix4d seen_b = msm::measure_target_pose(msm::render_target(b, wMo, target), b, target);
+      aMo.push_back(seen_a);
+      bMo.push_back(seen_b);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "msm_calibrate: left out pose %d: %s\n", i, e.what());
+    }
+  }
+  const msm::ExtrinsicsResult r = msm::camera_extrinsics(aMo, bMo);
+  msm::write_transform(r.aMb, out,
+                       "camera " + std::to_string(k) + " in camera 0's frame from " + std::to_string(aMo.size()) +
+                           " target poses of " + config + " (msm_calibrate --cameras); rms residual " +
+                           std::to_string(1e3 * r.rms_position) + " mm");
+  const Eigen::Matrix4d truth = (a.pose.inverse() * b.pose).matrix();
+  const double angle =
+      Eigen::AngleAxisd(Eigen::Matrix3d(r.aMb.topLeftCorner<3, 3>().transpose() * truth.topLeftCorner<3, 3>())).angle();
+  std::printf(
+      "c0Mc%d written to %s from %zu poses seen by both\nresiduals: rms %.3f mm, %.4f deg\n"
+      "against the config's cameras: %.3f mm, %.4f deg\n",
+      k, out.c_str(), aMo.size(), 1e3 * r.rms_position, r.rms_rotation * 180 / 3.14159265358979,
+      1e3 * (r.aMb.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm(), angle * 180 / 3.14159265358979);
+  return 0;
+}
+#endif
+
 void usage(FILE* f) {
   std::fprintf(
       f,
@@ -48,15 +102,17 @@ int main(int argc, char** argv) {
   return 2;
 #else
   return msm::app::run("msm_calibrate", argc, argv, usage, [](msm::app::CommandLine& a) {
-    const std::string out = a.text("--out"), simulate = a.text("--simulate", "");
+    const std::string out = a.text("--out"), simulate = a.text("--simulate", ""), rig = a.text("--cameras", "");
+    const int camera = a.integer("--camera", 1, 1, 1000);
     const int arm = a.integer("--arm", 0, 0, 1000), poses = a.integer("--poses", 12, 1, 100000);
     const std::vector<double> noise = a.numbers("--noise", 2, {0.0005, 0.002}, 0, 1);
     const bool images = a.flag("--images");
     const double noise_m = noise[0], noise_rad = noise[1];
     const std::string input = a.positional();
     a.done();
-    if (input.empty() == simulate.empty())
-      throw msm::app::UsageError("give either PAIRS.txt or --simulate CONFIG.yaml");
+    if (int(!input.empty()) + int(!simulate.empty()) + int(!rig.empty()) != 1)
+      throw msm::app::UsageError("give one of PAIRS.txt, --simulate CONFIG.yaml or --cameras CONFIG.yaml");
+    if (!rig.empty()) return camera_rig(rig, camera, poses, out);
     if (!simulate.empty()) {
       msm::register_visp_stages();
       const msm::CellConfig c = msm::load_config(simulate);

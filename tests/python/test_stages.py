@@ -355,6 +355,25 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path, 
     assert r.returncode == 2 and "cannot open" in r.stderr
 
 
+def test_msm_calibrate_gives_a_camera_rigs_extrinsics(tmp_path):
+    # Camera 1 of the two-camera RGB-D cell in camera 0's frame, from the four-dot target placed
+    # above the block and measured in both cameras' images.
+    import re
+    import subprocess
+
+    exe = ROOT / "build" / "apps" / "msm_calibrate"
+    out = tmp_path / "c0Mc1.txt"
+    cmd = [str(exe), "--cameras", str(ROOT / "examples/table4_1_S-N_rgbd.yaml"), "--poses", "12", "--out", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    mm, deg = map(float, re.search(r"against the config's cameras: ([0-9.]+) mm, ([0-9.]+) deg", r.stdout).groups())
+    assert mm < 1.0 and deg < 0.2, r.stdout
+    M = np.loadtxt(out)
+    assert M.shape == (4, 4) and np.allclose(M[:3, :3] @ M[:3, :3].T, np.eye(3), atol=1e-9)
+    r = subprocess.run(cmd[:3] + ["--camera", "2", "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 2 and "2 sensor.cameras, camera 2 asked" in r.stderr
+
+
 def test_msm_build_model_gives_the_model_a_cell_servoes_with(tmp_path):
     # Thesis 4.1.1 without hardware: the S-N cell's frames recorded from its two simulated
     # cameras (sensor.record; the block on a table, which they must see), the block's MSM

@@ -71,6 +71,46 @@ double rotation_angle(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).an
 
 }  // namespace
 
+namespace {
+
+/// The mean of rigid transforms: the rotations' chordal mean (their sum's nearest rotation),
+/// the translations' mean.
+Eigen::Matrix4d mean_transform(const std::vector<Eigen::Matrix4d>& M) {
+  Eigen::Matrix3d Rsum = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d tsum = Eigen::Vector3d::Zero();
+  for (const Eigen::Matrix4d& m : M) {
+    Rsum += m.topLeftCorner<3, 3>();
+    tsum += m.topRightCorner<3, 1>();
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rsum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) R = svd.matrixU() * Eigen::Vector3d(1, 1, -1).asDiagonal() * svd.matrixV().transpose();
+  Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
+  out.topLeftCorner<3, 3>() = R;
+  out.topRightCorner<3, 1>() = tsum / static_cast<double>(M.size());
+  return out;
+}
+
+/// Per pair, the distance and the angle between a predicted and a measured pose, and their rms.
+void residuals(const std::vector<Eigen::Matrix4d>& predicted, const std::vector<Eigen::Matrix4d>& measured,
+               std::vector<double>& position, std::vector<double>& rotation, double& rms_position,
+               double& rms_rotation) {
+  double p2 = 0, a2 = 0;
+  for (size_t i = 0; i < predicted.size(); ++i) {
+    const double dp = (predicted[i].topRightCorner<3, 1>() - measured[i].topRightCorner<3, 1>()).norm();
+    const double da =
+        rotation_angle(predicted[i].topLeftCorner<3, 3>().transpose() * measured[i].topLeftCorner<3, 3>());
+    position.push_back(dp);
+    rotation.push_back(da);
+    p2 += dp * dp;
+    a2 += da * da;
+  }
+  rms_position = std::sqrt(p2 / static_cast<double>(predicted.size()));
+  rms_rotation = std::sqrt(a2 / static_cast<double>(predicted.size()));
+}
+
+}  // namespace
+
 EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo,
                                       int min_pairs, double min_rotation) {
   MSM_CHECK_ARG(min_pairs >= 3, "calibration: at least 3 pairs are needed to be asked for, got ", min_pairs);
@@ -107,33 +147,34 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
                 "): the poses are degenerate");
   EyeToHandResult r;
   r.eMo = to_eigen(eMo);
-  // fMc from every pair, averaged (rotation by the chordal mean, then re-orthonormalised).
-  Eigen::Matrix3d Rsum = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d tsum = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < fMe.size(); ++i) {
-    const Eigen::Matrix4d fMc = fMe[i] * r.eMo * inverse_rigid(cMo[i]);
-    Rsum += fMc.topLeftCorner<3, 3>();
-    tsum += fMc.topRightCorner<3, 1>();
+  // fMc from every pair, averaged.
+  std::vector<Eigen::Matrix4d> fMc;
+  for (size_t i = 0; i < fMe.size(); ++i) fMc.push_back(fMe[i] * r.eMo * inverse_rigid(cMo[i]));
+  r.cMf = inverse_rigid(mean_transform(fMc));
+  std::vector<Eigen::Matrix4d> predicted;
+  for (size_t i = 0; i < fMe.size(); ++i) predicted.push_back(r.cMf * fMe[i] * r.eMo);
+  residuals(predicted, cMo, r.position_residuals, r.rotation_residuals, r.rms_position, r.rms_rotation);
+  return r;
+}
+
+ExtrinsicsResult camera_extrinsics(const std::vector<Eigen::Matrix4d>& aMo, const std::vector<Eigen::Matrix4d>& bMo,
+                                   int min_pairs) {
+  MSM_CHECK_ARG(min_pairs >= 1, "camera_extrinsics: min_pairs must be >= 1, got ", min_pairs);
+  MSM_CHECK_ARG(aMo.size() == bMo.size(), "camera extrinsics: ", aMo.size(), " target poses seen by camera a, ",
+                bMo.size(), " by camera b (the same instants are needed)");
+  MSM_CHECK_ARG(static_cast<int>(aMo.size()) >= min_pairs, "camera extrinsics: ", aMo.size(),
+                " target poses seen by both cameras, at least ", min_pairs, " needed");
+  std::vector<Eigen::Matrix4d> aMb;
+  for (size_t i = 0; i < aMo.size(); ++i) {
+    check_rigid(aMo[i], "pair " + std::to_string(i) + "'s aMo");
+    check_rigid(bMo[i], "pair " + std::to_string(i) + "'s bMo");
+    aMb.push_back(aMo[i] * inverse_rigid(bMo[i]));
   }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rsum, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
-  if (R.determinant() < 0) R = svd.matrixU() * Eigen::Vector3d(1, 1, -1).asDiagonal() * svd.matrixV().transpose();
-  Eigen::Matrix4d fMc = Eigen::Matrix4d::Identity();
-  fMc.topLeftCorner<3, 3>() = R;
-  fMc.topRightCorner<3, 1>() = tsum / static_cast<double>(fMe.size());
-  r.cMf = inverse_rigid(fMc);
-  double p2 = 0, a2 = 0;
-  for (size_t i = 0; i < fMe.size(); ++i) {
-    const Eigen::Matrix4d predicted = r.cMf * fMe[i] * r.eMo;
-    const double dp = (predicted.topRightCorner<3, 1>() - cMo[i].topRightCorner<3, 1>()).norm();
-    const double da = rotation_angle(predicted.topLeftCorner<3, 3>().transpose() * cMo[i].topLeftCorner<3, 3>());
-    r.position_residuals.push_back(dp);
-    r.rotation_residuals.push_back(da);
-    p2 += dp * dp;
-    a2 += da * da;
-  }
-  r.rms_position = std::sqrt(p2 / static_cast<double>(fMe.size()));
-  r.rms_rotation = std::sqrt(a2 / static_cast<double>(fMe.size()));
+  ExtrinsicsResult r;
+  r.aMb = mean_transform(aMb);
+  std::vector<Eigen::Matrix4d> predicted;
+  for (const Eigen::Matrix4d& M : bMo) predicted.push_back(r.aMb * M);
+  residuals(predicted, aMo, r.position_residuals, r.rotation_residuals, r.rms_position, r.rms_rotation);
   return r;
 }
 

@@ -448,6 +448,34 @@ TEST(EyeToHand, RecoversTheArmsBaseFromPosesMeasuredInImages) {
   }
 }
 
+// A two-camera rig's extrinsics from the target both cameras see: camera 1 in camera 0's
+// frame within 1 mm and 0.2 degree of the truth; mismatched counts are refused.
+TEST(EyeToHand, TwoCamerasExtrinsicsFromATargetBothSee) {
+  const DotTarget target;
+  const PinholeCamera a = camera_looking_at({0.3, -0.3, 0.6}, {0, 0, 0.05});
+  const PinholeCamera b = camera_looking_at({-0.35, -0.2, 0.55}, {0, 0, 0.05});
+  std::vector<Eigen::Matrix4d> aMo, bMo;
+  for (int k = 0; k < 16; ++k) {
+    Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
+    wMo.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(0.3 * std::sin(k), Eigen::Vector3d(std::cos(k), std::sin(k), 0)).toRotationMatrix() *
+        Eigen::AngleAxisd(0.8 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    wMo.topRightCorner<3, 1>() << 0.03 * std::cos(2.0 * k), 0.03 * std::sin(2.0 * k), 0.05 + 0.005 * k;
+    aMo.push_back(measure_target_pose(render_target(a, wMo, target), a, target));
+    bMo.push_back(measure_target_pose(render_target(b, wMo, target), b, target));
+  }
+  const ExtrinsicsResult r = camera_extrinsics(aMo, bMo);
+  const auto [angle, offset] = transform_error(r.aMb, (a.pose.inverse() * b.pose).matrix());
+  EXPECT_LT(offset, 1e-3);
+  EXPECT_LT(angle, 0.2 * 3.14159265358979 / 180);
+  EXPECT_EQ(r.position_residuals.size(), 16u);
+  EXPECT_LT(r.rms_position, 2e-3);
+  std::printf("extrinsics: %.3f mm, %.4f deg; residuals %.3f mm rms\n", 1e3 * offset, angle * 180 / 3.14159265358979,
+              1e3 * r.rms_position);
+  bMo.pop_back();
+  expect_throw_with<std::invalid_argument>([&] { camera_extrinsics(aMo, bMo); }, {"16 target poses", "15 by camera b"});
+}
+
 TEST(EyeToHand, DegenerateDataIsRefusedSayingWhy) {
   const CellConfig c = arms_config();
   const Cell cell = build_cell(c);

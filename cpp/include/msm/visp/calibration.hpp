@@ -30,6 +30,20 @@ struct EyeToHandResult {
 EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo,
                                       int min_pairs = 4, double min_rotation = 0.35);
 
+/// A camera's pose in another's frame (a multi-camera rig's extrinsics) from a target both
+/// see at the same instants: aMb = aMo_i bMo_i^-1 for every i, averaged (the rotations by
+/// their chordal mean, as calibrate_eye_to_hand's fMc), with each pair's residual (the
+/// target's pose in a predicted from b's view against a's own).
+struct ExtrinsicsResult {
+  Eigen::Matrix4d aMb = Eigen::Matrix4d::Identity();           ///< camera b in camera a's frame
+  std::vector<double> position_residuals, rotation_residuals;  ///< per pair, m and rad
+  double rms_position = 0, rms_rotation = 0;                   ///< m, rad
+};
+/// Refuses (std::invalid_argument, saying which) counts that differ, fewer than `min_pairs`
+/// poses, or a pose that is not a rigid transform (naming the pair).
+ExtrinsicsResult camera_extrinsics(const std::vector<Eigen::Matrix4d>& aMo, const std::vector<Eigen::Matrix4d>& bMo,
+                                   int min_pairs = 3);
+
 /// Reads pairs from a text file: per pair, the 16 numbers of fMe then the 16 of cMo (rows,
 /// '#' comments); errors name the file and the pair.
 void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d>& fMe,
