@@ -360,8 +360,8 @@ def test_a_signal_while_the_plant_settles_stops_it_there_and_says_so(tmp_path, c
 
 
 def test_expensive_settings_are_refused_in_the_first_second_naming_the_key_and_the_estimate(tmp_path):
-    # Under a bound of 60 s the default material (about 20 s of plant) runs and a nearly
-    # incompressible one (its stable step 1.8x smaller: 8 min) is refused.
+    # Under a bound of 60 s the default material (about 5 s of plant) runs and a nearly
+    # incompressible one (its stable step 1.8x smaller: 2 min) is refused.
     for keys, words in [
         ({"plant.young": 1e12}, ("run.max_plant_cost = 600", "plant.young", "min")),
         ({"plant.poisson": 0.4999, "run.max_plant_cost": 60}, ("run.max_plant_cost = 60", "plant.poisson")),

@@ -77,7 +77,7 @@ double plant_cost_estimate(const CellConfig& c, const Mesh& plant_mesh, const Co
     for (const ToolMotion& m : c.target.motions) simulated += m.duration;
   }
   if (c.identify.enabled) simulated += (c.identify.periods + c.identify.settle_periods) * clock.period();
-  const double rate = c.plant.physics == "fem" ? 1.5e6 : 1e7;
+  const double rate = c.plant.physics == "fem" ? 6e6 : 1e7;  // FEM: ~1e7 measured (2026-12-24), a margin kept
   return simulated / clock.plant_dt() * plant_mesh.num_nodes() / rate;
 }
 

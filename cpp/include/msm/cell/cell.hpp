@@ -37,7 +37,7 @@ struct Cell {
 
 /// The simulated plant's estimated wall time over the whole run (its settling, teaching, the
 /// identification's excitation, run.duration), s: its node steps at the reference machine's
-/// rate on one thread (docs/benchmarks.md: the FEM plant ~1.5e6 node-steps/s, the MSM plant
+/// rate on one thread (docs/benchmarks.md: the FEM plant ~6e6 node-steps/s, the MSM plant
 /// ~1e7). build_cell refuses a run above run.max_plant_cost before building the plant.
 double plant_cost_estimate(const CellConfig& config, const Mesh& plant_mesh, const ControlClock& clock);
 
