@@ -46,6 +46,10 @@ def run(
     return json.loads(summary)
 
 
+#: The log's series that are not per period: node snapshots and what draws them.
+SNAPSHOT_SERIES = ("nodes", "nodes_time", "surface", "twin_nodes", "twin_nodes_time", "twin_triangles")
+
+
 def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
     """The per-period arrays of ``out_dir/log.h5`` as numpy arrays (copies), plus ``config``
     (YAML text) and ``summary`` (dict, or None if the run did not finish), and for a series
@@ -79,6 +83,6 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
         out["summary"] = json.loads(raw.decode()) if raw else None
     n = len(out["time"])  # every series is cut to the periods completed in all of them
     for k, v in out.items():
-        if isinstance(v, np.ndarray) and k not in ("nodes", "nodes_time", "surface") and len(v) > n:
+        if isinstance(v, np.ndarray) and k not in SNAPSHOT_SERIES and len(v) > n:
             out[k] = v[:n]
     return out

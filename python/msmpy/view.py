@@ -8,8 +8,9 @@ loop is the same).
 Per period, on the timeline ``time`` (the run's, s): the feature points as measured (the
 perception's percept: markers found in the images, the twin's nodes on clouds), their true
 positions (simulated cells), the targets, the tools, the arms' link chains; at each node
-snapshot (``run.log_nodes_every``) the object's surface nodes; the errors (true and measured,
-mm) and the perception's status as time series. What is drawn is :func:`scene` (plain
+snapshot (``run.log_nodes_every``) the object's surface nodes and the twin's surface (a
+mesh); the errors (true and measured, mm) and the perception's status as time series. What
+is drawn is :func:`scene` (plain
 arrays, tested); :func:`view` hands it to rerun.
 """
 
@@ -31,16 +32,17 @@ COLOURS = {
     "tools": (60, 60, 60),
     "object": (150, 150, 150),
     "arms": (230, 150, 30),
+    "twin": (70, 150, 200),
 }
 
 
 class Item(NamedTuple):
     """One thing to draw: at `time` (s), under `path`, points (K, 3) m, a line strip set
-    (list of (L, 3)) or a scalar."""
+    (list of (L, 3)), a triangle mesh ((N, 3) m vertices, (F, 3) indices) or a scalar."""
 
     time: float
     path: str
-    kind: str  # "points" | "strips" | "scalar"
+    kind: str  # "points" | "strips" | "mesh" | "scalar"
     data: object
 
 
@@ -50,6 +52,10 @@ def scene(log: dict) -> Iterator[Item]:
     for k, t in enumerate(np.asarray(log.get("nodes_time", []), float)):
         nodes = log["nodes"][k]
         yield Item(float(t), "cell/object", "points", nodes[surface] if len(surface) else nodes)
+    triangles = np.asarray(log.get("twin_triangles", np.zeros((0, 3))), int).reshape(-1, 3)
+    if len(triangles):
+        for k, t in enumerate(np.asarray(log.get("twin_nodes_time", []), float)):
+            yield Item(float(t), "cell/twin", "mesh", (np.asarray(log["twin_nodes"][k], float), triangles))
     for h, t in enumerate(np.asarray(log["time"], float)):
         t = float(t)
         for name in ("measurement", "truth", "target", "tools"):
@@ -71,7 +77,7 @@ def scene(log: dict) -> Iterator[Item]:
 #: The log's series the scene reads: per period, and per node snapshot.
 PERIOD_SERIES = ("time", "measurement", "truth", "target", "tools", "arm_links", "error", "error_measured")
 PERIOD_SERIES += ("perception_status",)
-SNAPSHOT_SERIES = ("nodes", "nodes_time")
+SNAPSHOTS = (("nodes", "nodes_time"), ("twin_nodes", "twin_nodes_time"))  # each snapshot series and its times
 
 
 def follow_log(
@@ -107,8 +113,8 @@ def follow_log(
             time.sleep(poll)
     with f:
         g = f["run"]
-        surface = g["surface"][()] if "surface" in g else np.zeros(0, int)
-        done = {"period": 0, "snapshot": 0}
+        static = {k: g[k][()] for k in ("surface", "twin_triangles") if k in g}
+        done = {"period": 0, **{times: 0 for _, times in SNAPSHOTS}}
 
         def ended() -> bool:
             summary = g["summary"]
@@ -117,23 +123,26 @@ def follow_log(
 
         while True:
             last = ended()  # read before the series: what was written before the end is all there
-            for k in (*PERIOD_SERIES, *SNAPSHOT_SERIES):
+            for k in (*PERIOD_SERIES, *(k for pair in SNAPSHOTS for k in pair)):
                 if k in g:
                     g[k].refresh()
             n = len(g["time"])  # a period is in the log when its time is (written last)
-            m = len(g["nodes_time"]) if "nodes_time" in g else 0
-            out: dict = {"surface": surface}
-            if n > done["period"]:
+            out: dict = dict(static)
+            new = n > done["period"]
+            if new:
                 for k in PERIOD_SERIES:
                     if k in g:
                         out[k] = g[k][done["period"] : n]
-            if m > done["snapshot"]:
-                out["nodes"] = g["nodes"][done["snapshot"] : m]
-                out["nodes_time"] = g["nodes_time"][done["snapshot"] : m]
+                done["period"] = n
+            for series, times in SNAPSHOTS:  # a snapshot is in the log when its time is
+                m = len(g[times]) if times in g else 0
+                if m > done[times]:
+                    out[series] = g[series][done[times] : m]
+                    out[times] = g[times][done[times] : m]
+                    done[times], new = m, True
             if "time" not in out:
                 out["time"] = np.zeros(0)
-            if n > done["period"] or m > done["snapshot"]:
-                done["period"], done["snapshot"] = n, m
+            if new:
                 yield out
             if last:
                 return
@@ -165,6 +174,9 @@ def _send(rr, rec, items: Iterator[Item]) -> None:
             rec.log(item.path, rr.Points3D(item.data, colors=colour, radii=radius))
         elif item.kind == "strips":
             rec.log(item.path, rr.LineStrips3D(item.data, colors=colour, radii=0.01))
+        elif item.kind == "mesh":
+            vertices, triangles = item.data
+            rec.log(item.path, rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles, albedo_factor=colour))
         else:
             rec.log(item.path, rr.Scalars(item.data))
     rec.flush()

@@ -33,6 +33,11 @@ def test_the_scene_holds_every_period_and_snapshot(run_dir):
     np.testing.assert_allclose(by_path["cell/truth"][3].data, log["truth"][3])
     np.testing.assert_allclose(by_path["error/true_mm"][-1].data, 1e3 * log["error"][-1])
     assert [it.time for it in by_path["cell/target"]] == list(log["time"])
+    # The twin's surface at the same snapshots: its nodes and the model mesh's triangles.
+    assert len(by_path["cell/twin"]) == len(log["twin_nodes_time"]) == len(log["nodes_time"])
+    vertices, triangles = by_path["cell/twin"][-1].data
+    np.testing.assert_array_equal(vertices, log["twin_nodes"][-1])
+    assert triangles.shape[1] == 3 and triangles.max() < len(vertices) and len(triangles) > 100
 
 
 def test_a_recording_is_written(run_dir, tmp_path):
@@ -47,7 +52,12 @@ def test_a_recording_is_written(run_dir, tmp_path):
 
 
 def _items(items):
-    return [(it.time, it.path, it.kind, np.asarray(it.data, float) if it.kind != "strips" else None) for it in items]
+    def data(it):
+        if it.kind == "strips":
+            return None
+        return np.asarray(it.data[0] if it.kind == "mesh" else it.data, float)
+
+    return [(it.time, it.path, it.kind, data(it)) for it in items]
 
 
 def test_a_run_is_followed_while_it_runs(tmp_path):

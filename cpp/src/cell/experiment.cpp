@@ -278,8 +278,11 @@ RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, 
   const Controller& controller = *cell.stages.controller;
   if (!quiet) print_header(config, cell, controller, run.duration);
   const Eigen::Matrix3Xd nodes = cell.world ? cell.world->plant().nodes() : Eigen::Matrix3Xd(3, 0);
+  const int twin_nodes = static_cast<int>(cell.stages.twin->data().x.cols());
+  const bool twin_surface = twin_nodes == cell.model_mesh.num_nodes();  // the twin's surface, for drawing it
   Hdf5RunLog log(out_dir + "/log.h5", "run", controller.num_tools(), static_cast<int>(cell.target.cols()),
-                 static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot));
+                 static_cast<int>(nodes.cols()), yaml, robot_log_layout(*cell.stages.robot), twin_nodes,
+                 twin_surface ? cell.model_mesh.triangles : Eigen::Matrix3Xi(3, 0));
   if (nodes.cols() == cell.plant_mesh.num_nodes()) log.surface(cell.plant_mesh.surface_nodes);
   RunSummary s = run_loop(cell.stages, cell.target, cell.clock, run, cell.world.get(), &log, config.scenario,
                           &stop_flag(), {}, cell.phase_wall_s);

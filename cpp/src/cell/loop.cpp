@@ -101,18 +101,25 @@ PeriodRecord new_record(long h, const ControlClock& clock, const Eigen::Matrix3X
   return r;
 }
 
-/// What the loop writes of the plant's nodes: the rest shape, every run.log_nodes_every
-/// periods, and the last shape.
+/// What the loop writes of the plant's and the twin's nodes: the first shape, every
+/// run.log_nodes_every periods, and the last shape (the twin's alone in a real cell).
 struct NodeLog {
   RunLogger* logger;
   SimWorld* world;
+  const ModelTwin* twin;
   long every;
-  long logged_at = -1;  ///< the last period after which the plant's nodes were logged
-  bool on() const { return logger && world && every > 0; }
+  double period;
+  long logged_at = -1;  ///< the last period after which the nodes were logged
+  bool on() const { return logger && every > 0 && (world || twin); }
+  /// Both snapshots at time t (s).
+  void snapshot(double t) {
+    if (world) logger->nodes(t, world->plant().nodes());
+    if (twin) logger->twin_nodes(t, twin->data().x);
+  }
   /// After period h (the world has advanced): at the next period's time, every `every`.
   void after(long h) {
     if (!on() || (h + 1) % every != 0) return;
-    logger->nodes(world->time(), world->plant().nodes());
+    snapshot(world ? world->time() : static_cast<double>(h + 1) * period);
     logged_at = h;
   }
 };
@@ -159,13 +166,13 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   const double wall0 = wall_clock();
   if (world) s.initial_error_m = error_norm(world->markers(), target);
   double next_progress = 0;
-  NodeLog nodes{logger, world, o.log_nodes_every};
+  NodeLog nodes{logger, world, st.twin.get(), o.log_nodes_every, T};
   long to_run = periods;
   bool plant_failed = false;
   if (nodes.on()) {
     try {
-      logger->nodes(0.0, world->plant().nodes());  // the rest shape
-    } catch (const std::exception& e) {            // a log that cannot be written: nothing moves
+      nodes.snapshot(0.0);               // the first shape
+    } catch (const std::exception& e) {  // a log that cannot be written: nothing moves
       set_end(s, EndReason::kError, e.what());
       to_run = 0;
     }
@@ -210,7 +217,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   // The last shape, unless just logged or the plant failed (its nodes are not a shape).
   if (nodes.on() && nodes.logged_at != s.periods - 1 && !plant_failed && s.end != EndReason::kError) {
     try {
-      logger->nodes(world->time(), world->plant().nodes());
+      nodes.snapshot(world ? world->time() : static_cast<double>(s.periods) * T);
     } catch (const std::exception& e) {
       set_end(s, EndReason::kError, e.what());
     }

@@ -40,8 +40,8 @@ struct Hdf5RunLog::Impl {
   std::string path;
   hid_t file = -1, group = -1;
   std::map<std::string, Series> series;
-  hsize_t rows = 0, node_rows = 0;
-  int M = 0, Q = 0, N = 0;
+  hsize_t rows = 0, node_rows = 0, twin_rows = 0;
+  int M = 0, Q = 0, N = 0, NT = 0;
   RobotLogLayout robot;
   bool finished = false;
 
@@ -52,7 +52,7 @@ struct Hdf5RunLog::Impl {
       maxdims.push_back(d);
       chunk.push_back(d);
     }
-    if (name == "nodes") chunk[0] = 1;
+    if (name == "nodes" || name == "twin_nodes") chunk[0] = 1;
     const hid_t space =
         check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "dataspace");
     const hid_t dcpl = check(H5Pcreate(H5P_DATASET_CREATE), "property list");
@@ -107,7 +107,8 @@ struct Hdf5RunLog::Impl {
   /// Every per-period series back to `rows_kept` rows.
   void truncate(hsize_t rows_kept) {
     for (auto& kv : series)
-      if (kv.first != "nodes" && kv.first != "nodes_time" && kv.first != "summary" && kv.first != "surface")
+      if (kv.first != "nodes" && kv.first != "nodes_time" && kv.first != "summary" && kv.first != "surface" &&
+          kv.first != "twin_nodes" && kv.first != "twin_nodes_time" && kv.first != "twin_triangles")
         cut(kv.second, rows_kept);
   }
   void close() {
@@ -205,6 +206,11 @@ void Hdf5RunLog::Impl::create_node_series() {
     create("nodes_time", {}, f64);
     create("surface", {}, i32);
   }
+  if (this->NT > 0) {
+    create("twin_nodes", {static_cast<hsize_t>(NT), 3}, f64);
+    create("twin_nodes_time", {}, f64);
+    create("twin_triangles", {3}, i32);
+  }
 }
 
 /// The config, as text (objects cannot be created once SWMR writing has started).
@@ -221,7 +227,8 @@ void Hdf5RunLog::Impl::write_config(const std::string& config_yaml) {
 }
 
 Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features, int num_nodes,
-                       const std::string& config_yaml, const RobotLogLayout& robot)
+                       const std::string& config_yaml, const RobotLogLayout& robot, int twin_nodes,
+                       const Eigen::Matrix3Xi& twin_triangles)
     : impl_(std::make_unique<Impl>()) {
   if (robot.events.size() > 8)  // checked before the file exists
     throw std::invalid_argument("HDF5 log: a robot with " + std::to_string(robot.events.size()) +
@@ -245,7 +252,18 @@ Hdf5RunLog::Hdf5RunLog(const std::string& path, const std::string& run, int num_
   d.group = check(H5Gcreate2(d.file, run.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "group " + run);
   d.create_period_series();
   d.create_robot_series(robot);
+  for (Eigen::Index f = 0; f < twin_triangles.cols(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (twin_triangles(k, f) < 0 || twin_triangles(k, f) >= twin_nodes)
+        throw std::invalid_argument("HDF5 log: twin triangle " + std::to_string(f) + " has node " +
+                                    std::to_string(twin_triangles(k, f)) + ", out of the twin's " +
+                                    std::to_string(twin_nodes));
+  d.NT = twin_triangles.cols() > 0 ? twin_nodes : 0;
   d.create_node_series();
+  if (d.NT > 0) {                                                      // written before SWMR starts: it never changes
+    const Eigen::Matrix<int, 3, Eigen::Dynamic> tri = twin_triangles;  // column-major: row f is (a, b, c)
+    d.append("twin_triangles", 0, tri.data(), static_cast<hsize_t>(tri.cols()));
+  }
   d.create("summary", {}, H5T_NATIVE_UINT8);  // JSON bytes, appended at the end
   d.write_config(config_yaml);
   check_status(H5Fstart_swmr_write(d.file), "starting SWMR write mode");
@@ -347,6 +365,23 @@ void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
     throw std::runtime_error(std::string(e.what()) + " while writing a node snapshot to '" + d.path + "'");
   }
   ++d.node_rows;
+}
+
+void Hdf5RunLog::twin_nodes(double time, const Eigen::Matrix3Xd& positions) {
+  Impl& d = *impl_;
+  if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
+  if (d.NT == 0 || positions.cols() != d.NT) return;
+  try {
+    d.append("twin_nodes", d.twin_rows, positions.data());
+    d.append("twin_nodes_time", d.twin_rows, &time);  // last, as for the periods
+    errno = 0;
+    check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+  } catch (const std::runtime_error& e) {
+    for (const char* name : {"twin_nodes", "twin_nodes_time"}) d.cut(d.series.at(name), d.twin_rows);
+    d.close();
+    throw std::runtime_error(std::string(e.what()) + " while writing a twin snapshot to '" + d.path + "'");
+  }
+  ++d.twin_rows;
 }
 
 void Hdf5RunLog::surface(const std::vector<int>& nodes) {

@@ -11,11 +11,14 @@
 /// workspace m; attribute `names`); with arms arm_links (T, A, L, 3) m; with robot
 /// events robot_events (T) a bit each, its attribute `bits` naming them in order; nodes
 /// (K, N, 3) m with nodes_time (K) and surface (S), the indices of the nodes on the object's
-/// surface (for drawing it); config (YAML text); summary (JSON text, at the end).
+/// surface (for drawing it); with a twin's surface, twin_nodes (K', N', 3) m with
+/// twin_nodes_time (K') at the same instants and twin_triangles (F, 3); config (YAML text);
+/// summary (JSON text, at the end).
 ///
 /// Crash safety: the file is written in SWMR mode (HDF5 >= 1.10), flushed after every
 /// period, so a run killed at any moment leaves a file that h5py opens with
 /// `h5py.File(path, "r", swmr=True)` and that holds every completed period.
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,14 +29,18 @@ namespace msm {
 
 class Hdf5RunLog : public RunLogger {
  public:
+  /// `twin_triangles` (3 x F, indices into the twin's `twin_nodes` nodes): the twin's surface,
+  /// written once, for drawing its snapshots (twin_nodes()); none: no twin series.
   Hdf5RunLog(const std::string& path, const std::string& run, int num_tools, int num_features, int num_nodes,
-             const std::string& config_yaml, const RobotLogLayout& robot = {});
+             const std::string& config_yaml, const RobotLogLayout& robot = {}, int twin_nodes = 0,
+             const Eigen::Matrix3Xi& twin_triangles = Eigen::Matrix3Xi(3, 0));
   ~Hdf5RunLog() override;
   Hdf5RunLog(const Hdf5RunLog&) = delete;
   Hdf5RunLog& operator=(const Hdf5RunLog&) = delete;
 
   void record(const PeriodRecord& r) override;
   void nodes(double time, const Eigen::Matrix3Xd& positions) override;
+  void twin_nodes(double time, const Eigen::Matrix3Xd& positions) override;
   /// The indices of the plant's surface nodes (once, before or between periods).
   void surface(const std::vector<int>& nodes);
   void finish(const RunSummary& summary) override;

@@ -195,6 +195,8 @@ class RunLogger {
   virtual ~RunLogger() = default;
   virtual void record(const PeriodRecord& r) = 0;
   virtual void nodes(double /*time*/, const Eigen::Matrix3Xd& /*positions*/) {}
+  /// The twin's nodes at the same instants as nodes() (and in a real cell, alone).
+  virtual void twin_nodes(double /*time*/, const Eigen::Matrix3Xd& /*positions*/) {}
   virtual void finish(const RunSummary& /*summary*/) {}
 };
 
