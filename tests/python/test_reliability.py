@@ -336,9 +336,10 @@ def fem_config(tmp_path, name="fem.yaml", **keys):
 
 @pytest.mark.parametrize("command,sig,code", [("msm_cell", signal.SIGTERM, 143), ("msmpy", signal.SIGINT, 130)])
 def test_a_signal_while_the_plant_settles_stops_it_there_and_says_so(tmp_path, command, sig, code):
-    """Issue 29: SIGTERM during the set-up was not honoured for a minute. Here the plant settles
-    for 60 s of simulated time (several seconds of wall time): the signal ends it at its next step."""
-    cfg = fem_config(tmp_path, **{"plant.settle": 60.0})
+    """Issue 29: SIGTERM during the set-up was not honoured for a minute. Here a 3000-node plant
+    settles for 60 s of simulated time (about 15 s of wall time): the signal ends it at its next
+    step."""
+    cfg = fem_config(tmp_path, **{"plant.settle": 60.0, "plant.nodes": 3000, "tools.grasp_radius": 0.01})
     out = tmp_path / "run"
     cmd = (
         [str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"]

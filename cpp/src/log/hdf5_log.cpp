@@ -98,6 +98,25 @@ struct Hdf5RunLog::Impl {
     H5Sclose(fspace);
   }
 
+  /// A snapshot of `count` nodes (positions 3 x count) at row `rows` of `series`, its time in
+  /// `times` last (a reader sees it when its time is there); nothing for a log without them.
+  void snapshot(const char* series_name, const char* times, int count, hsize_t& rows, double time,
+                const Eigen::Matrix3Xd& positions, const char* what) {
+    if (file < 0) throw std::runtime_error("HDF5 log: '" + path + "' was closed after a failed write");
+    if (count == 0 || positions.cols() != count) return;
+    try {
+      append(series_name, rows, positions.data());
+      append(times, rows, &time);
+      errno = 0;
+      check_status(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing '" + path + "'");
+    } catch (const std::runtime_error& e) {
+      for (const char* name : {series_name, times}) cut(series.at(name), rows);
+      close();
+      throw std::runtime_error(std::string(e.what()) + " while writing " + what + " to '" + path + "'");
+    }
+    ++rows;
+  }
+
   /// Series `name` cut back to `rows_kept` rows (a failed write leaves no partial row).
   void cut(const Series& sr, hsize_t rows_kept) {
     std::vector<hsize_t> dims{rows_kept};
@@ -351,37 +370,11 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
 }
 
 void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
-  Impl& d = *impl_;
-  if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
-  if (d.N == 0 || positions.cols() != d.N) return;
-  try {
-    d.append("nodes", d.node_rows, positions.data());
-    d.append("nodes_time", d.node_rows, &time);  // last, as for the periods
-    errno = 0;
-    check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
-  } catch (const std::runtime_error& e) {
-    for (const char* name : {"nodes", "nodes_time"}) d.cut(d.series.at(name), d.node_rows);
-    d.close();
-    throw std::runtime_error(std::string(e.what()) + " while writing a node snapshot to '" + d.path + "'");
-  }
-  ++d.node_rows;
+  impl_->snapshot("nodes", "nodes_time", impl_->N, impl_->node_rows, time, positions, "a node snapshot");
 }
 
 void Hdf5RunLog::twin_nodes(double time, const Eigen::Matrix3Xd& positions) {
-  Impl& d = *impl_;
-  if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
-  if (d.NT == 0 || positions.cols() != d.NT) return;
-  try {
-    d.append("twin_nodes", d.twin_rows, positions.data());
-    d.append("twin_nodes_time", d.twin_rows, &time);  // last, as for the periods
-    errno = 0;
-    check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
-  } catch (const std::runtime_error& e) {
-    for (const char* name : {"twin_nodes", "twin_nodes_time"}) d.cut(d.series.at(name), d.twin_rows);
-    d.close();
-    throw std::runtime_error(std::string(e.what()) + " while writing a twin snapshot to '" + d.path + "'");
-  }
-  ++d.twin_rows;
+  impl_->snapshot("twin_nodes", "twin_nodes_time", impl_->NT, impl_->twin_rows, time, positions, "a twin snapshot");
 }
 
 void Hdf5RunLog::surface(const std::vector<int>& nodes) {
