@@ -127,6 +127,9 @@ def follow_log(
                 if k in g:
                     g[k].refresh()
             n = len(g["time"])  # a period is in the log when its time is (written last)
+            if "surface" in g and not len(static.get("surface", ())):  # written just after the log opens
+                g["surface"].refresh()
+                static["surface"] = g["surface"][()]
             out: dict = dict(static)
             new = n > done["period"]
             if new:
