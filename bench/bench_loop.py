@@ -25,6 +25,7 @@ import sys
 
 VARIANTS = (
     ("the defaults", []),
+    ("the plain damped inverse (energy_weight 0)", ["controller.energy_weight=0"]),
     ("quasi-static A every 3rd period", ["controller.quasi_static_refresh=3"]),
     ("the A's table contacts bearing, not touching", ["controller.table_contacts=bearing"]),
     ("without the projection on the markers", ["perception.projection=0"]),

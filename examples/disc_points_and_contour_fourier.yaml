@@ -6,7 +6,8 @@
 # (the disc's centre, features.points) is stacked first and is not one of the 32 contour
 # points. Converged when |s - s*| is under 1 % of its first value, held 0.5 s.
 # The controller is the cell's default (docs/comparison.md, "The robustness zoo"): the twin set
-# on the markers, the quasi-static A, mu = 0.05, no b (converges at 5.82 s; 8.4 s with
+# on the markers, the quasi-static A, mu = 0.05 weighted by the energy (energy_weight 5), no b
+# (converges at 8.52 s; 5.82 s with the plain damped inverse, energy_weight 0; 8.4 s with
 # fig5_2's knobs: mu = 0.01, with b, the twin open loop).
 scenario: disc_points_and_contour_fourier
 object: {shape: disc, radius: 0.1}

@@ -100,7 +100,8 @@ Implement name(), num_tools(), dimension() (size of s) and update(s, s_star, twi
   def_keys(py::class_<PAOptions>(m, "PAOptions", R"doc(Options of the proposed approach (3.70): gain lambda (1/s),
 feedforward (-A^+ b), pinv_damping mu, pinv_rel_tol, locality, threads, finite_difference,
 fd_velocity (m/s), prediction_periods (1: the thesis's (3.70)), quasi_static (A = the twin's
-quasi-static response). PAOptions(gain=0.7, ...).)doc"))
+quasi-static response), energy_weight (the damped inverse weighted by the elastic energy a
+command stores). PAOptions(gain=0.7, ...).)doc"))
       .def(kwargs_init<PAOptions>())
       .def_readwrite("pinv_rel_tol", &PAOptions::pinv_rel_tol)
       .def_readwrite("finite_difference", &PAOptions::finite_difference)
@@ -218,6 +219,8 @@ PA's, then applied(u) with what the robots received; diagnostics().qp, plan, pre
       "Benchmark helper (bench/bench_stages.py): seconds per update() called from C++, as the loop calls it.");
   m.def("pseudo_inverse", &pseudo_inverse, py::arg("A"), py::arg("mu") = 0.0, py::arg("rel_tol") = 1e-6,
         "(damped) pseudo-inverse by SVD");
+  m.def("weighted_damped_inverse", &weighted_damped_inverse, py::arg("A"), py::arg("mu"), py::arg("W"),
+        "(A^T A + mu^2 W)^-1 A^T, W symmetric positive definite: the minimiser of |A u - r|^2 + mu^2 u^T W u");
 }
 
 }  // namespace msm::py_bind

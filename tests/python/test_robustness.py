@@ -54,8 +54,8 @@ def test_a_zoo_world_runs_and_reports_its_phases(tmp_path, world):
 
 
 def test_a_slice_of_the_zoo_converges_with_the_defaults_where_the_thesis_law_breaks(tmp_path):
-    """The headline's slice (docs/comparison.md, "The robustness zoo": the defaults converge
-    in 47 of 49 worlds): worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm) with the PA as a
+    """The headline's slice (docs/comparison.md, "The robustness zoo, 86 worlds": the defaults
+    converge in 83 of 86 worlds): worlds 1 (a hemisphere, 2 mm) and 3 (a bar, 6 mm) with the PA as a
     config leaves it converge (recorded: at 0.51 s and 1.47 s); with the thesis's law (3.70)
     the PA inverts an element of the foam in world 3."""
     ts = zoo.tasks(str(tmp_path), worlds=3, controllers=("pa",), pa_settings=zoo.DEFAULT_PA, first=1)
@@ -65,6 +65,21 @@ def test_a_slice_of_the_zoo_converges_with_the_defaults_where_the_thesis_law_bre
     thesis = zoo.tasks(str(tmp_path / "thesis"), worlds=1, controllers=("pa",), pa_settings=zoo.THESIS_PA, first=3)
     row = sweep.run_task(thesis[0])
     assert not row["converged"] and row["end_reason"].startswith("fault: plant"), row["end_reason"]
+
+
+def test_the_energy_weighted_inverse_saves_the_plate_the_plain_one_tears(tmp_path):
+    """docs/comparison.md, "The energy-weighted inverse": world 54 (a 5 kPa plate under three
+    patch grasps, four features, a 34 mm target) converges with the defaults (recorded at
+    2.52 s); with the plain damped inverse (energy_weight 0, the defaults before) the tools
+    stretch the plate until an element inverts (recorded at 1.62 s)."""
+    rows = {}
+    for ew in (None, 0):
+        settings = {} if ew is None else {"controller.energy_weight": ew}
+        t = zoo.tasks(str(tmp_path / f"ew{ew}"), worlds=1, controllers=("pa",), pa_settings=settings, first=54)[0]
+        rows[ew] = sweep.run_task(t)
+        assert rows[ew]["error"] == "", rows[ew]["error"]
+    assert rows[None]["converged"], rows[None]["end_reason"]
+    assert not rows[0]["converged"] and rows[0]["end_reason"].startswith("fault: plant"), rows[0]["end_reason"]
 
 
 def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):

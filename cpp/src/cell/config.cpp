@@ -41,11 +41,12 @@ CellConfig CellConfig::defaults() {
   c.run.log_nodes_every = 5;
   // The controller that won the robustness zoo (docs/comparison.md, "The robustness zoo";
   // msmpy.zoo): the twin set on the markers at every measurement, the quasi-static A with a
-  // damped inverse, no feed-forward term.
+  // damped inverse weighted by the energy each command stores in the twin, no feed-forward term.
   c.perception.correction.projection = 1.0;
   c.controller.pa.feedforward = false;
   c.controller.pa.quasi_static = true;
   c.controller.pa.pinv_damping = 0.05;
+  c.controller.pa.energy_weight = 5.0;
   return c;
 }
 
@@ -56,7 +57,7 @@ CellConfig CellConfig::thesis_default() {
   c.perception.correction.projection = 0.0;
   c.controller.pa.feedforward = true;
   c.controller.pa.quasi_static = false;
-  c.controller.pa.pinv_damping = 0.0;
+  c.controller.pa.pinv_damping = 0.0;  // energy_weight acts on the quasi-static A only: left as it is
   return c;
 }
 
@@ -255,10 +256,10 @@ std::string config_reference() {
         "Defaults are those of `CellConfig.defaults()`: the scene of the thesis's Fig. 3.8 (no gravity,\n"
         "no table, an MSM plant) with the controller that won the robustness zoo (docs/comparison.md:\n"
         "perception.projection 1, controller.quasi_static true, controller.pinv_damping 0.05,\n"
-        "controller.feedforward false); the thesis's own law (3.70) is `CellConfig.thesis_default()`,\n"
-        "examples/fig3_8_dense_plant_sparse_model.yaml. The default cell, examples/default.yaml, sets\n"
-        "the honest world (a FEM plant under gravity on a table). A key not given keeps its default,\n"
-        "an unknown key is an error naming it.\n";
+        "controller.energy_weight 5, controller.feedforward false); the thesis's own law (3.70) is\n"
+        "`CellConfig.thesis_default()`, examples/fig3_8_dense_plant_sparse_model.yaml. The default\n"
+        "cell, examples/default.yaml, sets the honest world (a FEM plant under gravity on a table).\n"
+        "A key not given keeps its default, an unknown key is an error naming it.\n";
   const CellConfig def = CellConfig::defaults();
   for (const Section& s : schema()) {
     os << "\n## " << (s.name.empty() ? "top level" : "`" + s.name + "`") << "\n\n"

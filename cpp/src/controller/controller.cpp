@@ -19,6 +19,15 @@ Eigen::MatrixXd pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& A, doubl
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
+Eigen::MatrixXd weighted_damped_inverse(const Eigen::Ref<const Eigen::MatrixXd>& A, double mu,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& W) {
+  MSM_CHECK_ARG(mu > 0 && std::isfinite(mu), "weighted_damped_inverse: mu must be > 0, got ", mu);
+  MSM_CHECK_SIZE("weighted_damped_inverse W", W.rows(), W.cols(), A.cols(), A.cols());
+  const Eigen::LDLT<Eigen::MatrixXd> H(A.transpose() * A + mu * mu * W);
+  MSM_CHECK_ARG(H.info() == Eigen::Success && H.isPositive(), "weighted_damped_inverse: W is not positive definite");
+  return H.solve(A.transpose());
+}
+
 double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true,
                         const Eigen::Ref<const Eigen::MatrixXd>& A_pinv) {
   // Fully/over-actuated: A A^+ (dim Q square); under-actuated: A^+ A (dim M square).
@@ -59,6 +68,20 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
   jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));  // checks the options
 }
 
+Eigen::MatrixXd ProposedController::energy_weight_matrix(const ModelTwin& twin) const {
+  const int dim = model_->dim(), M = num_tools();
+  const Eigen::MatrixXd S = twin.quasi_static().tool_stiffness(
+      *model_, twin.data().x, resting_on_table(*model_, twin.data().x, options_.table_contact),
+      "controller.energy_weight");
+  Eigen::MatrixXd W = Eigen::MatrixXd::Identity(dim * M, dim * M);
+  const double mean = S.trace() / S.rows();
+  if (!(mean > 0)) return W;
+  for (int a = 0; a < M; ++a)
+    for (int b = 0; b < M; ++b)
+      W.block(dim * a, dim * b, dim, dim) += options_.energy_weight / mean * S.block(3 * a, 3 * b, dim, dim);
+  return W;
+}
+
 Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::VectorXd>& s,
                                             const Eigen::Ref<const Eigen::VectorXd>& s_star, const ModelTwin& twin,
                                             double /*t*/) {
@@ -90,13 +113,16 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
       quasi_static_A_ = jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), true, &twin.quasi_static(),
                                               options_.table_contact);
       quasi_static_age_ = 0;
+      if (options_.energy_weight > 0 && options_.pinv_damping > 0) tool_weight_ = energy_weight_matrix(twin);
     }
     Js_.A = Jx * quasi_static_A_;
   } else
     Js_.A = Jx * J.A;  // (5.9): exact for feature points (ds/dx = I)
   Js_.b = J.b.size() ? Eigen::VectorXd(Jx * J.b) : Eigen::VectorXd::Zero(Jx.rows());
   const Eigen::VectorXd e = s - s_star;
-  diag_.A_pinv = pseudo_inverse(Js_.A, options_.pinv_damping, options_.pinv_rel_tol);
+  diag_.A_pinv = options_.quasi_static && tool_weight_.size()
+                     ? weighted_damped_inverse(Js_.A, options_.pinv_damping, tool_weight_)
+                     : pseudo_inverse(Js_.A, options_.pinv_damping, options_.pinv_rel_tol);
   const JacobianDiagnostics d = diagnose(Js_.A);
   diag_.rank = d.rank;
   diag_.sigma_min = d.singular_values.size() ? d.singular_values[d.singular_values.size() - 1] : 0.0;

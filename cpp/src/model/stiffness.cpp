@@ -588,6 +588,57 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
   return G;
 }
 
+Eigen::MatrixXd QuasiStaticSolver::tool_stiffness(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                                  const std::vector<unsigned char>& on_plane, const char* who,
+                                                  bool psd) {
+  const int M = model.num_manipulated();
+  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
+  detail::QuasiStaticWork w{*impl_, options_, stats_, who};
+  if (!impl_->matches(model)) {
+    impl_->analyse(model);
+    ++stats_.analyses;
+  }
+  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
+  Impl& m = *impl_;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3 * M, 3 * M);
+  for (int s = 0; s < model.num_springs(); ++s) {  // K_tt
+    const int ti = model.manipulated_index(model.spring_i()[s]), tj = model.manipulated_index(model.spring_j()[s]);
+    if (ti < 0 && tj < 0) continue;
+    const Eigen::Matrix3d H = spring_stiffness_block(model, x, s, psd);
+    if (ti >= 0) S.block<3, 3>(3 * ti, 3 * ti) += H;
+    if (tj >= 0) S.block<3, 3>(3 * tj, 3 * tj) += H;
+    if (ti >= 0 && tj >= 0) {
+      S.block<3, 3>(3 * ti, 3 * tj) -= H;
+      S.block<3, 3>(3 * tj, 3 * ti) -= H;
+    }
+  }
+  if (m.U == 0 || M == 0) return S;
+  const Eigen::MatrixXd Kft = free_tool_coupling(m, model, x, psd);
+  const Impl::Linearisation& lin = m.lin;
+  bool done = false;
+  if (lin.valid && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols()) {
+    Eigen::MatrixXd X0 = lin.X0;
+    for (int c = 0; c < m.U; ++c)
+      if (m.pinned[c]) X0.row(c).setZero();
+    const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
+    const double scale = Kft.norm();
+    if (scale > 0 && R.norm() <= options_.linearisation_tolerance * scale) {
+      S -= Kft.transpose() * X0 + X0.transpose() * R;  // 2 F^T X0 - X0^T K X0
+      done = true;
+    } else if (!(scale > 0)) {
+      done = true;  // no spring between a tool and a free node
+    }
+  }
+  if (!done) {
+    ++stats_.solves;
+    if (!m.factor_current) w.factorise();
+    S -= Kft.transpose() * w.apply_factor(Kft);
+  }
+  S = 0.5 * (S + S.transpose()).eval();
+  if (!S.allFinite()) throw std::runtime_error(detail::concat(who, ": non-finite tool stiffness"));
+  return S;
+}
+
 namespace {
 
 /// The driven nodes of a response split by kind: held ones (a tool's or a fixed node's, in

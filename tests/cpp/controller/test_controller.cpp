@@ -59,5 +59,41 @@ TEST(Controller, ThePaServoesAnyFeatureThroughItsJacobian) {
       [&] { twin.set_model(std::make_shared<const Model>(scene.mesh, finer_dt, scene.tools)); }, {"dt = 0.00075"});
 }
 
+TEST(Controller, TheEnergyWeightedInverseMovesTheFeatureAlikeAndStrainsTheObjectLess) {
+  // Three tools, one feature: a 6-D family of commands moves the feature the same way; with
+  // energy_weight the damped inverse takes the one that stores less elastic energy (u^T S u).
+  test::BlockScene scene = test::block_scene(300);
+  auto model = std::make_shared<const Model>(scene.mesh, ModelParams(), scene.tools);
+  const ControlClock clock;
+  ModelTwin twin(model, clock);
+  auto feature = std::make_shared<PointFeature>(3, std::vector<int>{scene.features[0]});
+  PAOptions plain;
+  plain.quasi_static = true;
+  plain.feedforward = false;
+  plain.pinv_damping = 0.05;
+  PAOptions weighted = plain;
+  weighted.energy_weight = 10;
+  ProposedController a(model, feature, clock, plain), b(model, feature, clock, weighted);
+  const Eigen::VectorXd s = feature->value(twin.positions(feature->nodes()));
+  const Eigen::VectorXd s_star = s + Eigen::Vector3d(2e-3, -1e-3, 1e-3);
+  const Eigen::Matrix3Xd ua = a.update(s, s_star, twin, 0), ub = b.update(s, s_star, twin, 0);
+  const Eigen::Map<const Eigen::VectorXd> va(ua.data(), ua.size()), vb(ub.data(), ub.size());
+  QuasiStaticSolver solver;
+  const Eigen::MatrixXd S = solver.tool_stiffness(*model, twin.data().x);
+  const Eigen::MatrixXd& A = a.feature_jacobian().A;
+  EXPECT_REL_NEAR(A, b.feature_jacobian().A, 1e-12);
+  const Eigen::VectorXd wanted = 0.9 * (s_star - s);  // lambda (s* - s): what both command
+  EXPECT_LE((A * va - wanted).norm(), 0.2 * wanted.norm());
+  EXPECT_LE((A * vb - wanted).norm(), 0.2 * wanted.norm());
+  const double ea = va.dot(S * va), eb = vb.dot(S * vb);
+  std::printf("energy rate: plain %.3e, weighted %.3e (x%.2f)\n", ea, eb, eb / ea);
+  EXPECT_LT(eb, 0.7 * ea);
+  // W = I is the plain damped inverse; bad weights and damping name the problem.
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(A.cols(), A.cols());
+  EXPECT_REL_NEAR(weighted_damped_inverse(A, 0.05, I), pseudo_inverse(A, 0.05), 1e-10);
+  expect_throw_with<std::invalid_argument>([&] { weighted_damped_inverse(A, 0.05, -I); }, {"not positive definite"});
+  expect_throw_with<std::invalid_argument>([&] { weighted_damped_inverse(A, 0.0, I); }, {"mu must be > 0"});
+}
+
 }  // namespace
 }  // namespace msm

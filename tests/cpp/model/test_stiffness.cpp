@@ -195,6 +195,36 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
   EXPECT_EQ(warm.stats().analyses, 2);
 }
 
+TEST(QuasiStaticSolver, ToolStiffnessIsTheToolsSchurComplementExactlyAndToSecondOrderAlongAMotion) {
+  const test::BlockScene b = test::block_scene(300);
+  const Model model(b.mesh, ModelParams(), b.tools);
+  const Eigen::Matrix3Xd x0 = deformed(model, 21);
+  std::vector<unsigned char> resting(model.num_nodes(), 0);
+  for (int n = 0; n < model.num_nodes(); ++n) resting[n] = model.kind()[n] == NodeKind::kFree && x0(2, n) < 0.01;
+  QuasiStaticOptions ref;
+  ref.backend = QuasiStaticBackend::kEigenLDLT;
+  const auto schur = [&](const Eigen::Matrix3Xd& x) {
+    QuasiStaticSolver fresh(ref);
+    return fresh.response(model, x, model.manipulated(), resting).schur;
+  };
+  QuasiStaticSolver solver;
+  const Eigen::MatrixXd S0 = solver.tool_stiffness(model, x0, resting);  // no linearisation yet: a solve
+  EXPECT_REL_NEAR(S0, schur(x0), 1e-8);
+  EXPECT_EQ(S0, S0.transpose());
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S0).eigenvalues().minCoeff(), -1e-9 * S0.norm());
+  // Along a motion: from tool_influence's last solution, without a new factorisation.
+  solver.tool_influence(model, x0, b.features, resting);
+  const long factorisations = solver.stats().factorisations;
+  std::srand(9);
+  const Eigen::Matrix3Xd x1 = x0 + 5e-5 * Eigen::Matrix3Xd::Random(3, x0.cols());
+  solver.tool_influence(model, x1, b.features, resting);
+  ASSERT_EQ(solver.stats().factorisations, factorisations) << "the motion should stay within the first order";
+  const Eigen::MatrixXd S1 = solver.tool_stiffness(model, x1, resting), exact = schur(x1);
+  EXPECT_EQ(solver.stats().factorisations, factorisations);
+  EXPECT_GT(test::rel_diff(exact, S0), 1e-3) << "the motion should change S";
+  EXPECT_LE(test::rel_diff(S1, exact), 1e-4) << "second order in the residual";
+}
+
 TEST(QuasiStaticSolver, NodesOnThePlaneKeepTheirZWithTheSamePattern) {
   const test::BlockScene b = test::block_scene(300);
   const Model model(b.mesh, ModelParams(), b.tools);

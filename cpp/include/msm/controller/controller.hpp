@@ -88,6 +88,11 @@ struct PAOptions {
   /// the default, or bearing(): a third of the factorisations in examples/default.yaml, one
   /// world of the zoo lost, docs/comparison.md).
   TableContact table_contact;
+  /// With quasi_static and pinv_damping > 0: the damped inverse's regulariser mu^2 W with
+  /// W = I + energy_weight S / (tr S / 3M), S the twin's tool stiffness (QuasiStaticSolver::
+  /// tool_stiffness): among the commands that move the features alike, the one that stores
+  /// the least elastic energy in the object (0: W = I, the plain damped inverse).
+  double energy_weight = 0.0;
 
   /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
   template <typename V>
@@ -105,6 +110,9 @@ struct PAOptions {
     v.custom("table_contacts", "string", "", "touching | bearing",
              "quasi_static: the twin's nodes its A holds on the table: touching it (the default), or "
              "within 0.5 mm and pressed by 3 times their weight (faster, docs/comparison.md)");
+    v.number("energy_weight", &PAOptions::energy_weight, kNonNegative, "",
+             "quasi_static, pinv_damping > 0: the damped inverse's regulariser mu^2 (I + energy_weight S / (tr S / "
+             "3M)), S the twin's tool stiffness: the command that strains the object least (0: mu^2 I)");
     v.boolean("locality", &PAOptions::locality, "tangent Jacobian: skip nodes the influence cannot reach (exact)");
     v.integer("threads", &PAOptions::threads, 1, 64, "tangent Jacobian threads");
   }
@@ -143,7 +151,10 @@ class ProposedController : public Controller {
   DeformationJacobian Js_;
   ControllerDiagnostics diag_;
   Eigen::MatrixXd quasi_static_A_;  ///< the last quasi-static A (feature points' rows)
+  Eigen::MatrixXd tool_weight_;     ///< energy_weight > 0: the damped inverse's weight W, with the A
   int quasi_static_age_ = -1;       ///< updates since it was computed (-1: never)
+  /// W = I + energy_weight S / (tr S / 3M) at the twin's state (dim M square).
+  Eigen::MatrixXd energy_weight_matrix(const ModelTwin& twin) const;
 };
 
 /// Jacobian options of the PA's prediction: clock.model_steps() x prediction_periods steps.
@@ -152,6 +163,11 @@ JacobianOptions prediction_options(const PAOptions& options, const ControlClock&
 /// (Damped) pseudo-inverse of A by SVD: sigma / (sigma^2 + mu^2) on each singular value,
 /// singular values below rel_tol * sigma_max treated as zero when mu == 0.
 Eigen::MatrixXd pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& A, double mu = 0.0, double rel_tol = 1e-6);
+
+/// The weighted damped inverse (A^T A + mu^2 W)^-1 A^T, W symmetric positive definite (its
+/// size A's columns): the minimiser of |A u - r|^2 + mu^2 u^T W u is this times r.
+Eigen::MatrixXd weighted_damped_inverse(const Eigen::Ref<const Eigen::MatrixXd>& A, double mu,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& W);
 
 /// Smallest eigenvalue of the symmetric part of A_true A^+: the sufficient stability
 /// condition (3.72) holds when it is > 0 (A^+ A_true for an under-actuated system).

@@ -143,6 +143,17 @@ class QuasiStaticSolver {
                                  const std::vector<int>& nodes, const std::vector<unsigned char>& on_plane = {},
                                  const char* who = "quasi_static", bool psd = true);
 
+  /// S of the model's tools (3 M x 3 M, N/m, model.manipulated() order, symmetric): the force
+  /// the tools feel for a displacement of the tools, every free node at the energy's minimum,
+  ///   S = K_tt - K_tf K_ff^-1 K_ft     (the Schur complement of response() for the tools),
+  /// so that u^T S u / 2 is the elastic energy a tool displacement u stores. On the state and
+  /// the pins tool_influence() was last called with, its last solution X0 = K_ff^-1 K_ft serves
+  /// (to second order, K_tf K^-1 K_ft ~ 2 K_tf X0 - X0^T K X0, while tool_influence's residual
+  /// bound holds), else a solve. Same arguments as tool_influence().
+  Eigen::MatrixXd tool_stiffness(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                 const std::vector<unsigned char>& on_plane = {}, const char* who = "quasi_static",
+                                 bool psd = true);
+
   /// The whole response of quasi_static_response() (G for every free node, S).
   QuasiStaticResponse response(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
                                const std::vector<int>& driven, const std::vector<unsigned char>& on_plane = {},
