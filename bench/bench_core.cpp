@@ -181,13 +181,16 @@ void BM_QuasiStatic_Q3(benchmark::State& st) {
 /// state) while the tools move at 1 cm/s per axis, reversing every 50 periods (the period's 20
 /// model steps are not timed). Counters: factorisations and CG iterations per period.
 /// Arguments: nodes and the mode: 0 a factorisation every period, 1 CG refreshes (relative
-/// residual 1e-6), 2 the default: first order between factorisations (residual <= 5 %; its
-/// relative error against the exact A of each period, computed untimed, in the counters).
+/// residual 1e-6), 2 the default: first order between factorisations (residual <= 10 %; its
+/// relative error against the exact A of each period, computed untimed, in the counters),
+/// with the residual bound (linearisation_tolerance) in percent as the third argument (0: the
+/// default; 5: the default until 2026-12-24).
 void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
   Scene& s = scene(static_cast<int>(st.range(0)));
   Data d = *s.data;
   QuasiStaticOptions o;  // mode 2: the default
   if (st.range(1) < 2) o.linearisation_tolerance = 0;
+  if (st.range(1) == 2 && st.range(2) > 0) o.linearisation_tolerance = 1e-2 * static_cast<double>(st.range(2));
   if (st.range(1) == 0) o.max_cg_iterations = 0;
   QuasiStaticSolver solver(o);
   QuasiStaticOptions exact_options;
@@ -280,12 +283,16 @@ BENCHMARK(BM_PeriodMoments_AllSurface)->Arg(1542)->Arg(7710)->Unit(benchmark::kM
 BENCHMARK(BM_PeriodFiniteDifference_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QuasiStatic_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_QuasiStaticPeriod_Q3)
-    ->Args({1542, 0})
-    ->Args({1542, 1})
-    ->Args({1542, 2})
-    ->Args({7710, 0})
-    ->Args({7710, 1})
-    ->Args({7710, 2})
+    ->Args({1542, 0, 0})
+    ->Args({1542, 1, 0})
+    ->Args({1542, 2, 0})
+    ->Args({1542, 2, 5})
+    ->Args({1542, 2, 20})
+    ->Args({7710, 0, 0})
+    ->Args({7710, 1, 0})
+    ->Args({7710, 2, 0})
+    ->Args({7710, 2, 5})
+    ->Args({7710, 2, 20})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -8,7 +8,7 @@
 # with a damped pseudo-inverse (mu = 0.05) weighted by the energy each command stores in the
 # twin (energy_weight 5), no feed-forward term, the model's parameters as written
 # (identify.enabled would fit them from a 2.7 s excitation first).
-# Converged: every point within 2 mm for 0.5 s; seed 1 at 2.25 s (2.07 s with the plain
+# Converged: every point within 2 mm for 0.5 s; seed 1 at 2.22 s (2.07 s with the plain
 # damped inverse, --set controller.energy_weight=0).
 scenario: fem_block_2_tools
 seed: 1

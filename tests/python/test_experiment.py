@@ -221,9 +221,10 @@ def test_the_quasi_static_jacobian_servoes_the_fem_hemisphere(tmp_path):
     # The FEM hemisphere with 3 tools (examples/fem_hemisphere_3_tools.yaml, the cell's
     # defaults): with the twin's one-period A (the thesis's (3.70)) A is near singular and
     # the PA stalls (the damped inverse, mu = 0.05, keeps it from saturating: 6.6 mm after
-    # 1.5 s); with its quasi-static response it converges, unsaturated (1.3 mm).
+    # 1.5 s); with its quasi-static response it converges, unsaturated (at 1.14 s, held to
+    # 1.64 s).
     c = msmpy.load_config(str(ROOT / "examples" / "fem_hemisphere_3_tools.yaml"))
-    c["run.duration"] = "1.5"
+    c["run.duration"] = "2.0"
     s = {}
     for qs in ("true", "false"):
         c["controller.quasi_static"] = qs

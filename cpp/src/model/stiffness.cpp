@@ -316,6 +316,11 @@ struct QuasiStaticWork {
     m.factor_current = false;
   }
 
+  /// set_state() with the model's tools held and the free nodes on the plane pinned (the
+  /// state of tool_influence() and tool_stiffness()).
+  void set_tools_state(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                       const std::vector<unsigned char>& on_plane, bool psd);
+
   void factorise() {
     ++stats.factorisations;
 #ifdef MSM_HAVE_CHOLMOD
@@ -450,6 +455,16 @@ std::vector<unsigned char> pins(const QuasiStaticSolver::Impl& m, const std::vec
 }
 }  // namespace
 
+void detail::QuasiStaticWork::set_tools_state(const Model& model, const Eigen::Ref<const Eigen::Matrix3Xd>& x,
+                                              const std::vector<unsigned char>& on_plane, bool psd) {
+  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
+  if (!m.matches(model)) {  // pins() needs the free nodes of this mesh
+    m.analyse(model);
+    ++stats.analyses;
+  }
+  set_state(model, x, pins(m, slot, on_plane), psd);
+}
+
 namespace {
 
 /// K_ft: the free coordinates' coupling to the tools' (-H of each spring between them), the
@@ -492,6 +507,24 @@ void asked_rows(const QuasiStaticSolver::Impl& m, const Model& model, const std:
   }
 }
 
+/// The linearisation point's X0 = K0^-1 F0 on this state's pins, and its residual R = F - K X0
+/// on this state; false when the point has none for these columns (or another psd), F is 0 or
+/// |R| > tolerance |F|. The point moved onto this state's pins (the table contacts change by a
+/// few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c, holds
+/// exactly (X0: 0, its right-hand side is 0); the contacts made or lost since then are in the
+/// residual like any other change of K.
+bool pinned_solution(const QuasiStaticSolver::Impl& m, const Eigen::MatrixXd& Kft, double tolerance,
+                     Eigen::MatrixXd& X0, Eigen::MatrixXd& R) {
+  const auto& lin = m.lin;
+  if (!(lin.valid && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols())) return false;
+  X0 = lin.X0;
+  for (int c = 0; c < m.U; ++c)
+    if (m.pinned[c]) X0.row(c).setZero();
+  R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
+  const double scale = Kft.norm();
+  return scale > 0 && R.norm() <= tolerance * scale;
+}
+
 /// E_rows: the unit columns of the rows asked (U x rows).
 Eigen::MatrixXd unit_columns(int U, const std::vector<int>& rows) {
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(U, static_cast<Eigen::Index>(rows.size()));
@@ -504,20 +537,10 @@ Eigen::MatrixXd unit_columns(int U, const std::vector<int>& rows) {
 bool QuasiStaticSolver::first_order(const Eigen::MatrixXd& Kft, const std::vector<int>& rows, Eigen::MatrixXd& Gf) {
   Impl& m = *impl_;
   Impl::Linearisation& lin = m.lin;
-  if (!(lin.valid && lin.rows == rows && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols()))
-    return false;
-  // The linearisation point moved onto this state's pins (the table contacts change by a
-  // few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c,
-  // holds exactly (X0: 0, its right-hand side is 0; Y0: E_c / d); the contacts made or
-  // lost since then are in the residual like any other change of K.
-  Eigen::MatrixXd X0 = lin.X0;
-  for (int c = 0; c < m.U; ++c)
-    if (m.pinned[c]) X0.row(c).setZero();
+  Eigen::MatrixXd X0, R;
+  if (lin.rows != rows || !pinned_solution(m, Kft, options_.linearisation_tolerance, X0, R)) return false;
   Eigen::MatrixXd EX(static_cast<Eigen::Index>(rows.size()), Kft.cols());  // E^T X0: the rows asked
   for (size_t r = 0; r < rows.size(); ++r) EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
-  const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
-  const double scale = Kft.norm();
-  if (!(scale > 0 && R.norm() <= options_.linearisation_tolerance * scale)) return false;
   if (!lin.have_y) {
     if (!(m.have_factor && stats_.factorisations == lin.factorisation)) return false;  // its factor is gone
     lin.Y0 = detail::QuasiStaticWork{m, options_, stats_, "quasi_static"}.apply_factor(unit_columns(m.U, rows));
@@ -540,13 +563,8 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
                                                   bool psd) {
   const int N = model.num_nodes(), M = model.num_manipulated();
   for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, who, ": node ", n, " out of range [0, ", N, ")");
-  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
   detail::QuasiStaticWork w{*impl_, options_, stats_, who};
-  if (!impl_->matches(model)) {
-    impl_->analyse(model);
-    ++stats_.analyses;
-  }
-  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
+  w.set_tools_state(model, x, on_plane, psd);
   Impl& m = *impl_;
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(nodes.size()), 3 * M);
   const Eigen::MatrixXd Kft = free_tool_coupling(m, model, x, psd);
@@ -592,13 +610,8 @@ Eigen::MatrixXd QuasiStaticSolver::tool_stiffness(const Model& model, const Eige
                                                   const std::vector<unsigned char>& on_plane, const char* who,
                                                   bool psd) {
   const int M = model.num_manipulated();
-  const std::vector<int> slot = driven_slots(model, model.manipulated(), on_plane, who);
   detail::QuasiStaticWork w{*impl_, options_, stats_, who};
-  if (!impl_->matches(model)) {
-    impl_->analyse(model);
-    ++stats_.analyses;
-  }
-  w.set_state(model, x, pins(*impl_, slot, on_plane), psd);
+  w.set_tools_state(model, x, on_plane, psd);
   Impl& m = *impl_;
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3 * M, 3 * M);
   for (int s = 0; s < model.num_springs(); ++s) {  // K_tt
@@ -614,22 +627,12 @@ Eigen::MatrixXd QuasiStaticSolver::tool_stiffness(const Model& model, const Eige
   }
   if (m.U == 0 || M == 0) return S;
   const Eigen::MatrixXd Kft = free_tool_coupling(m, model, x, psd);
-  const Impl::Linearisation& lin = m.lin;
-  bool done = false;
-  if (lin.valid && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols()) {
-    Eigen::MatrixXd X0 = lin.X0;
-    for (int c = 0; c < m.U; ++c)
-      if (m.pinned[c]) X0.row(c).setZero();
-    const Eigen::MatrixXd R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
-    const double scale = Kft.norm();
-    if (scale > 0 && R.norm() <= options_.linearisation_tolerance * scale) {
-      S -= Kft.transpose() * X0 + X0.transpose() * R;  // 2 F^T X0 - X0^T K X0
-      done = true;
-    } else if (!(scale > 0)) {
-      done = true;  // no spring between a tool and a free node
-    }
-  }
-  if (!done) {
+  Eigen::MatrixXd X0, R;
+  if (Kft.isZero(0)) {
+    // no spring between a tool and a free node: S = K_tt
+  } else if (options_.linearisation_tolerance > 0 && pinned_solution(m, Kft, options_.linearisation_tolerance, X0, R)) {
+    S -= Kft.transpose() * X0 + X0.transpose() * R;  // 2 F^T X0 - X0^T K X0
+  } else {
     ++stats_.solves;
     if (!m.factor_current) w.factorise();
     S -= Kft.transpose() * w.apply_factor(Kft);

@@ -94,7 +94,7 @@ TEST(ShapeServoing, WithTheOnePeriodJacobianTheContourFoldsAndTheRunStopsSaying)
 TEST(ShapeServoing, TheHemisphereReachesItsTaughtSurfaceByItsMoments) {
   // Figs. 5.10-5.12 with M = 3 (9 DOF < 11): |s - s*| under 5 %, the surface within 5 % of
   // its first Hausdorff distance; and Figs. 5.13-5.15, M = 2 with the base held, within 8 %
-  // (recorded: 6.0 %, 0.29 of 4.85 mm, with the energy-weighted inverse of the defaults;
+  // (recorded: 7.0 %, 0.34 of 4.85 mm, with the energy-weighted inverse of the defaults;
   // 3.3 % with energy_weight 0).
   for (const char* name : {"fig5_11_hemisphere_moments_3_tools.yaml", "fig5_14_hemisphere_moments_2_tools.yaml"}) {
     const RunSummary s = run_example(name);

@@ -165,7 +165,7 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
     EXPECT_REL_NEAR(G, G_ref, 1e-6) << "period " << period;
     const double e = test::rel_diff(linear.tool_influence(*model, data.x, b.features), G_ref);
     worst = std::max(worst, e);
-    EXPECT_LE(e, 5e-3) << "period " << period;  // second order in the residual's 5 % bound
+    EXPECT_LE(e, 2e-2) << "period " << period;  // second order in the residual's 10 % bound
   }
   std::printf(
       "12 periods at 2 cm/s: CG: %ld factorisations, %ld CG solves, %ld iterations; first order: %ld "

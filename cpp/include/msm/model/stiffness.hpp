@@ -97,11 +97,12 @@ struct QuasiStaticOptions {
   /// K_ff and K_ft since the last factorised state, G ~ -(E^T X0 + Y0^T (F - K X0)) with X0 =
   /// K0^-1 F0 and Y0 = K0^-1 E (no solve: two sparse products), while the last solution's
   /// relative residual on the new state, |F - K X0| / |F|, is at most this (the error is of
-  /// its square: at 5 %, G within 0.4 % of the exact one along a 2 cm/s pull, tested); above
+  /// its square: at 10 %, G within 2 % of the exact one along a 2 cm/s pull, tested; 5 % gave
+  /// the zoo the same worlds at twice the factorisations, docs/benchmarks.md); above
   /// it, a new factorisation (0: exact every call, by CG or a factor). Nodes that came onto
   /// or left the plane since then are part of that change: X0 and Y0 are first set on the
   /// new pins (a pinned coordinate's equation solved exactly), the rest is in the residual.
-  double linearisation_tolerance = 0.05;
+  double linearisation_tolerance = 0.10;
   /// A tiny diagonal, this fraction of K's largest, keeps a part that no held node reaches.
   double regularisation = 1e-9;
   static QuasiStaticBackend default_backend();
