@@ -72,7 +72,7 @@ Eigen::MatrixXd ProposedController::energy_weight_matrix(const ModelTwin& twin) 
   const int dim = model_->dim(), M = num_tools();
   const Eigen::MatrixXd S = twin.quasi_static().tool_stiffness(
       *model_, twin.data().x, resting_on_table(*model_, twin.data().x, options_.table_contact),
-      "controller.energy_weight");
+      "ProposedController energy_weight");
   Eigen::MatrixXd W = Eigen::MatrixXd::Identity(dim * M, dim * M);
   const double mean = S.trace() / S.rows();
   if (!(mean > 0)) return W;
