@@ -68,11 +68,11 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
   jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));  // checks the options
 }
 
-Eigen::MatrixXd ProposedController::energy_weight_matrix(const ModelTwin& twin) const {
+Eigen::MatrixXd ProposedController::energy_weight_matrix(const ModelTwin& twin,
+                                                         const std::vector<unsigned char>& on_plane) const {
   const int dim = model_->dim(), M = num_tools();
-  const Eigen::MatrixXd S = twin.quasi_static().tool_stiffness(
-      *model_, twin.data().x, resting_on_table(*model_, twin.data().x, options_.table_contact),
-      "ProposedController energy_weight");
+  const Eigen::MatrixXd S =
+      twin.quasi_static().tool_stiffness(*model_, twin.data().x, on_plane, "ProposedController energy_weight");
   Eigen::MatrixXd W = Eigen::MatrixXd::Identity(dim * M, dim * M);
   const double mean = S.trace() / S.rows();
   if (!(mean > 0)) return W;
@@ -110,10 +110,12 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   const FeatureJacobian Jx = feature_->jacobian(twin.positions(feature_->nodes()));
   if (options_.quasi_static) {
     if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {
-      quasi_static_A_ = jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), true, &twin.quasi_static(),
-                                              options_.table_contact);
+      // The table's contacts once, for the A and the tool stiffness at this state.
+      const std::vector<unsigned char> on_plane = resting_on_table(*model_, twin.data().x, options_.table_contact);
+      quasi_static_A_ =
+          jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), on_plane, true, &twin.quasi_static());
       quasi_static_age_ = 0;
-      if (options_.energy_weight > 0 && options_.pinv_damping > 0) tool_weight_ = energy_weight_matrix(twin);
+      if (options_.energy_weight > 0 && options_.pinv_damping > 0) tool_weight_ = energy_weight_matrix(twin, on_plane);
     }
     Js_.A = Jx * quasi_static_A_;
   } else

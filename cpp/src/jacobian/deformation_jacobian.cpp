@@ -374,11 +374,16 @@ DeformationJacobian jacobian_tangent(const Model& model, const Data& data, const
 Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes, bool psd,
                                       QuasiStaticSolver* solver, const TableContact& contact) {
   model.check(data, "jacobian_quasi_static");
+  return jacobian_quasi_static(model, data, nodes, resting_on_table(model, data.x, contact), psd, solver);
+}
+
+Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes,
+                                      const std::vector<unsigned char>& on_plane, bool psd, QuasiStaticSolver* solver) {
+  model.check(data, "jacobian_quasi_static");
   const int N = model.num_nodes(), dim = model.dim(), M = model.num_manipulated();
   for (int n : nodes) MSM_CHECK_ARG(n >= 0 && n < N, "jacobian_quasi_static: node ", n, " out of range [0, ", N, ")");
   QuasiStaticSolver own;
   QuasiStaticSolver& qs = solver ? *solver : own;
-  const std::vector<unsigned char> on_plane = resting_on_table(model, data.x, contact);
   const Eigen::MatrixXd G = qs.tool_influence(model, data.x, nodes, on_plane, "jacobian_quasi_static", psd);
   if (dim == 3) return G;
   Eigen::MatrixXd A(dim * static_cast<Eigen::Index>(nodes.size()), dim * M);  // a 2-D model's x, y

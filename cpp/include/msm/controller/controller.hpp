@@ -153,8 +153,8 @@ class ProposedController : public Controller {
   Eigen::MatrixXd quasi_static_A_;  ///< the last quasi-static A (feature points' rows)
   Eigen::MatrixXd tool_weight_;     ///< energy_weight > 0: the damped inverse's weight W, with the A
   int quasi_static_age_ = -1;       ///< updates since it was computed (-1: never)
-  /// W = I + energy_weight S / (tr S / 3M) at the twin's state (dim M square).
-  Eigen::MatrixXd energy_weight_matrix(const ModelTwin& twin) const;
+  /// W = I + energy_weight S / (tr S / 3M) at the twin's state and table contacts (dim M square).
+  Eigen::MatrixXd energy_weight_matrix(const ModelTwin& twin, const std::vector<unsigned char>& on_plane) const;
 };
 
 /// Jacobian options of the PA's prediction: clock.model_steps() x prediction_periods steps.

@@ -138,6 +138,10 @@ DeformationJacobian jacobian_finite_difference(const Model& model, const Data& d
 Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes,
                                       bool psd = true, QuasiStaticSolver* solver = nullptr,
                                       const TableContact& contact = {});
+/// The same with the table's contacts given (one flag per node, resting_on_table()'s; empty:
+/// none), for a caller that needs them for the solver's other queries at this state too.
+Eigen::MatrixXd jacobian_quasi_static(const Model& model, const Data& data, const std::vector<int>& nodes,
+                                      const std::vector<unsigned char>& on_plane, bool psd, QuasiStaticSolver* solver);
 
 /// The thesis's propagation-coefficient recursion, literally: for every past tool
 /// displacement Delta_l(q) (tool l, sub-step q) it keeps gamma^(q)_{n l}(t) = dx_n(t) /
