@@ -227,9 +227,11 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
 /// A controller's period on the 1542/7710-node block (3 tools, 3 features), its twin pulled
 /// and moving: the twin's 20 steps (untimed), then update(): the PA of (3.70) (tangent A and
 /// b) or the MPC (H periods, the step response every `refresh` periods + the QP), in one binary
-/// so that docs/benchmarks.md gives their ratio. Counters: the MPC's prediction and QP
-/// times per period, its QP iterations.
-void controller_period(benchmark::State& st, bool mpc) {
+/// so that docs/benchmarks.md gives their ratio. `quasi_static`: both with the twin's
+/// quasi-static response instead (the PA's A, the MPC's prediction) and the cell's energy
+/// weight (5), the PA of the cell's defaults. Counters: the MPC's prediction and QP times per
+/// period, its QP iterations.
+void controller_period(benchmark::State& st, bool mpc, bool quasi_static) {
   Scene& s = scene(static_cast<int>(st.range(0)));
   auto model = std::make_shared<const Model>(*s.model);
   const ControlClock clock(model->dt(), 20);
@@ -238,12 +240,15 @@ void controller_period(benchmark::State& st, bool mpc) {
   auto feature = std::make_shared<PointFeature>(3, s.features);
   std::unique_ptr<Controller> c;
   MpcOptions mo;
+  PAOptions po;
+  mo.quasi_static = po.quasi_static = quasi_static;
+  if (quasi_static) mo.energy_weight = po.energy_weight = 5;
   mo.refresh = mpc ? static_cast<int>(st.range(1)) : 1;
   if (mpc && st.range(2) > 0) mo.horizon = static_cast<int>(st.range(2));
   if (mpc)
     c = std::make_unique<MpcController>(model, feature, clock, mo);
   else
-    c = std::make_unique<ProposedController>(model, feature, clock);
+    c = std::make_unique<ProposedController>(model, feature, clock, po);
   const Eigen::VectorXd s0 = feature->value(twin.positions(s.features));
   Eigen::VectorXd target = s0;
   target.array() += 0.005;
@@ -271,8 +276,10 @@ void controller_period(benchmark::State& st, bool mpc) {
     st.counters["qp_iterations"] = iterations / n;
   }
 }
-void BM_ControllerPeriod_PA(benchmark::State& st) { controller_period(st, false); }
-void BM_ControllerPeriod_MPC(benchmark::State& st) { controller_period(st, true); }
+void BM_ControllerPeriod_PA(benchmark::State& st) { controller_period(st, false, false); }
+void BM_ControllerPeriod_MPC(benchmark::State& st) { controller_period(st, true, false); }
+void BM_ControllerPeriod_PA_QuasiStatic(benchmark::State& st) { controller_period(st, false, true); }
+void BM_ControllerPeriod_MPC_QuasiStatic(benchmark::State& st) { controller_period(st, true, true); }
 
 BENCHMARK(BM_Step)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PeriodTangent_Q3)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
@@ -297,6 +304,14 @@ BENCHMARK(BM_QuasiStaticPeriod_Q3)
     ->Iterations(100);
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ControllerPeriod_PA)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
+// 100 periods each: the quasi-static A's factorisations are amortised over a motion.
+BENCHMARK(BM_ControllerPeriod_PA_QuasiStatic)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(100);
+// Arguments: nodes, refresh, H.
+BENCHMARK(BM_ControllerPeriod_MPC_QuasiStatic)
+    ->Args({1542, 1, 10})
+    ->Args({7710, 1, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(100);
 // Arguments: nodes, refresh, H (0: the default).
 BENCHMARK(BM_ControllerPeriod_MPC)
     ->Args({1542, 1, 10})

@@ -125,7 +125,9 @@ ProposedController(model, feature, clock, options); update(s, s_star, twin, t).)
 gain (the reference's rate, 1/s), reference, feedforward (the twin's free response),
 terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
 max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
-workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance.
+workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance,
+quasi_static (predict from the twin's quasi-static response: no rollout), table_contact,
+energy_weight (quasi_static: the motion cost weighted by the elastic energy a command stores).
 MpcOptions(horizon=10, ...). Checked when the controller is built.)doc"))
       .def(kwargs_init<MpcOptions>())
       .def_readwrite("gain", &MpcOptions::gain)
@@ -145,9 +147,16 @@ MpcOptions(horizon=10, ...). Checked when the controller is built.)doc"))
             }
             o.workspace = to_columns<Eigen::Matrix3Xd>(w.cast<DoubleArray>(), 2, "workspace (2, 3)");
           })
-      .def_readwrite("locality", &MpcOptions::locality);
+      .def_readwrite("locality", &MpcOptions::locality)
+      .def_readwrite("quasi_static", &MpcOptions::quasi_static,
+                     "predict from the twin's quasi-static response (the PA's A), no rollout")
+      .def_readwrite("table_contact", &MpcOptions::table_contact,
+                     "quasi_static: the twin's nodes its prediction holds on the table (TableContact)")
+      .def_readwrite("energy_weight", &MpcOptions::energy_weight,
+                     "quasi_static: the motion cost's metric I + energy_weight S / (tr S / 3M)");
   py::class_<MpcController, Controller, py::smart_holder>(m, "MpcController", R"doc(Receding horizon over the
-twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (proxsuite),
+twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (or of its
+quasi-static response, options.quasi_static) (proxsuite),
 speed / acceleration bounds hard, workspace / stretch / force soft with named slack; the first
 period applied. MpcController(model, feature, clock, options); update(s, s_star, twin, t) as the
 PA's, then applied(u) with what the robots received; diagnostics().qp, plan, predicted.)doc")

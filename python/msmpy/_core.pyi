@@ -1018,7 +1018,7 @@ class PAOptions:
     @property
     def energy_weight(self) -> float:
         """
-        quasi_static, pinv_damping > 0: the damped inverse's regulariser mu^2 (I + energy_weight S / (tr S / 3M)), S the twin's tool stiffness: the command that strains the object least (0: mu^2 I) (>= 0)
+        quasi_static, pinv_damping > 0: the damped inverse's regulariser mu^2 (I + energy_weight S / (tr S / 3M)), S the twin's tool stiffness: the command that strains the object least (0: mu^2 I); mpc: the same metric on its motion cost (>= 0)
         """
     @energy_weight.setter
     def energy_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1078,7 +1078,7 @@ class PAOptions:
     @property
     def quasi_static(self) -> bool:
         """
-        A = the twin's quasi-static response (the limit of prediction_periods -> inf)
+        A = the twin's quasi-static response (the limit of prediction_periods -> inf); mpc: its prediction, instead of the step response
         """
     @quasi_static.setter
     def quasi_static(self, arg0: bool) -> None:
@@ -1135,13 +1135,23 @@ class MpcOptions:
     gain (the reference's rate, 1/s), reference, feedforward (the twin's free response),
     terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
     max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
-    workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance.
+    workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance,
+    quasi_static (predict from the twin's quasi-static response: no rollout), table_contact,
+    energy_weight (quasi_static: the motion cost weighted by the elastic energy a command stores).
     MpcOptions(horizon=10, ...). Checked when the controller is built.
     """
     feedforward: bool
     locality: bool
     workspace: typing.Any
     def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def energy_weight(self) -> float:
+        """
+        quasi_static: the motion cost's metric I + energy_weight S / (tr S / 3M)
+        """
+    @energy_weight.setter
+    def energy_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gain(self) -> float:
@@ -1196,10 +1206,18 @@ class MpcOptions:
     @property
     def motion_weight(self) -> float:
         """
-        mpc: weight of the tools' displacement per period (against the feature error) (>= 0)
+        mpc: weight of the tools' displacement per period (mm^2, against the feature error's; with controller.quasi_static in the tools' energy metric of controller.energy_weight) (>= 0)
         """
     @motion_weight.setter
     def motion_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def quasi_static(self) -> bool:
+        """
+        predict from the twin's quasi-static response (the PA's A), no rollout
+        """
+    @quasi_static.setter
+    def quasi_static(self, arg0: bool) -> None:
         ...
     @property
     def rate_weight(self) -> float:
@@ -1234,6 +1252,14 @@ class MpcOptions:
     def slack_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def table_contact(self) -> TableContact:
+        """
+        quasi_static: the twin's nodes its prediction holds on the table (TableContact)
+        """
+    @table_contact.setter
+    def table_contact(self, arg0: TableContact) -> None:
+        ...
+    @property
     def terminal_weight(self) -> float:
         """
         mpc: weight of the last period's feature error (the others: 1) (> 0)
@@ -1252,7 +1278,8 @@ class MpcOptions:
 class MpcController(Controller):
     """
     Receding horizon over the
-    twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (proxsuite),
+    twin (thesis 6.2.1.3): every period a QP over H periods of the twin's step response (or of its
+    quasi-static response, options.quasi_static) (proxsuite),
     speed / acceleration bounds hard, workspace / stretch / force soft with named slack; the first
     period applied. MpcController(model, feature, clock, options); update(s, s_star, twin, t) as the
     PA's, then applied(u) with what the robots received; diagnostics().qp, plan, predicted.

@@ -144,7 +144,7 @@ def test_table4_1_near_cell_the_pa_beats_the_pid_and_the_mpc_keeps_up(studies):
         "docs/comparison.md, 'A receding-horizon controller': where the PA converges the MPC does, within 1.2x its time"
     )
     assert t.loc["mpc", "success_rate"] == 1, f"{mpc} (Table 4.1 S-N: 5/5)"
-    assert t.loc["mpc", "median_time_to_converge_s"] <= 1.2 * pa, f"{mpc} (Table 4.1 S-N: 1.89 s against 2.07 s, 0.91x)"
+    assert t.loc["mpc", "median_time_to_converge_s"] <= 1.2 * pa, f"{mpc} (Table 4.1 S-N: 2.07 s against 2.07 s, 1.00x)"
 
 
 def test_far_tools_a_bit_far_zhu_fails_and_a_60ms_period_reaches_4_4_cm(studies):

@@ -82,6 +82,22 @@ def test_the_energy_weighted_inverse_saves_the_plate_the_plain_one_tears(tmp_pat
     assert not rows[0]["converged"] and rows[0]["end_reason"].startswith("fault: plant"), rows[0]["end_reason"]
 
 
+def test_the_mpcs_motion_cost_keeps_the_bar_whole(tmp_path):
+    """docs/comparison.md, "The MPC on the quasi-static response": zoo world 31 (a bar under
+    patch grasps) converges with the MPC's defaults (the quasi-static prediction, motion weight
+    0.1; recorded at 1.20 s); with the motion weight of before (1e-4) the QP drives the tools
+    until an element of the bar inverts (recorded at 0.5 s of wall time)."""
+    rows = {}
+    for weight in (None, 1e-4):
+        settings = {} if weight is None else {"controller.mpc_motion_weight": weight}
+        t = zoo.tasks(str(tmp_path / f"mw{weight}"), worlds=1, controllers=("mpc",), pa_settings=settings, first=31)[0]
+        rows[weight] = sweep.run_task(t)
+        assert rows[weight]["error"] == "", rows[weight]["error"]
+    assert rows[None]["converged"], rows[None]["end_reason"]
+    assert rows[None]["time_to_converge_s"] < 2.0, rows[None]["time_to_converge_s"]
+    assert not rows[1e-4]["converged"] and rows[1e-4]["end_reason"].startswith("fault: plant"), rows[1e-4]["end_reason"]
+
+
 def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):
     """docs/benchmarks.md, 2026-12-24: in examples/default.yaml the twin's bottom hovers on the
     table, the nodes touching it change every period and the quasi-static A is factorised

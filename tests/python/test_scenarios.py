@@ -128,7 +128,7 @@ def test_the_pushed_feature_is_driven_back_after_each_push_figs_4_13_4_14(result
 
 
 def test_the_mpc_reaches_the_far_tools_of_fig_3_23(results):
-    # A slice of docs/comparison.md's headline (20/20 seeds, median 3.24 s, where the PA's
+    # A slice of docs/comparison.md's headline (20/20 seeds, median 3.21 s, where the PA's
     # one-period law and every baseline converge in none): the example, seed 1, converges
     # within 5 s with no saturated period and every QP solved.
     s, log = results("fig3_23_far_tools_mpc")

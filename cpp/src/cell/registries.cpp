@@ -39,6 +39,9 @@ void add_controllers(ControllerRegistry& r) {
         o.gain = c.controller.pa.gain;
         o.feedforward = c.controller.pa.feedforward;
         o.locality = c.controller.pa.locality;
+        o.quasi_static = c.controller.pa.quasi_static;
+        o.table_contact = c.controller.pa.table_contact;
+        o.energy_weight = c.controller.pa.energy_weight;
         o.max_speed = c.safety.max_speed;
         o.max_acceleration = c.safety.max_acceleration;
         o.workspace = c.safety.workspace;  // less the margin where the safety layer slows the tools

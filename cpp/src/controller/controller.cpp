@@ -68,17 +68,17 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
   jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));  // checks the options
 }
 
-Eigen::MatrixXd ProposedController::energy_weight_matrix(const ModelTwin& twin,
-                                                         const std::vector<unsigned char>& on_plane) const {
-  const int dim = model_->dim(), M = num_tools();
-  const Eigen::MatrixXd S =
-      twin.quasi_static().tool_stiffness(*model_, twin.data().x, on_plane, "ProposedController energy_weight");
+Eigen::MatrixXd tool_energy_metric(const ModelTwin& twin, const std::vector<unsigned char>& on_plane,
+                                   double energy_weight, const char* who) {
+  const Model& model = twin.model();
+  const int dim = model.dim(), M = model.num_manipulated();
+  const Eigen::MatrixXd S = twin.quasi_static().tool_stiffness(model, twin.data().x, on_plane, who);
   Eigen::MatrixXd W = Eigen::MatrixXd::Identity(dim * M, dim * M);
   const double mean = S.trace() / S.rows();
   if (!(mean > 0)) return W;
   for (int a = 0; a < M; ++a)
     for (int b = 0; b < M; ++b)
-      W.block(dim * a, dim * b, dim, dim) += options_.energy_weight / mean * S.block(3 * a, 3 * b, dim, dim);
+      W.block(dim * a, dim * b, dim, dim) += energy_weight / mean * S.block(3 * a, 3 * b, dim, dim);
   return W;
 }
 
@@ -115,7 +115,8 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
       quasi_static_A_ =
           jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), on_plane, true, &twin.quasi_static());
       quasi_static_age_ = 0;
-      if (options_.energy_weight > 0 && options_.pinv_damping > 0) tool_weight_ = energy_weight_matrix(twin, on_plane);
+      if (options_.energy_weight > 0 && options_.pinv_damping > 0)
+        tool_weight_ = tool_energy_metric(twin, on_plane, options_.energy_weight, "ProposedController energy_weight");
     }
     Js_.A = Jx * quasi_static_A_;
   } else

@@ -40,6 +40,10 @@ void validate(const MpcOptions& o) {
                 "MpcOptions: max_speed (the tools' speed bound) must be > 0, got ", o.max_speed);
   MSM_CHECK_ARG(finite_nonneg(o.max_acceleration), "MpcOptions: max_acceleration must be >= 0 m/s^2, got ",
                 o.max_acceleration);
+  MSM_CHECK_ARG(finite_nonneg(o.energy_weight), "MpcOptions: energy_weight must be >= 0, got ", o.energy_weight);
+  MSM_CHECK_ARG(!(o.quasi_static && o.feedforward),
+                "MpcOptions: the quasi-static prediction has no free response: feedforward (controller.feedforward) "
+                "must be off with quasi_static (controller.quasi_static)");
   MSM_CHECK_ARG(o.max_stretch == 0 || o.max_stretch > 1,
                 "MpcOptions: max_stretch must be 0 (none) or a length ratio > 1, got ", o.max_stretch);
   if (o.workspace.cols() != 0) {
@@ -69,6 +73,7 @@ struct MpcController::Impl {
   std::vector<Eigen::MatrixXd> P;   // pulse responses (S_i - S_(i-1)) / T, rows of `nodes`, i = 1..H
   std::vector<Eigen::MatrixXd> Cs;  // step responses S_i / T, i = 0..H (mm per mm of a held command)
   Eigen::MatrixXd drift;            // (dim nodes) x (H + 1): free(k) - x at the refresh, k = 0..H (m)
+  Eigen::MatrixXd W;                // quasi_static, energy_weight > 0: the motion cost's metric (nu x nu)
   int age = -1;
   Eigen::VectorXd last_d;                // the last applied command, mm per period
   std::vector<Eigen::VectorXd> history;  // applied commands, most recent first (at most H)
@@ -81,12 +86,13 @@ struct MpcController::Impl {
   bool workspace_on() const { return o.workspace.cols() == 2; }
 
   void build_tangent() {
+    age = -1;
+    if (o.quasi_static) return;  // no rollout
     JacobianOptions j;
     j.rho = clock.model_steps() * H;
     j.snapshot_every = clock.model_steps();
     j.locality = o.locality;
     tangent.emplace(*model, nodes, j);
-    age = -1;
   }
 
   void setup() {
@@ -142,6 +148,7 @@ struct MpcController::Impl {
 
   /// The step response at the twin's state (every `refresh` periods).
   void refresh_prediction(const ModelTwin& twin) {
+    if (o.quasi_static) return refresh_quasi_static(twin);
     const TangentJacobian& tj = *tangent;
     tangent->compute(twin.data());
     const TangentSnapshots& snap = tj.snapshots();
@@ -157,6 +164,19 @@ struct MpcController::Impl {
     for (size_t q = 0; q < nodes.size(); ++q)
       for (int a = 0; a < dim; ++a)
         for (int k = 1; k <= H; ++k) drift(dim * q + a, k) = snap.free(dim * q + a, k - 1) - twin.data().x(a, nodes[q]);
+    age = 0;
+  }
+
+  /// The quasi-static step response: every period's pulse moves the nodes by G at once and
+  /// for good (P_i = G, S_i / T = i G), nothing drifts; W at the same state and contacts.
+  void refresh_quasi_static(const ModelTwin& twin) {
+    const std::vector<unsigned char> on_plane = resting_on_table(*model, twin.data().x, o.table_contact);
+    const Eigen::MatrixXd G = jacobian_quasi_static(*model, twin.data(), nodes, on_plane, true, &twin.quasi_static());
+    P.assign(static_cast<size_t>(H), G);
+    Cs.resize(static_cast<size_t>(H + 1));
+    for (int i = 0; i <= H; ++i) Cs[i] = static_cast<double>(i) * G;
+    drift = Eigen::MatrixXd::Zero(G.rows(), H + 1);
+    if (o.energy_weight > 0) W = tool_energy_metric(twin, on_plane, o.energy_weight, "MpcController energy_weight");
     age = 0;
   }
 
@@ -295,7 +315,10 @@ void MpcController::Impl::cost(Qp& q) const {
   q.g = Eigen::VectorXd::Zero(n);
   q.Hq.topLeftCorner(nU, nU) = 2 * q.G.transpose() * q.w.asDiagonal() * q.G;
   q.g.head(nU) = 2 * q.G.transpose() * (q.w.asDiagonal() * q.c);
-  q.Hq.topLeftCorner(nU, nU).diagonal().array() += 2 * o.motion_weight;
+  if (W.size())
+    for (int k = 0; k < H; ++k) q.Hq.block(nu * k, nu * k, nu, nu) += 2 * o.motion_weight * W;
+  else
+    q.Hq.topLeftCorner(nU, nU).diagonal().array() += 2 * o.motion_weight;
   const double rw = 2 * o.rate_weight;
   for (int k = 0; k < H; ++k) {
     q.Hq.block(nu * k, nu * k, nu, nu).diagonal().array() += rw * (k < H - 1 ? 2.0 : 1.0);

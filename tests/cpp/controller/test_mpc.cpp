@@ -269,6 +269,40 @@ TEST(Mpc, AForceBoundKeepsTheToolsReactionsLowerThanWithout) {
   EXPECT_LT(peak[1], 1.1 * bound) << "bounded, N";
 }
 
+TEST(Mpc, QuasiStaticOverOnePeriodIsThePasEnergyWeightedLaw) {
+  // H = 1, no rate cost, the quasi-static prediction: the QP's minimiser is the PA's command
+  // (3.70) with the quasi-static A and the energy-weighted damped inverse, mu^2 =
+  // motion_weight / terminal_weight, but for the reference's exponential: the MPC asks for
+  // (1 - exp(-lambda T)) e in a period where the PA asks for lambda T e.
+  const Twin t = pulled_twin();
+  PAOptions pa;
+  pa.quasi_static = true;
+  pa.feedforward = false;
+  pa.pinv_damping = 0.05;
+  pa.energy_weight = 5;
+  MpcOptions o;
+  o.quasi_static = true;
+  o.horizon = 1;
+  o.rate_weight = 0;
+  o.motion_weight = pa.pinv_damping * pa.pinv_damping * o.terminal_weight;
+  o.energy_weight = pa.energy_weight;
+  o.gain = pa.gain;
+  o.max_speed = 10;  // never binding
+  ProposedController law(t.model, t.feature, t.clock, pa);
+  MpcController mpc(t.model, t.feature, t.clock, o);
+  const Eigen::VectorXd s = features_of(t);
+  const Eigen::VectorXd s_star = s + Eigen::Vector3d(1e-3, -5e-4, 5e-4).replicate(3, 1);
+  const Eigen::Matrix3Xd u_pa = law.update(s, s_star, *t.twin, 0);
+  const Eigen::Matrix3Xd u_mpc = mpc.update(s, s_star, *t.twin, 0);
+  ASSERT_EQ(mpc.report().status, 0) << qp_status_name(mpc.report().status);
+  const double T = t.clock.period(), scale = (1 - std::exp(-o.gain * T)) / (o.gain * T);
+  EXPECT_GT(u_pa.norm(), 1e-4);
+  EXPECT_LT((u_mpc - scale * u_pa).norm(), 1e-6 * u_pa.norm());
+  // Its prediction: the features follow the tools at once, by the PA's A.
+  const Eigen::Map<const Eigen::VectorXd> v(u_mpc.data(), u_mpc.size());
+  EXPECT_REL_NEAR(mpc.predicted().col(0), s + law.feature_jacobian().A * v * T, 1e-9);
+}
+
 TEST(Mpc, BadOptionsNameTheKey) {
   const Twin t = pulled_twin();
   const auto build = [&](MpcOptions o) { MpcController(t.model, t.feature, t.clock, o); };
@@ -285,6 +319,12 @@ TEST(Mpc, BadOptionsNameTheKey) {
   o.workspace.resize(3, 2);
   o.workspace << 0, -1, 0, 1, 1, -2;
   expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: workspace", "axis 0"});
+  o = {};
+  o.quasi_static = o.feedforward = true;
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"no free response", "controller.feedforward"});
+  o = {};
+  o.energy_weight = -1;
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: energy_weight"});
   MpcController ok(t.model, t.feature, t.clock);
   expect_throw_with<std::invalid_argument>([&] { ok.applied(Eigen::Matrix3Xd::Zero(3, 2)); },
                                            {"MpcController.applied"});

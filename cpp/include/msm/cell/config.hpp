@@ -146,8 +146,9 @@ struct ControllerConfig {
   std::string type = "pa";  ///< pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid | ...
   ClockConfig clock;        ///< controller.dt, controller.rho
   PAOptions pa;             ///< gain and options of the model-based controllers
-  /// controller.mpc_*; its gain, feed-forward and locality are controller.gain, .feedforward
-  /// and .locality, its bounds the safety layer's (tools.max_speed, safety.max_acceleration,
+  /// controller.mpc_*; its gain, feed-forward, locality, quasi-static prediction, table
+  /// contacts and energy weight are controller.gain, .feedforward, .locality, .quasi_static,
+  /// .table_contacts and .energy_weight, its bounds the safety layer's (tools.max_speed, safety.max_acceleration,
   /// safety.workspace; stretch and force: mpc_max_* or else safety.stretch_soft and
   /// safety.force_soft).
   MpcOptions mpc;

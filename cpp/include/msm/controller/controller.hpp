@@ -104,7 +104,8 @@ struct PAOptions {
     v.integer("prediction_periods", &PAOptions::prediction_periods, 1, 1000,
               "A and b predict over this many periods (1: the thesis's (3.70))");
     v.boolean("quasi_static", &PAOptions::quasi_static,
-              "A = the twin's quasi-static response (the limit of prediction_periods -> inf)");
+              "A = the twin's quasi-static response (the limit of prediction_periods -> inf); mpc: its "
+              "prediction, instead of the step response");
     v.integer("quasi_static_refresh", &PAOptions::quasi_static_refresh, 1, 100000,
               "quasi_static: recompute A every this many periods (1: every period)");
     v.custom("table_contacts", "string", "", "touching | bearing",
@@ -112,7 +113,8 @@ struct PAOptions {
              "within 0.5 mm and pressed by 3 times their weight (faster, docs/comparison.md)");
     v.number("energy_weight", &PAOptions::energy_weight, kNonNegative, "",
              "quasi_static, pinv_damping > 0: the damped inverse's regulariser mu^2 (I + energy_weight S / (tr S / "
-             "3M)), S the twin's tool stiffness: the command that strains the object least (0: mu^2 I)");
+             "3M)), S the twin's tool stiffness: the command that strains the object least (0: mu^2 I); "
+             "mpc: the same metric on its motion cost");
     v.boolean("locality", &PAOptions::locality, "tangent Jacobian: skip nodes the influence cannot reach (exact)");
     v.integer("threads", &PAOptions::threads, 1, 64, "tangent Jacobian threads");
   }
@@ -153,9 +155,16 @@ class ProposedController : public Controller {
   Eigen::MatrixXd quasi_static_A_;  ///< the last quasi-static A (feature points' rows)
   Eigen::MatrixXd tool_weight_;     ///< energy_weight > 0: the damped inverse's weight W, with the A
   int quasi_static_age_ = -1;       ///< updates since it was computed (-1: never)
-  /// W = I + energy_weight S / (tr S / 3M) at the twin's state and table contacts (dim M square).
-  Eigen::MatrixXd energy_weight_matrix(const ModelTwin& twin, const std::vector<unsigned char>& on_plane) const;
 };
+
+/// The tools' energy metric W = I + energy_weight S / (tr S / 3M) (dim M square, the model's
+/// dim coordinates of each tool), S the twin's tool stiffness at its state and the table
+/// contacts `on_plane` (QuasiStaticSolver::tool_stiffness, by the twin's solver): u^T W u is
+/// |u|^2 plus energy_weight times the elastic energy u stores, in units of the mean tool
+/// stiffness. The PA's damped inverse is regularised by mu^2 W, the MPC's motion cost
+/// weighted by it. I where S has no stiffness. `who` names the caller in errors.
+Eigen::MatrixXd tool_energy_metric(const ModelTwin& twin, const std::vector<unsigned char>& on_plane,
+                                   double energy_weight, const char* who);
 
 /// Jacobian options of the PA's prediction: clock.model_steps() x prediction_periods steps.
 JacobianOptions prediction_options(const PAOptions& options, const ControlClock& clock);

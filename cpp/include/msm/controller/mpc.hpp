@@ -10,10 +10,14 @@
 /// periods of constant u, and f(k) the motion the nodes make with the tools still: with
 /// `feedforward` the twin's free response at the refresh (shifted by its age), plus, for the
 /// commands sent since the refresh (without feedforward: the last H commands), what their
-/// pulse responses have still to do (past H periods, the last pulse response held). Then a
+/// pulse responses have still to do (past H periods, the last pulse response held). With
+/// `quasi_static` the step response is the twin's quasi-static one instead (P_i = G T, the
+/// PA's A: the nodes follow the tools at once; no rollout, f = 0), and the motion cost is
+/// weighted by the tools' energy metric W (tool_energy_metric; over one period with no rate
+/// cost the QP is then the PA's energy-weighted law, tested). Then a
 /// quadratic program, solved by proxsuite's dense ProxQP (warm-started from the shifted
 /// last solution):
-///   min sum_k w_k |s(k) - r(k)|^2 + motion_weight sum_k |T u_k|^2
+///   min sum_k w_k |s(k) - r(k)|^2 + motion_weight sum_k |T u_k|^2 (W: (T u_k)^T W (T u_k))
 ///           + rate_weight sum_k |T (u_k - u_(k-1))|^2 + slack_weight sum_f ((sigma_f / scale_f)^2 + sigma_f / scale_f)
 ///   r(k) = s* + exp(-gain k T) (s - s*)  (the exponential of (3.70); s* with reference off),
 ///   w_k = 1 for k < H, terminal_weight at k = H,
@@ -43,7 +47,10 @@ struct MpcOptions {
   bool reference = true;        ///< track the exponential reference (false: s* at every k)
   bool feedforward = false;     ///< predict the twin's free response (the b of (3.69) over H)
   double terminal_weight = 10;  ///< w_H
-  double motion_weight = 1e-4;  ///< on |T u_k|^2 (tool displacement per period, m^2)
+  /// On |T u_k|^2 (tool displacement per period, mm^2, against the feature error's mm^2):
+  /// 0.1 since 2026-12-24 (1e-4 before): the zoo's 67 worlds 55 -> 65 converged with the
+  /// quasi-static prediction, Fig. 3.23 at 4.4 cm unchanged (docs/comparison.md).
+  double motion_weight = 0.1;
   double rate_weight = 1e-3;    ///< on |T (u_k - u_(k-1))|^2
   double slack_weight = 1e4;    ///< on (sigma / scale)^2 + sigma / scale, scales 1 mm, 1 N, 1 mm
   double max_speed = 0.05;      ///< per tool, m/s (the cell: tools.max_speed)
@@ -52,7 +59,18 @@ struct MpcOptions {
   double max_force = 0;         ///< |reaction| per axis at each tool, N (0: none)
   /// The tools' box, control frame, 3 x 2 (min, max corners; empty: none).
   Eigen::Matrix<double, 3, Eigen::Dynamic> workspace;
-  bool locality = true;      ///< tangent rollout: skip nodes the influence cannot reach (exact)
+  bool locality = true;  ///< tangent rollout: skip nodes the influence cannot reach (exact)
+  /// Predict from the twin's quasi-static response instead of its step response (the cell:
+  /// controller.quasi_static): the nodes follow the tools at once, s(k) = s + Jx G sum_(j<k)
+  /// u_j T, G of jacobian_quasi_static at the twin's state (the PA's A, refreshed every
+  /// `refresh` periods, by the twin's solver); no rollout, no free response (feedforward
+  /// must be off), the commands already sent have nothing left to do.
+  bool quasi_static = false;
+  TableContact table_contact;  ///< quasi_static: the twin's nodes G holds on the table (controller.table_contacts)
+  /// quasi_static: the motion cost motion_weight |T u_k|^2 becomes motion_weight (T u_k)^T W
+  /// (T u_k), W = tool_energy_metric (controller.energy_weight, as the PA's damped inverse):
+  /// of the plans that track alike, the one that strains the object least. 0: W = I.
+  double energy_weight = 0;
   int max_iterations = 200;  ///< the QP solver's
   double tolerance = 1e-9;   ///< the QP solver's absolute tolerance (in the QP's scaled units)
 
@@ -67,7 +85,8 @@ struct MpcOptions {
     v.number("terminal_weight", &MpcOptions::terminal_weight, kPositive, "",
              "mpc: weight of the last period's feature error (the others: 1)");
     v.number("motion_weight", &MpcOptions::motion_weight, kNonNegative, "",
-             "mpc: weight of the tools' displacement per period (against the feature error)");
+             "mpc: weight of the tools' displacement per period (mm^2, against the feature error's; with "
+             "controller.quasi_static in the tools' energy metric of controller.energy_weight)");
     v.number("rate_weight", &MpcOptions::rate_weight, kNonNegative, "",
              "mpc: weight of its change from period to period");
     v.number("slack_weight", &MpcOptions::slack_weight, kPositive, "",
