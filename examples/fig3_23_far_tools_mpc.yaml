@@ -6,7 +6,7 @@
 # 10 periods of the twin's step response and a QP, where the PA's one-period law stalls;
 # converges 20/20 seeds at a median 3.21 s (docs/comparison.md, "A receding-horizon controller").
 # The rest as fig3_23_far_tools.yaml (b on, the twin open loop, so the step response: the
-# quasi-static prediction has no b, and 4-5 springs from the tools it is slow, 10.1 s).
+# quasi-static prediction has no b, and 4-5 springs from the tools it is slow: 20/20, 10.2 s).
 scenario: fig3_23_far_tools_mpc
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}

@@ -42,8 +42,8 @@ void validate(const MpcOptions& o) {
                 o.max_acceleration);
   MSM_CHECK_ARG(finite_nonneg(o.energy_weight), "MpcOptions: energy_weight must be >= 0, got ", o.energy_weight);
   MSM_CHECK_ARG(!(o.quasi_static && o.feedforward),
-                "MpcOptions: the quasi-static prediction has no free response: feedforward (controller.feedforward) "
-                "must be off with quasi_static (controller.quasi_static)");
+                "MpcOptions: the quasi-static prediction has no free response: feedforward must be off with "
+                "quasi_static");
   MSM_CHECK_ARG(o.max_stretch == 0 || o.max_stretch > 1,
                 "MpcOptions: max_stretch must be 0 (none) or a length ratio > 1, got ", o.max_stretch);
   if (o.workspace.cols() != 0) {

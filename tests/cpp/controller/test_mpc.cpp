@@ -321,7 +321,7 @@ TEST(Mpc, BadOptionsNameTheKey) {
   expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: workspace", "axis 0"});
   o = {};
   o.quasi_static = o.feedforward = true;
-  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"no free response", "controller.feedforward"});
+  expect_throw_with<std::invalid_argument>([&] { build(o); }, {"no free response", "feedforward must be off"});
   o = {};
   o.energy_weight = -1;
   expect_throw_with<std::invalid_argument>([&] { build(o); }, {"MpcOptions: energy_weight"});
