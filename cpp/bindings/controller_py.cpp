@@ -126,8 +126,7 @@ gain (the reference's rate, 1/s), reference, feedforward (the twin's free respon
 terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
 max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
 workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance,
-quasi_static (predict from the twin's quasi-static response: no rollout), table_contact,
-energy_weight (quasi_static: the motion cost weighted by the elastic energy a command stores).
+quasi_static, table_contact, energy_weight (the prediction from the quasi-static response).
 MpcOptions(horizon=10, ...). Checked when the controller is built.)doc"))
       .def(kwargs_init<MpcOptions>())
       .def_readwrite("gain", &MpcOptions::gain)

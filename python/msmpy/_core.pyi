@@ -1136,8 +1136,7 @@ class MpcOptions:
     terminal_weight, motion_weight, rate_weight, slack_weight, max_speed (m/s),
     max_acceleration (m/s^2, 0: none), max_stretch (ratio, 0: none), max_force (N, 0: none),
     workspace ((2, 3) min and max corners, or None), locality, max_iterations, tolerance,
-    quasi_static (predict from the twin's quasi-static response: no rollout), table_contact,
-    energy_weight (quasi_static: the motion cost weighted by the elastic energy a command stores).
+    quasi_static, table_contact, energy_weight (the prediction from the quasi-static response).
     MpcOptions(horizon=10, ...). Checked when the controller is built.
     """
     feedforward: bool
@@ -1206,7 +1205,7 @@ class MpcOptions:
     @property
     def motion_weight(self) -> float:
         """
-        mpc: weight of the tools' displacement per period (mm^2, against the feature error's; with controller.quasi_static in the tools' energy metric of controller.energy_weight) (>= 0)
+        mpc: weight of the tools' displacement per period (quasi_static: in the energy metric) (>= 0)
         """
     @motion_weight.setter
     def motion_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:

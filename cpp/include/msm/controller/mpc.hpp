@@ -85,8 +85,7 @@ struct MpcOptions {
     v.number("terminal_weight", &MpcOptions::terminal_weight, kPositive, "",
              "mpc: weight of the last period's feature error (the others: 1)");
     v.number("motion_weight", &MpcOptions::motion_weight, kNonNegative, "",
-             "mpc: weight of the tools' displacement per period (mm^2, against the feature error's; with "
-             "controller.quasi_static in the tools' energy metric of controller.energy_weight)");
+             "mpc: weight of the tools' displacement per period (quasi_static: in the energy metric)");
     v.number("rate_weight", &MpcOptions::rate_weight, kNonNegative, "",
              "mpc: weight of its change from period to period");
     v.number("slack_weight", &MpcOptions::slack_weight, kPositive, "",
