@@ -1871,6 +1871,14 @@ class RunOptions:
     def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def log_cloud_points(self) -> int:
+        """
+        at each node snapshot, up to this many of the depth cameras' points in the log (every k-th valid pixel; msmpy view draws them; 0: none; a marker sensor has none) (in [0, 16777216])
+        """
+    @log_cloud_points.setter
+    def log_cloud_points(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def log_nodes_every(self) -> int:
         """
         plant node positions in the log every N periods, with the rest shape and the last (the frames of msmpy replay; 0: never) (in [0, 1073741824])

@@ -48,6 +48,7 @@ def run(
 
 #: The log's series that are not per period: node snapshots and what draws them.
 SNAPSHOT_SERIES = ("nodes", "nodes_time", "surface", "twin_nodes", "twin_nodes_time", "twin_triangles")
+SNAPSHOT_SERIES += ("cloud_xyz", "cloud_start", "cloud_time")  # depth points at the snapshots (run.log_cloud_points)
 
 
 def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:

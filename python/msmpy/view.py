@@ -8,8 +8,8 @@ loop is the same).
 Per period, on the timeline ``time`` (the run's, s): the feature points as measured (the
 perception's percept: markers found in the images, the twin's nodes on clouds), their true
 positions (simulated cells), the targets, the tools, the arms' link chains; at each node
-snapshot (``run.log_nodes_every``) the object's surface nodes and the twin's surface (a
-mesh); the errors (true and measured, mm) and the perception's status as time series. What
+snapshot (``run.log_nodes_every``) the object's surface nodes, the twin's surface (a
+mesh) and, with depth cameras, a sample of their points (``run.log_cloud_points``); the errors (true and measured, mm) and the perception's status as time series. What
 is drawn is :func:`scene` (plain
 arrays, tested); :func:`view` hands it to rerun.
 """
@@ -33,6 +33,7 @@ COLOURS = {
     "object": (150, 150, 150),
     "arms": (230, 150, 30),
     "twin": (70, 150, 200),
+    "cloud": (200, 170, 110),
 }
 
 
@@ -46,8 +47,17 @@ class Item(NamedTuple):
     data: object
 
 
+def split_clouds(xyz, start, count: int) -> list:
+    """The first `count` clouds of the log's cloud_xyz (K, 3) and cloud_start: cloud j from
+    its start to the next one's (the last: to the end of `xyz`)."""
+    start = np.asarray(start, np.int64)
+    ends = [int(start[j + 1]) if j + 1 < len(start) else len(xyz) for j in range(count)]
+    return [np.asarray(xyz[int(start[j]) : ends[j]], float).reshape(-1, 3) for j in range(count)]
+
+
 def scene(log: dict) -> Iterator[Item]:
-    """What a run's log shows, in time order per kind (see the module's doc)."""
+    """What a run's log shows, in time order per kind (see the module's doc). The clouds are
+    the log's (cloud_xyz, cloud_start, cloud_time) or, from :func:`follow_log`, ``clouds``."""
     surface = np.asarray(log.get("surface", []), int)
     for k, t in enumerate(np.asarray(log.get("nodes_time", []), float)):
         nodes = log["nodes"][k]
@@ -56,6 +66,14 @@ def scene(log: dict) -> Iterator[Item]:
     if len(triangles):
         for k, t in enumerate(np.asarray(log.get("twin_nodes_time", []), float)):
             yield Item(float(t), "cell/twin", "mesh", (np.asarray(log["twin_nodes"][k], float), triangles))
+    cloud_times = np.asarray(log.get("cloud_time", []), float)
+    if len(cloud_times):
+        clouds = log.get("clouds")
+        if clouds is None:
+            clouds = split_clouds(log["cloud_xyz"], log["cloud_start"], len(cloud_times))
+        for t, points in zip(cloud_times, clouds):
+            if len(points):
+                yield Item(float(t), "cell/cloud", "points", np.asarray(points, float))
     for h, t in enumerate(np.asarray(log["time"], float)):
         t = float(t)
         for name in ("measurement", "truth", "target", "tools"):
@@ -78,6 +96,7 @@ def scene(log: dict) -> Iterator[Item]:
 PERIOD_SERIES = ("time", "measurement", "truth", "target", "tools", "arm_links", "error", "error_measured")
 PERIOD_SERIES += ("perception_status",)
 SNAPSHOTS = (("nodes", "nodes_time"), ("twin_nodes", "twin_nodes_time"))  # each snapshot series and its times
+CLOUD_SERIES = ("cloud_time", "cloud_start", "cloud_xyz")  # refreshed in this order: the time is written last
 
 
 def follow_log(
@@ -114,7 +133,7 @@ def follow_log(
     with f:
         g = f["run"]
         static = {k: g[k][()] for k in ("surface", "twin_triangles") if k in g}
-        done = {"period": 0, **{times: 0 for _, times in SNAPSHOTS}}
+        done = {"period": 0, "cloud_time": 0, **{times: 0 for _, times in SNAPSHOTS}}
 
         def ended() -> bool:
             summary = g["summary"]
@@ -123,7 +142,7 @@ def follow_log(
 
         while True:
             last = ended()  # read before the series: what was written before the end is all there
-            for k in (*PERIOD_SERIES, *(k for pair in SNAPSHOTS for k in pair)):
+            for k in (*PERIOD_SERIES, *(k for pair in SNAPSHOTS for k in pair), *CLOUD_SERIES):
                 if k in g:
                     g[k].refresh()
             n = len(g["time"])  # a period is in the log when its time is (written last)
@@ -143,6 +162,13 @@ def follow_log(
                     out[series] = g[series][done[times] : m]
                     out[times] = g[times][done[times] : m]
                     done[times], new = m, True
+            m = len(g["cloud_time"]) if "cloud_time" in g else 0
+            if m > done["cloud_time"]:  # a cloud is in the log when its time is
+                lo = done["cloud_time"]
+                starts = g["cloud_start"][lo:]
+                out["cloud_time"] = g["cloud_time"][lo:m]
+                out["clouds"] = split_clouds(g["cloud_xyz"], starts, m - lo)
+                done["cloud_time"], new = m, True
             if "time" not in out:
                 out["time"] = np.zeros(0)
             if new:
@@ -173,7 +199,7 @@ def _send(rr, rec, items: Iterator[Item]) -> None:
         rec.set_time("time", duration=item.time)
         colour = COLOURS.get(item.path.split("/")[-1])
         if item.kind == "points":
-            radius = 0.0008 if item.path == "cell/object" else 0.0025
+            radius = {"cell/object": 0.0008, "cell/cloud": 0.0005}.get(item.path, 0.0025)
             rec.log(item.path, rr.Points3D(item.data, colors=colour, radii=radius))
         elif item.kind == "strips":
             rec.log(item.path, rr.LineStrips3D(item.data, colors=colour, radii=0.01))

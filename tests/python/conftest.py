@@ -34,6 +34,24 @@ def small_cell_config():
     return c
 
 
+#: Two RGB-D cameras over the small cell's block, from the front and the side.
+RGBD_CAMERAS = [
+    {"position": [0.0625, -0.3, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
+    {"position": [0.45, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]},
+]
+
+
+def rgbd_config(cameras=2):
+    """The small cell seen by RGB-D cameras (the first `cameras` of RGBD_CAMERAS), the
+    markers found in their images, 10 periods of 30 ms."""
+    c = small_cell_config()
+    c["sensor.type"] = "rgbd"
+    c["perception.type"] = "image_markers"
+    c["sensor.cameras"] = RGBD_CAMERAS[:cameras]
+    c.run.duration = 0.3
+    return c
+
+
 def run_msmpy(*args, timeout=None):
     """`python -m msmpy ARGS...` in a subprocess (the command line as a user runs it), its
     output captured as text."""

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import msmpy
-from conftest import small_cell_config
+from conftest import rgbd_config
 
 if "image_markers" not in msmpy.registered_types("perception") or "depth_replay" not in msmpy.registered_types(
     "sensor"
@@ -66,18 +66,6 @@ class ProcessArm(msmpy.Robot):
         out = self.ask(op="quit")
         self.proc.wait(timeout=10)
         return out
-
-
-def rgbd_config():
-    c = small_cell_config()
-    c["sensor.type"] = "rgbd"
-    c["perception.type"] = "image_markers"
-    c["sensor.cameras"] = [
-        {"position": [0.0625, -0.3, 0.5], "look_at": [0.0625, 0.0625, 0.03]},
-        {"position": [0.45, 0.0625, 0.45], "look_at": [0.0625, 0.0625, 0.03]},
-    ]
-    c.run.duration = 0.3  # 10 periods of 30 ms
-    return c
 
 
 def test_a_replayed_session_and_a_robot_process_run_at_real_time(tmp_path):

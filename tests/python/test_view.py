@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import msmpy
-from conftest import small_cell_config
-from msmpy.view import scene
+from conftest import rgbd_config, small_cell_config
+from msmpy.view import scene, split_clouds
 
 
 @pytest.fixture(scope="module")
@@ -38,6 +38,27 @@ def test_the_scene_holds_every_period_and_snapshot(run_dir):
     vertices, triangles = by_path["cell/twin"][-1].data
     np.testing.assert_array_equal(vertices, log["twin_nodes"][-1])
     assert triangles.shape[1] == 3 and triangles.max() < len(vertices) and len(triangles) > 100
+    # A marker sensor sees no cloud: none in the log or the scene.
+    assert len(log["cloud_time"]) == 0 and "cell/cloud" not in by_path
+
+
+def test_the_depth_cameras_points_are_in_the_log_and_the_scene(tmp_path):
+    """run.log_cloud_points: at each node snapshot after the first period (the first shape
+    precedes any frame), a sample of both cameras' valid points, drawn as cell/cloud."""
+    c = rgbd_config()  # 10 periods: snapshots after periods 5 and 10
+    c.run.log_nodes_every = 5
+    c["run.log_cloud_points"] = 500
+    msmpy.run(c, tmp_path / "run", quiet=True)
+    log = msmpy.read_log(tmp_path / "run")
+    np.testing.assert_allclose(log["cloud_time"], log["nodes_time"][1:])
+    clouds = split_clouds(log["cloud_xyz"], log["cloud_start"], len(log["cloud_time"]))
+    assert len(clouds) == 2
+    for points in clouds:
+        assert 400 < len(points) <= 500 and np.isfinite(points).all()
+        assert points[:, 2].min() > -5e-3  # the table (z = 0), the block, the tools, a depth noise of mm
+    items = [it for it in scene(log) if it.path == "cell/cloud"]
+    assert [it.time for it in items] == list(log["cloud_time"])
+    np.testing.assert_allclose(items[-1].data, clouds[-1])
 
 
 def test_a_recording_is_written(run_dir, tmp_path):
@@ -60,16 +81,18 @@ def _items(items):
     return [(it.time, it.path, it.kind, data(it)) for it in items]
 
 
-def test_a_run_is_followed_while_it_runs(tmp_path):
+@pytest.mark.parametrize("cameras", [False, True])
+def test_a_run_is_followed_while_it_runs(tmp_path, cameras):
     """follow_log reads the periods as the loop logs them (the run paced on the wall clock, so
-    that it lasts), and what it streamed is the whole log's scene, period for period."""
+    that it lasts), and what it streamed is the whole log's scene, period for period; with
+    depth cameras, their clouds too."""
     import os
     import threading
 
     from msmpy.view import follow_log
 
     out = tmp_path / "live"
-    c = small_cell_config()
+    c = rgbd_config(cameras=1) if cameras else small_cell_config()
     c.run.duration = 1.0
     c.run.realtime = True  # a second of wall time at least
     c.run.converge_hold = 1000.0  # no early end
@@ -87,6 +110,7 @@ def test_a_run_is_followed_while_it_runs(tmp_path):
     streamed = [it for part in parts for it in scene(part)]
     whole = list(scene(msmpy.read_log(out)))
     assert len(streamed) == len(whole)
+    assert any(it.path == "cell/cloud" for it in whole) == cameras
     key = lambda it: (it[1], it[0])  # noqa: E731 - the order differs: snapshots come with their slice
     for a, b in zip(sorted(_items(streamed), key=key), sorted(_items(whole), key=key)):
         assert a[:3] == b[:3]

@@ -109,12 +109,15 @@ struct NodeLog {
   const ModelTwin* twin;
   long every;
   double period;
+  const std::vector<DepthFrame>* frames = nullptr;  ///< the last measurement's (run.log_cloud_points)
+  int cloud_points = 0;
   long logged_at = -1;  ///< the last period after which the nodes were logged
   bool on() const { return logger && every > 0 && (world || twin); }
-  /// Both snapshots at time t (s).
+  /// Both snapshots at time t (s), and a sample of the last frames' points.
   void snapshot(double t) {
     if (world) logger->nodes(t, world->plant().nodes());
     if (twin) logger->twin_nodes(t, twin->data().x);
+    if (frames && !frames->empty() && cloud_points > 0) logger->cloud(t, sampled_points(*frames, cloud_points));
   }
   /// After period h (the world has advanced): at the next period's time, every `every`.
   void after(long h) {
@@ -166,7 +169,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   const double wall0 = wall_clock();
   if (world) s.initial_error_m = error_norm(world->markers(), target);
   double next_progress = 0;
-  NodeLog nodes{logger, world, st.twin.get(), o.log_nodes_every, T};
+  NodeLog nodes{logger, world, st.twin.get(), o.log_nodes_every, T, &loop.frames(), o.log_cloud_points};
   long to_run = periods;
   bool plant_failed = false;
   if (nodes.on()) {

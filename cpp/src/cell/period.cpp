@@ -16,7 +16,7 @@ namespace detail {
 Fault Loop::step(long h, double wall0, PeriodRecord& r) {
   const double t_start = wall_clock_();
   r.tools = st_.robot->tool_poses();
-  const Measurement meas = [&] {
+  Measurement meas = [&] {
     const StageTimer t(wall_clock_, stage("sense"));
     return st_.sensor->acquire(r.time);
   }();
@@ -58,6 +58,7 @@ Fault Loop::step(long h, double wall0, PeriodRecord& r) {
     r.reaction = pm.reaction_forces;
     r.max_stretch = pm.max_stretch;
   }
+  frames_ = std::move(meas.frames);
   return fault;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "msm/cell/loop.hpp"
+#include "msm/sensor/depth.hpp"
 #include "summary.hpp"
 
 namespace msm {
@@ -135,6 +136,8 @@ class Loop {
   double& stage(const char* name) { return s_.stage_wall_s[name]; }
   const WallClock& wall_clock() const { return wall_clock_; }
   RobotStop& halt() { return halt_; }
+  /// The depth frames of the last period's measurement (empty for a marker sensor).
+  const std::vector<DepthFrame>& frames() const { return frames_; }
 
  private:
   void perceived(PerceptionStatus status, const Percept& p, PeriodRecord& r);
@@ -197,6 +200,7 @@ class Loop {
   Carry carry_;
   Eigen::VectorXd s_now_;
   double converged_since_ = -1;
+  std::vector<DepthFrame> frames_;  ///< the last measurement's
 };
 
 }  // namespace detail

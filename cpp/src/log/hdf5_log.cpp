@@ -7,10 +7,12 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -40,7 +42,7 @@ struct Hdf5RunLog::Impl {
   std::string path;
   hid_t file = -1, group = -1;
   std::map<std::string, Series> series;
-  hsize_t rows = 0, node_rows = 0, twin_rows = 0;
+  hsize_t rows = 0, node_rows = 0, twin_rows = 0, cloud_rows = 0, cloud_points = 0;
   int M = 0, Q = 0, N = 0, NT = 0;
   RobotLogLayout robot;
   bool finished = false;
@@ -53,6 +55,7 @@ struct Hdf5RunLog::Impl {
       chunk.push_back(d);
     }
     if (name == "nodes" || name == "twin_nodes") chunk[0] = 1;
+    if (name == "cloud_xyz") chunk[0] = 4096;
     const hid_t space =
         check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "dataspace");
     const hid_t dcpl = check(H5Pcreate(H5P_DATASET_CREATE), "property list");
@@ -125,10 +128,11 @@ struct Hdf5RunLog::Impl {
   }
   /// Every per-period series back to `rows_kept` rows.
   void truncate(hsize_t rows_kept) {
+    static const std::set<std::string> not_per_period{"nodes",       "nodes_time",      "summary",        "surface",
+                                                      "twin_nodes",  "twin_nodes_time", "twin_triangles", "cloud_xyz",
+                                                      "cloud_start", "cloud_time"};
     for (auto& kv : series)
-      if (kv.first != "nodes" && kv.first != "nodes_time" && kv.first != "summary" && kv.first != "surface" &&
-          kv.first != "twin_nodes" && kv.first != "twin_nodes_time" && kv.first != "twin_triangles")
-        cut(kv.second, rows_kept);
+      if (!not_per_period.count(kv.first)) cut(kv.second, rows_kept);
   }
   void close() {
     for (auto& kv : series) H5Dclose(kv.second.dset);
@@ -230,6 +234,9 @@ void Hdf5RunLog::Impl::create_node_series() {
     create("twin_nodes_time", {}, f64);
     create("twin_triangles", {3}, i32);
   }
+  create("cloud_xyz", {3}, H5T_NATIVE_FLOAT);  // empty without depth cameras
+  create("cloud_start", {}, H5T_NATIVE_INT64);
+  create("cloud_time", {}, f64);
 }
 
 /// The config, as text (objects cannot be created once SWMR writing has started).
@@ -375,6 +382,27 @@ void Hdf5RunLog::nodes(double time, const Eigen::Matrix3Xd& positions) {
 
 void Hdf5RunLog::twin_nodes(double time, const Eigen::Matrix3Xd& positions) {
   impl_->snapshot("twin_nodes", "twin_nodes_time", impl_->NT, impl_->twin_rows, time, positions, "a twin snapshot");
+}
+
+void Hdf5RunLog::cloud(double time, const Eigen::Matrix3Xf& points) {
+  Impl& d = *impl_;
+  if (d.file < 0) throw std::runtime_error("HDF5 log: '" + d.path + "' was closed after a failed write");
+  const auto start = static_cast<std::int64_t>(d.cloud_points);
+  const auto K = static_cast<hsize_t>(points.cols());
+  try {
+    d.append("cloud_start", d.cloud_rows, &start);  // first: a reader ends the last cloud at the next's start
+    if (K > 0) d.append("cloud_xyz", d.cloud_points, points.data(), K);
+    d.append("cloud_time", d.cloud_rows, &time);
+    errno = 0;
+    check_status(H5Fflush(d.file, H5F_SCOPE_GLOBAL), "flushing '" + d.path + "'");
+  } catch (const std::runtime_error& e) {
+    d.cut(d.series.at("cloud_xyz"), d.cloud_points);
+    for (const char* name : {"cloud_start", "cloud_time"}) d.cut(d.series.at(name), d.cloud_rows);
+    d.close();
+    throw std::runtime_error(std::string(e.what()) + " while writing a cloud to '" + d.path + "'");
+  }
+  d.cloud_points += K;
+  ++d.cloud_rows;
 }
 
 void Hdf5RunLog::surface(const std::vector<int>& nodes) {

@@ -59,6 +59,24 @@ Eigen::Matrix3Xf organised_points(const DepthFrame& f) {
   return p;
 }
 
+Eigen::Matrix3Xf sampled_points(const std::vector<DepthFrame>& frames, int max_points) {
+  MSM_CHECK_ARG(max_points >= 0, "sampled_points: max_points must be >= 0, got ", max_points);
+  std::vector<Eigen::Matrix3Xf> clouds;
+  Eigen::Index valid = 0;
+  for (const DepthFrame& f : frames) {
+    clouds.push_back(organised_points(f));
+    valid += (clouds.back().row(0).array() == clouds.back().row(0).array()).count();  // NaN != NaN
+  }
+  if (max_points == 0 || valid == 0) return Eigen::Matrix3Xf(3, 0);
+  const Eigen::Index k = (valid + max_points - 1) / max_points;  // every k-th valid point
+  Eigen::Matrix3Xf out(3, (valid + k - 1) / k);
+  Eigen::Index seen = 0, n = 0;
+  for (const Eigen::Matrix3Xf& c : clouds)
+    for (Eigen::Index i = 0; i < c.cols(); ++i)
+      if (c(0, i) == c(0, i) && seen++ % k == 0) out.col(n++) = c.col(i);
+  return out;
+}
+
 DepthImage render_depth(const PinholeCamera& cam, const Eigen::Matrix3Xd& nodes, const Eigen::Matrix3Xi& triangles,
                         const std::optional<TablePlane>& table, const Eigen::Matrix3Xd& spheres, double radius,
                         double min_range, double max_range) {

@@ -84,6 +84,34 @@ TEST(DepthCamera, EveryPixelOfATiltedPlaneBackProjectsOntoIt) {
   EXPECT_GT(nan, 1000);
 }
 
+TEST(DepthCamera, TheLogsSampleOfTheCloudsIsEveryKthValidPointOfAllFrames) {
+  // Two 4 x 3 frames, 5 and 12 valid pixels (0: invalid): at most 6 points is every 3rd of
+  // the 17 (6 points), at most 17 or more is all of them, 0 is none.
+  PinholeCamera cam;
+  cam.width = 4;
+  cam.height = 3;
+  cam.u0 = 1.5;
+  cam.v0 = 1.0;
+  DepthImage a = DepthImage::Zero(3, 4), b = DepthImage::Constant(3, 4, 0.5f);
+  a(0, 1) = a(1, 0) = a(1, 3) = a(2, 2) = a(2, 3) = 1.0f;
+  const std::vector<DepthFrame> frames{DepthFrame(cam, a), DepthFrame(cam, b)};
+  std::vector<Eigen::Vector3f> valid;
+  for (const DepthFrame& f : frames) {
+    const Eigen::Matrix3Xf p = organised_points(f);
+    for (Eigen::Index i = 0; i < p.cols(); ++i)
+      if (!std::isnan(p(0, i))) valid.push_back(p.col(i));
+  }
+  ASSERT_EQ(valid.size(), 17u);
+  const Eigen::Matrix3Xf six = sampled_points(frames, 6);
+  ASSERT_EQ(six.cols(), 6);
+  for (Eigen::Index j = 0; j < six.cols(); ++j) EXPECT_EQ(six.col(j), valid[static_cast<size_t>(3 * j)]) << j;
+  EXPECT_EQ(sampled_points(frames, 17).cols(), 17);
+  EXPECT_EQ(sampled_points(frames, 1000).cols(), 17);
+  EXPECT_EQ(sampled_points(frames, 0).cols(), 0);
+  EXPECT_EQ(sampled_points({}, 10).cols(), 0);
+  test::expect_throw_with<std::invalid_argument>([&] { sampled_points(frames, -1); }, {"max_points"});
+}
+
 TEST(DepthCamera, TableAndSphereAtTheirClosedFormDepths) {
   const PinholeCamera cam = down_from(0.6);
   Eigen::Matrix3Xd sphere(3, 1);

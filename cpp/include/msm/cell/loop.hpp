@@ -39,6 +39,7 @@ struct RunOptions {
   double converge_fraction = 0.0;
   double diverge_error = 0.5;    ///< error norm above this stops the run as diverged, m
   int log_nodes_every = 0;       ///< plant node positions every N periods (0: never)
+  int log_cloud_points = 2000;   ///< at each node snapshot, up to this many depth points (0: none)
   bool stability_check = false;  ///< compute the plant's A and the margin of (3.72) (simulation)
   double progress_every = 0.0;   ///< print progress every this many simulated s (0: quiet)
   /// Pace the loop on the wall clock: period h starts at h T after the loop's start (the
@@ -77,6 +78,9 @@ struct RunOptions {
     v.integer("log_nodes_every", &RunOptions::log_nodes_every, 0, 1 << 30,
               "plant node positions in the log every N periods, with the rest shape and the last (the frames of "
               "msmpy replay; 0: never)");
+    v.integer("log_cloud_points", &RunOptions::log_cloud_points, 0, 1 << 24,
+              "at each node snapshot, up to this many of the depth cameras' points in the log (every k-th valid "
+              "pixel; msmpy view draws them; 0: none; a marker sensor has none)");
     v.boolean("stability_check", &RunOptions::stability_check,
               "compute the plant's A and the margin of (3.72) every period (simulation)");
     v.number("progress_every", &RunOptions::progress_every, kNonNegative, "s",

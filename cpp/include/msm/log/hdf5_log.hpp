@@ -41,6 +41,10 @@ class Hdf5RunLog : public RunLogger {
   void record(const PeriodRecord& r) override;
   void nodes(double time, const Eigen::Matrix3Xd& positions) override;
   void twin_nodes(double time, const Eigen::Matrix3Xd& positions) override;
+  /// Its first row in cloud_start, then its points appended to cloud_xyz (K x 3, float),
+  /// its time in cloud_time last: a reader sees a cloud when its time is there, and it ends
+  /// at the next cloud's start (or at the end of cloud_xyz when there is none yet).
+  void cloud(double time, const Eigen::Matrix3Xf& points) override;
   /// The indices of the plant's surface nodes (once, before or between periods).
   void surface(const std::vector<int>& nodes);
   void finish(const RunSummary& summary) override;

@@ -197,6 +197,9 @@ class RunLogger {
   virtual void nodes(double /*time*/, const Eigen::Matrix3Xd& /*positions*/) {}
   /// The twin's nodes at the same instants as nodes() (and in a real cell, alone).
   virtual void twin_nodes(double /*time*/, const Eigen::Matrix3Xd& /*positions*/) {}
+  /// A sample of the depth cameras' points at a node snapshot (3 x K, m, control frame;
+  /// run.log_cloud_points), for a viewer; K varies from one to the next.
+  virtual void cloud(double /*time*/, const Eigen::Matrix3Xf& /*points*/) {}
   virtual void finish(const RunSummary& /*summary*/) {}
 };
 

@@ -73,6 +73,11 @@ struct DepthFrame {
 /// (u, v) at column v width + u; NaN where the depth is invalid (0, negative or not finite).
 Eigen::Matrix3Xf organised_points(const DepthFrame& frame);
 
+/// At most `max_points` of the frames' valid points (control frame, m): every k-th valid
+/// pixel of all frames in order, k the smallest that fits (0 or no valid pixel: none). What
+/// the run log keeps of the clouds for a viewer.
+Eigen::Matrix3Xf sampled_points(const std::vector<DepthFrame>& frames, int max_points);
+
 /// What each pixel of a rendering sees: its depth (m, 0: nothing), which surface (kNothing,
 /// kTable, kTool - k for tool k, or the triangle's column f >= 0) and, on a triangle, the
 /// barycentric weights of its first two vertices (the third's: 1 - w0 - w1).
