@@ -9,9 +9,9 @@ Per period, on the timeline ``time`` (the run's, s): the feature points as measu
 perception's percept: markers found in the images, the twin's nodes on clouds), their true
 positions (simulated cells), the targets, the tools, the arms' link chains; at each node
 snapshot (``run.log_nodes_every``) the object's surface nodes, the twin's surface (a
-mesh) and, with depth cameras, a sample of their points (``run.log_cloud_points``); the errors (true and measured, mm) and the perception's status as time series. What
-is drawn is :func:`scene` (plain
-arrays, tested); :func:`view` hands it to rerun.
+mesh) and, with depth cameras, a sample of their points (``run.log_cloud_points``); the
+errors (true and measured, mm) and the perception's status as time series. What is drawn
+is :func:`scene` (plain arrays, tested); :func:`view` hands it to rerun.
 """
 
 from __future__ import annotations
