@@ -114,14 +114,24 @@ RGBD_CLOUDS = {
     "perception.gain": CLOUD["perception.gain"],
     "perception.integral": CLOUD["perception.integral"],
 }
+#: ... and on the clouds alone with the texture of the colour images (KLT tracks pulling the
+#: twin along the surface, the features read from it and the tracks near them).
+RGBD_TEXTURE = {
+    **CLOUD,
+    "sensor.type": "rgbd",
+    "perception.projection": 0,
+    "perception.texture_points": 150,
+}
 #: How each case is seen and servoed: markers and clouds with the examples' thesis law; markers,
-#: the cameras' images, and the images with the twin on the clouds, with the default law.
+#: the cameras' images, the images with the twin on the clouds, and the clouds with the
+#: texture, with the default law.
 PERCEPTION_HOWS = {
     "markers": {},
     "cloud": CLOUD,
     "markers_default": DEFAULT_LAW,
     "rgbd": {**DEFAULT_LAW, **RGBD},
     "rgbd_clouds": {**DEFAULT_LAW, **RGBD_CLOUDS},
+    "rgbd_texture": {**DEFAULT_LAW, **RGBD_TEXTURE},
 }
 #: Table 4.1's cells and Fig. 4.15 (S-N with a model 6x too stiff), each seen every way.
 _PERCEPTION_CASES = {

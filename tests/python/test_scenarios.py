@@ -149,9 +149,24 @@ def test_the_loop_closes_on_the_depth_cameras_alone_table_4_1_s_n(results):
     # face's in-plane motion is invisible to depth, so the twin's feature point ends several
     # mm off the marker (docs/perception.md): the controller never read a marker.
     s, log = results("table4_1_S-N_cloud")
-    assert s["converged"] and s["lost_measurements"] == 0, s["end_reason"]
-    assert (log["perception_status"] == 0).all() and log["perception_status_names"][0] == "ok"
-    assert (log["cloud_points"] > 1000).all() and (log["cloud_distance_mean"] < 1.5e-3).all()
+    # A frame whose ICP does not converge is refused (held): 1 of 85 here, 0-3 in the study.
+    assert s["converged"] and s["lost_measurements"] <= 2, s["end_reason"]
+    assert (log["perception_status"] != 0).sum() == s["lost_measurements"]
+    assert log["perception_status_names"][0] == "ok"
+    used = log["perception_status"] == 0
+    assert (log["cloud_points"][used] > 1000).all() and (log["cloud_distance_mean"][used] < 1.5e-3).all()
     read_vs_truth = np.linalg.norm(log["measurement"][-1] - log["truth"][-1], axis=1).max()
     assert read_vs_truth > 2e-3  # the twin, not the markers
     assert log["error_measured"][-1] < 1e-3 and s["final_error_m"] < s["initial_error_m"]
+
+
+def test_the_texture_sees_the_slide_that_depth_does_not_table_4_1_s_n(results):
+    # The same cell on the clouds and 150 KLT corners of the colour images per camera: the
+    # tracks pull the twin along the top face and the features read them near the point; the
+    # true point lands within 2 mm (recorded 1.41 mm, against 5.58 mm on depth alone).
+    s, log = results("table4_1_S-N_texture")
+    cloud, _ = results("table4_1_S-N_cloud")
+    assert s["converged"] and s["lost_measurements"] <= 2, s["end_reason"]
+    assert (log["texture_points"][log["perception_status"] == 0] > 100).all()
+    assert s["final_error_m"] < 2e-3
+    assert s["final_error_m"] < 0.5 * cloud["final_error_m"]

@@ -259,6 +259,7 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
                    cell.world,
                    static_cast<int>(c.tools.points.cols()),
                    static_cast<int>(c.features.points.cols()),
+                   real ? c.features.points : plant->features(),
                    nullptr};
   // Under gravity the twin starts, like the plant, from its settled state.
   if (model->params().gravity.squaredNorm() > 0) in_phase("model settle", [&] { ctx.twin->settle(c.plant.settle); });

@@ -92,6 +92,7 @@ void Loop::perceived(PerceptionStatus status, const Percept& p, PeriodRecord& r)
   acc_.perception(status);
   r.cloud_points = p.cloud_points;
   r.correspondences = p.correspondences;
+  r.texture_points = p.texture_points;
   r.icp_rms = p.icp_rms;
   r.cloud_distance_mean = p.cloud_distance_mean;
   r.cloud_distance_max = p.cloud_distance_max;

@@ -203,6 +203,7 @@ void Hdf5RunLog::Impl::create_period_series() {
   attribute("qp_slack", "names", kQpSlackNames);
   create("cloud_points", {}, i32);
   create("correspondences", {}, i32);
+  create("texture_points", {}, i32);
   create("icp_rms", {}, f64);
   create("cloud_distance_mean", {}, f64);
   create("cloud_distance_max", {}, f64);
@@ -360,6 +361,7 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("point_state", at, point_states.data());
     d.append("cloud_points", at, &r.cloud_points);
     d.append("correspondences", at, &r.correspondences);
+    d.append("texture_points", at, &r.texture_points);
     d.append("icp_rms", at, &r.icp_rms);
     d.append("cloud_distance_mean", at, &r.cloud_distance_mean);
     d.append("cloud_distance_max", at, &r.cloud_distance_max);

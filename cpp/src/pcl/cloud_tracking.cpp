@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "geometry.hpp"
 #include "grid.hpp"
@@ -48,6 +49,10 @@ void check_cloud_options(const CloudTrackingOptions& o) {
   nonneg(o.tool_clearance, "tool_clearance", "m");
   nonneg(o.line_tolerance, "line_tolerance", "m");
   nonneg(o.occlusion_tolerance, "occlusion_tolerance", "m");
+  nonneg(o.texture_weight, "texture_weight", "");
+  nonneg(o.texture_radius, "texture_radius", "m (0: the twin's point alone)");
+  nonneg(o.texture_clearance, "texture_clearance", "m");
+  MSM_CHECK_ARG(o.texture_points >= 0, "perception.texture_points must be >= 0 (0: none), got ", o.texture_points);
   MSM_CHECK_ARG(std::isfinite(o.max_correspondence) && o.max_correspondence > 0,
                 "perception.max_correspondence must be > 0 m, got ", o.max_correspondence);
   MSM_CHECK_ARG(std::isfinite(o.max_distance) && o.max_distance > 0, "perception.max_distance must be > 0 m, got ",
@@ -57,8 +62,9 @@ void check_cloud_options(const CloudTrackingOptions& o) {
   MSM_CHECK_ARG(o.min_points >= 3, "perception.min_points must be >= 3, got ", o.min_points);
 }
 
-CloudTracking::CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options)
-    : nodes_(std::move(feature_nodes)), offsets_(std::move(offsets)), options_(options) {
+CloudTracking::CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options,
+                             std::shared_ptr<SurfaceTracker> texture)
+    : nodes_(std::move(feature_nodes)), offsets_(std::move(offsets)), options_(options), texture_(std::move(texture)) {
   check_cloud_options(options_);
   MSM_CHECK_ARG(!nodes_.empty(), "perception.type cloud: no feature node of the twin to read");
   if (offsets_.size() == 0) offsets_ = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(nodes_.size()));
@@ -73,6 +79,8 @@ void CloudTracking::reset() {
   percept_ = Percept{};
   held_.resize(3, 0);
   object_.resize(3, 0);
+  if (texture_) texture_->reset();
+  anchors_.clear();
 }
 
 namespace {
@@ -257,44 +265,76 @@ struct Gaps {
   double distance_sum = 0, distance_max = 0;  ///< of the object's own points (not the tools') to the surface
 };
 
-/// Cloud -> model: each point of `c` (its first P the object's own) to the visible surface.
-void cloud_to_model(const Mesh& mesh, const std::vector<int>& tris, const Eigen::Matrix3Xd& x,
-                    const Eigen::Matrix3Xd& y, const Eigen::Matrix3Xd& c, int P, double R, double reach, Gaps& g) {
-  const int F = static_cast<int>(tris.size());
-  Eigen::Matrix3Xd lo(3, F), hi(3, F);
-  for (int j = 0; j < F; ++j) {
-    const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-    lo.col(j) = y.col(t(0)).cwiseMin(y.col(t(1))).cwiseMin(y.col(t(2)));
-    hi.col(j) = y.col(t(0)).cwiseMax(y.col(t(1))).cwiseMax(y.col(t(2)));
-  }
-  detail::Grid grid(lo, hi, R);
-  Eigen::Vector3d w, best_w;
-  for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
-    const Eigen::Vector3d p = c.col(i);
-    double best, nearest = INFINITY;
-    const int j = grid.nearest(
+/// The visible triangles of the aligned twin `y` in a grid: the nearest surface point to a
+/// point, as a triangle (an index of `tris`) and its barycentric weights.
+class SurfaceGrid {
+ public:
+  SurfaceGrid(const Mesh& mesh, const std::vector<int>& tris, const Eigen::Matrix3Xd& y, double cell)
+      : mesh_(mesh), tris_(tris), y_(y), grid_(boxes(true), boxes(false), cell) {}
+  /// The nearest visible triangle to `p` within `reach` (-1: none), its distance `best` and
+  /// the weights `w` of its nearest point.
+  int nearest(const Eigen::Vector3d& p, double reach, double& best, Eigen::Vector3d& w) {
+    double nearest = INFINITY;
+    Eigen::Vector3d wj;
+    return grid_.nearest(
         p, reach,
         [&](int j) {
-          const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-          const double d = (p - detail::closest_on_triangle(p, y.col(t(0)), y.col(t(1)), y.col(t(2)), w)).norm();
-          if (d < nearest) nearest = d, best_w = w;  // the weights of the nearest so far
+          const Eigen::Vector3i t = triangle(j);
+          const double d = (p - detail::closest_on_triangle(p, y_.col(t(0)), y_.col(t(1)), y_.col(t(2)), wj)).norm();
+          if (d < nearest) nearest = d, w = wj;  // the weights of the nearest so far
           return d;
         },
         best);
+  }
+  Eigen::Vector3i triangle(int j) const { return mesh_.triangles.col(tris_[static_cast<size_t>(j)]); }
+  int mesh_triangle(int j) const { return tris_[static_cast<size_t>(j)]; }
+
+ private:
+  Eigen::Matrix3Xd boxes(bool lower) const {
+    Eigen::Matrix3Xd b(3, static_cast<Eigen::Index>(tris_.size()));
+    for (Eigen::Index j = 0; j < b.cols(); ++j) {
+      const Eigen::Vector3i t = triangle(static_cast<int>(j));
+      if (lower)
+        b.col(j) = y_.col(t(0)).cwiseMin(y_.col(t(1))).cwiseMin(y_.col(t(2)));
+      else
+        b.col(j) = y_.col(t(0)).cwiseMax(y_.col(t(1))).cwiseMax(y_.col(t(2)));
+    }
+    return b;
+  }
+  const Mesh& mesh_;
+  const std::vector<int>& tris_;
+  const Eigen::Matrix3Xd& y_;
+  detail::Grid grid_;
+};
+
+/// Spreads the gap from the surface point of `tri` (weights `w`, on the twin as it is `x`)
+/// to `p` on the triangle's nodes, with weight `scale`.
+void add_gap(const Eigen::Vector3i& tri, const Eigen::Vector3d& w, const Eigen::Matrix3Xd& x, const Eigen::Vector3d& p,
+             double scale, Gaps& g) {
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
+  for (int k = 0; k < 3; ++k) at += w(k) * x.col(tri(k));
+  for (int k = 0; k < 3; ++k) {
+    g.sum.col(tri(k)) += scale * w(k) * (p - at);
+    g.weight(tri(k)) += scale * w(k);
+  }
+  ++g.pairs;
+}
+
+/// Cloud -> model: each point of `c` (its first P the object's own) to the visible surface.
+void cloud_to_model(SurfaceGrid& surface, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& c, int P, double R,
+                    double reach, Gaps& g) {
+  Eigen::Vector3d w;
+  for (int i = 0; i < static_cast<int>(c.cols()); ++i) {
+    const Eigen::Vector3d p = c.col(i);
+    double best;
+    const int j = surface.nearest(p, reach, best, w);
     if (i < P) {  // the object's own points (not the added tool points) in the distance metrics
       const double d = j < 0 ? reach : best;
       g.distance_sum += d;
       g.distance_max = std::max(g.distance_max, d);
     }
     if (j < 0 || best > R) continue;
-    const Eigen::Vector3i t = mesh.triangles.col(tris[static_cast<size_t>(j)]);
-    Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
-    for (int k = 0; k < 3; ++k) at += best_w(k) * x.col(t(k));
-    for (int k = 0; k < 3; ++k) {
-      g.sum.col(t(k)) += best_w(k) * (p - at);
-      g.weight(t(k)) += best_w(k);
-    }
-    ++g.pairs;
+    add_gap(surface.triangle(j), w, x, p, 1.0, g);
   }
 }
 
@@ -310,6 +350,91 @@ void model_to_cloud(const std::vector<int>& vis, const Eigen::Matrix3Xd& x, cons
     g.weight(n) += 1;
     ++g.pairs;
   }
+}
+
+/// The tracks used: each one's anchor on the twin as it is and its gap (3 x L, m).
+struct TextureGaps {
+  Eigen::Matrix3Xd at, gap;
+  Eigen::Index used = 0;
+  void add(const Eigen::Vector3d& a, const Eigen::Vector3d& p) {
+    at.col(used) = a;
+    gap.col(used++) = p - a;
+  }
+  /// The mean gap of the first `n` tracks anchored within `radius` of `q`, weighted by a
+  /// Gaussian of sigma radius / 2 (zero where there is none).
+  Eigen::Vector3d near(const Eigen::Vector3d& q, Eigen::Index n, double radius) const {
+    const double s2 = 2 * (0.5 * radius) * (0.5 * radius);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double w = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double d2 = (at.col(i) - q).squaredNorm();
+      if (d2 > radius * radius) continue;
+      const double wi = std::exp(-d2 / s2);
+      sum += wi * gap.col(i);
+      w += wi;
+    }
+    return w > 0 ? Eigen::Vector3d(sum / w) : Eigen::Vector3d::Zero();
+  }
+};
+
+/// Texture -> model: each track of the frames pulls the twin's surface point it is anchored
+/// on toward it, with weight texture_weight; a track that strays farther than
+/// max_correspondence from its anchor is dropped. A track seen for the first time is anchored
+/// on the twin's visible surface as it is (`x`, not the aligned twin: ICP's own error would
+/// shift every anchor), at the point nearest to it less the gap of the older tracks around
+/// it (what the twin has not followed yet: else each new track would take the twin's lag
+/// for the truth), within half max_correspondence (else not the object's: the table's
+/// edge, a tool).
+TextureGaps texture_to_model(SurfaceTracker& tracker, std::unordered_map<long, TextureAnchor>& anchors,
+                             const Mesh& mesh, const std::vector<DepthFrame>& frames, const Eigen::Vector3d& lo,
+                             const Eigen::Vector3d& hi, const Eigen::Matrix3Xd& tools, const std::vector<int>& visible,
+                             const Eigen::Matrix3Xd& x, const CloudTrackingOptions& o, Gaps& g) {
+  const std::vector<SurfaceTrack> tracks = tracker.update(frames, lo, hi, tools, o.texture_clearance);
+  std::unordered_map<long, TextureAnchor> kept;
+  TextureGaps out{Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(tracks.size())),
+                  Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(tracks.size()))};
+  const auto use = [&](const SurfaceTrack& t, const TextureAnchor& a) {
+    const Eigen::Vector3i tri = mesh.triangles.col(a.triangle);
+    const Eigen::Vector3d at =
+        x.col(tri(0)) * a.weights(0) + x.col(tri(1)) * a.weights(1) + x.col(tri(2)) * a.weights(2);
+    if ((t.point - at).norm() > o.max_correspondence) return tracker.drop(t.id);
+    add_gap(tri, a.weights, x, t.point, o.texture_weight, g);
+    kept.emplace(t.id, a);
+    out.add(at, t.point);
+  };
+  std::vector<const SurfaceTrack*> fresh;
+  for (const SurfaceTrack& t : tracks) {
+    const auto it = anchors.find(t.id);
+    if (it == anchors.end())
+      fresh.push_back(&t);
+    else
+      use(t, it->second);
+  }
+  if (!fresh.empty()) {
+    SurfaceGrid surface(mesh, visible, x, o.max_correspondence);
+    const Eigen::Index older = out.used;
+    const double radius = o.texture_radius > 0 ? o.texture_radius : 0.015;
+    for (const SurfaceTrack* t : fresh) {
+      double best;
+      Eigen::Vector3d w;
+      const int j = surface.nearest(t->point - out.near(t->point, older, radius), 0.5 * o.max_correspondence, best, w);
+      if (j < 0)
+        tracker.drop(t->id);
+      else
+        use(*t, TextureAnchor{surface.mesh_triangle(j), w});
+    }
+  }
+  anchors = std::move(kept);  // an anchor lives as long as its track
+  out.at.conservativeResize(3, out.used);
+  out.gap.conservativeResize(3, out.used);
+  return out;
+}
+
+/// The texture's reading of the feature points: each point (3 x Q, m, the twin's) moved by
+/// the mean gap of the tracks anchored within `radius` of it (TextureGaps::near; no track
+/// there: the twin's point).
+void read_texture(const TextureGaps& tex, double radius, Eigen::Matrix3Xd& points) {
+  for (Eigen::Index q = 0; q < points.cols(); ++q) points.col(q) += tex.near(points.col(q), tex.used, radius);
 }
 
 }  // namespace
@@ -375,10 +500,16 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   timings_.icp = lap();
 
   Gaps g{Eigen::Matrix3Xd::Zero(3, N), Eigen::VectorXd::Zero(N)};
-  cloud_to_model(mesh, visible.triangles, x, y, c, P, R, reach, g);
+  SurfaceGrid surface(mesh, visible.triangles, y, R);
+  cloud_to_model(surface, x, c, P, R, reach, g);
   percept_.cloud_distance_mean = g.distance_sum / P;
   percept_.cloud_distance_max = g.distance_max;
   model_to_cloud(vis, x, y, c, cloud_grid, R, g);
+  TextureGaps tex;
+  if (texture_) {
+    tex = texture_to_model(*texture_, anchors_, mesh, m.frames, lo, hi, tools, visible.triangles, x, o, g);
+    percept_.texture_points = static_cast<int>(tex.at.cols());
+  }
   percept_.correspondences = g.pairs;
   percept_.twin_error = g.distance_max;
   timings_.correspondences = lap();
@@ -386,6 +517,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   if (g.pairs == 0) return PerceptionStatus::kObjectLost;
   twin.set_constraint_forces(held_forces(g.sum, g.weight, model));
   percept_.points = twin.positions(nodes_) + offsets_;
+  if (o.texture_radius > 0) read_texture(tex, o.texture_radius, percept_.points);
   timings_.forces = lap();
   percept_.valid = true;
   return PerceptionStatus::kOk;
@@ -440,13 +572,20 @@ void register_pcl_stages() {
         MSM_CHECK_ARG(c.perception.correction.projection == 0,
                       "perception.projection: markers only (type cloud corrects by forces)");
         check_held_correction_gain(o.gain, ctx);
-        // Each feature point beside its twin node as on the rest shape (features.points).
+        // Each feature point beside its twin node as on the rest shape (the plant's marker
+        // points in a simulated cell: where the truth is; features.points on a real one).
         Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, ctx.num_points);
-        if (c.features.points.cols() == ctx.num_points)
+        const Eigen::Matrix3Xd& rest = ctx.feature_rest.cols() == ctx.num_points ? ctx.feature_rest : c.features.points;
+        if (rest.cols() == ctx.num_points)
           for (int q = 0; q < ctx.num_points; ++q)
-            offsets.col(q) =
-                c.features.points.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
-        return std::make_shared<CloudTracking>(ctx.model_features, offsets, o);
+            offsets.col(q) = rest.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
+        std::shared_ptr<SurfaceTracker> texture;
+        if (o.texture_points > 0) {
+          MSM_CHECK_ARG(surface_tracker_registry().has("klt"),
+                        "perception.texture_points needs msm::visp's KLT tracker, not in this build");
+          texture = surface_tracker_registry().make("klt", o);
+        }
+        return std::make_shared<CloudTracking>(ctx.model_features, offsets, o, std::move(texture));
       },
       "the twin tracked on the depth cameras' point clouds (4.1.3): constraint forces on its surface; the features "
       "read its nodes (sensor.type depth)");

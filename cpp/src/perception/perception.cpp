@@ -13,6 +13,11 @@ namespace msm {
 static_assert(static_cast<int>(PerceptionStatus::kMarkerLost) + 1 == kNumPerceptionStatus,
               "kNumPerceptionStatus must count every PerceptionStatus (the log names them in order)");
 
+SurfaceTrackerRegistry& surface_tracker_registry() {
+  static SurfaceTrackerRegistry r("perception.texture_points' tracker");
+  return r;
+}
+
 const char* status_name(PerceptionStatus s) {
   switch (s) {
     case PerceptionStatus::kOk:
@@ -67,6 +72,7 @@ PerceptionStatus SplitPerception::update(const Measurement& m, ModelTwin& twin) 
   const Percept& c = corrector_->percept();
   percept_.cloud_points = c.cloud_points;
   percept_.correspondences = c.correspondences;
+  percept_.texture_points = c.texture_points;
   percept_.icp_rms = c.icp_rms;
   percept_.cloud_distance_mean = c.cloud_distance_mean;
   percept_.cloud_distance_max = c.cloud_distance_max;

@@ -8,6 +8,7 @@
 #include "msm/visp/arms.hpp"
 #include "msm/visp/feature.hpp"
 #include "msm/visp/image_markers.hpp"
+#include "msm/visp/texture_tracker.hpp"
 
 namespace msm {
 
@@ -85,6 +86,12 @@ class ToolPoints : public Robot {
 }  // namespace
 
 void register_visp_stages() {
+  surface_tracker_registry().add(
+      "klt",
+      [](const CloudTrackingOptions& o) -> std::shared_ptr<SurfaceTracker> {
+        return std::make_shared<KltSurfaceTracker>(o.texture_points);
+      },
+      "corners of the object's texture followed by ViSP's vpKltOpencv in the colour images, lifted by the depth");
   perception_registry().add(
       "image_markers",
       [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {

@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "common/helpers.hpp"
+#include "common/rgbd_block.hpp"
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
 #include "msm/sim/depth_camera.hpp"
@@ -28,16 +29,12 @@ namespace {
 
 using test::expect_throw_with;
 
-const Eigen::Vector3d kCentre(0.0625, 0.0625, 0.03);
-
-struct Fixture {
-  Mesh mesh = test::small_block(300);
+/// The textured block (test::RgbdBlock) with its markers painted at three top-face nodes and
+/// a twin of it.
+struct Fixture : test::RgbdBlock {
   std::shared_ptr<ModelTwin> twin;
   int tool = -1;
   std::vector<int> markers;  ///< the twin's (and the object's) marker nodes
-  SurfaceLook look;
-  std::vector<PinholeCamera> cameras = {camera_looking_at({0.0625, -0.3, 0.5}, kCentre),
-                                        camera_looking_at({0.45, 0.0625, 0.45}, kCentre)};
   Fixture() {
     ModelParams p = ModelParams::thesis_sparse();
     const ControlClock clock(1.5e-3, 20, stable_substeps(mesh, p, 1.5e-3));
@@ -48,25 +45,8 @@ struct Fixture {
       markers.push_back(nearest_node(mesh, q));
     twin = std::make_shared<ModelTwin>(
         std::make_shared<const Model>(mesh, p, std::vector<int>{tool}, std::vector<int>{}), clock);
-    look.rest = mesh.nodes;
     look.markers.resize(3, 3);
     for (int q = 0; q < 3; ++q) look.markers.col(q) = mesh.nodes.col(markers[q]);
-  }
-  /// RGB-D frames of the object with its nodes at `x` (noise-free unless `noise`), the tools
-  /// drawn as spheres of radius 8 mm at `tools`.
-  Measurement frames_of(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& tools = Eigen::Matrix3Xd(3, 0)) const {
-    Measurement m{0, true, {}, {}};
-    for (const PinholeCamera& c : cameras) {
-      RenderedView v = render_view(c, x, mesh.triangles, TablePlane{0.0, 0.5}, tools, 0.008, 0.1, 3);
-      ColourImage colour = shade(c, v, x, mesh.triangles, tools, look);
-      m.frames.push_back({c, std::move(v.depth), std::move(colour)});
-    }
-    return m;
-  }
-  Eigen::Matrix3Xd shifted(const Eigen::Vector3d& d) const {
-    Eigen::Matrix3Xd x = mesh.nodes;
-    x.colwise() += d;
-    return x;
   }
   Eigen::Matrix3Xd marker_positions(const Eigen::Matrix3Xd& x) const {
     Eigen::Matrix3Xd p(3, 3);

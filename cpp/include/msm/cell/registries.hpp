@@ -18,6 +18,9 @@ struct StageContext {
   std::shared_ptr<const Feature> feature;  ///< built before the controller
   std::shared_ptr<SimWorld> world;         ///< the simulated world (sensors and robots of sim/)
   int num_tools = 0, num_points = 0;
+  /// The feature points at rest (3 x Q, m): in a simulated cell the plant's (its markers'
+  /// nodes, where the truth is), on a real cell features.points.
+  Eigen::Matrix3Xd feature_rest;
   std::shared_ptr<Sensor> sensor;  ///< sensor.record's recorder: the sensor it records
 };
 

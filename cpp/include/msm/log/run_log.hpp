@@ -71,6 +71,7 @@ struct PeriodRecord {
   /// empty otherwise: the log writes 255).
   std::vector<unsigned char> point_states;
   int cloud_points = -1, correspondences = -1;
+  int texture_points = -1;  ///< texture tracks pulling the twin (perception.texture_points; -1: off)
   double icp_rms = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_max = std::numeric_limits<double>::quiet_NaN();

@@ -2,11 +2,18 @@
 /// @file Tracking and model correction on point clouds (thesis 4.1.3), with PCL. PCL's
 /// headers stay in cpp/src/pcl.
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 #include "msm/perception/perception.hpp"
 
 namespace msm {
+
+/// A texture track's point on the twin's surface: a mesh triangle and barycentric weights.
+struct TextureAnchor {
+  int triangle = -1;
+  Eigen::Vector3d weights = Eigen::Vector3d::Zero();
+};
 
 /// Where the last update's time went (wall clock, s): the organised clouds and the
 /// segmentation, the voxel grid, ICP, the correspondences both ways, the forces.
@@ -28,9 +35,16 @@ struct CloudTimings {
 /// twin's `feature_nodes` now plus `offsets` (3 x Q, m: from each node to its feature point
 /// on the rest shape, as a marker sits beside its node). A frame that cannot be used (PerceptionStatus) leaves the
 /// twin's last correction in place.
+///
+/// With a SurfaceTracker (perception.texture_points), points of the object's texture
+/// followed in the colour images are corresponded too: each anchored on the visible surface
+/// of the aligned twin where it first appears (a triangle and barycentric weights), then its
+/// gap from that surface point of the twin counted texture_weight times in its nodes' gaps:
+/// the tangential slide that depth does not see.
 class CloudTracking : public Perception {
  public:
-  CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options);
+  CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options,
+                std::shared_ptr<SurfaceTracker> texture = nullptr);
   ~CloudTracking() override;
   std::string name() const override { return "cloud"; }
   void reset() override;
@@ -39,6 +53,8 @@ class CloudTracking : public Perception {
   const CloudTrackingOptions& options() const { return options_; }
   /// The object's points of the last frame after segmentation and downsampling (3 x P, m).
   const Eigen::Matrix3Xd& object_points() const { return object_; }
+  /// Each texture track's anchor on the twin's surface (by track id), as of the last update.
+  const std::unordered_map<long, TextureAnchor>& texture_anchors() const { return anchors_; }
   /// The last update's timings (benchmarks; never judged in a test).
   const CloudTimings& timings() const { return timings_; }
 
@@ -53,6 +69,8 @@ class CloudTracking : public Perception {
   Eigen::Matrix3Xd object_;
   CloudTimings timings_;
   Eigen::Matrix3Xd held_;  ///< the integral part of each node's force, N
+  std::shared_ptr<SurfaceTracker> texture_;
+  std::unordered_map<long, TextureAnchor> anchors_;
 };
 
 /// Checks the options (messages name the perception.* key).

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "msm/core/keys.hpp"
+#include "msm/core/registry.hpp"
 #include "msm/model/twin.hpp"
 #include "msm/sensor/sensor.hpp"
 
@@ -41,6 +42,7 @@ struct Percept {
   /// correspondences after it (m), and the mean and max cloud-to-model distance before this
   /// update's correction (m).
   int cloud_points = -1, correspondences = -1;
+  int texture_points = -1;  ///< texture tracks pulling the twin this update (perception.texture_points; -1: off)
   double icp_rms = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_mean = std::numeric_limits<double>::quiet_NaN();
   double cloud_distance_max = std::numeric_limits<double>::quiet_NaN();
@@ -164,6 +166,22 @@ struct CloudTrackingOptions {
   /// A twin triangle facing a camera is hidden when its centre lies farther than this behind
   /// the twin's nearest surface at its pixel (the twin's own z-buffer), m.
   double occlusion_tolerance = 0.005;
+  /// Texture (an RGB-D sensor's colour images): up to this many points of the object's
+  /// surface followed per camera by KLT (SurfaceTracker, msm::visp), each anchored on the
+  /// twin's surface where it is first seen and then pulled toward where the images say it
+  /// went, tangential motion included (what depth alone does not see); 0: none.
+  int texture_points = 0;
+  /// A texture point counts as this many cloud pairs in its nodes' gap.
+  double texture_weight = 30.0;
+  /// A texture track this near a tool ends, and none is sought there, m (smaller than
+  /// tool_clearance: what lifts onto the tool's sphere is the tool's, what lies beside it
+  /// moves with the object the tool holds).
+  double texture_clearance = 0.007;
+  /// The features read the twin's point moved by the mean gap of the texture tracks anchored
+  /// within this of it (Gaussian weights of sigma texture_radius / 2): what the images say
+  /// the surface did there, which the twin follows only as fast as its correction pulls; m
+  /// (0: the twin's point alone).
+  double texture_radius = 0.015;
 
   /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
   template <typename V>
@@ -195,8 +213,48 @@ struct CloudTrackingOptions {
     v.number("occlusion_tolerance", &CloudTrackingOptions::occlusion_tolerance, kNonNegative, "m",
              "cloud: a twin triangle facing a camera is hidden when its centre lies farther than this "
              "behind the twin's nearest surface at its pixel");
+    v.integer("texture_points", &CloudTrackingOptions::texture_points, 0, 10000,
+              "cloud: points of the object's texture followed per camera in the colour images (KLT, sensor.type "
+              "rgbd), anchored on the twin's surface and pulling it tangentially too (0: none)");
+    v.number("texture_weight", &CloudTrackingOptions::texture_weight, kNonNegative, "",
+             "cloud: a texture point counts as this many cloud pairs in its nodes' gap");
+    v.number("texture_clearance", &CloudTrackingOptions::texture_clearance, kNonNegative, "m",
+             "cloud: a texture track this near a tool ends, and none is sought there");
+    v.number("texture_radius", &CloudTrackingOptions::texture_radius, kNonNegative, "m",
+             "cloud: the features read the twin's point moved by the mean gap of the texture tracks anchored within "
+             "this of it (0: the twin's point alone)");
   }
 };
+
+/// A point of the object's surface followed in the colour images: an id kept while it is
+/// followed (never reused), and where its depth puts it now (control frame, m).
+struct SurfaceTrack {
+  long id = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+};
+
+/// Follows points of the object's texture from frame to frame in RGB-D frames' colour images
+/// and lifts them to 3D by their depth (perception.texture_points of the cloud tracking,
+/// which anchors each track on the twin's surface when it first appears). Implemented by
+/// msm::visp (KLT); registered in surface_tracker_registry().
+class SurfaceTracker {
+ public:
+  virtual ~SurfaceTracker() = default;
+  virtual void reset() = 0;
+  /// The tracks of this measurement's frames: those followed from the last frame, and new
+  /// ones sought where a frame's depth lies inside the box [lo, hi] (the object's crop box)
+  /// and farther than `clearance` from every tool (3 x L). A track whose pixel leaves its
+  /// image, loses its depth or comes within `clearance` of a tool ends.
+  virtual std::vector<SurfaceTrack> update(const std::vector<DepthFrame>& frames, const Eigen::Vector3d& lo,
+                                           const Eigen::Vector3d& hi, const Eigen::Matrix3Xd& tools,
+                                           double clearance) = 0;
+  /// Ends a track (its user found it off the object).
+  virtual void drop(long id) = 0;
+};
+
+/// The texture trackers (key: "klt", msm::visp's), built from the cloud tracking's options.
+using SurfaceTrackerRegistry = Registry<SurfaceTracker, const CloudTrackingOptions&>;
+SurfaceTrackerRegistry& surface_tracker_registry();
 
 /// Options of the marker detection in colour images (perception.type image_markers, thesis
 /// 4.2: coloured markers on the object, found in the RGB image and lifted to 3D by the
