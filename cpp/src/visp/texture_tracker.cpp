@@ -84,7 +84,41 @@ cv::Mat seek_mask(const DepthFrame& f, const Eigen::Vector3d& lo, const Eigen::V
 struct KltSurfaceTracker::Cameras {
   std::vector<vpKltOpencv> klt;
   std::vector<bool> started;
+  std::vector<cv::Mat> last;  ///< each camera's last grey image
 };
+
+namespace {
+
+constexpr double kRoundTrip = 0.5;  // pixels: a track that does not come back within this jumped
+
+/// The tracks of `klt` after its track() whose backward flow (this image to `last`) comes back
+/// within kRoundTrip of where each started (a forward-backward check: a corner that jumped to a
+/// look-alike of the texture, or slid along an edge, does not).
+std::vector<bool> round_trip(const vpKltOpencv& klt, const cv::Mat& grey, const cv::Mat& last,
+                             const std::vector<cv::Point2f>& before, const std::vector<long>& before_ids) {
+  const std::vector<cv::Point2f> now = klt.getFeatures();
+  const std::vector<long> ids = klt.getFeaturesId();
+  std::vector<bool> ok(now.size(), false);
+  if (now.empty()) return ok;
+  vpKltOpencv back = klt;
+  back.initTracking(grey, now, ids);
+  back.track(last);
+  const std::vector<cv::Point2f> came = back.getFeatures();
+  const std::vector<long> came_ids = back.getFeaturesId();
+  for (size_t i = 0, j = 0, b = 0; i < now.size(); ++i) {
+    while (j < came_ids.size() && came_ids[j] != ids[i]) ++j;  // both in the order of `ids`, some lost
+    while (b < before_ids.size() && before_ids[b] != ids[i]) ++b;
+    if (j == came_ids.size() || b == before_ids.size()) {
+      j = b = 0;  // not found in order: search from the start next time
+      continue;
+    }
+    const cv::Point2f d = came[j] - before[b];
+    ok[i] = d.x * d.x + d.y * d.y < kRoundTrip * kRoundTrip;
+  }
+  return ok;
+}
+
+}  // namespace
 
 KltSurfaceTracker::KltSurfaceTracker(int points) : points_(points), cams_(std::make_unique<Cameras>()) {
   MSM_CHECK_ARG(points >= 1, "perception.texture_points must be >= 1 for a texture tracker, got ", points);
@@ -103,6 +137,7 @@ std::vector<SurfaceTrack> KltSurfaceTracker::update(const std::vector<DepthFrame
   if (cams_->klt.size() != frames.size()) {  // the first frame (or another rig): start again
     cams_->klt.assign(frames.size(), vpKltOpencv());
     cams_->started.assign(frames.size(), false);
+    cams_->last.assign(frames.size(), cv::Mat());
     for (vpKltOpencv& k : cams_->klt) configure(k, points_);
   }
   std::vector<SurfaceTrack> tracks;
@@ -120,13 +155,16 @@ std::vector<SurfaceTrack> KltSurfaceTracker::update(const std::vector<DepthFrame
     std::vector<cv::Point2f> pts;
     std::vector<long> ids;
     if (cams_->started[k]) {
+      const std::vector<cv::Point2f> before = klt.getFeatures();
+      const std::vector<long> before_ids = klt.getFeaturesId();
       klt.track(grey);
       const std::vector<cv::Point2f> tracked = klt.getFeatures();
       const std::vector<long> tracked_ids = klt.getFeaturesId();
+      const std::vector<bool> back = round_trip(klt, grey, cams_->last[k], before, before_ids);
       for (size_t i = 0; i < tracked.size(); ++i) {
         Eigen::Vector3d p;
-        if (dropped_.count(tracked_ids[i]) || !lift(f, tracked[i].x, tracked[i].y, p) ||
-            near_a_tool(p, tools, clearance))
+        if (!back[i] || dropped_.count(tracked_ids[i]) || !lift(f, tracked[i].x, tracked[i].y, p) ||
+            (p.array() < lo.array()).any() || (p.array() > hi.array()).any() || near_a_tool(p, tools, clearance))
           continue;  // ended
         pts.push_back(tracked[i]);
         ids.push_back(tracked_ids[i]);
@@ -151,6 +189,7 @@ std::vector<SurfaceTrack> KltSurfaceTracker::update(const std::vector<DepthFrame
       continue;
     }
     klt.initTracking(grey, pts, ids);  // the tracks kept (and new), from this image on
+    cams_->last[k] = grey;
   }
   dropped_.clear();
   return tracks;

@@ -63,6 +63,37 @@ TEST(TextureTracker, FindsCornersOnTheObjectAndFollowsThemAsItMoves) {
   EXPECT_LT(err[err.size() * 9 / 10], 1.0e-3);  // and nine in ten within 1 mm
 }
 
+TEST(TextureTracker, TracksKeepTheirMaterialPointsOverALongStretch) {
+  // 30 frames of the top face stretched along x and sheared along y (18 mm in the mean at the
+  // end, up to 34 mm): the texture's look-alikes would catch a corner that jumps; the
+  // forward-backward check ends such a track. Recorded: 120 of 165 kept, median 0.34 mm,
+  // nine in ten within 0.70 mm, the worst 6.9 mm (without the check one in ten jumped by
+  // 9-60 mm).
+  Fixture f;
+  KltSurfaceTracker tracker(80);
+  const auto first = by_id(tracker.update(f.frames_of(f.mesh.nodes).frames, kLo, kHi, Eigen::Matrix3Xd(3, 0), 0.012));
+  const Eigen::Vector2d step(0.0009, -0.0007);  // per frame, at x = 0.125
+  const auto moved = [&](const Eigen::Vector3d& X, int k) {
+    return Eigen::Vector3d(X.x() + k * step.x() * X.x() / 0.125, X.y() + k * step.y() * X.x() / 0.125, X.z());
+  };
+  std::map<long, Eigen::Vector3d> now;
+  for (int k = 1; k <= 30; ++k) {
+    Eigen::Matrix3Xd x(3, f.mesh.num_nodes());
+    for (int n = 0; n < f.mesh.num_nodes(); ++n) x.col(n) = moved(f.mesh.nodes.col(n), k);
+    now = by_id(tracker.update(f.frames_of(x).frames, kLo, kHi, Eigen::Matrix3Xd(3, 0), 0.012));
+  }
+  std::vector<double> err;
+  for (const auto& [id, p] : first)
+    if (now.count(id)) err.push_back((now[id] - moved(p, 30)).norm());
+  ASSERT_GT(err.size(), 0.6 * static_cast<double>(first.size()));
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 6e-4);
+  EXPECT_LT(err[err.size() * 9 / 10], 1.2e-3);
+  // The worst, 6.9 mm, crept there (the round trip passes a slow slide); the cloud tracking
+  // drops a track farther than max_correspondence (10 mm) from its anchor.
+  EXPECT_LT(err.back(), 1e-2);
+}
+
 TEST(TextureTracker, ADroppedTrackEndsAndTracksNearAToolEnd) {
   Fixture f;
   KltSurfaceTracker tracker(60);
