@@ -14,6 +14,7 @@
 #include "msm/sim/depth_camera.hpp"
 #ifdef MSM_HAVE_VISP
 #include "msm/visp/image_markers.hpp"
+#include "msm/visp/texture_tracker.hpp"
 #endif
 
 namespace {
@@ -94,32 +95,46 @@ void BM_RenderColour(benchmark::State& state) {  // the z-buffer with what each 
 }
 BENCHMARK(BM_RenderColour)->Unit(benchmark::kMillisecond);
 
-void BM_CloudTrackingFrame(benchmark::State& state) {
+/// One frame of the cloud tracking; with `texture` (an RGB-D frame), 150 KLT corners followed
+/// and pulling the twin too (the same image each time: KLT's tracking and its round trip).
+void cloud_tracking_frame(benchmark::State& state, bool icp, bool texture) {
   const Scene& s = scene();
-  const Measurement m = frame_of({s.camera, s.render()});
+  const Measurement m = frame_of(texture ? s.rgbd() : DepthFrame{s.camera, s.render()});
   Twin t;
   ModelTwin& twin = *t.twin;
   const Mesh& mesh = t.mesh;
   CloudTrackingOptions o;
   o.gain = 4;
-  o.icp = state.range(0) != 0;
-  CloudTracking tracking({nearest_node(mesh, {0.08, 0.0625, 0.0625})}, {}, o);
+  o.icp = icp;
+  std::shared_ptr<SurfaceTracker> klt;
+#ifdef MSM_HAVE_VISP
+  o.texture_points = texture ? 150 : 0;
+  if (texture) klt = std::make_shared<KltSurfaceTracker>(o.texture_points);
+#endif
+  CloudTracking tracking({nearest_node(mesh, {0.08, 0.0625, 0.0625})}, {}, o, klt);
   CloudTimings sum;
   for (auto _ : state) {
     if (tracking.update(m, twin) != PerceptionStatus::kOk) state.SkipWithError("the frame was refused");
     const CloudTimings& t = tracking.timings();
     sum.segment += t.segment, sum.downsample += t.downsample, sum.icp += t.icp;
-    sum.correspondences += t.correspondences, sum.forces += t.forces;
+    sum.correspondences += t.correspondences, sum.texture += t.texture, sum.forces += t.forces;
   }
   const double k = 1e3 / static_cast<double>(state.iterations());
   state.counters["segment_ms"] = sum.segment * k;
   state.counters["voxel_ms"] = sum.downsample * k;
   state.counters["icp_ms"] = sum.icp * k;
   state.counters["corresp_ms"] = sum.correspondences * k;
+  state.counters["texture_ms"] = sum.texture * k;
   state.counters["forces_ms"] = sum.forces * k;
   state.counters["points"] = tracking.percept().cloud_points;
+  state.counters["texture_points"] = tracking.percept().texture_points;
 }
+void BM_CloudTrackingFrame(benchmark::State& state) { cloud_tracking_frame(state, state.range(0) != 0, false); }
 BENCHMARK(BM_CloudTrackingFrame)->ArgName("icp")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+#ifdef MSM_HAVE_VISP
+void BM_CloudTrackingTextureFrame(benchmark::State& state) { cloud_tracking_frame(state, true, true); }
+BENCHMARK(BM_CloudTrackingTextureFrame)->Unit(benchmark::kMillisecond);
+#endif
 
 #ifdef MSM_HAVE_VISP
 /// One RGB-D frame: the three markers found in the colour image (vpDot2), lifted by the

@@ -505,6 +505,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   percept_.cloud_distance_mean = g.distance_sum / P;
   percept_.cloud_distance_max = g.distance_max;
   model_to_cloud(vis, x, y, c, cloud_grid, R, g);
+  timings_.correspondences = lap();
   TextureGaps tex;
   if (texture_) {
     tex = texture_to_model(*texture_, anchors_, mesh, m.frames, lo, hi, tools, visible.triangles, x, o, g);
@@ -512,7 +513,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   }
   percept_.correspondences = g.pairs;
   percept_.twin_error = g.distance_max;
-  timings_.correspondences = lap();
+  timings_.texture = lap();
   if (percept_.cloud_distance_mean > o.max_distance) return PerceptionStatus::kDriftTooLarge;
   if (g.pairs == 0) return PerceptionStatus::kObjectLost;
   twin.set_constraint_forces(held_forces(g.sum, g.weight, model));

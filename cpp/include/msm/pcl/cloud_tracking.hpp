@@ -16,10 +16,11 @@ struct TextureAnchor {
 };
 
 /// Where the last update's time went (wall clock, s): the organised clouds and the
-/// segmentation, the voxel grid, ICP, the correspondences both ways, the forces.
+/// segmentation, the voxel grid, ICP, the correspondences both ways, the texture's tracks
+/// (KLT and their anchors), the forces.
 struct CloudTimings {
-  double segment = 0, downsample = 0, icp = 0, correspondences = 0, forces = 0;
-  double total() const { return segment + downsample + icp + correspondences + forces; }
+  double segment = 0, downsample = 0, icp = 0, correspondences = 0, texture = 0, forces = 0;
+  double total() const { return segment + downsample + icp + correspondences + texture + forces; }
 };
 
 /// Every depth frame: the organised clouds in the control frame, the object segmented (the
