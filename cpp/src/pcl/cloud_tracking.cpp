@@ -437,6 +437,40 @@ void read_texture(const TextureGaps& tex, double radius, Eigen::Matrix3Xd& point
   for (Eigen::Index q = 0; q < points.cols(); ++q) points.col(q) += tex.near(points.col(q), tex.used, radius);
 }
 
+/// Each point of `rest` (3 x Q, m) as a material point of the mesh: the tetrahedron whose
+/// barycentric weights of it are the least negative (the one holding it, or the nearest one
+/// for a point just off the mesh), and those weights.
+std::pair<std::vector<Eigen::Vector4i>, std::vector<Eigen::Vector4d>> material_points(const Mesh& mesh,
+                                                                                      const Eigen::Matrix3Xd& rest) {
+  std::vector<Eigen::Vector4i> cells;
+  std::vector<Eigen::Vector4d> weights;
+  for (Eigen::Index q = 0; q < rest.cols(); ++q) {
+    double best = -INFINITY;
+    Eigen::Vector4i cell = Eigen::Vector4i::Zero();
+    Eigen::Vector4d w = Eigen::Vector4d::Zero();
+    for (Eigen::Index t = 0; t < mesh.tetrahedra.cols(); ++t) {
+      const Eigen::Vector4i c = mesh.tetrahedra.col(t);
+      Eigen::Matrix3d D;
+      for (int k = 0; k < 3; ++k) D.col(k) = mesh.nodes.col(c(k + 1)) - mesh.nodes.col(c(0));
+      const Eigen::Vector3d l = D.lu().solve(rest.col(q) - mesh.nodes.col(c(0)));
+      const Eigen::Vector4d b(1 - l.sum(), l(0), l(1), l(2));
+      if (b.minCoeff() > best) best = b.minCoeff(), cell = c, w = b;
+    }
+    cells.push_back(cell);
+    weights.push_back(w);
+  }
+  return {cells, weights};
+}
+
+/// The material points of `cells` and `weights` on the twin's nodes `x` (3 x Q, m).
+Eigen::Matrix3Xd at_material_points(const std::vector<Eigen::Vector4i>& cells,
+                                    const std::vector<Eigen::Vector4d>& weights, const Eigen::Matrix3Xd& x) {
+  Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(cells.size()));
+  for (size_t q = 0; q < cells.size(); ++q)
+    for (int k = 0; k < 4; ++k) p.col(static_cast<Eigen::Index>(q)) += weights[q](k) * x.col(cells[q](k));
+  return p;
+}
+
 }  // namespace
 
 PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
@@ -517,7 +551,13 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   if (percept_.cloud_distance_mean > o.max_distance) return PerceptionStatus::kDriftTooLarge;
   if (g.pairs == 0) return PerceptionStatus::kObjectLost;
   twin.set_constraint_forces(held_forces(g.sum, g.weight, model));
-  percept_.points = twin.positions(nodes_) + offsets_;
+  if (material_cells_.empty() && mesh.tetrahedra.cols() > 0) {  // each feature point at rest
+    Eigen::Matrix3Xd rest = offsets_;
+    for (size_t q = 0; q < nodes_.size(); ++q) rest.col(static_cast<Eigen::Index>(q)) += mesh.nodes.col(nodes_[q]);
+    std::tie(material_cells_, material_weights_) = material_points(mesh, rest);
+  }
+  percept_.points = material_cells_.empty() ? Eigen::Matrix3Xd(twin.positions(nodes_) + offsets_)
+                                            : at_material_points(material_cells_, material_weights_, x);
   if (o.texture_radius > 0) read_texture(tex, o.texture_radius, percept_.points);
   timings_.forces = lap();
   percept_.valid = true;

@@ -98,6 +98,25 @@ TEST(CloudTracking, ForcesPullTheVisibleSurfaceTowardTheCloud) {
   EXPECT_TRUE(p.points.isApprox(f.twin->positions({f.feature})));
 }
 
+TEST(CloudTracking, TheFeaturesReadAMaterialPointOfTheTwin) {
+  // A feature point 2 mm beside its node at rest; the twin (and the object) stretched 1.5x
+  // along x and sheared: the point read moves as the material around it (exact for an affine
+  // motion: barycentric weights in its tetrahedron), not as its node plus the rest offset.
+  Fixture f;
+  const Eigen::Vector3d offset(0.002, 0.001, -0.0005);
+  Eigen::Matrix3Xd offsets = offset;
+  CloudTracking tracking({f.feature}, offsets, options());
+  Eigen::Matrix3d A;
+  A << 1.5, 0, 0, 0.2, 1, 0, 0, 0, 1;
+  const Eigen::Vector3d t(-0.03, -0.01, 0);
+  Eigen::Matrix3Xd x = (A * f.mesh.nodes).colwise() + t;
+  f.twin->set_state(x, x);
+  ASSERT_EQ(tracking.update(f.frames_of(x), *f.twin), PerceptionStatus::kOk);
+  const Eigen::Vector3d rest = f.mesh.nodes.col(f.feature) + offset;
+  EXPECT_LT((tracking.percept().points.col(0) - (A * rest + t)).norm(), 1e-9);
+  EXPECT_GT((tracking.percept().points.col(0) - (x.col(f.feature) + offset)).norm(), 1e-3);
+}
+
 TEST(CloudTracking, TheTwinsOwnHiddenPartsAreNotCorrected) {
   // A U-shaped twin (two walls on a base, a slot between them, y in [0.05, 0.075] above
   // z = 0.025) seen by a camera in front: the front wall hides the rear wall's front face,

@@ -32,10 +32,12 @@ struct CloudTimings {
 /// constraint forces (4.7) f_c = K (p_hat - x) on the corresponded free surface nodes, held
 /// until the next frame; with perception.integral K_I, plus K_I times the sum of the node's
 /// gaps over the frames it has been seen in (what K alone cannot pull against the twin's
-/// springs: K is bounded by 2 D_v / T). The features read the twin's nodes: percept().points are the
-/// twin's `feature_nodes` now plus `offsets` (3 x Q, m: from each node to its feature point
-/// on the rest shape, as a marker sits beside its node). A frame that cannot be used (PerceptionStatus) leaves the
-/// twin's last correction in place.
+/// springs: K is bounded by 2 D_v / T). The features read the twin: each feature point at rest
+/// is its node of `feature_nodes` plus its `offsets` (3 x Q, m: a marker beside its node), and
+/// percept().points are those points as material points of the twin now (in the tetrahedron
+/// holding each at rest, by its barycentric weights: the point follows the twin's stretch
+/// around it; a mesh without tetrahedra: the node now plus the offset). A frame that cannot
+/// be used (PerceptionStatus) leaves the twin's last correction in place.
 ///
 /// With a SurfaceTracker (perception.texture_points), points of the object's texture
 /// followed in the colour images are corresponded too: each anchored on the visible surface
@@ -65,6 +67,10 @@ class CloudTracking : public Perception {
   Eigen::Matrix3Xd held_forces(const Eigen::Matrix3Xd& gap_sum, const Eigen::VectorXd& weight, const Model& model);
   std::vector<int> nodes_;
   Eigen::Matrix3Xd offsets_;
+  /// Each feature point as a material point of the twin (its rest point's tetrahedron and
+  /// barycentric weights), found at the first update; empty for a mesh without tetrahedra.
+  std::vector<Eigen::Vector4i> material_cells_;
+  std::vector<Eigen::Vector4d> material_weights_;
   CloudTrackingOptions options_;
   Percept percept_;
   Eigen::Matrix3Xd object_;
