@@ -163,7 +163,7 @@ def test_the_loop_closes_on_the_depth_cameras_alone_table_4_1_s_n(results):
 def test_the_texture_sees_the_slide_that_depth_does_not_table_4_1_s_n(results):
     # The same cell on the clouds and 150 KLT corners of the colour images per camera: the
     # tracks pull the twin along the top face and the features read them near the point; the
-    # true point lands within 2 mm (recorded 1.46 mm, against 5.58 mm on depth alone).
+    # true point lands within 2 mm (recorded 1.53 mm, against 5.76 mm on depth alone).
     s, log = results("table4_1_S-N_texture")
     cloud, _ = results("table4_1_S-N_cloud")
     assert s["converged"] and s["lost_measurements"] <= 2, s["end_reason"]

@@ -307,12 +307,15 @@ class SurfaceGrid {
   detail::Grid grid_;
 };
 
-/// Spreads the gap from the surface point of `tri` (weights `w`, on the twin as it is `x`)
-/// to `p` on the triangle's nodes, with weight `scale`.
-void add_gap(const Eigen::Vector3i& tri, const Eigen::Vector3d& w, const Eigen::Matrix3Xd& x, const Eigen::Vector3d& p,
+/// The point of triangle `tri` with barycentric weights `w` on the twin's nodes `x`.
+Eigen::Vector3d surface_point(const Eigen::Vector3i& tri, const Eigen::Vector3d& w, const Eigen::Matrix3Xd& x) {
+  return w(0) * x.col(tri(0)) + w(1) * x.col(tri(1)) + w(2) * x.col(tri(2));
+}
+
+/// Spreads the gap from the surface point `at` of `tri` (weights `w`) to `p` on the
+/// triangle's nodes, with weight `scale`.
+void add_gap(const Eigen::Vector3i& tri, const Eigen::Vector3d& w, const Eigen::Vector3d& at, const Eigen::Vector3d& p,
              double scale, Gaps& g) {
-  Eigen::Vector3d at = Eigen::Vector3d::Zero();  // the same surface point on the twin as it is
-  for (int k = 0; k < 3; ++k) at += w(k) * x.col(tri(k));
   for (int k = 0; k < 3; ++k) {
     g.sum.col(tri(k)) += scale * w(k) * (p - at);
     g.weight(tri(k)) += scale * w(k);
@@ -334,7 +337,8 @@ void cloud_to_model(SurfaceGrid& surface, const Eigen::Matrix3Xd& x, const Eigen
       g.distance_max = std::max(g.distance_max, d);
     }
     if (j < 0 || best > R) continue;
-    add_gap(surface.triangle(j), w, x, p, 1.0, g);
+    const Eigen::Vector3i tri = surface.triangle(j);
+    add_gap(tri, w, surface_point(tri, w, x), p, 1.0, g);  // the same surface point on the twin as it is
   }
 }
 
@@ -381,8 +385,8 @@ struct TextureGaps {
 /// on toward it, with weight texture_weight; a track that strays farther than
 /// max_correspondence from its anchor is dropped. A track seen for the first time is anchored
 /// on the twin's visible surface as it is (`x`, not the aligned twin: ICP's own error would
-/// shift every anchor), at the point nearest to it less the gap of the older tracks around
-/// it (what the twin has not followed yet: else each new track would take the twin's lag
+/// shift every anchor), at the point nearest to it less the gap of the older tracks within
+/// texture_radius of it (what the twin has not followed yet: else each new track would take the twin's lag
 /// for the truth), within half max_correspondence (else not the object's: the table's
 /// edge, a tool).
 TextureGaps texture_to_model(SurfaceTracker& tracker, std::unordered_map<long, TextureAnchor>& anchors,
@@ -395,10 +399,9 @@ TextureGaps texture_to_model(SurfaceTracker& tracker, std::unordered_map<long, T
                   Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(tracks.size()))};
   const auto use = [&](const SurfaceTrack& t, const TextureAnchor& a) {
     const Eigen::Vector3i tri = mesh.triangles.col(a.triangle);
-    const Eigen::Vector3d at =
-        x.col(tri(0)) * a.weights(0) + x.col(tri(1)) * a.weights(1) + x.col(tri(2)) * a.weights(2);
+    const Eigen::Vector3d at = surface_point(tri, a.weights, x);
     if ((t.point - at).norm() > o.max_correspondence) return tracker.drop(t.id);
-    add_gap(tri, a.weights, x, t.point, o.texture_weight, g);
+    add_gap(tri, a.weights, at, t.point, o.texture_weight, g);
     kept.emplace(t.id, a);
     out.add(at, t.point);
   };
@@ -413,11 +416,11 @@ TextureGaps texture_to_model(SurfaceTracker& tracker, std::unordered_map<long, T
   if (!fresh.empty()) {
     SurfaceGrid surface(mesh, visible, x, o.max_correspondence);
     const Eigen::Index older = out.used;
-    const double radius = o.texture_radius > 0 ? o.texture_radius : 0.015;
     for (const SurfaceTrack* t : fresh) {
       double best;
       Eigen::Vector3d w;
-      const int j = surface.nearest(t->point - out.near(t->point, older, radius), 0.5 * o.max_correspondence, best, w);
+      const Eigen::Vector3d lag = out.near(t->point, older, o.texture_radius);
+      const int j = surface.nearest(t->point - lag, 0.5 * o.max_correspondence, best, w);
       if (j < 0)
         tracker.drop(t->id);
       else

@@ -222,7 +222,7 @@ struct CloudTrackingOptions {
              "cloud: a texture track this near a tool ends, and none is sought there");
     v.number("texture_radius", &CloudTrackingOptions::texture_radius, kNonNegative, "m",
              "cloud: the features read the twin's point moved by the mean gap of the texture tracks anchored within "
-             "this of it (0: the twin's point alone)");
+             "this of it, and a new track is anchored less the gap of the tracks within this of it (0: neither)");
   }
 };
 
