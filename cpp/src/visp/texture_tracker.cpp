@@ -195,11 +195,4 @@ std::vector<SurfaceTrack> KltSurfaceTracker::update(const std::vector<DepthFrame
   return tracks;
 }
 
-std::vector<Eigen::Vector2d> KltSurfaceTracker::pixels(size_t camera) const {
-  std::vector<Eigen::Vector2d> out;
-  if (camera >= cams_->klt.size()) return out;
-  for (const cv::Point2f& q : cams_->klt[camera].getFeatures()) out.emplace_back(q.x, q.y);
-  return out;
-}
-
 }  // namespace msm

@@ -14,8 +14,10 @@ namespace msm {
 /// the depth lies inside the given box and off the tools, at least 5 pixels inside that
 /// region (not on a silhouette) and 8 pixels from a followed one. A corner is lifted at the
 /// median of the valid depths of its 5 x 5 pixels, when at least 60 % of them lie within
-/// 3 mm of it (not across a depth edge); one that cannot be lifted, leaves its image or comes
-/// near a tool ends its track. Ids are unique over all cameras and never reused.
+/// 3 mm of it (not across a depth edge). Each frame a track is tracked back to the last image
+/// and ends when it does not come back within 0.5 px (it jumped to a look-alike of the
+/// texture); it ends too when it cannot be lifted, leaves its image or the box, or comes near a
+/// tool. Ids are unique over all cameras and never reused.
 class KltSurfaceTracker : public SurfaceTracker {
  public:
   explicit KltSurfaceTracker(int points);
@@ -24,8 +26,6 @@ class KltSurfaceTracker : public SurfaceTracker {
   std::vector<SurfaceTrack> update(const std::vector<DepthFrame>& frames, const Eigen::Vector3d& lo,
                                    const Eigen::Vector3d& hi, const Eigen::Matrix3Xd& tools, double clearance) override;
   void drop(long id) override { dropped_.insert(id); }
-  /// The pixels (u, v) of camera k's tracks after the last update, in the order of their ids.
-  std::vector<Eigen::Vector2d> pixels(size_t camera) const;
 
  private:
   int points_;
