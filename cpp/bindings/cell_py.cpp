@@ -64,19 +64,20 @@ void def_alias(Class& cls, const char* name, S CellConfig::*section, T S::*field
 
 /// Registers a factory written in Python for `type` in `registry`: `call(factory, config,
 /// context)` gives its result, cast to the registry's stage (`fn` and `what` name the call in
-/// the error). The registry outlives the interpreter: the factory is kept for the process and
-/// never released after Python has finalised.
-template <typename Registry, typename Call>
-void add_python_factory(Registry& registry, const std::string& type, py::function factory, const char* fn,
-                        const char* what, Call call) {
-  using Stage = typename std::remove_reference_t<decltype(registry.make(type, std::declval<const CellConfig&>(),
-                                                                        std::declval<const StageContext&>()))>;
+/// the error). A Python factory gets the whole config (StageContext::config), as it always
+/// has; a C++ one its section. The registry outlives the interpreter: the factory is kept for
+/// the process and never released after Python has finalised.
+template <typename Stage, typename Section, typename Call>
+void add_python_factory(Registry<Stage, const Section&, const StageContext&>& registry, const std::string& type,
+                        py::function factory, const char* fn, const char* what, Call call) {
   const auto* kept = new py::function(std::move(factory));
   registry.add(
       type,
-      [kept, fn, what, call](const CellConfig& c, const StageContext& ctx) {
+      [kept, fn, what, call, type](const Section&, const StageContext& ctx) {
+        MSM_CHECK_ARG(ctx.config != nullptr, fn, " '", type,
+                      "': a factory written in Python gets the whole config, and this StageContext has none");
         py::gil_scoped_acquire gil;
-        return cast_result<Stage>(call(*kept, c, ctx), fn, "factory", what);
+        return cast_result<std::shared_ptr<Stage>>(call(*kept, *ctx.config, ctx), fn, "factory", what);
       },
       "registered from Python");
 }
@@ -373,7 +374,7 @@ under the commanded tool velocities.)doc")
                              // What a robot of the simulated cell moves: its kinematic tools (as the
                              // arms do); none on a real cell (run.real_cell).
                              const std::shared_ptr<Robot> tools =
-                                 ctx.world ? robot_registry().make("kinematic", c, ctx) : nullptr;
+                                 ctx.world ? robot_registry().make("kinematic", c.robots, ctx) : nullptr;
                              return f(c, tools);
                            });
       },

@@ -22,7 +22,12 @@ namespace {
 /// precheck: the arms' reach), meshes too large to build (run.max_nodes) and an
 /// identification that cannot identify.
 void check_before_building(const CellConfig& c) {
-  robot_registry().precheck(c.robots.type, c);  // e.g. an arm that cannot reach its tool
+  StageContext given;  // what the config gives, nothing built
+  given.num_tools = static_cast<int>(c.tools.points.cols());
+  given.num_points = static_cast<int>(c.features.points.cols());
+  given.tool_points = c.tools.points;
+  given.config = &c;
+  robot_registry().precheck(c.robots.type, c.robots, given);  // e.g. an arm that cannot reach its tool
   const bool meshed = c.object.shape != "file" && c.object.shape != "mesh";
   for (const auto& [key, nodes, used] : {std::tuple{"plant.nodes", c.plant.nodes, meshed},
                                          std::tuple{"model.nodes", c.model.nodes, meshed && c.model.file.empty()}})
@@ -154,19 +159,20 @@ std::shared_ptr<const Model> make_model(const Cell& cell, const CellConfig& c) {
 void build_stages(Cell& cell, const CellConfig& c, StageContext& ctx) {
   Stages& st = cell.stages;
   st.twin = ctx.twin;
-  st.feature = make_feature(c, ctx);
+  st.feature = make_feature(c.features, ctx);
   ctx.feature = st.feature;
-  st.controller = controller_registry().make(c.controller.type, c, ctx);
-  st.sensor = sensor_registry().make(c.sensor.type, c, ctx);
+  st.controller = controller_registry().make(c.controller.type, controller_section(c), ctx);
+  const SensorConfig sensor = sensor_section(c);
+  st.sensor = sensor_registry().make(c.sensor.type, sensor, ctx);
   if (!c.sensor.record.empty()) {  // the frames written as they are taken (msm::pcl registers "record")
     MSM_CHECK_ARG(sensor_registry().has("record"),
                   "sensor.record: writing depth frames needs msm::pcl (PCL), not built");
     ctx.sensor = st.sensor;
-    st.sensor = sensor_registry().make("record", c, ctx);
+    st.sensor = sensor_registry().make("record", sensor, ctx);
   }
   if (c.sensor.type != "markers") st.sensor = with_frame_loss(st.sensor, c);  // markers: in MarkerNoise
-  st.perception = make_perception(c, ctx);
-  st.robot = robot_registry().make(c.robots.type, c, ctx);
+  st.perception = make_perception(c.perception, ctx);
+  st.robot = robot_registry().make(c.robots.type, c.robots, ctx);
   check_arms_apart(*st.robot, c.safety);
   st.safety = std::make_shared<SafetyFilter>(c.safety, cell.clock, ctx.num_tools);
   if (c.identify.online) {
@@ -260,7 +266,9 @@ Cell build_cell(const CellConfig& c, std::shared_ptr<Plant> plant) {
                    static_cast<int>(c.tools.points.cols()),
                    static_cast<int>(c.features.points.cols()),
                    real ? c.features.points : plant->features(),
-                   nullptr};
+                   c.tools.points,
+                   nullptr,
+                   &c};
   // Under gravity the twin starts, like the plant, from its settled state.
   if (model->params().gravity.squaredNorm() > 0) in_phase("model settle", [&] { ctx.twin->settle(c.plant.settle); });
   build_stages(cell, c, ctx);

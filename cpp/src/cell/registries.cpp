@@ -22,9 +22,9 @@ R with(const char* what, void (*add)(R&)) {
 
 void add_controllers(ControllerRegistry& r) {
   const auto pa = [](bool feedforward_allowed, bool fd) {
-    return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-      PAOptions o = c.controller.pa;
-      o.feedforward = c.controller.pa.feedforward && feedforward_allowed;
+    return [=](const ControllerConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+      PAOptions o = c.pa;
+      o.feedforward = c.pa.feedforward && feedforward_allowed;
       o.finite_difference = fd;
       return std::make_shared<ProposedController>(ctx.model, ctx.feature, ctx.clock, o);
     };
@@ -34,36 +34,26 @@ void add_controllers(ControllerRegistry& r) {
   r.add("pa_fd", pa(true, true), "the PA with A and b by finite differences of the twin");
   r.add(
       "mpc",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-        MpcOptions o = c.controller.mpc;
-        o.gain = c.controller.pa.gain;
-        o.feedforward = c.controller.pa.feedforward;
-        o.locality = c.controller.pa.locality;
-        o.quasi_static = c.controller.pa.quasi_static;
-        o.table_contact = c.controller.pa.table_contact;
-        o.energy_weight = c.controller.pa.energy_weight;
-        o.max_speed = c.safety.max_speed;
-        o.max_acceleration = c.safety.max_acceleration;
-        o.workspace = c.safety.workspace;  // less the margin where the safety layer slows the tools
-        if (o.workspace.cols() == 2 &&
-            (o.workspace.col(1) - o.workspace.col(0)).minCoeff() > 2 * c.safety.workspace_margin) {
-          o.workspace.col(0).array() += c.safety.workspace_margin;
-          o.workspace.col(1).array() -= c.safety.workspace_margin;
-        }
-        if (o.max_stretch == 0) o.max_stretch = c.safety.stretch_soft;
-        if (o.max_force == 0) o.max_force = c.safety.force_soft;
+      [](const ControllerConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        MpcOptions o = c.mpc;  // its bounds: safety.*'s (controller_section)
+        o.gain = c.pa.gain;
+        o.feedforward = c.pa.feedforward;
+        o.locality = c.pa.locality;
+        o.quasi_static = c.pa.quasi_static;
+        o.table_contact = c.pa.table_contact;
+        o.energy_weight = c.pa.energy_weight;
         return std::make_shared<MpcController>(ctx.model, ctx.feature, ctx.clock, o);
       },
       "receding horizon over the twin (thesis 6.2.1.3): a QP over H periods of its step response, with speed, "
       "acceleration, workspace, stretch and force bounds (proxsuite)");
   const auto estimator = [](EstimatorKind kind) {
-    return [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-      EstimatorOptions est = c.controller.estimator;
+    return [=](const ControllerConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+      EstimatorOptions est = c.estimator;
       est.kind = kind;
-      est.gain = c.controller.pa.gain;
+      est.gain = c.pa.gain;
       est.period = ctx.clock.period();
       est.dim = ctx.model->dim();
-      est.pinv_damping = c.controller.pa.pinv_damping;
+      est.pinv_damping = c.pa.pinv_damping;
       return std::make_shared<EstimatedJacobianController>(ctx.num_tools, ctx.num_points, est);
     };
   };
@@ -72,8 +62,8 @@ void add_controllers(ControllerRegistry& r) {
   r.add("wls", estimator(EstimatorKind::kWLS), "weighted least squares with a confidence criterion (Lagneau 2020)");
   r.add(
       "pid",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-        PidOptions pid = c.controller.pid;
+      [](const ControllerConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        PidOptions pid = c.pid;
         pid.period = ctx.clock.period();
         pid.dim = ctx.model->dim();
         try {
@@ -85,9 +75,9 @@ void add_controllers(ControllerRegistry& r) {
       "tool l driven by the error of feature point l, (4.8)");
   r.add(
       "nearest_p",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+      [](const ControllerConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
         PidOptions p;
-        p.kp = c.controller.pid.kp;
+        p.kp = c.pid.kp;
         p.period = ctx.clock.period();
         p.dim = ctx.model->dim();
         const Mesh& mesh = ctx.model->mesh();
@@ -102,7 +92,7 @@ void add_controllers(ControllerRegistry& r) {
 void add_features(FeatureRegistry& r) {
   r.add(
       "points",
-      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Feature> {
+      [](const FeaturesConfig&, const StageContext& ctx) -> std::shared_ptr<Feature> {
         return std::make_shared<PointFeature>(ctx.model->dim(), ctx.model_features);
       },
       "feature points: s = stacked positions (3.2)");
@@ -110,7 +100,7 @@ void add_features(FeatureRegistry& r) {
   const auto shape = [&r](const char* type, int dim, const char* object, auto make, const char* doc) {
     r.add(
         type,
-        [=](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
+        [=](const FeaturesConfig& c, const StageContext& ctx) -> std::shared_ptr<Feature> {
           MSM_CHECK_ARG(ctx.model->dim() == dim, "features.type ", type, ": the object must be ", object);
           try {
             return make(c, ctx);
@@ -122,21 +112,22 @@ void add_features(FeatureRegistry& r) {
   };
   shape(
       "contour_fourier", 2, "planar (object.shape disc)",
-      [](const CellConfig& c, const StageContext& ctx) {
-        return std::make_shared<ContourFourierFeature>(ctx.model_features, c.features.harmonics);
+      [](const FeaturesConfig& c, const StageContext& ctx) {
+        return std::make_shared<ContourFourierFeature>(ctx.model_features, c.harmonics);
       },
       "2D contour Fourier descriptors (5.13): centroid and p_c harmonics of rho(theta), features.select surface");
   shape(
       "spherical_fourier", 3, "volumetric",
-      [](const CellConfig& c, const StageContext& ctx) {
-        return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.features.harmonics,
-                                                         c.features.harmonics_phi);
+      [](const FeaturesConfig& c, const StageContext& ctx) {
+        return std::make_shared<SphericalFourierFeature>(ctx.model_features, c.harmonics, c.harmonics_phi);
       },
       "3D spherical Fourier descriptors (5.4): centroid and the harmonics p, q of rho(theta, phi); features.select "
       "surface");
   shape(
       "moments", 3, "volumetric",
-      [](const CellConfig&, const StageContext& ctx) { return std::make_shared<MomentsFeature>(ctx.model_features); },
+      [](const FeaturesConfig&, const StageContext& ctx) {
+        return std::make_shared<MomentsFeature>(ctx.model_features);
+      },
       "3D moments (5.25): centroid, r1, r2, principal axis lengths, theta-u of R R*^T; features.select surface");
 }
 
@@ -152,32 +143,30 @@ class ExternalSensor : public Sensor {
 void add_sensors(SensorRegistry& r) {
   r.add(
       "markers",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+      [](const SensorConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
         MSM_CHECK_ARG(ctx.world != nullptr,
                       "sensor.type markers: the simulated camera needs the simulated world "
                       "(run.real_cell builds none)");
-        return std::make_shared<MarkerCamera>(ctx.world, c.sensor);
+        return std::make_shared<MarkerCamera>(ctx.world, c);
       },
       "simulated marker tracker: true positions + noise, dropouts, latency");
   // The simulated cameras of sensor.type depth and rgbd (colour: rgbd's).
   const auto cameras = [](const char* type, bool colour) {
-    return [type, colour](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+    return [type, colour](const SensorConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
       MSM_CHECK_ARG(ctx.world != nullptr, "sensor.type ", type,
                     ": the simulated camera needs the simulated world "
                     "(run.real_cell builds none)");
-      DepthCameraOptions o = c.sensor.depth;
-      o.seed = c.sensor.seed;
+      DepthCameraOptions o = c.depth;  // its markers' look: perception.image_markers' (sensor_section)
+      o.seed = c.seed;
       o.colour = colour;
-      o.marker_colour = c.perception.image_markers.colour;
-      o.marker_radius = c.perception.image_markers.marker_radius;
       o.cameras.clear();
-      for (const CameraConfig& cam : c.sensor.cameras) o.cameras.push_back(cam.camera());
+      for (const CameraConfig& cam : c.cameras) o.cameras.push_back(cam.camera());
       return std::make_shared<DepthCamera>(ctx.world, o);
     };
   };
   r.add(
       "external",
-      [](const CellConfig&, const StageContext&) -> std::shared_ptr<Sensor> {
+      [](const SensorConfig&, const StageContext&) -> std::shared_ptr<Sensor> {
         return std::make_shared<ExternalSensor>();
       },
       "the caller's sensor (msmpy.run(config, out, sensor=...), run_experiment's sensor): a real camera's driver, "
@@ -193,9 +182,9 @@ void add_sensors(SensorRegistry& r) {
 void add_perceptions(PerceptionRegistry& r) {
   r.add(
       "markers",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        check_held_correction_gain(c.perception.correction.gain, ctx);
-        return std::make_shared<MarkerPerception>(ctx.num_points, ctx.model_features, c.perception.correction);
+      [](const PerceptionConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        check_held_correction_gain(c.correction.gain, ctx);
+        return std::make_shared<MarkerPerception>(ctx.num_points, ctx.model_features, c.correction);
       },
       "marker q is feature point q; perception.gain > 0 pulls the twin onto the markers (4.7)");
 }
@@ -203,7 +192,7 @@ void add_perceptions(PerceptionRegistry& r) {
 void add_robots(RobotRegistry& r) {
   r.add(
       "kinematic",
-      [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
+      [](const RobotsConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
         MSM_CHECK_ARG(ctx.world != nullptr,
                       "robots.type kinematic: the simulated tools need the simulated world "
                       "(run.real_cell builds none)");
@@ -214,28 +203,50 @@ void add_robots(RobotRegistry& r) {
 
 }  // namespace
 
-std::shared_ptr<Feature> make_feature(const CellConfig& c, const StageContext& ctx) {
-  const std::vector<std::string> parts = feature_parts(c.features.type);
-  if (parts.size() == 1) return feature_registry().make(c.features.type, c, ctx);
+ControllerConfig controller_section(const CellConfig& c) {
+  ControllerConfig out = c.controller;
+  MpcOptions& o = out.mpc;
+  const SafetyOptions& safety = c.safety;
+  o.max_speed = safety.max_speed;
+  o.max_acceleration = safety.max_acceleration;
+  o.workspace = safety.workspace;  // less the margin where the safety layer slows the tools
+  if (o.workspace.cols() == 2 && (o.workspace.col(1) - o.workspace.col(0)).minCoeff() > 2 * safety.workspace_margin) {
+    o.workspace.col(0).array() += safety.workspace_margin;
+    o.workspace.col(1).array() -= safety.workspace_margin;
+  }
+  if (o.max_stretch == 0) o.max_stretch = safety.stretch_soft;
+  if (o.max_force == 0) o.max_force = safety.force_soft;
+  return out;
+}
+
+SensorConfig sensor_section(const CellConfig& c) {
+  SensorConfig out = c.sensor;
+  out.depth.marker_colour = c.perception.image_markers.colour;
+  out.depth.marker_radius = c.perception.image_markers.marker_radius;
+  return out;
+}
+
+std::shared_ptr<Feature> make_feature(const FeaturesConfig& c, const StageContext& ctx) {
+  const std::vector<std::string> parts = feature_parts(c.type);
+  if (parts.size() == 1) return feature_registry().make(c.type, c, ctx);
   std::vector<std::shared_ptr<Feature>> made;
   const auto first = ctx.model_features.begin();
   for (const std::string& type : parts) {
     StageContext part = ctx;
-    if (c.features.stacked_points >= 0)
-      part.model_features = type == "points"
-                                ? std::vector<int>(first, first + c.features.stacked_points)
-                                : std::vector<int>(first + c.features.stacked_points, ctx.model_features.end());
+    if (c.stacked_points >= 0)
+      part.model_features = type == "points" ? std::vector<int>(first, first + c.stacked_points)
+                                             : std::vector<int>(first + c.stacked_points, ctx.model_features.end());
     made.push_back(feature_registry().make(type, c, part));
   }
   return std::make_shared<StackedFeature>(std::move(made));
 }
 
-std::shared_ptr<Perception> make_perception(const CellConfig& c, const StageContext& ctx) {
-  const std::vector<std::string> parts = feature_parts(c.perception.type);
-  if (parts.size() == 1) return perception_registry().make(c.perception.type, c, ctx);
-  MSM_CHECK_ARG(parts.size() == 2, "perception.type '", c.perception.type, "': one type, or two joined by '+'");
-  CellConfig seen = c;
-  seen.perception.correction.gain = seen.perception.correction.projection = 0;  // the twin is the second part's
+std::shared_ptr<Perception> make_perception(const PerceptionConfig& c, const StageContext& ctx) {
+  const std::vector<std::string> parts = feature_parts(c.type);
+  if (parts.size() == 1) return perception_registry().make(c.type, c, ctx);
+  MSM_CHECK_ARG(parts.size() == 2, "perception.type '", c.type, "': one type, or two joined by '+'");
+  PerceptionConfig seen = c;
+  seen.correction.gain = seen.correction.projection = 0;  // the twin is the second part's
   return std::make_shared<SplitPerception>(perception_registry().make(parts[0], seen, ctx),
                                            perception_registry().make(parts[1], c, ctx));
 }

@@ -596,33 +596,34 @@ void register_pcl_stages() {
   if (perception_registry().has("cloud")) return;
   sensor_registry().add(
       "depth_replay",
-      [](const CellConfig& c, const StageContext&) -> std::shared_ptr<Sensor> {
-        MSM_CHECK_ARG(!c.sensor.replay.empty(), "sensor.type depth_replay: sensor.replay names no folder");
-        return std::make_shared<FrameReplay>(c.sensor.replay);
+      [](const SensorConfig& c, const StageContext&) -> std::shared_ptr<Sensor> {
+        MSM_CHECK_ARG(!c.replay.empty(), "sensor.type depth_replay: sensor.replay names no folder");
+        return std::make_shared<FrameReplay>(c.replay);
       },
       "depth frames recorded by sensor.record (or from a real camera in that format), replayed in order");
   sensor_registry().add(
       "record",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
-        return std::make_shared<FrameRecorder>(ctx.sensor, c.sensor.record);
+      [](const SensorConfig& c, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+        return std::make_shared<FrameRecorder>(ctx.sensor, c.record);
       },
       "internal: sensor.record's recorder around the sensor (not a sensor.type of its own)");
   perception_registry().add(
       "cloud",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        CloudTrackingOptions o = c.perception.cloud;
-        o.gain = c.perception.correction.gain;  // perception.gain and max_force: one key for either perception
-        o.max_force = c.perception.correction.max_force;
-        MSM_CHECK_ARG(c.perception.correction.projection == 0,
+      [](const PerceptionConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        CloudTrackingOptions o = c.cloud;
+        o.gain = c.correction.gain;  // perception.gain and max_force: one key for either perception
+        o.max_force = c.correction.max_force;
+        MSM_CHECK_ARG(c.correction.projection == 0,
                       "perception.projection: markers only (type cloud corrects by forces)");
         check_held_correction_gain(o.gain, ctx);
         // Each feature point beside its twin node as on the rest shape (the plant's marker
         // points in a simulated cell: where the truth is; features.points on a real one).
-        Eigen::Matrix3Xd offsets = Eigen::Matrix3Xd::Zero(3, ctx.num_points);
-        const Eigen::Matrix3Xd& rest = ctx.feature_rest.cols() == ctx.num_points ? ctx.feature_rest : c.features.points;
-        if (rest.cols() == ctx.num_points)
-          for (int q = 0; q < ctx.num_points; ++q)
-            offsets.col(q) = rest.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
+        MSM_CHECK_ARG(ctx.feature_rest.cols() == ctx.num_points, "perception.type cloud: ", ctx.num_points,
+                      " feature points, but the context gives ", ctx.feature_rest.cols(), " of them at rest");
+        Eigen::Matrix3Xd offsets(3, ctx.num_points);
+        for (int q = 0; q < ctx.num_points; ++q)
+          offsets.col(q) =
+              ctx.feature_rest.col(q) - ctx.model->mesh().nodes.col(ctx.model_features[static_cast<size_t>(q)]);
         std::shared_ptr<SurfaceTracker> texture;
         if (o.texture_points > 0) {
           MSM_CHECK_ARG(surface_tracker_registry().has("klt"),

@@ -94,45 +94,44 @@ void register_visp_stages() {
       "corners of the object's texture followed by ViSP's vpKltOpencv in the colour images, lifted by the depth");
   perception_registry().add(
       "image_markers",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
-        check_held_correction_gain(c.perception.correction.gain, ctx);
-        return std::make_shared<ImageMarkers>(ctx.model_features, c.perception.image_markers, c.perception.correction);
+      [](const PerceptionConfig& c, const StageContext& ctx) -> std::shared_ptr<Perception> {
+        check_held_correction_gain(c.correction.gain, ctx);
+        return std::make_shared<ImageMarkers>(ctx.model_features, c.image_markers, c.correction);
       },
       "markers found in the RGB-D cameras' colour images (vpDot2, seeded at the twin's prediction), lifted by their "
       "depth, fused over the cameras; a marker lost holds the tools; the twin corrected as markers' (sensor.type "
       "rgbd)");
   controller_registry().add(
       "visp_servo",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
-        return std::make_shared<VispServoController>(ctx.model, ctx.feature, ctx.clock, c.controller.pa);
+      [](const ControllerConfig& c, const StageContext& ctx) -> std::shared_ptr<Controller> {
+        return std::make_shared<VispServoController>(ctx.model, ctx.feature, ctx.clock, c.pa);
       },
       "the PA's A_s handed to ViSP's vpServo as a vpGenericFeature (6 tool DOF, feedforward false, pinv_damping 0)");
   // Before anything is built: each arm's base, stick and reach to its tool's point (the
   // arms solved on the tools' points as given; the simulated world comes later).
-  const auto arms_reach = [](const CellConfig& c) {
-    MSM_CHECK_ARG(!c.robots.arms.empty(), "robots.type ", c.robots.type, ": robots.arms is needed (one arm per tool)");
-    if (c.robots.type == "viper")
-      ViperArms(std::make_shared<ToolPoints>(c.tools.points), c.robots.arms, c.tools.points, 1.0,
-                c.robots.max_joint_speed);
+  const auto arms_reach = [](const RobotsConfig& c, const StageContext& given) {
+    MSM_CHECK_ARG(!c.arms.empty(), "robots.type ", c.type, ": robots.arms is needed (one arm per tool)");
+    if (c.type == "viper")
+      ViperArms(std::make_shared<ToolPoints>(given.tool_points), c.arms, given.tool_points, 1.0, c.max_joint_speed);
   };
   robot_registry().add(
       "viper",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
-        MSM_CHECK_ARG(!c.robots.arms.empty(), "robots.type viper: robots.arms is needed (one arm per tool)");
+      [](const RobotsConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
+        MSM_CHECK_ARG(!c.arms.empty(), "robots.type viper: robots.arms is needed (one arm per tool)");
         // In the simulated cell the arms move its kinematic tools with the tips' real motion.
-        return std::make_shared<ViperArms>(robot_registry().make("kinematic", c, ctx), c.robots.arms, c.tools.points,
-                                           ctx.clock.period(), c.robots.max_joint_speed);
+        return std::make_shared<ViperArms>(robot_registry().make("kinematic", c, ctx), c.arms, ctx.tool_points,
+                                           ctx.clock.period(), c.max_joint_speed);
       },
       "simulated ViSP arms (Viper 850 / 650, robots.arms) holding the tools: camera-frame tip velocities through "
       "cMf and the arm Jacobian, joint speed and position limits",
       arms_reach);
   robot_registry().add(
       "viper_hw",
-      [](const CellConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
-        MSM_CHECK_ARG(!c.robots.arms.empty(), "robots.type viper_hw: robots.arms is needed (one arm per tool)");
+      [](const RobotsConfig& c, const StageContext& ctx) -> std::shared_ptr<Robot> {
+        MSM_CHECK_ARG(!c.arms.empty(), "robots.type viper_hw: robots.arms is needed (one arm per tool)");
         // The real arms move the object themselves: no simulated tools behind them.
         return std::make_shared<ViperArms>(
-            nullptr, c.robots.arms, c.tools.points, ctx.clock.period(), c.robots.max_joint_speed,
+            nullptr, c.arms, ctx.tool_points, ctx.clock.period(), c.max_joint_speed,
             [](const ArmConfig& a, const std::string& key) { return open_viper_driver(a, key); });
       },
       "the real Viper 850 / 650 through ViSP's vpRobotViper850 / 650, as viper (drivers in this build: " +

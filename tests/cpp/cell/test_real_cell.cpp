@@ -57,12 +57,12 @@ class RecordingArm : public Robot {
 };
 
 void register_fakes() {
-  sensor_registry().add("still_camera", [](const CellConfig&, const StageContext& ctx) -> std::shared_ptr<Sensor> {
+  sensor_registry().add("still_camera", [](const SensorConfig&, const StageContext& ctx) -> std::shared_ptr<Sensor> {
     EXPECT_EQ(ctx.world, nullptr);  // a real cell has no simulated world
     return std::make_shared<StillCamera>(ctx.twin->positions(ctx.model_features));
   });
-  robot_registry().add("recording_arm", [](const CellConfig& c, const StageContext&) -> std::shared_ptr<Robot> {
-    return std::make_shared<RecordingArm>(c.tools.points);
+  robot_registry().add("recording_arm", [](const RobotsConfig&, const StageContext& ctx) -> std::shared_ptr<Robot> {
+    return std::make_shared<RecordingArm>(ctx.tool_points);
   });
 }
 

@@ -9,7 +9,9 @@
 #include "msm/core/registry.hpp"
 
 namespace msm {
-/// What a stage's factory gets besides the config: the clock and what was built before it.
+/// What a stage's factory gets besides its own section of the config: the clock, what the
+/// cell built before it, and the few facts of other sections a stage needs (the cell reads
+/// them once; a factory reads no section but its own).
 struct StageContext {
   ControlClock clock;
   std::shared_ptr<const Model> model;  ///< the twin's model
@@ -21,7 +23,11 @@ struct StageContext {
   /// The feature points at rest (3 x Q, m): in a simulated cell the plant's (its markers'
   /// nodes, where the truth is), on a real cell features.points.
   Eigen::Matrix3Xd feature_rest;
+  Eigen::Matrix3Xd tool_points;    ///< tools.points (3 x M, m): where each tool holds the object
   std::shared_ptr<Sensor> sensor;  ///< sensor.record's recorder: the sensor it records
+  /// The whole config, for the factories written in Python alone (msmpy.register_*: their
+  /// factory(config, ...) predates the sections); a C++ factory reads its section.
+  const CellConfig* config = nullptr;
 };
 
 /// A correction held over a control period T pulls a free node (overdamped, velocity f / D_v)
@@ -31,11 +37,14 @@ void check_held_correction_gain(double gain, const StageContext& ctx);
 /// The registries the cell builds its stages from, keyed by each section's `type`. A new
 /// implementation registers a factory (from C++ or Python) and touches nothing else; an
 /// unknown type is an error listing the registered ones.
-using ControllerRegistry = Registry<Controller, const CellConfig&, const StageContext&>;
-using FeatureRegistry = Registry<Feature, const CellConfig&, const StageContext&>;
-using SensorRegistry = Registry<Sensor, const CellConfig&, const StageContext&>;
-using PerceptionRegistry = Registry<Perception, const CellConfig&, const StageContext&>;
-using RobotRegistry = Registry<Robot, const CellConfig&, const StageContext&>;
+/// A factory gets its section (controller.*, features.*, ...) as the cell resolved it (what a
+/// section borrows from another is copied in first: controller_section(), sensor_section())
+/// and the StageContext.
+using ControllerRegistry = Registry<Controller, const ControllerConfig&, const StageContext&>;
+using FeatureRegistry = Registry<Feature, const FeaturesConfig&, const StageContext&>;
+using SensorRegistry = Registry<Sensor, const SensorConfig&, const StageContext&>;
+using PerceptionRegistry = Registry<Perception, const PerceptionConfig&, const StageContext&>;
+using RobotRegistry = Registry<Robot, const RobotsConfig&, const StageContext&>;
 ControllerRegistry& controller_registry();
 FeatureRegistry& feature_registry();
 /// The parts of a features.type: "points+moments" -> {"points", "moments"}; one type -> itself.
@@ -44,11 +53,19 @@ SensorRegistry& sensor_registry();
 PerceptionRegistry& perception_registry();
 RobotRegistry& robot_registry();
 
+/// controller.* as its factories get it: the MPC's bounds (speed, acceleration, workspace less
+/// the margin where the safety layer slows the tools, and where it sets none, stretch and
+/// force) from safety.*.
+ControllerConfig controller_section(const CellConfig& config);
+/// sensor.* as its factories get it: the simulated colour camera paints the markers as
+/// perception.image_markers looks for them (colour, radius).
+SensorConfig sensor_section(const CellConfig& config);
+
 /// The cell's feature: one registered type, or a mixed vector of several (StackedFeature),
-/// each part on its share of the feature points (CellConfig::stacked_points).
-std::shared_ptr<Feature> make_feature(const CellConfig& config, const StageContext& ctx);
+/// each part on its share of the feature points (FeaturesConfig::stacked_points).
+std::shared_ptr<Feature> make_feature(const FeaturesConfig& features, const StageContext& ctx);
 /// The cell's perception: one registered type, or A+B (SplitPerception): A, built with its
 /// own twin correction off, gives the features; B corrects the twin.
-std::shared_ptr<Perception> make_perception(const CellConfig& config, const StageContext& ctx);
+std::shared_ptr<Perception> make_perception(const PerceptionConfig& perception, const StageContext& ctx);
 
 }  // namespace msm

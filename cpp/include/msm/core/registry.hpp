@@ -6,7 +6,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <tuple>
 #include <vector>
 
 namespace msm {
@@ -16,9 +15,10 @@ template <typename Base, typename... Args>
 class Registry {
  public:
   using Factory = std::function<std::shared_ptr<Base>(Args...)>;
-  /// A check of a type's inputs that needs nothing built (the first of Args: the config),
-  /// run before any work: a type whose input is wrong refuses in the first second.
-  using Precheck = std::function<void(std::tuple_element_t<0, std::tuple<Args...>>)>;
+  /// A check of a type's inputs that needs nothing built (the same arguments as the factory,
+  /// of which only what the config gives is set), run before any work: a type whose input is
+  /// wrong refuses in the first second.
+  using Precheck = std::function<void(Args...)>;
   /// `what` names the config key in errors, e.g. "controller.type".
   explicit Registry(std::string what) : what_(std::move(what)) {}
 
@@ -27,9 +27,9 @@ class Registry {
     factories_[type] = Entry{std::move(factory), std::move(doc), std::move(precheck)};
   }
   /// Runs `type`'s precheck, if it has one (an unknown type is an error as in make).
-  void precheck(const std::string& type, std::tuple_element_t<0, std::tuple<Args...>> input) const {
+  void precheck(const std::string& type, Args... args) const {
     const Entry& e = entry(type);
-    if (e.precheck) e.precheck(input);
+    if (e.precheck) e.precheck(std::forward<Args>(args)...);
   }
   bool has(const std::string& type) const { return factories_.count(type) > 0; }
   std::vector<std::string> types() const {
