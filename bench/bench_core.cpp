@@ -229,7 +229,8 @@ void BM_QuasiStaticPeriod_Q3(benchmark::State& st) {
 /// b) or the MPC (H periods, the step response every `refresh` periods + the QP), in one binary
 /// so that docs/benchmarks.md gives their ratio. `quasi_static`: both with the twin's
 /// quasi-static response instead (the PA's A, the MPC's prediction) and the cell's energy
-/// weight (5), the PA of the cell's defaults. Counters: the MPC's prediction and QP times per
+/// weight (5); the PA is then the cell's default law, PAOptions::robust() (the A every 2nd
+/// period: the time is its amortised period). Counters: the MPC's prediction and QP times per
 /// period, its QP iterations.
 void controller_period(benchmark::State& st, bool mpc, bool quasi_static) {
   Scene& s = scene(static_cast<int>(st.range(0)));
@@ -240,9 +241,9 @@ void controller_period(benchmark::State& st, bool mpc, bool quasi_static) {
   auto feature = std::make_shared<PointFeature>(3, s.features);
   std::unique_ptr<Controller> c;
   MpcOptions mo;
-  PAOptions po;
-  mo.quasi_static = po.quasi_static = quasi_static;
-  if (quasi_static) mo.energy_weight = po.energy_weight = 5;
+  const PAOptions po = quasi_static ? PAOptions::robust() : PAOptions();
+  mo.quasi_static = quasi_static;
+  if (quasi_static) mo.energy_weight = po.energy_weight;
   mo.refresh = mpc ? static_cast<int>(st.range(1)) : 1;
   if (mpc && st.range(2) > 0) mo.horizon = static_cast<int>(st.range(2));
   if (mpc)
@@ -252,11 +253,15 @@ void controller_period(benchmark::State& st, bool mpc, bool quasi_static) {
   const Eigen::VectorXd s0 = feature->value(twin.positions(s.features));
   Eigen::VectorXd target = s0;
   target.array() += 0.005;
+  // The tools at a tenth of the pull (0.1 cm/s on two axes each), or for the PA of the cell's
+  // defaults at the percentage of it that its second argument gives (100: the pull of
+  // BM_QuasiStaticPeriod_Q3).
+  const double speed = quasi_static && !mpc ? 1e-2 * static_cast<double>(st.range(1)) : 1e-1;
   double predict = 0, solve = 0, iterations = 0;
   long period = 0;
   for (auto _ : st) {
     st.PauseTiming();
-    const Eigen::Matrix3Xd u = ((period++ / 50) % 2 ? -1e-1 : 1e-1) * s.u;
+    const Eigen::Matrix3Xd u = ((period++ / 50) % 2 ? -speed : speed) * s.u;
     twin.advance(u);
     c->applied(u);
     const Eigen::VectorXd now = feature->value(twin.positions(s.features));
@@ -305,7 +310,14 @@ BENCHMARK(BM_QuasiStaticPeriod_Q3)
 BENCHMARK(BM_PeriodRecursion_Q3)->Arg(1542)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ControllerPeriod_PA)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond);
 // 100 periods each: the quasi-static A's factorisations are amortised over a motion.
-BENCHMARK(BM_ControllerPeriod_PA_QuasiStatic)->Arg(1542)->Arg(7710)->Unit(benchmark::kMillisecond)->Iterations(100);
+// Arguments: nodes, the tools' speed in percent of the pull (10: 1.4 mm/s per tool, 100: 1.4 cm/s).
+BENCHMARK(BM_ControllerPeriod_PA_QuasiStatic)
+    ->Args({1542, 10})
+    ->Args({7710, 10})
+    ->Args({1542, 100})
+    ->Args({7710, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(100);
 // Arguments: nodes, refresh, H.
 BENCHMARK(BM_ControllerPeriod_MPC_QuasiStatic)
     ->Args({1542, 1, 10})

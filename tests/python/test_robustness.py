@@ -103,14 +103,15 @@ def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):
     table, the nodes touching it change every period and the quasi-static A is factorised
     almost every period (recorded to convergence: 60 factorisations in 60 periods, the
     projection's one among them); with `controller.table_contacts: bearing` a third as often
-    (13 in 40), which is what brings the cell alone to real time."""
+    (13 in 40), which is what brings the cell alone to real time. Run with an A every period
+    (the default computes it every 2nd), so that the count is one per A."""
     root = Path(__file__).resolve().parents[2]
     with open(root / "examples" / "default.yaml") as f:
         base = yaml.safe_load(f)
     base["run"].update(duration=1.2, converge_hold=1000)  # the whole 40 periods, converged or not
     counts = {}
     for contacts in ("touching", "bearing"):
-        cfg = dict(base, controller=dict(base["controller"], table_contacts=contacts))
+        cfg = dict(base, controller=dict(base["controller"], table_contacts=contacts, quasi_static_refresh=1))
         s = msmpy.run(yaml.safe_dump(cfg), tmp_path / contacts, quiet=True)
         counts[contacts] = (s["quasi_static_factorisations"], s["periods"])
     touching, bearing = counts["touching"], counts["bearing"]

@@ -40,13 +40,9 @@ CellConfig CellConfig::defaults() {
   c.run.duration = 20.0;
   c.run.log_nodes_every = 5;
   // The controller that won the robustness zoo (docs/comparison.md, "The robustness zoo";
-  // msmpy.zoo): the twin set on the markers at every measurement, the quasi-static A with a
-  // damped inverse weighted by the energy each command stores in the twin, no feed-forward term.
+  // msmpy.zoo): the twin set on the markers at every measurement and PAOptions::robust().
   c.perception.correction.projection = 1.0;
-  c.controller.pa.feedforward = false;
-  c.controller.pa.quasi_static = true;
-  c.controller.pa.pinv_damping = 0.05;
-  c.controller.pa.energy_weight = 5.0;
+  c.controller.pa = PAOptions::robust();
   return c;
 }
 
@@ -255,10 +251,11 @@ std::string config_reference() {
         "`msmpy config-reference` (tests/python/test_cli_and_io.py checks this file is current).\n"
         "Defaults are those of `CellConfig.defaults()`: the scene of the thesis's Fig. 3.8 (no gravity,\n"
         "no table, an MSM plant) with the controller that won the robustness zoo (docs/comparison.md:\n"
-        "perception.projection 1, controller.quasi_static true, controller.pinv_damping 0.05,\n"
-        "controller.energy_weight 5, controller.feedforward false); the thesis's own law (3.70) is\n"
-        "`CellConfig.thesis_default()`, examples/fig3_8_dense_plant_sparse_model.yaml. The default\n"
-        "cell, examples/default.yaml, sets the honest world (a FEM plant under gravity on a table).\n"
+        "perception.projection 1, controller.quasi_static true, controller.quasi_static_refresh 2,\n"
+        "controller.pinv_damping 0.05, controller.energy_weight 5, controller.feedforward false); the\n"
+        "thesis's own law (3.70) is `CellConfig.thesis_default()`,\n"
+        "examples/fig3_8_dense_plant_sparse_model.yaml. The default cell, examples/default.yaml, sets\n"
+        "the honest world (a FEM plant under gravity on a table).\n"
         "A key not given keeps its default, an unknown key is an error naming it.\n";
   const CellConfig def = CellConfig::defaults();
   for (const Section& s : schema()) {

@@ -211,9 +211,15 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
   const RunSummary s = run(qs);
   EXPECT_EQ(s.controller, "pa_qs");
   EXPECT_TRUE(s.converged) << s.end_reason;
-  // The summary counts the servo loop's factorisations and first-order A's: one A a period.
+  // The summary counts the servo loop's factorisations and first-order A's: with the cell's
+  // default refresh an A every 2nd period, with a refresh of 1 one a period.
+  EXPECT_EQ(qs.controller.pa.quasi_static_refresh, 2);
   EXPECT_GE(s.quasi_static_factorisations, 1);
-  EXPECT_EQ(s.quasi_static_factorisations + s.quasi_static_linearised, s.periods);
+  EXPECT_EQ(s.quasi_static_factorisations + s.quasi_static_linearised, (s.periods + 1) / 2);
+  qs.controller.pa.quasi_static_refresh = 1;
+  const RunSummary every = run(qs);
+  EXPECT_TRUE(every.converged) << every.end_reason;
+  EXPECT_EQ(every.quasi_static_factorisations + every.quasi_static_linearised, every.periods);
   EXPECT_EQ(run(one).quasi_static_factorisations, 0);
   // With a refresh of 3 updates the quasi-static A is reused for two more periods.
   qs.controller.pa.quasi_static_refresh = 3;

@@ -94,6 +94,20 @@ struct PAOptions {
   /// the least elastic energy in the object (0: W = I, the plain damped inverse).
   double energy_weight = 0.0;
 
+  /// The law that won the robustness zoo (docs/comparison.md), the cell's default
+  /// (CellConfig::defaults()): the quasi-static A, recomputed every 2nd period, a damped
+  /// inverse (mu = 0.05) weighted by the energy each command stores in the twin (5), no
+  /// feed-forward term. The struct's own defaults are the thesis's law (3.70).
+  static PAOptions robust() {
+    PAOptions o;
+    o.feedforward = false;
+    o.quasi_static = true;
+    o.quasi_static_refresh = 2;
+    o.pinv_damping = 0.05;
+    o.energy_weight = 5.0;
+    return o;
+  }
+
   /// Its keys, in the order of their YAML section (msm/core/keys.hpp).
   template <typename V>
   static void keys(V& v) {
