@@ -90,12 +90,7 @@ void Loop::perceived(PerceptionStatus status, const Percept& p, PeriodRecord& r)
   r.perception_status = static_cast<unsigned char>(status);
   r.point_states = p.point_states;
   acc_.perception(status);
-  r.cloud_points = p.cloud_points;
-  r.correspondences = p.correspondences;
-  r.texture_points = p.texture_points;
-  r.icp_rms = p.icp_rms;
-  r.cloud_distance_mean = p.cloud_distance_mean;
-  r.cloud_distance_max = p.cloud_distance_max;
+  copy_cloud_figures(p, r);
 }
 
 /// The feature of a measured period, the last period's prediction judged, the online

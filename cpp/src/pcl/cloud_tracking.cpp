@@ -37,29 +37,10 @@ class Lap {
 }  // namespace
 
 void check_cloud_options(const CloudTrackingOptions& o) {
-  const auto nonneg = [](double v, const char* key, const char* unit) {
-    MSM_CHECK_ARG(std::isfinite(v) && v >= 0, "perception.", key, " must be >= 0 ", unit, ", got ", v);
-  };
-  nonneg(o.gain, "gain", "N/m");
-  nonneg(o.max_force, "max_force", "N (0: no limit)");
-  nonneg(o.integral, "integral", "N/m");
-  nonneg(o.voxel, "voxel", "m (0: no downsampling)");
-  nonneg(o.crop_margin, "crop_margin", "m");
-  nonneg(o.table_margin, "table_margin", "m");
-  nonneg(o.tool_clearance, "tool_clearance", "m");
-  nonneg(o.line_tolerance, "line_tolerance", "m");
-  nonneg(o.occlusion_tolerance, "occlusion_tolerance", "m");
-  nonneg(o.texture_weight, "texture_weight", "");
-  nonneg(o.texture_radius, "texture_radius", "m (0: the twin's point alone)");
-  nonneg(o.texture_clearance, "texture_clearance", "m");
-  MSM_CHECK_ARG(o.texture_points >= 0, "perception.texture_points must be >= 0 (0: none), got ", o.texture_points);
-  MSM_CHECK_ARG(std::isfinite(o.max_correspondence) && o.max_correspondence > 0,
-                "perception.max_correspondence must be > 0 m, got ", o.max_correspondence);
-  MSM_CHECK_ARG(std::isfinite(o.max_distance) && o.max_distance > 0, "perception.max_distance must be > 0 m, got ",
-                o.max_distance);
-  MSM_CHECK_ARG(o.icp_iterations >= 1, "perception.icp_iterations must be >= 1, got ", o.icp_iterations);
-  MSM_CHECK_ARG(o.icp_points >= 3, "perception.icp_points must be >= 3, got ", o.icp_points);
-  MSM_CHECK_ARG(o.min_points >= 3, "perception.min_points must be >= 3, got ", o.min_points);
+  check_keys(o, "CloudTrackingOptions");  // each key in its declared range (perception.* in a config)
+  for (const auto& [value, key] : {std::pair{o.gain, "gain"}, std::pair{o.max_force, "max_force"}})
+    MSM_CHECK_ARG(std::isfinite(value) && value >= 0, "CloudTrackingOptions: ", key, " must be >= 0 (perception.", key,
+                  "), got ", value);
 }
 
 CloudTracking::CloudTracking(std::vector<int> feature_nodes, Eigen::Matrix3Xd offsets, CloudTrackingOptions options,

@@ -69,13 +69,7 @@ PerceptionStatus SplitPerception::update(const Measurement& m, ModelTwin& twin) 
   corrector_status_ = corrector_->update(m, twin);  // the twin first: the features' twin_error after it
   const PerceptionStatus s = seen_->update(m, twin);
   percept_ = seen_->percept();
-  const Percept& c = corrector_->percept();
-  percept_.cloud_points = c.cloud_points;
-  percept_.correspondences = c.correspondences;
-  percept_.texture_points = c.texture_points;
-  percept_.icp_rms = c.icp_rms;
-  percept_.cloud_distance_mean = c.cloud_distance_mean;
-  percept_.cloud_distance_max = c.cloud_distance_max;
+  copy_cloud_figures(corrector_->percept(), percept_);
   return s;
 }
 

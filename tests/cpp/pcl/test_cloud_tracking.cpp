@@ -307,7 +307,7 @@ TEST(CloudTracking, RefusesMarkersAndBadOptionsNamingTheKey) {
   CloudTrackingOptions o = options();
   o.max_correspondence = 0;
   expect_throw_with<std::invalid_argument>([&] { CloudTracking t({f.feature}, {}, o); },
-                                           {"perception.max_correspondence"});
+                                           {"CloudTrackingOptions", "max_correspondence"});
   o = options();
   o.gain = -1;
   expect_throw_with<std::invalid_argument>([&] { CloudTracking t({f.feature}, {}, o); }, {"perception.gain"});

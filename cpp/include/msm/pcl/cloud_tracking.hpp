@@ -80,7 +80,7 @@ class CloudTracking : public Perception {
   std::unordered_map<long, TextureAnchor> anchors_;
 };
 
-/// Checks the options (messages name the perception.* key).
+/// Checks the options against their keys' ranges (messages name the struct and the field).
 void check_cloud_options(const CloudTrackingOptions& o);
 
 /// Registers perception.type cloud in the cell's registry (once; idempotent).

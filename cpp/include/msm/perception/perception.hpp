@@ -51,6 +51,18 @@ struct Percept {
   std::vector<unsigned char> point_states;
 };
 
+/// The point-cloud tracking's figures of `from` (points, correspondences, texture points,
+/// ICP's RMS, the cloud's distances) into `to`, a Percept or a PeriodRecord: the one list.
+template <typename To>
+void copy_cloud_figures(const Percept& from, To& to) {
+  to.cloud_points = from.cloud_points;
+  to.correspondences = from.correspondences;
+  to.texture_points = from.texture_points;
+  to.icp_rms = from.icp_rms;
+  to.cloud_distance_mean = from.cloud_distance_mean;
+  to.cloud_distance_max = from.cloud_distance_max;
+}
+
 /// Outcome of one update.
 enum class PerceptionStatus {
   kOk,         ///< a fresh, finite percept
