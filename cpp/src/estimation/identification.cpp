@@ -276,13 +276,8 @@ OnlineIdentifier::OnlineIdentifier(std::shared_ptr<const Model> model, std::vect
   MSM_CHECK_ARG(n >= 1,
                 "identify.online: no parameter to fit (identify.fit_stiffness and fit_damping are false, "
                 "and fit_spring_damping needs a model with spring damping)");
-  MSM_CHECK_ARG(o.every >= 1, "identify.online_every must be >= 1, got ", o.every);
-  MSM_CHECK_ARG(o.forgetting > 0 && o.forgetting <= 1, "identify.online_forgetting must be in (0, 1], got ",
-                o.forgetting);
-  MSM_CHECK_ARG(o.noise > 0 && std::isfinite(o.noise), "identify.online_noise must be > 0 m, got ", o.noise);
-  MSM_CHECK_ARG(o.prior > 0 && std::isfinite(o.prior), "identify.online_prior must be > 0, got ", o.prior);
-  MSM_CHECK_ARG(o.max_step > 0 && std::isfinite(o.max_step), "identify.online_max_step must be > 0, got ", o.max_step);
-  MSM_CHECK_ARG(o.fd_step > 0 && o.fd_step < 1, "identify: online fd_step must be in (0, 1), got ", o.fd_step);
+  check_keys(o, "OnlineIdentifyOptions");  // each key in its declared range (identify.online_* in a config)
+  MSM_CHECK_ARG(o.fd_step > 0 && o.fd_step < 1, "OnlineIdentifyOptions: fd_step must be in (0, 1), got ", o.fd_step);
   start_model_ = model_;
   theta_ = Eigen::VectorXd::Zero(n);
   H_ = Eigen::MatrixXd::Zero(n, n);

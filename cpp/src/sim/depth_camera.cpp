@@ -16,28 +16,15 @@ PinholeCamera default_camera(const Eigen::Matrix3Xd& nodes) {
 }
 
 void check_depth_options(const DepthCameraOptions& o) {
-  MSM_CHECK_ARG(std::isfinite(o.noise) && o.noise >= 0, "sensor.depth_noise must be >= 0 1/m, got ", o.noise);
-  MSM_CHECK_ARG(
-      std::isfinite(o.min_range) && o.min_range > 0 && o.max_range > o.min_range && std::isfinite(o.max_range),
-      "sensor.min_range and sensor.max_range must satisfy 0 < min < max, got ", o.min_range, " and ", o.max_range);
-  MSM_CHECK_ARG(o.block_dropout >= 0 && o.block_dropout < 1, "sensor.block_dropout must be in [0, 1), got ",
-                o.block_dropout);
-  MSM_CHECK_ARG(o.block_size >= 1, "sensor.block_size must be >= 1 pixel, got ", o.block_size);
-  MSM_CHECK_ARG(o.flying_pixels >= 0 && o.flying_pixels <= 1, "sensor.flying_pixels must be in [0, 1], got ",
-                o.flying_pixels);
-  MSM_CHECK_ARG(std::isfinite(o.tool_radius) && o.tool_radius >= 0, "sensor.tool_radius must be >= 0 m, got ",
-                o.tool_radius);
-  MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0, "perception.marker_radius must be > 0 m, got ",
-                o.marker_radius);
+  check_keys(o, "DepthCameraOptions");  // each key in its declared range (sensor.* in a config)
+  MSM_CHECK_ARG(o.max_range > o.min_range, "DepthCameraOptions: max_range must be above min_range, got ", o.min_range,
+                " and ", o.max_range);
+  // The markers' look, perception.image_markers' in a config (sensor_section).
+  MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0,
+                "DepthCameraOptions: marker_radius must be > 0 m, got ", o.marker_radius);
   MSM_CHECK_ARG(
       o.marker_colour.allFinite() && (o.marker_colour.array() >= 0).all() && (o.marker_colour.array() <= 255).all(),
-      "perception.marker_colour must be RGB in [0, 255], got [", o.marker_colour.transpose(), "]");
-  MSM_CHECK_ARG(std::isfinite(o.texture) && o.texture >= 0, "sensor.texture must be >= 0 m (0: plain), got ",
-                o.texture);
-  MSM_CHECK_ARG(std::isfinite(o.colour_noise) && o.colour_noise >= 0,
-                "sensor.colour_noise must be >= 0 grey levels, got ", o.colour_noise);
-  MSM_CHECK_ARG(std::isfinite(o.blur) && o.blur >= 0 && o.blur <= 20, "sensor.blur must be in [0, 20] pixels, got ",
-                o.blur);
+      "DepthCameraOptions: marker_colour must be RGB in [0, 255], got [", o.marker_colour.transpose(), "]");
   for (size_t i = 0; i < o.cameras.size(); ++i)
     check_camera(o.cameras[i], ("sensor.cameras[" + std::to_string(i) + "]").c_str());
 }

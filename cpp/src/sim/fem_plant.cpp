@@ -260,14 +260,10 @@ double FemMaterial::mu() const { return young / (2 * (1 + poisson)); }
 double FemMaterial::lambda() const { return young * poisson / ((1 + poisson) * (1 - 2 * poisson)); }
 
 void validate(const FemMaterial& m) {
-  MSM_CHECK_ARG(std::isfinite(m.young) && m.young > 0, "plant.young (Young's modulus) must be > 0 Pa, got ", m.young);
-  MSM_CHECK_ARG(std::isfinite(m.poisson) && m.poisson >= 0 && m.poisson < 0.5,
-                "plant.poisson (Poisson's ratio) must be in [0, 0.5), got ", m.poisson);
-  MSM_CHECK_ARG(std::isfinite(m.density) && m.density > 0, "plant.density must be > 0 kg/m^3, got ", m.density);
-  MSM_CHECK_ARG(std::isfinite(m.rayleigh_alpha) && m.rayleigh_alpha >= 0,
-                "plant.rayleigh alpha (mass-proportional damping) must be >= 0 1/s, got ", m.rayleigh_alpha);
-  MSM_CHECK_ARG(std::isfinite(m.rayleigh_beta) && m.rayleigh_beta >= 0,
-                "plant.rayleigh beta (stiffness-proportional damping) must be >= 0 s, got ", m.rayleigh_beta);
+  check_keys(m, "FemMaterial");  // E, nu, density in their declared ranges (plant.* in a config)
+  for (const auto& [value, name] : {std::pair{m.rayleigh_alpha, "rayleigh_alpha (mass-proportional damping, 1/s)"},
+                                    std::pair{m.rayleigh_beta, "rayleigh_beta (stiffness-proportional damping, s)"}})
+    MSM_CHECK_ARG(std::isfinite(value) && value >= 0, "FemMaterial: ", name, " must be >= 0, got ", value);
 }
 
 namespace {

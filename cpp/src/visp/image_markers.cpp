@@ -15,21 +15,9 @@
 namespace msm {
 
 void check_image_marker_options(const ImageMarkerOptions& o) {
-  MSM_CHECK_ARG(
-      o.colour.allFinite() && (o.colour.array() >= 0).all() && (o.colour.array() <= 255).all() && o.colour.sum() > 0,
-      "perception.marker_colour must be RGB in [0, 255] (not black), got [", o.colour.transpose(), "]");
-  MSM_CHECK_ARG(o.colour_tolerance > 0 && o.colour_tolerance <= 1,
-                "perception.colour_tolerance must be in (0, 1], got ", o.colour_tolerance);
-  MSM_CHECK_ARG(o.min_brightness >= 0 && o.min_brightness < 255, "perception.min_brightness must be in [0, 255), got ",
-                o.min_brightness);
-  MSM_CHECK_ARG(std::isfinite(o.marker_radius) && o.marker_radius > 0, "perception.marker_radius must be > 0 m, got ",
-                o.marker_radius);
-  MSM_CHECK_ARG(o.min_area >= 0 && o.min_area <= 1, "perception.min_area must be in [0, 1], got ", o.min_area);
-  MSM_CHECK_ARG(o.search >= 1 && o.search <= 1000, "perception.search must be in [1, 1000] pixels, got ", o.search);
-  MSM_CHECK_ARG(std::isfinite(o.max_gap) && o.max_gap > 0, "perception.max_gap must be > 0 m, got ", o.max_gap);
-  MSM_CHECK_ARG(std::isfinite(o.fuse_tolerance) && o.fuse_tolerance > 0,
-                "perception.fuse_tolerance must be > 0 m, got ", o.fuse_tolerance);
-  MSM_CHECK_ARG(o.min_depth_pixels >= 1, "perception.min_depth_pixels must be >= 1, got ", o.min_depth_pixels);
+  check_keys(o, "ImageMarkerOptions");  // each key in its declared range (perception.* in a config)
+  MSM_CHECK_ARG((o.colour.array() >= 0).all() && (o.colour.array() <= 255).all() && o.colour.sum() > 0,
+                "ImageMarkerOptions: colour must be RGB in [0, 255] (not black), got [", o.colour.transpose(), "]");
 }
 
 namespace detail {

@@ -173,7 +173,7 @@ TEST(OnlineIdentification, StaysWhereTheModelIsRightAndRefusesBadOptions) {
   OnlineIdentifyOptions bad;
   bad.forgetting = 0;
   test::expect_throw_with<std::invalid_argument>([&] { OnlineIdentifier(model, s.features, 20, bad); },
-                                                 {"identify.online_forgetting"});
+                                                 {"OnlineIdentifyOptions", "forgetting"});
   bad = {};
   bad.fit = {false, false, false};
   test::expect_throw_with<std::invalid_argument>([&] { OnlineIdentifier(model, s.features, 20, bad); },

@@ -297,7 +297,7 @@ TEST(RgbdCamera, PaintsTheMarkerOnItsNodeAndItsNoiseIsTheOptions) {
   expect_throw_with<std::invalid_argument>([&] { DepthCamera c(inside, o); },
                                            {"sensor.type rgbd", "inside the object"});
   o.marker_radius = 0;
-  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"perception.marker_radius"});
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"DepthCameraOptions", "marker_radius"});
 }
 
 TEST(DepthCamera, NoiseGrowsWithTheSquareOfDepth) {
@@ -376,10 +376,11 @@ TEST(DepthCamera, RefusesBadOptionsNamingTheKey) {
   auto world = block_world();
   DepthCameraOptions o;
   o.noise = -1;
-  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"sensor.depth_noise"});
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"DepthCameraOptions", "noise"});
   o = DepthCameraOptions{};
   o.max_range = 0.05;
-  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); }, {"sensor.min_range", "max_range"});
+  expect_throw_with<std::invalid_argument>([&] { DepthCamera c(world, o); },
+                                           {"DepthCameraOptions", "min_range", "max_range"});
   o = DepthCameraOptions{};
   o.cameras = {down_from(0.6)};
   o.cameras[0].px = 0;

@@ -222,16 +222,18 @@ TEST(Fem, RefusesBadMaterialsNamingTheKey) {
   const Mesh mesh = make_block_grid({0.05, 0.05, 0.02}, 3, 3, 2);
   FemMaterial m;
   m.young = 0;
-  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); }, {"plant.young", "> 0"});
+  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); }, {"FemMaterial", "young", "> 0"});
   m = FemMaterial{};
   m.poisson = 0.5;
-  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); }, {"plant.poisson", "[0, 0.5)"});
+  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); },
+                                           {"FemMaterial", "poisson", "<= 0.4999"});
   m = FemMaterial{};
   m.density = -1;
-  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); }, {"plant.density"});
+  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); }, {"FemMaterial", "density"});
   m = FemMaterial{};
   m.rayleigh_alpha = -1;
-  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); }, {"plant.rayleigh alpha"});
+  expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(mesh, m); },
+                                           {"FemMaterial", "rayleigh_alpha"});
   expect_throw_with<std::invalid_argument>([&] { fem_max_stable_time_step(make_disc(0.05, 40), FemMaterial{}); },
                                            {"volumetric", "2D"});
 }

@@ -173,13 +173,14 @@ TEST(ImageMarkers, RefusesADepthOnlySensorAndBadOptionsNamingTheKey) {
                                            {"image_markers", "sensor.type rgbd"});
   ImageMarkerOptions o;
   o.colour_tolerance = 0;
-  expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); }, {"perception.colour_tolerance"});
+  expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); },
+                                           {"ImageMarkerOptions", "colour_tolerance"});
   o = ImageMarkerOptions{};
   o.search = 0;
-  expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); }, {"perception.search"});
+  expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); }, {"ImageMarkerOptions", "search"});
   o = ImageMarkerOptions{};
   o.colour = Eigen::Vector3d(300, 0, 0);
-  expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); }, {"perception.marker_colour"});
+  expect_throw_with<std::invalid_argument>([&] { ImageMarkers p(f.markers, o); }, {"ImageMarkerOptions", "colour"});
 }
 
 /// The small cell closed on the simulated RGB-D cameras alone: markers from their images.

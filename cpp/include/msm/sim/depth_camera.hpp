@@ -64,7 +64,7 @@ struct DepthCameraOptions {
 /// (`nodes`, control frame), looking down.
 PinholeCamera default_camera(const Eigen::Matrix3Xd& nodes);
 
-/// Checks the options (messages name the sensor.* key).
+/// Checks the options against their keys' ranges (messages name the struct and the field).
 void check_depth_options(const DepthCameraOptions& o);
 
 /// The simulated depth cameras of a SimWorld: every acquisition renders the plant's nodes

@@ -49,7 +49,7 @@ struct FemMaterial {
   }
 };
 
-/// Throws std::invalid_argument naming the bad parameter (E > 0, 0 <= nu < 0.5,
+/// Throws std::invalid_argument naming the bad field (E > 0, 0 <= nu <= 0.4999,
 /// density > 0, alpha >= 0, beta >= 0, all finite).
 void validate(const FemMaterial& material);
 

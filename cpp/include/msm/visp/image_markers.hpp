@@ -44,7 +44,7 @@ class ImageMarkers : public Perception {
   std::unique_ptr<Trackers> trackers_;
 };
 
-/// Checks the options (messages name the perception.* key).
+/// Checks the options against their keys' ranges (messages name the struct and the field).
 void check_image_marker_options(const ImageMarkerOptions& o);
 
 }  // namespace msm
