@@ -1,6 +1,7 @@
-"""An animation of a run from its log (``msmpy replay RUN_DIR``): the object's surface, the arms
-as link chains with their sticks, the tools, the feature points and their targets, with the
-error curve beside it; plus a still of the first and of the last frame.
+"""An animation of a run from its log (``msmpy replay RUN_DIR``): the object's surface, the depth
+cameras' points where the run logged them (``run.log_cloud_points``), the arms as link chains
+with their sticks, the tools, the feature points and their targets, with the error curve
+beside it; plus a still of the first and of the last frame.
 
 A frame is drawn at every node snapshot of the log (``run.log_nodes_every`` periods apart, 5 by
 default: 0.15 s at the thesis's 30 ms period; the rest shape at t = 0 and the last shape at
@@ -17,9 +18,12 @@ from typing import Optional
 import numpy as np
 
 from .experiment import read_log
+from .view import split_clouds
 
-#: At most this many surface nodes are drawn (an even subsample): the figure stays light.
+#: At most this many surface nodes, and this many depth points, are drawn (an even subsample):
+#: the figure stays light.
 MAX_SURFACE_POINTS = 1500
+MAX_CLOUD_POINTS = 1500
 
 
 def frames_of(log: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -32,6 +36,18 @@ def frames_of(log: dict) -> tuple[np.ndarray, np.ndarray]:
     t = np.asarray(log["nodes_time"], float)
     periods = np.clip(np.searchsorted(log["time"], t - 1e-9), 0, len(log["time"]) - 1)
     return t, periods
+
+
+def clouds_at(log: dict, times) -> list:
+    """For each frame time, the depth cameras' points the log holds at it (the latest cloud
+    logged at or before it, (K, 3) m), or None: none yet (the first shape precedes any frame),
+    or a log without clouds."""
+    cloud_times = np.asarray(log.get("cloud_time", []), float)
+    if len(cloud_times) == 0:
+        return [None] * len(times)
+    clouds = split_clouds(log["cloud_xyz"], log["cloud_start"], len(cloud_times))
+    latest = np.searchsorted(cloud_times, np.asarray(times, float) + 1e-9, side="right") - 1
+    return [clouds[i] if i >= 0 and len(clouds[i]) else None for i in latest]
 
 
 def _scene_bounds(log: dict, surface: np.ndarray, with_arms: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -48,10 +64,14 @@ def _scene_bounds(log: dict, surface: np.ndarray, with_arms: bool = False) -> tu
     return centre - half, centre + half
 
 
-def _draw(ax, log: dict, k: int, period: int, surface: np.ndarray, lims, with_arms: bool):
+def _draw(ax, log: dict, k: int, period: int, surface: np.ndarray, lims, with_arms: bool, cloud=None):
     ax.cla()
     nodes = 1e3 * log["nodes"][k][surface]
     ax.scatter(nodes[:, 0], nodes[:, 1], nodes[:, 2], s=2, c="0.6", alpha=0.5, depthshade=False, label="object")
+    if cloud is not None:  # what the depth cameras saw, inside the view's box
+        p = 1e3 * cloud[:: max(1, len(cloud) // MAX_CLOUD_POINTS)]
+        p = p[((p >= lims[0]) & (p <= lims[1])).all(axis=1)]
+        ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=1, c="tab:cyan", alpha=0.4, depthshade=False, label="depth points")
     truth, target = 1e3 * log["truth"][period], 1e3 * log["target"][period]
     ax.scatter(
         target[:, 0], target[:, 1], target[:, 2], s=40, facecolors="none", edgecolors="tab:blue", label="targets"
@@ -119,6 +139,7 @@ def replay(
     if frames[-1] != len(times) - 1:
         frames.append(len(times) - 1)
     lims = _scene_bounds(log, surface)
+    clouds = clouds_at(log, times)
     summary = log["summary"] or {}
     title = (
         f"{summary.get('scenario', os.path.basename(os.path.normpath(run_dir)))} "
@@ -141,7 +162,7 @@ def replay(
     def update(i):
         k = frames[i]
         for ax, (box, name) in zip(axes3, views):
-            _draw(ax, log, k, int(periods[k]), surface, box, with_arms)
+            _draw(ax, log, k, int(periods[k]), surface, box, with_arms, clouds[k])
             ax.set_title(f"{name}, t = {times[k]:.2f} s", fontsize=9)
         cursor.set_xdata([times[k], times[k]])
         return []

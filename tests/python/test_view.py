@@ -1,11 +1,14 @@
 """msmpy view: what a run's log shows in rerun (msmpy.view.scene: plain arrays), and the
-recording written."""
+recording written; msmpy replay's depth points."""
+
+import os
 
 import numpy as np
 import pytest
 
 import msmpy
 from conftest import rgbd_config, small_cell_config
+from msmpy.replay import clouds_at, frames_of, replay
 from msmpy.view import scene, split_clouds
 
 
@@ -59,6 +62,25 @@ def test_the_depth_cameras_points_are_in_the_log_and_the_scene(tmp_path):
     items = [it for it in scene(log) if it.path == "cell/cloud"]
     assert [it.time for it in items] == list(log["cloud_time"])
     np.testing.assert_allclose(items[-1].data, clouds[-1])
+
+
+def test_the_replay_draws_the_depth_cameras_points(tmp_path):
+    """msmpy replay: each frame shows the cloud logged at its snapshot (none at the first, whose
+    shape precedes any frame); the stills and the animation are written with them."""
+    c = rgbd_config()
+    c.run.log_nodes_every = 5
+    c["run.log_cloud_points"] = 300
+    msmpy.run(c, tmp_path / "run", quiet=True)
+    log = msmpy.read_log(tmp_path / "run")
+    times, _ = frames_of(log)
+    clouds = clouds_at(log, times)
+    assert clouds[0] is None and len(clouds) == len(times) == 3
+    logged = split_clouds(log["cloud_xyz"], log["cloud_start"], len(log["cloud_time"]))
+    for got, want in zip(clouds[1:], logged):
+        np.testing.assert_array_equal(got, want)
+    assert clouds_at({"cloud_time": []}, times) == [None] * 3  # a log without clouds
+    paths = replay(str(tmp_path / "run"), fmt="gif")
+    assert paths["frames"] == 3 and os.path.getsize(paths["animation"]) > 0
 
 
 def test_a_recording_is_written(run_dir, tmp_path):
