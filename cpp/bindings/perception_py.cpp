@@ -6,6 +6,7 @@
 #include "msm/core/check.hpp"
 #include "msm/perception/perception.hpp"
 #include "numpy_eigen.hpp"
+#include "trampoline.hpp"
 
 namespace msm::py_bind {
 
@@ -14,14 +15,7 @@ namespace {
 /// update(measurement, twin) -> Percept, an (Q, 3) array of points, or None (no data).
 class PyPerception : public Perception, public py::trampoline_self_life_support {
  public:
-  std::string name() const override {
-    py::gil_scoped_acquire gil;
-    PYBIND11_OVERRIDE(std::string, Perception, name, );
-  }
-  void reset() override {
-    py::gil_scoped_acquire gil;
-    PYBIND11_OVERRIDE(void, Perception, reset, );
-  }
+  MSM_PY_NAME_AND_RESET(Perception)
   PerceptionStatus update(const Measurement& m, ModelTwin& twin) override {
     py::gil_scoped_acquire gil;
     const py::object r =

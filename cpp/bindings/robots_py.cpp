@@ -5,6 +5,7 @@
 #include "msm/core/check.hpp"
 #include "msm/robots/robot.hpp"
 #include "numpy_eigen.hpp"
+#include "trampoline.hpp"
 
 namespace msm::py_bind {
 
@@ -12,10 +13,7 @@ namespace {
 
 class PyRobot : public Robot, public py::trampoline_self_life_support {
  public:
-  std::string name() const override {
-    py::gil_scoped_acquire gil;
-    PYBIND11_OVERRIDE(std::string, Robot, name, );
-  }
+  MSM_PY_NAME_AND_RESET(Robot)
   int num_tools() const override {
     py::gil_scoped_acquire gil;
     return cast_result<int>(call_override<Robot>(this, "Robot", "num_tools"), "Robot", "num_tools", "int");
@@ -34,10 +32,6 @@ class PyRobot : public Robot, public py::trampoline_self_life_support {
     const py::object r = call_override<Robot>(this, "Robot", "tool_forces");
     if (r.is_none()) return {};
     return points_result(r, num_tools(), "Robot", "tool_forces");
-  }
-  void reset() override {
-    py::gil_scoped_acquire gil;
-    PYBIND11_OVERRIDE(void, Robot, reset, );
   }
 };
 

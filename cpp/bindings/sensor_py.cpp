@@ -7,6 +7,7 @@
 #include "msm/sensor/marker_noise.hpp"
 #include "msm/sensor/sensor.hpp"
 #include "numpy_eigen.hpp"
+#include "trampoline.hpp"
 
 namespace msm::py_bind {
 
@@ -15,14 +16,7 @@ namespace {
 /// acquire(t) -> None (lost), an (Q, 3) array (valid, stamped t) or a Measurement.
 class PySensor : public Sensor, public py::trampoline_self_life_support {
  public:
-  std::string name() const override {
-    py::gil_scoped_acquire gil;
-    PYBIND11_OVERRIDE(std::string, Sensor, name, );
-  }
-  void reset() override {
-    py::gil_scoped_acquire gil;
-    PYBIND11_OVERRIDE(void, Sensor, reset, );
-  }
+  MSM_PY_NAME_AND_RESET(Sensor)
   Measurement acquire(double t) override {
     py::gil_scoped_acquire gil;
     const py::object r = call_override<Sensor>(this, "Sensor", "acquire", t);
