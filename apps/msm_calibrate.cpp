@@ -15,7 +15,6 @@
 #include <vector>
 
 #ifdef MSM_HAVE_VISP
-#include <fstream>
 #include <random>
 
 #include "command_line.hpp"
@@ -130,29 +129,27 @@ int main(int argc, char** argv) {
             Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitX()).toRotationMatrix();
         const msm::PinholeCamera camera = c.sensor.cameras.empty() ? msm::default_camera(cell.world->plant().nodes())
                                                                    : c.sensor.cameras.front().camera();
-        std::vector<Eigen::Matrix4d> truth, all_fMe;
-        arms.calibration_session(arm, eMo, poses, 0, 0, 1, all_fMe, truth);
-        std::vector<int> kept;
-        std::vector<std::string> skipped;
-        cMo = msm::capture_target_poses(truth, camera, msm::DotTarget{}, &kept, &skipped);
-        for (int k : kept) fMe.push_back(all_fMe[static_cast<size_t>(k)]);
-        for (const std::string& why : skipped) std::fprintf(stderr, "msm_calibrate: left out %s\n", why.c_str());
-        source = "measured in the images of a four-dot target, " + std::to_string(skipped.size()) + " poses left out";
+        // The session a real arm runs (capture_calibration), on the simulated arm and camera.
+        const msm::CaptureOptions options;
+        msm::KinematicArmDriver driver(arms.joints(arm), options.period);
+        const auto flange = [&](const Eigen::VectorXd& q) { return arms.flange_pose(arm, q); };
+        msm::TargetCamera sensor(camera, msm::DotTarget{},
+                                 [&] { return Eigen::Matrix4d(arms.base(arm) * flange(driver.joints()) * eMo); });
+        const msm::CalibrationCapture s = msm::capture_calibration(
+            driver, flange,
+            msm::calibration_joint_poses(c.robots.arms[static_cast<size_t>(arm)].model, arms.joints(arm), poses),
+            sensor, msm::DotTarget{}, options, [](double) {});
+        for (const std::string& why : s.skipped) std::fprintf(stderr, "msm_calibrate: left out %s\n", why.c_str());
+        fMe = s.fMe;
+        cMo = s.cMo;
+        source = "measured in the images of a four-dot target, " + std::to_string(s.skipped.size()) +
+                 " poses left out, " + std::to_string(s.seconds) + " s of arm motion";
       } else {
         arms.calibration_session(arm, eMo, poses, noise_m, noise_rad, 1, fMe, cMo);
       }
-      std::ofstream f(out);
-      MSM_CHECK_ARG(f.good(), "--out: cannot write '", out, "'");
-      f.precision(17);
-      f << "# " << fMe.size() << " pairs (fMe, then cMo) of arm " << arm << " of " << simulate << ", " << source
-        << "\n";
-      for (size_t k = 0; k < fMe.size(); ++k) {
-        for (const Eigen::Matrix4d* M : {&fMe[k], &cMo[k]})
-          for (int i = 0; i < 4; ++i)
-            f << (*M)(i, 0) << ' ' << (*M)(i, 1) << ' ' << (*M)(i, 2) << ' ' << (*M)(i, 3) << '\n';
-        f << '\n';
-      }
-      MSM_CHECK_ARG(f.good(), "--out: writing '", out, "' failed");
+      msm::write_calibration_pairs(out, fMe, cMo,
+                                   std::to_string(fMe.size()) + " pairs (fMe, then cMo) of arm " + std::to_string(arm) +
+                                       " of " + simulate + ", " + source);
       std::printf("%zu pairs written to %s (true cMf: the config's base of arm %d)\n", fMe.size(), out.c_str(), arm);
       return 0;
     }
@@ -166,7 +163,11 @@ int main(int argc, char** argv) {
     std::printf(
         "cMf written to %s\neMo translation: %.6f %.6f %.6f m\nresiduals: rms %.3f mm, %.4f deg over %zu pairs\n",
         out.c_str(), r.eMo(0, 3), r.eMo(1, 3), r.eMo(2, 3), 1e3 * r.rms_position,
-        r.rms_rotation * 180 / 3.14159265358979, fMe.size());
+        r.rms_rotation * 180 / 3.14159265358979, fMe.size() - r.outliers.size());
+    for (int k : r.outliers)
+      std::printf("pair %d left out as an outlier: %.3f mm, %.4f deg from the fit\n", k,
+                  1e3 * r.position_residuals[static_cast<size_t>(k)],
+                  r.rotation_residuals[static_cast<size_t>(k)] * 180 / 3.14159265358979);
     return 0;
   });
 #endif

@@ -24,6 +24,7 @@ void bind_controller(py::module_& m);
 void bind_safety(py::module_& m);
 void bind_robots(py::module_& m);
 void bind_cell(py::module_& m);
+void bind_visp(py::module_& m);
 }  // namespace msm::py_bind
 
 namespace {
@@ -61,6 +62,7 @@ PYBIND11_MODULE(_core, m) {
   stage(m, stages, "safety", &bind_safety);
   stage(m, stages, "robots", &bind_robots);
   stage(m, stages, "cell", &bind_cell);
+  stage(m, stages, "visp", &bind_visp);  // the ViSP part: empty without it
   m.def(
       "_stages", [stages]() { return stages; }, "stage -> the names its bind_<stage> added (msmpy's submodules)");
 #ifdef MSM_HAVE_VISP

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "msm/core/check.hpp"
+#include "msm/sensor/depth.hpp"
 
 namespace msm::py_bind {
 
@@ -140,6 +141,25 @@ inline Eigen::Matrix3Xd points_result(const py::object& r, py::ssize_t count, co
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
+}
+
+/// An (H, W, 3) uint8 RGB array as a ColourImage of `width` x `height` (checked, naming `what`).
+inline ColourImage colour_image(const py::object& colour, int width, int height, const char* what) {
+  const auto rgb = colour.cast<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>();
+  MSM_CHECK_ARG(rgb.ndim() == 3 && rgb.shape(0) == height && rgb.shape(1) == width && rgb.shape(2) == 3, what,
+                " must be (", height, ", ", width, ", 3) uint8 RGB");
+  ColourImage c;
+  c.width = width, c.height = height;
+  c.rgb.assign(rgb.data(), rgb.data() + rgb.size());
+  return c;
+}
+
+/// A ColourImage as an (H, W, 3) uint8 array (a copy), None when empty.
+inline py::object colour_array(const ColourImage& c) {
+  if (c.empty()) return py::none();
+  py::array_t<std::uint8_t> a({c.height, c.width, 3});
+  std::copy(c.rgb.begin(), c.rgb.end(), a.mutable_data());
+  return std::move(a);
 }
 
 }  // namespace msm::py_bind

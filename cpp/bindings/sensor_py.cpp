@@ -58,25 +58,13 @@ along the optical axis, 0 invalid) and colour ((H, W, 3) uint8 RGB registered wi
              MSM_CHECK_ARG(depth.ndim() == 2 && depth.shape(0) == camera.height && depth.shape(1) == camera.width,
                            "DepthFrame: depth must be (", camera.height, ", ", camera.width, ") for its camera");
              DepthFrame f{camera, Eigen::Map<const DepthImage>(depth.data(), camera.height, camera.width), {}};
-             if (!colour.is_none()) {
-               const auto rgb = colour.cast<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>();
-               MSM_CHECK_ARG(rgb.ndim() == 3 && rgb.shape(0) == camera.height && rgb.shape(1) == camera.width &&
-                                 rgb.shape(2) == 3,
-                             "DepthFrame: colour must be (", camera.height, ", ", camera.width, ", 3) uint8 RGB");
-               f.colour.width = camera.width, f.colour.height = camera.height;
-               f.colour.rgb.assign(rgb.data(), rgb.data() + rgb.size());
-             }
+             if (!colour.is_none()) f.colour = colour_image(colour, camera.width, camera.height, "DepthFrame: colour");
              return f;
            }),
            py::arg("camera"), py::arg("depth"), py::arg("colour") = py::none())
       .def_readwrite("camera", &DepthFrame::camera)
       .def_property_readonly("depth", [](const DepthFrame& f) { return Eigen::MatrixXf(f.depth); })
-      .def_property_readonly("colour", [](const DepthFrame& f) -> py::object {
-        if (f.colour.empty()) return py::none();
-        py::array_t<std::uint8_t> a({f.colour.height, f.colour.width, 3});
-        std::copy(f.colour.rgb.begin(), f.colour.rgb.end(), a.mutable_data());
-        return std::move(a);
-      });
+      .def_property_readonly("colour", [](const DepthFrame& f) { return colour_array(f.colour); });
   py::class_<Measurement>(m, "Measurement",
                           "One acquisition: stamp (s), valid, markers (K, 3) m, frames (DepthFrame list).")
       .def(py::init([](double stamp, bool valid, const DoubleArray& markers, std::vector<DepthFrame> frames) {

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ArmConfig', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'EstimatedJacobianController', 'EstimatorOptions', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'camera_looking_at', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'weighted_damped_inverse', 'write_points', 'write_tetgen']
+__all__: list[str] = ['ArmConfig', 'ArmDriver', 'CalibrationCapture', 'CaptureOptions', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'DotTarget', 'EstimatedJacobianController', 'EstimatorOptions', 'EyeToHandResult', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicArmDriver', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'calibrate_eye_to_hand', 'calibration_joint_poses', 'camera_looking_at', 'capture_calibration', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'measure_target_pose', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_calibration_pairs', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'render_target', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'viper_flange_pose', 'weighted_damped_inverse', 'write_calibration_pairs', 'write_points', 'write_tetgen', 'write_transform']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -2321,6 +2321,187 @@ class Cell:
     @property
     def world(self) -> SimWorld:
         ...
+class ArmDriver:
+    """
+    One arm's joint-velocity interface (ViSP's
+    ARTICULAR_FRAME velocity control): subclass it for a real arm behind its own SDK and override joints() (the measured
+    joints, rad), joint_velocity(qdot) (rad/s, held until the next call) and stop() (velocity control off, brakes on).
+    """
+    def __init__(self) -> None:
+        ...
+    def joint_velocity(self, qdot: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    def joints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def stop(self) -> None:
+        ...
+class KinematicArmDriver(ArmDriver):
+    """
+    A simulated arm: each joint_velocity() moves the joints by period times it.
+    """
+    def __init__(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], period: typing.SupportsFloat | typing.SupportsIndex, qmin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ..., qmax: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> None:
+        ...
+    @property
+    def commands(self) -> int:
+        ...
+    @property
+    def stops(self) -> int:
+        ...
+class DotTarget:
+    """
+    The calibration target on an effector: a white square plate
+    facing +z of its frame, four dots of `colour` `spacing` apart, the first larger to fix their order.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def colour(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        the dots' colour, 0-255 (RGB)
+        """
+    @colour.setter
+    def colour(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def dot_radius(self) -> float:
+        """
+        the dots' radius (m, > 0)
+        """
+    @dot_radius.setter
+    def dot_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def first_radius(self) -> float:
+        """
+        the first dot's radius (larger: the order) (m, > 0)
+        """
+    @first_radius.setter
+    def first_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def side(self) -> float:
+        """
+        the plate's side (m, > 0)
+        """
+    @side.setter
+    def side(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def spacing(self) -> float:
+        """
+        between neighbouring dots' centres (m, > 0)
+        """
+    @spacing.setter
+    def spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class CaptureOptions:
+    """
+    How capture_calibration moves an arm to each pose and when it looks.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def camera(self) -> int:
+        """
+        the sensor's frame that sees the target (in [0, 1000])
+        """
+    @camera.setter
+    def camera(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain(self) -> float:
+        """
+        joint velocity per joint error (1/s, > 0)
+        """
+    @gain.setter
+    def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_joint_speed(self) -> float:
+        """
+        the fastest joint (rad/s, > 0)
+        """
+    @max_joint_speed.setter
+    def max_joint_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        between joint-velocity commands (s, > 0)
+        """
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def settle(self) -> float:
+        """
+        still at a pose before its frame (s, >= 0)
+        """
+    @settle.setter
+    def settle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timeout(self) -> float:
+        """
+        per pose, then the session fails (s, > 0)
+        """
+    @timeout.setter
+    def timeout(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance(self) -> float:
+        """
+        a pose is reached within this (rad, > 0)
+        """
+    @tolerance.setter
+    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class CalibrationCapture:
+    """
+    A captured session: the pairs fMe, cMo (lists of 4 x 4), kept, skipped, seconds.
+    """
+    @property
+    def cMo(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]:
+        ...
+    @property
+    def fMe(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]:
+        ...
+    @property
+    def kept(self) -> list[int]:
+        ...
+    @property
+    def seconds(self) -> float:
+        ...
+    @property
+    def skipped(self) -> list[str]:
+        ...
+class EyeToHandResult:
+    """
+    An eye-to-hand fit: cMf (the arm's base in the camera
+    frame), eMo (the target on the effector), every pair's position (m) and rotation (rad) residual, their rms over the pairs
+    kept, and the outliers left out.
+    """
+    @property
+    def cMf(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def eMo(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def outliers(self) -> list[int]:
+        ...
+    @property
+    def position_residuals(self) -> list[float]:
+        ...
+    @property
+    def rms_position(self) -> float:
+        ...
+    @property
+    def rms_rotation(self) -> float:
+        ...
+    @property
+    def rotation_residuals(self) -> list[float]:
+        ...
 def _stages() -> dict:
     """
     stage -> the names its bind_<stage> added (msmpy's submodules)
@@ -2343,8 +2524,22 @@ def build_info() -> str:
     """
     Version and optional components of the C++ library.
     """
+def calibrate_eye_to_hand(fMe: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], cMo: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], min_pairs: typing.SupportsInt | typing.SupportsIndex = 4, min_rotation: typing.SupportsFloat | typing.SupportsIndex = 0.35) -> EyeToHandResult:
+    """
+    cMf and eMo from pairs (fMe_i, cMo_i) by ViSP's vpHandEyeCalibration, outliers left out.
+    """
+def calibration_joint_poses(model: str, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], poses: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex = 1) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+    """
+    The joints of a calibration motion about q0, within the model's limits.
+    """
 def camera_looking_at(eye: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], at: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], up: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> PinholeCamera:
     ...
+def capture_calibration(arm: ArmDriver, flange: collections.abc.Callable[[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]], typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], poses: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], sensor: Sensor, target: DotTarget = ..., options: CaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> CalibrationCapture:
+    """
+    An eye-to-hand calibration session on an arm: driven through `poses` (joints) by joint velocities, held
+    still, its flange flange(q) read and the target's pose measured in the sensor's colour frame at each. Poses not seen are
+    left out (skipped says why); the arm is stopped on every way out. wait(seconds): the clock (None: real time).
+    """
 def config_reference() -> str:
     """
     The reference of every config key as Markdown (docs/config.md).
@@ -2427,6 +2622,10 @@ def max_stretch_ratio(model: Model, data: Data) -> float:
     """
     largest L / l0
     """
+def measure_target_pose(colour: typing.Any, camera: PinholeCamera, target: DotTarget = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    The target's pose in the camera's frame (cMo) measured in an (H, W, 3) colour image.
+    """
 def mesh_from_tetrahedra(nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tetrahedra: numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]) -> Mesh:
     """
     Volumetric mesh from nodes (N, 3) in m and tetrahedra (T, 4) node indices; validated. Either consistent
@@ -2460,6 +2659,10 @@ def reaction_forces(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy
     """
     Force of the object on each tool, (M, 3) N.
     """
+def read_calibration_pairs(path: str) -> tuple[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]], list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]]:
+    """
+    (fMe, cMo) as msm_calibrate reads them.
+    """
 def read_points(path: str) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
     """
     Points (K, 3) m from a text file (x y z per line; spaces, commas or tabs; '#' comments) or a TetGen .node
@@ -2488,6 +2691,10 @@ def register_robot(type: str, factory: collections.abc.Callable) -> None:
 def registered_types(stage: str) -> list[str]:
     """
     The types a config section can name (controller.type, features.type, ...).
+    """
+def render_target(camera: PinholeCamera, wMo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], target: DotTarget = ...) -> typing.Any:
+    """
+    What the camera sees of the target alone at pose wMo: an (H, W, 3) uint8 image.
     """
 def resting_on_table(model: Model, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rule: TableContact = ...) -> list[bool]:
     """
@@ -2530,9 +2737,17 @@ def velocities(model: Model, data: Data) -> numpy.ndarray[typing.Any, numpy.dtyp
     """
     (x - x_prev) / dt, (N, 3) m/s.
     """
+def viper_flange_pose(model: str, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    fMe (4 x 4) of a Viper (viper850 | viper650) at joints q (6, rad).
+    """
 def weighted_damped_inverse(A: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], mu: typing.SupportsFloat | typing.SupportsIndex, W: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     (A^T A + mu^2 W)^-1 A^T, W symmetric positive definite: the minimiser of |A u - r|^2 + mu^2 u^T W u
+    """
+def write_calibration_pairs(path: str, fMe: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], cMo: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], comment: str) -> None:
+    """
+    Writes pairs as msm_calibrate reads them.
     """
 def write_points(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], path: str) -> None:
     """
@@ -2541,4 +2756,8 @@ def write_points(points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]
 def write_tetgen(mesh: Mesh, stem: str) -> None:
     """
     Writes TetGen ``<stem>.node/.ele``.
+    """
+def write_transform(M: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], path: str, comment: str) -> None:
+    """
+    Writes a 4 x 4 matrix as robots.arms[].base_file reads it.
     """

@@ -203,6 +203,37 @@ def _info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _calibrate(args: argparse.Namespace) -> int:
+    from . import calibration
+
+    if not hasattr(_core, "capture_calibration"):
+        raise ValueError("msmpy was built without ViSP: no calibration")
+    driver = calibration.load_object(args.driver, "--driver")
+    if args.sensor == "realsense":
+        from .realsense import RealSenseSensor
+
+        sensor = RealSenseSensor()
+    else:
+        sensor = calibration.load_object(args.sensor, "--sensor")
+    options = _core.CaptureOptions(
+        camera=args.camera, settle=args.settle, max_joint_speed=args.max_joint_speed, gain=args.gain
+    )
+    session = calibration.capture(
+        driver, sensor, args.model, poses=args.poses, seed=args.seed, options=options, out=args.out
+    )
+    for why in session.skipped:
+        print(f"msmpy calibrate: left out {why}", file=sys.stderr)
+    print(f"{len(session.fMe)} pairs written to {args.out} ({session.seconds:.1f} s of arm motion)")
+    if args.fit:
+        fit = _core.calibrate_eye_to_hand(session.fMe, session.cMo)
+        _core.write_transform(fit.cMf, args.fit, f"cMf from {len(session.fMe)} pairs of {args.out} (msmpy calibrate)")
+        print(
+            f"cMf written to {args.fit}; residuals rms {1e3 * fit.rms_position:.3f} mm, "
+            f"{np.degrees(fit.rms_rotation):.4f} deg; outliers {list(fit.outliers)}"
+        )
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="msmpy",
@@ -377,6 +408,27 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_study)
+    p = sub.add_parser(
+        "calibrate",
+        help="capture an eye-to-hand calibration session on a real arm and camera",
+        description="Drives the arm (a driver from --driver) through joint poses about where it stands, measures "
+        "the four-dot target on its effector in the camera's colour frames (--sensor) and writes the pairs "
+        "msm_calibrate reads; --fit also writes cMf (robots.arms[i].base_file). docs/robot_cell.md.",
+    )
+    p.add_argument("--driver", required=True, metavar="FILE.py:NAME", help="a factory of the arm's msmpy.ArmDriver")
+    p.add_argument(
+        "--sensor", default="realsense", metavar="realsense|FILE.py:NAME", help="the camera (default: realsense)"
+    )
+    p.add_argument("--model", default="viper850", choices=["viper850", "viper650"], help="the arm's kinematics")
+    p.add_argument("--poses", type=int, default=20, help="joint poses drawn about the arm's joints (default: 20)")
+    p.add_argument("--seed", type=int, default=1, help="their draw (default: 1)")
+    p.add_argument("--camera", type=int, default=0, help="which of the sensor's frames sees the target (default: 0)")
+    p.add_argument("--settle", type=float, default=0.5, help="s held still before each frame (default: 0.5)")
+    p.add_argument("--max-joint-speed", type=float, default=0.2, help="rad/s, the fastest joint (default: 0.2)")
+    p.add_argument("--gain", type=float, default=2.0, help="1/s, joint velocity per joint error (default: 2)")
+    p.add_argument("--out", required=True, help="the pairs file")
+    p.add_argument("--fit", metavar="cMf.txt", help="also fit and write the arm's base in the camera frame")
+    p.set_defaults(func=_calibrate)
     p = sub.add_parser("config-reference", help="print the reference of every config key (docs/config.md)")
     p.set_defaults(func=lambda args: print(_core.config_reference(), end="") or 0)
     p = sub.add_parser("info", help="print the version and the compiled components")

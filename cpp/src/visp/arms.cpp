@@ -114,20 +114,63 @@ struct ViperArms::Arm {
   Eigen::VectorXd reach(const ArmConfig& a, const std::string& key, size_t tool, const Eigen::Vector3d& point) const;
 };
 
+namespace {
+
+/// The Viper model `model` (viper850 | viper650) with its link offsets and its display name,
+/// or refused naming `key`.
+std::unique_ptr<vpViper> make_viper(const std::string& model, const std::string& key, Eigen::Vector3d* links = nullptr,
+                                    std::string* name = nullptr) {
+  const auto made = [&](auto m, const char* display) -> std::unique_ptr<vpViper> {
+    if (links) *links = m->links();
+    if (name) *name = display;
+    return m;
+  };
+  if (model == "viper850") return made(std::make_unique<WithLinks<vpViper850>>(), "Viper 850");
+  MSM_CHECK_ARG(model == "viper650", key, ": viper850 | viper650, got '", model, "'");
+  return made(std::make_unique<WithLinks<vpViper650>>(), "Viper 650");
+}
+
+Eigen::VectorXd joint_vector(const vpColVector& v) {
+  Eigen::VectorXd q(v.size());
+  for (unsigned j = 0; j < v.size(); ++j) q[j] = v[j];
+  return q;
+}
+
+/// q0 plus one calibration offset (up to 0.15 rad on the first three joints, 0.5 rad on the
+/// wrist's), drawn from `unit`, within [qmin, qmax].
+Eigen::VectorXd calibration_offset(const Eigen::VectorXd& q0, const Eigen::VectorXd& qmin, const Eigen::VectorXd& qmax,
+                                   std::mt19937& rng, std::uniform_real_distribution<double>& unit) {
+  Eigen::VectorXd q = q0;
+  for (int j = 0; j < 6; ++j) q[j] += (j < 3 ? 0.15 : 0.5) * unit(rng);
+  return q.cwiseMax(qmin).cwiseMin(qmax);
+}
+
+}  // namespace
+
+Eigen::Matrix4d viper_flange_pose(const std::string& model, const Eigen::VectorXd& q) {
+  MSM_CHECK_ARG(q.size() == 6 && q.allFinite(), "viper_flange_pose: 6 finite joints are needed, got ", q.size());
+  vpHomogeneousMatrix fMe;
+  make_viper(model, "viper_flange_pose: model")->get_fMe(to_visp(q), fMe);
+  return to_eigen(fMe);
+}
+
+std::vector<Eigen::VectorXd> calibration_joint_poses(const std::string& model, const Eigen::VectorXd& q0, int poses,
+                                                     unsigned seed) {
+  MSM_CHECK_ARG(poses >= 1, "calibration_joint_poses: poses must be >= 1, got ", poses);
+  MSM_CHECK_ARG(q0.size() == 6 && q0.allFinite(), "calibration_joint_poses: 6 finite joints are needed, got ",
+                q0.size());
+  const std::unique_ptr<vpViper> viper = make_viper(model, "calibration_joint_poses: model");
+  const Eigen::VectorXd qmin = joint_vector(viper->getJointMin()), qmax = joint_vector(viper->getJointMax());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::vector<Eigen::VectorXd> out;
+  for (int k = 0; k < poses; ++k) out.push_back(calibration_offset(q0, qmin, qmax, rng, unit));
+  return out;
+}
+
 std::unique_ptr<ViperArms::Arm> ViperArms::Arm::make(const ArmConfig& a, const std::string& key) {
   auto arm = std::make_unique<Arm>();
-  if (a.model == "viper850") {
-    auto m = std::make_unique<WithLinks<vpViper850>>();
-    arm->links = m->links();
-    arm->model = std::move(m);
-    arm->name = "Viper 850";
-  } else {
-    MSM_CHECK_ARG(a.model == "viper650", key, ".model: viper850 | viper650, got '", a.model, "'");
-    auto m = std::make_unique<WithLinks<vpViper650>>();
-    arm->links = m->links();
-    arm->model = std::move(m);
-    arm->name = "Viper 650";
-  }
+  arm->model = make_viper(a.model, key + ".model", &arm->links, &arm->name);
   MSM_CHECK_ARG(a.stick > 0, key, ".stick must be > 0 m, got ", a.stick);
   vpHomogeneousMatrix eMt;  // the stick along the flange's z
   eMt[2][3] = a.stick;
@@ -141,13 +184,8 @@ std::unique_ptr<ViperArms::Arm> ViperArms::Arm::make(const ArmConfig& a, const s
     arm->cMf.topRightCorner<3, 1>() = a.position;
   }
   arm->fMc = arm->cMf.inverse();
-  const vpColVector lo = arm->model->getJointMin(), hi = arm->model->getJointMax();
-  arm->qmin.resize(6);
-  arm->qmax.resize(6);
-  for (unsigned j = 0; j < 6; ++j) {
-    arm->qmin[j] = lo[j];
-    arm->qmax[j] = hi[j];
-  }
+  arm->qmin = joint_vector(arm->model->getJointMin());
+  arm->qmax = joint_vector(arm->model->getJointMax());
   return arm;
 }
 
@@ -353,9 +391,7 @@ void ViperArms::calibration_session(int i, const Eigen::Matrix4d& eMo, int poses
   fMe.clear();
   cMo.clear();
   for (int k = 0; k < poses; ++k) {
-    Eigen::VectorXd q = a.q0;
-    for (int j = 0; j < 6; ++j) q[j] += (j < 3 ? 0.15 : 0.5) * unit(rng);
-    q = q.cwiseMax(a.qmin).cwiseMin(a.qmax);
+    const Eigen::VectorXd q = calibration_offset(a.q0, a.qmin, a.qmax, rng, unit);
     const Eigen::Matrix4d f = flange_pose(i, q);
     Eigen::Matrix4d c = a.cMf * f * eMo;
     const Eigen::Vector3d w(noise_rad * gauss(rng), noise_rad * gauss(rng), noise_rad * gauss(rng));

@@ -111,6 +111,129 @@ void residuals(const std::vector<Eigen::Matrix4d>& predicted, const std::vector<
 
 }  // namespace
 
+namespace {
+
+/// ViSP's fit of the pairs `use`, fMc averaged over them, their residuals (in `use`'s order);
+/// std::runtime_error when ViSP fails.
+EyeToHandResult fit_pairs(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo,
+                          const std::vector<int>& use) {
+  // ViSP's eye-in-hand form: "cMo" := oMc_i, "rMe" := fMe_i, "eMc" := eMo.
+  std::vector<vpHomogeneousMatrix> oMc, rMe;
+  for (int i : use) {
+    oMc.push_back(to_visp(inverse_rigid(cMo[static_cast<size_t>(i)])));
+    rMe.push_back(to_visp(fMe[static_cast<size_t>(i)]));
+  }
+  vpHomogeneousMatrix eMo;
+  int status = -1;
+  {
+    const QuietCout quiet;  // vpHandEyeCalibration prints its iterations; our residuals say it
+    status = vpHandEyeCalibration::calibrate(oMc, rMe, eMo);
+  }
+  if (status != 0) throw std::runtime_error(detail::concat("vpHandEyeCalibration failed (status ", status, ")"));
+  EyeToHandResult r;
+  r.eMo = to_eigen(eMo);
+  std::vector<Eigen::Matrix4d> fMc, predicted, measured;
+  for (int i : use) fMc.push_back(fMe[static_cast<size_t>(i)] * r.eMo * inverse_rigid(cMo[static_cast<size_t>(i)]));
+  r.cMf = inverse_rigid(mean_transform(fMc));
+  for (int i : use) {
+    predicted.push_back(r.cMf * fMe[static_cast<size_t>(i)] * r.eMo);
+    measured.push_back(cMo[static_cast<size_t>(i)]);
+  }
+  residuals(predicted, measured, r.position_residuals, r.rotation_residuals, r.rms_position, r.rms_rotation);
+  return r;
+}
+
+/// When the fit of every pair failed: the best fit (lowest rms) with one pair left out, that
+/// pair an outlier; refused (std::invalid_argument) when every such fit fails too.
+EyeToHandResult fit_leaving_one_out(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo,
+                                    const std::vector<int>& use, const std::string& why) {
+  EyeToHandResult best;
+  best.rms_position = std::numeric_limits<double>::infinity();
+  for (int left : use) {
+    std::vector<int> rest;
+    for (int i : use)
+      if (i != left) rest.push_back(i);
+    try {
+      EyeToHandResult r = fit_pairs(fMe, cMo, rest);
+      if (r.rms_position < best.rms_position) {
+        best = r;
+        best.outliers = {left};
+      }
+    } catch (const std::runtime_error&) {
+    }
+  }
+  MSM_CHECK_ARG(std::isfinite(best.rms_position), "calibration: ", why,
+                " with every pair and with any one left out: the poses are degenerate");
+  return best;
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+/// The pair of `use` (r's residuals in its order) farthest beyond 4 times the median
+/// residual (and beyond 3 mm or 1 degree, what a good 4-dot pose at 0.6 m misses by), or -1.
+int outlier(const EyeToHandResult& r, const std::vector<int>& use) {
+  const double p = std::max(4 * median(r.position_residuals), 3e-3);
+  const double a = std::max(4 * median(r.rotation_residuals), M_PI / 180);
+  int worst = -1;
+  double score = 1;
+  for (size_t k = 0; k < use.size(); ++k) {
+    const double s = std::max(r.position_residuals[k] / p, r.rotation_residuals[k] / a);
+    if (s > score) {
+      score = s;
+      worst = use[k];
+    }
+  }
+  return worst;
+}
+
+/// A pair whose pose was measured wrong (a planar target's pose flipped: 148 mm of base error
+/// from one of 25 images) pulls the fit: the worst pair, while it is an outlier, is left out
+/// of `use` and the rest fitted again into r, up to a quarter of the pairs.
+void without_outliers(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo, int min_pairs,
+                      std::vector<int>& use, EyeToHandResult& r) {
+  const int n = static_cast<int>(fMe.size());
+  for (;;) {
+    const int worst = outlier(r, use);
+    if (worst < 0 || static_cast<int>(use.size()) <= min_pairs || 4 * (static_cast<int>(r.outliers.size()) + 1) > n)
+      return;
+    std::vector<int> rest = use;
+    rest.erase(std::find(rest.begin(), rest.end(), worst));
+    EyeToHandResult next;
+    try {
+      next = fit_pairs(fMe, cMo, rest);
+    } catch (const std::runtime_error&) {
+      return;
+    }
+    next.outliers = r.outliers;
+    next.outliers.push_back(worst);
+    use = rest;
+    r = next;
+  }
+}
+
+/// Every pair's residual against the fit r (the outliers' too), the rms over the pairs of `use`.
+void every_residual(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo,
+                    const std::vector<int>& use, EyeToHandResult& r) {
+  std::sort(r.outliers.begin(), r.outliers.end());
+  std::vector<Eigen::Matrix4d> predicted;
+  for (const Eigen::Matrix4d& f : fMe) predicted.push_back(r.cMf * f * r.eMo);
+  r.position_residuals.clear();
+  r.rotation_residuals.clear();
+  residuals(predicted, cMo, r.position_residuals, r.rotation_residuals, r.rms_position, r.rms_rotation);
+  double p2 = 0, a2 = 0;
+  for (int i : use) {
+    p2 += std::pow(r.position_residuals[static_cast<size_t>(i)], 2);
+    a2 += std::pow(r.rotation_residuals[static_cast<size_t>(i)], 2);
+  }
+  r.rms_position = std::sqrt(p2 / static_cast<double>(use.size()));
+  r.rms_rotation = std::sqrt(a2 / static_cast<double>(use.size()));
+}
+
+}  // namespace
+
 EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, const std::vector<Eigen::Matrix4d>& cMo,
                                       int min_pairs, double min_rotation) {
   MSM_CHECK_ARG(min_pairs >= 3, "calibration: at least 3 pairs are needed to be asked for, got ", min_pairs);
@@ -131,29 +254,18 @@ EyeToHandResult calibrate_eye_to_hand(const std::vector<Eigen::Matrix4d>& fMe, c
                 " degrees between them, at least ", min_rotation * 180 / M_PI,
                 " are needed (the offsets are not "
                 "determined by poses that do not turn)");
-  // ViSP's eye-in-hand form: "cMo" := oMc_i, "rMe" := fMe_i, "eMc" := eMo.
-  std::vector<vpHomogeneousMatrix> oMc, rMe;
-  for (size_t i = 0; i < fMe.size(); ++i) {
-    oMc.push_back(to_visp(inverse_rigid(cMo[i])));
-    rMe.push_back(to_visp(fMe[i]));
-  }
-  vpHomogeneousMatrix eMo;
-  int status = -1;
-  {
-    const QuietCout quiet;  // vpHandEyeCalibration prints its iterations; our residuals say it
-    status = vpHandEyeCalibration::calibrate(oMc, rMe, eMo);
-  }
-  MSM_CHECK_ARG(status == 0, "calibration: vpHandEyeCalibration failed (status ", status,
-                "): the poses are degenerate");
+  const int n = static_cast<int>(fMe.size());
+  std::vector<int> use(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) use[static_cast<size_t>(i)] = i;
   EyeToHandResult r;
-  r.eMo = to_eigen(eMo);
-  // fMc from every pair, averaged.
-  std::vector<Eigen::Matrix4d> fMc;
-  for (size_t i = 0; i < fMe.size(); ++i) fMc.push_back(fMe[i] * r.eMo * inverse_rigid(cMo[i]));
-  r.cMf = inverse_rigid(mean_transform(fMc));
-  std::vector<Eigen::Matrix4d> predicted;
-  for (size_t i = 0; i < fMe.size(); ++i) predicted.push_back(r.cMf * fMe[i] * r.eMo);
-  residuals(predicted, cMo, r.position_residuals, r.rotation_residuals, r.rms_position, r.rms_rotation);
+  try {
+    r = fit_pairs(fMe, cMo, use);
+  } catch (const std::runtime_error& failed) {  // one bad pair can make ViSP's fit fail: leave each out in turn
+    r = fit_leaving_one_out(fMe, cMo, use, failed.what());
+    use.erase(std::find(use.begin(), use.end(), r.outliers.front()));
+  }
+  without_outliers(fMe, cMo, min_pairs, use, r);
+  every_residual(fMe, cMo, use, r);
   return r;
 }
 
@@ -216,15 +328,6 @@ void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d
   }
 }
 
-void write_transform(const Eigen::Matrix4d& M, const std::string& path, const std::string& comment) {
-  std::ofstream out(path);
-  MSM_CHECK_ARG(out.good(), "cannot write '", path, "'");
-  out.precision(17);
-  out << "# " << comment << "\n";
-  for (int i = 0; i < 4; ++i) out << M(i, 0) << ' ' << M(i, 1) << ' ' << M(i, 2) << ' ' << M(i, 3) << '\n';
-  MSM_CHECK_ARG(out.good(), "writing '", path, "' failed");
-}
-
 Eigen::Matrix<double, 3, 4> DotTarget::dots() const {
   const double a = spacing / 2;
   Eigen::Matrix<double, 3, 4> d;
@@ -235,10 +338,9 @@ Eigen::Matrix<double, 3, 4> DotTarget::dots() const {
 namespace {
 
 void check_target(const DotTarget& t) {
-  MSM_CHECK_ARG(std::isfinite(t.side) && t.side > 0, "DotTarget: side must be > 0 m, got ", t.side);
-  MSM_CHECK_ARG(
-      std::isfinite(t.dot_radius) && t.dot_radius > 0 && std::isfinite(t.first_radius) && t.first_radius > t.dot_radius,
-      "DotTarget: the radii must be > 0 m and the first dot's the larger, got ", t.dot_radius, " and ", t.first_radius);
+  check_keys(t, "DotTarget");
+  MSM_CHECK_ARG(t.first_radius > t.dot_radius, "DotTarget: the first dot's radius must be the larger, got ",
+                t.first_radius, " and ", t.dot_radius);
   MSM_CHECK_ARG(t.spacing > t.first_radius + t.dot_radius && t.spacing / 2 + t.first_radius < t.side / 2,
                 "DotTarget: dots ", t.spacing, " m apart of radii ", t.first_radius, " and ", t.dot_radius,
                 " m overlap or leave the ", t.side, " m plate");
@@ -393,24 +495,6 @@ Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamer
     throw std::runtime_error("measure_target_pose: no pose of the four dots shows the target's face to the camera");
   if (reprojection) *reprojection = best_rms;
   return best;
-}
-
-std::vector<Eigen::Matrix4d> capture_target_poses(const std::vector<Eigen::Matrix4d>& wMo, const PinholeCamera& camera,
-                                                  const DotTarget& target, std::vector<int>* kept,
-                                                  std::vector<std::string>* skipped) {
-  std::vector<Eigen::Matrix4d> out;
-  if (kept) kept->clear();
-  if (skipped) skipped->clear();
-  for (size_t k = 0; k < wMo.size(); ++k) {
-    try {
-      out.push_back(camera.pose.matrix() * measure_target_pose(render_target(camera, wMo[k], target), camera, target));
-      if (kept) kept->push_back(static_cast<int>(k));
-    } catch (const std::runtime_error& e) {
-      if (!skipped) throw std::runtime_error(detail::concat("calibration pose ", k, ": ", e.what()));
-      skipped->push_back(detail::concat("pose ", k, ": ", e.what()));
-    }
-  }
-  return out;
 }
 
 }  // namespace msm

@@ -1,9 +1,11 @@
-// The real Viper arms behind ArmDriver (msm/visp/driver.hpp). Only the parts for the drivers
-// ViSP was built with are compiled; without any, open_viper_driver() refuses.
+// The arms behind ArmDriver (msm/visp/driver.hpp): the simulated KinematicArmDriver, and the
+// real Vipers. Only the parts for the drivers ViSP was built with are compiled; without any,
+// open_viper_driver() refuses.
 #include "msm/visp/driver.hpp"
 
 #include <visp3/core/vpConfig.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "msm/cell/config.hpp"
@@ -59,6 +61,23 @@ class ViperDriver : public ArmDriver {
 };
 }  // namespace
 #endif
+
+KinematicArmDriver::KinematicArmDriver(Eigen::VectorXd q0, double period, Eigen::VectorXd qmin, Eigen::VectorXd qmax)
+    : q_(std::move(q0)), qmin_(std::move(qmin)), qmax_(std::move(qmax)), period_(period) {
+  MSM_CHECK_ARG(q_.size() > 0 && q_.allFinite(), "KinematicArmDriver: finite joints are needed");
+  MSM_CHECK_ARG(period > 0 && std::isfinite(period), "KinematicArmDriver: period must be > 0 s, got ", period);
+  MSM_CHECK_ARG((qmin_.size() == 0 || qmin_.size() == q_.size()) && qmin_.size() == qmax_.size(),
+                "KinematicArmDriver: joint limits of ", qmin_.size(), " and ", qmax_.size(), " for ", q_.size(),
+                " joints");
+}
+
+void KinematicArmDriver::joint_velocity(const Eigen::VectorXd& qdot) {
+  MSM_CHECK_ARG(qdot.size() == q_.size() && qdot.allFinite(), "KinematicArmDriver: ", q_.size(),
+                " finite joint velocities are needed");
+  q_ += period_ * qdot;
+  if (qmin_.size() > 0) q_ = q_.cwiseMax(qmin_).cwiseMin(qmax_);
+  ++commands_;
+}
 
 std::string viper_drivers() {
   std::string s;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <fstream>
 
 #define MSM_TEST_CELL
@@ -15,6 +16,7 @@
 #include "msm/cell/loop.hpp"
 #include "msm/cell/registries.hpp"
 #include "msm/controller/controller.hpp"
+#include "msm/core/stop.hpp"
 #include "msm/safety/safety_filter.hpp"
 #include "msm/sim/world.hpp"
 #include "msm/visp/arms.hpp"
@@ -380,6 +382,21 @@ TEST(EyeToHand, RecoversTheArmsBaseFromASimulatedSession) {
     EXPECT_GT(noisy.rms_position, 2e-4);
     EXPECT_LT(noisy.rms_position, 3e-3);
     ASSERT_EQ(noisy.position_residuals.size(), 20u);
+    EXPECT_TRUE(noisy.outliers.empty()) << "noise is no outlier";
+    // Two poses measured wrong (a planar target's pose flipped, as a 4-dot image can give):
+    // they are left out, said, and the base is as good as without them.
+    std::vector<Eigen::Matrix4d> wrong = cMo;
+    for (size_t k : {3u, 11u}) {
+      wrong[k].topLeftCorner<3, 3>() =
+          wrong[k].topLeftCorner<3, 3>() * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitX());
+      wrong[k].topRightCorner<3, 1>() += Eigen::Vector3d(0.02, 0, -0.03);
+    }
+    const EyeToHandResult robust = calibrate_eye_to_hand(fMe, wrong);
+    EXPECT_EQ(robust.outliers, (std::vector<int>{3, 11})) << "arm " << i;
+    EXPECT_LT(transform_error(robust.cMf, arms->base(i)).second, 3e-3) << "arm " << i;
+    ASSERT_EQ(robust.position_residuals.size(), 20u);
+    EXPECT_GT(robust.position_residuals[3], 0.01) << "an outlier's residual is its error";
+    EXPECT_LT(robust.rms_position, 3e-3) << "the rms is over the pairs kept";
   }
 }
 
@@ -408,44 +425,146 @@ TEST(EyeToHand, TheTargetsPoseIsMeasuredInItsImage) {
                                         {"0 blobs", "4 expected"});
   Eigen::Matrix4d edge = wMo;  // the plate half out of the image
   edge.topRightCorner<3, 1>() = cam.pose * cam.point(-10, 240, 0.6);
-  expect_throw_with<std::runtime_error>(
-      [&] {
-        capture_target_poses({wMo, edge}, cam, target);
-      },
-      {"calibration pose 1", "blobs", "4 expected"});
+  expect_throw_with<std::runtime_error>([&] { measure_target_pose(render_target(cam, edge, target), cam, target); },
+                                        {"blobs", "4 expected"});
 }
 
-// Calibration data captured, not typed: each arm moved through 25 poses with the target on its
-// effector, each pose measured in the simulated camera's image, and the pairs calibrated: the
-// base within 3 mm and 0.5 degree of the config's (as from poses with 0.5 mm and 0.1 degree of
-// noise, above).
-TEST(EyeToHand, RecoversTheArmsBaseFromPosesMeasuredInImages) {
-  const CellConfig c = arms_config();
-  const Cell cell = build_cell(c);
-  const auto arms = make_arms(c, cell);
-  Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();  // 10 cm along the flange, facing back up it
+namespace {
+
+/// The target 10 cm along the flange, 5 cm out, facing back up it (toward a camera above).
+Eigen::Matrix4d target_on_flange() {
+  Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();
   eMo.topLeftCorner<3, 3>() = Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitX()).toRotationMatrix();
   eMo.topRightCorner<3, 1>() << 0.05, 0.0, 0.1;
-  const PinholeCamera cam = camera_looking_at({0.06, -0.45, 0.75}, {0.06, 0.06, 0.1});
+  return eMo;
+}
+
+/// What a session on the two-arm cell sees: the target on the flange, a camera 0.9 m from it.
+struct SessionCell {
+  CellConfig c = arms_config();
+  Cell cell = build_cell(c);
+  std::shared_ptr<ViperArms> arms = make_arms(c, cell);
+  Eigen::Matrix4d eMo = target_on_flange();
+  PinholeCamera cam = camera_looking_at({0.06, -0.45, 0.75}, {0.06, 0.06, 0.1});
+  FlangePose flange(int i) const {
+    return [this, i](const Eigen::VectorXd& q) { return arms->flange_pose(i, q); };
+  }
+  /// The camera seeing the target where the joints `q()` put arm i's flange.
+  TargetCamera camera(int i, std::function<Eigen::VectorXd()> q) const {
+    return TargetCamera(cam, DotTarget{},
+                        [this, i, q] { return Eigen::Matrix4d(arms->base(i) * arms->flange_pose(i, q()) * eMo); });
+  }
+};
+
+/// A sensor that loses the frames of the acquisitions listed (a camera dropping frames).
+struct LosingSensor : Sensor {
+  Sensor& inner;
+  std::vector<int> lost;
+  int calls = 0;
+  LosingSensor(Sensor& s, std::vector<int> l) : inner(s), lost(std::move(l)) {}
+  Measurement acquire(double t) override {
+    const int k = calls++;
+    if (std::find(lost.begin(), lost.end(), k) != lost.end()) return {};
+    return inner.acquire(t);
+  }
+};
+
+/// An arm that never moves (its brakes on), its stops counted.
+struct StuckDriver : ArmDriver {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  int stops = 0;
+  Eigen::VectorXd joints() const override { return q; }
+  void joint_velocity(const Eigen::VectorXd&) override {}
+  void stop() override { ++stops; }
+};
+
+}  // namespace
+
+// Calibration data captured, not typed: each arm driven by joint velocities through 25 poses
+// about its first one (calibration_joint_poses) with the target on its effector, held still,
+// seen by the simulated camera at each pose, and the pairs calibrated: the base within 5 mm
+// and 0.5 degree of the config's (over 10 draws of the poses each, 0.1-3.9 mm and 0.02-0.17
+// degree from this camera 0.9 m from the target; docs/robot_cell.md). The session is the one
+// a real arm runs (capture_calibration behind ArmDriver and Sensor).
+TEST(EyeToHand, RecoversTheArmsBaseFromASessionCapturedOnTheArm) {
+  const SessionCell s0;
+  const CaptureOptions options;
   for (int i = 0; i < 2; ++i) {
-    std::vector<Eigen::Matrix4d> fMe, truth;
-    arms->calibration_session(i, eMo, 25, 0, 0, 7, fMe, truth);
-    std::vector<int> kept;
-    std::vector<std::string> skipped;
-    const std::vector<Eigen::Matrix4d> seen = capture_target_poses(truth, cam, DotTarget{}, &kept, &skipped);
-    ASSERT_EQ(kept.size() + skipped.size(), 25u);
-    ASSERT_GE(kept.size(), 15u) << "most poses show the target";
-    std::vector<Eigen::Matrix4d> fMe_seen;
-    for (int k : kept) fMe_seen.push_back(fMe[static_cast<size_t>(k)]);
-    for (const std::string& why : skipped) EXPECT_NE(why.find("blobs"), std::string::npos) << why;
-    const EyeToHandResult r = calibrate_eye_to_hand(fMe_seen, seen);
-    const auto [angle, offset] = transform_error(r.cMf, arms->base(i));
-    EXPECT_LT(offset, 3e-3) << "arm " << i;
+    KinematicArmDriver driver(s0.arms->joints(i), options.period);
+    const FlangePose flange = s0.flange(i);
+    TargetCamera camera = s0.camera(i, [&] { return driver.joints(); });
+    const std::vector<Eigen::VectorXd> poses =
+        calibration_joint_poses(s0.c.robots.arms[static_cast<size_t>(i)].model, s0.arms->joints(i), 25, 7);
+    double waited = 0;
+    const CalibrationCapture s =
+        capture_calibration(driver, flange, poses, camera, DotTarget{}, options, [&](double dt) { waited += dt; });
+    ASSERT_EQ(s.kept.size() + s.skipped.size(), 25u);
+    ASSERT_GE(s.kept.size(), 15u) << "most poses show the target";
+    for (const std::string& why : s.skipped) EXPECT_NE(why.find("blobs"), std::string::npos) << why;
+    EXPECT_EQ(driver.stops(), 1) << "stopped once, at the end";
+    EXPECT_NEAR(s.seconds, waited, 1e-9) << "the session's time is the time it waited";
+    EXPECT_GT(s.seconds, 25 * options.settle);
+    // Each pair's fMe is the flange at the pose reached (joints within the tolerance).
+    for (size_t k = 0; k < s.kept.size(); ++k) {
+      const auto [angle, offset] = transform_error(s.fMe[k], flange(poses[static_cast<size_t>(s.kept[k])]));
+      EXPECT_LT(offset, 1e-4);
+      EXPECT_LT(angle, 1e-3);
+    }
+    const EyeToHandResult r = calibrate_eye_to_hand(s.fMe, s.cMo);
+    const auto [angle, offset] = transform_error(r.cMf, s0.arms->base(i));
+    EXPECT_LT(offset, 5e-3) << "arm " << i;
     EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180) << "arm " << i;
     EXPECT_GT(r.rms_position, 0) << "measured, not the truth";
-    std::printf("arm %d: %zu of 25 poses seen; base within %.3f mm, %.4f deg; residuals %.3f mm rms\n", i, kept.size(),
-                1e3 * offset, angle * 180 / 3.14159265358979, 1e3 * r.rms_position);
+    std::printf("arm %d: %zu of 25 poses seen in %.1f s; base within %.3f mm, %.4f deg; residuals %.3f mm rms\n", i,
+                s.kept.size(), s.seconds, 1e3 * offset, angle * 180 / 3.14159265358979, 1e3 * r.rms_position);
   }
+}
+
+// A session's ways out: a lost frame leaves its pose out, said; an arm that does not reach a
+// pose ends the session naming the pose and the joint; a stop request ends it too; bad
+// options are refused naming the key. The arm is stopped on every one of them.
+TEST(EyeToHand, ACaptureSessionLeavesOutWhatItCannotSeeAndStopsTheArmOnEveryWayOut) {
+  const SessionCell s0;
+  const FlangePose flange = s0.flange(0);
+  const std::vector<Eigen::VectorXd> poses = calibration_joint_poses("viper850", s0.arms->joints(0), 3, 7);
+  const auto no_wait = [](double) {};
+  {
+    KinematicArmDriver driver(s0.arms->joints(0), 0.01);
+    TargetCamera seen = s0.camera(0, [&] { return driver.joints(); });
+    LosingSensor camera(seen, {1});
+    const CalibrationCapture s = capture_calibration(driver, flange, poses, camera, DotTarget{}, {}, no_wait);
+    ASSERT_EQ(s.skipped.size(), 1u);
+    EXPECT_EQ(s.skipped[0], "pose 1: the sensor gave no frame");
+    EXPECT_EQ(s.kept, (std::vector<int>{0, 2}));
+    EXPECT_EQ(driver.stops(), 1);
+  }
+  TargetCamera camera = s0.camera(0, [&] { return poses[0]; });
+  {
+    StuckDriver stuck;
+    CaptureOptions o;
+    o.timeout = 2;
+    expect_throw_with<std::runtime_error>(
+        [&] { capture_calibration(stuck, flange, poses, camera, DotTarget{}, o, no_wait); },
+        {"pose 0 not reached within 2 s", "rad off"});
+    EXPECT_EQ(stuck.stops, 1);
+  }
+  {
+    KinematicArmDriver driver(s0.arms->joints(0), 0.01);
+    request_stop();
+    expect_throw_with<Interrupted>(
+        [&] { capture_calibration(driver, flange, poses, camera, DotTarget{}, {}, no_wait); },
+        {"interrupted during calibration capture"});
+    clear_stop();
+    EXPECT_EQ(driver.stops(), 1);
+  }
+  KinematicArmDriver driver(s0.arms->joints(0), 0.01);
+  CaptureOptions bad;
+  bad.gain = 0;
+  expect_throw_with<std::invalid_argument>(
+      [&] { capture_calibration(driver, flange, poses, camera, DotTarget{}, bad, no_wait); },
+      {"CaptureOptions", "gain", "> 0"});
+  expect_throw_with<std::invalid_argument>([&] { calibration_joint_poses("ur5", s0.arms->joints(0), 3); },
+                                           {"calibration_joint_poses: model", "ur5"});
 }
 
 // A two-camera rig's extrinsics from the target both cameras see: camera 1 in camera 0's

@@ -25,6 +25,19 @@ struct ArmEvents {
   int joint_limited = 0;  ///< periods in which a joint stopped at its limit
 };
 
+/// A Viper's kinematics alone, for a calibration session on an arm that ViperArms does not
+/// drive (a real arm behind an ArmDriver): `model` viper850 | viper650 (anything else refused,
+/// naming it). The flange's pose fMe (4 x 4, the arm's base frame) at joints q (6, rad).
+Eigen::Matrix4d viper_flange_pose(const std::string& model, const Eigen::VectorXd& q);
+
+/// The joint configurations of an eye-to-hand calibration motion about q0 (6, rad): `poses`
+/// of them, each q0 plus a uniform offset of up to 0.15 rad on the first three joints and
+/// 0.5 rad on the wrist's, within the model's joint limits (`seed`: the draw). What
+/// ViperArms::calibration_session moves the simulated arm through, and what
+/// capture_calibration (calibration.hpp) moves a real one through.
+std::vector<Eigen::VectorXd> calibration_joint_poses(const std::string& model, const Eigen::VectorXd& q0, int poses,
+                                                     unsigned seed = 1);
+
 class ViperArms : public Robot {
  public:
   /// `tools`: what the tips move (in the simulated cell its kinematic tools, robots.type

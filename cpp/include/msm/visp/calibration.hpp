@@ -7,20 +7,30 @@
 /// which is ViSP's eye-in-hand relation rMe_i eMc cMo_i = rMo with the roles renamed (the
 /// "camera" is the marker, the "object" the camera). Free of ViSP's headers.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "msm/core/keys.hpp"
 #include "msm/sensor/depth.hpp"
+#include "msm/sensor/sensor.hpp"
+#include "msm/visp/driver.hpp"
 
 namespace msm {
 
 struct EyeToHandResult {
   Eigen::Matrix4d cMf = Eigen::Matrix4d::Identity();  ///< the arm's base in the camera frame
   Eigen::Matrix4d eMo = Eigen::Matrix4d::Identity();  ///< the marker on the effector
-  /// Per pair: the distance between the marker's position measured (cMo_i) and predicted
-  /// (cMf fMe_i eMo), m, and the angle between the orientations, rad.
+  /// Per pair (every pair given, the outliers too): the distance between the marker's
+  /// position measured (cMo_i) and predicted (cMf fMe_i eMo), m, and the angle between the
+  /// orientations, rad.
   std::vector<double> position_residuals, rotation_residuals;
-  double rms_position = 0, rms_rotation = 0;  ///< m, rad
+  double rms_position = 0, rms_rotation = 0;  ///< m, rad, over the pairs kept
+  /// The pairs left out of the fit (indices, ascending): each beyond 4 times the median
+  /// residual and beyond 3 mm or 1 degree, the worst first, up to a quarter of the pairs (a
+  /// pose measured wrong: a planar target's pose flipped), or one without which ViSP's fit
+  /// succeeds where it failed with all.
+  std::vector<int> outliers;
 };
 
 /// Refuses (std::invalid_argument, saying which) fewer than `min_pairs` (>= 3) pairs, pairs
@@ -55,13 +65,22 @@ void read_calibration_pairs(const std::string& path, std::vector<Eigen::Matrix4d
 /// plate's tilt weakly (at 0.6 m a 1 degree tilt moves a dot of the 9 cm square by ~0.05
 /// pixel), so the target is as large as a tool flange carries.
 struct DotTarget {
-  double side = 0.12;           ///< m
-  double spacing = 0.09;        ///< between neighbouring dots' centres, m
-  double dot_radius = 0.008;    ///< m
-  double first_radius = 0.012;  ///< the first dot's, m
-  Eigen::Vector3d colour = default_marker_colour();
+  double side = 0.12;                                ///< m
+  double spacing = 0.09;                             ///< between neighbouring dots' centres, m
+  double dot_radius = 0.008;                         ///< m
+  double first_radius = 0.012;                       ///< the first dot's, m
+  Eigen::Vector3d colour = default_marker_colour();  ///< RGB, 0-255
   /// The dots' centres in the target frame (3 x 4), in their order.
   Eigen::Matrix<double, 3, 4> dots() const;
+
+  template <typename V>
+  static void keys(V& v) {
+    v.number("side", &DotTarget::side, kPositive, "m", "the plate's side");
+    v.number("spacing", &DotTarget::spacing, kPositive, "m", "between neighbouring dots' centres");
+    v.number("dot_radius", &DotTarget::dot_radius, kPositive, "m", "the dots' radius");
+    v.number("first_radius", &DotTarget::first_radius, kPositive, "m", "the first dot's radius (larger: the order)");
+    v.vec3("colour", &DotTarget::colour, "RGB", "the dots' colour, 0-255");
+  }
 };
 
 /// What `camera` sees of the target alone at pose wMo (its frame in the control frame): the
@@ -79,15 +98,76 @@ ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wM
 Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera, const DotTarget& target,
                                     double* reprojection = nullptr);
 
-/// Calibration pairs captured in images: for each true pose of the target (wMo, control
-/// frame, e.g. ViperArms::calibration_session's cMo without noise), `camera` renders it and
-/// the pose is measured, then expressed in the control frame (camera.pose times it), the
-/// frame fMe's base is calibrated in. With `skipped`, a pose whose image does not show the
-/// four dots (the target turned away, out of view) is left out, said there, and `kept` lists
-/// the poses measured; without, it is refused (std::runtime_error naming the pose).
-std::vector<Eigen::Matrix4d> capture_target_poses(const std::vector<Eigen::Matrix4d>& wMo, const PinholeCamera& camera,
-                                                  const DotTarget& target, std::vector<int>* kept = nullptr,
-                                                  std::vector<std::string>* skipped = nullptr);
+/// How capture_calibration moves an arm to each pose and when it looks.
+struct CaptureOptions {
+  double period = 0.01;          ///< s between joint-velocity commands
+  double gain = 2.0;             ///< 1/s: qdot = gain (q* - q), scaled down to max_joint_speed
+  double max_joint_speed = 0.2;  ///< rad/s, the fastest joint
+  double tolerance = 1e-4;       ///< rad: a pose is reached when every joint is this near it
+  double timeout = 30;           ///< s per pose: beyond it the arm stops and the session fails, naming the pose
+  double settle = 0.5;           ///< s held still at a pose before its frame (the arm's and the target's sway)
+  int camera = 0;                ///< which of the sensor's frames sees the target
+
+  template <typename V>
+  static void keys(V& v) {
+    v.number("period", &CaptureOptions::period, kPositive, "s", "between joint-velocity commands");
+    v.number("gain", &CaptureOptions::gain, kPositive, "1/s", "joint velocity per joint error");
+    v.number("max_joint_speed", &CaptureOptions::max_joint_speed, kPositive, "rad/s", "the fastest joint");
+    v.number("tolerance", &CaptureOptions::tolerance, kPositive, "rad", "a pose is reached within this");
+    v.number("timeout", &CaptureOptions::timeout, kPositive, "s", "per pose, then the session fails");
+    v.number("settle", &CaptureOptions::settle, kNonNegative, "s", "still at a pose before its frame");
+    v.integer("camera", &CaptureOptions::camera, 0, 1000, "the sensor's frame that sees the target");
+  }
+};
+
+/// A calibration session's record: the pairs calibrate_eye_to_hand reads (fMe at the
+/// measured joints, cMo measured in the image and expressed in the control frame through the
+/// frame's camera pose), which poses gave them, and each pose left out and why.
+struct CalibrationCapture {
+  std::vector<Eigen::Matrix4d> fMe, cMo;
+  std::vector<int> kept;
+  std::vector<std::string> skipped;
+  double seconds = 0;  ///< the session's time on its clock (moving and settling)
+};
+
+/// The flange's pose fMe at joints q (e.g. viper_flange_pose of the arm's model, arms.hpp).
+using FlangePose = std::function<Eigen::Matrix4d(const Eigen::VectorXd& q)>;
+/// Waits `seconds` (the real clock by default; a test's fake advances its own).
+using CaptureWait = std::function<void(double seconds)>;
+
+/// An eye-to-hand calibration session captured, not typed: the arm is driven through
+/// `poses` (joints, rad; calibration_joint_poses) by joint velocities towards each, held
+/// still `settle` s there, its joints read (fMe = flange(q)) and one frame of the sensor taken,
+/// in which the target's pose is measured (measure_target_pose on the frame's colour image and
+/// camera). A pose whose frame is lost, has no colour, or does not show the four dots is left
+/// out and said in `skipped`. The arm is stopped at the end and on every way out: a pose not
+/// reached within `timeout` (std::runtime_error naming the pose and the farthest joint), a
+/// stop request (Interrupted, msm/core/stop.hpp), an error of the driver or the sensor.
+/// Refuses (std::invalid_argument) bad options (naming the key) and poses of the wrong size.
+CalibrationCapture capture_calibration(ArmDriver& arm, const FlangePose& flange,
+                                       const std::vector<Eigen::VectorXd>& poses, Sensor& sensor,
+                                       const DotTarget& target, const CaptureOptions& options = {},
+                                       const CaptureWait& wait = {});
+
+/// A simulated camera that sees the calibration target alone (render_target) at the pose
+/// `wMo()` gives when it acquires (e.g. the simulated arm's flange times eMo): the session's
+/// sensor in msm_calibrate --simulate --images and in the tests. Its frame has colour only.
+class TargetCamera : public Sensor {
+ public:
+  TargetCamera(PinholeCamera camera, DotTarget target, std::function<Eigen::Matrix4d()> wMo)
+      : camera_(std::move(camera)), target_(std::move(target)), wMo_(std::move(wMo)) {}
+  std::string name() const override { return "target_camera"; }
+  Measurement acquire(double t) override;
+
+ private:
+  PinholeCamera camera_;
+  DotTarget target_;
+  std::function<Eigen::Matrix4d()> wMo_;
+};
+
+/// Writes calibration pairs as read_calibration_pairs reads them, after a `comment` line.
+void write_calibration_pairs(const std::string& path, const std::vector<Eigen::Matrix4d>& fMe,
+                             const std::vector<Eigen::Matrix4d>& cMo, const std::string& comment);
 
 /// Writes a 4 x 4 matrix as robots.arms[].base_file reads it, with a comment line.
 void write_transform(const Eigen::Matrix4d& M, const std::string& path, const std::string& comment);

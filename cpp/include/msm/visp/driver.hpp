@@ -24,6 +24,25 @@ class ArmDriver {
   virtual void stop() = 0;
 };
 
+/// A simulated arm behind the driver interface: each joint_velocity() moves the joints by
+/// `period` times it (the motion a real arm makes until the next command), held within
+/// [qmin, qmax] (empty: unlimited); stop() counts. The arm of a simulated calibration
+/// session (msm_calibrate --simulate --images) and of the tests.
+class KinematicArmDriver : public ArmDriver {
+ public:
+  KinematicArmDriver(Eigen::VectorXd q0, double period, Eigen::VectorXd qmin = {}, Eigen::VectorXd qmax = {});
+  Eigen::VectorXd joints() const override { return q_; }
+  void joint_velocity(const Eigen::VectorXd& qdot) override;
+  void stop() override { ++stops_; }
+  int commands() const { return commands_; }
+  int stops() const { return stops_; }
+
+ private:
+  Eigen::VectorXd q_, qmin_, qmax_;
+  double period_;
+  int commands_ = 0, stops_ = 0;
+};
+
 struct ArmConfig;
 
 /// Opens the driver of one arm (its config, its key robots.arms[i] for messages).

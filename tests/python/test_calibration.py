@@ -1,0 +1,139 @@
+"""Eye-to-hand calibration captured on an arm (msmpy.calibration, docs/robot_cell.md): an arm
+whose controller is another process (as a real arm's is: joint velocities in, joints out over
+a pipe), a camera written in Python that renders the four-dot target where the arm holds it,
+and the session driving the arm through its poses; the pairs calibrate the arm's base."""
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import msmpy
+import msmpy.calibration
+import numpy as np
+import pytest
+from msmpy import cli
+
+if not hasattr(msmpy, "capture_calibration"):
+    pytest.skip("needs msm::visp", allow_module_level=True)
+
+#: The fake arm controller: JSON lines on stdin, one answer each; it integrates the joint
+#: velocities it is sent over its period (the motion until the next command), counts stops.
+ARM = r"""
+import json, sys
+q, period, stops, commands = None, None, 0, 0
+for line in sys.stdin:
+    m = json.loads(line)
+    if m["op"] == "hello":
+        q, period = m["q"], m["period"]
+    elif m["op"] == "velocity":
+        q = [a + period * v for a, v in zip(q, m["qdot"])]
+        commands += 1
+    elif m["op"] == "stop":
+        stops += 1
+    print(json.dumps({"q": q, "stops": stops, "commands": commands}), flush=True)
+    if m["op"] == "quit":
+        break
+"""
+
+#: A Viper 850 seen from a camera 0.9 m away, its base where the session must find it.
+Q0 = np.array([0.0, -0.9, 1.2, 0.0, 1.2, 0.0])
+BASE = np.eye(4)
+BASE[:3, 3] = [-0.65, 0.0625, 0.0]
+E_M_O = np.diag([1.0, -1.0, -1.0, 1.0])  # the target 10 cm along the flange, facing back up it
+E_M_O[:3, 3] = [0.05, 0.0, 0.1]
+
+
+class ProcessArm(msmpy.ArmDriver):
+    """An arm driver whose controller runs in another process."""
+
+    def __init__(self, q0, period):
+        super().__init__()
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", ARM], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+        )
+        self.state = self.ask(op="hello", q=list(q0), period=period)
+
+    def ask(self, **msg):
+        self.proc.stdin.write(json.dumps(msg) + "\n")
+        self.proc.stdin.flush()
+        return json.loads(self.proc.stdout.readline())
+
+    def joints(self):
+        return np.array(self.state["q"])
+
+    def joint_velocity(self, qdot):
+        self.state = self.ask(op="velocity", qdot=np.asarray(qdot).tolist())
+
+    def stop(self):
+        self.state = self.ask(op="stop")
+
+    def close(self):
+        self.ask(op="quit")
+        self.proc.wait(timeout=10)
+
+
+class TargetCamera(msmpy.Sensor):
+    """A colour camera that sees the target where the arm's joints put it."""
+
+    def __init__(self, arm, lost=()):
+        super().__init__()
+        self.arm, self.lost, self.calls = arm, set(lost), 0
+        at = BASE @ msmpy.viper_flange_pose("viper850", Q0) @ E_M_O  # 0.9 m in front of the target at Q0
+        self.camera = msmpy.camera_looking_at(at[:3, 3] + 0.9 * at[:3, 2], at[:3, 3])
+
+    def acquire(self, t):
+        self.calls += 1
+        if self.calls - 1 in self.lost:
+            return None
+        wMo = BASE @ msmpy.viper_flange_pose("viper850", self.arm.joints()) @ E_M_O
+        colour = msmpy.render_target(self.camera, wMo)
+        depth = np.zeros((self.camera.height, self.camera.width), np.float32)
+        return msmpy.Measurement(t, True, np.zeros((0, 3)), [msmpy.DepthFrame(self.camera, depth, colour)])
+
+
+def test_a_session_captured_on_an_arm_in_another_process_finds_its_base(tmp_path):
+    arm = ProcessArm(Q0, 0.01)
+    try:
+        camera = TargetCamera(arm, lost=[2])
+        waited = []
+        out = tmp_path / "pairs.txt"
+        session = msmpy.calibration.capture(arm, camera, "viper850", poses=12, seed=3, out=str(out), wait=waited.append)
+        assert session.skipped[0] == "pose 2: the sensor gave no frame"
+        assert len(session.kept) + len(session.skipped) == 12 and len(session.kept) >= 9
+        assert arm.state["stops"] == 1, "the arm stopped once, at the end"
+        assert arm.state["commands"] > 12, "driven by joint velocities, not placed"
+        assert session.seconds == pytest.approx(sum(waited))
+        fMe, cMo = msmpy.read_calibration_pairs(str(out))
+        assert len(fMe) == len(session.kept)
+        fit = msmpy.calibrate_eye_to_hand(fMe, cMo)
+        assert np.linalg.norm(fit.cMf[:3, 3] - BASE[:3, 3]) < 5e-3
+        angle = np.arccos(np.clip((np.trace(fit.cMf[:3, :3].T @ BASE[:3, :3]) - 1) / 2, -1, 1))
+        assert np.degrees(angle) < 0.5
+        assert fit.rms_position > 0, "measured in images, not the truth"
+    finally:
+        arm.close()
+
+
+def test_msmpy_calibrate_runs_a_session_from_a_driver_and_a_camera_in_a_file(tmp_path):
+    plugin = tmp_path / "cell.py"
+    plugin.write_text(
+        textwrap.dedent(
+            """
+            import numpy as np, msmpy
+            from test_calibration import BASE, E_M_O, Q0, TargetCamera
+            arm = msmpy.KinematicArmDriver(Q0, 0.01)
+            def make_driver():
+                return arm
+            def make_camera():
+                return TargetCamera(arm)
+            """
+        )
+    )
+    out, fit = tmp_path / "pairs.txt", tmp_path / "cMf.txt"
+    args = ["calibrate", "--driver", f"{plugin}:make_driver", "--sensor", f"{plugin}:make_camera", "--poses", "6"]
+    args += ["--seed", "3", "--settle", "0", "--gain", "40", "--max-joint-speed", "5", "--out", str(out)]
+    assert cli.main(args + ["--fit", str(fit)]) == 0
+    cMf = np.loadtxt(fit)
+    assert np.linalg.norm(cMf[:3, 3] - BASE[:3, 3]) < 0.01
+    assert cli.main(["calibrate", "--driver", "nowhere.py", "--out", str(out)]) == 2  # names the flag
