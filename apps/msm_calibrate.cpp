@@ -45,23 +45,25 @@ int camera_rig(const std::string& config, int k, int poses, const std::string& o
   const msm::DotTarget target;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> unit(-1, 1);
-  std::vector<Eigen::Matrix4d> aMo, bMo;
-  for (int i = 0; i < poses; ++i) {
+  const auto placed = [&] {  // the target as a hand places it, anew at every frame
     Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
     const Eigen::Vector3d axis(unit(rng), unit(rng), 0);
     wMo.topLeftCorner<3, 3>() =
         Eigen::AngleAxisd(0.3 * unit(rng), axis.normalized()).toRotationMatrix() *
         Eigen::AngleAxisd(3.14159265358979 * unit(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     wMo.topRightCorner<3, 1>() = top + Eigen::Vector3d(0.04 * unit(rng), 0.04 * unit(rng), 0.075 + 0.045 * unit(rng));
-    try {
-      const Eigen::Matrix4d seen_a = msm::measure_target_pose(msm::render_target(a, wMo, target), a, target);
-      const Eigen::Matrix4d seen_b = msm::measure_target_pose(msm::render_target(b, wMo, target), b, target);
-      aMo.push_back(seen_a);
-      bMo.push_back(seen_b);
-    } catch (const std::runtime_error& e) {
-      std::fprintf(stderr, "msm_calibrate: left out pose %d: %s\n", i, e.what());
-    }
-  }
+    return wMo;
+  };
+  // The capture a real rig runs (capture_rig), on the simulated cameras.
+  msm::TargetCamera sensor({a, b}, target, placed);
+  msm::RigCaptureOptions options;
+  options.poses = poses;
+  options.timeout = 10 * poses * options.period;
+  const msm::RigCapture s = msm::capture_rig(sensor, target, options, [](double) {});
+  const std::vector<Eigen::Matrix4d>& aMo = s.aMo;
+  const std::vector<Eigen::Matrix4d>& bMo = s.bMo;
+  std::fprintf(stderr, "msm_calibrate: %zu poses seen by both cameras in %d frames (camera 0 saw %d, camera %d %d)\n",
+               aMo.size(), s.frames, s.seen_a, k, s.seen_b);
   const msm::ExtrinsicsResult r = msm::camera_extrinsics(aMo, bMo);
   msm::write_transform(r.aMb, out,
                        "camera " + std::to_string(k) + " in camera 0's frame from " + std::to_string(aMo.size()) +

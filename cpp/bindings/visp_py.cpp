@@ -77,6 +77,37 @@ kept, and the outliers left out.)doc")
       .def_readonly("rms_position", &EyeToHandResult::rms_position)
       .def_readonly("rms_rotation", &EyeToHandResult::rms_rotation)
       .def_readonly("outliers", &EyeToHandResult::outliers);
+  def_keys(py::class_<RigCaptureOptions>(m, "RigCaptureOptions",
+                                         "How capture_rig collects the target's poses seen by two cameras at once."))
+      .def(kwargs_init<RigCaptureOptions>());
+  py::class_<RigCapture>(m, "RigCapture", R"doc(A captured rig session: the target's poses aMo, bMo in each camera's
+frame at the same instants, frames taken, seen_a / seen_b (frames each camera saw it in), seconds.)doc")
+      .def_readonly("aMo", &RigCapture::aMo)
+      .def_readonly("bMo", &RigCapture::bMo)
+      .def_readonly("frames", &RigCapture::frames)
+      .def_readonly("seen_a", &RigCapture::seen_a)
+      .def_readonly("seen_b", &RigCapture::seen_b)
+      .def_readonly("seconds", &RigCapture::seconds);
+  py::class_<ExtrinsicsResult>(m, "ExtrinsicsResult",
+                               "A rig's extrinsics: aMb (camera b in camera a's frame), residuals per pair, their rms.")
+      .def_readonly("aMb", &ExtrinsicsResult::aMb)
+      .def_readonly("position_residuals", &ExtrinsicsResult::position_residuals)
+      .def_readonly("rotation_residuals", &ExtrinsicsResult::rotation_residuals)
+      .def_readonly("rms_position", &ExtrinsicsResult::rms_position)
+      .def_readonly("rms_rotation", &ExtrinsicsResult::rms_rotation);
+  m.def(
+      "capture_rig",
+      [](Sensor& sensor, const DotTarget& target, const RigCaptureOptions& options,
+         const std::optional<CaptureWait>& wait) {
+        return capture_rig(sensor, target, options, wait ? *wait : CaptureWait{});
+      },
+      py::arg("sensor"), py::arg_v("target", DotTarget{}, "DotTarget()"),
+      py::arg_v("options", RigCaptureOptions{}, "RigCaptureOptions()"), py::arg("wait") = py::none(),
+      py::call_guard<py::gil_scoped_release>(),
+      R"doc(A camera rig's calibration captured: frames taken every period while the target is moved before the
+cameras; each frame both see it in, moved or turned enough from the poses kept, gives a pair (aMo, bMo).)doc");
+  m.def("camera_extrinsics", &camera_extrinsics, py::arg("aMo"), py::arg("bMo"), py::arg("min_pairs") = 3,
+        "Camera b's pose in camera a's frame from the target's poses both saw at the same instants.");
   m.def("viper_flange_pose", &viper_flange_pose, py::arg("model"), py::arg("q"),
         "fMe (4 x 4) of a Viper (viper850 | viper650) at joints q (6, rad).");
   m.def("calibration_joint_poses", &calibration_joint_poses, py::arg("model"), py::arg("q0"), py::arg("poses"),

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ArmConfig', 'ArmDriver', 'CalibrationCapture', 'CaptureOptions', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'DotTarget', 'EstimatedJacobianController', 'EstimatorOptions', 'EyeToHandResult', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicArmDriver', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'calibrate_eye_to_hand', 'calibration_joint_poses', 'camera_looking_at', 'capture_calibration', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'measure_target_pose', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_calibration_pairs', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'render_target', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'viper_flange_pose', 'weighted_damped_inverse', 'write_calibration_pairs', 'write_points', 'write_tetgen', 'write_transform']
+__all__: list[str] = ['ArmConfig', 'ArmDriver', 'CalibrationCapture', 'CaptureOptions', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'DotTarget', 'EstimatedJacobianController', 'EstimatorOptions', 'ExtrinsicsResult', 'EyeToHandResult', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicArmDriver', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'RigCapture', 'RigCaptureOptions', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'calibrate_eye_to_hand', 'calibration_joint_poses', 'camera_extrinsics', 'camera_looking_at', 'capture_calibration', 'capture_rig', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'measure_target_pose', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_calibration_pairs', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'render_target', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'viper_flange_pose', 'weighted_damped_inverse', 'write_calibration_pairs', 'write_points', 'write_tetgen', 'write_transform']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -2502,6 +2502,110 @@ class EyeToHandResult:
     @property
     def rotation_residuals(self) -> list[float]:
         ...
+class RigCaptureOptions:
+    """
+    How capture_rig collects the target's poses seen by two cameras at once.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def camera_a(self) -> int:
+        """
+        the reference camera's frame (in [0, 1000])
+        """
+    @camera_a.setter
+    def camera_a(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def camera_b(self) -> int:
+        """
+        the other camera's frame (in [0, 1000])
+        """
+    @camera_b.setter
+    def camera_b(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_motion(self) -> float:
+        """
+        a new pose moved this far ... (m, >= 0)
+        """
+    @min_motion.setter
+    def min_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_turn(self) -> float:
+        """
+        ... or turned this much (rad, >= 0)
+        """
+    @min_turn.setter
+    def min_turn(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        between frames (s, > 0)
+        """
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def poses(self) -> int:
+        """
+        pairs to collect (in [3, 100000])
+        """
+    @poses.setter
+    def poses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timeout(self) -> float:
+        """
+        then the capture fails (s, > 0)
+        """
+    @timeout.setter
+    def timeout(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class RigCapture:
+    """
+    A captured rig session: the target's poses aMo, bMo in each camera's
+    frame at the same instants, frames taken, seen_a / seen_b (frames each camera saw it in), seconds.
+    """
+    @property
+    def aMo(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]:
+        ...
+    @property
+    def bMo(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]:
+        ...
+    @property
+    def frames(self) -> int:
+        ...
+    @property
+    def seconds(self) -> float:
+        ...
+    @property
+    def seen_a(self) -> int:
+        ...
+    @property
+    def seen_b(self) -> int:
+        ...
+class ExtrinsicsResult:
+    """
+    A rig's extrinsics: aMb (camera b in camera a's frame), residuals per pair, their rms.
+    """
+    @property
+    def aMb(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def position_residuals(self) -> list[float]:
+        ...
+    @property
+    def rms_position(self) -> float:
+        ...
+    @property
+    def rms_rotation(self) -> float:
+        ...
+    @property
+    def rotation_residuals(self) -> list[float]:
+        ...
 def _stages() -> dict:
     """
     stage -> the names its bind_<stage> added (msmpy's submodules)
@@ -2532,6 +2636,10 @@ def calibration_joint_poses(model: str, q0: typing.Annotated[numpy.typing.ArrayL
     """
     The joints of a calibration motion about q0, within the model's limits.
     """
+def camera_extrinsics(aMo: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], bMo: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], min_pairs: typing.SupportsInt | typing.SupportsIndex = 3) -> ExtrinsicsResult:
+    """
+    Camera b's pose in camera a's frame from the target's poses both saw at the same instants.
+    """
 def camera_looking_at(eye: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], at: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], up: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> PinholeCamera:
     ...
 def capture_calibration(arm: ArmDriver, flange: collections.abc.Callable[[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]], typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], poses: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], sensor: Sensor, target: DotTarget = ..., options: CaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> CalibrationCapture:
@@ -2539,6 +2647,11 @@ def capture_calibration(arm: ArmDriver, flange: collections.abc.Callable[[typing
     An eye-to-hand calibration session on an arm: driven through `poses` (joints) by joint velocities, held
     still, its flange flange(q) read and the target's pose measured in the sensor's colour frame at each. Poses not seen are
     left out (skipped says why); the arm is stopped on every way out. wait(seconds): the clock (None: real time).
+    """
+def capture_rig(sensor: Sensor, target: DotTarget = ..., options: RigCaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> RigCapture:
+    """
+    A camera rig's calibration captured: frames taken every period while the target is moved before the
+    cameras; each frame both see it in, moved or turned enough from the poses kept, gives a pair (aMo, bMo).
     """
 def config_reference() -> str:
     """

@@ -81,6 +81,33 @@ def capture(
 _plugins: dict = {}
 
 
+def capture_rig(
+    sensor: _core.Sensor,
+    *,
+    poses: int = 20,
+    cameras: tuple[int, int] = (0, 1),
+    target: _core.DotTarget | None = None,
+    options: _core.RigCaptureOptions | None = None,
+    out: str | None = None,
+    wait: Callable[[float], None] | None = None,
+) -> _core.ExtrinsicsResult:
+    """A camera rig's extrinsics captured (msmpy.capture_rig): move the target before the
+    cameras until `poses` pairs are seen by both; camera `cameras[1]`'s pose in camera
+    `cameras[0]`'s frame (fit.aMb) is written to `out` as a 4 x 4 transform."""
+    options = options or _core.RigCaptureOptions()
+    options.poses, options.camera_a, options.camera_b = poses, cameras[0], cameras[1]
+    session = _core.capture_rig(sensor, target or _core.DotTarget(), options, wait)
+    fit = _core.camera_extrinsics(session.aMo, session.bMo)
+    if out:
+        _core.write_transform(
+            fit.aMb,
+            out,
+            f"camera {cameras[1]} in camera {cameras[0]}'s frame from {len(session.aMo)} target poses "
+            f"(msmpy.calibration.capture_rig); rms residual {1e3 * fit.rms_position:.3f} mm",
+        )
+    return fit
+
+
 def load_object(spec: str, what: str):
     """`FILE.py:NAME` -> NAME() of that file (a factory of a driver or a sensor). A file is run
     once: a driver and a sensor from the same file share its globals (a simulated camera that

@@ -208,13 +208,22 @@ def _calibrate(args: argparse.Namespace) -> int:
 
     if not hasattr(_core, "capture_calibration"):
         raise ValueError("msmpy was built without ViSP: no calibration")
-    driver = calibration.load_object(args.driver, "--driver")
+    if args.rig is None and not args.driver:
+        raise ValueError("--driver: the arm's driver is needed (or --rig K for a camera rig)")
+    driver = calibration.load_object(args.driver, "--driver") if args.rig is None else None
     if args.sensor == "realsense":
         from .realsense import RealSenseSensor
 
         sensor = RealSenseSensor()
     else:
         sensor = calibration.load_object(args.sensor, "--sensor")
+    if driver is None:  # a camera rig: no arm
+        fit = calibration.capture_rig(sensor, poses=args.poses, cameras=(args.camera, args.rig), out=args.out)
+        print(
+            f"camera {args.rig} in camera {args.camera}'s frame written to {args.out}; residuals rms "
+            f"{1e3 * fit.rms_position:.3f} mm, {np.degrees(fit.rms_rotation):.4f} deg"
+        )
+        return 0
     options = _core.CaptureOptions(
         camera=args.camera, settle=args.settle, max_joint_speed=args.max_joint_speed, gain=args.gain
     )
@@ -410,12 +419,18 @@ def main(argv: list[str] | None = None) -> int:
     p.set_defaults(func=_study)
     p = sub.add_parser(
         "calibrate",
-        help="capture an eye-to-hand calibration session on a real arm and camera",
+        help="capture an eye-to-hand calibration session on a real arm and camera (or a camera rig's)",
         description="Drives the arm (a driver from --driver) through joint poses about where it stands, measures "
         "the four-dot target on its effector in the camera's colour frames (--sensor) and writes the pairs "
         "msm_calibrate reads; --fit also writes cMf (robots.arms[i].base_file). docs/robot_cell.md.",
     )
-    p.add_argument("--driver", required=True, metavar="FILE.py:NAME", help="a factory of the arm's msmpy.ArmDriver")
+    p.add_argument("--driver", metavar="FILE.py:NAME", help="a factory of the arm's msmpy.ArmDriver")
+    p.add_argument(
+        "--rig",
+        type=int,
+        metavar="K",
+        help="instead: camera K's pose in camera --camera's frame, from the target moved before both (writes --out)",
+    )
     p.add_argument(
         "--sensor", default="realsense", metavar="realsense|FILE.py:NAME", help="the camera (default: realsense)"
     )

@@ -137,3 +137,40 @@ def test_msmpy_calibrate_runs_a_session_from_a_driver_and_a_camera_in_a_file(tmp
     cMf = np.loadtxt(fit)
     assert np.linalg.norm(cMf[:3, 3] - BASE[:3, 3]) < 0.01
     assert cli.main(["calibrate", "--driver", "nowhere.py", "--out", str(out)]) == 2  # names the flag
+
+
+class HandHeldTarget(msmpy.Sensor):
+    """Two colour cameras before a target a hand moves to a new place at every frame."""
+
+    def __init__(self):
+        super().__init__()
+        self.cameras = [
+            msmpy.camera_looking_at([0.3, -0.3, 0.6], [0, 0, 0.05]),
+            msmpy.camera_looking_at([-0.35, -0.2, 0.55], [0, 0, 0.05]),
+        ]
+        self.k = 0
+
+    def acquire(self, t):
+        k, self.k = self.k, self.k + 1
+        c, s = np.cos(0.8 * k), np.sin(0.8 * k)
+        wMo = np.eye(4)
+        wMo[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+        wMo[:3, 3] = [0.03 * np.cos(2.0 * k), 0.03 * np.sin(2.0 * k), 0.05 + 0.005 * k]
+        frames = []
+        for cam in self.cameras:
+            depth = np.zeros((cam.height, cam.width), np.float32)
+            frames.append(msmpy.DepthFrame(cam, depth, msmpy.render_target(cam, wMo)))
+        return msmpy.Measurement(t, True, np.zeros((0, 3)), frames)
+
+
+def test_a_camera_rigs_extrinsics_from_a_target_moved_before_both(tmp_path):
+    rig = HandHeldTarget()
+    truth = np.linalg.inv(rig.cameras[0].pose) @ rig.cameras[1].pose
+    fit = msmpy.calibration.capture_rig(rig, poses=12, out=str(tmp_path / "c0Mc1.txt"), wait=lambda s: None)
+    assert np.linalg.norm(fit.aMb[:3, 3] - truth[:3, 3]) < 1e-3
+    assert np.allclose(np.loadtxt(tmp_path / "c0Mc1.txt"), fit.aMb)
+    plugin = tmp_path / "rig.py"
+    plugin.write_text("from test_calibration import HandHeldTarget\ndef make():\n    return HandHeldTarget()\n")
+    out = tmp_path / "cli.txt"
+    assert cli.main(["calibrate", "--rig", "1", "--sensor", f"{plugin}:make", "--poses", "5", "--out", str(out)]) == 0
+    assert np.linalg.norm(np.loadtxt(out)[:3, 3] - truth[:3, 3]) < 2e-3

@@ -1,9 +1,11 @@
 // An eye-to-hand calibration session captured on an arm (msm/visp/calibration.hpp): the arm
 // driven through its poses, a frame at each, the target measured in it. Free of ViSP's
 // headers: the measurement is measure_target_pose's (calibration.cpp).
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -99,11 +101,67 @@ CalibrationCapture capture_calibration(ArmDriver& arm, const FlangePose& flange,
   return out;
 }
 
+namespace {
+
+/// The target's pose in frame k of m (its camera's frame), or nothing when it is not seen.
+std::optional<Eigen::Matrix4d> seen_in(const Measurement& m, int k, const DotTarget& target) {
+  if (!m.valid || k >= static_cast<int>(m.frames.size()) || m.frames[static_cast<size_t>(k)].colour.empty()) return {};
+  const DepthFrame& f = m.frames[static_cast<size_t>(k)];
+  try {
+    return measure_target_pose(f.colour, f.camera, target);
+  } catch (const std::runtime_error&) {
+    return {};
+  }
+}
+
+/// Whether pose P moved at least `motion` m or turned `turn` rad from every pose of `kept`.
+bool new_pose(const Eigen::Matrix4d& P, const std::vector<Eigen::Matrix4d>& kept, double motion, double turn) {
+  for (const Eigen::Matrix4d& K : kept) {
+    const double moved = (P.topRightCorner<3, 1>() - K.topRightCorner<3, 1>()).norm();
+    const double turned =
+        Eigen::AngleAxisd(Eigen::Matrix3d(K.topLeftCorner<3, 3>().transpose() * P.topLeftCorner<3, 3>())).angle();
+    if (moved < motion && turned < turn) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+RigCapture capture_rig(Sensor& sensor, const DotTarget& target, const RigCaptureOptions& o,
+                       const CaptureWait& wait_for) {
+  check_keys(o, "RigCaptureOptions");
+  MSM_CHECK_ARG(o.camera_a != o.camera_b, "RigCaptureOptions: camera_a and camera_b are both ", o.camera_a);
+  const CaptureWait wait =
+      wait_for ? wait_for : [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  RigCapture out;
+  while (static_cast<int>(out.aMo.size()) < o.poses) {
+    throw_if_stopped("rig calibration capture");
+    if (out.seconds >= o.timeout)
+      throw std::runtime_error(detail::concat("capture_rig: ", out.aMo.size(), " of ", o.poses, " poses within ",
+                                              o.timeout, " s (", out.frames, " frames: camera ", o.camera_a,
+                                              " saw the target in ", out.seen_a, ", camera ", o.camera_b, " in ",
+                                              out.seen_b, "); move it where both cameras see it"));
+    const Measurement m = sensor.acquire(out.seconds);
+    ++out.frames;
+    const std::optional<Eigen::Matrix4d> a = seen_in(m, o.camera_a, target), b = seen_in(m, o.camera_b, target);
+    out.seen_a += a.has_value();
+    out.seen_b += b.has_value();
+    if (a && b && new_pose(*a, out.aMo, o.min_motion, o.min_turn)) {
+      out.aMo.push_back(*a);
+      out.bMo.push_back(*b);
+    }
+    wait(o.period);
+    out.seconds += o.period;
+  }
+  return out;
+}
+
 Measurement TargetCamera::acquire(double t) {
   Measurement m;
   m.stamp = t;
   m.valid = true;
-  m.frames.emplace_back(camera_, DepthImage{}, render_target(camera_, wMo_(), target_));
+  const Eigen::Matrix4d wMo = wMo_();
+  for (const PinholeCamera& c : cameras_) m.frames.emplace_back(c, DepthImage{}, render_target(c, wMo, target_));
   return m;
 }
 

@@ -573,17 +573,24 @@ TEST(EyeToHand, TwoCamerasExtrinsicsFromATargetBothSee) {
   const DotTarget target;
   const PinholeCamera a = camera_looking_at({0.3, -0.3, 0.6}, {0, 0, 0.05});
   const PinholeCamera b = camera_looking_at({-0.35, -0.2, 0.55}, {0, 0, 0.05});
-  std::vector<Eigen::Matrix4d> aMo, bMo;
-  for (int k = 0; k < 16; ++k) {
+  int k = 0;  // the target moved by hand: a new place at every frame, held still at every other one
+  const auto placed = [&] {
+    const double j = k++ / 2;
     Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
     wMo.topLeftCorner<3, 3>() =
-        Eigen::AngleAxisd(0.3 * std::sin(k), Eigen::Vector3d(std::cos(k), std::sin(k), 0)).toRotationMatrix() *
-        Eigen::AngleAxisd(0.8 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    wMo.topRightCorner<3, 1>() << 0.03 * std::cos(2.0 * k), 0.03 * std::sin(2.0 * k), 0.05 + 0.005 * k;
-    aMo.push_back(measure_target_pose(render_target(a, wMo, target), a, target));
-    bMo.push_back(measure_target_pose(render_target(b, wMo, target), b, target));
-  }
-  const ExtrinsicsResult r = camera_extrinsics(aMo, bMo);
+        Eigen::AngleAxisd(0.3 * std::sin(j), Eigen::Vector3d(std::cos(j), std::sin(j), 0)).toRotationMatrix() *
+        Eigen::AngleAxisd(0.8 * j, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    wMo.topRightCorner<3, 1>() << 0.03 * std::cos(2.0 * j), 0.03 * std::sin(2.0 * j), 0.05 + 0.005 * j;
+    return wMo;
+  };
+  TargetCamera rig({a, b}, target, placed);
+  RigCaptureOptions o;
+  o.poses = 16;
+  const RigCapture s = capture_rig(rig, target, o, [](double) {});
+  EXPECT_EQ(s.frames, 31) << "a frame of the target held still adds no pair";
+  EXPECT_EQ(s.seen_a, 31);
+  EXPECT_NEAR(s.seconds, 31 * o.period, 1e-9);
+  const ExtrinsicsResult r = camera_extrinsics(s.aMo, s.bMo);
   const auto [angle, offset] = transform_error(r.aMb, (a.pose.inverse() * b.pose).matrix());
   EXPECT_LT(offset, 1e-3);
   EXPECT_LT(angle, 0.2 * 3.14159265358979 / 180);
@@ -591,8 +598,17 @@ TEST(EyeToHand, TwoCamerasExtrinsicsFromATargetBothSee) {
   EXPECT_LT(r.rms_position, 2e-3);
   std::printf("extrinsics: %.3f mm, %.4f deg; residuals %.3f mm rms\n", 1e3 * offset, angle * 180 / 3.14159265358979,
               1e3 * r.rms_position);
-  bMo.pop_back();
-  expect_throw_with<std::invalid_argument>([&] { camera_extrinsics(aMo, bMo); }, {"16 target poses", "15 by camera b"});
+  std::vector<Eigen::Matrix4d> fewer = s.bMo;
+  fewer.pop_back();
+  expect_throw_with<std::invalid_argument>([&] { camera_extrinsics(s.aMo, fewer); },
+                                           {"16 target poses", "15 by camera b"});
+  // Camera b never sees the target (facing away): the capture ends at its timeout saying so.
+  TargetCamera away({a, camera_looking_at({-0.35, -0.2, 0.55}, {-1, -0.6, 1.2})}, target, placed);
+  o.timeout = 2;
+  expect_throw_with<std::runtime_error>([&] { capture_rig(away, target, o, [](double) {}); },
+                                        {"0 of 16 poses within 2 s", "camera 0 saw the target in 20", "camera 1 in 0"});
+  o.camera_b = 0;
+  expect_throw_with<std::invalid_argument>([&] { capture_rig(rig, target, o); }, {"camera_a and camera_b are both 0"});
 }
 
 TEST(EyeToHand, DegenerateDataIsRefusedSayingWhy) {

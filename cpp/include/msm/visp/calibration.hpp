@@ -149,18 +149,59 @@ CalibrationCapture capture_calibration(ArmDriver& arm, const FlangePose& flange,
                                        const DotTarget& target, const CaptureOptions& options = {},
                                        const CaptureWait& wait = {});
 
-/// A simulated camera that sees the calibration target alone (render_target) at the pose
-/// `wMo()` gives when it acquires (e.g. the simulated arm's flange times eMo): the session's
-/// sensor in msm_calibrate --simulate --images and in the tests. Its frame has colour only.
+/// How capture_rig collects the target's poses seen by two cameras at once.
+struct RigCaptureOptions {
+  int poses = 20;                  ///< pairs to collect
+  double min_motion = 0.02;        ///< m: a pair is kept when the target moved this far from every kept one ...
+  double min_turn = 0.1;           ///< rad: ... or turned this much
+  double period = 0.1;             ///< s between frames
+  double timeout = 300;            ///< s: beyond it the capture fails, saying how far it got
+  int camera_a = 0, camera_b = 1;  ///< which of the sensor's frames
+
+  template <typename V>
+  static void keys(V& v) {
+    v.integer("poses", &RigCaptureOptions::poses, 3, 100000, "pairs to collect");
+    v.number("min_motion", &RigCaptureOptions::min_motion, kNonNegative, "m", "a new pose moved this far ...");
+    v.number("min_turn", &RigCaptureOptions::min_turn, kNonNegative, "rad", "... or turned this much");
+    v.number("period", &RigCaptureOptions::period, kPositive, "s", "between frames");
+    v.number("timeout", &RigCaptureOptions::timeout, kPositive, "s", "then the capture fails");
+    v.integer("camera_a", &RigCaptureOptions::camera_a, 0, 1000, "the reference camera's frame");
+    v.integer("camera_b", &RigCaptureOptions::camera_b, 0, 1000, "the other camera's frame");
+  }
+};
+
+/// What capture_rig collected: the target's pose in each camera's frame at the same instants
+/// (camera_extrinsics reads them), and how many frames it took.
+struct RigCapture {
+  std::vector<Eigen::Matrix4d> aMo, bMo;
+  int frames = 0;              ///< frames acquired
+  int seen_a = 0, seen_b = 0;  ///< frames in which each camera saw the target
+  double seconds = 0;
+};
+
+/// A camera rig's calibration captured, not typed: frames are taken every `period` while the
+/// target is moved before the cameras (by hand, or by an arm); a frame in which both cameras
+/// see it, with the target moved or turned enough from every pose kept so far, gives a pair.
+/// Throws std::runtime_error after `timeout` saying how many pairs it has and how often each
+/// camera saw the target; Interrupted on a stop request; bad options named.
+RigCapture capture_rig(Sensor& sensor, const DotTarget& target, const RigCaptureOptions& options = {},
+                       const CaptureWait& wait = {});
+
+/// A simulated camera (or several) that sees the calibration target alone (render_target) at
+/// the pose `wMo()` gives when it acquires (the simulated arm's flange times eMo, or a target
+/// placed by hand): the sensor of msm_calibrate --simulate --images and --cameras, and of the
+/// tests. One frame per camera, colour only.
 class TargetCamera : public Sensor {
  public:
+  TargetCamera(std::vector<PinholeCamera> cameras, DotTarget target, std::function<Eigen::Matrix4d()> wMo)
+      : cameras_(std::move(cameras)), target_(std::move(target)), wMo_(std::move(wMo)) {}
   TargetCamera(PinholeCamera camera, DotTarget target, std::function<Eigen::Matrix4d()> wMo)
-      : camera_(std::move(camera)), target_(std::move(target)), wMo_(std::move(wMo)) {}
+      : TargetCamera(std::vector<PinholeCamera>{std::move(camera)}, std::move(target), std::move(wMo)) {}
   std::string name() const override { return "target_camera"; }
   Measurement acquire(double t) override;
 
  private:
-  PinholeCamera camera_;
+  std::vector<PinholeCamera> cameras_;
   DotTarget target_;
   std::function<Eigen::Matrix4d()> wMo_;
 };
