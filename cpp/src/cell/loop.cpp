@@ -153,6 +153,17 @@ void print_progress(const PeriodRecord& r, long h, bool truth) {
   std::fflush(stdout);
 }
 
+/// The last shape into the log, unless just logged or the run ended in an error (a plant
+/// that failed has no shape to log: the caller skips it).
+void last_snapshot(NodeLog& nodes, SimWorld* world, double T, RunSummary& s) {
+  if (!nodes.on() || nodes.logged_at == s.periods - 1 || s.end == EndReason::kError) return;
+  try {
+    nodes.snapshot(world ? world->time() : static_cast<double>(s.periods) * T);
+  } catch (const std::exception& e) {
+    set_end(s, EndReason::kError, e.what());
+  }
+}
+
 }  // namespace
 
 RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClock& clock, const RunOptions& o,
@@ -217,14 +228,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     }
   }
   halt.now(halt.time);  // the run is over: nothing moves from here (converged, time limit, a stop)
-  // The last shape, unless just logged or the plant failed (its nodes are not a shape).
-  if (nodes.on() && nodes.logged_at != s.periods - 1 && !plant_failed && s.end != EndReason::kError) {
-    try {
-      nodes.snapshot(world ? world->time() : static_cast<double>(s.periods) * T);
-    } catch (const std::exception& e) {
-      set_end(s, EndReason::kError, e.what());
-    }
-  }
+  if (!plant_failed) last_snapshot(nodes, world, T, s);
   loop.summary().finish(T);
   close_summary(s, st, qs_start, wall_clock() - wall0, T, phases);
   if (logger) {

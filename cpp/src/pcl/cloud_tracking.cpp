@@ -455,6 +455,31 @@ Eigen::Matrix3Xd at_material_points(const std::vector<Eigen::Vector4i>& cells,
   return p;
 }
 
+/// What the cloud tracking needs of its input: depth frames, a twin with surface triangles.
+void check_input(const Measurement& m, const Mesh& mesh) {
+  MSM_CHECK_ARG(!m.frames.empty() || m.markers.cols() == 0,
+                "perception.type cloud: the sensor gives markers, no "
+                "depth frames (use sensor.type depth)");
+  MSM_CHECK_ARG(mesh.dim == 3 && mesh.triangles.cols() > 0,
+                "perception.type cloud: the twin has no surface triangles "
+                "(a volumetric model is needed)");
+}
+
+/// The feature points read on the twin: at their material points (the tetrahedra holding each
+/// at rest, `cells` and `weights`, found on first use), or at their nodes plus `offsets` on a
+/// mesh without tetrahedra.
+Eigen::Matrix3Xd feature_points(const ModelTwin& twin, const std::vector<int>& nodes, const Eigen::Matrix3Xd& offsets,
+                                std::vector<Eigen::Vector4i>& cells, std::vector<Eigen::Vector4d>& weights) {
+  const Mesh& mesh = twin.model().mesh();
+  if (cells.empty() && mesh.tetrahedra.cols() > 0) {  // each feature point at rest
+    Eigen::Matrix3Xd rest = offsets;
+    for (size_t q = 0; q < nodes.size(); ++q) rest.col(static_cast<Eigen::Index>(q)) += mesh.nodes.col(nodes[q]);
+    std::tie(cells, weights) = material_points(mesh, rest);
+  }
+  return cells.empty() ? Eigen::Matrix3Xd(twin.positions(nodes) + offsets)
+                       : at_material_points(cells, weights, twin.data().x);
+}
+
 }  // namespace
 
 PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
@@ -464,14 +489,9 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   timings_ = CloudTimings{};
   Lap lap;
   if (!m.valid) return PerceptionStatus::kNoData;
-  MSM_CHECK_ARG(!m.frames.empty() || m.markers.cols() == 0,
-                "perception.type cloud: the sensor gives markers, no "
-                "depth frames (use sensor.type depth)");
   const Model& model = twin.model();
   const Mesh& mesh = model.mesh();
-  MSM_CHECK_ARG(mesh.dim == 3 && mesh.triangles.cols() > 0,
-                "perception.type cloud: the twin has no surface triangles "
-                "(a volumetric model is needed)");
+  check_input(m, mesh);
   const Eigen::Matrix3Xd& x = twin.data().x;
   const int N = model.num_nodes();
 
@@ -535,13 +555,7 @@ PerceptionStatus CloudTracking::update(const Measurement& m, ModelTwin& twin) {
   if (percept_.cloud_distance_mean > o.max_distance) return PerceptionStatus::kDriftTooLarge;
   if (g.pairs == 0) return PerceptionStatus::kObjectLost;
   twin.set_constraint_forces(held_forces(g.sum, g.weight, model));
-  if (material_cells_.empty() && mesh.tetrahedra.cols() > 0) {  // each feature point at rest
-    Eigen::Matrix3Xd rest = offsets_;
-    for (size_t q = 0; q < nodes_.size(); ++q) rest.col(static_cast<Eigen::Index>(q)) += mesh.nodes.col(nodes_[q]);
-    std::tie(material_cells_, material_weights_) = material_points(mesh, rest);
-  }
-  percept_.points = material_cells_.empty() ? Eigen::Matrix3Xd(twin.positions(nodes_) + offsets_)
-                                            : at_material_points(material_cells_, material_weights_, x);
+  percept_.points = feature_points(twin, nodes_, offsets_, material_cells_, material_weights_);
   if (o.texture_radius > 0) read_texture(tex, o.texture_radius, percept_.points);
   timings_.forces = lap();
   percept_.valid = true;
