@@ -26,6 +26,7 @@ import sys
 VARIANTS = (
     ("the defaults (the quasi-static A every 2nd period)", []),
     ("the quasi-static A every period", ["controller.quasi_static_refresh=1"]),
+    ("first order within 10 % (the default before)", ["controller.quasi_static_tolerance=0.1"]),
     ("the plain damped inverse (energy_weight 0)", ["controller.energy_weight=0"]),
     ("quasi-static A every 3rd period", ["controller.quasi_static_refresh=3"]),
     ("the A's table contacts bearing, not touching", ["controller.table_contacts=bearing"]),

@@ -7,13 +7,13 @@
 # through the centroid, so nodes lie on it, where the azimuth is undefined: the nodes within
 # 8 degrees of it are left out (features.polar_margin). Converged when |s - s*| is under 3 %
 # of its first value, held 0.5 s; A_s from the quasi-static A.
-# The controller as recorded for this figure (the twin's quasi-static A every period, mu = 0.01, with b, the
+# The controller as recorded for this figure (the twin's quasi-static A every period, its first order within a 10 % residual, mu = 0.01, with b, the
 # twin open loop), set here: the cell's defaults are the robustness zoo's (docs/comparison.md).
 scenario: fig5_4_hemisphere_spherical_fourier_2_tools
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, pinv_damping: 0.01, feedforward: true}
+controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
 perception: {projection: 0}
 sensor: {noise: none}
 fixed: {box: [[-1, -1, -1], [1, 1, 0.001]]}

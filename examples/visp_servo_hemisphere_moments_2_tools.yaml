@@ -12,7 +12,7 @@ scenario: visp_servo_hemisphere_moments_2_tools
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: visp_servo, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, pinv_damping: 0, feedforward: false}
+controller: {type: visp_servo, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0, feedforward: false}
 perception: {projection: 0}
 sensor: {noise: none}
 fixed: {box: [[-1, -1, -1], [1, 1, 0.001]]}

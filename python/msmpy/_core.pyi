@@ -1092,6 +1092,14 @@ class PAOptions:
     def quasi_static_refresh(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def quasi_static_tolerance(self) -> float:
+        """
+        quasi_static: the A to first order between factorisations while the last solution's relative residual is at most this (0: exact every time; docs/benchmarks.md) (>= 0 and <= 1)
+        """
+    @quasi_static_tolerance.setter
+    def quasi_static_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def table_contact(self) -> TableContact:
         """
         quasi_static: the twin's nodes its A holds on the table (TableContact)

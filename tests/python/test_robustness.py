@@ -117,3 +117,17 @@ def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):
     touching, bearing = counts["touching"], counts["bearing"]
     assert touching[0] >= 0.8 * touching[1], counts
     assert bearing[0] <= 0.5 * bearing[1], counts
+
+
+def test_the_20_percent_first_order_brings_world_13_home(tmp_path):
+    """docs/comparison.md, "The first order held to a 20 % residual": zoo world 13 (a 50 kPa
+    hemisphere, 2 tools, a 17 mm target) converges with the defaults (recorded at 9.24 s); with
+    the 10 % bound of before it ends at its time limit."""
+    rows = {}
+    for tol in (None, 0.1):
+        settings = {} if tol is None else {"controller.quasi_static_tolerance": tol}
+        t = zoo.tasks(str(tmp_path / f"tol{tol}"), worlds=1, controllers=("pa",), pa_settings=settings, first=13)[0]
+        rows[tol] = sweep.run_task(t)
+        assert rows[tol]["error"] == "", rows[tol]["error"]
+    assert rows[None]["converged"], rows[None]["end_reason"]
+    assert not rows[0.1]["converged"] and rows[0.1]["end_reason"] == "time_limit", rows[0.1]["end_reason"]

@@ -112,6 +112,7 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
     if (quasi_static_age_ < 0 || ++quasi_static_age_ >= options_.quasi_static_refresh) {
       // The table's contacts once, for the A and the tool stiffness at this state.
       const std::vector<unsigned char> on_plane = resting_on_table(*model_, twin.data().x, options_.table_contact);
+      twin.quasi_static().set_linearisation_tolerance(options_.quasi_static_tolerance);
       quasi_static_A_ =
           jacobian_quasi_static(*model_, twin.data(), feature_->nodes(), on_plane, true, &twin.quasi_static());
       quasi_static_age_ = 0;

@@ -227,6 +227,12 @@ QuasiStaticSolver::QuasiStaticSolver(QuasiStaticOptions options) : options_(opti
                 "quasi_static: the CHOLMOD backend was asked for but msm was built without SuiteSparse");
 #endif
 }
+void QuasiStaticSolver::set_linearisation_tolerance(double tolerance) {
+  MSM_CHECK_ARG(std::isfinite(tolerance) && tolerance >= 0 && tolerance <= 1,
+                "QuasiStaticSolver: linearisation_tolerance must be in [0, 1], got ", tolerance);
+  options_.linearisation_tolerance = tolerance;
+}
+
 QuasiStaticSolver::~QuasiStaticSolver() = default;
 QuasiStaticSolver::QuasiStaticSolver(QuasiStaticSolver&&) noexcept = default;
 QuasiStaticSolver& QuasiStaticSolver::operator=(QuasiStaticSolver&&) noexcept = default;

@@ -234,13 +234,24 @@ TEST(Pa, TheQuasiStaticJacobianIsTheTwinsStaticResponse) {
       const Eigen::Matrix3Xd u = st.controller->update(s, s_star, *st.twin, 0.03 * k);
       A.push_back(pa.feature_jacobian().A);
       if (k < 3) EXPECT_EQ(A[k], A[0]) << "update " << k;
-      // The twin's solver refreshes by factor-preconditioned CG (relative residual 1e-6).
+      // The twin's solver answers to first order about its last factorised state (second order
+      // in its 20 % residual bound, QuasiStaticOptions::linearisation_tolerance).
       if (k == 3)
-        EXPECT_REL_NEAR(A[3], jacobian_quasi_static(st.twin->model(), st.twin->data(), st.feature->nodes()), 1e-5);
+        EXPECT_LT(test::rel_diff(A[3], jacobian_quasi_static(st.twin->model(), st.twin->data(), st.feature->nodes())),
+                  0.08);
       st.twin->advance(u);
     }
     EXPECT_GT(test::rel_diff(A[3], A[0]), 1e-9);
   }
+  // The first order's residual bound is the PA's key; the twin's solver follows it (0: exact).
+  EXPECT_EQ(parse_config("controller: {quasi_static_tolerance: 0.1}").controller.pa.quasi_static_tolerance, 0.1);
+  expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static_tolerance: 2}"); },
+                                           {"controller.quasi_static_tolerance"});
+  qs.controller.pa.quasi_static_refresh = 1;
+  qs.controller.pa.quasi_static_tolerance = 0;
+  const RunSummary exact = run(qs);
+  EXPECT_EQ(exact.quasi_static_linearised, 0);
+  EXPECT_GT(every.quasi_static_linearised, 0) << "the default answers some periods to first order";
   EXPECT_TRUE(parse_config("controller: {quasi_static: true}").controller.pa.quasi_static);
   expect_throw_with<std::invalid_argument>([] { parse_config("controller: {quasi_static_refresh: 0}"); },
                                            {"controller.quasi_static_refresh"});

@@ -152,9 +152,11 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
   Eigen::Matrix3Xd u(3, 3);
   u << 0.02, -0.02, 0.0, 0.0, 0.02, 0.02, 0.02, 0.0, -0.02;
   QuasiStaticOptions exact;
-  exact.linearisation_tolerance = 0;      // CG on every new state
-  QuasiStaticSolver warm(exact), linear;  // the default: first order between factorisations
-  double worst = 0;
+  exact.linearisation_tolerance = 0;  // CG on every new state
+  QuasiStaticOptions ten;
+  ten.linearisation_tolerance = 0.10;
+  QuasiStaticSolver warm(exact), linear, tight(ten);  // the default: first order between factorisations
+  double worst = 0, worst_tight = 0;
   for (int period = 0; period < 12; ++period) {
     advance(*model, data, u, 20);
     const Eigen::MatrixXd G = warm.tool_influence(*model, data.x, b.features);
@@ -164,9 +166,14 @@ TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMoti
     const Eigen::MatrixXd G_ref = fresh.tool_influence(*model, data.x, b.features);
     EXPECT_REL_NEAR(G, G_ref, 1e-6) << "period " << period;
     const double e = test::rel_diff(linear.tool_influence(*model, data.x, b.features), G_ref);
+    const double e_tight = test::rel_diff(tight.tool_influence(*model, data.x, b.features), G_ref);
     worst = std::max(worst, e);
-    EXPECT_LE(e, 2e-2) << "period " << period;  // second order in the residual's 10 % bound
+    worst_tight = std::max(worst_tight, e_tight);
+    EXPECT_LE(e_tight, 2e-2) << "period " << period;  // second order in the residual's bound: 10 % ...
+    EXPECT_LE(e, 8e-2) << "period " << period;        // ... and the default's 20 %
   }
+  EXPECT_LT(tight.stats().linearised, linear.stats().linearised) << "a looser bound holds the first order longer";
+  std::printf("first order within 10 %%: worst %.2e, %ld factorisations\n", worst_tight, tight.stats().factorisations);
   std::printf(
       "12 periods at 2 cm/s: CG: %ld factorisations, %ld CG solves, %ld iterations; first order: %ld "
       "factorisations, %ld linearised, worst %.2e\n",

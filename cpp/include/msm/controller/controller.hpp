@@ -84,6 +84,10 @@ struct PAOptions {
   /// in between (1: every period; its factorisation costs about 16 tangent periods on the
   /// 1542-node block, docs/benchmarks.md).
   int quasi_static_refresh = 1;
+  /// With quasi_static: the twin's solver answers the A to first order about its last
+  /// factorised state while that state's solution leaves a relative residual of at most this
+  /// on the current one (QuasiStaticOptions::linearisation_tolerance; 0: exact every time).
+  double quasi_static_tolerance = QuasiStaticOptions{}.linearisation_tolerance;
   /// With quasi_static: which twin nodes the A holds on the table (TableContact::touching(),
   /// the default, or bearing(): a third of the factorisations in examples/default.yaml, one
   /// world of the zoo lost, docs/comparison.md).
@@ -122,6 +126,9 @@ struct PAOptions {
               "prediction, instead of the step response");
     v.integer("quasi_static_refresh", &PAOptions::quasi_static_refresh, 1, 100000,
               "quasi_static: recompute A every this many periods (1: every period)");
+    v.number("quasi_static_tolerance", &PAOptions::quasi_static_tolerance, {0, 1, false}, "",
+             "quasi_static: the A to first order between factorisations while the last solution's relative "
+             "residual is at most this (0: exact every time; docs/benchmarks.md)");
     v.custom("table_contacts", "string", "", "touching | bearing",
              "quasi_static: the twin's nodes its A holds on the table: touching it (the default), or "
              "within 0.5 mm and pressed by 3 times their weight (faster, docs/comparison.md)");

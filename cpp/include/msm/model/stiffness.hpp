@@ -97,12 +97,13 @@ struct QuasiStaticOptions {
   /// K_ff and K_ft since the last factorised state, G ~ -(E^T X0 + Y0^T (F - K X0)) with X0 =
   /// K0^-1 F0 and Y0 = K0^-1 E (no solve: two sparse products), while the last solution's
   /// relative residual on the new state, |F - K X0| / |F|, is at most this (the error is of
-  /// its square: at 10 %, G within 2 % of the exact one along a 2 cm/s pull, tested; 5 % gave
-  /// the zoo the same worlds at twice the factorisations, docs/benchmarks.md); above
-  /// it, a new factorisation (0: exact every call, by CG or a factor). Nodes that came onto
+  /// its square: at 10 %, G within 2 % of the exact one along a 2 cm/s pull, tested). On the
+  /// robustness zoo 5 % and 10 % gave the same worlds, 20 % one more (84 of 86) at half the
+  /// factorisations of 10 % at 7710 nodes, 30 % one fewer (docs/benchmarks.md, 2026-12-25);
+  /// above it, a new factorisation (0: exact every call, by CG or a factor). Nodes that came onto
   /// or left the plane since then are part of that change: X0 and Y0 are first set on the
   /// new pins (a pinned coordinate's equation solved exactly), the rest is in the residual.
-  double linearisation_tolerance = 0.10;
+  double linearisation_tolerance = 0.20;
   /// A tiny diagonal, this fraction of K's largest, keeps a part that no held node reaches.
   double regularisation = 1e-9;
   static QuasiStaticBackend default_backend();
@@ -161,6 +162,9 @@ class QuasiStaticSolver {
                                const char* who = "quasi_static_response", bool psd = true);
 
   const QuasiStaticOptions& options() const { return options_; }
+  /// The first order's residual bound from now on (QuasiStaticOptions::linearisation_tolerance,
+  /// in [0, 1]; the PA's controller.quasi_static_tolerance).
+  void set_linearisation_tolerance(double tolerance);
   const QuasiStaticStats& stats() const { return stats_; }
 
   struct Impl;  ///< the pattern, the values and the factor (stiffness.cpp)
