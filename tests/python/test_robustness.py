@@ -13,6 +13,20 @@ import msmpy
 from msmpy import sweep, zoo
 
 
+def _world_runs(tmp_path, world, controller, key, values):
+    """Zoo world `world` run with `controller` once per value of config `key` (None: the
+    cell's default): each run's row, none of them an error."""
+    rows = {}
+    for v in values:
+        settings = {} if v is None else {key: v}
+        t = zoo.tasks(
+            str(tmp_path / f"{key}={v}"), worlds=1, controllers=(controller,), pa_settings=settings, first=world
+        )
+        rows[v] = sweep.run_task(t[0])
+        assert rows[v]["error"] == "", rows[v]["error"]
+    return rows
+
+
 def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():
     assert zoo.world(17) == zoo.world(17)
     shapes = set()
@@ -72,12 +86,7 @@ def test_the_energy_weighted_inverse_saves_the_plate_the_plain_one_tears(tmp_pat
     patch grasps, four features, a 34 mm target) converges with the defaults (recorded at
     2.52 s); with the plain damped inverse (energy_weight 0, the defaults before) the tools
     stretch the plate until an element inverts (recorded at 1.62 s)."""
-    rows = {}
-    for ew in (None, 0):
-        settings = {} if ew is None else {"controller.energy_weight": ew}
-        t = zoo.tasks(str(tmp_path / f"ew{ew}"), worlds=1, controllers=("pa",), pa_settings=settings, first=54)[0]
-        rows[ew] = sweep.run_task(t)
-        assert rows[ew]["error"] == "", rows[ew]["error"]
+    rows = _world_runs(tmp_path, 54, "pa", "controller.energy_weight", (None, 0))
     assert rows[None]["converged"], rows[None]["end_reason"]
     assert not rows[0]["converged"] and rows[0]["end_reason"].startswith("fault: plant"), rows[0]["end_reason"]
 
@@ -87,12 +96,7 @@ def test_the_mpcs_motion_cost_keeps_the_bar_whole(tmp_path):
     patch grasps) converges with the MPC's defaults (the quasi-static prediction, motion weight
     0.1; recorded at 1.20 s); with the motion weight of before (1e-4) the QP drives the tools
     until an element of the bar inverts (recorded at 0.5 s of wall time)."""
-    rows = {}
-    for weight in (None, 1e-4):
-        settings = {} if weight is None else {"controller.mpc_motion_weight": weight}
-        t = zoo.tasks(str(tmp_path / f"mw{weight}"), worlds=1, controllers=("mpc",), pa_settings=settings, first=31)[0]
-        rows[weight] = sweep.run_task(t)
-        assert rows[weight]["error"] == "", rows[weight]["error"]
+    rows = _world_runs(tmp_path, 31, "mpc", "controller.mpc_motion_weight", (None, 1e-4))
     assert rows[None]["converged"], rows[None]["end_reason"]
     assert rows[None]["time_to_converge_s"] < 2.0, rows[None]["time_to_converge_s"]
     assert not rows[1e-4]["converged"] and rows[1e-4]["end_reason"].startswith("fault: plant"), rows[1e-4]["end_reason"]
@@ -104,14 +108,16 @@ def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):
     almost every period (recorded to convergence: 60 factorisations in 60 periods, the
     projection's one among them); with `controller.table_contacts: bearing` a third as often
     (13 in 40), which is what brings the cell alone to real time. Run with an A every period
-    (the default computes it every 2nd), so that the count is one per A."""
+    (the default computes it every 2nd), so that the count is one per A, and the first order
+    within 10 % as then (the default 20 % holds it across some contact changes: 30 in 40)."""
     root = Path(__file__).resolve().parents[2]
     with open(root / "examples" / "default.yaml") as f:
         base = yaml.safe_load(f)
     base["run"].update(duration=1.2, converge_hold=1000)  # the whole 40 periods, converged or not
     counts = {}
     for contacts in ("touching", "bearing"):
-        cfg = dict(base, controller=dict(base["controller"], table_contacts=contacts, quasi_static_refresh=1))
+        pa = dict(table_contacts=contacts, quasi_static_refresh=1, quasi_static_tolerance=0.1)
+        cfg = dict(base, controller=dict(base["controller"], **pa))
         s = msmpy.run(yaml.safe_dump(cfg), tmp_path / contacts, quiet=True)
         counts[contacts] = (s["quasi_static_factorisations"], s["periods"])
     touching, bearing = counts["touching"], counts["bearing"]
@@ -123,11 +129,6 @@ def test_the_20_percent_first_order_brings_world_13_home(tmp_path):
     """docs/comparison.md, "The first order held to a 20 % residual": zoo world 13 (a 50 kPa
     hemisphere, 2 tools, a 17 mm target) converges with the defaults (recorded at 9.24 s); with
     the 10 % bound of before it ends at its time limit."""
-    rows = {}
-    for tol in (None, 0.1):
-        settings = {} if tol is None else {"controller.quasi_static_tolerance": tol}
-        t = zoo.tasks(str(tmp_path / f"tol{tol}"), worlds=1, controllers=("pa",), pa_settings=settings, first=13)[0]
-        rows[tol] = sweep.run_task(t)
-        assert rows[tol]["error"] == "", rows[tol]["error"]
+    rows = _world_runs(tmp_path, 13, "pa", "controller.quasi_static_tolerance", (None, 0.1))
     assert rows[None]["converged"], rows[None]["end_reason"]
     assert not rows[0.1]["converged"] and rows[0.1]["end_reason"] == "time_limit", rows[0.1]["end_reason"]
