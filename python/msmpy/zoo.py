@@ -100,6 +100,9 @@ def _spread(shape: str, rng: np.random.Generator, count: int, apart: float, avoi
     return out
 
 
+CONVERGE_THRESHOLD = 0.002  # m: success is every feature within it, held 0.5 s, within 10 s
+
+
 def world(index: int) -> tuple[dict, dict]:
     """World `index`: (labels, config tree). Drawn from default_rng(index) alone."""
     rng = np.random.default_rng(index)
@@ -158,7 +161,7 @@ def world(index: int) -> tuple[dict, dict]:
         "features": {"points": [p.round(5).tolist() for p in feature_points]},
         "target": {"mode": "teach", "motions": [{"duration": 1.0, "velocities": velocities}], "settle": 2.0},
         "sensor": {"noise": "uniform", "amplitude": 0.0004},
-        "run": {"duration": 10, "converge_threshold": 0.002, "converge_hold": 0.5, "log_nodes_every": 0},
+        "run": {"duration": 10, "converge_threshold": CONVERGE_THRESHOLD, "converge_hold": 0.5, "log_nodes_every": 0},
     }
     return labels, config
 
@@ -189,7 +192,10 @@ def table(df):
     """Per controller (and shape): converged share, median time to converge (converged runs),
     median final error, median saturated periods, median one-period prediction error, the
     runs the model watchdog stopped, the plant faults (an element inverted); the overall rows
-    first. Runs that could not start are left out of the rates and counted in `errors`."""
+    first. Runs that could not start are left out of the rates and counted in `errors`; so
+    are, for every controller, the worlds whose taught motion itself broke the plant
+    (`untaught`: no target) and those whose features start within the success threshold
+    (`already_there`: the taught stroke moved them less; no controller's test)."""
     import pandas as pd
 
     def rows(g, by):
@@ -217,9 +223,16 @@ def table(df):
     bad = df["error"].fillna("") != ""
     errors = df[bad].groupby("controller.type").size()
     df = df[~bad]
+    untaught = set(df.loc[df["end_reason"].fillna("").str.startswith("fault: teach"), "world"])
+    there = set(df.loc[df["initial_error_m"] < CONVERGE_THRESHOLD, "world"]) - untaught
+    shape_of = df.drop_duplicates("world").set_index("world")["shape"]
+    df = df[~df["world"].isin(untaught | there)]
     overall = rows(df.groupby("controller.type", sort=False), "controller.type").assign(shape="all")
     overall["errors"] = overall["controller.type"].map(errors).fillna(0).astype(int)
     by_shape = rows(df.groupby(["controller.type", "shape"], sort=False), ["controller.type", "shape"])
+    for name, out in (("untaught", untaught), ("already_there", there)):
+        overall[name] = len(out)
+        by_shape[name] = by_shape["shape"].map(shape_of[sorted(out)].value_counts()).fillna(0).astype(int)
     return pd.concat([overall, by_shape], ignore_index=True)[
         ["controller.type", "shape"] + [c for c in overall.columns if c not in ("controller.type", "shape")]
     ]
@@ -255,7 +268,8 @@ def write_table(df, out_dir: str):
         cols = list(t.columns)
         f.write("| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n")
         for _, r in t.iterrows():
-            f.write("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values) + " |\n")
+            cells = ("-" if v != v else f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values)  # NaN: -
+            f.write("| " + " | ".join(cells) + " |\n")
     return t
 
 

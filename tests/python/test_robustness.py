@@ -27,6 +27,39 @@ def _world_runs(tmp_path, world, controller, key, values):
     return rows
 
 
+def test_the_table_leaves_out_worlds_without_a_target_or_already_on_it():
+    """A world whose taught motion broke the plant has no target, one whose features start
+    within the threshold tests no controller: both out of every controller's rates, counted."""
+    import pandas as pd
+
+    def run(world, ctrl, converged, initial_mm, end="converged"):
+        return {
+            "world": world,
+            "shape": "bar" if world % 2 else "block",
+            "controller.type": ctrl,
+            "error": "",
+            "converged": converged,
+            "end_reason": end if converged else (end if end != "converged" else "time_limit"),
+            "time_to_converge_s": 2.0 if converged else float("nan"),
+            "initial_error_m": initial_mm * 1e-3,
+            "final_error_m": 1e-3,
+            "saturated_periods": 0,
+            "mean_prediction_error_m": 1e-3,
+        }
+
+    rows = []
+    for ctrl, ok in (("pa", True), ("broyden", False)):
+        rows += [run(0, ctrl, ok, 9.0), run(2, ctrl, True, 1.5)]  # world 2: already there
+        rows.append(run(1, ctrl, False, float("nan"), end="fault: teach: fem: element 3 inverted"))
+    t = zoo.table(pd.DataFrame(rows))
+    every = t[t["shape"] == "all"].set_index("controller.type")
+    assert every.loc["pa", "runs"] == 1 and every.loc["pa", "converged"] == 1.0
+    assert every.loc["broyden", "runs"] == 1 and every.loc["broyden", "converged"] == 0.0
+    assert (every["untaught"] == 1).all() and (every["already_there"] == 1).all()
+    by_shape = t[t["shape"] == "block"].set_index("controller.type")
+    assert by_shape.loc["pa", "already_there"] == 1 and by_shape.loc["pa", "untaught"] == 0
+
+
 def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():
     assert zoo.world(17) == zoo.world(17)
     shapes = set()
