@@ -5,7 +5,7 @@
 // msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD | --images] --out PAIRS.txt:
 // a simulated session: arm I of CONFIG (robots.type viper) moved through N poses, the
 // simulated camera seeing a marker 5 cm out on its effector: its pose with noise, or with
-// --images measured in the camera's images of a four-dot target there (DotTarget).
+// --images measured in the camera's images of a four-dot target there (DotTarget), or of an AprilTag (--tag ID).
 // msm_calibrate --cameras CONFIG.yaml [--camera K] [--poses N] --out c0Mck.txt: a simulated
 // session of a camera rig: the four-dot target placed N times above the object, seen by
 // camera 0 and camera K of CONFIG's sensor.cameras; camera K's pose in camera 0's frame.
@@ -32,7 +32,8 @@ namespace {
 #ifdef MSM_HAVE_VISP
 /// --cameras: camera k of the config's rig in camera 0's frame, from the target placed `poses`
 /// times above the object (tilted up to 0.3 rad, turned about z), where both cameras see it.
-int camera_rig(const std::string& config, int k, int poses, const std::string& out) {
+int camera_rig(const std::string& config, int k, int poses, const msm::CalibrationTarget& target,
+               const std::string& out) {
   msm::register_visp_stages();
   const msm::CellConfig c = msm::load_config(config);
   MSM_CHECK_ARG(static_cast<int>(c.sensor.cameras.size()) > k, "--cameras: '", config, "' has ",
@@ -42,7 +43,6 @@ int camera_rig(const std::string& config, int k, int poses, const std::string& o
   const Eigen::Matrix3Xd x = cell.world->plant().nodes();
   const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
   const Eigen::Vector3d top(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), hi.z());
-  const msm::DotTarget target;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> unit(-1, 1);
   const auto placed = [&] {  // the target as a hand places it, anew at every frame
@@ -82,16 +82,19 @@ int camera_rig(const std::string& config, int k, int poses, const std::string& o
 #endif
 
 void usage(FILE* f) {
-  std::fprintf(
-      f,
-      "usage: msm_calibrate PAIRS.txt --out cMf.txt\n"
-      "       msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD | --images] --out PAIRS.txt\n"
-      "  PAIRS.txt: per pair the 16 numbers of fMe then the 16 of cMo (rows, '#' comments).\n"
-      "  --noise M RAD: the simulated marker's pose noise, m and rad (>= 0; default 0.0005 0.002).\n"
-      "  --images: the marker's pose measured in the simulated camera's images of a four-dot\n"
-      "    target on the effector (the config's first sensor.cameras, else the cell's default\n"
-      "    camera); poses where it is not seen are left out, and said.\n"
-      "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
+  std::fprintf(f,
+               "usage: msm_calibrate PAIRS.txt --out cMf.txt\n"
+               "       msm_calibrate --simulate CONFIG.yaml --arm I [--poses N] [--noise M RAD | --images [--tag ID]]\n"
+               "                     --out PAIRS.txt\n"
+               "       msm_calibrate --cameras CONFIG.yaml [--camera K] [--poses N] [--tag ID] --out c0McK.txt\n"
+               "  PAIRS.txt: per pair the 16 numbers of fMe then the 16 of cMo (rows, '#' comments).\n"
+               "  --noise M RAD: the simulated marker's pose noise, m and rad (>= 0; default 0.0005 0.002).\n"
+               "  --images: the marker's pose measured in the simulated camera's images of a four-dot\n"
+               "    target on the effector (the config's first sensor.cameras, else the cell's default\n"
+               "    camera); poses where it is not seen are left out, and said.\n"
+               "  --tag ID: the target is AprilTag ID of tag36h11 (8 cm, on a 12 cm plate) instead of the\n"
+               "    four dots (a build with AprilTag).\n"
+               "  Exit status: 0 done, 2 bad usage or input (one line naming it), 3 a failure while running.\n");
 }
 }  // namespace
 
@@ -108,12 +111,20 @@ int main(int argc, char** argv) {
     const int arm = a.integer("--arm", 0, 0, 1000), poses = a.integer("--poses", 12, 1, 100000);
     const std::vector<double> noise = a.numbers("--noise", 2, {0.0005, 0.002}, 0, 1);
     const bool images = a.flag("--images");
+    const int tag_id = a.integer("--tag", -1, 0, 586);  // -1 (not given): the four dots
+    msm::CalibrationTarget target = msm::DotTarget{};
+    if (tag_id >= 0) {
+      msm::TagTarget tag;
+      tag.id = tag_id;
+      target = tag;
+    }
     const double noise_m = noise[0], noise_rad = noise[1];
     const std::string input = a.positional();
     a.done();
     if (int(!input.empty()) + int(!simulate.empty()) + int(!rig.empty()) != 1)
       throw msm::app::UsageError("give one of PAIRS.txt, --simulate CONFIG.yaml or --cameras CONFIG.yaml");
-    if (!rig.empty()) return camera_rig(rig, camera, poses, out);
+    if (tag_id >= 0 && !images && rig.empty()) throw msm::app::UsageError("--tag: with --images or --cameras");
+    if (!rig.empty()) return camera_rig(rig, camera, poses, target, out);
     if (!simulate.empty()) {
       msm::register_visp_stages();
       const msm::CellConfig c = msm::load_config(simulate);
@@ -135,17 +146,19 @@ int main(int argc, char** argv) {
         const msm::CaptureOptions options;
         msm::KinematicArmDriver driver(arms.joints(arm), options.period);
         const auto flange = [&](const Eigen::VectorXd& q) { return arms.flange_pose(arm, q); };
-        msm::TargetCamera sensor(camera, msm::DotTarget{},
+        msm::TargetCamera sensor(camera, target,
                                  [&] { return Eigen::Matrix4d(arms.base(arm) * flange(driver.joints()) * eMo); });
         const msm::CalibrationCapture s = msm::capture_calibration(
             driver, flange,
             msm::calibration_joint_poses(c.robots.arms[static_cast<size_t>(arm)].model, arms.joints(arm), poses),
-            sensor, msm::DotTarget{}, options, [](double) {});
+            sensor, target, options, [](double) {});
         for (const std::string& why : s.skipped) std::fprintf(stderr, "msm_calibrate: left out %s\n", why.c_str());
         fMe = s.fMe;
         cMo = s.cMo;
-        source = "measured in the images of a four-dot target, " + std::to_string(s.skipped.size()) +
-                 " poses left out, " + std::to_string(s.seconds) + " s of arm motion";
+        source = std::string("measured in the images of ") +
+                 (tag_id >= 0 ? "AprilTag " + std::to_string(tag_id) : "a four-dot target") + ", " +
+                 std::to_string(s.skipped.size()) + " poses left out, " + std::to_string(s.seconds) +
+                 " s of arm motion";
       } else {
         arms.calibration_session(arm, eMo, poses, noise_m, noise_rad, 1, fMe, cMo);
       }

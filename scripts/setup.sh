@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(build-essential cmake ninja-build ccache pkg-config git
   libeigen3-dev pybind11-dev libyaml-cpp-dev libhdf5-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libtet1.5-dev libsuitesparse-dev libsimde-dev libopenblas0-serial libvisp-dev libpcl-dev python3-dev python3-venv procps
+  libtet1.5-dev libsuitesparse-dev libsimde-dev libopenblas0-serial libvisp-dev libapriltag-dev libpcl-dev python3-dev python3-venv procps
   clang-format)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
@@ -35,7 +35,7 @@ python -m pip install -q --no-build-isolation --no-deps \
   .
 # What this setup asks for must be in the build: a component that went missing (a package not
 # installed, a flag turned off) fails the setup, and so CI, instead of shrinking the tests.
-REQUIRED="core proxsuite cell visp pcl tetgen cholmod openmp"
+REQUIRED="core proxsuite cell visp pcl tetgen cholmod openmp apriltag"
 python - "$REQUIRED" <<'EOF'
 import sys
 

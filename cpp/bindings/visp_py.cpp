@@ -57,6 +57,12 @@ joints, rad), joint_velocity(qdot) (rad/s, held until the next call) and stop() 
   def_keys(py::class_<DotTarget>(m, "DotTarget", R"doc(The calibration target on an effector: a white square plate
 facing +z of its frame, four dots of `colour` `spacing` apart, the first larger to fix their order.)doc"))
       .def(kwargs_init<DotTarget>());
+  def_keys(
+      py::class_<TagTarget>(m, "TagTarget", R"doc(The calibration target as an AprilTag (tag36h11): its black square of
+side `size` centred on a white plate of side `side` facing +z of its frame; found by its code (ViSP's vpDetectorAprilTag),
+not by colour. Needs a build with AprilTag (have_apriltag()).)doc"))
+      .def(kwargs_init<TagTarget>());
+  m.def("have_apriltag", &have_apriltag, "Whether this build finds AprilTags (TagTarget).");
   def_keys(py::class_<CaptureOptions>(m, "CaptureOptions",
                                       "How capture_calibration moves an arm to each pose and when it looks."))
       .def(kwargs_init<CaptureOptions>());
@@ -97,11 +103,11 @@ frame at the same instants, frames taken, seen_a / seen_b (frames each camera sa
       .def_readonly("rms_rotation", &ExtrinsicsResult::rms_rotation);
   m.def(
       "capture_rig",
-      [](Sensor& sensor, const DotTarget& target, const RigCaptureOptions& options,
+      [](Sensor& sensor, const CalibrationTarget& target, const RigCaptureOptions& options,
          const std::optional<CaptureWait>& wait) {
         return capture_rig(sensor, target, options, wait ? *wait : CaptureWait{});
       },
-      py::arg("sensor"), py::arg_v("target", DotTarget{}, "DotTarget()"),
+      py::arg("sensor"), py::arg_v("target", CalibrationTarget{DotTarget{}}, "DotTarget()"),
       py::arg_v("options", RigCaptureOptions{}, "RigCaptureOptions()"), py::arg("wait") = py::none(),
       py::call_guard<py::gil_scoped_release>(),
       R"doc(A camera rig's calibration captured: frames taken every period while the target is moved before the
@@ -115,12 +121,13 @@ cameras; each frame both see it in, moved or turned enough from the poses kept, 
   m.def(
       "capture_calibration",
       [](ArmDriver& arm, const FlangePose& flange, const std::vector<Eigen::VectorXd>& poses, Sensor& sensor,
-         const DotTarget& target, const CaptureOptions& options, const std::optional<CaptureWait>& wait) {
+         const CalibrationTarget& target, const CaptureOptions& options, const std::optional<CaptureWait>& wait) {
         return capture_calibration(arm, flange, poses, sensor, target, options, wait ? *wait : CaptureWait{});
       },
       py::arg("arm"), py::arg("flange"), py::arg("poses"), py::arg("sensor"),
-      py::arg_v("target", DotTarget{}, "DotTarget()"), py::arg_v("options", CaptureOptions{}, "CaptureOptions()"),
-      py::arg("wait") = py::none(), py::call_guard<py::gil_scoped_release>(),
+      py::arg_v("target", CalibrationTarget{DotTarget{}}, "DotTarget()"),
+      py::arg_v("options", CaptureOptions{}, "CaptureOptions()"), py::arg("wait") = py::none(),
+      py::call_guard<py::gil_scoped_release>(),
       R"doc(An eye-to-hand calibration session on an arm: driven through `poses` (joints) by joint velocities, held
 still, its flange flange(q) read and the target's pose measured in the sensor's colour frame at each. Poses not seen are
 left out (skipped says why); the arm is stopped on every way out. wait(seconds): the clock (None: real time).)doc");
@@ -132,18 +139,18 @@ left out (skipped says why); the arm is stopped on every way out. wait(seconds):
       "cMf and eMo from pairs (fMe_i, cMo_i) by ViSP's vpHandEyeCalibration, outliers left out.");
   m.def(
       "render_target",
-      [](const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const DotTarget& target) {
+      [](const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const CalibrationTarget& target) {
         return colour_array(render_target(camera, wMo, target));
       },
-      py::arg("camera"), py::arg("wMo"), py::arg_v("target", DotTarget{}, "DotTarget()"),
+      py::arg("camera"), py::arg("wMo"), py::arg_v("target", CalibrationTarget{DotTarget{}}, "DotTarget()"),
       "What the camera sees of the target alone at pose wMo: an (H, W, 3) uint8 image.");
   m.def(
       "measure_target_pose",
-      [](const py::object& colour, const PinholeCamera& camera, const DotTarget& target) {
+      [](const py::object& colour, const PinholeCamera& camera, const CalibrationTarget& target) {
         return measure_target_pose(colour_image(colour, camera.width, camera.height, "measure_target_pose: colour"),
                                    camera, target);
       },
-      py::arg("colour"), py::arg("camera"), py::arg_v("target", DotTarget{}, "DotTarget()"),
+      py::arg("colour"), py::arg("camera"), py::arg_v("target", CalibrationTarget{DotTarget{}}, "DotTarget()"),
       "The target's pose in the camera's frame (cMo) measured in an (H, W, 3) colour image.");
   m.def(
       "read_calibration_pairs",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ArmConfig', 'ArmDriver', 'CalibrationCapture', 'CaptureOptions', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'DotTarget', 'EstimatedJacobianController', 'EstimatorOptions', 'ExtrinsicsResult', 'EyeToHandResult', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicArmDriver', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'RigCapture', 'RigCaptureOptions', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'calibrate_eye_to_hand', 'calibration_joint_poses', 'camera_extrinsics', 'camera_looking_at', 'capture_calibration', 'capture_rig', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'measure_target_pose', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_calibration_pairs', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'render_target', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'viper_flange_pose', 'weighted_damped_inverse', 'write_calibration_pairs', 'write_points', 'write_tetgen', 'write_transform']
+__all__: list[str] = ['ArmConfig', 'ArmDriver', 'CalibrationCapture', 'CaptureOptions', 'Cell', 'CellConfig', 'ClockConfig', 'ContourFourierFeature', 'ControlClock', 'Controller', 'ControllerDiagnostics', 'Data', 'DeformationJacobian', 'DepthFrame', 'DivergenceError', 'DotTarget', 'EstimatedJacobianController', 'EstimatorOptions', 'ExtrinsicsResult', 'EyeToHandResult', 'Feature', 'JacobianDiagnostics', 'JacobianOptions', 'KinematicArmDriver', 'KinematicTools', 'MarkerCamera', 'MarkerCorrection', 'MarkerNoise', 'MarkerPerception', 'Measurement', 'Mesh', 'Model', 'ModelParams', 'ModelTwin', 'MomentsFeature', 'MpcController', 'MpcOptions', 'MsmConfig', 'ObjectConfig', 'OnlineIdentifier', 'OnlineIdentifyOptions', 'PAOptions', 'Percept', 'Perception', 'PidController', 'PidOptions', 'PinholeCamera', 'Plant', 'PointFeature', 'PropagationRecursion', 'ProposedController', 'QpReport', 'RigCapture', 'RigCaptureOptions', 'Robot', 'RunOptions', 'SafetyFilter', 'SafetyOptions', 'SafetyOutcome', 'Sensor', 'SensorOptions', 'SimWorld', 'SphericalFourierFeature', 'StabilityReport', 'Stages', 'TableContact', 'TablePlane', 'TagTarget', 'TangentJacobian', 'TargetConfig', 'advance', 'analyse_stability', 'build_cell', 'build_info', 'calibrate_eye_to_hand', 'calibration_joint_poses', 'camera_extrinsics', 'camera_looking_at', 'capture_calibration', 'capture_rig', 'config_reference', 'contour_fourier_thesis_jacobian', 'contour_nodes', 'critical_damping', 'diagnose', 'elastic_energy', 'exit_code', 'hausdorff_distance', 'have_apriltag', 'hop_distances', 'jacobian_finite_difference', 'jacobian_quasi_static', 'jacobian_tangent', 'kinetic_energy', 'load_config', 'make_block', 'make_block_grid', 'make_chain', 'make_clock', 'make_disc', 'make_hemisphere', 'max_stable_time_step', 'max_stretch_ratio', 'measure_target_pose', 'mesh_from_tetrahedra', 'mesh_from_triangles', 'nearest_node', 'params_from_material', 'parse_config', 'pseudo_inverse', 'qp_status_name', 'reaction_forces', 'read_calibration_pairs', 'read_points', 'read_tetgen', 'register_controller', 'register_feature', 'register_perception', 'register_robot', 'registered_types', 'render_target', 'resting_on_table', 'run_experiment', 'run_loop', 'spherical_fourier_thesis_jacobian', 'spring_forces', 'stable_substeps', 'step', 'surface_nodes', 'validate', 'velocities', 'viper_flange_pose', 'weighted_damped_inverse', 'write_calibration_pairs', 'write_points', 'write_tetgen', 'write_transform']
 class DivergenceError(RuntimeError):
     pass
 class Mesh:
@@ -2402,6 +2402,38 @@ class DotTarget:
     @spacing.setter
     def spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class TagTarget:
+    """
+    The calibration target as an AprilTag (tag36h11): its black square of
+    side `size` centred on a white plate of side `side` facing +z of its frame; found by its code (ViSP's vpDetectorAprilTag),
+    not by colour. Needs a build with AprilTag (have_apriltag()).
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    @property
+    def id(self) -> int:
+        """
+        its id in tag36h11 (in [0, 586])
+        """
+    @id.setter
+    def id(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def side(self) -> float:
+        """
+        the white plate's side (m, > 0)
+        """
+    @side.setter
+    def side(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def size(self) -> float:
+        """
+        the black square's side (ViSP's tagSize) (m, > 0)
+        """
+    @size.setter
+    def size(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class CaptureOptions:
     """
     How capture_calibration moves an arm to each pose and when it looks.
@@ -2650,13 +2682,13 @@ def camera_extrinsics(aMo: collections.abc.Sequence[typing.Annotated[numpy.typin
     """
 def camera_looking_at(eye: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], at: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], up: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> PinholeCamera:
     ...
-def capture_calibration(arm: ArmDriver, flange: collections.abc.Callable[[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]], typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], poses: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], sensor: Sensor, target: DotTarget = ..., options: CaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> CalibrationCapture:
+def capture_calibration(arm: ArmDriver, flange: collections.abc.Callable[[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]], typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]], poses: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], sensor: Sensor, target: DotTarget | TagTarget = ..., options: CaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> CalibrationCapture:
     """
     An eye-to-hand calibration session on an arm: driven through `poses` (joints) by joint velocities, held
     still, its flange flange(q) read and the target's pose measured in the sensor's colour frame at each. Poses not seen are
     left out (skipped says why); the arm is stopped on every way out. wait(seconds): the clock (None: real time).
     """
-def capture_rig(sensor: Sensor, target: DotTarget = ..., options: RigCaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> RigCapture:
+def capture_rig(sensor: Sensor, target: DotTarget | TagTarget = ..., options: RigCaptureOptions = ..., wait: collections.abc.Callable[[float], None] | None = None) -> RigCapture:
     """
     A camera rig's calibration captured: frames taken every period while the target is moved before the
     cameras; each frame both see it in, moved or turned enough from the poses kept, gives a pair (aMo, bMo).
@@ -2692,6 +2724,10 @@ def exit_code(converged: bool, end_reason: str) -> int:
 def hausdorff_distance(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
     """
     symmetric Hausdorff distance between two point sets (K, 3) and (L, 3), m
+    """
+def have_apriltag() -> bool:
+    """
+    Whether this build finds AprilTags (TagTarget).
     """
 def hop_distances(mesh: Mesh, sources: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> list[int]:
     """
@@ -2743,7 +2779,7 @@ def max_stretch_ratio(model: Model, data: Data) -> float:
     """
     largest L / l0
     """
-def measure_target_pose(colour: typing.Any, camera: PinholeCamera, target: DotTarget = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+def measure_target_pose(colour: typing.Any, camera: PinholeCamera, target: DotTarget | TagTarget = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
     """
     The target's pose in the camera's frame (cMo) measured in an (H, W, 3) colour image.
     """
@@ -2813,7 +2849,7 @@ def registered_types(stage: str) -> list[str]:
     """
     The types a config section can name (controller.type, features.type, ...).
     """
-def render_target(camera: PinholeCamera, wMo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], target: DotTarget = ...) -> typing.Any:
+def render_target(camera: PinholeCamera, wMo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], target: DotTarget | TagTarget = ...) -> typing.Any:
     """
     What the camera sees of the target alone at pose wMo: an (H, W, 3) uint8 image.
     """

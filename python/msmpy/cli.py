@@ -217,8 +217,11 @@ def _calibrate(args: argparse.Namespace) -> int:
         sensor = RealSenseSensor()
     else:
         sensor = calibration.load_object(args.sensor, "--sensor")
+    target = None if args.tag is None else _core.TagTarget(id=args.tag, size=args.tag_size, side=1.5 * args.tag_size)
     if driver is None:  # a camera rig: no arm
-        fit = calibration.capture_rig(sensor, poses=args.poses, cameras=(args.camera, args.rig), out=args.out)
+        fit = calibration.capture_rig(
+            sensor, poses=args.poses, cameras=(args.camera, args.rig), target=target, out=args.out
+        )
         print(
             f"camera {args.rig} in camera {args.camera}'s frame written to {args.out}; residuals rms "
             f"{1e3 * fit.rms_position:.3f} mm, {np.degrees(fit.rms_rotation):.4f} deg"
@@ -228,7 +231,7 @@ def _calibrate(args: argparse.Namespace) -> int:
         camera=args.camera, settle=args.settle, max_joint_speed=args.max_joint_speed, gain=args.gain
     )
     session = calibration.capture(
-        driver, sensor, args.model, poses=args.poses, seed=args.seed, options=options, out=args.out
+        driver, sensor, args.model, poses=args.poses, seed=args.seed, target=target, options=options, out=args.out
     )
     for why in session.skipped:
         print(f"msmpy calibrate: left out {why}", file=sys.stderr)
@@ -421,7 +424,8 @@ def main(argv: list[str] | None = None) -> int:
         "calibrate",
         help="capture an eye-to-hand calibration session on a real arm and camera (or a camera rig's)",
         description="Drives the arm (a driver from --driver) through joint poses about where it stands, measures "
-        "the four-dot target on its effector in the camera's colour frames (--sensor) and writes the pairs "
+        "the four-dot target (or the AprilTag --tag) on its effector in the camera's colour frames (--sensor) and "
+        "writes the pairs "
         "msm_calibrate reads; --fit also writes cMf (robots.arms[i].base_file). docs/robot_cell.md.",
     )
     p.add_argument("--driver", metavar="FILE.py:NAME", help="a factory of the arm's msmpy.ArmDriver")
@@ -435,6 +439,10 @@ def main(argv: list[str] | None = None) -> int:
         "--sensor", default="realsense", metavar="realsense|FILE.py:NAME", help="the camera (default: realsense)"
     )
     p.add_argument("--model", default="viper850", choices=["viper850", "viper650"], help="the arm's kinematics")
+    p.add_argument(
+        "--tag", type=int, metavar="ID", help="the target is AprilTag ID of tag36h11 (default: the four dots)"
+    )
+    p.add_argument("--tag-size", type=float, default=0.08, help="m, its black square's side (default: 0.08)")
     p.add_argument("--poses", type=int, default=20, help="joint poses drawn about the arm's joints (default: 20)")
     p.add_argument("--seed", type=int, default=1, help="their draw (default: 1)")
     p.add_argument("--camera", type=int, default=0, help="which of the sensor's frames sees the target (default: 0)")

@@ -76,9 +76,10 @@ class ProcessArm(msmpy.ArmDriver):
 class TargetCamera(msmpy.Sensor):
     """A colour camera that sees the target where the arm's joints put it."""
 
-    def __init__(self, arm, lost=()):
+    def __init__(self, arm, lost=(), target=None):
         super().__init__()
         self.arm, self.lost, self.calls = arm, set(lost), 0
+        self.target = target or msmpy.DotTarget()
         at = BASE @ msmpy.viper_flange_pose("viper850", Q0) @ E_M_O  # 0.9 m in front of the target at Q0
         self.camera = msmpy.camera_looking_at(at[:3, 3] + 0.9 * at[:3, 2], at[:3, 3])
 
@@ -87,7 +88,7 @@ class TargetCamera(msmpy.Sensor):
         if self.calls - 1 in self.lost:
             return None
         wMo = BASE @ msmpy.viper_flange_pose("viper850", self.arm.joints()) @ E_M_O
-        colour = msmpy.render_target(self.camera, wMo)
+        colour = msmpy.render_target(self.camera, wMo, self.target)
         depth = np.zeros((self.camera.height, self.camera.width), np.float32)
         return msmpy.Measurement(t, True, np.zeros((0, 3)), [msmpy.DepthFrame(self.camera, depth, colour)])
 
@@ -115,28 +116,48 @@ def test_a_session_captured_on_an_arm_in_another_process_finds_its_base(tmp_path
         arm.close()
 
 
-def test_msmpy_calibrate_runs_a_session_from_a_driver_and_a_camera_in_a_file(tmp_path):
+def _calibrate_from_a_file(tmp_path, camera, *flags):
+    """`msmpy calibrate` on a simulated arm and a camera (the expression `camera`, of `arm`)
+    given as factories in a Python file, with --fit: its exit status and the cMf it wrote."""
     plugin = tmp_path / "cell.py"
     plugin.write_text(
         textwrap.dedent(
-            """
-            import numpy as np, msmpy
-            from test_calibration import BASE, E_M_O, Q0, TargetCamera
+            f"""
+            import msmpy
+            from test_calibration import Q0, TargetCamera
             arm = msmpy.KinematicArmDriver(Q0, 0.01)
             def make_driver():
                 return arm
             def make_camera():
-                return TargetCamera(arm)
+                return {camera}
             """
         )
     )
     out, fit = tmp_path / "pairs.txt", tmp_path / "cMf.txt"
-    args = ["calibrate", "--driver", f"{plugin}:make_driver", "--sensor", f"{plugin}:make_camera", "--poses", "6"]
+    args = ["calibrate", "--driver", f"{plugin}:make_driver", "--sensor", f"{plugin}:make_camera", *flags]
     args += ["--seed", "3", "--settle", "0", "--gain", "40", "--max-joint-speed", "5", "--out", str(out)]
-    assert cli.main(args + ["--fit", str(fit)]) == 0
-    cMf = np.loadtxt(fit)
+    status = cli.main(args + ["--fit", str(fit)])
+    return status, np.loadtxt(fit) if status == 0 else None
+
+
+def test_msmpy_calibrate_runs_a_session_from_a_driver_and_a_camera_in_a_file(tmp_path):
+    status, cMf = _calibrate_from_a_file(tmp_path, "TargetCamera(arm)", "--poses", "6")
+    assert status == 0
     assert np.linalg.norm(cMf[:3, 3] - BASE[:3, 3]) < 0.01
+    out = tmp_path / "pairs.txt"
     assert cli.main(["calibrate", "--driver", "nowhere.py", "--out", str(out)]) == 2  # names the flag
+
+
+def test_msmpy_calibrate_on_an_apriltag_finds_the_base_and_names_a_wrong_id(tmp_path):
+    assert msmpy.have_apriltag(), "scripts/setup.sh installs libapriltag-dev"
+    tag = "TargetCamera(arm, target=msmpy.TagTarget(id=5, size=0.08, side=0.12))"
+    status, cMf = _calibrate_from_a_file(tmp_path, tag, "--poses", "8", "--tag", "5")
+    assert status == 0
+    assert np.linalg.norm(cMf[:3, 3] - BASE[:3, 3]) < 0.01
+    cam = msmpy.camera_looking_at([0.3, -0.3, 0.6], [0, 0, 0.05])
+    image = msmpy.render_target(cam, np.eye(4), msmpy.TagTarget(id=5))
+    with pytest.raises(RuntimeError, match=r"id 6 not in the image \(ids found: 5\)"):
+        msmpy.measure_target_pose(image, cam, msmpy.TagTarget(id=6))
 
 
 class HandHeldTarget(msmpy.Sensor):

@@ -13,18 +13,14 @@
 #include <limits>
 #include <random>
 
+#include "conversions.hpp"
 #include "msm/core/check.hpp"
 
 namespace msm {
 
 namespace {
 
-Eigen::Matrix4d to_eigen(const vpHomogeneousMatrix& M) {
-  Eigen::Matrix4d m;
-  for (unsigned i = 0; i < 4; ++i)
-    for (unsigned j = 0; j < 4; ++j) m(i, j) = M[i][j];
-  return m;
-}
+using detail::to_eigen;
 
 vpColVector to_visp(const Eigen::VectorXd& q) {
   vpColVector v(static_cast<unsigned>(q.size()));

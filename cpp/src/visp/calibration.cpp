@@ -18,27 +18,18 @@
 #include <optional>
 #include <sstream>
 
+#include "conversions.hpp"
 #include "marker_image.hpp"
 #include "msm/core/check.hpp"
 #include "msm/model/model.hpp"
+#include "tag_target.hpp"
 
 namespace msm {
 
 namespace {
 
-vpHomogeneousMatrix to_visp(const Eigen::Matrix4d& m) {
-  vpHomogeneousMatrix M;
-  for (unsigned i = 0; i < 4; ++i)
-    for (unsigned j = 0; j < 4; ++j) M[i][j] = m(i, j);
-  return M;
-}
-
-Eigen::Matrix4d to_eigen(const vpHomogeneousMatrix& M) {
-  Eigen::Matrix4d m;
-  for (unsigned i = 0; i < 4; ++i)
-    for (unsigned j = 0; j < 4; ++j) m(i, j) = M[i][j];
-  return m;
-}
+using detail::to_eigen;
+using detail::to_visp;
 
 /// std::cout silenced in its scope: ViSP's hand-eye calibration and planar pose print debug
 /// lines ("Rotation and translation after VVS") there.
@@ -346,6 +337,21 @@ void check_target(const DotTarget& t) {
                 " m overlap or leave the ", t.side, " m plate");
 }
 
+}  // namespace
+
+void detail::check_calibration_target(const CalibrationTarget& target) {
+  if (const auto* dots = std::get_if<DotTarget>(&target))
+    check_target(*dots);
+  else
+    check_tag(std::get<TagTarget>(target));
+}
+
+bool detail::faces(const PinholeCamera& camera, const Eigen::Matrix4d& wMo) {
+  return wMo.block<3, 1>(0, 2).dot(camera.centre() - wMo.topRightCorner<3, 1>()) > 0;
+}
+
+namespace {
+
 /// A blob of the target's colour: its centre of gravity (pixels) and area (pixels).
 struct Blob {
   Eigen::Vector2d uv;
@@ -391,9 +397,10 @@ std::vector<Blob> colour_blobs(const vpImage<unsigned char>& I, int min_pixels) 
   return out;
 }
 
-/// The pose of the dots seen at `uv` (in the target's order), by vpPose; false if ViSP fails.
-bool dots_pose(const Eigen::Matrix<double, 3, 4>& dots, const std::array<Eigen::Vector2d, 4>& uv,
-               const PinholeCamera& cam, Eigen::Matrix4d& cMo, double& rms) {
+}  // namespace
+
+bool detail::planar_pose(const Eigen::Matrix<double, 3, 4>& dots, const std::array<Eigen::Vector2d, 4>& uv,
+                         const PinholeCamera& cam, Eigen::Matrix4d& cMo, double& rms) {
   vpPose pose;
   for (int k = 0; k < 4; ++k) {
     vpPoint P(dots(0, k), dots(1, k), dots(2, k));
@@ -426,13 +433,12 @@ bool dots_pose(const Eigen::Matrix<double, 3, 4>& dots, const std::array<Eigen::
   return std::isfinite(rms);
 }
 
-}  // namespace
+namespace {
 
-ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const DotTarget& target) {
-  check_camera(camera, "render_target's camera");
-  check_target(target);
-  check_rigid(wMo, "render_target's wMo");
-  const double h = target.side / 2;
+/// The plate of side `side` alone at pose wMo, lit as the cell's objects are, with the dots of
+/// `dots` (if given) on its face.
+ColourImage render_plate(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, double side, const DotTarget* dots) {
+  const double h = side / 2;
   Eigen::Matrix3Xd rest(3, 4);
   rest << -h, h, h, -h, -h, -h, h, h, 0, 0, 0, 0;
   const Eigen::Matrix3Xd nodes = (wMo.topLeftCorner<3, 3>() * rest).colwise() + wMo.topRightCorner<3, 1>();
@@ -442,22 +448,37 @@ ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wM
   const RenderedView view = render_view(camera, nodes, triangles, std::nullopt, none, 0.0, 0.01, 100.0);
   SurfaceLook look;
   look.rest = rest;
-  const Eigen::Vector3d normal = wMo.block<3, 1>(0, 2), centre = wMo.topRightCorner<3, 1>();
-  if (normal.dot(camera.centre() - centre) > 0) {  // the dots are on the plate's face; its back is plain
-    look.markers = target.dots();
-    look.marker_radii = {target.first_radius, target.dot_radius, target.dot_radius, target.dot_radius};
+  if (dots && detail::faces(camera, wMo)) {  // the dots are on the plate's face; its back is plain
+    look.markers = dots->dots();
+    look.marker_radii = {dots->first_radius, dots->dot_radius, dots->dot_radius, dots->dot_radius};
+    look.marker_colour = dots->colour;
   }
-  look.marker_colour = target.colour;
   look.object_colour = {235, 235, 230};  // a white plate
   look.texture = 0;
   return shade(camera, view, nodes, triangles, none, look);
 }
 
-Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera, const DotTarget& target,
-                                    double* reprojection) {
+}  // namespace
+
+ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const CalibrationTarget& target) {
+  check_camera(camera, "render_target's camera");
+  check_rigid(wMo, "render_target's wMo");
+  if (const auto* dots = std::get_if<DotTarget>(&target)) {
+    check_target(*dots);
+    return render_plate(camera, wMo, dots->side, dots);
+  }
+  const TagTarget& tag = std::get<TagTarget>(target);
+  detail::check_tag(tag);
+  ColourImage image = render_plate(camera, wMo, tag.side, nullptr);
+  detail::paint_tag(camera, wMo, tag, image);
+  return image;
+}
+
+namespace {
+
+Eigen::Matrix4d measure_dots_pose(const ColourImage& image, const PinholeCamera& camera, const DotTarget& target,
+                                  double* reprojection) {
   check_target(target);
-  MSM_CHECK_ARG(image.width == camera.width && image.height == camera.height, "measure_target_pose: a ", image.width,
-                " x ", image.height, " image for a ", camera.width, " x ", camera.height, " camera");
   ImageMarkerOptions o;
   o.colour = target.colour;
   vpImage<unsigned char> I;
@@ -487,7 +508,7 @@ Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamer
       uv[static_cast<size_t>(k)] = blobs[static_cast<size_t>(k == 0 || !direction ? k : 4 - k)].uv;
     Eigen::Matrix4d cMo;
     double rms = 0;
-    if (!dots_pose(target.dots(), uv, camera, cMo, rms)) continue;
+    if (!detail::planar_pose(target.dots(), uv, camera, cMo, rms)) continue;
     const Eigen::Vector3d normal = cMo.block<3, 1>(0, 2), at = cMo.topRightCorner<3, 1>();
     if (normal.dot(at) < 0 && rms < best_rms) best = cMo, best_rms = rms;  // its face toward the camera
   }
@@ -495,6 +516,17 @@ Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamer
     throw std::runtime_error("measure_target_pose: no pose of the four dots shows the target's face to the camera");
   if (reprojection) *reprojection = best_rms;
   return best;
+}
+
+}  // namespace
+
+Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera,
+                                    const CalibrationTarget& target, double* reprojection) {
+  MSM_CHECK_ARG(image.width == camera.width && image.height == camera.height, "measure_target_pose: a ", image.width,
+                " x ", image.height, " image for a ", camera.width, " x ", camera.height, " camera");
+  if (const auto* tag = std::get_if<TagTarget>(&target))
+    return detail::measure_tag_pose(image, camera, *tag, reprojection);
+  return measure_dots_pose(image, camera, std::get<DotTarget>(target), reprojection);
 }
 
 }  // namespace msm

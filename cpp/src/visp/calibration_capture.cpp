@@ -12,6 +12,7 @@
 #include "msm/core/check.hpp"
 #include "msm/core/stop.hpp"
 #include "msm/visp/calibration.hpp"
+#include "tag_target.hpp"
 
 namespace msm {
 
@@ -60,9 +61,10 @@ void write_rows(std::ostream& out, const Eigen::Matrix4d& M) {
 
 CalibrationCapture capture_calibration(ArmDriver& arm, const FlangePose& flange,
                                        const std::vector<Eigen::VectorXd>& poses, Sensor& sensor,
-                                       const DotTarget& target, const CaptureOptions& options,
+                                       const CalibrationTarget& target, const CaptureOptions& options,
                                        const CaptureWait& wait_for) {
   check_keys(options, "CaptureOptions");
+  detail::check_calibration_target(target);  // before the arm moves
   MSM_CHECK_ARG(!poses.empty(), "capture_calibration: no poses");
   MSM_CHECK_ARG(static_cast<bool>(flange), "capture_calibration: no flange pose function");
   for (size_t k = 0; k < poses.size(); ++k)
@@ -104,7 +106,7 @@ CalibrationCapture capture_calibration(ArmDriver& arm, const FlangePose& flange,
 namespace {
 
 /// The target's pose in frame k of m (its camera's frame), or nothing when it is not seen.
-std::optional<Eigen::Matrix4d> seen_in(const Measurement& m, int k, const DotTarget& target) {
+std::optional<Eigen::Matrix4d> seen_in(const Measurement& m, int k, const CalibrationTarget& target) {
   if (!m.valid || k >= static_cast<int>(m.frames.size()) || m.frames[static_cast<size_t>(k)].colour.empty()) return {};
   const DepthFrame& f = m.frames[static_cast<size_t>(k)];
   try {
@@ -127,9 +129,10 @@ bool new_pose(const Eigen::Matrix4d& P, const std::vector<Eigen::Matrix4d>& kept
 
 }  // namespace
 
-RigCapture capture_rig(Sensor& sensor, const DotTarget& target, const RigCaptureOptions& o,
+RigCapture capture_rig(Sensor& sensor, const CalibrationTarget& target, const RigCaptureOptions& o,
                        const CaptureWait& wait_for) {
   check_keys(o, "RigCaptureOptions");
+  detail::check_calibration_target(target);
   MSM_CHECK_ARG(o.camera_a != o.camera_b, "RigCaptureOptions: camera_a and camera_b are both ", o.camera_a);
   const CaptureWait wait =
       wait_for ? wait_for : [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };

@@ -400,33 +400,89 @@ TEST(EyeToHand, RecoversTheArmsBaseFromASimulatedSession) {
   }
 }
 
+namespace {
+
+/// A camera 0.65 m from the target, and the target tilted and turned before it.
+PinholeCamera oblique_camera() { return camera_looking_at({0.25, -0.35, 0.55}, {0.0, 0.0, 0.05}); }
+Eigen::Matrix4d oblique_target() {
+  Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
+  wMo.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix() *
+                              Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  wMo.topRightCorner<3, 1>() << 0.02, -0.01, 0.06;
+  return wMo;
+}
+
+/// The target rendered at oblique_target() before oblique_camera() and measured in that image:
+/// the pose within 1 mm and 0.5 degree of it, the reprojection under half a pixel. The image.
+ColourImage expect_measured_where_rendered(const CalibrationTarget& target, const char* name) {
+  const PinholeCamera cam = oblique_camera();
+  const Eigen::Matrix4d wMo = oblique_target();
+  double rms = -1;
+  const ColourImage image = render_target(cam, wMo, target);
+  const Eigen::Matrix4d camMo = measure_target_pose(image, cam, target, &rms);
+  const auto [angle, offset] = transform_error(cam.pose.matrix() * camMo, wMo);
+  EXPECT_LT(offset, 1e-3) << name;
+  EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180) << name;
+  std::printf("%s: %.3f mm, %.3f deg, reprojection %.3f px\n", name, 1e3 * offset, angle * 180 / 3.14159265358979, rms);
+  EXPECT_GE(rms, 0) << name;
+  EXPECT_LT(rms, 0.5) << name;  // pixels
+  return image;
+}
+
+/// The target turned over: its plain back toward the camera.
+Eigen::Matrix4d turned_back(const Eigen::Matrix4d& wMo) {
+  Eigen::Matrix4d back = wMo;
+  back.topLeftCorner<3, 3>() =
+      wMo.topLeftCorner<3, 3>() * Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitX());
+  return back;
+}
+
+}  // namespace
+
 // The four-dot target measured in its own image: the pose within 1 mm and 0.5 degree of
 // the one it was rendered at, from an oblique view; seen from behind (a plain plate) or with
 // a dot out of view it is refused, saying what the image showed.
 TEST(EyeToHand, TheTargetsPoseIsMeasuredInItsImage) {
   const DotTarget target;
-  const PinholeCamera cam = camera_looking_at({0.25, -0.35, 0.55}, {0.0, 0.0, 0.05});
-  Eigen::Matrix4d wMo = Eigen::Matrix4d::Identity();
-  wMo.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix() *
-                              Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  wMo.topRightCorner<3, 1>() << 0.02, -0.01, 0.06;
-  double rms = -1;
-  const Eigen::Matrix4d camMo = measure_target_pose(render_target(cam, wMo, target), cam, target, &rms);
-  const auto [angle, offset] = transform_error(cam.pose.matrix() * camMo, wMo);
-  EXPECT_LT(offset, 1e-3);
-  EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180);
-  std::printf("target: %.3f mm, %.3f deg, reprojection %.3f px\n", 1e3 * offset, angle * 180 / 3.14159265358979, rms);
-  EXPECT_GE(rms, 0);
-  EXPECT_LT(rms, 0.5);  // pixels
-  Eigen::Matrix4d back = wMo;
-  back.topLeftCorner<3, 3>() =
-      wMo.topLeftCorner<3, 3>() * Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitX());
-  expect_throw_with<std::runtime_error>([&] { measure_target_pose(render_target(cam, back, target), cam, target); },
-                                        {"0 blobs", "4 expected"});
+  const PinholeCamera cam = oblique_camera();
+  const Eigen::Matrix4d wMo = oblique_target();
+  expect_measured_where_rendered(target, "dots");
+  expect_throw_with<std::runtime_error>(
+      [&] { measure_target_pose(render_target(cam, turned_back(wMo), target), cam, target); },
+      {"0 blobs", "4 expected"});
   Eigen::Matrix4d edge = wMo;  // the plate half out of the image
   edge.topRightCorner<3, 1>() = cam.pose * cam.point(-10, 240, 0.6);
   expect_throw_with<std::runtime_error>([&] { measure_target_pose(render_target(cam, edge, target), cam, target); },
                                         {"blobs", "4 expected"});
+}
+
+// The AprilTag target measured in its own image (the tag drawn from libapriltag's picture of
+// it, found by ViSP's detector): the pose within 1 mm and 0.5 degree of the one it was
+// rendered at, from the oblique view above; from behind, or asked for another id, it is
+// refused naming the ids the image shows; bad geometry is refused naming the key.
+TEST(EyeToHand, AnAprilTagsPoseIsMeasuredInItsImage) {
+  ASSERT_TRUE(have_apriltag()) << "scripts/setup.sh installs libapriltag-dev; the build must find it";
+  TagTarget target;
+  target.id = 7;
+  const PinholeCamera cam = oblique_camera();
+  const Eigen::Matrix4d wMo = oblique_target();
+  const ColourImage image = expect_measured_where_rendered(target, "tag");
+  TagTarget other = target;
+  other.id = 3;
+  expect_throw_with<std::runtime_error>([&] { measure_target_pose(image, cam, other); },
+                                        {"tag36h11 id 3 not in the image", "ids found: 7"});
+  expect_throw_with<std::runtime_error>(
+      [&] { measure_target_pose(render_target(cam, turned_back(wMo), target), cam, target); },
+      {"id 7 not in the image", "ids found: none"});
+  TagTarget bad = target;
+  bad.side = 0.09;  // under 1.25 x 0.08: no white border
+  expect_throw_with<std::invalid_argument>([&] { render_target(cam, wMo, bad); }, {"TagTarget", "white border"});
+  bad = target;
+  bad.id = 900;
+  expect_throw_with<std::invalid_argument>([&] { render_target(cam, wMo, bad); }, {"TagTarget", "id"});
+  bad = target;
+  bad.size = -0.08;
+  expect_throw_with<std::invalid_argument>([&] { measure_target_pose(image, cam, bad); }, {"TagTarget", "size"});
 }
 
 namespace {
@@ -450,8 +506,8 @@ struct SessionCell {
     return [this, i](const Eigen::VectorXd& q) { return arms->flange_pose(i, q); };
   }
   /// The camera seeing the target where the joints `q()` put arm i's flange.
-  TargetCamera camera(int i, std::function<Eigen::VectorXd()> q) const {
-    return TargetCamera(cam, DotTarget{},
+  TargetCamera camera(int i, std::function<Eigen::VectorXd()> q, CalibrationTarget target = DotTarget{}) const {
+    return TargetCamera(cam, std::move(target),
                         [this, i, q] { return Eigen::Matrix4d(arms->base(i) * arms->flange_pose(i, q()) * eMo); });
   }
 };
@@ -517,6 +573,36 @@ TEST(EyeToHand, RecoversTheArmsBaseFromASessionCapturedOnTheArm) {
     EXPECT_GT(r.rms_position, 0) << "measured, not the truth";
     std::printf("arm %d: %zu of 25 poses seen in %.1f s; base within %.3f mm, %.4f deg; residuals %.3f mm rms\n", i,
                 s.kept.size(), s.seconds, 1e3 * offset, angle * 180 / 3.14159265358979, 1e3 * r.rms_position);
+  }
+}
+
+// The same session on an AprilTag on the effector instead of the four dots (a real cell's
+// lighting and clutter make colour blobs fragile; a tag is found by its code): the base within
+// 5 mm and 0.5 degree for both arms, the poses it cannot see said by the ids the image showed.
+TEST(EyeToHand, RecoversTheArmsBaseFromASessionOnAnAprilTag) {
+  ASSERT_TRUE(have_apriltag());
+  const SessionCell s0;
+  const CaptureOptions options;
+  const TagTarget tag;
+  for (int i = 0; i < 2; ++i) {
+    KinematicArmDriver driver(s0.arms->joints(i), options.period);
+    TargetCamera camera = s0.camera(
+        i, [&] { return driver.joints(); }, tag);
+    const std::vector<Eigen::VectorXd> poses =
+        calibration_joint_poses(s0.c.robots.arms[static_cast<size_t>(i)].model, s0.arms->joints(i), 25, 7);
+    const CalibrationCapture s = capture_calibration(driver, s0.flange(i), poses, camera, tag, options, [](double) {});
+    ASSERT_EQ(s.kept.size() + s.skipped.size(), 25u);
+    ASSERT_GE(s.kept.size(), 15u) << "most poses show the tag";
+    for (const std::string& why : s.skipped) EXPECT_NE(why.find("not in the image"), std::string::npos) << why;
+    EXPECT_EQ(driver.stops(), 1);
+    const EyeToHandResult r = calibrate_eye_to_hand(s.fMe, s.cMo);
+    const auto [angle, offset] = transform_error(r.cMf, s0.arms->base(i));
+    EXPECT_LT(offset, 5e-3) << "arm " << i;
+    EXPECT_LT(angle, 0.5 * 3.14159265358979 / 180) << "arm " << i;
+    std::printf(
+        "arm %d on a tag: %zu of 25 poses seen; base within %.3f mm, %.4f deg; residuals %.3f mm rms, %zu "
+        "outliers\n",
+        i, s.kept.size(), 1e3 * offset, angle * 180 / 3.14159265358979, 1e3 * r.rms_position, r.outliers.size());
   }
 }
 

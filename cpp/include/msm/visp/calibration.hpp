@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "msm/core/keys.hpp"
@@ -83,10 +84,36 @@ struct DotTarget {
   }
 };
 
+/// The calibration target as an AprilTag (tag36h11, the family ViSP recommends): the tag's
+/// black square of side `size` centred in the xy plane of its frame o, facing +z, on a white
+/// plate of side `side`. The tag fixes its own orientation and identity: no colour to
+/// segment (a real cell's lighting and clutter), no flipped order. Its image is the AprilTag
+/// library's own (libapriltag, apriltag_to_image); it is found and its pose measured by
+/// ViSP's vpDetectorAprilTag. Needs a build with AprilTag (have_apriltag()).
+struct TagTarget {
+  int id = 0;          ///< its id in tag36h11
+  double size = 0.08;  ///< the black square's side (ViSP's tagSize), m
+  double side = 0.12;  ///< the white plate's side, m (at least the tag's white border, 10/8 size)
+
+  template <typename V>
+  static void keys(V& v) {
+    v.integer("id", &TagTarget::id, 0, 586, "its id in tag36h11");
+    v.number("size", &TagTarget::size, kPositive, "m", "the black square's side (ViSP's tagSize)");
+    v.number("side", &TagTarget::side, kPositive, "m", "the white plate's side");
+  }
+};
+
+/// Either calibration target: the four dots or an AprilTag.
+using CalibrationTarget = std::variant<DotTarget, TagTarget>;
+
+/// Whether this build finds AprilTags (ViSP's detector and libapriltag's tag images); without,
+/// a TagTarget is refused, naming the packages.
+bool have_apriltag();
+
 /// What `camera` sees of the target alone at pose wMo (its frame in the control frame): the
 /// plate lit as the cell's objects are (msm/sensor/depth.hpp's shade), black around it; the
-/// dots are on its face (+z): from behind it is a plain plate.
-ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const DotTarget& target);
+/// dots (or the tag) are on its face (+z): from behind it is a plain plate.
+ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const CalibrationTarget& target);
 
 /// The target's pose in the camera's frame (cMo) measured in a colour image: the blobs of
 /// the target's colour (ViSP's connected components of the marker-ness image, each refined by
@@ -95,8 +122,11 @@ ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wM
 /// vpPose (Dementhon's, refined by virtual visual servoing). `reprojection` (if given): the
 /// rms distance of the dots' centres to their projections at that pose, pixels. Throws
 /// std::runtime_error naming what it found when there are not exactly four blobs.
-Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera, const DotTarget& target,
-                                    double* reprojection = nullptr);
+/// A TagTarget: the tag of its id among those ViSP's vpDetectorAprilTag finds in the image's
+/// grey levels, the pose of its four corners by the same vpPose; `reprojection` of the corners.
+/// Throws std::runtime_error naming the ids it found when its id is not among them.
+Eigen::Matrix4d measure_target_pose(const ColourImage& image, const PinholeCamera& camera,
+                                    const CalibrationTarget& target, double* reprojection = nullptr);
 
 /// How capture_calibration moves an arm to each pose and when it looks.
 struct CaptureOptions {
@@ -139,14 +169,14 @@ using CaptureWait = std::function<void(double seconds)>;
 /// `poses` (joints, rad; calibration_joint_poses) by joint velocities towards each, held
 /// still `settle` s there, its joints read (fMe = flange(q)) and one frame of the sensor taken,
 /// in which the target's pose is measured (measure_target_pose on the frame's colour image and
-/// camera). A pose whose frame is lost, has no colour, or does not show the four dots is left
+/// camera). A pose whose frame is lost, has no colour, or does not show the target is left
 /// out and said in `skipped`. The arm is stopped at the end and on every way out: a pose not
 /// reached within `timeout` (std::runtime_error naming the pose and the farthest joint), a
 /// stop request (Interrupted, msm/core/stop.hpp), an error of the driver or the sensor.
 /// Refuses (std::invalid_argument) bad options (naming the key) and poses of the wrong size.
 CalibrationCapture capture_calibration(ArmDriver& arm, const FlangePose& flange,
                                        const std::vector<Eigen::VectorXd>& poses, Sensor& sensor,
-                                       const DotTarget& target, const CaptureOptions& options = {},
+                                       const CalibrationTarget& target, const CaptureOptions& options = {},
                                        const CaptureWait& wait = {});
 
 /// How capture_rig collects the target's poses seen by two cameras at once.
@@ -184,7 +214,7 @@ struct RigCapture {
 /// see it, with the target moved or turned enough from every pose kept so far, gives a pair.
 /// Throws std::runtime_error after `timeout` saying how many pairs it has and how often each
 /// camera saw the target; Interrupted on a stop request; bad options named.
-RigCapture capture_rig(Sensor& sensor, const DotTarget& target, const RigCaptureOptions& options = {},
+RigCapture capture_rig(Sensor& sensor, const CalibrationTarget& target, const RigCaptureOptions& options = {},
                        const CaptureWait& wait = {});
 
 /// A simulated camera (or several) that sees the calibration target alone (render_target) at
@@ -193,16 +223,16 @@ RigCapture capture_rig(Sensor& sensor, const DotTarget& target, const RigCapture
 /// tests. One frame per camera, colour only.
 class TargetCamera : public Sensor {
  public:
-  TargetCamera(std::vector<PinholeCamera> cameras, DotTarget target, std::function<Eigen::Matrix4d()> wMo)
+  TargetCamera(std::vector<PinholeCamera> cameras, CalibrationTarget target, std::function<Eigen::Matrix4d()> wMo)
       : cameras_(std::move(cameras)), target_(std::move(target)), wMo_(std::move(wMo)) {}
-  TargetCamera(PinholeCamera camera, DotTarget target, std::function<Eigen::Matrix4d()> wMo)
+  TargetCamera(PinholeCamera camera, CalibrationTarget target, std::function<Eigen::Matrix4d()> wMo)
       : TargetCamera(std::vector<PinholeCamera>{std::move(camera)}, std::move(target), std::move(wMo)) {}
   std::string name() const override { return "target_camera"; }
   Measurement acquire(double t) override;
 
  private:
   std::vector<PinholeCamera> cameras_;
-  DotTarget target_;
+  CalibrationTarget target_;
   std::function<Eigen::Matrix4d()> wMo_;
 };
 
