@@ -656,7 +656,6 @@ TEST(EyeToHand, ACaptureSessionLeavesOutWhatItCannotSeeAndStopsTheArmOnEveryWayO
 // A two-camera rig's extrinsics from the target both cameras see: camera 1 in camera 0's
 // frame within 1 mm and 0.2 degree of the truth; mismatched counts are refused.
 TEST(EyeToHand, TwoCamerasExtrinsicsFromATargetBothSee) {
-  const DotTarget target;
   const PinholeCamera a = camera_looking_at({0.3, -0.3, 0.6}, {0, 0, 0.05});
   const PinholeCamera b = camera_looking_at({-0.35, -0.2, 0.55}, {0, 0, 0.05});
   int k = 0;  // the target moved by hand: a new place at every frame, held still at every other one
@@ -669,21 +668,28 @@ TEST(EyeToHand, TwoCamerasExtrinsicsFromATargetBothSee) {
     wMo.topRightCorner<3, 1>() << 0.03 * std::cos(2.0 * j), 0.03 * std::sin(2.0 * j), 0.05 + 0.005 * j;
     return wMo;
   };
-  TargetCamera rig({a, b}, target, placed);
   RigCaptureOptions o;
   o.poses = 16;
-  const RigCapture s = capture_rig(rig, target, o, [](double) {});
-  EXPECT_EQ(s.frames, 31) << "a frame of the target held still adds no pair";
-  EXPECT_EQ(s.seen_a, 31);
-  EXPECT_NEAR(s.seconds, 31 * o.period, 1e-9);
-  const ExtrinsicsResult r = camera_extrinsics(s.aMo, s.bMo);
-  const auto [angle, offset] = transform_error(r.aMb, (a.pose.inverse() * b.pose).matrix());
-  EXPECT_LT(offset, 1e-3);
-  EXPECT_LT(angle, 0.2 * 3.14159265358979 / 180);
-  EXPECT_EQ(r.position_residuals.size(), 16u);
-  EXPECT_LT(r.rms_position, 2e-3);
-  std::printf("extrinsics: %.3f mm, %.4f deg; residuals %.3f mm rms\n", 1e3 * offset, angle * 180 / 3.14159265358979,
-              1e3 * r.rms_position);
+  RigCapture s;
+  for (const CalibrationTarget& target : {CalibrationTarget{TagTarget{}}, CalibrationTarget{DotTarget{}}}) {
+    const char* name = std::holds_alternative<TagTarget>(target) ? "tag" : "dots";
+    k = 0;
+    TargetCamera rig({a, b}, target, placed);
+    s = capture_rig(rig, target, o, [](double) {});
+    EXPECT_EQ(s.frames, 31) << name << ": a frame of the target held still adds no pair";
+    EXPECT_EQ(s.seen_a, 31) << name;
+    EXPECT_NEAR(s.seconds, 31 * o.period, 1e-9);
+    const ExtrinsicsResult r = camera_extrinsics(s.aMo, s.bMo);
+    const auto [angle, offset] = transform_error(r.aMb, (a.pose.inverse() * b.pose).matrix());
+    EXPECT_LT(offset, 1e-3) << name;
+    EXPECT_LT(angle, 0.2 * 3.14159265358979 / 180) << name;
+    EXPECT_EQ(r.position_residuals.size(), 16u);
+    EXPECT_LT(r.rms_position, 2e-3) << name;
+    std::printf("extrinsics on the %s: %.3f mm, %.4f deg; residuals %.3f mm rms\n", name, 1e3 * offset,
+                angle * 180 / 3.14159265358979, 1e3 * r.rms_position);
+  }
+  const DotTarget target;  // below, the four dots' capture (the last)
+  TargetCamera rig({a, b}, target, placed);
   std::vector<Eigen::Matrix4d> fewer = s.bMo;
   fewer.pop_back();
   expect_throw_with<std::invalid_argument>([&] { camera_extrinsics(s.aMo, fewer); },
