@@ -147,7 +147,17 @@ struct QuasiStaticSolver::Impl {
     Eigen::MatrixXd X0, Y0;
     bool have_y = false;
     long factorisation = -1;  ///< the solver's factorisation count when X0 was solved: Y0 needs that factor
+    long point = 0;           ///< counts the points taken (X0 set anew)
+    /// pinned_solution's last answer: tool_influence and tool_stiffness ask it of the same state
+    /// and point every period (K X0 is a product of K with 3M columns: 2 ms at 7710 nodes).
+    struct Residual {
+      long values = -1, point = -1;  ///< of values_version and point
+      Eigen::MatrixXd X0, R;
+      double scale = 0;  ///< |F|
+    };
+    mutable Residual residual;
   } lin;
+  long values_version = 0;  ///< counts the values assembled (a new state)
 
   bool matches(const Model& m) const {
     return N == m.num_nodes() && si == m.spring_i() && sj == m.spring_j() && kind == m.kind() && l0 == m.rest_length();
@@ -320,6 +330,7 @@ struct QuasiStaticWork {
     m.eps = eps;
     m.have_values = true;
     m.factor_current = false;
+    ++m.values_version;
   }
 
   /// set_state() with the model's tools held and the free nodes on the plane pinned (the
@@ -519,16 +530,22 @@ void asked_rows(const QuasiStaticSolver::Impl& m, const Model& model, const std:
 /// few nodes from one period to the next): a pinned coordinate's equation, d x_c = b_c, holds
 /// exactly (X0: 0, its right-hand side is 0); the contacts made or lost since then are in the
 /// residual like any other change of K.
-bool pinned_solution(const QuasiStaticSolver::Impl& m, const Eigen::MatrixXd& Kft, double tolerance,
-                     Eigen::MatrixXd& X0, Eigen::MatrixXd& R) {
+/// Kft is the state's own (free_tool_coupling's): a state and a point give one answer, kept.
+const QuasiStaticSolver::Impl::Linearisation::Residual* pinned_solution(const QuasiStaticSolver::Impl& m,
+                                                                        const Eigen::MatrixXd& Kft, double tolerance) {
   const auto& lin = m.lin;
-  if (!(lin.valid && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols())) return false;
-  X0 = lin.X0;
-  for (int c = 0; c < m.U; ++c)
-    if (m.pinned[c]) X0.row(c).setZero();
-  R = Kft - m.K.selfadjointView<Eigen::Lower>() * X0;
-  const double scale = Kft.norm();
-  return scale > 0 && R.norm() <= tolerance * scale;
+  if (!(lin.valid && lin.psd == m.psd && lin.X0.rows() == m.U && lin.X0.cols() == Kft.cols())) return nullptr;
+  auto& r = lin.residual;
+  if (r.values != m.values_version || r.point != lin.point || r.R.cols() != Kft.cols()) {
+    r.X0 = lin.X0;
+    for (int c = 0; c < m.U; ++c)
+      if (m.pinned[c]) r.X0.row(c).setZero();
+    r.R = Kft - m.K.selfadjointView<Eigen::Lower>() * r.X0;
+    r.scale = Kft.norm();
+    r.values = m.values_version;
+    r.point = lin.point;
+  }
+  return r.scale > 0 && r.R.norm() <= tolerance * r.scale ? &r : nullptr;
 }
 
 /// E_rows: the unit columns of the rows asked (U x rows).
@@ -543,8 +560,11 @@ Eigen::MatrixXd unit_columns(int U, const std::vector<int>& rows) {
 bool QuasiStaticSolver::first_order(const Eigen::MatrixXd& Kft, const std::vector<int>& rows, Eigen::MatrixXd& Gf) {
   Impl& m = *impl_;
   Impl::Linearisation& lin = m.lin;
-  Eigen::MatrixXd X0, R;
-  if (lin.rows != rows || !pinned_solution(m, Kft, options_.linearisation_tolerance, X0, R)) return false;
+  if (lin.rows != rows) return false;
+  const auto* point = pinned_solution(m, Kft, options_.linearisation_tolerance);
+  if (!point) return false;
+  const Eigen::MatrixXd& X0 = point->X0;
+  const Eigen::MatrixXd& R = point->R;
   Eigen::MatrixXd EX(static_cast<Eigen::Index>(rows.size()), Kft.cols());  // E^T X0: the rows asked
   for (size_t r = 0; r < rows.size(); ++r) EX.row(static_cast<Eigen::Index>(r)) = X0.row(rows[r]);
   if (!lin.have_y) {
@@ -589,6 +609,7 @@ Eigen::MatrixXd QuasiStaticSolver::tool_influence(const Model& model, const Eige
     lin.Y0.resize(0, 0);
     lin.have_y = false;
     lin.factorisation = stats_.factorisations;
+    ++lin.point;
     lin.rows = rows;
     lin.psd = m.psd;
     lin.valid = true;
@@ -633,11 +654,13 @@ Eigen::MatrixXd QuasiStaticSolver::tool_stiffness(const Model& model, const Eige
   }
   if (m.U == 0 || M == 0) return S;
   const Eigen::MatrixXd Kft = free_tool_coupling(m, model, x, psd);
-  Eigen::MatrixXd X0, R;
+  const auto* point = options_.linearisation_tolerance > 0 && !Kft.isZero(0)
+                          ? pinned_solution(m, Kft, options_.linearisation_tolerance)
+                          : nullptr;
   if (Kft.isZero(0)) {
     // no spring between a tool and a free node: S = K_tt
-  } else if (options_.linearisation_tolerance > 0 && pinned_solution(m, Kft, options_.linearisation_tolerance, X0, R)) {
-    S -= Kft.transpose() * X0 + X0.transpose() * R;  // 2 F^T X0 - X0^T K X0
+  } else if (point) {
+    S -= Kft.transpose() * point->X0 + point->X0.transpose() * point->R;  // 2 F^T X0 - X0^T K X0
   } else {
     ++stats_.solves;
     if (!m.factor_current) w.factorise();
