@@ -8,10 +8,14 @@
 #include <visp3/vision/vpHandEyeCalibration.h>
 #include <visp3/vision/vpPose.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -31,16 +35,33 @@ namespace {
 using detail::to_eigen;
 using detail::to_visp;
 
-/// std::cout silenced in its scope: ViSP's hand-eye calibration and planar pose print debug
-/// lines ("Rotation and translation after VVS") there.
+/// The standard output silenced in its scope, std::cout and the C stdout (file descriptor 1)
+/// alike: ViSP's hand-eye calibration and planar pose print debug lines there ("Rotation and
+/// translation after VVS", by printf), which msm_calibrate's own output is not.
 class QuietCout {
  public:
-  QuietCout() : saved_(std::cout.rdbuf(sink_.rdbuf())) {}
-  ~QuietCout() { std::cout.rdbuf(saved_); }
+  QuietCout() : saved_(std::cout.rdbuf(sink_.rdbuf())) {
+    std::fflush(stdout);
+    saved_fd_ = ::dup(1);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_fd_ >= 0 && null >= 0) ::dup2(null, 1);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietCout() {
+    std::fflush(stdout);
+    if (saved_fd_ >= 0) {
+      ::dup2(saved_fd_, 1);
+      ::close(saved_fd_);
+    }
+    std::cout.rdbuf(saved_);
+  }
+  QuietCout(const QuietCout&) = delete;
+  QuietCout& operator=(const QuietCout&) = delete;
 
  private:
   std::ostringstream sink_;
   std::streambuf* saved_;
+  int saved_fd_ = -1;
 };
 
 Eigen::Matrix4d inverse_rigid(const Eigen::Matrix4d& m) {
