@@ -6,7 +6,7 @@
 // a simulated session: arm I of CONFIG (robots.type viper) moved through N poses, the
 // simulated camera seeing a marker 5 cm out on its effector: its pose with noise, or with
 // --images measured in the camera's images of a four-dot target there (DotTarget), or of an AprilTag (--tag ID).
-// msm_calibrate --cameras CONFIG.yaml [--camera K] [--poses N] --out c0Mck.txt: a simulated
+// msm_calibrate --cameras CONFIG.yaml [--camera K] [--poses N] [--tag ID] --out c0Mck.txt: a simulated
 // session of a camera rig: the four-dot target placed N times above the object, seen by
 // camera 0 and camera K of CONFIG's sensor.cameras; camera K's pose in camera 0's frame.
 #include <cstdio>

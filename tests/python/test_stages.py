@@ -321,11 +321,16 @@ def test_the_viper_arms_from_python(tmp_path):
         msmpy.run(c, tmp_path / "far", quiet=True)
 
 
-@pytest.mark.parametrize("capture", [[], ["--images"]], ids=["noisy poses", "poses measured in images"])
+@pytest.mark.parametrize(
+    "capture",
+    [[], ["--images"], ["--images", "--tag", "0"]],
+    ids=["noisy poses", "poses measured in images", "poses measured in images of an AprilTag"],
+)
 def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path, capture):
     # The whole path without hardware: a simulated session (arm 1 of the example moved through
     # 20 poses, the camera seeing a marker on its effector with 0.5 mm / 0.1 degree of noise, or
-    # with --images a four-dot target there whose pose is measured in the camera's images),
+    # with --images a four-dot target there (or AprilTag 0) whose pose is measured in the
+    # camera's images),
     # the calibration, and its cMf used as the arm's base_file.
     import subprocess
 
@@ -338,11 +343,12 @@ def test_msm_calibrate_recovers_an_arms_base_from_a_simulated_session(tmp_path, 
         text=True,
     )
     if capture:
-        assert "measured in the images of a four-dot target" in pairs.read_text().splitlines()[0]
+        target = "AprilTag 0" if "--tag" in capture else "a four-dot target"
+        assert f"measured in the images of {target}" in pairs.read_text().splitlines()[0]
     assert r.returncode == 0, r.stderr
     r = subprocess.run([str(exe), str(pairs), "--out", str(base)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert "residuals: rms" in r.stdout
+    assert "residuals: rms" in r.stdout and "VVS" not in r.stdout  # ViSP's own prints silenced
     cMf = np.loadtxt(base)
     assert np.linalg.norm(cMf[:3, 3] - [0.775, 0.0625, 0.0]) < 3e-3  # the config's base of the Viper 650
     assert np.allclose(cMf[:3, :3], np.diag([-1.0, -1.0, 1.0]), atol=0.01)  # turned by pi about z

@@ -21,7 +21,7 @@ extern "C" {  // image_u8.h, which apriltag.h includes, declares its functions w
 #include <apriltag.h>
 #include <tag36h11.h>
 }
-#include <visp3/core/vpCameraParameters.h>
+#include <visp3/core/vpImageConvert.h>
 #include <visp3/core/vpPoint.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 
@@ -66,8 +66,11 @@ const TagCells& tag_cells(int id) {
   auto it = cache.find(id);
   if (it != cache.end()) return it->second;
   apriltag_family_t* family = tag36h11_create();
-  MSM_CHECK_ARG(id >= 0 && static_cast<uint32_t>(id) < family->ncodes, "TagTarget: id ", id, " is not in tag36h11 (0-",
-                family->ncodes - 1, ")");
+  const uint32_t codes = family->ncodes;
+  if (id < 0 || static_cast<uint32_t>(id) >= codes) {
+    tag36h11_destroy(family);
+    MSM_CHECK_ARG(false, "TagTarget: id ", id, " is not in tag36h11 (0-", codes - 1, ")");
+  }
   image_u8_t* im = apriltag_to_image(family, id);
   TagCells t;
   t.total_width = family->total_width;
@@ -114,8 +117,8 @@ void paint_tag(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const Ta
           if (!(s > 0)) continue;
           const Eigen::Vector3d q = R.transpose() * (o + s * d - p0);  // on the plate, its frame
           const int col = static_cast<int>(std::floor((q.x() + half) / cell));
-          const int row =
-              static_cast<int>(std::floor((half - q.y()) / cell));  // rows down -y: seen from +z, unmirrored
+          // Rows go down -y: seen from +z the tag is not mirrored.
+          const int row = static_cast<int>(std::floor((half - q.y()) / cell));
           if (col < 0 || row < 0 || col >= t.total_width || row >= t.total_width) continue;
           black += t.cells[static_cast<size_t>(row * t.total_width + col)] < 128;
         }
@@ -130,12 +133,9 @@ Eigen::Matrix4d measure_tag_pose(const ColourImage& image, const PinholeCamera& 
                                  double* reprojection) {
   check_tag(tag);
   vpImage<unsigned char> I(static_cast<unsigned>(image.height), static_cast<unsigned>(image.width));
-  for (int v = 0; v < image.height; ++v)
-    for (int u = 0; u < image.width; ++u) {
-      const std::uint8_t* p = image.pixel(u, v);
-      I[v][u] = static_cast<unsigned char>(std::lround(0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]));
-    }
-  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11, vpDetectorAprilTag::HOMOGRAPHY_VIRTUAL_VS);
+  // ViSP's RGBToGrey takes a non-const pointer and only reads it.
+  vpImageConvert::RGBToGrey(const_cast<unsigned char*>(image.rgb.data()), I.bitmap, I.getSize());
+  vpDetectorAprilTag detector(vpDetectorAprilTag::TAG_36h11);
   detector.setAprilTagNbThreads(1);
   detector.detect(I);
   const std::vector<int> ids = detector.getTagsId();
