@@ -484,12 +484,9 @@ ColourImage render_plate(const PinholeCamera& camera, const Eigen::Matrix4d& wMo
 ColourImage render_target(const PinholeCamera& camera, const Eigen::Matrix4d& wMo, const CalibrationTarget& target) {
   check_camera(camera, "render_target's camera");
   check_rigid(wMo, "render_target's wMo");
-  if (const auto* dots = std::get_if<DotTarget>(&target)) {
-    check_target(*dots);
-    return render_plate(camera, wMo, dots->side, dots);
-  }
+  detail::check_calibration_target(target);
+  if (const auto* dots = std::get_if<DotTarget>(&target)) return render_plate(camera, wMo, dots->side, dots);
   const TagTarget& tag = std::get<TagTarget>(target);
-  detail::check_tag(tag);
   ColourImage image = render_plate(camera, wMo, tag.side, nullptr);
   detail::paint_tag(camera, wMo, tag, image);
   return image;
