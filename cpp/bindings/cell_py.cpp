@@ -121,12 +121,15 @@ stick's lean toward the base); joints (6 rad, empty: solved).)doc")
       .def_readwrite("stick", &ArmConfig::stick)
       .def_readwrite("tilt", &ArmConfig::tilt)
       .def_readwrite("joints", &ArmConfig::joints);
-  py::class_<TargetConfig>(m, "TargetConfig",
-                           "mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.")
+  py::class_<TargetConfig>(
+      m, "TargetConfig",
+      "mode: offset | positions | teach | file; values (Q, 3) m; settle s; min_displacement m; file.")
       .def_readwrite("mode", &TargetConfig::mode)
       .def_property("values", points_property(&TargetConfig::values, "target.values").first,
                     points_property(&TargetConfig::values, "target.values").second)
       .def_readwrite("settle", &TargetConfig::settle)
+      .def_readwrite("min_displacement", &TargetConfig::min_displacement,
+                     "target.min_displacement (mode teach): the motions scaled up until a feature moves this far, m")
       .def_readwrite("file", &TargetConfig::file);
 
   const auto tools = points_property(&ToolsConfig::points, "tools.points");

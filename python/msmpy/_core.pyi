@@ -1984,10 +1984,18 @@ class ArmConfig:
         ...
 class TargetConfig:
     """
-    mode: offset | positions | teach | file; values (Q, 3) m; settle s; file.
+    mode: offset | positions | teach | file; values (Q, 3) m; settle s; min_displacement m; file.
     """
     file: str
     mode: str
+    @property
+    def min_displacement(self) -> float:
+        """
+        target.min_displacement (mode teach): the motions scaled up until a feature moves this far, m
+        """
+    @min_displacement.setter
+    def min_displacement(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def settle(self) -> float:
         ...

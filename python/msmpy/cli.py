@@ -153,7 +153,15 @@ def _study(args: argparse.Namespace) -> int:
         if args.collect:
             out = args.out or "out/robustness"
             table = zoo.write_table(
-                zoo.collect(out, args.worlds, controllers, parse_assignments(args.set), args.first_world), out
+                zoo.collect(
+                    out,
+                    args.worlds,
+                    controllers,
+                    parse_assignments(args.set),
+                    args.first_world,
+                    parse_assignments(args.world_set),
+                ),
+                out,
             )
             print(table.to_string(index=False))
             return 0
@@ -166,6 +174,7 @@ def _study(args: argparse.Namespace) -> int:
             parse_assignments(args.set),
             args.quiet,
             args.first_world,
+            parse_assignments(args.world_set),
         )
         if not args.quiet:
             print(table.to_string(index=False))
@@ -412,6 +421,14 @@ def main(argv: list[str] | None = None) -> int:
         metavar="KEY=VALUE",
         default=[],
         help="set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)",
+    )
+    p.add_argument(
+        "--world-set",
+        action="append",
+        metavar="KEY=VALUE",
+        default=[],
+        help="robustness: set a config key in every run of every controller (the baselines' too), e.g. "
+        "--world-set target.min_displacement=0.005 (repeatable)",
     )
     p.add_argument(
         "--cells",

@@ -167,18 +167,28 @@ def world(index: int) -> tuple[dict, dict]:
 
 
 def tasks(
-    out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None, first: int = 0
+    out_dir: str,
+    worlds: int = 72,
+    controllers=CONTROLLERS,
+    pa_settings: Optional[dict] = None,
+    first: int = 0,
+    world_settings: Optional[dict] = None,
 ) -> list[dict]:
     """The runs: every world (first .. first + worlds - 1) with every controller; `pa_settings`
     (config keys) apply to the model-based controllers' runs only (the PA's, pa*, and the
-    MPC's), not to the baselines'."""
+    MPC's), not to the baselines'; `world_settings` (config keys) to every run, e.g.
+    target.min_displacement (another zoo: other run folders)."""
     out = []
     for w in range(first, first + worlds):
         labels, tree = world(w)
         base = yaml.safe_dump(tree, sort_keys=False)
         for ctrl in controllers:
             model_based = ctrl.startswith("pa") or ctrl == "mpc"
-            overrides = {"controller.type": ctrl, **(pa_settings or {} if model_based else {})}
+            overrides = {
+                **(world_settings or {}),
+                "controller.type": ctrl,
+                **(pa_settings or {} if model_based else {}),
+            }
             config = sw.make_config(base, {}, overrides, f"zoo world {w}")
             values = {**labels, "controller.type": ctrl}
             rid = sw.run_id(values, config)
@@ -239,14 +249,19 @@ def table(df):
 
 
 def collect(
-    out_dir: str, worlds: int = 72, controllers=CONTROLLERS, pa_settings: Optional[dict] = None, first: int = 0
+    out_dir: str,
+    worlds: int = 72,
+    controllers=CONTROLLERS,
+    pa_settings: Optional[dict] = None,
+    first: int = 0,
+    world_settings: Optional[dict] = None,
 ):
     """The runs of this study (the same arguments as run()) finished so far under OUT/runs,
     one row per run as run() gives them; runs of other configs in the folder are left out."""
     import pandas as pd
 
     rows = []
-    for t in tasks(out_dir, worlds, controllers, pa_settings, first):
+    for t in tasks(out_dir, worlds, controllers, pa_settings, first, world_settings):
         path = os.path.join(t["out_dir"], "summary.json")
         if not os.path.exists(path):
             continue
@@ -282,13 +297,14 @@ def run(
     pa_settings: Optional[dict] = None,
     quiet: bool = False,
     first: int = 0,
+    world_settings: Optional[dict] = None,
 ):
     """Runs (or resumes) the zoo; writes OUT/results.{parquet,csv} and OUT/robustness.{csv,md};
     returns the table."""
     import pandas as pd
 
     os.makedirs(out_dir, exist_ok=True)
-    ts = tasks(out_dir, worlds, controllers, pa_settings, first)
+    ts = tasks(out_dir, worlds, controllers, pa_settings, first, world_settings)
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
         print(

@@ -60,6 +60,23 @@ def test_the_table_leaves_out_worlds_without_a_target_or_already_on_it():
     assert by_shape.loc["pa", "already_there"] == 1 and by_shape.loc["pa", "untaught"] == 0
 
 
+def test_world_settings_reach_every_controllers_run_and_pa_settings_the_model_based_only(tmp_path):
+    ts = zoo.tasks(
+        str(tmp_path),
+        worlds=1,
+        controllers=("pa", "broyden"),
+        pa_settings={"controller.energy_weight": 0},
+        first=5,
+        world_settings={"target.min_displacement": 0.005},
+    )
+    trees = {t["values"]["controller.type"]: yaml.safe_load(t["config"]) for t in ts}
+    assert all(tree["target"]["min_displacement"] == 0.005 for tree in trees.values())
+    assert trees["pa"]["controller"]["energy_weight"] == 0
+    assert "energy_weight" not in trees["broyden"]["controller"]
+    plain = zoo.tasks(str(tmp_path), worlds=1, controllers=("pa",), first=5)[0]
+    assert plain["run_id"] != ts[0]["run_id"], "another zoo: other run folders"
+
+
 def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():
     assert zoo.world(17) == zoo.world(17)
     shapes = set()

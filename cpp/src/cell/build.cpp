@@ -198,8 +198,10 @@ void set_target(Cell& cell, const CellConfig& c, Plant* plant, const Eigen::Matr
     cell.target = desired_shape(c.target.file, cell.plant_features, cell.plant_mesh.num_nodes());
   } else {
     const double teach_start = steady_seconds();
-    cell.target = in_phase(
-        "teach", [&] { return teach_by_showing(*plant, c.target.motions, c.target.settle, cell.clock.period()); });
+    cell.target = in_phase("teach", [&] {
+      return teach_by_showing(*plant, c.target.motions, c.target.settle, cell.clock.period(),
+                              c.target.min_displacement);
+    });
     cell.world->reset();
     cell.phase_wall_s["teach"] = steady_seconds() - teach_start;
   }

@@ -252,6 +252,16 @@ void add_target(std::vector<Section>& s) {
     if (c.target.mode == "teach") read_settle(r, c);
   };
   t.keys.push_back(settle);
+  Key least = number(
+      "min_displacement", [](CellConfig& c) -> double& { return c.target.min_displacement; }, 0, INFINITY, false, "m",
+      "mode teach: while the farthest feature moves less than this, the motions are scaled up (4x at most) and "
+      "taught again (0: as given)");
+  least.present = mot.present;
+  const auto read_least = least.read;
+  least.read = [read_least](const Reader& r, CellConfig& c) {
+    if (c.target.mode == "teach") read_least(r, c);
+  };
+  t.keys.push_back(least);
   Key file = path_key(
       "file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
       "mode file: the desired shape, a points file (x y z per line: the feature points in order, "

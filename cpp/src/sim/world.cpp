@@ -56,8 +56,9 @@ Eigen::Matrix3Xd KinematicTools::tool_forces() const { return world_->plant().me
 MarkerCamera::MarkerCamera(std::shared_ptr<const SimWorld> world, SensorOptions options)
     : world_(detail::not_null(std::move(world), "MarkerCamera: no world")), noise_(options) {}
 
-Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& motions, double settle, double period) {
-  MSM_CHECK_ARG(settle >= 0, "target.teach.settle must be >= 0 s, got ", settle);
+namespace {
+
+Eigen::Matrix3Xd taught_once(Plant& plant, const std::vector<ToolMotion>& motions, double settle, double period) {
   plant.reset();
   for (size_t k = 0; k < motions.size(); ++k) {
     MSM_CHECK_SIZE("target.teach.motions[" + std::to_string(k) + "].velocities", motions[k].velocities.rows(),
@@ -75,6 +76,28 @@ Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& m
   }
   const Eigen::Matrix3Xd taught = plant.features();
   plant.reset();
+  return taught;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& motions, double settle, double period,
+                                  double min_displacement) {
+  MSM_CHECK_ARG(settle >= 0, "target.teach.settle must be >= 0 s, got ", settle);
+  MSM_CHECK_ARG(min_displacement >= 0, "target.min_displacement must be >= 0 m, got ", min_displacement);
+  plant.reset();
+  const Eigen::Matrix3Xd rest = plant.features();
+  std::vector<ToolMotion> scaled = motions;
+  Eigen::Matrix3Xd taught = taught_once(plant, scaled, settle, period);
+  double total = 1;  // the scale so far: at most 4
+  for (int k = 0; k < 4 && min_displacement > 0; ++k) {
+    const double moved = (taught - rest).colwise().norm().maxCoeff();
+    if (moved >= min_displacement || total >= 4) break;
+    const double scale = std::min(4 / total, 1.1 * min_displacement / std::max(moved, 1e-9));
+    total *= scale;
+    for (ToolMotion& m : scaled) m.velocities *= scale;
+    taught = taught_once(plant, scaled, settle, period);
+  }
   return taught;
 }
 

@@ -32,6 +32,34 @@ TEST(SimWorld, ToolsMoveWhenTheWorldAdvancesAndTheCameraStampsItsFrames) {
   EXPECT_EQ(m.stamp, 0.03);
   EXPECT_EQ(m.markers, cell.world->markers());
 }
+// Teaching by showing with target.min_displacement: a stroke that moves the farthest feature
+// less than asked is scaled up and taught again from rest until it moves that far, 4x at most
+// in all; without the key the motions are taught as given; the plant is at rest after either.
+TEST(SimWorld, ATaughtStrokeTooSmallIsScaledUpUntilAFeatureMovesAsFarAsAsked) {
+  const CellConfig c = test::small_cell_config();
+  Cell cell = build_cell(c);
+  Plant& plant = cell.world->plant();
+  const Eigen::Matrix3Xd rest = plant.features();
+  const double period = cell.clock.period();
+  std::vector<ToolMotion> stroke{{0.3, Eigen::Matrix3Xd::Zero(3, plant.num_tools())}};
+  stroke[0].velocities(2, 0) = 0.002;  // 0.6 mm of tool 0 upward
+  const auto farthest = [&](const Eigen::Matrix3Xd& taught) { return (taught - rest).colwise().norm().maxCoeff(); };
+  const double as_given = farthest(teach_by_showing(plant, stroke, 0.1, period));
+  ASSERT_GT(as_given, 1e-5);
+  ASSERT_LT(as_given, 1e-3);
+  EXPECT_EQ(plant.features(), rest) << "back at rest";
+  const double asked = 1.5 * as_given;  // reachable within 4x
+  const double scaled = farthest(teach_by_showing(plant, stroke, 0.1, period, asked));
+  EXPECT_GE(scaled, asked);
+  EXPECT_LT(scaled, 2 * asked) << "scaled up by what it lacked, not beyond";
+  EXPECT_EQ(plant.features(), rest);
+  const double capped = farthest(teach_by_showing(plant, stroke, 0.1, period, 100 * as_given));
+  EXPECT_NEAR(capped, 4 * as_given, 0.5 * as_given) << "4x in all at most";
+  EXPECT_EQ(farthest(teach_by_showing(plant, stroke, 0.1, period, 0.0)), as_given) << "0: as given";
+  expect_throw_with<std::invalid_argument>([&] { teach_by_showing(plant, stroke, 0.1, period, -1e-3); },
+                                           {"target.min_displacement", ">= 0"});
+}
+
 TEST(SimWorld, APushByHandMovesItsPointOnlyInItsWindowAndReleasesItWhereItStarted) {
   // Figs. 4.13-4.14: half a sine period from `start`; before it the point is free (it moves
   // with the object), inside it follows x0 + a sin(2 pi (t - start) / period), then it is released.

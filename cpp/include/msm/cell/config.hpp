@@ -70,6 +70,7 @@ struct TargetConfig {
   Eigen::Matrix3Xd values;          ///< offsets from rest or positions, 3 x Q, m
   std::vector<ToolMotion> motions;  ///< teach: scripted tool motions
   double settle = 3.0;              ///< teach: settling time, s
+  double min_displacement = 0;      ///< teach: the motions scaled up until a feature moves this far, m (0: as given)
   std::string file;                 ///< file: the desired shape's points (read_points), resolved path
 };
 

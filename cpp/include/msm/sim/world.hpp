@@ -97,7 +97,11 @@ struct ToolMotion {
 };
 
 /// Teaching by showing (3.2.3.1): apply the motions to the plant, let it settle for
-/// `settle` s with the tools still, record the feature positions, reset the plant.
-Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& motions, double settle, double period);
+/// `settle` s with the tools still, record the feature positions, reset the plant. With
+/// `min_displacement` > 0 (m; target.min_displacement): while the farthest feature moved less
+/// than that from its rest, the motions are scaled up (4x at most in all, 4 times at most)
+/// and taught again from rest.
+Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& motions, double settle, double period,
+                                  double min_displacement = 0);
 
 }  // namespace msm
