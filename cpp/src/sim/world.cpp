@@ -85,11 +85,10 @@ Eigen::Matrix3Xd teach_by_showing(Plant& plant, const std::vector<ToolMotion>& m
                                   double min_displacement) {
   MSM_CHECK_ARG(settle >= 0, "target.teach.settle must be >= 0 s, got ", settle);
   MSM_CHECK_ARG(min_displacement >= 0, "target.min_displacement must be >= 0 m, got ", min_displacement);
-  plant.reset();
-  const Eigen::Matrix3Xd rest = plant.features();
   std::vector<ToolMotion> scaled = motions;
   Eigen::Matrix3Xd taught = taught_once(plant, scaled, settle, period);
-  double total = 1;  // the scale so far: at most 4
+  const Eigen::Matrix3Xd rest = plant.features();  // taught_once leaves the plant at rest
+  double total = 1;                                // the scale so far: at most 4
   for (int k = 0; k < 4 && min_displacement > 0; ++k) {
     const double moved = (taught - rest).colwise().norm().maxCoeff();
     if (moved >= min_displacement || total >= 4) break;
