@@ -152,17 +152,17 @@ def _study(args: argparse.Namespace) -> int:
         controllers = tuple(args.controllers.split(",")) if args.controllers else zoo.CONTROLLERS
         if args.collect:
             out = args.out or "out/robustness"
-            table = zoo.write_table(
-                zoo.collect(
-                    out,
-                    args.worlds,
-                    controllers,
-                    parse_assignments(args.set),
-                    args.first_world,
-                    parse_assignments(args.world_set),
-                ),
+            rows = zoo.collect(
                 out,
+                worlds=args.worlds,
+                controllers=controllers,
+                pa_settings=parse_assignments(args.set),
+                first=args.first_world,
+                world_settings=parse_assignments(args.world_set),
             )
+            if rows.empty:
+                raise ValueError(f"--collect: no run of this study has finished under {out}/runs")
+            table = zoo.write_table(rows, out)
             print(table.to_string(index=False))
             return 0
         table = zoo.run(

@@ -248,20 +248,14 @@ def table(df):
     ]
 
 
-def collect(
-    out_dir: str,
-    worlds: int = 72,
-    controllers=CONTROLLERS,
-    pa_settings: Optional[dict] = None,
-    first: int = 0,
-    world_settings: Optional[dict] = None,
-):
-    """The runs of this study (the same arguments as run()) finished so far under OUT/runs,
-    one row per run as run() gives them; runs of other configs in the folder are left out."""
+def collect(out_dir: str, **study):
+    """The runs of this study (tasks()' arguments after out_dir: worlds, controllers,
+    pa_settings, first, world_settings) finished so far under OUT/runs, one row per run as
+    run() gives them; runs of other configs in the folder are left out."""
     import pandas as pd
 
     rows = []
-    for t in tasks(out_dir, worlds, controllers, pa_settings, first, world_settings):
+    for t in tasks(out_dir, **study):
         path = os.path.join(t["out_dir"], "summary.json")
         if not os.path.exists(path):
             continue

@@ -75,6 +75,10 @@ def test_world_settings_reach_every_controllers_run_and_pa_settings_the_model_ba
     assert "energy_weight" not in trees["broyden"]["controller"]
     plain = zoo.tasks(str(tmp_path), worlds=1, controllers=("pa",), first=5)[0]
     assert plain["run_id"] != ts[0]["run_id"], "another zoo: other run folders"
+    from msmpy import cli
+
+    args = ["study", "robustness", "--collect", "--worlds", "1", "--first-world", "5", "--out", str(tmp_path)]
+    assert cli.main(args + ["--world-set", "target.min_displacement=0.005"]) == 2  # nothing finished: said
 
 
 def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():

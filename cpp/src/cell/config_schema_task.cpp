@@ -243,25 +243,20 @@ void add_target(std::vector<Section>& s) {
   t.keys.push_back(target_values("positions", "positions", "mode positions: the target of each feature point"));
   const Key mot = target_motions();
   t.keys.push_back(mot);
-  Key settle = number(
-      "settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
-      "mode teach: settling time before recording");
-  settle.present = mot.present;
-  const auto read_settle = settle.read;
-  settle.read = [read_settle](const Reader& r, CellConfig& c) {
-    if (c.target.mode == "teach") read_settle(r, c);
+  const auto teach_only = [&](Key k) {  // read and written in mode teach only
+    k.present = mot.present;
+    k.read = [read = k.read](const Reader& r, CellConfig& c) {
+      if (c.target.mode == "teach") read(r, c);
+    };
+    t.keys.push_back(k);
   };
-  t.keys.push_back(settle);
-  Key least = number(
+  teach_only(number(
+      "settle", [](CellConfig& c) -> double& { return c.target.settle; }, 0, INFINITY, false, "s",
+      "mode teach: settling time before recording"));
+  teach_only(number(
       "min_displacement", [](CellConfig& c) -> double& { return c.target.min_displacement; }, 0, INFINITY, false, "m",
       "mode teach: while the farthest feature moves less than this, the motions are scaled up (4x at most) and "
-      "taught again (0: as given)");
-  least.present = mot.present;
-  const auto read_least = least.read;
-  least.read = [read_least](const Reader& r, CellConfig& c) {
-    if (c.target.mode == "teach") read_least(r, c);
-  };
-  t.keys.push_back(least);
+      "taught again (0: as given)"));
   Key file = path_key(
       "file", [](CellConfig& c) -> std::string& { return c.target.file; }, PathKind::kFile,
       "mode file: the desired shape, a points file (x y z per line: the feature points in order, "
