@@ -1046,6 +1046,22 @@ class PAOptions:
     def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def gain_near(self) -> float:
+        """
+        lambda at zero error: the gain rises from controller.gain far from the target to this at it, gain + (gain_near - gain) exp(-|e|_inf / gain_scale) (ViSP's vpAdaptiveGain; at most gain: constant); pa, estimators (1/s, >= 0)
+        """
+    @gain_near.setter
+    def gain_near(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain_scale(self) -> float:
+        """
+        gain_near: the feature error |e|_inf at which the gain's rise has fallen to 1/e (m, > 0)
+        """
+    @gain_scale.setter
+    def gain_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def locality(self) -> bool:
         """
         tangent Jacobian: skip nodes the influence cannot reach (exact)

@@ -13,14 +13,19 @@ import msmpy
 from msmpy import sweep, zoo
 
 
-def _world_runs(tmp_path, world, controller, key, values):
+def _world_runs(tmp_path, world, controller, key, values, world_settings=None):
     """Zoo world `world` run with `controller` once per value of config `key` (None: the
     cell's default): each run's row, none of them an error."""
     rows = {}
     for v in values:
         settings = {} if v is None else {key: v}
         t = zoo.tasks(
-            str(tmp_path / f"{key}={v}"), worlds=1, controllers=(controller,), pa_settings=settings, first=world
+            str(tmp_path / f"{key}={v}"),
+            worlds=1,
+            controllers=(controller,),
+            pa_settings=settings,
+            first=world,
+            world_settings=world_settings,
         )
         rows[v] = sweep.run_task(t[0])
         assert rows[v]["error"] == "", rows[v]["error"]
@@ -186,3 +191,19 @@ def test_the_20_percent_first_order_brings_world_13_home(tmp_path):
     rows = _world_runs(tmp_path, 13, "pa", "controller.quasi_static_tolerance", (None, 0.1))
     assert rows[None]["converged"], rows[None]["end_reason"]
     assert not rows[0.1]["converged"] and rows[0.1]["end_reason"] == "time_limit", rows[0.1]["end_reason"]
+
+
+def test_the_scheduled_gain_ends_the_slow_tail_and_shakes_the_undamped_bar(tmp_path):
+    """docs/comparison.md, "A gain that rises near the target": on the zoo with every target
+    of at least 5 mm, world 21 (a 5 kPa hemisphere, one tool, a 9 mm target) ends its 10 s at
+    2.55 mm with the constant gain and converges with controller.gain_near 6 (recorded at
+    4.38 s); world 67 (an undamped 50 kPa bar, two tools, three features) converges with the
+    constant gain (3.36 s) and with gain_near 6 its tip swings until the model watchdog holds
+    the tools: why the defaults keep the constant gain."""
+    md5 = {"target.min_displacement": 0.005}
+    slow = _world_runs(tmp_path / "21", 21, "pa", "controller.gain_near", (None, 6), md5)
+    assert not slow[None]["converged"] and slow[None]["end_reason"] == "time_limit", slow[None]["end_reason"]
+    assert slow[6]["converged"], slow[6]["end_reason"]
+    bar = _world_runs(tmp_path / "67", 67, "pa", "controller.gain_near", (None, 6), md5)
+    assert bar[None]["converged"], bar[None]["end_reason"]
+    assert bar[6]["end_reason"].startswith("safety: model watchdog"), bar[6]["end_reason"]

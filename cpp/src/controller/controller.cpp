@@ -37,6 +37,11 @@ double stability_margin(const Eigen::Ref<const Eigen::MatrixXd>& A_true,
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
+double scheduled_gain(double far, double near, double scale, const Eigen::Ref<const Eigen::VectorXd>& e) {
+  if (!(near > far) || e.size() == 0) return far;
+  return far + (near - far) * std::exp(-e.lpNorm<Eigen::Infinity>() / scale);
+}
+
 JacobianOptions prediction_options(const PAOptions& o, const ControlClock& clock) {
   check_keys(o, "PAOptions");
   MSM_CHECK_ARG(o.fd_velocity > 0, "PAOptions: fd_velocity must be > 0 m/s, got ", o.fd_velocity);
@@ -131,7 +136,8 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   diag_.rank = d.rank;
   diag_.sigma_min = d.singular_values.size() ? d.singular_values[d.singular_values.size() - 1] : 0.0;
   diag_.condition = d.condition_number;
-  Eigen::VectorXd v = -options_.gain * (diag_.A_pinv * e);  // (3.70)
+  const double gain = scheduled_gain(options_.gain, options_.gain_near, options_.gain_scale, e);
+  Eigen::VectorXd v = -gain * (diag_.A_pinv * e);  // (3.70)
   if (options_.feedforward) v -= diag_.A_pinv * Js_.b;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
   for (int l = 0; l < M; ++l) u.col(l).head(dim) = v.segment(dim * l, dim);

@@ -6,6 +6,7 @@
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
 #include "msm/cell/registries.hpp"
+#include "msm/controller/baselines.hpp"
 #include "msm/model/stiffness.hpp"
 #include "msm/sensor/frame_loss.hpp"
 
@@ -93,6 +94,38 @@ TEST(Controller, TheEnergyWeightedInverseMovesTheFeatureAlikeAndStrainsTheObject
   EXPECT_REL_NEAR(weighted_damped_inverse(A, 0.05, I), pseudo_inverse(A, 0.05), 1e-10);
   expect_throw_with<std::invalid_argument>([&] { weighted_damped_inverse(A, 0.05, -I); }, {"not positive definite"});
   expect_throw_with<std::invalid_argument>([&] { weighted_damped_inverse(A, 0.0, I); }, {"mu must be > 0"});
+}
+
+TEST(Controller, TheScheduledGainRisesFromTheFarGainToTheNearOneAsTheErrorFalls) {
+  // lambda(e) = far + (near - far) exp(-|e|_inf / scale) (ViSP's vpAdaptiveGain).
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero(), at_scale(0.001, -0.006, 0.002);
+  EXPECT_DOUBLE_EQ(scheduled_gain(0.9, 6, 0.006, zero), 6);
+  EXPECT_NEAR(scheduled_gain(0.9, 6, 0.006, at_scale), 0.9 + 5.1 / std::exp(1.0), 1e-12);
+  EXPECT_NEAR(scheduled_gain(0.9, 6, 0.006, 100 * at_scale), 0.9, 1e-12);
+  EXPECT_DOUBLE_EQ(scheduled_gain(0.9, 0, 0.006, zero), 0.9);    // near 0: off
+  EXPECT_DOUBLE_EQ(scheduled_gain(0.9, 0.5, 0.006, zero), 0.9);  // never below the far gain
+  // The PA's command is the constant gain's times lambda(e) / lambda: the direction kept.
+  test::BlockScene scene = test::block_scene(200);
+  auto model = std::make_shared<const Model>(scene.mesh, ModelParams(), scene.tools);
+  const ControlClock clock;
+  ModelTwin twin(model, clock);
+  auto points = std::make_shared<PointFeature>(3, scene.features);
+  PAOptions constant = PAOptions::robust(), scheduled = constant;
+  scheduled.gain_near = 6;
+  ProposedController a(model, points, clock, constant), b(model, points, clock, scheduled);
+  const Eigen::VectorXd s = points->value(twin.positions(scene.features));
+  Eigen::VectorXd s_star = s;
+  s_star.head(3) += at_scale;
+  const Eigen::Matrix3Xd ua = a.update(s, s_star, twin, 0), ub = b.update(s, s_star, twin, 0);
+  ASSERT_GT(ua.norm(), 0);
+  EXPECT_REL_NEAR(ub, Eigen::Matrix3Xd(ua * (scheduled_gain(0.9, 6, 0.006, at_scale) / 0.9)), 1e-12);
+  // Its keys are checked where the options are.
+  scheduled.gain_scale = 0;
+  expect_throw_with<std::invalid_argument>([&] { ProposedController(model, points, clock, scheduled); },
+                                           {"gain_scale"});
+  EstimatorOptions est;
+  est.gain_scale = -1;
+  expect_throw_with<std::invalid_argument>([&] { EstimatedJacobianController(1, 1, est); }, {"gain_scale"});
 }
 
 }  // namespace

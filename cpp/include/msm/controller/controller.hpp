@@ -60,8 +60,16 @@ class Controller {
   virtual ControllerDiagnostics diagnostics() const { return {}; }
 };
 
+/// The gain of (3.70) scheduled on the error, as ViSP's vpAdaptiveGain: lambda(e) = far +
+/// (near - far) exp(-|e|_inf / scale), `far` away from the target rising to `near` at it, so
+/// that the last millimetres, where a constant gain's command fades with the error, take as
+/// long as the first ones. near <= far: the constant `far`.
+double scheduled_gain(double far, double near, double scale, const Eigen::Ref<const Eigen::VectorXd>& e);
+
 struct PAOptions {
-  double gain = 0.9;               ///< lambda of (3.70), 1/s
+  double gain = 0.9;               ///< lambda of (3.70), 1/s (far from the target, with gain_near)
+  double gain_near = 0.0;          ///< lambda at zero error, 1/s (scheduled_gain; 0: the constant gain)
+  double gain_scale = 0.006;       ///< the error |e|_inf at which the gain's rise has fallen to 1/e, m
   bool feedforward = true;         ///< include -A^+ b (off: the ablation of Fig. 3.24)
   double pinv_damping = 0.0;       ///< mu of the damped pseudo-inverse A^T (A A^T + mu^2 I)^-1 (0: Moore-Penrose)
   double pinv_rel_tol = 1e-6;      ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
@@ -116,6 +124,12 @@ struct PAOptions {
   template <typename V>
   static void keys(V& v) {
     v.number("gain", &PAOptions::gain, kPositive, "1/s", "lambda of (3.70) (and of the estimators)");
+    v.number("gain_near", &PAOptions::gain_near, kNonNegative, "1/s",
+             "lambda at zero error: the gain rises from controller.gain far from the target to this at it, "
+             "gain + (gain_near - gain) exp(-|e|_inf / gain_scale) (ViSP's vpAdaptiveGain; at most gain: "
+             "constant); pa, estimators");
+    v.number("gain_scale", &PAOptions::gain_scale, kPositive, "m",
+             "gain_near: the feature error |e|_inf at which the gain's rise has fallen to 1/e");
     v.boolean("feedforward", &PAOptions::feedforward, "include -A^+ b (pa_no_b: always off)");
     v.number("pinv_damping", &PAOptions::pinv_damping, kNonNegative, "",
              "mu of the damped pseudo-inverse (0: Moore-Penrose)");
