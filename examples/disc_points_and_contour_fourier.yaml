@@ -6,9 +6,9 @@
 # (the disc's centre, features.points) is stacked first and is not one of the 32 contour
 # points. Converged when |s - s*| is under 1 % of its first value, held 0.5 s.
 # The controller is the cell's default (docs/comparison.md, "The robustness zoo"): the twin set
-# on the markers, the quasi-static A, mu = 0.05 weighted by the energy (energy_weight 5), no b
-# (converges at 8.52 s; 5.82 s with the plain damped inverse, energy_weight 0; 8.4 s with
-# fig5_2's knobs: mu = 0.01, with b, the twin open loop).
+# on the markers, the quasi-static A, mu = 0.05 weighted by the energy (energy_weight 5), no b,
+# the guarded gain rising to 6/s near the target (converges at 4.68 s; 8.43 s with the constant
+# gain of before, gain_near 0; 8.4 s with fig5_2's knobs: mu = 0.01, with b, the twin open loop).
 scenario: disc_points_and_contour_fourier
 object: {shape: disc, radius: 0.1}
 plant: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}

@@ -6,10 +6,11 @@
 # The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
 # zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
 # with a damped pseudo-inverse (mu = 0.05) weighted by the energy each command stores in the
-# twin (energy_weight 5), no feed-forward term, the model's parameters as written
+# twin (energy_weight 5), no feed-forward term, the gain rising to 6/s near the target while
+# the features move as the A predicts, the model's parameters as written
 # (identify.enabled would fit them from a 2.7 s excitation first).
-# Converged: every point within 2 mm for 0.5 s; seed 1 at 2.22 s (2.07 s with the plain
-# damped inverse, --set controller.energy_weight=0).
+# Converged: every point within 2 mm for 0.5 s; seed 1 at 0.87 s (1.92 s with the constant
+# gain of before, --set controller.gain_near=0).
 scenario: fem_block_2_tools
 seed: 1
 object: {shape: block, size: [0.125, 0.125, 0.0625]}

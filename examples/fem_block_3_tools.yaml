@@ -7,12 +7,13 @@
 # The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
 # zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
 # with a damped pseudo-inverse (mu = 0.05) weighted by the energy each command stores in the
-# twin (energy_weight 5), no feed-forward term, the model's parameters as written
+# twin (energy_weight 5), no feed-forward term, the gain rising to 6/s near the target while
+# the features move as the A predicts, the model's parameters as written
 # (identify.enabled would fit them from a 2.7 s excitation first).
-# Converged: every point within 2 mm for 0.5 s; seed 1 at 1.65 s (1.29 s with the plain
-# damped inverse, --set controller.energy_weight=0). With the thesis's law
+# Converged: every point within 2 mm for 0.5 s; seed 1 at 0.69 s (1.62 s with the constant
+# gain of before, --set controller.gain_near=0). With the thesis's law
 # (--set controller.feedforward=true --set controller.quasi_static=false --set
-# controller.pinv_damping=0 --set perception.projection=0) every one of the 333 periods
+# controller.pinv_damping=0 --set perception.projection=0 --set controller.gain_near=0) every one of the 333 periods
 # saturates and the error never holds under 2 mm for 0.5 s.
 scenario: fem_block_3_tools
 seed: 1

@@ -6,10 +6,11 @@
 # The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
 # zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
 # with a damped pseudo-inverse (mu = 0.05) weighted by the energy each command stores in the
-# twin (energy_weight 5), no feed-forward term, the model's parameters as written
+# twin (energy_weight 5), no feed-forward term, the gain rising to 6/s near the target while
+# the features move as the A predicts, the model's parameters as written
 # (identify.enabled would fit them from a 2.7 s excitation first).
-# Seed 1 converges at 2.22 s (2.04 s with energy_weight 0); with the thesis's law (--set controller.feedforward=true --set
-# controller.quasi_static=false --set controller.pinv_damping=0 --set perception.projection=0)
+# Seed 1 converges at 0.87 s (2.22 s with the constant gain of before, gain_near 0); with the thesis's law (--set controller.feedforward=true --set
+# controller.quasi_static=false --set controller.pinv_damping=0 --set perception.projection=0 --set controller.gain_near=0)
 # it saturates 190 of 333 periods and ends 2.8 mm off.
 scenario: fem_block_on_table
 seed: 1

@@ -6,10 +6,11 @@
 # The controller is the cell's default, set by nothing here (docs/comparison.md, "The robustness
 # zoo"): the twin set on the markers at every measurement, A the twin's quasi-static response
 # with a damped pseudo-inverse (mu = 0.05) weighted by the energy each command stores in the
-# twin (energy_weight 5), no feed-forward term, the model's parameters as written
+# twin (energy_weight 5), no feed-forward term, the gain rising to 6/s near the target while
+# the features move as the A predicts, the model's parameters as written
 # (identify.enabled would fit them from a 2.7 s excitation first).
-# Converged: every point within 2 mm for 0.5 s, at 2.22 s (seed 1; 1.11 s with
-# the plain damped inverse, --set controller.energy_weight=0). With the thesis's one-period A
+# Converged: every point within 2 mm for 0.5 s, at 0.81 s (seed 1; 2.49 s with the constant
+# gain of before, --set controller.gain_near=0). With the thesis's one-period A
 # (controller.quasi_static: false) A is near singular here (smallest singular value 1e-5 to
 # 3e-4, the MSM diffuses a tool's motion over the dome while the foam carries it across
 # within a period), the commands saturate, the tools squeeze the dome and an element inverts.

@@ -10,7 +10,7 @@ scenario: fig3_13_disc_overactuated_11_4
 object: {shape: disc, radius: 0.1}
 plant: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, pinv_damping: 0.005, feedforward: true, quasi_static: false}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, pinv_damping: 0.005, feedforward: true, quasi_static: false}
 perception: {projection: 0}
 sensor: {noise: none}
 tools: {points: [[0.1, 0, 0], [0.08413, 0.05406, 0], [0.04154, 0.09096, 0], [-0.01423, 0.09898, 0], [-0.06549, 0.07557, 0], [-0.09595, 0.02817, 0], [-0.09595, -0.02817, 0], [-0.06549, -0.07557, 0], [-0.01423, -0.09898, 0], [0.04154, -0.09096, 0], [0.08413, -0.05406, 0]], max_speed: 0.05}

@@ -8,7 +8,7 @@ scenario: fig3_14_disc_9_tools_5_features
 object: {shape: disc, radius: 0.1}
 plant: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, pinv_damping: 0.005, feedforward: true, quasi_static: false}  # see fig3_13
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, pinv_damping: 0.005, feedforward: true, quasi_static: false}  # see fig3_13
 perception: {projection: 0}
 sensor: {noise: none}
 tools: {points: [[0, 0.1, 0], [-0.06428, 0.0766, 0], [-0.09848, 0.01736, 0], [-0.0866, -0.05, 0], [-0.0342, -0.09397, 0], [0.0342, -0.09397, 0], [0.0866, -0.05, 0], [0.09848, 0.01736, 0], [0.06428, 0.0766, 0]], max_speed: 0.05}

@@ -7,7 +7,7 @@ scenario: fig3_15_block_5_tools
 object: {shape: block, size: [0.125, 0.125, 0.0625]}
 plant: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05, dt: 0}
 model: {nodes: 1542, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
 perception: {projection: 0}
 sensor: {noise: none}
 tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625], [0.03, 0.095, 0.0625], [0.095, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}

@@ -12,7 +12,7 @@ model: {nodes: 7710, mass: 7.0e-5, stiffness: 8, damping: 0.05}
 tools: {points: [[0.03, 0.03, 0.0625], [0.095, 0.03, 0.0625], [0.0625, 0.095, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.04, 0.045, 0.0625], [0.085, 0.045, 0.0625], [0.0625, 0.08, 0.0625]]}
 target: {mode: offset, offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]}
-controller: {type: pa, gain: 0.9, rho: 40, dt: 0.00075, feedforward: true, quasi_static: false, pinv_damping: 0}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 40, dt: 0.00075, feedforward: true, quasi_static: false, pinv_damping: 0}
 perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 20}

@@ -22,7 +22,7 @@ features:
 target:
   mode: offset
   offsets: [[-0.005, 0.0, 0.008], [0.005, 0.0, 0.008], [0.0, 0.005, 0.008]]
-controller: {type: pa, gain: 0.9, rho: 20, dt: 0.0015, feedforward: true, quasi_static: false, pinv_damping: 0}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, dt: 0.0015, feedforward: true, quasi_static: false, pinv_damping: 0}
 perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 20, converge_threshold: 0.001, converge_hold: 0.5, log_nodes_every: 5}

@@ -26,7 +26,7 @@ robots:
   arms:
     - {model: viper850, position: [-0.65, 0.0625, 0.0], rotation: [0, 0, 0], stick: 0.2, tilt: 45}
     - {model: viper650, position: [0.775, 0.0625, 0.0], rotation: [0, 0, 3.141592653589793], stick: 0.2, tilt: 45}
-controller: {type: pa, gain: 0.9, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, feedforward: true, quasi_static: false, pinv_damping: 0}
 perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 10}

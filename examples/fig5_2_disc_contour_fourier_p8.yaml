@@ -14,7 +14,7 @@ scenario: fig5_2_disc_contour_fourier_p8
 object: {shape: disc, radius: 0.1}
 plant: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 256, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
 perception: {projection: 0}
 sensor: {noise: none}
 tools: {points: [[0.0, 0.1, 0], [-0.0866, 0.05, 0], [-0.0866, -0.05, 0], [-0.0, -0.1, 0], [0.0866, -0.05, 0], [0.0866, 0.05, 0]], max_speed: 0.05}

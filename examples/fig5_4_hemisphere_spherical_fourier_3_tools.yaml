@@ -11,7 +11,7 @@ scenario: fig5_4_hemisphere_spherical_fourier_3_tools
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
 perception: {projection: 0}
 sensor: {noise: none}
 tools: {points: [[0.046, 0.0, 0.0386], [-0.023, 0.0398, 0.0386], [-0.023, -0.0398, 0.0386]], max_speed: 0.05}

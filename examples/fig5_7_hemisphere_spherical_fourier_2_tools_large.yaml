@@ -14,7 +14,7 @@ scenario: fig5_7_hemisphere_spherical_fourier_2_tools_large
 object: {shape: hemisphere, radius: 0.06}
 plant: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13, dt: 0.0015}
 model: {nodes: 400, mass: 3.5e-4, stiffness: 13, damping: 0.13}
-controller: {type: pa, gain: 0.9, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, quasi_static: true, quasi_static_refresh: 1, quasi_static_tolerance: 0.1, pinv_damping: 0.01, feedforward: true}
 perception: {projection: 0}
 sensor: {noise: none}
 fixed: {box: [[-1, -1, -1], [1, 1, 0.001]]}

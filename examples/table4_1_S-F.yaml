@@ -12,7 +12,7 @@ tools: {points: [[0.0625, 0.11, 0.0625]], max_speed: 0.05, grasp_radius: 0.006}
 features: {points: [[0.08, 0.0625, 0.0625]]}
 fixed: {box: [[0.0, 0.0, 0.0], [0.001, 0.125, 0.0625]]}
 target: {mode: offset, offsets: [[0.008, 0.005, -0.003]]}
-controller: {type: pa, gain: 0.9, rho: 20, kp: 1.0, feedforward: true, quasi_static: false, pinv_damping: 0}
+controller: {type: pa, gain: 0.9, gain_near: 0, rho: 20, kp: 1.0, feedforward: true, quasi_static: false, pinv_damping: 0}
 perception: {projection: 0}
 sensor: {noise: uniform, amplitude: 0.0004}
 run: {duration: 20}

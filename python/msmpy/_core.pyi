@@ -1048,7 +1048,7 @@ class PAOptions:
     @property
     def gain_near(self) -> float:
         """
-        lambda at zero error: the gain rises from controller.gain far from the target to this at it, gain + (gain_near - gain) exp(-|e|_inf / gain_scale) (ViSP's vpAdaptiveGain; at most gain: constant); pa, estimators (1/s, >= 0)
+        lambda at zero error: the gain rises from controller.gain far from the target to this at it, gain + (gain_near - gain) exp(-|e|_inf / gain_scale) (ViSP's vpAdaptiveGain; at most gain: constant); pa (1/s, >= 0)
         """
     @gain_near.setter
     def gain_near(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1060,6 +1060,22 @@ class PAOptions:
         """
     @gain_scale.setter
     def gain_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain_trust_periods(self) -> int:
+        """
+        gain_near: the rise holds only while none of this many last periods' measured feature motion missed the A's prediction for the command applied by more than gain_trust_ratio x the run's median miss (else: the constant gain; 0: always) (in [0, 1000])
+        """
+    @gain_trust_periods.setter
+    def gain_trust_periods(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain_trust_ratio(self) -> float:
+        """
+        see gain_trust_periods (>= 1)
+        """
+    @gain_trust_ratio.setter
+    def gain_trust_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def locality(self) -> bool:

@@ -103,7 +103,13 @@ RGBD = {"sensor.type": "rgbd", "sensor.cameras": CLOUD["sensor.cameras"], "perce
 #: (CellConfig.defaults(): the law the robustness zoo chose, docs/comparison.md).
 DEFAULT_LAW = {
     k: _core.CellConfig.defaults()[k]
-    for k in ("perception.projection", "controller.feedforward", "controller.quasi_static", "controller.pinv_damping")
+    for k in (
+        "perception.projection",
+        "controller.feedforward",
+        "controller.quasi_static",
+        "controller.pinv_damping",
+        "controller.gain_near",
+    )
 }
 #: ... and as the thesis's real cell had both (4.2): the markers from the images, the twin
 #: tracked on the clouds of the same frames (perception.type image_markers+cloud).

@@ -57,6 +57,7 @@ THESIS_PA = {
     "controller.feedforward": True,
     "controller.quasi_static": False,
     "controller.pinv_damping": 0,
+    "controller.gain_near": 0,
 }
 #: The defaults with the model identified before servoing (2.7 s of excitation).
 IDENTIFIED_PA = {"identify.enabled": True}
@@ -87,17 +88,20 @@ def _surface_point(shape: str, rng: np.random.Generator) -> np.ndarray:
 
 
 def _spread(shape: str, rng: np.random.Generator, count: int, apart: float, avoid: list) -> list:
-    """`count` surface points at least `apart` from each other and from `avoid`."""
-    out: list = []
-    for _ in range(2000):
+    """`count` surface points at least `apart` from each other and from `avoid`: drawn one by
+    one, and drawn again from the first when the first ones leave no room for the rest (a
+    placement that fits the first time draws as it always did)."""
+    for _ in range(50):
+        out: list = []
+        for _ in range(2000):
+            if len(out) == count:
+                return out
+            p = _surface_point(shape, rng)
+            if all(np.linalg.norm(p - q) >= apart for q in out + avoid):
+                out.append(p)
         if len(out) == count:
-            break
-        p = _surface_point(shape, rng)
-        if all(np.linalg.norm(p - q) >= apart for q in out + avoid):
-            out.append(p)
-    if len(out) < count:
-        raise RuntimeError(f"zoo: cannot place {count} points {apart} m apart on the {shape}")
-    return out
+            return out
+    raise RuntimeError(f"zoo: cannot place {count} points {apart} m apart on the {shape}")
 
 
 CONVERGE_THRESHOLD = 0.002  # m: success is every feature within it, held 0.5 s, within 10 s

@@ -207,7 +207,7 @@ def test_fig3_23_the_mpc_converges_where_the_pa_stalls_saturated(tmp_path):
 
 def test_the_default_example_converges_where_the_thesis_law_saturates(tmp_path):
     # README.md ('A plant of other physics') and docs/comparison.md ('The examples follow'):
-    # examples/default.yaml converges at 1.65 s with the cell's defaults; its comment: with the
+    # examples/default.yaml converges at 0.69 s with the cell's defaults; its comment: with the
     # thesis's law every period saturates. Both at once, through msmpy run.
     thesis = [
         "--set",
@@ -219,6 +219,8 @@ def test_the_default_example_converges_where_the_thesis_law_saturates(tmp_path):
         "--set",
         "perception.projection=0",
         "--set",
+        "controller.gain_near=0",
+        "--set",
         "run.duration=4",
     ]
     run = ("run", EXAMPLES / "default.yaml", "--quiet", "--no-plot", "--out")
@@ -228,7 +230,7 @@ def test_the_default_example_converges_where_the_thesis_law_saturates(tmp_path):
     doc = "README.md ('A plant of other physics': the robustness zoo chose the defaults) and examples/default.yaml"
     assert codes["default"][0] == 0, codes["default"][2]
     assert s["default"]["converged"] and s["default"]["time_to_converge_s"] < 3.0, (
-        f"{doc}: the default cell converges (seed 1 at 1.65 s)"
+        f"{doc}: the default cell converges (seed 1 at 0.69 s)"
     )
     assert s["default"]["saturated_periods"] == 0, f"{doc}: with the defaults no period saturates"
     assert codes["thesis"][0] == 1 and not s["thesis"]["converged"], (

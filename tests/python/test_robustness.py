@@ -89,7 +89,8 @@ def test_world_settings_reach_every_controllers_run_and_pa_settings_the_model_ba
 def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():
     assert zoo.world(17) == zoo.world(17)
     shapes = set()
-    for w in range(0, 200, 7):
+    # 135 and 163: bars whose first tools left no room for the fourth 45 mm apart (drawn again)
+    for w in [*range(0, 200, 7), 135, 163]:
         labels, tree = zoo.world(w)
         shapes.add(labels["shape"])
         assert "controller" not in tree and "identify" not in tree and "perception" not in tree
@@ -99,6 +100,8 @@ def test_a_world_is_its_index_and_a_valid_config_without_controller_knobs():
         assert labels["density"] * 9.81 * zoo._object(labels["shape"])[1] / (1e3 * labels["young_kPa"]) <= zoo.MAX_SAG
         sweep.make_config(yaml.safe_dump(tree), {}, {}, f"world {w}")  # validated by the C++ schema
     assert shapes == set(zoo.SHAPES)
+    tools = np.array(zoo.world(135)[1]["tools"]["points"])
+    assert len(tools) == 4 and min(np.linalg.norm(a - b) for i, a in enumerate(tools) for b in tools[i + 1 :]) >= 0.045
 
 
 def test_pa_settings_reach_the_pa_runs_only(tmp_path):
@@ -187,23 +190,24 @@ def test_bearing_contacts_keep_the_default_cells_factorisations_few(tmp_path):
 def test_the_20_percent_first_order_brings_world_13_home(tmp_path):
     """docs/comparison.md, "The first order held to a 20 % residual": zoo world 13 (a 50 kPa
     hemisphere, 2 tools, a 17 mm target) converges with the defaults (recorded at 9.24 s); with
-    the 10 % bound of before it ends at its time limit."""
-    rows = _world_runs(tmp_path, 13, "pa", "controller.quasi_static_tolerance", (None, 0.1))
+    the 10 % bound of before it ends at its time limit. Both with the constant gain the bound was
+    chosen with (the gain's rise of the defaults since brings it home either way)."""
+    constant = {"controller.gain_near": 0}
+    rows = _world_runs(tmp_path, 13, "pa", "controller.quasi_static_tolerance", (None, 0.1), constant)
     assert rows[None]["converged"], rows[None]["end_reason"]
     assert not rows[0.1]["converged"] and rows[0.1]["end_reason"] == "time_limit", rows[0.1]["end_reason"]
 
 
-def test_the_scheduled_gain_ends_the_slow_tail_and_shakes_the_undamped_bar(tmp_path):
+def test_the_guarded_gain_ends_the_slow_tail_where_the_constant_one_stalls(tmp_path):
     """docs/comparison.md, "A gain that rises near the target": on the zoo with every target
-    of at least 5 mm, world 21 (a 5 kPa hemisphere, one tool, a 9 mm target) ends its 10 s at
-    2.55 mm with the constant gain and converges with controller.gain_near 6 (recorded at
-    4.38 s); world 67 (an undamped 50 kPa bar, two tools, three features) converges with the
-    constant gain (3.36 s) and with gain_near 6 its tip swings until the model watchdog holds
-    the tools: why the defaults keep the constant gain."""
+    of at least 5 mm, world 21 (a 5 kPa hemisphere, one tool, a 9 mm target) converges with the
+    defaults (the gain rising to 6/s near the target, guarded; recorded at 5.73 s) and ends its
+    10 s at 2.55 mm with the constant gain of before; world 22 (an undamped plate, three tools)
+    converges with the defaults (1.14 s) and, the guard off, swings until an element inverts."""
     md5 = {"target.min_displacement": 0.005}
-    slow = _world_runs(tmp_path / "21", 21, "pa", "controller.gain_near", (None, 6), md5)
-    assert not slow[None]["converged"] and slow[None]["end_reason"] == "time_limit", slow[None]["end_reason"]
-    assert slow[6]["converged"], slow[6]["end_reason"]
-    bar = _world_runs(tmp_path / "67", 67, "pa", "controller.gain_near", (None, 6), md5)
-    assert bar[None]["converged"], bar[None]["end_reason"]
-    assert bar[6]["end_reason"].startswith("safety: model watchdog"), bar[6]["end_reason"]
+    slow = _world_runs(tmp_path / "21", 21, "pa", "controller.gain_near", (None, 0), md5)
+    assert slow[None]["converged"], slow[None]["end_reason"]
+    assert not slow[0]["converged"] and slow[0]["end_reason"] == "time_limit", slow[0]["end_reason"]
+    plate = _world_runs(tmp_path / "22", 22, "pa", "controller.gain_trust_periods", (None, 0), md5)
+    assert plate[None]["converged"], plate[None]["end_reason"]
+    assert plate[0]["end_reason"].startswith("fault: plant"), plate[0]["end_reason"]

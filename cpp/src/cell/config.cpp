@@ -54,6 +54,7 @@ CellConfig CellConfig::thesis_default() {
   c.controller.pa.feedforward = true;
   c.controller.pa.quasi_static = false;
   c.controller.pa.pinv_damping = 0.0;  // energy_weight acts on the quasi-static A only: left as it is
+  c.controller.pa.gain_near = 0.0;     // (3.70)'s constant lambda
   return c;
 }
 
@@ -252,7 +253,8 @@ std::string config_reference() {
         "Defaults are those of `CellConfig.defaults()`: the scene of the thesis's Fig. 3.8 (no gravity,\n"
         "no table, an MSM plant) with the controller that won the robustness zoo (docs/comparison.md:\n"
         "perception.projection 1, controller.quasi_static true, controller.quasi_static_refresh 2,\n"
-        "controller.pinv_damping 0.05, controller.energy_weight 5, controller.feedforward false); the\n"
+        "controller.pinv_damping 0.05, controller.energy_weight 5, controller.feedforward false,\n"
+        "controller.gain_near 6); the\n"
         "thesis's own law (3.70) is `CellConfig.thesis_default()`,\n"
         "examples/fig3_8_dense_plant_sparse_model.yaml. The default cell, examples/default.yaml, sets\n"
         "the honest world (a FEM plant under gravity on a table).\n"

@@ -17,7 +17,7 @@ void add_controller_keys(std::vector<Key>& k) {
       "type", [](CellConfig& c) -> std::string& { return c.controller.type; }, &controller_registry,
       "the controller (registry): pa | pa_no_b | pa_fd | mpc | broyden | local_ls | wls | pid | ..."));
   const Ref<PAOptions> pa = [](CellConfig& c) -> PAOptions& { return c.controller.pa; };
-  add_keys(k, pa, Filing::up_to("gain_scale"));
+  add_keys(k, pa, Filing::up_to("gain_trust_ratio"));
   k.push_back(integer(
       "rho", [](CellConfig& c) -> int& { return c.controller.clock.rho; }, 1, 1000,
       "model steps per control period (the clock: period = rho dt)"));

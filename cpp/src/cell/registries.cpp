@@ -51,8 +51,6 @@ void add_controllers(ControllerRegistry& r) {
       EstimatorOptions est = c.estimator;
       est.kind = kind;
       est.gain = c.pa.gain;
-      est.gain_near = c.pa.gain_near;
-      est.gain_scale = c.pa.gain_scale;
       est.period = ctx.clock.period();
       est.dim = ctx.model->dim();
       est.pinv_damping = c.pa.pinv_damping;

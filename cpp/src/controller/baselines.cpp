@@ -12,10 +12,6 @@ EstimatedJacobianController::EstimatedJacobianController(int num_tools, int num_
   MSM_CHECK_ARG(M_ >= 1 && Q_ >= 1, "estimator: needs tools and features, got M = ", M_, ", Q = ", Q_);
   MSM_CHECK_ARG(o_.dim == 2 || o_.dim == 3, "estimator: dim must be 2 or 3, got ", o_.dim);
   MSM_CHECK_ARG(o_.gain > 0 && std::isfinite(o_.gain), "EstimatorOptions: gain must be > 0, got ", o_.gain);
-  MSM_CHECK_ARG(o_.gain_near >= 0 && std::isfinite(o_.gain_near), "EstimatorOptions: gain_near must be >= 0, got ",
-                o_.gain_near);
-  MSM_CHECK_ARG(o_.gain_scale > 0 && std::isfinite(o_.gain_scale), "EstimatorOptions: gain_scale must be > 0 m, got ",
-                o_.gain_scale);
   MSM_CHECK_ARG(o_.period > 0, "estimator: period must be > 0 s");
   check_keys(o_, "EstimatorOptions");
   const bool broyden = o_.kind == EstimatorKind::kBroyden;
@@ -127,7 +123,7 @@ Eigen::Matrix3Xd EstimatedJacobianController::update(const Eigen::Ref<const Eige
     }
   } else {
     const Eigen::MatrixXd Jp = pseudo_inverse(J_, o_.pinv_damping);
-    v = -scheduled_gain(o_.gain, o_.gain_near, o_.gain_scale, s - s_star) * Jp * (s - s_star);
+    v = -o_.gain * Jp * (s - s_star);
     diag_.A_pinv = Jp;
     const JacobianDiagnostics d = diagnose(J_);
     diag_.rank = d.rank;

@@ -2,7 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "msm/core/check.hpp"
 
@@ -42,6 +44,39 @@ double scheduled_gain(double far, double near, double scale, const Eigen::Ref<co
   return far + (near - far) * std::exp(-e.lpNorm<Eigen::Infinity>() / scale);
 }
 
+GainGuard::GainGuard(const PAOptions& o, double period)
+    : far_(o.gain),
+      near_(o.gain_near),
+      scale_(o.gain_scale),
+      ratio_(o.gain_trust_ratio),
+      period_(period),
+      periods_(o.gain_trust_periods) {}
+
+double GainGuard::gain(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& e) {
+  if (!(near_ > far_)) return far_;
+  if (last_s_.size() == s.size() && predicted_.size() == s.size()) {
+    misses_.push_back(((s - last_s_) - predicted_).lpNorm<Eigen::Infinity>());
+    if (misses_.size() > 1024) misses_.pop_front();
+  }
+  last_s_ = s;
+  predicted_.setZero(s.size());
+  const int n = static_cast<int>(misses_.size());
+  if (n < periods_) return far_;
+  if (periods_ > 0) {
+    std::vector<double> sorted(misses_.begin(), misses_.end());
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double bound = ratio_ * sorted[n / 2];
+    for (int k = n - periods_; k < n; ++k)
+      if (misses_[k] > bound) return far_;
+  }
+  return scheduled_gain(far_, near_, scale_, e);
+}
+
+void GainGuard::applied(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (!(near_ > far_) || predicted_.size() != A.rows() || A.cols() != v.size()) return;
+  predicted_ += A * v * period_;
+}
+
 JacobianOptions prediction_options(const PAOptions& o, const ControlClock& clock) {
   check_keys(o, "PAOptions");
   MSM_CHECK_ARG(o.fd_velocity > 0, "PAOptions: fd_velocity must be > 0 m/s, got ", o.fd_velocity);
@@ -69,7 +104,8 @@ ProposedController::ProposedController(std::shared_ptr<const Model> model, std::
                                        const ControlClock& clock, PAOptions options)
     : model_(detail::not_null(std::move(model), "ProposedController: no model")),
       feature_(checked(std::move(feature), *model_)),
-      options_(options) {
+      options_(options),
+      gain_(options, clock.period()) {
   jacobian_.emplace(*model_, feature_->nodes(), prediction_options(options_, clock));  // checks the options
 }
 
@@ -136,12 +172,20 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   diag_.rank = d.rank;
   diag_.sigma_min = d.singular_values.size() ? d.singular_values[d.singular_values.size() - 1] : 0.0;
   diag_.condition = d.condition_number;
-  const double gain = scheduled_gain(options_.gain, options_.gain_near, options_.gain_scale, e);
+  const double gain = gain_.gain(s, e);
   Eigen::VectorXd v = -gain * (diag_.A_pinv * e);  // (3.70)
   if (options_.feedforward) v -= diag_.A_pinv * Js_.b;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);
   for (int l = 0; l < M; ++l) u.col(l).head(dim) = v.segment(dim * l, dim);
   return u;
+}
+
+void ProposedController::applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) {
+  const int dim = model_->dim(), M = num_tools();
+  MSM_CHECK_SIZE("ProposedController.applied u", u.rows(), u.cols(), 3, M);
+  Eigen::VectorXd v(dim * M);
+  for (int l = 0; l < M; ++l) v.segment(dim * l, dim) = u.col(l).head(dim);
+  gain_.applied(Js_.A, v);
 }
 
 }  // namespace msm

@@ -6,7 +6,6 @@
 #include "msm/cell/cell.hpp"
 #include "msm/cell/config_io.hpp"
 #include "msm/cell/registries.hpp"
-#include "msm/controller/baselines.hpp"
 #include "msm/model/stiffness.hpp"
 #include "msm/sensor/frame_loss.hpp"
 
@@ -112,6 +111,7 @@ TEST(Controller, TheScheduledGainRisesFromTheFarGainToTheNearOneAsTheErrorFalls)
   auto points = std::make_shared<PointFeature>(3, scene.features);
   PAOptions constant = PAOptions::robust(), scheduled = constant;
   scheduled.gain_near = 6;
+  scheduled.gain_trust_periods = 0;  // trusted from the first update (GainGuard: the next test)
   ProposedController a(model, points, clock, constant), b(model, points, clock, scheduled);
   const Eigen::VectorXd s = points->value(twin.positions(scene.features));
   Eigen::VectorXd s_star = s;
@@ -123,9 +123,60 @@ TEST(Controller, TheScheduledGainRisesFromTheFarGainToTheNearOneAsTheErrorFalls)
   scheduled.gain_scale = 0;
   expect_throw_with<std::invalid_argument>([&] { ProposedController(model, points, clock, scheduled); },
                                            {"gain_scale"});
-  EstimatorOptions est;
-  est.gain_scale = -1;
-  expect_throw_with<std::invalid_argument>([&] { EstimatedJacobianController(1, 1, est); }, {"gain_scale"});
+}
+
+TEST(Controller, TheGainRisesOnlyWhileTheFeaturesMoveAsTheAPredicts) {
+  // GainGuard: the misses |ds - A u T|_inf; the rise while none of the last trust_periods
+  // exceeds trust_ratio x their median; the far gain before trust_periods are known.
+  PAOptions o;
+  o.gain = 1;
+  o.gain_near = 5;
+  o.gain_scale = 0.01;
+  o.gain_trust_periods = 3;
+  o.gain_trust_ratio = 2;
+  const double T = 0.1;
+  GainGuard guard(o, T);
+  const Eigen::MatrixXd A = 2 * Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::Vector2d v(0.01, 0), e(0.01, 0);  // A v T = (2 mm, 0)
+  Eigen::Vector2d s(0, 0);
+  const double rise = scheduled_gain(1, 5, 0.01, e);
+  std::vector<double> gains;
+  const auto period = [&](const Eigen::Vector2d& noise) {  // the features move as predicted, plus noise
+    gains.push_back(guard.gain(s, e));
+    guard.applied(A, v);
+    s += A * v * T + noise;
+  };
+  for (double n : {1e-4, -1e-4, 1.5e-4}) period(Eigen::Vector2d(n, 0));
+  period(Eigen::Vector2d(0, 1e-4));  // 3 misses known, none above 2 x their median
+  ASSERT_EQ(gains.size(), 4u);
+  EXPECT_EQ(gains[0], 1);  // before 3 misses
+  EXPECT_EQ(gains[2], 1);
+  EXPECT_DOUBLE_EQ(gains[3], rise);
+  ASSERT_EQ(guard.misses().size(), 3u);
+  EXPECT_NEAR(guard.misses()[0], 1e-4, 1e-12);  // |ds - A v T|_inf
+  period(Eigen::Vector2d(0, 3e-3));             // the features jump: a miss 15x the median
+  for (int k = 0; k < 3; ++k) period(Eigen::Vector2d(1e-4, 0));
+  EXPECT_DOUBLE_EQ(gains[4], rise);  // that miss is seen at the next update
+  EXPECT_EQ(gains[5], 1);            // ... and holds the far gain for 3 periods
+  EXPECT_EQ(gains[6], 1);
+  EXPECT_EQ(gains[7], 1);
+  period(Eigen::Vector2d(1e-4, 0));
+  EXPECT_DOUBLE_EQ(gains.back(), rise);  // then the rise again
+  // A period without an update (a lost measurement) adds its command to the prediction.
+  GainGuard lost(o, T);
+  Eigen::Vector2d s2(0, 0);
+  for (int k = 0; k < 4; ++k) {
+    lost.gain(s2, e);
+    lost.applied(A, v);
+    lost.applied(A, v);  // two periods of commands before the next measurement
+    s2 += 2 * A * v * T + Eigen::Vector2d(1e-4, 0);
+  }
+  for (double m : lost.misses()) EXPECT_NEAR(m, 1e-4, 1e-12);
+  // No rise asked: the far gain, nothing recorded.
+  o.gain_near = 0;
+  GainGuard off(o, T);
+  EXPECT_EQ(off.gain(s, e), 1);
+  EXPECT_TRUE(off.misses().empty());
 }
 
 }  // namespace

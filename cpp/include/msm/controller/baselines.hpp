@@ -27,9 +27,7 @@ enum class EstimatorKind {
 struct EstimatorOptions {
   EstimatorKind kind = EstimatorKind::kBroyden;
   int dim = 3;                  ///< coordinates per point (2 for planar objects)
-  double gain = 0.9;            ///< lambda, 1/s (far from the target, with gain_near)
-  double gain_near = 0.0;       ///< lambda at zero error, 1/s (scheduled_gain; 0: the constant gain)
-  double gain_scale = 0.006;    ///< scheduled_gain's error scale, m
+  double gain = 0.9;            ///< lambda, 1/s
   double period = 0.03;         ///< control period T, s
   double explore_speed = 0.02;  ///< m/s of each exploratory motion
   int explore_periods = 8;      ///< periods each exploratory motion lasts (default: 4.8 mm of motion)

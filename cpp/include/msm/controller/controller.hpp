@@ -3,6 +3,7 @@
 /// shape controllers, and the proposed approach (PA) itself, (3.70).
 #include <Eigen/Core>
 #include <array>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -67,9 +68,14 @@ class Controller {
 double scheduled_gain(double far, double near, double scale, const Eigen::Ref<const Eigen::VectorXd>& e);
 
 struct PAOptions {
-  double gain = 0.9;               ///< lambda of (3.70), 1/s (far from the target, with gain_near)
-  double gain_near = 0.0;          ///< lambda at zero error, 1/s (scheduled_gain; 0: the constant gain)
-  double gain_scale = 0.006;       ///< the error |e|_inf at which the gain's rise has fallen to 1/e, m
+  double gain = 0.9;          ///< lambda of (3.70), 1/s (far from the target, with gain_near)
+  double gain_near = 0.0;     ///< lambda at zero error, 1/s (scheduled_gain; 0: the constant gain)
+  double gain_scale = 0.006;  ///< the error |e|_inf at which the gain's rise has fallen to 1/e, m
+  /// gain_near is trusted while none of the last gain_trust_periods periods' feature motion
+  /// missed the motion the A predicted for the command applied by more than gain_trust_ratio
+  /// times the run's median miss (GainGuard); else the gain is `gain` (0 periods: always trusted).
+  int gain_trust_periods = 10;
+  double gain_trust_ratio = 2.0;   ///< see gain_trust_periods
   bool feedforward = true;         ///< include -A^+ b (off: the ablation of Fig. 3.24)
   double pinv_damping = 0.0;       ///< mu of the damped pseudo-inverse A^T (A A^T + mu^2 I)^-1 (0: Moore-Penrose)
   double pinv_rel_tol = 1e-6;      ///< singular values below rel_tol * sigma_max are dropped (mu = 0)
@@ -109,9 +115,11 @@ struct PAOptions {
   /// The law that won the robustness zoo (docs/comparison.md), the cell's default
   /// (CellConfig::defaults()): the quasi-static A, recomputed every 2nd period, a damped
   /// inverse (mu = 0.05) weighted by the energy each command stores in the twin (5), no
-  /// feed-forward term. The struct's own defaults are the thesis's law (3.70).
+  /// feed-forward term, the gain rising to 6/s near the target while the features move as
+  /// the A predicts. The struct's own defaults are the thesis's law (3.70).
   static PAOptions robust() {
     PAOptions o;
+    o.gain_near = 6.0;
     o.feedforward = false;
     o.quasi_static = true;
     o.quasi_static_refresh = 2;
@@ -127,9 +135,14 @@ struct PAOptions {
     v.number("gain_near", &PAOptions::gain_near, kNonNegative, "1/s",
              "lambda at zero error: the gain rises from controller.gain far from the target to this at it, "
              "gain + (gain_near - gain) exp(-|e|_inf / gain_scale) (ViSP's vpAdaptiveGain; at most gain: "
-             "constant); pa, estimators");
+             "constant); pa");
     v.number("gain_scale", &PAOptions::gain_scale, kPositive, "m",
              "gain_near: the feature error |e|_inf at which the gain's rise has fallen to 1/e");
+    v.integer("gain_trust_periods", &PAOptions::gain_trust_periods, 0, 1000,
+              "gain_near: the rise holds only while none of this many last periods' measured feature motion "
+              "missed the A's prediction for the command applied by more than gain_trust_ratio x the run's "
+              "median miss (else: the constant gain; 0: always)");
+    v.number("gain_trust_ratio", &PAOptions::gain_trust_ratio, {1, kInf, false}, "", "see gain_trust_periods");
     v.boolean("feedforward", &PAOptions::feedforward, "include -A^+ b (pa_no_b: always off)");
     v.number("pinv_damping", &PAOptions::pinv_damping, kNonNegative, "",
              "mu of the damped pseudo-inverse (0: Moore-Penrose)");
@@ -155,6 +168,32 @@ struct PAOptions {
   }
 };
 
+/// The PA's scheduled gain and what keeps it honest. Near the target a higher gain ends the
+/// slow tail of a constant one, but it also turns measurement noise and model error into
+/// faster tool motion, which can ring an undamped object: so the rise is granted only while
+/// the features moved as the A said. Each period's miss is |ds - A u T|_inf, ds the measured
+/// feature motion since the last update and A u T the motion the A predicted for the
+/// commands applied since (after the safety filter); the rise holds while none of the last
+/// `trust_periods` misses exceeds `trust_ratio` times the median miss of the run so far (of
+/// its last 1024 periods), the median standing for the noise and model error the run lives
+/// with. Before `trust_periods` misses are known, and when one exceeds it: the far gain.
+class GainGuard {
+ public:
+  explicit GainGuard(const PAOptions& options, double period);
+  /// The gain for the feature s with error e (s - s*), the A of this update given.
+  double gain(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& e);
+  /// A command applied for one period through the feature Jacobian A (dim s x dim M).
+  void applied(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& v);
+  /// Misses recorded so far (the last 1024).
+  const std::deque<double>& misses() const { return misses_; }
+
+ private:
+  double far_, near_, scale_, ratio_, period_;
+  int periods_;
+  Eigen::VectorXd last_s_, predicted_;  ///< s at the last update; the A's motion since
+  std::deque<double> misses_;
+};
+
 /// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,
 /// with A_s = (ds/dx) A and b_s = (ds/dx) b, A and b of the twin's MSM over the coming period
 /// (tangent rollout; the clock gives the steps). For feature points ds/dx = I and this is
@@ -176,6 +215,7 @@ class ProposedController : public Controller {
   Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
                           const ModelTwin& twin, double t) override;
   ControllerDiagnostics diagnostics() const override { return diag_; }
+  void applied(const Eigen::Ref<const Eigen::Matrix3Xd>& u) override;
   const PAOptions& options() const { return options_; }
   /// A_s and b_s of the last update.
   const DeformationJacobian& feature_jacobian() const { return Js_; }
@@ -190,6 +230,7 @@ class ProposedController : public Controller {
   Eigen::MatrixXd quasi_static_A_;  ///< the last quasi-static A (feature points' rows)
   Eigen::MatrixXd tool_weight_;     ///< energy_weight > 0: the damped inverse's weight W, with the A
   int quasi_static_age_ = -1;       ///< updates since it was computed (-1: never)
+  GainGuard gain_;                  ///< the gain of (3.70), scheduled and guarded
 };
 
 /// The tools' energy metric W = I + energy_weight S / (tr S / 3M) (dim M square, the model's
