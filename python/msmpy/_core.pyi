@@ -962,7 +962,7 @@ class QpReport:
         ...
 class ControllerDiagnostics:
     """
-    rank, sigma_min, condition of A_s; A_pinv used; qp (mpc).
+    rank, sigma_min, condition of A_s; the PA's gain; A_pinv used; qp (mpc).
     """
     @property
     def A_pinv(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -970,6 +970,11 @@ class ControllerDiagnostics:
     @property
     def condition(self) -> float:
         ...
+    @property
+    def gain(self) -> float:
+        """
+        the PA's lambda of this period, 1/s (NaN: others)
+        """
     @property
     def qp(self) -> QpReport | None:
         """

@@ -5,6 +5,7 @@ end, the summary's phase times and the model watchdog's reason in it."""
 import json
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 import yaml
@@ -208,6 +209,12 @@ def test_the_guarded_gain_ends_the_slow_tail_where_the_constant_one_stalls(tmp_p
     slow = _world_runs(tmp_path / "21", 21, "pa", "controller.gain_near", (None, 0), md5)
     assert slow[None]["converged"], slow[None]["end_reason"]
     assert not slow[0]["converged"] and slow[0]["end_reason"] == "time_limit", slow[0]["end_reason"]
+    gains = {}  # the log's per-period gain: constant, or rising near the target (held at 0.9 at times)
+    for v in (None, 0):
+        with h5py.File(tmp_path / "21" / f"controller.gain_near={v}" / "runs" / slow[v]["run_id"] / "log.h5") as f:
+            gains[v] = f["run/gain"][:]
+    assert np.allclose(gains[0], 0.9)
+    assert gains[None].max() > 3 and gains[None].min() == pytest.approx(0.9)
     plate = _world_runs(tmp_path / "22", 22, "pa", "controller.gain_trust_periods", (None, 0), md5)
     assert plate[None]["converged"], plate[None]["end_reason"]
     assert plate[0]["end_reason"].startswith("fault: plant"), plate[0]["end_reason"]

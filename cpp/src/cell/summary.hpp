@@ -56,6 +56,7 @@ class SummaryAccumulator {
       s_.max_rank = std::max(s_.max_rank, d.rank);
     }
     r.sigma_min = d.sigma_min;
+    r.gain = d.gain;
     if (!d.qp) return;
     r.qp_status = d.qp->status;
     r.qp_iterations = d.qp->iterations;

@@ -172,7 +172,7 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   diag_.rank = d.rank;
   diag_.sigma_min = d.singular_values.size() ? d.singular_values[d.singular_values.size() - 1] : 0.0;
   diag_.condition = d.condition_number;
-  const double gain = gain_.gain(s, e);
+  const double gain = diag_.gain = gain_.gain(s, e);
   Eigen::VectorXd v = -gain * (diag_.A_pinv * e);  // (3.70)
   if (options_.feedforward) v -= diag_.A_pinv * Js_.b;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);

@@ -163,6 +163,7 @@ void Hdf5RunLog::Impl::create_period_series() {
   create("error_measured", {}, f64);
   create("rank", {}, i32);
   create("sigma_min", {}, f64);
+  create("gain", {}, f64);
   create("stability_margin", {}, f64);
   create("reaction", {M, 3}, f64);
   create("max_stretch", {}, f64);
@@ -337,6 +338,7 @@ void Hdf5RunLog::record(const PeriodRecord& r) {
     d.append("error_measured", at, &r.error_measured);
     d.append("rank", at, &rank);
     d.append("sigma_min", at, &r.sigma_min);
+    d.append("gain", at, &r.gain);
     d.append("stability_margin", at, &r.stability_margin);
     d.append("reaction", at, reaction.data());
     d.append("max_stretch", at, &r.max_stretch);

@@ -38,6 +38,7 @@ struct ControllerDiagnostics {
   int rank = -1;                                                ///< rank of A_s
   double sigma_min = std::numeric_limits<double>::quiet_NaN();  ///< smallest singular value of A_s
   double condition = std::numeric_limits<double>::quiet_NaN();  ///< condition number of A_s
+  double gain = std::numeric_limits<double>::quiet_NaN();       ///< the PA's lambda this period, 1/s
   Eigen::MatrixXd A_pinv;      ///< the (damped) pseudo-inverse used, (dim M) x (dim s); empty if none
   std::optional<QpReport> qp;  ///< a controller that solves a QP every period: its report
 };

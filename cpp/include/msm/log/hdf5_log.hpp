@@ -3,7 +3,8 @@
 ///
 /// Layout of group /<run>: time (T), command (T, M, 3) m/s, measured (T) 0/1,
 /// measurement (T, Q, 3) m (NaN when lost), truth (T, Q, 3), target (T, Q, 3), error (T) m,
-/// error_measured (T), rank (T), sigma_min (T), stability_margin (T), reaction (T, M, 3) N,
+/// error_measured (T), rank (T), sigma_min (T), gain (T) 1/s (the PA's lambda, NaN for
+/// others), stability_margin (T), reaction (T, M, 3) N,
 /// max_stretch (T), saturated (T), safety (T) SafetyBits, slowdown (T), twin_error (T) m,
 /// measured_motion (T), prediction_error (T), feature_error (T), hausdorff (T),
 /// feature_condition (T), tools (T, M, 3) m, qp_status (T) (-1: no QP; attribute `names`),

@@ -38,6 +38,7 @@ struct PeriodRecord {
   double error_measured = std::numeric_limits<double>::quiet_NaN();  ///< with the measured ones, m
   int rank = -1;
   double sigma_min = std::numeric_limits<double>::quiet_NaN();
+  double gain = std::numeric_limits<double>::quiet_NaN();  ///< the PA's lambda (NaN: other controllers), 1/s
   double stability_margin = std::numeric_limits<double>::quiet_NaN();  ///< min eig sym(A_true A^+)
   Eigen::Matrix3Xd reaction;                                           ///< 3 x M, N (empty if unknown)
   double max_stretch = std::numeric_limits<double>::quiet_NaN();
