@@ -145,7 +145,12 @@ def follow_log(
             for k in (*PERIOD_SERIES, *(k for pair in SNAPSHOTS for k in pair), *CLOUD_SERIES):
                 if k in g:
                     g[k].refresh()
-            n = len(g["time"])  # a period is in the log when its time is (written last)
+            # A period is in the log once every series shows it: the writer appends its time last,
+            # but HDF5 may write one dataset's new extent to the file before another's (SWMR
+            # orders the flushes, not the datasets within one), so a reader can see the time of
+            # a period whose measurement is not there yet. Everything before the writer's last
+            # flush is complete.
+            n = min(len(g[k]) for k in PERIOD_SERIES if k in g)
             if "surface" in g and not len(static.get("surface", ())):  # written just after the log opens
                 g["surface"].refresh()
                 static["surface"] = g["surface"][()]
@@ -157,13 +162,15 @@ def follow_log(
                         out[k] = g[k][done["period"] : n]
                 done["period"] = n
             for series, times in SNAPSHOTS:  # a snapshot is in the log when its time is
-                m = len(g[times]) if times in g else 0
+                m = min(len(g[times]), len(g[series])) if times in g else 0
                 if m > done[times]:
                     out[series] = g[series][done[times] : m]
                     out[times] = g[times][done[times] : m]
                     done[times], new = m, True
-            m = len(g["cloud_time"]) if "cloud_time" in g else 0
-            if m > done["cloud_time"]:  # a cloud is in the log when its time is
+            m = min(len(g["cloud_time"]), len(g["cloud_start"])) if "cloud_time" in g else 0
+            if not last:  # a cloud's points end at the next one's start: complete once it is there
+                m = min(m, len(g["cloud_start"]) - 1)
+            if m > done["cloud_time"]:
                 lo = done["cloud_time"]
                 starts = g["cloud_start"][lo:]
                 out["cloud_time"] = g["cloud_time"][lo:m]

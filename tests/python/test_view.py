@@ -141,6 +141,44 @@ def test_a_run_is_followed_while_it_runs(tmp_path, cameras):
     assert os.path.exists(out / "summary.json")
 
 
+def test_a_follower_takes_a_period_only_once_every_series_holds_it(tmp_path):
+    """HDF5 may write one dataset's new extent before another's: a reader can see the time of
+    a period (written last) before its measurement, or a cloud's time before all its points.
+    follow_log yields a period once every series holds it, and a cloud once the next one's
+    start ends it (or the run has ended); CI once saw the time one period ahead."""
+    import h5py
+
+    from msmpy.view import follow_log
+
+    run = tmp_path / "run"
+    run.mkdir()
+    with h5py.File(run / "log.h5", "w", libver="latest") as f:
+        g = f.create_group("run")
+
+        def series(name, data, dtype=float):
+            data = np.asarray(data, dtype)
+            g.create_dataset(name, data=data, maxshape=(None, *data.shape[1:]))
+
+        series("time", [0.0, 0.01, 0.02])  # period 2's time is out, its measurement is not
+        series("measurement", np.zeros((2, 1, 3)))
+        series("cloud_start", [0, 2], np.int64)  # cloud 1 begun: cloud 0 is complete
+        series("cloud_xyz", np.arange(12.0).reshape(4, 3), np.float32)  # 2 + 2 points
+        series("cloud_time", [0.0, 0.01])
+        series("summary", np.zeros(0), np.uint8)
+    calls = []
+
+    def finished():  # running at the first look, ended at the second
+        calls.append(1)
+        return len(calls) > 1
+
+    parts = list(follow_log(str(run), poll=0.0, timeout=1.0, finished=finished))
+    assert len(parts) == 2
+    assert len(parts[0]["time"]) == len(parts[0]["measurement"]) == 2
+    assert list(parts[0]["cloud_time"]) == [0.0] and parts[0]["clouds"][0].shape == (2, 3)
+    assert "measurement" not in parts[1] and list(parts[1]["cloud_time"]) == [0.01]  # the end: the last cloud
+    np.testing.assert_array_equal(parts[1]["clouds"][0], np.arange(6.0, 12.0).reshape(2, 3))
+
+
 def test_msmpy_run_view_save_streams_the_run_into_a_recording(tmp_path):
     pytest.importorskip("rerun")
     from conftest import run_msmpy
