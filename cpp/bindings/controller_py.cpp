@@ -66,12 +66,15 @@ workspace m), predicted_error.)doc")
           },
           "the soft constraints' slack by name: stretch (m), force (N), workspace (m)")
       .def_readonly("predicted_error", &QpReport::predicted_error);
-  py::class_<ControllerDiagnostics>(m, "ControllerDiagnostics",
-                                    "rank, sigma_min, condition of A_s; the PA's gain; A_pinv used; qp (mpc).")
+  py::class_<ControllerDiagnostics>(
+      m, "ControllerDiagnostics",
+      "rank, sigma_min, condition of A_s; the PA's gain (held or not); A_pinv used; qp (mpc).")
       .def_readonly("rank", &ControllerDiagnostics::rank)
       .def_readonly("sigma_min", &ControllerDiagnostics::sigma_min)
       .def_readonly("condition", &ControllerDiagnostics::condition)
       .def_readonly("gain", &ControllerDiagnostics::gain, "the PA's lambda of this period, 1/s (NaN: others)")
+      .def_readonly("gain_held", &ControllerDiagnostics::gain_held,
+                    "the PA's gain guard held lambda at controller.gain where its schedule rose")
       .def_readonly("A_pinv", &ControllerDiagnostics::A_pinv)
       .def_readonly("qp", &ControllerDiagnostics::qp, "a QP-solving controller's report (None otherwise)");
   py::class_<Controller, PyController, py::smart_holder>(m, "Controller", R"doc(Base class of a controller.

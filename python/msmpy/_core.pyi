@@ -962,7 +962,7 @@ class QpReport:
         ...
 class ControllerDiagnostics:
     """
-    rank, sigma_min, condition of A_s; the PA's gain; A_pinv used; qp (mpc).
+    rank, sigma_min, condition of A_s; the PA's gain (held or not); A_pinv used; qp (mpc).
     """
     @property
     def A_pinv(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -974,6 +974,11 @@ class ControllerDiagnostics:
     def gain(self) -> float:
         """
         the PA's lambda of this period, 1/s (NaN: others)
+        """
+    @property
+    def gain_held(self) -> bool:
+        """
+        the PA's gain guard held lambda at controller.gain where its schedule rose
         """
     @property
     def qp(self) -> QpReport | None:

@@ -54,6 +54,7 @@ SUMMARY_FIELDS = [
     "lost_measurements",
     "saturated_periods",
     "held_periods",
+    "gain_held_periods",
     "halted_periods",
     "max_twin_error_m",
     "final_twin_error_m",

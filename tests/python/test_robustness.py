@@ -215,6 +215,8 @@ def test_the_guarded_gain_ends_the_slow_tail_where_the_constant_one_stalls(tmp_p
             gains[v] = f["run/gain"][:]
     assert np.allclose(gains[0], 0.9)
     assert gains[None].max() > 3 and gains[None].min() == pytest.approx(0.9)
+    held = slow[None]["gain_held_periods"]  # the summary counts the periods the guard held it at 0.9
+    assert 10 <= held <= np.isclose(gains[None], 0.9).sum() and slow[0]["gain_held_periods"] == 0
     plate = _world_runs(tmp_path / "22", 22, "pa", "controller.gain_trust_periods", (None, 0), md5)
     assert plate[None]["converged"], plate[None]["end_reason"]
     assert plate[0]["end_reason"].startswith("fault: plant"), plate[0]["end_reason"]

@@ -57,6 +57,7 @@ class SummaryAccumulator {
     }
     r.sigma_min = d.sigma_min;
     r.gain = d.gain;
+    s_.gain_held_periods += d.gain_held;
     if (!d.qp) return;
     r.qp_status = d.qp->status;
     r.qp_iterations = d.qp->iterations;

@@ -53,6 +53,7 @@ GainGuard::GainGuard(const PAOptions& o, double period)
       periods_(o.gain_trust_periods) {}
 
 double GainGuard::gain(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& e) {
+  held_ = false;
   if (!(near_ > far_)) return far_;
   if (last_s_.size() == s.size() && predicted_.size() == s.size()) {
     misses_.push_back(((s - last_s_) - predicted_).lpNorm<Eigen::Infinity>());
@@ -60,7 +61,9 @@ double GainGuard::gain(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::
   }
   last_s_ = s;
   predicted_.setZero(s.size());
+  const double scheduled = scheduled_gain(far_, near_, scale_, e);
   const int n = static_cast<int>(misses_.size());
+  held_ = scheduled > far_;  // until the A is trusted
   if (n < periods_) return far_;
   if (periods_ > 0) {
     std::vector<double> sorted(misses_.begin(), misses_.end());
@@ -69,7 +72,8 @@ double GainGuard::gain(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::
     for (int k = n - periods_; k < n; ++k)
       if (misses_[k] > bound) return far_;
   }
-  return scheduled_gain(far_, near_, scale_, e);
+  held_ = false;
+  return scheduled;
 }
 
 void GainGuard::applied(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -173,6 +177,7 @@ Eigen::Matrix3Xd ProposedController::update(const Eigen::Ref<const Eigen::Vector
   diag_.sigma_min = d.singular_values.size() ? d.singular_values[d.singular_values.size() - 1] : 0.0;
   diag_.condition = d.condition_number;
   const double gain = diag_.gain = gain_.gain(s, e);
+  diag_.gain_held = gain_.held();
   Eigen::VectorXd v = -gain * (diag_.A_pinv * e);  // (3.70)
   if (options_.feedforward) v -= diag_.A_pinv * Js_.b;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, M);

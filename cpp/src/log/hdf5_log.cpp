@@ -476,6 +476,7 @@ std::string summary_json(const RunSummary& s) {
   j["non_finite_periods"] = s.non_finite_periods;
   j["overruns"] = s.overruns;
   j["ill_conditioned_periods"] = s.ill_conditioned_periods;
+  j["gain_held_periods"] = s.gain_held_periods;
   j["max_twin_error_m"] = num(s.max_twin_error_m);
   j["final_twin_error_m"] = num(s.final_twin_error_m);
   j["mean_prediction_error_m"] = num(s.mean_prediction_error_m);

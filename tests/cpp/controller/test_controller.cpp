@@ -141,8 +141,10 @@ TEST(Controller, TheGainRisesOnlyWhileTheFeaturesMoveAsTheAPredicts) {
   Eigen::Vector2d s(0, 0);
   const double rise = scheduled_gain(1, 5, 0.01, e);
   std::vector<double> gains;
+  std::vector<bool> held;                                  // GainGuard::held(): the far gain where the schedule rose
   const auto period = [&](const Eigen::Vector2d& noise) {  // the features move as predicted, plus noise
     gains.push_back(guard.gain(s, e));
+    held.push_back(guard.held());
     guard.applied(A, v);
     s += A * v * T + noise;
   };
@@ -162,6 +164,8 @@ TEST(Controller, TheGainRisesOnlyWhileTheFeaturesMoveAsTheAPredicts) {
   EXPECT_EQ(gains[7], 1);
   period(Eigen::Vector2d(1e-4, 0));
   EXPECT_DOUBLE_EQ(gains.back(), rise);  // then the rise again
+  const std::vector<bool> held_expected{true, true, true, false, false, true, true, true, false};
+  EXPECT_EQ(held, held_expected);  // the summary's gain_held_periods counts these
   // A period without an update (a lost measurement) adds its command to the prediction.
   GainGuard lost(o, T);
   Eigen::Vector2d s2(0, 0);
@@ -176,6 +180,7 @@ TEST(Controller, TheGainRisesOnlyWhileTheFeaturesMoveAsTheAPredicts) {
   o.gain_near = 0;
   GainGuard off(o, T);
   EXPECT_EQ(off.gain(s, e), 1);
+  EXPECT_FALSE(off.held());  // nothing to hold
   EXPECT_TRUE(off.misses().empty());
 }
 

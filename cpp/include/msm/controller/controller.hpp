@@ -39,6 +39,7 @@ struct ControllerDiagnostics {
   double sigma_min = std::numeric_limits<double>::quiet_NaN();  ///< smallest singular value of A_s
   double condition = std::numeric_limits<double>::quiet_NaN();  ///< condition number of A_s
   double gain = std::numeric_limits<double>::quiet_NaN();       ///< the PA's lambda this period, 1/s
+  bool gain_held = false;      ///< the PA's gain guard held lambda at controller.gain where its schedule rose
   Eigen::MatrixXd A_pinv;      ///< the (damped) pseudo-inverse used, (dim M) x (dim s); empty if none
   std::optional<QpReport> qp;  ///< a controller that solves a QP every period: its report
 };
@@ -187,12 +188,16 @@ class GainGuard {
   void applied(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& v);
   /// Misses recorded so far (the last 1024).
   const std::deque<double>& misses() const { return misses_; }
+  /// The last gain() was the far gain where the schedule would have risen above it: fewer
+  /// than trust_periods misses known yet, or one of the last of them above the bound.
+  bool held() const { return held_; }
 
  private:
   double far_, near_, scale_, ratio_, period_;
   int periods_;
   Eigen::VectorXd last_s_, predicted_;  ///< s at the last update; the A's motion since
   std::deque<double> misses_;
+  bool held_ = false;
 };
 
 /// The proposed approach (3.70) on a feature s (5.10): u = -lambda A_s^+ (s - s*) - A_s^+ b_s,

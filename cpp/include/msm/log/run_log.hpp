@@ -119,6 +119,9 @@ struct RunSummary {
   int periods = 0, lost_measurements = 0, saturated_periods = 0;
   int held_periods = 0, halted_periods = 0, non_finite_periods = 0, overruns = 0;  ///< safety counters
   int ill_conditioned_periods = 0;  ///< held by safety.min_feature_condition (counted in held_periods too)
+  /// The PA's gain guard held lambda at controller.gain where controller.gain_near would have
+  /// raised it (its first controller.gain_trust_periods periods included; the log's run/gain).
+  int gain_held_periods = 0;
   double max_twin_error_m = std::numeric_limits<double>::quiet_NaN();  ///< largest twin-to-markers distance
   double final_twin_error_m = std::numeric_limits<double>::quiet_NaN();
   double mean_prediction_error_m = std::numeric_limits<double>::quiet_NaN();  ///< of the one-period prediction
