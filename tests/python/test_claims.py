@@ -18,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -291,3 +292,17 @@ def test_the_arms_examples_converge_as_with_kinematic_tools_and_without_b_the_ba
     assert no_b["time_to_converge_s"] < with_b["time_to_converge_s"], (
         f"{doc} and 'One thesis result is not reproduced': without b the ball converges faster (0.48 s against 0.87 s)"
     )
+
+
+def test_the_far_cells_plant_carries_little_of_a_far_tools_motion():
+    doc = "docs/perception.md, 'No controller could reach L-F's target in this world'"
+    moved = {}
+    for cell in ("L-F", "L-N"):  # the same taught tool motion, the tool 5 cm or 1.5 cm from the feature
+        c = msmpy.load_config(str(EXAMPLES / f"table4_1_{cell}.yaml"))
+        c["target.mode"] = "teach"
+        c["target.settle"] = 2.0
+        c["target.motions"] = [{"duration": 1.0, "velocities": [[0.03, -0.025, 0.008]]}]
+        built = msmpy.build_cell(c)
+        moved[cell] = float(np.linalg.norm(built.target - built.world.markers))
+    assert moved["L-F"] < 0.005, f"{doc}: a 41 mm tool motion moves L-F's far feature 2.9 mm (7 %)"
+    assert moved["L-N"] > 4 * moved["L-F"], f"{doc}: ... and L-N's near one 23.7 mm"
