@@ -130,6 +130,12 @@ class CommandLine {
   std::vector<bool> used_;
 };
 
+/// What an app built without the library it needs does: says so, exit 2.
+inline int built_without(const char* app, const char* library, const char* option) {
+  std::fprintf(stderr, "%s: built without %s (configure with -D%s=ON)\n", app, library, option);
+  return 2;
+}
+
 /// Runs an app's `body` with the shared errors and exit statuses (see the file's comment):
 /// -h / --help prints `usage` to stdout, exit 0.
 inline int run(const char* app, int argc, char** argv, void (*usage)(std::FILE*),

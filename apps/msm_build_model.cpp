@@ -44,12 +44,9 @@ void usage(FILE* f) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+int main([[maybe_unused]] int argc, [[maybe_unused]] char** argv) {
 #ifndef MSM_HAVE_PCL
-  (void)argc;
-  (void)argv;
-  std::fprintf(stderr, "msm_build_model: built without PCL (configure with -DMSM_WITH_PCL=ON)\n");
-  return 2;
+  return msm::app::built_without("msm_build_model", "PCL", "MSM_WITH_PCL");
 #else
   return msm::app::run("msm_build_model", argc, argv, usage, [](msm::app::CommandLine& a) {
     msm::BuildModelOptions o;

@@ -98,12 +98,9 @@ void usage(FILE* f) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+int main([[maybe_unused]] int argc, [[maybe_unused]] char** argv) {
 #ifndef MSM_HAVE_VISP
-  (void)argc;
-  (void)argv;
-  std::fprintf(stderr, "msm_calibrate: built without ViSP (configure with -DMSM_WITH_VISP=ON)\n");
-  return 2;
+  return msm::app::built_without("msm_calibrate", "ViSP", "MSM_WITH_VISP");
 #else
   return msm::app::run("msm_calibrate", argc, argv, usage, [](msm::app::CommandLine& a) {
     const std::string out = a.text("--out"), simulate = a.text("--simulate", ""), rig = a.text("--cameras", "");

@@ -20,14 +20,8 @@ namespace {
 /// reset, features() -> (Q, 3) and step(u (M, 3), duration) -> (Q, 3).
 class PyPlant : public Plant, public py::trampoline_self_life_support {
  public:
-  int num_tools() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Plant>(this, "Plant", "num_tools"), "Plant", "num_tools", "int");
-  }
-  int num_features() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Plant>(this, "Plant", "num_features"), "Plant", "num_features", "int");
-  }
+  int num_tools() const override { return python_result<int, Plant>(this, "Plant", "num_tools", "int"); }
+  int num_features() const override { return python_result<int, Plant>(this, "Plant", "num_features", "int"); }
   void reset() override {
     py::gil_scoped_acquire gil;
     call_override<Plant>(this, "Plant", "reset");

@@ -18,19 +18,10 @@ namespace {
 class PyController : public Controller, public py::trampoline_self_life_support {
  public:
   std::string name() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<std::string>(call_override<Controller>(this, "Controller", "name"), "Controller", "name", "str");
+    return python_result<std::string, Controller>(this, "Controller", "name", "str");
   }
-  int num_tools() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Controller>(this, "Controller", "num_tools"), "Controller", "num_tools",
-                            "int");
-  }
-  int dimension() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Controller>(this, "Controller", "dimension"), "Controller", "dimension",
-                            "int");
-  }
+  int num_tools() const override { return python_result<int, Controller>(this, "Controller", "num_tools", "int"); }
+  int dimension() const override { return python_result<int, Controller>(this, "Controller", "dimension", "int"); }
   Eigen::Matrix3Xd update(const Eigen::Ref<const Eigen::VectorXd>& s, const Eigen::Ref<const Eigen::VectorXd>& s_star,
                           const ModelTwin& twin, double t) override {
     py::gil_scoped_acquire gil;

@@ -13,18 +13,9 @@ namespace {
 
 class PyFeature : public Feature, public py::trampoline_self_life_support {
  public:
-  std::string name() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<std::string>(call_override<Feature>(this, "Feature", "name"), "Feature", "name", "str");
-  }
-  int dimension() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Feature>(this, "Feature", "dimension"), "Feature", "dimension", "int");
-  }
-  int coords() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Feature>(this, "Feature", "coords"), "Feature", "coords", "int");
-  }
+  std::string name() const override { return python_result<std::string, Feature>(this, "Feature", "name", "str"); }
+  int dimension() const override { return python_result<int, Feature>(this, "Feature", "dimension", "int"); }
+  int coords() const override { return python_result<int, Feature>(this, "Feature", "coords", "int"); }
   const std::vector<int>& nodes() const override {
     py::gil_scoped_acquire gil;
     nodes_ = cast_result<std::vector<int>>(call_override<Feature>(this, "Feature", "nodes"), "Feature", "nodes",

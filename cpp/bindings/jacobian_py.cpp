@@ -54,22 +54,20 @@ DeformationJacobian (copies) and releases the GIL. Keeps ``model`` alive.)doc")
       .def_property_readonly("nodes", &TangentJacobian::nodes)
       .def_property_readonly("work_fraction", &TangentJacobian::work_fraction);
 
-  m.def(
-      "jacobian_tangent",
-      [](const Model& model, const Data& d, const std::vector<int>& nodes, const JacobianOptions& o) {
-        py::gil_scoped_release release;
-        return jacobian_tangent(model, d, nodes, o);
-      },
-      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg_v("options", JacobianOptions{}, "JacobianOptions()"),
-      "A and b by the tangent rollout (the fast default); releases the GIL.");
-  m.def(
-      "jacobian_finite_difference",
-      [](const Model& model, const Data& d, const std::vector<int>& nodes, const JacobianOptions& o) {
-        py::gil_scoped_release release;
-        return jacobian_finite_difference(model, d, nodes, o);
-      },
-      py::arg("model"), py::arg("data"), py::arg("nodes"), py::arg_v("options", JacobianOptions{}, "JacobianOptions()"),
-      "A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL.");
+  // The one-shot A and b, each by its method, all with the same arguments.
+  struct OneShot {
+    const char* name;
+    DeformationJacobian (*compute)(const Model&, const Data&, const std::vector<int>&, const JacobianOptions&);
+    const char* doc;
+  };
+  for (const OneShot& f :
+       {OneShot{"jacobian_tangent", &jacobian_tangent,
+                "A and b by the tangent rollout (the fast default); releases the GIL."},
+        OneShot{"jacobian_finite_difference", &jacobian_finite_difference,
+                "A by central differences of the nonlinear rollout, b by the free rollout; releases the GIL."}})
+    m.def(f.name, f.compute, py::arg("model"), py::arg("data"), py::arg("nodes"),
+          py::arg_v("options", JacobianOptions{}, "JacobianOptions()"), py::call_guard<py::gil_scoped_release>(),
+          f.doc);
   py::class_<TableContact>(m, "TableContact", R"doc(Which free nodes the quasi-static response holds on the
 table: within ``band`` m above it (0: touching it) and pressed into it by at least ``load``
 times their weight (-inf: no load asked). ``TableContact.touching()`` is the default,

@@ -11,20 +11,20 @@
 
 namespace py = pybind11;
 
+/// Every bind_<area> (its own file) and the stage whose submodule it fills, in the order of
+/// binding (a type is bound before the functions that take it): listed here once.
+// clang-format off
+#define MSM_BINDINGS(X)                                                                   \
+  X(model, model) X(jacobian, jacobian) X(core, clock) X(model, twin)                     \
+  X(estimation, estimation) X(sensor, sensor) X(perception, perception)                   \
+  X(features, features) X(controller, controller) X(safety, safety) X(robots, robots)    \
+  X(cell, cell) X(visp, visp) /* the ViSP part: empty without it */
+// clang-format on
+
 namespace msm::py_bind {
-void bind_model(py::module_& m);
-void bind_jacobian(py::module_& m);
-void bind_clock(py::module_& m);
-void bind_twin(py::module_& m);
-void bind_estimation(py::module_& m);
-void bind_sensor(py::module_& m);
-void bind_perception(py::module_& m);
-void bind_features(py::module_& m);
-void bind_controller(py::module_& m);
-void bind_safety(py::module_& m);
-void bind_robots(py::module_& m);
-void bind_cell(py::module_& m);
-void bind_visp(py::module_& m);
+#define MSM_DECLARE_BINDING(stage_name, area) void bind_##area(py::module_& m);
+MSM_BINDINGS(MSM_DECLARE_BINDING)
+#undef MSM_DECLARE_BINDING
 }  // namespace msm::py_bind
 
 namespace {
@@ -50,19 +50,9 @@ PYBIND11_MODULE(_core, m) {
   stage(m, stages, "core", [](py::module_& m) {
     m.def("build_info", &msm::build_info, "Version and optional components of the C++ library.");
   });
-  stage(m, stages, "model", &bind_model);
-  stage(m, stages, "jacobian", &bind_jacobian);
-  stage(m, stages, "core", &bind_clock);
-  stage(m, stages, "model", &bind_twin);
-  stage(m, stages, "estimation", &bind_estimation);
-  stage(m, stages, "sensor", &bind_sensor);
-  stage(m, stages, "perception", &bind_perception);
-  stage(m, stages, "features", &bind_features);
-  stage(m, stages, "controller", &bind_controller);
-  stage(m, stages, "safety", &bind_safety);
-  stage(m, stages, "robots", &bind_robots);
-  stage(m, stages, "cell", &bind_cell);
-  stage(m, stages, "visp", &bind_visp);  // the ViSP part: empty without it
+#define MSM_BIND(stage_name, area) stage(m, stages, #stage_name, &bind_##area);
+  MSM_BINDINGS(MSM_BIND)
+#undef MSM_BIND
   m.def(
       "_stages", [stages]() { return stages; }, "stage -> the names its bind_<stage> added (msmpy's submodules)");
 #ifdef MSM_HAVE_VISP

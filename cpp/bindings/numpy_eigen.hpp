@@ -125,6 +125,14 @@ T cast_result(const py::object& r, const char* stage, const char* method, const 
   }
 }
 
+/// A Python stage's method called and its result cast to T, all with the GIL taken (the C++
+/// loop runs without it): the body of a trampoline's override that returns a plain value.
+template <typename T, typename Base, typename... Args>
+T python_result(const Base* self, const char* stage, const char* method, const char* expected, Args&&... args) {
+  py::gil_scoped_acquire gil;
+  return cast_result<T>(call_override<Base>(self, stage, method, std::forward<Args>(args)...), stage, method, expected);
+}
+
 /// An (N, 3) result of a Python stage as 3 x N, checked (N = count unless -1).
 inline Eigen::Matrix3Xd points_result(const py::object& r, py::ssize_t count, const char* stage, const char* method) {
   py::gil_scoped_acquire gil;

@@ -14,10 +14,7 @@ namespace {
 class PyRobot : public Robot, public py::trampoline_self_life_support {
  public:
   MSM_PY_NAME_AND_RESET(Robot)
-  int num_tools() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<int>(call_override<Robot>(this, "Robot", "num_tools"), "Robot", "num_tools", "int");
-  }
+  int num_tools() const override { return python_result<int, Robot>(this, "Robot", "num_tools", "int"); }
   void send(const Eigen::Ref<const Eigen::Matrix3Xd>& twists, double t) override {
     py::gil_scoped_acquire gil;
     call_override<Robot>(this, "Robot", "send", from_columns(Eigen::Matrix3Xd(twists)), t);

@@ -24,9 +24,7 @@ namespace {
 class PyArmDriver : public ArmDriver, public py::trampoline_self_life_support {
  public:
   Eigen::VectorXd joints() const override {
-    py::gil_scoped_acquire gil;
-    return cast_result<Eigen::VectorXd>(call_override<ArmDriver>(this, "ArmDriver", "joints"), "ArmDriver", "joints",
-                                        "a vector of joints (rad)");
+    return python_result<Eigen::VectorXd, ArmDriver>(this, "ArmDriver", "joints", "a vector of joints (rad)");
   }
   void joint_velocity(const Eigen::VectorXd& qdot) override {
     py::gil_scoped_acquire gil;

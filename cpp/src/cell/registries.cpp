@@ -12,11 +12,15 @@ namespace msm {
 
 namespace {
 
-/// A registry with its built-in types (initialised once, thread-safe as a function-local static).
-template <typename R>
-R with(const char* what, void (*add)(R&)) {
-  R r(what);
-  add(r);
+/// The registry of `what` with its built-in types, made once (thread-safe as a function-local
+/// static).
+template <typename R, void (*Add)(R&)>
+R& built_in(const char* what) {
+  static R r = [what] {
+    R made(what);
+    Add(made);
+    return made;
+  }();
   return r;
 }
 
@@ -267,25 +271,10 @@ std::vector<std::string> feature_parts(const std::string& type) {
   return parts;
 }
 
-ControllerRegistry& controller_registry() {
-  static ControllerRegistry r = with<ControllerRegistry>("controller.type", &add_controllers);
-  return r;
-}
-FeatureRegistry& feature_registry() {
-  static FeatureRegistry r = with<FeatureRegistry>("features.type", &add_features);
-  return r;
-}
-SensorRegistry& sensor_registry() {
-  static SensorRegistry r = with<SensorRegistry>("sensor.type", &add_sensors);
-  return r;
-}
-PerceptionRegistry& perception_registry() {
-  static PerceptionRegistry r = with<PerceptionRegistry>("perception.type", &add_perceptions);
-  return r;
-}
-RobotRegistry& robot_registry() {
-  static RobotRegistry r = with<RobotRegistry>("robots.type", &add_robots);
-  return r;
-}
+ControllerRegistry& controller_registry() { return built_in<ControllerRegistry, &add_controllers>("controller.type"); }
+FeatureRegistry& feature_registry() { return built_in<FeatureRegistry, &add_features>("features.type"); }
+SensorRegistry& sensor_registry() { return built_in<SensorRegistry, &add_sensors>("sensor.type"); }
+PerceptionRegistry& perception_registry() { return built_in<PerceptionRegistry, &add_perceptions>("perception.type"); }
+RobotRegistry& robot_registry() { return built_in<RobotRegistry, &add_robots>("robots.type"); }
 
 }  // namespace msm

@@ -478,6 +478,21 @@ struct Solid {
   }
 };
 
+/// The points as the columns of a matrix.
+Eigen::Matrix3Xd columns(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Matrix3Xd m(3, Eigen::Index(points.size()));
+  for (size_t i = 0; i < points.size(); ++i) m.col(Eigen::Index(i)) = points[i];
+  return m;
+}
+
+/// Whether p is at least r from every column of `nodes` (`grid` indexes them).
+bool clear_of(detail::Grid& grid, const Eigen::Matrix3Xd& nodes, const Eigen::Vector3d& p, double r) {
+  double best;
+  grid.nearest(
+      p, r, [&](int j) { return (nodes.col(j) - p).norm(); }, best);
+  return best >= r;
+}
+
 /// The nodes at spacing h: the prism's edges first (its corners, the footprint's boundary on
 /// the plane and the walls' top), which the smooth Poisson surface rounds; then the trimmed
 /// surface's samples farther than h / 2 from them (`surf`); and a jittered grid inside, farther
@@ -496,20 +511,15 @@ void sample(const Solid& solid, const pclb::Points& trimmed, double h, Eigen::Ma
       if (top > 0.5 * h) edge.emplace_back(c.x(), c.y(), top);
     }
   }
-  Eigen::Matrix3Xd ex(3, Eigen::Index(edge.size()));
-  for (size_t i = 0; i < edge.size(); ++i) ex.col(Eigen::Index(i)) = edge[i];
+  const Eigen::Matrix3Xd ex = columns(edge);
   detail::Grid eg(ex, ex, h);
   const pclb::Points us = pclb::uniform_sampling(trimmed, float(h));
   std::vector<Eigen::Vector3d> sp = edge;
   for (size_t i = 0; i + 2 < us.size(); i += 3) {
     const Eigen::Vector3d p(us[i], us[i + 1], us[i + 2]);
-    double best;
-    eg.nearest(
-        p, 0.5 * h, [&](int j) { return (ex.col(j) - p).norm(); }, best);
-    if (best >= 0.5 * h) sp.push_back(p);
+    if (clear_of(eg, ex, p, 0.5 * h)) sp.push_back(p);
   }
-  surf.resize(3, Eigen::Index(sp.size()));
-  for (size_t i = 0; i < sp.size(); ++i) surf.col(Eigen::Index(i)) = sp[i];
+  surf = columns(sp);
   detail::Grid g(surf, surf, h);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> jitter(-0.15 * h, 0.15 * h);
@@ -518,14 +528,9 @@ void sample(const Solid& solid, const pclb::Points& trimmed, double h, Eigen::Ma
     for (double y = prism.lo.y() + 0.5 * h; y < prism.hi.y(); y += h)
       for (double x = prism.lo.x() + 0.5 * h; x < prism.hi.x(); x += h) {
         const Eigen::Vector3d p(x + jitter(rng), y + jitter(rng), z + jitter(rng));
-        if (!solid.inside(p)) continue;
-        double best;
-        g.nearest(
-            p, 0.6 * h, [&](int j) { return (surf.col(j) - p).norm(); }, best);
-        if (best >= 0.6 * h) in.push_back(p);
+        if (solid.inside(p) && clear_of(g, surf, p, 0.6 * h)) in.push_back(p);
       }
-  interior.resize(3, Eigen::Index(in.size()));
-  for (size_t i = 0; i < in.size(); ++i) interior.col(Eigen::Index(i)) = in[i];
+  interior = columns(in);
 }
 
 /// The Delaunay tetrahedra of the nodes `x` whose centre is inside the solid and whose volume

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 
@@ -18,48 +19,28 @@ SurfaceTrackerRegistry& surface_tracker_registry() {
   return r;
 }
 
-const char* status_name(PerceptionStatus s) {
-  switch (s) {
-    case PerceptionStatus::kOk:
-      return "ok";
-    case PerceptionStatus::kNoData:
-      return "no data";
-    case PerceptionStatus::kNonFinite:
-      return "non-finite measurement";
-    case PerceptionStatus::kEmptyCloud:
-      return "empty cloud";
-    case PerceptionStatus::kDegenerateCloud:
-      return "degenerate cloud";
-    case PerceptionStatus::kObjectLost:
-      return "object not in view";
-    case PerceptionStatus::kIcpFailed:
-      return "ICP did not converge";
-    case PerceptionStatus::kDriftTooLarge:
-      return "cloud far from the twin";
-    default:
-      return "marker lost";
-  }
-}
+namespace {
+// The names of PerceptionStatus and MarkerState, in the enums' order (the log names them so).
+constexpr const char* kStatusNames[] = {"ok",
+                                        "no data",
+                                        "non-finite measurement",
+                                        "empty cloud",
+                                        "degenerate cloud",
+                                        "object not in view",
+                                        "ICP did not converge",
+                                        "cloud far from the twin",
+                                        "marker lost"};
+static_assert(std::size(kStatusNames) == static_cast<size_t>(PerceptionStatus::kMarkerLost) + 1,
+              "a name for every PerceptionStatus");
+constexpr const char* kMarkerStateNames[] = {"seen", "out of view", "hidden", "not found", "no depth", "ambiguous"};
+static_assert(std::size(kMarkerStateNames) == kNumMarkerStates &&
+                  static_cast<int>(MarkerState::kAmbiguous) + 1 == kNumMarkerStates,
+              "kNumMarkerStates must count every MarkerState, each with its name");
+}  // namespace
 
-static_assert(static_cast<int>(MarkerState::kAmbiguous) + 1 == kNumMarkerStates,
-              "kNumMarkerStates must count every MarkerState (the log names them in order)");
+const char* status_name(PerceptionStatus s) { return kStatusNames[static_cast<size_t>(s)]; }
 
-const char* marker_state_name(MarkerState s) {
-  switch (s) {
-    case MarkerState::kSeen:
-      return "seen";
-    case MarkerState::kOutOfView:
-      return "out of view";
-    case MarkerState::kHidden:
-      return "hidden";
-    case MarkerState::kNotFound:
-      return "not found";
-    case MarkerState::kNoDepth:
-      return "no depth";
-    default:
-      return "ambiguous";
-  }
-}
+const char* marker_state_name(MarkerState s) { return kMarkerStateNames[static_cast<size_t>(s)]; }
 
 SplitPerception::SplitPerception(std::shared_ptr<Perception> seen, std::shared_ptr<Perception> corrector)
     : seen_(detail::not_null(std::move(seen), "SplitPerception: no perception for the features")),
