@@ -24,7 +24,7 @@ void usage(FILE* f) {
                "  DIR/log.h5, DIR/summary.json and DIR/config.yaml. DIR must be new or empty\n"
                "  unless --overwrite (the old run's files are then removed first).\n"
                "  SIGINT / SIGTERM stop the tools, finish the log and the summary (interrupted), in\n"
-               "  every phase (settling, teaching, identification, servoing).\n"
+               "  every phase (settling, teaching, identification, servoing); another 2 s later exits at once.\n"
                "  Exit status: 0 converged, 1 not converged (time limit, diverged), 2 bad usage or\n"
                "  input, 3 a fault during the run or a phase before it (fault, safety stop, error, a\n"
                "  file that cannot be written), 130 / 143 interrupted by SIGINT / SIGTERM.\n");

@@ -1,10 +1,9 @@
 // Running a config end to end: the run folder (locked, never silently overwritten), log,
-// progress, summary, signals.
+// progress, summary; the signals in stop_signals.cpp.
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -12,7 +11,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <optional>
 
 #include "msm/cell/cell.hpp"
@@ -21,55 +19,11 @@
 #include "msm/core/check.hpp"
 #include "msm/core/stop.hpp"
 #include "msm/log/hdf5_log.hpp"
+#include "stop_signals.hpp"
 
 namespace msm {
 
 namespace {
-
-extern "C" void on_stop_signal(int sig) { request_stop(sig); }
-
-/// SIGINT and SIGTERM ask every phase of a run in progress to stop (msm/core/stop.hpp: the
-/// loop at its next period, the phases before it at their next step); the previous handlers,
-/// Python's included, come back after it.
-class StopSignals {
- public:
-  StopSignals() {
-    const std::lock_guard<std::mutex> lock(mutex());
-    if (depth()++ > 0) return;
-    clear_stop();
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int());
-    sigaction(SIGTERM, &sa, &old_term());
-  }
-  ~StopSignals() {
-    const std::lock_guard<std::mutex> lock(mutex());
-    if (--depth() > 0) return;
-    sigaction(SIGINT, &old_int(), nullptr);
-    sigaction(SIGTERM, &old_term(), nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
-  }
-  static int& depth() {
-    static int d = 0;
-    return d;
-  }
-  static struct sigaction& old_int() {
-    static struct sigaction a {};
-    return a;
-  }
-  static struct sigaction& old_term() {
-    static struct sigaction a {};
-    return a;
-  }
-};
 
 /// An exclusive OS lock on DIR/.lock for the run's lifetime: a second run into the same
 /// folder refuses instead of corrupting the log.
@@ -241,7 +195,7 @@ void add_identification(RunSummary& s, const Cell& cell) {
 
 RunSummary run_experiment(const CellConfig& config, const std::string& out_dir, bool quiet,
                           std::shared_ptr<Plant> plant, std::shared_ptr<Sensor> sensor, bool overwrite) {
-  const StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
+  const detail::StopSignals signals;  // SIGINT / SIGTERM from here on: the loop stops the tools, ends "interrupted"
   MSM_CHECK_ARG(sensor || config.sensor.type != "external",
                 "sensor.type external: no sensor was given to the run "
                 "(msmpy.run(config, out, sensor=...))");
