@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import os
 import runpy
 import sys
@@ -29,10 +30,19 @@ def _run(args: argparse.Namespace) -> int:
     for plugin in args.plugin:  # files that register stages (register_robot, register_controller)
         if not os.path.isfile(plugin):
             raise ValueError(f"--plugin: no file '{plugin}'")
-        runpy.run_path(plugin, run_name="msmpy_plugin")
+        try:
+            runpy.run_path(plugin, run_name="msmpy_plugin")
+        except SyntaxError as e:
+            raise ValueError(f"--plugin '{plugin}': line {e.lineno}: {e.msg}") from None
+        except Exception as e:  # noqa: BLE001 - a plugin's own failure, named with its file
+            raise ValueError(f"--plugin '{plugin}' raised {type(e).__name__}: {e}") from None
+    if args.view_save:  # refused now, not after the run
+        folder = os.path.dirname(os.path.abspath(args.view_save))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+            raise ValueError(f"--view-save '{args.view_save}': no writable folder '{folder}'")
     config = args.config
     if args.set:
-        from .sweep import parse_assignments, make_config
+        from .sweep import make_config, parse_assignments
 
         try:
             with open(config) as f:
@@ -255,6 +265,40 @@ def _calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive(kind):
+    """An argparse type: a finite number of `kind` above 0 (argparse names the option)."""
+    what = "a whole number > 0" if kind is int else "a number > 0"
+
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'") from None
+        if not (v > 0 and math.isfinite(v)):
+            raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'")
+        return v
+
+    return parse
+
+
+def _command(sub, func, name, **kwargs):
+    """A subcommand NAME of `sub` that runs func(args)."""
+    p = sub.add_parser(name, **kwargs)
+    p.set_defaults(func=func)
+    return p
+
+
+def _key_values(p, flag, help):
+    """A repeatable KEY=VALUE option."""
+    p.add_argument(flag, action="append", metavar="KEY=VALUE", default=[], help=help)
+
+
+def _pool_options(p):
+    """Where the runs of a sweep or a study go."""
+    p.add_argument("--workers", type=_positive(int), help="local processes (default: all cores)")
+    p.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="msmpy",
@@ -263,7 +307,9 @@ def main(argv: list[str] | None = None) -> int:
         "130 / 143 interrupted by SIGINT / SIGTERM",
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _demo,
         "demo",
         help="run the simulated demonstration, print a summary, write a plot",
         description="Deforms the thesis's sparse block with three tools and checks the model's "
@@ -273,8 +319,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration", type=float, default=2.0, help="simulated time in s (default: 2)")
     p.add_argument("--nodes", type=int, default=1542, help="approximate node count of the block (default: 1542)")
     p.add_argument("--quiet", action="store_true", help="print nothing")
-    p.set_defaults(func=_demo)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _run,
         "run",
         help="run a cell experiment from a YAML config",
         description="Runs CONFIG with the C++ engine (as msm_cell does), writes OUT/log.h5, "
@@ -284,12 +331,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--quiet", action="store_true", help="no progress, no summary")
     p.add_argument("--no-plot", action="store_true", help="do not write the figures")
-    p.add_argument(
+    _key_values(
+        p,
         "--set",
-        action="append",
-        metavar="KEY=VALUE",
-        default=[],
-        help="override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)",
+        "override a config key, e.g. --set controller.rho=40 (repeatable; VALUE is YAML)",
     )
     p.add_argument(
         "--overwrite",
@@ -306,15 +351,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--view", action="store_true", help="open a rerun viewer and stream the run to it live")
     p.add_argument("--view-save", metavar="FILE.rrd", help="write the live stream to a rerun recording as well")
-    p.set_defaults(func=_run)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _plot,
         "plot",
         help="write the figures of a run folder",
         description="Reads OUT_DIR/log.h5 and writes error.png, axes.png, points.png and twin.png there.",
     )
     p.add_argument("out_dir")
-    p.set_defaults(func=_plot)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _plot_estimate,
         "plot-estimate",
         help="plot msm_estimate's CSV files as Figs. 4.2-4.3 (K along the steps)",
         description="Plots K (kx by default) of each CSV along the steps of both passes.",
@@ -322,8 +369,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("csv", nargs="+")
     p.add_argument("--out", required=True, help="the PNG to write")
     p.add_argument("--axis", choices=["kx", "ky", "kz"], default="kx")
-    p.set_defaults(func=_plot_estimate)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _shape,
         "shape",
         help="write a run's target, first or last measured points as a points file "
         "(x y z per line), a desired shape for target.mode file",
@@ -336,8 +384,9 @@ def main(argv: list[str] | None = None) -> int:
         default="final",
         help="the target, or the first / last period's measured points (default final)",
     )
-    p.set_defaults(func=_shape)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _replay,
         "replay",
         help="write an animation of a run (MP4 with ffmpeg, else GIF) and stills of its first and last frames",
         description="The object's surface, the arms as link chains with their sticks, the tools, the "
@@ -348,9 +397,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("run_dir", help="a run folder (its log.h5)")
     p.add_argument("--out", help="the animation file (default RUN_DIR/replay.mp4, or .gif without ffmpeg)")
     p.add_argument("--format", choices=["mp4", "gif"], help="default: mp4 where ffmpeg is installed, else gif")
-    p.add_argument("--fps", type=float, help="frames per second (default: the run's own pace, at most 30)")
-    p.set_defaults(func=_replay)
-    p = sub.add_parser(
+    p.add_argument("--fps", type=_positive(float), help="frames per second (default: the run's own pace, at most 30)")
+    p = _command(
+        sub,
+        _view,
         "view",
         help="show a run in the rerun viewer, or write it as a rerun recording (.rrd)",
         description="The measured and true feature points, the targets, the tools, the arms, the "
@@ -367,8 +417,9 @@ def main(argv: list[str] | None = None) -> int:
         "as they are logged, until it ends",
     )
     p.add_argument("--timeout", type=float, default=30.0, help="--follow: seconds to wait for the log (default 30)")
-    p.set_defaults(func=_view)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _sweep,
         "sweep",
         help="run a parameter sweep (grid or random) over cell configs",
         description="Runs every configuration of SWEEP (see msmpy.sweep for the format) on a local "
@@ -377,11 +428,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("sweep", help="sweep YAML file")
     p.add_argument("--out", help="output folder (default: the sweep's out key, else out/sweeps/<name>)")
-    p.add_argument("--workers", type=int, help="local processes (default: all cores)")
-    p.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port)")
+    _pool_options(p)
     p.add_argument("--quiet", action="store_true")
-    p.set_defaults(func=_sweep)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _study,
         "study",
         help="run a recorded study (comparison: PA against the baselines; far_tools)",
         description="comparison: the thesis's comparison cells (Figs. 3.18-3.23, Table 4.1) for the "
@@ -396,7 +447,7 @@ def main(argv: list[str] | None = None) -> int:
         "results.parquet/.csv and one figure per cell.",
     )
     p.add_argument("name", choices=["comparison", "far_tools", "arms", "perception", "robustness"])
-    p.add_argument("--worlds", type=int, default=72, help="robustness: worlds drawn (default 72)")
+    p.add_argument("--worlds", type=_positive(int), default=72, help="robustness: worlds drawn (default 72)")
     p.add_argument("--first-world", type=int, default=0, help="robustness: index of the first world (default 0)")
     p.add_argument(
         "--controllers",
@@ -407,27 +458,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", help="output folder (default: out/NAME)")
     p.add_argument(
         "--seeds",
-        type=int,
+        type=_positive(int),
         help="seeds per cell and controller (default: 20 for comparison, 5 for "
         "far_tools, 3 for arms, 2 for perception)",
     )
-    p.add_argument("--workers", type=int, help="local processes (default: all cores)")
-    p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
+    _pool_options(p)
     p.add_argument("--quick", action="store_true", help="small meshes and short runs (a smoke test)")
     p.add_argument("--examples", default="examples", help="folder of the example configs (default: examples)")
-    p.add_argument(
+    _key_values(
+        p,
         "--set",
-        action="append",
-        metavar="KEY=VALUE",
-        default=[],
-        help="set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)",
+        "set a config key in every run, e.g. --set safety.keep_direction=false (repeatable)",
     )
-    p.add_argument(
+    _key_values(
+        p,
         "--world-set",
-        action="append",
-        metavar="KEY=VALUE",
-        default=[],
-        help="robustness: set a config key in every run of every controller (the baselines' too), e.g. "
+        "robustness: set a config key in every run of every controller (the baselines' too), e.g. "
         "--world-set target.min_displacement=0.005 (repeatable)",
     )
     p.add_argument(
@@ -436,8 +482,9 @@ def main(argv: list[str] | None = None) -> int:
         "'*_rgbd,*_markers_default' (not robustness)",
     )
     p.add_argument("--quiet", action="store_true")
-    p.set_defaults(func=_study)
-    p = sub.add_parser(
+    p = _command(
+        sub,
+        _calibrate,
         "calibrate",
         help="capture an eye-to-hand calibration session on a real arm and camera (or a camera rig's)",
         description="Drives the arm (a driver from --driver) through joint poses about where it stands, measures "
@@ -468,11 +515,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--gain", type=float, default=2.0, help="1/s, joint velocity per joint error (default: 2)")
     p.add_argument("--out", required=True, help="the pairs file")
     p.add_argument("--fit", metavar="cMf.txt", help="also fit and write the arm's base in the camera frame")
-    p.set_defaults(func=_calibrate)
-    p = sub.add_parser("config-reference", help="print the reference of every config key (docs/config.md)")
-    p.set_defaults(func=lambda args: print(_core.config_reference(), end="") or 0)
-    p = sub.add_parser("info", help="print the version and the compiled components")
-    p.set_defaults(func=_info)
+    p = _command(
+        sub,
+        lambda args: print(_core.config_reference(), end="") or 0,
+        "config-reference",
+        help="print the reference of every config key (docs/config.md)",
+    )
+    p = _command(sub, _info, "info", help="print the version and the compiled components")
     args = parser.parse_args(argv)
     from .sweep import SweepInterrupted
 

@@ -51,6 +51,41 @@ SNAPSHOT_SERIES = ("nodes", "nodes_time", "surface", "twin_nodes", "twin_nodes_t
 SNAPSHOT_SERIES += ("cloud_xyz", "cloud_start", "cloud_time")  # depth points at the snapshots (run.log_cloud_points)
 
 
+#: Walks a log's metadata in SWMR mode, every group and series (the child process of
+#: _check_not_truncated): where a cut-short file makes HDF5 retry.
+_PROBE = """
+import sys, h5py
+with h5py.File(sys.argv[1], "r", swmr=True) as f:
+    for g in f.values():
+        for k in getattr(g, "keys", lambda: [])():
+            g[k].shape
+"""
+
+
+def _check_not_truncated(h5py, path: str, timeout: float = 5.0) -> None:
+    """A log shorter than its stored end of file: readable in SWMR mode when only its last write
+    was lost (a full disk: the writer cut the rows back), but when more is gone HDF5 retries the
+    missing metadata for minutes. Such a file is read first in a child process, for at most
+    `timeout` s, and refused when that fails. A whole file (or a killed run's, still marked as
+    open for writing) costs one plain open."""
+    try:
+        h5py.File(path, "r").close()
+        return
+    except OSError as e:
+        if "truncated" not in str(e):
+            return
+        why = str(e)
+    import subprocess
+    import sys
+
+    try:
+        ok = subprocess.run([sys.executable, "-c", _PROBE, path], capture_output=True, timeout=timeout).returncode == 0
+    except subprocess.TimeoutExpired:
+        ok = False
+    if not ok:
+        raise ValueError(f"'{path}' is truncated ({os.path.getsize(path)} bytes) and unreadable: {why}")
+
+
 def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
     """The per-period arrays of ``out_dir/log.h5`` as numpy arrays (copies), plus ``config``
     (YAML text) and ``summary`` (dict, or None if the run did not finish), and for a series
@@ -61,6 +96,7 @@ def read_log(out_dir: Union[str, os.PathLike], run: str = "run") -> dict:
     path = os.path.join(os.fspath(out_dir), "log.h5")
     if not os.path.exists(path):
         raise ValueError(f"no log at '{path}'")
+    _check_not_truncated(h5py, path)
     try:
         f = h5py.File(path, "r", swmr=True)
     except OSError as e:

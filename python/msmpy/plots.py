@@ -6,6 +6,7 @@ markers)."""
 from __future__ import annotations
 
 import os
+import warnings
 
 from .experiment import read_log
 
@@ -188,9 +189,18 @@ def plot_estimates(csv_paths: list[str], out: str, axis: str = "kx") -> str:
     fig, ax = plt.subplots(figsize=(7, 4))
     steps = 0
     for path in csv_paths:
-        data = np.genfromtxt(path, delimiter=",", names=True)
-        if data.size == 0 or axis not in data.dtype.names:
-            raise ValueError(f"'{path}' is not a CSV of msm_estimate (columns pass, step, kx, ky, kz, error)")
+        if not os.path.isfile(path):
+            raise ValueError(f"no file '{path}'")
+        what = f"'{path}' is not a CSV of msm_estimate (columns pass, step, kx, ky, kz, error)"
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # an empty file: refused below, not warned about
+                data = np.genfromtxt(path, delimiter=",", names=True)
+        except (ValueError, IndexError):
+            raise ValueError(what) from None
+        names = data.dtype.names or ()
+        if data.size == 0 or not {axis, "pass", "step"} <= set(names) or not (data["pass"] == 1).any():
+            raise ValueError(what)
         steps = max(steps, int(data["step"][data["pass"] == 1].max()) + 1)
         ax.plot(np.arange(len(data)), data[axis], label=os.path.splitext(os.path.basename(path))[0])
     ax.axvline(steps, ls="--", color="k", lw=0.8)

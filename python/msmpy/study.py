@@ -500,6 +500,12 @@ def run_study(
         )
     os.makedirs(out_dir, exist_ok=True)
     ts = tasks(out_dir, seeds, quick, examples, study, extra, cells, controllers)
+    if not ts:
+        which = ",".join(controllers) if controllers else "each cell's own"
+        raise ValueError(
+            f"study {study}: no run to do (seeds {seeds}, cells {cells or 'all'}, controllers {which}): "
+            "check --seeds, --cells and --controllers"
+        )
     if not quiet:
         where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local processes"
         n = len(select_cells(cells_of(study, examples), cells))

@@ -119,9 +119,28 @@ def load_sweep(path: str) -> dict:
         if isinstance(values, dict):
             if spec["mode"] != "random" or not {"min", "max"} <= set(values):
                 raise ValueError(f"sweep '{path}': parameters.{key}: a range {{min, max}} needs mode: random")
+            lo, hi = (
+                _number(values["min"], path, f"parameters.{key}.min"),
+                _number(values["max"], path, f"parameters.{key}.max"),
+            )
+            if not lo <= hi:
+                raise ValueError(f"sweep '{path}': parameters.{key}: min {lo} is above max {hi}")
+            if values.get("log") and lo <= 0:
+                raise ValueError(f"sweep '{path}': parameters.{key}: log: true needs min > 0, got {lo}")
         elif not isinstance(values, list) or not values:
             raise ValueError(f"sweep '{path}': parameters.{key}: expected a non-empty list or {{min, max}}")
+    samples = spec.get("samples", 10)
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise ValueError(f"sweep '{path}': samples: expected a whole number >= 1, got {samples!r}")
+    if not isinstance(spec.get("overrides") or {}, dict):
+        raise ValueError(f"sweep '{path}': overrides: expected a mapping of config keys, got {spec['overrides']!r}")
     return spec
+
+
+def _number(v: Any, path: str, key: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ValueError(f"sweep '{path}': {key}: expected a finite number, got {v!r}")
+    return float(v)
 
 
 def expand(spec: dict) -> list[dict]:
@@ -150,6 +169,8 @@ def expand(spec: dict) -> list[dict]:
 def _set(tree: dict, dotted: str, value: Any) -> None:
     node = tree
     parts = dotted.split(".")
+    if not all(parts):
+        raise ValueError(f"config key '{dotted}': an empty part (keys are section.key, e.g. run.duration)")
     for p in parts[:-1]:
         node = node.setdefault(p, {})
         if not isinstance(node, dict):
@@ -172,6 +193,12 @@ def make_config(base_yaml: str, values: dict, overrides: Optional[dict] = None, 
     """The YAML of one run: the base with the overrides and the swept values applied.
     ``jitter`` (m) moves every tool and feature point by a seeded uniform amount."""
     tree = load_yaml(base_yaml, source)
+    if tree is None:
+        _core.parse_config(base_yaml, source)  # an empty config is refused, saying where to start
+    if not isinstance(tree, dict):
+        raise ValueError(
+            f"config '{source}': expected a mapping of sections (object, plant, ...), got a {type(tree).__name__}"
+        )
     for k, v in {**(overrides or {}), **values}.items():
         if k == "jitter":
             continue

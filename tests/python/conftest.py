@@ -52,6 +52,15 @@ def rgbd_config(cameras=2):
     return c
 
 
+def small_cell_file(tmp_path, duration, name="cell.yaml"):
+    """small_cell_config() with this run.duration (s), written as tmp_path/name for the command line."""
+    c = small_cell_config()
+    c.run.duration = duration
+    path = tmp_path / name
+    path.write_text(c.to_yaml())
+    return path
+
+
 def run_msmpy(*args, timeout=None):
     """`python -m msmpy ARGS...` in a subprocess (the command line as a user runs it), its
     output captured as text."""

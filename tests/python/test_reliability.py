@@ -2,6 +2,7 @@
 real run or command, and what the user gets: an exit status, one line naming the problem,
 a run folder that holds every finished period. The C++ side is tests/cpp/reliability."""
 
+import csv
 import json
 import os
 import resource
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 import msmpy
-from conftest import small_cell_config
+from conftest import small_cell_config, small_cell_file
 
 ROOT = Path(__file__).resolve().parents[2]
 MSM_CELL = ROOT / "build" / "apps" / "msm_cell"
@@ -73,10 +74,8 @@ def test_an_interrupted_run_stops_the_tools_and_finishes_its_log_and_summary(tmp
 
 
 def test_a_run_folder_is_never_overwritten_silently(tmp_path):
-    cfg = tmp_path / "c.yaml"
-    c = small_cell_config()
-    c.run.duration = 0.3
-    cfg.write_text(c.to_yaml())
+    cfg = small_cell_file(tmp_path, 0.3)
+    c = msmpy.load_config(str(cfg))
     out = tmp_path / "run"
     run = [sys.executable, "-m", "msmpy", "run", str(cfg), "--out", str(out), "--quiet", "--no-plot"]
     assert subprocess.run(run, capture_output=True).returncode == 1  # ran, did not converge in 0.3 s
@@ -224,8 +223,9 @@ def test_a_resumed_sweep_whose_configs_changed_runs_them_again(tmp_path):
     write_sweep(tmp_path, overrides="{run.duration: 0.6}")  # an edited override: not "already done"
     r = subprocess.run(sweep, capture_output=True, text=True)
     assert "0 already done" in r.stdout and "2 earlier runs" in r.stdout and "run again" in r.stdout
-    table = (tmp_path / "out" / "results.csv").read_text()
-    assert ",20," in table or "20" in table  # 0.6 s = 20 periods in every row
+    with open(tmp_path / "out" / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["periods"]) for r in rows] == [20, 20], rows  # 0.6 s = 20 periods in every row, run again
 
 
 def test_a_bad_value_in_a_sweep_names_the_run_and_the_key(tmp_path):
@@ -360,6 +360,35 @@ def test_a_signal_while_the_plant_settles_stops_it_there_and_says_so(tmp_path, c
     assert (out / "config.yaml").exists()
 
 
+def test_a_signal_while_the_meshes_are_built_stops_after_them_and_a_later_one_at_once(tmp_path):
+    """TetGen meshes a big plant and the model's stability analysis passes over its springs for
+    seconds, with no step of their own to stop at. One SIGTERM (150 000 nodes) ends the run at
+    the first phase after them (interrupted, 143, its summary written); a second one 2.5 s
+    later (400 000 nodes: still meshing) ends the process at once (143, no summary)."""
+    for signals, nodes in ((1, 150000), (2, 400000)):
+        c = small_cell_config()
+        c["plant.nodes"], c["run.max_nodes"] = str(nodes), "5000000"
+        cfg = tmp_path / f"big{signals}.yaml"
+        cfg.write_text(c.to_yaml())
+        out = tmp_path / f"run{signals}"
+        p = subprocess.Popen([str(MSM_CELL), str(cfg), "--out", str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
+        t0 = time.time()
+        while not out.exists() and time.time() - t0 < 60:  # the run has started (its handler is set)
+            time.sleep(0.05)
+        time.sleep(0.2)
+        p.send_signal(signal.SIGTERM)
+        if signals == 2:
+            time.sleep(2.5)  # a second press within 2 s would be the same request
+            p.send_signal(signal.SIGTERM)
+        _, err = p.communicate(timeout=120)  # a hang fails here
+        assert p.returncode == 143, err
+        if signals == 1:  # the meshes built, then stopped: its summary says so
+            summary = json.loads((out / "summary.json").read_text())
+            assert summary["end_reason"] == "interrupted" and summary["periods"] == 0, summary
+        else:  # ended at once, inside the meshing: no summary was written
+            assert not (out / "summary.json").exists()
+
+
 def test_expensive_settings_are_refused_in_the_first_second_naming_the_key_and_the_estimate(tmp_path):
     # Under a bound of 60 s the default material (about 5 s of plant) runs and a nearly
     # incompressible one (its stable step 1.8x smaller: 2 min) is refused.
@@ -424,3 +453,94 @@ def test_a_log_that_is_not_a_run_log_is_bad_input_naming_the_file(tmp_path):
         r = subprocess.run([sys.executable, "-m", "msmpy", *command], capture_output=True, text=True, timeout=120)
         assert r.returncode == 2, (command, r.stderr)
         assert str(tmp_path / "log.h5") in r.stderr and "not a run log" in r.stderr, r.stderr
+
+
+def test_a_truncated_log_is_refused_in_seconds(tmp_path):
+    """A log cut short (a copy that lost most of it): in SWMR mode HDF5 retried the missing
+    metadata for minutes; read_log refuses it within its probe's 5 s, naming the file (a log
+    that lost only its last write to a full disk still reads: the test of the full disk)."""
+    c = small_cell_config()
+    c.run.duration = 0.3
+    msmpy.run(c, tmp_path / "whole", quiet=True)
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "log.h5").write_bytes((tmp_path / "whole" / "log.h5").read_bytes()[:20000])
+    with pytest.raises(ValueError, match="truncated"):
+        msmpy.read_log(cut)
+
+
+def test_command_line_mistakes_are_refused_naming_the_option(tmp_path):
+    from conftest import run_msmpy
+
+    (tmp_path / "empty.yaml").write_text("")
+    (tmp_path / "list.yaml").write_text("- a\n- b\n")
+    (tmp_path / "bad_plugin.py").write_text("x = (\n")
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(small_cell_config().to_yaml())
+    out = tmp_path / "out"
+    for args, words in [
+        (("run", tmp_path / "empty.yaml", "--out", out, "--set", "run.duration=1"), ["empty.yaml", "empty"]),
+        (("run", tmp_path / "list.yaml", "--out", out, "--set", "run.duration=1"), ["list.yaml", "a mapping"]),
+        (("run", cfg, "--out", out, "--set", "run..duration=1"), ["run..duration", "an empty part"]),
+        (("run", cfg, "--out", out, "--set", "run.duration="), ["run.duration", "empty value"]),
+        (("run", cfg, "--out", out, "--plugin", tmp_path / "bad_plugin.py"), ["bad_plugin.py", "line 1"]),
+        (("run", cfg, "--out", out, "--view-save", "/nonexistent/x.rrd"), ["--view-save", "/nonexistent"]),
+        (("replay", out, "--fps", "0"), ["--fps", "> 0"]),
+        (("sweep", cfg, "--workers", "0"), ["--workers", "> 0"]),
+        (("study", "far_tools", "--seeds", "0"), ["--seeds", "> 0"]),
+        (("plot-estimate", tmp_path / "none.csv", "--out", tmp_path / "p.png"), ["none.csv"]),
+    ]:
+        r = run_msmpy(*args, timeout=120)
+        assert r.returncode == 2, (args, r.returncode, r.stderr)
+        assert "Traceback" not in r.stderr and all(w in r.stderr for w in words), (args, r.stderr)
+    assert not (out / "log.h5").exists()  # nothing ran
+
+
+def test_sweep_files_with_no_runs_or_bad_sections_are_refused_naming_the_key(tmp_path):
+    from msmpy import sweep
+
+    (tmp_path / "base.yaml").write_text(small_cell_config().to_yaml())
+    for body, words in [
+        ("mode: random\nsamples: 0\nparameters: {controller.gain: {min: 0.5, max: 1}}", "samples"),
+        ("mode: random\nsamples: 3\nparameters: {controller.gain: {min: 1, max: 0.5}}", "min 1.0 is above max 0.5"),
+        ("mode: random\nparameters: {controller.gain: {min: -1, max: 1, log: true}}", "log: true needs min > 0"),
+        ("mode: random\nparameters: {controller.gain: {min: x, max: 1}}", "controller.gain.min"),
+        ("parameters: {seed: [1, 2]}\noverrides: 7", "overrides"),
+    ]:
+        path = tmp_path / "s.yaml"
+        path.write_text("base: base.yaml\n" + body + "\n")
+        with pytest.raises(ValueError, match=words):
+            sweep.load_sweep(str(path))
+
+
+def test_a_robot_whose_tool_poses_turn_non_finite_ends_the_run_as_a_fault(tmp_path):
+    """Where the arms are is no longer known: the tools get nothing more, the run ends as a
+    fault naming the robot's tool, and the log keeps every period before it."""
+
+    class Blind(msmpy.Robot):
+        def __init__(self, tools):
+            super().__init__()
+            self.tools, self.sent = tools, 0
+
+        def num_tools(self):
+            return self.tools.num_tools()
+
+        def send(self, twists, t):
+            self.sent += 1
+            self.tools.send(twists, t)
+
+        def stop(self, t):
+            self.tools.send(np.zeros((self.num_tools(), 3)), t)
+
+        def tool_poses(self):
+            poses = np.asarray(self.tools.tool_poses(), float)
+            return poses * np.nan if self.sent >= 5 else poses
+
+    msmpy.register_robot("blind_after_5", lambda config, tools: Blind(tools))
+    c = small_cell_config()
+    c["robots.type"], c.run.duration = "blind_after_5", 1.0
+    s = msmpy.run(c, tmp_path / "run", quiet=True)
+    assert s["end_reason"].startswith("fault: robot: tool 0's pose is not finite"), s["end_reason"]
+    assert s["periods"] == 6 and msmpy.exit_code(s["converged"], s["end_reason"]) == 3
+    log = assert_complete_periods(tmp_path / "run")
+    assert len(log["time"]) == 6 and np.isnan(log["tools"][-1]).all() and np.isfinite(log["tools"][:-1]).all()

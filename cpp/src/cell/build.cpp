@@ -18,41 +18,6 @@ using namespace detail;
 
 namespace {
 
-/// What can be refused before any mesh is built: the robot's inputs (its registered
-/// precheck: the arms' reach), meshes too large to build (run.max_nodes) and an
-/// identification that cannot identify.
-void check_before_building(const CellConfig& c) {
-  StageContext given;  // what the config gives, nothing built
-  given.num_tools = static_cast<int>(c.tools.points.cols());
-  given.num_points = static_cast<int>(c.features.points.cols());
-  given.tool_points = c.tools.points;
-  given.config = &c;
-  robot_registry().precheck(c.robots.type, c.robots, given);  // e.g. an arm that cannot reach its tool
-  const bool meshed = c.object.shape != "file" && c.object.shape != "mesh";
-  for (const auto& [key, nodes, used] : {std::tuple{"plant.nodes", c.plant.nodes, meshed},
-                                         std::tuple{"model.nodes", c.model.nodes, meshed && c.model.file.empty()}})
-    MSM_CHECK_ARG(!used || nodes <= c.run.max_nodes, key, " = ", nodes, " is above run.max_nodes = ", c.run.max_nodes,
-                  ": a mesh that large takes many minutes and gigabytes to build (raise run.max_nodes to build it "
-                  "anyway)");
-  if (!c.identify.enabled) return;
-  const IdentifyOptions& f = c.identify.options;
-  MSM_CHECK_ARG(f.fit_stiffness || f.fit_damping || f.fit_spring_damping,
-                "identify.enabled: nothing to fit "
-                "(identify.fit_stiffness, identify.fit_damping and identify.fit_spring_damping are all false)");
-  MSM_CHECK_ARG(c.sensor.dropout == 0, "identify.enabled: sensor.dropout = ", c.sensor.dropout,
-                " loses measurements; the excitation needs every period's (sensor.dropout 0, or identify online: "
-                "identify.online)");
-  MSM_CHECK_ARG(c.identify.speed <= c.safety.max_speed, "identify.speed = ", c.identify.speed,
-                " m/s exceeds tools.max_speed = ", c.safety.max_speed, " m/s");
-  // Tool l's axis a moves as a sine of (dim l + a + 1) cycles over the excitation: the
-  // highest, dim M, needs more than two periods a cycle to be seen at all.
-  const int dim = c.object.shape == "chain" ? 1 : c.object.shape == "disc" ? 2 : 3;  // the meshes' dimension
-  const int sines = dim * static_cast<int>(c.tools.points.cols()), needed = 2 * sines + 1;
-  MSM_CHECK_ARG(c.identify.periods >= needed, "identify.periods = ", c.identify.periods, " is too short for ",
-                c.tools.points.cols(), " tools: each tool axis moves as its own sine, up to ", sines,
-                " cycles over the excitation, which needs at least ", needed, " periods to be measured");
-}
-
 /// Arms that start closer than safety.clearance_hard would stop the run at its first period:
 /// bad input, named by the arms' keys.
 void check_arms_apart(const Robot& robot, const SafetyOptions& o) {
@@ -205,6 +170,11 @@ void set_target(Cell& cell, const CellConfig& c, Plant* plant, const Eigen::Matr
     cell.world->reset();
     cell.phase_wall_s["teach"] = steady_seconds() - teach_start;
   }
+  if (cell.plant_mesh.dim == 2)  // a planar object moves in its plane: a target off it is out of reach
+    for (Eigen::Index q = 0; q < cell.target.cols(); ++q)
+      MSM_CHECK_ARG(std::abs(cell.target(2, q) - rest(2, q)) <= 1e-9, "target: feature point ", q, " is ",
+                    1e3 * (cell.target(2, q) - rest(2, q)), " mm off the plane of the planar object (", c.object.shape,
+                    "): z must stay ", rest(2, q), " m (target.offsets: z = 0)");
   const double start_error = (cell.target - rest).norm();  // the loop's error norm at its first period
   MSM_CHECK_ARG(start_error <= c.run.diverge_error, "target: ", start_error,
                 " m from the object's rest shape (the "

@@ -1,6 +1,7 @@
 #pragma once
-// The steps of build_cell (internal to cpp/src/cell): where the config's points fall on the
-// meshes (layout.cpp) and the identification run on the cell (identify_on_cell.cpp).
+// The steps of build_cell (internal to cpp/src/cell): what is refused before anything is built
+// (build_checks.cpp), where the config's points fall on the meshes (layout.cpp) and the
+// identification run on the cell (identify_on_cell.cpp).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -31,6 +32,8 @@ void lay_out(Cell& cell, const CellConfig& c);
 ModelParams scaled(const MsmConfig& m);
 /// Refuses a run whose simulated plant would take more than run.max_plant_cost (`cost`, s).
 void check_plant_cost(const CellConfig& c, double cost, const Mesh& plant_mesh, const ControlClock& clock);
+/// What can be refused before any mesh is built (build_checks.cpp).
+void check_before_building(const CellConfig& c);
 /// identify.enabled: the excitation through the cell's robot and sensor (as on a real cell),
 /// then the fit of the twin's model to the measured markers (cell.phase_wall_s gets both).
 IdentificationResult identify_on_cell(Cell& cell, const CellConfig& c);

@@ -76,9 +76,18 @@ const std::vector<Section>& schema() {
   return sections;
 }
 
+/// A section check's message with the config it came from, once (a Reader's own failures
+/// name it already).
+std::string with_source(const std::string& what, const std::string& source) {
+  const std::string prefix = "config '" + source + "': ";
+  return what.rfind(prefix, 0) == 0 ? what : prefix + what;
+}
+
 /// The reader of a section (the root for an empty name).
 Reader section_reader(const Reader& root, const Section& s) {
-  return s.name.empty() ? root : root.child(s.name.c_str());
+  if (s.name.empty()) return root;
+  root.given(s.name.c_str(), s.keys.size() == 1 && s.keys[0].name.empty() ? "a list" : "a mapping of its keys");
+  return root.child(s.name.c_str());
 }
 
 bool is_list(const Section& s) { return s.keys.size() == 1 && s.keys[0].name.empty(); }
@@ -94,7 +103,7 @@ void read_section(const Reader& r, const Section& s, CellConfig& c) {
     try {
       s.check(r, c);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("config '" + r.source() + "': " + e.what());
+      throw std::invalid_argument(with_source(e.what(), r.source()));
     }
   }
 }
@@ -209,7 +218,7 @@ void config_set(CellConfig& c, const std::string& path, const std::string& yaml_
     try {
       s->check(r, next);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("config '" + source + "': " + e.what());
+      throw std::invalid_argument(with_source(e.what(), source));
     }
   }
   c = next;

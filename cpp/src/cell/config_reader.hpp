@@ -17,10 +17,20 @@
 
 namespace msm::detail {
 
+inline void set_flow(YAML::Node n) {
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  if (n.IsSequence())
+    for (YAML::Node child : n) set_flow(child);
+  if (n.IsMap())
+    for (auto kv : n) set_flow(kv.second);
+}
+/// A value as one line of YAML (flow style, whatever style it was written in).
 inline std::string show(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "null";
+  const YAML::Node copy = YAML::Clone(n);
+  set_flow(copy);
   YAML::Emitter e;
-  e << YAML::Flow << n;
+  e << YAML::Flow << copy;
   return e.c_str();
 }
 
@@ -45,13 +55,23 @@ class Reader {
     return v.IsDefined() ? v : YAML::Node();
   }
   bool has(const char* key) const { return !get(key).IsNull(); }
+  /// Whether `key` is set; false when it is absent (its default applies); a key written with
+  /// no value (`duration:`, `--set run.duration=`) fails, saying what was expected: an empty
+  /// value is a typo (an unset variable), not the default.
+  bool given(const char* key, const std::string& expected) const {
+    if (has(key)) return true;
+    if (node_.IsDefined() && node_.IsMap() && static_cast<const YAML::Node&>(node_)[key].IsDefined())
+      throw std::invalid_argument("config '" + source_ + "': " + join(key) + ": expected " + expected +
+                                  ", got an empty value (null)");
+    return false;
+  }
 
   /// Unknown keys are errors: a misspelt key must not silently fall back to a default.
   void only(std::initializer_list<const char*> keys) const { only(std::vector<const char*>(keys)); }
   Reader child(const char* key) const { return Reader(get(key), join(key), source_); }
 
   double number(const char* key, double def, double lo = -INFINITY, double hi = INFINITY, bool open_lo = false) const {
-    if (!has(key)) return def;
+    if (!given(key, range_text(lo, hi, open_lo))) return def;
     double v;
     try {
       v = get(key).as<double>();
@@ -62,7 +82,7 @@ class Reader {
     return v;
   }
   int integer(const char* key, int def, int lo, int hi = 1 << 30) const {
-    if (!has(key)) return def;
+    if (!given(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]")) return def;
     int v;
     try {
       v = get(key).as<int>();
@@ -73,7 +93,7 @@ class Reader {
     return v;
   }
   bool boolean(const char* key, bool def) const {
-    if (!has(key)) return def;
+    if (!given(key, "true or false")) return def;
     try {
       return get(key).as<bool>();
     } catch (const YAML::Exception&) {
@@ -81,10 +101,10 @@ class Reader {
     }
   }
   std::string choice(const char* key, const std::string& def, std::initializer_list<const char*> options) const {
-    if (!has(key)) return def;
     std::string v;
     std::string list;
     for (const char* o : options) list += (list.empty() ? "" : " | ") + std::string(o);
+    if (!given(key, "one of " + list)) return def;
     try {
       v = get(key).as<std::string>();
     } catch (const YAML::Exception&) {
@@ -95,7 +115,7 @@ class Reader {
     return v;
   }
   std::string text(const char* key, const std::string& def) const {
-    if (!has(key)) return def;
+    if (!given(key, "a string")) return def;
     try {
       return get(key).as<std::string>();
     } catch (const YAML::Exception&) {
@@ -103,12 +123,12 @@ class Reader {
     }
   }
   Eigen::Vector3d vec3(const char* key, const Eigen::Vector3d& def) const {
-    if (!has(key)) return def;
+    if (!given(key, "[x, y, z] (numbers)")) return def;
     return vec3_of(get(key), join(key));
   }
   /// A number k (isotropic) or a list of three (kx, ky, kz).
   Eigen::Vector3d scalar_or_vec3(const char* key, const Eigen::Vector3d& def) const {
-    if (!has(key)) return def;
+    if (!given(key, "a number > 0 or [x, y, z] > 0")) return def;
     if (get(key).IsScalar()) {
       const double v = number(key, 0, 0, INFINITY, true);
       return Eigen::Vector3d::Constant(v);
@@ -119,7 +139,7 @@ class Reader {
   }
   /// A list of points [[x, y, z], ...] as 3 x K.
   Eigen::Matrix3Xd points(const char* key, const Eigen::Matrix3Xd& def, int expected = -1) const {
-    if (!has(key)) return def;
+    if (!given(key, "a non-empty list of [x, y, z]")) return def;
     const YAML::Node n = get(key);
     if (!n.IsSequence() || n.size() == 0) fail(key, "a non-empty list of [x, y, z]", n);
     if (expected >= 0 && static_cast<int>(n.size()) != expected)
@@ -127,6 +147,22 @@ class Reader {
     Eigen::Matrix3Xd m(3, n.size());
     for (size_t i = 0; i < n.size(); ++i) m.col(i) = vec3_of(n[i], join(key) + "[" + std::to_string(i) + "]");
     return m;
+  }
+  /// A non-empty list of mappings at `key` (absent: nothing is called): item(reader, i) for each,
+  /// the reader of key[i] allowing only `fields`; else fails naming the key.
+  template <typename F>
+  void mappings(const char* key, std::initializer_list<const char*> fields, const F& item) const {
+    std::string names;
+    for (const char* f : fields) names += (names.empty() ? "" : ", ") + std::string(f);
+    const std::string expected = "a non-empty list of {" + names + "}";
+    if (!given(key, expected)) return;
+    const YAML::Node list = get(key);
+    if (!list.IsSequence() || list.size() == 0) fail(key, expected, list);
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Reader a(list[i], join(std::string(key) + "[" + std::to_string(i) + "]"), source_);
+      a.only(fields);
+      item(a, i);
+    }
   }
   Eigen::Vector3d vec3_of(const YAML::Node& n, const std::string& where) const {
     Eigen::Vector3d v;

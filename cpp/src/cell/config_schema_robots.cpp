@@ -24,34 +24,31 @@ void add_robots(std::vector<Section>& s) {
            {}};
   arms.read = [](const Reader& r, CellConfig& c) {
     if (!r.has("arms")) return;
-    const YAML::Node list = r.get("arms");
-    if (!list.IsSequence() || list.size() == 0) r.fail("arms", "a non-empty list of {model, position, ...}", list);
     c.robots.arms.clear();
-    for (size_t i = 0; i < list.size(); ++i) {
-      const Reader a(list[i], r.join("arms[" + std::to_string(i) + "]"), r.source());
-      a.only({"model", "position", "rotation", "base_file", "stick", "tilt", "joints"});
-      ArmConfig arm;
-      arm.model = a.choice("model", arm.model, {"viper850", "viper650"});
-      arm.position = a.vec3("position", arm.position);
-      arm.rotation = a.vec3("rotation", arm.rotation);
-      arm.base_file = resolve_path(a, "base_file", a.text("base_file", ""), PathKind::kFile);
-      arm.stick = a.number("stick", arm.stick, 0, INFINITY, true);
-      arm.tilt = a.number("tilt", arm.tilt, 0, 80);
-      if (a.has("joints")) {
-        const YAML::Node q = a.get("joints");
-        if (!q.IsSequence() || q.size() != 6) a.fail("joints", "a list of 6 joint values (rad)", q);
-        arm.joints.resize(6);
-        for (int j = 0; j < 6; ++j) {
-          try {
-            arm.joints[j] = q[j].as<double>();
-          } catch (const YAML::Exception&) {
-            a.fail("joints", "a list of 6 joint values (rad)", q);
-          }
-          if (!std::isfinite(arm.joints[j])) a.fail("joints", "finite joint values (rad)", q);
-        }
-      }
-      c.robots.arms.push_back(arm);
-    }
+    r.mappings("arms", {"model", "position", "rotation", "base_file", "stick", "tilt", "joints"},
+               [&](const Reader& a, size_t) {
+                 ArmConfig arm;
+                 arm.model = a.choice("model", arm.model, {"viper850", "viper650"});
+                 arm.position = a.vec3("position", arm.position);
+                 arm.rotation = a.vec3("rotation", arm.rotation);
+                 arm.base_file = resolve_path(a, "base_file", a.text("base_file", ""), PathKind::kFile);
+                 arm.stick = a.number("stick", arm.stick, 0, INFINITY, true);
+                 arm.tilt = a.number("tilt", arm.tilt, 0, 80);
+                 if (a.has("joints")) {
+                   const YAML::Node q = a.get("joints");
+                   if (!q.IsSequence() || q.size() != 6) a.fail("joints", "a list of 6 joint values (rad)", q);
+                   arm.joints.resize(6);
+                   for (int j = 0; j < 6; ++j) {
+                     try {
+                       arm.joints[j] = q[j].as<double>();
+                     } catch (const YAML::Exception&) {
+                       a.fail("joints", "a list of 6 joint values (rad)", q);
+                     }
+                     if (!std::isfinite(arm.joints[j])) a.fail("joints", "finite joint values (rad)", q);
+                   }
+                 }
+                 c.robots.arms.push_back(arm);
+               });
   };
   arms.emit = [](YAML::Emitter& e, const CellConfig& c) {
     e << YAML::BeginSeq;

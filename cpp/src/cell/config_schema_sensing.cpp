@@ -63,32 +63,28 @@ Key cameras_key() {
            {}};
   cams.read = [](const Reader& r, CellConfig& c) {
     if (!r.has("cameras")) return;
-    const YAML::Node list = r.get("cameras");
-    if (!list.IsSequence() || list.size() == 0) r.fail("cameras", "a non-empty list of {position, look_at, ...}", list);
     c.sensor.cameras.clear();
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string key = "cameras[" + std::to_string(i) + "]";
-      const Reader a(list[i], r.join(key), r.source());
-      a.only({"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"});
-      if (!a.has("position")) a.fail("position", "the camera's position [x, y, z] (m)", list[i]);
-      if (a.has("look_at") == a.has("rotation")) a.fail("look_at", "one of look_at and rotation", list[i]);
-      CameraConfig cam;
-      cam.position = a.vec3("position", cam.position);
-      if (a.has("look_at")) {
-        cam.look_at = a.vec3("look_at", Eigen::Vector3d::Zero());
-        if ((*cam.look_at - cam.position).norm() < 1e-6)
-          a.fail("look_at", "a point away from the position", a.get("look_at"));
-      } else {
-        cam.rotation = a.vec3("rotation", cam.rotation);
-      }
-      cam.width = a.integer("width", cam.width, 1, 10000);
-      cam.height = a.integer("height", cam.height, 1, 10000);
-      cam.px = a.number("px", cam.px, 0, INFINITY, true);
-      cam.py = a.number("py", cam.py, 0, INFINITY, true);
-      cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
-      cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
-      c.sensor.cameras.push_back(cam);
-    }
+    r.mappings("cameras", {"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"},
+               [&](const Reader& a, size_t) {
+                 if (!a.has("position")) a.fail("position", "the camera's position [x, y, z] (m)", a.node());
+                 if (a.has("look_at") == a.has("rotation")) a.fail("look_at", "one of look_at and rotation", a.node());
+                 CameraConfig cam;
+                 cam.position = a.vec3("position", cam.position);
+                 if (a.has("look_at")) {
+                   cam.look_at = a.vec3("look_at", Eigen::Vector3d::Zero());
+                   if ((*cam.look_at - cam.position).norm() < 1e-6)
+                     a.fail("look_at", "a point away from the position", a.get("look_at"));
+                 } else {
+                   cam.rotation = a.vec3("rotation", cam.rotation);
+                 }
+                 cam.width = a.integer("width", cam.width, 1, 10000);
+                 cam.height = a.integer("height", cam.height, 1, 10000);
+                 cam.px = a.number("px", cam.px, 0, INFINITY, true);
+                 cam.py = a.number("py", cam.py, 0, INFINITY, true);
+                 cam.u0 = a.number("u0", 0.5 * (cam.width - 1));
+                 cam.v0 = a.number("v0", 0.5 * (cam.height - 1));
+                 c.sensor.cameras.push_back(cam);
+               });
   };
   cams.emit = [](YAML::Emitter& e, const CellConfig& c) {
     e << YAML::BeginSeq;
@@ -137,6 +133,10 @@ void add_sensor(std::vector<Section>& s) {
       "replay", [](CellConfig& c) -> std::string& { return c.sensor.replay; }, PathKind::kFolder,
       "type depth_replay: folder of recorded depth frames (sensor.record's)"));
   add_keys(t.keys, d, Filing::from("tool_radius"));
+  t.check = [](const Reader&, CellConfig& c) {
+    MSM_CHECK_ARG(c.sensor.depth.max_range > c.sensor.depth.min_range, "sensor.max_range = ", c.sensor.depth.max_range,
+                  " m must be above sensor.min_range = ", c.sensor.depth.min_range, " m");
+  };
   s.push_back(t);
 }
 

@@ -158,6 +158,11 @@ void lay_out(Cell& cell, const CellConfig& c) {
     }
   }
   cell.plant_features = map_points(cell.plant_mesh, c.features.points, "features.points", "plant");
+  const std::vector<int>& f = cell.plant_features;  // on the object, not in a model coarser than it
+  for (size_t q = 0; q < f.size(); ++q)
+    for (size_t r = q + 1; r < f.size(); ++r)
+      MSM_CHECK_ARG(f[q] != f[r], "features.points[", q, "] and [", r, "] are the same plant node ", f[q],
+                    ": one point, two targets; move them apart or refine plant.nodes");
   cell.model_tools = map_points(cell.model_mesh, c.tools.points, "tools.points", "model");
   cell.model_features = map_points(cell.model_mesh, c.features.points, "features.points", "model");
   check_distinct(map_points(cell.plant_mesh, c.tools.points, "tools.points", "plant"), cell.plant_features, "plant");
@@ -171,6 +176,16 @@ void lay_out(Cell& cell, const CellConfig& c) {
     boxes.emplace_back("fixed.boxes[" + std::to_string(i) + "]", c.fixed.boxes[i]);
   cell.plant_fixed = fixed_nodes(cell.plant_mesh, boxes, c.fixed.points, "plant");
   cell.model_fixed = fixed_nodes(cell.model_mesh, boxes, c.fixed.points, "model");
+  // A tool's node cannot also be held still: named by the fixed keys, not by the model's check.
+  const auto not_fixed = [](const std::vector<int>& fixed, const std::vector<int>& grasp, size_t l, const char* mesh) {
+    for (int n : grasp)
+      MSM_CHECK_ARG(std::find(fixed.begin(), fixed.end(), n) == fixed.end(), "fixed (box, boxes, points) holds ", mesh,
+                    " node ", n, ", which tools.points[", l, "] grasps: a tool's node cannot be fixed");
+  };
+  for (size_t l = 0; l < cell.plant_tools.size(); ++l) {
+    not_fixed(cell.plant_fixed, cell.plant_tools[l], l, "plant");
+    not_fixed(cell.model_fixed, {cell.model_tools[l]}, l, "model");
+  }
 }
 
 }  // namespace detail

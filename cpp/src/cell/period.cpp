@@ -44,6 +44,9 @@ Fault Loop::step(long h, double wall0, PeriodRecord& r) {
     return filter(have_command ? &u : nullptr, status, p, h, wall0, t_start, r, overrun);
   }();
   acc_.safety(out, overrun);
+  for (Eigen::Index l = 0; !fault.any() && l < r.tools.cols(); ++l)
+    if (!r.tools.col(l).allFinite())  // where the arms are is unknown: nothing is sent to them
+      fault.detail = detail::concat("robot: tool ", l, "'s pose is not finite (", st_.robot->name(), ")");
   if (!fault.any()) {
     act(r, p, fault);
   } else {

@@ -117,6 +117,8 @@ StabilityReport analyse_stability(const Mesh& mesh, const ModelParams& params) {
     }
     lambda = next;
   }
+  MSM_CHECK_ARG(std::isfinite(lambda), "stiffness k up to ", k.maxCoeff(), " N/m and masses down to ", m.minCoeff(),
+                " kg give no finite stiffness eigenvalue: k is too large for doubles");
   StabilityReport r;
   r.lambda_max = lambda;
   const double dt = params.dt, D = params.damping;
@@ -318,7 +320,8 @@ void check_tool_springs(const Model& model, const Data& data, const Eigen::Ref<c
       const double L = (data.x.col(other) - next).norm();
       if (!(L <= limit * set.l0[sp]))
         throw DivergenceError(detail::concat(
-            "simulation diverged: tool ", l, " (node ", m, ") at ", u.col(l).norm(), " m/s would stretch spring ",
+            "simulation diverged: manipulated node ", l, " (mesh node ", m,
+            ": a tool, or in a plant a node a tool grasps) at ", u.col(l).norm(), " m/s would stretch spring ",
             set.mesh_index[sp], " (nodes ", std::min(m, other), ", ", std::max(m, other), ") to ", L / set.l0[sp],
             " x its rest length in one step (limit params.max_stretch = ", limit, ")"));
     }

@@ -5,8 +5,10 @@
 
 #include <chrono>
 #include <csignal>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <thread>
 
 #include "common/helpers.hpp"
@@ -52,7 +54,8 @@ TEST(Reliability, AnAbsurdCommandRaisesInTheStepThatWouldProduceItAndKeepsTheSta
   const Eigen::Matrix3Xd before = d.x;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, 3);
   u(0, 1) = 1e6;  // m/s
-  expect_throw_with<DivergenceError>([&] { step(model, d, u); }, {"tool 1", "would stretch spring", "max_stretch"});
+  expect_throw_with<DivergenceError>([&] { step(model, d, u); },
+                                     {"manipulated node 1", "would stretch spring", "max_stretch"});
   EXPECT_EQ(d.x, before);
   EXPECT_EQ(d.steps, 0);
 }
@@ -77,11 +80,68 @@ TEST(Reliability, EmptyConfigsFoldersAndDuplicateKeysAreErrors) {
                                            {"controller.gain", "duplicate key (lines 2 and 4)"});
 }
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + name;
-  std::filesystem::remove_all(dir);
-  return dir;
+TEST(Reliability, AnEmptyValueIsAnErrorNotTheDefault) {
+  // `duration:` with nothing after it (or --set run.duration= from an unset variable).
+  expect_throw_with<std::invalid_argument>([] { parse_config("run: {duration: }\n", "e.yaml"); },
+                                           {"e.yaml", "run.duration", "a number > 0", "empty value"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("tools: {points: }\n"); },
+                                           {"tools.points", "[x, y, z]", "empty value"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("sensor: {type: }\n"); }, {"sensor.type", "empty value"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("run: {duration: 3}\ncontroller:\n"); },
+                                           {"controller", "a mapping of its keys", "empty value"});
+  // A value written in block style is shown on one line, the config named once.
+  try {
+    parse_config("object:\n  size:\n  - 0.1\n  - 0\n  - 0.1\n", "b.yaml");
+    ADD_FAILURE() << "a zero size was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_NE(what.find("got '[0.1, 0, 0.1]'"), std::string::npos) << what;
+    EXPECT_EQ(what.find("config 'b.yaml'"), what.rfind("config 'b.yaml'")) << what;
+  }
 }
+
+TEST(Reliability, ConfigsThatCannotWorkTogetherAreRefusedBeforeAnythingIsBuilt) {
+  const CellConfig base = test::small_cell_config();
+  const auto refused = [](CellConfig c, std::initializer_list<std::string> words) {
+    expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, words);
+  };
+  CellConfig c = base;
+  c.perception.type = "image_markers";  // the marker sensor gives no image
+  refused(c, {"perception.type image_markers", "sensor.type rgbd", "sensor.type is markers"});
+  c = base;
+  c.perception.type = "cloud";
+  refused(c, {"perception.type cloud", "sensor.type depth or rgbd"});
+  c.sensor.type = "depth";
+  c.perception.cloud.texture_points = 10;  // the texture is followed in colour images
+  refused(c, {"'cloud'", "sensor.type rgbd", "texture_points", "sensor.type is depth"});
+  c = base;
+  c.features.points.col(1) = c.features.points.col(0);  // one point, two targets
+  refused(c, {"features.points[0] and [1]", "the same plant node"});
+  c = base;
+  c.fixed.box.resize(3, 2);
+  c.fixed.box << -1, 1, -1, 1, -1, 1;  // holds the tools too
+  refused(c, {"fixed (box, boxes, points)", "tools.points[0]", "cannot be fixed"});
+  c = base;
+  c.plant.params.table = TablePlane{0.0, 1.5};
+  refused(c, {"plant.table.friction = 1.5", "[0, 1]"});
+  c = base;
+  c.safety.workspace.resize(3, 2);
+  c.safety.workspace << 1, 2, 1, 2, 1, 2;
+  refused(c, {"safety.workspace", "tools.points[0]", "starts outside it"});
+  c = base;
+  c.plant.params.stiffness = Eigen::Vector3d::Constant(1e300);
+  refused(c, {"no finite stiffness eigenvalue", "too large"});
+  expect_throw_with<std::invalid_argument>([] { parse_config("sensor: {min_range: 5, max_range: 1}\n", "r.yaml"); },
+                                           {"r.yaml", "sensor.max_range = 1 m", "above sensor.min_range = 5 m"});
+  // A planar object: a target off its plane is out of reach.
+  CellConfig d = load_config(MSM_SOURCE_DIR "/examples/fig3_14_disc_5_tools_5_features.yaml");
+  d.target.values(2, 0) = 0.005;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(d); },
+                                           {"feature point 0", "5 mm off the plane", "disc", "target.offsets: z = 0"});
+}
+
+std::string fresh_dir(const std::string& name) { return test::fresh_temp_dir(name); }
 
 TEST(Reliability, ARunFolderIsNeverSilentlyOverwritten) {
   CellConfig c = test::small_cell_config();
@@ -97,20 +157,55 @@ TEST(Reliability, ARunFolderIsNeverSilentlyOverwritten) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/.lock"));  // released at the end
 }
 
+/// The small cell's plant, whose first step waits until `open` is ready: a run that holds its
+/// folder for as long as the test needs.
+class GatedPlant : public Plant {
+ public:
+  GatedPlant(const CellConfig& c, std::shared_future<void> open)
+      : inner_(test::cell_plant(c)), open_(std::move(open)) {}
+  int num_tools() const override { return inner_->num_tools(); }
+  int num_features() const override { return inner_->num_features(); }
+  void reset() override { inner_->reset(); }
+  Eigen::Matrix3Xd features() const override { return inner_->features(); }
+  Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) override {
+    open_.wait();
+    return inner_->step(u, duration);
+  }
+  PlantMetrics metrics() const override { return inner_->metrics(); }
+
+ private:
+  std::shared_ptr<Plant> inner_;
+  std::shared_future<void> open_;
+};
+
 TEST(Reliability, TwoRunsIntoOneFolderAtOnceTheSecondRefuses) {
   CellConfig c = test::small_cell_config();
-  const std::string dir = fresh_dir("msm_lock");
+  c.run.duration = 0.3;
+  const std::string dir = fresh_dir("lock");
   std::filesystem::create_directories(dir);
-  std::thread first([&] { run_experiment(c, dir, true); });
+  std::promise<void> open;
+  const auto plant = std::make_shared<GatedPlant>(c, open.get_future().share());
+  std::exception_ptr failed;
+  std::thread first([&] {
+    try {
+      run_experiment(c, dir, true, plant);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+  });
+  // The first run holds the lock once its config.yaml is written, and until its plant is let go.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!std::filesystem::exists(dir + "/config.yaml") && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // the first run holds the lock once this exists
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   const bool started = std::filesystem::exists(dir + "/config.yaml");
   if (started)
     expect_throw_with<std::invalid_argument>([&] { run_experiment(c, dir + "/", true, nullptr, nullptr, true); },
                                              {"another run is writing"});
+  open.set_value();
   first.join();
   EXPECT_TRUE(started);
+  EXPECT_FALSE(failed) << "the first run failed";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/.lock"));  // released at its end
 }
 
 TEST(Reliability, AFullDiskEndsTheRunNamingTheFileAndTheReason) {
