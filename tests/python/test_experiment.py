@@ -135,7 +135,10 @@ def test_a_killed_run_leaves_a_readable_log_with_every_completed_period(tmp_path
     deadline = time.time() + 60
     while time.time() < deadline and not (log_file.exists() and log_file.stat().st_size > 200_000):
         time.sleep(0.05)
-    time.sleep(0.37)  # somewhere in the middle of a period
+    if not (log_file.exists() and log_file.stat().st_size > 200_000):
+        p.kill()
+        pytest.fail(f"the run wrote no 200 kB of log in 60 s (exit status {p.poll()})")
+    time.sleep(0.37)  # somewhere in a period: whatever the moment, every period before it is whole
     p.send_signal(signal.SIGKILL)
     p.wait()
     log = msmpy.read_log(out)

@@ -3,12 +3,11 @@ ours) streams depth (z16) and colour (rgb8) frames through its matcher, syncer, 
 filters into msmpy.realsense.RealSenseSensor, which gives the cell's DepthFrame."""
 
 import numpy as np
+import pyrealsense2  # noqa: F401 - a test dependency (requirements-dev.txt): never skipped
 import pytest
 
-rs = pytest.importorskip("pyrealsense2")
-
-import msmpy  # noqa: E402
-from msmpy.realsense import RealSenseSensor, SoftwareCamera  # noqa: E402
+import msmpy
+from msmpy.realsense import RealSenseSensor, SoftwareCamera
 
 W, H = 64, 48
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import msmpy
-from conftest import run_msmpy, small_cell_config
+from conftest import run_msmpy, small_cell_config, small_cell_file
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -519,10 +519,8 @@ def test_a_python_robot_registered_by_name_runs_from_msmpy_run(tmp_path):
     # examples/python/own_robot.py: a lagged velocity loop in front of the kinematic tools,
     # registered as robots.type python_lagged and loaded by msmpy run --plugin.
 
-    cfg = tmp_path / "cell.yaml"
-    c = small_cell_config()
-    c.run.duration = 4.0
-    cfg.write_text(c.to_yaml())
+    cfg = small_cell_file(tmp_path, 4.0)
+    c = msmpy.load_config(str(cfg))
     plugin = ROOT / "examples/python/own_robot.py"
     r = run_msmpy(
         "run",

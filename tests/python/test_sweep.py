@@ -103,8 +103,8 @@ def test_a_pool_sweep_records_failures_writes_its_tables_and_resumes(pool_sweep)
 
 
 def test_a_dask_cluster_gives_the_pools_table(pool_sweep, tmp_path):
-    # Only this part needs Dask: without it the pool's test above still runs.
-    distributed = pytest.importorskip("distributed")  # a test dependency: requirements-dev.txt
+    import distributed  # a test dependency (requirements-dev.txt): never skipped
+
     path, _, df = pool_sweep
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         dask_df = sweep.run_sweep(path, str(tmp_path / "dask"), scheduler=cluster.scheduler_address, quiet=True)

@@ -84,8 +84,7 @@ def test_the_replay_draws_the_depth_cameras_points(tmp_path):
 
 
 def test_a_recording_is_written(run_dir, tmp_path):
-    pytest.importorskip("rerun")
-    from msmpy.view import view
+    from msmpy.view import view  # rerun-sdk: a test dependency (requirements-dev.txt), never skipped
 
     path = str(tmp_path / "run.rrd")
     assert view(str(run_dir), save=path) == path
@@ -119,7 +118,15 @@ def test_a_run_is_followed_while_it_runs(tmp_path, cameras):
     c.run.realtime = True  # a second of wall time at least
     c.run.converge_hold = 1000.0  # no early end
     c.run.log_nodes_every = 5
-    runner = threading.Thread(target=msmpy.run, args=(c, out), kwargs={"quiet": True})
+    failed = []
+
+    def run():
+        try:
+            msmpy.run(c, out, quiet=True)
+        except Exception as e:  # noqa: BLE001 - reported below, not lost in the thread
+            failed.append(e)
+
+    runner = threading.Thread(target=run)
     runner.start()
     parts, before_end = [], []
     try:
@@ -128,6 +135,7 @@ def test_a_run_is_followed_while_it_runs(tmp_path, cameras):
             before_end.append(not (out / "summary.json").exists())
     finally:
         runner.join()
+    assert not failed, failed
     assert len(parts) >= 3 and before_end[0], "the periods came in as the run went"
     streamed = [it for part in parts for it in scene(part)]
     whole = list(scene(msmpy.read_log(out)))
@@ -180,13 +188,9 @@ def test_a_follower_takes_a_period_only_once_every_series_holds_it(tmp_path):
 
 
 def test_msmpy_run_view_save_streams_the_run_into_a_recording(tmp_path):
-    pytest.importorskip("rerun")
-    from conftest import run_msmpy
+    from conftest import run_msmpy, small_cell_file
 
-    cfg = tmp_path / "cell.yaml"
-    c = small_cell_config()
-    c.run.duration = 0.5
-    cfg.write_text(c.to_yaml())
+    cfg = small_cell_file(tmp_path, 0.5)
     rrd = tmp_path / "live.rrd"
     r = run_msmpy("run", cfg, "--out", tmp_path / "run", "--no-plot", "--view-save", rrd, timeout=300)
     assert r.returncode in (0, 1), r.stderr

@@ -61,6 +61,9 @@ TEST(Baselines, BroydenExploresOneAxisAtATime) {
   EXPECT_GT(J(0, 0), 0.05);
   EXPECT_GT(J(8, 8), 0.05);
   EXPECT_GT(diagnose(J).rank, 8);
+  for (int q = 0; q < 3; ++q)  // feature q's rows: its own tool's block the largest
+    for (int l = 0; l < 3; ++l)
+      if (l != q) EXPECT_GT(J.block(3 * q, 3 * q, 3, 3).norm(), J.block(3 * q, 3 * l, 3, 3).norm()) << q << ", " << l;
 }
 
 TEST(Baselines, ExplorationStandsAboveTheThesisNoise) {

@@ -1,9 +1,14 @@
 // The closed loop's contract: config validation, sensor, faults, teaching, logs.
+#include <hdf5.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
+#include <vector>
 
 #define MSM_TEST_CELL
 #include "common/helpers.hpp"
@@ -230,7 +235,8 @@ TEST(Loop, TeachingByShowingGivesReachableTargets) {
 TEST(Loop, ADesiredShapeLoadsFromAPointsFileOrTheWholeMeshsNodes) {
   CellConfig c = small_config();
   const Cell offset = build_cell(c);
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = test::fresh_temp_dir("desired_shape") + "/";
+  std::filesystem::create_directories(dir);
   // The feature points in order, as msmpy shape writes them: the same target.
   write_points(offset.target, dir + "msm_target.xyz");
   CellConfig f = c;
@@ -271,8 +277,7 @@ TEST(Loop, ADesiredShapeLoadsFromAPointsFileOrTheWholeMeshsNodes) {
 
 TEST(Config, EveryFileKeyIsFromTheConfigsFolderAndAMissingFileNamesBothPaths) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "msm_path_rule";
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_temp_dir("path_rule");
   fs::create_directories(dir / "meshes");
   write_tetgen(test::small_block(100), (dir / "meshes" / "block").string());
   {
@@ -336,29 +341,88 @@ TEST(Loop, StabilityMarginOfAGoodModelIsPositive) {
   for (const PeriodRecord& r : log.records) EXPECT_GT(r.stability_margin, 0.0);
 }
 
+/// A dataset of an HDF5 log read back: its extent, and its doubles (or characters).
+struct Dataset {
+  std::vector<hsize_t> dims;
+  std::vector<double> values;
+  std::string text;
+};
+Dataset read_dataset(const std::string& path, const std::string& name, bool as_text = false) {
+  Dataset d;
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(file, 0) << path;
+  if (file < 0) return d;
+  const hid_t set = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  EXPECT_GE(set, 0) << path << ": " << name;
+  if (set >= 0) {
+    const hid_t space = H5Dget_space(set);
+    d.dims.resize(static_cast<size_t>(H5Sget_simple_extent_ndims(space)));
+    H5Sget_simple_extent_dims(space, d.dims.data(), nullptr);
+    hsize_t n = 1;
+    for (hsize_t k : d.dims) n *= k;
+    if (as_text) {
+      d.text.resize(n);
+      if (n) H5Dread(set, H5T_NATIVE_CHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.text.data());
+    } else {
+      d.values.resize(n);
+      if (n) H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.values.data());
+    }
+    H5Sclose(space);
+    H5Dclose(set);
+  }
+  H5Fclose(file);
+  return d;
+}
+
 TEST(Log, Hdf5LogHoldsEveryPeriodAndTheSummary) {
-  const std::string dir = ::testing::TempDir() + "msm_run";
-  std::filesystem::remove_all(dir);
+  const std::string dir = test::fresh_temp_dir("run");
   CellConfig c = small_config();
   c.run.log_nodes_every = 10;
   const RunSummary s = run_experiment(c, dir, true);
-  EXPECT_TRUE(std::filesystem::exists(dir + "/log.h5"));
-  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
-  EXPECT_TRUE(std::filesystem::exists(dir + "/config.yaml"));
-  EXPECT_EQ(to_yaml(load_config(dir + "/config.yaml")), to_yaml(c));
   EXPECT_TRUE(s.converged);
+  EXPECT_EQ(to_yaml(load_config(dir + "/config.yaml")), to_yaml(c));
+  // Every period: its time and its measurement (3 x 3 a period, finite), then the summary
+  // as summary.json has it, and a node snapshot every 10th period.
+  const std::string log = dir + "/log.h5";
+  const Dataset time = read_dataset(log, "run/time");
+  ASSERT_EQ(time.dims.size(), 1u);
+  EXPECT_EQ(time.dims[0], static_cast<hsize_t>(s.periods));
+  for (size_t k = 1; k < time.values.size(); ++k) EXPECT_GT(time.values[k], time.values[k - 1]) << "period " << k;
+  const Dataset measurement = read_dataset(log, "run/measurement");
+  ASSERT_EQ(measurement.dims.size(), 3u);
+  EXPECT_EQ(measurement.dims[0], static_cast<hsize_t>(s.periods));
+  EXPECT_EQ(measurement.dims[1] * measurement.dims[2], 9u);
+  for (double v : measurement.values) EXPECT_TRUE(std::isfinite(v));
+  // The first shape, one after every 10th period and the last (unless it was just logged).
+  const int snapshots = 1 + s.periods / 10 + (s.periods % 10 != 0);
+  EXPECT_EQ(read_dataset(log, "run/nodes_time").dims.at(0), static_cast<hsize_t>(snapshots));
+  std::ifstream json(dir + "/summary.json");
+  const std::string written((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(read_dataset(log, "run/summary", true).text + "\n", written);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Log, ARecordOfAnotherSizeIsRefusedNotWrittenAsNaN) {
-  const std::string path = ::testing::TempDir() + "msm_size.h5";
+  const std::string path = test::fresh_temp_dir("size") + ".h5";
   std::filesystem::remove(path);
-  Hdf5RunLog log(path, "run", 2, 3, 0, "");
-  PeriodRecord r;
-  r.command = Eigen::Matrix3Xd::Zero(3, 2);
-  r.measurement = Eigen::Matrix3Xd::Zero(3, 32);  // a contour of 32 points, the log opened for 3
-  expect_throw_with<std::invalid_argument>([&] { log.record(r); }, {"measurement has 32 columns", "opened for 3"});
-  r.measurement = Eigen::Matrix3Xd::Zero(3, 3);
-  log.record(r);  // the refused period left nothing half-written
+  {
+    Hdf5RunLog log(path, "run", 2, 3, 0, "");
+    PeriodRecord r;
+    r.command = Eigen::Matrix3Xd::Zero(3, 2);
+    r.time = 0.03;
+    r.measurement = Eigen::Matrix3Xd::Zero(3, 32);  // a contour of 32 points, the log opened for 3
+    expect_throw_with<std::invalid_argument>([&] { log.record(r); }, {"measurement has 32 columns", "opened for 3"});
+    r.measurement = Eigen::Matrix3Xd::Constant(3, 3, 0.01);
+    log.record(r);
+  }
+  // The refused period left nothing half-written: one period, its 3 x 3 measurement.
+  const Dataset time = read_dataset(path, "run/time");
+  ASSERT_EQ(time.dims, std::vector<hsize_t>{1});
+  EXPECT_EQ(time.values.at(0), 0.03);
+  const Dataset measurement = read_dataset(path, "run/measurement");
+  ASSERT_EQ(measurement.values.size(), 9u);
+  for (double v : measurement.values) EXPECT_EQ(v, 0.01);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

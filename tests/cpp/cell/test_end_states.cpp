@@ -30,16 +30,7 @@ class ScriptedPlant : public Plant {
  public:
   enum class Event { kStop, kFault };
   ScriptedPlant(const CellConfig& c, int at, Event event, int signal = SIGINT)
-      : at_(at), event_(event), signal_(signal) {
-    CellConfig plain = c;  // the same meshes and points, built without teaching or identifying
-    plain.identify.enabled = false;
-    plain.target = test::small_cell_config().target;
-    const Cell cell = build_cell(plain);
-    ModelParams p = c.plant.params;
-    p.dt = cell.clock.plant_dt();
-    inner_ = std::make_shared<SimulatedPlant>(cell.plant_mesh, p, cell.plant_tools, cell.plant_features,
-                                              std::vector<Perturbation>{}, cell.plant_fixed);
-  }
+      : inner_(test::cell_plant(c)), at_(at), event_(event), signal_(signal) {}
   int num_tools() const override { return inner_->num_tools(); }
   int num_features() const override { return inner_->num_features(); }
   void reset() override { inner_->reset(); }
@@ -78,11 +69,7 @@ CellConfig identified_config() {
   return c;
 }
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("msm_end_states_" + name)).string();
-  std::filesystem::remove_all(dir);
-  return dir;
-}
+std::string fresh_dir(const std::string& name) { return test::fresh_temp_dir("end_states_" + name); }
 
 nlohmann::json summary_in(const std::string& dir) {
   std::ifstream f(dir + "/summary.json");
@@ -91,6 +78,7 @@ nlohmann::json summary_in(const std::string& dir) {
 }
 
 TEST(EndStates, AStopWhileTeachingEndsTheRunThereWithItsFolder) {
+  const test::StopGuard clears;
   const CellConfig c = taught_config();
   const auto plant = std::make_shared<ScriptedPlant>(c, 3, ScriptedPlant::Event::kStop, SIGTERM);
   const std::string dir = fresh_dir("teach");
@@ -107,10 +95,10 @@ TEST(EndStates, AStopWhileTeachingEndsTheRunThereWithItsFolder) {
   EXPECT_EQ(j["end_phase"], "teach");
   EXPECT_TRUE(j["final_error_m"].is_null());  // nothing was measured: not a perfect 0
   EXPECT_TRUE(j["max_stretch_ratio"].is_null());
-  clear_stop();
 }
 
 TEST(EndStates, AStopDuringTheIdentificationsExcitationEndsItAtTheNextPeriod) {
+  const test::StopGuard clears;
   const CellConfig c = identified_config();
   const auto plant = std::make_shared<ScriptedPlant>(c, 10, ScriptedPlant::Event::kStop, SIGINT);
   const std::string dir = fresh_dir("identify");
@@ -120,7 +108,6 @@ TEST(EndStates, AStopDuringTheIdentificationsExcitationEndsItAtTheNextPeriod) {
   EXPECT_EQ(exit_code(s), 130);
   EXPECT_EQ(plant->steps(), 10);  // the next period of the excitation was not run (one plant step a period)
   EXPECT_EQ(summary_in(dir)["end_phase"], "identification");
-  clear_stop();
 }
 
 TEST(EndStates, AFaultDuringTheIdentificationKeepsTheFolderAndSaysWhere) {
@@ -137,6 +124,7 @@ TEST(EndStates, AFaultDuringTheIdentificationKeepsTheFolderAndSaysWhere) {
 }
 
 TEST(EndStates, EveryPhaseBeforeTheLoopStopsWhenAsked) {
+  const test::StopGuard clears;
   const CellConfig c = test::small_cell_config();
   const Cell cell = build_cell(c);
   request_stop(SIGINT);
@@ -208,6 +196,7 @@ TEST(EndStates, AnIdentificationThatCannotIdentifyIsRefusedBeforeAnythingMoves) 
   disc.identify.periods = 21;  // accepted: the build goes on to the next check (a target too far, to stop it there)
   disc.target.mode = "offset";
   disc.target.values = Eigen::Matrix3Xd::Constant(3, disc.features.points.cols(), 17.0);
+  disc.target.values.row(2).setZero();  // in the disc's plane
   expect_throw_with<std::invalid_argument>([&] { build_cell(disc); }, {"target:", "run.diverge_error"});
   c = identified_config();
   c.identify.options.fit_stiffness = c.identify.options.fit_damping = c.identify.options.fit_spring_damping = false;

@@ -3,12 +3,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <Eigen/Core>
+#include <filesystem>
+#include <memory>
 #include <string>
 
+#include "msm/core/stop.hpp"
 #include "msm/model/model.hpp"
 #ifdef MSM_TEST_CELL
 #include "msm/cell/cell.hpp"
+#include "msm/sim/plant.hpp"
 #endif
 
 namespace msm::test {
@@ -31,6 +37,24 @@ void expect_throw_with(F&& f, std::initializer_list<std::string> parts) {
     for (const auto& p : parts) EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(p));
   }
 }
+
+/// A fresh folder in the temporary one, of this test process alone (`name` and its pid), removed
+/// if it was there: two suites running at once never share one.
+inline std::string fresh_temp_dir(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("msm_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+/// Clears a stop asked in a test when the test ends, however it ends (the stop flag is the
+/// process's: left set, every later test of the binary would start interrupted).
+struct StopGuard {
+  StopGuard() = default;
+  StopGuard(const StopGuard&) = delete;
+  StopGuard& operator=(const StopGuard&) = delete;
+  ~StopGuard() { clear_stop(); }
+};
 
 /// The thesis's sparse 3D block (12.5 x 12.5 x 6.25 cm) at a test-friendly resolution.
 inline Mesh small_block(int nodes = 300) { return make_block({0.125, 0.125, 0.0625}, nodes); }
@@ -98,6 +122,19 @@ inline std::vector<CameraConfig> two_oblique_cameras() {
 inline RunSummary run_cell(const CellConfig& c, RunLogger* log = nullptr) {
   Cell cell = build_cell(c);
   return run_loop(cell.stages, cell.target, cell.clock, c.run, cell.world.get(), log, c.scenario);
+}
+
+/// The plant `c` builds (its meshes and points, built without teaching or identifying), on
+/// its own: for fakes that wrap it.
+inline std::shared_ptr<Plant> cell_plant(const CellConfig& c) {
+  CellConfig plain = c;
+  plain.identify.enabled = false;
+  plain.target = small_cell_config().target;
+  const Cell cell = build_cell(plain);
+  ModelParams p = c.plant.params;
+  p.dt = cell.clock.plant_dt();
+  return std::make_shared<SimulatedPlant>(cell.plant_mesh, p, cell.plant_tools, cell.plant_features,
+                                          std::vector<Perturbation>{}, cell.plant_fixed);
 }
 
 /// Captures every record.

@@ -168,7 +168,7 @@ TEST(Mesh, BadMeshesNameTheOffendingElement) {
 
 TEST(Mesh, TetgenFilesRoundTripAndBadFilesNameTheLine) {
   const Mesh m = make_block({0.02, 0.02, 0.01}, 60);
-  const std::string stem = ::testing::TempDir() + "msm_block";
+  const std::string stem = test::fresh_temp_dir("mesh") + "_block";
   write_tetgen(m, stem);
   const Mesh r = read_tetgen(stem);
   EXPECT_EQ(r.nodes, m.nodes);

@@ -35,26 +35,29 @@ TEST(Stability, SparseThesisBlockIsStableAndDenseIsRefusedNamingDt) {
 }
 
 TEST(Stability, TheBoundIsSharp) {
-  // Just under the bound a perturbation decays, just over it grows until the guard trips.
+  // Just under the bound an alternating perturbation (the chain's fastest mode) decays; a
+  // model just over it is refused.
   const Mesh m = make_chain(20, 0.2);
   ModelParams p;
   p.damping = 0;
   const StabilityReport r = analyse_stability(m, p);
   const double dt_edge = std::sqrt(4.0 / r.lambda_max);  // h = 2 (1 + c) with c = 1
-  auto run = [&](double dt) {
-    ModelParams q = p;
-    q.dt = dt;
-    q.damping = 0.002;  // small, so the bound moves little
-    Model model(m, q);  // checked against the bound with margin only when constructing below
-    Data d(model);
-    Eigen::Matrix3Xd x = d.x;
-    for (int n = 0; n < 20; ++n) x(0, n) += (n % 2 ? 1e-4 : -1e-4);
-    d.set_state(x, d.x);
-    advance(model, d, no_tools(), 3000);
-    return max_stretch_ratio(model, d.x);
-  };
-  EXPECT_LT(run(0.95 * dt_edge), 1.1);
-  // Over the bound the model refuses to be built.
+  ModelParams q = p;
+  q.dt = 0.95 * dt_edge;
+  q.damping = 0.002;  // small, so the bound moves little
+  Model model(m, q);
+  Data d(model);
+  Eigen::Matrix3Xd x = d.x;
+  for (int n = 0; n < 20; ++n) x(0, n) += (n % 2 ? 1e-4 : -1e-4);
+  d.set_state(x, d.x);
+  const double start = max_stretch_ratio(model, d.x) - 1;
+  double peak_late = 0;  // the largest stretch over the last 500 steps
+  for (int k = 0; k < 3000; ++k) {
+    advance(model, d, no_tools(), 1);
+    if (k >= 2500) peak_late = std::max(peak_late, max_stretch_ratio(model, d.x) - 1);
+  }
+  EXPECT_GT(start, 0.01);
+  EXPECT_LT(peak_late, 0.5 * start) << "start " << start;
   ModelParams over = p;
   over.dt = 1.05 * dt_edge;
   EXPECT_THROW(Model(m, over), std::invalid_argument);

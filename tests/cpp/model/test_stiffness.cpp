@@ -114,6 +114,8 @@ TEST(QuasiStaticResponse, BadInputNamesTheProblem) {
 
 /// The response under both backends and by the same solver reused (the warm path).
 TEST(QuasiStaticSolver, CholmodAndTheReferenceLdltAgreeOnTheResponseAndItsRows) {
+  if (QuasiStaticOptions::default_backend() != QuasiStaticBackend::kCholmod)
+    GTEST_SKIP() << "built without CHOLMOD: the reference has nothing to be compared with";
   const test::BlockScene b = test::block_scene(300);
   const Model model(b.mesh, ModelParams(), b.tools);
   const Eigen::Matrix3Xd x = deformed(model, 13);
@@ -140,9 +142,7 @@ TEST(QuasiStaticSolver, CholmodAndTheReferenceLdltAgreeOnTheResponseAndItsRows) 
         EXPECT_REL_NEAR(G.middleRows(3 * k, 3), t.influence.middleRows(3 * t.free_index[n], 3), 1e-8);
     }
   }
-  if (QuasiStaticOptions::default_backend() == QuasiStaticBackend::kCholmod) {
-    EXPECT_EQ(fast.stats().analyses, 1);  // one pattern for every driven set
-  }
+  EXPECT_EQ(fast.stats().analyses, 1);  // one pattern for every driven set
 }
 
 TEST(QuasiStaticSolver, KeepsItsAnalysisAndRefreshesByPreconditionedCgAlongAMotion) {

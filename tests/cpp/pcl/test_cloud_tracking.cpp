@@ -428,14 +428,15 @@ TEST(CloudTracking, RecordedFramesReplayedGiveTheSameRun) {
 
 TEST(CloudTracking, TheCellRefusesMismatchedSensorAndPerception) {
   register_pcl_stages();
+  // Refused before anything is built (bad input), naming both keys.
   CellConfig c = cloud_cell();
   c.perception.type = "markers";
-  const RunSummary s = test::run_cell(c);
-  EXPECT_NE(s.end_reason.find("perception.type cloud"), std::string::npos) << s.end_reason;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                           {"perception.type markers", "sensor.type markers", "sensor.type is depth"});
   c = cloud_cell();
   c.sensor.type = "markers";
-  const RunSummary t = test::run_cell(c);
-  EXPECT_NE(t.end_reason.find("sensor.type depth"), std::string::npos) << t.end_reason;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); },
+                                           {"perception.type cloud", "sensor.type depth or rgbd", "is markers"});
   c = cloud_cell();
   c.perception.correction.gain = 100;
   expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"perception.gain", "unstable"});

@@ -65,7 +65,9 @@ TEST(ModelBuilding, AHemisphereFromOneViewFromAboveHasItsVolumeAndSurface) {
   const Mesh truth = make_hemisphere(r, 3000);
   const std::vector<DepthFrame> frames{view(truth, camera_looking_down({0.0, 0.0, 0.0}, 0.6))};
   BuildModelReport rep;
-  const Mesh m = build_model(frames, {}, &rep);
+  BuildModelOptions o;
+  o.threads = 1;  // the same reconstruction on any machine
+  const Mesh m = build_model(frames, o, &rep);
   const double hd = surface_hausdorff(m, truth, 0.002);
   const double v_true = 2.0 / 3.0 * M_PI * r * r * r;
   std::printf("hemisphere: %d nodes, volume %.4g (true %.4g, mesh %.4g), hausdorff %.2f mm, %.3f s\n", rep.nodes,
@@ -80,7 +82,9 @@ TEST(ModelBuilding, TwoViewsGiveTheBlockToo) {
   const std::vector<DepthFrame> frames{view(truth, camera_looking_at({0.0625, -0.35, 0.5}, c), 0.003, 1),
                                        view(truth, camera_looking_at({0.5, 0.0625, 0.45}, c), 0.003, 2)};
   BuildModelReport rep;
-  const Mesh m = build_model(frames, {}, &rep);
+  BuildModelOptions o;
+  o.threads = 1;  // the same reconstruction on any machine
+  const Mesh m = build_model(frames, o, &rep);
   const double hd = surface_hausdorff(m, truth, 0.002);
   std::printf("two views: %d nodes, volume %.4g (true %.4g), hausdorff %.2f mm, %.3f s\n", rep.nodes, rep.volume,
               kBlockVolume, hd * 1e3, rep.seconds);

@@ -87,9 +87,9 @@ TEST(Safety, ModelWatchdogStopsMotionAgainstThePredictionButNotNoise) {
     EXPECT_EQ(out.model_watchdog, k == 4) << "period " << k;
     if (k == 4) EXPECT_NE(out.stop.find("against the twin's predicted 5.0 mm"), std::string::npos) << out.stop;
   }
-  // A lost measurement starts the window again.
+  // A lost measurement starts the window again: full again 5 periods after it.
   SafetyFilter h(o, kClock, 1);
-  for (int k = 0; k < 8; ++k) {
+  for (int k = 0; k <= 8; ++k) {
     SafetyInput in = fresh(0.03 * k);
     if (k != 3) {
       in.measured_motion = -predicted;

@@ -115,14 +115,14 @@ TEST(ViperArms, ACommandBecomesTheTipsRealMotionWithinTheJointLimits) {
 TEST(ViperArms, ABaseFileMustBeARigidTransform) {
   CellConfig c = arms_config();
   const Cell cell = build_cell(c);
-  const std::string path = ::testing::TempDir() + "msm_cMf.txt";
+  const std::string path = test::fresh_temp_dir("arms") + "_cMf.txt";
   {
     std::ofstream f(path);
     f << "# cMf\n2 0 0 -0.65\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
   }
   c.robots.arms[0].base_file = path;
   expect_throw_with<std::invalid_argument>([&] { make_arms(c, cell); },
-                                           {"robots.arms[0].base_file", "msm_cMf.txt", "orthonormal"});
+                                           {"robots.arms[0].base_file", "_cMf.txt", "orthonormal"});
   {
     std::ofstream f(path);
     f << "# cMf\n1 0 0 -0.65\n0 1 0 0.03\n0 0 1 0\n0 0 0 1\n";
@@ -636,6 +636,7 @@ TEST(EyeToHand, ACaptureSessionLeavesOutWhatItCannotSeeAndStopsTheArmOnEveryWayO
   }
   {
     KinematicArmDriver driver(s0.arms->joints(0), 0.01);
+    const test::StopGuard clears;
     request_stop();
     expect_throw_with<Interrupted>(
         [&] { capture_calibration(driver, flange, poses, camera, DotTarget{}, {}, no_wait); },
@@ -720,13 +721,13 @@ TEST(EyeToHand, DegenerateDataIsRefusedSayingWhy) {
   fMe = still;
   fMe[2](0, 0) = 2;
   expect_throw_with<std::invalid_argument>([&] { calibrate_eye_to_hand(fMe, seen); }, {"pair 2's fMe", "orthonormal"});
-  const std::string path = ::testing::TempDir() + "msm_pairs.txt";
+  const std::string path = test::fresh_temp_dir("arms") + "_pairs.txt";
   {
     std::ofstream f(path);
     f << "# pairs\n1 0 0 0\n0 1 0 x\n";
   }
   expect_throw_with<std::invalid_argument>([&] { read_calibration_pairs(path, fMe, cMo); },
-                                           {"msm_pairs.txt", ":3", "'x' is not a number"});
+                                           {"_pairs.txt", ":3", "'x' is not a number"});
 }
 
 }  // namespace

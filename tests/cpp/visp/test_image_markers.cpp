@@ -205,11 +205,10 @@ TEST(ImageMarkers, TheCellRunsOnTheRgbdCamerasAlone) {
     EXPECT_LT((r.measurement - r.truth).colwise().norm().maxCoeff(), 1e-3) << "period " << r.period;
   }
   EXPECT_LT(log.records.back().error, log.records.front().error);  // it servoes
-  // A config without the colour camera is refused by the perception, naming the sensor.
+  // A config without the colour camera is refused before anything is built, naming the sensor.
   CellConfig c = rgbd_cell();
   c.sensor.type = "depth";
-  const RunSummary t = test::run_cell(c);
-  EXPECT_NE(t.end_reason.find("sensor.type rgbd"), std::string::npos) << t.end_reason;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"image_markers", "sensor.type rgbd", "is depth"});
   EXPECT_EQ(parse_config("perception: {type: image_markers}\n").perception.correction.projection, 1.0);
 }
 

@@ -189,11 +189,9 @@ TEST(TextureTracker, TheCellRunsOnTheCloudsAndTheTextureAndLogsTheTracks) {
     EXPECT_LT((r.measurement - r.truth).colwise().norm().maxCoeff(), 1.5e-3) << "period " << r.period;
   }
   EXPECT_LT(log.records.back().error, log.records.front().error);  // it servoes
-  // Texture needs the colour images: on depth cameras the run ends naming the sensor type.
+  // Texture needs the colour images: on depth cameras refused before anything is built.
   c.sensor.type = "depth";
-  const RunSummary t = test::run_cell(c);
-  EXPECT_NE(t.end_reason.find("sensor.type rgbd"), std::string::npos) << t.end_reason;
-  EXPECT_EQ(t.periods, 0) << t.end_reason;
+  expect_throw_with<std::invalid_argument>([&] { build_cell(c); }, {"texture_points", "sensor.type rgbd", "is depth"});
 }
 #endif
 
