@@ -125,8 +125,10 @@ int main([[maybe_unused]] int argc, [[maybe_unused]] char** argv) {
     if (!simulate.empty()) {
       msm::register_visp_stages();
       const msm::CellConfig c = msm::load_config(simulate);
-      MSM_CHECK_ARG(c.robots.type == "viper" && arm < static_cast<int>(c.robots.arms.size()), "--simulate: '", simulate,
-                    "' has ", c.robots.arms.size(), " arms (robots.type viper), arm ", arm, " asked");
+      MSM_CHECK_ARG(c.robots.type == "viper", "--simulate: '", simulate, "' has robots.type ", c.robots.type,
+                    ": a simulated session moves a simulated arm (robots.type viper, with robots.arms)");
+      MSM_CHECK_ARG(arm < static_cast<int>(c.robots.arms.size()), "--simulate: '", simulate, "' has ",
+                    c.robots.arms.size(), " arms (robots.arms), --arm ", arm, " asked");
       const msm::Cell cell = msm::build_cell(c);
       const msm::ViperArms arms(std::make_shared<msm::KinematicTools>(cell.world), c.robots.arms, c.tools.points,
                                 cell.clock.period(), c.robots.max_joint_speed);

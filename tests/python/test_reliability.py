@@ -540,7 +540,7 @@ def test_a_robot_whose_tool_poses_turn_non_finite_ends_the_run_as_a_fault(tmp_pa
     c = small_cell_config()
     c["robots.type"], c.run.duration = "blind_after_5", 1.0
     s = msmpy.run(c, tmp_path / "run", quiet=True)
-    assert s["end_reason"].startswith("fault: robot: tool 0's pose is not finite"), s["end_reason"]
+    assert s["end_reason"].startswith("fault: robot: tool 0's pose is not finite (Blind)"), s["end_reason"]
     assert s["periods"] == 6 and msmpy.exit_code(s["converged"], s["end_reason"]) == 3
     log = assert_complete_periods(tmp_path / "run")
     assert len(log["time"]) == 6 and np.isnan(log["tools"][-1]).all() and np.isfinite(log["tools"][:-1]).all()

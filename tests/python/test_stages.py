@@ -490,6 +490,15 @@ def test_every_app_reads_its_command_line_the_same_way(tmp_path):
             r.stderr
         )
     assert not (tmp_path / "p.txt").exists()  # the NaN noise wrote no pairs file (it did: issue 29)
+    # A simulated session on a config without simulated arms names its robots.type.
+    r = subprocess.run(
+        [str(apps / "msm_calibrate"), "--simulate", str(cfg), "--out", str(tmp_path / "q.txt")],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "has robots.type kinematic: a simulated session moves a simulated arm" in r.stderr, (
+        r.stderr
+    )
 
 
 def test_msmpy_plot_estimate_draws_msm_estimates_csv_and_refuses_another(tmp_path):

@@ -9,6 +9,13 @@
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+/// More points asked than there are to choose from is bad input, not a silent cap.
+void check_count(int count, size_t available, const char* where) {
+  MSM_CHECK_ARG(count <= static_cast<int>(available), "features.count = ", count, " is above the ", available, " ",
+                where, " nodes there are to choose from (the tools' grasped nodes, the stacked features.points and ",
+                "the polar margin's left out): ask at most ", available, ", or 0 for all");
+}
 }  // namespace
 
 namespace msm {
@@ -48,7 +55,8 @@ std::vector<int> contour_nodes(const Mesh& mesh, int count, const std::vector<in
   std::vector<int> kept;
   for (int n : loop)
     if (std::find(exclude.begin(), exclude.end(), n) == exclude.end()) kept.push_back(n);
-  if (count == 0 || count >= static_cast<int>(kept.size())) return kept;
+  check_count(count, kept.size(), "contour");
+  if (count == 0 || count == static_cast<int>(kept.size())) return kept;
   // count nodes evenly by arc length along the loop.
   std::vector<double> s(kept.size() + 1, 0.0);
   for (size_t i = 0; i < kept.size(); ++i)
@@ -88,7 +96,8 @@ std::vector<int> surface_nodes(const Mesh& mesh, int count, const std::vector<in
                kept.end());
     MSM_CHECK_ARG(!kept.empty(), "features.polar_margin: no surface node is outside the margin");
   }
-  if (count == 0 || count >= static_cast<int>(kept.size())) return kept;
+  check_count(count, kept.size(), "surface");
+  if (count == 0 || count == static_cast<int>(kept.size())) return kept;
   // Farthest-point sampling from the first kept node: an even spread, deterministic.
   std::vector<double> d(kept.size(), std::numeric_limits<double>::infinity());
   std::vector<int> out;

@@ -443,6 +443,13 @@ TEST(Selection, TheDiscContourInOrderAndTheSurfaceSpread) {
   for (int n : all_surface) near_axis += off_axis(n) < 1e-6;
   EXPECT_GE(near_axis, 1);  // without the margin a node sits on it
   expect_throw_with<std::invalid_argument>([&] { surface_nodes(dome, 0, {}, 1.0); }, {"features.polar_margin", "45"});
+  // More points than there are: refused with the count available, not silently capped.
+  EXPECT_EQ(surface_nodes(dome, int(all_surface.size())).size(), all_surface.size());
+  const std::string available = std::to_string(all_surface.size() - 1);
+  expect_throw_with<std::invalid_argument>([&] { surface_nodes(dome, int(all_surface.size()), {all_surface[0]}); },
+                                           {"features.count = " + std::to_string(all_surface.size()), available});
+  expect_throw_with<std::invalid_argument>([&] { contour_nodes(disc, int(all.size()) + 1); },
+                                           {"features.count", std::to_string(all.size()) + " contour nodes"});
 }
 
 }  // namespace
