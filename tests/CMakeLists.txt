@@ -20,8 +20,8 @@ foreach(_dir ${_areas})
       target_link_libraries(test_${_area} PRIVATE msm::core $<TARGET_NAME_IF_EXISTS:msm::cell>
                             $<TARGET_NAME_IF_EXISTS:msm::visp> $<TARGET_NAME_IF_EXISTS:msm::pcl> GTest::gmock
                             GTest::gtest_main)
-      if(_area STREQUAL "cell")  # reads the HDF5 logs back
-        target_include_directories(test_${_area} PRIVATE ${HDF5_C_INCLUDE_DIRS})
+      if(_area STREQUAL "cell")  # reads the HDF5 logs back; tests the cell's internal stop_signals.hpp
+        target_include_directories(test_${_area} PRIVATE ${HDF5_C_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/cpp/src/cell)
         target_link_libraries(test_${_area} PRIVATE ${HDF5_C_LIBRARIES})
       endif()
       gtest_discover_tests(test_${_area} PROPERTIES LABELS cpp DISCOVERY_TIMEOUT 60)

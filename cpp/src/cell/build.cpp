@@ -170,11 +170,22 @@ void set_target(Cell& cell, const CellConfig& c, Plant* plant, const Eigen::Matr
     cell.world->reset();
     cell.phase_wall_s["teach"] = steady_seconds() - teach_start;
   }
-  if (cell.plant_mesh.dim == 2)  // a planar object moves in its plane: a target off it is out of reach
-    for (Eigen::Index q = 0; q < cell.target.cols(); ++q)
-      MSM_CHECK_ARG(std::abs(cell.target(2, q) - rest(2, q)) <= 1e-9, "target: feature point ", q, " is ",
-                    1e3 * (cell.target(2, q) - rest(2, q)), " mm off the plane of the planar object (", c.object.shape,
-                    "): z must stay ", rest(2, q), " m (target.offsets: z = 0)");
+  if (cell.plant_mesh.dim == 2) {  // a planar object moves in its plane: a target off it is out of reach
+    // Points given as positions (a measured shape, `msmpy shape`) carry the sensor's noise in z:
+    // within 1 mm they are put on the plane.
+    const bool measured = c.target.mode == "positions" || c.target.mode == "file";
+    const std::string key = c.target.mode == "offset"      ? "target.offsets (their z must be 0)"
+                            : c.target.mode == "positions" ? "target.positions"
+                            : c.target.mode == "file"      ? "target.file '" + c.target.file + "'"
+                                                           : "target (taught)";
+    for (Eigen::Index q = 0; q < cell.target.cols(); ++q) {
+      const double dz = cell.target(2, q) - rest(2, q);
+      if (measured && std::abs(dz) <= 1e-3) cell.target(2, q) = rest(2, q);
+      MSM_CHECK_ARG(std::abs(cell.target(2, q) - rest(2, q)) <= 1e-9, key, ": feature point ", q, " is ", 1e3 * dz,
+                    " mm off the plane of the planar object (", c.object.shape, ", z = ", rest(2, q),
+                    " m): it moves in that plane only", measured ? " (within 1 mm a point is put on it)" : "");
+    }
+  }
   const double start_error = (cell.target - rest).norm();  // the loop's error norm at its first period
   MSM_CHECK_ARG(start_error <= c.run.diverge_error, "target: ", start_error,
                 " m from the object's rest shape (the "

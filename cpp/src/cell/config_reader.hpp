@@ -60,10 +60,15 @@ class Reader {
   /// value is a typo (an unset variable), not the default.
   bool given(const char* key, const std::string& expected) const {
     if (has(key)) return true;
-    if (node_.IsDefined() && node_.IsMap() && static_cast<const YAML::Node&>(node_)[key].IsDefined())
+    if (written_null(key))
       throw std::invalid_argument("config '" + source_ + "': " + join(key) + ": expected " + expected +
                                   ", got an empty value (null)");
     return false;
+  }
+  /// Whether `key` is written with no value (`table:`, `table: null`): for a key whose absence
+  /// means "none" (a table, a workspace, a fixed box), what clears it.
+  bool written_null(const char* key) const {
+    return !has(key) && node_.IsDefined() && node_.IsMap() && static_cast<const YAML::Node&>(node_)[key].IsDefined();
   }
 
   /// Unknown keys are errors: a misspelt key must not silently fall back to a default.

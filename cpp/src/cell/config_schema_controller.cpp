@@ -33,7 +33,7 @@ void add_controller_keys(std::vector<Key>& k) {
   };
   Key& contacts = key_named(k, "table_contacts");
   contacts.read = [](const Reader& r, CellConfig& c) {
-    if (!r.has("table_contacts")) return;
+    if (!r.given("table_contacts", "touching or bearing")) return;
     const std::string v = r.text("table_contacts", "");
     if (v == "touching")
       c.controller.pa.table_contact = TableContact::touching();

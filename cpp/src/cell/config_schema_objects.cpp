@@ -50,6 +50,7 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   k.emit = [p](YAML::Emitter& e, const CellConfig& c) { emit_vec3(e, get<ModelParams>(p, c).stiffness); };
   Key& t = key_named(keys, "table");
   t.read = [p](const Reader& r, CellConfig& c) {
+    if (r.written_null("table")) p(c).table.reset();  // null: no table
     if (!r.has("table")) return;
     const Reader tr = r.child("table");
     tr.only({"height", "friction"});
@@ -72,7 +73,7 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   add_keys(keys, mat);
   Key& ray = key_named(keys, "rayleigh");
   ray.read = [mat](const Reader& r, CellConfig& c) {
-    if (!r.has("rayleigh")) return;
+    if (!r.given("rayleigh", "[alpha, beta], numbers >= 0")) return;
     const YAML::Node n = r.get("rayleigh");
     if (!n.IsSequence() || n.size() != 2) r.fail("rayleigh", "[alpha, beta], numbers >= 0", n);
     YAML::Node pair;

@@ -23,7 +23,7 @@ void add_robots(std::vector<Section>& s) {
            {},
            {}};
   arms.read = [](const Reader& r, CellConfig& c) {
-    if (!r.has("arms")) return;
+    if (!r.given("arms", "a non-empty list of {model, position, ...}")) return;
     c.robots.arms.clear();
     r.mappings("arms", {"model", "position", "rotation", "base_file", "stick", "tilt", "joints"},
                [&](const Reader& a, size_t) {
@@ -91,6 +91,7 @@ void add_safety(std::vector<Section>& s) {
   add_keys(t.keys, o);
   Key& box = key_named(t.keys, "workspace");
   box.read = [o](const Reader& r, CellConfig& c) {
+    if (r.written_null("workspace")) o(c).workspace.resize(3, 0);  // null: no workspace
     if (!r.has("workspace")) return;
     const Eigen::Matrix3Xd b = r.points("workspace", Eigen::Matrix3Xd(), 2);
     if ((b.col(1).array() <= b.col(0).array()).any())

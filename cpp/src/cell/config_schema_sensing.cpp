@@ -62,7 +62,7 @@ Key cameras_key() {
            {},
            {}};
   cams.read = [](const Reader& r, CellConfig& c) {
-    if (!r.has("cameras")) return;
+    if (!r.given("cameras", "a non-empty list of {position, look_at, ...}")) return;
     c.sensor.cameras.clear();
     r.mappings("cameras", {"position", "look_at", "rotation", "width", "height", "px", "py", "u0", "v0"},
                [&](const Reader& a, size_t) {
@@ -116,7 +116,7 @@ void add_sensor(std::vector<Section>& s) {
   noise.emit = [](YAML::Emitter& e, const CellConfig& c) { e << noise_name(c.sensor.noise); };
   Key& seed = key_named(t.keys, "seed");
   seed.read = [](const Reader& r, CellConfig& c) {
-    if (r.has("seed")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));
+    if (r.given("seed", "an integer >= 0")) c.sensor.seed = static_cast<std::uint64_t>(r.integer("seed", 0, 0));
   };
   seed.emit = [](YAML::Emitter& e, const CellConfig& c) { e << c.sensor.seed; };
   // Written only when it is not the top-level seed's: a written config whose top-level

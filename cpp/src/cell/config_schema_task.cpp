@@ -90,6 +90,7 @@ void add_fixed(std::vector<Section>& s) {
           {},
           {}};
   box.read = [](const Reader& r, CellConfig& c) {
+    if (r.written_null("box")) c.fixed.box = Eigen::Matrix3Xd();  // null: no box
     if (!r.has("box")) return;
     const Eigen::Matrix3Xd b = r.points("box", Eigen::Matrix3Xd(), 2);
     if ((b.col(1).array() < b.col(0).array()).any())
@@ -102,6 +103,7 @@ void add_fixed(std::vector<Section>& s) {
       "boxes", "list of [[min x, y, z], [max x, y, z]]", "m", "min <= max", "more boxes whose nodes never move", {}, {},
       {}};
   boxes.read = [](const Reader& r, CellConfig& c) {
+    if (r.written_null("boxes")) c.fixed.boxes.clear();  // null: no boxes
     if (!r.has("boxes")) return;
     const YAML::Node list = r.get("boxes");
     if (!list.IsSequence()) r.fail("boxes", "a list of [[min x, y, z], [max x, y, z]]", list);

@@ -14,8 +14,10 @@ namespace msm::detail {
 
 namespace {
 
-/// When the first stop was asked (CLOCK_MONOTONIC ns; clock_gettime is async-signal-safe).
+/// When the first signal of this run came (CLOCK_MONOTONIC ns; clock_gettime is
+/// async-signal-safe); 0: none yet (a stop asked by code, request_stop, is not one).
 std::atomic<long long> g_first_stop_ns{0};
+static_assert(std::atomic<long long>::is_always_lock_free, "read and written in a signal handler");
 
 long long monotonic_ns() {
   timespec t{};
@@ -24,10 +26,11 @@ long long monotonic_ns() {
 }
 
 extern "C" void on_stop_signal(int sig) {
-  if (!stop_requested()) {
-    g_first_stop_ns.store(monotonic_ns());
+  const long long now = monotonic_ns(), first = g_first_stop_ns.load();
+  if (first == 0) {
+    g_first_stop_ns.store(now);
     request_stop(sig);
-  } else if (monotonic_ns() - g_first_stop_ns.load() >= 2000000000LL) {
+  } else if (now - first >= 2000000000LL) {
     ::_exit(128 + sig);
   }
 }
@@ -43,6 +46,7 @@ StopSignals::StopSignals() {
   const std::lock_guard<std::mutex> lock(g_mutex);
   if (g_depth++ > 0) return;
   clear_stop();
+  g_first_stop_ns.store(0);
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);

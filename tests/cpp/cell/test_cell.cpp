@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,6 +18,7 @@
 #include "msm/cell/experiment.hpp"
 #include "msm/core/check.hpp"
 #include "msm/log/hdf5_log.hpp"
+#include "stop_signals.hpp"  // the cell's own (cpp/src/cell)
 
 namespace msm {
 namespace {
@@ -372,6 +374,21 @@ Dataset read_dataset(const std::string& path, const std::string& name, bool as_t
   }
   H5Fclose(file);
   return d;
+}
+
+TEST(Signals, AStopAskedByCodeDoesNotMakeTheFirstSignalASecondOne) {
+  // Only a second signal 2 s or more after the first ends the process at once; a stop asked by
+  // code (request_stop) before the first signal is not one (it was: the first SIGINT exited).
+  const test::StopGuard clear;
+  const detail::StopSignals signals;
+  request_stop();
+  std::raise(SIGINT);  // the first signal: asks the stop, the process goes on
+  EXPECT_TRUE(stop_requested());
+  {
+    const detail::StopSignals nested;  // shares the handlers and the first signal's time
+    std::raise(SIGINT);                // within 2 s of the first: the same request
+  }
+  EXPECT_TRUE(stop_requested());
 }
 
 TEST(Log, Hdf5LogHoldsEveryPeriodAndTheSummary) {

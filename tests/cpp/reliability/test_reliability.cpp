@@ -89,6 +89,21 @@ TEST(Reliability, AnEmptyValueIsAnErrorNotTheDefault) {
   expect_throw_with<std::invalid_argument>([] { parse_config("sensor: {type: }\n"); }, {"sensor.type", "empty value"});
   expect_throw_with<std::invalid_argument>([] { parse_config("run: {duration: 3}\ncontroller:\n"); },
                                            {"controller", "a mapping of its keys", "empty value"});
+  for (const char* list :
+       {"robots: {arms: }\n", "sensor: {cameras: }\n", "plant: {rayleigh: }\n", "sensor: {seed: }\n"})
+    expect_throw_with<std::invalid_argument>([&] { parse_config(list); }, {"empty value"});
+  // Where absence means "none" (a table, a workspace, a fixed box), null is what clears it:
+  // config_get's "null" for such a key sets back to what it read.
+  CellConfig c = parse_config(
+      "plant: {table: {height: 0}}\nsafety: {workspace: [[-1, -1, -1], [1, 1, 1]]}\n"
+      "fixed: {box: [[0, 0, 0], [1, 1, 0]], boxes: [[[0, 0, 0], [1, 1, 0]]]}\n");
+  ASSERT_TRUE(c.plant.params.table && c.safety.workspace.cols() == 2 && c.fixed.box.cols() == 2);
+  for (const char* key : {"plant.table", "safety.workspace", "fixed.box", "fixed.boxes"}) config_set(c, key, "null");
+  EXPECT_FALSE(c.plant.params.table);
+  EXPECT_EQ(c.safety.workspace.cols(), 0);
+  EXPECT_EQ(c.fixed.box.cols(), 0);
+  EXPECT_TRUE(c.fixed.boxes.empty());
+  EXPECT_EQ(config_get(c, "plant.table"), "null");
   // A value written in block style is shown on one line, the config named once.
   try {
     parse_config("object:\n  size:\n  - 0.1\n  - 0\n  - 0.1\n", "b.yaml");
@@ -136,9 +151,21 @@ TEST(Reliability, ConfigsThatCannotWorkTogetherAreRefusedBeforeAnythingIsBuilt) 
                                            {"r.yaml", "sensor.max_range = 1 m", "above sensor.min_range = 5 m"});
   // A planar object: a target off its plane is out of reach.
   CellConfig d = load_config(MSM_SOURCE_DIR "/examples/fig3_14_disc_5_tools_5_features.yaml");
+  const Eigen::Matrix3Xd offsets = d.target.values;
   d.target.values(2, 0) = 0.005;
+  expect_throw_with<std::invalid_argument>(
+      [&] { build_cell(d); }, {"target.offsets (their z must be 0): feature point 0", "5 mm off the plane", "disc"});
+  // Positions (a measured shape) carry the sensor's noise in z: within 1 mm they are put on
+  // the plane, beyond it refused naming the key.
+  d.target.mode = "positions";
+  d.target.values = d.features.points + offsets;
+  d.target.values.row(2).array() += 0.0004;
+  const Cell on_plane = build_cell(d);
+  for (Eigen::Index q = 0; q < on_plane.target.cols(); ++q)
+    EXPECT_EQ(on_plane.target(2, q), on_plane.plant_mesh.nodes(2, on_plane.plant_features[size_t(q)])) << q;
+  d.target.values(2, 1) += 0.005;
   expect_throw_with<std::invalid_argument>([&] { build_cell(d); },
-                                           {"feature point 0", "5 mm off the plane", "disc", "target.offsets: z = 0"});
+                                           {"target.positions: feature point 1", "5.4 mm off the plane"});
 }
 
 std::string fresh_dir(const std::string& name) { return test::fresh_temp_dir(name); }
