@@ -49,11 +49,11 @@ void check_before_building(const CellConfig& c) {
                         ((box.col(1) - c.tools.points.col(l)).array() >= 0).all(),
                     "safety.workspace: tools.points[", l, "] = (", c.tools.points.col(l).transpose(),
                     ") starts outside it: the tools would stop at the first period");
-  for (const auto& [key, params, msm] : {std::tuple{"plant.table.friction", &c.plant.params, c.plant.physics != "fem"},
-                                         std::tuple{"model.table.friction", &c.model.params, true}})
+  for (const auto& [key, params, msm, hint] :
+       {std::tuple{"plant.table.friction", &c.plant.params, c.plant.physics != "fem", " (plant.physics fem takes any)"},
+        std::tuple{"model.table.friction", &c.model.params, true, ""}})
     MSM_CHECK_ARG(!msm || !params->table || params->table->friction <= 1, key, " = ", params->table->friction,
-                  ": a mass-spring object's friction coefficient is in [0, 1]",
-                  key[0] == 'p' ? " (plant.physics fem takes any)" : "");
+                  ": a mass-spring object's friction coefficient is in [0, 1]", hint);
   StageContext given;  // what the config gives, nothing built
   given.num_tools = static_cast<int>(c.tools.points.cols());
   given.num_points = static_cast<int>(c.features.points.cols());
