@@ -205,6 +205,16 @@ def _study(args: argparse.Namespace) -> int:
     )
     if not args.quiet:
         print(table.to_string(index=False))
+    # As a sweep's: 3 when a run failed (its error in results.csv), whatever the others did.
+    failed, runs = int(table["failed_runs"].sum()), int(table["runs"].sum())
+    if failed:
+        cells = ", ".join(sorted(set(table.loc[table["failed_runs"] > 0, "cell"])))
+        out = args.out or f"out/{args.name}"
+        print(
+            f"msmpy study {args.name}: {failed} of {runs} runs failed, in {cells} ({out}/results.csv's error column says why)",
+            file=sys.stderr,
+        )
+        return 3
     return 0
 
 
@@ -339,7 +349,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--overwrite",
         action="store_true",
-        help="replace the run in a non-empty OUT folder (its files are removed first)",
+        help="replace the run in a non-empty OUT folder (its files are removed once the new cell is built)",
     )
     p.add_argument(
         "--plugin",

@@ -236,6 +236,9 @@ QUICK = {
     "run.duration": 4.0,
     "run.log_nodes_every": 0,
 }
+#: far_tools --quick: a finer block, on which the near tools (far_0.00, with the 2 mm jitter)
+#: and their feature points stay on distinct nodes (at 300 they shared one in 4 of 5 seeds).
+QUICK_FAR = {"plant.nodes": 450, "model.nodes": 450}
 
 
 def select_cells(cells: dict, patterns: Optional[str]) -> dict:
@@ -284,7 +287,13 @@ def tasks(
                 "seed": list(range(1, seeds + 1)),
                 "jitter": [0.002],
             },
-            "overrides": {**overrides, "run.log_nodes_every": 0, **(QUICK if quick else {}), **(extra or {})},
+            "overrides": {
+                **overrides,
+                "run.log_nodes_every": 0,
+                **(QUICK if quick else {}),
+                **(QUICK_FAR if quick and study == "far_tools" else {}),
+                **(extra or {}),
+            },
         }
         if quick and "perturbations" in cell:
             spec["overrides"]["run.duration"] = 6.0

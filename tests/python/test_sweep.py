@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 import msmpy
-from conftest import small_cell_config
+from conftest import run_msmpy, small_cell_config
 from msmpy import sweep
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -146,6 +146,7 @@ def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
     table = study.run_study("far_tools", str(tmp_path), seeds=1, workers=2, quick=True, quiet=True, examples=examples)
     cells = study.far_cells(study.Path(examples))
     assert set(table["cell"]) == set(cells)
+    assert (table["failed_runs"] == 0).all(), table.loc[table["failed_runs"] > 0, "cell"].tolist()
     dist = table.groupby("cell")["tool_distance_cm"].first()
     assert dist["table4_1_S-F_T60ms"] > 3
     assert dist["far_0.00"] < dist["far_0.50"] < dist["far_1.00"]  # the steps move the tools away
@@ -153,6 +154,19 @@ def test_far_tools_study_quick_maps_success_against_distance(tmp_path):
     assert set(table.loc[table["cell"] == "far_1.00_predict60ms", "period_ms"]) == {30}
     assert (tmp_path / "far_tools.md").stat().st_size > 0
     assert (tmp_path / "far_tools.png").stat().st_size > 10_000
+
+
+def test_a_study_with_a_failed_run_exits_3_naming_its_cell(tmp_path):
+    """As a sweep: a run that failed (here refused at its build) is no silent row of the table."""
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    r = run_msmpy(
+        *("study", "comparison", "--quick", "--seeds", "1", "--cells", "fig3_18_no_noise", "--controllers", "pa"),
+        *("--set", "run.max_nodes=10", "--examples", examples, "--out", tmp_path / "s", "--quiet"),
+    )
+    assert r.returncode == 3, r.stderr
+    assert "1 of 1 runs failed, in fig3_18_no_noise" in r.stderr and "results.csv" in r.stderr, r.stderr
+    errors = pd.read_csv(tmp_path / "s" / "results.csv")["error"]
+    assert errors.str.contains("run.max_nodes").all()
 
 
 def test_arms_study_quick_runs_every_cell_with_the_arms_and_the_kinematic_tools(tmp_path):
