@@ -17,6 +17,7 @@ is :func:`scene` (plain arrays, tested); :func:`view` hands it to rerun.
 from __future__ import annotations
 
 import os
+import re
 import time
 from typing import Callable, Iterator, NamedTuple, Optional
 
@@ -192,7 +193,8 @@ def _recording(name: str, save: Optional[str], spawn: bool):
         raise ImportError("msmpy view needs rerun-sdk (pip install rerun-sdk)") from e
     if not save and not spawn:
         raise ValueError("msmpy view: nothing to do (give --save FILE.rrd, or open a viewer: --spawn)")
-    rec = rr.RecordingStream(f"msmservo/{name}")
+    # rerun's application ids are entry names (letters, digits, '_' and '-'); others it renames with a warning
+    rec = rr.RecordingStream("msmservo-" + re.sub(r"[^A-Za-z0-9_-]", "-", name))
     if save:
         rec.save(save)
     if spawn:

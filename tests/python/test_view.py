@@ -195,4 +195,5 @@ def test_msmpy_run_view_save_streams_the_run_into_a_recording(tmp_path):
     r = run_msmpy("run", cfg, "--out", tmp_path / "run", "--no-plot", "--view-save", rrd, timeout=300)
     assert r.returncode in (0, 1), r.stderr
     assert "live view stopped" not in r.stderr
+    assert "WARN" not in r.stderr, r.stderr  # e.g. rerun renaming an application id it cannot take
     assert rrd.stat().st_size > 10_000
