@@ -22,7 +22,7 @@ void usage(FILE* f) {
                "usage: msm_cell CONFIG.yaml --out DIR [--overwrite] [--quiet]\n"
                "  Runs the experiment described by CONFIG (see examples/) and writes\n"
                "  DIR/log.h5, DIR/summary.json and DIR/config.yaml. DIR must be new or empty\n"
-               "  unless --overwrite (the old run's files are then removed first).\n"
+               "  unless --overwrite (the old run's files are removed once the new cell is built).\n"
                "  SIGINT / SIGTERM stop the tools, finish the log and the summary (interrupted), in\n"
                "  every phase (settling, teaching, identification, servoing); another 2 s later exits at once.\n"
                "  Exit status: 0 converged, 1 not converged (time limit, diverged), 2 bad usage or\n"
