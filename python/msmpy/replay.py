@@ -152,6 +152,7 @@ def replay(
     fig = plt.figure(figsize=(5.5 * (len(views) + 1), 5))
     axes3 = [fig.add_subplot(1, len(views) + 1, i + 1, projection="3d") for i in range(len(views))]
     axe = fig.add_subplot(1, len(views) + 1, len(views) + 1)
+    fig.subplots_adjust(left=0.02, right=0.97, wspace=0.3)  # the 3D z label clear of the error's axis
     axe.plot(log["time"], 1e3 * log["error"], color="tab:red")
     axe.set_xlabel("time (s)")
     axe.set_ylabel(r"$\|x_f - x_f^*\|$ (mm)")
