@@ -62,8 +62,20 @@ SUMMARY_FIELDS = [
     "wall_time_s",
     "realtime_factor",
 ]
+#: Fields a summary writes only when they are not their default (here): plant_inversions, a FEM
+#: plant's recovered element inversions (plant.inversion recover).
+OPTIONAL_SUMMARY_FIELDS = {"plant_inversions": 0}
 #: The robots' event counts (summary's robot_events, the arms' periods limited), one column each.
 ROBOT_EVENT_FIELDS = ["joint_limited", "joint_speed_limited"]
+
+
+def summary_values(summary: dict) -> dict:
+    """A run's summary.json as a study's columns: SUMMARY_FIELDS, then the OPTIONAL_SUMMARY_FIELDS
+    (their default where the summary leaves them out)."""
+    return {
+        **{k: summary.get(k) for k in SUMMARY_FIELDS},
+        **{k: summary.get(k, v) for k, v in OPTIONAL_SUMMARY_FIELDS.items()},
+    }
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -248,7 +260,7 @@ def run_task(task: dict) -> dict:
     row = {**task["values"], "run_id": task["run_id"], "error": ""}
     summary_path = os.path.join(out, "summary.json")
     if _stopping:  # the sweep is stopping: this run is left for the resume
-        row.update({k: None for k in SUMMARY_FIELDS + ROBOT_EVENT_FIELDS})
+        row.update({k: None for k in SUMMARY_FIELDS + list(OPTIONAL_SUMMARY_FIELDS) + ROBOT_EVENT_FIELDS})
         row.update(converged=False, end_reason="interrupted", error="not started: the sweep was stopped")
         return row
     try:
@@ -263,12 +275,12 @@ def run_task(task: dict) -> dict:
             summary = json.loads(
                 _core.run_experiment(_core.parse_config(task["config"], "sweep run"), out, True, overwrite=True)
             )
-        row.update({k: summary.get(k) for k in SUMMARY_FIELDS})
+        row.update(summary_values(summary))
         events = summary.get("robot_events") or {}
         row.update({k: events.get(k) for k in ROBOT_EVENT_FIELDS})
         _stopping = _stopping or summary.get("end_reason") == "interrupted"
     except Exception as e:  # recorded, the sweep goes on
-        row.update({k: None for k in SUMMARY_FIELDS + ROBOT_EVENT_FIELDS})
+        row.update({k: None for k in SUMMARY_FIELDS + list(OPTIONAL_SUMMARY_FIELDS) + ROBOT_EVENT_FIELDS})
         row["converged"] = False
         row["error"] = f"{type(e).__name__}: {e}"
         os.makedirs(out, exist_ok=True)

@@ -205,7 +205,8 @@ def tasks(
 def table(df):
     """Per controller (and shape): converged share, median time to converge (converged runs),
     median final error, median saturated periods, median one-period prediction error, the
-    runs the model watchdog stopped, the plant faults (an element inverted); the overall rows
+    runs the model watchdog stopped, the plant faults (an element inverted), the runs through
+    an element's inversion (plant.inversion recover); the overall rows
     first. Runs that could not start are left out of the rates and counted in `errors`; so
     are, for every controller, the worlds whose taught motion itself broke the plant
     (`untaught`: no target) and those whose features start within the success threshold
@@ -228,6 +229,8 @@ def table(df):
                     lambda s: int(s.fillna("").str.contains("model watchdog").sum())
                 ),
                 "plant_faults": g["end_reason"].apply(lambda s: int(s.fillna("").str.startswith("fault: plant").sum())),
+                # plant.inversion recover: runs in which an element inverted and was pushed back
+                "runs_with_inversions": g["plant_inversions"].apply(lambda s: int((s.fillna(0) > 0).sum())),
                 "errors": g["error"].apply(lambda s: int((s != "").sum())),
             }
         ).reset_index()
@@ -267,9 +270,7 @@ def collect(out_dir: str, **study):
             summary = json.load(f)
         if summary.get("end_reason") == "interrupted":  # to be run again
             continue
-        rows.append(
-            {**t["values"], "run_id": t["run_id"], "error": "", **{k: summary.get(k) for k in sw.SUMMARY_FIELDS}}
-        )
+        rows.append({**t["values"], "run_id": t["run_id"], "error": "", **sw.summary_values(summary)})
     return pd.DataFrame(rows)
 
 

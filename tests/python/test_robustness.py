@@ -38,7 +38,7 @@ def test_the_table_leaves_out_worlds_without_a_target_or_already_on_it():
     within the threshold tests no controller: both out of every controller's rates, counted."""
     import pandas as pd
 
-    def run(world, ctrl, converged, initial_mm, end="converged"):
+    def run(world, ctrl, converged, initial_mm, end="converged", inversions=0):
         return {
             "world": world,
             "shape": "bar" if world % 2 else "block",
@@ -51,17 +51,19 @@ def test_the_table_leaves_out_worlds_without_a_target_or_already_on_it():
             "final_error_m": 1e-3,
             "saturated_periods": 0,
             "mean_prediction_error_m": 1e-3,
+            "plant_inversions": inversions,
         }
 
     rows = []
     for ctrl, ok in (("pa", True), ("broyden", False)):
-        rows += [run(0, ctrl, ok, 9.0), run(2, ctrl, True, 1.5)]  # world 2: already there
+        rows += [run(0, ctrl, ok, 9.0, inversions=12 if ok else 0), run(2, ctrl, True, 1.5)]  # world 2: already there
         rows.append(run(1, ctrl, False, float("nan"), end="fault: teach: fem: element 3 inverted"))
     t = zoo.table(pd.DataFrame(rows))
     every = t[t["shape"] == "all"].set_index("controller.type")
     assert every.loc["pa", "runs"] == 1 and every.loc["pa", "converged"] == 1.0
     assert every.loc["broyden", "runs"] == 1 and every.loc["broyden", "converged"] == 0.0
     assert (every["untaught"] == 1).all() and (every["already_there"] == 1).all()
+    assert every.loc["pa", "runs_with_inversions"] == 1 and every.loc["broyden", "runs_with_inversions"] == 0
     by_shape = t[t["shape"] == "block"].set_index("controller.type")
     assert by_shape.loc["pa", "already_there"] == 1 and by_shape.loc["pa", "untaught"] == 0
 

@@ -96,6 +96,7 @@ std::shared_ptr<Plant> make_plant(const Cell& cell, const CellConfig& c) {
         fp.table = c.plant.params.table;
         fp.settle = c.plant.params.gravity.squaredNorm() > 0 ? c.plant.settle : 0.0;
         fp.threads = c.plant.threads;
+        fp.inversion = c.plant.inversion == "recover" ? FemInversion::kRecover : FemInversion::kFault;
         return std::make_shared<FemPlant>(cell.plant_mesh, fp, cell.plant_tools, cell.plant_features, c.perturbations,
                                           cell.plant_fixed);
       }

@@ -17,7 +17,7 @@ const std::vector<std::string>& msm_only_keys() {
   return k;
 }
 const std::vector<std::string>& fem_only_keys() {
-  static const std::vector<std::string> k{"young", "poisson", "density", "rayleigh", "settle", "threads"};
+  static const std::vector<std::string> k{"young", "poisson", "density", "rayleigh", "settle", "threads", "inversion"};
   return k;
 }
 
@@ -95,6 +95,12 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
         "threads", [m](CellConfig& c) -> int& { return (c.*m).threads; }, 1, 64,
         "fem: threads of the force pass, from 2000 elements (1: never slower on a loaded machine; "
         "raise it on an idle one)"));
+  if (plant)
+    keys.push_back(choice(
+        "inversion", [m](CellConfig& c) -> std::string& { return (c.*m).inversion; }, {"fault", "recover"},
+        "fem: an element turned inside out (det F <= 0) ends the run as a plant fault, or is pushed back "
+        "by the restoring forces of invertible elements (Irving et al. 2004) and counted "
+        "(summary plant_inversions)"));
   // Each physics' keys are written only for it (a written config reads back).
   for (Key& key : keys) {
     const auto is = [&](const std::vector<std::string>& names) {

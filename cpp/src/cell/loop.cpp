@@ -183,6 +183,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
   NodeLog nodes{logger, world, st.twin.get(), o.log_nodes_every, T, &loop.frames(), o.log_cloud_points};
   long to_run = periods;
   bool plant_failed = false;
+  const long inversions0 = world ? world->plant().metrics().inversions : 0;
   if (nodes.on()) {
     try {
       nodes.snapshot(0.0);               // the first shape
@@ -212,6 +213,7 @@ RunSummary run_loop(Stages& st, const Eigen::Matrix3Xd& target, const ControlClo
     if (logger && !log_period(*logger, nodes, r, h, loop, halt, s)) break;
     s.periods = static_cast<int>(h + 1);
     s.final_stretch_ratio = r.max_stretch;
+    if (world && !plant_failed) s.plant_inversions = r.plant_inversions - inversions0;
     s.final_error_m = world && !fault.any() ? error_norm(world->markers(), target) : r.error;
     if (o.progress_every > 0 && r.time >= next_progress) {
       print_progress(r, h, world != nullptr);

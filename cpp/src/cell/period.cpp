@@ -60,6 +60,7 @@ Fault Loop::step(long h, double wall0, PeriodRecord& r) {
     const PlantMetrics pm = world_->plant().metrics();
     r.reaction = pm.reaction_forces;
     r.max_stretch = pm.max_stretch;
+    r.plant_inversions = pm.inversions;
   }
   frames_ = std::move(meas.frames);
   return fault;

@@ -495,6 +495,7 @@ std::string summary_json(const RunSummary& s) {
   if (!s.qp_statuses.empty()) j["qp_statuses"] = s.qp_statuses;
   if (!s.qp_slack_periods.empty()) j["qp_slack_periods"] = s.qp_slack_periods;
   if (std::isfinite(s.max_qp_time_s)) j["max_qp_time_s"] = s.max_qp_time_s;
+  if (s.plant_inversions > 0) j["plant_inversions"] = s.plant_inversions;
   j["quasi_static_factorisations"] = s.quasi_static_factorisations;
   j["quasi_static_linearised"] = s.quasi_static_linearised;
   j["wall_time_s"] = num(s.wall_time_s);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -31,6 +32,18 @@ Eigen::Matrix3d polar_rotation(const Eigen::Matrix3d& F) {
     if (step.squaredNorm() < 1e-16) break;
   }
   return R;
+}
+
+/// The rotation of an inverted (or flat) element's F = U Sigma V^T with U and V kept proper
+/// (Irving, Teran and Fedkiw 2004, "Invertible finite elements"): the smallest singular value
+/// takes the sign of det F, so R^T F = V Sigma V^T has a negative stretch and the corotated
+/// stress pushes the element back through its flat state. Equal to polar_rotation() for det F > 0.
+Eigen::Matrix3d invertible_rotation(const Eigen::Matrix3d& F) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) U.col(2) *= -1;  // the singular values are sorted: column 2 is the smallest
+  if (V.determinant() < 0) V.col(2) *= -1;
+  return U * V.transpose();
 }
 
 /// Corotated linear stress in the element's frame: 2 mu sym(S - I) + lambda tr(S - I) I for
@@ -384,6 +397,7 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
     throw std::invalid_argument(std::string("the object does not settle: ") + e.what());
   }
   time_ = 0;
+  inversions_ = 0;  // counted from the settled rest
   settled_ = state();
 }
 
@@ -391,6 +405,7 @@ void FemPlant::restore(const State& s) {
   x_ = s.x;
   v_ = s.v;
   time_ = s.time;
+  inversions_ = s.inversions;
 }
 
 void FemPlant::reset() { restore(settled_); }
@@ -406,18 +421,42 @@ void FemPlant::set_state(const Eigen::Ref<const Eigen::Matrix3Xd>& x, const Eige
   v_ = v;
 }
 
+void FemPlant::inverted_forces(const ElementChunk& ch, int l, double beta) {
+  const Eigen::Vector4i t(ch.node[0][l], ch.node[1][l], ch.node[2][l], ch.node[3][l]);
+  const Eigen::Matrix3d& dm_inv = dm_inv_[static_cast<size_t>(ch.element[l])];
+  const Eigen::Matrix3d F = edge_matrix(x_, t) * dm_inv;
+  const Eigen::Matrix3d R = invertible_rotation(F);
+  Eigen::Matrix3d stress = linear_stress(symmetric(R.transpose() * F) - Eigen::Matrix3d::Identity(), mu_, lambda_);
+  if (beta > 0) stress += beta * linear_stress(symmetric(R.transpose() * edge_matrix(v_, t) * dm_inv), mu_, lambda_);
+  scatter(f_, t, nodal_forces(R * stress, ch.volume[l], dm_inv));
+}
+
 void FemPlant::internal_forces() {
   f_.setZero();
   const double beta = params_.material.rayleigh_beta;
   int inverted = -1;  // the first inverted element, in element order
   double inverted_det = 0;
+  const bool recover = params_.inversion == FemInversion::kRecover;
+  long recovered = 0;  // inverted elements given their restoring forces
   const std::vector<ElementChunk>& chunks = *chunks_;
   const auto chunk = [&](const ElementChunk& ch) {
     Mat3L F = mul(edge_matrix(x_, ch, 1.0), ch.dm_inv);
     const Lane J = determinant(F);
+    std::array<bool, kLanes> apart{};  // lanes whose forces inverted_forces() gave
     if (!(J > 0).all()) {
       for (int l = 0; l < ch.count; ++l) {
         if (J[l] > 0) continue;
+        if (recover) {
+          inverted_forces(ch, l, beta);
+          apart[l] = true;
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) F.a[r][c][l] = r == c ? 1.0 : 0.0;  // the lane path skips it
+#ifdef MSM_HAVE_OPENMP
+#pragma omp atomic
+#endif
+          ++recovered;
+          continue;
+        }
 #ifdef MSM_HAVE_OPENMP
 #pragma omp critical(msm_fem_inverted)
 #endif
@@ -426,7 +465,7 @@ void FemPlant::internal_forces() {
           inverted_det = J[l];
         }
       }
-      return;  // the step fails: no forces needed
+      if (inverted >= 0) return;  // the step fails: no forces needed
     }
     const Mat3L R = polar_rotation(F);
     Mat3L stress = linear_stress(mul_tn(R, F), mu_, lambda_, true);
@@ -438,7 +477,7 @@ void FemPlant::internal_forces() {
     // Nodal forces (nodal_forces()): -V P D_m^-T on nodes 1..3, minus their sum on node 0.
     const Mat3L H = mul_nt(mul(R, stress), ch.dm_inv);
     for (int l = 0; l < ch.count; ++l)
-      for (int r = 0; r < 3; ++r) {
+      for (int r = 0; r < 3 && !apart[l]; ++r) {
         const double v = ch.volume[l];
         const double f1 = -v * H.a[r][0][l], f2 = -v * H.a[r][1][l], f3 = -v * H.a[r][2][l];
         f_(r, ch.node[1][l]) += f1;
@@ -469,6 +508,7 @@ void FemPlant::internal_forces() {
     for (int k = begin; k < end; ++k) chunk(chunks[k]);
 #endif
   }
+  inversions_ += recovered;
   if (inverted >= 0) {
     const Eigen::Vector4i t = mesh_.tetrahedra.col(inverted);
     throw PlantFault(detail::concat("fem: element ", inverted, " (nodes ", t[0], ", ", t[1], ", ", t[2], ", ", t[3],
@@ -532,6 +572,7 @@ PlantMetrics FemPlant::metrics() const {
     stretch = std::max(stretch, (x_.col(j) - x_.col(i)).norm() / (mesh_.nodes.col(j) - mesh_.nodes.col(i)).norm());
   }
   m.max_stretch = stretch;
+  m.inversions = inversions_;
   return m;
 }
 
@@ -564,7 +605,8 @@ double FemPlant::elastic_energy() const {
   double e = 0;
   for (int k = 0; k < static_cast<int>(mesh_.tetrahedra.cols()); ++k) {
     const Eigen::Matrix3d F = edge_matrix(x_, mesh_.tetrahedra.col(k)) * dm_inv_[k];
-    const Eigen::Matrix3d eps = symmetric(polar_rotation(F).transpose() * F) - Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R = F.determinant() > 0 ? polar_rotation(F) : invertible_rotation(F);
+    const Eigen::Matrix3d eps = symmetric(R.transpose() * F) - Eigen::Matrix3d::Identity();
     e += volume_[k] * (mu_ * eps.squaredNorm() + 0.5 * lambda_ * eps.trace() * eps.trace());
   }
   return e;

@@ -1,6 +1,6 @@
 // The FEM plant against closed forms: a cantilever under its weight, a column compressed by
 // its weight, energy kept without damping, Coulomb friction, rigid motions free of stress;
-// and its refusals: bad materials, unstable steps, inverted elements.
+// and its refusals: bad materials, unstable steps, inverted elements (or their recovery).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -138,17 +138,10 @@ TEST(Fem, DampingDissipates) {
 // element at a time): the corotated stress R (2 mu eps + lambda tr(eps) I) is that energy's
 // derivative. A rotated, stretched and shaken block, so that the elements of a chunk take
 // different numbers of polar iterations; the forces read from one step from rest, m v / dt.
-TEST(Fem, ElasticForcesAreMinusTheGradientOfTheElasticEnergy) {
-  const Mesh mesh = make_block_grid({0.05, 0.04, 0.03}, 4, 3, 3);
-  FemMaterial mat;
-  mat.rayleigh_alpha = 0;
-  FemPlant plant(mesh, params_for(mesh, mat), {}, {0});
-  const int N = mesh.num_nodes();
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, -2, 1).normalized()).toRotationMatrix();
-  Eigen::Matrix3Xd x = mesh.nodes;
-  x.row(0) *= 1.06;
-  x.row(2) *= 0.97;
-  x = R * x + 1e-3 * Eigen::Matrix3Xd::Random(3, N);
+/// The plant's elastic forces at x (undamped, read from one step's velocity change) are minus
+/// the finite-difference gradient of elastic_energy().
+void expect_forces_are_minus_the_energy_gradient(FemPlant& plant, const Eigen::Matrix3Xd& x) {
+  const int N = plant.mesh().num_nodes();
   const Eigen::Map<const Eigen::VectorXd> flat(x.data(), 3 * N);
   const auto energy = [&](const Eigen::VectorXd& v) {
     plant.set_state(Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, N), Eigen::Matrix3Xd::Zero(3, N));
@@ -163,6 +156,19 @@ TEST(Fem, ElasticForcesAreMinusTheGradientOfTheElasticEnergy) {
   const Eigen::Map<const Eigen::RowVectorXd> f(force.data(), 3 * N);
   ASSERT_GT(f.norm(), 1e-3);  // N: it is loaded
   EXPECT_LT((f + gradient).norm(), 1e-6 * f.norm());
+}
+
+TEST(Fem, ElasticForcesAreMinusTheGradientOfTheElasticEnergy) {
+  const Mesh mesh = make_block_grid({0.05, 0.04, 0.03}, 4, 3, 3);
+  FemMaterial mat;
+  mat.rayleigh_alpha = 0;
+  FemPlant plant(mesh, params_for(mesh, mat), {}, {0});
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, -2, 1).normalized()).toRotationMatrix();
+  Eigen::Matrix3Xd x = mesh.nodes;
+  x.row(0) *= 1.06;
+  x.row(2) *= 0.97;
+  x = R * x + 1e-3 * Eigen::Matrix3Xd::Random(3, mesh.num_nodes());
+  expect_forces_are_minus_the_energy_gradient(plant, x);
 }
 
 TEST(Fem, RigidMotionsCarryNoStress) {
@@ -271,6 +277,64 @@ TEST(Fem, AnInvertedElementIsAPlantFaultAndTheStateStays) {
   const Eigen::Matrix3Xd before = plant.nodes();
   expect_throw_with<PlantFault>([&] { plant.step(Eigen::Matrix3Xd(3, 0), plant.params().dt); }, {"inverted", "det F"});
   EXPECT_EQ(plant.nodes(), before);
+}
+
+/// The signed volume ratio det F of element e.
+double det_f(const FemPlant& plant, int e) {
+  const Eigen::Vector4i t = plant.mesh().tetrahedra.col(e);
+  Eigen::Matrix3d ds, dm;
+  for (int c = 0; c < 3; ++c) {
+    ds.col(c) = plant.nodes().col(t[c + 1]) - plant.nodes().col(t[0]);
+    dm.col(c) = plant.mesh().nodes.col(t[c + 1]) - plant.mesh().nodes.col(t[0]);
+  }
+  return ds.determinant() / dm.determinant();
+}
+
+TEST(Fem, RecoveredInversionsArePushedBackByForcesThatAreTheEnergysGradientAndCounted) {
+  const Mesh mesh = make_block_grid({0.05, 0.05, 0.02}, 3, 3, 2);
+  FemMaterial mat;
+  mat.rayleigh_alpha = 0;
+  FemParams p = params_for(mesh, mat);
+  p.inversion = FemInversion::kRecover;
+  FemPlant plant(mesh, p, {}, {0});
+  // Node 3 of element 0 pushed through the plane of its opposite face, 0.3 of its height past it.
+  Eigen::Matrix3Xd x = mesh.nodes;
+  const Eigen::Vector4i t = mesh.tetrahedra.col(0);
+  const Eigen::Vector3d normal = (x.col(t[1]) - x.col(t[0])).cross(x.col(t[2]) - x.col(t[0])).normalized();
+  x.col(t[3]) -= 1.3 * normal.dot(x.col(t[3]) - x.col(t[0])) * normal;
+  x += 1e-4 * Eigen::Matrix3Xd::Random(3, mesh.num_nodes());  // distinct singular values
+  plant.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
+  ASSERT_LT(det_f(plant, 0), 0);
+  expect_forces_are_minus_the_energy_gradient(plant, x);  // the inverted elements' too
+  EXPECT_GE(plant.metrics().inversions, 1);
+  // Damped, the object comes back out of the inversion and stops counting.
+  FemMaterial damping = mat;
+  damping.rayleigh_alpha = 50;
+  FemParams damped = params_for(mesh, damping);
+  damped.inversion = FemInversion::kRecover;
+  FemPlant back(mesh, damped, {}, {0});
+  back.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
+  run_for(back, 0.2);
+  EXPECT_GT(det_f(back, 0), 0.5);
+  const long counted = back.metrics().inversions;
+  EXPECT_GE(counted, 1);
+  run_for(back, 0.05);
+  EXPECT_EQ(back.metrics().inversions, counted);
+}
+
+TEST(Fem, RecoveringChangesNothingWhereNoElementInverts) {
+  const Mesh mesh = make_block_grid({0.05, 0.04, 0.03}, 4, 3, 3);
+  FemParams fault = params_for(mesh, FemMaterial{}), recover = fault;
+  recover.inversion = FemInversion::kRecover;
+  FemPlant a(mesh, fault, {}, {0}), b(mesh, recover, {}, {0});
+  Eigen::Matrix3Xd x = mesh.nodes;
+  x.row(2) *= 0.9;
+  a.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
+  b.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
+  run_for(a, 0.05);
+  run_for(b, 0.05);
+  EXPECT_EQ(a.nodes(), b.nodes());  // to the last bit
+  EXPECT_EQ(b.metrics().inversions, 0);
 }
 
 }  // namespace

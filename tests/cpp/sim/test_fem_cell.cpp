@@ -47,6 +47,34 @@ TEST(FemCell, KeysOfTheOtherPhysicsAreRefused) {
                                            {"plant.rayleigh", "[alpha, beta]"});
   expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fe}\n"); },
                                            {"plant.physics", "msm | fem"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {inversion: recover}\n"); },
+                                           {"plant.inversion", "set plant.physics: fem"});
+  expect_throw_with<std::invalid_argument>([&] { parse_config(base + "plant: {physics: fem, inversion: bounce}\n"); },
+                                           {"plant.inversion", "fault | recover"});
+}
+
+TEST(FemCell, AnInvertedElementEndsTheRunUnlessThePlantRecoversItAndCountsIt) {
+  CellConfig c = small_fem();
+  c.tools.grasp_radius = 0;  // single nodes pushed 3 cm into the foam at 25 cm/s
+  c.safety.max_speed = 0.25;
+  c.target.values = Eigen::Matrix3Xd::Zero(3, 3);
+  c.target.values.row(2).setConstant(-0.03);
+  c.run.duration = 1.0;
+  {
+    Cell cell = build_cell(c);
+    RunOptions o = c.run;
+    const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, o, cell.world.get());
+    EXPECT_EQ(s.end_reason.rfind("fault: plant: fem: element", 0), 0u) << s.end_reason;
+    EXPECT_NE(s.end_reason.find("inverted"), std::string::npos) << s.end_reason;
+    EXPECT_EQ(s.plant_inversions, 0);
+  }
+  c.plant.inversion = "recover";
+  Cell cell = build_cell(c);
+  RunOptions o = c.run;
+  const RunSummary s = run_loop(cell.stages, cell.target, cell.clock, o, cell.world.get());
+  EXPECT_EQ(s.end, EndReason::kTimeLimit) << s.end_reason;
+  EXPECT_GT(s.plant_inversions, 0);
+  EXPECT_NE(summary_json(s).find("\"plant_inversions\""), std::string::npos);
 }
 
 TEST(FemCell, AnUnstablePlantStepIsRefusedNamingTheLargestStableOne) {

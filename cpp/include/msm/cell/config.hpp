@@ -48,10 +48,11 @@ struct MsmConfig {
   // The model only:
   std::string file;  ///< model.file: its own mesh (TetGen stem, e.g. msm_build_model's); empty: the object's
   // The plant only:
-  std::string physics = "msm";  ///< msm (params above) | fem (material below)
-  FemMaterial material;         ///< physics fem: the object's material
-  double settle = 1.5;          ///< physics fem: s settled under gravity before the run (its rest)
-  int threads = 1;              ///< physics fem: threads of the force pass
+  std::string physics = "msm";      ///< msm (params above) | fem (material below)
+  FemMaterial material;             ///< physics fem: the object's material
+  double settle = 1.5;              ///< physics fem: s settled under gravity before the run (its rest)
+  int threads = 1;                  ///< physics fem: threads of the force pass
+  std::string inversion = "fault";  ///< physics fem: an inverted element is a plant fault | recovered (FemInversion)
 };
 
 /// Identification of the model's dynamics before servoing (estimation/identification.hpp).

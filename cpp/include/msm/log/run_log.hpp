@@ -42,7 +42,8 @@ struct PeriodRecord {
   double stability_margin = std::numeric_limits<double>::quiet_NaN();  ///< min eig sym(A_true A^+)
   Eigen::Matrix3Xd reaction;                                           ///< 3 x M, N (empty if unknown)
   double max_stretch = std::numeric_limits<double>::quiet_NaN();
-  bool saturated = false;  ///< a command was scaled down to max_tool_speed
+  long plant_inversions = 0;  ///< the simulated plant's recovered element inversions so far (PlantMetrics)
+  bool saturated = false;     ///< a command was scaled down to max_tool_speed
   /// What the safety filter did, a bit each (SafetyBits); 0: the command passed unchanged.
   unsigned char safety = 0;
   double slowdown = 1;                                           ///< object-protection factor applied (1: none)
@@ -147,6 +148,9 @@ struct RunSummary {
   std::map<std::string, int> qp_statuses;
   std::map<std::string, int> qp_slack_periods;
   double max_qp_time_s = std::numeric_limits<double>::quiet_NaN();
+  /// Element steps of a FEM plant that inverted and were recovered in the servo loop
+  /// (plant.inversion recover; in summary.json when above 0): the object was crushed locally.
+  long plant_inversions = 0;
   double wall_time_s = 0, realtime_factor = 0;  ///< the servo loop's (periods x period / its wall time)
   /// In the servo loop: factorisations of the twin's stiffness (QuasiStaticSolver, for the
   /// quasi-static A and the projection) and quasi-static A's taken to first order about the

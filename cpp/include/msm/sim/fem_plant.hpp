@@ -53,8 +53,14 @@ struct FemMaterial {
 /// density > 0, alpha >= 0, beta >= 0, all finite).
 void validate(const FemMaterial& material);
 
+/// What the plant does when an element inverts (det F <= 0): end the step with a PlantFault
+/// (the state as before it), or give the element the restoring forces of Irving, Teran and
+/// Fedkiw's invertible corotated elements (2004) and go on, counting it (PlantMetrics::inversions).
+enum class FemInversion { kFault, kRecover };
+
 struct FemParams {
   FemMaterial material;
+  FemInversion inversion = FemInversion::kFault;
   double dt = 0;                                      ///< step, s (must be stable)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  ///< m/s^2
   /// A table z = height the free nodes rest on; here `friction` is Coulomb's coefficient mu.
@@ -86,7 +92,8 @@ class FemPlant : public Plant {
   /// Back to the settled rest state (the mesh's rest shape after params.settle s of gravity).
   void reset() override;
   Eigen::Matrix3Xd features() const override;
-  /// Throws PlantFault (state as before the call) on an inverted element or a non-finite state.
+  /// Throws PlantFault (state as before the call) on a non-finite state or, with
+  /// FemInversion::kFault, an inverted element.
   Eigen::Matrix3Xd step(const Eigen::Matrix3Xd& u, double duration) override;
   PlantMetrics metrics() const override;
   Eigen::Matrix3Xd nodes() const override { return x_; }
@@ -110,17 +117,22 @@ class FemPlant : public Plant {
   struct State {
     Eigen::Matrix3Xd x, v;
     double time = 0;
+    long inversions = 0;
   };
-  State state() const { return {x_, v_, time_}; }
+  State state() const { return {x_, v_, time_, inversions_}; }
   void restore(const State& s);
   /// One step; `perturb`: the perturbation points follow their motion (else they are still).
   void one_step(const Eigen::Matrix3Xd& u_held, bool perturb);
   /// Elastic + damping forces into f_; throws PlantFault on
-  /// an inverted element.
+  /// an inverted element (FemInversion::kFault).
   void internal_forces();
 
  public:
   struct ElementChunk;  ///< a few elements of one colour group side by side, for the force pass (fem_plant.cpp)
+
+ private:
+  /// The forces of the inverted element in lane `l` of `ch` (FemInversion::kRecover) into f_.
+  void inverted_forces(const ElementChunk& ch, int l, double beta);
 
  private:
   Mesh mesh_;
@@ -138,6 +150,7 @@ class FemPlant : public Plant {
   std::vector<unsigned char> kinematic_;  ///< 1: held, fixed or perturbed (velocity prescribed)
   Eigen::Matrix3Xd x_, v_, f_;
   double time_ = 0;
+  long inversions_ = 0;  ///< inverted element steps recovered since construction
   State settled_;
 };
 

@@ -24,6 +24,7 @@ class PlantFault : public std::runtime_error {
 struct PlantMetrics {
   Eigen::Matrix3Xd reaction_forces;                               ///< 3 x M force of the object on each tool, N
   double max_stretch = std::numeric_limits<double>::quiet_NaN();  ///< largest L / l0
+  long inversions = 0;  ///< element steps found inverted and recovered so far (fem, plant.inversion recover)
 };
 
 /// The object under control. step() applies the tool velocities u (3 x M, m/s) for
