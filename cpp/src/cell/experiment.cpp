@@ -143,11 +143,11 @@ RunSummary ended_before_loop(const CellConfig& config, const std::string& out_di
 
 namespace {
 
-/// The run's first lines on stdout: what runs, and the identification's fit if any.
+/// The run's first lines on stdout: what runs, and the identification's fit if any (no program
+/// name: msm_cell and msmpy run print the same).
 void print_header(const CellConfig& config, const Cell& cell, const Controller& controller, double duration) {
   const auto* sim = cell.world ? dynamic_cast<const SimulatedPlant*>(&cell.world->plant()) : nullptr;
-  std::printf("msm_cell: %s: plant %s, model %d nodes, M = %d, Q = %d, controller %s, %.3g s\n",
-              config.scenario.c_str(),
+  std::printf("%s: plant %s, model %d nodes, M = %d, Q = %d, controller %s, %.3g s\n", config.scenario.c_str(),
               sim ? (std::to_string(sim->model().num_nodes()) + " nodes (dt " +
                      std::to_string(1e3 * sim->model().dt()) + " ms)")
                         .c_str()
@@ -162,13 +162,13 @@ void print_header(const CellConfig& config, const Cell& cell, const Controller& 
   if (cell.identification) {
     const IdentificationResult& r = *cell.identification;
     std::printf(
-        "msm_cell: identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
+        "identified k = %.4g N/m, D = %.4g N s/m, c = %.4g N s/m (%d rollouts): one-period "
         "error %.3f -> %.3f mm, trajectory %.3f -> %.3f mm\n",
         r.params.stiffness.maxCoeff(), r.params.damping, r.params.spring_damping, r.evaluations,
         1e3 * r.one_period_before, 1e3 * r.one_period_after, 1e3 * r.trajectory_before, 1e3 * r.trajectory_after);
     if (r.condition > 1e3)
       std::fprintf(stderr,
-                   "msm_cell: warning: the identification is poorly conditioned (%.3g): some combination of "
+                   "warning: the identification is poorly conditioned (%.3g): some combination of "
                    "the fitted parameters is barely seen by the excitation (raise identify.speed or "
                    "identify.periods, or fit fewer: identify.fit_*)\n",
                    r.condition);
