@@ -21,6 +21,59 @@ const std::vector<std::string>& fem_only_keys() {
   return k;
 }
 
+namespace {
+
+/// The FEM plant's keys (physics fem): its material, settling, threads and inverted elements.
+void add_fem_keys(std::vector<Key>& keys, MsmConfig CellConfig::*m) {
+  const Ref<FemMaterial> mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
+  add_keys(keys, mat);
+  Key& ray = key_named(keys, "rayleigh");
+  ray.read = [mat](const Reader& r, CellConfig& c) {
+    if (!r.given("rayleigh", "[alpha, beta], numbers >= 0")) return;
+    const YAML::Node n = r.get("rayleigh");
+    if (!n.IsSequence() || n.size() != 2) r.fail("rayleigh", "[alpha, beta], numbers >= 0", n);
+    YAML::Node pair;
+    pair["alpha"] = n[0];
+    pair["beta"] = n[1];
+    const Reader pr(pair, r.join("rayleigh"), r.source());
+    mat(c).rayleigh_alpha = pr.number("alpha", 0, 0);
+    mat(c).rayleigh_beta = pr.number("beta", 0, 0);
+  };
+  ray.emit = [mat](YAML::Emitter& e, const CellConfig& c) {
+    const FemMaterial& f = get<FemMaterial>(mat, c);
+    e << YAML::Flow << std::vector<double>{f.rayleigh_alpha, f.rayleigh_beta};
+  };
+  keys.push_back(number(
+      "settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
+      "fem: settling time under gravity before the run (the settled state is the rest)"));
+  keys.push_back(integer(
+      "threads", [m](CellConfig& c) -> int& { return (c.*m).threads; }, 1, 64,
+      "fem: threads of the force pass, from 2000 elements (1: never slower on a loaded machine; "
+      "raise it on an idle one)"));
+  keys.push_back(choice(
+      "inversion", [m](CellConfig& c) -> std::string& { return (c.*m).inversion; }, {"fault", "recover"},
+      "fem: an element turned inside out (det F <= 0) ends the run as a plant fault, or is pushed back "
+      "by the restoring forces of invertible elements (Irving et al. 2004) and counted "
+      "(summary plant_inversions)"));
+}
+
+/// Each physics' keys are written only for it (a written config reads back).
+void write_only_for_its_physics(std::vector<Key>& keys, MsmConfig CellConfig::*m) {
+  for (Key& key : keys) {
+    const auto is = [&](const std::vector<std::string>& names) {
+      return std::find(names.begin(), names.end(), key.name) != names.end();
+    };
+    const std::string want = is(msm_only_keys()) ? "msm" : is(fem_only_keys()) ? "fem" : "";
+    if (want.empty()) continue;
+    const auto present = key.present;
+    key.present = [m, want, present](const CellConfig& c) {
+      return (c.*m).physics == want && (!present || present(c));
+    };
+  }
+}
+
+}  // namespace
+
 /// The keys of one MSM (plant or model); the plant's also choose its physics.
 std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
   const Ref<ModelParams> p = [m](CellConfig& c) -> ModelParams& { return (c.*m).params; };
@@ -69,50 +122,8 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
       "damping_factor", [m](CellConfig& c) -> double& { return (c.*m).damping_factor; }, 0, INFINITY, true, "",
       "multiplies the damping (absolute and spring)"));
   if (!plant) return keys;
-  const Ref<FemMaterial> mat = [m](CellConfig& c) -> FemMaterial& { return (c.*m).material; };
-  add_keys(keys, mat);
-  Key& ray = key_named(keys, "rayleigh");
-  ray.read = [mat](const Reader& r, CellConfig& c) {
-    if (!r.given("rayleigh", "[alpha, beta], numbers >= 0")) return;
-    const YAML::Node n = r.get("rayleigh");
-    if (!n.IsSequence() || n.size() != 2) r.fail("rayleigh", "[alpha, beta], numbers >= 0", n);
-    YAML::Node pair;
-    pair["alpha"] = n[0];
-    pair["beta"] = n[1];
-    const Reader pr(pair, r.join("rayleigh"), r.source());
-    mat(c).rayleigh_alpha = pr.number("alpha", 0, 0);
-    mat(c).rayleigh_beta = pr.number("beta", 0, 0);
-  };
-  ray.emit = [mat](YAML::Emitter& e, const CellConfig& c) {
-    const FemMaterial& f = get<FemMaterial>(mat, c);
-    e << YAML::Flow << std::vector<double>{f.rayleigh_alpha, f.rayleigh_beta};
-  };
-  keys.push_back(number(
-      "settle", [m](CellConfig& c) -> double& { return (c.*m).settle; }, 0, 60, false, "s",
-      "fem: settling time under gravity before the run (the settled state is the rest)"));
-  if (plant)
-    keys.push_back(integer(
-        "threads", [m](CellConfig& c) -> int& { return (c.*m).threads; }, 1, 64,
-        "fem: threads of the force pass, from 2000 elements (1: never slower on a loaded machine; "
-        "raise it on an idle one)"));
-  if (plant)
-    keys.push_back(choice(
-        "inversion", [m](CellConfig& c) -> std::string& { return (c.*m).inversion; }, {"fault", "recover"},
-        "fem: an element turned inside out (det F <= 0) ends the run as a plant fault, or is pushed back "
-        "by the restoring forces of invertible elements (Irving et al. 2004) and counted "
-        "(summary plant_inversions)"));
-  // Each physics' keys are written only for it (a written config reads back).
-  for (Key& key : keys) {
-    const auto is = [&](const std::vector<std::string>& names) {
-      return std::find(names.begin(), names.end(), key.name) != names.end();
-    };
-    const std::string want = is(msm_only_keys()) ? "msm" : is(fem_only_keys()) ? "fem" : "";
-    if (want.empty()) continue;
-    const auto present = key.present;
-    key.present = [m, want, present](const CellConfig& c) {
-      return (c.*m).physics == want && (!present || present(c));
-    };
-  }
+  add_fem_keys(keys, m);
+  write_only_for_its_physics(keys, m);
   return keys;
 }
 

@@ -431,60 +431,68 @@ void FemPlant::inverted_forces(const ElementChunk& ch, int l, double beta) {
   scatter(f_, t, nodal_forces(R * stress, ch.volume[l], dm_inv));
 }
 
+unsigned FemPlant::chunk_forces(const ElementChunk& ch, double beta, int& recovered) {
+  Mat3L F = mul(edge_matrix(x_, ch, 1.0), ch.dm_inv);
+  const Lane J = determinant(F);
+  unsigned failed = 0;
+  std::array<bool, kLanes> apart{};  // lanes whose forces inverted_forces() gave
+  if (!(J > 0).all()) {
+    for (int l = 0; l < ch.count; ++l) {
+      if (J[l] > 0) continue;
+      if (params_.inversion != FemInversion::kRecover) {
+        failed |= 1u << l;
+        continue;
+      }
+      inverted_forces(ch, l, beta);
+      apart[l] = true;
+      ++recovered;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) F.a[r][c][l] = r == c ? 1.0 : 0.0;  // the lane path skips it
+    }
+    if (failed) return failed;  // the step fails: no forces needed
+  }
+  const Mat3L R = polar_rotation(F);
+  Mat3L stress = linear_stress(mul_tn(R, F), mu_, lambda_, true);
+  if (beta > 0) {
+    const Mat3L damping = linear_stress(mul_tn(R, mul(edge_matrix(v_, ch, 0.0), ch.dm_inv)), mu_, lambda_, false);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) stress.a[r][c] += beta * damping.a[r][c];
+  }
+  // Nodal forces (nodal_forces()): -V P D_m^-T on nodes 1..3, minus their sum on node 0.
+  const Mat3L H = mul_nt(mul(R, stress), ch.dm_inv);
+  for (int l = 0; l < ch.count; ++l)
+    for (int r = 0; r < 3 && !apart[l]; ++r) {
+      const double v = ch.volume[l];
+      const double f1 = -v * H.a[r][0][l], f2 = -v * H.a[r][1][l], f3 = -v * H.a[r][2][l];
+      f_(r, ch.node[1][l]) += f1;
+      f_(r, ch.node[2][l]) += f2;
+      f_(r, ch.node[3][l]) += f3;
+      f_(r, ch.node[0][l]) -= f1 + f2 + f3;
+    }
+  return 0;
+}
+
 void FemPlant::internal_forces() {
   f_.setZero();
   const double beta = params_.material.rayleigh_beta;
-  int inverted = -1;  // the first inverted element, in element order
-  double inverted_det = 0;
-  const bool recover = params_.inversion == FemInversion::kRecover;
+  int inverted = -1;   // the first inverted element, in element order
   long recovered = 0;  // inverted elements given their restoring forces
   const std::vector<ElementChunk>& chunks = *chunks_;
   const auto chunk = [&](const ElementChunk& ch) {
-    Mat3L F = mul(edge_matrix(x_, ch, 1.0), ch.dm_inv);
-    const Lane J = determinant(F);
-    std::array<bool, kLanes> apart{};  // lanes whose forces inverted_forces() gave
-    if (!(J > 0).all()) {
-      for (int l = 0; l < ch.count; ++l) {
-        if (J[l] > 0) continue;
-        if (recover) {
-          inverted_forces(ch, l, beta);
-          apart[l] = true;
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) F.a[r][c][l] = r == c ? 1.0 : 0.0;  // the lane path skips it
+    int pushed_back = 0;
+    const unsigned failed = chunk_forces(ch, beta, pushed_back);
+    if (pushed_back) {
 #ifdef MSM_HAVE_OPENMP
 #pragma omp atomic
 #endif
-          ++recovered;
-          continue;
-        }
+      recovered += pushed_back;
+    }
+    if (!failed) return;
 #ifdef MSM_HAVE_OPENMP
 #pragma omp critical(msm_fem_inverted)
 #endif
-        if (inverted < 0 || ch.element[l] < inverted) {
-          inverted = ch.element[l];
-          inverted_det = J[l];
-        }
-      }
-      if (inverted >= 0) return;  // the step fails: no forces needed
-    }
-    const Mat3L R = polar_rotation(F);
-    Mat3L stress = linear_stress(mul_tn(R, F), mu_, lambda_, true);
-    if (beta > 0) {
-      const Mat3L damping = linear_stress(mul_tn(R, mul(edge_matrix(v_, ch, 0.0), ch.dm_inv)), mu_, lambda_, false);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) stress.a[r][c] += beta * damping.a[r][c];
-    }
-    // Nodal forces (nodal_forces()): -V P D_m^-T on nodes 1..3, minus their sum on node 0.
-    const Mat3L H = mul_nt(mul(R, stress), ch.dm_inv);
     for (int l = 0; l < ch.count; ++l)
-      for (int r = 0; r < 3 && !apart[l]; ++r) {
-        const double v = ch.volume[l];
-        const double f1 = -v * H.a[r][0][l], f2 = -v * H.a[r][1][l], f3 = -v * H.a[r][2][l];
-        f_(r, ch.node[1][l]) += f1;
-        f_(r, ch.node[2][l]) += f2;
-        f_(r, ch.node[3][l]) += f3;
-        f_(r, ch.node[0][l]) -= f1 + f2 + f3;
-      }
+      if ((failed >> l & 1u) && (inverted < 0 || ch.element[l] < inverted)) inverted = ch.element[l];
   };
   const int groups = static_cast<int>(chunk_start_.size()) - 1;
 #ifdef MSM_HAVE_OPENMP
@@ -511,8 +519,9 @@ void FemPlant::internal_forces() {
   inversions_ += recovered;
   if (inverted >= 0) {
     const Eigen::Vector4i t = mesh_.tetrahedra.col(inverted);
+    const double det = (edge_matrix(x_, t) * dm_inv_[static_cast<size_t>(inverted)]).determinant();
     throw PlantFault(detail::concat("fem: element ", inverted, " (nodes ", t[0], ", ", t[1], ", ", t[2], ", ", t[3],
-                                    ") inverted (det F = ", inverted_det, ") at t = ", time_, " s"));
+                                    ") inverted (det F = ", det, ") at t = ", time_, " s"));
   }
 }
 

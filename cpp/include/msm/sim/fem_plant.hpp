@@ -133,6 +133,10 @@ class FemPlant : public Plant {
  private:
   /// The forces of the inverted element in lane `l` of `ch` (FemInversion::kRecover) into f_.
   void inverted_forces(const ElementChunk& ch, int l, double beta);
+  /// The forces of one chunk's elements into f_, its inverted ones by inverted_forces() when
+  /// recovering (counted in `recovered`); else returns the inverted lanes as bits (none: 0)
+  /// and adds nothing.
+  unsigned chunk_forces(const ElementChunk& ch, double beta, int& recovered);
 
  private:
   Mesh mesh_;
