@@ -55,6 +55,8 @@ void add_fem_keys(std::vector<Key>& keys, MsmConfig CellConfig::*m) {
       "fem: an element turned inside out (det F <= 0) ends the run as a plant fault, or is pushed back "
       "by the restoring forces of invertible elements (Irving et al. 2004) and counted "
       "(summary plant_inversions)"));
+  // Written only when not the default: the configs (and the studies' run ids) of before stay as they were.
+  key_named(keys, "inversion").present = [m](const CellConfig& c) { return (c.*m).inversion != "fault"; };
 }
 
 /// Each physics' keys are written only for it (a written config reads back).
@@ -82,7 +84,7 @@ std::vector<Key> msm_keys(MsmConfig CellConfig::*m, bool plant) {
     keys.push_back(choice(
         "physics", [m](CellConfig& c) -> std::string& { return (c.*m).physics; }, {"msm", "fem"},
         "the simulated object's physics: a mass-spring model (the keys mass .. damping_factor) or "
-        "a finite-element one (young, poisson, density, rayleigh, settle)"));
+        "a finite-element one (young, poisson, density, rayleigh, settle, threads, inversion)"));
   keys.push_back(integer(
       "nodes", [m](CellConfig& c) -> int& { return (c.*m).nodes; }, 4, 5000000,
       "node count the mesh builder aims for (a bound: more allocates beyond a workstation)"));

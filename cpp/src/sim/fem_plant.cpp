@@ -388,6 +388,7 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
   f_ = Eigen::Matrix3Xd::Zero(3, mesh_.num_nodes());
   const Eigen::Matrix3Xd still = Eigen::Matrix3Xd::Zero(3, layout_.held.size());
   const int settle_steps = static_cast<int>(std::lround(params_.settle / params_.dt));
+  recover_ = false;  // an object that inverts under its own weight is refused in either mode
   try {
     for (int k = 0; k < settle_steps; ++k) {
       throw_if_stopped("settle");
@@ -397,7 +398,7 @@ FemPlant::FemPlant(const Mesh& mesh, const FemParams& params, std::vector<std::v
     throw std::invalid_argument(std::string("the object does not settle: ") + e.what());
   }
   time_ = 0;
-  inversions_ = 0;  // counted from the settled rest
+  recover_ = params_.inversion == FemInversion::kRecover;
   settled_ = state();
 }
 
@@ -439,7 +440,7 @@ unsigned FemPlant::chunk_forces(const ElementChunk& ch, double beta, int& recove
   if (!(J > 0).all()) {
     for (int l = 0; l < ch.count; ++l) {
       if (J[l] > 0) continue;
-      if (params_.inversion != FemInversion::kRecover) {
+      if (!recover_) {
         failed |= 1u << l;
         continue;
       }

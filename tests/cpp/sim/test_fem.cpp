@@ -290,6 +290,16 @@ double det_f(const FemPlant& plant, int e) {
   return ds.determinant() / dm.determinant();
 }
 
+/// The mesh's nodes with node 3 of element 0 pushed through the plane of its opposite face,
+/// 0.3 of its height past it (det F = -0.3), and a 0.1 mm jitter (distinct singular values).
+Eigen::Matrix3Xd with_element_0_inverted(const Mesh& mesh) {
+  Eigen::Matrix3Xd x = mesh.nodes;
+  const Eigen::Vector4i t = mesh.tetrahedra.col(0);
+  const Eigen::Vector3d normal = (x.col(t[1]) - x.col(t[0])).cross(x.col(t[2]) - x.col(t[0])).normalized();
+  x.col(t[3]) -= 1.3 * normal.dot(x.col(t[3]) - x.col(t[0])) * normal;
+  return x + 1e-4 * Eigen::Matrix3Xd::Random(3, mesh.num_nodes());
+}
+
 TEST(Fem, RecoveredInversionsArePushedBackByForcesThatAreTheEnergysGradientAndCounted) {
   const Mesh mesh = make_block_grid({0.05, 0.05, 0.02}, 3, 3, 2);
   FemMaterial mat;
@@ -297,12 +307,7 @@ TEST(Fem, RecoveredInversionsArePushedBackByForcesThatAreTheEnergysGradientAndCo
   FemParams p = params_for(mesh, mat);
   p.inversion = FemInversion::kRecover;
   FemPlant plant(mesh, p, {}, {0});
-  // Node 3 of element 0 pushed through the plane of its opposite face, 0.3 of its height past it.
-  Eigen::Matrix3Xd x = mesh.nodes;
-  const Eigen::Vector4i t = mesh.tetrahedra.col(0);
-  const Eigen::Vector3d normal = (x.col(t[1]) - x.col(t[0])).cross(x.col(t[2]) - x.col(t[0])).normalized();
-  x.col(t[3]) -= 1.3 * normal.dot(x.col(t[3]) - x.col(t[0])) * normal;
-  x += 1e-4 * Eigen::Matrix3Xd::Random(3, mesh.num_nodes());  // distinct singular values
+  const Eigen::Matrix3Xd x = with_element_0_inverted(mesh);
   plant.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
   ASSERT_LT(det_f(plant, 0), 0);
   expect_forces_are_minus_the_energy_gradient(plant, x);  // the inverted elements' too
@@ -320,6 +325,39 @@ TEST(Fem, RecoveredInversionsArePushedBackByForcesThatAreTheEnergysGradientAndCo
   EXPECT_GE(counted, 1);
   run_for(back, 0.05);
   EXPECT_EQ(back.metrics().inversions, counted);
+}
+
+TEST(Fem, RecoveredInversionsAreTheSameOnOneOrTwoThreads) {
+  const Mesh mesh = make_block_grid({0.1, 0.09, 0.04}, 11, 10, 5);
+  ASSERT_GE(mesh.tetrahedra.cols(), 2000);  // the force pass's threads start there
+  FemParams one = params_for(mesh, FemMaterial{});
+  one.inversion = FemInversion::kRecover;
+  FemParams two = one;
+  two.threads = 2;
+  FemPlant a(mesh, one, {}, {0}), b(mesh, two, {}, {0});
+  const Eigen::Matrix3Xd x = with_element_0_inverted(mesh);
+  a.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
+  b.set_state(x, Eigen::Matrix3Xd::Zero(3, mesh.num_nodes()));
+  run_for(a, 0.02);
+  run_for(b, 0.02);
+  EXPECT_GT(a.metrics().inversions, 0);
+  EXPECT_EQ(a.metrics().inversions, b.metrics().inversions);
+  EXPECT_EQ(a.nodes(), b.nodes());  // to the last bit
+}
+
+TEST(Fem, AnObjectThatInvertsWhileSettlingIsRefusedInEitherMode) {
+  const Mesh mesh = make_block_grid({0.05, 0.05, 0.02}, 3, 3, 2);
+  FemMaterial mush;
+  mush.young = 1.0;  // 1 Pa: it collapses under its own weight
+  for (const FemInversion mode : {FemInversion::kFault, FemInversion::kRecover}) {
+    FemParams p = params_for(mesh, mush);
+    p.gravity = {0, 0, -kG};
+    p.table = TablePlane{0.0, 0.5};
+    p.settle = 0.5;
+    p.inversion = mode;
+    expect_throw_with<std::invalid_argument>([&] { FemPlant plant(mesh, p, {}, {0}); },
+                                             {"does not settle", "inverted"});
+  }
 }
 
 TEST(Fem, RecoveringChangesNothingWhereNoElementInverts) {

@@ -31,6 +31,12 @@ TEST(FemCell, PhysicsSelectsThePlantAndItsKeysRoundTrip) {
   const std::string yaml = to_yaml(c);
   EXPECT_EQ(yaml.find("stiffness_factor"), yaml.find("stiffness_factor", yaml.find("model:")));  // only the model's
   EXPECT_EQ(to_yaml(parse_config(yaml)), yaml);
+  EXPECT_EQ(yaml.find("inversion"), std::string::npos);  // the default is not written (run ids of before stay)
+  CellConfig recovering = c;
+  recovering.plant.inversion = "recover";
+  const std::string written = to_yaml(recovering);
+  EXPECT_NE(written.find("inversion: recover"), std::string::npos);
+  EXPECT_EQ(parse_config(written).plant.inversion, "recover");
   const Cell cell = build_cell(c);
   EXPECT_NE(dynamic_cast<const FemPlant*>(&cell.world->plant()), nullptr);
 }

@@ -154,7 +154,8 @@ class FemPlant : public Plant {
   std::vector<unsigned char> kinematic_;  ///< 1: held, fixed or perturbed (velocity prescribed)
   Eigen::Matrix3Xd x_, v_, f_;
   double time_ = 0;
-  long inversions_ = 0;  ///< inverted element steps recovered since construction
+  long inversions_ = 0;   ///< inverted element steps recovered since the settled rest
+  bool recover_ = false;  ///< FemInversion::kRecover, once settled (settling refuses an inversion)
   State settled_;
 };
 
