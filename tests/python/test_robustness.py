@@ -146,6 +146,22 @@ def test_a_slice_of_the_zoo_converges_with_the_defaults_where_the_thesis_law_bre
     assert not row["converged"] and row["end_reason"].startswith("fault: plant"), row["end_reason"]
 
 
+def test_a_plant_that_recovers_inverted_elements_lets_the_defaults_finish_where_the_first_inversion_ended_the_run(
+    tmp_path,
+):
+    """docs/comparison.md, "A plant that survives an inverted element": world 238 (a plate on
+    three patch grasps, every target of at least 5 mm) ends with an inverted element at 0.86 mm
+    from its target (recorded at 1.29 s, during its hold); with plant.inversion recover the same
+    run converges (recorded at 0.90 s) and its summary counts the element steps pushed back."""
+    rows = _world_runs(
+        tmp_path, 238, "pa", "plant.inversion", (None, "recover"), world_settings={"target.min_displacement": 0.005}
+    )
+    fault = rows[None]
+    assert fault["end_reason"].startswith("fault: plant: fem: element") and "inverted" in fault["end_reason"]
+    assert rows["recover"]["converged"], rows["recover"]["end_reason"]
+    assert rows["recover"]["plant_inversions"] > 0
+
+
 def test_the_energy_weighted_inverse_saves_the_plate_the_plain_one_tears(tmp_path):
     """docs/comparison.md, "The energy-weighted inverse": world 54 (a 5 kPa plate under three
     patch grasps, four features, a 34 mm target) converges with the defaults (recorded at
